@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(staracc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "In-flight star tracker accuracy service")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(STARACC_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(STARACC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STARACC_BUILD_TESTS "Build the GoogleTest executables" ON)
+option(STARACC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# ccache halves rebuild times on the 2-core build machines.
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+include(cmake/StaraccWarnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(lib)
+add_subdirectory(service)
+
+if(STARACC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(STARACC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,37 @@
+# One place for the project's compiler settings; every target calls
+# staracc_target_settings() so that warnings and sanitizers are uniform.
+function(staracc_target_settings target)
+  target_compile_options(${target} PRIVATE
+    -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion
+    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual)
+  if(STARACC_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+if(STARACC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# A module is one static library with an alias staracc::<name>, its public headers
+# under lib/<name>/include/staracc/<name>/.
+function(staracc_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(staracc_${name} STATIC ${M_SOURCES})
+  add_library(staracc::${name} ALIAS staracc_${name})
+  target_include_directories(staracc_${name} PUBLIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(staracc_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+  staracc_target_settings(staracc_${name})
+endfunction()
+
+# One GoogleTest executable per module, its cases registered with CTest.
+function(staracc_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(test_${name} ${T_SOURCES})
+  target_link_libraries(test_${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
+  staracc_target_settings(test_${name})
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()

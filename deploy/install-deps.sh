@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that StarAcc's build, tests and benchmarks need.
+# Idempotent and quiet: packages already present are not fetched again, and the
+# package index is refreshed at most once per run (only when something is missing).
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config
+  libeigen3-dev              # linear algebra (attitude, analysis)
+  nlohmann-json3-dev         # JSON output, mission dictionary
+  libsqlite3-dev sqlite3     # the store
+  libboost-dev               # Asio, Beast, CRC (header-only parts)
+  libgtest-dev libgmock-dev  # unit tests
+  libbenchmark-dev           # benchmarks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"

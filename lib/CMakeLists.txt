@@ -1,0 +1,10 @@
+# Modules in dependency order; arrows point one way (docs/architecture.md):
+#   core <- attitude <- analysis <- report
+#   core <- csv (samples from ground tests and analysts)
+#   analysis <- sim (a physical model for demos and tests)
+add_subdirectory(core)
+add_subdirectory(attitude)
+add_subdirectory(analysis)
+#add_subdirectory(report)
+#add_subdirectory(csv)
+#add_subdirectory(sim)

@@ -1,0 +1,82 @@
+#pragma once
+// The inter-boresight (optical axis included) angle of the two units, from the OBC
+// dual-unit samples (METHODS §4, paper §2.4).
+
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "staracc/analysis/figures.hpp"
+#include "staracc/analysis/samples.hpp"
+#include "staracc/analysis/series.hpp"
+
+namespace staracc::analysis {
+
+struct AngleOptions {
+  double nominal_angle_deg = 25.91;    // ICD §5
+  double default_sky_rate_deg_s = 0.06;  // ICD §5, used when no 2 s series exists
+  std::size_t aligned_min_segment = 4;   // unit B segment length for the aligned spline
+  double norm_tolerance = 1e-3;
+  double temperature_match_s = 2.0;    // an aux sample within this of the OBC time
+};
+
+// The paper's correction: the rms misalignment subtracted from the 3σ (METHODS §4.5).
+struct PaperCorrection {
+  double combined = 0;  // angle_3sigma − e_rms, arcsec
+  double per_unit = 0;  // combined / √2
+};
+
+// The misalignment removed instead of subtracted (METHODS §4.6).
+struct AlignedAngle {
+  Outcome outcome;
+  std::string method;  // "spline" (unit B's 2 s series) or "slerp" (dual samples)
+  std::size_t samples = 0;
+  std::size_t left_out = 0;  // t_A in no segment of unit B
+  double angle_3sigma = 0;   // arcsec
+  double per_unit = 0;       // angle_3sigma / √2
+  double mean_deg = 0;
+  double bias_arcsec = 0;    // mean − nominal
+};
+
+struct TemperatureCorrelation {
+  Outcome outcome;
+  double r = 0;  // Pearson correlation of α with the unit's mounting temperature
+  std::size_t samples = 0;
+};
+
+struct AngleResult {
+  Outcome outcome;
+  std::size_t input = 0;
+  std::size_t samples = 0;         // both valid flags 1 and both quaternions usable
+  std::size_t invalid = 0;         // a valid flag 0
+  std::size_t bad_quaternion = 0;
+  double mean_deg = 0;
+  double bias_arcsec = 0;          // mean − nominal
+  double angle_3sigma = 0;         // arcsec
+  double omega_deg_s = 0;          // boresight sky rate ω
+  std::string omega_source;        // "measured" or "mission constant"
+  double dt_rms_s = 0, dt_max_s = 0;  // exposure misalignment Δt = t_B − t_A
+  double e_rms = 0, e_max = 0;     // ω·rms(Δt), ω·max|Δt|, arcsec
+  PaperCorrection paper;
+  AlignedAngle aligned;
+  Outcome orbit_fit;
+  double orbit_amplitude_arcsec = 0;  // of α = a + b cos u + c sin u
+  TemperatureCorrelation temperature_a, temperature_b;
+};
+
+// The boresight sky rate of one prepared series, rad/s: the angles between consecutive
+// boresights within segments over the segments' durations (METHODS §4 step 4).
+std::optional<double> boresight_sky_rate(const PreparedSeries& series);
+
+struct AngleInputs {
+  std::span<const DualSample> dual;
+  const PreparedSeries* series_a = nullptr;  // unit A's 2 s series, if any
+  const PreparedSeries* series_b = nullptr;  // unit B's, used for the aligned angle
+  std::span<const AuxSample> aux_a;          // mounting temperatures
+  std::span<const AuxSample> aux_b;
+};
+
+AngleResult inter_boresight_angle(const AngleInputs& inputs, const AngleOptions& options = {});
+
+}  // namespace staracc::analysis

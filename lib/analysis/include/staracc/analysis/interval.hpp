@@ -1,0 +1,62 @@
+#pragma once
+// The full analysis of one time interval: every method for each unit and the
+// inter-boresight angle of the pair. The per-orbit jobs and `staracc analyze` both
+// call this; the result shape is the one documented in docs/methods.md.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "staracc/analysis/boresight_angle.hpp"
+#include "staracc/analysis/nea.hpp"
+#include "staracc/analysis/series.hpp"
+#include "staracc/analysis/stars.hpp"
+#include "staracc/analysis/total_error.hpp"
+
+namespace staracc::analysis {
+
+struct MethodOptions {
+  SeriesOptions series;
+  NeaOptions nea;
+  TotalOptions total;
+  AngleOptions angle;
+  StarOptions stars;
+};
+
+struct UnitInput {
+  std::string name;
+  std::vector<AttitudeSample> attitude;
+  std::vector<AuxSample> aux;
+};
+
+struct IntervalInput {
+  // [from, to): samples outside are left out. Unset, the extent of the data.
+  std::optional<double> from, to;
+  std::vector<UnitInput> units;  // any number; unit A and B are named below
+  std::vector<DualSample> dual;
+  std::string unit_a = "APS", unit_b = "CCD";
+};
+
+struct UnitResult {
+  std::string name;
+  std::size_t samples = 0;  // in the interval
+  PreparationCounts preparation;
+  std::size_t segments = 0;
+  NeaResult nea;
+  TotalResult total;
+  Outcome lsfe_outcome;
+  Axes lsfe;
+  std::optional<double> sky_rate_deg_s;
+  StarStatistics stars;
+};
+
+struct IntervalResult {
+  double from = 0, to = 0;
+  std::vector<UnitResult> units;
+  AngleResult angle;
+  MethodOptions options;  // the parameters the figures were made with
+};
+
+IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options = {});
+
+}  // namespace staracc::analysis

@@ -1,0 +1,44 @@
+#pragma once
+// Noise equivalent angle by the epoch-difference method (METHODS §2, paper §2.2).
+
+#include <vector>
+
+#include "staracc/analysis/figures.hpp"
+#include "staracc/analysis/series.hpp"
+
+namespace staracc::analysis {
+
+struct NeaOptions {
+  double grid_period_s = 2.0;   // T of the uniform grid
+  std::size_t min_samples = 10; // a segment needs this many samples
+  // Resample on the uniform grid with the natural spline (METHODS §2 step 2). Off, the
+  // raw samples are differenced as they come, the paper's warned-of error when the
+  // sampling is not uniform; kept to show that error, not for results.
+  bool resample = true;
+};
+
+// One epoch difference Δq_k = q_{k+1}⁻¹ ⊗ q_k as sensor angles in arcseconds, with its
+// segment mean removed (METHODS §2 steps 3–5). `time` is t_k.
+struct Increment {
+  double time = 0;
+  double x = 0, y = 0, z = 0;
+};
+
+struct NeaResult {
+  Outcome outcome;
+  Axes nea;        // 3σ of the increments, the paper's figure
+  Axes nea_white;  // nea / √2: per-sample noise if it is white
+  Coverage coverage;
+};
+
+// The increments of every segment with at least min_samples samples, pooled, and the
+// coverage that says what was used.
+std::vector<Increment> nea_increments(const PreparedSeries& series, const NeaOptions& options,
+                                      Coverage* coverage = nullptr);
+
+// 3σ of a pool of increments per axis; insufficient data below two increments.
+NeaResult nea_from_increments(std::span<const Increment> increments, const Coverage& coverage);
+
+NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options = {});
+
+}  // namespace staracc::analysis

@@ -1,0 +1,31 @@
+#pragma once
+// Natural cubic spline through non-uniformly spaced samples, for each of the four
+// quaternion components separately (METHODS §2 step 2, §4 step 6).
+
+#include <span>
+#include <vector>
+
+#include "staracc/attitude/quaternion.hpp"
+
+namespace staracc::analysis {
+
+class QuaternionSpline {
+ public:
+  // t strictly increasing, at least two points; q sign-continuous (a prepared segment).
+  QuaternionSpline(std::span<const double> t, std::span<const attitude::Quaternion> q);
+
+  // The spline at time x, normalised; x within [t.front(), t.back()]. Evaluating at
+  // increasing times is fastest: the interval search starts from the last one found.
+  attitude::Quaternion operator()(double x) const;
+
+  double front() const { return t_.front(); }
+  double back() const { return t_.back(); }
+
+ private:
+  std::vector<double> t_;
+  std::vector<attitude::Quaternion> y_;
+  std::vector<attitude::Quaternion> m_;  // second derivatives at the knots
+  mutable std::size_t hint_ = 0;
+};
+
+}  // namespace staracc::analysis

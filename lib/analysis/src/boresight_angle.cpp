@@ -1,0 +1,301 @@
+#include "staracc/analysis/boresight_angle.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+
+#include "staracc/analysis/spline.hpp"
+#include "staracc/attitude/rotation.hpp"
+
+namespace staracc::analysis {
+namespace {
+
+using attitude::Quaternion;
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+// α = atan2(|v_A × v_B|, v_A · v_B) in degrees: paper eq. 10 without acos's loss of
+// digits at small differences (METHODS §4 step 2).
+double included_angle_deg(const Quaternion& a, const Quaternion& b) {
+  const Eigen::Vector3d va = attitude::boresight(a);
+  const Eigen::Vector3d vb = attitude::boresight(b);
+  return std::atan2(va.cross(vb).norm(), va.dot(vb)) * kDegPerRad;
+}
+
+struct AngleStats {
+  double mean_deg = 0, sigma3_arcsec = 0;
+};
+
+AngleStats angle_stats(std::span<const double> alpha_deg) {
+  return {mean(alpha_deg), 3.0 * sample_sigma(alpha_deg) * kArcsecPerDeg};
+}
+
+// Unit B's attitude at time t from its own 2 s series: the natural spline of the
+// prepared segment holding t (METHODS §4 step 6). Splines are built once, on demand.
+class SeriesInterpolator {
+ public:
+  SeriesInterpolator(const PreparedSeries& series, std::size_t min_segment)
+      : series_(series), min_segment_(min_segment), splines_(series.segments.size()) {}
+
+  std::optional<Quaternion> at(double t) {
+    const auto& segs = series_.segments;
+    auto it = std::upper_bound(segs.begin(), segs.end(), t,
+                               [](double v, const Segment& s) { return v < s.t.front(); });
+    if (it == segs.begin()) return std::nullopt;
+    --it;
+    if (it->size() < min_segment_ || t > it->t.back()) return std::nullopt;
+    auto& spline = splines_[static_cast<std::size_t>(it - segs.begin())];
+    if (!spline) spline.emplace(it->t, it->q);
+    return (*spline)(t);
+  }
+
+ private:
+  const PreparedSeries& series_;
+  std::size_t min_segment_;
+  std::vector<std::optional<QuaternionSpline>> splines_;
+};
+
+// Unit B's attitude at time t by SLERP between the neighbouring dual samples of
+// unit B, where unit B has no 2 s series. Neighbours further apart than 1.5 dual
+// periods (24 s) are a gap and give nothing.
+class DualSlerp {
+ public:
+  explicit DualSlerp(std::vector<std::pair<double, Quaternion>> b) : b_(std::move(b)) {
+    std::sort(b_.begin(), b_.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+  }
+
+  std::optional<Quaternion> at(double t) const {
+    auto it = std::upper_bound(b_.begin(), b_.end(), t,
+                               [](double v, const auto& e) { return v < e.first; });
+    if (it == b_.begin() || it == b_.end()) return std::nullopt;
+    const auto& hi = *it;
+    const auto& lo = *(it - 1);
+    const double span = hi.first - lo.first;
+    if (span <= 0 || span > 1.5 * 16.0) return std::nullopt;
+    return attitude::slerp(lo.second, hi.second, (t - lo.first) / span);
+  }
+
+ private:
+  std::vector<std::pair<double, Quaternion>> b_;
+};
+
+// The mounting temperature of a unit near time t: the nearest aux sample carrying one,
+// within `match_s`.
+std::optional<double> temperature_near(std::span<const AuxSample> aux, double t, double match_s) {
+  auto it = std::lower_bound(aux.begin(), aux.end(), t,
+                             [](const AuxSample& s, double v) { return s.time < v; });
+  std::optional<double> best;
+  double best_dt = match_s;
+  auto consider = [&](auto i) {
+    if (!i->mount_temp_c) return;
+    const double dt = std::abs(i->time - t);
+    if (dt <= best_dt) {
+      best_dt = dt;
+      best = i->mount_temp_c;
+    }
+  };
+  // Look a few samples either side: some may lack a temperature.
+  for (auto i = it; i != aux.end() && i->time - t <= match_s; ++i) consider(i);
+  for (auto i = it; i != aux.begin();) {
+    --i;
+    if (t - i->time > match_s) break;
+    consider(i);
+  }
+  return best;
+}
+
+TemperatureCorrelation correlate(std::span<const double> alpha, std::span<const double> times,
+                                 std::span<const AuxSample> aux, double match_s) {
+  TemperatureCorrelation c;
+  std::vector<AuxSample> sorted(aux.begin(), aux.end());
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const AuxSample& l, const AuxSample& r) { return l.time < r.time; });
+  std::vector<double> a, temp;
+  for (std::size_t j = 0; j < alpha.size(); ++j) {
+    if (auto tc = temperature_near(sorted, times[j], match_s)) {
+      a.push_back(alpha[j]);
+      temp.push_back(*tc);
+    }
+  }
+  c.samples = a.size();
+  if (a.size() < 3) {
+    c.outcome.reason = "insufficient data: " + std::to_string(a.size()) +
+                       " dual samples with a mounting temperature (needs 3)";
+    return c;
+  }
+  const double ma = mean(a), mt = mean(temp);
+  double saa = 0, stt = 0, sat = 0;
+  for (std::size_t j = 0; j < a.size(); ++j) {
+    saa += (a[j] - ma) * (a[j] - ma);
+    stt += (temp[j] - mt) * (temp[j] - mt);
+    sat += (a[j] - ma) * (temp[j] - mt);
+  }
+  if (saa <= 0 || stt <= 0) {
+    c.outcome.reason = "insufficient data: the angle or the temperature does not vary";
+    return c;
+  }
+  c.r = sat / std::sqrt(saa * stt);
+  c.outcome.ok = true;
+  return c;
+}
+
+// The arc of argument of latitude that the samples cover, degrees: 360 less the
+// largest gap between neighbours on the circle.
+double covered_arc_deg(std::vector<double> u_deg) {
+  if (u_deg.size() < 2) return 0;
+  for (double& u : u_deg) u = std::fmod(std::fmod(u, 360.0) + 360.0, 360.0);
+  std::sort(u_deg.begin(), u_deg.end());
+  double largest_gap = 360.0 - (u_deg.back() - u_deg.front());
+  for (std::size_t i = 1; i < u_deg.size(); ++i) {
+    largest_gap = std::max(largest_gap, u_deg[i] - u_deg[i - 1]);
+  }
+  return 360.0 - largest_gap;
+}
+
+}  // namespace
+
+std::optional<double> boresight_sky_rate(const PreparedSeries& series) {
+  double angle = 0, duration = 0;
+  for (const Segment& seg : series.segments) {
+    if (seg.size() < 2) continue;
+    Eigen::Vector3d prev = attitude::boresight(seg.q.front());
+    for (std::size_t i = 1; i < seg.size(); ++i) {
+      const Eigen::Vector3d v = attitude::boresight(seg.q[i]);
+      angle += std::atan2(prev.cross(v).norm(), prev.dot(v));
+      prev = v;
+    }
+    duration += seg.duration();
+  }
+  if (duration <= 0) return std::nullopt;
+  return angle / duration;
+}
+
+AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& options) {
+  AngleResult r;
+  r.input = in.dual.size();
+
+  // Step 1: both valid, both quaternions usable.
+  std::vector<const DualSample*> used;
+  for (const DualSample& d : in.dual) {
+    if (!d.valid_a || !d.valid_b) {
+      ++r.invalid;
+    } else if (!is_usable_quaternion(d.q_a, options.norm_tolerance) ||
+               !is_usable_quaternion(d.q_b, options.norm_tolerance) ||
+               !std::isfinite(d.time_a) || !std::isfinite(d.time_b)) {
+      ++r.bad_quaternion;
+    } else {
+      used.push_back(&d);
+    }
+  }
+  r.samples = used.size();
+  if (used.size() < 2) {
+    r.outcome.reason = "insufficient data: " + std::to_string(used.size()) +
+                       " dual-unit samples with both units valid (needs 2)";
+    return r;
+  }
+
+  // Steps 2–3.
+  std::vector<double> alpha, dt, u, obc_time;
+  for (const DualSample* d : used) {
+    alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), attitude::normalized(d->q_b)));
+    dt.push_back(d->time_b - d->time_a);
+    u.push_back(d->arg_lat_deg);
+    obc_time.push_back(d->time);
+  }
+  const AngleStats raw = angle_stats(alpha);
+  r.mean_deg = raw.mean_deg;
+  r.bias_arcsec = (raw.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
+  r.angle_3sigma = raw.sigma3_arcsec;
+
+  // Step 4: ω from the units' own 2 s series, else the mission constant.
+  std::vector<double> rates;
+  for (const PreparedSeries* s : {in.series_a, in.series_b}) {
+    if (s == nullptr) continue;
+    if (auto w = boresight_sky_rate(*s)) rates.push_back(*w * kDegPerRad);
+  }
+  if (rates.empty()) {
+    r.omega_deg_s = options.default_sky_rate_deg_s;
+    r.omega_source = "mission constant";
+  } else {
+    r.omega_deg_s = mean(rates);
+    r.omega_source = "measured";
+  }
+  r.dt_rms_s = rms(dt);
+  r.dt_max_s = 0;
+  for (double v : dt) r.dt_max_s = std::max(r.dt_max_s, std::abs(v));
+  r.e_rms = r.omega_deg_s * kArcsecPerDeg * r.dt_rms_s;
+  r.e_max = r.omega_deg_s * kArcsecPerDeg * r.dt_max_s;
+
+  // Step 5: the paper's linear subtraction of an rms from a 3σ, kept to compare.
+  r.paper.combined = r.angle_3sigma - r.e_rms;
+  r.paper.per_unit = r.paper.combined / std::numbers::sqrt2;
+
+  // Step 6: unit B brought to t_A, so the misalignment is removed, not subtracted.
+  {
+    AlignedAngle& al = r.aligned;
+    std::vector<double> aligned_alpha;
+    const bool have_series = in.series_b != nullptr && !in.series_b->segments.empty();
+    std::optional<SeriesInterpolator> from_series;
+    std::optional<DualSlerp> from_dual;
+    if (have_series) {
+      from_series.emplace(*in.series_b, options.aligned_min_segment);
+      al.method = "spline";
+    } else {
+      std::vector<std::pair<double, Quaternion>> b;
+      for (const DualSample* d : used) b.emplace_back(d->time_b, attitude::normalized(d->q_b));
+      from_dual.emplace(std::move(b));
+      al.method = "slerp";
+    }
+    for (const DualSample* d : used) {
+      const auto qb = have_series ? from_series->at(d->time_a) : from_dual->at(d->time_a);
+      if (!qb) {
+        ++al.left_out;
+        continue;
+      }
+      aligned_alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), *qb));
+    }
+    al.samples = aligned_alpha.size();
+    if (aligned_alpha.size() < 2) {
+      al.outcome.reason = "insufficient data: " + std::to_string(aligned_alpha.size()) +
+                          " dual samples whose unit A time lies in unit B's attitude series";
+    } else {
+      const AngleStats s = angle_stats(aligned_alpha);
+      al.mean_deg = s.mean_deg;
+      al.bias_arcsec = (s.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
+      al.angle_3sigma = s.sigma3_arcsec;
+      al.per_unit = s.sigma3_arcsec / std::numbers::sqrt2;
+      al.outcome.ok = true;
+    }
+  }
+
+  // Step 7: the orbit-period term, α = a + b cos u + c sin u, by QR least squares. An
+  // interval covering less than half an orbit cannot separate b and c from a.
+  const double arc = covered_arc_deg(u);
+  if (used.size() < 4 || arc < 180.0) {
+    r.orbit_fit.reason = "insufficient data: the samples cover " +
+                         std::to_string(static_cast<int>(arc)) +
+                         " deg of argument of latitude (the orbit fit needs 180)";
+  } else {
+    const auto n = static_cast<Eigen::Index>(alpha.size());
+    Eigen::MatrixXd design(n, 3);
+    Eigen::VectorXd rhs(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double ur = u[static_cast<std::size_t>(j)] / kDegPerRad;
+      design(j, 0) = 1.0;
+      design(j, 1) = std::cos(ur);
+      design(j, 2) = std::sin(ur);
+      // The mean is removed first so that the fit sees arcseconds, not 25.91°.
+      rhs(j) = (alpha[static_cast<std::size_t>(j)] - raw.mean_deg) * kArcsecPerDeg;
+    }
+    const Eigen::Vector3d coef = design.colPivHouseholderQr().solve(rhs);
+    r.orbit_amplitude_arcsec = std::hypot(coef(1), coef(2));
+    r.orbit_fit.ok = true;
+  }
+  r.temperature_a = correlate(alpha, obc_time, in.aux_a, options.temperature_match_s);
+  r.temperature_b = correlate(alpha, obc_time, in.aux_b, options.temperature_match_s);
+  r.outcome.ok = true;
+  return r;
+}
+
+}  // namespace staracc::analysis

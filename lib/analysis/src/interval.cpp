@@ -1,0 +1,101 @@
+#include "staracc/analysis/interval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace staracc::analysis {
+namespace {
+
+template <class T, class TimeOf>
+std::vector<T> in_interval(const std::vector<T>& v, double from, double to, TimeOf time_of) {
+  std::vector<T> out;
+  for (const T& s : v) {
+    const double t = time_of(s);
+    if (t >= from && t < to) out.push_back(s);
+  }
+  return out;
+}
+
+// The extent of all the data, [first, last] made half-open by the next double.
+std::pair<double, double> data_extent(const IntervalInput& in) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  auto take = [&](double t) {
+    if (!std::isfinite(t)) return;
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  };
+  for (const UnitInput& u : in.units) {
+    for (const AttitudeSample& s : u.attitude) take(s.time);
+    for (const AuxSample& s : u.aux) take(s.time);
+  }
+  for (const DualSample& d : in.dual) take(d.time);
+  if (lo > hi) return {0.0, 0.0};
+  return {lo, std::nextafter(hi, std::numeric_limits<double>::infinity())};
+}
+
+}  // namespace
+
+IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options) {
+  IntervalResult result;
+  result.options = options;
+  const auto [lo, hi] = data_extent(input);
+  result.from = input.from.value_or(lo);
+  result.to = input.to.value_or(hi);
+
+  std::vector<PreparedSeries> prepared(input.units.size());
+  std::vector<std::vector<AuxSample>> aux(input.units.size());
+  for (std::size_t u = 0; u < input.units.size(); ++u) {
+    const UnitInput& unit = input.units[u];
+    const auto samples = in_interval(unit.attitude, result.from, result.to,
+                                     [](const AttitudeSample& s) { return s.time; });
+    aux[u] = in_interval(unit.aux, result.from, result.to,
+                         [](const AuxSample& s) { return s.time; });
+    UnitResult ur;
+    ur.name = unit.name;
+    ur.samples = samples.size();
+    prepared[u] = prepare_series(samples, options.series);
+    ur.preparation = prepared[u].counts;
+    ur.segments = prepared[u].segments.size();
+
+    Coverage nea_coverage;
+    const std::vector<Increment> increments =
+        nea_increments(prepared[u], options.nea, &nea_coverage);
+    ur.nea = nea_from_increments(increments, nea_coverage);
+    ur.total = total_error(prepared[u], options.total);
+    if (ur.nea.outcome.ok && ur.total.outcome.ok) {
+      ur.lsfe = low_spatial_frequency_error(ur.total.total, ur.nea.nea_white);
+      ur.lsfe_outcome.ok = true;
+    } else {
+      ur.lsfe_outcome.reason = !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
+    }
+    if (auto w = boresight_sky_rate(prepared[u])) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
+    ur.stars = star_statistics(aux[u], increments, options.stars);
+    result.units.push_back(std::move(ur));
+  }
+
+  auto index_of = [&](const std::string& name) -> std::optional<std::size_t> {
+    for (std::size_t u = 0; u < input.units.size(); ++u) {
+      if (input.units[u].name == name) return u;
+    }
+    return std::nullopt;
+  };
+  const auto dual = in_interval(input.dual, result.from, result.to,
+                                [](const DualSample& d) { return d.time; });
+  AngleInputs ai;
+  ai.dual = dual;
+  if (auto a = index_of(input.unit_a)) {
+    ai.series_a = &prepared[*a];
+    ai.aux_a = aux[*a];
+  }
+  if (auto b = index_of(input.unit_b)) {
+    ai.series_b = &prepared[*b];
+    ai.aux_b = aux[*b];
+  }
+  result.angle = inter_boresight_angle(ai, options.angle);
+  return result;
+}
+
+}  // namespace staracc::analysis

@@ -1,0 +1,102 @@
+#include "staracc/analysis/nea.hpp"
+
+#include <cmath>
+
+#include "staracc/analysis/spline.hpp"
+#include "staracc/attitude/rotation.hpp"
+
+namespace staracc::analysis {
+namespace {
+
+using attitude::Quaternion;
+
+// Appends the DC-free increments of one sequence of (grid) quaternions.
+void append_increments(std::span<const double> t, std::span<const Quaternion> q,
+                       std::vector<Increment>& out) {
+  const std::size_t first = out.size();
+  Axes sum;
+  for (std::size_t k = 0; k + 1 < q.size(); ++k) {
+    const Quaternion dq = attitude::conjugate(q[k + 1]) * q[k];  // paper eq. 2
+    const attitude::SensorAngles a = attitude::sensor_angles(dq);
+    Increment inc{t[k], a.x * kArcsecPerRad, a.y * kArcsecPerRad, a.z * kArcsecPerRad};
+    sum.x += inc.x;
+    sum.y += inc.y;
+    sum.z += inc.z;
+    out.push_back(inc);
+  }
+  const std::size_t n = out.size() - first;
+  if (n == 0) return;
+  // Step 5: the DC part is the segment's mean rate times T; removing it leaves noise.
+  const double inv = 1.0 / static_cast<double>(n);
+  for (std::size_t k = first; k < out.size(); ++k) {
+    out[k].x -= sum.x * inv;
+    out[k].y -= sum.y * inv;
+    out[k].z -= sum.z * inv;
+  }
+}
+
+}  // namespace
+
+std::vector<Increment> nea_increments(const PreparedSeries& series, const NeaOptions& options,
+                                      Coverage* coverage) {
+  std::vector<Increment> out;
+  Coverage cov;
+  std::vector<double> grid_t;
+  std::vector<Quaternion> grid_q;
+  for (const Segment& seg : series.segments) {
+    if (seg.size() < options.min_samples) {
+      ++cov.segments_skipped;
+      cov.samples_skipped += seg.size();
+      continue;
+    }
+    ++cov.segments;
+    if (!options.resample) {
+      append_increments(seg.t, seg.q, out);
+      continue;
+    }
+    // Steps 1–2: t_k = t_first + k·T for every t_k ≤ t_last, spline, normalise.
+    const QuaternionSpline spline(seg.t, seg.q);
+    grid_t.clear();
+    grid_q.clear();
+    for (std::size_t k = 0;; ++k) {
+      const double tk = seg.t.front() + static_cast<double>(k) * options.grid_period_s;
+      if (tk > seg.t.back()) break;
+      grid_t.push_back(tk);
+      grid_q.push_back(spline(tk));
+    }
+    append_increments(grid_t, grid_q, out);
+  }
+  cov.samples = out.size();
+  if (coverage != nullptr) *coverage = cov;
+  return out;
+}
+
+NeaResult nea_from_increments(std::span<const Increment> increments, const Coverage& coverage) {
+  NeaResult r;
+  r.coverage = coverage;
+  r.coverage.samples = increments.size();
+  if (increments.size() < 2) {
+    r.outcome.reason = "insufficient data: " + std::to_string(increments.size()) +
+                       " epoch differences (needs 2, from segments of 10 or more samples)";
+    return r;
+  }
+  std::vector<double> v(increments.size());
+  auto three_sigma = [&](double Increment::*axis) {
+    for (std::size_t i = 0; i < increments.size(); ++i) v[i] = increments[i].*axis;
+    return 3.0 * sample_sigma(v);
+  };
+  r.nea = {three_sigma(&Increment::x), three_sigma(&Increment::y), three_sigma(&Increment::z)};
+  // Step 7: a difference of two independent samples has √2 times their σ.
+  r.nea_white = {r.nea.x / std::numbers::sqrt2, r.nea.y / std::numbers::sqrt2,
+                 r.nea.z / std::numbers::sqrt2};
+  r.outcome.ok = true;
+  return r;
+}
+
+NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options) {
+  Coverage coverage;
+  const std::vector<Increment> inc = nea_increments(series, options, &coverage);
+  return nea_from_increments(inc, coverage);
+}
+
+}  // namespace staracc::analysis

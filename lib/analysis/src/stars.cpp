@@ -1,0 +1,142 @@
+#include "staracc/analysis/stars.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace staracc::analysis {
+namespace {
+
+struct BinEdges {
+  int low, high;  // high = 0: open above
+};
+constexpr std::array<BinEdges, 5> kBins{{{3, 5}, {6, 8}, {9, 11}, {12, 14}, {15, 0}}};
+
+int bin_of(int stars) {
+  for (std::size_t b = 0; b < kBins.size(); ++b) {
+    if (stars >= kBins[b].low && (kBins[b].high == 0 || stars <= kBins[b].high)) {
+      return static_cast<int>(b);
+    }
+  }
+  return -1;  // fewer than 3: no attitude solution worth binning
+}
+
+CountStats count_stats(const std::vector<int>& v) {
+  CountStats s;
+  double sum = 0;
+  s.min = std::numeric_limits<int>::max();
+  s.max = std::numeric_limits<int>::min();
+  for (int x : v) {
+    sum += x;
+    s.min = std::min(s.min, x);
+    s.max = std::max(s.max, x);
+  }
+  s.mean = sum / static_cast<double>(v.size());
+  return s;
+}
+
+}  // namespace
+
+StarStatistics star_statistics(std::span<const AuxSample> aux,
+                               std::span<const Increment> increments,
+                               const StarOptions& options) {
+  StarStatistics st;
+  std::vector<std::pair<double, StarCounts>> counts;
+  for (const AuxSample& a : aux) {
+    if (a.stars) counts.emplace_back(a.time, *a.stars);
+  }
+  std::sort(counts.begin(), counts.end(),
+            [](const auto& l, const auto& r) { return l.first < r.first; });
+  st.samples = counts.size();
+  for (std::size_t b = 0; b < kBins.size(); ++b) {
+    StarBin bin;
+    bin.low = kBins[b].low;
+    bin.high = kBins[b].high;
+    st.bins.push_back(bin);
+  }
+  if (counts.empty()) {
+    st.outcome.reason = "insufficient data: no star counts in the interval";
+    st.fit.reason = st.outcome.reason;
+    for (StarBin& bin : st.bins) bin.outcome.reason = st.outcome.reason;
+    return st;
+  }
+
+  std::vector<int> detected, guide, att;
+  double ratio_sum = 0;
+  std::size_t ratio_n = 0, ratio_good = 0;
+  for (const auto& [t, c] : counts) {
+    detected.push_back(c.detected);
+    guide.push_back(c.guide);
+    att.push_back(c.attitude);
+    if (c.guide > 0) {
+      const double ratio = static_cast<double>(c.detected) / c.guide;
+      ratio_sum += ratio;
+      ++ratio_n;
+      if (ratio >= 0.70) ++ratio_good;
+    }
+  }
+  st.detected = count_stats(detected);
+  st.guide = count_stats(guide);
+  st.attitude = count_stats(att);
+  if (ratio_n > 0) {
+    st.detection_ratio_mean = ratio_sum / static_cast<double>(ratio_n);
+    st.share_ratio_at_least_070 = static_cast<double>(ratio_good) / static_cast<double>(ratio_n);
+  }
+  st.outcome.ok = true;
+
+  // Each epoch difference takes the attitude-star count of the aux sample nearest t_k.
+  std::array<std::vector<Increment>, kBins.size()> binned;
+  std::array<double, kBins.size()> star_sum{};
+  for (const Increment& inc : increments) {
+    auto it = std::lower_bound(counts.begin(), counts.end(), inc.time,
+                               [](const auto& e, double v) { return e.first < v; });
+    const std::pair<double, StarCounts>* best = nullptr;
+    if (it != counts.end()) best = &*it;
+    if (it != counts.begin()) {
+      const auto* prev = &*(it - 1);
+      if (best == nullptr || inc.time - prev->first < best->first - inc.time) best = prev;
+    }
+    if (best == nullptr || std::abs(best->first - inc.time) > options.match_s) continue;
+    const int b = bin_of(best->second.attitude);
+    if (b < 0) continue;
+    binned[static_cast<std::size_t>(b)].push_back(inc);
+    star_sum[static_cast<std::size_t>(b)] += best->second.attitude;
+  }
+
+  // nea(N) = k/√N, weighted least squares over the bins by their sample counts:
+  // k = Σ w·y/√N / Σ w/N.
+  Axes num;
+  double den = 0;
+  std::size_t bins_fitted = 0;
+  for (std::size_t b = 0; b < kBins.size(); ++b) {
+    StarBin& bin = st.bins[b];
+    bin.samples = binned[b].size();
+    if (bin.samples < options.min_bin_samples) {
+      bin.outcome.reason = "insufficient data: " + std::to_string(bin.samples) +
+                           " epoch differences (needs " +
+                           std::to_string(options.min_bin_samples) + ")";
+      continue;
+    }
+    bin.mean_stars = star_sum[b] / static_cast<double>(bin.samples);
+    // The increments were made DC-free per segment before binning (METHODS §2 step 5).
+    const NeaResult nea = nea_from_increments(binned[b], Coverage{});
+    bin.nea = nea.nea;
+    bin.outcome.ok = true;
+    const double w = static_cast<double>(bin.samples);
+    const double inv_sqrt_n = 1.0 / std::sqrt(bin.mean_stars);
+    num.x += w * bin.nea.x * inv_sqrt_n;
+    num.y += w * bin.nea.y * inv_sqrt_n;
+    num.z += w * bin.nea.z * inv_sqrt_n;
+    den += w / bin.mean_stars;
+    ++bins_fitted;
+  }
+  if (bins_fitted == 0) {
+    st.fit.reason = "insufficient data: no star-count bin has enough epoch differences";
+  } else {
+    st.k = {num.x / den, num.y / den, num.z / den};
+    st.fit.ok = true;
+  }
+  return st;
+}
+
+}  // namespace staracc::analysis

@@ -1,0 +1,3 @@
+staracc_module(attitude
+  SOURCES src/quaternion.cpp src/rotation.cpp
+  PUBLIC_DEPS staracc::core Eigen3::Eigen)

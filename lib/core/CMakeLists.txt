@@ -1,0 +1,1 @@
+staracc_module(core SOURCES src/time.cpp)

@@ -1,0 +1,50 @@
+#pragma once
+// Result<T>: a value, or an error message that says what went wrong, where, and what
+// to do. For failures a caller can handle (bad files, bad options, bad input); a
+// broken invariant uses STARACC_ENSURE instead.
+
+#include <string>
+#include <utility>
+#include <variant>
+
+#include "staracc/core/ensure.hpp"
+
+namespace staracc {
+
+struct Error {
+  std::string message;
+};
+
+template <class T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : state_(std::move(value)) {}         // NOLINT: implicit by design
+  Result(Error error) : state_(std::move(error)) {}     // NOLINT: implicit by design
+
+  bool ok() const { return std::holds_alternative<T>(state_); }
+  explicit operator bool() const { return ok(); }
+
+  const T& value() const& {
+    STARACC_ENSURE(ok(), "value() of a failed Result");
+    return std::get<T>(state_);
+  }
+  T& value() & {
+    STARACC_ENSURE(ok(), "value() of a failed Result");
+    return std::get<T>(state_);
+  }
+  T&& value() && {
+    STARACC_ENSURE(ok(), "value() of a failed Result");
+    return std::get<T>(std::move(state_));
+  }
+  const std::string& error() const {
+    STARACC_ENSURE(!ok(), "error() of a successful Result");
+    return std::get<Error>(state_).message;
+  }
+
+ private:
+  std::variant<T, Error> state_;
+};
+
+inline Error make_error(std::string message) { return Error{std::move(message)}; }
+
+}  // namespace staracc
