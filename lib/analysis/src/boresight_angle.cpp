@@ -1,6 +1,7 @@
 #include "staracc/analysis/boresight_angle.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
@@ -155,6 +156,16 @@ double covered_arc_deg(std::vector<double> u_deg) {
 
 }  // namespace
 
+double misalignment_arcsec(double omega_deg_s, double dt_s) {
+  return omega_deg_s * kArcsecPerDeg * dt_s;
+}
+
+PaperCorrection paper_correction(double angle_3sigma_arcsec, double e_rms_arcsec) {
+  // Linear subtraction of an rms from a 3σ, as the paper does; kept to compare only.
+  const double combined = angle_3sigma_arcsec - e_rms_arcsec;
+  return {combined, combined / std::numbers::sqrt2};
+}
+
 std::optional<double> boresight_sky_rate(const PreparedSeries& series) {
   double angle = 0, duration = 0;
   for (const Segment& seg : series.segments) {
@@ -224,12 +235,9 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
   r.dt_rms_s = rms(dt);
   r.dt_max_s = 0;
   for (double v : dt) r.dt_max_s = std::max(r.dt_max_s, std::abs(v));
-  r.e_rms = r.omega_deg_s * kArcsecPerDeg * r.dt_rms_s;
-  r.e_max = r.omega_deg_s * kArcsecPerDeg * r.dt_max_s;
-
-  // Step 5: the paper's linear subtraction of an rms from a 3σ, kept to compare.
-  r.paper.combined = r.angle_3sigma - r.e_rms;
-  r.paper.per_unit = r.paper.combined / std::numbers::sqrt2;
+  r.e_rms = misalignment_arcsec(r.omega_deg_s, r.dt_rms_s);
+  r.e_max = misalignment_arcsec(r.omega_deg_s, r.dt_max_s);
+  r.paper = paper_correction(r.angle_3sigma, r.e_rms);  // step 5
 
   // Step 6: unit B brought to t_A, so the misalignment is removed, not subtracted.
   {

@@ -65,6 +65,13 @@ struct AngleResult {
   TemperatureCorrelation temperature_a, temperature_b;
 };
 
+// The attitude error of an exposure misalignment dt at sky rate ω: ω·dt in arcseconds
+// (METHODS §4 step 4).
+double misalignment_arcsec(double omega_deg_s, double dt_s);
+
+// The paper's correction of a 3σ by the rms misalignment e_rms (METHODS §4 step 5).
+PaperCorrection paper_correction(double angle_3sigma_arcsec, double e_rms_arcsec);
+
 // The boresight sky rate of one prepared series, rad/s: the angles between consecutive
 // boresights within segments over the segments' durations (METHODS §4 step 4).
 std::optional<double> boresight_sky_rate(const PreparedSeries& series);

@@ -1,0 +1,196 @@
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "staracc/attitude/rotation.hpp"
+#include "staracc/sim/scenario.hpp"
+
+namespace staracc::sim {
+namespace {
+
+using analysis::kArcsecPerRad;
+using attitude::Quaternion;
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
+Eigen::Vector3d arcsec_vector(double x, double y, double z) {
+  return Eigen::Vector3d(x, y, z) / kArcsecPerRad;
+}
+
+// The body attitude at t seconds from the start: a constant rate and a slow wobble.
+Quaternion body_attitude(const Scenario& sc, double t) {
+  const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
+  Quaternion q = sc.body_at_start * attitude::from_rotation_vector(rate * t);
+  if (sc.wobble_arcsec > 0) {
+    const double p = kTwoPi * t / sc.wobble_period_s;
+    const Eigen::Vector3d w = arcsec_vector(sc.wobble_arcsec * std::sin(p),
+                                            sc.wobble_arcsec * std::sin(0.7 * p + 1.0),
+                                            sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
+    q = q * attitude::from_rotation_vector(w);
+  }
+  return q;
+}
+
+// Latest exposure mid-time at or before the read at time t (ICD §4.1).
+double exposure_time(const TrackerSpec& u, double t) {
+  if (u.exposure_period_s <= 0) return t;
+  const double since = std::fmod(t - u.exposure_phase_s, u.exposure_period_s);
+  return t - (since < 0 ? since + u.exposure_period_s : since);
+}
+
+bool in_invalid_span(const TrackerSpec& u, double t) {
+  for (const Span& s : u.invalid) {
+    if (t >= s.from_s && t < s.to_s) return true;
+  }
+  return false;
+}
+
+struct Measurement {
+  double time_s = 0;  // from the start
+  Quaternion q;
+  Eigen::Vector3d noise;  // rad, sensor axes
+  bool valid = true;
+  int stars = 0;
+};
+
+// The systematic (non-white) sensor error of unit u at time t: field-of-view-period
+// sines, and on the thermal axis an orbit-period sine in the argument of latitude.
+Eigen::Vector3d systematic_error(const Scenario& sc, const TrackerSpec& u, double t) {
+  const double p = kTwoPi * t / u.fov_error_period_s;
+  Eigen::Vector3d e = arcsec_vector(u.fov_error_arcsec.x * std::sin(p),
+                                    u.fov_error_arcsec.y * std::sin(p + 0.9),
+                                    u.fov_error_arcsec.z * std::sin(p + 1.7));
+  if (u.thermal_error_arcsec != 0) {
+    const double arg_lat = kTwoPi * (t + sc.node_offset_s) / sc.orbit_period_s;
+    const Eigen::Vector3d axis(u.thermal_axis[0], u.thermal_axis[1], u.thermal_axis[2]);
+    e += axis * (u.thermal_error_arcsec * std::sin(arg_lat) / kArcsecPerRad);
+  }
+  return e;
+}
+
+Quaternion sensor_attitude(const Scenario& sc, const TrackerSpec& u, double t,
+                           const Eigen::Vector3d& noise) {
+  return body_attitude(sc, t) * u.mount *
+         attitude::from_rotation_vector(systematic_error(sc, u, t) + noise);
+}
+
+double boresight_angle_deg(const Quaternion& a, const Quaternion& b) {
+  const Eigen::Vector3d va = attitude::boresight(a), vb = attitude::boresight(b);
+  return std::atan2(va.cross(vb).norm(), va.dot(vb)) * 180.0 / std::numbers::pi;
+}
+
+double sigma3(const std::vector<double>& v) {
+  return v.size() < 2 ? 0.0 : 3.0 * analysis::sample_sigma(v);
+}
+
+}  // namespace
+
+SimulatedData simulate(const Scenario& sc) {
+  SimulatedData out;
+  std::mt19937_64 rng(sc.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_int_distribution<int> coin(0, 2);
+
+  const auto reads = static_cast<std::size_t>(std::floor(sc.duration_s / sc.read_period_s)) + 1;
+  const std::size_t n_units = sc.trackers.size();
+  std::vector<std::vector<Measurement>> meas(n_units);
+  std::vector<std::vector<double>> drawn_x(n_units), drawn_y(n_units), drawn_z(n_units);
+
+  for (std::size_t u = 0; u < n_units; ++u) {
+    const TrackerSpec& spec = sc.trackers[u];
+    analysis::UnitInput unit;
+    unit.name = spec.name;
+    const double star_phase = 0.37 * static_cast<double>(u + 1);
+    for (std::size_t k = 0; k < reads; ++k) {
+      const double t_read = static_cast<double>(k) * sc.read_period_s;
+      const double t_exp = exposure_time(spec, t_read);
+      // Attitude stars: a slow 15 min swing plus a star more or less at random.
+      const double swing = spec.star_swing * std::sin(kTwoPi * t_read / 900.0 + star_phase);
+      const int stars = std::max(3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) +
+                                        coin(rng) - 1);
+      const double scale = spec.noise_scales_with_stars
+                               ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
+                               : 1.0;
+      const Eigen::Vector3d noise = arcsec_vector(spec.noise_arcsec.x * scale * gauss(rng),
+                                                  spec.noise_arcsec.y * scale * gauss(rng),
+                                                  spec.noise_arcsec.z * scale * gauss(rng));
+      Measurement m{t_exp, sensor_attitude(sc, spec, t_exp, noise), noise,
+                    !in_invalid_span(spec, t_read), stars};
+      drawn_x[u].push_back(noise.x() * kArcsecPerRad);
+      drawn_y[u].push_back(noise.y() * kArcsecPerRad);
+      drawn_z[u].push_back(noise.z() * kArcsecPerRad);
+
+      analysis::AttitudeSample s;
+      s.time = sc.start_time + m.time_s;
+      s.q = m.q;
+      s.valid = m.valid;
+      s.mode = static_cast<std::uint8_t>(analysis::Mode::kTracking);
+      unit.attitude.push_back(s);
+
+      const double arg_lat = kTwoPi * (t_read + sc.node_offset_s) / sc.orbit_period_s;
+      analysis::AuxSample a;
+      a.time = sc.start_time + t_read;
+      a.stars = analysis::StarCounts{stars + 1 + coin(rng), stars + 3, stars};
+      a.mount_temp_c = spec.mount_temp_mean_c + spec.mount_temp_swing_c * std::sin(arg_lat);
+      a.detector_temp_c = *a.mount_temp_c + 2.0;
+      a.gray_dn = 800.0 + 20.0 * gauss(rng);
+      a.integration_ms = spec.exposure_period_s * 1000.0;
+      unit.aux.push_back(a);
+      meas[u].push_back(m);
+    }
+    UnitTruth truth;
+    truth.name = spec.name;
+    truth.noise_3sigma_arcsec = {sigma3(drawn_x[u]), sigma3(drawn_y[u]), sigma3(drawn_z[u])};
+    truth.noise_sigma_at_reference_arcsec = spec.noise_arcsec;
+    truth.fov_error_amplitude_arcsec = spec.fov_error_arcsec;
+    truth.thermal_error_arcsec = spec.thermal_error_arcsec;
+    truth.exposure_period_s = spec.exposure_period_s;
+    out.truth.units.push_back(truth);
+    out.units.push_back(std::move(unit));
+  }
+
+  if (n_units >= 2) {
+    const TrackerSpec& a = sc.trackers[0];
+    const TrackerSpec& b = sc.trackers[1];
+    std::vector<double> same_moment;
+    for (std::size_t k = 0; k < reads; k += sc.dual_every_reads) {
+      const double t_read = static_cast<double>(k) * sc.read_period_s;
+      const Measurement& ma = meas[0][k];
+      const Measurement& mb = meas[1][k];
+      analysis::DualSample d;
+      d.time = sc.start_time + t_read;
+      const double since_node = t_read + sc.node_offset_s;
+      d.orbit = sc.first_orbit + static_cast<std::uint32_t>(std::floor(since_node / sc.orbit_period_s));
+      d.arg_lat_deg = 360.0 * std::fmod(since_node / sc.orbit_period_s, 1.0);
+      d.time_a = sc.start_time + ma.time_s;
+      d.q_a = ma.q;
+      d.valid_a = ma.valid;
+      d.time_b = sc.start_time + mb.time_s;
+      d.q_b = mb.q;
+      d.valid_b = mb.valid;
+      out.dual.push_back(d);
+      if (ma.valid && mb.valid) {
+        // Unit B with its own errors but exposed at unit A's moment.
+        const Quaternion b_at_a = sensor_attitude(sc, b, ma.time_s, mb.noise);
+        same_moment.push_back(boresight_angle_deg(ma.q, b_at_a) * analysis::kArcsecPerDeg);
+      }
+    }
+    out.truth.angle_error_3sigma_arcsec = sigma3(same_moment);
+    out.truth.inter_boresight_deg =
+        boresight_angle_deg(body_attitude(sc, 0) * a.mount, body_attitude(sc, 0) * b.mount);
+  }
+  // Each boresight sweeps the sky at |ω × b| for its direction b in body axes.
+  const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
+  double rate_sum = 0;
+  for (const TrackerSpec& u : sc.trackers) {
+    rate_sum += rate.cross(attitude::boresight(u.mount)).norm();
+  }
+  if (!sc.trackers.empty()) {
+    out.truth.sky_rate_deg_s =
+        rate_sum / static_cast<double>(sc.trackers.size()) * 180.0 / std::numbers::pi;
+  }
+  return out;
+}
+
+}  // namespace staracc::sim
