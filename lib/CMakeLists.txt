@@ -5,6 +5,6 @@
 add_subdirectory(core)
 add_subdirectory(attitude)
 add_subdirectory(analysis)
-#add_subdirectory(report)
-#add_subdirectory(csv)
+add_subdirectory(report)
+add_subdirectory(csv)
 add_subdirectory(sim)

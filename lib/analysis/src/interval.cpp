@@ -41,6 +41,8 @@ std::pair<double, double> data_extent(const IntervalInput& in) {
 IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options) {
   IntervalResult result;
   result.options = options;
+  result.unit_a = input.unit_a;
+  result.unit_b = input.unit_b;
   const auto [lo, hi] = data_extent(input);
   result.from = input.from.value_or(lo);
   result.to = input.to.value_or(hi);

@@ -53,6 +53,7 @@ struct UnitResult {
 struct IntervalResult {
   double from = 0, to = 0;
   std::vector<UnitResult> units;
+  std::string unit_a, unit_b;  // the pair the angle is of
   AngleResult angle;
   MethodOptions options;  // the parameters the figures were made with
 };

@@ -1,0 +1,1 @@
+staracc_module(csv SOURCES src/reader.cpp src/writer.cpp PUBLIC_DEPS staracc::analysis)

@@ -1,0 +1,186 @@
+#include "staracc/report/json.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "staracc/core/time.hpp"
+
+namespace staracc::report {
+namespace {
+
+using nlohmann::json;
+using namespace staracc::analysis;
+
+// Figures of a method: the value when the method succeeded, else null and a reason.
+json figure(const Outcome& o, double value) { return o.ok ? json(value) : json(nullptr); }
+
+json axes(const Outcome& o, const Axes& a) {
+  return {{"x", figure(o, a.x)}, {"y", figure(o, a.y)}, {"z", figure(o, a.z)}};
+}
+
+// An inner figure exists only when its outer method succeeded; the first failure
+// is the reason.
+Outcome both(const Outcome& outer, const Outcome& inner) {
+  if (!outer.ok) return outer;
+  return inner;
+}
+
+void add_reason(json& j, const Outcome& o) {
+  if (!o.ok) j["reason"] = o.reason;
+}
+
+json coverage(const Coverage& c) {
+  return {{"segments", c.segments},
+          {"segments_skipped", c.segments_skipped},
+          {"samples_skipped", c.samples_skipped}};
+}
+
+json counts(const CountStats& c) { return {{"mean", c.mean}, {"min", c.min}, {"max", c.max}}; }
+
+json stars_json(const StarStatistics& s) {
+  json j = {{"samples", s.samples}};
+  if (!s.outcome.ok) {
+    j["reason"] = s.outcome.reason;
+    return j;
+  }
+  j["detected"] = counts(s.detected);
+  j["guide"] = counts(s.guide);
+  j["attitude"] = counts(s.attitude);
+  j["detection_ratio_mean"] = s.detection_ratio_mean;
+  j["share_ratio_at_least_0_70"] = s.share_ratio_at_least_070;
+  json bins = json::array();
+  for (const StarBin& b : s.bins) {
+    json bj = {{"stars", b.high == 0 ? std::to_string(b.low) + "+"
+                                     : std::to_string(b.low) + "-" + std::to_string(b.high)},
+               {"samples", b.samples},
+               {"mean_stars", figure(b.outcome, b.mean_stars)},
+               {"nea", axes(b.outcome, b.nea)}};
+    add_reason(bj, b.outcome);
+    bins.push_back(std::move(bj));
+  }
+  j["nea_by_attitude_stars"] = std::move(bins);
+  json fit = {{"model", "nea = k / sqrt(attitude stars)"}, {"k", axes(s.fit, s.k)}};
+  add_reason(fit, s.fit);
+  j["fit"] = std::move(fit);
+  return j;
+}
+
+json unit_json(const UnitResult& u) {
+  json j;
+  j["samples"] = u.samples;
+  j["used"] = u.preparation.used;
+  j["segments"] = u.segments;
+  j["excluded"] = {{"invalid_flag", u.preparation.invalid_flag},
+                   {"not_tracking", u.preparation.not_tracking},
+                   {"bad_quaternion", u.preparation.bad_quaternion},
+                   {"duplicate_time", u.preparation.duplicate_time}};
+
+  json nea = axes(u.nea.outcome, u.nea.nea);
+  nea["samples"] = u.nea.coverage.samples;
+  nea.update(coverage(u.nea.coverage));
+  add_reason(nea, u.nea.outcome);
+  j["nea"] = std::move(nea);
+  j["nea_white"] = axes(u.nea.outcome, u.nea.nea_white);
+
+  json total = axes(u.total.outcome, u.total.total);
+  total["samples"] = u.total.coverage.samples;
+  total["window"] = u.total.window;
+  total["degree"] = u.total.degree;
+  total.update(coverage(u.total.coverage));
+  add_reason(total, u.total.outcome);
+  j["total"] = std::move(total);
+
+  json lsfe = axes(u.lsfe_outcome, u.lsfe);
+  add_reason(lsfe, u.lsfe_outcome);
+  j["lsfe"] = std::move(lsfe);
+
+  j["sky_rate_deg_s"] = u.sky_rate_deg_s ? json(*u.sky_rate_deg_s) : json(nullptr);
+  j["stars"] = stars_json(u.stars);
+  return j;
+}
+
+json temperature_json(const TemperatureCorrelation& t) {
+  json j = {{"r", figure(t.outcome, t.r)}, {"samples", t.samples}};
+  add_reason(j, t.outcome);
+  return j;
+}
+
+json angle_json(const AngleResult& a, const IntervalResult& r) {
+  const Outcome& o = a.outcome;
+  json j = {{"samples", a.samples},
+            {"input", a.input},
+            {"excluded", {{"invalid_flag", a.invalid}, {"bad_quaternion", a.bad_quaternion}}},
+            {"mean_deg", figure(o, a.mean_deg)},
+            {"bias_arcsec", figure(o, a.bias_arcsec)},
+            {"angle_3sigma", figure(o, a.angle_3sigma)},
+            {"omega_deg_s", figure(o, a.omega_deg_s)},
+            {"omega_source", o.ok ? json(a.omega_source) : json(nullptr)},
+            {"dt_rms_s", figure(o, a.dt_rms_s)},
+            {"dt_max_s", figure(o, a.dt_max_s)},
+            {"e_rms", figure(o, a.e_rms)},
+            {"e_max", figure(o, a.e_max)},
+            {"paper", {{"combined", figure(o, a.paper.combined)},
+                       {"per_unit", figure(o, a.paper.per_unit)}}}};
+  add_reason(j, o);
+
+  const AlignedAngle& al = a.aligned;
+  const Outcome aligned_ok = both(o, al.outcome);
+  json aligned = {{"samples", al.samples},
+                  {"left_out", al.left_out},
+                  {"method", o.ok ? json(al.method) : json(nullptr)},
+                  {"angle_3sigma", figure(aligned_ok, al.angle_3sigma)},
+                  {"per_unit", figure(aligned_ok, al.per_unit)},
+                  {"mean_deg", figure(aligned_ok, al.mean_deg)},
+                  {"bias_arcsec", figure(aligned_ok, al.bias_arcsec)}};
+  add_reason(aligned, aligned_ok);
+  j["aligned"] = std::move(aligned);
+
+  const Outcome fit_ok = both(o, a.orbit_fit);
+  j["orbit_amplitude_arcsec"] = figure(fit_ok, a.orbit_amplitude_arcsec);
+  if (!fit_ok.ok) j["orbit_amplitude_reason"] = fit_ok.reason;
+
+  TemperatureCorrelation ca = a.temperature_a, cb = a.temperature_b;
+  ca.outcome = both(o, ca.outcome);
+  cb.outcome = both(o, cb.outcome);
+  j["temperature_correlation"] = {{r.unit_a, temperature_json(ca)}, {r.unit_b, temperature_json(cb)}};
+  return j;
+}
+
+json parameters_json(const MethodOptions& m) {
+  return {{"series", {{"nominal_period_s", m.series.nominal_period_s},
+                      {"gap_factor", m.series.gap_factor},
+                      {"norm_tolerance", m.series.norm_tolerance}}},
+          {"nea", {{"method", "epoch differences"},
+                   {"grid_period_s", m.nea.grid_period_s},
+                   {"min_segment_samples", m.nea.min_samples},
+                   {"resample", m.nea.resample ? "natural cubic spline" : "none"}}},
+          {"total", {{"method", "sliding polynomial window"},
+                     {"window", m.total.window},
+                     {"degree", m.total.degree},
+                     {"fit", "least squares in a Legendre basis of normalised time"}}},
+          {"angle", {{"nominal_deg", m.angle.nominal_angle_deg},
+                     {"default_sky_rate_deg_s", m.angle.default_sky_rate_deg_s},
+                     {"aligned_min_segment", m.angle.aligned_min_segment}}},
+          {"sigma", "3 x sample standard deviation (N - 1)"},
+          {"units", "arcsec unless the key says otherwise"}};
+}
+
+}  // namespace
+
+json interval_json(const IntervalResult& result, const std::vector<std::string>& units) {
+  json j;
+  j["interval"] = {{"from", format_iso8601(result.from)}, {"to", format_iso8601(result.to)}};
+  json unit_map = json::object();
+  for (const UnitResult& u : result.units) {
+    if (!units.empty() && std::find(units.begin(), units.end(), u.name) == units.end()) continue;
+    unit_map[u.name] = unit_json(u);
+  }
+  j["units"] = std::move(unit_map);
+  j["angle"] = angle_json(result.angle, result);
+  j["parameters"] = parameters_json(result.options);
+  return j;
+}
+
+json interval_json(const IntervalResult& result) { return interval_json(result, {}); }
+
+}  // namespace staracc::report

@@ -1,0 +1,125 @@
+#include "staracc/report/table.hpp"
+
+#include <algorithm>
+#include <cstdarg>
+#include <cstdio>
+
+#include "staracc/core/time.hpp"
+
+namespace staracc::report {
+namespace {
+
+using namespace staracc::analysis;
+
+// printf into a std::string: the table is fixed-width text, which printf does best.
+void line(std::string& out, const char* format, ...) __attribute__((format(printf, 2, 3)));
+void line(std::string& out, const char* format, ...) {
+  char buffer[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  out += buffer;
+  out += '\n';
+}
+
+void axes_row(std::string& out, const char* label, const Outcome& o, const Axes& a,
+              std::size_t samples) {
+  if (o.ok) {
+    line(out, "  %-18s %9.2f %9.2f %9.2f %9zu", label, a.x, a.y, a.z, samples);
+  } else {
+    line(out, "  %-18s %29s %9zu  %s", label, "-", samples, o.reason.c_str());
+  }
+}
+
+void unit_block(std::string& out, const UnitResult& u) {
+  line(out, "Unit %s: %zu samples, %zu used in %zu segment%s", u.name.c_str(), u.samples,
+       u.preparation.used, u.segments, u.segments == 1 ? "" : "s");
+  const PreparationCounts& p = u.preparation;
+  if (p.used != p.input) {
+    line(out, "  left out: %zu invalid, %zu not tracking, %zu bad quaternion, %zu duplicate time",
+         p.invalid_flag, p.not_tracking, p.bad_quaternion, p.duplicate_time);
+  }
+  line(out, "  %-18s %9s %9s %9s %9s", "3 sigma, arcsec", "x", "y", "z (roll)", "samples");
+  axes_row(out, "NEA", u.nea.outcome, u.nea.nea, u.nea.coverage.samples);
+  axes_row(out, "NEA white", u.nea.outcome, u.nea.nea_white, u.nea.coverage.samples);
+  axes_row(out, "total (W=80, d=7)", u.total.outcome, u.total.total, u.total.coverage.samples);
+  axes_row(out, "LSFE", u.lsfe_outcome, u.lsfe, u.total.coverage.samples);
+  if (u.sky_rate_deg_s) line(out, "  boresight sky rate %.4f deg/s", *u.sky_rate_deg_s);
+  const StarStatistics& s = u.stars;
+  if (s.outcome.ok) {
+    line(out, "  attitude stars mean %.1f (%d to %d); detection ratio %.2f, at least 0.70 in %.0f %%",
+         s.attitude.mean, s.attitude.min, s.attitude.max, s.detection_ratio_mean,
+         100.0 * s.share_ratio_at_least_070);
+    for (const StarBin& b : s.bins) {
+      if (!b.outcome.ok) continue;
+      const std::string name = b.high == 0 ? std::to_string(b.low) + "+"
+                                           : std::to_string(b.low) + "-" + std::to_string(b.high);
+      line(out, "  NEA at %-5s stars %9.2f %9.2f %9.2f %9zu", name.c_str(), b.nea.x, b.nea.y,
+           b.nea.z, b.samples);
+    }
+    if (s.fit.ok) {
+      line(out, "  NEA = k/sqrt(N), k %9.2f %9.2f %9.2f", s.k.x, s.k.y, s.k.z);
+    }
+  } else {
+    line(out, "  stars: %s", s.outcome.reason.c_str());
+  }
+}
+
+void angle_block(std::string& out, const IntervalResult& r) {
+  const AngleResult& a = r.angle;
+  line(out, "Inter-boresight angle %s-%s: %zu of %zu dual samples", r.unit_a.c_str(),
+       r.unit_b.c_str(), a.samples, a.input);
+  if (!a.outcome.ok) {
+    line(out, "  %s", a.outcome.reason.c_str());
+    return;
+  }
+  line(out, "  raw       mean %.5f deg, bias %+.2f\", 3 sigma %.2f\"", a.mean_deg, a.bias_arcsec,
+       a.angle_3sigma);
+  line(out, "  exposure misalignment: sky rate %.4f deg/s (%s), dt rms %.3f s, max %.3f s",
+       a.omega_deg_s, a.omega_source.c_str(), a.dt_rms_s, a.dt_max_s);
+  line(out, "            e_rms %.2f\", e_max %.2f\"", a.e_rms, a.e_max);
+  line(out, "  paper     combined %.2f\", per unit %.2f\"  (3 sigma minus an rms: comparison only)",
+       a.paper.combined, a.paper.per_unit);
+  if (a.aligned.outcome.ok) {
+    line(out, "  aligned   mean %.5f deg, bias %+.2f\", 3 sigma %.2f\", per unit %.2f\"  (%s, %zu samples)",
+         a.aligned.mean_deg, a.aligned.bias_arcsec, a.aligned.angle_3sigma, a.aligned.per_unit,
+         a.aligned.method.c_str(), a.aligned.samples);
+  } else {
+    line(out, "  aligned   %s", a.aligned.outcome.reason.c_str());
+  }
+  if (a.orbit_fit.ok) {
+    line(out, "  orbit-period amplitude %.2f\"", a.orbit_amplitude_arcsec);
+  } else {
+    line(out, "  orbit-period amplitude: %s", a.orbit_fit.reason.c_str());
+  }
+  auto corr = [&](const std::string& name, const TemperatureCorrelation& t) {
+    if (t.outcome.ok) {
+      line(out, "  correlation with %s mounting temperature %+.2f (%zu samples)", name.c_str(),
+           t.r, t.samples);
+    } else {
+      line(out, "  correlation with %s mounting temperature: %s", name.c_str(),
+           t.outcome.reason.c_str());
+    }
+  };
+  corr(r.unit_a, a.temperature_a);
+  corr(r.unit_b, a.temperature_b);
+}
+
+}  // namespace
+
+std::string interval_table(const IntervalResult& result, const std::vector<std::string>& units) {
+  std::string out;
+  line(out, "StarAcc accuracy analysis, %s to %s (arcsec, 3 sigma; x, y across the boresight, z about it)",
+       format_iso8601(result.from).c_str(), format_iso8601(result.to).c_str());
+  for (const UnitResult& u : result.units) {
+    if (!units.empty() && std::find(units.begin(), units.end(), u.name) == units.end()) continue;
+    out += '\n';
+    unit_block(out, u);
+  }
+  out += '\n';
+  angle_block(out, result);
+  return out;
+}
+
+}  // namespace staracc::report

@@ -1,0 +1,101 @@
+// staracc analyze: the accuracy engine over CSV samples (docs/methods.md).
+
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "options.hpp"
+#include "staracc/analysis/interval.hpp"
+#include "staracc/core/time.hpp"
+#include "staracc/csv/samples_csv.hpp"
+#include "staracc/report/json.hpp"
+#include "staracc/report/table.hpp"
+
+namespace staracc::service {
+
+int analyze_command(std::span<char* const> args) {
+  std::string csv_path, dual_path, from_text, to_text;
+  std::string unit_a = "APS", unit_b = "CCD";
+  std::vector<std::string> units;
+  bool json_out = false;
+  OptionParser p("staracc analyze --csv FILE [--dual FILE] [--unit NAME] [--from T] [--to T] [--json]",
+                 "Runs every accuracy method on the samples of an interval and prints a per-axis\n"
+                 "table (arcsec, 3 sigma), or JSON with --json. Times are unix seconds or ISO 8601\n"
+                 "UTC; the interval runs from --from inclusive to --to exclusive, and is the\n"
+                 "extent of the data where they are not given.");
+  p.value("csv", "FILE", "attitude samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c]", &csv_path);
+  p.value("dual", "FILE", "OBC dual-unit samples: time,orbit,arg_lat_deg,time_a,qa0..qa3,valid_a,time_b,qb0..qb3,valid_b", &dual_path);
+  p.values("unit", "NAME", "report only this unit (repeatable); the angle still uses every unit", &units);
+  p.value("unit-a", "NAME", "the unit whose quaternion is qa in the dual file (default APS)", &unit_a);
+  p.value("unit-b", "NAME", "the unit whose quaternion is qb in the dual file (default CCD)", &unit_b);
+  p.value("from", "T", "start of the interval, inclusive", &from_text);
+  p.value("to", "T", "end of the interval, exclusive", &to_text);
+  p.flag("json", "print the result as JSON (the shape of docs/methods.md)", &json_out);
+  const auto parsed = p.parse(args);
+  if (!parsed) {
+    std::fprintf(stderr, "staracc analyze: %s\n", parsed.error().c_str());
+    return kExitUsage;
+  }
+  if (!parsed.value()) {
+    std::fputs(p.help().c_str(), stdout);
+    return kExitOk;
+  }
+  if (csv_path.empty() && dual_path.empty()) {
+    std::fprintf(stderr, "staracc analyze: give --csv FILE and/or --dual FILE (see --help)\n");
+    return kExitUsage;
+  }
+
+  analysis::IntervalInput input;
+  input.unit_a = unit_a;
+  input.unit_b = unit_b;
+  for (auto [text, slot, name] : {std::tuple{&from_text, &input.from, "--from"},
+                                  std::tuple{&to_text, &input.to, "--to"}}) {
+    if (text->empty()) continue;
+    const auto t = parse_time(*text);
+    if (!t) {
+      std::fprintf(stderr, "staracc analyze: %s: %s\n", name, t.error().c_str());
+      return kExitUsage;
+    }
+    *slot = t.value();
+  }
+  if (input.from && input.to && *input.to <= *input.from) {
+    std::fprintf(stderr, "staracc analyze: --to must be after --from\n");
+    return kExitUsage;
+  }
+  if (!csv_path.empty()) {
+    auto samples = csv::read_samples_file(csv_path);
+    if (!samples) {
+      std::fprintf(stderr, "staracc analyze: %s\n", samples.error().c_str());
+      return kExitFailure;
+    }
+    input.units = std::move(samples).value();
+  }
+  if (!dual_path.empty()) {
+    auto dual = csv::read_dual_file(dual_path);
+    if (!dual) {
+      std::fprintf(stderr, "staracc analyze: %s\n", dual.error().c_str());
+      return kExitFailure;
+    }
+    input.dual = std::move(dual).value();
+  }
+  for (const std::string& u : units) {
+    const bool known = std::any_of(input.units.begin(), input.units.end(),
+                                   [&](const analysis::UnitInput& x) { return x.name == u; });
+    if (!known) {
+      std::fprintf(stderr, "staracc analyze: --unit %s: no such unit in %s\n", u.c_str(),
+                   csv_path.c_str());
+      return kExitFailure;
+    }
+  }
+
+  const analysis::IntervalResult result = analysis::analyze_interval(input);
+  if (json_out) {
+    std::cout << report::interval_json(result, units).dump(2) << '\n';
+  } else {
+    std::cout << report::interval_table(result, units);
+  }
+  return kExitOk;
+}
+
+}  // namespace staracc::service

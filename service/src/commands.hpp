@@ -1,0 +1,16 @@
+#pragma once
+// The subcommands of `staracc`. Each takes the arguments after its name and returns
+// the process exit code: 0 success, 1 a failure (bad file, bad data), 2 bad usage.
+
+#include <span>
+
+namespace staracc::service {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+int analyze_command(std::span<char* const> args);
+int simulate_command(std::span<char* const> args);
+
+}  // namespace staracc::service

@@ -1,0 +1,48 @@
+// staracc: in-flight star tracker accuracy, orbit by orbit. One executable with a
+// subcommand per job; `staracc <command> --help` explains each.
+
+#include <cstdio>
+#include <cstring>
+#include <span>
+#include <string_view>
+
+#include "commands.hpp"
+
+namespace {
+
+constexpr const char* kHelp =
+    "usage: staracc <command> [options]\n"
+    "\n"
+    "StarAcc measures how accurate a satellite's star trackers are in flight, with the\n"
+    "three methods of the PuJiang-1 paper: noise equivalent angle by epoch differences,\n"
+    "total error by a sliding polynomial window, and the inter-boresight angle.\n"
+    "\n"
+    "commands:\n"
+    "  analyze    accuracy analysis of samples from CSV files (ground tests, analysts)\n"
+    "  simulate   write a simulated PuJiang-1 data set with its truth, for demos and tests\n"
+    "\n"
+    "Run 'staracc <command> --help' for a command's options.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace staracc::service;
+  if (argc < 2) {
+    std::fputs(kHelp, stderr);
+    return kExitUsage;
+  }
+  const std::string_view command = argv[1];
+  const std::span<char* const> rest(argv + 2, static_cast<std::size_t>(argc - 2));
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  if (command == "--version") {
+    std::puts("staracc 0.1.0");
+    return kExitOk;
+  }
+  if (command == "analyze") return analyze_command(rest);
+  if (command == "simulate") return simulate_command(rest);
+  std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
+  return kExitUsage;
+}

@@ -1,0 +1,43 @@
+#pragma once
+// A small command-line option parser: long options only (--name VALUE, --name=VALUE,
+// --flag), a generated --help, and errors that name the option. The commands are few
+// and their options simple, so this is kept in-house rather than pulling in a library.
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "staracc/core/result.hpp"
+
+namespace staracc::service {
+
+class OptionParser {
+ public:
+  OptionParser(std::string usage, std::string summary);
+
+  void flag(std::string name, std::string help, bool* out);
+  void value(std::string name, std::string metavar, std::string help, std::string* out);
+  void values(std::string name, std::string metavar, std::string help, std::vector<std::string>* out);
+  // Arguments that are not options, e.g. FILE...; without this, any is an error.
+  void positionals(std::string metavar, std::string help, std::vector<std::string>* out);
+
+  // Parses; false when --help was asked (the help is then in help()).
+  Result<bool> parse(std::span<char* const> args);
+  std::string help() const;
+
+ private:
+  struct Option {
+    std::string name, metavar, help;
+    bool* flag = nullptr;
+    std::string* value = nullptr;
+    std::vector<std::string>* values = nullptr;
+  };
+  const Option* find(const std::string& name) const;
+
+  std::string usage_, summary_;
+  std::vector<Option> options_;
+  std::string positional_metavar_, positional_help_;
+  std::vector<std::string>* positionals_ = nullptr;
+};
+
+}  // namespace staracc::service
