@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
+
+#include "staracc/attitude/rotation.hpp"
 
 #include "synthetic.hpp"
 
@@ -72,6 +76,68 @@ TEST(Lsfe, IsTheQuadratureRemainderAndNeverNegative) {
   EXPECT_DOUBLE_EQ(l.x, 4.0);
   EXPECT_DOUBLE_EQ(l.y, 0.0);
   EXPECT_DOUBLE_EQ(l.z, 8.0);
+}
+
+}  // namespace
+}  // namespace staracc::analysis
+
+namespace staracc::analysis {
+namespace {
+
+// METHODS §3 taken literally, one Householder QR least-squares solve per sample in
+// the per-window normalised time: the reference the fast sliding fit must match.
+std::vector<AxisSample> reference_residuals(const PreparedSeries& series, std::size_t w,
+                                            std::size_t degree) {
+  std::vector<AxisSample> out;
+  const auto m = static_cast<Eigen::Index>(degree + 1);
+  for (const Segment& seg : series.segments) {
+    const std::size_t n = seg.size();
+    if (n < w) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t s = std::min(i >= w / 2 ? i - w / 2 : 0, n - w);
+      const double t_mid = 0.5 * (seg.t[s] + seg.t[s + w - 1]);
+      const double h = 0.5 * (seg.t[s + w - 1] - seg.t[s]);
+      Eigen::MatrixXd a(static_cast<Eigen::Index>(w), m);
+      Eigen::MatrixXd y(static_cast<Eigen::Index>(w), 4);
+      for (std::size_t k = 0; k < w; ++k) {
+        const double tau = (seg.t[s + k] - t_mid) / h;
+        for (Eigen::Index j = 0; j < m; ++j) a(static_cast<Eigen::Index>(k), j) = std::pow(tau, j);
+        const attitude::Quaternion& q = seg.q[s + k];
+        y.row(static_cast<Eigen::Index>(k)) << q.q0, q.q1, q.q2, q.q3;
+      }
+      const Eigen::MatrixXd c = a.householderQr().solve(y);
+      const double tau_i = (seg.t[i] - t_mid) / h;
+      Eigen::RowVectorXd p(m);
+      for (Eigen::Index j = 0; j < m; ++j) p(j) = std::pow(tau_i, j);
+      const Eigen::RowVector4d f = p * c;
+      const attitude::Quaternion ref = attitude::normalized({f(0), f(1), f(2), f(3)});
+      const attitude::SensorAngles d = attitude::sensor_angles(attitude::conjugate(ref) * seg.q[i]);
+      out.push_back({seg.t[i], d.x * kArcsecPerRad, d.y * kArcsecPerRad, d.z * kArcsecPerRad});
+    }
+  }
+  return out;
+}
+
+TEST(SlidingWindowResiduals, MatchAPerWindowQrFitOfEverySample) {
+  // Jittered exposure times, noise, a field-of-view error and two segments.
+  sim::TrackerSpec t = testing::quiet_tracker("A");
+  t.noise_arcsec = {1.0, 1.0, 7.0};
+  t.fov_error_arcsec = {1, 1, 5};
+  t.exposure_period_s = 0.330;
+  t.invalid = {{1000, 1010}};
+  const PreparedSeries series = testing::prepared(sim::simulate(testing::one_unit(3000, t, 17)));
+  for (std::size_t degree : {3u, 7u}) {
+    const std::vector<AxisSample> fast = sliding_window_residuals(series, {80, degree});
+    const std::vector<AxisSample> ref = reference_residuals(series, 80, degree);
+    ASSERT_EQ(fast.size(), ref.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      ASSERT_EQ(fast[i].time, ref[i].time);
+      worst = std::max({worst, std::abs(fast[i].x - ref[i].x), std::abs(fast[i].y - ref[i].y),
+                        std::abs(fast[i].z - ref[i].z)});
+    }
+    EXPECT_LT(worst, 1e-6) << "degree " << degree << ": worst residual difference " << worst << " arcsec";
+  }
 }
 
 }  // namespace

@@ -109,9 +109,15 @@ std::optional<double> temperature_near(std::span<const AuxSample> aux, double t,
 TemperatureCorrelation correlate(std::span<const double> alpha, std::span<const double> times,
                                  std::span<const AuxSample> aux, double match_s) {
   TemperatureCorrelation c;
-  std::vector<AuxSample> sorted(aux.begin(), aux.end());
-  std::stable_sort(sorted.begin(), sorted.end(),
-                   [](const AuxSample& l, const AuxSample& r) { return l.time < r.time; });
+  // The nearest-sample search needs time order; sort a copy only when it is not so.
+  const auto by_time = [](const AuxSample& l, const AuxSample& r) { return l.time < r.time; };
+  std::vector<AuxSample> copy;
+  std::span<const AuxSample> sorted = aux;
+  if (!std::is_sorted(aux.begin(), aux.end(), by_time)) {
+    copy.assign(aux.begin(), aux.end());
+    std::stable_sort(copy.begin(), copy.end(), by_time);
+    sorted = copy;
+  }
   std::vector<double> a, temp;
   for (std::size_t j = 0; j < alpha.size(); ++j) {
     if (auto tc = temperature_near(sorted, times[j], match_s)) {

@@ -2,20 +2,36 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <span>
 #include <limits>
 #include <numbers>
 
 namespace staracc::analysis {
 namespace {
 
+// The samples of v in [from, to). Per-orbit jobs pass exactly the orbit's samples, so
+// the common case is a view of v itself; only a narrower interval makes a copy.
+template <class T>
+struct Selection {
+  std::vector<T> copy;
+  std::span<const T> view;
+};
+
 template <class T, class TimeOf>
-std::vector<T> in_interval(const std::vector<T>& v, double from, double to, TimeOf time_of) {
-  std::vector<T> out;
-  for (const T& s : v) {
-    const double t = time_of(s);
-    if (t >= from && t < to) out.push_back(s);
+Selection<T> in_interval(const std::vector<T>& v, double from, double to, TimeOf time_of) {
+  Selection<T> s;
+  auto inside = [&](const T& x) {
+    const double t = time_of(x);
+    return t >= from && t < to;
+  };
+  if (std::all_of(v.begin(), v.end(), inside)) {
+    s.view = v;
+    return s;
   }
-  return out;
+  std::copy_if(v.begin(), v.end(), std::back_inserter(s.copy), inside);
+  s.view = s.copy;  // a moved vector keeps its buffer, so the view stays valid
+  return s;
 }
 
 // The extent of all the data, [first, last] made half-open by the next double.
@@ -48,7 +64,7 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
   result.to = input.to.value_or(hi);
 
   std::vector<PreparedSeries> prepared(input.units.size());
-  std::vector<std::vector<AuxSample>> aux(input.units.size());
+  std::vector<Selection<AuxSample>> aux(input.units.size());
   for (std::size_t u = 0; u < input.units.size(); ++u) {
     const UnitInput& unit = input.units[u];
     const auto samples = in_interval(unit.attitude, result.from, result.to,
@@ -57,13 +73,13 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
                          [](const AuxSample& s) { return s.time; });
     UnitResult ur;
     ur.name = unit.name;
-    ur.samples = samples.size();
-    prepared[u] = prepare_series(samples, options.series);
+    ur.samples = samples.view.size();
+    prepared[u] = prepare_series(samples.view, options.series);
     ur.preparation = prepared[u].counts;
     ur.segments = prepared[u].segments.size();
 
     Coverage nea_coverage;
-    const std::vector<Increment> increments =
+    const std::vector<AxisSample> increments =
         nea_increments(prepared[u], options.nea, &nea_coverage);
     ur.nea = nea_from_increments(increments, nea_coverage);
     ur.total = total_error(prepared[u], options.total);
@@ -74,7 +90,7 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
       ur.lsfe_outcome.reason = !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
     }
     if (auto w = boresight_sky_rate(prepared[u])) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
-    ur.stars = star_statistics(aux[u], increments, options.stars);
+    ur.stars = star_statistics(aux[u].view, increments, options.stars);
     result.units.push_back(std::move(ur));
   }
 
@@ -87,14 +103,14 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
   const auto dual = in_interval(input.dual, result.from, result.to,
                                 [](const DualSample& d) { return d.time; });
   AngleInputs ai;
-  ai.dual = dual;
+  ai.dual = dual.view;
   if (auto a = index_of(input.unit_a)) {
     ai.series_a = &prepared[*a];
-    ai.aux_a = aux[*a];
+    ai.aux_a = aux[*a].view;
   }
   if (auto b = index_of(input.unit_b)) {
     ai.series_b = &prepared[*b];
-    ai.aux_b = aux[*b];
+    ai.aux_b = aux[*b].view;
   }
   result.angle = inter_boresight_angle(ai, options.angle);
   return result;

@@ -12,13 +12,13 @@ using attitude::Quaternion;
 
 // Appends the DC-free increments of one sequence of (grid) quaternions.
 void append_increments(std::span<const double> t, std::span<const Quaternion> q,
-                       std::vector<Increment>& out) {
+                       std::vector<AxisSample>& out) {
   const std::size_t first = out.size();
   Axes sum;
   for (std::size_t k = 0; k + 1 < q.size(); ++k) {
     const Quaternion dq = attitude::conjugate(q[k + 1]) * q[k];  // paper eq. 2
     const attitude::SensorAngles a = attitude::sensor_angles(dq);
-    Increment inc{t[k], a.x * kArcsecPerRad, a.y * kArcsecPerRad, a.z * kArcsecPerRad};
+    AxisSample inc{t[k], a.x * kArcsecPerRad, a.y * kArcsecPerRad, a.z * kArcsecPerRad};
     sum.x += inc.x;
     sum.y += inc.y;
     sum.z += inc.z;
@@ -37,9 +37,9 @@ void append_increments(std::span<const double> t, std::span<const Quaternion> q,
 
 }  // namespace
 
-std::vector<Increment> nea_increments(const PreparedSeries& series, const NeaOptions& options,
+std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOptions& options,
                                       Coverage* coverage) {
-  std::vector<Increment> out;
+  std::vector<AxisSample> out;
   Coverage cov;
   std::vector<double> grid_t;
   std::vector<Quaternion> grid_q;
@@ -71,7 +71,7 @@ std::vector<Increment> nea_increments(const PreparedSeries& series, const NeaOpt
   return out;
 }
 
-NeaResult nea_from_increments(std::span<const Increment> increments, const Coverage& coverage) {
+NeaResult nea_from_increments(std::span<const AxisSample> increments, const Coverage& coverage) {
   NeaResult r;
   r.coverage = coverage;
   r.coverage.samples = increments.size();
@@ -80,12 +80,7 @@ NeaResult nea_from_increments(std::span<const Increment> increments, const Cover
                        " epoch differences (needs 2, from segments of 10 or more samples)";
     return r;
   }
-  std::vector<double> v(increments.size());
-  auto three_sigma = [&](double Increment::*axis) {
-    for (std::size_t i = 0; i < increments.size(); ++i) v[i] = increments[i].*axis;
-    return 3.0 * sample_sigma(v);
-  };
-  r.nea = {three_sigma(&Increment::x), three_sigma(&Increment::y), three_sigma(&Increment::z)};
+  r.nea = three_sigma(increments);
   // Step 7: a difference of two independent samples has √2 times their σ.
   r.nea_white = {r.nea.x / std::numbers::sqrt2, r.nea.y / std::numbers::sqrt2,
                  r.nea.z / std::numbers::sqrt2};
@@ -95,7 +90,7 @@ NeaResult nea_from_increments(std::span<const Increment> increments, const Cover
 
 NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options) {
   Coverage coverage;
-  const std::vector<Increment> inc = nea_increments(series, options, &coverage);
+  const std::vector<AxisSample> inc = nea_increments(series, options, &coverage);
   return nea_from_increments(inc, coverage);
 }
 

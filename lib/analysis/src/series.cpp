@@ -34,10 +34,12 @@ PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
       kept.push_back(s);
     }
   }
-  // Stable, so that of two samples with one time the first received is kept.
-  std::stable_sort(kept.begin(), kept.end(), [](const AttitudeSample& a, const AttitudeSample& b) {
-    return a.time < b.time;
-  });
+  // Stable, so that of two samples with one time the first received is kept. Telemetry
+  // mostly arrives in order, and the check is far cheaper than the sort.
+  const auto by_time = [](const AttitudeSample& a, const AttitudeSample& b) { return a.time < b.time; };
+  if (!std::is_sorted(kept.begin(), kept.end(), by_time)) {
+    std::stable_sort(kept.begin(), kept.end(), by_time);
+  }
 
   const double max_step = options.gap_factor * options.nominal_period_s;
   Segment current;

@@ -38,15 +38,17 @@ CountStats count_stats(const std::vector<int>& v) {
 }  // namespace
 
 StarStatistics star_statistics(std::span<const AuxSample> aux,
-                               std::span<const Increment> increments,
+                               std::span<const AxisSample> increments,
                                const StarOptions& options) {
   StarStatistics st;
   std::vector<std::pair<double, StarCounts>> counts;
   for (const AuxSample& a : aux) {
     if (a.stars) counts.emplace_back(a.time, *a.stars);
   }
-  std::sort(counts.begin(), counts.end(),
-            [](const auto& l, const auto& r) { return l.first < r.first; });
+  const auto by_time = [](const auto& l, const auto& r) { return l.first < r.first; };
+  if (!std::is_sorted(counts.begin(), counts.end(), by_time)) {
+    std::stable_sort(counts.begin(), counts.end(), by_time);
+  }
   st.samples = counts.size();
   for (std::size_t b = 0; b < kBins.size(); ++b) {
     StarBin bin;
@@ -85,22 +87,28 @@ StarStatistics star_statistics(std::span<const AuxSample> aux,
   st.outcome.ok = true;
 
   // Each epoch difference takes the attitude-star count of the aux sample nearest t_k.
-  std::array<std::vector<Increment>, kBins.size()> binned;
+  // Increments come in time order within a segment, so the search walks forward from
+  // the last match and only restarts when time goes back (a new segment or unit).
+  std::array<std::vector<AxisSample>, kBins.size()> binned;
   std::array<double, kBins.size()> star_sum{};
-  for (const Increment& inc : increments) {
-    auto it = std::lower_bound(counts.begin(), counts.end(), inc.time,
-                               [](const auto& e, double v) { return e.first < v; });
-    const std::pair<double, StarCounts>* best = nullptr;
-    if (it != counts.end()) best = &*it;
-    if (it != counts.begin()) {
-      const auto* prev = &*(it - 1);
-      if (best == nullptr || inc.time - prev->first < best->first - inc.time) best = prev;
+  std::size_t j = 0;
+  double last_time = -std::numeric_limits<double>::infinity();
+  for (const AxisSample& inc : increments) {
+    if (inc.time < last_time) j = 0;
+    last_time = inc.time;
+    while (j + 1 < counts.size() && counts[j + 1].first <= inc.time) ++j;
+    // counts[j] is the last at or before t_k (or the first of all); counts[j + 1] after.
+    std::size_t best = j;
+    if (j + 1 < counts.size() &&
+        std::abs(counts[j + 1].first - inc.time) < std::abs(counts[j].first - inc.time)) {
+      best = j + 1;
     }
-    if (best == nullptr || std::abs(best->first - inc.time) > options.match_s) continue;
-    const int b = bin_of(best->second.attitude);
+    if (std::abs(counts[best].first - inc.time) > options.match_s) continue;
+    const int stars = counts[best].second.attitude;
+    const int b = bin_of(stars);
     if (b < 0) continue;
     binned[static_cast<std::size_t>(b)].push_back(inc);
-    star_sum[static_cast<std::size_t>(b)] += best->second.attitude;
+    star_sum[static_cast<std::size_t>(b)] += stars;
   }
 
   // nea(N) = k/√N, weighted least squares over the bins by their sample counts:

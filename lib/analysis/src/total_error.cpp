@@ -3,7 +3,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include "staracc/attitude/rotation.hpp"
 #include "staracc/core/ensure.hpp"
@@ -13,135 +15,185 @@ namespace {
 
 using attitude::Quaternion;
 
-// Legendre polynomials P_0..P_d at τ ∈ [−1, 1] by Bonnet's recurrence
-// (k+1)P_{k+1} = (2k+1)τP_k − kP_{k−1}.
-template <class Row>
-void legendre_row(double tau, std::size_t degree, Row&& row) {
-  row(0) = 1.0;
-  if (degree >= 1) row(1) = tau;
-  for (std::size_t k = 1; k < degree; ++k) {
-    const auto kd = static_cast<double>(k);
-    row(static_cast<Eigen::Index>(k + 1)) =
-        ((2 * kd + 1) * tau * row(static_cast<Eigen::Index>(k)) -
-         kd * row(static_cast<Eigen::Index>(k - 1))) /
-        (kd + 1);
-  }
-}
-
 // The sliding-window residuals of one segment, appended per axis in arcseconds.
 //
-// Numerics: the fit is by normal equations in the Legendre basis of the normalised time
-// τ ∈ [−1, 1] (METHODS §3 step 2). On the near-uniform 2 s grid these polynomials are
-// nearly orthogonal, so the 8 × 8 Gram matrix has a condition number of about ten
-// (monomials in raw seconds would give 1e30) and its Cholesky factorisation loses no
-// digit that matters: the residuals are exact to about 1e-12 rad, far below the
-// 2^-30 telemetry quantum. The fitted value at τ_i is h·y with weights h = P G⁻¹ p(τ_i),
-// so one solve per evaluated sample serves all four quaternion components.
-class WindowFitter {
+// What is fitted (METHODS §3): for each sample i, a degree-d least-squares polynomial
+// through the W samples of its window s(i), evaluated at t_i. A polynomial space is the
+// same whatever affine map of time it is written in, so the fit does not depend on
+// the normalisation; the normalisation only decides how well the arithmetic goes.
+//
+// How it is computed: normal equations G c = R in a Legendre basis of normalised time,
+// with G = Σ p(τ)p(τ)ᵀ and R = Σ p(τ) qᵀ over the window. Consecutive windows share
+// W − 1 samples, so G and R slide: add the sample that enters, remove the one that
+// leaves, O(d²) per window instead of O(W·d²). The normalisation τ = (t − t_mid)/h
+// maps the span of a block of kBlock consecutive windows onto [−1, 1] and is renewed,
+// with G and R summed afresh, at each block: every window then lies inside [−1, 1],
+// where the Legendre polynomials over near-uniform samples are far better conditioned
+// than monomials, and the sliding sums see at most kBlock additions and removals
+// before they are rebuilt, so rounding cannot accumulate. The residuals agree with a
+// Householder QR fit of every window in its own normalised time to better than
+// 1e-6 arcsec (total_error_test); measured: 2e-8″ at d = 7 with kBlock = 24, 3e-7″ at
+// kBlock = 48.
+template <int M>
+class SlidingWindowFit {
  public:
-  WindowFitter(std::size_t window, std::size_t degree)
-      : w_(static_cast<Eigen::Index>(window)),
-        m_(static_cast<Eigen::Index>(degree + 1)),
-        degree_(degree),
-        basis_(w_, m_),
-        gram_(m_, m_),
-        p_(m_),
-        weights_(w_) {}
+  using Vec = Eigen::Matrix<double, M, 1>;
+  using Mat = Eigen::Matrix<double, M, M>;
+  using Rhs = Eigen::Matrix<double, M, 4>;
 
-  void fit_segment(const Segment& seg, std::vector<double>& x, std::vector<double>& y,
-                   std::vector<double>& z) {
-    const auto n = static_cast<Eigen::Index>(seg.size());
-    const Eigen::Index half = w_ / 2;
-    // Window s serves sample i when s = min(max(i − W/2, 0), n − W) (step 1): window 0
-    // serves i ≤ W/2, the last window serves i ≥ n − W + W/2, every other window s
-    // serves i = s + W/2 alone.
-    for (Eigen::Index s = 0; s + w_ <= n; ++s) {
-      const Eigen::Index first = s == 0 ? 0 : s + half;
-      const Eigen::Index last = s + w_ == n ? n - 1 : s + half;
-      prepare_window(seg, s);
-      for (Eigen::Index i = first; i <= last; ++i) {
-        const Quaternion ref = fitted(seg, s, i);
-        const Quaternion dq = attitude::conjugate(ref) * seg.q[static_cast<std::size_t>(i)];
-        const attitude::SensorAngles a = attitude::sensor_angles(dq);  // step 4
-        x.push_back(a.x * kArcsecPerRad);
-        y.push_back(a.y * kArcsecPerRad);
-        z.push_back(a.z * kArcsecPerRad);
+  explicit SlidingWindowFit(std::size_t window) : w_(window) {}
+
+  void fit_segment(const Segment& seg, std::vector<AxisSample>& out) {
+    const std::size_t n = seg.size();
+    const std::size_t half = w_ / 2;
+    const std::size_t last_window = n - w_;
+    for (std::size_t block = 0; block <= last_window; block += kBlock) {
+      const std::size_t block_end = std::min(block + kBlock - 1, last_window);
+      normalise_to(seg.t[block], seg.t[block_end + w_ - 1]);
+      gram_.setZero();
+      rhs_.setZero();
+      for (std::size_t k = block; k < block + w_; ++k) accumulate(seg, k, +1.0);
+      for (std::size_t s = block; s <= block_end; ++s) {
+        if (s > block) {
+          accumulate(seg, s - 1, -1.0);
+          accumulate(seg, s + w_ - 1, +1.0);
+        }
+        llt_.compute(gram_);
+        STARACC_ENSURE(llt_.info() == Eigen::Success,
+                       "window Gram matrix not positive definite (times not increasing?)");
+        // Window s serves sample i when s = min(max(i − W/2, 0), n − W) (step 1): the
+        // first window serves i ≤ W/2, the last serves i ≥ n − W + W/2, every other
+        // window serves i = s + W/2 alone.
+        const std::size_t first = s == 0 ? 0 : s + half;
+        const std::size_t last = s == last_window ? n - 1 : s + half;
+        for (std::size_t i = first; i <= last; ++i) out.push_back(residual(seg, i));
       }
     }
   }
 
  private:
-  double tau(const Segment& seg, Eigen::Index i) const {
-    return (seg.t[static_cast<std::size_t>(i)] - t_mid_) / h_;
-  }
+  static constexpr std::size_t kBlock = 32;
+  static constexpr auto kTerms = static_cast<std::size_t>(M);
+  // Bonnet's coefficients (2k+1)/(k+1) and k/(k+1), so the recurrence has no division.
+  static constexpr auto kBonnetA = [] {
+    std::array<double, kTerms> a{};
+    for (std::size_t k = 0; k < kTerms; ++k) a[k] = (2.0 * static_cast<double>(k) + 1) / static_cast<double>(k + 1);
+    return a;
+  }();
+  static constexpr auto kBonnetB = [] {
+    std::array<double, kTerms> b{};
+    for (std::size_t k = 0; k < kTerms; ++k) b[k] = static_cast<double>(k) / static_cast<double>(k + 1);
+    return b;
+  }();
 
-  void prepare_window(const Segment& seg, Eigen::Index s) {
-    // Step 2: τ = (t − t_mid)/h over the window's first and last sample times.
-    const double t0 = seg.t[static_cast<std::size_t>(s)];
-    const double t1 = seg.t[static_cast<std::size_t>(s + w_ - 1)];
+  // τ = (t − t_mid)/h over [t0, t1]: the span of all the windows of a block.
+  void normalise_to(double t0, double t1) {
     t_mid_ = 0.5 * (t0 + t1);
-    h_ = 0.5 * (t1 - t0);
-    for (Eigen::Index k = 0; k < w_; ++k) {
-      legendre_row(tau(seg, s + k), degree_, basis_.row(k));
-    }
-    gram_.setZero();
-    gram_.selfadjointView<Eigen::Lower>().rankUpdate(basis_.transpose());
-    llt_.compute(gram_);
-    STARACC_ENSURE(llt_.info() == Eigen::Success,
-                   "window Gram matrix not positive definite (times not increasing?)");
+    inv_h_ = 2.0 / (t1 - t0);
   }
 
-  Quaternion fitted(const Segment& seg, Eigen::Index s, Eigen::Index i) {
-    legendre_row(tau(seg, i), degree_, p_);
-    weights_.noalias() = basis_ * llt_.solve(p_);
-    Quaternion r{0, 0, 0, 0};
-    for (Eigen::Index k = 0; k < w_; ++k) {
-      const Quaternion& q = seg.q[static_cast<std::size_t>(s + k)];
-      const double h = weights_(k);
-      r.q0 += h * q.q0;
-      r.q1 += h * q.q1;
-      r.q2 += h * q.q2;
-      r.q3 += h * q.q3;
+  // Legendre polynomials P_0..P_{M−1} at τ by Bonnet's recurrence
+  // (k+1)P_{k+1} = (2k+1)τP_k − kP_{k−1}.
+  Vec basis(double t) const {
+    const double tau = (t - t_mid_) * inv_h_;
+    Vec p;
+    p(0) = 1.0;
+    if constexpr (M > 1) p(1) = tau;
+    for (int k = 1; k + 1 < M; ++k) {
+      const auto ku = static_cast<std::size_t>(k);
+      p(k + 1) = kBonnetA[ku] * tau * p(k) - kBonnetB[ku] * p(k - 1);
     }
-    return attitude::normalized(r);  // step 3
+    return p;
   }
 
-  Eigen::Index w_, m_;
-  std::size_t degree_;
-  Eigen::MatrixXd basis_;  // W × (d+1): the window's Legendre rows
-  Eigen::MatrixXd gram_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::VectorXd p_;
-  Eigen::VectorXd weights_;
-  double t_mid_ = 0, h_ = 1;
+  void accumulate(const Segment& seg, std::size_t k, double sign) {
+    // Plain loops: for 8 × 8 these beat Eigen's general rank-update kernels severalfold.
+    const Vec p = basis(seg.t[k]);
+    const attitude::Quaternion& q = seg.q[k];
+    for (int a = 0; a < M; ++a) {
+      const double sp = sign * p(a);
+      for (int b = 0; b <= a; ++b) gram_(a, b) += sp * p(b);  // LLT reads the lower half
+      rhs_(a, 0) += sp * q.q0;
+      rhs_(a, 1) += sp * q.q1;
+      rhs_(a, 2) += sp * q.q2;
+      rhs_(a, 3) += sp * q.q3;
+    }
+  }
+
+  AxisSample residual(const Segment& seg, std::size_t i) const {
+    // q_ref = p(τ_i)ᵀ G⁻¹ R: one solve for the four components (step 3).
+    const Vec w = llt_.solve(basis(seg.t[i]));
+    attitude::Quaternion f{0, 0, 0, 0};
+    for (int a = 0; a < M; ++a) {
+      f.q0 += w(a) * rhs_(a, 0);
+      f.q1 += w(a) * rhs_(a, 1);
+      f.q2 += w(a) * rhs_(a, 2);
+      f.q3 += w(a) * rhs_(a, 3);
+    }
+    const attitude::Quaternion ref = attitude::normalized(f);
+    const attitude::Quaternion dq = attitude::conjugate(ref) * seg.q[i];  // step 4
+    const attitude::SensorAngles a = attitude::sensor_angles(dq);
+    return {seg.t[i], a.x * kArcsecPerRad, a.y * kArcsecPerRad, a.z * kArcsecPerRad};
+  }
+
+  std::size_t w_;
+  Mat gram_;
+  Rhs rhs_;
+  Eigen::LLT<Mat> llt_;
+  double t_mid_ = 0, inv_h_ = 1;
 };
+
+// Fixed-size matrices make the O(d²) window updates fast; the degree picks the size.
+template <int M>
+void fit_all(const PreparedSeries& series, std::size_t window, Coverage& coverage,
+             std::vector<AxisSample>& out) {
+  SlidingWindowFit<M> fitter(window);
+  for (const Segment& seg : series.segments) {
+    if (seg.size() < window) {
+      ++coverage.segments_skipped;
+      coverage.samples_skipped += seg.size();
+      continue;
+    }
+    ++coverage.segments;
+    fitter.fit_segment(seg, out);
+  }
+}
+
+template <int... Ds>
+void fit_by_degree(std::size_t degree, std::integer_sequence<int, Ds...>,
+                   const PreparedSeries& series, std::size_t window, Coverage& coverage,
+                   std::vector<AxisSample>& out) {
+  ((degree == static_cast<std::size_t>(Ds) ? fit_all<Ds + 1>(series, window, coverage, out)
+                                           : void()),
+   ...);
+}
 
 }  // namespace
 
-TotalResult total_error(const PreparedSeries& series, const TotalOptions& options) {
+std::vector<AxisSample> sliding_window_residuals(const PreparedSeries& series,
+                                                 const TotalOptions& options, Coverage* coverage) {
   STARACC_ENSURE(options.window > options.degree, "window must exceed the degree");
+  STARACC_ENSURE(options.degree <= kMaxDegree, "polynomial degree above the supported maximum");
+  Coverage cov;
+  std::vector<AxisSample> out;
+  fit_by_degree(options.degree, std::make_integer_sequence<int, kMaxDegree + 1>{}, series,
+                options.window, cov, out);
+  cov.samples = out.size();
+  if (coverage != nullptr) *coverage = cov;
+  return out;
+}
+
+TotalResult total_error(const PreparedSeries& series, const TotalOptions& options) {
   TotalResult r;
   r.window = options.window;
   r.degree = options.degree;
-  std::vector<double> x, y, z;
-  WindowFitter fitter(options.window, options.degree);
-  for (const Segment& seg : series.segments) {
-    if (seg.size() < options.window) {
-      ++r.coverage.segments_skipped;
-      r.coverage.samples_skipped += seg.size();
-      continue;
-    }
-    ++r.coverage.segments;
-    fitter.fit_segment(seg, x, y, z);
-  }
-  r.coverage.samples = x.size();
-  if (x.size() < 2) {
+  const std::vector<AxisSample> res = sliding_window_residuals(series, options, &r.coverage);
+  if (res.size() < 2) {
     r.outcome.reason = "insufficient data: no segment of " + std::to_string(options.window) +
-                       " samples or more (" + std::to_string(options.window * 2) +
-                       " s at the 2 s rate) without a gap";
+                       " samples or more without a gap";
     return r;
   }
-  r.total = {3.0 * sample_sigma(x), 3.0 * sample_sigma(y), 3.0 * sample_sigma(z)};  // step 5
+  r.total = three_sigma(res);  // step 5
   r.outcome.ok = true;
   return r;
 }

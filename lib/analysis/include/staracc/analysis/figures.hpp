@@ -16,6 +16,12 @@ struct Axes {
   double x = 0, y = 0, z = 0;
 };
 
+// One value per sensor axis at a time: an epoch difference, a residual. Arcseconds.
+struct AxisSample {
+  double time = 0;
+  double x = 0, y = 0, z = 0;
+};
+
 // What a method used and what it left out, so that every figure carries its support.
 struct Coverage {
   std::size_t samples = 0;           // values that entered the statistic
@@ -35,6 +41,9 @@ struct Outcome {
 double sample_sigma(std::span<const double> values);
 
 double mean(std::span<const double> values);
+
+// 3σ of each axis of a pool of values (METHODS §1). Needs N ≥ 2.
+Axes three_sigma(std::span<const AxisSample> values);
 
 // Root mean square, sqrt(Σv²/N). Needs N ≥ 1.
 double rms(std::span<const double> values);

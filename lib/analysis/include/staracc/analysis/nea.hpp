@@ -17,13 +17,6 @@ struct NeaOptions {
   bool resample = true;
 };
 
-// One epoch difference Δq_k = q_{k+1}⁻¹ ⊗ q_k as sensor angles in arcseconds, with its
-// segment mean removed (METHODS §2 steps 3–5). `time` is t_k.
-struct Increment {
-  double time = 0;
-  double x = 0, y = 0, z = 0;
-};
-
 struct NeaResult {
   Outcome outcome;
   Axes nea;        // 3σ of the increments, the paper's figure
@@ -31,13 +24,14 @@ struct NeaResult {
   Coverage coverage;
 };
 
-// The increments of every segment with at least min_samples samples, pooled, and the
+// The epoch differences Δq_k = q_{k+1}⁻¹ ⊗ q_k as sensor angles in arcseconds, each
+// with its segment mean removed (METHODS §2 steps 3–5), `time` = t_k; those of every segment with at least min_samples samples, pooled, and the
 // coverage that says what was used.
-std::vector<Increment> nea_increments(const PreparedSeries& series, const NeaOptions& options,
+std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOptions& options,
                                       Coverage* coverage = nullptr);
 
 // 3σ of a pool of increments per axis; insufficient data below two increments.
-NeaResult nea_from_increments(std::span<const Increment> increments, const Coverage& coverage);
+NeaResult nea_from_increments(std::span<const AxisSample> increments, const Coverage& coverage);
 
 NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options = {});
 

@@ -43,7 +43,7 @@ struct StarOptions {
 
 // `aux` in any order; `increments` from nea_increments of the same unit and interval.
 StarStatistics star_statistics(std::span<const AuxSample> aux,
-                               std::span<const Increment> increments,
+                               std::span<const AxisSample> increments,
                                const StarOptions& options = {});
 
 }  // namespace staracc::analysis

@@ -2,16 +2,20 @@
 // Total error by the sliding polynomial window, and the low spatial frequency error
 // (METHODS §3, paper §2.3).
 
+#include <vector>
+
 #include "staracc/analysis/figures.hpp"
 #include "staracc/analysis/nea.hpp"
 #include "staracc/analysis/series.hpp"
 
 namespace staracc::analysis {
 
+inline constexpr std::size_t kMaxDegree = 11;
+
 struct TotalOptions {
   // W = mean star crossing time of the field of view / sampling period = 160 s / 2 s.
   std::size_t window = 80;
-  std::size_t degree = 7;
+  std::size_t degree = 7;  // at most kMaxDegree
 };
 
 struct TotalResult {
@@ -21,6 +25,12 @@ struct TotalResult {
   std::size_t window = 0;
   std::size_t degree = 0;
 };
+
+// The residuals δq_i = q_ref,i⁻¹ ⊗ q_i as sensor angles in arcseconds, one per sample of
+// every segment of at least W samples (METHODS §3 steps 1–4), in time order per segment.
+std::vector<AxisSample> sliding_window_residuals(const PreparedSeries& series,
+                                                 const TotalOptions& options,
+                                                 Coverage* coverage = nullptr);
 
 // For every sample of every segment of at least W samples: a least-squares fit of a
 // degree-d polynomial in normalised time to the window's samples, and the residual
