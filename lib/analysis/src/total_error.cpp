@@ -32,8 +32,7 @@ using attitude::Quaternion;
 // than monomials, and the sliding sums see at most kBlock additions and removals
 // before they are rebuilt, so rounding cannot accumulate. The residuals agree with a
 // Householder QR fit of every window in its own normalised time to better than
-// 1e-6 arcsec (total_error_test); measured: 2e-8″ at d = 7 with kBlock = 24, 3e-7″ at
-// kBlock = 48.
+// 1e-6 arcsec (total_error_test; measured 4e-8″ at d = 7 with kBlock = 32).
 template <int M>
 class SlidingWindowFit {
  public:
