@@ -6,3 +6,10 @@ staracc_test(analysis
           analysis/total_error_test.cpp analysis/boresight_angle_test.cpp
           analysis/stars_test.cpp analysis/interval_test.cpp
   DEPS staracc::analysis staracc::sim)
+staracc_test(csv SOURCES csv/samples_csv_test.cpp DEPS staracc::csv staracc::sim)
+staracc_test(report SOURCES report/json_test.cpp DEPS staracc::report staracc::sim)
+
+# The command line as a user meets it: runs the built staracc executable.
+staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
+add_dependencies(test_cli staracc)

@@ -1,0 +1,116 @@
+// The staracc command line, run as a user runs it: a child process, its output, its
+// exit status.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct Outcome {
+  int status = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Outcome run(const std::string& args) {
+  const std::string cmd = std::string(STARACC_BINARY) + " " + args + " 2>&1";
+  Outcome r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+// One simulated orbit shared by the tests of this file.
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                     ("staracc-cli-" + std::to_string(getpid())));
+    const Outcome r = run("simulate --orbits 1 --seed 7 --csv-dir " + dir_->string());
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string path(const char* name) { return (*dir_ / name).string(); }
+  static std::filesystem::path* dir_;
+};
+std::filesystem::path* Cli::dir_ = nullptr;
+
+TEST_F(Cli, HelpNamesEveryCommandAndOption) {
+  const Outcome top = run("--help");
+  EXPECT_EQ(top.status, 0);
+  EXPECT_NE(top.out.find("analyze"), std::string::npos);
+  EXPECT_NE(top.out.find("simulate"), std::string::npos);
+  const Outcome analyze = run("analyze --help");
+  EXPECT_EQ(analyze.status, 0);
+  for (const char* opt : {"--csv", "--dual", "--unit", "--from", "--to", "--json"}) {
+    EXPECT_NE(analyze.out.find(opt), std::string::npos) << opt;
+  }
+  EXPECT_EQ(run("simulate --help").status, 0);
+}
+
+TEST_F(Cli, BadUsageExitsTwoAndSaysWhy) {
+  const Outcome unknown = run("analyze --cvs x.csv");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.out.find("unknown option --cvs"), std::string::npos) << unknown.out;
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("analyze").status, 2);
+  const Outcome bad_time = run("analyze --csv " + path("samples.csv") + " --from yesterday");
+  EXPECT_EQ(bad_time.status, 2);
+  EXPECT_NE(bad_time.out.find("--from"), std::string::npos) << bad_time.out;
+}
+
+TEST_F(Cli, AnalyzeJsonRecoversTheSimulatedNoise) {
+  const Outcome r = run("analyze --csv " + path("samples.csv") + " --dual " + path("dual.csv") + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  std::ifstream truth_file(path("truth.json"));
+  const auto truth = nlohmann::json::parse(truth_file);
+  for (const char* unit : {"APS", "CCD"}) {
+    for (const char* axis : {"x", "y", "z"}) {
+      const double got = j["units"][unit]["nea_white"][axis];
+      const double want = truth["units"][unit]["noise_3sigma_arcsec"][axis];
+      EXPECT_NEAR(got, want, 0.1 * want) << unit << " " << axis;
+    }
+  }
+  const double aligned = j["angle"]["aligned"]["angle_3sigma"];
+  const double want = truth["angle_error_3sigma_arcsec"];
+  EXPECT_NEAR(aligned, want, 0.15 * want);
+}
+
+TEST_F(Cli, AnalyzeTableAndUnitAndInterval) {
+  const Outcome r = run("analyze --csv " + path("samples.csv") + " --unit CCD --from 1798761600 --to 2027-01-01T00:30:00Z");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("Unit CCD: 900 samples"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("Unit APS"), std::string::npos);
+  EXPECT_NE(r.out.find("2027-01-01T00:30:00.000Z"), std::string::npos);
+  const Outcome missing = run("analyze --csv " + path("samples.csv") + " --unit XYZ");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.out.find("no such unit"), std::string::npos);
+}
+
+TEST_F(Cli, AMalformedLineIsReportedWithItsLineNumber) {
+  const std::string bad = path("bad.csv");
+  std::ofstream(bad) << "unit,time,q0,q1,q2,q3,valid,mode\nAPS,0,1,0,0,0,1,2\nAPS,2,1,0,0,oops,1,2\n";
+  const Outcome r = run("analyze --csv " + bad);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find(bad + ":3: column 'q3' (6): 'oops' is not a finite number"), std::string::npos)
+      << r.out;
+}
+
+}  // namespace

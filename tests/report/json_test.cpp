@@ -1,0 +1,84 @@
+#include "staracc/report/json.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "staracc/report/table.hpp"
+#include "staracc/sim/scenario.hpp"
+
+namespace staracc::report {
+namespace {
+
+analysis::IntervalResult one_orbit() {
+  const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(1.0, 5));
+  analysis::IntervalInput in;
+  in.units = d.units;
+  in.dual = d.dual;
+  return analysis::analyze_interval(in);
+}
+
+TEST(IntervalJson, HasTheDocumentedShape) {
+  const nlohmann::json j = interval_json(one_orbit());
+  ASSERT_TRUE(j.contains("interval"));
+  EXPECT_EQ(j["interval"]["from"].get<std::string>().size(), 24u);  // ISO with ms and Z
+  for (const char* unit : {"APS", "CCD"}) {
+    const auto& u = j["units"][unit];
+    for (const char* key : {"samples", "used", "segments", "nea", "nea_white", "total", "lsfe",
+                            "sky_rate_deg_s", "stars"}) {
+      EXPECT_TRUE(u.contains(key)) << unit << " lacks " << key;
+    }
+    for (const char* axis : {"x", "y", "z"}) {
+      EXPECT_TRUE(u["nea"][axis].is_number()) << unit;
+      EXPECT_TRUE(u["total"][axis].is_number()) << unit;
+    }
+    EXPECT_EQ(u["total"]["window"], 80);
+    EXPECT_EQ(u["total"]["degree"], 7);
+    EXPECT_FALSE(u["nea"].contains("reason"));
+  }
+  const auto& a = j["angle"];
+  for (const char* key : {"samples", "mean_deg", "bias_arcsec", "angle_3sigma", "omega_deg_s",
+                          "e_rms", "e_max", "paper", "aligned", "orbit_amplitude_arcsec",
+                          "temperature_correlation"}) {
+    EXPECT_TRUE(a.contains(key)) << "angle lacks " << key;
+  }
+  EXPECT_TRUE(a["paper"]["combined"].is_number());
+  EXPECT_TRUE(a["aligned"]["angle_3sigma"].is_number());
+  EXPECT_TRUE(a["temperature_correlation"]["CCD"]["r"].is_number());
+  EXPECT_EQ(j["parameters"]["total"]["window"], 80);
+}
+
+TEST(IntervalJson, MissingInputsAreNullWithAReason) {
+  analysis::IntervalInput in;
+  in.units.push_back({"APS", {}, {}});
+  in.from = 0;
+  in.to = 100;
+  const nlohmann::json j = interval_json(analysis::analyze_interval(in));
+  const auto& u = j["units"]["APS"];
+  EXPECT_TRUE(u["nea"]["x"].is_null());
+  EXPECT_NE(u["nea"]["reason"].get<std::string>().find("insufficient data"), std::string::npos);
+  EXPECT_TRUE(u["total"]["z"].is_null());
+  EXPECT_TRUE(u["lsfe"]["y"].is_null());
+  EXPECT_TRUE(u["sky_rate_deg_s"].is_null());
+  EXPECT_TRUE(j["angle"]["angle_3sigma"].is_null());
+  EXPECT_TRUE(j["angle"]["aligned"]["angle_3sigma"].is_null());
+  EXPECT_TRUE(j["angle"].contains("reason"));
+}
+
+TEST(IntervalJson, CanBeLimitedToNamedUnits) {
+  const nlohmann::json j = interval_json(one_orbit(), {"CCD"});
+  EXPECT_FALSE(j["units"].contains("APS"));
+  EXPECT_TRUE(j["units"].contains("CCD"));
+}
+
+TEST(IntervalTable, ShowsEachUnitAndTheAngle) {
+  const std::string t = interval_table(one_orbit());
+  EXPECT_NE(t.find("Unit APS"), std::string::npos);
+  EXPECT_NE(t.find("Unit CCD"), std::string::npos);
+  EXPECT_NE(t.find("NEA white"), std::string::npos);
+  EXPECT_NE(t.find("aligned"), std::string::npos);
+  EXPECT_NE(t.find("Inter-boresight angle APS-CCD"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace staracc::report
