@@ -60,6 +60,19 @@ TEST(PrepareSeries, MakesSignsContinuous) {
   }
 }
 
+TEST(PrepareSeries, OrdersUnsortedInputAndRefusesNonFiniteTimes) {
+  std::vector<AttitudeSample> s;
+  for (double t : {8.0, 2.0, std::nan(""), 4.0, 0.0, 6.0}) s.push_back(sample(t, 0.001 * t));
+  s.push_back(sample(2.0, 0.5));  // a repeat of t = 2 s received later
+  const PreparedSeries p = prepare_series(s);
+  ASSERT_EQ(p.segments.size(), 1u);
+  EXPECT_EQ(p.segments[0].t, (std::vector<double>{0, 2, 4, 6, 8}));
+  EXPECT_EQ(p.counts.bad_quaternion, 1u);
+  EXPECT_EQ(p.counts.duplicate_time, 1u);
+  // Of the two samples at t = 2 s the first received is kept.
+  EXPECT_NEAR(attitude::to_rotation_vector(p.segments[0].q[1]).z(), 0.002, 1e-15);
+}
+
 TEST(PrepareSeries, EmptyInputGivesNoSegments) {
   const PreparedSeries p = prepare_series({});
   EXPECT_TRUE(p.segments.empty());

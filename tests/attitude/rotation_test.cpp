@@ -145,3 +145,28 @@ TEST(RotationVector, RoundTripsNearIdentityTypicalAndNearPi) {
 
 }  // namespace
 }  // namespace staracc::attitude
+
+namespace staracc::attitude {
+namespace {
+
+TEST(SensorAngles, TheSmallAngleSeriesAgreeWithTheLibraryFunctions) {
+  // Either side of the 1e-3 switch to the Taylor series, and far below it.
+  std::mt19937_64 rng(19);
+  std::normal_distribution<double> g;
+  for (double scale : {1e-9, 1e-6, 2e-4, 9e-4, 1.1e-3, 1e-2}) {
+    for (int i = 0; i < 200; ++i) {
+      const Eigen::Vector3d theta = scale * Eigen::Vector3d(g(rng), g(rng), g(rng));
+      const Quaternion q = from_rotation_vector(theta);
+      const Eigen::Matrix3d a = attitude_matrix(q);
+      const SensorAngles fast = sensor_angles(q);
+      const double x = std::asin(a(1, 2)), y = std::atan2(-a(0, 2), a(2, 2)),
+                   z = std::atan2(-a(1, 0), a(1, 1));
+      EXPECT_NEAR(fast.x, x, 4e-16 * std::abs(x) + 1e-300) << "scale " << scale;
+      EXPECT_NEAR(fast.y, y, 4e-16 * std::abs(y) + 1e-300) << "scale " << scale;
+      EXPECT_NEAR(fast.z, z, 4e-16 * std::abs(z) + 1e-300) << "scale " << scale;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace staracc::attitude

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace staracc::analysis {
 
@@ -21,26 +22,6 @@ PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
   PreparedSeries out;
   out.counts.input = samples.size();
 
-  std::vector<AttitudeSample> kept;
-  kept.reserve(samples.size());
-  for (const AttitudeSample& s : samples) {
-    if (!s.valid) {
-      ++out.counts.invalid_flag;
-    } else if (s.mode != static_cast<std::uint8_t>(Mode::kTracking)) {
-      ++out.counts.not_tracking;
-    } else if (!std::isfinite(s.time) || !is_usable_quaternion(s.q, options.norm_tolerance)) {
-      ++out.counts.bad_quaternion;
-    } else {
-      kept.push_back(s);
-    }
-  }
-  // Stable, so that of two samples with one time the first received is kept. Telemetry
-  // mostly arrives in order, and the check is far cheaper than the sort.
-  const auto by_time = [](const AttitudeSample& a, const AttitudeSample& b) { return a.time < b.time; };
-  if (!std::is_sorted(kept.begin(), kept.end(), by_time)) {
-    std::stable_sort(kept.begin(), kept.end(), by_time);
-  }
-
   const double max_step = options.gap_factor * options.nominal_period_s;
   Segment current;
   auto close_segment = [&] {
@@ -49,17 +30,47 @@ PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
     out.segments.push_back(std::move(current));
     current = Segment{};
   };
-  for (const AttitudeSample& s : kept) {
+  auto take = [&](const AttitudeSample& s) {
+    if (!s.valid) {
+      ++out.counts.invalid_flag;
+      return;
+    }
+    if (s.mode != static_cast<std::uint8_t>(Mode::kTracking)) {
+      ++out.counts.not_tracking;
+      return;
+    }
+    if (!std::isfinite(s.time) || !is_usable_quaternion(s.q, options.norm_tolerance)) {
+      ++out.counts.bad_quaternion;
+      return;
+    }
     if (!current.t.empty()) {
       const double step = s.time - current.t.back();
       if (step == 0.0) {
         ++out.counts.duplicate_time;
-        continue;
+        return;
       }
       if (step > max_step) close_segment();
     }
     current.t.push_back(s.time);
     current.q.push_back(attitude::normalized(s.q));
+  };
+
+  // In time order; stable, so that of two samples with one time the first received is
+  // kept. Telemetry mostly arrives in order, and checking is far cheaper than sorting.
+  // A NaN time sorts first (and is then refused), since a NaN compared with anything
+  // is false both ways and would let disordered input pass for sorted.
+  const auto key = [](double t) { return std::isnan(t) ? -std::numeric_limits<double>::infinity() : t; };
+  const auto by_time = [&](const AttitudeSample& a, const AttitudeSample& b) {
+    return key(a.time) < key(b.time);
+  };
+  if (std::is_sorted(samples.begin(), samples.end(), by_time)) {
+    for (const AttitudeSample& s : samples) take(s);
+  } else {
+    std::vector<std::size_t> order(samples.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t l, std::size_t r) { return by_time(samples[l], samples[r]); });
+    for (std::size_t i : order) take(samples[i]);
   }
   close_segment();
   out.counts.used = out.sample_count();

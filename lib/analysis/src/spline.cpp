@@ -20,7 +20,7 @@ Quaternion minus(const Quaternion& x, const Quaternion& y) {
 }  // namespace
 
 QuaternionSpline::QuaternionSpline(std::span<const double> t, std::span<const Quaternion> q)
-    : t_(t.begin(), t.end()), y_(q.begin(), q.end()), m_(q.size(), Quaternion{0, 0, 0, 0}) {
+    : t_(t), y_(q), m_(q.size(), Quaternion{0, 0, 0, 0}) {
   STARACC_ENSURE(t.size() == q.size() && t.size() >= 2, "spline needs two or more points");
   const std::size_t n = t_.size();
   // Second derivatives M with M_0 = M_{n−1} = 0 (natural end conditions):
@@ -30,7 +30,7 @@ QuaternionSpline::QuaternionSpline(std::span<const double> t, std::span<const Qu
   // algorithm (Gaussian elimination without pivoting) is stable.
   if (n < 3) return;
   std::vector<double> c(n, 0.0);  // modified super-diagonal
-  std::vector<Quaternion> d(n, Quaternion{0, 0, 0, 0});
+  std::vector<Quaternion>& d = m_;  // the modified right-hand side, solved in place
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const double h0 = t_[i] - t_[i - 1];
     const double h1 = t_[i + 1] - t_[i];
@@ -41,7 +41,7 @@ QuaternionSpline::QuaternionSpline(std::span<const double> t, std::span<const Qu
     c[i] = h1 / denom;
     d[i] = scaled(1.0 / denom, axpy(-h0, d[i - 1], rhs));
   }
-  m_[n - 2] = d[n - 2];
+  // Back substitution in place: m_[n−2] = d[n−2] already; m_[0] = m_[n−1] = 0 stay.
   for (std::size_t i = n - 2; i-- > 1;) m_[i] = axpy(-c[i], m_[i + 1], d[i]);
 }
 

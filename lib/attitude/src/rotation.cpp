@@ -21,6 +21,26 @@ SensorAngles sensor_angles(const Eigen::Matrix3d& a) {
   return {std::asin(a23), std::atan2(-a(0, 2), a(2, 2)), std::atan2(-a(1, 0), a(1, 1))};
 }
 
+namespace {
+
+// Below this, the odd Taylor series to the fifth power are exact to rounding: the
+// first term left out is under 1e-18 of the result, far below one ulp.
+constexpr double kSmall = 1e-3;
+
+// asin(s) = s + s³/6 + 3s⁵/40 + O(s⁷)
+double asin_small(double s) {
+  const double s2 = s * s;
+  return s * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0)));
+}
+
+// atan(r) = r − r³/3 + r⁵/5 − O(r⁷)
+double atan_small(double r) {
+  const double r2 = r * r;
+  return r * (1.0 + r2 * (-1.0 / 3.0 + r2 * (1.0 / 5.0)));
+}
+
+}  // namespace
+
 SensorAngles sensor_angles(const Quaternion& q) {
   const double w = q.q0, x = q.q1, y = q.q2, z = q.q3;
   const double a13 = 2 * (x * z - w * y);
@@ -28,6 +48,12 @@ SensorAngles sensor_angles(const Quaternion& q) {
   const double a22 = w * w - x * x + y * y - z * z;
   const double a23 = std::clamp(2 * (y * z + w * x), -1.0, 1.0);
   const double a33 = w * w - x * x - y * y + z * z;
+  // Epoch differences and window residuals are rotations of arcseconds, and this is
+  // their hot path: there the series replace asin and atan2 at a fraction of the cost.
+  if (a22 > 0 && a33 > 0 && std::abs(a23) < kSmall && std::abs(a13) < kSmall * a33 &&
+      std::abs(a21) < kSmall * a22) {
+    return {asin_small(a23), atan_small(-a13 / a33), atan_small(-a21 / a22)};
+  }
   return {std::asin(a23), std::atan2(-a13, a33), std::atan2(-a21, a22)};
 }
 

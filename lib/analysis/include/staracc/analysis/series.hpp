@@ -32,7 +32,7 @@ struct PreparationCounts {
   std::size_t input = 0;
   std::size_t invalid_flag = 0;    // valid flag not 1
   std::size_t not_tracking = 0;    // mode not 2
-  std::size_t bad_quaternion = 0;  // not finite, or |q| outside 1 ± tolerance
+  std::size_t bad_quaternion = 0;  // q or time not finite, or |q| outside 1 ± tolerance
   std::size_t duplicate_time = 0;  // same exposure time as a sample kept before it
   std::size_t used = 0;
 };

@@ -12,6 +12,8 @@ namespace staracc::analysis {
 class QuaternionSpline {
  public:
   // t strictly increasing, at least two points; q sign-continuous (a prepared segment).
+  // The spline refers to t and q, which must outlive it; it stores only the second
+  // derivatives.
   QuaternionSpline(std::span<const double> t, std::span<const attitude::Quaternion> q);
 
   // The spline at time x, normalised; x within [t.front(), t.back()]. Evaluating at
@@ -22,8 +24,8 @@ class QuaternionSpline {
   double back() const { return t_.back(); }
 
  private:
-  std::vector<double> t_;
-  std::vector<attitude::Quaternion> y_;
+  std::span<const double> t_;
+  std::span<const attitude::Quaternion> y_;
   std::vector<attitude::Quaternion> m_;  // second derivatives at the knots
   mutable std::size_t hint_ = 0;
 };
