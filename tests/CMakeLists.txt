@@ -13,3 +13,4 @@ staracc_test(report SOURCES report/json_test.cpp DEPS staracc::report staracc::s
 staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
 add_dependencies(test_cli staracc)
+staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
