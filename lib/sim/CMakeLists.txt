@@ -1,1 +1,2 @@
-staracc_module(sim SOURCES src/scenario.cpp src/simulate.cpp PUBLIC_DEPS staracc::analysis)
+staracc_module(sim SOURCES src/scenario.cpp src/simulate.cpp src/archive.cpp
+  PUBLIC_DEPS staracc::analysis staracc::link)

@@ -18,17 +18,19 @@ Eigen::Vector3d arcsec_vector(double x, double y, double z) {
   return Eigen::Vector3d(x, y, z) / kArcsecPerRad;
 }
 
+// The wobble rotation vector, rad, body axes: the body's departure from Earth pointing.
+Eigen::Vector3d wobble(const Scenario& sc, double t) {
+  if (sc.wobble_arcsec <= 0) return Eigen::Vector3d::Zero();
+  const double p = kTwoPi * t / sc.wobble_period_s;
+  return arcsec_vector(sc.wobble_arcsec * std::sin(p), sc.wobble_arcsec * std::sin(0.7 * p + 1.0),
+                       sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
+}
+
 // The body attitude at t seconds from the start: a constant rate and a slow wobble.
 Quaternion body_attitude(const Scenario& sc, double t) {
   const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
   Quaternion q = sc.body_at_start * attitude::from_rotation_vector(rate * t);
-  if (sc.wobble_arcsec > 0) {
-    const double p = kTwoPi * t / sc.wobble_period_s;
-    const Eigen::Vector3d w = arcsec_vector(sc.wobble_arcsec * std::sin(p),
-                                            sc.wobble_arcsec * std::sin(0.7 * p + 1.0),
-                                            sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
-    q = q * attitude::from_rotation_vector(w);
-  }
+  if (sc.wobble_arcsec > 0) q = q * attitude::from_rotation_vector(wobble(sc, t));
   return q;
 }
 
@@ -101,6 +103,7 @@ SimulatedData simulate(const Scenario& sc) {
     const TrackerSpec& spec = sc.trackers[u];
     analysis::UnitInput unit;
     unit.name = spec.name;
+    std::vector<FrameAngles> angles;
     const double star_phase = 0.37 * static_cast<double>(u + 1);
     for (std::size_t k = 0; k < reads; ++k) {
       const double t_read = static_cast<double>(k) * sc.read_period_s;
@@ -137,6 +140,8 @@ SimulatedData simulate(const Scenario& sc) {
       a.gray_dn = 800.0 + 20.0 * gauss(rng);
       a.integration_ms = spec.exposure_period_s * 1000.0;
       unit.aux.push_back(a);
+      const Eigen::Vector3d w = wobble(sc, t_read) * (180.0 / std::numbers::pi);
+      angles.push_back({sc.start_time + t_read, w.x(), w.y(), w.z(), m.valid});
       meas[u].push_back(m);
     }
     UnitTruth truth;
@@ -148,6 +153,7 @@ SimulatedData simulate(const Scenario& sc) {
     truth.exposure_period_s = spec.exposure_period_s;
     out.truth.units.push_back(truth);
     out.units.push_back(std::move(unit));
+    out.orbit_angles.push_back(std::move(angles));
   }
 
   if (n_units >= 2) {

@@ -1,0 +1,84 @@
+#pragma once
+// The incremental downlink decoder: bytes in, in chunks of any size (a file read, a
+// TCP segment, a UDP datagram), samples out. CADU sync, derandomisation, TM frames
+// (CCSDS 132.0-B-3), space packets (CCSDS 133.0-B-2) and the mission's packet layouts
+// (ICD §1–4). It holds at most two CADUs and one packet per virtual channel, so memory
+// does not grow with the stream. Every fault is counted, none stops it.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "staracc/analysis/samples.hpp"
+#include "staracc/link/mission.hpp"
+
+namespace staracc::link {
+
+struct OrbitAngles {
+  double time = 0;
+  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
+  bool valid = false;
+};
+
+// Receives the decoded samples, in stream order. `unit` indexes MissionDictionary::units.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual void attitude(std::size_t unit, const analysis::AttitudeSample& s) = 0;
+  virtual void aux(std::size_t unit, const analysis::AuxSample& s) = 0;
+  virtual void orbit_angles(std::size_t unit, const OrbitAngles& s) = 0;
+  virtual void dual(const analysis::DualSample& s) = 0;
+};
+
+struct VcCounters {
+  std::uint64_t frames = 0;
+  std::uint64_t gaps = 0;            // jumps in the VC frame count
+  std::uint64_t frames_lost = 0;     // frames missing in those jumps
+  std::uint64_t packets_broken = 0;  // packets dropped because a gap cut them
+};
+
+struct LinkCounters {
+  std::uint64_t bytes = 0;
+  std::uint64_t cadus = 0;             // markers followed by a whole frame
+  std::uint64_t sync_losses = 0;       // no marker where one was expected
+  std::uint64_t garbage_bytes = 0;     // bytes skipped while searching for a marker
+  std::uint64_t truncated_cadus = 0;   // a CADU cut short by the next marker or the end
+  std::uint64_t crc_errors = 0;
+  std::uint64_t wrong_spacecraft = 0;
+  std::uint64_t bad_frame_header = 0;  // version not 0, or a secondary header
+  std::uint64_t idle_frames = 0;
+  std::uint64_t frames = 0;            // good frames of this spacecraft
+  std::array<VcCounters, 8> vc{};
+  std::uint64_t packets = 0;           // known packets decoded
+  std::uint64_t idle_packets = 0;
+  std::uint64_t unknown_apid = 0;
+  std::uint64_t bad_length = 0;        // data length not the layout's
+  std::uint64_t reassembly_errors = 0; // a packet that does not end where the next frame's
+                                       // first header pointer says the next one starts
+  std::array<std::uint64_t, 2048> packets_by_apid{};
+  std::uint64_t attitude_samples = 0, aux_samples = 0, orbit_angle_samples = 0, dual_samples = 0;
+
+  LinkCounters& operator+=(const LinkCounters& other);
+};
+
+class Decoder {
+ public:
+  Decoder(const MissionDictionary& mission, SampleSink& sink);
+  ~Decoder();
+  Decoder(const Decoder&) = delete;
+  Decoder& operator=(const Decoder&) = delete;
+
+  void push(std::span<const std::uint8_t> bytes);
+  // The end of the stream: a CADU still waiting for bytes counts as truncated.
+  void finish();
+
+  const LinkCounters& counters() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace staracc::link

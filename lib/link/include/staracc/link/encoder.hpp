@@ -1,0 +1,73 @@
+#pragma once
+// The ground-side inverse of the decoder: samples to space packets, packets to TM
+// frames and CADUs, exactly as the ICD lays them out. For the simulator's archives and
+// for byte-exact decoder tests.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "staracc/analysis/samples.hpp"
+#include "staracc/link/decoder.hpp"
+#include "staracc/link/mission.hpp"
+
+namespace staracc::link {
+
+class PacketEncoder {
+ public:
+  explicit PacketEncoder(const MissionDictionary& mission);
+
+  // Whole space packets (primary header, CUC secondary header, user data). Values are
+  // rounded to the field's resolution (raw = round(value / scale)).
+  std::vector<std::uint8_t> attitude(std::size_t unit, const analysis::AttitudeSample& s);
+  std::vector<std::uint8_t> aux(std::size_t unit, const analysis::AuxSample& s);
+  std::vector<std::uint8_t> orbit_angles(std::size_t unit, const OrbitAngles& s);
+  std::vector<std::uint8_t> dual(const analysis::DualSample& s);
+  // A packet of an APID the mission does not describe (another subsystem's).
+  std::vector<std::uint8_t> other(std::uint16_t apid, double time, std::size_t user_data_length);
+
+ private:
+  const PacketLayout& layout(PacketKind kind, std::size_t unit) const;
+  std::vector<std::uint8_t> build(const PacketLayout& layout, double time,
+                                  const std::array<double, kRoleCount>& values);
+  std::vector<std::uint8_t> header(std::uint16_t apid, double time, std::size_t user_data_length);
+
+  const MissionDictionary& mission_;
+  std::array<std::uint16_t, 2048> sequence_{};
+};
+
+// Packs packets into frames per virtual channel and hands out whole CADUs (marker and
+// frame, randomised when the mission says so).
+class FrameEncoder {
+ public:
+  using CaduSink = std::function<void(std::span<const std::uint8_t> cadu)>;
+  FrameEncoder(const MissionDictionary& mission, CaduSink sink);
+
+  void add(std::uint8_t vc, std::span<const std::uint8_t> packet);
+  // Fills the VC's open frame with an idle packet and sends it.
+  void flush(std::uint8_t vc);
+  void idle_frame();
+  // A frame of another spacecraft, which the decoder must count and drop.
+  void foreign_frame(std::uint16_t spacecraft_id);
+
+ private:
+  struct OpenFrame {
+    std::vector<std::uint8_t> data;
+    std::uint16_t fhp = kFhpNoPacketStartValue;
+    std::uint8_t count = 0;
+  };
+  static constexpr std::uint16_t kFhpNoPacketStartValue = 0x7FF;
+  void send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data, std::uint16_t fhp,
+            std::uint8_t vc_count);
+
+  const MissionDictionary& mission_;
+  CaduSink sink_;
+  std::size_t data_length_;
+  std::vector<std::uint8_t> pn_;
+  std::array<OpenFrame, 8> open_;
+  std::uint8_t master_count_ = 0;
+};
+
+}  // namespace staracc::link

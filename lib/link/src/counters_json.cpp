@@ -1,0 +1,82 @@
+#include "staracc/link/counters_json.hpp"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+namespace staracc::link {
+namespace {
+
+// One list of the scalar counters, so that writing and reading cannot drift apart.
+template <class C, class F>
+void each_scalar(C& c, F f) {
+  f("bytes", c.bytes);
+  f("cadus", c.cadus);
+  f("sync_losses", c.sync_losses);
+  f("garbage_bytes", c.garbage_bytes);
+  f("truncated_cadus", c.truncated_cadus);
+  f("crc_errors", c.crc_errors);
+  f("wrong_spacecraft", c.wrong_spacecraft);
+  f("bad_frame_header", c.bad_frame_header);
+  f("idle_frames", c.idle_frames);
+  f("frames", c.frames);
+  f("packets", c.packets);
+  f("idle_packets", c.idle_packets);
+  f("unknown_apid", c.unknown_apid);
+  f("bad_length", c.bad_length);
+  f("reassembly_errors", c.reassembly_errors);
+  f("attitude_samples", c.attitude_samples);
+  f("aux_samples", c.aux_samples);
+  f("orbit_angle_samples", c.orbit_angle_samples);
+  f("dual_samples", c.dual_samples);
+}
+
+std::string apid_text(std::size_t apid) {
+  char b[8];
+  std::snprintf(b, sizeof b, "0x%03zX", apid);
+  return b;
+}
+
+}  // namespace
+
+nlohmann::json counters_json(const LinkCounters& c) {
+  nlohmann::json j = nlohmann::json::object();
+  each_scalar(c, [&](const char* name, const std::uint64_t& v) { j[name] = v; });
+  nlohmann::json vcs = nlohmann::json::object();
+  for (std::size_t v = 0; v < c.vc.size(); ++v) {
+    const VcCounters& x = c.vc[v];
+    if (x.frames == 0 && x.gaps == 0) continue;
+    vcs[std::to_string(v)] = {{"frames", x.frames}, {"gaps", x.gaps}, {"frames_lost", x.frames_lost},
+                              {"packets_broken", x.packets_broken}};
+  }
+  j["vc"] = std::move(vcs);
+  nlohmann::json apids = nlohmann::json::object();
+  for (std::size_t a = 0; a < c.packets_by_apid.size(); ++a) {
+    if (c.packets_by_apid[a] != 0) apids[apid_text(a)] = c.packets_by_apid[a];
+  }
+  j["packets_by_apid"] = std::move(apids);
+  return j;
+}
+
+LinkCounters counters_from_json(const nlohmann::json& j) {
+  LinkCounters c;
+  each_scalar(c, [&](const char* name, std::uint64_t& v) {
+    if (j.contains(name) && j[name].is_number_unsigned()) v = j[name].get<std::uint64_t>();
+  });
+  if (j.contains("vc")) {
+    for (const auto& [key, x] : j["vc"].items()) {
+      const auto v = static_cast<std::size_t>(std::stoul(key));
+      if (v >= c.vc.size()) continue;
+      c.vc[v] = {x.value("frames", std::uint64_t{0}), x.value("gaps", std::uint64_t{0}),
+                 x.value("frames_lost", std::uint64_t{0}), x.value("packets_broken", std::uint64_t{0})};
+    }
+  }
+  if (j.contains("packets_by_apid")) {
+    for (const auto& [key, n] : j["packets_by_apid"].items()) {
+      const auto a = static_cast<std::size_t>(std::stoul(key, nullptr, 16));
+      if (a < c.packets_by_apid.size()) c.packets_by_apid[a] = n.get<std::uint64_t>();
+    }
+  }
+  return c;
+}
+
+}  // namespace staracc::link

@@ -1,0 +1,401 @@
+#include "staracc/link/decoder.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "staracc/link/ccsds.hpp"
+
+namespace staracc::link {
+namespace {
+
+// A packet layout compiled for the hot path: each field's decoder and destination.
+struct CompiledField {
+  std::size_t offset;
+  FieldType type;
+  double scale;
+  std::size_t role;
+};
+
+struct CompiledLayout {
+  const PacketLayout* layout = nullptr;
+  std::vector<CompiledField> fields;
+};
+
+// One virtual channel's frame count and the packet being reassembled on it.
+struct VirtualChannel {
+  bool seen = false;
+  std::uint8_t last_count = 0;
+  std::vector<std::uint8_t> packet;  // bytes of a packet that runs on into the next frame
+  bool in_packet = false;
+};
+
+}  // namespace
+
+LinkCounters& LinkCounters::operator+=(const LinkCounters& o) {
+  bytes += o.bytes;
+  cadus += o.cadus;
+  sync_losses += o.sync_losses;
+  garbage_bytes += o.garbage_bytes;
+  truncated_cadus += o.truncated_cadus;
+  crc_errors += o.crc_errors;
+  wrong_spacecraft += o.wrong_spacecraft;
+  bad_frame_header += o.bad_frame_header;
+  idle_frames += o.idle_frames;
+  frames += o.frames;
+  for (std::size_t v = 0; v < vc.size(); ++v) {
+    vc[v].frames += o.vc[v].frames;
+    vc[v].gaps += o.vc[v].gaps;
+    vc[v].frames_lost += o.vc[v].frames_lost;
+    vc[v].packets_broken += o.vc[v].packets_broken;
+  }
+  packets += o.packets;
+  idle_packets += o.idle_packets;
+  unknown_apid += o.unknown_apid;
+  bad_length += o.bad_length;
+  reassembly_errors += o.reassembly_errors;
+  for (std::size_t a = 0; a < packets_by_apid.size(); ++a) packets_by_apid[a] += o.packets_by_apid[a];
+  attitude_samples += o.attitude_samples;
+  aux_samples += o.aux_samples;
+  orbit_angle_samples += o.orbit_angle_samples;
+  dual_samples += o.dual_samples;
+  return *this;
+}
+
+struct Decoder::State {
+  State(const MissionDictionary& m, SampleSink& s)
+      : mission(m), sink(s), cadu_length(4 + m.frame_length) {
+    if (m.randomized) pn = pseudo_random_sequence(m.frame_length);
+    by_apid.resize(2048);
+    for (const PacketLayout& p : m.packets) {
+      CompiledLayout c;
+      c.layout = &p;
+      for (const Field& f : p.fields) {
+        c.fields.push_back({f.offset, f.type, f.scale, static_cast<std::size_t>(f.role)});
+      }
+      by_apid[p.apid] = std::move(c);
+    }
+    frame.resize(m.frame_length);
+  }
+
+  const MissionDictionary& mission;
+  SampleSink& sink;
+  const std::size_t cadu_length;
+  std::vector<std::uint8_t> pn;
+  std::vector<CompiledLayout> by_apid;
+  LinkCounters counters;
+  std::array<VirtualChannel, 8> vcs;
+
+  std::vector<std::uint8_t> buffer;  // unconsumed stream bytes, at most about two CADUs
+  bool locked = false;               // a marker is expected at the start of `buffer`
+  std::vector<std::uint8_t> frame;   // the current frame, derandomised
+
+  // --- CADU sync (ICD §1) ------------------------------------------------------------
+
+  static bool is_marker(const std::uint8_t* p) { return std::memcmp(p, kSyncMarker, 4) == 0; }
+
+  // The first marker at or after `from` in buffer, or npos.
+  std::size_t find_marker(std::size_t from) const {
+    const std::uint8_t* begin = buffer.data();
+    const std::uint8_t* end = begin + buffer.size();
+    for (const std::uint8_t* p = begin + from; p + 4 <= end;) {
+      p = static_cast<const std::uint8_t*>(std::memchr(p, kSyncMarker[0], static_cast<std::size_t>(end - p)));
+      if (p == nullptr || p + 4 > end) break;
+      if (is_marker(p)) return static_cast<std::size_t>(p - begin);
+      ++p;
+    }
+    return std::string::npos;
+  }
+
+  void push(std::span<const std::uint8_t> bytes) {
+    counters.bytes += bytes.size();
+    buffer.insert(buffer.end(), bytes.begin(), bytes.end());
+    std::size_t pos = 0;
+    for (;;) {
+      if (!locked) {
+        const std::size_t m = find_marker(pos);
+        if (m == std::string::npos) {
+          // Keep the last three bytes: they may be the start of a marker.
+          const std::size_t keep_from = buffer.size() >= 3 ? std::max(pos, buffer.size() - 3) : pos;
+          counters.garbage_bytes += keep_from - pos;
+          pos = keep_from;
+          break;
+        }
+        counters.garbage_bytes += m - pos;
+        pos = m;
+        locked = true;
+      }
+      if (buffer.size() - pos < cadu_length) break;  // wait for the rest of the CADU
+      if (!is_marker(&buffer[pos])) {
+        ++counters.sync_losses;  // anything but a marker where one was expected
+        locked = false;
+        continue;
+      }
+      const std::uint8_t* f = &buffer[pos + 4];
+      if (pn.empty()) {
+        std::memcpy(frame.data(), f, frame.size());
+      } else {
+        for (std::size_t i = 0; i < frame.size(); ++i) frame[i] = f[i] ^ pn[i];
+      }
+      const std::size_t n = frame.size();
+      if (frame_crc({frame.data(), n - 2}) != read_u16(&frame[n - 2])) {
+        // A CADU cut short holds the next marker: search again from just after this
+        // marker so that the next CADU is not lost with it.
+        const std::size_t next = find_marker(pos + 1);
+        if (next != std::string::npos && next < pos + cadu_length) {
+          ++counters.truncated_cadus;
+          pos = next;
+        } else {
+          ++counters.crc_errors;
+          pos += cadu_length;
+        }
+        continue;
+      }
+      ++counters.cadus;
+      on_frame();
+      pos += cadu_length;
+    }
+    buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(pos));
+  }
+
+  void finish() {
+    // Bytes after a marker that never became a whole CADU: the last CADU was cut short.
+    if (locked && !buffer.empty()) {
+      if (buffer.size() >= 4 && is_marker(buffer.data())) {
+        ++counters.truncated_cadus;
+      } else {
+        counters.garbage_bytes += buffer.size();
+      }
+    } else {
+      counters.garbage_bytes += buffer.size();
+    }
+    buffer.clear();
+    locked = false;
+  }
+
+  // --- TM transfer frame (CCSDS 132.0-B-3, ICD §2) -----------------------------------
+
+  void on_frame() {
+    const std::uint8_t* h = frame.data();
+    const unsigned version = h[0] >> 6;
+    const unsigned scid = ((h[0] & 0x3Fu) << 4) | (h[1] >> 4);
+    const unsigned vcid = (h[1] >> 1) & 0x7u;
+    const bool ocf = (h[1] & 1u) != 0;
+    const std::uint8_t vc_count = h[3];
+    const bool secondary_header = (h[4] & 0x80u) != 0;
+    const auto fhp = static_cast<std::uint16_t>(((h[4] & 0x7u) << 8) | h[5]);
+    if (scid != mission.spacecraft_id) {
+      ++counters.wrong_spacecraft;
+      return;
+    }
+    if (version != 0 || secondary_header) {
+      ++counters.bad_frame_header;
+      return;
+    }
+    if (vcid == mission.idle_vc || fhp == kFhpIdleData) {
+      ++counters.idle_frames;
+      return;
+    }
+    ++counters.frames;
+    VcCounters& vcc = counters.vc[vcid];
+    ++vcc.frames;
+    VirtualChannel& vc = vcs[vcid];
+    if (vc.seen && vc_count != static_cast<std::uint8_t>(vc.last_count + 1)) {
+      // Frames were lost: the packet being reassembled is broken (ICD §2).
+      ++vcc.gaps;
+      vcc.frames_lost += static_cast<std::uint8_t>(vc_count - vc.last_count - 1);
+      if (vc.in_packet) {
+        ++vcc.packets_broken;
+        vc.in_packet = false;
+        vc.packet.clear();
+      }
+    }
+    vc.seen = true;
+    vc.last_count = vc_count;
+
+    const std::size_t data_length = frame.size() - kFrameHeaderLength - 2 - (ocf ? 4 : 0);
+    const std::span<const std::uint8_t> data(h + kFrameHeaderLength, data_length);
+    if (fhp == kFhpNoPacketStart) {
+      if (vc.in_packet) continue_packet(vc, data, /*must_end=*/false);
+      return;
+    }
+    if (fhp >= data_length) {
+      ++counters.bad_frame_header;  // a pointer past the data field
+      vc.in_packet = false;
+      vc.packet.clear();
+      return;
+    }
+    if (vc.in_packet) continue_packet(vc, data.first(fhp), /*must_end=*/true);
+    // New packets start at the first header pointer and run back to back.
+    std::size_t pos = fhp;
+    while (pos < data_length) {
+      const std::size_t left = data_length - pos;
+      if (left < kPacketHeaderLength) {
+        start_partial(vc, data.subspan(pos));
+        return;
+      }
+      const std::size_t total = kPacketHeaderLength + read_u16(&data[pos + 4]) + 1;
+      if (total > left) {
+        start_partial(vc, data.subspan(pos));
+        return;
+      }
+      on_packet(data.subspan(pos, total));
+      pos += total;
+    }
+  }
+
+  void start_partial(VirtualChannel& vc, std::span<const std::uint8_t> bytes) {
+    vc.packet.assign(bytes.begin(), bytes.end());
+    vc.in_packet = true;
+  }
+
+  // Appends the bytes that continue the packet in reassembly. With `must_end`, the
+  // packet must end exactly at the end of `bytes` (the first header pointer).
+  void continue_packet(VirtualChannel& vc, std::span<const std::uint8_t> bytes, bool must_end) {
+    std::size_t used = 0;
+    if (vc.packet.size() < kPacketHeaderLength) {
+      const std::size_t take = std::min(bytes.size(), kPacketHeaderLength - vc.packet.size());
+      vc.packet.insert(vc.packet.end(), bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(take));
+      used = take;
+      if (vc.packet.size() < kPacketHeaderLength) {
+        if (must_end) fail_reassembly(vc);
+        return;
+      }
+    }
+    const std::size_t total = kPacketHeaderLength + read_u16(&vc.packet[4]) + 1;
+    const std::size_t need = total - vc.packet.size();
+    const std::size_t avail = bytes.size() - used;
+    if (avail < need) {
+      if (must_end) {
+        fail_reassembly(vc);
+        return;
+      }
+      vc.packet.insert(vc.packet.end(), bytes.begin() + static_cast<std::ptrdiff_t>(used), bytes.end());
+      return;
+    }
+    if (must_end && avail != need) {
+      fail_reassembly(vc);
+      return;
+    }
+    vc.packet.insert(vc.packet.end(), bytes.begin() + static_cast<std::ptrdiff_t>(used),
+                     bytes.begin() + static_cast<std::ptrdiff_t>(used + need));
+    on_packet(vc.packet);
+    vc.packet.clear();
+    vc.in_packet = false;
+    // Bytes after a completed packet in a frame with no packet start are fill; a
+    // frame that says a packet starts at its pointer is handled by the caller.
+  }
+
+  void fail_reassembly(VirtualChannel& vc) {
+    ++counters.reassembly_errors;
+    vc.packet.clear();
+    vc.in_packet = false;
+  }
+
+  // --- Space packet (CCSDS 133.0-B-2, ICD §3–4) ---------------------------------------
+
+  void on_packet(std::span<const std::uint8_t> p) {
+    const auto apid = static_cast<std::uint16_t>(((p[0] & 0x7u) << 8) | p[1]);
+    if (apid == kIdleApid) {
+      ++counters.idle_packets;
+      return;
+    }
+    ++counters.packets_by_apid[apid];
+    const CompiledLayout& c = by_apid[apid];
+    if (c.layout == nullptr) {
+      ++counters.unknown_apid;
+      return;
+    }
+    const std::size_t data_length = std::size_t{read_u16(&p[4])} + 1;
+    if (data_length != kCucLength + c.layout->user_data_length || ((p[0] >> 3) & 1u) == 0) {
+      ++counters.bad_length;
+      return;
+    }
+    ++counters.packets;
+    const std::uint8_t* user = p.data() + kPacketHeaderLength + kCucLength;
+    std::array<double, kRoleCount> v{};
+    std::array<bool, kRoleCount> have{};
+    for (const CompiledField& f : c.fields) {
+      const std::uint8_t* b = user + f.offset;
+      double x = 0;
+      switch (f.type) {
+        case FieldType::kU8: x = b[0] * f.scale; break;
+        case FieldType::kU16: x = read_u16(b) * f.scale; break;
+        case FieldType::kU32: x = read_u32(b) * f.scale; break;
+        case FieldType::kI16: x = static_cast<std::int16_t>(read_u16(b)) * f.scale; break;
+        case FieldType::kI32: x = static_cast<std::int32_t>(read_u32(b)) * f.scale; break;
+        case FieldType::kCuc42: x = read_cuc(b, mission.time_epoch_unix); break;
+      }
+      v[f.role] = x;
+      have[f.role] = true;
+    }
+    emit(*c.layout, v, have);
+  }
+
+  static double at(const std::array<double, kRoleCount>& v, Role r) { return v[static_cast<std::size_t>(r)]; }
+
+  void emit(const PacketLayout& layout, const std::array<double, kRoleCount>& v,
+            const std::array<bool, kRoleCount>& have) {
+    using R = Role;
+    switch (layout.kind) {
+      case PacketKind::kAttitude: {
+        analysis::AttitudeSample s;
+        s.time = at(v, R::kTime);
+        s.q = {at(v, R::kQ0), at(v, R::kQ1), at(v, R::kQ2), at(v, R::kQ3)};
+        s.valid = at(v, R::kValid) == 1.0;
+        s.mode = static_cast<std::uint8_t>(at(v, R::kMode));
+        ++counters.attitude_samples;
+        sink.attitude(layout.unit, s);
+        break;
+      }
+      case PacketKind::kOrbitAngles: {
+        OrbitAngles s{at(v, R::kTime), at(v, R::kRollDeg), at(v, R::kPitchDeg), at(v, R::kYawDeg),
+                      at(v, R::kValid) == 1.0};
+        ++counters.orbit_angle_samples;
+        sink.orbit_angles(layout.unit, s);
+        break;
+      }
+      case PacketKind::kAux: {
+        analysis::AuxSample s;
+        s.time = at(v, R::kTime);
+        auto opt = [&](R r) { return have[static_cast<std::size_t>(r)] ? std::optional<double>(at(v, r)) : std::nullopt; };
+        if (have[static_cast<std::size_t>(R::kDetected)] && have[static_cast<std::size_t>(R::kGuide)] &&
+            have[static_cast<std::size_t>(R::kAttitudeStars)]) {
+          s.stars = analysis::StarCounts{static_cast<int>(at(v, R::kDetected)),
+                                         static_cast<int>(at(v, R::kGuide)),
+                                         static_cast<int>(at(v, R::kAttitudeStars))};
+        }
+        s.mount_temp_c = opt(R::kMountTempC);
+        s.detector_temp_c = opt(R::kDetectorTempC);
+        s.gray_dn = opt(R::kGrayDn);
+        s.integration_ms = opt(R::kIntegrationMs);
+        ++counters.aux_samples;
+        sink.aux(layout.unit, s);
+        break;
+      }
+      case PacketKind::kDual: {
+        analysis::DualSample s;
+        s.time = at(v, R::kTime);
+        s.orbit = static_cast<std::uint32_t>(at(v, R::kOrbit));
+        s.arg_lat_deg = at(v, R::kArgLatDeg);
+        s.time_a = at(v, R::kTimeA);
+        s.q_a = {at(v, R::kQa0), at(v, R::kQa1), at(v, R::kQa2), at(v, R::kQa3)};
+        s.valid_a = at(v, R::kValidA) == 1.0;
+        s.time_b = at(v, R::kTimeB);
+        s.q_b = {at(v, R::kQb0), at(v, R::kQb1), at(v, R::kQb2), at(v, R::kQb3)};
+        s.valid_b = at(v, R::kValidB) == 1.0;
+        ++counters.dual_samples;
+        sink.dual(s);
+        break;
+      }
+    }
+  }
+};
+
+Decoder::Decoder(const MissionDictionary& mission, SampleSink& sink)
+    : state_(std::make_unique<State>(mission, sink)) {}
+Decoder::~Decoder() = default;
+void Decoder::push(std::span<const std::uint8_t> bytes) { state_->push(bytes); }
+void Decoder::finish() { state_->finish(); }
+const LinkCounters& Decoder::counters() const { return state_->counters; }
+
+}  // namespace staracc::link

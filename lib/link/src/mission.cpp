@@ -1,0 +1,294 @@
+#include "staracc/link/mission.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace staracc::link {
+namespace {
+
+using nlohmann::json;
+
+const std::map<std::string, Role>& role_names() {
+  static const std::map<std::string, Role> names{
+      {"time", Role::kTime}, {"q0", Role::kQ0}, {"q1", Role::kQ1}, {"q2", Role::kQ2},
+      {"q3", Role::kQ3}, {"valid", Role::kValid}, {"mode", Role::kMode},
+      {"roll_deg", Role::kRollDeg}, {"pitch_deg", Role::kPitchDeg}, {"yaw_deg", Role::kYawDeg},
+      {"gray_dn", Role::kGrayDn}, {"detected", Role::kDetected}, {"guide", Role::kGuide},
+      {"attitude_stars", Role::kAttitudeStars}, {"mount_temp_c", Role::kMountTempC},
+      {"detector_temp_c", Role::kDetectorTempC}, {"integration_ms", Role::kIntegrationMs},
+      {"orbit", Role::kOrbit}, {"arg_lat_deg", Role::kArgLatDeg}, {"time_a", Role::kTimeA},
+      {"qa0", Role::kQa0}, {"qa1", Role::kQa1}, {"qa2", Role::kQa2}, {"qa3", Role::kQa3},
+      {"valid_a", Role::kValidA}, {"time_b", Role::kTimeB}, {"qb0", Role::kQb0},
+      {"qb1", Role::kQb1}, {"qb2", Role::kQb2}, {"qb3", Role::kQb3}, {"valid_b", Role::kValidB}};
+  return names;
+}
+
+// The roles a packet of each kind must carry; aux packets need only a time.
+std::vector<Role> required_roles(PacketKind kind) {
+  switch (kind) {
+    case PacketKind::kAttitude:
+      return {Role::kTime, Role::kQ0, Role::kQ1, Role::kQ2, Role::kQ3, Role::kValid, Role::kMode};
+    case PacketKind::kOrbitAngles:
+      return {Role::kTime, Role::kRollDeg, Role::kPitchDeg, Role::kYawDeg, Role::kValid};
+    case PacketKind::kAux:
+      return {Role::kTime};
+    case PacketKind::kDual:
+      return {Role::kTime, Role::kOrbit, Role::kArgLatDeg, Role::kTimeA, Role::kQa0, Role::kQa1,
+              Role::kQa2, Role::kQa3, Role::kValidA, Role::kTimeB, Role::kQb0, Role::kQb1,
+              Role::kQb2, Role::kQb3, Role::kValidB};
+  }
+  return {};
+}
+
+// Validation that names the place of every error: "file: packets[2].fields[1].offset: ...".
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw std::runtime_error(file_ + ": " + path + ": " + what);
+  }
+
+  const json& member(const json& obj, const std::string& path, const char* key) const {
+    if (!obj.is_object()) fail(path, "must be an object");
+    auto it = obj.find(key);
+    if (it == obj.end()) fail(path.empty() ? key : path + "." + key, "is missing");
+    return *it;
+  }
+
+  std::string text(const json& obj, const std::string& path, const char* key) const {
+    const json& v = member(obj, path, key);
+    if (!v.is_string()) fail(join(path, key), "must be a string");
+    return v.get<std::string>();
+  }
+
+  double number(const json& obj, const std::string& path, const char* key) const {
+    const json& v = member(obj, path, key);
+    if (!v.is_number()) fail(join(path, key), "must be a number");
+    return v.get<double>();
+  }
+
+  std::uint64_t whole(const json& obj, const std::string& path, const char* key,
+                      std::uint64_t lo, std::uint64_t hi) const {
+    const json& v = member(obj, path, key);
+    if (!v.is_number_unsigned()) fail(join(path, key), "must be a whole number");
+    const auto x = v.get<std::uint64_t>();
+    if (x < lo || x > hi) {
+      fail(join(path, key), std::to_string(x) + " is outside " + std::to_string(lo) + ".." +
+                                std::to_string(hi));
+    }
+    return x;
+  }
+
+  static std::string join(const std::string& path, const char* key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+ private:
+  std::string file_;
+};
+
+std::uint16_t parse_apid(const Reader& r, const json& p, const std::string& path) {
+  const json& v = r.member(p, path, "apid");
+  std::uint64_t apid = 0;
+  if (v.is_string()) {
+    const std::string s = v.get<std::string>();
+    char* end = nullptr;
+    apid = std::strtoull(s.c_str(), &end, 0);
+    if (s.empty() || *end != '\0') r.fail(path + ".apid", "'" + s + "' is not a number such as \"0x101\"");
+  } else if (v.is_number_unsigned()) {
+    apid = v.get<std::uint64_t>();
+  } else {
+    r.fail(path + ".apid", "must be a number or a string such as \"0x101\"");
+  }
+  if (apid >= 0x7FF) r.fail(path + ".apid", "must be below 0x7FF (0x7FF is the idle packet)");
+  return static_cast<std::uint16_t>(apid);
+}
+
+MissionDictionary parse(const json& j, const Reader& r) {
+  MissionDictionary m;
+  m.mission = r.text(j, "", "mission");
+  const json& link = r.member(j, "", "link");
+  m.frame_length = r.whole(link, "link", "frame_length", 16, 2048);
+  m.spacecraft_id = static_cast<std::uint16_t>(r.whole(link, "link", "spacecraft_id", 0, 1023));
+  const json& rnd = r.member(link, "link", "randomized");
+  if (!rnd.is_boolean()) r.fail("link.randomized", "must be true or false");
+  m.randomized = rnd.get<bool>();
+  m.idle_vc = static_cast<std::uint8_t>(r.whole(link, "link", "idle_vc", 0, 7));
+  const json& time = r.member(j, "", "time");
+  if (r.text(time, "time", "code") != "cuc42") r.fail("time.code", "only \"cuc42\" (CUC 4+2 bytes) is supported");
+  m.time_epoch_unix = r.number(time, "time", "epoch_unix");
+
+  const json& units = r.member(j, "", "units");
+  if (!units.is_array() || units.empty()) r.fail("units", "must be a non-empty array");
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    const std::string path = "units[" + std::to_string(i) + "]";
+    UnitInfo u{r.text(units[i], path, "name"), r.text(units[i], path, "role"),
+               r.number(units[i], path, "integration_ms")};
+    if (u.role != "A" && u.role != "B") r.fail(path + ".role", "must be \"A\" or \"B\"");
+    if (m.unit_index(u.name)) r.fail(path + ".name", "unit '" + u.name + "' appears twice");
+    m.units.push_back(u);
+  }
+
+  const json& packets = r.member(j, "", "packets");
+  if (!packets.is_array()) r.fail("packets", "must be an array");
+  static const std::map<std::string, PacketKind> kinds{{"attitude", PacketKind::kAttitude},
+                                                       {"orbit_angles", PacketKind::kOrbitAngles},
+                                                       {"aux", PacketKind::kAux},
+                                                       {"dual", PacketKind::kDual}};
+  static const std::map<std::string, FieldType> types{
+      {"u8", FieldType::kU8}, {"u16", FieldType::kU16}, {"u32", FieldType::kU32},
+      {"i16", FieldType::kI16}, {"i32", FieldType::kI32}, {"cuc42", FieldType::kCuc42}};
+  for (std::size_t i = 0; i < packets.size(); ++i) {
+    const std::string path = "packets[" + std::to_string(i) + "]";
+    const json& pj = packets[i];
+    PacketLayout p;
+    p.apid = parse_apid(r, pj, path);
+    if (m.find(p.apid)) r.fail(path + ".apid", "APID appears twice");
+    const std::string kind = r.text(pj, path, "kind");
+    if (!kinds.count(kind)) r.fail(path + ".kind", "'" + kind + "' is not attitude, orbit_angles, aux or dual");
+    p.kind = kinds.at(kind);
+    if (p.kind != PacketKind::kDual) {
+      const std::string unit = r.text(pj, path, "unit");
+      const auto u = m.unit_index(unit);
+      if (!u) r.fail(path + ".unit", "'" + unit + "' is not one of the units");
+      p.unit = *u;
+    }
+    p.user_data_length = r.whole(pj, path, "user_data_length", 1, 65536 - 6);
+    const json& fields = r.member(pj, path, "fields");
+    if (!fields.is_array()) r.fail(path + ".fields", "must be an array");
+    std::array<bool, kRoleCount> seen{};
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const std::string fpath = path + ".fields[" + std::to_string(k) + "]";
+      Field f;
+      f.name = r.text(fields[k], fpath, "name");
+      f.offset = r.whole(fields[k], fpath, "offset", 0, 65535);
+      const std::string type = r.text(fields[k], fpath, "type");
+      if (!types.count(type)) r.fail(fpath + ".type", "'" + type + "' is not u8, u16, u32, i16, i32 or cuc42");
+      f.type = types.at(type);
+      if (fields[k].contains("scale")) {
+        f.scale = r.number(fields[k], fpath, "scale");
+        if (!(f.scale != 0)) r.fail(fpath + ".scale", "must not be zero");
+      }
+      const std::string role = r.text(fields[k], fpath, "role");
+      if (!role_names().count(role)) r.fail(fpath + ".role", "'" + role + "' is not a known role");
+      f.role = role_names().at(role);
+      if (seen[static_cast<std::size_t>(f.role)]) r.fail(fpath + ".role", "'" + role + "' appears twice in the packet");
+      seen[static_cast<std::size_t>(f.role)] = true;
+      if (f.offset + field_size(f.type) > p.user_data_length) {
+        r.fail(fpath + ".offset", "the field ends at byte " + std::to_string(f.offset + field_size(f.type)) +
+                                      ", past the user data length " + std::to_string(p.user_data_length));
+      }
+      if ((f.role == Role::kTime || f.role == Role::kTimeA || f.role == Role::kTimeB) &&
+          f.type != FieldType::kCuc42) {
+        r.fail(fpath + ".type", "a time must be cuc42");
+      }
+      p.fields.push_back(f);
+    }
+    for (Role need : required_roles(p.kind)) {
+      if (!seen[static_cast<std::size_t>(need)]) {
+        for (const auto& [name, role] : role_names()) {
+          if (role == need) r.fail(path + ".fields", "a " + kind + " packet needs a field with role '" + name + "'");
+        }
+      }
+    }
+    m.packets.push_back(std::move(p));
+  }
+
+  if (j.contains("constants")) {
+    const json& c = j["constants"];
+    auto opt = [&](const char* key, double& out) {
+      if (c.contains(key)) out = r.number(c, "constants", key);
+    };
+    opt("nominal_inter_boresight_deg", m.constants.nominal_inter_boresight_deg);
+    opt("sky_rate_deg_s", m.constants.sky_rate_deg_s);
+    opt("orbit_period_s", m.constants.orbit_period_s);
+    opt("nominal_sample_period_s", m.constants.nominal_sample_period_s);
+    opt("dual_sample_period_s", m.constants.dual_sample_period_s);
+    auto axes = [&](const char* key, std::array<double, 3>& out) {
+      if (!c.contains(key)) return;
+      const std::string p = std::string("constants.") + key;
+      out = {r.number(c[key], p, "x"), r.number(c[key], p, "y"), r.number(c[key], p, "z")};
+    };
+    axes("nea_spec_arcsec", m.constants.nea_spec_arcsec);
+    axes("lsfe_spec_arcsec", m.constants.lsfe_spec_arcsec);
+    if (c.contains("mount_temp_range_c")) {
+      const json& t = c["mount_temp_range_c"];
+      if (!t.is_array() || t.size() != 2 || !t[0].is_number() || !t[1].is_number()) {
+        r.fail("constants.mount_temp_range_c", "must be [low, high] in deg C");
+      }
+      m.constants.mount_temp_range_c = {t[0].get<double>(), t[1].get<double>()};
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+std::size_t field_size(FieldType type) {
+  switch (type) {
+    case FieldType::kU8: return 1;
+    case FieldType::kU16:
+    case FieldType::kI16: return 2;
+    case FieldType::kU32:
+    case FieldType::kI32: return 4;
+    case FieldType::kCuc42: return 6;
+  }
+  return 0;
+}
+
+const PacketLayout* MissionDictionary::find(std::uint16_t apid) const {
+  for (const PacketLayout& p : packets) {
+    if (p.apid == apid) return &p;
+  }
+  return nullptr;
+}
+
+std::optional<std::size_t> MissionDictionary::unit_index(const std::string& name) const {
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    if (units[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+std::string MissionDictionary::unit_a() const {
+  for (const UnitInfo& u : units) {
+    if (u.role == "A") return u.name;
+  }
+  return {};
+}
+
+std::string MissionDictionary::unit_b() const {
+  for (const UnitInfo& u : units) {
+    if (u.role == "B") return u.name;
+  }
+  return {};
+}
+
+Result<MissionDictionary> parse_mission(const std::string& json_text, const std::string& name) {
+  const json j = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return make_error(name + ": not valid JSON");
+  try {
+    return parse(j, Reader(name));
+  } catch (const std::runtime_error& e) {
+    return make_error(e.what());
+  }
+}
+
+Result<MissionDictionary> load_mission(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return make_error(path + ": cannot open the mission dictionary");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_mission(text.str(), path);
+}
+
+std::string default_mission_path() {
+  if (const char* env = std::getenv("STARACC_MISSION"); env != nullptr && *env != '\0') return env;
+  return STARACC_DEFAULT_MISSION;
+}
+
+}  // namespace staracc::link

@@ -1,0 +1,135 @@
+#include "staracc/sim/archive.hpp"
+
+#include <random>
+
+#include "staracc/core/ensure.hpp"
+
+#include "staracc/link/ccsds.hpp"
+#include "staracc/link/encoder.hpp"
+
+namespace staracc::sim {
+namespace {
+
+constexpr std::uint8_t kAocsVc = 1;
+constexpr std::uint8_t kOtherVc = 0;
+constexpr std::uint16_t kOtherApid = 0x050;  // a power-subsystem packet, unknown to us
+
+// Applies the faults to the CADU stream on its way out; remembers one CADU so that the
+// last can be cut short at the end.
+class FaultyLink {
+ public:
+  FaultyLink(const ArchiveOptions& o, const ByteSink& out, ArchiveStats& stats, bool randomized)
+      : options_(o), out_(out), stats_(stats), rng_(o.seed ^ 0x5eedULL),
+        header1_mask_(randomized ? link::pseudo_random_sequence(2)[1] : 0) {}
+
+  void cadu(std::span<const std::uint8_t> c) {
+    if (!held_.empty()) emit(held_);
+    held_.assign(c.begin(), c.end());
+  }
+
+  void finish() {
+    if (held_.empty()) return;
+    if (options_.faults) {
+      // The station stopped recording mid-CADU.
+      out_(std::span<const std::uint8_t>(held_).first(held_.size() / 2));
+      stats_.bytes += held_.size() / 2;
+      stats_.truncated_last = true;
+    } else {
+      emit(held_);
+    }
+    held_.clear();
+  }
+
+ private:
+  void emit(std::vector<std::uint8_t>& c) {
+    const std::uint64_t i = index_++;
+    if (options_.faults && i > 0) {
+      if (i % 157 == 40) {
+        ++stats_.dropped;
+        if (vc_of(c) == kAocsVc) ++stats_.dropped_aocs;
+        return;
+      }
+      if (i % 131 == 50) {
+        std::uniform_int_distribution<int> len(17, 200), byte(0, 255);
+        std::vector<std::uint8_t> garbage(static_cast<std::size_t>(len(rng_)));
+        for (auto& g : garbage) g = static_cast<std::uint8_t>(byte(rng_));
+        garbage[0] = 0x00;  // never a marker at the start, so the count stays exact
+        out_(garbage);
+        stats_.bytes += garbage.size();
+        ++stats_.garbage_insertions;
+      }
+      if (i % 101 == 30) {
+        c[4 + 500] ^= 0x40;  // a bit error inside the frame: its CRC fails
+        ++stats_.corrupted;
+        if (vc_of(c) == kAocsVc) ++stats_.corrupted_aocs;
+      }
+    }
+    out_(c);
+    stats_.bytes += c.size();
+    ++stats_.cadus;
+  }
+
+  // Header byte 1 of the frame (after the marker) holds the VC id, randomised or not.
+  unsigned vc_of(const std::vector<std::uint8_t>& c) const {
+    return (static_cast<unsigned>(c[5] ^ header1_mask_) >> 1) & 7u;
+  }
+
+  const ArchiveOptions& options_;
+  const ByteSink& out_;
+  ArchiveStats& stats_;
+  std::mt19937_64 rng_;
+  std::vector<std::uint8_t> held_;
+  std::uint64_t index_ = 0;
+  std::uint8_t header1_mask_;
+};
+
+}  // namespace
+
+ArchiveStats write_archive(const SimulatedData& data, const link::MissionDictionary& mission,
+                           const ArchiveOptions& options, const ByteSink& out) {
+  ArchiveStats stats;
+  FaultyLink faulty(options, out, stats, mission.randomized);
+  link::FrameEncoder frames(mission, [&](std::span<const std::uint8_t> c) { faulty.cadu(c); });
+  link::PacketEncoder packets(mission);
+
+  std::vector<std::size_t> unit_index;
+  for (const analysis::UnitInput& u : data.units) {
+    const auto i = mission.unit_index(u.name);
+    STARACC_ENSURE(i.has_value(), "simulated unit missing from the mission dictionary");
+    unit_index.push_back(*i);
+  }
+  const std::size_t reads = data.units.empty() ? 0 : data.units[0].attitude.size();
+  std::size_t dual = 0;
+  for (std::size_t k = 0; k < reads; ++k) {
+    const double t_read = data.units[0].aux[k].time;
+    for (std::size_t u = 0; u < data.units.size(); ++u) {
+      frames.add(kAocsVc, packets.attitude(unit_index[u], data.units[u].attitude[k]));
+      const FrameAngles& a = data.orbit_angles[u][k];
+      frames.add(kAocsVc, packets.orbit_angles(unit_index[u], {a.time, a.roll_deg, a.pitch_deg, a.yaw_deg, a.valid}));
+      frames.add(kAocsVc, packets.aux(unit_index[u], data.units[u].aux[k]));
+      stats.attitude_packets++;
+      stats.orbit_angle_packets++;
+      stats.aux_packets++;
+    }
+    if (dual < data.dual.size() && data.dual[dual].time <= t_read) {
+      frames.add(kAocsVc, packets.dual(data.dual[dual++]));
+      stats.dual_packets++;
+    }
+    frames.add(kOtherVc, packets.other(kOtherApid, t_read, 40));
+    stats.other_packets++;
+    if (k % 50 == 49) {
+      frames.idle_frame();
+      stats.idle_frames++;
+    }
+    if (options.faults && k % 2000 == 999) {
+      frames.foreign_frame(static_cast<std::uint16_t>((mission.spacecraft_id + 1) & 0x3FF));
+      stats.foreign_frames++;
+    }
+  }
+  frames.flush(kAocsVc);
+  frames.flush(kOtherVc);
+  faulty.finish();
+  return stats;
+}
+
+}  // namespace staracc::sim

@@ -1,0 +1,179 @@
+#include "staracc/link/decoder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "staracc/link/ccsds.hpp"
+#include "staracc/link/encoder.hpp"
+#include "staracc/sim/archive.hpp"
+
+namespace staracc::link {
+namespace {
+
+MissionDictionary pujiang1() {
+  auto m = load_mission(default_mission_path());
+  EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
+  return m.value();
+}
+
+// Collects what the decoder gives.
+struct Collector : SampleSink {
+  std::vector<std::pair<std::size_t, analysis::AttitudeSample>> att;
+  std::vector<std::pair<std::size_t, analysis::AuxSample>> aux_;
+  std::vector<std::pair<std::size_t, OrbitAngles>> ang;
+  std::vector<analysis::DualSample> dual_;
+  void attitude(std::size_t u, const analysis::AttitudeSample& s) override { att.emplace_back(u, s); }
+  void aux(std::size_t u, const analysis::AuxSample& s) override { aux_.emplace_back(u, s); }
+  void orbit_angles(std::size_t u, const OrbitAngles& s) override { ang.emplace_back(u, s); }
+  void dual(const analysis::DualSample& s) override { dual_.push_back(s); }
+};
+
+std::vector<std::uint8_t> archive(const MissionDictionary& m, const sim::SimulatedData& d,
+                                  const sim::ArchiveOptions& o, sim::ArchiveStats* stats = nullptr) {
+  std::vector<std::uint8_t> bytes;
+  const auto s = sim::write_archive(d, m, o, [&](std::span<const std::uint8_t> b) {
+    bytes.insert(bytes.end(), b.begin(), b.end());
+  });
+  if (stats != nullptr) *stats = s;
+  return bytes;
+}
+
+TEST(Ccsds, CrcCheckValueAndPseudoRandomSequenceMatchTheIcd) {
+  const std::string check = "123456789";
+  EXPECT_EQ(frame_crc({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}), 0x29B1);
+  EXPECT_EQ(pseudo_random_sequence(8),
+            (std::vector<std::uint8_t>{0xFF, 0x48, 0x0E, 0xC0, 0x9A, 0x0D, 0x70, 0xBC}));
+}
+
+TEST(Decoder, ACleanArchiveGivesBackEverySampleExactly) {
+  const MissionDictionary m = pujiang1();
+  const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(0.1, 3));
+  sim::ArchiveStats stats;
+  const auto bytes = archive(m, d, {}, &stats);
+  Collector c;
+  Decoder dec(m, c);
+  dec.push(bytes);
+  dec.finish();
+  const LinkCounters& k = dec.counters();
+  EXPECT_EQ(k.cadus, stats.cadus);
+  EXPECT_EQ(k.crc_errors, 0u);
+  EXPECT_EQ(k.sync_losses, 0u);
+  EXPECT_EQ(k.vc[1].gaps, 0u);
+  EXPECT_EQ(k.idle_frames, stats.idle_frames);
+  EXPECT_EQ(k.unknown_apid, stats.other_packets);
+  EXPECT_EQ(k.packets_by_apid[0x050], stats.other_packets);
+  ASSERT_EQ(c.att.size(), stats.attitude_packets);
+  ASSERT_EQ(c.dual_.size(), d.dual.size());
+  EXPECT_EQ(c.aux_.size(), stats.aux_packets);
+  EXPECT_EQ(c.ang.size(), stats.orbit_angle_packets);
+  // Quantised to the telemetry's resolution: 2^-30 for q, 2^-16 s for time.
+  const auto& in = d.units[0].attitude[10];
+  const auto& out = c.att[20].second;  // APS and CCD alternate
+  EXPECT_EQ(c.att[20].first, 0u);
+  EXPECT_NEAR(out.time, in.time, 1.0 / 65536);
+  EXPECT_NEAR(out.q.q1, in.q.q1, 1e-9);
+  EXPECT_EQ(out.valid, in.valid);
+  EXPECT_EQ(out.mode, 2);
+  EXPECT_NEAR(c.dual_[3].arg_lat_deg, d.dual[3].arg_lat_deg, 1e-7);
+  EXPECT_EQ(c.dual_[3].orbit, d.dual[3].orbit);
+  EXPECT_EQ(c.aux_[4].second.stars->attitude, d.units[0].aux[2].stars->attitude);
+  EXPECT_NEAR(*c.aux_[4].second.mount_temp_c, *d.units[0].aux[2].mount_temp_c, 0.005);
+}
+
+TEST(Decoder, ChunksOfAnySizeGiveTheSameResult) {
+  const MissionDictionary m = pujiang1();
+  const auto bytes = archive(m, sim::simulate(sim::pujiang1_scenario(0.25, 4)), {true, 4});
+  auto decode = [&](auto chunker) {
+    Collector c;
+    Decoder dec(m, c);
+    chunker(dec);
+    dec.finish();
+    return std::make_pair(c.att.size() + c.aux_.size() + c.ang.size() + c.dual_.size(), dec.counters());
+  };
+  const auto whole = decode([&](Decoder& d) { d.push(bytes); });
+  const auto one = decode([&](Decoder& d) {
+    for (std::uint8_t b : bytes) d.push({&b, 1});
+  });
+  std::mt19937_64 rng(5);
+  const auto random = decode([&](Decoder& d) {
+    std::uniform_int_distribution<std::size_t> len(1, 3000);
+    for (std::size_t i = 0; i < bytes.size();) {
+      const std::size_t n = std::min(len(rng), bytes.size() - i);
+      d.push({bytes.data() + i, n});
+      i += n;
+    }
+  });
+  EXPECT_GT(whole.first, 0u);
+  EXPECT_GT(whole.second.crc_errors, 0u);  // the faults are in the stream
+  EXPECT_GT(whole.second.sync_losses, 0u);
+  for (const auto* r : {&one, &random}) {
+    EXPECT_EQ(r->first, whole.first);
+    EXPECT_EQ(r->second.cadus, whole.second.cadus);
+    EXPECT_EQ(r->second.crc_errors, whole.second.crc_errors);
+    EXPECT_EQ(r->second.sync_losses, whole.second.sync_losses);
+    EXPECT_EQ(r->second.garbage_bytes, whole.second.garbage_bytes);
+    EXPECT_EQ(r->second.truncated_cadus, whole.second.truncated_cadus);
+    EXPECT_EQ(r->second.vc[1].frames_lost, whole.second.vc[1].frames_lost);
+  }
+}
+
+TEST(Decoder, EveryFaultIsCountedAsWritten) {
+  const MissionDictionary m = pujiang1();
+  sim::ArchiveStats s;
+  const auto bytes = archive(m, sim::simulate(sim::pujiang1_scenario(0.5, 6)), {true, 6}, &s);
+  ASSERT_GT(s.corrupted, 0u);
+  ASSERT_GT(s.dropped_aocs, 0u);
+  ASSERT_GT(s.garbage_insertions, 0u);
+  ASSERT_GT(s.foreign_frames, 0u);
+  Collector c;
+  Decoder dec(m, c);
+  dec.push(bytes);
+  dec.finish();
+  const LinkCounters& k = dec.counters();
+  EXPECT_EQ(k.crc_errors, s.corrupted);
+  EXPECT_EQ(k.sync_losses, s.garbage_insertions);
+  EXPECT_EQ(k.truncated_cadus, 1u);
+  EXPECT_EQ(k.wrong_spacecraft, s.foreign_frames);
+  EXPECT_EQ(k.vc[1].frames_lost, s.dropped_aocs + s.corrupted_aocs);
+  EXPECT_GT(k.vc[1].packets_broken, 0u);
+  EXPECT_EQ(k.cadus + k.crc_errors, s.cadus - 0);  // every whole CADU written was seen
+}
+
+TEST(Decoder, DerandomisesWhenTheMissionSaysSo) {
+  MissionDictionary m = pujiang1();
+  m.randomized = true;
+  const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(0.02, 7));
+  sim::ArchiveStats s;
+  const auto bytes = archive(m, d, {}, &s);
+  Collector c;
+  Decoder dec(m, c);
+  dec.push(bytes);
+  dec.finish();
+  EXPECT_EQ(dec.counters().crc_errors, 0u);
+  EXPECT_EQ(c.att.size(), s.attitude_packets);
+  // Read as not randomised, every frame fails its CRC.
+  MissionDictionary plain = m;
+  plain.randomized = false;
+  Collector c2;
+  Decoder dec2(plain, c2);
+  dec2.push(bytes);
+  EXPECT_EQ(dec2.counters().cadus, 0u);
+  EXPECT_TRUE(c2.att.empty());
+}
+
+TEST(Decoder, GarbageAloneDecodesToNothing) {
+  const MissionDictionary m = pujiang1();
+  std::vector<std::uint8_t> junk(100000);
+  std::mt19937_64 rng(8);
+  for (auto& b : junk) b = static_cast<std::uint8_t>(rng());
+  Collector c;
+  Decoder dec(m, c);
+  dec.push(junk);
+  dec.finish();
+  EXPECT_EQ(dec.counters().cadus, 0u);
+  EXPECT_EQ(dec.counters().bytes, junk.size());
+}
+
+}  // namespace
+}  // namespace staracc::link
