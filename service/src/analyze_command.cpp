@@ -1,6 +1,8 @@
 // staracc analyze: the accuracy engine over CSV samples (docs/methods.md).
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -11,19 +13,21 @@
 #include "staracc/csv/samples_csv.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/report/table.hpp"
+#include "staracc/store/store.hpp"
 
 namespace staracc::service {
 
 int analyze_command(std::span<char* const> args) {
-  std::string csv_path, dual_path, from_text, to_text;
+  std::string csv_path, dual_path, db_path, from_text, to_text;
   std::string unit_a = "APS", unit_b = "CCD";
   std::vector<std::string> units;
   bool json_out = false;
-  OptionParser p("staracc analyze --csv FILE [--dual FILE] [--unit NAME] [--from T] [--to T] [--json]",
+  OptionParser p("staracc analyze (--db PATH | --csv FILE [--dual FILE]) [--unit NAME] [--from T] [--to T] [--json]",
                  "Runs every accuracy method on the samples of an interval and prints a per-axis\n"
                  "table (arcsec, 3 sigma), or JSON with --json. Times are unix seconds or ISO 8601\n"
                  "UTC; the interval runs from --from inclusive to --to exclusive, and is the\n"
                  "extent of the data where they are not given.");
+  p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &db_path);
   p.value("csv", "FILE", "attitude samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c]", &csv_path);
   p.value("dual", "FILE", "OBC dual-unit samples: time,orbit,arg_lat_deg,time_a,qa0..qa3,valid_a,time_b,qb0..qb3,valid_b", &dual_path);
   p.values("unit", "NAME", "report only this unit (repeatable); the angle still uses every unit", &units);
@@ -41,8 +45,12 @@ int analyze_command(std::span<char* const> args) {
     std::fputs(p.help().c_str(), stdout);
     return kExitOk;
   }
-  if (csv_path.empty() && dual_path.empty()) {
-    std::fprintf(stderr, "staracc analyze: give --csv FILE and/or --dual FILE (see --help)\n");
+  if (csv_path.empty() && dual_path.empty() && db_path.empty()) {
+    std::fprintf(stderr, "staracc analyze: give --db PATH, or --csv FILE and/or --dual FILE (see --help)\n");
+    return kExitUsage;
+  }
+  if (!db_path.empty() && !(csv_path.empty() && dual_path.empty())) {
+    std::fprintf(stderr, "staracc analyze: --db and --csv/--dual are alternatives; give one\n");
     return kExitUsage;
   }
 
@@ -62,6 +70,25 @@ int analyze_command(std::span<char* const> args) {
   if (input.from && input.to && *input.to <= *input.from) {
     std::fprintf(stderr, "staracc analyze: --to must be after --from\n");
     return kExitUsage;
+  }
+  if (!db_path.empty()) {
+    if (!std::filesystem::exists(db_path)) {
+      std::fprintf(stderr, "staracc analyze: %s: no such database (fill one with 'staracc ingest')\n",
+                   db_path.c_str());
+      return kExitFailure;
+    }
+    auto store = store::Store::open(db_path);
+    if (!store) {
+      std::fprintf(stderr, "staracc analyze: %s\n", store.error().c_str());
+      return kExitFailure;
+    }
+    auto loaded = store.value().load_interval(input.from, input.to);
+    if (!loaded) {
+      std::fprintf(stderr, "staracc analyze: %s: %s\n", db_path.c_str(), loaded.error().c_str());
+      return kExitFailure;
+    }
+    input.units = std::move(loaded.value().units);
+    input.dual = std::move(loaded.value().dual);
   }
   if (!csv_path.empty()) {
     auto samples = csv::read_samples_file(csv_path);
@@ -84,7 +111,7 @@ int analyze_command(std::span<char* const> args) {
                                    [&](const analysis::UnitInput& x) { return x.name == u; });
     if (!known) {
       std::fprintf(stderr, "staracc analyze: --unit %s: no such unit in %s\n", u.c_str(),
-                   csv_path.c_str());
+                   db_path.empty() ? csv_path.c_str() : db_path.c_str());
       return kExitFailure;
     }
   }

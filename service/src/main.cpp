@@ -18,8 +18,9 @@ constexpr const char* kHelp =
     "total error by a sliding polynomial window, and the inter-boresight angle.\n"
     "\n"
     "commands:\n"
-    "  analyze    accuracy analysis of samples from CSV files (ground tests, analysts)\n"
-    "  simulate   write a simulated PuJiang-1 data set with its truth, for demos and tests\n"
+    "  ingest     decode archive files of CADUs into the SQLite store\n"
+    "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
+    "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"
     "\n"
     "Run 'staracc <command> --help' for a command's options.\n";
 
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
   }
   if (command == "analyze") return analyze_command(rest);
   if (command == "simulate") return simulate_command(rest);
+  if (command == "ingest") return ingest_command(rest);
   std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
   return kExitUsage;
 }

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "staracc/csv/samples_csv.hpp"
+#include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
 
 namespace staracc::service {
@@ -29,7 +30,7 @@ nlohmann::json truth_json(const sim::Truth& t) {
           {"sky_rate_deg_s", t.sky_rate_deg_s}};
 }
 
-bool write_file(const std::filesystem::path& path, const auto& write) {
+bool write_file(const std::filesystem::path& path, const auto& write) {  // NOLINT
   // Written beside the target and renamed into place, so that a reader never sees a
   // half-written file and an interrupted run leaves the old one.
   const std::filesystem::path tmp = path.string() + ".tmp";
@@ -48,15 +49,22 @@ bool write_file(const std::filesystem::path& path, const auto& write) {
 }  // namespace
 
 int simulate_command(std::span<char* const> args) {
-  std::string csv_dir, truth_path, orbits_text = "1", seed_text = "1";
-  OptionParser p("staracc simulate --csv-dir DIR [--truth FILE] [--orbits N] [--seed S]",
+  std::string csv_dir, out_path, truth_path, mission_path = link::default_mission_path();
+  std::string orbits_text = "1", seed_text = "1";
+  bool faults = false, randomize = false;
+  OptionParser p("staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] [--faults] [--randomize]",
                  "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
                  "APS and CCD 25.91 deg apart, each exposing at its own period (330 and 247 ms),\n"
                  "white noise scaled with the star count, field-of-view-period errors, an orbit-\n"
-                 "period thermal term and two invalid minutes of the CCD per orbit. Writes\n"
-                 "DIR/samples.csv and DIR/dual.csv for 'staracc analyze', and DIR/truth.json.");
+                 "period thermal term and two invalid minutes of the CCD per orbit. Writes an\n"
+                 "archive of CADUs per the ICD (--out) for 'staracc ingest', or CSV files\n"
+                 "(--csv-dir) for 'staracc analyze --csv', and the truth as JSON.");
+  p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &out_path);
   p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here (made if missing)", &csv_dir);
-  p.value("truth", "FILE", "write the truth JSON here instead of DIR/truth.json", &truth_path);
+  p.value("truth", "FILE", "write the truth JSON here instead", &truth_path);
+  p.value("mission", "FILE", "the mission dictionary of the archive (default " + mission_path + ")", &mission_path);
+  p.flag("faults", "corrupted and lost frames, garbage between CADUs, a foreign frame, a cut-short last CADU", &faults);
+  p.flag("randomize", "randomise the frames (CCSDS 131.0-B); ingest then needs --randomized", &randomize);
   p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &orbits_text);
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &seed_text);
   const auto parsed = p.parse(args);
@@ -68,8 +76,8 @@ int simulate_command(std::span<char* const> args) {
     std::fputs(p.help().c_str(), stdout);
     return kExitOk;
   }
-  if (csv_dir.empty()) {
-    std::fprintf(stderr, "staracc simulate: give --csv-dir DIR (see --help)\n");
+  if (csv_dir.empty() == out_path.empty()) {
+    std::fprintf(stderr, "staracc simulate: give one of --out FILE or --csv-dir DIR (see --help)\n");
     return kExitUsage;
   }
   double orbits = 0;
@@ -92,27 +100,55 @@ int simulate_command(std::span<char* const> args) {
     return kExitUsage;
   }
 
-  std::error_code ec;
-  std::filesystem::create_directories(csv_dir, ec);
-  if (ec) {
-    std::fprintf(stderr, "staracc simulate: cannot make %s: %s\n", csv_dir.c_str(), ec.message().c_str());
-    return kExitFailure;
-  }
   const sim::SimulatedData data = sim::simulate(sim::pujiang1_scenario(orbits, seed));
-  const std::filesystem::path dir(csv_dir);
-  const std::filesystem::path truth = truth_path.empty() ? dir / "truth.json" : std::filesystem::path(truth_path);
-  const bool ok =
-      write_file(dir / "samples.csv", [&](std::ostream& o) { csv::write_samples(o, data.units); }) &&
-      write_file(dir / "dual.csv", [&](std::ostream& o) { csv::write_dual(o, data.dual); }) &&
-      write_file(truth, [&](std::ostream& o) { o << truth_json(data.truth).dump(2) << '\n'; });
+  nlohmann::json truth = truth_json(data.truth);
+  const std::string where = out_path.empty() ? csv_dir : out_path;
+  bool ok = true;
+  if (!out_path.empty()) {
+    auto mission = link::load_mission(mission_path);
+    if (!mission) {
+      std::fprintf(stderr, "staracc simulate: %s\n", mission.error().c_str());
+      return kExitFailure;
+    }
+    link::MissionDictionary m = std::move(mission).value();
+    if (randomize) m.randomized = true;
+    sim::ArchiveStats stats;
+    ok = write_file(out_path, [&](std::ostream& o) {
+      stats = sim::write_archive(data, m, {faults, seed}, [&](std::span<const std::uint8_t> b) {
+        o.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+      });
+    });
+    truth["archive"] = {{"cadus", stats.cadus}, {"bytes", stats.bytes}, {"randomized", m.randomized},
+                        {"corrupted", stats.corrupted}, {"corrupted_aocs", stats.corrupted_aocs},
+                        {"dropped", stats.dropped}, {"dropped_aocs", stats.dropped_aocs},
+                        {"garbage_insertions", stats.garbage_insertions},
+                        {"foreign_frames", stats.foreign_frames}, {"idle_frames", stats.idle_frames},
+                        {"truncated_last", stats.truncated_last},
+                        {"packets", {{"attitude", stats.attitude_packets}, {"aux", stats.aux_packets},
+                                     {"orbit_angles", stats.orbit_angle_packets},
+                                     {"dual", stats.dual_packets}, {"other", stats.other_packets}}}};
+    if (truth_path.empty()) truth_path = out_path + ".truth.json";
+  } else {
+    std::error_code ec;
+    std::filesystem::create_directories(csv_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "staracc simulate: cannot make %s: %s\n", csv_dir.c_str(), ec.message().c_str());
+      return kExitFailure;
+    }
+    const std::filesystem::path dir(csv_dir);
+    if (truth_path.empty()) truth_path = (dir / "truth.json").string();
+    ok = write_file(dir / "samples.csv", [&](std::ostream& o) { csv::write_samples(o, data.units); }) &&
+         write_file(dir / "dual.csv", [&](std::ostream& o) { csv::write_dual(o, data.dual); });
+  }
+  ok = ok && write_file(truth_path, [&](std::ostream& o) { o << truth.dump(2) << '\n'; });
   if (!ok) {
-    std::fprintf(stderr, "staracc simulate: cannot write into %s\n", csv_dir.c_str());
+    std::fprintf(stderr, "staracc simulate: cannot write %s\n", where.c_str());
     return kExitFailure;
   }
   std::size_t samples = 0;
   for (const auto& u : data.units) samples += u.attitude.size();
   std::fprintf(stderr, "staracc simulate: %.2f orbit(s), %zu attitude samples, %zu dual samples -> %s\n",
-               orbits, samples, data.dual.size(), csv_dir.c_str());
+               orbits, samples, data.dual.size(), where.c_str());
   return kExitOk;
 }
 

@@ -1,0 +1,30 @@
+find_package(SQLite3 REQUIRED)
+
+# The numbered migrations under schema/sql/ are compiled in, so the binary needs no
+# schema path at run time; Store::open applies those above PRAGMA user_version.
+file(GLOB STARACC_MIGRATIONS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/sql/*.sql)
+list(SORT STARACC_MIGRATIONS)
+set(MIGRATIONS_CPP ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp)
+set(body "")
+foreach(file ${STARACC_MIGRATIONS})
+  file(READ ${file} sql)
+  get_filename_component(name ${file} NAME)
+  string(APPEND body "  {\"${name}\", R\"staracc_sql(${sql})staracc_sql\"},\n")
+endforeach()
+file(CONFIGURE OUTPUT ${MIGRATIONS_CPP} CONTENT
+"// Generated from schema/sql/*.sql by lib/store/CMakeLists.txt; do not edit.
+#include \"migrations.hpp\"
+namespace staracc::store {
+const std::vector<Migration>& migrations() {
+  static const std::vector<Migration> all{
+${body}  };
+  return all;
+}
+}  // namespace staracc::store
+")
+
+staracc_module(store
+  SOURCES src/sqlite.cpp src/store.cpp ${MIGRATIONS_CPP}
+  PUBLIC_DEPS staracc::link
+  PRIVATE_DEPS SQLite::SQLite3)
+target_include_directories(staracc_store PRIVATE src)

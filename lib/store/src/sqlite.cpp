@@ -1,0 +1,93 @@
+#include "sqlite.hpp"
+
+#include <sqlite3.h>
+
+#include <utility>
+
+namespace staracc::store::sql {
+
+Result<Database> Database::open(const std::string& path) {
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
+                                                        SQLITE_OPEN_NOMUTEX, nullptr);
+  if (rc != SQLITE_OK) {
+    std::string msg = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+    sqlite3_close(db);
+    return make_error(path + ": cannot open the database: " + msg);
+  }
+  sqlite3_busy_timeout(db, 5000);  // another process writing: wait, do not fail at once
+  return Database(db);
+}
+
+Database::Database(Database&& o) noexcept : db_(std::exchange(o.db_, nullptr)) {}
+Database& Database::operator=(Database&& o) noexcept {
+  if (this != &o) {
+    sqlite3_close(db_);
+    db_ = std::exchange(o.db_, nullptr);
+  }
+  return *this;
+}
+Database::~Database() { sqlite3_close(db_); }
+
+Result<bool> Database::exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = err != nullptr ? err : "unknown error";
+    sqlite3_free(err);
+    return make_error(msg);
+  }
+  return true;
+}
+
+std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
+int Database::changes() const { return sqlite3_changes(db_); }
+std::string Database::error_message() const { return sqlite3_errmsg(db_); }
+
+Result<Statement> Statement::prepare(const Database& db, const std::string& sql) {
+  sqlite3_stmt* s = nullptr;
+  if (sqlite3_prepare_v3(db.handle(), sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) != SQLITE_OK) {
+    return make_error("cannot prepare '" + sql + "': " + db.error_message());
+  }
+  return Statement(s, db.handle());
+}
+
+Statement::Statement(Statement&& o) noexcept
+    : stmt_(std::exchange(o.stmt_, nullptr)), db_(std::exchange(o.db_, nullptr)) {}
+Statement& Statement::operator=(Statement&& o) noexcept {
+  if (this != &o) {
+    sqlite3_finalize(stmt_);
+    stmt_ = std::exchange(o.stmt_, nullptr);
+    db_ = std::exchange(o.db_, nullptr);
+  }
+  return *this;
+}
+Statement::~Statement() { sqlite3_finalize(stmt_); }
+
+void Statement::bind(int i, double v) { sqlite3_bind_double(stmt_, i, v); }
+void Statement::bind(int i, std::int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
+void Statement::bind(int i, const std::string& v) {
+  sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+}
+void Statement::bind_null(int i) { sqlite3_bind_null(stmt_, i); }
+
+Result<bool> Statement::step() {
+  const int rc = sqlite3_step(stmt_);
+  if (rc == SQLITE_ROW) return true;
+  if (rc == SQLITE_DONE) return false;
+  return make_error(sqlite3_errmsg(db_));
+}
+
+void Statement::reset() {
+  sqlite3_reset(stmt_);
+  sqlite3_clear_bindings(stmt_);
+}
+
+double Statement::column_double(int i) const { return sqlite3_column_double(stmt_, i); }
+std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(stmt_, i); }
+std::string Statement::column_text(int i) const {
+  const auto* t = sqlite3_column_text(stmt_, i);
+  return t != nullptr ? reinterpret_cast<const char*>(t) : "";
+}
+bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+
+}  // namespace staracc::store::sql

@@ -1,0 +1,72 @@
+#pragma once
+// A thin RAII layer over the SQLite C API, in the manner of SQLiteCpp: the database,
+// prepared statements and transactions close themselves, destructors never throw, and
+// the C header stays out of the public headers. Internal to the store.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "staracc/core/result.hpp"
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace staracc::store::sql {
+
+class Database {
+ public:
+  static Result<Database> open(const std::string& path);
+  Database(Database&& other) noexcept;
+  Database& operator=(Database&& other) noexcept;
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+  ~Database();
+
+  // Runs one or more statements that return no rows.
+  Result<bool> exec(const std::string& sql);
+  std::int64_t last_insert_rowid() const;
+  int changes() const;
+  std::string error_message() const;
+  sqlite3* handle() const { return db_; }
+
+ private:
+  explicit Database(sqlite3* db) : db_(db) {}
+  sqlite3* db_ = nullptr;
+};
+
+class Statement {
+ public:
+  static Result<Statement> prepare(const Database& db, const std::string& sql);
+  Statement() = default;  // empty until a prepared one is moved in
+  Statement(Statement&& other) noexcept;
+  Statement& operator=(Statement&& other) noexcept;
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  ~Statement();
+
+  // Parameters are numbered from 1, as in SQL.
+  void bind(int index, double value);
+  void bind(int index, std::int64_t value);
+  void bind(int index, const std::string& value);
+  void bind_null(int index);
+  void bind(int index, std::optional<double> value) {
+    value ? bind(index, *value) : bind_null(index);
+  }
+
+  // One step: true when a row is ready, false when done; an error is a message.
+  Result<bool> step();
+  void reset();  // ready to bind and run again
+
+  double column_double(int index) const;
+  std::int64_t column_int(int index) const;
+  std::string column_text(int index) const;
+  bool column_is_null(int index) const;
+
+ private:
+  Statement(sqlite3_stmt* s, sqlite3* db) : stmt_(s), db_(db) {}
+  sqlite3_stmt* stmt_ = nullptr;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace staracc::store::sql

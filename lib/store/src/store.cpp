@@ -1,0 +1,443 @@
+#include "staracc/store/store.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "migrations.hpp"
+#include "sqlite.hpp"
+#include "staracc/core/time.hpp"
+#include "staracc/link/counters_json.hpp"
+
+namespace staracc::store {
+namespace {
+
+std::string now_iso() {
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  return format_iso8601(std::chrono::duration<double>(now).count());
+}
+
+// Runs a statement that returns no rows, turning its error into a message.
+Result<bool> run(sql::Statement& s) {
+  auto r = s.step();
+  s.reset();
+  return r;
+}
+
+int version_of(const char* migration_name) { return std::atoi(migration_name); }
+
+}  // namespace
+
+struct Store::Impl {
+  sql::Database db;
+  int version = 0;
+};
+
+Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Store::Store(Store&&) noexcept = default;
+Store& Store::operator=(Store&&) noexcept = default;
+Store::~Store() = default;
+
+Result<Store> Store::open(const std::string& path) {
+  auto db = sql::Database::open(path);
+  if (!db) return Error{db.error()};
+  auto impl = std::make_unique<Impl>(Impl{std::move(db).value(), 0});
+  sql::Database& d = impl->db;
+  // WAL: readers do not block the writer, and a crash loses at most the open
+  // transaction. synchronous=NORMAL is durable across a process crash in WAL mode.
+  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
+                             "PRAGMA foreign_keys=ON"}) {
+    if (auto r = d.exec(pragma); !r) return make_error(path + ": " + r.error());
+  }
+  {
+    auto s = sql::Statement::prepare(d, "PRAGMA user_version");
+    if (!s) return make_error(path + ": " + s.error());
+    if (auto row = s.value().step(); row && row.value()) impl->version = static_cast<int>(s.value().column_int(0));
+  }
+  for (const Migration& m : migrations()) {
+    const int v = version_of(m.name);
+    if (v <= impl->version) continue;
+    const std::string script = std::string("BEGIN;\n") + m.sql + "\nPRAGMA user_version = " +
+                               std::to_string(v) + ";\nCOMMIT;";
+    if (auto r = d.exec(script); !r) {
+      (void)d.exec("ROLLBACK");
+      return make_error(path + ": migration " + m.name + " failed: " + r.error());
+    }
+    impl->version = v;
+  }
+  const int newest = migrations().empty() ? 0 : version_of(migrations().back().name);
+  if (impl->version > newest) {
+    return make_error(path + ": schema version " + std::to_string(impl->version) +
+                      " is newer than this staracc knows (" + std::to_string(newest) + "); upgrade staracc");
+  }
+  return Store(std::move(impl));
+}
+
+int Store::schema_version() const { return impl_->version; }
+
+// --- ingest -----------------------------------------------------------------------------
+
+struct IngestWriter::Impl {
+  explicit Impl(sql::Database& d) : db(d) {}
+  sql::Database& db;
+  std::int64_t source_id = 0;
+  std::string source_name;
+  std::vector<std::int64_t> unit_ids;       // by mission unit index
+  std::vector<std::string> unit_names;
+  std::size_t batch_rows = 20000;
+  std::size_t in_batch = 0;
+  bool open = false;
+  std::optional<std::string> error;
+  sql::Statement attitude, aux, angles, dual, source_done, source_failed;
+  std::map<std::string, StoreCount> counts;
+  // Per unit, the count slots, so the hot path does not build map keys.
+  std::vector<StoreCount*> attitude_count, aux_count, angle_count;
+  StoreCount* dual_count = nullptr;
+
+  bool begin() {
+    if (open) return true;
+    if (auto r = db.exec("BEGIN"); !r) return fail_with(r.error());
+    open = true;
+    return true;
+  }
+
+  bool commit() {
+    if (!open) return true;
+    if (auto r = db.exec("COMMIT"); !r) return fail_with(r.error());
+    open = false;
+    in_batch = 0;
+    return true;
+  }
+
+  bool fail_with(const std::string& e) {
+    if (!error) error = e;
+    return false;
+  }
+
+  // Runs a bound insert and counts it as stored or as a duplicate.
+  void insert(sql::Statement& s, StoreCount& count) {
+    if (error || !begin()) {
+      s.reset();
+      return;
+    }
+    if (auto r = run(s); !r) {
+      fail_with(r.error());
+      return;
+    }
+    if (db.changes() == 1) {
+      ++count.stored;
+    } else {
+      ++count.duplicates;  // INSERT OR IGNORE met the sample's unique key
+    }
+    if (++in_batch >= batch_rows) commit();
+  }
+};
+
+IngestWriter::IngestWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+IngestWriter::~IngestWriter() {
+  if (impl_ && impl_->open) (void)impl_->db.exec("ROLLBACK");
+}
+
+void IngestWriter::attitude(std::size_t unit, const analysis::AttitudeSample& s) {
+  auto& st = impl_->attitude;
+  st.bind(1, impl_->unit_ids[unit]);
+  st.bind(2, s.time);
+  st.bind(3, s.q.q0);
+  st.bind(4, s.q.q1);
+  st.bind(5, s.q.q2);
+  st.bind(6, s.q.q3);
+  st.bind(7, std::int64_t{s.valid ? 1 : 0});
+  st.bind(8, std::int64_t{s.mode});
+  st.bind(9, impl_->source_id);
+  impl_->insert(st, *impl_->attitude_count[unit]);
+}
+
+void IngestWriter::aux(std::size_t unit, const analysis::AuxSample& s) {
+  auto& st = impl_->aux;
+  st.bind(1, impl_->unit_ids[unit]);
+  st.bind(2, s.time);
+  st.bind(3, s.gray_dn);
+  if (s.stars) {
+    st.bind(4, std::int64_t{s.stars->detected});
+    st.bind(5, std::int64_t{s.stars->guide});
+    st.bind(6, std::int64_t{s.stars->attitude});
+  } else {
+    st.bind_null(4);
+    st.bind_null(5);
+    st.bind_null(6);
+  }
+  st.bind(7, s.mount_temp_c);
+  st.bind(8, s.detector_temp_c);
+  st.bind(9, s.integration_ms);
+  st.bind(10, impl_->source_id);
+  impl_->insert(st, *impl_->aux_count[unit]);
+}
+
+void IngestWriter::orbit_angles(std::size_t unit, const link::OrbitAngles& s) {
+  auto& st = impl_->angles;
+  st.bind(1, impl_->unit_ids[unit]);
+  st.bind(2, s.time);
+  st.bind(3, s.roll_deg);
+  st.bind(4, s.pitch_deg);
+  st.bind(5, s.yaw_deg);
+  st.bind(6, std::int64_t{s.valid ? 1 : 0});
+  st.bind(7, impl_->source_id);
+  impl_->insert(st, *impl_->angle_count[unit]);
+}
+
+void IngestWriter::dual(const analysis::DualSample& s) {
+  auto& st = impl_->dual;
+  st.bind(1, s.time);
+  st.bind(2, std::int64_t{s.orbit});
+  st.bind(3, s.arg_lat_deg);
+  st.bind(4, s.time_a);
+  st.bind(5, s.q_a.q0);
+  st.bind(6, s.q_a.q1);
+  st.bind(7, s.q_a.q2);
+  st.bind(8, s.q_a.q3);
+  st.bind(9, std::int64_t{s.valid_a ? 1 : 0});
+  st.bind(10, s.time_b);
+  st.bind(11, s.q_b.q0);
+  st.bind(12, s.q_b.q1);
+  st.bind(13, s.q_b.q2);
+  st.bind(14, s.q_b.q3);
+  st.bind(15, std::int64_t{s.valid_b ? 1 : 0});
+  st.bind(16, impl_->source_id);
+  impl_->insert(st, *impl_->dual_count);
+}
+
+const std::optional<std::string>& IngestWriter::error() const { return impl_->error; }
+
+Result<IngestSummary> IngestWriter::finish(const link::LinkCounters& counters) {
+  Impl& w = *impl_;
+  if (!w.error) w.commit();
+  if (w.error) {
+    fail(*w.error);
+    return make_error(w.source_name + ": storing failed: " + *w.error);
+  }
+  nlohmann::json stored = nlohmann::json::object();
+  for (const auto& [key, c] : w.counts) stored[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
+  auto& s = w.source_done;
+  s.bind(1, now_iso());
+  s.bind(2, link::counters_json(counters).dump());
+  s.bind(3, stored.dump());
+  s.bind(4, w.source_id);
+  if (auto r = run(s); !r) return make_error(w.source_name + ": " + r.error());
+  return IngestSummary{w.source_name, counters, w.counts};
+}
+
+void IngestWriter::fail(const std::string& reason) {
+  Impl& w = *impl_;
+  if (w.open) {
+    // What was committed stays; the open batch is kept too when it is sound.
+    if (!w.error) {
+      w.commit();
+    } else {
+      (void)w.db.exec("ROLLBACK");
+      w.open = false;
+    }
+  }
+  auto& s = w.source_failed;
+  s.bind(1, now_iso());
+  s.bind(2, reason);
+  s.bind(3, w.source_id);
+  (void)run(s);
+}
+
+Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDictionary& mission,
+                                                          const std::string& source_name,
+                                                          const std::string& kind,
+                                                          std::optional<std::int64_t> size_bytes,
+                                                          std::size_t batch_rows) {
+  sql::Database& db = impl_->db;
+  auto fail = [&](const std::string& e) { return make_error(source_name + ": " + e); };
+  auto prep = [&](const char* text) { return sql::Statement::prepare(db, text); };
+
+  auto unit_insert = prep("INSERT OR IGNORE INTO unit (name) VALUES (?1)");
+  auto unit_select = prep("SELECT id FROM unit WHERE name = ?1");
+  if (!unit_insert || !unit_select) return fail(!unit_insert ? unit_insert.error() : unit_select.error());
+  auto w = std::make_unique<IngestWriter::Impl>(db);
+  w->source_name = source_name;
+  w->batch_rows = std::max<std::size_t>(1, batch_rows);
+  for (const link::UnitInfo& u : mission.units) {
+    unit_insert.value().bind(1, u.name);
+    if (auto r = run(unit_insert.value()); !r) return fail(r.error());
+    unit_select.value().bind(1, u.name);
+    auto row = unit_select.value().step();
+    if (!row || !row.value()) return fail("cannot find unit " + u.name);
+    w->unit_ids.push_back(unit_select.value().column_int(0));
+    unit_select.value().reset();
+    w->unit_names.push_back(u.name);
+  }
+
+  auto source = prep(
+      "INSERT INTO ingest_source (name, kind, size_bytes, state, started_at) "
+      "VALUES (?1, ?2, ?3, 'running', ?4) "
+      "ON CONFLICT (name) DO UPDATE SET kind = excluded.kind, size_bytes = excluded.size_bytes, "
+      "state = 'running', started_at = excluded.started_at, finished_at = NULL, error = NULL "
+      "RETURNING id");
+  if (!source) return fail(source.error());
+  source.value().bind(1, source_name);
+  source.value().bind(2, kind);
+  size_bytes ? source.value().bind(3, *size_bytes) : source.value().bind_null(3);
+  source.value().bind(4, now_iso());
+  auto row = source.value().step();
+  if (!row || !row.value()) return fail(row ? "no source id" : row.error());
+  w->source_id = source.value().column_int(0);
+  source.value().reset();
+
+  struct {
+    sql::Statement* into;
+    const char* text;
+  } statements[] = {
+      {&w->attitude, "INSERT OR IGNORE INTO attitude_sample (unit_id, time, q0, q1, q2, q3, valid, mode, source_id) "
+                     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
+      {&w->aux, "INSERT OR IGNORE INTO aux_sample (unit_id, time, gray_dn, detected, guide, attitude_stars, "
+                "mount_temp_c, detector_temp_c, integration_ms, source_id) "
+                "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"},
+      {&w->angles, "INSERT OR IGNORE INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, "
+                   "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"},
+      {&w->dual, "INSERT OR IGNORE INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, "
+                 "time_b, qb0, qb1, qb2, qb3, valid_b, source_id) "
+                 "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)"},
+      {&w->source_done, "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
+                        "stored = ?3 WHERE id = ?4"},
+      {&w->source_failed, "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
+  };
+  for (auto& s : statements) {
+    auto p = prep(s.text);
+    if (!p) return fail(p.error());
+    *s.into = std::move(p).value();
+  }
+  for (const std::string& name : w->unit_names) {
+    w->attitude_count.push_back(&w->counts["attitude/" + name]);
+    w->aux_count.push_back(&w->counts["aux/" + name]);
+    w->angle_count.push_back(&w->counts["orbit_angles/" + name]);
+  }
+  w->dual_count = &w->counts["dual"];
+  return std::unique_ptr<IngestWriter>(new IngestWriter(std::move(w)));
+}
+
+std::vector<SourceInfo> Store::sources() const {
+  std::vector<SourceInfo> out;
+  auto s = sql::Statement::prepare(
+      impl_->db, "SELECT id, name, kind, size_bytes, state, started_at, finished_at, counters, stored, error "
+                 "FROM ingest_source ORDER BY id");
+  if (!s) return out;
+  auto& st = s.value();
+  while (true) {
+    auto row = st.step();
+    if (!row || !row.value()) break;
+    SourceInfo i;
+    i.id = st.column_int(0);
+    i.name = st.column_text(1);
+    i.kind = st.column_text(2);
+    if (!st.column_is_null(3)) i.size_bytes = st.column_int(3);
+    i.state = st.column_text(4);
+    i.started_at = st.column_text(5);
+    i.finished_at = st.column_text(6);
+    i.counters_json = st.column_text(7);
+    i.stored_json = st.column_text(8);
+    i.error = st.column_text(9);
+    out.push_back(std::move(i));
+  }
+  return out;
+}
+
+// --- reading ----------------------------------------------------------------------------
+
+Result<analysis::IntervalInput> Store::load_interval(std::optional<double> from,
+                                                     std::optional<double> to) const {
+  const sql::Database& db = impl_->db;
+  analysis::IntervalInput in;
+  in.from = from;
+  in.to = to;
+  const double lo = from.value_or(-1e300), hi = to.value_or(1e300);
+
+  std::map<std::int64_t, std::size_t> unit_at;
+  {
+    auto s = sql::Statement::prepare(db, "SELECT id, name FROM unit ORDER BY id");
+    if (!s) return Error{s.error()};
+    while (true) {
+      auto row = s.value().step();
+      if (!row) return Error{row.error()};
+      if (!row.value()) break;
+      unit_at[s.value().column_int(0)] = in.units.size();
+      in.units.push_back({s.value().column_text(1), {}, {}});
+    }
+  }
+  auto query = [&](const char* text, auto&& each) -> Result<bool> {
+    auto s = sql::Statement::prepare(db, text);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, lo);
+    s.value().bind(2, hi);
+    while (true) {
+      auto row = s.value().step();
+      if (!row) return Error{row.error()};
+      if (!row.value()) return true;
+      each(s.value());
+    }
+  };
+  auto r1 = query("SELECT unit_id, time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
+                  "WHERE time >= ?1 AND time < ?2 ORDER BY unit_id, time",
+                  [&](const sql::Statement& s) {
+                    analysis::AttitudeSample a;
+                    a.time = s.column_double(1);
+                    a.q = {s.column_double(2), s.column_double(3), s.column_double(4), s.column_double(5)};
+                    a.valid = s.column_int(6) == 1;
+                    a.mode = static_cast<std::uint8_t>(s.column_int(7));
+                    in.units[unit_at.at(s.column_int(0))].attitude.push_back(a);
+                  });
+  if (!r1) return Error{r1.error()};
+  auto opt = [](const sql::Statement& s, int i) {
+    return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
+  };
+  auto r2 = query("SELECT unit_id, time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
+                  "detector_temp_c, integration_ms FROM aux_sample "
+                  "WHERE time >= ?1 AND time < ?2 ORDER BY unit_id, time",
+                  [&](const sql::Statement& s) {
+                    analysis::AuxSample a;
+                    a.time = s.column_double(1);
+                    a.gray_dn = opt(s, 2);
+                    if (!s.column_is_null(3)) {
+                      a.stars = analysis::StarCounts{static_cast<int>(s.column_int(3)),
+                                                     static_cast<int>(s.column_int(4)),
+                                                     static_cast<int>(s.column_int(5))};
+                    }
+                    a.mount_temp_c = opt(s, 6);
+                    a.detector_temp_c = opt(s, 7);
+                    a.integration_ms = opt(s, 8);
+                    in.units[unit_at.at(s.column_int(0))].aux.push_back(a);
+                  });
+  if (!r2) return Error{r2.error()};
+  auto r3 = query("SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
+                  "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
+                  [&](const sql::Statement& s) {
+                    analysis::DualSample d;
+                    d.time = s.column_double(0);
+                    d.orbit = static_cast<std::uint32_t>(s.column_int(1));
+                    d.arg_lat_deg = s.column_double(2);
+                    d.time_a = s.column_double(3);
+                    d.q_a = {s.column_double(4), s.column_double(5), s.column_double(6), s.column_double(7)};
+                    d.valid_a = s.column_int(8) == 1;
+                    d.time_b = s.column_double(9);
+                    d.q_b = {s.column_double(10), s.column_double(11), s.column_double(12), s.column_double(13)};
+                    d.valid_b = s.column_int(14) == 1;
+                    in.dual.push_back(d);
+                  });
+  if (!r3) return Error{r3.error()};
+  return in;
+}
+
+std::map<std::string, std::int64_t> Store::table_counts() const {
+  std::map<std::string, std::int64_t> out;
+  for (const char* t : {"attitude_sample", "aux_sample", "orbit_angle_sample", "dual_sample", "ingest_source"}) {
+    auto s = sql::Statement::prepare(impl_->db, std::string("SELECT count(*) FROM ") + t);
+    if (!s) continue;
+    if (auto row = s.value().step(); row && row.value()) out[t] = s.value().column_int(0);
+  }
+  return out;
+}
+
+}  // namespace staracc::store

@@ -1,0 +1,165 @@
+// staracc ingest: archive files of CADUs into the SQLite store.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "options.hpp"
+#include "staracc/link/counters_json.hpp"
+#include "staracc/link/decoder.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::service {
+namespace {
+
+// A progress line on a terminal, at most twice a second; nothing when stderr is a file.
+class Progress {
+ public:
+  Progress(std::string name, std::uintmax_t total)
+      : name_(std::move(name)), total_(total), tty_(isatty(STDERR_FILENO) == 1),
+        start_(std::chrono::steady_clock::now()) {}
+
+  void update(std::uintmax_t done) {
+    if (!tty_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(500) && done < total_) return;
+    last_ = now;
+    const double secs = std::chrono::duration<double>(now - start_).count();
+    const double pct = total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+    std::fprintf(stderr, "\r%s: %5.1f %%  %.1f MB  %.1f MB/s ", name_.c_str(), pct,
+                 static_cast<double>(done) / 1e6, secs > 0 ? static_cast<double>(done) / 1e6 / secs : 0.0);
+    shown_ = true;
+  }
+  ~Progress() {
+    if (shown_) std::fputc('\n', stderr);
+  }
+
+ private:
+  std::string name_;
+  std::uintmax_t total_;
+  bool tty_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point start_, last_{};
+};
+
+nlohmann::json stored_json(const std::map<std::string, store::StoreCount>& samples) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [key, c] : samples) j[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
+  return j;
+}
+
+}  // namespace
+
+int ingest_command(std::span<char* const> args) {
+  std::string db_path, mission_path = link::default_mission_path();
+  std::vector<std::string> files;
+  bool randomized = false;
+  OptionParser p("staracc ingest --db PATH [--mission FILE] [--randomized] FILE...",
+                 "Decodes ground-station archive files (plain streams of CADUs, ICD section 1) and\n"
+                 "stores their star tracker samples. Ingesting a file again, or archives that\n"
+                 "overlap, stores each sample once; an ingest that was killed is completed by\n"
+                 "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
+                 "samples stored per kind and unit, and the duplicates.");
+  p.value("db", "PATH", "the SQLite database (created if missing)", &db_path);
+  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")", &mission_path);
+  p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &randomized);
+  p.positionals("FILE...", "archive files to ingest", &files);
+  const auto parsed = p.parse(args);
+  if (!parsed) {
+    std::fprintf(stderr, "staracc ingest: %s\n", parsed.error().c_str());
+    return kExitUsage;
+  }
+  if (!parsed.value()) {
+    std::fputs(p.help().c_str(), stdout);
+    return kExitOk;
+  }
+  if (db_path.empty() || files.empty()) {
+    std::fprintf(stderr, "staracc ingest: give --db PATH and at least one FILE (see --help)\n");
+    return kExitUsage;
+  }
+  auto mission = link::load_mission(mission_path);
+  if (!mission) {
+    std::fprintf(stderr, "staracc ingest: %s\n", mission.error().c_str());
+    return kExitFailure;
+  }
+  link::MissionDictionary m = std::move(mission).value();
+  if (randomized) m.randomized = true;
+  auto store = store::Store::open(db_path);
+  if (!store) {
+    std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());
+    return kExitFailure;
+  }
+
+  nlohmann::json summary = {{"database", db_path}, {"mission", m.mission}, {"sources", nlohmann::json::array()}};
+  link::LinkCounters total;
+  int status = kExitOk;
+  std::vector<char> chunk(1 << 20);
+  for (const std::string& file : files) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file, ec);
+    std::ifstream in(file, std::ios::binary);
+    if (ec || !in) {
+      std::fprintf(stderr, "staracc ingest: %s: cannot read: %s\n", file.c_str(),
+                   ec ? ec.message().c_str() : "cannot open");
+      status = kExitFailure;
+      continue;
+    }
+    auto writer = store.value().begin_ingest(m, std::filesystem::absolute(file).string(), "file",
+                                             static_cast<std::int64_t>(size));
+    if (!writer) {
+      std::fprintf(stderr, "staracc ingest: %s\n", writer.error().c_str());
+      return kExitFailure;
+    }
+    link::Decoder decoder(m, *writer.value());
+    Progress progress(file, size);
+    std::uintmax_t done = 0;
+    while (in) {
+      in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+      const auto n = static_cast<std::size_t>(in.gcount());
+      if (n == 0) break;
+      decoder.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
+      done += n;
+      progress.update(done);
+      if (writer.value()->error()) break;
+    }
+    decoder.finish();
+    const link::LinkCounters& c = decoder.counters();
+    if (c.cadus == 0) {
+      const std::string why = "not a CADU stream: no sync marker followed by a valid frame in " +
+                              std::to_string(c.bytes) + " bytes (is this the right mission dictionary?)";
+      writer.value()->fail(why);
+      std::fprintf(stderr, "staracc ingest: %s: %s\n", file.c_str(), why.c_str());
+      status = kExitFailure;
+      continue;
+    }
+    auto result = writer.value()->finish(c);
+    if (!result) {
+      std::fprintf(stderr, "staracc ingest: %s\n", result.error().c_str());
+      status = kExitFailure;
+      continue;
+    }
+    std::uint64_t duplicates = 0, stored = 0;
+    for (const auto& [key, n] : result.value().samples) {
+      duplicates += n.duplicates;
+      stored += n.stored;
+    }
+    summary["sources"].push_back({{"file", file},
+                                  {"bytes", c.bytes},
+                                  {"counters", link::counters_json(c)},
+                                  {"samples", stored_json(result.value().samples)},
+                                  {"stored", stored},
+                                  {"duplicates", duplicates}});
+    total += c;
+  }
+  summary["counters"] = link::counters_json(total);
+  std::cout << summary.dump(2) << '\n';
+  return status;
+}
+
+}  // namespace staracc::service
