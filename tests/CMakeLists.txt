@@ -15,3 +15,4 @@ target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:starac
 add_dependencies(test_cli staracc)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(link SOURCES link/decoder_test.cpp DEPS staracc::link staracc::sim)
+staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)

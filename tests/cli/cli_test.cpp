@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -111,6 +113,113 @@ TEST_F(Cli, AMalformedLineIsReportedWithItsLineNumber) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find(bad + ":3: column 'q3' (6): 'oops' is not a finite number"), std::string::npos)
       << r.out;
+}
+
+}  // namespace
+
+namespace {
+
+// A simulated day as an archive with faults, shared by the ingest tests.
+class Ingest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
+                                     ("staracc-ingest-" + std::to_string(getpid())));
+    std::filesystem::create_directories(*dir_);
+    const Outcome r = run("simulate --orbits 15 --seed 11 --faults --out " + path("day.cadu"));
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
+  static nlohmann::json json_of(const Outcome& r) {
+    const auto start = r.out.find('{');
+    return nlohmann::json::parse(r.out.substr(start == std::string::npos ? 0 : start));
+  }
+  static std::filesystem::path* dir_;
+};
+std::filesystem::path* Ingest::dir_ = nullptr;
+
+std::uint64_t stored_total(const nlohmann::json& summary) {
+  std::uint64_t n = 0;
+  for (const auto& s : summary["sources"]) n += s["stored"].get<std::uint64_t>();
+  return n;
+}
+
+TEST_F(Ingest, ASimulatedDayThroughIngestAndAnalyzeRecoversTheNoise) {
+  const Outcome ing = run("ingest --db " + path("day.db") + " " + path("day.cadu") + " 2>/dev/null");
+  ASSERT_EQ(ing.status, 0) << ing.out;
+  const auto summary = json_of(ing);
+  std::ifstream tf(path("day.cadu.truth.json"));
+  const auto truth = nlohmann::json::parse(tf);
+  const auto& c = summary["counters"];
+  EXPECT_EQ(c["crc_errors"], truth["archive"]["corrupted"]);
+  EXPECT_EQ(c["sync_losses"], truth["archive"]["garbage_insertions"]);
+  EXPECT_EQ(c["truncated_cadus"], 1);
+  EXPECT_EQ(c["wrong_spacecraft"], truth["archive"]["foreign_frames"]);
+  EXPECT_EQ(c["vc"]["1"]["frames_lost"].get<std::uint64_t>(),
+            truth["archive"]["dropped_aocs"].get<std::uint64_t>() + truth["archive"]["corrupted_aocs"].get<std::uint64_t>());
+  EXPECT_GT(stored_total(summary), 250000u);
+
+  const Outcome an = run("analyze --db " + path("day.db") + " --json");
+  ASSERT_EQ(an.status, 0) << an.out;
+  const auto j = nlohmann::json::parse(an.out);
+  for (const char* unit : {"APS", "CCD"}) {
+    for (const char* axis : {"x", "y", "z"}) {
+      const double got = j["units"][unit]["nea_white"][axis];
+      const double want = truth["units"][unit]["noise_3sigma_arcsec"][axis];
+      EXPECT_NEAR(got, want, 0.1 * want) << unit << " " << axis;
+    }
+  }
+}
+
+TEST_F(Ingest, AgainStoresNothingAndCountsDuplicates) {
+  const std::string db = path("again.db");
+  const auto first = json_of(run("ingest --db " + db + " " + path("day.cadu") + " 2>/dev/null"));
+  const Outcome second = run("ingest --db " + db + " " + path("day.cadu") + " 2>/dev/null");
+  ASSERT_EQ(second.status, 0);
+  const auto j = json_of(second);
+  EXPECT_EQ(stored_total(j), 0u);
+  EXPECT_EQ(j["sources"][0]["duplicates"].get<std::uint64_t>(), stored_total(first));
+}
+
+TEST_F(Ingest, AFileThatIsNoCaduStreamIsAnErrorNamingIt) {
+  const std::string junk = path("notes.txt");
+  std::ofstream(junk) << "these are not the frames you are looking for\n";
+  const Outcome r = run("ingest --db " + path("junk.db") + " " + junk);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find(junk + ": not a CADU stream"), std::string::npos) << r.out;
+  const Outcome missing = run("ingest --db " + path("junk.db") + " " + path("absent.cadu"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.out.find("absent.cadu: cannot read"), std::string::npos) << missing.out;
+}
+
+TEST_F(Ingest, KilledMidwayAndRunAgainLosesNothingAndStoresNothingTwice) {
+  const std::string clean = path("clean.db"), killed = path("killed.db");
+  ASSERT_EQ(run("ingest --db " + clean + " " + path("day.cadu") + " >/dev/null").status, 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    const std::string day = path("day.cadu");
+    execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", killed.c_str(), day.c_str(), nullptr);
+    _exit(127);
+  }
+  usleep(150 * 1000);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_EQ(run("ingest --db " + killed + " " + path("day.cadu") + " >/dev/null").status, 0);
+  auto counts = [&](const std::string& db) {
+    const auto j = nlohmann::json::parse(run("analyze --db " + db + " --json").out);
+    return std::vector<std::uint64_t>{j["units"]["APS"]["samples"], j["units"]["CCD"]["samples"],
+                                      j["angle"]["input"], j["units"]["APS"]["stars"]["samples"]};
+  };
+  EXPECT_EQ(counts(killed), counts(clean));
 }
 
 }  // namespace

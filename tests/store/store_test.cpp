@@ -1,0 +1,187 @@
+#include "staracc/store/store.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "staracc/link/decoder.hpp"
+#include "staracc/sim/archive.hpp"
+
+namespace staracc::store {
+namespace {
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("staracc-store-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    auto m = link::load_mission(link::default_mission_path());
+    ASSERT_TRUE(m.ok()) << m.error();
+    mission_ = m.value();
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::vector<std::uint8_t> archive(double orbits, std::uint64_t seed, double start_offset_s = 0) {
+    sim::Scenario sc = sim::pujiang1_scenario(orbits, seed);
+    sc.start_time += start_offset_s;
+    data_ = sim::simulate(sc);
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(data_, mission_, {}, [&](std::span<const std::uint8_t> b) {
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    });
+    return bytes;
+  }
+
+  IngestSummary ingest(Store& store, const std::string& name, std::span<const std::uint8_t> bytes) {
+    auto w = store.begin_ingest(mission_, name, "file", static_cast<std::int64_t>(bytes.size()), 1000);
+    EXPECT_TRUE(w.ok());
+    link::Decoder dec(mission_, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    auto r = w.value()->finish(dec.counters());
+    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error());
+    return r.value();
+  }
+
+  static std::uint64_t total(const IngestSummary& s, bool duplicates) {
+    std::uint64_t n = 0;
+    for (const auto& [k, c] : s.samples) n += duplicates ? c.duplicates : c.stored;
+    return n;
+  }
+
+  std::string db() const { return (dir_ / "t.db").string(); }
+  std::filesystem::path dir_;
+  link::MissionDictionary mission_;
+  sim::SimulatedData data_;
+};
+
+TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
+  {
+    auto s = Store::open(db());
+    ASSERT_TRUE(s.ok()) << s.error();
+    EXPECT_EQ(s.value().schema_version(), 1);
+  }
+  auto again = Store::open(db());
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again.value().schema_version(), 1);
+}
+
+TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
+  auto s = Store::open(db());
+  ASSERT_TRUE(s.ok());
+  const auto bytes = archive(0.05, 1);
+  // Decode once more into memory to know exactly what the packets held.
+  struct Keep : link::SampleSink {
+    std::vector<analysis::AttitudeSample> aps;
+    std::vector<analysis::DualSample> dual_;
+    void attitude(std::size_t u, const analysis::AttitudeSample& a) override {
+      if (u == 0) aps.push_back(a);
+    }
+    void aux(std::size_t, const analysis::AuxSample&) override {}
+    void orbit_angles(std::size_t, const link::OrbitAngles&) override {}
+    void dual(const analysis::DualSample& d) override { dual_.push_back(d); }
+  } keep;
+  link::Decoder dec(mission_, keep);
+  dec.push(bytes);
+  ingest(s.value(), "a.cadu", bytes);
+  auto in = s.value().load_interval(std::nullopt, std::nullopt);
+  ASSERT_TRUE(in.ok()) << in.error();
+  const auto& stored = in.value().units[0].attitude;
+  ASSERT_EQ(stored.size(), keep.aps.size());
+  for (std::size_t i = 0; i < stored.size(); ++i) {
+    ASSERT_EQ(stored[i].time, keep.aps[i].time);
+    ASSERT_EQ(stored[i].q, keep.aps[i].q);  // == on doubles: bit-identical
+  }
+  ASSERT_EQ(in.value().dual.size(), keep.dual_.size());
+  EXPECT_EQ(in.value().dual[2].q_b, keep.dual_[2].q_b);
+  EXPECT_EQ(in.value().dual[2].time_a, keep.dual_[2].time_a);
+}
+
+TEST_F(StoreTest, IngestingTheSameArchiveAgainStoresNothingTwice) {
+  auto s = Store::open(db());
+  ASSERT_TRUE(s.ok());
+  const auto bytes = archive(0.1, 2);
+  const IngestSummary first = ingest(s.value(), "a.cadu", bytes);
+  const auto counts = s.value().table_counts();
+  const IngestSummary second = ingest(s.value(), "a.cadu", bytes);
+  EXPECT_GT(total(first, false), 0u);
+  EXPECT_EQ(total(first, true), 0u);
+  EXPECT_EQ(total(second, false), 0u);
+  EXPECT_EQ(total(second, true), total(first, false));
+  EXPECT_EQ(s.value().table_counts(), counts);
+  ASSERT_EQ(s.value().sources().size(), 1u);
+  EXPECT_EQ(s.value().sources()[0].state, "complete");
+}
+
+TEST_F(StoreTest, OverlappingArchivesFromTwoStationsStoreEachSampleOnce) {
+  auto s = Store::open(db());
+  ASSERT_TRUE(s.ok());
+  // Station 1 hears the first 0.4 orbit; station 2 the span from 0.2 to 0.6 orbit.
+  const auto one = archive(0.4, 3);
+  const auto two_full = archive(0.6, 3);
+  const std::size_t union_size = data_.units[0].attitude.size();
+  const std::size_t cut = (two_full.size() / 3) / 1028 * 1028;  // a CADU boundary near 0.2 orbit
+  ingest(s.value(), "station1.cadu", one);
+  const IngestSummary b = ingest(s.value(), "station2.cadu",
+                                 std::span<const std::uint8_t>(two_full).subspan(cut));
+  EXPECT_GT(total(b, false), 0u);  // 0.4 to 0.6 orbit is new
+  EXPECT_GT(total(b, true), 0u);   // 0.2 to 0.4 orbit was in already
+  EXPECT_EQ(s.value().table_counts()["attitude_sample"], static_cast<std::int64_t>(2 * union_size));
+  EXPECT_EQ(s.value().sources().size(), 2u);
+}
+
+TEST_F(StoreTest, AnIngestStoppedMidwayIsCompletedByRunningItAgain) {
+  const auto bytes = archive(0.3, 4);
+  std::map<std::string, std::int64_t> want;
+  {
+    auto clean = Store::open((dir_ / "clean.db").string());
+    ingest(clean.value(), "a.cadu", bytes);
+    want = clean.value().table_counts();
+  }
+  {
+    // Half the file, and the writer destroyed without finish(): as if the process
+    // died; committed batches stay, the open one is rolled back.
+    auto s = Store::open(db());
+    auto w = s.value().begin_ingest(mission_, "a.cadu", "file", std::nullopt, 1000);
+    link::Decoder dec(mission_, *w.value());
+    dec.push(std::span<const std::uint8_t>(bytes).first(bytes.size() / 2));
+  }
+  auto s = Store::open(db());
+  EXPECT_EQ(s.value().sources()[0].state, "running");
+  EXPECT_LT(s.value().table_counts()["attitude_sample"], want["attitude_sample"]);
+  const IngestSummary again = ingest(s.value(), "a.cadu", bytes);
+  EXPECT_GT(total(again, true), 0u);
+  auto got = s.value().table_counts();
+  EXPECT_EQ(got["attitude_sample"], want["attitude_sample"]);
+  EXPECT_EQ(got["aux_sample"], want["aux_sample"]);
+  EXPECT_EQ(got["dual_sample"], want["dual_sample"]);
+  EXPECT_EQ(s.value().sources()[0].state, "complete");
+}
+
+TEST_F(StoreTest, LoadIntervalIsHalfOpen) {
+  auto s = Store::open(db());
+  const auto bytes = archive(0.1, 5);
+  ingest(s.value(), "a.cadu", bytes);
+  const double t0 = data_.dual[0].time;
+  auto in = s.value().load_interval(t0, t0 + 160);
+  ASSERT_TRUE(in.ok());
+  EXPECT_EQ(in.value().dual.size(), 10u);  // every 16 s, from t0 inclusive to t0+160 exclusive
+  for (const auto& u : in.value().units) {
+    for (const auto& a : u.attitude) {
+      EXPECT_GE(a.time, t0);
+      EXPECT_LT(a.time, t0 + 160);
+    }
+  }
+}
+
+TEST_F(StoreTest, AnUnopenableDatabaseIsAClearError) {
+  auto s = Store::open("/nonexistent/dir/x.db");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().find("/nonexistent/dir/x.db: cannot open the database"), std::string::npos) << s.error();
+}
+
+}  // namespace
+}  // namespace staracc::store
