@@ -1,3 +1,7 @@
 add_executable(bench_analysis analysis_bench.cpp)
 target_link_libraries(bench_analysis PRIVATE staracc::analysis staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_analysis)
+
+add_executable(bench_link link_bench.cpp)
+target_link_libraries(bench_link PRIVATE staracc::link staracc::sim benchmark::benchmark)
+staracc_target_settings(bench_link)

@@ -14,5 +14,6 @@ staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
 add_dependencies(test_cli staracc)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
-staracc_test(link SOURCES link/decoder_test.cpp DEPS staracc::link staracc::sim)
+staracc_test(link SOURCES link/decoder_test.cpp link/mission_test.cpp link/faults_test.cpp
+             DEPS staracc::link staracc::sim)
 staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "options.hpp"
+#include "staracc/core/time.hpp"
 #include "staracc/csv/samples_csv.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
@@ -50,7 +51,7 @@ bool write_file(const std::filesystem::path& path, const auto& write) {  // NOLI
 
 int simulate_command(std::span<char* const> args) {
   std::string csv_dir, out_path, truth_path, mission_path = link::default_mission_path();
-  std::string orbits_text = "1", seed_text = "1";
+  std::string orbits_text = "1", seed_text = "1", start_text;
   bool faults = false, randomize = false;
   OptionParser p("staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] [--faults] [--randomize]",
                  "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
@@ -66,6 +67,7 @@ int simulate_command(std::span<char* const> args) {
   p.flag("faults", "corrupted and lost frames, garbage between CADUs, a foreign frame, a cut-short last CADU", &faults);
   p.flag("randomize", "randomise the frames (CCSDS 131.0-B); ingest then needs --randomized", &randomize);
   p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &orbits_text);
+  p.value("start", "T", "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)", &start_text);
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &seed_text);
   const auto parsed = p.parse(args);
   if (!parsed) {
@@ -100,7 +102,16 @@ int simulate_command(std::span<char* const> args) {
     return kExitUsage;
   }
 
-  const sim::SimulatedData data = sim::simulate(sim::pujiang1_scenario(orbits, seed));
+  sim::Scenario scenario = sim::pujiang1_scenario(orbits, seed);
+  if (!start_text.empty()) {
+    const auto t = parse_time(start_text);
+    if (!t) {
+      std::fprintf(stderr, "staracc simulate: --start: %s\n", t.error().c_str());
+      return kExitUsage;
+    }
+    scenario.start_time = t.value();
+  }
+  const sim::SimulatedData data = sim::simulate(scenario);
   nlohmann::json truth = truth_json(data.truth);
   const std::string where = out_path.empty() ? csv_dir : out_path;
   bool ok = true;

@@ -191,7 +191,10 @@ MissionDictionary parse(const json& j, const Reader& r) {
     for (Role need : required_roles(p.kind)) {
       if (!seen[static_cast<std::size_t>(need)]) {
         for (const auto& [name, role] : role_names()) {
-          if (role == need) r.fail(path + ".fields", "a " + kind + " packet needs a field with role '" + name + "'");
+          if (role == need) {
+            const char* article = kind == "attitude" || kind == "aux" || kind == "orbit_angles" ? "an " : "a ";
+            r.fail(path + ".fields", article + kind + " packet needs a field with role '" + name + "'");
+          }
         }
       }
     }
