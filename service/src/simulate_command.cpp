@@ -123,6 +123,13 @@ int simulate_command(std::span<char* const> args) {
     }
     link::MissionDictionary m = std::move(mission).value();
     if (randomize) m.randomized = true;
+    const auto parent = std::filesystem::path(out_path).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+    if (ec) {
+      std::fprintf(stderr, "staracc simulate: cannot make %s: %s\n", parent.c_str(), ec.message().c_str());
+      return kExitFailure;
+    }
     sim::ArchiveStats stats;
     ok = write_file(out_path, [&](std::ostream& o) {
       stats = sim::write_archive(data, m, {faults, seed}, [&](std::span<const std::uint8_t> b) {
