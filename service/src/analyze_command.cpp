@@ -36,15 +36,7 @@ int analyze_command(std::span<char* const> args) {
   p.value("from", "T", "start of the interval, inclusive", &from_text);
   p.value("to", "T", "end of the interval, exclusive", &to_text);
   p.flag("json", "print the result as JSON (the shape of docs/methods.md)", &json_out);
-  const auto parsed = p.parse(args);
-  if (!parsed) {
-    std::fprintf(stderr, "staracc analyze: %s\n", parsed.error().c_str());
-    return kExitUsage;
-  }
-  if (!parsed.value()) {
-    std::fputs(p.help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (const auto done = p.parse_command_line(args, "staracc analyze")) return *done;
   if (csv_path.empty() && dual_path.empty() && db_path.empty()) {
     std::fprintf(stderr, "staracc analyze: give --db PATH, or --csv FILE and/or --dual FILE (see --help)\n");
     return kExitUsage;

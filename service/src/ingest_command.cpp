@@ -70,15 +70,7 @@ int ingest_command(std::span<char* const> args) {
   p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")", &mission_path);
   p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &randomized);
   p.positionals("FILE...", "archive files to ingest", &files);
-  const auto parsed = p.parse(args);
-  if (!parsed) {
-    std::fprintf(stderr, "staracc ingest: %s\n", parsed.error().c_str());
-    return kExitUsage;
-  }
-  if (!parsed.value()) {
-    std::fputs(p.help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (const auto done = p.parse_command_line(args, "staracc ingest")) return *done;
   if (db_path.empty() || files.empty()) {
     std::fprintf(stderr, "staracc ingest: give --db PATH and at least one FILE (see --help)\n");
     return kExitUsage;

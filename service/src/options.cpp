@@ -1,7 +1,10 @@
 #include "options.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <optional>
+
+#include "commands.hpp"
 
 namespace staracc::service {
 
@@ -69,6 +72,20 @@ Result<bool> OptionParser::parse(std::span<char* const> args) {
     if (o->values != nullptr) o->values->push_back(v);
   }
   return true;
+}
+
+std::optional<int> OptionParser::parse_command_line(std::span<char* const> args,
+                                                    const std::string& command) {
+  const auto parsed = parse(args);
+  if (!parsed) {
+    std::fprintf(stderr, "%s: %s\n", command.c_str(), parsed.error().c_str());
+    return kExitUsage;
+  }
+  if (!parsed.value()) {
+    std::fputs(help().c_str(), stdout);
+    return kExitOk;
+  }
+  return std::nullopt;
 }
 
 std::string OptionParser::help() const {

@@ -3,6 +3,7 @@
 // --flag), a generated --help, and errors that name the option. The commands are few
 // and their options simple, so this is kept in-house rather than pulling in a library.
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -23,6 +24,10 @@ class OptionParser {
 
   // Parses; false when --help was asked (the help is then in help()).
   Result<bool> parse(std::span<char* const> args);
+  // Parses as a command does: bad usage is reported on stderr as "COMMAND: what" and
+  // --help prints the help on stdout. Returns the exit code to end with then, or
+  // nothing when the command should go on.
+  std::optional<int> parse_command_line(std::span<char* const> args, const std::string& command);
   std::string help() const;
 
  private:

@@ -69,15 +69,7 @@ int simulate_command(std::span<char* const> args) {
   p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &orbits_text);
   p.value("start", "T", "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)", &start_text);
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &seed_text);
-  const auto parsed = p.parse(args);
-  if (!parsed) {
-    std::fprintf(stderr, "staracc simulate: %s\n", parsed.error().c_str());
-    return kExitUsage;
-  }
-  if (!parsed.value()) {
-    std::fputs(p.help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (const auto done = p.parse_command_line(args, "staracc simulate")) return *done;
   if (csv_dir.empty() == out_path.empty()) {
     std::fprintf(stderr, "staracc simulate: give one of --out FILE or --csv-dir DIR (see --help)\n");
     return kExitUsage;
