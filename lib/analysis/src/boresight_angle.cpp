@@ -58,11 +58,12 @@ class SeriesInterpolator {
 };
 
 // Unit B's attitude at time t by SLERP between the neighbouring dual samples of
-// unit B, where unit B has no 2 s series. Neighbours further apart than 1.5 dual
-// periods (24 s) are a gap and give nothing.
+// unit B, where unit B has no 2 s series. Neighbours further apart than max_gap_s are
+// a gap and give nothing.
 class DualSlerp {
  public:
-  explicit DualSlerp(std::vector<std::pair<double, Quaternion>> b) : b_(std::move(b)) {
+  DualSlerp(std::vector<std::pair<double, Quaternion>> b, double max_gap_s)
+      : b_(std::move(b)), max_gap_s_(max_gap_s) {
     std::sort(b_.begin(), b_.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
   }
 
@@ -73,12 +74,13 @@ class DualSlerp {
     const auto& hi = *it;
     const auto& lo = *(it - 1);
     const double span = hi.first - lo.first;
-    if (span <= 0 || span > 1.5 * 16.0) return std::nullopt;
+    if (span <= 0 || span > max_gap_s_) return std::nullopt;
     return attitude::slerp(lo.second, hi.second, (t - lo.first) / span);
   }
 
  private:
   std::vector<std::pair<double, Quaternion>> b_;
+  double max_gap_s_;
 };
 
 // The mounting temperature of a unit near time t: the nearest aux sample carrying one,
@@ -258,7 +260,7 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
     } else {
       std::vector<std::pair<double, Quaternion>> b;
       for (const DualSample* d : used) b.emplace_back(d->time_b, attitude::normalized(d->q_b));
-      from_dual.emplace(std::move(b));
+      from_dual.emplace(std::move(b), options.slerp_max_gap_s);
       al.method = "slerp";
     }
     for (const DualSample* d : used) {

@@ -77,7 +77,7 @@ NeaResult nea_from_increments(std::span<const AxisSample> increments, const Cove
   r.coverage.samples = increments.size();
   if (increments.size() < 2) {
     r.outcome.reason = "insufficient data: " + std::to_string(increments.size()) +
-                       " epoch differences (needs 2, from segments of 10 or more samples)";
+                       " epoch differences (needs 2; segments shorter than the NEA minimum are skipped)";
     return r;
   }
   r.nea = three_sigma(increments);

@@ -43,7 +43,9 @@ void unit_block(std::string& out, const UnitResult& u) {
   line(out, "  %-18s %9s %9s %9s %9s", "3 sigma, arcsec", "x", "y", "z (roll)", "samples");
   axes_row(out, "NEA", u.nea.outcome, u.nea.nea, u.nea.coverage.samples);
   axes_row(out, "NEA white", u.nea.outcome, u.nea.nea_white, u.nea.coverage.samples);
-  axes_row(out, "total (W=80, d=7)", u.total.outcome, u.total.total, u.total.coverage.samples);
+  const std::string total_label =
+      "total (W=" + std::to_string(u.total.window) + ", d=" + std::to_string(u.total.degree) + ")";
+  axes_row(out, total_label.c_str(), u.total.outcome, u.total.total, u.total.coverage.samples);
   axes_row(out, "LSFE", u.lsfe_outcome, u.lsfe, u.total.coverage.samples);
   if (u.sky_rate_deg_s) line(out, "  boresight sky rate %.4f deg/s", *u.sky_rate_deg_s);
   const StarStatistics& s = u.stars;

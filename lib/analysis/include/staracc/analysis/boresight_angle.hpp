@@ -19,6 +19,7 @@ struct AngleOptions {
   std::size_t aligned_min_segment = 4;   // unit B segment length for the aligned spline
   double norm_tolerance = 1e-3;
   double temperature_match_s = 2.0;    // an aux sample within this of the OBC time
+  double slerp_max_gap_s = 24.0;       // 1.5 dual-sample periods: wider is a gap, no SLERP
 };
 
 // The paper's correction: the rms misalignment subtracted from the 3σ (METHODS §4.5).
