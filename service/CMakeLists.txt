@@ -2,8 +2,8 @@
 # (the top of the build tree) so that the README's commands find it.
 add_executable(staracc
   src/main.cpp src/options.cpp src/analyze_command.cpp src/simulate_command.cpp
-  src/ingest_command.cpp)
+  src/ingest_command.cpp src/process_command.cpp)
 target_include_directories(staracc PRIVATE src)
-target_link_libraries(staracc PRIVATE staracc::report staracc::csv staracc::sim staracc::store)
+target_link_libraries(staracc PRIVATE staracc::report staracc::csv staracc::sim staracc::store staracc::jobs)
 staracc_target_settings(staracc)
 set_target_properties(staracc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

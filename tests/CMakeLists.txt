@@ -17,3 +17,4 @@ staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(link SOURCES link/decoder_test.cpp link/mission_test.cpp link/faults_test.cpp
              DEPS staracc::link staracc::sim)
 staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)
+staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)

@@ -13,5 +13,6 @@ inline constexpr int kExitUsage = 2;
 int analyze_command(std::span<char* const> args);
 int simulate_command(std::span<char* const> args);
 int ingest_command(std::span<char* const> args);
+int process_command(std::span<char* const> args);
 
 }  // namespace staracc::service

@@ -19,6 +19,7 @@ constexpr const char* kHelp =
     "\n"
     "commands:\n"
     "  ingest     decode archive files of CADUs into the SQLite store\n"
+    "  process    find the orbits in the store and run each orbit's accuracy job\n"
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
     "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"
     "\n"
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   if (command == "analyze") return analyze_command(rest);
   if (command == "simulate") return simulate_command(rest);
   if (command == "ingest") return ingest_command(rest);
+  if (command == "process") return process_command(rest);
   std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
   return kExitUsage;
 }

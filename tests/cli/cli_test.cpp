@@ -223,3 +223,27 @@ TEST_F(Ingest, KilledMidwayAndRunAgainLosesNothingAndStoresNothingTwice) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Ingest, ProcessRunsEveryCompleteOrbitsJobOnceAndSaysWhichAreOpen) {
+  const std::string db = path("process.db");
+  ASSERT_EQ(run("ingest --db " + db + " " + path("day.cadu") + " >/dev/null").status, 0);
+  const Outcome first = run("process --db " + db + " --json");
+  ASSERT_EQ(first.status, 0) << first.out;
+  const auto orbits = nlohmann::json::parse(first.out);
+  ASSERT_EQ(orbits.size(), 15u);
+  for (std::size_t i = 0; i + 1 < orbits.size(); ++i) {
+    EXPECT_EQ(orbits[i]["job"], "done") << i;
+    EXPECT_TRUE(orbits[i]["result"]["units"]["APS"]["nea"]["x"].is_number());
+    EXPECT_EQ(orbits[i]["result"]["orbit"]["number"], orbits[i]["orbit"]);
+  }
+  EXPECT_EQ(orbits.back()["job"], "open");  // the last orbit has no successor yet
+  const Outcome again = run("process --db " + db);
+  EXPECT_EQ(again.status, 0);
+  EXPECT_NE(again.out.find("0 job(s) run"), std::string::npos) << again.out;
+  EXPECT_EQ(run("process --db " + path("none.db")).status, 1);
+  EXPECT_EQ(run("process --db " + db + " --settle soon").status, 2);
+}
+
+}  // namespace

@@ -6,6 +6,7 @@
 
 #include "migrations.hpp"
 #include "sqlite.hpp"
+#include "store_impl.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/link/counters_json.hpp"
 
@@ -27,11 +28,6 @@ Result<bool> run(sql::Statement& s) {
 int version_of(const char* migration_name) { return std::atoi(migration_name); }
 
 }  // namespace
-
-struct Store::Impl {
-  sql::Database db;
-  int version = 0;
-};
 
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Store::Store(Store&&) noexcept = default;

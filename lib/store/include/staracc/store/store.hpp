@@ -37,6 +37,29 @@ struct SourceInfo {
   std::string counters_json, stored_json;
 };
 
+// An orbit as METHODS §5 defines it, found in the dual-unit samples.
+struct OrbitRecord {
+  std::uint32_t number = 0;
+  double start = 0;
+  std::optional<double> end;  // the next orbit's start, once it has arrived
+  double first_arg_lat_deg = 0;
+  bool partial = false;   // the start was not received
+  bool complete = false;  // samples of a later orbit have arrived
+  std::int64_t data_mark = 0;  // samples stored in the orbit; grows with late data
+  double changed_at = 0;       // unix seconds
+};
+
+// The accuracy job of one orbit.
+struct JobRecord {
+  std::uint32_t orbit = 0;
+  std::string state;  // queued, running, done, failed
+  std::string reason, queued_at, started_at, finished_at;
+  int runs = 0;
+  std::optional<std::int64_t> data_mark;
+  std::optional<double> duration_s;
+  std::string result_json;
+};
+
 class Store;
 
 // Receives decoded samples and stores them in batched transactions. Made by
@@ -86,6 +109,30 @@ class Store {
   // The stored samples of [from, to) (all when unset), ready for analyze_interval.
   Result<analysis::IntervalInput> load_interval(std::optional<double> from,
                                                 std::optional<double> to) const;
+
+  // --- orbits and jobs (lib/store/src/orbits.cpp) ---
+
+  // Finds the orbits in the dual-unit samples (METHODS §5) and records each with the
+  // number of samples it holds; an orbit whose start lies at an argument of latitude
+  // above `partial_above_deg` is partial. Returns how many orbits are new or changed.
+  Result<std::size_t> refresh_orbits(double partial_above_deg = 5.0, double now_unix = 0);
+  std::vector<OrbitRecord> orbits() const;
+  std::optional<OrbitRecord> orbit(std::uint32_t number) const;
+
+  // Queues the job of every complete orbit whose data has not changed for `settle_s`
+  // and whose last run did not see its current data (new orbits, and late data).
+  Result<std::size_t> queue_settled_jobs(double settle_s, double now_unix);
+  // Queues one orbit's job again (reprocess); false when there is no such orbit.
+  Result<bool> queue_job(std::uint32_t orbit);
+  // Jobs that were running when the process died are queued again.
+  Result<std::size_t> requeue_interrupted();
+  // The oldest queued job, now marked running.
+  std::optional<JobRecord> claim_job();
+  Result<bool> finish_job(std::uint32_t orbit, std::int64_t data_mark, const std::string& result_json,
+                          double duration_s);
+  Result<bool> fail_job(std::uint32_t orbit, const std::string& reason, double duration_s);
+  std::vector<JobRecord> jobs() const;
+  std::optional<JobRecord> job(std::uint32_t orbit) const;
 
   // Row counts per table, for tests and summaries.
   std::map<std::string, std::int64_t> table_counts() const;

@@ -1,0 +1,50 @@
+#pragma once
+// The per-orbit accuracy jobs: find the orbits in the stored dual-unit samples
+// (METHODS §5), queue the job of each orbit once it is complete and its data has
+// settled, and again when late data arrives, and run them. Jobs live in the store, so
+// they survive a restart. The daemon calls this in a loop; `staracc process` once.
+
+#include <optional>
+#include <string>
+
+#include "staracc/analysis/interval.hpp"
+#include "staracc/core/result.hpp"
+#include "staracc/link/mission.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::jobs {
+
+struct JobOptions {
+  double settle_s = 300;          // an orbit's data unchanged this long before its job runs
+  double partial_above_deg = 5;   // an orbit starting above this argument of latitude is partial
+};
+
+struct JobOutcome {
+  std::uint32_t orbit = 0;
+  bool ok = false;
+  std::string reason;  // why it failed
+  double duration_s = 0;
+};
+
+// The method parameters of a mission: its nominal angle, sky rate and sample periods.
+analysis::MethodOptions method_options(const link::MissionDictionary& mission);
+
+class OrbitJobs {
+ public:
+  OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options = {});
+
+  // Jobs left running by a process that died are queued again; call once at start.
+  Result<std::size_t> recover();
+  // Refreshes the orbits and queues the jobs that are due; returns how many were queued.
+  Result<std::size_t> schedule(double now_unix);
+  // Runs the oldest queued job; nothing when none is queued.
+  std::optional<JobOutcome> run_next();
+
+ private:
+  store::Store& store_;
+  const link::MissionDictionary& mission_;
+  JobOptions options_;
+  analysis::MethodOptions methods_;
+};
+
+}  // namespace staracc::jobs

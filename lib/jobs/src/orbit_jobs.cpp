@@ -1,0 +1,73 @@
+#include "staracc/jobs/orbit_jobs.hpp"
+
+#include <chrono>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "staracc/core/time.hpp"
+#include "staracc/report/json.hpp"
+
+namespace staracc::jobs {
+
+analysis::MethodOptions method_options(const link::MissionDictionary& mission) {
+  analysis::MethodOptions m;
+  m.series.nominal_period_s = mission.constants.nominal_sample_period_s;
+  m.nea.grid_period_s = mission.constants.nominal_sample_period_s;
+  m.angle.nominal_angle_deg = mission.constants.nominal_inter_boresight_deg;
+  m.angle.default_sky_rate_deg_s = mission.constants.sky_rate_deg_s;
+  m.angle.slerp_max_gap_s = 1.5 * mission.constants.dual_sample_period_s;
+  return m;
+}
+
+OrbitJobs::OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options)
+    : store_(store), mission_(mission), options_(options), methods_(method_options(mission)) {}
+
+Result<std::size_t> OrbitJobs::recover() { return store_.requeue_interrupted(); }
+
+Result<std::size_t> OrbitJobs::schedule(double now_unix) {
+  if (auto r = store_.refresh_orbits(options_.partial_above_deg, now_unix); !r) return Error{r.error()};
+  return store_.queue_settled_jobs(options_.settle_s, now_unix);
+}
+
+std::optional<JobOutcome> OrbitJobs::run_next() {
+  const auto job = store_.claim_job();
+  if (!job) return std::nullopt;
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  JobOutcome out;
+  out.orbit = job->orbit;
+  auto fail = [&](const std::string& why) {
+    out.reason = why;
+    out.duration_s = elapsed();
+    (void)store_.fail_job(job->orbit, why, out.duration_s);
+    return out;
+  };
+  const auto orbit = store_.orbit(job->orbit);
+  if (!orbit) return fail("the orbit is no longer in the store");
+  // The mark is read before the data, so that samples arriving during the run make
+  // the job due again rather than being lost.
+  const std::int64_t mark = orbit->data_mark;
+  const double end = orbit->end.value_or(std::numeric_limits<double>::infinity());
+  auto input = store_.load_interval(orbit->start, end);
+  if (!input) return fail("cannot read the orbit's samples: " + input.error());
+  input.value().unit_a = mission_.unit_a();
+  input.value().unit_b = mission_.unit_b();
+  const analysis::IntervalResult result = analysis::analyze_interval(input.value(), methods_);
+  nlohmann::json j = report::interval_json(result);
+  j["orbit"] = {{"number", orbit->number},
+                {"start", format_iso8601(orbit->start)},
+                {"end", orbit->end ? nlohmann::json(format_iso8601(*orbit->end)) : nlohmann::json(nullptr)},
+                {"partial", orbit->partial},
+                {"complete", orbit->complete},
+                {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
+  out.duration_s = elapsed();
+  if (auto r = store_.finish_job(job->orbit, mark, j.dump(), out.duration_s); !r) {
+    return fail("cannot store the result: " + r.error());
+  }
+  out.ok = true;
+  return out;
+}
+
+}  // namespace staracc::jobs

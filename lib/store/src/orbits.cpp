@@ -1,0 +1,256 @@
+// Orbits (METHODS §5) and the per-orbit jobs, in the store.
+
+#include <chrono>
+#include <limits>
+
+#include "sqlite.hpp"
+#include "staracc/core/time.hpp"
+#include "store_impl.hpp"
+
+namespace staracc::store {
+namespace {
+
+std::string iso_now() {
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  return format_iso8601(std::chrono::duration<double>(now).count());
+}
+
+Result<bool> run_once(sql::Statement& s) {
+  auto r = s.step();
+  s.reset();
+  return r;
+}
+
+// Samples of every kind stored in [from, to): what a job of the orbit would read.
+Result<std::int64_t> samples_in(const sql::Database& db, double from, double to) {
+  std::int64_t n = 0;
+  for (const char* table : {"attitude_sample", "aux_sample", "dual_sample"}) {
+    auto s = sql::Statement::prepare(db, std::string("SELECT count(*) FROM ") + table +
+                                             " WHERE time >= ?1 AND time < ?2");
+    if (!s) return Error{s.error()};
+    s.value().bind(1, from);
+    s.value().bind(2, to);
+    auto row = s.value().step();
+    if (!row) return Error{row.error()};
+    n += s.value().column_int(0);
+  }
+  return n;
+}
+
+OrbitRecord orbit_of(const sql::Statement& s) {
+  OrbitRecord o;
+  o.number = static_cast<std::uint32_t>(s.column_int(0));
+  o.start = s.column_double(1);
+  if (!s.column_is_null(2)) o.end = s.column_double(2);
+  o.first_arg_lat_deg = s.column_double(3);
+  o.partial = s.column_int(4) != 0;
+  o.complete = s.column_int(5) != 0;
+  o.data_mark = s.column_int(6);
+  o.changed_at = s.column_double(7);
+  return o;
+}
+
+constexpr const char* kOrbitColumns =
+    "number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at";
+
+JobRecord job_of(const sql::Statement& s) {
+  JobRecord j;
+  j.orbit = static_cast<std::uint32_t>(s.column_int(0));
+  j.state = s.column_text(1);
+  j.reason = s.column_text(2);
+  j.queued_at = s.column_text(3);
+  j.started_at = s.column_text(4);
+  j.finished_at = s.column_text(5);
+  j.runs = static_cast<int>(s.column_int(6));
+  if (!s.column_is_null(7)) j.data_mark = s.column_int(7);
+  if (!s.column_is_null(8)) j.duration_s = s.column_double(8);
+  j.result_json = s.column_text(9);
+  return j;
+}
+
+constexpr const char* kJobColumns =
+    "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, result";
+
+}  // namespace
+
+Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_unix) {
+  sql::Database& db = impl_->db;
+  if (now_unix == 0) {
+    now_unix = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  }
+  // Orbit n starts at the first dual sample numbered n (METHODS §5).
+  auto firsts = sql::Statement::prepare(
+      db, "SELECT d.orbit, d.time, d.arg_lat_deg FROM dual_sample d "
+          "JOIN (SELECT orbit, min(time) AS t FROM dual_sample GROUP BY orbit) f "
+          "ON d.orbit = f.orbit AND d.time = f.t ORDER BY d.orbit");
+  if (!firsts) return Error{firsts.error()};
+  struct First {
+    std::uint32_t orbit;
+    double start, arg_lat;
+  };
+  std::vector<First> found;
+  while (true) {
+    auto row = firsts.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) break;
+    found.push_back({static_cast<std::uint32_t>(firsts.value().column_int(0)),
+                     firsts.value().column_double(1), firsts.value().column_double(2)});
+  }
+  auto upsert = sql::Statement::prepare(
+      db, "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at) "
+          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+          "ON CONFLICT (number) DO UPDATE SET "
+          "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
+          "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
+          "start = excluded.start, end = excluded.end, first_arg_lat_deg = excluded.first_arg_lat_deg, "
+          "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
+          "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end OR start != excluded.start "
+          "OR complete != excluded.complete");
+  if (!upsert) return Error{upsert.error()};
+  if (auto r = db.exec("BEGIN"); !r) return Error{r.error()};
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    // It ends where the next orbit received starts; the last one is still open.
+    const bool complete = i + 1 < found.size();
+    const double end = complete ? found[i + 1].start : std::numeric_limits<double>::infinity();
+    auto mark = samples_in(db, found[i].start, end);
+    if (!mark) {
+      (void)db.exec("ROLLBACK");
+      return Error{mark.error()};
+    }
+    auto& u = upsert.value();
+    u.bind(1, std::int64_t{found[i].orbit});
+    u.bind(2, found[i].start);
+    complete ? u.bind(3, end) : u.bind_null(3);
+    u.bind(4, found[i].arg_lat);
+    u.bind(5, std::int64_t{found[i].arg_lat > partial_above_deg ? 1 : 0});
+    u.bind(6, std::int64_t{complete ? 1 : 0});
+    u.bind(7, mark.value());
+    u.bind(8, now_unix);
+    if (auto r = run_once(u); !r) {
+      (void)db.exec("ROLLBACK");
+      return Error{r.error()};
+    }
+    changed += static_cast<std::size_t>(db.changes());
+  }
+  if (auto r = db.exec("COMMIT"); !r) return Error{r.error()};
+  return changed;
+}
+
+std::vector<OrbitRecord> Store::orbits() const {
+  std::vector<OrbitRecord> out;
+  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kOrbitColumns + " FROM orbit ORDER BY number");
+  if (!s) return out;
+  while (true) {
+    auto row = s.value().step();
+    if (!row || !row.value()) break;
+    out.push_back(orbit_of(s.value()));
+  }
+  return out;
+}
+
+std::optional<OrbitRecord> Store::orbit(std::uint32_t number) const {
+  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1");
+  if (!s) return std::nullopt;
+  s.value().bind(1, std::int64_t{number});
+  auto row = s.value().step();
+  if (!row || !row.value()) return std::nullopt;
+  return orbit_of(s.value());
+}
+
+Result<std::size_t> Store::queue_settled_jobs(double settle_s, double now_unix) {
+  sql::Database& db = impl_->db;
+  auto s = sql::Statement::prepare(
+      db, "INSERT INTO job (orbit, state, queued_at) "
+          "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
+          "WHERE o.complete = 1 AND o.changed_at <= ?2 "
+          "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
+          "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason = NULL");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, iso_now());
+  s.value().bind(2, now_unix - settle_s);
+  if (auto r = run_once(s.value()); !r) return Error{r.error()};
+  return static_cast<std::size_t>(db.changes());
+}
+
+Result<bool> Store::queue_job(std::uint32_t orbit_number) {
+  if (!orbit(orbit_number)) return false;
+  auto s = sql::Statement::prepare(
+      impl_->db, "INSERT INTO job (orbit, state, queued_at) VALUES (?1, 'queued', ?2) "
+                 "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
+                 "reason = NULL WHERE state != 'running'");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, std::int64_t{orbit_number});
+  s.value().bind(2, iso_now());
+  if (auto r = run_once(s.value()); !r) return Error{r.error()};
+  return true;
+}
+
+Result<std::size_t> Store::requeue_interrupted() {
+  auto r = impl_->db.exec("UPDATE job SET state = 'queued' WHERE state = 'running'");
+  if (!r) return Error{r.error()};
+  return static_cast<std::size_t>(impl_->db.changes());
+}
+
+std::optional<JobRecord> Store::claim_job() {
+  auto s = sql::Statement::prepare(
+      impl_->db, std::string("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1 "
+                             "WHERE orbit = (SELECT orbit FROM job WHERE state = 'queued' "
+                             "ORDER BY queued_at, orbit LIMIT 1) RETURNING ") + kJobColumns);
+  if (!s) return std::nullopt;
+  s.value().bind(1, iso_now());
+  auto row = s.value().step();
+  if (!row || !row.value()) return std::nullopt;
+  JobRecord j = job_of(s.value());
+  (void)s.value().step();  // finish the statement so the update is complete
+  return j;
+}
+
+Result<bool> Store::finish_job(std::uint32_t orbit_number, std::int64_t data_mark,
+                               const std::string& result_json, double duration_s) {
+  auto s = sql::Statement::prepare(
+      impl_->db, "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
+                 "duration_s = ?4, reason = NULL WHERE orbit = ?5");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, iso_now());
+  s.value().bind(2, data_mark);
+  s.value().bind(3, result_json);
+  s.value().bind(4, duration_s);
+  s.value().bind(5, std::int64_t{orbit_number});
+  return run_once(s.value());
+}
+
+Result<bool> Store::fail_job(std::uint32_t orbit_number, const std::string& reason, double duration_s) {
+  auto s = sql::Statement::prepare(
+      impl_->db, "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3 "
+                 "WHERE orbit = ?4");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, iso_now());
+  s.value().bind(2, reason);
+  s.value().bind(3, duration_s);
+  s.value().bind(4, std::int64_t{orbit_number});
+  return run_once(s.value());
+}
+
+std::vector<JobRecord> Store::jobs() const {
+  std::vector<JobRecord> out;
+  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kJobColumns + " FROM job ORDER BY orbit");
+  if (!s) return out;
+  while (true) {
+    auto row = s.value().step();
+    if (!row || !row.value()) break;
+    out.push_back(job_of(s.value()));
+  }
+  return out;
+}
+
+std::optional<JobRecord> Store::job(std::uint32_t orbit_number) const {
+  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1");
+  if (!s) return std::nullopt;
+  s.value().bind(1, std::int64_t{orbit_number});
+  auto row = s.value().step();
+  if (!row || !row.value()) return std::nullopt;
+  return job_of(s.value());
+}
+
+}  // namespace staracc::store

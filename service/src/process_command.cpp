@@ -1,0 +1,133 @@
+// staracc process: find the orbits in a store and run the accuracy job of each.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "options.hpp"
+#include "staracc/core/time.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
+
+namespace staracc::service {
+namespace {
+
+double now_unix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// A headline figure from a stored result, or "-" when it is null.
+std::string figure(const nlohmann::json& j, std::initializer_list<const char*> path) {
+  const nlohmann::json* p = &j;
+  for (const char* key : path) {
+    if (!p->is_object() || !p->contains(key)) return "-";
+    p = &(*p)[key];
+  }
+  if (!p->is_number()) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", p->get<double>());
+  return b;
+}
+
+}  // namespace
+
+int process_command(std::span<char* const> args) {
+  std::string db_path, mission_path = link::default_mission_path(), settle_text = "0";
+  bool json_out = false;
+  OptionParser p("staracc process --db PATH [--mission FILE] [--settle SECONDS] [--json]",
+                 "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
+                 "sample, ends where the next starts, and is partial when its start was not\n"
+                 "received), queues the accuracy job of every complete orbit whose data has not\n"
+                 "changed for --settle seconds and that has not yet run on its current data, and\n"
+                 "runs them. Jobs interrupted by a crash run again. Prints one line per orbit.");
+  p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &db_path);
+  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")", &mission_path);
+  p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)", &settle_text);
+  p.flag("json", "print the orbits and their jobs as JSON", &json_out);
+  if (const auto done = p.parse_command_line(args, "staracc process")) return *done;
+  if (db_path.empty()) {
+    std::fprintf(stderr, "staracc process: give --db PATH (see --help)\n");
+    return kExitUsage;
+  }
+  double settle = 0;
+  try {
+    std::size_t used = 0;
+    settle = std::stod(settle_text, &used);
+    if (used != settle_text.size() || settle < 0) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "staracc process: --settle %s: give seconds, 0 or more\n", settle_text.c_str());
+    return kExitUsage;
+  }
+  if (!std::filesystem::exists(db_path)) {
+    std::fprintf(stderr, "staracc process: %s: no such database (fill one with 'staracc ingest')\n", db_path.c_str());
+    return kExitFailure;
+  }
+  auto mission = link::load_mission(mission_path);
+  if (!mission) {
+    std::fprintf(stderr, "staracc process: %s\n", mission.error().c_str());
+    return kExitFailure;
+  }
+  auto store = store::Store::open(db_path);
+  if (!store) {
+    std::fprintf(stderr, "staracc process: %s\n", store.error().c_str());
+    return kExitFailure;
+  }
+  jobs::OrbitJobs orbit_jobs(store.value(), mission.value(), {settle, 5.0});
+  if (auto r = orbit_jobs.recover(); !r) {
+    std::fprintf(stderr, "staracc process: %s\n", r.error().c_str());
+    return kExitFailure;
+  }
+  auto queued = orbit_jobs.schedule(now_unix());
+  if (!queued) {
+    std::fprintf(stderr, "staracc process: %s\n", queued.error().c_str());
+    return kExitFailure;
+  }
+  std::size_t ran = 0, failed = 0;
+  while (auto outcome = orbit_jobs.run_next()) {
+    ++ran;
+    if (!outcome->ok) {
+      ++failed;
+      std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome->orbit, outcome->reason.c_str());
+    }
+  }
+
+  nlohmann::json out = nlohmann::json::array();
+  if (!json_out) {
+    std::printf("%6s  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", "orbit", "start", "partial", "job",
+                "APS x", "APS y", "APS z", "CCD x", "CCD z", "angle 3s");
+  }
+  for (const store::OrbitRecord& o : store.value().orbits()) {
+    const auto job = store.value().job(o.number);
+    const nlohmann::json result =
+        job && !job->result_json.empty() ? nlohmann::json::parse(job->result_json) : nlohmann::json::object();
+    const std::string state = job ? job->state : (o.complete ? "waiting" : "open");
+    if (json_out) {
+      out.push_back({{"orbit", o.number},
+                     {"start", format_iso8601(o.start)},
+                     {"end", o.end ? nlohmann::json(format_iso8601(*o.end)) : nlohmann::json(nullptr)},
+                     {"partial", o.partial},
+                     {"complete", o.complete},
+                     {"job", state},
+                     {"reason", job ? job->reason : ""},
+                     {"result", result}});
+      continue;
+    }
+    std::printf("%6u  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", o.number, format_iso8601(o.start).c_str(),
+                o.partial ? "partial" : "", state.c_str(), figure(result, {"units", "APS", "nea", "x"}).c_str(),
+                figure(result, {"units", "APS", "nea", "y"}).c_str(),
+                figure(result, {"units", "APS", "nea", "z"}).c_str(),
+                figure(result, {"units", "CCD", "nea", "x"}).c_str(),
+                figure(result, {"units", "CCD", "nea", "z"}).c_str(),
+                figure(result, {"angle", "aligned", "angle_3sigma"}).c_str());
+  }
+  if (json_out) {
+    std::cout << out.dump(2) << '\n';
+  } else {
+    std::printf("(NEA 3 sigma and aligned inter-boresight 3 sigma, arcsec; %zu job(s) run, %zu failed)\n", ran, failed);
+  }
+  return failed == 0 ? kExitOk : kExitFailure;
+}
+
+}  // namespace staracc::service

@@ -1,0 +1,169 @@
+#include "staracc/jobs/orbit_jobs.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "staracc/report/json.hpp"
+#include "staracc/sim/archive.hpp"
+
+namespace staracc::jobs {
+namespace {
+
+class OrbitJobsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("staracc-jobs-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    mission_ = link::load_mission(link::default_mission_path()).value();
+    auto s = store::Store::open((dir_ / "t.db").string());
+    ASSERT_TRUE(s.ok()) << s.error();
+    store_.emplace(std::move(s).value());
+  }
+  void TearDown() override {
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  // Ingests a simulated span: `orbits` long, starting `node_offset_s` after a node.
+  void ingest(double orbits, double node_offset_s = 0, std::uint64_t seed = 1,
+              const std::string& name = "a.cadu", bool faults = false) {
+    sim::Scenario sc = sim::pujiang1_scenario(orbits, seed);
+    sc.node_offset_s = node_offset_s;
+    const sim::SimulatedData d = sim::simulate(sc);
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(d, mission_, {faults, seed}, [&](std::span<const std::uint8_t> b) {
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    });
+    auto w = store_->begin_ingest(mission_, name, "file", std::nullopt);
+    link::Decoder dec(mission_, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+  }
+
+  std::size_t run_all(OrbitJobs& jobs) {
+    std::size_t n = 0;
+    while (auto o = jobs.run_next()) {
+      EXPECT_TRUE(o->ok) << o->reason;
+      ++n;
+    }
+    return n;
+  }
+
+  std::filesystem::path dir_;
+  link::MissionDictionary mission_;
+  std::optional<store::Store> store_;
+};
+
+TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts) {
+  ingest(3.2);
+  ASSERT_TRUE(store_->refresh_orbits(5.0, 1000).ok());
+  const auto orbits = store_->orbits();
+  ASSERT_EQ(orbits.size(), 4u);
+  EXPECT_EQ(orbits[0].number, 1u);
+  EXPECT_DOUBLE_EQ(orbits[0].start, 1798761600.0);
+  EXPECT_FALSE(orbits[0].partial);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(orbits[i].complete);
+    ASSERT_TRUE(orbits[i].end.has_value());
+    EXPECT_DOUBLE_EQ(*orbits[i].end, orbits[i + 1].start);
+    EXPECT_NEAR(*orbits[i].end - orbits[i].start, 5700.0, 16.0);
+    EXPECT_GT(orbits[i].data_mark, 0);
+  }
+  EXPECT_FALSE(orbits[3].complete);  // no samples of orbit 5 yet
+  EXPECT_FALSE(orbits[3].end.has_value());
+}
+
+TEST_F(OrbitJobsTest, AnOrbitWhoseStartWasNotReceivedIsPartial) {
+  ingest(1.5, 1000);  // starts 1000 s (63°) after the node
+  ASSERT_TRUE(store_->refresh_orbits(5.0, 1000).ok());
+  const auto orbits = store_->orbits();
+  ASSERT_EQ(orbits.size(), 2u);
+  EXPECT_TRUE(orbits[0].partial);
+  EXPECT_NEAR(orbits[0].first_arg_lat_deg, 360.0 * 1000 / 5700, 1e-3);
+  EXPECT_FALSE(orbits[1].partial);
+}
+
+TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndGiveWhatAnalyzeGives) {
+  ingest(2.1);
+  OrbitJobs jobs(*store_, mission_, {600, 5});
+  const double now = 1e9;  // the data was stored "now"
+  ASSERT_TRUE(store_->refresh_orbits(5, now).ok());
+  EXPECT_EQ(jobs.schedule(now + 10).value(), 0u);  // not settled yet
+  EXPECT_EQ(jobs.schedule(now + 601).value(), 2u);  // orbits 1 and 2; 3 is not complete
+  EXPECT_EQ(run_all(jobs), 2u);
+  EXPECT_EQ(jobs.schedule(now + 700).value(), 0u);  // nothing new
+  const auto job = store_->job(1);
+  ASSERT_TRUE(job.has_value());
+  EXPECT_EQ(job->state, "done");
+  EXPECT_EQ(job->runs, 1);
+
+  // The stored result is the analysis of the orbit's interval.
+  const auto orbit = store_->orbit(1).value();
+  auto in = store_->load_interval(orbit.start, *orbit.end).value();
+  in.unit_a = "APS";
+  in.unit_b = "CCD";
+  nlohmann::json want = report::interval_json(analysis::analyze_interval(in, method_options(mission_)));
+  nlohmann::json got = nlohmann::json::parse(job->result_json);
+  EXPECT_EQ(got["orbit"]["number"], 1);
+  EXPECT_EQ(got["orbit"]["partial"], false);
+  got.erase("orbit");
+  EXPECT_EQ(got, want);
+  EXPECT_GT(got["units"]["APS"]["nea"]["z"].get<double>(), 0);
+}
+
+TEST_F(OrbitJobsTest, LateDataRunsTheOrbitsJobAgain) {
+  // A station's archive with lost frames first; the orbits' jobs run on what it had.
+  ingest(2.1, 0, 1, "station1.cadu", /*faults=*/true);
+  OrbitJobs jobs(*store_, mission_, {0, 5});
+  ASSERT_EQ(jobs.schedule(1e9).value(), 2u);
+  EXPECT_EQ(run_all(jobs), 2u);
+  const std::int64_t mark_before = store_->orbit(1)->data_mark;
+  // Another station's clean archive of the same orbits arrives later: the gaps fill,
+  // and both jobs are due again.
+  ingest(2.1, 0, 1, "station2.cadu");
+  EXPECT_EQ(jobs.schedule(1e9 + 1).value(), 2u);
+  EXPECT_GT(store_->orbit(1)->data_mark, mark_before);
+  EXPECT_EQ(run_all(jobs), 2u);
+  EXPECT_EQ(store_->job(1)->runs, 2);
+  EXPECT_EQ(store_->job(1)->data_mark, store_->orbit(1)->data_mark);
+  // The same archive again adds nothing: nothing runs.
+  ingest(2.1, 0, 1, "station2.cadu");
+  EXPECT_EQ(jobs.schedule(1e9 + 2).value(), 0u);
+}
+
+TEST_F(OrbitJobsTest, AJobRunningWhenTheProcessDiedRunsAgainAfterRestart) {
+  ingest(1.1);
+  {
+    OrbitJobs jobs(*store_, mission_, {0, 5});
+    ASSERT_EQ(jobs.schedule(1e9).value(), 1u);
+    ASSERT_TRUE(store_->claim_job().has_value());  // claimed, then the process "dies"
+    EXPECT_EQ(store_->job(1)->state, "running");
+  }
+  store_.reset();
+  store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+  OrbitJobs jobs(*store_, mission_, {0, 5});
+  EXPECT_EQ(jobs.recover().value(), 1u);
+  EXPECT_EQ(run_all(jobs), 1u);
+  EXPECT_EQ(store_->job(1)->state, "done");
+  EXPECT_EQ(store_->job(1)->runs, 2);
+}
+
+TEST_F(OrbitJobsTest, ReprocessQueuesAnOrbitAgain) {
+  ingest(1.1);
+  OrbitJobs jobs(*store_, mission_, {0, 5});
+  ASSERT_TRUE(jobs.schedule(1e9).ok());
+  run_all(jobs);
+  EXPECT_TRUE(store_->queue_job(1).value());
+  EXPECT_FALSE(store_->queue_job(99).value());
+  EXPECT_EQ(run_all(jobs), 1u);
+  EXPECT_EQ(store_->job(1)->runs, 2);
+}
+
+}  // namespace
+}  // namespace staracc::jobs
