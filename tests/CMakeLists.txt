@@ -18,3 +18,4 @@ staracc_test(link SOURCES link/decoder_test.cpp link/mission_test.cpp link/fault
              DEPS staracc::link staracc::sim)
 staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)
+staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim)

@@ -134,6 +134,18 @@ class Store {
   std::vector<JobRecord> jobs() const;
   std::optional<JobRecord> job(std::uint32_t orbit) const;
 
+  // --- pages for the API (lib/store/src/pages.cpp) ---
+
+  // Orbits starting in [from, to) with a number above `after`, at most `limit`.
+  std::vector<OrbitRecord> orbits_page(std::optional<double> from, std::optional<double> to,
+                                       std::optional<std::uint32_t> after, std::size_t limit) const;
+  // A unit's attitude samples in [from, to) with a time above `after`, at most `limit`.
+  std::vector<analysis::AttitudeSample> samples_page(const std::string& unit, std::optional<double> from,
+                                                     std::optional<double> to, std::optional<double> after,
+                                                     std::size_t limit) const;
+  // Each unit with its number of stored attitude samples.
+  std::vector<std::pair<std::string, std::int64_t>> units() const;
+
   // Row counts per table, for tests and summaries.
   std::map<std::string, std::int64_t> table_counts() const;
 

@@ -1,0 +1,17 @@
+# The OpenAPI document is compiled in from schema/api/openapi.json.
+set(OPENAPI_CPP ${CMAKE_CURRENT_BINARY_DIR}/openapi.cpp)
+file(READ ${PROJECT_SOURCE_DIR}/schema/api/openapi.json OPENAPI_JSON)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/api/openapi.json)
+file(CONFIGURE OUTPUT ${OPENAPI_CPP} @ONLY CONTENT
+"// Generated from schema/api/openapi.json by lib/api/CMakeLists.txt; do not edit.
+#include \"staracc/api/handler.hpp\"
+namespace staracc::api {
+const std::string& openapi_document() {
+  static const std::string doc = R\"staracc_json(@OPENAPI_JSON@)staracc_json\";
+  return doc;
+}
+}  // namespace staracc::api
+")
+
+staracc_module(api SOURCES src/handler.cpp ${OPENAPI_CPP}
+  PUBLIC_DEPS staracc::store staracc::jobs)

@@ -1,0 +1,75 @@
+#pragma once
+// The JSON HTTP API as a pure function from request to response, in the manner of
+// Boost.Beast's handle_request: it never touches a socket, so every endpoint is
+// tested without one, and the server (http_server.hpp) only moves bytes.
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "staracc/link/mission.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::api {
+
+struct Request {
+  std::string method;  // GET, POST, ...
+  std::string target;  // path and query, as sent
+  std::string body;
+  std::string authorization;  // the Authorization header, if any
+};
+
+struct Response {
+  int status = 200;
+  std::string content_type = "application/json";
+  std::string body;
+};
+
+// A link's state and counters, as the daemon knows them.
+struct LinkStatus {
+  std::string name, kind, state;  // state: connected, listening, retrying, idle, ...
+  std::string counters_json;      // link::counters_json
+  std::string last_data_time;     // ISO 8601, empty before any data
+};
+
+// What the API reads and asks of the running service.
+class ServiceView {
+ public:
+  virtual ~ServiceView() = default;
+  // The store connection of the calling thread.
+  virtual store::Store& store() = 0;
+  virtual const link::MissionDictionary& mission() const = 0;
+  virtual std::vector<LinkStatus> links() const = 0;
+  // Prometheus text lines of the service's own metrics (links, ingest, jobs).
+  virtual std::string metrics_text() const = 0;
+};
+
+struct ApiOptions {
+  std::string bearer_token;         // required on POST when set
+  std::size_t default_limit = 100;
+  std::size_t max_limit = 10000;
+  double max_analysis_span_s = 86400 * 7.0;  // POST /analyses refuses longer intervals
+};
+
+// Requests and latencies, for /metrics; updated by the server.
+struct HttpMetrics {
+  std::atomic<std::uint64_t> requests{0};
+  std::atomic<std::uint64_t> errors_4xx{0}, errors_5xx{0};
+  // Latency histogram buckets (seconds) and their counts, Prometheus style.
+  static constexpr double kBuckets[] = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.1, 1.0};
+  std::atomic<std::uint64_t> bucket_counts[std::size(kBuckets) + 1]{};
+  std::atomic<std::uint64_t> latency_sum_us{0};
+
+  void record(int status, double seconds);
+  std::string text() const;
+};
+
+Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
+                        const HttpMetrics* metrics = nullptr);
+
+// The OpenAPI 3 document of this API (schema/api/openapi.json).
+const std::string& openapi_document();
+
+}  // namespace staracc::api

@@ -1,0 +1,407 @@
+#include "staracc/api/handler.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+
+#include "staracc/analysis/interval.hpp"
+#include "staracc/core/time.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/report/json.hpp"
+
+namespace staracc::api {
+namespace {
+
+using nlohmann::json;
+
+Response reply(int status, const json& body) { return {status, "application/json", body.dump()}; }
+
+Response error(int status, const std::string& code, const std::string& message) {
+  return reply(status, {{"error", {{"code", code}, {"message", message}}}});
+}
+
+// A query parameter refused: 400 with the parameter named.
+struct BadParameter {
+  std::string name, why;
+};
+
+std::string percent_decode(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '+') {
+      out += ' ';
+    } else if (s[i] == '%' && i + 2 < s.size()) {
+      unsigned v = 0;
+      const auto [p, ec] = std::from_chars(s.data() + i + 1, s.data() + i + 3, v, 16);
+      if (ec == std::errc{} && p == s.data() + i + 3) {
+        out += static_cast<char>(v);
+        i += 2;
+      } else {
+        out += s[i];
+      }
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+class Query {
+ public:
+  explicit Query(std::string_view q) {
+    while (!q.empty()) {
+      const auto amp = q.find('&');
+      const std::string_view pair = q.substr(0, amp);
+      const auto eq = pair.find('=');
+      params_[percent_decode(pair.substr(0, eq))] =
+          eq == std::string_view::npos ? "" : percent_decode(pair.substr(eq + 1));
+      if (amp == std::string_view::npos) break;
+      q.remove_prefix(amp + 1);
+    }
+  }
+
+  // Unknown parameters are an error, not silently ignored (a typo would be).
+  std::optional<BadParameter> only(std::initializer_list<const char*> allowed) const {
+    const std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& [k, v] : params_) {
+      if (!ok.count(k)) return BadParameter{k, "unknown parameter"};
+    }
+    return std::nullopt;
+  }
+
+  std::optional<double> time(const char* name) const {
+    auto it = params_.find(name);
+    if (it == params_.end() || it->second.empty()) return std::nullopt;
+    auto t = parse_time(it->second);
+    if (!t) throw BadParameter{name, t.error()};
+    return t.value();
+  }
+
+  std::size_t limit(const ApiOptions& o) const {
+    auto it = params_.find("limit");
+    if (it == params_.end()) return o.default_limit;
+    std::size_t v = 0;
+    const auto& s = it->second;
+    const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc{} || p != s.data() + s.size() || v == 0 || v > o.max_limit) {
+      throw BadParameter{"limit", "give a whole number from 1 to " + std::to_string(o.max_limit)};
+    }
+    return v;
+  }
+
+  std::string text(const char* name, const std::string& fallback = "") const {
+    auto it = params_.find(name);
+    return it == params_.end() ? fallback : it->second;
+  }
+
+  bool has(const char* name) const { return params_.count(name) != 0; }
+
+ private:
+  std::map<std::string, std::string> params_;
+};
+
+std::vector<std::string> split_path(std::string_view path) {
+  std::vector<std::string> parts;
+  while (!path.empty()) {
+    if (path.front() == '/') {
+      path.remove_prefix(1);
+      continue;
+    }
+    const auto slash = path.find('/');
+    parts.emplace_back(percent_decode(path.substr(0, slash)));
+    if (slash == std::string_view::npos) break;
+    path.remove_prefix(slash);
+  }
+  return parts;
+}
+
+std::optional<std::uint32_t> orbit_number(const std::string& s) {
+  std::uint32_t v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc{} || p != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+json job_json(const store::JobRecord& j) {
+  json o = {{"state", j.state}, {"runs", j.runs}, {"queued_at", j.queued_at}};
+  if (!j.started_at.empty()) o["started_at"] = j.started_at;
+  if (!j.finished_at.empty()) o["finished_at"] = j.finished_at;
+  if (j.duration_s) o["duration_s"] = *j.duration_s;
+  if (!j.reason.empty()) o["reason"] = j.reason;
+  return o;
+}
+
+json orbit_json(const store::OrbitRecord& o) {
+  return {{"number", o.number},
+          {"start", format_iso8601(o.start)},
+          {"end", o.end ? json(format_iso8601(*o.end)) : json(nullptr)},
+          {"partial", o.partial},
+          {"complete", o.complete}};
+}
+
+// The figures an orbit list shows: NEA and total per unit and axis, the aligned angle.
+json headline(const json& result) {
+  json h = json::object();
+  if (!result.is_object()) return h;
+  const json units = result.value("units", json::object());  // kept alive for the loop
+  for (const auto& [unit, u] : units.items()) {
+    h[unit] = {{"nea", u.value("nea", json::object())}, {"total", u.value("total", json::object())}};
+    h[unit]["nea"].erase("samples");
+    for (const char* k : {"segments", "segments_skipped", "samples_skipped"}) {
+      h[unit]["nea"].erase(k);
+      h[unit]["total"].erase(k);
+    }
+  }
+  if (result.contains("angle")) {
+    h["angle_aligned_3sigma"] = result["angle"].value("aligned", json::object()).value("angle_3sigma", json(nullptr));
+  }
+  return h;
+}
+
+bool authorised(const Request& r, const ApiOptions& o) {
+  return o.bearer_token.empty() || r.authorization == "Bearer " + o.bearer_token;
+}
+
+Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
+  if (auto bad = q.only({"from", "to", "limit", "cursor"})) throw *bad;
+  const auto from = q.time("from"), to = q.time("to");
+  const std::size_t limit = q.limit(o);
+  std::optional<std::uint32_t> after;
+  if (q.has("cursor")) {
+    after = orbit_number(q.text("cursor"));
+    if (!after) throw BadParameter{"cursor", "not a cursor this API gave"};
+  }
+  const auto orbits = s.store().orbits_page(from, to, after, limit + 1);
+  json list = json::array();
+  for (std::size_t i = 0; i < orbits.size() && i < limit; ++i) {
+    json item = orbit_json(orbits[i]);
+    const auto job = s.store().job(orbits[i].number);
+    item["job"] = job ? job_json(*job) : json(nullptr);
+    item["headline"] = job && !job->result_json.empty() ? headline(json::parse(job->result_json, nullptr, false))
+                                                        : json(nullptr);
+    list.push_back(std::move(item));
+  }
+  json body = {{"orbits", list}, {"next_cursor", nullptr}};
+  if (orbits.size() > limit) body["next_cursor"] = std::to_string(orbits[limit - 1].number);
+  return reply(200, body);
+}
+
+Response get_orbit(std::uint32_t n, ServiceView& s) {
+  const auto orbit = s.store().orbit(n);
+  if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
+  const auto job = s.store().job(n);
+  // The stored job output goes out as it is: never recomputed, never re-parsed.
+  const bool has_result = job && !job->result_json.empty();
+  std::string body = "{\"orbit\":" + orbit_json(*orbit).dump() +
+                     ",\"job\":" + (job ? job_json(*job).dump() : std::string("null")) +
+                     ",\"result\":" + (has_result ? job->result_json : std::string("null")) + "}";
+  return {200, "application/json", std::move(body)};
+}
+
+Response reprocess(std::uint32_t n, ServiceView& s) {
+  auto queued = s.store().queue_job(n);
+  if (!queued) return error(500, "store_error", queued.error());
+  if (!queued.value()) return error(404, "not_found", "no orbit " + std::to_string(n));
+  return reply(202, {{"orbit", n}, {"job", "queued"}});
+}
+
+Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
+  const json body = json::parse(r.body, nullptr, false);
+  if (body.is_discarded() || !body.is_object()) return error(400, "bad_body", "the body must be a JSON object {\"from\", \"to\"}");
+  for (const auto& [k, v] : body.items()) {
+    if (k != "from" && k != "to") return error(400, "bad_body", "unknown field '" + k + "'");
+  }
+  double t[2] = {0, 0};
+  const char* names[2] = {"from", "to"};
+  for (int i = 0; i < 2; ++i) {
+    if (!body.contains(names[i]) || !body[names[i]].is_string()) {
+      return error(400, "bad_body", std::string("'") + names[i] + "' must be an ISO 8601 UTC time");
+    }
+    auto p = parse_time(body[names[i]].get<std::string>());
+    if (!p) return error(400, "bad_body", std::string("'") + names[i] + "': " + p.error());
+    t[i] = p.value();
+  }
+  if (t[1] <= t[0]) return error(400, "bad_body", "'to' must be after 'from'");
+  if (t[1] - t[0] > o.max_analysis_span_s) {
+    return error(400, "bad_body", "the interval is longer than " + std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
+  }
+  auto input = s.store().load_interval(t[0], t[1]);
+  if (!input) return error(500, "store_error", input.error());
+  input.value().unit_a = s.mission().unit_a();
+  input.value().unit_b = s.mission().unit_b();
+  const auto result = analysis::analyze_interval(input.value(), jobs::method_options(s.mission()));
+  return reply(200, report::interval_json(result));
+}
+
+Response samples(const std::string& unit, const Query& q, ServiceView& s, const ApiOptions& o) {
+  if (auto bad = q.only({"from", "to", "limit", "cursor", "format"})) throw *bad;
+  const std::string format = q.text("format", "json");
+  if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
+  bool known = false;
+  for (const auto& [name, n] : s.store().units()) known = known || name == unit;
+  if (!known) return error(404, "not_found", "no unit " + unit);
+  std::optional<double> after;
+  if (q.has("cursor")) {
+    double v = 0;
+    const std::string c = q.text("cursor");
+    const auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+    if (ec != std::errc{} || p != c.data() + c.size()) throw BadParameter{"cursor", "not a cursor this API gave"};
+    after = v;
+  }
+  const std::size_t limit = q.limit(o);
+  const auto rows = s.store().samples_page(unit, q.time("from"), q.time("to"), after, limit + 1);
+  const std::size_t n = std::min(rows.size(), limit);
+  char cursor[40] = "";
+  if (rows.size() > limit) std::snprintf(cursor, sizeof cursor, "%.17g", rows[limit - 1].time);
+  if (format == "csv") {
+    std::string out = "unit,time,q0,q1,q2,q3,valid,mode\n";
+    char line[256];
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& a = rows[i];
+      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d\n", unit.c_str(), a.time, a.q.q0,
+                    a.q.q1, a.q.q2, a.q.q3, a.valid ? 1 : 0, static_cast<int>(a.mode));
+      out += line;
+    }
+    if (*cursor != '\0') out += std::string("# next_cursor=") + cursor + "\n";
+    return {200, "text/csv", std::move(out)};
+  }
+  json list = json::array();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& a = rows[i];
+    list.push_back({{"time", format_iso8601(a.time)}, {"t", a.time}, {"q", {a.q.q0, a.q.q1, a.q.q2, a.q.q3}},
+                    {"valid", a.valid}, {"mode", a.mode}});
+  }
+  return reply(200, {{"unit", unit}, {"samples", list}, {"next_cursor", *cursor ? json(cursor) : json(nullptr)}});
+}
+
+Response list_jobs(const Query& q, ServiceView& s) {
+  if (auto bad = q.only({"state"})) throw *bad;
+  const std::string state = q.text("state");
+  if (!state.empty() && state != "queued" && state != "running" && state != "done" && state != "failed") {
+    throw BadParameter{"state", "queued, running, done or failed"};
+  }
+  json list = json::array();
+  for (const auto& j : s.store().jobs()) {
+    if (!state.empty() && j.state != state) continue;
+    json item = job_json(j);
+    item["orbit"] = j.orbit;
+    list.push_back(std::move(item));
+  }
+  return reply(200, {{"jobs", list}});
+}
+
+Response list_links(ServiceView& s) {
+  json list = json::array();
+  for (const LinkStatus& l : s.links()) {
+    list.push_back({{"name", l.name}, {"kind", l.kind}, {"state", l.state},
+                    {"counters", json::parse(l.counters_json.empty() ? "{}" : l.counters_json, nullptr, false)},
+                    {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)}});
+  }
+  return reply(200, {{"links", list}});
+}
+
+Response route(const Request& r, ServiceView& s, const ApiOptions& o, const HttpMetrics* metrics) {
+  const auto qmark = r.target.find('?');
+  const std::string_view path = std::string_view(r.target).substr(0, qmark);
+  const Query q(qmark == std::string::npos ? std::string_view() : std::string_view(r.target).substr(qmark + 1));
+  const auto parts = split_path(path);
+  const bool get = r.method == "GET" || r.method == "HEAD";
+  const bool post = r.method == "POST";
+  auto wrong_method = [&] { return error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path)); };
+
+  if (parts.size() == 1 && parts[0] == "healthz") {
+    if (!get) return wrong_method();
+    return reply(200, {{"status", "ok"}, {"schema_version", s.store().schema_version()}});
+  }
+  if (parts.size() == 1 && parts[0] == "metrics") {
+    if (!get) return wrong_method();
+    return {200, "text/plain; version=0.0.4", s.metrics_text() + (metrics ? metrics->text() : "")};
+  }
+  if (parts.size() < 3 || parts[0] != "api" || parts[1] != "v1") {
+    return error(404, "not_found", "no such endpoint: " + std::string(path));
+  }
+  const std::string& what = parts[2];
+  if (post && !authorised(r, o)) return error(401, "unauthorized", "this write needs 'Authorization: Bearer <token>'");
+  if (what == "openapi.json" && parts.size() == 3) {
+    if (!get) return wrong_method();
+    return {200, "application/json", openapi_document()};
+  }
+  if (what == "orbits") {
+    if (parts.size() == 3) return get ? list_orbits(q, s, o) : wrong_method();
+    const auto n = orbit_number(parts[3]);
+    if (!n) return error(400, "bad_parameter", "orbit number: '" + parts[3] + "' is not a whole number");
+    if (parts.size() == 4) {
+      if (auto bad = q.only({})) throw *bad;
+      return get ? get_orbit(*n, s) : wrong_method();
+    }
+    if (parts.size() == 5 && parts[4] == "reprocess") return post ? reprocess(*n, s) : wrong_method();
+  }
+  if (what == "analyses" && parts.size() == 3) return post ? analyse(r, s, o) : wrong_method();
+  if (what == "units") {
+    if (parts.size() == 3) {
+      if (!get) return wrong_method();
+      json list = json::array();
+      for (const auto& [name, n] : s.store().units()) list.push_back({{"name", name}, {"samples", n}});
+      return reply(200, {{"units", list}});
+    }
+    if (parts.size() == 5 && parts[4] == "samples") return get ? samples(parts[3], q, s, o) : wrong_method();
+  }
+  if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
+  if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
+  return error(404, "not_found", "no such endpoint: " + std::string(path));
+}
+
+}  // namespace
+
+Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
+                        const HttpMetrics* metrics) {
+  try {
+    return route(request, service, options, metrics);
+  } catch (const BadParameter& b) {
+    return error(400, "bad_parameter", b.name + ": " + b.why);
+  } catch (const std::exception& e) {
+    return error(500, "internal", e.what());
+  }
+}
+
+void HttpMetrics::record(int status, double seconds) {
+  ++requests;
+  if (status >= 500) {
+    ++errors_5xx;
+  } else if (status >= 400) {
+    ++errors_4xx;
+  }
+  std::size_t b = 0;
+  while (b < std::size(kBuckets) && seconds > kBuckets[b]) ++b;
+  ++bucket_counts[b];
+  latency_sum_us += static_cast<std::uint64_t>(seconds * 1e6);
+}
+
+std::string HttpMetrics::text() const {
+  std::string t;
+  char line[160];
+  auto add = [&](const char* fmt, auto... v) {
+    std::snprintf(line, sizeof line, fmt, v...);
+    t += line;
+  };
+  t += "# HELP staracc_http_requests_total HTTP requests answered.\n# TYPE staracc_http_requests_total counter\n";
+  add("staracc_http_requests_total %llu\n", static_cast<unsigned long long>(requests.load()));
+  add("staracc_http_errors_total{class=\"4xx\"} %llu\n", static_cast<unsigned long long>(errors_4xx.load()));
+  add("staracc_http_errors_total{class=\"5xx\"} %llu\n", static_cast<unsigned long long>(errors_5xx.load()));
+  t += "# HELP staracc_http_request_seconds Time to answer a request.\n# TYPE staracc_http_request_seconds histogram\n";
+  std::uint64_t cumulative = 0;
+  for (std::size_t b = 0; b < std::size(kBuckets); ++b) {
+    cumulative += bucket_counts[b].load();
+    add("staracc_http_request_seconds_bucket{le=\"%g\"} %llu\n", kBuckets[b], static_cast<unsigned long long>(cumulative));
+  }
+  cumulative += bucket_counts[std::size(kBuckets)].load();
+  add("staracc_http_request_seconds_bucket{le=\"+Inf\"} %llu\n", static_cast<unsigned long long>(cumulative));
+  add("staracc_http_request_seconds_sum %.6f\n", static_cast<double>(latency_sum_us.load()) / 1e6);
+  add("staracc_http_request_seconds_count %llu\n", static_cast<unsigned long long>(cumulative));
+  return t;
+}
+
+}  // namespace staracc::api

@@ -1,0 +1,196 @@
+#include "staracc/api/handler.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/link/counters_json.hpp"
+#include "staracc/report/json.hpp"
+#include "staracc/sim/archive.hpp"
+
+namespace staracc::api {
+namespace {
+
+using nlohmann::json;
+
+// A service over a real store with two and a bit simulated orbits, their jobs run.
+class Service : public ServiceView {
+ public:
+  Service() {
+    dir_ = std::filesystem::temp_directory_path() / ("staracc-api-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir_);
+    mission_ = link::load_mission(link::default_mission_path()).value();
+    store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+    const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(2.2, 3));
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
+    auto w = store_->begin_ingest(mission_, "a.cadu", "file", std::nullopt);
+    link::Decoder dec(mission_, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    counters_ = dec.counters();
+    (void)w.value()->finish(counters_);
+    jobs::OrbitJobs j(*store_, mission_, {0, 5});
+    (void)j.schedule(2e9);
+    while (j.run_next()) {
+    }
+  }
+  ~Service() override {
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  store::Store& store() override { return *store_; }
+  const link::MissionDictionary& mission() const override { return mission_; }
+  std::vector<LinkStatus> links() const override {
+    return {{"archive", "file", "idle", link::counters_json(counters_).dump(), "2027-01-01T00:00:00.000Z"}};
+  }
+  std::string metrics_text() const override { return "staracc_links 1\n"; }
+
+ private:
+  std::filesystem::path dir_;
+  link::MissionDictionary mission_;
+  std::optional<store::Store> store_;
+  link::LinkCounters counters_;
+};
+
+class Api : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { service_ = new Service(); }
+  static void TearDownTestSuite() { delete service_; }
+  static Response get(const std::string& target) { return handle_request({"GET", target, "", ""}, *service_, options_); }
+  static Response post(const std::string& target, const std::string& body = "", const std::string& auth = "") {
+    return handle_request({"POST", target, body, auth}, *service_, options_);
+  }
+  static json body(const Response& r) { return json::parse(r.body); }
+  static Service* service_;
+  static ApiOptions options_;
+};
+Service* Api::service_ = nullptr;
+ApiOptions Api::options_;
+
+TEST_F(Api, HealthzAndMetrics) {
+  EXPECT_EQ(get("/healthz").status, 200);
+  EXPECT_EQ(body(get("/healthz"))["schema_version"], 2);
+  HttpMetrics m;
+  m.record(200, 0.0004);
+  m.record(404, 0.02);
+  const Response r = handle_request({"GET", "/metrics", "", ""}, *service_, options_, &m);
+  EXPECT_EQ(r.content_type, "text/plain; version=0.0.4");
+  EXPECT_NE(r.body.find("staracc_links 1"), std::string::npos);
+  EXPECT_NE(r.body.find("staracc_http_requests_total 2"), std::string::npos);
+  EXPECT_NE(r.body.find("staracc_http_request_seconds_bucket{le=\"0.0005\"} 1"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("staracc_http_errors_total{class=\"4xx\"} 1"), std::string::npos);
+}
+
+TEST_F(Api, OrbitsArePagedWithACursor) {
+  const json first = body(get("/api/v1/orbits?limit=2"));
+  ASSERT_EQ(first["orbits"].size(), 2u);
+  EXPECT_EQ(first["orbits"][0]["number"], 1);
+  EXPECT_EQ(first["orbits"][0]["job"]["state"], "done");
+  EXPECT_TRUE(first["orbits"][0]["headline"]["APS"]["nea"]["z"].is_number());
+  ASSERT_TRUE(first["next_cursor"].is_string());
+  const json second = body(get("/api/v1/orbits?limit=2&cursor=" + first["next_cursor"].get<std::string>()));
+  ASSERT_EQ(second["orbits"].size(), 1u);
+  EXPECT_EQ(second["orbits"][0]["number"], 3);
+  EXPECT_TRUE(second["orbits"][0]["job"].is_null());  // orbit 3 is not complete
+  EXPECT_TRUE(second["next_cursor"].is_null());
+  const json later = body(get("/api/v1/orbits?from=2027-01-01T01:00:00Z"));
+  EXPECT_EQ(later["orbits"][0]["number"], 2);
+}
+
+TEST_F(Api, AnOrbitsResultIsTheStoredJobOutput) {
+  const Response r = get("/api/v1/orbits/1");
+  ASSERT_EQ(r.status, 200);
+  const json j = body(r);
+  EXPECT_EQ(j["orbit"]["number"], 1);
+  EXPECT_EQ(j["job"]["state"], "done");
+  EXPECT_EQ(j["result"], json::parse(service_->store().job(1)->result_json));
+  EXPECT_EQ(get("/api/v1/orbits/99").status, 404);
+  const Response bad = get("/api/v1/orbits/one");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_EQ(body(bad)["error"]["code"], "bad_parameter");
+}
+
+TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
+  const Response unknown = get("/api/v1/orbits?form=2027-01-01");
+  EXPECT_EQ(unknown.status, 400);
+  EXPECT_NE(body(unknown)["error"]["message"].get<std::string>().find("form"), std::string::npos);
+  const Response time = get("/api/v1/orbits?from=yesterday");
+  EXPECT_EQ(time.status, 400);
+  EXPECT_NE(body(time)["error"]["message"].get<std::string>().find("from"), std::string::npos);
+  EXPECT_EQ(get("/api/v1/orbits?limit=0").status, 400);
+  EXPECT_EQ(get("/api/v1/jobs?state=sleeping").status, 400);
+  EXPECT_EQ(get("/api/v1/nothing").status, 404);
+  EXPECT_EQ(handle_request({"DELETE", "/api/v1/orbits/1", "", ""}, *service_, options_).status, 405);
+}
+
+TEST_F(Api, ReprocessQueuesTheJobAndNeedsTheTokenWhenOneIsSet) {
+  EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 202);
+  EXPECT_EQ(service_->store().job(1)->state, "queued");
+  EXPECT_EQ(post("/api/v1/orbits/99/reprocess").status, 404);
+  ApiOptions secured = options_;
+  secured.bearer_token = "s3cret";
+  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", ""}, *service_, secured).status, 401);
+  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer wrong"}, *service_, secured).status, 401);
+  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer s3cret"}, *service_, secured).status, 202);
+  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits/1", "", ""}, *service_, secured).status, 200);  // reads are open
+}
+
+TEST_F(Api, AnalysesOfAnyIntervalHaveTheResultShape) {
+  const Response r = post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z", "to": "2027-01-01T00:40:00Z"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json j = body(r);
+  EXPECT_EQ(j["interval"]["from"], "2027-01-01T00:10:00.000Z");
+  EXPECT_TRUE(j["units"]["CCD"]["nea"]["x"].is_number());
+  EXPECT_EQ(post("/api/v1/analyses", "{").status, 400);
+  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z"})").status, 400);
+  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-02T00:00:00Z", "to": "2027-01-01T00:00:00Z"})").status, 400);
+  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-01T00:00:00Z", "to": "2027-03-01T00:00:00Z"})").status, 400);
+}
+
+TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
+  const json units = body(get("/api/v1/units"));
+  ASSERT_EQ(units["units"].size(), 2u);
+  EXPECT_EQ(units["units"][0]["name"], "APS");
+  const json page = body(get("/api/v1/units/APS/samples?limit=3"));
+  ASSERT_EQ(page["samples"].size(), 3u);
+  const json next = body(get("/api/v1/units/APS/samples?limit=3&cursor=" + page["next_cursor"].get<std::string>()));
+  EXPECT_GT(next["samples"][0]["t"].get<double>(), page["samples"][2]["t"].get<double>());
+  const Response csv = get("/api/v1/units/CCD/samples?limit=2&format=csv");
+  EXPECT_EQ(csv.content_type, "text/csv");
+  EXPECT_EQ(csv.body.rfind("unit,time,q0,q1,q2,q3,valid,mode\nCCD,", 0), 0u) << csv.body;
+  EXPECT_EQ(get("/api/v1/units/XYZ/samples").status, 404);
+  EXPECT_EQ(get("/api/v1/units/APS/samples?format=xml").status, 400);
+}
+
+TEST_F(Api, JobsAndLinks) {
+  const json jobs = body(get("/api/v1/jobs?state=done"));
+  EXPECT_GE(jobs["jobs"].size(), 1u);
+  const json links = body(get("/api/v1/links"));
+  EXPECT_EQ(links["links"][0]["name"], "archive");
+  EXPECT_GT(links["links"][0]["counters"]["cadus"].get<int>(), 0);
+}
+
+TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
+  const Response r = get("/api/v1/openapi.json");
+  ASSERT_EQ(r.status, 200);
+  const json doc = body(r);
+  EXPECT_EQ(doc["openapi"], "3.0.3");
+  for (const auto& [path, ops] : doc["paths"].items()) {
+    std::string target = path;
+    if (auto i = target.find("{n}"); i != std::string::npos) target.replace(i, 3, "1");
+    if (auto i = target.find("{name}"); i != std::string::npos) target.replace(i, 6, "APS");
+    for (const auto& [method, op] : ops.items()) {
+      const std::string m = method == "get" ? "GET" : "POST";
+      const std::string b = target == "/api/v1/analyses" ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})" : "";
+      const Response x = handle_request({m, target, b, ""}, *service_, options_);
+      EXPECT_LT(x.status, 300) << m << " " << target << ": " << x.body;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace staracc::api
