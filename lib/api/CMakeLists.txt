@@ -13,5 +13,8 @@ const std::string& openapi_document() {
 }  // namespace staracc::api
 ")
 
-staracc_module(api SOURCES src/handler.cpp ${OPENAPI_CPP}
-  PUBLIC_DEPS staracc::store staracc::jobs)
+find_package(Boost 1.74 REQUIRED)  # Asio and Beast, header-only
+find_package(Threads REQUIRED)
+staracc_module(api SOURCES src/handler.cpp src/http_server.cpp ${OPENAPI_CPP}
+  PUBLIC_DEPS staracc::store staracc::jobs
+  PRIVATE_DEPS Boost::headers Threads::Threads)

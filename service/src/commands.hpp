@@ -14,5 +14,6 @@ int analyze_command(std::span<char* const> args);
 int simulate_command(std::span<char* const> args);
 int ingest_command(std::span<char* const> args);
 int process_command(std::span<char* const> args);
+int serve_command(std::span<char* const> args);
 
 }  // namespace staracc::service

@@ -18,6 +18,7 @@ constexpr const char* kHelp =
     "total error by a sliding polynomial window, and the inter-boresight angle.\n"
     "\n"
     "commands:\n"
+    "  serve      the daemon: live links, per-orbit jobs, the JSON HTTP API\n"
     "  ingest     decode archive files of CADUs into the SQLite store\n"
     "  process    find the orbits in the store and run each orbit's accuracy job\n"
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
   if (command == "simulate") return simulate_command(rest);
   if (command == "ingest") return ingest_command(rest);
   if (command == "process") return process_command(rest);
+  if (command == "serve") return serve_command(rest);
   std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
   return kExitUsage;
 }

@@ -26,6 +26,9 @@ Eigen::Vector3d wobble(const Scenario& sc, double t) {
                        sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
 }
 
+// Seconds since the ascending node of first_orbit, at t seconds from the start.
+double since_node(const Scenario& sc, double t) { return sc.start_time - sc.node_epoch + sc.node_offset_s + t; }
+
 // The body attitude at t seconds from the start: a constant rate and a slow wobble.
 Quaternion body_attitude(const Scenario& sc, double t) {
   const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
@@ -64,7 +67,7 @@ Eigen::Vector3d systematic_error(const Scenario& sc, const TrackerSpec& u, doubl
                                     u.fov_error_arcsec.y * std::sin(p + 0.9),
                                     u.fov_error_arcsec.z * std::sin(p + 1.7));
   if (u.thermal_error_arcsec != 0) {
-    const double arg_lat = kTwoPi * (t + sc.node_offset_s) / sc.orbit_period_s;
+    const double arg_lat = kTwoPi * since_node(sc, t) / sc.orbit_period_s;
     const Eigen::Vector3d axis(u.thermal_axis[0], u.thermal_axis[1], u.thermal_axis[2]);
     e += axis * (u.thermal_error_arcsec * std::sin(arg_lat) / kArcsecPerRad);
   }
@@ -131,7 +134,7 @@ SimulatedData simulate(const Scenario& sc) {
       s.mode = static_cast<std::uint8_t>(analysis::Mode::kTracking);
       unit.attitude.push_back(s);
 
-      const double arg_lat = kTwoPi * (t_read + sc.node_offset_s) / sc.orbit_period_s;
+      const double arg_lat = kTwoPi * since_node(sc, t_read) / sc.orbit_period_s;
       analysis::AuxSample a;
       a.time = sc.start_time + t_read;
       a.stars = analysis::StarCounts{stars + 1 + coin(rng), stars + 3, stars};
@@ -166,9 +169,9 @@ SimulatedData simulate(const Scenario& sc) {
       const Measurement& mb = meas[1][k];
       analysis::DualSample d;
       d.time = sc.start_time + t_read;
-      const double since_node = t_read + sc.node_offset_s;
-      d.orbit = sc.first_orbit + static_cast<std::uint32_t>(std::floor(since_node / sc.orbit_period_s));
-      d.arg_lat_deg = 360.0 * std::fmod(since_node / sc.orbit_period_s, 1.0);
+      const double node = since_node(sc, t_read);
+      d.orbit = sc.first_orbit + static_cast<std::uint32_t>(std::floor(node / sc.orbit_period_s));
+      d.arg_lat_deg = 360.0 * std::fmod(node / sc.orbit_period_s, 1.0);
       d.time_a = sc.start_time + ma.time_s;
       d.q_a = ma.q;
       d.valid_a = ma.valid;

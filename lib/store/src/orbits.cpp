@@ -253,4 +253,16 @@ std::optional<JobRecord> Store::job(std::uint32_t orbit_number) const {
   return job_of(s.value());
 }
 
+std::map<std::string, std::int64_t> Store::job_counts() const {
+  std::map<std::string, std::int64_t> out;
+  auto s = sql::Statement::prepare(impl_->db, "SELECT state, count(*) FROM job GROUP BY state");
+  if (!s) return out;
+  while (true) {
+    auto row = s.value().step();
+    if (!row || !row.value()) break;
+    out[s.value().column_text(0)] = s.value().column_int(1);
+  }
+  return out;
+}
+
 }  // namespace staracc::store

@@ -205,6 +205,12 @@ void IngestWriter::dual(const analysis::DualSample& s) {
 
 const std::optional<std::string>& IngestWriter::error() const { return impl_->error; }
 
+Result<bool> IngestWriter::flush() {
+  if (impl_->error) return make_error(*impl_->error);
+  if (!impl_->commit()) return make_error(*impl_->error);
+  return true;
+}
+
 Result<IngestSummary> IngestWriter::finish(const link::LinkCounters& counters) {
   Impl& w = *impl_;
   if (!w.error) w.commit();

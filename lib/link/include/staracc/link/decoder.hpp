@@ -61,6 +61,8 @@ struct LinkCounters {
   std::uint64_t attitude_samples = 0, aux_samples = 0, orbit_angle_samples = 0, dual_samples = 0;
 
   LinkCounters& operator+=(const LinkCounters& other);
+  // Counters only grow: a later snapshot less an earlier one is what came between.
+  LinkCounters& operator-=(const LinkCounters& other);
 };
 
 class Decoder {

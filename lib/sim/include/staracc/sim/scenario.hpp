@@ -48,7 +48,10 @@ struct Scenario {
   double read_period_s = 2.0;        // the OBC reads each unit every 2 s (ICD §4.1)
   std::size_t dual_every_reads = 8;  // and both together every 16 s (ICD §4.3)
   double orbit_period_s = 95 * 60.0;
-  double node_offset_s = 0;  // the start is this long after an ascending node
+  // Orbit first_orbit begins at its ascending node at node_epoch; a start later than
+  // that continues the count (a data set of February has February's orbit numbers).
+  double node_epoch = 1798761600.0;
+  double node_offset_s = 0;  // and the start is this much further past a node
   std::uint32_t first_orbit = 1;
   attitude::Quaternion body_at_start;
   // Constant body rate in body axes, rad/s; Earth pointing is 2π/period about −y.

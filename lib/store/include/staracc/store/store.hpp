@@ -72,6 +72,9 @@ class IngestWriter : public link::SampleSink {
   void orbit_angles(std::size_t unit, const link::OrbitAngles& s) override;
   void dual(const analysis::DualSample& s) override;
 
+  // Commits the open batch now, so that a live link's samples become visible to
+  // readers without waiting for a full batch.
+  Result<bool> flush();
   // Ends the ingest: commits, records the counters and the state 'complete'.
   Result<IngestSummary> finish(const link::LinkCounters& counters);
   // Ends it as failed with the reason (what was committed stays).
@@ -133,6 +136,8 @@ class Store {
   Result<bool> fail_job(std::uint32_t orbit, const std::string& reason, double duration_s);
   std::vector<JobRecord> jobs() const;
   std::optional<JobRecord> job(std::uint32_t orbit) const;
+  // How many jobs are in each state (without loading their results).
+  std::map<std::string, std::int64_t> job_counts() const;
 
   // --- pages for the API (lib/store/src/pages.cpp) ---
 

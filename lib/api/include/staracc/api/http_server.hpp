@@ -1,0 +1,38 @@
+#pragma once
+// The HTTP server: Boost.Beast's asynchronous server pattern (a listener, one session
+// per connection, a timeout on every read and write, a body size limit), answering
+// with handle_request. Beast stays inside lib/api/src.
+
+#include <memory>
+#include <string>
+
+#include "staracc/api/handler.hpp"
+#include "staracc/core/result.hpp"
+
+namespace staracc::api {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";
+  unsigned short port = 8080;  // 0: any free port (see HttpServer::port)
+  std::size_t threads = 2;
+  std::size_t body_limit = 1 << 20;
+  int timeout_s = 30;
+};
+
+class HttpServer {
+ public:
+  // Binds and starts serving on its own threads.
+  static Result<std::unique_ptr<HttpServer>> start(const ServerOptions& options, ServiceView& service,
+                                                   const ApiOptions& api_options);
+  ~HttpServer();  // stops accepting, closes, joins
+  unsigned short port() const;
+  const HttpMetrics& metrics() const;
+  void stop();
+
+ private:
+  struct Impl;
+  explicit HttpServer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace staracc::api

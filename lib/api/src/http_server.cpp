@@ -1,0 +1,157 @@
+#include "staracc/api/http_server.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/version.hpp>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+namespace staracc::api {
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+struct Shared {
+  Shared(ServiceView& s, ApiOptions a, ServerOptions o) : service(s), api(std::move(a)), server(std::move(o)) {}
+  ServiceView& service;
+  ApiOptions api;
+  ServerOptions server;
+  HttpMetrics metrics;
+};
+
+// One connection: read a request, answer it, again until the client closes.
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(tcp::socket&& socket, Shared& shared) : stream_(std::move(socket)), shared_(shared) {}
+
+  void run() {
+    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::read, shared_from_this()));
+  }
+
+ private:
+  void read() {
+    parser_.emplace();
+    parser_->body_limit(shared_.server.body_limit);
+    stream_.expires_after(std::chrono::seconds(shared_.server.timeout_s));
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, std::size_t) {
+    if (ec == http::error::end_of_stream) return close();
+    if (ec == http::error::body_limit) {
+      return answer({413, "application/json",
+                     R"({"error":{"code":"too_large","message":"the request body is over the size limit"}})"},
+                    /*keep_alive=*/false, 11);
+    }
+    if (ec) return;  // timeout, reset: nothing to answer
+    const auto started = std::chrono::steady_clock::now();
+    auto& req = parser_->get();
+    Request r{std::string(req.method_string()), std::string(req.target()), std::move(req.body()),
+              std::string(req[http::field::authorization])};
+    Response res = handle_request(r, shared_.service, shared_.api, &shared_.metrics);
+    shared_.metrics.record(res.status,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    answer(std::move(res), req.keep_alive(), req.version());
+  }
+
+  void answer(Response res, bool keep_alive, unsigned version) {
+    response_ = {};
+    response_.version(version);
+    response_.result(static_cast<http::status>(res.status));
+    response_.set(http::field::server, "staracc");
+    response_.set(http::field::content_type, res.content_type);
+    response_.keep_alive(keep_alive);
+    response_.body() = std::move(res.body);
+    response_.prepare_payload();
+    stream_.expires_after(std::chrono::seconds(shared_.server.timeout_s));
+    http::async_write(stream_, response_,
+                      beast::bind_front_handler(&Session::on_write, shared_from_this(), response_.need_eof()));
+  }
+
+  void on_write(bool close_after, beast::error_code ec, std::size_t) {
+    if (ec) return;
+    if (close_after) return close();
+    read();
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  http::response<http::string_body> response_;
+  Shared& shared_;
+};
+
+}  // namespace
+
+struct HttpServer::Impl {
+  Impl(ServiceView& service, const ApiOptions& api, const ServerOptions& server)
+      : shared(service, api, server), acceptor(ioc) {}
+  Shared shared;
+  net::io_context ioc;
+  tcp::acceptor acceptor;
+  std::vector<std::thread> threads;
+  bool stopped = false;
+
+  void accept() {
+    acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec) {
+        if (ec == net::error::operation_aborted) return;  // stopping
+      } else {
+        std::make_shared<Session>(std::move(socket), shared)->run();
+      }
+      accept();
+    });
+  }
+};
+
+HttpServer::HttpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& options, ServiceView& service,
+                                                      const ApiOptions& api_options) {
+  auto impl = std::make_unique<Impl>(service, api_options, options);
+  beast::error_code ec;
+  const auto address = net::ip::make_address(options.host, ec);
+  if (ec) return make_error("listen: '" + options.host + "' is not an IP address");
+  const tcp::endpoint endpoint(address, options.port);
+  const std::string where = options.host + ":" + std::to_string(options.port);
+  impl->acceptor.open(endpoint.protocol(), ec);
+  if (!ec) impl->acceptor.set_option(net::socket_base::reuse_address(true), ec);
+  if (!ec) impl->acceptor.bind(endpoint, ec);
+  if (!ec) impl->acceptor.listen(net::socket_base::max_listen_connections, ec);
+  if (ec) return make_error("listen on " + where + ": " + ec.message());
+  impl->accept();
+  for (std::size_t i = 0; i < std::max<std::size_t>(1, options.threads); ++i) {
+    impl->threads.emplace_back([io = &impl->ioc] { io->run(); });
+  }
+  return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
+}
+
+unsigned short HttpServer::port() const { return impl_->acceptor.local_endpoint().port(); }
+
+const HttpMetrics& HttpServer::metrics() const { return impl_->shared.metrics; }
+
+void HttpServer::stop() {
+  if (impl_->stopped) return;
+  impl_->stopped = true;
+  net::post(impl_->ioc, [this] {
+    beast::error_code ec;
+    impl_->acceptor.close(ec);
+  });
+  impl_->ioc.stop();
+  for (auto& t : impl_->threads) t.join();
+}
+
+HttpServer::~HttpServer() { stop(); }
+
+}  // namespace staracc::api

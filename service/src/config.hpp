@@ -1,0 +1,38 @@
+#pragma once
+// The daemon's configuration: a JSON file (docs/operations.md, deploy/staracc.json)
+// whose settings the command line overrides. Every default works with no file.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "staracc/core/result.hpp"
+
+namespace staracc::service {
+
+struct Endpoint {
+  std::string host;
+  unsigned short port = 0;
+};
+
+struct ServeConfig {
+  std::string db = "staracc.db";
+  std::string mission;  // empty: the default dictionary
+  Endpoint listen{"127.0.0.1", 8080};
+  std::optional<Endpoint> tcp_listen;   // stations connect and stream CADUs
+  std::vector<Endpoint> tcp_connect;    // stations whose servers we connect to
+  std::optional<Endpoint> udp_listen;
+  std::string drop_dir;
+  double settle_s = 300;
+  std::size_t http_threads = 2;
+  std::string token;  // bearer token required on POST when set
+  std::string log_level = "info";
+};
+
+// "HOST:PORT" with a port of 0 to 65535.
+Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key);
+
+// Reads a config file; unknown keys and wrong types are refused with the key named.
+Result<ServeConfig> load_config(const std::string& path);
+
+}  // namespace staracc::service

@@ -1,0 +1,57 @@
+#pragma once
+// The daemon's links, all feeding the one incremental decoder (lib/link): a TCP server
+// stations connect to, TCP clients that connect to stations' servers and reconnect
+// with backoff, a UDP socket (whole CADUs per datagram), and a drop directory whose
+// files are ingested once they stop growing and then moved to done/ or failed/.
+// They run on one I/O thread; each feed writes through its own store connection.
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+#include "staracc/api/handler.hpp"
+#include "staracc/link/decoder.hpp"
+#include "staracc/link/mission.hpp"
+
+namespace staracc::service {
+
+// Every link's state and counters, for the API and /metrics.
+class LinkRegistry {
+ public:
+  struct Entry {
+    std::string name, kind, state;
+    link::LinkCounters counters;
+    std::string last_data_time;
+  };
+  // A link's entry, made on first use.
+  void update(const std::string& name, const std::string& kind, const std::string& state);
+  void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
+  std::vector<api::LinkStatus> snapshot() const;
+  std::string metrics_text() const;
+
+ private:
+  Entry& entry(const std::string& name);
+  mutable std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
+
+class Links {
+ public:
+  Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry);
+  ~Links();
+  // Binds the listeners and starts the I/O thread; an error names the setting.
+  Result<bool> start();
+  // Stops accepting, commits and closes every feed, joins the thread.
+  void stop();
+  // The bound ports (after start), for tests that ask for port 0.
+  unsigned short tcp_port() const;
+  unsigned short udp_port() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace staracc::service

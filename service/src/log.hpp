@@ -1,0 +1,31 @@
+#pragma once
+// Log lines on stderr: an ISO 8601 UTC timestamp, a level, the message. One mutex so
+// that lines from several threads never interleave.
+
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <string>
+
+#include "staracc/core/time.hpp"
+
+namespace staracc::service {
+
+enum class Level { kDebug, kInfo, kWarning, kError };
+
+inline Level& log_threshold() {
+  static Level level = Level::kInfo;
+  return level;
+}
+
+inline void log(Level level, const std::string& message) {
+  if (level < log_threshold()) return;
+  static std::mutex m;
+  static const char* names[] = {"debug", "info", "warning", "error"};
+  const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const std::lock_guard lock(m);
+  std::fprintf(stderr, "%s %-7s %s\n", format_iso8601(now).c_str(), names[static_cast<int>(level)], message.c_str());
+  std::fflush(stderr);
+}
+
+}  // namespace staracc::service

@@ -1,0 +1,227 @@
+// staracc serve: the daemon. Links feed the store, a worker finds the orbits and runs
+// their jobs, and the HTTP API answers operators (docs/operations.md).
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <thread>
+
+#include "commands.hpp"
+#include "config.hpp"
+#include "links.hpp"
+#include "log.hpp"
+#include "options.hpp"
+#include "staracc/api/http_server.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
+
+namespace staracc::service {
+namespace {
+
+double now_unix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// The store connection of the calling thread: SQLite connections are not shared
+// across threads, and WAL lets these read while the links write.
+store::Store& thread_store(const std::string& db) {
+  thread_local std::optional<store::Store> connection;
+  thread_local std::string connection_path;
+  if (!connection || connection_path != db) {
+    auto s = store::Store::open(db);
+    if (!s) throw std::runtime_error(s.error());
+    connection.emplace(std::move(s).value());
+    connection_path = db;
+  }
+  return *connection;
+}
+
+// What the API sees of the running daemon.
+class Daemon : public api::ServiceView {
+ public:
+  Daemon(ServeConfig c, link::MissionDictionary m) : config_(std::move(c)), mission_(std::move(m)) {}
+
+  store::Store& store() override { return thread_store(config_.db); }
+  const link::MissionDictionary& mission() const override { return mission_; }
+  std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
+  std::string metrics_text() const override {
+    std::string t = registry_.metrics_text();
+    t += "# HELP staracc_jobs Per-orbit jobs by state.\n# TYPE staracc_jobs gauge\n";
+    const auto counts = thread_store(config_.db).job_counts();
+    for (const char* state : {"queued", "running", "done", "failed"}) {
+      const auto it = counts.find(state);
+      t += std::string("staracc_jobs{state=\"") + state + "\"} " +
+           std::to_string(it == counts.end() ? 0 : it->second) + "\n";
+    }
+    t += "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
+    t += "staracc_job_seconds_sum " + std::to_string(job_seconds_.load()) + "\n";
+    t += "staracc_job_seconds_count " + std::to_string(jobs_run_.load()) + "\n";
+    return t;
+  }
+
+  // The job worker: schedules and runs jobs until stopped, off the I/O threads.
+  void run_jobs(const std::atomic<bool>& stop) {
+    auto s = store::Store::open(config_.db);
+    if (!s) {
+      log(Level::kError, "jobs: " + s.error());
+      return;
+    }
+    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
+    if (auto r = jobs.recover(); r && r.value() > 0) {
+      log(Level::kInfo, "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
+    }
+    while (!stop) {
+      if (auto q = jobs.schedule(now_unix()); !q) {
+        log(Level::kError, "jobs: " + q.error());
+      } else if (q.value() > 0) {
+        log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");
+      }
+      while (!stop) {
+        const auto outcome = jobs.run_next();
+        if (!outcome) break;
+        job_seconds_ = job_seconds_.load() + outcome->duration_s;
+        ++jobs_run_;
+        if (outcome->ok) {
+          log(Level::kInfo, "jobs: orbit " + std::to_string(outcome->orbit) + " done in " +
+                                std::to_string(static_cast<int>(outcome->duration_s * 1000)) + " ms");
+        } else {
+          log(Level::kError, "jobs: orbit " + std::to_string(outcome->orbit) + " failed: " + outcome->reason);
+        }
+      }
+      for (int i = 0; i < 10 && !stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+
+  LinkRegistry& registry() { return registry_; }
+  const ServeConfig& config() const { return config_; }
+
+ private:
+  ServeConfig config_;
+  link::MissionDictionary mission_;
+  mutable LinkRegistry registry_;
+  std::atomic<double> job_seconds_{0};
+  std::atomic<std::uint64_t> jobs_run_{0};
+};
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+}  // namespace
+
+int serve_command(std::span<char* const> args) {
+  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, settle, token;
+  std::vector<std::string> tcp_connect;
+  OptionParser p("staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
+                 "Runs the daemon: ingests the links continuously, finds each orbit, runs its\n"
+                 "accuracy job once the orbit is complete and its data has settled (again when\n"
+                 "late data arrives), and answers the JSON HTTP API (docs/operations.md). The\n"
+                 "flags override the config file; with neither, the database is ./staracc.db and\n"
+                 "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly.");
+  p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)", &config_path);
+  p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &db);
+  p.value("mission", "FILE", "the mission dictionary (default " + link::default_mission_path() + ")", &mission_path);
+  p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &listen);
+  p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &tcp_listen);
+  p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)", &tcp_connect);
+  p.value("udp-listen", "HOST:PORT", "receive datagrams of whole CADUs", &udp_listen);
+  p.value("drop-dir", "DIR", "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
+  p.value("settle", "SECONDS", "an orbit's data unchanged this long before its job runs (default 300)", &settle);
+  p.value("token", "TOKEN", "bearer token required on POST (default: none)", &token);
+  if (const auto done = p.parse_command_line(args, "staracc serve")) return *done;
+
+  ServeConfig config;
+  if (!config_path.empty()) {
+    auto c = load_config(config_path);
+    if (!c) {
+      std::fprintf(stderr, "staracc serve: %s\n", c.error().c_str());
+      return kExitUsage;
+    }
+    config = std::move(c).value();
+  }
+  auto endpoint = [&](const std::string& text, const char* flag, auto& slot) -> bool {
+    if (text.empty()) return true;
+    auto e = parse_endpoint(text, flag);
+    if (!e) {
+      std::fprintf(stderr, "staracc serve: %s\n", e.error().c_str());
+      return false;
+    }
+    slot = e.value();
+    return true;
+  };
+  if (!db.empty()) config.db = db;
+  if (!mission_path.empty()) config.mission = mission_path;
+  if (!drop_dir.empty()) config.drop_dir = drop_dir;
+  if (!token.empty()) config.token = token;
+  if (!endpoint(listen, "--listen", config.listen) || !endpoint(tcp_listen, "--tcp-listen", config.tcp_listen) ||
+      !endpoint(udp_listen, "--udp-listen", config.udp_listen)) {
+    return kExitUsage;
+  }
+  for (const std::string& t : tcp_connect) {
+    Endpoint e;
+    if (!endpoint(t, "--tcp-connect", e)) return kExitUsage;
+    config.tcp_connect.push_back(e);
+  }
+  if (!settle.empty()) {
+    try {
+      std::size_t used = 0;
+      config.settle_s = std::stod(settle, &used);
+      if (used != settle.size() || config.settle_s < 0) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "staracc serve: --settle %s: give seconds, 0 or more\n", settle.c_str());
+      return kExitUsage;
+    }
+  }
+  log_threshold() = config.log_level == "debug" ? Level::kDebug : config.log_level == "warning" ? Level::kWarning
+                    : config.log_level == "error" ? Level::kError : Level::kInfo;
+
+  auto mission = link::load_mission(config.mission.empty() ? link::default_mission_path() : config.mission);
+  if (!mission) {
+    std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
+    return kExitFailure;
+  }
+  {
+    auto s = store::Store::open(config.db);  // creates it, applies migrations, fails early
+    if (!s) {
+      std::fprintf(stderr, "staracc serve: %s\n", s.error().c_str());
+      return kExitFailure;
+    }
+  }
+  Daemon daemon(config, std::move(mission).value());
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  Links links(daemon.config(), daemon.mission(), daemon.registry());
+  if (auto r = links.start(); !r) {
+    std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+    return kExitFailure;
+  }
+  api::ApiOptions api_options;
+  api_options.bearer_token = config.token;
+  auto server = api::HttpServer::start({config.listen.host, config.listen.port, config.http_threads}, daemon, api_options);
+  if (!server) {
+    std::fprintf(stderr, "staracc serve: %s\n", server.error().c_str());
+    links.stop();
+    return kExitFailure;
+  }
+  log(Level::kInfo, "serving http://" + config.listen.host + ":" + std::to_string(server.value()->port()) +
+                        "/ (database " + config.db + ")" +
+                        (config.tcp_listen ? ", tcp " + std::to_string(links.tcp_port()) : "") +
+                        (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
+                        (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));
+  std::thread worker([&] { daemon.run_jobs(g_stop); });
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+
+  log(Level::kInfo, "stopping: no new connections, committing open data");
+  server.value()->stop();
+  links.stop();
+  worker.join();
+  log(Level::kInfo, "stopped");
+  return kExitOk;
+}
+
+}  // namespace staracc::service
