@@ -19,3 +19,8 @@ staracc_test(link SOURCES link/decoder_test.cpp link/mission_test.cpp link/fault
 staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)
 staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim)
+
+# The daemon, started for real on loopback ports (tests/integration).
+staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_integration PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
+add_dependencies(test_integration staracc)

@@ -1,0 +1,261 @@
+// The daemon as its users meet it: started on free loopback ports with a temporary
+// database, fed over TCP, UDP and the drop directory, queried over HTTP, stopped
+// with SIGTERM and killed with SIGKILL.
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+unsigned short free_port(int type) {
+  const int s = socket(AF_INET, type, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
+  close(s);
+  return ntohs(a.sin_port);
+}
+
+int connect_tcp(unsigned short port) {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    close(s);
+    return -1;
+  }
+  return s;
+}
+
+struct HttpReply {
+  int status = 0;
+  std::string body;
+};
+
+HttpReply http(unsigned short port, const std::string& method, const std::string& target, const std::string& body = "") {
+  HttpReply r;
+  const int s = connect_tcp(port);
+  if (s < 0) return r;
+  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n"
+                          "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+                          "\r\n\r\n" + body;
+  (void)!write(s, req.data(), req.size());
+  std::string raw;
+  char buf[65536];
+  ssize_t n;
+  while ((n = read(s, buf, sizeof buf)) > 0) raw.append(buf, static_cast<std::size_t>(n));
+  close(s);
+  if (raw.size() > 12) r.status = std::stoi(raw.substr(9, 3));
+  const auto split = raw.find("\r\n\r\n");
+  if (split != std::string::npos) r.body = raw.substr(split + 4);
+  return r;
+}
+
+std::vector<char> read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::string run(const std::string& args) {
+  std::string out;
+  FILE* p = popen((std::string(STARACC_BINARY) + " " + args + " 2>/dev/null").c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+class Daemon {
+ public:
+  Daemon(const fs::path& dir, unsigned short http_port, unsigned short tcp, unsigned short udp) : http_(http_port) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int log = open((dir / "serve.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      dup2(log, 2);
+      dup2(log, 1);
+      const std::string db = (dir / "s.db").string(), listen = "127.0.0.1:" + std::to_string(http_port),
+                        t = "127.0.0.1:" + std::to_string(tcp), u = "127.0.0.1:" + std::to_string(udp),
+                        drop = (dir / "drop").string();
+      execl(STARACC_BINARY, STARACC_BINARY, "serve", "--db", db.c_str(), "--listen", listen.c_str(), "--tcp-listen",
+            t.c_str(), "--udp-listen", u.c_str(), "--drop-dir", drop.c_str(), "--settle", "0", nullptr);
+      _exit(127);
+    }
+    for (int i = 0; i < 200 && http(http_, "GET", "/healthz").status != 200; ++i) std::this_thread::sleep_for(50ms);
+  }
+  ~Daemon() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  int terminate() {
+    kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void kill_now() {
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  bool up() const { return http(http_, "GET", "/healthz").status == 200; }
+
+ private:
+  pid_t pid_ = -1;
+  unsigned short http_;
+};
+
+class Serve : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("staracc-serve-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    http_ = free_port(SOCK_STREAM);
+    tcp_ = free_port(SOCK_STREAM);
+    udp_ = free_port(SOCK_DGRAM);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path simulate(const std::string& name, double orbits, const std::string& start) {
+    const fs::path p = dir_ / name;
+    run("simulate --orbits " + std::to_string(orbits) + " --start " + start + " --out " + p.string());
+    return p;
+  }
+
+  void stream_tcp(const fs::path& file, std::size_t stop_after = 0) {
+    const auto bytes = read_file(file);
+    const int s = connect_tcp(tcp_);
+    ASSERT_GE(s, 0);
+    const std::size_t end = stop_after ? stop_after : bytes.size();
+    for (std::size_t i = 0; i < end; i += 65536) {
+      const auto n = std::min<std::size_t>(65536, end - i);
+      ASSERT_EQ(write(s, bytes.data() + i, n), static_cast<ssize_t>(n));
+    }
+    close(s);
+  }
+
+  // Waits until at least `n` jobs are done, or the time runs out.
+  json wait_for_done_jobs(std::size_t n, std::chrono::seconds limit = 120s) {
+    const auto until = std::chrono::steady_clock::now() + limit;
+    json jobs;
+    while (std::chrono::steady_clock::now() < until) {
+      const auto r = http(http_, "GET", "/api/v1/jobs?state=done");
+      if (r.status == 200) {
+        jobs = json::parse(r.body)["jobs"];
+        if (jobs.size() >= n) return jobs;
+      }
+      std::this_thread::sleep_for(200ms);
+    }
+    return jobs;
+  }
+
+  fs::path dir_;
+  unsigned short http_ = 0, tcp_ = 0, udp_ = 0;
+};
+
+TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
+  const fs::path jan = simulate("jan.cadu", 2.2, "2027-01-01T00:00:00Z");
+  const fs::path feb = simulate("feb.cadu", 1.1, "2027-02-01T00:00:00Z");
+  const fs::path mar = simulate("mar.cadu", 1.1, "2027-03-01T00:00:00Z");
+  Daemon d(dir_, http_, tcp_, udp_);
+  ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+
+  stream_tcp(jan);
+  {
+    const auto bytes = read_file(feb);
+    const int s = socket(AF_INET, SOCK_DGRAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(udp_);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    for (std::size_t i = 0; i < bytes.size(); i += 8 * 1028) {
+      const auto n = std::min<std::size_t>(8 * 1028, bytes.size() - i);
+      sendto(s, bytes.data() + i, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+      std::this_thread::sleep_for(1ms);
+    }
+    close(s);
+  }
+  fs::copy_file(mar, dir_ / "drop" / "mar.cadu.tmp");
+  fs::rename(dir_ / "drop" / "mar.cadu.tmp", dir_ / "drop" / "mar.cadu");
+
+  // Orbits 1 and 2 of January, one of February, one of March are complete.
+  const json done = wait_for_done_jobs(4);
+  ASSERT_GE(done.size(), 4u) << http(http_, "GET", "/api/v1/jobs").body;
+  EXPECT_TRUE(fs::exists(dir_ / "drop" / "done" / "mar.cadu"));
+
+  // A served result equals staracc analyze of the same interval.
+  const json orbit = json::parse(http(http_, "GET", "/api/v1/orbits/1").body);
+  ASSERT_EQ(orbit["job"]["state"], "done");
+  json result = orbit["result"];
+  result.erase("orbit");
+  const std::string db = (dir_ / "s.db").string();
+  const json analyzed = json::parse(run("analyze --db " + db + " --json --from " + orbit["orbit"]["start"].get<std::string>() +
+                                        " --to " + orbit["orbit"]["end"].get<std::string>()));
+  EXPECT_EQ(result, analyzed);
+
+  const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+  ASSERT_EQ(links.size(), 3u);
+  for (const auto& l : links) EXPECT_GT(l["counters"]["cadus"].get<int>(), 0) << l["name"];
+  EXPECT_EQ(http(http_, "GET", "/api/v1/orbits?limit=abc").status, 400);
+  EXPECT_EQ(http(http_, "POST", "/api/v1/orbits/1/reprocess").status, 202);
+  EXPECT_NE(http(http_, "GET", "/metrics").body.find("staracc_jobs{state=\"done\"}"), std::string::npos);
+
+  EXPECT_EQ(d.terminate(), 0);  // SIGTERM: a clean stop
+}
+
+TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
+  const fs::path jan = simulate("jan.cadu", 2.2, "2027-01-01T00:00:00Z");
+  const std::string clean_db = (dir_ / "clean.db").string();
+  run("ingest --db " + clean_db + " " + jan.string());
+  const json want = json::parse(run("analyze --db " + clean_db + " --json"));
+  {
+    Daemon d(dir_, http_, tcp_, udp_);
+    ASSERT_TRUE(d.up());
+    stream_tcp(jan, read_file(jan).size() / 2);
+    std::this_thread::sleep_for(1500ms);  // past a commit
+    d.kill_now();
+  }
+  Daemon d(dir_, http_, tcp_, udp_);
+  ASSERT_TRUE(d.up());
+  stream_tcp(jan);  // the station sends the pass again
+  const json done = wait_for_done_jobs(2);
+  ASSERT_GE(done.size(), 2u);
+  ASSERT_EQ(d.terminate(), 0);
+  const json got = json::parse(run("analyze --db " + (dir_ / "s.db").string() + " --json"));
+  for (const char* unit : {"APS", "CCD"}) {
+    EXPECT_EQ(got["units"][unit]["samples"], want["units"][unit]["samples"]) << unit;
+    EXPECT_EQ(got["units"][unit]["stars"]["samples"], want["units"][unit]["stars"]["samples"]) << unit;
+  }
+  EXPECT_EQ(got["angle"]["input"], want["angle"]["input"]);
+  EXPECT_EQ(got["units"]["APS"]["nea"], want["units"]["APS"]["nea"]);
+}
+
+}  // namespace
