@@ -59,11 +59,11 @@ Result<ServeConfig> load_config(const std::string& path) {
     } else if (key == "settle_s") {
       if (!v.is_number() || v.get<double>() < 0) return fail(key, "must be a number of seconds, 0 or more");
       c.settle_s = v.get<double>();
-    } else if (key == "http_threads") {
+    } else if (key == "http_threads" || key == "workers") {
       if (!v.is_number_unsigned() || v.get<std::size_t>() == 0 || v.get<std::size_t>() > 64) {
         return fail(key, "must be a whole number from 1 to 64");
       }
-      c.http_threads = v.get<std::size_t>();
+      (key == "workers" ? c.workers : c.http_threads) = v.get<std::size_t>();
     } else {
       return fail(key, "unknown setting");
     }

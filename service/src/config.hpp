@@ -25,6 +25,7 @@ struct ServeConfig {
   std::string drop_dir;
   double settle_s = 300;
   std::size_t http_threads = 2;
+  std::size_t workers = 1;  // job threads (each ~5 ms per orbit)
   std::string token;  // bearer token required on POST when set
   std::string log_level = "info";
 };

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "commands.hpp"
@@ -61,22 +62,23 @@ class Daemon : public api::ServiceView {
     return t;
   }
 
-  // The job worker: schedules and runs jobs until stopped, off the I/O threads.
-  void run_jobs(const std::atomic<bool>& stop) {
+  // A job worker, off the I/O threads, until stopped. Worker 0 also schedules; the
+  // others only run what is queued (claiming a job is one atomic UPDATE, so two
+  // workers never take the same one).
+  void run_jobs(const std::atomic<bool>& stop, bool schedules) {
     auto s = store::Store::open(config_.db);
     if (!s) {
       log(Level::kError, "jobs: " + s.error());
       return;
     }
     jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
-    if (auto r = jobs.recover(); r && r.value() > 0) {
-      log(Level::kInfo, "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
-    }
     while (!stop) {
-      if (auto q = jobs.schedule(now_unix()); !q) {
-        log(Level::kError, "jobs: " + q.error());
-      } else if (q.value() > 0) {
-        log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");
+      if (schedules) {
+        if (auto q = jobs.schedule(now_unix()); !q) {
+          log(Level::kError, "jobs: " + q.error());
+        } else if (q.value() > 0) {
+          log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");
+        }
       }
       while (!stop) {
         const auto outcome = jobs.run_next();
@@ -111,7 +113,7 @@ void on_signal(int) { g_stop = true; }
 }  // namespace
 
 int serve_command(std::span<char* const> args) {
-  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, settle, token;
+  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, settle, token, workers_text;
   std::vector<std::string> tcp_connect;
   OptionParser p("staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
                  "Runs the daemon: ingests the links continuously, finds each orbit, runs its\n"
@@ -129,6 +131,7 @@ int serve_command(std::span<char* const> args) {
   p.value("drop-dir", "DIR", "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
   p.value("settle", "SECONDS", "an orbit's data unchanged this long before its job runs (default 300)", &settle);
   p.value("token", "TOKEN", "bearer token required on POST (default: none)", &token);
+  p.value("workers", "N", "job threads (default 1)", &workers_text);
   if (const auto done = p.parse_command_line(args, "staracc serve")) return *done;
 
   ServeConfig config;
@@ -173,6 +176,14 @@ int serve_command(std::span<char* const> args) {
       return kExitUsage;
     }
   }
+  if (!workers_text.empty()) {
+    const auto n = std::strtoul(workers_text.c_str(), nullptr, 10);
+    if (n == 0 || n > 64 || workers_text.find_first_not_of("0123456789") != std::string::npos) {
+      std::fprintf(stderr, "staracc serve: --workers %s: give a whole number from 1 to 64\n", workers_text.c_str());
+      return kExitUsage;
+    }
+    config.workers = n;
+  }
   log_threshold() = config.log_level == "debug" ? Level::kDebug : config.log_level == "warning" ? Level::kWarning
                     : config.log_level == "error" ? Level::kError : Level::kInfo;
 
@@ -186,6 +197,10 @@ int serve_command(std::span<char* const> args) {
     if (!s) {
       std::fprintf(stderr, "staracc serve: %s\n", s.error().c_str());
       return kExitFailure;
+    }
+    // Before any worker starts: jobs a crash left running are queued again.
+    if (auto r = s.value().requeue_interrupted(); r && r.value() > 0) {
+      log(Level::kInfo, "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
     }
   }
   Daemon daemon(config, std::move(mission).value());
@@ -213,13 +228,16 @@ int serve_command(std::span<char* const> args) {
                         (config.tcp_listen ? ", tcp " + std::to_string(links.tcp_port()) : "") +
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
                         (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));
-  std::thread worker([&] { daemon.run_jobs(g_stop); });
+  std::vector<std::thread> workers;
+  for (std::size_t i = 0; i < config.workers; ++i) {
+    workers.emplace_back([&daemon, i] { daemon.run_jobs(g_stop, i == 0); });
+  }
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
 
   log(Level::kInfo, "stopping: no new connections, committing open data");
   server.value()->stop();
   links.stop();
-  worker.join();
+  for (auto& w : workers) w.join();
   log(Level::kInfo, "stopped");
   return kExitOk;
 }

@@ -92,7 +92,9 @@ std::string run(const std::string& args) {
 
 class Daemon {
  public:
-  Daemon(const fs::path& dir, unsigned short http_port, unsigned short tcp, unsigned short udp) : http_(http_port) {
+  Daemon(const fs::path& dir, unsigned short http_port, unsigned short tcp, unsigned short udp,
+         std::vector<std::string> extra = {})
+      : http_(http_port) {
     pid_ = fork();
     if (pid_ == 0) {
       const int log = open((dir / "serve.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
@@ -101,8 +103,13 @@ class Daemon {
       const std::string db = (dir / "s.db").string(), listen = "127.0.0.1:" + std::to_string(http_port),
                         t = "127.0.0.1:" + std::to_string(tcp), u = "127.0.0.1:" + std::to_string(udp),
                         drop = (dir / "drop").string();
-      execl(STARACC_BINARY, STARACC_BINARY, "serve", "--db", db.c_str(), "--listen", listen.c_str(), "--tcp-listen",
-            t.c_str(), "--udp-listen", u.c_str(), "--drop-dir", drop.c_str(), "--settle", "0", nullptr);
+      std::vector<std::string> args = {STARACC_BINARY, "serve", "--db", db, "--listen", listen, "--tcp-listen", t,
+                                       "--udp-listen", u, "--drop-dir", drop, "--settle", "0"};
+      args.insert(args.end(), extra.begin(), extra.end());
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(STARACC_BINARY, argv.data());
       _exit(127);
     }
     for (int i = 0; i < 200 && http(http_, "GET", "/healthz").status != 200; ++i) std::this_thread::sleep_for(50ms);
@@ -256,6 +263,44 @@ TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
   }
   EXPECT_EQ(got["angle"]["input"], want["angle"]["input"]);
   EXPECT_EQ(got["units"]["APS"]["nea"], want["units"]["APS"]["nea"]);
+}
+
+TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
+  const fs::path jan = simulate("jan.cadu", 1.1, "2027-01-01T00:00:00Z");
+  const unsigned short station = free_port(SOCK_STREAM);
+  const int listener = socket(AF_INET, SOCK_STREAM, 0);
+  const int yes = 1;
+  setsockopt(listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(station);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(bind(listener, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(listen(listener, 4), 0);
+  Daemon d(dir_, http_, tcp_, udp_, {"--tcp-connect", "127.0.0.1:" + std::to_string(station)});
+  ASSERT_TRUE(d.up());
+  // The daemon connects: send the pass and hang up, as a station ending its pass does.
+  const int first = accept(listener, nullptr, nullptr);
+  ASSERT_GE(first, 0);
+  const auto bytes = read_file(jan);
+  ASSERT_EQ(write(first, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  close(first);
+  // It comes back for the next pass.
+  const int second = accept(listener, nullptr, nullptr);
+  EXPECT_GE(second, 0);
+  if (second >= 0) close(second);
+  close(listener);
+  const json done = wait_for_done_jobs(1);
+  EXPECT_GE(done.size(), 1u);
+  bool seen = false;
+  const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+  for (const auto& l : links) {
+    if (l["kind"] != "tcp-client") continue;
+    seen = true;
+    EXPECT_EQ(l["counters"]["bytes"].get<std::size_t>(), bytes.size());
+  }
+  EXPECT_TRUE(seen) << links.dump();
+  EXPECT_EQ(d.terminate(), 0);
 }
 
 }  // namespace
