@@ -12,7 +12,7 @@ packages=(
   libboost-dev               # Asio, Beast, CRC (header-only parts)
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks
-  wrk time                   # HTTP load and peak memory in bench/
+  wrk time curl              # HTTP load, peak memory and requests in bench/
 )
 
 missing=()

@@ -68,6 +68,16 @@ JobRecord job_of(const sql::Statement& s) {
   return j;
 }
 
+// A statement prepared on first use and kept (empty when it cannot be prepared).
+std::optional<sql::Statement>& cached(const sql::Database& db, std::optional<sql::Statement>& slot,
+                                      const std::string& text) {
+  if (!slot) {
+    auto s = sql::Statement::prepare(db, text);
+    if (s) slot.emplace(std::move(s).value());
+  }
+  return slot;
+}
+
 constexpr const char* kJobColumns =
     "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, result";
 
@@ -150,12 +160,15 @@ std::vector<OrbitRecord> Store::orbits() const {
 }
 
 std::optional<OrbitRecord> Store::orbit(std::uint32_t number) const {
-  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1");
+  auto& s = cached(impl_->db, impl_->orbit_by_number,
+                   std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1");
   if (!s) return std::nullopt;
-  s.value().bind(1, std::int64_t{number});
-  auto row = s.value().step();
-  if (!row || !row.value()) return std::nullopt;
-  return orbit_of(s.value());
+  s->bind(1, std::int64_t{number});
+  auto row = s->step();
+  std::optional<OrbitRecord> out;
+  if (row && row.value()) out = orbit_of(*s);
+  s->reset();
+  return out;
 }
 
 Result<std::size_t> Store::queue_settled_jobs(double settle_s, double now_unix) {
@@ -245,12 +258,14 @@ std::vector<JobRecord> Store::jobs() const {
 }
 
 std::optional<JobRecord> Store::job(std::uint32_t orbit_number) const {
-  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1");
+  auto& s = cached(impl_->db, impl_->job_by_orbit, std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1");
   if (!s) return std::nullopt;
-  s.value().bind(1, std::int64_t{orbit_number});
-  auto row = s.value().step();
-  if (!row || !row.value()) return std::nullopt;
-  return job_of(s.value());
+  s->bind(1, std::int64_t{orbit_number});
+  auto row = s->step();
+  std::optional<JobRecord> out;
+  if (row && row.value()) out = job_of(*s);
+  s->reset();
+  return out;
 }
 
 std::map<std::string, std::int64_t> Store::job_counts() const {

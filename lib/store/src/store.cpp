@@ -37,7 +37,7 @@ Store::~Store() = default;
 Result<Store> Store::open(const std::string& path) {
   auto db = sql::Database::open(path);
   if (!db) return Error{db.error()};
-  auto impl = std::make_unique<Impl>(Impl{std::move(db).value(), 0});
+  auto impl = std::make_unique<Impl>(Impl{std::move(db).value(), 0, std::nullopt, std::nullopt});
   sql::Database& d = impl->db;
   // WAL: readers do not block the writer, and a crash loses at most the open
   // transaction. synchronous=NORMAL is durable across a process crash in WAL mode.
