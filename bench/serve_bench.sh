@@ -16,13 +16,15 @@ tcp_port=18481
 [ -f "$db" ] || { echo "serve_bench: no $db; run bench/year_db.sh first" >&2; exit 1; }
 command -v wrk >/dev/null || { echo "serve_bench: wrk missing; run deploy/install-deps.sh" >&2; exit 1; }
 
-cp "$db" "$work/year.db"
-"$staracc" serve --db "$work/year.db" --listen 127.0.0.1:$http_port --tcp-listen 127.0.0.1:$tcp_port \
+# The daemon runs on the benchmark database itself (copying gigabytes would take
+# longer than the benchmark); the live day it ingests is stored once however often
+# the benchmark runs.
+"$staracc" serve --db "$db" --listen 127.0.0.1:$http_port --tcp-listen 127.0.0.1:$tcp_port \
   --settle 3600 2> "$work/serve.log" &
 pid=$!
 trap 'kill $pid 2>/dev/null; wait $pid 2>/dev/null; rm -rf "$work"' EXIT
 for _ in $(seq 100); do curl -sf 127.0.0.1:$http_port/healthz >/dev/null && break; sleep 0.1; done
-orbits=$(sqlite3 "$work/year.db" "SELECT count(*) FROM job WHERE state = 'done'")
+orbits=$(sqlite3 "$db" "SELECT count(*) FROM job WHERE state = 'done'")
 echo "serve_bench: $orbits orbits with results in $(du -h "$db" | cut -f1) of database"
 
 cat > "$work/orbits.lua" <<LUA

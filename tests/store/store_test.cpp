@@ -62,11 +62,11 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 2);  // 001_initial, 002_orbits_jobs
+    EXPECT_EQ(s.value().schema_version(), 3);  // 001_initial, 002_orbits_jobs, 003_commit_log
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again.value().schema_version(), 2);
+  EXPECT_EQ(again.value().schema_version(), 3);
 }
 
 TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {

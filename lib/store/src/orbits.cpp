@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <limits>
+#include <set>
 
 #include "sqlite.hpp"
 #include "staracc/core/time.hpp"
@@ -21,20 +22,51 @@ Result<bool> run_once(sql::Statement& s) {
   return r;
 }
 
-// Samples of every kind stored in [from, to): what a job of the orbit would read.
+// Samples of every kind stored in [from, to): what a job of the orbit would read. Per
+// unit, so that each count is a range of the (unit_id, time) primary key.
 Result<std::int64_t> samples_in(const sql::Database& db, double from, double to) {
   std::int64_t n = 0;
-  for (const char* table : {"attitude_sample", "aux_sample", "dual_sample"}) {
-    auto s = sql::Statement::prepare(db, std::string("SELECT count(*) FROM ") + table +
-                                             " WHERE time >= ?1 AND time < ?2");
+  auto count = [&](const std::string& text, std::optional<std::int64_t> unit) -> Result<bool> {
+    auto s = sql::Statement::prepare(db, text);
     if (!s) return Error{s.error()};
     s.value().bind(1, from);
     s.value().bind(2, to);
+    if (unit) s.value().bind(3, *unit);
     auto row = s.value().step();
     if (!row) return Error{row.error()};
     n += s.value().column_int(0);
+    return true;
+  };
+  auto units = sql::Statement::prepare(db, "SELECT id FROM unit");
+  if (!units) return Error{units.error()};
+  std::vector<std::int64_t> ids;
+  while (true) {
+    auto row = units.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) break;
+    ids.push_back(units.value().column_int(0));
   }
+  for (std::int64_t id : ids) {
+    for (const char* table : {"attitude_sample", "aux_sample"}) {
+      auto r = count(std::string("SELECT count(*) FROM ") + table + " WHERE unit_id = ?3 AND time >= ?1 AND time < ?2", id);
+      if (!r) return Error{r.error()};
+    }
+  }
+  auto r = count("SELECT count(*) FROM dual_sample WHERE time >= ?1 AND time < ?2", std::nullopt);
+  if (!r) return Error{r.error()};
   return n;
+}
+
+// One query's single integer (or nothing when its row or value is null).
+std::optional<std::int64_t> scalar(const sql::Database& db, const std::string& text,
+                                   std::initializer_list<double> params) {
+  auto s = sql::Statement::prepare(db, text);
+  if (!s) return std::nullopt;
+  int i = 1;
+  for (double p : params) s.value().bind(i++, p);
+  auto row = s.value().step();
+  if (!row || !row.value() || s.value().column_is_null(0)) return std::nullopt;
+  return s.value().column_int(0);
 }
 
 OrbitRecord orbit_of(const sql::Statement& s) {
@@ -88,24 +120,47 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
   if (now_unix == 0) {
     now_unix = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   }
-  // Orbit n starts at the first dual sample numbered n (METHODS §5).
-  auto firsts = sql::Statement::prepare(
-      db, "SELECT d.orbit, d.time, d.arg_lat_deg FROM dual_sample d "
-          "JOIN (SELECT orbit, min(time) AS t FROM dual_sample GROUP BY orbit) f "
-          "ON d.orbit = f.orbit AND d.time = f.t ORDER BY d.orbit");
-  if (!firsts) return Error{firsts.error()};
-  struct First {
-    std::uint32_t orbit;
-    double start, arg_lat;
+  // Only the orbits that the batches committed since the last refresh touched: every
+  // committed batch logs the span of sample times it stored (commit_log).
+  const std::int64_t seen = scalar(db, "SELECT value FROM meta WHERE key = 'orbits_seq'", {}).value_or(0);
+  auto span = sql::Statement::prepare(
+      db, "SELECT max(seq), min(min_time), max(max_time) FROM commit_log WHERE seq > ?1");
+  if (!span) return Error{span.error()};
+  span.value().bind(1, seen);
+  auto row = span.value().step();
+  if (!row) return Error{row.error()};
+  if (span.value().column_is_null(0)) return std::size_t{0};  // nothing new
+  const std::int64_t newest = span.value().column_int(0);
+  const double lo = span.value().column_double(1), hi = span.value().column_double(2);
+
+  // The orbit numbers to look at again: those with dual samples in the span, those
+  // whose interval holds any of it, and the one before them (its end may move).
+  std::set<std::int64_t> numbers;
+  auto collect = [&](const std::string& text) -> Result<bool> {
+    auto s = sql::Statement::prepare(db, text);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, lo);
+    s.value().bind(2, hi);
+    while (true) {
+      auto r = s.value().step();
+      if (!r) return Error{r.error()};
+      if (!r.value()) return true;
+      numbers.insert(s.value().column_int(0));
+    }
   };
-  std::vector<First> found;
-  while (true) {
-    auto row = firsts.value().step();
-    if (!row) return Error{row.error()};
-    if (!row.value()) break;
-    found.push_back({static_cast<std::uint32_t>(firsts.value().column_int(0)),
-                     firsts.value().column_double(1), firsts.value().column_double(2)});
+  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2"); !r) return Error{r.error()};
+  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)"); !r) return Error{r.error()};
+  if (!numbers.empty()) {
+    if (auto prev = scalar(db, "SELECT max(orbit) FROM dual_sample WHERE orbit < ?1",
+                           {static_cast<double>(*numbers.begin())})) {
+      numbers.insert(*prev);
+    }
   }
+
+  auto first_of = sql::Statement::prepare(
+      db, "SELECT time, arg_lat_deg FROM dual_sample WHERE orbit = ?1 ORDER BY time LIMIT 1");
+  auto next_of = sql::Statement::prepare(
+      db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
   auto upsert = sql::Statement::prepare(
       db, "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at) "
           "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
@@ -116,34 +171,58 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
           "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
           "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end OR start != excluded.start "
           "OR complete != excluded.complete");
-  if (!upsert) return Error{upsert.error()};
+  auto mark_seen = sql::Statement::prepare(
+      db, "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT (key) DO UPDATE SET value = excluded.value");
+  for (auto* st : {&first_of, &next_of, &upsert, &mark_seen}) {
+    if (!*st) return Error{st->error()};
+  }
+  // The first dual sample of orbit n: its start (METHODS §5).
+  auto first = [&](std::int64_t n) -> std::optional<std::pair<double, double>> {
+    auto& f = first_of.value();
+    f.bind(1, n);
+    auto r = f.step();
+    std::optional<std::pair<double, double>> out;
+    if (r && r.value()) out = std::make_pair(f.column_double(0), f.column_double(1));
+    f.reset();
+    return out;
+  };
+
   if (auto r = db.exec("BEGIN"); !r) return Error{r.error()};
   std::size_t changed = 0;
-  for (std::size_t i = 0; i < found.size(); ++i) {
+  auto fail = [&](const std::string& e) {
+    (void)db.exec("ROLLBACK");
+    return make_error(e);
+  };
+  for (std::int64_t n : numbers) {
+    const auto start = first(n);
+    if (!start) continue;  // no dual sample of this number
     // It ends where the next orbit received starts; the last one is still open.
-    const bool complete = i + 1 < found.size();
-    const double end = complete ? found[i + 1].start : std::numeric_limits<double>::infinity();
-    auto mark = samples_in(db, found[i].start, end);
-    if (!mark) {
-      (void)db.exec("ROLLBACK");
-      return Error{mark.error()};
+    auto& nx = next_of.value();
+    nx.bind(1, n);
+    auto r = nx.step();
+    std::optional<double> end;
+    if (r && r.value()) {
+      const auto next_start = first(nx.column_int(0));
+      if (next_start) end = next_start->first;
     }
+    nx.reset();
+    auto mark = samples_in(db, start->first, end.value_or(std::numeric_limits<double>::infinity()));
+    if (!mark) return fail(mark.error());
     auto& u = upsert.value();
-    u.bind(1, std::int64_t{found[i].orbit});
-    u.bind(2, found[i].start);
-    complete ? u.bind(3, end) : u.bind_null(3);
-    u.bind(4, found[i].arg_lat);
-    u.bind(5, std::int64_t{found[i].arg_lat > partial_above_deg ? 1 : 0});
-    u.bind(6, std::int64_t{complete ? 1 : 0});
+    u.bind(1, n);
+    u.bind(2, start->first);
+    end ? u.bind(3, *end) : u.bind_null(3);
+    u.bind(4, start->second);
+    u.bind(5, std::int64_t{start->second > partial_above_deg ? 1 : 0});
+    u.bind(6, std::int64_t{end ? 1 : 0});
     u.bind(7, mark.value());
     u.bind(8, now_unix);
-    if (auto r = run_once(u); !r) {
-      (void)db.exec("ROLLBACK");
-      return Error{r.error()};
-    }
+    if (auto x = run_once(u); !x) return fail(x.error());
     changed += static_cast<std::size_t>(db.changes());
   }
-  if (auto r = db.exec("COMMIT"); !r) return Error{r.error()};
+  mark_seen.value().bind(1, newest);
+  if (auto x = run_once(mark_seen.value()); !x) return fail(x.error());
+  if (auto x = db.exec("COMMIT"); !x) return Error{x.error()};
   return changed;
 }
 

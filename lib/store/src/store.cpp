@@ -1,6 +1,8 @@
 #include "staracc/store/store.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
@@ -84,7 +86,9 @@ struct IngestWriter::Impl {
   std::size_t in_batch = 0;
   bool open = false;
   std::optional<std::string> error;
-  sql::Statement attitude, aux, angles, dual, source_done, source_failed;
+  sql::Statement attitude, aux, angles, dual, source_done, source_failed, log_commit;
+  double batch_min = std::numeric_limits<double>::infinity();
+  double batch_max = -std::numeric_limits<double>::infinity();
   std::map<std::string, StoreCount> counts;
   // Per unit, the count slots, so the hot path does not build map keys.
   std::vector<StoreCount*> attitude_count, aux_count, angle_count;
@@ -99,9 +103,19 @@ struct IngestWriter::Impl {
 
   bool commit() {
     if (!open) return true;
+    if (batch_max >= batch_min) {
+      // The span this batch stored, in the same transaction (lib/store/src/orbits.cpp).
+      log_commit.bind(1, source_id);
+      log_commit.bind(2, batch_min);
+      log_commit.bind(3, batch_max);
+      log_commit.bind(4, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+      if (auto r = run(log_commit); !r) return fail_with(r.error());
+    }
     if (auto r = db.exec("COMMIT"); !r) return fail_with(r.error());
     open = false;
     in_batch = 0;
+    batch_min = std::numeric_limits<double>::infinity();
+    batch_max = -std::numeric_limits<double>::infinity();
     return true;
   }
 
@@ -110,8 +124,8 @@ struct IngestWriter::Impl {
     return false;
   }
 
-  // Runs a bound insert and counts it as stored or as a duplicate.
-  void insert(sql::Statement& s, StoreCount& count) {
+  // Runs a bound insert of a sample at `time` and counts it as stored or as a duplicate.
+  void insert(sql::Statement& s, StoreCount& count, double time) {
     if (error || !begin()) {
       s.reset();
       return;
@@ -122,6 +136,8 @@ struct IngestWriter::Impl {
     }
     if (db.changes() == 1) {
       ++count.stored;
+      batch_min = std::min(batch_min, time);
+      batch_max = std::max(batch_max, time);
     } else {
       ++count.duplicates;  // INSERT OR IGNORE met the sample's unique key
     }
@@ -146,7 +162,7 @@ void IngestWriter::attitude(std::size_t unit, const analysis::AttitudeSample& s)
   st.bind(7, std::int64_t{s.valid ? 1 : 0});
   st.bind(8, std::int64_t{s.mode});
   st.bind(9, impl_->source_id);
-  impl_->insert(st, *impl_->attitude_count[unit]);
+  impl_->insert(st, *impl_->attitude_count[unit], s.time);
 }
 
 void IngestWriter::aux(std::size_t unit, const analysis::AuxSample& s) {
@@ -167,7 +183,7 @@ void IngestWriter::aux(std::size_t unit, const analysis::AuxSample& s) {
   st.bind(8, s.detector_temp_c);
   st.bind(9, s.integration_ms);
   st.bind(10, impl_->source_id);
-  impl_->insert(st, *impl_->aux_count[unit]);
+  impl_->insert(st, *impl_->aux_count[unit], s.time);
 }
 
 void IngestWriter::orbit_angles(std::size_t unit, const link::OrbitAngles& s) {
@@ -179,7 +195,7 @@ void IngestWriter::orbit_angles(std::size_t unit, const link::OrbitAngles& s) {
   st.bind(5, s.yaw_deg);
   st.bind(6, std::int64_t{s.valid ? 1 : 0});
   st.bind(7, impl_->source_id);
-  impl_->insert(st, *impl_->angle_count[unit]);
+  impl_->insert(st, *impl_->angle_count[unit], s.time);
 }
 
 void IngestWriter::dual(const analysis::DualSample& s) {
@@ -200,7 +216,7 @@ void IngestWriter::dual(const analysis::DualSample& s) {
   st.bind(14, s.q_b.q3);
   st.bind(15, std::int64_t{s.valid_b ? 1 : 0});
   st.bind(16, impl_->source_id);
-  impl_->insert(st, *impl_->dual_count);
+  impl_->insert(st, *impl_->dual_count, s.time);
 }
 
 const std::optional<std::string>& IngestWriter::error() const { return impl_->error; }
@@ -306,6 +322,7 @@ Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDic
       {&w->source_done, "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
                         "stored = ?3 WHERE id = ?4"},
       {&w->source_failed, "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
+      {&w->log_commit, "INSERT INTO commit_log (source_id, min_time, max_time, committed_at) VALUES (?1, ?2, ?3, ?4)"},
   };
   for (auto& s : statements) {
     auto p = prep(s.text);
@@ -369,6 +386,22 @@ Result<analysis::IntervalInput> Store::load_interval(std::optional<double> from,
       in.units.push_back({s.value().column_text(1), {}, {}});
     }
   }
+  auto opt = [](const sql::Statement& s, int i) {
+    return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
+  };
+  auto query_unit = [&](const char* text, std::int64_t unit_id, auto&& each) -> Result<bool> {
+    auto s = sql::Statement::prepare(db, text);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, lo);
+    s.value().bind(2, hi);
+    s.value().bind(3, unit_id);
+    while (true) {
+      auto row = s.value().step();
+      if (!row) return Error{row.error()};
+      if (!row.value()) return true;
+      each(s.value());
+    }
+  };
   auto query = [&](const char* text, auto&& each) -> Result<bool> {
     auto s = sql::Statement::prepare(db, text);
     if (!s) return Error{s.error()};
@@ -381,38 +414,40 @@ Result<analysis::IntervalInput> Store::load_interval(std::optional<double> from,
       each(s.value());
     }
   };
-  auto r1 = query("SELECT unit_id, time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
-                  "WHERE time >= ?1 AND time < ?2 ORDER BY unit_id, time",
-                  [&](const sql::Statement& s) {
-                    analysis::AttitudeSample a;
-                    a.time = s.column_double(1);
-                    a.q = {s.column_double(2), s.column_double(3), s.column_double(4), s.column_double(5)};
-                    a.valid = s.column_int(6) == 1;
-                    a.mode = static_cast<std::uint8_t>(s.column_int(7));
-                    in.units[unit_at.at(s.column_int(0))].attitude.push_back(a);
-                  });
-  if (!r1) return Error{r1.error()};
-  auto opt = [](const sql::Statement& s, int i) {
-    return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
-  };
-  auto r2 = query("SELECT unit_id, time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
-                  "detector_temp_c, integration_ms FROM aux_sample "
-                  "WHERE time >= ?1 AND time < ?2 ORDER BY unit_id, time",
-                  [&](const sql::Statement& s) {
-                    analysis::AuxSample a;
-                    a.time = s.column_double(1);
-                    a.gray_dn = opt(s, 2);
-                    if (!s.column_is_null(3)) {
-                      a.stars = analysis::StarCounts{static_cast<int>(s.column_int(3)),
-                                                     static_cast<int>(s.column_int(4)),
-                                                     static_cast<int>(s.column_int(5))};
-                    }
-                    a.mount_temp_c = opt(s, 6);
-                    a.detector_temp_c = opt(s, 7);
-                    a.integration_ms = opt(s, 8);
-                    in.units[unit_at.at(s.column_int(0))].aux.push_back(a);
-                  });
-  if (!r2) return Error{r2.error()};
+  // Per unit, so that each query is a range of the (unit_id, time) primary key rather
+  // than a scan of every unit's samples.
+  for (const auto& [unit_id, index] : unit_at) {
+    const std::size_t u = index;
+    auto r1 = query_unit("SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
+                         "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
+                         unit_id, [&](const sql::Statement& s) {
+                           analysis::AttitudeSample a;
+                           a.time = s.column_double(0);
+                           a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
+                           a.valid = s.column_int(5) == 1;
+                           a.mode = static_cast<std::uint8_t>(s.column_int(6));
+                           in.units[u].attitude.push_back(a);
+                         });
+    if (!r1) return Error{r1.error()};
+    auto r2 = query_unit("SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
+                         "detector_temp_c, integration_ms FROM aux_sample "
+                         "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
+                         unit_id, [&](const sql::Statement& s) {
+                           analysis::AuxSample a;
+                           a.time = s.column_double(0);
+                           a.gray_dn = opt(s, 1);
+                           if (!s.column_is_null(2)) {
+                             a.stars = analysis::StarCounts{static_cast<int>(s.column_int(2)),
+                                                            static_cast<int>(s.column_int(3)),
+                                                            static_cast<int>(s.column_int(4))};
+                           }
+                           a.mount_temp_c = opt(s, 5);
+                           a.detector_temp_c = opt(s, 6);
+                           a.integration_ms = opt(s, 7);
+                           in.units[u].aux.push_back(a);
+                         });
+    if (!r2) return Error{r2.error()};
+  }
   auto r3 = query("SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
                   "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
                   [&](const sql::Statement& s) {

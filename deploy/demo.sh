@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The main job: starts the daemon on the embedded SQLite default (./staracc.db), feeds
+# it a simulated day of PuJiang-1 downlink through its drop directory, waits for the
+# orbit jobs, prints each orbit's headline figures and where to look. The daemon keeps
+# running; stop it with: kill "$(cat build/demo/staracc.pid)"
+set -euo pipefail
+cd "$(dirname "$0")/.."
+staracc=./build/staracc
+port=${STARACC_DEMO_PORT:-8080}
+demo=build/demo
+mkdir -p "$demo/drop"
+if [ -f "$demo/staracc.pid" ] && kill -0 "$(cat "$demo/staracc.pid")" 2>/dev/null; then
+  kill "$(cat "$demo/staracc.pid")"; sleep 1
+fi
+
+"$staracc" simulate --orbits 15 --seed 1 --out "$demo/day.cadu"
+"$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --settle 0 \
+  2> "$demo/serve.log" &
+echo $! > "$demo/staracc.pid"
+for _ in $(seq 100); do curl -sf "127.0.0.1:$port/healthz" >/dev/null && break; sleep 0.1; done
+curl -sf "127.0.0.1:$port/healthz" >/dev/null || { echo "demo: the daemon did not start:"; cat "$demo/serve.log"; exit 1; }
+
+# Dropped as .tmp and renamed, as a station's archive copy would be.
+cp "$demo/day.cadu" "$demo/drop/day.cadu.tmp" && mv "$demo/drop/day.cadu.tmp" "$demo/drop/day.cadu"
+echo "demo: fed a simulated day (15 orbits) to the daemon; waiting for the orbit jobs ..."
+for _ in $(seq 600); do
+  done_jobs=$(curl -s "127.0.0.1:$port/api/v1/jobs?state=done" | python3 -c "import json,sys; print(len(json.load(sys.stdin)['jobs']))")
+  [ "$done_jobs" -ge 14 ] && break
+  sleep 0.2
+done
+
+curl -s "127.0.0.1:$port/api/v1/orbits?limit=20" | python3 -c '
+import json, sys
+orbits = json.load(sys.stdin)["orbits"]
+print(f"{'orbit':>5}  {'start':24}  {'job':7}  {'APS NEA x/y/z (3 sigma, arcsec)':>32}  {'CCD NEA x/y/z':>24}  {'angle':>7}")
+for o in orbits:
+    h = o.get("headline") or {}
+    def nea(u):
+        n = (h.get(u) or {}).get("nea") or {}
+        return " ".join(f"{n[a]:7.2f}" if isinstance(n.get(a), (int, float)) else "      -" for a in "xyz")
+    a = h.get("angle_aligned_3sigma")
+    state = (o.get("job") or {}).get("state", "open")
+    print(f"{o['number']:>5}  {o['start']:24}  {state:7}  {nea('APS'):>32}  {nea('CCD'):>24}  {a if a is None else round(a, 2)!s:>7}")
+'
+cat <<TXT
+
+The daemon is running (pid $(cat "$demo/staracc.pid"), database ./staracc.db, log $demo/serve.log):
+  curl -s 127.0.0.1:$port/api/v1/orbits            orbits and headline figures
+  curl -s 127.0.0.1:$port/api/v1/orbits/1          one orbit's full result
+  curl -s 127.0.0.1:$port/api/v1/links             link counters
+  curl -s 127.0.0.1:$port/metrics                  Prometheus metrics
+  curl -s 127.0.0.1:$port/api/v1/openapi.json      the API
+Stop it with: kill \$(cat $demo/staracc.pid)
+TXT
