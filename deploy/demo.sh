@@ -15,7 +15,7 @@ fi
 
 "$staracc" simulate --orbits 15 --seed 1 --out "$demo/day.cadu"
 "$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --settle 0 \
-  2> "$demo/serve.log" &
+  > "$demo/serve.log" 2>&1 < /dev/null &
 echo $! > "$demo/staracc.pid"
 for _ in $(seq 100); do curl -sf "127.0.0.1:$port/healthz" >/dev/null && break; sleep 0.1; done
 curl -sf "127.0.0.1:$port/healthz" >/dev/null || { echo "demo: the daemon did not start:"; cat "$demo/serve.log"; exit 1; }
@@ -29,19 +29,22 @@ for _ in $(seq 600); do
   sleep 0.2
 done
 
-curl -s "127.0.0.1:$port/api/v1/orbits?limit=20" | python3 -c '
+curl -s "127.0.0.1:$port/api/v1/orbits?limit=20" > "$demo/orbits.json"
+python3 - "$demo/orbits.json" <<'PY'
 import json, sys
-orbits = json.load(sys.stdin)["orbits"]
-print(f"{'orbit':>5}  {'start':24}  {'job':7}  {'APS NEA x/y/z (3 sigma, arcsec)':>32}  {'CCD NEA x/y/z':>24}  {'angle':>7}")
+orbits = json.load(open(sys.argv[1]))["orbits"]
+print("Each orbit's noise equivalent angle per axis and aligned inter-boresight angle, 3 sigma, arcsec:")
+print(f"{'orbit':>5}  {'start':24}  {'job':7}  {'APS NEA x y z':>23}  {'CCD NEA x y z':>23}  {'angle':>7}")
 for o in orbits:
     h = o.get("headline") or {}
-    def nea(u):
-        n = (h.get(u) or {}).get("nea") or {}
+    def nea(unit):
+        n = (h.get(unit) or {}).get("nea") or {}
         return " ".join(f"{n[a]:7.2f}" if isinstance(n.get(a), (int, float)) else "      -" for a in "xyz")
     a = h.get("angle_aligned_3sigma")
     state = (o.get("job") or {}).get("state", "open")
-    print(f"{o['number']:>5}  {o['start']:24}  {state:7}  {nea('APS'):>32}  {nea('CCD'):>24}  {a if a is None else round(a, 2)!s:>7}")
-'
+    angle = f"{a:7.2f}" if isinstance(a, (int, float)) else "      -"
+    print(f"{o['number']:>5}  {o['start']:24}  {state:7}  {nea('APS'):>23}  {nea('CCD'):>23}  {angle}")
+PY
 cat <<TXT
 
 The daemon is running (pid $(cat "$demo/staracc.pid"), database ./staracc.db, log $demo/serve.log):

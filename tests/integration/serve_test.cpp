@@ -304,3 +304,36 @@ TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
+  const fs::path dir = fs::temp_directory_path() / ("staracc-config-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  auto refused = [&](const std::string& text) {
+    std::ofstream(dir / "c.json") << text;
+    std::string out;
+    FILE* p = popen((std::string(STARACC_BINARY) + " serve --config " + (dir / "c.json").string() + " 2>&1").c_str(), "r");
+    char buf[4096];
+    std::size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    const int status = pclose(p);
+    EXPECT_EQ(WEXITSTATUS(status), 2) << out;
+    return out;
+  };
+  EXPECT_NE(refused(R"({"settle_s": -5})").find("settle_s: must be a number of seconds, 0 or more"), std::string::npos);
+  EXPECT_NE(refused(R"({"listen": "localhost"})").find("listen: 'localhost' is not HOST:PORT"), std::string::npos);
+  EXPECT_NE(refused(R"({"dropdir": "/tmp"})").find("dropdir: unknown setting"), std::string::npos);
+  EXPECT_NE(refused(R"({"db": 7})").find("db: must be a string"), std::string::npos);
+  // The commented sample parses.
+  std::string out;
+  FILE* p = popen((std::string(STARACC_BINARY) + " serve --help 2>&1").c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  EXPECT_EQ(pclose(p), 0);
+  EXPECT_NE(out.find("--tcp-connect"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
