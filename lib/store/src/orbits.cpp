@@ -11,17 +11,6 @@
 namespace staracc::store {
 namespace {
 
-std::string iso_now() {
-  const auto now = std::chrono::system_clock::now().time_since_epoch();
-  return format_iso8601(std::chrono::duration<double>(now).count());
-}
-
-Result<bool> run_once(sql::Statement& s) {
-  auto r = s.step();
-  s.reset();
-  return r;
-}
-
 // Samples of every kind stored in [from, to): what a job of the orbit would read. Per
 // unit, so that each count is a range of the (unit_id, time) primary key.
 Result<std::int64_t> samples_in(const sql::Database& db, double from, double to) {
@@ -69,21 +58,6 @@ std::optional<std::int64_t> scalar(const sql::Database& db, const std::string& t
   return s.value().column_int(0);
 }
 
-OrbitRecord orbit_of(const sql::Statement& s) {
-  OrbitRecord o;
-  o.number = static_cast<std::uint32_t>(s.column_int(0));
-  o.start = s.column_double(1);
-  if (!s.column_is_null(2)) o.end = s.column_double(2);
-  o.first_arg_lat_deg = s.column_double(3);
-  o.partial = s.column_int(4) != 0;
-  o.complete = s.column_int(5) != 0;
-  o.data_mark = s.column_int(6);
-  o.changed_at = s.column_double(7);
-  return o;
-}
-
-constexpr const char* kOrbitColumns =
-    "number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at";
 
 JobRecord job_of(const sql::Statement& s) {
   JobRecord j;
@@ -114,6 +88,19 @@ constexpr const char* kJobColumns =
     "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, result";
 
 }  // namespace
+
+OrbitRecord orbit_of(const sql::Statement& s) {
+  OrbitRecord o;
+  o.number = static_cast<std::uint32_t>(s.column_int(0));
+  o.start = s.column_double(1);
+  if (!s.column_is_null(2)) o.end = s.column_double(2);
+  o.first_arg_lat_deg = s.column_double(3);
+  o.partial = s.column_int(4) != 0;
+  o.complete = s.column_int(5) != 0;
+  o.data_mark = s.column_int(6);
+  o.changed_at = s.column_double(7);
+  return o;
+}
 
 Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_unix) {
   sql::Database& db = impl_->db;
@@ -259,7 +246,7 @@ Result<std::size_t> Store::queue_settled_jobs(double settle_s, double now_unix) 
           "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
           "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason = NULL");
   if (!s) return Error{s.error()};
-  s.value().bind(1, iso_now());
+  s.value().bind(1, now_iso());
   s.value().bind(2, now_unix - settle_s);
   if (auto r = run_once(s.value()); !r) return Error{r.error()};
   return static_cast<std::size_t>(db.changes());
@@ -273,7 +260,7 @@ Result<bool> Store::queue_job(std::uint32_t orbit_number) {
                  "reason = NULL WHERE state != 'running'");
   if (!s) return Error{s.error()};
   s.value().bind(1, std::int64_t{orbit_number});
-  s.value().bind(2, iso_now());
+  s.value().bind(2, now_iso());
   if (auto r = run_once(s.value()); !r) return Error{r.error()};
   return true;
 }
@@ -290,7 +277,7 @@ std::optional<JobRecord> Store::claim_job() {
                              "WHERE orbit = (SELECT orbit FROM job WHERE state = 'queued' "
                              "ORDER BY queued_at, orbit LIMIT 1) RETURNING ") + kJobColumns);
   if (!s) return std::nullopt;
-  s.value().bind(1, iso_now());
+  s.value().bind(1, now_iso());
   auto row = s.value().step();
   if (!row || !row.value()) return std::nullopt;
   JobRecord j = job_of(s.value());
@@ -304,7 +291,7 @@ Result<bool> Store::finish_job(std::uint32_t orbit_number, std::int64_t data_mar
       impl_->db, "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
                  "duration_s = ?4, reason = NULL WHERE orbit = ?5");
   if (!s) return Error{s.error()};
-  s.value().bind(1, iso_now());
+  s.value().bind(1, now_iso());
   s.value().bind(2, data_mark);
   s.value().bind(3, result_json);
   s.value().bind(4, duration_s);
@@ -317,7 +304,7 @@ Result<bool> Store::fail_job(std::uint32_t orbit_number, const std::string& reas
       impl_->db, "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3 "
                  "WHERE orbit = ?4");
   if (!s) return Error{s.error()};
-  s.value().bind(1, iso_now());
+  s.value().bind(1, now_iso());
   s.value().bind(2, reason);
   s.value().bind(3, duration_s);
   s.value().bind(4, std::int64_t{orbit_number});

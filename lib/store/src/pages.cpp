@@ -12,8 +12,8 @@ std::vector<OrbitRecord> Store::orbits_page(std::optional<double> from, std::opt
   std::vector<OrbitRecord> out;
   auto s = sql::Statement::prepare(
       impl_->db,
-      "SELECT number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at FROM orbit "
-      "WHERE start >= ?1 AND start < ?2 AND number > ?3 ORDER BY number LIMIT ?4");
+      std::string("SELECT ") + kOrbitColumns +
+          " FROM orbit WHERE start >= ?1 AND start < ?2 AND number > ?3 ORDER BY number LIMIT ?4");
   if (!s) return out;
   s.value().bind(1, from.value_or(-std::numeric_limits<double>::infinity()));
   s.value().bind(2, to.value_or(std::numeric_limits<double>::infinity()));
@@ -22,17 +22,7 @@ std::vector<OrbitRecord> Store::orbits_page(std::optional<double> from, std::opt
   while (true) {
     auto row = s.value().step();
     if (!row || !row.value()) break;
-    const sql::Statement& r = s.value();
-    OrbitRecord o;
-    o.number = static_cast<std::uint32_t>(r.column_int(0));
-    o.start = r.column_double(1);
-    if (!r.column_is_null(2)) o.end = r.column_double(2);
-    o.first_arg_lat_deg = r.column_double(3);
-    o.partial = r.column_int(4) != 0;
-    o.complete = r.column_int(5) != 0;
-    o.data_mark = r.column_int(6);
-    o.changed_at = r.column_double(7);
-    out.push_back(o);
+    out.push_back(orbit_of(s.value()));
   }
   return out;
 }

@@ -15,18 +15,6 @@
 namespace staracc::store {
 namespace {
 
-std::string now_iso() {
-  const auto now = std::chrono::system_clock::now().time_since_epoch();
-  return format_iso8601(std::chrono::duration<double>(now).count());
-}
-
-// Runs a statement that returns no rows, turning its error into a message.
-Result<bool> run(sql::Statement& s) {
-  auto r = s.step();
-  s.reset();
-  return r;
-}
-
 int version_of(const char* migration_name) { return std::atoi(migration_name); }
 
 }  // namespace
@@ -109,7 +97,7 @@ struct IngestWriter::Impl {
       log_commit.bind(2, batch_min);
       log_commit.bind(3, batch_max);
       log_commit.bind(4, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
-      if (auto r = run(log_commit); !r) return fail_with(r.error());
+      if (auto r = run_once(log_commit); !r) return fail_with(r.error());
     }
     if (auto r = db.exec("COMMIT"); !r) return fail_with(r.error());
     open = false;
@@ -130,7 +118,7 @@ struct IngestWriter::Impl {
       s.reset();
       return;
     }
-    if (auto r = run(s); !r) {
+    if (auto r = run_once(s); !r) {
       fail_with(r.error());
       return;
     }
@@ -241,7 +229,7 @@ Result<IngestSummary> IngestWriter::finish(const link::LinkCounters& counters) {
   s.bind(2, link::counters_json(counters).dump());
   s.bind(3, stored.dump());
   s.bind(4, w.source_id);
-  if (auto r = run(s); !r) return make_error(w.source_name + ": " + r.error());
+  if (auto r = run_once(s); !r) return make_error(w.source_name + ": " + r.error());
   return IngestSummary{w.source_name, counters, w.counts};
 }
 
@@ -260,7 +248,7 @@ void IngestWriter::fail(const std::string& reason) {
   s.bind(1, now_iso());
   s.bind(2, reason);
   s.bind(3, w.source_id);
-  (void)run(s);
+  (void)run_once(s);
 }
 
 Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDictionary& mission,
@@ -280,7 +268,7 @@ Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDic
   w->batch_rows = std::max<std::size_t>(1, batch_rows);
   for (const link::UnitInfo& u : mission.units) {
     unit_insert.value().bind(1, u.name);
-    if (auto r = run(unit_insert.value()); !r) return fail(r.error());
+    if (auto r = run_once(unit_insert.value()); !r) return fail(r.error());
     unit_select.value().bind(1, u.name);
     auto row = unit_select.value().step();
     if (!row || !row.value()) return fail("cannot find unit " + u.name);
