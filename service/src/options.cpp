@@ -1,6 +1,8 @@
 #include "options.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -86,6 +88,15 @@ std::optional<int> OptionParser::parse_command_line(std::span<char* const> args,
     return kExitOk;
   }
   return std::nullopt;
+}
+
+Result<double> parse_seconds(const std::string& text, const std::string& flag) {
+  double v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !(v >= 0) || !std::isfinite(v)) {
+    return make_error(flag + " " + text + ": give seconds, 0 or more");
+  }
+  return v;
 }
 
 std::string OptionParser::help() const {

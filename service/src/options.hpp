@@ -45,4 +45,7 @@ class OptionParser {
   std::vector<std::string>* positionals_ = nullptr;
 };
 
+// A number of seconds, 0 or more, given to `flag` ("--settle 300").
+Result<double> parse_seconds(const std::string& text, const std::string& flag);
+
 }  // namespace staracc::service

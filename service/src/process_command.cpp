@@ -51,15 +51,12 @@ int process_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc process: give --db PATH (see --help)\n");
     return kExitUsage;
   }
-  double settle = 0;
-  try {
-    std::size_t used = 0;
-    settle = std::stod(settle_text, &used);
-    if (used != settle_text.size() || settle < 0) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    std::fprintf(stderr, "staracc process: --settle %s: give seconds, 0 or more\n", settle_text.c_str());
+  const auto settle_parsed = parse_seconds(settle_text, "--settle");
+  if (!settle_parsed) {
+    std::fprintf(stderr, "staracc process: %s\n", settle_parsed.error().c_str());
     return kExitUsage;
   }
+  const double settle = settle_parsed.value();
   if (!std::filesystem::exists(db_path)) {
     std::fprintf(stderr, "staracc process: %s: no such database (fill one with 'staracc ingest')\n", db_path.c_str());
     return kExitFailure;

@@ -167,14 +167,12 @@ int serve_command(std::span<char* const> args) {
     config.tcp_connect.push_back(e);
   }
   if (!settle.empty()) {
-    try {
-      std::size_t used = 0;
-      config.settle_s = std::stod(settle, &used);
-      if (used != settle.size() || config.settle_s < 0) throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      std::fprintf(stderr, "staracc serve: --settle %s: give seconds, 0 or more\n", settle.c_str());
+    const auto s = parse_seconds(settle, "--settle");
+    if (!s) {
+      std::fprintf(stderr, "staracc serve: %s\n", s.error().c_str());
       return kExitUsage;
     }
+    config.settle_s = s.value();
   }
   if (!workers_text.empty()) {
     const auto n = std::strtoul(workers_text.c_str(), nullptr, 10);
