@@ -12,7 +12,7 @@ packages=(
   libboost-dev               # Asio, Beast, CRC (header-only parts)
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks
-  wrk time curl              # HTTP load, peak memory and requests in bench/
+  wrk time curl python3      # the demo and bench/ scripts (HTTP load, memory, JSON)
 )
 
 missing=()
