@@ -25,11 +25,6 @@ double now_unix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-link::LinkCounters minus(link::LinkCounters a, const link::LinkCounters& b) {
-  a -= b;
-  return a;
-}
-
 }  // namespace
 
 // --- registry ---------------------------------------------------------------------------
@@ -116,7 +111,9 @@ class Feed {
     if (auto r = writer_->flush(); !r) log(Level::kError, link_ + ": storing failed: " + r.error());
     const link::LinkCounters& now = decoder_->counters();
     if (now.bytes != reported_.bytes) {
-      registry_.add_counters(link_, minus(now, reported_), now.cadus != reported_.cadus);
+      link::LinkCounters delta = now;
+      delta -= reported_;
+      registry_.add_counters(link_, delta, now.cadus != reported_.cadus);
       reported_ = now;
     }
   }
@@ -219,7 +216,7 @@ struct Links::Impl {
       if (!udp_feed) return make_error("udp_listen: cannot open the store " + config.db);
       live[next_id++] = &udp_feed;
       registry.update(name, "udp", "listening");
-      receive(name);
+      receive();
     }
     for (const Endpoint& e : config.tcp_connect) connect(e, 1);
     if (!config.drop_dir.empty()) {
@@ -290,12 +287,12 @@ struct Links::Impl {
     });
   }
 
-  void receive(const std::string& name) {
+  void receive() {
     udp_socket->async_receive_from(net::buffer(datagram), datagram_from,
-                                   [this, name](boost::system::error_code ec, std::size_t n) {
+                                   [this](boost::system::error_code ec, std::size_t n) {
                                      if (ec) return;  // closed: stopping
                                      udp_feed->push({datagram.data(), n});
-                                     receive(name);
+                                     receive();
                                    });
   }
 

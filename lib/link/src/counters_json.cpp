@@ -6,7 +6,7 @@
 namespace staracc::link {
 namespace {
 
-// One list of the scalar counters, so that writing and reading cannot drift apart.
+// The scalar counters by name.
 template <class C, class F>
 void each_scalar(C& c, F f) {
   f("bytes", c.bytes);
@@ -55,28 +55,6 @@ nlohmann::json counters_json(const LinkCounters& c) {
   }
   j["packets_by_apid"] = std::move(apids);
   return j;
-}
-
-LinkCounters counters_from_json(const nlohmann::json& j) {
-  LinkCounters c;
-  each_scalar(c, [&](const char* name, std::uint64_t& v) {
-    if (j.contains(name) && j[name].is_number_unsigned()) v = j[name].get<std::uint64_t>();
-  });
-  if (j.contains("vc")) {
-    for (const auto& [key, x] : j["vc"].items()) {
-      const auto v = static_cast<std::size_t>(std::stoul(key));
-      if (v >= c.vc.size()) continue;
-      c.vc[v] = {x.value("frames", std::uint64_t{0}), x.value("gaps", std::uint64_t{0}),
-                 x.value("frames_lost", std::uint64_t{0}), x.value("packets_broken", std::uint64_t{0})};
-    }
-  }
-  if (j.contains("packets_by_apid")) {
-    for (const auto& [key, n] : j["packets_by_apid"].items()) {
-      const auto a = static_cast<std::size_t>(std::stoul(key, nullptr, 16));
-      if (a < c.packets_by_apid.size()) c.packets_by_apid[a] = n.get<std::uint64_t>();
-    }
-  }
-  return c;
 }
 
 }  // namespace staracc::link

@@ -137,7 +137,7 @@ FrameEncoder::FrameEncoder(const MissionDictionary& mission, CaduSink sink)
 void FrameEncoder::add(std::uint8_t vc, std::span<const std::uint8_t> packet) {
   OpenFrame& f = open_[vc];
   std::size_t pos = 0;
-  if (f.fhp == kFhpNoPacketStartValue && f.data.size() < data_length_) {
+  if (f.fhp == kFhpNoPacketStart && f.data.size() < data_length_) {
     f.fhp = static_cast<std::uint16_t>(f.data.size());  // the first packet to start here
   }
   while (pos < packet.size()) {
@@ -148,7 +148,7 @@ void FrameEncoder::add(std::uint8_t vc, std::span<const std::uint8_t> packet) {
     if (f.data.size() == data_length_) {
       send(vc, mission_.spacecraft_id, f.data, f.fhp, f.count++);
       f.data.clear();
-      f.fhp = kFhpNoPacketStartValue;  // the packet runs on: no packet starts in the next frame yet
+      f.fhp = kFhpNoPacketStart;  // the packet runs on: no packet starts in the next frame yet
     }
   }
 }

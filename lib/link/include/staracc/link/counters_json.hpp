@@ -8,7 +8,5 @@
 namespace staracc::link {
 
 nlohmann::json counters_json(const LinkCounters& c);
-// The inverse, for counters stored as JSON; unknown keys are ignored.
-LinkCounters counters_from_json(const nlohmann::json& j);
 
 }  // namespace staracc::link

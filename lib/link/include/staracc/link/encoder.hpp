@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "staracc/analysis/samples.hpp"
+#include "staracc/link/ccsds.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/mission.hpp"
 
@@ -55,10 +56,9 @@ class FrameEncoder {
  private:
   struct OpenFrame {
     std::vector<std::uint8_t> data;
-    std::uint16_t fhp = kFhpNoPacketStartValue;
+    std::uint16_t fhp = kFhpNoPacketStart;
     std::uint8_t count = 0;
   };
-  static constexpr std::uint16_t kFhpNoPacketStartValue = 0x7FF;
   void send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data, std::uint16_t fhp,
             std::uint8_t vc_count);
 
