@@ -96,6 +96,14 @@ json unit_json(const UnitResult& u) {
 
   j["sky_rate_deg_s"] = u.sky_rate_deg_s ? json(*u.sky_rate_deg_s) : json(nullptr);
   j["stars"] = stars_json(u.stars);
+  const UnitHealth& h = u.health;
+  j["health"] = {
+      {"valid_share", u.samples ? json(double(u.preparation.used) / double(u.samples)) : json(nullptr)},
+      {"mount_temp_c", h.mount_temp_min_c ? json{{"min", *h.mount_temp_min_c}, {"max", *h.mount_temp_max_c},
+                                                 {"samples", h.temperature_samples}}
+                                          : json(nullptr)},
+      {"longest_gap_s", h.longest_gap_s},
+      {"longest_gap_from", format_iso8601(h.longest_gap_from)}};
   return j;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "staracc/analysis/boresight_angle.hpp"
+#include "staracc/analysis/health.hpp"
 #include "staracc/analysis/nea.hpp"
 #include "staracc/analysis/series.hpp"
 #include "staracc/analysis/stars.hpp"
@@ -48,6 +49,7 @@ struct UnitResult {
   Axes lsfe;
   std::optional<double> sky_rate_deg_s;
   StarStatistics stars;
+  UnitHealth health;
 };
 
 struct IntervalResult {
