@@ -91,7 +91,13 @@ double sigma3(const std::vector<double>& v) {
 
 }  // namespace
 
-SimulatedData simulate(const Scenario& sc) {
+SimulatedData simulate(const Scenario& scenario) {
+  // A start before the node epoch numbers its orbits from first_orbit too: the epoch
+  // moves back by whole orbits, so the geometry is the same and no count goes negative.
+  Scenario sc = scenario;
+  if (const double early = sc.node_epoch - (sc.start_time + sc.node_offset_s); early > 0) {
+    sc.node_epoch -= std::ceil(early / sc.orbit_period_s) * sc.orbit_period_s;
+  }
   SimulatedData out;
   std::mt19937_64 rng(sc.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);

@@ -49,7 +49,8 @@ struct Scenario {
   std::size_t dual_every_reads = 8;  // and both together every 16 s (ICD §4.3)
   double orbit_period_s = 95 * 60.0;
   // Orbit first_orbit begins at its ascending node at node_epoch; a start later than
-  // that continues the count (a data set of February has February's orbit numbers).
+  // that continues the count (a data set of February has February's orbit numbers);
+  // one earlier counts from first_orbit at the last node before the start.
   double node_epoch = 1798761600.0;
   double node_offset_s = 0;  // and the start is this much further past a node
   std::uint32_t first_orbit = 1;
