@@ -24,3 +24,8 @@ staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim)
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_integration PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
 add_dependencies(test_integration staracc)
+find_package(Boost 1.74 REQUIRED)  # Beast, for the loopback webhook receiver
+find_package(Threads REQUIRED)
+staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alerts/engine_test.cpp
+             alerts/webhook_test.cpp
+             DEPS staracc::alerts staracc::jobs staracc::sim Boost::headers Threads::Threads)

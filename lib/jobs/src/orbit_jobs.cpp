@@ -8,6 +8,13 @@
 #include "staracc/report/json.hpp"
 
 namespace staracc::jobs {
+namespace {
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
 
 analysis::MethodOptions method_options(const link::MissionDictionary& mission) {
   analysis::MethodOptions m;
@@ -19,8 +26,9 @@ analysis::MethodOptions method_options(const link::MissionDictionary& mission) {
   return m;
 }
 
-OrbitJobs::OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options)
-    : store_(store), mission_(mission), options_(options), methods_(method_options(mission)) {}
+OrbitJobs::OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options,
+                     const alerts::AlertEngine* alerts)
+    : store_(store), mission_(mission), options_(options), methods_(method_options(mission)), alerts_(alerts) {}
 
 Result<std::size_t> OrbitJobs::recover() { return store_.requeue_interrupted(); }
 
@@ -38,13 +46,23 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
   };
   JobOutcome out;
   out.orbit = job->orbit;
+  const auto orbit = store_.orbit(job->orbit);
+  // The result and the job's outcome against the alert rules, after the job is stored.
+  auto evaluate = [&](const Result<alerts::Transitions>& r) {
+    if (!r) {
+      out.alert_error = r.error();
+      return;
+    }
+    out.alerts.insert(out.alerts.end(), r.value().begin(), r.value().end());
+  };
+  const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
   auto fail = [&](const std::string& why) {
     out.reason = why;
     out.duration_s = elapsed();
     (void)store_.fail_job(job->orbit, why, out.duration_s);
+    if (alerts_) evaluate(alerts_->on_job(store_, orbit_end, true, unix_now()));
     return out;
   };
-  const auto orbit = store_.orbit(job->orbit);
   if (!orbit) return fail("the orbit is no longer in the store");
   // The mark is read before the data, so that samples arriving during the run make
   // the job due again rather than being lost.
@@ -63,10 +81,15 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
                 {"complete", orbit->complete},
                 {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   out.duration_s = elapsed();
-  if (auto r = store_.finish_job(job->orbit, mark, j.dump(), out.duration_s); !r) {
+  const std::string result_text = j.dump();
+  if (auto r = store_.finish_job(job->orbit, mark, result_text, out.duration_s); !r) {
     return fail("cannot store the result: " + r.error());
   }
   out.ok = true;
+  if (alerts_) {
+    evaluate(alerts_->on_orbit(store_, job->orbit, orbit_end, result_text, unix_now()));
+    evaluate(alerts_->on_job(store_, orbit_end, false, unix_now()));
+  }
   return out;
 }
 

@@ -211,6 +211,7 @@ MissionDictionary parse(const json& j, const Reader& r) {
     opt("orbit_period_s", m.constants.orbit_period_s);
     opt("nominal_sample_period_s", m.constants.nominal_sample_period_s);
     opt("dual_sample_period_s", m.constants.dual_sample_period_s);
+    opt("angle_3sigma_limit_arcsec", m.constants.angle_3sigma_limit_arcsec);
     auto axes = [&](const char* key, std::array<double, 3>& out) {
       if (!c.contains(key)) return;
       const std::string p = std::string("constants.") + key;

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "staracc/alerts/engine.hpp"
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/result.hpp"
 #include "staracc/link/mission.hpp"
@@ -24,6 +25,8 @@ struct JobOutcome {
   bool ok = false;
   std::string reason;  // why it failed
   double duration_s = 0;
+  alerts::Transitions alerts;  // what the outcome did to the alerts
+  std::string alert_error;     // why the alerts could not be evaluated
 };
 
 // The method parameters of a mission: its nominal angle, sky rate and sample periods.
@@ -31,7 +34,9 @@ analysis::MethodOptions method_options(const link::MissionDictionary& mission);
 
 class OrbitJobs {
  public:
-  OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options = {});
+  // With `alerts`, each outcome is evaluated against the alert rules.
+  OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options = {},
+            const alerts::AlertEngine* alerts = nullptr);
 
   // Jobs left running by a process that died are queued again; call once at start.
   Result<std::size_t> recover();
@@ -45,6 +50,7 @@ class OrbitJobs {
   const link::MissionDictionary& mission_;
   JobOptions options_;
   analysis::MethodOptions methods_;
+  const alerts::AlertEngine* alerts_;
 };
 
 }  // namespace staracc::jobs

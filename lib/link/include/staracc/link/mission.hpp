@@ -62,6 +62,9 @@ struct MissionConstants {
   std::array<double, 3> nea_spec_arcsec{5, 5, 35};
   std::array<double, 3> lsfe_spec_arcsec{4, 4, 30};
   std::array<double, 2> mount_temp_range_c{-15, 5};
+  // Not in the ICD: what the inter-boresight angle 3σ may reach with both units at
+  // specification (docs/alerts.md derives the PuJiang-1 figure).
+  double angle_3sigma_limit_arcsec = 12.5;
   double nominal_sample_period_s = 2.0;
   double dual_sample_period_s = 16.0;
 };

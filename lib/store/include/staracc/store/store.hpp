@@ -14,6 +14,7 @@
 #include "staracc/core/result.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/mission.hpp"
+#include "staracc/store/alert_records.hpp"
 
 namespace staracc::store {
 
@@ -150,6 +151,38 @@ class Store {
                                                      std::size_t limit) const;
   // Each unit with its number of stored attitude samples.
   std::vector<std::pair<std::string, std::int64_t>> units() const;
+
+  // --- alerts (lib/store/src/alerts.cpp; the rules are in lib/alerts) ---
+
+  // Reads the track and the open alert of `key`, asks `decide` what to do, and writes
+  // the track, the alert, its event and (when the step notifies) one outbox row per
+  // URL, all in one transaction. Returns the transition, or nothing for kNone.
+  Result<std::optional<AlertTransition>> step_alert(const AlertKey& key, std::optional<std::uint32_t> orbit,
+                                                    const AlertDecision& decide,
+                                                    const std::vector<std::string>& webhook_urls,
+                                                    double now_unix);
+  std::vector<AlertRecord> alerts(const AlertFilter& filter) const;
+  std::optional<AlertRecord> alert(std::int64_t id) const;
+  std::vector<AlertEvent> alert_events(std::int64_t alert_id) const;
+  std::optional<AlertEvent> alert_event(std::int64_t event_id) const;
+  std::vector<Delivery> deliveries(std::int64_t alert_id) const;
+  // Acknowledges an open alert; false when there is no such alert, an error when it
+  // has cleared.
+  Result<bool> ack_alert(std::int64_t id, const std::string& by, const std::string& comment);
+  // Shelves an open alert until `until_unix` (unshelves when that is not in the future).
+  Result<bool> shelve_alert(std::int64_t id, const std::string& by, double until_unix,
+                            const std::string& comment, double now_unix);
+  // Open alerts by severity, and deliveries by state.
+  std::map<std::string, std::int64_t> open_alert_counts() const;
+  std::map<std::string, std::int64_t> delivery_counts() const;
+
+  // The next delivery of each URL that is due: one at a time per URL, oldest first, so
+  // a receiver sees the events of an alert in order.
+  std::vector<Delivery> due_deliveries(double now_unix) const;
+  Result<bool> delivery_succeeded(std::int64_t id);
+  Result<bool> delivery_failed(std::int64_t id, const std::string& error, double next_attempt_unix);
+  // Pending deliveries created before `created_before_unix` are given up as expired.
+  Result<std::size_t> expire_deliveries(double created_before_unix);
 
   // Row counts per table, for tests and summaries.
   std::map<std::string, std::int64_t> table_counts() const;

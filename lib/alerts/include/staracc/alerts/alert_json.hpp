@@ -1,0 +1,23 @@
+#pragma once
+// Alerts as JSON, one shape for the API and the webhooks (docs/alerts.md).
+
+#include <nlohmann/json_fwd.hpp>
+#include <vector>
+
+#include "staracc/store/alert_records.hpp"
+
+namespace staracc::alerts {
+
+// The state an operator sees: open, acknowledged, shelved (until shelved_until) or cleared.
+std::string display_state(const store::AlertRecord& a, double now_unix);
+
+nlohmann::json alert_json(const store::AlertRecord& a, double now_unix);
+nlohmann::json event_json(const store::AlertEvent& e);
+nlohmann::json delivery_json(const store::Delivery& d);
+
+// The body of a webhook POST: the event, the alert as it was written with it, and the
+// idempotency key (also sent as the Idempotency-Key header).
+nlohmann::json notification_json(const store::AlertRecord& a, const store::AlertEvent& e,
+                                 const std::string& idempotency_key);
+
+}  // namespace staracc::alerts

@@ -1,0 +1,71 @@
+#pragma once
+// The alert engine: holds the rules and turns each evaluation — an orbit's result, a
+// job's outcome, a link's ingest, a link's silence — into steps the store applies
+// (docs/alerts.md). Stateless between calls: where each rule stands is in the store,
+// so a restart continues every streak. Safe to call from several threads, each with
+// its own store connection (each step is one IMMEDIATE transaction).
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "staracc/alerts/evaluate.hpp"
+#include "staracc/alerts/rules.hpp"
+#include "staracc/core/result.hpp"
+#include "staracc/link/decoder.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::alerts {
+
+using Transitions = std::vector<store::AlertTransition>;
+
+class AlertEngine {
+ public:
+  AlertEngine(AlertConfig config, const link::MissionDictionary& mission);
+  const AlertConfig& config() const { return config_; }
+
+  // An orbit's job result against the orbit rules. An orbit that ended more than
+  // backfill_age_s before `now_unix` is backfill.
+  Result<Transitions> on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,
+                               const std::string& result_json, double now_unix) const;
+  // A job's outcome against job_failed (subject "jobs").
+  Result<Transitions> on_job(store::Store& store, double orbit_end, bool failed,
+                             double now_unix) const;
+  // The counters of one ingest of a link against the link rules.
+  Result<Transitions> on_link_ingest(store::Store& store, const std::string& link,
+                                     const link::LinkCounters& counters, double now_unix) const;
+  // How long a connected live link has received nothing (0 when it is not connected
+  // or receiving).
+  Result<Transitions> on_link_silence(store::Store& store, const std::string& link, double silent_s,
+                                      double now_unix) const;
+
+ private:
+  Result<Transitions> observe(store::Store& store, const std::vector<Observation>& observations,
+                              std::optional<std::uint32_t> orbit, bool backfill, double now_unix) const;
+  AlertConfig config_;
+  std::string pair_;
+  double nominal_angle_deg_;
+};
+
+// Splits each link's running counters into ingests: an ingest ends when it holds
+// `window_cadus` CADUs, or when the link goes quiet after receiving some. Pure: the
+// daemon feeds it the links' totals on each tick.
+class LinkIngests {
+ public:
+  explicit LinkIngests(std::uint64_t window_cadus) : window_(window_cadus) {}
+  std::vector<std::pair<std::string, link::LinkCounters>> update(
+      const std::vector<std::pair<std::string, link::LinkCounters>>& totals);
+
+ private:
+  struct Link {
+    link::LinkCounters seen, pending;
+  };
+  std::uint64_t window_;
+  std::map<std::string, Link> links_;
+};
+
+// One line for the log of a transition: "alert 12 open warning: APS x nea 7.9 arcsec
+// above the limit 5 for 2 evaluation(s) (orbit 14)".
+std::string transition_line(const store::AlertTransition& t);
+
+}  // namespace staracc::alerts

@@ -1,0 +1,87 @@
+#include "staracc/alerts/alert_json.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "staracc/core/time.hpp"
+
+namespace staracc::alerts {
+namespace {
+
+using nlohmann::json;
+
+json text_or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
+
+template <class T>
+json optional_json(const std::optional<T>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+}  // namespace
+
+std::string display_state(const store::AlertRecord& a, double now_unix) {
+  if (a.state != "open") return a.state;
+  if (a.shelved_until && *a.shelved_until > now_unix) return "shelved";
+  return a.acked_at.empty() ? "open" : "acknowledged";
+}
+
+json alert_json(const store::AlertRecord& a, double now_unix) {
+  return {{"id", a.id},
+          {"rule", a.rule},
+          {"subject", a.subject},
+          {"severity", a.severity},
+          {"state", display_state(a, now_unix)},
+          {"backfill", a.backfill},
+          {"message", a.message},
+          {"opened_at", a.opened_at},
+          {"updated_at", a.updated_at},
+          {"cleared_at", text_or_null(a.cleared_at)},
+          {"first_orbit", optional_json(a.first_orbit)},
+          {"last_orbit", optional_json(a.last_orbit)},
+          {"last_value", a.last_value},
+          {"peak_value", a.peak_value},
+          {"limit", a.limit_value},
+          {"count", a.count},
+          {"ack", a.acked_at.empty() ? json(nullptr)
+                                     : json{{"by", a.acked_by}, {"at", a.acked_at}, {"comment", text_or_null(a.ack_comment)}}},
+          {"shelved", a.shelved_until && *a.shelved_until > now_unix
+                          ? json{{"until", format_iso8601(*a.shelved_until)}, {"by", a.shelved_by},
+                                 {"comment", text_or_null(a.shelve_comment)}}
+                          : json(nullptr)}};
+}
+
+json event_json(const store::AlertEvent& e) {
+  return {{"id", e.id},          {"at", e.at},
+          {"kind", e.kind},      {"severity", e.severity},
+          {"orbit", optional_json(e.orbit)}, {"value", optional_json(e.value)},
+          {"by", text_or_null(e.actor)},     {"comment", text_or_null(e.comment)}};
+}
+
+json delivery_json(const store::Delivery& d) {
+  return {{"url", d.url},
+          {"event_id", d.event_id},
+          {"event", d.event_kind},
+          {"idempotency_key", d.idempotency_key},
+          {"state", d.state},
+          {"attempts", d.attempts},
+          {"next_attempt_at", d.state == "pending" ? json(format_iso8601(d.next_attempt_at)) : json(nullptr)},
+          {"last_error", text_or_null(d.last_error)},
+          {"delivered_at", text_or_null(d.delivered_at)}};
+}
+
+json notification_json(const store::AlertRecord& a, const store::AlertEvent& e, const std::string& idempotency_key) {
+  return {{"idempotency_key", idempotency_key},
+          {"event", e.kind},
+          {"at", e.at},
+          {"alert", {{"id", a.id},
+                     {"rule", a.rule},
+                     {"subject", a.subject},
+                     {"severity", e.severity},
+                     {"backfill", a.backfill},
+                     {"orbit", optional_json(e.orbit)},
+                     {"value", optional_json(e.value)},
+                     {"limit", a.limit_value},
+                     {"opened_at", a.opened_at},
+                     {"message", e.comment}}}};
+}
+
+}  // namespace staracc::alerts

@@ -1,0 +1,86 @@
+#include "staracc/alerts/engine.hpp"
+
+namespace staracc::alerts {
+
+AlertEngine::AlertEngine(AlertConfig config, const link::MissionDictionary& mission)
+    : config_(std::move(config)),
+      pair_(mission.unit_a() + "-" + mission.unit_b()),
+      nominal_angle_deg_(mission.constants.nominal_inter_boresight_deg) {}
+
+Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<Observation>& observations,
+                                         std::optional<std::uint32_t> orbit, bool backfill, double now_unix) const {
+  Transitions out;
+  const bool push = !backfill || config_.push_backfill;
+  for (const Observation& o : observations) {
+    const Rule* rule = config_.rule(o.rule);
+    if (!rule || !rule->enabled) continue;
+    const Threshold* t = rule->threshold(o.axis);
+    if (!t) continue;
+    auto decide = [&](const store::AlertTrack& track, const store::AlertRecord* open) {
+      const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
+      store::AlertStep step = decide_step(*rule, *t, track, open, o.value, orbit, shelved, o.subject);
+      step.notify = step.notify && push;
+      return step;
+    };
+    auto r = store.step_alert({o.rule, o.subject, backfill}, orbit, decide, config_.webhooks, now_unix);
+    if (!r) return Error{r.error()};
+    if (r.value()) out.push_back(std::move(*r.value()));
+  }
+  return out;
+}
+
+Result<Transitions> AlertEngine::on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,
+                                          const std::string& result_json, double now_unix) const {
+  return observe(store, orbit_observations(result_json, pair_, nominal_angle_deg_), orbit,
+                 now_unix - orbit_end > config_.backfill_age_s, now_unix);
+}
+
+Result<Transitions> AlertEngine::on_job(store::Store& store, double orbit_end, bool failed,
+                                        double now_unix) const {
+  // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
+  // outcomes as they come rather than orbits in order.
+  return observe(store, {{"job_failed", "jobs", "", failed ? 1.0 : 0.0}}, std::nullopt,
+                 now_unix - orbit_end > config_.backfill_age_s, now_unix);
+}
+
+Result<Transitions> AlertEngine::on_link_ingest(store::Store& store, const std::string& link,
+                                                const link::LinkCounters& c, double now_unix) const {
+  std::vector<Observation> obs;
+  if (c.cadus > 0) obs.push_back({"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus)});
+  std::uint64_t lost = 0;
+  for (const link::VcCounters& vc : c.vc) lost += vc.frames_lost;
+  obs.push_back({"link_lost_frames", link, "", double(lost)});
+  return observe(store, obs, std::nullopt, false, now_unix);
+}
+
+Result<Transitions> AlertEngine::on_link_silence(store::Store& store, const std::string& link, double silent_s,
+                                                 double now_unix) const {
+  return observe(store, {{"link_silent", link, "", silent_s}}, std::nullopt, false, now_unix);
+}
+
+std::vector<std::pair<std::string, link::LinkCounters>> LinkIngests::update(
+    const std::vector<std::pair<std::string, link::LinkCounters>>& totals) {
+  std::vector<std::pair<std::string, link::LinkCounters>> ended;
+  for (const auto& [name, total] : totals) {
+    Link& l = links_[name];
+    if (total.cadus < l.seen.cadus) l.seen = {};  // the counters started again
+    link::LinkCounters delta = total;
+    delta -= l.seen;
+    l.seen = total;
+    l.pending += delta;
+    if (l.pending.cadus >= window_ || (delta.cadus == 0 && l.pending.cadus > 0)) {
+      ended.emplace_back(name, l.pending);
+      l.pending = {};
+    }
+  }
+  return ended;
+}
+
+std::string transition_line(const store::AlertTransition& t) {
+  std::string line = "alert " + std::to_string(t.alert.id) + " " + t.event.kind + " " + t.alert.severity +
+                     (t.alert.backfill ? " (backfill)" : "") + ": " + t.alert.message;
+  if (t.event.orbit) line += " (orbit " + std::to_string(*t.event.orbit) + ")";
+  return line;
+}
+
+}  // namespace staracc::alerts

@@ -1,0 +1,127 @@
+#include "staracc/alerts/evaluate.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+namespace staracc::alerts {
+namespace {
+
+using nlohmann::json;
+
+// A number at `path` in `j`, or nothing when a step is missing or the figure is null.
+std::optional<double> number_at(const json& j, std::initializer_list<const char*> path) {
+  const json* at = &j;
+  for (const char* key : path) {
+    if (!at->is_object() || !at->contains(key)) return std::nullopt;
+    at = &(*at)[key];
+  }
+  if (!at->is_number()) return std::nullopt;
+  const double v = at->get<double>();
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+bool out_of_limits(Direction d, double value, double limit) { return d == Direction::kAbove ? value > limit : value < limit; }
+bool within_clear(Direction d, double value, double clear) { return d == Direction::kAbove ? value <= clear : value >= clear; }
+
+}  // namespace
+
+std::vector<Observation> orbit_observations(const std::string& result_json, const std::string& pair,
+                                              double nominal_angle_deg) {
+  std::vector<Observation> out;
+  const json r = json::parse(result_json, nullptr, false);
+  if (r.is_discarded() || !r.is_object()) return out;
+  auto add = [&](const char* rule, const std::string& subject, const std::string& axis, std::optional<double> v) {
+    if (v) out.push_back({rule, subject, axis, *v});
+  };
+  if (r.contains("units") && r["units"].is_object()) {
+    for (const auto& [unit, u] : r["units"].items()) {
+      for (const char* method : {"nea", "nea_white", "total", "lsfe"}) {
+        for (const char* axis : {"x", "y", "z"}) add(method, unit + " " + axis, axis, number_at(u, {method, axis}));
+      }
+      // Below 0.70 for this share of the orbit (METHODS §6 gives the share at least 0.70).
+      if (auto share = number_at(u, {"stars", "share_ratio_at_least_0_70"})) add("low_detection", unit, "", 1.0 - *share);
+      add("valid_share", unit, "", number_at(u, {"health", "valid_share"}));
+      add("mount_temp_high", unit, "", number_at(u, {"health", "mount_temp_c", "max"}));
+      add("mount_temp_low", unit, "", number_at(u, {"health", "mount_temp_c", "min"}));
+      add("data_gap", unit, "", number_at(u, {"health", "longest_gap_s"}));
+    }
+  }
+  add("angle_3sigma", pair, "", number_at(r, {"angle", "aligned", "angle_3sigma"}));
+  if (auto mean = number_at(r, {"angle", "aligned", "mean_deg"})) {
+    add("angle_drift", pair, "", std::abs(*mean - nominal_angle_deg) * 3600.0);
+  }
+  return out;
+}
+
+store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::AlertTrack& track,
+                             const store::AlertRecord* open, double value, std::optional<std::uint32_t> orbit,
+                             bool shelved, const std::string& subject) {
+  using Change = store::AlertStep::Change;
+  store::AlertStep step;
+  step.track = track;
+  step.value = value;
+  step.limit = t.limit;
+  if (orbit && track.last_orbit && *orbit <= *track.last_orbit) return step;
+  if (orbit) step.track.last_orbit = orbit;
+
+  const Direction d = rule.direction;
+  const bool out = out_of_limits(d, value, t.limit);
+  const bool critical_now = t.critical && out_of_limits(d, value, *t.critical);
+  const Severity at_least = critical_now ? Severity::kCritical : rule.severity;
+  const std::string head = subject + " " + rule.name + " " + number_text(value) + " " + rule.value_unit;
+  const char* side = d == Direction::kAbove ? "above" : "below";
+
+  if (!open) {
+    step.track.clear_streak = 0;
+    step.track.breach_streak = out ? track.breach_streak + 1 : 0;
+    if (step.track.breach_streak < rule.persistence) return step;
+    step.change = Change::kOpen;
+    step.severity = severity_name(at_least);
+    step.peak = value;
+    step.message = head + " " + side + " the limit " + number_text(t.limit) + " for " +
+                   std::to_string(step.track.breach_streak) + " evaluation(s)";
+    step.notify = true;
+    return step;
+  }
+  const Severity was = open->severity == "critical" ? Severity::kCritical : Severity::kWarning;
+  step.peak = d == Direction::kAbove ? std::max(open->peak_value, value) : std::min(open->peak_value, value);
+  if (within_clear(d, value, t.clear)) {
+    step.track.clear_streak = track.clear_streak + 1;
+    step.severity = open->severity;
+    if (step.track.clear_streak < rule.clear_after) {
+      step.change = Change::kUpdate;
+      step.message = head + ", within the clear value " + number_text(t.clear) + " for " +
+                     std::to_string(step.track.clear_streak) + " of " + std::to_string(rule.clear_after) +
+                     " evaluation(s)";
+      return step;
+    }
+    step.change = Change::kClear;
+    step.track = {0, 0, step.track.last_orbit};
+    step.message = head + ", back within the clear value " + number_text(t.clear);
+    step.notify = true;
+    return step;
+  }
+  step.track.clear_streak = 0;
+  step.track.breach_streak = out ? track.breach_streak + 1 : track.breach_streak;
+  if (at_least > was) {
+    step.change = Change::kEscalate;
+    step.severity = severity_name(at_least);
+    step.message = head + " " + side + " the critical limit " + number_text(*t.critical);
+    step.notify = !shelved;
+    return step;
+  }
+  step.change = Change::kUpdate;
+  step.severity = open->severity;
+  step.message = head + (out ? std::string(" ") + side + " the limit " + number_text(t.limit)
+                             : ", not yet within the clear value " + number_text(t.clear));
+  return step;
+}
+
+}  // namespace staracc::alerts

@@ -1,0 +1,136 @@
+#include "staracc/alerts/webhook.hpp"
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "staracc/alerts/alert_json.hpp"
+
+namespace staracc::alerts {
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+struct Url {
+  std::string host, port, target;
+};
+
+Result<Url> parse_url(const std::string& url) {
+  constexpr std::string_view scheme = "http://";
+  if (url.rfind(scheme, 0) != 0) return make_error(url + ": only http:// URLs are supported");
+  const std::string rest = url.substr(scheme.size());
+  const auto slash = rest.find('/');
+  const std::string authority = rest.substr(0, slash);
+  Url u;
+  u.target = slash == std::string::npos ? "/" : rest.substr(slash);
+  const auto colon = authority.rfind(':');
+  u.host = authority.substr(0, colon);
+  u.port = colon == std::string::npos ? "80" : authority.substr(colon + 1);
+  if (u.host.empty() || u.port.empty()) return make_error(url + ": no host or port");
+  return u;
+}
+
+}  // namespace
+
+PostResult post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
+                     double timeout_s) {
+  PostResult out;
+  const auto u = parse_url(url);
+  if (!u) {
+    out.error = u.error();
+    return out;
+  }
+  try {
+    net::io_context io;
+    tcp::resolver resolver(io);
+    beast::tcp_stream stream(io);
+    http::request<http::string_body> req{http::verb::post, u.value().target, 11};
+    req.set(http::field::host, u.value().host + ":" + u.value().port);
+    req.set(http::field::user_agent, "staracc");
+    req.set(http::field::content_type, "application/json");
+    req.set("Idempotency-Key", idempotency_key);
+    req.body() = body;
+    req.prepare_payload();
+    http::response<http::string_body> res;
+    beast::flat_buffer buffer;
+    // Asynchronous steps under one deadline: Beast's synchronous calls ignore the
+    // stream's timer, and a receiver that accepts and never answers must not hold the
+    // outbox.
+    beast::error_code result = net::error::timed_out;
+    stream.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(timeout_s)));
+    resolver.async_resolve(u.value().host, u.value().port, [&](beast::error_code ec, tcp::resolver::results_type r) {
+      if (ec) {
+        result = ec;
+        return;
+      }
+      stream.async_connect(r, [&](beast::error_code cec, const tcp::endpoint&) {
+        if (cec) {
+          result = cec;
+          return;
+        }
+        http::async_write(stream, req, [&](beast::error_code wec, std::size_t) {
+          if (wec) {
+            result = wec;
+            return;
+          }
+          http::async_read(stream, buffer, res, [&](beast::error_code rec, std::size_t) { result = rec; });
+        });
+      });
+    });
+    io.run();
+    if (result) {
+      out.error = result == beast::error::timeout ? "no answer within " + std::to_string(timeout_s) + " s"
+                                                  : result.message();
+      return out;
+    }
+    out.status = static_cast<int>(res.result_int());
+    out.ok = out.status >= 200 && out.status < 300;
+    if (!out.ok) out.error = "HTTP " + std::to_string(out.status);
+    beast::error_code ignored;
+    stream.socket().shutdown(tcp::socket::shutdown_both, ignored);
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+
+double retry_delay_s(const DeliveryOptions& options, int failed_attempts) {
+  const double d = options.retry_base_s * std::pow(2.0, std::max(0, failed_attempts - 1));
+  return std::min(d, options.retry_max_s);
+}
+
+std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix) {
+  std::vector<DeliveryOutcome> out;
+  (void)store.expire_deliveries(now_unix - options.give_up_after_s);
+  for (const store::Delivery& d : store.due_deliveries(now_unix)) {
+    DeliveryOutcome o;
+    o.delivery = d;
+    const auto alert = store.alert(d.alert_id);
+    const auto event = store.alert_event(d.event_id);
+    if (!alert || !event) {
+      o.error = "the alert or its event is no longer in the store";
+    } else {
+      const PostResult r = post_json(d.url, notification_json(*alert, *event, d.idempotency_key).dump(),
+                                     d.idempotency_key, options.timeout_s);
+      o.ok = r.ok;
+      o.error = r.error;
+    }
+    if (o.ok) {
+      (void)store.delivery_succeeded(d.id);
+    } else {
+      o.next_attempt_at = now_unix + retry_delay_s(options, d.attempts + 1);
+      (void)store.delivery_failed(d.id, o.error, o.next_attempt_at);
+    }
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+}  // namespace staracc::alerts

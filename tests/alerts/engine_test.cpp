@@ -1,0 +1,287 @@
+// The alert engine over a real store and simulated downlink: the rules against each
+// orbit's job, the lifecycle an operator sees, and what goes to the outbox.
+
+#include "staracc/alerts/engine.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+
+#include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/sim/archive.hpp"
+#include "staracc/sim/scenario.hpp"
+
+namespace staracc::alerts {
+namespace {
+
+double now_unix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+class Engine : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("staracc-alerts-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+    mission_ = link::load_mission(link::default_mission_path()).value();
+    store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+    config_ = default_alert_config(mission_);
+    config_.webhooks = {"http://127.0.0.1:9/hook"};
+  }
+  void TearDown() override {
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  // PuJiang-1 with both units inside their specification (the simulation's CCD is
+  // not: its NEA is 7″ against 5″), the CCD's white noise then × ccd_factor.
+  sim::Scenario scenario(double orbits, double start, double ccd_factor) {
+    sim::Scenario sc = sim::pujiang1_scenario(orbits, 7);
+    sc.start_time = start;
+    sc.node_epoch = start_;
+    auto scale = [](sim::TrackerSpec& t, double f) {
+      t.noise_arcsec = {t.noise_arcsec.x * f, t.noise_arcsec.y * f, t.noise_arcsec.z * f};
+    };
+    scale(sc.trackers[0], 0.75);
+    scale(sc.trackers[1], 0.6 * ccd_factor);
+    return sc;
+  }
+
+  void ingest(const sim::Scenario& sc, const std::string& name) {
+    const sim::SimulatedData d = sim::simulate(sc);
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
+    auto w = store_->begin_ingest(mission_, name, "file", std::nullopt);
+    link::Decoder dec(mission_, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+  }
+
+  // Runs every due job with the engine; returns the transitions in order.
+  Transitions run_jobs(const AlertEngine& engine) {
+    jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
+    EXPECT_TRUE(j.schedule(now_unix() + 1e6).ok());
+    Transitions all;
+    while (auto o = j.run_next()) {
+      EXPECT_TRUE(o->ok) << o->reason;
+      EXPECT_EQ(o->alert_error, "");
+      all.insert(all.end(), o->alerts.begin(), o->alerts.end());
+    }
+    return all;
+  }
+
+  std::vector<store::AlertRecord> all_alerts() {
+    store::AlertFilter f;
+    f.limit = 1000;
+    return store_->alerts(f);
+  }
+
+  std::filesystem::path dir_;
+  link::MissionDictionary mission_;
+  std::optional<store::Store> store_;
+  AlertConfig config_;
+  double start_ = std::floor(now_unix() / 86400) * 86400 - 86400;  // yesterday 00:00 UTC
+};
+
+TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
+  config_.backfill_age_s = 10 * 86400.0;
+  const AlertEngine engine(config_, mission_);
+  ingest(scenario(15.2, start_, 3.5), "day.cadu");
+  run_jobs(engine);
+
+  // The CCD's noise, 3.5 times its in-specification level, takes its NEA (both figures)
+  // and total error past the limits on every axis, and the angle between the
+  // boresights with them; its low-frequency error is the same, and the APS is healthy.
+  std::set<std::string> expected = {"angle_3sigma APS-CCD"};
+  for (const char* method : {"nea", "nea_white", "total"}) {
+    for (const char* axis : {"x", "y", "z"}) expected.insert(std::string(method) + " CCD " + axis);
+  }
+  std::set<std::string> opened;
+  const auto alerts = all_alerts();
+  for (const auto& a : alerts) {
+    opened.insert(a.rule + " " + a.subject);
+    EXPECT_EQ(a.state, "open");
+    EXPECT_FALSE(a.backfill);
+    // Persistence 2: out of limits from the first orbit, opened on the second.
+    EXPECT_EQ(a.first_orbit, 2u) << a.rule << " " << a.subject;
+    EXPECT_EQ(a.last_orbit, 15u);
+    EXPECT_EQ(a.count, 14) << a.rule << " " << a.subject;
+    EXPECT_GT(a.peak_value, a.limit_value);
+  }
+  EXPECT_EQ(opened, expected);
+  // One open notification each (and one per escalation), to the one webhook.
+  for (const auto& a : alerts) {
+    const auto d = store_->deliveries(a.id);
+    ASSERT_FALSE(d.empty());
+    EXPECT_EQ(d.front().event_kind, "open");
+    EXPECT_EQ(d.front().state, "pending");
+    for (const auto& x : d) EXPECT_TRUE(x.event_kind == "open" || x.event_kind == "escalate") << x.event_kind;
+  }
+  const auto counts = store_->open_alert_counts();
+  std::int64_t open = 0;
+  for (const auto& [severity, n] : counts) open += n;
+  EXPECT_EQ(open, static_cast<std::int64_t>(expected.size()));
+}
+
+TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {
+  config_.backfill_age_s = 10 * 86400.0;
+  const AlertEngine engine(config_, mission_);
+  const double period = sim::pujiang1_scenario(1, 1).orbit_period_s;
+  ingest(scenario(4, start_, 3.5), "raised.cadu");      // orbits 1-4 raised
+  ingest(scenario(4.2, start_ + 4 * period, 1.0), "healthy.cadu");  // orbits 5-8 healthy
+  const Transitions t = run_jobs(engine);
+  const auto alerts = all_alerts();
+  ASSERT_FALSE(alerts.empty());
+  for (const auto& a : alerts) {
+    EXPECT_EQ(a.state, "cleared") << a.rule << " " << a.subject;
+    EXPECT_EQ(a.first_orbit, 2u);
+    // Orbit 5 is the first within the clear value, orbit 6 the second (clear_after 2).
+    EXPECT_EQ(a.last_orbit, 6u) << a.rule << " " << a.subject;
+    const auto history = store_->alert_events(a.id);
+    ASSERT_GE(history.size(), 2u);
+    EXPECT_EQ(history.front().kind, "open");
+    EXPECT_EQ(history.back().kind, "clear");
+    EXPECT_EQ(history.back().orbit, 6u);
+    const auto d = store_->deliveries(a.id);
+    EXPECT_EQ(d.back().event_kind, "clear");
+  }
+  // Every transition the jobs reported is one stored event.
+  std::size_t events = 0;
+  for (const auto& a : alerts) events += store_->alert_events(a.id).size();
+  EXPECT_EQ(events, t.size());
+}
+
+TEST_F(Engine, OrbitsOfAnOldArchiveAreBackfillAndNotPushedUnlessConfigured) {
+  const double old_start = start_ - 30 * 86400.0;
+  start_ = old_start;
+  ingest(scenario(3.2, old_start, 2.0), "old.cadu");
+  run_jobs(AlertEngine(config_, mission_));
+  auto alerts = all_alerts();
+  ASSERT_FALSE(alerts.empty());
+  for (const auto& a : alerts) {
+    EXPECT_TRUE(a.backfill);
+    EXPECT_TRUE(store_->deliveries(a.id).empty()) << a.rule << " " << a.subject;
+  }
+  // With push_backfill, the same archive in a fresh store pushes them.
+  store_.reset();
+  std::filesystem::remove(dir_ / "t.db");
+  store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+  ingest(scenario(3.2, old_start, 2.0), "old.cadu");
+  config_.push_backfill = true;
+  run_jobs(AlertEngine(config_, mission_));
+  alerts = all_alerts();
+  ASSERT_FALSE(alerts.empty());
+  for (const auto& a : alerts) EXPECT_FALSE(store_->deliveries(a.id).empty());
+}
+
+TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
+  const AlertEngine engine(config_, mission_);
+  link::LinkCounters bad;
+  bad.cadus = 1000;
+  bad.crc_errors = 50;  // 5 %: above 1 %, below the critical 10 %
+  auto r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(r.value().size(), 1u);
+  const std::int64_t id = r.value()[0].alert.id;
+  EXPECT_EQ(r.value()[0].alert.rule, "link_crc_rate");
+  EXPECT_EQ(r.value()[0].alert.severity, "warning");
+
+  ASSERT_TRUE(store_->ack_alert(id, "ops-anna", "station 2 antenna icing").value());
+  auto a = store_->alert(id);
+  EXPECT_EQ(a->acked_by, "ops-anna");
+  // Still out of limits: the same alert is updated, and keeps its acknowledgement.
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  ASSERT_EQ(r.value().size(), 1u);
+  EXPECT_EQ(r.value()[0].event.kind, "update");
+  EXPECT_EQ(r.value()[0].alert.id, id);
+  EXPECT_EQ(store_->alert(id)->count, 2);
+  EXPECT_EQ(store_->alert(id)->acked_by, "ops-anna");
+  // Worse: escalated, and the acknowledgement is taken back.
+  bad.crc_errors = 200;
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  EXPECT_EQ(r.value()[0].event.kind, "escalate");
+  EXPECT_EQ(store_->alert(id)->severity, "critical");
+  EXPECT_EQ(store_->alert(id)->acked_by, "");
+
+  const double now = now_unix();
+  ASSERT_TRUE(store_->shelve_alert(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
+  store::AlertFilter f;
+  f.now_unix = now;
+  f.state = "shelved";
+  EXPECT_EQ(store_->alerts(f).size(), 1u);
+  f.state = "open";
+  EXPECT_EQ(store_->alerts(f).size(), 0u);
+  ASSERT_TRUE(store_->shelve_alert(id, "ops-ben", now, "", now).value());  // unshelve
+  EXPECT_EQ(store_->alerts(f).size(), 1u);
+
+  link::LinkCounters good;
+  good.cadus = 1000;
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", good, now_unix());
+  EXPECT_EQ(r.value()[0].event.kind, "clear");
+  EXPECT_EQ(store_->alert(id)->state, "cleared");
+  EXPECT_FALSE(store_->ack_alert(id, "ops-anna", "").ok());  // nothing left to acknowledge
+  EXPECT_FALSE(store_->ack_alert(id + 100, "ops-anna", "").value());  // no such alert
+
+  std::vector<std::string> kinds;
+  for (const auto& e : store_->alert_events(id)) kinds.push_back(e.kind);
+  EXPECT_EQ(kinds, (std::vector<std::string>{"open", "ack", "update", "escalate", "shelve", "unshelve", "clear"}));
+  EXPECT_EQ(store_->alert_events(id)[1].actor, "ops-anna");
+  EXPECT_EQ(store_->alert_events(id)[1].comment, "station 2 antenna icing");
+  // Pushed: the open, the escalation and the clear; not the update, ack or shelving.
+  std::vector<std::string> pushed;
+  for (const auto& d : store_->deliveries(id)) pushed.push_back(d.event_kind);
+  EXPECT_EQ(pushed, (std::vector<std::string>{"open", "escalate", "clear"}));
+
+  // The next time out of limits is a new alert.
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  EXPECT_EQ(r.value()[0].event.kind, "open");
+  EXPECT_NE(r.value()[0].alert.id, id);
+}
+
+TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
+  const AlertEngine engine(config_, mission_);
+  const double now = now_unix();
+  auto r = engine.on_job(*store_, now, /*failed=*/true, now);
+  ASSERT_EQ(r.value().size(), 1u);
+  EXPECT_EQ(r.value()[0].alert.rule, "job_failed");
+  EXPECT_EQ(engine.on_job(*store_, now, true, now).value()[0].event.kind, "update");
+  EXPECT_EQ(engine.on_job(*store_, now, false, now).value()[0].event.kind, "clear");
+
+  EXPECT_TRUE(engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 100, now).value().empty());
+  r = engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 301, now);
+  ASSERT_EQ(r.value().size(), 1u);
+  EXPECT_EQ(r.value()[0].alert.subject, "tcp-client 10.0.0.1:7000");
+  EXPECT_EQ(engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 0, now).value()[0].event.kind, "clear");
+}
+
+TEST(LinkIngests, AnIngestEndsAtTheWindowOrWhenTheLinkGoesQuiet) {
+  LinkIngests ingests(1000);
+  link::LinkCounters c;
+  auto tick = [&](std::uint64_t cadus, std::uint64_t crc) {
+    c.cadus += cadus;
+    c.crc_errors += crc;
+    return ingests.update({{"udp", c}});
+  };
+  EXPECT_TRUE(tick(400, 4).empty());
+  auto ended = tick(700, 7);  // 1100 CADUs: a window
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_EQ(ended[0].second.cadus, 1100u);
+  EXPECT_EQ(ended[0].second.crc_errors, 11u);
+  EXPECT_TRUE(tick(300, 0).empty());
+  ended = tick(0, 0);  // quiet: the 300 are an ingest
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_EQ(ended[0].second.cadus, 300u);
+  EXPECT_TRUE(tick(0, 0).empty());  // nothing pending, nothing to report
+  c = {};                            // the daemon restarted: counters from zero
+  EXPECT_TRUE(tick(10, 0).empty());
+  EXPECT_EQ(tick(0, 0)[0].second.cadus, 10u);
+}
+
+}  // namespace
+}  // namespace staracc::alerts

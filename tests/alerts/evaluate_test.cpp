@@ -1,0 +1,164 @@
+#include "staracc/alerts/evaluate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+namespace staracc::alerts {
+namespace {
+
+using Change = store::AlertStep::Change;
+
+// The state machine run over a series of values, as the store would keep it.
+struct Series {
+  explicit Series(Rule r) : rule(std::move(r)) {}
+  Rule rule;
+  store::AlertTrack track;
+  std::optional<store::AlertRecord> open;
+  std::vector<Change> changes;
+  std::uint32_t orbit = 0;
+
+  Change feed(double value, bool shelved = false) {
+    return feed_at(++orbit, value, shelved);
+  }
+  Change feed_at(std::uint32_t o, double value, bool shelved = false) {
+    const auto step = decide_step(rule, *rule.threshold(""), track, open ? &*open : nullptr, value, o, shelved, "APS");
+    track = step.track;
+    if (step.change == Change::kOpen) {
+      open = store::AlertRecord{};
+      open->severity = step.severity;
+      open->peak_value = step.peak;
+    } else if (step.change == Change::kClear) {
+      open.reset();
+    } else if (open && step.change != Change::kNone) {
+      open->severity = step.severity;
+      open->peak_value = step.peak;
+    }
+    changes.push_back(step.change);
+    last = step;
+    return step.change;
+  }
+  store::AlertStep last;
+};
+
+Rule above_rule(int persistence, int clear_after) {
+  Rule r;
+  r.name = "data_gap";
+  r.value_unit = "s";
+  r.persistence = persistence;
+  r.clear_after = clear_after;
+  r.thresholds[""] = {10, 8, 20};
+  return r;
+}
+
+TEST(DecideStep, OpensOnlyAfterThePersistenceInARow) {
+  Series r(above_rule(3, 1));
+  EXPECT_EQ(r.feed(11), Change::kNone);
+  EXPECT_EQ(r.feed(12), Change::kNone);
+  EXPECT_EQ(r.feed(5), Change::kNone);  // the streak is broken
+  EXPECT_EQ(r.feed(11), Change::kNone);
+  EXPECT_EQ(r.feed(11), Change::kNone);
+  EXPECT_EQ(r.feed(13), Change::kOpen);
+  EXPECT_EQ(r.last.severity, "warning");
+  EXPECT_TRUE(r.last.notify);
+  EXPECT_EQ(r.last.message, "APS data_gap 13 s above the limit 10 for 3 evaluation(s)");
+}
+
+TEST(DecideStep, AValueHoveringAtTheLimitDoesNotFlap) {
+  Series r(above_rule(1, 1));
+  EXPECT_EQ(r.feed(10.5), Change::kOpen);
+  // Between the clear value 8 and the limit 10: still open, updated, never cleared.
+  for (double v : {9.9, 9.0, 10.1, 8.5, 9.99, 10.2}) EXPECT_EQ(r.feed(v), Change::kUpdate) << v;
+  EXPECT_FALSE(r.last.notify);  // updates are not pushed
+  EXPECT_EQ(r.feed(8.0), Change::kClear);  // at the clear value
+  EXPECT_TRUE(r.last.notify);
+  // And closed, the same hovering opens nothing until the limit is passed.
+  for (double v : {9.9, 10.0, 9.5}) EXPECT_EQ(r.feed(v), Change::kNone) << v;
+}
+
+TEST(DecideStep, ClearsAfterClearAfterEvaluationsInARow) {
+  Series r(above_rule(1, 3));
+  EXPECT_EQ(r.feed(15), Change::kOpen);
+  EXPECT_EQ(r.feed(1), Change::kUpdate);
+  EXPECT_EQ(r.feed(1), Change::kUpdate);
+  EXPECT_EQ(r.feed(9), Change::kUpdate);  // not within the clear value: the count starts again
+  EXPECT_EQ(r.feed(1), Change::kUpdate);
+  EXPECT_EQ(r.feed(1), Change::kUpdate);
+  EXPECT_EQ(r.feed(1), Change::kClear);
+  EXPECT_EQ(r.track.breach_streak, 0);
+  EXPECT_EQ(r.track.clear_streak, 0);
+}
+
+TEST(DecideStep, EscalatesPastTheCriticalLimitOnceAndNotWhileShelvedPushed) {
+  Series r(above_rule(1, 1));
+  EXPECT_EQ(r.feed(12), Change::kOpen);
+  EXPECT_EQ(r.feed(25), Change::kEscalate);
+  EXPECT_EQ(r.last.severity, "critical");
+  EXPECT_EQ(r.feed(30), Change::kUpdate);   // already critical
+  EXPECT_EQ(r.feed(12), Change::kUpdate);   // and it stays critical until it clears
+  EXPECT_EQ(r.last.severity, "critical");
+  EXPECT_EQ(r.open->peak_value, 30);
+  Series s(above_rule(1, 1));
+  EXPECT_EQ(s.feed(12), Change::kOpen);
+  EXPECT_EQ(s.feed(25, /*shelved=*/true), Change::kEscalate);
+  EXPECT_FALSE(s.last.notify);
+  // Opening past the critical limit opens critical.
+  Series c(above_rule(1, 1));
+  EXPECT_EQ(c.feed(21), Change::kOpen);
+  EXPECT_EQ(c.last.severity, "critical");
+}
+
+TEST(DecideStep, AnOrbitAtOrBeforeTheNewestEvaluatedChangesNothing) {
+  Series r(above_rule(2, 1));
+  EXPECT_EQ(r.feed_at(5, 11), Change::kNone);
+  EXPECT_EQ(r.feed_at(5, 11), Change::kNone);  // the same orbit again (late data)
+  EXPECT_EQ(r.feed_at(3, 11), Change::kNone);  // an older orbit
+  EXPECT_EQ(r.track.breach_streak, 1);
+  EXPECT_EQ(r.feed_at(6, 11), Change::kOpen);
+}
+
+TEST(DecideStep, BelowRulesLookTheOtherWay) {
+  Rule rule;
+  rule.name = "valid_share";
+  rule.value_unit = "share";
+  rule.direction = Direction::kBelow;
+  rule.thresholds[""] = {0.9, 0.95, std::nullopt};
+  Series r(rule);
+  EXPECT_EQ(r.feed(0.97), Change::kNone);
+  EXPECT_EQ(r.feed(0.5), Change::kOpen);
+  EXPECT_EQ(r.feed(0.93), Change::kUpdate);
+  EXPECT_EQ(r.feed(0.2), Change::kUpdate);
+  EXPECT_EQ(r.open->peak_value, 0.2);  // the furthest out, here the lowest
+  EXPECT_EQ(r.feed(0.95), Change::kClear);
+}
+
+TEST(OrbitObservations, ReadTheResultShapeAndSkipWhatCouldNotBeMade) {
+  const nlohmann::json result = {
+      {"units",
+       {{"APS", {{"nea", {{"x", 4.0}, {"y", 4.5}, {"z", nullptr}}},
+                 {"nea_white", {{"x", 2.8}, {"y", 3.2}, {"z", 20.0}}},
+                 {"stars", {{"share_ratio_at_least_0_70", 0.75}}},
+                 {"health", {{"valid_share", 0.5}, {"mount_temp_c", {{"min", -7.0}, {"max", 6.5}}}, {"longest_gap_s", 2.0}}}}}}},
+      {"angle", {{"aligned", {{"angle_3sigma", 9.0}, {"mean_deg", 25.92}}}}}};
+  const auto obs = orbit_observations(result.dump(), "APS-CCD", 25.91);
+  auto find = [&](const std::string& rule, const std::string& subject) -> std::optional<double> {
+    for (const Observation& o : obs) {
+      if (o.rule == rule && o.subject == subject) return o.value;
+    }
+    return std::nullopt;
+  };
+  EXPECT_EQ(find("nea", "APS x"), 4.0);
+  EXPECT_FALSE(find("nea", "APS z"));  // null: nothing to hold against the limit
+  EXPECT_FALSE(find("total", "APS x"));
+  EXPECT_DOUBLE_EQ(*find("low_detection", "APS"), 0.25);
+  EXPECT_EQ(find("valid_share", "APS"), 0.5);
+  EXPECT_EQ(find("mount_temp_high", "APS"), 6.5);
+  EXPECT_EQ(find("mount_temp_low", "APS"), -7.0);
+  EXPECT_EQ(find("data_gap", "APS"), 2.0);
+  EXPECT_EQ(find("angle_3sigma", "APS-CCD"), 9.0);
+  EXPECT_NEAR(*find("angle_drift", "APS-CCD"), 36.0, 1e-9);
+  EXPECT_TRUE(orbit_observations("not json", "APS-CCD", 25.91).empty());
+}
+
+}  // namespace
+}  // namespace staracc::alerts

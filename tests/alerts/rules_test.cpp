@@ -1,0 +1,89 @@
+#include "staracc/alerts/rules.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace staracc::alerts {
+namespace {
+
+class Rules : public ::testing::Test {
+ protected:
+  void SetUp() override { config_ = default_alert_config(link::load_mission(link::default_mission_path()).value()); }
+  const Threshold& t(const std::string& rule, const std::string& axis = "") {
+    const Rule* r = config_.rule(rule);
+    EXPECT_NE(r, nullptr) << rule;
+    return *r->threshold(axis);
+  }
+  AlertConfig config_;
+};
+
+TEST_F(Rules, DefaultsComeFromTheMissionDictionary) {
+  // ICD §5: NEA 5/5/35, LSFE 4/4/30, mounting temperature −15 … +5 °C.
+  EXPECT_EQ(t("nea", "x").limit, 5);
+  EXPECT_EQ(t("nea", "z").limit, 35);
+  EXPECT_EQ(t("nea_white", "y").limit, 5);
+  EXPECT_EQ(t("lsfe", "z").limit, 30);
+  EXPECT_NEAR(t("total", "x").limit, std::hypot(5, 4), 1e-12);
+  EXPECT_EQ(t("mount_temp_high").limit, 5);
+  EXPECT_EQ(t("mount_temp_low").limit, -15);
+  EXPECT_EQ(config_.rule("mount_temp_low")->direction, Direction::kBelow);
+  // Every default has its clear value inside its limit: a value at the limit cannot flap.
+  for (const Rule& r : config_.rules) {
+    for (const auto& [axis, th] : r.thresholds) {
+      if (r.direction == Direction::kAbove) {
+        EXPECT_LE(th.clear, th.limit) << r.name;
+        if (th.critical) {
+          EXPECT_GT(*th.critical, th.limit) << r.name;
+        }
+      } else {
+        EXPECT_GE(th.clear, th.limit) << r.name;
+      }
+    }
+  }
+  EXPECT_EQ(config_.rule("nea")->persistence, 2);
+  EXPECT_TRUE(config_.webhooks.empty());
+  EXPECT_FALSE(config_.push_backfill);
+}
+
+TEST_F(Rules, TheConfigOverridesARuleAndKeepsItsProportions) {
+  ASSERT_TRUE(apply_alert_config(R"({
+    "webhooks": ["http://127.0.0.1:9/hook"], "push_backfill": true, "backfill_age_s": 3600,
+    "rules": {"nea": {"limit": {"x": 10, "y": 10, "z": 70}, "severity": "critical", "persistence": 3},
+              "data_gap": {"limit": 120, "clear": 100, "critical": 600},
+              "lsfe": {"enabled": false}}})",
+                                 config_));
+  EXPECT_EQ(config_.webhooks.size(), 1u);
+  EXPECT_TRUE(config_.push_backfill);
+  EXPECT_EQ(config_.backfill_age_s, 3600);
+  EXPECT_EQ(t("nea", "x").limit, 10);
+  EXPECT_DOUBLE_EQ(t("nea", "x").clear, 9);  // the default 0.9 of the limit
+  EXPECT_DOUBLE_EQ(*t("nea", "z").critical, 140);
+  EXPECT_EQ(config_.rule("nea")->severity, Severity::kCritical);
+  EXPECT_EQ(config_.rule("nea")->persistence, 3);
+  EXPECT_EQ(t("data_gap").clear, 100);
+  EXPECT_EQ(*t("data_gap").critical, 600);
+  EXPECT_FALSE(config_.rule("lsfe")->enabled);
+}
+
+TEST_F(Rules, BadSettingsAreRefusedWithTheKeyNamed) {
+  auto error_of = [&](const std::string& text) {
+    AlertConfig c = config_;
+    auto r = apply_alert_config(text, c);
+    return r ? std::string("accepted") : r.error();
+  };
+  EXPECT_EQ(error_of(R"({"rules": {"nea": {"limit": {"x": 5}}}})"), "alerts.rules.nea.limit: must give x, y and z");
+  EXPECT_EQ(error_of(R"({"rules": {"nope": {}}})"), "alerts.rules.nope: no such rule (see docs/alerts.md)");
+  EXPECT_EQ(error_of(R"({"rules": {"data_gap": {"clear": 90}}})"), "alerts.rules.data_gap: clear must be at or below the limit");
+  EXPECT_EQ(error_of(R"({"rules": {"valid_share": {"limit": 0.9, "clear": 0.8}}})"),
+            "alerts.rules.valid_share: clear must be at or above the limit");
+  EXPECT_EQ(error_of(R"({"rules": {"nea": {"persistence": 0}}})"),
+            "alerts.rules.nea.persistence: must be a whole number of evaluations from 1 to 1000");
+  EXPECT_EQ(error_of(R"({"webhooks": ["https://example.org/x"]})"),
+            "alerts.webhooks: each must be an http://host:port/path URL string (put TLS in a relay)");
+  EXPECT_EQ(error_of(R"({"colour": 1})"), "alerts.colour: unknown setting");
+  EXPECT_EQ(error_of(R"({"delivery": {"retry_base_s": 0}})"), "alerts.delivery.retry_base_s: must be a number of seconds above 0");
+}
+
+}  // namespace
+}  // namespace staracc::alerts
