@@ -33,7 +33,13 @@ class Service : public ServiceView {
     dec.finish();
     counters_ = dec.counters();
     (void)w.value()->finish(counters_);
-    jobs::OrbitJobs j(*store_, mission_, {0, 5});
+    // The simulated CCD is beyond its NEA specification: the jobs open alerts.
+    const alerts::AlertEngine engine([&] {
+      auto c = alerts::default_alert_config(mission_);
+      c.webhooks = {"http://127.0.0.1:9/hook"};
+      return c;
+    }(), mission_);
+    jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
     (void)j.schedule(2e9);
     while (j.run_next()) {
     }
@@ -48,6 +54,8 @@ class Service : public ServiceView {
     return {{"archive", "file", "idle", link::counters_json(counters_).dump(), "2027-01-01T00:00:00.000Z"}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
+  void log_event(const std::string& line) override { logged.push_back(line); }
+  std::vector<std::string> logged;
 
  private:
   std::filesystem::path dir_;
@@ -73,7 +81,7 @@ ApiOptions Api::options_;
 
 TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(get("/healthz").status, 200);
-  EXPECT_EQ(body(get("/healthz"))["schema_version"], 3);
+  EXPECT_EQ(body(get("/healthz"))["schema_version"], 4);
   HttpMetrics m;
   m.record(200, 0.0004);
   m.record(404, 0.02);
@@ -174,6 +182,66 @@ TEST_F(Api, JobsAndLinks) {
   EXPECT_GT(links["links"][0]["counters"]["cadus"].get<int>(), 0);
 }
 
+TEST_F(Api, AlertsAreListedFilteredAndShownWithTheirHistory) {
+  const json all = body(get("/api/v1/alerts?limit=1000"));
+  ASSERT_FALSE(all["alerts"].empty());
+  for (const json& a : all["alerts"]) {
+    EXPECT_FALSE(a["backfill"].get<bool>());
+    EXPECT_EQ(a["state"], "open");
+    EXPECT_GE(a["count"].get<int>(), 1);
+  }
+  const json critical = body(get("/api/v1/alerts?severity=critical&state=open&since=2020-01-01T00:00:00Z"));
+  for (const json& a : critical["alerts"]) EXPECT_EQ(a["severity"], "critical");
+  EXPECT_TRUE(body(get("/api/v1/alerts?since=2999-01-01T00:00:00Z"))["alerts"].empty());
+  // Pages, newest first, by cursor.
+  const json page = body(get("/api/v1/alerts?limit=2"));
+  ASSERT_EQ(page["alerts"].size(), 2u);
+  const json next = body(get("/api/v1/alerts?limit=2&cursor=" + page["next_cursor"].get<std::string>()));
+  EXPECT_LT(next["alerts"][0]["id"].get<int>(), page["alerts"][1]["id"].get<int>());
+
+  const int id = all["alerts"].back()["id"];
+  const json one = body(get("/api/v1/alerts/" + std::to_string(id)));
+  EXPECT_EQ(one["alert"]["id"], id);
+  EXPECT_EQ(one["history"][0]["kind"], "open");
+  EXPECT_EQ(one["deliveries"][0]["state"], "pending");
+  EXPECT_EQ(one["deliveries"][0]["url"], "http://127.0.0.1:9/hook");
+  EXPECT_EQ(get("/api/v1/alerts/99999").status, 404);
+  EXPECT_EQ(get("/api/v1/alerts/x").status, 400);
+  EXPECT_EQ(get("/api/v1/alerts?state=burning").status, 400);
+  EXPECT_EQ(get("/api/v1/alerts?severity=minor").status, 400);
+  EXPECT_EQ(get("/api/v1/alerts?colour=red").status, 400);
+}
+
+TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {
+  const int id = body(get("/api/v1/alerts?state=open"))["alerts"][0]["id"];
+  const std::string at = "/api/v1/alerts/" + std::to_string(id);
+  EXPECT_EQ(post(at + "/ack", "{}").status, 400);  // who acknowledges must be said
+  EXPECT_EQ(post(at + "/ack", R"({"by":"ops","colour":1})").status, 400);
+  Response r = post(at + "/ack", R"({"by":"ops-anna","comment":"known: CCD baffle"})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(body(r)["alert"]["state"], "acknowledged");
+  EXPECT_EQ(body(r)["alert"]["ack"]["by"], "ops-anna");
+  EXPECT_EQ(body(r)["history"].back()["kind"], "ack");
+  EXPECT_EQ(service_->logged.back(), "alert " + std::to_string(id) + " acknowledged by ops-anna: known: CCD baffle");
+  r = post(at + "/shelve", R"({"by":"ops-ben","duration_s":3600})");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(body(r)["alert"]["state"], "shelved");
+  EXPECT_NE(body(r)["alert"]["shelved"]["until"], nullptr);
+  const json shelved = body(get("/api/v1/alerts?state=shelved"));
+  ASSERT_EQ(shelved["alerts"].size(), 1u) << shelved.dump();
+  EXPECT_EQ(shelved["alerts"][0]["id"], id);
+  EXPECT_EQ(post(at + "/shelve", R"({"by":"ops-ben","duration_s":-1})").status, 400);
+  r = post(at + "/shelve", R"({"by":"ops-ben","duration_s":0})");
+  EXPECT_EQ(body(r)["alert"]["state"], "acknowledged");
+  EXPECT_EQ(post("/api/v1/alerts/99999/ack", R"({"by":"ops"})").status, 404);
+  EXPECT_EQ(get(at + "/ack").status, 405);
+  // With a token, writes need it.
+  ApiOptions guarded;
+  guarded.bearer_token = "s3cret";
+  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", ""}, *service_, guarded).status, 401);
+  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", "Bearer s3cret"}, *service_, guarded).status, 200);
+}
+
 TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
   const Response r = get("/api/v1/openapi.json");
   ASSERT_EQ(r.status, 200);
@@ -183,9 +251,12 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     std::string target = path;
     if (auto i = target.find("{n}"); i != std::string::npos) target.replace(i, 3, "1");
     if (auto i = target.find("{name}"); i != std::string::npos) target.replace(i, 6, "APS");
+    if (auto i = target.find("{id}"); i != std::string::npos) target.replace(i, 4, "1");
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
-      const std::string b = target == "/api/v1/analyses" ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})" : "";
+      std::string b = target == "/api/v1/analyses" ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})" : "";
+      if (target == "/api/v1/alerts/1/ack") b = R"({"by":"openapi test"})";
+      if (target == "/api/v1/alerts/1/shelve") b = R"({"by":"openapi test","duration_s":0})";
       const Response x = handle_request({m, target, b, ""}, *service_, options_);
       EXPECT_LT(x.status, 300) << m << " " << target << ": " << x.body;
     }

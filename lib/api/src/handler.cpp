@@ -11,97 +11,13 @@
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/report/json.hpp"
+#include "alerts_api.hpp"
+#include "query.hpp"
 
 namespace staracc::api {
 namespace {
 
 using nlohmann::json;
-
-Response reply(int status, const json& body) { return {status, "application/json", body.dump()}; }
-
-Response error(int status, const std::string& code, const std::string& message) {
-  return reply(status, {{"error", {{"code", code}, {"message", message}}}});
-}
-
-// A query parameter refused: 400 with the parameter named.
-struct BadParameter {
-  std::string name, why;
-};
-
-std::string percent_decode(std::string_view s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '+') {
-      out += ' ';
-    } else if (s[i] == '%' && i + 2 < s.size()) {
-      unsigned v = 0;
-      const auto [p, ec] = std::from_chars(s.data() + i + 1, s.data() + i + 3, v, 16);
-      if (ec == std::errc{} && p == s.data() + i + 3) {
-        out += static_cast<char>(v);
-        i += 2;
-      } else {
-        out += s[i];
-      }
-    } else {
-      out += s[i];
-    }
-  }
-  return out;
-}
-
-class Query {
- public:
-  explicit Query(std::string_view q) {
-    while (!q.empty()) {
-      const auto amp = q.find('&');
-      const std::string_view pair = q.substr(0, amp);
-      const auto eq = pair.find('=');
-      params_[percent_decode(pair.substr(0, eq))] =
-          eq == std::string_view::npos ? "" : percent_decode(pair.substr(eq + 1));
-      if (amp == std::string_view::npos) break;
-      q.remove_prefix(amp + 1);
-    }
-  }
-
-  // Unknown parameters are an error, not silently ignored (a typo would be).
-  std::optional<BadParameter> only(std::initializer_list<const char*> allowed) const {
-    const std::set<std::string> ok(allowed.begin(), allowed.end());
-    for (const auto& [k, v] : params_) {
-      if (!ok.count(k)) return BadParameter{k, "unknown parameter"};
-    }
-    return std::nullopt;
-  }
-
-  std::optional<double> time(const char* name) const {
-    auto it = params_.find(name);
-    if (it == params_.end() || it->second.empty()) return std::nullopt;
-    auto t = parse_time(it->second);
-    if (!t) throw BadParameter{name, t.error()};
-    return t.value();
-  }
-
-  std::size_t limit(const ApiOptions& o) const {
-    auto it = params_.find("limit");
-    if (it == params_.end()) return o.default_limit;
-    std::size_t v = 0;
-    const auto& s = it->second;
-    const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc{} || p != s.data() + s.size() || v == 0 || v > o.max_limit) {
-      throw BadParameter{"limit", "give a whole number from 1 to " + std::to_string(o.max_limit)};
-    }
-    return v;
-  }
-
-  std::string text(const char* name, const std::string& fallback = "") const {
-    auto it = params_.find(name);
-    return it == params_.end() ? fallback : it->second;
-  }
-
-  bool has(const char* name) const { return params_.count(name) != 0; }
-
- private:
-  std::map<std::string, std::string> params_;
-};
 
 std::vector<std::string> split_path(std::string_view path) {
   std::vector<std::string> parts;
@@ -351,6 +267,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   }
   if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
+  if (what == "alerts") return alerts_endpoint(parts, r, q, s, o);
   return error(404, "not_found", "no such endpoint: " + std::string(path));
 }
 

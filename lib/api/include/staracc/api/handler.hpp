@@ -44,6 +44,8 @@ class ServiceView {
   virtual std::vector<LinkStatus> links() const = 0;
   // Prometheus text lines of the service's own metrics (links, ingest, jobs).
   virtual std::string metrics_text() const = 0;
+  // A line for the service's log (an operator acknowledged or shelved an alert).
+  virtual void log_event(const std::string& line) { (void)line; }
 };
 
 struct ApiOptions {

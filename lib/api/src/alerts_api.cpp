@@ -1,0 +1,122 @@
+#include "alerts_api.hpp"
+
+#include <chrono>
+
+#include "staracc/alerts/alert_json.hpp"
+
+namespace staracc::api {
+namespace {
+
+using nlohmann::json;
+
+double now_unix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::optional<std::int64_t> alert_id(const std::string& s) {
+  std::int64_t v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc{} || p != s.data() + s.size() || v <= 0) return std::nullopt;
+  return v;
+}
+
+Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
+  if (auto bad = q.only({"state", "severity", "since", "limit", "cursor"})) throw *bad;
+  store::AlertFilter f;
+  f.state = q.text("state");
+  if (!f.state.empty() && f.state != "open" && f.state != "acknowledged" && f.state != "shelved" &&
+      f.state != "cleared" && f.state != "active") {
+    throw BadParameter{"state", "open, acknowledged, shelved, cleared or active (every alert not cleared)"};
+  }
+  f.severity = q.text("severity");
+  if (!f.severity.empty() && f.severity != "warning" && f.severity != "critical") {
+    throw BadParameter{"severity", "warning or critical"};
+  }
+  if (const auto since = q.time("since")) f.since = format_iso8601(*since);
+  if (q.has("cursor")) {
+    f.before_id = alert_id(q.text("cursor"));
+    if (!f.before_id) throw BadParameter{"cursor", "not a cursor this API gave"};
+  }
+  f.limit = q.limit(o) + 1;
+  f.now_unix = now_unix();
+  const auto rows = s.store().alerts(f);
+  json list = json::array();
+  for (std::size_t i = 0; i < rows.size() && i + 1 < f.limit; ++i) list.push_back(alerts::alert_json(rows[i], f.now_unix));
+  json body = {{"alerts", list}, {"next_cursor", nullptr}};
+  if (rows.size() == f.limit) body["next_cursor"] = std::to_string(rows[f.limit - 2].id);
+  return reply(200, body);
+}
+
+Response get_alert(std::int64_t id, ServiceView& s) {
+  const auto a = s.store().alert(id);
+  if (!a) return error(404, "not_found", "no alert " + std::to_string(id));
+  json history = json::array();
+  for (const auto& e : s.store().alert_events(id)) history.push_back(alerts::event_json(e));
+  json deliveries = json::array();
+  for (const auto& d : s.store().deliveries(id)) deliveries.push_back(alerts::delivery_json(d));
+  return reply(200, {{"alert", alerts::alert_json(*a, now_unix())}, {"history", history}, {"deliveries", deliveries}});
+}
+
+// {"by": "who", "comment": "...", and for shelve "duration_s": seconds (0 unshelves)}.
+Response act_on_alert(std::int64_t id, const std::string& action, const Request& r, ServiceView& s) {
+  const json body = json::parse(r.body, nullptr, false);
+  const bool shelve = action == "shelve";
+  const std::string shape = shelve ? "{\"by\", \"duration_s\", \"comment\"}" : "{\"by\", \"comment\"}";
+  if (body.is_discarded() || !body.is_object()) return error(400, "bad_body", "the body must be a JSON object " + shape);
+  for (const auto& [k, v] : body.items()) {
+    if (k != "by" && k != "comment" && !(shelve && k == "duration_s")) {
+      return error(400, "bad_body", "unknown field '" + k + "'");
+    }
+  }
+  if (!body.contains("by") || !body["by"].is_string() || body["by"].get<std::string>().empty() ||
+      body["by"].get<std::string>().size() > 200) {
+    return error(400, "bad_body", "'by' must name who acts (1 to 200 characters)");
+  }
+  if (body.contains("comment") && (!body["comment"].is_string() || body["comment"].get<std::string>().size() > 2000)) {
+    return error(400, "bad_body", "'comment' must be a string of at most 2000 characters");
+  }
+  const std::string by = body["by"];
+  const std::string comment = body.value("comment", "");
+  Result<bool> done = false;
+  const double now = now_unix();
+  std::string line;
+  if (shelve) {
+    if (!body.contains("duration_s") || !body["duration_s"].is_number() || body["duration_s"].get<double>() < 0 ||
+        body["duration_s"].get<double>() > 90 * 86400.0) {
+      return error(400, "bad_body", "'duration_s' must be seconds from 0 (unshelve) to 90 days");
+    }
+    const double duration = body["duration_s"].get<double>();
+    done = s.store().shelve_alert(id, by, now + duration, comment, now);
+    line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " + format_iso8601(now + duration)
+                        : "alert " + std::to_string(id) + " unshelved by " + by;
+  } else {
+    done = s.store().ack_alert(id, by, comment);
+    line = "alert " + std::to_string(id) + " acknowledged by " + by;
+  }
+  if (!done) return error(409, "conflict", done.error());
+  if (!done.value()) return error(404, "not_found", "no alert " + std::to_string(id));
+  s.log_event(line + (comment.empty() ? "" : ": " + comment));
+  return get_alert(id, s);
+}
+
+}  // namespace
+
+Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r, const Query& q, ServiceView& s,
+                         const ApiOptions& o) {
+  const bool get = r.method == "GET" || r.method == "HEAD";
+  const bool post = r.method == "POST";
+  auto wrong_method = [&] { return error(405, "method_not_allowed", r.method + " is not allowed here"); };
+  if (parts.size() == 3) return get ? list_alerts(q, s, o) : wrong_method();
+  const auto id = alert_id(parts[3]);
+  if (!id) return error(400, "bad_parameter", "alert id: '" + parts[3] + "' is not a whole number above 0");
+  if (parts.size() == 4) {
+    if (auto bad = q.only({})) throw *bad;
+    return get ? get_alert(*id, s) : wrong_method();
+  }
+  if (parts.size() == 5 && (parts[4] == "ack" || parts[4] == "shelve")) {
+    return post ? act_on_alert(*id, parts[4], r, s) : wrong_method();
+  }
+  return error(404, "not_found", "no such endpoint under /api/v1/alerts");
+}
+
+}  // namespace staracc::api

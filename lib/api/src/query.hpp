@@ -1,0 +1,83 @@
+#pragma once
+// The pieces every endpoint uses: JSON replies and errors, and the query string with
+// its parameters checked (internal to the API).
+
+#include <charconv>
+#include <initializer_list>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+
+#include "staracc/api/handler.hpp"
+#include "staracc/core/time.hpp"
+
+namespace staracc::api {
+
+Response reply(int status, const nlohmann::json& body);
+Response error(int status, const std::string& code, const std::string& message);
+
+// A query parameter refused: 400 with the parameter named.
+struct BadParameter {
+  std::string name, why;
+};
+
+std::string percent_decode(std::string_view s);
+
+class Query {
+ public:
+  explicit Query(std::string_view q) {
+    while (!q.empty()) {
+      const auto amp = q.find('&');
+      const std::string_view pair = q.substr(0, amp);
+      const auto eq = pair.find('=');
+      params_[percent_decode(pair.substr(0, eq))] =
+          eq == std::string_view::npos ? "" : percent_decode(pair.substr(eq + 1));
+      if (amp == std::string_view::npos) break;
+      q.remove_prefix(amp + 1);
+    }
+  }
+
+  // Unknown parameters are an error, not silently ignored (a typo would be).
+  std::optional<BadParameter> only(std::initializer_list<const char*> allowed) const {
+    const std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& [k, v] : params_) {
+      if (!ok.count(k)) return BadParameter{k, "unknown parameter"};
+    }
+    return std::nullopt;
+  }
+
+  std::optional<double> time(const char* name) const {
+    auto it = params_.find(name);
+    if (it == params_.end() || it->second.empty()) return std::nullopt;
+    auto t = parse_time(it->second);
+    if (!t) throw BadParameter{name, t.error()};
+    return t.value();
+  }
+
+  std::size_t limit(const ApiOptions& o) const {
+    auto it = params_.find("limit");
+    if (it == params_.end()) return o.default_limit;
+    std::size_t v = 0;
+    const auto& s = it->second;
+    const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc{} || p != s.data() + s.size() || v == 0 || v > o.max_limit) {
+      throw BadParameter{"limit", "give a whole number from 1 to " + std::to_string(o.max_limit)};
+    }
+    return v;
+  }
+
+  std::string text(const char* name, const std::string& fallback = "") const {
+    auto it = params_.find(name);
+    return it == params_.end() ? fallback : it->second;
+  }
+
+  bool has(const char* name) const { return params_.count(name) != 0; }
+
+ private:
+  std::map<std::string, std::string> params_;
+};
+
+}  // namespace staracc::api
