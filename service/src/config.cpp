@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "staracc/alerts/rules.hpp"
+
 namespace staracc::service {
 
 Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key) {
@@ -64,6 +66,12 @@ Result<ServeConfig> load_config(const std::string& path) {
         return fail(key, "must be a whole number from 1 to 64");
       }
       (key == "workers" ? c.workers : c.http_threads) = v.get<std::size_t>();
+    } else if (key == "alerts") {
+      // Checked here against the default dictionary's rules, so a bad setting stops the
+      // daemon with the file named; applied over the mission's own defaults at start.
+      alerts::AlertConfig check = alerts::default_alert_config(link::MissionDictionary{});
+      if (auto r = alerts::apply_alert_config(v.dump(), check); !r) return make_error(path + ": " + r.error());
+      c.alerts_json = v.dump();
     } else {
       return fail(key, "unknown setting");
     }

@@ -28,6 +28,9 @@ struct ServeConfig {
   std::size_t workers = 1;  // job threads (each ~5 ms per orbit)
   std::string token;  // bearer token required on POST when set
   std::string log_level = "info";
+  // The "alerts" object (docs/alerts.md), checked on load and applied over the
+  // mission's defaults at start; empty for the defaults.
+  std::string alerts_json;
 };
 
 // "HOST:PORT" with a port of 0 to 65535.

@@ -33,7 +33,7 @@ LinkRegistry::Entry& LinkRegistry::entry(const std::string& name) {
   for (Entry& e : entries_) {
     if (e.name == name) return e;
   }
-  entries_.push_back(Entry{name, "", "idle", {}, ""});
+  entries_.push_back(Entry{name, "", "idle", {}, "", now_unix(), 0});
   return entries_.back();
 }
 
@@ -41,6 +41,7 @@ void LinkRegistry::update(const std::string& name, const std::string& kind, cons
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
   e.kind = kind;
+  if (e.state != state) e.state_since = now_unix();
   e.state = state;
 }
 
@@ -48,7 +49,15 @@ void LinkRegistry::add_counters(const std::string& name, const link::LinkCounter
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
   e.counters += delta;
-  if (data) e.last_data_time = format_iso8601(now_unix());
+  if (data) {
+    e.last_data = now_unix();
+    e.last_data_time = format_iso8601(e.last_data);
+  }
+}
+
+std::vector<LinkRegistry::Entry> LinkRegistry::entries() const {
+  const std::lock_guard lock(mutex_);
+  return entries_;
 }
 
 std::vector<api::LinkStatus> LinkRegistry::snapshot() const {

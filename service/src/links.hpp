@@ -24,11 +24,14 @@ class LinkRegistry {
     std::string name, kind, state;
     link::LinkCounters counters;
     std::string last_data_time;
+    double state_since = 0;  // unix seconds: when the state last changed
+    double last_data = 0;    // unix seconds: when CADUs last arrived (0: never)
   };
   // A link's entry, made on first use.
   void update(const std::string& name, const std::string& kind, const std::string& state);
   void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
   std::vector<api::LinkStatus> snapshot() const;
+  std::vector<Entry> entries() const;
   std::string metrics_text() const;
 
  private:

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "alert_threads.hpp"
 #include "commands.hpp"
 #include "config.hpp"
 #include "links.hpp"
@@ -42,11 +43,13 @@ store::Store& thread_store(const std::string& db) {
 // What the API sees of the running daemon.
 class Daemon : public api::ServiceView {
  public:
-  Daemon(ServeConfig c, link::MissionDictionary m) : config_(std::move(c)), mission_(std::move(m)) {}
+  Daemon(ServeConfig c, link::MissionDictionary m, alerts::AlertConfig a)
+      : config_(std::move(c)), mission_(std::move(m)), alerts_(std::move(a), mission_) {}
 
   store::Store& store() override { return thread_store(config_.db); }
   const link::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
+  void log_event(const std::string& line) override { log(Level::kInfo, line); }
   std::string metrics_text() const override {
     std::string t = registry_.metrics_text();
     t += "# HELP staracc_jobs Per-orbit jobs by state.\n# TYPE staracc_jobs gauge\n";
@@ -59,6 +62,21 @@ class Daemon : public api::ServiceView {
     t += "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
     t += "staracc_job_seconds_sum " + std::to_string(job_seconds_.load()) + "\n";
     t += "staracc_job_seconds_count " + std::to_string(jobs_run_.load()) + "\n";
+    const auto open = thread_store(config_.db).open_alert_counts();
+    t += "# HELP staracc_alerts_open Open alerts (acknowledged and shelved included) by severity.\n"
+         "# TYPE staracc_alerts_open gauge\n";
+    for (const char* severity : {"warning", "critical"}) {
+      const auto it = open.find(severity);
+      t += std::string("staracc_alerts_open{severity=\"") + severity + "\"} " +
+           std::to_string(it == open.end() ? 0 : it->second) + "\n";
+    }
+    const auto deliveries = thread_store(config_.db).delivery_counts();
+    t += "# HELP staracc_alert_deliveries Webhook notifications by state.\n# TYPE staracc_alert_deliveries gauge\n";
+    for (const char* state : {"pending", "delivered", "expired"}) {
+      const auto it = deliveries.find(state);
+      t += std::string("staracc_alert_deliveries{state=\"") + state + "\"} " +
+           std::to_string(it == deliveries.end() ? 0 : it->second) + "\n";
+    }
     return t;
   }
 
@@ -71,7 +89,7 @@ class Daemon : public api::ServiceView {
       log(Level::kError, "jobs: " + s.error());
       return;
     }
-    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
+    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
     while (!stop) {
       if (schedules) {
         if (auto q = jobs.schedule(now_unix()); !q) {
@@ -91,6 +109,8 @@ class Daemon : public api::ServiceView {
         } else {
           log(Level::kError, "jobs: orbit " + std::to_string(outcome->orbit) + " failed: " + outcome->reason);
         }
+        for (const auto& t : outcome->alerts) log_transition(t);
+        if (!outcome->alert_error.empty()) log(Level::kError, "alerts: orbit " + std::to_string(outcome->orbit) + ": " + outcome->alert_error);
       }
       for (int i = 0; i < 10 && !stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
@@ -98,10 +118,12 @@ class Daemon : public api::ServiceView {
 
   LinkRegistry& registry() { return registry_; }
   const ServeConfig& config() const { return config_; }
+  const alerts::AlertEngine& alerts() const { return alerts_; }
 
  private:
   ServeConfig config_;
   link::MissionDictionary mission_;
+  alerts::AlertEngine alerts_;
   mutable LinkRegistry registry_;
   std::atomic<double> job_seconds_{0};
   std::atomic<std::uint64_t> jobs_run_{0};
@@ -201,7 +223,14 @@ int serve_command(std::span<char* const> args) {
       log(Level::kInfo, "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
     }
   }
-  Daemon daemon(config, std::move(mission).value());
+  alerts::AlertConfig alert_config = alerts::default_alert_config(mission.value());
+  if (!config.alerts_json.empty()) {
+    if (auto r = alerts::apply_alert_config(config.alerts_json, alert_config); !r) {
+      std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+      return kExitUsage;
+    }
+  }
+  Daemon daemon(config, std::move(mission).value(), std::move(alert_config));
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
@@ -229,6 +258,12 @@ int serve_command(std::span<char* const> args) {
   std::vector<std::thread> workers;
   for (std::size_t i = 0; i < config.workers; ++i) {
     workers.emplace_back([&daemon, i] { daemon.run_jobs(g_stop, i == 0); });
+  }
+  workers.emplace_back([&daemon] { watch_links(daemon.config().db, daemon.alerts(), daemon.registry(), g_stop,
+                                             daemon.alerts().config().link_check_s); });
+  workers.emplace_back([&daemon] { deliver_webhooks(daemon.config().db, daemon.alerts().config(), g_stop); });
+  if (!daemon.alerts().config().webhooks.empty()) {
+    log(Level::kInfo, "alerts: " + std::to_string(daemon.alerts().config().webhooks.size()) + " webhook(s)");
   }
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
 

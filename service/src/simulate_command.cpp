@@ -1,6 +1,7 @@
 // staracc simulate: a simulated PuJiang-1 data set with the truth it was made from.
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -53,6 +54,7 @@ int simulate_command(std::span<char* const> args) {
   std::string csv_dir, out_path, truth_path, mission_path = link::default_mission_path();
   std::string orbits_text = "1", seed_text = "1", start_text;
   bool faults = false, randomize = false;
+  std::vector<std::string> noise;
   OptionParser p("staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] [--faults] [--randomize]",
                  "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
                  "APS and CCD 25.91 deg apart, each exposing at its own period (330 and 247 ms),\n"
@@ -69,6 +71,7 @@ int simulate_command(std::span<char* const> args) {
   p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &orbits_text);
   p.value("start", "T", "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)", &start_text);
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &seed_text);
+  p.values("noise", "UNIT=FACTOR", "multiply a unit's white noise, e.g. CCD=2 (repeatable)", &noise);
   if (const auto done = p.parse_command_line(args, "staracc simulate")) return *done;
   if (csv_dir.empty() == out_path.empty()) {
     std::fprintf(stderr, "staracc simulate: give one of --out FILE or --csv-dir DIR (see --help)\n");
@@ -102,6 +105,21 @@ int simulate_command(std::span<char* const> args) {
       return kExitUsage;
     }
     scenario.start_time = t.value();
+  }
+  for (const std::string& n : noise) {
+    const auto eq = n.find('=');
+    sim::TrackerSpec* unit = nullptr;
+    for (sim::TrackerSpec& t : scenario.trackers) {
+      if (eq != std::string::npos && t.name == n.substr(0, eq)) unit = &t;
+    }
+    char* end = nullptr;
+    const double factor = eq == std::string::npos ? 0 : std::strtod(n.c_str() + eq + 1, &end);
+    if (!unit || end == n.c_str() + eq + 1 || *end != '\0' || !(factor > 0) || factor > 100) {
+      std::fprintf(stderr, "staracc simulate: --noise %s: give UNIT=FACTOR with a unit of the scenario (APS, CCD) "
+                   "and a factor above 0 and at most 100\n", n.c_str());
+      return kExitUsage;
+    }
+    unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor, unit->noise_arcsec.z * factor};
   }
   const sim::SimulatedData data = sim::simulate(scenario);
   nlohmann::json truth = truth_json(data.truth);

@@ -1,0 +1,91 @@
+#include "alert_threads.hpp"
+
+#include <chrono>
+#include <thread>
+
+#include "log.hpp"
+
+namespace staracc::service {
+namespace {
+
+double now_unix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// Sleeps `seconds` in short steps, so that a stop is seen at once.
+void pause(double seconds, const std::atomic<bool>& stop) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!stop && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+void log_all(const Result<alerts::Transitions>& r, const std::string& what) {
+  if (!r) {
+    log(Level::kError, "alerts: " + what + ": " + r.error());
+    return;
+  }
+  for (const auto& t : r.value()) log_transition(t);
+}
+
+}  // namespace
+
+void log_transition(const store::AlertTransition& t) {
+  const std::string& kind = t.event.kind;
+  const Level level = kind == "open" || kind == "escalate" ? Level::kWarning
+                      : kind == "update"                   ? Level::kDebug
+                                                           : Level::kInfo;
+  log(level, alerts::transition_line(t));
+}
+
+void watch_links(const std::string& db, const alerts::AlertEngine& engine, const LinkRegistry& registry,
+                 const std::atomic<bool>& stop, double period_s) {
+  auto s = store::Store::open(db);
+  if (!s) {
+    log(Level::kError, "alerts: " + s.error());
+    return;
+  }
+  store::Store& store = s.value();
+  alerts::LinkIngests ingests(engine.config().link_window_cadus);
+  while (!stop) {
+    pause(period_s, stop);
+    if (stop) break;
+    const double now = now_unix();
+    std::vector<std::pair<std::string, link::LinkCounters>> totals;
+    const auto entries = registry.entries();
+    for (const LinkRegistry::Entry& e : entries) totals.emplace_back(e.name, e.counters);
+    for (const auto& [name, counters] : ingests.update(totals)) {
+      log_all(engine.on_link_ingest(store, name, counters, now), name);
+    }
+    // A live link should be receiving while a station is connected to it.
+    for (const LinkRegistry::Entry& e : entries) {
+      const double silent = e.state == "connected" ? now - std::max(e.last_data, e.state_since) : 0.0;
+      log_all(engine.on_link_silence(store, e.name, silent, now), e.name);
+    }
+  }
+}
+
+void deliver_webhooks(const std::string& db, const alerts::AlertConfig& config, const std::atomic<bool>& stop,
+                      double period_s) {
+  auto s = store::Store::open(db);
+  if (!s) {
+    log(Level::kError, "webhooks: " + s.error());
+    return;
+  }
+  while (!stop) {
+    bool delivered = false;
+    for (const alerts::DeliveryOutcome& o : alerts::deliver_due(s.value(), config.delivery, now_unix())) {
+      delivered = delivered || o.ok;
+      const store::Delivery& d = o.delivery;
+      const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " + std::to_string(d.alert_id) +
+                               " (" + d.idempotency_key + ")";
+      if (o.ok) {
+        log(Level::kInfo, what + " delivered" + (d.attempts > 0 ? " after " + std::to_string(d.attempts + 1) + " attempts" : ""));
+      } else {
+        log(Level::kWarning, what + " failed: " + o.error + "; retry at " + format_iso8601(o.next_attempt_at));
+      }
+    }
+    // After a delivery the URL's next notification is due at once.
+    if (!delivered) pause(period_s, stop);
+  }
+}
+
+}  // namespace staracc::service
