@@ -11,11 +11,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -303,6 +307,150 @@ TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
   EXPECT_EQ(d.terminate(), 0);
 }
 
+// A webhook receiver on loopback: records the Idempotency-Key of each POST and
+// answers 200.
+class HookReceiver {
+ public:
+  explicit HookReceiver(unsigned short port) {
+    listener_ = socket(AF_INET, SOCK_STREAM, 0);
+    const int yes = 1;
+    setsockopt(listener_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    bound_ = bind(listener_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && listen(listener_, 16) == 0;
+    thread_ = std::thread([this] { serve(); });
+  }
+  ~HookReceiver() {
+    stop_ = true;
+    close(connect_tcp(port()));  // wakes the accept
+    thread_.join();
+    close(listener_);
+  }
+  bool bound() const { return bound_; }
+  std::vector<std::string> keys() const {
+    const std::lock_guard lock(mutex_);
+    return keys_;
+  }
+
+ private:
+  unsigned short port() const {
+    sockaddr_in a{};
+    socklen_t n = sizeof a;
+    getsockname(listener_, reinterpret_cast<sockaddr*>(&a), &n);
+    return ntohs(a.sin_port);
+  }
+  void serve() {
+    while (!stop_) {
+      const int c = accept(listener_, nullptr, nullptr);
+      if (c < 0 || stop_) {
+        if (c >= 0) close(c);
+        return;
+      }
+      std::string req;
+      char buf[8192];
+      ssize_t n;
+      // Headers, then the body its Content-Length gives.
+      while (req.find("\r\n\r\n") == std::string::npos && (n = read(c, buf, sizeof buf)) > 0) {
+        req.append(buf, static_cast<std::size_t>(n));
+      }
+      const auto head_end = req.find("\r\n\r\n");
+      std::string lower = req.substr(0, head_end);
+      for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      const auto cl = lower.find("content-length: ");
+      const std::size_t length = cl == std::string::npos ? 0 : std::stoul(lower.substr(cl + 16));
+      while (head_end != std::string::npos && req.size() < head_end + 4 + length &&
+             (n = read(c, buf, sizeof buf)) > 0) {
+        req.append(buf, static_cast<std::size_t>(n));
+      }
+      const auto k = lower.find("idempotency-key: ");
+      if (k != std::string::npos) {
+        const auto end = req.find("\r\n", k);
+        const std::lock_guard lock(mutex_);
+        keys_.push_back(req.substr(k + 17, end - k - 17));
+      }
+      const std::string res = "HTTP/1.1 200 OK\r\nContent-Length: 0\r\nConnection: close\r\n\r\n";
+      (void)!write(c, res.data(), res.size());
+      close(c);
+    }
+  }
+  int listener_ = -1;
+  bool bound_ = false;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  mutable std::mutex mutex_;
+  std::vector<std::string> keys_;
+};
+
+TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) {
+  // Six hours ago, so that its orbits are live rather than backfill; the CCD noisier.
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  const long start = std::chrono::duration_cast<std::chrono::seconds>(now).count() - 6 * 3600;
+  const fs::path pass = dir_ / "pass.cadu";
+  run("simulate --orbits 2.2 --noise CCD=2 --start " + std::to_string(start) + " --out " + pass.string());
+  const unsigned short hook = free_port(SOCK_STREAM);
+  std::ofstream(dir_ / "c.json") << R"({"alerts": {"webhooks": ["http://127.0.0.1:)" << hook
+                                 << R"(/hook"], "delivery": {"retry_base_s": 0.2, "retry_max_s": 0.5, "timeout_s": 2}}})";
+  const std::vector<std::string> config = {"--config", (dir_ / "c.json").string()};
+  auto alerts_with_deliveries = [&] {
+    json all = json::array();
+    const auto r = http(http_, "GET", "/api/v1/alerts?limit=1000");
+    if (r.status != 200) return all;
+    const json list = json::parse(r.body);
+    for (const json& a : list["alerts"]) {
+      all.push_back(json::parse(http(http_, "GET", "/api/v1/alerts/" + std::to_string(a["id"].get<int>())).body));
+    }
+    return all;
+  };
+  std::set<std::string> keys;
+  {
+    // The receiver is down: the alerts open, their notifications wait in the outbox.
+    Daemon d(dir_, http_, tcp_, udp_, config);
+    ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+    fs::copy_file(pass, dir_ / "drop" / "pass.cadu");
+    ASSERT_GE(wait_for_done_jobs(2).size(), 2u);
+    std::this_thread::sleep_for(1s);  // the alerts of the last job are written after it
+    // One notification at a time per URL: the oldest has been tried, the rest wait.
+    json alerts;
+    for (int i = 0; i < 100; ++i) {
+      alerts = alerts_with_deliveries();
+      if (!alerts.empty() && alerts.back()["deliveries"][0]["attempts"] >= 1) break;
+      std::this_thread::sleep_for(100ms);
+    }
+    ASSERT_FALSE(alerts.empty()) << read_file(dir_ / "serve.log").data();
+    for (const json& a : alerts) {
+      for (const json& del : a["deliveries"]) {
+        EXPECT_EQ(del["state"], "pending");
+        keys.insert(del["idempotency_key"].get<std::string>());
+      }
+    }
+    d.kill_now();
+  }
+  HookReceiver receiver(hook);
+  ASSERT_TRUE(receiver.bound());
+  Daemon d(dir_, http_, tcp_, udp_, config);
+  ASSERT_TRUE(d.up());
+  for (int i = 0; i < 300; ++i) {
+    const auto got = receiver.keys();
+    if (std::set<std::string>(got.begin(), got.end()).size() >= keys.size()) break;
+    std::this_thread::sleep_for(100ms);
+  }
+  std::this_thread::sleep_for(500ms);  // nothing more should come
+  const auto got = receiver.keys();
+  EXPECT_EQ(std::set<std::string>(got.begin(), got.end()), keys);
+  EXPECT_EQ(got.size(), keys.size()) << "a notification was sent twice";
+  for (const json& a : alerts_with_deliveries()) {
+    for (const json& del : a["deliveries"]) EXPECT_EQ(del["state"], "delivered") << del.dump();
+  }
+  const std::string metrics = http(http_, "GET", "/metrics").body;
+  EXPECT_NE(metrics.find("staracc_alerts_open{severity=\"warning\"}"), std::string::npos);
+  EXPECT_NE(metrics.find("staracc_alert_deliveries{state=\"delivered\"} " + std::to_string(keys.size())),
+            std::string::npos) << metrics;
+  EXPECT_NE(read_file(dir_ / "serve.log").size(), 0u);
+  EXPECT_EQ(d.terminate(), 0);
+}
+
 }  // namespace
 
 namespace {
@@ -325,6 +473,8 @@ TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
   EXPECT_NE(refused(R"({"listen": "localhost"})").find("listen: 'localhost' is not HOST:PORT"), std::string::npos);
   EXPECT_NE(refused(R"({"dropdir": "/tmp"})").find("dropdir: unknown setting"), std::string::npos);
   EXPECT_NE(refused(R"({"db": 7})").find("db: must be a string"), std::string::npos);
+  EXPECT_NE(refused(R"({"alerts": {"rules": {"nea": {"limit": "high"}}}})").find("alerts.rules.nea.limit: must be a number"),
+            std::string::npos);
   // The commented sample parses.
   std::string out;
   FILE* p = popen((std::string(STARACC_BINARY) + " serve --help 2>&1").c_str(), "r");
