@@ -45,11 +45,21 @@ for o in orbits:
     angle = f"{a:7.2f}" if isinstance(a, (int, float)) else "      -"
     print(f"{o['number']:>5}  {o['start']:24}  {state:7}  {nea('APS'):>23}  {nea('CCD'):>23}  {angle}")
 PY
+curl -s "127.0.0.1:$port/api/v1/alerts?state=active&limit=1000" > "$demo/alerts.json"
+python3 - "$demo/alerts.json" <<'PY'
+import json, sys
+alerts = json.load(open(sys.argv[1]))["alerts"]
+print(f"\n{len(alerts)} alert(s) open against the ICD specifications (docs/alerts.md):")
+for a in sorted(alerts, key=lambda a: (a["subject"], a["rule"])):
+    print(f"  {a['id']:>3}  {a['severity']:8}  {a['subject']:8}  {a['rule']:12}  last {a['last_value']:8.2f}  "
+          f"limit {a['limit']:6.2f}  since orbit {a['first_orbit']}")
+PY
 cat <<TXT
 
 The daemon is running (pid $(cat "$demo/staracc.pid"), database ./staracc.db, log $demo/serve.log):
   curl -s 127.0.0.1:$port/api/v1/orbits            orbits and headline figures
   curl -s 127.0.0.1:$port/api/v1/orbits/1          one orbit's full result
+  curl -s 127.0.0.1:$port/api/v1/alerts            alerts; /api/v1/alerts/ID for one with its history
   curl -s 127.0.0.1:$port/api/v1/links             link counters
   curl -s 127.0.0.1:$port/metrics                  Prometheus metrics
   curl -s 127.0.0.1:$port/api/v1/openapi.json      the API
