@@ -5,3 +5,7 @@ staracc_target_settings(bench_analysis)
 add_executable(bench_link link_bench.cpp)
 target_link_libraries(bench_link PRIVATE staracc::link staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_link)
+
+add_executable(bench_alerts alerts_bench.cpp)
+target_link_libraries(bench_alerts PRIVATE staracc::alerts staracc::jobs staracc::sim benchmark::benchmark)
+staracc_target_settings(bench_alerts)

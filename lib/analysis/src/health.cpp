@@ -15,19 +15,29 @@ UnitHealth unit_health(std::span<const AttitudeSample> attitude, std::span<const
     h.mount_temp_min_c = std::min(h.mount_temp_min_c.value_or(*a.mount_temp_c), *a.mount_temp_c);
     h.mount_temp_max_c = std::max(h.mount_temp_max_c.value_or(*a.mount_temp_c), *a.mount_temp_c);
   }
-  std::vector<double> times;
-  times.reserve(attitude.size() + 2);
-  times.push_back(from);
-  for (const AttitudeSample& s : attitude) {
-    if (std::isfinite(s.time) && s.time >= from && s.time < to) times.push_back(s.time);
-  }
-  times.push_back(to);
-  std::sort(times.begin(), times.end());
-  for (std::size_t i = 1; i < times.size(); ++i) {
-    if (times[i] - times[i - 1] > h.longest_gap_s) {
-      h.longest_gap_s = times[i] - times[i - 1];
-      h.longest_gap_from = times[i - 1];
+  // Telemetry arrives in time order, so the samples are usually read as they are;
+  // anything else is sorted first.
+  auto inside = [&](const AttitudeSample& s) { return std::isfinite(s.time) && s.time >= from && s.time < to; };
+  const bool as_they_are =
+      std::all_of(attitude.begin(), attitude.end(), inside) &&
+      std::is_sorted(attitude.begin(), attitude.end(),
+                     [](const AttitudeSample& a, const AttitudeSample& b) { return a.time < b.time; });
+  std::vector<double> sorted;
+  if (!as_they_are) {
+    for (const AttitudeSample& s : attitude) {
+      if (inside(s)) sorted.push_back(s.time);
     }
+    std::sort(sorted.begin(), sorted.end());
+  }
+  const std::size_t n = as_they_are ? attitude.size() : sorted.size();
+  double previous = from;
+  for (std::size_t i = 0; i <= n; ++i) {
+    const double t = i == n ? to : as_they_are ? attitude[i].time : sorted[i];
+    if (t - previous > h.longest_gap_s) {
+      h.longest_gap_s = t - previous;
+      h.longest_gap_from = previous;
+    }
+    previous = t;
   }
   return h;
 }

@@ -177,6 +177,7 @@ Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, st
     s.bind(3, std::int64_t{key.backfill ? 1 : 0});
   };
   AlertTrack track;
+  bool tracked = false;
   {
     auto s = sql::Statement::prepare(db, "SELECT breach_streak, clear_streak, last_orbit FROM alert_track "
                                          "WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
@@ -185,6 +186,7 @@ Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, st
     auto row = s.value().step();
     if (!row) return Error{row.error()};
     if (row.value()) {
+      tracked = true;
       track.breach_streak = static_cast<int>(s.value().column_int(0));
       track.clear_streak = static_cast<int>(s.value().column_int(1));
       track.last_orbit = orbit_or_null(s.value(), 2);
@@ -192,7 +194,13 @@ Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, st
   }
   const auto open = read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
   const AlertStep step = decide(track, open ? &*open : nullptr);
-  {
+  // A healthy subject evaluated again writes nothing: the link watch asks every few
+  // seconds.
+  const bool same = tracked && step.track.breach_streak == track.breach_streak &&
+                    step.track.clear_streak == track.clear_streak && step.track.last_orbit == track.last_orbit;
+  const bool untouched_new = !tracked && step.track.breach_streak == 0 && step.track.clear_streak == 0 &&
+                             !step.track.last_orbit;
+  if (!same && !untouched_new) {
     auto s = sql::Statement::prepare(
         db, "INSERT INTO alert_track (rule, subject, backfill, breach_streak, clear_streak, last_orbit) "
             "VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (rule, subject, backfill) DO UPDATE SET "
