@@ -8,10 +8,6 @@
 namespace staracc::service {
 namespace {
 
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 // Sleeps `seconds` in short steps, so that a stop is seen at once.
 void pause(double seconds, const std::atomic<bool>& stop) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -48,7 +44,7 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine, const
   while (!stop) {
     pause(period_s, stop);
     if (stop) break;
-    const double now = now_unix();
+    const double now = unix_now();
     std::vector<std::pair<std::string, link::LinkCounters>> totals;
     const auto entries = registry.entries();
     for (const LinkRegistry::Entry& e : entries) totals.emplace_back(e.name, e.counters);
@@ -72,7 +68,7 @@ void deliver_webhooks(const std::string& db, const alerts::AlertConfig& config, 
   }
   while (!stop) {
     bool delivered = false;
-    for (const alerts::DeliveryOutcome& o : alerts::deliver_due(s.value(), config.delivery, now_unix())) {
+    for (const alerts::DeliveryOutcome& o : alerts::deliver_due(s.value(), config.delivery, unix_now())) {
       delivered = delivered || o.ok;
       const store::Delivery& d = o.delivery;
       const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " + std::to_string(d.alert_id) +

@@ -21,10 +21,6 @@ using tcp = net::ip::tcp;
 using udp = net::ip::udp;
 namespace fs = std::filesystem;
 
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 }  // namespace
 
 // --- registry ---------------------------------------------------------------------------
@@ -33,7 +29,7 @@ LinkRegistry::Entry& LinkRegistry::entry(const std::string& name) {
   for (Entry& e : entries_) {
     if (e.name == name) return e;
   }
-  entries_.push_back(Entry{name, "", "idle", {}, "", now_unix(), 0});
+  entries_.push_back(Entry{name, "", "idle", {}, "", unix_now(), 0});
   return entries_.back();
 }
 
@@ -41,7 +37,7 @@ void LinkRegistry::update(const std::string& name, const std::string& kind, cons
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
   e.kind = kind;
-  if (e.state != state) e.state_since = now_unix();
+  if (e.state != state) e.state_since = unix_now();
   e.state = state;
 }
 
@@ -50,7 +46,7 @@ void LinkRegistry::add_counters(const std::string& name, const link::LinkCounter
   Entry& e = entry(name);
   e.counters += delta;
   if (data) {
-    e.last_data = now_unix();
+    e.last_data = unix_now();
     e.last_data_time = format_iso8601(e.last_data);
   }
 }
@@ -221,7 +217,7 @@ struct Links::Impl {
       if (!ec) udp_socket->bind(ep, ec);
       if (ec) return make_error("udp_listen " + e.host + ":" + std::to_string(e.port) + ": " + ec.message());
       const std::string name = "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
-      udp_feed = Feed::open(config, mission, registry, name, name + " since " + format_iso8601(now_unix()), "udp");
+      udp_feed = Feed::open(config, mission, registry, name, name + " since " + format_iso8601(unix_now()), "udp");
       if (!udp_feed) return make_error("udp_listen: cannot open the store " + config.db);
       live[next_id++] = &udp_feed;
       registry.update(name, "udp", "listening");
@@ -256,7 +252,7 @@ struct Links::Impl {
       auto c = std::make_shared<Connection>(*this, std::move(s), tcp_name(), [this] {
         if (!stopping) registry.update(tcp_name(), "tcp-server", "listening");
       });
-      c->start(tcp_name() + " from " + from + " at " + format_iso8601(now_unix()));
+      c->start(tcp_name() + " from " + from + " at " + format_iso8601(unix_now()));
       accept();
     });
   }
@@ -292,7 +288,7 @@ struct Links::Impl {
           if (!stopping) connect(e, 1);
         });
       });
-      c->start(name + " at " + format_iso8601(now_unix()));
+      c->start(name + " at " + format_iso8601(unix_now()));
     });
   }
 

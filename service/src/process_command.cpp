@@ -14,10 +14,6 @@
 namespace staracc::service {
 namespace {
 
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 // A headline figure from a stored result, or "-" when it is null.
 std::string figure(const nlohmann::json& j, std::initializer_list<const char*> path) {
   const nlohmann::json* p = &j;
@@ -76,7 +72,7 @@ int process_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc process: %s\n", r.error().c_str());
     return kExitFailure;
   }
-  auto queued = orbit_jobs.schedule(now_unix());
+  auto queued = orbit_jobs.schedule(unix_now());
   if (!queued) {
     std::fprintf(stderr, "staracc process: %s\n", queued.error().c_str());
     return kExitFailure;

@@ -22,10 +22,6 @@
 namespace staracc::service {
 namespace {
 
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
 // The store connection of the calling thread: SQLite connections are not shared
 // across threads, and WAL lets these read while the links write.
 store::Store& thread_store(const std::string& db) {
@@ -92,7 +88,7 @@ class Daemon : public api::ServiceView {
     jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
     while (!stop) {
       if (schedules) {
-        if (auto q = jobs.schedule(now_unix()); !q) {
+        if (auto q = jobs.schedule(unix_now()); !q) {
           log(Level::kError, "jobs: " + q.error());
         } else if (q.value() > 0) {
           log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");

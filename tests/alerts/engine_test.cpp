@@ -10,16 +10,13 @@
 #include <filesystem>
 #include <set>
 
+#include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
 
 namespace staracc::alerts {
 namespace {
-
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 class Engine : public ::testing::Test {
  protected:
@@ -66,7 +63,7 @@ class Engine : public ::testing::Test {
   // Runs every due job with the engine; returns the transitions in order.
   Transitions run_jobs(const AlertEngine& engine) {
     jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
-    EXPECT_TRUE(j.schedule(now_unix() + 1e6).ok());
+    EXPECT_TRUE(j.schedule(unix_now() + 1e6).ok());
     Transitions all;
     while (auto o = j.run_next()) {
       EXPECT_TRUE(o->ok) << o->reason;
@@ -86,7 +83,7 @@ class Engine : public ::testing::Test {
   link::MissionDictionary mission_;
   std::optional<store::Store> store_;
   AlertConfig config_;
-  double start_ = std::floor(now_unix() / 86400) * 86400 - 86400;  // yesterday 00:00 UTC
+  double start_ = std::floor(unix_now() / 86400) * 86400 - 86400;  // yesterday 00:00 UTC
 };
 
 TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
@@ -185,7 +182,7 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   link::LinkCounters bad;
   bad.cadus = 1000;
   bad.crc_errors = 50;  // 5 %: above 1 %, below the critical 10 %
-  auto r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  auto r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_EQ(r.value().size(), 1u);
   const std::int64_t id = r.value()[0].alert.id;
@@ -196,7 +193,7 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   auto a = store_->alert(id);
   EXPECT_EQ(a->acked_by, "ops-anna");
   // Still out of limits: the same alert is updated, and keeps its acknowledgement.
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].event.kind, "update");
   EXPECT_EQ(r.value()[0].alert.id, id);
@@ -204,12 +201,12 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   EXPECT_EQ(store_->alert(id)->acked_by, "ops-anna");
   // Worse: escalated, and the acknowledgement is taken back.
   bad.crc_errors = 200;
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
   EXPECT_EQ(r.value()[0].event.kind, "escalate");
   EXPECT_EQ(store_->alert(id)->severity, "critical");
   EXPECT_EQ(store_->alert(id)->acked_by, "");
 
-  const double now = now_unix();
+  const double now = unix_now();
   ASSERT_TRUE(store_->shelve_alert(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
   store::AlertFilter f;
   f.now_unix = now;
@@ -222,7 +219,7 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
 
   link::LinkCounters good;
   good.cadus = 1000;
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", good, now_unix());
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", good, unix_now());
   EXPECT_EQ(r.value()[0].event.kind, "clear");
   EXPECT_EQ(store_->alert(id)->state, "cleared");
   EXPECT_FALSE(store_->ack_alert(id, "ops-anna", "").ok());  // nothing left to acknowledge
@@ -239,14 +236,14 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   EXPECT_EQ(pushed, (std::vector<std::string>{"open", "escalate", "clear"}));
 
   // The next time out of limits is a new alert.
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, now_unix());
+  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
   EXPECT_EQ(r.value()[0].event.kind, "open");
   EXPECT_NE(r.value()[0].alert.id, id);
 }
 
 TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
   const AlertEngine engine(config_, mission_);
-  const double now = now_unix();
+  const double now = unix_now();
   auto r = engine.on_job(*store_, now, /*failed=*/true, now);
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].alert.rule, "job_failed");

@@ -55,6 +55,22 @@ int connect_tcp(unsigned short port) {
   return s;
 }
 
+// A TCP listener on a loopback port, as a station's server or a webhook receiver.
+int listen_on(unsigned short port) {
+  const int s = socket(AF_INET, SOCK_STREAM, 0);
+  const int yes = 1;
+  setsockopt(s, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(s, 16) != 0) {
+    close(s);
+    return -1;
+  }
+  return s;
+}
+
 struct HttpReply {
   int status = 0;
   std::string body;
@@ -272,15 +288,8 @@ TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
 TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
   const fs::path jan = simulate("jan.cadu", 1.1, "2027-01-01T00:00:00Z");
   const unsigned short station = free_port(SOCK_STREAM);
-  const int listener = socket(AF_INET, SOCK_STREAM, 0);
-  const int yes = 1;
-  setsockopt(listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(station);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(bind(listener, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  ASSERT_EQ(listen(listener, 4), 0);
+  const int listener = listen_on(station);
+  ASSERT_GE(listener, 0);
   Daemon d(dir_, http_, tcp_, udp_, {"--tcp-connect", "127.0.0.1:" + std::to_string(station)});
   ASSERT_TRUE(d.up());
   // The daemon connects: send the pass and hang up, as a station ending its pass does.
@@ -311,36 +320,23 @@ TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
 // answers 200.
 class HookReceiver {
  public:
-  explicit HookReceiver(unsigned short port) {
-    listener_ = socket(AF_INET, SOCK_STREAM, 0);
-    const int yes = 1;
-    setsockopt(listener_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(port);
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    bound_ = bind(listener_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && listen(listener_, 16) == 0;
-    thread_ = std::thread([this] { serve(); });
+  explicit HookReceiver(unsigned short port) : listener_(listen_on(port)), port_(port) {
+    if (listener_ >= 0) thread_ = std::thread([this] { serve(); });
   }
   ~HookReceiver() {
+    if (listener_ < 0) return;
     stop_ = true;
-    close(connect_tcp(port()));  // wakes the accept
+    close(connect_tcp(port_));  // wakes the accept
     thread_.join();
     close(listener_);
   }
-  bool bound() const { return bound_; }
+  bool bound() const { return listener_ >= 0; }
   std::vector<std::string> keys() const {
     const std::lock_guard lock(mutex_);
     return keys_;
   }
 
  private:
-  unsigned short port() const {
-    sockaddr_in a{};
-    socklen_t n = sizeof a;
-    getsockname(listener_, reinterpret_cast<sockaddr*>(&a), &n);
-    return ntohs(a.sin_port);
-  }
   void serve() {
     while (!stop_) {
       const int c = accept(listener_, nullptr, nullptr);
@@ -376,7 +372,7 @@ class HookReceiver {
     }
   }
   int listener_ = -1;
-  bool bound_ = false;
+  unsigned short port_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
   mutable std::mutex mutex_;

@@ -1,6 +1,5 @@
 #include "alerts_api.hpp"
 
-#include <chrono>
 
 #include "staracc/alerts/alert_json.hpp"
 
@@ -8,10 +7,6 @@ namespace staracc::api {
 namespace {
 
 using nlohmann::json;
-
-double now_unix() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 std::optional<std::int64_t> alert_id(const std::string& s) {
   std::int64_t v = 0;
@@ -38,7 +33,7 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
     if (!f.before_id) throw BadParameter{"cursor", "not a cursor this API gave"};
   }
   f.limit = q.limit(o) + 1;
-  f.now_unix = now_unix();
+  f.now_unix = unix_now();
   const auto rows = s.store().alerts(f);
   json list = json::array();
   for (std::size_t i = 0; i < rows.size() && i + 1 < f.limit; ++i) list.push_back(alerts::alert_json(rows[i], f.now_unix));
@@ -54,7 +49,7 @@ Response get_alert(std::int64_t id, ServiceView& s) {
   for (const auto& e : s.store().alert_events(id)) history.push_back(alerts::event_json(e));
   json deliveries = json::array();
   for (const auto& d : s.store().deliveries(id)) deliveries.push_back(alerts::delivery_json(d));
-  return reply(200, {{"alert", alerts::alert_json(*a, now_unix())}, {"history", history}, {"deliveries", deliveries}});
+  return reply(200, {{"alert", alerts::alert_json(*a, unix_now())}, {"history", history}, {"deliveries", deliveries}});
 }
 
 // {"by": "who", "comment": "...", and for shelve "duration_s": seconds (0 unshelves)}.
@@ -78,7 +73,7 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   const std::string by = body["by"];
   const std::string comment = body.value("comment", "");
   Result<bool> done = false;
-  const double now = now_unix();
+  const double now = unix_now();
   std::string line;
   if (shelve) {
     if (!body.contains("duration_s") || !body["duration_s"].is_number() || body["duration_s"].get<double>() < 0 ||

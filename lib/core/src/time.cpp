@@ -1,6 +1,7 @@
 #include "staracc/core/time.hpp"
 
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -102,6 +103,10 @@ Result<double> parse_time(std::string_view text) {
   const std::int64_t days = days_from_civil(year, month, day);
   const double whole = static_cast<double>(days * 86400 + hour * 3600 + minute * 60 + second);
   return whole + fraction;
+}
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 std::string format_iso8601(double unix_seconds) {

@@ -8,14 +8,6 @@
 #include "staracc/report/json.hpp"
 
 namespace staracc::jobs {
-namespace {
-
-double unix_now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
-
 analysis::MethodOptions method_options(const link::MissionDictionary& mission) {
   analysis::MethodOptions m;
   m.series.nominal_period_s = mission.constants.nominal_sample_period_s;

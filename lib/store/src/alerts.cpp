@@ -97,6 +97,16 @@ std::vector<T> all_rows(const sql::Database& db, const std::string& text, Of of,
   return out;
 }
 
+// "SELECT key, count(*) ... GROUP BY key" as a map.
+std::map<std::string, std::int64_t> counts_of(const sql::Database& db, const std::string& text) {
+  std::map<std::string, std::int64_t> out;
+  for (const auto& [k, n] : all_rows<std::pair<std::string, std::int64_t>>(
+           db, text, [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_int(1)}; })) {
+    out[k] = n;
+  }
+  return out;
+}
+
 void bind_orbit(sql::Statement& s, int i, std::optional<std::uint32_t> orbit) {
   orbit ? s.bind(i, std::int64_t{*orbit}) : s.bind_null(i);
 }
@@ -389,23 +399,11 @@ Result<bool> Store::shelve_alert(std::int64_t id, const std::string& by, double 
 }
 
 std::map<std::string, std::int64_t> Store::open_alert_counts() const {
-  std::map<std::string, std::int64_t> out;
-  for (const auto& [k, n] : all_rows<std::pair<std::string, std::int64_t>>(
-           impl_->db, "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity",
-           [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_int(1)}; })) {
-    out[k] = n;
-  }
-  return out;
+  return counts_of(impl_->db, "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity");
 }
 
 std::map<std::string, std::int64_t> Store::delivery_counts() const {
-  std::map<std::string, std::int64_t> out;
-  for (const auto& [k, n] : all_rows<std::pair<std::string, std::int64_t>>(
-           impl_->db, "SELECT state, count(*) FROM alert_outbox GROUP BY state",
-           [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_int(1)}; })) {
-    out[k] = n;
-  }
-  return out;
+  return counts_of(impl_->db, "SELECT state, count(*) FROM alert_outbox GROUP BY state");
 }
 
 std::vector<Delivery> Store::due_deliveries(double now_unix) const {

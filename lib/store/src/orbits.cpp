@@ -1,6 +1,5 @@
 // Orbits (METHODS §5) and the per-orbit jobs, in the store.
 
-#include <chrono>
 #include <limits>
 #include <set>
 
@@ -105,7 +104,7 @@ OrbitRecord orbit_of(const sql::Statement& s) {
 Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_unix) {
   sql::Database& db = impl_->db;
   if (now_unix == 0) {
-    now_unix = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    now_unix = unix_now();
   }
   // Only the orbits that the batches committed since the last refresh touched: every
   // committed batch logs the span of sample times it stored (commit_log).

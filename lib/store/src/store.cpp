@@ -1,7 +1,6 @@
 #include "staracc/store/store.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -96,7 +95,7 @@ struct IngestWriter::Impl {
       log_commit.bind(1, source_id);
       log_commit.bind(2, batch_min);
       log_commit.bind(3, batch_max);
-      log_commit.bind(4, std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+      log_commit.bind(4, unix_now());
       if (auto r = run_once(log_commit); !r) return fail_with(r.error());
     }
     if (auto r = db.exec("COMMIT"); !r) return fail_with(r.error());

@@ -1,7 +1,6 @@
 #pragma once
 // The store's private state, shared by its source files.
 
-#include <chrono>
 #include <optional>
 #include <string>
 
@@ -19,10 +18,7 @@ struct Store::Impl {
 };
 
 // The wall clock as ISO 8601 UTC, for the store's *_at columns.
-inline std::string now_iso() {
-  const auto now = std::chrono::system_clock::now().time_since_epoch();
-  return format_iso8601(std::chrono::duration<double>(now).count());
-}
+inline std::string now_iso() { return format_iso8601(unix_now()); }
 
 // Runs a statement that returns no rows and makes it ready to run again.
 inline Result<bool> run_once(sql::Statement& s) {

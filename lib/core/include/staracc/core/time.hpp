@@ -16,6 +16,9 @@ namespace staracc {
 // are refused because every time in this service is UTC).
 Result<double> parse_time(std::string_view text);
 
+// The wall clock, in those seconds.
+double unix_now();
+
 // Formats as ISO 8601 UTC with millisecond digits: "2026-01-01T00:00:00.000Z".
 std::string format_iso8601(double unix_seconds);
 
