@@ -244,11 +244,14 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
 TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
   const AlertEngine engine(config_, mission_);
   const double now = unix_now();
-  auto r = engine.on_job(*store_, now, /*failed=*/true, now);
+  auto r = engine.on_job(*store_, 12, now, "cannot read the orbit's samples: disk I/O error", now);
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].alert.rule, "job_failed");
-  EXPECT_EQ(engine.on_job(*store_, now, true, now).value()[0].event.kind, "update");
-  EXPECT_EQ(engine.on_job(*store_, now, false, now).value()[0].event.kind, "clear");
+  EXPECT_EQ(r.value()[0].alert.message,
+            "jobs job_failed 1 failures above the limit 0.5 for 1 evaluation(s) "
+            "(orbit 12: cannot read the orbit's samples: disk I/O error)");
+  EXPECT_EQ(engine.on_job(*store_, 13, now, "no samples", now).value()[0].event.kind, "update");
+  EXPECT_EQ(engine.on_job(*store_, 14, now, "", now).value()[0].event.kind, "clear");
 
   EXPECT_TRUE(engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 100, now).value().empty());
   r = engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 301, now);

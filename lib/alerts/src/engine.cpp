@@ -20,6 +20,7 @@ Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<
       const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
       store::AlertStep step = decide_step(*rule, *t, track, open, o.value, orbit, shelved, o.subject);
       step.notify = step.notify && push;
+      if (!o.note.empty() && step.change != store::AlertStep::Change::kNone) step.message += " (" + o.note + ")";
       return step;
     };
     auto r = store.step_alert({o.rule, o.subject, backfill}, orbit, decide, config_.webhooks, now_unix);
@@ -35,27 +36,28 @@ Result<Transitions> AlertEngine::on_orbit(store::Store& store, std::uint32_t orb
                  now_unix - orbit_end > config_.backfill_age_s, now_unix);
 }
 
-Result<Transitions> AlertEngine::on_job(store::Store& store, double orbit_end, bool failed,
-                                        double now_unix) const {
+Result<Transitions> AlertEngine::on_job(store::Store& store, std::uint32_t orbit, double orbit_end,
+                                        const std::string& failure, double now_unix) const {
   // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
-  // outcomes as they come rather than orbits in order.
-  return observe(store, {{"job_failed", "jobs", "", failed ? 1.0 : 0.0}}, std::nullopt,
-                 now_unix - orbit_end > config_.backfill_age_s, now_unix);
+  // outcomes as they come rather than orbits in order; the orbit goes in the message.
+  const Observation o{"job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
+                      "orbit " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
+  return observe(store, {o}, std::nullopt, now_unix - orbit_end > config_.backfill_age_s, now_unix);
 }
 
 Result<Transitions> AlertEngine::on_link_ingest(store::Store& store, const std::string& link,
                                                 const link::LinkCounters& c, double now_unix) const {
   std::vector<Observation> obs;
-  if (c.cadus > 0) obs.push_back({"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus)});
+  if (c.cadus > 0) obs.push_back({"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus), ""});
   std::uint64_t lost = 0;
   for (const link::VcCounters& vc : c.vc) lost += vc.frames_lost;
-  obs.push_back({"link_lost_frames", link, "", double(lost)});
+  obs.push_back({"link_lost_frames", link, "", double(lost), ""});
   return observe(store, obs, std::nullopt, false, now_unix);
 }
 
 Result<Transitions> AlertEngine::on_link_silence(store::Store& store, const std::string& link, double silent_s,
                                                  double now_unix) const {
-  return observe(store, {{"link_silent", link, "", silent_s}}, std::nullopt, false, now_unix);
+  return observe(store, {{"link_silent", link, "", silent_s, ""}}, std::nullopt, false, now_unix);
 }
 
 std::vector<std::pair<std::string, link::LinkCounters>> LinkIngests::update(

@@ -38,7 +38,7 @@ std::vector<Observation> orbit_observations(const std::string& result_json, cons
   const json r = json::parse(result_json, nullptr, false);
   if (r.is_discarded() || !r.is_object()) return out;
   auto add = [&](const char* rule, const std::string& subject, const std::string& axis, std::optional<double> v) {
-    if (v) out.push_back({rule, subject, axis, *v});
+    if (v) out.push_back({rule, subject, axis, *v, ""});
   };
   if (r.contains("units") && r["units"].is_object()) {
     for (const auto& [unit, u] : r["units"].items()) {

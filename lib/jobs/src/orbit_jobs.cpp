@@ -8,6 +8,7 @@
 #include "staracc/report/json.hpp"
 
 namespace staracc::jobs {
+
 analysis::MethodOptions method_options(const link::MissionDictionary& mission) {
   analysis::MethodOptions m;
   m.series.nominal_period_s = mission.constants.nominal_sample_period_s;
@@ -52,7 +53,7 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
     out.reason = why;
     out.duration_s = elapsed();
     (void)store_.fail_job(job->orbit, why, out.duration_s);
-    if (alerts_) evaluate(alerts_->on_job(store_, orbit_end, true, unix_now()));
+    if (alerts_) evaluate(alerts_->on_job(store_, job->orbit, orbit_end, why, unix_now()));
     return out;
   };
   if (!orbit) return fail("the orbit is no longer in the store");
@@ -80,7 +81,7 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
   out.ok = true;
   if (alerts_) {
     evaluate(alerts_->on_orbit(store_, job->orbit, orbit_end, result_text, unix_now()));
-    evaluate(alerts_->on_job(store_, orbit_end, false, unix_now()));
+    evaluate(alerts_->on_job(store_, job->orbit, orbit_end, "", unix_now()));
   }
   return out;
 }

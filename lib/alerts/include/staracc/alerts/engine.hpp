@@ -28,8 +28,9 @@ class AlertEngine {
   // backfill_age_s before `now_unix` is backfill.
   Result<Transitions> on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,
                                const std::string& result_json, double now_unix) const;
-  // A job's outcome against job_failed (subject "jobs").
-  Result<Transitions> on_job(store::Store& store, double orbit_end, bool failed,
+  // A job's outcome against job_failed (subject "jobs"): `failure` is why it failed,
+  // empty when it succeeded.
+  Result<Transitions> on_job(store::Store& store, std::uint32_t orbit, double orbit_end, const std::string& failure,
                              double now_unix) const;
   // The counters of one ingest of a link against the link rules.
   Result<Transitions> on_link_ingest(store::Store& store, const std::string& link,

@@ -17,6 +17,7 @@ struct Observation {
   std::string rule, subject;
   std::string axis;  // the threshold it is held against ("" for single-limit rules)
   double value = 0;
+  std::string note;  // added to the alert's message (a failed job's orbit and reason)
 };
 
 // The values of every orbit rule in a stored orbit result (docs/methods.md shape);
