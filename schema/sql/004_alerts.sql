@@ -18,7 +18,7 @@ CREATE TABLE alert (
   last_value    REAL NOT NULL,
   peak_value    REAL NOT NULL,            -- the value furthest out of limits
   limit_value   REAL NOT NULL,
-  count         INTEGER NOT NULL,         -- evaluations out of limits while open
+  count         INTEGER NOT NULL,         -- evaluations while open, the opening one included
   message       TEXT NOT NULL,
   acked_by      TEXT,
   acked_at      TEXT,

@@ -77,6 +77,8 @@ TEST_F(Rules, BadSettingsAreRefusedWithTheKeyNamed) {
   EXPECT_EQ(error_of(R"({"rules": {"data_gap": {"clear": 90}}})"), "alerts.rules.data_gap: clear must be at or below the limit");
   EXPECT_EQ(error_of(R"({"rules": {"valid_share": {"limit": 0.9, "clear": 0.8}}})"),
             "alerts.rules.valid_share: clear must be at or above the limit");
+  EXPECT_EQ(error_of(R"({"rules": {"nea": {"persistence": 5000000000}}})"),
+            "alerts.rules.nea.persistence: must be a whole number of evaluations from 1 to 1000");
   EXPECT_EQ(error_of(R"({"rules": {"nea": {"persistence": 0}}})"),
             "alerts.rules.nea.persistence: must be a whole number of evaluations from 1 to 1000");
   EXPECT_EQ(error_of(R"({"webhooks": ["https://example.org/x"]})"),

@@ -189,10 +189,10 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
             if (x != "warning" && x != "critical") return fail(at + ".severity", "must be warning or critical");
             rule->severity = x == "critical" ? Severity::kCritical : Severity::kWarning;
           } else if (field == "persistence" || field == "clear_after") {
-            if (!x.is_number_unsigned() || x.get<int>() < 1 || x.get<int>() > 1000) {
+            if (!x.is_number_unsigned() || x.get<std::uint64_t>() < 1 || x.get<std::uint64_t>() > 1000) {
               return fail(at + "." + field, "must be a whole number of evaluations from 1 to 1000");
             }
-            (field == "persistence" ? rule->persistence : rule->clear_after) = x.get<int>();
+            (field == "persistence" ? rule->persistence : rule->clear_after) = static_cast<int>(x.get<std::uint64_t>());
           } else if (field == "enabled") {
             if (!x.is_boolean()) return fail(at + ".enabled", "must be true or false");
             rule->enabled = x.get<bool>();

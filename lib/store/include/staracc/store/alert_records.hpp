@@ -32,7 +32,7 @@ struct AlertRecord {
   std::string opened_at, updated_at, cleared_at;
   std::optional<std::uint32_t> first_orbit, last_orbit;
   double last_value = 0, peak_value = 0, limit_value = 0;
-  std::int64_t count = 0;
+  std::int64_t count = 0;  // evaluations while open, the opening one included
   std::string message;
   std::string acked_by, acked_at, ack_comment;
   std::optional<double> shelved_until;  // unix seconds
