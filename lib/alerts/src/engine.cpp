@@ -9,25 +9,25 @@ AlertEngine::AlertEngine(AlertConfig config, const link::MissionDictionary& miss
 
 Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<Observation>& observations,
                                          std::optional<std::uint32_t> orbit, bool backfill, double now_unix) const {
-  Transitions out;
   const bool push = !backfill || config_.push_backfill;
+  std::vector<store::AlertRequest> requests;
   for (const Observation& o : observations) {
     const Rule* rule = config_.rule(o.rule);
     if (!rule || !rule->enabled) continue;
     const Threshold* t = rule->threshold(o.axis);
     if (!t) continue;
-    auto decide = [&](const store::AlertTrack& track, const store::AlertRecord* open) {
+    auto decide = [rule, t, o, orbit, push, now_unix](const store::AlertTrack& track, const store::AlertRecord* open) {
       const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
       store::AlertStep step = decide_step(*rule, *t, track, open, o.value, orbit, shelved, o.subject);
       step.notify = step.notify && push;
       if (!o.note.empty() && step.change != store::AlertStep::Change::kNone) step.message += " (" + o.note + ")";
       return step;
     };
-    auto r = store.step_alert({o.rule, o.subject, backfill}, orbit, decide, config_.webhooks, now_unix);
-    if (!r) return Error{r.error()};
-    if (r.value()) out.push_back(std::move(*r.value()));
+    requests.push_back({{o.rule, o.subject, backfill}, decide});
   }
-  return out;
+  // One transaction for the evaluation: an orbit's alerts are stored whole, at one
+  // commit instead of one per rule and subject.
+  return store.step_alerts(requests, orbit, config_.webhooks, now_unix);
 }
 
 Result<Transitions> AlertEngine::on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,

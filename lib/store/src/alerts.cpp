@@ -172,15 +172,19 @@ std::optional<AlertRecord> read_alert(const sql::Database& db, const std::string
   return rows.front();
 }
 
-}  // namespace
+std::optional<AlertEvent> read_event(const sql::Database& db, std::int64_t event_id) {
+  auto rows = all_rows<AlertEvent>(db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1",
+                                   event_of, [&](sql::Statement& s) { s.bind(1, event_id); });
+  if (rows.empty()) return std::nullopt;
+  return rows.front();
+}
 
-Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, std::optional<std::uint32_t> orbit,
-                                                         const AlertDecision& decide,
-                                                         const std::vector<std::string>& webhook_urls,
-                                                         double now_unix) {
-  sql::Database& db = impl_->db;
-  Transaction tx(db);
-  if (auto r = tx.begin(); !r) return Error{r.error()};
+// One step inside the caller's transaction: the track, the alert, its event, its
+// outbox rows.
+Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const AlertRequest& request,
+                                                  std::optional<std::uint32_t> orbit,
+                                                  const std::vector<std::string>& webhook_urls, double now_unix) {
+  const AlertKey& key = request.key;
   auto bind_key = [&](sql::Statement& s) {
     s.bind(1, key.rule);
     s.bind(2, key.subject);
@@ -203,7 +207,7 @@ Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, st
     }
   }
   const auto open = read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
-  const AlertStep step = decide(track, open ? &*open : nullptr);
+  const AlertStep step = request.decide(track, open ? &*open : nullptr);
   // A healthy subject evaluated again writes nothing: the link watch asks every few
   // seconds.
   const bool same = tracked && step.track.breach_streak == track.breach_streak &&
@@ -224,10 +228,7 @@ Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, st
     if (auto r = run_once(s.value()); !r) return Error{r.error()};
   }
   using Change = AlertStep::Change;
-  if (step.change == Change::kNone) {
-    if (auto r = tx.commit(); !r) return Error{r.error()};
-    return std::optional<AlertTransition>{};
-  }
+  if (step.change == Change::kNone) return std::optional<AlertTransition>{};
   if (step.change != Change::kOpen && !open) return make_error("alert step '" + std::string(change_name(step.change)) +
                                                                  "' of " + key.rule + " " + key.subject + " with no open alert");
   const std::string at = now_iso();
@@ -288,12 +289,30 @@ Result<std::optional<AlertTransition>> Store::step_alert(const AlertKey& key, st
   }
   AlertTransition out;
   auto written = read_alert(db, "id = ?1", [&](sql::Statement& s) { s.bind(1, alert_id); });
-  auto event = alert_event(event_id.value());
+  auto event = read_event(db, event_id.value());
   if (!written || !event) return make_error("alert " + std::to_string(alert_id) + " vanished while being written");
-  if (auto r = tx.commit(); !r) return Error{r.error()};
   out.alert = std::move(*written);
   out.event = std::move(*event);
   return std::optional<AlertTransition>{std::move(out)};
+}
+
+}  // namespace
+
+Result<std::vector<AlertTransition>> Store::step_alerts(const std::vector<AlertRequest>& requests,
+                                                        std::optional<std::uint32_t> orbit,
+                                                        const std::vector<std::string>& webhook_urls,
+                                                        double now_unix) {
+  sql::Database& db = impl_->db;
+  Transaction tx(db);
+  if (auto r = tx.begin(); !r) return Error{r.error()};
+  std::vector<AlertTransition> out;
+  for (const AlertRequest& request : requests) {
+    auto r = apply_step(db, request, orbit, webhook_urls, now_unix);
+    if (!r) return Error{r.error()};
+    if (r.value()) out.push_back(std::move(*r.value()));
+  }
+  if (auto r = tx.commit(); !r) return Error{r.error()};
+  return out;
 }
 
 std::vector<AlertRecord> Store::alerts(const AlertFilter& f) const {
@@ -329,12 +348,7 @@ std::vector<AlertEvent> Store::alert_events(std::int64_t alert_id) const {
                               event_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
-std::optional<AlertEvent> Store::alert_event(std::int64_t event_id) const {
-  auto rows = all_rows<AlertEvent>(impl_->db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1",
-                                   event_of, [&](sql::Statement& s) { s.bind(1, event_id); });
-  if (rows.empty()) return std::nullopt;
-  return rows.front();
-}
+std::optional<AlertEvent> Store::alert_event(std::int64_t event_id) const { return read_event(impl_->db, event_id); }
 
 std::vector<Delivery> Store::deliveries(std::int64_t alert_id) const {
   return all_rows<Delivery>(impl_->db,

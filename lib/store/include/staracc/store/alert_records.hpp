@@ -71,6 +71,12 @@ struct AlertStep {
 // Decides the step from the track and the open alert (null when none is open).
 using AlertDecision = std::function<AlertStep(const AlertTrack& track, const AlertRecord* open)>;
 
+// One (rule, subject) to evaluate and how to decide its step.
+struct AlertRequest {
+  AlertKey key;
+  AlertDecision decide;
+};
+
 struct AlertFilter {
   std::string state;     // open, acknowledged, shelved, cleared; empty for all
   std::string severity;  // warning, critical; empty for both

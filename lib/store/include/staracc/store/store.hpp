@@ -154,13 +154,13 @@ class Store {
 
   // --- alerts (lib/store/src/alerts.cpp; the rules are in lib/alerts) ---
 
-  // Reads the track and the open alert of `key`, asks `decide` what to do, and writes
-  // the track, the alert, its event and (when the step notifies) one outbox row per
-  // URL, all in one transaction. Returns the transition, or nothing for kNone.
-  Result<std::optional<AlertTransition>> step_alert(const AlertKey& key, std::optional<std::uint32_t> orbit,
-                                                    const AlertDecision& decide,
-                                                    const std::vector<std::string>& webhook_urls,
-                                                    double now_unix);
+  // For each request, reads the track and the open alert of its key, asks its
+  // decision what to do, and writes the track, the alert, its event and (when the step
+  // notifies) one outbox row per URL; all requests in one transaction, so an
+  // evaluation is stored whole or not at all. Returns the transitions (none for kNone).
+  Result<std::vector<AlertTransition>> step_alerts(const std::vector<AlertRequest>& requests,
+                                                   std::optional<std::uint32_t> orbit,
+                                                   const std::vector<std::string>& webhook_urls, double now_unix);
   std::vector<AlertRecord> alerts(const AlertFilter& filter) const;
   std::optional<AlertRecord> alert(std::int64_t id) const;
   std::vector<AlertEvent> alert_events(std::int64_t alert_id) const;
