@@ -59,8 +59,8 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine, const
   }
 }
 
-void deliver_webhooks(const std::string& db, const alerts::AlertConfig& config, const std::atomic<bool>& stop,
-                      double period_s) {
+void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options, const std::string& url,
+                      const std::atomic<bool>& stop, double period_s) {
   auto s = store::Store::open(db);
   if (!s) {
     log(Level::kError, "webhooks: " + s.error());
@@ -68,7 +68,7 @@ void deliver_webhooks(const std::string& db, const alerts::AlertConfig& config, 
   }
   while (!stop) {
     bool delivered = false;
-    for (const alerts::DeliveryOutcome& o : alerts::deliver_due(s.value(), config.delivery, unix_now())) {
+    for (const alerts::DeliveryOutcome& o : alerts::deliver_due(s.value(), options, unix_now(), url)) {
       delivered = delivered || o.ok;
       const store::Delivery& d = o.delivery;
       const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " + std::to_string(d.alert_id) +

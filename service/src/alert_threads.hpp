@@ -1,8 +1,9 @@
 #pragma once
-// The daemon's two alert loops (docs/alerts.md): one watches the links — their
-// ingests against the CRC and lost-frame rules, their silence while connected — and
-// one delivers the webhook outbox. Each runs on its own thread with its own store
-// connection until `stop`.
+// The daemon's alert loops (docs/alerts.md): one watches the links — their ingests
+// against the CRC and lost-frame rules, their silence while connected — and one per
+// webhook URL delivers the outbox, so a slow receiver holds up only its own
+// notifications. Each runs on its own thread with its own store connection until
+// `stop`.
 
 #include <atomic>
 #include <string>
@@ -20,7 +21,7 @@ void log_transition(const store::AlertTransition& t);
 void watch_links(const std::string& db, const alerts::AlertEngine& engine, const LinkRegistry& registry,
                  const std::atomic<bool>& stop, double period_s = 10);
 
-void deliver_webhooks(const std::string& db, const alerts::AlertConfig& config, const std::atomic<bool>& stop,
-                      double period_s = 0.5);
+void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options, const std::string& url,
+                      const std::atomic<bool>& stop, double period_s = 0.5);
 
 }  // namespace staracc::service

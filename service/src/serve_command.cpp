@@ -257,7 +257,11 @@ int serve_command(std::span<char* const> args) {
   }
   workers.emplace_back([&daemon] { watch_links(daemon.config().db, daemon.alerts(), daemon.registry(), g_stop,
                                              daemon.alerts().config().link_check_s); });
-  workers.emplace_back([&daemon] { deliver_webhooks(daemon.config().db, daemon.alerts().config(), g_stop); });
+  for (const std::string& url : daemon.alerts().config().webhooks) {
+    workers.emplace_back([&daemon, &url] {
+      deliver_webhooks(daemon.config().db, daemon.alerts().config().delivery, url, g_stop);
+    });
+  }
   if (!daemon.alerts().config().webhooks.empty()) {
     log(Level::kInfo, "alerts: " + std::to_string(daemon.alerts().config().webhooks.size()) + " webhook(s)");
   }

@@ -210,6 +210,30 @@ TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
   EXPECT_NE(d[0].last_error, "");
 }
 
+TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
+  const link::MissionDictionary mission = link::load_mission(link::default_mission_path()).value();
+  AlertConfig config = default_alert_config(mission);
+  const unsigned short up_port = free_port();
+  const std::string down = "http://127.0.0.1:" + std::to_string(free_port()) + "/down";
+  const std::string up = "http://127.0.0.1:" + std::to_string(up_port) + "/up";
+  config.webhooks = {down, up};
+  config.delivery = {0.2, 60, 300, 7 * 86400.0};
+  const AlertEngine engine(config, mission);
+  link::LinkCounters bad;
+  bad.cadus = 100;
+  bad.crc_errors = 50;
+  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(*store_, l, bad, 2e9).ok());
+  Receiver receiver(up_port, 0ms);
+  // The daemon runs one delivery loop per URL: the one that is up delivers all three
+  // while the other's first notification waits for its retry.
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, up).size(), 1u);
+  EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, down).size(), 1u);
+  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9, down).empty());  // not due before its backoff
+  EXPECT_EQ(receiver.received().size(), 3u);
+  EXPECT_EQ(store_->delivery_counts()["delivered"], 3);
+  EXPECT_EQ(store_->delivery_counts()["pending"], 3);
+}
+
 TEST(PostJson, RefusesWhatIsNotAPlainHttpUrl) {
   EXPECT_NE(post_json("https://example.org/", "{}", "k", 1).error, "");
   EXPECT_NE(post_json("http:///x", "{}", "k", 1).error, "");

@@ -106,10 +106,11 @@ double retry_delay_s(const DeliveryOptions& options, int failed_attempts) {
   return std::min(d, options.retry_max_s);
 }
 
-std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix) {
+std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
+                                         const std::string& url) {
   std::vector<DeliveryOutcome> out;
   (void)store.expire_deliveries(now_unix - options.give_up_after_s);
-  for (const store::Delivery& d : store.due_deliveries(now_unix)) {
+  for (const store::Delivery& d : store.due_deliveries(now_unix, url)) {
     DeliveryOutcome o;
     o.delivery = d;
     const auto alert = store.alert(d.alert_id);

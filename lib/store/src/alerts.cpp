@@ -420,14 +420,18 @@ std::map<std::string, std::int64_t> Store::delivery_counts() const {
   return counts_of(impl_->db, "SELECT state, count(*) FROM alert_outbox GROUP BY state");
 }
 
-std::vector<Delivery> Store::due_deliveries(double now_unix) const {
+std::vector<Delivery> Store::due_deliveries(double now_unix, const std::string& url) const {
   // The oldest pending row of each URL, if it is due.
   return all_rows<Delivery>(impl_->db,
                             std::string("SELECT ") + kDeliveryColumns +
                                 " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
-                                "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' GROUP BY url) "
+                                "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' "
+                                "AND (?2 = '' OR url = ?2) GROUP BY url) "
                                 "AND d.next_attempt_at <= ?1 ORDER BY d.id",
-                            delivery_of, [&](sql::Statement& s) { s.bind(1, now_unix); });
+                            delivery_of, [&](sql::Statement& s) {
+                              s.bind(1, now_unix);
+                              s.bind(2, url);
+                            });
 }
 
 Result<bool> Store::delivery_succeeded(std::int64_t id) {

@@ -33,7 +33,9 @@ struct DeliveryOutcome {
 // When the n-th failed attempt (from 1) is retried: base × 2^(n-1), at most max.
 double retry_delay_s(const DeliveryOptions& options, int failed_attempts);
 
-// Expires what waited too long, then sends each due notification once.
-std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix);
+// Expires what waited too long, then sends each due notification (of `url` only, when
+// given) once.
+std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
+                                         const std::string& url = "");
 
 }  // namespace staracc::alerts

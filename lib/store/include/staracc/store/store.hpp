@@ -176,9 +176,9 @@ class Store {
   std::map<std::string, std::int64_t> open_alert_counts() const;
   std::map<std::string, std::int64_t> delivery_counts() const;
 
-  // The next delivery of each URL that is due: one at a time per URL, oldest first, so
-  // a receiver sees the events of an alert in order.
-  std::vector<Delivery> due_deliveries(double now_unix) const;
+  // The next delivery of each URL (or of `url` only) that is due: one at a time per
+  // URL, oldest first, so a receiver sees the events of an alert in order.
+  std::vector<Delivery> due_deliveries(double now_unix, const std::string& url = "") const;
   Result<bool> delivery_succeeded(std::int64_t id);
   Result<bool> delivery_failed(std::int64_t id, const std::string& error, double next_attempt_unix);
   // Pending deliveries created before `created_before_unix` are given up as expired.
