@@ -236,6 +236,9 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   // Orbits 1 and 2 of January, one of February, one of March are complete.
   const json done = wait_for_done_jobs(4);
   ASSERT_GE(done.size(), 4u) << http(http_, "GET", "/api/v1/jobs").body;
+  // March's orbit can be done before its file is: the ingest commits as it goes, and
+  // the file moves to done/ once the whole of it is stored.
+  for (int i = 0; i < 100 && !fs::exists(dir_ / "drop" / "done" / "mar.cadu"); ++i) std::this_thread::sleep_for(100ms);
   EXPECT_TRUE(fs::exists(dir_ / "drop" / "done" / "mar.cadu"));
 
   // A served result equals staracc analyze of the same interval.
