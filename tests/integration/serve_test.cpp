@@ -370,7 +370,7 @@ class HookReceiver {
         keys_.push_back(req.substr(k + 17, end - k - 17));
       }
       const std::string res = "HTTP/1.1 200 OK\r\nContent-Length: 0\r\nConnection: close\r\n\r\n";
-      (void)!write(c, res.data(), res.size());
+      (void)!send(c, res.data(), res.size(), MSG_NOSIGNAL);  // the daemon may have given up
       close(c);
     }
   }
