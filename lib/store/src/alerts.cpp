@@ -11,8 +11,6 @@ constexpr const char* kAlertColumns =
     "last_orbit, last_value, peak_value, limit_value, count, message, acked_by, acked_at, ack_comment, "
     "shelved_until, shelved_by, shelve_comment";
 
-std::string text_or_empty(const sql::Statement& s, int i) { return s.column_is_null(i) ? "" : s.column_text(i); }
-
 std::optional<std::uint32_t> orbit_or_null(const sql::Statement& s, int i) {
   if (s.column_is_null(i)) return std::nullopt;
   return static_cast<std::uint32_t>(s.column_int(i));
@@ -28,7 +26,7 @@ AlertRecord alert_of(const sql::Statement& s) {
   a.state = s.column_text(5);
   a.opened_at = s.column_text(6);
   a.updated_at = s.column_text(7);
-  a.cleared_at = text_or_empty(s, 8);
+  a.cleared_at = s.column_text(8);
   a.first_orbit = orbit_or_null(s, 9);
   a.last_orbit = orbit_or_null(s, 10);
   a.last_value = s.column_double(11);
@@ -36,12 +34,12 @@ AlertRecord alert_of(const sql::Statement& s) {
   a.limit_value = s.column_double(13);
   a.count = s.column_int(14);
   a.message = s.column_text(15);
-  a.acked_by = text_or_empty(s, 16);
-  a.acked_at = text_or_empty(s, 17);
-  a.ack_comment = text_or_empty(s, 18);
+  a.acked_by = s.column_text(16);
+  a.acked_at = s.column_text(17);
+  a.ack_comment = s.column_text(18);
   if (!s.column_is_null(19)) a.shelved_until = s.column_double(19);
-  a.shelved_by = text_or_empty(s, 20);
-  a.shelve_comment = text_or_empty(s, 21);
+  a.shelved_by = s.column_text(20);
+  a.shelve_comment = s.column_text(21);
   return a;
 }
 
@@ -56,8 +54,8 @@ AlertEvent event_of(const sql::Statement& s) {
   e.severity = s.column_text(4);
   e.orbit = orbit_or_null(s, 5);
   if (!s.column_is_null(6)) e.value = s.column_double(6);
-  e.actor = text_or_empty(s, 7);
-  e.comment = text_or_empty(s, 8);
+  e.actor = s.column_text(7);
+  e.comment = s.column_text(8);
   return e;
 }
 
@@ -76,8 +74,8 @@ Delivery delivery_of(const sql::Statement& s) {
   d.attempts = static_cast<int>(s.column_int(6));
   d.created_at = s.column_double(7);
   d.next_attempt_at = s.column_double(8);
-  d.last_error = text_or_empty(s, 9);
-  d.delivered_at = text_or_empty(s, 10);
+  d.last_error = s.column_text(9);
+  d.delivered_at = s.column_text(10);
   d.event_kind = s.column_text(11);
   return d;
 }
@@ -121,29 +119,6 @@ const char* change_name(AlertStep::Change c) {
   }
   return "none";
 }
-
-// Rolls back an open transaction unless it was committed.
-class Transaction {
- public:
-  explicit Transaction(sql::Database& db) : db_(db) {}
-  Result<bool> begin() {
-    auto r = db_.exec("BEGIN IMMEDIATE");
-    open_ = static_cast<bool>(r);
-    return r;
-  }
-  Result<bool> commit() {
-    auto r = db_.exec("COMMIT");
-    if (r) open_ = false;
-    return r;
-  }
-  ~Transaction() {
-    if (open_) (void)db_.exec("ROLLBACK");
-  }
-
- private:
-  sql::Database& db_;
-  bool open_ = false;
-};
 
 Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, const std::string& at, const char* kind,
                                   const std::string& severity, std::optional<std::uint32_t> orbit,
@@ -303,8 +278,8 @@ Result<std::vector<AlertTransition>> Store::step_alerts(const std::vector<AlertR
                                                         const std::vector<std::string>& webhook_urls,
                                                         double now_unix) {
   sql::Database& db = impl_->db;
-  Transaction tx(db);
-  if (auto r = tx.begin(); !r) return Error{r.error()};
+  sql::Transaction tx(db);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   std::vector<AlertTransition> out;
   for (const AlertRequest& request : requests) {
     auto r = apply_step(db, request, orbit, webhook_urls, now_unix);
@@ -360,8 +335,8 @@ std::vector<Delivery> Store::deliveries(std::int64_t alert_id) const {
 
 Result<bool> Store::ack_alert(std::int64_t id, const std::string& by, const std::string& comment) {
   sql::Database& db = impl_->db;
-  Transaction tx(db);
-  if (auto r = tx.begin(); !r) return Error{r.error()};
+  sql::Transaction tx(db);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   const auto a = alert(id);
   if (!a) return false;
   if (a->state != "open") return make_error("alert " + std::to_string(id) + " has cleared; there is nothing to acknowledge");
@@ -384,8 +359,8 @@ Result<bool> Store::ack_alert(std::int64_t id, const std::string& by, const std:
 Result<bool> Store::shelve_alert(std::int64_t id, const std::string& by, double until_unix,
                                  const std::string& comment, double now_unix) {
   sql::Database& db = impl_->db;
-  Transaction tx(db);
-  if (auto r = tx.begin(); !r) return Error{r.error()};
+  sql::Transaction tx(db);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   const auto a = alert(id);
   if (!a) return false;
   if (a->state != "open") return make_error("alert " + std::to_string(id) + " has cleared; there is nothing to shelve");

@@ -173,12 +173,9 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
     return out;
   };
 
-  if (auto r = db.exec("BEGIN"); !r) return Error{r.error()};
+  sql::Transaction tx(db);
+  if (auto r = tx.begin(); !r) return Error{r.error()};
   std::size_t changed = 0;
-  auto fail = [&](const std::string& e) {
-    (void)db.exec("ROLLBACK");
-    return make_error(e);
-  };
   for (std::int64_t n : numbers) {
     const auto start = first(n);
     if (!start) continue;  // no dual sample of this number
@@ -193,7 +190,7 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
     }
     nx.reset();
     auto mark = samples_in(db, start->first, end.value_or(std::numeric_limits<double>::infinity()));
-    if (!mark) return fail(mark.error());
+    if (!mark) return make_error(mark.error());
     auto& u = upsert.value();
     u.bind(1, n);
     u.bind(2, start->first);
@@ -203,12 +200,12 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
     u.bind(6, std::int64_t{end ? 1 : 0});
     u.bind(7, mark.value());
     u.bind(8, now_unix);
-    if (auto x = run_once(u); !x) return fail(x.error());
+    if (auto x = run_once(u); !x) return make_error(x.error());
     changed += static_cast<std::size_t>(db.changes());
   }
   mark_seen.value().bind(1, newest);
-  if (auto x = run_once(mark_seen.value()); !x) return fail(x.error());
-  if (auto x = db.exec("COMMIT"); !x) return Error{x.error()};
+  if (auto x = run_once(mark_seen.value()); !x) return make_error(x.error());
+  if (auto x = tx.commit(); !x) return Error{x.error()};
   return changed;
 }
 

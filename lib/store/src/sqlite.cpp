@@ -90,4 +90,20 @@ std::string Statement::column_text(int i) const {
 }
 bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
 
+Result<bool> Transaction::begin(Mode mode) {
+  auto r = db_.exec(mode == kImmediate ? "BEGIN IMMEDIATE" : "BEGIN");
+  open_ = static_cast<bool>(r);
+  return r;
+}
+
+Result<bool> Transaction::commit() {
+  auto r = db_.exec("COMMIT");
+  if (r) open_ = false;
+  return r;
+}
+
+Transaction::~Transaction() {
+  if (open_) (void)db_.exec("ROLLBACK");
+}
+
 }  // namespace staracc::store::sql

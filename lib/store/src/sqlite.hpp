@@ -69,4 +69,23 @@ class Statement {
   sqlite3* db_ = nullptr;
 };
 
+// A scoped transaction: rolled back when it goes out of scope uncommitted, so every
+// early return leaves the database as it was.
+class Transaction {
+ public:
+  // kImmediate takes the write lock at once, for a read-decide-write that another
+  // connection must not interleave.
+  enum Mode { kDeferred, kImmediate };
+  explicit Transaction(Database& db) : db_(db) {}
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  ~Transaction();
+  Result<bool> begin(Mode mode = kDeferred);
+  Result<bool> commit();
+
+ private:
+  Database& db_;
+  bool open_ = false;
+};
+
 }  // namespace staracc::store::sql
