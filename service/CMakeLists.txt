@@ -4,7 +4,7 @@ find_package(Boost 1.74 REQUIRED)  # Asio for the links
 find_package(Threads REQUIRED)
 add_executable(staracc
   src/main.cpp src/options.cpp src/analyze_command.cpp src/simulate_command.cpp
-  src/ingest_command.cpp src/process_command.cpp src/serve_command.cpp src/config.cpp src/links.cpp
+  src/ingest_command.cpp src/process_command.cpp src/serve_command.cpp src/config.cpp src/links.cpp src/raw_archive.cpp src/store_writer.cpp
   src/alert_threads.cpp)
 target_include_directories(staracc PRIVATE src)
 target_link_libraries(staracc PRIVATE staracc::report staracc::csv staracc::sim staracc::store staracc::jobs staracc::alerts staracc::api Boost::headers Threads::Threads)

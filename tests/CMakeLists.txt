@@ -1,4 +1,4 @@
-staracc_test(core SOURCES core/time_test.cpp DEPS staracc::core)
+staracc_test(core SOURCES core/time_test.cpp core/text_test.cpp DEPS staracc::core)
 staracc_test(attitude SOURCES attitude/quaternion_test.cpp attitude/rotation_test.cpp
              DEPS staracc::attitude)
 staracc_test(analysis

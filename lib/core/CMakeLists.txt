@@ -1,1 +1,1 @@
-staracc_module(core SOURCES src/time.cpp)
+staracc_module(core SOURCES src/time.cpp src/text.cpp)

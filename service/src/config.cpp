@@ -40,11 +40,12 @@ Result<ServeConfig> load_config(const std::string& path) {
       if (!e) return make_error(path + ": " + e.error());
       return e;
     };
-    if (key == "db" || key == "mission" || key == "drop_dir" || key == "token" || key == "log_level") {
+    if (key == "db" || key == "mission" || key == "drop_dir" || key == "raw_dir" || key == "token" ||
+        key == "log_level") {
       auto s = text_of();
       if (!s) return Error{s.error()};
       (key == "db" ? c.db : key == "mission" ? c.mission : key == "drop_dir" ? c.drop_dir
-                                                 : key == "token" ? c.token : c.log_level) = s.value();
+                      : key == "raw_dir" ? c.raw_dir : key == "token" ? c.token : c.log_level) = s.value();
     } else if (key == "listen" || key == "tcp_listen" || key == "udp_listen") {
       auto e = endpoint_of(v);
       if (!e) return Error{e.error()};

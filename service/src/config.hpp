@@ -23,6 +23,9 @@ struct ServeConfig {
   std::vector<Endpoint> tcp_connect;    // stations whose servers we connect to
   std::optional<Endpoint> udp_listen;
   std::string drop_dir;
+  // Every byte of every live link is archived here before it is decoded; empty for
+  // the default, "<db>.raw" beside the database (docs/store.md, "Raw archives").
+  std::string raw_dir;
   double settle_s = 300;
   std::size_t http_threads = 2;
   std::size_t workers = 1;  // job threads (each ~5 ms per orbit)

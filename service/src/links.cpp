@@ -1,14 +1,18 @@
 #include "links.hpp"
 
 #include <boost/asio.hpp>
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <thread>
 
-#include "log.hpp"
 #include <nlohmann/json.hpp>
+
+#include "log.hpp"
+#include "raw_archive.hpp"
 
 #include "staracc/link/counters_json.hpp"
 #include "staracc/store/store.hpp"
@@ -29,7 +33,7 @@ LinkRegistry::Entry& LinkRegistry::entry(const std::string& name) {
   for (Entry& e : entries_) {
     if (e.name == name) return e;
   }
-  entries_.push_back(Entry{name, "", "idle", {}, "", unix_now(), 0});
+  entries_.push_back(Entry{name, "", "idle", {}, "", unix_now(), 0, 0, ""});
   return entries_.back();
 }
 
@@ -51,6 +55,13 @@ void LinkRegistry::add_counters(const std::string& name, const link::LinkCounter
   }
 }
 
+void LinkRegistry::accept_error(const std::string& name, const std::string& what) {
+  const std::lock_guard lock(mutex_);
+  Entry& e = entry(name);
+  ++e.accept_errors;
+  e.last_error = format_iso8601(unix_now()) + " cannot accept: " + what;
+}
+
 std::vector<LinkRegistry::Entry> LinkRegistry::entries() const {
   const std::lock_guard lock(mutex_);
   return entries_;
@@ -60,7 +71,8 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
   const std::lock_guard lock(mutex_);
   std::vector<api::LinkStatus> out;
   for (const Entry& e : entries_) {
-    out.push_back({e.name, e.kind, e.state, link::counters_json(e.counters).dump(), e.last_data_time});
+    out.push_back({e.name, e.kind, e.state, link::counters_json(e.counters).dump(), e.last_data_time,
+                   e.accept_errors, e.last_error});
   }
   return out;
 }
@@ -82,114 +94,227 @@ std::string LinkRegistry::metrics_text() const {
     }
     t += "staracc_link_up{link=\"" + e.name + "\",state=\"" + e.state + "\"} 1\n";
   }
+  t += "# HELP staracc_link_accept_errors_total Stations a link could not accept (out of descriptors).\n"
+       "# TYPE staracc_link_accept_errors_total counter\n";
+  for (const Entry& e : entries_) {
+    if (e.kind == "tcp-server") {
+      t += "staracc_link_accept_errors_total{link=\"" + e.name + "\"} " + std::to_string(e.accept_errors) + "\n";
+    }
+  }
   return t;
 }
 
 // --- feeds ------------------------------------------------------------------------------
 
-// One stream of bytes into the store: its own store connection, writer and decoder.
+namespace {
+
+constexpr std::size_t kBatchSamples = 5000;        // one short transaction
+constexpr std::size_t kMaxBacklog = 400000;        // queued samples before TCP reads pause
+constexpr std::size_t kMaxRotationTail = 16 << 20; // bytes carried into a new day's file
+
+}  // namespace
+
+// One stream of bytes into the store: its raw archive (live links), its decoder and
+// the batch it gathers for the store writer. Lives on the thread that pushes to it.
 class Feed {
  public:
-  static std::unique_ptr<Feed> open(const ServeConfig& c, const link::MissionDictionary& m, LinkRegistry& r,
-                                    std::string link_name, std::string source, const char* kind) {
-    auto store = store::Store::open(c.db);
-    if (!store) {
-      log(Level::kError, link_name + ": " + store.error());
-      return nullptr;
+  struct Options {
+    std::string link, source, kind;
+    std::optional<std::filesystem::path> raw_dir;  // live links: archive every byte first
+    std::optional<store::RawCheckpoint> resume;    // recovery: the file and offset decoded
+    std::optional<std::int64_t> size_bytes;
+  };
+
+  static Result<std::unique_ptr<Feed>> open(StoreWriter& w, const link::MissionDictionary& m, LinkRegistry& r,
+                                            Options o) {
+    auto f = std::unique_ptr<Feed>(new Feed(w, m, r, std::move(o)));
+    if (f->options_.raw_dir) {
+      auto raw = RawArchive::open(*f->options_.raw_dir, f->options_.link);
+      if (!raw) return Error{raw.error()};
+      f->raw_.emplace(std::move(raw).value());
     }
-    auto f = std::unique_ptr<Feed>(new Feed(std::move(store).value(), r, std::move(link_name)));
-    auto w = f->store_.begin_ingest(m, source, kind, std::nullopt, 5000);
-    if (!w) {
-      log(Level::kError, f->link_ + ": " + w.error());
-      return nullptr;
-    }
-    f->writer_ = std::move(w).value();
-    f->decoder_ = std::make_unique<link::Decoder>(m, *f->writer_);
+    f->id_ = w.begin(f->options_.source, f->options_.kind, f->options_.size_bytes);
     return f;
   }
 
-  void push(std::span<const std::uint8_t> bytes) { decoder_->push(bytes); }
+  // Archives, then decodes; a full batch goes to the writer at once.
+  void push(std::span<const std::uint8_t> bytes) {
+    if (raw_) {
+      if (auto r = raw_->append(bytes); !r && !raw_failed_) {
+        raw_failed_ = true;  // logged once; the bytes are still decoded and stored
+        log(Level::kError, options_.link + ": " + r.error());
+      }
+    }
+    decoder_->push(bytes);
+    if (sink_.size() >= kBatchSamples) hand_over(false);
+  }
+
+  // Once a second: what was decoded goes to the writer, the archive to disk, the
+  // counters to the registry; at a new UTC day, a new archive file.
+  void flush() {
+    hand_over(false);
+    if (raw_) {
+      (void)raw_->sync();
+      if (utc_day(unix_now()) != raw_->day()) rotate();
+    }
+    report();
+  }
+
+  // The end of the stream: everything goes to the writer, the archive is closed.
+  std::future<Result<store::IngestSummary>> finish() {
+    decoder_->finish();
+    auto s = sink_.take();
+    const auto cp = checkpoint(/*closed=*/true);
+    writer_.write(id_, std::move(s), cp);
+    report();
+    link::LinkCounters total = before_;
+    total += decoder_->counters();
+    return writer_.finish(id_, total);
+  }
+
   const link::LinkCounters& counters() const { return decoder_->counters(); }
 
-  // Commits what arrived and reports the new counters to the registry.
-  void flush() {
-    if (auto r = writer_->flush(); !r) log(Level::kError, link_ + ": storing failed: " + r.error());
-    const link::LinkCounters& now = decoder_->counters();
-    if (now.bytes != reported_.bytes) {
-      link::LinkCounters delta = now;
-      delta -= reported_;
-      registry_.add_counters(link_, delta, now.cadus != reported_.cadus);
-      reported_ = now;
-    }
-  }
-
-  void finish() {
-    decoder_->finish();
-    flush();
-    if (auto r = writer_->finish(decoder_->counters()); !r) log(Level::kError, link_ + ": " + r.error());
-  }
-
  private:
-  Feed(store::Store s, LinkRegistry& r, std::string name) : store_(std::move(s)), registry_(r), link_(std::move(name)) {}
-  store::Store store_;
+  Feed(StoreWriter& w, const link::MissionDictionary& m, LinkRegistry& r, Options o)
+      : writer_(w), mission_(m), registry_(r), options_(std::move(o)),
+        decoder_(std::make_unique<link::Decoder>(m, sink_)) {}
+
+  // The checkpoint of what the writer has been handed so far: a restart decodes the
+  // file again from the decoder's resume offset (lib/link/decoder.hpp).
+  std::optional<store::RawCheckpoint> checkpoint(bool closed) const {
+    if (raw_) return store::RawCheckpoint{raw_->path(), decoder_->resume_offset(), closed};
+    if (options_.resume) {
+      return store::RawCheckpoint{options_.resume->file, options_.resume->resume_offset + decoder_->resume_offset(),
+                                  closed};
+    }
+    return std::nullopt;
+  }
+
+  void hand_over(bool closed) {
+    auto cp = checkpoint(closed);
+    if (sink_.size() == 0 && (!cp || (cp->resume_offset == handed_offset_ && !closed))) return;
+    if (cp) handed_offset_ = cp->resume_offset;
+    writer_.write(id_, sink_.take(), std::move(cp));
+  }
+
+  void report() {
+    const link::LinkCounters& now = decoder_->counters();
+    if (now.bytes == reported_.bytes) return;
+    link::LinkCounters delta = now;
+    delta -= reported_;
+    registry_.add_counters(options_.link, delta, now.cadus != reported_.cadus);
+    reported_ = now;
+  }
+
+  // A new day's file. The bytes the decoder may still need (a CADU or a packet in
+  // reassembly) are carried into it, so each file decodes whole on its own.
+  void rotate() {
+    const std::uint64_t resume = decoder_->resume_offset();
+    auto tail = raw_->read_from(resume, kMaxRotationTail);
+    auto next = RawArchive::open(*options_.raw_dir, options_.link);
+    if (!next) {
+      log(Level::kError, options_.link + ": " + next.error());
+      return;  // stay with today's file
+    }
+    hand_over(/*closed=*/true);
+    report();
+    before_ += decoder_->counters();
+    raw_.emplace(std::move(next).value());
+    decoder_ = std::make_unique<link::Decoder>(mission_, sink_);
+    reported_ = {};
+    handed_offset_ = 0;
+    if (tail && !tail.value().empty()) push(tail.value());
+  }
+
+  StoreWriter& writer_;
+  const link::MissionDictionary& mission_;
   LinkRegistry& registry_;
-  std::string link_;
-  std::unique_ptr<store::IngestWriter> writer_;
+  Options options_;
+  store::BatchSink sink_;
   std::unique_ptr<link::Decoder> decoder_;
-  link::LinkCounters reported_;
+  std::optional<RawArchive> raw_;
+  bool raw_failed_ = false;
+  StoreWriter::FeedId id_ = 0;
+  std::uint64_t handed_offset_ = 0;
+  link::LinkCounters reported_, before_;
 };
 
 struct Links::Impl {
-  Impl(const ServeConfig& c, const link::MissionDictionary& m, LinkRegistry& r)
-      : config(c), mission(m), registry(r), work(net::make_work_guard(ioc)), flush_timer(ioc), drop_timer(ioc) {}
+  Impl(const ServeConfig& c, const link::MissionDictionary& m, LinkRegistry& r, StoreWriter& w)
+      : config(c), mission(m), registry(r), writer(w), work(net::make_work_guard(ioc)), flush_timer(ioc) {}
 
   const ServeConfig& config;
   const link::MissionDictionary& mission;
   LinkRegistry& registry;
+  StoreWriter& writer;
   net::io_context ioc;
   net::executor_work_guard<net::io_context::executor_type> work;
-  std::thread thread;
+  std::thread thread, drop_thread;
   std::optional<tcp::acceptor> acceptor;
+  std::optional<net::steady_timer> accept_pause;
+  int accept_pause_ms = 0;
   std::optional<udp::socket> udp_socket;
   std::unique_ptr<Feed> udp_feed;
   std::array<std::uint8_t, 65536> datagram{};
   udp::endpoint datagram_from;
-  net::steady_timer flush_timer, drop_timer;
+  net::steady_timer flush_timer;
   std::map<int, std::unique_ptr<Feed>*> live;  // every open feed, flushed each second
   int next_id = 0;
-  std::map<fs::path, std::pair<std::uintmax_t, fs::file_time_type>> drop_seen;
-  bool stopping = false;
+  std::atomic<bool> stopping{false};
+
+  Feed::Options live_feed(std::string link, std::string source, const char* kind) const {
+    return {std::move(link), std::move(source), kind, std::filesystem::path(config.raw_dir), std::nullopt, std::nullopt};
+  }
 
   // A TCP connection streaming CADUs, from a station that connected or that we connected to.
   struct Connection : std::enable_shared_from_this<Connection> {
     Connection(Impl& i, tcp::socket s, std::string name, std::function<void()> on_close)
-        : impl(i), socket(std::move(s)), link(std::move(name)), closed(std::move(on_close)) {}
+        : impl(i), socket(std::move(s)), link(std::move(name)), closed(std::move(on_close)), pause(impl.ioc) {}
     Impl& impl;
     tcp::socket socket;
     std::string link;
     std::function<void()> closed;
     std::unique_ptr<Feed> feed;
     std::array<std::uint8_t, 1 << 16> buffer{};
+    net::steady_timer pause;
     int id = 0;
 
     void start(const std::string& source) {
-      feed = Feed::open(impl.config, impl.mission, impl.registry, link, source, "tcp");
-      if (!feed) return;
+      auto f = Feed::open(impl.writer, impl.mission, impl.registry, impl.live_feed(link, source, "tcp"));
+      if (!f) {
+        // Without its raw archive a feed could lose what it receives: refuse it.
+        log(Level::kError, link + ": " + f.error() + "; closing the connection");
+        boost::system::error_code ec;
+        socket.close(ec);
+        if (closed) closed();
+        return;
+      }
+      feed = std::move(f).value();
       id = impl.next_id++;
       impl.live[id] = &feed;
       read();
     }
     void read() {
+      // The writer is behind (a slow or locked store): let the station wait, TCP
+      // holds its bytes, rather than queue without bound.
+      if (impl.writer.backlog_samples() > kMaxBacklog) {
+        pause.expires_after(std::chrono::milliseconds(50));
+        pause.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+          if (!ec) self->read();
+        });
+        return;
+      }
       socket.async_read_some(net::buffer(buffer), [self = shared_from_this()](boost::system::error_code ec, std::size_t n) {
-        if (n > 0) self->feed->push({self->buffer.data(), n});
+        if (n > 0 && self->feed) self->feed->push({self->buffer.data(), n});
         if (ec) return self->end(ec);
         self->read();
       });
     }
     void end(boost::system::error_code ec) {
       if (ec != net::error::eof && ec != net::error::operation_aborted) log(Level::kWarning, link + ": " + ec.message());
+      if (ec == net::error::eof) log(Level::kInfo, link + ": the station closed the connection");
       impl.live.erase(id);
-      if (feed) feed->finish();
+      if (feed) (void)feed->finish();
       feed.reset();
       if (closed) closed();
     }
@@ -200,6 +325,7 @@ struct Links::Impl {
     if (config.tcp_listen) {
       const auto& e = *config.tcp_listen;
       acceptor.emplace(ioc);
+      accept_pause.emplace(ioc);
       const tcp::endpoint ep(net::ip::make_address(e.host, ec), e.port);
       if (!ec) acceptor->open(ep.protocol(), ec);
       if (!ec) acceptor->set_option(net::socket_base::reuse_address(true), ec);
@@ -217,8 +343,9 @@ struct Links::Impl {
       if (!ec) udp_socket->bind(ep, ec);
       if (ec) return make_error("udp_listen " + e.host + ":" + std::to_string(e.port) + ": " + ec.message());
       const std::string name = "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
-      udp_feed = Feed::open(config, mission, registry, name, name + " since " + format_iso8601(unix_now()), "udp");
-      if (!udp_feed) return make_error("udp_listen: cannot open the store " + config.db);
+      auto f = Feed::open(writer, mission, registry, live_feed(name, name + " since " + format_iso8601(unix_now()), "udp"));
+      if (!f) return make_error("udp_listen: " + f.error());
+      udp_feed = std::move(f).value();
       live[next_id++] = &udp_feed;
       registry.update(name, "udp", "listening");
       receive();
@@ -230,21 +357,39 @@ struct Links::Impl {
         fs::create_directories(fs::path(config.drop_dir) / sub, fs_ec);
         if (fs_ec) return make_error("drop_dir " + config.drop_dir + ": " + fs_ec.message());
       }
-      registry.update("drop " + config.drop_dir, "drop-dir", "watching");
-      scan_drop_dir();
+      registry.update(kDropLink, "drop-dir", "watching");
+      drop_thread = std::thread([this] { watch_drop_dir(); });
     }
     flush_every_second();
     thread = std::thread([this] { ioc.run(); });
     return true;
   }
 
+  // The drop directory's link name: no path, so that nothing of the host's layout
+  // reaches an unauthenticated client of /links or /metrics.
+  static constexpr const char* kDropLink = "drop-dir";
+
   std::string tcp_name() const {
     return "tcp-server " + config.tcp_listen->host + ":" + std::to_string(acceptor->local_endpoint().port());
   }
 
+  // Accepts until stopped. An error (out of descriptors at EMFILE/ENFILE, above all)
+  // is counted, logged and waited out with backoff: the loop never ends on one.
   void accept() {
     acceptor->async_accept([this](boost::system::error_code ec, tcp::socket s) {
-      if (ec) return;  // closed: stopping
+      if (stopping || ec == net::error::operation_aborted) return;
+      if (ec) {
+        accept_pause_ms = std::clamp(accept_pause_ms * 2, 50, 2000);
+        registry.accept_error(tcp_name(), ec.message());
+        log(Level::kError, tcp_name() + ": cannot accept a station (" + ec.message() + "); trying again in " +
+                               std::to_string(accept_pause_ms) + " ms");
+        accept_pause->expires_after(std::chrono::milliseconds(accept_pause_ms));
+        accept_pause->async_wait([this](boost::system::error_code e) {
+          if (!e && !stopping) accept();
+        });
+        return;
+      }
+      accept_pause_ms = 0;
       const auto peer = s.remote_endpoint(ec);
       const std::string from = ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
       log(Level::kInfo, tcp_name() + ": station connected from " + from);
@@ -295,8 +440,9 @@ struct Links::Impl {
   void receive() {
     udp_socket->async_receive_from(net::buffer(datagram), datagram_from,
                                    [this](boost::system::error_code ec, std::size_t n) {
-                                     if (ec) return;  // closed: stopping
-                                     udp_feed->push({datagram.data(), n});
+                                     if (stopping || ec == net::error::operation_aborted) return;
+                                     if (!ec) udp_feed->push({datagram.data(), n});
+                                     // A datagram error (ICMP unreachable, truncation) ends nothing.
                                      receive();
                                    });
   }
@@ -312,75 +458,117 @@ struct Links::Impl {
     });
   }
 
-  // Files that stopped growing between two scans are ingested, then moved away.
-  void scan_drop_dir() {
-    std::error_code ec;
-    const fs::path dir(config.drop_dir);
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      if (!entry.is_regular_file(ec)) continue;
-      const fs::path p = entry.path();
-      if (p.filename().string().front() == '.' || p.extension() == ".tmp" || p.extension() == ".part") continue;
-      const auto size = entry.file_size(ec);
-      const auto mtime = entry.last_write_time(ec);
-      auto it = drop_seen.find(p);
-      if (it == drop_seen.end() || it->second != std::make_pair(size, mtime)) {
-        drop_seen[p] = {size, mtime};
-        continue;
-      }
-      drop_seen.erase(it);
-      ingest_dropped(p);
-    }
-    drop_timer.expires_after(std::chrono::seconds(1));
-    drop_timer.async_wait([this](boost::system::error_code e) {
-      if (!e) scan_drop_dir();
-    });
+  // --- the drop directory, on its own thread ---------------------------------------------
+
+  // Sleeps `seconds` in short steps, so that a stop is seen at once.
+  void pause_drop(double seconds) const {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (!stopping && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 
-  void ingest_dropped(const fs::path& p) {
-    const std::string name = "drop " + config.drop_dir;
-    registry.update(name, "drop-dir", "ingesting");
+  // Files that stopped growing between two scans are ingested, then moved away.
+  void watch_drop_dir() {
+    std::map<fs::path, std::pair<std::uintmax_t, fs::file_time_type>> seen;
+    std::map<fs::path, int> read_failures;
+    while (!stopping) {
+      std::error_code ec;
+      std::vector<fs::path> ready;
+      for (const auto& entry : fs::directory_iterator(fs::path(config.drop_dir), ec)) {
+        std::error_code e;
+        if (!entry.is_regular_file(e)) continue;
+        const fs::path p = entry.path();
+        const std::string name = p.filename().string();
+        if (name.empty() || name.front() == '.' || p.extension() == ".tmp" || p.extension() == ".part") continue;
+        const auto stamp = std::make_pair(entry.file_size(e), entry.last_write_time(e));
+        auto it = seen.find(p);
+        if (it == seen.end() || it->second != stamp) {
+          seen[p] = stamp;
+          continue;
+        }
+        seen.erase(it);
+        ready.push_back(p);
+      }
+      std::sort(ready.begin(), ready.end());
+      for (const fs::path& p : ready) {
+        if (stopping) break;
+        ingest_dropped(p, read_failures[p]);
+      }
+      pause_drop(1.0);
+    }
+  }
+
+  // A dropped file goes to done/ only once every sample of it is stored, to failed/
+  // (with NAME.reason) only when it cannot be: it is not downlink of this mission, or
+  // it could not be read three times. When the store writer stops first, the file
+  // stays where it is and the next start ingests it again (idempotently).
+  void ingest_dropped(const fs::path& p, int& read_failures) {
+    registry.update(kDropLink, "drop-dir", "ingesting");
     std::string failure;
-    {
-      auto feed = Feed::open(config, mission, registry, name, fs::absolute(p).string(), "file");
-      std::ifstream in(p, std::ios::binary);
-      if (!feed || !in) {
-        failure = "cannot open the file or the store";
-      } else {
-        std::vector<char> chunk(1 << 20);
-        while (in) {
-          in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-          const auto n = static_cast<std::size_t>(in.gcount());
-          if (n == 0) break;
-          feed->push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
-        }
-        feed->finish();
-        // A file with faults is ingested; one with no CADU at all was not downlink.
-        if (feed->counters().cadus == 0) {
-          failure = "not a CADU stream: no sync marker followed by a valid frame in " +
-                    std::to_string(feed->counters().bytes) + " bytes";
-        }
+    std::error_code ec;
+    const auto size = fs::file_size(p, ec);
+    std::ifstream in(p, std::ios::binary);
+    if (ec || !in) {
+      if (++read_failures < 3) {
+        log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": cannot read it; trying again");
+        registry.update(kDropLink, "drop-dir", "watching");
+        return;
+      }
+      failure = "cannot read the file: " + (ec ? ec.message() : std::string("cannot open it"));
+    } else {
+      auto f = Feed::open(writer, mission, registry,
+                          {kDropLink, "drop " + p.filename().string(), "file", std::nullopt, std::nullopt,
+                           static_cast<std::int64_t>(size)});
+      auto& feed = f.value();  // no raw archive: opening cannot fail
+      std::vector<char> chunk(1 << 20);
+      while (in && !stopping) {
+        in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+        const auto n = static_cast<std::size_t>(in.gcount());
+        if (n == 0) break;
+        feed->push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
+        // The writer is behind: wait for it rather than read the file into memory.
+        while (writer.backlog_samples() > kMaxBacklog && !stopping) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (stopping) {
+        registry.update(kDropLink, "drop-dir", "watching");
+        return;  // not all read: it stays for the next start
+      }
+      if (in.bad()) {
+        failure = "reading the file failed part way";
+      }
+      const link::LinkCounters counters = feed->counters();
+      auto stored = feed->finish().get();  // waits until every sample is stored
+      feed->flush();
+      if (!stored) {
+        log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": " + stored.error() +
+                                 "; it stays in the drop directory");
+        registry.update(kDropLink, "drop-dir", "watching");
+        return;
+      }
+      if (failure.empty()) {
+        if (auto why = link::why_no_samples(counters, mission)) failure = *why;
       }
     }
     const fs::path to = fs::path(config.drop_dir) / (failure.empty() ? "done" : "failed") / p.filename();
-    std::error_code ec;
     fs::rename(p, to, ec);
+    if (ec) log(Level::kError, std::string(kDropLink) + ": cannot move " + p.filename().string() + ": " + ec.message());
     if (!failure.empty()) std::ofstream(to.string() + ".reason") << failure << '\n';
     log(failure.empty() ? Level::kInfo : Level::kError,
-        name + ": " + p.filename().string() + (failure.empty() ? " ingested, moved to done/" : ": " + failure));
-    registry.update(name, "drop-dir", "watching");
+        std::string(kDropLink) + ": " + p.filename().string() + (failure.empty() ? " ingested, moved to done/" : ": " + failure));
+    registry.update(kDropLink, "drop-dir", "watching");
   }
 
   void stop() {
     if (!thread.joinable()) return;
+    stopping = true;
+    if (drop_thread.joinable()) drop_thread.join();
     net::post(ioc, [this] {
-      stopping = true;
       boost::system::error_code ec;
       if (acceptor) acceptor->close(ec);
+      if (accept_pause) accept_pause->cancel();
       if (udp_socket) udp_socket->close(ec);
       flush_timer.cancel();
-      drop_timer.cancel();
       for (auto& [id, feed] : live) {
-        if (*feed) (*feed)->finish();
+        if (*feed) (void)(*feed)->finish();
         feed->reset();
       }
       live.clear();
@@ -391,8 +579,49 @@ struct Links::Impl {
   }
 };
 
-Links::Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry)
-    : impl_(std::make_unique<Impl>(config, mission, registry)) {}
+// --- recovery ---------------------------------------------------------------------------
+
+Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::MissionDictionary& mission,
+                                         StoreWriter& writer, LinkRegistry& registry) {
+  auto store = store::Store::open(config.db);
+  if (!store) return Error{store.error()};
+  auto checkpoints = store.value().raw_checkpoints();
+  if (!checkpoints) return Error{checkpoints.error()};
+  std::map<std::string, store::RawCheckpoint> by_file;
+  for (auto& c : checkpoints.value()) by_file[c.file] = c;
+  std::size_t recovered = 0;
+  for (const fs::path& file : raw_archive_files(config.raw_dir)) {
+    const auto it = by_file.find(file.string());
+    if (it != by_file.end() && it->second.closed) continue;
+    const std::uint64_t from = it == by_file.end() ? 0 : it->second.resume_offset;
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return make_error(file.string() + ": cannot read the raw archive");
+    in.seekg(static_cast<std::streamoff>(from));
+    auto f = Feed::open(writer, mission, registry,
+                        {"recovery", "raw " + file.filename().string() + " from " + std::to_string(from), "raw",
+                         std::nullopt, store::RawCheckpoint{file.string(), from, false}, std::nullopt});
+    auto& feed = f.value();
+    std::vector<char> chunk(1 << 20);
+    while (in) {
+      in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+      const auto n = static_cast<std::size_t>(in.gcount());
+      if (n == 0) break;
+      feed->push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
+    }
+    auto done = feed->finish().get();
+    if (!done) return make_error(file.string() + ": " + done.error());
+    std::uint64_t stored = 0;
+    for (const auto& [key, c] : done.value().samples) stored += c.stored;
+    log(Level::kInfo, "recovery: " + file.filename().string() + " decoded again from byte " + std::to_string(from) +
+                          ": " + std::to_string(stored) + " sample(s) stored that a stop had not");
+    ++recovered;
+  }
+  return recovered;
+}
+
+Links::Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry,
+             StoreWriter& writer)
+    : impl_(std::make_unique<Impl>(config, mission, registry, writer)) {}
 Links::~Links() { stop(); }
 Result<bool> Links::start() { return impl_->start(); }
 void Links::stop() { impl_->stop(); }

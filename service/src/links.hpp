@@ -3,7 +3,10 @@
 // stations connect to, TCP clients that connect to stations' servers and reconnect
 // with backoff, a UDP socket (whole CADUs per datagram), and a drop directory whose
 // files are ingested once they stop growing and then moved to done/ or failed/.
-// They run on one I/O thread; each feed writes through its own store connection.
+// Sockets run on one I/O thread, the drop directory on a thread of its own. Every
+// byte a live link receives is appended to its raw archive first (raw_archive.hpp);
+// decoded batches go to the one store writer (store_writer.hpp), so no link ever
+// waits on the database.
 
 #include <memory>
 #include <mutex>
@@ -11,6 +14,7 @@
 #include <vector>
 
 #include "config.hpp"
+#include "store_writer.hpp"
 #include "staracc/api/handler.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/mission.hpp"
@@ -26,10 +30,13 @@ class LinkRegistry {
     std::string last_data_time;
     double state_since = 0;  // unix seconds: when the state last changed
     double last_data = 0;    // unix seconds: when CADUs last arrived (0: never)
+    std::uint64_t accept_errors = 0;  // connections the link could not accept
+    std::string last_error;
   };
   // A link's entry, made on first use.
   void update(const std::string& name, const std::string& kind, const std::string& state);
   void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
+  void accept_error(const std::string& name, const std::string& what);
   std::vector<api::LinkStatus> snapshot() const;
   std::vector<Entry> entries() const;
   std::string metrics_text() const;
@@ -42,11 +49,12 @@ class LinkRegistry {
 
 class Links {
  public:
-  Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry);
+  Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry,
+        StoreWriter& writer);
   ~Links();
   // Binds the listeners and starts the I/O thread; an error names the setting.
   Result<bool> start();
-  // Stops accepting, commits and closes every feed, joins the thread.
+  // Stops accepting, hands every feed's last batch to the writer, joins the threads.
   void stop();
   // The bound ports (after start), for tests that ask for port 0.
   unsigned short tcp_port() const;
@@ -56,5 +64,11 @@ class Links {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Decodes again each raw archive file that a stop or a crash left open, from the
+// offset its last stored batch recorded, so that what was received but not stored
+// is stored now; call once at start, before the links. Returns how many files.
+Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::MissionDictionary& mission,
+                                         StoreWriter& writer, LinkRegistry& registry);
 
 }  // namespace staracc::service

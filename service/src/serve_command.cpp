@@ -2,6 +2,7 @@
 // their jobs, and the HTTP API answers operators (docs/operations.md).
 
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include "commands.hpp"
 #include "config.hpp"
 #include "links.hpp"
+#include "store_writer.hpp"
 #include "log.hpp"
 #include "options.hpp"
 #include "staracc/api/http_server.hpp"
@@ -46,6 +48,7 @@ class Daemon : public api::ServiceView {
   const link::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
   void log_event(const std::string& line) override { log(Level::kInfo, line); }
+  void log_error(const std::string& line) override { log(Level::kError, line); }
   std::string metrics_text() const override {
     std::string t = registry_.metrics_text();
     t += "# HELP staracc_jobs Per-orbit jobs by state.\n# TYPE staracc_jobs gauge\n";
@@ -65,6 +68,14 @@ class Daemon : public api::ServiceView {
       const auto it = open.find(severity);
       t += std::string("staracc_alerts_open{severity=\"") + severity + "\"} " +
            std::to_string(it == open.end() ? 0 : it->second) + "\n";
+    }
+    if (const StoreWriter* w = writer_.load()) {
+      t += "# HELP staracc_store_backlog_samples Decoded samples waiting for the store writer.\n"
+           "# TYPE staracc_store_backlog_samples gauge\n";
+      t += "staracc_store_backlog_samples " + std::to_string(w->backlog_samples()) + "\n";
+      t += "# HELP staracc_store_write_failures_total Store writes that failed and were retried.\n"
+           "# TYPE staracc_store_write_failures_total counter\n";
+      t += "staracc_store_write_failures_total " + std::to_string(w->write_failures()) + "\n";
     }
     const auto deliveries = thread_store(config_.db).delivery_counts();
     t += "# HELP staracc_alert_deliveries Webhook notifications by state.\n# TYPE staracc_alert_deliveries gauge\n";
@@ -113,6 +124,7 @@ class Daemon : public api::ServiceView {
   }
 
   LinkRegistry& registry() { return registry_; }
+  void set_writer(const StoreWriter* w) { writer_ = w; }
   const ServeConfig& config() const { return config_; }
   const alerts::AlertEngine& alerts() const { return alerts_; }
 
@@ -121,9 +133,22 @@ class Daemon : public api::ServiceView {
   link::MissionDictionary mission_;
   alerts::AlertEngine alerts_;
   mutable LinkRegistry registry_;
+  std::atomic<const StoreWriter*> writer_{nullptr};
   std::atomic<double> job_seconds_{0};
   std::atomic<std::uint64_t> jobs_run_{0};
 };
+
+// Stations and clients each hold a descriptor: the soft limit (often 1024) is raised
+// to the hard one, so that the limit is the system's and not a default's.
+void raise_descriptor_limit() {
+  rlimit l{};
+  if (getrlimit(RLIMIT_NOFILE, &l) != 0 || l.rlim_cur >= l.rlim_max) return;
+  const rlim_t before = l.rlim_cur;
+  l.rlim_cur = l.rlim_max;
+  if (setrlimit(RLIMIT_NOFILE, &l) == 0) {
+    log(Level::kDebug, "descriptor limit raised from " + std::to_string(before) + " to " + std::to_string(l.rlim_max));
+  }
+}
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
@@ -131,7 +156,8 @@ void on_signal(int) { g_stop = true; }
 }  // namespace
 
 int serve_command(std::span<char* const> args) {
-  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, settle, token, workers_text;
+  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir, settle, token,
+      workers_text;
   std::vector<std::string> tcp_connect;
   OptionParser p("staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
                  "Runs the daemon: ingests the links continuously, finds each orbit, runs its\n"
@@ -147,6 +173,7 @@ int serve_command(std::span<char* const> args) {
   p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)", &tcp_connect);
   p.value("udp-listen", "HOST:PORT", "receive datagrams of whole CADUs", &udp_listen);
   p.value("drop-dir", "DIR", "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
+  p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)", &raw_dir);
   p.value("settle", "SECONDS", "an orbit's data unchanged this long before its job runs (default 300)", &settle);
   p.value("token", "TOKEN", "bearer token required on POST (default: none)", &token);
   p.value("workers", "N", "job threads (default 1)", &workers_text);
@@ -174,6 +201,8 @@ int serve_command(std::span<char* const> args) {
   if (!db.empty()) config.db = db;
   if (!mission_path.empty()) config.mission = mission_path;
   if (!drop_dir.empty()) config.drop_dir = drop_dir;
+  if (!raw_dir.empty()) config.raw_dir = raw_dir;
+  if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
   if (!token.empty()) config.token = token;
   if (!endpoint(listen, "--listen", config.listen) || !endpoint(tcp_listen, "--tcp-listen", config.tcp_listen) ||
       !endpoint(udp_listen, "--udp-listen", config.udp_listen)) {
@@ -233,7 +262,19 @@ int serve_command(std::span<char* const> args) {
   sigaction(SIGTERM, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
-  Links links(daemon.config(), daemon.mission(), daemon.registry());
+  raise_descriptor_limit();
+  StoreWriter writer(daemon.config().db, daemon.mission());
+  if (auto r = writer.start(); !r) {
+    std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+    return kExitFailure;
+  }
+  // What a crash received but did not store is stored before anything new arrives.
+  if (auto r = recover_raw_archives(daemon.config(), daemon.mission(), writer, daemon.registry()); !r) {
+    std::fprintf(stderr, "staracc serve: recovery from the raw archives failed: %s\n", r.error().c_str());
+    return kExitFailure;
+  }
+  daemon.set_writer(&writer);
+  Links links(daemon.config(), daemon.mission(), daemon.registry(), writer);
   if (auto r = links.start(); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
@@ -270,6 +311,8 @@ int serve_command(std::span<char* const> args) {
   log(Level::kInfo, "stopping: no new connections, committing open data");
   server.value()->stop();
   links.stop();
+  writer.stop(10);
+  daemon.set_writer(nullptr);
   for (auto& w : workers) w.join();
   log(Level::kInfo, "stopped");
   return kExitOk;

@@ -51,7 +51,7 @@ class Service : public ServiceView {
   store::Store& store() override { return *store_; }
   const link::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
-    return {{"archive", "file", "idle", link::counters_json(counters_).dump(), "2027-01-01T00:00:00.000Z"}};
+    return {{"archive", "file", "idle", link::counters_json(counters_).dump(), "2027-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   void log_event(const std::string& line) override { logged.push_back(line); }
@@ -68,9 +68,9 @@ class Api : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { service_ = new Service(); }
   static void TearDownTestSuite() { delete service_; }
-  static Response get(const std::string& target) { return handle_request({"GET", target, "", ""}, *service_, options_); }
+  static Response get(const std::string& target) { return handle_request({"GET", target, "", "", ""}, *service_, options_); }
   static Response post(const std::string& target, const std::string& body = "", const std::string& auth = "") {
-    return handle_request({"POST", target, body, auth}, *service_, options_);
+    return handle_request({"POST", target, body, auth, ""}, *service_, options_);
   }
   static json body(const Response& r) { return json::parse(r.body); }
   static Service* service_;
@@ -81,11 +81,11 @@ ApiOptions Api::options_;
 
 TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(get("/healthz").status, 200);
-  EXPECT_EQ(body(get("/healthz"))["schema_version"], 4);
+  EXPECT_EQ(body(get("/healthz"))["schema_version"], 5);
   HttpMetrics m;
   m.record(200, 0.0004);
   m.record(404, 0.02);
-  const Response r = handle_request({"GET", "/metrics", "", ""}, *service_, options_, &m);
+  const Response r = handle_request({"GET", "/metrics", "", "", ""}, *service_, options_, &m);
   EXPECT_EQ(r.content_type, "text/plain; version=0.0.4");
   EXPECT_NE(r.body.find("staracc_links 1"), std::string::npos);
   EXPECT_NE(r.body.find("staracc_http_requests_total 2"), std::string::npos);
@@ -132,7 +132,7 @@ TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
   EXPECT_EQ(get("/api/v1/orbits?limit=0").status, 400);
   EXPECT_EQ(get("/api/v1/jobs?state=sleeping").status, 400);
   EXPECT_EQ(get("/api/v1/nothing").status, 404);
-  EXPECT_EQ(handle_request({"DELETE", "/api/v1/orbits/1", "", ""}, *service_, options_).status, 405);
+  EXPECT_EQ(handle_request({"DELETE", "/api/v1/orbits/1", "", "", ""}, *service_, options_).status, 405);
 }
 
 TEST_F(Api, ReprocessQueuesTheJobAndNeedsTheTokenWhenOneIsSet) {
@@ -141,10 +141,10 @@ TEST_F(Api, ReprocessQueuesTheJobAndNeedsTheTokenWhenOneIsSet) {
   EXPECT_EQ(post("/api/v1/orbits/99/reprocess").status, 404);
   ApiOptions secured = options_;
   secured.bearer_token = "s3cret";
-  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", ""}, *service_, secured).status, 401);
-  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer wrong"}, *service_, secured).status, 401);
-  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer s3cret"}, *service_, secured).status, 202);
-  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits/1", "", ""}, *service_, secured).status, 200);  // reads are open
+  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "", ""}, *service_, secured).status, 401);
+  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer wrong", ""}, *service_, secured).status, 401);
+  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer s3cret", ""}, *service_, secured).status, 202);
+  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits/1", "", "", ""}, *service_, secured).status, 200);  // reads are open
 }
 
 TEST_F(Api, AnalysesOfAnyIntervalHaveTheResultShape) {
@@ -238,8 +238,52 @@ TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {
   // With a token, writes need it.
   ApiOptions guarded;
   guarded.bearer_token = "s3cret";
-  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", ""}, *service_, guarded).status, 401);
-  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", "Bearer s3cret"}, *service_, guarded).status, 200);
+  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", "", ""}, *service_, guarded).status, 401);
+  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", "Bearer s3cret", ""}, *service_, guarded).status, 200);
+}
+
+TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
+  // Each of these once aborted the daemon: the error reply quoting the parameter threw
+  // inside its own catch block.
+  for (const char* target : {"/api/v1/jobs?%FF=1", "/api/v1/orbits?from=%FF", "/api/v1/alerts?since=%C0%AF",
+                             "/api/v1/units/APS/samples?%80", "/api/v1/units/%FF/samples", "/api/v1/orbits/%FF",
+                             "/api/v1/\xFF", "/api/v1/jobs?state=%ED%A0%80"}) {
+    const Response r = get(target);
+    EXPECT_EQ(r.status, 400) << target << ": " << r.body;
+    const json b = body(r);  // and the answer is JSON
+    EXPECT_TRUE(b["error"]["message"].is_string()) << target;
+  }
+  const Response raw = get(std::string("/api/v1/orbits/\xC3"));
+  EXPECT_EQ(raw.status, 400) << raw.body;
+  EXPECT_EQ(get("/api/v1/jobs?state=done&state=failed").status, 400);  // which one?
+  EXPECT_EQ(get("/api/v1/jobs?state=done&&").status, 200);              // empty pairs are nothing
+}
+
+// A service whose store cannot be opened: what every endpoint meets when the disk fails.
+class BrokenService : public ServiceView {
+ public:
+  store::Store& store() override { throw std::runtime_error("/var/lib/secret/staracc.db: disk I/O error"); }
+  const link::MissionDictionary& mission() const override { return mission_; }
+  std::vector<LinkStatus> links() const override { return {}; }
+  std::string metrics_text() const override { return ""; }
+  void log_error(const std::string& line) override { errors.push_back(line); }
+  std::vector<std::string> errors;
+  link::MissionDictionary mission_;
+};
+
+TEST(ApiFailure, A500NamesARequestIdThatTheLogCarriesAndNoLibraryText) {
+  BrokenService broken;
+  const Response r = handle_request({"GET", "/api/v1/orbits", "", "", "r1-42"}, broken, {});
+  EXPECT_EQ(r.status, 500);
+  EXPECT_EQ(r.body.find("/var/lib"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("r1-42"), std::string::npos) << r.body;
+  ASSERT_EQ(broken.errors.size(), 1u);
+  EXPECT_NE(broken.errors[0].find("r1-42"), std::string::npos);
+  EXPECT_NE(broken.errors[0].find("disk I/O error"), std::string::npos);
+  // Without an id from the server, one is made up.
+  const Response again = handle_request({"GET", "/healthz", "", "", ""}, broken, {});
+  EXPECT_EQ(again.status, 500);
+  EXPECT_NE(again.body.find("r"), std::string::npos);
 }
 
 TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
@@ -257,7 +301,7 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
       std::string b = target == "/api/v1/analyses" ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})" : "";
       if (target == "/api/v1/alerts/1/ack") b = R"({"by":"openapi test"})";
       if (target == "/api/v1/alerts/1/shelve") b = R"({"by":"openapi test","duration_s":0})";
-      const Response x = handle_request({m, target, b, ""}, *service_, options_);
+      const Response x = handle_request({m, target, b, "", ""}, *service_, options_);
       EXPECT_LT(x.status, 300) << m << " " << target << ": " << x.body;
     }
   }

@@ -62,11 +62,11 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 4);  // 001_initial, 002_orbits_jobs, 003_commit_log, 004_alerts
+    EXPECT_EQ(s.value().schema_version(), 5);  // 001_initial, 002_orbits_jobs, 003_commit_log, 004_alerts
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again.value().schema_version(), 4);
+  EXPECT_EQ(again.value().schema_version(), 5);
 }
 
 TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "staracc/analysis/interval.hpp"
+#include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/report/json.hpp"
@@ -19,7 +20,8 @@ namespace {
 
 using nlohmann::json;
 
-std::vector<std::string> split_path(std::string_view path) {
+// The path's segments, percent-decoded; nothing when one is not UTF-8.
+std::optional<std::vector<std::string>> split_path(std::string_view path) {
   std::vector<std::string> parts;
   while (!path.empty()) {
     if (path.front() == '/') {
@@ -28,6 +30,7 @@ std::vector<std::string> split_path(std::string_view path) {
     }
     const auto slash = path.find('/');
     parts.emplace_back(percent_decode(path.substr(0, slash)));
+    if (!is_valid_utf8(parts.back())) return std::nullopt;
     if (slash == std::string_view::npos) break;
     path.remove_prefix(slash);
   }
@@ -214,7 +217,9 @@ Response list_links(ServiceView& s) {
   for (const LinkStatus& l : s.links()) {
     list.push_back({{"name", l.name}, {"kind", l.kind}, {"state", l.state},
                     {"counters", json::parse(l.counters_json.empty() ? "{}" : l.counters_json, nullptr, false)},
-                    {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)}});
+                    {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)},
+                    {"accept_errors", l.accept_errors},
+                    {"last_error", l.last_error.empty() ? json(nullptr) : json(l.last_error)}});
   }
   return reply(200, {{"links", list}});
 }
@@ -222,8 +227,13 @@ Response list_links(ServiceView& s) {
 Response route(const Request& r, ServiceView& s, const ApiOptions& o, const HttpMetrics* metrics) {
   const auto qmark = r.target.find('?');
   const std::string_view path = std::string_view(r.target).substr(0, qmark);
-  const Query q(qmark == std::string::npos ? std::string_view() : std::string_view(r.target).substr(qmark + 1));
-  const auto parts = split_path(path);
+  if (!is_valid_utf8(path)) return error(400, "bad_path", "the path is not UTF-8");
+  const auto parsed = Query::parse(qmark == std::string::npos ? std::string_view() : std::string_view(r.target).substr(qmark + 1));
+  if (!parsed) return error(400, "bad_parameter", parsed.error());
+  const Query& q = parsed.value();
+  const auto split = split_path(path);
+  if (!split) return error(400, "bad_path", "a path segment is not UTF-8 once percent-decoded");
+  const auto& parts = *split;
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
   auto wrong_method = [&] { return error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path)); };
@@ -273,14 +283,34 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
 
 }  // namespace
 
+std::string next_request_id() {
+  static const long long start = static_cast<long long>(unix_now());
+  static std::atomic<std::uint64_t> n{0};
+  return "r" + std::to_string(start) + "-" + std::to_string(++n);
+}
+
 Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
                         const HttpMetrics* metrics) {
+  // What the failure was goes to the log only: a library's text can show paths and
+  // internals to a client that has no business with them.
+  const auto internal = [&](const std::string& what) {
+    const std::string id = request.id.empty() ? next_request_id() : request.id;
+    const std::string path = request.target.substr(0, request.target.find('?'));
+    service.log_error("request " + id + ": " + request.method + " " + escape_control(path) + ": " + what);
+    return error(500, "internal", "the request failed inside the service; its log names it " + id);
+  };
   try {
     return route(request, service, options, metrics);
   } catch (const BadParameter& b) {
     return error(400, "bad_parameter", b.name + ": " + b.why);
   } catch (const std::exception& e) {
-    return error(500, "internal", e.what());
+    try {
+      return internal(e.what());
+    } catch (...) {
+      return {500, "application/json", R"({"error":{"code":"internal","message":"the request failed"}})"};
+    }
+  } catch (...) {
+    return {500, "application/json", R"({"error":{"code":"internal","message":"the request failed"}})"};
   }
 }
 
@@ -306,8 +336,13 @@ std::string HttpMetrics::text() const {
   };
   t += "# HELP staracc_http_requests_total HTTP requests answered.\n# TYPE staracc_http_requests_total counter\n";
   add("staracc_http_requests_total %llu\n", static_cast<unsigned long long>(requests.load()));
+  t += "# HELP staracc_http_errors_total HTTP requests answered with an error status, by class.\n"
+       "# TYPE staracc_http_errors_total counter\n";
   add("staracc_http_errors_total{class=\"4xx\"} %llu\n", static_cast<unsigned long long>(errors_4xx.load()));
   add("staracc_http_errors_total{class=\"5xx\"} %llu\n", static_cast<unsigned long long>(errors_5xx.load()));
+  t += "# HELP staracc_http_accept_errors_total Connections the API could not accept (out of descriptors).\n"
+       "# TYPE staracc_http_accept_errors_total counter\n";
+  add("staracc_http_accept_errors_total %llu\n", static_cast<unsigned long long>(accept_errors.load()));
   t += "# HELP staracc_http_request_seconds Time to answer a request.\n# TYPE staracc_http_request_seconds histogram\n";
   std::uint64_t cumulative = 0;
   for (std::size_t b = 0; b < std::size(kBuckets); ++b) {

@@ -5,9 +5,12 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/version.hpp>
+#include <algorithm>
 #include <chrono>
 #include <thread>
 #include <vector>
+
+#include "query.hpp"
 
 namespace staracc::api {
 namespace {
@@ -43,21 +46,35 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void on_read(beast::error_code ec, std::size_t) {
-    if (ec == http::error::end_of_stream) return close();
-    if (ec == http::error::body_limit) {
-      return answer({413, "application/json",
-                     R"({"error":{"code":"too_large","message":"the request body is over the size limit"}})"},
-                    /*keep_alive=*/false, 11);
+    if (ec == http::error::end_of_stream || ec == http::error::partial_message) return close();
+    if (ec && ec.category() == http::make_error_code(http::error::bad_target).category()) {
+      // The request cannot be parsed: answer why before closing (RFC 9112 §2.2), as a
+      // client and its operator deserve better than a reset.
+      shared_.metrics.record(400, 0);
+      return answer(protocol_error(ec), /*keep_alive=*/false, 11);
     }
     if (ec) return;  // timeout, reset: nothing to answer
     const auto started = std::chrono::steady_clock::now();
     auto& req = parser_->get();
     Request r{std::string(req.method_string()), std::string(req.target()), std::move(req.body()),
-              std::string(req[http::field::authorization])};
+              std::string(req[http::field::authorization]), next_request_id()};
     Response res = handle_request(r, shared_.service, shared_.api, &shared_.metrics);
     shared_.metrics.record(res.status,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     answer(std::move(res), req.keep_alive(), req.version());
+  }
+
+  static Response protocol_error(beast::error_code ec) {
+    int status = 400;
+    std::string message = "the request is not valid HTTP/1.1: " + ec.message();
+    if (ec == http::error::body_limit) {
+      status = 413;
+      message = "the request body is over the size limit";
+    } else if (ec == http::error::header_limit) {
+      status = 431;
+      message = "the request's header is over 8 kB";
+    }
+    return error(status, status == 400 ? "bad_request" : "too_large", message);
   }
 
   void answer(Response res, bool keep_alive, unsigned version) {
@@ -103,13 +120,28 @@ struct HttpServer::Impl {
   std::vector<std::thread> threads;
   bool stopped = false;
 
+  net::steady_timer accept_pause{ioc};
+  int pause_ms = 0;
+
+  // Accepts until stopped. An error (out of descriptors at EMFILE/ENFILE, above all)
+  // pauses accepting for a while instead of retrying at once, which would spin, and
+  // never ends the loop: the server answers again once descriptors are free.
   void accept() {
     acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+      if (ec == net::error::operation_aborted || !acceptor.is_open()) return;  // stopping
       if (ec) {
-        if (ec == net::error::operation_aborted) return;  // stopping
-      } else {
-        std::make_shared<Session>(std::move(socket), shared)->run();
+        ++shared.metrics.accept_errors;
+        pause_ms = std::clamp(pause_ms * 2, 50, 2000);
+        shared.service.log_error("http: cannot accept a connection (" + ec.message() + "); pausing " +
+                                 std::to_string(pause_ms) + " ms");
+        accept_pause.expires_after(std::chrono::milliseconds(pause_ms));
+        accept_pause.async_wait([this](beast::error_code e) {
+          if (!e) accept();
+        });
+        return;
       }
+      pause_ms = 0;
+      std::make_shared<Session>(std::move(socket), shared)->run();
       accept();
     });
   }
@@ -147,6 +179,7 @@ void HttpServer::stop() {
   net::post(impl_->ioc, [this] {
     beast::error_code ec;
     impl_->acceptor.close(ec);
+    impl_->accept_pause.cancel();
   });
   impl_->ioc.stop();
   for (auto& t : impl_->threads) t.join();

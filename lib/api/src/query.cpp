@@ -1,8 +1,36 @@
 #include "query.hpp"
 
+#include "staracc/core/text.hpp"
+
 namespace staracc::api {
 
-Response reply(int status, const nlohmann::json& body) { return {status, "application/json", body.dump()}; }
+// Text that is not UTF-8 is replaced (U+FFFD), never thrown: an error reply must not
+// fail in its turn because it quotes what the client sent.
+Response reply(int status, const nlohmann::json& body) {
+  return {status, "application/json", body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
+}
+
+Result<Query> Query::parse(std::string_view q) {
+  Query out;
+  while (!q.empty()) {
+    const auto amp = q.find('&');
+    const std::string_view pair = q.substr(0, amp);
+    if (amp == std::string_view::npos) {
+      q = {};
+    } else {
+      q.remove_prefix(amp + 1);
+    }
+    if (pair.empty()) continue;  // "a=1&&b=2"
+    const auto eq = pair.find('=');
+    std::string name = percent_decode(pair.substr(0, eq));
+    std::string value = eq == std::string_view::npos ? "" : percent_decode(pair.substr(eq + 1));
+    if (!is_valid_utf8(name)) return make_error("a query parameter's name is not UTF-8");
+    if (!is_valid_utf8(value)) return make_error(name + ": the value is not UTF-8");
+    if (out.params_.count(name) != 0) return make_error(name + ": given more than once");
+    out.params_.emplace(std::move(name), std::move(value));
+  }
+  return out;
+}
 
 Response error(int status, const std::string& code, const std::string& message) {
   return reply(status, {{"error", {{"code", code}, {"message", message}}}});

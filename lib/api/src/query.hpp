@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "staracc/api/handler.hpp"
+#include "staracc/core/result.hpp"
 #include "staracc/core/time.hpp"
 
 namespace staracc::api {
@@ -28,17 +29,10 @@ std::string percent_decode(std::string_view s);
 
 class Query {
  public:
-  explicit Query(std::string_view q) {
-    while (!q.empty()) {
-      const auto amp = q.find('&');
-      const std::string_view pair = q.substr(0, amp);
-      const auto eq = pair.find('=');
-      params_[percent_decode(pair.substr(0, eq))] =
-          eq == std::string_view::npos ? "" : percent_decode(pair.substr(eq + 1));
-      if (amp == std::string_view::npos) break;
-      q.remove_prefix(amp + 1);
-    }
-  }
+  // The parameters of a query string (after the '?'). Refused: a name or value that
+  // is not UTF-8 once decoded (JSON cannot carry it, and no parameter takes one), and
+  // a parameter given twice (which one would count?).
+  static Result<Query> parse(std::string_view q);
 
   // Unknown parameters are an error, not silently ignored (a typo would be).
   std::optional<BadParameter> only(std::initializer_list<const char*> allowed) const {

@@ -57,4 +57,24 @@ nlohmann::json counters_json(const LinkCounters& c) {
   return j;
 }
 
+std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDictionary& mission) {
+  if (c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples > 0) return std::nullopt;
+  const std::string n = std::to_string(c.bytes) + " bytes";
+  if (c.cadus == 0) {
+    return "not a CADU stream: no sync marker followed by a valid frame in " + n +
+           (c.crc_errors > 0 ? " (" + std::to_string(c.crc_errors) + " frames failed their CRC: check the frame " +
+                                   "length and randomisation in the mission dictionary)"
+                             : " (is this the right mission dictionary?)");
+  }
+  if (c.frames == 0 && c.wrong_spacecraft > 0) {
+    return "every frame of the " + std::to_string(c.cadus) + " CADUs is of another spacecraft than the " +
+           "mission dictionary's spacecraft_id " + std::to_string(mission.spacecraft_id) +
+           ": is this the right mission dictionary?";
+  }
+  if (c.frames == 0) return std::to_string(c.cadus) + " CADUs but no frame of the mission with data (only idle or bad headers)";
+  return std::to_string(c.frames) + " frames and " + std::to_string(c.packets) + " known packets (" +
+         std::to_string(c.unknown_apid) + " of unknown APIDs, " + std::to_string(c.bad_length) +
+         " of the wrong length) but no sample: check the packets' APIDs and lengths in the mission dictionary";
+}
+
 }  // namespace staracc::link

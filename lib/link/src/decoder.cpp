@@ -27,6 +27,7 @@ struct VirtualChannel {
   std::uint8_t last_count = 0;
   std::vector<std::uint8_t> packet;  // bytes of a packet that runs on into the next frame
   bool in_packet = false;
+  std::uint64_t packet_from = 0;     // stream offset of the CADU where that packet began
 };
 
 }  // namespace
@@ -94,6 +95,18 @@ struct Decoder::State {
   std::vector<std::uint8_t> buffer;  // unconsumed stream bytes, at most about two CADUs
   bool locked = false;               // a marker is expected at the start of `buffer`
   std::vector<std::uint8_t> frame;   // the current frame, derandomised
+  std::uint64_t cadu_offset = 0;     // stream offset of the CADU being decoded
+
+  // The stream offset of buffer[0].
+  std::uint64_t buffer_offset() const { return counters.bytes - buffer.size(); }
+
+  std::uint64_t resume_offset() const {
+    std::uint64_t r = buffer_offset();
+    for (const VirtualChannel& vc : vcs) {
+      if (vc.in_packet) r = std::min(r, vc.packet_from);
+    }
+    return r;
+  }
 
   // --- CADU sync (ICD §1) ------------------------------------------------------------
 
@@ -157,6 +170,7 @@ struct Decoder::State {
         continue;
       }
       ++counters.cadus;
+      cadu_offset = buffer_offset() + pos;
       on_frame();
       pos += cadu_length;
     }
@@ -252,6 +266,7 @@ struct Decoder::State {
   void start_partial(VirtualChannel& vc, std::span<const std::uint8_t> bytes) {
     vc.packet.assign(bytes.begin(), bytes.end());
     vc.in_packet = true;
+    vc.packet_from = cadu_offset;
   }
 
   // Appends the bytes that continue the packet in reassembly. With `must_end`, the
@@ -403,5 +418,6 @@ Decoder::~Decoder() = default;
 void Decoder::push(std::span<const std::uint8_t> bytes) { state_->push(bytes); }
 void Decoder::finish() { state_->finish(); }
 const LinkCounters& Decoder::counters() const { return state_->counters; }
+std::uint64_t Decoder::resume_offset() const { return state_->resume_offset(); }
 
 }  // namespace staracc::link

@@ -39,18 +39,28 @@ Result<Store> Store::open(const std::string& path) {
     if (!s) return make_error(path + ": " + s.error());
     if (auto row = s.value().step(); row && row.value()) impl->version = static_cast<int>(s.value().column_int(0));
   }
-  for (const Migration& m : migrations()) {
-    const int v = version_of(m.name);
-    if (v <= impl->version) continue;
-    const std::string script = std::string("BEGIN;\n") + m.sql + "\nPRAGMA user_version = " +
-                               std::to_string(v) + ";\nCOMMIT;";
-    if (auto r = d.exec(script); !r) {
-      (void)d.exec("ROLLBACK");
-      return make_error(path + ": migration " + m.name + " failed: " + r.error());
+  const int newest_known = migrations().empty() ? 0 : version_of(migrations().back().name);
+  if (impl->version < newest_known) {
+    // The write lock first, then the version again: two processes opening a new store
+    // at once both succeed, the second finding the first one's work done.
+    sql::Transaction tx(d);
+    if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return make_error(path + ": " + r.error());
+    {
+      auto s = sql::Statement::prepare(d, "PRAGMA user_version");
+      if (!s) return make_error(path + ": " + s.error());
+      if (auto row = s.value().step(); row && row.value()) impl->version = static_cast<int>(s.value().column_int(0));
     }
-    impl->version = v;
+    for (const Migration& m : migrations()) {
+      const int v = version_of(m.name);
+      if (v <= impl->version) continue;
+      if (auto r = d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";"); !r) {
+        return make_error(path + ": migration " + m.name + " failed: " + r.error());
+      }
+      impl->version = v;
+    }
+    if (auto r = tx.commit(); !r) return make_error(path + ": " + r.error());
   }
-  const int newest = migrations().empty() ? 0 : version_of(migrations().back().name);
+  const int newest = newest_known;
   if (impl->version > newest) {
     return make_error(path + ": schema version " + std::to_string(impl->version) +
                       " is newer than this staracc knows (" + std::to_string(newest) + "); upgrade staracc");
@@ -70,154 +80,200 @@ struct IngestWriter::Impl {
   std::vector<std::int64_t> unit_ids;       // by mission unit index
   std::vector<std::string> unit_names;
   std::size_t batch_rows = 20000;
-  std::size_t in_batch = 0;
-  bool open = false;
-  std::optional<std::string> error;
-  sql::Statement attitude, aux, angles, dual, source_done, source_failed, log_commit;
-  double batch_min = std::numeric_limits<double>::infinity();
-  double batch_max = -std::numeric_limits<double>::infinity();
+  SampleBatch pending;                      // what the sink calls gathered, not yet stored
+  std::optional<std::string> error;         // the first storing error of the sink calls
+  sql::Statement attitude, aux, angles, dual, source_done, source_failed, log_commit, checkpoint;
   std::map<std::string, StoreCount> counts;
   // Per unit, the count slots, so the hot path does not build map keys.
   std::vector<StoreCount*> attitude_count, aux_count, angle_count;
   StoreCount* dual_count = nullptr;
 
-  bool begin() {
-    if (open) return true;
-    if (auto r = db.exec("BEGIN"); !r) return fail_with(r.error());
-    open = true;
-    return true;
-  }
-
-  bool commit() {
-    if (!open) return true;
-    if (batch_max >= batch_min) {
-      // The span this batch stored, in the same transaction (lib/store/src/orbits.cpp).
-      log_commit.bind(1, source_id);
-      log_commit.bind(2, batch_min);
-      log_commit.bind(3, batch_max);
-      log_commit.bind(4, unix_now());
-      if (auto r = run_once(log_commit); !r) return fail_with(r.error());
-    }
-    if (auto r = db.exec("COMMIT"); !r) return fail_with(r.error());
-    open = false;
-    in_batch = 0;
-    batch_min = std::numeric_limits<double>::infinity();
-    batch_max = -std::numeric_limits<double>::infinity();
-    return true;
-  }
-
-  bool fail_with(const std::string& e) {
-    if (!error) error = e;
-    return false;
-  }
+  // Counts of one batch, added to `counts` only once the batch is committed.
+  struct BatchCounts {
+    std::vector<StoreCount> attitude, aux, angles;
+    StoreCount dual;
+    double min_time = std::numeric_limits<double>::infinity();
+    double max_time = -std::numeric_limits<double>::infinity();
+  };
 
   // Runs a bound insert of a sample at `time` and counts it as stored or as a duplicate.
-  void insert(sql::Statement& s, StoreCount& count, double time) {
-    if (error || !begin()) {
-      s.reset();
-      return;
-    }
-    if (auto r = run_once(s); !r) {
-      fail_with(r.error());
-      return;
-    }
+  Result<bool> insert(sql::Statement& s, StoreCount& count, double time, BatchCounts& b) {
+    if (auto r = run_once(s); !r) return r;
     if (db.changes() == 1) {
       ++count.stored;
-      batch_min = std::min(batch_min, time);
-      batch_max = std::max(batch_max, time);
+      b.min_time = std::min(b.min_time, time);
+      b.max_time = std::max(b.max_time, time);
     } else {
       ++count.duplicates;  // INSERT OR IGNORE met the sample's unique key
     }
-    if (++in_batch >= batch_rows) commit();
+    return true;
+  }
+
+  Result<bool> insert_all(const SampleBatch& batch, BatchCounts& b) {
+    for (const auto& [unit, a] : batch.attitude) {
+      auto& st = attitude;
+      st.bind(1, unit_ids.at(unit));
+      st.bind(2, a.time);
+      st.bind(3, a.q.q0);
+      st.bind(4, a.q.q1);
+      st.bind(5, a.q.q2);
+      st.bind(6, a.q.q3);
+      st.bind(7, std::int64_t{a.valid ? 1 : 0});
+      st.bind(8, std::int64_t{a.mode});
+      st.bind(9, source_id);
+      if (auto r = insert(st, b.attitude[unit], a.time, b); !r) return r;
+    }
+    for (const auto& [unit, a] : batch.aux) {
+      auto& st = aux;
+      st.bind(1, unit_ids.at(unit));
+      st.bind(2, a.time);
+      st.bind(3, a.gray_dn);
+      if (a.stars) {
+        st.bind(4, std::int64_t{a.stars->detected});
+        st.bind(5, std::int64_t{a.stars->guide});
+        st.bind(6, std::int64_t{a.stars->attitude});
+      } else {
+        st.bind_null(4);
+        st.bind_null(5);
+        st.bind_null(6);
+      }
+      st.bind(7, a.mount_temp_c);
+      st.bind(8, a.detector_temp_c);
+      st.bind(9, a.integration_ms);
+      st.bind(10, source_id);
+      if (auto r = insert(st, b.aux[unit], a.time, b); !r) return r;
+    }
+    for (const auto& [unit, a] : batch.orbit_angles) {
+      auto& st = angles;
+      st.bind(1, unit_ids.at(unit));
+      st.bind(2, a.time);
+      st.bind(3, a.roll_deg);
+      st.bind(4, a.pitch_deg);
+      st.bind(5, a.yaw_deg);
+      st.bind(6, std::int64_t{a.valid ? 1 : 0});
+      st.bind(7, source_id);
+      if (auto r = insert(st, b.angles[unit], a.time, b); !r) return r;
+    }
+    for (const analysis::DualSample& d : batch.dual) {
+      auto& st = dual;
+      st.bind(1, d.time);
+      st.bind(2, std::int64_t{d.orbit});
+      st.bind(3, d.arg_lat_deg);
+      st.bind(4, d.time_a);
+      st.bind(5, d.q_a.q0);
+      st.bind(6, d.q_a.q1);
+      st.bind(7, d.q_a.q2);
+      st.bind(8, d.q_a.q3);
+      st.bind(9, std::int64_t{d.valid_a ? 1 : 0});
+      st.bind(10, d.time_b);
+      st.bind(11, d.q_b.q0);
+      st.bind(12, d.q_b.q1);
+      st.bind(13, d.q_b.q2);
+      st.bind(14, d.q_b.q3);
+      st.bind(15, std::int64_t{d.valid_b ? 1 : 0});
+      st.bind(16, source_id);
+      if (auto r = insert(st, b.dual, d.time, b); !r) return r;
+    }
+    return true;
+  }
+
+  // One batch in one IMMEDIATE transaction (the write lock first, so that a writer
+  // never fails half way for want of it): all of it, its span in the commit log and
+  // its raw checkpoint, or nothing. Counts change only once it is committed.
+  Result<bool> write(const SampleBatch& batch, const std::optional<RawCheckpoint>& cp) {
+    if (batch.empty() && !cp) return true;
+    const std::size_t units = unit_ids.size();
+    BatchCounts b{std::vector<StoreCount>(units), std::vector<StoreCount>(units), std::vector<StoreCount>(units), {}};
+    sql::Transaction tx(db);
+    if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r;
+    if (auto r = insert_all(batch, b); !r) return r;
+    if (b.max_time >= b.min_time) {
+      // The span this batch stored, in the same transaction (lib/store/src/orbits.cpp).
+      log_commit.bind(1, source_id);
+      log_commit.bind(2, b.min_time);
+      log_commit.bind(3, b.max_time);
+      log_commit.bind(4, unix_now());
+      if (auto r = run_once(log_commit); !r) return r;
+    }
+    if (cp) {
+      checkpoint.bind(1, cp->file);
+      checkpoint.bind(2, static_cast<std::int64_t>(cp->resume_offset));
+      checkpoint.bind(3, std::int64_t{cp->closed ? 1 : 0});
+      checkpoint.bind(4, unix_now());
+      if (auto r = run_once(checkpoint); !r) return r;
+    }
+    if (auto r = tx.commit(); !r) return r;
+    for (std::size_t u = 0; u < units; ++u) {
+      *attitude_count[u] += b.attitude[u];
+      *aux_count[u] += b.aux[u];
+      *angle_count[u] += b.angles[u];
+    }
+    *dual_count += b.dual;
+    return true;
+  }
+
+  // Stores what the sink calls gathered; on an error it stays pending.
+  bool store_pending() {
+    if (error) return false;
+    if (pending.empty()) return true;
+    if (auto r = write(pending, std::nullopt); !r) {
+      error = r.error();
+      return false;
+    }
+    pending.clear();
+    return true;
+  }
+
+  void maybe_store() {
+    if (pending.size() >= batch_rows) store_pending();
   }
 };
 
-IngestWriter::IngestWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-
-IngestWriter::~IngestWriter() {
-  if (impl_ && impl_->open) (void)impl_->db.exec("ROLLBACK");
+StoreCount& operator+=(StoreCount& a, const StoreCount& b) {
+  a.stored += b.stored;
+  a.duplicates += b.duplicates;
+  return a;
 }
 
+IngestWriter::IngestWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+IngestWriter::~IngestWriter() = default;
+
 void IngestWriter::attitude(std::size_t unit, const analysis::AttitudeSample& s) {
-  auto& st = impl_->attitude;
-  st.bind(1, impl_->unit_ids[unit]);
-  st.bind(2, s.time);
-  st.bind(3, s.q.q0);
-  st.bind(4, s.q.q1);
-  st.bind(5, s.q.q2);
-  st.bind(6, s.q.q3);
-  st.bind(7, std::int64_t{s.valid ? 1 : 0});
-  st.bind(8, std::int64_t{s.mode});
-  st.bind(9, impl_->source_id);
-  impl_->insert(st, *impl_->attitude_count[unit], s.time);
+  impl_->pending.attitude.emplace_back(unit, s);
+  impl_->maybe_store();
 }
 
 void IngestWriter::aux(std::size_t unit, const analysis::AuxSample& s) {
-  auto& st = impl_->aux;
-  st.bind(1, impl_->unit_ids[unit]);
-  st.bind(2, s.time);
-  st.bind(3, s.gray_dn);
-  if (s.stars) {
-    st.bind(4, std::int64_t{s.stars->detected});
-    st.bind(5, std::int64_t{s.stars->guide});
-    st.bind(6, std::int64_t{s.stars->attitude});
-  } else {
-    st.bind_null(4);
-    st.bind_null(5);
-    st.bind_null(6);
-  }
-  st.bind(7, s.mount_temp_c);
-  st.bind(8, s.detector_temp_c);
-  st.bind(9, s.integration_ms);
-  st.bind(10, impl_->source_id);
-  impl_->insert(st, *impl_->aux_count[unit], s.time);
+  impl_->pending.aux.emplace_back(unit, s);
+  impl_->maybe_store();
 }
 
 void IngestWriter::orbit_angles(std::size_t unit, const link::OrbitAngles& s) {
-  auto& st = impl_->angles;
-  st.bind(1, impl_->unit_ids[unit]);
-  st.bind(2, s.time);
-  st.bind(3, s.roll_deg);
-  st.bind(4, s.pitch_deg);
-  st.bind(5, s.yaw_deg);
-  st.bind(6, std::int64_t{s.valid ? 1 : 0});
-  st.bind(7, impl_->source_id);
-  impl_->insert(st, *impl_->angle_count[unit], s.time);
+  impl_->pending.orbit_angles.emplace_back(unit, s);
+  impl_->maybe_store();
 }
 
 void IngestWriter::dual(const analysis::DualSample& s) {
-  auto& st = impl_->dual;
-  st.bind(1, s.time);
-  st.bind(2, std::int64_t{s.orbit});
-  st.bind(3, s.arg_lat_deg);
-  st.bind(4, s.time_a);
-  st.bind(5, s.q_a.q0);
-  st.bind(6, s.q_a.q1);
-  st.bind(7, s.q_a.q2);
-  st.bind(8, s.q_a.q3);
-  st.bind(9, std::int64_t{s.valid_a ? 1 : 0});
-  st.bind(10, s.time_b);
-  st.bind(11, s.q_b.q0);
-  st.bind(12, s.q_b.q1);
-  st.bind(13, s.q_b.q2);
-  st.bind(14, s.q_b.q3);
-  st.bind(15, std::int64_t{s.valid_b ? 1 : 0});
-  st.bind(16, impl_->source_id);
-  impl_->insert(st, *impl_->dual_count, s.time);
+  impl_->pending.dual.push_back(s);
+  impl_->maybe_store();
 }
 
 const std::optional<std::string>& IngestWriter::error() const { return impl_->error; }
 
+Result<bool> IngestWriter::write(const SampleBatch& batch, const std::optional<RawCheckpoint>& checkpoint) {
+  if (auto r = impl_->write(batch, checkpoint); !r) return make_error(impl_->source_name + ": " + r.error());
+  return true;
+}
+
 Result<bool> IngestWriter::flush() {
-  if (impl_->error) return make_error(*impl_->error);
-  if (!impl_->commit()) return make_error(*impl_->error);
+  if (!impl_->store_pending()) return make_error(*impl_->error);
   return true;
 }
 
 Result<IngestSummary> IngestWriter::finish(const link::LinkCounters& counters) {
   Impl& w = *impl_;
-  if (!w.error) w.commit();
-  if (w.error) {
+  if (!w.store_pending()) {
     fail(*w.error);
     return make_error(w.source_name + ": storing failed: " + *w.error);
   }
@@ -234,15 +290,8 @@ Result<IngestSummary> IngestWriter::finish(const link::LinkCounters& counters) {
 
 void IngestWriter::fail(const std::string& reason) {
   Impl& w = *impl_;
-  if (w.open) {
-    // What was committed stays; the open batch is kept too when it is sound.
-    if (!w.error) {
-      w.commit();
-    } else {
-      (void)w.db.exec("ROLLBACK");
-      w.open = false;
-    }
-  }
+  // What was committed stays; what is pending is stored too when the store is sound.
+  w.store_pending();
   auto& s = w.source_failed;
   s.bind(1, now_iso());
   s.bind(2, reason);
@@ -310,6 +359,9 @@ Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDic
                         "stored = ?3 WHERE id = ?4"},
       {&w->source_failed, "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
       {&w->log_commit, "INSERT INTO commit_log (source_id, min_time, max_time, committed_at) VALUES (?1, ?2, ?3, ?4)"},
+      {&w->checkpoint, "INSERT INTO raw_checkpoint (file, resume_offset, closed, updated_at) VALUES (?1, ?2, ?3, ?4) "
+                       "ON CONFLICT (file) DO UPDATE SET resume_offset = max(resume_offset, excluded.resume_offset), "
+                       "closed = max(closed, excluded.closed), updated_at = excluded.updated_at"},
   };
   for (auto& s : statements) {
     auto p = prep(s.text);
@@ -323,6 +375,19 @@ Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDic
   }
   w->dual_count = &w->counts["dual"];
   return std::unique_ptr<IngestWriter>(new IngestWriter(std::move(w)));
+}
+
+Result<std::vector<RawCheckpoint>> Store::raw_checkpoints() const {
+  auto s = sql::Statement::prepare(impl_->db, "SELECT file, resume_offset, closed FROM raw_checkpoint ORDER BY file");
+  if (!s) return Error{s.error()};
+  std::vector<RawCheckpoint> out;
+  while (true) {
+    auto row = s.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) return out;
+    out.push_back({s.value().column_text(0), static_cast<std::uint64_t>(s.value().column_int(1)),
+                   s.value().column_int(2) == 1});
+  }
 }
 
 std::vector<SourceInfo> Store::sources() const {

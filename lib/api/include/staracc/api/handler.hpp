@@ -19,6 +19,7 @@ struct Request {
   std::string target;  // path and query, as sent
   std::string body;
   std::string authorization;  // the Authorization header, if any
+  std::string id;             // names the request in the log; made up when empty
 };
 
 struct Response {
@@ -32,6 +33,8 @@ struct LinkStatus {
   std::string name, kind, state;  // state: connected, listening, retrying, idle, ...
   std::string counters_json;      // link::counters_json
   std::string last_data_time;     // ISO 8601, empty before any data
+  std::uint64_t accept_errors = 0;  // connections it could not accept
+  std::string last_error;           // the latest of them, with its time
 };
 
 // What the API reads and asks of the running service.
@@ -46,6 +49,8 @@ class ServiceView {
   virtual std::string metrics_text() const = 0;
   // A line for the service's log (an operator acknowledged or shelved an alert).
   virtual void log_event(const std::string& line) { (void)line; }
+  // A line for the service's error log: a request that failed inside the service.
+  virtual void log_error(const std::string& line) { (void)line; }
 };
 
 struct ApiOptions {
@@ -59,6 +64,7 @@ struct ApiOptions {
 struct HttpMetrics {
   std::atomic<std::uint64_t> requests{0};
   std::atomic<std::uint64_t> errors_4xx{0}, errors_5xx{0};
+  std::atomic<std::uint64_t> accept_errors{0};  // connections the server could not accept
   // Latency histogram buckets (seconds) and their counts, Prometheus style.
   static constexpr double kBuckets[] = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.1, 1.0};
   std::atomic<std::uint64_t> bucket_counts[std::size(kBuckets) + 1]{};
@@ -68,8 +74,13 @@ struct HttpMetrics {
   std::string text() const;
 };
 
+// Never throws: a bad request is a 4xx naming what is wrong, a failure inside the
+// service a 500 that names the request id under which the log has the details.
 Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
                         const HttpMetrics* metrics = nullptr);
+
+// A new request id, unique within the process ("r<start>-<n>").
+std::string next_request_id();
 
 // The OpenAPI 3 document of this API (schema/api/openapi.json).
 const std::string& openapi_document();

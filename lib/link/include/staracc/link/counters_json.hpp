@@ -2,11 +2,18 @@
 // Link counters as JSON, for the ingest summary, the store and the API.
 
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
 
 #include "staracc/link/decoder.hpp"
 
 namespace staracc::link {
 
 nlohmann::json counters_json(const LinkCounters& c);
+
+// Why a stream that yielded no sample yielded none, from its counters, with what to
+// check ("not a CADU stream: ...", "every frame is of spacecraft ..."); nothing when
+// it yielded samples.
+std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDictionary& mission);
 
 }  // namespace staracc::link

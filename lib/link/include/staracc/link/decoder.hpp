@@ -78,6 +78,14 @@ class Decoder {
 
   const LinkCounters& counters() const;
 
+  // The stream offset (bytes since the first push) from which decoding the same
+  // stream again would emit every sample not yet emitted: the start of the earliest
+  // CADU still held, or of the frame where a packet still in reassembly began. A
+  // raw archive records it with each stored batch, so that a restart decodes again
+  // from there and loses nothing that was received (samples before it come again
+  // and are stored once: the store ignores duplicates).
+  std::uint64_t resume_offset() const;
+
  private:
   struct State;
   std::unique_ptr<State> state_;

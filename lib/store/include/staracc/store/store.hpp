@@ -15,6 +15,7 @@
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/mission.hpp"
 #include "staracc/store/alert_records.hpp"
+#include "staracc/store/sample_batch.hpp"
 
 namespace staracc::store {
 
@@ -63,8 +64,13 @@ struct JobRecord {
 
 class Store;
 
+StoreCount& operator+=(StoreCount& a, const StoreCount& b);
+
 // Receives decoded samples and stores them in batched transactions. Made by
-// Store::begin_ingest; commit() at the end (the destructor rolls back an open batch).
+// Store::begin_ingest; finish() at the end (what is pending then is not stored).
+// The sink calls gather `batch_rows` samples and store them in one transaction; a
+// storing error then is kept (error()) and the rest is not stored. write() is the
+// other way in, for a caller that gathers its own batches and retries them.
 class IngestWriter : public link::SampleSink {
  public:
   ~IngestWriter() override;
@@ -73,8 +79,12 @@ class IngestWriter : public link::SampleSink {
   void orbit_angles(std::size_t unit, const link::OrbitAngles& s) override;
   void dual(const analysis::DualSample& s) override;
 
-  // Commits the open batch now, so that a live link's samples become visible to
-  // readers without waiting for a full batch.
+  // Stores a whole batch in one transaction, with its raw archive checkpoint when
+  // given: all of it or, on an error, nothing (not even in the counts), so that the
+  // caller can write the same batch again.
+  Result<bool> write(const SampleBatch& batch, const std::optional<RawCheckpoint>& checkpoint = std::nullopt);
+  // Stores what the sink calls gathered now, so that readers see it without waiting
+  // for a full batch.
   Result<bool> flush();
   // Ends the ingest: commits, records the counters and the state 'complete'.
   Result<IngestSummary> finish(const link::LinkCounters& counters);
@@ -109,6 +119,9 @@ class Store {
                                                      std::size_t batch_rows = 20000);
 
   std::vector<SourceInfo> sources() const;
+
+  // The raw archive checkpoints (lib/store/src/store.cpp), for the recovery at start.
+  Result<std::vector<RawCheckpoint>> raw_checkpoints() const;
 
   // The stored samples of [from, to) (all when unset), ready for analyze_interval.
   Result<analysis::IntervalInput> load_interval(std::optional<double> from,

@@ -1,0 +1,99 @@
+#pragma once
+// The daemon's one store writer. Every link and the drop directory hand their decoded
+// batches to this thread, which stores them over one connection in short
+// transactions, in the order they came. So feeds never wait on each other's locks,
+// the I/O threads never wait on SQLite at all, and a failed or busy write is retried
+// with backoff, never dropped: the batch stays at the head of the queue until it is
+// stored (docs/store.md, "One writer").
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <future>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <variant>
+
+#include "staracc/link/mission.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::service {
+
+class StoreWriter {
+ public:
+  using FeedId = std::uint64_t;
+
+  StoreWriter(std::string db, const link::MissionDictionary& mission);
+  ~StoreWriter();
+  StoreWriter(const StoreWriter&) = delete;
+  StoreWriter& operator=(const StoreWriter&) = delete;
+
+  // Opens the writer's connection and starts its thread.
+  Result<bool> start();
+
+  // A new ingest source; later calls with the id it returns store under it.
+  FeedId begin(std::string source_name, std::string kind, std::optional<std::int64_t> size_bytes);
+  void write(FeedId feed, store::SampleBatch batch, std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
+  // Ends a source. The future holds its summary once every batch of the source is
+  // stored, or an error when the writer was stopped first.
+  std::future<Result<store::IngestSummary>> finish(FeedId feed, link::LinkCounters counters,
+                                                   std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
+
+  // Samples queued and not yet stored; feeds that can wait (TCP) pause reading above
+  // a limit, so a slow disk slows the stations down instead of filling memory.
+  std::size_t backlog_samples() const { return backlog_.load(); }
+  std::uint64_t write_failures() const { return failures_.load(); }
+  std::uint64_t batches_stored() const { return stored_.load(); }
+
+  // Stores what is queued, retrying failures for at most `drain_s`, then stops. What
+  // could not be stored by then is still in the raw archives (and drop files stay in
+  // the drop directory), so the next start stores it.
+  void stop(double drain_s = 10);
+
+ private:
+  struct Begin {
+    std::string name, kind;
+    std::optional<std::int64_t> size_bytes;
+  };
+  struct Write {
+    store::SampleBatch batch;
+    std::optional<store::RawCheckpoint> checkpoint;
+  };
+  struct Finish {
+    link::LinkCounters counters;
+    std::optional<store::RawCheckpoint> checkpoint;
+    std::shared_ptr<std::promise<Result<store::IngestSummary>>> done;
+  };
+  struct Message {
+    FeedId feed = 0;
+    std::variant<Begin, Write, Finish> what;
+  };
+
+  void push(Message m);
+  void run();
+  // Applies one message; an error leaves it to be tried again.
+  Result<bool> apply(Message& m);
+
+  const std::string db_;
+  const link::MissionDictionary& mission_;
+  std::optional<store::Store> store_;
+  std::map<FeedId, std::unique_ptr<store::IngestWriter>> writers_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Message> queue_;
+  bool stopping_ = false;
+  bool stopped_ = false;  // the thread has ended: nothing more is stored
+  std::chrono::steady_clock::time_point give_up_at_{};
+  FeedId next_id_ = 1;
+  std::thread thread_;
+  std::atomic<std::size_t> backlog_{0};
+  std::atomic<std::uint64_t> failures_{0}, stored_{0};
+};
+
+}  // namespace staracc::service
