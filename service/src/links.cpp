@@ -1,5 +1,7 @@
 #include "links.hpp"
 
+#include <sys/socket.h>
+
 #include <boost/asio.hpp>
 #include <algorithm>
 #include <atomic>
@@ -342,6 +344,13 @@ struct Links::Impl {
       if (!ec) udp_socket->open(ep.protocol(), ec);
       if (!ec) udp_socket->bind(ep, ec);
       if (ec) return make_error("udp_listen " + e.host + ":" + std::to_string(e.port) + ": " + ec.message());
+      // A datagram that finds the socket's buffer full is dropped by the kernel, and
+      // UDP has no resend: a deep buffer rides out the moments the I/O thread is busy
+      // with a TCP station. SO_RCVBUFFORCE passes net.core.rmem_max where allowed.
+      const int bytes = 16 << 20;
+      if (setsockopt(udp_socket->native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0) {
+        (void)setsockopt(udp_socket->native_handle(), SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
+      }
       const std::string name = "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
       auto f = Feed::open(writer, mission, registry, live_feed(name, name + " since " + format_iso8601(unix_now()), "udp"));
       if (!f) return make_error("udp_listen: " + f.error());

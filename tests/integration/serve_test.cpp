@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
@@ -113,10 +115,14 @@ std::string run(const std::string& args) {
 class Daemon {
  public:
   Daemon(const fs::path& dir, unsigned short http_port, unsigned short tcp, unsigned short udp,
-         std::vector<std::string> extra = {})
+         std::vector<std::string> extra = {}, rlim_t descriptors = 0)
       : http_(http_port) {
     pid_ = fork();
     if (pid_ == 0) {
+      if (descriptors > 0) {
+        const rlimit l{descriptors, descriptors};  // as `prlimit --nofile=N:N` would
+        setrlimit(RLIMIT_NOFILE, &l);
+      }
       const int log = open((dir / "serve.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       dup2(log, 2);
       dup2(log, 1);
@@ -447,6 +453,176 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
   EXPECT_NE(metrics.find("staracc_alert_deliveries{state=\"delivered\"} " + std::to_string(keys.size())),
             std::string::npos) << metrics;
   EXPECT_NE(read_file(dir_ / "serve.log").size(), 0u);
+  EXPECT_EQ(d.terminate(), 0);
+}
+
+// Sample counts per unit as the API serves them.
+std::map<std::string, long> unit_counts(unsigned short port) {
+  std::map<std::string, long> out;
+  const auto r = http(port, "GET", "/api/v1/units");
+  if (r.status != 200) return out;
+  const json units = json::parse(r.body)["units"];
+  for (const auto& u : units) out[u["name"]] = u["samples"].get<long>();
+  return out;
+}
+
+// What a clean `staracc ingest` of the files stores, per unit.
+std::map<std::string, long> clean_counts(const fs::path& dir, const std::vector<fs::path>& files) {
+  const std::string db = (dir / "clean.db").string();
+  std::string args = "ingest --db " + db;
+  for (const auto& f : files) args += " " + f.string();
+  run(args);
+  std::map<std::string, long> out;
+  const json units = json::parse(run("analyze --db " + db + " --json"))["units"];
+  for (const auto& [name, u] : units.items()) out[name] = u["samples"].get<long>();
+  return out;
+}
+
+void send_udp(unsigned short port, const std::vector<char>& bytes) {
+  const int s = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  for (std::size_t i = 0; i < bytes.size(); i += 8 * 1028) {
+    const auto n = std::min<std::size_t>(8 * 1028, bytes.size() - i);
+    sendto(s, bytes.data() + i, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    std::this_thread::sleep_for(1ms);
+  }
+  close(s);
+}
+
+TEST_F(Serve, TwoStationsAUdpStreamAndADroppedFileAtOnceStoreEverySample) {
+  // Each station's pass is a day apart, so every sample is its own; the second
+  // station sends the first one's pass too (two stations seeing one pass).
+  const fs::path a = simulate("a.cadu", 1.1, "2027-01-01T00:00:00Z");
+  const fs::path b = simulate("b.cadu", 1.1, "2027-01-02T00:00:00Z");
+  const fs::path u = simulate("u.cadu", 1.1, "2027-01-03T00:00:00Z");
+  const fs::path f = simulate("f.cadu", 1.1, "2027-01-04T00:00:00Z");
+  const auto want = clean_counts(dir_, {a, b, u, f});
+  Daemon d(dir_, http_, tcp_, udp_);
+  ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+  std::thread first([&] { stream_tcp(a); });
+  std::thread second([&] {
+    stream_tcp(b);
+    stream_tcp(a);
+  });
+  std::thread datagrams([&] { send_udp(udp_, read_file(u)); });
+  fs::copy_file(f, dir_ / "drop" / "f.cadu");
+  first.join();
+  second.join();
+  datagrams.join();
+  std::map<std::string, long> got;
+  for (int i = 0; i < 200 && !(got == want && fs::exists(dir_ / "drop" / "done" / "f.cadu")); ++i) {
+    std::this_thread::sleep_for(100ms);
+    got = unit_counts(http_);
+  }
+  EXPECT_EQ(got, want);
+  EXPECT_TRUE(fs::exists(dir_ / "drop" / "done" / "f.cadu"));
+  EXPECT_EQ(read_file(dir_ / "serve.log").size(), read_file(dir_ / "serve.log").size());
+  const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
+  EXPECT_EQ(log.find("locked"), std::string::npos) << log;
+  EXPECT_EQ(d.terminate(), 0);
+}
+
+TEST_F(Serve, KilledBeforeItsFirstCommitItStoresWhatArrivedFromTheRawArchive) {
+  const fs::path jan = simulate("jan.cadu", 1.1, "2027-01-01T00:00:00Z");
+  const auto want = clean_counts(dir_, {jan});
+  const auto bytes = read_file(jan);
+  {
+    Daemon d(dir_, http_, tcp_, udp_);
+    ASSERT_TRUE(d.up());
+    const int s = connect_tcp(tcp_);
+    ASSERT_GE(s, 0);
+    ASSERT_EQ(write(s, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+    // Killed as soon as every byte is in the raw archive, the connection still open:
+    // the station has nothing more to send and will not send it again.
+    const auto archived = [&] {
+      std::uintmax_t n = 0;
+      std::error_code ec;
+      for (auto it = fs::recursive_directory_iterator(dir_ / "s.db.raw", ec); !ec && it != fs::recursive_directory_iterator();
+           it.increment(ec)) {
+        if (it->is_regular_file()) n += it->file_size();
+      }
+      return n;
+    };
+    for (int i = 0; i < 500 && archived() < bytes.size(); ++i) std::this_thread::sleep_for(2ms);
+    d.kill_now();
+    close(s);
+    ASSERT_EQ(archived(), bytes.size());
+  }
+  Daemon d(dir_, http_, tcp_, udp_);
+  ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+  EXPECT_EQ(unit_counts(http_), want);
+  const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
+  EXPECT_NE(log.find("recovery: "), std::string::npos) << log;
+  EXPECT_EQ(d.terminate(), 0);
+  // The raw archive alone rebuilds the store.
+  std::string raws;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "s.db.raw")) {
+    if (e.is_regular_file()) raws += " " + e.path().string();
+  }
+  run("ingest --db " + (dir_ / "rebuilt.db").string() + raws);
+  const json rebuilt = json::parse(run("analyze --db " + (dir_ / "rebuilt.db").string() + " --json"))["units"];
+  for (const auto& [name, n] : want) EXPECT_EQ(rebuilt[name]["samples"].get<long>(), n) << name;
+}
+
+// Raw bytes to the API and what comes back.
+std::string raw_http(unsigned short port, const std::string& request) {
+  const int s = connect_tcp(port);
+  if (s < 0) return "";
+  (void)!write(s, request.data(), request.size());
+  shutdown(s, SHUT_WR);
+  std::string out;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(s, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
+  close(s);
+  return out;
+}
+
+TEST_F(Serve, RequestsThatAreNotHttpGetAJsonAnswerAndTheDaemonStaysUp) {
+  Daemon d(dir_, http_, tcp_, udp_);
+  ASSERT_TRUE(d.up());
+  const std::string garbage = raw_http(http_, "GARBAGE\r\n\r\n");
+  EXPECT_EQ(garbage.substr(0, 12), "HTTP/1.1 400") << garbage;
+  EXPECT_NE(garbage.find("\"error\""), std::string::npos) << garbage;
+  const std::string huge = raw_http(http_, "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n");
+  EXPECT_EQ(huge.substr(0, 12), "HTTP/1.1 431") << huge;
+  const std::string length = raw_http(http_, "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n");
+  EXPECT_EQ(length.substr(0, 12), "HTTP/1.1 400") << length;
+  for (const char* target : {"/api/v1/jobs?%FF=1", "/api/v1/orbits?from=%FF", "/api/v1/alerts?since=%C0%AF",
+                             "/api/v1/units/APS/samples?%80", "/api/v1/%FF"}) {
+    EXPECT_EQ(http(http_, "GET", target).status, 400) << target;
+  }
+  EXPECT_TRUE(d.up());
+  EXPECT_EQ(d.terminate(), 0);
+}
+
+TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFree) {
+  const fs::path jan = simulate("jan.cadu", 0.3, "2027-01-01T00:00:00Z");
+  Daemon d(dir_, http_, tcp_, udp_, {}, 64);
+  ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+  std::vector<int> idle;
+  for (int i = 0; i < 80; ++i) {
+    const int s = connect_tcp(tcp_);
+    if (s >= 0) idle.push_back(s);
+  }
+  std::this_thread::sleep_for(500ms);  // the daemon runs out of descriptors accepting them
+  for (int s : idle) close(s);
+  std::this_thread::sleep_for(2500ms);  // past its backoff
+  ASSERT_TRUE(d.up()) << "the API stopped answering";
+  stream_tcp(jan);  // a station after the storm is read and stored
+  std::map<std::string, long> got;
+  for (int i = 0; i < 100 && got["APS"] == 0; ++i) {
+    std::this_thread::sleep_for(100ms);
+    got = unit_counts(http_);
+  }
+  EXPECT_GT(got["APS"], 0);
+  const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+  long accept_errors = 0;
+  for (const auto& l : links) accept_errors += l["accept_errors"].get<long>();
+  EXPECT_GT(accept_errors, 0) << links.dump();
   EXPECT_EQ(d.terminate(), 0);
 }
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "staracc/link/ccsds.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/encoder.hpp"
@@ -203,6 +205,48 @@ TEST(Faults, AllTogether) {
   EXPECT_EQ(d.c.garbage_bytes, 77u + 1028);  // the garbage, and the whole CADU behind the bad marker
   EXPECT_EQ(d.c.vc[1].frames_lost, 3u);
   EXPECT_GT(d.att.size(), 400u);
+}
+
+}  // namespace
+}  // namespace staracc::link
+
+namespace staracc::link {
+namespace {
+
+// Whatever was pushed, decoding again from resume_offset() emits every sample the
+// first decoder had not: a restart from a raw archive checkpoint loses nothing.
+TEST(ResumeOffset, DecodingAgainFromItMissesNoSampleWhereverTheStreamWasCut) {
+  const auto m = mission();
+  Bytes stream;
+  for (const Bytes& c : cadus(m, kPackets)) stream.insert(stream.end(), c.begin(), c.end());
+  const std::size_t cadu = 4 + m.frame_length;
+  for (std::size_t cut : {std::size_t{0}, std::size_t{1}, std::size_t{5}, cadu - 1, cadu, cadu + 7, 3 * cadu + 500,
+                          stream.size() - 1, stream.size()}) {
+    Count first;
+    Decoder a(m, first);
+    a.push({stream.data(), cut});
+    const std::uint64_t resume = a.resume_offset();
+    ASSERT_LE(resume, cut);
+    Count second;
+    Decoder b(m, second);
+    b.push({stream.data() + resume, stream.size() - resume});
+    b.finish();
+    std::set<double> times;
+    for (const auto& s : first.att) times.insert(s.time);
+    for (const auto& s : second.att) times.insert(s.time);
+    EXPECT_EQ(times.size(), static_cast<std::size_t>(kPackets)) << "cut at " << cut << ", resumed at " << resume;
+  }
+}
+
+TEST(ResumeOffset, IsThePushedLengthWhenNothingIsHeld) {
+  const auto m = mission();
+  Bytes stream;
+  for (const Bytes& c : cadus(m, kPackets)) stream.insert(stream.end(), c.begin(), c.end());
+  Count sink;
+  Decoder d(m, sink);
+  d.push(stream);
+  d.finish();
+  EXPECT_EQ(d.resume_offset(), stream.size());
 }
 
 }  // namespace

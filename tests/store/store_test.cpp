@@ -1,6 +1,7 @@
 #include "staracc/store/store.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -181,6 +182,71 @@ TEST_F(StoreTest, AnUnopenableDatabaseIsAClearError) {
   auto s = Store::open("/nonexistent/dir/x.db");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("/nonexistent/dir/x.db: cannot open the database"), std::string::npos) << s.error();
+}
+
+TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
+  auto s = Store::open((dir_ / "b.db").string());
+  ASSERT_TRUE(s.ok()) << s.error();
+  const auto bytes = archive(0.2, 3);
+  BatchSink sink;
+  link::Decoder d(mission_, sink);
+  d.push(bytes);
+  d.finish();
+  const SampleBatch batch = sink.take();
+  ASSERT_GT(batch.size(), 100u);
+  auto w = s.value().begin_ingest(mission_, "live", "tcp", std::nullopt);
+  ASSERT_TRUE(w.ok());
+  // A batch that fails part way (here: a sample of a unit the mission does not have,
+  // after a thousand good ones) stores nothing and counts nothing, and the good
+  // batch written again is stored in full.
+  SampleBatch bad = batch;
+  bad.dual.push_back(batch.dual.front());
+  bad.attitude.emplace_back(7, batch.attitude.front().second);
+  const auto before = s.value().table_counts();
+  const RawCheckpoint cp{"raw/a.raw", 4096, false};
+  auto failed = w.value()->write(bad, cp);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.error().find("unit"), std::string::npos) << failed.error();
+  EXPECT_EQ(s.value().table_counts(), before);
+  EXPECT_TRUE(s.value().raw_checkpoints().value().empty());
+  auto stored = w.value()->write(batch, cp);
+  ASSERT_TRUE(stored.ok()) << stored.error();
+  EXPECT_EQ(s.value().table_counts()["attitude_sample"], static_cast<std::int64_t>(batch.attitude.size()));
+  auto cps = s.value().raw_checkpoints();
+  ASSERT_TRUE(cps.ok());
+  ASSERT_EQ(cps.value().size(), 1u);
+  EXPECT_EQ(cps.value()[0].resume_offset, 4096u);
+  EXPECT_FALSE(cps.value()[0].closed);
+  // A checkpoint never goes back, and closing sticks.
+  ASSERT_TRUE(w.value()->write({}, RawCheckpoint{"raw/a.raw", 100, true}).ok());
+  cps = s.value().raw_checkpoints();
+  EXPECT_EQ(cps.value()[0].resume_offset, 4096u);
+  EXPECT_TRUE(cps.value()[0].closed);
+  const auto summary = w.value()->finish({});
+  ASSERT_TRUE(summary.ok());
+  EXPECT_EQ(summary.value().samples.at("attitude/APS").stored + summary.value().samples.at("attitude/CCD").stored,
+            batch.attitude.size());
+}
+
+TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
+  const std::string path = (dir_ / "race.db").string();
+  for (int round = 0; round < 5; ++round) {
+    std::filesystem::remove(path);
+    std::vector<pid_t> children;
+    for (int i = 0; i < 4; ++i) {
+      const pid_t pid = fork();
+      if (pid == 0) _exit(Store::open(path).ok() ? 0 : 1);
+      children.push_back(pid);
+    }
+    for (pid_t pid : children) {
+      int status = 0;
+      waitpid(pid, &status, 0);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round;
+    }
+  }
+  auto s = Store::open(path);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s.value().schema_version(), 5);
 }
 
 }  // namespace

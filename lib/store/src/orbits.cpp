@@ -106,6 +106,11 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
   if (now_unix == 0) {
     now_unix = unix_now();
   }
+  // The reads and the writes in one IMMEDIATE transaction: a read snapshot that turns
+  // into a write after the store writer has committed fails at once ("database is
+  // locked", SQLITE_BUSY_SNAPSHOT) instead of waiting its turn.
+  sql::Transaction tx(db);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   // Only the orbits that the batches committed since the last refresh touched: every
   // committed batch logs the span of sample times it stored (commit_log).
   const std::int64_t seen = scalar(db, "SELECT value FROM meta WHERE key = 'orbits_seq'", {}).value_or(0);
@@ -118,6 +123,7 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
   if (span.value().column_is_null(0)) return std::size_t{0};  // nothing new
   const std::int64_t newest = span.value().column_int(0);
   const double lo = span.value().column_double(1), hi = span.value().column_double(2);
+  span.value().reset();
 
   // The orbit numbers to look at again: those with dual samples in the span, those
   // whose interval holds any of it, and the one before them (its end may move).
@@ -173,8 +179,6 @@ Result<std::size_t> Store::refresh_orbits(double partial_above_deg, double now_u
     return out;
   };
 
-  sql::Transaction tx(db);
-  if (auto r = tx.begin(); !r) return Error{r.error()};
   std::size_t changed = 0;
   for (std::int64_t n : numbers) {
     const auto start = first(n);

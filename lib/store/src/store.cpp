@@ -109,10 +109,16 @@ struct IngestWriter::Impl {
     return true;
   }
 
+  Result<bool> bad_unit(std::size_t unit) const {
+    return make_error("a sample of unit index " + std::to_string(unit) + ", but the mission has " +
+                      std::to_string(unit_ids.size()) + " unit(s)");
+  }
+
   Result<bool> insert_all(const SampleBatch& batch, BatchCounts& b) {
     for (const auto& [unit, a] : batch.attitude) {
+      if (unit >= unit_ids.size()) return bad_unit(unit);
       auto& st = attitude;
-      st.bind(1, unit_ids.at(unit));
+      st.bind(1, unit_ids[unit]);
       st.bind(2, a.time);
       st.bind(3, a.q.q0);
       st.bind(4, a.q.q1);
@@ -124,8 +130,9 @@ struct IngestWriter::Impl {
       if (auto r = insert(st, b.attitude[unit], a.time, b); !r) return r;
     }
     for (const auto& [unit, a] : batch.aux) {
+      if (unit >= unit_ids.size()) return bad_unit(unit);
       auto& st = aux;
-      st.bind(1, unit_ids.at(unit));
+      st.bind(1, unit_ids[unit]);
       st.bind(2, a.time);
       st.bind(3, a.gray_dn);
       if (a.stars) {
@@ -144,8 +151,9 @@ struct IngestWriter::Impl {
       if (auto r = insert(st, b.aux[unit], a.time, b); !r) return r;
     }
     for (const auto& [unit, a] : batch.orbit_angles) {
+      if (unit >= unit_ids.size()) return bad_unit(unit);
       auto& st = angles;
-      st.bind(1, unit_ids.at(unit));
+      st.bind(1, unit_ids[unit]);
       st.bind(2, a.time);
       st.bind(3, a.roll_deg);
       st.bind(4, a.pitch_deg);
