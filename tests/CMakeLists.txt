@@ -11,7 +11,8 @@ staracc_test(report SOURCES report/json_test.cpp DEPS staracc::report staracc::s
 
 # The command line as a user meets it: runs the built staracc executable.
 staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
+target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>"
+                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
 add_dependencies(test_cli staracc)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(link SOURCES link/decoder_test.cpp link/mission_test.cpp link/faults_test.cpp

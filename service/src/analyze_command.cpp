@@ -110,7 +110,7 @@ int analyze_command(std::span<char* const> args) {
 
   const analysis::IntervalResult result = analysis::analyze_interval(input);
   if (json_out) {
-    std::cout << report::interval_json(result, units).dump(2) << '\n';
+    std::cout << report::interval_json(result, units).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
     std::cout << report::interval_table(result, units);
   }

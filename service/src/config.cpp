@@ -71,8 +71,8 @@ Result<ServeConfig> load_config(const std::string& path) {
       // Checked here against the default dictionary's rules, so a bad setting stops the
       // daemon with the file named; applied over the mission's own defaults at start.
       alerts::AlertConfig check = alerts::default_alert_config(link::MissionDictionary{});
-      if (auto r = alerts::apply_alert_config(v.dump(), check); !r) return make_error(path + ": " + r.error());
-      c.alerts_json = v.dump();
+      if (auto r = alerts::apply_alert_config(v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), check); !r) return make_error(path + ": " + r.error());
+      c.alerts_json = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     } else {
       return fail(key, "unknown setting");
     }

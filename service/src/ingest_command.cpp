@@ -122,9 +122,10 @@ int ingest_command(std::span<char* const> args) {
     }
     decoder.finish();
     const link::LinkCounters& c = decoder.counters();
-    if (c.cadus == 0) {
-      const std::string why = "not a CADU stream: no sync marker followed by a valid frame in " +
-                              std::to_string(c.bytes) + " bytes (is this the right mission dictionary?)";
+    // A file that yields nothing was not this mission's downlink, or the dictionary
+    // does not fit it: exit 1 saying which, never 0 with nothing stored.
+    if (const auto no_samples = link::why_no_samples(c, m)) {
+      const std::string why = *no_samples;
       writer.value()->fail(why);
       std::fprintf(stderr, "staracc ingest: %s: %s\n", file.c_str(), why.c_str());
       status = kExitFailure;
@@ -150,7 +151,7 @@ int ingest_command(std::span<char* const> args) {
     total += c;
   }
   summary["counters"] = link::counters_json(total);
-  std::cout << summary.dump(2) << '\n';
+  std::cout << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   return status;
 }
 

@@ -73,7 +73,7 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
   const std::lock_guard lock(mutex_);
   std::vector<api::LinkStatus> out;
   for (const Entry& e : entries_) {
-    out.push_back({e.name, e.kind, e.state, link::counters_json(e.counters).dump(), e.last_data_time,
+    out.push_back({e.name, e.kind, e.state, link::counters_json(e.counters).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), e.last_data_time,
                    e.accept_errors, e.last_error});
   }
   return out;

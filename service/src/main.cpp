@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "commands.hpp"
+#include "staracc/core/text.hpp"
 
 namespace {
 
@@ -28,7 +29,7 @@ constexpr const char* kHelp =
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run_command(int argc, char** argv) {
   using namespace staracc::service;
   if (argc < 2) {
     std::fputs(kHelp, stderr);
@@ -51,4 +52,17 @@ int main(int argc, char** argv) {
   if (command == "serve") return serve_command(rest);
   std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
   return kExitUsage;
+}
+
+// No exception ends the process with an abort: what escapes a command is a message
+// and exit code 1 (a command's own errors are handled where they arise).
+int main(int argc, char** argv) {
+  try {
+    return run_command(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "staracc: %s\n", staracc::escape_control(e.what()).c_str());
+  } catch (...) {
+    std::fprintf(stderr, "staracc: failed\n");
+  }
+  return staracc::service::kExitFailure;
 }

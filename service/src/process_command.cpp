@@ -116,7 +116,7 @@ int process_command(std::span<char* const> args) {
                 figure(result, {"angle", "aligned", "angle_3sigma"}).c_str());
   }
   if (json_out) {
-    std::cout << out.dump(2) << '\n';
+    std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
     std::printf("(NEA 3 sigma and aligned inter-boresight 3 sigma, arcsec; %zu job(s) run, %zu failed)\n", ran, failed);
   }

@@ -133,6 +133,10 @@ int simulate_command(std::span<char* const> args) {
     }
     link::MissionDictionary m = std::move(mission).value();
     if (randomize) m.randomized = true;
+    if (auto r = sim::check_archive_mission(data, m); !r) {
+      std::fprintf(stderr, "staracc simulate: %s: %s\n", mission_path.c_str(), r.error().c_str());
+      return kExitFailure;
+    }
     const auto parent = std::filesystem::path(out_path).parent_path();
     std::error_code ec;
     if (!parent.empty()) std::filesystem::create_directories(parent, ec);
@@ -168,7 +172,7 @@ int simulate_command(std::span<char* const> args) {
     ok = write_file(dir / "samples.csv", [&](std::ostream& o) { csv::write_samples(o, data.units); }) &&
          write_file(dir / "dual.csv", [&](std::ostream& o) { csv::write_dual(o, data.dual); });
   }
-  ok = ok && write_file(truth_path, [&](std::ostream& o) { o << truth.dump(2) << '\n'; });
+  ok = ok && write_file(truth_path, [&](std::ostream& o) { o << truth.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n'; });
   if (!ok) {
     std::fprintf(stderr, "staracc simulate: cannot write %s\n", where.c_str());
     return kExitFailure;

@@ -196,6 +196,104 @@ TEST_F(Ingest, AFileThatIsNoCaduStreamIsAnErrorNamingIt) {
   EXPECT_NE(missing.out.find("absent.cadu: cannot read"), std::string::npos) << missing.out;
 }
 
+// Each of these once aborted the process (exit 134) or exited 0 having stored nothing.
+TEST_F(Ingest, BadNamesPathsAndDictionariesAreMessagesWithExitCodesNeverAborts) {
+  // A file name that is not UTF-8: ingested, the summary still JSON.
+  const std::string odd = path("pass-\xff\xfe.cadu");
+  std::filesystem::copy_file(path("day.cadu"), odd);
+  const Outcome named = run("ingest --db " + path("odd.db") + " '" + odd + "' 2>/dev/null");
+  EXPECT_EQ(named.status, 0) << named.out;
+  EXPECT_NO_THROW((void)json_of(named));
+  std::filesystem::remove(odd);
+  // A database path too long for the system, and one that cannot be opened.
+  const Outcome too_long = run("ingest --db " + path(std::string(5000, 'd') + ".db") + " " + path("day.cadu"));
+  EXPECT_EQ(too_long.status, 1) << too_long.out.substr(0, 300);
+  EXPECT_NE(too_long.out.find("cannot open"), std::string::npos) << too_long.out.substr(0, 300);
+  const Outcome not_a_dir = run("ingest --db " + path("day.cadu") + "/x.db " + path("day.cadu"));
+  EXPECT_EQ(not_a_dir.status, 1) << not_a_dir.out;
+  const Outcome analyze_bad = run("analyze --db /proc/nonexistent/x.db --json");
+  EXPECT_EQ(analyze_bad.status, 1) << analyze_bad.out;
+  // A dictionary of another spacecraft: exit 1 and why, not 0 with nothing stored.
+  std::ifstream in(STARACC_MISSION_FILE);
+  auto m = nlohmann::json::parse(in);
+  m["link"]["spacecraft_id"] = 7;
+  std::ofstream(path("other.json")) << m.dump();
+  const Outcome other = run("ingest --db " + path("other.db") + " --mission " + path("other.json") + " " + path("day.cadu"));
+  EXPECT_EQ(other.status, 1) << other.out.substr(0, 500);
+  EXPECT_NE(other.out.find("another spacecraft"), std::string::npos) << other.out.substr(0, 500);
+  // A dictionary without a unit the simulator writes.
+  m["link"]["spacecraft_id"] = 421;
+  m["units"].erase(1);
+  nlohmann::json kept = nlohmann::json::array();
+  for (auto& p : m["packets"]) {
+    if (!p.contains("unit") || p["unit"] != "CCD") kept.push_back(p);
+  }
+  m["packets"] = kept;
+  std::ofstream(path("one.json")) << m.dump();
+  const Outcome sim = run("simulate --orbits 0.1 --mission " + path("one.json") + " --out " + path("one.cadu"));
+  EXPECT_EQ(sim.status, 1) << sim.out;
+  EXPECT_NE(sim.out.find("has no unit CCD"), std::string::npos) << sim.out;
+}
+
+TEST_F(Ingest, TwoFirstIngestsOfANewStoreAtOnceBothSucceed) {
+  for (int round = 0; round < 3; ++round) {
+    const std::string db = path("race" + std::to_string(round) + ".db");
+    std::vector<pid_t> children;
+    for (int i = 0; i < 2; ++i) {
+      const pid_t child = fork();
+      if (child == 0) {
+        const int null = open("/dev/null", O_WRONLY);
+        dup2(null, 1);
+        dup2(null, 2);
+        const std::string day = path("day.cadu");
+        execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", db.c_str(), day.c_str(), nullptr);
+        _exit(127);
+      }
+      children.push_back(child);
+    }
+    for (pid_t child : children) {
+      int status = 0;
+      waitpid(child, &status, 0);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round;
+    }
+  }
+}
+
+// A kill loop: SIGKILLed at random moments 20 times, then let finish, the store holds
+// what a clean run's does and is sound.
+TEST_F(Ingest, KilledAtRandomMomentsTwentyTimesThenFinishedEqualsACleanRun) {
+  const std::string clean = path("kclean.db"), killed = path("kloop.db");
+  ASSERT_EQ(run("ingest --db " + clean + " " + path("day.cadu") + " >/dev/null").status, 0);
+  std::srand(12345);
+  for (int i = 0; i < 20; ++i) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      const int null = open("/dev/null", O_WRONLY);
+      dup2(null, 1);
+      dup2(null, 2);
+      const std::string day = path("day.cadu");
+      execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", killed.c_str(), day.c_str(), nullptr);
+      _exit(127);
+    }
+    usleep(static_cast<useconds_t>(5000 + std::rand() % 400000));  // 5 to 405 ms
+    kill(child, SIGKILL);
+    waitpid(child, nullptr, 0);
+  }
+  ASSERT_EQ(run("ingest --db " + killed + " " + path("day.cadu") + " >/dev/null").status, 0);
+  auto counts = [&](const std::string& db) {
+    const auto j = nlohmann::json::parse(run("analyze --db " + db + " --json").out);
+    return std::vector<std::uint64_t>{j["units"]["APS"]["samples"], j["units"]["CCD"]["samples"],
+                                      j["angle"]["input"], j["units"]["APS"]["stars"]["samples"]};
+  };
+  EXPECT_EQ(counts(killed), counts(clean));
+  FILE* p = popen(("sqlite3 " + killed + " 'PRAGMA integrity_check' 2>&1").c_str(), "r");
+  char buf[256] = {};
+  const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
+  pclose(p);
+  EXPECT_EQ(std::string(buf, n), "ok\n");
+}
+
 TEST_F(Ingest, KilledMidwayAndRunAgainLosesNothingAndStoresNothingTwice) {
   const std::string clean = path("clean.db"), killed = path("killed.db");
   ASSERT_EQ(run("ingest --db " + clean + " " + path("day.cadu") + " >/dev/null").status, 0);

@@ -61,3 +61,49 @@ TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {
 
 }  // namespace
 }  // namespace staracc::link
+
+namespace staracc::link {
+namespace {
+
+// Each of these was once accepted, with every figure then null, dates in the year
+// -292,275,055, undefined behaviour in a conversion, or a misspelt key ignored.
+TEST(StrictMission, AbsurdNumbersAndUnknownKeysAreRefusedWithTheirPath) {
+  struct Case {
+    std::function<void(nlohmann::json&)> edit;
+    std::string want;
+  };
+  const std::vector<Case> cases = {
+      {[](auto& j) { j["constants"]["nominal_sample_period_s"] = -2; }, "m.json: constants.nominal_sample_period_s: -2 is outside (0, 3600]"},
+      {[](auto& j) { j["constants"]["nominal_sample_period_s"] = 0; }, "constants.nominal_sample_period_s: 0 is outside"},
+      {[](auto& j) { j["constants"]["orbit_period_s"] = 90000; }, "constants.orbit_period_s: 90000 is outside (0, 86400]"},
+      {[](auto& j) { j["constants"]["dual_sample_period_s"] = 0; }, "constants.dual_sample_period_s"},
+      {[](auto& j) { j["time"]["epoch_unix"] = 1e300; }, "time.epoch_unix: 1e+300 is outside [-378691200, 4102444800]"},
+      {[](auto& j) { j["time"]["epoch_unix"] = -1e10; }, "time.epoch_unix"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e-300; }, "packets[0].fields[1].scale: 1e-300 must be from 1e-15 to 1e15"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e300; }, "packets[0].fields[1].scale"},
+      {[](auto& j) { j["constants"]["nea_spec_arcsec"]["x"] = -5; }, "constants.nea_spec_arcsec.x: -5 is outside"},
+      {[](auto& j) { j["constants"]["mount_temp_range_c"] = {5, -15}; }, "constants.mount_temp_range_c: must be [low, high]"},
+      {[](auto& j) { j["units"][0]["integration_ms"] = 0; }, "units[0].integration_ms: 0 is outside"},
+      {[](auto& j) { j["units"][1]["role"] = "A"; }, "units[1].role: unit 'APS' already has role A"},
+      {[](auto& j) { j["units"][0]["name"] = "A\nB"; }, "units[0].name: must not hold control characters"},
+      {[](auto& j) { j["units"][0]["name"] = ""; }, "units[0].name: must be 1 to 64 characters"},
+      {[](auto& j) { j["link"]["spacecraftid"] = 421; }, "m.json: link.spacecraftid: unknown key"},
+      {[](auto& j) { j["constants"]["nominal_sample_period"] = 2; }, "constants.nominal_sample_period: unknown key"},
+      {[](auto& j) { j["units"][0]["integration"] = 1; }, "units[0].integration: unknown key"},
+      {[](auto& j) { j["packets"][2]["fields"][0]["roll"] = "time"; }, "packets[2].fields[0].roll: unknown key"},
+      {[](auto& j) { j["missions"] = "x"; }, "m.json: missions: unknown key"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_after(c.edit);
+    EXPECT_NE(e.find(c.want), std::string::npos) << "want '" << c.want << "', got: " << e;
+  }
+}
+
+TEST(StrictMission, NotUtf8IsRefusedNotThrown) {
+  const auto r = parse_mission(R"({"mission": "\xff"})", "m.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("m.json"), std::string::npos) << r.error();
+}
+
+}  // namespace
+}  // namespace staracc::link

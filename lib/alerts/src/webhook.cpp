@@ -118,7 +118,7 @@ std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOpti
     if (!alert || !event) {
       o.error = "the alert or its event is no longer in the store";
     } else {
-      const PostResult r = post_json(d.url, notification_json(*alert, *event, d.idempotency_key).dump(),
+      const PostResult r = post_json(d.url, notification_json(*alert, *event, d.idempotency_key).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
                                      d.idempotency_key, options.timeout_s);
       o.ok = r.ok;
       o.error = r.error;

@@ -114,8 +114,8 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
   const auto job = s.store().job(n);
   // The stored job output goes out as it is: never recomputed, never re-parsed.
   const bool has_result = job && !job->result_json.empty();
-  std::string body = "{\"orbit\":" + orbit_json(*orbit).dump() +
-                     ",\"job\":" + (job ? job_json(*job).dump() : std::string("null")) +
+  std::string body = "{\"orbit\":" + orbit_json(*orbit).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+                     ",\"job\":" + (job ? job_json(*job).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) : std::string("null")) +
                      ",\"result\":" + (has_result ? job->result_json : std::string("null")) + "}";
   return {200, "application/json", std::move(body)};
 }

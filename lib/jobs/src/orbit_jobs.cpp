@@ -74,7 +74,7 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
                 {"complete", orbit->complete},
                 {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   out.duration_s = elapsed();
-  const std::string result_text = j.dump();
+  const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (auto r = store_.finish_job(job->orbit, mark, result_text, out.duration_s); !r) {
     return fail("cannot store the result: " + r.error());
   }

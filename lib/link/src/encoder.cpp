@@ -14,7 +14,9 @@ void put(std::uint8_t* b, const Field& f, double value, double epoch) {
     write_cuc(b, value, epoch);
     return;
   }
-  const double raw = std::round(value / f.scale);
+  // NaN to an integer is undefined behaviour: a value that has none is sent as 0.
+  double raw = std::round(value / f.scale);
+  if (std::isnan(raw)) raw = 0;
   auto clamp = [&](double lo, double hi) { return static_cast<std::int64_t>(std::clamp(raw, lo, hi)); };
   switch (f.type) {
     case FieldType::kU8: b[0] = static_cast<std::uint8_t>(clamp(0, 255)); break;

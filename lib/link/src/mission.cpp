@@ -1,10 +1,15 @@
 #include "staracc/link/mission.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "staracc/core/text.hpp"
 
 namespace staracc::link {
 namespace {
@@ -68,7 +73,48 @@ class Reader {
   double number(const json& obj, const std::string& path, const char* key) const {
     const json& v = member(obj, path, key);
     if (!v.is_number()) fail(join(path, key), "must be a number");
-    return v.get<double>();
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(join(path, key), "must be a finite number");
+    return x;
+  }
+
+  // A number in [lo, hi], or in (lo, hi] with `open_low`: the ranges in which the
+  // methods and the time conversions are defined.
+  double number_in(const json& obj, const std::string& path, const char* key, double lo, double hi,
+                   bool open_low, const char* meaning) const {
+    const double x = number(obj, path, key);
+    if (x < lo || x > hi || (open_low && x == lo)) {
+      fail(join(path, key), format(x) + " is outside " + (open_low ? "(" : "[") + format(lo) + ", " + format(hi) +
+                                "]: " + meaning);
+    }
+    return x;
+  }
+
+  static std::string format(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.10g", x);
+    return b;
+  }
+
+  // A misspelt key would otherwise be ignored and its default used in silence.
+  void only(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+    if (!obj.is_object()) fail(path.empty() ? "(top)" : path, "must be an object");
+    for (const auto& [k, v] : obj.items()) {
+      bool known = false;
+      for (const char* key : keys) known = known || k == key;
+      if (!known) fail(join(path, k.c_str()), "unknown key");
+    }
+  }
+
+  // Names end up in JSON, file names and log lines: UTF-8, printable, not empty.
+  std::string name(const json& obj, const std::string& path, const char* key) const {
+    std::string n = text(obj, path, key);
+    if (n.empty() || n.size() > 64 || !is_valid_utf8(n)) fail(join(path, key), "must be 1 to 64 characters of UTF-8");
+    for (const char ch : n) {
+      const auto c = static_cast<unsigned char>(ch);
+      if (c < 0x20 || c == 0x7F) fail(join(path, key), "must not hold control characters");
+    }
+    return n;
   }
 
   std::uint64_t whole(const json& obj, const std::string& path, const char* key,
@@ -108,10 +154,17 @@ std::uint16_t parse_apid(const Reader& r, const json& p, const std::string& path
   return static_cast<std::uint16_t>(apid);
 }
 
+// Unix times of 1958-01-01 and 2100-01-01: the CCSDS epochs' range, and beyond it a
+// time code's epoch is a typo (1e300 once gave dates in the year -292,275,055).
+constexpr double kEarliestEpoch = -378691200.0;
+constexpr double kLatestEpoch = 4102444800.0;
+
 MissionDictionary parse(const json& j, const Reader& r) {
   MissionDictionary m;
-  m.mission = r.text(j, "", "mission");
+  r.only(j, "", {"mission", "description", "link", "time", "units", "packets", "constants"});
+  m.mission = r.name(j, "", "mission");
   const json& link = r.member(j, "", "link");
+  r.only(link, "link", {"frame_length", "spacecraft_id", "randomized", "idle_vc"});
   m.frame_length = r.whole(link, "link", "frame_length", 16, 2048);
   m.spacecraft_id = static_cast<std::uint16_t>(r.whole(link, "link", "spacecraft_id", 0, 1023));
   const json& rnd = r.member(link, "link", "randomized");
@@ -119,17 +172,23 @@ MissionDictionary parse(const json& j, const Reader& r) {
   m.randomized = rnd.get<bool>();
   m.idle_vc = static_cast<std::uint8_t>(r.whole(link, "link", "idle_vc", 0, 7));
   const json& time = r.member(j, "", "time");
+  r.only(time, "time", {"code", "epoch_unix"});
   if (r.text(time, "time", "code") != "cuc42") r.fail("time.code", "only \"cuc42\" (CUC 4+2 bytes) is supported");
-  m.time_epoch_unix = r.number(time, "time", "epoch_unix");
+  m.time_epoch_unix = r.number_in(time, "time", "epoch_unix", kEarliestEpoch, kLatestEpoch, false,
+                                  "an epoch from 1958-01-01 to 2100-01-01 in unix seconds");
 
   const json& units = r.member(j, "", "units");
   if (!units.is_array() || units.empty()) r.fail("units", "must be a non-empty array");
   for (std::size_t i = 0; i < units.size(); ++i) {
     const std::string path = "units[" + std::to_string(i) + "]";
-    UnitInfo u{r.text(units[i], path, "name"), r.text(units[i], path, "role"),
-               r.number(units[i], path, "integration_ms")};
+    r.only(units[i], path, {"name", "role", "integration_ms"});
+    UnitInfo u{r.name(units[i], path, "name"), r.text(units[i], path, "role"),
+               r.number_in(units[i], path, "integration_ms", 0, 10000, true, "an exposure in milliseconds")};
     if (u.role != "A" && u.role != "B") r.fail(path + ".role", "must be \"A\" or \"B\"");
     if (m.unit_index(u.name)) r.fail(path + ".name", "unit '" + u.name + "' appears twice");
+    for (const UnitInfo& other : m.units) {
+      if (other.role == u.role) r.fail(path + ".role", "unit '" + other.name + "' already has role " + u.role);
+    }
     m.units.push_back(u);
   }
 
@@ -145,6 +204,7 @@ MissionDictionary parse(const json& j, const Reader& r) {
   for (std::size_t i = 0; i < packets.size(); ++i) {
     const std::string path = "packets[" + std::to_string(i) + "]";
     const json& pj = packets[i];
+    r.only(pj, path, {"apid", "kind", "unit", "user_data_length", "fields", "description"});
     PacketLayout p;
     p.apid = parse_apid(r, pj, path);
     if (m.find(p.apid)) r.fail(path + ".apid", "APID appears twice");
@@ -164,6 +224,7 @@ MissionDictionary parse(const json& j, const Reader& r) {
     for (std::size_t k = 0; k < fields.size(); ++k) {
       const std::string fpath = path + ".fields[" + std::to_string(k) + "]";
       Field f;
+      r.only(fields[k], fpath, {"name", "offset", "type", "scale", "role", "description"});
       f.name = r.text(fields[k], fpath, "name");
       f.offset = r.whole(fields[k], fpath, "offset", 0, 65535);
       const std::string type = r.text(fields[k], fpath, "type");
@@ -171,7 +232,11 @@ MissionDictionary parse(const json& j, const Reader& r) {
       f.type = types.at(type);
       if (fields[k].contains("scale")) {
         f.scale = r.number(fields[k], fpath, "scale");
-        if (!(f.scale != 0)) r.fail(fpath + ".scale", "must not be zero");
+        // raw × scale and, encoding, value / scale must stay finite and their
+        // conversion to the field's integer defined.
+        if (!(std::fabs(f.scale) >= 1e-15 && std::fabs(f.scale) <= 1e15)) {
+          r.fail(fpath + ".scale", Reader::format(f.scale) + " must be from 1e-15 to 1e15 in magnitude");
+        }
       }
       const std::string role = r.text(fields[k], fpath, "role");
       if (!role_names().count(role)) r.fail(fpath + ".role", "'" + role + "' is not a known role");
@@ -203,19 +268,27 @@ MissionDictionary parse(const json& j, const Reader& r) {
 
   if (j.contains("constants")) {
     const json& c = j["constants"];
-    auto opt = [&](const char* key, double& out) {
-      if (c.contains(key)) out = r.number(c, "constants", key);
+    r.only(c, "constants", {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s",
+                            "nominal_sample_period_s", "dual_sample_period_s", "angle_3sigma_limit_arcsec",
+                            "nea_spec_arcsec", "lsfe_spec_arcsec", "mount_temp_range_c"});
+    auto opt = [&](const char* key, double& out, double lo, double hi, const char* meaning) {
+      if (c.contains(key)) out = r.number_in(c, "constants", key, lo, hi, true, meaning);
     };
-    opt("nominal_inter_boresight_deg", m.constants.nominal_inter_boresight_deg);
-    opt("sky_rate_deg_s", m.constants.sky_rate_deg_s);
-    opt("orbit_period_s", m.constants.orbit_period_s);
-    opt("nominal_sample_period_s", m.constants.nominal_sample_period_s);
-    opt("dual_sample_period_s", m.constants.dual_sample_period_s);
-    opt("angle_3sigma_limit_arcsec", m.constants.angle_3sigma_limit_arcsec);
+    // Periods above 0 and below a day: 0 or -2 once made every figure null.
+    opt("nominal_inter_boresight_deg", m.constants.nominal_inter_boresight_deg, 0, 180, "an angle in degrees");
+    opt("sky_rate_deg_s", m.constants.sky_rate_deg_s, 0, 10, "a rate in degrees per second");
+    opt("orbit_period_s", m.constants.orbit_period_s, 0, 86400, "seconds, above 0 and at most a day");
+    opt("nominal_sample_period_s", m.constants.nominal_sample_period_s, 0, 3600, "seconds, above 0 and at most an hour");
+    opt("dual_sample_period_s", m.constants.dual_sample_period_s, 0, 3600, "seconds, above 0 and at most an hour");
+    opt("angle_3sigma_limit_arcsec", m.constants.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
     auto axes = [&](const char* key, std::array<double, 3>& out) {
       if (!c.contains(key)) return;
       const std::string p = std::string("constants.") + key;
-      out = {r.number(c[key], p, "x"), r.number(c[key], p, "y"), r.number(c[key], p, "z")};
+      r.only(c[key], p, {"x", "y", "z"});
+      for (int a = 0; a < 3; ++a) {
+        const char* axis = a == 0 ? "x" : a == 1 ? "y" : "z";
+        out[static_cast<std::size_t>(a)] = r.number_in(c[key], p, axis, 0, 36000, true, "arcseconds");
+      }
     };
     axes("nea_spec_arcsec", m.constants.nea_spec_arcsec);
     axes("lsfe_spec_arcsec", m.constants.lsfe_spec_arcsec);
@@ -225,6 +298,10 @@ MissionDictionary parse(const json& j, const Reader& r) {
         r.fail("constants.mount_temp_range_c", "must be [low, high] in deg C");
       }
       m.constants.mount_temp_range_c = {t[0].get<double>(), t[1].get<double>()};
+      const auto [low, high] = m.constants.mount_temp_range_c;
+      if (!(low >= -273.15 && low < high && high <= 1000)) {
+        r.fail("constants.mount_temp_range_c", "must be [low, high] with -273.15 <= low < high <= 1000");
+      }
     }
   }
   return m;
@@ -279,6 +356,8 @@ Result<MissionDictionary> parse_mission(const std::string& json_text, const std:
     return parse(j, Reader(name));
   } catch (const std::runtime_error& e) {
     return make_error(e.what());
+  } catch (const std::exception& e) {
+    return make_error(name + ": " + e.what());
   }
 }
 

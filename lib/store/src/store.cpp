@@ -289,8 +289,8 @@ Result<IngestSummary> IngestWriter::finish(const link::LinkCounters& counters) {
   for (const auto& [key, c] : w.counts) stored[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
   auto& s = w.source_done;
   s.bind(1, now_iso());
-  s.bind(2, link::counters_json(counters).dump());
-  s.bind(3, stored.dump());
+  s.bind(2, link::counters_json(counters).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  s.bind(3, stored.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   s.bind(4, w.source_id);
   if (auto r = run_once(s); !r) return make_error(w.source_name + ": " + r.error());
   return IngestSummary{w.source_name, counters, w.counts};
