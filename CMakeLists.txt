@@ -11,6 +11,7 @@ option(STARACC_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(STARACC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STARACC_BUILD_TESTS "Build the GoogleTest executables" ON)
 option(STARACC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(STARACC_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 # ccache halves rebuild times on the 2-core build machines.
 find_program(CCACHE_PROGRAM ccache)
@@ -24,13 +25,18 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(lib)
-add_subdirectory(service)
+if(NOT STARACC_FUZZ)
+  add_subdirectory(service)
+endif()
 
 if(STARACC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(STARACC_FUZZ OR STARACC_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(STARACC_BUILD_BENCHMARKS)

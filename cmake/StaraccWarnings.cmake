@@ -9,6 +9,13 @@ function(staracc_target_settings target)
   endif()
 endfunction()
 
+if(STARACC_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzz targets link the fuzzer itself.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(STARACC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)

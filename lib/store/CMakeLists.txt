@@ -7,6 +7,8 @@ list(SORT STARACC_MIGRATIONS)
 set(MIGRATIONS_CPP ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp)
 set(body "")
 foreach(file ${STARACC_MIGRATIONS})
+  # An edited migration regenerates migrations.cpp (the glob sees only new files).
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})
   file(READ ${file} sql)
   get_filename_component(name ${file} NAME)
   string(APPEND body "  {\"${name}\", R\"staracc_sql(${sql})staracc_sql\"},\n")

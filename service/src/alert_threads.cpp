@@ -3,7 +3,10 @@
 #include <chrono>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "log.hpp"
+#include "staracc/link/counters_json.hpp"
 
 namespace staracc::service {
 namespace {
@@ -41,6 +44,14 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine, const
   }
   store::Store& store = s.value();
   alerts::LinkIngests ingests(engine.config().link_window_cadus);
+  // Each link's open window is in the store, so a restart goes on with it.
+  if (auto saved = store.link_windows()) {
+    for (const auto& [name, text] : saved.value()) {
+      ingests.restore(name, link::counters_from_json(nlohmann::json::parse(text, nullptr, false)));
+    }
+  } else {
+    log(Level::kError, "alerts: cannot read the link windows: " + saved.error());
+  }
   while (!stop) {
     pause(period_s, stop);
     if (stop) break;
@@ -50,6 +61,10 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine, const
     for (const LinkRegistry::Entry& e : entries) totals.emplace_back(e.name, e.counters);
     for (const auto& [name, counters] : ingests.update(totals)) {
       log_all(engine.on_link_ingest(store, name, counters, now), name);
+    }
+    for (const auto& [name, counters] : totals) {
+      const std::string text = link::counters_json(ingests.pending(name)).dump();
+      if (auto r = store.save_link_window(name, text, now); !r) log(Level::kError, "alerts: " + name + ": " + r.error());
     }
     // A live link should be receiving while a station is connected to it.
     for (const LinkRegistry::Entry& e : entries) {

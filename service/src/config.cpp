@@ -25,11 +25,18 @@ Result<ServeConfig> load_config(const std::string& path) {
   if (!in) return make_error(path + ": cannot open the config file");
   std::stringstream text;
   text << in.rdbuf();
-  const auto j = nlohmann::json::parse(text.str(), nullptr, false, /*ignore_comments=*/true);
+  return parse_config(text.str(), path);
+}
+
+Result<ServeConfig> parse_config(const std::string& text, const std::string& path) {
+  const auto j = nlohmann::json::parse(text, nullptr, false, /*ignore_comments=*/true);
   if (j.is_discarded() || !j.is_object()) return make_error(path + ": not a JSON object");
   ServeConfig c;
   auto fail = [&](const std::string& key, const std::string& why) { return make_error(path + ": " + key + ": " + why); };
-  for (const auto& [key, v] : j.items()) {
+  for (const auto& item : j.items()) {
+    // Named copies: lambdas below use them (clang 14 cannot capture structured bindings).
+    const std::string key = item.key();
+    const nlohmann::json& v = item.value();
     auto text_of = [&]() -> Result<std::string> {
       if (!v.is_string()) return fail(key, "must be a string");
       return v.get<std::string>();

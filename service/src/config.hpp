@@ -41,5 +41,7 @@ Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key)
 
 // Reads a config file; unknown keys and wrong types are refused with the key named.
 Result<ServeConfig> load_config(const std::string& path);
+// The same from the file's text; `path` names it in the errors.
+Result<ServeConfig> parse_config(const std::string& text, const std::string& path);
 
 }  // namespace staracc::service

@@ -123,6 +123,21 @@ class Daemon : public api::ServiceView {
     }
   }
 
+  // Jobs a crash left done but not evaluated are evaluated before any worker runs.
+  void evaluate_pending() {
+    auto s = store::Store::open(config_.db);
+    if (!s) return;
+    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
+    for (const auto& o : jobs.evaluate_pending()) {
+      if (!o.alert_error.empty()) {
+        log(Level::kError, "alerts: orbit " + std::to_string(o.orbit) + ": " + o.alert_error);
+        continue;
+      }
+      log(Level::kInfo, "alerts: orbit " + std::to_string(o.orbit) + " evaluated after a restart");
+      for (const auto& t : o.alerts) log_transition(t);
+    }
+  }
+
   LinkRegistry& registry() { return registry_; }
   void set_writer(const StoreWriter* w) { writer_ = w; }
   const ServeConfig& config() const { return config_; }
@@ -292,6 +307,7 @@ int serve_command(std::span<char* const> args) {
                         (config.tcp_listen ? ", tcp " + std::to_string(links.tcp_port()) : "") +
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
                         (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));
+  daemon.evaluate_pending();
   std::vector<std::thread> workers;
   for (std::size_t i = 0; i < config.workers; ++i) {
     workers.emplace_back([&daemon, i] { daemon.run_jobs(g_stop, i == 0); });

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "staracc/core/time.hpp"
@@ -124,6 +125,40 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
   std::int64_t open = 0;
   for (const auto& [severity, n] : counts) open += n;
   EXPECT_EQ(open, static_cast<std::int64_t>(expected.size()));
+}
+
+// A crash between a job's result and its evaluation: the jobs run without the
+// engine (as if every evaluation were lost), then evaluate_pending at start gives the
+// alerts a clean run gives, each with the same count; a second call changes nothing.
+TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
+  config_.backfill_age_s = 10 * 86400.0;
+  const AlertEngine engine(config_, mission_);
+  ingest(scenario(6.2, start_, 3.5), "day.cadu");
+  {
+    jobs::OrbitJobs no_alerts(*store_, mission_, {0, 5}, nullptr);
+    ASSERT_TRUE(no_alerts.schedule(unix_now() + 1e6).ok());
+    while (no_alerts.run_next()) {
+    }
+  }
+  ASSERT_EQ(store_->unevaluated_jobs().value().size(), 6u);
+  jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
+  for (const auto& o : j.evaluate_pending()) EXPECT_EQ(o.alert_error, "") << o.orbit;
+  EXPECT_TRUE(store_->unevaluated_jobs().value().empty());
+  auto summary = [&] {
+    std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> out;
+    for (const auto& a : all_alerts()) out[a.rule + " " + a.subject] = {a.count, a.last_orbit};
+    return out;
+  };
+  const auto recovered = summary();
+  EXPECT_TRUE(j.evaluate_pending().empty());
+  EXPECT_EQ(summary(), recovered);
+
+  // The same day run cleanly in another store.
+  store_.emplace(store::Store::open((dir_ / "clean.db").string()).value());
+  ingest(scenario(6.2, start_, 3.5), "day.cadu");
+  run_jobs(engine);
+  EXPECT_EQ(recovered, summary());
+  EXPECT_EQ(recovered.size(), 10u);
 }
 
 TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {

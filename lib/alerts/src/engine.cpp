@@ -8,7 +8,8 @@ AlertEngine::AlertEngine(AlertConfig config, const link::MissionDictionary& miss
       nominal_angle_deg_(mission.constants.nominal_inter_boresight_deg) {}
 
 Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<Observation>& observations,
-                                         std::optional<std::uint32_t> orbit, bool backfill, double now_unix) const {
+                                         std::optional<std::uint32_t> orbit, bool backfill, double now_unix,
+                                         std::optional<std::uint32_t> evaluated_job) const {
   const bool push = !backfill || config_.push_backfill;
   std::vector<store::AlertRequest> requests;
   for (const Observation& o : observations) {
@@ -27,7 +28,7 @@ Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<
   }
   // One transaction for the evaluation: an orbit's alerts are stored whole, at one
   // commit instead of one per rule and subject.
-  return store.step_alerts(requests, orbit, config_.webhooks, now_unix);
+  return store.step_alerts(requests, orbit, config_.webhooks, now_unix, evaluated_job);
 }
 
 Result<Transitions> AlertEngine::on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,
@@ -42,7 +43,7 @@ Result<Transitions> AlertEngine::on_job(store::Store& store, std::uint32_t orbit
   // outcomes as they come rather than orbits in order; the orbit goes in the message.
   const Observation o{"job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
                       "orbit " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
-  return observe(store, {o}, std::nullopt, now_unix - orbit_end > config_.backfill_age_s, now_unix);
+  return observe(store, {o}, std::nullopt, now_unix - orbit_end > config_.backfill_age_s, now_unix, orbit);
 }
 
 Result<Transitions> AlertEngine::on_link_ingest(store::Store& store, const std::string& link,

@@ -86,4 +86,37 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
   return out;
 }
 
+std::vector<JobOutcome> OrbitJobs::evaluate_pending() {
+  std::vector<JobOutcome> out;
+  if (!alerts_) return out;
+  const auto pending = store_.unevaluated_jobs();
+  if (!pending) {
+    out.push_back({0, false, "", 0, {}, "cannot list the jobs to evaluate: " + pending.error()});
+    return out;
+  }
+  for (const store::JobRecord& job : pending.value()) {
+    JobOutcome o;
+    o.orbit = job.orbit;
+    o.ok = job.state == "done";
+    o.reason = job.reason;
+    const auto orbit = store_.orbit(job.orbit);
+    const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
+    auto add = [&](const Result<alerts::Transitions>& r) {
+      if (!r) {
+        o.alert_error = r.error();
+        return false;
+      }
+      o.alerts.insert(o.alerts.end(), r.value().begin(), r.value().end());
+      return true;
+    };
+    if (o.ok && !add(alerts_->on_orbit(store_, job.orbit, orbit_end, job.result_json, unix_now()))) {
+      out.push_back(std::move(o));
+      continue;
+    }
+    add(alerts_->on_job(store_, job.orbit, orbit_end, o.ok ? "" : job.reason, unix_now()));
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
 }  // namespace staracc::jobs

@@ -1,6 +1,7 @@
 #include "staracc/link/counters_json.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 namespace staracc::link {
@@ -55,6 +56,30 @@ nlohmann::json counters_json(const LinkCounters& c) {
   }
   j["packets_by_apid"] = std::move(apids);
   return j;
+}
+
+LinkCounters counters_from_json(const nlohmann::json& j) {
+  LinkCounters c;
+  if (!j.is_object()) return c;
+  auto get = [](const nlohmann::json& o, const char* key) -> std::uint64_t {
+    const auto it = o.find(key);
+    return it != o.end() && it->is_number_unsigned() ? it->get<std::uint64_t>() : 0;
+  };
+  each_scalar(c, [&](const char* name, std::uint64_t& v) { v = get(j, name); });
+  if (const auto vcs = j.find("vc"); vcs != j.end() && vcs->is_object()) {
+    for (const auto& [k, x] : vcs->items()) {
+      const unsigned long v = std::strtoul(k.c_str(), nullptr, 10);
+      if (v >= c.vc.size() || !x.is_object()) continue;
+      c.vc[v] = {get(x, "frames"), get(x, "gaps"), get(x, "frames_lost"), get(x, "packets_broken")};
+    }
+  }
+  if (const auto apids = j.find("packets_by_apid"); apids != j.end() && apids->is_object()) {
+    for (const auto& [k, x] : apids->items()) {
+      const unsigned long a = std::strtoul(k.c_str(), nullptr, 16);
+      if (a < c.packets_by_apid.size() && x.is_number_unsigned()) c.packets_by_apid[a] = x.get<std::uint64_t>();
+    }
+  }
+  return c;
 }
 
 std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDictionary& mission) {

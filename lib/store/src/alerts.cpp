@@ -273,10 +273,35 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
 
 }  // namespace
 
+Result<bool> Store::save_link_window(const std::string& link, const std::string& counters_json, double now_unix) {
+  auto s = sql::Statement::prepare(impl_->db,
+                                   "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
+                                   "ON CONFLICT (link) DO UPDATE SET counters = excluded.counters, "
+                                   "updated_at = excluded.updated_at");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, link);
+  s.value().bind(2, counters_json);
+  s.value().bind(3, now_unix);
+  return run_once(s.value());
+}
+
+Result<std::map<std::string, std::string>> Store::link_windows() const {
+  auto s = sql::Statement::prepare(impl_->db, "SELECT link, counters FROM link_window");
+  if (!s) return Error{s.error()};
+  std::map<std::string, std::string> out;
+  while (true) {
+    auto row = s.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) return out;
+    out[s.value().column_text(0)] = s.value().column_text(1);
+  }
+}
+
 Result<std::vector<AlertTransition>> Store::step_alerts(const std::vector<AlertRequest>& requests,
                                                         std::optional<std::uint32_t> orbit,
                                                         const std::vector<std::string>& webhook_urls,
-                                                        double now_unix) {
+                                                        double now_unix,
+                                                        std::optional<std::uint32_t> evaluated_job) {
   sql::Database& db = impl_->db;
   sql::Transaction tx(db);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
@@ -285,6 +310,12 @@ Result<std::vector<AlertTransition>> Store::step_alerts(const std::vector<AlertR
     auto r = apply_step(db, request, orbit, webhook_urls, now_unix);
     if (!r) return Error{r.error()};
     if (r.value()) out.push_back(std::move(*r.value()));
+  }
+  if (evaluated_job) {
+    auto mark = sql::Statement::prepare(db, "UPDATE job SET evaluated = 1 WHERE orbit = ?1");
+    if (!mark) return Error{mark.error()};
+    mark.value().bind(1, std::int64_t{*evaluated_job});
+    if (auto r = run_once(mark.value()); !r) return Error{r.error()};
   }
   if (auto r = tx.commit(); !r) return Error{r.error()};
   return out;

@@ -289,7 +289,7 @@ Result<bool> Store::finish_job(std::uint32_t orbit_number, std::int64_t data_mar
                                const std::string& result_json, double duration_s) {
   auto s = sql::Statement::prepare(
       impl_->db, "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
-                 "duration_s = ?4, reason = NULL WHERE orbit = ?5");
+                 "duration_s = ?4, reason = NULL, evaluated = 0 WHERE orbit = ?5");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, data_mark);
@@ -301,14 +301,28 @@ Result<bool> Store::finish_job(std::uint32_t orbit_number, std::int64_t data_mar
 
 Result<bool> Store::fail_job(std::uint32_t orbit_number, const std::string& reason, double duration_s) {
   auto s = sql::Statement::prepare(
-      impl_->db, "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3 "
-                 "WHERE orbit = ?4");
+      impl_->db, "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
+                 "evaluated = 0 WHERE orbit = ?4");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, reason);
   s.value().bind(3, duration_s);
   s.value().bind(4, std::int64_t{orbit_number});
   return run_once(s.value());
+}
+
+Result<std::vector<JobRecord>> Store::unevaluated_jobs() const {
+  auto s = sql::Statement::prepare(impl_->db, std::string("SELECT ") + kJobColumns +
+                                                  " FROM job WHERE evaluated = 0 AND state IN ('done', 'failed') "
+                                                  "ORDER BY orbit");
+  if (!s) return Error{s.error()};
+  std::vector<JobRecord> out;
+  while (true) {
+    auto row = s.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) return out;
+    out.push_back(job_of(s.value()));
+  }
 }
 
 std::vector<JobRecord> Store::jobs() const {

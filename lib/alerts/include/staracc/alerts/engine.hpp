@@ -29,7 +29,8 @@ class AlertEngine {
   Result<Transitions> on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,
                                const std::string& result_json, double now_unix) const;
   // A job's outcome against job_failed (subject "jobs"): `failure` is why it failed,
-  // empty when it succeeded.
+  // empty when it succeeded. The last step of a job's evaluation: it marks the job
+  // evaluated in its transaction.
   Result<Transitions> on_job(store::Store& store, std::uint32_t orbit, double orbit_end, const std::string& failure,
                              double now_unix) const;
   // The counters of one ingest of a link against the link rules.
@@ -42,7 +43,8 @@ class AlertEngine {
 
  private:
   Result<Transitions> observe(store::Store& store, const std::vector<Observation>& observations,
-                              std::optional<std::uint32_t> orbit, bool backfill, double now_unix) const;
+                              std::optional<std::uint32_t> orbit, bool backfill, double now_unix,
+                              std::optional<std::uint32_t> evaluated_job = std::nullopt) const;
   AlertConfig config_;
   std::string pair_;
   double nominal_angle_deg_;
@@ -56,6 +58,9 @@ class LinkIngests {
   explicit LinkIngests(std::uint64_t window_cadus) : window_(window_cadus) {}
   std::vector<std::pair<std::string, link::LinkCounters>> update(
       const std::vector<std::pair<std::string, link::LinkCounters>>& totals);
+  // The open window of a link, to persist it; and one restored at start.
+  const link::LinkCounters& pending(const std::string& link) { return links_[link].pending; }
+  void restore(const std::string& link, const link::LinkCounters& pending) { links_[link].pending = pending; }
 
  private:
   struct Link {

@@ -44,6 +44,9 @@ class OrbitJobs {
   Result<std::size_t> schedule(double now_unix);
   // Runs the oldest queued job; nothing when none is queued.
   std::optional<JobOutcome> run_next();
+  // Evaluates the alert rules on every job a crash left done or failed but not
+  // evaluated, in orbit order; call once at start, before the workers run.
+  std::vector<JobOutcome> evaluate_pending();
 
  private:
   store::Store& store_;

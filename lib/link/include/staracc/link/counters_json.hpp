@@ -10,6 +10,8 @@
 namespace staracc::link {
 
 nlohmann::json counters_json(const LinkCounters& c);
+// The counters of counters_json's text (missing or malformed members are zero).
+LinkCounters counters_from_json(const nlohmann::json& j);
 
 // Why a stream that yielded no sample yielded none, from its counters, with what to
 // check ("not a CADU stream: ...", "every frame is of spacecraft ..."); nothing when

@@ -149,6 +149,8 @@ class Store {
                           double duration_s);
   Result<bool> fail_job(std::uint32_t orbit, const std::string& reason, double duration_s);
   std::vector<JobRecord> jobs() const;
+  // Jobs done or failed whose alert evaluation has not been stored, by orbit.
+  Result<std::vector<JobRecord>> unevaluated_jobs() const;
   std::optional<JobRecord> job(std::uint32_t orbit) const;
   // How many jobs are in each state (without loading their results).
   std::map<std::string, std::int64_t> job_counts() const;
@@ -171,9 +173,14 @@ class Store {
   // decision what to do, and writes the track, the alert, its event and (when the step
   // notifies) one outbox row per URL; all requests in one transaction, so an
   // evaluation is stored whole or not at all. Returns the transitions (none for kNone).
+  // With `evaluated_job`, that orbit's job is marked evaluated in the same transaction.
   Result<std::vector<AlertTransition>> step_alerts(const std::vector<AlertRequest>& requests,
                                                    std::optional<std::uint32_t> orbit,
-                                                   const std::vector<std::string>& webhook_urls, double now_unix);
+                                                   const std::vector<std::string>& webhook_urls, double now_unix,
+                                                   std::optional<std::uint32_t> evaluated_job = std::nullopt);
+  // The link alert rules' open window of each link (link::counters_json text).
+  Result<bool> save_link_window(const std::string& link, const std::string& counters_json, double now_unix);
+  Result<std::map<std::string, std::string>> link_windows() const;
   std::vector<AlertRecord> alerts(const AlertFilter& filter) const;
   std::optional<AlertRecord> alert(std::int64_t id) const;
   std::vector<AlertEvent> alert_events(std::int64_t alert_id) const;

@@ -1,0 +1,39 @@
+# Fuzz targets for every parser of outside input (STYLE.md): the CADU decoder, the
+# mission dictionary, the CSV readers, the config file, the query string and the
+# whole of handle_request. With STARACC_FUZZ (the `fuzz` preset, clang) they are
+# libFuzzer programs, run by tests/fuzz/run.sh; in the other builds each is a test
+# that replays its committed seeds and regressions (tests/fuzz/{seeds,regressions}/).
+set(targets decoder mission csv config query request)
+set(deps_decoder staracc::link)
+set(deps_mission staracc::link)
+set(deps_csv staracc::csv)
+set(deps_config staracc::alerts)
+set(deps_query staracc::api)
+set(deps_request staracc::api staracc::jobs staracc::sim)
+
+foreach(t ${targets})
+  if(STARACC_FUZZ)
+    set(exe fuzz_${t})
+    add_executable(${exe} fuzz_${t}.cpp)
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(exe replay_${t})
+    add_executable(${exe} fuzz_${t}.cpp replay_main.cpp)
+    add_test(NAME fuzz_replay.${t}
+             COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+    set_tests_properties(fuzz_replay.${t} PROPERTIES LABELS fuzz)
+  endif()
+  target_link_libraries(${exe} PRIVATE ${deps_${t}})
+  staracc_target_settings(${exe})
+endforeach()
+
+# The config parser lives in the executable's sources; the query parser is internal
+# to the API.
+if(STARACC_FUZZ)
+  set(prefix fuzz)
+else()
+  set(prefix replay)
+endif()
+target_sources(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src/config.cpp)
+target_include_directories(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
+target_include_directories(${prefix}_query PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)

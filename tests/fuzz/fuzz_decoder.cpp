@@ -1,0 +1,51 @@
+// libFuzzer target: the incremental CADU decoder, fed the input in chunks whose sizes
+// the input's own first bytes choose (a TCP stream splits anywhere). Plain and
+// randomised frames. Checks that counters only grow and resume_offset stays behind
+// what was pushed.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+
+#include "staracc/link/decoder.hpp"
+
+namespace {
+
+struct Discard : staracc::link::SampleSink {
+  void attitude(std::size_t, const staracc::analysis::AttitudeSample&) override {}
+  void aux(std::size_t, const staracc::analysis::AuxSample&) override {}
+  void orbit_angles(std::size_t, const staracc::link::OrbitAngles&) override {}
+  void dual(const staracc::analysis::DualSample&) override {}
+};
+
+const staracc::link::MissionDictionary& mission(bool randomized) {
+  static const staracc::link::MissionDictionary plain = [] {
+    auto m = staracc::link::load_mission(staracc::link::default_mission_path());
+    if (!m) std::abort();
+    return m.value();
+  }();
+  static const staracc::link::MissionDictionary random = [] {
+    auto m = plain;
+    m.randomized = true;
+    return m;
+  }();
+  return randomized ? random : plain;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 2) return 0;
+  Discard sink;
+  staracc::link::Decoder d(mission((data[0] & 1) != 0), sink);
+  const std::size_t step = 1 + data[1] * 17u;  // 1 to 4336 bytes a push
+  std::size_t pushed = 0;
+  for (std::size_t i = 2; i < size; i += step) {
+    const std::size_t n = std::min(step, size - i);
+    d.push({data + i, n});
+    pushed += n;
+    if (d.resume_offset() > pushed || d.counters().bytes != pushed) std::abort();
+  }
+  d.finish();
+  return 0;
+}

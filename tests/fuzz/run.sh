@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer target of build-fuzz/ for a bounded time each (CI: about a
+# minute) from its committed seeds plus seeds the simulator makes, and fails on any
+# finding. A finding is left in build-fuzz/findings/<target>/; copy it into
+# tests/fuzz/regressions/<target>/ with the fix, and it is replayed by every test run.
+#
+#   tests/fuzz/run.sh [SECONDS_EACH]        (default 60)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds="${1:-60}"
+build=build-fuzz
+staracc=""
+for b in build/staracc build-dev/staracc; do [ -x "$b" ] && staracc="$b" && break; done
+
+corpus="$build/corpus"
+findings="$build/findings"
+rm -rf "$corpus" "$findings"
+for t in decoder mission csv config query request; do
+  mkdir -p "$corpus/$t" "$findings/$t"
+  cp tests/fuzz/seeds/$t/* "$corpus/$t/" 2>/dev/null || true
+done
+# Seeds from the simulator: a short archive with every fault, and its CSV files.
+if [ -n "$staracc" ]; then
+  tmp=$(mktemp -d)
+  "$staracc" simulate --orbits 0.02 --faults --seed 5 --out "$tmp/a.cadu" >/dev/null 2>&1
+  { printf '\x00\x40'; head -c 60000 "$tmp/a.cadu"; } > "$corpus/decoder/sim.cadu"
+  "$staracc" simulate --orbits 0.005 --seed 6 --csv-dir "$tmp/csv" >/dev/null 2>&1
+  head -c 20000 "$tmp/csv/samples.csv" > "$corpus/csv/sim-samples.csv"
+  head -c 20000 "$tmp/csv/dual.csv" > "$corpus/csv/sim-dual.csv"
+  rm -rf "$tmp"
+fi
+
+status=0
+for t in decoder mission csv config query request; do
+  echo "== fuzz_$t for ${seconds}s"
+  # -rss_limit_mb: a 2-core, 24 GiB machine; -timeout: one input may take 10 s at most.
+  if ! (cd "$findings/$t" && "../../fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+          -print_final_stats=1 -artifact_prefix="./" "../../corpus/$t" > "../$t.log" 2>&1); then
+    echo "fuzz_$t: FINDING (build-fuzz/findings/$t/):"
+    tail -40 "$findings/$t.log"
+    status=1
+  else
+    grep -E "stat::number_of_executed_units|cov:" "$findings/$t.log" | tail -2 || true
+  fi
+done
+exit $status
