@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks
   wrk time curl python3      # the demo and bench/ scripts (HTTP load, memory, JSON)
+  clang libclang-rt-14-dev   # the fuzz preset (libFuzzer, sanitizers)
 )
 
 missing=()

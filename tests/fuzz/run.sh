@@ -8,7 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds="${1:-60}"
-build=build-fuzz
+build="$PWD/build-fuzz"
+bin="$build/tests/fuzz"
 staracc=""
 for b in build/staracc build-dev/staracc; do [ -x "$b" ] && staracc="$b" && break; done
 
@@ -33,9 +34,13 @@ fi
 status=0
 for t in decoder mission csv config query request; do
   echo "== fuzz_$t for ${seconds}s"
+  if [ ! -x "$bin/fuzz_$t" ]; then
+    echo "fuzz_$t: not built; run cmake --workflow --preset fuzz first"
+    exit 2
+  fi
   # -rss_limit_mb: a 2-core, 24 GiB machine; -timeout: one input may take 10 s at most.
-  if ! (cd "$findings/$t" && "../../fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-          -print_final_stats=1 -artifact_prefix="./" "../../corpus/$t" > "../$t.log" 2>&1); then
+  if ! (cd "$findings/$t" && "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+          -print_final_stats=1 -artifact_prefix="./" "$corpus/$t" > "$findings/$t.log" 2>&1); then
     echo "fuzz_$t: FINDING (build-fuzz/findings/$t/):"
     tail -40 "$findings/$t.log"
     status=1
