@@ -15,6 +15,6 @@ const std::string& openapi_document() {
 
 find_package(Boost 1.74 REQUIRED)  # Asio and Beast, header-only
 find_package(Threads REQUIRED)
-staracc_module(api SOURCES src/handler.cpp src/query.cpp src/alerts_api.cpp src/http_server.cpp ${OPENAPI_CPP}
+staracc_module(api SOURCES src/auth.cpp src/handler.cpp src/query.cpp src/alerts_api.cpp src/http_server.cpp ${OPENAPI_CPP}
   PUBLIC_DEPS staracc::store staracc::jobs staracc::alerts
   PRIVATE_DEPS Boost::headers Threads::Threads)

@@ -47,12 +47,14 @@ Result<ServeConfig> parse_config(const std::string& text, const std::string& pat
       if (!e) return make_error(path + ": " + e.error());
       return e;
     };
-    if (key == "db" || key == "mission" || key == "drop_dir" || key == "raw_dir" || key == "token" ||
+    if (key == "db" || key == "mission" || key == "drop_dir" || key == "raw_dir" || key == "tokens_file" ||
         key == "log_level") {
       auto s = text_of();
       if (!s) return Error{s.error()};
       (key == "db" ? c.db : key == "mission" ? c.mission : key == "drop_dir" ? c.drop_dir
-                      : key == "raw_dir" ? c.raw_dir : key == "token" ? c.token : c.log_level) = s.value();
+                      : key == "raw_dir" ? c.raw_dir : key == "tokens_file" ? c.tokens_file : c.log_level) = s.value();
+    } else if (key == "token") {
+      return fail(key, "tokens are no longer given here: name a tokens file in \"tokens_file\" (docs/operations.md)");
     } else if (key == "listen" || key == "tcp_listen" || key == "udp_listen") {
       auto e = endpoint_of(v);
       if (!e) return Error{e.error()};

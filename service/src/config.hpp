@@ -29,7 +29,9 @@ struct ServeConfig {
   double settle_s = 300;
   std::size_t http_threads = 2;
   std::size_t workers = 1;  // job threads (each ~5 ms per orbit)
-  std::string token;  // bearer token required on POST when set
+  // The API's tokens, each with a name and a role (lib/api/include/staracc/api/auth.hpp);
+  // empty: the API is read-only.
+  std::string tokens_file;
   std::string log_level = "info";
   // The "alerts" object (docs/alerts.md), checked on load and applied over the
   // mission's defaults at start; empty for the defaults.

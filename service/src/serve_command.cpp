@@ -171,7 +171,7 @@ void on_signal(int) { g_stop = true; }
 }  // namespace
 
 int serve_command(std::span<char* const> args) {
-  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir, settle, token,
+  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir, settle,
       workers_text;
   std::vector<std::string> tcp_connect;
   OptionParser p("staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
@@ -190,7 +190,6 @@ int serve_command(std::span<char* const> args) {
   p.value("drop-dir", "DIR", "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
   p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)", &raw_dir);
   p.value("settle", "SECONDS", "an orbit's data unchanged this long before its job runs (default 300)", &settle);
-  p.value("token", "TOKEN", "bearer token required on POST (default: none)", &token);
   p.value("workers", "N", "job threads (default 1)", &workers_text);
   if (const auto done = p.parse_command_line(args, "staracc serve")) return *done;
 
@@ -218,7 +217,6 @@ int serve_command(std::span<char* const> args) {
   if (!drop_dir.empty()) config.drop_dir = drop_dir;
   if (!raw_dir.empty()) config.raw_dir = raw_dir;
   if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
-  if (!token.empty()) config.token = token;
   if (!endpoint(listen, "--listen", config.listen) || !endpoint(tcp_listen, "--tcp-listen", config.tcp_listen) ||
       !endpoint(udp_listen, "--udp-listen", config.udp_listen)) {
     return kExitUsage;
@@ -270,6 +268,19 @@ int serve_command(std::span<char* const> args) {
       return kExitUsage;
     }
   }
+  api::ApiOptions api_options;
+  if (!config.tokens_file.empty()) {
+    auto access = api::load_access(config.tokens_file);
+    if (!access) {
+      std::fprintf(stderr, "staracc serve: %s\n", access.error().c_str());
+      return kExitUsage;
+    }
+    api_options.access = std::move(access).value();
+    log(Level::kInfo, "api: " + std::to_string(api_options.access.tokens.size()) + " token(s)" +
+                          (api_options.access.tokens_for_reads ? ", reads need one too" : ""));
+  } else {
+    log(Level::kInfo, "api: read-only (no tokens_file in the config)");
+  }
   Daemon daemon(config, std::move(mission).value(), std::move(alert_config));
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -294,8 +305,6 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
-  api::ApiOptions api_options;
-  api_options.bearer_token = config.token;
   auto server = api::HttpServer::start({config.listen.host, config.listen.port, config.http_threads}, daemon, api_options);
   if (!server) {
     std::fprintf(stderr, "staracc serve: %s\n", server.error().c_str());

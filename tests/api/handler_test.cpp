@@ -69,7 +69,8 @@ class Api : public ::testing::Test {
   static void SetUpTestSuite() { service_ = new Service(); }
   static void TearDownTestSuite() { delete service_; }
   static Response get(const std::string& target) { return handle_request({"GET", target, "", "", ""}, *service_, options_); }
-  static Response post(const std::string& target, const std::string& body = "", const std::string& auth = "") {
+  static Response post(const std::string& target, const std::string& body = "",
+                       const std::string& auth = "Bearer admin-token-0123456789") {
     return handle_request({"POST", target, body, auth, ""}, *service_, options_);
   }
   static json body(const Response& r) { return json::parse(r.body); }
@@ -77,7 +78,14 @@ class Api : public ::testing::Test {
   static ApiOptions options_;
 };
 Service* Api::service_ = nullptr;
-ApiOptions Api::options_;
+// Three tokens, one of each role; the tests act as the admin unless they say.
+ApiOptions Api::options_ = [] {
+  ApiOptions o;
+  o.access.tokens = {{"ops-anna", Role::kOperate, "anna-token-0123456789"},
+                     {"viewer", Role::kRead, "read-token-0123456789"},
+                     {"admin", Role::kAdmin, "admin-token-0123456789"}};
+  return o;
+}();
 
 TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(get("/healthz").status, 200);
@@ -135,16 +143,61 @@ TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
   EXPECT_EQ(handle_request({"DELETE", "/api/v1/orbits/1", "", "", ""}, *service_, options_).status, 405);
 }
 
-TEST_F(Api, ReprocessQueuesTheJobAndNeedsTheTokenWhenOneIsSet) {
+TEST_F(Api, ReprocessNeedsAnAdminToken) {
   EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 202);
   EXPECT_EQ(service_->store().job(1)->state, "queued");
   EXPECT_EQ(post("/api/v1/orbits/99/reprocess").status, 404);
-  ApiOptions secured = options_;
-  secured.bearer_token = "s3cret";
-  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "", ""}, *service_, secured).status, 401);
-  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer wrong", ""}, *service_, secured).status, 401);
-  EXPECT_EQ(handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer s3cret", ""}, *service_, secured).status, 202);
-  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits/1", "", "", ""}, *service_, secured).status, 200);  // reads are open
+  const Response none = post("/api/v1/orbits/1/reprocess", "", "");
+  EXPECT_EQ(none.status, 401);
+  ASSERT_EQ(none.headers.size(), 1u);
+  EXPECT_EQ(none.headers[0].first, "WWW-Authenticate");
+  EXPECT_EQ(none.headers[0].second, "Bearer realm=\"staracc\"");
+  const Response wrong = post("/api/v1/orbits/1/reprocess", "", "Bearer wrong-token-0123456789");
+  EXPECT_EQ(wrong.status, 401);
+  EXPECT_NE(wrong.headers[0].second.find("invalid_token"), std::string::npos);
+  const Response operate = post("/api/v1/orbits/1/reprocess", "", "Bearer anna-token-0123456789");
+  EXPECT_EQ(operate.status, 403);
+  EXPECT_NE(operate.headers[0].second.find("insufficient_scope"), std::string::npos);
+  EXPECT_EQ(post("/api/v1/orbits/1/reprocess", "", "bEaReR admin-token-0123456789").status, 202);  // any case
+  EXPECT_EQ(get("/api/v1/orbits/1").status, 200);  // reads are open unless configured
+}
+
+TEST_F(Api, WithoutTokensTheApiIsReadOnly) {
+  const ApiOptions none;
+  const Response r = handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer x", ""}, *service_, none);
+  EXPECT_EQ(r.status, 403);
+  EXPECT_NE(r.body.find("read-only"), std::string::npos);
+  EXPECT_EQ(r.headers.at(0).first, "WWW-Authenticate");
+  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits", "", "", ""}, *service_, none).status, 200);
+  ApiOptions reads = options_;
+  reads.access.tokens_for_reads = true;
+  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits", "", "", ""}, *service_, reads).status, 401);
+  EXPECT_EQ(handle_request({"GET", "/metrics", "", "", ""}, *service_, reads).status, 401);
+  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits", "", "Bearer read-token-0123456789", ""}, *service_, reads).status, 200);
+  EXPECT_EQ(handle_request({"GET", "/healthz", "", "", ""}, *service_, reads).status, 200);  // for the supervisor
+}
+
+TEST(Access, TheTokensFileIsStrictAndItsSecretsLong) {
+  EXPECT_TRUE(parse_access(R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})", "t.json").ok());
+  auto refused = [](const std::string& text) {
+    const auto r = parse_access(text, "t.json");
+    return r.ok() ? std::string("(accepted)") : r.error();
+  };
+  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "admin", "token": "short"}]})").find("tokens[0].token: must be 16"), std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "root", "token": "0123456789abcdef"}]})").find("tokens[0].role"), std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [], "token": "x"})").find("token: unknown key"), std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "read", "token": "0123456789abcdef"},
+                                   {"name": "a", "role": "read", "token": "0123456789abcdeg"}]})").find("appears twice"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [{"name": "a\nb", "role": "read", "token": "0123456789abcdef"}]})").find("printable"),
+            std::string::npos);
+  Access a = parse_access(R"({"tokens": [{"name": "a", "role": "operate", "token": "0123456789abcdef"}]})", "t").value();
+  EXPECT_EQ(authenticate(a, "Bearer 0123456789abcdef")->name, "a");
+  EXPECT_EQ(authenticate(a, "bearer 0123456789abcdef")->role, Role::kOperate);
+  EXPECT_FALSE(authenticate(a, "Bearer 0123456789abcde"));
+  EXPECT_FALSE(authenticate(a, "Bearer 0123456789abcdefg"));
+  EXPECT_FALSE(authenticate(a, "Basic 0123456789abcdef"));
+  EXPECT_FALSE(authenticate(a, ""));
 }
 
 TEST_F(Api, AnalysesOfAnyIntervalHaveTheResultShape) {
@@ -215,31 +268,30 @@ TEST_F(Api, AlertsAreListedFilteredAndShownWithTheirHistory) {
 TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {
   const int id = body(get("/api/v1/alerts?state=open"))["alerts"][0]["id"];
   const std::string at = "/api/v1/alerts/" + std::to_string(id);
-  EXPECT_EQ(post(at + "/ack", "{}").status, 400);  // who acknowledges must be said
-  EXPECT_EQ(post(at + "/ack", R"({"by":"ops","colour":1})").status, 400);
-  Response r = post(at + "/ack", R"({"by":"ops-anna","comment":"known: CCD baffle"})");
+  const std::string anna = "Bearer anna-token-0123456789";
+  EXPECT_EQ(post(at + "/ack", R"({"colour":1})", anna).status, 400);
+  EXPECT_EQ(post(at + "/ack", R"({"by":"someone-else"})", anna).status, 400);  // who acts is the token's name
+  EXPECT_EQ(post(at + "/ack", "{}", "Bearer read-token-0123456789").status, 403);  // a viewer cannot
+  Response r = post(at + "/ack", R"({"comment":"known: CCD baffle"})", anna);
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(body(r)["alert"]["state"], "acknowledged");
   EXPECT_EQ(body(r)["alert"]["ack"]["by"], "ops-anna");
   EXPECT_EQ(body(r)["history"].back()["kind"], "ack");
   EXPECT_EQ(service_->logged.back(), "alert " + std::to_string(id) + " acknowledged by ops-anna: known: CCD baffle");
-  r = post(at + "/shelve", R"({"by":"ops-ben","duration_s":3600})");
+  r = post(at + "/shelve", R"({"duration_s":3600})", anna);
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(body(r)["alert"]["state"], "shelved");
   EXPECT_NE(body(r)["alert"]["shelved"]["until"], nullptr);
   const json shelved = body(get("/api/v1/alerts?state=shelved"));
   ASSERT_EQ(shelved["alerts"].size(), 1u) << shelved.dump();
   EXPECT_EQ(shelved["alerts"][0]["id"], id);
-  EXPECT_EQ(post(at + "/shelve", R"({"by":"ops-ben","duration_s":-1})").status, 400);
-  r = post(at + "/shelve", R"({"by":"ops-ben","duration_s":0})");
+  EXPECT_EQ(post(at + "/shelve", R"({"duration_s":-1})", anna).status, 400);
+  r = post(at + "/shelve", R"({"by":"ops-anna","duration_s":0})", anna);
   EXPECT_EQ(body(r)["alert"]["state"], "acknowledged");
-  EXPECT_EQ(post("/api/v1/alerts/99999/ack", R"({"by":"ops"})").status, 404);
+  EXPECT_EQ(post("/api/v1/alerts/99999/ack", "", anna).status, 404);
   EXPECT_EQ(get(at + "/ack").status, 405);
-  // With a token, writes need it.
-  ApiOptions guarded;
-  guarded.bearer_token = "s3cret";
-  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", "", ""}, *service_, guarded).status, 401);
-  EXPECT_EQ(handle_request({"POST", at + "/ack", R"({"by":"x"})", "Bearer s3cret", ""}, *service_, guarded).status, 200);
+  // Without a token, no write.
+  EXPECT_EQ(post(at + "/ack", "{}", "").status, 401);
 }
 
 TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
@@ -299,9 +351,9 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
       std::string b = target == "/api/v1/analyses" ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})" : "";
-      if (target == "/api/v1/alerts/1/ack") b = R"({"by":"openapi test"})";
-      if (target == "/api/v1/alerts/1/shelve") b = R"({"by":"openapi test","duration_s":0})";
-      const Response x = handle_request({m, target, b, "", ""}, *service_, options_);
+      if (target == "/api/v1/alerts/1/ack") b = R"({"comment":"openapi test"})";
+      if (target == "/api/v1/alerts/1/shelve") b = R"({"duration_s":0})";
+      const Response x = handle_request({m, target, b, "Bearer admin-token-0123456789", ""}, *service_, options_);
       EXPECT_LT(x.status, 300) << m << " " << target << ": " << x.body;
     }
   }

@@ -240,21 +240,25 @@ TEST_F(Ingest, TwoFirstIngestsOfANewStoreAtOnceBothSucceed) {
     const std::string db = path("race" + std::to_string(round) + ".db");
     std::vector<pid_t> children;
     for (int i = 0; i < 2; ++i) {
+      const std::string err = db + "." + std::to_string(i) + ".err";
       const pid_t child = fork();
       if (child == 0) {
         const int null = open("/dev/null", O_WRONLY);
+        const int log = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         dup2(null, 1);
-        dup2(null, 2);
+        dup2(log, 2);
         const std::string day = path("day.cadu");
         execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", db.c_str(), day.c_str(), nullptr);
         _exit(127);
       }
       children.push_back(child);
     }
-    for (pid_t child : children) {
+    for (std::size_t i = 0; i < children.size(); ++i) {
       int status = 0;
-      waitpid(child, &status, 0);
-      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round;
+      waitpid(children[i], &status, 0);
+      std::ifstream in(db + "." + std::to_string(i) + ".err");
+      const std::string err{std::istreambuf_iterator<char>(in), {}};
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round << ": " << err;
     }
   }
 }

@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   r.authorization = line();
   r.body = text.substr(at);
   staracc::api::ApiOptions options;
-  options.bearer_token = "fuzz";
+  options.access.tokens = {{"fuzz", staracc::api::Role::kAdmin, "fuzz-token-0123456789"}};
   const auto res = staracc::api::handle_request(r, service, options);
   if (res.status < 200 || res.status > 599 || res.status == 500) std::abort();
   return 0;

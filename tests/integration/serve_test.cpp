@@ -78,11 +78,13 @@ struct HttpReply {
   std::string body;
 };
 
-HttpReply http(unsigned short port, const std::string& method, const std::string& target, const std::string& body = "") {
+HttpReply http(unsigned short port, const std::string& method, const std::string& target, const std::string& body = "",
+               const std::string& token = "") {
   HttpReply r;
   const int s = connect_tcp(port);
   if (s < 0) return r;
-  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n"
+  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" +
+                          (token.empty() ? "" : "Authorization: Bearer " + token + "\r\n") +
                           "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
                           "\r\n\r\n" + body;
   (void)!write(s, req.data(), req.size());
@@ -261,7 +263,7 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   ASSERT_EQ(links.size(), 3u);
   for (const auto& l : links) EXPECT_GT(l["counters"]["cadus"].get<int>(), 0) << l["name"];
   EXPECT_EQ(http(http_, "GET", "/api/v1/orbits?limit=abc").status, 400);
-  EXPECT_EQ(http(http_, "POST", "/api/v1/orbits/1/reprocess").status, 202);
+  EXPECT_EQ(http(http_, "POST", "/api/v1/orbits/1/reprocess").status, 403);  // no tokens_file: read-only
   EXPECT_NE(http(http_, "GET", "/metrics").body.find("staracc_jobs{state=\"done\"}"), std::string::npos);
 
   EXPECT_EQ(d.terminate(), 0);  // SIGTERM: a clean stop
@@ -395,7 +397,10 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
   const fs::path pass = dir_ / "pass.cadu";
   run("simulate --orbits 2.2 --noise CCD=2 --start " + std::to_string(start) + " --out " + pass.string());
   const unsigned short hook = free_port(SOCK_STREAM);
-  std::ofstream(dir_ / "c.json") << R"({"alerts": {"webhooks": ["http://127.0.0.1:)" << hook
+  std::ofstream(dir_ / "tokens.json") << R"({"tokens": [{"name": "ops-anna", "role": "operate", "token": "anna-0123456789abcdef"}]})";
+  fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
+  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string()
+                                 << R"(", "alerts": {"webhooks": ["http://127.0.0.1:)" << hook
                                  << R"(/hook"], "delivery": {"retry_base_s": 0.2, "retry_max_s": 0.5, "timeout_s": 2}}})";
   const std::vector<std::string> config = {"--config", (dir_ / "c.json").string()};
   auto alerts_with_deliveries = [&] {
@@ -452,7 +457,15 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
   EXPECT_NE(metrics.find("staracc_alerts_open{severity=\"warning\"}"), std::string::npos);
   EXPECT_NE(metrics.find("staracc_alert_deliveries{state=\"delivered\"} " + std::to_string(keys.size())),
             std::string::npos) << metrics;
-  EXPECT_NE(read_file(dir_ / "serve.log").size(), 0u);
+  // An operator acknowledges with their token; the log names them, from the token.
+  const int first = json::parse(http(http_, "GET", "/api/v1/alerts?state=open").body)["alerts"][0]["id"];
+  const std::string ack = "/api/v1/alerts/" + std::to_string(first) + "/ack";
+  EXPECT_EQ(http(http_, "POST", ack, R"({"comment":"seen\nforged line"})").status, 401);
+  const HttpReply acked = http(http_, "POST", ack, R"({"comment":"seen\nforged line"})", "anna-0123456789abcdef");
+  EXPECT_EQ(acked.status, 200) << acked.body;
+  EXPECT_EQ(json::parse(acked.body)["alert"]["ack"]["by"], "ops-anna");
+  const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
+  EXPECT_NE(log.find("acknowledged by ops-anna: seen\\x0Aforged line"), std::string::npos) << log;
   EXPECT_EQ(d.terminate(), 0);
 }
 
@@ -652,6 +665,11 @@ TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
   EXPECT_NE(refused(R"({"listen": "localhost"})").find("listen: 'localhost' is not HOST:PORT"), std::string::npos);
   EXPECT_NE(refused(R"({"dropdir": "/tmp"})").find("dropdir: unknown setting"), std::string::npos);
   EXPECT_NE(refused(R"({"db": 7})").find("db: must be a string"), std::string::npos);
+  EXPECT_NE(refused(R"({"token": "s3cret"})").find("token: tokens are no longer given here"), std::string::npos);
+  std::ofstream(dir / "open.json") << R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})";
+  fs::permissions(dir / "open.json", fs::perms::all);
+  EXPECT_NE(refused(R"({"tokens_file": ")" + (dir / "open.json").string() + R"("})").find("readable by its owner only"),
+            std::string::npos);
   EXPECT_NE(refused(R"({"alerts": {"rules": {"nea": {"limit": "high"}}}})").find("alerts.rules.nea.limit: must be a number"),
             std::string::npos);
   // The commented sample parses.

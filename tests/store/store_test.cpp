@@ -231,11 +231,15 @@ TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
 TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
   const std::string path = (dir_ / "race.db").string();
   for (int round = 0; round < 5; ++round) {
-    std::filesystem::remove(path);
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
     std::vector<pid_t> children;
     for (int i = 0; i < 4; ++i) {
       const pid_t pid = fork();
-      if (pid == 0) _exit(Store::open(path).ok() ? 0 : 1);
+      if (pid == 0) {
+        auto opened = Store::open(path);
+        if (!opened) std::fprintf(stderr, "%s\n", opened.error().c_str());
+        _exit(opened.ok() ? 0 : 1);
+      }
       children.push_back(pid);
     }
     for (pid_t pid : children) {

@@ -52,25 +52,26 @@ Response get_alert(std::int64_t id, ServiceView& s) {
   return reply(200, {{"alert", alerts::alert_json(*a, unix_now())}, {"history", history}, {"deliveries", deliveries}});
 }
 
-// {"by": "who", "comment": "...", and for shelve "duration_s": seconds (0 unshelves)}.
-Response act_on_alert(std::int64_t id, const std::string& action, const Request& r, ServiceView& s) {
-  const json body = json::parse(r.body, nullptr, false);
+// {"comment": "...", and for shelve "duration_s": seconds (0 unshelves)}. Who acts is
+// the token's name; a "by" in the body, if given, must be that name.
+Response act_on_alert(std::int64_t id, const std::string& action, const Request& r, ServiceView& s,
+                      const std::string& who) {
+  const json body = r.body.empty() ? json::object() : json::parse(r.body, nullptr, false);
   const bool shelve = action == "shelve";
-  const std::string shape = shelve ? "{\"by\", \"duration_s\", \"comment\"}" : "{\"by\", \"comment\"}";
+  const std::string shape = shelve ? "{\"duration_s\", \"comment\"}" : "{\"comment\"}";
   if (body.is_discarded() || !body.is_object()) return error(400, "bad_body", "the body must be a JSON object " + shape);
   for (const auto& [k, v] : body.items()) {
     if (k != "by" && k != "comment" && !(shelve && k == "duration_s")) {
       return error(400, "bad_body", "unknown field '" + k + "'");
     }
   }
-  if (!body.contains("by") || !body["by"].is_string() || body["by"].get<std::string>().empty() ||
-      body["by"].get<std::string>().size() > 200) {
-    return error(400, "bad_body", "'by' must name who acts (1 to 200 characters)");
+  if (body.contains("by") && (!body["by"].is_string() || body["by"].get<std::string>() != who)) {
+    return error(400, "bad_body", "'by' is the token's name ('" + who + "'): leave it out");
   }
   if (body.contains("comment") && (!body["comment"].is_string() || body["comment"].get<std::string>().size() > 2000)) {
     return error(400, "bad_body", "'comment' must be a string of at most 2000 characters");
   }
-  const std::string by = body["by"];
+  const std::string& by = who;
   const std::string comment = body.value("comment", "");
   Result<bool> done = false;
   const double now = unix_now();
@@ -97,7 +98,7 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
 }  // namespace
 
 Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r, const Query& q, ServiceView& s,
-                         const ApiOptions& o) {
+                         const ApiOptions& o, const std::optional<ApiToken>& who) {
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
   auto wrong_method = [&] { return error(405, "method_not_allowed", r.method + " is not allowed here"); };
@@ -109,7 +110,7 @@ Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r
     return get ? get_alert(*id, s) : wrong_method();
   }
   if (parts.size() == 5 && (parts[4] == "ack" || parts[4] == "shelve")) {
-    return post ? act_on_alert(*id, parts[4], r, s) : wrong_method();
+    return post ? act_on_alert(*id, parts[4], r, s, who ? who->name : "") : wrong_method();
   }
   return error(404, "not_found", "no such endpoint under /api/v1/alerts");
 }

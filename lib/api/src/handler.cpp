@@ -80,8 +80,40 @@ json headline(const json& result) {
   return h;
 }
 
-bool authorised(const Request& r, const ApiOptions& o) {
-  return o.bearer_token.empty() || r.authorization == "Bearer " + o.bearer_token;
+// What a request needs (RFC 6750 §3): no tokens configured makes every write a 403
+// (the API is read-only); a missing or unknown token a 401; a token whose role is
+// below the endpoint's a 403. Each with its WWW-Authenticate.
+std::optional<Response> refuse(const Request& r, const ApiOptions& o, std::optional<Role> needs,
+                               std::optional<ApiToken>& who) {
+  who = authenticate(o.access, r.authorization);
+  if (!needs) return std::nullopt;
+  const char* realm = "Bearer realm=\"staracc\"";
+  if (o.access.tokens.empty()) {
+    Response res = error(403, "read_only", "the API is read-only: the daemon's config names no tokens_file");
+    res.headers.emplace_back("WWW-Authenticate", realm);
+    return res;
+  }
+  if (!who) {
+    Response res = error(401, "unauthorized", std::string("this needs 'Authorization: Bearer <token>' of role ") +
+                                                  role_name(*needs) + " or above");
+    res.headers.emplace_back("WWW-Authenticate", std::string(realm) +
+                                                     (r.authorization.empty() ? "" : ", error=\"invalid_token\""));
+    return res;
+  }
+  if (who->role < *needs) {
+    Response res = error(403, "forbidden", "token '" + who->name + "' has role " + role_name(who->role) +
+                                               "; this needs " + role_name(*needs));
+    res.headers.emplace_back("WWW-Authenticate", std::string(realm) + ", error=\"insufficient_scope\"");
+    return res;
+  }
+  return std::nullopt;
+}
+
+// The role a request needs: writes by what they change, reads only when configured.
+std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post, const ApiOptions& o) {
+  if (!post) return o.access.tokens_for_reads ? std::optional<Role>(Role::kRead) : std::nullopt;
+  if (parts.size() == 5 && parts[2] == "alerts") return Role::kOperate;  // ack, shelve
+  return Role::kAdmin;                                                   // reprocess, analyses
 }
 
 Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
@@ -244,13 +276,16 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   }
   if (parts.size() == 1 && parts[0] == "metrics") {
     if (!get) return wrong_method();
+    std::optional<ApiToken> who;
+    if (auto refused = refuse(r, o, needed_role(parts, false, o), who)) return *refused;
     return {200, "text/plain; version=0.0.4", s.metrics_text() + (metrics ? metrics->text() : "")};
   }
   if (parts.size() < 3 || parts[0] != "api" || parts[1] != "v1") {
     return error(404, "not_found", "no such endpoint: " + std::string(path));
   }
   const std::string& what = parts[2];
-  if (post && !authorised(r, o)) return error(401, "unauthorized", "this write needs 'Authorization: Bearer <token>'");
+  std::optional<ApiToken> who;
+  if (auto refused = refuse(r, o, needed_role(parts, post, o), who)) return *refused;
   if (what == "openapi.json" && parts.size() == 3) {
     if (!get) return wrong_method();
     return {200, "application/json", openapi_document()};
@@ -277,7 +312,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   }
   if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
-  if (what == "alerts") return alerts_endpoint(parts, r, q, s, o);
+  if (what == "alerts") return alerts_endpoint(parts, r, q, s, o, who);
   return error(404, "not_found", "no such endpoint: " + std::string(path));
 }
 

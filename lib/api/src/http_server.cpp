@@ -83,6 +83,7 @@ class Session : public std::enable_shared_from_this<Session> {
     response_.result(static_cast<http::status>(res.status));
     response_.set(http::field::server, "staracc");
     response_.set(http::field::content_type, res.content_type);
+    for (const auto& [name, value] : res.headers) response_.set(name, value);
     response_.keep_alive(keep_alive);
     response_.body() = std::move(res.body);
     response_.prepare_payload();

@@ -1,6 +1,8 @@
 #include "staracc/store/store.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <limits>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
@@ -30,8 +32,16 @@ Result<Store> Store::open(const std::string& path) {
   sql::Database& d = impl->db;
   // WAL: readers do not block the writer, and a crash loses at most the open
   // transaction. synchronous=NORMAL is durable across a process crash in WAL mode.
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
-                             "PRAGMA foreign_keys=ON"}) {
+  // Switching a new database to WAL needs it to itself, and SQLite answers "database
+  // is locked" at once, without waiting, while another process is opening it too:
+  // try again for up to 5 s, as the busy timeout would.
+  for (int attempt = 0;; ++attempt) {
+    auto r = d.exec("PRAGMA journal_mode=WAL");
+    if (r) break;
+    if (attempt == 100 || r.error().find("locked") == std::string::npos) return make_error(path + ": " + r.error());
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (const char* pragma : {"PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
     if (auto r = d.exec(pragma); !r) return make_error(path + ": " + r.error());
   }
   {

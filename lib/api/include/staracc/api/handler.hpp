@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "staracc/api/auth.hpp"
 #include "staracc/link/mission.hpp"
 #include "staracc/store/store.hpp"
 
@@ -23,9 +24,13 @@ struct Request {
 };
 
 struct Response {
+  Response() = default;
+  Response(int s, std::string type, std::string text)
+      : status(s), content_type(std::move(type)), body(std::move(text)) {}
   int status = 200;
   std::string content_type = "application/json";
   std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;  // beyond the content type
 };
 
 // A link's state and counters, as the daemon knows them.
@@ -54,7 +59,7 @@ class ServiceView {
 };
 
 struct ApiOptions {
-  std::string bearer_token;         // required on POST when set
+  Access access;                    // no tokens: read-only (auth.hpp)
   std::size_t default_limit = 100;
   std::size_t max_limit = 10000;
   double max_analysis_span_s = 86400 * 7.0;  // POST /analyses refuses longer intervals
