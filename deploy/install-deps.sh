@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev         # JSON output, mission dictionary
   libsqlite3-dev sqlite3     # the store
   libboost-dev               # Asio, Beast, CRC (header-only parts)
+  libssl-dev openssl         # HTTPS for the API (Asio's SSL); openssl makes the test certificates
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks
   wrk time curl python3      # the demo and bench/ scripts (HTTP load, memory, JSON)

@@ -15,6 +15,7 @@ const std::string& openapi_document() {
 
 find_package(Boost 1.74 REQUIRED)  # Asio and Beast, header-only
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # HTTPS: Asio's SSL streams are built on it
 staracc_module(api SOURCES src/auth.cpp src/handler.cpp src/query.cpp src/alerts_api.cpp src/http_server.cpp ${OPENAPI_CPP}
   PUBLIC_DEPS staracc::store staracc::jobs staracc::alerts
-  PRIVATE_DEPS Boost::headers Threads::Threads)
+  PRIVATE_DEPS Boost::headers Threads::Threads OpenSSL::SSL OpenSSL::Crypto)

@@ -76,6 +76,15 @@ Result<ServeConfig> parse_config(const std::string& text, const std::string& pat
         return fail(key, "must be a whole number from 1 to 64");
       }
       (key == "workers" ? c.workers : c.http_threads) = v.get<std::size_t>();
+    } else if (key == "tls") {
+      if (!v.is_object()) return fail(key, "must be {\"certificate\": FILE, \"key\": FILE}");
+      for (const auto& t : v.items()) {
+        if (t.key() != "certificate" && t.key() != "key") return fail("tls." + t.key(), "unknown setting");
+        if (!t.value().is_string() || t.value().get<std::string>().empty()) return fail("tls." + t.key(), "must name a file");
+      }
+      if (!v.contains("certificate") || !v.contains("key")) return fail(key, "needs both certificate and key");
+      c.tls_certificate = v["certificate"].get<std::string>();
+      c.tls_key = v["key"].get<std::string>();
     } else if (key == "alerts") {
       // Checked here against the default dictionary's rules, so a bad setting stops the
       // daemon with the file named; applied over the mission's own defaults at start.

@@ -32,6 +32,8 @@ struct ServeConfig {
   // The API's tokens, each with a name and a role (lib/api/include/staracc/api/auth.hpp);
   // empty: the API is read-only.
   std::string tokens_file;
+  // HTTPS for the API: PEM certificate (chain after it) and key files; empty: HTTP.
+  std::string tls_certificate, tls_key;
   std::string log_level = "info";
   // The "alerts" object (docs/alerts.md), checked on load and applied over the
   // mission's defaults at start; empty for the defaults.

@@ -305,13 +305,19 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
-  auto server = api::HttpServer::start({config.listen.host, config.listen.port, config.http_threads}, daemon, api_options);
+  api::ServerOptions server_options;
+  server_options.host = config.listen.host;
+  server_options.port = config.listen.port;
+  server_options.threads = config.http_threads;
+  server_options.tls_certificate = config.tls_certificate;
+  server_options.tls_key = config.tls_key;
+  auto server = api::HttpServer::start(server_options, daemon, api_options);
   if (!server) {
     std::fprintf(stderr, "staracc serve: %s\n", server.error().c_str());
     links.stop();
     return kExitFailure;
   }
-  log(Level::kInfo, "serving http://" + config.listen.host + ":" + std::to_string(server.value()->port()) +
+  log(Level::kInfo, std::string("serving ") + (config.tls_certificate.empty() ? "http" : "https") + "://" + config.listen.host + ":" + std::to_string(server.value()->port()) +
                         "/ (database " + config.db + ")" +
                         (config.tcp_listen ? ", tcp " + std::to_string(links.tcp_port()) : "") +
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +

@@ -117,7 +117,7 @@ std::string run(const std::string& args) {
 class Daemon {
  public:
   Daemon(const fs::path& dir, unsigned short http_port, unsigned short tcp, unsigned short udp,
-         std::vector<std::string> extra = {}, rlim_t descriptors = 0)
+         std::vector<std::string> extra = {}, rlim_t descriptors = 0, bool plain_http = true)
       : http_(http_port) {
     pid_ = fork();
     if (pid_ == 0) {
@@ -140,7 +140,10 @@ class Daemon {
       execv(STARACC_BINARY, argv.data());
       _exit(127);
     }
-    for (int i = 0; i < 200 && http(http_, "GET", "/healthz").status != 200; ++i) std::this_thread::sleep_for(50ms);
+    // (Over TLS the test waits for the API itself.)
+    for (int i = 0; plain_http && i < 200 && http(http_, "GET", "/healthz").status != 200; ++i) {
+      std::this_thread::sleep_for(50ms);
+    }
   }
   ~Daemon() {
     if (pid_ > 0) {
@@ -640,6 +643,47 @@ TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFre
   // way it was said, and the daemon went on.
   const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
   EXPECT_TRUE(accept_errors > 0 || log.find("Too many open files") != std::string::npos) << links.dump() << log;
+  EXPECT_EQ(d.terminate(), 0);
+}
+
+// What a shell command printed (stdout), and its exit status.
+std::pair<int, std::string> shell(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST_F(Serve, OverTlsCurlReadsAndWritesWithItsToken) {
+  const std::string cert = (dir_ / "cert.pem").string(), key = (dir_ / "key.pem").string();
+  ASSERT_EQ(shell("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+                  "-addext subjectAltName=IP:127.0.0.1 -keyout " + key + " -out " + cert + " 2>/dev/null").first, 0);
+  std::ofstream(dir_ / "tokens.json") << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
+  fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
+  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string() << R"(", "tls": {"certificate": ")"
+                                 << cert << R"(", "key": ")" << key << R"("}})";
+  Daemon d(dir_, http_, tcp_, udp_, {"--config", (dir_ / "c.json").string()}, 0, /*plain_http=*/false);
+  const std::string url = "https://127.0.0.1:" + std::to_string(http_);
+  const std::string curl = "curl -s --max-time 5 --cacert " + cert + " ";
+  std::pair<int, std::string> health{-1, ""};
+  for (int i = 0; i < 100 && health.first != 0; ++i) {
+    health = shell(curl + url + "/healthz");
+    if (health.first != 0) std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_EQ(health.first, 0) << read_file(dir_ / "serve.log").data();
+  EXPECT_NE(health.second.find("\"ok\""), std::string::npos) << health.second;
+  // A write with the token over TLS; without it, 401 and the challenge.
+  const auto refused = shell(curl + "-o /dev/null -w '%{http_code}' -X POST " + url + "/api/v1/orbits/1/reprocess");
+  EXPECT_EQ(refused.second, "401");
+  const auto analysed = shell(curl + "-o /dev/null -w '%{http_code}' -X POST -H 'Authorization: Bearer admin-0123456789abcdef' "
+                              "-d '{\"from\":\"2027-01-01T00:00:00Z\",\"to\":\"2027-01-01T00:10:00Z\"}' " + url + "/api/v1/analyses");
+  EXPECT_EQ(analysed.second, "200");
+  // Plain HTTP to the TLS port is not served, and the daemon stays up.
+  EXPECT_EQ(http(http_, "GET", "/healthz").status, 0);
+  EXPECT_EQ(shell(curl + url + "/healthz").first, 0);
   EXPECT_EQ(d.terminate(), 0);
 }
 

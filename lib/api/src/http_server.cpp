@@ -1,12 +1,16 @@
 #include "staracc/api/http_server.hpp"
 
 #include <boost/asio/dispatch.hpp>
+#include <boost/asio/ssl.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/version.hpp>
 #include <algorithm>
 #include <chrono>
+#include <optional>
+#include <type_traits>
 #include <thread>
 #include <vector>
 
@@ -26,23 +30,49 @@ struct Shared {
   ApiOptions api;
   ServerOptions server;
   HttpMetrics metrics;
+  std::optional<net::ssl::context> tls;  // set when the server speaks HTTPS
 };
 
-// One connection: read a request, answer it, again until the client closes.
-class Session : public std::enable_shared_from_this<Session> {
+using PlainStream = beast::tcp_stream;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+
+// One connection: read a request, answer it, again until the client closes. The same
+// for plain TCP and for TLS, which first shakes hands and last says close_notify.
+template <class Stream>
+class Session : public std::enable_shared_from_this<Session<Stream>> {
  public:
-  Session(tcp::socket&& socket, Shared& shared) : stream_(std::move(socket)), shared_(shared) {}
+  static constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
+
+  Session(tcp::socket&& socket, Shared& shared)
+      : stream_(make_stream(std::move(socket), shared)), shared_(shared) {}
 
   void run() {
-    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::read, shared_from_this()));
+    net::dispatch(stream_.get_executor(), [self = this->shared_from_this()] {
+      if constexpr (kTls) {
+        beast::get_lowest_layer(self->stream_).expires_after(std::chrono::seconds(self->shared_.server.timeout_s));
+        self->stream_.async_handshake(net::ssl::stream_base::server, [self](beast::error_code ec) {
+          if (!ec) self->read();  // a failed handshake: nothing to answer in HTTP
+        });
+      } else {
+        self->read();
+      }
+    });
   }
 
  private:
+  static Stream make_stream(tcp::socket&& socket, Shared& shared) {
+    if constexpr (kTls) {
+      return Stream(std::move(socket), *shared.tls);
+    } else {
+      return Stream(std::move(socket));
+    }
+  }
+
   void read() {
     parser_.emplace();
     parser_->body_limit(shared_.server.body_limit);
-    stream_.expires_after(std::chrono::seconds(shared_.server.timeout_s));
-    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, this->shared_from_this()));
   }
 
   void on_read(beast::error_code ec, std::size_t) {
@@ -87,9 +117,9 @@ class Session : public std::enable_shared_from_this<Session> {
     response_.keep_alive(keep_alive);
     response_.body() = std::move(res.body);
     response_.prepare_payload();
-    stream_.expires_after(std::chrono::seconds(shared_.server.timeout_s));
+    beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
     http::async_write(stream_, response_,
-                      beast::bind_front_handler(&Session::on_write, shared_from_this(), response_.need_eof()));
+                      beast::bind_front_handler(&Session::on_write, this->shared_from_this(), response_.need_eof()));
   }
 
   void on_write(bool close_after, beast::error_code ec, std::size_t) {
@@ -99,11 +129,16 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void close() {
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    if constexpr (kTls) {
+      beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
+      stream_.async_shutdown([self = this->shared_from_this()](beast::error_code) {});
+    } else {
+      beast::error_code ec;
+      stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    }
   }
 
-  beast::tcp_stream stream_;
+  Stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   http::response<http::string_body> response_;
@@ -142,7 +177,11 @@ struct HttpServer::Impl {
         return;
       }
       pause_ms = 0;
-      std::make_shared<Session>(std::move(socket), shared)->run();
+      if (shared.tls) {
+        std::make_shared<Session<TlsStream>>(std::move(socket), shared)->run();
+      } else {
+        std::make_shared<Session<PlainStream>>(std::move(socket), shared)->run();
+      }
       accept();
     });
   }
@@ -154,6 +193,17 @@ Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& optio
                                                       const ApiOptions& api_options) {
   auto impl = std::make_unique<Impl>(service, api_options, options);
   beast::error_code ec;
+  if (!options.tls_certificate.empty() || !options.tls_key.empty()) {
+    // TLS 1.2 and above only; the certificate file may hold the chain after it.
+    auto& tls = impl->shared.tls.emplace(net::ssl::context::tls_server);
+    tls.set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 |
+                    net::ssl::context::no_sslv3 | net::ssl::context::no_tlsv1 | net::ssl::context::no_tlsv1_1 |
+                    net::ssl::context::single_dh_use);
+    tls.use_certificate_chain_file(options.tls_certificate, ec);
+    if (ec) return make_error("tls.certificate " + options.tls_certificate + ": " + ec.message());
+    tls.use_private_key_file(options.tls_key, net::ssl::context::pem, ec);
+    if (ec) return make_error("tls.key " + options.tls_key + ": " + ec.message());
+  }
   const auto address = net::ip::make_address(options.host, ec);
   if (ec) return make_error("listen: '" + options.host + "' is not an IP address");
   const tcp::endpoint endpoint(address, options.port);

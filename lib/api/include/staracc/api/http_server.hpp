@@ -1,7 +1,8 @@
 #pragma once
 // The HTTP server: Boost.Beast's asynchronous server pattern (a listener, one session
 // per connection, a timeout on every read and write, a body size limit), answering
-// with handle_request. Beast stays inside lib/api/src.
+// with handle_request, over plain TCP or TLS (Asio's SSL, Debian's OpenSSL). Beast
+// stays inside lib/api/src.
 
 #include <memory>
 #include <string>
@@ -17,6 +18,8 @@ struct ServerOptions {
   std::size_t threads = 2;
   std::size_t body_limit = 1 << 20;
   int timeout_s = 30;
+  // HTTPS with this certificate (PEM, the chain after it) and key; both empty: HTTP.
+  std::string tls_certificate, tls_key;
 };
 
 class HttpServer {
