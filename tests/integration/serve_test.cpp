@@ -646,6 +646,62 @@ TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFre
   EXPECT_EQ(d.terminate(), 0);
 }
 
+TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
+  const fs::path days = simulate("days.cadu", 30, "2027-01-01T00:00:00Z");
+  std::ofstream(dir_ / "tokens.json") << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
+  fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
+  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string() << R"("})";
+  Daemon d(dir_, http_, tcp_, udp_, {"--config", (dir_ / "c.json").string()});
+  ASSERT_TRUE(d.up());
+  fs::copy_file(days, dir_ / "drop" / "days.cadu");
+  for (int i = 0; i < 300 && !fs::exists(dir_ / "drop" / "done" / "days.cadu"); ++i) std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(fs::exists(dir_ / "drop" / "done" / "days.cadu"));
+  // Eight analyses of two days at once: one thread, four slots.
+  std::vector<std::thread> clients;
+  std::mutex m;
+  std::vector<std::string> replies;
+  for (int i = 0; i < 8; ++i) {
+    clients.emplace_back([&] {
+      const int s = connect_tcp(http_);
+      const std::string body = R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-03T00:00:00Z"})";
+      const std::string req = "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
+                              "Authorization: Bearer admin-0123456789abcdef\r\nContent-Length: " +
+                              std::to_string(body.size()) + "\r\n\r\n" + body;
+      (void)!write(s, req.data(), req.size());
+      std::string raw;
+      char buf[65536];
+      ssize_t n;
+      while ((n = read(s, buf, sizeof buf)) > 0) raw.append(buf, static_cast<std::size_t>(n));
+      close(s);
+      const std::lock_guard lock(m);
+      replies.push_back(raw);
+    });
+  }
+  // Meanwhile the health check answers at once.
+  std::this_thread::sleep_for(100ms);
+  double worst_ms = 0;
+  for (int i = 0; i < 10; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(http(http_, "GET", "/healthz").status, 200);
+    worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    std::this_thread::sleep_for(20ms);
+  }
+  for (auto& c : clients) c.join();
+  EXPECT_LT(worst_ms, 100.0);
+  int ok = 0, busy = 0;
+  for (const std::string& r : replies) {
+    if (r.rfind("HTTP/1.1 200", 0) == 0) ++ok;
+    if (r.rfind("HTTP/1.1 503", 0) == 0) {
+      ++busy;
+      EXPECT_NE(r.find("Retry-After: 5"), std::string::npos) << r.substr(0, 300);
+    }
+  }
+  EXPECT_EQ(ok + busy, 8);
+  EXPECT_GE(ok, 4);
+  EXPECT_GE(busy, 1);
+  EXPECT_EQ(d.terminate(), 0);
+}
+
 // What a shell command printed (stdout), and its exit status.
 std::pair<int, std::string> shell(const std::string& cmd) {
   std::string out;

@@ -3,11 +3,13 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ssl.hpp>
 #include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/version.hpp>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <optional>
 #include <type_traits>
@@ -31,6 +33,8 @@ struct Shared {
   ServerOptions server;
   HttpMetrics metrics;
   std::optional<net::ssl::context> tls;  // set when the server speaks HTTPS
+  net::thread_pool* analysis_pool = nullptr;
+  std::atomic<std::size_t> analyses_in_flight{0};  // running or waiting for a thread
 };
 
 using PlainStream = beast::tcp_stream;
@@ -88,10 +92,38 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     auto& req = parser_->get();
     Request r{std::string(req.method_string()), std::string(req.target()), std::move(req.body()),
               std::string(req[http::field::authorization]), next_request_id()};
+    const bool keep_alive = req.keep_alive();
+    const unsigned version = req.version();
+    if (r.method == "POST" && r.target.substr(0, r.target.find('?')) == "/api/v1/analyses") {
+      return analyse_off_the_io_thread(std::move(r), keep_alive, version, started);
+    }
     Response res = handle_request(r, shared_.service, shared_.api, &shared_.metrics);
     shared_.metrics.record(res.status,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-    answer(std::move(res), req.keep_alive(), req.version());
+    answer(std::move(res), keep_alive, version);
+  }
+
+  // An analysis of up to a week of samples takes seconds: it runs on the bounded
+  // analysis pool, so the I/O threads go on answering /healthz and the rest; when
+  // the pool is full the client is told to come back (503, Retry-After).
+  void analyse_off_the_io_thread(Request r, bool keep_alive, unsigned version,
+                                 std::chrono::steady_clock::time_point started) {
+    if (shared_.analyses_in_flight.fetch_add(1) >= shared_.server.analysis_queue) {
+      --shared_.analyses_in_flight;
+      Response busy = error(503, "busy", "every analysis slot is taken; try again shortly");
+      busy.headers.emplace_back("Retry-After", "5");
+      shared_.metrics.record(503, 0);
+      return answer(std::move(busy), keep_alive, version);
+    }
+    net::post(*shared_.analysis_pool, [self = this->shared_from_this(), r = std::move(r), keep_alive, version, started] {
+      Response res = handle_request(r, self->shared_.service, self->shared_.api, &self->shared_.metrics);
+      --self->shared_.analyses_in_flight;
+      self->shared_.metrics.record(res.status,
+                                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+      net::post(self->stream_.get_executor(), [self, res = std::move(res), keep_alive, version]() mutable {
+        self->answer(std::move(res), keep_alive, version);
+      });
+    });
   }
 
   static Response protocol_error(beast::error_code ec) {
@@ -149,11 +181,14 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
 
 struct HttpServer::Impl {
   Impl(ServiceView& service, const ApiOptions& api, const ServerOptions& server)
-      : shared(service, api, server), acceptor(ioc) {}
+      : shared(service, api, server), acceptor(ioc), analysis_pool(std::max<std::size_t>(1, server.analysis_threads)) {
+    shared.analysis_pool = &analysis_pool;
+  }
   Shared shared;
   net::io_context ioc;
   tcp::acceptor acceptor;
   std::vector<std::thread> threads;
+  net::thread_pool analysis_pool;
   bool stopped = false;
 
   net::steady_timer accept_pause{ioc};
@@ -232,6 +267,7 @@ void HttpServer::stop() {
     impl_->acceptor.close(ec);
     impl_->accept_pause.cancel();
   });
+  impl_->analysis_pool.join();  // the analyses running finish; their answers are dropped
   impl_->ioc.stop();
   for (auto& t : impl_->threads) t.join();
 }

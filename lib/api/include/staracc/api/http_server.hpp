@@ -18,6 +18,10 @@ struct ServerOptions {
   std::size_t threads = 2;
   std::size_t body_limit = 1 << 20;
   int timeout_s = 30;
+  // POST /analyses runs on its own threads; beyond `analysis_queue` running or
+  // waiting, it answers 503 with Retry-After.
+  std::size_t analysis_threads = 1;
+  std::size_t analysis_queue = 4;
   // HTTPS with this certificate (PEM, the chain after it) and key; both empty: HTTP.
   std::string tls_certificate, tls_key;
 };
