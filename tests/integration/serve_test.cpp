@@ -702,6 +702,124 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   EXPECT_EQ(d.terminate(), 0);
 }
 
+std::pair<int, std::string> shell(const std::string& cmd);
+
+// Everything the kill loop compares: rows per unit, each orbit's job and headline
+// figures, and each alert with its state and count.
+struct StoreState {
+  std::map<std::string, long> units;
+  std::map<int, std::string> jobs;  // orbit -> state and the APS NEA
+  std::map<std::string, std::string> alerts;
+  bool operator==(const StoreState&) const = default;
+};
+
+StoreState store_state(unsigned short port) {
+  StoreState st;
+  st.units = unit_counts(port);
+  const auto orbits = http(port, "GET", "/api/v1/orbits?limit=1000");
+  if (orbits.status == 200) {
+    const json list = json::parse(orbits.body)["orbits"];
+    for (const auto& o : list) {
+      const json job = o.value("job", json());
+      st.jobs[o.value("number", 0)] =
+          job.is_null() ? "none" : job.value("state", "?") + " " + o.value("headline", json()).dump();
+    }
+  }
+  const auto alerts = http(port, "GET", "/api/v1/alerts?limit=1000");
+  if (alerts.status == 200) {
+    const json list = json::parse(alerts.body)["alerts"];
+    for (const auto& a : list) {
+      st.alerts[a.value("rule", "?") + " " + a.value("subject", "?") + " " + a.value("axis", json()).dump()] =
+          a.value("state", "?") + " count " + a.value("count", json()).dump();
+    }
+  }
+  return st;
+}
+
+// The four feeds of a busy ground segment, sending their passes once.
+void feed_everything(unsigned short tcp, unsigned short udp, const std::vector<std::vector<char>>& passes) {
+  auto station = [tcp](const std::vector<char>& bytes) {
+    const int s = connect_tcp(tcp);
+    if (s < 0) return;
+    for (std::size_t i = 0; i < bytes.size(); i += 65536) {
+      const auto n = std::min<std::size_t>(65536, bytes.size() - i);
+      if (send(s, bytes.data() + i, n, MSG_NOSIGNAL) <= 0) break;  // the daemon was killed
+    }
+    close(s);
+  };
+  std::thread a([&] { station(passes[0]); });
+  std::thread b([&] { station(passes[1]); });
+  std::thread u([&] { send_udp(udp, passes[2]); });
+  a.join();
+  b.join();
+  u.join();
+}
+
+TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
+  signal(SIGPIPE, SIG_IGN);  // the feeds write to a daemon that is killed under them
+  const std::vector<fs::path> files = {simulate("a.cadu", 1.1, "2027-01-01T00:00:00Z"),
+                                       simulate("b.cadu", 1.1, "2027-01-02T00:00:00Z"),
+                                       simulate("u.cadu", 1.1, "2027-01-03T00:00:00Z"),
+                                       simulate("f.cadu", 1.1, "2027-01-04T00:00:00Z")};
+  std::vector<std::vector<char>> passes;
+  for (const auto& f : files) passes.push_back(read_file(f));
+  const std::vector<std::string> settle = {"--settle", "2"};
+  // Each daemon below waits until every sample is stored, every complete orbit's job
+  // is done and the dropped file is in done/.
+  auto finish = [&](const fs::path& dir, unsigned short port) {
+    const auto want = clean_counts(dir, files);
+    StoreState st;
+    for (int i = 0; i < 600; ++i) {
+      st = store_state(port);
+      std::size_t done = 0;
+      for (const auto& [orbit, job] : st.jobs) done += job.rfind("done", 0) == 0 ? 1u : 0u;
+      // Four passes of 1.1 orbits: eight orbits, each complete but the last.
+      if (st.units == want && st.jobs.size() == 8 && done == 7 && fs::exists(dir / "drop" / "done" / "f.cadu")) break;
+      std::this_thread::sleep_for(100ms);
+    }
+    std::this_thread::sleep_for(1500ms);  // the last job's alerts are written after it
+    return store_state(port);
+  };
+
+  // The clean run, in a directory of its own.
+  const fs::path clean_dir = dir_ / "clean";
+  fs::create_directories(clean_dir / "drop");
+  StoreState clean;
+  {
+    Daemon d(clean_dir, http_, tcp_, udp_, settle);
+    ASSERT_TRUE(d.up());
+    fs::copy_file(files[3], clean_dir / "drop" / "f.cadu");
+    feed_everything(tcp_, udp_, passes);
+    clean = finish(clean_dir, http_);
+    EXPECT_EQ(d.terminate(), 0);
+  }
+  ASSERT_GE(clean.jobs.size(), 4u);
+
+  // Twenty lives, each SIGKILLed at a random moment while the feeds stream.
+  fs::create_directories(dir_ / "drop");
+  fs::copy_file(files[3], dir_ / "drop" / "f.cadu");
+  std::srand(2027);
+  for (int life = 0; life < 20; ++life) {
+    Daemon d(dir_, http_, tcp_, udp_, settle);
+    ASSERT_TRUE(d.up()) << "life " << life << ": " << read_file(dir_ / "serve.log").data();
+    std::thread feeds([&] { feed_everything(tcp_, udp_, passes); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(50 + std::rand() % 1500));
+    d.kill_now();
+    feeds.join();
+  }
+  // Then a life that is let finish, the stations sending their passes once more.
+  Daemon d(dir_, http_, tcp_, udp_, settle);
+  ASSERT_TRUE(d.up());
+  feed_everything(tcp_, udp_, passes);
+  const StoreState killed = finish(dir_, http_);
+  EXPECT_EQ(killed.units, clean.units);
+  EXPECT_EQ(killed.jobs, clean.jobs);
+  EXPECT_EQ(killed.alerts, clean.alerts);
+  EXPECT_EQ(d.terminate(), 0);
+  const auto check = shell("sqlite3 " + (dir_ / "s.db").string() + " 'PRAGMA integrity_check'");
+  EXPECT_EQ(check.second, "ok\n");
+}
+
 // What a shell command printed (stdout), and its exit status.
 std::pair<int, std::string> shell(const std::string& cmd) {
   std::string out;
