@@ -14,9 +14,12 @@ option(STARACC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(STARACC_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 # ccache halves rebuild times on the 2-core build machines.
+# With base_dir at the source tree and the build directory left out of the hash, a
+# fresh clone elsewhere (CI's) hits the cache of the last build on the machine.
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER
+      ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1 ${CCACHE_PROGRAM})
 endif()
 
 include(cmake/StaraccWarnings.cmake)

@@ -625,6 +625,7 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::
                           ": " + std::to_string(stored) + " sample(s) stored that a stop had not");
     ++recovered;
   }
+  if (recovered > 0) registry.update("recovery", "raw-archive", "done");
   return recovered;
 }
 

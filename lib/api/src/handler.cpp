@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
+#include <stdexcept>
 
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/text.hpp"
@@ -154,7 +155,8 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
 
 Response reprocess(std::uint32_t n, ServiceView& s) {
   auto queued = s.store().queue_job(n);
-  if (!queued) return error(500, "store_error", queued.error());
+  // A store error's text is for the log (handle_request), not for the client.
+  if (!queued) throw std::runtime_error("reprocess: " + queued.error());
   if (!queued.value()) return error(404, "not_found", "no orbit " + std::to_string(n));
   return reply(202, {{"orbit", n}, {"job", "queued"}});
 }
@@ -180,7 +182,7 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
     return error(400, "bad_body", "the interval is longer than " + std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
   }
   auto input = s.store().load_interval(t[0], t[1]);
-  if (!input) return error(500, "store_error", input.error());
+  if (!input) throw std::runtime_error("analysis: " + input.error());
   input.value().unit_a = s.mission().unit_a();
   input.value().unit_b = s.mission().unit_b();
   const auto result = analysis::analyze_interval(input.value(), jobs::method_options(s.mission()));
