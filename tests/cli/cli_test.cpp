@@ -196,6 +196,21 @@ TEST_F(Ingest, AFileThatIsNoCaduStreamIsAnErrorNamingIt) {
   EXPECT_NE(missing.out.find("absent.cadu: cannot read"), std::string::npos) << missing.out;
 }
 
+// `staracc ingest --db DB FILE` as a child process, its stdout discarded and its
+// stderr into `err` (or discarded); returns its pid.
+pid_t spawn_ingest(const std::string& db, const std::string& file, const std::string& err = "/dev/null") {
+  const pid_t child = fork();
+  if (child == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    const int log = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(null, 1);
+    dup2(log, 2);
+    execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", db.c_str(), file.c_str(), nullptr);
+    _exit(127);
+  }
+  return child;
+}
+
 // Each of these once aborted the process (exit 134) or exited 0 having stored nothing.
 TEST_F(Ingest, BadNamesPathsAndDictionariesAreMessagesWithExitCodesNeverAborts) {
   // A file name that is not UTF-8: ingested, the summary still JSON.
@@ -239,20 +254,7 @@ TEST_F(Ingest, TwoFirstIngestsOfANewStoreAtOnceBothSucceed) {
   for (int round = 0; round < 3; ++round) {
     const std::string db = path("race" + std::to_string(round) + ".db");
     std::vector<pid_t> children;
-    for (int i = 0; i < 2; ++i) {
-      const std::string err = db + "." + std::to_string(i) + ".err";
-      const pid_t child = fork();
-      if (child == 0) {
-        const int null = open("/dev/null", O_WRONLY);
-        const int log = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        dup2(null, 1);
-        dup2(log, 2);
-        const std::string day = path("day.cadu");
-        execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", db.c_str(), day.c_str(), nullptr);
-        _exit(127);
-      }
-      children.push_back(child);
-    }
+    for (int i = 0; i < 2; ++i) children.push_back(spawn_ingest(db, path("day.cadu"), db + "." + std::to_string(i) + ".err"));
     for (std::size_t i = 0; i < children.size(); ++i) {
       int status = 0;
       waitpid(children[i], &status, 0);
@@ -270,16 +272,8 @@ TEST_F(Ingest, KilledAtRandomMomentsTwentyTimesThenFinishedEqualsACleanRun) {
   ASSERT_EQ(run("ingest --db " + clean + " " + path("day.cadu") + " >/dev/null").status, 0);
   std::srand(12345);
   for (int i = 0; i < 20; ++i) {
-    const pid_t child = fork();
+    const pid_t child = spawn_ingest(killed, path("day.cadu"));
     ASSERT_GE(child, 0);
-    if (child == 0) {
-      const int null = open("/dev/null", O_WRONLY);
-      dup2(null, 1);
-      dup2(null, 2);
-      const std::string day = path("day.cadu");
-      execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", killed.c_str(), day.c_str(), nullptr);
-      _exit(127);
-    }
     usleep(static_cast<useconds_t>(5000 + std::rand() % 400000));  // 5 to 405 ms
     kill(child, SIGKILL);
     waitpid(child, nullptr, 0);
@@ -296,32 +290,6 @@ TEST_F(Ingest, KilledAtRandomMomentsTwentyTimesThenFinishedEqualsACleanRun) {
   const std::size_t n = fread(buf, 1, sizeof buf - 1, p);
   pclose(p);
   EXPECT_EQ(std::string(buf, n), "ok\n");
-}
-
-TEST_F(Ingest, KilledMidwayAndRunAgainLosesNothingAndStoresNothingTwice) {
-  const std::string clean = path("clean.db"), killed = path("killed.db");
-  ASSERT_EQ(run("ingest --db " + clean + " " + path("day.cadu") + " >/dev/null").status, 0);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    const int null = open("/dev/null", O_WRONLY);
-    dup2(null, 1);
-    dup2(null, 2);
-    const std::string day = path("day.cadu");
-    execl(STARACC_BINARY, STARACC_BINARY, "ingest", "--db", killed.c_str(), day.c_str(), nullptr);
-    _exit(127);
-  }
-  usleep(150 * 1000);
-  kill(child, SIGKILL);
-  int status = 0;
-  waitpid(child, &status, 0);
-  ASSERT_EQ(run("ingest --db " + killed + " " + path("day.cadu") + " >/dev/null").status, 0);
-  auto counts = [&](const std::string& db) {
-    const auto j = nlohmann::json::parse(run("analyze --db " + db + " --json").out);
-    return std::vector<std::uint64_t>{j["units"]["APS"]["samples"], j["units"]["CCD"]["samples"],
-                                      j["angle"]["input"], j["units"]["APS"]["stars"]["samples"]};
-  };
-  EXPECT_EQ(counts(killed), counts(clean));
 }
 
 }  // namespace

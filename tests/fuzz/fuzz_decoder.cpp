@@ -7,16 +7,10 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include "discard_sink.hpp"
 #include "staracc/link/decoder.hpp"
 
 namespace {
-
-struct Discard : staracc::link::SampleSink {
-  void attitude(std::size_t, const staracc::analysis::AttitudeSample&) override {}
-  void aux(std::size_t, const staracc::analysis::AuxSample&) override {}
-  void orbit_angles(std::size_t, const staracc::link::OrbitAngles&) override {}
-  void dual(const staracc::analysis::DualSample&) override {}
-};
 
 const staracc::link::MissionDictionary& mission(bool randomized) {
   static const staracc::link::MissionDictionary plain = [] {
@@ -36,7 +30,7 @@ const staracc::link::MissionDictionary& mission(bool randomized) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 2) return 0;
-  Discard sink;
+  staracc::fuzz::DiscardSink sink;
   staracc::link::Decoder d(mission((data[0] & 1) != 0), sink);
   const std::size_t step = 1 + data[1] * 17u;  // 1 to 4336 bytes a push
   std::size_t pushed = 0;

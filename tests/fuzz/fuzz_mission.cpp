@@ -5,23 +5,15 @@
 #include <cstdint>
 #include <string>
 
+#include "discard_sink.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/mission.hpp"
-
-namespace {
-struct Discard : staracc::link::SampleSink {
-  void attitude(std::size_t, const staracc::analysis::AttitudeSample&) override {}
-  void aux(std::size_t, const staracc::analysis::AuxSample&) override {}
-  void orbit_angles(std::size_t, const staracc::link::OrbitAngles&) override {}
-  void dual(const staracc::analysis::DualSample&) override {}
-};
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const auto m = staracc::link::parse_mission(text, "fuzz.json");
   if (m) {
-    Discard sink;
+    staracc::fuzz::DiscardSink sink;
     staracc::link::Decoder d(m.value(), sink);
     d.push({data, size});
     d.finish();

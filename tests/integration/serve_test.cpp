@@ -104,6 +104,21 @@ std::vector<char> read_file(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+// A pass as datagrams of eight CADUs, a millisecond apart.
+void send_udp(unsigned short port, const std::vector<char>& bytes) {
+  const int s = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  for (std::size_t i = 0; i < bytes.size(); i += 8 * 1028) {
+    const auto n = std::min<std::size_t>(8 * 1028, bytes.size() - i);
+    sendto(s, bytes.data() + i, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    std::this_thread::sleep_for(1ms);
+  }
+  close(s);
+}
+
 std::string run(const std::string& args) {
   std::string out;
   FILE* p = popen((std::string(STARACC_BINARY) + " " + args + " 2>/dev/null").c_str(), "r");
@@ -227,20 +242,7 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
 
   stream_tcp(jan);
-  {
-    const auto bytes = read_file(feb);
-    const int s = socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(udp_);
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    for (std::size_t i = 0; i < bytes.size(); i += 8 * 1028) {
-      const auto n = std::min<std::size_t>(8 * 1028, bytes.size() - i);
-      sendto(s, bytes.data() + i, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
-      std::this_thread::sleep_for(1ms);
-    }
-    close(s);
-  }
+  send_udp(udp_, read_file(feb));
   fs::copy_file(mar, dir_ / "drop" / "mar.cadu.tmp");
   fs::rename(dir_ / "drop" / "mar.cadu.tmp", dir_ / "drop" / "mar.cadu");
 
@@ -494,19 +496,6 @@ std::map<std::string, long> clean_counts(const fs::path& dir, const std::vector<
   return out;
 }
 
-void send_udp(unsigned short port, const std::vector<char>& bytes) {
-  const int s = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  for (std::size_t i = 0; i < bytes.size(); i += 8 * 1028) {
-    const auto n = std::min<std::size_t>(8 * 1028, bytes.size() - i);
-    sendto(s, bytes.data() + i, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    std::this_thread::sleep_for(1ms);
-  }
-  close(s);
-}
 
 TEST_F(Serve, TwoStationsAUdpStreamAndADroppedFileAtOnceStoreEverySample) {
   // Each station's pass is a day apart, so every sample is its own; the second
