@@ -24,6 +24,9 @@ staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim)
 # The daemon, started for real on loopback ports (tests/integration).
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_integration PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
+if(STARACC_SANITIZE)
+  target_compile_definitions(test_integration PRIVATE STARACC_SANITIZED)
+endif()
 add_dependencies(test_integration staracc)
 find_package(Boost 1.74 REQUIRED)  # Beast, for the loopback webhook receiver
 find_package(Threads REQUIRED)

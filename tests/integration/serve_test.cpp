@@ -605,18 +605,28 @@ TEST_F(Serve, RequestsThatAreNotHttpGetAJsonAnswerAndTheDaemonStaysUp) {
 }
 
 TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFree) {
+#ifdef STARACC_SANITIZED
+  // UBSan's vptr check opens a pipe to test whether memory is readable; out of
+  // descriptors it fails and reports a valid object as invalid. The dev build runs it.
+  GTEST_SKIP() << "not under the sanitizers: they need descriptors of their own";
+#endif
   const fs::path jan = simulate("jan.cadu", 0.3, "2027-01-01T00:00:00Z");
-  Daemon d(dir_, http_, tcp_, udp_, {}, 64);
+  Daemon d(dir_, http_, tcp_, udp_, {}, 128);
   ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
   std::vector<int> idle;
-  for (int i = 0; i < 80; ++i) {
+  for (int i = 0; i < 200; ++i) {
     const int s = connect_tcp(tcp_);
     if (s >= 0) idle.push_back(s);
   }
   std::this_thread::sleep_for(500ms);  // the daemon runs out of descriptors accepting them
   for (int s : idle) close(s);
-  std::this_thread::sleep_for(2500ms);  // past its backoff
-  ASSERT_TRUE(d.up()) << "the API stopped answering";
+  // It answers again once its backoff (at most 2 s a pause) has passed.
+  bool up = false;
+  for (int i = 0; i < 100 && !up; ++i) {
+    up = d.up();
+    if (!up) std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_TRUE(up) << "the API stopped answering";
   stream_tcp(jan);  // a station after the storm is read and stored
   std::map<std::string, long> got;
   for (int i = 0; i < 100 && got["APS"] == 0; ++i) {
