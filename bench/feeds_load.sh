@@ -76,17 +76,13 @@ sleep 3  # the last one-second commits
 got=$(curl -s 127.0.0.1:$http_port/api/v1/units | python3 -c "import json,sys; print(sum(u['samples'] for u in json.load(sys.stdin)['units']))")
 peak=$(sort -n "$work/rss.txt" | tail -1 | awk '{printf "%.1f", $1/1024}')
 grep -E "Requests/sec|Latency |50%|99%" "$work/wrk.txt"
-echo "attitude samples stored: $got of $want"
-status=0
-[ "$got" = "$want" ] || { echo "feeds_load: FAILED: samples were lost"; status=1; }
-awk -v p="$p99_ms" 'BEGIN { exit !(p < 10) }' || { echo "feeds_load: FAILED: API p99 $p99_ms ms, not under 10 ms"; status=1; }
-awk -v r="$peak" 'BEGIN { exit !(r < 100) }' || { echo "feeds_load: FAILED: peak RSS $peak MB, not under 100 MB"; status=1; }
-exit $status && echo every one || echo MISSING))"
-echo "daemon peak RSS: $peak MB"
-grep -c "store writer" "$work/serve.log" | xargs echo "store writer log lines (failed writes):"
 p99_ms=$(awk '$1 == "99%" { v = $2; if (v ~ /us$/) { sub(/us$/, "", v); v /= 1000 } else if (v ~ /ms$/) { sub(/ms$/, "", v) } else if (v ~ /s$/) { sub(/s$/, "", v); v *= 1000 } print v }' "$work/wrk.txt")
+failed_writes=$(grep -c "store writer: .*retrying" "$work/serve.log" || true)
+echo "attitude samples stored: $got of $want"
+echo "daemon peak RSS: $peak MB"
+echo "failed store writes logged: $failed_writes"
 status=0
 [ "$got" = "$want" ] || { echo "feeds_load: FAILED: samples were lost"; status=1; }
-awk -v p="$p99_ms" 'BEGIN { exit !(p < 10) }' || { echo "feeds_load: FAILED: API p99 $p99_ms ms, not under 10 ms"; status=1; }
-awk -v r="$peak" 'BEGIN { exit !(r < 100) }' || { echo "feeds_load: FAILED: peak RSS $peak MB, not under 100 MB"; status=1; }
+awk -v p="${p99_ms:-1e9}" 'BEGIN { exit !(p < 10) }' || { echo "feeds_load: FAILED: API p99 ${p99_ms:-?} ms, not under 10 ms"; status=1; }
+awk -v r="${peak:-1e9}" 'BEGIN { exit !(r < 100) }' || { echo "feeds_load: FAILED: peak RSS ${peak:-?} MB, not under 100 MB"; status=1; }
 exit $status
