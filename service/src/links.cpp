@@ -241,6 +241,21 @@ class Feed {
   link::LinkCounters reported_, before_;
 };
 
+// Pushes a file into a feed a megabyte at a time until its end or `stop`. When the
+// writer is behind, waits for it rather than read the file into memory: a dropped
+// file or a raw archive being recovered may be far larger than the queue should be.
+static void push_file(std::istream& in, Feed& feed, const StoreWriter& writer, const std::atomic<bool>* stop) {
+  std::vector<char> chunk(1 << 20);
+  auto stopped = [&] { return stop != nullptr && stop->load(); };
+  while (in && !stopped()) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n == 0) break;
+    feed.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
+    while (writer.backlog_samples() > kMaxBacklog && !stopped()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 struct Links::Impl {
   Impl(const ServeConfig& c, const link::MissionDictionary& m, LinkRegistry& r, StoreWriter& w)
       : config(c), mission(m), registry(r), writer(w), work(net::make_work_guard(ioc)), flush_timer(ioc) {}
@@ -528,15 +543,7 @@ struct Links::Impl {
                           {kDropLink, "drop " + p.filename().string(), "file", std::nullopt, std::nullopt,
                            static_cast<std::int64_t>(size)});
       auto& feed = f.value();  // no raw archive: opening cannot fail
-      std::vector<char> chunk(1 << 20);
-      while (in && !stopping) {
-        in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-        const auto n = static_cast<std::size_t>(in.gcount());
-        if (n == 0) break;
-        feed->push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
-        // The writer is behind: wait for it rather than read the file into memory.
-        while (writer.backlog_samples() > kMaxBacklog && !stopping) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
+      push_file(in, *feed, writer, &stopping);
       if (stopping) {
         registry.update(kDropLink, "drop-dir", "watching");
         return;  // not all read: it stays for the next start
@@ -610,13 +617,7 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::
                         {"recovery", "raw " + file.filename().string() + " from " + std::to_string(from), "raw",
                          std::nullopt, store::RawCheckpoint{file.string(), from, false}, std::nullopt});
     auto& feed = f.value();
-    std::vector<char> chunk(1 << 20);
-    while (in) {
-      in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-      const auto n = static_cast<std::size_t>(in.gcount());
-      if (n == 0) break;
-      feed->push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
-    }
+    push_file(in, *feed, writer, nullptr);
     auto done = feed->finish().get();
     if (!done) return make_error(file.string() + ": " + done.error());
     std::uint64_t stored = 0;

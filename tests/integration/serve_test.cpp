@@ -661,17 +661,11 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   std::vector<std::string> replies;
   for (int i = 0; i < 8; ++i) {
     clients.emplace_back([&] {
-      const int s = connect_tcp(http_);
       const std::string body = R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-03T00:00:00Z"})";
-      const std::string req = "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
-                              "Authorization: Bearer admin-0123456789abcdef\r\nContent-Length: " +
-                              std::to_string(body.size()) + "\r\n\r\n" + body;
-      (void)!write(s, req.data(), req.size());
-      std::string raw;
-      char buf[65536];
-      ssize_t n;
-      while ((n = read(s, buf, sizeof buf)) > 0) raw.append(buf, static_cast<std::size_t>(n));
-      close(s);
+      // Raw, for the Retry-After header that http() does not keep.
+      const std::string raw = raw_http(http_, "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
+                                              "Authorization: Bearer admin-0123456789abcdef\r\nContent-Length: " +
+                                                  std::to_string(body.size()) + "\r\n\r\n" + body);
       const std::lock_guard lock(m);
       replies.push_back(raw);
     });
