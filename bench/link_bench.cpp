@@ -15,10 +15,10 @@ using namespace staracc;
 
 struct NullSink : link::SampleSink {
   std::uint64_t n = 0;
-  void attitude(std::size_t, const analysis::AttitudeSample&) override { ++n; }
-  void aux(std::size_t, const analysis::AuxSample&) override { ++n; }
-  void orbit_angles(std::size_t, const link::OrbitAngles&) override { ++n; }
-  void dual(const analysis::DualSample&) override { ++n; }
+  void attitude(std::size_t, const telemetry::AttitudeSample&) override { ++n; }
+  void aux(std::size_t, const telemetry::AuxSample&) override { ++n; }
+  void orbit_angles(std::size_t, const telemetry::OrbitAngles&) override { ++n; }
+  void dual(const telemetry::DualSample&) override { ++n; }
 };
 
 const link::MissionDictionary& mission() {

@@ -23,9 +23,17 @@ if(STARACC_SANITIZE)
 endif()
 
 # A module is one static library with an alias staracc::<name>, its public headers
-# under lib/<name>/include/staracc/<name>/.
+# under lib/<name>/include/staracc/<name>/; a module of plain types without SOURCES is
+# an interface library of its headers alone.
 function(staracc_module name)
   cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT M_SOURCES)
+    add_library(staracc_${name} INTERFACE)
+    add_library(staracc::${name} ALIAS staracc_${name})
+    target_include_directories(staracc_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(staracc_${name} INTERFACE ${M_PUBLIC_DEPS})
+    return()
+  endif()
   add_library(staracc_${name} STATIC ${M_SOURCES})
   add_library(staracc::${name} ALIAS staracc_${name})
   target_include_directories(staracc_${name} PUBLIC

@@ -1,9 +1,11 @@
 # Modules in dependency order; arrows point one way (docs/architecture.md):
-#   core <- attitude <- analysis <- report
+#   core <- attitude <- telemetry (the sample types) <- analysis <- report
+#   telemetry <- link (the decoder needs the samples, not the maths)
 #   core <- csv (samples from ground tests and analysts)
 #   analysis <- sim (a physical model for demos and tests)
 add_subdirectory(core)
 add_subdirectory(attitude)
+add_subdirectory(telemetry)
 add_subdirectory(analysis)
 add_subdirectory(report)
 add_subdirectory(csv)

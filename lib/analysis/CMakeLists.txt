@@ -1,4 +1,4 @@
 staracc_module(analysis
   SOURCES src/figures.cpp src/series.cpp src/spline.cpp src/nea.cpp src/total_error.cpp
           src/boresight_angle.cpp src/stars.cpp src/health.cpp src/interval.cpp
-  PUBLIC_DEPS staracc::attitude)
+  PUBLIC_DEPS staracc::attitude staracc::telemetry)

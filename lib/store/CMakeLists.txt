@@ -27,6 +27,6 @@ ${body}  };
 
 staracc_module(store
   SOURCES src/sqlite.cpp src/store.cpp src/orbits.cpp src/pages.cpp src/alerts.cpp ${MIGRATIONS_CPP}
-  PUBLIC_DEPS staracc::link
+  PUBLIC_DEPS staracc::link staracc::analysis
   PRIVATE_DEPS SQLite::SQLite3)
 target_include_directories(staracc_store PRIVATE src)

@@ -7,8 +7,8 @@
 namespace staracc::analysis {
 namespace {
 
-std::vector<AttitudeSample> at(std::initializer_list<double> times) {
-  std::vector<AttitudeSample> v;
+std::vector<telemetry::AttitudeSample> at(std::initializer_list<double> times) {
+  std::vector<telemetry::AttitudeSample> v;
   for (double t : times) v.push_back({t, {}, true, 2});
   return v;
 }
@@ -24,14 +24,14 @@ TEST(UnitHealth, TheLongestGapCountsTheIntervalsEnds) {
 }
 
 TEST(UnitHealth, TheMountingTemperatureRangeOfTheSamplesThatHaveOne) {
-  std::vector<AuxSample> aux(3);
+  std::vector<telemetry::AuxSample> aux(3);
   aux[0].mount_temp_c = -3.5;
   aux[2].mount_temp_c = 6.0;
   const UnitHealth h = unit_health({}, aux, 0, 1);
   EXPECT_EQ(h.mount_temp_min_c, -3.5);
   EXPECT_EQ(h.mount_temp_max_c, 6.0);
   EXPECT_EQ(h.temperature_samples, 2u);
-  EXPECT_FALSE(unit_health({}, std::vector<AuxSample>(2), 0, 1).mount_temp_max_c);
+  EXPECT_FALSE(unit_health({}, std::vector<telemetry::AuxSample>(2), 0, 1).mount_temp_max_c);
 }
 
 }  // namespace

@@ -9,20 +9,20 @@
 namespace staracc::analysis {
 namespace {
 
-AttitudeSample sample(double t, double angle_z = 0, bool valid = true, std::uint8_t mode = 2) {
+telemetry::AttitudeSample sample(double t, double angle_z = 0, bool valid = true, std::uint8_t mode = 2) {
   return {t, attitude::from_rotation_vector({0, 0, angle_z}), valid, mode};
 }
 
 TEST(PrepareSeries, CountsEachExclusionOnceUnderItsFirstReason) {
-  std::vector<AttitudeSample> s;
+  std::vector<telemetry::AttitudeSample> s;
   for (int i = 0; i < 10; ++i) s.push_back(sample(2.0 * i));
   s.push_back(sample(30, 0, false));          // invalid flag
   s.push_back(sample(32, 0, false, 1));       // invalid and acquiring: counted as invalid
   s.push_back(sample(34, 0, true, 1));        // acquisition mode
-  AttitudeSample bad = sample(36);
+  telemetry::AttitudeSample bad = sample(36);
   bad.q.q0 = 1.01;                            // |q| out of 1 ± 0.001
   s.push_back(bad);
-  AttitudeSample nan = sample(38);
+  telemetry::AttitudeSample nan = sample(38);
   nan.q.q1 = std::nan("");
   s.push_back(nan);
   s.push_back(sample(4.0));                   // a second sample at t = 4 s
@@ -37,7 +37,7 @@ TEST(PrepareSeries, CountsEachExclusionOnceUnderItsFirstReason) {
 }
 
 TEST(PrepareSeries, SortsNormalisesAndSplitsAtGapsOverOnePointFivePeriods) {
-  std::vector<AttitudeSample> s;
+  std::vector<telemetry::AttitudeSample> s;
   for (double t : {6.0, 0.0, 2.0, 4.0, 7.0, 10.1, 12.0}) s.push_back(sample(t));
   s[1].q = {1.0005, 0, 0, 0};  // within tolerance: normalised
   const PreparedSeries p = prepare_series(s);
@@ -48,9 +48,9 @@ TEST(PrepareSeries, SortsNormalisesAndSplitsAtGapsOverOnePointFivePeriods) {
 }
 
 TEST(PrepareSeries, MakesSignsContinuous) {
-  std::vector<AttitudeSample> s;
+  std::vector<telemetry::AttitudeSample> s;
   for (int i = 0; i < 6; ++i) {
-    AttitudeSample x = sample(2.0 * i, 0.01 * i);
+    telemetry::AttitudeSample x = sample(2.0 * i, 0.01 * i);
     if (i % 2) x.q = attitude::negated(x.q);
     s.push_back(x);
   }
@@ -61,7 +61,7 @@ TEST(PrepareSeries, MakesSignsContinuous) {
 }
 
 TEST(PrepareSeries, OrdersUnsortedInputAndRefusesNonFiniteTimes) {
-  std::vector<AttitudeSample> s;
+  std::vector<telemetry::AttitudeSample> s;
   for (double t : {8.0, 2.0, std::nan(""), 4.0, 0.0, 6.0}) s.push_back(sample(t, 0.001 * t));
   s.push_back(sample(2.0, 0.5));  // a repeat of t = 2 s received later
   const PreparedSeries p = prepare_series(s);

@@ -41,14 +41,14 @@ TEST(StarStatistics, NeaFallsWithTheSquareRootOfTheStarCount) {
 }
 
 TEST(StarStatistics, CountsAndDetectionRatio) {
-  std::vector<AuxSample> aux;
+  std::vector<telemetry::AuxSample> aux;
   for (int i = 0; i < 10; ++i) {
-    AuxSample a;
+    telemetry::AuxSample a;
     a.time = 2.0 * i;
-    a.stars = StarCounts{i < 5 ? 6 : 9, 10, i < 5 ? 5 : 8};
+    a.stars = telemetry::StarCounts{i < 5 ? 6 : 9, 10, i < 5 ? 5 : 8};
     aux.push_back(a);
   }
-  aux.push_back(AuxSample{});  // no star counts: not counted
+  aux.push_back(telemetry::AuxSample{});  // no star counts: not counted
   const StarStatistics st = star_statistics(aux, {});
   ASSERT_TRUE(st.outcome.ok);
   EXPECT_EQ(st.samples, 10u);

@@ -7,10 +7,10 @@
 namespace staracc::fuzz {
 
 struct DiscardSink : link::SampleSink {
-  void attitude(std::size_t, const analysis::AttitudeSample&) override {}
-  void aux(std::size_t, const analysis::AuxSample&) override {}
-  void orbit_angles(std::size_t, const link::OrbitAngles&) override {}
-  void dual(const analysis::DualSample&) override {}
+  void attitude(std::size_t, const telemetry::AttitudeSample&) override {}
+  void aux(std::size_t, const telemetry::AuxSample&) override {}
+  void orbit_angles(std::size_t, const telemetry::OrbitAngles&) override {}
+  void dual(const telemetry::DualSample&) override {}
 };
 
 }  // namespace staracc::fuzz

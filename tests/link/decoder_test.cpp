@@ -19,14 +19,14 @@ MissionDictionary pujiang1() {
 
 // Collects what the decoder gives.
 struct Collector : SampleSink {
-  std::vector<std::pair<std::size_t, analysis::AttitudeSample>> att;
-  std::vector<std::pair<std::size_t, analysis::AuxSample>> aux_;
-  std::vector<std::pair<std::size_t, OrbitAngles>> ang;
-  std::vector<analysis::DualSample> dual_;
-  void attitude(std::size_t u, const analysis::AttitudeSample& s) override { att.emplace_back(u, s); }
-  void aux(std::size_t u, const analysis::AuxSample& s) override { aux_.emplace_back(u, s); }
-  void orbit_angles(std::size_t u, const OrbitAngles& s) override { ang.emplace_back(u, s); }
-  void dual(const analysis::DualSample& s) override { dual_.push_back(s); }
+  std::vector<std::pair<std::size_t, telemetry::AttitudeSample>> att;
+  std::vector<std::pair<std::size_t, telemetry::AuxSample>> aux_;
+  std::vector<std::pair<std::size_t, telemetry::OrbitAngles>> ang;
+  std::vector<telemetry::DualSample> dual_;
+  void attitude(std::size_t u, const telemetry::AttitudeSample& s) override { att.emplace_back(u, s); }
+  void aux(std::size_t u, const telemetry::AuxSample& s) override { aux_.emplace_back(u, s); }
+  void orbit_angles(std::size_t u, const telemetry::OrbitAngles& s) override { ang.emplace_back(u, s); }
+  void dual(const telemetry::DualSample& s) override { dual_.push_back(s); }
 };
 
 std::vector<std::uint8_t> archive(const MissionDictionary& m, const sim::SimulatedData& d,

@@ -17,14 +17,14 @@ using Bytes = std::vector<std::uint8_t>;
 MissionDictionary mission() { return load_mission(default_mission_path()).value(); }
 
 struct Count : SampleSink {
-  std::vector<analysis::AttitudeSample> att;
-  void attitude(std::size_t, const analysis::AttitudeSample& s) override { att.push_back(s); }
-  void aux(std::size_t, const analysis::AuxSample&) override {}
-  void orbit_angles(std::size_t, const OrbitAngles&) override {}
-  void dual(const analysis::DualSample&) override {}
+  std::vector<telemetry::AttitudeSample> att;
+  void attitude(std::size_t, const telemetry::AttitudeSample& s) override { att.push_back(s); }
+  void aux(std::size_t, const telemetry::AuxSample&) override {}
+  void orbit_angles(std::size_t, const telemetry::OrbitAngles&) override {}
+  void dual(const telemetry::DualSample&) override {}
 };
 
-analysis::AttitudeSample sample(int i) {
+telemetry::AttitudeSample sample(int i) {
   return {946684800.0 + 2.0 * i, {1, 0, 0, 0}, true, 2};
 }
 
@@ -40,7 +40,7 @@ std::vector<Bytes> cadus(const MissionDictionary& m, int packets) {
 
 struct Decoded {
   LinkCounters c;
-  std::vector<analysis::AttitudeSample> att;
+  std::vector<telemetry::AttitudeSample> att;
 };
 
 Decoded decode(const MissionDictionary& m, const std::vector<Bytes>& parts) {

@@ -76,14 +76,14 @@ TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
   const auto bytes = archive(0.05, 1);
   // Decode once more into memory to know exactly what the packets held.
   struct Keep : link::SampleSink {
-    std::vector<analysis::AttitudeSample> aps;
-    std::vector<analysis::DualSample> dual_;
-    void attitude(std::size_t u, const analysis::AttitudeSample& a) override {
+    std::vector<telemetry::AttitudeSample> aps;
+    std::vector<telemetry::DualSample> dual_;
+    void attitude(std::size_t u, const telemetry::AttitudeSample& a) override {
       if (u == 0) aps.push_back(a);
     }
-    void aux(std::size_t, const analysis::AuxSample&) override {}
-    void orbit_angles(std::size_t, const link::OrbitAngles&) override {}
-    void dual(const analysis::DualSample& d) override { dual_.push_back(d); }
+    void aux(std::size_t, const telemetry::AuxSample&) override {}
+    void orbit_angles(std::size_t, const telemetry::OrbitAngles&) override {}
+    void dual(const telemetry::DualSample& d) override { dual_.push_back(d); }
   } keep;
   link::Decoder dec(mission_, keep);
   dec.push(bytes);

@@ -85,9 +85,9 @@ class DualSlerp {
 
 // The mounting temperature of a unit near time t: the nearest aux sample carrying one,
 // within `match_s`.
-std::optional<double> temperature_near(std::span<const AuxSample> aux, double t, double match_s) {
+std::optional<double> temperature_near(std::span<const telemetry::AuxSample> aux, double t, double match_s) {
   auto it = std::lower_bound(aux.begin(), aux.end(), t,
-                             [](const AuxSample& s, double v) { return s.time < v; });
+                             [](const telemetry::AuxSample& s, double v) { return s.time < v; });
   std::optional<double> best;
   double best_dt = match_s;
   auto consider = [&](auto i) {
@@ -109,12 +109,12 @@ std::optional<double> temperature_near(std::span<const AuxSample> aux, double t,
 }
 
 TemperatureCorrelation correlate(std::span<const double> alpha, std::span<const double> times,
-                                 std::span<const AuxSample> aux, double match_s) {
+                                 std::span<const telemetry::AuxSample> aux, double match_s) {
   TemperatureCorrelation c;
   // The nearest-sample search needs time order; sort a copy only when it is not so.
-  const auto by_time = [](const AuxSample& l, const AuxSample& r) { return l.time < r.time; };
-  std::vector<AuxSample> copy;
-  std::span<const AuxSample> sorted = aux;
+  const auto by_time = [](const telemetry::AuxSample& l, const telemetry::AuxSample& r) { return l.time < r.time; };
+  std::vector<telemetry::AuxSample> copy;
+  std::span<const telemetry::AuxSample> sorted = aux;
   if (!std::is_sorted(aux.begin(), aux.end(), by_time)) {
     copy.assign(aux.begin(), aux.end());
     std::stable_sort(copy.begin(), copy.end(), by_time);
@@ -195,8 +195,8 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
   r.input = in.dual.size();
 
   // Step 1: both valid, both quaternions usable.
-  std::vector<const DualSample*> used;
-  for (const DualSample& d : in.dual) {
+  std::vector<const telemetry::DualSample*> used;
+  for (const telemetry::DualSample& d : in.dual) {
     if (!d.valid_a || !d.valid_b) {
       ++r.invalid;
     } else if (!is_usable_quaternion(d.q_a, options.norm_tolerance) ||
@@ -216,7 +216,7 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
 
   // Steps 2–3.
   std::vector<double> alpha, dt, u, obc_time;
-  for (const DualSample* d : used) {
+  for (const telemetry::DualSample* d : used) {
     alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), attitude::normalized(d->q_b)));
     dt.push_back(d->time_b - d->time_a);
     u.push_back(d->arg_lat_deg);
@@ -259,11 +259,11 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
       al.method = "spline";
     } else {
       std::vector<std::pair<double, Quaternion>> b;
-      for (const DualSample* d : used) b.emplace_back(d->time_b, attitude::normalized(d->q_b));
+      for (const telemetry::DualSample* d : used) b.emplace_back(d->time_b, attitude::normalized(d->q_b));
       from_dual.emplace(std::move(b), options.slerp_max_gap_s);
       al.method = "slerp";
     }
-    for (const DualSample* d : used) {
+    for (const telemetry::DualSample* d : used) {
       const auto qb = have_series ? from_series->at(d->time_a) : from_dual->at(d->time_a);
       if (!qb) {
         ++al.left_out;

@@ -6,10 +6,10 @@
 
 namespace staracc::analysis {
 
-UnitHealth unit_health(std::span<const AttitudeSample> attitude, std::span<const AuxSample> aux, double from,
+UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude, std::span<const telemetry::AuxSample> aux, double from,
                        double to) {
   UnitHealth h;
-  for (const AuxSample& a : aux) {
+  for (const telemetry::AuxSample& a : aux) {
     if (!a.mount_temp_c || !std::isfinite(*a.mount_temp_c)) continue;
     ++h.temperature_samples;
     h.mount_temp_min_c = std::min(h.mount_temp_min_c.value_or(*a.mount_temp_c), *a.mount_temp_c);
@@ -17,14 +17,14 @@ UnitHealth unit_health(std::span<const AttitudeSample> attitude, std::span<const
   }
   // Telemetry arrives in time order, so the samples are usually read as they are;
   // anything else is sorted first.
-  auto inside = [&](const AttitudeSample& s) { return std::isfinite(s.time) && s.time >= from && s.time < to; };
+  auto inside = [&](const telemetry::AttitudeSample& s) { return std::isfinite(s.time) && s.time >= from && s.time < to; };
   const bool as_they_are =
       std::all_of(attitude.begin(), attitude.end(), inside) &&
       std::is_sorted(attitude.begin(), attitude.end(),
-                     [](const AttitudeSample& a, const AttitudeSample& b) { return a.time < b.time; });
+                     [](const telemetry::AttitudeSample& a, const telemetry::AttitudeSample& b) { return a.time < b.time; });
   std::vector<double> sorted;
   if (!as_they_are) {
-    for (const AttitudeSample& s : attitude) {
+    for (const telemetry::AttitudeSample& s : attitude) {
       if (inside(s)) sorted.push_back(s.time);
     }
     std::sort(sorted.begin(), sorted.end());

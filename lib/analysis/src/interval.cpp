@@ -44,10 +44,10 @@ std::pair<double, double> data_extent(const IntervalInput& in) {
     hi = std::max(hi, t);
   };
   for (const UnitInput& u : in.units) {
-    for (const AttitudeSample& s : u.attitude) take(s.time);
-    for (const AuxSample& s : u.aux) take(s.time);
+    for (const telemetry::AttitudeSample& s : u.attitude) take(s.time);
+    for (const telemetry::AuxSample& s : u.aux) take(s.time);
   }
-  for (const DualSample& d : in.dual) take(d.time);
+  for (const telemetry::DualSample& d : in.dual) take(d.time);
   if (lo > hi) return {0.0, 0.0};
   return {lo, std::nextafter(hi, std::numeric_limits<double>::infinity())};
 }
@@ -64,13 +64,13 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
   result.to = input.to.value_or(hi);
 
   std::vector<PreparedSeries> prepared(input.units.size());
-  std::vector<Selection<AuxSample>> aux(input.units.size());
+  std::vector<Selection<telemetry::AuxSample>> aux(input.units.size());
   for (std::size_t u = 0; u < input.units.size(); ++u) {
     const UnitInput& unit = input.units[u];
     const auto samples = in_interval(unit.attitude, result.from, result.to,
-                                     [](const AttitudeSample& s) { return s.time; });
+                                     [](const telemetry::AttitudeSample& s) { return s.time; });
     aux[u] = in_interval(unit.aux, result.from, result.to,
-                         [](const AuxSample& s) { return s.time; });
+                         [](const telemetry::AuxSample& s) { return s.time; });
     UnitResult ur;
     ur.name = unit.name;
     ur.samples = samples.view.size();
@@ -102,7 +102,7 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
     return std::nullopt;
   };
   const auto dual = in_interval(input.dual, result.from, result.to,
-                                [](const DualSample& d) { return d.time; });
+                                [](const telemetry::DualSample& d) { return d.time; });
   AngleInputs ai;
   ai.dual = dual.view;
   if (auto a = index_of(input.unit_a)) {

@@ -17,7 +17,7 @@ bool is_usable_quaternion(const attitude::Quaternion& q, double tolerance) {
   return std::abs(attitude::norm(q) - 1.0) <= tolerance;
 }
 
-PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
+PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples,
                               const SeriesOptions& options) {
   PreparedSeries out;
   out.counts.input = samples.size();
@@ -30,12 +30,12 @@ PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
     out.segments.push_back(std::move(current));
     current = Segment{};
   };
-  auto take = [&](const AttitudeSample& s) {
+  auto take = [&](const telemetry::AttitudeSample& s) {
     if (!s.valid) {
       ++out.counts.invalid_flag;
       return;
     }
-    if (s.mode != static_cast<std::uint8_t>(Mode::kTracking)) {
+    if (s.mode != static_cast<std::uint8_t>(telemetry::Mode::kTracking)) {
       ++out.counts.not_tracking;
       return;
     }
@@ -60,11 +60,11 @@ PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
   // A NaN time sorts first (and is then refused), since a NaN compared with anything
   // is false both ways and would let disordered input pass for sorted.
   const auto key = [](double t) { return std::isnan(t) ? -std::numeric_limits<double>::infinity() : t; };
-  const auto by_time = [&](const AttitudeSample& a, const AttitudeSample& b) {
+  const auto by_time = [&](const telemetry::AttitudeSample& a, const telemetry::AttitudeSample& b) {
     return key(a.time) < key(b.time);
   };
   if (std::is_sorted(samples.begin(), samples.end(), by_time)) {
-    for (const AttitudeSample& s : samples) take(s);
+    for (const telemetry::AttitudeSample& s : samples) take(s);
   } else {
     std::vector<std::size_t> order(samples.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;

@@ -37,12 +37,12 @@ CountStats count_stats(const std::vector<int>& v) {
 
 }  // namespace
 
-StarStatistics star_statistics(std::span<const AuxSample> aux,
+StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
                                std::span<const AxisSample> increments,
                                const StarOptions& options) {
   StarStatistics st;
-  std::vector<std::pair<double, StarCounts>> counts;
-  for (const AuxSample& a : aux) {
+  std::vector<std::pair<double, telemetry::StarCounts>> counts;
+  for (const telemetry::AuxSample& a : aux) {
     if (a.stars) counts.emplace_back(a.time, *a.stars);
   }
   const auto by_time = [](const auto& l, const auto& r) { return l.first < r.first; };

@@ -11,9 +11,9 @@
 namespace staracc::csv {
 namespace {
 
-using analysis::AttitudeSample;
-using analysis::AuxSample;
-using analysis::DualSample;
+using telemetry::AttitudeSample;
+using telemetry::AuxSample;
+using telemetry::DualSample;
 using analysis::UnitInput;
 
 std::string_view trim(std::string_view s) {
@@ -187,16 +187,16 @@ Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string&
     STARACC_TRY(q, quaternion(t, "q0", "q1", "q2", "q3"));
     STARACC_TRY(valid, t.integer("valid", 0, 1));
     STARACC_TRY(mode, t.integer("mode", 0, 255));
-    unit.attitude.push_back(AttitudeSample{time, q, valid == 1, static_cast<std::uint8_t>(mode)});
+    unit.attitude.push_back(telemetry::AttitudeSample{time, q, valid == 1, static_cast<std::uint8_t>(mode)});
 
     if (has_stars || has_temp) {
-      AuxSample a;
+      telemetry::AuxSample a;
       a.time = time;
       if (has_stars) {
         STARACC_TRY(detected, t.integer("detected", 0, 255));
         STARACC_TRY(guide, t.integer("guide", 0, 255));
         STARACC_TRY(att, t.integer("attitude_stars", 0, 255));
-        a.stars = analysis::StarCounts{static_cast<int>(detected), static_cast<int>(guide),
+        a.stars = telemetry::StarCounts{static_cast<int>(detected), static_cast<int>(guide),
                                        static_cast<int>(att)};
       }
       if (has_temp) {
@@ -216,17 +216,17 @@ Result<std::vector<UnitInput>> read_samples_file(const std::string& path) {
   return read_samples(in, path);
 }
 
-Result<std::vector<DualSample>> read_dual(std::istream& in, const std::string& name) {
+Result<std::vector<telemetry::DualSample>> read_dual(std::istream& in, const std::string& name) {
   Table t(in, name);
   if (auto e = t.read_header({"time", "orbit", "arg_lat_deg", "time_a", "qa0", "qa1", "qa2", "qa3",
                               "valid_a", "time_b", "qb0", "qb1", "qb2", "qb3", "valid_b"},
                              {})) {
     return *e;
   }
-  std::vector<DualSample> out;
+  std::vector<telemetry::DualSample> out;
   std::optional<Error> error;
   while (t.next_row(error)) {
-    DualSample d;
+    telemetry::DualSample d;
     STARACC_TRY(time, t.time("time"));
     STARACC_TRY(orbit, t.integer("orbit", 0, 4294967295LL));
     STARACC_TRY(arg_lat, t.number("arg_lat_deg"));
@@ -252,7 +252,7 @@ Result<std::vector<DualSample>> read_dual(std::istream& in, const std::string& n
   return out;
 }
 
-Result<std::vector<DualSample>> read_dual_file(const std::string& path) {
+Result<std::vector<telemetry::DualSample>> read_dual_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) return make_error(path + ": cannot open for reading");
   return read_dual(in, path);

@@ -28,12 +28,12 @@ void write_samples(std::ostream& out, const std::vector<analysis::UnitInput>& un
   out << (with_aux ? ",detected,guide,attitude_stars,mount_temp_c\n" : "\n");
   for (const analysis::UnitInput& u : units) {
     for (std::size_t i = 0; i < u.attitude.size(); ++i) {
-      const analysis::AttitudeSample& s = u.attitude[i];
+      const telemetry::AttitudeSample& s = u.attitude[i];
       out << u.name << ',' << num(s.time) << ',' << quat(s.q) << ',' << (s.valid ? 1 : 0) << ','
           << static_cast<int>(s.mode);
       if (with_aux) {
-        const analysis::AuxSample& a = u.aux[i];
-        const analysis::StarCounts c = a.stars.value_or(analysis::StarCounts{});
+        const telemetry::AuxSample& a = u.aux[i];
+        const telemetry::StarCounts c = a.stars.value_or(telemetry::StarCounts{});
         out << ',' << c.detected << ',' << c.guide << ',' << c.attitude << ','
             << num(a.mount_temp_c.value_or(0.0));
       }
@@ -42,9 +42,9 @@ void write_samples(std::ostream& out, const std::vector<analysis::UnitInput>& un
   }
 }
 
-void write_dual(std::ostream& out, const std::vector<analysis::DualSample>& dual) {
+void write_dual(std::ostream& out, const std::vector<telemetry::DualSample>& dual) {
   out << "time,orbit,arg_lat_deg,time_a,qa0,qa1,qa2,qa3,valid_a,time_b,qb0,qb1,qb2,qb3,valid_b\n";
-  for (const analysis::DualSample& d : dual) {
+  for (const telemetry::DualSample& d : dual) {
     out << num(d.time) << ',' << d.orbit << ',' << num(d.arg_lat_deg) << ',' << num(d.time_a)
         << ',' << quat(d.q_a) << ',' << (d.valid_a ? 1 : 0) << ',' << num(d.time_b) << ','
         << quat(d.q_b) << ',' << (d.valid_b ? 1 : 0) << '\n';

@@ -359,7 +359,7 @@ struct Decoder::State {
     using R = Role;
     switch (layout.kind) {
       case PacketKind::kAttitude: {
-        analysis::AttitudeSample s;
+        telemetry::AttitudeSample s;
         s.time = at(v, R::kTime);
         s.q = {at(v, R::kQ0), at(v, R::kQ1), at(v, R::kQ2), at(v, R::kQ3)};
         s.valid = at(v, R::kValid) == 1.0;
@@ -369,19 +369,19 @@ struct Decoder::State {
         break;
       }
       case PacketKind::kOrbitAngles: {
-        OrbitAngles s{at(v, R::kTime), at(v, R::kRollDeg), at(v, R::kPitchDeg), at(v, R::kYawDeg),
+        telemetry::OrbitAngles s{at(v, R::kTime), at(v, R::kRollDeg), at(v, R::kPitchDeg), at(v, R::kYawDeg),
                       at(v, R::kValid) == 1.0};
         ++counters.orbit_angle_samples;
         sink.orbit_angles(layout.unit, s);
         break;
       }
       case PacketKind::kAux: {
-        analysis::AuxSample s;
+        telemetry::AuxSample s;
         s.time = at(v, R::kTime);
         auto opt = [&](R r) { return have[static_cast<std::size_t>(r)] ? std::optional<double>(at(v, r)) : std::nullopt; };
         if (have[static_cast<std::size_t>(R::kDetected)] && have[static_cast<std::size_t>(R::kGuide)] &&
             have[static_cast<std::size_t>(R::kAttitudeStars)]) {
-          s.stars = analysis::StarCounts{static_cast<int>(at(v, R::kDetected)),
+          s.stars = telemetry::StarCounts{static_cast<int>(at(v, R::kDetected)),
                                          static_cast<int>(at(v, R::kGuide)),
                                          static_cast<int>(at(v, R::kAttitudeStars))};
         }
@@ -394,7 +394,7 @@ struct Decoder::State {
         break;
       }
       case PacketKind::kDual: {
-        analysis::DualSample s;
+        telemetry::DualSample s;
         s.time = at(v, R::kTime);
         s.orbit = static_cast<std::uint32_t>(at(v, R::kOrbit));
         s.arg_lat_deg = at(v, R::kArgLatDeg);

@@ -68,7 +68,7 @@ std::vector<std::uint8_t> PacketEncoder::build(const PacketLayout& l, double tim
   return p;
 }
 
-std::vector<std::uint8_t> PacketEncoder::attitude(std::size_t unit, const analysis::AttitudeSample& s) {
+std::vector<std::uint8_t> PacketEncoder::attitude(std::size_t unit, const telemetry::AttitudeSample& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
   set(v, Role::kQ0, s.q.q0);
@@ -80,7 +80,7 @@ std::vector<std::uint8_t> PacketEncoder::attitude(std::size_t unit, const analys
   return build(layout(PacketKind::kAttitude, unit), s.time, v);
 }
 
-std::vector<std::uint8_t> PacketEncoder::aux(std::size_t unit, const analysis::AuxSample& s) {
+std::vector<std::uint8_t> PacketEncoder::aux(std::size_t unit, const telemetry::AuxSample& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
   if (s.stars) {
@@ -95,7 +95,7 @@ std::vector<std::uint8_t> PacketEncoder::aux(std::size_t unit, const analysis::A
   return build(layout(PacketKind::kAux, unit), s.time, v);
 }
 
-std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit, const OrbitAngles& s) {
+std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
   set(v, Role::kRollDeg, s.roll_deg);
@@ -105,7 +105,7 @@ std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit, const Or
   return build(layout(PacketKind::kOrbitAngles, unit), s.time, v);
 }
 
-std::vector<std::uint8_t> PacketEncoder::dual(const analysis::DualSample& s) {
+std::vector<std::uint8_t> PacketEncoder::dual(const telemetry::DualSample& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
   set(v, Role::kOrbit, s.orbit);

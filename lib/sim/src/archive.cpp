@@ -123,7 +123,7 @@ ArchiveStats write_archive(const SimulatedData& data, const link::MissionDiction
     const double t_read = data.units[0].aux[k].time;
     for (std::size_t u = 0; u < data.units.size(); ++u) {
       frames.add(kAocsVc, packets.attitude(unit_index[u], data.units[u].attitude[k]));
-      const FrameAngles& a = data.orbit_angles[u][k];
+      const telemetry::OrbitAngles& a = data.orbit_angles[u][k];
       frames.add(kAocsVc, packets.orbit_angles(unit_index[u], {a.time, a.roll_deg, a.pitch_deg, a.yaw_deg, a.valid}));
       frames.add(kAocsVc, packets.aux(unit_index[u], data.units[u].aux[k]));
       stats.attitude_packets++;

@@ -112,7 +112,7 @@ SimulatedData simulate(const Scenario& scenario) {
     const TrackerSpec& spec = sc.trackers[u];
     analysis::UnitInput unit;
     unit.name = spec.name;
-    std::vector<FrameAngles> angles;
+    std::vector<telemetry::OrbitAngles> angles;
     const double star_phase = 0.37 * static_cast<double>(u + 1);
     for (std::size_t k = 0; k < reads; ++k) {
       const double t_read = static_cast<double>(k) * sc.read_period_s;
@@ -133,17 +133,17 @@ SimulatedData simulate(const Scenario& scenario) {
       drawn_y[u].push_back(noise.y() * kArcsecPerRad);
       drawn_z[u].push_back(noise.z() * kArcsecPerRad);
 
-      analysis::AttitudeSample s;
+      telemetry::AttitudeSample s;
       s.time = sc.start_time + m.time_s;
       s.q = m.q;
       s.valid = m.valid;
-      s.mode = static_cast<std::uint8_t>(analysis::Mode::kTracking);
+      s.mode = static_cast<std::uint8_t>(telemetry::Mode::kTracking);
       unit.attitude.push_back(s);
 
       const double arg_lat = kTwoPi * since_node(sc, t_read) / sc.orbit_period_s;
-      analysis::AuxSample a;
+      telemetry::AuxSample a;
       a.time = sc.start_time + t_read;
-      a.stars = analysis::StarCounts{stars + 1 + coin(rng), stars + 3, stars};
+      a.stars = telemetry::StarCounts{stars + 1 + coin(rng), stars + 3, stars};
       a.mount_temp_c = spec.mount_temp_mean_c + spec.mount_temp_swing_c * std::sin(arg_lat);
       a.detector_temp_c = *a.mount_temp_c + 2.0;
       a.gray_dn = 800.0 + 20.0 * gauss(rng);
@@ -173,7 +173,7 @@ SimulatedData simulate(const Scenario& scenario) {
       const double t_read = static_cast<double>(k) * sc.read_period_s;
       const Measurement& ma = meas[0][k];
       const Measurement& mb = meas[1][k];
-      analysis::DualSample d;
+      telemetry::DualSample d;
       d.time = sc.start_time + t_read;
       const double node = since_node(sc, t_read);
       d.orbit = sc.first_orbit + static_cast<std::uint32_t>(std::floor(node / sc.orbit_period_s));

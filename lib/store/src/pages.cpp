@@ -27,10 +27,10 @@ std::vector<OrbitRecord> Store::orbits_page(std::optional<double> from, std::opt
   return out;
 }
 
-std::vector<analysis::AttitudeSample> Store::samples_page(const std::string& unit, std::optional<double> from,
+std::vector<telemetry::AttitudeSample> Store::samples_page(const std::string& unit, std::optional<double> from,
                                                           std::optional<double> to, std::optional<double> after,
                                                           std::size_t limit) const {
-  std::vector<analysis::AttitudeSample> out;
+  std::vector<telemetry::AttitudeSample> out;
   auto s = sql::Statement::prepare(
       impl_->db,
       "SELECT a.time, a.q0, a.q1, a.q2, a.q3, a.valid, a.mode FROM attitude_sample a "
@@ -47,7 +47,7 @@ std::vector<analysis::AttitudeSample> Store::samples_page(const std::string& uni
     auto row = s.value().step();
     if (!row || !row.value()) break;
     const sql::Statement& r = s.value();
-    analysis::AttitudeSample a;
+    telemetry::AttitudeSample a;
     a.time = r.column_double(0);
     a.q = {r.column_double(1), r.column_double(2), r.column_double(3), r.column_double(4)};
     a.valid = r.column_int(5) == 1;

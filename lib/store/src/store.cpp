@@ -172,7 +172,7 @@ struct IngestWriter::Impl {
       st.bind(7, source_id);
       if (auto r = insert(st, b.angles[unit], a.time, b); !r) return r;
     }
-    for (const analysis::DualSample& d : batch.dual) {
+    for (const telemetry::DualSample& d : batch.dual) {
       auto& st = dual;
       st.bind(1, d.time);
       st.bind(2, std::int64_t{d.orbit});
@@ -257,22 +257,22 @@ IngestWriter::IngestWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) 
 
 IngestWriter::~IngestWriter() = default;
 
-void IngestWriter::attitude(std::size_t unit, const analysis::AttitudeSample& s) {
+void IngestWriter::attitude(std::size_t unit, const telemetry::AttitudeSample& s) {
   impl_->pending.attitude.emplace_back(unit, s);
   impl_->maybe_store();
 }
 
-void IngestWriter::aux(std::size_t unit, const analysis::AuxSample& s) {
+void IngestWriter::aux(std::size_t unit, const telemetry::AuxSample& s) {
   impl_->pending.aux.emplace_back(unit, s);
   impl_->maybe_store();
 }
 
-void IngestWriter::orbit_angles(std::size_t unit, const link::OrbitAngles& s) {
+void IngestWriter::orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) {
   impl_->pending.orbit_angles.emplace_back(unit, s);
   impl_->maybe_store();
 }
 
-void IngestWriter::dual(const analysis::DualSample& s) {
+void IngestWriter::dual(const telemetry::DualSample& s) {
   impl_->pending.dual.push_back(s);
   impl_->maybe_store();
 }
@@ -491,7 +491,7 @@ Result<analysis::IntervalInput> Store::load_interval(std::optional<double> from,
     auto r1 = query_unit("SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
                          "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
                          unit_id, [&](const sql::Statement& s) {
-                           analysis::AttitudeSample a;
+                           telemetry::AttitudeSample a;
                            a.time = s.column_double(0);
                            a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
                            a.valid = s.column_int(5) == 1;
@@ -503,11 +503,11 @@ Result<analysis::IntervalInput> Store::load_interval(std::optional<double> from,
                          "detector_temp_c, integration_ms FROM aux_sample "
                          "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
                          unit_id, [&](const sql::Statement& s) {
-                           analysis::AuxSample a;
+                           telemetry::AuxSample a;
                            a.time = s.column_double(0);
                            a.gray_dn = opt(s, 1);
                            if (!s.column_is_null(2)) {
-                             a.stars = analysis::StarCounts{static_cast<int>(s.column_int(2)),
+                             a.stars = telemetry::StarCounts{static_cast<int>(s.column_int(2)),
                                                             static_cast<int>(s.column_int(3)),
                                                             static_cast<int>(s.column_int(4))};
                            }
@@ -521,7 +521,7 @@ Result<analysis::IntervalInput> Store::load_interval(std::optional<double> from,
   auto r3 = query("SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
                   "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
                   [&](const sql::Statement& s) {
-                    analysis::DualSample d;
+                    telemetry::DualSample d;
                     d.time = s.column_double(0);
                     d.orbit = static_cast<std::uint32_t>(s.column_int(1));
                     d.arg_lat_deg = s.column_double(2);

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "staracc/analysis/figures.hpp"
-#include "staracc/analysis/samples.hpp"
+#include "staracc/telemetry/samples.hpp"
 #include "staracc/analysis/series.hpp"
 
 namespace staracc::analysis {
@@ -78,11 +78,11 @@ PaperCorrection paper_correction(double angle_3sigma_arcsec, double e_rms_arcsec
 std::optional<double> boresight_sky_rate(const PreparedSeries& series);
 
 struct AngleInputs {
-  std::span<const DualSample> dual;
+  std::span<const telemetry::DualSample> dual;
   const PreparedSeries* series_a = nullptr;  // unit A's 2 s series, if any
   const PreparedSeries* series_b = nullptr;  // unit B's, used for the aligned angle
-  std::span<const AuxSample> aux_a;          // mounting temperatures
-  std::span<const AuxSample> aux_b;
+  std::span<const telemetry::AuxSample> aux_a;          // mounting temperatures
+  std::span<const telemetry::AuxSample> aux_b;
 };
 
 AngleResult inter_boresight_angle(const AngleInputs& inputs, const AngleOptions& options = {});

@@ -6,7 +6,7 @@
 #include <optional>
 #include <span>
 
-#include "staracc/analysis/samples.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::analysis {
 
@@ -19,7 +19,7 @@ struct UnitHealth {
   double longest_gap_from = 0;  // where it starts
 };
 
-UnitHealth unit_health(std::span<const AttitudeSample> attitude, std::span<const AuxSample> aux, double from,
+UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude, std::span<const telemetry::AuxSample> aux, double from,
                        double to);
 
 }  // namespace staracc::analysis

@@ -26,15 +26,15 @@ struct MethodOptions {
 
 struct UnitInput {
   std::string name;
-  std::vector<AttitudeSample> attitude;
-  std::vector<AuxSample> aux;
+  std::vector<telemetry::AttitudeSample> attitude;
+  std::vector<telemetry::AuxSample> aux;
 };
 
 struct IntervalInput {
   // [from, to): samples outside are left out. Unset, the extent of the data.
   std::optional<double> from, to;
   std::vector<UnitInput> units;  // any number; unit A and B are named below
-  std::vector<DualSample> dual;
+  std::vector<telemetry::DualSample> dual;
   std::string unit_a = "APS", unit_b = "CCD";
 };
 

@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "staracc/analysis/samples.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::analysis {
 
@@ -46,7 +46,7 @@ struct PreparedSeries {
 
 // Filters, normalises, sorts by exposure time, drops exact duplicate times, makes
 // signs continuous and splits at gaps (METHODS §1).
-PreparedSeries prepare_series(std::span<const AttitudeSample> samples,
+PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples,
                               const SeriesOptions& options = {});
 
 // True when |q| is finite and within 1 ± tolerance (METHODS §1).

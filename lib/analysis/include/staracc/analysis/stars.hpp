@@ -8,7 +8,7 @@
 
 #include "staracc/analysis/figures.hpp"
 #include "staracc/analysis/nea.hpp"
-#include "staracc/analysis/samples.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::analysis {
 
@@ -42,7 +42,7 @@ struct StarOptions {
 };
 
 // `aux` in any order; `increments` from nea_increments of the same unit and interval.
-StarStatistics star_statistics(std::span<const AuxSample> aux,
+StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
                                std::span<const AxisSample> increments,
                                const StarOptions& options = {});
 

@@ -25,12 +25,12 @@ namespace staracc::csv {
 Result<std::vector<analysis::UnitInput>> read_samples(std::istream& in, const std::string& name);
 Result<std::vector<analysis::UnitInput>> read_samples_file(const std::string& path);
 
-Result<std::vector<analysis::DualSample>> read_dual(std::istream& in, const std::string& name);
-Result<std::vector<analysis::DualSample>> read_dual_file(const std::string& path);
+Result<std::vector<telemetry::DualSample>> read_dual(std::istream& in, const std::string& name);
+Result<std::vector<telemetry::DualSample>> read_dual_file(const std::string& path);
 
 // Writes with every optional column; values print with 17 significant digits so that
 // reading them back gives the same doubles.
 void write_samples(std::ostream& out, const std::vector<analysis::UnitInput>& units);
-void write_dual(std::ostream& out, const std::vector<analysis::DualSample>& dual);
+void write_dual(std::ostream& out, const std::vector<telemetry::DualSample>& dual);
 
 }  // namespace staracc::csv

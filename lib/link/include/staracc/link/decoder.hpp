@@ -11,25 +11,19 @@
 #include <span>
 #include <vector>
 
-#include "staracc/analysis/samples.hpp"
+#include "staracc/telemetry/samples.hpp"
 #include "staracc/link/mission.hpp"
 
 namespace staracc::link {
-
-struct OrbitAngles {
-  double time = 0;
-  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
-  bool valid = false;
-};
 
 // Receives the decoded samples, in stream order. `unit` indexes MissionDictionary::units.
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
-  virtual void attitude(std::size_t unit, const analysis::AttitudeSample& s) = 0;
-  virtual void aux(std::size_t unit, const analysis::AuxSample& s) = 0;
-  virtual void orbit_angles(std::size_t unit, const OrbitAngles& s) = 0;
-  virtual void dual(const analysis::DualSample& s) = 0;
+  virtual void attitude(std::size_t unit, const telemetry::AttitudeSample& s) = 0;
+  virtual void aux(std::size_t unit, const telemetry::AuxSample& s) = 0;
+  virtual void orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) = 0;
+  virtual void dual(const telemetry::DualSample& s) = 0;
 };
 
 struct VcCounters {

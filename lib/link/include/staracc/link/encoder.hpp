@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "staracc/analysis/samples.hpp"
+#include "staracc/telemetry/samples.hpp"
 #include "staracc/link/ccsds.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/link/mission.hpp"
@@ -22,10 +22,10 @@ class PacketEncoder {
 
   // Whole space packets (primary header, CUC secondary header, user data). Values are
   // rounded to the field's resolution (raw = round(value / scale)).
-  std::vector<std::uint8_t> attitude(std::size_t unit, const analysis::AttitudeSample& s);
-  std::vector<std::uint8_t> aux(std::size_t unit, const analysis::AuxSample& s);
-  std::vector<std::uint8_t> orbit_angles(std::size_t unit, const OrbitAngles& s);
-  std::vector<std::uint8_t> dual(const analysis::DualSample& s);
+  std::vector<std::uint8_t> attitude(std::size_t unit, const telemetry::AttitudeSample& s);
+  std::vector<std::uint8_t> aux(std::size_t unit, const telemetry::AuxSample& s);
+  std::vector<std::uint8_t> orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s);
+  std::vector<std::uint8_t> dual(const telemetry::DualSample& s);
   // A packet of an APID the mission does not describe (another subsystem's).
   std::vector<std::uint8_t> other(std::uint16_t apid, double time, std::size_t user_data_length);
 

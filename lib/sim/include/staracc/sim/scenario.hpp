@@ -83,18 +83,10 @@ struct Truth {
   double sky_rate_deg_s = 0;
 };
 
-// The spacecraft's roll, pitch and yaw in the orbit frame as a unit reports it
-// (ICD §4.2): here the platform's slow motion about the Earth-pointing attitude.
-struct FrameAngles {
-  double time = 0;
-  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
-  bool valid = true;
-};
-
 struct SimulatedData {
   std::vector<analysis::UnitInput> units;
-  std::vector<std::vector<FrameAngles>> orbit_angles;  // per unit, one per read
-  std::vector<analysis::DualSample> dual;
+  std::vector<std::vector<telemetry::OrbitAngles>> orbit_angles;  // per unit, one per read
+  std::vector<telemetry::DualSample> dual;
   Truth truth;
 };
 

@@ -15,10 +15,10 @@ namespace staracc::store {
 
 struct SampleBatch {
   // `first` indexes MissionDictionary::units.
-  std::vector<std::pair<std::size_t, analysis::AttitudeSample>> attitude;
-  std::vector<std::pair<std::size_t, analysis::AuxSample>> aux;
-  std::vector<std::pair<std::size_t, link::OrbitAngles>> orbit_angles;
-  std::vector<analysis::DualSample> dual;
+  std::vector<std::pair<std::size_t, telemetry::AttitudeSample>> attitude;
+  std::vector<std::pair<std::size_t, telemetry::AuxSample>> aux;
+  std::vector<std::pair<std::size_t, telemetry::OrbitAngles>> orbit_angles;
+  std::vector<telemetry::DualSample> dual;
 
   std::size_t size() const { return attitude.size() + aux.size() + orbit_angles.size() + dual.size(); }
   bool empty() const { return size() == 0; }
@@ -41,12 +41,12 @@ struct RawCheckpoint {
 // A SampleSink that appends to a batch; take() hands the batch over and starts anew.
 class BatchSink : public link::SampleSink {
  public:
-  void attitude(std::size_t unit, const analysis::AttitudeSample& s) override { batch_.attitude.emplace_back(unit, s); }
-  void aux(std::size_t unit, const analysis::AuxSample& s) override { batch_.aux.emplace_back(unit, s); }
-  void orbit_angles(std::size_t unit, const link::OrbitAngles& s) override {
+  void attitude(std::size_t unit, const telemetry::AttitudeSample& s) override { batch_.attitude.emplace_back(unit, s); }
+  void aux(std::size_t unit, const telemetry::AuxSample& s) override { batch_.aux.emplace_back(unit, s); }
+  void orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) override {
     batch_.orbit_angles.emplace_back(unit, s);
   }
-  void dual(const analysis::DualSample& s) override { batch_.dual.push_back(s); }
+  void dual(const telemetry::DualSample& s) override { batch_.dual.push_back(s); }
 
   std::size_t size() const { return batch_.size(); }
   SampleBatch take() { return std::exchange(batch_, {}); }

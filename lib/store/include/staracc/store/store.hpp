@@ -74,10 +74,10 @@ StoreCount& operator+=(StoreCount& a, const StoreCount& b);
 class IngestWriter : public link::SampleSink {
  public:
   ~IngestWriter() override;
-  void attitude(std::size_t unit, const analysis::AttitudeSample& s) override;
-  void aux(std::size_t unit, const analysis::AuxSample& s) override;
-  void orbit_angles(std::size_t unit, const link::OrbitAngles& s) override;
-  void dual(const analysis::DualSample& s) override;
+  void attitude(std::size_t unit, const telemetry::AttitudeSample& s) override;
+  void aux(std::size_t unit, const telemetry::AuxSample& s) override;
+  void orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) override;
+  void dual(const telemetry::DualSample& s) override;
 
   // Stores a whole batch in one transaction, with its raw archive checkpoint when
   // given: all of it or, on an error, nothing (not even in the counts), so that the
@@ -161,7 +161,7 @@ class Store {
   std::vector<OrbitRecord> orbits_page(std::optional<double> from, std::optional<double> to,
                                        std::optional<std::uint32_t> after, std::size_t limit) const;
   // A unit's attitude samples in [from, to) with a time above `after`, at most `limit`.
-  std::vector<analysis::AttitudeSample> samples_page(const std::string& unit, std::optional<double> from,
+  std::vector<telemetry::AttitudeSample> samples_page(const std::string& unit, std::optional<double> from,
                                                      std::optional<double> to, std::optional<double> after,
                                                      std::size_t limit) const;
   // Each unit with its number of stored attitude samples.

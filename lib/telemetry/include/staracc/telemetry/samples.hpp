@@ -1,13 +1,14 @@
 #pragma once
-// The telemetry the accuracy methods read, as plain values (no Eigen, no I/O), so that
-// the decoder, the store and the CSV reader can all produce them.
+// The star tracker telemetry as plain values (no Eigen, no I/O): one definition of each
+// sample, which the decoder, the encoder, the simulator, the store and the CSV reader
+// produce and the accuracy methods read.
 
 #include <cstdint>
 #include <optional>
 
 #include "staracc/attitude/quaternion.hpp"
 
-namespace staracc::analysis {
+namespace staracc::telemetry {
 
 // Star tracker operating modes (ICD §4.1).
 enum class Mode : std::uint8_t { kStandby = 0, kAcquisition = 1, kTracking = 2 };
@@ -37,6 +38,14 @@ struct AuxSample {
   std::optional<double> integration_ms;
 };
 
+// The spacecraft's roll, pitch and yaw in the orbit frame as one unit reports them
+// (ICD §4.2).
+struct OrbitAngles {
+  double time = 0;
+  double roll_deg = 0, pitch_deg = 0, yaw_deg = 0;
+  bool valid = false;
+};
+
 // One 16 s OBC sample of both units taken together (ICD §4.3).
 struct DualSample {
   double time = 0;  // OBC sampling time
@@ -50,4 +59,4 @@ struct DualSample {
   bool valid_b = false;
 };
 
-}  // namespace staracc::analysis
+}  // namespace staracc::telemetry
