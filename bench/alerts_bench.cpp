@@ -42,7 +42,7 @@ struct TempStore {
 };
 
 void BM_AlertsOfOneOrbit(benchmark::State& state) {
-  const link::MissionDictionary mission = link::load_mission(link::default_mission_path()).value();
+  const mission::MissionDictionary mission = mission::default_mission().value();
   alerts::AlertConfig config = alerts::default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:9/hook"};
   const alerts::AlertEngine engine(config, mission);
@@ -60,7 +60,7 @@ void BM_AlertsOfOneOrbit(benchmark::State& state) {
 BENCHMARK(BM_AlertsOfOneOrbit)->Unit(benchmark::kMillisecond);
 
 void BM_DueDeliveriesWithABacklog(benchmark::State& state) {
-  const link::MissionDictionary mission = link::load_mission(link::default_mission_path()).value();
+  const mission::MissionDictionary mission = mission::default_mission().value();
   alerts::AlertConfig config = alerts::default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:9/a", "http://127.0.0.1:9/b"};
   const alerts::AlertEngine engine(config, mission);

@@ -21,8 +21,8 @@ struct NullSink : link::SampleSink {
   void dual(const telemetry::DualSample&) override { ++n; }
 };
 
-const link::MissionDictionary& mission() {
-  static const link::MissionDictionary m = link::load_mission(link::default_mission_path()).value();
+const mission::MissionDictionary& mission() {
+  static const mission::MissionDictionary m = mission::default_mission().value();
   return m;
 }
 
@@ -30,7 +30,7 @@ const std::vector<std::uint8_t>& day(bool randomized) {
   static std::vector<std::uint8_t> plain, random;
   auto& bytes = randomized ? random : plain;
   if (bytes.empty()) {
-    link::MissionDictionary m = mission();
+    mission::MissionDictionary m = mission();
     m.randomized = randomized;
     const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(15, 1));
     sim::write_archive(d, m, {true, 1}, [&](std::span<const std::uint8_t> b) {
@@ -42,7 +42,7 @@ const std::vector<std::uint8_t>& day(bool randomized) {
 
 void decode(benchmark::State& state, bool randomized, std::size_t chunk) {
   const auto& bytes = day(randomized);
-  link::MissionDictionary m = mission();
+  mission::MissionDictionary m = mission();
   m.randomized = randomized;
   for (auto _ : state) {
     NullSink sink;

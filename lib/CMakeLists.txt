@@ -1,12 +1,14 @@
 # Modules in dependency order; arrows point one way (docs/architecture.md):
 #   core <- attitude <- telemetry (the sample types) <- analysis <- report
-#   telemetry <- link (the decoder needs the samples, not the maths)
+#   core <- mission (the dictionary); mission + analysis <- mission_methods
+#   telemetry + mission <- link (the decoder needs the samples, not the maths)
 #   core <- csv (samples from ground tests and analysts)
 #   analysis <- sim (a physical model for demos and tests)
 add_subdirectory(core)
 add_subdirectory(attitude)
 add_subdirectory(telemetry)
 add_subdirectory(analysis)
+add_subdirectory(mission)
 add_subdirectory(report)
 add_subdirectory(csv)
 add_subdirectory(link)

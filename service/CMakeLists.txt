@@ -7,6 +7,6 @@ add_executable(staracc
   src/ingest_command.cpp src/process_command.cpp src/serve_command.cpp src/config.cpp src/links.cpp src/raw_archive.cpp src/store_writer.cpp
   src/alert_threads.cpp)
 target_include_directories(staracc PRIVATE src)
-target_link_libraries(staracc PRIVATE staracc::report staracc::csv staracc::sim staracc::store staracc::jobs staracc::alerts staracc::api Boost::headers Threads::Threads)
+target_link_libraries(staracc PRIVATE staracc::mission_methods staracc::report staracc::csv staracc::sim staracc::store staracc::jobs staracc::alerts staracc::api Boost::headers Threads::Threads)
 staracc_target_settings(staracc)
 set_target_properties(staracc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -15,7 +15,10 @@ target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:starac
                            STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
 add_dependencies(test_cli staracc)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
-staracc_test(link SOURCES link/decoder_test.cpp link/mission_test.cpp link/faults_test.cpp
+staracc_test(mission SOURCES mission/mission_test.cpp DEPS staracc::mission_methods nlohmann_json::nlohmann_json)
+target_compile_definitions(test_mission PRIVATE
+                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
+staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp
              DEPS staracc::link staracc::sim)
 staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)

@@ -11,6 +11,7 @@
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/csv/samples_csv.hpp"
+#include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/report/table.hpp"
 #include "staracc/store/store.hpp"
@@ -18,21 +19,24 @@
 namespace staracc::service {
 
 int analyze_command(std::span<char* const> args) {
-  std::string csv_path, dual_path, db_path, from_text, to_text;
-  std::string unit_a = "APS", unit_b = "CCD";
+  std::string csv_path, dual_path, db_path, from_text, to_text, mission_path;
+  std::string unit_a, unit_b;
   std::vector<std::string> units;
   bool json_out = false;
-  OptionParser p("staracc analyze (--db PATH | --csv FILE [--dual FILE]) [--unit NAME] [--from T] [--to T] [--json]",
+  OptionParser p("staracc analyze (--db PATH | --csv FILE [--dual FILE]) [--mission FILE] [--unit NAME] [--from T] [--to T] [--json]",
                  "Runs every accuracy method on the samples of an interval and prints a per-axis\n"
                  "table (arcsec, 3 sigma), or JSON with --json. Times are unix seconds or ISO 8601\n"
                  "UTC; the interval runs from --from inclusive to --to exclusive, and is the\n"
-                 "extent of the data where they are not given.");
+                 "extent of the data where they are not given. The method options (sample\n"
+                 "periods, nominal angle, sky rate) come from the mission dictionary, as in the\n"
+                 "per-orbit jobs.");
   p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &db_path);
   p.value("csv", "FILE", "attitude samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c]", &csv_path);
   p.value("dual", "FILE", "OBC dual-unit samples: time,orbit,arg_lat_deg,time_a,qa0..qa3,valid_a,time_b,qb0..qb3,valid_b", &dual_path);
   p.values("unit", "NAME", "report only this unit (repeatable); the angle still uses every unit", &units);
-  p.value("unit-a", "NAME", "the unit whose quaternion is qa in the dual file (default APS)", &unit_a);
-  p.value("unit-b", "NAME", "the unit whose quaternion is qb in the dual file (default CCD)", &unit_b);
+  p.value("mission", "FILE", "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)", &mission_path);
+  p.value("unit-a", "NAME", "the unit whose quaternion is qa in the dual file (default: the mission's unit A)", &unit_a);
+  p.value("unit-b", "NAME", "the unit whose quaternion is qb in the dual file (default: the mission's unit B)", &unit_b);
   p.value("from", "T", "start of the interval, inclusive", &from_text);
   p.value("to", "T", "end of the interval, exclusive", &to_text);
   p.flag("json", "print the result as JSON (the shape of docs/methods.md)", &json_out);
@@ -46,9 +50,14 @@ int analyze_command(std::span<char* const> args) {
     return kExitUsage;
   }
 
+  const auto mission = mission::load_mission_or_default(mission_path);
+  if (!mission) {
+    std::fprintf(stderr, "staracc analyze: %s\n", mission.error().c_str());
+    return kExitFailure;
+  }
   analysis::IntervalInput input;
-  input.unit_a = unit_a;
-  input.unit_b = unit_b;
+  input.unit_a = unit_a.empty() ? mission.value().unit_a() : unit_a;
+  input.unit_b = unit_b.empty() ? mission.value().unit_b() : unit_b;
   for (auto [text, slot, name] : {std::tuple{&from_text, &input.from, "--from"},
                                   std::tuple{&to_text, &input.to, "--to"}}) {
     if (text->empty()) continue;
@@ -108,7 +117,7 @@ int analyze_command(std::span<char* const> args) {
     }
   }
 
-  const analysis::IntervalResult result = analysis::analyze_interval(input);
+  const analysis::IntervalResult result = analysis::analyze_interval(input, mission::method_options(mission.value()));
   if (json_out) {
     std::cout << report::interval_json(result, units).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {

@@ -88,7 +88,7 @@ Result<ServeConfig> parse_config(const std::string& text, const std::string& pat
     } else if (key == "alerts") {
       // Checked here against the default dictionary's rules, so a bad setting stops the
       // daemon with the file named; applied over the mission's own defaults at start.
-      alerts::AlertConfig check = alerts::default_alert_config(link::MissionDictionary{});
+      alerts::AlertConfig check = alerts::default_alert_config(mission::MissionDictionary{});
       if (auto r = alerts::apply_alert_config(v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), check); !r) return make_error(path + ": " + r.error());
       c.alerts_json = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     } else {

@@ -57,7 +57,7 @@ nlohmann::json stored_json(const std::map<std::string, store::StoreCount>& sampl
 }  // namespace
 
 int ingest_command(std::span<char* const> args) {
-  std::string db_path, mission_path = link::default_mission_path();
+  std::string db_path, mission_path;
   std::vector<std::string> files;
   bool randomized = false;
   OptionParser p("staracc ingest --db PATH [--mission FILE] [--randomized] FILE...",
@@ -75,12 +75,12 @@ int ingest_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc ingest: give --db PATH and at least one FILE (see --help)\n");
     return kExitUsage;
   }
-  auto mission = link::load_mission(mission_path);
+  auto mission = mission::load_mission_or_default(mission_path);
   if (!mission) {
     std::fprintf(stderr, "staracc ingest: %s\n", mission.error().c_str());
     return kExitFailure;
   }
-  link::MissionDictionary m = std::move(mission).value();
+  mission::MissionDictionary m = std::move(mission).value();
   if (randomized) m.randomized = true;
   auto store = store::Store::open(db_path);
   if (!store) {

@@ -127,7 +127,7 @@ class Feed {
     std::optional<std::int64_t> size_bytes;
   };
 
-  static Result<std::unique_ptr<Feed>> open(StoreWriter& w, const link::MissionDictionary& m, LinkRegistry& r,
+  static Result<std::unique_ptr<Feed>> open(StoreWriter& w, const mission::MissionDictionary& m, LinkRegistry& r,
                                             Options o) {
     auto f = std::unique_ptr<Feed>(new Feed(w, m, r, std::move(o)));
     if (f->options_.raw_dir) {
@@ -177,7 +177,7 @@ class Feed {
   const link::LinkCounters& counters() const { return decoder_->counters(); }
 
  private:
-  Feed(StoreWriter& w, const link::MissionDictionary& m, LinkRegistry& r, Options o)
+  Feed(StoreWriter& w, const mission::MissionDictionary& m, LinkRegistry& r, Options o)
       : writer_(w), mission_(m), registry_(r), options_(std::move(o)),
         decoder_(std::make_unique<link::Decoder>(m, sink_)) {}
 
@@ -229,7 +229,7 @@ class Feed {
   }
 
   StoreWriter& writer_;
-  const link::MissionDictionary& mission_;
+  const mission::MissionDictionary& mission_;
   LinkRegistry& registry_;
   Options options_;
   store::BatchSink sink_;
@@ -257,11 +257,11 @@ static void push_file(std::istream& in, Feed& feed, const StoreWriter& writer, c
 }
 
 struct Links::Impl {
-  Impl(const ServeConfig& c, const link::MissionDictionary& m, LinkRegistry& r, StoreWriter& w)
+  Impl(const ServeConfig& c, const mission::MissionDictionary& m, LinkRegistry& r, StoreWriter& w)
       : config(c), mission(m), registry(r), writer(w), work(net::make_work_guard(ioc)), flush_timer(ioc) {}
 
   const ServeConfig& config;
-  const link::MissionDictionary& mission;
+  const mission::MissionDictionary& mission;
   LinkRegistry& registry;
   StoreWriter& writer;
   net::io_context ioc;
@@ -597,7 +597,7 @@ struct Links::Impl {
 
 // --- recovery ---------------------------------------------------------------------------
 
-Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::MissionDictionary& mission,
+Result<std::size_t> recover_raw_archives(const ServeConfig& config, const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry) {
   auto store = store::Store::open(config.db);
   if (!store) return Error{store.error()};
@@ -630,7 +630,7 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::
   return recovered;
 }
 
-Links::Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry,
+Links::Links(const ServeConfig& config, const mission::MissionDictionary& mission, LinkRegistry& registry,
              StoreWriter& writer)
     : impl_(std::make_unique<Impl>(config, mission, registry, writer)) {}
 Links::~Links() { stop(); }

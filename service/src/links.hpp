@@ -17,7 +17,7 @@
 #include "store_writer.hpp"
 #include "staracc/api/handler.hpp"
 #include "staracc/link/decoder.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 
 namespace staracc::service {
 
@@ -49,7 +49,7 @@ class LinkRegistry {
 
 class Links {
  public:
-  Links(const ServeConfig& config, const link::MissionDictionary& mission, LinkRegistry& registry,
+  Links(const ServeConfig& config, const mission::MissionDictionary& mission, LinkRegistry& registry,
         StoreWriter& writer);
   ~Links();
   // Binds the listeners and starts the I/O thread; an error names the setting.
@@ -68,7 +68,7 @@ class Links {
 // Decodes again each raw archive file that a stop or a crash left open, from the
 // offset its last stored batch recorded, so that what was received but not stored
 // is stored now; call once at start, before the links. Returns how many files.
-Result<std::size_t> recover_raw_archives(const ServeConfig& config, const link::MissionDictionary& mission,
+Result<std::size_t> recover_raw_archives(const ServeConfig& config, const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry);
 
 }  // namespace staracc::service

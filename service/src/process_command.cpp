@@ -30,7 +30,7 @@ std::string figure(const nlohmann::json& j, std::initializer_list<const char*> p
 }  // namespace
 
 int process_command(std::span<char* const> args) {
-  std::string db_path, mission_path = link::default_mission_path(), settle_text = "0";
+  std::string db_path, mission_path, settle_text = "0";
   bool json_out = false;
   OptionParser p("staracc process --db PATH [--mission FILE] [--settle SECONDS] [--json]",
                  "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
@@ -57,7 +57,7 @@ int process_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc process: %s: no such database (fill one with 'staracc ingest')\n", db_path.c_str());
     return kExitFailure;
   }
-  auto mission = link::load_mission(mission_path);
+  auto mission = mission::load_mission_or_default(mission_path);
   if (!mission) {
     std::fprintf(stderr, "staracc process: %s\n", mission.error().c_str());
     return kExitFailure;

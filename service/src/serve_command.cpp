@@ -41,11 +41,11 @@ store::Store& thread_store(const std::string& db) {
 // What the API sees of the running daemon.
 class Daemon : public api::ServiceView {
  public:
-  Daemon(ServeConfig c, link::MissionDictionary m, alerts::AlertConfig a)
+  Daemon(ServeConfig c, mission::MissionDictionary m, alerts::AlertConfig a)
       : config_(std::move(c)), mission_(std::move(m)), alerts_(std::move(a), mission_) {}
 
   store::Store& store() override { return thread_store(config_.db); }
-  const link::MissionDictionary& mission() const override { return mission_; }
+  const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
   void log_event(const std::string& line) override { log(Level::kInfo, line); }
   void log_error(const std::string& line) override { log(Level::kError, line); }
@@ -145,7 +145,7 @@ class Daemon : public api::ServiceView {
 
  private:
   ServeConfig config_;
-  link::MissionDictionary mission_;
+  mission::MissionDictionary mission_;
   alerts::AlertEngine alerts_;
   mutable LinkRegistry registry_;
   std::atomic<const StoreWriter*> writer_{nullptr};
@@ -182,7 +182,7 @@ int serve_command(std::span<char* const> args) {
                  "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly.");
   p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)", &config_path);
   p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &db);
-  p.value("mission", "FILE", "the mission dictionary (default " + link::default_mission_path() + ")", &mission_path);
+  p.value("mission", "FILE", "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)", &mission_path);
   p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &listen);
   p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &tcp_listen);
   p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)", &tcp_connect);
@@ -245,7 +245,7 @@ int serve_command(std::span<char* const> args) {
   log_threshold() = config.log_level == "debug" ? Level::kDebug : config.log_level == "warning" ? Level::kWarning
                     : config.log_level == "error" ? Level::kError : Level::kInfo;
 
-  auto mission = link::load_mission(config.mission.empty() ? link::default_mission_path() : config.mission);
+  auto mission = mission::load_mission_or_default(config.mission);
   if (!mission) {
     std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
     return kExitFailure;

@@ -51,7 +51,7 @@ bool write_file(const std::filesystem::path& path, const auto& write) {  // NOLI
 }  // namespace
 
 int simulate_command(std::span<char* const> args) {
-  std::string csv_dir, out_path, truth_path, mission_path = link::default_mission_path();
+  std::string csv_dir, out_path, truth_path, mission_path;
   std::string orbits_text = "1", seed_text = "1", start_text;
   bool faults = false, randomize = false;
   std::vector<std::string> noise;
@@ -126,15 +126,15 @@ int simulate_command(std::span<char* const> args) {
   const std::string where = out_path.empty() ? csv_dir : out_path;
   bool ok = true;
   if (!out_path.empty()) {
-    auto mission = link::load_mission(mission_path);
+    auto mission = mission::load_mission_or_default(mission_path);
     if (!mission) {
       std::fprintf(stderr, "staracc simulate: %s\n", mission.error().c_str());
       return kExitFailure;
     }
-    link::MissionDictionary m = std::move(mission).value();
+    mission::MissionDictionary m = std::move(mission).value();
     if (randomize) m.randomized = true;
     if (auto r = sim::check_archive_mission(data, m); !r) {
-      std::fprintf(stderr, "staracc simulate: %s: %s\n", mission_path.c_str(), r.error().c_str());
+      std::fprintf(stderr, "staracc simulate: mission %s: %s\n", m.mission.c_str(), r.error().c_str());
       return kExitFailure;
     }
     const auto parent = std::filesystem::path(out_path).parent_path();

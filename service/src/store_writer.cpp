@@ -6,7 +6,7 @@
 #include "log.hpp"
 
 namespace staracc::service {
-StoreWriter::StoreWriter(std::string db, const link::MissionDictionary& mission)
+StoreWriter::StoreWriter(std::string db, const mission::MissionDictionary& mission)
     : db_(std::move(db)), mission_(mission) {}
 
 StoreWriter::~StoreWriter() { stop(0); }

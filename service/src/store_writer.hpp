@@ -19,7 +19,7 @@
 #include <thread>
 #include <variant>
 
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
 
 namespace staracc::service {
@@ -28,7 +28,7 @@ class StoreWriter {
  public:
   using FeedId = std::uint64_t;
 
-  StoreWriter(std::string db, const link::MissionDictionary& mission);
+  StoreWriter(std::string db, const mission::MissionDictionary& mission);
   ~StoreWriter();
   StoreWriter(const StoreWriter&) = delete;
   StoreWriter& operator=(const StoreWriter&) = delete;
@@ -80,7 +80,7 @@ class StoreWriter {
   Result<bool> apply(Message& m);
 
   const std::string db_;
-  const link::MissionDictionary& mission_;
+  const mission::MissionDictionary& mission_;
   std::optional<store::Store> store_;
   std::map<FeedId, std::unique_ptr<store::IngestWriter>> writers_;
 

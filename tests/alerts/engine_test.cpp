@@ -26,7 +26,7 @@ class Engine : public ::testing::Test {
            ("staracc-alerts-" + std::to_string(getpid()) + "-" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
-    mission_ = link::load_mission(link::default_mission_path()).value();
+    mission_ = mission::default_mission().value();
     store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
     config_ = default_alert_config(mission_);
     config_.webhooks = {"http://127.0.0.1:9/hook"};
@@ -81,7 +81,7 @@ class Engine : public ::testing::Test {
   }
 
   std::filesystem::path dir_;
-  link::MissionDictionary mission_;
+  mission::MissionDictionary mission_;
   std::optional<store::Store> store_;
   AlertConfig config_;
   double start_ = std::floor(unix_now() / 86400) * 86400 - 86400;  // yesterday 00:00 UTC

@@ -9,7 +9,7 @@ namespace {
 
 class Rules : public ::testing::Test {
  protected:
-  void SetUp() override { config_ = default_alert_config(link::load_mission(link::default_mission_path()).value()); }
+  void SetUp() override { config_ = default_alert_config(mission::default_mission().value()); }
   const Threshold& t(const std::string& rule, const std::string& axis = "") {
     const Rule* r = config_.rule(rule);
     EXPECT_NE(r, nullptr) << rule;

@@ -113,7 +113,7 @@ class Webhooks : public ::testing::Test {
 
 TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   const unsigned short port = free_port();
-  const link::MissionDictionary mission = link::load_mission(link::default_mission_path()).value();
+  const mission::MissionDictionary mission = mission::default_mission().value();
   AlertConfig config = default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:" + std::to_string(port) + "/hooks/staracc"};
   config.delivery = {0.2, 5, 300, 7 * 86400.0};
@@ -194,7 +194,7 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
 }
 
 TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
-  const link::MissionDictionary mission = link::load_mission(link::default_mission_path()).value();
+  const mission::MissionDictionary mission = mission::default_mission().value();
   AlertConfig config = default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:" + std::to_string(free_port()) + "/"};
   config.delivery = {0.2, 1, 60, 600};
@@ -211,7 +211,7 @@ TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
 }
 
 TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
-  const link::MissionDictionary mission = link::load_mission(link::default_mission_path()).value();
+  const mission::MissionDictionary mission = mission::default_mission().value();
   AlertConfig config = default_alert_config(mission);
   const unsigned short up_port = free_port();
   const std::string down = "http://127.0.0.1:" + std::to_string(free_port()) + "/down";

@@ -22,7 +22,7 @@ class Service : public ServiceView {
   Service() {
     dir_ = std::filesystem::temp_directory_path() / ("staracc-api-" + std::to_string(getpid()));
     std::filesystem::create_directories(dir_);
-    mission_ = link::load_mission(link::default_mission_path()).value();
+    mission_ = mission::default_mission().value();
     store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
     const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(2.2, 3));
     std::vector<std::uint8_t> bytes;
@@ -49,7 +49,7 @@ class Service : public ServiceView {
     std::filesystem::remove_all(dir_);
   }
   store::Store& store() override { return *store_; }
-  const link::MissionDictionary& mission() const override { return mission_; }
+  const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
     return {{"archive", "file", "idle", link::counters_json(counters_).dump(), "2027-01-01T00:00:00.000Z", 0, ""}};
   }
@@ -59,7 +59,7 @@ class Service : public ServiceView {
 
  private:
   std::filesystem::path dir_;
-  link::MissionDictionary mission_;
+  mission::MissionDictionary mission_;
   std::optional<store::Store> store_;
   link::LinkCounters counters_;
 };
@@ -315,12 +315,12 @@ TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
 class BrokenService : public ServiceView {
  public:
   store::Store& store() override { throw std::runtime_error("/var/lib/secret/staracc.db: disk I/O error"); }
-  const link::MissionDictionary& mission() const override { return mission_; }
+  const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override { return {}; }
   std::string metrics_text() const override { return ""; }
   void log_error(const std::string& line) override { errors.push_back(line); }
   std::vector<std::string> errors;
-  link::MissionDictionary mission_;
+  mission::MissionDictionary mission_;
 };
 
 TEST(ApiFailure, A500NamesARequestIdThatTheLogCarriesAndNoLibraryText) {

@@ -12,13 +12,13 @@
 
 namespace {
 
-const staracc::link::MissionDictionary& mission(bool randomized) {
-  static const staracc::link::MissionDictionary plain = [] {
-    auto m = staracc::link::load_mission(staracc::link::default_mission_path());
+const staracc::mission::MissionDictionary& mission(bool randomized) {
+  static const staracc::mission::MissionDictionary plain = [] {
+    auto m = staracc::mission::default_mission();
     if (!m) std::abort();
     return m.value();
   }();
-  static const staracc::link::MissionDictionary random = [] {
+  static const staracc::mission::MissionDictionary random = [] {
     auto m = plain;
     m.randomized = true;
     return m;

@@ -7,11 +7,11 @@
 
 #include "discard_sink.hpp"
 #include "staracc/link/decoder.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  const auto m = staracc::link::parse_mission(text, "fuzz.json");
+  const auto m = staracc::mission::parse_mission(text, "fuzz.json");
   if (m) {
     staracc::fuzz::DiscardSink sink;
     staracc::link::Decoder d(m.value(), sink);

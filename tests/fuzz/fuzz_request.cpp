@@ -25,7 +25,7 @@ class Service : public staracc::api::ServiceView {
     namespace fs = std::filesystem;
     const fs::path dir = fs::temp_directory_path() / ("staracc-fuzz-" + std::to_string(getpid()));
     fs::create_directories(dir);
-    mission_ = staracc::link::load_mission(staracc::link::default_mission_path()).value();
+    mission_ = staracc::mission::default_mission().value();
     store_.emplace(staracc::store::Store::open((dir / "f.db").string()).value());
     const auto d = staracc::sim::simulate(staracc::sim::pujiang1_scenario(1.1, 3));
     auto w = store_->begin_ingest(mission_, "f.cadu", "file", std::nullopt);
@@ -40,7 +40,7 @@ class Service : public staracc::api::ServiceView {
     }
   }
   staracc::store::Store& store() override { return *store_; }
-  const staracc::link::MissionDictionary& mission() const override { return mission_; }
+  const staracc::mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<staracc::api::LinkStatus> links() const override {
     return {{"tcp-server 127.0.0.1:7000", "tcp-server", "listening", "{}", "", 0, ""}};
   }
@@ -48,7 +48,7 @@ class Service : public staracc::api::ServiceView {
   void log_error(const std::string&) override { std::abort(); }  // a 500: a finding
 
  private:
-  staracc::link::MissionDictionary mission_;
+  staracc::mission::MissionDictionary mission_;
   std::optional<staracc::store::Store> store_;
 };
 

@@ -6,8 +6,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "staracc/report/json.hpp"
+#include "staracc/core/time.hpp"
 #include "staracc/sim/archive.hpp"
+#include "staracc/sim/scenario.hpp"
 
 namespace staracc::jobs {
 namespace {
@@ -19,7 +20,7 @@ class OrbitJobsTest : public ::testing::Test {
            ("staracc-jobs-" + std::to_string(getpid()) + "-" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
-    mission_ = link::load_mission(link::default_mission_path()).value();
+    mission_ = mission::default_mission().value();
     auto s = store::Store::open((dir_ / "t.db").string());
     ASSERT_TRUE(s.ok()) << s.error();
     store_.emplace(std::move(s).value());
@@ -56,7 +57,7 @@ class OrbitJobsTest : public ::testing::Test {
   }
 
   std::filesystem::path dir_;
-  link::MissionDictionary mission_;
+  mission::MissionDictionary mission_;
   std::optional<store::Store> store_;
 };
 
@@ -89,7 +90,7 @@ TEST_F(OrbitJobsTest, AnOrbitWhoseStartWasNotReceivedIsPartial) {
   EXPECT_FALSE(orbits[1].partial);
 }
 
-TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndGiveWhatAnalyzeGives) {
+TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   ingest(2.1);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   const double now = 1e9;  // the data was stored "now"
@@ -103,18 +104,27 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndGiveWhatAnalyzeGives) {
   EXPECT_EQ(job->state, "done");
   EXPECT_EQ(job->runs, 1);
 
-  // The stored result is the analysis of the orbit's interval.
+  // The stored result is the orbit's analysis: the figures recover what the simulator
+  // drew (its truth), with the options of the mission dictionary.
+  const sim::Truth truth = sim::simulate(sim::pujiang1_scenario(2.1, 1)).truth;
   const auto orbit = store_->orbit(1).value();
-  auto in = store_->load_interval(orbit.start, *orbit.end).value();
-  in.unit_a = "APS";
-  in.unit_b = "CCD";
-  nlohmann::json want = report::interval_json(analysis::analyze_interval(in, method_options(mission_)));
-  nlohmann::json got = nlohmann::json::parse(job->result_json);
+  const nlohmann::json got = nlohmann::json::parse(job->result_json);
   EXPECT_EQ(got["orbit"]["number"], 1);
   EXPECT_EQ(got["orbit"]["partial"], false);
-  got.erase("orbit");
-  EXPECT_EQ(got, want);
-  EXPECT_GT(got["units"]["APS"]["nea"]["z"].get<double>(), 0);
+  EXPECT_EQ(got["interval"]["from"], format_iso8601(orbit.start));
+  EXPECT_EQ(got["interval"]["to"], format_iso8601(*orbit.end));
+  EXPECT_EQ(got["parameters"]["angle"]["nominal_deg"], 25.91);
+  EXPECT_EQ(got["parameters"]["nea"]["grid_period_s"], 2.0);
+  for (const sim::UnitTruth& unit : truth.units) {
+    const nlohmann::json& nea_white = got["units"][unit.name]["nea_white"];
+    // One orbit holds about 2850 samples a unit: the 3σ of white noise is within 10 %.
+    EXPECT_NEAR(nea_white["x"].get<double>(), unit.noise_3sigma_arcsec.x, 0.1 * unit.noise_3sigma_arcsec.x);
+    EXPECT_NEAR(nea_white["z"].get<double>(), unit.noise_3sigma_arcsec.z, 0.1 * unit.noise_3sigma_arcsec.z);
+  }
+  const nlohmann::json& aligned = got["angle"]["aligned"];
+  EXPECT_NEAR(aligned["angle_3sigma"].get<double>(), truth.angle_error_3sigma_arcsec,
+              0.15 * truth.angle_error_3sigma_arcsec);
+  EXPECT_NEAR(aligned["mean_deg"].get<double>(), truth.inter_boresight_deg, 1.0 / 3600);
 }
 
 TEST_F(OrbitJobsTest, LateDataRunsTheOrbitsJobAgain) {

@@ -11,8 +11,11 @@
 namespace staracc::link {
 namespace {
 
+using mission::MissionDictionary;
+using mission::PacketKind;
+
 MissionDictionary pujiang1() {
-  auto m = load_mission(default_mission_path());
+  auto m = mission::default_mission();
   EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error());
   return m.value();
 }

@@ -12,9 +12,12 @@
 namespace staracc::link {
 namespace {
 
+using mission::MissionDictionary;
+using mission::PacketKind;
+
 using Bytes = std::vector<std::uint8_t>;
 
-MissionDictionary mission() { return load_mission(default_mission_path()).value(); }
+MissionDictionary mission() { return mission::default_mission().value(); }
 
 struct Count : SampleSink {
   std::vector<telemetry::AttitudeSample> att;

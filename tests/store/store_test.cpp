@@ -19,7 +19,7 @@ class StoreTest : public ::testing::Test {
            ("staracc-store-" + std::to_string(getpid()) + "-" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
-    auto m = link::load_mission(link::default_mission_path());
+    auto m = mission::default_mission();
     ASSERT_TRUE(m.ok()) << m.error();
     mission_ = m.value();
   }
@@ -55,7 +55,7 @@ class StoreTest : public ::testing::Test {
 
   std::string db() const { return (dir_ / "t.db").string(); }
   std::filesystem::path dir_;
-  link::MissionDictionary mission_;
+  mission::MissionDictionary mission_;
   sim::SimulatedData data_;
 };
 

@@ -2,7 +2,7 @@
 
 namespace staracc::alerts {
 
-AlertEngine::AlertEngine(AlertConfig config, const link::MissionDictionary& mission)
+AlertEngine::AlertEngine(AlertConfig config, const mission::MissionDictionary& mission)
     : config_(std::move(config)),
       pair_(mission.unit_a() + "-" + mission.unit_b()),
       nominal_angle_deg_(mission.constants.nominal_inter_boresight_deg) {}

@@ -58,7 +58,7 @@ const Rule* AlertConfig::rule(const std::string& name) const {
   return nullptr;
 }
 
-AlertConfig default_alert_config(const link::MissionDictionary& mission) {
+AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
   const auto& c = mission.constants;
   AlertConfig config;
   auto& rules = config.rules;

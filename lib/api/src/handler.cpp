@@ -12,6 +12,7 @@
 #include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
 #include "alerts_api.hpp"
 #include "query.hpp"
@@ -185,7 +186,7 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
   if (!input) throw std::runtime_error("analysis: " + input.error());
   input.value().unit_a = s.mission().unit_a();
   input.value().unit_b = s.mission().unit_b();
-  const auto result = analysis::analyze_interval(input.value(), jobs::method_options(s.mission()));
+  const auto result = analysis::analyze_interval(input.value(), mission::method_options(s.mission()));
   return reply(200, report::interval_json(result));
 }
 

@@ -5,23 +5,14 @@
 #include <nlohmann/json.hpp>
 
 #include "staracc/core/time.hpp"
+#include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
 
 namespace staracc::jobs {
 
-analysis::MethodOptions method_options(const link::MissionDictionary& mission) {
-  analysis::MethodOptions m;
-  m.series.nominal_period_s = mission.constants.nominal_sample_period_s;
-  m.nea.grid_period_s = mission.constants.nominal_sample_period_s;
-  m.angle.nominal_angle_deg = mission.constants.nominal_inter_boresight_deg;
-  m.angle.default_sky_rate_deg_s = mission.constants.sky_rate_deg_s;
-  m.angle.slerp_max_gap_s = 1.5 * mission.constants.dual_sample_period_s;
-  return m;
-}
-
-OrbitJobs::OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options,
+OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& mission, JobOptions options,
                      const alerts::AlertEngine* alerts)
-    : store_(store), mission_(mission), options_(options), methods_(method_options(mission)), alerts_(alerts) {}
+    : store_(store), mission_(mission), options_(options), methods_(mission::method_options(mission)), alerts_(alerts) {}
 
 Result<std::size_t> OrbitJobs::recover() { return store_.requeue_interrupted(); }
 

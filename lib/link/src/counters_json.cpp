@@ -5,6 +5,9 @@
 #include <nlohmann/json.hpp>
 
 namespace staracc::link {
+
+// The dictionary's types, read on every line below.
+using mission::MissionDictionary;
 namespace {
 
 // The scalar counters by name.

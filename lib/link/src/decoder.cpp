@@ -6,6 +6,15 @@
 #include "staracc/link/ccsds.hpp"
 
 namespace staracc::link {
+
+// The dictionary's types, read on every line below.
+using mission::Field;
+using mission::FieldType;
+using mission::MissionDictionary;
+using mission::PacketKind;
+using mission::PacketLayout;
+using mission::Role;
+using mission::kRoleCount;
 namespace {
 
 // A packet layout compiled for the hot path: each field's decoder and destination.

@@ -7,6 +7,15 @@
 #include "staracc/link/ccsds.hpp"
 
 namespace staracc::link {
+
+// The dictionary's types, read on every line below.
+using mission::Field;
+using mission::FieldType;
+using mission::MissionDictionary;
+using mission::PacketKind;
+using mission::PacketLayout;
+using mission::Role;
+using mission::kRoleCount;
 namespace {
 
 void put(std::uint8_t* b, const Field& f, double value, double epoch) {

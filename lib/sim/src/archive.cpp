@@ -85,26 +85,26 @@ class FaultyLink {
 
 }  // namespace
 
-Result<bool> check_archive_mission(const SimulatedData& data, const link::MissionDictionary& mission) {
-  auto has = [&](link::PacketKind kind, std::size_t unit) {
-    for (const link::PacketLayout& p : mission.packets) {
-      if (p.kind == kind && (kind == link::PacketKind::kDual || p.unit == unit)) return true;
+Result<bool> check_archive_mission(const SimulatedData& data, const mission::MissionDictionary& mission) {
+  auto has = [&](mission::PacketKind kind, std::size_t unit) {
+    for (const mission::PacketLayout& p : mission.packets) {
+      if (p.kind == kind && (kind == mission::PacketKind::kDual || p.unit == unit)) return true;
     }
     return false;
   };
   for (const analysis::UnitInput& u : data.units) {
     const auto i = mission.unit_index(u.name);
     if (!i) return make_error("the mission dictionary '" + mission.mission + "' has no unit " + u.name + " to simulate");
-    for (auto [kind, name] : {std::pair{link::PacketKind::kAttitude, "attitude"}, {link::PacketKind::kAux, "aux"},
-                              {link::PacketKind::kOrbitAngles, "orbit_angles"}}) {
+    for (auto [kind, name] : {std::pair{mission::PacketKind::kAttitude, "attitude"}, {mission::PacketKind::kAux, "aux"},
+                              {mission::PacketKind::kOrbitAngles, "orbit_angles"}}) {
       if (!has(kind, *i)) return make_error("the mission dictionary has no " + std::string(name) + " packet of unit " + u.name);
     }
   }
-  if (!has(link::PacketKind::kDual, 0)) return make_error("the mission dictionary has no dual packet");
+  if (!has(mission::PacketKind::kDual, 0)) return make_error("the mission dictionary has no dual packet");
   return true;
 }
 
-ArchiveStats write_archive(const SimulatedData& data, const link::MissionDictionary& mission,
+ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
                            const ArchiveOptions& options, const ByteSink& out) {
   ArchiveStats stats;
   FaultyLink faulty(options, out, stats, mission.randomized);

@@ -317,7 +317,7 @@ void IngestWriter::fail(const std::string& reason) {
   (void)run_once(s);
 }
 
-Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDictionary& mission,
+Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const mission::MissionDictionary& mission,
                                                           const std::string& source_name,
                                                           const std::string& kind,
                                                           std::optional<std::int64_t> size_bytes,
@@ -332,7 +332,7 @@ Result<std::unique_ptr<IngestWriter>> Store::begin_ingest(const link::MissionDic
   auto w = std::make_unique<IngestWriter::Impl>(db);
   w->source_name = source_name;
   w->batch_rows = std::max<std::size_t>(1, batch_rows);
-  for (const link::UnitInfo& u : mission.units) {
+  for (const mission::UnitInfo& u : mission.units) {
     unit_insert.value().bind(1, u.name);
     if (auto r = run_once(unit_insert.value()); !r) return fail(r.error());
     unit_select.value().bind(1, u.name);

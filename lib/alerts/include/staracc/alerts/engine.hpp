@@ -21,7 +21,7 @@ using Transitions = std::vector<store::AlertTransition>;
 
 class AlertEngine {
  public:
-  AlertEngine(AlertConfig config, const link::MissionDictionary& mission);
+  AlertEngine(AlertConfig config, const mission::MissionDictionary& mission);
   const AlertConfig& config() const { return config_; }
 
   // An orbit's job result against the orbit rules. An orbit that ended more than

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "staracc/core/result.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 
 namespace staracc::alerts {
 
@@ -65,7 +65,7 @@ struct AlertConfig {
 
 // Every rule with its default: accuracy limits from the dictionary's specifications,
 // the mounting temperature range and nominal angle from its constants.
-AlertConfig default_alert_config(const link::MissionDictionary& mission);
+AlertConfig default_alert_config(const mission::MissionDictionary& mission);
 
 // Applies the "alerts" object of a config file to `config`; an error names the key,
 // as "alerts.rules.nea.limit.x: must be a number".

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "staracc/api/auth.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
 
 namespace staracc::api {
@@ -48,7 +48,7 @@ class ServiceView {
   virtual ~ServiceView() = default;
   // The store connection of the calling thread.
   virtual store::Store& store() = 0;
-  virtual const link::MissionDictionary& mission() const = 0;
+  virtual const mission::MissionDictionary& mission() const = 0;
   virtual std::vector<LinkStatus> links() const = 0;
   // Prometheus text lines of the service's own metrics (links, ingest, jobs).
   virtual std::string metrics_text() const = 0;

@@ -10,7 +10,7 @@
 #include "staracc/alerts/engine.hpp"
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/result.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
 
 namespace staracc::jobs {
@@ -29,13 +29,10 @@ struct JobOutcome {
   std::string alert_error;     // why the alerts could not be evaluated
 };
 
-// The method parameters of a mission: its nominal angle, sky rate and sample periods.
-analysis::MethodOptions method_options(const link::MissionDictionary& mission);
-
 class OrbitJobs {
  public:
   // With `alerts`, each outcome is evaluated against the alert rules.
-  OrbitJobs(store::Store& store, const link::MissionDictionary& mission, JobOptions options = {},
+  OrbitJobs(store::Store& store, const mission::MissionDictionary& mission, JobOptions options = {},
             const alerts::AlertEngine* alerts = nullptr);
 
   // Jobs left running by a process that died are queued again; call once at start.
@@ -50,7 +47,7 @@ class OrbitJobs {
 
  private:
   store::Store& store_;
-  const link::MissionDictionary& mission_;
+  const mission::MissionDictionary& mission_;
   JobOptions options_;
   analysis::MethodOptions methods_;
   const alerts::AlertEngine* alerts_;

@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "staracc/telemetry/samples.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 
 namespace staracc::link {
 
-// Receives the decoded samples, in stream order. `unit` indexes MissionDictionary::units.
+// Receives the decoded samples, in stream order. `unit` indexes mission::MissionDictionary::units.
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
@@ -61,7 +61,7 @@ struct LinkCounters {
 
 class Decoder {
  public:
-  Decoder(const MissionDictionary& mission, SampleSink& sink);
+  Decoder(const mission::MissionDictionary& mission, SampleSink& sink);
   ~Decoder();
   Decoder(const Decoder&) = delete;
   Decoder& operator=(const Decoder&) = delete;

@@ -12,13 +12,13 @@
 #include "staracc/telemetry/samples.hpp"
 #include "staracc/link/ccsds.hpp"
 #include "staracc/link/decoder.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 
 namespace staracc::link {
 
 class PacketEncoder {
  public:
-  explicit PacketEncoder(const MissionDictionary& mission);
+  explicit PacketEncoder(const mission::MissionDictionary& mission);
 
   // Whole space packets (primary header, CUC secondary header, user data). Values are
   // rounded to the field's resolution (raw = round(value / scale)).
@@ -30,12 +30,12 @@ class PacketEncoder {
   std::vector<std::uint8_t> other(std::uint16_t apid, double time, std::size_t user_data_length);
 
  private:
-  const PacketLayout& layout(PacketKind kind, std::size_t unit) const;
-  std::vector<std::uint8_t> build(const PacketLayout& layout, double time,
-                                  const std::array<double, kRoleCount>& values);
+  const mission::PacketLayout& layout(mission::PacketKind kind, std::size_t unit) const;
+  std::vector<std::uint8_t> build(const mission::PacketLayout& layout, double time,
+                                  const std::array<double, mission::kRoleCount>& values);
   std::vector<std::uint8_t> header(std::uint16_t apid, double time, std::size_t user_data_length);
 
-  const MissionDictionary& mission_;
+  const mission::MissionDictionary& mission_;
   std::array<std::uint16_t, 2048> sequence_{};
 };
 
@@ -44,7 +44,7 @@ class PacketEncoder {
 class FrameEncoder {
  public:
   using CaduSink = std::function<void(std::span<const std::uint8_t> cadu)>;
-  FrameEncoder(const MissionDictionary& mission, CaduSink sink);
+  FrameEncoder(const mission::MissionDictionary& mission, CaduSink sink);
 
   void add(std::uint8_t vc, std::span<const std::uint8_t> packet);
   // Fills the VC's open frame with an idle packet and sends it.
@@ -62,7 +62,7 @@ class FrameEncoder {
   void send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data, std::uint16_t fhp,
             std::uint8_t vc_count);
 
-  const MissionDictionary& mission_;
+  const mission::MissionDictionary& mission_;
   CaduSink sink_;
   std::size_t data_length_;
   std::vector<std::uint8_t> pn_;

@@ -7,7 +7,7 @@
 #include <functional>
 #include <span>
 
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 #include "staracc/sim/scenario.hpp"
 
 namespace staracc::sim {
@@ -40,9 +40,9 @@ using ByteSink = std::function<void(std::span<const std::uint8_t>)>;
 // Writes the data set in time order through `out`. Randomisation follows the mission.
 // Whether `mission` can carry `data`: each simulated unit with its attitude, aux and
 // orbit-angle packets, and a dual-unit packet. write_archive requires it.
-Result<bool> check_archive_mission(const SimulatedData& data, const link::MissionDictionary& mission);
+Result<bool> check_archive_mission(const SimulatedData& data, const mission::MissionDictionary& mission);
 
-ArchiveStats write_archive(const SimulatedData& data, const link::MissionDictionary& mission,
+ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
                            const ArchiveOptions& options, const ByteSink& out);
 
 }  // namespace staracc::sim

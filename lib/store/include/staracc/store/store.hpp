@@ -13,7 +13,7 @@
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/result.hpp"
 #include "staracc/link/decoder.hpp"
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 #include "staracc/store/alert_records.hpp"
 #include "staracc/store/sample_batch.hpp"
 
@@ -112,7 +112,7 @@ class Store {
 
   // Starts (or restarts) the ingest of a source; samples go to the returned writer.
   // `batch_rows` samples are committed at a time.
-  Result<std::unique_ptr<IngestWriter>> begin_ingest(const link::MissionDictionary& mission,
+  Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
                                                      const std::string& source_name,
                                                      const std::string& kind,
                                                      std::optional<std::int64_t> size_bytes,

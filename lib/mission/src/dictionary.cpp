@@ -1,4 +1,4 @@
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 
 #include "staracc/core/text.hpp"
 
-namespace staracc::link {
+namespace staracc::mission {
 namespace {
 
 using nlohmann::json;
@@ -369,9 +369,13 @@ Result<MissionDictionary> load_mission(const std::string& path) {
   return parse_mission(text.str(), path);
 }
 
-std::string default_mission_path() {
-  if (const char* env = std::getenv("STARACC_MISSION"); env != nullptr && *env != '\0') return env;
-  return STARACC_DEFAULT_MISSION;
+Result<MissionDictionary> default_mission() {
+  if (const char* env = std::getenv("STARACC_MISSION"); env != nullptr && *env != '\0') return load_mission(env);
+  return parse_mission(builtin_mission_json(), "built-in pujiang1.json");
 }
 
-}  // namespace staracc::link
+Result<MissionDictionary> load_mission_or_default(const std::string& path) {
+  return path.empty() ? default_mission() : load_mission(path);
+}
+
+}  // namespace staracc::mission

@@ -3,6 +3,8 @@
 // spacecraft id, randomisation) and where each value the engine needs sits in which
 // packet. The decoder and the encoder are driven by it; another satellite is another
 // JSON file, not another build. The PuJiang-1 file is schema/missions/pujiang1.json.
+// What the dictionary implies for the accuracy methods is in method_options.hpp, for
+// the alert rules in alerts::default_alert_config.
 
 #include <array>
 #include <cstdint>
@@ -12,7 +14,7 @@
 
 #include "staracc/core/result.hpp"
 
-namespace staracc::link {
+namespace staracc::mission {
 
 // What a packet field means to the engine.
 enum class Role : std::uint8_t {
@@ -92,8 +94,13 @@ struct MissionDictionary {
 Result<MissionDictionary> load_mission(const std::string& path);
 Result<MissionDictionary> parse_mission(const std::string& json_text, const std::string& name);
 
-// The default dictionary: $STARACC_MISSION, else schema/missions/pujiang1.json under the
-// source tree this binary was built from.
-std::string default_mission_path();
+// The dictionary a command uses without --mission: the file $STARACC_MISSION names,
+// else the PuJiang-1 dictionary compiled into the binary (so that it runs from any
+// directory and after installation, with no path to the source tree).
+Result<MissionDictionary> default_mission();
+// The file at `path` when it is not empty, else default_mission().
+Result<MissionDictionary> load_mission_or_default(const std::string& path);
+// The text of the compiled-in dictionary (schema/missions/pujiang1.json).
+const std::string& builtin_mission_json();
 
-}  // namespace staracc::link
+}  // namespace staracc::mission

@@ -1,4 +1,5 @@
-#include "staracc/link/mission.hpp"
+#include "staracc/mission/dictionary.hpp"
+#include "staracc/mission/method_options.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,13 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-namespace staracc::link {
+namespace staracc::mission {
 namespace {
 
-nlohmann::json pujiang1_json() {
-  std::ifstream in(default_mission_path());
-  return nlohmann::json::parse(in);
-}
+nlohmann::json pujiang1_json() { return nlohmann::json::parse(builtin_mission_json()); }
 
 std::string error_after(const std::function<void(nlohmann::json&)>& edit) {
   nlohmann::json j = pujiang1_json();
@@ -22,7 +20,7 @@ std::string error_after(const std::function<void(nlohmann::json&)>& edit) {
 }
 
 TEST(Mission, ThePujiang1DictionaryDescribesTheIcd) {
-  const auto r = load_mission(default_mission_path());
+  const auto r = default_mission();
   ASSERT_TRUE(r.ok()) << r.error();
   const MissionDictionary& m = r.value();
   EXPECT_EQ(m.frame_length, 1024u);
@@ -38,6 +36,48 @@ TEST(Mission, ThePujiang1DictionaryDescribesTheIcd) {
   EXPECT_EQ(m.find(0x101)->fields[1].scale, 1.0 / (1 << 30));  // exactly 2^-30
   EXPECT_DOUBLE_EQ(m.constants.nominal_inter_boresight_deg, 25.91);
   EXPECT_EQ(m.constants.nea_spec_arcsec[2], 35);
+}
+
+TEST(Mission, TheBuiltInDictionaryIsTheSchemaFile) {
+  std::ifstream in(STARACC_MISSION_FILE);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(builtin_mission_json(), text.str());
+}
+
+TEST(Mission, StaraccMissionNamesAnotherFileAndAGivenPathWins) {
+  const std::string path = ::testing::TempDir() + "other_mission.json";
+  nlohmann::json j = pujiang1_json();
+  j["mission"] = "Other-1";
+  std::ofstream(path) << j.dump();
+  ::setenv("STARACC_MISSION", path.c_str(), 1);
+  const auto from_env = default_mission();
+  const auto given = load_mission_or_default(STARACC_MISSION_FILE);
+  ::setenv("STARACC_MISSION", (path + ".absent").c_str(), 1);
+  const auto absent = load_mission_or_default("");
+  ::unsetenv("STARACC_MISSION");
+  ASSERT_TRUE(from_env.ok()) << from_env.error();
+  EXPECT_EQ(from_env.value().mission, "Other-1");
+  ASSERT_TRUE(given.ok()) << given.error();
+  EXPECT_EQ(given.value().mission, "PuJiang-1");
+  ASSERT_FALSE(absent.ok());
+  EXPECT_NE(absent.error().find("other_mission.json.absent: cannot open"), std::string::npos) << absent.error();
+}
+
+TEST(MethodOptions, ComeFromTheDictionary) {
+  nlohmann::json j = pujiang1_json();
+  j["constants"]["nominal_sample_period_s"] = 1.0;
+  j["constants"]["dual_sample_period_s"] = 8.0;
+  j["constants"]["nominal_inter_boresight_deg"] = 40.5;
+  j["constants"]["sky_rate_deg_s"] = 0.25;
+  const auto m = parse_mission(j.dump(), "m.json");
+  ASSERT_TRUE(m.ok()) << m.error();
+  const analysis::MethodOptions o = method_options(m.value());
+  EXPECT_EQ(o.series.nominal_period_s, 1.0);
+  EXPECT_EQ(o.nea.grid_period_s, 1.0);
+  EXPECT_EQ(o.angle.slerp_max_gap_s, 12.0);
+  EXPECT_EQ(o.angle.nominal_angle_deg, 40.5);
+  EXPECT_EQ(o.angle.default_sky_rate_deg_s, 0.25);
 }
 
 TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {
@@ -60,9 +100,9 @@ TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {
 }
 
 }  // namespace
-}  // namespace staracc::link
+}  // namespace staracc::mission
 
-namespace staracc::link {
+namespace staracc::mission {
 namespace {
 
 // Each of these was once accepted, with every figure then null, dates in the year
@@ -106,4 +146,4 @@ TEST(StrictMission, NotUtf8IsRefusedNotThrown) {
 }
 
 }  // namespace
-}  // namespace staracc::link
+}  // namespace staracc::mission
