@@ -51,7 +51,7 @@ void BM_AlertsOfOneOrbit(benchmark::State& state) {
   std::uint32_t orbit = 0;
   std::size_t transitions = 0;
   for (auto _ : state) {
-    auto r = engine.on_orbit(*t.store, ++orbit, 2e9, result, 2e9);
+    auto r = engine.on_orbit(t.store->alerts(), ++orbit, 2e9, result, 2e9);
     transitions += r.value().size();
   }
   state.counters["rules_x_subjects"] = static_cast<double>(alerts::orbit_observations(result, "APS-CCD", 25.91).size());
@@ -70,11 +70,11 @@ void BM_DueDeliveriesWithABacklog(benchmark::State& state) {
   bad.crc_errors = 50;
   // Open and clear state.range(0) times: 2 notifications each to both URLs.
   for (int i = 0; i < state.range(0); ++i) {
-    (void)engine.on_link_ingest(*t.store, "link", bad, 2e9);
-    (void)engine.on_link_ingest(*t.store, "link", good, 2e9);
+    (void)engine.on_link_ingest(t.store->alerts(), "link", bad, 2e9);
+    (void)engine.on_link_ingest(t.store->alerts(), "link", good, 2e9);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(t.store->due_deliveries(2e9));
-  state.counters["pending"] = static_cast<double>(t.store->delivery_counts()["pending"]);
+  for (auto _ : state) benchmark::DoNotOptimize(t.store->outbox().due(2e9, ""));
+  state.counters["pending"] = static_cast<double>(t.store->outbox().counts().value()["pending"]);
 }
 BENCHMARK(BM_DueDeliveriesWithABacklog)->Arg(1000)->Unit(benchmark::kMicrosecond);
 

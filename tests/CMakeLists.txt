@@ -1,3 +1,4 @@
+find_package(SQLite3 REQUIRED)  # the store and API tests reach under the store
 staracc_test(core SOURCES core/time_test.cpp core/text_test.cpp DEPS staracc::core)
 staracc_test(attitude SOURCES attitude/quaternion_test.cpp attitude/rotation_test.cpp
              DEPS staracc::attitude)
@@ -20,9 +21,11 @@ target_compile_definitions(test_mission PRIVATE
                            STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
 staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp
              DEPS staracc::link staracc::sim)
-staracc_test(store SOURCES store/store_test.cpp DEPS staracc::store staracc::sim)
+staracc_test(store SOURCES store/store_test.cpp store/sqlite_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
+# The SQLite layer is internal to the store; its test reads the private header.
+target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)
-staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim)
+staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim SQLite::SQLite3)
 
 # The daemon, started for real on loopback ports (tests/integration).
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)

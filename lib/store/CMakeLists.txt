@@ -26,7 +26,8 @@ ${body}  };
 ")
 
 staracc_module(store
-  SOURCES src/sqlite.cpp src/store.cpp src/orbits.cpp src/pages.cpp src/alerts.cpp ${MIGRATIONS_CPP}
+  SOURCES src/sqlite.cpp src/store.cpp src/sqlite_samples.cpp src/sqlite_orbits.cpp src/sqlite_jobs.cpp
+          src/sqlite_alerts.cpp src/sqlite_outbox.cpp ${MIGRATIONS_CPP}
   PUBLIC_DEPS staracc::link staracc::analysis
   PRIVATE_DEPS SQLite::SQLite3)
 target_include_directories(staracc_store PRIVATE src)

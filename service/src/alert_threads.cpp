@@ -42,10 +42,10 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine, const
     log(Level::kError, "alerts: " + s.error());
     return;
   }
-  store::Store& store = s.value();
+  store::AlertRepository& store = s.value().alerts();
   alerts::LinkIngests ingests(engine.config().link_window_cadus);
   // Each link's open window is in the store, so a restart goes on with it.
-  if (auto saved = store.link_windows()) {
+  if (auto saved = store.link_windows(); saved) {
     for (const auto& [name, text] : saved.value()) {
       ingests.restore(name, link::counters_from_json(nlohmann::json::parse(text, nullptr, false)));
     }
@@ -83,15 +83,17 @@ void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& opti
   }
   while (!stop) {
     bool delivered = false;
-    for (const alerts::DeliveryOutcome& o : alerts::deliver_due(s.value(), options, unix_now(), url)) {
-      delivered = delivered || o.ok;
+    const auto outcomes = alerts::deliver_due(s.value(), options, unix_now(), url);
+    if (!outcomes) log(Level::kError, "webhooks: " + url + ": " + outcomes.error());
+    for (const alerts::DeliveryOutcome& o : outcomes ? outcomes.value() : std::vector<alerts::DeliveryOutcome>{}) {
+      delivered = delivered || o.result.ok();
       const store::Delivery& d = o.delivery;
       const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " + std::to_string(d.alert_id) +
                                " (" + d.idempotency_key + ")";
-      if (o.ok) {
+      if (o.result) {
         log(Level::kInfo, what + " delivered" + (d.attempts > 0 ? " after " + std::to_string(d.attempts + 1) + " attempts" : ""));
       } else {
-        log(Level::kWarning, what + " failed: " + o.error + "; retry at " + format_iso8601(o.next_attempt_at));
+        log(Level::kWarning, what + " failed: " + o.result.error() + "; retry at " + format_iso8601(o.next_attempt_at));
       }
     }
     // After a delivery the URL's next notification is due at once.

@@ -83,7 +83,7 @@ int analyze_command(std::span<char* const> args) {
       std::fprintf(stderr, "staracc analyze: %s\n", store.error().c_str());
       return kExitFailure;
     }
-    auto loaded = store.value().load_interval(input.from, input.to);
+    auto loaded = store.value().samples().load_interval(input.from, input.to);
     if (!loaded) {
       std::fprintf(stderr, "staracc analyze: %s: %s\n", db_path.c_str(), loaded.error().c_str());
       return kExitFailure;

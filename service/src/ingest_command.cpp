@@ -102,7 +102,7 @@ int ingest_command(std::span<char* const> args) {
       status = kExitFailure;
       continue;
     }
-    auto writer = store.value().begin_ingest(m, std::filesystem::absolute(file).string(), "file",
+    auto writer = store.value().samples().begin_ingest(m, std::filesystem::absolute(file).string(), "file",
                                              static_cast<std::int64_t>(size));
     if (!writer) {
       std::fprintf(stderr, "staracc ingest: %s\n", writer.error().c_str());

@@ -337,7 +337,7 @@ struct Links::Impl {
     }
   };
 
-  Result<bool> start() {
+  Result<void> start() {
     boost::system::error_code ec;
     if (config.tcp_listen) {
       const auto& e = *config.tcp_listen;
@@ -386,7 +386,7 @@ struct Links::Impl {
     }
     flush_every_second();
     thread = std::thread([this] { ioc.run(); });
-    return true;
+    return {};
   }
 
   // The drop directory's link name: no path, so that nothing of the host's layout
@@ -601,7 +601,7 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config, const missio
                                          StoreWriter& writer, LinkRegistry& registry) {
   auto store = store::Store::open(config.db);
   if (!store) return Error{store.error()};
-  auto checkpoints = store.value().raw_checkpoints();
+  auto checkpoints = store.value().samples().raw_checkpoints();
   if (!checkpoints) return Error{checkpoints.error()};
   std::map<std::string, store::RawCheckpoint> by_file;
   for (auto& c : checkpoints.value()) by_file[c.file] = c;
@@ -634,7 +634,7 @@ Links::Links(const ServeConfig& config, const mission::MissionDictionary& missio
              StoreWriter& writer)
     : impl_(std::make_unique<Impl>(config, mission, registry, writer)) {}
 Links::~Links() { stop(); }
-Result<bool> Links::start() { return impl_->start(); }
+Result<void> Links::start() { return impl_->start(); }
 void Links::stop() { impl_->stop(); }
 unsigned short Links::tcp_port() const { return impl_->acceptor ? impl_->acceptor->local_endpoint().port() : 0; }
 unsigned short Links::udp_port() const { return impl_->udp_socket ? impl_->udp_socket->local_endpoint().port() : 0; }

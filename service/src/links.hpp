@@ -53,7 +53,7 @@ class Links {
         StoreWriter& writer);
   ~Links();
   // Binds the listeners and starts the I/O thread; an error names the setting.
-  Result<bool> start();
+  Result<void> start();
   // Stops accepting, hands every feed's last batch to the writer, joins the threads.
   void stop();
   // The bound ports (after start), for tests that ask for port 0.

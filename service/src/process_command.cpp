@@ -78,12 +78,23 @@ int process_command(std::span<char* const> args) {
     return kExitFailure;
   }
   std::size_t ran = 0, failed = 0;
-  while (auto outcome = orbit_jobs.run_next()) {
-    ++ran;
-    if (!outcome->ok) {
-      ++failed;
-      std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome->orbit, outcome->reason.c_str());
+  while (true) {
+    auto outcome = orbit_jobs.run_next();
+    if (!outcome) {
+      std::fprintf(stderr, "staracc process: %s\n", outcome.error().c_str());
+      return kExitFailure;
     }
+    if (!outcome.value()) break;
+    ++ran;
+    if (const Result<void>& r = outcome.value()->result; !r) {
+      ++failed;
+      std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome.value()->orbit, r.error().c_str());
+    }
+  }
+  auto orbits = store.value().orbits().all();
+  if (!orbits) {
+    std::fprintf(stderr, "staracc process: %s\n", orbits.error().c_str());
+    return kExitFailure;
   }
 
   nlohmann::json out = nlohmann::json::array();
@@ -91,11 +102,16 @@ int process_command(std::span<char* const> args) {
     std::printf("%6s  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", "orbit", "start", "partial", "job",
                 "APS x", "APS y", "APS z", "CCD x", "CCD z", "angle 3s");
   }
-  for (const store::OrbitRecord& o : store.value().orbits()) {
-    const auto job = store.value().job(o.number);
+  for (const store::OrbitRecord& o : orbits.value()) {
+    auto found = store.value().jobs().find(o.number);
+    if (!found) {
+      std::fprintf(stderr, "staracc process: %s\n", found.error().c_str());
+      return kExitFailure;
+    }
+    const std::optional<store::JobRecord>& job = found.value();
     const nlohmann::json result =
         job && !job->result_json.empty() ? nlohmann::json::parse(job->result_json) : nlohmann::json::object();
-    const std::string state = job ? job->state : (o.complete ? "waiting" : "open");
+    const std::string state = job ? std::string(store::job_state_name(job->state)) : (o.complete ? "waiting" : "open");
     if (json_out) {
       out.push_back({{"orbit", o.number},
                      {"start", format_iso8601(o.start)},

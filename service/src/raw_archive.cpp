@@ -60,7 +60,7 @@ RawArchive::~RawArchive() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-Result<bool> RawArchive::append(std::span<const std::uint8_t> bytes) {
+Result<void> RawArchive::append(std::span<const std::uint8_t> bytes) {
   while (!bytes.empty()) {
     const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
     if (n < 0) {
@@ -70,12 +70,12 @@ Result<bool> RawArchive::append(std::span<const std::uint8_t> bytes) {
     size_ += static_cast<std::uint64_t>(n);
     bytes = bytes.subspan(static_cast<std::size_t>(n));
   }
-  return true;
+  return {};
 }
 
-Result<bool> RawArchive::sync() {
+Result<void> RawArchive::sync() {
   if (::fdatasync(fd_) != 0) return make_error(path_ + ": " + std::strerror(errno));
-  return true;
+  return {};
 }
 
 Result<std::vector<std::uint8_t>> RawArchive::read_from(std::uint64_t offset, std::size_t max_bytes) const {

@@ -26,8 +26,8 @@ class RawArchive {
   RawArchive& operator=(const RawArchive&) = delete;
   ~RawArchive();
 
-  Result<bool> append(std::span<const std::uint8_t> bytes);
-  Result<bool> sync();
+  Result<void> append(std::span<const std::uint8_t> bytes);
+  Result<void> sync();
   // The bytes of the file from `offset` to its end (at most `max_bytes`; fewer means
   // the rest was longer than that).
   Result<std::vector<std::uint8_t>> read_from(std::uint64_t offset, std::size_t max_bytes) const;

@@ -51,24 +51,19 @@ class Daemon : public api::ServiceView {
   void log_error(const std::string& line) override { log(Level::kError, line); }
   std::string metrics_text() const override {
     std::string t = registry_.metrics_text();
-    t += "# HELP staracc_jobs Per-orbit jobs by state.\n# TYPE staracc_jobs gauge\n";
-    const auto counts = thread_store(config_.db).job_counts();
-    for (const char* state : {"queued", "running", "done", "failed"}) {
-      const auto it = counts.find(state);
-      t += std::string("staracc_jobs{state=\"") + state + "\"} " +
-           std::to_string(it == counts.end() ? 0 : it->second) + "\n";
+    store::Store& st = thread_store(config_.db);
+    auto jobs = st.jobs().counts();
+    std::map<std::string, std::int64_t> by_name;
+    if (jobs) {
+      for (const auto& [state, n] : jobs.value()) by_name[std::string(store::job_state_name(state))] = n;
     }
+    t += gauges("staracc_jobs", "Per-orbit jobs by state.", "state", {"queued", "running", "done", "failed"},
+                jobs ? Result<std::map<std::string, std::int64_t>>(by_name) : Error{jobs.error()});
     t += "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
     t += "staracc_job_seconds_sum " + std::to_string(job_seconds_.load()) + "\n";
     t += "staracc_job_seconds_count " + std::to_string(jobs_run_.load()) + "\n";
-    const auto open = thread_store(config_.db).open_alert_counts();
-    t += "# HELP staracc_alerts_open Open alerts (acknowledged and shelved included) by severity.\n"
-         "# TYPE staracc_alerts_open gauge\n";
-    for (const char* severity : {"warning", "critical"}) {
-      const auto it = open.find(severity);
-      t += std::string("staracc_alerts_open{severity=\"") + severity + "\"} " +
-           std::to_string(it == open.end() ? 0 : it->second) + "\n";
-    }
+    t += gauges("staracc_alerts_open", "Open alerts (acknowledged and shelved included) by severity.", "severity",
+                {"warning", "critical"}, st.alerts().open_counts());
     if (const StoreWriter* w = writer_.load()) {
       t += "# HELP staracc_store_backlog_samples Decoded samples waiting for the store writer.\n"
            "# TYPE staracc_store_backlog_samples gauge\n";
@@ -77,12 +72,25 @@ class Daemon : public api::ServiceView {
            "# TYPE staracc_store_write_failures_total counter\n";
       t += "staracc_store_write_failures_total " + std::to_string(w->write_failures()) + "\n";
     }
-    const auto deliveries = thread_store(config_.db).delivery_counts();
-    t += "# HELP staracc_alert_deliveries Webhook notifications by state.\n# TYPE staracc_alert_deliveries gauge\n";
-    for (const char* state : {"pending", "delivered", "expired"}) {
-      const auto it = deliveries.find(state);
-      t += std::string("staracc_alert_deliveries{state=\"") + state + "\"} " +
-           std::to_string(it == deliveries.end() ? 0 : it->second) + "\n";
+    t += gauges("staracc_alert_deliveries", "Webhook notifications by state.", "state",
+                {"pending", "delivered", "expired"}, st.outbox().counts());
+    return t;
+  }
+
+  // One gauge family by a label; a store that cannot be read leaves the family out (a
+  // series that is absent, not a false zero) and says so in the log.
+  static std::string gauges(const char* name, const char* help, const char* label,
+                            std::initializer_list<const char*> values,
+                            const Result<std::map<std::string, std::int64_t>>& counts) {
+    if (!counts) {
+      log(Level::kError, std::string("metrics: ") + name + ": " + counts.error());
+      return "";
+    }
+    std::string t = std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " gauge\n";
+    for (const char* v : values) {
+      const auto it = counts.value().find(v);
+      t += std::string(name) + "{" + label + "=\"" + v + "\"} " +
+           std::to_string(it == counts.value().end() ? 0 : it->second) + "\n";
     }
     return t;
   }
@@ -106,21 +114,30 @@ class Daemon : public api::ServiceView {
         }
       }
       while (!stop) {
-        const auto outcome = jobs.run_next();
-        if (!outcome) break;
-        job_seconds_ = job_seconds_.load() + outcome->duration_s;
-        ++jobs_run_;
-        if (outcome->ok) {
-          log(Level::kInfo, "jobs: orbit " + std::to_string(outcome->orbit) + " done in " +
-                                std::to_string(static_cast<int>(outcome->duration_s * 1000)) + " ms");
-        } else {
-          log(Level::kError, "jobs: orbit " + std::to_string(outcome->orbit) + " failed: " + outcome->reason);
+        const auto next = jobs.run_next();
+        if (!next) {
+          log(Level::kError, "jobs: " + next.error());
+          break;
         }
-        for (const auto& t : outcome->alerts) log_transition(t);
-        if (!outcome->alert_error.empty()) log(Level::kError, "alerts: orbit " + std::to_string(outcome->orbit) + ": " + outcome->alert_error);
+        if (!next.value()) break;
+        log_outcome(*next.value());
       }
       for (int i = 0; i < 10 && !stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
+  }
+
+  void log_outcome(const jobs::JobOutcome& outcome) {
+    job_seconds_ = job_seconds_.load() + outcome.duration_s;
+    ++jobs_run_;
+    const std::string orbit = "orbit " + std::to_string(outcome.orbit);
+    if (outcome.result) {
+      log(Level::kInfo, "jobs: " + orbit + " done in " + std::to_string(static_cast<int>(outcome.duration_s * 1000)) +
+                            " ms");
+    } else {
+      log(Level::kError, "jobs: " + orbit + " failed: " + outcome.result.error());
+    }
+    for (const auto& t : outcome.alerts) log_transition(t);
+    if (!outcome.alerts_result) log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
   }
 
   // Jobs a crash left done but not evaluated are evaluated before any worker runs.
@@ -128,9 +145,14 @@ class Daemon : public api::ServiceView {
     auto s = store::Store::open(config_.db);
     if (!s) return;
     jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
-    for (const auto& o : jobs.evaluate_pending()) {
-      if (!o.alert_error.empty()) {
-        log(Level::kError, "alerts: orbit " + std::to_string(o.orbit) + ": " + o.alert_error);
+    const auto evaluated = jobs.evaluate_pending();
+    if (!evaluated) {
+      log(Level::kError, "alerts: " + evaluated.error());
+      return;
+    }
+    for (const auto& o : evaluated.value()) {
+      if (!o.alerts_result) {
+        log(Level::kError, "alerts: orbit " + std::to_string(o.orbit) + ": " + o.alerts_result.error());
         continue;
       }
       log(Level::kInfo, "alerts: orbit " + std::to_string(o.orbit) + " evaluated after a restart");
@@ -257,7 +279,9 @@ int serve_command(std::span<char* const> args) {
       return kExitFailure;
     }
     // Before any worker starts: jobs a crash left running are queued again.
-    if (auto r = s.value().requeue_interrupted(); r && r.value() > 0) {
+    if (auto r = s.value().jobs().requeue_interrupted(); !r) {
+      log(Level::kError, "jobs: cannot queue the interrupted jobs again: " + r.error());
+    } else if (r.value() > 0) {
       log(Level::kInfo, "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
     }
   }

@@ -11,12 +11,12 @@ StoreWriter::StoreWriter(std::string db, const mission::MissionDictionary& missi
 
 StoreWriter::~StoreWriter() { stop(0); }
 
-Result<bool> StoreWriter::start() {
+Result<void> StoreWriter::start() {
   auto s = store::Store::open(db_);
   if (!s) return Error{s.error()};
   store_.emplace(std::move(s).value());
   thread_ = std::thread([this] { run(); });
-  return true;
+  return {};
 }
 
 StoreWriter::FeedId StoreWriter::begin(std::string source_name, std::string kind,
@@ -57,13 +57,13 @@ void StoreWriter::push(Message m) {
   wake_.notify_one();
 }
 
-Result<bool> StoreWriter::apply(Message& m) {
+Result<void> StoreWriter::apply(Message& m) {
   if (auto* b = std::get_if<Begin>(&m.what)) {
     // Batches come whole from the feeds: the writer's own batching is never used.
-    auto w = store_->begin_ingest(mission_, b->name, b->kind, b->size_bytes, std::size_t{1} << 30);
+    auto w = store_->samples().begin_ingest(mission_, b->name, b->kind, b->size_bytes, std::size_t{1} << 30);
     if (!w) return Error{w.error()};
     writers_[m.feed] = std::move(w).value();
-    return true;
+    return {};
   }
   const auto it = writers_.find(m.feed);
   if (it == writers_.end()) return make_error("a batch for a source that was never begun");  // a bug
@@ -71,7 +71,7 @@ Result<bool> StoreWriter::apply(Message& m) {
     if (auto r = it->second->write(w->batch, w->checkpoint); !r) return r;
     backlog_ -= w->batch.size();
     ++stored_;
-    return true;
+    return {};
   }
   auto& f = std::get<Finish>(m.what);
   if (auto r = it->second->write({}, f.checkpoint); !r) return r;
@@ -79,7 +79,7 @@ Result<bool> StoreWriter::apply(Message& m) {
   if (!summary) return Error{summary.error()};
   f.done->set_value(std::move(summary));
   writers_.erase(it);
-  return true;
+  return {};
 }
 
 void StoreWriter::run() {

@@ -34,7 +34,7 @@ class StoreWriter {
   StoreWriter& operator=(const StoreWriter&) = delete;
 
   // Opens the writer's connection and starts its thread.
-  Result<bool> start();
+  Result<void> start();
 
   // A new ingest source; later calls with the id it returns store under it.
   FeedId begin(std::string source_name, std::string kind, std::optional<std::int64_t> size_bytes);
@@ -77,7 +77,7 @@ class StoreWriter {
   void push(Message m);
   void run();
   // Applies one message; an error leaves it to be tried again.
-  Result<bool> apply(Message& m);
+  Result<void> apply(Message& m);
 
   const std::string db_;
   const mission::MissionDictionary& mission_;

@@ -54,7 +54,7 @@ class Engine : public ::testing::Test {
     const sim::SimulatedData d = sim::simulate(sc);
     std::vector<std::uint8_t> bytes;
     sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
-    auto w = store_->begin_ingest(mission_, name, "file", std::nullopt);
+    auto w = store_->samples().begin_ingest(mission_, name, "file", std::nullopt);
     link::Decoder dec(mission_, *w.value());
     dec.push(bytes);
     dec.finish();
@@ -66,10 +66,14 @@ class Engine : public ::testing::Test {
     jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
     EXPECT_TRUE(j.schedule(unix_now() + 1e6).ok());
     Transitions all;
-    while (auto o = j.run_next()) {
-      EXPECT_TRUE(o->ok) << o->reason;
-      EXPECT_EQ(o->alert_error, "");
-      all.insert(all.end(), o->alerts.begin(), o->alerts.end());
+    while (true) {
+      auto next = j.run_next();
+      EXPECT_TRUE(next.ok()) << next.error();
+      if (!next || !next.value()) break;
+      const jobs::JobOutcome& o = *next.value();
+      EXPECT_TRUE(o.result.ok()) << o.result.error();
+      EXPECT_TRUE(o.alerts_result.ok()) << o.alerts_result.error();
+      all.insert(all.end(), o.alerts.begin(), o.alerts.end());
     }
     return all;
   }
@@ -77,7 +81,7 @@ class Engine : public ::testing::Test {
   std::vector<store::AlertRecord> all_alerts() {
     store::AlertFilter f;
     f.limit = 1000;
-    return store_->alerts(f);
+    return store_->alerts().list(f).value();
   }
 
   std::filesystem::path dir_;
@@ -115,13 +119,13 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
   EXPECT_EQ(opened, expected);
   // One open notification each (and one per escalation), to the one webhook.
   for (const auto& a : alerts) {
-    const auto d = store_->deliveries(a.id);
+    const auto d = store_->outbox().of_alert(a.id).value();
     ASSERT_FALSE(d.empty());
     EXPECT_EQ(d.front().event_kind, "open");
     EXPECT_EQ(d.front().state, "pending");
     for (const auto& x : d) EXPECT_TRUE(x.event_kind == "open" || x.event_kind == "escalate") << x.event_kind;
   }
-  const auto counts = store_->open_alert_counts();
+  const auto counts = store_->alerts().open_counts().value();
   std::int64_t open = 0;
   for (const auto& [severity, n] : counts) open += n;
   EXPECT_EQ(open, static_cast<std::int64_t>(expected.size()));
@@ -137,20 +141,20 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   {
     jobs::OrbitJobs no_alerts(*store_, mission_, {0, 5}, nullptr);
     ASSERT_TRUE(no_alerts.schedule(unix_now() + 1e6).ok());
-    while (no_alerts.run_next()) {
+    while (no_alerts.run_next().value()) {
     }
   }
-  ASSERT_EQ(store_->unevaluated_jobs().value().size(), 6u);
+  ASSERT_EQ(store_->jobs().unevaluated().value().size(), 6u);
   jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
-  for (const auto& o : j.evaluate_pending()) EXPECT_EQ(o.alert_error, "") << o.orbit;
-  EXPECT_TRUE(store_->unevaluated_jobs().value().empty());
+  for (const auto& o : j.evaluate_pending().value()) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit;
+  EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
   auto summary = [&] {
     std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> out;
     for (const auto& a : all_alerts()) out[a.rule + " " + a.subject] = {a.count, a.last_orbit};
     return out;
   };
   const auto recovered = summary();
-  EXPECT_TRUE(j.evaluate_pending().empty());
+  EXPECT_TRUE(j.evaluate_pending().value().empty());
   EXPECT_EQ(summary(), recovered);
 
   // The same day run cleanly in another store.
@@ -175,17 +179,17 @@ TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {
     EXPECT_EQ(a.first_orbit, 2u);
     // Orbit 5 is the first within the clear value, orbit 6 the second (clear_after 2).
     EXPECT_EQ(a.last_orbit, 6u) << a.rule << " " << a.subject;
-    const auto history = store_->alert_events(a.id);
+    const auto history = store_->alerts().events(a.id).value();
     ASSERT_GE(history.size(), 2u);
     EXPECT_EQ(history.front().kind, "open");
     EXPECT_EQ(history.back().kind, "clear");
     EXPECT_EQ(history.back().orbit, 6u);
-    const auto d = store_->deliveries(a.id);
+    const auto d = store_->outbox().of_alert(a.id).value();
     EXPECT_EQ(d.back().event_kind, "clear");
   }
   // Every transition the jobs reported is one stored event.
   std::size_t events = 0;
-  for (const auto& a : alerts) events += store_->alert_events(a.id).size();
+  for (const auto& a : alerts) events += store_->alerts().events(a.id).value().size();
   EXPECT_EQ(events, t.size());
 }
 
@@ -198,7 +202,7 @@ TEST_F(Engine, OrbitsOfAnOldArchiveAreBackfillAndNotPushedUnlessConfigured) {
   ASSERT_FALSE(alerts.empty());
   for (const auto& a : alerts) {
     EXPECT_TRUE(a.backfill);
-    EXPECT_TRUE(store_->deliveries(a.id).empty()) << a.rule << " " << a.subject;
+    EXPECT_TRUE(store_->outbox().of_alert(a.id).value().empty()) << a.rule << " " << a.subject;
   }
   // With push_backfill, the same archive in a fresh store pushes them.
   store_.reset();
@@ -209,7 +213,7 @@ TEST_F(Engine, OrbitsOfAnOldArchiveAreBackfillAndNotPushedUnlessConfigured) {
   run_jobs(AlertEngine(config_, mission_));
   alerts = all_alerts();
   ASSERT_FALSE(alerts.empty());
-  for (const auto& a : alerts) EXPECT_FALSE(store_->deliveries(a.id).empty());
+  for (const auto& a : alerts) EXPECT_FALSE(store_->outbox().of_alert(a.id).value().empty());
 }
 
 TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
@@ -217,61 +221,66 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   link::LinkCounters bad;
   bad.cadus = 1000;
   bad.crc_errors = 50;  // 5 %: above 1 %, below the critical 10 %
-  auto r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
+  auto r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_EQ(r.value().size(), 1u);
   const std::int64_t id = r.value()[0].alert.id;
   EXPECT_EQ(r.value()[0].alert.rule, "link_crc_rate");
   EXPECT_EQ(r.value()[0].alert.severity, "warning");
 
-  ASSERT_TRUE(store_->ack_alert(id, "ops-anna", "station 2 antenna icing").value());
-  auto a = store_->alert(id);
+  ASSERT_TRUE(store_->alerts().ack(id, "ops-anna", "station 2 antenna icing").value());
+  auto a = store_->alerts().find(id).value();
   EXPECT_EQ(a->acked_by, "ops-anna");
   // Still out of limits: the same alert is updated, and keeps its acknowledgement.
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
+  r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].event.kind, "update");
   EXPECT_EQ(r.value()[0].alert.id, id);
-  EXPECT_EQ(store_->alert(id)->count, 2);
-  EXPECT_EQ(store_->alert(id)->acked_by, "ops-anna");
+  EXPECT_EQ(store_->alerts().find(id).value()->count, 2);
+  EXPECT_EQ(store_->alerts().find(id).value()->acked_by, "ops-anna");
   // Worse: escalated, and the acknowledgement is taken back.
   bad.crc_errors = 200;
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
+  r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
   EXPECT_EQ(r.value()[0].event.kind, "escalate");
-  EXPECT_EQ(store_->alert(id)->severity, "critical");
-  EXPECT_EQ(store_->alert(id)->acked_by, "");
+  EXPECT_EQ(store_->alerts().find(id).value()->severity, "critical");
+  EXPECT_EQ(store_->alerts().find(id).value()->acked_by, "");
 
   const double now = unix_now();
-  ASSERT_TRUE(store_->shelve_alert(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
+  ASSERT_TRUE(store_->alerts().shelve(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
   store::AlertFilter f;
   f.now_unix = now;
   f.state = "shelved";
-  EXPECT_EQ(store_->alerts(f).size(), 1u);
+  EXPECT_EQ(store_->alerts().list(f).value().size(), 1u);
   f.state = "open";
-  EXPECT_EQ(store_->alerts(f).size(), 0u);
-  ASSERT_TRUE(store_->shelve_alert(id, "ops-ben", now, "", now).value());  // unshelve
-  EXPECT_EQ(store_->alerts(f).size(), 1u);
+  EXPECT_EQ(store_->alerts().list(f).value().size(), 0u);
+  ASSERT_TRUE(store_->alerts().shelve(id, "ops-ben", now, "", now).value());  // unshelve
+  EXPECT_EQ(store_->alerts().list(f).value().size(), 1u);
 
   link::LinkCounters good;
   good.cadus = 1000;
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", good, unix_now());
+  r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", good, unix_now());
   EXPECT_EQ(r.value()[0].event.kind, "clear");
-  EXPECT_EQ(store_->alert(id)->state, "cleared");
-  EXPECT_FALSE(store_->ack_alert(id, "ops-anna", "").ok());  // nothing left to acknowledge
-  EXPECT_FALSE(store_->ack_alert(id + 100, "ops-anna", "").value());  // no such alert
+  EXPECT_EQ(store_->alerts().find(id).value()->state, "cleared");
+  // Nothing left to acknowledge: the cleared alert comes back unchanged, no event.
+  const auto late = store_->alerts().ack(id, "ops-anna", "");
+  ASSERT_TRUE(late.ok()) << late.error();
+  ASSERT_TRUE(late.value().has_value());
+  EXPECT_EQ(late.value()->state, "cleared");
+  EXPECT_EQ(late.value()->acked_by, "");
+  EXPECT_FALSE(store_->alerts().ack(id + 100, "ops-anna", "").value());  // no such alert
 
   std::vector<std::string> kinds;
-  for (const auto& e : store_->alert_events(id)) kinds.push_back(e.kind);
+  for (const auto& e : store_->alerts().events(id).value()) kinds.push_back(e.kind);
   EXPECT_EQ(kinds, (std::vector<std::string>{"open", "ack", "update", "escalate", "shelve", "unshelve", "clear"}));
-  EXPECT_EQ(store_->alert_events(id)[1].actor, "ops-anna");
-  EXPECT_EQ(store_->alert_events(id)[1].comment, "station 2 antenna icing");
+  EXPECT_EQ(store_->alerts().events(id).value()[1].actor, "ops-anna");
+  EXPECT_EQ(store_->alerts().events(id).value()[1].comment, "station 2 antenna icing");
   // Pushed: the open, the escalation and the clear; not the update, ack or shelving.
   std::vector<std::string> pushed;
-  for (const auto& d : store_->deliveries(id)) pushed.push_back(d.event_kind);
+  for (const auto& d : store_->outbox().of_alert(id).value()) pushed.push_back(d.event_kind);
   EXPECT_EQ(pushed, (std::vector<std::string>{"open", "escalate", "clear"}));
 
   // The next time out of limits is a new alert.
-  r = engine.on_link_ingest(*store_, "tcp-server 127.0.0.1:5000", bad, unix_now());
+  r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
   EXPECT_EQ(r.value()[0].event.kind, "open");
   EXPECT_NE(r.value()[0].alert.id, id);
 }
@@ -279,20 +288,20 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
 TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
   const AlertEngine engine(config_, mission_);
   const double now = unix_now();
-  auto r = engine.on_job(*store_, 12, now, "cannot read the orbit's samples: disk I/O error", now);
+  auto r = engine.on_job(store_->alerts(), 12, now, "cannot read the orbit's samples: disk I/O error", now);
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].alert.rule, "job_failed");
   EXPECT_EQ(r.value()[0].alert.message,
             "jobs job_failed 1 failures above the limit 0.5 for 1 evaluation(s) "
             "(orbit 12: cannot read the orbit's samples: disk I/O error)");
-  EXPECT_EQ(engine.on_job(*store_, 13, now, "no samples", now).value()[0].event.kind, "update");
-  EXPECT_EQ(engine.on_job(*store_, 14, now, "", now).value()[0].event.kind, "clear");
+  EXPECT_EQ(engine.on_job(store_->alerts(), 13, now, "no samples", now).value()[0].event.kind, "update");
+  EXPECT_EQ(engine.on_job(store_->alerts(), 14, now, "", now).value()[0].event.kind, "clear");
 
-  EXPECT_TRUE(engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 100, now).value().empty());
-  r = engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 301, now);
+  EXPECT_TRUE(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 100, now).value().empty());
+  r = engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 301, now);
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].alert.subject, "tcp-client 10.0.0.1:7000");
-  EXPECT_EQ(engine.on_link_silence(*store_, "tcp-client 10.0.0.1:7000", 0, now).value()[0].event.kind, "clear");
+  EXPECT_EQ(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 0, now).value()[0].event.kind, "clear");
 }
 
 TEST(LinkIngests, AnIngestEndsAtTheWindowOrWhenTheLinkGoesQuiet) {

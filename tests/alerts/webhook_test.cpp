@@ -123,11 +123,11 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   link::LinkCounters bad, good;
   bad.cadus = good.cadus = 1000;
   bad.crc_errors = 30;
-  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(*store_, l, bad, now).ok());
-  ASSERT_TRUE(engine.on_link_ingest(*store_, "a", good, now).ok());
+  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), l, bad, now).ok());
+  ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), "a", good, now).ok());
   std::vector<std::string> keys;  // in outbox order
   for (std::int64_t id = 1; id <= 3; ++id) {
-    for (const auto& d : store_->deliveries(id)) keys.push_back(d.idempotency_key);
+    for (const auto& d : store_->outbox().of_alert(id).value()) keys.push_back(d.idempotency_key);
   }
   ASSERT_EQ(keys.size(), 4u);
   std::sort(keys.begin(), keys.end(), [&](const std::string& a, const std::string& b) {
@@ -140,15 +140,15 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   // is lost.
   int attempts = 0;
   for (double end = now + 3600; now < end; now += 10) {
-    for (const auto& o : deliver_due(*store_, config.delivery, now)) {
-      EXPECT_FALSE(o.ok);
+    for (const auto& o : deliver_due(*store_, config.delivery, now).value()) {
+      EXPECT_FALSE(o.result.ok());
       ++attempts;
     }
   }
   // One URL, one notification at a time: 5 s, 10, 20, ... 300 s apart.
   EXPECT_GE(attempts, 12);
   EXPECT_LE(attempts, 20);
-  EXPECT_EQ(store_->delivery_counts()["pending"], 4);
+  EXPECT_EQ(store_->outbox().counts().value()["pending"], 4);
   EXPECT_EQ(retry_delay_s(config.delivery, 1), 5);
   EXPECT_EQ(retry_delay_s(config.delivery, 3), 20);
   EXPECT_EQ(retry_delay_s(config.delivery, 30), 300);
@@ -160,20 +160,20 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
     Receiver slow(port, 500ms);
     for (int i = 0; i < 3; ++i) {
       now += 301;
-      for (const auto& o : deliver_due(*store_, config.delivery, now)) EXPECT_FALSE(o.ok) << o.error;
+      for (const auto& o : deliver_due(*store_, config.delivery, now).value()) EXPECT_FALSE(o.result.ok());
     }
     std::this_thread::sleep_for(100ms);
     got = slow.received();
   }
   EXPECT_EQ(got.size(), 3u);
-  EXPECT_EQ(store_->delivery_counts()["pending"], 4);
+  EXPECT_EQ(store_->outbox().counts().value()["pending"], 4);
   {
     Receiver up(port, 0ms);
-    for (int i = 0; i < 20 && store_->delivery_counts()["pending"] > 0; ++i, now += 301) {
-      (void)deliver_due(*store_, config.delivery, now);
+    for (int i = 0; i < 20 && store_->outbox().counts().value()["pending"] > 0; ++i, now += 301) {
+      ASSERT_TRUE(deliver_due(*store_, config.delivery, now).ok());
     }
-    EXPECT_EQ(store_->delivery_counts()["delivered"], 4);
-    for (int i = 0; i < 5; ++i, now += 301) EXPECT_TRUE(deliver_due(*store_, config.delivery, now).empty());
+    EXPECT_EQ(store_->outbox().counts().value()["delivered"], 4);
+    for (int i = 0; i < 5; ++i, now += 301) EXPECT_TRUE(deliver_due(*store_, config.delivery, now).value().empty());
     const auto more = up.received();
     got.insert(got.end(), more.begin(), more.end());
   }
@@ -188,7 +188,7 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   EXPECT_EQ(got.back().second["event"], "clear");
   EXPECT_EQ(got.back().second["alert"]["rule"], "link_crc_rate");
   EXPECT_EQ(got.back().second["alert"]["subject"], "a");
-  const auto d = store_->deliveries(1);
+  const auto d = store_->outbox().of_alert(1).value();
   EXPECT_EQ(d[0].state, "delivered");
   EXPECT_GT(d[0].attempts, 1);
 }
@@ -202,10 +202,10 @@ TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
   link::LinkCounters bad;
   bad.cadus = 100;
   bad.crc_errors = 50;
-  ASSERT_TRUE(engine.on_link_ingest(*store_, "a", bad, 2e9).ok());
-  EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9).size(), 1u);
-  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9 + 601).empty());
-  const auto d = store_->deliveries(1);
+  ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), "a", bad, 2e9).ok());
+  EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9).value().size(), 1u);
+  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9 + 601).value().empty());
+  const auto d = store_->outbox().of_alert(1).value();
   EXPECT_EQ(d[0].state, "expired");
   EXPECT_NE(d[0].last_error, "");
 }
@@ -222,21 +222,25 @@ TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
   link::LinkCounters bad;
   bad.cadus = 100;
   bad.crc_errors = 50;
-  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(*store_, l, bad, 2e9).ok());
+  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), l, bad, 2e9).ok());
   Receiver receiver(up_port, 0ms);
   // The daemon runs one delivery loop per URL: the one that is up delivers all three
   // while the other's first notification waits for its retry.
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, up).size(), 1u);
-  EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, down).size(), 1u);
-  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9, down).empty());  // not due before its backoff
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, up).value().size(), 1u);
+  EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, down).value().size(), 1u);
+  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9, down).value().empty());  // not due before its backoff
   EXPECT_EQ(receiver.received().size(), 3u);
-  EXPECT_EQ(store_->delivery_counts()["delivered"], 3);
-  EXPECT_EQ(store_->delivery_counts()["pending"], 3);
+  EXPECT_EQ(store_->outbox().counts().value()["delivered"], 3);
+  EXPECT_EQ(store_->outbox().counts().value()["pending"], 3);
 }
 
 TEST(PostJson, RefusesWhatIsNotAPlainHttpUrl) {
-  EXPECT_NE(post_json("https://example.org/", "{}", "k", 1).error, "");
-  EXPECT_NE(post_json("http:///x", "{}", "k", 1).error, "");
+  const auto https = post_json("https://example.org/", "{}", "k", 1);
+  ASSERT_FALSE(https.ok());
+  EXPECT_NE(https.error().find("only http://"), std::string::npos) << https.error();
+  const auto no_host = post_json("http:///x", "{}", "k", 1);
+  ASSERT_FALSE(no_host.ok());
+  EXPECT_NE(no_host.error().find("no host"), std::string::npos) << no_host.error();
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "staracc/api/handler.hpp"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -16,33 +17,62 @@ namespace {
 
 using nlohmann::json;
 
-// A service over a real store with two and a bit simulated orbits, their jobs run.
+// Two and a bit simulated orbits ingested and their jobs run, once per test program.
+// Each test opens a copy of this database, so that none sees what another changed
+// (the tests pass in any order: --gtest_shuffle).
+struct Prepared {
+  std::filesystem::path db;
+  link::LinkCounters counters;
+};
+
+// A directory removed when the test program ends.
+struct TempDir {
+  std::filesystem::path path;
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+const Prepared& prepared() {
+  static const TempDir dir{std::filesystem::temp_directory_path() / ("staracc-api-" + std::to_string(getpid()))};
+  static const Prepared p = [] {
+    Prepared out;
+    std::filesystem::create_directories(dir.path);
+    out.db = dir.path / "prepared.db";
+    const mission::MissionDictionary mission = mission::default_mission().value();
+    auto store = store::Store::open(out.db.string()).value();
+    const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(2.2, 3));
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
+    auto w = store.samples().begin_ingest(mission, "a.cadu", "file", std::nullopt);
+    link::Decoder dec(mission, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    out.counters = dec.counters();
+    EXPECT_TRUE(w.value()->finish(out.counters).ok());
+    // The simulated CCD is beyond its NEA specification: the jobs open alerts.
+    const alerts::AlertEngine engine([&] {
+      auto c = alerts::default_alert_config(mission);
+      c.webhooks = {"http://127.0.0.1:9/hook"};
+      return c;
+    }(), mission);
+    jobs::OrbitJobs j(store, mission, {0, 5}, &engine);
+    EXPECT_TRUE(j.schedule(2e9).ok());
+    while (j.run_next().value()) {
+    }
+    return out;  // the store closes here: its WAL is checkpointed into the file
+  }();
+  return p;
+}
+
+// A service over its own copy of the prepared store.
 class Service : public ServiceView {
  public:
   Service() {
-    dir_ = std::filesystem::temp_directory_path() / ("staracc-api-" + std::to_string(getpid()));
+    const auto name = std::string(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = prepared().db.parent_path() / name;
     std::filesystem::create_directories(dir_);
+    std::filesystem::copy_file(prepared().db, dir_ / "t.db", std::filesystem::copy_options::overwrite_existing);
     mission_ = mission::default_mission().value();
     store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
-    const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(2.2, 3));
-    std::vector<std::uint8_t> bytes;
-    sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
-    auto w = store_->begin_ingest(mission_, "a.cadu", "file", std::nullopt);
-    link::Decoder dec(mission_, *w.value());
-    dec.push(bytes);
-    dec.finish();
-    counters_ = dec.counters();
-    (void)w.value()->finish(counters_);
-    // The simulated CCD is beyond its NEA specification: the jobs open alerts.
-    const alerts::AlertEngine engine([&] {
-      auto c = alerts::default_alert_config(mission_);
-      c.webhooks = {"http://127.0.0.1:9/hook"};
-      return c;
-    }(), mission_);
-    jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
-    (void)j.schedule(2e9);
-    while (j.run_next()) {
-    }
   }
   ~Service() override {
     store_.reset();
@@ -51,35 +81,37 @@ class Service : public ServiceView {
   store::Store& store() override { return *store_; }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
-    return {{"archive", "file", "idle", link::counters_json(counters_).dump(), "2027-01-01T00:00:00.000Z", 0, ""}};
+    return {{"archive", "file", "idle", link::counters_json(prepared().counters).dump(), "2027-01-01T00:00:00.000Z", 0,
+             ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   void log_event(const std::string& line) override { logged.push_back(line); }
-  std::vector<std::string> logged;
+  void log_error(const std::string& line) override { errors.push_back(line); }
+  const std::filesystem::path& dir() const { return dir_; }
+  std::vector<std::string> logged, errors;
 
  private:
   std::filesystem::path dir_;
   mission::MissionDictionary mission_;
   std::optional<store::Store> store_;
-  link::LinkCounters counters_;
 };
 
 class Api : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { service_ = new Service(); }
-  static void TearDownTestSuite() { delete service_; }
-  static Response get(const std::string& target) { return handle_request({"GET", target, "", "", ""}, *service_, options_); }
-  static Response post(const std::string& target, const std::string& body = "",
-                       const std::string& auth = "Bearer admin-token-0123456789") {
+  void SetUp() override { service_ = std::make_unique<Service>(); }
+  void TearDown() override { service_.reset(); }
+  Response get(const std::string& target) { return handle_request({"GET", target, "", "", ""}, *service_, options_); }
+  Response post(const std::string& target, const std::string& body = "",
+                const std::string& auth = "Bearer admin-token-0123456789") {
     return handle_request({"POST", target, body, auth, ""}, *service_, options_);
   }
   static json body(const Response& r) { return json::parse(r.body); }
-  static Service* service_;
-  static ApiOptions options_;
+  const std::filesystem::path& service_dir() const { return service_->dir(); }
+  std::unique_ptr<Service> service_;
+  static const ApiOptions options_;
 };
-Service* Api::service_ = nullptr;
 // Three tokens, one of each role; the tests act as the admin unless they say.
-ApiOptions Api::options_ = [] {
+const ApiOptions Api::options_ = [] {
   ApiOptions o;
   o.access.tokens = {{"ops-anna", Role::kOperate, "anna-token-0123456789"},
                      {"viewer", Role::kRead, "read-token-0123456789"},
@@ -123,7 +155,7 @@ TEST_F(Api, AnOrbitsResultIsTheStoredJobOutput) {
   const json j = body(r);
   EXPECT_EQ(j["orbit"]["number"], 1);
   EXPECT_EQ(j["job"]["state"], "done");
-  EXPECT_EQ(j["result"], json::parse(service_->store().job(1)->result_json));
+  EXPECT_EQ(j["result"], json::parse(service_->store().jobs().find(1).value()->result_json));
   EXPECT_EQ(get("/api/v1/orbits/99").status, 404);
   const Response bad = get("/api/v1/orbits/one");
   EXPECT_EQ(bad.status, 400);
@@ -145,7 +177,7 @@ TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
 
 TEST_F(Api, ReprocessNeedsAnAdminToken) {
   EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 202);
-  EXPECT_EQ(service_->store().job(1)->state, "queued");
+  EXPECT_EQ(service_->store().jobs().find(1).value()->state, store::JobState::kQueued);
   EXPECT_EQ(post("/api/v1/orbits/99/reprocess").status, 404);
   const Response none = post("/api/v1/orbits/1/reprocess", "", "");
   EXPECT_EQ(none.status, 401);
@@ -309,6 +341,24 @@ TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
   EXPECT_EQ(raw.status, 400) << raw.body;
   EXPECT_EQ(get("/api/v1/jobs?state=done&state=failed").status, 400);  // which one?
   EXPECT_EQ(get("/api/v1/jobs?state=done&&").status, 200);              // empty pairs are nothing
+}
+
+TEST_F(Api, AStoreThatFailsIsA500NotANotFound) {
+  // The tables gone behind the service's back (a broken or foreign file): every read
+  // fails, and no endpoint may answer "no orbit" or an empty list for it.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((service_dir() / "t.db").c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "DROP TABLE job; DROP TABLE orbit; DROP TABLE alert_event;", nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  for (const char* target : {"/api/v1/orbits/1", "/api/v1/orbits", "/api/v1/jobs", "/api/v1/alerts/1"}) {
+    const Response r = get(target);
+    EXPECT_EQ(r.status, 500) << target << ": " << r.body;
+    EXPECT_EQ(r.body.find("no such table"), std::string::npos) << r.body;  // the store's text stays in the log
+  }
+  EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 500);
 }
 
 // A service whose store cannot be opened: what every endpoint meets when the disk fails.

@@ -28,7 +28,7 @@ class Service : public staracc::api::ServiceView {
     mission_ = staracc::mission::default_mission().value();
     store_.emplace(staracc::store::Store::open((dir / "f.db").string()).value());
     const auto d = staracc::sim::simulate(staracc::sim::pujiang1_scenario(1.1, 3));
-    auto w = store_->begin_ingest(mission_, "f.cadu", "file", std::nullopt);
+    auto w = store_->samples().begin_ingest(mission_, "f.cadu", "file", std::nullopt);
     staracc::link::Decoder dec(mission_, *w.value());
     staracc::sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { dec.push(b); });
     dec.finish();
@@ -36,7 +36,7 @@ class Service : public staracc::api::ServiceView {
     const staracc::alerts::AlertEngine engine(staracc::alerts::default_alert_config(mission_), mission_);
     staracc::jobs::OrbitJobs jobs(*store_, mission_, {0, 5}, &engine);
     (void)jobs.schedule(2e9);
-    while (jobs.run_next()) {
+    while (jobs.run_next().value()) {
     }
   }
   staracc::store::Store& store() override { return *store_; }

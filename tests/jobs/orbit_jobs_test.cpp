@@ -40,7 +40,7 @@ class OrbitJobsTest : public ::testing::Test {
     sim::write_archive(d, mission_, {faults, seed}, [&](std::span<const std::uint8_t> b) {
       bytes.insert(bytes.end(), b.begin(), b.end());
     });
-    auto w = store_->begin_ingest(mission_, name, "file", std::nullopt);
+    auto w = store_->samples().begin_ingest(mission_, name, "file", std::nullopt);
     link::Decoder dec(mission_, *w.value());
     dec.push(bytes);
     dec.finish();
@@ -49,8 +49,11 @@ class OrbitJobsTest : public ::testing::Test {
 
   std::size_t run_all(OrbitJobs& jobs) {
     std::size_t n = 0;
-    while (auto o = jobs.run_next()) {
-      EXPECT_TRUE(o->ok) << o->reason;
+    while (true) {
+      auto o = jobs.run_next();
+      EXPECT_TRUE(o.ok()) << o.error();
+      if (!o || !o.value()) break;
+      EXPECT_TRUE(o.value()->result.ok()) << o.value()->result.error();
       ++n;
     }
     return n;
@@ -63,8 +66,8 @@ class OrbitJobsTest : public ::testing::Test {
 
 TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts) {
   ingest(3.2);
-  ASSERT_TRUE(store_->refresh_orbits(5.0, 1000).ok());
-  const auto orbits = store_->orbits();
+  ASSERT_TRUE(store_->orbits().refresh(5.0, 1000).ok());
+  const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 4u);
   EXPECT_EQ(orbits[0].number, 1u);
   EXPECT_DOUBLE_EQ(orbits[0].start, 1798761600.0);
@@ -82,8 +85,8 @@ TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts)
 
 TEST_F(OrbitJobsTest, AnOrbitWhoseStartWasNotReceivedIsPartial) {
   ingest(1.5, 1000);  // starts 1000 s (63°) after the node
-  ASSERT_TRUE(store_->refresh_orbits(5.0, 1000).ok());
-  const auto orbits = store_->orbits();
+  ASSERT_TRUE(store_->orbits().refresh(5.0, 1000).ok());
+  const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 2u);
   EXPECT_TRUE(orbits[0].partial);
   EXPECT_NEAR(orbits[0].first_arg_lat_deg, 360.0 * 1000 / 5700, 1e-3);
@@ -94,20 +97,20 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   ingest(2.1);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   const double now = 1e9;  // the data was stored "now"
-  ASSERT_TRUE(store_->refresh_orbits(5, now).ok());
+  ASSERT_TRUE(store_->orbits().refresh(5, now).ok());
   EXPECT_EQ(jobs.schedule(now + 10).value(), 0u);  // not settled yet
   EXPECT_EQ(jobs.schedule(now + 601).value(), 2u);  // orbits 1 and 2; 3 is not complete
   EXPECT_EQ(run_all(jobs), 2u);
   EXPECT_EQ(jobs.schedule(now + 700).value(), 0u);  // nothing new
-  const auto job = store_->job(1);
+  const auto job = store_->jobs().find(1).value();
   ASSERT_TRUE(job.has_value());
-  EXPECT_EQ(job->state, "done");
+  EXPECT_EQ(job->state, store::JobState::kDone);
   EXPECT_EQ(job->runs, 1);
 
   // The stored result is the orbit's analysis: the figures recover what the simulator
   // drew (its truth), with the options of the mission dictionary.
   const sim::Truth truth = sim::simulate(sim::pujiang1_scenario(2.1, 1)).truth;
-  const auto orbit = store_->orbit(1).value();
+  const auto orbit = store_->orbits().find(1).value().value();
   const nlohmann::json got = nlohmann::json::parse(job->result_json);
   EXPECT_EQ(got["orbit"]["number"], 1);
   EXPECT_EQ(got["orbit"]["partial"], false);
@@ -133,15 +136,15 @@ TEST_F(OrbitJobsTest, LateDataRunsTheOrbitsJobAgain) {
   OrbitJobs jobs(*store_, mission_, {0, 5});
   ASSERT_EQ(jobs.schedule(1e9).value(), 2u);
   EXPECT_EQ(run_all(jobs), 2u);
-  const std::int64_t mark_before = store_->orbit(1)->data_mark;
+  const std::int64_t mark_before = store_->orbits().find(1).value()->data_mark;
   // Another station's clean archive of the same orbits arrives later: the gaps fill,
   // and both jobs are due again.
   ingest(2.1, 0, 1, "station2.cadu");
   EXPECT_EQ(jobs.schedule(1e9 + 1).value(), 2u);
-  EXPECT_GT(store_->orbit(1)->data_mark, mark_before);
+  EXPECT_GT(store_->orbits().find(1).value()->data_mark, mark_before);
   EXPECT_EQ(run_all(jobs), 2u);
-  EXPECT_EQ(store_->job(1)->runs, 2);
-  EXPECT_EQ(store_->job(1)->data_mark, store_->orbit(1)->data_mark);
+  EXPECT_EQ(store_->jobs().find(1).value()->runs, 2);
+  EXPECT_EQ(store_->jobs().find(1).value()->data_mark, store_->orbits().find(1).value()->data_mark);
   // The same archive again adds nothing: nothing runs.
   ingest(2.1, 0, 1, "station2.cadu");
   EXPECT_EQ(jobs.schedule(1e9 + 2).value(), 0u);
@@ -152,16 +155,16 @@ TEST_F(OrbitJobsTest, AJobRunningWhenTheProcessDiedRunsAgainAfterRestart) {
   {
     OrbitJobs jobs(*store_, mission_, {0, 5});
     ASSERT_EQ(jobs.schedule(1e9).value(), 1u);
-    ASSERT_TRUE(store_->claim_job().has_value());  // claimed, then the process "dies"
-    EXPECT_EQ(store_->job(1)->state, "running");
+    ASSERT_TRUE(store_->jobs().claim().value().has_value());  // claimed, then the process "dies"
+    EXPECT_EQ(store_->jobs().find(1).value()->state, store::JobState::kRunning);
   }
   store_.reset();
   store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
   OrbitJobs jobs(*store_, mission_, {0, 5});
   EXPECT_EQ(jobs.recover().value(), 1u);
   EXPECT_EQ(run_all(jobs), 1u);
-  EXPECT_EQ(store_->job(1)->state, "done");
-  EXPECT_EQ(store_->job(1)->runs, 2);
+  EXPECT_EQ(store_->jobs().find(1).value()->state, store::JobState::kDone);
+  EXPECT_EQ(store_->jobs().find(1).value()->runs, 2);
 }
 
 TEST_F(OrbitJobsTest, ReprocessQueuesAnOrbitAgain) {
@@ -169,10 +172,10 @@ TEST_F(OrbitJobsTest, ReprocessQueuesAnOrbitAgain) {
   OrbitJobs jobs(*store_, mission_, {0, 5});
   ASSERT_TRUE(jobs.schedule(1e9).ok());
   run_all(jobs);
-  EXPECT_TRUE(store_->queue_job(1).value());
-  EXPECT_FALSE(store_->queue_job(99).value());
+  EXPECT_TRUE(store_->jobs().queue(1).value());
+  EXPECT_FALSE(store_->jobs().queue(99).value());
   EXPECT_EQ(run_all(jobs), 1u);
-  EXPECT_EQ(store_->job(1)->runs, 2);
+  EXPECT_EQ(store_->jobs().find(1).value()->runs, 2);
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ class StoreTest : public ::testing::Test {
   }
 
   IngestSummary ingest(Store& store, const std::string& name, std::span<const std::uint8_t> bytes) {
-    auto w = store.begin_ingest(mission_, name, "file", static_cast<std::int64_t>(bytes.size()), 1000);
+    auto w = store.samples().begin_ingest(mission_, name, "file", static_cast<std::int64_t>(bytes.size()), 1000);
     EXPECT_TRUE(w.ok());
     link::Decoder dec(mission_, *w.value());
     dec.push(bytes);
@@ -88,7 +88,7 @@ TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
   link::Decoder dec(mission_, keep);
   dec.push(bytes);
   ingest(s.value(), "a.cadu", bytes);
-  auto in = s.value().load_interval(std::nullopt, std::nullopt);
+  auto in = s.value().samples().load_interval(std::nullopt, std::nullopt);
   ASSERT_TRUE(in.ok()) << in.error();
   const auto& stored = in.value().units[0].attitude;
   ASSERT_EQ(stored.size(), keep.aps.size());
@@ -106,15 +106,15 @@ TEST_F(StoreTest, IngestingTheSameArchiveAgainStoresNothingTwice) {
   ASSERT_TRUE(s.ok());
   const auto bytes = archive(0.1, 2);
   const IngestSummary first = ingest(s.value(), "a.cadu", bytes);
-  const auto counts = s.value().table_counts();
+  const auto counts = s.value().table_counts().value();
   const IngestSummary second = ingest(s.value(), "a.cadu", bytes);
   EXPECT_GT(total(first, false), 0u);
   EXPECT_EQ(total(first, true), 0u);
   EXPECT_EQ(total(second, false), 0u);
   EXPECT_EQ(total(second, true), total(first, false));
-  EXPECT_EQ(s.value().table_counts(), counts);
-  ASSERT_EQ(s.value().sources().size(), 1u);
-  EXPECT_EQ(s.value().sources()[0].state, "complete");
+  EXPECT_EQ(s.value().table_counts().value(), counts);
+  ASSERT_EQ(s.value().samples().sources().value().size(), 1u);
+  EXPECT_EQ(s.value().samples().sources().value()[0].state, "complete");
 }
 
 TEST_F(StoreTest, OverlappingArchivesFromTwoStationsStoreEachSampleOnce) {
@@ -130,8 +130,8 @@ TEST_F(StoreTest, OverlappingArchivesFromTwoStationsStoreEachSampleOnce) {
                                  std::span<const std::uint8_t>(two_full).subspan(cut));
   EXPECT_GT(total(b, false), 0u);  // 0.4 to 0.6 orbit is new
   EXPECT_GT(total(b, true), 0u);   // 0.2 to 0.4 orbit was in already
-  EXPECT_EQ(s.value().table_counts()["attitude_sample"], static_cast<std::int64_t>(2 * union_size));
-  EXPECT_EQ(s.value().sources().size(), 2u);
+  EXPECT_EQ(s.value().table_counts().value()["attitude_sample"], static_cast<std::int64_t>(2 * union_size));
+  EXPECT_EQ(s.value().samples().sources().value().size(), 2u);
 }
 
 TEST_F(StoreTest, AnIngestStoppedMidwayIsCompletedByRunningItAgain) {
@@ -140,26 +140,26 @@ TEST_F(StoreTest, AnIngestStoppedMidwayIsCompletedByRunningItAgain) {
   {
     auto clean = Store::open((dir_ / "clean.db").string());
     ingest(clean.value(), "a.cadu", bytes);
-    want = clean.value().table_counts();
+    want = clean.value().table_counts().value();
   }
   {
     // Half the file, and the writer destroyed without finish(): as if the process
     // died; committed batches stay, the open one is rolled back.
     auto s = Store::open(db());
-    auto w = s.value().begin_ingest(mission_, "a.cadu", "file", std::nullopt, 1000);
+    auto w = s.value().samples().begin_ingest(mission_, "a.cadu", "file", std::nullopt, 1000);
     link::Decoder dec(mission_, *w.value());
     dec.push(std::span<const std::uint8_t>(bytes).first(bytes.size() / 2));
   }
   auto s = Store::open(db());
-  EXPECT_EQ(s.value().sources()[0].state, "running");
-  EXPECT_LT(s.value().table_counts()["attitude_sample"], want["attitude_sample"]);
+  EXPECT_EQ(s.value().samples().sources().value()[0].state, "running");
+  EXPECT_LT(s.value().table_counts().value()["attitude_sample"], want["attitude_sample"]);
   const IngestSummary again = ingest(s.value(), "a.cadu", bytes);
   EXPECT_GT(total(again, true), 0u);
-  auto got = s.value().table_counts();
+  auto got = s.value().table_counts().value();
   EXPECT_EQ(got["attitude_sample"], want["attitude_sample"]);
   EXPECT_EQ(got["aux_sample"], want["aux_sample"]);
   EXPECT_EQ(got["dual_sample"], want["dual_sample"]);
-  EXPECT_EQ(s.value().sources()[0].state, "complete");
+  EXPECT_EQ(s.value().samples().sources().value()[0].state, "complete");
 }
 
 TEST_F(StoreTest, LoadIntervalIsHalfOpen) {
@@ -167,7 +167,7 @@ TEST_F(StoreTest, LoadIntervalIsHalfOpen) {
   const auto bytes = archive(0.1, 5);
   ingest(s.value(), "a.cadu", bytes);
   const double t0 = data_.dual[0].time;
-  auto in = s.value().load_interval(t0, t0 + 160);
+  auto in = s.value().samples().load_interval(t0, t0 + 160);
   ASSERT_TRUE(in.ok());
   EXPECT_EQ(in.value().dual.size(), 10u);  // every 16 s, from t0 inclusive to t0+160 exclusive
   for (const auto& u : in.value().units) {
@@ -194,7 +194,7 @@ TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
   d.finish();
   const SampleBatch batch = sink.take();
   ASSERT_GT(batch.size(), 100u);
-  auto w = s.value().begin_ingest(mission_, "live", "tcp", std::nullopt);
+  auto w = s.value().samples().begin_ingest(mission_, "live", "tcp", std::nullopt);
   ASSERT_TRUE(w.ok());
   // A batch that fails part way (here: a sample of a unit the mission does not have,
   // after a thousand good ones) stores nothing and counts nothing, and the good
@@ -202,24 +202,24 @@ TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
   SampleBatch bad = batch;
   bad.dual.push_back(batch.dual.front());
   bad.attitude.emplace_back(7, batch.attitude.front().second);
-  const auto before = s.value().table_counts();
+  const auto before = s.value().table_counts().value();
   const RawCheckpoint cp{"raw/a.raw", 4096, false};
   auto failed = w.value()->write(bad, cp);
   ASSERT_FALSE(failed.ok());
   EXPECT_NE(failed.error().find("unit"), std::string::npos) << failed.error();
-  EXPECT_EQ(s.value().table_counts(), before);
-  EXPECT_TRUE(s.value().raw_checkpoints().value().empty());
+  EXPECT_EQ(s.value().table_counts().value(), before);
+  EXPECT_TRUE(s.value().samples().raw_checkpoints().value().empty());
   auto stored = w.value()->write(batch, cp);
   ASSERT_TRUE(stored.ok()) << stored.error();
-  EXPECT_EQ(s.value().table_counts()["attitude_sample"], static_cast<std::int64_t>(batch.attitude.size()));
-  auto cps = s.value().raw_checkpoints();
+  EXPECT_EQ(s.value().table_counts().value()["attitude_sample"], static_cast<std::int64_t>(batch.attitude.size()));
+  auto cps = s.value().samples().raw_checkpoints();
   ASSERT_TRUE(cps.ok());
   ASSERT_EQ(cps.value().size(), 1u);
   EXPECT_EQ(cps.value()[0].resume_offset, 4096u);
   EXPECT_FALSE(cps.value()[0].closed);
   // A checkpoint never goes back, and closing sticks.
   ASSERT_TRUE(w.value()->write({}, RawCheckpoint{"raw/a.raw", 100, true}).ok());
-  cps = s.value().raw_checkpoints();
+  cps = s.value().samples().raw_checkpoints();
   EXPECT_EQ(cps.value()[0].resume_offset, 4096u);
   EXPECT_TRUE(cps.value()[0].closed);
   const auto summary = w.value()->finish({});

@@ -7,7 +7,7 @@ AlertEngine::AlertEngine(AlertConfig config, const mission::MissionDictionary& m
       pair_(mission.unit_a() + "-" + mission.unit_b()),
       nominal_angle_deg_(mission.constants.nominal_inter_boresight_deg) {}
 
-Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<Observation>& observations,
+Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts, const std::vector<Observation>& observations,
                                          std::optional<std::uint32_t> orbit, bool backfill, double now_unix,
                                          std::optional<std::uint32_t> evaluated_job) const {
   const bool push = !backfill || config_.push_backfill;
@@ -28,37 +28,37 @@ Result<Transitions> AlertEngine::observe(store::Store& store, const std::vector<
   }
   // One transaction for the evaluation: an orbit's alerts are stored whole, at one
   // commit instead of one per rule and subject.
-  return store.step_alerts(requests, orbit, config_.webhooks, now_unix, evaluated_job);
+  return alerts.step(requests, orbit, config_.webhooks, now_unix, evaluated_job);
 }
 
-Result<Transitions> AlertEngine::on_orbit(store::Store& store, std::uint32_t orbit, double orbit_end,
+Result<Transitions> AlertEngine::on_orbit(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
                                           const std::string& result_json, double now_unix) const {
-  return observe(store, orbit_observations(result_json, pair_, nominal_angle_deg_), orbit,
+  return observe(alerts, orbit_observations(result_json, pair_, nominal_angle_deg_), orbit,
                  now_unix - orbit_end > config_.backfill_age_s, now_unix);
 }
 
-Result<Transitions> AlertEngine::on_job(store::Store& store, std::uint32_t orbit, double orbit_end,
+Result<Transitions> AlertEngine::on_job(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
                                         const std::string& failure, double now_unix) const {
   // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
   // outcomes as they come rather than orbits in order; the orbit goes in the message.
   const Observation o{"job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
                       "orbit " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
-  return observe(store, {o}, std::nullopt, now_unix - orbit_end > config_.backfill_age_s, now_unix, orbit);
+  return observe(alerts, {o}, std::nullopt, now_unix - orbit_end > config_.backfill_age_s, now_unix, orbit);
 }
 
-Result<Transitions> AlertEngine::on_link_ingest(store::Store& store, const std::string& link,
+Result<Transitions> AlertEngine::on_link_ingest(store::AlertRepository& alerts, const std::string& link,
                                                 const link::LinkCounters& c, double now_unix) const {
   std::vector<Observation> obs;
   if (c.cadus > 0) obs.push_back({"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus), ""});
   std::uint64_t lost = 0;
   for (const link::VcCounters& vc : c.vc) lost += vc.frames_lost;
   obs.push_back({"link_lost_frames", link, "", double(lost), ""});
-  return observe(store, obs, std::nullopt, false, now_unix);
+  return observe(alerts, obs, std::nullopt, false, now_unix);
 }
 
-Result<Transitions> AlertEngine::on_link_silence(store::Store& store, const std::string& link, double silent_s,
+Result<Transitions> AlertEngine::on_link_silence(store::AlertRepository& alerts, const std::string& link, double silent_s,
                                                  double now_unix) const {
-  return observe(store, {{"link_silent", link, "", silent_s, ""}}, std::nullopt, false, now_unix);
+  return observe(alerts, {{"link_silent", link, "", silent_s, ""}}, std::nullopt, false, now_unix);
 }
 
 std::vector<std::pair<std::string, link::LinkCounters>> LinkIngests::update(

@@ -38,14 +38,10 @@ Result<Url> parse_url(const std::string& url) {
 
 }  // namespace
 
-PostResult post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
-                     double timeout_s) {
-  PostResult out;
+Result<int> post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
+                      double timeout_s) {
   const auto u = parse_url(url);
-  if (!u) {
-    out.error = u.error();
-    return out;
-  }
+  if (!u) return Error{u.error()};
   try {
     net::io_context io;
     tcp::resolver resolver(io);
@@ -86,19 +82,17 @@ PostResult post_json(const std::string& url, const std::string& body, const std:
     });
     io.run();
     if (result) {
-      out.error = result == beast::error::timeout ? "no answer within " + std::to_string(timeout_s) + " s"
-                                                  : result.message();
-      return out;
+      return make_error(result == beast::error::timeout ? "no answer within " + std::to_string(timeout_s) + " s"
+                                                        : result.message());
     }
-    out.status = static_cast<int>(res.result_int());
-    out.ok = out.status >= 200 && out.status < 300;
-    if (!out.ok) out.error = "HTTP " + std::to_string(out.status);
+    const int status = static_cast<int>(res.result_int());
     beast::error_code ignored;
     stream.socket().shutdown(tcp::socket::shutdown_both, ignored);
+    if (status < 200 || status >= 300) return make_error("HTTP " + std::to_string(status));
+    return status;
   } catch (const std::exception& e) {
-    out.error = e.what();
+    return make_error(e.what());
   }
-  return out;
 }
 
 double retry_delay_s(const DeliveryOptions& options, int failed_attempts) {
@@ -106,28 +100,29 @@ double retry_delay_s(const DeliveryOptions& options, int failed_attempts) {
   return std::min(d, options.retry_max_s);
 }
 
-std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
-                                         const std::string& url) {
+Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
+                                                 const std::string& url) {
+  if (auto r = store.outbox().expire(now_unix - options.give_up_after_s); !r) return Error{r.error()};
+  auto due = store.outbox().due(now_unix, url);
+  if (!due) return Error{due.error()};
   std::vector<DeliveryOutcome> out;
-  (void)store.expire_deliveries(now_unix - options.give_up_after_s);
-  for (const store::Delivery& d : store.due_deliveries(now_unix, url)) {
-    DeliveryOutcome o;
-    o.delivery = d;
-    const auto alert = store.alert(d.alert_id);
-    const auto event = store.alert_event(d.event_id);
-    if (!alert || !event) {
-      o.error = "the alert or its event is no longer in the store";
+  for (const store::Delivery& d : due.value()) {
+    DeliveryOutcome o{d, {}, 0};
+    const auto alert = store.alerts().find(d.alert_id);
+    const auto event = store.alerts().event(d.event_id);
+    if (!alert || !event) return Error{!alert ? alert.error() : event.error()};
+    if (!alert.value() || !event.value()) {
+      o.result = make_error("the alert or its event is no longer in the store");
     } else {
-      const PostResult r = post_json(d.url, notification_json(*alert, *event, d.idempotency_key).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
-                                     d.idempotency_key, options.timeout_s);
-      o.ok = r.ok;
-      o.error = r.error;
+      const std::string body = notification_json(*alert.value(), *event.value(), d.idempotency_key)
+                                   .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+      if (auto r = post_json(d.url, body, d.idempotency_key, options.timeout_s); !r) o.result = Error{r.error()};
     }
-    if (o.ok) {
-      (void)store.delivery_succeeded(d.id);
+    if (o.result) {
+      if (auto r = store.outbox().succeeded(d.id); !r) return Error{r.error()};
     } else {
       o.next_attempt_at = now_unix + retry_delay_s(options, d.attempts + 1);
-      (void)store.delivery_failed(d.id, o.error, o.next_attempt_at);
+      if (auto r = store.outbox().failed(d.id, o.result.error(), o.next_attempt_at); !r) return Error{r.error()};
     }
     out.push_back(std::move(o));
   }

@@ -34,7 +34,7 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   }
   f.limit = q.limit(o) + 1;
   f.now_unix = unix_now();
-  const auto rows = s.store().alerts(f);
+  const auto rows = from_store(s.store().alerts().list(f), "alerts");
   json list = json::array();
   for (std::size_t i = 0; i < rows.size() && i + 1 < f.limit; ++i) list.push_back(alerts::alert_json(rows[i], f.now_unix));
   json body = {{"alerts", list}, {"next_cursor", nullptr}};
@@ -43,12 +43,16 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
 }
 
 Response get_alert(std::int64_t id, ServiceView& s) {
-  const auto a = s.store().alert(id);
+  const auto a = from_store(s.store().alerts().find(id), "alert");
   if (!a) return error(404, "not_found", "no alert " + std::to_string(id));
   json history = json::array();
-  for (const auto& e : s.store().alert_events(id)) history.push_back(alerts::event_json(e));
+  for (const auto& e : from_store(s.store().alerts().events(id), "alert events")) {
+    history.push_back(alerts::event_json(e));
+  }
   json deliveries = json::array();
-  for (const auto& d : s.store().deliveries(id)) deliveries.push_back(alerts::delivery_json(d));
+  for (const auto& d : from_store(s.store().outbox().of_alert(id), "deliveries")) {
+    deliveries.push_back(alerts::delivery_json(d));
+  }
   return reply(200, {{"alert", alerts::alert_json(*a, unix_now())}, {"history", history}, {"deliveries", deliveries}});
 }
 
@@ -73,7 +77,7 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   }
   const std::string& by = who;
   const std::string comment = body.value("comment", "");
-  Result<bool> done = false;
+  std::optional<store::AlertRecord> done;
   const double now = unix_now();
   std::string line;
   if (shelve) {
@@ -82,15 +86,18 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
       return error(400, "bad_body", "'duration_s' must be seconds from 0 (unshelve) to 90 days");
     }
     const double duration = body["duration_s"].get<double>();
-    done = s.store().shelve_alert(id, by, now + duration, comment, now);
+    done = from_store(s.store().alerts().shelve(id, by, now + duration, comment, now), "shelve");
     line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " + format_iso8601(now + duration)
                         : "alert " + std::to_string(id) + " unshelved by " + by;
   } else {
-    done = s.store().ack_alert(id, by, comment);
+    done = from_store(s.store().alerts().ack(id, by, comment), "acknowledge");
     line = "alert " + std::to_string(id) + " acknowledged by " + by;
   }
-  if (!done) return error(409, "conflict", done.error());
-  if (!done.value()) return error(404, "not_found", "no alert " + std::to_string(id));
+  if (!done) return error(404, "not_found", "no alert " + std::to_string(id));
+  if (done->state != "open") {
+    return error(409, "conflict", "alert " + std::to_string(id) + " has cleared; there is nothing to " +
+                                      (shelve ? "shelve" : "acknowledge"));
+  }
   s.log_event(line + (comment.empty() ? "" : ": " + comment));
   return get_alert(id, s);
 }

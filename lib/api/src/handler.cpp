@@ -47,7 +47,7 @@ std::optional<std::uint32_t> orbit_number(const std::string& s) {
 }
 
 json job_json(const store::JobRecord& j) {
-  json o = {{"state", j.state}, {"runs", j.runs}, {"queued_at", j.queued_at}};
+  json o = {{"state", store::job_state_name(j.state)}, {"runs", j.runs}, {"queued_at", j.queued_at}};
   if (!j.started_at.empty()) o["started_at"] = j.started_at;
   if (!j.finished_at.empty()) o["finished_at"] = j.finished_at;
   if (j.duration_s) o["duration_s"] = *j.duration_s;
@@ -127,11 +127,11 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
     after = orbit_number(q.text("cursor"));
     if (!after) throw BadParameter{"cursor", "not a cursor this API gave"};
   }
-  const auto orbits = s.store().orbits_page(from, to, after, limit + 1);
+  const auto orbits = from_store(s.store().orbits().page(from, to, after, limit + 1), "orbits");
   json list = json::array();
   for (std::size_t i = 0; i < orbits.size() && i < limit; ++i) {
     json item = orbit_json(orbits[i]);
-    const auto job = s.store().job(orbits[i].number);
+    const auto job = from_store(s.store().jobs().find(orbits[i].number), "job");
     item["job"] = job ? job_json(*job) : json(nullptr);
     item["headline"] = job && !job->result_json.empty() ? headline(json::parse(job->result_json, nullptr, false))
                                                         : json(nullptr);
@@ -143,9 +143,9 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
 }
 
 Response get_orbit(std::uint32_t n, ServiceView& s) {
-  const auto orbit = s.store().orbit(n);
+  const auto orbit = from_store(s.store().orbits().find(n), "orbit");
   if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
-  const auto job = s.store().job(n);
+  const auto job = from_store(s.store().jobs().find(n), "job");
   // The stored job output goes out as it is: never recomputed, never re-parsed.
   const bool has_result = job && !job->result_json.empty();
   std::string body = "{\"orbit\":" + orbit_json(*orbit).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
@@ -155,10 +155,8 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
 }
 
 Response reprocess(std::uint32_t n, ServiceView& s) {
-  auto queued = s.store().queue_job(n);
-  // A store error's text is for the log (handle_request), not for the client.
-  if (!queued) throw std::runtime_error("reprocess: " + queued.error());
-  if (!queued.value()) return error(404, "not_found", "no orbit " + std::to_string(n));
+  const auto queued = from_store(s.store().jobs().queue(n), "reprocess");
+  if (!queued) return error(404, "not_found", "no orbit " + std::to_string(n));
   return reply(202, {{"orbit", n}, {"job", "queued"}});
 }
 
@@ -182,11 +180,10 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
   if (t[1] - t[0] > o.max_analysis_span_s) {
     return error(400, "bad_body", "the interval is longer than " + std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
   }
-  auto input = s.store().load_interval(t[0], t[1]);
-  if (!input) throw std::runtime_error("analysis: " + input.error());
-  input.value().unit_a = s.mission().unit_a();
-  input.value().unit_b = s.mission().unit_b();
-  const auto result = analysis::analyze_interval(input.value(), mission::method_options(s.mission()));
+  auto input = from_store(s.store().samples().load_interval(t[0], t[1]), "analysis");
+  input.unit_a = s.mission().unit_a();
+  input.unit_b = s.mission().unit_b();
+  const auto result = analysis::analyze_interval(input, mission::method_options(s.mission()));
   return reply(200, report::interval_json(result));
 }
 
@@ -195,7 +192,7 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
   const std::string format = q.text("format", "json");
   if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   bool known = false;
-  for (const auto& [name, n] : s.store().units()) known = known || name == unit;
+  for (const auto& [name, n] : from_store(s.store().samples().units(), "units")) known = known || name == unit;
   if (!known) return error(404, "not_found", "no unit " + unit);
   std::optional<double> after;
   if (q.has("cursor")) {
@@ -206,7 +203,8 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
     after = v;
   }
   const std::size_t limit = q.limit(o);
-  const auto rows = s.store().samples_page(unit, q.time("from"), q.time("to"), after, limit + 1);
+  const auto rows =
+      from_store(s.store().samples().attitude_page(unit, q.time("from"), q.time("to"), after, limit + 1), "samples");
   const std::size_t n = std::min(rows.size(), limit);
   char cursor[40] = "";
   if (rows.size() > limit) std::snprintf(cursor, sizeof cursor, "%.17g", rows[limit - 1].time);
@@ -233,13 +231,12 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
 
 Response list_jobs(const Query& q, ServiceView& s) {
   if (auto bad = q.only({"state"})) throw *bad;
-  const std::string state = q.text("state");
-  if (!state.empty() && state != "queued" && state != "running" && state != "done" && state != "failed") {
-    throw BadParameter{"state", "queued, running, done or failed"};
-  }
+  const std::string state_text = q.text("state");
+  const auto state = store::parse_job_state(state_text);
+  if (!state_text.empty() && !state) throw BadParameter{"state", "queued, running, done or failed"};
   json list = json::array();
-  for (const auto& j : s.store().jobs()) {
-    if (!state.empty() && j.state != state) continue;
+  for (const auto& j : from_store(s.store().jobs().all(), "jobs")) {
+    if (state && j.state != *state) continue;
     json item = job_json(j);
     item["orbit"] = j.orbit;
     list.push_back(std::move(item));
@@ -308,7 +305,9 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
     if (parts.size() == 3) {
       if (!get) return wrong_method();
       json list = json::array();
-      for (const auto& [name, n] : s.store().units()) list.push_back({{"name", name}, {"samples", n}});
+      for (const auto& [name, n] : from_store(s.store().samples().units(), "units")) {
+        list.push_back({{"name", name}, {"samples", n}});
+      }
       return reply(200, {{"units", list}});
     }
     if (parts.size() == 5 && parts[4] == "samples") return get ? samples(parts[3], q, s, o) : wrong_method();
@@ -341,6 +340,17 @@ Response handle_request(const Request& request, ServiceView& service, const ApiO
     return route(request, service, options, metrics);
   } catch (const BadParameter& b) {
     return error(400, "bad_parameter", b.name + ": " + b.why);
+  } catch (const StoreFailure& f) {
+    try {
+      if (!f.busy) return internal("the store failed: " + f.what);
+      const std::string id = request.id.empty() ? next_request_id() : request.id;
+      service.log_error("request " + id + ": the store is busy: " + f.what);
+      Response res = error(503, "store_busy", "the store is busy; try again (the log names " + id + ")");
+      res.headers.emplace_back("Retry-After", "1");
+      return res;
+    } catch (...) {
+      return {500, "application/json", R"({"error":{"code":"internal","message":"the request failed"}})"};
+    }
   } catch (const std::exception& e) {
     try {
       return internal(e.what());

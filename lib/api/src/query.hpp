@@ -10,6 +10,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "staracc/api/handler.hpp"
 #include "staracc/core/result.hpp"
@@ -24,6 +25,30 @@ Response error(int status, const std::string& code, const std::string& message);
 struct BadParameter {
   std::string name, why;
 };
+
+// The store could not answer (busy, or failing): 503 when it is busy, else 500; the
+// store's own text goes to the log, not to the client.
+struct StoreFailure {
+  std::string what;  // what was being read or written, and the store's error
+  bool busy = false;
+};
+
+inline StoreFailure store_failure(const std::string& what, const std::string& error) {
+  // SQLite's SQLITE_BUSY and SQLITE_LOCKED: another connection holds the lock past the
+  // busy timeout; the client may try again.
+  const bool busy = error.find("locked") != std::string::npos || error.find("busy") != std::string::npos;
+  return {what + ": " + error, busy};
+}
+
+// The value of a store call, or a StoreFailure naming `what` it was doing.
+template <class T>
+T from_store(Result<T>&& r, const std::string& what) {
+  if (!r) throw store_failure(what, r.error());
+  return std::move(r).value();
+}
+inline void from_store(Result<void>&& r, const std::string& what) {
+  if (!r) throw store_failure(what, r.error());
+}
 
 std::string percent_decode(std::string_view s);
 

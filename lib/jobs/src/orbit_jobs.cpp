@@ -14,45 +14,50 @@ OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& miss
                      const alerts::AlertEngine* alerts)
     : store_(store), mission_(mission), options_(options), methods_(mission::method_options(mission)), alerts_(alerts) {}
 
-Result<std::size_t> OrbitJobs::recover() { return store_.requeue_interrupted(); }
+Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrupted(); }
 
 Result<std::size_t> OrbitJobs::schedule(double now_unix) {
-  if (auto r = store_.refresh_orbits(options_.partial_above_deg, now_unix); !r) return Error{r.error()};
-  return store_.queue_settled_jobs(options_.settle_s, now_unix);
+  if (auto r = store_.orbits().refresh(options_.partial_above_deg, now_unix); !r) return Error{r.error()};
+  return store_.jobs().queue_settled(options_.settle_s, now_unix);
 }
 
-std::optional<JobOutcome> OrbitJobs::run_next() {
-  const auto job = store_.claim_job();
-  if (!job) return std::nullopt;
+Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
+  const auto claimed = store_.jobs().claim();
+  if (!claimed) return Error{claimed.error()};
+  if (!claimed.value()) return std::optional<JobOutcome>{};
+  const store::JobRecord& job = *claimed.value();
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
   JobOutcome out;
-  out.orbit = job->orbit;
-  const auto orbit = store_.orbit(job->orbit);
+  out.orbit = job.orbit;
+  const auto found = store_.orbits().find(job.orbit);
+  const std::optional<store::OrbitRecord> orbit = found ? found.value() : std::nullopt;
   // The result and the job's outcome against the alert rules, after the job is stored.
   auto evaluate = [&](const Result<alerts::Transitions>& r) {
     if (!r) {
-      out.alert_error = r.error();
+      out.alerts_result = Error{r.error()};
       return;
     }
     out.alerts.insert(out.alerts.end(), r.value().begin(), r.value().end());
   };
   const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
   auto fail = [&](const std::string& why) {
-    out.reason = why;
+    out.result = make_error(why);
     out.duration_s = elapsed();
-    (void)store_.fail_job(job->orbit, why, out.duration_s);
-    if (alerts_) evaluate(alerts_->on_job(store_, job->orbit, orbit_end, why, unix_now()));
-    return out;
+    // A failure that cannot be recorded leaves the job running: the next start queues it again.
+    (void)store_.jobs().fail(job.orbit, why, out.duration_s);
+    if (alerts_) evaluate(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, why, unix_now()));
+    return std::optional<JobOutcome>{out};
   };
+  if (!found) return fail("cannot read the orbit: " + found.error());
   if (!orbit) return fail("the orbit is no longer in the store");
   // The mark is read before the data, so that samples arriving during the run make
   // the job due again rather than being lost.
   const std::int64_t mark = orbit->data_mark;
   const double end = orbit->end.value_or(std::numeric_limits<double>::infinity());
-  auto input = store_.load_interval(orbit->start, end);
+  auto input = store_.samples().load_interval(orbit->start, end);
   if (!input) return fail("cannot read the orbit's samples: " + input.error());
   input.value().unit_a = mission_.unit_a();
   input.value().unit_b = mission_.unit_b();
@@ -66,45 +71,42 @@ std::optional<JobOutcome> OrbitJobs::run_next() {
                 {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (auto r = store_.finish_job(job->orbit, mark, result_text, out.duration_s); !r) {
+  if (auto r = store_.jobs().finish(job.orbit, mark, result_text, out.duration_s); !r) {
     return fail("cannot store the result: " + r.error());
   }
-  out.ok = true;
   if (alerts_) {
-    evaluate(alerts_->on_orbit(store_, job->orbit, orbit_end, result_text, unix_now()));
-    evaluate(alerts_->on_job(store_, job->orbit, orbit_end, "", unix_now()));
+    evaluate(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result_text, unix_now()));
+    evaluate(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, "", unix_now()));
   }
-  return out;
+  return std::optional<JobOutcome>{std::move(out)};
 }
 
-std::vector<JobOutcome> OrbitJobs::evaluate_pending() {
+Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
   std::vector<JobOutcome> out;
   if (!alerts_) return out;
-  const auto pending = store_.unevaluated_jobs();
-  if (!pending) {
-    out.push_back({0, false, "", 0, {}, "cannot list the jobs to evaluate: " + pending.error()});
-    return out;
-  }
+  const auto pending = store_.jobs().unevaluated();
+  if (!pending) return make_error("cannot list the jobs to evaluate: " + pending.error());
   for (const store::JobRecord& job : pending.value()) {
     JobOutcome o;
     o.orbit = job.orbit;
-    o.ok = job.state == "done";
-    o.reason = job.reason;
-    const auto orbit = store_.orbit(job.orbit);
-    const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
+    const bool done = job.state == store::JobState::kDone;
+    if (!done) o.result = make_error(job.reason);
+    const auto orbit = store_.orbits().find(job.orbit);
+    if (!orbit) return make_error("cannot read orbit " + std::to_string(job.orbit) + ": " + orbit.error());
+    const double orbit_end = orbit.value() ? orbit.value()->end.value_or(orbit.value()->start) : 0;
     auto add = [&](const Result<alerts::Transitions>& r) {
       if (!r) {
-        o.alert_error = r.error();
+        o.alerts_result = Error{r.error()};
         return false;
       }
       o.alerts.insert(o.alerts.end(), r.value().begin(), r.value().end());
       return true;
     };
-    if (o.ok && !add(alerts_->on_orbit(store_, job.orbit, orbit_end, job.result_json, unix_now()))) {
+    if (done && !add(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, job.result_json, unix_now()))) {
       out.push_back(std::move(o));
       continue;
     }
-    add(alerts_->on_job(store_, job.orbit, orbit_end, o.ok ? "" : job.reason, unix_now()));
+    add(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, done ? "" : job.reason, unix_now()));
     out.push_back(std::move(o));
   }
   return out;

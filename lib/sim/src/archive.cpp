@@ -85,7 +85,7 @@ class FaultyLink {
 
 }  // namespace
 
-Result<bool> check_archive_mission(const SimulatedData& data, const mission::MissionDictionary& mission) {
+Result<void> check_archive_mission(const SimulatedData& data, const mission::MissionDictionary& mission) {
   auto has = [&](mission::PacketKind kind, std::size_t unit) {
     for (const mission::PacketLayout& p : mission.packets) {
       if (p.kind == kind && (kind == mission::PacketKind::kDual || p.unit == unit)) return true;
@@ -101,7 +101,7 @@ Result<bool> check_archive_mission(const SimulatedData& data, const mission::Mis
     }
   }
   if (!has(mission::PacketKind::kDual, 0)) return make_error("the mission dictionary has no dual packet");
-  return true;
+  return {};
 }
 
 ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,

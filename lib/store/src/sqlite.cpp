@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <string>
 #include <utility>
 
 namespace staracc::store::sql {
@@ -29,14 +30,14 @@ Database& Database::operator=(Database&& o) noexcept {
 }
 Database::~Database() { sqlite3_close(db_); }
 
-Result<bool> Database::exec(const std::string& sql) {
+Result<void> Database::exec(const std::string& sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err != nullptr ? err : "unknown error";
     sqlite3_free(err);
     return make_error(msg);
   }
-  return true;
+  return {};
 }
 
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
@@ -52,34 +53,63 @@ Result<Statement> Statement::prepare(const Database& db, const std::string& sql)
 }
 
 Statement::Statement(Statement&& o) noexcept
-    : stmt_(std::exchange(o.stmt_, nullptr)), db_(std::exchange(o.db_, nullptr)) {}
+    : stmt_(std::exchange(o.stmt_, nullptr)),
+      db_(std::exchange(o.db_, nullptr)),
+      bind_error_(std::exchange(o.bind_error_, std::nullopt)),
+      step_failed_(std::exchange(o.step_failed_, false)) {}
 Statement& Statement::operator=(Statement&& o) noexcept {
   if (this != &o) {
     sqlite3_finalize(stmt_);
     stmt_ = std::exchange(o.stmt_, nullptr);
     db_ = std::exchange(o.db_, nullptr);
+    bind_error_ = std::exchange(o.bind_error_, std::nullopt);
+    step_failed_ = std::exchange(o.step_failed_, false);
   }
   return *this;
 }
 Statement::~Statement() { sqlite3_finalize(stmt_); }
 
-void Statement::bind(int i, double v) { sqlite3_bind_double(stmt_, i, v); }
-void Statement::bind(int i, std::int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
-void Statement::bind(int i, const std::string& v) {
-  sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+void Statement::check_bind(int rc, int index) {
+  if (rc != SQLITE_OK && !bind_error_) {
+    bind_error_ = "cannot bind parameter " + std::to_string(index) + ": " + sqlite3_errstr(rc);
+  }
 }
-void Statement::bind_null(int i) { sqlite3_bind_null(stmt_, i); }
+
+void Statement::bind(int i, double v) { check_bind(sqlite3_bind_double(stmt_, i, v), i); }
+void Statement::bind(int i, std::int64_t v) { check_bind(sqlite3_bind_int64(stmt_, i, v), i); }
+void Statement::bind(int i, const std::string& v) {
+  check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8), i);
+}
+void Statement::bind_null(int i) { check_bind(sqlite3_bind_null(stmt_, i), i); }
 
 Result<bool> Statement::step() {
+  if (bind_error_) return make_error(*bind_error_);
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
+  step_failed_ = true;
   return make_error(sqlite3_errmsg(db_));
 }
 
-void Statement::reset() {
-  sqlite3_reset(stmt_);
-  sqlite3_clear_bindings(stmt_);
+Result<void> Statement::reset() {
+  // sqlite3_reset repeats the error of a failed step, which step() has returned.
+  const int rc = sqlite3_reset(stmt_);
+  const bool new_error = rc != SQLITE_OK && !step_failed_ && !bind_error_;
+  std::string message = new_error ? sqlite3_errmsg(db_) : "";
+  bind_error_.reset();
+  step_failed_ = false;
+  if (const int cleared = sqlite3_clear_bindings(stmt_); cleared != SQLITE_OK && !new_error) {
+    return make_error(std::string("cannot clear bindings: ") + sqlite3_errstr(cleared));
+  }
+  if (new_error) return make_error(message);
+  return {};
+}
+
+Result<void> Statement::run() {
+  auto r = step();
+  auto reset_result = reset();
+  if (!r) return Error{r.error()};
+  return reset_result;
 }
 
 double Statement::column_double(int i) const { return sqlite3_column_double(stmt_, i); }
@@ -90,13 +120,13 @@ std::string Statement::column_text(int i) const {
 }
 bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
 
-Result<bool> Transaction::begin(Mode mode) {
+Result<void> Transaction::begin(Mode mode) {
   auto r = db_.exec(mode == kImmediate ? "BEGIN IMMEDIATE" : "BEGIN");
-  open_ = static_cast<bool>(r);
+  open_ = r.ok();
   return r;
 }
 
-Result<bool> Transaction::commit() {
+Result<void> Transaction::commit() {
   auto r = db_.exec("COMMIT");
   if (r) open_ = false;
   return r;

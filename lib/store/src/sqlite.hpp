@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "staracc/core/result.hpp"
 
@@ -24,7 +25,7 @@ class Database {
   ~Database();
 
   // Runs one or more statements that return no rows.
-  Result<bool> exec(const std::string& sql);
+  Result<void> exec(const std::string& sql);
   std::int64_t last_insert_rowid() const;
   int changes() const;
   std::string error_message() const;
@@ -45,7 +46,9 @@ class Statement {
   Statement& operator=(const Statement&) = delete;
   ~Statement();
 
-  // Parameters are numbered from 1, as in SQL.
+  // Parameters are numbered from 1, as in SQL. A bind that fails (SQLITE_RANGE,
+  // SQLITE_TOOBIG, SQLITE_NOMEM) is kept and returned by the next step(), so that no
+  // return code goes unchecked and a call site binds without a check per line.
   void bind(int index, double value);
   void bind(int index, std::int64_t value);
   void bind(int index, const std::string& value);
@@ -56,7 +59,38 @@ class Statement {
 
   // One step: true when a row is ready, false when done; an error is a message.
   Result<bool> step();
-  void reset();  // ready to bind and run again
+  // Ready to bind and run again. An error here is one that step() did not report.
+  Result<void> reset();
+
+  // Runs a statement that returns no rows (or whose rows are not wanted), then resets it.
+  Result<void> run();
+  // Calls `each(*this)` for every row, then resets it.
+  template <class Each>
+  Result<void> each_row(Each&& each) {
+    while (true) {
+      auto row = step();
+      if (!row) {
+        (void)reset();
+        return Error{row.error()};
+      }
+      if (!row.value()) return reset();
+      each(static_cast<const Statement&>(*this));
+    }
+  }
+  // The first row read by `of(*this)`, or nothing when there is none; then resets it.
+  template <class Of>
+  auto first_row(Of&& of) -> Result<std::optional<decltype(of(std::declval<const Statement&>()))>> {
+    using T = decltype(of(std::declval<const Statement&>()));
+    auto row = step();
+    if (!row) {
+      (void)reset();
+      return Error{row.error()};
+    }
+    std::optional<T> out;
+    if (row.value()) out = of(static_cast<const Statement&>(*this));
+    if (auto r = reset(); !r) return Error{r.error()};
+    return out;
+  }
 
   double column_double(int index) const;
   std::int64_t column_int(int index) const;
@@ -65,8 +99,11 @@ class Statement {
 
  private:
   Statement(sqlite3_stmt* s, sqlite3* db) : stmt_(s), db_(db) {}
+  void check_bind(int rc, int index);
   sqlite3_stmt* stmt_ = nullptr;
   sqlite3* db_ = nullptr;
+  std::optional<std::string> bind_error_;  // the first failed bind since the last reset
+  bool step_failed_ = false;               // the last step's error was already returned
 };
 
 // A scoped transaction: rolled back when it goes out of scope uncommitted, so every
@@ -80,8 +117,8 @@ class Transaction {
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;
   ~Transaction();
-  Result<bool> begin(Mode mode = kDeferred);
-  Result<bool> commit();
+  Result<void> begin(Mode mode = kDeferred);
+  Result<void> commit();
 
  private:
   Database& db_;

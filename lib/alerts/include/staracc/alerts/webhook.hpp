@@ -12,21 +12,15 @@
 
 namespace staracc::alerts {
 
-struct PostResult {
-  bool ok = false;
-  int status = 0;     // the HTTP status, 0 when none came
-  std::string error;  // why it failed
-};
-
 // POSTs `body` (application/json) with an Idempotency-Key header; connect, send and
 // answer within `timeout_s`.
-PostResult post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
-                     double timeout_s);
+// Returns the HTTP status (2xx), or why it failed (another status is a failure).
+Result<int> post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
+                      double timeout_s);
 
 struct DeliveryOutcome {
-  store::Delivery delivery;  // as it was before this attempt
-  bool ok = false;
-  std::string error;
+  store::Delivery delivery;    // as it was before this attempt
+  Result<void> result;         // delivered, or why not
   double next_attempt_at = 0;  // when it failed
 };
 
@@ -35,7 +29,8 @@ double retry_delay_s(const DeliveryOptions& options, int failed_attempts);
 
 // Expires what waited too long, then sends each due notification (of `url` only, when
 // given) once.
-std::vector<DeliveryOutcome> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
-                                         const std::string& url = "");
+// An error is the store's (each delivery's own failure is in its outcome).
+Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
+                                                 const std::string& url = "");
 
 }  // namespace staracc::alerts

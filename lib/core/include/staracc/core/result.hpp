@@ -1,7 +1,8 @@
 #pragma once
 // Result<T>: a value, or an error message that says what went wrong, where, and what
-// to do. For failures a caller can handle (bad files, bad options, bad input); a
-// broken invariant uses STARACC_ENSURE instead.
+// to do; Result<void>: success, or that message. The one failure shape of the code:
+// for failures a caller can handle (bad files, bad options, bad input, a busy
+// database); a broken invariant uses STARACC_ENSURE instead.
 
 #include <string>
 #include <utility>
@@ -32,7 +33,8 @@ class [[nodiscard]] Result {
     STARACC_ENSURE(ok(), "value() of a failed Result");
     return std::get<T>(state_);
   }
-  T&& value() && {
+  // By value, so that `for (auto& x : f().value())` does not read a dead temporary.
+  T value() && {
     STARACC_ENSURE(ok(), "value() of a failed Result");
     return std::get<T>(std::move(state_));
   }
@@ -43,6 +45,26 @@ class [[nodiscard]] Result {
 
  private:
   std::variant<T, Error> state_;
+};
+
+// Success, or an error: for what returns no value (a write, a check). An absent row
+// is not an error: a lookup returns Result<std::optional<T>>.
+template <>
+class [[nodiscard]] Result<void> {
+ public:
+  Result() = default;
+  Result(Error error) : error_(std::move(error)), failed_(true) {}  // NOLINT: implicit by design
+
+  bool ok() const { return !failed_; }
+  explicit operator bool() const { return ok(); }
+  const std::string& error() const {
+    STARACC_ENSURE(failed_, "error() of a successful Result");
+    return error_.message;
+  }
+
+ private:
+  Error error_;
+  bool failed_ = false;
 };
 
 inline Error make_error(std::string message) { return Error{std::move(message)}; }

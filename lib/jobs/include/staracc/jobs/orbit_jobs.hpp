@@ -22,11 +22,10 @@ struct JobOptions {
 
 struct JobOutcome {
   std::uint32_t orbit = 0;
-  bool ok = false;
-  std::string reason;  // why it failed
+  Result<void> result;  // done, or why the job failed
   double duration_s = 0;
   alerts::Transitions alerts;  // what the outcome did to the alerts
-  std::string alert_error;     // why the alerts could not be evaluated
+  Result<void> alerts_result;  // evaluated, or why the alerts could not be
 };
 
 class OrbitJobs {
@@ -39,11 +38,12 @@ class OrbitJobs {
   Result<std::size_t> recover();
   // Refreshes the orbits and queues the jobs that are due; returns how many were queued.
   Result<std::size_t> schedule(double now_unix);
-  // Runs the oldest queued job; nothing when none is queued.
-  std::optional<JobOutcome> run_next();
+  // Runs the oldest queued job; nothing when none is queued; an error when the queue
+  // cannot be read (a job's own failure is in its outcome).
+  Result<std::optional<JobOutcome>> run_next();
   // Evaluates the alert rules on every job a crash left done or failed but not
   // evaluated, in orbit order; call once at start, before the workers run.
-  std::vector<JobOutcome> evaluate_pending();
+  Result<std::vector<JobOutcome>> evaluate_pending();
 
  private:
   store::Store& store_;

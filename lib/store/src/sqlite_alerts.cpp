@@ -1,7 +1,7 @@
-// Alerts, their history and the webhook outbox, in the store (docs/alerts.md).
+// The alerts repository on SQLite: tracks, alerts, their events, and the outbox rows
+// an evaluation writes, each evaluation in one transaction (docs/alerts.md).
 
-#include "sqlite.hpp"
-#include "store_impl.hpp"
+#include "sqlite_store.hpp"
 
 namespace staracc::store {
 namespace {
@@ -59,52 +59,6 @@ AlertEvent event_of(const sql::Statement& s) {
   return e;
 }
 
-constexpr const char* kDeliveryColumns =
-    "d.id, d.event_id, e.alert_id, d.url, d.idempotency_key, d.state, d.attempts, d.created_at, "
-    "d.next_attempt_at, d.last_error, d.delivered_at, e.kind";
-
-Delivery delivery_of(const sql::Statement& s) {
-  Delivery d;
-  d.id = s.column_int(0);
-  d.event_id = s.column_int(1);
-  d.alert_id = s.column_int(2);
-  d.url = s.column_text(3);
-  d.idempotency_key = s.column_text(4);
-  d.state = s.column_text(5);
-  d.attempts = static_cast<int>(s.column_int(6));
-  d.created_at = s.column_double(7);
-  d.next_attempt_at = s.column_double(8);
-  d.last_error = s.column_text(9);
-  d.delivered_at = s.column_text(10);
-  d.event_kind = s.column_text(11);
-  return d;
-}
-
-template <typename T, typename Of>
-std::vector<T> all_rows(const sql::Database& db, const std::string& text, Of of,
-                        const std::function<void(sql::Statement&)>& bind = {}) {
-  std::vector<T> out;
-  auto s = sql::Statement::prepare(db, text);
-  if (!s) return out;
-  if (bind) bind(s.value());
-  while (true) {
-    auto row = s.value().step();
-    if (!row || !row.value()) break;
-    out.push_back(of(s.value()));
-  }
-  return out;
-}
-
-// "SELECT key, count(*) ... GROUP BY key" as a map.
-std::map<std::string, std::int64_t> counts_of(const sql::Database& db, const std::string& text) {
-  std::map<std::string, std::int64_t> out;
-  for (const auto& [k, n] : all_rows<std::pair<std::string, std::int64_t>>(
-           db, text, [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_int(1)}; })) {
-    out[k] = n;
-  }
-  return out;
-}
-
 void bind_orbit(sql::Statement& s, int i, std::optional<std::uint32_t> orbit) {
   orbit ? s.bind(i, std::int64_t{*orbit}) : s.bind_null(i);
 }
@@ -135,23 +89,23 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
   s.value().bind(6, value);
   s.value().bind(7, actor);
   s.value().bind(8, comment);
-  if (auto r = run_once(s.value()); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return Error{r.error()};
   return db.last_insert_rowid();
 }
 
-std::optional<AlertRecord> read_alert(const sql::Database& db, const std::string& where,
-                                      const std::function<void(sql::Statement&)>& bind) {
-  auto rows = all_rows<AlertRecord>(db, std::string("SELECT ") + kAlertColumns + " FROM alert WHERE " + where,
-                                    alert_of, bind);
-  if (rows.empty()) return std::nullopt;
-  return rows.front();
+template <class Bind>
+Result<std::optional<AlertRecord>> read_alert(const sql::Database& db, const std::string& where, Bind bind) {
+  auto s = sql::Statement::prepare(db, std::string("SELECT ") + kAlertColumns + " FROM alert WHERE " + where);
+  if (!s) return Error{s.error()};
+  bind(s.value());
+  return s.value().first_row(alert_of);
 }
 
-std::optional<AlertEvent> read_event(const sql::Database& db, std::int64_t event_id) {
-  auto rows = all_rows<AlertEvent>(db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1",
-                                   event_of, [&](sql::Statement& s) { s.bind(1, event_id); });
-  if (rows.empty()) return std::nullopt;
-  return rows.front();
+Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64_t event_id) {
+  auto s = sql::Statement::prepare(db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, event_id);
+  return s.value().first_row(event_of);
 }
 
 // One step inside the caller's transaction: the track, the alert, its event, its
@@ -172,16 +126,18 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
                                          "WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
     if (!s) return Error{s.error()};
     bind_key(s.value());
-    auto row = s.value().step();
+    auto row = s.value().first_row([](const sql::Statement& r) {
+      return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)), orbit_or_null(r, 2)};
+    });
     if (!row) return Error{row.error()};
     if (row.value()) {
       tracked = true;
-      track.breach_streak = static_cast<int>(s.value().column_int(0));
-      track.clear_streak = static_cast<int>(s.value().column_int(1));
-      track.last_orbit = orbit_or_null(s.value(), 2);
+      track = *row.value();
     }
   }
-  const auto open = read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
+  const auto open_row = read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
+  if (!open_row) return Error{open_row.error()};
+  const std::optional<AlertRecord>& open = open_row.value();
   const AlertStep step = request.decide(track, open ? &*open : nullptr);
   // A healthy subject evaluated again writes nothing: the link watch asks every few
   // seconds.
@@ -200,7 +156,7 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
     s.value().bind(4, std::int64_t{step.track.breach_streak});
     s.value().bind(5, std::int64_t{step.track.clear_streak});
     bind_orbit(s.value(), 6, step.track.last_orbit);
-    if (auto r = run_once(s.value()); !r) return Error{r.error()};
+    if (auto r = s.value().run(); !r) return Error{r.error()};
   }
   using Change = AlertStep::Change;
   if (step.change == Change::kNone) return std::optional<AlertTransition>{};
@@ -221,7 +177,7 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
     s.value().bind(7, step.value);
     s.value().bind(8, step.limit);
     s.value().bind(9, step.message);
-    if (auto r = run_once(s.value()); !r) return Error{r.error()};
+    if (auto r = s.value().run(); !r) return Error{r.error()};
     alert_id = db.last_insert_rowid();
   } else {
     alert_id = open->id;
@@ -241,7 +197,7 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
     bind_orbit(s.value(), 5, orbit);
     s.value().bind(6, step.peak);
     s.value().bind(7, alert_id);
-    if (auto r = run_once(s.value()); !r) return Error{r.error()};
+    if (auto r = s.value().run(); !r) return Error{r.error()};
   }
   auto event_id = insert_event(db, alert_id, at, change_name(step.change), step.severity, orbit, step.value, "",
                                step.message);
@@ -259,22 +215,27 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
       s.value().bind(2, url);
       s.value().bind(3, idempotency_key);
       s.value().bind(4, now_unix);
-      if (auto r = run_once(s.value()); !r) return Error{r.error()};
+      if (auto r = s.value().run(); !r) return Error{r.error()};
     }
   }
   AlertTransition out;
   auto written = read_alert(db, "id = ?1", [&](sql::Statement& s) { s.bind(1, alert_id); });
+  if (!written) return Error{written.error()};
   auto event = read_event(db, event_id.value());
-  if (!written || !event) return make_error("alert " + std::to_string(alert_id) + " vanished while being written");
-  out.alert = std::move(*written);
-  out.event = std::move(*event);
+  if (!event) return Error{event.error()};
+  if (!written.value() || !event.value()) {
+    return make_error("alert " + std::to_string(alert_id) + " vanished while being written");
+  }
+  out.alert = std::move(*written.value());
+  out.event = std::move(*event.value());
   return std::optional<AlertTransition>{std::move(out)};
 }
 
 }  // namespace
 
-Result<bool> Store::save_link_window(const std::string& link, const std::string& counters_json, double now_unix) {
-  auto s = sql::Statement::prepare(impl_->db,
+Result<void> SqliteAlerts::save_link_window(const std::string& link, const std::string& counters_json,
+                                            double now_unix) {
+  auto s = sql::Statement::prepare(db_,
                                    "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
                                    "ON CONFLICT (link) DO UPDATE SET counters = excluded.counters, "
                                    "updated_at = excluded.updated_at");
@@ -282,27 +243,23 @@ Result<bool> Store::save_link_window(const std::string& link, const std::string&
   s.value().bind(1, link);
   s.value().bind(2, counters_json);
   s.value().bind(3, now_unix);
-  return run_once(s.value());
+  return s.value().run();
 }
 
-Result<std::map<std::string, std::string>> Store::link_windows() const {
-  auto s = sql::Statement::prepare(impl_->db, "SELECT link, counters FROM link_window");
-  if (!s) return Error{s.error()};
-  std::map<std::string, std::string> out;
-  while (true) {
-    auto row = s.value().step();
-    if (!row) return Error{row.error()};
-    if (!row.value()) return out;
-    out[s.value().column_text(0)] = s.value().column_text(1);
-  }
+Result<std::map<std::string, std::string>> SqliteAlerts::link_windows() const {
+  auto rows = all_rows<std::pair<std::string, std::string>>(
+      db_, "SELECT link, counters FROM link_window",
+      [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_text(1)}; });
+  if (!rows) return Error{rows.error()};
+  return std::map<std::string, std::string>(rows.value().begin(), rows.value().end());
 }
 
-Result<std::vector<AlertTransition>> Store::step_alerts(const std::vector<AlertRequest>& requests,
+Result<std::vector<AlertTransition>> SqliteAlerts::step(const std::vector<AlertRequest>& requests,
                                                         std::optional<std::uint32_t> orbit,
                                                         const std::vector<std::string>& webhook_urls,
                                                         double now_unix,
                                                         std::optional<std::uint32_t> evaluated_job) {
-  sql::Database& db = impl_->db;
+  sql::Database& db = db_;
   sql::Transaction tx(db);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   std::vector<AlertTransition> out;
@@ -315,62 +272,57 @@ Result<std::vector<AlertTransition>> Store::step_alerts(const std::vector<AlertR
     auto mark = sql::Statement::prepare(db, "UPDATE job SET evaluated = 1 WHERE orbit = ?1");
     if (!mark) return Error{mark.error()};
     mark.value().bind(1, std::int64_t{*evaluated_job});
-    if (auto r = run_once(mark.value()); !r) return Error{r.error()};
+    if (auto r = mark.value().run(); !r) return Error{r.error()};
   }
   if (auto r = tx.commit(); !r) return Error{r.error()};
   return out;
 }
 
-std::vector<AlertRecord> Store::alerts(const AlertFilter& f) const {
+Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const {
   // acknowledged: open and acked; shelved: open and shelved now (whether acked or not);
-  // open: open, neither acknowledged nor shelved.
-  std::string where = "1";
-  if (f.state == "cleared") where += " AND state = 'cleared'";
-  if (f.state == "open") where += " AND state = 'open' AND acked_at IS NULL AND coalesce(shelved_until, 0) <= ?4";
-  if (f.state == "acknowledged") where += " AND state = 'open' AND acked_at IS NOT NULL AND coalesce(shelved_until, 0) <= ?4";
-  if (f.state == "shelved") where += " AND state = 'open' AND shelved_until > ?4";
-  if (f.state == "active") where += " AND state = 'open'";
-  if (!f.severity.empty()) where += " AND severity = ?1";
-  if (!f.since.empty()) where += " AND updated_at >= ?2";
-  if (f.before_id) where += " AND id < ?3";
+  // open: open, neither acknowledged nor shelved. Only those three read the clock (?4).
+  std::string state = "1";
+  if (f.state == "cleared") state = "state = 'cleared'";
+  if (f.state == "open") state = "state = 'open' AND acked_at IS NULL AND coalesce(shelved_until, 0) <= ?4";
+  if (f.state == "acknowledged") state = "state = 'open' AND acked_at IS NOT NULL AND coalesce(shelved_until, 0) <= ?4";
+  if (f.state == "shelved") state = "state = 'open' AND shelved_until > ?4";
+  if (f.state == "active") state = "state = 'open'";
+  const bool reads_clock = state.find("?4") != std::string::npos;
   return all_rows<AlertRecord>(
-      impl_->db, std::string("SELECT ") + kAlertColumns + " FROM alert WHERE " + where + " ORDER BY id DESC LIMIT " +
-                     std::to_string(f.limit),
-      alert_of, [&](sql::Statement& s) {
-        s.bind(1, f.severity);
-        s.bind(2, f.since);
-        s.bind(3, f.before_id.value_or(0));
-        s.bind(4, f.now_unix);
+      db_,
+      std::string("SELECT ") + kAlertColumns +
+          " FROM alert WHERE (?1 = '' OR severity = ?1) AND (?2 = '' OR updated_at >= ?2) "
+          "AND (?3 IS NULL OR id < ?3) AND " + state + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
+      alert_of, [&](sql::Statement& st) {
+        st.bind(1, f.severity);
+        st.bind(2, f.since);
+        f.before_id ? st.bind(3, *f.before_id) : st.bind_null(3);
+        if (reads_clock) st.bind(4, f.now_unix);
       });
 }
 
-std::optional<AlertRecord> Store::alert(std::int64_t id) const {
-  return read_alert(impl_->db, "id = ?1", [&](sql::Statement& s) { s.bind(1, id); });
+Result<std::optional<AlertRecord>> SqliteAlerts::find(std::int64_t id) const {
+  return read_alert(db_, "id = ?1", [&](sql::Statement& s) { s.bind(1, id); });
 }
 
-std::vector<AlertEvent> Store::alert_events(std::int64_t alert_id) const {
-  return all_rows<AlertEvent>(impl_->db,
+Result<std::vector<AlertEvent>> SqliteAlerts::events(std::int64_t alert_id) const {
+  return all_rows<AlertEvent>(db_,
                               std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE alert_id = ?1 ORDER BY id",
                               event_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
-std::optional<AlertEvent> Store::alert_event(std::int64_t event_id) const { return read_event(impl_->db, event_id); }
+Result<std::optional<AlertEvent>> SqliteAlerts::event(std::int64_t event_id) const { return read_event(db_, event_id); }
 
-std::vector<Delivery> Store::deliveries(std::int64_t alert_id) const {
-  return all_rows<Delivery>(impl_->db,
-                            std::string("SELECT ") + kDeliveryColumns +
-                                " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
-                                "WHERE e.alert_id = ?1 ORDER BY d.id",
-                            delivery_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
-}
-
-Result<bool> Store::ack_alert(std::int64_t id, const std::string& by, const std::string& comment) {
-  sql::Database& db = impl_->db;
+Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std::string& by,
+                                                     const std::string& comment) {
+  sql::Database& db = db_;
   sql::Transaction tx(db);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
-  const auto a = alert(id);
-  if (!a) return false;
-  if (a->state != "open") return make_error("alert " + std::to_string(id) + " has cleared; there is nothing to acknowledge");
+  const auto found = find(id);
+  if (!found) return Error{found.error()};
+  if (!found.value()) return std::optional<AlertRecord>{};
+  const AlertRecord* a = &*found.value();
+  if (a->state != "open") return found.value();  // cleared: nothing to acknowledge
   const std::string at = now_iso();
   auto s = sql::Statement::prepare(db, "UPDATE alert SET acked_by = ?1, acked_at = ?2, ack_comment = nullif(?3, '') "
                                        "WHERE id = ?4");
@@ -379,22 +331,24 @@ Result<bool> Store::ack_alert(std::int64_t id, const std::string& by, const std:
   s.value().bind(2, at);
   s.value().bind(3, comment);
   s.value().bind(4, id);
-  if (auto r = run_once(s.value()); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return Error{r.error()};
   if (auto e = insert_event(db, id, at, "ack", a->severity, std::nullopt, std::nullopt, by, comment); !e) {
     return Error{e.error()};
   }
   if (auto r = tx.commit(); !r) return Error{r.error()};
-  return true;
+  return find(id);
 }
 
-Result<bool> Store::shelve_alert(std::int64_t id, const std::string& by, double until_unix,
-                                 const std::string& comment, double now_unix) {
-  sql::Database& db = impl_->db;
+Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const std::string& by, double until_unix,
+                                                        const std::string& comment, double now_unix) {
+  sql::Database& db = db_;
   sql::Transaction tx(db);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
-  const auto a = alert(id);
-  if (!a) return false;
-  if (a->state != "open") return make_error("alert " + std::to_string(id) + " has cleared; there is nothing to shelve");
+  const auto found = find(id);
+  if (!found) return Error{found.error()};
+  if (!found.value()) return std::optional<AlertRecord>{};
+  const AlertRecord* a = &*found.value();
+  if (a->state != "open") return found.value();  // cleared: nothing to shelve
   const bool unshelve = until_unix <= now_unix;
   auto s = sql::Statement::prepare(db, "UPDATE alert SET shelved_until = ?1, shelved_by = nullif(?2, ''), "
                                        "shelve_comment = nullif(?3, '') WHERE id = ?4");
@@ -407,7 +361,7 @@ Result<bool> Store::shelve_alert(std::int64_t id, const std::string& by, double 
   s.value().bind(2, unshelve ? std::string() : by);
   s.value().bind(3, unshelve ? std::string() : comment);
   s.value().bind(4, id);
-  if (auto r = run_once(s.value()); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return Error{r.error()};
   const std::string note = unshelve ? comment : "until " + format_iso8601(until_unix) + (comment.empty() ? "" : ": " + comment);
   if (auto e = insert_event(db, id, now_iso(), unshelve ? "unshelve" : "shelve", a->severity, std::nullopt,
                             std::nullopt, by, note);
@@ -415,57 +369,11 @@ Result<bool> Store::shelve_alert(std::int64_t id, const std::string& by, double 
     return Error{e.error()};
   }
   if (auto r = tx.commit(); !r) return Error{r.error()};
-  return true;
+  return find(id);
 }
 
-std::map<std::string, std::int64_t> Store::open_alert_counts() const {
-  return counts_of(impl_->db, "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity");
-}
-
-std::map<std::string, std::int64_t> Store::delivery_counts() const {
-  return counts_of(impl_->db, "SELECT state, count(*) FROM alert_outbox GROUP BY state");
-}
-
-std::vector<Delivery> Store::due_deliveries(double now_unix, const std::string& url) const {
-  // The oldest pending row of each URL, if it is due.
-  return all_rows<Delivery>(impl_->db,
-                            std::string("SELECT ") + kDeliveryColumns +
-                                " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
-                                "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' "
-                                "AND (?2 = '' OR url = ?2) GROUP BY url) "
-                                "AND d.next_attempt_at <= ?1 ORDER BY d.id",
-                            delivery_of, [&](sql::Statement& s) {
-                              s.bind(1, now_unix);
-                              s.bind(2, url);
-                            });
-}
-
-Result<bool> Store::delivery_succeeded(std::int64_t id) {
-  auto s = sql::Statement::prepare(impl_->db, "UPDATE alert_outbox SET state = 'delivered', attempts = attempts + 1, "
-                                              "delivered_at = ?1, last_error = NULL WHERE id = ?2");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, now_iso());
-  s.value().bind(2, id);
-  return run_once(s.value());
-}
-
-Result<bool> Store::delivery_failed(std::int64_t id, const std::string& error, double next_attempt_unix) {
-  auto s = sql::Statement::prepare(impl_->db, "UPDATE alert_outbox SET attempts = attempts + 1, last_error = ?1, "
-                                              "next_attempt_at = ?2 WHERE id = ?3");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, error);
-  s.value().bind(2, next_attempt_unix);
-  s.value().bind(3, id);
-  return run_once(s.value());
-}
-
-Result<std::size_t> Store::expire_deliveries(double created_before_unix) {
-  auto s = sql::Statement::prepare(impl_->db, "UPDATE alert_outbox SET state = 'expired' "
-                                              "WHERE state = 'pending' AND created_at < ?1");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, created_before_unix);
-  if (auto r = run_once(s.value()); !r) return Error{r.error()};
-  return static_cast<std::size_t>(impl_->db.changes());
+Result<std::map<std::string, std::int64_t>> SqliteAlerts::open_counts() const {
+  return counts_of(db_, "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity");
 }
 
 }  // namespace staracc::store

@@ -1,0 +1,58 @@
+#pragma once
+// The job queue of the store: one accuracy job per orbit, claimed by any number of
+// workers, each claim one atomic UPDATE.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "staracc/core/result.hpp"
+
+namespace staracc::store {
+
+enum class JobState : std::uint8_t { kQueued, kRunning, kDone, kFailed };
+// "queued", "running", "done", "failed": the names in the database and the API.
+std::string_view job_state_name(JobState state);
+std::optional<JobState> parse_job_state(std::string_view name);
+
+// The accuracy job of one orbit.
+struct JobRecord {
+  std::uint32_t orbit = 0;
+  JobState state = JobState::kQueued;
+  std::string reason, queued_at, started_at, finished_at;
+  int runs = 0;
+  std::optional<std::int64_t> data_mark;
+  std::optional<double> duration_s;
+  std::string result_json;
+};
+
+class JobQueue {
+ public:
+  virtual ~JobQueue() = default;
+
+  // Queues the job of every complete orbit whose data has not changed for `settle_s`
+  // and whose last run did not see its current data (new orbits, and late data).
+  virtual Result<std::size_t> queue_settled(double settle_s, double now_unix) = 0;
+  // Queues one orbit's job again (reprocess): the job, or nothing when there is no
+  // such orbit.
+  virtual Result<std::optional<JobRecord>> queue(std::uint32_t orbit) = 0;
+  // Jobs that were running when the process died are queued again.
+  virtual Result<std::size_t> requeue_interrupted() = 0;
+  // The oldest queued job, now marked running; nothing when none is queued.
+  virtual Result<std::optional<JobRecord>> claim() = 0;
+  virtual Result<void> finish(std::uint32_t orbit, std::int64_t data_mark, const std::string& result_json,
+                              double duration_s) = 0;
+  virtual Result<void> fail(std::uint32_t orbit, const std::string& reason, double duration_s) = 0;
+
+  virtual Result<std::vector<JobRecord>> all() const = 0;
+  virtual Result<std::optional<JobRecord>> find(std::uint32_t orbit) const = 0;
+  // Jobs done or failed whose alert evaluation has not been stored, by orbit.
+  virtual Result<std::vector<JobRecord>> unevaluated() const = 0;
+  // How many jobs are in each state (without loading their results).
+  virtual Result<std::map<JobState, std::int64_t>> counts() const = 0;
+};
+
+}  // namespace staracc::store

@@ -1,0 +1,39 @@
+#pragma once
+// The orbits of the store (METHODS §5), found in the dual-unit samples.
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "staracc/core/result.hpp"
+
+namespace staracc::store {
+
+struct OrbitRecord {
+  std::uint32_t number = 0;
+  double start = 0;
+  std::optional<double> end;  // the next orbit's start, once it has arrived
+  double first_arg_lat_deg = 0;
+  bool partial = false;   // the start was not received
+  bool complete = false;  // samples of a later orbit have arrived
+  std::int64_t data_mark = 0;  // samples stored in the orbit; grows with late data
+  double changed_at = 0;       // unix seconds
+};
+
+class OrbitRepository {
+ public:
+  virtual ~OrbitRepository() = default;
+
+  // Finds the orbits in the dual-unit samples committed since the last call (METHODS
+  // §5) and records each with the number of samples it holds; an orbit whose start
+  // lies at an argument of latitude above `partial_above_deg` is partial. Returns how
+  // many orbits are new or changed. `now_unix` 0 is the wall clock.
+  virtual Result<std::size_t> refresh(double partial_above_deg, double now_unix) = 0;
+  virtual Result<std::vector<OrbitRecord>> all() const = 0;
+  virtual Result<std::optional<OrbitRecord>> find(std::uint32_t number) const = 0;
+  // Orbits starting in [from, to) with a number above `after`, at most `limit`.
+  virtual Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,
+                                                std::optional<std::uint32_t> after, std::size_t limit) const = 0;
+};
+
+}  // namespace staracc::store

@@ -1,0 +1,157 @@
+// The job queue on SQLite: one row per orbit, claimed with one atomic UPDATE.
+
+#include "sqlite_store.hpp"
+
+namespace staracc::store {
+namespace {
+
+JobRecord job_of(const sql::Statement& s) {
+  JobRecord j;
+  j.orbit = static_cast<std::uint32_t>(s.column_int(0));
+  // The schema's CHECK constraint admits only the four names.
+  j.state = parse_job_state(s.column_text(1)).value_or(JobState::kFailed);
+  j.reason = s.column_text(2);
+  j.queued_at = s.column_text(3);
+  j.started_at = s.column_text(4);
+  j.finished_at = s.column_text(5);
+  j.runs = static_cast<int>(s.column_int(6));
+  if (!s.column_is_null(7)) j.data_mark = s.column_int(7);
+  if (!s.column_is_null(8)) j.duration_s = s.column_double(8);
+  j.result_json = s.column_text(9);
+  return j;
+}
+
+constexpr const char* kJobColumns =
+    "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, result";
+
+}  // namespace
+
+std::string_view job_state_name(JobState state) {
+  switch (state) {
+    case JobState::kQueued: return "queued";
+    case JobState::kRunning: return "running";
+    case JobState::kDone: return "done";
+    case JobState::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+std::optional<JobState> parse_job_state(std::string_view name) {
+  for (JobState s : {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed}) {
+    if (job_state_name(s) == name) return s;
+  }
+  return std::nullopt;
+}
+
+SqliteJobs::SqliteJobs(sql::Database& db)
+    : db_(db), by_orbit_(std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1") {}
+
+Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) {
+  auto s = sql::Statement::prepare(
+      db_, "INSERT INTO job (orbit, state, queued_at) "
+           "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
+           "WHERE o.complete = 1 AND o.changed_at <= ?2 "
+           "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
+           "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason = NULL");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, now_iso());
+  s.value().bind(2, now_unix - settle_s);
+  if (auto r = s.value().run(); !r) return Error{r.error()};
+  return static_cast<std::size_t>(db_.changes());
+}
+
+Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
+  auto orbit = orbit_exists(orbit_number);
+  if (!orbit) return Error{orbit.error()};
+  if (!orbit.value()) return std::optional<JobRecord>{};
+  auto s = sql::Statement::prepare(
+      db_, "INSERT INTO job (orbit, state, queued_at) VALUES (?1, 'queued', ?2) "
+           "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
+           "reason = NULL WHERE state != 'running'");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, std::int64_t{orbit_number});
+  s.value().bind(2, now_iso());
+  if (auto r = s.value().run(); !r) return Error{r.error()};
+  return find(orbit_number);
+}
+
+Result<bool> SqliteJobs::orbit_exists(std::uint32_t orbit_number) const {
+  auto s = sql::Statement::prepare(db_, "SELECT 1 FROM orbit WHERE number = ?1");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, std::int64_t{orbit_number});
+  auto row = s.value().first_row([](const sql::Statement&) { return true; });
+  if (!row) return Error{row.error()};
+  return row.value().has_value();
+}
+
+Result<std::size_t> SqliteJobs::requeue_interrupted() {
+  if (auto r = db_.exec("UPDATE job SET state = 'queued' WHERE state = 'running'"); !r) return Error{r.error()};
+  return static_cast<std::size_t>(db_.changes());
+}
+
+Result<std::optional<JobRecord>> SqliteJobs::claim() {
+  auto s = sql::Statement::prepare(
+      db_, std::string("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1 "
+                       "WHERE orbit = (SELECT orbit FROM job WHERE state = 'queued' "
+                       "ORDER BY queued_at, orbit LIMIT 1) RETURNING ") + kJobColumns);
+  if (!s) return Error{s.error()};
+  s.value().bind(1, now_iso());
+  // first_row resets the statement, which completes the update.
+  return s.value().first_row(job_of);
+}
+
+Result<void> SqliteJobs::finish(std::uint32_t orbit_number, std::int64_t data_mark, const std::string& result_json,
+                                double duration_s) {
+  auto s = sql::Statement::prepare(
+      db_, "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
+           "duration_s = ?4, reason = NULL, evaluated = 0 WHERE orbit = ?5");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, now_iso());
+  s.value().bind(2, data_mark);
+  s.value().bind(3, result_json);
+  s.value().bind(4, duration_s);
+  s.value().bind(5, std::int64_t{orbit_number});
+  return s.value().run();
+}
+
+Result<void> SqliteJobs::fail(std::uint32_t orbit_number, const std::string& reason, double duration_s) {
+  auto s = sql::Statement::prepare(
+      db_, "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
+           "evaluated = 0 WHERE orbit = ?4");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, now_iso());
+  s.value().bind(2, reason);
+  s.value().bind(3, duration_s);
+  s.value().bind(4, std::int64_t{orbit_number});
+  return s.value().run();
+}
+
+Result<std::vector<JobRecord>> SqliteJobs::unevaluated() const {
+  return all_rows<JobRecord>(db_,
+                             std::string("SELECT ") + kJobColumns +
+                                 " FROM job WHERE evaluated = 0 AND state IN ('done', 'failed') ORDER BY orbit",
+                             job_of);
+}
+
+Result<std::vector<JobRecord>> SqliteJobs::all() const {
+  return all_rows<JobRecord>(db_, std::string("SELECT ") + kJobColumns + " FROM job ORDER BY orbit", job_of);
+}
+
+Result<std::optional<JobRecord>> SqliteJobs::find(std::uint32_t orbit_number) const {
+  auto s = by_orbit_.get(db_);
+  if (!s) return Error{s.error()};
+  s.value()->bind(1, std::int64_t{orbit_number});
+  return s.value()->first_row(job_of);
+}
+
+Result<std::map<JobState, std::int64_t>> SqliteJobs::counts() const {
+  auto by_name = counts_of(db_, "SELECT state, count(*) FROM job GROUP BY state");
+  if (!by_name) return Error{by_name.error()};
+  std::map<JobState, std::int64_t> out;
+  for (const auto& [name, n] : by_name.value()) {
+    if (const auto state = parse_job_state(name)) out[*state] = n;
+  }
+  return out;
+}
+
+}  // namespace staracc::store

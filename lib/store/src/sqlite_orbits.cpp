@@ -1,0 +1,208 @@
+// The orbits repository on SQLite: orbits found in the dual-unit samples (METHODS §5),
+// refreshed from the commit log of what the ingest stored since the last refresh.
+
+#include <limits>
+#include <set>
+
+#include "sqlite_store.hpp"
+
+namespace staracc::store {
+namespace {
+
+// Samples of every kind stored in [from, to): what a job of the orbit would read. Per
+// unit, so that each count is a range of the (unit_id, time) primary key.
+Result<std::int64_t> samples_in(const sql::Database& db, double from, double to) {
+  std::int64_t n = 0;
+  auto count = [&](const std::string& text, std::optional<std::int64_t> unit) -> Result<void> {
+    auto s = sql::Statement::prepare(db, text);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, from);
+    s.value().bind(2, to);
+    if (unit) s.value().bind(3, *unit);
+    auto c = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
+    if (!c) return Error{c.error()};
+    n += c.value().value_or(0);
+    return {};
+  };
+  auto ids = all_rows<std::int64_t>(db, "SELECT id FROM unit", [](const sql::Statement& s) { return s.column_int(0); });
+  if (!ids) return Error{ids.error()};
+  for (std::int64_t id : ids.value()) {
+    for (const char* table : {"attitude_sample", "aux_sample"}) {
+      auto r = count(std::string("SELECT count(*) FROM ") + table + " WHERE unit_id = ?3 AND time >= ?1 AND time < ?2", id);
+      if (!r) return Error{r.error()};
+    }
+  }
+  auto r = count("SELECT count(*) FROM dual_sample WHERE time >= ?1 AND time < ?2", std::nullopt);
+  if (!r) return Error{r.error()};
+  return n;
+}
+
+// One query's single integer, or nothing when its row or value is null.
+Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::string& text,
+                                           std::initializer_list<double> params) {
+  auto s = sql::Statement::prepare(db, text);
+  if (!s) return Error{s.error()};
+  int i = 1;
+  for (double p : params) s.value().bind(i++, p);
+  auto v = s.value().first_row([](const sql::Statement& row) {
+    return row.column_is_null(0) ? std::nullopt : std::optional<std::int64_t>(row.column_int(0));
+  });
+  if (!v) return Error{v.error()};
+  return v.value().value_or(std::nullopt);
+}
+
+}  // namespace
+
+SqliteOrbits::SqliteOrbits(sql::Database& db)
+    : db_(db), by_number_(std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1") {}
+
+OrbitRecord orbit_of(const sql::Statement& s) {
+  OrbitRecord o;
+  o.number = static_cast<std::uint32_t>(s.column_int(0));
+  o.start = s.column_double(1);
+  if (!s.column_is_null(2)) o.end = s.column_double(2);
+  o.first_arg_lat_deg = s.column_double(3);
+  o.partial = s.column_int(4) != 0;
+  o.complete = s.column_int(5) != 0;
+  o.data_mark = s.column_int(6);
+  o.changed_at = s.column_double(7);
+  return o;
+}
+
+Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_unix) {
+  sql::Database& db = db_;
+  if (now_unix == 0) {
+    now_unix = unix_now();
+  }
+  // The reads and the writes in one IMMEDIATE transaction: a read snapshot that turns
+  // into a write after the store writer has committed fails at once ("database is
+  // locked", SQLITE_BUSY_SNAPSHOT) instead of waiting its turn.
+  sql::Transaction tx(db);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  // Only the orbits that the batches committed since the last refresh touched: every
+  // committed batch logs the span of sample times it stored (commit_log).
+  const auto seen = scalar(db, "SELECT value FROM meta WHERE key = 'orbits_seq'", {});
+  if (!seen) return Error{seen.error()};
+  auto span = sql::Statement::prepare(
+      db, "SELECT max(seq), min(min_time), max(max_time) FROM commit_log WHERE seq > ?1");
+  if (!span) return Error{span.error()};
+  span.value().bind(1, seen.value().value_or(0));
+  struct Span {
+    std::int64_t newest;
+    double lo, hi;
+  };
+  auto got = span.value().first_row([](const sql::Statement& s) {
+    return s.column_is_null(0) ? std::nullopt
+                               : std::optional<Span>(Span{s.column_int(0), s.column_double(1), s.column_double(2)});
+  });
+  if (!got) return Error{got.error()};
+  if (!got.value() || !*got.value()) return std::size_t{0};  // nothing new
+  const auto [newest, lo, hi] = **got.value();
+
+  // The orbit numbers to look at again: those with dual samples in the span, those
+  // whose interval holds any of it, and the one before them (its end may move).
+  std::set<std::int64_t> numbers;
+  auto collect = [&, lo = lo, hi = hi](const std::string& text) -> Result<void> {
+    auto s = sql::Statement::prepare(db, text);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, lo);
+    s.value().bind(2, hi);
+    return s.value().each_row([&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
+  };
+  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2"); !r) return Error{r.error()};
+  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)"); !r) return Error{r.error()};
+  if (!numbers.empty()) {
+    auto prev = scalar(db, "SELECT max(orbit) FROM dual_sample WHERE orbit < ?1",
+                       {static_cast<double>(*numbers.begin())});
+    if (!prev) return Error{prev.error()};
+    if (prev.value()) numbers.insert(*prev.value());
+  }
+
+  auto first_of = sql::Statement::prepare(
+      db, "SELECT time, arg_lat_deg FROM dual_sample WHERE orbit = ?1 ORDER BY time LIMIT 1");
+  auto next_of = sql::Statement::prepare(
+      db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
+  auto upsert = sql::Statement::prepare(
+      db, "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at) "
+          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+          "ON CONFLICT (number) DO UPDATE SET "
+          "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
+          "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
+          "start = excluded.start, end = excluded.end, first_arg_lat_deg = excluded.first_arg_lat_deg, "
+          "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
+          "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end OR start != excluded.start "
+          "OR complete != excluded.complete");
+  auto mark_seen = sql::Statement::prepare(
+      db, "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT (key) DO UPDATE SET value = excluded.value");
+  for (auto* st : {&first_of, &next_of, &upsert, &mark_seen}) {
+    if (!*st) return Error{st->error()};
+  }
+  // The first dual sample of orbit n: its start (METHODS §5).
+  auto first = [&](std::int64_t n) {
+    first_of.value().bind(1, n);
+    return first_of.value().first_row(
+        [](const sql::Statement& s) { return std::make_pair(s.column_double(0), s.column_double(1)); });
+  };
+
+  std::size_t changed = 0;
+  for (std::int64_t n : numbers) {
+    const auto first_sample = first(n);
+    if (!first_sample) return Error{first_sample.error()};
+    if (!first_sample.value()) continue;  // no dual sample of this number
+    const auto& start = first_sample.value();
+    // It ends where the next orbit received starts; the last one is still open.
+    next_of.value().bind(1, n);
+    const auto next = next_of.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
+    if (!next) return Error{next.error()};
+    std::optional<double> end;
+    if (next.value()) {
+      const auto next_start = first(*next.value());
+      if (!next_start) return Error{next_start.error()};
+      if (next_start.value()) end = next_start.value()->first;
+    }
+    auto mark = samples_in(db, start->first, end.value_or(std::numeric_limits<double>::infinity()));
+    if (!mark) return make_error(mark.error());
+    auto& u = upsert.value();
+    u.bind(1, n);
+    u.bind(2, start->first);
+    end ? u.bind(3, *end) : u.bind_null(3);
+    u.bind(4, start->second);
+    u.bind(5, std::int64_t{start->second > partial_above_deg ? 1 : 0});
+    u.bind(6, std::int64_t{end ? 1 : 0});
+    u.bind(7, mark.value());
+    u.bind(8, now_unix);
+    if (auto x = u.run(); !x) return Error{x.error()};
+    changed += static_cast<std::size_t>(db.changes());
+  }
+  mark_seen.value().bind(1, newest);
+  if (auto x = mark_seen.value().run(); !x) return Error{x.error()};
+  if (auto x = tx.commit(); !x) return Error{x.error()};
+  return changed;
+}
+
+Result<std::vector<OrbitRecord>> SqliteOrbits::all() const {
+  return all_rows<OrbitRecord>(db_, std::string("SELECT ") + kOrbitColumns + " FROM orbit ORDER BY number", orbit_of);
+}
+
+Result<std::optional<OrbitRecord>> SqliteOrbits::find(std::uint32_t number) const {
+  auto s = by_number_.get(db_);
+  if (!s) return Error{s.error()};
+  s.value()->bind(1, std::int64_t{number});
+  return s.value()->first_row(orbit_of);
+}
+
+Result<std::vector<OrbitRecord>> SqliteOrbits::page(std::optional<double> from, std::optional<double> to,
+                                                    std::optional<std::uint32_t> after, std::size_t limit) const {
+  return all_rows<OrbitRecord>(
+      db_,
+      std::string("SELECT ") + kOrbitColumns +
+          " FROM orbit WHERE start >= ?1 AND start < ?2 AND number > ?3 ORDER BY number LIMIT ?4",
+      orbit_of, [&](sql::Statement& s) {
+        s.bind(1, from.value_or(-std::numeric_limits<double>::infinity()));
+        s.bind(2, to.value_or(std::numeric_limits<double>::infinity()));
+        s.bind(3, after ? std::int64_t{*after} : std::int64_t{-1});
+        s.bind(4, static_cast<std::int64_t>(limit));
+      });
+}
+
+}  // namespace staracc::store

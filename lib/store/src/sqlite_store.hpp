@@ -1,0 +1,144 @@
+#pragma once
+// The SQLite repositories over one connection: the store's private classes, one per
+// public interface (lib/store/include/staracc/store/). Internal to the store.
+
+#include <optional>
+#include <string>
+
+#include "sqlite.hpp"
+#include "staracc/core/time.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::store {
+
+// The wall clock as ISO 8601 UTC, for the store's *_at columns.
+inline std::string now_iso() { return format_iso8601(unix_now()); }
+
+// A statement prepared on first use and kept for the connection's life.
+class CachedStatement {
+ public:
+  explicit CachedStatement(std::string text) : text_(std::move(text)) {}
+  Result<sql::Statement*> get(const sql::Database& db);
+
+ private:
+  std::string text_;
+  std::optional<sql::Statement> statement_;
+};
+
+// An orbit row in the column order of kOrbitColumns.
+inline constexpr const char* kOrbitColumns =
+    "number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at";
+OrbitRecord orbit_of(const sql::Statement& s);
+
+class SqliteSamples final : public SampleRepository {
+ public:
+  explicit SqliteSamples(sql::Database& db) : db_(db) {}
+  Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
+                                                     const std::string& source_name, const std::string& kind,
+                                                     std::optional<std::int64_t> size_bytes,
+                                                     std::size_t batch_rows) override;
+  using SampleRepository::begin_ingest;
+  Result<std::vector<SourceInfo>> sources() const override;
+  Result<std::vector<RawCheckpoint>> raw_checkpoints() const override;
+  Result<analysis::IntervalInput> load_interval(std::optional<double> from, std::optional<double> to) const override;
+  Result<std::vector<telemetry::AttitudeSample>> attitude_page(const std::string& unit, std::optional<double> from,
+                                                               std::optional<double> to, std::optional<double> after,
+                                                               std::size_t limit) const override;
+  Result<std::vector<std::pair<std::string, std::int64_t>>> units() const override;
+
+ private:
+  sql::Database& db_;
+};
+
+class SqliteOrbits final : public OrbitRepository {
+ public:
+  explicit SqliteOrbits(sql::Database& db);
+  Result<std::size_t> refresh(double partial_above_deg, double now_unix) override;
+  Result<std::vector<OrbitRecord>> all() const override;
+  Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
+  Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,
+                                        std::optional<std::uint32_t> after, std::size_t limit) const override;
+
+ private:
+  sql::Database& db_;
+  mutable CachedStatement by_number_;  // the API's hot path
+};
+
+class SqliteJobs final : public JobQueue {
+ public:
+  explicit SqliteJobs(sql::Database& db);
+  Result<std::size_t> queue_settled(double settle_s, double now_unix) override;
+  Result<std::optional<JobRecord>> queue(std::uint32_t orbit) override;
+  Result<std::size_t> requeue_interrupted() override;
+  Result<std::optional<JobRecord>> claim() override;
+  Result<void> finish(std::uint32_t orbit, std::int64_t data_mark, const std::string& result_json,
+                      double duration_s) override;
+  Result<void> fail(std::uint32_t orbit, const std::string& reason, double duration_s) override;
+  Result<std::vector<JobRecord>> all() const override;
+  Result<std::optional<JobRecord>> find(std::uint32_t orbit) const override;
+  Result<std::vector<JobRecord>> unevaluated() const override;
+  Result<std::map<JobState, std::int64_t>> counts() const override;
+
+ private:
+  Result<bool> orbit_exists(std::uint32_t orbit_number) const;
+  sql::Database& db_;
+  mutable CachedStatement by_orbit_;  // the API's hot path
+};
+
+class SqliteAlerts final : public AlertRepository {
+ public:
+  explicit SqliteAlerts(sql::Database& db) : db_(db) {}
+  Result<std::vector<AlertTransition>> step(const std::vector<AlertRequest>& requests,
+                                            std::optional<std::uint32_t> orbit,
+                                            const std::vector<std::string>& webhook_urls, double now_unix,
+                                            std::optional<std::uint32_t> evaluated_job) override;
+  Result<void> save_link_window(const std::string& link, const std::string& counters_json, double now_unix) override;
+  Result<std::map<std::string, std::string>> link_windows() const override;
+  Result<std::vector<AlertRecord>> list(const AlertFilter& filter) const override;
+  Result<std::optional<AlertRecord>> find(std::int64_t id) const override;
+  Result<std::vector<AlertEvent>> events(std::int64_t alert_id) const override;
+  Result<std::optional<AlertEvent>> event(std::int64_t event_id) const override;
+  Result<std::optional<AlertRecord>> ack(std::int64_t id, const std::string& by, const std::string& comment) override;
+  Result<std::optional<AlertRecord>> shelve(std::int64_t id, const std::string& by, double until_unix,
+                                            const std::string& comment, double now_unix) override;
+  Result<std::map<std::string, std::int64_t>> open_counts() const override;
+
+ private:
+  sql::Database& db_;
+};
+
+class SqliteOutbox final : public Outbox {
+ public:
+  explicit SqliteOutbox(sql::Database& db) : db_(db) {}
+  Result<std::vector<Delivery>> of_alert(std::int64_t alert_id) const override;
+  Result<std::vector<Delivery>> due(double now_unix, const std::string& url) const override;
+  Result<void> succeeded(std::int64_t id) override;
+  Result<void> failed(std::int64_t id, const std::string& error, double next_attempt_unix) override;
+  Result<std::size_t> expire(double created_before_unix) override;
+  Result<std::map<std::string, std::int64_t>> counts() const override;
+
+ private:
+  sql::Database& db_;
+};
+
+// Rows of a query as a vector, each read by `of`; `bind` binds its parameters.
+template <class T, class Of, class Bind>
+Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text, Of of, Bind bind) {
+  auto s = sql::Statement::prepare(db, text);
+  if (!s) return Error{s.error()};
+  bind(s.value());
+  std::vector<T> out;
+  if (auto r = s.value().each_row([&](const sql::Statement& row) { out.push_back(of(row)); }); !r) {
+    return Error{r.error()};
+  }
+  return out;
+}
+template <class T, class Of>
+Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text, Of of) {
+  return all_rows<T>(db, text, of, [](sql::Statement&) {});
+}
+
+// "SELECT key, count(*) ... GROUP BY key" as a map.
+Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db, const std::string& text);
+
+}  // namespace staracc::store
