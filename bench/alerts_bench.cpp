@@ -1,4 +1,4 @@
-// What the alert rules add to each orbit's job: one stored result through every rule,
+// What the alert rules add to each orbit's job: one orbit's result through every rule,
 // each (rule, subject) step one IMMEDIATE transaction on a file store, and the
 // delivery thread's look for due notifications with a backlog in the outbox.
 //
@@ -19,12 +19,12 @@ namespace {
 
 using namespace staracc;
 
-std::string one_orbit_result() {
+analysis::IntervalResult one_orbit_result() {
   const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(1.0, 1));
   analysis::IntervalInput in;
   in.units = d.units;
   in.dual = d.dual;
-  return report::interval_json(analysis::analyze_interval(in)).dump();
+  return analysis::analyze_interval(in);
 }
 
 struct TempStore {
@@ -46,7 +46,7 @@ void BM_AlertsOfOneOrbit(benchmark::State& state) {
   alerts::AlertConfig config = alerts::default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:9/hook"};
   const alerts::AlertEngine engine(config, mission);
-  const std::string result = one_orbit_result();
+  const analysis::IntervalResult result = one_orbit_result();
   TempStore t;
   std::uint32_t orbit = 0;
   std::size_t transitions = 0;

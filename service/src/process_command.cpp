@@ -10,20 +10,17 @@
 #include "options.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/report/json.hpp"
 
 namespace staracc::service {
 namespace {
 
 // A headline figure from a stored result, or "-" when it is null.
 std::string figure(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  const nlohmann::json* p = &j;
-  for (const char* key : path) {
-    if (!p->is_object() || !p->contains(key)) return "-";
-    p = &(*p)[key];
-  }
-  if (!p->is_number()) return "-";
+  const auto v = report::number_at(j, path);
+  if (!v) return "-";
   char b[32];
-  std::snprintf(b, sizeof b, "%.2f", p->get<double>());
+  std::snprintf(b, sizeof b, "%.2f", *v);
   return b;
 }
 

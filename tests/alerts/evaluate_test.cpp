@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <nlohmann/json.hpp>
 
 namespace staracc::alerts {
@@ -132,15 +134,29 @@ TEST(DecideStep, BelowRulesLookTheOtherWay) {
   EXPECT_EQ(r.feed(0.95), Change::kClear);
 }
 
-TEST(OrbitObservations, ReadTheResultShapeAndSkipWhatCouldNotBeMade) {
-  const nlohmann::json result = {
-      {"units",
-       {{"APS", {{"nea", {{"x", 4.0}, {"y", 4.5}, {"z", nullptr}}},
-                 {"nea_white", {{"x", 2.8}, {"y", 3.2}, {"z", 20.0}}},
-                 {"stars", {{"share_ratio_at_least_0_70", 0.75}}},
-                 {"health", {{"valid_share", 0.5}, {"mount_temp_c", {{"min", -7.0}, {"max", 6.5}}}, {"longest_gap_s", 2.0}}}}}}},
-      {"angle", {{"aligned", {{"angle_3sigma", 9.0}, {"mean_deg", 25.92}}}}}};
-  const auto obs = orbit_observations(result.dump(), "APS-CCD", 25.91);
+TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
+  analysis::IntervalResult result;
+  analysis::UnitResult aps;
+  aps.name = "APS";
+  aps.nea.outcome.ok = true;
+  aps.nea.nea = {4.0, 4.5, std::numeric_limits<double>::quiet_NaN()};  // z: not finite, nothing to hold
+  aps.nea.nea_white = {2.8, 3.2, 20.0};
+  aps.total.outcome = {false, "too few samples"};  // no total, so no observation
+  aps.stars.outcome.ok = true;
+  aps.stars.share_ratio_at_least_070 = 0.75;
+  aps.health.valid_share = 0.5;
+  aps.health.mount_temp_min_c = -7.0;
+  aps.health.mount_temp_max_c = 6.5;
+  aps.health.longest_gap_s = 2.0;
+  analysis::UnitResult ccd;  // nothing made at all: only its longest gap
+  ccd.name = "CCD";
+  ccd.health.longest_gap_s = 5700.0;
+  result.units = {aps, ccd};
+  result.angle.outcome.ok = true;
+  result.angle.aligned.outcome.ok = true;
+  result.angle.aligned.angle_3sigma = 9.0;
+  result.angle.aligned.mean_deg = 25.92;
+  const auto obs = orbit_observations(result, "APS-CCD", 25.91);
   auto find = [&](const std::string& rule, const std::string& subject) -> std::optional<double> {
     for (const Observation& o : obs) {
       if (o.rule == rule && o.subject == subject) return o.value;
@@ -148,8 +164,10 @@ TEST(OrbitObservations, ReadTheResultShapeAndSkipWhatCouldNotBeMade) {
     return std::nullopt;
   };
   EXPECT_EQ(find("nea", "APS x"), 4.0);
-  EXPECT_FALSE(find("nea", "APS z"));  // null: nothing to hold against the limit
+  EXPECT_EQ(find("nea_white", "APS z"), 20.0);
+  EXPECT_FALSE(find("nea", "APS z"));
   EXPECT_FALSE(find("total", "APS x"));
+  EXPECT_FALSE(find("lsfe", "APS x"));
   EXPECT_DOUBLE_EQ(*find("low_detection", "APS"), 0.25);
   EXPECT_EQ(find("valid_share", "APS"), 0.5);
   EXPECT_EQ(find("mount_temp_high", "APS"), 6.5);
@@ -157,7 +175,15 @@ TEST(OrbitObservations, ReadTheResultShapeAndSkipWhatCouldNotBeMade) {
   EXPECT_EQ(find("data_gap", "APS"), 2.0);
   EXPECT_EQ(find("angle_3sigma", "APS-CCD"), 9.0);
   EXPECT_NEAR(*find("angle_drift", "APS-CCD"), 36.0, 1e-9);
-  EXPECT_TRUE(orbit_observations("not json", "APS-CCD", 25.91).empty());
+  // The unit with nothing made gives its gap and nothing else.
+  std::size_t ccd_observations = 0;
+  for (const Observation& o : obs) if (o.subject.rfind("CCD", 0) == 0) ++ccd_observations;
+  EXPECT_EQ(ccd_observations, 1u);
+  EXPECT_EQ(find("data_gap", "CCD"), 5700.0);
+  // Without the aligned angle, no angle rule moves.
+  result.angle.aligned.outcome = {false, "no unit B series"};
+  EXPECT_FALSE(orbit_observations(result, "APS-CCD", 25.91).empty());
+  for (const Observation& o : orbit_observations(result, "APS-CCD", 25.91)) EXPECT_NE(o.subject, "APS-CCD");
 }
 
 }  // namespace

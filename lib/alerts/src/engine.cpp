@@ -32,8 +32,8 @@ Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts, const s
 }
 
 Result<Transitions> AlertEngine::on_orbit(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
-                                          const std::string& result_json, double now_unix) const {
-  return observe(alerts, orbit_observations(result_json, pair_, nominal_angle_deg_), orbit,
+                                          const analysis::IntervalResult& result, double now_unix) const {
+  return observe(alerts, orbit_observations(result, pair_, nominal_angle_deg_), orbit,
                  now_unix - orbit_end > config_.backfill_age_s, now_unix);
 }
 

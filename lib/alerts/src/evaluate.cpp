@@ -2,24 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <nlohmann/json.hpp>
 
 namespace staracc::alerts {
 namespace {
-
-using nlohmann::json;
-
-// A number at `path` in `j`, or nothing when a step is missing or the figure is null.
-std::optional<double> number_at(const json& j, std::initializer_list<const char*> path) {
-  const json* at = &j;
-  for (const char* key : path) {
-    if (!at->is_object() || !at->contains(key)) return std::nullopt;
-    at = &(*at)[key];
-  }
-  if (!at->is_number()) return std::nullopt;
-  const double v = at->get<double>();
-  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
-}
 
 std::string number_text(double v) {
   char buf[32];
@@ -32,30 +17,39 @@ bool within_clear(Direction d, double value, double clear) { return d == Directi
 
 }  // namespace
 
-std::vector<Observation> orbit_observations(const std::string& result_json, const std::string& pair,
-                                              double nominal_angle_deg) {
+std::vector<Observation> orbit_observations(const analysis::IntervalResult& r, const std::string& pair,
+                                            double nominal_angle_deg) {
   std::vector<Observation> out;
-  const json r = json::parse(result_json, nullptr, false);
-  if (r.is_discarded() || !r.is_object()) return out;
   auto add = [&](const char* rule, const std::string& subject, const std::string& axis, std::optional<double> v) {
-    if (v) out.push_back({rule, subject, axis, *v, ""});
+    if (v && std::isfinite(*v)) out.push_back({rule, subject, axis, *v, ""});
   };
-  if (r.contains("units") && r["units"].is_object()) {
-    for (const auto& [unit, u] : r["units"].items()) {
-      for (const char* method : {"nea", "nea_white", "total", "lsfe"}) {
-        for (const char* axis : {"x", "y", "z"}) add(method, unit + " " + axis, axis, number_at(u, {method, axis}));
-      }
-      // Below 0.70 for this share of the orbit (METHODS §6 gives the share at least 0.70).
-      if (auto share = number_at(u, {"stars", "share_ratio_at_least_0_70"})) add("low_detection", unit, "", 1.0 - *share);
-      add("valid_share", unit, "", number_at(u, {"health", "valid_share"}));
-      add("mount_temp_high", unit, "", number_at(u, {"health", "mount_temp_c", "max"}));
-      add("mount_temp_low", unit, "", number_at(u, {"health", "mount_temp_c", "min"}));
-      add("data_gap", unit, "", number_at(u, {"health", "longest_gap_s"}));
+  // A figure the method could not make gives no observation.
+  auto made = [](const analysis::Outcome& o, double v) { return o.ok ? std::optional<double>(v) : std::nullopt; };
+  for (const analysis::UnitResult& u : r.units) {
+    const struct {
+      const char* rule;
+      const analysis::Outcome& outcome;
+      const analysis::Axes& value;
+    } per_axis[] = {{"nea", u.nea.outcome, u.nea.nea},
+                    {"nea_white", u.nea.outcome, u.nea.nea_white},
+                    {"total", u.total.outcome, u.total.total},
+                    {"lsfe", u.lsfe_outcome, u.lsfe}};
+    for (const auto& m : per_axis) {
+      add(m.rule, u.name + " x", "x", made(m.outcome, m.value.x));
+      add(m.rule, u.name + " y", "y", made(m.outcome, m.value.y));
+      add(m.rule, u.name + " z", "z", made(m.outcome, m.value.z));
     }
+    // Below 0.70 for this share of the orbit (METHODS §6 gives the share at least 0.70).
+    if (u.stars.outcome.ok) add("low_detection", u.name, "", 1.0 - u.stars.share_ratio_at_least_070);
+    add("valid_share", u.name, "", u.health.valid_share);
+    add("mount_temp_high", u.name, "", u.health.mount_temp_max_c);
+    add("mount_temp_low", u.name, "", u.health.mount_temp_min_c);
+    add("data_gap", u.name, "", u.health.longest_gap_s);
   }
-  add("angle_3sigma", pair, "", number_at(r, {"angle", "aligned", "angle_3sigma"}));
-  if (auto mean = number_at(r, {"angle", "aligned", "mean_deg"})) {
-    add("angle_drift", pair, "", std::abs(*mean - nominal_angle_deg) * 3600.0);
+  const analysis::AngleResult& angle = r.angle;
+  if (angle.outcome.ok && angle.aligned.outcome.ok) {
+    add("angle_3sigma", pair, "", angle.aligned.angle_3sigma);
+    add("angle_drift", pair, "", std::abs(angle.aligned.mean_deg - nominal_angle_deg) * 3600.0);
   }
   return out;
 }

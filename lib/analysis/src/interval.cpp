@@ -92,6 +92,9 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
     if (auto w = boresight_sky_rate(prepared[u])) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
     ur.stars = star_statistics(aux[u].view, increments, options.stars);
     ur.health = unit_health(samples.view, aux[u].view, result.from, result.to);
+    if (ur.samples > 0) {
+      ur.health.valid_share = static_cast<double>(ur.preparation.used) / static_cast<double>(ur.samples);
+    }
     result.units.push_back(std::move(ur));
   }
 

@@ -21,6 +21,15 @@ Result<std::size_t> OrbitJobs::schedule(double now_unix) {
   return store_.jobs().queue_settled(options_.settle_s, now_unix);
 }
 
+Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& orbit) const {
+  const double end = orbit.end.value_or(std::numeric_limits<double>::infinity());
+  auto input = store_.samples().load_interval(orbit.start, end);
+  if (!input) return make_error("cannot read the orbit's samples: " + input.error());
+  input.value().unit_a = mission_.unit_a();
+  input.value().unit_b = mission_.unit_b();
+  return analysis::analyze_interval(input.value(), methods_);
+}
+
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   const auto claimed = store_.jobs().claim();
   if (!claimed) return Error{claimed.error()};
@@ -56,12 +65,9 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   // The mark is read before the data, so that samples arriving during the run make
   // the job due again rather than being lost.
   const std::int64_t mark = orbit->data_mark;
-  const double end = orbit->end.value_or(std::numeric_limits<double>::infinity());
-  auto input = store_.samples().load_interval(orbit->start, end);
-  if (!input) return fail("cannot read the orbit's samples: " + input.error());
-  input.value().unit_a = mission_.unit_a();
-  input.value().unit_b = mission_.unit_b();
-  const analysis::IntervalResult result = analysis::analyze_interval(input.value(), methods_);
+  const auto analysed = analyse(*orbit);
+  if (!analysed) return fail(analysed.error());
+  const analysis::IntervalResult& result = analysed.value();
   nlohmann::json j = report::interval_json(result);
   j["orbit"] = {{"number", orbit->number},
                 {"start", format_iso8601(orbit->start)},
@@ -75,7 +81,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
     return fail("cannot store the result: " + r.error());
   }
   if (alerts_) {
-    evaluate(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result_text, unix_now()));
+    evaluate(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result, unix_now()));
     evaluate(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, "", unix_now()));
   }
   return std::optional<JobOutcome>{std::move(out)};
@@ -102,9 +108,19 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
       o.alerts.insert(o.alerts.end(), r.value().begin(), r.value().end());
       return true;
     };
-    if (done && !add(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, job.result_json, unix_now()))) {
-      out.push_back(std::move(o));
-      continue;
+    // The rules read the typed result: the orbit is analysed again from the store, which
+    // gives the stored figures (a change of data since would have queued the job again).
+    if (done && orbit.value()) {
+      const auto result = analyse(*orbit.value());
+      if (!result) {
+        o.alerts_result = make_error("cannot analyse orbit " + std::to_string(job.orbit) + " again: " + result.error());
+        out.push_back(std::move(o));
+        continue;
+      }
+      if (!add(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result.value(), unix_now()))) {
+        out.push_back(std::move(o));
+        continue;
+      }
     }
     add(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, done ? "" : job.reason, unix_now()));
     out.push_back(std::move(o));

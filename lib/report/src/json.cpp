@@ -1,6 +1,7 @@
 #include "staracc/report/json.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "staracc/core/time.hpp"
@@ -98,7 +99,7 @@ json unit_json(const UnitResult& u) {
   j["stars"] = stars_json(u.stars);
   const UnitHealth& h = u.health;
   j["health"] = {
-      {"valid_share", u.samples ? json(double(u.preparation.used) / double(u.samples)) : json(nullptr)},
+      {"valid_share", h.valid_share ? json(*h.valid_share) : json(nullptr)},
       {"mount_temp_c", h.mount_temp_min_c ? json{{"min", *h.mount_temp_min_c}, {"max", *h.mount_temp_max_c},
                                                  {"samples", h.temperature_samples}}
                                           : json(nullptr)},
@@ -190,5 +191,21 @@ json interval_json(const IntervalResult& result, const std::vector<std::string>&
 }
 
 json interval_json(const IntervalResult& result) { return interval_json(result, {}); }
+
+const json* find_path(const json& j, std::initializer_list<const char*> path) {
+  const json* at = &j;
+  for (const char* key : path) {
+    if (!at->is_object() || !at->contains(key)) return nullptr;
+    at = &(*at)[key];
+  }
+  return at;
+}
+
+std::optional<double> number_at(const json& j, std::initializer_list<const char*> path) {
+  const json* at = find_path(j, path);
+  if (at == nullptr || !at->is_number()) return std::nullopt;
+  const double v = at->get<double>();
+  return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
 
 }  // namespace staracc::report

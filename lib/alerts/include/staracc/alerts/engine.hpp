@@ -27,7 +27,7 @@ class AlertEngine {
   // An orbit's job result against the orbit rules. An orbit that ended more than
   // backfill_age_s before `now_unix` is backfill.
   Result<Transitions> on_orbit(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
-                               const std::string& result_json, double now_unix) const;
+                               const analysis::IntervalResult& result, double now_unix) const;
   // A job's outcome against job_failed (subject "jobs"): `failure` is why it failed,
   // empty when it succeeded. The last step of a job's evaluation: it marks the job
   // evaluated in its transaction.

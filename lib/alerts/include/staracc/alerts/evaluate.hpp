@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "staracc/alerts/rules.hpp"
+#include "staracc/analysis/interval.hpp"
 #include "staracc/store/alert_records.hpp"
 
 namespace staracc::alerts {
@@ -20,10 +21,10 @@ struct Observation {
   std::string note;  // added to the alert's message (a failed job's orbit and reason)
 };
 
-// The values of every orbit rule in a stored orbit result (docs/methods.md shape);
-// a figure that could not be made gives no observation, so it moves nothing. `pair`
-// is the subject of the inter-boresight rules ("APS-CCD").
-std::vector<Observation> orbit_observations(const std::string& result_json, const std::string& pair,
+// The values of every orbit rule in an orbit's result; a figure that could not be
+// made gives no observation, so it moves nothing. `pair` is the subject of the
+// inter-boresight rules ("APS-CCD").
+std::vector<Observation> orbit_observations(const analysis::IntervalResult& result, const std::string& pair,
                                             double nominal_angle_deg);
 
 // The step of a (rule, subject) for a new value:

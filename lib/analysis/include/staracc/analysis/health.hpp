@@ -17,6 +17,9 @@ struct UnitHealth {
   // interval's ends included: the whole interval when there is none.
   double longest_gap_s = 0;
   double longest_gap_from = 0;  // where it starts
+  // The share of the interval's samples used by the methods (valid, tracking, sound):
+  // none when there is no sample. Set by analyze_interval, which prepares the series.
+  std::optional<double> valid_share;
 };
 
 UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude, std::span<const telemetry::AuxSample> aux, double from,

@@ -46,6 +46,9 @@ class OrbitJobs {
   Result<std::vector<JobOutcome>> evaluate_pending();
 
  private:
+  // The analysis of an orbit's stored samples with the mission's options.
+  Result<analysis::IntervalResult> analyse(const store::OrbitRecord& orbit) const;
+
   store::Store& store_;
   const mission::MissionDictionary& mission_;
   JobOptions options_;

@@ -4,7 +4,11 @@
 // Angles in arcseconds unless the key says otherwise; a figure that could not be made
 // is null, with a "reason" beside it.
 
+#include <initializer_list>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "staracc/analysis/interval.hpp"
 
@@ -15,5 +19,11 @@ nlohmann::json interval_json(const analysis::IntervalResult& result);
 // The same, with only the named units (all when `units` is empty).
 nlohmann::json interval_json(const analysis::IntervalResult& result,
                              const std::vector<std::string>& units);
+
+// The value at `path` ({"units", "APS", "nea", "x"}) in a result, or null when a step
+// is missing; and the finite number there, or nothing. The one reader of stored
+// results by path (the console's headlines, `staracc process`).
+const nlohmann::json* find_path(const nlohmann::json& j, std::initializer_list<const char*> path);
+std::optional<double> number_at(const nlohmann::json& j, std::initializer_list<const char*> path);
 
 }  // namespace staracc::report
