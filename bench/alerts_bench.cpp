@@ -29,7 +29,8 @@ analysis::IntervalResult one_orbit_result() {
 
 struct TempStore {
   TempStore() {
-    dir = std::filesystem::temp_directory_path() / ("staracc-bench-alerts-" + std::to_string(getpid()));
+    dir = std::filesystem::temp_directory_path() /
+          ("staracc-bench-alerts-" + std::to_string(getpid()));
     std::filesystem::create_directories(dir);
     store.emplace(store::Store::open((dir / "b.db").string()).value());
   }
@@ -54,7 +55,8 @@ void BM_AlertsOfOneOrbit(benchmark::State& state) {
     auto r = engine.on_orbit(t.store->alerts(), ++orbit, 2e9, result, 2e9);
     transitions += r.value().size();
   }
-  state.counters["rules_x_subjects"] = static_cast<double>(alerts::orbit_observations(result, "APS-CCD", 25.91).size());
+  state.counters["rules_x_subjects"] =
+      static_cast<double>(alerts::orbit_observations(result, "APS-CCD", 25.91).size());
   state.counters["transitions"] = static_cast<double>(transitions);
 }
 BENCHMARK(BM_AlertsOfOneOrbit)->Unit(benchmark::kMillisecond);

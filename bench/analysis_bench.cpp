@@ -30,7 +30,8 @@ void BM_FullOrbitAnalysis(benchmark::State& state) {
     analysis::IntervalResult r = analysis::analyze_interval(in);
     benchmark::DoNotOptimize(r);
   }
-  state.counters["samples"] = static_cast<double>(in.units[0].attitude.size() + in.units[1].attitude.size());
+  state.counters["samples"] =
+      static_cast<double>(in.units[0].attitude.size() + in.units[1].attitude.size());
 }
 BENCHMARK(BM_FullOrbitAnalysis)->Unit(benchmark::kMillisecond);
 

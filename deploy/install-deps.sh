@@ -15,6 +15,7 @@ packages=(
   libbenchmark-dev           # benchmarks
   wrk time curl python3      # the demo and bench/ scripts (HTTP load, memory, JSON)
   clang libclang-rt-14-dev   # the fuzz preset (libFuzzer, sanitizers)
+  clang-format clang-tidy    # deploy/lint.sh: formatting and the stated clang-tidy checks
 )
 
 missing=()

@@ -14,7 +14,8 @@ namespace {
 // Sleeps `seconds` in short steps, so that a stop is seen at once.
 void pause(double seconds, const std::atomic<bool>& stop) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!stop && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  while (!stop && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
 void log_all(const Result<alerts::Transitions>& r, const std::string& what) {
@@ -35,8 +36,8 @@ void log_transition(const store::AlertTransition& t) {
   log(level, alerts::transition_line(t));
 }
 
-void watch_links(const std::string& db, const alerts::AlertEngine& engine, const LinkRegistry& registry,
-                 const std::atomic<bool>& stop, double period_s) {
+void watch_links(const std::string& db, const alerts::AlertEngine& engine,
+                 const LinkRegistry& registry, const std::atomic<bool>& stop, double period_s) {
   auto s = store::Store::open(db);
   if (!s) {
     log(Level::kError, "alerts: " + s.error());
@@ -58,24 +59,27 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine, const
     const double now = unix_now();
     std::vector<std::pair<std::string, link::LinkCounters>> totals;
     const auto entries = registry.entries();
+    totals.reserve(entries.size());
     for (const LinkRegistry::Entry& e : entries) totals.emplace_back(e.name, e.counters);
     for (const auto& [name, counters] : ingests.update(totals)) {
       log_all(engine.on_link_ingest(store, name, counters, now), name);
     }
     for (const auto& [name, counters] : totals) {
       const std::string text = link::counters_json(ingests.pending(name)).dump();
-      if (auto r = store.save_link_window(name, text, now); !r) log(Level::kError, "alerts: " + name + ": " + r.error());
+      if (auto r = store.save_link_window(name, text, now); !r)
+        log(Level::kError, "alerts: " + name + ": " + r.error());
     }
     // A live link should be receiving while a station is connected to it.
     for (const LinkRegistry::Entry& e : entries) {
-      const double silent = e.state == "connected" ? now - std::max(e.last_data, e.state_since) : 0.0;
+      const double silent =
+          e.state == "connected" ? now - std::max(e.last_data, e.state_since) : 0.0;
       log_all(engine.on_link_silence(store, e.name, silent, now), e.name);
     }
   }
 }
 
-void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options, const std::string& url,
-                      const std::atomic<bool>& stop, double period_s) {
+void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options,
+                      const std::string& url, const std::atomic<bool>& stop, double period_s) {
   auto s = store::Store::open(db);
   if (!s) {
     log(Level::kError, "webhooks: " + s.error());
@@ -85,15 +89,19 @@ void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& opti
     bool delivered = false;
     const auto outcomes = alerts::deliver_due(s.value(), options, unix_now(), url);
     if (!outcomes) log(Level::kError, "webhooks: " + url + ": " + outcomes.error());
-    for (const alerts::DeliveryOutcome& o : outcomes ? outcomes.value() : std::vector<alerts::DeliveryOutcome>{}) {
+    for (const alerts::DeliveryOutcome& o :
+         outcomes ? outcomes.value() : std::vector<alerts::DeliveryOutcome>{}) {
       delivered = delivered || o.result.ok();
       const store::Delivery& d = o.delivery;
-      const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " + std::to_string(d.alert_id) +
-                               " (" + d.idempotency_key + ")";
+      const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " +
+                               std::to_string(d.alert_id) + " (" + d.idempotency_key + ")";
       if (o.result) {
-        log(Level::kInfo, what + " delivered" + (d.attempts > 0 ? " after " + std::to_string(d.attempts + 1) + " attempts" : ""));
+        log(Level::kInfo,
+            what + " delivered" +
+                (d.attempts > 0 ? " after " + std::to_string(d.attempts + 1) + " attempts" : ""));
       } else {
-        log(Level::kWarning, what + " failed: " + o.result.error() + "; retry at " + format_iso8601(o.next_attempt_at));
+        log(Level::kWarning, what + " failed: " + o.result.error() + "; retry at " +
+                                 format_iso8601(o.next_attempt_at));
       }
     }
     // After a delivery the URL's next notification is due at once.

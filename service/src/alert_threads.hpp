@@ -18,10 +18,10 @@ namespace staracc::service {
 // information, updates at debug level.
 void log_transition(const store::AlertTransition& t);
 
-void watch_links(const std::string& db, const alerts::AlertEngine& engine, const LinkRegistry& registry,
-                 const std::atomic<bool>& stop, double period_s = 10);
+void watch_links(const std::string& db, const alerts::AlertEngine& engine,
+                 const LinkRegistry& registry, const std::atomic<bool>& stop, double period_s = 10);
 
-void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options, const std::string& url,
-                      const std::atomic<bool>& stop, double period_s = 0.5);
+void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options,
+                      const std::string& url, const std::atomic<bool>& stop, double period_s = 0.5);
 
 }  // namespace staracc::service

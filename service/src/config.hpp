@@ -19,8 +19,8 @@ struct ServeConfig {
   std::string db = "staracc.db";
   std::string mission;  // empty: the default dictionary
   Endpoint listen{"127.0.0.1", 8080};
-  std::optional<Endpoint> tcp_listen;   // stations connect and stream CADUs
-  std::vector<Endpoint> tcp_connect;    // stations whose servers we connect to
+  std::optional<Endpoint> tcp_listen;  // stations connect and stream CADUs
+  std::vector<Endpoint> tcp_connect;   // stations whose servers we connect to
   std::optional<Endpoint> udp_listen;
   std::string drop_dir;
   // Every byte of every live link is archived here before it is decoded; empty for

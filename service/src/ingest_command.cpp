@@ -22,7 +22,9 @@ namespace {
 class Progress {
  public:
   Progress(std::string name, std::uintmax_t total)
-      : name_(std::move(name)), total_(total), tty_(isatty(STDERR_FILENO) == 1),
+      : name_(std::move(name)),
+        total_(total),
+        tty_(isatty(STDERR_FILENO) == 1),
         start_(std::chrono::steady_clock::now()) {}
 
   void update(std::uintmax_t done) {
@@ -31,9 +33,11 @@ class Progress {
     if (now - last_ < std::chrono::milliseconds(500) && done < total_) return;
     last_ = now;
     const double secs = std::chrono::duration<double>(now - start_).count();
-    const double pct = total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+    const double pct =
+        total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
     std::fprintf(stderr, "\r%s: %5.1f %%  %.1f MB  %.1f MB/s ", name_.c_str(), pct,
-                 static_cast<double>(done) / 1e6, secs > 0 ? static_cast<double>(done) / 1e6 / secs : 0.0);
+                 static_cast<double>(done) / 1e6,
+                 secs > 0 ? static_cast<double>(done) / 1e6 / secs : 0.0);
     shown_ = true;
   }
   ~Progress() {
@@ -50,7 +54,8 @@ class Progress {
 
 nlohmann::json stored_json(const std::map<std::string, store::StoreCount>& samples) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& [key, c] : samples) j[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
+  for (const auto& [key, c] : samples)
+    j[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
   return j;
 }
 
@@ -60,14 +65,16 @@ int ingest_command(std::span<char* const> args) {
   std::string db_path, mission_path;
   std::vector<std::string> files;
   bool randomized = false;
-  OptionParser p("staracc ingest --db PATH [--mission FILE] [--randomized] FILE...",
-                 "Decodes ground-station archive files (plain streams of CADUs, ICD section 1) and\n"
-                 "stores their star tracker samples. Ingesting a file again, or archives that\n"
-                 "overlap, stores each sample once; an ingest that was killed is completed by\n"
-                 "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
-                 "samples stored per kind and unit, and the duplicates.");
+  OptionParser p(
+      "staracc ingest --db PATH [--mission FILE] [--randomized] FILE...",
+      "Decodes ground-station archive files (plain streams of CADUs, ICD section 1) and\n"
+      "stores their star tracker samples. Ingesting a file again, or archives that\n"
+      "overlap, stores each sample once; an ingest that was killed is completed by\n"
+      "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
+      "samples stored per kind and unit, and the duplicates.");
   p.value("db", "PATH", "the SQLite database (created if missing)", &db_path);
-  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")", &mission_path);
+  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")",
+          &mission_path);
   p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &randomized);
   p.positionals("FILE...", "archive files to ingest", &files);
   if (const auto done = p.parse_command_line(args, "staracc ingest")) return *done;
@@ -88,7 +95,8 @@ int ingest_command(std::span<char* const> args) {
     return kExitFailure;
   }
 
-  nlohmann::json summary = {{"database", db_path}, {"mission", m.mission}, {"sources", nlohmann::json::array()}};
+  nlohmann::json summary = {
+      {"database", db_path}, {"mission", m.mission}, {"sources", nlohmann::json::array()}};
   link::LinkCounters total;
   int status = kExitOk;
   std::vector<char> chunk(1 << 20);
@@ -102,8 +110,8 @@ int ingest_command(std::span<char* const> args) {
       status = kExitFailure;
       continue;
     }
-    auto writer = store.value().samples().begin_ingest(m, std::filesystem::absolute(file).string(), "file",
-                                             static_cast<std::int64_t>(size));
+    auto writer = store.value().samples().begin_ingest(m, std::filesystem::absolute(file).string(),
+                                                       "file", static_cast<std::int64_t>(size));
     if (!writer) {
       std::fprintf(stderr, "staracc ingest: %s\n", writer.error().c_str());
       return kExitFailure;
@@ -125,7 +133,7 @@ int ingest_command(std::span<char* const> args) {
     // A file that yields nothing was not this mission's downlink, or the dictionary
     // does not fit it: exit 1 saying which, never 0 with nothing stored.
     if (const auto no_samples = link::why_no_samples(c, m)) {
-      const std::string why = *no_samples;
+      const std::string& why = *no_samples;
       writer.value()->fail(why);
       std::fprintf(stderr, "staracc ingest: %s: %s\n", file.c_str(), why.c_str());
       status = kExitFailure;

@@ -2,9 +2,9 @@
 
 #include <sys/socket.h>
 
-#include <boost/asio.hpp>
 #include <algorithm>
 #include <atomic>
+#include <boost/asio.hpp>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -39,7 +39,8 @@ LinkRegistry::Entry& LinkRegistry::entry(const std::string& name) {
   return entries_.back();
 }
 
-void LinkRegistry::update(const std::string& name, const std::string& kind, const std::string& state) {
+void LinkRegistry::update(const std::string& name, const std::string& kind,
+                          const std::string& state) {
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
   e.kind = kind;
@@ -47,7 +48,8 @@ void LinkRegistry::update(const std::string& name, const std::string& kind, cons
   e.state = state;
 }
 
-void LinkRegistry::add_counters(const std::string& name, const link::LinkCounters& delta, bool data) {
+void LinkRegistry::add_counters(const std::string& name, const link::LinkCounters& delta,
+                                bool data) {
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
   e.counters += delta;
@@ -73,8 +75,10 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
   const std::lock_guard lock(mutex_);
   std::vector<api::LinkStatus> out;
   for (const Entry& e : entries_) {
-    out.push_back({e.name, e.kind, e.state, link::counters_json(e.counters).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), e.last_data_time,
-                   e.accept_errors, e.last_error});
+    out.push_back({e.name, e.kind, e.state,
+                   link::counters_json(e.counters)
+                       .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                   e.last_data_time, e.accept_errors, e.last_error});
   }
   return out;
 }
@@ -88,7 +92,8 @@ std::string LinkRegistry::metrics_text() const {
     const nlohmann::json j = link::counters_json(e.counters);
     for (const auto& [k, v] : j.items()) {
       if (!v.is_number()) continue;
-      t += "staracc_link_counter{link=\"" + e.name + "\",counter=\"" + k + "\"} " + std::to_string(v.get<std::uint64_t>()) + "\n";
+      t += "staracc_link_counter{link=\"" + e.name + "\",counter=\"" + k + "\"} " +
+           std::to_string(v.get<std::uint64_t>()) + "\n";
     }
     for (const auto& [vc, x] : j["vc"].items()) {
       t += "staracc_link_frames_lost_total{link=\"" + e.name + "\",vc=\"" + vc + "\"} " +
@@ -96,11 +101,13 @@ std::string LinkRegistry::metrics_text() const {
     }
     t += "staracc_link_up{link=\"" + e.name + "\",state=\"" + e.state + "\"} 1\n";
   }
-  t += "# HELP staracc_link_accept_errors_total Stations a link could not accept (out of descriptors).\n"
+  t += "# HELP staracc_link_accept_errors_total Stations a link could not accept (out of "
+       "descriptors).\n"
        "# TYPE staracc_link_accept_errors_total counter\n";
   for (const Entry& e : entries_) {
     if (e.kind == "tcp-server") {
-      t += "staracc_link_accept_errors_total{link=\"" + e.name + "\"} " + std::to_string(e.accept_errors) + "\n";
+      t += "staracc_link_accept_errors_total{link=\"" + e.name + "\"} " +
+           std::to_string(e.accept_errors) + "\n";
     }
   }
   return t;
@@ -110,9 +117,9 @@ std::string LinkRegistry::metrics_text() const {
 
 namespace {
 
-constexpr std::size_t kBatchSamples = 5000;        // one short transaction
-constexpr std::size_t kMaxBacklog = 400000;        // queued samples before TCP reads pause
-constexpr std::size_t kMaxRotationTail = 16 << 20; // bytes carried into a new day's file
+constexpr std::size_t kBatchSamples = 5000;         // one short transaction
+constexpr std::size_t kMaxBacklog = 400000;         // queued samples before TCP reads pause
+constexpr std::size_t kMaxRotationTail = 16 << 20;  // bytes carried into a new day's file
 
 }  // namespace
 
@@ -127,8 +134,8 @@ class Feed {
     std::optional<std::int64_t> size_bytes;
   };
 
-  static Result<std::unique_ptr<Feed>> open(StoreWriter& w, const mission::MissionDictionary& m, LinkRegistry& r,
-                                            Options o) {
+  static Result<std::unique_ptr<Feed>> open(StoreWriter& w, const mission::MissionDictionary& m,
+                                            LinkRegistry& r, Options o) {
     auto f = std::unique_ptr<Feed>(new Feed(w, m, r, std::move(o)));
     if (f->options_.raw_dir) {
       auto raw = RawArchive::open(*f->options_.raw_dir, f->options_.link);
@@ -178,7 +185,10 @@ class Feed {
 
  private:
   Feed(StoreWriter& w, const mission::MissionDictionary& m, LinkRegistry& r, Options o)
-      : writer_(w), mission_(m), registry_(r), options_(std::move(o)),
+      : writer_(w),
+        mission_(m),
+        registry_(r),
+        options_(std::move(o)),
         decoder_(std::make_unique<link::Decoder>(m, sink_)) {}
 
   // The checkpoint of what the writer has been handed so far: a restart decodes the
@@ -186,7 +196,8 @@ class Feed {
   std::optional<store::RawCheckpoint> checkpoint(bool closed) const {
     if (raw_) return store::RawCheckpoint{raw_->path(), decoder_->resume_offset(), closed};
     if (options_.resume) {
-      return store::RawCheckpoint{options_.resume->file, options_.resume->resume_offset + decoder_->resume_offset(),
+      return store::RawCheckpoint{options_.resume->file,
+                                  options_.resume->resume_offset + decoder_->resume_offset(),
                                   closed};
     }
     return std::nullopt;
@@ -244,7 +255,8 @@ class Feed {
 // Pushes a file into a feed a megabyte at a time until its end or `stop`. When the
 // writer is behind, waits for it rather than read the file into memory: a dropped
 // file or a raw archive being recovered may be far larger than the queue should be.
-static void push_file(std::istream& in, Feed& feed, const StoreWriter& writer, const std::atomic<bool>* stop) {
+static void push_file(std::istream& in, Feed& feed, const StoreWriter& writer,
+                      const std::atomic<bool>* stop) {
   std::vector<char> chunk(1 << 20);
   auto stopped = [&] { return stop != nullptr && stop->load(); };
   while (in && !stopped()) {
@@ -252,13 +264,19 @@ static void push_file(std::istream& in, Feed& feed, const StoreWriter& writer, c
     const auto n = static_cast<std::size_t>(in.gcount());
     if (n == 0) break;
     feed.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
-    while (writer.backlog_samples() > kMaxBacklog && !stopped()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (writer.backlog_samples() > kMaxBacklog && !stopped())
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 
 struct Links::Impl {
   Impl(const ServeConfig& c, const mission::MissionDictionary& m, LinkRegistry& r, StoreWriter& w)
-      : config(c), mission(m), registry(r), writer(w), work(net::make_work_guard(ioc)), flush_timer(ioc) {}
+      : config(c),
+        mission(m),
+        registry(r),
+        writer(w),
+        work(net::make_work_guard(ioc)),
+        flush_timer(ioc) {}
 
   const ServeConfig& config;
   const mission::MissionDictionary& mission;
@@ -280,13 +298,18 @@ struct Links::Impl {
   std::atomic<bool> stopping{false};
 
   Feed::Options live_feed(std::string link, std::string source, const char* kind) const {
-    return {std::move(link), std::move(source), kind, std::filesystem::path(config.raw_dir), std::nullopt, std::nullopt};
+    return {std::move(link), std::move(source), kind, std::filesystem::path(config.raw_dir),
+            std::nullopt,    std::nullopt};
   }
 
   // A TCP connection streaming CADUs, from a station that connected or that we connected to.
   struct Connection : std::enable_shared_from_this<Connection> {
     Connection(Impl& i, tcp::socket s, std::string name, std::function<void()> on_close)
-        : impl(i), socket(std::move(s)), link(std::move(name)), closed(std::move(on_close)), pause(impl.ioc) {}
+        : impl(i),
+          socket(std::move(s)),
+          link(std::move(name)),
+          closed(std::move(on_close)),
+          pause(impl.ioc) {}
     Impl& impl;
     tcp::socket socket;
     std::string link;
@@ -297,7 +320,8 @@ struct Links::Impl {
     int id = 0;
 
     void start(const std::string& source) {
-      auto f = Feed::open(impl.writer, impl.mission, impl.registry, impl.live_feed(link, source, "tcp"));
+      auto f =
+          Feed::open(impl.writer, impl.mission, impl.registry, impl.live_feed(link, source, "tcp"));
       if (!f) {
         // Without its raw archive a feed could lose what it receives: refuse it.
         log(Level::kError, link + ": " + f.error() + "; closing the connection");
@@ -321,14 +345,16 @@ struct Links::Impl {
         });
         return;
       }
-      socket.async_read_some(net::buffer(buffer), [self = shared_from_this()](boost::system::error_code ec, std::size_t n) {
+      socket.async_read_some(net::buffer(buffer), [self = shared_from_this()](
+                                                      boost::system::error_code ec, std::size_t n) {
         if (n > 0 && self->feed) self->feed->push({self->buffer.data(), n});
         if (ec) return self->end(ec);
         self->read();
       });
     }
     void end(boost::system::error_code ec) {
-      if (ec != net::error::eof && ec != net::error::operation_aborted) log(Level::kWarning, link + ": " + ec.message());
+      if (ec != net::error::eof && ec != net::error::operation_aborted)
+        log(Level::kWarning, link + ": " + ec.message());
       if (ec == net::error::eof) log(Level::kInfo, link + ": the station closed the connection");
       impl.live.erase(id);
       if (feed) (void)feed->finish();
@@ -348,7 +374,9 @@ struct Links::Impl {
       if (!ec) acceptor->set_option(net::socket_base::reuse_address(true), ec);
       if (!ec) acceptor->bind(ep, ec);
       if (!ec) acceptor->listen(net::socket_base::max_listen_connections, ec);
-      if (ec) return make_error("tcp_listen " + e.host + ":" + std::to_string(e.port) + ": " + ec.message());
+      if (ec)
+        return make_error("tcp_listen " + e.host + ":" + std::to_string(e.port) + ": " +
+                          ec.message());
       registry.update(tcp_name(), "tcp-server", "listening");
       accept();
     }
@@ -358,16 +386,21 @@ struct Links::Impl {
       const udp::endpoint ep(net::ip::make_address(e.host, ec), e.port);
       if (!ec) udp_socket->open(ep.protocol(), ec);
       if (!ec) udp_socket->bind(ep, ec);
-      if (ec) return make_error("udp_listen " + e.host + ":" + std::to_string(e.port) + ": " + ec.message());
+      if (ec)
+        return make_error("udp_listen " + e.host + ":" + std::to_string(e.port) + ": " +
+                          ec.message());
       // A datagram that finds the socket's buffer full is dropped by the kernel, and
       // UDP has no resend: a deep buffer rides out the moments the I/O thread is busy
       // with a TCP station. SO_RCVBUFFORCE passes net.core.rmem_max where allowed.
       const int bytes = 16 << 20;
-      if (setsockopt(udp_socket->native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0) {
+      if (setsockopt(udp_socket->native_handle(), SOL_SOCKET, SO_RCVBUFFORCE, &bytes,
+                     sizeof bytes) != 0) {
         (void)setsockopt(udp_socket->native_handle(), SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
       }
-      const std::string name = "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
-      auto f = Feed::open(writer, mission, registry, live_feed(name, name + " since " + format_iso8601(unix_now()), "udp"));
+      const std::string name =
+          "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
+      auto f = Feed::open(writer, mission, registry,
+                          live_feed(name, name + " since " + format_iso8601(unix_now()), "udp"));
       if (!f) return make_error("udp_listen: " + f.error());
       udp_feed = std::move(f).value();
       live[next_id++] = &udp_feed;
@@ -394,7 +427,8 @@ struct Links::Impl {
   static constexpr const char* kDropLink = "drop-dir";
 
   std::string tcp_name() const {
-    return "tcp-server " + config.tcp_listen->host + ":" + std::to_string(acceptor->local_endpoint().port());
+    return "tcp-server " + config.tcp_listen->host + ":" +
+           std::to_string(acceptor->local_endpoint().port());
   }
 
   // Accepts until stopped. An error (out of descriptors at EMFILE/ENFILE, above all)
@@ -405,8 +439,8 @@ struct Links::Impl {
       if (ec) {
         accept_pause_ms = std::clamp(accept_pause_ms * 2, 50, 2000);
         registry.accept_error(tcp_name(), ec.message());
-        log(Level::kError, tcp_name() + ": cannot accept a station (" + ec.message() + "); trying again in " +
-                               std::to_string(accept_pause_ms) + " ms");
+        log(Level::kError, tcp_name() + ": cannot accept a station (" + ec.message() +
+                               "); trying again in " + std::to_string(accept_pause_ms) + " ms");
         accept_pause->expires_after(std::chrono::milliseconds(accept_pause_ms));
         accept_pause->async_wait([this](boost::system::error_code e) {
           if (!e && !stopping) accept();
@@ -415,7 +449,8 @@ struct Links::Impl {
       }
       accept_pause_ms = 0;
       const auto peer = s.remote_endpoint(ec);
-      const std::string from = ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
+      const std::string from =
+          ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
       log(Level::kInfo, tcp_name() + ": station connected from " + from);
       registry.update(tcp_name(), "tcp-server", "connected");
       auto c = std::make_shared<Connection>(*this, std::move(s), tcp_name(), [this] {
@@ -466,7 +501,8 @@ struct Links::Impl {
                                    [this](boost::system::error_code ec, std::size_t n) {
                                      if (stopping || ec == net::error::operation_aborted) return;
                                      if (!ec) udp_feed->push({datagram.data(), n});
-                                     // A datagram error (ICMP unreachable, truncation) ends nothing.
+                                     // A datagram error (ICMP unreachable, truncation) ends
+                                     // nothing.
                                      receive();
                                    });
   }
@@ -487,7 +523,8 @@ struct Links::Impl {
   // Sleeps `seconds` in short steps, so that a stop is seen at once.
   void pause_drop(double seconds) const {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (!stopping && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (!stopping && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 
   // Files that stopped growing between two scans are ingested, then moved away.
@@ -500,9 +537,11 @@ struct Links::Impl {
       for (const auto& entry : fs::directory_iterator(fs::path(config.drop_dir), ec)) {
         std::error_code e;
         if (!entry.is_regular_file(e)) continue;
-        const fs::path p = entry.path();
+        const fs::path& p = entry.path();
         const std::string name = p.filename().string();
-        if (name.empty() || name.front() == '.' || p.extension() == ".tmp" || p.extension() == ".part") continue;
+        if (name.empty() || name.front() == '.' || p.extension() == ".tmp" ||
+            p.extension() == ".part")
+          continue;
         const auto stamp = std::make_pair(entry.file_size(e), entry.last_write_time(e));
         auto it = seen.find(p);
         if (it == seen.end() || it->second != stamp) {
@@ -533,15 +572,16 @@ struct Links::Impl {
     std::ifstream in(p, std::ios::binary);
     if (ec || !in) {
       if (++read_failures < 3) {
-        log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": cannot read it; trying again");
+        log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() +
+                                 ": cannot read it; trying again");
         registry.update(kDropLink, "drop-dir", "watching");
         return;
       }
       failure = "cannot read the file: " + (ec ? ec.message() : std::string("cannot open it"));
     } else {
       auto f = Feed::open(writer, mission, registry,
-                          {kDropLink, "drop " + p.filename().string(), "file", std::nullopt, std::nullopt,
-                           static_cast<std::int64_t>(size)});
+                          {kDropLink, "drop " + p.filename().string(), "file", std::nullopt,
+                           std::nullopt, static_cast<std::int64_t>(size)});
       auto& feed = f.value();  // no raw archive: opening cannot fail
       push_file(in, *feed, writer, &stopping);
       if (stopping) {
@@ -555,8 +595,8 @@ struct Links::Impl {
       auto stored = feed->finish().get();  // waits until every sample is stored
       feed->flush();
       if (!stored) {
-        log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": " + stored.error() +
-                                 "; it stays in the drop directory");
+        log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": " +
+                                 stored.error() + "; it stays in the drop directory");
         registry.update(kDropLink, "drop-dir", "watching");
         return;
       }
@@ -564,12 +604,16 @@ struct Links::Impl {
         if (auto why = link::why_no_samples(counters, mission)) failure = *why;
       }
     }
-    const fs::path to = fs::path(config.drop_dir) / (failure.empty() ? "done" : "failed") / p.filename();
+    const fs::path to =
+        fs::path(config.drop_dir) / (failure.empty() ? "done" : "failed") / p.filename();
     fs::rename(p, to, ec);
-    if (ec) log(Level::kError, std::string(kDropLink) + ": cannot move " + p.filename().string() + ": " + ec.message());
+    if (ec)
+      log(Level::kError,
+          std::string(kDropLink) + ": cannot move " + p.filename().string() + ": " + ec.message());
     if (!failure.empty()) std::ofstream(to.string() + ".reason") << failure << '\n';
     log(failure.empty() ? Level::kInfo : Level::kError,
-        std::string(kDropLink) + ": " + p.filename().string() + (failure.empty() ? " ingested, moved to done/" : ": " + failure));
+        std::string(kDropLink) + ": " + p.filename().string() +
+            (failure.empty() ? " ingested, moved to done/" : ": " + failure));
     registry.update(kDropLink, "drop-dir", "watching");
   }
 
@@ -597,7 +641,8 @@ struct Links::Impl {
 
 // --- recovery ---------------------------------------------------------------------------
 
-Result<std::size_t> recover_raw_archives(const ServeConfig& config, const mission::MissionDictionary& mission,
+Result<std::size_t> recover_raw_archives(const ServeConfig& config,
+                                         const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry) {
   auto store = store::Store::open(config.db);
   if (!store) return Error{store.error()};
@@ -613,30 +658,36 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config, const missio
     std::ifstream in(file, std::ios::binary);
     if (!in) return make_error(file.string() + ": cannot read the raw archive");
     in.seekg(static_cast<std::streamoff>(from));
-    auto f = Feed::open(writer, mission, registry,
-                        {"recovery", "raw " + file.filename().string() + " from " + std::to_string(from), "raw",
-                         std::nullopt, store::RawCheckpoint{file.string(), from, false}, std::nullopt});
+    auto f = Feed::open(
+        writer, mission, registry,
+        {"recovery", "raw " + file.filename().string() + " from " + std::to_string(from), "raw",
+         std::nullopt, store::RawCheckpoint{file.string(), from, false}, std::nullopt});
     auto& feed = f.value();
     push_file(in, *feed, writer, nullptr);
     auto done = feed->finish().get();
     if (!done) return make_error(file.string() + ": " + done.error());
     std::uint64_t stored = 0;
     for (const auto& [key, c] : done.value().samples) stored += c.stored;
-    log(Level::kInfo, "recovery: " + file.filename().string() + " decoded again from byte " + std::to_string(from) +
-                          ": " + std::to_string(stored) + " sample(s) stored that a stop had not");
+    log(Level::kInfo, "recovery: " + file.filename().string() + " decoded again from byte " +
+                          std::to_string(from) + ": " + std::to_string(stored) +
+                          " sample(s) stored that a stop had not");
     ++recovered;
   }
   if (recovered > 0) registry.update("recovery", "raw-archive", "done");
   return recovered;
 }
 
-Links::Links(const ServeConfig& config, const mission::MissionDictionary& mission, LinkRegistry& registry,
-             StoreWriter& writer)
+Links::Links(const ServeConfig& config, const mission::MissionDictionary& mission,
+             LinkRegistry& registry, StoreWriter& writer)
     : impl_(std::make_unique<Impl>(config, mission, registry, writer)) {}
 Links::~Links() { stop(); }
 Result<void> Links::start() { return impl_->start(); }
 void Links::stop() { impl_->stop(); }
-unsigned short Links::tcp_port() const { return impl_->acceptor ? impl_->acceptor->local_endpoint().port() : 0; }
-unsigned short Links::udp_port() const { return impl_->udp_socket ? impl_->udp_socket->local_endpoint().port() : 0; }
+unsigned short Links::tcp_port() const {
+  return impl_->acceptor ? impl_->acceptor->local_endpoint().port() : 0;
+}
+unsigned short Links::udp_port() const {
+  return impl_->udp_socket ? impl_->udp_socket->local_endpoint().port() : 0;
+}
 
 }  // namespace staracc::service

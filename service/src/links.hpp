@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "config.hpp"
-#include "store_writer.hpp"
 #include "staracc/api/handler.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/mission/dictionary.hpp"
+#include "store_writer.hpp"
 
 namespace staracc::service {
 
@@ -28,8 +28,8 @@ class LinkRegistry {
     std::string name, kind, state;
     link::LinkCounters counters;
     std::string last_data_time;
-    double state_since = 0;  // unix seconds: when the state last changed
-    double last_data = 0;    // unix seconds: when CADUs last arrived (0: never)
+    double state_since = 0;           // unix seconds: when the state last changed
+    double last_data = 0;             // unix seconds: when CADUs last arrived (0: never)
     std::uint64_t accept_errors = 0;  // connections the link could not accept
     std::string last_error;
   };
@@ -49,8 +49,8 @@ class LinkRegistry {
 
 class Links {
  public:
-  Links(const ServeConfig& config, const mission::MissionDictionary& mission, LinkRegistry& registry,
-        StoreWriter& writer);
+  Links(const ServeConfig& config, const mission::MissionDictionary& mission,
+        LinkRegistry& registry, StoreWriter& writer);
   ~Links();
   // Binds the listeners and starts the I/O thread; an error names the setting.
   Result<void> start();
@@ -68,7 +68,8 @@ class Links {
 // Decodes again each raw archive file that a stop or a crash left open, from the
 // offset its last stored batch recorded, so that what was received but not stored
 // is stored now; call once at start, before the links. Returns how many files.
-Result<std::size_t> recover_raw_archives(const ServeConfig& config, const mission::MissionDictionary& mission,
+Result<std::size_t> recover_raw_archives(const ServeConfig& config,
+                                         const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry);
 
 }  // namespace staracc::service

@@ -25,10 +25,12 @@ inline void log(Level level, const std::string& message) {
   if (level < log_threshold()) return;
   static std::mutex m;
   static const char* names[] = {"debug", "info", "warning", "error"};
-  const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   const std::lock_guard lock(m);
   const std::string line = escape_control(message);
-  std::fprintf(stderr, "%s %-7s %s\n", format_iso8601(now).c_str(), names[static_cast<int>(level)], line.c_str());
+  std::fprintf(stderr, "%s %-7s %s\n", format_iso8601(now).c_str(), names[static_cast<int>(level)],
+               line.c_str());
   std::fflush(stderr);
 }
 

@@ -17,7 +17,8 @@ void OptionParser::flag(std::string name, std::string help, bool* out) {
   options_.push_back({std::move(name), "", std::move(help), out, nullptr, nullptr});
 }
 
-void OptionParser::value(std::string name, std::string metavar, std::string help, std::string* out) {
+void OptionParser::value(std::string name, std::string metavar, std::string help,
+                         std::string* out) {
   options_.push_back({std::move(name), std::move(metavar), std::move(help), nullptr, out, nullptr});
 }
 
@@ -26,7 +27,8 @@ void OptionParser::values(std::string name, std::string metavar, std::string hel
   options_.push_back({std::move(name), std::move(metavar), std::move(help), nullptr, nullptr, out});
 }
 
-void OptionParser::positionals(std::string metavar, std::string help, std::vector<std::string>* out) {
+void OptionParser::positionals(std::string metavar, std::string help,
+                               std::vector<std::string>* out) {
   positional_metavar_ = std::move(metavar);
   positional_help_ = std::move(help);
   positionals_ = out;
@@ -93,7 +95,8 @@ std::optional<int> OptionParser::parse_command_line(std::span<char* const> args,
 Result<double> parse_seconds(const std::string& text, const std::string& flag) {
   double v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !(v >= 0) || !std::isfinite(v)) {
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !(v >= 0) ||
+      !std::isfinite(v)) {
     return make_error(flag + " " + text + ": give seconds, 0 or more");
   }
   return v;

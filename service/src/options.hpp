@@ -18,7 +18,8 @@ class OptionParser {
 
   void flag(std::string name, std::string help, bool* out);
   void value(std::string name, std::string metavar, std::string help, std::string* out);
-  void values(std::string name, std::string metavar, std::string help, std::vector<std::string>* out);
+  void values(std::string name, std::string metavar, std::string help,
+              std::vector<std::string>* out);
   // Arguments that are not options, e.g. FILE...; without this, any is an error.
   void positionals(std::string metavar, std::string help, std::vector<std::string>* out);
 

@@ -36,8 +36,10 @@ int process_command(std::span<char* const> args) {
                  "changed for --settle seconds and that has not yet run on its current data, and\n"
                  "runs them. Jobs interrupted by a crash run again. Prints one line per orbit.");
   p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &db_path);
-  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")", &mission_path);
-  p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)", &settle_text);
+  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")",
+          &mission_path);
+  p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)",
+          &settle_text);
   p.flag("json", "print the orbits and their jobs as JSON", &json_out);
   if (const auto done = p.parse_command_line(args, "staracc process")) return *done;
   if (db_path.empty()) {
@@ -51,7 +53,8 @@ int process_command(std::span<char* const> args) {
   }
   const double settle = settle_parsed.value();
   if (!std::filesystem::exists(db_path)) {
-    std::fprintf(stderr, "staracc process: %s: no such database (fill one with 'staracc ingest')\n", db_path.c_str());
+    std::fprintf(stderr, "staracc process: %s: no such database (fill one with 'staracc ingest')\n",
+                 db_path.c_str());
     return kExitFailure;
   }
   auto mission = mission::load_mission_or_default(mission_path);
@@ -85,7 +88,8 @@ int process_command(std::span<char* const> args) {
     ++ran;
     if (const Result<void>& r = outcome.value()->result; !r) {
       ++failed;
-      std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome.value()->orbit, r.error().c_str());
+      std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome.value()->orbit,
+                   r.error().c_str());
     }
   }
   auto orbits = store.value().orbits().all();
@@ -96,8 +100,8 @@ int process_command(std::span<char* const> args) {
 
   nlohmann::json out = nlohmann::json::array();
   if (!json_out) {
-    std::printf("%6s  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", "orbit", "start", "partial", "job",
-                "APS x", "APS y", "APS z", "CCD x", "CCD z", "angle 3s");
+    std::printf("%6s  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", "orbit", "start", "partial",
+                "job", "APS x", "APS y", "APS z", "CCD x", "CCD z", "angle 3s");
   }
   for (const store::OrbitRecord& o : orbits.value()) {
     auto found = store.value().jobs().find(o.number);
@@ -106,22 +110,26 @@ int process_command(std::span<char* const> args) {
       return kExitFailure;
     }
     const std::optional<store::JobRecord>& job = found.value();
-    const nlohmann::json result =
-        job && !job->result_json.empty() ? nlohmann::json::parse(job->result_json) : nlohmann::json::object();
-    const std::string state = job ? std::string(store::job_state_name(job->state)) : (o.complete ? "waiting" : "open");
+    const nlohmann::json result = job && !job->result_json.empty()
+                                      ? nlohmann::json::parse(job->result_json)
+                                      : nlohmann::json::object();
+    const std::string state =
+        job ? std::string(store::job_state_name(job->state)) : (o.complete ? "waiting" : "open");
     if (json_out) {
-      out.push_back({{"orbit", o.number},
-                     {"start", format_iso8601(o.start)},
-                     {"end", o.end ? nlohmann::json(format_iso8601(*o.end)) : nlohmann::json(nullptr)},
-                     {"partial", o.partial},
-                     {"complete", o.complete},
-                     {"job", state},
-                     {"reason", job ? job->reason : ""},
-                     {"result", result}});
+      out.push_back(
+          {{"orbit", o.number},
+           {"start", format_iso8601(o.start)},
+           {"end", o.end ? nlohmann::json(format_iso8601(*o.end)) : nlohmann::json(nullptr)},
+           {"partial", o.partial},
+           {"complete", o.complete},
+           {"job", state},
+           {"reason", job ? job->reason : ""},
+           {"result", result}});
       continue;
     }
-    std::printf("%6u  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", o.number, format_iso8601(o.start).c_str(),
-                o.partial ? "partial" : "", state.c_str(), figure(result, {"units", "APS", "nea", "x"}).c_str(),
+    std::printf("%6u  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", o.number,
+                format_iso8601(o.start).c_str(), o.partial ? "partial" : "", state.c_str(),
+                figure(result, {"units", "APS", "nea", "x"}).c_str(),
                 figure(result, {"units", "APS", "nea", "y"}).c_str(),
                 figure(result, {"units", "APS", "nea", "z"}).c_str(),
                 figure(result, {"units", "CCD", "nea", "x"}).c_str(),
@@ -131,7 +139,9 @@ int process_command(std::span<char* const> args) {
   if (json_out) {
     std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
-    std::printf("(NEA 3 sigma and aligned inter-boresight 3 sigma, arcsec; %zu job(s) run, %zu failed)\n", ran, failed);
+    std::printf(
+        "(NEA 3 sigma and aligned inter-boresight 3 sigma, arcsec; %zu job(s) run, %zu failed)\n",
+        ran, failed);
   }
   return failed == 0 ? kExitOk : kExitFailure;
 }

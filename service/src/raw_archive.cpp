@@ -15,12 +15,15 @@
 namespace staracc::service {
 namespace fs = std::filesystem;
 
-std::int64_t utc_day(double unix_seconds) { return static_cast<std::int64_t>(std::floor(unix_seconds / 86400.0)); }
+std::int64_t utc_day(double unix_seconds) {
+  return static_cast<std::int64_t>(std::floor(unix_seconds / 86400.0));
+}
 
 std::string link_file_name(const std::string& link) {
   std::string out = link;
   for (char& c : out) {
-    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-';
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '.' || c == '-';
     if (!keep) c = '_';
   }
   return out.empty() ? "link" : out;
@@ -36,7 +39,8 @@ Result<RawArchive> RawArchive::open(const fs::path& dir, const std::string& link
   // 2027-01-01T000000Z-<pid>-<n>.raw: sorts by time, unique within and across runs.
   std::string stamp = format_iso8601(now).substr(0, 19) + "Z";
   stamp.erase(std::remove(stamp.begin(), stamp.end(), ':'), stamp.end());
-  const fs::path file = folder / (stamp + "-" + std::to_string(::getpid()) + "-" + std::to_string(++sequence) + ".raw");
+  const fs::path file = folder / (stamp + "-" + std::to_string(::getpid()) + "-" +
+                                  std::to_string(++sequence) + ".raw");
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0640);
   if (fd < 0) return make_error("raw archive " + file.string() + ": " + std::strerror(errno));
   return RawArchive(fd, file.string(), utc_day(now));
@@ -78,7 +82,8 @@ Result<void> RawArchive::sync() {
   return {};
 }
 
-Result<std::vector<std::uint8_t>> RawArchive::read_from(std::uint64_t offset, std::size_t max_bytes) const {
+Result<std::vector<std::uint8_t>> RawArchive::read_from(std::uint64_t offset,
+                                                        std::size_t max_bytes) const {
   std::vector<std::uint8_t> out;
   if (offset >= size_) return out;
   out.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size_ - offset, max_bytes)));
@@ -86,7 +91,8 @@ Result<std::vector<std::uint8_t>> RawArchive::read_from(std::uint64_t offset, st
   if (fd < 0) return make_error(path_ + ": " + std::strerror(errno));
   std::size_t got = 0;
   while (got < out.size()) {
-    const ssize_t n = ::pread(fd, out.data() + got, out.size() - got, static_cast<off_t>(offset + got));
+    const ssize_t n =
+        ::pread(fd, out.data() + got, out.size() - got, static_cast<off_t>(offset + got));
     if (n <= 0) {
       if (n < 0 && errno == EINTR) continue;
       break;
@@ -102,8 +108,8 @@ std::vector<fs::path> raw_archive_files(const fs::path& dir) {
   std::vector<fs::path> out;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return out;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (it->is_regular_file(ec) && it->path().extension() == ".raw") out.push_back(it->path());
   }
   std::sort(out.begin(), out.end());

@@ -38,7 +38,8 @@ class RawArchive {
   std::int64_t day() const { return day_; }
 
  private:
-  RawArchive(int fd, std::string path, std::int64_t day) : fd_(fd), path_(std::move(path)), day_(day) {}
+  RawArchive(int fd, std::string path, std::int64_t day)
+      : fd_(fd), path_(std::move(path)), day_(day) {}
   int fd_ = -1;
   std::string path_;
   std::uint64_t size_ = 0;

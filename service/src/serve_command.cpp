@@ -15,11 +15,11 @@
 #include "commands.hpp"
 #include "config.hpp"
 #include "links.hpp"
-#include "store_writer.hpp"
 #include "log.hpp"
 #include "options.hpp"
 #include "staracc/api/http_server.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "store_writer.hpp"
 
 namespace staracc::service {
 namespace {
@@ -55,14 +55,18 @@ class Daemon : public api::ServiceView {
     auto jobs = st.jobs().counts();
     std::map<std::string, std::int64_t> by_name;
     if (jobs) {
-      for (const auto& [state, n] : jobs.value()) by_name[std::string(store::job_state_name(state))] = n;
+      for (const auto& [state, n] : jobs.value())
+        by_name[std::string(store::job_state_name(state))] = n;
     }
-    t += gauges("staracc_jobs", "Per-orbit jobs by state.", "state", {"queued", "running", "done", "failed"},
+    t += gauges("staracc_jobs", "Per-orbit jobs by state.", "state",
+                {"queued", "running", "done", "failed"},
                 jobs ? Result<std::map<std::string, std::int64_t>>(by_name) : Error{jobs.error()});
-    t += "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
+    t +=
+        "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
     t += "staracc_job_seconds_sum " + std::to_string(job_seconds_.load()) + "\n";
     t += "staracc_job_seconds_count " + std::to_string(jobs_run_.load()) + "\n";
-    t += gauges("staracc_alerts_open", "Open alerts (acknowledged and shelved included) by severity.", "severity",
+    t += gauges("staracc_alerts_open",
+                "Open alerts (acknowledged and shelved included) by severity.", "severity",
                 {"warning", "critical"}, st.alerts().open_counts());
     if (const StoreWriter* w = writer_.load()) {
       t += "# HELP staracc_store_backlog_samples Decoded samples waiting for the store writer.\n"
@@ -122,7 +126,8 @@ class Daemon : public api::ServiceView {
         if (!next.value()) break;
         log_outcome(*next.value());
       }
-      for (int i = 0; i < 10 && !stop; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      for (int i = 0; i < 10 && !stop; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
 
@@ -131,13 +136,14 @@ class Daemon : public api::ServiceView {
     ++jobs_run_;
     const std::string orbit = "orbit " + std::to_string(outcome.orbit);
     if (outcome.result) {
-      log(Level::kInfo, "jobs: " + orbit + " done in " + std::to_string(static_cast<int>(outcome.duration_s * 1000)) +
-                            " ms");
+      log(Level::kInfo, "jobs: " + orbit + " done in " +
+                            std::to_string(static_cast<int>(outcome.duration_s * 1000)) + " ms");
     } else {
       log(Level::kError, "jobs: " + orbit + " failed: " + outcome.result.error());
     }
     for (const auto& t : outcome.alerts) log_transition(t);
-    if (!outcome.alerts_result) log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
+    if (!outcome.alerts_result)
+      log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
   }
 
   // Jobs a crash left done but not evaluated are evaluated before any worker runs.
@@ -152,7 +158,8 @@ class Daemon : public api::ServiceView {
     }
     for (const auto& o : evaluated.value()) {
       if (!o.alerts_result) {
-        log(Level::kError, "alerts: orbit " + std::to_string(o.orbit) + ": " + o.alerts_result.error());
+        log(Level::kError,
+            "alerts: orbit " + std::to_string(o.orbit) + ": " + o.alerts_result.error());
         continue;
       }
       log(Level::kInfo, "alerts: orbit " + std::to_string(o.orbit) + " evaluated after a restart");
@@ -183,7 +190,8 @@ void raise_descriptor_limit() {
   const rlim_t before = l.rlim_cur;
   l.rlim_cur = l.rlim_max;
   if (setrlimit(RLIMIT_NOFILE, &l) == 0) {
-    log(Level::kDebug, "descriptor limit raised from " + std::to_string(before) + " to " + std::to_string(l.rlim_max));
+    log(Level::kDebug, "descriptor limit raised from " + std::to_string(before) + " to " +
+                           std::to_string(l.rlim_max));
   }
 }
 
@@ -193,25 +201,33 @@ void on_signal(int) { g_stop = true; }
 }  // namespace
 
 int serve_command(std::span<char* const> args) {
-  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir, settle,
-      workers_text;
+  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir,
+      settle, workers_text;
   std::vector<std::string> tcp_connect;
-  OptionParser p("staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
-                 "Runs the daemon: ingests the links continuously, finds each orbit, runs its\n"
-                 "accuracy job once the orbit is complete and its data has settled (again when\n"
-                 "late data arrives), and answers the JSON HTTP API (docs/operations.md). The\n"
-                 "flags override the config file; with neither, the database is ./staracc.db and\n"
-                 "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly.");
-  p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)", &config_path);
+  OptionParser p(
+      "staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
+      "Runs the daemon: ingests the links continuously, finds each orbit, runs its\n"
+      "accuracy job once the orbit is complete and its data has settled (again when\n"
+      "late data arrives), and answers the JSON HTTP API (docs/operations.md). The\n"
+      "flags override the config file; with neither, the database is ./staracc.db and\n"
+      "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly.");
+  p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)",
+          &config_path);
   p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &db);
-  p.value("mission", "FILE", "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)", &mission_path);
+  p.value("mission", "FILE",
+          "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
+          &mission_path);
   p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &listen);
   p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &tcp_listen);
-  p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)", &tcp_connect);
+  p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)",
+           &tcp_connect);
   p.value("udp-listen", "HOST:PORT", "receive datagrams of whole CADUs", &udp_listen);
-  p.value("drop-dir", "DIR", "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
-  p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)", &raw_dir);
-  p.value("settle", "SECONDS", "an orbit's data unchanged this long before its job runs (default 300)", &settle);
+  p.value("drop-dir", "DIR",
+          "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
+  p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)",
+          &raw_dir);
+  p.value("settle", "SECONDS",
+          "an orbit's data unchanged this long before its job runs (default 300)", &settle);
   p.value("workers", "N", "job threads (default 1)", &workers_text);
   if (const auto done = p.parse_command_line(args, "staracc serve")) return *done;
 
@@ -239,7 +255,8 @@ int serve_command(std::span<char* const> args) {
   if (!drop_dir.empty()) config.drop_dir = drop_dir;
   if (!raw_dir.empty()) config.raw_dir = raw_dir;
   if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
-  if (!endpoint(listen, "--listen", config.listen) || !endpoint(tcp_listen, "--tcp-listen", config.tcp_listen) ||
+  if (!endpoint(listen, "--listen", config.listen) ||
+      !endpoint(tcp_listen, "--tcp-listen", config.tcp_listen) ||
       !endpoint(udp_listen, "--udp-listen", config.udp_listen)) {
     return kExitUsage;
   }
@@ -259,13 +276,16 @@ int serve_command(std::span<char* const> args) {
   if (!workers_text.empty()) {
     const auto n = std::strtoul(workers_text.c_str(), nullptr, 10);
     if (n == 0 || n > 64 || workers_text.find_first_not_of("0123456789") != std::string::npos) {
-      std::fprintf(stderr, "staracc serve: --workers %s: give a whole number from 1 to 64\n", workers_text.c_str());
+      std::fprintf(stderr, "staracc serve: --workers %s: give a whole number from 1 to 64\n",
+                   workers_text.c_str());
       return kExitUsage;
     }
     config.workers = n;
   }
-  log_threshold() = config.log_level == "debug" ? Level::kDebug : config.log_level == "warning" ? Level::kWarning
-                    : config.log_level == "error" ? Level::kError : Level::kInfo;
+  log_threshold() = config.log_level == "debug"     ? Level::kDebug
+                    : config.log_level == "warning" ? Level::kWarning
+                    : config.log_level == "error"   ? Level::kError
+                                                    : Level::kInfo;
 
   auto mission = mission::load_mission_or_default(config.mission);
   if (!mission) {
@@ -282,7 +302,8 @@ int serve_command(std::span<char* const> args) {
     if (auto r = s.value().jobs().requeue_interrupted(); !r) {
       log(Level::kError, "jobs: cannot queue the interrupted jobs again: " + r.error());
     } else if (r.value() > 0) {
-      log(Level::kInfo, "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
+      log(Level::kInfo,
+          "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
     }
   }
   alerts::AlertConfig alert_config = alerts::default_alert_config(mission.value());
@@ -319,8 +340,10 @@ int serve_command(std::span<char* const> args) {
     return kExitFailure;
   }
   // What a crash received but did not store is stored before anything new arrives.
-  if (auto r = recover_raw_archives(daemon.config(), daemon.mission(), writer, daemon.registry()); !r) {
-    std::fprintf(stderr, "staracc serve: recovery from the raw archives failed: %s\n", r.error().c_str());
+  if (auto r = recover_raw_archives(daemon.config(), daemon.mission(), writer, daemon.registry());
+      !r) {
+    std::fprintf(stderr, "staracc serve: recovery from the raw archives failed: %s\n",
+                 r.error().c_str());
     return kExitFailure;
   }
   daemon.set_writer(&writer);
@@ -341,7 +364,8 @@ int serve_command(std::span<char* const> args) {
     links.stop();
     return kExitFailure;
   }
-  log(Level::kInfo, std::string("serving ") + (config.tls_certificate.empty() ? "http" : "https") + "://" + config.listen.host + ":" + std::to_string(server.value()->port()) +
+  log(Level::kInfo, std::string("serving ") + (config.tls_certificate.empty() ? "http" : "https") +
+                        "://" + config.listen.host + ":" + std::to_string(server.value()->port()) +
                         "/ (database " + config.db + ")" +
                         (config.tcp_listen ? ", tcp " + std::to_string(links.tcp_port()) : "") +
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
@@ -351,15 +375,18 @@ int serve_command(std::span<char* const> args) {
   for (std::size_t i = 0; i < config.workers; ++i) {
     workers.emplace_back([&daemon, i] { daemon.run_jobs(g_stop, i == 0); });
   }
-  workers.emplace_back([&daemon] { watch_links(daemon.config().db, daemon.alerts(), daemon.registry(), g_stop,
-                                             daemon.alerts().config().link_check_s); });
+  workers.emplace_back([&daemon] {
+    watch_links(daemon.config().db, daemon.alerts(), daemon.registry(), g_stop,
+                daemon.alerts().config().link_check_s);
+  });
   for (const std::string& url : daemon.alerts().config().webhooks) {
     workers.emplace_back([&daemon, &url] {
       deliver_webhooks(daemon.config().db, daemon.alerts().config().delivery, url, g_stop);
     });
   }
   if (!daemon.alerts().config().webhooks.empty()) {
-    log(Level::kInfo, "alerts: " + std::to_string(daemon.alerts().config().webhooks.size()) + " webhook(s)");
+    log(Level::kInfo,
+        "alerts: " + std::to_string(daemon.alerts().config().webhooks.size()) + " webhook(s)");
   }
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
 

@@ -30,14 +30,15 @@ StoreWriter::FeedId StoreWriter::begin(std::string source_name, std::string kind
   return id;
 }
 
-void StoreWriter::write(FeedId feed, store::SampleBatch batch, std::optional<store::RawCheckpoint> checkpoint) {
+void StoreWriter::write(FeedId feed, store::SampleBatch batch,
+                        std::optional<store::RawCheckpoint> checkpoint) {
   if (batch.empty() && !checkpoint) return;
   backlog_ += batch.size();
   push({feed, Write{std::move(batch), std::move(checkpoint)}});
 }
 
-std::future<Result<store::IngestSummary>> StoreWriter::finish(FeedId feed, link::LinkCounters counters,
-                                                              std::optional<store::RawCheckpoint> checkpoint) {
+std::future<Result<store::IngestSummary>> StoreWriter::finish(
+    FeedId feed, link::LinkCounters counters, std::optional<store::RawCheckpoint> checkpoint) {
   auto done = std::make_shared<std::promise<Result<store::IngestSummary>>>();
   auto future = done->get_future();
   push({feed, Finish{counters, std::move(checkpoint), done}});
@@ -49,7 +50,8 @@ void StoreWriter::push(Message m) {
     const std::lock_guard lock(mutex_);
     if (stopped_) {
       // Stopped: nothing will store it (the raw archive has it).
-      if (auto* f = std::get_if<Finish>(&m.what)) f->done->set_value(make_error("the store writer has stopped"));
+      if (auto* f = std::get_if<Finish>(&m.what))
+        f->done->set_value(make_error("the store writer has stopped"));
       return;
     }
     queue_.push_back(std::move(m));
@@ -60,13 +62,15 @@ void StoreWriter::push(Message m) {
 Result<void> StoreWriter::apply(Message& m) {
   if (auto* b = std::get_if<Begin>(&m.what)) {
     // Batches come whole from the feeds: the writer's own batching is never used.
-    auto w = store_->samples().begin_ingest(mission_, b->name, b->kind, b->size_bytes, std::size_t{1} << 30);
+    auto w = store_->samples().begin_ingest(mission_, b->name, b->kind, b->size_bytes,
+                                            std::size_t{1} << 30);
     if (!w) return Error{w.error()};
     writers_[m.feed] = std::move(w).value();
     return {};
   }
   const auto it = writers_.find(m.feed);
-  if (it == writers_.end()) return make_error("a batch for a source that was never begun");  // a bug
+  if (it == writers_.end())
+    return make_error("a batch for a source that was never begun");  // a bug
   if (auto* w = std::get_if<Write>(&m.what)) {
     if (auto r = it->second->write(w->batch, w->checkpoint); !r) return r;
     backlog_ -= w->batch.size();
@@ -107,7 +111,9 @@ void StoreWriter::run() {
                      [&] { return stopping_ && std::chrono::steady_clock::now() >= give_up_at_; });
       continue;
     }
-    if (failures_in_a_row > 0) log(Level::kInfo, "store writer: storing again after " + std::to_string(failures_in_a_row) + " failed attempt(s)");
+    if (failures_in_a_row > 0)
+      log(Level::kInfo, "store writer: storing again after " + std::to_string(failures_in_a_row) +
+                            " failed attempt(s)");
     failures_in_a_row = 0;
     backoff_ms = 0;
     const std::lock_guard lock(mutex_);
@@ -119,9 +125,13 @@ void StoreWriter::run() {
   std::size_t left = 0;
   for (Message& m : queue_) {
     if (auto* w = std::get_if<Write>(&m.what)) left += w->batch.size();
-    if (auto* f = std::get_if<Finish>(&m.what)) f->done->set_value(make_error("stopped before every sample was stored"));
+    if (auto* f = std::get_if<Finish>(&m.what))
+      f->done->set_value(make_error("stopped before every sample was stored"));
   }
-  if (left > 0) log(Level::kWarning, "store writer: " + std::to_string(left) + " sample(s) not stored before the stop; the next start stores them from the raw archives");
+  if (left > 0)
+    log(Level::kWarning, "store writer: " + std::to_string(left) +
+                             " sample(s) not stored before the stop; the next start stores them "
+                             "from the raw archives");
   queue_.clear();
 }
 
@@ -130,8 +140,9 @@ void StoreWriter::stop(double drain_s) {
     const std::lock_guard lock(mutex_);
     if (stopping_) return;
     stopping_ = true;
-    give_up_at_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                          std::chrono::duration<double>(drain_s));
+    give_up_at_ = std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(drain_s));
   }
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();

@@ -38,11 +38,13 @@ class StoreWriter {
 
   // A new ingest source; later calls with the id it returns store under it.
   FeedId begin(std::string source_name, std::string kind, std::optional<std::int64_t> size_bytes);
-  void write(FeedId feed, store::SampleBatch batch, std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
+  void write(FeedId feed, store::SampleBatch batch,
+             std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
   // Ends a source. The future holds its summary once every batch of the source is
   // stored, or an error when the writer was stopped first.
-  std::future<Result<store::IngestSummary>> finish(FeedId feed, link::LinkCounters counters,
-                                                   std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
+  std::future<Result<store::IngestSummary>> finish(
+      FeedId feed, link::LinkCounters counters,
+      std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
 
   // Samples queued and not yet stored; feeds that can wait (TCP) pause reading above
   // a limit, so a slow disk slows the stations down instead of filling memory.

@@ -53,7 +53,9 @@ class Engine : public ::testing::Test {
   void ingest(const sim::Scenario& sc, const std::string& name) {
     const sim::SimulatedData d = sim::simulate(sc);
     std::vector<std::uint8_t> bytes;
-    sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
+    sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) {
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    });
     auto w = store_->samples().begin_ingest(mission_, name, "file", std::nullopt);
     link::Decoder dec(mission_, *w.value());
     dec.push(bytes);
@@ -123,7 +125,8 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
     ASSERT_FALSE(d.empty());
     EXPECT_EQ(d.front().event_kind, "open");
     EXPECT_EQ(d.front().state, "pending");
-    for (const auto& x : d) EXPECT_TRUE(x.event_kind == "open" || x.event_kind == "escalate") << x.event_kind;
+    for (const auto& x : d)
+      EXPECT_TRUE(x.event_kind == "open" || x.event_kind == "escalate") << x.event_kind;
   }
   const auto counts = store_->alerts().open_counts().value();
   std::int64_t open = 0;
@@ -169,7 +172,7 @@ TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {
   config_.backfill_age_s = 10 * 86400.0;
   const AlertEngine engine(config_, mission_);
   const double period = sim::pujiang1_scenario(1, 1).orbit_period_s;
-  ingest(scenario(4, start_, 3.5), "raised.cadu");      // orbits 1-4 raised
+  ingest(scenario(4, start_, 3.5), "raised.cadu");                  // orbits 1-4 raised
   ingest(scenario(4.2, start_ + 4 * period, 1.0), "healthy.cadu");  // orbits 5-8 healthy
   const Transitions t = run_jobs(engine);
   const auto alerts = all_alerts();
@@ -246,7 +249,8 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   EXPECT_EQ(store_->alerts().find(id).value()->acked_by, "");
 
   const double now = unix_now();
-  ASSERT_TRUE(store_->alerts().shelve(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
+  ASSERT_TRUE(
+      store_->alerts().shelve(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
   store::AlertFilter f;
   f.now_unix = now;
   f.state = "shelved";
@@ -271,7 +275,8 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
 
   std::vector<std::string> kinds;
   for (const auto& e : store_->alerts().events(id).value()) kinds.push_back(e.kind);
-  EXPECT_EQ(kinds, (std::vector<std::string>{"open", "ack", "update", "escalate", "shelve", "unshelve", "clear"}));
+  EXPECT_EQ(kinds, (std::vector<std::string>{"open", "ack", "update", "escalate", "shelve",
+                                             "unshelve", "clear"}));
   EXPECT_EQ(store_->alerts().events(id).value()[1].actor, "ops-anna");
   EXPECT_EQ(store_->alerts().events(id).value()[1].comment, "station 2 antenna icing");
   // Pushed: the open, the escalation and the clear; not the update, ack or shelving.
@@ -288,20 +293,27 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
 TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
   const AlertEngine engine(config_, mission_);
   const double now = unix_now();
-  auto r = engine.on_job(store_->alerts(), 12, now, "cannot read the orbit's samples: disk I/O error", now);
+  auto r = engine.on_job(store_->alerts(), 12, now,
+                         "cannot read the orbit's samples: disk I/O error", now);
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].alert.rule, "job_failed");
   EXPECT_EQ(r.value()[0].alert.message,
             "jobs job_failed 1 failures above the limit 0.5 for 1 evaluation(s) "
             "(orbit 12: cannot read the orbit's samples: disk I/O error)");
-  EXPECT_EQ(engine.on_job(store_->alerts(), 13, now, "no samples", now).value()[0].event.kind, "update");
+  EXPECT_EQ(engine.on_job(store_->alerts(), 13, now, "no samples", now).value()[0].event.kind,
+            "update");
   EXPECT_EQ(engine.on_job(store_->alerts(), 14, now, "", now).value()[0].event.kind, "clear");
 
-  EXPECT_TRUE(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 100, now).value().empty());
+  EXPECT_TRUE(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 100, now)
+                  .value()
+                  .empty());
   r = engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 301, now);
   ASSERT_EQ(r.value().size(), 1u);
   EXPECT_EQ(r.value()[0].alert.subject, "tcp-client 10.0.0.1:7000");
-  EXPECT_EQ(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 0, now).value()[0].event.kind, "clear");
+  EXPECT_EQ(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 0, now)
+                .value()[0]
+                .event.kind,
+            "clear");
 }
 
 TEST(LinkIngests, AnIngestEndsAtTheWindowOrWhenTheLinkGoesQuiet) {
@@ -322,7 +334,7 @@ TEST(LinkIngests, AnIngestEndsAtTheWindowOrWhenTheLinkGoesQuiet) {
   ASSERT_EQ(ended.size(), 1u);
   EXPECT_EQ(ended[0].second.cadus, 300u);
   EXPECT_TRUE(tick(0, 0).empty());  // nothing pending, nothing to report
-  c = {};                            // the daemon restarted: counters from zero
+  c = {};                           // the daemon restarted: counters from zero
   EXPECT_TRUE(tick(10, 0).empty());
   EXPECT_EQ(tick(0, 0)[0].second.cadus, 10u);
 }

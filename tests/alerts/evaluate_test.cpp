@@ -20,11 +20,10 @@ struct Series {
   std::vector<Change> changes;
   std::uint32_t orbit = 0;
 
-  Change feed(double value, bool shelved = false) {
-    return feed_at(++orbit, value, shelved);
-  }
+  Change feed(double value, bool shelved = false) { return feed_at(++orbit, value, shelved); }
   Change feed_at(std::uint32_t o, double value, bool shelved = false) {
-    const auto step = decide_step(rule, *rule.threshold(""), track, open ? &*open : nullptr, value, o, shelved, "APS");
+    const auto step = decide_step(rule, *rule.threshold(""), track, open ? &*open : nullptr, value,
+                                  o, shelved, "APS");
     track = step.track;
     if (step.change == Change::kOpen) {
       open = store::AlertRecord{};
@@ -71,7 +70,7 @@ TEST(DecideStep, AValueHoveringAtTheLimitDoesNotFlap) {
   EXPECT_EQ(r.feed(10.5), Change::kOpen);
   // Between the clear value 8 and the limit 10: still open, updated, never cleared.
   for (double v : {9.9, 9.0, 10.1, 8.5, 9.99, 10.2}) EXPECT_EQ(r.feed(v), Change::kUpdate) << v;
-  EXPECT_FALSE(r.last.notify);  // updates are not pushed
+  EXPECT_FALSE(r.last.notify);             // updates are not pushed
   EXPECT_EQ(r.feed(8.0), Change::kClear);  // at the clear value
   EXPECT_TRUE(r.last.notify);
   // And closed, the same hovering opens nothing until the limit is passed.
@@ -96,8 +95,8 @@ TEST(DecideStep, EscalatesPastTheCriticalLimitOnceAndNotWhileShelvedPushed) {
   EXPECT_EQ(r.feed(12), Change::kOpen);
   EXPECT_EQ(r.feed(25), Change::kEscalate);
   EXPECT_EQ(r.last.severity, "critical");
-  EXPECT_EQ(r.feed(30), Change::kUpdate);   // already critical
-  EXPECT_EQ(r.feed(12), Change::kUpdate);   // and it stays critical until it clears
+  EXPECT_EQ(r.feed(30), Change::kUpdate);  // already critical
+  EXPECT_EQ(r.feed(12), Change::kUpdate);  // and it stays critical until it clears
   EXPECT_EQ(r.last.severity, "critical");
   EXPECT_EQ(r.open->peak_value, 30);
   Series s(above_rule(1, 1));
@@ -139,7 +138,8 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   analysis::UnitResult aps;
   aps.name = "APS";
   aps.nea.outcome.ok = true;
-  aps.nea.nea = {4.0, 4.5, std::numeric_limits<double>::quiet_NaN()};  // z: not finite, nothing to hold
+  aps.nea.nea = {4.0, 4.5,
+                 std::numeric_limits<double>::quiet_NaN()};  // z: not finite, nothing to hold
   aps.nea.nea_white = {2.8, 3.2, 20.0};
   aps.total.outcome = {false, "too few samples"};  // no total, so no observation
   aps.stars.outcome.ok = true;
@@ -177,13 +177,15 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   EXPECT_NEAR(*find("angle_drift", "APS-CCD"), 36.0, 1e-9);
   // The unit with nothing made gives its gap and nothing else.
   std::size_t ccd_observations = 0;
-  for (const Observation& o : obs) if (o.subject.rfind("CCD", 0) == 0) ++ccd_observations;
+  for (const Observation& o : obs)
+    if (o.subject.rfind("CCD", 0) == 0) ++ccd_observations;
   EXPECT_EQ(ccd_observations, 1u);
   EXPECT_EQ(find("data_gap", "CCD"), 5700.0);
   // Without the aligned angle, no angle rule moves.
   result.angle.aligned.outcome = {false, "no unit B series"};
   EXPECT_FALSE(orbit_observations(result, "APS-CCD", 25.91).empty());
-  for (const Observation& o : orbit_observations(result, "APS-CCD", 25.91)) EXPECT_NE(o.subject, "APS-CCD");
+  for (const Observation& o : orbit_observations(result, "APS-CCD", 25.91))
+    EXPECT_NE(o.subject, "APS-CCD");
 }
 
 }  // namespace

@@ -72,19 +72,24 @@ TEST_F(Rules, BadSettingsAreRefusedWithTheKeyNamed) {
     auto r = apply_alert_config(text, c);
     return r ? std::string("accepted") : r.error();
   };
-  EXPECT_EQ(error_of(R"({"rules": {"nea": {"limit": {"x": 5}}}})"), "alerts.rules.nea.limit: must give x, y and z");
-  EXPECT_EQ(error_of(R"({"rules": {"nope": {}}})"), "alerts.rules.nope: no such rule (see docs/alerts.md)");
-  EXPECT_EQ(error_of(R"({"rules": {"data_gap": {"clear": 90}}})"), "alerts.rules.data_gap: clear must be at or below the limit");
+  EXPECT_EQ(error_of(R"({"rules": {"nea": {"limit": {"x": 5}}}})"),
+            "alerts.rules.nea.limit: must give x, y and z");
+  EXPECT_EQ(error_of(R"({"rules": {"nope": {}}})"),
+            "alerts.rules.nope: no such rule (see docs/alerts.md)");
+  EXPECT_EQ(error_of(R"({"rules": {"data_gap": {"clear": 90}}})"),
+            "alerts.rules.data_gap: clear must be at or below the limit");
   EXPECT_EQ(error_of(R"({"rules": {"valid_share": {"limit": 0.9, "clear": 0.8}}})"),
             "alerts.rules.valid_share: clear must be at or above the limit");
   EXPECT_EQ(error_of(R"({"rules": {"nea": {"persistence": 5000000000}}})"),
             "alerts.rules.nea.persistence: must be a whole number of evaluations from 1 to 1000");
   EXPECT_EQ(error_of(R"({"rules": {"nea": {"persistence": 0}}})"),
             "alerts.rules.nea.persistence: must be a whole number of evaluations from 1 to 1000");
-  EXPECT_EQ(error_of(R"({"webhooks": ["https://example.org/x"]})"),
-            "alerts.webhooks: each must be an http://host:port/path URL string (put TLS in a relay)");
+  EXPECT_EQ(
+      error_of(R"({"webhooks": ["https://example.org/x"]})"),
+      "alerts.webhooks: each must be an http://host:port/path URL string (put TLS in a relay)");
   EXPECT_EQ(error_of(R"({"colour": 1})"), "alerts.colour: unknown setting");
-  EXPECT_EQ(error_of(R"({"delivery": {"retry_base_s": 0}})"), "alerts.delivery.retry_base_s: must be a number of seconds above 0");
+  EXPECT_EQ(error_of(R"({"delivery": {"retry_base_s": 0}})"),
+            "alerts.delivery.retry_base_s: must be a number of seconds above 0");
 }
 
 }  // namespace

@@ -11,9 +11,9 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <memory>
 #include <thread>
 
 #include "staracc/alerts/engine.hpp"
@@ -79,7 +79,8 @@ class Receiver {
     if (ec) return;
     {
       const std::lock_guard lock(mutex_);
-      received_.emplace_back(std::string(req["Idempotency-Key"]), nlohmann::json::parse(req.body()));
+      received_.emplace_back(std::string(req["Idempotency-Key"]),
+                             nlohmann::json::parse(req.body()));
     }
     std::this_thread::sleep_for(delay_);
     http::response<http::string_body> res{http::status::ok, 11};
@@ -123,7 +124,8 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   link::LinkCounters bad, good;
   bad.cadus = good.cadus = 1000;
   bad.crc_errors = 30;
-  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), l, bad, now).ok());
+  for (const char* l : {"a", "b", "c"})
+    ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), l, bad, now).ok());
   ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), "a", good, now).ok());
   std::vector<std::string> keys;  // in outbox order
   for (std::int64_t id = 1; id <= 3; ++id) {
@@ -160,7 +162,8 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
     Receiver slow(port, 500ms);
     for (int i = 0; i < 3; ++i) {
       now += 301;
-      for (const auto& o : deliver_due(*store_, config.delivery, now).value()) EXPECT_FALSE(o.result.ok());
+      for (const auto& o : deliver_due(*store_, config.delivery, now).value())
+        EXPECT_FALSE(o.result.ok());
     }
     std::this_thread::sleep_for(100ms);
     got = slow.received();
@@ -173,7 +176,8 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
       ASSERT_TRUE(deliver_due(*store_, config.delivery, now).ok());
     }
     EXPECT_EQ(store_->outbox().counts().value()["delivered"], 4);
-    for (int i = 0; i < 5; ++i, now += 301) EXPECT_TRUE(deliver_due(*store_, config.delivery, now).value().empty());
+    for (int i = 0; i < 5; ++i, now += 301)
+      EXPECT_TRUE(deliver_due(*store_, config.delivery, now).value().empty());
     const auto more = up.received();
     got.insert(got.end(), more.begin(), more.end());
   }
@@ -182,7 +186,8 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   std::vector<std::string> first_seen;
   for (const auto& [key, body] : got) {
     EXPECT_EQ(body["idempotency_key"], key);
-    if (std::find(first_seen.begin(), first_seen.end(), key) == first_seen.end()) first_seen.push_back(key);
+    if (std::find(first_seen.begin(), first_seen.end(), key) == first_seen.end())
+      first_seen.push_back(key);
   }
   EXPECT_EQ(first_seen, keys);
   EXPECT_EQ(got.back().second["event"], "clear");
@@ -222,13 +227,17 @@ TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
   link::LinkCounters bad;
   bad.cadus = 100;
   bad.crc_errors = 50;
-  for (const char* l : {"a", "b", "c"}) ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), l, bad, 2e9).ok());
+  for (const char* l : {"a", "b", "c"})
+    ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), l, bad, 2e9).ok());
   Receiver receiver(up_port, 0ms);
   // The daemon runs one delivery loop per URL: the one that is up delivers all three
   // while the other's first notification waits for its retry.
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, up).value().size(), 1u);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, up).value().size(), 1u);
   EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9, down).value().size(), 1u);
-  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9, down).value().empty());  // not due before its backoff
+  EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9, down)
+                  .value()
+                  .empty());  // not due before its backoff
   EXPECT_EQ(receiver.received().size(), 3u);
   EXPECT_EQ(store_->outbox().counts().value()["delivered"], 3);
   EXPECT_EQ(store_->outbox().counts().value()["pending"], 3);

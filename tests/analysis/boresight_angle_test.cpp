@@ -87,7 +87,8 @@ TEST(InterBoresightAngle, AlignedRemovesTheExposureMisalignmentTheRawResultCarri
   EXPECT_EQ(r.result.aligned.method, "spline");
   EXPECT_NEAR(r.result.aligned.mean_deg, 25.91, 2.0 / 3600);
   EXPECT_LE(r.result.dt_max_s, 0.330);
-  EXPECT_NEAR(r.result.omega_deg_s, r.data.truth.sky_rate_deg_s, 0.01 * r.data.truth.sky_rate_deg_s);
+  EXPECT_NEAR(r.result.omega_deg_s, r.data.truth.sky_rate_deg_s,
+              0.01 * r.data.truth.sky_rate_deg_s);
   EXPECT_EQ(r.result.omega_source, "measured");
 }
 

@@ -18,7 +18,7 @@ TEST(UnitHealth, TheLongestGapCountsTheIntervalsEnds) {
   EXPECT_EQ(unit_health(at({100, 102, 104, 150, 152}), {}, 100, 154).longest_gap_from, 104);
   EXPECT_EQ(unit_health(at({130, 132}), {}, 100, 134).longest_gap_s, 30);  // a late start
   EXPECT_EQ(unit_health(at({100, 102}), {}, 100, 200).longest_gap_s, 98);  // an early end
-  EXPECT_EQ(unit_health({}, {}, 100, 200).longest_gap_s, 100);              // silent all along
+  EXPECT_EQ(unit_health({}, {}, 100, 200).longest_gap_s, 100);             // silent all along
   // Out of order, or partly outside: sorted and clipped first, same answer.
   EXPECT_EQ(unit_health(at({152, 100, 150, 104, 102, 999}), {}, 100, 154).longest_gap_s, 46);
 }

@@ -53,7 +53,8 @@ TEST(Nea, ExposureJitterIsRemovedByTheSplineAndInflatesRawDifferences) {
   EXPECT_NEAR(with_spline.nea_white.x, 3.0, 0.1 * 3.0);
   EXPECT_NEAR(with_spline.nea_white.z, 21.0, 0.1 * 21.0);
   // At 0.06 °/s an unmodelled 0.33 s timing error is up to 71″ of motion.
-  EXPECT_GT(without.nea_white.x + without.nea_white.y, 5 * (with_spline.nea_white.x + with_spline.nea_white.y));
+  EXPECT_GT(without.nea_white.x + without.nea_white.y,
+            5 * (with_spline.nea_white.x + with_spline.nea_white.y));
 }
 
 TEST(Nea, ShortSegmentsAreLeftOutAndSaidSo) {

@@ -9,23 +9,24 @@
 namespace staracc::analysis {
 namespace {
 
-telemetry::AttitudeSample sample(double t, double angle_z = 0, bool valid = true, std::uint8_t mode = 2) {
+telemetry::AttitudeSample sample(double t, double angle_z = 0, bool valid = true,
+                                 std::uint8_t mode = 2) {
   return {t, attitude::from_rotation_vector({0, 0, angle_z}), valid, mode};
 }
 
 TEST(PrepareSeries, CountsEachExclusionOnceUnderItsFirstReason) {
   std::vector<telemetry::AttitudeSample> s;
   for (int i = 0; i < 10; ++i) s.push_back(sample(2.0 * i));
-  s.push_back(sample(30, 0, false));          // invalid flag
-  s.push_back(sample(32, 0, false, 1));       // invalid and acquiring: counted as invalid
-  s.push_back(sample(34, 0, true, 1));        // acquisition mode
+  s.push_back(sample(30, 0, false));     // invalid flag
+  s.push_back(sample(32, 0, false, 1));  // invalid and acquiring: counted as invalid
+  s.push_back(sample(34, 0, true, 1));   // acquisition mode
   telemetry::AttitudeSample bad = sample(36);
-  bad.q.q0 = 1.01;                            // |q| out of 1 ± 0.001
+  bad.q.q0 = 1.01;  // |q| out of 1 ± 0.001
   s.push_back(bad);
   telemetry::AttitudeSample nan = sample(38);
   nan.q.q1 = std::nan("");
   s.push_back(nan);
-  s.push_back(sample(4.0));                   // a second sample at t = 4 s
+  s.push_back(sample(4.0));  // a second sample at t = 4 s
   const PreparedSeries p = prepare_series(s);
   EXPECT_EQ(p.counts.input, 16u);
   EXPECT_EQ(p.counts.invalid_flag, 2u);

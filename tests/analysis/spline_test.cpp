@@ -28,7 +28,9 @@ TEST(QuaternionSpline, FollowsASmoothRotationBetweenUnevenKnots) {
   // 0.06 °/s, sampled with the jitter of a 330 ms exposure: the interpolation error
   // must be far below an arcsecond.
   const double rate = 0.06 * M_PI / 180.0;
-  auto truth = [&](double t) { return attitude::from_rotation_vector({rate * t, 0.3 * rate * t, 0}); };
+  auto truth = [&](double t) {
+    return attitude::from_rotation_vector({rate * t, 0.3 * rate * t, 0});
+  };
   std::vector<double> t;
   std::vector<attitude::Quaternion> q;
   for (int i = 0; i < 60; ++i) {

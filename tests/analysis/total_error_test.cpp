@@ -136,7 +136,8 @@ TEST(SlidingWindowResiduals, MatchAPerWindowQrFitOfEverySample) {
       worst = std::max({worst, std::abs(fast[i].x - ref[i].x), std::abs(fast[i].y - ref[i].y),
                         std::abs(fast[i].z - ref[i].z)});
     }
-    EXPECT_LT(worst, 1e-6) << "degree " << degree << ": worst residual difference " << worst << " arcsec";
+    EXPECT_LT(worst, 1e-6) << "degree " << degree << ": worst residual difference " << worst
+                           << " arcsec";
   }
 }
 

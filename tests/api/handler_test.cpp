@@ -32,7 +32,8 @@ struct TempDir {
 };
 
 const Prepared& prepared() {
-  static const TempDir dir{std::filesystem::temp_directory_path() / ("staracc-api-" + std::to_string(getpid()))};
+  static const TempDir dir{std::filesystem::temp_directory_path() /
+                           ("staracc-api-" + std::to_string(getpid()))};
   static const Prepared p = [] {
     Prepared out;
     std::filesystem::create_directories(dir.path);
@@ -41,7 +42,9 @@ const Prepared& prepared() {
     auto store = store::Store::open(out.db.string()).value();
     const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(2.2, 3));
     std::vector<std::uint8_t> bytes;
-    sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
+    sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) {
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    });
     auto w = store.samples().begin_ingest(mission, "a.cadu", "file", std::nullopt);
     link::Decoder dec(mission, *w.value());
     dec.push(bytes);
@@ -49,11 +52,13 @@ const Prepared& prepared() {
     out.counters = dec.counters();
     EXPECT_TRUE(w.value()->finish(out.counters).ok());
     // The simulated CCD is beyond its NEA specification: the jobs open alerts.
-    const alerts::AlertEngine engine([&] {
-      auto c = alerts::default_alert_config(mission);
-      c.webhooks = {"http://127.0.0.1:9/hook"};
-      return c;
-    }(), mission);
+    const alerts::AlertEngine engine(
+        [&] {
+          auto c = alerts::default_alert_config(mission);
+          c.webhooks = {"http://127.0.0.1:9/hook"};
+          return c;
+        }(),
+        mission);
     jobs::OrbitJobs j(store, mission, {0, 5}, &engine);
     EXPECT_TRUE(j.schedule(2e9).ok());
     while (j.run_next().value()) {
@@ -70,7 +75,8 @@ class Service : public ServiceView {
     const auto name = std::string(::testing::UnitTest::GetInstance()->current_test_info()->name());
     dir_ = prepared().db.parent_path() / name;
     std::filesystem::create_directories(dir_);
-    std::filesystem::copy_file(prepared().db, dir_ / "t.db", std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy_file(prepared().db, dir_ / "t.db",
+                               std::filesystem::copy_options::overwrite_existing);
     mission_ = mission::default_mission().value();
     store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
   }
@@ -81,8 +87,8 @@ class Service : public ServiceView {
   store::Store& store() override { return *store_; }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
-    return {{"archive", "file", "idle", link::counters_json(prepared().counters).dump(), "2027-01-01T00:00:00.000Z", 0,
-             ""}};
+    return {{"archive", "file", "idle", link::counters_json(prepared().counters).dump(),
+             "2027-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   void log_event(const std::string& line) override { logged.push_back(line); }
@@ -100,7 +106,9 @@ class Api : public ::testing::Test {
  protected:
   void SetUp() override { service_ = std::make_unique<Service>(); }
   void TearDown() override { service_.reset(); }
-  Response get(const std::string& target) { return handle_request({"GET", target, "", "", ""}, *service_, options_); }
+  Response get(const std::string& target) {
+    return handle_request({"GET", target, "", "", ""}, *service_, options_);
+  }
   Response post(const std::string& target, const std::string& body = "",
                 const std::string& auth = "Bearer admin-token-0123456789") {
     return handle_request({"POST", target, body, auth, ""}, *service_, options_);
@@ -129,7 +137,8 @@ TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(r.content_type, "text/plain; version=0.0.4");
   EXPECT_NE(r.body.find("staracc_links 1"), std::string::npos);
   EXPECT_NE(r.body.find("staracc_http_requests_total 2"), std::string::npos);
-  EXPECT_NE(r.body.find("staracc_http_request_seconds_bucket{le=\"0.0005\"} 1"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("staracc_http_request_seconds_bucket{le=\"0.0005\"} 1"), std::string::npos)
+      << r.body;
   EXPECT_NE(r.body.find("staracc_http_errors_total{class=\"4xx\"} 1"), std::string::npos);
 }
 
@@ -140,7 +149,8 @@ TEST_F(Api, OrbitsArePagedWithACursor) {
   EXPECT_EQ(first["orbits"][0]["job"]["state"], "done");
   EXPECT_TRUE(first["orbits"][0]["headline"]["APS"]["nea"]["z"].is_number());
   ASSERT_TRUE(first["next_cursor"].is_string());
-  const json second = body(get("/api/v1/orbits?limit=2&cursor=" + first["next_cursor"].get<std::string>()));
+  const json second =
+      body(get("/api/v1/orbits?limit=2&cursor=" + first["next_cursor"].get<std::string>()));
   ASSERT_EQ(second["orbits"].size(), 1u);
   EXPECT_EQ(second["orbits"][0]["number"], 3);
   EXPECT_TRUE(second["orbits"][0]["job"].is_null());  // orbit 3 is not complete
@@ -172,7 +182,8 @@ TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
   EXPECT_EQ(get("/api/v1/orbits?limit=0").status, 400);
   EXPECT_EQ(get("/api/v1/jobs?state=sleeping").status, 400);
   EXPECT_EQ(get("/api/v1/nothing").status, 404);
-  EXPECT_EQ(handle_request({"DELETE", "/api/v1/orbits/1", "", "", ""}, *service_, options_).status, 405);
+  EXPECT_EQ(handle_request({"DELETE", "/api/v1/orbits/1", "", "", ""}, *service_, options_).status,
+            405);
 }
 
 TEST_F(Api, ReprocessNeedsAnAdminToken) {
@@ -190,13 +201,15 @@ TEST_F(Api, ReprocessNeedsAnAdminToken) {
   const Response operate = post("/api/v1/orbits/1/reprocess", "", "Bearer anna-token-0123456789");
   EXPECT_EQ(operate.status, 403);
   EXPECT_NE(operate.headers[0].second.find("insufficient_scope"), std::string::npos);
-  EXPECT_EQ(post("/api/v1/orbits/1/reprocess", "", "bEaReR admin-token-0123456789").status, 202);  // any case
+  EXPECT_EQ(post("/api/v1/orbits/1/reprocess", "", "bEaReR admin-token-0123456789").status,
+            202);                                  // any case
   EXPECT_EQ(get("/api/v1/orbits/1").status, 200);  // reads are open unless configured
 }
 
 TEST_F(Api, WithoutTokensTheApiIsReadOnly) {
   const ApiOptions none;
-  const Response r = handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer x", ""}, *service_, none);
+  const Response r =
+      handle_request({"POST", "/api/v1/orbits/1/reprocess", "", "Bearer x", ""}, *service_, none);
   EXPECT_EQ(r.status, 403);
   EXPECT_NE(r.body.find("read-only"), std::string::npos);
   EXPECT_EQ(r.headers.at(0).first, "WWW-Authenticate");
@@ -205,25 +218,43 @@ TEST_F(Api, WithoutTokensTheApiIsReadOnly) {
   reads.access.tokens_for_reads = true;
   EXPECT_EQ(handle_request({"GET", "/api/v1/orbits", "", "", ""}, *service_, reads).status, 401);
   EXPECT_EQ(handle_request({"GET", "/metrics", "", "", ""}, *service_, reads).status, 401);
-  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits", "", "Bearer read-token-0123456789", ""}, *service_, reads).status, 200);
-  EXPECT_EQ(handle_request({"GET", "/healthz", "", "", ""}, *service_, reads).status, 200);  // for the supervisor
+  EXPECT_EQ(handle_request({"GET", "/api/v1/orbits", "", "Bearer read-token-0123456789", ""},
+                           *service_, reads)
+                .status,
+            200);
+  EXPECT_EQ(handle_request({"GET", "/healthz", "", "", ""}, *service_, reads).status,
+            200);  // for the supervisor
 }
 
 TEST(Access, TheTokensFileIsStrictAndItsSecretsLong) {
-  EXPECT_TRUE(parse_access(R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})", "t.json").ok());
+  EXPECT_TRUE(
+      parse_access(R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})",
+                   "t.json")
+          .ok());
   auto refused = [](const std::string& text) {
     const auto r = parse_access(text, "t.json");
     return r.ok() ? std::string("(accepted)") : r.error();
   };
-  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "admin", "token": "short"}]})").find("tokens[0].token: must be 16"), std::string::npos);
-  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "root", "token": "0123456789abcdef"}]})").find("tokens[0].role"), std::string::npos);
-  EXPECT_NE(refused(R"({"tokens": [], "token": "x"})").find("token: unknown key"), std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "admin", "token": "short"}]})")
+                .find("tokens[0].token: must be 16"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "root", "token": "0123456789abcdef"}]})")
+                .find("tokens[0].role"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"tokens": [], "token": "x"})").find("token: unknown key"),
+            std::string::npos);
   EXPECT_NE(refused(R"({"tokens": [{"name": "a", "role": "read", "token": "0123456789abcdef"},
-                                   {"name": "a", "role": "read", "token": "0123456789abcdeg"}]})").find("appears twice"),
+                                   {"name": "a", "role": "read", "token": "0123456789abcdeg"}]})")
+                .find("appears twice"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"tokens": [{"name": "a\nb", "role": "read", "token": "0123456789abcdef"}]})").find("printable"),
-            std::string::npos);
-  Access a = parse_access(R"({"tokens": [{"name": "a", "role": "operate", "token": "0123456789abcdef"}]})", "t").value();
+  EXPECT_NE(
+      refused(R"({"tokens": [{"name": "a\nb", "role": "read", "token": "0123456789abcdef"}]})")
+          .find("printable"),
+      std::string::npos);
+  Access a =
+      parse_access(R"({"tokens": [{"name": "a", "role": "operate", "token": "0123456789abcdef"}]})",
+                   "t")
+          .value();
   EXPECT_EQ(authenticate(a, "Bearer 0123456789abcdef")->name, "a");
   EXPECT_EQ(authenticate(a, "bearer 0123456789abcdef")->role, Role::kOperate);
   EXPECT_FALSE(authenticate(a, "Bearer 0123456789abcde"));
@@ -233,15 +264,22 @@ TEST(Access, TheTokensFileIsStrictAndItsSecretsLong) {
 }
 
 TEST_F(Api, AnalysesOfAnyIntervalHaveTheResultShape) {
-  const Response r = post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z", "to": "2027-01-01T00:40:00Z"})");
+  const Response r =
+      post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z", "to": "2027-01-01T00:40:00Z"})");
   ASSERT_EQ(r.status, 200) << r.body;
   const json j = body(r);
   EXPECT_EQ(j["interval"]["from"], "2027-01-01T00:10:00.000Z");
   EXPECT_TRUE(j["units"]["CCD"]["nea"]["x"].is_number());
   EXPECT_EQ(post("/api/v1/analyses", "{").status, 400);
   EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z"})").status, 400);
-  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-02T00:00:00Z", "to": "2027-01-01T00:00:00Z"})").status, 400);
-  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-01T00:00:00Z", "to": "2027-03-01T00:00:00Z"})").status, 400);
+  EXPECT_EQ(
+      post("/api/v1/analyses", R"({"from": "2027-01-02T00:00:00Z", "to": "2027-01-01T00:00:00Z"})")
+          .status,
+      400);
+  EXPECT_EQ(
+      post("/api/v1/analyses", R"({"from": "2027-01-01T00:00:00Z", "to": "2027-03-01T00:00:00Z"})")
+          .status,
+      400);
 }
 
 TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
@@ -250,7 +288,8 @@ TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
   EXPECT_EQ(units["units"][0]["name"], "APS");
   const json page = body(get("/api/v1/units/APS/samples?limit=3"));
   ASSERT_EQ(page["samples"].size(), 3u);
-  const json next = body(get("/api/v1/units/APS/samples?limit=3&cursor=" + page["next_cursor"].get<std::string>()));
+  const json next = body(
+      get("/api/v1/units/APS/samples?limit=3&cursor=" + page["next_cursor"].get<std::string>()));
   EXPECT_GT(next["samples"][0]["t"].get<double>(), page["samples"][2]["t"].get<double>());
   const Response csv = get("/api/v1/units/CCD/samples?limit=2&format=csv");
   EXPECT_EQ(csv.content_type, "text/csv");
@@ -275,13 +314,15 @@ TEST_F(Api, AlertsAreListedFilteredAndShownWithTheirHistory) {
     EXPECT_EQ(a["state"], "open");
     EXPECT_GE(a["count"].get<int>(), 1);
   }
-  const json critical = body(get("/api/v1/alerts?severity=critical&state=open&since=2020-01-01T00:00:00Z"));
+  const json critical =
+      body(get("/api/v1/alerts?severity=critical&state=open&since=2020-01-01T00:00:00Z"));
   for (const json& a : critical["alerts"]) EXPECT_EQ(a["severity"], "critical");
   EXPECT_TRUE(body(get("/api/v1/alerts?since=2999-01-01T00:00:00Z"))["alerts"].empty());
   // Pages, newest first, by cursor.
   const json page = body(get("/api/v1/alerts?limit=2"));
   ASSERT_EQ(page["alerts"].size(), 2u);
-  const json next = body(get("/api/v1/alerts?limit=2&cursor=" + page["next_cursor"].get<std::string>()));
+  const json next =
+      body(get("/api/v1/alerts?limit=2&cursor=" + page["next_cursor"].get<std::string>()));
   EXPECT_LT(next["alerts"][0]["id"].get<int>(), page["alerts"][1]["id"].get<int>());
 
   const int id = all["alerts"].back()["id"];
@@ -302,14 +343,17 @@ TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {
   const std::string at = "/api/v1/alerts/" + std::to_string(id);
   const std::string anna = "Bearer anna-token-0123456789";
   EXPECT_EQ(post(at + "/ack", R"({"colour":1})", anna).status, 400);
-  EXPECT_EQ(post(at + "/ack", R"({"by":"someone-else"})", anna).status, 400);  // who acts is the token's name
-  EXPECT_EQ(post(at + "/ack", "{}", "Bearer read-token-0123456789").status, 403);  // a viewer cannot
+  EXPECT_EQ(post(at + "/ack", R"({"by":"someone-else"})", anna).status,
+            400);  // who acts is the token's name
+  EXPECT_EQ(post(at + "/ack", "{}", "Bearer read-token-0123456789").status,
+            403);  // a viewer cannot
   Response r = post(at + "/ack", R"({"comment":"known: CCD baffle"})", anna);
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(body(r)["alert"]["state"], "acknowledged");
   EXPECT_EQ(body(r)["alert"]["ack"]["by"], "ops-anna");
   EXPECT_EQ(body(r)["history"].back()["kind"], "ack");
-  EXPECT_EQ(service_->logged.back(), "alert " + std::to_string(id) + " acknowledged by ops-anna: known: CCD baffle");
+  EXPECT_EQ(service_->logged.back(),
+            "alert " + std::to_string(id) + " acknowledged by ops-anna: known: CCD baffle");
   r = post(at + "/shelve", R"({"duration_s":3600})", anna);
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(body(r)["alert"]["state"], "shelved");
@@ -329,9 +373,10 @@ TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {
 TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
   // Each of these once aborted the daemon: the error reply quoting the parameter threw
   // inside its own catch block.
-  for (const char* target : {"/api/v1/jobs?%FF=1", "/api/v1/orbits?from=%FF", "/api/v1/alerts?since=%C0%AF",
-                             "/api/v1/units/APS/samples?%80", "/api/v1/units/%FF/samples", "/api/v1/orbits/%FF",
-                             "/api/v1/\xFF", "/api/v1/jobs?state=%ED%A0%80"}) {
+  for (const char* target :
+       {"/api/v1/jobs?%FF=1", "/api/v1/orbits?from=%FF", "/api/v1/alerts?since=%C0%AF",
+        "/api/v1/units/APS/samples?%80", "/api/v1/units/%FF/samples", "/api/v1/orbits/%FF",
+        "/api/v1/\xFF", "/api/v1/jobs?state=%ED%A0%80"}) {
     const Response r = get(target);
     EXPECT_EQ(r.status, 400) << target << ": " << r.body;
     const json b = body(r);  // and the answer is JSON
@@ -340,7 +385,7 @@ TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
   const Response raw = get(std::string("/api/v1/orbits/\xC3"));
   EXPECT_EQ(raw.status, 400) << raw.body;
   EXPECT_EQ(get("/api/v1/jobs?state=done&state=failed").status, 400);  // which one?
-  EXPECT_EQ(get("/api/v1/jobs?state=done&&").status, 200);              // empty pairs are nothing
+  EXPECT_EQ(get("/api/v1/jobs?state=done&&").status, 200);             // empty pairs are nothing
 }
 
 TEST_F(Api, AStoreThatFailsIsA500NotANotFound) {
@@ -349,14 +394,17 @@ TEST_F(Api, AStoreThatFailsIsA500NotANotFound) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open((service_dir() / "t.db").c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "DROP TABLE job; DROP TABLE orbit; DROP TABLE alert_event;", nullptr, nullptr, nullptr),
+    ASSERT_EQ(sqlite3_exec(db, "DROP TABLE job; DROP TABLE orbit; DROP TABLE alert_event;", nullptr,
+                           nullptr, nullptr),
               SQLITE_OK);
     sqlite3_close(db);
   }
-  for (const char* target : {"/api/v1/orbits/1", "/api/v1/orbits", "/api/v1/jobs", "/api/v1/alerts/1"}) {
+  for (const char* target :
+       {"/api/v1/orbits/1", "/api/v1/orbits", "/api/v1/jobs", "/api/v1/alerts/1"}) {
     const Response r = get(target);
     EXPECT_EQ(r.status, 500) << target << ": " << r.body;
-    EXPECT_EQ(r.body.find("no such table"), std::string::npos) << r.body;  // the store's text stays in the log
+    EXPECT_EQ(r.body.find("no such table"), std::string::npos)
+        << r.body;  // the store's text stays in the log
   }
   EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 500);
 }
@@ -364,7 +412,9 @@ TEST_F(Api, AStoreThatFailsIsA500NotANotFound) {
 // A service whose store cannot be opened: what every endpoint meets when the disk fails.
 class BrokenService : public ServiceView {
  public:
-  store::Store& store() override { throw std::runtime_error("/var/lib/secret/staracc.db: disk I/O error"); }
+  store::Store& store() override {
+    throw std::runtime_error("/var/lib/secret/staracc.db: disk I/O error");
+  }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override { return {}; }
   std::string metrics_text() const override { return ""; }
@@ -400,10 +450,13 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     if (auto i = target.find("{id}"); i != std::string::npos) target.replace(i, 4, "1");
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
-      std::string b = target == "/api/v1/analyses" ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})" : "";
+      std::string b = target == "/api/v1/analyses"
+                          ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})"
+                          : "";
       if (target == "/api/v1/alerts/1/ack") b = R"({"comment":"openapi test"})";
       if (target == "/api/v1/alerts/1/shelve") b = R"({"duration_s":0})";
-      const Response x = handle_request({m, target, b, "Bearer admin-token-0123456789", ""}, *service_, options_);
+      const Response x =
+          handle_request({m, target, b, "Bearer admin-token-0123456789", ""}, *service_, options_);
       EXPECT_LT(x.status, 300) << m << " " << target << ": " << x.body;
     }
   }

@@ -22,8 +22,8 @@ TEST(Quaternion, HamiltonProductMatchesEigen) {
   for (int i = 0; i < 500; ++i) {
     const Quaternion p = random_unit(rng), q = random_unit(rng);
     const Quaternion r = p * q;
-    const Eigen::Quaterniond e = Eigen::Quaterniond(p.q0, p.q1, p.q2, p.q3) *
-                                 Eigen::Quaterniond(q.q0, q.q1, q.q2, q.q3);
+    const Eigen::Quaterniond e =
+        Eigen::Quaterniond(p.q0, p.q1, p.q2, p.q3) * Eigen::Quaterniond(q.q0, q.q1, q.q2, q.q3);
     EXPECT_NEAR(r.q0, e.w(), 1e-15);
     EXPECT_NEAR(r.q1, e.x(), 1e-15);
     EXPECT_NEAR(r.q2, e.y(), 1e-15);

@@ -67,8 +67,8 @@ TEST(AttitudeMatrix, SmallRotationIsIdentityMinusSkew) {
   for (double scale : {1e-8, 1e-6, 1e-4, 1e-3}) {
     for (int i = 0; i < 100; ++i) {
       const Eigen::Vector3d theta(scale * g(rng), scale * g(rng), scale * g(rng));
-      const Eigen::Matrix3d err =
-          attitude_matrix(from_rotation_vector(theta)) - (Eigen::Matrix3d::Identity() - skew(theta));
+      const Eigen::Matrix3d err = attitude_matrix(from_rotation_vector(theta)) -
+                                  (Eigen::Matrix3d::Identity() - skew(theta));
       // The next term of the series is θθᵀ/2 − |θ|²/2: second order.
       EXPECT_LT(err.cwiseAbs().maxCoeff(), 2.0 * theta.squaredNorm() + 1e-16) << "scale " << scale;
     }

@@ -78,7 +78,8 @@ TEST_F(Cli, BadUsageExitsTwoAndSaysWhy) {
 }
 
 TEST_F(Cli, AnalyzeJsonRecoversTheSimulatedNoise) {
-  const Outcome r = run("analyze --csv " + path("samples.csv") + " --dual " + path("dual.csv") + " --json");
+  const Outcome r =
+      run("analyze --csv " + path("samples.csv") + " --dual " + path("dual.csv") + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   std::ifstream truth_file(path("truth.json"));
@@ -96,7 +97,8 @@ TEST_F(Cli, AnalyzeJsonRecoversTheSimulatedNoise) {
 }
 
 TEST_F(Cli, AnalyzeTableAndUnitAndInterval) {
-  const Outcome r = run("analyze --csv " + path("samples.csv") + " --unit CCD --from 1798761600 --to 2027-01-01T00:30:00Z");
+  const Outcome r = run("analyze --csv " + path("samples.csv") +
+                        " --unit CCD --from 1798761600 --to 2027-01-01T00:30:00Z");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Unit CCD: 900 samples"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("Unit APS"), std::string::npos);
@@ -108,10 +110,12 @@ TEST_F(Cli, AnalyzeTableAndUnitAndInterval) {
 
 TEST_F(Cli, AMalformedLineIsReportedWithItsLineNumber) {
   const std::string bad = path("bad.csv");
-  std::ofstream(bad) << "unit,time,q0,q1,q2,q3,valid,mode\nAPS,0,1,0,0,0,1,2\nAPS,2,1,0,0,oops,1,2\n";
+  std::ofstream(bad)
+      << "unit,time,q0,q1,q2,q3,valid,mode\nAPS,0,1,0,0,0,1,2\nAPS,2,1,0,0,oops,1,2\n";
   const Outcome r = run("analyze --csv " + bad);
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.out.find(bad + ":3: column 'q3' (6): 'oops' is not a finite number"), std::string::npos)
+  EXPECT_NE(r.out.find(bad + ":3: column 'q3' (6): 'oops' is not a finite number"),
+            std::string::npos)
       << r.out;
 }
 
@@ -149,7 +153,8 @@ std::uint64_t stored_total(const nlohmann::json& summary) {
 }
 
 TEST_F(Ingest, ASimulatedDayThroughIngestAndAnalyzeRecoversTheNoise) {
-  const Outcome ing = run("ingest --db " + path("day.db") + " " + path("day.cadu") + " 2>/dev/null");
+  const Outcome ing =
+      run("ingest --db " + path("day.db") + " " + path("day.cadu") + " 2>/dev/null");
   ASSERT_EQ(ing.status, 0) << ing.out;
   const auto summary = json_of(ing);
   std::ifstream tf(path("day.cadu.truth.json"));
@@ -160,7 +165,8 @@ TEST_F(Ingest, ASimulatedDayThroughIngestAndAnalyzeRecoversTheNoise) {
   EXPECT_EQ(c["truncated_cadus"], 1);
   EXPECT_EQ(c["wrong_spacecraft"], truth["archive"]["foreign_frames"]);
   EXPECT_EQ(c["vc"]["1"]["frames_lost"].get<std::uint64_t>(),
-            truth["archive"]["dropped_aocs"].get<std::uint64_t>() + truth["archive"]["corrupted_aocs"].get<std::uint64_t>());
+            truth["archive"]["dropped_aocs"].get<std::uint64_t>() +
+                truth["archive"]["corrupted_aocs"].get<std::uint64_t>());
   EXPECT_GT(stored_total(summary), 250000u);
 
   const Outcome an = run("analyze --db " + path("day.db") + " --json");
@@ -198,7 +204,8 @@ TEST_F(Ingest, AFileThatIsNoCaduStreamIsAnErrorNamingIt) {
 
 // `staracc ingest --db DB FILE` as a child process, its stdout discarded and its
 // stderr into `err` (or discarded); returns its pid.
-pid_t spawn_ingest(const std::string& db, const std::string& file, const std::string& err = "/dev/null") {
+pid_t spawn_ingest(const std::string& db, const std::string& file,
+                   const std::string& err = "/dev/null") {
   const pid_t child = fork();
   if (child == 0) {
     const int null = open("/dev/null", O_WRONLY);
@@ -221,7 +228,8 @@ TEST_F(Ingest, BadNamesPathsAndDictionariesAreMessagesWithExitCodesNeverAborts) 
   EXPECT_NO_THROW((void)json_of(named));
   std::filesystem::remove(odd);
   // A database path too long for the system, and one that cannot be opened.
-  const Outcome too_long = run("ingest --db " + path(std::string(5000, 'd') + ".db") + " " + path("day.cadu"));
+  const Outcome too_long =
+      run("ingest --db " + path(std::string(5000, 'd') + ".db") + " " + path("day.cadu"));
   EXPECT_EQ(too_long.status, 1) << too_long.out.substr(0, 300);
   EXPECT_NE(too_long.out.find("cannot open"), std::string::npos) << too_long.out.substr(0, 300);
   const Outcome not_a_dir = run("ingest --db " + path("day.cadu") + "/x.db " + path("day.cadu"));
@@ -233,7 +241,8 @@ TEST_F(Ingest, BadNamesPathsAndDictionariesAreMessagesWithExitCodesNeverAborts) 
   auto m = nlohmann::json::parse(in);
   m["link"]["spacecraft_id"] = 7;
   std::ofstream(path("other.json")) << m.dump();
-  const Outcome other = run("ingest --db " + path("other.db") + " --mission " + path("other.json") + " " + path("day.cadu"));
+  const Outcome other = run("ingest --db " + path("other.db") + " --mission " + path("other.json") +
+                            " " + path("day.cadu"));
   EXPECT_EQ(other.status, 1) << other.out.substr(0, 500);
   EXPECT_NE(other.out.find("another spacecraft"), std::string::npos) << other.out.substr(0, 500);
   // A dictionary without a unit the simulator writes.
@@ -245,7 +254,8 @@ TEST_F(Ingest, BadNamesPathsAndDictionariesAreMessagesWithExitCodesNeverAborts) 
   }
   m["packets"] = kept;
   std::ofstream(path("one.json")) << m.dump();
-  const Outcome sim = run("simulate --orbits 0.1 --mission " + path("one.json") + " --out " + path("one.cadu"));
+  const Outcome sim =
+      run("simulate --orbits 0.1 --mission " + path("one.json") + " --out " + path("one.cadu"));
   EXPECT_EQ(sim.status, 1) << sim.out;
   EXPECT_NE(sim.out.find("has no unit CCD"), std::string::npos) << sim.out;
 }
@@ -254,13 +264,15 @@ TEST_F(Ingest, TwoFirstIngestsOfANewStoreAtOnceBothSucceed) {
   for (int round = 0; round < 3; ++round) {
     const std::string db = path("race" + std::to_string(round) + ".db");
     std::vector<pid_t> children;
-    for (int i = 0; i < 2; ++i) children.push_back(spawn_ingest(db, path("day.cadu"), db + "." + std::to_string(i) + ".err"));
+    for (int i = 0; i < 2; ++i)
+      children.push_back(spawn_ingest(db, path("day.cadu"), db + "." + std::to_string(i) + ".err"));
     for (std::size_t i = 0; i < children.size(); ++i) {
       int status = 0;
       waitpid(children[i], &status, 0);
       std::ifstream in(db + "." + std::to_string(i) + ".err");
       const std::string err{std::istreambuf_iterator<char>(in), {}};
-      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "round " << round << ": " << err;
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+          << "round " << round << ": " << err;
     }
   }
 }

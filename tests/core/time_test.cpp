@@ -20,9 +20,9 @@ TEST(ParseTime, Iso8601UtcWithAnyFractionDigits) {
 }
 
 TEST(ParseTime, RefusesWhatIsNotATimeAndSaysWhy) {
-  for (const char* bad : {"", "abc", "2026-13-01T00:00:00Z", "2026-02-29T00:00:00Z",
-                          "2026-01-01T24:00:00Z", "2026-01-01T00:00:00+02:00", "2026-01-01",
-                          "2026-01-01T00:00:00.Z", "12x"}) {
+  for (const char* bad :
+       {"", "abc", "2026-13-01T00:00:00Z", "2026-02-29T00:00:00Z", "2026-01-01T24:00:00Z",
+        "2026-01-01T00:00:00+02:00", "2026-01-01", "2026-01-01T00:00:00.Z", "12x"}) {
     const auto r = parse_time(bad);
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_NE(r.error().find("bad time"), std::string::npos) << r.error();

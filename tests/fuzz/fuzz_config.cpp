@@ -7,6 +7,7 @@
 #include "config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  (void)staracc::service::parse_config(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json");
+  (void)staracc::service::parse_config(std::string(reinterpret_cast<const char*>(data), size),
+                                       "fuzz.json");
   return 0;
 }

@@ -7,7 +7,8 @@
 #include "query.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto q = staracc::api::Query::parse(std::string_view(reinterpret_cast<const char*>(data), size));
+  const auto q =
+      staracc::api::Query::parse(std::string_view(reinterpret_cast<const char*>(data), size));
   if (!q) return 0;
   try {
     (void)q.value().time("from");

@@ -30,10 +30,12 @@ class Service : public staracc::api::ServiceView {
     const auto d = staracc::sim::simulate(staracc::sim::pujiang1_scenario(1.1, 3));
     auto w = store_->samples().begin_ingest(mission_, "f.cadu", "file", std::nullopt);
     staracc::link::Decoder dec(mission_, *w.value());
-    staracc::sim::write_archive(d, mission_, {}, [&](std::span<const std::uint8_t> b) { dec.push(b); });
+    staracc::sim::write_archive(d, mission_, {},
+                                [&](std::span<const std::uint8_t> b) { dec.push(b); });
     dec.finish();
     (void)w.value()->finish(dec.counters());
-    const staracc::alerts::AlertEngine engine(staracc::alerts::default_alert_config(mission_), mission_);
+    const staracc::alerts::AlertEngine engine(staracc::alerts::default_alert_config(mission_),
+                                              mission_);
     staracc::jobs::OrbitJobs jobs(*store_, mission_, {0, 5}, &engine);
     (void)jobs.schedule(2e9);
     while (jobs.run_next().value()) {

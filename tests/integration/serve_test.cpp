@@ -18,9 +18,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <thread>
@@ -78,15 +78,16 @@ struct HttpReply {
   std::string body;
 };
 
-HttpReply http(unsigned short port, const std::string& method, const std::string& target, const std::string& body = "",
-               const std::string& token = "") {
+HttpReply http(unsigned short port, const std::string& method, const std::string& target,
+               const std::string& body = "", const std::string& token = "") {
   HttpReply r;
   const int s = connect_tcp(port);
   if (s < 0) return r;
-  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" +
-                          (token.empty() ? "" : "Authorization: Bearer " + token + "\r\n") +
-                          "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
-                          "\r\n\r\n" + body;
+  const std::string req =
+      method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" +
+      (token.empty() ? "" : "Authorization: Bearer " + token + "\r\n") +
+      "Content-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+      "\r\n\r\n" + body;
   (void)!write(s, req.data(), req.size());
   std::string raw;
   char buf[65536];
@@ -143,11 +144,13 @@ class Daemon {
       const int log = open((dir / "serve.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       dup2(log, 2);
       dup2(log, 1);
-      const std::string db = (dir / "s.db").string(), listen = "127.0.0.1:" + std::to_string(http_port),
-                        t = "127.0.0.1:" + std::to_string(tcp), u = "127.0.0.1:" + std::to_string(udp),
-                        drop = (dir / "drop").string();
-      std::vector<std::string> args = {STARACC_BINARY, "serve", "--db", db, "--listen", listen, "--tcp-listen", t,
-                                       "--udp-listen", u, "--drop-dir", drop, "--settle", "0"};
+      const std::string db = (dir / "s.db").string(),
+                        listen = "127.0.0.1:" + std::to_string(http_port),
+                        t = "127.0.0.1:" + std::to_string(tcp),
+                        u = "127.0.0.1:" + std::to_string(udp), drop = (dir / "drop").string();
+      std::vector<std::string> args = {
+          STARACC_BINARY, "serve", "--db",       db,   "--listen", listen, "--tcp-listen", t,
+          "--udp-listen", u,       "--drop-dir", drop, "--settle", "0"};
       args.insert(args.end(), extra.begin(), extra.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
@@ -188,8 +191,9 @@ class Daemon {
 class Serve : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("staracc-serve-" + std::to_string(getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("staracc-serve-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     http_ = free_port(SOCK_STREAM);
     tcp_ = free_port(SOCK_STREAM);
@@ -199,7 +203,8 @@ class Serve : public ::testing::Test {
 
   fs::path simulate(const std::string& name, double orbits, const std::string& start) {
     const fs::path p = dir_ / name;
-    run("simulate --orbits " + std::to_string(orbits) + " --start " + start + " --out " + p.string());
+    run("simulate --orbits " + std::to_string(orbits) + " --start " + start + " --out " +
+        p.string());
     return p;
   }
 
@@ -251,7 +256,8 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   ASSERT_GE(done.size(), 4u) << http(http_, "GET", "/api/v1/jobs").body;
   // March's orbit can be done before its file is: the ingest commits as it goes, and
   // the file moves to done/ once the whole of it is stored.
-  for (int i = 0; i < 100 && !fs::exists(dir_ / "drop" / "done" / "mar.cadu"); ++i) std::this_thread::sleep_for(100ms);
+  for (int i = 0; i < 100 && !fs::exists(dir_ / "drop" / "done" / "mar.cadu"); ++i)
+    std::this_thread::sleep_for(100ms);
   EXPECT_TRUE(fs::exists(dir_ / "drop" / "done" / "mar.cadu"));
 
   // A served result equals staracc analyze of the same interval.
@@ -260,16 +266,19 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   json result = orbit["result"];
   result.erase("orbit");
   const std::string db = (dir_ / "s.db").string();
-  const json analyzed = json::parse(run("analyze --db " + db + " --json --from " + orbit["orbit"]["start"].get<std::string>() +
-                                        " --to " + orbit["orbit"]["end"].get<std::string>()));
+  const json analyzed = json::parse(run("analyze --db " + db + " --json --from " +
+                                        orbit["orbit"]["start"].get<std::string>() + " --to " +
+                                        orbit["orbit"]["end"].get<std::string>()));
   EXPECT_EQ(result, analyzed);
 
   const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
   ASSERT_EQ(links.size(), 3u);
   for (const auto& l : links) EXPECT_GT(l["counters"]["cadus"].get<int>(), 0) << l["name"];
   EXPECT_EQ(http(http_, "GET", "/api/v1/orbits?limit=abc").status, 400);
-  EXPECT_EQ(http(http_, "POST", "/api/v1/orbits/1/reprocess").status, 403);  // no tokens_file: read-only
-  EXPECT_NE(http(http_, "GET", "/metrics").body.find("staracc_jobs{state=\"done\"}"), std::string::npos);
+  EXPECT_EQ(http(http_, "POST", "/api/v1/orbits/1/reprocess").status,
+            403);  // no tokens_file: read-only
+  EXPECT_NE(http(http_, "GET", "/metrics").body.find("staracc_jobs{state=\"done\"}"),
+            std::string::npos);
 
   EXPECT_EQ(d.terminate(), 0);  // SIGTERM: a clean stop
 }
@@ -295,7 +304,8 @@ TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
   const json got = json::parse(run("analyze --db " + (dir_ / "s.db").string() + " --json"));
   for (const char* unit : {"APS", "CCD"}) {
     EXPECT_EQ(got["units"][unit]["samples"], want["units"][unit]["samples"]) << unit;
-    EXPECT_EQ(got["units"][unit]["stars"]["samples"], want["units"][unit]["stars"]["samples"]) << unit;
+    EXPECT_EQ(got["units"][unit]["stars"]["samples"], want["units"][unit]["stars"]["samples"])
+        << unit;
   }
   EXPECT_EQ(got["angle"]["input"], want["angle"]["input"]);
   EXPECT_EQ(got["units"]["APS"]["nea"], want["units"]["APS"]["nea"]);
@@ -400,13 +410,16 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
   const auto now = std::chrono::system_clock::now().time_since_epoch();
   const long start = std::chrono::duration_cast<std::chrono::seconds>(now).count() - 6 * 3600;
   const fs::path pass = dir_ / "pass.cadu";
-  run("simulate --orbits 2.2 --noise CCD=2 --start " + std::to_string(start) + " --out " + pass.string());
+  run("simulate --orbits 2.2 --noise CCD=2 --start " + std::to_string(start) + " --out " +
+      pass.string());
   const unsigned short hook = free_port(SOCK_STREAM);
-  std::ofstream(dir_ / "tokens.json") << R"({"tokens": [{"name": "ops-anna", "role": "operate", "token": "anna-0123456789abcdef"}]})";
+  std::ofstream(dir_ / "tokens.json")
+      << R"({"tokens": [{"name": "ops-anna", "role": "operate", "token": "anna-0123456789abcdef"}]})";
   fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
-  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string()
-                                 << R"(", "alerts": {"webhooks": ["http://127.0.0.1:)" << hook
-                                 << R"(/hook"], "delivery": {"retry_base_s": 0.2, "retry_max_s": 0.5, "timeout_s": 2}}})";
+  std::ofstream(dir_ / "c.json")
+      << R"({"tokens_file": ")" << (dir_ / "tokens.json").string()
+      << R"(", "alerts": {"webhooks": ["http://127.0.0.1:)" << hook
+      << R"(/hook"], "delivery": {"retry_base_s": 0.2, "retry_max_s": 0.5, "timeout_s": 2}}})";
   const std::vector<std::string> config = {"--config", (dir_ / "c.json").string()};
   auto alerts_with_deliveries = [&] {
     json all = json::array();
@@ -414,7 +427,8 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
     if (r.status != 200) return all;
     const json list = json::parse(r.body);
     for (const json& a : list["alerts"]) {
-      all.push_back(json::parse(http(http_, "GET", "/api/v1/alerts/" + std::to_string(a["id"].get<int>())).body));
+      all.push_back(json::parse(
+          http(http_, "GET", "/api/v1/alerts/" + std::to_string(a["id"].get<int>())).body));
     }
     return all;
   };
@@ -460,13 +474,17 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
   }
   const std::string metrics = http(http_, "GET", "/metrics").body;
   EXPECT_NE(metrics.find("staracc_alerts_open{severity=\"warning\"}"), std::string::npos);
-  EXPECT_NE(metrics.find("staracc_alert_deliveries{state=\"delivered\"} " + std::to_string(keys.size())),
-            std::string::npos) << metrics;
+  EXPECT_NE(
+      metrics.find("staracc_alert_deliveries{state=\"delivered\"} " + std::to_string(keys.size())),
+      std::string::npos)
+      << metrics;
   // An operator acknowledges with their token; the log names them, from the token.
-  const int first = json::parse(http(http_, "GET", "/api/v1/alerts?state=open").body)["alerts"][0]["id"];
+  const int first =
+      json::parse(http(http_, "GET", "/api/v1/alerts?state=open").body)["alerts"][0]["id"];
   const std::string ack = "/api/v1/alerts/" + std::to_string(first) + "/ack";
   EXPECT_EQ(http(http_, "POST", ack, R"({"comment":"seen\nforged line"})").status, 401);
-  const HttpReply acked = http(http_, "POST", ack, R"({"comment":"seen\nforged line"})", "anna-0123456789abcdef");
+  const HttpReply acked =
+      http(http_, "POST", ack, R"({"comment":"seen\nforged line"})", "anna-0123456789abcdef");
   EXPECT_EQ(acked.status, 200) << acked.body;
   EXPECT_EQ(json::parse(acked.body)["alert"]["ack"]["by"], "ops-anna");
   const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
@@ -495,7 +513,6 @@ std::map<std::string, long> clean_counts(const fs::path& dir, const std::vector<
   for (const auto& [name, u] : units.items()) out[name] = u["samples"].get<long>();
   return out;
 }
-
 
 TEST_F(Serve, TwoStationsAUdpStreamAndADroppedFileAtOnceStoreEverySample) {
   // Each station's pass is a day apart, so every sample is its own; the second
@@ -545,8 +562,8 @@ TEST_F(Serve, KilledBeforeItsFirstCommitItStoresWhatArrivedFromTheRawArchive) {
     const auto archived = [&] {
       std::uintmax_t n = 0;
       std::error_code ec;
-      for (auto it = fs::recursive_directory_iterator(dir_ / "s.db.raw", ec); !ec && it != fs::recursive_directory_iterator();
-           it.increment(ec)) {
+      for (auto it = fs::recursive_directory_iterator(dir_ / "s.db.raw", ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
         if (it->is_regular_file()) n += it->file_size();
       }
       return n;
@@ -568,7 +585,8 @@ TEST_F(Serve, KilledBeforeItsFirstCommitItStoresWhatArrivedFromTheRawArchive) {
     if (e.is_regular_file()) raws += " " + e.path().string();
   }
   run("ingest --db " + (dir_ / "rebuilt.db").string() + raws);
-  const json rebuilt = json::parse(run("analyze --db " + (dir_ / "rebuilt.db").string() + " --json"))["units"];
+  const json rebuilt =
+      json::parse(run("analyze --db " + (dir_ / "rebuilt.db").string() + " --json"))["units"];
   for (const auto& [name, n] : want) EXPECT_EQ(rebuilt[name]["samples"].get<long>(), n) << name;
 }
 
@@ -592,12 +610,15 @@ TEST_F(Serve, RequestsThatAreNotHttpGetAJsonAnswerAndTheDaemonStaysUp) {
   const std::string garbage = raw_http(http_, "GARBAGE\r\n\r\n");
   EXPECT_EQ(garbage.substr(0, 12), "HTTP/1.1 400") << garbage;
   EXPECT_NE(garbage.find("\"error\""), std::string::npos) << garbage;
-  const std::string huge = raw_http(http_, "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n");
+  const std::string huge = raw_http(
+      http_, "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n");
   EXPECT_EQ(huge.substr(0, 12), "HTTP/1.1 431") << huge;
-  const std::string length = raw_http(http_, "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n");
+  const std::string length =
+      raw_http(http_, "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n");
   EXPECT_EQ(length.substr(0, 12), "HTTP/1.1 400") << length;
-  for (const char* target : {"/api/v1/jobs?%FF=1", "/api/v1/orbits?from=%FF", "/api/v1/alerts?since=%C0%AF",
-                             "/api/v1/units/APS/samples?%80", "/api/v1/%FF"}) {
+  for (const char* target :
+       {"/api/v1/jobs?%FF=1", "/api/v1/orbits?from=%FF", "/api/v1/alerts?since=%C0%AF",
+        "/api/v1/units/APS/samples?%80", "/api/v1/%FF"}) {
     EXPECT_EQ(http(http_, "GET", target).status, 400) << target;
   }
   EXPECT_TRUE(d.up());
@@ -641,19 +662,23 @@ TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFre
   // /links) or in opening the station's raw archive (the station is refused). Either
   // way it was said, and the daemon went on.
   const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
-  EXPECT_TRUE(accept_errors > 0 || log.find("Too many open files") != std::string::npos) << links.dump() << log;
+  EXPECT_TRUE(accept_errors > 0 || log.find("Too many open files") != std::string::npos)
+      << links.dump() << log;
   EXPECT_EQ(d.terminate(), 0);
 }
 
 TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   const fs::path days = simulate("days.cadu", 30, "2027-01-01T00:00:00Z");
-  std::ofstream(dir_ / "tokens.json") << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
+  std::ofstream(dir_ / "tokens.json")
+      << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
   fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
-  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string() << R"("})";
+  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string()
+                                 << R"("})";
   Daemon d(dir_, http_, tcp_, udp_, {"--config", (dir_ / "c.json").string()});
   ASSERT_TRUE(d.up());
   fs::copy_file(days, dir_ / "drop" / "days.cadu");
-  for (int i = 0; i < 300 && !fs::exists(dir_ / "drop" / "done" / "days.cadu"); ++i) std::this_thread::sleep_for(100ms);
+  for (int i = 0; i < 300 && !fs::exists(dir_ / "drop" / "done" / "days.cadu"); ++i)
+    std::this_thread::sleep_for(100ms);
   ASSERT_TRUE(fs::exists(dir_ / "drop" / "done" / "days.cadu"));
   // Eight analyses of two days at once: one thread, four slots.
   std::vector<std::thread> clients;
@@ -663,9 +688,11 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
     clients.emplace_back([&] {
       const std::string body = R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-03T00:00:00Z"})";
       // Raw, for the Retry-After header that http() does not keep.
-      const std::string raw = raw_http(http_, "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
-                                              "Authorization: Bearer admin-0123456789abcdef\r\nContent-Length: " +
-                                                  std::to_string(body.size()) + "\r\n\r\n" + body);
+      const std::string raw =
+          raw_http(http_,
+                   "POST /api/v1/analyses HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
+                   "Authorization: Bearer admin-0123456789abcdef\r\nContent-Length: " +
+                       std::to_string(body.size()) + "\r\n\r\n" + body);
       const std::lock_guard lock(m);
       replies.push_back(raw);
     });
@@ -676,7 +703,9 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   for (int i = 0; i < 10; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     EXPECT_EQ(http(http_, "GET", "/healthz").status, 200);
-    worst_ms = std::max(worst_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    worst_ms = std::max(
+        worst_ms,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     std::this_thread::sleep_for(20ms);
   }
   for (auto& c : clients) c.join();
@@ -715,14 +744,16 @@ StoreState store_state(unsigned short port) {
     for (const auto& o : list) {
       const json job = o.value("job", json());
       st.jobs[o.value("number", 0)] =
-          job.is_null() ? "none" : job.value("state", "?") + " " + o.value("headline", json()).dump();
+          job.is_null() ? "none"
+                        : job.value("state", "?") + " " + o.value("headline", json()).dump();
     }
   }
   const auto alerts = http(port, "GET", "/api/v1/alerts?limit=1000");
   if (alerts.status == 200) {
     const json list = json::parse(alerts.body)["alerts"];
     for (const auto& a : list) {
-      st.alerts[a.value("rule", "?") + " " + a.value("subject", "?") + " " + a.value("axis", json()).dump()] =
+      st.alerts[a.value("rule", "?") + " " + a.value("subject", "?") + " " +
+                a.value("axis", json()).dump()] =
           a.value("state", "?") + " count " + a.value("count", json()).dump();
     }
   }
@@ -730,7 +761,8 @@ StoreState store_state(unsigned short port) {
 }
 
 // The four feeds of a busy ground segment, sending their passes once.
-void feed_everything(unsigned short tcp, unsigned short udp, const std::vector<std::vector<char>>& passes) {
+void feed_everything(unsigned short tcp, unsigned short udp,
+                     const std::vector<std::vector<char>>& passes) {
   auto station = [tcp](const std::vector<char>& bytes) {
     const int s = connect_tcp(tcp);
     if (s < 0) return;
@@ -767,7 +799,9 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
       std::size_t done = 0;
       for (const auto& [orbit, job] : st.jobs) done += job.rfind("done", 0) == 0 ? 1u : 0u;
       // Four passes of 1.1 orbits: eight orbits, each complete but the last.
-      if (st.units == want && st.jobs.size() == 8 && done == 7 && fs::exists(dir / "drop" / "done" / "f.cadu")) break;
+      if (st.units == want && st.jobs.size() == 8 && done == 7 &&
+          fs::exists(dir / "drop" / "done" / "f.cadu"))
+        break;
       std::this_thread::sleep_for(100ms);
     }
     std::this_thread::sleep_for(1500ms);  // the last job's alerts are written after it
@@ -827,12 +861,18 @@ std::pair<int, std::string> shell(const std::string& cmd) {
 TEST_F(Serve, OverTlsCurlReadsAndWritesWithItsToken) {
   const std::string cert = (dir_ / "cert.pem").string(), key = (dir_ / "key.pem").string();
   ASSERT_EQ(shell("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
-                  "-addext subjectAltName=IP:127.0.0.1 -keyout " + key + " -out " + cert + " 2>/dev/null").first, 0);
-  std::ofstream(dir_ / "tokens.json") << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
+                  "-addext subjectAltName=IP:127.0.0.1 -keyout " +
+                  key + " -out " + cert + " 2>/dev/null")
+                .first,
+            0);
+  std::ofstream(dir_ / "tokens.json")
+      << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
   fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
-  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string() << R"(", "tls": {"certificate": ")"
-                                 << cert << R"(", "key": ")" << key << R"("}})";
-  Daemon d(dir_, http_, tcp_, udp_, {"--config", (dir_ / "c.json").string()}, 0, /*plain_http=*/false);
+  std::ofstream(dir_ / "c.json") << R"({"tokens_file": ")" << (dir_ / "tokens.json").string()
+                                 << R"(", "tls": {"certificate": ")" << cert << R"(", "key": ")"
+                                 << key << R"("}})";
+  Daemon d(dir_, http_, tcp_, udp_, {"--config", (dir_ / "c.json").string()}, 0,
+           /*plain_http=*/false);
   const std::string url = "https://127.0.0.1:" + std::to_string(http_);
   const std::string curl = "curl -s --max-time 5 --cacert " + cert + " ";
   std::pair<int, std::string> health{-1, ""};
@@ -843,10 +883,14 @@ TEST_F(Serve, OverTlsCurlReadsAndWritesWithItsToken) {
   ASSERT_EQ(health.first, 0) << read_file(dir_ / "serve.log").data();
   EXPECT_NE(health.second.find("\"ok\""), std::string::npos) << health.second;
   // A write with the token over TLS; without it, 401 and the challenge.
-  const auto refused = shell(curl + "-o /dev/null -w '%{http_code}' -X POST " + url + "/api/v1/orbits/1/reprocess");
+  const auto refused =
+      shell(curl + "-o /dev/null -w '%{http_code}' -X POST " + url + "/api/v1/orbits/1/reprocess");
   EXPECT_EQ(refused.second, "401");
-  const auto analysed = shell(curl + "-o /dev/null -w '%{http_code}' -X POST -H 'Authorization: Bearer admin-0123456789abcdef' "
-                              "-d '{\"from\":\"2027-01-01T00:00:00Z\",\"to\":\"2027-01-01T00:10:00Z\"}' " + url + "/api/v1/analyses");
+  const auto analysed = shell(
+      curl +
+      "-o /dev/null -w '%{http_code}' -X POST -H 'Authorization: Bearer admin-0123456789abcdef' "
+      "-d '{\"from\":\"2027-01-01T00:00:00Z\",\"to\":\"2027-01-01T00:10:00Z\"}' " +
+      url + "/api/v1/analyses");
   EXPECT_EQ(analysed.second, "200");
   // Plain HTTP to the TLS port is not served, and the daemon stays up.
   EXPECT_EQ(http(http_, "GET", "/healthz").status, 0);
@@ -864,7 +908,10 @@ TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
   auto refused = [&](const std::string& text) {
     std::ofstream(dir / "c.json") << text;
     std::string out;
-    FILE* p = popen((std::string(STARACC_BINARY) + " serve --config " + (dir / "c.json").string() + " 2>&1").c_str(), "r");
+    FILE* p = popen(
+        (std::string(STARACC_BINARY) + " serve --config " + (dir / "c.json").string() + " 2>&1")
+            .c_str(),
+        "r");
     char buf[4096];
     std::size_t n;
     while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
@@ -872,16 +919,22 @@ TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
     EXPECT_EQ(WEXITSTATUS(status), 2) << out;
     return out;
   };
-  EXPECT_NE(refused(R"({"settle_s": -5})").find("settle_s: must be a number of seconds, 0 or more"), std::string::npos);
-  EXPECT_NE(refused(R"({"listen": "localhost"})").find("listen: 'localhost' is not HOST:PORT"), std::string::npos);
+  EXPECT_NE(refused(R"({"settle_s": -5})").find("settle_s: must be a number of seconds, 0 or more"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"listen": "localhost"})").find("listen: 'localhost' is not HOST:PORT"),
+            std::string::npos);
   EXPECT_NE(refused(R"({"dropdir": "/tmp"})").find("dropdir: unknown setting"), std::string::npos);
   EXPECT_NE(refused(R"({"db": 7})").find("db: must be a string"), std::string::npos);
-  EXPECT_NE(refused(R"({"token": "s3cret"})").find("token: tokens are no longer given here"), std::string::npos);
-  std::ofstream(dir / "open.json") << R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})";
-  fs::permissions(dir / "open.json", fs::perms::all);
-  EXPECT_NE(refused(R"({"tokens_file": ")" + (dir / "open.json").string() + R"("})").find("readable by its owner only"),
+  EXPECT_NE(refused(R"({"token": "s3cret"})").find("token: tokens are no longer given here"),
             std::string::npos);
-  EXPECT_NE(refused(R"({"alerts": {"rules": {"nea": {"limit": "high"}}}})").find("alerts.rules.nea.limit: must be a number"),
+  std::ofstream(dir / "open.json")
+      << R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})";
+  fs::permissions(dir / "open.json", fs::perms::all);
+  EXPECT_NE(refused(R"({"tokens_file": ")" + (dir / "open.json").string() + R"("})")
+                .find("readable by its owner only"),
+            std::string::npos);
+  EXPECT_NE(refused(R"({"alerts": {"rules": {"nea": {"limit": "high"}}}})")
+                .find("alerts.rules.nea.limit: must be a number"),
             std::string::npos);
   // The commented sample parses.
   std::string out;

@@ -98,7 +98,7 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   OrbitJobs jobs(*store_, mission_, {600, 5});
   const double now = 1e9;  // the data was stored "now"
   ASSERT_TRUE(store_->orbits().refresh(5, now).ok());
-  EXPECT_EQ(jobs.schedule(now + 10).value(), 0u);  // not settled yet
+  EXPECT_EQ(jobs.schedule(now + 10).value(), 0u);   // not settled yet
   EXPECT_EQ(jobs.schedule(now + 601).value(), 2u);  // orbits 1 and 2; 3 is not complete
   EXPECT_EQ(run_all(jobs), 2u);
   EXPECT_EQ(jobs.schedule(now + 700).value(), 0u);  // nothing new
@@ -121,8 +121,10 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   for (const sim::UnitTruth& unit : truth.units) {
     const nlohmann::json& nea_white = got["units"][unit.name]["nea_white"];
     // One orbit holds about 2850 samples a unit: the 3σ of white noise is within 10 %.
-    EXPECT_NEAR(nea_white["x"].get<double>(), unit.noise_3sigma_arcsec.x, 0.1 * unit.noise_3sigma_arcsec.x);
-    EXPECT_NEAR(nea_white["z"].get<double>(), unit.noise_3sigma_arcsec.z, 0.1 * unit.noise_3sigma_arcsec.z);
+    EXPECT_NEAR(nea_white["x"].get<double>(), unit.noise_3sigma_arcsec.x,
+                0.1 * unit.noise_3sigma_arcsec.x);
+    EXPECT_NEAR(nea_white["z"].get<double>(), unit.noise_3sigma_arcsec.z,
+                0.1 * unit.noise_3sigma_arcsec.z);
   }
   const nlohmann::json& aligned = got["angle"]["aligned"];
   EXPECT_NEAR(aligned["angle_3sigma"].get<double>(), truth.angle_error_3sigma_arcsec,

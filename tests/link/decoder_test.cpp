@@ -26,14 +26,19 @@ struct Collector : SampleSink {
   std::vector<std::pair<std::size_t, telemetry::AuxSample>> aux_;
   std::vector<std::pair<std::size_t, telemetry::OrbitAngles>> ang;
   std::vector<telemetry::DualSample> dual_;
-  void attitude(std::size_t u, const telemetry::AttitudeSample& s) override { att.emplace_back(u, s); }
+  void attitude(std::size_t u, const telemetry::AttitudeSample& s) override {
+    att.emplace_back(u, s);
+  }
   void aux(std::size_t u, const telemetry::AuxSample& s) override { aux_.emplace_back(u, s); }
-  void orbit_angles(std::size_t u, const telemetry::OrbitAngles& s) override { ang.emplace_back(u, s); }
+  void orbit_angles(std::size_t u, const telemetry::OrbitAngles& s) override {
+    ang.emplace_back(u, s);
+  }
   void dual(const telemetry::DualSample& s) override { dual_.push_back(s); }
 };
 
 std::vector<std::uint8_t> archive(const MissionDictionary& m, const sim::SimulatedData& d,
-                                  const sim::ArchiveOptions& o, sim::ArchiveStats* stats = nullptr) {
+                                  const sim::ArchiveOptions& o,
+                                  sim::ArchiveStats* stats = nullptr) {
   std::vector<std::uint8_t> bytes;
   const auto s = sim::write_archive(d, m, o, [&](std::span<const std::uint8_t> b) {
     bytes.insert(bytes.end(), b.begin(), b.end());
@@ -47,6 +52,85 @@ TEST(Ccsds, CrcCheckValueAndPseudoRandomSequenceMatchTheIcd) {
   EXPECT_EQ(frame_crc({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}), 0x29B1);
   EXPECT_EQ(pseudo_random_sequence(8),
             (std::vector<std::uint8_t>{0xFF, 0x48, 0x0E, 0xC0, 0x9A, 0x0D, 0x70, 0xBC}));
+}
+
+// CRC-16-CCITT of the ICD §2, bit by bit: the test's own, not the library's.
+std::uint16_t crc16_by_hand(std::span<const std::uint8_t> bytes) {
+  std::uint16_t crc = 0xFFFF;
+  for (std::uint8_t b : bytes) {
+    crc = static_cast<std::uint16_t>(crc ^ (b << 8));
+    for (int i = 0; i < 8; ++i) {
+      crc = static_cast<std::uint16_t>((crc & 0x8000) != 0 ? (crc << 1) ^ 0x1021 : crc << 1);
+    }
+  }
+  return crc;
+}
+
+TEST(Decoder, ACaduWrittenByHandFromTheIcdDecodes) {
+  // ICD §1–4, byte by byte: garbage, then the marker and one frame of VC 1 holding one
+  // attitude packet of unit A and an idle packet filling the rest of the data field.
+  std::vector<std::uint8_t> stream = {0x00, 0x13, 0x37};  // garbage before the marker
+  const std::vector<std::uint8_t> frame_head = {
+      0x1A, 0x52,  // version 0, spacecraft 421 (0x1A5), VC 1, no OCF
+      0x00, 0x00,  // master and virtual channel frame counts
+      0x18, 0x00,  // no secondary header, segment length id 0b11, first header pointer 0
+  };
+  // The packet's fields, a row each.
+  // clang-format off
+  const std::vector<std::uint8_t> attitude_packet = {
+      0x09, 0x01, 0xC0, 0x00, 0x00, 0x1D,  // telemetry, secondary header, APID 0x101; 30 bytes follow
+      0x32, 0xC9, 0xA9, 0x00, 0x00, 0x00,  // generated 2027-01-01T00:00:00Z (CUC 852076800)
+      0x32, 0xC9, 0xA8, 0xFF, 0xC0, 0x00,  // exposure mid-time: 0.25 s before the second
+      0x20, 0x00, 0x00, 0x00,              // q0 = 0.5 (2^29 × 2^-30)
+      0xE0, 0x00, 0x00, 0x00,              // q1 = -0.5
+      0x20, 0x00, 0x00, 0x00,              // q2 = 0.5
+      0x20, 0x00, 0x00, 0x00,              // q3 = 0.5
+      0x01,                                // valid
+      0x02,                                // tracking
+  };
+  // clang-format on
+  ASSERT_EQ(attitude_packet.size(), 36u);
+  std::vector<std::uint8_t> frame = frame_head;
+  frame.insert(frame.end(), attitude_packet.begin(), attitude_packet.end());
+  // Idle packet (APID 0x7FF): 1016 - 36 = 980 bytes, 974 after its header (length 973).
+  const std::uint8_t idle_header[] = {0x07, 0xFF, 0xC0, 0x00, 0x03, 0xCD};
+  frame.insert(frame.end(), std::begin(idle_header), std::end(idle_header));
+  frame.resize(6 + 1016, 0x55);
+  const std::uint16_t crc = crc16_by_hand(frame);
+  frame.push_back(static_cast<std::uint8_t>(crc >> 8));
+  frame.push_back(static_cast<std::uint8_t>(crc & 0xFF));
+  ASSERT_EQ(frame.size(), 1024u);
+  const std::uint8_t marker[] = {0x1A, 0xCF, 0xFC, 0x1D};
+  stream.insert(stream.end(), std::begin(marker), std::end(marker));
+  stream.insert(stream.end(), frame.begin(), frame.end());
+
+  const MissionDictionary m = pujiang1();
+  Collector c;
+  Decoder dec(m, c);
+  dec.push(stream);
+  dec.finish();
+  ASSERT_EQ(c.att.size(), 1u);
+  EXPECT_EQ(c.att[0].first, 0u);  // unit A, APS
+  const telemetry::AttitudeSample& a = c.att[0].second;
+  EXPECT_DOUBLE_EQ(a.time, 1798761600.0 - 0.25);
+  EXPECT_DOUBLE_EQ(a.q.q0, 0.5);
+  EXPECT_DOUBLE_EQ(a.q.q1, -0.5);
+  EXPECT_DOUBLE_EQ(a.q.q2, 0.5);
+  EXPECT_DOUBLE_EQ(a.q.q3, 0.5);
+  EXPECT_TRUE(a.valid);
+  EXPECT_EQ(a.mode, 2);
+  EXPECT_EQ(dec.counters().cadus, 1u);
+  EXPECT_EQ(dec.counters().crc_errors, 0u);
+
+  // The same frame with one bit of q0 flipped fails its CRC and gives nothing.
+  std::vector<std::uint8_t> hit = stream;
+  hit[3 + 4 + 6 + 12] ^= 0x01;
+  Collector none;
+  Decoder again(m, none);
+  again.push(hit);
+  again.finish();
+  EXPECT_TRUE(none.att.empty());
+  EXPECT_EQ(again.counters().crc_errors, 1u);
 }
 
 TEST(Decoder, ACleanArchiveGivesBackEverySampleExactly) {
@@ -92,7 +176,8 @@ TEST(Decoder, ChunksOfAnySizeGiveTheSameResult) {
     Decoder dec(m, c);
     chunker(dec);
     dec.finish();
-    return std::make_pair(c.att.size() + c.aux_.size() + c.ang.size() + c.dual_.size(), dec.counters());
+    return std::make_pair(c.att.size() + c.aux_.size() + c.ang.size() + c.dual_.size(),
+                          dec.counters());
   };
   const auto whole = decode([&](Decoder& d) { d.push(bytes); });
   const auto one = decode([&](Decoder& d) {

@@ -27,14 +27,13 @@ struct Count : SampleSink {
   void dual(const telemetry::DualSample&) override {}
 };
 
-telemetry::AttitudeSample sample(int i) {
-  return {946684800.0 + 2.0 * i, {1, 0, 0, 0}, true, 2};
-}
+telemetry::AttitudeSample sample(int i) { return {946684800.0 + 2.0 * i, {1, 0, 0, 0}, true, 2}; }
 
 // `packets` APS attitude packets on VC 1, as a list of CADUs.
 std::vector<Bytes> cadus(const MissionDictionary& m, int packets) {
   std::vector<Bytes> out;
-  FrameEncoder frames(m, [&](std::span<const std::uint8_t> c) { out.emplace_back(c.begin(), c.end()); });
+  FrameEncoder frames(
+      m, [&](std::span<const std::uint8_t> c) { out.emplace_back(c.begin(), c.end()); });
   PacketEncoder enc(m);
   for (int i = 0; i < packets; ++i) frames.add(1, enc.attitude(0, sample(i)));
   frames.flush(1);
@@ -77,11 +76,12 @@ TEST(Faults, AHandBuiltFrameDecodesAndTheEncoderBuildsTheSameBytes) {
   frame[0] = 0x1A;
   frame[1] = 0x52;
   frame[4] = 0x18;
-  const Bytes packet = {0x09, 0x01, 0xC0, 0x00, 0x00, 0x1D,         // APID 0x101, 30 bytes follow
-                        0x00, 0x00, 0x00, 0x00, 0x00, 0x00,         // packet time (CUC)
-                        0x00, 0x00, 0x00, 0x64, 0x80, 0x00,         // exposure 100.5 s after the epoch
-                        0x40, 0x00, 0x00, 0x00, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,  // q = (1, 0, 0, 0)
-                        0x01, 0x02};                                // valid, tracking
+  const Bytes packet = {0x09, 0x01, 0xC0, 0x00, 0x00, 0x1D,  // APID 0x101, 30 bytes follow
+                        0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // packet time (CUC)
+                        0x00, 0x00, 0x00, 0x64, 0x80, 0x00,  // exposure 100.5 s after the epoch
+                        0x40, 0x00, 0x00, 0x00, 0,    0,    0, 0,
+                        0,    0,    0,    0,    0,    0,    0, 0,  // q = (1, 0, 0, 0)
+                        0x01, 0x02};                               // valid, tracking
   std::copy(packet.begin(), packet.end(), frame.begin() + 6);
   // The rest of the data field: one idle packet.
   const std::size_t idle_at = 6 + packet.size(), idle_len = 1016 - packet.size();
@@ -102,7 +102,8 @@ TEST(Faults, AHandBuiltFrameDecodesAndTheEncoderBuildsTheSameBytes) {
 
   // The encoder writes the packet time as the exposure time; with that, it is the frame.
   Bytes built;
-  FrameEncoder frames(m, [&](std::span<const std::uint8_t> c) { built.assign(c.begin(), c.end()); });
+  FrameEncoder frames(m,
+                      [&](std::span<const std::uint8_t> c) { built.assign(c.begin(), c.end()); });
   PacketEncoder enc(m);
   Bytes p = enc.attitude(0, {946684900.5, {1, 0, 0, 0}, true, 2});
   std::fill(p.begin() + 6, p.begin() + 12, 0);  // the hand-built packet time is 0
@@ -170,7 +171,8 @@ TEST(Faults, ALastCaduCutShortIsCountedAtTheEnd) {
 TEST(Faults, OtherSpacecraftIdleFramesUnknownApidsAndBadLengthsAreCountedAndSkipped) {
   const auto m = mission();
   std::vector<Bytes> s;
-  FrameEncoder frames(m, [&](std::span<const std::uint8_t> c) { s.emplace_back(c.begin(), c.end()); });
+  FrameEncoder frames(m,
+                      [&](std::span<const std::uint8_t> c) { s.emplace_back(c.begin(), c.end()); });
   PacketEncoder enc(m);
   frames.add(1, enc.attitude(0, sample(0)));
   frames.add(1, enc.other(0x050, 0, 40));  // another subsystem's packet
@@ -195,17 +197,18 @@ TEST(Faults, OtherSpacecraftIdleFramesUnknownApidsAndBadLengthsAreCountedAndSkip
 
 TEST(Faults, AllTogether) {
   const auto m = mission();
-  auto s = cadus(m, 600);  // 22 CADUs
-  s[2][600] ^= 0x10;       // CRC error
-  s[5][0] ^= 0x80;         // bad marker
-  s[9].resize(300);        // cut short
+  auto s = cadus(m, 600);                     // 22 CADUs
+  s[2][600] ^= 0x10;                          // CRC error
+  s[5][0] ^= 0x80;                            // bad marker
+  s[9].resize(300);                           // cut short
   s.insert(s.begin() + 12, Bytes(77, 0x00));  // garbage
-  s.back().resize(100);    // last cut short
+  s.back().resize(100);                       // last cut short
   const Decoded d = decode(m, s);
   EXPECT_EQ(d.c.crc_errors, 1u);
   EXPECT_EQ(d.c.sync_losses, 2u);  // the bad marker, the garbage
   EXPECT_EQ(d.c.truncated_cadus, 2u);
-  EXPECT_EQ(d.c.garbage_bytes, 77u + 1028);  // the garbage, and the whole CADU behind the bad marker
+  EXPECT_EQ(d.c.garbage_bytes,
+            77u + 1028);  // the garbage, and the whole CADU behind the bad marker
   EXPECT_EQ(d.c.vc[1].frames_lost, 3u);
   EXPECT_GT(d.att.size(), 400u);
 }
@@ -223,8 +226,8 @@ TEST(ResumeOffset, DecodingAgainFromItMissesNoSampleWhereverTheStreamWasCut) {
   Bytes stream;
   for (const Bytes& c : cadus(m, kPackets)) stream.insert(stream.end(), c.begin(), c.end());
   const std::size_t cadu = 4 + m.frame_length;
-  for (std::size_t cut : {std::size_t{0}, std::size_t{1}, std::size_t{5}, cadu - 1, cadu, cadu + 7, 3 * cadu + 500,
-                          stream.size() - 1, stream.size()}) {
+  for (std::size_t cut : {std::size_t{0}, std::size_t{1}, std::size_t{5}, cadu - 1, cadu, cadu + 7,
+                          3 * cadu + 500, stream.size() - 1, stream.size()}) {
     Count first;
     Decoder a(m, first);
     a.push({stream.data(), cut});
@@ -237,7 +240,8 @@ TEST(ResumeOffset, DecodingAgainFromItMissesNoSampleWhereverTheStreamWasCut) {
     std::set<double> times;
     for (const auto& s : first.att) times.insert(s.time);
     for (const auto& s : second.att) times.insert(s.time);
-    EXPECT_EQ(times.size(), static_cast<std::size_t>(kPackets)) << "cut at " << cut << ", resumed at " << resume;
+    EXPECT_EQ(times.size(), static_cast<std::size_t>(kPackets))
+        << "cut at " << cut << ", resumed at " << resume;
   }
 }
 

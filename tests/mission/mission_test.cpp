@@ -61,7 +61,8 @@ TEST(Mission, StaraccMissionNamesAnotherFileAndAGivenPathWins) {
   ASSERT_TRUE(given.ok()) << given.error();
   EXPECT_EQ(given.value().mission, "PuJiang-1");
   ASSERT_FALSE(absent.ok());
-  EXPECT_NE(absent.error().find("other_mission.json.absent: cannot open"), std::string::npos) << absent.error();
+  EXPECT_NE(absent.error().find("other_mission.json.absent: cannot open"), std::string::npos)
+      << absent.error();
 }
 
 TEST(MethodOptions, ComeFromTheDictionary) {
@@ -86,7 +87,8 @@ TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {
   EXPECT_EQ(error_after([](auto& j) { j["link"]["frame_length"] = 5; }),
             "m.json: link.frame_length: 5 is outside 16..2048");
   EXPECT_EQ(error_after([](auto& j) { j["packets"][1]["fields"][2]["offset"] = 22; }),
-            "m.json: packets[1].fields[2].offset: the field ends at byte 26, past the user data length 24");
+            "m.json: packets[1].fields[2].offset: the field ends at byte 26, past the user data "
+            "length 24");
   EXPECT_EQ(error_after([](auto& j) { j["packets"][0]["fields"][0]["type"] = "f64"; }),
             "m.json: packets[0].fields[0].type: 'f64' is not u8, u16, u32, i16, i32 or cuc42");
   EXPECT_EQ(error_after([](auto& j) { j["packets"][2]["unit"] = "XYZ"; }),
@@ -96,7 +98,8 @@ TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {
   EXPECT_EQ(error_after([](auto& j) { j["packets"][0]["fields"].erase(6); }),
             "m.json: packets[0].fields: an attitude packet needs a field with role 'mode'");
   EXPECT_EQ(parse_mission("{not json", "m.json").error(), "m.json: not valid JSON");
-  EXPECT_EQ(load_mission("/nonexistent.json").error(), "/nonexistent.json: cannot open the mission dictionary");
+  EXPECT_EQ(load_mission("/nonexistent.json").error(),
+            "/nonexistent.json: cannot open the mission dictionary");
 }
 
 }  // namespace
@@ -113,24 +116,40 @@ TEST(StrictMission, AbsurdNumbersAndUnknownKeysAreRefusedWithTheirPath) {
     std::string want;
   };
   const std::vector<Case> cases = {
-      {[](auto& j) { j["constants"]["nominal_sample_period_s"] = -2; }, "m.json: constants.nominal_sample_period_s: -2 is outside (0, 3600]"},
-      {[](auto& j) { j["constants"]["nominal_sample_period_s"] = 0; }, "constants.nominal_sample_period_s: 0 is outside"},
-      {[](auto& j) { j["constants"]["orbit_period_s"] = 90000; }, "constants.orbit_period_s: 90000 is outside (0, 86400]"},
-      {[](auto& j) { j["constants"]["dual_sample_period_s"] = 0; }, "constants.dual_sample_period_s"},
-      {[](auto& j) { j["time"]["epoch_unix"] = 1e300; }, "time.epoch_unix: 1e+300 is outside [-378691200, 4102444800]"},
+      {[](auto& j) { j["constants"]["nominal_sample_period_s"] = -2; },
+       "m.json: constants.nominal_sample_period_s: -2 is outside (0, 3600]"},
+      {[](auto& j) { j["constants"]["nominal_sample_period_s"] = 0; },
+       "constants.nominal_sample_period_s: 0 is outside"},
+      {[](auto& j) { j["constants"]["orbit_period_s"] = 90000; },
+       "constants.orbit_period_s: 90000 is outside (0, 86400]"},
+      {[](auto& j) { j["constants"]["dual_sample_period_s"] = 0; },
+       "constants.dual_sample_period_s"},
+      {[](auto& j) { j["time"]["epoch_unix"] = 1e300; },
+       "time.epoch_unix: 1e+300 is outside [-378691200, 4102444800]"},
       {[](auto& j) { j["time"]["epoch_unix"] = -1e10; }, "time.epoch_unix"},
-      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e-300; }, "packets[0].fields[1].scale: 1e-300 must be from 1e-15 to 1e15"},
-      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e300; }, "packets[0].fields[1].scale"},
-      {[](auto& j) { j["constants"]["nea_spec_arcsec"]["x"] = -5; }, "constants.nea_spec_arcsec.x: -5 is outside"},
-      {[](auto& j) { j["constants"]["mount_temp_range_c"] = {5, -15}; }, "constants.mount_temp_range_c: must be [low, high]"},
-      {[](auto& j) { j["units"][0]["integration_ms"] = 0; }, "units[0].integration_ms: 0 is outside"},
-      {[](auto& j) { j["units"][1]["role"] = "A"; }, "units[1].role: unit 'APS' already has role A"},
-      {[](auto& j) { j["units"][0]["name"] = "A\nB"; }, "units[0].name: must not hold control characters"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e-300; },
+       "packets[0].fields[1].scale: 1e-300 must be from 1e-15 to 1e15"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e300; },
+       "packets[0].fields[1].scale"},
+      {[](auto& j) { j["constants"]["nea_spec_arcsec"]["x"] = -5; },
+       "constants.nea_spec_arcsec.x: -5 is outside"},
+      {[](auto& j) {
+         j["constants"]["mount_temp_range_c"] = {5, -15};
+       },
+       "constants.mount_temp_range_c: must be [low, high]"},
+      {[](auto& j) { j["units"][0]["integration_ms"] = 0; },
+       "units[0].integration_ms: 0 is outside"},
+      {[](auto& j) { j["units"][1]["role"] = "A"; },
+       "units[1].role: unit 'APS' already has role A"},
+      {[](auto& j) { j["units"][0]["name"] = "A\nB"; },
+       "units[0].name: must not hold control characters"},
       {[](auto& j) { j["units"][0]["name"] = ""; }, "units[0].name: must be 1 to 64 characters"},
       {[](auto& j) { j["link"]["spacecraftid"] = 421; }, "m.json: link.spacecraftid: unknown key"},
-      {[](auto& j) { j["constants"]["nominal_sample_period"] = 2; }, "constants.nominal_sample_period: unknown key"},
+      {[](auto& j) { j["constants"]["nominal_sample_period"] = 2; },
+       "constants.nominal_sample_period: unknown key"},
       {[](auto& j) { j["units"][0]["integration"] = 1; }, "units[0].integration: unknown key"},
-      {[](auto& j) { j["packets"][2]["fields"][0]["roll"] = "time"; }, "packets[2].fields[0].roll: unknown key"},
+      {[](auto& j) { j["packets"][2]["fields"][0]["roll"] = "time"; },
+       "packets[2].fields[0].roll: unknown key"},
       {[](auto& j) { j["missions"] = "x"; }, "m.json: missions: unknown key"},
   };
   for (const Case& c : cases) {

@@ -37,9 +37,9 @@ TEST(IntervalJson, HasTheDocumentedShape) {
     EXPECT_FALSE(u["nea"].contains("reason"));
   }
   const auto& a = j["angle"];
-  for (const char* key : {"samples", "mean_deg", "bias_arcsec", "angle_3sigma", "omega_deg_s",
-                          "e_rms", "e_max", "paper", "aligned", "orbit_amplitude_arcsec",
-                          "temperature_correlation"}) {
+  for (const char* key :
+       {"samples", "mean_deg", "bias_arcsec", "angle_3sigma", "omega_deg_s", "e_rms", "e_max",
+        "paper", "aligned", "orbit_amplitude_arcsec", "temperature_correlation"}) {
     EXPECT_TRUE(a.contains(key)) << "angle lacks " << key;
   }
   EXPECT_TRUE(a["paper"]["combined"].is_number());

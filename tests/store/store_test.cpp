@@ -37,7 +37,8 @@ class StoreTest : public ::testing::Test {
   }
 
   IngestSummary ingest(Store& store, const std::string& name, std::span<const std::uint8_t> bytes) {
-    auto w = store.samples().begin_ingest(mission_, name, "file", static_cast<std::int64_t>(bytes.size()), 1000);
+    auto w = store.samples().begin_ingest(mission_, name, "file",
+                                          static_cast<std::int64_t>(bytes.size()), 1000);
     EXPECT_TRUE(w.ok());
     link::Decoder dec(mission_, *w.value());
     dec.push(bytes);
@@ -63,7 +64,8 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 5);  // 001_initial, 002_orbits_jobs, 003_commit_log, 004_alerts
+    EXPECT_EQ(s.value().schema_version(),
+              5);  // 001_initial, 002_orbits_jobs, 003_commit_log, 004_alerts
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
@@ -126,11 +128,12 @@ TEST_F(StoreTest, OverlappingArchivesFromTwoStationsStoreEachSampleOnce) {
   const std::size_t union_size = data_.units[0].attitude.size();
   const std::size_t cut = (two_full.size() / 3) / 1028 * 1028;  // a CADU boundary near 0.2 orbit
   ingest(s.value(), "station1.cadu", one);
-  const IngestSummary b = ingest(s.value(), "station2.cadu",
-                                 std::span<const std::uint8_t>(two_full).subspan(cut));
+  const IngestSummary b =
+      ingest(s.value(), "station2.cadu", std::span<const std::uint8_t>(two_full).subspan(cut));
   EXPECT_GT(total(b, false), 0u);  // 0.4 to 0.6 orbit is new
   EXPECT_GT(total(b, true), 0u);   // 0.2 to 0.4 orbit was in already
-  EXPECT_EQ(s.value().table_counts().value()["attitude_sample"], static_cast<std::int64_t>(2 * union_size));
+  EXPECT_EQ(s.value().table_counts().value()["attitude_sample"],
+            static_cast<std::int64_t>(2 * union_size));
   EXPECT_EQ(s.value().samples().sources().value().size(), 2u);
 }
 
@@ -181,7 +184,8 @@ TEST_F(StoreTest, LoadIntervalIsHalfOpen) {
 TEST_F(StoreTest, AnUnopenableDatabaseIsAClearError) {
   auto s = Store::open("/nonexistent/dir/x.db");
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.error().find("/nonexistent/dir/x.db: cannot open the database"), std::string::npos) << s.error();
+  EXPECT_NE(s.error().find("/nonexistent/dir/x.db: cannot open the database"), std::string::npos)
+      << s.error();
 }
 
 TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
@@ -211,7 +215,8 @@ TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
   EXPECT_TRUE(s.value().samples().raw_checkpoints().value().empty());
   auto stored = w.value()->write(batch, cp);
   ASSERT_TRUE(stored.ok()) << stored.error();
-  EXPECT_EQ(s.value().table_counts().value()["attitude_sample"], static_cast<std::int64_t>(batch.attitude.size()));
+  EXPECT_EQ(s.value().table_counts().value()["attitude_sample"],
+            static_cast<std::int64_t>(batch.attitude.size()));
   auto cps = s.value().samples().raw_checkpoints();
   ASSERT_TRUE(cps.ok());
   ASSERT_EQ(cps.value().size(), 1u);
@@ -224,7 +229,8 @@ TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
   EXPECT_TRUE(cps.value()[0].closed);
   const auto summary = w.value()->finish({});
   ASSERT_TRUE(summary.ok());
-  EXPECT_EQ(summary.value().samples.at("attitude/APS").stored + summary.value().samples.at("attitude/CCD").stored,
+  EXPECT_EQ(summary.value().samples.at("attitude/APS").stored +
+                summary.value().samples.at("attitude/CCD").stored,
             batch.attitude.size());
 }
 

@@ -42,18 +42,25 @@ json alert_json(const store::AlertRecord& a, double now_unix) {
           {"limit", a.limit_value},
           {"count", a.count},
           {"ack", a.acked_at.empty() ? json(nullptr)
-                                     : json{{"by", a.acked_by}, {"at", a.acked_at}, {"comment", text_or_null(a.ack_comment)}}},
+                                     : json{{"by", a.acked_by},
+                                            {"at", a.acked_at},
+                                            {"comment", text_or_null(a.ack_comment)}}},
           {"shelved", a.shelved_until && *a.shelved_until > now_unix
-                          ? json{{"until", format_iso8601(*a.shelved_until)}, {"by", a.shelved_by},
+                          ? json{{"until", format_iso8601(*a.shelved_until)},
+                                 {"by", a.shelved_by},
                                  {"comment", text_or_null(a.shelve_comment)}}
                           : json(nullptr)}};
 }
 
 json event_json(const store::AlertEvent& e) {
-  return {{"id", e.id},          {"at", e.at},
-          {"kind", e.kind},      {"severity", e.severity},
-          {"orbit", optional_json(e.orbit)}, {"value", optional_json(e.value)},
-          {"by", text_or_null(e.actor)},     {"comment", text_or_null(e.comment)}};
+  return {{"id", e.id},
+          {"at", e.at},
+          {"kind", e.kind},
+          {"severity", e.severity},
+          {"orbit", optional_json(e.orbit)},
+          {"value", optional_json(e.value)},
+          {"by", text_or_null(e.actor)},
+          {"comment", text_or_null(e.comment)}};
 }
 
 json delivery_json(const store::Delivery& d) {
@@ -63,25 +70,28 @@ json delivery_json(const store::Delivery& d) {
           {"idempotency_key", d.idempotency_key},
           {"state", d.state},
           {"attempts", d.attempts},
-          {"next_attempt_at", d.state == "pending" ? json(format_iso8601(d.next_attempt_at)) : json(nullptr)},
+          {"next_attempt_at",
+           d.state == "pending" ? json(format_iso8601(d.next_attempt_at)) : json(nullptr)},
           {"last_error", text_or_null(d.last_error)},
           {"delivered_at", text_or_null(d.delivered_at)}};
 }
 
-json notification_json(const store::AlertRecord& a, const store::AlertEvent& e, const std::string& idempotency_key) {
+json notification_json(const store::AlertRecord& a, const store::AlertEvent& e,
+                       const std::string& idempotency_key) {
   return {{"idempotency_key", idempotency_key},
           {"event", e.kind},
           {"at", e.at},
-          {"alert", {{"id", a.id},
-                     {"rule", a.rule},
-                     {"subject", a.subject},
-                     {"severity", e.severity},
-                     {"backfill", a.backfill},
-                     {"orbit", optional_json(e.orbit)},
-                     {"value", optional_json(e.value)},
-                     {"limit", a.limit_value},
-                     {"opened_at", a.opened_at},
-                     {"message", e.comment}}}};
+          {"alert",
+           {{"id", a.id},
+            {"rule", a.rule},
+            {"subject", a.subject},
+            {"severity", e.severity},
+            {"backfill", a.backfill},
+            {"orbit", optional_json(e.orbit)},
+            {"value", optional_json(e.value)},
+            {"limit", a.limit_value},
+            {"opened_at", a.opened_at},
+            {"message", e.comment}}}};
 }
 
 }  // namespace staracc::alerts

@@ -12,19 +12,26 @@ std::string number_text(double v) {
   return buf;
 }
 
-bool out_of_limits(Direction d, double value, double limit) { return d == Direction::kAbove ? value > limit : value < limit; }
-bool within_clear(Direction d, double value, double clear) { return d == Direction::kAbove ? value <= clear : value >= clear; }
+bool out_of_limits(Direction d, double value, double limit) {
+  return d == Direction::kAbove ? value > limit : value < limit;
+}
+bool within_clear(Direction d, double value, double clear) {
+  return d == Direction::kAbove ? value <= clear : value >= clear;
+}
 
 }  // namespace
 
-std::vector<Observation> orbit_observations(const analysis::IntervalResult& r, const std::string& pair,
-                                            double nominal_angle_deg) {
+std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
+                                            const std::string& pair, double nominal_angle_deg) {
   std::vector<Observation> out;
-  auto add = [&](const char* rule, const std::string& subject, const std::string& axis, std::optional<double> v) {
+  auto add = [&](const char* rule, const std::string& subject, const std::string& axis,
+                 std::optional<double> v) {
     if (v && std::isfinite(*v)) out.push_back({rule, subject, axis, *v, ""});
   };
   // A figure the method could not make gives no observation.
-  auto made = [](const analysis::Outcome& o, double v) { return o.ok ? std::optional<double>(v) : std::nullopt; };
+  auto made = [](const analysis::Outcome& o, double v) {
+    return o.ok ? std::optional<double>(v) : std::nullopt;
+  };
   for (const analysis::UnitResult& u : r.units) {
     const struct {
       const char* rule;
@@ -40,7 +47,8 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r, c
       add(m.rule, u.name + " z", "z", made(m.outcome, m.value.z));
     }
     // Below 0.70 for this share of the orbit (METHODS §6 gives the share at least 0.70).
-    if (u.stars.outcome.ok) add("low_detection", u.name, "", 1.0 - u.stars.share_ratio_at_least_070);
+    if (u.stars.outcome.ok)
+      add("low_detection", u.name, "", 1.0 - u.stars.share_ratio_at_least_070);
     add("valid_share", u.name, "", u.health.valid_share);
     add("mount_temp_high", u.name, "", u.health.mount_temp_max_c);
     add("mount_temp_low", u.name, "", u.health.mount_temp_min_c);
@@ -55,8 +63,9 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r, c
 }
 
 store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::AlertTrack& track,
-                             const store::AlertRecord* open, double value, std::optional<std::uint32_t> orbit,
-                             bool shelved, const std::string& subject) {
+                             const store::AlertRecord* open, double value,
+                             std::optional<std::uint32_t> orbit, bool shelved,
+                             const std::string& subject) {
   using Change = store::AlertStep::Change;
   store::AlertStep step;
   step.track = track;
@@ -69,7 +78,8 @@ store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::
   const bool out = out_of_limits(d, value, t.limit);
   const bool critical_now = t.critical && out_of_limits(d, value, *t.critical);
   const Severity at_least = critical_now ? Severity::kCritical : rule.severity;
-  const std::string head = subject + " " + rule.name + " " + number_text(value) + " " + rule.value_unit;
+  const std::string head =
+      subject + " " + rule.name + " " + number_text(value) + " " + rule.value_unit;
   const char* side = d == Direction::kAbove ? "above" : "below";
 
   if (!open) {
@@ -85,15 +95,16 @@ store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::
     return step;
   }
   const Severity was = open->severity == "critical" ? Severity::kCritical : Severity::kWarning;
-  step.peak = d == Direction::kAbove ? std::max(open->peak_value, value) : std::min(open->peak_value, value);
+  step.peak = d == Direction::kAbove ? std::max(open->peak_value, value)
+                                     : std::min(open->peak_value, value);
   if (within_clear(d, value, t.clear)) {
     step.track.clear_streak = track.clear_streak + 1;
     step.severity = open->severity;
     if (step.track.clear_streak < rule.clear_after) {
       step.change = Change::kUpdate;
       step.message = head + ", within the clear value " + number_text(t.clear) + " for " +
-                     std::to_string(step.track.clear_streak) + " of " + std::to_string(rule.clear_after) +
-                     " evaluation(s)";
+                     std::to_string(step.track.clear_streak) + " of " +
+                     std::to_string(rule.clear_after) + " evaluation(s)";
       return step;
     }
     step.change = Change::kClear;

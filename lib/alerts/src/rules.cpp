@@ -12,7 +12,8 @@ constexpr const char* kAxes[] = {"x", "y", "z"};
 // A limit with the clear value a tenth inside it and critical at twice it: a value
 // must fall clearly back before the alert ends, so one hovering at the limit does not
 // flap, and a unit at twice its specification is more than a warning.
-Threshold above(double limit, double clear_ratio = 0.9, std::optional<double> critical_ratio = 2.0) {
+Threshold above(double limit, double clear_ratio = 0.9,
+                std::optional<double> critical_ratio = 2.0) {
   Threshold t{limit, limit * clear_ratio, std::nullopt};
   if (critical_ratio) t.critical = limit * *critical_ratio;
   return t;
@@ -62,44 +63,52 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
   const auto& c = mission.constants;
   AlertConfig config;
   auto& rules = config.rules;
-  rules.push_back(per_axis("nea", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)", c.nea_spec_arcsec));
-  rules.push_back(per_axis("nea_white", "NEA 3σ of one sample, nea/√2 (METHODS §2)", c.nea_spec_arcsec));
+  rules.push_back(per_axis("nea", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)",
+                           c.nea_spec_arcsec));
+  rules.push_back(
+      per_axis("nea_white", "NEA 3σ of one sample, nea/√2 (METHODS §2)", c.nea_spec_arcsec));
   // The ICD specifies NEA and LSFE; the total of two independent errors is their
   // root sum of squares.
   std::array<double, 3> total{};
-  for (std::size_t i = 0; i < 3; ++i) total[i] = std::hypot(c.nea_spec_arcsec[i], c.lsfe_spec_arcsec[i]);
+  for (std::size_t i = 0; i < 3; ++i)
+    total[i] = std::hypot(c.nea_spec_arcsec[i], c.lsfe_spec_arcsec[i]);
   rules.push_back(per_axis("total", "total error 3σ by the sliding window (METHODS §3)", total));
-  rules.push_back(per_axis("lsfe", "low spatial frequency error 3σ (METHODS §3)", c.lsfe_spec_arcsec));
+  rules.push_back(
+      per_axis("lsfe", "low spatial frequency error 3σ (METHODS §3)", c.lsfe_spec_arcsec));
   // The ICD has no figure for the inter-boresight angle; the dictionary's is derived in
   // docs/alerts.md (both units' cross-boresight total error at specification and the
   // orbit-period thermal term neither unit's own methods can see).
-  rules.push_back(single("angle_3sigma", "inter-boresight angle 3σ, exposure misalignment removed (METHODS §4)",
+  rules.push_back(single("angle_3sigma",
+                         "inter-boresight angle 3σ, exposure misalignment removed (METHODS §4)",
                          "arcsec", Direction::kAbove, above(c.angle_3sigma_limit_arcsec), 2, 2));
   char nominal[32];
   std::snprintf(nominal, sizeof nominal, "%g", c.nominal_inter_boresight_deg);
   rules.push_back(single("angle_drift",
-                         std::string("mean inter-boresight angle away from the nominal ") + nominal +
-                             "° (a mounting shift)",
+                         std::string("mean inter-boresight angle away from the nominal ") +
+                             nominal + "° (a mounting shift)",
                          "arcsec", Direction::kAbove, {60, 45, 180}, 2, 2));
   rules.push_back(single("low_detection",
-                         "share of the orbit with a detection ratio below 0.70 (METHODS §6)", "share",
-                         Direction::kAbove, {0.10, 0.05, std::nullopt}, 1, 2));
-  rules.push_back(single("valid_share", "share of the orbit's attitude samples valid and tracking", "share",
-                         Direction::kBelow, {0.90, 0.95, std::nullopt}, 1, 2));
-  rules.push_back(single("mount_temp_high", "mounting temperature above its operating range (ICD §5)", "degC",
-                         Direction::kAbove, {c.mount_temp_range_c[1], c.mount_temp_range_c[1] - 0.5, std::nullopt}));
-  rules.push_back(single("mount_temp_low", "mounting temperature below its operating range (ICD §5)", "degC",
-                         Direction::kBelow, {c.mount_temp_range_c[0], c.mount_temp_range_c[0] + 0.5, std::nullopt}));
+                         "share of the orbit with a detection ratio below 0.70 (METHODS §6)",
+                         "share", Direction::kAbove, {0.10, 0.05, std::nullopt}, 1, 2));
+  rules.push_back(single("valid_share", "share of the orbit's attitude samples valid and tracking",
+                         "share", Direction::kBelow, {0.90, 0.95, std::nullopt}, 1, 2));
+  rules.push_back(single(
+      "mount_temp_high", "mounting temperature above its operating range (ICD §5)", "degC",
+      Direction::kAbove, {c.mount_temp_range_c[1], c.mount_temp_range_c[1] - 0.5, std::nullopt}));
+  rules.push_back(single(
+      "mount_temp_low", "mounting temperature below its operating range (ICD §5)", "degC",
+      Direction::kBelow, {c.mount_temp_range_c[0], c.mount_temp_range_c[0] + 0.5, std::nullopt}));
   rules.push_back(single("data_gap", "longest gap in a unit's attitude samples in the orbit", "s",
                          Direction::kAbove, {60, 60, std::nullopt}));
-  rules.push_back(single("link_crc_rate", "share of a link's CADUs failing the frame CRC, per ingest", "share",
+  rules.push_back(single("link_crc_rate",
+                         "share of a link's CADUs failing the frame CRC, per ingest", "share",
                          Direction::kAbove, {0.01, 0.005, 0.10}));
-  rules.push_back(single("link_lost_frames", "frames lost (counter gaps) on a link, per ingest", "frames",
-                         Direction::kAbove, {100, 10, 1000}));
-  rules.push_back(single("link_silent", "a connected live link receiving nothing", "s", Direction::kAbove,
-                         {300, 60, std::nullopt}));
-  rules.push_back(single("job_failed", "an orbit's accuracy job failed", "failures", Direction::kAbove,
-                         {0.5, 0, std::nullopt}));
+  rules.push_back(single("link_lost_frames", "frames lost (counter gaps) on a link, per ingest",
+                         "frames", Direction::kAbove, {100, 10, 1000}));
+  rules.push_back(single("link_silent", "a connected live link receiving nothing", "s",
+                         Direction::kAbove, {300, 60, std::nullopt}));
+  rules.push_back(single("job_failed", "an orbit's accuracy job failed", "failures",
+                         Direction::kAbove, {0.5, 0, std::nullopt}));
   return config;
 }
 
@@ -107,10 +116,14 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
   using nlohmann::json;
   const json j = json::parse(json_text, nullptr, false, /*ignore_comments=*/true);
   if (j.is_discarded() || !j.is_object()) return make_error("alerts: must be an object");
-  auto fail = [](const std::string& key, const std::string& why) { return make_error("alerts." + key + ": " + why); };
-  auto seconds = [&](const json& v, const std::string& key, double& out, bool positive) -> Result<bool> {
+  auto fail = [](const std::string& key, const std::string& why) {
+    return make_error("alerts." + key + ": " + why);
+  };
+  auto seconds = [&](const json& v, const std::string& key, double& out,
+                     bool positive) -> Result<bool> {
     if (!v.is_number() || v.get<double>() < 0 || (positive && v.get<double>() == 0)) {
-      return fail(key, positive ? "must be a number of seconds above 0" : "must be a number of seconds, 0 or more");
+      return fail(key, positive ? "must be a number of seconds above 0"
+                                : "must be a number of seconds, 0 or more");
     }
     out = v.get<double>();
     return true;
@@ -133,14 +146,18 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
       if (!v.is_boolean()) return fail(key, "must be true or false");
       config.push_backfill = v.get<bool>();
     } else if (key == "link_window_cadus") {
-      if (!v.is_number_unsigned() || v.get<std::uint64_t>() == 0) return fail(key, "must be a whole number above 0");
+      if (!v.is_number_unsigned() || v.get<std::uint64_t>() == 0)
+        return fail(key, "must be a whole number above 0");
       config.link_window_cadus = v.get<std::uint64_t>();
     } else if (key == "delivery") {
       if (!v.is_object()) return fail(key, "must be an object");
       for (const auto& [k, x] : v.items()) {
         DeliveryOptions& d = config.delivery;
-        double* slot = k == "timeout_s" ? &d.timeout_s : k == "retry_base_s" ? &d.retry_base_s
-                     : k == "retry_max_s" ? &d.retry_max_s : k == "give_up_after_s" ? &d.give_up_after_s : nullptr;
+        double* slot = k == "timeout_s"         ? &d.timeout_s
+                       : k == "retry_base_s"    ? &d.retry_base_s
+                       : k == "retry_max_s"     ? &d.retry_max_s
+                       : k == "give_up_after_s" ? &d.give_up_after_s
+                                                : nullptr;
         if (!slot) return fail(key + "." + k, "unknown setting");
         if (auto r = seconds(x, key + "." + k, *slot, true); !r) return r;
       }
@@ -157,12 +174,14 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
         const Rule defaults = *rule;
         bool clear_given = false, critical_given = false;
         // A number for every threshold, or {"x", "y", "z"} for the accuracy rules.
-        auto each_threshold = [&](const json& x, const std::string& field, auto apply) -> Result<bool> {
+        auto each_threshold = [&](const json& x, const std::string& field,
+                                  auto apply) -> Result<bool> {
           for (auto& [axis, t] : rule->thresholds) {
             const json* value = &x;
             if (x.is_object()) {
               if (!x.contains(axis.empty() ? "value" : axis)) {
-                return fail(at + "." + field, axis.empty() ? "must be a number" : "must give x, y and z");
+                return fail(at + "." + field,
+                            axis.empty() ? "must be a number" : "must give x, y and z");
               }
               value = &x.at(axis);
             }
@@ -176,23 +195,28 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
         for (const auto& [field, x] : settings.items()) {
           Result<bool> r = true;
           if (field == "limit") {
-            r = each_threshold(x, field, [](Threshold& t, const json& n) { t.limit = n.get<double>(); });
+            r = each_threshold(x, field,
+                               [](Threshold& t, const json& n) { t.limit = n.get<double>(); });
           } else if (field == "clear") {
             clear_given = true;
-            r = each_threshold(x, field, [](Threshold& t, const json& n) { t.clear = n.get<double>(); });
+            r = each_threshold(x, field,
+                               [](Threshold& t, const json& n) { t.clear = n.get<double>(); });
           } else if (field == "critical") {
             critical_given = true;
             r = each_threshold(x, field, [](Threshold& t, const json& n) {
               t.critical = n.is_null() ? std::nullopt : std::optional<double>(n.get<double>());
             });
           } else if (field == "severity") {
-            if (x != "warning" && x != "critical") return fail(at + ".severity", "must be warning or critical");
+            if (x != "warning" && x != "critical")
+              return fail(at + ".severity", "must be warning or critical");
             rule->severity = x == "critical" ? Severity::kCritical : Severity::kWarning;
           } else if (field == "persistence" || field == "clear_after") {
-            if (!x.is_number_unsigned() || x.get<std::uint64_t>() < 1 || x.get<std::uint64_t>() > 1000) {
+            if (!x.is_number_unsigned() || x.get<std::uint64_t>() < 1 ||
+                x.get<std::uint64_t>() > 1000) {
               return fail(at + "." + field, "must be a whole number of evaluations from 1 to 1000");
             }
-            (field == "persistence" ? rule->persistence : rule->clear_after) = static_cast<int>(x.get<std::uint64_t>());
+            (field == "persistence" ? rule->persistence : rule->clear_after) =
+                static_cast<int>(x.get<std::uint64_t>());
           } else if (field == "enabled") {
             if (!x.is_boolean()) return fail(at + ".enabled", "must be true or false");
             rule->enabled = x.get<bool>();
@@ -205,15 +229,18 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
         for (auto& [axis, t] : rule->thresholds) {
           const Threshold& d = defaults.thresholds.at(axis);
           const double scale = d.limit != 0 ? t.limit / d.limit : 1.0;
-          if (!clear_given) t.clear = d.limit != 0 ? d.clear * scale : t.limit - (d.limit - d.clear);
+          if (!clear_given)
+            t.clear = d.limit != 0 ? d.clear * scale : t.limit - (d.limit - d.clear);
           if (!critical_given && d.critical) t.critical = *d.critical * scale;
           const bool is_above = rule->direction == Direction::kAbove;
           const std::string where = at + (axis.empty() ? "" : " " + axis);
           if (is_above ? t.clear > t.limit : t.clear < t.limit) {
-            return fail(where, std::string("clear must be ") + (is_above ? "at or below" : "at or above") + " the limit");
+            return fail(where, std::string("clear must be ") +
+                                   (is_above ? "at or below" : "at or above") + " the limit");
           }
           if (t.critical && (is_above ? *t.critical <= t.limit : *t.critical >= t.limit)) {
-            return fail(where, std::string("critical must be ") + (is_above ? "above" : "below") + " the limit");
+            return fail(where, std::string("critical must be ") + (is_above ? "above" : "below") +
+                                   " the limit");
           }
         }
       }

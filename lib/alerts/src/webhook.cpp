@@ -38,8 +38,8 @@ Result<Url> parse_url(const std::string& url) {
 
 }  // namespace
 
-Result<int> post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
-                      double timeout_s) {
+Result<int> post_json(const std::string& url, const std::string& body,
+                      const std::string& idempotency_key, double timeout_s) {
   const auto u = parse_url(url);
   if (!u) return Error{u.error()};
   try {
@@ -61,29 +61,33 @@ Result<int> post_json(const std::string& url, const std::string& body, const std
     beast::error_code result = net::error::timed_out;
     stream.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(timeout_s)));
-    resolver.async_resolve(u.value().host, u.value().port, [&](beast::error_code ec, tcp::resolver::results_type r) {
-      if (ec) {
-        result = ec;
-        return;
-      }
-      stream.async_connect(r, [&](beast::error_code cec, const tcp::endpoint&) {
-        if (cec) {
-          result = cec;
-          return;
-        }
-        http::async_write(stream, req, [&](beast::error_code wec, std::size_t) {
-          if (wec) {
-            result = wec;
+    resolver.async_resolve(
+        u.value().host, u.value().port,
+        [&](beast::error_code ec, const tcp::resolver::results_type& r) {
+          if (ec) {
+            result = ec;
             return;
           }
-          http::async_read(stream, buffer, res, [&](beast::error_code rec, std::size_t) { result = rec; });
+          stream.async_connect(r, [&](beast::error_code cec, const tcp::endpoint&) {
+            if (cec) {
+              result = cec;
+              return;
+            }
+            http::async_write(stream, req, [&](beast::error_code wec, std::size_t) {
+              if (wec) {
+                result = wec;
+                return;
+              }
+              http::async_read(stream, buffer, res,
+                               [&](beast::error_code rec, std::size_t) { result = rec; });
+            });
+          });
         });
-      });
-    });
     io.run();
     if (result) {
-      return make_error(result == beast::error::timeout ? "no answer within " + std::to_string(timeout_s) + " s"
-                                                        : result.message());
+      return make_error(result == beast::error::timeout
+                            ? "no answer within " + std::to_string(timeout_s) + " s"
+                            : result.message());
     }
     const int status = static_cast<int>(res.result_int());
     beast::error_code ignored;
@@ -100,9 +104,11 @@ double retry_delay_s(const DeliveryOptions& options, int failed_attempts) {
   return std::min(d, options.retry_max_s);
 }
 
-Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
+Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store,
+                                                 const DeliveryOptions& options, double now_unix,
                                                  const std::string& url) {
-  if (auto r = store.outbox().expire(now_unix - options.give_up_after_s); !r) return Error{r.error()};
+  if (auto r = store.outbox().expire(now_unix - options.give_up_after_s); !r)
+    return Error{r.error()};
   auto due = store.outbox().due(now_unix, url);
   if (!due) return Error{due.error()};
   std::vector<DeliveryOutcome> out;
@@ -116,13 +122,15 @@ Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store, const Deli
     } else {
       const std::string body = notification_json(*alert.value(), *event.value(), d.idempotency_key)
                                    .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-      if (auto r = post_json(d.url, body, d.idempotency_key, options.timeout_s); !r) o.result = Error{r.error()};
+      if (auto r = post_json(d.url, body, d.idempotency_key, options.timeout_s); !r)
+        o.result = Error{r.error()};
     }
     if (o.result) {
       if (auto r = store.outbox().succeeded(d.id); !r) return Error{r.error()};
     } else {
       o.next_attempt_at = now_unix + retry_delay_s(options, d.attempts + 1);
-      if (auto r = store.outbox().failed(d.id, o.result.error(), o.next_attempt_at); !r) return Error{r.error()};
+      if (auto r = store.outbox().failed(d.id, o.result.error(), o.next_attempt_at); !r)
+        return Error{r.error()};
     }
     out.push_back(std::move(o));
   }

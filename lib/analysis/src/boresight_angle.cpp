@@ -85,7 +85,8 @@ class DualSlerp {
 
 // The mounting temperature of a unit near time t: the nearest aux sample carrying one,
 // within `match_s`.
-std::optional<double> temperature_near(std::span<const telemetry::AuxSample> aux, double t, double match_s) {
+std::optional<double> temperature_near(std::span<const telemetry::AuxSample> aux, double t,
+                                       double match_s) {
   auto it = std::lower_bound(aux.begin(), aux.end(), t,
                              [](const telemetry::AuxSample& s, double v) { return s.time < v; });
   std::optional<double> best;
@@ -112,7 +113,9 @@ TemperatureCorrelation correlate(std::span<const double> alpha, std::span<const 
                                  std::span<const telemetry::AuxSample> aux, double match_s) {
   TemperatureCorrelation c;
   // The nearest-sample search needs time order; sort a copy only when it is not so.
-  const auto by_time = [](const telemetry::AuxSample& l, const telemetry::AuxSample& r) { return l.time < r.time; };
+  const auto by_time = [](const telemetry::AuxSample& l, const telemetry::AuxSample& r) {
+    return l.time < r.time;
+  };
   std::vector<telemetry::AuxSample> copy;
   std::span<const telemetry::AuxSample> sorted = aux;
   if (!std::is_sorted(aux.begin(), aux.end(), by_time)) {
@@ -200,8 +203,8 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
     if (!d.valid_a || !d.valid_b) {
       ++r.invalid;
     } else if (!is_usable_quaternion(d.q_a, options.norm_tolerance) ||
-               !is_usable_quaternion(d.q_b, options.norm_tolerance) ||
-               !std::isfinite(d.time_a) || !std::isfinite(d.time_b)) {
+               !is_usable_quaternion(d.q_b, options.norm_tolerance) || !std::isfinite(d.time_a) ||
+               !std::isfinite(d.time_b)) {
       ++r.bad_quaternion;
     } else {
       used.push_back(&d);
@@ -259,7 +262,9 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
       al.method = "spline";
     } else {
       std::vector<std::pair<double, Quaternion>> b;
-      for (const telemetry::DualSample* d : used) b.emplace_back(d->time_b, attitude::normalized(d->q_b));
+      b.reserve(used.size());
+      for (const telemetry::DualSample* d : used)
+        b.emplace_back(d->time_b, attitude::normalized(d->q_b));
       from_dual.emplace(std::move(b), options.slerp_max_gap_s);
       al.method = "slerp";
     }

@@ -6,8 +6,8 @@
 
 namespace staracc::analysis {
 
-UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude, std::span<const telemetry::AuxSample> aux, double from,
-                       double to) {
+UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude,
+                       std::span<const telemetry::AuxSample> aux, double from, double to) {
   UnitHealth h;
   for (const telemetry::AuxSample& a : aux) {
     if (!a.mount_temp_c || !std::isfinite(*a.mount_temp_c)) continue;
@@ -17,11 +17,15 @@ UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude, std:
   }
   // Telemetry arrives in time order, so the samples are usually read as they are;
   // anything else is sorted first.
-  auto inside = [&](const telemetry::AttitudeSample& s) { return std::isfinite(s.time) && s.time >= from && s.time < to; };
+  auto inside = [&](const telemetry::AttitudeSample& s) {
+    return std::isfinite(s.time) && s.time >= from && s.time < to;
+  };
   const bool as_they_are =
       std::all_of(attitude.begin(), attitude.end(), inside) &&
       std::is_sorted(attitude.begin(), attitude.end(),
-                     [](const telemetry::AttitudeSample& a, const telemetry::AttitudeSample& b) { return a.time < b.time; });
+                     [](const telemetry::AttitudeSample& a, const telemetry::AttitudeSample& b) {
+                       return a.time < b.time;
+                     });
   std::vector<double> sorted;
   if (!as_they_are) {
     for (const telemetry::AttitudeSample& s : attitude) {

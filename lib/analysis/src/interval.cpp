@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
-#include <span>
 #include <limits>
 #include <numbers>
+#include <span>
 
 namespace staracc::analysis {
 namespace {
@@ -87,13 +87,15 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
       ur.lsfe = low_spatial_frequency_error(ur.total.total, ur.nea.nea_white);
       ur.lsfe_outcome.ok = true;
     } else {
-      ur.lsfe_outcome.reason = !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
+      ur.lsfe_outcome.reason =
+          !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
     }
     if (auto w = boresight_sky_rate(prepared[u])) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
     ur.stars = star_statistics(aux[u].view, increments, options.stars);
     ur.health = unit_health(samples.view, aux[u].view, result.from, result.to);
     if (ur.samples > 0) {
-      ur.health.valid_share = static_cast<double>(ur.preparation.used) / static_cast<double>(ur.samples);
+      ur.health.valid_share =
+          static_cast<double>(ur.preparation.used) / static_cast<double>(ur.samples);
     }
     result.units.push_back(std::move(ur));
   }

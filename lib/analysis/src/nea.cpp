@@ -38,7 +38,7 @@ void append_increments(std::span<const double> t, std::span<const Quaternion> q,
 }  // namespace
 
 std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOptions& options,
-                                      Coverage* coverage) {
+                                       Coverage* coverage) {
   std::vector<AxisSample> out;
   Coverage cov;
   std::vector<double> grid_t;
@@ -76,8 +76,9 @@ NeaResult nea_from_increments(std::span<const AxisSample> increments, const Cove
   r.coverage = coverage;
   r.coverage.samples = increments.size();
   if (increments.size() < 2) {
-    r.outcome.reason = "insufficient data: " + std::to_string(increments.size()) +
-                       " epoch differences (needs 2; segments shorter than the NEA minimum are skipped)";
+    r.outcome.reason =
+        "insufficient data: " + std::to_string(increments.size()) +
+        " epoch differences (needs 2; segments shorter than the NEA minimum are skipped)";
     return r;
   }
   r.nea = three_sigma(increments);

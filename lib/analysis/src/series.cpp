@@ -59,7 +59,9 @@ PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples
   // kept. Telemetry mostly arrives in order, and checking is far cheaper than sorting.
   // A NaN time sorts first (and is then refused), since a NaN compared with anything
   // is false both ways and would let disordered input pass for sorted.
-  const auto key = [](double t) { return std::isnan(t) ? -std::numeric_limits<double>::infinity() : t; };
+  const auto key = [](double t) {
+    return std::isnan(t) ? -std::numeric_limits<double>::infinity() : t;
+  };
   const auto by_time = [&](const telemetry::AttitudeSample& a, const telemetry::AttitudeSample& b) {
     return key(a.time) < key(b.time);
   };

@@ -12,7 +12,9 @@ using attitude::Quaternion;
 Quaternion axpy(double a, const Quaternion& x, const Quaternion& y) {
   return {a * x.q0 + y.q0, a * x.q1 + y.q1, a * x.q2 + y.q2, a * x.q3 + y.q3};
 }
-Quaternion scaled(double a, const Quaternion& x) { return {a * x.q0, a * x.q1, a * x.q2, a * x.q3}; }
+Quaternion scaled(double a, const Quaternion& x) {
+  return {a * x.q0, a * x.q1, a * x.q2, a * x.q3};
+}
 Quaternion minus(const Quaternion& x, const Quaternion& y) {
   return {x.q0 - y.q0, x.q1 - y.q1, x.q2 - y.q2, x.q3 - y.q3};
 }
@@ -29,7 +31,7 @@ QuaternionSpline::QuaternionSpline(std::span<const double> t, std::span<const Qu
   // The system is tridiagonal and strictly diagonally dominant, so the Thomas
   // algorithm (Gaussian elimination without pivoting) is stable.
   if (n < 3) return;
-  std::vector<double> c(n, 0.0);  // modified super-diagonal
+  std::vector<double> c(n, 0.0);    // modified super-diagonal
   std::vector<Quaternion>& d = m_;  // the modified right-hand side, solved in place
   for (std::size_t i = 1; i + 1 < n; ++i) {
     const double h0 = t_[i] - t_[i - 1];
@@ -53,8 +55,8 @@ Quaternion QuaternionSpline::operator()(double x) const {
       ++i;  // the next interval: the common case of a grid walked forward
     } else {
       const auto it = std::upper_bound(t_.begin(), t_.end(), x);
-      i = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(it - t_.begin() - 1, 0,
-                                                               static_cast<std::ptrdiff_t>(t_.size()) - 2));
+      i = static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(
+          it - t_.begin() - 1, 0, static_cast<std::ptrdiff_t>(t_.size()) - 2));
     }
     hint_ = i;
   }

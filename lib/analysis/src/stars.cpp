@@ -38,8 +38,7 @@ CountStats count_stats(const std::vector<int>& v) {
 }  // namespace
 
 StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
-                               std::span<const AxisSample> increments,
-                               const StarOptions& options) {
+                               std::span<const AxisSample> increments, const StarOptions& options) {
   StarStatistics st;
   std::vector<std::pair<double, telemetry::StarCounts>> counts;
   for (const telemetry::AuxSample& a : aux) {
@@ -50,10 +49,10 @@ StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
     std::stable_sort(counts.begin(), counts.end(), by_time);
   }
   st.samples = counts.size();
-  for (std::size_t b = 0; b < kBins.size(); ++b) {
+  for (const auto& range : kBins) {
     StarBin bin;
-    bin.low = kBins[b].low;
-    bin.high = kBins[b].high;
+    bin.low = range.low;
+    bin.high = range.high;
     st.bins.push_back(bin);
   }
   if (counts.empty()) {
@@ -121,8 +120,8 @@ StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
     bin.samples = binned[b].size();
     if (bin.samples < options.min_bin_samples) {
       bin.outcome.reason = "insufficient data: " + std::to_string(bin.samples) +
-                           " epoch differences (needs " +
-                           std::to_string(options.min_bin_samples) + ")";
+                           " epoch differences (needs " + std::to_string(options.min_bin_samples) +
+                           ")";
       continue;
     }
     bin.mean_stars = star_sum[b] / static_cast<double>(bin.samples);

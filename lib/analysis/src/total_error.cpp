@@ -76,12 +76,14 @@ class SlidingWindowFit {
   // Bonnet's coefficients (2k+1)/(k+1) and k/(k+1), so the recurrence has no division.
   static constexpr auto kBonnetA = [] {
     std::array<double, kTerms> a{};
-    for (std::size_t k = 0; k < kTerms; ++k) a[k] = (2.0 * static_cast<double>(k) + 1) / static_cast<double>(k + 1);
+    for (std::size_t k = 0; k < kTerms; ++k)
+      a[k] = (2.0 * static_cast<double>(k) + 1) / static_cast<double>(k + 1);
     return a;
   }();
   static constexpr auto kBonnetB = [] {
     std::array<double, kTerms> b{};
-    for (std::size_t k = 0; k < kTerms; ++k) b[k] = static_cast<double>(k) / static_cast<double>(k + 1);
+    for (std::size_t k = 0; k < kTerms; ++k)
+      b[k] = static_cast<double>(k) / static_cast<double>(k + 1);
     return b;
   }();
 

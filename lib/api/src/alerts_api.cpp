@@ -1,6 +1,5 @@
 #include "alerts_api.hpp"
 
-
 #include "staracc/alerts/alert_json.hpp"
 
 namespace staracc::api {
@@ -21,7 +20,8 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   f.state = q.text("state");
   if (!f.state.empty() && f.state != "open" && f.state != "acknowledged" && f.state != "shelved" &&
       f.state != "cleared" && f.state != "active") {
-    throw BadParameter{"state", "open, acknowledged, shelved, cleared or active (every alert not cleared)"};
+    throw BadParameter{"state",
+                       "open, acknowledged, shelved, cleared or active (every alert not cleared)"};
   }
   f.severity = q.text("severity");
   if (!f.severity.empty() && f.severity != "warning" && f.severity != "critical") {
@@ -36,7 +36,8 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   f.now_unix = unix_now();
   const auto rows = from_store(s.store().alerts().list(f), "alerts");
   json list = json::array();
-  for (std::size_t i = 0; i < rows.size() && i + 1 < f.limit; ++i) list.push_back(alerts::alert_json(rows[i], f.now_unix));
+  for (std::size_t i = 0; i < rows.size() && i + 1 < f.limit; ++i)
+    list.push_back(alerts::alert_json(rows[i], f.now_unix));
   json body = {{"alerts", list}, {"next_cursor", nullptr}};
   if (rows.size() == f.limit) body["next_cursor"] = std::to_string(rows[f.limit - 2].id);
   return reply(200, body);
@@ -53,7 +54,9 @@ Response get_alert(std::int64_t id, ServiceView& s) {
   for (const auto& d : from_store(s.store().outbox().of_alert(id), "deliveries")) {
     deliveries.push_back(alerts::delivery_json(d));
   }
-  return reply(200, {{"alert", alerts::alert_json(*a, unix_now())}, {"history", history}, {"deliveries", deliveries}});
+  return reply(200, {{"alert", alerts::alert_json(*a, unix_now())},
+                     {"history", history},
+                     {"deliveries", deliveries}});
 }
 
 // {"comment": "...", and for shelve "duration_s": seconds (0 unshelves)}. Who acts is
@@ -63,7 +66,8 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   const json body = r.body.empty() ? json::object() : json::parse(r.body, nullptr, false);
   const bool shelve = action == "shelve";
   const std::string shape = shelve ? "{\"duration_s\", \"comment\"}" : "{\"comment\"}";
-  if (body.is_discarded() || !body.is_object()) return error(400, "bad_body", "the body must be a JSON object " + shape);
+  if (body.is_discarded() || !body.is_object())
+    return error(400, "bad_body", "the body must be a JSON object " + shape);
   for (const auto& [k, v] : body.items()) {
     if (k != "by" && k != "comment" && !(shelve && k == "duration_s")) {
       return error(400, "bad_body", "unknown field '" + k + "'");
@@ -72,7 +76,8 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   if (body.contains("by") && (!body["by"].is_string() || body["by"].get<std::string>() != who)) {
     return error(400, "bad_body", "'by' is the token's name ('" + who + "'): leave it out");
   }
-  if (body.contains("comment") && (!body["comment"].is_string() || body["comment"].get<std::string>().size() > 2000)) {
+  if (body.contains("comment") &&
+      (!body["comment"].is_string() || body["comment"].get<std::string>().size() > 2000)) {
     return error(400, "bad_body", "'comment' must be a string of at most 2000 characters");
   }
   const std::string& by = who;
@@ -81,13 +86,14 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   const double now = unix_now();
   std::string line;
   if (shelve) {
-    if (!body.contains("duration_s") || !body["duration_s"].is_number() || body["duration_s"].get<double>() < 0 ||
-        body["duration_s"].get<double>() > 90 * 86400.0) {
+    if (!body.contains("duration_s") || !body["duration_s"].is_number() ||
+        body["duration_s"].get<double>() < 0 || body["duration_s"].get<double>() > 90 * 86400.0) {
       return error(400, "bad_body", "'duration_s' must be seconds from 0 (unshelve) to 90 days");
     }
     const double duration = body["duration_s"].get<double>();
     done = from_store(s.store().alerts().shelve(id, by, now + duration, comment, now), "shelve");
-    line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " + format_iso8601(now + duration)
+    line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " +
+                              format_iso8601(now + duration)
                         : "alert " + std::to_string(id) + " unshelved by " + by;
   } else {
     done = from_store(s.store().alerts().ack(id, by, comment), "acknowledge");
@@ -95,8 +101,9 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   }
   if (!done) return error(404, "not_found", "no alert " + std::to_string(id));
   if (done->state != "open") {
-    return error(409, "conflict", "alert " + std::to_string(id) + " has cleared; there is nothing to " +
-                                      (shelve ? "shelve" : "acknowledge"));
+    return error(409, "conflict",
+                 "alert " + std::to_string(id) + " has cleared; there is nothing to " +
+                     (shelve ? "shelve" : "acknowledge"));
   }
   s.log_event(line + (comment.empty() ? "" : ": " + comment));
   return get_alert(id, s);
@@ -104,14 +111,18 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
 
 }  // namespace
 
-Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r, const Query& q, ServiceView& s,
-                         const ApiOptions& o, const std::optional<ApiToken>& who) {
+Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r, const Query& q,
+                         ServiceView& s, const ApiOptions& o, const std::optional<ApiToken>& who) {
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
-  auto wrong_method = [&] { return error(405, "method_not_allowed", r.method + " is not allowed here"); };
+  auto wrong_method = [&] {
+    return error(405, "method_not_allowed", r.method + " is not allowed here");
+  };
   if (parts.size() == 3) return get ? list_alerts(q, s, o) : wrong_method();
   const auto id = alert_id(parts[3]);
-  if (!id) return error(400, "bad_parameter", "alert id: '" + parts[3] + "' is not a whole number above 0");
+  if (!id)
+    return error(400, "bad_parameter",
+                 "alert id: '" + parts[3] + "' is not a whole number above 0");
   if (parts.size() == 4) {
     if (auto bad = q.only({})) throw *bad;
     return get ? get_alert(*id, s) : wrong_method();

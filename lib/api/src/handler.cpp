@@ -8,14 +8,14 @@
 #include <set>
 #include <stdexcept>
 
+#include "alerts_api.hpp"
+#include "query.hpp"
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
-#include "alerts_api.hpp"
-#include "query.hpp"
 
 namespace staracc::api {
 namespace {
@@ -47,7 +47,8 @@ std::optional<std::uint32_t> orbit_number(const std::string& s) {
 }
 
 json job_json(const store::JobRecord& j) {
-  json o = {{"state", store::job_state_name(j.state)}, {"runs", j.runs}, {"queued_at", j.queued_at}};
+  json o = {
+      {"state", store::job_state_name(j.state)}, {"runs", j.runs}, {"queued_at", j.queued_at}};
   if (!j.started_at.empty()) o["started_at"] = j.started_at;
   if (!j.finished_at.empty()) o["finished_at"] = j.finished_at;
   if (j.duration_s) o["duration_s"] = *j.duration_s;
@@ -69,7 +70,8 @@ json headline(const json& result) {
   if (!result.is_object()) return h;
   const json units = result.value("units", json::object());  // kept alive for the loop
   for (const auto& [unit, u] : units.items()) {
-    h[unit] = {{"nea", u.value("nea", json::object())}, {"total", u.value("total", json::object())}};
+    h[unit] = {{"nea", u.value("nea", json::object())},
+               {"total", u.value("total", json::object())}};
     h[unit]["nea"].erase("samples");
     for (const char* k : {"segments", "segments_skipped", "samples_skipped"}) {
       h[unit]["nea"].erase(k);
@@ -77,7 +79,8 @@ json headline(const json& result) {
     }
   }
   if (result.contains("angle")) {
-    h["angle_aligned_3sigma"] = result["angle"].value("aligned", json::object()).value("angle_3sigma", json(nullptr));
+    h["angle_aligned_3sigma"] =
+        result["angle"].value("aligned", json::object()).value("angle_3sigma", json(nullptr));
   }
   return h;
 }
@@ -91,28 +94,34 @@ std::optional<Response> refuse(const Request& r, const ApiOptions& o, std::optio
   if (!needs) return std::nullopt;
   const char* realm = "Bearer realm=\"staracc\"";
   if (o.access.tokens.empty()) {
-    Response res = error(403, "read_only", "the API is read-only: the daemon's config names no tokens_file");
+    Response res =
+        error(403, "read_only", "the API is read-only: the daemon's config names no tokens_file");
     res.headers.emplace_back("WWW-Authenticate", realm);
     return res;
   }
   if (!who) {
-    Response res = error(401, "unauthorized", std::string("this needs 'Authorization: Bearer <token>' of role ") +
-                                                  role_name(*needs) + " or above");
-    res.headers.emplace_back("WWW-Authenticate", std::string(realm) +
-                                                     (r.authorization.empty() ? "" : ", error=\"invalid_token\""));
+    Response res = error(401, "unauthorized",
+                         std::string("this needs 'Authorization: Bearer <token>' of role ") +
+                             role_name(*needs) + " or above");
+    res.headers.emplace_back(
+        "WWW-Authenticate",
+        std::string(realm) + (r.authorization.empty() ? "" : ", error=\"invalid_token\""));
     return res;
   }
   if (who->role < *needs) {
-    Response res = error(403, "forbidden", "token '" + who->name + "' has role " + role_name(who->role) +
-                                               "; this needs " + role_name(*needs));
-    res.headers.emplace_back("WWW-Authenticate", std::string(realm) + ", error=\"insufficient_scope\"");
+    Response res = error(403, "forbidden",
+                         "token '" + who->name + "' has role " + role_name(who->role) +
+                             "; this needs " + role_name(*needs));
+    res.headers.emplace_back("WWW-Authenticate",
+                             std::string(realm) + ", error=\"insufficient_scope\"");
     return res;
   }
   return std::nullopt;
 }
 
 // The role a request needs: writes by what they change, reads only when configured.
-std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post, const ApiOptions& o) {
+std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post,
+                                const ApiOptions& o) {
   if (!post) return o.access.tokens_for_reads ? std::optional<Role>(Role::kRead) : std::nullopt;
   if (parts.size() == 5 && parts[2] == "alerts") return Role::kOperate;  // ack, shelve
   return Role::kAdmin;                                                   // reprocess, analyses
@@ -133,8 +142,9 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
     json item = orbit_json(orbits[i]);
     const auto job = from_store(s.store().jobs().find(orbits[i].number), "job");
     item["job"] = job ? job_json(*job) : json(nullptr);
-    item["headline"] = job && !job->result_json.empty() ? headline(json::parse(job->result_json, nullptr, false))
-                                                        : json(nullptr);
+    item["headline"] = job && !job->result_json.empty()
+                           ? headline(json::parse(job->result_json, nullptr, false))
+                           : json(nullptr);
     list.push_back(std::move(item));
   }
   json body = {{"orbits", list}, {"next_cursor", nullptr}};
@@ -148,9 +158,13 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
   const auto job = from_store(s.store().jobs().find(n), "job");
   // The stored job output goes out as it is: never recomputed, never re-parsed.
   const bool has_result = job && !job->result_json.empty();
-  std::string body = "{\"orbit\":" + orbit_json(*orbit).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
-                     ",\"job\":" + (job ? job_json(*job).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) : std::string("null")) +
-                     ",\"result\":" + (has_result ? job->result_json : std::string("null")) + "}";
+  std::string body =
+      "{\"orbit\":" +
+      orbit_json(*orbit).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+      ",\"job\":" +
+      (job ? job_json(*job).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+           : std::string("null")) +
+      ",\"result\":" + (has_result ? job->result_json : std::string("null")) + "}";
   return {200, "application/json", std::move(body)};
 }
 
@@ -162,7 +176,8 @@ Response reprocess(std::uint32_t n, ServiceView& s) {
 
 Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
   const json body = json::parse(r.body, nullptr, false);
-  if (body.is_discarded() || !body.is_object()) return error(400, "bad_body", "the body must be a JSON object {\"from\", \"to\"}");
+  if (body.is_discarded() || !body.is_object())
+    return error(400, "bad_body", "the body must be a JSON object {\"from\", \"to\"}");
   for (const auto& [k, v] : body.items()) {
     if (k != "from" && k != "to") return error(400, "bad_body", "unknown field '" + k + "'");
   }
@@ -178,7 +193,9 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
   }
   if (t[1] <= t[0]) return error(400, "bad_body", "'to' must be after 'from'");
   if (t[1] - t[0] > o.max_analysis_span_s) {
-    return error(400, "bad_body", "the interval is longer than " + std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
+    return error(400, "bad_body",
+                 "the interval is longer than " +
+                     std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
   }
   auto input = from_store(s.store().samples().load_interval(t[0], t[1]), "analysis");
   input.unit_a = s.mission().unit_a();
@@ -192,19 +209,22 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
   const std::string format = q.text("format", "json");
   if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   bool known = false;
-  for (const auto& [name, n] : from_store(s.store().samples().units(), "units")) known = known || name == unit;
+  for (const auto& [name, n] : from_store(s.store().samples().units(), "units"))
+    known = known || name == unit;
   if (!known) return error(404, "not_found", "no unit " + unit);
   std::optional<double> after;
   if (q.has("cursor")) {
     double v = 0;
     const std::string c = q.text("cursor");
     const auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
-    if (ec != std::errc{} || p != c.data() + c.size()) throw BadParameter{"cursor", "not a cursor this API gave"};
+    if (ec != std::errc{} || p != c.data() + c.size())
+      throw BadParameter{"cursor", "not a cursor this API gave"};
     after = v;
   }
   const std::size_t limit = q.limit(o);
-  const auto rows =
-      from_store(s.store().samples().attitude_page(unit, q.time("from"), q.time("to"), after, limit + 1), "samples");
+  const auto rows = from_store(
+      s.store().samples().attitude_page(unit, q.time("from"), q.time("to"), after, limit + 1),
+      "samples");
   const std::size_t n = std::min(rows.size(), limit);
   char cursor[40] = "";
   if (rows.size() > limit) std::snprintf(cursor, sizeof cursor, "%.17g", rows[limit - 1].time);
@@ -213,8 +233,9 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
     char line[256];
     for (std::size_t i = 0; i < n; ++i) {
       const auto& a = rows[i];
-      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d\n", unit.c_str(), a.time, a.q.q0,
-                    a.q.q1, a.q.q2, a.q.q3, a.valid ? 1 : 0, static_cast<int>(a.mode));
+      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d\n", unit.c_str(),
+                    a.time, a.q.q0, a.q.q1, a.q.q2, a.q.q3, a.valid ? 1 : 0,
+                    static_cast<int>(a.mode));
       out += line;
     }
     if (*cursor != '\0') out += std::string("# next_cursor=") + cursor + "\n";
@@ -223,10 +244,15 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
   json list = json::array();
   for (std::size_t i = 0; i < n; ++i) {
     const auto& a = rows[i];
-    list.push_back({{"time", format_iso8601(a.time)}, {"t", a.time}, {"q", {a.q.q0, a.q.q1, a.q.q2, a.q.q3}},
-                    {"valid", a.valid}, {"mode", a.mode}});
+    list.push_back({{"time", format_iso8601(a.time)},
+                    {"t", a.time},
+                    {"q", {a.q.q0, a.q.q1, a.q.q2, a.q.q3}},
+                    {"valid", a.valid},
+                    {"mode", a.mode}});
   }
-  return reply(200, {{"unit", unit}, {"samples", list}, {"next_cursor", *cursor ? json(cursor) : json(nullptr)}});
+  return reply(
+      200,
+      {{"unit", unit}, {"samples", list}, {"next_cursor", *cursor ? json(cursor) : json(nullptr)}});
 }
 
 Response list_jobs(const Query& q, ServiceView& s) {
@@ -247,11 +273,15 @@ Response list_jobs(const Query& q, ServiceView& s) {
 Response list_links(ServiceView& s) {
   json list = json::array();
   for (const LinkStatus& l : s.links()) {
-    list.push_back({{"name", l.name}, {"kind", l.kind}, {"state", l.state},
-                    {"counters", json::parse(l.counters_json.empty() ? "{}" : l.counters_json, nullptr, false)},
-                    {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)},
-                    {"accept_errors", l.accept_errors},
-                    {"last_error", l.last_error.empty() ? json(nullptr) : json(l.last_error)}});
+    list.push_back(
+        {{"name", l.name},
+         {"kind", l.kind},
+         {"state", l.state},
+         {"counters",
+          json::parse(l.counters_json.empty() ? "{}" : l.counters_json, nullptr, false)},
+         {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)},
+         {"accept_errors", l.accept_errors},
+         {"last_error", l.last_error.empty() ? json(nullptr) : json(l.last_error)}});
   }
   return reply(200, {{"links", list}});
 }
@@ -260,7 +290,9 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   const auto qmark = r.target.find('?');
   const std::string_view path = std::string_view(r.target).substr(0, qmark);
   if (!is_valid_utf8(path)) return error(400, "bad_path", "the path is not UTF-8");
-  const auto parsed = Query::parse(qmark == std::string::npos ? std::string_view() : std::string_view(r.target).substr(qmark + 1));
+  const auto parsed =
+      Query::parse(qmark == std::string::npos ? std::string_view()
+                                              : std::string_view(r.target).substr(qmark + 1));
   if (!parsed) return error(400, "bad_parameter", parsed.error());
   const Query& q = parsed.value();
   const auto split = split_path(path);
@@ -268,7 +300,9 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   const auto& parts = *split;
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
-  auto wrong_method = [&] { return error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path)); };
+  auto wrong_method = [&] {
+    return error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path));
+  };
 
   if (parts.size() == 1 && parts[0] == "healthz") {
     if (!get) return wrong_method();
@@ -293,12 +327,14 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   if (what == "orbits") {
     if (parts.size() == 3) return get ? list_orbits(q, s, o) : wrong_method();
     const auto n = orbit_number(parts[3]);
-    if (!n) return error(400, "bad_parameter", "orbit number: '" + parts[3] + "' is not a whole number");
+    if (!n)
+      return error(400, "bad_parameter", "orbit number: '" + parts[3] + "' is not a whole number");
     if (parts.size() == 4) {
       if (auto bad = q.only({})) throw *bad;
       return get ? get_orbit(*n, s) : wrong_method();
     }
-    if (parts.size() == 5 && parts[4] == "reprocess") return post ? reprocess(*n, s) : wrong_method();
+    if (parts.size() == 5 && parts[4] == "reprocess")
+      return post ? reprocess(*n, s) : wrong_method();
   }
   if (what == "analyses" && parts.size() == 3) return post ? analyse(r, s, o) : wrong_method();
   if (what == "units") {
@@ -310,7 +346,8 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
       }
       return reply(200, {{"units", list}});
     }
-    if (parts.size() == 5 && parts[4] == "samples") return get ? samples(parts[3], q, s, o) : wrong_method();
+    if (parts.size() == 5 && parts[4] == "samples")
+      return get ? samples(parts[3], q, s, o) : wrong_method();
   }
   if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
@@ -333,7 +370,8 @@ Response handle_request(const Request& request, ServiceView& service, const ApiO
   const auto internal = [&](const std::string& what) {
     const std::string id = request.id.empty() ? next_request_id() : request.id;
     const std::string path = request.target.substr(0, request.target.find('?'));
-    service.log_error("request " + id + ": " + request.method + " " + escape_control(path) + ": " + what);
+    service.log_error("request " + id + ": " + request.method + " " + escape_control(path) + ": " +
+                      what);
     return error(500, "internal", "the request failed inside the service; its log names it " + id);
   };
   try {
@@ -345,20 +383,24 @@ Response handle_request(const Request& request, ServiceView& service, const ApiO
       if (!f.busy) return internal("the store failed: " + f.what);
       const std::string id = request.id.empty() ? next_request_id() : request.id;
       service.log_error("request " + id + ": the store is busy: " + f.what);
-      Response res = error(503, "store_busy", "the store is busy; try again (the log names " + id + ")");
+      Response res =
+          error(503, "store_busy", "the store is busy; try again (the log names " + id + ")");
       res.headers.emplace_back("Retry-After", "1");
       return res;
     } catch (...) {
-      return {500, "application/json", R"({"error":{"code":"internal","message":"the request failed"}})"};
+      return {500, "application/json",
+              R"({"error":{"code":"internal","message":"the request failed"}})"};
     }
   } catch (const std::exception& e) {
     try {
       return internal(e.what());
     } catch (...) {
-      return {500, "application/json", R"({"error":{"code":"internal","message":"the request failed"}})"};
+      return {500, "application/json",
+              R"({"error":{"code":"internal","message":"the request failed"}})"};
     }
   } catch (...) {
-    return {500, "application/json", R"({"error":{"code":"internal","message":"the request failed"}})"};
+    return {500, "application/json",
+            R"({"error":{"code":"internal","message":"the request failed"}})"};
   }
 }
 
@@ -382,23 +424,31 @@ std::string HttpMetrics::text() const {
     std::snprintf(line, sizeof line, fmt, v...);
     t += line;
   };
-  t += "# HELP staracc_http_requests_total HTTP requests answered.\n# TYPE staracc_http_requests_total counter\n";
+  t += "# HELP staracc_http_requests_total HTTP requests answered.\n# TYPE "
+       "staracc_http_requests_total counter\n";
   add("staracc_http_requests_total %llu\n", static_cast<unsigned long long>(requests.load()));
   t += "# HELP staracc_http_errors_total HTTP requests answered with an error status, by class.\n"
        "# TYPE staracc_http_errors_total counter\n";
-  add("staracc_http_errors_total{class=\"4xx\"} %llu\n", static_cast<unsigned long long>(errors_4xx.load()));
-  add("staracc_http_errors_total{class=\"5xx\"} %llu\n", static_cast<unsigned long long>(errors_5xx.load()));
-  t += "# HELP staracc_http_accept_errors_total Connections the API could not accept (out of descriptors).\n"
+  add("staracc_http_errors_total{class=\"4xx\"} %llu\n",
+      static_cast<unsigned long long>(errors_4xx.load()));
+  add("staracc_http_errors_total{class=\"5xx\"} %llu\n",
+      static_cast<unsigned long long>(errors_5xx.load()));
+  t += "# HELP staracc_http_accept_errors_total Connections the API could not accept (out of "
+       "descriptors).\n"
        "# TYPE staracc_http_accept_errors_total counter\n";
-  add("staracc_http_accept_errors_total %llu\n", static_cast<unsigned long long>(accept_errors.load()));
-  t += "# HELP staracc_http_request_seconds Time to answer a request.\n# TYPE staracc_http_request_seconds histogram\n";
+  add("staracc_http_accept_errors_total %llu\n",
+      static_cast<unsigned long long>(accept_errors.load()));
+  t += "# HELP staracc_http_request_seconds Time to answer a request.\n# TYPE "
+       "staracc_http_request_seconds histogram\n";
   std::uint64_t cumulative = 0;
   for (std::size_t b = 0; b < std::size(kBuckets); ++b) {
     cumulative += bucket_counts[b].load();
-    add("staracc_http_request_seconds_bucket{le=\"%g\"} %llu\n", kBuckets[b], static_cast<unsigned long long>(cumulative));
+    add("staracc_http_request_seconds_bucket{le=\"%g\"} %llu\n", kBuckets[b],
+        static_cast<unsigned long long>(cumulative));
   }
   cumulative += bucket_counts[std::size(kBuckets)].load();
-  add("staracc_http_request_seconds_bucket{le=\"+Inf\"} %llu\n", static_cast<unsigned long long>(cumulative));
+  add("staracc_http_request_seconds_bucket{le=\"+Inf\"} %llu\n",
+      static_cast<unsigned long long>(cumulative));
   add("staracc_http_request_seconds_sum %.6f\n", static_cast<double>(latency_sum_us.load()) / 1e6);
   add("staracc_http_request_seconds_count %llu\n", static_cast<unsigned long long>(cumulative));
   return t;

@@ -1,5 +1,7 @@
 #include "staracc/api/http_server.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ssl.hpp>
 #include <boost/asio/strand.hpp>
@@ -8,12 +10,10 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/version.hpp>
-#include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <optional>
-#include <type_traits>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "query.hpp"
@@ -27,7 +27,8 @@ namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
 struct Shared {
-  Shared(ServiceView& s, ApiOptions a, ServerOptions o) : service(s), api(std::move(a)), server(std::move(o)) {}
+  Shared(ServiceView& s, ApiOptions a, ServerOptions o)
+      : service(s), api(std::move(a)), server(std::move(o)) {}
   ServiceView& service;
   ApiOptions api;
   ServerOptions server;
@@ -53,7 +54,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   void run() {
     net::dispatch(stream_.get_executor(), [self = this->shared_from_this()] {
       if constexpr (kTls) {
-        beast::get_lowest_layer(self->stream_).expires_after(std::chrono::seconds(self->shared_.server.timeout_s));
+        beast::get_lowest_layer(self->stream_)
+            .expires_after(std::chrono::seconds(self->shared_.server.timeout_s));
         self->stream_.async_handshake(net::ssl::stream_base::server, [self](beast::error_code ec) {
           if (!ec) self->read();  // a failed handshake: nothing to answer in HTTP
         });
@@ -76,7 +78,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     parser_.emplace();
     parser_->body_limit(shared_.server.body_limit);
     beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
-    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, this->shared_from_this()));
+    http::async_read(stream_, buffer_, *parser_,
+                     beast::bind_front_handler(&Session::on_read, this->shared_from_this()));
   }
 
   void on_read(beast::error_code ec, std::size_t) {
@@ -98,8 +101,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       return analyse_off_the_io_thread(std::move(r), keep_alive, version, started);
     }
     Response res = handle_request(r, shared_.service, shared_.api, &shared_.metrics);
-    shared_.metrics.record(res.status,
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    shared_.metrics.record(
+        res.status,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     answer(std::move(res), keep_alive, version);
   }
 
@@ -115,14 +119,18 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       shared_.metrics.record(503, 0);
       return answer(std::move(busy), keep_alive, version);
     }
-    net::post(*shared_.analysis_pool, [self = this->shared_from_this(), r = std::move(r), keep_alive, version, started] {
-      Response res = handle_request(r, self->shared_.service, self->shared_.api, &self->shared_.metrics);
+    net::post(*shared_.analysis_pool, [self = this->shared_from_this(), r = std::move(r),
+                                       keep_alive, version, started] {
+      Response res =
+          handle_request(r, self->shared_.service, self->shared_.api, &self->shared_.metrics);
       --self->shared_.analyses_in_flight;
-      self->shared_.metrics.record(res.status,
-                                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-      net::post(self->stream_.get_executor(), [self, res = std::move(res), keep_alive, version]() mutable {
-        self->answer(std::move(res), keep_alive, version);
-      });
+      self->shared_.metrics.record(
+          res.status,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+      net::post(self->stream_.get_executor(),
+                [self, res = std::move(res), keep_alive, version]() mutable {
+                  self->answer(std::move(res), keep_alive, version);
+                });
     });
   }
 
@@ -151,7 +159,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     response_.prepare_payload();
     beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
     http::async_write(stream_, response_,
-                      beast::bind_front_handler(&Session::on_write, this->shared_from_this(), response_.need_eof()));
+                      beast::bind_front_handler(&Session::on_write, this->shared_from_this(),
+                                                response_.need_eof()));
   }
 
   void on_write(bool close_after, beast::error_code ec, std::size_t) {
@@ -162,7 +171,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
 
   void close() {
     if constexpr (kTls) {
-      beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
+      beast::get_lowest_layer(stream_).expires_after(
+          std::chrono::seconds(shared_.server.timeout_s));
       stream_.async_shutdown([self = this->shared_from_this()](beast::error_code) {});
     } else {
       beast::error_code ec;
@@ -181,7 +191,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
 
 struct HttpServer::Impl {
   Impl(ServiceView& service, const ApiOptions& api, const ServerOptions& server)
-      : shared(service, api, server), acceptor(ioc), analysis_pool(std::max<std::size_t>(1, server.analysis_threads)) {
+      : shared(service, api, server),
+        acceptor(ioc),
+        analysis_pool(std::max<std::size_t>(1, server.analysis_threads)) {
     shared.analysis_pool = &analysis_pool;
   }
   Shared shared;
@@ -203,8 +215,8 @@ struct HttpServer::Impl {
       if (ec) {
         ++shared.metrics.accept_errors;
         pause_ms = std::clamp(pause_ms * 2, 50, 2000);
-        shared.service.log_error("http: cannot accept a connection (" + ec.message() + "); pausing " +
-                                 std::to_string(pause_ms) + " ms");
+        shared.service.log_error("http: cannot accept a connection (" + ec.message() +
+                                 "); pausing " + std::to_string(pause_ms) + " ms");
         accept_pause.expires_after(std::chrono::milliseconds(pause_ms));
         accept_pause.async_wait([this](beast::error_code e) {
           if (!e) accept();
@@ -224,7 +236,8 @@ struct HttpServer::Impl {
 
 HttpServer::HttpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& options, ServiceView& service,
+Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& options,
+                                                      ServiceView& service,
                                                       const ApiOptions& api_options) {
   auto impl = std::make_unique<Impl>(service, api_options, options);
   beast::error_code ec;
@@ -232,8 +245,8 @@ Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& optio
     // TLS 1.2 and above only; the certificate file may hold the chain after it.
     auto& tls = impl->shared.tls.emplace(net::ssl::context::tls_server);
     tls.set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 |
-                    net::ssl::context::no_sslv3 | net::ssl::context::no_tlsv1 | net::ssl::context::no_tlsv1_1 |
-                    net::ssl::context::single_dh_use);
+                    net::ssl::context::no_sslv3 | net::ssl::context::no_tlsv1 |
+                    net::ssl::context::no_tlsv1_1 | net::ssl::context::single_dh_use);
     tls.use_certificate_chain_file(options.tls_certificate, ec);
     if (ec) return make_error("tls.certificate " + options.tls_certificate + ": " + ec.message());
     tls.use_private_key_file(options.tls_key, net::ssl::context::pem, ec);

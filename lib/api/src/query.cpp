@@ -7,7 +7,8 @@ namespace staracc::api {
 // Text that is not UTF-8 is replaced (U+FFFD), never thrown: an error reply must not
 // fail in its turn because it quotes what the client sent.
 Response reply(int status, const nlohmann::json& body) {
-  return {status, "application/json", body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
+  return {status, "application/json",
+          body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
 }
 
 Result<Query> Query::parse(std::string_view q) {

@@ -36,7 +36,8 @@ struct StoreFailure {
 inline StoreFailure store_failure(const std::string& what, const std::string& error) {
   // SQLite's SQLITE_BUSY and SQLITE_LOCKED: another connection holds the lock past the
   // busy timeout; the client may try again.
-  const bool busy = error.find("locked") != std::string::npos || error.find("busy") != std::string::npos;
+  const bool busy =
+      error.find("locked") != std::string::npos || error.find("busy") != std::string::npos;
   return {what + ": " + error, busy};
 }
 

@@ -10,7 +10,7 @@ Eigen::Matrix3d attitude_matrix(const Quaternion& q) {
   Eigen::Matrix3d a;
   // METHODS §1, paper eq. 3 with A13 = 2(q1q3 − q0q2) (the paper prints +).
   a << w * w + x * x - y * y - z * z, 2 * (x * y + w * z), 2 * (x * z - w * y),  //
-      2 * (x * y - w * z), w * w - x * x + y * y - z * z, 2 * (y * z + w * x),    //
+      2 * (x * y - w * z), w * w - x * x + y * y - z * z, 2 * (y * z + w * x),   //
       2 * (x * z + w * y), 2 * (y * z - w * x), w * w - x * x - y * y + z * z;
   return a;
 }

@@ -73,9 +73,8 @@ Result<double> parse_time(std::string_view text) {
   unsigned year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0;
   if (!read_digits(text, 0, 4, year) || text.size() < 19 || text[4] != '-' ||
       !read_digits(text, 5, 2, month) || text[7] != '-' || !read_digits(text, 8, 2, day) ||
-      (text[10] != 'T' && text[10] != ' ') || !read_digits(text, 11, 2, hour) ||
-      text[13] != ':' || !read_digits(text, 14, 2, minute) || text[16] != ':' ||
-      !read_digits(text, 17, 2, second)) {
+      (text[10] != 'T' && text[10] != ' ') || !read_digits(text, 11, 2, hour) || text[13] != ':' ||
+      !read_digits(text, 14, 2, minute) || text[16] != ':' || !read_digits(text, 17, 2, second)) {
     return bad_time(text, "not of the form YYYY-MM-DDThh:mm:ss");
   }
   if (month < 1 || month > 12 || day < 1 || day > days_in_month(year, month)) {
@@ -101,7 +100,8 @@ Result<double> parse_time(std::string_view text) {
     return bad_time(text, "only UTC is accepted (end it with Z)");
   }
   const std::int64_t days = days_from_civil(year, month, day);
-  const double whole = static_cast<double>(days * 86400 + hour * 3600 + minute * 60 + second);
+  const double whole = static_cast<double>(days * 86400 + std::int64_t{hour} * 3600 +
+                                           std::int64_t{minute} * 60 + second);
   return whole + fraction;
 }
 

@@ -11,14 +11,15 @@
 namespace staracc::csv {
 namespace {
 
+using analysis::UnitInput;
 using telemetry::AttitudeSample;
 using telemetry::AuxSample;
 using telemetry::DualSample;
-using analysis::UnitInput;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -77,8 +78,9 @@ class Table {
       if (t.empty() || t.front() == '#') continue;
       fields_ = split(t);
       if (fields_.size() != columns_) {
-        error = where("", 0, std::to_string(fields_.size()) + " fields, the header has " +
-                                 std::to_string(columns_));
+        error = where(
+            "", 0,
+            std::to_string(fields_.size()) + " fields, the header has " + std::to_string(columns_));
         return false;
       }
       return true;
@@ -138,10 +140,13 @@ class Table {
   std::vector<std::string_view> fields_;
 };
 
-#define STARACC_TRY(var, expr)        \
-  auto var##_result = (expr);         \
+// `var` is pasted into names, not an expression.
+// NOLINTBEGIN(bugprone-macro-parentheses)
+#define STARACC_TRY(var, expr)                           \
+  auto var##_result = (expr);                            \
   if (!var##_result) return Error{var##_result.error()}; \
   const auto var = var##_result.value()
+// NOLINTEND(bugprone-macro-parentheses)
 
 Result<attitude::Quaternion> quaternion(const Table& t, const char* c0, const char* c1,
                                         const char* c2, const char* c3) {
@@ -161,12 +166,14 @@ Result<std::vector<UnitInput>> fail_open(const std::string& path) {
 Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string& name) {
   Table t(in, name);
   const std::vector<std::string> aux_columns{"detected", "guide", "attitude_stars", "mount_temp_c"};
-  if (auto e = t.read_header({"unit", "time", "q0", "q1", "q2", "q3", "valid", "mode"}, aux_columns)) {
+  if (auto e =
+          t.read_header({"unit", "time", "q0", "q1", "q2", "q3", "valid", "mode"}, aux_columns)) {
     return *e;
   }
   const bool has_stars = t.has("detected") || t.has("guide") || t.has("attitude_stars");
   if (has_stars && !(t.has("detected") && t.has("guide") && t.has("attitude_stars"))) {
-    return make_error(name + ": star counts need all three columns detected, guide and attitude_stars");
+    return make_error(name +
+                      ": star counts need all three columns detected, guide and attitude_stars");
   }
   const bool has_temp = t.has("mount_temp_c");
 
@@ -187,7 +194,8 @@ Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string&
     STARACC_TRY(q, quaternion(t, "q0", "q1", "q2", "q3"));
     STARACC_TRY(valid, t.integer("valid", 0, 1));
     STARACC_TRY(mode, t.integer("mode", 0, 255));
-    unit.attitude.push_back(telemetry::AttitudeSample{time, q, valid == 1, static_cast<std::uint8_t>(mode)});
+    unit.attitude.push_back(
+        telemetry::AttitudeSample{time, q, valid == 1, static_cast<std::uint8_t>(mode)});
 
     if (has_stars || has_temp) {
       telemetry::AuxSample a;
@@ -197,7 +205,7 @@ Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string&
         STARACC_TRY(guide, t.integer("guide", 0, 255));
         STARACC_TRY(att, t.integer("attitude_stars", 0, 255));
         a.stars = telemetry::StarCounts{static_cast<int>(detected), static_cast<int>(guide),
-                                       static_cast<int>(att)};
+                                        static_cast<int>(att)};
       }
       if (has_temp) {
         STARACC_TRY(temp, t.number("mount_temp_c"));

@@ -23,7 +23,8 @@ void write_samples(std::ostream& out, const std::vector<analysis::UnitInput>& un
   // optional columns are written only when every unit has one of each per read (as
   // the simulator and the decoder give).
   bool with_aux = true;
-  for (const analysis::UnitInput& u : units) with_aux = with_aux && u.aux.size() == u.attitude.size();
+  for (const analysis::UnitInput& u : units)
+    with_aux = with_aux && u.aux.size() == u.attitude.size();
   out << "unit,time,q0,q1,q2,q3,valid,mode";
   out << (with_aux ? ",detected,guide,attitude_stars,mount_temp_c\n" : "\n");
   for (const analysis::UnitInput& u : units) {
@@ -45,9 +46,9 @@ void write_samples(std::ostream& out, const std::vector<analysis::UnitInput>& un
 void write_dual(std::ostream& out, const std::vector<telemetry::DualSample>& dual) {
   out << "time,orbit,arg_lat_deg,time_a,qa0,qa1,qa2,qa3,valid_a,time_b,qb0,qb1,qb2,qb3,valid_b\n";
   for (const telemetry::DualSample& d : dual) {
-    out << num(d.time) << ',' << d.orbit << ',' << num(d.arg_lat_deg) << ',' << num(d.time_a)
-        << ',' << quat(d.q_a) << ',' << (d.valid_a ? 1 : 0) << ',' << num(d.time_b) << ','
-        << quat(d.q_b) << ',' << (d.valid_b ? 1 : 0) << '\n';
+    out << num(d.time) << ',' << d.orbit << ',' << num(d.arg_lat_deg) << ',' << num(d.time_a) << ','
+        << quat(d.q_a) << ',' << (d.valid_a ? 1 : 0) << ',' << num(d.time_b) << ',' << quat(d.q_b)
+        << ',' << (d.valid_b ? 1 : 0) << '\n';
   }
 }
 

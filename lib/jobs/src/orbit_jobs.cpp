@@ -10,14 +10,19 @@
 
 namespace staracc::jobs {
 
-OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& mission, JobOptions options,
-                     const alerts::AlertEngine* alerts)
-    : store_(store), mission_(mission), options_(options), methods_(mission::method_options(mission)), alerts_(alerts) {}
+OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& mission,
+                     JobOptions options, const alerts::AlertEngine* alerts)
+    : store_(store),
+      mission_(mission),
+      options_(options),
+      methods_(mission::method_options(mission)),
+      alerts_(alerts) {}
 
 Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrupted(); }
 
 Result<std::size_t> OrbitJobs::schedule(double now_unix) {
-  if (auto r = store_.orbits().refresh(options_.partial_above_deg, now_unix); !r) return Error{r.error()};
+  if (auto r = store_.orbits().refresh(options_.partial_above_deg, now_unix); !r)
+    return Error{r.error()};
   return store_.jobs().queue_settled(options_.settle_s, now_unix);
 }
 
@@ -69,12 +74,13 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   if (!analysed) return fail(analysed.error());
   const analysis::IntervalResult& result = analysed.value();
   nlohmann::json j = report::interval_json(result);
-  j["orbit"] = {{"number", orbit->number},
-                {"start", format_iso8601(orbit->start)},
-                {"end", orbit->end ? nlohmann::json(format_iso8601(*orbit->end)) : nlohmann::json(nullptr)},
-                {"partial", orbit->partial},
-                {"complete", orbit->complete},
-                {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
+  j["orbit"] = {
+      {"number", orbit->number},
+      {"start", format_iso8601(orbit->start)},
+      {"end", orbit->end ? nlohmann::json(format_iso8601(*orbit->end)) : nlohmann::json(nullptr)},
+      {"partial", orbit->partial},
+      {"complete", orbit->complete},
+      {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (auto r = store_.jobs().finish(job.orbit, mark, result_text, out.duration_s); !r) {
@@ -98,7 +104,8 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
     const bool done = job.state == store::JobState::kDone;
     if (!done) o.result = make_error(job.reason);
     const auto orbit = store_.orbits().find(job.orbit);
-    if (!orbit) return make_error("cannot read orbit " + std::to_string(job.orbit) + ": " + orbit.error());
+    if (!orbit)
+      return make_error("cannot read orbit " + std::to_string(job.orbit) + ": " + orbit.error());
     const double orbit_end = orbit.value() ? orbit.value()->end.value_or(orbit.value()->start) : 0;
     auto add = [&](const Result<alerts::Transitions>& r) {
       if (!r) {
@@ -113,11 +120,13 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
     if (done && orbit.value()) {
       const auto result = analyse(*orbit.value());
       if (!result) {
-        o.alerts_result = make_error("cannot analyse orbit " + std::to_string(job.orbit) + " again: " + result.error());
+        o.alerts_result = make_error("cannot analyse orbit " + std::to_string(job.orbit) +
+                                     " again: " + result.error());
         out.push_back(std::move(o));
         continue;
       }
-      if (!add(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result.value(), unix_now()))) {
+      if (!add(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result.value(),
+                                 unix_now()))) {
         out.push_back(std::move(o));
         continue;
       }

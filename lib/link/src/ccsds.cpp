@@ -21,7 +21,8 @@ std::vector<std::uint8_t> pseudo_random_sequence(std::size_t length) {
     std::uint8_t byte = 0;
     for (int b = 0; b < 8; ++b) {
       byte = static_cast<std::uint8_t>((byte << 1) | (reg & 1));
-      const auto feedback = static_cast<std::uint8_t>((reg ^ (reg >> 3) ^ (reg >> 5) ^ (reg >> 7)) & 1);
+      const auto feedback =
+          static_cast<std::uint8_t>((reg ^ (reg >> 3) ^ (reg >> 5) ^ (reg >> 7)) & 1);
       reg = static_cast<std::uint8_t>((reg >> 1) | (feedback << 7));
     }
     out[i] = byte;

@@ -49,7 +49,9 @@ nlohmann::json counters_json(const LinkCounters& c) {
   for (std::size_t v = 0; v < c.vc.size(); ++v) {
     const VcCounters& x = c.vc[v];
     if (x.frames == 0 && x.gaps == 0) continue;
-    vcs[std::to_string(v)] = {{"frames", x.frames}, {"gaps", x.gaps}, {"frames_lost", x.frames_lost},
+    vcs[std::to_string(v)] = {{"frames", x.frames},
+                              {"gaps", x.gaps},
+                              {"frames_lost", x.frames_lost},
                               {"packets_broken", x.packets_broken}};
   }
   j["vc"] = std::move(vcs);
@@ -79,30 +81,37 @@ LinkCounters counters_from_json(const nlohmann::json& j) {
   if (const auto apids = j.find("packets_by_apid"); apids != j.end() && apids->is_object()) {
     for (const auto& [k, x] : apids->items()) {
       const unsigned long a = std::strtoul(k.c_str(), nullptr, 16);
-      if (a < c.packets_by_apid.size() && x.is_number_unsigned()) c.packets_by_apid[a] = x.get<std::uint64_t>();
+      if (a < c.packets_by_apid.size() && x.is_number_unsigned())
+        c.packets_by_apid[a] = x.get<std::uint64_t>();
     }
   }
   return c;
 }
 
 std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDictionary& mission) {
-  if (c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples > 0) return std::nullopt;
+  if (c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples > 0)
+    return std::nullopt;
   const std::string n = std::to_string(c.bytes) + " bytes";
   if (c.cadus == 0) {
     return "not a CADU stream: no sync marker followed by a valid frame in " + n +
-           (c.crc_errors > 0 ? " (" + std::to_string(c.crc_errors) + " frames failed their CRC: check the frame " +
+           (c.crc_errors > 0 ? " (" + std::to_string(c.crc_errors) +
+                                   " frames failed their CRC: check the frame " +
                                    "length and randomisation in the mission dictionary)"
                              : " (is this the right mission dictionary?)");
   }
   if (c.frames == 0 && c.wrong_spacecraft > 0) {
-    return "every frame of the " + std::to_string(c.cadus) + " CADUs is of another spacecraft than the " +
-           "mission dictionary's spacecraft_id " + std::to_string(mission.spacecraft_id) +
-           ": is this the right mission dictionary?";
+    return "every frame of the " + std::to_string(c.cadus) +
+           " CADUs is of another spacecraft than the " + "mission dictionary's spacecraft_id " +
+           std::to_string(mission.spacecraft_id) + ": is this the right mission dictionary?";
   }
-  if (c.frames == 0) return std::to_string(c.cadus) + " CADUs but no frame of the mission with data (only idle or bad headers)";
-  return std::to_string(c.frames) + " frames and " + std::to_string(c.packets) + " known packets (" +
-         std::to_string(c.unknown_apid) + " of unknown APIDs, " + std::to_string(c.bad_length) +
-         " of the wrong length) but no sample: check the packets' APIDs and lengths in the mission dictionary";
+  if (c.frames == 0)
+    return std::to_string(c.cadus) +
+           " CADUs but no frame of the mission with data (only idle or bad headers)";
+  return std::to_string(c.frames) + " frames and " + std::to_string(c.packets) +
+         " known packets (" + std::to_string(c.unknown_apid) + " of unknown APIDs, " +
+         std::to_string(c.bad_length) +
+         " of the wrong length) but no sample: check the packets' APIDs and lengths in the mission "
+         "dictionary";
 }
 
 }  // namespace staracc::link

@@ -10,11 +10,11 @@ namespace staracc::link {
 // The dictionary's types, read on every line below.
 using mission::Field;
 using mission::FieldType;
+using mission::kRoleCount;
 using mission::MissionDictionary;
 using mission::PacketKind;
 using mission::PacketLayout;
 using mission::Role;
-using mission::kRoleCount;
 namespace {
 
 // A packet layout compiled for the hot path: each field's decoder and destination.
@@ -36,7 +36,7 @@ struct VirtualChannel {
   std::uint8_t last_count = 0;
   std::vector<std::uint8_t> packet;  // bytes of a packet that runs on into the next frame
   bool in_packet = false;
-  std::uint64_t packet_from = 0;     // stream offset of the CADU where that packet began
+  std::uint64_t packet_from = 0;  // stream offset of the CADU where that packet began
 };
 
 }  // namespace
@@ -45,14 +45,24 @@ struct VirtualChannel {
 // fields for adding and subtracting counters.
 template <class Op>
 void combine(LinkCounters& a, const LinkCounters& o, Op op) {
-  for (auto [x, y] : {std::pair{&a.bytes, &o.bytes}, {&a.cadus, &o.cadus}, {&a.sync_losses, &o.sync_losses},
-                      {&a.garbage_bytes, &o.garbage_bytes}, {&a.truncated_cadus, &o.truncated_cadus},
-                      {&a.crc_errors, &o.crc_errors}, {&a.wrong_spacecraft, &o.wrong_spacecraft},
-                      {&a.bad_frame_header, &o.bad_frame_header}, {&a.idle_frames, &o.idle_frames},
-                      {&a.frames, &o.frames}, {&a.packets, &o.packets}, {&a.idle_packets, &o.idle_packets},
-                      {&a.unknown_apid, &o.unknown_apid}, {&a.bad_length, &o.bad_length},
-                      {&a.reassembly_errors, &o.reassembly_errors}, {&a.attitude_samples, &o.attitude_samples},
-                      {&a.aux_samples, &o.aux_samples}, {&a.orbit_angle_samples, &o.orbit_angle_samples},
+  for (auto [x, y] : {std::pair{&a.bytes, &o.bytes},
+                      {&a.cadus, &o.cadus},
+                      {&a.sync_losses, &o.sync_losses},
+                      {&a.garbage_bytes, &o.garbage_bytes},
+                      {&a.truncated_cadus, &o.truncated_cadus},
+                      {&a.crc_errors, &o.crc_errors},
+                      {&a.wrong_spacecraft, &o.wrong_spacecraft},
+                      {&a.bad_frame_header, &o.bad_frame_header},
+                      {&a.idle_frames, &o.idle_frames},
+                      {&a.frames, &o.frames},
+                      {&a.packets, &o.packets},
+                      {&a.idle_packets, &o.idle_packets},
+                      {&a.unknown_apid, &o.unknown_apid},
+                      {&a.bad_length, &o.bad_length},
+                      {&a.reassembly_errors, &o.reassembly_errors},
+                      {&a.attitude_samples, &o.attitude_samples},
+                      {&a.aux_samples, &o.aux_samples},
+                      {&a.orbit_angle_samples, &o.orbit_angle_samples},
                       {&a.dual_samples, &o.dual_samples}}) {
     *x = op(*x, *y);
   }
@@ -126,7 +136,8 @@ struct Decoder::State {
     const std::uint8_t* begin = buffer.data();
     const std::uint8_t* end = begin + buffer.size();
     for (const std::uint8_t* p = begin + from; p + 4 <= end;) {
-      p = static_cast<const std::uint8_t*>(std::memchr(p, kSyncMarker[0], static_cast<std::size_t>(end - p)));
+      p = static_cast<const std::uint8_t*>(
+          std::memchr(p, kSyncMarker[0], static_cast<std::size_t>(end - p)));
       if (p == nullptr || p + 4 > end) break;
       if (is_marker(p)) return static_cast<std::size_t>(p - begin);
       ++p;
@@ -284,7 +295,8 @@ struct Decoder::State {
     std::size_t used = 0;
     if (vc.packet.size() < kPacketHeaderLength) {
       const std::size_t take = std::min(bytes.size(), kPacketHeaderLength - vc.packet.size());
-      vc.packet.insert(vc.packet.end(), bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(take));
+      vc.packet.insert(vc.packet.end(), bytes.begin(),
+                       bytes.begin() + static_cast<std::ptrdiff_t>(take));
       used = take;
       if (vc.packet.size() < kPacketHeaderLength) {
         if (must_end) fail_reassembly(vc);
@@ -299,7 +311,8 @@ struct Decoder::State {
         fail_reassembly(vc);
         return;
       }
-      vc.packet.insert(vc.packet.end(), bytes.begin() + static_cast<std::ptrdiff_t>(used), bytes.end());
+      vc.packet.insert(vc.packet.end(), bytes.begin() + static_cast<std::ptrdiff_t>(used),
+                       bytes.end());
       return;
     }
     if (must_end && avail != need) {
@@ -348,12 +361,24 @@ struct Decoder::State {
       const std::uint8_t* b = user + f.offset;
       double x = 0;
       switch (f.type) {
-        case FieldType::kU8: x = b[0] * f.scale; break;
-        case FieldType::kU16: x = read_u16(b) * f.scale; break;
-        case FieldType::kU32: x = read_u32(b) * f.scale; break;
-        case FieldType::kI16: x = static_cast<std::int16_t>(read_u16(b)) * f.scale; break;
-        case FieldType::kI32: x = static_cast<std::int32_t>(read_u32(b)) * f.scale; break;
-        case FieldType::kCuc42: x = read_cuc(b, mission.time_epoch_unix); break;
+        case FieldType::kU8:
+          x = b[0] * f.scale;
+          break;
+        case FieldType::kU16:
+          x = read_u16(b) * f.scale;
+          break;
+        case FieldType::kU32:
+          x = read_u32(b) * f.scale;
+          break;
+        case FieldType::kI16:
+          x = static_cast<std::int16_t>(read_u16(b)) * f.scale;
+          break;
+        case FieldType::kI32:
+          x = static_cast<std::int32_t>(read_u32(b)) * f.scale;
+          break;
+        case FieldType::kCuc42:
+          x = read_cuc(b, mission.time_epoch_unix);
+          break;
       }
       v[f.role] = x;
       have[f.role] = true;
@@ -361,7 +386,9 @@ struct Decoder::State {
     emit(*c.layout, v, have);
   }
 
-  static double at(const std::array<double, kRoleCount>& v, Role r) { return v[static_cast<std::size_t>(r)]; }
+  static double at(const std::array<double, kRoleCount>& v, Role r) {
+    return v[static_cast<std::size_t>(r)];
+  }
 
   void emit(const PacketLayout& layout, const std::array<double, kRoleCount>& v,
             const std::array<bool, kRoleCount>& have) {
@@ -378,8 +405,8 @@ struct Decoder::State {
         break;
       }
       case PacketKind::kOrbitAngles: {
-        telemetry::OrbitAngles s{at(v, R::kTime), at(v, R::kRollDeg), at(v, R::kPitchDeg), at(v, R::kYawDeg),
-                      at(v, R::kValid) == 1.0};
+        telemetry::OrbitAngles s{at(v, R::kTime), at(v, R::kRollDeg), at(v, R::kPitchDeg),
+                                 at(v, R::kYawDeg), at(v, R::kValid) == 1.0};
         ++counters.orbit_angle_samples;
         sink.orbit_angles(layout.unit, s);
         break;
@@ -387,12 +414,15 @@ struct Decoder::State {
       case PacketKind::kAux: {
         telemetry::AuxSample s;
         s.time = at(v, R::kTime);
-        auto opt = [&](R r) { return have[static_cast<std::size_t>(r)] ? std::optional<double>(at(v, r)) : std::nullopt; };
-        if (have[static_cast<std::size_t>(R::kDetected)] && have[static_cast<std::size_t>(R::kGuide)] &&
+        auto opt = [&](R r) {
+          return have[static_cast<std::size_t>(r)] ? std::optional<double>(at(v, r)) : std::nullopt;
+        };
+        if (have[static_cast<std::size_t>(R::kDetected)] &&
+            have[static_cast<std::size_t>(R::kGuide)] &&
             have[static_cast<std::size_t>(R::kAttitudeStars)]) {
           s.stars = telemetry::StarCounts{static_cast<int>(at(v, R::kDetected)),
-                                         static_cast<int>(at(v, R::kGuide)),
-                                         static_cast<int>(at(v, R::kAttitudeStars))};
+                                          static_cast<int>(at(v, R::kGuide)),
+                                          static_cast<int>(at(v, R::kAttitudeStars))};
         }
         s.mount_temp_c = opt(R::kMountTempC);
         s.detector_temp_c = opt(R::kDetectorTempC);

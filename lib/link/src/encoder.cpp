@@ -11,11 +11,11 @@ namespace staracc::link {
 // The dictionary's types, read on every line below.
 using mission::Field;
 using mission::FieldType;
+using mission::kRoleCount;
 using mission::MissionDictionary;
 using mission::PacketKind;
 using mission::PacketLayout;
 using mission::Role;
-using mission::kRoleCount;
 namespace {
 
 void put(std::uint8_t* b, const Field& f, double value, double epoch) {
@@ -26,22 +26,34 @@ void put(std::uint8_t* b, const Field& f, double value, double epoch) {
   // NaN to an integer is undefined behaviour: a value that has none is sent as 0.
   double raw = std::round(value / f.scale);
   if (std::isnan(raw)) raw = 0;
-  auto clamp = [&](double lo, double hi) { return static_cast<std::int64_t>(std::clamp(raw, lo, hi)); };
+  auto clamp = [&](double lo, double hi) {
+    return static_cast<std::int64_t>(std::clamp(raw, lo, hi));
+  };
   switch (f.type) {
-    case FieldType::kU8: b[0] = static_cast<std::uint8_t>(clamp(0, 255)); break;
-    case FieldType::kU16: write_u16(b, static_cast<std::uint16_t>(clamp(0, 65535))); break;
-    case FieldType::kU32: write_u32(b, static_cast<std::uint32_t>(clamp(0, 4294967295.0))); break;
+    case FieldType::kU8:
+      b[0] = static_cast<std::uint8_t>(clamp(0, 255));
+      break;
+    case FieldType::kU16:
+      write_u16(b, static_cast<std::uint16_t>(clamp(0, 65535)));
+      break;
+    case FieldType::kU32:
+      write_u32(b, static_cast<std::uint32_t>(clamp(0, 4294967295.0)));
+      break;
     case FieldType::kI16:
       write_u16(b, static_cast<std::uint16_t>(static_cast<std::int16_t>(clamp(-32768, 32767))));
       break;
     case FieldType::kI32:
-      write_u32(b, static_cast<std::uint32_t>(static_cast<std::int32_t>(clamp(-2147483648.0, 2147483647.0))));
+      write_u32(b, static_cast<std::uint32_t>(
+                       static_cast<std::int32_t>(clamp(-2147483648.0, 2147483647.0))));
       break;
-    case FieldType::kCuc42: break;
+    case FieldType::kCuc42:
+      break;
   }
 }
 
-void set(std::array<double, kRoleCount>& v, Role r, double x) { v[static_cast<std::size_t>(r)] = x; }
+void set(std::array<double, kRoleCount>& v, Role r, double x) {
+  v[static_cast<std::size_t>(r)] = x;
+}
 
 }  // namespace
 
@@ -55,7 +67,8 @@ const PacketLayout& PacketEncoder::layout(PacketKind kind, std::size_t unit) con
   return mission_.packets.front();
 }
 
-std::vector<std::uint8_t> PacketEncoder::header(std::uint16_t apid, double time, std::size_t user_data_length) {
+std::vector<std::uint8_t> PacketEncoder::header(std::uint16_t apid, double time,
+                                                std::size_t user_data_length) {
   std::vector<std::uint8_t> p(kPacketHeaderLength + kCucLength + user_data_length, 0);
   // Version 0, telemetry, secondary header present, the APID; unsegmented, a count.
   p[0] = static_cast<std::uint8_t>(0x08 | ((apid >> 8) & 0x7));
@@ -77,7 +90,8 @@ std::vector<std::uint8_t> PacketEncoder::build(const PacketLayout& l, double tim
   return p;
 }
 
-std::vector<std::uint8_t> PacketEncoder::attitude(std::size_t unit, const telemetry::AttitudeSample& s) {
+std::vector<std::uint8_t> PacketEncoder::attitude(std::size_t unit,
+                                                  const telemetry::AttitudeSample& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
   set(v, Role::kQ0, s.q.q0);
@@ -104,7 +118,8 @@ std::vector<std::uint8_t> PacketEncoder::aux(std::size_t unit, const telemetry::
   return build(layout(PacketKind::kAux, unit), s.time, v);
 }
 
-std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) {
+std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit,
+                                                      const telemetry::OrbitAngles& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
   set(v, Role::kRollDeg, s.roll_deg);
@@ -136,12 +151,15 @@ std::vector<std::uint8_t> PacketEncoder::dual(const telemetry::DualSample& s) {
 
 std::vector<std::uint8_t> PacketEncoder::other(std::uint16_t apid, double time, std::size_t n) {
   std::vector<std::uint8_t> p = header(apid, time, n);
-  for (std::size_t i = 0; i < n; ++i) p[kPacketHeaderLength + kCucLength + i] = static_cast<std::uint8_t>(i * 7);
+  for (std::size_t i = 0; i < n; ++i)
+    p[kPacketHeaderLength + kCucLength + i] = static_cast<std::uint8_t>(i * 7);
   return p;
 }
 
 FrameEncoder::FrameEncoder(const MissionDictionary& mission, CaduSink sink)
-    : mission_(mission), sink_(std::move(sink)), data_length_(mission.frame_length - kFrameHeaderLength - 2) {
+    : mission_(mission),
+      sink_(std::move(sink)),
+      data_length_(mission.frame_length - kFrameHeaderLength - 2) {
   if (mission.randomized) pn_ = pseudo_random_sequence(mission.frame_length);
 }
 
@@ -181,7 +199,8 @@ void FrameEncoder::flush(std::uint8_t vc) {
 
 void FrameEncoder::idle_frame() {
   const std::vector<std::uint8_t> data(data_length_, 0x55);
-  send(mission_.idle_vc, mission_.spacecraft_id, data, kFhpIdleData, open_[mission_.idle_vc].count++);
+  send(mission_.idle_vc, mission_.spacecraft_id, data, kFhpIdleData,
+       open_[mission_.idle_vc].count++);
 }
 
 void FrameEncoder::foreign_frame(std::uint16_t spacecraft_id) {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <initializer_list>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -17,17 +17,37 @@ namespace {
 using nlohmann::json;
 
 const std::map<std::string, Role>& role_names() {
-  static const std::map<std::string, Role> names{
-      {"time", Role::kTime}, {"q0", Role::kQ0}, {"q1", Role::kQ1}, {"q2", Role::kQ2},
-      {"q3", Role::kQ3}, {"valid", Role::kValid}, {"mode", Role::kMode},
-      {"roll_deg", Role::kRollDeg}, {"pitch_deg", Role::kPitchDeg}, {"yaw_deg", Role::kYawDeg},
-      {"gray_dn", Role::kGrayDn}, {"detected", Role::kDetected}, {"guide", Role::kGuide},
-      {"attitude_stars", Role::kAttitudeStars}, {"mount_temp_c", Role::kMountTempC},
-      {"detector_temp_c", Role::kDetectorTempC}, {"integration_ms", Role::kIntegrationMs},
-      {"orbit", Role::kOrbit}, {"arg_lat_deg", Role::kArgLatDeg}, {"time_a", Role::kTimeA},
-      {"qa0", Role::kQa0}, {"qa1", Role::kQa1}, {"qa2", Role::kQa2}, {"qa3", Role::kQa3},
-      {"valid_a", Role::kValidA}, {"time_b", Role::kTimeB}, {"qb0", Role::kQb0},
-      {"qb1", Role::kQb1}, {"qb2", Role::kQb2}, {"qb3", Role::kQb3}, {"valid_b", Role::kValidB}};
+  static const std::map<std::string, Role> names{{"time", Role::kTime},
+                                                 {"q0", Role::kQ0},
+                                                 {"q1", Role::kQ1},
+                                                 {"q2", Role::kQ2},
+                                                 {"q3", Role::kQ3},
+                                                 {"valid", Role::kValid},
+                                                 {"mode", Role::kMode},
+                                                 {"roll_deg", Role::kRollDeg},
+                                                 {"pitch_deg", Role::kPitchDeg},
+                                                 {"yaw_deg", Role::kYawDeg},
+                                                 {"gray_dn", Role::kGrayDn},
+                                                 {"detected", Role::kDetected},
+                                                 {"guide", Role::kGuide},
+                                                 {"attitude_stars", Role::kAttitudeStars},
+                                                 {"mount_temp_c", Role::kMountTempC},
+                                                 {"detector_temp_c", Role::kDetectorTempC},
+                                                 {"integration_ms", Role::kIntegrationMs},
+                                                 {"orbit", Role::kOrbit},
+                                                 {"arg_lat_deg", Role::kArgLatDeg},
+                                                 {"time_a", Role::kTimeA},
+                                                 {"qa0", Role::kQa0},
+                                                 {"qa1", Role::kQa1},
+                                                 {"qa2", Role::kQa2},
+                                                 {"qa3", Role::kQa3},
+                                                 {"valid_a", Role::kValidA},
+                                                 {"time_b", Role::kTimeB},
+                                                 {"qb0", Role::kQb0},
+                                                 {"qb1", Role::kQb1},
+                                                 {"qb2", Role::kQb2},
+                                                 {"qb3", Role::kQb3},
+                                                 {"valid_b", Role::kValidB}};
   return names;
 }
 
@@ -41,9 +61,9 @@ std::vector<Role> required_roles(PacketKind kind) {
     case PacketKind::kAux:
       return {Role::kTime};
     case PacketKind::kDual:
-      return {Role::kTime, Role::kOrbit, Role::kArgLatDeg, Role::kTimeA, Role::kQa0, Role::kQa1,
-              Role::kQa2, Role::kQa3, Role::kValidA, Role::kTimeB, Role::kQb0, Role::kQb1,
-              Role::kQb2, Role::kQb3, Role::kValidB};
+      return {Role::kTime, Role::kOrbit, Role::kArgLatDeg, Role::kTimeA,  Role::kQa0,
+              Role::kQa1,  Role::kQa2,   Role::kQa3,       Role::kValidA, Role::kTimeB,
+              Role::kQb0,  Role::kQb1,   Role::kQb2,       Role::kQb3,    Role::kValidB};
   }
   return {};
 }
@@ -84,8 +104,8 @@ class Reader {
                    bool open_low, const char* meaning) const {
     const double x = number(obj, path, key);
     if (x < lo || x > hi || (open_low && x == lo)) {
-      fail(join(path, key), format(x) + " is outside " + (open_low ? "(" : "[") + format(lo) + ", " + format(hi) +
-                                "]: " + meaning);
+      fail(join(path, key), format(x) + " is outside " + (open_low ? "(" : "[") + format(lo) +
+                                ", " + format(hi) + "]: " + meaning);
     }
     return x;
   }
@@ -97,7 +117,8 @@ class Reader {
   }
 
   // A misspelt key would otherwise be ignored and its default used in silence.
-  void only(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+  void only(const json& obj, const std::string& path,
+            std::initializer_list<const char*> keys) const {
     if (!obj.is_object()) fail(path.empty() ? "(top)" : path, "must be an object");
     for (const auto& [k, v] : obj.items()) {
       bool known = false;
@@ -109,7 +130,8 @@ class Reader {
   // Names end up in JSON, file names and log lines: UTF-8, printable, not empty.
   std::string name(const json& obj, const std::string& path, const char* key) const {
     std::string n = text(obj, path, key);
-    if (n.empty() || n.size() > 64 || !is_valid_utf8(n)) fail(join(path, key), "must be 1 to 64 characters of UTF-8");
+    if (n.empty() || n.size() > 64 || !is_valid_utf8(n))
+      fail(join(path, key), "must be 1 to 64 characters of UTF-8");
     for (const char ch : n) {
       const auto c = static_cast<unsigned char>(ch);
       if (c < 0x20 || c == 0x7F) fail(join(path, key), "must not hold control characters");
@@ -117,14 +139,14 @@ class Reader {
     return n;
   }
 
-  std::uint64_t whole(const json& obj, const std::string& path, const char* key,
-                      std::uint64_t lo, std::uint64_t hi) const {
+  std::uint64_t whole(const json& obj, const std::string& path, const char* key, std::uint64_t lo,
+                      std::uint64_t hi) const {
     const json& v = member(obj, path, key);
     if (!v.is_number_unsigned()) fail(join(path, key), "must be a whole number");
     const auto x = v.get<std::uint64_t>();
     if (x < lo || x > hi) {
-      fail(join(path, key), std::to_string(x) + " is outside " + std::to_string(lo) + ".." +
-                                std::to_string(hi));
+      fail(join(path, key),
+           std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
     }
     return x;
   }
@@ -144,7 +166,8 @@ std::uint16_t parse_apid(const Reader& r, const json& p, const std::string& path
     const std::string s = v.get<std::string>();
     char* end = nullptr;
     apid = std::strtoull(s.c_str(), &end, 0);
-    if (s.empty() || *end != '\0') r.fail(path + ".apid", "'" + s + "' is not a number such as \"0x101\"");
+    if (s.empty() || *end != '\0')
+      r.fail(path + ".apid", "'" + s + "' is not a number such as \"0x101\"");
   } else if (v.is_number_unsigned()) {
     apid = v.get<std::uint64_t>();
   } else {
@@ -173,7 +196,8 @@ MissionDictionary parse(const json& j, const Reader& r) {
   m.idle_vc = static_cast<std::uint8_t>(r.whole(link, "link", "idle_vc", 0, 7));
   const json& time = r.member(j, "", "time");
   r.only(time, "time", {"code", "epoch_unix"});
-  if (r.text(time, "time", "code") != "cuc42") r.fail("time.code", "only \"cuc42\" (CUC 4+2 bytes) is supported");
+  if (r.text(time, "time", "code") != "cuc42")
+    r.fail("time.code", "only \"cuc42\" (CUC 4+2 bytes) is supported");
   m.time_epoch_unix = r.number_in(time, "time", "epoch_unix", kEarliestEpoch, kLatestEpoch, false,
                                   "an epoch from 1958-01-01 to 2100-01-01 in unix seconds");
 
@@ -183,11 +207,13 @@ MissionDictionary parse(const json& j, const Reader& r) {
     const std::string path = "units[" + std::to_string(i) + "]";
     r.only(units[i], path, {"name", "role", "integration_ms"});
     UnitInfo u{r.name(units[i], path, "name"), r.text(units[i], path, "role"),
-               r.number_in(units[i], path, "integration_ms", 0, 10000, true, "an exposure in milliseconds")};
+               r.number_in(units[i], path, "integration_ms", 0, 10000, true,
+                           "an exposure in milliseconds")};
     if (u.role != "A" && u.role != "B") r.fail(path + ".role", "must be \"A\" or \"B\"");
     if (m.unit_index(u.name)) r.fail(path + ".name", "unit '" + u.name + "' appears twice");
     for (const UnitInfo& other : m.units) {
-      if (other.role == u.role) r.fail(path + ".role", "unit '" + other.name + "' already has role " + u.role);
+      if (other.role == u.role)
+        r.fail(path + ".role", "unit '" + other.name + "' already has role " + u.role);
     }
     m.units.push_back(u);
   }
@@ -199,7 +225,7 @@ MissionDictionary parse(const json& j, const Reader& r) {
                                                        {"aux", PacketKind::kAux},
                                                        {"dual", PacketKind::kDual}};
   static const std::map<std::string, FieldType> types{
-      {"u8", FieldType::kU8}, {"u16", FieldType::kU16}, {"u32", FieldType::kU32},
+      {"u8", FieldType::kU8},   {"u16", FieldType::kU16}, {"u32", FieldType::kU32},
       {"i16", FieldType::kI16}, {"i32", FieldType::kI32}, {"cuc42", FieldType::kCuc42}};
   for (std::size_t i = 0; i < packets.size(); ++i) {
     const std::string path = "packets[" + std::to_string(i) + "]";
@@ -209,7 +235,8 @@ MissionDictionary parse(const json& j, const Reader& r) {
     p.apid = parse_apid(r, pj, path);
     if (m.find(p.apid)) r.fail(path + ".apid", "APID appears twice");
     const std::string kind = r.text(pj, path, "kind");
-    if (!kinds.count(kind)) r.fail(path + ".kind", "'" + kind + "' is not attitude, orbit_angles, aux or dual");
+    if (!kinds.count(kind))
+      r.fail(path + ".kind", "'" + kind + "' is not attitude, orbit_angles, aux or dual");
     p.kind = kinds.at(kind);
     if (p.kind != PacketKind::kDual) {
       const std::string unit = r.text(pj, path, "unit");
@@ -228,24 +255,28 @@ MissionDictionary parse(const json& j, const Reader& r) {
       f.name = r.text(fields[k], fpath, "name");
       f.offset = r.whole(fields[k], fpath, "offset", 0, 65535);
       const std::string type = r.text(fields[k], fpath, "type");
-      if (!types.count(type)) r.fail(fpath + ".type", "'" + type + "' is not u8, u16, u32, i16, i32 or cuc42");
+      if (!types.count(type))
+        r.fail(fpath + ".type", "'" + type + "' is not u8, u16, u32, i16, i32 or cuc42");
       f.type = types.at(type);
       if (fields[k].contains("scale")) {
         f.scale = r.number(fields[k], fpath, "scale");
         // raw × scale and, encoding, value / scale must stay finite and their
         // conversion to the field's integer defined.
         if (!(std::fabs(f.scale) >= 1e-15 && std::fabs(f.scale) <= 1e15)) {
-          r.fail(fpath + ".scale", Reader::format(f.scale) + " must be from 1e-15 to 1e15 in magnitude");
+          r.fail(fpath + ".scale",
+                 Reader::format(f.scale) + " must be from 1e-15 to 1e15 in magnitude");
         }
       }
       const std::string role = r.text(fields[k], fpath, "role");
       if (!role_names().count(role)) r.fail(fpath + ".role", "'" + role + "' is not a known role");
       f.role = role_names().at(role);
-      if (seen[static_cast<std::size_t>(f.role)]) r.fail(fpath + ".role", "'" + role + "' appears twice in the packet");
+      if (seen[static_cast<std::size_t>(f.role)])
+        r.fail(fpath + ".role", "'" + role + "' appears twice in the packet");
       seen[static_cast<std::size_t>(f.role)] = true;
       if (f.offset + field_size(f.type) > p.user_data_length) {
-        r.fail(fpath + ".offset", "the field ends at byte " + std::to_string(f.offset + field_size(f.type)) +
-                                      ", past the user data length " + std::to_string(p.user_data_length));
+        r.fail(fpath + ".offset",
+               "the field ends at byte " + std::to_string(f.offset + field_size(f.type)) +
+                   ", past the user data length " + std::to_string(p.user_data_length));
       }
       if ((f.role == Role::kTime || f.role == Role::kTimeA || f.role == Role::kTimeB) &&
           f.type != FieldType::kCuc42) {
@@ -257,8 +288,10 @@ MissionDictionary parse(const json& j, const Reader& r) {
       if (!seen[static_cast<std::size_t>(need)]) {
         for (const auto& [name, role] : role_names()) {
           if (role == need) {
-            const char* article = kind == "attitude" || kind == "aux" || kind == "orbit_angles" ? "an " : "a ";
-            r.fail(path + ".fields", article + kind + " packet needs a field with role '" + name + "'");
+            const char* article =
+                kind == "attitude" || kind == "aux" || kind == "orbit_angles" ? "an " : "a ";
+            r.fail(path + ".fields",
+                   article + kind + " packet needs a field with role '" + name + "'");
           }
         }
       }
@@ -268,18 +301,23 @@ MissionDictionary parse(const json& j, const Reader& r) {
 
   if (j.contains("constants")) {
     const json& c = j["constants"];
-    r.only(c, "constants", {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s",
-                            "nominal_sample_period_s", "dual_sample_period_s", "angle_3sigma_limit_arcsec",
-                            "nea_spec_arcsec", "lsfe_spec_arcsec", "mount_temp_range_c"});
+    r.only(c, "constants",
+           {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s",
+            "nominal_sample_period_s", "dual_sample_period_s", "angle_3sigma_limit_arcsec",
+            "nea_spec_arcsec", "lsfe_spec_arcsec", "mount_temp_range_c"});
     auto opt = [&](const char* key, double& out, double lo, double hi, const char* meaning) {
       if (c.contains(key)) out = r.number_in(c, "constants", key, lo, hi, true, meaning);
     };
     // Periods above 0 and below a day: 0 or -2 once made every figure null.
-    opt("nominal_inter_boresight_deg", m.constants.nominal_inter_boresight_deg, 0, 180, "an angle in degrees");
+    opt("nominal_inter_boresight_deg", m.constants.nominal_inter_boresight_deg, 0, 180,
+        "an angle in degrees");
     opt("sky_rate_deg_s", m.constants.sky_rate_deg_s, 0, 10, "a rate in degrees per second");
-    opt("orbit_period_s", m.constants.orbit_period_s, 0, 86400, "seconds, above 0 and at most a day");
-    opt("nominal_sample_period_s", m.constants.nominal_sample_period_s, 0, 3600, "seconds, above 0 and at most an hour");
-    opt("dual_sample_period_s", m.constants.dual_sample_period_s, 0, 3600, "seconds, above 0 and at most an hour");
+    opt("orbit_period_s", m.constants.orbit_period_s, 0, 86400,
+        "seconds, above 0 and at most a day");
+    opt("nominal_sample_period_s", m.constants.nominal_sample_period_s, 0, 3600,
+        "seconds, above 0 and at most an hour");
+    opt("dual_sample_period_s", m.constants.dual_sample_period_s, 0, 3600,
+        "seconds, above 0 and at most an hour");
     opt("angle_3sigma_limit_arcsec", m.constants.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
     auto axes = [&](const char* key, std::array<double, 3>& out) {
       if (!c.contains(key)) return;
@@ -287,7 +325,8 @@ MissionDictionary parse(const json& j, const Reader& r) {
       r.only(c[key], p, {"x", "y", "z"});
       for (int a = 0; a < 3; ++a) {
         const char* axis = a == 0 ? "x" : a == 1 ? "y" : "z";
-        out[static_cast<std::size_t>(a)] = r.number_in(c[key], p, axis, 0, 36000, true, "arcseconds");
+        out[static_cast<std::size_t>(a)] =
+            r.number_in(c[key], p, axis, 0, 36000, true, "arcseconds");
       }
     };
     axes("nea_spec_arcsec", m.constants.nea_spec_arcsec);
@@ -300,7 +339,8 @@ MissionDictionary parse(const json& j, const Reader& r) {
       m.constants.mount_temp_range_c = {t[0].get<double>(), t[1].get<double>()};
       const auto [low, high] = m.constants.mount_temp_range_c;
       if (!(low >= -273.15 && low < high && high <= 1000)) {
-        r.fail("constants.mount_temp_range_c", "must be [low, high] with -273.15 <= low < high <= 1000");
+        r.fail("constants.mount_temp_range_c",
+               "must be [low, high] with -273.15 <= low < high <= 1000");
       }
     }
   }
@@ -311,12 +351,16 @@ MissionDictionary parse(const json& j, const Reader& r) {
 
 std::size_t field_size(FieldType type) {
   switch (type) {
-    case FieldType::kU8: return 1;
+    case FieldType::kU8:
+      return 1;
     case FieldType::kU16:
-    case FieldType::kI16: return 2;
+    case FieldType::kI16:
+      return 2;
     case FieldType::kU32:
-    case FieldType::kI32: return 4;
-    case FieldType::kCuc42: return 6;
+    case FieldType::kI32:
+      return 4;
+    case FieldType::kCuc42:
+      return 6;
   }
   return 0;
 }
@@ -370,7 +414,8 @@ Result<MissionDictionary> load_mission(const std::string& path) {
 }
 
 Result<MissionDictionary> default_mission() {
-  if (const char* env = std::getenv("STARACC_MISSION"); env != nullptr && *env != '\0') return load_mission(env);
+  if (const char* env = std::getenv("STARACC_MISSION"); env != nullptr && *env != '\0')
+    return load_mission(env);
   return parse_mission(builtin_mission_json(), "built-in pujiang1.json");
 }
 

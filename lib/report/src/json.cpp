@@ -98,13 +98,13 @@ json unit_json(const UnitResult& u) {
   j["sky_rate_deg_s"] = u.sky_rate_deg_s ? json(*u.sky_rate_deg_s) : json(nullptr);
   j["stars"] = stars_json(u.stars);
   const UnitHealth& h = u.health;
-  j["health"] = {
-      {"valid_share", h.valid_share ? json(*h.valid_share) : json(nullptr)},
-      {"mount_temp_c", h.mount_temp_min_c ? json{{"min", *h.mount_temp_min_c}, {"max", *h.mount_temp_max_c},
-                                                 {"samples", h.temperature_samples}}
-                                          : json(nullptr)},
-      {"longest_gap_s", h.longest_gap_s},
-      {"longest_gap_from", format_iso8601(h.longest_gap_from)}};
+  j["health"] = {{"valid_share", h.valid_share ? json(*h.valid_share) : json(nullptr)},
+                 {"mount_temp_c", h.mount_temp_min_c ? json{{"min", *h.mount_temp_min_c},
+                                                            {"max", *h.mount_temp_max_c},
+                                                            {"samples", h.temperature_samples}}
+                                                     : json(nullptr)},
+                 {"longest_gap_s", h.longest_gap_s},
+                 {"longest_gap_from", format_iso8601(h.longest_gap_from)}};
   return j;
 }
 
@@ -116,20 +116,21 @@ json temperature_json(const TemperatureCorrelation& t) {
 
 json angle_json(const AngleResult& a, const IntervalResult& r) {
   const Outcome& o = a.outcome;
-  json j = {{"samples", a.samples},
-            {"input", a.input},
-            {"excluded", {{"invalid_flag", a.invalid}, {"bad_quaternion", a.bad_quaternion}}},
-            {"mean_deg", figure(o, a.mean_deg)},
-            {"bias_arcsec", figure(o, a.bias_arcsec)},
-            {"angle_3sigma", figure(o, a.angle_3sigma)},
-            {"omega_deg_s", figure(o, a.omega_deg_s)},
-            {"omega_source", o.ok ? json(a.omega_source) : json(nullptr)},
-            {"dt_rms_s", figure(o, a.dt_rms_s)},
-            {"dt_max_s", figure(o, a.dt_max_s)},
-            {"e_rms", figure(o, a.e_rms)},
-            {"e_max", figure(o, a.e_max)},
-            {"paper", {{"combined", figure(o, a.paper.combined)},
-                       {"per_unit", figure(o, a.paper.per_unit)}}}};
+  json j = {
+      {"samples", a.samples},
+      {"input", a.input},
+      {"excluded", {{"invalid_flag", a.invalid}, {"bad_quaternion", a.bad_quaternion}}},
+      {"mean_deg", figure(o, a.mean_deg)},
+      {"bias_arcsec", figure(o, a.bias_arcsec)},
+      {"angle_3sigma", figure(o, a.angle_3sigma)},
+      {"omega_deg_s", figure(o, a.omega_deg_s)},
+      {"omega_source", o.ok ? json(a.omega_source) : json(nullptr)},
+      {"dt_rms_s", figure(o, a.dt_rms_s)},
+      {"dt_max_s", figure(o, a.dt_max_s)},
+      {"e_rms", figure(o, a.e_rms)},
+      {"e_max", figure(o, a.e_max)},
+      {"paper",
+       {{"combined", figure(o, a.paper.combined)}, {"per_unit", figure(o, a.paper.per_unit)}}}};
   add_reason(j, o);
 
   const AlignedAngle& al = a.aligned;
@@ -151,25 +152,30 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   TemperatureCorrelation ca = a.temperature_a, cb = a.temperature_b;
   ca.outcome = both(o, ca.outcome);
   cb.outcome = both(o, cb.outcome);
-  j["temperature_correlation"] = {{r.unit_a, temperature_json(ca)}, {r.unit_b, temperature_json(cb)}};
+  j["temperature_correlation"] = {{r.unit_a, temperature_json(ca)},
+                                  {r.unit_b, temperature_json(cb)}};
   return j;
 }
 
 json parameters_json(const MethodOptions& m) {
-  return {{"series", {{"nominal_period_s", m.series.nominal_period_s},
-                      {"gap_factor", m.series.gap_factor},
-                      {"norm_tolerance", m.series.norm_tolerance}}},
-          {"nea", {{"method", "epoch differences"},
-                   {"grid_period_s", m.nea.grid_period_s},
-                   {"min_segment_samples", m.nea.min_samples},
-                   {"resample", m.nea.resample ? "natural cubic spline" : "none"}}},
-          {"total", {{"method", "sliding polynomial window"},
-                     {"window", m.total.window},
-                     {"degree", m.total.degree},
-                     {"fit", "least squares in a Legendre basis of normalised time"}}},
-          {"angle", {{"nominal_deg", m.angle.nominal_angle_deg},
-                     {"default_sky_rate_deg_s", m.angle.default_sky_rate_deg_s},
-                     {"aligned_min_segment", m.angle.aligned_min_segment}}},
+  return {{"series",
+           {{"nominal_period_s", m.series.nominal_period_s},
+            {"gap_factor", m.series.gap_factor},
+            {"norm_tolerance", m.series.norm_tolerance}}},
+          {"nea",
+           {{"method", "epoch differences"},
+            {"grid_period_s", m.nea.grid_period_s},
+            {"min_segment_samples", m.nea.min_samples},
+            {"resample", m.nea.resample ? "natural cubic spline" : "none"}}},
+          {"total",
+           {{"method", "sliding polynomial window"},
+            {"window", m.total.window},
+            {"degree", m.total.degree},
+            {"fit", "least squares in a Legendre basis of normalised time"}}},
+          {"angle",
+           {{"nominal_deg", m.angle.nominal_angle_deg},
+            {"default_sky_rate_deg_s", m.angle.default_sky_rate_deg_s},
+            {"aligned_min_segment", m.angle.aligned_min_segment}}},
           {"sigma", "3 x sample standard deviation (N - 1)"},
           {"units", "arcsec unless the key says otherwise"}};
 }

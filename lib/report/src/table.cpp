@@ -50,7 +50,8 @@ void unit_block(std::string& out, const UnitResult& u) {
   if (u.sky_rate_deg_s) line(out, "  boresight sky rate %.4f deg/s", *u.sky_rate_deg_s);
   const StarStatistics& s = u.stars;
   if (s.outcome.ok) {
-    line(out, "  attitude stars mean %.1f (%d to %d); detection ratio %.2f, at least 0.70 in %.0f %%",
+    line(out,
+         "  attitude stars mean %.1f (%d to %d); detection ratio %.2f, at least 0.70 in %.0f %%",
          s.attitude.mean, s.attitude.min, s.attitude.max, s.detection_ratio_mean,
          100.0 * s.share_ratio_at_least_070);
     for (const StarBin& b : s.bins) {
@@ -84,7 +85,9 @@ void angle_block(std::string& out, const IntervalResult& r) {
   line(out, "  paper     combined %.2f\", per unit %.2f\"  (3 sigma minus an rms: comparison only)",
        a.paper.combined, a.paper.per_unit);
   if (a.aligned.outcome.ok) {
-    line(out, "  aligned   mean %.5f deg, bias %+.2f\", 3 sigma %.2f\", per unit %.2f\"  (%s, %zu samples)",
+    line(out,
+         "  aligned   mean %.5f deg, bias %+.2f\", 3 sigma %.2f\", per unit %.2f\"  (%s, %zu "
+         "samples)",
          a.aligned.mean_deg, a.aligned.bias_arcsec, a.aligned.angle_3sigma, a.aligned.per_unit,
          a.aligned.method.c_str(), a.aligned.samples);
   } else {
@@ -97,8 +100,8 @@ void angle_block(std::string& out, const IntervalResult& r) {
   }
   auto corr = [&](const std::string& name, const TemperatureCorrelation& t) {
     if (t.outcome.ok) {
-      line(out, "  correlation with %s mounting temperature %+.2f (%zu samples)", name.c_str(),
-           t.r, t.samples);
+      line(out, "  correlation with %s mounting temperature %+.2f (%zu samples)", name.c_str(), t.r,
+           t.samples);
     } else {
       line(out, "  correlation with %s mounting temperature: %s", name.c_str(),
            t.outcome.reason.c_str());
@@ -112,7 +115,9 @@ void angle_block(std::string& out, const IntervalResult& r) {
 
 std::string interval_table(const IntervalResult& result, const std::vector<std::string>& units) {
   std::string out;
-  line(out, "StarAcc accuracy analysis, %s to %s (arcsec, 3 sigma; x, y across the boresight, z about it)",
+  line(out,
+       "StarAcc accuracy analysis, %s to %s (arcsec, 3 sigma; x, y across the boresight, z about "
+       "it)",
        format_iso8601(result.from).c_str(), format_iso8601(result.to).c_str());
   for (const UnitResult& u : result.units) {
     if (!units.empty() && std::find(units.begin(), units.end(), u.name) == units.end()) continue;

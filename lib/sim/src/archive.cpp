@@ -19,7 +19,10 @@ constexpr std::uint16_t kOtherApid = 0x050;  // a power-subsystem packet, unknow
 class FaultyLink {
  public:
   FaultyLink(const ArchiveOptions& o, const ByteSink& out, ArchiveStats& stats, bool randomized)
-      : options_(o), out_(out), stats_(stats), rng_(o.seed ^ 0x5eedULL),
+      : options_(o),
+        out_(out),
+        stats_(stats),
+        rng_(o.seed ^ 0x5eedULL),
         header1_mask_(randomized ? link::pseudo_random_sequence(2)[1] : 0) {}
 
   void cadu(std::span<const std::uint8_t> c) {
@@ -85,7 +88,8 @@ class FaultyLink {
 
 }  // namespace
 
-Result<void> check_archive_mission(const SimulatedData& data, const mission::MissionDictionary& mission) {
+Result<void> check_archive_mission(const SimulatedData& data,
+                                   const mission::MissionDictionary& mission) {
   auto has = [&](mission::PacketKind kind, std::size_t unit) {
     for (const mission::PacketLayout& p : mission.packets) {
       if (p.kind == kind && (kind == mission::PacketKind::kDual || p.unit == unit)) return true;
@@ -94,13 +98,19 @@ Result<void> check_archive_mission(const SimulatedData& data, const mission::Mis
   };
   for (const analysis::UnitInput& u : data.units) {
     const auto i = mission.unit_index(u.name);
-    if (!i) return make_error("the mission dictionary '" + mission.mission + "' has no unit " + u.name + " to simulate");
-    for (auto [kind, name] : {std::pair{mission::PacketKind::kAttitude, "attitude"}, {mission::PacketKind::kAux, "aux"},
+    if (!i)
+      return make_error("the mission dictionary '" + mission.mission + "' has no unit " + u.name +
+                        " to simulate");
+    for (auto [kind, name] : {std::pair{mission::PacketKind::kAttitude, "attitude"},
+                              {mission::PacketKind::kAux, "aux"},
                               {mission::PacketKind::kOrbitAngles, "orbit_angles"}}) {
-      if (!has(kind, *i)) return make_error("the mission dictionary has no " + std::string(name) + " packet of unit " + u.name);
+      if (!has(kind, *i))
+        return make_error("the mission dictionary has no " + std::string(name) +
+                          " packet of unit " + u.name);
     }
   }
-  if (!has(mission::PacketKind::kDual, 0)) return make_error("the mission dictionary has no dual packet");
+  if (!has(mission::PacketKind::kDual, 0))
+    return make_error("the mission dictionary has no dual packet");
   return {};
 }
 
@@ -124,7 +134,8 @@ ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDict
     for (std::size_t u = 0; u < data.units.size(); ++u) {
       frames.add(kAocsVc, packets.attitude(unit_index[u], data.units[u].attitude[k]));
       const telemetry::OrbitAngles& a = data.orbit_angles[u][k];
-      frames.add(kAocsVc, packets.orbit_angles(unit_index[u], {a.time, a.roll_deg, a.pitch_deg, a.yaw_deg, a.valid}));
+      frames.add(kAocsVc, packets.orbit_angles(unit_index[u], {a.time, a.roll_deg, a.pitch_deg,
+                                                               a.yaw_deg, a.valid}));
       frames.add(kAocsVc, packets.aux(unit_index[u], data.units[u].aux[k]));
       stats.attitude_packets++;
       stats.orbit_angle_packets++;

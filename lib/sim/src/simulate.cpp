@@ -27,7 +27,9 @@ Eigen::Vector3d wobble(const Scenario& sc, double t) {
 }
 
 // Seconds since the ascending node of first_orbit, at t seconds from the start.
-double since_node(const Scenario& sc, double t) { return sc.start_time - sc.node_epoch + sc.node_offset_s + t; }
+double since_node(const Scenario& sc, double t) {
+  return sc.start_time - sc.node_epoch + sc.node_offset_s + t;
+}
 
 // The body attitude at t seconds from the start: a constant rate and a slow wobble.
 Quaternion body_attitude(const Scenario& sc, double t) {
@@ -63,9 +65,9 @@ struct Measurement {
 // sines, and on the thermal axis an orbit-period sine in the argument of latitude.
 Eigen::Vector3d systematic_error(const Scenario& sc, const TrackerSpec& u, double t) {
   const double p = kTwoPi * t / u.fov_error_period_s;
-  Eigen::Vector3d e = arcsec_vector(u.fov_error_arcsec.x * std::sin(p),
-                                    u.fov_error_arcsec.y * std::sin(p + 0.9),
-                                    u.fov_error_arcsec.z * std::sin(p + 1.7));
+  Eigen::Vector3d e =
+      arcsec_vector(u.fov_error_arcsec.x * std::sin(p), u.fov_error_arcsec.y * std::sin(p + 0.9),
+                    u.fov_error_arcsec.z * std::sin(p + 1.7));
   if (u.thermal_error_arcsec != 0) {
     const double arg_lat = kTwoPi * since_node(sc, t) / sc.orbit_period_s;
     const Eigen::Vector3d axis(u.thermal_axis[0], u.thermal_axis[1], u.thermal_axis[2]);
@@ -119,8 +121,8 @@ SimulatedData simulate(const Scenario& scenario) {
       const double t_exp = exposure_time(spec, t_read);
       // Attitude stars: a slow 15 min swing plus a star more or less at random.
       const double swing = spec.star_swing * std::sin(kTwoPi * t_read / 900.0 + star_phase);
-      const int stars = std::max(3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) +
-                                        coin(rng) - 1);
+      const int stars = std::max(
+          3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) + coin(rng) - 1);
       const double scale = spec.noise_scales_with_stars
                                ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
                                : 1.0;

@@ -8,7 +8,8 @@ namespace {
 
 constexpr const char* kAlertColumns =
     "id, rule, subject, backfill, severity, state, opened_at, updated_at, cleared_at, first_orbit, "
-    "last_orbit, last_value, peak_value, limit_value, count, message, acked_by, acked_at, ack_comment, "
+    "last_orbit, last_value, peak_value, limit_value, count, message, acked_by, acked_at, "
+    "ack_comment, "
     "shelved_until, shelved_by, shelve_comment";
 
 std::optional<std::uint32_t> orbit_or_null(const sql::Statement& s, int i) {
@@ -43,7 +44,8 @@ AlertRecord alert_of(const sql::Statement& s) {
   return a;
 }
 
-constexpr const char* kEventColumns = "id, alert_id, at, kind, severity, orbit, value, actor, comment";
+constexpr const char* kEventColumns =
+    "id, alert_id, at, kind, severity, orbit, value, actor, comment";
 
 AlertEvent event_of(const sql::Statement& s) {
   AlertEvent e;
@@ -65,21 +67,28 @@ void bind_orbit(sql::Statement& s, int i, std::optional<std::uint32_t> orbit) {
 
 const char* change_name(AlertStep::Change c) {
   switch (c) {
-    case AlertStep::Change::kOpen: return "open";
-    case AlertStep::Change::kUpdate: return "update";
-    case AlertStep::Change::kEscalate: return "escalate";
-    case AlertStep::Change::kClear: return "clear";
-    case AlertStep::Change::kNone: break;
+    case AlertStep::Change::kOpen:
+      return "open";
+    case AlertStep::Change::kUpdate:
+      return "update";
+    case AlertStep::Change::kEscalate:
+      return "escalate";
+    case AlertStep::Change::kClear:
+      return "clear";
+    case AlertStep::Change::kNone:
+      break;
   }
   return "none";
 }
 
-Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, const std::string& at, const char* kind,
-                                  const std::string& severity, std::optional<std::uint32_t> orbit,
-                                  std::optional<double> value, const std::string& actor, const std::string& comment) {
+Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, const std::string& at,
+                                  const char* kind, const std::string& severity,
+                                  std::optional<std::uint32_t> orbit, std::optional<double> value,
+                                  const std::string& actor, const std::string& comment) {
   auto s = sql::Statement::prepare(
-      db, "INSERT INTO alert_event (alert_id, at, kind, severity, orbit, value, actor, comment) "
-          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, nullif(?7, ''), nullif(?8, ''))");
+      db,
+      "INSERT INTO alert_event (alert_id, at, kind, severity, orbit, value, actor, comment) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, nullif(?7, ''), nullif(?8, ''))");
   if (!s) return Error{s.error()};
   s.value().bind(1, alert_id);
   s.value().bind(2, at);
@@ -94,15 +103,18 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
 }
 
 template <class Bind>
-Result<std::optional<AlertRecord>> read_alert(const sql::Database& db, const std::string& where, Bind bind) {
-  auto s = sql::Statement::prepare(db, std::string("SELECT ") + kAlertColumns + " FROM alert WHERE " + where);
+Result<std::optional<AlertRecord>> read_alert(const sql::Database& db, const std::string& where,
+                                              Bind bind) {
+  auto s = sql::Statement::prepare(
+      db, std::string("SELECT ") + kAlertColumns + " FROM alert WHERE " + where);
   if (!s) return Error{s.error()};
   bind(s.value());
   return s.value().first_row(alert_of);
 }
 
 Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64_t event_id) {
-  auto s = sql::Statement::prepare(db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1");
+  auto s = sql::Statement::prepare(
+      db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1");
   if (!s) return Error{s.error()};
   s.value().bind(1, event_id);
   return s.value().first_row(event_of);
@@ -112,7 +124,8 @@ Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64
 // outbox rows.
 Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const AlertRequest& request,
                                                   std::optional<std::uint32_t> orbit,
-                                                  const std::vector<std::string>& webhook_urls, double now_unix) {
+                                                  const std::vector<std::string>& webhook_urls,
+                                                  double now_unix) {
   const AlertKey& key = request.key;
   auto bind_key = [&](sql::Statement& s) {
     s.bind(1, key.rule);
@@ -122,12 +135,15 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
   AlertTrack track;
   bool tracked = false;
   {
-    auto s = sql::Statement::prepare(db, "SELECT breach_streak, clear_streak, last_orbit FROM alert_track "
-                                         "WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
+    auto s =
+        sql::Statement::prepare(db,
+                                "SELECT breach_streak, clear_streak, last_orbit FROM alert_track "
+                                "WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
     if (!s) return Error{s.error()};
     bind_key(s.value());
     auto row = s.value().first_row([](const sql::Statement& r) {
-      return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)), orbit_or_null(r, 2)};
+      return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)),
+                        orbit_or_null(r, 2)};
     });
     if (!row) return Error{row.error()};
     if (row.value()) {
@@ -135,22 +151,26 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
       track = *row.value();
     }
   }
-  const auto open_row = read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
+  const auto open_row =
+      read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
   if (!open_row) return Error{open_row.error()};
   const std::optional<AlertRecord>& open = open_row.value();
   const AlertStep step = request.decide(track, open ? &*open : nullptr);
   // A healthy subject evaluated again writes nothing: the link watch asks every few
   // seconds.
   const bool same = tracked && step.track.breach_streak == track.breach_streak &&
-                    step.track.clear_streak == track.clear_streak && step.track.last_orbit == track.last_orbit;
-  const bool untouched_new = !tracked && step.track.breach_streak == 0 && step.track.clear_streak == 0 &&
-                             !step.track.last_orbit;
+                    step.track.clear_streak == track.clear_streak &&
+                    step.track.last_orbit == track.last_orbit;
+  const bool untouched_new = !tracked && step.track.breach_streak == 0 &&
+                             step.track.clear_streak == 0 && !step.track.last_orbit;
   if (!same && !untouched_new) {
     auto s = sql::Statement::prepare(
-        db, "INSERT INTO alert_track (rule, subject, backfill, breach_streak, clear_streak, last_orbit) "
-            "VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (rule, subject, backfill) DO UPDATE SET "
-            "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
-            "last_orbit = excluded.last_orbit");
+        db,
+        "INSERT INTO alert_track (rule, subject, backfill, breach_streak, clear_streak, "
+        "last_orbit) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (rule, subject, backfill) DO UPDATE SET "
+        "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
+        "last_orbit = excluded.last_orbit");
     if (!s) return Error{s.error()};
     bind_key(s.value());
     s.value().bind(4, std::int64_t{step.track.breach_streak});
@@ -160,15 +180,18 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
   }
   using Change = AlertStep::Change;
   if (step.change == Change::kNone) return std::optional<AlertTransition>{};
-  if (step.change != Change::kOpen && !open) return make_error("alert step '" + std::string(change_name(step.change)) +
-                                                                 "' of " + key.rule + " " + key.subject + " with no open alert");
+  if (step.change != Change::kOpen && !open)
+    return make_error("alert step '" + std::string(change_name(step.change)) + "' of " + key.rule +
+                      " " + key.subject + " with no open alert");
   const std::string at = now_iso();
   std::int64_t alert_id = 0;
   if (step.change == Change::kOpen) {
     auto s = sql::Statement::prepare(
-        db, "INSERT INTO alert (rule, subject, backfill, severity, state, opened_at, updated_at, first_orbit, "
-            "last_orbit, last_value, peak_value, limit_value, count, message) "
-            "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9)");
+        db,
+        "INSERT INTO alert (rule, subject, backfill, severity, state, opened_at, updated_at, "
+        "first_orbit, "
+        "last_orbit, last_value, peak_value, limit_value, count, message) "
+        "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9)");
     if (!s) return Error{s.error()};
     bind_key(s.value());
     s.value().bind(4, step.severity);
@@ -183,11 +206,14 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
     alert_id = open->id;
     const bool clear = step.change == Change::kClear;
     auto s = sql::Statement::prepare(
-        db, std::string("UPDATE alert SET updated_at = ?1, last_value = ?2, message = ?3, severity = ?4, "
-                        "last_orbit = coalesce(?5, last_orbit), ") +
+        db, std::string(
+                "UPDATE alert SET updated_at = ?1, last_value = ?2, message = ?3, severity = ?4, "
+                "last_orbit = coalesce(?5, last_orbit), ") +
                 (clear ? "state = 'cleared', cleared_at = ?1 "
                        : "peak_value = ?6, count = count + 1 ") +
-                (step.change == Change::kEscalate ? ", acked_by = NULL, acked_at = NULL, ack_comment = NULL " : "") +
+                (step.change == Change::kEscalate
+                     ? ", acked_by = NULL, acked_at = NULL, ack_comment = NULL "
+                     : "") +
                 "WHERE id = ?7");
     if (!s) return Error{s.error()};
     s.value().bind(1, at);
@@ -199,13 +225,14 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
     s.value().bind(7, alert_id);
     if (auto r = s.value().run(); !r) return Error{r.error()};
   }
-  auto event_id = insert_event(db, alert_id, at, change_name(step.change), step.severity, orbit, step.value, "",
-                               step.message);
+  auto event_id = insert_event(db, alert_id, at, change_name(step.change), step.severity, orbit,
+                               step.value, "", step.message);
   if (!event_id) return Error{event_id.error()};
   if (step.notify) {
-    auto s = sql::Statement::prepare(
-        db, "INSERT INTO alert_outbox (event_id, url, idempotency_key, state, created_at, next_attempt_at) "
-            "VALUES (?1, ?2, ?3, 'pending', ?4, ?4)");
+    auto s = sql::Statement::prepare(db,
+                                     "INSERT INTO alert_outbox (event_id, url, idempotency_key, "
+                                     "state, created_at, next_attempt_at) "
+                                     "VALUES (?1, ?2, ?3, 'pending', ?4, ?4)");
     if (!s) return Error{s.error()};
     // Stable for the event, whatever the number of attempts: receivers drop repeats.
     const std::string idempotency_key =
@@ -233,12 +260,13 @@ Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const Alert
 
 }  // namespace
 
-Result<void> SqliteAlerts::save_link_window(const std::string& link, const std::string& counters_json,
-                                            double now_unix) {
-  auto s = sql::Statement::prepare(db_,
-                                   "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
-                                   "ON CONFLICT (link) DO UPDATE SET counters = excluded.counters, "
-                                   "updated_at = excluded.updated_at");
+Result<void> SqliteAlerts::save_link_window(const std::string& link,
+                                            const std::string& counters_json, double now_unix) {
+  auto s = sql::Statement::prepare(
+      db_,
+      "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
+      "ON CONFLICT (link) DO UPDATE SET counters = excluded.counters, "
+      "updated_at = excluded.updated_at");
   if (!s) return Error{s.error()};
   s.value().bind(1, link);
   s.value().bind(2, counters_json);
@@ -248,17 +276,17 @@ Result<void> SqliteAlerts::save_link_window(const std::string& link, const std::
 
 Result<std::map<std::string, std::string>> SqliteAlerts::link_windows() const {
   auto rows = all_rows<std::pair<std::string, std::string>>(
-      db_, "SELECT link, counters FROM link_window",
-      [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_text(1)}; });
+      db_, "SELECT link, counters FROM link_window", [](const sql::Statement& s) {
+        return std::pair{s.column_text(0), s.column_text(1)};
+      });
   if (!rows) return Error{rows.error()};
   return std::map<std::string, std::string>(rows.value().begin(), rows.value().end());
 }
 
-Result<std::vector<AlertTransition>> SqliteAlerts::step(const std::vector<AlertRequest>& requests,
-                                                        std::optional<std::uint32_t> orbit,
-                                                        const std::vector<std::string>& webhook_urls,
-                                                        double now_unix,
-                                                        std::optional<std::uint32_t> evaluated_job) {
+Result<std::vector<AlertTransition>> SqliteAlerts::step(
+    const std::vector<AlertRequest>& requests, std::optional<std::uint32_t> orbit,
+    const std::vector<std::string>& webhook_urls, double now_unix,
+    std::optional<std::uint32_t> evaluated_job) {
   sql::Database& db = db_;
   sql::Transaction tx(db);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
@@ -283,8 +311,10 @@ Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const 
   // open: open, neither acknowledged nor shelved. Only those three read the clock (?4).
   std::string state = "1";
   if (f.state == "cleared") state = "state = 'cleared'";
-  if (f.state == "open") state = "state = 'open' AND acked_at IS NULL AND coalesce(shelved_until, 0) <= ?4";
-  if (f.state == "acknowledged") state = "state = 'open' AND acked_at IS NOT NULL AND coalesce(shelved_until, 0) <= ?4";
+  if (f.state == "open")
+    state = "state = 'open' AND acked_at IS NULL AND coalesce(shelved_until, 0) <= ?4";
+  if (f.state == "acknowledged")
+    state = "state = 'open' AND acked_at IS NOT NULL AND coalesce(shelved_until, 0) <= ?4";
   if (f.state == "shelved") state = "state = 'open' AND shelved_until > ?4";
   if (f.state == "active") state = "state = 'open'";
   const bool reads_clock = state.find("?4") != std::string::npos;
@@ -292,7 +322,8 @@ Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const 
       db_,
       std::string("SELECT ") + kAlertColumns +
           " FROM alert WHERE (?1 = '' OR severity = ?1) AND (?2 = '' OR updated_at >= ?2) "
-          "AND (?3 IS NULL OR id < ?3) AND " + state + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
+          "AND (?3 IS NULL OR id < ?3) AND " +
+          state + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
       alert_of, [&](sql::Statement& st) {
         st.bind(1, f.severity);
         st.bind(2, f.since);
@@ -306,12 +337,15 @@ Result<std::optional<AlertRecord>> SqliteAlerts::find(std::int64_t id) const {
 }
 
 Result<std::vector<AlertEvent>> SqliteAlerts::events(std::int64_t alert_id) const {
-  return all_rows<AlertEvent>(db_,
-                              std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE alert_id = ?1 ORDER BY id",
-                              event_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
+  return all_rows<AlertEvent>(
+      db_,
+      std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE alert_id = ?1 ORDER BY id",
+      event_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
-Result<std::optional<AlertEvent>> SqliteAlerts::event(std::int64_t event_id) const { return read_event(db_, event_id); }
+Result<std::optional<AlertEvent>> SqliteAlerts::event(std::int64_t event_id) const {
+  return read_event(db_, event_id);
+}
 
 Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std::string& by,
                                                      const std::string& comment) {
@@ -324,23 +358,29 @@ Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std:
   const AlertRecord* a = &*found.value();
   if (a->state != "open") return found.value();  // cleared: nothing to acknowledge
   const std::string at = now_iso();
-  auto s = sql::Statement::prepare(db, "UPDATE alert SET acked_by = ?1, acked_at = ?2, ack_comment = nullif(?3, '') "
-                                       "WHERE id = ?4");
+  auto s = sql::Statement::prepare(
+      db,
+      "UPDATE alert SET acked_by = ?1, acked_at = ?2, ack_comment = nullif(?3, '') "
+      "WHERE id = ?4");
   if (!s) return Error{s.error()};
   s.value().bind(1, by);
   s.value().bind(2, at);
   s.value().bind(3, comment);
   s.value().bind(4, id);
   if (auto r = s.value().run(); !r) return Error{r.error()};
-  if (auto e = insert_event(db, id, at, "ack", a->severity, std::nullopt, std::nullopt, by, comment); !e) {
+  if (auto e =
+          insert_event(db, id, at, "ack", a->severity, std::nullopt, std::nullopt, by, comment);
+      !e) {
     return Error{e.error()};
   }
   if (auto r = tx.commit(); !r) return Error{r.error()};
   return find(id);
 }
 
-Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const std::string& by, double until_unix,
-                                                        const std::string& comment, double now_unix) {
+Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const std::string& by,
+                                                        double until_unix,
+                                                        const std::string& comment,
+                                                        double now_unix) {
   sql::Database& db = db_;
   sql::Transaction tx(db);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
@@ -350,8 +390,10 @@ Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const s
   const AlertRecord* a = &*found.value();
   if (a->state != "open") return found.value();  // cleared: nothing to shelve
   const bool unshelve = until_unix <= now_unix;
-  auto s = sql::Statement::prepare(db, "UPDATE alert SET shelved_until = ?1, shelved_by = nullif(?2, ''), "
-                                       "shelve_comment = nullif(?3, '') WHERE id = ?4");
+  auto s =
+      sql::Statement::prepare(db,
+                              "UPDATE alert SET shelved_until = ?1, shelved_by = nullif(?2, ''), "
+                              "shelve_comment = nullif(?3, '') WHERE id = ?4");
   if (!s) return Error{s.error()};
   if (unshelve) {
     s.value().bind_null(1);
@@ -362,9 +404,11 @@ Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const s
   s.value().bind(3, unshelve ? std::string() : comment);
   s.value().bind(4, id);
   if (auto r = s.value().run(); !r) return Error{r.error()};
-  const std::string note = unshelve ? comment : "until " + format_iso8601(until_unix) + (comment.empty() ? "" : ": " + comment);
-  if (auto e = insert_event(db, id, now_iso(), unshelve ? "unshelve" : "shelve", a->severity, std::nullopt,
-                            std::nullopt, by, note);
+  const std::string note =
+      unshelve ? comment
+               : "until " + format_iso8601(until_unix) + (comment.empty() ? "" : ": " + comment);
+  if (auto e = insert_event(db, id, now_iso(), unshelve ? "unshelve" : "shelve", a->severity,
+                            std::nullopt, std::nullopt, by, note);
       !e) {
     return Error{e.error()};
   }
@@ -373,7 +417,8 @@ Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const s
 }
 
 Result<std::map<std::string, std::int64_t>> SqliteAlerts::open_counts() const {
-  return counts_of(db_, "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity");
+  return counts_of(db_,
+                   "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity");
 }
 
 }  // namespace staracc::store

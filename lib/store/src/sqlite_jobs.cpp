@@ -28,10 +28,14 @@ constexpr const char* kJobColumns =
 
 std::string_view job_state_name(JobState state) {
   switch (state) {
-    case JobState::kQueued: return "queued";
-    case JobState::kRunning: return "running";
-    case JobState::kDone: return "done";
-    case JobState::kFailed: return "failed";
+    case JobState::kQueued:
+      return "queued";
+    case JobState::kRunning:
+      return "running";
+    case JobState::kDone:
+      return "done";
+    case JobState::kFailed:
+      return "failed";
   }
   return "failed";
 }
@@ -48,11 +52,13 @@ SqliteJobs::SqliteJobs(sql::Database& db)
 
 Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) {
   auto s = sql::Statement::prepare(
-      db_, "INSERT INTO job (orbit, state, queued_at) "
-           "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
-           "WHERE o.complete = 1 AND o.changed_at <= ?2 "
-           "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
-           "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason = NULL");
+      db_,
+      "INSERT INTO job (orbit, state, queued_at) "
+      "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
+      "WHERE o.complete = 1 AND o.changed_at <= ?2 "
+      "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
+      "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason "
+      "= NULL");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, now_unix - settle_s);
@@ -65,9 +71,10 @@ Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
   if (!orbit) return Error{orbit.error()};
   if (!orbit.value()) return std::optional<JobRecord>{};
   auto s = sql::Statement::prepare(
-      db_, "INSERT INTO job (orbit, state, queued_at) VALUES (?1, 'queued', ?2) "
-           "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
-           "reason = NULL WHERE state != 'running'");
+      db_,
+      "INSERT INTO job (orbit, state, queued_at) VALUES (?1, 'queued', ?2) "
+      "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
+      "reason = NULL WHERE state != 'running'");
   if (!s) return Error{s.error()};
   s.value().bind(1, std::int64_t{orbit_number});
   s.value().bind(2, now_iso());
@@ -85,7 +92,8 @@ Result<bool> SqliteJobs::orbit_exists(std::uint32_t orbit_number) const {
 }
 
 Result<std::size_t> SqliteJobs::requeue_interrupted() {
-  if (auto r = db_.exec("UPDATE job SET state = 'queued' WHERE state = 'running'"); !r) return Error{r.error()};
+  if (auto r = db_.exec("UPDATE job SET state = 'queued' WHERE state = 'running'"); !r)
+    return Error{r.error()};
   return static_cast<std::size_t>(db_.changes());
 }
 
@@ -93,18 +101,20 @@ Result<std::optional<JobRecord>> SqliteJobs::claim() {
   auto s = sql::Statement::prepare(
       db_, std::string("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1 "
                        "WHERE orbit = (SELECT orbit FROM job WHERE state = 'queued' "
-                       "ORDER BY queued_at, orbit LIMIT 1) RETURNING ") + kJobColumns);
+                       "ORDER BY queued_at, orbit LIMIT 1) RETURNING ") +
+               kJobColumns);
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   // first_row resets the statement, which completes the update.
   return s.value().first_row(job_of);
 }
 
-Result<void> SqliteJobs::finish(std::uint32_t orbit_number, std::int64_t data_mark, const std::string& result_json,
-                                double duration_s) {
+Result<void> SqliteJobs::finish(std::uint32_t orbit_number, std::int64_t data_mark,
+                                const std::string& result_json, double duration_s) {
   auto s = sql::Statement::prepare(
-      db_, "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
-           "duration_s = ?4, reason = NULL, evaluated = 0 WHERE orbit = ?5");
+      db_,
+      "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
+      "duration_s = ?4, reason = NULL, evaluated = 0 WHERE orbit = ?5");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, data_mark);
@@ -114,10 +124,12 @@ Result<void> SqliteJobs::finish(std::uint32_t orbit_number, std::int64_t data_ma
   return s.value().run();
 }
 
-Result<void> SqliteJobs::fail(std::uint32_t orbit_number, const std::string& reason, double duration_s) {
+Result<void> SqliteJobs::fail(std::uint32_t orbit_number, const std::string& reason,
+                              double duration_s) {
   auto s = sql::Statement::prepare(
-      db_, "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
-           "evaluated = 0 WHERE orbit = ?4");
+      db_,
+      "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
+      "evaluated = 0 WHERE orbit = ?4");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, reason);
@@ -127,14 +139,16 @@ Result<void> SqliteJobs::fail(std::uint32_t orbit_number, const std::string& rea
 }
 
 Result<std::vector<JobRecord>> SqliteJobs::unevaluated() const {
-  return all_rows<JobRecord>(db_,
-                             std::string("SELECT ") + kJobColumns +
-                                 " FROM job WHERE evaluated = 0 AND state IN ('done', 'failed') ORDER BY orbit",
-                             job_of);
+  return all_rows<JobRecord>(
+      db_,
+      std::string("SELECT ") + kJobColumns +
+          " FROM job WHERE evaluated = 0 AND state IN ('done', 'failed') ORDER BY orbit",
+      job_of);
 }
 
 Result<std::vector<JobRecord>> SqliteJobs::all() const {
-  return all_rows<JobRecord>(db_, std::string("SELECT ") + kJobColumns + " FROM job ORDER BY orbit", job_of);
+  return all_rows<JobRecord>(db_, std::string("SELECT ") + kJobColumns + " FROM job ORDER BY orbit",
+                             job_of);
 }
 
 Result<std::optional<JobRecord>> SqliteJobs::find(std::uint32_t orbit_number) const {

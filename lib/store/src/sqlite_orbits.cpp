@@ -24,11 +24,14 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
     n += c.value().value_or(0);
     return {};
   };
-  auto ids = all_rows<std::int64_t>(db, "SELECT id FROM unit", [](const sql::Statement& s) { return s.column_int(0); });
+  auto ids = all_rows<std::int64_t>(db, "SELECT id FROM unit",
+                                    [](const sql::Statement& s) { return s.column_int(0); });
   if (!ids) return Error{ids.error()};
   for (std::int64_t id : ids.value()) {
     for (const char* table : {"attitude_sample", "aux_sample"}) {
-      auto r = count(std::string("SELECT count(*) FROM ") + table + " WHERE unit_id = ?3 AND time >= ?1 AND time < ?2", id);
+      auto r = count(std::string("SELECT count(*) FROM ") + table +
+                         " WHERE unit_id = ?3 AND time >= ?1 AND time < ?2",
+                     id);
       if (!r) return Error{r.error()};
     }
   }
@@ -54,7 +57,8 @@ Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::s
 }  // namespace
 
 SqliteOrbits::SqliteOrbits(sql::Database& db)
-    : db_(db), by_number_(std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1") {}
+    : db_(db),
+      by_number_(std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1") {}
 
 OrbitRecord orbit_of(const sql::Statement& s) {
   OrbitRecord o;
@@ -92,8 +96,9 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
     double lo, hi;
   };
   auto got = span.value().first_row([](const sql::Statement& s) {
-    return s.column_is_null(0) ? std::nullopt
-                               : std::optional<Span>(Span{s.column_int(0), s.column_double(1), s.column_double(2)});
+    return s.column_is_null(0)
+               ? std::nullopt
+               : std::optional<Span>(Span{s.column_int(0), s.column_double(1), s.column_double(2)});
   });
   if (!got) return Error{got.error()};
   if (!got.value() || !*got.value()) return std::size_t{0};  // nothing new
@@ -107,10 +112,15 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
     if (!s) return Error{s.error()};
     s.value().bind(1, lo);
     s.value().bind(2, hi);
-    return s.value().each_row([&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
+    return s.value().each_row(
+        [&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
   };
-  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2"); !r) return Error{r.error()};
-  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)"); !r) return Error{r.error()};
+  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2");
+      !r)
+    return Error{r.error()};
+  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)");
+      !r)
+    return Error{r.error()};
   if (!numbers.empty()) {
     auto prev = scalar(db, "SELECT max(orbit) FROM dual_sample WHERE orbit < ?1",
                        {static_cast<double>(*numbers.begin())});
@@ -123,25 +133,30 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
   auto next_of = sql::Statement::prepare(
       db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
   auto upsert = sql::Statement::prepare(
-      db, "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at) "
-          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
-          "ON CONFLICT (number) DO UPDATE SET "
-          "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
-          "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
-          "start = excluded.start, end = excluded.end, first_arg_lat_deg = excluded.first_arg_lat_deg, "
-          "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
-          "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end OR start != excluded.start "
-          "OR complete != excluded.complete");
-  auto mark_seen = sql::Statement::prepare(
-      db, "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT (key) DO UPDATE SET value = excluded.value");
+      db,
+      "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, "
+      "changed_at) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+      "ON CONFLICT (number) DO UPDATE SET "
+      "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
+      "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
+      "start = excluded.start, end = excluded.end, first_arg_lat_deg = excluded.first_arg_lat_deg, "
+      "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
+      "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end OR start != excluded.start "
+      "OR complete != excluded.complete");
+  auto mark_seen =
+      sql::Statement::prepare(db,
+                              "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT "
+                              "(key) DO UPDATE SET value = excluded.value");
   for (auto* st : {&first_of, &next_of, &upsert, &mark_seen}) {
     if (!*st) return Error{st->error()};
   }
   // The first dual sample of orbit n: its start (METHODS §5).
   auto first = [&](std::int64_t n) {
     first_of.value().bind(1, n);
-    return first_of.value().first_row(
-        [](const sql::Statement& s) { return std::make_pair(s.column_double(0), s.column_double(1)); });
+    return first_of.value().first_row([](const sql::Statement& s) {
+      return std::make_pair(s.column_double(0), s.column_double(1));
+    });
   };
 
   std::size_t changed = 0;
@@ -152,7 +167,8 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
     const auto& start = first_sample.value();
     // It ends where the next orbit received starts; the last one is still open.
     next_of.value().bind(1, n);
-    const auto next = next_of.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
+    const auto next =
+        next_of.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
     if (!next) return Error{next.error()};
     std::optional<double> end;
     if (next.value()) {
@@ -181,7 +197,8 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
 }
 
 Result<std::vector<OrbitRecord>> SqliteOrbits::all() const {
-  return all_rows<OrbitRecord>(db_, std::string("SELECT ") + kOrbitColumns + " FROM orbit ORDER BY number", orbit_of);
+  return all_rows<OrbitRecord>(
+      db_, std::string("SELECT ") + kOrbitColumns + " FROM orbit ORDER BY number", orbit_of);
 }
 
 Result<std::optional<OrbitRecord>> SqliteOrbits::find(std::uint32_t number) const {
@@ -191,8 +208,10 @@ Result<std::optional<OrbitRecord>> SqliteOrbits::find(std::uint32_t number) cons
   return s.value()->first_row(orbit_of);
 }
 
-Result<std::vector<OrbitRecord>> SqliteOrbits::page(std::optional<double> from, std::optional<double> to,
-                                                    std::optional<std::uint32_t> after, std::size_t limit) const {
+Result<std::vector<OrbitRecord>> SqliteOrbits::page(std::optional<double> from,
+                                                    std::optional<double> to,
+                                                    std::optional<std::uint32_t> after,
+                                                    std::size_t limit) const {
   return all_rows<OrbitRecord>(
       db_,
       std::string("SELECT ") + kOrbitColumns +

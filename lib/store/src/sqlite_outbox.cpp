@@ -43,30 +43,36 @@ Result<std::map<std::string, std::int64_t>> SqliteOutbox::counts() const {
 
 Result<std::vector<Delivery>> SqliteOutbox::due(double now_unix, const std::string& url) const {
   // The oldest pending row of each URL, if it is due.
-  return all_rows<Delivery>(db_,
-                            std::string("SELECT ") + kDeliveryColumns +
-                                " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
-                                "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' "
-                                "AND (?2 = '' OR url = ?2) GROUP BY url) "
-                                "AND d.next_attempt_at <= ?1 ORDER BY d.id",
-                            delivery_of, [&](sql::Statement& s) {
-                              s.bind(1, now_unix);
-                              s.bind(2, url);
-                            });
+  return all_rows<Delivery>(
+      db_,
+      std::string("SELECT ") + kDeliveryColumns +
+          " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
+          "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' "
+          "AND (?2 = '' OR url = ?2) GROUP BY url) "
+          "AND d.next_attempt_at <= ?1 ORDER BY d.id",
+      delivery_of, [&](sql::Statement& s) {
+        s.bind(1, now_unix);
+        s.bind(2, url);
+      });
 }
 
 Result<void> SqliteOutbox::succeeded(std::int64_t id) {
-  auto s = sql::Statement::prepare(db_, "UPDATE alert_outbox SET state = 'delivered', attempts = attempts + 1, "
-                                              "delivered_at = ?1, last_error = NULL WHERE id = ?2");
+  auto s = sql::Statement::prepare(
+      db_,
+      "UPDATE alert_outbox SET state = 'delivered', attempts = attempts + 1, "
+      "delivered_at = ?1, last_error = NULL WHERE id = ?2");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, id);
   return s.value().run();
 }
 
-Result<void> SqliteOutbox::failed(std::int64_t id, const std::string& error, double next_attempt_unix) {
-  auto s = sql::Statement::prepare(db_, "UPDATE alert_outbox SET attempts = attempts + 1, last_error = ?1, "
-                                              "next_attempt_at = ?2 WHERE id = ?3");
+Result<void> SqliteOutbox::failed(std::int64_t id, const std::string& error,
+                                  double next_attempt_unix) {
+  auto s =
+      sql::Statement::prepare(db_,
+                              "UPDATE alert_outbox SET attempts = attempts + 1, last_error = ?1, "
+                              "next_attempt_at = ?2 WHERE id = ?3");
   if (!s) return Error{s.error()};
   s.value().bind(1, error);
   s.value().bind(2, next_attempt_unix);
@@ -75,8 +81,9 @@ Result<void> SqliteOutbox::failed(std::int64_t id, const std::string& error, dou
 }
 
 Result<std::size_t> SqliteOutbox::expire(double created_before_unix) {
-  auto s = sql::Statement::prepare(db_, "UPDATE alert_outbox SET state = 'expired' "
-                                              "WHERE state = 'pending' AND created_at < ?1");
+  auto s = sql::Statement::prepare(db_,
+                                   "UPDATE alert_outbox SET state = 'expired' "
+                                   "WHERE state = 'pending' AND created_at < ?1");
   if (!s) return Error{s.error()};
   s.value().bind(1, created_before_unix);
   if (auto r = s.value().run(); !r) return Error{r.error()};

@@ -11,19 +11,17 @@
 
 namespace staracc::store {
 
-
-
 // The state of one ingest, and its SQL.
 struct IngestState {
   explicit IngestState(sql::Database& d) : db(d) {}
   sql::Database& db;
   std::int64_t source_id = 0;
   std::string source_name;
-  std::vector<std::int64_t> unit_ids;       // by mission unit index
+  std::vector<std::int64_t> unit_ids;  // by mission unit index
   std::vector<std::string> unit_names;
   std::size_t batch_rows = 20000;
-  SampleBatch pending;                      // what the sink calls gathered, not yet stored
-  std::optional<std::string> error;         // the first storing error of the sink calls
+  SampleBatch pending;               // what the sink calls gathered, not yet stored
+  std::optional<std::string> error;  // the first storing error of the sink calls
   sql::Statement attitude, aux, angles, dual, source_done, source_failed, log_commit, checkpoint;
   std::map<std::string, StoreCount> counts;
   // Per unit, the count slots, so the hot path does not build map keys.
@@ -133,12 +131,15 @@ struct IngestState {
   Result<void> write(const SampleBatch& batch, const std::optional<RawCheckpoint>& cp) {
     if (batch.empty() && !cp) return {};
     const std::size_t units = unit_ids.size();
-    BatchCounts b{std::vector<StoreCount>(units), std::vector<StoreCount>(units), std::vector<StoreCount>(units), {}};
+    BatchCounts b{std::vector<StoreCount>(units),
+                  std::vector<StoreCount>(units),
+                  std::vector<StoreCount>(units),
+                  {}};
     sql::Transaction tx(db);
     if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r;
     if (auto r = insert_all(batch, b); !r) return r;
     if (b.max_time >= b.min_time) {
-      // The span this batch stored, in the same transaction (lib/store/src/orbits.cpp).
+      // The span this batch stored, in the same transaction (sqlite_orbits.cpp).
       log_commit.bind(1, source_id);
       log_commit.bind(2, b.min_time);
       log_commit.bind(3, b.max_time);
@@ -211,8 +212,10 @@ class SqliteIngestWriter final : public IngestWriter {
   const std::optional<std::string>& error() const override { return w_->error; }
 
   using IngestWriter::write;
-  Result<void> write(const SampleBatch& batch, const std::optional<RawCheckpoint>& checkpoint) override {
-    if (auto r = w_->write(batch, checkpoint); !r) return make_error(w_->source_name + ": " + r.error());
+  Result<void> write(const SampleBatch& batch,
+                     const std::optional<RawCheckpoint>& checkpoint) override {
+    if (auto r = w_->write(batch, checkpoint); !r)
+      return make_error(w_->source_name + ": " + r.error());
     return {};
   }
 
@@ -228,10 +231,12 @@ class SqliteIngestWriter final : public IngestWriter {
       return make_error(w.source_name + ": storing failed: " + *w.error);
     }
     nlohmann::json stored = nlohmann::json::object();
-    for (const auto& [key, c] : w.counts) stored[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
+    for (const auto& [key, c] : w.counts)
+      stored[key] = {{"stored", c.stored}, {"duplicates", c.duplicates}};
     auto& s = w.source_done;
     s.bind(1, now_iso());
-    s.bind(2, link::counters_json(counters).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+    s.bind(2, link::counters_json(counters).dump(-1, ' ', false,
+                                                 nlohmann::json::error_handler_t::replace));
     s.bind(3, stored.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     s.bind(4, w.source_id);
     if (auto r = s.run(); !r) return make_error(w.source_name + ": " + r.error());
@@ -255,18 +260,17 @@ class SqliteIngestWriter final : public IngestWriter {
 
 }  // namespace
 
-Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(const mission::MissionDictionary& mission,
-                                                                  const std::string& source_name,
-                                                                  const std::string& kind,
-                                                                  std::optional<std::int64_t> size_bytes,
-                                                                  std::size_t batch_rows) {
+Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(
+    const mission::MissionDictionary& mission, const std::string& source_name,
+    const std::string& kind, std::optional<std::int64_t> size_bytes, std::size_t batch_rows) {
   sql::Database& db = db_;
   auto fail = [&](const std::string& e) { return make_error(source_name + ": " + e); };
   auto prep = [&](const char* text) { return sql::Statement::prepare(db, text); };
 
   auto unit_insert = prep("INSERT OR IGNORE INTO unit (name) VALUES (?1)");
   auto unit_select = prep("SELECT id FROM unit WHERE name = ?1");
-  if (!unit_insert || !unit_select) return fail(!unit_insert ? unit_insert.error() : unit_select.error());
+  if (!unit_insert || !unit_select)
+    return fail(!unit_insert ? unit_insert.error() : unit_select.error());
   auto w = std::make_unique<IngestState>(db);
   w->source_name = source_name;
   w->batch_rows = std::max<std::size_t>(1, batch_rows);
@@ -274,7 +278,8 @@ Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(const mission:
     unit_insert.value().bind(1, u.name);
     if (auto r = unit_insert.value().run(); !r) return fail(r.error());
     unit_select.value().bind(1, u.name);
-    auto id = unit_select.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
+    auto id =
+        unit_select.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
     if (!id) return fail(id.error());
     if (!id.value()) return fail("cannot find unit " + u.name);
     w->unit_ids.push_back(*id.value());
@@ -292,7 +297,8 @@ Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(const mission:
   source.value().bind(2, kind);
   size_bytes ? source.value().bind(3, *size_bytes) : source.value().bind_null(3);
   source.value().bind(4, now_iso());
-  auto source_id = source.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
+  auto source_id =
+      source.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
   if (!source_id) return fail(source_id.error());
   if (!source_id.value()) return fail("no source id");
   w->source_id = *source_id.value();
@@ -301,23 +307,37 @@ Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(const mission:
     sql::Statement* into;
     const char* text;
   } statements[] = {
-      {&w->attitude, "INSERT OR IGNORE INTO attitude_sample (unit_id, time, q0, q1, q2, q3, valid, mode, source_id) "
-                     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
-      {&w->aux, "INSERT OR IGNORE INTO aux_sample (unit_id, time, gray_dn, detected, guide, attitude_stars, "
-                "mount_temp_c, detector_temp_c, integration_ms, source_id) "
-                "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"},
-      {&w->angles, "INSERT OR IGNORE INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, "
-                   "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"},
-      {&w->dual, "INSERT OR IGNORE INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, "
-                 "time_b, qb0, qb1, qb2, qb3, valid_b, source_id) "
-                 "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)"},
-      {&w->source_done, "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
-                        "stored = ?3 WHERE id = ?4"},
-      {&w->source_failed, "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
-      {&w->log_commit, "INSERT INTO commit_log (source_id, min_time, max_time, committed_at) VALUES (?1, ?2, ?3, ?4)"},
-      {&w->checkpoint, "INSERT INTO raw_checkpoint (file, resume_offset, closed, updated_at) VALUES (?1, ?2, ?3, ?4) "
-                       "ON CONFLICT (file) DO UPDATE SET resume_offset = max(resume_offset, excluded.resume_offset), "
-                       "closed = max(closed, excluded.closed), updated_at = excluded.updated_at"},
+      {&w->attitude,
+       "INSERT OR IGNORE INTO attitude_sample (unit_id, time, q0, q1, q2, q3, valid, mode, "
+       "source_id) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
+      {&w->aux,
+       "INSERT OR IGNORE INTO aux_sample (unit_id, time, gray_dn, detected, guide, attitude_stars, "
+       "mount_temp_c, detector_temp_c, integration_ms, source_id) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"},
+      {&w->angles,
+       "INSERT OR IGNORE INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, "
+       "valid, "
+       "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"},
+      {&w->dual,
+       "INSERT OR IGNORE INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, "
+       "valid_a, "
+       "time_b, qb0, qb1, qb2, qb3, valid_b, source_id) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)"},
+      {&w->source_done,
+       "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
+       "stored = ?3 WHERE id = ?4"},
+      {&w->source_failed,
+       "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
+      {&w->log_commit,
+       "INSERT INTO commit_log (source_id, min_time, max_time, committed_at) VALUES (?1, ?2, ?3, "
+       "?4)"},
+      {&w->checkpoint,
+       "INSERT INTO raw_checkpoint (file, resume_offset, closed, updated_at) VALUES (?1, ?2, ?3, "
+       "?4) "
+       "ON CONFLICT (file) DO UPDATE SET resume_offset = max(resume_offset, "
+       "excluded.resume_offset), "
+       "closed = max(closed, excluded.closed), updated_at = excluded.updated_at"},
   };
   for (auto& s : statements) {
     auto p = prep(s.text);
@@ -334,11 +354,12 @@ Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(const mission:
 }
 
 Result<std::vector<RawCheckpoint>> SqliteSamples::raw_checkpoints() const {
-  return all_rows<RawCheckpoint>(db_, "SELECT file, resume_offset, closed FROM raw_checkpoint ORDER BY file",
-                                 [](const sql::Statement& s) {
-                                   return RawCheckpoint{s.column_text(0), static_cast<std::uint64_t>(s.column_int(1)),
-                                                        s.column_int(2) == 1};
-                                 });
+  return all_rows<RawCheckpoint>(
+      db_, "SELECT file, resume_offset, closed FROM raw_checkpoint ORDER BY file",
+      [](const sql::Statement& s) {
+        return RawCheckpoint{s.column_text(0), static_cast<std::uint64_t>(s.column_int(1)),
+                             s.column_int(2) == 1};
+      });
 }
 
 Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
@@ -384,7 +405,8 @@ Result<analysis::IntervalInput> SqliteSamples::load_interval(std::optional<doubl
     return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
   };
   // Rows of [lo, hi), of one unit when `unit_id` is given (?3).
-  auto query = [&](const char* text, std::optional<std::int64_t> unit_id, auto&& each) -> Result<void> {
+  auto query = [&](const char* text, std::optional<std::int64_t> unit_id,
+                   auto&& each) -> Result<void> {
     auto s = sql::Statement::prepare(db, text);
     if (!s) return Error{s.error()};
     s.value().bind(1, lo);
@@ -396,65 +418,68 @@ Result<analysis::IntervalInput> SqliteSamples::load_interval(std::optional<doubl
   // than a scan of every unit's samples.
   for (const auto& [unit_id, index] : unit_at) {
     const std::size_t u = index;
-    auto r1 = query("SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
-                         "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
-                         unit_id, [&](const sql::Statement& s) {
-                           telemetry::AttitudeSample a;
-                           a.time = s.column_double(0);
-                           a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
-                           a.valid = s.column_int(5) == 1;
-                           a.mode = static_cast<std::uint8_t>(s.column_int(6));
-                           in.units[u].attitude.push_back(a);
-                         });
+    auto r1 = query(
+        "SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
+        "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
+        unit_id, [&](const sql::Statement& s) {
+          telemetry::AttitudeSample a;
+          a.time = s.column_double(0);
+          a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
+          a.valid = s.column_int(5) == 1;
+          a.mode = static_cast<std::uint8_t>(s.column_int(6));
+          in.units[u].attitude.push_back(a);
+        });
     if (!r1) return Error{r1.error()};
-    auto r2 = query("SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
-                         "detector_temp_c, integration_ms FROM aux_sample "
-                         "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
-                         unit_id, [&](const sql::Statement& s) {
-                           telemetry::AuxSample a;
-                           a.time = s.column_double(0);
-                           a.gray_dn = opt(s, 1);
-                           if (!s.column_is_null(2)) {
-                             a.stars = telemetry::StarCounts{static_cast<int>(s.column_int(2)),
-                                                            static_cast<int>(s.column_int(3)),
-                                                            static_cast<int>(s.column_int(4))};
-                           }
-                           a.mount_temp_c = opt(s, 5);
-                           a.detector_temp_c = opt(s, 6);
-                           a.integration_ms = opt(s, 7);
-                           in.units[u].aux.push_back(a);
-                         });
+    auto r2 = query(
+        "SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
+        "detector_temp_c, integration_ms FROM aux_sample "
+        "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
+        unit_id, [&](const sql::Statement& s) {
+          telemetry::AuxSample a;
+          a.time = s.column_double(0);
+          a.gray_dn = opt(s, 1);
+          if (!s.column_is_null(2)) {
+            a.stars = telemetry::StarCounts{static_cast<int>(s.column_int(2)),
+                                            static_cast<int>(s.column_int(3)),
+                                            static_cast<int>(s.column_int(4))};
+          }
+          a.mount_temp_c = opt(s, 5);
+          a.detector_temp_c = opt(s, 6);
+          a.integration_ms = opt(s, 7);
+          in.units[u].aux.push_back(a);
+        });
     if (!r2) return Error{r2.error()};
   }
-  auto r3 = query("SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
-                  "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
-                  std::nullopt, [&](const sql::Statement& s) {
-                    telemetry::DualSample d;
-                    d.time = s.column_double(0);
-                    d.orbit = static_cast<std::uint32_t>(s.column_int(1));
-                    d.arg_lat_deg = s.column_double(2);
-                    d.time_a = s.column_double(3);
-                    d.q_a = {s.column_double(4), s.column_double(5), s.column_double(6), s.column_double(7)};
-                    d.valid_a = s.column_int(8) == 1;
-                    d.time_b = s.column_double(9);
-                    d.q_b = {s.column_double(10), s.column_double(11), s.column_double(12), s.column_double(13)};
-                    d.valid_b = s.column_int(14) == 1;
-                    in.dual.push_back(d);
-                  });
+  auto r3 = query(
+      "SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
+      "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
+      std::nullopt, [&](const sql::Statement& s) {
+        telemetry::DualSample d;
+        d.time = s.column_double(0);
+        d.orbit = static_cast<std::uint32_t>(s.column_int(1));
+        d.arg_lat_deg = s.column_double(2);
+        d.time_a = s.column_double(3);
+        d.q_a = {s.column_double(4), s.column_double(5), s.column_double(6), s.column_double(7)};
+        d.valid_a = s.column_int(8) == 1;
+        d.time_b = s.column_double(9);
+        d.q_b = {s.column_double(10), s.column_double(11), s.column_double(12),
+                 s.column_double(13)};
+        d.valid_b = s.column_int(14) == 1;
+        in.dual.push_back(d);
+      });
   if (!r3) return Error{r3.error()};
   return in;
 }
 
-Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(const std::string& unit,
-                                                                            std::optional<double> from,
-                                                                            std::optional<double> to,
-                                                                            std::optional<double> after,
-                                                                            std::size_t limit) const {
+Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(
+    const std::string& unit, std::optional<double> from, std::optional<double> to,
+    std::optional<double> after, std::size_t limit) const {
   const double inf = std::numeric_limits<double>::infinity();
   return all_rows<telemetry::AttitudeSample>(
       db_,
       "SELECT a.time, a.q0, a.q1, a.q2, a.q3, a.valid, a.mode FROM attitude_sample a "
-      "JOIN unit u ON u.id = a.unit_id WHERE u.name = ?1 AND a.time >= ?2 AND a.time < ?3 AND a.time > ?4 "
+      "JOIN unit u ON u.id = a.unit_id WHERE u.name = ?1 AND a.time >= ?2 AND a.time < ?3 AND "
+      "a.time > ?4 "
       "ORDER BY a.time LIMIT ?5",
       [](const sql::Statement& r) {
         telemetry::AttitudeSample a;
@@ -475,8 +500,12 @@ Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(cons
 
 Result<std::vector<std::pair<std::string, std::int64_t>>> SqliteSamples::units() const {
   return all_rows<std::pair<std::string, std::int64_t>>(
-      db_, "SELECT u.name, (SELECT count(*) FROM attitude_sample a WHERE a.unit_id = u.id) FROM unit u ORDER BY u.id",
-      [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_int(1)}; });
+      db_,
+      "SELECT u.name, (SELECT count(*) FROM attitude_sample a WHERE a.unit_id = u.id) FROM unit u "
+      "ORDER BY u.id",
+      [](const sql::Statement& s) {
+        return std::pair{s.column_text(0), s.column_int(1)};
+      });
 }
 
 }  // namespace staracc::store

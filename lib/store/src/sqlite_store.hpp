@@ -34,15 +34,19 @@ class SqliteSamples final : public SampleRepository {
  public:
   explicit SqliteSamples(sql::Database& db) : db_(db) {}
   Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
-                                                     const std::string& source_name, const std::string& kind,
+                                                     const std::string& source_name,
+                                                     const std::string& kind,
                                                      std::optional<std::int64_t> size_bytes,
                                                      std::size_t batch_rows) override;
   using SampleRepository::begin_ingest;
   Result<std::vector<SourceInfo>> sources() const override;
   Result<std::vector<RawCheckpoint>> raw_checkpoints() const override;
-  Result<analysis::IntervalInput> load_interval(std::optional<double> from, std::optional<double> to) const override;
-  Result<std::vector<telemetry::AttitudeSample>> attitude_page(const std::string& unit, std::optional<double> from,
-                                                               std::optional<double> to, std::optional<double> after,
+  Result<analysis::IntervalInput> load_interval(std::optional<double> from,
+                                                std::optional<double> to) const override;
+  Result<std::vector<telemetry::AttitudeSample>> attitude_page(const std::string& unit,
+                                                               std::optional<double> from,
+                                                               std::optional<double> to,
+                                                               std::optional<double> after,
                                                                std::size_t limit) const override;
   Result<std::vector<std::pair<std::string, std::int64_t>>> units() const override;
 
@@ -57,7 +61,8 @@ class SqliteOrbits final : public OrbitRepository {
   Result<std::vector<OrbitRecord>> all() const override;
   Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
   Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,
-                                        std::optional<std::uint32_t> after, std::size_t limit) const override;
+                                        std::optional<std::uint32_t> after,
+                                        std::size_t limit) const override;
 
  private:
   sql::Database& db_;
@@ -90,17 +95,21 @@ class SqliteAlerts final : public AlertRepository {
   explicit SqliteAlerts(sql::Database& db) : db_(db) {}
   Result<std::vector<AlertTransition>> step(const std::vector<AlertRequest>& requests,
                                             std::optional<std::uint32_t> orbit,
-                                            const std::vector<std::string>& webhook_urls, double now_unix,
+                                            const std::vector<std::string>& webhook_urls,
+                                            double now_unix,
                                             std::optional<std::uint32_t> evaluated_job) override;
-  Result<void> save_link_window(const std::string& link, const std::string& counters_json, double now_unix) override;
+  Result<void> save_link_window(const std::string& link, const std::string& counters_json,
+                                double now_unix) override;
   Result<std::map<std::string, std::string>> link_windows() const override;
   Result<std::vector<AlertRecord>> list(const AlertFilter& filter) const override;
   Result<std::optional<AlertRecord>> find(std::int64_t id) const override;
   Result<std::vector<AlertEvent>> events(std::int64_t alert_id) const override;
   Result<std::optional<AlertEvent>> event(std::int64_t event_id) const override;
-  Result<std::optional<AlertRecord>> ack(std::int64_t id, const std::string& by, const std::string& comment) override;
-  Result<std::optional<AlertRecord>> shelve(std::int64_t id, const std::string& by, double until_unix,
-                                            const std::string& comment, double now_unix) override;
+  Result<std::optional<AlertRecord>> ack(std::int64_t id, const std::string& by,
+                                         const std::string& comment) override;
+  Result<std::optional<AlertRecord>> shelve(std::int64_t id, const std::string& by,
+                                            double until_unix, const std::string& comment,
+                                            double now_unix) override;
   Result<std::map<std::string, std::int64_t>> open_counts() const override;
 
  private:
@@ -123,7 +132,8 @@ class SqliteOutbox final : public Outbox {
 
 // Rows of a query as a vector, each read by `of`; `bind` binds its parameters.
 template <class T, class Of, class Bind>
-Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text, Of of, Bind bind) {
+Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text, Of of,
+                                Bind bind) {
   auto s = sql::Statement::prepare(db, text);
   if (!s) return Error{s.error()};
   bind(s.value());
@@ -139,6 +149,7 @@ Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text
 }
 
 // "SELECT key, count(*) ... GROUP BY key" as a map.
-Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db, const std::string& text);
+Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db,
+                                                      const std::string& text);
 
 }  // namespace staracc::store

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
-#include <limits>
 #include <cstdlib>
+#include <limits>
+#include <thread>
 
 #include "migrations.hpp"
 #include "sqlite.hpp"
@@ -39,9 +39,11 @@ Result<sql::Statement*> CachedStatement::get(const sql::Database& db) {
   return &*statement_;
 }
 
-Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db, const std::string& text) {
-  auto rows = all_rows<std::pair<std::string, std::int64_t>>(
-      db, text, [](const sql::Statement& s) { return std::pair{s.column_text(0), s.column_int(1)}; });
+Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db,
+                                                      const std::string& text) {
+  auto rows = all_rows<std::pair<std::string, std::int64_t>>(db, text, [](const sql::Statement& s) {
+    return std::pair{s.column_text(0), s.column_int(1)};
+  });
   if (!rows) return Error{rows.error()};
   return std::map<std::string, std::int64_t>(rows.value().begin(), rows.value().end());
 }
@@ -64,7 +66,8 @@ Result<Store> Store::open(const std::string& path) {
   for (int attempt = 0;; ++attempt) {
     auto r = d.exec("PRAGMA journal_mode=WAL");
     if (r) break;
-    if (attempt == 100 || r.error().find("locked") == std::string::npos) return make_error(path + ": " + r.error());
+    if (attempt == 100 || r.error().find("locked") == std::string::npos)
+      return make_error(path + ": " + r.error());
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (const char* pragma : {"PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
@@ -82,18 +85,22 @@ Result<Store> Store::open(const std::string& path) {
     // The write lock first, then the version again: two processes opening a new store
     // at once both succeed, the second finding the first one's work done.
     sql::Transaction tx(d);
-    if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return make_error(path + ": " + r.error());
+    if (auto r = tx.begin(sql::Transaction::kImmediate); !r)
+      return make_error(path + ": " + r.error());
     {
       auto s = sql::Statement::prepare(d, "PRAGMA user_version");
       if (!s) return make_error(path + ": " + s.error());
-      auto version = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
+      auto version =
+          s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
       if (!version) return make_error(path + ": " + version.error());
       impl->version = static_cast<int>(version.value().value_or(0));
     }
     for (const Migration& m : migrations()) {
       const int v = version_of(m.name);
       if (v <= impl->version) continue;
-      if (auto r = d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";"); !r) {
+      if (auto r =
+              d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";");
+          !r) {
         return make_error(path + ": migration " + m.name + " failed: " + r.error());
       }
       impl->version = v;
@@ -103,7 +110,8 @@ Result<Store> Store::open(const std::string& path) {
   const int newest = newest_known;
   if (impl->version > newest) {
     return make_error(path + ": schema version " + std::to_string(impl->version) +
-                      " is newer than this staracc knows (" + std::to_string(newest) + "); upgrade staracc");
+                      " is newer than this staracc knows (" + std::to_string(newest) +
+                      "); upgrade staracc");
   }
   return Store(std::move(impl));
 }
@@ -123,7 +131,8 @@ const Outbox& Store::outbox() const { return impl_->outbox; }
 
 Result<std::map<std::string, std::int64_t>> Store::table_counts() const {
   std::map<std::string, std::int64_t> out;
-  for (const char* t : {"attitude_sample", "aux_sample", "orbit_angle_sample", "dual_sample", "ingest_source"}) {
+  for (const char* t :
+       {"attitude_sample", "aux_sample", "orbit_angle_sample", "dual_sample", "ingest_source"}) {
     auto s = sql::Statement::prepare(impl_->db, std::string("SELECT count(*) FROM ") + t);
     if (!s) return Error{s.error()};
     auto n = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });

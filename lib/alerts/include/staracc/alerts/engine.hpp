@@ -26,23 +26,25 @@ class AlertEngine {
 
   // An orbit's job result against the orbit rules. An orbit that ended more than
   // backfill_age_s before `now_unix` is backfill.
-  Result<Transitions> on_orbit(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
-                               const analysis::IntervalResult& result, double now_unix) const;
+  Result<Transitions> on_orbit(store::AlertRepository& alerts, std::uint32_t orbit,
+                               double orbit_end, const analysis::IntervalResult& result,
+                               double now_unix) const;
   // A job's outcome against job_failed (subject "jobs"): `failure` is why it failed,
   // empty when it succeeded. The last step of a job's evaluation: it marks the job
   // evaluated in its transaction.
-  Result<Transitions> on_job(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end, const std::string& failure,
-                             double now_unix) const;
+  Result<Transitions> on_job(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
+                             const std::string& failure, double now_unix) const;
   // The counters of one ingest of a link against the link rules.
   Result<Transitions> on_link_ingest(store::AlertRepository& alerts, const std::string& link,
                                      const link::LinkCounters& counters, double now_unix) const;
   // How long a connected live link has received nothing (0 when it is not connected
   // or receiving).
-  Result<Transitions> on_link_silence(store::AlertRepository& alerts, const std::string& link, double silent_s,
-                                      double now_unix) const;
+  Result<Transitions> on_link_silence(store::AlertRepository& alerts, const std::string& link,
+                                      double silent_s, double now_unix) const;
 
  private:
-  Result<Transitions> observe(store::AlertRepository& alerts, const std::vector<Observation>& observations,
+  Result<Transitions> observe(store::AlertRepository& alerts,
+                              const std::vector<Observation>& observations,
                               std::optional<std::uint32_t> orbit, bool backfill, double now_unix,
                               std::optional<std::uint32_t> evaluated_job = std::nullopt) const;
   AlertConfig config_;
@@ -60,7 +62,9 @@ class LinkIngests {
       const std::vector<std::pair<std::string, link::LinkCounters>>& totals);
   // The open window of a link, to persist it; and one restored at start.
   const link::LinkCounters& pending(const std::string& link) { return links_[link].pending; }
-  void restore(const std::string& link, const link::LinkCounters& pending) { links_[link].pending = pending; }
+  void restore(const std::string& link, const link::LinkCounters& pending) {
+    links_[link].pending = pending;
+  }
 
  private:
   struct Link {

@@ -24,8 +24,8 @@ struct Observation {
 // The values of every orbit rule in an orbit's result; a figure that could not be
 // made gives no observation, so it moves nothing. `pair` is the subject of the
 // inter-boresight rules ("APS-CCD").
-std::vector<Observation> orbit_observations(const analysis::IntervalResult& result, const std::string& pair,
-                                            double nominal_angle_deg);
+std::vector<Observation> orbit_observations(const analysis::IntervalResult& result,
+                                            const std::string& pair, double nominal_angle_deg);
 
 // The step of a (rule, subject) for a new value:
 // - not open: out of limits counts up the breach streak, anything else resets it; it
@@ -36,8 +36,9 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& resu
 // - an orbit at or before the newest one evaluated (late data, reprocessing) changes
 //   nothing: the streaks count consecutive orbits in order.
 // `shelved` keeps an escalation from being pushed; opening and clearing always are.
-store::AlertStep decide_step(const Rule& rule, const Threshold& threshold, const store::AlertTrack& track,
-                             const store::AlertRecord* open, double value, std::optional<std::uint32_t> orbit,
-                             bool shelved, const std::string& subject);
+store::AlertStep decide_step(const Rule& rule, const Threshold& threshold,
+                             const store::AlertTrack& track, const store::AlertRecord* open,
+                             double value, std::optional<std::uint32_t> orbit, bool shelved,
+                             const std::string& subject);
 
 }  // namespace staracc::alerts

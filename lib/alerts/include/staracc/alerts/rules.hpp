@@ -20,9 +20,9 @@ const char* severity_name(Severity s);
 enum class Direction { kAbove, kBelow };
 
 struct Threshold {
-  double limit = 0;                 // out of limits past this
-  double clear = 0;                 // back within limits at or inside this (hysteresis)
-  std::optional<double> critical;   // escalates to critical past this
+  double limit = 0;                // out of limits past this
+  double clear = 0;                // back within limits at or inside this (hysteresis)
+  std::optional<double> critical;  // escalates to critical past this
 };
 
 struct Rule {
@@ -31,8 +31,8 @@ struct Rule {
   std::string value_unit;   // "arcsec", "share", "degC", "s", "frames", "failures"
   Direction direction = Direction::kAbove;
   Severity severity = Severity::kWarning;  // when it opens
-  int persistence = 1;   // consecutive evaluations out of limits before it opens
-  int clear_after = 1;   // consecutive evaluations within `clear` before it clears
+  int persistence = 1;                     // consecutive evaluations out of limits before it opens
+  int clear_after = 1;  // consecutive evaluations within `clear` before it clears
   bool enabled = true;
   // By axis ("x", "y", "z") for the accuracy rules, else one under "".
   std::map<std::string, Threshold> thresholds;
@@ -41,9 +41,9 @@ struct Rule {
 };
 
 struct DeliveryOptions {
-  double timeout_s = 10;          // one POST, connect to response
-  double retry_base_s = 5;        // the first retry after this, doubling
-  double retry_max_s = 300;       // and at most this apart
+  double timeout_s = 10;                 // one POST, connect to response
+  double retry_base_s = 5;               // the first retry after this, doubling
+  double retry_max_s = 300;              // and at most this apart
   double give_up_after_s = 7 * 86400.0;  // a notification still undelivered then is expired
 };
 

@@ -15,8 +15,8 @@ namespace staracc::alerts {
 // POSTs `body` (application/json) with an Idempotency-Key header; connect, send and
 // answer within `timeout_s`.
 // Returns the HTTP status (2xx), or why it failed (another status is a failure).
-Result<int> post_json(const std::string& url, const std::string& body, const std::string& idempotency_key,
-                      double timeout_s);
+Result<int> post_json(const std::string& url, const std::string& body,
+                      const std::string& idempotency_key, double timeout_s);
 
 struct DeliveryOutcome {
   store::Delivery delivery;    // as it was before this attempt
@@ -30,7 +30,8 @@ double retry_delay_s(const DeliveryOptions& options, int failed_attempts);
 // Expires what waited too long, then sends each due notification (of `url` only, when
 // given) once.
 // An error is the store's (each delivery's own failure is in its outcome).
-Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store, const DeliveryOptions& options, double now_unix,
+Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store,
+                                                 const DeliveryOptions& options, double now_unix,
                                                  const std::string& url = "");
 
 }  // namespace staracc::alerts

@@ -8,18 +8,18 @@
 #include <vector>
 
 #include "staracc/analysis/figures.hpp"
-#include "staracc/telemetry/samples.hpp"
 #include "staracc/analysis/series.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::analysis {
 
 struct AngleOptions {
-  double nominal_angle_deg = 25.91;    // ICD §5
+  double nominal_angle_deg = 25.91;      // ICD §5
   double default_sky_rate_deg_s = 0.06;  // ICD §5, used when no 2 s series exists
   std::size_t aligned_min_segment = 4;   // unit B segment length for the aligned spline
   double norm_tolerance = 1e-3;
-  double temperature_match_s = 2.0;    // an aux sample within this of the OBC time
-  double slerp_max_gap_s = 24.0;       // 1.5 dual-sample periods: wider is a gap, no SLERP
+  double temperature_match_s = 2.0;  // an aux sample within this of the OBC time
+  double slerp_max_gap_s = 24.0;     // 1.5 dual-sample periods: wider is a gap, no SLERP
 };
 
 // The paper's correction: the rms misalignment subtracted from the 3σ (METHODS §4.5).
@@ -37,7 +37,7 @@ struct AlignedAngle {
   double angle_3sigma = 0;   // arcsec
   double per_unit = 0;       // angle_3sigma / √2
   double mean_deg = 0;
-  double bias_arcsec = 0;    // mean − nominal
+  double bias_arcsec = 0;  // mean − nominal
 };
 
 struct TemperatureCorrelation {
@@ -49,16 +49,16 @@ struct TemperatureCorrelation {
 struct AngleResult {
   Outcome outcome;
   std::size_t input = 0;
-  std::size_t samples = 0;         // both valid flags 1 and both quaternions usable
-  std::size_t invalid = 0;         // a valid flag 0
+  std::size_t samples = 0;  // both valid flags 1 and both quaternions usable
+  std::size_t invalid = 0;  // a valid flag 0
   std::size_t bad_quaternion = 0;
   double mean_deg = 0;
-  double bias_arcsec = 0;          // mean − nominal
-  double angle_3sigma = 0;         // arcsec
-  double omega_deg_s = 0;          // boresight sky rate ω
-  std::string omega_source;        // "measured" or "mission constant"
+  double bias_arcsec = 0;             // mean − nominal
+  double angle_3sigma = 0;            // arcsec
+  double omega_deg_s = 0;             // boresight sky rate ω
+  std::string omega_source;           // "measured" or "mission constant"
   double dt_rms_s = 0, dt_max_s = 0;  // exposure misalignment Δt = t_B − t_A
-  double e_rms = 0, e_max = 0;     // ω·rms(Δt), ω·max|Δt|, arcsec
+  double e_rms = 0, e_max = 0;        // ω·rms(Δt), ω·max|Δt|, arcsec
   PaperCorrection paper;
   AlignedAngle aligned;
   Outcome orbit_fit;
@@ -79,9 +79,9 @@ std::optional<double> boresight_sky_rate(const PreparedSeries& series);
 
 struct AngleInputs {
   std::span<const telemetry::DualSample> dual;
-  const PreparedSeries* series_a = nullptr;  // unit A's 2 s series, if any
-  const PreparedSeries* series_b = nullptr;  // unit B's, used for the aligned angle
-  std::span<const telemetry::AuxSample> aux_a;          // mounting temperatures
+  const PreparedSeries* series_a = nullptr;     // unit A's 2 s series, if any
+  const PreparedSeries* series_b = nullptr;     // unit B's, used for the aligned angle
+  std::span<const telemetry::AuxSample> aux_a;  // mounting temperatures
   std::span<const telemetry::AuxSample> aux_b;
 };
 

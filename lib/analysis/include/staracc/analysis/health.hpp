@@ -22,7 +22,7 @@ struct UnitHealth {
   std::optional<double> valid_share;
 };
 
-UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude, std::span<const telemetry::AuxSample> aux, double from,
-                       double to);
+UnitHealth unit_health(std::span<const telemetry::AttitudeSample> attitude,
+                       std::span<const telemetry::AuxSample> aux, double from, double to);
 
 }  // namespace staracc::analysis

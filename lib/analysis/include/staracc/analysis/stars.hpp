@@ -18,7 +18,7 @@ struct CountStats {
 };
 
 struct StarBin {
-  int low = 0, high = 0;  // attitude stars, inclusive; high = 0 means "and more"
+  int low = 0, high = 0;    // attitude stars, inclusive; high = 0 means "and more"
   std::size_t samples = 0;  // epoch differences in the bin
   double mean_stars = 0;
   Outcome outcome;
@@ -37,8 +37,8 @@ struct StarStatistics {
 };
 
 struct StarOptions {
-  double match_s = 1.0;               // an aux sample within this of t_k gives its count
-  std::size_t min_bin_samples = 10;   // a bin needs this many epoch differences
+  double match_s = 1.0;              // an aux sample within this of t_k gives its count
+  std::size_t min_bin_samples = 10;  // a bin needs this many epoch differences
 };
 
 // `aux` in any order; `increments` from nea_increments of the same unit and interval.

@@ -18,7 +18,7 @@ enum class Role { kRead = 0, kOperate = 1, kAdmin = 2 };
 const char* role_name(Role r);
 
 struct ApiToken {
-  std::string name;   // who acts: recorded as `by` of an acknowledgement, in the log
+  std::string name;  // who acts: recorded as `by` of an acknowledgement, in the log
   Role role = Role::kRead;
   std::string secret;
 };

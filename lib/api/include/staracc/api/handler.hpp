@@ -35,9 +35,9 @@ struct Response {
 
 // A link's state and counters, as the daemon knows them.
 struct LinkStatus {
-  std::string name, kind, state;  // state: connected, listening, retrying, idle, ...
-  std::string counters_json;      // link::counters_json
-  std::string last_data_time;     // ISO 8601, empty before any data
+  std::string name, kind, state;    // state: connected, listening, retrying, idle, ...
+  std::string counters_json;        // link::counters_json
+  std::string last_data_time;       // ISO 8601, empty before any data
   std::uint64_t accept_errors = 0;  // connections it could not accept
   std::string last_error;           // the latest of them, with its time
 };
@@ -59,7 +59,7 @@ class ServiceView {
 };
 
 struct ApiOptions {
-  Access access;                    // no tokens: read-only (auth.hpp)
+  Access access;  // no tokens: read-only (auth.hpp)
   std::size_t default_limit = 100;
   std::size_t max_limit = 10000;
   double max_analysis_span_s = 86400 * 7.0;  // POST /analyses refuses longer intervals

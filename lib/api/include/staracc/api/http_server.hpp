@@ -29,7 +29,8 @@ struct ServerOptions {
 class HttpServer {
  public:
   // Binds and starts serving on its own threads.
-  static Result<std::unique_ptr<HttpServer>> start(const ServerOptions& options, ServiceView& service,
+  static Result<std::unique_ptr<HttpServer>> start(const ServerOptions& options,
+                                                   ServiceView& service,
                                                    const ApiOptions& api_options);
   ~HttpServer();  // stops accepting, closes, joins
   unsigned short port() const;

@@ -41,8 +41,7 @@ inline Quaternion normalized(const Quaternion& q) {
 constexpr Quaternion negated(const Quaternion& q) { return {-q.q0, -q.q1, -q.q2, -q.q3}; }
 
 inline bool is_finite(const Quaternion& q) {
-  return std::isfinite(q.q0) && std::isfinite(q.q1) && std::isfinite(q.q2) &&
-         std::isfinite(q.q3);
+  return std::isfinite(q.q0) && std::isfinite(q.q1) && std::isfinite(q.q2) && std::isfinite(q.q3);
 }
 
 // The rotation angle of a unit quaternion, in [0, π] rad, exact near 0 and near π

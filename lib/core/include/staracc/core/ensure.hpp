@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define STARACC_ENSURE(condition, message)                                              \
-  do {                                                                                  \
-    if (!(condition)) {                                                                 \
-      std::fprintf(stderr, "%s:%d: invariant broken: %s (%s)\n", __FILE__, __LINE__,   \
-                   #condition, message);                                                \
-      std::abort();                                                                     \
-    }                                                                                   \
+#define STARACC_ENSURE(condition, message)                                                       \
+  do {                                                                                           \
+    if (!(condition)) {                                                                          \
+      std::fprintf(stderr, "%s:%d: invariant broken: %s (%s)\n", __FILE__, __LINE__, #condition, \
+                   message);                                                                     \
+      std::abort();                                                                              \
+    }                                                                                            \
   } while (false)

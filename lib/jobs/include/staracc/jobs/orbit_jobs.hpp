@@ -16,8 +16,8 @@
 namespace staracc::jobs {
 
 struct JobOptions {
-  double settle_s = 300;          // an orbit's data unchanged this long before its job runs
-  double partial_above_deg = 5;   // an orbit starting above this argument of latitude is partial
+  double settle_s = 300;         // an orbit's data unchanged this long before its job runs
+  double partial_above_deg = 5;  // an orbit starting above this argument of latitude is partial
 };
 
 struct JobOutcome {

@@ -16,6 +16,7 @@ LinkCounters counters_from_json(const nlohmann::json& j);
 // Why a stream that yielded no sample yielded none, from its counters, with what to
 // check ("not a CADU stream: ...", "every frame is of spacecraft ..."); nothing when
 // it yielded samples.
-std::optional<std::string> why_no_samples(const LinkCounters& c, const mission::MissionDictionary& mission);
+std::optional<std::string> why_no_samples(const LinkCounters& c,
+                                          const mission::MissionDictionary& mission);
 
 }  // namespace staracc::link

@@ -11,8 +11,8 @@
 #include <span>
 #include <vector>
 
-#include "staracc/telemetry/samples.hpp"
 #include "staracc/mission/dictionary.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::link {
 
@@ -35,22 +35,22 @@ struct VcCounters {
 
 struct LinkCounters {
   std::uint64_t bytes = 0;
-  std::uint64_t cadus = 0;             // markers followed by a whole frame
-  std::uint64_t sync_losses = 0;       // no marker where one was expected
-  std::uint64_t garbage_bytes = 0;     // bytes skipped while searching for a marker
-  std::uint64_t truncated_cadus = 0;   // a CADU cut short by the next marker or the end
+  std::uint64_t cadus = 0;            // markers followed by a whole frame
+  std::uint64_t sync_losses = 0;      // no marker where one was expected
+  std::uint64_t garbage_bytes = 0;    // bytes skipped while searching for a marker
+  std::uint64_t truncated_cadus = 0;  // a CADU cut short by the next marker or the end
   std::uint64_t crc_errors = 0;
   std::uint64_t wrong_spacecraft = 0;
   std::uint64_t bad_frame_header = 0;  // version not 0, or a secondary header
   std::uint64_t idle_frames = 0;
-  std::uint64_t frames = 0;            // good frames of this spacecraft
+  std::uint64_t frames = 0;  // good frames of this spacecraft
   std::array<VcCounters, 8> vc{};
-  std::uint64_t packets = 0;           // known packets decoded
+  std::uint64_t packets = 0;  // known packets decoded
   std::uint64_t idle_packets = 0;
   std::uint64_t unknown_apid = 0;
-  std::uint64_t bad_length = 0;        // data length not the layout's
-  std::uint64_t reassembly_errors = 0; // a packet that does not end where the next frame's
-                                       // first header pointer says the next one starts
+  std::uint64_t bad_length = 0;         // data length not the layout's
+  std::uint64_t reassembly_errors = 0;  // a packet that does not end where the next frame's
+                                        // first header pointer says the next one starts
   std::array<std::uint64_t, 2048> packets_by_apid{};
   std::uint64_t attitude_samples = 0, aux_samples = 0, orbit_angle_samples = 0, dual_samples = 0;
 

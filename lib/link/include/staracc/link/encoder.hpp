@@ -9,10 +9,10 @@
 #include <span>
 #include <vector>
 
-#include "staracc/telemetry/samples.hpp"
 #include "staracc/link/ccsds.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/mission/dictionary.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::link {
 
@@ -59,8 +59,8 @@ class FrameEncoder {
     std::uint16_t fhp = kFhpNoPacketStart;
     std::uint8_t count = 0;
   };
-  void send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data, std::uint16_t fhp,
-            std::uint8_t vc_count);
+  void send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data,
+            std::uint16_t fhp, std::uint8_t vc_count);
 
   const mission::MissionDictionary& mission_;
   CaduSink sink_;

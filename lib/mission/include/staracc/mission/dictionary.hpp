@@ -18,12 +18,37 @@ namespace staracc::mission {
 
 // What a packet field means to the engine.
 enum class Role : std::uint8_t {
-  kTime, kQ0, kQ1, kQ2, kQ3, kValid, kMode,                          // attitude
-  kRollDeg, kPitchDeg, kYawDeg,                                      // orbit-frame angles
-  kGrayDn, kDetected, kGuide, kAttitudeStars, kMountTempC, kDetectorTempC,
-  kIntegrationMs,                                                    // auxiliary
-  kOrbit, kArgLatDeg, kTimeA, kQa0, kQa1, kQa2, kQa3, kValidA,       // dual-unit
-  kTimeB, kQb0, kQb1, kQb2, kQb3, kValidB,
+  kTime,
+  kQ0,
+  kQ1,
+  kQ2,
+  kQ3,
+  kValid,
+  kMode,  // attitude
+  kRollDeg,
+  kPitchDeg,
+  kYawDeg,  // orbit-frame angles
+  kGrayDn,
+  kDetected,
+  kGuide,
+  kAttitudeStars,
+  kMountTempC,
+  kDetectorTempC,
+  kIntegrationMs,  // auxiliary
+  kOrbit,
+  kArgLatDeg,
+  kTimeA,
+  kQa0,
+  kQa1,
+  kQa2,
+  kQa3,
+  kValidA,  // dual-unit
+  kTimeB,
+  kQb0,
+  kQb1,
+  kQb2,
+  kQb3,
+  kValidB,
   kCount
 };
 inline constexpr std::size_t kRoleCount = static_cast<std::size_t>(Role::kCount);

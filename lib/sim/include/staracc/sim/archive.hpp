@@ -40,7 +40,8 @@ using ByteSink = std::function<void(std::span<const std::uint8_t>)>;
 // Writes the data set in time order through `out`. Randomisation follows the mission.
 // Whether `mission` can carry `data`: each simulated unit with its attitude, aux and
 // orbit-angle packets, and a dual-unit packet. write_archive requires it.
-Result<void> check_archive_mission(const SimulatedData& data, const mission::MissionDictionary& mission);
+Result<void> check_archive_mission(const SimulatedData& data,
+                                   const mission::MissionDictionary& mission);
 
 ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
                            const ArchiveOptions& options, const ByteSink& out);

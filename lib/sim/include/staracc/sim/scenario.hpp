@@ -32,10 +32,10 @@ struct TrackerSpec {
   bool noise_scales_with_stars = false;  // σ·√(reference / N) for N attitude stars
   double reference_stars = 9;
   double mean_attitude_stars = 9;
-  double star_swing = 0;  // attitude stars swing by ± this over a 15 min cycle
+  double star_swing = 0;              // attitude stars swing by ± this over a 15 min cycle
   analysis::Axes fov_error_arcsec{};  // amplitude of a field-of-view-period sine per axis
   double fov_error_period_s = 40;
-  double thermal_error_arcsec = 0;  // orbit-period sine in the argument of latitude
+  double thermal_error_arcsec = 0;              // orbit-period sine in the argument of latitude
   std::array<double, 3> thermal_axis{1, 0, 0};  // about this sensor axis (unit vector)
   double mount_temp_mean_c = -5;
   double mount_temp_swing_c = 0;  // ± over one orbit

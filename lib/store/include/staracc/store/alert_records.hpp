@@ -63,9 +63,9 @@ struct AlertStep {
   enum class Change { kNone, kOpen, kUpdate, kEscalate, kClear } change = Change::kNone;
   std::string severity;  // after the change
   double value = 0, limit = 0;
-  double peak = 0;       // the value furthest out of limits while open, this one included
+  double peak = 0;  // the value furthest out of limits while open, this one included
   std::string message;
-  bool notify = false;   // send the event to the webhooks
+  bool notify = false;  // send the event to the webhooks
 };
 
 // Decides the step from the track and the open alert (null when none is open).
@@ -78,12 +78,12 @@ struct AlertRequest {
 };
 
 struct AlertFilter {
-  std::string state;     // open, acknowledged, shelved, cleared; empty for all
-  std::string severity;  // warning, critical; empty for both
-  std::string since;     // ISO 8601: updated at or after
+  std::string state;                      // open, acknowledged, shelved, cleared; empty for all
+  std::string severity;                   // warning, critical; empty for both
+  std::string since;                      // ISO 8601: updated at or after
   std::optional<std::int64_t> before_id;  // paging: ids below this
   std::size_t limit = 100;
-  double now_unix = 0;   // for "shelved"
+  double now_unix = 0;  // for "shelved"
 };
 
 // What applying a step did: the alert after it and the event written (none for kNone).

@@ -24,7 +24,8 @@ class AlertRepository {
   // With `evaluated_job`, that orbit's job is marked evaluated in the same transaction.
   virtual Result<std::vector<AlertTransition>> step(const std::vector<AlertRequest>& requests,
                                                     std::optional<std::uint32_t> orbit,
-                                                    const std::vector<std::string>& webhook_urls, double now_unix,
+                                                    const std::vector<std::string>& webhook_urls,
+                                                    double now_unix,
                                                     std::optional<std::uint32_t> evaluated_job) = 0;
   // The link alert rules' open window of each link (link::counters_json text).
   virtual Result<void> save_link_window(const std::string& link, const std::string& counters_json,
@@ -41,8 +42,9 @@ class AlertRepository {
                                                  const std::string& comment) = 0;
   // Shelves an open alert until `until_unix` (unshelves when that is not in the
   // future); as ack() for what it returns.
-  virtual Result<std::optional<AlertRecord>> shelve(std::int64_t id, const std::string& by, double until_unix,
-                                                    const std::string& comment, double now_unix) = 0;
+  virtual Result<std::optional<AlertRecord>> shelve(std::int64_t id, const std::string& by,
+                                                    double until_unix, const std::string& comment,
+                                                    double now_unix) = 0;
   // Open alerts by severity.
   virtual Result<std::map<std::string, std::int64_t>> open_counts() const = 0;
 };

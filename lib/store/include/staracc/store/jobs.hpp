@@ -43,8 +43,8 @@ class JobQueue {
   virtual Result<std::size_t> requeue_interrupted() = 0;
   // The oldest queued job, now marked running; nothing when none is queued.
   virtual Result<std::optional<JobRecord>> claim() = 0;
-  virtual Result<void> finish(std::uint32_t orbit, std::int64_t data_mark, const std::string& result_json,
-                              double duration_s) = 0;
+  virtual Result<void> finish(std::uint32_t orbit, std::int64_t data_mark,
+                              const std::string& result_json, double duration_s) = 0;
   virtual Result<void> fail(std::uint32_t orbit, const std::string& reason, double duration_s) = 0;
 
   virtual Result<std::vector<JobRecord>> all() const = 0;

@@ -14,8 +14,8 @@ struct OrbitRecord {
   double start = 0;
   std::optional<double> end;  // the next orbit's start, once it has arrived
   double first_arg_lat_deg = 0;
-  bool partial = false;   // the start was not received
-  bool complete = false;  // samples of a later orbit have arrived
+  bool partial = false;        // the start was not received
+  bool complete = false;       // samples of a later orbit have arrived
   std::int64_t data_mark = 0;  // samples stored in the orbit; grows with late data
   double changed_at = 0;       // unix seconds
 };
@@ -32,8 +32,10 @@ class OrbitRepository {
   virtual Result<std::vector<OrbitRecord>> all() const = 0;
   virtual Result<std::optional<OrbitRecord>> find(std::uint32_t number) const = 0;
   // Orbits starting in [from, to) with a number above `after`, at most `limit`.
-  virtual Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,
-                                                std::optional<std::uint32_t> after, std::size_t limit) const = 0;
+  virtual Result<std::vector<OrbitRecord>> page(std::optional<double> from,
+                                                std::optional<double> to,
+                                                std::optional<std::uint32_t> after,
+                                                std::size_t limit) const = 0;
 };
 
 }  // namespace staracc::store

@@ -22,7 +22,8 @@ class Outbox {
   // URL, oldest first, so a receiver sees the events of an alert in order.
   virtual Result<std::vector<Delivery>> due(double now_unix, const std::string& url) const = 0;
   virtual Result<void> succeeded(std::int64_t id) = 0;
-  virtual Result<void> failed(std::int64_t id, const std::string& error, double next_attempt_unix) = 0;
+  virtual Result<void> failed(std::int64_t id, const std::string& error,
+                              double next_attempt_unix) = 0;
   // Pending deliveries created before `created_before_unix` are given up as expired.
   virtual Result<std::size_t> expire(double created_before_unix) = 0;
   // Deliveries by state.

@@ -20,7 +20,9 @@ struct SampleBatch {
   std::vector<std::pair<std::size_t, telemetry::OrbitAngles>> orbit_angles;
   std::vector<telemetry::DualSample> dual;
 
-  std::size_t size() const { return attitude.size() + aux.size() + orbit_angles.size() + dual.size(); }
+  std::size_t size() const {
+    return attitude.size() + aux.size() + orbit_angles.size() + dual.size();
+  }
   bool empty() const { return size() == 0; }
   void clear() {
     attitude.clear();
@@ -41,8 +43,12 @@ struct RawCheckpoint {
 // A SampleSink that appends to a batch; take() hands the batch over and starts anew.
 class BatchSink : public link::SampleSink {
  public:
-  void attitude(std::size_t unit, const telemetry::AttitudeSample& s) override { batch_.attitude.emplace_back(unit, s); }
-  void aux(std::size_t unit, const telemetry::AuxSample& s) override { batch_.aux.emplace_back(unit, s); }
+  void attitude(std::size_t unit, const telemetry::AttitudeSample& s) override {
+    batch_.attitude.emplace_back(unit, s);
+  }
+  void aux(std::size_t unit, const telemetry::AuxSample& s) override {
+    batch_.aux.emplace_back(unit, s);
+  }
   void orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s) override {
     batch_.orbit_angles.emplace_back(unit, s);
   }

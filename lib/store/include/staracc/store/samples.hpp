@@ -51,7 +51,8 @@ class IngestWriter : public link::SampleSink {
   // Stores a whole batch in one transaction, with its raw archive checkpoint when
   // given: all of it or, on an error, nothing (not even in the counts), so that the
   // caller can write the same batch again.
-  virtual Result<void> write(const SampleBatch& batch, const std::optional<RawCheckpoint>& checkpoint) = 0;
+  virtual Result<void> write(const SampleBatch& batch,
+                             const std::optional<RawCheckpoint>& checkpoint) = 0;
   Result<void> write(const SampleBatch& batch) { return write(batch, std::nullopt); }
   // Stores what the sink calls gathered now, so that readers see it without waiting
   // for a full batch.
@@ -70,12 +71,12 @@ class SampleRepository {
 
   // Starts (or restarts) the ingest of a source; samples go to the returned writer.
   // `batch_rows` samples are committed at a time.
-  virtual Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
-                                                             const std::string& source_name, const std::string& kind,
-                                                             std::optional<std::int64_t> size_bytes,
-                                                             std::size_t batch_rows) = 0;
+  virtual Result<std::unique_ptr<IngestWriter>> begin_ingest(
+      const mission::MissionDictionary& mission, const std::string& source_name,
+      const std::string& kind, std::optional<std::int64_t> size_bytes, std::size_t batch_rows) = 0;
   Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
-                                                     const std::string& source_name, const std::string& kind,
+                                                     const std::string& source_name,
+                                                     const std::string& kind,
                                                      std::optional<std::int64_t> size_bytes) {
     return begin_ingest(mission, source_name, kind, size_bytes, 20000);
   }

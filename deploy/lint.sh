@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The habits CI holds the code to: every C++ file formatted by the repository's
+# .clang-format, and no finding of the checks .clang-tidy states, over the libraries
+# and the service (tests and benchmarks are formatted, not tidied).
+#
+#   deploy/lint.sh           both; needs build-dev/compile_commands.json (cmake --preset dev)
+#   deploy/lint.sh format    formatting only
+#   deploy/lint.sh fix       reformat in place
+set -euo pipefail
+cd "$(dirname "$0")/.."
+what=${1:-all}
+
+mapfile -t sources < <(git ls-files -- 'lib/*.cpp' 'lib/*.hpp' 'service/*.cpp' 'service/*.hpp' \
+                                      'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp')
+
+if [ "$what" = fix ]; then
+  clang-format -i "${sources[@]}"
+  exit 0
+fi
+
+if [ "$what" = all ] || [ "$what" = format ]; then
+  echo "lint: clang-format over ${#sources[@]} files"
+  clang-format --dry-run --Werror "${sources[@]}"
+fi
+
+if [ "$what" = all ]; then
+  [ -f build-dev/compile_commands.json ] || { echo "lint: run 'cmake --preset dev' first" >&2; exit 2; }
+  mapfile -t units < <(git ls-files -- 'lib/*.cpp' 'service/*.cpp')
+  echo "lint: clang-tidy over ${#units[@]} translation units"
+  # Two at a time (the machine has two cores); any finding is an error (.clang-tidy).
+  printf '%s\n' "${units[@]}" | xargs -P2 -n4 clang-tidy -p build-dev --quiet 2>/dev/null
+fi
+echo "lint: clean"
