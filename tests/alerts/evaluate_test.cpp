@@ -154,7 +154,7 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   result.units = {aps, ccd};
   result.angle.outcome.ok = true;
   result.angle.aligned.outcome.ok = true;
-  result.angle.aligned.angle_3sigma = 9.0;
+  result.angle.aligned.angle_3sigma_arcsec = 9.0;
   result.angle.aligned.mean_deg = 25.92;
   const auto obs = orbit_observations(result, "APS-CCD", 25.91);
   auto find = [&](const std::string& rule, const std::string& subject) -> std::optional<double> {

@@ -68,7 +68,7 @@ TEST(InterBoresightAngle, ANoiseFreePairGivesTheMountingAngle) {
   const PairRun r = run_pair(sc);
   ASSERT_TRUE(r.result.outcome.ok) << r.result.outcome.reason;
   EXPECT_NEAR(r.result.mean_deg, 25.91, 1e-9);
-  EXPECT_LT(r.result.angle_3sigma, 1e-6);
+  EXPECT_LT(r.result.angle_3sigma_arcsec, 1e-6);
   EXPECT_NEAR(r.result.bias_arcsec, 0.0, 1e-5);
 }
 
@@ -82,8 +82,8 @@ TEST(InterBoresightAngle, AlignedRemovesTheExposureMisalignmentTheRawResultCarri
   const PairRun r = run_pair(sc);
   ASSERT_TRUE(r.result.aligned.outcome.ok) << r.result.aligned.outcome.reason;
   const double truth = r.data.truth.angle_error_3sigma_arcsec;
-  EXPECT_GT(r.result.angle_3sigma, 1.3 * truth) << "raw " << r.result.angle_3sigma;
-  EXPECT_NEAR(r.result.aligned.angle_3sigma, truth, 0.1 * truth);
+  EXPECT_GT(r.result.angle_3sigma_arcsec, 1.3 * truth) << "raw " << r.result.angle_3sigma_arcsec;
+  EXPECT_NEAR(r.result.aligned.angle_3sigma_arcsec, truth, 0.1 * truth);
   EXPECT_EQ(r.result.aligned.method, "spline");
   EXPECT_NEAR(r.result.aligned.mean_deg, 25.91, 2.0 / 3600);
   EXPECT_LE(r.result.dt_max_s, 0.330);
@@ -102,7 +102,7 @@ TEST(InterBoresightAngle, WithoutUnitBsSeriesItAlignsBySlerpOfTheDualSamples) {
   ASSERT_TRUE(r.result.aligned.outcome.ok);
   EXPECT_EQ(r.result.aligned.method, "slerp");
   const double truth = r.data.truth.angle_error_3sigma_arcsec;
-  EXPECT_NEAR(r.result.aligned.angle_3sigma, truth, 0.1 * truth);
+  EXPECT_NEAR(r.result.aligned.angle_3sigma_arcsec, truth, 0.1 * truth);
 }
 
 TEST(InterBoresightAngle, TheOrbitPeriodTermAndItsTemperatureAreFound) {

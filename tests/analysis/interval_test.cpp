@@ -39,9 +39,9 @@ TEST(AnalyzeInterval, OneSimulatedOrbitRecoversEachUnitsNoise) {
   EXPECT_EQ(r.units[1].preparation.invalid_flag, 60u);
   ASSERT_TRUE(r.angle.outcome.ok);
   ASSERT_TRUE(r.angle.aligned.outcome.ok);
-  EXPECT_NEAR(r.angle.aligned.angle_3sigma, d.truth.angle_error_3sigma_arcsec,
+  EXPECT_NEAR(r.angle.aligned.angle_3sigma_arcsec, d.truth.angle_error_3sigma_arcsec,
               0.15 * d.truth.angle_error_3sigma_arcsec);
-  EXPECT_GT(r.angle.angle_3sigma, r.angle.aligned.angle_3sigma);
+  EXPECT_GT(r.angle.angle_3sigma_arcsec, r.angle.aligned.angle_3sigma_arcsec);
 }
 
 TEST(AnalyzeInterval, TheIntervalIsHalfOpen) {

@@ -56,7 +56,7 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
   }
   const analysis::AngleResult& angle = r.angle;
   if (angle.outcome.ok && angle.aligned.outcome.ok) {
-    add("angle_3sigma", pair, "", angle.aligned.angle_3sigma);
+    add("angle_3sigma", pair, "", angle.aligned.angle_3sigma_arcsec);
     add("angle_drift", pair, "", std::abs(angle.aligned.mean_deg - nominal_angle_deg) * 3600.0);
   }
   return out;

@@ -228,7 +228,7 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
   const AngleStats raw = angle_stats(alpha);
   r.mean_deg = raw.mean_deg;
   r.bias_arcsec = (raw.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
-  r.angle_3sigma = raw.sigma3_arcsec;
+  r.angle_3sigma_arcsec = raw.sigma3_arcsec;
 
   // Step 4: ω from the units' own 2 s series, else the mission constant.
   std::vector<double> rates;
@@ -246,9 +246,9 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
   r.dt_rms_s = rms(dt);
   r.dt_max_s = 0;
   for (double v : dt) r.dt_max_s = std::max(r.dt_max_s, std::abs(v));
-  r.e_rms = misalignment_arcsec(r.omega_deg_s, r.dt_rms_s);
-  r.e_max = misalignment_arcsec(r.omega_deg_s, r.dt_max_s);
-  r.paper = paper_correction(r.angle_3sigma, r.e_rms);  // step 5
+  r.e_rms_arcsec = misalignment_arcsec(r.omega_deg_s, r.dt_rms_s);
+  r.e_max_arcsec = misalignment_arcsec(r.omega_deg_s, r.dt_max_s);
+  r.paper = paper_correction(r.angle_3sigma_arcsec, r.e_rms_arcsec);  // step 5
 
   // Step 6: unit B brought to t_A, so the misalignment is removed, not subtracted.
   {
@@ -284,7 +284,7 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
       const AngleStats s = angle_stats(aligned_alpha);
       al.mean_deg = s.mean_deg;
       al.bias_arcsec = (s.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
-      al.angle_3sigma = s.sigma3_arcsec;
+      al.angle_3sigma_arcsec = s.sigma3_arcsec;
       al.per_unit = s.sigma3_arcsec / std::numbers::sqrt2;
       al.outcome.ok = true;
     }

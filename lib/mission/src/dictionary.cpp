@@ -206,15 +206,19 @@ MissionDictionary parse(const json& j, const Reader& r) {
   for (std::size_t i = 0; i < units.size(); ++i) {
     const std::string path = "units[" + std::to_string(i) + "]";
     r.only(units[i], path, {"name", "role", "integration_ms"});
-    UnitInfo u{r.name(units[i], path, "name"), r.text(units[i], path, "role"),
+    const std::string role = r.text(units[i], path, "role");
+    UnitInfo u{r.name(units[i], path, "name"), role == "B" ? PairRole::kB : PairRole::kA,
                r.number_in(units[i], path, "integration_ms", 0, 10000, true,
                            "an exposure in milliseconds")};
-    if (u.role != "A" && u.role != "B") r.fail(path + ".role", "must be \"A\" or \"B\"");
-    if (m.unit_index(u.name)) r.fail(path + ".name", "unit '" + u.name + "' appears twice");
-    for (const UnitInfo& other : m.units) {
-      if (other.role == u.role)
-        r.fail(path + ".role", "unit '" + other.name + "' already has role " + u.role);
+    if (role != "A" && role != "B") {
+      r.fail(path + ".role", "must be \"A\" or \"B\"");
+    } else {
+      for (const UnitInfo& other : m.units) {
+        if (other.role == u.role)
+          r.fail(path + ".role", "unit '" + other.name + "' already has role " + role);
+      }
     }
+    if (m.unit_index(u.name)) r.fail(path + ".name", "unit '" + u.name + "' appears twice");
     m.units.push_back(u);
   }
 
@@ -381,14 +385,14 @@ std::optional<std::size_t> MissionDictionary::unit_index(const std::string& name
 
 std::string MissionDictionary::unit_a() const {
   for (const UnitInfo& u : units) {
-    if (u.role == "A") return u.name;
+    if (u.role == PairRole::kA) return u.name;
   }
   return {};
 }
 
 std::string MissionDictionary::unit_b() const {
   for (const UnitInfo& u : units) {
-    if (u.role == "B") return u.name;
+    if (u.role == PairRole::kB) return u.name;
   }
   return {};
 }

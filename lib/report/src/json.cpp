@@ -122,13 +122,13 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
       {"excluded", {{"invalid_flag", a.invalid}, {"bad_quaternion", a.bad_quaternion}}},
       {"mean_deg", figure(o, a.mean_deg)},
       {"bias_arcsec", figure(o, a.bias_arcsec)},
-      {"angle_3sigma", figure(o, a.angle_3sigma)},
+      {"angle_3sigma", figure(o, a.angle_3sigma_arcsec)},
       {"omega_deg_s", figure(o, a.omega_deg_s)},
       {"omega_source", o.ok ? json(a.omega_source) : json(nullptr)},
       {"dt_rms_s", figure(o, a.dt_rms_s)},
       {"dt_max_s", figure(o, a.dt_max_s)},
-      {"e_rms", figure(o, a.e_rms)},
-      {"e_max", figure(o, a.e_max)},
+      {"e_rms", figure(o, a.e_rms_arcsec)},
+      {"e_max", figure(o, a.e_max_arcsec)},
       {"paper",
        {{"combined", figure(o, a.paper.combined)}, {"per_unit", figure(o, a.paper.per_unit)}}}};
   add_reason(j, o);
@@ -138,7 +138,7 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   json aligned = {{"samples", al.samples},
                   {"left_out", al.left_out},
                   {"method", o.ok ? json(al.method) : json(nullptr)},
-                  {"angle_3sigma", figure(aligned_ok, al.angle_3sigma)},
+                  {"angle_3sigma", figure(aligned_ok, al.angle_3sigma_arcsec)},
                   {"per_unit", figure(aligned_ok, al.per_unit)},
                   {"mean_deg", figure(aligned_ok, al.mean_deg)},
                   {"bias_arcsec", figure(aligned_ok, al.bias_arcsec)}};

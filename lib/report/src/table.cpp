@@ -78,18 +78,18 @@ void angle_block(std::string& out, const IntervalResult& r) {
     return;
   }
   line(out, "  raw       mean %.5f deg, bias %+.2f\", 3 sigma %.2f\"", a.mean_deg, a.bias_arcsec,
-       a.angle_3sigma);
+       a.angle_3sigma_arcsec);
   line(out, "  exposure misalignment: sky rate %.4f deg/s (%s), dt rms %.3f s, max %.3f s",
        a.omega_deg_s, a.omega_source.c_str(), a.dt_rms_s, a.dt_max_s);
-  line(out, "            e_rms %.2f\", e_max %.2f\"", a.e_rms, a.e_max);
+  line(out, "            e_rms_arcsec %.2f\", e_max_arcsec %.2f\"", a.e_rms_arcsec, a.e_max_arcsec);
   line(out, "  paper     combined %.2f\", per unit %.2f\"  (3 sigma minus an rms: comparison only)",
        a.paper.combined, a.paper.per_unit);
   if (a.aligned.outcome.ok) {
     line(out,
          "  aligned   mean %.5f deg, bias %+.2f\", 3 sigma %.2f\", per unit %.2f\"  (%s, %zu "
          "samples)",
-         a.aligned.mean_deg, a.aligned.bias_arcsec, a.aligned.angle_3sigma, a.aligned.per_unit,
-         a.aligned.method.c_str(), a.aligned.samples);
+         a.aligned.mean_deg, a.aligned.bias_arcsec, a.aligned.angle_3sigma_arcsec,
+         a.aligned.per_unit, a.aligned.method.c_str(), a.aligned.samples);
   } else {
     line(out, "  aligned   %s", a.aligned.outcome.reason.c_str());
   }

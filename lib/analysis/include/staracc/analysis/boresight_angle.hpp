@@ -24,7 +24,7 @@ struct AngleOptions {
 
 // The paper's correction: the rms misalignment subtracted from the 3σ (METHODS §4.5).
 struct PaperCorrection {
-  double combined = 0;  // angle_3sigma − e_rms, arcsec
+  double combined = 0;  // angle_3sigma_arcsec − e_rms_arcsec, arcsec
   double per_unit = 0;  // combined / √2
 };
 
@@ -33,9 +33,9 @@ struct AlignedAngle {
   Outcome outcome;
   std::string method;  // "spline" (unit B's 2 s series) or "slerp" (dual samples)
   std::size_t samples = 0;
-  std::size_t left_out = 0;  // t_A in no segment of unit B
-  double angle_3sigma = 0;   // arcsec
-  double per_unit = 0;       // angle_3sigma / √2
+  std::size_t left_out = 0;        // t_A in no segment of unit B
+  double angle_3sigma_arcsec = 0;  // arcsec
+  double per_unit = 0;             // angle_3sigma_arcsec / √2
   double mean_deg = 0;
   double bias_arcsec = 0;  // mean − nominal
 };
@@ -53,12 +53,12 @@ struct AngleResult {
   std::size_t invalid = 0;  // a valid flag 0
   std::size_t bad_quaternion = 0;
   double mean_deg = 0;
-  double bias_arcsec = 0;             // mean − nominal
-  double angle_3sigma = 0;            // arcsec
-  double omega_deg_s = 0;             // boresight sky rate ω
-  std::string omega_source;           // "measured" or "mission constant"
-  double dt_rms_s = 0, dt_max_s = 0;  // exposure misalignment Δt = t_B − t_A
-  double e_rms = 0, e_max = 0;        // ω·rms(Δt), ω·max|Δt|, arcsec
+  double bias_arcsec = 0;                     // mean − nominal
+  double angle_3sigma_arcsec = 0;             // arcsec
+  double omega_deg_s = 0;                     // boresight sky rate ω
+  std::string omega_source;                   // "measured" or "mission constant"
+  double dt_rms_s = 0, dt_max_s = 0;          // exposure misalignment Δt = t_B − t_A
+  double e_rms_arcsec = 0, e_max_arcsec = 0;  // ω·rms(Δt), ω·max|Δt|, arcsec
   PaperCorrection paper;
   AlignedAngle aligned;
   Outcome orbit_fit;
@@ -70,7 +70,7 @@ struct AngleResult {
 // (METHODS §4 step 4).
 double misalignment_arcsec(double omega_deg_s, double dt_s);
 
-// The paper's correction of a 3σ by the rms misalignment e_rms (METHODS §4 step 5).
+// The paper's correction of a 3σ by the rms misalignment e_rms_arcsec (METHODS §4 step 5).
 PaperCorrection paper_correction(double angle_3sigma_arcsec, double e_rms_arcsec);
 
 // The boresight sky rate of one prepared series, rad/s: the angles between consecutive

@@ -76,9 +76,13 @@ struct PacketLayout {
   std::vector<Field> fields;
 };
 
+// Which quaternion of the dual-unit sample (ICD §4.3) is a unit's: "A" or "B" in the
+// dictionary.
+enum class PairRole : std::uint8_t { kA, kB };
+
 struct UnitInfo {
   std::string name;
-  std::string role;  // "A" or "B": which quaternion of the dual-unit sample is this unit's
+  PairRole role = PairRole::kA;
   double integration_ms = 0;
 };
 
