@@ -198,12 +198,15 @@ void raise_descriptor_limit() {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-}  // namespace
-
-int serve_command(std::span<char* const> args) {
+// The flags of staracc serve as given; empty is not given.
+struct ServeFlags {
   std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir,
-      settle, workers_text;
+      settle, workers;
   std::vector<std::string> tcp_connect;
+};
+
+// The flags; an exit code when there is nothing to run (--help, or a usage error).
+std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f) {
   OptionParser p(
       "staracc serve [--config FILE] [--db PATH] [--listen HOST:PORT] [--tcp-listen HOST:PORT] ...",
       "Runs the daemon: ingests the links continuously, finds each orbit, runs its\n"
@@ -212,142 +215,119 @@ int serve_command(std::span<char* const> args) {
       "flags override the config file; with neither, the database is ./staracc.db and\n"
       "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly.");
   p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)",
-          &config_path);
-  p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &db);
+          &f.config_path);
+  p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &f.db);
   p.value("mission", "FILE",
           "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
-          &mission_path);
-  p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &listen);
-  p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &tcp_listen);
+          &f.mission_path);
+  p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &f.listen);
+  p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &f.tcp_listen);
   p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)",
-           &tcp_connect);
-  p.value("udp-listen", "HOST:PORT", "receive datagrams of whole CADUs", &udp_listen);
+           &f.tcp_connect);
+  p.value("udp-listen", "HOST:PORT", "receive datagrams of whole CADUs", &f.udp_listen);
   p.value("drop-dir", "DIR",
-          "ingest archive files dropped here, then move them to done/ or failed/", &drop_dir);
+          "ingest archive files dropped here, then move them to done/ or failed/", &f.drop_dir);
   p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)",
-          &raw_dir);
+          &f.raw_dir);
   p.value("settle", "SECONDS",
-          "an orbit's data unchanged this long before its job runs (default 300)", &settle);
-  p.value("workers", "N", "job threads (default 1)", &workers_text);
-  if (const auto done = p.parse_command_line(args, "staracc serve")) return *done;
+          "an orbit's data unchanged this long before its job runs (default 300)", &f.settle);
+  p.value("workers", "N", "job threads (default 1)", &f.workers);
+  return p.parse_command_line(args, "staracc serve");
+}
 
+// The config file with the flags over it; an error is a usage error.
+Result<ServeConfig> effective_config(const ServeFlags& f) {
   ServeConfig config;
-  if (!config_path.empty()) {
-    auto c = load_config(config_path);
-    if (!c) {
-      std::fprintf(stderr, "staracc serve: %s\n", c.error().c_str());
-      return kExitUsage;
-    }
+  if (!f.config_path.empty()) {
+    auto c = load_config(f.config_path);
+    if (!c) return Error{c.error()};
     config = std::move(c).value();
   }
-  auto endpoint = [&](const std::string& text, const char* flag, auto& slot) -> bool {
-    if (text.empty()) return true;
-    auto e = parse_endpoint(text, flag);
-    if (!e) {
-      std::fprintf(stderr, "staracc serve: %s\n", e.error().c_str());
-      return false;
-    }
-    slot = e.value();
-    return true;
-  };
-  if (!db.empty()) config.db = db;
-  if (!mission_path.empty()) config.mission = mission_path;
-  if (!drop_dir.empty()) config.drop_dir = drop_dir;
-  if (!raw_dir.empty()) config.raw_dir = raw_dir;
+  if (!f.db.empty()) config.db = f.db;
+  if (!f.mission_path.empty()) config.mission = f.mission_path;
+  if (!f.drop_dir.empty()) config.drop_dir = f.drop_dir;
+  if (!f.raw_dir.empty()) config.raw_dir = f.raw_dir;
   if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
-  if (!endpoint(listen, "--listen", config.listen) ||
-      !endpoint(tcp_listen, "--tcp-listen", config.tcp_listen) ||
-      !endpoint(udp_listen, "--udp-listen", config.udp_listen)) {
-    return kExitUsage;
+  if (!f.listen.empty()) {
+    auto e = parse_endpoint(f.listen, "--listen");
+    if (!e) return Error{e.error()};
+    config.listen = e.value();
   }
-  for (const std::string& t : tcp_connect) {
-    Endpoint e;
-    if (!endpoint(t, "--tcp-connect", e)) return kExitUsage;
-    config.tcp_connect.push_back(e);
+  for (auto [text, flag, slot] : {std::tuple{&f.tcp_listen, "--tcp-listen", &config.tcp_listen},
+                                  std::tuple{&f.udp_listen, "--udp-listen", &config.udp_listen}}) {
+    if (text->empty()) continue;
+    auto e = parse_endpoint(*text, flag);
+    if (!e) return Error{e.error()};
+    *slot = e.value();
   }
-  if (!settle.empty()) {
-    const auto s = parse_seconds(settle, "--settle");
-    if (!s) {
-      std::fprintf(stderr, "staracc serve: %s\n", s.error().c_str());
-      return kExitUsage;
-    }
+  for (const std::string& t : f.tcp_connect) {
+    auto e = parse_endpoint(t, "--tcp-connect");
+    if (!e) return Error{e.error()};
+    config.tcp_connect.push_back(e.value());
+  }
+  if (!f.settle.empty()) {
+    const auto s = parse_seconds(f.settle, "--settle");
+    if (!s) return Error{s.error()};
     config.settle_s = s.value();
   }
-  if (!workers_text.empty()) {
-    const auto n = std::strtoul(workers_text.c_str(), nullptr, 10);
-    if (n == 0 || n > 64 || workers_text.find_first_not_of("0123456789") != std::string::npos) {
-      std::fprintf(stderr, "staracc serve: --workers %s: give a whole number from 1 to 64\n",
-                   workers_text.c_str());
-      return kExitUsage;
+  if (!f.workers.empty()) {
+    const auto n = std::strtoul(f.workers.c_str(), nullptr, 10);
+    if (n == 0 || n > 64 || f.workers.find_first_not_of("0123456789") != std::string::npos) {
+      return make_error("--workers " + f.workers + ": give a whole number from 1 to 64");
     }
     config.workers = n;
   }
-  log_threshold() = config.log_level == "debug"     ? Level::kDebug
-                    : config.log_level == "warning" ? Level::kWarning
-                    : config.log_level == "error"   ? Level::kError
-                                                    : Level::kInfo;
+  return config;
+}
 
-  auto mission = mission::load_mission_or_default(config.mission);
-  if (!mission) {
-    std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
-    return kExitFailure;
+// Creates or migrates the store before anything runs, and queues again the jobs a
+// crash left running.
+Result<void> prepare_store(const ServeConfig& config) {
+  auto s = store::Store::open(config.db);
+  if (!s) return Error{s.error()};
+  if (auto r = s.value().jobs().requeue_interrupted(); !r) {
+    log(Level::kError, "jobs: cannot queue the interrupted jobs again: " + r.error());
+  } else if (r.value() > 0) {
+    log(Level::kInfo,
+        "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
   }
-  {
-    auto s = store::Store::open(config.db);  // creates it, applies migrations, fails early
-    if (!s) {
-      std::fprintf(stderr, "staracc serve: %s\n", s.error().c_str());
-      return kExitFailure;
-    }
-    // Before any worker starts: jobs a crash left running are queued again.
-    if (auto r = s.value().jobs().requeue_interrupted(); !r) {
-      log(Level::kError, "jobs: cannot queue the interrupted jobs again: " + r.error());
-    } else if (r.value() > 0) {
-      log(Level::kInfo,
-          "jobs: " + std::to_string(r.value()) + " job(s) interrupted by a restart queued again");
-    }
-  }
-  alerts::AlertConfig alert_config = alerts::default_alert_config(mission.value());
-  if (!config.alerts_json.empty()) {
-    if (auto r = alerts::apply_alert_config(config.alerts_json, alert_config); !r) {
-      std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
-      return kExitUsage;
-    }
-  }
-  api::ApiOptions api_options;
-  if (!config.tokens_file.empty()) {
-    auto access = api::load_access(config.tokens_file);
-    if (!access) {
-      std::fprintf(stderr, "staracc serve: %s\n", access.error().c_str());
-      return kExitUsage;
-    }
-    api_options.access = std::move(access).value();
-    log(Level::kInfo, "api: " + std::to_string(api_options.access.tokens.size()) + " token(s)" +
-                          (api_options.access.tokens_for_reads ? ", reads need one too" : ""));
-  } else {
+  return {};
+}
+
+// The API's access: the tokens file, or read-only without one.
+Result<api::ApiOptions> api_options_of(const ServeConfig& config) {
+  api::ApiOptions options;
+  if (config.tokens_file.empty()) {
     log(Level::kInfo, "api: read-only (no tokens_file in the config)");
+    return options;
   }
-  Daemon daemon(config, std::move(mission).value(), std::move(alert_config));
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);
+  auto access = api::load_access(config.tokens_file);
+  if (!access) return Error{access.error()};
+  options.access = std::move(access).value();
+  log(Level::kInfo, "api: " + std::to_string(options.access.tokens.size()) + " token(s)" +
+                        (options.access.tokens_for_reads ? ", reads need one too" : ""));
+  return options;
+}
 
+// Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
+// archives, the links, the API, the job workers, the link watch and the webhooks;
+// then stops them in the order that stores what was received.
+int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
+  const ServeConfig& config = daemon.config();
   raise_descriptor_limit();
-  StoreWriter writer(daemon.config().db, daemon.mission());
+  StoreWriter writer(config.db, daemon.mission());
   if (auto r = writer.start(); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
   // What a crash received but did not store is stored before anything new arrives.
-  if (auto r = recover_raw_archives(daemon.config(), daemon.mission(), writer, daemon.registry());
-      !r) {
+  if (auto r = recover_raw_archives(config, daemon.mission(), writer, daemon.registry()); !r) {
     std::fprintf(stderr, "staracc serve: recovery from the raw archives failed: %s\n",
                  r.error().c_str());
     return kExitFailure;
   }
   daemon.set_writer(&writer);
-  Links links(daemon.config(), daemon.mission(), daemon.registry(), writer);
+  Links links(config, daemon.mission(), daemon.registry(), writer);
   if (auto r = links.start(); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
@@ -398,6 +378,51 @@ int serve_command(std::span<char* const> args) {
   for (auto& w : workers) w.join();
   log(Level::kInfo, "stopped");
   return kExitOk;
+}
+
+}  // namespace
+
+int serve_command(std::span<char* const> args) {
+  ServeFlags flags;
+  if (const auto done = parse_serve_flags(args, flags)) return *done;
+  auto config = effective_config(flags);
+  if (!config) {
+    std::fprintf(stderr, "staracc serve: %s\n", config.error().c_str());
+    return kExitUsage;
+  }
+  const std::string& level = config.value().log_level;
+  log_threshold() = level == "debug"     ? Level::kDebug
+                    : level == "warning" ? Level::kWarning
+                    : level == "error"   ? Level::kError
+                                         : Level::kInfo;
+  auto mission = mission::load_mission_or_default(config.value().mission);
+  if (!mission) {
+    std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
+    return kExitFailure;
+  }
+  if (auto r = prepare_store(config.value()); !r) {
+    std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+    return kExitFailure;
+  }
+  alerts::AlertConfig alert_config = alerts::default_alert_config(mission.value());
+  if (!config.value().alerts_json.empty()) {
+    if (auto r = alerts::apply_alert_config(config.value().alerts_json, alert_config); !r) {
+      std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+      return kExitUsage;
+    }
+  }
+  auto api_options = api_options_of(config.value());
+  if (!api_options) {
+    std::fprintf(stderr, "staracc serve: %s\n", api_options.error().c_str());
+    return kExitUsage;
+  }
+  Daemon daemon(config.value(), std::move(mission).value(), std::move(alert_config));
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+  return run_daemon(daemon, api_options.value());
 }
 
 }  // namespace staracc::service

@@ -112,7 +112,7 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
   return config;
 }
 
-Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& config) {
+Result<void> apply_alert_config(const std::string& json_text, AlertConfig& config) {
   using nlohmann::json;
   const json j = json::parse(json_text, nullptr, false, /*ignore_comments=*/true);
   if (j.is_discarded() || !j.is_object()) return make_error("alerts: must be an object");
@@ -120,13 +120,13 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
     return make_error("alerts." + key + ": " + why);
   };
   auto seconds = [&](const json& v, const std::string& key, double& out,
-                     bool positive) -> Result<bool> {
+                     bool positive) -> Result<void> {
     if (!v.is_number() || v.get<double>() < 0 || (positive && v.get<double>() == 0)) {
       return fail(key, positive ? "must be a number of seconds above 0"
                                 : "must be a number of seconds, 0 or more");
     }
     out = v.get<double>();
-    return true;
+    return {};
   };
   for (const auto& [key, v] : j.items()) {
     if (key == "webhooks") {
@@ -175,7 +175,7 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
         bool clear_given = false, critical_given = false;
         // A number for every threshold, or {"x", "y", "z"} for the accuracy rules.
         auto each_threshold = [&](const json& x, const std::string& field,
-                                  auto apply) -> Result<bool> {
+                                  auto apply) -> Result<void> {
           for (auto& [axis, t] : rule->thresholds) {
             const json* value = &x;
             if (x.is_object()) {
@@ -190,10 +190,10 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
             }
             apply(t, *value);
           }
-          return true;
+          return {};
         };
         for (const auto& [field, x] : settings.items()) {
-          Result<bool> r = true;
+          Result<void> r;
           if (field == "limit") {
             r = each_threshold(x, field,
                                [](Threshold& t, const json& n) { t.limit = n.get<double>(); });
@@ -248,7 +248,7 @@ Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& confi
       return fail(key, "unknown setting");
     }
   }
-  return true;
+  return {};
 }
 
 }  // namespace staracc::alerts

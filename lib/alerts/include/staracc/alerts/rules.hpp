@@ -69,6 +69,6 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission);
 
 // Applies the "alerts" object of a config file to `config`; an error names the key,
 // as "alerts.rules.nea.limit.x: must be a number".
-Result<bool> apply_alert_config(const std::string& json_text, AlertConfig& config);
+Result<void> apply_alert_config(const std::string& json_text, AlertConfig& config);
 
 }  // namespace staracc::alerts
