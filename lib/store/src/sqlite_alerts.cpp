@@ -347,73 +347,74 @@ Result<std::optional<AlertEvent>> SqliteAlerts::event(std::int64_t event_id) con
   return read_event(db_, event_id);
 }
 
-Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std::string& by,
-                                                     const std::string& comment) {
-  sql::Database& db = db_;
-  sql::Transaction tx(db);
+// An operator's action on an open alert, in one IMMEDIATE transaction: `act` writes it
+// and its event. Returns the alert after it; nothing when there is no such alert; the
+// alert unchanged when it has cleared (there is nothing to act on).
+template <class Act>
+Result<std::optional<AlertRecord>> SqliteAlerts::on_open_alert(std::int64_t id, Act act) {
+  sql::Transaction tx(db_);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   const auto found = find(id);
   if (!found) return Error{found.error()};
-  if (!found.value()) return std::optional<AlertRecord>{};
-  const AlertRecord* a = &*found.value();
-  if (a->state != "open") return found.value();  // cleared: nothing to acknowledge
-  const std::string at = now_iso();
-  auto s = sql::Statement::prepare(
-      db,
-      "UPDATE alert SET acked_by = ?1, acked_at = ?2, ack_comment = nullif(?3, '') "
-      "WHERE id = ?4");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, by);
-  s.value().bind(2, at);
-  s.value().bind(3, comment);
-  s.value().bind(4, id);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
-  if (auto e =
-          insert_event(db, id, at, "ack", a->severity, std::nullopt, std::nullopt, by, comment);
-      !e) {
-    return Error{e.error()};
-  }
+  if (!found.value() || found.value()->state != "open") return found.value();
+  if (auto r = act(*found.value()); !r) return Error{r.error()};
   if (auto r = tx.commit(); !r) return Error{r.error()};
   return find(id);
+}
+
+Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std::string& by,
+                                                     const std::string& comment) {
+  return on_open_alert(id, [&](const AlertRecord& a) -> Result<void> {
+    const std::string at = now_iso();
+    auto s = sql::Statement::prepare(
+        db_,
+        "UPDATE alert SET acked_by = ?1, acked_at = ?2, ack_comment = nullif(?3, '') "
+        "WHERE id = ?4");
+    if (!s) return Error{s.error()};
+    s.value().bind(1, by);
+    s.value().bind(2, at);
+    s.value().bind(3, comment);
+    s.value().bind(4, id);
+    if (auto r = s.value().run(); !r) return r;
+    if (auto e =
+            insert_event(db_, id, at, "ack", a.severity, std::nullopt, std::nullopt, by, comment);
+        !e) {
+      return Error{e.error()};
+    }
+    return {};
+  });
 }
 
 Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const std::string& by,
                                                         double until_unix,
                                                         const std::string& comment,
                                                         double now_unix) {
-  sql::Database& db = db_;
-  sql::Transaction tx(db);
-  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
-  const auto found = find(id);
-  if (!found) return Error{found.error()};
-  if (!found.value()) return std::optional<AlertRecord>{};
-  const AlertRecord* a = &*found.value();
-  if (a->state != "open") return found.value();  // cleared: nothing to shelve
-  const bool unshelve = until_unix <= now_unix;
-  auto s =
-      sql::Statement::prepare(db,
-                              "UPDATE alert SET shelved_until = ?1, shelved_by = nullif(?2, ''), "
-                              "shelve_comment = nullif(?3, '') WHERE id = ?4");
-  if (!s) return Error{s.error()};
-  if (unshelve) {
-    s.value().bind_null(1);
-  } else {
-    s.value().bind(1, until_unix);
-  }
-  s.value().bind(2, unshelve ? std::string() : by);
-  s.value().bind(3, unshelve ? std::string() : comment);
-  s.value().bind(4, id);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
-  const std::string note =
-      unshelve ? comment
-               : "until " + format_iso8601(until_unix) + (comment.empty() ? "" : ": " + comment);
-  if (auto e = insert_event(db, id, now_iso(), unshelve ? "unshelve" : "shelve", a->severity,
-                            std::nullopt, std::nullopt, by, note);
-      !e) {
-    return Error{e.error()};
-  }
-  if (auto r = tx.commit(); !r) return Error{r.error()};
-  return find(id);
+  return on_open_alert(id, [&](const AlertRecord& a) -> Result<void> {
+    const bool unshelve = until_unix <= now_unix;
+    auto s =
+        sql::Statement::prepare(db_,
+                                "UPDATE alert SET shelved_until = ?1, shelved_by = nullif(?2, ''), "
+                                "shelve_comment = nullif(?3, '') WHERE id = ?4");
+    if (!s) return Error{s.error()};
+    if (unshelve) {
+      s.value().bind_null(1);
+    } else {
+      s.value().bind(1, until_unix);
+    }
+    s.value().bind(2, unshelve ? std::string() : by);
+    s.value().bind(3, unshelve ? std::string() : comment);
+    s.value().bind(4, id);
+    if (auto r = s.value().run(); !r) return r;
+    const std::string note =
+        unshelve ? comment
+                 : "until " + format_iso8601(until_unix) + (comment.empty() ? "" : ": " + comment);
+    if (auto e = insert_event(db_, id, now_iso(), unshelve ? "unshelve" : "shelve", a.severity,
+                              std::nullopt, std::nullopt, by, note);
+        !e) {
+      return Error{e.error()};
+    }
+    return {};
+  });
 }
 
 Result<std::map<std::string, std::int64_t>> SqliteAlerts::open_counts() const {

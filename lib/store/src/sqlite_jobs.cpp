@@ -67,12 +67,12 @@ Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) 
 }
 
 Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
-  auto orbit = orbit_exists(orbit_number);
-  if (!orbit) return Error{orbit.error()};
-  if (!orbit.value()) return std::optional<JobRecord>{};
+  // Only for an orbit the store has; a job is never without its orbit (the foreign
+  // key), so no job after this means no such orbit.
   auto s = sql::Statement::prepare(
       db_,
-      "INSERT INTO job (orbit, state, queued_at) VALUES (?1, 'queued', ?2) "
+      "INSERT INTO job (orbit, state, queued_at) "
+      "SELECT ?1, 'queued', ?2 WHERE EXISTS (SELECT 1 FROM orbit WHERE number = ?1) "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
       "reason = NULL WHERE state != 'running'");
   if (!s) return Error{s.error()};
@@ -80,15 +80,6 @@ Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
   s.value().bind(2, now_iso());
   if (auto r = s.value().run(); !r) return Error{r.error()};
   return find(orbit_number);
-}
-
-Result<bool> SqliteJobs::orbit_exists(std::uint32_t orbit_number) const {
-  auto s = sql::Statement::prepare(db_, "SELECT 1 FROM orbit WHERE number = ?1");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, std::int64_t{orbit_number});
-  auto row = s.value().first_row([](const sql::Statement&) { return true; });
-  if (!row) return Error{row.error()};
-  return row.value().has_value();
 }
 
 Result<std::size_t> SqliteJobs::requeue_interrupted() {

@@ -85,7 +85,6 @@ class SqliteJobs final : public JobQueue {
   Result<std::map<JobState, std::int64_t>> counts() const override;
 
  private:
-  Result<bool> orbit_exists(std::uint32_t orbit_number) const;
   sql::Database& db_;
   mutable CachedStatement by_orbit_;  // the API's hot path
 };
@@ -113,6 +112,9 @@ class SqliteAlerts final : public AlertRepository {
   Result<std::map<std::string, std::int64_t>> open_counts() const override;
 
  private:
+  template <class Act>
+  Result<std::optional<AlertRecord>> on_open_alert(std::int64_t id, Act act);
+
   sql::Database& db_;
 };
 
