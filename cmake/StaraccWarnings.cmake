@@ -50,3 +50,23 @@ function(staracc_test name)
   staracc_target_settings(test_${name})
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
+
+# Compiles a text file of the source tree into a library, as
+#   const std::string& <function>();  in namespace <namespace>, declared in <header>,
+# so that the binary needs no path to the source tree at run time. An edit of the file
+# regenerates <out_cpp>.
+function(staracc_embed_text out_cpp text_file header namespace function)
+  file(READ ${text_file} text)
+  file(RELATIVE_PATH source ${PROJECT_SOURCE_DIR} ${text_file})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${text_file})
+  file(CONFIGURE OUTPUT ${out_cpp} @ONLY CONTENT
+"// Generated from @source@ by staracc_embed_text (cmake/); do not edit.
+#include \"@header@\"
+namespace @namespace@ {
+const std::string& @function@() {
+  static const std::string text = R\"staracc_text(@text@)staracc_text\";
+  return text;
+}
+}  // namespace @namespace@
+")
+endfunction()

@@ -1,17 +1,7 @@
 # The OpenAPI document is compiled in from schema/api/openapi.json.
 set(OPENAPI_CPP ${CMAKE_CURRENT_BINARY_DIR}/openapi.cpp)
-file(READ ${PROJECT_SOURCE_DIR}/schema/api/openapi.json OPENAPI_JSON)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/api/openapi.json)
-file(CONFIGURE OUTPUT ${OPENAPI_CPP} @ONLY CONTENT
-"// Generated from schema/api/openapi.json by lib/api/CMakeLists.txt; do not edit.
-#include \"staracc/api/handler.hpp\"
-namespace staracc::api {
-const std::string& openapi_document() {
-  static const std::string doc = R\"staracc_json(@OPENAPI_JSON@)staracc_json\";
-  return doc;
-}
-}  // namespace staracc::api
-")
+staracc_embed_text(${OPENAPI_CPP} ${PROJECT_SOURCE_DIR}/schema/api/openapi.json
+                   staracc/api/handler.hpp staracc::api openapi_document)
 
 find_package(Boost 1.74 REQUIRED)  # Asio and Beast, header-only
 find_package(Threads REQUIRED)
