@@ -76,7 +76,8 @@ void BM_DueDeliveriesWithABacklog(benchmark::State& state) {
     (void)engine.on_link_ingest(t.store->alerts(), "link", good, 2e9);
   }
   for (auto _ : state) benchmark::DoNotOptimize(t.store->outbox().due(2e9, ""));
-  state.counters["pending"] = static_cast<double>(t.store->outbox().counts().value()["pending"]);
+  state.counters["pending"] =
+      static_cast<double>(t.store->outbox().counts().value()[store::DeliveryState::kPending]);
 }
 BENCHMARK(BM_DueDeliveriesWithABacklog)->Arg(1000)->Unit(benchmark::kMicrosecond);
 

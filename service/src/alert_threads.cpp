@@ -29,10 +29,11 @@ void log_all(const Result<alerts::Transitions>& r, const std::string& what) {
 }  // namespace
 
 void log_transition(const store::AlertTransition& t) {
-  const std::string& kind = t.event.kind;
-  const Level level = kind == "open" || kind == "escalate" ? Level::kWarning
-                      : kind == "update"                   ? Level::kDebug
-                                                           : Level::kInfo;
+  using Kind = store::AlertEventKind;
+  const Kind kind = t.event.kind;
+  const Level level = kind == Kind::kOpen || kind == Kind::kEscalate ? Level::kWarning
+                      : kind == Kind::kUpdate                        ? Level::kDebug
+                                                                     : Level::kInfo;
   log(level, alerts::transition_line(t));
 }
 
@@ -72,7 +73,7 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine,
     // A live link should be receiving while a station is connected to it.
     for (const LinkRegistry::Entry& e : entries) {
       const double silent =
-          e.state == "connected" ? now - std::max(e.last_data, e.state_since) : 0.0;
+          e.state == api::LinkState::kConnected ? now - std::max(e.last_data, e.state_since) : 0.0;
       log_all(engine.on_link_silence(store, e.name, silent, now), e.name);
     }
   }
@@ -93,7 +94,8 @@ void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& opti
          outcomes ? outcomes.value() : std::vector<alerts::DeliveryOutcome>{}) {
       delivered = delivered || o.result.ok();
       const store::Delivery& d = o.delivery;
-      const std::string what = "webhook " + d.url + " " + d.event_kind + " of alert " +
+      const std::string what = "webhook " + d.url + " " +
+                               std::string(store::event_kind_name(d.event_kind)) + " of alert " +
                                std::to_string(d.alert_id) + " (" + d.idempotency_key + ")";
       if (o.result) {
         log(Level::kInfo,

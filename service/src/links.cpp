@@ -35,12 +35,14 @@ LinkRegistry::Entry& LinkRegistry::entry(const std::string& name) {
   for (Entry& e : entries_) {
     if (e.name == name) return e;
   }
-  entries_.push_back(Entry{name, "", "idle", {}, "", unix_now(), 0, 0, ""});
+  Entry e;
+  e.name = name;
+  e.state_since = unix_now();
+  entries_.push_back(std::move(e));
   return entries_.back();
 }
 
-void LinkRegistry::update(const std::string& name, const std::string& kind,
-                          const std::string& state) {
+void LinkRegistry::update(const std::string& name, api::LinkKind kind, api::LinkState state) {
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
   e.kind = kind;
@@ -99,13 +101,14 @@ std::string LinkRegistry::metrics_text() const {
       t += "staracc_link_frames_lost_total{link=\"" + e.name + "\",vc=\"" + vc + "\"} " +
            std::to_string(x["frames_lost"].get<std::uint64_t>()) + "\n";
     }
-    t += "staracc_link_up{link=\"" + e.name + "\",state=\"" + e.state + "\"} 1\n";
+    t += "staracc_link_up{link=\"" + e.name + "\",state=\"" +
+         std::string(api::link_state_name(e.state)) + "\"} 1\n";
   }
   t += "# HELP staracc_link_accept_errors_total Stations a link could not accept (out of "
        "descriptors).\n"
        "# TYPE staracc_link_accept_errors_total counter\n";
   for (const Entry& e : entries_) {
-    if (e.kind == "tcp-server") {
+    if (e.kind == api::LinkKind::kTcpServer) {
       t += "staracc_link_accept_errors_total{link=\"" + e.name + "\"} " +
            std::to_string(e.accept_errors) + "\n";
     }
@@ -377,7 +380,7 @@ struct Links::Impl {
       if (ec)
         return make_error("tcp_listen " + e.host + ":" + std::to_string(e.port) + ": " +
                           ec.message());
-      registry.update(tcp_name(), "tcp-server", "listening");
+      registry.update(tcp_name(), api::LinkKind::kTcpServer, api::LinkState::kListening);
       accept();
     }
     if (config.udp_listen) {
@@ -404,7 +407,7 @@ struct Links::Impl {
       if (!f) return make_error("udp_listen: " + f.error());
       udp_feed = std::move(f).value();
       live[next_id++] = &udp_feed;
-      registry.update(name, "udp", "listening");
+      registry.update(name, api::LinkKind::kUdp, api::LinkState::kListening);
       receive();
     }
     for (const Endpoint& e : config.tcp_connect) connect(e, 1);
@@ -414,7 +417,7 @@ struct Links::Impl {
         fs::create_directories(fs::path(config.drop_dir) / sub, fs_ec);
         if (fs_ec) return make_error("drop_dir " + config.drop_dir + ": " + fs_ec.message());
       }
-      registry.update(kDropLink, "drop-dir", "watching");
+      registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kWatching);
       drop_thread = std::thread([this] { watch_drop_dir(); });
     }
     flush_every_second();
@@ -452,9 +455,10 @@ struct Links::Impl {
       const std::string from =
           ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
       log(Level::kInfo, tcp_name() + ": station connected from " + from);
-      registry.update(tcp_name(), "tcp-server", "connected");
+      registry.update(tcp_name(), api::LinkKind::kTcpServer, api::LinkState::kConnected);
       auto c = std::make_shared<Connection>(*this, std::move(s), tcp_name(), [this] {
-        if (!stopping) registry.update(tcp_name(), "tcp-server", "listening");
+        if (!stopping)
+          registry.update(tcp_name(), api::LinkKind::kTcpServer, api::LinkState::kListening);
       });
       c->start(tcp_name() + " from " + from + " at " + format_iso8601(unix_now()));
       accept();
@@ -470,12 +474,12 @@ struct Links::Impl {
       log(Level::kError, name + ": '" + e.host + "' is not an IP address");
       return;
     }
-    registry.update(name, "tcp-client", "connecting");
+    registry.update(name, api::LinkKind::kTcpClient, api::LinkState::kConnecting);
     socket->async_connect(ep, [this, e, name, socket, backoff_s](boost::system::error_code err) {
       if (stopping) return;
       if (err) {
         // Exponential backoff, at most 30 s between attempts.
-        registry.update(name, "tcp-client", "retrying");
+        registry.update(name, api::LinkKind::kTcpClient, api::LinkState::kRetrying);
         auto timer = std::make_shared<net::steady_timer>(ioc, std::chrono::seconds(backoff_s));
         timer->async_wait([this, e, timer, backoff_s](boost::system::error_code) {
           if (!stopping) connect(e, std::min(30, backoff_s * 2));
@@ -483,10 +487,10 @@ struct Links::Impl {
         return;
       }
       log(Level::kInfo, name + ": connected");
-      registry.update(name, "tcp-client", "connected");
+      registry.update(name, api::LinkKind::kTcpClient, api::LinkState::kConnected);
       auto c = std::make_shared<Connection>(*this, std::move(*socket), name, [this, e, name] {
         if (stopping) return;
-        registry.update(name, "tcp-client", "retrying");
+        registry.update(name, api::LinkKind::kTcpClient, api::LinkState::kRetrying);
         auto timer = std::make_shared<net::steady_timer>(ioc, std::chrono::seconds(1));
         timer->async_wait([this, e, timer](boost::system::error_code) {
           if (!stopping) connect(e, 1);
@@ -565,7 +569,7 @@ struct Links::Impl {
   // it could not be read three times. When the store writer stops first, the file
   // stays where it is and the next start ingests it again (idempotently).
   void ingest_dropped(const fs::path& p, int& read_failures) {
-    registry.update(kDropLink, "drop-dir", "ingesting");
+    registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kIngesting);
     std::string failure;
     std::error_code ec;
     const auto size = fs::file_size(p, ec);
@@ -574,7 +578,7 @@ struct Links::Impl {
       if (++read_failures < 3) {
         log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() +
                                  ": cannot read it; trying again");
-        registry.update(kDropLink, "drop-dir", "watching");
+        registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kWatching);
         return;
       }
       failure = "cannot read the file: " + (ec ? ec.message() : std::string("cannot open it"));
@@ -585,7 +589,7 @@ struct Links::Impl {
       auto& feed = f.value();  // no raw archive: opening cannot fail
       push_file(in, *feed, writer, &stopping);
       if (stopping) {
-        registry.update(kDropLink, "drop-dir", "watching");
+        registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kWatching);
         return;  // not all read: it stays for the next start
       }
       if (in.bad()) {
@@ -597,7 +601,7 @@ struct Links::Impl {
       if (!stored) {
         log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": " +
                                  stored.error() + "; it stays in the drop directory");
-        registry.update(kDropLink, "drop-dir", "watching");
+        registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kWatching);
         return;
       }
       if (failure.empty()) {
@@ -614,7 +618,7 @@ struct Links::Impl {
     log(failure.empty() ? Level::kInfo : Level::kError,
         std::string(kDropLink) + ": " + p.filename().string() +
             (failure.empty() ? " ingested, moved to done/" : ": " + failure));
-    registry.update(kDropLink, "drop-dir", "watching");
+    registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kWatching);
   }
 
   void stop() {
@@ -673,7 +677,7 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config,
                           " sample(s) stored that a stop had not");
     ++recovered;
   }
-  if (recovered > 0) registry.update("recovery", "raw-archive", "done");
+  if (recovered > 0) registry.update("recovery", api::LinkKind::kRawArchive, api::LinkState::kDone);
   return recovered;
 }
 

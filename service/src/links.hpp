@@ -25,7 +25,9 @@ namespace staracc::service {
 class LinkRegistry {
  public:
   struct Entry {
-    std::string name, kind, state;
+    std::string name;
+    api::LinkKind kind = api::LinkKind::kFile;
+    api::LinkState state = api::LinkState::kIdle;
     link::LinkCounters counters;
     std::string last_data_time;
     double state_since = 0;           // unix seconds: when the state last changed
@@ -34,7 +36,7 @@ class LinkRegistry {
     std::string last_error;
   };
   // A link's entry, made on first use.
-  void update(const std::string& name, const std::string& kind, const std::string& state);
+  void update(const std::string& name, api::LinkKind kind, api::LinkState state);
   void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
   void accept_error(const std::string& name, const std::string& what);
   std::vector<api::LinkStatus> snapshot() const;

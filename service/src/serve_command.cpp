@@ -52,22 +52,18 @@ class Daemon : public api::ServiceView {
   std::string metrics_text() const override {
     std::string t = registry_.metrics_text();
     store::Store& st = thread_store(config_.db);
-    auto jobs = st.jobs().counts();
-    std::map<std::string, std::int64_t> by_name;
-    if (jobs) {
-      for (const auto& [state, n] : jobs.value())
-        by_name[std::string(store::job_state_name(state))] = n;
-    }
+    using store::JobState;
     t += gauges("staracc_jobs", "Per-orbit jobs by state.", "state",
-                {"queued", "running", "done", "failed"},
-                jobs ? Result<std::map<std::string, std::int64_t>>(by_name) : Error{jobs.error()});
+                {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed},
+                store::job_state_name, st.jobs().counts());
     t +=
         "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
     t += "staracc_job_seconds_sum " + std::to_string(job_seconds_.load()) + "\n";
     t += "staracc_job_seconds_count " + std::to_string(jobs_run_.load()) + "\n";
     t += gauges("staracc_alerts_open",
                 "Open alerts (acknowledged and shelved included) by severity.", "severity",
-                {"warning", "critical"}, st.alerts().open_counts());
+                {store::Severity::kWarning, store::Severity::kCritical}, store::severity_name,
+                st.alerts().open_counts());
     if (const StoreWriter* w = writer_.load()) {
       t += "# HELP staracc_store_backlog_samples Decoded samples waiting for the store writer.\n"
            "# TYPE staracc_store_backlog_samples gauge\n";
@@ -77,23 +73,26 @@ class Daemon : public api::ServiceView {
       t += "staracc_store_write_failures_total " + std::to_string(w->write_failures()) + "\n";
     }
     t += gauges("staracc_alert_deliveries", "Webhook notifications by state.", "state",
-                {"pending", "delivered", "expired"}, st.outbox().counts());
+                {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
+                 store::DeliveryState::kExpired},
+                store::delivery_state_name, st.outbox().counts());
     return t;
   }
 
   // One gauge family by a label; a store that cannot be read leaves the family out (a
   // series that is absent, not a false zero) and says so in the log.
+  template <class Enum>
   static std::string gauges(const char* name, const char* help, const char* label,
-                            std::initializer_list<const char*> values,
-                            const Result<std::map<std::string, std::int64_t>>& counts) {
+                            std::initializer_list<Enum> values, std::string_view (*name_of)(Enum),
+                            const Result<std::map<Enum, std::int64_t>>& counts) {
     if (!counts) {
       log(Level::kError, std::string("metrics: ") + name + ": " + counts.error());
       return "";
     }
     std::string t = std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " gauge\n";
-    for (const char* v : values) {
+    for (const Enum v : values) {
       const auto it = counts.value().find(v);
-      t += std::string(name) + "{" + label + "=\"" + v + "\"} " +
+      t += std::string(name) + "{" + label + "=\"" + std::string(name_of(v)) + "\"} " +
            std::to_string(it == counts.value().end() ? 0 : it->second) + "\n";
     }
     return t;

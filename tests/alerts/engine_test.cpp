@@ -110,7 +110,7 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
   const auto alerts = all_alerts();
   for (const auto& a : alerts) {
     opened.insert(a.rule + " " + a.subject);
-    EXPECT_EQ(a.state, "open");
+    EXPECT_EQ(store::alert_state_name(a.state), "open");
     EXPECT_FALSE(a.backfill);
     // Persistence 2: out of limits from the first orbit, opened on the second.
     EXPECT_EQ(a.first_orbit, 2u) << a.rule << " " << a.subject;
@@ -123,10 +123,12 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
   for (const auto& a : alerts) {
     const auto d = store_->outbox().of_alert(a.id).value();
     ASSERT_FALSE(d.empty());
-    EXPECT_EQ(d.front().event_kind, "open");
-    EXPECT_EQ(d.front().state, "pending");
+    EXPECT_EQ(store::event_kind_name(d.front().event_kind), "open");
+    EXPECT_EQ(store::delivery_state_name(d.front().state), "pending");
     for (const auto& x : d)
-      EXPECT_TRUE(x.event_kind == "open" || x.event_kind == "escalate") << x.event_kind;
+      EXPECT_TRUE(x.event_kind == store::AlertEventKind::kOpen ||
+                  x.event_kind == store::AlertEventKind::kEscalate)
+          << store::event_kind_name(x.event_kind);
   }
   const auto counts = store_->alerts().open_counts().value();
   std::int64_t open = 0;
@@ -178,17 +180,17 @@ TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {
   const auto alerts = all_alerts();
   ASSERT_FALSE(alerts.empty());
   for (const auto& a : alerts) {
-    EXPECT_EQ(a.state, "cleared") << a.rule << " " << a.subject;
+    EXPECT_EQ(store::alert_state_name(a.state), "cleared") << a.rule << " " << a.subject;
     EXPECT_EQ(a.first_orbit, 2u);
     // Orbit 5 is the first within the clear value, orbit 6 the second (clear_after 2).
     EXPECT_EQ(a.last_orbit, 6u) << a.rule << " " << a.subject;
     const auto history = store_->alerts().events(a.id).value();
     ASSERT_GE(history.size(), 2u);
-    EXPECT_EQ(history.front().kind, "open");
-    EXPECT_EQ(history.back().kind, "clear");
+    EXPECT_EQ(store::event_kind_name(history.front().kind), "open");
+    EXPECT_EQ(store::event_kind_name(history.back().kind), "clear");
     EXPECT_EQ(history.back().orbit, 6u);
     const auto d = store_->outbox().of_alert(a.id).value();
-    EXPECT_EQ(d.back().event_kind, "clear");
+    EXPECT_EQ(store::event_kind_name(d.back().event_kind), "clear");
   }
   // Every transition the jobs reported is one stored event.
   std::size_t events = 0;
@@ -229,7 +231,7 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   ASSERT_EQ(r.value().size(), 1u);
   const std::int64_t id = r.value()[0].alert.id;
   EXPECT_EQ(r.value()[0].alert.rule, "link_crc_rate");
-  EXPECT_EQ(r.value()[0].alert.severity, "warning");
+  EXPECT_EQ(store::severity_name(r.value()[0].alert.severity), "warning");
 
   ASSERT_TRUE(store_->alerts().ack(id, "ops-anna", "station 2 antenna icing").value());
   auto a = store_->alerts().find(id).value();
@@ -237,15 +239,15 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   // Still out of limits: the same alert is updated, and keeps its acknowledgement.
   r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
   ASSERT_EQ(r.value().size(), 1u);
-  EXPECT_EQ(r.value()[0].event.kind, "update");
+  EXPECT_EQ(store::event_kind_name(r.value()[0].event.kind), "update");
   EXPECT_EQ(r.value()[0].alert.id, id);
   EXPECT_EQ(store_->alerts().find(id).value()->count, 2);
   EXPECT_EQ(store_->alerts().find(id).value()->acked_by, "ops-anna");
   // Worse: escalated, and the acknowledgement is taken back.
   bad.crc_errors = 200;
   r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
-  EXPECT_EQ(r.value()[0].event.kind, "escalate");
-  EXPECT_EQ(store_->alerts().find(id).value()->severity, "critical");
+  EXPECT_EQ(store::event_kind_name(r.value()[0].event.kind), "escalate");
+  EXPECT_EQ(store_->alerts().find(id).value()->severity, store::Severity::kCritical);
   EXPECT_EQ(store_->alerts().find(id).value()->acked_by, "");
 
   const double now = unix_now();
@@ -253,9 +255,9 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
       store_->alerts().shelve(id, "ops-ben", now + 3600, "pass over the maintenance", now).value());
   store::AlertFilter f;
   f.now_unix = now;
-  f.state = "shelved";
+  f.view = store::AlertView::kShelved;
   EXPECT_EQ(store_->alerts().list(f).value().size(), 1u);
-  f.state = "open";
+  f.view = store::AlertView::kOpen;
   EXPECT_EQ(store_->alerts().list(f).value().size(), 0u);
   ASSERT_TRUE(store_->alerts().shelve(id, "ops-ben", now, "", now).value());  // unshelve
   EXPECT_EQ(store_->alerts().list(f).value().size(), 1u);
@@ -263,30 +265,32 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   link::LinkCounters good;
   good.cadus = 1000;
   r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", good, unix_now());
-  EXPECT_EQ(r.value()[0].event.kind, "clear");
-  EXPECT_EQ(store_->alerts().find(id).value()->state, "cleared");
+  EXPECT_EQ(store::event_kind_name(r.value()[0].event.kind), "clear");
+  EXPECT_EQ(store_->alerts().find(id).value()->state, store::AlertState::kCleared);
   // Nothing left to acknowledge: the cleared alert comes back unchanged, no event.
   const auto late = store_->alerts().ack(id, "ops-anna", "");
   ASSERT_TRUE(late.ok()) << late.error();
   ASSERT_TRUE(late.value().has_value());
-  EXPECT_EQ(late.value()->state, "cleared");
+  EXPECT_EQ(late.value()->state, store::AlertState::kCleared);
   EXPECT_EQ(late.value()->acked_by, "");
   EXPECT_FALSE(store_->alerts().ack(id + 100, "ops-anna", "").value());  // no such alert
 
   std::vector<std::string> kinds;
-  for (const auto& e : store_->alerts().events(id).value()) kinds.push_back(e.kind);
+  for (const auto& e : store_->alerts().events(id).value())
+    kinds.emplace_back(store::event_kind_name(e.kind));
   EXPECT_EQ(kinds, (std::vector<std::string>{"open", "ack", "update", "escalate", "shelve",
                                              "unshelve", "clear"}));
   EXPECT_EQ(store_->alerts().events(id).value()[1].actor, "ops-anna");
   EXPECT_EQ(store_->alerts().events(id).value()[1].comment, "station 2 antenna icing");
   // Pushed: the open, the escalation and the clear; not the update, ack or shelving.
   std::vector<std::string> pushed;
-  for (const auto& d : store_->outbox().of_alert(id).value()) pushed.push_back(d.event_kind);
+  for (const auto& d : store_->outbox().of_alert(id).value())
+    pushed.emplace_back(store::event_kind_name(d.event_kind));
   EXPECT_EQ(pushed, (std::vector<std::string>{"open", "escalate", "clear"}));
 
   // The next time out of limits is a new alert.
   r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
-  EXPECT_EQ(r.value()[0].event.kind, "open");
+  EXPECT_EQ(store::event_kind_name(r.value()[0].event.kind), "open");
   EXPECT_NE(r.value()[0].alert.id, id);
 }
 
@@ -301,8 +305,9 @@ TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
             "jobs job_failed 1 failures above the limit 0.5 for 1 evaluation(s) "
             "(orbit 12: cannot read the orbit's samples: disk I/O error)");
   EXPECT_EQ(engine.on_job(store_->alerts(), 13, now, "no samples", now).value()[0].event.kind,
-            "update");
-  EXPECT_EQ(engine.on_job(store_->alerts(), 14, now, "", now).value()[0].event.kind, "clear");
+            store::AlertEventKind::kUpdate);
+  EXPECT_EQ(engine.on_job(store_->alerts(), 14, now, "", now).value()[0].event.kind,
+            store::AlertEventKind::kClear);
 
   EXPECT_TRUE(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 100, now)
                   .value()
@@ -313,7 +318,7 @@ TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
   EXPECT_EQ(engine.on_link_silence(store_->alerts(), "tcp-client 10.0.0.1:7000", 0, now)
                 .value()[0]
                 .event.kind,
-            "clear");
+            store::AlertEventKind::kClear);
 }
 
 TEST(LinkIngests, AnIngestEndsAtTheWindowOrWhenTheLinkGoesQuiet) {

@@ -9,7 +9,7 @@
 namespace staracc::alerts {
 namespace {
 
-using Change = store::AlertStep::Change;
+using Change = store::AlertWrite::Change;
 
 // The state machine run over a series of values, as the store would keep it.
 struct Series {
@@ -39,7 +39,7 @@ struct Series {
     last = step;
     return step.change;
   }
-  store::AlertStep last;
+  store::AlertWrite last;
 };
 
 Rule above_rule(int persistence, int clear_after) {
@@ -60,7 +60,7 @@ TEST(DecideStep, OpensOnlyAfterThePersistenceInARow) {
   EXPECT_EQ(r.feed(11), Change::kNone);
   EXPECT_EQ(r.feed(11), Change::kNone);
   EXPECT_EQ(r.feed(13), Change::kOpen);
-  EXPECT_EQ(r.last.severity, "warning");
+  EXPECT_EQ(store::severity_name(r.last.severity), "warning");
   EXPECT_TRUE(r.last.notify);
   EXPECT_EQ(r.last.message, "APS data_gap 13 s above the limit 10 for 3 evaluation(s)");
 }
@@ -94,10 +94,10 @@ TEST(DecideStep, EscalatesPastTheCriticalLimitOnceAndNotWhileShelvedPushed) {
   Series r(above_rule(1, 1));
   EXPECT_EQ(r.feed(12), Change::kOpen);
   EXPECT_EQ(r.feed(25), Change::kEscalate);
-  EXPECT_EQ(r.last.severity, "critical");
+  EXPECT_EQ(store::severity_name(r.last.severity), "critical");
   EXPECT_EQ(r.feed(30), Change::kUpdate);  // already critical
   EXPECT_EQ(r.feed(12), Change::kUpdate);  // and it stays critical until it clears
-  EXPECT_EQ(r.last.severity, "critical");
+  EXPECT_EQ(store::severity_name(r.last.severity), "critical");
   EXPECT_EQ(r.open->peak_value, 30);
   Series s(above_rule(1, 1));
   EXPECT_EQ(s.feed(12), Change::kOpen);
@@ -106,7 +106,7 @@ TEST(DecideStep, EscalatesPastTheCriticalLimitOnceAndNotWhileShelvedPushed) {
   // Opening past the critical limit opens critical.
   Series c(above_rule(1, 1));
   EXPECT_EQ(c.feed(21), Change::kOpen);
-  EXPECT_EQ(c.last.severity, "critical");
+  EXPECT_EQ(store::severity_name(c.last.severity), "critical");
 }
 
 TEST(DecideStep, AnOrbitAtOrBeforeTheNewestEvaluatedChangesNothing) {

@@ -150,7 +150,7 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   // One URL, one notification at a time: 5 s, 10, 20, ... 300 s apart.
   EXPECT_GE(attempts, 12);
   EXPECT_LE(attempts, 20);
-  EXPECT_EQ(store_->outbox().counts().value()["pending"], 4);
+  EXPECT_EQ(store_->outbox().counts().value()[store::DeliveryState::kPending], 4);
   EXPECT_EQ(retry_delay_s(config.delivery, 1), 5);
   EXPECT_EQ(retry_delay_s(config.delivery, 3), 20);
   EXPECT_EQ(retry_delay_s(config.delivery, 30), 300);
@@ -169,13 +169,14 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
     got = slow.received();
   }
   EXPECT_EQ(got.size(), 3u);
-  EXPECT_EQ(store_->outbox().counts().value()["pending"], 4);
+  EXPECT_EQ(store_->outbox().counts().value()[store::DeliveryState::kPending], 4);
   {
     Receiver up(port, 0ms);
-    for (int i = 0; i < 20 && store_->outbox().counts().value()["pending"] > 0; ++i, now += 301) {
+    for (int i = 0; i < 20 && store_->outbox().counts().value()[store::DeliveryState::kPending] > 0;
+         ++i, now += 301) {
       ASSERT_TRUE(deliver_due(*store_, config.delivery, now).ok());
     }
-    EXPECT_EQ(store_->outbox().counts().value()["delivered"], 4);
+    EXPECT_EQ(store_->outbox().counts().value()[store::DeliveryState::kDelivered], 4);
     for (int i = 0; i < 5; ++i, now += 301)
       EXPECT_TRUE(deliver_due(*store_, config.delivery, now).value().empty());
     const auto more = up.received();
@@ -194,7 +195,7 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   EXPECT_EQ(got.back().second["alert"]["rule"], "link_crc_rate");
   EXPECT_EQ(got.back().second["alert"]["subject"], "a");
   const auto d = store_->outbox().of_alert(1).value();
-  EXPECT_EQ(d[0].state, "delivered");
+  EXPECT_EQ(store::delivery_state_name(d[0].state), "delivered");
   EXPECT_GT(d[0].attempts, 1);
 }
 
@@ -211,7 +212,7 @@ TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
   EXPECT_EQ(deliver_due(*store_, config.delivery, 2e9).value().size(), 1u);
   EXPECT_TRUE(deliver_due(*store_, config.delivery, 2e9 + 601).value().empty());
   const auto d = store_->outbox().of_alert(1).value();
-  EXPECT_EQ(d[0].state, "expired");
+  EXPECT_EQ(store::delivery_state_name(d[0].state), "expired");
   EXPECT_NE(d[0].last_error, "");
 }
 
@@ -239,8 +240,8 @@ TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
                   .value()
                   .empty());  // not due before its backoff
   EXPECT_EQ(receiver.received().size(), 3u);
-  EXPECT_EQ(store_->outbox().counts().value()["delivered"], 3);
-  EXPECT_EQ(store_->outbox().counts().value()["pending"], 3);
+  EXPECT_EQ(store_->outbox().counts().value()[store::DeliveryState::kDelivered], 3);
+  EXPECT_EQ(store_->outbox().counts().value()[store::DeliveryState::kPending], 3);
 }
 
 TEST(PostJson, RefusesWhatIsNotAPlainHttpUrl) {

@@ -87,8 +87,8 @@ class Service : public ServiceView {
   store::Store& store() override { return *store_; }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
-    return {{"archive", "file", "idle", link::counters_json(prepared().counters).dump(),
-             "2027-01-01T00:00:00.000Z", 0, ""}};
+    return {{"archive", LinkKind::kFile, LinkState::kIdle,
+             link::counters_json(prepared().counters).dump(), "2027-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   void log_event(const std::string& line) override { logged.push_back(line); }

@@ -44,7 +44,8 @@ class Service : public staracc::api::ServiceView {
   staracc::store::Store& store() override { return *store_; }
   const staracc::mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<staracc::api::LinkStatus> links() const override {
-    return {{"tcp-server 127.0.0.1:7000", "tcp-server", "listening", "{}", "", 0, ""}};
+    return {{"tcp-server 127.0.0.1:7000", staracc::api::LinkKind::kTcpServer,
+             staracc::api::LinkState::kListening, "{}", "", 0, ""}};
   }
   std::string metrics_text() const override { return ""; }
   void log_error(const std::string&) override { std::abort(); }  // a 500: a finding

@@ -116,7 +116,7 @@ TEST_F(StoreTest, IngestingTheSameArchiveAgainStoresNothingTwice) {
   EXPECT_EQ(total(second, true), total(first, false));
   EXPECT_EQ(s.value().table_counts().value(), counts);
   ASSERT_EQ(s.value().samples().sources().value().size(), 1u);
-  EXPECT_EQ(s.value().samples().sources().value()[0].state, "complete");
+  EXPECT_EQ(s.value().samples().sources().value()[0].state, SourceState::kComplete);
 }
 
 TEST_F(StoreTest, OverlappingArchivesFromTwoStationsStoreEachSampleOnce) {
@@ -154,7 +154,7 @@ TEST_F(StoreTest, AnIngestStoppedMidwayIsCompletedByRunningItAgain) {
     dec.push(std::span<const std::uint8_t>(bytes).first(bytes.size() / 2));
   }
   auto s = Store::open(db());
-  EXPECT_EQ(s.value().samples().sources().value()[0].state, "running");
+  EXPECT_EQ(s.value().samples().sources().value()[0].state, SourceState::kRunning);
   EXPECT_LT(s.value().table_counts().value()["attitude_sample"], want["attitude_sample"]);
   const IngestSummary again = ingest(s.value(), "a.cadu", bytes);
   EXPECT_GT(total(again, true), 0u);
@@ -162,7 +162,7 @@ TEST_F(StoreTest, AnIngestStoppedMidwayIsCompletedByRunningItAgain) {
   EXPECT_EQ(got["attitude_sample"], want["attitude_sample"]);
   EXPECT_EQ(got["aux_sample"], want["aux_sample"]);
   EXPECT_EQ(got["dual_sample"], want["dual_sample"]);
-  EXPECT_EQ(s.value().samples().sources().value()[0].state, "complete");
+  EXPECT_EQ(s.value().samples().sources().value()[0].state, SourceState::kComplete);
 }
 
 TEST_F(StoreTest, LoadIntervalIsHalfOpen) {
@@ -257,6 +257,67 @@ TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
   auto s = Store::open(path);
   ASSERT_TRUE(s.ok());
   EXPECT_EQ(s.value().schema_version(), 5);
+}
+
+// An alert evaluation is one transaction: abandoned, it leaves nothing; while it is
+// open another connection cannot start one (it would read what this one overwrites).
+TEST_F(StoreTest, AnAlertEvaluationIsStoredWholeOrNotAtAll) {
+  auto s = Store::open(db());
+  ASSERT_TRUE(s.ok()) << s.error();
+  const AlertKey key{"nea", "APS x", false};
+  AlertWrite open;
+  open.track = {1, 0, 7};
+  open.change = AlertWrite::Change::kOpen;
+  open.severity = Severity::kCritical;
+  open.value = open.peak = 9;
+  open.limit = 5;
+  open.message = "APS x nea 9 arcsec above the limit 5";
+  open.notify = true;
+  {
+    auto e = s.value().alerts().begin_evaluation(7, {"http://127.0.0.1:9/a"}, 1000);
+    ASSERT_TRUE(e.ok()) << e.error();
+    const auto before = e.value()->read(key);
+    ASSERT_TRUE(before.ok()) << before.error();
+    EXPECT_FALSE(before.value().track_stored);
+    EXPECT_FALSE(before.value().open);
+    ASSERT_TRUE(e.value()->write(key, before.value(), open).value());
+    auto other = Store::open(db());
+    ASSERT_TRUE(other.ok());
+    EXPECT_FALSE(other.value().alerts().begin_evaluation(7, {}, 1000).ok())
+        << "a second evaluation while the first is open";
+  }  // abandoned: rolled back
+  EXPECT_TRUE(s.value().alerts().list({}).value().empty());
+  EXPECT_TRUE(s.value().outbox().counts().value().empty());
+
+  auto e = s.value().alerts().begin_evaluation(7, {"http://127.0.0.1:9/a"}, 1000);
+  ASSERT_TRUE(e.ok()) << e.error();
+  const auto written = e.value()->write(key, e.value()->read(key).value(), open);
+  ASSERT_TRUE(written.ok()) << written.error();
+  ASSERT_TRUE(e.value()->commit().ok());
+  EXPECT_EQ(event_kind_name(written.value()->event.kind), "open");
+  EXPECT_EQ(written.value()->alert.severity, Severity::kCritical);
+  EXPECT_EQ(written.value()->alert.first_orbit, 7u);
+  EXPECT_EQ(s.value().outbox().counts().value().at(DeliveryState::kPending), 1);
+  const auto read_again = s.value().alerts().begin_evaluation(8, {}, 1001).value()->read(key);
+  ASSERT_TRUE(read_again.ok());
+  EXPECT_TRUE(read_again.value().track_stored);
+  EXPECT_EQ(read_again.value().track.last_orbit, 7u);
+  ASSERT_TRUE(read_again.value().open);
+  EXPECT_EQ(read_again.value().open->id, written.value()->alert.id);
+}
+
+// A change to an alert that is not open is refused, not written over another.
+TEST_F(StoreTest, AnAlertChangeWithNoOpenAlertIsAnError) {
+  auto s = Store::open(db());
+  ASSERT_TRUE(s.ok()) << s.error();
+  auto e = s.value().alerts().begin_evaluation(std::nullopt, {}, 1000);
+  ASSERT_TRUE(e.ok());
+  AlertWrite clear;
+  clear.change = AlertWrite::Change::kClear;
+  const AlertKey key{"link_silent", "udp 127.0.0.1:9", false};
+  const auto r = e.value()->write(key, e.value()->read(key).value(), clear);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("with no open alert"), std::string::npos) << r.error();
 }
 
 }  // namespace

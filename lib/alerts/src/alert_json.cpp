@@ -11,6 +11,11 @@ using nlohmann::json;
 
 json text_or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
 
+template <class Enum>
+json name_json(std::string_view (*name_of)(Enum), Enum e) {
+  return std::string(name_of(e));
+}
+
 template <class T>
 json optional_json(const std::optional<T>& v) {
   return v ? json(*v) : json(nullptr);
@@ -18,18 +23,19 @@ json optional_json(const std::optional<T>& v) {
 
 }  // namespace
 
-std::string display_state(const store::AlertRecord& a, double now_unix) {
-  if (a.state != "open") return a.state;
-  if (a.shelved_until && *a.shelved_until > now_unix) return "shelved";
-  return a.acked_at.empty() ? "open" : "acknowledged";
+store::AlertView view_of(const store::AlertRecord& a, double now_unix) {
+  using store::AlertView;
+  if (a.state == store::AlertState::kCleared) return AlertView::kCleared;
+  if (a.shelved_until && *a.shelved_until > now_unix) return AlertView::kShelved;
+  return a.acked_at.empty() ? AlertView::kOpen : AlertView::kAcknowledged;
 }
 
 json alert_json(const store::AlertRecord& a, double now_unix) {
   return {{"id", a.id},
           {"rule", a.rule},
           {"subject", a.subject},
-          {"severity", a.severity},
-          {"state", display_state(a, now_unix)},
+          {"severity", name_json(store::severity_name, a.severity)},
+          {"state", name_json(store::alert_view_name, view_of(a, now_unix))},
           {"backfill", a.backfill},
           {"message", a.message},
           {"opened_at", a.opened_at},
@@ -55,8 +61,8 @@ json alert_json(const store::AlertRecord& a, double now_unix) {
 json event_json(const store::AlertEvent& e) {
   return {{"id", e.id},
           {"at", e.at},
-          {"kind", e.kind},
-          {"severity", e.severity},
+          {"kind", name_json(store::event_kind_name, e.kind)},
+          {"severity", name_json(store::severity_name, e.severity)},
           {"orbit", optional_json(e.orbit)},
           {"value", optional_json(e.value)},
           {"by", text_or_null(e.actor)},
@@ -66,12 +72,13 @@ json event_json(const store::AlertEvent& e) {
 json delivery_json(const store::Delivery& d) {
   return {{"url", d.url},
           {"event_id", d.event_id},
-          {"event", d.event_kind},
+          {"event", name_json(store::event_kind_name, d.event_kind)},
           {"idempotency_key", d.idempotency_key},
-          {"state", d.state},
+          {"state", name_json(store::delivery_state_name, d.state)},
           {"attempts", d.attempts},
-          {"next_attempt_at",
-           d.state == "pending" ? json(format_iso8601(d.next_attempt_at)) : json(nullptr)},
+          {"next_attempt_at", d.state == store::DeliveryState::kPending
+                                  ? json(format_iso8601(d.next_attempt_at))
+                                  : json(nullptr)},
           {"last_error", text_or_null(d.last_error)},
           {"delivered_at", text_or_null(d.delivered_at)}};
 }
@@ -79,13 +86,13 @@ json delivery_json(const store::Delivery& d) {
 json notification_json(const store::AlertRecord& a, const store::AlertEvent& e,
                        const std::string& idempotency_key) {
   return {{"idempotency_key", idempotency_key},
-          {"event", e.kind},
+          {"event", name_json(store::event_kind_name, e.kind)},
           {"at", e.at},
           {"alert",
            {{"id", a.id},
             {"rule", a.rule},
             {"subject", a.subject},
-            {"severity", e.severity},
+            {"severity", name_json(store::severity_name, e.severity)},
             {"backfill", a.backfill},
             {"orbit", optional_json(e.orbit)},
             {"value", optional_json(e.value)},

@@ -13,27 +13,36 @@ Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts,
                                          double now_unix,
                                          std::optional<std::uint32_t> evaluated_job) const {
   const bool push = !backfill || config_.push_backfill;
-  std::vector<store::AlertRequest> requests;
+  auto evaluation = alerts.begin_evaluation(orbit, config_.webhooks, now_unix);
+  if (!evaluation) return Error{evaluation.error()};
+  store::AlertEvaluation& tx = *evaluation.value();
+  Transitions out;
   for (const Observation& o : observations) {
     const Rule* rule = config_.rule(o.rule);
     if (!rule || !rule->enabled) continue;
     const Threshold* t = rule->threshold(o.axis);
     if (!t) continue;
-    auto decide = [rule, t, o, orbit, push, now_unix](const store::AlertTrack& track,
-                                                      const store::AlertRecord* open) {
-      const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
-      store::AlertStep step =
-          decide_step(*rule, *t, track, open, o.value, orbit, shelved, o.subject);
-      step.notify = step.notify && push;
-      if (!o.note.empty() && step.change != store::AlertStep::Change::kNone)
-        step.message += " (" + o.note + ")";
-      return step;
-    };
-    requests.push_back({{o.rule, o.subject, backfill}, decide});
+    const store::AlertKey key{o.rule, o.subject, backfill};
+    const auto before = tx.read(key);
+    if (!before) return Error{before.error()};
+    const store::AlertRecord* open = before.value().open ? &*before.value().open : nullptr;
+    const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
+    store::AlertWrite step =
+        decide_step(*rule, *t, before.value().track, open, o.value, orbit, shelved, o.subject);
+    step.notify = step.notify && push;
+    if (!o.note.empty() && step.change != store::AlertWrite::Change::kNone)
+      step.message += " (" + o.note + ")";
+    auto written = tx.write(key, before.value(), step);
+    if (!written) return Error{written.error()};
+    if (written.value()) out.push_back(std::move(*written.value()));
+  }
+  if (evaluated_job) {
+    if (auto r = tx.mark_job_evaluated(*evaluated_job); !r) return Error{r.error()};
   }
   // One transaction for the evaluation: an orbit's alerts are stored whole, at one
   // commit instead of one per rule and subject.
-  return alerts.step(requests, orbit, config_.webhooks, now_unix, evaluated_job);
+  if (auto r = tx.commit(); !r) return Error{r.error()};
+  return out;
 }
 
 Result<Transitions> AlertEngine::on_orbit(store::AlertRepository& alerts, std::uint32_t orbit,
@@ -93,9 +102,10 @@ std::vector<std::pair<std::string, link::LinkCounters>> LinkIngests::update(
 }
 
 std::string transition_line(const store::AlertTransition& t) {
-  std::string line = "alert " + std::to_string(t.alert.id) + " " + t.event.kind + " " +
-                     t.alert.severity + (t.alert.backfill ? " (backfill)" : "") + ": " +
-                     t.alert.message;
+  std::string line = "alert " + std::to_string(t.alert.id) + " " +
+                     std::string(store::event_kind_name(t.event.kind)) + " " +
+                     std::string(store::severity_name(t.alert.severity)) +
+                     (t.alert.backfill ? " (backfill)" : "") + ": " + t.alert.message;
   if (t.event.orbit) line += " (orbit " + std::to_string(*t.event.orbit) + ")";
   return line;
 }

@@ -62,12 +62,12 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
   return out;
 }
 
-store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::AlertTrack& track,
-                             const store::AlertRecord* open, double value,
-                             std::optional<std::uint32_t> orbit, bool shelved,
-                             const std::string& subject) {
-  using Change = store::AlertStep::Change;
-  store::AlertStep step;
+store::AlertWrite decide_step(const Rule& rule, const Threshold& t, const store::AlertTrack& track,
+                              const store::AlertRecord* open, double value,
+                              std::optional<std::uint32_t> orbit, bool shelved,
+                              const std::string& subject) {
+  using Change = store::AlertWrite::Change;
+  store::AlertWrite step;
   step.track = track;
   step.value = value;
   step.limit = t.limit;
@@ -87,14 +87,14 @@ store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::
     step.track.breach_streak = out ? track.breach_streak + 1 : 0;
     if (step.track.breach_streak < rule.persistence) return step;
     step.change = Change::kOpen;
-    step.severity = severity_name(at_least);
+    step.severity = at_least;
     step.peak = value;
     step.message = head + " " + side + " the limit " + number_text(t.limit) + " for " +
                    std::to_string(step.track.breach_streak) + " evaluation(s)";
     step.notify = true;
     return step;
   }
-  const Severity was = open->severity == "critical" ? Severity::kCritical : Severity::kWarning;
+  const Severity was = open->severity;
   step.peak = d == Direction::kAbove ? std::max(open->peak_value, value)
                                      : std::min(open->peak_value, value);
   if (within_clear(d, value, t.clear)) {
@@ -117,7 +117,7 @@ store::AlertStep decide_step(const Rule& rule, const Threshold& t, const store::
   step.track.breach_streak = out ? track.breach_streak + 1 : track.breach_streak;
   if (at_least > was) {
     step.change = Change::kEscalate;
-    step.severity = severity_name(at_least);
+    step.severity = at_least;
     step.message = head + " " + side + " the critical limit " + number_text(*t.critical);
     step.notify = !shelved;
     return step;

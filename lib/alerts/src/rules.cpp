@@ -45,8 +45,6 @@ Rule single(std::string name, std::string description, std::string unit, Directi
 
 }  // namespace
 
-const char* severity_name(Severity s) { return s == Severity::kCritical ? "critical" : "warning"; }
-
 const Threshold* Rule::threshold(const std::string& axis) const {
   const auto it = thresholds.find(axis);
   return it == thresholds.end() ? nullptr : &it->second;

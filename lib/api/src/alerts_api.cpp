@@ -17,15 +17,17 @@ std::optional<std::int64_t> alert_id(const std::string& s) {
 Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   if (auto bad = q.only({"state", "severity", "since", "limit", "cursor"})) throw *bad;
   store::AlertFilter f;
-  f.state = q.text("state");
-  if (!f.state.empty() && f.state != "open" && f.state != "acknowledged" && f.state != "shelved" &&
-      f.state != "cleared" && f.state != "active") {
-    throw BadParameter{"state",
-                       "open, acknowledged, shelved, cleared or active (every alert not cleared)"};
+  if (const std::string state = q.text("state"); !state.empty()) {
+    const auto view = store::parse_alert_view(state);
+    if (!view) {
+      throw BadParameter{
+          "state", "open, acknowledged, shelved, cleared or active (every alert not cleared)"};
+    }
+    f.view = *view;
   }
-  f.severity = q.text("severity");
-  if (!f.severity.empty() && f.severity != "warning" && f.severity != "critical") {
-    throw BadParameter{"severity", "warning or critical"};
+  if (const std::string severity = q.text("severity"); !severity.empty()) {
+    f.severity = store::parse_severity(severity);
+    if (!f.severity) throw BadParameter{"severity", "warning or critical"};
   }
   if (const auto since = q.time("since")) f.since = format_iso8601(*since);
   if (q.has("cursor")) {
@@ -100,7 +102,7 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
     line = "alert " + std::to_string(id) + " acknowledged by " + by;
   }
   if (!done) return error(404, "not_found", "no alert " + std::to_string(id));
-  if (done->state != "open") {
+  if (done->state != store::AlertState::kOpen) {
     return error(409, "conflict",
                  "alert " + std::to_string(id) + " has cleared; there is nothing to " +
                      (shelve ? "shelve" : "acknowledge"));

@@ -275,8 +275,8 @@ Response list_links(ServiceView& s) {
   for (const LinkStatus& l : s.links()) {
     list.push_back(
         {{"name", l.name},
-         {"kind", l.kind},
-         {"state", l.state},
+         {"kind", std::string(link_kind_name(l.kind))},
+         {"state", std::string(link_state_name(l.state))},
          {"counters",
           json::parse(l.counters_json.empty() ? "{}" : l.counters_json, nullptr, false)},
          {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)},

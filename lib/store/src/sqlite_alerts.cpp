@@ -23,8 +23,9 @@ AlertRecord alert_of(const sql::Statement& s) {
   a.rule = s.column_text(1);
   a.subject = s.column_text(2);
   a.backfill = s.column_int(3) != 0;
-  a.severity = s.column_text(4);
-  a.state = s.column_text(5);
+  // The schema's CHECKs hold these columns to the enums' names.
+  a.severity = parse_severity(s.column_text(4)).value_or(Severity::kWarning);
+  a.state = parse_alert_state(s.column_text(5)).value_or(AlertState::kOpen);
   a.opened_at = s.column_text(6);
   a.updated_at = s.column_text(7);
   a.cleared_at = s.column_text(8);
@@ -52,8 +53,8 @@ AlertEvent event_of(const sql::Statement& s) {
   e.id = s.column_int(0);
   e.alert_id = s.column_int(1);
   e.at = s.column_text(2);
-  e.kind = s.column_text(3);
-  e.severity = s.column_text(4);
+  e.kind = parse_event_kind(s.column_text(3)).value_or(AlertEventKind::kUpdate);
+  e.severity = parse_severity(s.column_text(4)).value_or(Severity::kWarning);
   e.orbit = orbit_or_null(s, 5);
   if (!s.column_is_null(6)) e.value = s.column_double(6);
   e.actor = s.column_text(7);
@@ -65,24 +66,23 @@ void bind_orbit(sql::Statement& s, int i, std::optional<std::uint32_t> orbit) {
   orbit ? s.bind(i, std::int64_t{*orbit}) : s.bind_null(i);
 }
 
-const char* change_name(AlertStep::Change c) {
+AlertEventKind event_of_change(AlertWrite::Change c) {
   switch (c) {
-    case AlertStep::Change::kOpen:
-      return "open";
-    case AlertStep::Change::kUpdate:
-      return "update";
-    case AlertStep::Change::kEscalate:
-      return "escalate";
-    case AlertStep::Change::kClear:
-      return "clear";
-    case AlertStep::Change::kNone:
+    case AlertWrite::Change::kOpen:
+      return AlertEventKind::kOpen;
+    case AlertWrite::Change::kEscalate:
+      return AlertEventKind::kEscalate;
+    case AlertWrite::Change::kClear:
+      return AlertEventKind::kClear;
+    case AlertWrite::Change::kNone:
+    case AlertWrite::Change::kUpdate:
       break;
   }
-  return "none";
+  return AlertEventKind::kUpdate;
 }
 
 Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, const std::string& at,
-                                  const char* kind, const std::string& severity,
+                                  AlertEventKind kind, Severity severity,
                                   std::optional<std::uint32_t> orbit, std::optional<double> value,
                                   const std::string& actor, const std::string& comment) {
   auto s = sql::Statement::prepare(
@@ -92,8 +92,8 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
   if (!s) return Error{s.error()};
   s.value().bind(1, alert_id);
   s.value().bind(2, at);
-  s.value().bind(3, std::string(kind));
-  s.value().bind(4, severity);
+  s.value().bind(3, std::string(event_kind_name(kind)));
+  s.value().bind(4, std::string(severity_name(severity)));
   bind_orbit(s.value(), 5, orbit);
   s.value().bind(6, value);
   s.value().bind(7, actor);
@@ -120,143 +120,194 @@ Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64
   return s.value().first_row(event_of);
 }
 
-// One step inside the caller's transaction: the track, the alert, its event, its
-// outbox rows.
-Result<std::optional<AlertTransition>> apply_step(sql::Database& db, const AlertRequest& request,
-                                                  std::optional<std::uint32_t> orbit,
-                                                  const std::vector<std::string>& webhook_urls,
-                                                  double now_unix) {
-  const AlertKey& key = request.key;
-  auto bind_key = [&](sql::Statement& s) {
-    s.bind(1, key.rule);
-    s.bind(2, key.subject);
-    s.bind(3, std::int64_t{key.backfill ? 1 : 0});
-  };
-  AlertTrack track;
-  bool tracked = false;
-  {
-    auto s =
-        sql::Statement::prepare(db,
-                                "SELECT breach_streak, clear_streak, last_orbit FROM alert_track "
-                                "WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
-    if (!s) return Error{s.error()};
-    bind_key(s.value());
-    auto row = s.value().first_row([](const sql::Statement& r) {
-      return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)),
-                        orbit_or_null(r, 2)};
-    });
-    if (!row) return Error{row.error()};
-    if (row.value()) {
-      tracked = true;
-      track = *row.value();
-    }
+void bind_key(sql::Statement& s, const AlertKey& key) {
+  s.bind(1, key.rule);
+  s.bind(2, key.subject);
+  s.bind(3, std::int64_t{key.backfill ? 1 : 0});
+}
+
+bool same_track(const AlertTrack& a, const AlertTrack& b) {
+  return a.breach_streak == b.breach_streak && a.clear_streak == b.clear_streak &&
+         a.last_orbit == b.last_orbit;
+}
+
+Result<void> write_track(sql::Database& db, const AlertKey& key, const AlertTrack& track) {
+  auto s = sql::Statement::prepare(
+      db,
+      "INSERT INTO alert_track (rule, subject, backfill, breach_streak, clear_streak, last_orbit) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (rule, subject, backfill) DO UPDATE SET "
+      "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
+      "last_orbit = excluded.last_orbit");
+  if (!s) return Error{s.error()};
+  bind_key(s.value(), key);
+  s.value().bind(4, std::int64_t{track.breach_streak});
+  s.value().bind(5, std::int64_t{track.clear_streak});
+  bind_orbit(s.value(), 6, track.last_orbit);
+  return s.value().run();
+}
+
+Result<std::int64_t> insert_alert(sql::Database& db, const AlertKey& key, const AlertWrite& w,
+                                  std::optional<std::uint32_t> orbit, const std::string& at) {
+  auto s = sql::Statement::prepare(
+      db,
+      "INSERT INTO alert (rule, subject, backfill, severity, state, opened_at, updated_at, "
+      "first_orbit, last_orbit, last_value, peak_value, limit_value, count, message) "
+      "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9)");
+  if (!s) return Error{s.error()};
+  bind_key(s.value(), key);
+  s.value().bind(4, std::string(severity_name(w.severity)));
+  s.value().bind(5, at);
+  bind_orbit(s.value(), 6, orbit);
+  s.value().bind(7, w.value);
+  s.value().bind(8, w.limit);
+  s.value().bind(9, w.message);
+  if (auto r = s.value().run(); !r) return Error{r.error()};
+  return db.last_insert_rowid();
+}
+
+Result<void> update_alert(sql::Database& db, std::int64_t id, const AlertWrite& w,
+                          std::optional<std::uint32_t> orbit, const std::string& at) {
+  using Change = AlertWrite::Change;
+  // An escalation asks for a new acknowledgement.
+  auto s = sql::Statement::prepare(
+      db,
+      std::string("UPDATE alert SET updated_at = ?1, last_value = ?2, message = ?3, "
+                  "severity = ?4, last_orbit = coalesce(?5, last_orbit), ") +
+          (w.change == Change::kClear ? "state = 'cleared', cleared_at = ?1 "
+                                      : "peak_value = ?6, count = count + 1 ") +
+          (w.change == Change::kEscalate ? ", acked_by = NULL, acked_at = NULL, ack_comment = NULL "
+                                         : "") +
+          "WHERE id = ?7");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, at);
+  s.value().bind(2, w.value);
+  s.value().bind(3, w.message);
+  s.value().bind(4, std::string(severity_name(w.severity)));
+  bind_orbit(s.value(), 5, orbit);
+  s.value().bind(6, w.peak);
+  s.value().bind(7, id);
+  return s.value().run();
+}
+
+Result<void> queue_deliveries(sql::Database& db, std::int64_t alert_id, std::int64_t event_id,
+                              const std::vector<std::string>& webhook_urls, double now_unix) {
+  auto s = sql::Statement::prepare(db,
+                                   "INSERT INTO alert_outbox (event_id, url, idempotency_key, "
+                                   "state, created_at, next_attempt_at) "
+                                   "VALUES (?1, ?2, ?3, 'pending', ?4, ?4)");
+  if (!s) return Error{s.error()};
+  // Stable for the event, whatever the number of attempts: receivers drop repeats.
+  const std::string idempotency_key =
+      "staracc-alert-" + std::to_string(alert_id) + "-event-" + std::to_string(event_id);
+  for (const std::string& url : webhook_urls) {
+    s.value().bind(1, event_id);
+    s.value().bind(2, url);
+    s.value().bind(3, idempotency_key);
+    s.value().bind(4, now_unix);
+    if (auto r = s.value().run(); !r) return r;
   }
-  const auto open_row =
-      read_alert(db, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'", bind_key);
-  if (!open_row) return Error{open_row.error()};
-  const std::optional<AlertRecord>& open = open_row.value();
-  const AlertStep step = request.decide(track, open ? &*open : nullptr);
-  // A healthy subject evaluated again writes nothing: the link watch asks every few
-  // seconds.
-  const bool same = tracked && step.track.breach_streak == track.breach_streak &&
-                    step.track.clear_streak == track.clear_streak &&
-                    step.track.last_orbit == track.last_orbit;
-  const bool untouched_new = !tracked && step.track.breach_streak == 0 &&
-                             step.track.clear_streak == 0 && !step.track.last_orbit;
-  if (!same && !untouched_new) {
-    auto s = sql::Statement::prepare(
-        db,
-        "INSERT INTO alert_track (rule, subject, backfill, breach_streak, clear_streak, "
-        "last_orbit) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (rule, subject, backfill) DO UPDATE SET "
-        "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
-        "last_orbit = excluded.last_orbit");
-    if (!s) return Error{s.error()};
-    bind_key(s.value());
-    s.value().bind(4, std::int64_t{step.track.breach_streak});
-    s.value().bind(5, std::int64_t{step.track.clear_streak});
-    bind_orbit(s.value(), 6, step.track.last_orbit);
-    if (auto r = s.value().run(); !r) return Error{r.error()};
-  }
-  using Change = AlertStep::Change;
-  if (step.change == Change::kNone) return std::optional<AlertTransition>{};
-  if (step.change != Change::kOpen && !open)
-    return make_error("alert step '" + std::string(change_name(step.change)) + "' of " + key.rule +
-                      " " + key.subject + " with no open alert");
-  const std::string at = now_iso();
-  std::int64_t alert_id = 0;
-  if (step.change == Change::kOpen) {
-    auto s = sql::Statement::prepare(
-        db,
-        "INSERT INTO alert (rule, subject, backfill, severity, state, opened_at, updated_at, "
-        "first_orbit, "
-        "last_orbit, last_value, peak_value, limit_value, count, message) "
-        "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9)");
-    if (!s) return Error{s.error()};
-    bind_key(s.value());
-    s.value().bind(4, step.severity);
-    s.value().bind(5, at);
-    bind_orbit(s.value(), 6, orbit);
-    s.value().bind(7, step.value);
-    s.value().bind(8, step.limit);
-    s.value().bind(9, step.message);
-    if (auto r = s.value().run(); !r) return Error{r.error()};
-    alert_id = db.last_insert_rowid();
-  } else {
-    alert_id = open->id;
-    const bool clear = step.change == Change::kClear;
-    auto s = sql::Statement::prepare(
-        db, std::string(
-                "UPDATE alert SET updated_at = ?1, last_value = ?2, message = ?3, severity = ?4, "
-                "last_orbit = coalesce(?5, last_orbit), ") +
-                (clear ? "state = 'cleared', cleared_at = ?1 "
-                       : "peak_value = ?6, count = count + 1 ") +
-                (step.change == Change::kEscalate
-                     ? ", acked_by = NULL, acked_at = NULL, ack_comment = NULL "
-                     : "") +
-                "WHERE id = ?7");
-    if (!s) return Error{s.error()};
-    s.value().bind(1, at);
-    s.value().bind(2, step.value);
-    s.value().bind(3, step.message);
-    s.value().bind(4, step.severity);
-    bind_orbit(s.value(), 5, orbit);
-    s.value().bind(6, step.peak);
-    s.value().bind(7, alert_id);
-    if (auto r = s.value().run(); !r) return Error{r.error()};
-  }
-  auto event_id = insert_event(db, alert_id, at, change_name(step.change), step.severity, orbit,
-                               step.value, "", step.message);
-  if (!event_id) return Error{event_id.error()};
-  if (step.notify) {
-    auto s = sql::Statement::prepare(db,
-                                     "INSERT INTO alert_outbox (event_id, url, idempotency_key, "
-                                     "state, created_at, next_attempt_at) "
-                                     "VALUES (?1, ?2, ?3, 'pending', ?4, ?4)");
-    if (!s) return Error{s.error()};
-    // Stable for the event, whatever the number of attempts: receivers drop repeats.
-    const std::string idempotency_key =
-        "staracc-alert-" + std::to_string(alert_id) + "-event-" + std::to_string(event_id.value());
-    for (const std::string& url : webhook_urls) {
-      s.value().bind(1, event_id.value());
-      s.value().bind(2, url);
-      s.value().bind(3, idempotency_key);
-      s.value().bind(4, now_unix);
-      if (auto r = s.value().run(); !r) return Error{r.error()};
-    }
-  }
-  AlertTransition out;
+  return {};
+}
+
+Result<AlertTransition> read_transition(const sql::Database& db, std::int64_t alert_id,
+                                        std::int64_t event_id) {
   auto written = read_alert(db, "id = ?1", [&](sql::Statement& s) { s.bind(1, alert_id); });
   if (!written) return Error{written.error()};
-  auto event = read_event(db, event_id.value());
+  auto event = read_event(db, event_id);
   if (!event) return Error{event.error()};
   if (!written.value() || !event.value()) {
     return make_error("alert " + std::to_string(alert_id) + " vanished while being written");
   }
-  out.alert = std::move(*written.value());
-  out.event = std::move(*event.value());
-  return std::optional<AlertTransition>{std::move(out)};
+  return AlertTransition{std::move(*written.value()), std::move(*event.value())};
 }
+
+// The SQLite evaluation: one IMMEDIATE transaction, so no other connection writes
+// between its reads and its writes.
+class SqliteAlertEvaluation final : public AlertEvaluation {
+ public:
+  SqliteAlertEvaluation(sql::Database& db, std::optional<std::uint32_t> orbit,
+                        std::vector<std::string> webhook_urls, double now_unix)
+      : db_(db), tx_(db), orbit_(orbit), urls_(std::move(webhook_urls)), now_unix_(now_unix) {}
+
+  Result<void> begin() { return tx_.begin(sql::Transaction::kImmediate); }
+
+  Result<TrackedAlert> read(const AlertKey& key) override {
+    TrackedAlert out;
+    auto s =
+        sql::Statement::prepare(db_,
+                                "SELECT breach_streak, clear_streak, last_orbit FROM "
+                                "alert_track WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
+    if (!s) return Error{s.error()};
+    bind_key(s.value(), key);
+    auto track = s.value().first_row([](const sql::Statement& r) {
+      return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)),
+                        orbit_or_null(r, 2)};
+    });
+    if (!track) return Error{track.error()};
+    if (track.value()) {
+      out.track = *track.value();
+      out.track_stored = true;
+    }
+    auto open = read_alert(db_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
+                           [&](sql::Statement& st) { bind_key(st, key); });
+    if (!open) return Error{open.error()};
+    out.open = std::move(open.value());
+    return out;
+  }
+
+  Result<std::optional<AlertTransition>> write(const AlertKey& key, const TrackedAlert& before,
+                                               const AlertWrite& w) override {
+    // A healthy subject evaluated again writes nothing: the link watch asks every few
+    // seconds.
+    const bool unchanged =
+        before.track_stored ? same_track(w.track, before.track) : same_track(w.track, AlertTrack{});
+    if (!unchanged) {
+      if (auto r = write_track(db_, key, w.track); !r) return Error{r.error()};
+    }
+    using Change = AlertWrite::Change;
+    if (w.change == Change::kNone) return std::optional<AlertTransition>{};
+    if (w.change != Change::kOpen && !before.open) {
+      return make_error("alert " + std::string(event_kind_name(event_of_change(w.change))) +
+                        " of " + key.rule + " " + key.subject + " with no open alert");
+    }
+    const std::string at = now_iso();
+    std::int64_t alert_id = 0;
+    if (w.change == Change::kOpen) {
+      auto id = insert_alert(db_, key, w, orbit_, at);
+      if (!id) return Error{id.error()};
+      alert_id = id.value();
+    } else {
+      alert_id = before.open->id;
+      if (auto r = update_alert(db_, alert_id, w, orbit_, at); !r) return Error{r.error()};
+    }
+    auto event_id = insert_event(db_, alert_id, at, event_of_change(w.change), w.severity, orbit_,
+                                 w.value, "", w.message);
+    if (!event_id) return Error{event_id.error()};
+    if (w.notify) {
+      if (auto r = queue_deliveries(db_, alert_id, event_id.value(), urls_, now_unix_); !r)
+        return Error{r.error()};
+    }
+    auto transition = read_transition(db_, alert_id, event_id.value());
+    if (!transition) return Error{transition.error()};
+    return std::optional<AlertTransition>{std::move(transition.value())};
+  }
+
+  Result<void> mark_job_evaluated(std::uint32_t orbit) override {
+    auto mark = sql::Statement::prepare(db_, "UPDATE job SET evaluated = 1 WHERE orbit = ?1");
+    if (!mark) return Error{mark.error()};
+    mark.value().bind(1, std::int64_t{orbit});
+    return mark.value().run();
+  }
+
+  Result<void> commit() override { return tx_.commit(); }
+
+ private:
+  sql::Database& db_;
+  sql::Transaction tx_;
+  std::optional<std::uint32_t> orbit_;
+  std::vector<std::string> urls_;
+  double now_unix_;
+};
 
 }  // namespace
 
@@ -283,40 +334,36 @@ Result<std::map<std::string, std::string>> SqliteAlerts::link_windows() const {
   return std::map<std::string, std::string>(rows.value().begin(), rows.value().end());
 }
 
-Result<std::vector<AlertTransition>> SqliteAlerts::step(
-    const std::vector<AlertRequest>& requests, std::optional<std::uint32_t> orbit,
-    const std::vector<std::string>& webhook_urls, double now_unix,
-    std::optional<std::uint32_t> evaluated_job) {
-  sql::Database& db = db_;
-  sql::Transaction tx(db);
-  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
-  std::vector<AlertTransition> out;
-  for (const AlertRequest& request : requests) {
-    auto r = apply_step(db, request, orbit, webhook_urls, now_unix);
-    if (!r) return Error{r.error()};
-    if (r.value()) out.push_back(std::move(*r.value()));
-  }
-  if (evaluated_job) {
-    auto mark = sql::Statement::prepare(db, "UPDATE job SET evaluated = 1 WHERE orbit = ?1");
-    if (!mark) return Error{mark.error()};
-    mark.value().bind(1, std::int64_t{*evaluated_job});
-    if (auto r = mark.value().run(); !r) return Error{r.error()};
-  }
-  if (auto r = tx.commit(); !r) return Error{r.error()};
-  return out;
+Result<std::unique_ptr<AlertEvaluation>> SqliteAlerts::begin_evaluation(
+    std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
+    double now_unix) {
+  auto evaluation = std::make_unique<SqliteAlertEvaluation>(db_, orbit, webhook_urls, now_unix);
+  if (auto r = evaluation->begin(); !r) return Error{r.error()};
+  return std::unique_ptr<AlertEvaluation>(std::move(evaluation));
 }
 
 Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const {
-  // acknowledged: open and acked; shelved: open and shelved now (whether acked or not);
-  // open: open, neither acknowledged nor shelved. Only those three read the clock (?4).
+  // Only open, acknowledged and shelved read the clock (?4).
   std::string state = "1";
-  if (f.state == "cleared") state = "state = 'cleared'";
-  if (f.state == "open")
-    state = "state = 'open' AND acked_at IS NULL AND coalesce(shelved_until, 0) <= ?4";
-  if (f.state == "acknowledged")
-    state = "state = 'open' AND acked_at IS NOT NULL AND coalesce(shelved_until, 0) <= ?4";
-  if (f.state == "shelved") state = "state = 'open' AND shelved_until > ?4";
-  if (f.state == "active") state = "state = 'open'";
+  switch (f.view) {
+    case AlertView::kAll:
+      break;
+    case AlertView::kActive:
+      state = "state = 'open'";
+      break;
+    case AlertView::kOpen:
+      state = "state = 'open' AND acked_at IS NULL AND coalesce(shelved_until, 0) <= ?4";
+      break;
+    case AlertView::kAcknowledged:
+      state = "state = 'open' AND acked_at IS NOT NULL AND coalesce(shelved_until, 0) <= ?4";
+      break;
+    case AlertView::kShelved:
+      state = "state = 'open' AND shelved_until > ?4";
+      break;
+    case AlertView::kCleared:
+      state = "state = 'cleared'";
+      break;
+  }
   const bool reads_clock = state.find("?4") != std::string::npos;
   return all_rows<AlertRecord>(
       db_,
@@ -325,7 +372,7 @@ Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const 
           "AND (?3 IS NULL OR id < ?3) AND " +
           state + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
       alert_of, [&](sql::Statement& st) {
-        st.bind(1, f.severity);
+        st.bind(1, f.severity ? std::string(severity_name(*f.severity)) : std::string());
         st.bind(2, f.since);
         f.before_id ? st.bind(3, *f.before_id) : st.bind_null(3);
         if (reads_clock) st.bind(4, f.now_unix);
@@ -356,7 +403,7 @@ Result<std::optional<AlertRecord>> SqliteAlerts::on_open_alert(std::int64_t id, 
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   const auto found = find(id);
   if (!found) return Error{found.error()};
-  if (!found.value() || found.value()->state != "open") return found.value();
+  if (!found.value() || found.value()->state != AlertState::kOpen) return found.value();
   if (auto r = act(*found.value()); !r) return Error{r.error()};
   if (auto r = tx.commit(); !r) return Error{r.error()};
   return find(id);
@@ -376,8 +423,8 @@ Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std:
     s.value().bind(3, comment);
     s.value().bind(4, id);
     if (auto r = s.value().run(); !r) return r;
-    if (auto e =
-            insert_event(db_, id, at, "ack", a.severity, std::nullopt, std::nullopt, by, comment);
+    if (auto e = insert_event(db_, id, at, AlertEventKind::kAck, a.severity, std::nullopt,
+                              std::nullopt, by, comment);
         !e) {
       return Error{e.error()};
     }
@@ -408,8 +455,9 @@ Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const s
     const std::string note =
         unshelve ? comment
                  : "until " + format_iso8601(until_unix) + (comment.empty() ? "" : ": " + comment);
-    if (auto e = insert_event(db_, id, now_iso(), unshelve ? "unshelve" : "shelve", a.severity,
-                              std::nullopt, std::nullopt, by, note);
+    if (auto e = insert_event(db_, id, now_iso(),
+                              unshelve ? AlertEventKind::kUnshelve : AlertEventKind::kShelve,
+                              a.severity, std::nullopt, std::nullopt, by, note);
         !e) {
       return Error{e.error()};
     }
@@ -417,9 +465,10 @@ Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const s
   });
 }
 
-Result<std::map<std::string, std::int64_t>> SqliteAlerts::open_counts() const {
+Result<std::map<Severity, std::int64_t>> SqliteAlerts::open_counts() const {
   return counts_of(db_,
-                   "SELECT severity, count(*) FROM alert WHERE state = 'open' GROUP BY severity");
+                   "SELECT severity, count(*) FROM alert WHERE state = \'open\' GROUP BY severity",
+                   parse_severity);
 }
 
 }  // namespace staracc::store

@@ -26,27 +26,6 @@ constexpr const char* kJobColumns =
 
 }  // namespace
 
-std::string_view job_state_name(JobState state) {
-  switch (state) {
-    case JobState::kQueued:
-      return "queued";
-    case JobState::kRunning:
-      return "running";
-    case JobState::kDone:
-      return "done";
-    case JobState::kFailed:
-      return "failed";
-  }
-  return "failed";
-}
-
-std::optional<JobState> parse_job_state(std::string_view name) {
-  for (JobState s : {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed}) {
-    if (job_state_name(s) == name) return s;
-  }
-  return std::nullopt;
-}
-
 SqliteJobs::SqliteJobs(sql::Database& db)
     : db_(db), by_orbit_(std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1") {}
 
@@ -150,13 +129,7 @@ Result<std::optional<JobRecord>> SqliteJobs::find(std::uint32_t orbit_number) co
 }
 
 Result<std::map<JobState, std::int64_t>> SqliteJobs::counts() const {
-  auto by_name = counts_of(db_, "SELECT state, count(*) FROM job GROUP BY state");
-  if (!by_name) return Error{by_name.error()};
-  std::map<JobState, std::int64_t> out;
-  for (const auto& [name, n] : by_name.value()) {
-    if (const auto state = parse_job_state(name)) out[*state] = n;
-  }
-  return out;
+  return counts_of(db_, "SELECT state, count(*) FROM job GROUP BY state", parse_job_state);
 }
 
 }  // namespace staracc::store

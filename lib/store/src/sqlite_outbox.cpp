@@ -17,13 +17,13 @@ Delivery delivery_of(const sql::Statement& s) {
   d.alert_id = s.column_int(2);
   d.url = s.column_text(3);
   d.idempotency_key = s.column_text(4);
-  d.state = s.column_text(5);
+  d.state = parse_delivery_state(s.column_text(5)).value_or(DeliveryState::kPending);
   d.attempts = static_cast<int>(s.column_int(6));
   d.created_at = s.column_double(7);
   d.next_attempt_at = s.column_double(8);
   d.last_error = s.column_text(9);
   d.delivered_at = s.column_text(10);
-  d.event_kind = s.column_text(11);
+  d.event_kind = parse_event_kind(s.column_text(11)).value_or(AlertEventKind::kUpdate);
   return d;
 }
 
@@ -37,8 +37,9 @@ Result<std::vector<Delivery>> SqliteOutbox::of_alert(std::int64_t alert_id) cons
                             delivery_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
-Result<std::map<std::string, std::int64_t>> SqliteOutbox::counts() const {
-  return counts_of(db_, "SELECT state, count(*) FROM alert_outbox GROUP BY state");
+Result<std::map<DeliveryState, std::int64_t>> SqliteOutbox::counts() const {
+  return counts_of(db_, "SELECT state, count(*) FROM alert_outbox GROUP BY state",
+                   parse_delivery_state);
 }
 
 Result<std::vector<Delivery>> SqliteOutbox::due(double now_unix, const std::string& url) const {

@@ -373,7 +373,7 @@ Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
         i.name = st.column_text(1);
         i.kind = st.column_text(2);
         if (!st.column_is_null(3)) i.size_bytes = st.column_int(3);
-        i.state = st.column_text(4);
+        i.state = parse_source_state(st.column_text(4)).value_or(SourceState::kFailed);
         i.started_at = st.column_text(5);
         i.finished_at = st.column_text(6);
         i.counters_json = st.column_text(7);

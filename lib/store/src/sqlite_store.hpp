@@ -92,11 +92,9 @@ class SqliteJobs final : public JobQueue {
 class SqliteAlerts final : public AlertRepository {
  public:
   explicit SqliteAlerts(sql::Database& db) : db_(db) {}
-  Result<std::vector<AlertTransition>> step(const std::vector<AlertRequest>& requests,
-                                            std::optional<std::uint32_t> orbit,
-                                            const std::vector<std::string>& webhook_urls,
-                                            double now_unix,
-                                            std::optional<std::uint32_t> evaluated_job) override;
+  Result<std::unique_ptr<AlertEvaluation>> begin_evaluation(
+      std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
+      double now_unix) override;
   Result<void> save_link_window(const std::string& link, const std::string& counters_json,
                                 double now_unix) override;
   Result<std::map<std::string, std::string>> link_windows() const override;
@@ -109,7 +107,7 @@ class SqliteAlerts final : public AlertRepository {
   Result<std::optional<AlertRecord>> shelve(std::int64_t id, const std::string& by,
                                             double until_unix, const std::string& comment,
                                             double now_unix) override;
-  Result<std::map<std::string, std::int64_t>> open_counts() const override;
+  Result<std::map<Severity, std::int64_t>> open_counts() const override;
 
  private:
   template <class Act>
@@ -126,7 +124,7 @@ class SqliteOutbox final : public Outbox {
   Result<void> succeeded(std::int64_t id) override;
   Result<void> failed(std::int64_t id, const std::string& error, double next_attempt_unix) override;
   Result<std::size_t> expire(double created_before_unix) override;
-  Result<std::map<std::string, std::int64_t>> counts() const override;
+  Result<std::map<DeliveryState, std::int64_t>> counts() const override;
 
  private:
   sql::Database& db_;
@@ -153,5 +151,19 @@ Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text
 // "SELECT key, count(*) ... GROUP BY key" as a map.
 Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db,
                                                       const std::string& text);
+
+// The same with the keys an enum's names: `parse` is the enum's parse_… function. A
+// name the enum does not know is left out (the schema's CHECKs admit none).
+template <class Enum>
+Result<std::map<Enum, std::int64_t>> counts_of(const sql::Database& db, const std::string& text,
+                                               std::optional<Enum> (*parse)(std::string_view)) {
+  const auto by_name = counts_of(db, text);
+  if (!by_name) return Error{by_name.error()};
+  std::map<Enum, std::int64_t> out;
+  for (const auto& [name, n] : by_name.value()) {
+    if (const auto key = parse(name)) out[*key] = n;
+  }
+  return out;
+}
 
 }  // namespace staracc::store

@@ -9,7 +9,7 @@
 namespace staracc::alerts {
 
 // The state an operator sees: open, acknowledged, shelved (until shelved_until) or cleared.
-std::string display_state(const store::AlertRecord& a, double now_unix);
+store::AlertView view_of(const store::AlertRecord& a, double now_unix);
 
 nlohmann::json alert_json(const store::AlertRecord& a, double now_unix);
 nlohmann::json event_json(const store::AlertEvent& e);

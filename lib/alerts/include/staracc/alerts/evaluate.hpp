@@ -36,9 +36,9 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& resu
 // - an orbit at or before the newest one evaluated (late data, reprocessing) changes
 //   nothing: the streaks count consecutive orbits in order.
 // `shelved` keeps an escalation from being pushed; opening and clearing always are.
-store::AlertStep decide_step(const Rule& rule, const Threshold& threshold,
-                             const store::AlertTrack& track, const store::AlertRecord* open,
-                             double value, std::optional<std::uint32_t> orbit, bool shelved,
-                             const std::string& subject);
+store::AlertWrite decide_step(const Rule& rule, const Threshold& threshold,
+                              const store::AlertTrack& track, const store::AlertRecord* open,
+                              double value, std::optional<std::uint32_t> orbit, bool shelved,
+                              const std::string& subject);
 
 }  // namespace staracc::alerts

@@ -10,11 +10,11 @@
 
 #include "staracc/core/result.hpp"
 #include "staracc/mission/dictionary.hpp"
+#include "staracc/store/alert_records.hpp"
 
 namespace staracc::alerts {
 
-enum class Severity { kWarning, kCritical };
-const char* severity_name(Severity s);
+using store::Severity;
 
 // Whether a value is out of limits above its limit (noise, gaps) or below it (shares).
 enum class Direction { kAbove, kBelow };

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "staracc/api/auth.hpp"
@@ -33,9 +34,28 @@ struct Response {
   std::vector<std::pair<std::string, std::string>> headers;  // beyond the content type
 };
 
+// What a link is, and where it stands; the names are those of GET /links and /metrics.
+enum class LinkKind : std::uint8_t { kFile, kTcpServer, kTcpClient, kUdp, kDropDir, kRawArchive };
+enum class LinkState : std::uint8_t {
+  kIdle,        // known, not yet started (or counters before its first state)
+  kListening,   // a TCP server or UDP socket waiting for a station
+  kConnecting,  // a TCP client dialling a station
+  kConnected,   // a station streaming
+  kRetrying,    // a TCP client waiting to dial again
+  kWatching,    // the drop directory, between files
+  kIngesting,   // the drop directory, in a file
+  kDone         // the raw archives' recovery at start, finished
+};
+// "file", "tcp-server", "tcp-client", "udp", "drop-dir", "raw-archive"
+std::string_view link_kind_name(LinkKind kind);
+// "idle", "listening", "connecting", "connected", "retrying", "watching", "ingesting", "done"
+std::string_view link_state_name(LinkState state);
+
 // A link's state and counters, as the daemon knows them.
 struct LinkStatus {
-  std::string name, kind, state;    // state: connected, listening, retrying, idle, ...
+  std::string name;
+  LinkKind kind = LinkKind::kFile;
+  LinkState state = LinkState::kIdle;
   std::string counters_json;        // link::counters_json
   std::string last_data_time;       // ISO 8601, empty before any data
   std::uint64_t accept_errors = 0;  // connections it could not accept

@@ -3,12 +3,34 @@
 // the API shows. Plain data; the rules and the state machine are in lib/alerts.
 
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
-#include <vector>
+#include <string_view>
 
 namespace staracc::store {
+
+// Each enum's names are those of the database (the schema's CHECKs) and the API.
+enum class Severity : std::uint8_t { kWarning, kCritical };  // ordered: escalation goes up
+enum class AlertState : std::uint8_t { kOpen, kCleared };    // acknowledged, shelved: open
+enum class AlertEventKind : std::uint8_t {
+  kOpen,
+  kUpdate,
+  kEscalate,
+  kClear,  // the rules' own
+  kAck,
+  kShelve,
+  kUnshelve  // an operator's
+};
+enum class DeliveryState : std::uint8_t { kPending, kDelivered, kExpired };
+
+std::string_view severity_name(Severity severity);
+std::string_view alert_state_name(AlertState state);
+std::string_view event_kind_name(AlertEventKind kind);
+std::string_view delivery_state_name(DeliveryState state);
+std::optional<Severity> parse_severity(std::string_view name);
+std::optional<AlertState> parse_alert_state(std::string_view name);
+std::optional<AlertEventKind> parse_event_kind(std::string_view name);
+std::optional<DeliveryState> parse_delivery_state(std::string_view name);
 
 // One (rule, subject) evaluated on its own: live alerts and backfill alerts apart.
 struct AlertKey {
@@ -27,8 +49,8 @@ struct AlertRecord {
   std::int64_t id = 0;
   std::string rule, subject;
   bool backfill = false;
-  std::string severity;  // warning, critical
-  std::string state;     // open, cleared (acknowledged and shelved are open alerts)
+  Severity severity = Severity::kWarning;
+  AlertState state = AlertState::kOpen;
   std::string opened_at, updated_at, cleared_at;
   std::optional<std::uint32_t> first_orbit, last_orbit;
   double last_value = 0, peak_value = 0, limit_value = 0;
@@ -41,7 +63,9 @@ struct AlertRecord {
 
 struct AlertEvent {
   std::int64_t id = 0, alert_id = 0;
-  std::string at, kind, severity;  // kind: open, update, escalate, clear, ack, shelve, unshelve
+  std::string at;
+  AlertEventKind kind = AlertEventKind::kOpen;
+  Severity severity = Severity::kWarning;
   std::optional<std::uint32_t> orbit;
   std::optional<double> value;
   std::string actor;    // who acknowledged or shelved; empty for the rules' own events
@@ -51,42 +75,59 @@ struct AlertEvent {
 // One webhook notification of one event to one URL.
 struct Delivery {
   std::int64_t id = 0, event_id = 0, alert_id = 0;
-  std::string url, idempotency_key, state;  // pending, delivered, expired
+  std::string url, idempotency_key;
+  DeliveryState state = DeliveryState::kPending;
   int attempts = 0;
   double created_at = 0, next_attempt_at = 0;
-  std::string last_error, delivered_at, event_kind;
+  std::string last_error, delivered_at;
+  AlertEventKind event_kind = AlertEventKind::kOpen;
 };
 
-// What one evaluation does to an alert; the store applies it in one transaction.
-struct AlertStep {
+// What an evaluation read of a (rule, subject): its track (zero when none is stored)
+// and its open alert.
+struct TrackedAlert {
   AlertTrack track;
-  enum class Change { kNone, kOpen, kUpdate, kEscalate, kClear } change = Change::kNone;
-  std::string severity;  // after the change
+  bool track_stored = false;
+  std::optional<AlertRecord> open;
+};
+
+// What an evaluation writes for a (rule, subject): its track, and unless the change is
+// kNone, the change to its alert. lib/alerts decides it (decide_step).
+struct AlertWrite {
+  AlertTrack track;
+  enum class Change : std::uint8_t { kNone, kOpen, kUpdate, kEscalate, kClear };
+  Change change = Change::kNone;
+  Severity severity = Severity::kWarning;  // after the change
   double value = 0, limit = 0;
   double peak = 0;  // the value furthest out of limits while open, this one included
   std::string message;
   bool notify = false;  // send the event to the webhooks
 };
 
-// Decides the step from the track and the open alert (null when none is open).
-using AlertDecision = std::function<AlertStep(const AlertTrack& track, const AlertRecord* open)>;
-
-// One (rule, subject) to evaluate and how to decide its step.
-struct AlertRequest {
-  AlertKey key;
-  AlertDecision decide;
+// Which alerts a list shows: all, or those in one state as operators see them.
+enum class AlertView : std::uint8_t {
+  kAll,
+  kActive,        // open, however handled
+  kOpen,          // open, neither acknowledged nor shelved now
+  kAcknowledged,  // open and acknowledged, not shelved now
+  kShelved,       // open and shelved now
+  kCleared
 };
+// "active", "open", "acknowledged", "shelved", "cleared" (the API's ?state= and an
+// alert's "state"); kAll has no name.
+std::string_view alert_view_name(AlertView view);
+std::optional<AlertView> parse_alert_view(std::string_view name);
 
 struct AlertFilter {
-  std::string state;                      // open, acknowledged, shelved, cleared; empty for all
-  std::string severity;                   // warning, critical; empty for both
+  AlertView view = AlertView::kAll;
+  std::optional<Severity> severity;       // both when none
   std::string since;                      // ISO 8601: updated at or after
   std::optional<std::int64_t> before_id;  // paging: ids below this
   std::size_t limit = 100;
-  double now_unix = 0;  // for "shelved"
+  double now_unix = 0;  // for whether an alert is shelved now
 };
 
-// What applying a step did: the alert after it and the event written (none for kNone).
+// What a write did to an alert: the alert after it and the event written.
 struct AlertTransition {
   AlertRecord alert;
   AlertEvent event;

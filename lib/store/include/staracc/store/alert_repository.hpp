@@ -1,9 +1,10 @@
 #pragma once
-// The alerts of the store: their tracks, the alerts and their events, applied in one
+// The alerts of the store: their tracks, the alerts and their events, written in one
 // transaction per evaluation; the rules and the state machine are in lib/alerts.
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,20 +14,34 @@
 
 namespace staracc::store {
 
+// One evaluation's transaction: what it reads is what it writes over, so two workers
+// evaluating the same subject never both open its alert. Destroyed uncommitted, it
+// rolls back and the evaluation leaves no trace.
+class AlertEvaluation {
+ public:
+  virtual ~AlertEvaluation() = default;
+
+  virtual Result<TrackedAlert> read(const AlertKey& key) = 0;
+  // Writes the track of `key` (nothing when it is the one read), and for a change its
+  // alert, the event and, when it notifies, one outbox row per webhook URL. `before` is
+  // what read() returned for the key. The transition, none for kNone.
+  virtual Result<std::optional<AlertTransition>> write(const AlertKey& key,
+                                                       const TrackedAlert& before,
+                                                       const AlertWrite& write) = 0;
+  // Marks an orbit's job evaluated, in this transaction.
+  virtual Result<void> mark_job_evaluated(std::uint32_t orbit) = 0;
+  virtual Result<void> commit() = 0;
+};
+
 class AlertRepository {
  public:
   virtual ~AlertRepository() = default;
 
-  // For each request, reads the track and the open alert of its key, asks its
-  // decision what to do, and writes the track, the alert, its event and (when the step
-  // notifies) one outbox row per URL; all requests in one transaction, so an
-  // evaluation is stored whole or not at all. Returns the transitions (none for kNone).
-  // With `evaluated_job`, that orbit's job is marked evaluated in the same transaction.
-  virtual Result<std::vector<AlertTransition>> step(const std::vector<AlertRequest>& requests,
-                                                    std::optional<std::uint32_t> orbit,
-                                                    const std::vector<std::string>& webhook_urls,
-                                                    double now_unix,
-                                                    std::optional<std::uint32_t> evaluated_job) = 0;
+  // Starts an evaluation: its events carry `orbit` (none for link and job rules) and
+  // its outbox rows are due at `now_unix`.
+  virtual Result<std::unique_ptr<AlertEvaluation>> begin_evaluation(
+      std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
+      double now_unix) = 0;
   // The link alert rules' open window of each link (link::counters_json text).
   virtual Result<void> save_link_window(const std::string& link, const std::string& counters_json,
                                         double now_unix) = 0;
@@ -46,7 +61,7 @@ class AlertRepository {
                                                     double until_unix, const std::string& comment,
                                                     double now_unix) = 0;
   // Open alerts by severity.
-  virtual Result<std::map<std::string, std::int64_t>> open_counts() const = 0;
+  virtual Result<std::map<Severity, std::int64_t>> open_counts() const = 0;
 };
 
 }  // namespace staracc::store

@@ -27,7 +27,7 @@ class Outbox {
   // Pending deliveries created before `created_before_unix` are given up as expired.
   virtual Result<std::size_t> expire(double created_before_unix) = 0;
   // Deliveries by state.
-  virtual Result<std::map<std::string, std::int64_t>> counts() const = 0;
+  virtual Result<std::map<DeliveryState, std::int64_t>> counts() const = 0;
 };
 
 }  // namespace staracc::store

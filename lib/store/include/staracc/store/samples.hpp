@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -34,9 +35,17 @@ struct IngestSummary {
   std::map<std::string, StoreCount> samples;
 };
 
+// An ingest source's state: running until it ends, complete or failed.
+enum class SourceState : std::uint8_t { kRunning, kComplete, kFailed };
+// "running", "complete", "failed": the names in the database.
+std::string_view source_state_name(SourceState state);
+std::optional<SourceState> parse_source_state(std::string_view name);
+
 struct SourceInfo {
   std::int64_t id = 0;
-  std::string name, kind, state, started_at, finished_at, error;
+  std::string name, kind;
+  SourceState state = SourceState::kRunning;
+  std::string started_at, finished_at, error;
   std::optional<std::int64_t> size_bytes;
   std::string counters_json, stored_json;
 };
