@@ -110,141 +110,188 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
   return config;
 }
 
+namespace {
+
+using nlohmann::json;
+
+Error config_error(const std::string& key, const std::string& why) {
+  return Error{"alerts." + key + ": " + why};
+}
+
+Result<void> read_seconds(const json& v, const std::string& key, double& out, bool positive) {
+  if (!v.is_number() || v.get<double>() < 0 || (positive && v.get<double>() == 0)) {
+    return config_error(key, positive ? "must be a number of seconds above 0"
+                                      : "must be a number of seconds, 0 or more");
+  }
+  out = v.get<double>();
+  return {};
+}
+
+Result<void> apply_webhooks(const json& v, std::vector<std::string>& webhooks) {
+  if (!v.is_array()) return config_error("webhooks", "must be a list of http:// URLs");
+  webhooks.clear();
+  for (const json& u : v) {
+    if (!u.is_string() || u.get<std::string>().rfind("http://", 0) != 0) {
+      return config_error("webhooks",
+                          "each must be an http://host:port/path URL string (put TLS in a relay)");
+    }
+    webhooks.push_back(u.get<std::string>());
+  }
+  return {};
+}
+
+Result<void> apply_delivery(const json& v, DeliveryOptions& d) {
+  if (!v.is_object()) return config_error("delivery", "must be an object");
+  for (const auto& [k, x] : v.items()) {
+    double* slot = k == "timeout_s"         ? &d.timeout_s
+                   : k == "retry_base_s"    ? &d.retry_base_s
+                   : k == "retry_max_s"     ? &d.retry_max_s
+                   : k == "give_up_after_s" ? &d.give_up_after_s
+                                            : nullptr;
+    if (!slot) return config_error("delivery." + k, "unknown setting");
+    if (auto r = read_seconds(x, "delivery." + k, *slot, true); !r) return r;
+  }
+  return {};
+}
+
+// A number for every threshold of the rule, or {"x", "y", "z"} for the accuracy rules;
+// `apply` sets it. `at` is "rules.NAME".
+template <class Apply>
+Result<void> apply_thresholds(const json& x, const std::string& field, const std::string& at,
+                              Rule& rule, Apply apply) {
+  for (auto& [axis, t] : rule.thresholds) {
+    const json* value = &x;
+    if (x.is_object()) {
+      if (!x.contains(axis.empty() ? "value" : axis)) {
+        return config_error(at + "." + field,
+                            axis.empty() ? "must be a number" : "must give x, y and z");
+      }
+      value = &x.at(axis);
+    }
+    if (!(value->is_number() || (field == "critical" && value->is_null()))) {
+      return config_error(at + "." + field + (x.is_object() ? "." + axis : ""), "must be a number");
+    }
+    apply(t, *value);
+  }
+  return {};
+}
+
+// Which of a rule's derived values its settings gave.
+struct GivenSettings {
+  bool clear = false, critical = false;
+};
+
+Result<void> apply_rule_setting(const std::string& field, const json& x, const std::string& at,
+                                Rule& rule, GivenSettings& given) {
+  if (field == "limit") {
+    return apply_thresholds(x, field, at, rule,
+                            [](Threshold& t, const json& n) { t.limit = n.get<double>(); });
+  }
+  if (field == "clear") {
+    given.clear = true;
+    return apply_thresholds(x, field, at, rule,
+                            [](Threshold& t, const json& n) { t.clear = n.get<double>(); });
+  }
+  if (field == "critical") {
+    given.critical = true;
+    return apply_thresholds(x, field, at, rule, [](Threshold& t, const json& n) {
+      t.critical = n.is_null() ? std::nullopt : std::optional<double>(n.get<double>());
+    });
+  }
+  if (field == "severity") {
+    const auto severity =
+        x.is_string() ? store::parse_severity(x.get<std::string>()) : std::nullopt;
+    if (!severity) return config_error(at + ".severity", "must be warning or critical");
+    rule.severity = *severity;
+    return {};
+  }
+  if (field == "persistence" || field == "clear_after") {
+    if (!x.is_number_unsigned() || x.get<std::uint64_t>() < 1 || x.get<std::uint64_t>() > 1000) {
+      return config_error(at + "." + field, "must be a whole number of evaluations from 1 to 1000");
+    }
+    (field == "persistence" ? rule.persistence : rule.clear_after) =
+        static_cast<int>(x.get<std::uint64_t>());
+    return {};
+  }
+  if (field == "enabled") {
+    if (!x.is_boolean()) return config_error(at + ".enabled", "must be true or false");
+    rule.enabled = x.get<bool>();
+    return {};
+  }
+  return config_error(at + "." + field, "unknown setting");
+}
+
+// A new limit keeps the default's proportions for what was not given; then the clear
+// value must lie inside the limit and the critical limit beyond it.
+Result<void> derive_thresholds(const Rule& defaults, const GivenSettings& given,
+                               const std::string& at, Rule& rule) {
+  for (auto& [axis, t] : rule.thresholds) {
+    const Threshold& d = defaults.thresholds.at(axis);
+    const double scale = d.limit != 0 ? t.limit / d.limit : 1.0;
+    if (!given.clear) t.clear = d.limit != 0 ? d.clear * scale : t.limit - (d.limit - d.clear);
+    if (!given.critical && d.critical) t.critical = *d.critical * scale;
+    const bool is_above = rule.direction == Direction::kAbove;
+    const std::string where = at + (axis.empty() ? "" : " " + axis);
+    if (is_above ? t.clear > t.limit : t.clear < t.limit) {
+      return config_error(where, std::string("clear must be ") +
+                                     (is_above ? "at or below" : "at or above") + " the limit");
+    }
+    if (t.critical && (is_above ? *t.critical <= t.limit : *t.critical >= t.limit)) {
+      return config_error(
+          where, std::string("critical must be ") + (is_above ? "above" : "below") + " the limit");
+    }
+  }
+  return {};
+}
+
+Result<void> apply_rules(const json& v, std::vector<Rule>& rules) {
+  if (!v.is_object()) return config_error("rules", "must be an object of rule name to settings");
+  for (const auto& [name, settings] : v.items()) {
+    Rule* rule = nullptr;
+    for (Rule& r : rules) {
+      if (r.name == name) rule = &r;
+    }
+    const std::string at = "rules." + name;
+    if (!rule) return config_error(at, "no such rule (see docs/alerts.md)");
+    if (!settings.is_object()) return config_error(at, "must be an object");
+    const Rule defaults = *rule;
+    GivenSettings given;
+    for (const auto& [field, x] : settings.items()) {
+      if (auto r = apply_rule_setting(field, x, at, *rule, given); !r) return r;
+    }
+    if (auto r = derive_thresholds(defaults, given, at, *rule); !r) return r;
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<void> apply_alert_config(const std::string& json_text, AlertConfig& config) {
-  using nlohmann::json;
   const json j = json::parse(json_text, nullptr, false, /*ignore_comments=*/true);
   if (j.is_discarded() || !j.is_object()) return make_error("alerts: must be an object");
-  auto fail = [](const std::string& key, const std::string& why) {
-    return make_error("alerts." + key + ": " + why);
-  };
-  auto seconds = [&](const json& v, const std::string& key, double& out,
-                     bool positive) -> Result<void> {
-    if (!v.is_number() || v.get<double>() < 0 || (positive && v.get<double>() == 0)) {
-      return fail(key, positive ? "must be a number of seconds above 0"
-                                : "must be a number of seconds, 0 or more");
-    }
-    out = v.get<double>();
-    return {};
-  };
   for (const auto& [key, v] : j.items()) {
+    Result<void> r;
     if (key == "webhooks") {
-      if (!v.is_array()) return fail(key, "must be a list of http:// URLs");
-      config.webhooks.clear();
-      for (const json& u : v) {
-        if (!u.is_string() || u.get<std::string>().rfind("http://", 0) != 0) {
-          return fail(key, "each must be an http://host:port/path URL string (put TLS in a relay)");
-        }
-        config.webhooks.push_back(u.get<std::string>());
-      }
+      r = apply_webhooks(v, config.webhooks);
     } else if (key == "backfill_age_s") {
-      if (auto r = seconds(v, key, config.backfill_age_s, false); !r) return r;
+      r = read_seconds(v, key, config.backfill_age_s, false);
     } else if (key == "link_check_s") {
-      if (auto r = seconds(v, key, config.link_check_s, true); !r) return r;
+      r = read_seconds(v, key, config.link_check_s, true);
     } else if (key == "push_backfill") {
-      if (!v.is_boolean()) return fail(key, "must be true or false");
+      if (!v.is_boolean()) return config_error(key, "must be true or false");
       config.push_backfill = v.get<bool>();
     } else if (key == "link_window_cadus") {
       if (!v.is_number_unsigned() || v.get<std::uint64_t>() == 0)
-        return fail(key, "must be a whole number above 0");
+        return config_error(key, "must be a whole number above 0");
       config.link_window_cadus = v.get<std::uint64_t>();
     } else if (key == "delivery") {
-      if (!v.is_object()) return fail(key, "must be an object");
-      for (const auto& [k, x] : v.items()) {
-        DeliveryOptions& d = config.delivery;
-        double* slot = k == "timeout_s"         ? &d.timeout_s
-                       : k == "retry_base_s"    ? &d.retry_base_s
-                       : k == "retry_max_s"     ? &d.retry_max_s
-                       : k == "give_up_after_s" ? &d.give_up_after_s
-                                                : nullptr;
-        if (!slot) return fail(key + "." + k, "unknown setting");
-        if (auto r = seconds(x, key + "." + k, *slot, true); !r) return r;
-      }
+      r = apply_delivery(v, config.delivery);
     } else if (key == "rules") {
-      if (!v.is_object()) return fail(key, "must be an object of rule name to settings");
-      for (const auto& [name, settings] : v.items()) {
-        Rule* rule = nullptr;
-        for (Rule& r : config.rules) {
-          if (r.name == name) rule = &r;
-        }
-        const std::string at = "rules." + name;
-        if (!rule) return fail(at, "no such rule (see docs/alerts.md)");
-        if (!settings.is_object()) return fail(at, "must be an object");
-        const Rule defaults = *rule;
-        bool clear_given = false, critical_given = false;
-        // A number for every threshold, or {"x", "y", "z"} for the accuracy rules.
-        auto each_threshold = [&](const json& x, const std::string& field,
-                                  auto apply) -> Result<void> {
-          for (auto& [axis, t] : rule->thresholds) {
-            const json* value = &x;
-            if (x.is_object()) {
-              if (!x.contains(axis.empty() ? "value" : axis)) {
-                return fail(at + "." + field,
-                            axis.empty() ? "must be a number" : "must give x, y and z");
-              }
-              value = &x.at(axis);
-            }
-            if (!(value->is_number() || (field == "critical" && value->is_null()))) {
-              return fail(at + "." + field + (x.is_object() ? "." + axis : ""), "must be a number");
-            }
-            apply(t, *value);
-          }
-          return {};
-        };
-        for (const auto& [field, x] : settings.items()) {
-          Result<void> r;
-          if (field == "limit") {
-            r = each_threshold(x, field,
-                               [](Threshold& t, const json& n) { t.limit = n.get<double>(); });
-          } else if (field == "clear") {
-            clear_given = true;
-            r = each_threshold(x, field,
-                               [](Threshold& t, const json& n) { t.clear = n.get<double>(); });
-          } else if (field == "critical") {
-            critical_given = true;
-            r = each_threshold(x, field, [](Threshold& t, const json& n) {
-              t.critical = n.is_null() ? std::nullopt : std::optional<double>(n.get<double>());
-            });
-          } else if (field == "severity") {
-            if (x != "warning" && x != "critical")
-              return fail(at + ".severity", "must be warning or critical");
-            rule->severity = x == "critical" ? Severity::kCritical : Severity::kWarning;
-          } else if (field == "persistence" || field == "clear_after") {
-            if (!x.is_number_unsigned() || x.get<std::uint64_t>() < 1 ||
-                x.get<std::uint64_t>() > 1000) {
-              return fail(at + "." + field, "must be a whole number of evaluations from 1 to 1000");
-            }
-            (field == "persistence" ? rule->persistence : rule->clear_after) =
-                static_cast<int>(x.get<std::uint64_t>());
-          } else if (field == "enabled") {
-            if (!x.is_boolean()) return fail(at + ".enabled", "must be true or false");
-            rule->enabled = x.get<bool>();
-          } else {
-            return fail(at + "." + field, "unknown setting");
-          }
-          if (!r) return r;
-        }
-        // A new limit keeps the default's proportions for what was not given.
-        for (auto& [axis, t] : rule->thresholds) {
-          const Threshold& d = defaults.thresholds.at(axis);
-          const double scale = d.limit != 0 ? t.limit / d.limit : 1.0;
-          if (!clear_given)
-            t.clear = d.limit != 0 ? d.clear * scale : t.limit - (d.limit - d.clear);
-          if (!critical_given && d.critical) t.critical = *d.critical * scale;
-          const bool is_above = rule->direction == Direction::kAbove;
-          const std::string where = at + (axis.empty() ? "" : " " + axis);
-          if (is_above ? t.clear > t.limit : t.clear < t.limit) {
-            return fail(where, std::string("clear must be ") +
-                                   (is_above ? "at or below" : "at or above") + " the limit");
-          }
-          if (t.critical && (is_above ? *t.critical <= t.limit : *t.critical >= t.limit)) {
-            return fail(where, std::string("critical must be ") + (is_above ? "above" : "below") +
-                                   " the limit");
-          }
-        }
-      }
+      r = apply_rules(v, config.rules);
     } else {
-      return fail(key, "unknown setting");
+      return config_error(key, "unknown setting");
     }
+    if (!r) return r;
   }
   return {};
 }

@@ -193,11 +193,13 @@ std::optional<double> boresight_sky_rate(const PreparedSeries& series) {
   return angle / duration;
 }
 
-AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& options) {
-  AngleResult r;
-  r.input = in.dual.size();
+namespace {
 
-  // Step 1: both valid, both quaternions usable.
+// Step 1: the samples with both units valid and both quaternions usable; the others
+// are counted in `r`.
+std::vector<const telemetry::DualSample*> usable_samples(const AngleInputs& in,
+                                                         const AngleOptions& options,
+                                                         AngleResult& r) {
   std::vector<const telemetry::DualSample*> used;
   for (const telemetry::DualSample& d : in.dual) {
     if (!d.valid_a || !d.valid_b) {
@@ -210,27 +212,13 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
       used.push_back(&d);
     }
   }
-  r.samples = used.size();
-  if (used.size() < 2) {
-    r.outcome.reason = "insufficient data: " + std::to_string(used.size()) +
-                       " dual-unit samples with both units valid (needs 2)";
-    return r;
-  }
+  return used;
+}
 
-  // Steps 2–3.
-  std::vector<double> alpha, dt, u, obc_time;
-  for (const telemetry::DualSample* d : used) {
-    alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), attitude::normalized(d->q_b)));
-    dt.push_back(d->time_b - d->time_a);
-    u.push_back(d->arg_lat_deg);
-    obc_time.push_back(d->time);
-  }
-  const AngleStats raw = angle_stats(alpha);
-  r.mean_deg = raw.mean_deg;
-  r.bias_arcsec = (raw.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
-  r.angle_3sigma_arcsec = raw.sigma3_arcsec;
-
-  // Step 4: ω from the units' own 2 s series, else the mission constant.
+// Step 4: ω from the units' own 2 s series, else the mission constant; the exposure
+// time differences and the misalignment they cause.
+void exposure_misalignment(const AngleInputs& in, const AngleOptions& options,
+                           const std::vector<double>& dt, AngleResult& r) {
   std::vector<double> rates;
   for (const PreparedSeries* s : {in.series_a, in.series_b}) {
     if (s == nullptr) continue;
@@ -248,71 +236,111 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
   for (double v : dt) r.dt_max_s = std::max(r.dt_max_s, std::abs(v));
   r.e_rms_arcsec = misalignment_arcsec(r.omega_deg_s, r.dt_rms_s);
   r.e_max_arcsec = misalignment_arcsec(r.omega_deg_s, r.dt_max_s);
-  r.paper = paper_correction(r.angle_3sigma_arcsec, r.e_rms_arcsec);  // step 5
+}
 
-  // Step 6: unit B brought to t_A, so the misalignment is removed, not subtracted.
-  {
-    AlignedAngle& al = r.aligned;
-    std::vector<double> aligned_alpha;
-    const bool have_series = in.series_b != nullptr && !in.series_b->segments.empty();
-    std::optional<SeriesInterpolator> from_series;
-    std::optional<DualSlerp> from_dual;
-    if (have_series) {
-      from_series.emplace(*in.series_b, options.aligned_min_segment);
-      al.method = "spline";
-    } else {
-      std::vector<std::pair<double, Quaternion>> b;
-      b.reserve(used.size());
-      for (const telemetry::DualSample* d : used)
-        b.emplace_back(d->time_b, attitude::normalized(d->q_b));
-      from_dual.emplace(std::move(b), options.slerp_max_gap_s);
-      al.method = "slerp";
-    }
-    for (const telemetry::DualSample* d : used) {
-      const auto qb = have_series ? from_series->at(d->time_a) : from_dual->at(d->time_a);
-      if (!qb) {
-        ++al.left_out;
-        continue;
-      }
-      aligned_alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), *qb));
-    }
-    al.samples = aligned_alpha.size();
-    if (aligned_alpha.size() < 2) {
-      al.outcome.reason = "insufficient data: " + std::to_string(aligned_alpha.size()) +
-                          " dual samples whose unit A time lies in unit B's attitude series";
-    } else {
-      const AngleStats s = angle_stats(aligned_alpha);
-      al.mean_deg = s.mean_deg;
-      al.bias_arcsec = (s.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
-      al.angle_3sigma_arcsec = s.sigma3_arcsec;
-      al.per_unit = s.sigma3_arcsec / std::numbers::sqrt2;
-      al.outcome.ok = true;
-    }
+// Step 6: unit B brought to t_A, so the misalignment is removed, not subtracted: by
+// the spline of B's own 2 s series when there is one, else by slerp between the dual
+// samples' B quaternions.
+AlignedAngle aligned_angle(const AngleInputs& in,
+                           const std::vector<const telemetry::DualSample*>& used,
+                           const AngleOptions& options) {
+  AlignedAngle al;
+  const bool have_series = in.series_b != nullptr && !in.series_b->segments.empty();
+  std::optional<SeriesInterpolator> from_series;
+  std::optional<DualSlerp> from_dual;
+  if (have_series) {
+    from_series.emplace(*in.series_b, options.aligned_min_segment);
+    al.method = "spline";
+  } else {
+    std::vector<std::pair<double, Quaternion>> b;
+    b.reserve(used.size());
+    for (const telemetry::DualSample* d : used)
+      b.emplace_back(d->time_b, attitude::normalized(d->q_b));
+    from_dual.emplace(std::move(b), options.slerp_max_gap_s);
+    al.method = "slerp";
   }
+  std::vector<double> aligned_alpha;
+  for (const telemetry::DualSample* d : used) {
+    const auto qb = have_series ? from_series->at(d->time_a) : from_dual->at(d->time_a);
+    if (!qb) {
+      ++al.left_out;
+      continue;
+    }
+    aligned_alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), *qb));
+  }
+  al.samples = aligned_alpha.size();
+  if (aligned_alpha.size() < 2) {
+    al.outcome.reason = "insufficient data: " + std::to_string(aligned_alpha.size()) +
+                        " dual samples whose unit A time lies in unit B's attitude series";
+    return al;
+  }
+  const AngleStats s = angle_stats(aligned_alpha);
+  al.mean_deg = s.mean_deg;
+  al.bias_arcsec = (s.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
+  al.angle_3sigma_arcsec = s.sigma3_arcsec;
+  al.per_unit = s.sigma3_arcsec / std::numbers::sqrt2;
+  al.outcome.ok = true;
+  return al;
+}
 
-  // Step 7: the orbit-period term, α = a + b cos u + c sin u, by QR least squares. An
-  // interval covering less than half an orbit cannot separate b and c from a.
+// Step 7: the orbit-period term, α = a + b cos u + c sin u, by QR least squares. An
+// interval covering less than half an orbit cannot separate b and c from a.
+void orbit_period_term(const std::vector<double>& alpha, const std::vector<double>& u,
+                       double mean_deg, AngleResult& r) {
   const double arc = covered_arc_deg(u);
-  if (used.size() < 4 || arc < 180.0) {
+  if (alpha.size() < 4 || arc < 180.0) {
     r.orbit_fit.reason = "insufficient data: the samples cover " +
                          std::to_string(static_cast<int>(arc)) +
                          " deg of argument of latitude (the orbit fit needs 180)";
-  } else {
-    const auto n = static_cast<Eigen::Index>(alpha.size());
-    Eigen::MatrixXd design(n, 3);
-    Eigen::VectorXd rhs(n);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double ur = u[static_cast<std::size_t>(j)] / kDegPerRad;
-      design(j, 0) = 1.0;
-      design(j, 1) = std::cos(ur);
-      design(j, 2) = std::sin(ur);
-      // The mean is removed first so that the fit sees arcseconds, not 25.91°.
-      rhs(j) = (alpha[static_cast<std::size_t>(j)] - raw.mean_deg) * kArcsecPerDeg;
-    }
-    const Eigen::Vector3d coef = design.colPivHouseholderQr().solve(rhs);
-    r.orbit_amplitude_arcsec = std::hypot(coef(1), coef(2));
-    r.orbit_fit.ok = true;
+    return;
   }
+  const auto n = static_cast<Eigen::Index>(alpha.size());
+  Eigen::MatrixXd design(n, 3);
+  Eigen::VectorXd rhs(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double ur = u[static_cast<std::size_t>(j)] / kDegPerRad;
+    design(j, 0) = 1.0;
+    design(j, 1) = std::cos(ur);
+    design(j, 2) = std::sin(ur);
+    // The mean is removed first so that the fit sees arcseconds, not 25.91°.
+    rhs(j) = (alpha[static_cast<std::size_t>(j)] - mean_deg) * kArcsecPerDeg;
+  }
+  const Eigen::Vector3d coef = design.colPivHouseholderQr().solve(rhs);
+  r.orbit_amplitude_arcsec = std::hypot(coef(1), coef(2));
+  r.orbit_fit.ok = true;
+}
+
+}  // namespace
+
+// METHODS §4, steps 1–7.
+AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& options) {
+  AngleResult r;
+  r.input = in.dual.size();
+  const std::vector<const telemetry::DualSample*> used = usable_samples(in, options, r);
+  r.samples = used.size();
+  if (used.size() < 2) {
+    r.outcome.reason = "insufficient data: " + std::to_string(used.size()) +
+                       " dual-unit samples with both units valid (needs 2)";
+    return r;
+  }
+
+  // Steps 2–3: the included angle of each sample, and its statistics.
+  std::vector<double> alpha, dt, u, obc_time;
+  for (const telemetry::DualSample* d : used) {
+    alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), attitude::normalized(d->q_b)));
+    dt.push_back(d->time_b - d->time_a);
+    u.push_back(d->arg_lat_deg);
+    obc_time.push_back(d->time);
+  }
+  const AngleStats raw = angle_stats(alpha);
+  r.mean_deg = raw.mean_deg;
+  r.bias_arcsec = (raw.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
+  r.angle_3sigma_arcsec = raw.sigma3_arcsec;
+
+  exposure_misalignment(in, options, dt, r);                          // step 4
+  r.paper = paper_correction(r.angle_3sigma_arcsec, r.e_rms_arcsec);  // step 5
+  r.aligned = aligned_angle(in, used, options);                       // step 6
+  orbit_period_term(alpha, u, raw.mean_deg, r);                       // step 7
   r.temperature_a = correlate(alpha, obc_time, in.aux_a, options.temperature_match_s);
   r.temperature_b = correlate(alpha, obc_time, in.aux_b, options.temperature_match_s);
   r.outcome.ok = true;

@@ -35,12 +35,11 @@ CountStats count_stats(const std::vector<int>& v) {
   return s;
 }
 
-}  // namespace
+using TimedCounts = std::vector<std::pair<double, telemetry::StarCounts>>;
 
-StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
-                               std::span<const AxisSample> increments, const StarOptions& options) {
-  StarStatistics st;
-  std::vector<std::pair<double, telemetry::StarCounts>> counts;
+// The aux samples' star counts in time order.
+TimedCounts counts_in_time_order(std::span<const telemetry::AuxSample> aux) {
+  TimedCounts counts;
   for (const telemetry::AuxSample& a : aux) {
     if (a.stars) counts.emplace_back(a.time, *a.stars);
   }
@@ -48,20 +47,12 @@ StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
   if (!std::is_sorted(counts.begin(), counts.end(), by_time)) {
     std::stable_sort(counts.begin(), counts.end(), by_time);
   }
-  st.samples = counts.size();
-  for (const auto& range : kBins) {
-    StarBin bin;
-    bin.low = range.low;
-    bin.high = range.high;
-    st.bins.push_back(bin);
-  }
-  if (counts.empty()) {
-    st.outcome.reason = "insufficient data: no star counts in the interval";
-    st.fit.reason = st.outcome.reason;
-    for (StarBin& bin : st.bins) bin.outcome.reason = st.outcome.reason;
-    return st;
-  }
+  return counts;
+}
 
+// The statistics of the counts themselves: detected, guide and attitude stars, and
+// the detection ratio (detected / guide).
+void summarise_counts(const TimedCounts& counts, StarStatistics& st) {
   std::vector<int> detected, guide, att;
   double ratio_sum = 0;
   std::size_t ratio_n = 0, ratio_good = 0;
@@ -83,13 +74,20 @@ StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
     st.detection_ratio_mean = ratio_sum / static_cast<double>(ratio_n);
     st.share_ratio_at_least_070 = static_cast<double>(ratio_good) / static_cast<double>(ratio_n);
   }
-  st.outcome.ok = true;
+}
 
-  // Each epoch difference takes the attitude-star count of the aux sample nearest t_k.
-  // Increments come in time order within a segment, so the search walks forward from
-  // the last match and only restarts when time goes back (a new segment or unit).
-  std::array<std::vector<AxisSample>, kBins.size()> binned;
+// The epoch differences of each bin, and the sum of their attitude-star counts.
+struct BinnedIncrements {
+  std::array<std::vector<AxisSample>, kBins.size()> increments;
   std::array<double, kBins.size()> star_sum{};
+};
+
+// Each epoch difference takes the attitude-star count of the aux sample nearest t_k.
+// Increments come in time order within a segment, so the search walks forward from
+// the last match and only restarts when time goes back (a new segment or unit).
+BinnedIncrements bin_increments(const TimedCounts& counts, std::span<const AxisSample> increments,
+                                double match_s) {
+  BinnedIncrements out;
   std::size_t j = 0;
   double last_time = -std::numeric_limits<double>::infinity();
   for (const AxisSample& inc : increments) {
@@ -102,31 +100,34 @@ StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
         std::abs(counts[j + 1].first - inc.time) < std::abs(counts[j].first - inc.time)) {
       best = j + 1;
     }
-    if (std::abs(counts[best].first - inc.time) > options.match_s) continue;
+    if (std::abs(counts[best].first - inc.time) > match_s) continue;
     const int stars = counts[best].second.attitude;
     const int b = bin_of(stars);
     if (b < 0) continue;
-    binned[static_cast<std::size_t>(b)].push_back(inc);
-    star_sum[static_cast<std::size_t>(b)] += stars;
+    out.increments[static_cast<std::size_t>(b)].push_back(inc);
+    out.star_sum[static_cast<std::size_t>(b)] += stars;
   }
+  return out;
+}
 
-  // nea(N) = k/√N, weighted least squares over the bins by their sample counts:
-  // k = Σ w·y/√N / Σ w/N.
+// Each bin's NEA, and nea(N) = k/√N fitted by weighted least squares over the bins by
+// their sample counts: k = Σ w·y/√N / Σ w/N.
+void fit_bins(const BinnedIncrements& binned, const StarOptions& options, StarStatistics& st) {
   Axes num;
   double den = 0;
   std::size_t bins_fitted = 0;
   for (std::size_t b = 0; b < kBins.size(); ++b) {
     StarBin& bin = st.bins[b];
-    bin.samples = binned[b].size();
+    bin.samples = binned.increments[b].size();
     if (bin.samples < options.min_bin_samples) {
       bin.outcome.reason = "insufficient data: " + std::to_string(bin.samples) +
                            " epoch differences (needs " + std::to_string(options.min_bin_samples) +
                            ")";
       continue;
     }
-    bin.mean_stars = star_sum[b] / static_cast<double>(bin.samples);
+    bin.mean_stars = binned.star_sum[b] / static_cast<double>(bin.samples);
     // The increments were made DC-free per segment before binning (METHODS §2 step 5).
-    const NeaResult nea = nea_from_increments(binned[b], Coverage{});
+    const NeaResult nea = nea_from_increments(binned.increments[b], Coverage{});
     bin.nea = nea.nea;
     bin.outcome.ok = true;
     const double w = static_cast<double>(bin.samples);
@@ -143,6 +144,31 @@ StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
     st.k = {num.x / den, num.y / den, num.z / den};
     st.fit.ok = true;
   }
+}
+
+}  // namespace
+
+// METHODS §6.
+StarStatistics star_statistics(std::span<const telemetry::AuxSample> aux,
+                               std::span<const AxisSample> increments, const StarOptions& options) {
+  StarStatistics st;
+  const TimedCounts counts = counts_in_time_order(aux);
+  st.samples = counts.size();
+  for (const auto& range : kBins) {
+    StarBin bin;
+    bin.low = range.low;
+    bin.high = range.high;
+    st.bins.push_back(bin);
+  }
+  if (counts.empty()) {
+    st.outcome.reason = "insufficient data: no star counts in the interval";
+    st.fit.reason = st.outcome.reason;
+    for (StarBin& bin : st.bins) bin.outcome.reason = st.outcome.reason;
+    return st;
+  }
+  summarise_counts(counts, st);
+  st.outcome.ok = true;
+  fit_bins(bin_increments(counts, increments, options.match_s), options, st);
   return st;
 }
 

@@ -182,10 +182,8 @@ std::uint16_t parse_apid(const Reader& r, const json& p, const std::string& path
 constexpr double kEarliestEpoch = -378691200.0;
 constexpr double kLatestEpoch = 4102444800.0;
 
-MissionDictionary parse(const json& j, const Reader& r) {
-  MissionDictionary m;
-  r.only(j, "", {"mission", "description", "link", "time", "units", "packets", "constants"});
-  m.mission = r.name(j, "", "mission");
+// "link": the TM frames (ICD §2).
+void parse_link(const json& j, const Reader& r, MissionDictionary& m) {
   const json& link = r.member(j, "", "link");
   r.only(link, "link", {"frame_length", "spacecraft_id", "randomized", "idle_vc"});
   m.frame_length = r.whole(link, "link", "frame_length", 16, 2048);
@@ -194,13 +192,20 @@ MissionDictionary parse(const json& j, const Reader& r) {
   if (!rnd.is_boolean()) r.fail("link.randomized", "must be true or false");
   m.randomized = rnd.get<bool>();
   m.idle_vc = static_cast<std::uint8_t>(r.whole(link, "link", "idle_vc", 0, 7));
+}
+
+// "time": the packets' time code and its epoch.
+void parse_time(const json& j, const Reader& r, MissionDictionary& m) {
   const json& time = r.member(j, "", "time");
   r.only(time, "time", {"code", "epoch_unix"});
   if (r.text(time, "time", "code") != "cuc42")
     r.fail("time.code", "only \"cuc42\" (CUC 4+2 bytes) is supported");
   m.time_epoch_unix = r.number_in(time, "time", "epoch_unix", kEarliestEpoch, kLatestEpoch, false,
                                   "an epoch from 1958-01-01 to 2100-01-01 in unix seconds");
+}
 
+// "units": each star tracker, its name unique and its pair role (A or B) unique.
+void parse_units(const json& j, const Reader& r, MissionDictionary& m) {
   const json& units = r.member(j, "", "units");
   if (!units.is_array() || units.empty()) r.fail("units", "must be a non-empty array");
   for (std::size_t i = 0; i < units.size(); ++i) {
@@ -221,16 +226,81 @@ MissionDictionary parse(const json& j, const Reader& r) {
     if (m.unit_index(u.name)) r.fail(path + ".name", "unit '" + u.name + "' appears twice");
     m.units.push_back(u);
   }
+}
 
+// One field of a packet at `fpath`: inside the packet's user data, and a time only
+// as cuc42.
+Field parse_field(const json& fj, const std::string& fpath, const Reader& r,
+                  const PacketLayout& p) {
+  static const std::map<std::string, FieldType> types{
+      {"u8", FieldType::kU8},   {"u16", FieldType::kU16}, {"u32", FieldType::kU32},
+      {"i16", FieldType::kI16}, {"i32", FieldType::kI32}, {"cuc42", FieldType::kCuc42}};
+  Field f;
+  r.only(fj, fpath, {"name", "offset", "type", "scale", "role", "description"});
+  f.name = r.text(fj, fpath, "name");
+  f.offset = r.whole(fj, fpath, "offset", 0, 65535);
+  const std::string type = r.text(fj, fpath, "type");
+  if (!types.count(type))
+    r.fail(fpath + ".type", "'" + type + "' is not u8, u16, u32, i16, i32 or cuc42");
+  f.type = types.at(type);
+  if (fj.contains("scale")) {
+    f.scale = r.number(fj, fpath, "scale");
+    // raw × scale and, encoding, value / scale must stay finite and their
+    // conversion to the field's integer defined.
+    if (!(std::fabs(f.scale) >= 1e-15 && std::fabs(f.scale) <= 1e15)) {
+      r.fail(fpath + ".scale",
+             Reader::format(f.scale) + " must be from 1e-15 to 1e15 in magnitude");
+    }
+  }
+  const std::string role = r.text(fj, fpath, "role");
+  if (!role_names().count(role)) r.fail(fpath + ".role", "'" + role + "' is not a known role");
+  f.role = role_names().at(role);
+  if (f.offset + field_size(f.type) > p.user_data_length) {
+    r.fail(fpath + ".offset",
+           "the field ends at byte " + std::to_string(f.offset + field_size(f.type)) +
+               ", past the user data length " + std::to_string(p.user_data_length));
+  }
+  if ((f.role == Role::kTime || f.role == Role::kTimeA || f.role == Role::kTimeB) &&
+      f.type != FieldType::kCuc42) {
+    r.fail(fpath + ".type", "a time must be cuc42");
+  }
+  return f;
+}
+
+// The fields of a packet: each role once, and every role its kind needs.
+void parse_fields(const json& pj, const std::string& path, const std::string& kind, const Reader& r,
+                  PacketLayout& p) {
+  const json& fields = r.member(pj, path, "fields");
+  if (!fields.is_array()) r.fail(path + ".fields", "must be an array");
+  std::array<bool, kRoleCount> seen{};
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    const std::string fpath = path + ".fields[" + std::to_string(k) + "]";
+    Field f = parse_field(fields[k], fpath, r, p);
+    if (seen[static_cast<std::size_t>(f.role)])
+      r.fail(fpath + ".role",
+             "'" + r.text(fields[k], fpath, "role") + "' appears twice in the packet");
+    seen[static_cast<std::size_t>(f.role)] = true;
+    p.fields.push_back(std::move(f));
+  }
+  for (Role need : required_roles(p.kind)) {
+    if (seen[static_cast<std::size_t>(need)]) continue;
+    for (const auto& [name, role] : role_names()) {
+      if (role != need) continue;
+      const char* article =
+          kind == "attitude" || kind == "aux" || kind == "orbit_angles" ? "an " : "a ";
+      r.fail(path + ".fields", article + kind + " packet needs a field with role '" + name + "'");
+    }
+  }
+}
+
+// "packets": each APID once, its kind, its unit (but for dual packets), its fields.
+void parse_packets(const json& j, const Reader& r, MissionDictionary& m) {
   const json& packets = r.member(j, "", "packets");
   if (!packets.is_array()) r.fail("packets", "must be an array");
   static const std::map<std::string, PacketKind> kinds{{"attitude", PacketKind::kAttitude},
                                                        {"orbit_angles", PacketKind::kOrbitAngles},
                                                        {"aux", PacketKind::kAux},
                                                        {"dual", PacketKind::kDual}};
-  static const std::map<std::string, FieldType> types{
-      {"u8", FieldType::kU8},   {"u16", FieldType::kU16}, {"u32", FieldType::kU32},
-      {"i16", FieldType::kI16}, {"i32", FieldType::kI32}, {"cuc42", FieldType::kCuc42}};
   for (std::size_t i = 0; i < packets.size(); ++i) {
     const std::string path = "packets[" + std::to_string(i) + "]";
     const json& pj = packets[i];
@@ -249,105 +319,71 @@ MissionDictionary parse(const json& j, const Reader& r) {
       p.unit = *u;
     }
     p.user_data_length = r.whole(pj, path, "user_data_length", 1, 65536 - 6);
-    const json& fields = r.member(pj, path, "fields");
-    if (!fields.is_array()) r.fail(path + ".fields", "must be an array");
-    std::array<bool, kRoleCount> seen{};
-    for (std::size_t k = 0; k < fields.size(); ++k) {
-      const std::string fpath = path + ".fields[" + std::to_string(k) + "]";
-      Field f;
-      r.only(fields[k], fpath, {"name", "offset", "type", "scale", "role", "description"});
-      f.name = r.text(fields[k], fpath, "name");
-      f.offset = r.whole(fields[k], fpath, "offset", 0, 65535);
-      const std::string type = r.text(fields[k], fpath, "type");
-      if (!types.count(type))
-        r.fail(fpath + ".type", "'" + type + "' is not u8, u16, u32, i16, i32 or cuc42");
-      f.type = types.at(type);
-      if (fields[k].contains("scale")) {
-        f.scale = r.number(fields[k], fpath, "scale");
-        // raw × scale and, encoding, value / scale must stay finite and their
-        // conversion to the field's integer defined.
-        if (!(std::fabs(f.scale) >= 1e-15 && std::fabs(f.scale) <= 1e15)) {
-          r.fail(fpath + ".scale",
-                 Reader::format(f.scale) + " must be from 1e-15 to 1e15 in magnitude");
-        }
-      }
-      const std::string role = r.text(fields[k], fpath, "role");
-      if (!role_names().count(role)) r.fail(fpath + ".role", "'" + role + "' is not a known role");
-      f.role = role_names().at(role);
-      if (seen[static_cast<std::size_t>(f.role)])
-        r.fail(fpath + ".role", "'" + role + "' appears twice in the packet");
-      seen[static_cast<std::size_t>(f.role)] = true;
-      if (f.offset + field_size(f.type) > p.user_data_length) {
-        r.fail(fpath + ".offset",
-               "the field ends at byte " + std::to_string(f.offset + field_size(f.type)) +
-                   ", past the user data length " + std::to_string(p.user_data_length));
-      }
-      if ((f.role == Role::kTime || f.role == Role::kTimeA || f.role == Role::kTimeB) &&
-          f.type != FieldType::kCuc42) {
-        r.fail(fpath + ".type", "a time must be cuc42");
-      }
-      p.fields.push_back(f);
-    }
-    for (Role need : required_roles(p.kind)) {
-      if (!seen[static_cast<std::size_t>(need)]) {
-        for (const auto& [name, role] : role_names()) {
-          if (role == need) {
-            const char* article =
-                kind == "attitude" || kind == "aux" || kind == "orbit_angles" ? "an " : "a ";
-            r.fail(path + ".fields",
-                   article + kind + " packet needs a field with role '" + name + "'");
-          }
-        }
-      }
-    }
+    parse_fields(pj, path, kind, r, p);
     m.packets.push_back(std::move(p));
   }
+}
 
-  if (j.contains("constants")) {
-    const json& c = j["constants"];
-    r.only(c, "constants",
-           {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s",
-            "nominal_sample_period_s", "dual_sample_period_s", "angle_3sigma_limit_arcsec",
-            "nea_spec_arcsec", "lsfe_spec_arcsec", "mount_temp_range_c"});
-    auto opt = [&](const char* key, double& out, double lo, double hi, const char* meaning) {
-      if (c.contains(key)) out = r.number_in(c, "constants", key, lo, hi, true, meaning);
-    };
-    // Periods above 0 and below a day: 0 or -2 once made every figure null.
-    opt("nominal_inter_boresight_deg", m.constants.nominal_inter_boresight_deg, 0, 180,
-        "an angle in degrees");
-    opt("sky_rate_deg_s", m.constants.sky_rate_deg_s, 0, 10, "a rate in degrees per second");
-    opt("orbit_period_s", m.constants.orbit_period_s, 0, 86400,
-        "seconds, above 0 and at most a day");
-    opt("nominal_sample_period_s", m.constants.nominal_sample_period_s, 0, 3600,
-        "seconds, above 0 and at most an hour");
-    opt("dual_sample_period_s", m.constants.dual_sample_period_s, 0, 3600,
-        "seconds, above 0 and at most an hour");
-    opt("angle_3sigma_limit_arcsec", m.constants.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
-    auto axes = [&](const char* key, std::array<double, 3>& out) {
-      if (!c.contains(key)) return;
-      const std::string p = std::string("constants.") + key;
-      r.only(c[key], p, {"x", "y", "z"});
-      for (int a = 0; a < 3; ++a) {
-        const char* axis = a == 0 ? "x" : a == 1 ? "y" : "z";
-        out[static_cast<std::size_t>(a)] =
-            r.number_in(c[key], p, axis, 0, 36000, true, "arcseconds");
-      }
-    };
-    axes("nea_spec_arcsec", m.constants.nea_spec_arcsec);
-    axes("lsfe_spec_arcsec", m.constants.lsfe_spec_arcsec);
-    if (c.contains("mount_temp_range_c")) {
-      const json& t = c["mount_temp_range_c"];
-      if (!t.is_array() || t.size() != 2 || !t[0].is_number() || !t[1].is_number()) {
-        r.fail("constants.mount_temp_range_c", "must be [low, high] in deg C");
-      }
-      m.constants.mount_temp_range_c = {t[0].get<double>(), t[1].get<double>()};
-      const auto [low, high] = m.constants.mount_temp_range_c;
-      if (!(low >= -273.15 && low < high && high <= 1000)) {
-        r.fail("constants.mount_temp_range_c",
-               "must be [low, high] with -273.15 <= low < high <= 1000");
-      }
-    }
+// "constants.mount_temp_range_c": [low, high] in deg C.
+void parse_temperature_range(const json& c, const Reader& r, MissionConstants& out) {
+  const json& t = c["mount_temp_range_c"];
+  if (!t.is_array() || t.size() != 2 || !t[0].is_number() || !t[1].is_number()) {
+    r.fail("constants.mount_temp_range_c", "must be [low, high] in deg C");
   }
+  out.mount_temp_range_c = {t[0].get<double>(), t[1].get<double>()};
+  const auto [low, high] = out.mount_temp_range_c;
+  if (!(low >= -273.15 && low < high && high <= 1000)) {
+    r.fail("constants.mount_temp_range_c",
+           "must be [low, high] with -273.15 <= low < high <= 1000");
+  }
+}
+
+// "constants": the methods' and the alerts' numbers; each optional, its default the
+// PuJiang-1 ICD's.
+void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
+  if (!j.contains("constants")) return;
+  const json& c = j["constants"];
+  r.only(c, "constants",
+         {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s",
+          "nominal_sample_period_s", "dual_sample_period_s", "angle_3sigma_limit_arcsec",
+          "nea_spec_arcsec", "lsfe_spec_arcsec", "mount_temp_range_c"});
+  auto opt = [&](const char* key, double& value, double lo, double hi, const char* meaning) {
+    if (c.contains(key)) value = r.number_in(c, "constants", key, lo, hi, true, meaning);
+  };
+  // Periods above 0 and below a day: 0 or -2 once made every figure null.
+  opt("nominal_inter_boresight_deg", out.nominal_inter_boresight_deg, 0, 180,
+      "an angle in degrees");
+  opt("sky_rate_deg_s", out.sky_rate_deg_s, 0, 10, "a rate in degrees per second");
+  opt("orbit_period_s", out.orbit_period_s, 0, 86400, "seconds, above 0 and at most a day");
+  opt("nominal_sample_period_s", out.nominal_sample_period_s, 0, 3600,
+      "seconds, above 0 and at most an hour");
+  opt("dual_sample_period_s", out.dual_sample_period_s, 0, 3600,
+      "seconds, above 0 and at most an hour");
+  opt("angle_3sigma_limit_arcsec", out.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
+  auto axes = [&](const char* key, std::array<double, 3>& value) {
+    if (!c.contains(key)) return;
+    const std::string p = std::string("constants.") + key;
+    r.only(c[key], p, {"x", "y", "z"});
+    for (int a = 0; a < 3; ++a) {
+      const char* axis = a == 0 ? "x" : a == 1 ? "y" : "z";
+      value[static_cast<std::size_t>(a)] =
+          r.number_in(c[key], p, axis, 0, 36000, true, "arcseconds");
+    }
+  };
+  axes("nea_spec_arcsec", out.nea_spec_arcsec);
+  axes("lsfe_spec_arcsec", out.lsfe_spec_arcsec);
+  if (c.contains("mount_temp_range_c")) parse_temperature_range(c, r, out);
+}
+
+MissionDictionary parse(const json& j, const Reader& r) {
+  MissionDictionary m;
+  r.only(j, "", {"mission", "description", "link", "time", "units", "packets", "constants"});
+  m.mission = r.name(j, "", "mission");
+  parse_link(j, r, m);
+  parse_time(j, r, m);
+  parse_units(j, r, m);
+  parse_packets(j, r, m);
+  parse_constants(j, r, m.constants);
   return m;
 }
 
