@@ -54,6 +54,134 @@ Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::s
   return v.value().value_or(std::nullopt);
 }
 
+// The commit log entries since the last refresh: the newest's sequence number, and
+// the span of sample times they stored. None when nothing was committed since.
+struct CommittedSpan {
+  std::int64_t newest;
+  double lo, hi;
+};
+
+Result<std::optional<CommittedSpan>> unseen_span(const sql::Database& db) {
+  const auto seen = scalar(db, "SELECT value FROM meta WHERE key = 'orbits_seq'", {});
+  if (!seen) return Error{seen.error()};
+  auto span = sql::Statement::prepare(
+      db, "SELECT max(seq), min(min_time), max(max_time) FROM commit_log WHERE seq > ?1");
+  if (!span) return Error{span.error()};
+  span.value().bind(1, seen.value().value_or(0));
+  auto got = span.value().first_row([](const sql::Statement& s) {
+    return s.column_is_null(0) ? std::nullopt
+                               : std::optional<CommittedSpan>(CommittedSpan{
+                                     s.column_int(0), s.column_double(1), s.column_double(2)});
+  });
+  if (!got) return Error{got.error()};
+  return got.value().value_or(std::nullopt);
+}
+
+// The orbit numbers to look at again: those with dual samples in [lo, hi], those
+// whose interval holds any of it, and the one before them (its end may move).
+Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo, double hi) {
+  std::set<std::int64_t> numbers;
+  auto collect = [&](const std::string& text) -> Result<void> {
+    auto s = sql::Statement::prepare(db, text);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, lo);
+    s.value().bind(2, hi);
+    return s.value().each_row(
+        [&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
+  };
+  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2");
+      !r)
+    return Error{r.error()};
+  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)");
+      !r)
+    return Error{r.error()};
+  if (!numbers.empty()) {
+    auto prev = scalar(db, "SELECT max(orbit) FROM dual_sample WHERE orbit < ?1",
+                       {static_cast<double>(*numbers.begin())});
+    if (!prev) return Error{prev.error()};
+    if (prev.value()) numbers.insert(*prev.value());
+  }
+  return numbers;
+}
+
+// Writes orbits from their dual samples (METHODS §5): orbit n starts at its first dual
+// sample and ends where the next orbit received starts; the last one is still open.
+class OrbitWriter {
+ public:
+  static Result<OrbitWriter> prepare(sql::Database& db) {
+    OrbitWriter w(db);
+    auto first_of = sql::Statement::prepare(
+        db, "SELECT time, arg_lat_deg FROM dual_sample WHERE orbit = ?1 ORDER BY time LIMIT 1");
+    auto next_of = sql::Statement::prepare(
+        db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
+    // changed_at moves only when what a job would read moves: its data or its bounds.
+    auto upsert = sql::Statement::prepare(
+        db,
+        "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, "
+        "changed_at) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+        "ON CONFLICT (number) DO UPDATE SET "
+        "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
+        "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
+        "start = excluded.start, end = excluded.end, "
+        "first_arg_lat_deg = excluded.first_arg_lat_deg, "
+        "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
+        "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end "
+        "OR start != excluded.start OR complete != excluded.complete");
+    for (auto* st : {&first_of, &next_of, &upsert}) {
+      if (!*st) return Error{st->error()};
+    }
+    w.first_of_.emplace(std::move(first_of.value()));
+    w.next_of_.emplace(std::move(next_of.value()));
+    w.upsert_.emplace(std::move(upsert.value()));
+    return w;
+  }
+
+  // Orbit n again: the rows changed (0 or 1).
+  Result<std::size_t> write(std::int64_t n, double partial_above_deg, double now_unix) {
+    const auto start = first(n);
+    if (!start) return Error{start.error()};
+    if (!start.value()) return std::size_t{0};  // no dual sample of this number
+    next_of_->bind(1, n);
+    const auto next = next_of_->first_row([](const sql::Statement& s) { return s.column_int(0); });
+    if (!next) return Error{next.error()};
+    std::optional<double> end;
+    if (next.value()) {
+      const auto next_start = first(*next.value());
+      if (!next_start) return Error{next_start.error()};
+      if (next_start.value()) end = next_start.value()->first;
+    }
+    const auto [start_time, first_arg_lat_deg] = *start.value();
+    auto mark = samples_in(db_, start_time, end.value_or(std::numeric_limits<double>::infinity()));
+    if (!mark) return Error{mark.error()};
+    sql::Statement& u = *upsert_;
+    u.bind(1, n);
+    u.bind(2, start_time);
+    end ? u.bind(3, *end) : u.bind_null(3);
+    u.bind(4, first_arg_lat_deg);
+    u.bind(5, std::int64_t{first_arg_lat_deg > partial_above_deg ? 1 : 0});
+    u.bind(6, std::int64_t{end ? 1 : 0});
+    u.bind(7, mark.value());
+    u.bind(8, now_unix);
+    if (auto x = u.run(); !x) return Error{x.error()};
+    return static_cast<std::size_t>(db_.changes());
+  }
+
+ private:
+  explicit OrbitWriter(sql::Database& db) : db_(db) {}
+
+  // The first dual sample of orbit n: its time and argument of latitude.
+  Result<std::optional<std::pair<double, double>>> first(std::int64_t n) {
+    first_of_->bind(1, n);
+    return first_of_->first_row([](const sql::Statement& s) {
+      return std::make_pair(s.column_double(0), s.column_double(1));
+    });
+  }
+
+  sql::Database& db_;
+  std::optional<sql::Statement> first_of_, next_of_, upsert_;
+};
+
 }  // namespace
 
 SqliteOrbits::SqliteOrbits(sql::Database& db)
@@ -75,9 +203,7 @@ OrbitRecord orbit_of(const sql::Statement& s) {
 
 Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_unix) {
   sql::Database& db = db_;
-  if (now_unix == 0) {
-    now_unix = unix_now();
-  }
+  if (now_unix == 0) now_unix = unix_now();
   // The reads and the writes in one IMMEDIATE transaction: a read snapshot that turns
   // into a write after the store writer has committed fails at once ("database is
   // locked", SQLITE_BUSY_SNAPSHOT) instead of waiting its turn.
@@ -85,112 +211,25 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   // Only the orbits that the batches committed since the last refresh touched: every
   // committed batch logs the span of sample times it stored (commit_log).
-  const auto seen = scalar(db, "SELECT value FROM meta WHERE key = 'orbits_seq'", {});
-  if (!seen) return Error{seen.error()};
-  auto span = sql::Statement::prepare(
-      db, "SELECT max(seq), min(min_time), max(max_time) FROM commit_log WHERE seq > ?1");
+  const auto span = unseen_span(db);
   if (!span) return Error{span.error()};
-  span.value().bind(1, seen.value().value_or(0));
-  struct Span {
-    std::int64_t newest;
-    double lo, hi;
-  };
-  auto got = span.value().first_row([](const sql::Statement& s) {
-    return s.column_is_null(0)
-               ? std::nullopt
-               : std::optional<Span>(Span{s.column_int(0), s.column_double(1), s.column_double(2)});
-  });
-  if (!got) return Error{got.error()};
-  if (!got.value() || !*got.value()) return std::size_t{0};  // nothing new
-  const auto [newest, lo, hi] = **got.value();
-
-  // The orbit numbers to look at again: those with dual samples in the span, those
-  // whose interval holds any of it, and the one before them (its end may move).
-  std::set<std::int64_t> numbers;
-  auto collect = [&, lo = lo, hi = hi](const std::string& text) -> Result<void> {
-    auto s = sql::Statement::prepare(db, text);
-    if (!s) return Error{s.error()};
-    s.value().bind(1, lo);
-    s.value().bind(2, hi);
-    return s.value().each_row(
-        [&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
-  };
-  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2");
-      !r)
-    return Error{r.error()};
-  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)");
-      !r)
-    return Error{r.error()};
-  if (!numbers.empty()) {
-    auto prev = scalar(db, "SELECT max(orbit) FROM dual_sample WHERE orbit < ?1",
-                       {static_cast<double>(*numbers.begin())});
-    if (!prev) return Error{prev.error()};
-    if (prev.value()) numbers.insert(*prev.value());
+  if (!span.value()) return std::size_t{0};  // nothing new
+  const auto numbers = orbits_touched(db, span.value()->lo, span.value()->hi);
+  if (!numbers) return Error{numbers.error()};
+  auto writer = OrbitWriter::prepare(db);
+  if (!writer) return Error{writer.error()};
+  std::size_t changed = 0;
+  for (std::int64_t n : numbers.value()) {
+    const auto c = writer.value().write(n, partial_above_deg, now_unix);
+    if (!c) return Error{c.error()};
+    changed += c.value();
   }
-
-  auto first_of = sql::Statement::prepare(
-      db, "SELECT time, arg_lat_deg FROM dual_sample WHERE orbit = ?1 ORDER BY time LIMIT 1");
-  auto next_of = sql::Statement::prepare(
-      db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
-  auto upsert = sql::Statement::prepare(
-      db,
-      "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, "
-      "changed_at) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
-      "ON CONFLICT (number) DO UPDATE SET "
-      "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
-      "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
-      "start = excluded.start, end = excluded.end, first_arg_lat_deg = excluded.first_arg_lat_deg, "
-      "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
-      "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end OR start != excluded.start "
-      "OR complete != excluded.complete");
   auto mark_seen =
       sql::Statement::prepare(db,
                               "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT "
                               "(key) DO UPDATE SET value = excluded.value");
-  for (auto* st : {&first_of, &next_of, &upsert, &mark_seen}) {
-    if (!*st) return Error{st->error()};
-  }
-  // The first dual sample of orbit n: its start (METHODS §5).
-  auto first = [&](std::int64_t n) {
-    first_of.value().bind(1, n);
-    return first_of.value().first_row([](const sql::Statement& s) {
-      return std::make_pair(s.column_double(0), s.column_double(1));
-    });
-  };
-
-  std::size_t changed = 0;
-  for (std::int64_t n : numbers) {
-    const auto first_sample = first(n);
-    if (!first_sample) return Error{first_sample.error()};
-    if (!first_sample.value()) continue;  // no dual sample of this number
-    const auto& start = first_sample.value();
-    // It ends where the next orbit received starts; the last one is still open.
-    next_of.value().bind(1, n);
-    const auto next =
-        next_of.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
-    if (!next) return Error{next.error()};
-    std::optional<double> end;
-    if (next.value()) {
-      const auto next_start = first(*next.value());
-      if (!next_start) return Error{next_start.error()};
-      if (next_start.value()) end = next_start.value()->first;
-    }
-    auto mark = samples_in(db, start->first, end.value_or(std::numeric_limits<double>::infinity()));
-    if (!mark) return make_error(mark.error());
-    auto& u = upsert.value();
-    u.bind(1, n);
-    u.bind(2, start->first);
-    end ? u.bind(3, *end) : u.bind_null(3);
-    u.bind(4, start->second);
-    u.bind(5, std::int64_t{start->second > partial_above_deg ? 1 : 0});
-    u.bind(6, std::int64_t{end ? 1 : 0});
-    u.bind(7, mark.value());
-    u.bind(8, now_unix);
-    if (auto x = u.run(); !x) return Error{x.error()};
-    changed += static_cast<std::size_t>(db.changes());
-  }
-  mark_seen.value().bind(1, newest);
+  if (!mark_seen) return Error{mark_seen.error()};
+  mark_seen.value().bind(1, span.value()->newest);
   if (auto x = mark_seen.value().run(); !x) return Error{x.error()};
   if (auto x = tx.commit(); !x) return Error{x.error()};
   return changed;

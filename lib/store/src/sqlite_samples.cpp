@@ -10,6 +10,52 @@
 #include "staracc/link/counters_json.hpp"
 
 namespace staracc::store {
+namespace {
+
+// The samples as read back: columns in the order of the SELECTs below.
+telemetry::AttitudeSample attitude_of(const sql::Statement& s) {
+  telemetry::AttitudeSample a;
+  a.time = s.column_double(0);
+  a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
+  a.valid = s.column_int(5) == 1;
+  a.mode = static_cast<std::uint8_t>(s.column_int(6));
+  return a;
+}
+
+std::optional<double> optional_double(const sql::Statement& s, int i) {
+  return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
+}
+
+telemetry::AuxSample aux_of(const sql::Statement& s) {
+  telemetry::AuxSample a;
+  a.time = s.column_double(0);
+  a.gray_dn = optional_double(s, 1);
+  if (!s.column_is_null(2)) {
+    a.stars =
+        telemetry::StarCounts{static_cast<int>(s.column_int(2)), static_cast<int>(s.column_int(3)),
+                              static_cast<int>(s.column_int(4))};
+  }
+  a.mount_temp_c = optional_double(s, 5);
+  a.detector_temp_c = optional_double(s, 6);
+  a.integration_ms = optional_double(s, 7);
+  return a;
+}
+
+telemetry::DualSample dual_of(const sql::Statement& s) {
+  telemetry::DualSample d;
+  d.time = s.column_double(0);
+  d.orbit = static_cast<std::uint32_t>(s.column_int(1));
+  d.arg_lat_deg = s.column_double(2);
+  d.time_a = s.column_double(3);
+  d.q_a = {s.column_double(4), s.column_double(5), s.column_double(6), s.column_double(7)};
+  d.valid_a = s.column_int(8) == 1;
+  d.time_b = s.column_double(9);
+  d.q_b = {s.column_double(10), s.column_double(11), s.column_double(12), s.column_double(13)};
+  d.valid_b = s.column_int(14) == 1;
+  return d;
+}
+
+}  // namespace
 
 // The state of one ingest, and its SQL.
 struct IngestState {
@@ -56,73 +102,90 @@ struct IngestState {
 
   Result<void> insert_all(const SampleBatch& batch, BatchCounts& b) {
     for (const auto& [unit, a] : batch.attitude) {
-      if (unit >= unit_ids.size()) return bad_unit(unit);
-      auto& st = attitude;
-      st.bind(1, unit_ids[unit]);
-      st.bind(2, a.time);
-      st.bind(3, a.q.q0);
-      st.bind(4, a.q.q1);
-      st.bind(5, a.q.q2);
-      st.bind(6, a.q.q3);
-      st.bind(7, std::int64_t{a.valid ? 1 : 0});
-      st.bind(8, std::int64_t{a.mode});
-      st.bind(9, source_id);
-      if (auto r = insert(st, b.attitude[unit], a.time, b); !r) return r;
+      if (auto r = insert_attitude(unit, a, b); !r) return r;
     }
     for (const auto& [unit, a] : batch.aux) {
-      if (unit >= unit_ids.size()) return bad_unit(unit);
-      auto& st = aux;
-      st.bind(1, unit_ids[unit]);
-      st.bind(2, a.time);
-      st.bind(3, a.gray_dn);
-      if (a.stars) {
-        st.bind(4, std::int64_t{a.stars->detected});
-        st.bind(5, std::int64_t{a.stars->guide});
-        st.bind(6, std::int64_t{a.stars->attitude});
-      } else {
-        st.bind_null(4);
-        st.bind_null(5);
-        st.bind_null(6);
-      }
-      st.bind(7, a.mount_temp_c);
-      st.bind(8, a.detector_temp_c);
-      st.bind(9, a.integration_ms);
-      st.bind(10, source_id);
-      if (auto r = insert(st, b.aux[unit], a.time, b); !r) return r;
+      if (auto r = insert_aux(unit, a, b); !r) return r;
     }
     for (const auto& [unit, a] : batch.orbit_angles) {
-      if (unit >= unit_ids.size()) return bad_unit(unit);
-      auto& st = angles;
-      st.bind(1, unit_ids[unit]);
-      st.bind(2, a.time);
-      st.bind(3, a.roll_deg);
-      st.bind(4, a.pitch_deg);
-      st.bind(5, a.yaw_deg);
-      st.bind(6, std::int64_t{a.valid ? 1 : 0});
-      st.bind(7, source_id);
-      if (auto r = insert(st, b.angles[unit], a.time, b); !r) return r;
+      if (auto r = insert_angles(unit, a, b); !r) return r;
     }
     for (const telemetry::DualSample& d : batch.dual) {
-      auto& st = dual;
-      st.bind(1, d.time);
-      st.bind(2, std::int64_t{d.orbit});
-      st.bind(3, d.arg_lat_deg);
-      st.bind(4, d.time_a);
-      st.bind(5, d.q_a.q0);
-      st.bind(6, d.q_a.q1);
-      st.bind(7, d.q_a.q2);
-      st.bind(8, d.q_a.q3);
-      st.bind(9, std::int64_t{d.valid_a ? 1 : 0});
-      st.bind(10, d.time_b);
-      st.bind(11, d.q_b.q0);
-      st.bind(12, d.q_b.q1);
-      st.bind(13, d.q_b.q2);
-      st.bind(14, d.q_b.q3);
-      st.bind(15, std::int64_t{d.valid_b ? 1 : 0});
-      st.bind(16, source_id);
-      if (auto r = insert(st, b.dual, d.time, b); !r) return r;
+      if (auto r = insert_dual(d, b); !r) return r;
     }
     return {};
+  }
+
+  Result<void> insert_attitude(std::size_t unit, const telemetry::AttitudeSample& a,
+                               BatchCounts& b) {
+    if (unit >= unit_ids.size()) return bad_unit(unit);
+    auto& st = attitude;
+    st.bind(1, unit_ids[unit]);
+    st.bind(2, a.time);
+    st.bind(3, a.q.q0);
+    st.bind(4, a.q.q1);
+    st.bind(5, a.q.q2);
+    st.bind(6, a.q.q3);
+    st.bind(7, std::int64_t{a.valid ? 1 : 0});
+    st.bind(8, std::int64_t{a.mode});
+    st.bind(9, source_id);
+    return insert(st, b.attitude[unit], a.time, b);
+  }
+
+  Result<void> insert_aux(std::size_t unit, const telemetry::AuxSample& a, BatchCounts& b) {
+    if (unit >= unit_ids.size()) return bad_unit(unit);
+    auto& st = aux;
+    st.bind(1, unit_ids[unit]);
+    st.bind(2, a.time);
+    st.bind(3, a.gray_dn);
+    if (a.stars) {
+      st.bind(4, std::int64_t{a.stars->detected});
+      st.bind(5, std::int64_t{a.stars->guide});
+      st.bind(6, std::int64_t{a.stars->attitude});
+    } else {
+      st.bind_null(4);
+      st.bind_null(5);
+      st.bind_null(6);
+    }
+    st.bind(7, a.mount_temp_c);
+    st.bind(8, a.detector_temp_c);
+    st.bind(9, a.integration_ms);
+    st.bind(10, source_id);
+    return insert(st, b.aux[unit], a.time, b);
+  }
+
+  Result<void> insert_angles(std::size_t unit, const telemetry::OrbitAngles& a, BatchCounts& b) {
+    if (unit >= unit_ids.size()) return bad_unit(unit);
+    auto& st = angles;
+    st.bind(1, unit_ids[unit]);
+    st.bind(2, a.time);
+    st.bind(3, a.roll_deg);
+    st.bind(4, a.pitch_deg);
+    st.bind(5, a.yaw_deg);
+    st.bind(6, std::int64_t{a.valid ? 1 : 0});
+    st.bind(7, source_id);
+    return insert(st, b.angles[unit], a.time, b);
+  }
+
+  Result<void> insert_dual(const telemetry::DualSample& d, BatchCounts& b) {
+    auto& st = dual;
+    st.bind(1, d.time);
+    st.bind(2, std::int64_t{d.orbit});
+    st.bind(3, d.arg_lat_deg);
+    st.bind(4, d.time_a);
+    st.bind(5, d.q_a.q0);
+    st.bind(6, d.q_a.q1);
+    st.bind(7, d.q_a.q2);
+    st.bind(8, d.q_a.q3);
+    st.bind(9, std::int64_t{d.valid_a ? 1 : 0});
+    st.bind(10, d.time_b);
+    st.bind(11, d.q_b.q0);
+    st.bind(12, d.q_b.q1);
+    st.bind(13, d.q_b.q2);
+    st.bind(14, d.q_b.q3);
+    st.bind(15, std::int64_t{d.valid_b ? 1 : 0});
+    st.bind(16, source_id);
+    return insert(st, b.dual, d.time, b);
   }
 
   // One batch in one IMMEDIATE transaction (the write lock first, so that a writer
@@ -260,79 +323,82 @@ class SqliteIngestWriter final : public IngestWriter {
 
 }  // namespace
 
-Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(
-    const mission::MissionDictionary& mission, const std::string& source_name,
-    const std::string& kind, std::optional<std::int64_t> size_bytes, std::size_t batch_rows) {
-  sql::Database& db = db_;
-  auto fail = [&](const std::string& e) { return make_error(source_name + ": " + e); };
-  auto prep = [&](const char* text) { return sql::Statement::prepare(db, text); };
+namespace {
 
-  auto unit_insert = prep("INSERT OR IGNORE INTO unit (name) VALUES (?1)");
-  auto unit_select = prep("SELECT id FROM unit WHERE name = ?1");
+// The store's id of each of the mission's units, made on first use.
+Result<void> register_units(sql::Database& db, const mission::MissionDictionary& mission,
+                            IngestState& w) {
+  auto unit_insert = sql::Statement::prepare(db, "INSERT OR IGNORE INTO unit (name) VALUES (?1)");
+  auto unit_select = sql::Statement::prepare(db, "SELECT id FROM unit WHERE name = ?1");
   if (!unit_insert || !unit_select)
-    return fail(!unit_insert ? unit_insert.error() : unit_select.error());
-  auto w = std::make_unique<IngestState>(db);
-  w->source_name = source_name;
-  w->batch_rows = std::max<std::size_t>(1, batch_rows);
+    return Error{!unit_insert ? unit_insert.error() : unit_select.error()};
   for (const mission::UnitInfo& u : mission.units) {
     unit_insert.value().bind(1, u.name);
-    if (auto r = unit_insert.value().run(); !r) return fail(r.error());
+    if (auto r = unit_insert.value().run(); !r) return r;
     unit_select.value().bind(1, u.name);
     auto id =
         unit_select.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
-    if (!id) return fail(id.error());
-    if (!id.value()) return fail("cannot find unit " + u.name);
-    w->unit_ids.push_back(*id.value());
-    w->unit_names.push_back(u.name);
+    if (!id) return Error{id.error()};
+    if (!id.value()) return make_error("cannot find unit " + u.name);
+    w.unit_ids.push_back(*id.value());
+    w.unit_names.push_back(u.name);
   }
+  return {};
+}
 
-  auto source = prep(
+// The source's row, running (again, for a source ingested before): its id.
+Result<std::int64_t> start_source(sql::Database& db, const std::string& source_name,
+                                  const std::string& kind, std::optional<std::int64_t> size_bytes) {
+  auto source = sql::Statement::prepare(
+      db,
       "INSERT INTO ingest_source (name, kind, size_bytes, state, started_at) "
       "VALUES (?1, ?2, ?3, 'running', ?4) "
       "ON CONFLICT (name) DO UPDATE SET kind = excluded.kind, size_bytes = excluded.size_bytes, "
       "state = 'running', started_at = excluded.started_at, finished_at = NULL, error = NULL "
       "RETURNING id");
-  if (!source) return fail(source.error());
+  if (!source) return Error{source.error()};
   source.value().bind(1, source_name);
   source.value().bind(2, kind);
   size_bytes ? source.value().bind(3, *size_bytes) : source.value().bind_null(3);
   source.value().bind(4, now_iso());
-  auto source_id =
-      source.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
-  if (!source_id) return fail(source_id.error());
-  if (!source_id.value()) return fail("no source id");
-  w->source_id = *source_id.value();
+  auto id = source.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
+  if (!id) return Error{id.error()};
+  if (!id.value()) return make_error("no source id");
+  return *id.value();
+}
 
+// The ingest's statements, prepared once.
+Result<void> prepare_ingest(IngestState& w) {
   struct {
     sql::Statement* into;
     const char* text;
   } statements[] = {
-      {&w->attitude,
+      {&w.attitude,
        "INSERT OR IGNORE INTO attitude_sample (unit_id, time, q0, q1, q2, q3, valid, mode, "
        "source_id) "
        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
-      {&w->aux,
+      {&w.aux,
        "INSERT OR IGNORE INTO aux_sample (unit_id, time, gray_dn, detected, guide, attitude_stars, "
        "mount_temp_c, detector_temp_c, integration_ms, source_id) "
        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"},
-      {&w->angles,
+      {&w.angles,
        "INSERT OR IGNORE INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, "
        "valid, "
        "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"},
-      {&w->dual,
+      {&w.dual,
        "INSERT OR IGNORE INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, "
        "valid_a, "
        "time_b, qb0, qb1, qb2, qb3, valid_b, source_id) "
        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)"},
-      {&w->source_done,
+      {&w.source_done,
        "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
        "stored = ?3 WHERE id = ?4"},
-      {&w->source_failed,
+      {&w.source_failed,
        "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
-      {&w->log_commit,
+      {&w.log_commit,
        "INSERT INTO commit_log (source_id, min_time, max_time, committed_at) VALUES (?1, ?2, ?3, "
        "?4)"},
-      {&w->checkpoint,
+      {&w.checkpoint,
        "INSERT INTO raw_checkpoint (file, resume_offset, closed, updated_at) VALUES (?1, ?2, ?3, "
        "?4) "
        "ON CONFLICT (file) DO UPDATE SET resume_offset = max(resume_offset, "
@@ -340,10 +406,27 @@ Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(
        "closed = max(closed, excluded.closed), updated_at = excluded.updated_at"},
   };
   for (auto& s : statements) {
-    auto p = prep(s.text);
-    if (!p) return fail(p.error());
+    auto p = sql::Statement::prepare(w.db, s.text);
+    if (!p) return Error{p.error()};
     *s.into = std::move(p).value();
   }
+  return {};
+}
+
+}  // namespace
+
+Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(
+    const mission::MissionDictionary& mission, const std::string& source_name,
+    const std::string& kind, std::optional<std::int64_t> size_bytes, std::size_t batch_rows) {
+  auto fail = [&](const std::string& e) { return make_error(source_name + ": " + e); };
+  auto w = std::make_unique<IngestState>(db_);
+  w->source_name = source_name;
+  w->batch_rows = std::max<std::size_t>(1, batch_rows);
+  if (auto r = register_units(db_, mission, *w); !r) return fail(r.error());
+  auto source_id = start_source(db_, source_name, kind, size_bytes);
+  if (!source_id) return fail(source_id.error());
+  w->source_id = source_id.value();
+  if (auto r = prepare_ingest(*w); !r) return fail(r.error());
   for (const std::string& name : w->unit_names) {
     w->attitude_count.push_back(&w->counts["attitude/" + name]);
     w->aux_count.push_back(&w->counts["aux/" + name]);
@@ -390,84 +473,46 @@ Result<analysis::IntervalInput> SqliteSamples::load_interval(std::optional<doubl
   in.from = from;
   in.to = to;
   const double lo = from.value_or(-1e300), hi = to.value_or(1e300);
-
-  std::map<std::int64_t, std::size_t> unit_at;
-  {
-    auto s = sql::Statement::prepare(db, "SELECT id, name FROM unit ORDER BY id");
-    if (!s) return Error{s.error()};
-    auto r = s.value().each_row([&](const sql::Statement& row) {
-      unit_at[row.column_int(0)] = in.units.size();
-      in.units.push_back({row.column_text(1), {}, {}});
-    });
-    if (!r) return Error{r.error()};
-  }
-  auto opt = [](const sql::Statement& s, int i) {
-    return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
+  auto units = all_rows<std::pair<std::int64_t, std::string>>(
+      db, "SELECT id, name FROM unit ORDER BY id", [](const sql::Statement& row) {
+        return std::pair{row.column_int(0), row.column_text(1)};
+      });
+  if (!units) return Error{units.error()};
+  // Rows of [lo, hi), of one unit (?3). Per unit, so that each query is a range of the
+  // (unit_id, time) primary key rather than a scan of every unit's samples.
+  auto of_unit = [&](std::int64_t unit_id) {
+    return [&, unit_id](sql::Statement& s) {
+      s.bind(1, lo);
+      s.bind(2, hi);
+      s.bind(3, unit_id);
+    };
   };
-  // Rows of [lo, hi), of one unit when `unit_id` is given (?3).
-  auto query = [&](const char* text, std::optional<std::int64_t> unit_id,
-                   auto&& each) -> Result<void> {
-    auto s = sql::Statement::prepare(db, text);
-    if (!s) return Error{s.error()};
-    s.value().bind(1, lo);
-    s.value().bind(2, hi);
-    if (unit_id) s.value().bind(3, *unit_id);
-    return s.value().each_row(each);
-  };
-  // Per unit, so that each query is a range of the (unit_id, time) primary key rather
-  // than a scan of every unit's samples.
-  for (const auto& [unit_id, index] : unit_at) {
-    const std::size_t u = index;
-    auto r1 = query(
+  for (const auto& [unit_id, name] : units.value()) {
+    auto attitude = all_rows<telemetry::AttitudeSample>(
+        db,
         "SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
         "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
-        unit_id, [&](const sql::Statement& s) {
-          telemetry::AttitudeSample a;
-          a.time = s.column_double(0);
-          a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
-          a.valid = s.column_int(5) == 1;
-          a.mode = static_cast<std::uint8_t>(s.column_int(6));
-          in.units[u].attitude.push_back(a);
-        });
-    if (!r1) return Error{r1.error()};
-    auto r2 = query(
+        attitude_of, of_unit(unit_id));
+    if (!attitude) return Error{attitude.error()};
+    auto aux = all_rows<telemetry::AuxSample>(
+        db,
         "SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
         "detector_temp_c, integration_ms FROM aux_sample "
         "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
-        unit_id, [&](const sql::Statement& s) {
-          telemetry::AuxSample a;
-          a.time = s.column_double(0);
-          a.gray_dn = opt(s, 1);
-          if (!s.column_is_null(2)) {
-            a.stars = telemetry::StarCounts{static_cast<int>(s.column_int(2)),
-                                            static_cast<int>(s.column_int(3)),
-                                            static_cast<int>(s.column_int(4))};
-          }
-          a.mount_temp_c = opt(s, 5);
-          a.detector_temp_c = opt(s, 6);
-          a.integration_ms = opt(s, 7);
-          in.units[u].aux.push_back(a);
-        });
-    if (!r2) return Error{r2.error()};
+        aux_of, of_unit(unit_id));
+    if (!aux) return Error{aux.error()};
+    in.units.push_back({name, std::move(attitude.value()), std::move(aux.value())});
   }
-  auto r3 = query(
+  auto dual = all_rows<telemetry::DualSample>(
+      db,
       "SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
       "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
-      std::nullopt, [&](const sql::Statement& s) {
-        telemetry::DualSample d;
-        d.time = s.column_double(0);
-        d.orbit = static_cast<std::uint32_t>(s.column_int(1));
-        d.arg_lat_deg = s.column_double(2);
-        d.time_a = s.column_double(3);
-        d.q_a = {s.column_double(4), s.column_double(5), s.column_double(6), s.column_double(7)};
-        d.valid_a = s.column_int(8) == 1;
-        d.time_b = s.column_double(9);
-        d.q_b = {s.column_double(10), s.column_double(11), s.column_double(12),
-                 s.column_double(13)};
-        d.valid_b = s.column_int(14) == 1;
-        in.dual.push_back(d);
+      dual_of, [&](sql::Statement& s) {
+        s.bind(1, lo);
+        s.bind(2, hi);
       });
-  if (!r3) return Error{r3.error()};
+  if (!dual) return Error{dual.error()};
+  in.dual = std::move(dual.value());
   return in;
 }
 
@@ -481,15 +526,7 @@ Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(
       "JOIN unit u ON u.id = a.unit_id WHERE u.name = ?1 AND a.time >= ?2 AND a.time < ?3 AND "
       "a.time > ?4 "
       "ORDER BY a.time LIMIT ?5",
-      [](const sql::Statement& r) {
-        telemetry::AttitudeSample a;
-        a.time = r.column_double(0);
-        a.q = {r.column_double(1), r.column_double(2), r.column_double(3), r.column_double(4)};
-        a.valid = r.column_int(5) == 1;
-        a.mode = static_cast<std::uint8_t>(r.column_int(6));
-        return a;
-      },
-      [&](sql::Statement& s) {
+      attitude_of, [&](sql::Statement& s) {
         s.bind(1, unit);
         s.bind(2, from.value_or(-inf));
         s.bind(3, to.value_or(inf));

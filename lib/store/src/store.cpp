@@ -16,6 +16,54 @@ namespace {
 
 int version_of(const char* migration_name) { return std::atoi(migration_name); }
 
+// WAL: readers do not block the writer, and a crash loses at most the open
+// transaction. synchronous=NORMAL is durable across a process crash in WAL mode.
+// Switching a new database to WAL needs it to itself, and SQLite answers "database
+// is locked" at once, without waiting, while another process is opening it too:
+// try again for up to 5 s, as the busy timeout would.
+Result<void> set_pragmas(sql::Database& d) {
+  for (int attempt = 0;; ++attempt) {
+    auto r = d.exec("PRAGMA journal_mode=WAL");
+    if (r) break;
+    if (attempt == 100 || r.error().find("locked") == std::string::npos) return r;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (const char* pragma : {"PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
+    if (auto r = d.exec(pragma); !r) return r;
+  }
+  return {};
+}
+
+Result<int> user_version(const sql::Database& d) {
+  auto s = sql::Statement::prepare(d, "PRAGMA user_version");
+  if (!s) return Error{s.error()};
+  auto version = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
+  if (!version) return Error{version.error()};
+  return static_cast<int>(version.value().value_or(0));
+}
+
+// Applies the migrations above the store's version: the write lock first, then the
+// version again, so two processes opening a new store at once both succeed, the
+// second finding the first one's work done. The version reached.
+Result<int> migrate(sql::Database& d) {
+  sql::Transaction tx(d);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  auto version = user_version(d);
+  if (!version) return Error{version.error()};
+  int at = version.value();
+  for (const Migration& m : migrations()) {
+    const int v = version_of(m.name);
+    if (v <= at) continue;
+    if (auto r = d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";");
+        !r) {
+      return make_error(std::string("migration ") + m.name + " failed: " + r.error());
+    }
+    at = v;
+  }
+  if (auto r = tx.commit(); !r) return Error{r.error()};
+  return at;
+}
+
 }  // namespace
 
 struct Store::Impl {
@@ -57,61 +105,21 @@ Result<Store> Store::open(const std::string& path) {
   auto db = sql::Database::open(path);
   if (!db) return Error{db.error()};
   auto impl = std::make_unique<Impl>(std::move(db).value());
-  sql::Database& d = impl->db;
-  // WAL: readers do not block the writer, and a crash loses at most the open
-  // transaction. synchronous=NORMAL is durable across a process crash in WAL mode.
-  // Switching a new database to WAL needs it to itself, and SQLite answers "database
-  // is locked" at once, without waiting, while another process is opening it too:
-  // try again for up to 5 s, as the busy timeout would.
-  for (int attempt = 0;; ++attempt) {
-    auto r = d.exec("PRAGMA journal_mode=WAL");
-    if (r) break;
-    if (attempt == 100 || r.error().find("locked") == std::string::npos)
-      return make_error(path + ": " + r.error());
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  auto fail = [&](const std::string& e) { return make_error(path + ": " + e); };
+  if (auto r = set_pragmas(impl->db); !r) return fail(r.error());
+  auto version = user_version(impl->db);
+  if (!version) return fail(version.error());
+  impl->version = version.value();
+  const int newest = migrations().empty() ? 0 : version_of(migrations().back().name);
+  if (impl->version < newest) {
+    auto migrated = migrate(impl->db);
+    if (!migrated) return fail(migrated.error());
+    impl->version = migrated.value();
   }
-  for (const char* pragma : {"PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
-    if (auto r = d.exec(pragma); !r) return make_error(path + ": " + r.error());
-  }
-  {
-    auto s = sql::Statement::prepare(d, "PRAGMA user_version");
-    if (!s) return make_error(path + ": " + s.error());
-    auto version = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
-    if (!version) return make_error(path + ": " + version.error());
-    impl->version = static_cast<int>(version.value().value_or(0));
-  }
-  const int newest_known = migrations().empty() ? 0 : version_of(migrations().back().name);
-  if (impl->version < newest_known) {
-    // The write lock first, then the version again: two processes opening a new store
-    // at once both succeed, the second finding the first one's work done.
-    sql::Transaction tx(d);
-    if (auto r = tx.begin(sql::Transaction::kImmediate); !r)
-      return make_error(path + ": " + r.error());
-    {
-      auto s = sql::Statement::prepare(d, "PRAGMA user_version");
-      if (!s) return make_error(path + ": " + s.error());
-      auto version =
-          s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
-      if (!version) return make_error(path + ": " + version.error());
-      impl->version = static_cast<int>(version.value().value_or(0));
-    }
-    for (const Migration& m : migrations()) {
-      const int v = version_of(m.name);
-      if (v <= impl->version) continue;
-      if (auto r =
-              d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";");
-          !r) {
-        return make_error(path + ": migration " + m.name + " failed: " + r.error());
-      }
-      impl->version = v;
-    }
-    if (auto r = tx.commit(); !r) return make_error(path + ": " + r.error());
-  }
-  const int newest = newest_known;
   if (impl->version > newest) {
-    return make_error(path + ": schema version " + std::to_string(impl->version) +
-                      " is newer than this staracc knows (" + std::to_string(newest) +
-                      "); upgrade staracc");
+    return fail("schema version " + std::to_string(impl->version) +
+                " is newer than this staracc knows (" + std::to_string(newest) +
+                "); upgrade staracc");
   }
   return Store(std::move(impl));
 }
