@@ -91,6 +91,131 @@ double sigma3(const std::vector<double>& v) {
   return v.size() < 2 ? 0.0 : 3.0 * analysis::sample_sigma(v);
 }
 
+// The random draws, in the order the simulation makes them: one generator and one
+// distribution of each kind for the whole run (a normal distribution keeps its
+// second value between calls), so a seed gives the same day however it is split.
+struct Draws {
+  explicit Draws(std::uint64_t seed) : rng(seed) {}
+  std::mt19937_64 rng;
+  std::normal_distribution<double> gauss{0.0, 1.0};
+  std::uniform_int_distribution<int> coin{0, 2};
+  double normal() { return gauss(rng); }
+  int one_of_three() { return coin(rng); }
+};
+
+// Unit u's reads: its attitude, aux and orbit-angle samples into `out`, with the truth
+// of its noise; the measurements, for the dual samples.
+std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::size_t reads,
+                                       Draws& draws, SimulatedData& out) {
+  const TrackerSpec& spec = sc.trackers[u];
+  analysis::UnitInput unit;
+  unit.name = spec.name;
+  std::vector<telemetry::OrbitAngles> angles;
+  std::vector<Measurement> meas;
+  std::vector<double> drawn_x, drawn_y, drawn_z;
+  const double star_phase = 0.37 * static_cast<double>(u + 1);
+  for (std::size_t k = 0; k < reads; ++k) {
+    const double t_read = static_cast<double>(k) * sc.read_period_s;
+    const double t_exp = exposure_time(spec, t_read);
+    // Attitude stars: a slow 15 min swing plus a star more or less at random.
+    const double swing = spec.star_swing * std::sin(kTwoPi * t_read / 900.0 + star_phase);
+    const int stars =
+        std::max(3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) +
+                        draws.one_of_three() - 1);
+    const double scale = spec.noise_scales_with_stars
+                             ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
+                             : 1.0;
+    // Drawn z, y, x: the order GCC gave the three draws when they were the unsequenced
+    // arguments of one call (clang gave x, y, z, so the same seed simulated another
+    // day). Sequenced now, in GCC's order, so every seed's day is as before.
+    const double nz = spec.noise_arcsec.z * scale * draws.normal();
+    const double ny = spec.noise_arcsec.y * scale * draws.normal();
+    const double nx = spec.noise_arcsec.x * scale * draws.normal();
+    const Eigen::Vector3d noise = arcsec_vector(nx, ny, nz);
+    Measurement m{t_exp, sensor_attitude(sc, spec, t_exp, noise), noise,
+                  !in_invalid_span(spec, t_read), stars};
+    drawn_x.push_back(noise.x() * kArcsecPerRad);
+    drawn_y.push_back(noise.y() * kArcsecPerRad);
+    drawn_z.push_back(noise.z() * kArcsecPerRad);
+
+    telemetry::AttitudeSample s;
+    s.time = sc.start_time + m.time_s;
+    s.q = m.q;
+    s.valid = m.valid;
+    s.mode = static_cast<std::uint8_t>(telemetry::Mode::kTracking);
+    unit.attitude.push_back(s);
+
+    const double arg_lat = kTwoPi * since_node(sc, t_read) / sc.orbit_period_s;
+    telemetry::AuxSample a;
+    a.time = sc.start_time + t_read;
+    a.stars = telemetry::StarCounts{stars + 1 + draws.one_of_three(), stars + 3, stars};
+    a.mount_temp_c = spec.mount_temp_mean_c + spec.mount_temp_swing_c * std::sin(arg_lat);
+    a.detector_temp_c = *a.mount_temp_c + 2.0;
+    a.gray_dn = 800.0 + 20.0 * draws.normal();
+    a.integration_ms = spec.exposure_period_s * 1000.0;
+    unit.aux.push_back(a);
+    const Eigen::Vector3d w = wobble(sc, t_read) * (180.0 / std::numbers::pi);
+    angles.push_back({sc.start_time + t_read, w.x(), w.y(), w.z(), m.valid});
+    meas.push_back(m);
+  }
+  UnitTruth truth;
+  truth.name = spec.name;
+  truth.noise_3sigma_arcsec = {sigma3(drawn_x), sigma3(drawn_y), sigma3(drawn_z)};
+  truth.noise_sigma_at_reference_arcsec = spec.noise_arcsec;
+  truth.fov_error_amplitude_arcsec = spec.fov_error_arcsec;
+  truth.thermal_error_arcsec = spec.thermal_error_arcsec;
+  truth.exposure_period_s = spec.exposure_period_s;
+  out.truth.units.push_back(truth);
+  out.units.push_back(std::move(unit));
+  out.orbit_angles.push_back(std::move(angles));
+  return meas;
+}
+
+// The on-board computer's samples of units 0 and 1 together, every dual_every_reads
+// reads, and the truth of their included angle: unit B with its own errors but
+// exposed at unit A's moment.
+void simulate_dual(const Scenario& sc, const std::vector<Measurement>& meas_a,
+                   const std::vector<Measurement>& meas_b, SimulatedData& out) {
+  const TrackerSpec& a = sc.trackers[0];
+  const TrackerSpec& b = sc.trackers[1];
+  std::vector<double> same_moment;
+  for (std::size_t k = 0; k < meas_a.size(); k += sc.dual_every_reads) {
+    const double t_read = static_cast<double>(k) * sc.read_period_s;
+    const Measurement& ma = meas_a[k];
+    const Measurement& mb = meas_b[k];
+    telemetry::DualSample d;
+    d.time = sc.start_time + t_read;
+    const double node = since_node(sc, t_read);
+    d.orbit = sc.first_orbit + static_cast<std::uint32_t>(std::floor(node / sc.orbit_period_s));
+    d.arg_lat_deg = 360.0 * std::fmod(node / sc.orbit_period_s, 1.0);
+    d.time_a = sc.start_time + ma.time_s;
+    d.q_a = ma.q;
+    d.valid_a = ma.valid;
+    d.time_b = sc.start_time + mb.time_s;
+    d.q_b = mb.q;
+    d.valid_b = mb.valid;
+    out.dual.push_back(d);
+    if (ma.valid && mb.valid) {
+      const Quaternion b_at_a = sensor_attitude(sc, b, ma.time_s, mb.noise);
+      same_moment.push_back(boresight_angle_deg(ma.q, b_at_a) * analysis::kArcsecPerDeg);
+    }
+  }
+  out.truth.angle_error_3sigma_arcsec = sigma3(same_moment);
+  out.truth.inter_boresight_deg =
+      boresight_angle_deg(body_attitude(sc, 0) * a.mount, body_attitude(sc, 0) * b.mount);
+}
+
+// Each boresight sweeps the sky at |ω × b| for its direction b in body axes: the
+// units' mean, degrees per second.
+double sky_rate_deg_s(const Scenario& sc) {
+  const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
+  double rate_sum = 0;
+  for (const TrackerSpec& u : sc.trackers) {
+    rate_sum += rate.cross(attitude::boresight(u.mount)).norm();
+  }
+  return rate_sum / static_cast<double>(sc.trackers.size()) * 180.0 / std::numbers::pi;
+}
+
 }  // namespace
 
 SimulatedData simulate(const Scenario& scenario) {
@@ -101,112 +226,14 @@ SimulatedData simulate(const Scenario& scenario) {
     sc.node_epoch -= std::ceil(early / sc.orbit_period_s) * sc.orbit_period_s;
   }
   SimulatedData out;
-  std::mt19937_64 rng(sc.seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_int_distribution<int> coin(0, 2);
-
+  Draws draws(sc.seed);
   const auto reads = static_cast<std::size_t>(std::floor(sc.duration_s / sc.read_period_s)) + 1;
-  const std::size_t n_units = sc.trackers.size();
-  std::vector<std::vector<Measurement>> meas(n_units);
-  std::vector<std::vector<double>> drawn_x(n_units), drawn_y(n_units), drawn_z(n_units);
-
-  for (std::size_t u = 0; u < n_units; ++u) {
-    const TrackerSpec& spec = sc.trackers[u];
-    analysis::UnitInput unit;
-    unit.name = spec.name;
-    std::vector<telemetry::OrbitAngles> angles;
-    const double star_phase = 0.37 * static_cast<double>(u + 1);
-    for (std::size_t k = 0; k < reads; ++k) {
-      const double t_read = static_cast<double>(k) * sc.read_period_s;
-      const double t_exp = exposure_time(spec, t_read);
-      // Attitude stars: a slow 15 min swing plus a star more or less at random.
-      const double swing = spec.star_swing * std::sin(kTwoPi * t_read / 900.0 + star_phase);
-      const int stars = std::max(
-          3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) + coin(rng) - 1);
-      const double scale = spec.noise_scales_with_stars
-                               ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
-                               : 1.0;
-      const Eigen::Vector3d noise = arcsec_vector(spec.noise_arcsec.x * scale * gauss(rng),
-                                                  spec.noise_arcsec.y * scale * gauss(rng),
-                                                  spec.noise_arcsec.z * scale * gauss(rng));
-      Measurement m{t_exp, sensor_attitude(sc, spec, t_exp, noise), noise,
-                    !in_invalid_span(spec, t_read), stars};
-      drawn_x[u].push_back(noise.x() * kArcsecPerRad);
-      drawn_y[u].push_back(noise.y() * kArcsecPerRad);
-      drawn_z[u].push_back(noise.z() * kArcsecPerRad);
-
-      telemetry::AttitudeSample s;
-      s.time = sc.start_time + m.time_s;
-      s.q = m.q;
-      s.valid = m.valid;
-      s.mode = static_cast<std::uint8_t>(telemetry::Mode::kTracking);
-      unit.attitude.push_back(s);
-
-      const double arg_lat = kTwoPi * since_node(sc, t_read) / sc.orbit_period_s;
-      telemetry::AuxSample a;
-      a.time = sc.start_time + t_read;
-      a.stars = telemetry::StarCounts{stars + 1 + coin(rng), stars + 3, stars};
-      a.mount_temp_c = spec.mount_temp_mean_c + spec.mount_temp_swing_c * std::sin(arg_lat);
-      a.detector_temp_c = *a.mount_temp_c + 2.0;
-      a.gray_dn = 800.0 + 20.0 * gauss(rng);
-      a.integration_ms = spec.exposure_period_s * 1000.0;
-      unit.aux.push_back(a);
-      const Eigen::Vector3d w = wobble(sc, t_read) * (180.0 / std::numbers::pi);
-      angles.push_back({sc.start_time + t_read, w.x(), w.y(), w.z(), m.valid});
-      meas[u].push_back(m);
-    }
-    UnitTruth truth;
-    truth.name = spec.name;
-    truth.noise_3sigma_arcsec = {sigma3(drawn_x[u]), sigma3(drawn_y[u]), sigma3(drawn_z[u])};
-    truth.noise_sigma_at_reference_arcsec = spec.noise_arcsec;
-    truth.fov_error_amplitude_arcsec = spec.fov_error_arcsec;
-    truth.thermal_error_arcsec = spec.thermal_error_arcsec;
-    truth.exposure_period_s = spec.exposure_period_s;
-    out.truth.units.push_back(truth);
-    out.units.push_back(std::move(unit));
-    out.orbit_angles.push_back(std::move(angles));
+  std::vector<std::vector<Measurement>> meas;
+  for (std::size_t u = 0; u < sc.trackers.size(); ++u) {
+    meas.push_back(simulate_unit(sc, u, reads, draws, out));
   }
-
-  if (n_units >= 2) {
-    const TrackerSpec& a = sc.trackers[0];
-    const TrackerSpec& b = sc.trackers[1];
-    std::vector<double> same_moment;
-    for (std::size_t k = 0; k < reads; k += sc.dual_every_reads) {
-      const double t_read = static_cast<double>(k) * sc.read_period_s;
-      const Measurement& ma = meas[0][k];
-      const Measurement& mb = meas[1][k];
-      telemetry::DualSample d;
-      d.time = sc.start_time + t_read;
-      const double node = since_node(sc, t_read);
-      d.orbit = sc.first_orbit + static_cast<std::uint32_t>(std::floor(node / sc.orbit_period_s));
-      d.arg_lat_deg = 360.0 * std::fmod(node / sc.orbit_period_s, 1.0);
-      d.time_a = sc.start_time + ma.time_s;
-      d.q_a = ma.q;
-      d.valid_a = ma.valid;
-      d.time_b = sc.start_time + mb.time_s;
-      d.q_b = mb.q;
-      d.valid_b = mb.valid;
-      out.dual.push_back(d);
-      if (ma.valid && mb.valid) {
-        // Unit B with its own errors but exposed at unit A's moment.
-        const Quaternion b_at_a = sensor_attitude(sc, b, ma.time_s, mb.noise);
-        same_moment.push_back(boresight_angle_deg(ma.q, b_at_a) * analysis::kArcsecPerDeg);
-      }
-    }
-    out.truth.angle_error_3sigma_arcsec = sigma3(same_moment);
-    out.truth.inter_boresight_deg =
-        boresight_angle_deg(body_attitude(sc, 0) * a.mount, body_attitude(sc, 0) * b.mount);
-  }
-  // Each boresight sweeps the sky at |ω × b| for its direction b in body axes.
-  const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
-  double rate_sum = 0;
-  for (const TrackerSpec& u : sc.trackers) {
-    rate_sum += rate.cross(attitude::boresight(u.mount)).norm();
-  }
-  if (!sc.trackers.empty()) {
-    out.truth.sky_rate_deg_s =
-        rate_sum / static_cast<double>(sc.trackers.size()) * 180.0 / std::numbers::pi;
-  }
+  if (meas.size() >= 2) simulate_dual(sc, meas[0], meas[1], out);
+  if (!sc.trackers.empty()) out.truth.sky_rate_deg_s = sky_rate_deg_s(sc);
   return out;
 }
 
