@@ -15,6 +15,10 @@ staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>"
                            STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
 add_dependencies(test_cli staracc)
+# The daemon's config parser, compiled from the executable's sources.
+staracc_test(service SOURCES service/config_test.cpp ${PROJECT_SOURCE_DIR}/service/src/config.cpp
+             DEPS staracc::alerts)
+target_include_directories(test_service PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(mission SOURCES mission/mission_test.cpp DEPS staracc::mission_methods nlohmann_json::nlohmann_json)
 target_compile_definitions(test_mission PRIVATE

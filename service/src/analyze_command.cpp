@@ -18,11 +18,17 @@
 
 namespace staracc::service {
 
-int analyze_command(std::span<char* const> args) {
+namespace {
+
+struct AnalyzeFlags {
   std::string csv_path, dual_path, db_path, from_text, to_text, mission_path;
   std::string unit_a, unit_b;
   std::vector<std::string> units;
   bool json_out = false;
+};
+
+// The flags; an exit code when the command is done (--help, a usage error).
+std::optional<int> parse_analyze_flags(std::span<char* const> args, AnalyzeFlags& f) {
   OptionParser p(
       "staracc analyze (--db PATH | --csv FILE [--dual FILE]) [--mission FILE] [--unit NAME] "
       "[--from T] [--to T] [--json]",
@@ -32,116 +38,124 @@ int analyze_command(std::span<char* const> args) {
       "extent of the data where they are not given. The method options (sample\n"
       "periods, nominal angle, sky rate) come from the mission dictionary, as in the\n"
       "per-orbit jobs.");
-  p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &db_path);
+  p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
   p.value("csv", "FILE",
           "attitude samples: "
           "unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c]",
-          &csv_path);
+          &f.csv_path);
   p.value("dual", "FILE",
           "OBC dual-unit samples: "
           "time,orbit,arg_lat_deg,time_a,qa0..qa3,valid_a,time_b,qb0..qb3,valid_b",
-          &dual_path);
+          &f.dual_path);
   p.values("unit", "NAME", "report only this unit (repeatable); the angle still uses every unit",
-           &units);
+           &f.units);
   p.value("mission", "FILE",
           "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
-          &mission_path);
+          &f.mission_path);
   p.value("unit-a", "NAME",
           "the unit whose quaternion is qa in the dual file (default: the mission's unit A)",
-          &unit_a);
+          &f.unit_a);
   p.value("unit-b", "NAME",
           "the unit whose quaternion is qb in the dual file (default: the mission's unit B)",
-          &unit_b);
-  p.value("from", "T", "start of the interval, inclusive", &from_text);
-  p.value("to", "T", "end of the interval, exclusive", &to_text);
-  p.flag("json", "print the result as JSON (the shape of docs/methods.md)", &json_out);
-  if (const auto done = p.parse_command_line(args, "staracc analyze")) return *done;
-  if (csv_path.empty() && dual_path.empty() && db_path.empty()) {
+          &f.unit_b);
+  p.value("from", "T", "start of the interval, inclusive", &f.from_text);
+  p.value("to", "T", "end of the interval, exclusive", &f.to_text);
+  p.flag("json", "print the result as JSON (the shape of docs/methods.md)", &f.json_out);
+  if (const auto done = p.parse_command_line(args, "staracc analyze")) return done;
+  if (f.csv_path.empty() && f.dual_path.empty() && f.db_path.empty()) {
     std::fprintf(
         stderr, "staracc analyze: give --db PATH, or --csv FILE and/or --dual FILE (see --help)\n");
     return kExitUsage;
   }
-  if (!db_path.empty() && !(csv_path.empty() && dual_path.empty())) {
+  if (!f.db_path.empty() && !(f.csv_path.empty() && f.dual_path.empty())) {
     std::fprintf(stderr, "staracc analyze: --db and --csv/--dual are alternatives; give one\n");
     return kExitUsage;
   }
+  return std::nullopt;
+}
 
-  const auto mission = mission::load_mission_or_default(mission_path);
-  if (!mission) {
-    std::fprintf(stderr, "staracc analyze: %s\n", mission.error().c_str());
-    return kExitFailure;
-  }
-  analysis::IntervalInput input;
-  input.unit_a = unit_a.empty() ? mission.value().unit_a() : unit_a;
-  input.unit_b = unit_b.empty() ? mission.value().unit_b() : unit_b;
-  for (auto [text, slot, name] :
-       {std::tuple{&from_text, &input.from, "--from"}, std::tuple{&to_text, &input.to, "--to"}}) {
+// --from and --to into the input; an error is a usage error.
+Result<void> read_bounds(const AnalyzeFlags& f, analysis::IntervalInput& input) {
+  for (auto [text, slot, name] : {std::tuple{&f.from_text, &input.from, "--from"},
+                                  std::tuple{&f.to_text, &input.to, "--to"}}) {
     if (text->empty()) continue;
     const auto t = parse_time(*text);
-    if (!t) {
-      std::fprintf(stderr, "staracc analyze: %s: %s\n", name, t.error().c_str());
-      return kExitUsage;
-    }
+    if (!t) return make_error(std::string(name) + ": " + t.error());
     *slot = t.value();
   }
-  if (input.from && input.to && *input.to <= *input.from) {
-    std::fprintf(stderr, "staracc analyze: --to must be after --from\n");
-    return kExitUsage;
-  }
-  if (!db_path.empty()) {
-    if (!std::filesystem::exists(db_path)) {
-      std::fprintf(stderr,
-                   "staracc analyze: %s: no such database (fill one with 'staracc ingest')\n",
-                   db_path.c_str());
-      return kExitFailure;
-    }
-    auto store = store::Store::open(db_path);
-    if (!store) {
-      std::fprintf(stderr, "staracc analyze: %s\n", store.error().c_str());
-      return kExitFailure;
-    }
-    auto loaded = store.value().samples().load_interval(input.from, input.to);
-    if (!loaded) {
-      std::fprintf(stderr, "staracc analyze: %s: %s\n", db_path.c_str(), loaded.error().c_str());
-      return kExitFailure;
-    }
-    input.units = std::move(loaded.value().units);
-    input.dual = std::move(loaded.value().dual);
-  }
-  if (!csv_path.empty()) {
-    auto samples = csv::read_samples_file(csv_path);
-    if (!samples) {
-      std::fprintf(stderr, "staracc analyze: %s\n", samples.error().c_str());
-      return kExitFailure;
-    }
+  if (input.from && input.to && *input.to <= *input.from)
+    return make_error("--to must be after --from");
+  return {};
+}
+
+// The interval's samples from the store.
+Result<void> load_from_store(const std::string& db_path, analysis::IntervalInput& input) {
+  if (!std::filesystem::exists(db_path))
+    return make_error(db_path + ": no such database (fill one with 'staracc ingest')");
+  auto store = store::Store::open(db_path);
+  if (!store) return Error{store.error()};
+  auto loaded = store.value().samples().load_interval(input.from, input.to);
+  if (!loaded) return make_error(db_path + ": " + loaded.error());
+  input.units = std::move(loaded.value().units);
+  input.dual = std::move(loaded.value().dual);
+  return {};
+}
+
+// The samples from the CSV files given.
+Result<void> load_from_csv(const AnalyzeFlags& f, analysis::IntervalInput& input) {
+  if (!f.csv_path.empty()) {
+    auto samples = csv::read_samples_file(f.csv_path);
+    if (!samples) return Error{samples.error()};
     input.units = std::move(samples).value();
   }
-  if (!dual_path.empty()) {
-    auto dual = csv::read_dual_file(dual_path);
-    if (!dual) {
-      std::fprintf(stderr, "staracc analyze: %s\n", dual.error().c_str());
-      return kExitFailure;
-    }
+  if (!f.dual_path.empty()) {
+    auto dual = csv::read_dual_file(f.dual_path);
+    if (!dual) return Error{dual.error()};
     input.dual = std::move(dual).value();
   }
-  for (const std::string& u : units) {
+  return {};
+}
+
+// Every --unit is one of the input's.
+Result<void> check_units(const AnalyzeFlags& f, const analysis::IntervalInput& input) {
+  for (const std::string& u : f.units) {
     const bool known = std::any_of(input.units.begin(), input.units.end(),
                                    [&](const analysis::UnitInput& x) { return x.name == u; });
     if (!known) {
-      std::fprintf(stderr, "staracc analyze: --unit %s: no such unit in %s\n", u.c_str(),
-                   db_path.empty() ? csv_path.c_str() : db_path.c_str());
-      return kExitFailure;
+      return make_error("--unit " + u + ": no such unit in " +
+                        (f.db_path.empty() ? f.csv_path : f.db_path));
     }
   }
+  return {};
+}
+
+}  // namespace
+
+int analyze_command(std::span<char* const> args) {
+  AnalyzeFlags f;
+  if (const auto done = parse_analyze_flags(args, f)) return *done;
+  auto fail = [](int code, const std::string& why) {
+    std::fprintf(stderr, "staracc analyze: %s\n", why.c_str());
+    return code;
+  };
+  const auto mission = mission::load_mission_or_default(f.mission_path);
+  if (!mission) return fail(kExitFailure, mission.error());
+  analysis::IntervalInput input;
+  input.unit_a = f.unit_a.empty() ? mission.value().unit_a() : f.unit_a;
+  input.unit_b = f.unit_b.empty() ? mission.value().unit_b() : f.unit_b;
+  if (auto r = read_bounds(f, input); !r) return fail(kExitUsage, r.error());
+  auto loaded = f.db_path.empty() ? load_from_csv(f, input) : load_from_store(f.db_path, input);
+  if (!loaded) return fail(kExitFailure, loaded.error());
+  if (auto r = check_units(f, input); !r) return fail(kExitFailure, r.error());
 
   const analysis::IntervalResult result =
       analysis::analyze_interval(input, mission::method_options(mission.value()));
-  if (json_out) {
-    std::cout << report::interval_json(result, units)
+  if (f.json_out) {
+    std::cout << report::interval_json(result, f.units)
                      .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
               << '\n';
   } else {
-    std::cout << report::interval_table(result, units);
+    std::cout << report::interval_table(result, f.units);
   }
   return kExitOk;
 }

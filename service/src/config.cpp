@@ -30,91 +30,115 @@ Result<ServeConfig> load_config(const std::string& path) {
   return parse_config(text.str(), path);
 }
 
+namespace {
+
+using nlohmann::json;
+
+Error setting_error(const std::string& key, const std::string& why) {
+  return Error{key + ": " + why};
+}
+
+Result<Endpoint> endpoint_of(const json& x, const std::string& key) {
+  if (!x.is_string()) return setting_error(key, "must be a \"HOST:PORT\" string");
+  return parse_endpoint(x.get<std::string>(), key);
+}
+
+// "tls": {"certificate": FILE, "key": FILE}.
+Result<void> apply_tls(const json& v, ServeConfig& c) {
+  if (!v.is_object()) return setting_error("tls", "must be {\"certificate\": FILE, \"key\": FILE}");
+  for (const auto& t : v.items()) {
+    if (t.key() != "certificate" && t.key() != "key")
+      return setting_error("tls." + t.key(), "unknown setting");
+    if (!t.value().is_string() || t.value().get<std::string>().empty())
+      return setting_error("tls." + t.key(), "must name a file");
+  }
+  if (!v.contains("certificate") || !v.contains("key"))
+    return setting_error("tls", "needs both certificate and key");
+  c.tls_certificate = v["certificate"].get<std::string>();
+  c.tls_key = v["key"].get<std::string>();
+  return {};
+}
+
+// "alerts": checked here against the default dictionary's rules, so a bad setting
+// stops the daemon with the file named; applied over the mission's own defaults at
+// start.
+Result<void> apply_alerts(const json& v, ServeConfig& c) {
+  const std::string text = v.dump(-1, ' ', false, json::error_handler_t::replace);
+  alerts::AlertConfig check = alerts::default_alert_config(mission::MissionDictionary{});
+  if (auto r = alerts::apply_alert_config(text, check); !r) return r;
+  c.alerts_json = text;
+  return {};
+}
+
+// The settings that are one string each.
+std::string* text_setting(const std::string& key, ServeConfig& c) {
+  return key == "db"            ? &c.db
+         : key == "mission"     ? &c.mission
+         : key == "drop_dir"    ? &c.drop_dir
+         : key == "raw_dir"     ? &c.raw_dir
+         : key == "tokens_file" ? &c.tokens_file
+         : key == "log_level"   ? &c.log_level
+                                : nullptr;
+}
+
+Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c) {
+  if (std::string* slot = text_setting(key, c)) {
+    if (!v.is_string()) return setting_error(key, "must be a string");
+    *slot = v.get<std::string>();
+    return {};
+  }
+  if (key == "token") {
+    return setting_error(key,
+                         "tokens are no longer given here: name a tokens file in \"tokens_file\" "
+                         "(docs/operations.md)");
+  }
+  if (key == "listen" || key == "tcp_listen" || key == "udp_listen") {
+    auto e = endpoint_of(v, key);
+    if (!e) return Error{e.error()};
+    if (key == "listen") c.listen = e.value();
+    if (key == "tcp_listen") c.tcp_listen = e.value();
+    if (key == "udp_listen") c.udp_listen = e.value();
+    return {};
+  }
+  if (key == "tcp_connect") {
+    if (!v.is_array()) return setting_error(key, "must be a list of \"HOST:PORT\" strings");
+    for (const auto& x : v) {
+      auto e = endpoint_of(x, key);
+      if (!e) return Error{e.error()};
+      c.tcp_connect.push_back(e.value());
+    }
+    return {};
+  }
+  if (key == "settle_s") {
+    if (!v.is_number() || v.get<double>() < 0)
+      return setting_error(key, "must be a number of seconds, 0 or more");
+    c.settle_s = v.get<double>();
+    return {};
+  }
+  if (key == "http_threads" || key == "workers") {
+    if (!v.is_number_unsigned() || v.get<std::size_t>() == 0 || v.get<std::size_t>() > 64)
+      return setting_error(key, "must be a whole number from 1 to 64");
+    (key == "workers" ? c.workers : c.http_threads) = v.get<std::size_t>();
+    return {};
+  }
+  if (key == "tls") return apply_tls(v, c);
+  if (key == "alerts") return apply_alerts(v, c);
+  return setting_error(key, "unknown setting");
+}
+
+}  // namespace
+
 Result<ServeConfig> parse_config(const std::string& text, const std::string& path) {
-  const auto j = nlohmann::json::parse(text, nullptr, false, /*ignore_comments=*/true);
+  const auto j = json::parse(text, nullptr, false, /*ignore_comments=*/true);
   if (j.is_discarded() || !j.is_object()) return make_error(path + ": not a JSON object");
   ServeConfig c;
-  auto fail = [&](const std::string& key, const std::string& why) {
-    return make_error(path + ": " + key + ": " + why);
-  };
   for (const auto& item : j.items()) {
-    // Named: lambdas below use them (clang 14 cannot capture structured bindings).
-    const std::string& key = item.key();
-    const nlohmann::json& v = item.value();
-    auto text_of = [&]() -> Result<std::string> {
-      if (!v.is_string()) return fail(key, "must be a string");
-      return v.get<std::string>();
-    };
-    auto endpoint_of = [&](const nlohmann::json& x) -> Result<Endpoint> {
-      if (!x.is_string()) return fail(key, "must be a \"HOST:PORT\" string");
-      auto e = parse_endpoint(x.get<std::string>(), key);
-      if (!e) return make_error(path + ": " + e.error());
-      return e;
-    };
-    if (key == "db" || key == "mission" || key == "drop_dir" || key == "raw_dir" ||
-        key == "tokens_file" || key == "log_level") {
-      auto s = text_of();
-      if (!s) return Error{s.error()};
-      (key == "db"            ? c.db
-       : key == "mission"     ? c.mission
-       : key == "drop_dir"    ? c.drop_dir
-       : key == "raw_dir"     ? c.raw_dir
-       : key == "tokens_file" ? c.tokens_file
-                              : c.log_level) = s.value();
-    } else if (key == "token") {
-      return fail(key,
-                  "tokens are no longer given here: name a tokens file in \"tokens_file\" "
-                  "(docs/operations.md)");
-    } else if (key == "listen" || key == "tcp_listen" || key == "udp_listen") {
-      auto e = endpoint_of(v);
-      if (!e) return Error{e.error()};
-      if (key == "listen") c.listen = e.value();
-      if (key == "tcp_listen") c.tcp_listen = e.value();
-      if (key == "udp_listen") c.udp_listen = e.value();
-    } else if (key == "tcp_connect") {
-      if (!v.is_array()) return fail(key, "must be a list of \"HOST:PORT\" strings");
-      for (const auto& x : v) {
-        auto e = endpoint_of(x);
-        if (!e) return Error{e.error()};
-        c.tcp_connect.push_back(e.value());
-      }
-    } else if (key == "settle_s") {
-      if (!v.is_number() || v.get<double>() < 0)
-        return fail(key, "must be a number of seconds, 0 or more");
-      c.settle_s = v.get<double>();
-    } else if (key == "http_threads" || key == "workers") {
-      if (!v.is_number_unsigned() || v.get<std::size_t>() == 0 || v.get<std::size_t>() > 64) {
-        return fail(key, "must be a whole number from 1 to 64");
-      }
-      (key == "workers" ? c.workers : c.http_threads) = v.get<std::size_t>();
-    } else if (key == "tls") {
-      if (!v.is_object()) return fail(key, "must be {\"certificate\": FILE, \"key\": FILE}");
-      for (const auto& t : v.items()) {
-        if (t.key() != "certificate" && t.key() != "key")
-          return fail("tls." + t.key(), "unknown setting");
-        if (!t.value().is_string() || t.value().get<std::string>().empty())
-          return fail("tls." + t.key(), "must name a file");
-      }
-      if (!v.contains("certificate") || !v.contains("key"))
-        return fail(key, "needs both certificate and key");
-      c.tls_certificate = v["certificate"].get<std::string>();
-      c.tls_key = v["key"].get<std::string>();
-    } else if (key == "alerts") {
-      // Checked here against the default dictionary's rules, so a bad setting stops the
-      // daemon with the file named; applied over the mission's own defaults at start.
-      alerts::AlertConfig check = alerts::default_alert_config(mission::MissionDictionary{});
-      if (auto r = alerts::apply_alert_config(
-              v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), check);
-          !r)
-        return make_error(path + ": " + r.error());
-      c.alerts_json = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    } else {
-      return fail(key, "unknown setting");
-    }
+    if (auto r = apply_setting(item.key(), item.value(), c); !r)
+      return make_error(path + ": " + r.error());
   }
   if (c.log_level != "debug" && c.log_level != "info" && c.log_level != "warning" &&
       c.log_level != "error") {
-    return fail("log_level", "must be debug, info, warning or error");
+    return make_error(path + ": log_level: must be debug, info, warning or error");
   }
   return c;
 }

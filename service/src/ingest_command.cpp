@@ -59,12 +59,14 @@ nlohmann::json stored_json(const std::map<std::string, store::StoreCount>& sampl
   return j;
 }
 
-}  // namespace
-
-int ingest_command(std::span<char* const> args) {
+struct IngestFlags {
   std::string db_path, mission_path;
   std::vector<std::string> files;
   bool randomized = false;
+};
+
+// The flags; an exit code when the command is done (--help, a usage error).
+std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& f) {
   OptionParser p(
       "staracc ingest --db PATH [--mission FILE] [--randomized] FILE...",
       "Decodes ground-station archive files (plain streams of CADUs, ICD section 1) and\n"
@@ -72,91 +74,106 @@ int ingest_command(std::span<char* const> args) {
       "overlap, stores each sample once; an ingest that was killed is completed by\n"
       "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
       "samples stored per kind and unit, and the duplicates.");
-  p.value("db", "PATH", "the SQLite database (created if missing)", &db_path);
-  p.value("mission", "FILE", "the mission dictionary (default " + mission_path + ")",
-          &mission_path);
-  p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &randomized);
-  p.positionals("FILE...", "archive files to ingest", &files);
-  if (const auto done = p.parse_command_line(args, "staracc ingest")) return *done;
-  if (db_path.empty() || files.empty()) {
+  p.value("db", "PATH", "the SQLite database (created if missing)", &f.db_path);
+  p.value("mission", "FILE",
+          "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
+          &f.mission_path);
+  p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &f.randomized);
+  p.positionals("FILE...", "archive files to ingest", &f.files);
+  if (const auto done = p.parse_command_line(args, "staracc ingest")) return done;
+  if (f.db_path.empty() || f.files.empty()) {
     std::fprintf(stderr, "staracc ingest: give --db PATH and at least one FILE (see --help)\n");
     return kExitUsage;
   }
-  auto mission = mission::load_mission_or_default(mission_path);
+  return std::nullopt;
+}
+
+// What ingesting one file came to: its summary, or why not; `store_failed` when the
+// store itself could not start it, so no later file would fare better.
+struct FileIngest {
+  Result<nlohmann::json> summary;
+  link::LinkCounters counters;
+  bool store_failed = false;
+};
+
+FileIngest ingest_file(store::Store& store, const mission::MissionDictionary& m,
+                       const std::string& file, std::vector<char>& chunk) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(file, ec);
+  std::ifstream in(file, std::ios::binary);
+  if (ec || !in)
+    return {make_error(file + ": cannot read: " + (ec ? ec.message() : "cannot open")), {}};
+  auto writer = store.samples().begin_ingest(m, std::filesystem::absolute(file).string(), "file",
+                                             static_cast<std::int64_t>(size));
+  if (!writer) return {Error{writer.error()}, {}, true};
+  link::Decoder decoder(m, *writer.value());
+  Progress progress(file, size);
+  std::uintmax_t done = 0;
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n == 0) break;
+    decoder.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
+    done += n;
+    progress.update(done);
+    if (writer.value()->error()) break;
+  }
+  decoder.finish();
+  const link::LinkCounters& c = decoder.counters();
+  // A file that yields nothing was not this mission's downlink, or the dictionary
+  // does not fit it: exit 1 saying which, never 0 with nothing stored.
+  if (const auto no_samples = link::why_no_samples(c, m)) {
+    writer.value()->fail(*no_samples);
+    return {make_error(file + ": " + *no_samples), {}};
+  }
+  auto result = writer.value()->finish(c);
+  if (!result) return {Error{result.error()}, {}};
+  std::uint64_t duplicates = 0, stored = 0;
+  for (const auto& [key, n] : result.value().samples) {
+    duplicates += n.duplicates;
+    stored += n.stored;
+  }
+  return {nlohmann::json{{"file", file},
+                         {"bytes", c.bytes},
+                         {"counters", link::counters_json(c)},
+                         {"samples", stored_json(result.value().samples)},
+                         {"stored", stored},
+                         {"duplicates", duplicates}},
+          c};
+}
+
+}  // namespace
+
+int ingest_command(std::span<char* const> args) {
+  IngestFlags f;
+  if (const auto done = parse_ingest_flags(args, f)) return *done;
+  auto mission = mission::load_mission_or_default(f.mission_path);
   if (!mission) {
     std::fprintf(stderr, "staracc ingest: %s\n", mission.error().c_str());
     return kExitFailure;
   }
   mission::MissionDictionary m = std::move(mission).value();
-  if (randomized) m.randomized = true;
-  auto store = store::Store::open(db_path);
+  if (f.randomized) m.randomized = true;
+  auto store = store::Store::open(f.db_path);
   if (!store) {
     std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());
     return kExitFailure;
   }
-
   nlohmann::json summary = {
-      {"database", db_path}, {"mission", m.mission}, {"sources", nlohmann::json::array()}};
+      {"database", f.db_path}, {"mission", m.mission}, {"sources", nlohmann::json::array()}};
   link::LinkCounters total;
   int status = kExitOk;
   std::vector<char> chunk(1 << 20);
-  for (const std::string& file : files) {
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(file, ec);
-    std::ifstream in(file, std::ios::binary);
-    if (ec || !in) {
-      std::fprintf(stderr, "staracc ingest: %s: cannot read: %s\n", file.c_str(),
-                   ec ? ec.message().c_str() : "cannot open");
+  for (const std::string& file : f.files) {
+    FileIngest one = ingest_file(store.value(), m, file, chunk);
+    if (!one.summary) {
+      std::fprintf(stderr, "staracc ingest: %s\n", one.summary.error().c_str());
+      if (one.store_failed) return kExitFailure;
       status = kExitFailure;
       continue;
     }
-    auto writer = store.value().samples().begin_ingest(m, std::filesystem::absolute(file).string(),
-                                                       "file", static_cast<std::int64_t>(size));
-    if (!writer) {
-      std::fprintf(stderr, "staracc ingest: %s\n", writer.error().c_str());
-      return kExitFailure;
-    }
-    link::Decoder decoder(m, *writer.value());
-    Progress progress(file, size);
-    std::uintmax_t done = 0;
-    while (in) {
-      in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-      const auto n = static_cast<std::size_t>(in.gcount());
-      if (n == 0) break;
-      decoder.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
-      done += n;
-      progress.update(done);
-      if (writer.value()->error()) break;
-    }
-    decoder.finish();
-    const link::LinkCounters& c = decoder.counters();
-    // A file that yields nothing was not this mission's downlink, or the dictionary
-    // does not fit it: exit 1 saying which, never 0 with nothing stored.
-    if (const auto no_samples = link::why_no_samples(c, m)) {
-      const std::string& why = *no_samples;
-      writer.value()->fail(why);
-      std::fprintf(stderr, "staracc ingest: %s: %s\n", file.c_str(), why.c_str());
-      status = kExitFailure;
-      continue;
-    }
-    auto result = writer.value()->finish(c);
-    if (!result) {
-      std::fprintf(stderr, "staracc ingest: %s\n", result.error().c_str());
-      status = kExitFailure;
-      continue;
-    }
-    std::uint64_t duplicates = 0, stored = 0;
-    for (const auto& [key, n] : result.value().samples) {
-      duplicates += n.duplicates;
-      stored += n.stored;
-    }
-    summary["sources"].push_back({{"file", file},
-                                  {"bytes", c.bytes},
-                                  {"counters", link::counters_json(c)},
-                                  {"samples", stored_json(result.value().samples)},
-                                  {"stored", stored},
-                                  {"duplicates", duplicates}});
-    total += c;
+    summary["sources"].push_back(std::move(one.summary).value());
+    total += one.counters;
   }
   summary["counters"] = link::counters_json(total);
   std::cout << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';

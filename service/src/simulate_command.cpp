@@ -51,13 +51,35 @@ bool write_file(const std::filesystem::path& path, const auto& write) {  // NOLI
   return !ec;
 }
 
-}  // namespace
+nlohmann::json archive_json(const sim::ArchiveStats& stats, bool randomized) {
+  return {{"cadus", stats.cadus},
+          {"bytes", stats.bytes},
+          {"randomized", randomized},
+          {"corrupted", stats.corrupted},
+          {"corrupted_aocs", stats.corrupted_aocs},
+          {"dropped", stats.dropped},
+          {"dropped_aocs", stats.dropped_aocs},
+          {"garbage_insertions", stats.garbage_insertions},
+          {"foreign_frames", stats.foreign_frames},
+          {"idle_frames", stats.idle_frames},
+          {"truncated_last", stats.truncated_last},
+          {"packets",
+           {{"attitude", stats.attitude_packets},
+            {"aux", stats.aux_packets},
+            {"orbit_angles", stats.orbit_angle_packets},
+            {"dual", stats.dual_packets},
+            {"other", stats.other_packets}}}};
+}
 
-int simulate_command(std::span<char* const> args) {
+struct SimulateFlags {
   std::string csv_dir, out_path, truth_path, mission_path;
   std::string orbits_text = "1", seed_text = "1", start_text;
   bool faults = false, randomize = false;
   std::vector<std::string> noise;
+};
+
+// The flags; an exit code when the command is done (--help, a usage error).
+std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFlags& f) {
   OptionParser p(
       "staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] "
       "[--faults] [--randomize]",
@@ -67,154 +89,165 @@ int simulate_command(std::span<char* const> args) {
       "period thermal term and two invalid minutes of the CCD per orbit. Writes an\n"
       "archive of CADUs per the ICD (--out) for 'staracc ingest', or CSV files\n"
       "(--csv-dir) for 'staracc analyze --csv', and the truth as JSON.");
-  p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &out_path);
+  p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &f.out_path);
   p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here (made if missing)",
-          &csv_dir);
-  p.value("truth", "FILE", "write the truth JSON here instead", &truth_path);
-  p.value("mission", "FILE", "the mission dictionary of the archive (default " + mission_path + ")",
-          &mission_path);
+          &f.csv_dir);
+  p.value("truth", "FILE", "write the truth JSON here instead", &f.truth_path);
+  p.value("mission", "FILE",
+          "the mission dictionary of the archive (default $STARACC_MISSION, else the built-in "
+          "PuJiang-1)",
+          &f.mission_path);
   p.flag("faults",
          "corrupted and lost frames, garbage between CADUs, a foreign frame, a cut-short last CADU",
-         &faults);
+         &f.faults);
   p.flag("randomize", "randomise the frames (CCSDS 131.0-B); ingest then needs --randomized",
-         &randomize);
-  p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &orbits_text);
+         &f.randomize);
+  p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &f.orbits_text);
   p.value("start", "T",
           "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)",
-          &start_text);
-  p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &seed_text);
+          &f.start_text);
+  p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &f.seed_text);
   p.values("noise", "UNIT=FACTOR", "multiply a unit's white noise, e.g. CCD=2 (repeatable)",
-           &noise);
-  if (const auto done = p.parse_command_line(args, "staracc simulate")) return *done;
-  if (csv_dir.empty() == out_path.empty()) {
+           &f.noise);
+  if (const auto done = p.parse_command_line(args, "staracc simulate")) return done;
+  if (f.csv_dir.empty() == f.out_path.empty()) {
     std::fprintf(stderr,
                  "staracc simulate: give one of --out FILE or --csv-dir DIR (see --help)\n");
     return kExitUsage;
   }
+  return std::nullopt;
+}
+
+// --noise UNIT=FACTOR: the unit's white noise times the factor.
+Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
+  const auto eq = n.find('=');
+  sim::TrackerSpec* unit = nullptr;
+  for (sim::TrackerSpec& t : scenario.trackers) {
+    if (eq != std::string::npos && t.name == n.substr(0, eq)) unit = &t;
+  }
+  char* end = nullptr;
+  const double factor = eq == std::string::npos ? 0 : std::strtod(n.c_str() + eq + 1, &end);
+  if (!unit || end == n.c_str() + eq + 1 || *end != '\0' || !(factor > 0) || factor > 100) {
+    return make_error("--noise " + n +
+                      ": give UNIT=FACTOR with a unit of the scenario (APS, CCD) and a factor "
+                      "above 0 and at most 100");
+  }
+  unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor,
+                        unit->noise_arcsec.z * factor};
+  return {};
+}
+
+struct ScenarioChoice {
+  sim::Scenario scenario;
   double orbits = 0;
   std::uint64_t seed = 0;
+};
+
+// The scenario the flags describe; an error is a usage error.
+Result<ScenarioChoice> choose_scenario(const SimulateFlags& f) {
+  ScenarioChoice c;
   try {
     std::size_t used = 0;
-    orbits = std::stod(orbits_text, &used);
-    if (used != orbits_text.size() || !(orbits > 0) || orbits > 400)
+    c.orbits = std::stod(f.orbits_text, &used);
+    if (used != f.orbits_text.size() || !(c.orbits > 0) || c.orbits > 400)
       throw std::invalid_argument("");
   } catch (const std::exception&) {
-    std::fprintf(stderr, "staracc simulate: --orbits %s: give a number above 0 and at most 400\n",
-                 orbits_text.c_str());
-    return kExitUsage;
+    return make_error("--orbits " + f.orbits_text + ": give a number above 0 and at most 400");
   }
   try {
     std::size_t used = 0;
-    seed = std::stoull(seed_text, &used);
-    if (used != seed_text.size()) throw std::invalid_argument("");
+    c.seed = std::stoull(f.seed_text, &used);
+    if (used != f.seed_text.size()) throw std::invalid_argument("");
   } catch (const std::exception&) {
-    std::fprintf(stderr, "staracc simulate: --seed %s: give a whole number\n", seed_text.c_str());
+    return make_error("--seed " + f.seed_text + ": give a whole number");
+  }
+  c.scenario = sim::pujiang1_scenario(c.orbits, c.seed);
+  if (!f.start_text.empty()) {
+    const auto t = parse_time(f.start_text);
+    if (!t) return make_error("--start: " + t.error());
+    c.scenario.start_time = t.value();
+  }
+  for (const std::string& n : f.noise) {
+    if (auto r = apply_noise(n, c.scenario); !r) return Error{r.error()};
+  }
+  return c;
+}
+
+Result<void> make_directories(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+  if (ec) return make_error("cannot make " + dir.string() + ": " + ec.message());
+  return {};
+}
+
+// --out: the archive, in the mission's frames; its statistics go into the truth.
+Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
+                                const sim::SimulatedData& data, nlohmann::json& truth) {
+  auto mission = mission::load_mission_or_default(f.mission_path);
+  if (!mission) return Error{mission.error()};
+  mission::MissionDictionary m = std::move(mission).value();
+  if (f.randomize) m.randomized = true;
+  if (auto r = sim::check_archive_mission(data, m); !r)
+    return make_error("mission " + m.mission + ": " + r.error());
+  if (auto r = make_directories(std::filesystem::path(f.out_path).parent_path()); !r) return r;
+  sim::ArchiveStats stats;
+  const bool ok = write_file(f.out_path, [&](std::ostream& o) {
+    stats = sim::write_archive(data, m, {f.faults, seed}, [&](std::span<const std::uint8_t> b) {
+      o.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    });
+  });
+  if (!ok) return make_error("cannot write " + f.out_path);
+  truth["archive"] = archive_json(stats, m.randomized);
+  return {};
+}
+
+// --csv-dir: samples.csv and dual.csv.
+Result<void> write_csv_files(const SimulateFlags& f, const sim::SimulatedData& data) {
+  if (auto r = make_directories(f.csv_dir); !r) return r;
+  const std::filesystem::path dir(f.csv_dir);
+  const bool ok =
+      write_file(dir / "samples.csv",
+                 [&](std::ostream& o) { csv::write_samples(o, data.units); }) &&
+      write_file(dir / "dual.csv", [&](std::ostream& o) { csv::write_dual(o, data.dual); });
+  if (!ok) return make_error("cannot write " + f.csv_dir);
+  return {};
+}
+
+}  // namespace
+
+int simulate_command(std::span<char* const> args) {
+  SimulateFlags f;
+  if (const auto done = parse_simulate_flags(args, f)) return *done;
+  const auto choice = choose_scenario(f);
+  if (!choice) {
+    std::fprintf(stderr, "staracc simulate: %s\n", choice.error().c_str());
     return kExitUsage;
   }
-
-  sim::Scenario scenario = sim::pujiang1_scenario(orbits, seed);
-  if (!start_text.empty()) {
-    const auto t = parse_time(start_text);
-    if (!t) {
-      std::fprintf(stderr, "staracc simulate: --start: %s\n", t.error().c_str());
-      return kExitUsage;
-    }
-    scenario.start_time = t.value();
-  }
-  for (const std::string& n : noise) {
-    const auto eq = n.find('=');
-    sim::TrackerSpec* unit = nullptr;
-    for (sim::TrackerSpec& t : scenario.trackers) {
-      if (eq != std::string::npos && t.name == n.substr(0, eq)) unit = &t;
-    }
-    char* end = nullptr;
-    const double factor = eq == std::string::npos ? 0 : std::strtod(n.c_str() + eq + 1, &end);
-    if (!unit || end == n.c_str() + eq + 1 || *end != '\0' || !(factor > 0) || factor > 100) {
-      std::fprintf(
-          stderr,
-          "staracc simulate: --noise %s: give UNIT=FACTOR with a unit of the scenario (APS, CCD) "
-          "and a factor above 0 and at most 100\n",
-          n.c_str());
-      return kExitUsage;
-    }
-    unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor,
-                          unit->noise_arcsec.z * factor};
-  }
-  const sim::SimulatedData data = sim::simulate(scenario);
+  const sim::SimulatedData data = sim::simulate(choice.value().scenario);
   nlohmann::json truth = truth_json(data.truth);
-  const std::string where = out_path.empty() ? csv_dir : out_path;
-  bool ok = true;
-  if (!out_path.empty()) {
-    auto mission = mission::load_mission_or_default(mission_path);
-    if (!mission) {
-      std::fprintf(stderr, "staracc simulate: %s\n", mission.error().c_str());
-      return kExitFailure;
-    }
-    mission::MissionDictionary m = std::move(mission).value();
-    if (randomize) m.randomized = true;
-    if (auto r = sim::check_archive_mission(data, m); !r) {
-      std::fprintf(stderr, "staracc simulate: mission %s: %s\n", m.mission.c_str(),
-                   r.error().c_str());
-      return kExitFailure;
-    }
-    const auto parent = std::filesystem::path(out_path).parent_path();
-    std::error_code ec;
-    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-    if (ec) {
-      std::fprintf(stderr, "staracc simulate: cannot make %s: %s\n", parent.c_str(),
-                   ec.message().c_str());
-      return kExitFailure;
-    }
-    sim::ArchiveStats stats;
-    ok = write_file(out_path, [&](std::ostream& o) {
-      stats = sim::write_archive(data, m, {faults, seed}, [&](std::span<const std::uint8_t> b) {
-        o.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-      });
-    });
-    truth["archive"] = {{"cadus", stats.cadus},
-                        {"bytes", stats.bytes},
-                        {"randomized", m.randomized},
-                        {"corrupted", stats.corrupted},
-                        {"corrupted_aocs", stats.corrupted_aocs},
-                        {"dropped", stats.dropped},
-                        {"dropped_aocs", stats.dropped_aocs},
-                        {"garbage_insertions", stats.garbage_insertions},
-                        {"foreign_frames", stats.foreign_frames},
-                        {"idle_frames", stats.idle_frames},
-                        {"truncated_last", stats.truncated_last},
-                        {"packets",
-                         {{"attitude", stats.attitude_packets},
-                          {"aux", stats.aux_packets},
-                          {"orbit_angles", stats.orbit_angle_packets},
-                          {"dual", stats.dual_packets},
-                          {"other", stats.other_packets}}}};
-    if (truth_path.empty()) truth_path = out_path + ".truth.json";
-  } else {
-    std::error_code ec;
-    std::filesystem::create_directories(csv_dir, ec);
-    if (ec) {
-      std::fprintf(stderr, "staracc simulate: cannot make %s: %s\n", csv_dir.c_str(),
-                   ec.message().c_str());
-      return kExitFailure;
-    }
-    const std::filesystem::path dir(csv_dir);
-    if (truth_path.empty()) truth_path = (dir / "truth.json").string();
-    ok = write_file(dir / "samples.csv",
-                    [&](std::ostream& o) { csv::write_samples(o, data.units); }) &&
-         write_file(dir / "dual.csv", [&](std::ostream& o) { csv::write_dual(o, data.dual); });
+  const bool archive = !f.out_path.empty();
+  std::string truth_path = f.truth_path;
+  if (truth_path.empty()) {
+    truth_path = archive ? f.out_path + ".truth.json"
+                         : (std::filesystem::path(f.csv_dir) / "truth.json").string();
   }
-  ok = ok && write_file(truth_path, [&](std::ostream& o) {
-         o << truth.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
-       });
-  if (!ok) {
-    std::fprintf(stderr, "staracc simulate: cannot write %s\n", where.c_str());
+  auto written =
+      archive ? write_archive_file(f, choice.value().seed, data, truth) : write_csv_files(f, data);
+  if (written && !write_file(truth_path, [&](std::ostream& o) {
+        o << truth.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+      })) {
+    written = make_error("cannot write " + truth_path);
+  }
+  if (!written) {
+    std::fprintf(stderr, "staracc simulate: %s\n", written.error().c_str());
     return kExitFailure;
   }
   std::size_t samples = 0;
   for (const auto& u : data.units) samples += u.attitude.size();
   std::fprintf(stderr,
                "staracc simulate: %.2f orbit(s), %zu attitude samples, %zu dual samples -> %s\n",
-               orbits, samples, data.dual.size(), where.c_str());
+               choice.value().orbits, samples, data.dual.size(),
+               archive ? f.out_path.c_str() : f.csv_dir.c_str());
   return kExitOk;
 }
 

@@ -119,9 +119,8 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
     const double t_exp = exposure_time(spec, t_read);
     // Attitude stars: a slow 15 min swing plus a star more or less at random.
     const double swing = spec.star_swing * std::sin(kTwoPi * t_read / 900.0 + star_phase);
-    const int stars =
-        std::max(3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) +
-                        draws.one_of_three() - 1);
+    const int stars = std::max(3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) +
+                                      draws.one_of_three() - 1);
     const double scale = spec.noise_scales_with_stars
                              ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
                              : 1.0;
