@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The habits CI holds the code to: every C++ file formatted by the repository's
-# .clang-format, and no finding of the checks .clang-tidy states, over the libraries
-# and the service (tests and benchmarks are formatted, not tidied).
+# .clang-format, and no finding of the checks .clang-tidy states (tests/.clang-tidy
+# leaves one out for the tests), over the libraries, the service, the tests and the
+# benchmarks.
 #
 #   deploy/lint.sh           both; needs build-dev/compile_commands.json (cmake --preset dev)
 #   deploy/lint.sh format    formatting only
@@ -25,7 +26,7 @@ fi
 
 if [ "$what" = all ]; then
   [ -f build-dev/compile_commands.json ] || { echo "lint: run 'cmake --preset dev' first" >&2; exit 2; }
-  mapfile -t units < <(git ls-files -- 'lib/*.cpp' 'service/*.cpp')
+  mapfile -t units < <(git ls-files -- 'lib/*.cpp' 'service/*.cpp' 'tests/*.cpp' 'bench/*.cpp')
   echo "lint: clang-tidy over ${#units[@]} translation units"
   # Two at a time (the machine has two cores); any finding is an error (.clang-tidy).
   printf '%s\n' "${units[@]}" | xargs -P2 -n4 clang-tidy -p build-dev --quiet 2>/dev/null

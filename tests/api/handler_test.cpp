@@ -435,7 +435,7 @@ TEST(ApiFailure, A500NamesARequestIdThatTheLogCarriesAndNoLibraryText) {
   // Without an id from the server, one is made up.
   const Response again = handle_request({"GET", "/healthz", "", "", ""}, broken, {});
   EXPECT_EQ(again.status, 500);
-  EXPECT_NE(again.body.find("r"), std::string::npos);
+  EXPECT_NE(again.body.find('r'), std::string::npos);
 }
 
 TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {

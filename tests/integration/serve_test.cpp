@@ -37,7 +37,10 @@ unsigned short free_port(int type) {
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    close(s);
+    return 0;
+  }
   socklen_t n = sizeof a;
   getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
   close(s);
@@ -112,8 +115,9 @@ void send_udp(unsigned short port, const std::vector<char>& bytes) {
   a.sin_family = AF_INET;
   a.sin_port = htons(port);
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  for (std::size_t i = 0; i < bytes.size(); i += 8 * 1028) {
-    const auto n = std::min<std::size_t>(8 * 1028, bytes.size() - i);
+  constexpr std::size_t kDatagram = std::size_t{8} * 1028;  // eight CADUs
+  for (std::size_t i = 0; i < bytes.size(); i += kDatagram) {
+    const auto n = std::min(kDatagram, bytes.size() - i);
     sendto(s, bytes.data() + i, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof a);
     std::this_thread::sleep_for(1ms);
   }
@@ -202,7 +206,7 @@ class Serve : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   fs::path simulate(const std::string& name, double orbits, const std::string& start) {
-    const fs::path p = dir_ / name;
+    fs::path p = dir_ / name;
     run("simulate --orbits " + std::to_string(orbits) + " --start " + start + " --out " +
         p.string());
     return p;
@@ -408,7 +412,7 @@ class HookReceiver {
 TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) {
   // Six hours ago, so that its orbits are live rather than backfill; the CCD noisier.
   const auto now = std::chrono::system_clock::now().time_since_epoch();
-  const long start = std::chrono::duration_cast<std::chrono::seconds>(now).count() - 6 * 3600;
+  const long start = std::chrono::duration_cast<std::chrono::seconds>(now).count() - 6L * 3600;
   const fs::path pass = dir_ / "pass.cadu";
   run("simulate --orbits 2.2 --noise CCD=2 --start " + std::to_string(start) + " --out " +
       pass.string());
