@@ -49,9 +49,7 @@ std::optional<int> parse_analyze_flags(std::span<char* const> args, AnalyzeFlags
           &f.dual_path);
   p.values("unit", "NAME", "report only this unit (repeatable); the angle still uses every unit",
            &f.units);
-  p.value("mission", "FILE",
-          "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
-          &f.mission_path);
+  p.mission(&f.mission_path);
   p.value("unit-a", "NAME",
           "the unit whose quaternion is qa in the dual file (default: the mission's unit A)",
           &f.unit_a);

@@ -75,9 +75,7 @@ std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& 
       "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
       "samples stored per kind and unit, and the duplicates.");
   p.value("db", "PATH", "the SQLite database (created if missing)", &f.db_path);
-  p.value("mission", "FILE",
-          "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
-          &f.mission_path);
+  p.mission(&f.mission_path);
   p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &f.randomized);
   p.positionals("FILE...", "archive files to ingest", &f.files);
   if (const auto done = p.parse_command_line(args, "staracc ingest")) return done;

@@ -27,6 +27,10 @@ void OptionParser::values(std::string name, std::string metavar, std::string hel
   options_.push_back({std::move(name), std::move(metavar), std::move(help), nullptr, nullptr, out});
 }
 
+void OptionParser::mission(std::string* out, const std::string& what) {
+  value("mission", "FILE", what + " (default $STARACC_MISSION, else the built-in PuJiang-1)", out);
+}
+
 void OptionParser::positionals(std::string metavar, std::string help,
                                std::vector<std::string>* out) {
   positional_metavar_ = std::move(metavar);

@@ -38,9 +38,7 @@ std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags
                  "changed for --settle seconds and that has not yet run on its current data, and\n"
                  "runs them. Jobs interrupted by a crash run again. Prints one line per orbit.");
   p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
-  p.value("mission", "FILE",
-          "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
-          &f.mission_path);
+  p.mission(&f.mission_path);
   p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)",
           &f.settle_text);
   p.flag("json", "print the orbits and their jobs as JSON", &f.json_out);

@@ -216,9 +216,7 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
   p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)",
           &f.config_path);
   p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &f.db);
-  p.value("mission", "FILE",
-          "the mission dictionary (default $STARACC_MISSION, else the built-in PuJiang-1)",
-          &f.mission_path);
+  p.mission(&f.mission_path);
   p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &f.listen);
   p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &f.tcp_listen);
   p.values("tcp-connect", "HOST:PORT", "connect to a station's TCP server (repeatable; reconnects)",

@@ -93,10 +93,7 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
   p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here (made if missing)",
           &f.csv_dir);
   p.value("truth", "FILE", "write the truth JSON here instead", &f.truth_path);
-  p.value("mission", "FILE",
-          "the mission dictionary of the archive (default $STARACC_MISSION, else the built-in "
-          "PuJiang-1)",
-          &f.mission_path);
+  p.mission(&f.mission_path, "the mission dictionary of the archive");
   p.flag("faults",
          "corrupted and lost frames, garbage between CADUs, a foreign frame, a cut-short last CADU",
          &f.faults);

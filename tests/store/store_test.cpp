@@ -278,7 +278,8 @@ TEST_F(StoreTest, AnAlertEvaluationIsStoredWholeOrNotAtAll) {
     ASSERT_TRUE(e.ok()) << e.error();
     const auto before = e.value()->read(key);
     ASSERT_TRUE(before.ok()) << before.error();
-    EXPECT_FALSE(before.value().track_stored);
+    EXPECT_EQ(before.value().track.breach_streak, 0);
+    EXPECT_FALSE(before.value().track.last_orbit);
     EXPECT_FALSE(before.value().open);
     ASSERT_TRUE(e.value()->write(key, before.value(), open).value());
     auto other = Store::open(db());
@@ -300,7 +301,7 @@ TEST_F(StoreTest, AnAlertEvaluationIsStoredWholeOrNotAtAll) {
   EXPECT_EQ(s.value().outbox().counts().value().at(DeliveryState::kPending), 1);
   const auto read_again = s.value().alerts().begin_evaluation(8, {}, 1001).value()->read(key);
   ASSERT_TRUE(read_again.ok());
-  EXPECT_TRUE(read_again.value().track_stored);
+  EXPECT_EQ(read_again.value().track.breach_streak, 1);
   EXPECT_EQ(read_again.value().track.last_orbit, 7u);
   ASSERT_TRUE(read_again.value().open);
   EXPECT_EQ(read_again.value().open->id, written.value()->alert.id);

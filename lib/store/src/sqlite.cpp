@@ -120,6 +120,12 @@ std::string Statement::column_text(int i) const {
   return t != nullptr ? reinterpret_cast<const char*>(t) : "";
 }
 bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+std::optional<double> Statement::column_optional_double(int i) const {
+  return column_is_null(i) ? std::nullopt : std::optional<double>(column_double(i));
+}
+std::optional<std::int64_t> Statement::column_optional_int(int i) const {
+  return column_is_null(i) ? std::nullopt : std::optional<std::int64_t>(column_int(i));
+}
 
 Result<void> Transaction::begin(Mode mode) {
   auto r = db_.exec(mode == kImmediate ? "BEGIN IMMEDIATE" : "BEGIN");

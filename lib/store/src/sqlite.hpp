@@ -96,6 +96,9 @@ class Statement {
   std::int64_t column_int(int index) const;
   std::string column_text(int index) const;
   bool column_is_null(int index) const;
+  // The column's value, or nothing when it is NULL.
+  std::optional<double> column_optional_double(int index) const;
+  std::optional<std::int64_t> column_optional_int(int index) const;
 
  private:
   Statement(sqlite3_stmt* s, sqlite3* db) : stmt_(s), db_(db) {}

@@ -39,7 +39,7 @@ AlertRecord alert_of(const sql::Statement& s) {
   a.acked_by = s.column_text(16);
   a.acked_at = s.column_text(17);
   a.ack_comment = s.column_text(18);
-  if (!s.column_is_null(19)) a.shelved_until = s.column_double(19);
+  a.shelved_until = s.column_optional_double(19);
   a.shelved_by = s.column_text(20);
   a.shelve_comment = s.column_text(21);
   return a;
@@ -56,7 +56,7 @@ AlertEvent event_of(const sql::Statement& s) {
   e.kind = parse_event_kind(s.column_text(3)).value_or(AlertEventKind::kUpdate);
   e.severity = parse_severity(s.column_text(4)).value_or(Severity::kWarning);
   e.orbit = orbit_or_null(s, 5);
-  if (!s.column_is_null(6)) e.value = s.column_double(6);
+  e.value = s.column_optional_double(6);
   e.actor = s.column_text(7);
   e.comment = s.column_text(8);
   return e;
@@ -244,10 +244,7 @@ class SqliteAlertEvaluation final : public AlertEvaluation {
                         orbit_or_null(r, 2)};
     });
     if (!track) return Error{track.error()};
-    if (track.value()) {
-      out.track = *track.value();
-      out.track_stored = true;
-    }
+    if (track.value()) out.track = *track.value();
     auto open = read_alert(db_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
                            [&](sql::Statement& st) { bind_key(st, key); });
     if (!open) return Error{open.error()};
@@ -258,10 +255,9 @@ class SqliteAlertEvaluation final : public AlertEvaluation {
   Result<std::optional<AlertTransition>> write(const AlertKey& key, const TrackedAlert& before,
                                                const AlertWrite& w) override {
     // A healthy subject evaluated again writes nothing: the link watch asks every few
-    // seconds.
-    const bool unchanged =
-        before.track_stored ? same_track(w.track, before.track) : same_track(w.track, AlertTrack{});
-    if (!unchanged) {
+    // seconds. An untracked subject reads as the zero track, so one that stays healthy
+    // is never written at all.
+    if (!same_track(w.track, before.track)) {
       if (auto r = write_track(db_, key, w.track); !r) return Error{r.error()};
     }
     using Change = AlertWrite::Change;

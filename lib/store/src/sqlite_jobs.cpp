@@ -15,8 +15,8 @@ JobRecord job_of(const sql::Statement& s) {
   j.started_at = s.column_text(4);
   j.finished_at = s.column_text(5);
   j.runs = static_cast<int>(s.column_int(6));
-  if (!s.column_is_null(7)) j.data_mark = s.column_int(7);
-  if (!s.column_is_null(8)) j.duration_s = s.column_double(8);
+  j.data_mark = s.column_optional_int(7);
+  j.duration_s = s.column_optional_double(8);
   j.result_json = s.column_text(9);
   return j;
 }

@@ -47,9 +47,8 @@ Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::s
   if (!s) return Error{s.error()};
   int i = 1;
   for (double p : params) s.value().bind(i++, p);
-  auto v = s.value().first_row([](const sql::Statement& row) {
-    return row.column_is_null(0) ? std::nullopt : std::optional<std::int64_t>(row.column_int(0));
-  });
+  auto v =
+      s.value().first_row([](const sql::Statement& row) { return row.column_optional_int(0); });
   if (!v) return Error{v.error()};
   return v.value().value_or(std::nullopt);
 }
@@ -192,7 +191,7 @@ OrbitRecord orbit_of(const sql::Statement& s) {
   OrbitRecord o;
   o.number = static_cast<std::uint32_t>(s.column_int(0));
   o.start = s.column_double(1);
-  if (!s.column_is_null(2)) o.end = s.column_double(2);
+  o.end = s.column_optional_double(2);
   o.first_arg_lat_deg = s.column_double(3);
   o.partial = s.column_int(4) != 0;
   o.complete = s.column_int(5) != 0;

@@ -22,22 +22,18 @@ telemetry::AttitudeSample attitude_of(const sql::Statement& s) {
   return a;
 }
 
-std::optional<double> optional_double(const sql::Statement& s, int i) {
-  return s.column_is_null(i) ? std::nullopt : std::optional<double>(s.column_double(i));
-}
-
 telemetry::AuxSample aux_of(const sql::Statement& s) {
   telemetry::AuxSample a;
   a.time = s.column_double(0);
-  a.gray_dn = optional_double(s, 1);
+  a.gray_dn = s.column_optional_double(1);
   if (!s.column_is_null(2)) {
     a.stars =
         telemetry::StarCounts{static_cast<int>(s.column_int(2)), static_cast<int>(s.column_int(3)),
                               static_cast<int>(s.column_int(4))};
   }
-  a.mount_temp_c = optional_double(s, 5);
-  a.detector_temp_c = optional_double(s, 6);
-  a.integration_ms = optional_double(s, 7);
+  a.mount_temp_c = s.column_optional_double(5);
+  a.detector_temp_c = s.column_optional_double(6);
+  a.integration_ms = s.column_optional_double(7);
   return a;
 }
 
@@ -455,7 +451,7 @@ Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
         i.id = st.column_int(0);
         i.name = st.column_text(1);
         i.kind = st.column_text(2);
-        if (!st.column_is_null(3)) i.size_bytes = st.column_int(3);
+        i.size_bytes = st.column_optional_int(3);
         i.state = parse_source_state(st.column_text(4)).value_or(SourceState::kFailed);
         i.started_at = st.column_text(5);
         i.finished_at = st.column_text(6);

@@ -87,7 +87,6 @@ struct Delivery {
 // and its open alert.
 struct TrackedAlert {
   AlertTrack track;
-  bool track_stored = false;
   std::optional<AlertRecord> open;
 };
 
