@@ -808,7 +808,15 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
         break;
       std::this_thread::sleep_for(100ms);
     }
-    std::this_thread::sleep_for(1500ms);  // the last job's alerts are written after it
+    // A job's alerts are written after it is done, by its evaluation, whose last
+    // transaction marks the job evaluated: wait for that, not for a guess of how long it
+    // takes (under ASan, with the store writer busy, 1.5 s was once too short).
+    const std::string unevaluated =
+        "sqlite3 " + (dir / "s.db").string() +
+        " \"SELECT count(*) FROM job WHERE evaluated = 0 AND state IN ('done', 'failed')\"";
+    for (int i = 0; i < 300 && shell(unevaluated).second.rfind("0", 0) != 0; ++i) {
+      std::this_thread::sleep_for(100ms);
+    }
     return store_state(port);
   };
 
