@@ -31,7 +31,7 @@ const std::vector<std::uint8_t>& day(bool randomized) {
   auto& bytes = randomized ? random : plain;
   if (bytes.empty()) {
     mission::MissionDictionary m = mission();
-    m.randomized = randomized;
+    m.frames.randomized = randomized;
     const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(15, 1));
     sim::write_archive(d, m, {true, 1}, [&](std::span<const std::uint8_t> b) {
       bytes.insert(bytes.end(), b.begin(), b.end());
@@ -43,7 +43,7 @@ const std::vector<std::uint8_t>& day(bool randomized) {
 void decode(benchmark::State& state, bool randomized, std::size_t chunk) {
   const auto& bytes = day(randomized);
   mission::MissionDictionary m = mission();
-  m.randomized = randomized;
+  m.frames.randomized = randomized;
   for (auto _ : state) {
     NullSink sink;
     link::Decoder dec(m, sink);

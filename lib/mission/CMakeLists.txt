@@ -5,7 +5,7 @@ staracc_embed_text(${BUILTIN_MISSION_CPP} ${PROJECT_SOURCE_DIR}/schema/missions/
                    staracc/mission/dictionary.hpp staracc::mission builtin_mission_json)
 
 staracc_module(mission
-  SOURCES src/dictionary.cpp ${BUILTIN_MISSION_CPP}
+  SOURCES src/dictionary.cpp src/parse_field.cpp src/parse_packets.cpp ${BUILTIN_MISSION_CPP}
   PUBLIC_DEPS staracc::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

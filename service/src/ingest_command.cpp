@@ -151,7 +151,7 @@ int ingest_command(std::span<char* const> args) {
     return kExitFailure;
   }
   mission::MissionDictionary m = std::move(mission).value();
-  if (f.randomized) m.randomized = true;
+  if (f.randomized) m.frames.randomized = true;
   auto store = store::Store::open(f.db_path);
   if (!store) {
     std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());

@@ -183,7 +183,7 @@ Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
   auto mission = mission::load_mission_or_default(f.mission_path);
   if (!mission) return Error{mission.error()};
   mission::MissionDictionary m = std::move(mission).value();
-  if (f.randomize) m.randomized = true;
+  if (f.randomize) m.frames.randomized = true;
   if (auto r = sim::check_archive_mission(data, m); !r)
     return make_error("mission " + m.mission + ": " + r.error());
   if (auto r = make_directories(std::filesystem::path(f.out_path).parent_path()); !r) return r;
@@ -194,7 +194,7 @@ Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
     });
   });
   if (!ok) return make_error("cannot write " + f.out_path);
-  truth["archive"] = archive_json(stats, m.randomized);
+  truth["archive"] = archive_json(stats, m.frames.randomized);
   return {};
 }
 

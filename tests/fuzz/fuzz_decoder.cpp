@@ -20,7 +20,7 @@ const staracc::mission::MissionDictionary& mission(bool randomized) {
   }();
   static const staracc::mission::MissionDictionary random = [] {
     auto m = plain;
-    m.randomized = true;
+    m.frames.randomized = true;
     return m;
   }();
   return randomized ? random : plain;

@@ -230,7 +230,7 @@ TEST(Decoder, EveryFaultIsCountedAsWritten) {
 
 TEST(Decoder, DerandomisesWhenTheMissionSaysSo) {
   MissionDictionary m = pujiang1();
-  m.randomized = true;
+  m.frames.randomized = true;
   const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(0.02, 7));
   sim::ArchiveStats s;
   const auto bytes = archive(m, d, {}, &s);
@@ -242,7 +242,7 @@ TEST(Decoder, DerandomisesWhenTheMissionSaysSo) {
   EXPECT_EQ(c.att.size(), s.attitude_packets);
   // Read as not randomised, every frame fails its CRC.
   MissionDictionary plain = m;
-  plain.randomized = false;
+  plain.frames.randomized = false;
   Collector c2;
   Decoder dec2(plain, c2);
   dec2.push(bytes);

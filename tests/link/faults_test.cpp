@@ -225,7 +225,7 @@ TEST(ResumeOffset, DecodingAgainFromItMissesNoSampleWhereverTheStreamWasCut) {
   const auto m = mission();
   Bytes stream;
   for (const Bytes& c : cadus(m, kPackets)) stream.insert(stream.end(), c.begin(), c.end());
-  const std::size_t cadu = 4 + m.frame_length;
+  const std::size_t cadu = 4 + m.frames.frame_length;
   for (std::size_t cut : {std::size_t{0}, std::size_t{1}, std::size_t{5}, cadu - 1, cadu, cadu + 7,
                           3 * cadu + 500, stream.size() - 1, stream.size()}) {
     Count first;

@@ -23,17 +23,25 @@ TEST(Mission, ThePujiang1DictionaryDescribesTheIcd) {
   const auto r = default_mission();
   ASSERT_TRUE(r.ok()) << r.error();
   const MissionDictionary& m = r.value();
-  EXPECT_EQ(m.frame_length, 1024u);
-  EXPECT_EQ(m.spacecraft_id, 421);
-  EXPECT_FALSE(m.randomized);
+  EXPECT_EQ(m.input, Input::kCadu);
+  EXPECT_EQ(m.frames.frame_length, 1024u);
+  EXPECT_EQ(m.frames.spacecraft_id, 421);
+  EXPECT_FALSE(m.frames.randomized);
   EXPECT_EQ(m.unit_a(), "APS");
   EXPECT_EQ(m.unit_b(), "CCD");
   ASSERT_NE(m.find(0x101), nullptr);
-  EXPECT_EQ(m.find(0x101)->user_data_length, 24u);
-  EXPECT_EQ(m.find(0x120)->user_data_length, 62u);
+  // ICD §3–4: 6 bytes of primary header, 6 of CUC, then the user data.
+  EXPECT_EQ(m.find(0x101)->length, 12u + 24u);
+  EXPECT_EQ(m.find(0x120)->length, 12u + 62u);
   EXPECT_EQ(m.find(0x132)->unit, 1u);
   EXPECT_EQ(m.find(0x050), nullptr);
-  EXPECT_EQ(m.find(0x101)->fields[1].scale, 1.0 / (1 << 30));  // exactly 2^-30
+  const Field& q0 = m.find(0x101)->fields[2];
+  EXPECT_EQ(q0.role, Role::kQScalar);
+  EXPECT_EQ(q0.at.byte, 18u);
+  EXPECT_EQ(q0.poly, (std::vector<double>{0, 1.0 / (1 << 30)}));  // exactly 2^-30
+  EXPECT_EQ(m.find(0x101)->valid.kind, StatusRule::Kind::kEquals);
+  EXPECT_EQ(m.find(0x101)->tracking.values, std::vector<std::uint64_t>{2});
+  EXPECT_EQ(m.units[0].period_s, 2.0);
   EXPECT_DOUBLE_EQ(m.constants.nominal_inter_boresight_deg, 25.91);
   EXPECT_EQ(m.constants.nea_spec_arcsec[2], 35);
 }
@@ -86,17 +94,18 @@ TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {
             "m.json: link.spacecraft_id: is missing");
   EXPECT_EQ(error_after([](auto& j) { j["link"]["frame_length"] = 5; }),
             "m.json: link.frame_length: 5 is outside 16..2048");
-  EXPECT_EQ(error_after([](auto& j) { j["packets"][1]["fields"][2]["offset"] = 22; }),
-            "m.json: packets[1].fields[2].offset: the field ends at byte 26, past the user data "
-            "length 24");
-  EXPECT_EQ(error_after([](auto& j) { j["packets"][0]["fields"][0]["type"] = "f64"; }),
-            "m.json: packets[0].fields[0].type: 'f64' is not u8, u16, u32, i16, i32 or cuc42");
+  EXPECT_EQ(error_after([](auto& j) { j["packets"][1]["fields"][3]["byte"] = 34; }),
+            "m.json: packets[1].fields[3].byte: the field ends at byte 38, past the packet's "
+            "length 36");
+  EXPECT_EQ(error_after([](auto& j) { j["packets"][0]["fields"][1]["type"] = "f64"; }),
+            "m.json: packets[0].fields[1].type: 'f64' is not uint, int, float, cuc, cds or "
+            "calendar");
   EXPECT_EQ(error_after([](auto& j) { j["packets"][2]["unit"] = "XYZ"; }),
             "m.json: packets[2].unit: 'XYZ' is not one of the units");
   EXPECT_EQ(error_after([](auto& j) { j["packets"][3]["apid"] = "0x101"; }),
             "m.json: packets[3].apid: APID appears twice");
-  EXPECT_EQ(error_after([](auto& j) { j["packets"][0]["fields"].erase(6); }),
-            "m.json: packets[0].fields: an attitude packet needs a field with role 'mode'");
+  EXPECT_EQ(error_after([](auto& j) { j["packets"][0]["fields"].erase(5); }),
+            "m.json: packets[0].fields: an attitude packet needs a field with role 'q_z'");
   EXPECT_EQ(parse_mission("{not json", "m.json").error(), "m.json: not valid JSON");
   EXPECT_EQ(load_mission("/nonexistent.json").error(),
             "/nonexistent.json: cannot open the mission dictionary");
@@ -124,13 +133,14 @@ TEST(StrictMission, AbsurdNumbersAndUnknownKeysAreRefusedWithTheirPath) {
        "constants.orbit_period_s: 90000 is outside (0, 86400]"},
       {[](auto& j) { j["constants"]["dual_sample_period_s"] = 0; },
        "constants.dual_sample_period_s"},
-      {[](auto& j) { j["time"]["epoch_unix"] = 1e300; },
-       "time.epoch_unix: 1e+300 is outside [-378691200, 4102444800]"},
-      {[](auto& j) { j["time"]["epoch_unix"] = -1e10; }, "time.epoch_unix"},
-      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e-300; },
-       "packets[0].fields[1].scale: 1e-300 must be from 1e-15 to 1e15"},
-      {[](auto& j) { j["packets"][0]["fields"][1]["scale"] = 1e300; },
-       "packets[0].fields[1].scale"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["epoch"] = "1e300"; },
+       "packets[0].fields[1].epoch: '1e300' is not a date from 1958-01-01 to 2100-01-01"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["epoch"] = "1900-01-01T00:00:00Z"; },
+       "packets[0].fields[1].epoch"},
+      {[](auto& j) { j["packets"][0]["fields"][2]["conversion"]["scale"] = 1e-300; },
+       "packets[0].fields[2].conversion.scale: 1e-300 must be from 1e-15 to 1e15"},
+      {[](auto& j) { j["packets"][0]["fields"][2]["conversion"]["scale"] = 1e300; },
+       "packets[0].fields[2].conversion.scale"},
       {[](auto& j) { j["constants"]["nea_spec_arcsec"]["x"] = -5; },
        "constants.nea_spec_arcsec.x: -5 is outside"},
       {[](auto& j) {
@@ -148,8 +158,8 @@ TEST(StrictMission, AbsurdNumbersAndUnknownKeysAreRefusedWithTheirPath) {
       {[](auto& j) { j["constants"]["nominal_sample_period"] = 2; },
        "constants.nominal_sample_period: unknown key"},
       {[](auto& j) { j["units"][0]["integration"] = 1; }, "units[0].integration: unknown key"},
-      {[](auto& j) { j["packets"][2]["fields"][0]["roll"] = "time"; },
-       "packets[2].fields[0].roll: unknown key"},
+      {[](auto& j) { j["packets"][2]["fields"][1]["roll"] = "time"; },
+       "packets[2].fields[1].roll: unknown key"},
       {[](auto& j) { j["missions"] = "x"; }, "m.json: missions: unknown key"},
   };
   for (const Case& c : cases) {

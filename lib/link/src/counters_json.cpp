@@ -28,6 +28,10 @@ void each_scalar(C& c, F f) {
   f("unknown_apid", c.unknown_apid);
   f("bad_length", c.bad_length);
   f("reassembly_errors", c.reassembly_errors);
+  f("sequence_gaps", c.sequence_gaps);
+  f("packets_missing", c.packets_missing);
+  f("bad_packet_headers", c.bad_packet_headers);
+  f("truncated_packets", c.truncated_packets);
   f("attitude_samples", c.attitude_samples);
   f("aux_samples", c.aux_samples);
   f("orbit_angle_samples", c.orbit_angle_samples);
@@ -60,6 +64,11 @@ nlohmann::json counters_json(const LinkCounters& c) {
     if (c.packets_by_apid[a] != 0) apids[apid_text(a)] = c.packets_by_apid[a];
   }
   j["packets_by_apid"] = std::move(apids);
+  nlohmann::json gaps = nlohmann::json::object();
+  for (std::size_t a = 0; a < c.sequence_gaps_by_apid.size(); ++a) {
+    if (c.sequence_gaps_by_apid[a] != 0) gaps[apid_text(a)] = c.sequence_gaps_by_apid[a];
+  }
+  j["sequence_gaps_by_apid"] = std::move(gaps);
   return j;
 }
 
@@ -78,13 +87,16 @@ LinkCounters counters_from_json(const nlohmann::json& j) {
       c.vc[v] = {get(x, "frames"), get(x, "gaps"), get(x, "frames_lost"), get(x, "packets_broken")};
     }
   }
-  if (const auto apids = j.find("packets_by_apid"); apids != j.end() && apids->is_object()) {
+  auto by_apid = [&](const char* key, std::array<std::uint64_t, 2048>& out) {
+    const auto apids = j.find(key);
+    if (apids == j.end() || !apids->is_object()) return;
     for (const auto& [k, x] : apids->items()) {
       const unsigned long a = std::strtoul(k.c_str(), nullptr, 16);
-      if (a < c.packets_by_apid.size() && x.is_number_unsigned())
-        c.packets_by_apid[a] = x.get<std::uint64_t>();
+      if (a < out.size() && x.is_number_unsigned()) out[a] = x.get<std::uint64_t>();
     }
-  }
+  };
+  by_apid("packets_by_apid", c.packets_by_apid);
+  by_apid("sequence_gaps_by_apid", c.sequence_gaps_by_apid);
   return c;
 }
 
@@ -92,17 +104,31 @@ std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDi
   if (c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples > 0)
     return std::nullopt;
   const std::string n = std::to_string(c.bytes) + " bytes";
+  if (mission.input == mission::Input::kPackets) {
+    if (c.packets == 0)
+      return "no packet of the mission's APIDs in " + n + " of level-0 packets (" +
+             std::to_string(c.unknown_apid) + " of unknown APIDs, " +
+             std::to_string(c.bad_packet_headers) + " bytes that are no packet header, " +
+             std::to_string(c.bad_length) +
+             " of the wrong length): is this a level-0 file of this mission, or CADUs "
+             "(ingest --input cadu)?";
+    return std::to_string(c.packets) +
+           " known packets but no sample: check the packets' kinds "
+           "in the mission dictionary";
+  }
   if (c.cadus == 0) {
     return "not a CADU stream: no sync marker followed by a valid frame in " + n +
            (c.crc_errors > 0 ? " (" + std::to_string(c.crc_errors) +
                                    " frames failed their CRC: check the frame " +
                                    "length and randomisation in the mission dictionary)"
-                             : " (is this the right mission dictionary?)");
+                             : " (is this the right mission dictionary, or a level-0 packet "
+                               "file: ingest --input packets?)");
   }
   if (c.frames == 0 && c.wrong_spacecraft > 0) {
     return "every frame of the " + std::to_string(c.cadus) +
            " CADUs is of another spacecraft than the " + "mission dictionary's spacecraft_id " +
-           std::to_string(mission.spacecraft_id) + ": is this the right mission dictionary?";
+           std::to_string(mission.frames.spacecraft_id.value_or(0)) +
+           ": is this the right mission dictionary?";
   }
   if (c.frames == 0)
     return std::to_string(c.cadus) +

@@ -4,24 +4,24 @@
 #include <cstring>
 
 #include "staracc/link/ccsds.hpp"
+#include "staracc/link/fields.hpp"
 
 namespace staracc::link {
 
 // The dictionary's types, read on every line below.
 using mission::Field;
-using mission::FieldType;
 using mission::kRoleCount;
 using mission::MissionDictionary;
 using mission::PacketKind;
 using mission::PacketLayout;
 using mission::Role;
+using mission::StatusRule;
 namespace {
 
-// A packet layout compiled for the hot path: each field's decoder and destination.
+// A packet layout compiled for the hot path: the fields with a role and where their
+// values go.
 struct CompiledField {
-  std::size_t offset;
-  FieldType type;
-  double scale;
+  const Field* field;
   std::size_t role;
 };
 
@@ -29,6 +29,12 @@ struct CompiledLayout {
   const PacketLayout* layout = nullptr;
   std::vector<CompiledField> fields;
 };
+
+// Whether a status rule holds for this packet.
+bool holds(const PacketLayout& l, const StatusRule& rule, const std::uint8_t* packet) {
+  if (rule.kind == StatusRule::Kind::kAlways) return true;
+  return rule.holds(read_raw(packet, l.fields[rule.field]));
+}
 
 // One virtual channel's frame count and the packet being reassembled on it.
 struct VirtualChannel {
@@ -60,6 +66,10 @@ void combine(LinkCounters& a, const LinkCounters& o, Op op) {
                       {&a.unknown_apid, &o.unknown_apid},
                       {&a.bad_length, &o.bad_length},
                       {&a.reassembly_errors, &o.reassembly_errors},
+                      {&a.sequence_gaps, &o.sequence_gaps},
+                      {&a.packets_missing, &o.packets_missing},
+                      {&a.bad_packet_headers, &o.bad_packet_headers},
+                      {&a.truncated_packets, &o.truncated_packets},
                       {&a.attitude_samples, &o.attitude_samples},
                       {&a.aux_samples, &o.aux_samples},
                       {&a.orbit_angle_samples, &o.orbit_angle_samples},
@@ -74,6 +84,7 @@ void combine(LinkCounters& a, const LinkCounters& o, Op op) {
   }
   for (std::size_t i = 0; i < a.packets_by_apid.size(); ++i) {
     a.packets_by_apid[i] = op(a.packets_by_apid[i], o.packets_by_apid[i]);
+    a.sequence_gaps_by_apid[i] = op(a.sequence_gaps_by_apid[i], o.sequence_gaps_by_apid[i]);
   }
 }
 
@@ -89,18 +100,19 @@ LinkCounters& LinkCounters::operator-=(const LinkCounters& o) {
 
 struct Decoder::State {
   State(const MissionDictionary& m, SampleSink& s)
-      : mission(m), sink(s), cadu_length(4 + m.frame_length) {
-    if (m.randomized) pn = pseudo_random_sequence(m.frame_length);
+      : mission(m), sink(s), cadu_length(4 + m.frames.frame_length) {
+    if (m.frames.randomized) pn = pseudo_random_sequence(m.frames.frame_length);
     by_apid.resize(2048);
+    last_sequence.assign(2048, -1);
     for (const PacketLayout& p : m.packets) {
       CompiledLayout c;
       c.layout = &p;
       for (const Field& f : p.fields) {
-        c.fields.push_back({f.offset, f.type, f.scale, static_cast<std::size_t>(f.role)});
+        if (f.role) c.fields.push_back({&f, static_cast<std::size_t>(*f.role)});
       }
       by_apid[p.apid] = std::move(c);
     }
-    frame.resize(m.frame_length);
+    frame.resize(m.frames.frame_length);
   }
 
   const MissionDictionary& mission;
@@ -108,6 +120,7 @@ struct Decoder::State {
   const std::size_t cadu_length;
   std::vector<std::uint8_t> pn;
   std::vector<CompiledLayout> by_apid;
+  std::vector<int> last_sequence;  // per APID, -1 before its first packet
   LinkCounters counters;
   std::array<VirtualChannel, 8> vcs;
 
@@ -148,6 +161,10 @@ struct Decoder::State {
   void push(std::span<const std::uint8_t> bytes) {
     counters.bytes += bytes.size();
     buffer.insert(buffer.end(), bytes.begin(), bytes.end());
+    if (mission.input == mission::Input::kPackets) {
+      push_packets();
+      return;
+    }
     std::size_t pos = 0;
     for (;;) {
       if (!locked) {
@@ -197,7 +214,32 @@ struct Decoder::State {
     buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(pos));
   }
 
+  // --- Level-0 packets, back to back with no frames ----------------------------------
+
+  void push_packets() {
+    std::size_t pos = 0;
+    while (buffer.size() - pos >= kPacketHeaderLength) {
+      // Version 0 is the only space packet there is: anything else is not a header,
+      // and the search for one goes on a byte further.
+      if ((buffer[pos] >> 5) != 0) {
+        ++counters.bad_packet_headers;
+        ++pos;
+        continue;
+      }
+      const std::size_t total = kPacketHeaderLength + read_u16(&buffer[pos + 4]) + 1;
+      if (buffer.size() - pos < total) break;  // wait for the rest of the packet
+      on_packet({buffer.data() + pos, total});
+      pos += total;
+    }
+    buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(pos));
+  }
+
   void finish() {
+    if (mission.input == mission::Input::kPackets) {
+      if (!buffer.empty()) ++counters.truncated_packets;  // the last packet was cut short
+      buffer.clear();
+      return;
+    }
     // Bytes after a marker that never became a whole CADU: the last CADU was cut short.
     if (locked && !buffer.empty()) {
       if (buffer.size() >= 4 && is_marker(buffer.data())) {
@@ -223,7 +265,7 @@ struct Decoder::State {
     const std::uint8_t vc_count = h[3];
     const bool secondary_header = (h[4] & 0x80u) != 0;
     const auto fhp = static_cast<std::uint16_t>(((h[4] & 0x7u) << 8) | h[5]);
-    if (scid != mission.spacecraft_id) {
+    if (mission.frames.spacecraft_id && scid != *mission.frames.spacecraft_id) {
       ++counters.wrong_spacecraft;
       return;
     }
@@ -231,7 +273,7 @@ struct Decoder::State {
       ++counters.bad_frame_header;
       return;
     }
-    if (vcid == mission.idle_vc || fhp == kFhpIdleData) {
+    if (vcid == mission.frames.idle_vc || fhp == kFhpIdleData) {
       ++counters.idle_frames;
       return;
     }
@@ -343,62 +385,52 @@ struct Decoder::State {
       return;
     }
     ++counters.packets_by_apid[apid];
+    count_sequence(apid, read_u16(&p[2]) & 0x3FFFu);
     const CompiledLayout& c = by_apid[apid];
     if (c.layout == nullptr) {
       ++counters.unknown_apid;
       return;
     }
-    const std::size_t data_length = std::size_t{read_u16(&p[4])} + 1;
-    if (data_length != kCucLength + c.layout->user_data_length || ((p[0] >> 3) & 1u) == 0) {
+    const bool has_secondary = ((p[0] >> 3) & 1u) != 0;
+    if (p.size() != c.layout->length || (c.layout->secondary_header && !has_secondary)) {
       ++counters.bad_length;
       return;
     }
     ++counters.packets;
-    const std::uint8_t* user = p.data() + kPacketHeaderLength + kCucLength;
     std::array<double, kRoleCount> v{};
     std::array<bool, kRoleCount> have{};
     for (const CompiledField& f : c.fields) {
-      const std::uint8_t* b = user + f.offset;
-      double x = 0;
-      switch (f.type) {
-        case FieldType::kU8:
-          x = b[0] * f.scale;
-          break;
-        case FieldType::kU16:
-          x = read_u16(b) * f.scale;
-          break;
-        case FieldType::kU32:
-          x = read_u32(b) * f.scale;
-          break;
-        case FieldType::kI16:
-          x = static_cast<std::int16_t>(read_u16(b)) * f.scale;
-          break;
-        case FieldType::kI32:
-          x = static_cast<std::int32_t>(read_u32(b)) * f.scale;
-          break;
-        case FieldType::kCuc42:
-          x = read_cuc(b, mission.time_epoch_unix);
-          break;
-      }
-      v[f.role] = x;
+      v[f.role] = read_value(p.data(), *f.field);
       have[f.role] = true;
     }
-    emit(*c.layout, v, have);
+    emit(*c.layout, p.data(), v, have);
+  }
+
+  // A jump in an APID's 14-bit sequence count: packets lost before this one.
+  void count_sequence(std::uint16_t apid, unsigned sequence) {
+    const int last = last_sequence[apid];
+    last_sequence[apid] = static_cast<int>(sequence);
+    if (last < 0) return;
+    const unsigned expected = (static_cast<unsigned>(last) + 1) & 0x3FFFu;
+    if (sequence == expected) return;
+    ++counters.sequence_gaps;
+    ++counters.sequence_gaps_by_apid[apid];
+    counters.packets_missing += (sequence - expected) & 0x3FFFu;
   }
 
   static double at(const std::array<double, kRoleCount>& v, Role r) {
     return v[static_cast<std::size_t>(r)];
   }
 
-  void emit(const PacketLayout& layout, const std::array<double, kRoleCount>& v,
-            const std::array<bool, kRoleCount>& have) {
+  void emit(const PacketLayout& layout, const std::uint8_t* packet,
+            const std::array<double, kRoleCount>& v, const std::array<bool, kRoleCount>& have) {
     using R = Role;
     switch (layout.kind) {
       case PacketKind::kAttitude: {
         telemetry::AttitudeSample s;
         s.time = at(v, R::kTime);
-        s.q = {at(v, R::kQ0), at(v, R::kQ1), at(v, R::kQ2), at(v, R::kQ3)};
-        s.valid = at(v, R::kValid) == 1.0;
+        s.q = {at(v, R::kQScalar), at(v, R::kQX), at(v, R::kQY), at(v, R::kQZ)};
+        s.valid = holds(layout, layout.valid, packet);
         s.mode = static_cast<std::uint8_t>(at(v, R::kMode));
         ++counters.attitude_samples;
         sink.attitude(layout.unit, s);
@@ -406,7 +438,7 @@ struct Decoder::State {
       }
       case PacketKind::kOrbitAngles: {
         telemetry::OrbitAngles s{at(v, R::kTime), at(v, R::kRollDeg), at(v, R::kPitchDeg),
-                                 at(v, R::kYawDeg), at(v, R::kValid) == 1.0};
+                                 at(v, R::kYawDeg), holds(layout, layout.valid, packet)};
         ++counters.orbit_angle_samples;
         sink.orbit_angles(layout.unit, s);
         break;
@@ -438,11 +470,11 @@ struct Decoder::State {
         s.orbit = static_cast<std::uint32_t>(at(v, R::kOrbit));
         s.arg_lat_deg = at(v, R::kArgLatDeg);
         s.time_a = at(v, R::kTimeA);
-        s.q_a = {at(v, R::kQa0), at(v, R::kQa1), at(v, R::kQa2), at(v, R::kQa3)};
-        s.valid_a = at(v, R::kValidA) == 1.0;
+        s.q_a = {at(v, R::kQaScalar), at(v, R::kQaX), at(v, R::kQaY), at(v, R::kQaZ)};
+        s.valid_a = holds(layout, layout.valid_a, packet);
         s.time_b = at(v, R::kTimeB);
-        s.q_b = {at(v, R::kQb0), at(v, R::kQb1), at(v, R::kQb2), at(v, R::kQb3)};
-        s.valid_b = at(v, R::kValidB) == 1.0;
+        s.q_b = {at(v, R::kQbScalar), at(v, R::kQbX), at(v, R::kQbY), at(v, R::kQbZ)};
+        s.valid_b = holds(layout, layout.valid_b, packet);
         ++counters.dual_samples;
         sink.dual(s);
         break;

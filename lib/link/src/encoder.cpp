@@ -5,54 +5,42 @@
 
 #include "staracc/core/ensure.hpp"
 #include "staracc/link/ccsds.hpp"
+#include "staracc/link/fields.hpp"
 
 namespace staracc::link {
 
 // The dictionary's types, read on every line below.
 using mission::Field;
-using mission::FieldType;
 using mission::kRoleCount;
 using mission::MissionDictionary;
 using mission::PacketKind;
 using mission::PacketLayout;
 using mission::Role;
+using mission::StatusRule;
 namespace {
-
-void put(std::uint8_t* b, const Field& f, double value, double epoch) {
-  if (f.type == FieldType::kCuc42) {
-    write_cuc(b, value, epoch);
-    return;
-  }
-  // NaN to an integer is undefined behaviour: a value that has none is sent as 0.
-  double raw = std::round(value / f.scale);
-  if (std::isnan(raw)) raw = 0;
-  auto clamp = [&](double lo, double hi) {
-    return static_cast<std::int64_t>(std::clamp(raw, lo, hi));
-  };
-  switch (f.type) {
-    case FieldType::kU8:
-      b[0] = static_cast<std::uint8_t>(clamp(0, 255));
-      break;
-    case FieldType::kU16:
-      write_u16(b, static_cast<std::uint16_t>(clamp(0, 65535)));
-      break;
-    case FieldType::kU32:
-      write_u32(b, static_cast<std::uint32_t>(clamp(0, 4294967295.0)));
-      break;
-    case FieldType::kI16:
-      write_u16(b, static_cast<std::uint16_t>(static_cast<std::int16_t>(clamp(-32768, 32767))));
-      break;
-    case FieldType::kI32:
-      write_u32(b, static_cast<std::uint32_t>(
-                       static_cast<std::int32_t>(clamp(-2147483648.0, 2147483647.0))));
-      break;
-    case FieldType::kCuc42:
-      break;
-  }
-}
 
 void set(std::array<double, kRoleCount>& v, Role r, double x) {
   v[static_cast<std::size_t>(r)] = x;
+}
+
+// A raw value for which the rule holds, or fails, as `wanted`.
+std::uint64_t raw_for(const StatusRule& rule, bool wanted) {
+  switch (rule.kind) {
+    case StatusRule::Kind::kAlways:
+      return 0;
+    case StatusRule::Kind::kEquals:
+      return wanted ? rule.values.front() : (rule.values.front() == 0 ? 1 : 0);
+    case StatusRule::Kind::kMask:
+      // Flip the lowest bit under the mask to break the equality.
+      return wanted ? rule.values.front() : rule.values.front() ^ (rule.mask & (~rule.mask + 1));
+    case StatusRule::Kind::kIn: {
+      if (wanted) return rule.values.front();
+      std::uint64_t x = 0;
+      while (rule.holds(x)) ++x;
+      return x;
+    }
+  }
+  return 0;
 }
 
 }  // namespace
@@ -67,26 +55,39 @@ const PacketLayout& PacketEncoder::layout(PacketKind kind, std::size_t unit) con
   return mission_.packets.front();
 }
 
-std::vector<std::uint8_t> PacketEncoder::header(std::uint16_t apid, double time,
-                                                std::size_t user_data_length) {
-  std::vector<std::uint8_t> p(kPacketHeaderLength + kCucLength + user_data_length, 0);
-  // Version 0, telemetry, secondary header present, the APID; unsegmented, a count.
-  p[0] = static_cast<std::uint8_t>(0x08 | ((apid >> 8) & 0x7));
+std::vector<std::uint8_t> PacketEncoder::header(std::uint16_t apid, std::size_t length,
+                                                bool secondary_header) {
+  std::vector<std::uint8_t> p(length, 0);
+  // Version 0, telemetry, the secondary header flag, the APID; unsegmented, a count.
+  p[0] = static_cast<std::uint8_t>((secondary_header ? 0x08 : 0x00) | ((apid >> 8) & 0x7));
   p[1] = static_cast<std::uint8_t>(apid);
   const std::uint16_t seq = sequence_[apid]++ & 0x3FFF;
   write_u16(&p[2], static_cast<std::uint16_t>(0xC000 | seq));
-  write_u16(&p[4], static_cast<std::uint16_t>(kCucLength + user_data_length - 1));
-  write_cuc(&p[kPacketHeaderLength], time, mission_.time_epoch_unix);
+  write_u16(&p[4], static_cast<std::uint16_t>(length - kPacketHeaderLength - 1));
   return p;
 }
 
 std::vector<std::uint8_t> PacketEncoder::build(const PacketLayout& l, double time,
-                                               const std::array<double, kRoleCount>& v) {
-  std::vector<std::uint8_t> p = header(l.apid, time, l.user_data_length);
-  std::uint8_t* user = p.data() + kPacketHeaderLength + kCucLength;
+                                               const std::array<double, kRoleCount>& v,
+                                               const Status& status) {
+  std::vector<std::uint8_t> p = header(l.apid, l.length, l.secondary_header);
   for (const Field& f : l.fields) {
-    put(user + f.offset, f, v[static_cast<std::size_t>(f.role)], mission_.time_epoch_unix);
+    if (!f.role) continue;
+    // The secondary header's time is the sample's, as the ICD's packets carry it.
+    const double x = *f.role == Role::kHeaderTime ? time : v[static_cast<std::size_t>(*f.role)];
+    write_value(p.data(), f, x);
   }
+  // The status fields: a raw value that makes each rule say what the sample says. A
+  // mode field is a role, written above; its tracking rule reads it as it is.
+  auto put_rule = [&](const StatusRule& rule, bool wanted) {
+    if (rule.kind == StatusRule::Kind::kAlways) return;
+    const Field& f = l.fields[rule.field];
+    if (f.role) return;
+    write_bits(p.data(), f.at, raw_for(rule, wanted));
+  };
+  put_rule(l.valid, status.valid);
+  put_rule(l.valid_a, status.valid_a);
+  put_rule(l.valid_b, status.valid_b);
   return p;
 }
 
@@ -94,13 +95,12 @@ std::vector<std::uint8_t> PacketEncoder::attitude(std::size_t unit,
                                                   const telemetry::AttitudeSample& s) {
   std::array<double, kRoleCount> v{};
   set(v, Role::kTime, s.time);
-  set(v, Role::kQ0, s.q.q0);
-  set(v, Role::kQ1, s.q.q1);
-  set(v, Role::kQ2, s.q.q2);
-  set(v, Role::kQ3, s.q.q3);
-  set(v, Role::kValid, s.valid ? 1 : 0);
+  set(v, Role::kQScalar, s.q.q0);
+  set(v, Role::kQX, s.q.q1);
+  set(v, Role::kQY, s.q.q2);
+  set(v, Role::kQZ, s.q.q3);
   set(v, Role::kMode, s.mode);
-  return build(layout(PacketKind::kAttitude, unit), s.time, v);
+  return build(layout(PacketKind::kAttitude, unit), s.time, v, {s.valid, false, false});
 }
 
 std::vector<std::uint8_t> PacketEncoder::aux(std::size_t unit, const telemetry::AuxSample& s) {
@@ -115,7 +115,7 @@ std::vector<std::uint8_t> PacketEncoder::aux(std::size_t unit, const telemetry::
   set(v, Role::kDetectorTempC, s.detector_temp_c.value_or(0));
   set(v, Role::kGrayDn, s.gray_dn.value_or(0));
   set(v, Role::kIntegrationMs, s.integration_ms.value_or(0));
-  return build(layout(PacketKind::kAux, unit), s.time, v);
+  return build(layout(PacketKind::kAux, unit), s.time, v, {});
 }
 
 std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit,
@@ -125,8 +125,7 @@ std::vector<std::uint8_t> PacketEncoder::orbit_angles(std::size_t unit,
   set(v, Role::kRollDeg, s.roll_deg);
   set(v, Role::kPitchDeg, s.pitch_deg);
   set(v, Role::kYawDeg, s.yaw_deg);
-  set(v, Role::kValid, s.valid ? 1 : 0);
-  return build(layout(PacketKind::kOrbitAngles, unit), s.time, v);
+  return build(layout(PacketKind::kOrbitAngles, unit), s.time, v, {s.valid, false, false});
 }
 
 std::vector<std::uint8_t> PacketEncoder::dual(const telemetry::DualSample& s) {
@@ -135,22 +134,30 @@ std::vector<std::uint8_t> PacketEncoder::dual(const telemetry::DualSample& s) {
   set(v, Role::kOrbit, s.orbit);
   set(v, Role::kArgLatDeg, s.arg_lat_deg);
   set(v, Role::kTimeA, s.time_a);
-  set(v, Role::kQa0, s.q_a.q0);
-  set(v, Role::kQa1, s.q_a.q1);
-  set(v, Role::kQa2, s.q_a.q2);
-  set(v, Role::kQa3, s.q_a.q3);
-  set(v, Role::kValidA, s.valid_a ? 1 : 0);
+  set(v, Role::kQaScalar, s.q_a.q0);
+  set(v, Role::kQaX, s.q_a.q1);
+  set(v, Role::kQaY, s.q_a.q2);
+  set(v, Role::kQaZ, s.q_a.q3);
   set(v, Role::kTimeB, s.time_b);
-  set(v, Role::kQb0, s.q_b.q0);
-  set(v, Role::kQb1, s.q_b.q1);
-  set(v, Role::kQb2, s.q_b.q2);
-  set(v, Role::kQb3, s.q_b.q3);
-  set(v, Role::kValidB, s.valid_b ? 1 : 0);
-  return build(layout(PacketKind::kDual, 0), s.time, v);
+  set(v, Role::kQbScalar, s.q_b.q0);
+  set(v, Role::kQbX, s.q_b.q1);
+  set(v, Role::kQbY, s.q_b.q2);
+  set(v, Role::kQbZ, s.q_b.q3);
+  return build(layout(PacketKind::kDual, 0), s.time, v, {false, s.valid_a, s.valid_b});
+}
+
+bool PacketEncoder::has(PacketKind kind, std::size_t unit) const {
+  for (const PacketLayout& p : mission_.packets) {
+    if (p.kind == kind && (kind == PacketKind::kDual || p.unit == unit)) return true;
+  }
+  return false;
 }
 
 std::vector<std::uint8_t> PacketEncoder::other(std::uint16_t apid, double time, std::size_t n) {
-  std::vector<std::uint8_t> p = header(apid, time, n);
+  // Another subsystem's packet as the ICD lays every packet out: a CUC(4,2) secondary
+  // header from 2000-01-01, then the user data.
+  std::vector<std::uint8_t> p = header(apid, kPacketHeaderLength + kCucLength + n, true);
+  write_cuc(&p[kPacketHeaderLength], time, 946684800.0);
   for (std::size_t i = 0; i < n; ++i)
     p[kPacketHeaderLength + kCucLength + i] = static_cast<std::uint8_t>(i * 7);
   return p;
@@ -159,8 +166,8 @@ std::vector<std::uint8_t> PacketEncoder::other(std::uint16_t apid, double time, 
 FrameEncoder::FrameEncoder(const MissionDictionary& mission, CaduSink sink)
     : mission_(mission),
       sink_(std::move(sink)),
-      data_length_(mission.frame_length - kFrameHeaderLength - 2) {
-  if (mission.randomized) pn_ = pseudo_random_sequence(mission.frame_length);
+      data_length_(mission.frames.frame_length - kFrameHeaderLength - 2) {
+  if (mission.frames.randomized) pn_ = pseudo_random_sequence(mission.frames.frame_length);
 }
 
 void FrameEncoder::add(std::uint8_t vc, std::span<const std::uint8_t> packet) {
@@ -175,7 +182,7 @@ void FrameEncoder::add(std::uint8_t vc, std::span<const std::uint8_t> packet) {
                   packet.begin() + static_cast<std::ptrdiff_t>(pos + take));
     pos += take;
     if (f.data.size() == data_length_) {
-      send(vc, mission_.spacecraft_id, f.data, f.fhp, f.count++);
+      send(vc, mission_.frames.spacecraft_id.value_or(0), f.data, f.fhp, f.count++);
       f.data.clear();
       f.fhp = kFhpNoPacketStart;  // the packet runs on: no packet starts in the next frame yet
     }
@@ -199,8 +206,8 @@ void FrameEncoder::flush(std::uint8_t vc) {
 
 void FrameEncoder::idle_frame() {
   const std::vector<std::uint8_t> data(data_length_, 0x55);
-  send(mission_.idle_vc, mission_.spacecraft_id, data, kFhpIdleData,
-       open_[mission_.idle_vc].count++);
+  send(mission_.frames.idle_vc, mission_.frames.spacecraft_id.value_or(0), data, kFhpIdleData,
+       open_[mission_.frames.idle_vc].count++);
 }
 
 void FrameEncoder::foreign_frame(std::uint16_t spacecraft_id) {
@@ -210,7 +217,7 @@ void FrameEncoder::foreign_frame(std::uint16_t spacecraft_id) {
 
 void FrameEncoder::send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data,
                         std::uint16_t fhp, std::uint8_t vc_count) {
-  std::vector<std::uint8_t> cadu(4 + mission_.frame_length, 0);
+  std::vector<std::uint8_t> cadu(4 + mission_.frames.frame_length, 0);
   std::copy(std::begin(kSyncMarker), std::end(kSyncMarker), cadu.begin());
   std::uint8_t* h = cadu.data() + 4;
   h[0] = static_cast<std::uint8_t>((scid >> 4) & 0x3F);  // version 0
@@ -221,7 +228,7 @@ void FrameEncoder::send(std::uint8_t vc, std::uint16_t scid, std::span<const std
   h[4] = static_cast<std::uint8_t>(0x18 | ((fhp >> 8) & 0x7));
   h[5] = static_cast<std::uint8_t>(fhp);
   std::copy(data.begin(), data.end(), h + kFrameHeaderLength);
-  const std::size_t n = mission_.frame_length;
+  const std::size_t n = mission_.frames.frame_length;
   write_u16(h + n - 2, frame_crc({h, n - 2}));
   if (!pn_.empty()) {
     for (std::size_t i = 0; i < n; ++i) h[i] ^= pn_[i];

@@ -117,7 +117,7 @@ Result<void> check_archive_mission(const SimulatedData& data,
 ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
                            const ArchiveOptions& options, const ByteSink& out) {
   ArchiveStats stats;
-  FaultyLink faulty(options, out, stats, mission.randomized);
+  FaultyLink faulty(options, out, stats, mission.frames.randomized);
   link::FrameEncoder frames(mission, [&](std::span<const std::uint8_t> c) { faulty.cadu(c); });
   link::PacketEncoder packets(mission);
 
@@ -152,7 +152,8 @@ ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDict
       stats.idle_frames++;
     }
     if (options.faults && k % 2000 == 999) {
-      frames.foreign_frame(static_cast<std::uint16_t>((mission.spacecraft_id + 1) & 0x3FF));
+      frames.foreign_frame(
+          static_cast<std::uint16_t>((mission.frames.spacecraft_id.value_or(0) + 1) & 0x3FF));
       stats.foreign_frames++;
     }
   }

@@ -22,4 +22,17 @@ double unix_now();
 // Formats as ISO 8601 UTC with millisecond digits: "2026-01-01T00:00:00.000Z".
 std::string format_iso8601(double unix_seconds);
 
+// Days from 1970-01-01 to year-month-day in the proleptic Gregorian calendar, and back.
+std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d);
+void civil_from_days(std::int64_t days, std::int64_t& y, unsigned& m, unsigned& d);
+
+// Time scales (docs/link.md "Times"). TAI and GPS times are held like unix time, as
+// seconds since 1970-01-01T00:00:00 on their own scale; TAI − UTC comes from the
+// leap-second table compiled in (IERS Bulletin C, 10 s from 1972 to 37 s since
+// 2017-01-01; before 1972 it is taken as 10 s). GPS = TAI − 19 s.
+double tai_minus_utc(double utc_unix);
+double utc_from_tai(double tai);
+double tai_from_utc(double utc_unix);
+inline constexpr double kTaiMinusGps = 19.0;
+
 }  // namespace staracc

@@ -1,9 +1,10 @@
 #pragma once
 // The incremental downlink decoder: bytes in, in chunks of any size (a file read, a
-// TCP segment, a UDP datagram), samples out. CADU sync, derandomisation, TM frames
-// (CCSDS 132.0-B-3), space packets (CCSDS 133.0-B-2) and the mission's packet layouts
-// (ICD §1–4). It holds at most two CADUs and one packet per virtual channel, so memory
-// does not grow with the stream. Every fault is counted, none stops it.
+// TCP segment, a UDP datagram), samples out. Either CADUs (sync, derandomisation, TM
+// frames of CCSDS 132.0-B-3, ICD §1–2) or level-0 packets back to back, as the
+// dictionary's link.input says; then space packets (CCSDS 133.0-B-2) and the mission's
+// packet layouts. It holds at most two CADUs and one packet per virtual channel, so
+// memory does not grow with the stream. Every fault is counted, none stops it.
 
 #include <array>
 #include <cstdint>
@@ -48,10 +49,15 @@ struct LinkCounters {
   std::uint64_t packets = 0;  // known packets decoded
   std::uint64_t idle_packets = 0;
   std::uint64_t unknown_apid = 0;
-  std::uint64_t bad_length = 0;         // data length not the layout's
-  std::uint64_t reassembly_errors = 0;  // a packet that does not end where the next frame's
-                                        // first header pointer says the next one starts
+  std::uint64_t bad_length = 0;          // data length not the layout's
+  std::uint64_t sequence_gaps = 0;       // jumps in a known APID's sequence count
+  std::uint64_t packets_missing = 0;     // packets missing in those jumps
+  std::uint64_t bad_packet_headers = 0;  // level-0 input: bytes that are no packet header
+  std::uint64_t truncated_packets = 0;   // level-0 input: a packet cut short by the end
+  std::uint64_t reassembly_errors = 0;   // a packet that does not end where the next frame's
+                                         // first header pointer says the next one starts
   std::array<std::uint64_t, 2048> packets_by_apid{};
+  std::array<std::uint64_t, 2048> sequence_gaps_by_apid{};
   std::uint64_t attitude_samples = 0, aux_samples = 0, orbit_angle_samples = 0, dual_samples = 0;
 
   LinkCounters& operator+=(const LinkCounters& other);

@@ -20,20 +20,27 @@ class PacketEncoder {
  public:
   explicit PacketEncoder(const mission::MissionDictionary& mission);
 
-  // Whole space packets (primary header, CUC secondary header, user data). Values are
-  // rounded to the field's resolution (raw = round(value / scale)).
+  // Whole space packets laid out as the dictionary says. Values are rounded to the
+  // field's resolution; status fields get a raw value for which the packet's rule
+  // says what the sample says.
   std::vector<std::uint8_t> attitude(std::size_t unit, const telemetry::AttitudeSample& s);
   std::vector<std::uint8_t> aux(std::size_t unit, const telemetry::AuxSample& s);
   std::vector<std::uint8_t> orbit_angles(std::size_t unit, const telemetry::OrbitAngles& s);
   std::vector<std::uint8_t> dual(const telemetry::DualSample& s);
   // A packet of an APID the mission does not describe (another subsystem's).
   std::vector<std::uint8_t> other(std::uint16_t apid, double time, std::size_t user_data_length);
+  // Whether the mission has a packet of this kind (for this unit).
+  bool has(mission::PacketKind kind, std::size_t unit) const;
 
  private:
+  struct Status {
+    bool valid = false, valid_a = false, valid_b = false;
+  };
   const mission::PacketLayout& layout(mission::PacketKind kind, std::size_t unit) const;
   std::vector<std::uint8_t> build(const mission::PacketLayout& layout, double time,
-                                  const std::array<double, mission::kRoleCount>& values);
-  std::vector<std::uint8_t> header(std::uint16_t apid, double time, std::size_t user_data_length);
+                                  const std::array<double, mission::kRoleCount>& values,
+                                  const Status& status);
+  std::vector<std::uint8_t> header(std::uint16_t apid, std::size_t length, bool secondary_header);
 
   const mission::MissionDictionary& mission_;
   std::array<std::uint16_t, 2048> sequence_{};

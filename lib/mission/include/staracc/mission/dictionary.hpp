@@ -1,13 +1,15 @@
 #pragma once
-// The mission dictionary: what a satellite's downlink looks like (frame length,
-// spacecraft id, randomisation) and where each value the engine needs sits in which
-// packet. The decoder and the encoder are driven by it; another satellite is another
-// JSON file, not another build. The PuJiang-1 file is schema/missions/pujiang1.json.
-// What the dictionary implies for the accuracy methods is in method_options.hpp, for
-// the alert rules in alerts::default_alert_config.
+// The mission dictionary: what a satellite's downlink looks like (level-0 packets or
+// CADUs of TM frames, spacecraft id, randomisation) and where each value the engine
+// needs sits in which packet, down to the bit. The decoder and the encoder are driven
+// by it; another satellite is another JSON file, not another build. The PuJiang-1 file
+// is schema/missions/pujiang1.json; docs/link.md "Writing a dictionary for your
+// mission" explains every key. What the dictionary implies for the accuracy methods is
+// in method_options.hpp, for the alert rules in alerts::default_alert_config.
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,14 +18,15 @@
 
 namespace staracc::mission {
 
-// What a packet field means to the engine.
+// What a packet field means to the engine. Validity and tracking are not roles but
+// rules over fields (StatusRule): a flag's meaning differs from one tracker to another.
 enum class Role : std::uint8_t {
   kTime,
-  kQ0,
-  kQ1,
-  kQ2,
-  kQ3,
-  kValid,
+  kHeaderTime,  // the secondary header's time, when it is not the sample's: read, not used
+  kQScalar,
+  kQX,
+  kQY,
+  kQZ,
   kMode,  // attitude
   kRollDeg,
   kPitchDeg,
@@ -38,32 +41,107 @@ enum class Role : std::uint8_t {
   kOrbit,
   kArgLatDeg,
   kTimeA,
-  kQa0,
-  kQa1,
-  kQa2,
-  kQa3,
-  kValidA,  // dual-unit
+  kQaScalar,
+  kQaX,
+  kQaY,
+  kQaZ,
   kTimeB,
-  kQb0,
-  kQb1,
-  kQb2,
-  kQb3,
-  kValidB,
+  kQbScalar,
+  kQbX,
+  kQbY,
+  kQbZ,  // dual-unit
   kCount
 };
 inline constexpr std::size_t kRoleCount = static_cast<std::size_t>(Role::kCount);
 
-enum class FieldType : std::uint8_t { kU8, kU16, kU32, kI16, kI32, kCuc42 };
+// How a field's bits are read.
+enum class Encoding : std::uint8_t {
+  kUnsigned,  // any length 1–64
+  kSigned,    // two's complement, any length 2–64
+  kFloat,     // IEEE 754, 32 or 64 bits
+  kCuc,       // CCSDS unsegmented time code: coarse and fine octets
+  kCds,       // CCSDS day segmented time code: day, ms of day, optional µs
+  kCalendar   // year, day of year, hour, minute, second, µs in bit fields of their own
+};
 
-// The size in bytes of a field of this type.
-std::size_t field_size(FieldType type);
+enum class ByteOrder : std::uint8_t { kBig, kLittle };
+
+// The scale a time code counts in. The store keeps UTC (POSIX seconds, no leap
+// seconds); TAI and GPS codes are converted with the leap-second table (core/time.hpp).
+enum class TimeScale : std::uint8_t { kUtc, kTai, kGps };
+
+// Where a field's bits are: bit 0 is the most significant bit of `byte`, which counts
+// from the first byte of the packet (the primary header is bytes 0–5), as CCSDS, ITOS
+// and CCSDSPy number them.
+struct BitSpan {
+  std::size_t byte = 0;
+  unsigned bit = 0;
+  unsigned bits = 8;
+  std::size_t end_byte() const { return byte + (bit + bits + 7) / 8; }
+};
+
+struct CucCode {
+  unsigned coarse = 4, fine = 2;  // octets
+  double epoch_unix = 946684800;  // the epoch as a date in the code's time scale
+};
+
+struct CdsCode {
+  unsigned day_bits = 16;  // 16 or 24
+  bool microseconds = false;
+};
+
+// A time composed of calendar fields, e.g. Blue Canyon's NST. Days of the year count
+// from `first_day` (1: 1 January is day 1).
+struct CalendarCode {
+  BitSpan year, day_of_year, hour, minute, second;
+  std::optional<BitSpan> microsecond;
+  int first_day = 1;
+};
 
 struct Field {
   std::string name;
-  std::size_t offset = 0;  // from the start of the user data field
-  FieldType type = FieldType::kU8;
-  double scale = 1.0;  // value = raw × scale (CUC times: seconds, scale unused)
-  Role role = Role::kTime;
+  BitSpan at;  // for a calendar time, the span of all its parts
+  Encoding encoding = Encoding::kUnsigned;
+  ByteOrder order = ByteOrder::kBig;
+  // value = Σ poly[i] · raw^i (CCSDSPy's and ITOS's "c0 c1 ..."); empty: the raw value.
+  std::vector<double> poly;
+  std::map<std::uint64_t, std::string> states;  // an enumeration's names, by raw value
+  std::optional<Role> role;                     // none: read for a rule or kept for reference
+  TimeScale scale = TimeScale::kUtc;            // time codes only
+  CucCode cuc;
+  CdsCode cds;
+  CalendarCode calendar;
+
+  bool is_time() const {
+    return encoding == Encoding::kCuc || encoding == Encoding::kCds ||
+           encoding == Encoding::kCalendar;
+  }
+};
+
+// When a status holds, read from one field's raw value: always, equal to a value, one
+// of a set, or equal to a value under a mask.
+struct StatusRule {
+  enum class Kind : std::uint8_t { kAlways, kEquals, kIn, kMask };
+  Kind kind = Kind::kAlways;
+  std::size_t field = 0;  // index into the packet's fields
+  std::vector<std::uint64_t> values;
+  std::uint64_t mask = ~std::uint64_t{0};
+
+  bool holds(std::uint64_t raw) const {
+    switch (kind) {
+      case Kind::kAlways:
+        return true;
+      case Kind::kEquals:
+      case Kind::kMask:
+        return (raw & mask) == values.front();
+      case Kind::kIn:
+        for (std::uint64_t v : values) {
+          if (raw == v) return true;
+        }
+        return false;
+    }
+    return false;
+  }
 };
 
 enum class PacketKind : std::uint8_t { kAttitude, kOrbitAngles, kAux, kDual };
@@ -71,19 +149,25 @@ enum class PacketKind : std::uint8_t { kAttitude, kOrbitAngles, kAux, kDual };
 struct PacketLayout {
   std::uint16_t apid = 0;
   PacketKind kind = PacketKind::kAttitude;
-  std::size_t unit = 0;  // index into MissionDictionary::units (not for kDual)
-  std::size_t user_data_length = 0;
+  std::size_t unit = 0;    // index into MissionDictionary::units (not for kDual)
+  std::size_t length = 0;  // the whole packet in bytes, primary header included
+  bool secondary_header = true;
   std::vector<Field> fields;
+  StatusRule valid;    // attitude and orbit angles: the sample is valid
+  StatusRule valid_a;  // dual: unit A's, unit B's quaternion is valid
+  StatusRule valid_b;
+  StatusRule tracking;  // attitude: the unit is tracking (the mode field's rule)
 };
 
 // Which quaternion of the dual-unit sample (ICD §4.3) is a unit's: "A" or "B" in the
-// dictionary.
-enum class PairRole : std::uint8_t { kA, kB };
+// dictionary; none for a unit outside the pair.
+enum class PairRole : std::uint8_t { kNone, kA, kB };
 
 struct UnitInfo {
   std::string name;
-  PairRole role = PairRole::kA;
+  PairRole role = PairRole::kNone;
   double integration_ms = 0;
+  double period_s = 2.0;  // nominal sampling period (METHODS §1, §2 step 1)
 };
 
 struct MissionConstants {
@@ -96,17 +180,25 @@ struct MissionConstants {
   // Not in the ICD: what the inter-boresight angle 3σ may reach with both units at
   // specification (docs/alerts.md derives the PuJiang-1 figure).
   double angle_3sigma_limit_arcsec = 12.5;
-  double nominal_sample_period_s = 2.0;
+  double nominal_sample_period_s = 2.0;  // a unit's period when it names none
   double dual_sample_period_s = 16.0;
+  double window_s = 160;  // METHODS §3: the sliding window, W = window_s / period
+};
+
+// What arrives on the link: level-0 packets back to back, or CADUs of TM frames.
+enum class Input : std::uint8_t { kCadu, kPackets };
+
+struct FrameSettings {
+  std::size_t frame_length = 1024;             // TM transfer frame, bytes, without the sync marker
+  std::optional<std::uint16_t> spacecraft_id;  // needed to read CADUs
+  bool randomized = false;
+  std::uint8_t idle_vc = 7;
 };
 
 struct MissionDictionary {
   std::string mission;
-  std::size_t frame_length = 1024;  // TM transfer frame, bytes, without the sync marker
-  std::uint16_t spacecraft_id = 0;
-  bool randomized = false;
-  std::uint8_t idle_vc = 7;
-  double time_epoch_unix = 946684800.0;  // CUC epoch 2000-01-01T00:00:00Z, no leap seconds
+  Input input = Input::kCadu;
+  FrameSettings frames;
   std::vector<UnitInfo> units;
   std::vector<PacketLayout> packets;
   MissionConstants constants;
@@ -114,7 +206,7 @@ struct MissionDictionary {
   // The layout of an APID, or null when the mission does not know it.
   const PacketLayout* find(std::uint16_t apid) const;
   std::optional<std::size_t> unit_index(const std::string& name) const;
-  // The units whose quaternions are A and B of the dual-unit sample.
+  // The units whose quaternions are A and B of the dual-unit sample; empty without.
   std::string unit_a() const;
   std::string unit_b() const;
 };
