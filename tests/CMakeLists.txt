@@ -13,7 +13,9 @@ staracc_test(report SOURCES report/json_test.cpp DEPS staracc::report staracc::s
 # The command line as a user meets it: runs the built staracc executable.
 staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>"
-                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
+                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json"
+                           STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
+                           STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(test_cli staracc)
 # The daemon's config parser, compiled from the executable's sources.
 staracc_test(service SOURCES service/config_test.cpp ${PROJECT_SOURCE_DIR}/service/src/config.cpp
@@ -22,9 +24,12 @@ target_include_directories(test_service PRIVATE ${PROJECT_SOURCE_DIR}/service/sr
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(mission SOURCES mission/mission_test.cpp DEPS staracc::mission_methods nlohmann_json::nlohmann_json)
 target_compile_definitions(test_mission PRIVATE
-                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
-staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp
-             DEPS staracc::link staracc::sim)
+                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json"
+                           STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
+staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp link/fields_test.cpp link/missions_test.cpp
+             DEPS staracc::link staracc::sim staracc::mission_methods)
+target_compile_definitions(test_link PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
+                           STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 staracc_test(store SOURCES store/store_test.cpp store/sqlite_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)

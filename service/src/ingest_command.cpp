@@ -63,24 +63,35 @@ struct IngestFlags {
   std::string db_path, mission_path;
   std::vector<std::string> files;
   bool randomized = false;
+  std::string input;  // empty: the dictionary's link.input
 };
 
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& f) {
   OptionParser p(
-      "staracc ingest --db PATH [--mission FILE] [--randomized] FILE...",
-      "Decodes ground-station archive files (plain streams of CADUs, ICD section 1) and\n"
-      "stores their star tracker samples. Ingesting a file again, or archives that\n"
+      "staracc ingest --db PATH [--mission FILE] [--input cadu|packets] [--randomized] FILE...",
+      "Decodes ground-station archive files (plain streams of CADUs, ICD section 1, or\n"
+      "level-0 files of space packets back to back, as the mission dictionary's\n"
+      "link.input or --input says) and stores their star tracker samples. Ingesting a\n"
+      "file again, or archives that\n"
       "overlap, stores each sample once; an ingest that was killed is completed by\n"
       "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
       "samples stored per kind and unit, and the duplicates.");
   p.value("db", "PATH", "the SQLite database (created if missing)", &f.db_path);
   p.mission(&f.mission_path);
+  p.value("input", "KIND",
+          "cadu (CADUs of TM frames) or packets (level-0: packets back to back); "
+          "overrides the dictionary",
+          &f.input);
   p.flag("randomized", "the frames are CCSDS-randomised (overrides the dictionary)", &f.randomized);
   p.positionals("FILE...", "archive files to ingest", &f.files);
   if (const auto done = p.parse_command_line(args, "staracc ingest")) return done;
   if (f.db_path.empty() || f.files.empty()) {
     std::fprintf(stderr, "staracc ingest: give --db PATH and at least one FILE (see --help)\n");
+    return kExitUsage;
+  }
+  if (!f.input.empty() && f.input != "cadu" && f.input != "packets") {
+    std::fprintf(stderr, "staracc ingest: --input is cadu or packets, not '%s'\n", f.input.c_str());
     return kExitUsage;
   }
   return std::nullopt;
@@ -152,6 +163,14 @@ int ingest_command(std::span<char* const> args) {
   }
   mission::MissionDictionary m = std::move(mission).value();
   if (f.randomized) m.frames.randomized = true;
+  if (!f.input.empty())
+    m.input = f.input == "packets" ? mission::Input::kPackets : mission::Input::kCadu;
+  if (m.input == mission::Input::kCadu && !m.frames.spacecraft_id) {
+    std::fprintf(stderr,
+                 "staracc ingest: the mission dictionary names no link.spacecraft_id, so its "
+                 "CADUs cannot be read (a level-0 file is --input packets)\n");
+    return kExitFailure;
+  }
   auto store = store::Store::open(f.db_path);
   if (!store) {
     std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());

@@ -74,7 +74,7 @@ nlohmann::json archive_json(const sim::ArchiveStats& stats, bool randomized) {
 struct SimulateFlags {
   std::string csv_dir, out_path, truth_path, mission_path;
   std::string orbits_text = "1", seed_text = "1", start_text;
-  bool faults = false, randomize = false;
+  bool faults = false, randomize = false, packets = false;
   std::vector<std::string> noise;
 };
 
@@ -82,13 +82,14 @@ struct SimulateFlags {
 std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFlags& f) {
   OptionParser p(
       "staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] "
-      "[--faults] [--randomize]",
+      "[--faults] [--randomize] [--packets]",
       "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
       "APS and CCD 25.91 deg apart, each exposing at its own period (330 and 247 ms),\n"
       "white noise scaled with the star count, field-of-view-period errors, an orbit-\n"
       "period thermal term and two invalid minutes of the CCD per orbit. Writes an\n"
-      "archive of CADUs per the ICD (--out) for 'staracc ingest', or CSV files\n"
-      "(--csv-dir) for 'staracc analyze --csv', and the truth as JSON.");
+      "archive of CADUs per the ICD (--out) for 'staracc ingest', or with --packets a\n"
+      "level-0 file of the same packets back to back, or CSV files (--csv-dir) for\n"
+      "'staracc analyze --csv', and the truth as JSON.");
   p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &f.out_path);
   p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here (made if missing)",
           &f.csv_dir);
@@ -99,6 +100,8 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
          &f.faults);
   p.flag("randomize", "randomise the frames (CCSDS 131.0-B); ingest then needs --randomized",
          &f.randomize);
+  p.flag("packets", "write a level-0 file (packets back to back, no frames) instead of CADUs",
+         &f.packets);
   p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &f.orbits_text);
   p.value("start", "T",
           "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)",
@@ -110,6 +113,12 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
   if (f.csv_dir.empty() == f.out_path.empty()) {
     std::fprintf(stderr,
                  "staracc simulate: give one of --out FILE or --csv-dir DIR (see --help)\n");
+    return kExitUsage;
+  }
+  if (f.packets && (f.faults || f.randomize)) {
+    std::fprintf(stderr,
+                 "staracc simulate: --faults and --randomize are faults of frames; a level-0 "
+                 "file (--packets) has none\n");
     return kExitUsage;
   }
   return std::nullopt;
@@ -189,12 +198,15 @@ Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
   if (auto r = make_directories(std::filesystem::path(f.out_path).parent_path()); !r) return r;
   sim::ArchiveStats stats;
   const bool ok = write_file(f.out_path, [&](std::ostream& o) {
-    stats = sim::write_archive(data, m, {f.faults, seed}, [&](std::span<const std::uint8_t> b) {
+    const sim::ByteSink out = [&](std::span<const std::uint8_t> b) {
       o.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-    });
+    };
+    stats = f.packets ? sim::write_level0(data, m, out)
+                      : sim::write_archive(data, m, {f.faults, seed}, out);
   });
   if (!ok) return make_error("cannot write " + f.out_path);
   truth["archive"] = archive_json(stats, m.frames.randomized);
+  if (f.packets) truth["archive"]["format"] = "level-0 packets";
   return {};
 }
 

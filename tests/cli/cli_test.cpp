@@ -202,6 +202,63 @@ TEST_F(Ingest, AFileThatIsNoCaduStreamIsAnErrorNamingIt) {
   EXPECT_NE(missing.out.find("absent.cadu: cannot read"), std::string::npos) << missing.out;
 }
 
+// CYGNSS FM7's real level-0 file (tests/data/cygnss-fm7) with its shipped dictionary:
+// ingested as any user would, then analysed at the NST's 1 s period (METHODS §2).
+TEST_F(Ingest, TheRealCygnssLevel0FileIsStoredAndAnalysedWithItsDictionary) {
+  const std::string mission = std::string(STARACC_SCHEMA_DIR) + "/cygnss-nst.json";
+  const std::string tlm = std::string(STARACC_TEST_DATA_DIR) +
+                          "/cygnss-fm7/CYGNSS_F7_L0_2022_086_10_15_V01_F__first101pkts.tlm";
+  const std::string db = path("cygnss.db");
+  const Outcome ing =
+      run("ingest --db " + db + " --mission " + mission + " " + tlm + " 2>/dev/null");
+  ASSERT_EQ(ing.status, 0) << ing.out;
+  const auto summary = json_of(ing);
+  const auto& c = summary["counters"];
+  EXPECT_EQ(c["packets_by_apid"]["0x189"], 40);
+  EXPECT_EQ(c["sequence_gaps"], 9);
+  EXPECT_EQ(c["attitude_samples"], 40);
+  EXPECT_EQ(stored_total(summary), 80u);  // 40 attitude samples and their 40 aux
+  // Again: stored once.
+  EXPECT_EQ(stored_total(json_of(
+                run("ingest --db " + db + " --mission " + mission + " " + tlm + " 2>/dev/null"))),
+            0u);
+  const Outcome an = run("analyze --db " + db + " --mission " + mission + " --json");
+  ASSERT_EQ(an.status, 0) << an.out;
+  const auto j = nlohmann::json::parse(an.out);
+  const auto& nst = j["units"]["NST"];
+  EXPECT_EQ(nst["used"], 40) << nst.dump();
+  EXPECT_EQ(j["parameters"]["nea"]["grid_period_s"], 1.0);
+  for (const char* axis : {"x", "y", "z"}) {
+    EXPECT_TRUE(nst["nea"][axis].is_number()) << nst["nea"].dump();
+  }
+  // Across the boresight a few arcseconds, about it tens (3 sigma at T = 1 s).
+  EXPECT_LT(nst["nea"]["x"].get<double>(), 20.0);
+  EXPECT_GT(nst["nea"]["z"].get<double>(), nst["nea"]["x"].get<double>());
+  EXPECT_EQ(j["angle"]["reason"], "no pair: the mission has no units of roles A and B");
+  // Read as CADUs, it is not: the error says what to try.
+  const Outcome wrong = run("ingest --db " + path("cygnss-wrong.db") + " --mission " + mission +
+                            " --input cadu " + tlm);
+  EXPECT_EQ(wrong.status, 1);
+  EXPECT_NE(wrong.out.find("names no link.spacecraft_id"), std::string::npos) << wrong.out;
+  const Outcome pujiang = run("ingest --db " + path("cygnss-wrong.db") + " " + tlm);
+  EXPECT_EQ(pujiang.status, 1);
+  EXPECT_NE(pujiang.out.find("--input packets"), std::string::npos) << pujiang.out;
+}
+
+// A simulated level-0 file stores exactly what the same data in CADUs does.
+TEST_F(Ingest, ALevel0FileOfTheSimulatedPacketsStoresWhatItsCadusStore) {
+  ASSERT_EQ(run("simulate --orbits 0.3 --packets --out " + path("l0.pkt")).status, 0);
+  ASSERT_EQ(run("simulate --orbits 0.3 --out " + path("l0.cadu")).status, 0);
+  const auto packets = json_of(
+      run("ingest --db " + path("l0p.db") + " --input packets " + path("l0.pkt") + " 2>/dev/null"));
+  const auto cadus =
+      json_of(run("ingest --db " + path("l0c.db") + " " + path("l0.cadu") + " 2>/dev/null"));
+  EXPECT_GT(stored_total(packets), 5000u);
+  EXPECT_EQ(packets["sources"][0]["samples"], cadus["sources"][0]["samples"]);
+  EXPECT_EQ(packets["counters"]["sequence_gaps"], 0);
+  EXPECT_EQ(packets["counters"]["truncated_packets"], 0);
+}
+
 // `staracc ingest --db DB FILE` as a child process, its stdout discarded and its
 // stderr into `err` (or discarded); returns its pid.
 pid_t spawn_ingest(const std::string& db, const std::string& file,
@@ -245,12 +302,12 @@ TEST_F(Ingest, BadNamesPathsAndDictionariesAreMessagesWithExitCodesNeverAborts) 
                             " " + path("day.cadu"));
   EXPECT_EQ(other.status, 1) << other.out.substr(0, 500);
   EXPECT_NE(other.out.find("another spacecraft"), std::string::npos) << other.out.substr(0, 500);
-  // A dictionary without a unit the simulator writes.
+  // A dictionary without a unit the simulator writes (and so without the pair's packet).
   m["link"]["spacecraft_id"] = 421;
   m["units"].erase(1);
   nlohmann::json kept = nlohmann::json::array();
   for (auto& p : m["packets"]) {
-    if (!p.contains("unit") || p["unit"] != "CCD") kept.push_back(p);
+    if (p.contains("unit") && p["unit"] != "CCD") kept.push_back(p);
   }
   m["packets"] = kept;
   std::ofstream(path("one.json")) << m.dump();

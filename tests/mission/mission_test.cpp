@@ -168,6 +168,92 @@ TEST(StrictMission, AbsurdNumbersAndUnknownKeysAreRefusedWithTheirPath) {
   }
 }
 
+// What a dictionary of another mission gets wrong: each refused at load, naming the
+// file and the JSON path.
+TEST(StrictMission, LayoutsRulesAndRolesThatCannotBeAreRefusedWithTheirPath) {
+  struct Case {
+    std::function<void(nlohmann::json&)> edit;
+    std::string want;
+  };
+  using J = nlohmann::json;
+  const std::vector<Case> cases = {
+      {[](auto& j) { j["packets"][0]["fields"][2]["role"] = "roll_deg"; },
+       "packets[0].fields[2].role: an attitude packet has no role 'roll_deg'"},
+      {[](auto& j) { j["packets"][0]["fields"][2]["bits"] = 65; },
+       "packets[0].fields[2].bits: 65 is outside 1..64"},
+      {[](auto& j) { j["packets"][0]["fields"][7]["bits"] = 9; },
+       "packets[0].fields[7].byte: the field ends at byte 37, past the packet's length 36"},
+      {[](auto& j) {
+         j["packets"][0]["fields"][2]["bit"] = 3;
+         j["packets"][0]["fields"][2]["byte_order"] = "little";
+       },
+       "packets[0].fields[2].byte_order: a little-endian field must start on a byte"},
+      {[](auto& j) {
+         j["packets"][0]["fields"][2]["type"] = "float";
+         j["packets"][0]["fields"][2]["bits"] = 16;
+       },
+       "packets[0].fields[2].bits: a float is 32 or 64 bits"},
+      {[](auto& j) { j["packets"][0]["fields"][2]["type"] = "cuc"; },
+       "packets[0].fields[2].bits: unknown key"},
+      {[](auto& j) { j["packets"][0]["fields"][1]["type"] = "uint"; }, "packets[0].fields[1]"},
+      {[](auto& j) { j["packets"][0]["valid"]["field"] = "flag"; },
+       "packets[0].valid.field: 'flag' is not a field of the packet"},
+      {[](auto& j) { j["packets"][0]["valid"]["equals"] = "ok"; },
+       "packets[0].valid.equals: 'ok' is not one of the states of 'valid'"},
+      {[](auto& j) { j["packets"][0]["valid"]["in"] = J::array({1}); },
+       "packets[0].valid: needs \"equals\" (with or without \"mask\") or \"in\""},
+      {[](auto& j) {
+         j["packets"][0]["tracking"] = {{"field", "valid"}, {"equals", 1}};
+       },
+       "packets[0].tracking.field: must be the field of role 'mode', 'mode'"},
+      {[](auto& j) { j["packets"][0].erase("valid"); }, "packets[0].valid: is missing"},
+      {[](auto& j) { j["packets"][4]["fields"][0]["offset"] = 0; },
+       "packets[4].fields[0].offset: is now \"byte\", counted from the packet's first byte"},
+      {[](auto& j) { j["packets"][4]["user_data_length"] = 62; },
+       "packets[4].user_data_length: is now \"length\""},
+      {[](auto& j) { j["time"] = J::object(); },
+       "m.json: time: the time code is now a field's type"},
+      {[](auto& j) { j["units"][1].erase("role"); },
+       "packets[4].kind: a dual packet needs a unit of role A and one of role B"},
+      {[](auto& j) { j["packets"][1]["unit"] = "APS"; },
+       "units[1]: unit 'CCD' has no attitude packet"},
+      {[](auto& j) { j["link"]["input"] = "frames"; },
+       "link.input: 'frames' is not \"cadu\" or \"packets\""},
+      {[](auto& j) { j["units"][0]["period_s"] = 30; },
+       "units[0].period_s: the window of 160 s holds fewer than 10 samples of 30 s"},
+      {[](auto& j) { j["packets"][0]["fields"][3]["name"] = "q0"; },
+       "packets[0].fields[3].name: 'q0' appears twice in the packet"},
+      {[](auto& j) { j["packets"][0]["fields"][0]["epoch"] = "yesterday"; },
+       "packets[0].fields[0].epoch: 'yesterday' is not a date"},
+      {[](auto& j) {
+         j["packets"][0]["fields"][2]["conversion"] = {{"poly", J::array()}};
+       },
+       "packets[0].fields[2].conversion.poly: must be 1 to 8 coefficients"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_after(c.edit);
+    EXPECT_NE(e.find(c.want), std::string::npos) << "want '" << c.want << "', got: " << e;
+  }
+}
+
+TEST(Mission, TheShippedDictionariesOfOtherMissionsLoad) {
+  for (const char* name : {"cygnss-nst.json", "noaa20-attitude.json"}) {
+    const auto m = load_mission(std::string(STARACC_SCHEMA_DIR) + "/" + name);
+    ASSERT_TRUE(m.ok()) << m.error();
+    EXPECT_EQ(m.value().input, Input::kPackets) << name;
+    EXPECT_EQ(m.value().units.size(), 1u) << name;
+    EXPECT_TRUE(m.value().unit_a().empty()) << name;
+  }
+  // The NST: tracking is mode 3, valid is a status of 0, 1 s, W = 160.
+  const auto nst = load_mission(std::string(STARACC_SCHEMA_DIR) + "/cygnss-nst.json").value();
+  const analysis::MethodOptions o = method_options(nst);
+  EXPECT_TRUE(o.units.at("NST").tracking_modes.test(3));
+  EXPECT_EQ(o.units.at("NST").tracking_modes.count(), 1u);
+  EXPECT_EQ(o.units.at("NST").window, 160u);
+  const auto noaa = load_mission(std::string(STARACC_SCHEMA_DIR) + "/noaa20-attitude.json").value();
+  EXPECT_EQ(method_options(noaa).units.at("ATTITUDE").tracking_modes.count(), 256u);  // always
+}
+
 TEST(StrictMission, NotUtf8IsRefusedNotThrown) {
   const auto r = parse_mission(R"({"mission": "\xff"})", "m.json");
   ASSERT_FALSE(r.ok());

@@ -54,6 +54,17 @@ std::pair<double, double> data_extent(const IntervalInput& in) {
 
 }  // namespace
 
+MethodOptions MethodOptions::for_unit(const std::string& name) const {
+  MethodOptions o = *this;
+  const auto t = units.find(name);
+  if (t == units.end()) return o;
+  o.series.nominal_period_s = t->second.period_s;
+  o.series.tracking_modes = t->second.tracking_modes;
+  o.nea.grid_period_s = t->second.period_s;
+  o.total.window = t->second.window;
+  return o;
+}
+
 IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options) {
   IntervalResult result;
   result.options = options;
@@ -74,15 +85,15 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
     UnitResult ur;
     ur.name = unit.name;
     ur.samples = samples.view.size();
-    prepared[u] = prepare_series(samples.view, options.series);
+    const MethodOptions own = options.for_unit(unit.name);
+    prepared[u] = prepare_series(samples.view, own.series);
     ur.preparation = prepared[u].counts;
     ur.segments = prepared[u].segments.size();
 
     Coverage nea_coverage;
-    const std::vector<AxisSample> increments =
-        nea_increments(prepared[u], options.nea, &nea_coverage);
+    const std::vector<AxisSample> increments = nea_increments(prepared[u], own.nea, &nea_coverage);
     ur.nea = nea_from_increments(increments, nea_coverage);
-    ur.total = total_error(prepared[u], options.total);
+    ur.total = total_error(prepared[u], own.total);
     if (ur.nea.outcome.ok && ur.total.outcome.ok) {
       ur.lsfe = low_spatial_frequency_error(ur.total.total, ur.nea.nea_white);
       ur.lsfe_outcome.ok = true;
@@ -117,6 +128,12 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
   if (auto b = index_of(input.unit_b)) {
     ai.series_b = &prepared[*b];
     ai.aux_b = aux[*b].view;
+  }
+  if (input.unit_a.empty() || input.unit_b.empty()) {
+    // METHODS §4 needs the pair: a mission of one unit, or with no dual-unit packet.
+    result.angle.outcome.reason = "no pair: the mission has no units of roles A and B";
+    result.angle.aligned.outcome.reason = result.angle.outcome.reason;
+    return result;
   }
   result.angle = inter_boresight_angle(ai, options.angle);
   return result;

@@ -35,7 +35,7 @@ PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples
       ++out.counts.invalid_flag;
       return;
     }
-    if (s.mode != static_cast<std::uint8_t>(telemetry::Mode::kTracking)) {
+    if (!options.tracking_modes.test(s.mode)) {
       ++out.counts.not_tracking;
       return;
     }

@@ -1,6 +1,7 @@
 #include "staracc/link/decoder.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "staracc/link/ccsds.hpp"
@@ -19,16 +20,72 @@ using mission::StatusRule;
 namespace {
 
 // A packet layout compiled for the hot path: the fields with a role and where their
-// values go.
+// values go. Whole big-endian integers with a linear conversion, most fields of most
+// packets, are read here without the general bit reader.
 struct CompiledField {
   const Field* field;
   std::size_t role;
+  bool fast = false;
+  bool is_signed = false;
+  unsigned bytes = 0;
+  double c0 = 0, c1 = 1;
+  bool fast_cuc = false;  // a UTC CUC code
+  double fine_unit = 0;
+
+  CompiledField(const Field& f, std::size_t r) : field(&f), role(r) {
+    using mission::Encoding;
+    const bool integer = f.encoding == Encoding::kUnsigned || f.encoding == Encoding::kSigned;
+    fast = integer && f.order == mission::ByteOrder::kBig && f.at.bit == 0 && f.at.bits % 8 == 0 &&
+           f.poly.size() <= 2;
+    is_signed = f.encoding == Encoding::kSigned;
+    bytes = f.at.bits / 8;
+    fast_cuc = f.encoding == Encoding::kCuc && f.scale == mission::TimeScale::kUtc;
+    fine_unit = std::ldexp(1.0, -8 * static_cast<int>(f.cuc.fine));
+    if (f.poly.size() == 2) {
+      c0 = f.poly[0];
+      c1 = f.poly[1];
+    } else if (f.poly.size() == 1) {
+      c0 = f.poly[0];
+      c1 = 0;
+    }
+  }
+
+  // As read_value() computes it, to the bit.
+  double value(const std::uint8_t* packet) const {
+    const std::uint8_t* b = packet + field->at.byte;
+    if (fast_cuc) {
+      std::uint64_t coarse = 0, fine = 0;
+      for (unsigned i = 0; i < field->cuc.coarse; ++i) coarse = (coarse << 8) | *b++;
+      for (unsigned i = 0; i < field->cuc.fine; ++i) fine = (fine << 8) | *b++;
+      return field->cuc.epoch_unix + static_cast<double>(coarse) +
+             static_cast<double>(fine) * fine_unit;
+    }
+    if (!fast) return read_value(packet, *field);
+    std::uint64_t raw = 0;
+    for (unsigned i = 0; i < bytes; ++i) raw = (raw << 8) | b[i];
+    double x = 0;
+    if (is_signed) {
+      const unsigned n = 8 * bytes;
+      if (n < 64 && ((raw >> (n - 1)) & 1u) != 0) raw |= ~std::uint64_t{0} << n;
+      x = static_cast<double>(static_cast<std::int64_t>(raw));
+    } else {
+      x = static_cast<double>(raw);
+    }
+    return c0 == 0 ? c1 * x : c0 + c1 * x;
+  }
 };
 
 struct CompiledLayout {
   const PacketLayout* layout = nullptr;
   std::vector<CompiledField> fields;
+  bool carries_aux = false;  // an attitude packet with aux roles gives an aux sample too
 };
+
+bool is_aux_role(Role r) {
+  return r == Role::kGrayDn || r == Role::kDetected || r == Role::kGuide ||
+         r == Role::kAttitudeStars || r == Role::kMountTempC || r == Role::kDetectorTempC ||
+         r == Role::kIntegrationMs;
+}
 
 // Whether a status rule holds for this packet.
 bool holds(const PacketLayout& l, const StatusRule& rule, const std::uint8_t* packet) {
@@ -108,7 +165,10 @@ struct Decoder::State {
       CompiledLayout c;
       c.layout = &p;
       for (const Field& f : p.fields) {
-        if (f.role) c.fields.push_back({&f, static_cast<std::size_t>(*f.role)});
+        // The secondary header's time, when the sample has its own, is not read.
+        if (!f.role || *f.role == Role::kHeaderTime) continue;
+        c.fields.emplace_back(f, static_cast<std::size_t>(*f.role));
+        c.carries_aux = c.carries_aux || (p.kind == PacketKind::kAttitude && is_aux_role(*f.role));
       }
       by_apid[p.apid] = std::move(c);
     }
@@ -400,10 +460,11 @@ struct Decoder::State {
     std::array<double, kRoleCount> v{};
     std::array<bool, kRoleCount> have{};
     for (const CompiledField& f : c.fields) {
-      v[f.role] = read_value(p.data(), *f.field);
+      v[f.role] = f.value(p.data());
       have[f.role] = true;
     }
     emit(*c.layout, p.data(), v, have);
+    if (c.carries_aux) emit_aux(*c.layout, v, have);
   }
 
   // A jump in an APID's 14-bit sequence count: packets lost before this one.
@@ -420,6 +481,28 @@ struct Decoder::State {
 
   static double at(const std::array<double, kRoleCount>& v, Role r) {
     return v[static_cast<std::size_t>(r)];
+  }
+
+  void emit_aux(const PacketLayout& layout, const std::array<double, kRoleCount>& v,
+                const std::array<bool, kRoleCount>& have) {
+    using R = Role;
+    telemetry::AuxSample s;
+    s.time = at(v, R::kTime);
+    auto opt = [&](R r) {
+      return have[static_cast<std::size_t>(r)] ? std::optional<double>(at(v, r)) : std::nullopt;
+    };
+    if (have[static_cast<std::size_t>(R::kDetected)] && have[static_cast<std::size_t>(R::kGuide)] &&
+        have[static_cast<std::size_t>(R::kAttitudeStars)]) {
+      s.stars = telemetry::StarCounts{static_cast<int>(at(v, R::kDetected)),
+                                      static_cast<int>(at(v, R::kGuide)),
+                                      static_cast<int>(at(v, R::kAttitudeStars))};
+    }
+    s.mount_temp_c = opt(R::kMountTempC);
+    s.detector_temp_c = opt(R::kDetectorTempC);
+    s.gray_dn = opt(R::kGrayDn);
+    s.integration_ms = opt(R::kIntegrationMs);
+    ++counters.aux_samples;
+    sink.aux(layout.unit, s);
   }
 
   void emit(const PacketLayout& layout, const std::uint8_t* packet,
@@ -443,27 +526,9 @@ struct Decoder::State {
         sink.orbit_angles(layout.unit, s);
         break;
       }
-      case PacketKind::kAux: {
-        telemetry::AuxSample s;
-        s.time = at(v, R::kTime);
-        auto opt = [&](R r) {
-          return have[static_cast<std::size_t>(r)] ? std::optional<double>(at(v, r)) : std::nullopt;
-        };
-        if (have[static_cast<std::size_t>(R::kDetected)] &&
-            have[static_cast<std::size_t>(R::kGuide)] &&
-            have[static_cast<std::size_t>(R::kAttitudeStars)]) {
-          s.stars = telemetry::StarCounts{static_cast<int>(at(v, R::kDetected)),
-                                          static_cast<int>(at(v, R::kGuide)),
-                                          static_cast<int>(at(v, R::kAttitudeStars))};
-        }
-        s.mount_temp_c = opt(R::kMountTempC);
-        s.detector_temp_c = opt(R::kDetectorTempC);
-        s.gray_dn = opt(R::kGrayDn);
-        s.integration_ms = opt(R::kIntegrationMs);
-        ++counters.aux_samples;
-        sink.aux(layout.unit, s);
+      case PacketKind::kAux:
+        emit_aux(layout, v, have);
         break;
-      }
       case PacketKind::kDual: {
         telemetry::DualSample s;
         s.time = at(v, R::kTime);

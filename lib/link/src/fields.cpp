@@ -84,8 +84,9 @@ double number_of(std::uint64_t raw, const Field& f) {
       return static_cast<double>(static_cast<std::int64_t>(raw));
     }
     case Encoding::kFloat:
-      return f.at.bits == 32 ? static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(raw)))
-                             : std::bit_cast<double>(raw);
+      return f.at.bits == 32
+                 ? static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>(raw)))
+                 : std::bit_cast<double>(raw);
     default:
       return static_cast<double>(raw);
   }
@@ -105,8 +106,9 @@ double cds_time(const std::uint8_t* p, const Field& f) {
   const std::size_t day_bytes = f.cds.day_bits / 8;
   const auto day = static_cast<std::int64_t>(read_bits(p, sub(f.at.byte, f.cds.day_bits)));
   const auto ms = static_cast<double>(read_bits(p, sub(f.at.byte + day_bytes, 32)));
-  const double us =
-      f.cds.microseconds ? static_cast<double>(read_bits(p, sub(f.at.byte + day_bytes + 4, 16))) : 0;
+  const double us = f.cds.microseconds
+                        ? static_cast<double>(read_bits(p, sub(f.at.byte + day_bytes + 4, 16)))
+                        : 0;
   return static_cast<double>(day - kCdsEpochDays) * 86400.0 + ms / 1e3 + us / 1e6;
 }
 
@@ -123,8 +125,8 @@ double calendar_time(const std::uint8_t* p, const Field& f) {
 
 void write_cuc(std::uint8_t* p, const Field& f, double t) {
   const double since = std::max(0.0, t - f.cuc.epoch_unix);
-  const auto ticks =
-      static_cast<std::uint64_t>(std::llround(since * std::ldexp(1.0, static_cast<int>(8 * f.cuc.fine))));
+  const auto ticks = static_cast<std::uint64_t>(
+      std::llround(since * std::ldexp(1.0, static_cast<int>(8 * f.cuc.fine))));
   write_bits(p, sub(f.at.byte, 8 * f.cuc.coarse), ticks >> (8 * f.cuc.fine));
   if (f.cuc.fine > 0) write_bits(p, sub(f.at.byte + f.cuc.coarse, 8 * f.cuc.fine), ticks);
 }
@@ -246,8 +248,9 @@ void write_value(std::uint8_t* p, const Field& f, double value) {
       return;
     case Encoding::kFloat: {
       const double x = poly_inverse(f.poly, value);
-      write_raw(p, f, f.at.bits == 32 ? std::bit_cast<std::uint32_t>(static_cast<float>(x))
-                                      : std::bit_cast<std::uint64_t>(x));
+      write_raw(p, f,
+                f.at.bits == 32 ? std::bit_cast<std::uint32_t>(static_cast<float>(x))
+                                : std::bit_cast<std::uint64_t>(x));
       return;
     }
     case Encoding::kUnsigned:
@@ -264,8 +267,9 @@ void write_value(std::uint8_t* p, const Field& f, double value) {
       // 2^63 − 1 and 2^64 − 1 round up in a double: clamp in integers at the top.
       std::uint64_t bits = 0;
       if (is_signed) {
-        bits = raw >= 9.2233720368547748e18 ? std::numeric_limits<std::int64_t>::max()
-                                            : static_cast<std::uint64_t>(static_cast<std::int64_t>(raw));
+        bits = raw >= 9.2233720368547748e18
+                   ? std::numeric_limits<std::int64_t>::max()
+                   : static_cast<std::uint64_t>(static_cast<std::int64_t>(raw));
       } else {
         bits = raw >= 1.8446744073709552e19 ? std::numeric_limits<std::uint64_t>::max()
                                             : static_cast<std::uint64_t>(raw);

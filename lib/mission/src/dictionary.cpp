@@ -123,8 +123,16 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
 // What holds across sections: a dual packet needs the pair, every unit an attitude
 // packet, and a unit without a period of its own the mission's nominal one.
 void check_whole(const Reader& r, MissionDictionary& m) {
-  for (UnitInfo& u : m.units) {
+  for (std::size_t i = 0; i < m.units.size(); ++i) {
+    UnitInfo& u = m.units[i];
     if (u.period_s < 0) u.period_s = m.constants.nominal_sample_period_s;
+    // The sliding fit of degree 7 needs more samples than coefficients (METHODS §3).
+    if (m.constants.window_s / u.period_s < 10)
+      r.fail("units[" + std::to_string(i) + "].period_s", "the window of " +
+                                                              Reader::format(m.constants.window_s) +
+                                                              " s holds fewer than 10 "
+                                                              "samples of " +
+                                                              Reader::format(u.period_s) + " s");
   }
   for (std::size_t i = 0; i < m.packets.size(); ++i) {
     if (m.packets[i].kind == PacketKind::kDual && (m.unit_a().empty() || m.unit_b().empty()))

@@ -101,7 +101,8 @@ std::map<std::uint64_t, std::string> parse_states(const json& fj, const std::str
     char* end = nullptr;
     const std::uint64_t v = std::strtoull(key.c_str(), &end, 0);
     if (key.empty() || *end != '\0') r.fail(path, "the key must be a raw value such as \"3\"");
-    if (bits < 64 && v >> bits) r.fail(path, "does not fit in the field's " + std::to_string(bits) + " bits");
+    if (bits < 64 && v >> bits)
+      r.fail(path, "does not fit in the field's " + std::to_string(bits) + " bits");
     if (!name.is_string() || name.get<std::string>().empty()) r.fail(path, "must be a name");
     states[v] = name.get<std::string>();
   }
@@ -184,7 +185,8 @@ void parse_layout(const json& fj, const std::string& fpath, const Reader& r, std
       break;
     case Encoding::kCuc:
       f.cuc.coarse = static_cast<unsigned>(r.whole(fj, fpath, "coarse", 1, 4));
-      f.cuc.fine = fj.contains("fine") ? static_cast<unsigned>(r.whole(fj, fpath, "fine", 0, 3)) : 0;
+      f.cuc.fine =
+          fj.contains("fine") ? static_cast<unsigned>(r.whole(fj, fpath, "fine", 0, 3)) : 0;
       f.cuc.epoch_unix = parse_epoch(fj, fpath, "epoch", r);
       f.at = parse_span(fj, fpath, r, length, 8 * (f.cuc.coarse + f.cuc.fine));
       break;
@@ -229,7 +231,8 @@ Encoding parse_encoding(const json& fj, const std::string& fpath, const Reader& 
       {"uint", Encoding::kUnsigned}, {"int", Encoding::kSigned}, {"float", Encoding::kFloat},
       {"cuc", Encoding::kCuc},       {"cds", Encoding::kCds},    {"calendar", Encoding::kCalendar}};
   if (fj.is_object() && fj.contains("offset"))
-    r.fail(fpath + ".offset", "is now \"byte\", counted from the packet's first byte (docs/link.md)");
+    r.fail(fpath + ".offset",
+           "is now \"byte\", counted from the packet's first byte (docs/link.md)");
   const std::string type = r.text(fj, fpath, "type");
   const auto t = types.find(type);
   if (t == types.end())
@@ -245,8 +248,9 @@ double parse_epoch(const json& obj, const std::string& path, const char* key, co
   // The CCSDS epochs' range; beyond it an epoch is a typo (1e300 once gave dates in
   // the year -292,275,055).
   if (!t || t.value() < -378691200.0 || t.value() > 4102444800.0)
-    r.fail(Reader::join(path, key), "'" + text + "' is not a date from 1958-01-01 to 2100-01-01 "
-                                    "such as \"1958-01-01T00:00:00Z\"");
+    r.fail(Reader::join(path, key), "'" + text +
+                                        "' is not a date from 1958-01-01 to 2100-01-01 "
+                                        "such as \"1958-01-01T00:00:00Z\"");
   return t.value();
 }
 

@@ -19,9 +19,9 @@ Roles required_roles(PacketKind kind) {
     case PacketKind::kAux:
       return {Role::kTime};
     case PacketKind::kDual:
-      return {Role::kTime,     Role::kOrbit, Role::kArgLatDeg, Role::kTimeA, Role::kQaScalar,
-              Role::kQaX,      Role::kQaY,   Role::kQaZ,       Role::kTimeB, Role::kQbScalar,
-              Role::kQbX,      Role::kQbY,   Role::kQbZ};
+      return {Role::kTime, Role::kOrbit, Role::kArgLatDeg, Role::kTimeA, Role::kQaScalar,
+              Role::kQaX,  Role::kQaY,   Role::kQaZ,       Role::kTimeB, Role::kQbScalar,
+              Role::kQbX,  Role::kQbY,   Role::kQbZ};
   }
   return {};
 }
@@ -29,9 +29,11 @@ Roles required_roles(PacketKind kind) {
 Roles optional_roles(PacketKind kind) {
   switch (kind) {
     case PacketKind::kAttitude:
-      return {Role::kMode};
+      // A tracker that sends its status with its attitude (the NST): aux roles too.
+      return {Role::kMode,          Role::kGrayDn,     Role::kDetected,      Role::kGuide,
+              Role::kAttitudeStars, Role::kMountTempC, Role::kDetectorTempC, Role::kIntegrationMs};
     case PacketKind::kAux:
-      return {Role::kGrayDn,     Role::kDetected,      Role::kGuide,         Role::kAttitudeStars,
+      return {Role::kGrayDn,     Role::kDetected,      Role::kGuide,        Role::kAttitudeStars,
               Role::kMountTempC, Role::kDetectorTempC, Role::kIntegrationMs};
     case PacketKind::kOrbitAngles:
     case PacketKind::kDual:
@@ -91,12 +93,14 @@ void parse_fields(const json& pj, const std::string& path, const Reader& r, Pack
     const std::string fpath = path + ".fields[" + std::to_string(k) + "]";
     Field f = parse_field(fields[k], fpath, r, p.length);
     for (const Field& other : p.fields) {
-      if (other.name == f.name) r.fail(fpath + ".name", "'" + f.name + "' appears twice in the packet");
+      if (other.name == f.name)
+        r.fail(fpath + ".name", "'" + f.name + "' appears twice in the packet");
     }
     if (f.role) {
       const std::string name = role_name(*f.role);
       if (!holds(need, *f.role) && !holds(may, *f.role))
-        r.fail(fpath + ".role", std::string(kind_name(p.kind)) + " packet has no role '" + name + "'");
+        r.fail(fpath + ".role",
+               std::string(kind_name(p.kind)) + " packet has no role '" + name + "'");
       if (seen[static_cast<std::size_t>(*f.role)])
         r.fail(fpath + ".role", "'" + name + "' appears twice in the packet");
       seen[static_cast<std::size_t>(*f.role)] = true;
@@ -105,8 +109,8 @@ void parse_fields(const json& pj, const std::string& path, const Reader& r, Pack
   }
   for (Role role : need) {
     if (!seen[static_cast<std::size_t>(role)])
-      r.fail(path + ".fields", std::string(kind_name(p.kind)) + " packet needs a field with role '" +
-                                   role_name(role) + "'");
+      r.fail(path + ".fields", std::string(kind_name(p.kind)) +
+                                   " packet needs a field with role '" + role_name(role) + "'");
   }
 }
 

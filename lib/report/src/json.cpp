@@ -152,8 +152,11 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   TemperatureCorrelation ca = a.temperature_a, cb = a.temperature_b;
   ca.outcome = both(o, ca.outcome);
   cb.outcome = both(o, cb.outcome);
-  j["temperature_correlation"] = {{r.unit_a, temperature_json(ca)},
-                                  {r.unit_b, temperature_json(cb)}};
+  j["temperature_correlation"] = json::object();
+  if (!r.unit_a.empty() && !r.unit_b.empty()) {
+    j["temperature_correlation"] = {{r.unit_a, temperature_json(ca)},
+                                    {r.unit_b, temperature_json(cb)}};
+  }
   return j;
 }
 

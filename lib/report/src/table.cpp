@@ -71,6 +71,10 @@ void unit_block(std::string& out, const UnitResult& u) {
 
 void angle_block(std::string& out, const IntervalResult& r) {
   const AngleResult& a = r.angle;
+  if (r.unit_a.empty() || r.unit_b.empty()) {
+    line(out, "Inter-boresight angle: %s", a.outcome.reason.c_str());
+    return;
+  }
   line(out, "Inter-boresight angle %s-%s: %zu of %zu dual samples", r.unit_a.c_str(),
        r.unit_b.c_str(), a.samples, a.input);
   if (!a.outcome.ok) {

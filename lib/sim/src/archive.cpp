@@ -114,13 +114,17 @@ Result<void> check_archive_mission(const SimulatedData& data,
   return {};
 }
 
-ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
-                           const ArchiveOptions& options, const ByteSink& out) {
-  ArchiveStats stats;
-  FaultyLink faulty(options, out, stats, mission.frames.randomized);
-  link::FrameEncoder frames(mission, [&](std::span<const std::uint8_t> c) { faulty.cadu(c); });
-  link::PacketEncoder packets(mission);
+namespace {
 
+using PacketSink = std::function<void(std::uint8_t vc, std::span<const std::uint8_t> packet)>;
+
+// Every packet of the data set in time order, each with the VC it travels on: per
+// read, each unit's attitude, orbit-angle and aux packets, the dual-unit packet when
+// its time has come, and another subsystem's packet. `after_read(k)` runs after read k.
+void for_each_packet(const SimulatedData& data, const mission::MissionDictionary& mission,
+                     ArchiveStats& stats, const PacketSink& emit,
+                     const std::function<void(std::size_t)>& after_read) {
+  link::PacketEncoder packets(mission);
   std::vector<std::size_t> unit_index;
   for (const analysis::UnitInput& u : data.units) {
     const auto i = mission.unit_index(u.name);
@@ -132,34 +136,62 @@ ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDict
   for (std::size_t k = 0; k < reads; ++k) {
     const double t_read = data.units[0].aux[k].time;
     for (std::size_t u = 0; u < data.units.size(); ++u) {
-      frames.add(kAocsVc, packets.attitude(unit_index[u], data.units[u].attitude[k]));
+      emit(kAocsVc, packets.attitude(unit_index[u], data.units[u].attitude[k]));
       const telemetry::OrbitAngles& a = data.orbit_angles[u][k];
-      frames.add(kAocsVc, packets.orbit_angles(unit_index[u], {a.time, a.roll_deg, a.pitch_deg,
-                                                               a.yaw_deg, a.valid}));
-      frames.add(kAocsVc, packets.aux(unit_index[u], data.units[u].aux[k]));
+      emit(kAocsVc, packets.orbit_angles(unit_index[u],
+                                         {a.time, a.roll_deg, a.pitch_deg, a.yaw_deg, a.valid}));
+      emit(kAocsVc, packets.aux(unit_index[u], data.units[u].aux[k]));
       stats.attitude_packets++;
       stats.orbit_angle_packets++;
       stats.aux_packets++;
     }
     if (dual < data.dual.size() && data.dual[dual].time <= t_read) {
-      frames.add(kAocsVc, packets.dual(data.dual[dual++]));
+      emit(kAocsVc, packets.dual(data.dual[dual++]));
       stats.dual_packets++;
     }
-    frames.add(kOtherVc, packets.other(kOtherApid, t_read, 40));
+    emit(kOtherVc, packets.other(kOtherApid, t_read, 40));
     stats.other_packets++;
-    if (k % 50 == 49) {
-      frames.idle_frame();
-      stats.idle_frames++;
-    }
-    if (options.faults && k % 2000 == 999) {
-      frames.foreign_frame(
-          static_cast<std::uint16_t>((mission.frames.spacecraft_id.value_or(0) + 1) & 0x3FF));
-      stats.foreign_frames++;
-    }
+    after_read(k);
   }
+}
+
+}  // namespace
+
+ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
+                           const ArchiveOptions& options, const ByteSink& out) {
+  ArchiveStats stats;
+  FaultyLink faulty(options, out, stats, mission.frames.randomized);
+  link::FrameEncoder frames(mission, [&](std::span<const std::uint8_t> c) { faulty.cadu(c); });
+  for_each_packet(
+      data, mission, stats,
+      [&](std::uint8_t vc, std::span<const std::uint8_t> p) { frames.add(vc, p); },
+      [&](std::size_t k) {
+        if (k % 50 == 49) {
+          frames.idle_frame();
+          stats.idle_frames++;
+        }
+        if (options.faults && k % 2000 == 999) {
+          frames.foreign_frame(
+              static_cast<std::uint16_t>((mission.frames.spacecraft_id.value_or(0) + 1) & 0x3FF));
+          stats.foreign_frames++;
+        }
+      });
   frames.flush(kAocsVc);
   frames.flush(kOtherVc);
   faulty.finish();
+  return stats;
+}
+
+ArchiveStats write_level0(const SimulatedData& data, const mission::MissionDictionary& mission,
+                          const ByteSink& out) {
+  ArchiveStats stats;
+  for_each_packet(
+      data, mission, stats,
+      [&](std::uint8_t, std::span<const std::uint8_t> p) {
+        out(p);
+        stats.bytes += p.size();
+      },
+      [](std::size_t) {});
   return stats;
 }
 

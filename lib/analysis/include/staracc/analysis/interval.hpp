@@ -3,6 +3,8 @@
 // inter-boresight angle of the pair. The per-orbit jobs and `staracc analyze` both
 // call this; the result shape is the one documented in docs/methods.md.
 
+#include <bitset>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,12 +18,26 @@
 
 namespace staracc::analysis {
 
+// A unit's own sampling: its nominal period (the gap rule of METHODS §1, the NEA grid
+// of §2 step 1), its sliding window (§3, W = window duration / period) and the modes
+// that mean tracking.
+struct UnitTiming {
+  double period_s = 2.0;
+  std::size_t window = 80;
+  std::bitset<256> tracking_modes;
+};
+
 struct MethodOptions {
   SeriesOptions series;
   NeaOptions nea;
   TotalOptions total;
   AngleOptions angle;
   StarOptions stars;
+  // Per unit name; a unit not named here uses series, nea and total as they are.
+  std::map<std::string, UnitTiming> units;
+
+  // The options of one unit: these, with its timing.
+  MethodOptions for_unit(const std::string& name) const;
 };
 
 struct UnitInput {

@@ -2,6 +2,7 @@
 // Preparation of one unit's 2 s attitude series for any method (METHODS §1): the
 // samples a method may use, split into segments at gaps.
 
+#include <bitset>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -12,8 +13,11 @@ namespace staracc::analysis {
 
 struct SeriesOptions {
   double nominal_period_s = 2.0;  // ICD §4.1
-  double gap_factor = 1.5;        // a gap longer than 1.5 × period splits the series
-  double norm_tolerance = 1e-3;   // |q| must be within 1 ± this
+  // The mode values that mean tracking, from the mission dictionary's tracking rule
+  // (PuJiang-1: 2, ICD §4.1; a tracker with no mode field: all).
+  std::bitset<256> tracking_modes = std::bitset<256>().set(2);
+  double gap_factor = 1.5;       // a gap longer than 1.5 × period splits the series
+  double norm_tolerance = 1e-3;  // |q| must be within 1 ± this
 };
 
 // A run of samples with no gap: times strictly increasing, quaternions normalised and
@@ -31,7 +35,7 @@ struct Segment {
 struct PreparationCounts {
   std::size_t input = 0;
   std::size_t invalid_flag = 0;    // valid flag not 1
-  std::size_t not_tracking = 0;    // mode not 2
+  std::size_t not_tracking = 0;    // mode not one the dictionary calls tracking
   std::size_t bad_quaternion = 0;  // q or time not finite, or |q| outside 1 ± tolerance
   std::size_t duplicate_time = 0;  // same exposure time as a sample kept before it
   std::size_t used = 0;

@@ -1,7 +1,7 @@
 #pragma once
 // A simulated data set written as a ground-station archive: a plain stream of CADUs
 // exactly as the ICD lays them out, with other subsystems' packets on VC 0, idle
-// frames on VC 7 and, on request, the faults a real link has.
+// frames on VC 7 and, on request, the faults a real link has; or as a level-0 file.
 
 #include <cstdint>
 #include <functional>
@@ -45,5 +45,10 @@ Result<void> check_archive_mission(const SimulatedData& data,
 
 ArchiveStats write_archive(const SimulatedData& data, const mission::MissionDictionary& mission,
                            const ArchiveOptions& options, const ByteSink& out);
+
+// The same packets as a level-0 file: space packets back to back, no frames, as NASA
+// and NOAA distribute level-0 data.
+ArchiveStats write_level0(const SimulatedData& data, const mission::MissionDictionary& mission,
+                          const ByteSink& out);
 
 }  // namespace staracc::sim
