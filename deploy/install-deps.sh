@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev         # JSON output, mission dictionary
   libsqlite3-dev sqlite3     # the store
   libboost-dev               # Asio, Beast, CRC (header-only parts)
+  libfec-dev                 # Reed-Solomon (255,223) of CCSDS 131.0-B
   libssl-dev openssl         # HTTPS for the API (Asio's SSL); openssl makes the test certificates
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks

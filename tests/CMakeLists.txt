@@ -27,6 +27,7 @@ target_compile_definitions(test_mission PRIVATE
                            STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json"
                            STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
 staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp link/fields_test.cpp link/missions_test.cpp
+                    link/aos_rs_test.cpp
              DEPS staracc::link staracc::sim staracc::mission_methods)
 target_compile_definitions(test_link PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
                            STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

@@ -259,6 +259,39 @@ TEST_F(Ingest, ALevel0FileOfTheSimulatedPacketsStoresWhatItsCadusStore) {
   EXPECT_EQ(packets["counters"]["truncated_packets"], 0);
 }
 
+// A dictionary of AOS frames with Reed-Solomon (I = 5, 1115-byte frames, no FECF) and
+// randomisation: simulate writes such CADUs and ingest reads them back, every sample.
+TEST_F(Ingest, AosFramesWithReedSolomonAreSimulatedAndIngestedLikeTmFrames) {
+  std::ifstream in(STARACC_MISSION_FILE);
+  auto m = nlohmann::json::parse(in);
+  m["link"] = {{"input", "cadu"},
+               {"frame_type", "aos"},
+               {"frame_length", 1115},
+               {"spacecraft_id", 165},
+               {"randomized", true},
+               {"fecf", false},
+               {"reed_solomon", {{"interleave", 5}}}};
+  std::ofstream(path("aos.json")) << m.dump();
+  ASSERT_EQ(
+      run("simulate --orbits 0.3 --mission " + path("aos.json") + " --out " + path("aos.cadu"))
+          .status,
+      0);
+  ASSERT_EQ(run("simulate --orbits 0.3 --out " + path("tm.cadu")).status, 0);
+  const Outcome aos = run("ingest --db " + path("aos.db") + " --mission " + path("aos.json") + " " +
+                          path("aos.cadu") + " 2>/dev/null");
+  ASSERT_EQ(aos.status, 0) << aos.out;
+  const auto a = json_of(aos);
+  const auto tm =
+      json_of(run("ingest --db " + path("tm.db") + " " + path("tm.cadu") + " 2>/dev/null"));
+  EXPECT_EQ(a["sources"][0]["samples"], tm["sources"][0]["samples"]);
+  EXPECT_GT(a["counters"]["rs_codeblocks"].get<std::uint64_t>(), 100u);
+  EXPECT_EQ(a["counters"]["rs_uncorrectable"], 0);
+  // Read as the TM frames of the ICD, it is refused with a hint at the frame type.
+  const Outcome wrong = run("ingest --db " + path("aos-wrong.db") + " " + path("aos.cadu"));
+  EXPECT_EQ(wrong.status, 1);
+  EXPECT_NE(wrong.out.find("not a CADU stream"), std::string::npos) << wrong.out;
+}
+
 // `staracc ingest --db DB FILE` as a child process, its stdout discarded and its
 // stderr into `err` (or discarded); returns its pid.
 pid_t spawn_ingest(const std::string& db, const std::string& file,

@@ -93,9 +93,8 @@ TEST(Fields, FloatsAreIeee754InEitherByteOrder) {
 TEST(Fields, ConversionsArePolynomialsOfTheRawValue) {
   const std::vector<std::uint8_t> p = {0x00, 0x0A, 0xF6};  // 10, and int8 -10
   // The NST's detector temperature: X*0.8.
-  EXPECT_DOUBLE_EQ(read_value(p.data(), number(Encoding::kSigned, 2, 0, 8, ByteOrder::kBig,
-                                               {0, 0.8})),
-                   -8.0);
+  EXPECT_DOUBLE_EQ(
+      read_value(p.data(), number(Encoding::kSigned, 2, 0, 8, ByteOrder::kBig, {0, 0.8})), -8.0);
   // c0 + c1 x + c2 x²: 1 + 2·10 + 0.5·100.
   const Field quadratic = number(Encoding::kUnsigned, 0, 0, 16, ByteOrder::kBig, {1, 2, 0.5});
   EXPECT_DOUBLE_EQ(read_value(p.data(), quadratic), 71.0);

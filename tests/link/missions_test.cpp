@@ -28,7 +28,9 @@ std::vector<std::uint8_t> file_bytes(const std::string& path) {
 }
 
 struct Collect final : SampleSink {
-  void attitude(std::size_t, const telemetry::AttitudeSample& s) override { attitude_.push_back(s); }
+  void attitude(std::size_t, const telemetry::AttitudeSample& s) override {
+    attitude_.push_back(s);
+  }
   void aux(std::size_t, const telemetry::AuxSample& s) override { aux_.push_back(s); }
   void orbit_angles(std::size_t, const telemetry::OrbitAngles&) override {}
   void dual(const telemetry::DualSample&) override {}
@@ -128,11 +130,11 @@ TEST(CygnssNst, TheSamePacketsWrappedInCadusGiveTheSameSamples) {
   m.input = mission::Input::kCadu;
   m.frames.spacecraft_id = 247;
   m.frames.frame_length = 1115;
-  const auto l0 = file_bytes(kData + "/cygnss-fm7/CYGNSS_F7_L0_2022_086_10_15_V01_F__first101pkts.tlm");
+  const auto l0 =
+      file_bytes(kData + "/cygnss-fm7/CYGNSS_F7_L0_2022_086_10_15_V01_F__first101pkts.tlm");
   std::vector<std::uint8_t> cadus;
-  FrameEncoder frames(m, [&](std::span<const std::uint8_t> c) {
-    cadus.insert(cadus.end(), c.begin(), c.end());
-  });
+  FrameEncoder frames(
+      m, [&](std::span<const std::uint8_t> c) { cadus.insert(cadus.end(), c.begin(), c.end()); });
   for (std::size_t pos = 0; pos + 6 <= l0.size();) {
     const std::size_t total = 7 + ((std::size_t{l0[pos + 4]} << 8) | l0[pos + 5]);
     frames.add(1, std::span(l0).subspan(pos, total));
@@ -170,7 +172,7 @@ TEST(Noaa20, AnAttitudePacketWrittenByHandFromItsLayoutDecodes) {
   ASSERT_EQ(got.attitude_.size(), 1u);
   const telemetry::AttitudeSample& s = got.attitude_[0];
   EXPECT_DOUBLE_EQ(s.time, 1648209600.250125);  // 2022-03-25T12:00:00.250125Z
-  EXPECT_EQ(s.q.q0, 0.5);                        // Q4, the scalar
+  EXPECT_EQ(s.q.q0, 0.5);                       // Q4, the scalar
   EXPECT_EQ(s.q.q1, 0.5);
   EXPECT_EQ(s.q.q2, -0.5);
   EXPECT_EQ(s.q.q3, 0.5);

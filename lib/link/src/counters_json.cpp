@@ -19,6 +19,9 @@ void each_scalar(C& c, F f) {
   f("garbage_bytes", c.garbage_bytes);
   f("truncated_cadus", c.truncated_cadus);
   f("crc_errors", c.crc_errors);
+  f("rs_codeblocks", c.rs_codeblocks);
+  f("rs_corrected_symbols", c.rs_corrected_symbols);
+  f("rs_uncorrectable", c.rs_uncorrectable);
   f("wrong_spacecraft", c.wrong_spacecraft);
   f("bad_frame_header", c.bad_frame_header);
   f("idle_frames", c.idle_frames);
@@ -116,11 +119,17 @@ std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDi
            " known packets but no sample: check the packets' kinds "
            "in the mission dictionary";
   }
+  if (c.cadus == 0 && c.rs_uncorrectable > 0) {
+    return "not a CADU stream this dictionary reads: " + std::to_string(c.rs_uncorrectable) +
+           " codeblocks failed Reed-Solomon decoding in " + n +
+           " (check the frame length, interleave depth and randomisation in the dictionary)";
+  }
   if (c.cadus == 0) {
     return "not a CADU stream: no sync marker followed by a valid frame in " + n +
            (c.crc_errors > 0 ? " (" + std::to_string(c.crc_errors) +
-                                   " frames failed their CRC: check the frame " +
-                                   "length and randomisation in the mission dictionary)"
+                                   " frames failed their CRC: check the frame type, " +
+                                   "length, Reed-Solomon and randomisation in the mission "
+                                   "dictionary)"
                              : " (is this the right mission dictionary, or a level-0 packet "
                                "file: ingest --input packets?)");
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "reed_solomon.hpp"
 #include "staracc/link/ccsds.hpp"
 #include "staracc/link/fields.hpp"
 
@@ -96,7 +97,7 @@ bool holds(const PacketLayout& l, const StatusRule& rule, const std::uint8_t* pa
 // One virtual channel's frame count and the packet being reassembled on it.
 struct VirtualChannel {
   bool seen = false;
-  std::uint8_t last_count = 0;
+  std::uint32_t last_count = 0;
   std::vector<std::uint8_t> packet;  // bytes of a packet that runs on into the next frame
   bool in_packet = false;
   std::uint64_t packet_from = 0;  // stream offset of the CADU where that packet began
@@ -114,6 +115,9 @@ void combine(LinkCounters& a, const LinkCounters& o, Op op) {
                       {&a.garbage_bytes, &o.garbage_bytes},
                       {&a.truncated_cadus, &o.truncated_cadus},
                       {&a.crc_errors, &o.crc_errors},
+                      {&a.rs_codeblocks, &o.rs_codeblocks},
+                      {&a.rs_corrected_symbols, &o.rs_corrected_symbols},
+                      {&a.rs_uncorrectable, &o.rs_uncorrectable},
                       {&a.wrong_spacecraft, &o.wrong_spacecraft},
                       {&a.bad_frame_header, &o.bad_frame_header},
                       {&a.idle_frames, &o.idle_frames},
@@ -157,8 +161,8 @@ LinkCounters& LinkCounters::operator-=(const LinkCounters& o) {
 
 struct Decoder::State {
   State(const MissionDictionary& m, SampleSink& s)
-      : mission(m), sink(s), cadu_length(4 + m.frames.frame_length) {
-    if (m.frames.randomized) pn = pseudo_random_sequence(m.frames.frame_length);
+      : mission(m), sink(s), cadu_length(4 + m.frames.codeblock_length()) {
+    if (m.frames.randomized) pn = pseudo_random_sequence(m.frames.codeblock_length());
     by_apid.resize(2048);
     last_sequence.assign(2048, -1);
     for (const PacketLayout& p : m.packets) {
@@ -172,7 +176,7 @@ struct Decoder::State {
       }
       by_apid[p.apid] = std::move(c);
     }
-    frame.resize(m.frames.frame_length);
+    frame.resize(m.frames.codeblock_length());
   }
 
   const MissionDictionary& mission;
@@ -182,11 +186,11 @@ struct Decoder::State {
   std::vector<CompiledLayout> by_apid;
   std::vector<int> last_sequence;  // per APID, -1 before its first packet
   LinkCounters counters;
-  std::array<VirtualChannel, 8> vcs;
+  std::array<VirtualChannel, 64> vcs;
 
   std::vector<std::uint8_t> buffer;  // unconsumed stream bytes, at most about two CADUs
   bool locked = false;               // a marker is expected at the start of `buffer`
-  std::vector<std::uint8_t> frame;   // the current frame, derandomised
+  std::vector<std::uint8_t> frame;   // the current codeblock, derandomised: the frame first
   std::uint64_t cadu_offset = 0;     // stream offset of the CADU being decoded
 
   // The stream offset of buffer[0].
@@ -252,8 +256,7 @@ struct Decoder::State {
       } else {
         for (std::size_t i = 0; i < frame.size(); ++i) frame[i] = f[i] ^ pn[i];
       }
-      const std::size_t n = frame.size();
-      if (frame_crc({frame.data(), n - 2}) != read_u16(&frame[n - 2])) {
+      if (const Check c = check_codeblock(); c != Check::kGood) {
         // A CADU cut short holds the next marker: search again from just after this
         // marker so that the next CADU is not lost with it.
         const std::size_t next = find_marker(pos + 1);
@@ -261,7 +264,7 @@ struct Decoder::State {
           ++counters.truncated_cadus;
           pos = next;
         } else {
-          ++counters.crc_errors;
+          ++(c == Check::kUncorrectable ? counters.rs_uncorrectable : counters.crc_errors);
           pos += cadu_length;
         }
         continue;
@@ -272,6 +275,23 @@ struct Decoder::State {
       pos += cadu_length;
     }
     buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(pos));
+  }
+
+  enum class Check : std::uint8_t { kGood, kUncorrectable, kCrc };
+
+  // Reed-Solomon first (CCSDS 131.0-B: the frame is what the code protects), then the
+  // frame's own CRC where it has one.
+  Check check_codeblock() {
+    const mission::FrameSettings& fs = mission.frames;
+    if (fs.rs_interleave > 0) {
+      const RsResult r = rs_correct(frame.data(), fs.rs_interleave, fs.rs_virtual_fill);
+      if (!r.ok) return Check::kUncorrectable;
+      ++counters.rs_codeblocks;
+      counters.rs_corrected_symbols += static_cast<std::uint64_t>(r.corrected);
+    }
+    const std::size_t n = fs.frame_length;
+    if (fs.fecf && frame_crc({frame.data(), n - 2}) != read_u16(&frame[n - 2])) return Check::kCrc;
+    return Check::kGood;
   }
 
   // --- Level-0 packets, back to back with no frames ----------------------------------
@@ -316,35 +336,77 @@ struct Decoder::State {
 
   // --- TM transfer frame (CCSDS 132.0-B-3, ICD §2) -----------------------------------
 
-  void on_frame() {
+  // What a frame's primary header says, TM or AOS alike.
+  struct FrameHeader {
+    bool good = false;
+    unsigned scid = 0, vcid = 0;
+    std::uint32_t count = 0, count_modulus = 256;
+    std::uint16_t fhp = 0;
+    std::size_t data_offset = 0, data_length = 0;
+  };
+
+  // TM (CCSDS 132.0-B-3, ICD §2): version 0, 10-bit spacecraft id, 3-bit VC, 8-bit
+  // VC count, the first header pointer in the data field status.
+  FrameHeader tm_header() const {
     const std::uint8_t* h = frame.data();
-    const unsigned version = h[0] >> 6;
-    const unsigned scid = ((h[0] & 0x3Fu) << 4) | (h[1] >> 4);
-    const unsigned vcid = (h[1] >> 1) & 0x7u;
+    FrameHeader f;
     const bool ocf = (h[1] & 1u) != 0;
-    const std::uint8_t vc_count = h[3];
     const bool secondary_header = (h[4] & 0x80u) != 0;
-    const auto fhp = static_cast<std::uint16_t>(((h[4] & 0x7u) << 8) | h[5]);
-    if (mission.frames.spacecraft_id && scid != *mission.frames.spacecraft_id) {
+    f.good = (h[0] >> 6) == 0 && !secondary_header;
+    f.scid = ((h[0] & 0x3Fu) << 4) | (h[1] >> 4);
+    f.vcid = (h[1] >> 1) & 0x7u;
+    f.count = h[3];
+    f.fhp = static_cast<std::uint16_t>(((h[4] & 0x7u) << 8) | h[5]);
+    f.data_offset = kFrameHeaderLength;
+    f.data_length = mission.frames.frame_length - kFrameHeaderLength - (ocf ? 4 : 0) -
+                    (mission.frames.fecf ? 2 : 0);
+    return f;
+  }
+
+  // AOS (CCSDS 732.0-B): version 1 (binary 01), 8-bit spacecraft id, 6-bit VC, 24-bit
+  // VC count, a signalling octet; the insert zone; the M_PDU header's first header
+  // pointer; then the packet zone, the OCF and FECF where the dictionary has them.
+  FrameHeader aos_header() const {
+    const mission::FrameSettings& fs = mission.frames;
+    const std::uint8_t* h = frame.data();
+    FrameHeader f;
+    f.good = (h[0] >> 6) == 1;
+    f.scid = ((h[0] & 0x3Fu) << 2) | (h[1] >> 6);
+    f.vcid = h[1] & 0x3Fu;
+    f.count = (std::uint32_t{h[2]} << 16) | (std::uint32_t{h[3]} << 8) | h[4];
+    f.count_modulus = 1u << 24;
+    const std::uint8_t* mpdu = h + kFrameHeaderLength + fs.insert_zone;
+    f.fhp = static_cast<std::uint16_t>(((mpdu[0] & 0x7u) << 8) | mpdu[1]);
+    f.data_offset = kFrameHeaderLength + fs.insert_zone + 2;
+    f.data_length = fs.frame_length - f.data_offset - (fs.ocf ? 4 : 0) - (fs.fecf ? 2 : 0);
+    return f;
+  }
+
+  void on_frame() {
+    const FrameHeader fh =
+        mission.frames.type == mission::FrameType::kAos ? aos_header() : tm_header();
+    if (mission.frames.spacecraft_id && fh.scid != *mission.frames.spacecraft_id) {
       ++counters.wrong_spacecraft;
       return;
     }
-    if (version != 0 || secondary_header) {
+    if (!fh.good) {
       ++counters.bad_frame_header;
       return;
     }
-    if (vcid == mission.frames.idle_vc || fhp == kFhpIdleData) {
+    const std::uint16_t fhp = fh.fhp;
+    if (fh.vcid == mission.frames.idle_vc || fhp == kFhpIdleData) {
       ++counters.idle_frames;
       return;
     }
     ++counters.frames;
-    VcCounters& vcc = counters.vc[vcid];
+    VcCounters& vcc = counters.vc[fh.vcid];
     ++vcc.frames;
-    VirtualChannel& vc = vcs[vcid];
-    if (vc.seen && vc_count != static_cast<std::uint8_t>(vc.last_count + 1)) {
+    VirtualChannel& vc = vcs[fh.vcid];
+    const std::uint32_t expected = (vc.last_count + 1) % fh.count_modulus;
+    if (vc.seen && fh.count != expected) {
       // Frames were lost: the packet being reassembled is broken (ICD §2).
       ++vcc.gaps;
-      vcc.frames_lost += static_cast<std::uint8_t>(vc_count - vc.last_count - 1);
+      vcc.frames_lost += (fh.count + fh.count_modulus - expected) % fh.count_modulus;
       if (vc.in_packet) {
         ++vcc.packets_broken;
         vc.in_packet = false;
@@ -352,10 +414,10 @@ struct Decoder::State {
       }
     }
     vc.seen = true;
-    vc.last_count = vc_count;
+    vc.last_count = fh.count;
 
-    const std::size_t data_length = frame.size() - kFrameHeaderLength - 2 - (ocf ? 4 : 0);
-    const std::span<const std::uint8_t> data(h + kFrameHeaderLength, data_length);
+    const std::size_t data_length = fh.data_length;
+    const std::span<const std::uint8_t> data(frame.data() + fh.data_offset, data_length);
     if (fhp == kFhpNoPacketStart) {
       if (vc.in_packet) continue_packet(vc, data, /*must_end=*/false);
       return;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reed_solomon.hpp"
 #include "staracc/core/ensure.hpp"
 #include "staracc/link/ccsds.hpp"
 #include "staracc/link/fields.hpp"
@@ -164,10 +165,13 @@ std::vector<std::uint8_t> PacketEncoder::other(std::uint16_t apid, double time, 
 }
 
 FrameEncoder::FrameEncoder(const MissionDictionary& mission, CaduSink sink)
-    : mission_(mission),
-      sink_(std::move(sink)),
-      data_length_(mission.frames.frame_length - kFrameHeaderLength - 2) {
-  if (mission.frames.randomized) pn_ = pseudo_random_sequence(mission.frames.frame_length);
+    : mission_(mission), sink_(std::move(sink)) {
+  const mission::FrameSettings& fs = mission.frames;
+  data_length_ = fs.type == mission::FrameType::kAos
+                     ? fs.frame_length - kFrameHeaderLength - fs.insert_zone - 2 -
+                           (fs.ocf ? 4 : 0) - (fs.fecf ? 2 : 0)
+                     : fs.frame_length - kFrameHeaderLength - (fs.fecf ? 2 : 0);
+  if (fs.randomized) pn_ = pseudo_random_sequence(fs.codeblock_length());
 }
 
 void FrameEncoder::add(std::uint8_t vc, std::span<const std::uint8_t> packet) {
@@ -216,22 +220,39 @@ void FrameEncoder::foreign_frame(std::uint16_t spacecraft_id) {
 }
 
 void FrameEncoder::send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data,
-                        std::uint16_t fhp, std::uint8_t vc_count) {
-  std::vector<std::uint8_t> cadu(4 + mission_.frames.frame_length, 0);
+                        std::uint16_t fhp, std::uint32_t vc_count) {
+  const mission::FrameSettings& fs = mission_.frames;
+  std::vector<std::uint8_t> cadu(4 + fs.codeblock_length(), 0);
   std::copy(std::begin(kSyncMarker), std::end(kSyncMarker), cadu.begin());
   std::uint8_t* h = cadu.data() + 4;
-  h[0] = static_cast<std::uint8_t>((scid >> 4) & 0x3F);  // version 0
-  h[1] = static_cast<std::uint8_t>(((scid & 0xF) << 4) | ((vc & 7) << 1));
-  h[2] = master_count_++;
-  h[3] = vc_count;
-  // No secondary header, sync flag 0, packet order 0, segment length id 0b11.
-  h[4] = static_cast<std::uint8_t>(0x18 | ((fhp >> 8) & 0x7));
-  h[5] = static_cast<std::uint8_t>(fhp);
-  std::copy(data.begin(), data.end(), h + kFrameHeaderLength);
-  const std::size_t n = mission_.frames.frame_length;
-  write_u16(h + n - 2, frame_crc({h, n - 2}));
+  std::size_t data_at = kFrameHeaderLength;
+  if (fs.type == mission::FrameType::kAos) {
+    // Version 01, 8-bit spacecraft id, 6-bit VC, 24-bit VC count, signalling 0; the
+    // insert zone (zeros); the M_PDU header with the first header pointer.
+    h[0] = static_cast<std::uint8_t>(0x40 | ((scid >> 2) & 0x3F));
+    h[1] = static_cast<std::uint8_t>(((scid & 0x3) << 6) | (vc & 0x3F));
+    h[2] = static_cast<std::uint8_t>(vc_count >> 16);
+    h[3] = static_cast<std::uint8_t>(vc_count >> 8);
+    h[4] = static_cast<std::uint8_t>(vc_count);
+    h[5] = 0;
+    data_at += fs.insert_zone;
+    write_u16(h + data_at, static_cast<std::uint16_t>(fhp & 0x7FF));
+    data_at += 2;
+  } else {
+    h[0] = static_cast<std::uint8_t>((scid >> 4) & 0x3F);  // version 0
+    h[1] = static_cast<std::uint8_t>(((scid & 0xF) << 4) | ((vc & 7) << 1));
+    h[2] = master_count_++;
+    h[3] = static_cast<std::uint8_t>(vc_count);
+    // No secondary header, sync flag 0, packet order 0, segment length id 0b11.
+    h[4] = static_cast<std::uint8_t>(0x18 | ((fhp >> 8) & 0x7));
+    h[5] = static_cast<std::uint8_t>(fhp);
+  }
+  std::copy(data.begin(), data.end(), h + data_at);
+  const std::size_t n = fs.frame_length;
+  if (fs.fecf) write_u16(h + n - 2, frame_crc({h, n - 2}));
+  if (fs.rs_interleave > 0) rs_encode(h, fs.rs_interleave, fs.rs_virtual_fill);
   if (!pn_.empty()) {
-    for (std::size_t i = 0; i < n; ++i) h[i] ^= pn_[i];
+    for (std::size_t i = 0; i < pn_.size(); ++i) h[i] ^= pn_[i];
   }
   sink_(cadu);
 }

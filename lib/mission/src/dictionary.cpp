@@ -11,10 +11,25 @@ namespace {
 using parse::json;
 using parse::Reader;
 
-// "link": what arrives (level-0 packets or CADUs) and the TM frames (ICD §2).
+// "link.reed_solomon": {"interleave": I}; the virtual fill follows from the frame length.
+void parse_reed_solomon(const json& link, const Reader& r, FrameSettings& f) {
+  const json& rs = link["reed_solomon"];
+  r.only(rs, "link.reed_solomon", {"interleave"});
+  f.rs_interleave = static_cast<unsigned>(r.whole(rs, "link.reed_solomon", "interleave", 1, 8));
+  const std::size_t i = f.rs_interleave;
+  if (f.frame_length % i != 0 || f.frame_length / i > 223 || f.frame_length / i < 33)
+    r.fail("link.frame_length",
+           std::to_string(f.frame_length) + " is not (223 - q) x " + std::to_string(i) +
+               " for a virtual fill q from 0 to 190 (CCSDS 131.0-B Reed-Solomon)");
+  f.rs_virtual_fill = static_cast<unsigned>(223 - f.frame_length / i);
+}
+
+// "link": what arrives (level-0 packets or CADUs), the transfer frames and their coding.
 void parse_link(const json& j, const Reader& r, MissionDictionary& m) {
   const json& link = r.member(j, "", "link");
-  r.only(link, "link", {"input", "frame_length", "spacecraft_id", "randomized", "idle_vc"});
+  r.only(link, "link",
+         {"input", "frame_type", "frame_length", "spacecraft_id", "randomized", "idle_vc", "fecf",
+          "insert_zone", "ocf", "reed_solomon"});
   if (link.contains("input")) {
     const std::string input = r.text(link, "link", "input");
     if (input != "cadu" && input != "packets")
@@ -22,18 +37,41 @@ void parse_link(const json& j, const Reader& r, MissionDictionary& m) {
     m.input = input == "packets" ? Input::kPackets : Input::kCadu;
   }
   FrameSettings& f = m.frames;
+  if (link.contains("frame_type")) {
+    const std::string type = r.text(link, "link", "frame_type");
+    if (type != "tm" && type != "aos")
+      r.fail("link.frame_type", "'" + type + "' is not \"tm\" or \"aos\"");
+    f.type = type == "aos" ? FrameType::kAos : FrameType::kTm;
+  }
+  const bool aos = f.type == FrameType::kAos;
   // A level-0 mission may leave out the frames; CADUs cannot be read without them.
   if (m.input == Input::kCadu || link.contains("spacecraft_id"))
-    f.spacecraft_id = static_cast<std::uint16_t>(r.whole(link, "link", "spacecraft_id", 0, 1023));
+    f.spacecraft_id =
+        static_cast<std::uint16_t>(r.whole(link, "link", "spacecraft_id", 0, aos ? 255 : 1023));
   if (link.contains("frame_length"))
     f.frame_length = r.whole(link, "link", "frame_length", 16, 2048);
-  if (link.contains("randomized")) {
-    const json& rnd = link["randomized"];
-    if (!rnd.is_boolean()) r.fail("link.randomized", "must be true or false");
-    f.randomized = rnd.get<bool>();
-  }
+  auto flag = [&](const char* key, bool& out) {
+    if (!link.contains(key)) return;
+    if (!link[key].is_boolean()) r.fail(std::string("link.") + key, "must be true or false");
+    out = link[key].get<bool>();
+  };
+  flag("randomized", f.randomized);
+  flag("fecf", f.fecf);
+  f.idle_vc = aos ? 63 : 7;
   if (link.contains("idle_vc"))
-    f.idle_vc = static_cast<std::uint8_t>(r.whole(link, "link", "idle_vc", 0, 7));
+    f.idle_vc = static_cast<std::uint8_t>(r.whole(link, "link", "idle_vc", 0, aos ? 63 : 7));
+  if (!aos && (link.contains("insert_zone") || link.contains("ocf")))
+    r.fail(link.contains("ocf") ? "link.ocf" : "link.insert_zone",
+           "belongs to AOS frames (\"frame_type\": \"aos\"); a TM frame says it in its header");
+  if (link.contains("insert_zone")) f.insert_zone = r.whole(link, "link", "insert_zone", 0, 64);
+  flag("ocf", f.ocf);
+  if (link.contains("reed_solomon")) parse_reed_solomon(link, r, f);
+  if (!f.fecf && f.rs_interleave == 0)
+    r.fail("link.fecf", "frames with neither a FECF nor Reed-Solomon could not be checked");
+  const std::size_t overhead =
+      6 + (aos ? f.insert_zone + 2 + (f.ocf ? 4 : 0) : 0) + (f.fecf ? 2 : 0);
+  if (f.frame_length < overhead + 8)
+    r.fail("link.frame_length", "leaves no room for packets after the headers");
 }
 
 // "units": each star tracker, its name unique, its pair role (A or B, or none) unique,

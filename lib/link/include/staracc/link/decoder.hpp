@@ -41,12 +41,15 @@ struct LinkCounters {
   std::uint64_t garbage_bytes = 0;    // bytes skipped while searching for a marker
   std::uint64_t truncated_cadus = 0;  // a CADU cut short by the next marker or the end
   std::uint64_t crc_errors = 0;
+  std::uint64_t rs_codeblocks = 0;         // Reed-Solomon codeblocks decoded
+  std::uint64_t rs_corrected_symbols = 0;  // symbols they corrected
+  std::uint64_t rs_uncorrectable = 0;      // codeblocks beyond correction: frames dropped
   std::uint64_t wrong_spacecraft = 0;
-  std::uint64_t bad_frame_header = 0;  // version not 0, or a secondary header
+  std::uint64_t bad_frame_header = 0;  // not the frame type's version, or a secondary header
   std::uint64_t idle_frames = 0;
-  std::uint64_t frames = 0;  // good frames of this spacecraft
-  std::array<VcCounters, 8> vc{};
-  std::uint64_t packets = 0;  // known packets decoded
+  std::uint64_t frames = 0;         // good frames of this spacecraft
+  std::array<VcCounters, 64> vc{};  // TM frames have 8 virtual channels, AOS frames 64
+  std::uint64_t packets = 0;        // known packets decoded
   std::uint64_t idle_packets = 0;
   std::uint64_t unknown_apid = 0;
   std::uint64_t bad_length = 0;          // data length not the layout's

@@ -46,8 +46,9 @@ class PacketEncoder {
   std::array<std::uint16_t, 2048> sequence_{};
 };
 
-// Packs packets into frames per virtual channel and hands out whole CADUs (marker and
-// frame, randomised when the mission says so).
+// Packs packets into TM or AOS frames per virtual channel and hands out whole CADUs
+// (marker and codeblock: the frame, its Reed-Solomon check symbols where the mission
+// has them, randomised when it says so).
 class FrameEncoder {
  public:
   using CaduSink = std::function<void(std::span<const std::uint8_t> cadu)>;
@@ -64,16 +65,16 @@ class FrameEncoder {
   struct OpenFrame {
     std::vector<std::uint8_t> data;
     std::uint16_t fhp = kFhpNoPacketStart;
-    std::uint8_t count = 0;
+    std::uint32_t count = 0;
   };
   void send(std::uint8_t vc, std::uint16_t scid, std::span<const std::uint8_t> data,
-            std::uint16_t fhp, std::uint8_t vc_count);
+            std::uint16_t fhp, std::uint32_t vc_count);
 
   const mission::MissionDictionary& mission_;
   CaduSink sink_;
   std::size_t data_length_;
   std::vector<std::uint8_t> pn_;
-  std::array<OpenFrame, 8> open_;
+  std::array<OpenFrame, 64> open_;
   std::uint8_t master_count_ = 0;
 };
 

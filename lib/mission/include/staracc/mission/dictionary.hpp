@@ -188,11 +188,27 @@ struct MissionConstants {
 // What arrives on the link: level-0 packets back to back, or CADUs of TM frames.
 enum class Input : std::uint8_t { kCadu, kPackets };
 
+// TM transfer frames (CCSDS 132.0-B) or AOS transfer frames (CCSDS 732.0-B).
+enum class FrameType : std::uint8_t { kTm, kAos };
+
 struct FrameSettings {
-  std::size_t frame_length = 1024;             // TM transfer frame, bytes, without the sync marker
+  FrameType type = FrameType::kTm;
+  std::size_t frame_length = 1024;             // the transfer frame, bytes, without the sync marker
   std::optional<std::uint16_t> spacecraft_id;  // needed to read CADUs
   bool randomized = false;
-  std::uint8_t idle_vc = 7;
+  std::uint8_t idle_vc = 7;     // AOS: 63
+  bool fecf = true;             // the frame error control field (CRC-16) ends the frame
+  std::size_t insert_zone = 0;  // AOS: bytes of insert zone after the header
+  bool ocf = false;             // AOS: an operational control field before the FECF
+  // Reed-Solomon (255,223) of CCSDS 131.0-B, dual basis: the interleave depth I (0:
+  // none) and the virtual fill q, frame_length = (223 - q) I.
+  unsigned rs_interleave = 0;
+  unsigned rs_virtual_fill = 0;
+
+  std::size_t codeblock_length() const {
+    return rs_interleave == 0 ? frame_length : frame_length + 32 * std::size_t{rs_interleave};
+  }
+  unsigned virtual_channels() const { return type == FrameType::kTm ? 8 : 64; }
 };
 
 struct MissionDictionary {
