@@ -35,6 +35,7 @@ staracc_test(store SOURCES store/store_test.cpp store/sqlite_test.cpp DEPS stara
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)
+target_compile_definitions(test_jobs PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
 staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim SQLite::SQLite3)
 
 # The daemon, started for real on loopback ports (tests/integration).

@@ -218,7 +218,10 @@ class Feed {
     if (now.bytes == reported_.bytes) return;
     link::LinkCounters delta = now;
     delta -= reported_;
-    registry_.add_counters(options_.link, delta, now.cadus != reported_.cadus);
+    // Data is a CADU, or for level-0 input a packet, not bytes alone (garbage).
+    const bool data = now.cadus != reported_.cadus || now.packets != reported_.packets ||
+                      now.unknown_apid != reported_.unknown_apid;
+    registry_.add_counters(options_.link, delta, data);
     reported_ = now;
   }
 

@@ -37,3 +37,6 @@ endif()
 target_sources(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src/config.cpp)
 target_include_directories(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
 target_include_directories(${prefix}_query PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
+# The decoder target reads the shipped CYGNSS NST dictionary: bit fields, calendar times.
+target_compile_definitions(${prefix}_decoder PRIVATE
+                           STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "staracc/core/time.hpp"
+#include "staracc/link/encoder.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
 
@@ -66,7 +68,7 @@ class OrbitJobsTest : public ::testing::Test {
 
 TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts) {
   ingest(3.2);
-  ASSERT_TRUE(store_->orbits().refresh(5.0, 1000).ok());
+  ASSERT_TRUE(store_->orbits().refresh({5.0, std::nullopt}, 1000).ok());
   const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 4u);
   EXPECT_EQ(orbits[0].number, 1u);
@@ -83,9 +85,61 @@ TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts)
   EXPECT_FALSE(orbits[3].end.has_value());
 }
 
+// METHODS §5 without dual-unit samples: NOAA-20's one-unit attitude packet, its orbits
+// from a configured period and node time, and the per-orbit jobs on them.
+TEST_F(OrbitJobsTest, AMissionWithoutDualSamplesHasOrbitsByItsClockAndJobsOnThem) {
+  auto loaded = mission::load_mission(std::string(STARACC_SCHEMA_DIR) + "/noaa20-attitude.json");
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
+  mission::MissionDictionary m = loaded.value();
+  const double node = 1648209600.0;                  // 2022-03-25T12:00:00Z
+  const double period = m.constants.orbit_period_s;  // 6090 s
+  m.constants.node_unix = node;
+  // 1 Hz from 100 s after the node (5.9 deg: orbit 1 is partial) for 2.5 periods.
+  link::PacketEncoder enc(m);
+  std::vector<std::uint8_t> l0;
+  for (double t = node + 100; t < node + 2.5 * period; t += 1.0) {
+    const double a = 1e-3 * (t - node);
+    telemetry::AttitudeSample s;
+    s.time = t;
+    s.q = {std::cos(a / 2), 1e-6 * std::sin(t), 1e-6 * std::cos(3 * t), std::sin(a / 2)};
+    s.valid = true;
+    const auto p = enc.attitude(0, s);
+    l0.insert(l0.end(), p.begin(), p.end());
+  }
+  auto w = store_->samples().begin_ingest(m, "noaa20.l0", "file", std::nullopt);
+  ASSERT_TRUE(w.ok()) << w.error();
+  link::Decoder dec(m, *w.value());
+  dec.push(l0);
+  dec.finish();
+  ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+
+  OrbitJobs jobs(*store_, m, {600, 5});
+  const double now = 1e9;
+  EXPECT_EQ(jobs.schedule(now).value(), 0u);  // found, not settled
+  const auto orbits = store_->orbits().all().value();
+  ASSERT_EQ(orbits.size(), 3u);
+  EXPECT_DOUBLE_EQ(orbits[0].start, node);
+  EXPECT_TRUE(orbits[0].partial);
+  EXPECT_NEAR(orbits[0].first_arg_lat_deg, 360.0 * 100 / period, 1e-6);
+  EXPECT_DOUBLE_EQ(*orbits[0].end, node + period);
+  EXPECT_TRUE(orbits[1].complete);
+  EXPECT_FALSE(orbits[1].partial);
+  EXPECT_FALSE(orbits[2].complete);  // no sample after its end yet
+  EXPECT_EQ(jobs.schedule(now + 601).value(), 2u);
+  EXPECT_EQ(run_all(jobs), 2u);
+  const auto job = store_->jobs().find(2).value();
+  ASSERT_TRUE(job.has_value());
+  const nlohmann::json got = nlohmann::json::parse(job->result_json);
+  const nlohmann::json& unit = got["units"]["ATTITUDE"];
+  EXPECT_EQ(unit["used"], 6090) << unit.dump();
+  EXPECT_TRUE(unit["nea"]["x"].is_number());
+  EXPECT_EQ(unit["total"]["window"], 160);  // 160 s at 1 s
+  EXPECT_EQ(got["angle"]["reason"], "no pair: the mission has no units of roles A and B");
+}
+
 TEST_F(OrbitJobsTest, AnOrbitWhoseStartWasNotReceivedIsPartial) {
   ingest(1.5, 1000);  // starts 1000 s (63°) after the node
-  ASSERT_TRUE(store_->orbits().refresh(5.0, 1000).ok());
+  ASSERT_TRUE(store_->orbits().refresh({5.0, std::nullopt}, 1000).ok());
   const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 2u);
   EXPECT_TRUE(orbits[0].partial);
@@ -97,7 +151,7 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   ingest(2.1);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   const double now = 1e9;  // the data was stored "now"
-  ASSERT_TRUE(store_->orbits().refresh(5, now).ok());
+  ASSERT_TRUE(store_->orbits().refresh({5, std::nullopt}, now).ok());
   EXPECT_EQ(jobs.schedule(now + 10).value(), 0u);   // not settled yet
   EXPECT_EQ(jobs.schedule(now + 601).value(), 2u);  // orbits 1 and 2; 3 is not complete
   EXPECT_EQ(run_all(jobs), 2u);

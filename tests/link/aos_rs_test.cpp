@@ -36,7 +36,8 @@ MissionDictionary with_frames(FrameType type, unsigned interleave, std::size_t f
     m.frames.ocf = true;
   }
   m.frames.rs_interleave = interleave;
-  m.frames.rs_virtual_fill = interleave == 0 ? 0 : static_cast<unsigned>(223 - frame_length / interleave);
+  m.frames.rs_virtual_fill =
+      interleave == 0 ? 0 : static_cast<unsigned>(223 - frame_length / interleave);
   m.frames.fecf = interleave == 0;  // a FECF, or Reed-Solomon without one
   return m;
 }
@@ -123,9 +124,11 @@ TEST(Aos, ASimulatedArchiveInAosFramesGivesEverySample) {
 }
 
 TEST(ReedSolomon, CleanCodeblocksOfEveryDepthAndAVirtualFillDecode) {
-  for (const auto& [type, depth, length] :
-       {std::tuple{FrameType::kTm, 1u, std::size_t{223}}, {FrameType::kTm, 4u, 892},
-        {FrameType::kAos, 5u, 1115}, {FrameType::kAos, 8u, 1784}, {FrameType::kTm, 2u, 400}}) {
+  for (const auto& [type, depth, length] : {std::tuple{FrameType::kTm, 1u, std::size_t{223}},
+                                            {FrameType::kTm, 4u, 892},
+                                            {FrameType::kAos, 5u, 1115},
+                                            {FrameType::kAos, 8u, 1784},
+                                            {FrameType::kTm, 2u, 400}}) {
     MissionDictionary m = with_frames(type, depth, length);
     LinkCounters c;
     const Collector got = decode(m, cadus(m), &c);

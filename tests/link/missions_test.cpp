@@ -66,7 +66,7 @@ std::vector<ExpectedNst> expected_nst() {
     e.utc = std::stod(c[9]);
     e.att_stat = std::stoi(c[10]);
     e.op_mode = std::stoi(c[12]);
-    for (int i = 0; i < 4; ++i) e.q[i] = std::stod(c[static_cast<std::size_t>(17 + i)]);
+    for (std::size_t i = 0; i < 4; ++i) e.q[i] = std::stod(c[17 + i]);
     e.det_temp_c = std::stod(c[21]);
     out.push_back(e);
   }

@@ -20,8 +20,21 @@ OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& miss
 
 Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrupted(); }
 
+store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partial_above_deg) {
+  store::OrbitRules rules;
+  rules.partial_above_deg = partial_above_deg;
+  bool dual = false;
+  for (const mission::PacketLayout& p : m.packets)
+    dual = dual || p.kind == mission::PacketKind::kDual;
+  // METHODS §5: without dual-unit samples, the configured period and node time.
+  if (!dual && m.constants.node_unix)
+    rules.clock = store::OrbitClock{m.constants.orbit_period_s, *m.constants.node_unix};
+  return rules;
+}
+
 Result<std::size_t> OrbitJobs::schedule(double now_unix) {
-  if (auto r = store_.orbits().refresh(options_.partial_above_deg, now_unix); !r)
+  if (auto r = store_.orbits().refresh(orbit_rules(mission_, options_.partial_above_deg), now_unix);
+      !r)
     return Error{r.error()};
   return store_.jobs().queue_settled(options_.settle_s, now_unix);
 }

@@ -50,7 +50,7 @@ double poly_value(const std::vector<double>& poly, double x) {
   // A scale alone is one product, as the raw × scale it stands for.
   if (poly.size() == 2 && poly[0] == 0) return poly[1] * x;
   double v = 0;
-  for (auto c = poly.rbegin(); c != poly.rend(); ++c) v = v * x + *c;
+  for (std::size_t i = poly.size(); i-- > 0;) v = v * x + poly[i];
   return v;
 }
 
@@ -63,9 +63,9 @@ double poly_inverse(const std::vector<double>& poly, double value) {
   if (poly.size() == 2) return x;
   for (int i = 0; i < 50; ++i) {
     double f = 0, df = 0;
-    for (auto c = poly.rbegin(); c != poly.rend(); ++c) {
+    for (std::size_t k = poly.size(); k-- > 0;) {
       df = df * x + f;
-      f = f * x + *c;
+      f = f * x + poly[k];
     }
     if (df == 0) break;
     const double step = (f - value) / df;

@@ -10,8 +10,8 @@
 namespace staracc::link {
 
 struct RsResult {
-  bool ok = false;     // every codeword corrected (or clean)
-  int corrected = 0;   // symbols corrected over the codeblock
+  bool ok = false;    // every codeword corrected (or clean)
+  int corrected = 0;  // symbols corrected over the codeblock
   int bad_codewords = 0;
 };
 

@@ -142,6 +142,7 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
   opt("dual_sample_period_s", out.dual_sample_period_s, 0, 3600,
       "seconds, above 0 and at most an hour");
   opt("window_s", out.window_s, 0, 86400, "seconds, above 0 and at most a day");
+  if (c.contains("node_time")) out.node_unix = parse::parse_epoch(c, "constants", "node_time", r);
   opt("angle_3sigma_limit_arcsec", out.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
   auto axes = [&](const char* key, std::array<double, 3>& value) {
     if (!c.contains(key)) return;

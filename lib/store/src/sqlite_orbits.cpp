@@ -1,6 +1,8 @@
 // The orbits repository on SQLite: orbits found in the dual-unit samples (METHODS §5),
 // refreshed from the commit log of what the ingest stored since the last refresh.
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <set>
 
@@ -49,6 +51,19 @@ Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::s
   for (double p : params) s.value().bind(i++, p);
   auto v =
       s.value().first_row([](const sql::Statement& row) { return row.column_optional_int(0); });
+  if (!v) return Error{v.error()};
+  return v.value().value_or(std::nullopt);
+}
+
+// One query's single real number, or nothing when its row or value is null.
+Result<std::optional<double>> scalar_double(const sql::Database& db, const std::string& text,
+                                            std::initializer_list<double> params) {
+  auto s = sql::Statement::prepare(db, text);
+  if (!s) return Error{s.error()};
+  int i = 1;
+  for (double p : params) s.value().bind(i++, p);
+  auto v =
+      s.value().first_row([](const sql::Statement& row) { return row.column_optional_double(0); });
   if (!v) return Error{v.error()};
   return v.value().value_or(std::nullopt);
 }
@@ -103,6 +118,44 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo
   return numbers;
 }
 
+// changed_at moves only when what a job would read moves: its data or its bounds.
+constexpr const char* kUpsertOrbit =
+    "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, "
+    "changed_at) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+    "ON CONFLICT (number) DO UPDATE SET "
+    "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
+    "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
+    "start = excluded.start, end = excluded.end, "
+    "first_arg_lat_deg = excluded.first_arg_lat_deg, "
+    "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
+    "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end "
+    "OR start != excluded.start OR complete != excluded.complete";
+
+// One orbit's row, new or again: the rows changed (0 or 1).
+struct OrbitRow {
+  std::int64_t number;
+  double start;
+  std::optional<double> end;
+  double first_arg_lat_deg;
+  bool partial;
+  std::int64_t data_mark;
+};
+
+Result<std::size_t> upsert_orbit(sql::Database& db, sql::Statement& u, const OrbitRow& o,
+                                 double now_unix) {
+  u.bind(1, o.number);
+  u.bind(2, o.start);
+  o.end ? u.bind(3, *o.end) : u.bind_null(3);
+  u.bind(4, o.first_arg_lat_deg);
+  u.bind(5, std::int64_t{o.partial ? 1 : 0});
+  u.bind(6, std::int64_t{o.end ? 1 : 0});
+  u.bind(7, o.data_mark);
+  u.bind(8, now_unix);
+  if (auto x = u.run(); !x) return Error{x.error()};
+  return static_cast<std::size_t>(db.changes());
+}
+
 // Writes orbits from their dual samples (METHODS §5): orbit n starts at its first dual
 // sample and ends where the next orbit received starts; the last one is still open.
 class OrbitWriter {
@@ -113,20 +166,7 @@ class OrbitWriter {
         db, "SELECT time, arg_lat_deg FROM dual_sample WHERE orbit = ?1 ORDER BY time LIMIT 1");
     auto next_of = sql::Statement::prepare(
         db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
-    // changed_at moves only when what a job would read moves: its data or its bounds.
-    auto upsert = sql::Statement::prepare(
-        db,
-        "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, "
-        "changed_at) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
-        "ON CONFLICT (number) DO UPDATE SET "
-        "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
-        "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
-        "start = excluded.start, end = excluded.end, "
-        "first_arg_lat_deg = excluded.first_arg_lat_deg, "
-        "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
-        "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end "
-        "OR start != excluded.start OR complete != excluded.complete");
+    auto upsert = sql::Statement::prepare(db, kUpsertOrbit);
     for (auto* st : {&first_of, &next_of, &upsert}) {
       if (!*st) return Error{st->error()};
     }
@@ -153,17 +193,10 @@ class OrbitWriter {
     const auto [start_time, first_arg_lat_deg] = *start.value();
     auto mark = samples_in(db_, start_time, end.value_or(std::numeric_limits<double>::infinity()));
     if (!mark) return Error{mark.error()};
-    sql::Statement& u = *upsert_;
-    u.bind(1, n);
-    u.bind(2, start_time);
-    end ? u.bind(3, *end) : u.bind_null(3);
-    u.bind(4, first_arg_lat_deg);
-    u.bind(5, std::int64_t{first_arg_lat_deg > partial_above_deg ? 1 : 0});
-    u.bind(6, std::int64_t{end ? 1 : 0});
-    u.bind(7, mark.value());
-    u.bind(8, now_unix);
-    if (auto x = u.run(); !x) return Error{x.error()};
-    return static_cast<std::size_t>(db_.changes());
+    return upsert_orbit(db_, *upsert_,
+                        {n, start_time, end, first_arg_lat_deg,
+                         first_arg_lat_deg > partial_above_deg, mark.value()},
+                        now_unix);
   }
 
  private:
@@ -200,7 +233,65 @@ OrbitRecord orbit_of(const sql::Statement& s) {
   return o;
 }
 
-Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_unix) {
+namespace {
+
+// Orbits by the clock (METHODS §5, without dual-unit samples): orbit n is
+// [node + (n - 1) P, node + n P); it is complete once a sample after its end is
+// stored, partial when its first sample is past partial_above_deg of the orbit.
+Result<std::size_t> write_clock_orbits(sql::Database& db, const OrbitRules& rules,
+                                       const CommittedSpan& span, double now_unix) {
+  const OrbitClock& c = *rules.clock;
+  auto number_at = [&](double t) {
+    return static_cast<std::int64_t>(std::floor((t - c.node_unix) / c.period_s)) + 1;
+  };
+  // Samples before orbit 1's node belong to no orbit; the orbit before the span may
+  // have become complete.
+  const std::int64_t lo = std::max<std::int64_t>(1, number_at(span.lo) - 1);
+  const std::int64_t hi = number_at(span.hi);
+  auto upsert = sql::Statement::prepare(db, kUpsertOrbit);
+  if (!upsert) return Error{upsert.error()};
+  std::size_t changed = 0;
+  for (std::int64_t n = lo; n <= hi; ++n) {
+    const double start = c.node_unix + static_cast<double>(n - 1) * c.period_s;
+    const double end = start + c.period_s;
+    const auto first = scalar_double(
+        db, "SELECT min(time) FROM attitude_sample WHERE time >= ?1 AND time < ?2", {start, end});
+    if (!first) return Error{first.error()};
+    if (!first.value()) continue;  // nothing in this orbit
+    const auto later = scalar(db, "SELECT 1 FROM attitude_sample WHERE time >= ?1 LIMIT 1", {end});
+    if (!later) return Error{later.error()};
+    auto mark = samples_in(db, start, end);
+    if (!mark) return Error{mark.error()};
+    const double arg_lat = (*first.value() - start) / c.period_s * 360.0;
+    auto r = upsert_orbit(db, upsert.value(),
+                          {n, start, later.value() ? std::optional<double>(end) : std::nullopt,
+                           arg_lat, arg_lat > rules.partial_above_deg, mark.value()},
+                          now_unix);
+    if (!r) return Error{r.error()};
+    changed += r.value();
+  }
+  return changed;
+}
+
+// Orbits from the dual-unit samples' orbit numbers (METHODS §5).
+Result<std::size_t> write_dual_orbits(sql::Database& db, const OrbitRules& rules,
+                                      const CommittedSpan& span, double now_unix) {
+  const auto numbers = orbits_touched(db, span.lo, span.hi);
+  if (!numbers) return Error{numbers.error()};
+  auto writer = OrbitWriter::prepare(db);
+  if (!writer) return Error{writer.error()};
+  std::size_t changed = 0;
+  for (std::int64_t n : numbers.value()) {
+    const auto c = writer.value().write(n, rules.partial_above_deg, now_unix);
+    if (!c) return Error{c.error()};
+    changed += c.value();
+  }
+  return changed;
+}
+
+}  // namespace
+
+Result<std::size_t> SqliteOrbits::refresh(const OrbitRules& rules, double now_unix) {
   sql::Database& db = db_;
   if (now_unix == 0) now_unix = unix_now();
   // The reads and the writes in one IMMEDIATE transaction: a read snapshot that turns
@@ -213,16 +304,9 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
   const auto span = unseen_span(db);
   if (!span) return Error{span.error()};
   if (!span.value()) return std::size_t{0};  // nothing new
-  const auto numbers = orbits_touched(db, span.value()->lo, span.value()->hi);
-  if (!numbers) return Error{numbers.error()};
-  auto writer = OrbitWriter::prepare(db);
-  if (!writer) return Error{writer.error()};
-  std::size_t changed = 0;
-  for (std::int64_t n : numbers.value()) {
-    const auto c = writer.value().write(n, partial_above_deg, now_unix);
-    if (!c) return Error{c.error()};
-    changed += c.value();
-  }
+  const auto changed = rules.clock ? write_clock_orbits(db, rules, *span.value(), now_unix)
+                                   : write_dual_orbits(db, rules, *span.value(), now_unix);
+  if (!changed) return Error{changed.error()};
   auto mark_seen =
       sql::Statement::prepare(db,
                               "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT "
@@ -231,7 +315,7 @@ Result<std::size_t> SqliteOrbits::refresh(double partial_above_deg, double now_u
   mark_seen.value().bind(1, span.value()->newest);
   if (auto x = mark_seen.value().run(); !x) return Error{x.error()};
   if (auto x = tx.commit(); !x) return Error{x.error()};
-  return changed;
+  return changed.value();
 }
 
 Result<std::vector<OrbitRecord>> SqliteOrbits::all() const {

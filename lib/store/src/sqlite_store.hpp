@@ -57,7 +57,7 @@ class SqliteSamples final : public SampleRepository {
 class SqliteOrbits final : public OrbitRepository {
  public:
   explicit SqliteOrbits(sql::Database& db);
-  Result<std::size_t> refresh(double partial_above_deg, double now_unix) override;
+  Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) override;
   Result<std::vector<OrbitRecord>> all() const override;
   Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
   Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,

@@ -20,6 +20,10 @@ struct JobOptions {
   double partial_above_deg = 5;  // an orbit starting above this argument of latitude is partial
 };
 
+// How the store finds the mission's orbits (METHODS §5): from its dual-unit samples, or,
+// for a mission without them, from constants.orbit_period_s and constants.node_time.
+store::OrbitRules orbit_rules(const mission::MissionDictionary& mission, double partial_above_deg);
+
 struct JobOutcome {
   std::uint32_t orbit = 0;
   Result<void> result;  // done, or why the job failed

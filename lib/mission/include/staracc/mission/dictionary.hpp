@@ -183,6 +183,9 @@ struct MissionConstants {
   double nominal_sample_period_s = 2.0;  // a unit's period when it names none
   double dual_sample_period_s = 16.0;
   double window_s = 160;  // METHODS §3: the sliding window, W = window_s / period
+  // METHODS §5 without dual-unit packets: the time of an ascending node, from which
+  // orbits of orbit_period_s are counted (orbit 1 starts there).
+  std::optional<double> node_unix;
 };
 
 // What arrives on the link: level-0 packets back to back, or CADUs of TM frames.

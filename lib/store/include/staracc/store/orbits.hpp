@@ -1,5 +1,5 @@
 #pragma once
-// The orbits of the store (METHODS §5), found in the dual-unit samples.
+// The orbits of the store (METHODS §5), found in the dual-unit samples or by a clock.
 
 #include <cstdint>
 #include <optional>
@@ -20,15 +20,29 @@ struct OrbitRecord {
   double changed_at = 0;       // unix seconds
 };
 
+// How orbits are found (METHODS §5): from the dual-unit samples' orbit numbers, or,
+// for a mission without dual-unit samples, from a configured orbit period and the
+// time of an ascending node: orbit n then runs from node + (n - 1) period for one
+// period, and holds the samples of any kind whose time falls in it.
+struct OrbitClock {
+  double period_s = 5700;
+  double node_unix = 0;  // the start of orbit 1
+};
+
+struct OrbitRules {
+  double partial_above_deg = 5;     // a first sample above this argument of latitude: partial
+  std::optional<OrbitClock> clock;  // none: the dual-unit samples say
+};
+
 class OrbitRepository {
  public:
   virtual ~OrbitRepository() = default;
 
-  // Finds the orbits in the dual-unit samples committed since the last call (METHODS
-  // §5) and records each with the number of samples it holds; an orbit whose start
-  // lies at an argument of latitude above `partial_above_deg` is partial. Returns how
-  // many orbits are new or changed. `now_unix` 0 is the wall clock.
-  virtual Result<std::size_t> refresh(double partial_above_deg, double now_unix) = 0;
+  // Finds the orbits the samples committed since the last call touch (METHODS §5), by
+  // `rules`, and records each with the number of samples it holds; an orbit whose
+  // start lies at an argument of latitude above `rules.partial_above_deg` is partial.
+  // Returns how many orbits are new or changed. `now_unix` 0 is the wall clock.
+  virtual Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) = 0;
   virtual Result<std::vector<OrbitRecord>> all() const = 0;
   virtual Result<std::optional<OrbitRecord>> find(std::uint32_t number) const = 0;
   // Orbits starting in [from, to) with a number above `after`, at most `limit`.
