@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <type_traits>
 
 #include "sqlite_store.hpp"
 
@@ -42,28 +43,22 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
   return n;
 }
 
-// One query's single integer, or nothing when its row or value is null.
-Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::string& text,
-                                           std::initializer_list<double> params) {
+// One query's single value (an integer, or a real with T = double), or nothing when
+// its row or value is null.
+template <class T = std::int64_t>
+Result<std::optional<T>> scalar(const sql::Database& db, const std::string& text,
+                                std::initializer_list<double> params) {
   auto s = sql::Statement::prepare(db, text);
   if (!s) return Error{s.error()};
   int i = 1;
   for (double p : params) s.value().bind(i++, p);
-  auto v =
-      s.value().first_row([](const sql::Statement& row) { return row.column_optional_int(0); });
-  if (!v) return Error{v.error()};
-  return v.value().value_or(std::nullopt);
-}
-
-// One query's single real number, or nothing when its row or value is null.
-Result<std::optional<double>> scalar_double(const sql::Database& db, const std::string& text,
-                                            std::initializer_list<double> params) {
-  auto s = sql::Statement::prepare(db, text);
-  if (!s) return Error{s.error()};
-  int i = 1;
-  for (double p : params) s.value().bind(i++, p);
-  auto v =
-      s.value().first_row([](const sql::Statement& row) { return row.column_optional_double(0); });
+  auto v = s.value().first_row([](const sql::Statement& row) {
+    if constexpr (std::is_same_v<T, double>) {
+      return row.column_optional_double(0);
+    } else {
+      return row.column_optional_int(0);
+    }
+  });
   if (!v) return Error{v.error()};
   return v.value().value_or(std::nullopt);
 }
@@ -254,7 +249,7 @@ Result<std::size_t> write_clock_orbits(sql::Database& db, const OrbitRules& rule
   for (std::int64_t n = lo; n <= hi; ++n) {
     const double start = c.node_unix + static_cast<double>(n - 1) * c.period_s;
     const double end = start + c.period_s;
-    const auto first = scalar_double(
+    const auto first = scalar<double>(
         db, "SELECT min(time) FROM attitude_sample WHERE time >= ?1 AND time < ?2", {start, end});
     if (!first) return Error{first.error()};
     if (!first.value()) continue;  // nothing in this orbit
