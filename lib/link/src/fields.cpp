@@ -190,7 +190,8 @@ std::uint64_t read_bits(const std::uint8_t* p, const BitSpan& s) {
   std::size_t pos = s.byte * 8 + s.bit;
   for (unsigned left = s.bits; left > 0;) {
     const unsigned offset = pos % 8, avail = 8 - offset, take = std::min(avail, left);
-    const unsigned chunk = (p[pos / 8] >> (avail - take)) & ((1u << take) - 1u);
+    const unsigned chunk =
+        (static_cast<unsigned>(p[pos / 8]) >> (avail - take)) & ((1u << take) - 1u);
     out = (out << take) | chunk;
     left -= take;
     pos += take;
