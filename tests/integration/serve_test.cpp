@@ -33,19 +33,28 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace std::chrono_literals;
 
+// A loopback port nothing listens on, never one this process was given before: the
+// kernel may hand a port out again once its probe socket is closed, and a test that
+// listens on a "free" port the daemon was told to use (a station's server on the
+// daemon's --tcp-listen port) kept the daemon from starting, once in a few runs.
 unsigned short free_port(int type) {
-  const int s = socket(AF_INET, type, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+  static std::set<unsigned short> given;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int s = socket(AF_INET, type, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      close(s);
+      return 0;
+    }
+    socklen_t n = sizeof a;
+    getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
     close(s);
-    return 0;
+    const unsigned short port = ntohs(a.sin_port);
+    if (given.insert(port).second) return port;
   }
-  socklen_t n = sizeof a;
-  getsockname(s, reinterpret_cast<sockaddr*>(&a), &n);
-  close(s);
-  return ntohs(a.sin_port);
+  return 0;
 }
 
 int connect_tcp(unsigned short port) {
