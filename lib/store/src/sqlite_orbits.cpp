@@ -5,12 +5,16 @@
 #include <cmath>
 #include <limits>
 #include <set>
-#include <type_traits>
 
 #include "sqlite_store.hpp"
 
 namespace staracc::store {
 namespace {
+
+Result<std::vector<std::int64_t>> unit_ids(const sql::Database& db) {
+  return all_rows<std::int64_t>(db, "SELECT id FROM unit",
+                                [](const sql::Statement& s) { return s.column_int(0); });
+}
 
 // Samples of every kind stored in [from, to): what a job of the orbit would read. Per
 // unit, so that each count is a range of the (unit_id, time) primary key.
@@ -27,8 +31,7 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
     n += c.value().value_or(0);
     return {};
   };
-  auto ids = all_rows<std::int64_t>(db, "SELECT id FROM unit",
-                                    [](const sql::Statement& s) { return s.column_int(0); });
+  auto ids = unit_ids(db);
   if (!ids) return Error{ids.error()};
   for (std::int64_t id : ids.value()) {
     for (const char* table : {"attitude_sample", "aux_sample"}) {
@@ -43,22 +46,15 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
   return n;
 }
 
-// One query's single value (an integer, or a real with T = double), or nothing when
-// its row or value is null.
-template <class T = std::int64_t>
-Result<std::optional<T>> scalar(const sql::Database& db, const std::string& text,
-                                std::initializer_list<double> params) {
+// One query's single integer, or nothing when its row or value is null.
+Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::string& text,
+                                           std::initializer_list<double> params) {
   auto s = sql::Statement::prepare(db, text);
   if (!s) return Error{s.error()};
   int i = 1;
   for (double p : params) s.value().bind(i++, p);
-  auto v = s.value().first_row([](const sql::Statement& row) {
-    if constexpr (std::is_same_v<T, double>) {
-      return row.column_optional_double(0);
-    } else {
-      return row.column_optional_int(0);
-    }
-  });
+  auto v =
+      s.value().first_row([](const sql::Statement& row) { return row.column_optional_int(0); });
   if (!v) return Error{v.error()};
   return v.value().value_or(std::nullopt);
 }
@@ -230,6 +226,27 @@ OrbitRecord orbit_of(const sql::Statement& s) {
 
 namespace {
 
+// The earliest attitude sample of any unit in [from, to). Per unit, so that each is a
+// range of the (unit_id, time) primary key, not a scan of the table.
+Result<std::optional<double>> first_attitude_time(const sql::Database& db, double from, double to) {
+  auto ids = unit_ids(db);
+  if (!ids) return Error{ids.error()};
+  auto s = sql::Statement::prepare(
+      db, "SELECT min(time) FROM attitude_sample WHERE unit_id = ?1 AND time >= ?2 AND time < ?3");
+  if (!s) return Error{s.error()};
+  std::optional<double> first;
+  for (std::int64_t id : ids.value()) {
+    s.value().bind(1, id);
+    s.value().bind(2, from);
+    s.value().bind(3, to);
+    auto t = s.value().first_row(
+        [](const sql::Statement& row) { return row.column_optional_double(0); });
+    if (!t) return Error{t.error()};
+    if (const auto v = t.value().value_or(std::nullopt); v && (!first || *v < *first)) first = v;
+  }
+  return first;
+}
+
 // Orbits by the clock (METHODS §5, without dual-unit samples): orbit n is
 // [node + (n - 1) P, node + n P); it is complete once a sample after its end is
 // stored, partial when its first sample is past partial_above_deg of the orbit.
@@ -249,11 +266,10 @@ Result<std::size_t> write_clock_orbits(sql::Database& db, const OrbitRules& rule
   for (std::int64_t n = lo; n <= hi; ++n) {
     const double start = c.node_unix + static_cast<double>(n - 1) * c.period_s;
     const double end = start + c.period_s;
-    const auto first = scalar<double>(
-        db, "SELECT min(time) FROM attitude_sample WHERE time >= ?1 AND time < ?2", {start, end});
+    const auto first = first_attitude_time(db, start, end);
     if (!first) return Error{first.error()};
     if (!first.value()) continue;  // nothing in this orbit
-    const auto later = scalar(db, "SELECT 1 FROM attitude_sample WHERE time >= ?1 LIMIT 1", {end});
+    const auto later = first_attitude_time(db, end, std::numeric_limits<double>::infinity());
     if (!later) return Error{later.error()};
     auto mark = samples_in(db, start, end);
     if (!mark) return Error{mark.error()};
