@@ -90,7 +90,7 @@ std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& 
     std::fprintf(stderr, "staracc ingest: give --db PATH and at least one FILE (see --help)\n");
     return kExitUsage;
   }
-  if (!f.input.empty() && f.input != "cadu" && f.input != "packets") {
+  if (!f.input.empty() && !mission::parse_input(f.input)) {
     std::fprintf(stderr, "staracc ingest: --input is cadu or packets, not '%s'\n", f.input.c_str());
     return kExitUsage;
   }
@@ -163,8 +163,7 @@ int ingest_command(std::span<char* const> args) {
   }
   mission::MissionDictionary m = std::move(mission).value();
   if (f.randomized) m.frames.randomized = true;
-  if (!f.input.empty())
-    m.input = f.input == "packets" ? mission::Input::kPackets : mission::Input::kCadu;
+  if (!f.input.empty()) m.input = *mission::parse_input(f.input);
   if (m.input == mission::Input::kCadu && !m.frames.spacecraft_id) {
     std::fprintf(stderr,
                  "staracc ingest: the mission dictionary names no link.spacecraft_id, so its "

@@ -82,12 +82,6 @@ struct CompiledLayout {
   bool carries_aux = false;  // an attitude packet with aux roles gives an aux sample too
 };
 
-bool is_aux_role(Role r) {
-  return r == Role::kGrayDn || r == Role::kDetected || r == Role::kGuide ||
-         r == Role::kAttitudeStars || r == Role::kMountTempC || r == Role::kDetectorTempC ||
-         r == Role::kIntegrationMs;
-}
-
 // Whether a status rule holds for this packet.
 bool holds(const PacketLayout& l, const StatusRule& rule, const std::uint8_t* packet) {
   if (rule.kind == StatusRule::Kind::kAlways) return true;
@@ -172,7 +166,8 @@ struct Decoder::State {
         // The secondary header's time, when the sample has its own, is not read.
         if (!f.role || *f.role == Role::kHeaderTime) continue;
         c.fields.emplace_back(f, static_cast<std::size_t>(*f.role));
-        c.carries_aux = c.carries_aux || (p.kind == PacketKind::kAttitude && is_aux_role(*f.role));
+        c.carries_aux =
+            c.carries_aux || (p.kind == PacketKind::kAttitude && mission::is_aux_role(*f.role));
       }
       by_apid[p.apid] = std::move(c);
     }

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "names.hpp"
 #include "parsers.hpp"
 
 namespace staracc::mission {
@@ -30,19 +31,11 @@ void parse_link(const json& j, const Reader& r, MissionDictionary& m) {
   r.only(link, "link",
          {"input", "frame_type", "frame_length", "spacecraft_id", "randomized", "idle_vc", "fecf",
           "insert_zone", "ocf", "reed_solomon"});
-  if (link.contains("input")) {
-    const std::string input = r.text(link, "link", "input");
-    if (input != "cadu" && input != "packets")
-      r.fail("link.input", "'" + input + "' is not \"cadu\" or \"packets\"");
-    m.input = input == "packets" ? Input::kPackets : Input::kCadu;
-  }
+  if (link.contains("input"))
+    m.input = r.one_of(link, "link", "input", parse::kInputNames, "\"cadu\" or \"packets\"");
   FrameSettings& f = m.frames;
-  if (link.contains("frame_type")) {
-    const std::string type = r.text(link, "link", "frame_type");
-    if (type != "tm" && type != "aos")
-      r.fail("link.frame_type", "'" + type + "' is not \"tm\" or \"aos\"");
-    f.type = type == "aos" ? FrameType::kAos : FrameType::kTm;
-  }
+  if (link.contains("frame_type"))
+    f.type = r.one_of(link, "link", "frame_type", parse::kFrameTypeNames, "\"tm\" or \"aos\"");
   const bool aos = f.type == FrameType::kAos;
   // A level-0 mission may leave out the frames; CADUs cannot be read without them.
   if (m.input == Input::kCadu || link.contains("spacecraft_id"))
@@ -233,6 +226,8 @@ std::string MissionDictionary::unit_b() const {
   }
   return {};
 }
+
+std::optional<Input> parse_input(std::string_view name) { return parse::kInputNames.parse(name); }
 
 Result<MissionDictionary> parse_mission(const std::string& json_text, const std::string& name) {
   const json j = json::parse(json_text, nullptr, /*allow_exceptions=*/false);

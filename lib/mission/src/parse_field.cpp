@@ -2,44 +2,12 @@
 
 #include <map>
 
+#include "names.hpp"
 #include "parsers.hpp"
 #include "staracc/core/time.hpp"
 
 namespace staracc::mission::parse {
 namespace {
-
-const std::map<std::string, Role>& role_names() {
-  static const std::map<std::string, Role> names{{"time", Role::kTime},
-                                                 {"header_time", Role::kHeaderTime},
-                                                 {"q_scalar", Role::kQScalar},
-                                                 {"q_x", Role::kQX},
-                                                 {"q_y", Role::kQY},
-                                                 {"q_z", Role::kQZ},
-                                                 {"mode", Role::kMode},
-                                                 {"roll_deg", Role::kRollDeg},
-                                                 {"pitch_deg", Role::kPitchDeg},
-                                                 {"yaw_deg", Role::kYawDeg},
-                                                 {"gray_dn", Role::kGrayDn},
-                                                 {"detected", Role::kDetected},
-                                                 {"guide", Role::kGuide},
-                                                 {"attitude_stars", Role::kAttitudeStars},
-                                                 {"mount_temp_c", Role::kMountTempC},
-                                                 {"detector_temp_c", Role::kDetectorTempC},
-                                                 {"integration_ms", Role::kIntegrationMs},
-                                                 {"orbit", Role::kOrbit},
-                                                 {"arg_lat_deg", Role::kArgLatDeg},
-                                                 {"time_a", Role::kTimeA},
-                                                 {"qa_scalar", Role::kQaScalar},
-                                                 {"qa_x", Role::kQaX},
-                                                 {"qa_y", Role::kQaY},
-                                                 {"qa_z", Role::kQaZ},
-                                                 {"time_b", Role::kTimeB},
-                                                 {"qb_scalar", Role::kQbScalar},
-                                                 {"qb_x", Role::kQbX},
-                                                 {"qb_y", Role::kQbY},
-                                                 {"qb_z", Role::kQbZ}};
-  return names;
-}
 
 bool is_time_role(Role r) {
   return r == Role::kTime || r == Role::kHeaderTime || r == Role::kTimeA || r == Role::kTimeB;
@@ -111,11 +79,7 @@ std::map<std::uint64_t, std::string> parse_states(const json& fj, const std::str
 
 TimeScale parse_scale(const json& fj, const std::string& fpath, const Reader& r) {
   if (!fj.contains("scale")) return TimeScale::kUtc;
-  const std::string s = r.text(fj, fpath, "scale");
-  if (s == "utc") return TimeScale::kUtc;
-  if (s == "tai") return TimeScale::kTai;
-  if (s == "gps") return TimeScale::kGps;
-  r.fail(fpath + ".scale", "'" + s + "' is not utc, tai or gps");
+  return r.one_of(fj, fpath, "scale", kTimeScaleNames, "utc, tai or gps");
 }
 
 // "parts" of a calendar time: each a bit span of its own.
@@ -227,17 +191,10 @@ void check_bits(const json& fj, const std::string& fpath, const Reader& r, Field
 }
 
 Encoding parse_encoding(const json& fj, const std::string& fpath, const Reader& r) {
-  static const std::map<std::string, Encoding> types{
-      {"uint", Encoding::kUnsigned}, {"int", Encoding::kSigned}, {"float", Encoding::kFloat},
-      {"cuc", Encoding::kCuc},       {"cds", Encoding::kCds},    {"calendar", Encoding::kCalendar}};
   if (fj.is_object() && fj.contains("offset"))
     r.fail(fpath + ".offset",
            "is now \"byte\", counted from the packet's first byte (docs/link.md)");
-  const std::string type = r.text(fj, fpath, "type");
-  const auto t = types.find(type);
-  if (t == types.end())
-    r.fail(fpath + ".type", "'" + type + "' is not uint, int, float, cuc, cds or calendar");
-  return t->second;
+  return r.one_of(fj, fpath, "type", kEncodingNames, "uint, int, float, cuc, cds or calendar");
 }
 
 }  // namespace
@@ -268,10 +225,7 @@ Field parse_field(const json& fj, const std::string& fpath, const Reader& r, std
     f.scale = parse_scale(fj, fpath, r);
   }
   if (fj.contains("role")) {
-    const std::string role = r.text(fj, fpath, "role");
-    const auto it = role_names().find(role);
-    if (it == role_names().end()) r.fail(fpath + ".role", "'" + role + "' is not a known role");
-    f.role = it->second;
+    f.role = r.one_of(fj, fpath, "role", kRoleNames, "a known role");
     if (is_time_role(*f.role) != f.is_time())
       r.fail(fpath + ".type", is_time_role(*f.role) ? "a time must be cuc, cds or calendar"
                                                     : "only a time role takes a time code");
@@ -282,12 +236,6 @@ Field parse_field(const json& fj, const std::string& fpath, const Reader& r, std
   return f;
 }
 
-// The role names, for the parser's messages.
-std::string role_name(Role role) {
-  for (const auto& [name, r] : role_names()) {
-    if (r == role) return name;
-  }
-  return "?";
-}
+std::string role_name(Role role) { return std::string(kRoleNames.name(role)); }
 
 }  // namespace staracc::mission::parse

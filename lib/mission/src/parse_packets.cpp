@@ -1,7 +1,6 @@
 // "packets": each packet's kind, unit, length, fields and status rules.
 
-#include <map>
-
+#include "names.hpp"
 #include "parsers.hpp"
 
 namespace staracc::mission::parse {
@@ -28,13 +27,14 @@ Roles required_roles(PacketKind kind) {
 
 Roles optional_roles(PacketKind kind) {
   switch (kind) {
-    case PacketKind::kAttitude:
+    case PacketKind::kAttitude: {
       // A tracker that sends its status with its attitude (the NST): aux roles too.
-      return {Role::kMode,          Role::kGrayDn,     Role::kDetected,      Role::kGuide,
-              Role::kAttitudeStars, Role::kMountTempC, Role::kDetectorTempC, Role::kIntegrationMs};
+      Roles roles{Role::kMode};
+      roles.insert(roles.end(), kAuxRoles.begin(), kAuxRoles.end());
+      return roles;
+    }
     case PacketKind::kAux:
-      return {Role::kGrayDn,     Role::kDetected,      Role::kGuide,        Role::kAttitudeStars,
-              Role::kMountTempC, Role::kDetectorTempC, Role::kIntegrationMs};
+      return {kAuxRoles.begin(), kAuxRoles.end()};
     case PacketKind::kOrbitAngles:
     case PacketKind::kDual:
       return {};
@@ -199,18 +199,6 @@ void parse_rules(const json& pj, const std::string& path, const Reader& r, Packe
   }
 }
 
-PacketKind parse_kind(const json& pj, const std::string& path, const Reader& r) {
-  static const std::map<std::string, PacketKind> kinds{{"attitude", PacketKind::kAttitude},
-                                                       {"orbit_angles", PacketKind::kOrbitAngles},
-                                                       {"aux", PacketKind::kAux},
-                                                       {"dual", PacketKind::kDual}};
-  const std::string kind = r.text(pj, path, "kind");
-  const auto k = kinds.find(kind);
-  if (k == kinds.end())
-    r.fail(path + ".kind", "'" + kind + "' is not attitude, orbit_angles, aux or dual");
-  return k->second;
-}
-
 }  // namespace
 
 void parse_packets(const json& j, const Reader& r, MissionDictionary& m) {
@@ -228,7 +216,7 @@ void parse_packets(const json& j, const Reader& r, MissionDictionary& m) {
     PacketLayout p;
     p.apid = parse_apid(r, pj, path);
     if (m.find(p.apid)) r.fail(path + ".apid", "APID appears twice");
-    p.kind = parse_kind(pj, path, r);
+    p.kind = r.one_of(pj, path, "kind", kPacketKindNames, "attitude, orbit_angles, aux or dual");
     if (p.kind != PacketKind::kDual) {
       const std::string unit = r.text(pj, path, "unit");
       const auto u = m.unit_index(unit);

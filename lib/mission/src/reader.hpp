@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "staracc/core/enum_names.hpp"
 #include "staracc/core/text.hpp"
 
 namespace staracc::mission::parse {
@@ -97,6 +98,16 @@ class Reader {
            std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
     }
     return x;
+  }
+
+  // One of an enum's names at obj.key; else "'TEXT' is not LISTING".
+  template <class Enum, std::size_t N>
+  Enum one_of(const json& obj, const std::string& path, const char* key,
+              const EnumNames<Enum, N>& names, const std::string& listing) const {
+    const std::string t = text(obj, path, key);
+    const auto e = names.parse(t);
+    if (!e) fail(join(path, key), "'" + t + "' is not " + listing);
+    return *e;
   }
 
   static std::string join(const std::string& path, const char* key) {

@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "staracc/core/result.hpp"
@@ -53,6 +54,18 @@ enum class Role : std::uint8_t {
   kCount
 };
 inline constexpr std::size_t kRoleCount = static_cast<std::size_t>(Role::kCount);
+
+// The auxiliary roles (ICD §4.4): an aux packet's, or an attitude packet's when the
+// tracker sends its status with its attitude.
+inline constexpr std::array<Role, 7> kAuxRoles{
+    Role::kGrayDn,     Role::kDetected,      Role::kGuide,        Role::kAttitudeStars,
+    Role::kMountTempC, Role::kDetectorTempC, Role::kIntegrationMs};
+constexpr bool is_aux_role(Role r) {
+  for (Role a : kAuxRoles) {
+    if (a == r) return true;
+  }
+  return false;
+}
 
 // How a field's bits are read.
 enum class Encoding : std::uint8_t {
@@ -188,8 +201,10 @@ struct MissionConstants {
   std::optional<double> node_unix;
 };
 
-// What arrives on the link: level-0 packets back to back, or CADUs of TM frames.
+// What arrives on the link: CADUs of transfer frames, or level-0 packets back to back.
 enum class Input : std::uint8_t { kCadu, kPackets };
+// "cadu" or "packets", as link.input and `staracc ingest --input` name them.
+std::optional<Input> parse_input(std::string_view name);
 
 // TM transfer frames (CCSDS 132.0-B) or AOS transfer frames (CCSDS 732.0-B).
 enum class FrameType : std::uint8_t { kTm, kAos };
