@@ -397,12 +397,6 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
     return kExitFailure;
   }
-  if (mission.value().input == mission::Input::kCadu && !mission.value().frames.spacecraft_id) {
-    std::fprintf(stderr,
-                 "staracc serve: the mission dictionary reads CADUs but names no "
-                 "link.spacecraft_id\n");
-    return kExitFailure;
-  }
   if (auto r = prepare_store(config.value()); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;

@@ -1,7 +1,6 @@
 #include "staracc/link/ccsds.hpp"
 
 #include <boost/crc.hpp>
-#include <cmath>
 
 namespace staracc::link {
 
@@ -28,13 +27,6 @@ std::vector<std::uint8_t> pseudo_random_sequence(std::size_t length) {
     out[i] = byte;
   }
   return out;
-}
-
-void write_cuc(std::uint8_t* p, double unix_time, double epoch_unix) {
-  const double since = unix_time - epoch_unix;
-  auto ticks = static_cast<std::uint64_t>(std::llround(since * 65536.0));
-  write_u32(p, static_cast<std::uint32_t>(ticks >> 16));
-  write_u16(p + 4, static_cast<std::uint16_t>(ticks & 0xFFFF));
 }
 
 }  // namespace staracc::link

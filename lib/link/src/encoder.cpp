@@ -147,18 +147,15 @@ std::vector<std::uint8_t> PacketEncoder::dual(const telemetry::DualSample& s) {
   return build(layout(PacketKind::kDual, 0), s.time, v, {false, s.valid_a, s.valid_b});
 }
 
-bool PacketEncoder::has(PacketKind kind, std::size_t unit) const {
-  for (const PacketLayout& p : mission_.packets) {
-    if (p.kind == kind && (kind == PacketKind::kDual || p.unit == unit)) return true;
-  }
-  return false;
-}
-
 std::vector<std::uint8_t> PacketEncoder::other(std::uint16_t apid, double time, std::size_t n) {
   // Another subsystem's packet as the ICD lays every packet out: a CUC(4,2) secondary
   // header from 2000-01-01, then the user data.
+  mission::Field generated;
+  generated.encoding = mission::Encoding::kCuc;
+  generated.cuc = {4, 2, 946684800.0};
+  generated.at = {kPacketHeaderLength, 0, 8 * kCucLength};
   std::vector<std::uint8_t> p = header(apid, kPacketHeaderLength + kCucLength + n, true);
-  write_cuc(&p[kPacketHeaderLength], time, 946684800.0);
+  write_value(p.data(), generated, time);
   for (std::size_t i = 0; i < n; ++i)
     p[kPacketHeaderLength + kCucLength + i] = static_cast<std::uint8_t>(i * 7);
   return p;

@@ -84,7 +84,7 @@ TimeScale parse_scale(const json& fj, const std::string& fpath, const Reader& r)
 
 // "parts" of a calendar time: each a bit span of its own.
 CalendarCode parse_calendar(const json& fj, const std::string& fpath, const Reader& r,
-                            std::size_t length, BitSpan& whole) {
+                            std::size_t length) {
   const std::string path = fpath + ".parts";
   const json& parts = r.member(fj, fpath, "parts");
   r.only(parts, path, {"year", "day_of_year", "hour", "minute", "second", "microsecond"});
@@ -103,14 +103,6 @@ CalendarCode parse_calendar(const json& fj, const std::string& fpath, const Read
   if (parts.contains("microsecond")) c.microsecond = part("microsecond");
   if (fj.contains("first_day"))
     c.first_day = static_cast<int>(r.whole(fj, fpath, "first_day", 0, 1));
-  // The whole span, for the field-inside-the-packet check and for documentation.
-  std::size_t lo = c.year.byte, hi = c.year.end_byte();
-  for (const BitSpan* s : {&c.day_of_year, &c.hour, &c.minute, &c.second}) {
-    lo = std::min(lo, s->byte);
-    hi = std::max(hi, s->end_byte());
-  }
-  if (c.microsecond) hi = std::max(hi, c.microsecond->end_byte());
-  whole = BitSpan{lo, 0, static_cast<unsigned>(std::min<std::size_t>((hi - lo) * 8, 64))};
   return c;
 }
 
@@ -169,7 +161,7 @@ void parse_layout(const json& fj, const std::string& fpath, const Reader& r, std
       break;
     }
     case Encoding::kCalendar:
-      f.calendar = parse_calendar(fj, fpath, r, length, f.at);
+      f.calendar = parse_calendar(fj, fpath, r, length);
       break;
   }
 }

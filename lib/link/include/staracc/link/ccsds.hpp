@@ -1,6 +1,7 @@
 #pragma once
 // The CCSDS pieces shared by the decoder and the encoder: the attached sync marker,
-// the frame error control CRC, the pseudo-randomiser and CUC time.
+// the frame error control CRC and the pseudo-randomiser. Field values and time codes
+// are in fields.hpp.
 
 #include <cstdint>
 #include <span>
@@ -29,27 +30,9 @@ std::vector<std::uint8_t> pseudo_random_sequence(std::size_t length);
 inline std::uint16_t read_u16(const std::uint8_t* p) {
   return static_cast<std::uint16_t>((p[0] << 8) | p[1]);
 }
-inline std::uint32_t read_u32(const std::uint8_t* p) {
-  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
-         p[3];
-}
 inline void write_u16(std::uint8_t* p, std::uint16_t v) {
   p[0] = static_cast<std::uint8_t>(v >> 8);
   p[1] = static_cast<std::uint8_t>(v);
 }
-inline void write_u32(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v >> 24);
-  p[1] = static_cast<std::uint8_t>(v >> 16);
-  p[2] = static_cast<std::uint8_t>(v >> 8);
-  p[3] = static_cast<std::uint8_t>(v);
-}
-
-// CUC(4,2): unix = epoch + coarse + fine / 65536 (ICD §3). Exact in a double.
-inline double read_cuc(const std::uint8_t* p, double epoch_unix) {
-  return epoch_unix + static_cast<double>(read_u32(p)) +
-         static_cast<double>(read_u16(p + 4)) / 65536.0;
-}
-// The nearest CUC(4,2) code of a unix time at or after the epoch.
-void write_cuc(std::uint8_t* p, double unix_time, double epoch_unix);
 
 }  // namespace staracc::link

@@ -29,8 +29,6 @@ class PacketEncoder {
   std::vector<std::uint8_t> dual(const telemetry::DualSample& s);
   // A packet of an APID the mission does not describe (another subsystem's).
   std::vector<std::uint8_t> other(std::uint16_t apid, double time, std::size_t user_data_length);
-  // Whether the mission has a packet of this kind (for this unit).
-  bool has(mission::PacketKind kind, std::size_t unit) const;
 
  private:
   struct Status {

@@ -113,7 +113,7 @@ struct CalendarCode {
 
 struct Field {
   std::string name;
-  BitSpan at;  // for a calendar time, the span of all its parts
+  BitSpan at;  // not used by a calendar time: its parts have spans of their own
   Encoding encoding = Encoding::kUnsigned;
   ByteOrder order = ByteOrder::kBig;
   // value = Σ poly[i] · raw^i (CCSDSPy's and ITOS's "c0 c1 ..."); empty: the raw value.
@@ -226,7 +226,6 @@ struct FrameSettings {
   std::size_t codeblock_length() const {
     return rs_interleave == 0 ? frame_length : frame_length + 32 * std::size_t{rs_interleave};
   }
-  unsigned virtual_channels() const { return type == FrameType::kTm ? 8 : 64; }
 };
 
 struct MissionDictionary {
