@@ -16,6 +16,7 @@ OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& miss
       mission_(mission),
       options_(options),
       methods_(mission::method_options(mission)),
+      orbit_rules_(orbit_rules(mission, options.partial_above_deg)),
       alerts_(alerts) {}
 
 Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrupted(); }
@@ -33,9 +34,7 @@ store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partia
 }
 
 Result<std::size_t> OrbitJobs::schedule(double now_unix) {
-  if (auto r = store_.orbits().refresh(orbit_rules(mission_, options_.partial_above_deg), now_unix);
-      !r)
-    return Error{r.error()};
+  if (auto r = store_.orbits().refresh(orbit_rules_, now_unix); !r) return Error{r.error()};
   return store_.jobs().queue_settled(options_.settle_s, now_unix);
 }
 

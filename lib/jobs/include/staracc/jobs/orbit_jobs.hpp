@@ -57,6 +57,7 @@ class OrbitJobs {
   const mission::MissionDictionary& mission_;
   JobOptions options_;
   analysis::MethodOptions methods_;
+  store::OrbitRules orbit_rules_;
   const alerts::AlertEngine* alerts_;
 };
 
