@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
 #include <vector>
 
 #include "staracc/core/time.hpp"
@@ -197,6 +199,42 @@ TEST(Fields, ACalendarTimeIsComposedOfItsBitFields) {
   std::vector<std::uint8_t> out(8, 0);
   write_value(out.data(), cal, 1648244613.638449);
   EXPECT_EQ(out, p);
+}
+
+// The decoder's reader takes a shorter path for whole integers and UTC CUC codes: it
+// must give read_value()'s value to the bit, for every kind of field, on any bytes.
+TEST(Fields, TheDecodersFieldReaderGivesReadValuesValueToTheBit) {
+  std::vector<Field> fields = {
+      number(Encoding::kSigned, 1, 0, 32, ByteOrder::kBig, {0, 9.313225746154785e-10}),
+      number(Encoding::kUnsigned, 0, 0, 16),
+      number(Encoding::kUnsigned, 3, 0, 8, ByteOrder::kBig, {-40, 0.5}),
+      number(Encoding::kSigned, 2, 0, 24, ByteOrder::kBig, {7}),
+      number(Encoding::kSigned, 0, 0, 64),
+      number(Encoding::kSigned, 0, 3, 12),                                // not whole bytes
+      number(Encoding::kUnsigned, 2, 0, 16, ByteOrder::kLittle),          // little-endian
+      number(Encoding::kUnsigned, 1, 0, 16, ByteOrder::kBig, {1, 2, 3}),  // not linear
+      number(Encoding::kFloat, 4, 0, 32),
+  };
+  Field cuc = time_code(Encoding::kCuc);
+  cuc.cuc = {4, 2, 946684800};
+  cuc.at = {2, 0, 48};
+  fields.push_back(cuc);
+  cuc.scale = TimeScale::kTai;  // not UTC: the general path
+  fields.push_back(cuc);
+  std::mt19937_64 rng(11);
+  for (int round = 0; round < 1000; ++round) {
+    std::vector<std::uint8_t> p(12);
+    for (auto& b : p) b = static_cast<std::uint8_t>(rng());
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const double want = read_value(p.data(), fields[i]);
+      const double got = FieldReader(fields[i])(p.data());
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(got)) << i;
+      } else {
+        EXPECT_EQ(got, want) << "field " << i << " round " << round;
+      }
+    }
+  }
 }
 
 }  // namespace

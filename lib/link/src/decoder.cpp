@@ -1,7 +1,6 @@
 #include "staracc/link/decoder.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
 
 #include "reed_solomon.hpp"
@@ -20,60 +19,11 @@ using mission::Role;
 using mission::StatusRule;
 namespace {
 
-// A packet layout compiled for the hot path: the fields with a role and where their
-// values go. Whole big-endian integers with a linear conversion, most fields of most
-// packets, are read here without the general bit reader.
+// A packet layout compiled for the hot path: the fields with a role, their readers and
+// where their values go.
 struct CompiledField {
-  const Field* field;
+  FieldReader read;
   std::size_t role;
-  bool fast = false;
-  bool is_signed = false;
-  unsigned bytes = 0;
-  double c0 = 0, c1 = 1;
-  bool fast_cuc = false;  // a UTC CUC code
-  double fine_unit = 0;
-
-  CompiledField(const Field& f, std::size_t r) : field(&f), role(r) {
-    using mission::Encoding;
-    const bool integer = f.encoding == Encoding::kUnsigned || f.encoding == Encoding::kSigned;
-    fast = integer && f.order == mission::ByteOrder::kBig && f.at.bit == 0 && f.at.bits % 8 == 0 &&
-           f.poly.size() <= 2;
-    is_signed = f.encoding == Encoding::kSigned;
-    bytes = f.at.bits / 8;
-    fast_cuc = f.encoding == Encoding::kCuc && f.scale == mission::TimeScale::kUtc;
-    fine_unit = std::ldexp(1.0, -8 * static_cast<int>(f.cuc.fine));
-    if (f.poly.size() == 2) {
-      c0 = f.poly[0];
-      c1 = f.poly[1];
-    } else if (f.poly.size() == 1) {
-      c0 = f.poly[0];
-      c1 = 0;
-    }
-  }
-
-  // As read_value() computes it, to the bit.
-  double value(const std::uint8_t* packet) const {
-    const std::uint8_t* b = packet + field->at.byte;
-    if (fast_cuc) {
-      std::uint64_t coarse = 0, fine = 0;
-      for (unsigned i = 0; i < field->cuc.coarse; ++i) coarse = (coarse << 8) | *b++;
-      for (unsigned i = 0; i < field->cuc.fine; ++i) fine = (fine << 8) | *b++;
-      return field->cuc.epoch_unix + static_cast<double>(coarse) +
-             static_cast<double>(fine) * fine_unit;
-    }
-    if (!fast) return read_value(packet, *field);
-    std::uint64_t raw = 0;
-    for (unsigned i = 0; i < bytes; ++i) raw = (raw << 8) | b[i];
-    double x = 0;
-    if (is_signed) {
-      const unsigned n = 8 * bytes;
-      if (n < 64 && ((raw >> (n - 1)) & 1u) != 0) raw |= ~std::uint64_t{0} << n;
-      x = static_cast<double>(static_cast<std::int64_t>(raw));
-    } else {
-      x = static_cast<double>(raw);
-    }
-    return c0 == 0 ? c1 * x : c0 + c1 * x;
-  }
 };
 
 struct CompiledLayout {
@@ -165,7 +115,7 @@ struct Decoder::State {
       for (const Field& f : p.fields) {
         // The secondary header's time, when the sample has its own, is not read.
         if (!f.role || *f.role == Role::kHeaderTime) continue;
-        c.fields.emplace_back(f, static_cast<std::size_t>(*f.role));
+        c.fields.push_back({FieldReader(f), static_cast<std::size_t>(*f.role)});
         c.carries_aux =
             c.carries_aux || (p.kind == PacketKind::kAttitude && mission::is_aux_role(*f.role));
       }
@@ -517,7 +467,7 @@ struct Decoder::State {
     std::array<double, kRoleCount> v{};
     std::array<bool, kRoleCount> have{};
     for (const CompiledField& f : c.fields) {
-      v[f.role] = f.value(p.data());
+      v[f.role] = f.read(p.data());
       have[f.role] = true;
     }
     emit(*c.layout, p.data(), v, have);

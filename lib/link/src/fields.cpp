@@ -236,6 +236,49 @@ double read_value(const std::uint8_t* p, const Field& f) {
   }
 }
 
+FieldReader::FieldReader(const Field& f) : field_(&f) {
+  const bool integer = f.encoding == Encoding::kUnsigned || f.encoding == Encoding::kSigned;
+  if (integer && f.order == ByteOrder::kBig && f.at.bit == 0 && f.at.bits % 8 == 0 &&
+      f.poly.size() <= 2) {
+    path_ = Path::kWholeInteger;
+    if (f.poly.size() == 2) {
+      c0_ = f.poly[0];
+      c1_ = f.poly[1];
+    } else if (f.poly.size() == 1) {
+      c0_ = f.poly[0];
+      c1_ = 0;
+    }
+  } else if (f.encoding == Encoding::kCuc && f.scale == TimeScale::kUtc) {
+    path_ = Path::kUtcCuc;
+    fine_unit_ = std::ldexp(1.0, -8 * static_cast<int>(f.cuc.fine));
+  }
+}
+
+double FieldReader::operator()(const std::uint8_t* packet) const {
+  const Field& f = *field_;
+  const std::uint8_t* b = packet + f.at.byte;
+  switch (path_) {
+    case Path::kWholeInteger: {
+      std::uint64_t raw = 0;
+      for (unsigned i = 0; i < f.at.bits / 8; ++i) raw = (raw << 8) | b[i];
+      const double x = number_of(raw, f);
+      // As poly_value() computes it: c1 x alone when c0 is 0.
+      return c0_ == 0 ? c1_ * x : c0_ + c1_ * x;
+    }
+    case Path::kUtcCuc: {
+      std::uint64_t coarse = 0, fine = 0;
+      for (unsigned i = 0; i < f.cuc.coarse; ++i) coarse = (coarse << 8) | *b++;
+      for (unsigned i = 0; i < f.cuc.fine; ++i) fine = (fine << 8) | *b++;
+      // fine × 2^-8n is fine / 2^8n exactly, as cuc_time() divides.
+      return f.cuc.epoch_unix + static_cast<double>(coarse) +
+             static_cast<double>(fine) * fine_unit_;
+    }
+    case Path::kGeneral:
+      break;
+  }
+  return read_value(packet, f);
+}
+
 void write_value(std::uint8_t* p, const Field& f, double value) {
   switch (f.encoding) {
     case Encoding::kCuc:
