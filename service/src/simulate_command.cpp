@@ -253,10 +253,12 @@ int simulate_command(std::span<char* const> args) {
   }
   std::size_t samples = 0;
   for (const auto& u : data.units) samples += u.attitude.size();
-  std::fprintf(stderr,
-               "staracc simulate: %.2f orbit(s), %zu attitude samples, %zu dual samples -> %s\n",
-               choice.value().orbits, samples, data.dual.size(),
-               archive ? f.out_path.c_str() : f.csv_dir.c_str());
+  // An archive carries the dual-unit samples only where the mission has their packet.
+  const std::size_t dual =
+      archive ? truth["archive"]["packets"]["dual"].get<std::size_t>() : data.dual.size();
+  std::fprintf(
+      stderr, "staracc simulate: %.2f orbit(s), %zu attitude samples, %zu dual samples -> %s\n",
+      choice.value().orbits, samples, dual, archive ? f.out_path.c_str() : f.csv_dir.c_str());
   return kExitOk;
 }
 

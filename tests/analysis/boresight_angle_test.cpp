@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <numbers>
+#include <string>
 
 #include "staracc/attitude/rotation.hpp"
 #include "synthetic.hpp"
@@ -39,7 +41,8 @@ struct PairRun {
   AngleResult result;
 };
 
-PairRun run_pair(const sim::Scenario& sc, bool with_series_b = true) {
+PairRun run_pair(const sim::Scenario& sc, bool with_series_b = true,
+                 const AngleOptions& options = {}) {
   PairRun r{sim::simulate(sc), {}, {}, {}};
   r.a = prepare_series(r.data.units[0].attitude);
   r.b = prepare_series(r.data.units[1].attitude);
@@ -49,8 +52,18 @@ PairRun run_pair(const sim::Scenario& sc, bool with_series_b = true) {
   in.series_b = with_series_b ? &r.b : nullptr;
   in.aux_a = r.data.units[0].aux;
   in.aux_b = r.data.units[1].aux;
-  r.result = inter_boresight_angle(in);
+  r.result = inter_boresight_angle(in, options);
   return r;
+}
+
+// METHODS §4's first paragraph: the pair's samples formed from unit A's 2 s series, as
+// for a mission without dual-unit packets.
+PairRun run_formed(const sim::Scenario& sc) {
+  AngleOptions o;
+  o.form_from_series = true;
+  o.orbit_period_s = sc.orbit_period_s;
+  o.node_unix = sc.node_epoch;
+  return run_pair(sc, true, o);
 }
 
 TEST(PaperCorrection, ReproducesThePapersArithmetic) {
@@ -111,8 +124,11 @@ TEST(InterBoresightAngle, TheOrbitPeriodTermAndItsTemperatureAreFound) {
   sc.trackers[1].mount_temp_swing_c = 4;
   sc.trackers[0].noise_arcsec = {0.5, 0.5, 3};
   const PairRun r = run_pair(sc);
-  ASSERT_TRUE(r.result.orbit_fit.ok) << r.result.orbit_fit.reason;
-  EXPECT_NEAR(r.result.orbit_amplitude_arcsec, 4.0, 0.4);
+  ASSERT_TRUE(r.result.orbit.outcome.ok) << r.result.orbit.outcome.reason;
+  EXPECT_TRUE(r.result.orbit_from_aligned);
+  EXPECT_NEAR(r.result.orbit.amplitude_arcsec, 4.0, 0.4);
+  ASSERT_TRUE(r.result.orbit_raw.outcome.ok);
+  EXPECT_NEAR(r.result.orbit_raw.amplitude_arcsec, 4.0, 0.4);
   ASSERT_TRUE(r.result.temperature_b.outcome.ok);
   EXPECT_GT(std::abs(r.result.temperature_b.r), 0.9);
   // Unit A's temperature is constant here: no correlation can be made.
@@ -122,8 +138,75 @@ TEST(InterBoresightAngle, TheOrbitPeriodTermAndItsTemperatureAreFound) {
 TEST(InterBoresightAngle, LessThanHalfAnOrbitGivesNoOrbitFit) {
   const PairRun r = run_pair(pair(1000));
   EXPECT_TRUE(r.result.outcome.ok);
-  EXPECT_FALSE(r.result.orbit_fit.ok);
-  EXPECT_NE(r.result.orbit_fit.reason.find("argument of latitude"), std::string::npos);
+  EXPECT_FALSE(r.result.orbit.outcome.ok);
+  EXPECT_NE(r.result.orbit.outcome.reason.find("argument of latitude"), std::string::npos);
+  EXPECT_FALSE(r.result.orbit_raw.outcome.ok);
+}
+
+// METHODS §4 step 7: the raw α carries the exposure misalignment's noise, which the
+// fit of a 2″ orbit term takes up; the aligned α does not.
+TEST(InterBoresightAngle, TheOrbitTermOfTheAlignedAngleIsCloserToTheTruthThanTheRawFit) {
+  double worst_aligned = 0, worst_raw = 0;
+  std::string fits;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    sim::Scenario sc = sim::pujiang1_scenario(1, seed);
+    sc.trackers[1].thermal_error_arcsec = 2;
+    const PairRun r = run_pair(sc);
+    ASSERT_TRUE(r.result.orbit.outcome.ok) << r.result.orbit.outcome.reason;
+    ASSERT_TRUE(r.result.orbit_from_aligned);
+    ASSERT_TRUE(r.result.orbit_raw.outcome.ok);
+    const double truth = sc.trackers[1].thermal_error_arcsec;
+    worst_aligned = std::max(worst_aligned, std::abs(r.result.orbit.amplitude_arcsec - truth));
+    worst_raw = std::max(worst_raw, std::abs(r.result.orbit_raw.amplitude_arcsec - truth));
+    fits += " aligned " + std::to_string(r.result.orbit.amplitude_arcsec) + " raw " +
+            std::to_string(r.result.orbit_raw.amplitude_arcsec) + ";";
+  }
+  // Six orbits give aligned 1.7–2.3″ and raw 1.2–1.7″ for the 2″ term.
+  EXPECT_LT(worst_aligned, 0.5) << fits;
+  EXPECT_GT(worst_raw, 2 * worst_aligned) << fits;
+}
+
+TEST(InterBoresightAngle, WithoutDualSamplesThePairIsFormedFromUnitAsSeries) {
+  sim::Scenario sc = pair(2 * 5700.0);
+  sc.trackers[0].noise_arcsec = {0.5, 0.5, 3};
+  sc.trackers[1].noise_arcsec = {0.5, 0.5, 3};
+  sc.trackers[0].exposure_period_s = 0.330;
+  sc.trackers[1].exposure_period_s = 0.247;
+  sc.trackers[1].thermal_error_arcsec = 4;
+  sc.trackers[1].mount_temp_swing_c = 4;
+  const PairRun r = run_formed(sc);
+  ASSERT_TRUE(r.result.outcome.ok) << r.result.outcome.reason;
+  EXPECT_EQ(r.result.source, PairSource::kUnitASeries);
+  EXPECT_EQ(r.result.input, r.a.sample_count());  // one per prepared sample of unit A
+  EXPECT_FALSE(r.result.raw.ok);
+  EXPECT_NE(r.result.raw.reason.find("only the aligned figures apply"), std::string::npos);
+  ASSERT_TRUE(r.result.aligned.outcome.ok) << r.result.aligned.outcome.reason;
+  EXPECT_EQ(r.result.aligned.method, "spline");
+  // Unit B's first and last samples bound its spline: a t_A outside is left out.
+  EXPECT_LE(r.result.aligned.left_out, 2u);
+  EXPECT_EQ(r.result.aligned.samples + r.result.aligned.left_out, r.result.input);
+  const double truth = r.data.truth.angle_error_3sigma_arcsec;
+  EXPECT_NEAR(r.result.aligned.angle_3sigma_arcsec, truth, 0.1 * truth);
+  EXPECT_NEAR(r.result.aligned.mean_deg, 25.91, 2.0 / 3600);
+  EXPECT_EQ(r.result.omega_source, "measured");
+  // The orbit term, with u from the orbit clock, and the temperature it follows.
+  ASSERT_TRUE(r.result.orbit.outcome.ok) << r.result.orbit.outcome.reason;
+  EXPECT_TRUE(r.result.orbit_from_aligned);
+  EXPECT_NEAR(r.result.orbit.amplitude_arcsec, 4.0, 0.4);
+  EXPECT_FALSE(r.result.orbit_raw.outcome.ok);
+  ASSERT_TRUE(r.result.temperature_b.outcome.ok);
+  EXPECT_GT(std::abs(r.result.temperature_b.r), 0.9);
+}
+
+TEST(InterBoresightAngle, FormedWithoutUnitBsSeriesEverySampleIsLeftOut) {
+  sim::Scenario sc = pair(600);
+  AngleOptions o;
+  o.form_from_series = true;
+  const PairRun r = run_pair(sc, /*with_series_b=*/false, o);
+  ASSERT_TRUE(r.result.outcome.ok);
+  EXPECT_FALSE(r.result.aligned.outcome.ok);
+  EXPECT_EQ(r.result.aligned.left_out, r.result.input);
+  EXPECT_NE(r.result.aligned.outcome.reason.find("insufficient data"), std::string::npos);
 }
 
 TEST(InterBoresightAngle, InvalidSamplesAreCountedAndTooFewAreInsufficient) {

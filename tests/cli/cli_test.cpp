@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -290,6 +291,44 @@ TEST_F(Ingest, AosFramesWithReedSolomonAreSimulatedAndIngestedLikeTmFrames) {
   const Outcome wrong = run("ingest --db " + path("aos-wrong.db") + " " + path("aos.cadu"));
   EXPECT_EQ(wrong.status, 1);
   EXPECT_NE(wrong.out.find("not a CADU stream"), std::string::npos) << wrong.out;
+}
+
+// METHODS §4's first paragraph from the command line: PuJiang-1's dictionary without
+// its dual-unit packet and with a node time. simulate leaves the packet out, the orbits
+// come from the clock (§5) and the angle is formed from unit A's 2 s series.
+TEST_F(Ingest, APairWithoutDualPacketsIsSimulatedProcessedAndAnalysedOnItsClock) {
+  std::ifstream in(STARACC_MISSION_FILE);
+  auto m = nlohmann::json::parse(in);
+  auto& packets = m["packets"];
+  packets.erase(std::remove_if(packets.begin(), packets.end(),
+                               [](const nlohmann::json& p) { return p["kind"] == "dual"; }),
+                packets.end());
+  m["constants"]["node_time"] = "2027-01-01T00:00:00Z";
+  const std::string mission = path("pair.json");
+  std::ofstream(mission) << m.dump();
+  const std::string with = " --mission " + mission;
+  ASSERT_EQ(run("simulate --orbits 2.2" + with + " --out " + path("pair.cadu")).status, 0);
+  const Outcome ing =
+      run("ingest --db " + path("pair.db") + with + " " + path("pair.cadu") + " 2>/dev/null");
+  ASSERT_EQ(ing.status, 0) << ing.out;
+  EXPECT_EQ(json_of(ing)["counters"]["dual_samples"], 0);
+
+  const Outcome proc = run("process --db " + path("pair.db") + with + " --settle 0 --json");
+  ASSERT_EQ(proc.status, 0) << proc.out;
+  const auto orbits = nlohmann::json::parse(proc.out);
+  ASSERT_EQ(orbits.size(), 3u);
+  EXPECT_EQ(orbits[1]["start"], "2027-01-01T01:35:00.000Z");
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& angle = orbits[i]["result"]["angle"];
+    EXPECT_EQ(angle["samples_from"], "unit A's 2 s series") << angle.dump();
+    EXPECT_TRUE(angle["angle_3sigma"].is_null());
+    EXPECT_TRUE(angle["aligned"]["angle_3sigma"].is_number()) << angle.dump();
+  }
+  const Outcome an = run("analyze --db " + path("pair.db") + with);
+  ASSERT_EQ(an.status, 0) << an.out;
+  EXPECT_NE(an.out.find("samples formed from unit A's 2 s series (no dual-unit packets)"),
+            std::string::npos)
+      << an.out;
 }
 
 // `staracc ingest --db DB FILE` as a child process, its stdout discarded and its

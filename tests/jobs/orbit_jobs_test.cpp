@@ -137,6 +137,61 @@ TEST_F(OrbitJobsTest, AMissionWithoutDualSamplesHasOrbitsByItsClockAndJobsOnThem
   EXPECT_EQ(got["angle"]["reason"], "no pair: the mission has no units of roles A and B");
 }
 
+// METHODS §4's first paragraph: PuJiang-1's two units with no dual-unit packet. The
+// orbits come from the clock (§5) and the angle from unit A's 2 s series, aligned only.
+TEST_F(OrbitJobsTest, ATwoUnitMissionWithoutDualPacketsFormsThePairFromUnitAsSeries) {
+  mission::MissionDictionary m = mission_;
+  std::erase_if(m.packets, [](const mission::PacketLayout& p) {
+    return p.kind == mission::PacketKind::kDual;
+  });
+  m.input = mission::Input::kPackets;
+  sim::Scenario sc = sim::pujiang1_scenario(2.2, 3);
+  m.constants.node_unix = sc.node_epoch;
+  const sim::SimulatedData d = sim::simulate(sc);
+  link::PacketEncoder enc(m);
+  std::vector<std::uint8_t> l0;
+  for (std::size_t u = 0; u < d.units.size(); ++u) {
+    for (const telemetry::AttitudeSample& s : d.units[u].attitude) {
+      const auto p = enc.attitude(u, s);
+      l0.insert(l0.end(), p.begin(), p.end());
+    }
+    for (const telemetry::AuxSample& s : d.units[u].aux) {
+      const auto p = enc.aux(u, s);
+      l0.insert(l0.end(), p.begin(), p.end());
+    }
+  }
+  auto w = store_->samples().begin_ingest(m, "pair.l0", "file", std::nullopt);
+  ASSERT_TRUE(w.ok()) << w.error();
+  link::Decoder dec(m, *w.value());
+  dec.push(l0);
+  dec.finish();
+  ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+
+  OrbitJobs jobs(*store_, m, {600, 5});
+  ASSERT_TRUE(jobs.schedule(1e10).ok());  // found, not settled
+  EXPECT_EQ(jobs.schedule(1e10 + 601).value(), 2u);
+  EXPECT_EQ(run_all(jobs), 2u);  // orbits 1 and 2; orbit 3 has no next orbit yet
+  const auto job = store_->jobs().find(1).value();
+  ASSERT_TRUE(job.has_value());
+  const nlohmann::json got = nlohmann::json::parse(job->result_json);
+  const nlohmann::json& angle = got["angle"];
+  EXPECT_EQ(angle["samples_from"], "unit A's 2 s series") << angle.dump();
+  EXPECT_EQ(angle["input"], got["units"]["APS"]["used"]);
+  EXPECT_TRUE(angle["mean_deg"].is_null());
+  EXPECT_TRUE(angle["e_rms"].is_null());
+  EXPECT_TRUE(angle["paper"]["per_unit"].is_null());
+  EXPECT_TRUE(angle["raw_reason"].get<std::string>().find("only the aligned figures apply") !=
+              std::string::npos);
+  EXPECT_EQ(angle["aligned"]["method"], "spline");
+  EXPECT_NEAR(angle["aligned"]["mean_deg"].get<double>(), d.truth.inter_boresight_deg, 2.0 / 3600);
+  const double truth = d.truth.angle_error_3sigma_arcsec;
+  EXPECT_NEAR(angle["aligned"]["angle_3sigma"].get<double>(), truth, 0.15 * truth);
+  EXPECT_EQ(angle["orbit_amplitude_of"], "aligned");
+  EXPECT_NEAR(angle["orbit_amplitude_arcsec"].get<double>(), 4.0, 1.0);
+  EXPECT_TRUE(angle["orbit_amplitude_raw_arcsec"].is_null());
+  EXPECT_TRUE(angle["temperature_correlation"]["CCD"]["r"].is_number());
+}
+
 TEST_F(OrbitJobsTest, AnOrbitWhoseStartWasNotReceivedIsPartial) {
   ingest(1.5, 1000);  // starts 1000 s (63°) after the node
   ASSERT_TRUE(store_->orbits().refresh({5.0, std::nullopt}, 1000).ok());

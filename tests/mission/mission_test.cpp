@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -87,6 +88,26 @@ TEST(MethodOptions, ComeFromTheDictionary) {
   EXPECT_EQ(o.angle.slerp_max_gap_s, 12.0);
   EXPECT_EQ(o.angle.nominal_angle_deg, 40.5);
   EXPECT_EQ(o.angle.default_sky_rate_deg_s, 0.25);
+  EXPECT_FALSE(o.angle.form_from_series);  // PuJiang-1 has its dual-unit packet
+}
+
+// METHODS §4's first paragraph and §5's clock, as docs/link.md tells a user to write them.
+TEST(MethodOptions, APairWithoutDualPacketsFormsItsSamplesOnTheDictionarysClock) {
+  nlohmann::json j = pujiang1_json();
+  auto& packets = j["packets"];
+  packets.erase(std::remove_if(packets.begin(), packets.end(),
+                               [](const nlohmann::json& p) { return p["kind"] == "dual"; }),
+                packets.end());
+  j["constants"]["node_time"] = "2027-01-01T00:30:00Z";
+  j["constants"]["orbit_period_s"] = 6000;
+  const auto m = parse_mission(j.dump(), "m.json");
+  ASSERT_TRUE(m.ok()) << m.error();
+  ASSERT_TRUE(m.value().constants.node_unix.has_value());
+  EXPECT_EQ(*m.value().constants.node_unix, 1798763400.0);
+  const analysis::MethodOptions o = method_options(m.value());
+  EXPECT_TRUE(o.angle.form_from_series);
+  EXPECT_EQ(o.angle.node_unix, 1798763400.0);
+  EXPECT_EQ(o.angle.orbit_period_s, 6000.0);
 }
 
 TEST(Mission, ErrorsNameTheFileAndThePathOfTheField) {

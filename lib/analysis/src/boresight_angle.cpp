@@ -5,6 +5,8 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <memory>
 
 #include "staracc/analysis/spline.hpp"
 #include "staracc/attitude/rotation.hpp"
@@ -215,10 +217,8 @@ std::vector<const telemetry::DualSample*> usable_samples(const AngleInputs& in,
   return used;
 }
 
-// Step 4: ω from the units' own 2 s series, else the mission constant; the exposure
-// time differences and the misalignment they cause.
-void exposure_misalignment(const AngleInputs& in, const AngleOptions& options,
-                           const std::vector<double>& dt, AngleResult& r) {
+// Step 4's ω: from the units' own 2 s series, else the mission constant.
+void sky_rate(const AngleInputs& in, const AngleOptions& options, AngleResult& r) {
   std::vector<double> rates;
   for (const PreparedSeries* s : {in.series_a, in.series_b}) {
     if (s == nullptr) continue;
@@ -231,6 +231,10 @@ void exposure_misalignment(const AngleInputs& in, const AngleOptions& options,
     r.omega_deg_s = mean(rates);
     r.omega_source = "measured";
   }
+}
+
+// Step 4: the exposure time differences and the misalignment they cause at ω.
+void exposure_misalignment(const std::vector<double>& dt, AngleResult& r) {
   r.dt_rms_s = rms(dt);
   r.dt_max_s = 0;
   for (double v : dt) r.dt_max_s = std::max(r.dt_max_s, std::abs(v));
@@ -238,43 +242,48 @@ void exposure_misalignment(const AngleInputs& in, const AngleOptions& options,
   r.e_max_arcsec = misalignment_arcsec(r.omega_deg_s, r.dt_max_s);
 }
 
-// Step 6: unit B brought to t_A, so the misalignment is removed, not subtracted: by
-// the spline of B's own 2 s series when there is one, else by slerp between the dual
-// samples' B quaternions.
-AlignedAngle aligned_angle(const AngleInputs& in,
-                           const std::vector<const telemetry::DualSample*>& used,
-                           const AngleOptions& options) {
-  AlignedAngle al;
-  const bool have_series = in.series_b != nullptr && !in.series_b->segments.empty();
-  std::optional<SeriesInterpolator> from_series;
-  std::optional<DualSlerp> from_dual;
-  if (have_series) {
-    from_series.emplace(*in.series_b, options.aligned_min_segment);
-    al.method = "spline";
-  } else {
-    std::vector<std::pair<double, Quaternion>> b;
-    b.reserve(used.size());
-    for (const telemetry::DualSample* d : used)
-      b.emplace_back(d->time_b, attitude::normalized(d->q_b));
-    from_dual.emplace(std::move(b), options.slerp_max_gap_s);
-    al.method = "slerp";
+// The angle α of each sample a step uses, with its argument of latitude u and the
+// time its mounting temperatures are looked up at.
+struct AngleSeries {
+  std::vector<double> alpha_deg, u_deg, time;
+
+  void add(double alpha, double u, double t) {
+    alpha_deg.push_back(alpha);
+    u_deg.push_back(u);
+    time.push_back(t);
   }
-  std::vector<double> aligned_alpha;
-  for (const telemetry::DualSample* d : used) {
-    const auto qb = have_series ? from_series->at(d->time_a) : from_dual->at(d->time_a);
+  std::size_t size() const { return alpha_deg.size(); }
+};
+
+// A sample of unit A that unit B is to be brought to (METHODS §4 step 6).
+struct SampleOfA {
+  double t_a = 0;
+  Quaternion q_a;
+  double u_deg = 0;
+  double time = 0;  // the OBC time; t_A for a formed sample
+};
+
+using UnitBAt = std::function<std::optional<Quaternion>(double)>;
+
+// Step 6: unit B brought to each t_A, so the misalignment is removed, not subtracted.
+AlignedAngle aligned_angle(const std::vector<SampleOfA>& samples, const UnitBAt& unit_b_at,
+                           const AngleOptions& options, AngleSeries& angles) {
+  AlignedAngle al;
+  for (const SampleOfA& s : samples) {
+    const auto qb = unit_b_at(s.t_a);
     if (!qb) {
       ++al.left_out;
       continue;
     }
-    aligned_alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), *qb));
+    angles.add(included_angle_deg(s.q_a, *qb), s.u_deg, s.time);
   }
-  al.samples = aligned_alpha.size();
-  if (aligned_alpha.size() < 2) {
-    al.outcome.reason = "insufficient data: " + std::to_string(aligned_alpha.size()) +
-                        " dual samples whose unit A time lies in unit B's attitude series";
+  al.samples = angles.size();
+  if (angles.size() < 2) {
+    al.outcome.reason = "insufficient data: " + std::to_string(angles.size()) +
+                        " samples whose unit A time lies in unit B's attitude series";
     return al;
   }
-  const AngleStats s = angle_stats(aligned_alpha);
+  const AngleStats s = angle_stats(angles.alpha_deg);
   al.mean_deg = s.mean_deg;
   al.bias_arcsec = (s.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
   al.angle_3sigma_arcsec = s.sigma3_arcsec;
@@ -283,37 +292,69 @@ AlignedAngle aligned_angle(const AngleInputs& in,
   return al;
 }
 
+// Unit B at a time from its 2 s series (spline) when it has one, else by SLERP between
+// the dual samples' B quaternions.
+UnitBAt unit_b_interpolator(const AngleInputs& in,
+                            const std::vector<const telemetry::DualSample*>& used,
+                            const AngleOptions& options, std::string& method) {
+  if (in.series_b != nullptr && !in.series_b->segments.empty()) {
+    method = "spline";
+    auto spline = std::make_shared<SeriesInterpolator>(*in.series_b, options.aligned_min_segment);
+    return [spline](double t) { return spline->at(t); };
+  }
+  method = "slerp";
+  std::vector<std::pair<double, Quaternion>> b;
+  b.reserve(used.size());
+  for (const telemetry::DualSample* d : used)
+    b.emplace_back(d->time_b, attitude::normalized(d->q_b));
+  auto slerp = std::make_shared<DualSlerp>(std::move(b), options.slerp_max_gap_s);
+  return [slerp](double t) { return slerp->at(t); };
+}
+
 // Step 7: the orbit-period term, α = a + b cos u + c sin u, by QR least squares. An
 // interval covering less than half an orbit cannot separate b and c from a.
-void orbit_period_term(const std::vector<double>& alpha, const std::vector<double>& u,
-                       double mean_deg, AngleResult& r) {
-  const double arc = covered_arc_deg(u);
-  if (alpha.size() < 4 || arc < 180.0) {
-    r.orbit_fit.reason = "insufficient data: the samples cover " +
-                         std::to_string(static_cast<int>(arc)) +
-                         " deg of argument of latitude (the orbit fit needs 180)";
-    return;
+OrbitTerm orbit_period_term(const AngleSeries& angles) {
+  OrbitTerm term;
+  const double arc = covered_arc_deg(angles.u_deg);
+  if (angles.size() < 4 || arc < 180.0) {
+    term.outcome.reason = "insufficient data: the samples cover " +
+                          std::to_string(static_cast<int>(arc)) +
+                          " deg of argument of latitude (the orbit fit needs 180)";
+    return term;
   }
-  const auto n = static_cast<Eigen::Index>(alpha.size());
+  // The mean is removed first so that the fit sees arcseconds, not 25.91°.
+  const double mean_deg = mean(angles.alpha_deg);
+  const auto n = static_cast<Eigen::Index>(angles.size());
   Eigen::MatrixXd design(n, 3);
   Eigen::VectorXd rhs(n);
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double ur = u[static_cast<std::size_t>(j)] / kDegPerRad;
+    const auto k = static_cast<std::size_t>(j);
+    const double ur = angles.u_deg[k] / kDegPerRad;
     design(j, 0) = 1.0;
     design(j, 1) = std::cos(ur);
     design(j, 2) = std::sin(ur);
-    // The mean is removed first so that the fit sees arcseconds, not 25.91°.
-    rhs(j) = (alpha[static_cast<std::size_t>(j)] - mean_deg) * kArcsecPerDeg;
+    rhs(j) = (angles.alpha_deg[k] - mean_deg) * kArcsecPerDeg;
   }
   const Eigen::Vector3d coef = design.colPivHouseholderQr().solve(rhs);
-  r.orbit_amplitude_arcsec = std::hypot(coef(1), coef(2));
-  r.orbit_fit.ok = true;
+  term.amplitude_arcsec = std::hypot(coef(1), coef(2));
+  term.outcome.ok = true;
+  return term;
 }
 
-}  // namespace
+// Step 7 on the aligned α where it was made, else on the raw α; the mounting
+// temperatures are correlated with the same α.
+void orbit_terms(const AngleInputs& in, const AngleOptions& options, const AngleSeries& raw,
+                 const AngleSeries& aligned, AngleResult& r) {
+  r.orbit_raw = r.raw.ok ? orbit_period_term(raw) : OrbitTerm{r.raw, 0};
+  r.orbit_from_aligned = r.aligned.outcome.ok;
+  const AngleSeries& used = r.orbit_from_aligned ? aligned : raw;
+  r.orbit = r.orbit_from_aligned ? orbit_period_term(aligned) : r.orbit_raw;
+  r.temperature_a = correlate(used.alpha_deg, used.time, in.aux_a, options.temperature_match_s);
+  r.temperature_b = correlate(used.alpha_deg, used.time, in.aux_b, options.temperature_match_s);
+}
 
-// METHODS §4, steps 1–7.
-AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& options) {
+// METHODS §4 from the OBC dual-unit samples, steps 1–7.
+AngleResult angle_of_dual_samples(const AngleInputs& in, const AngleOptions& options) {
   AngleResult r;
   r.input = in.dual.size();
   const std::vector<const telemetry::DualSample*> used = usable_samples(in, options, r);
@@ -321,30 +362,83 @@ AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& opt
   if (used.size() < 2) {
     r.outcome.reason = "insufficient data: " + std::to_string(used.size()) +
                        " dual-unit samples with both units valid (needs 2)";
+    r.raw = r.outcome;
     return r;
   }
 
   // Steps 2–3: the included angle of each sample, and its statistics.
-  std::vector<double> alpha, dt, u, obc_time;
+  AngleSeries raw;
+  std::vector<double> dt;
+  std::vector<SampleOfA> at_a;
   for (const telemetry::DualSample* d : used) {
-    alpha.push_back(included_angle_deg(attitude::normalized(d->q_a), attitude::normalized(d->q_b)));
+    const Quaternion qa = attitude::normalized(d->q_a);
+    raw.add(included_angle_deg(qa, attitude::normalized(d->q_b)), d->arg_lat_deg, d->time);
     dt.push_back(d->time_b - d->time_a);
-    u.push_back(d->arg_lat_deg);
-    obc_time.push_back(d->time);
+    at_a.push_back({d->time_a, qa, d->arg_lat_deg, d->time});
   }
-  const AngleStats raw = angle_stats(alpha);
-  r.mean_deg = raw.mean_deg;
-  r.bias_arcsec = (raw.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
-  r.angle_3sigma_arcsec = raw.sigma3_arcsec;
+  const AngleStats stats = angle_stats(raw.alpha_deg);
+  r.mean_deg = stats.mean_deg;
+  r.bias_arcsec = (stats.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
+  r.angle_3sigma_arcsec = stats.sigma3_arcsec;
+  r.raw.ok = true;
 
-  exposure_misalignment(in, options, dt, r);                          // step 4
+  sky_rate(in, options, r);  // step 4
+  exposure_misalignment(dt, r);
   r.paper = paper_correction(r.angle_3sigma_arcsec, r.e_rms_arcsec);  // step 5
-  r.aligned = aligned_angle(in, used, options);                       // step 6
-  orbit_period_term(alpha, u, raw.mean_deg, r);                       // step 7
-  r.temperature_a = correlate(alpha, obc_time, in.aux_a, options.temperature_match_s);
-  r.temperature_b = correlate(alpha, obc_time, in.aux_b, options.temperature_match_s);
+  std::string method;
+  const UnitBAt unit_b_at = unit_b_interpolator(in, used, options, method);
+  AngleSeries aligned;
+  r.aligned = aligned_angle(at_a, unit_b_at, options, aligned);  // step 6
+  r.aligned.method = method;
+  orbit_terms(in, options, raw, aligned, r);  // step 7
   r.outcome.ok = true;
   return r;
+}
+
+// METHODS §4, first paragraph: no dual-unit samples, so one is formed per prepared
+// sample of unit A (the OBC time is t_A), with unit B from its own series (step 6).
+AngleResult angle_of_unit_a_series(const AngleInputs& in, const AngleOptions& options) {
+  AngleResult r;
+  r.source = PairSource::kUnitASeries;
+  r.raw.reason =
+      "no dual-unit samples: the mission has none, so the samples are formed from unit A's "
+      "2 s series and only the aligned figures apply";
+  std::vector<SampleOfA> at_a;
+  if (in.series_a != nullptr) {
+    for (const Segment& seg : in.series_a->segments) {
+      for (std::size_t i = 0; i < seg.size(); ++i) {
+        const double orbits = (seg.t[i] - options.node_unix) / options.orbit_period_s;
+        const double u = 360.0 * (orbits - std::floor(orbits));
+        at_a.push_back({seg.t[i], seg.q[i], u, seg.t[i]});
+      }
+    }
+  }
+  r.input = r.samples = at_a.size();
+  if (at_a.size() < 2) {
+    r.outcome.reason = "insufficient data: " + std::to_string(at_a.size()) +
+                       " prepared samples of unit A to form the pair's samples from (needs 2)";
+    return r;
+  }
+  sky_rate(in, options, r);  // step 4's ω; a formed sample has no Δt
+  std::optional<SeriesInterpolator> spline;
+  if (in.series_b != nullptr) spline.emplace(*in.series_b, options.aligned_min_segment);
+  const UnitBAt unit_b_at = [&spline](double t) -> std::optional<Quaternion> {
+    if (!spline) return std::nullopt;
+    return spline->at(t);
+  };
+  AngleSeries aligned;
+  r.aligned = aligned_angle(at_a, unit_b_at, options, aligned);
+  r.aligned.method = "spline";
+  orbit_terms(in, options, {}, aligned, r);
+  r.outcome.ok = true;
+  return r;
+}
+
+}  // namespace
+
+AngleResult inter_boresight_angle(const AngleInputs& in, const AngleOptions& options) {
+  return options.form_from_series ? angle_of_unit_a_series(in, options)
+                                  : angle_of_dual_samples(in, options);
 }
 
 }  // namespace staracc::analysis

@@ -132,7 +132,9 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
   if (input.unit_a.empty() || input.unit_b.empty()) {
     // METHODS §4 needs the pair: a mission of one unit, or with no dual-unit packet.
     result.angle.outcome.reason = "no pair: the mission has no units of roles A and B";
-    result.angle.aligned.outcome.reason = result.angle.outcome.reason;
+    result.angle.raw = result.angle.outcome;
+    result.angle.aligned.outcome = result.angle.outcome;
+    result.angle.orbit.outcome = result.angle.orbit_raw.outcome = result.angle.outcome;
     return result;
   }
   result.angle = inter_boresight_angle(ai, options.angle);

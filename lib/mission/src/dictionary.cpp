@@ -121,7 +121,7 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
       c, "constants",
       {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s", "nominal_sample_period_s",
        "dual_sample_period_s", "window_s", "angle_3sigma_limit_arcsec", "nea_spec_arcsec",
-       "lsfe_spec_arcsec", "mount_temp_range_c"});
+       "lsfe_spec_arcsec", "mount_temp_range_c", "node_time"});
   auto opt = [&](const char* key, double& value, double lo, double hi, const char* meaning) {
     if (c.contains(key)) value = r.number_in(c, "constants", key, lo, hi, true, meaning);
   };

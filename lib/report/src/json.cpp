@@ -116,22 +116,26 @@ json temperature_json(const TemperatureCorrelation& t) {
 
 json angle_json(const AngleResult& a, const IntervalResult& r) {
   const Outcome& o = a.outcome;
+  const Outcome raw = both(o, a.raw);
   json j = {
+      {"samples_from",
+       a.source == PairSource::kDualPackets ? "dual-unit packets" : "unit A's 2 s series"},
       {"samples", a.samples},
       {"input", a.input},
       {"excluded", {{"invalid_flag", a.invalid}, {"bad_quaternion", a.bad_quaternion}}},
-      {"mean_deg", figure(o, a.mean_deg)},
-      {"bias_arcsec", figure(o, a.bias_arcsec)},
-      {"angle_3sigma", figure(o, a.angle_3sigma_arcsec)},
+      {"mean_deg", figure(raw, a.mean_deg)},
+      {"bias_arcsec", figure(raw, a.bias_arcsec)},
+      {"angle_3sigma", figure(raw, a.angle_3sigma_arcsec)},
       {"omega_deg_s", figure(o, a.omega_deg_s)},
       {"omega_source", o.ok ? json(a.omega_source) : json(nullptr)},
-      {"dt_rms_s", figure(o, a.dt_rms_s)},
-      {"dt_max_s", figure(o, a.dt_max_s)},
-      {"e_rms", figure(o, a.e_rms_arcsec)},
-      {"e_max", figure(o, a.e_max_arcsec)},
+      {"dt_rms_s", figure(raw, a.dt_rms_s)},
+      {"dt_max_s", figure(raw, a.dt_max_s)},
+      {"e_rms", figure(raw, a.e_rms_arcsec)},
+      {"e_max", figure(raw, a.e_max_arcsec)},
       {"paper",
-       {{"combined", figure(o, a.paper.combined)}, {"per_unit", figure(o, a.paper.per_unit)}}}};
+       {{"combined", figure(raw, a.paper.combined)}, {"per_unit", figure(raw, a.paper.per_unit)}}}};
   add_reason(j, o);
+  if (o.ok && !raw.ok) j["raw_reason"] = raw.reason;
 
   const AlignedAngle& al = a.aligned;
   const Outcome aligned_ok = both(o, al.outcome);
@@ -145,9 +149,14 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   add_reason(aligned, aligned_ok);
   j["aligned"] = std::move(aligned);
 
-  const Outcome fit_ok = both(o, a.orbit_fit);
-  j["orbit_amplitude_arcsec"] = figure(fit_ok, a.orbit_amplitude_arcsec);
+  // METHODS §4 step 7: the fit of the aligned α where it exists, the raw fit beside it.
+  const Outcome fit_ok = both(o, a.orbit.outcome);
+  j["orbit_amplitude_arcsec"] = figure(fit_ok, a.orbit.amplitude_arcsec);
   if (!fit_ok.ok) j["orbit_amplitude_reason"] = fit_ok.reason;
+  j["orbit_amplitude_of"] = o.ok ? json(a.orbit_from_aligned ? "aligned" : "raw") : json(nullptr);
+  const Outcome raw_fit_ok = both(o, a.orbit_raw.outcome);
+  j["orbit_amplitude_raw_arcsec"] = figure(raw_fit_ok, a.orbit_raw.amplitude_arcsec);
+  if (!raw_fit_ok.ok) j["orbit_amplitude_raw_reason"] = raw_fit_ok.reason;
 
   TemperatureCorrelation ca = a.temperature_a, cb = a.temperature_b;
   ca.outcome = both(o, ca.outcome);

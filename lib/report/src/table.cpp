@@ -75,19 +75,28 @@ void angle_block(std::string& out, const IntervalResult& r) {
     line(out, "Inter-boresight angle: %s", a.outcome.reason.c_str());
     return;
   }
-  line(out, "Inter-boresight angle %s-%s: %zu of %zu dual samples", r.unit_a.c_str(),
-       r.unit_b.c_str(), a.samples, a.input);
+  const bool formed = a.source == PairSource::kUnitASeries;
+  line(out, "Inter-boresight angle %s-%s: %zu of %zu %s", r.unit_a.c_str(), r.unit_b.c_str(),
+       a.samples, a.input,
+       formed ? "samples formed from unit A's 2 s series (no dual-unit packets)" : "dual samples");
   if (!a.outcome.ok) {
     line(out, "  %s", a.outcome.reason.c_str());
     return;
   }
-  line(out, "  raw       mean %.5f deg, bias %+.2f\", 3 sigma %.2f\"", a.mean_deg, a.bias_arcsec,
-       a.angle_3sigma_arcsec);
-  line(out, "  exposure misalignment: sky rate %.4f deg/s (%s), dt rms %.3f s, max %.3f s",
-       a.omega_deg_s, a.omega_source.c_str(), a.dt_rms_s, a.dt_max_s);
-  line(out, "            e_rms_arcsec %.2f\", e_max_arcsec %.2f\"", a.e_rms_arcsec, a.e_max_arcsec);
-  line(out, "  paper     combined %.2f\", per unit %.2f\"  (3 sigma minus an rms: comparison only)",
-       a.paper.combined, a.paper.per_unit);
+  if (a.raw.ok) {
+    line(out, "  raw       mean %.5f deg, bias %+.2f\", 3 sigma %.2f\"", a.mean_deg, a.bias_arcsec,
+         a.angle_3sigma_arcsec);
+    line(out, "  exposure misalignment: sky rate %.4f deg/s (%s), dt rms %.3f s, max %.3f s",
+         a.omega_deg_s, a.omega_source.c_str(), a.dt_rms_s, a.dt_max_s);
+    line(out, "            e_rms_arcsec %.2f\", e_max_arcsec %.2f\"", a.e_rms_arcsec,
+         a.e_max_arcsec);
+    line(out,
+         "  paper     combined %.2f\", per unit %.2f\"  (3 sigma minus an rms: comparison only)",
+         a.paper.combined, a.paper.per_unit);
+  } else {
+    line(out, "  raw       %s", a.raw.reason.c_str());
+    line(out, "  sky rate %.4f deg/s (%s)", a.omega_deg_s, a.omega_source.c_str());
+  }
   if (a.aligned.outcome.ok) {
     line(out,
          "  aligned   mean %.5f deg, bias %+.2f\", 3 sigma %.2f\", per unit %.2f\"  (%s, %zu "
@@ -97,10 +106,15 @@ void angle_block(std::string& out, const IntervalResult& r) {
   } else {
     line(out, "  aligned   %s", a.aligned.outcome.reason.c_str());
   }
-  if (a.orbit_fit.ok) {
-    line(out, "  orbit-period amplitude %.2f\"", a.orbit_amplitude_arcsec);
+  const char* fitted = a.orbit_from_aligned ? "aligned" : "raw";
+  if (a.orbit.outcome.ok) {
+    line(out, "  orbit-period amplitude %.2f\" (of the %s angle)", a.orbit.amplitude_arcsec,
+         fitted);
   } else {
-    line(out, "  orbit-period amplitude: %s", a.orbit_fit.reason.c_str());
+    line(out, "  orbit-period amplitude: %s", a.orbit.outcome.reason.c_str());
+  }
+  if (a.orbit_from_aligned && a.orbit_raw.outcome.ok) {
+    line(out, "  orbit-period amplitude of the raw angle %.2f\"", a.orbit_raw.amplitude_arcsec);
   }
   auto corr = [&](const std::string& name, const TemperatureCorrelation& t) {
     if (t.outcome.ok) {

@@ -1,5 +1,6 @@
 #include "staracc/sim/archive.hpp"
 
+#include <algorithm>
 #include <random>
 
 #include "staracc/core/ensure.hpp"
@@ -86,31 +87,27 @@ class FaultyLink {
   std::uint8_t header1_mask_;
 };
 
+// Whether the mission has a packet of `kind` for unit `unit` (any unit for the dual one).
+bool has_packet(const mission::MissionDictionary& mission, mission::PacketKind kind,
+                std::size_t unit) {
+  return std::any_of(
+      mission.packets.begin(), mission.packets.end(), [&](const mission::PacketLayout& p) {
+        return p.kind == kind && (kind == mission::PacketKind::kDual || p.unit == unit);
+      });
+}
+
 }  // namespace
 
 Result<void> check_archive_mission(const SimulatedData& data,
                                    const mission::MissionDictionary& mission) {
-  auto has = [&](mission::PacketKind kind, std::size_t unit) {
-    for (const mission::PacketLayout& p : mission.packets) {
-      if (p.kind == kind && (kind == mission::PacketKind::kDual || p.unit == unit)) return true;
-    }
-    return false;
-  };
   for (const analysis::UnitInput& u : data.units) {
     const auto i = mission.unit_index(u.name);
     if (!i)
       return make_error("the mission dictionary '" + mission.mission + "' has no unit " + u.name +
                         " to simulate");
-    for (auto [kind, name] : {std::pair{mission::PacketKind::kAttitude, "attitude"},
-                              {mission::PacketKind::kAux, "aux"},
-                              {mission::PacketKind::kOrbitAngles, "orbit_angles"}}) {
-      if (!has(kind, *i))
-        return make_error("the mission dictionary has no " + std::string(name) +
-                          " packet of unit " + u.name);
-    }
+    if (!has_packet(mission, mission::PacketKind::kAttitude, *i))
+      return make_error("the mission dictionary has no attitude packet of unit " + u.name);
   }
-  if (!has(mission::PacketKind::kDual, 0))
-    return make_error("the mission dictionary has no dual packet");
   return {};
 }
 
@@ -120,34 +117,49 @@ using PacketSink = std::function<void(std::uint8_t vc, std::span<const std::uint
 
 // Every packet of the data set in time order, each with the VC it travels on: per
 // read, each unit's attitude, orbit-angle and aux packets, the dual-unit packet when
-// its time has come, and another subsystem's packet. `after_read(k)` runs after read k.
+// its time has come, and another subsystem's packet. A kind the mission has no packet
+// for is left out (a mission without dual-unit packets, METHODS §4). `after_read(k)`
+// runs after read k.
 void for_each_packet(const SimulatedData& data, const mission::MissionDictionary& mission,
                      ArchiveStats& stats, const PacketSink& emit,
                      const std::function<void(std::size_t)>& after_read) {
   link::PacketEncoder packets(mission);
-  std::vector<std::size_t> unit_index;
+  struct Carried {
+    std::size_t index;
+    bool orbit_angles, aux;
+  };
+  std::vector<Carried> units;
   for (const analysis::UnitInput& u : data.units) {
     const auto i = mission.unit_index(u.name);
     STARACC_ENSURE(i.has_value(), "simulated unit missing from the mission dictionary");
-    unit_index.push_back(*i);
+    units.push_back({*i, has_packet(mission, mission::PacketKind::kOrbitAngles, *i),
+                     has_packet(mission, mission::PacketKind::kAux, *i)});
   }
+  const bool carries_dual = has_packet(mission, mission::PacketKind::kDual, 0);
   const std::size_t reads = data.units.empty() ? 0 : data.units[0].attitude.size();
   std::size_t dual = 0;
   for (std::size_t k = 0; k < reads; ++k) {
     const double t_read = data.units[0].aux[k].time;
     for (std::size_t u = 0; u < data.units.size(); ++u) {
-      emit(kAocsVc, packets.attitude(unit_index[u], data.units[u].attitude[k]));
-      const telemetry::OrbitAngles& a = data.orbit_angles[u][k];
-      emit(kAocsVc, packets.orbit_angles(unit_index[u],
-                                         {a.time, a.roll_deg, a.pitch_deg, a.yaw_deg, a.valid}));
-      emit(kAocsVc, packets.aux(unit_index[u], data.units[u].aux[k]));
+      emit(kAocsVc, packets.attitude(units[u].index, data.units[u].attitude[k]));
       stats.attitude_packets++;
-      stats.orbit_angle_packets++;
-      stats.aux_packets++;
+      if (units[u].orbit_angles) {
+        const telemetry::OrbitAngles& a = data.orbit_angles[u][k];
+        emit(kAocsVc, packets.orbit_angles(units[u].index,
+                                           {a.time, a.roll_deg, a.pitch_deg, a.yaw_deg, a.valid}));
+        stats.orbit_angle_packets++;
+      }
+      if (units[u].aux) {
+        emit(kAocsVc, packets.aux(units[u].index, data.units[u].aux[k]));
+        stats.aux_packets++;
+      }
     }
     if (dual < data.dual.size() && data.dual[dual].time <= t_read) {
-      emit(kAocsVc, packets.dual(data.dual[dual++]));
-      stats.dual_packets++;
+      if (carries_dual) {
+        emit(kAocsVc, packets.dual(data.dual[dual]));
+        stats.dual_packets++;
+      }
+      ++dual;
     }
     emit(kOtherVc, packets.other(kOtherApid, t_read, 40));
     stats.other_packets++;

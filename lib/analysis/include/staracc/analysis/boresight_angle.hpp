@@ -1,7 +1,9 @@
 #pragma once
 // The inter-boresight (optical axis included) angle of the two units, from the OBC
-// dual-unit samples (METHODS §4, paper §2.4).
+// dual-unit samples, or formed from unit A's 2 s series where a mission has none
+// (METHODS §4, paper §2.4).
 
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -20,6 +22,14 @@ struct AngleOptions {
   double norm_tolerance = 1e-3;
   double temperature_match_s = 2.0;  // an aux sample within this of the OBC time
   double slerp_max_gap_s = 24.0;     // 1.5 dual-sample periods: wider is a gap, no SLERP
+  // METHODS §4, first paragraph: a two-unit mission without dual-unit packets forms one
+  // sample per prepared sample of unit A, and only the aligned figures apply.
+  bool form_from_series = false;
+  // The argument of latitude of a formed sample, counted from an ascending node over
+  // the orbit period (METHODS §5's clock). The orbit term's amplitude depends on the
+  // period only, not on the node.
+  double orbit_period_s = 5700;
+  double node_unix = 0;
 };
 
 // The paper's correction: the rms misalignment subtracted from the 3σ (METHODS §4.5).
@@ -46,12 +56,29 @@ struct TemperatureCorrelation {
   std::size_t samples = 0;
 };
 
-struct AngleResult {
+// The orbit-period term α = a + b cos u + c sin u over the argument of latitude u
+// (METHODS §4 step 7).
+struct OrbitTerm {
   Outcome outcome;
+  double amplitude_arcsec = 0;  // √(b² + c²)
+};
+
+// Where the pair's samples come from.
+enum class PairSource : std::uint8_t {
+  kDualPackets,  // the OBC's dual-unit samples
+  kUnitASeries,  // formed from unit A's prepared 2 s series (METHODS §4, first paragraph)
+};
+
+struct AngleResult {
+  Outcome outcome;  // the angle as a whole
+  PairSource source = PairSource::kDualPackets;
   std::size_t input = 0;
   std::size_t samples = 0;  // both valid flags 1 and both quaternions usable
   std::size_t invalid = 0;  // a valid flag 0
   std::size_t bad_quaternion = 0;
+  // The raw figures, from the pair as sampled: mean_deg to paper. Formed samples have
+  // none (unit B is interpolated to t_A, so there is no misalignment to measure).
+  Outcome raw;
   double mean_deg = 0;
   double bias_arcsec = 0;                     // mean − nominal
   double angle_3sigma_arcsec = 0;             // arcsec
@@ -61,8 +88,11 @@ struct AngleResult {
   double e_rms_arcsec = 0, e_max_arcsec = 0;  // ω·rms(Δt), ω·max|Δt|, arcsec
   PaperCorrection paper;
   AlignedAngle aligned;
-  Outcome orbit_fit;
-  double orbit_amplitude_arcsec = 0;  // of α = a + b cos u + c sin u
+  // Step 7: of the aligned α wherever it exists, else of the raw α (orbit_from_aligned
+  // says which); the raw fit beside it. The temperature correlation is of the same α as
+  // `orbit`.
+  OrbitTerm orbit, orbit_raw;
+  bool orbit_from_aligned = false;
   TemperatureCorrelation temperature_a, temperature_b;
 };
 
@@ -78,7 +108,7 @@ PaperCorrection paper_correction(double angle_3sigma_arcsec, double e_rms_arcsec
 std::optional<double> boresight_sky_rate(const PreparedSeries& series);
 
 struct AngleInputs {
-  std::span<const telemetry::DualSample> dual;
+  std::span<const telemetry::DualSample> dual;  // unused when options.form_from_series
   const PreparedSeries* series_a = nullptr;     // unit A's 2 s series, if any
   const PreparedSeries* series_b = nullptr;     // unit B's, used for the aligned angle
   std::span<const telemetry::AuxSample> aux_a;  // mounting temperatures

@@ -239,7 +239,8 @@ struct MissionDictionary {
   // The layout of an APID, or null when the mission does not know it.
   const PacketLayout* find(std::uint16_t apid) const;
   std::optional<std::size_t> unit_index(const std::string& name) const;
-  // The units whose quaternions are A and B of the dual-unit sample; empty without.
+  // The pair: the units of roles A and B (the dual-unit sample's qa and qb where the
+  // mission has that packet, METHODS §4); empty without.
   std::string unit_a() const;
   std::string unit_b() const;
 };

@@ -38,8 +38,9 @@ struct ArchiveStats {
 using ByteSink = std::function<void(std::span<const std::uint8_t>)>;
 
 // Writes the data set in time order through `out`. Randomisation follows the mission.
-// Whether `mission` can carry `data`: each simulated unit with its attitude, aux and
-// orbit-angle packets, and a dual-unit packet. write_archive requires it.
+// Whether `mission` can carry `data`: each simulated unit with its attitude packet.
+// write_archive requires it; it writes the aux, orbit-angle and dual-unit packets the
+// mission has, and leaves out those it has not.
 Result<void> check_archive_mission(const SimulatedData& data,
                                    const mission::MissionDictionary& mission);
 
