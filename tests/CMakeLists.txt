@@ -40,7 +40,8 @@ staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim SQL
 
 # The daemon, started for real on loopback ports (tests/integration).
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)
-target_compile_definitions(test_integration PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>")
+target_compile_definitions(test_integration PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>"
+                           STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json")
 if(STARACC_SANITIZE)
   target_compile_definitions(test_integration PRIVATE STARACC_SANITIZED)
 endif()

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <chrono>
@@ -295,6 +296,51 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
             std::string::npos);
 
   EXPECT_EQ(d.terminate(), 0);  // SIGTERM: a clean stop
+}
+
+// A level-0 mission (packets back to back, no frames) without dual-unit packets: its
+// files arrive over TCP and in the drop directory, its orbits come from its clock
+// (METHODS §5) and its angle from unit A's 2 s series (§4, first paragraph).
+TEST_F(Serve, ALevel0MissionWithoutDualPacketsIsFedOverTcpAndTheDropDirectory) {
+  std::ifstream in(STARACC_MISSION_FILE);
+  json m = json::parse(in);
+  auto& packets = m["packets"];
+  packets.erase(std::remove_if(packets.begin(), packets.end(),
+                               [](const json& p) { return p["kind"] == "dual"; }),
+                packets.end());
+  m["link"]["input"] = "packets";
+  m["constants"]["node_time"] = "2027-01-01T00:00:00Z";
+  const std::string mission = (dir_ / "pair.json").string();
+  std::ofstream(mission) << m.dump();
+  const fs::path jan = dir_ / "jan.l0", mar = dir_ / "mar.l0";
+  run("simulate --mission " + mission + " --packets --orbits 2.2 --out " + jan.string());
+  run("simulate --mission " + mission + " --packets --orbits 1.1 --start 2027-03-01T00:00:00Z " +
+      "--out " + mar.string());
+  Daemon d(dir_, http_, tcp_, udp_, {"--mission", mission});
+  ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+
+  stream_tcp(jan);
+  fs::copy_file(mar, dir_ / "drop" / "mar.l0.tmp");
+  fs::rename(dir_ / "drop" / "mar.l0.tmp", dir_ / "drop" / "mar.l0");
+
+  // January's orbits 1 and 2, and March's first whole orbit of the clock.
+  const json done = wait_for_done_jobs(3);
+  ASSERT_GE(done.size(), 3u) << http(http_, "GET", "/api/v1/jobs").body;
+  const json orbit = json::parse(http(http_, "GET", "/api/v1/orbits/2").body);
+  EXPECT_EQ(orbit["orbit"]["start"], "2027-01-01T01:35:00.000Z");
+  const json& angle = orbit["result"]["angle"];
+  EXPECT_EQ(angle["samples_from"], "unit A's 2 s series") << angle.dump();
+  EXPECT_TRUE(angle["aligned"]["angle_3sigma"].is_number()) << angle.dump();
+
+  const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+  std::size_t packets_in = 0;
+  for (const auto& l : links) {
+    EXPECT_EQ(l["counters"]["cadus"], 0) << l.dump();
+    EXPECT_EQ(l["counters"]["truncated_packets"], 0) << l.dump();
+    packets_in += l["counters"]["packets"].get<std::size_t>();
+  }
+  EXPECT_GT(packets_in, 3u * 5700 / 2 * 4) << links.dump();
+  EXPECT_EQ(d.terminate(), 0);
 }
 
 TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
