@@ -133,7 +133,9 @@ TEST_F(OrbitJobsTest, AMissionWithoutDualSamplesHasOrbitsByItsClockAndJobsOnThem
   const nlohmann::json& unit = got["units"]["ATTITUDE"];
   EXPECT_EQ(unit["used"], 6090) << unit.dump();
   EXPECT_TRUE(unit["nea"]["x"].is_number());
-  EXPECT_EQ(unit["total"]["window"], 160);  // 160 s at 1 s
+  EXPECT_EQ(unit["total"]["window"], 160);          // 160 s at 1 s
+  EXPECT_EQ(unit["nea_detrended"]["window"], 160);  // METHODS §2 step 8: W as in §3
+  EXPECT_TRUE(unit["nea_detrended"]["y"].is_number());
   EXPECT_EQ(got["angle"]["reason"], "no pair: the mission has no units of roles A and B");
 }
 

@@ -52,6 +52,43 @@ std::pair<double, double> data_extent(const IntervalInput& in) {
   return {lo, std::nextafter(hi, std::numeric_limits<double>::infinity())};
 }
 
+// Every method of one unit over its prepared series (METHODS §2, §3, §6, health).
+UnitResult analyze_unit(const std::string& name, std::span<const telemetry::AttitudeSample> samples,
+                        std::span<const telemetry::AuxSample> aux, const PreparedSeries& prepared,
+                        const MethodOptions& own, const IntervalResult& interval) {
+  UnitResult ur;
+  ur.name = name;
+  ur.samples = samples.size();
+  ur.preparation = prepared.counts;
+  ur.segments = prepared.segments.size();
+
+  Coverage nea_coverage;
+  std::vector<std::size_t> segment_starts;
+  const std::vector<AxisSample> increments =
+      nea_increments(prepared, own.nea, &nea_coverage, &segment_starts);
+  ur.nea = nea_from_increments(increments, nea_coverage);
+  ur.nea.detrend_window = own.nea.detrend_window;
+  if (ur.nea.outcome.ok) {
+    ur.nea.nea_detrended =
+        detrended_three_sigma(increments, segment_starts, own.nea.detrend_window);
+  }
+  ur.total = total_error(prepared, own.total);
+  if (ur.nea.outcome.ok && ur.total.outcome.ok) {
+    ur.lsfe = low_spatial_frequency_error(ur.total.total, ur.nea.nea_white);
+    ur.lsfe_outcome.ok = true;
+  } else {
+    ur.lsfe_outcome.reason = !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
+  }
+  if (auto w = boresight_sky_rate(prepared)) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
+  ur.stars = star_statistics(aux, increments, own.stars);
+  ur.health = unit_health(samples, aux, interval.from, interval.to);
+  if (ur.samples > 0) {
+    ur.health.valid_share =
+        static_cast<double>(ur.preparation.used) / static_cast<double>(ur.samples);
+  }
+  return ur;
+}
+
 }  // namespace
 
 MethodOptions MethodOptions::for_unit(const std::string& name) const {
@@ -62,6 +99,7 @@ MethodOptions MethodOptions::for_unit(const std::string& name) const {
   o.series.tracking_modes = t->second.tracking_modes;
   o.nea.grid_period_s = t->second.period_s;
   o.total.window = t->second.window;
+  o.nea.detrend_window = t->second.window;  // METHODS §2 step 8: W as in §3
   return o;
 }
 
@@ -82,33 +120,10 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
                                      [](const telemetry::AttitudeSample& s) { return s.time; });
     aux[u] = in_interval(unit.aux, result.from, result.to,
                          [](const telemetry::AuxSample& s) { return s.time; });
-    UnitResult ur;
-    ur.name = unit.name;
-    ur.samples = samples.view.size();
     const MethodOptions own = options.for_unit(unit.name);
     prepared[u] = prepare_series(samples.view, own.series);
-    ur.preparation = prepared[u].counts;
-    ur.segments = prepared[u].segments.size();
-
-    Coverage nea_coverage;
-    const std::vector<AxisSample> increments = nea_increments(prepared[u], own.nea, &nea_coverage);
-    ur.nea = nea_from_increments(increments, nea_coverage);
-    ur.total = total_error(prepared[u], own.total);
-    if (ur.nea.outcome.ok && ur.total.outcome.ok) {
-      ur.lsfe = low_spatial_frequency_error(ur.total.total, ur.nea.nea_white);
-      ur.lsfe_outcome.ok = true;
-    } else {
-      ur.lsfe_outcome.reason =
-          !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
-    }
-    if (auto w = boresight_sky_rate(prepared[u])) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
-    ur.stars = star_statistics(aux[u].view, increments, options.stars);
-    ur.health = unit_health(samples.view, aux[u].view, result.from, result.to);
-    if (ur.samples > 0) {
-      ur.health.valid_share =
-          static_cast<double>(ur.preparation.used) / static_cast<double>(ur.samples);
-    }
-    result.units.push_back(std::move(ur));
+    result.units.push_back(
+        analyze_unit(unit.name, samples.view, aux[u].view, prepared[u], own, result));
   }
 
   auto index_of = [&](const std::string& name) -> std::optional<std::size_t> {

@@ -1,5 +1,6 @@
 #include "staracc/analysis/nea.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "staracc/analysis/spline.hpp"
@@ -38,8 +39,10 @@ void append_increments(std::span<const double> t, std::span<const Quaternion> q,
 }  // namespace
 
 std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOptions& options,
-                                       Coverage* coverage) {
+                                       Coverage* coverage,
+                                       std::vector<std::size_t>* segment_starts) {
   std::vector<AxisSample> out;
+  if (segment_starts != nullptr) segment_starts->clear();
   Coverage cov;
   std::vector<double> grid_t;
   std::vector<Quaternion> grid_q;
@@ -50,6 +53,7 @@ std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOp
       continue;
     }
     ++cov.segments;
+    if (segment_starts != nullptr) segment_starts->push_back(out.size());
     if (!options.resample) {
       append_increments(seg.t, seg.q, out);
       continue;
@@ -89,10 +93,44 @@ NeaResult nea_from_increments(std::span<const AxisSample> increments, const Cove
   return r;
 }
 
+Axes detrended_three_sigma(std::span<const AxisSample> increments,
+                           std::span<const std::size_t> segment_starts, std::size_t window) {
+  std::vector<AxisSample> detrended(increments.begin(), increments.end());
+  // Prefix sums per axis make each window's mean O(1).
+  std::vector<Axes> prefix(increments.size() + 1);
+  for (std::size_t i = 0; i < increments.size(); ++i) {
+    prefix[i + 1] = {prefix[i].x + increments[i].x, prefix[i].y + increments[i].y,
+                     prefix[i].z + increments[i].z};
+  }
+  for (std::size_t seg = 0; seg < segment_starts.size(); ++seg) {
+    const std::size_t first = segment_starts[seg];
+    const std::size_t end =
+        seg + 1 < segment_starts.size() ? segment_starts[seg + 1] : increments.size();
+    const std::size_t m = end - first;
+    // m ≤ W: the segment mean, which nea_increments removed already.
+    if (window == 0 || m <= window) continue;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t s = std::min(k > window / 2 ? k - window / 2 : 0, m - window);
+      const Axes& lo = prefix[first + s];
+      const Axes& hi = prefix[first + s + window];
+      const double inv = 1.0 / static_cast<double>(window);
+      AxisSample& d = detrended[first + k];
+      d.x -= (hi.x - lo.x) * inv;
+      d.y -= (hi.y - lo.y) * inv;
+      d.z -= (hi.z - lo.z) * inv;
+    }
+  }
+  return three_sigma(detrended);
+}
+
 NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options) {
   Coverage coverage;
-  const std::vector<AxisSample> inc = nea_increments(series, options, &coverage);
-  return nea_from_increments(inc, coverage);
+  std::vector<std::size_t> starts;
+  const std::vector<AxisSample> inc = nea_increments(series, options, &coverage, &starts);
+  NeaResult r = nea_from_increments(inc, coverage);
+  r.detrend_window = options.detrend_window;
+  if (r.outcome.ok) r.nea_detrended = detrended_three_sigma(inc, starts, options.detrend_window);
+  return r;
 }
 
 }  // namespace staracc::analysis

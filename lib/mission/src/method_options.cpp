@@ -26,6 +26,7 @@ analysis::MethodOptions method_options(const MissionDictionary& mission) {
   m.series.nominal_period_s = c.nominal_sample_period_s;
   m.nea.grid_period_s = c.nominal_sample_period_s;
   m.total.window = window_samples(c.window_s, c.nominal_sample_period_s);
+  m.nea.detrend_window = m.total.window;  // METHODS §2 step 8: W as in §3
   m.angle.nominal_angle_deg = c.nominal_inter_boresight_deg;
   m.angle.default_sky_rate_deg_s = c.sky_rate_deg_s;
   // METHODS §4 step 6, the SLERP fallback: neighbours further apart than 1.5 dual

@@ -82,6 +82,9 @@ json unit_json(const UnitResult& u) {
   add_reason(nea, u.nea.outcome);
   j["nea"] = std::move(nea);
   j["nea_white"] = axes(u.nea.outcome, u.nea.nea_white);
+  json detrended = axes(u.nea.outcome, u.nea.nea_detrended);
+  detrended["window"] = u.nea.detrend_window;
+  j["nea_detrended"] = std::move(detrended);
 
   json total = axes(u.total.outcome, u.total.total);
   total["samples"] = u.total.coverage.samples;

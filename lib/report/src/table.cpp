@@ -43,6 +43,7 @@ void unit_block(std::string& out, const UnitResult& u) {
   line(out, "  %-18s %9s %9s %9s %9s", "3 sigma, arcsec", "x", "y", "z (roll)", "samples");
   axes_row(out, "NEA", u.nea.outcome, u.nea.nea, u.nea.coverage.samples);
   axes_row(out, "NEA white", u.nea.outcome, u.nea.nea_white, u.nea.coverage.samples);
+  axes_row(out, "NEA detrended", u.nea.outcome, u.nea.nea_detrended, u.nea.coverage.samples);
   const std::string total_label =
       "total (W=" + std::to_string(u.total.window) + ", d=" + std::to_string(u.total.degree) + ")";
   axes_row(out, total_label.c_str(), u.total.outcome, u.total.total, u.total.coverage.samples);

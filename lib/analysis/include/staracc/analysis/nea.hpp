@@ -15,23 +15,39 @@ struct NeaOptions {
   // raw samples are differenced as they come, the paper's warned-of error when the
   // sampling is not uniform; kept to show that error, not for results.
   bool resample = true;
+  // METHODS §2 step 8: the sliding window W (increments) whose mean nea_detrended
+  // removes; the unit's W of §3.
+  std::size_t detrend_window = 80;
 };
 
 struct NeaResult {
   Outcome outcome;
   Axes nea;        // 3σ of the increments, the paper's figure
   Axes nea_white;  // nea / √2: per-sample noise if it is white
+  // The increments less their sliding-window mean instead of the segment mean: the
+  // sensor's noise where the platform's rate varies within a segment.
+  Axes nea_detrended;
+  std::size_t detrend_window = 0;  // W of nea_detrended
   Coverage coverage;
 };
 
 // The epoch differences Δq_k = q_{k+1}⁻¹ ⊗ q_k as sensor angles in arcseconds, each
-// with its segment mean removed (METHODS §2 steps 3–5), `time` = t_k; those of every segment with
-// at least min_samples samples, pooled, and the coverage that says what was used.
+// with its segment mean removed (METHODS §2 steps 3–5), `time` = t_k; those of every
+// segment with at least min_samples samples, pooled, and the coverage that says what
+// was used. `segment_starts` gets the index of each segment's first increment.
 std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOptions& options,
-                                       Coverage* coverage = nullptr);
+                                       Coverage* coverage = nullptr,
+                                       std::vector<std::size_t>* segment_starts = nullptr);
 
-// 3σ of a pool of increments per axis; insufficient data below two increments.
+// 3σ of a pool of increments per axis; insufficient data below two increments. No
+// nea_detrended: that needs the segments (detrended_three_sigma).
 NeaResult nea_from_increments(std::span<const AxisSample> increments, const Coverage& coverage);
+
+// METHODS §2 step 8: each increment k less the mean of increments s..s+W−1 of its
+// segment, s = min(max(k − W/2, 0), m − W) for a segment of m > W increments (the
+// segment mean where m ≤ W), then 3σ per axis pooled over the segments.
+Axes detrended_three_sigma(std::span<const AxisSample> increments,
+                           std::span<const std::size_t> segment_starts, std::size_t window);
 
 NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options = {});
 
