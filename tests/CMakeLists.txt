@@ -34,7 +34,7 @@ target_compile_definitions(test_link PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURC
 staracc_test(store SOURCES store/store_test.cpp store/sqlite_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
-staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim)
+staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim SQLite::SQLite3)
 target_compile_definitions(test_jobs PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
 staracc_test(api SOURCES api/handler_test.cpp DEPS staracc::api staracc::sim SQLite::SQLite3)
 

@@ -1,10 +1,12 @@
 #include "staracc/jobs/orbit_jobs.hpp"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "staracc/core/time.hpp"
@@ -49,6 +51,23 @@ class OrbitJobsTest : public ::testing::Test {
     ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
   }
 
+  // Two batches 16 h apart: 2.2 orbits from 2027-01-01T00:00Z, and 1.2 from 16:00.
+  void ingest_with_gap() {
+    ingest(2.2);
+    sim::Scenario later = sim::pujiang1_scenario(1.2, 2);
+    later.start_time += 16 * 3600.0;
+    const sim::SimulatedData d = sim::simulate(later);
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(d, mission_, {false, 2}, [&](std::span<const std::uint8_t> b) {
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    });
+    auto w = store_->samples().begin_ingest(mission_, "later.cadu", "file", std::nullopt);
+    link::Decoder dec(mission_, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+  }
+
   std::size_t run_all(OrbitJobs& jobs) {
     std::size_t n = 0;
     while (true) {
@@ -83,6 +102,62 @@ TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts)
   }
   EXPECT_FALSE(orbits[3].complete);  // no samples of orbit 5 yet
   EXPECT_FALSE(orbits[3].end.has_value());
+}
+
+// METHODS §5: a reception gap is not an orbit. Two batches 16 h apart: the last orbit
+// of the first ends 1.25 periods after its start, not where the next batch begins,
+// and the samples in between belong to no orbit.
+TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
+  ingest_with_gap();
+  OrbitJobs jobs(*store_, mission_, {600, 5});
+  ASSERT_TRUE(jobs.schedule(1e10).ok());
+  const auto orbits = store_->orbits().all().value();
+  ASSERT_GE(orbits.size(), 4u);
+  const store::OrbitRecord& third = orbits[2];
+  EXPECT_EQ(third.number, 3u);
+  ASSERT_TRUE(third.complete);
+  EXPECT_DOUBLE_EQ(*third.end, third.start + 1.25 * 5700);
+  // The next orbit received starts 16 h after the first batch.
+  EXPECT_GT(orbits[3].start, 1798761600.0 + 16 * 3600.0 - 1);
+  for (const store::OrbitRecord& o : orbits) {
+    if (o.end) {
+      EXPECT_LE(*o.end - o.start, 1.25 * 5700) << "orbit " << o.number;
+    }
+  }
+  // Its job reads [start, end): 0.2 orbits of data, and no 16-hour gap.
+  EXPECT_EQ(jobs.schedule(1e10 + 601).value(), 4u);  // orbits 1, 2, 3 and 12
+  EXPECT_EQ(run_all(jobs), 4u);
+  const auto job = store_->jobs().find(3).value();
+  ASSERT_TRUE(job.has_value());
+  const nlohmann::json got = nlohmann::json::parse(job->result_json);
+  EXPECT_LT(got["units"]["APS"]["health"]["longest_gap_s"].get<double>(), 1.25 * 5700)
+      << got["units"]["APS"]["health"].dump();
+}
+
+// A store whose orbits were found before the 1.25-period rule (schema version 5)
+// finds them again when it opens at version 6: the long orbit ends where it should.
+TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
+  ingest_with_gap();
+  store::OrbitRules old_rule;
+  old_rule.longest_orbit_s = std::numeric_limits<double>::infinity();
+  ASSERT_TRUE(store_->orbits().refresh(old_rule, 1000).ok());
+  ASSERT_GT(*store_->orbits().find(3).value()->end - 1798761600.0, 16 * 3600.0 - 1);
+  store_.reset();
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "t.db").c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 5", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+
+  auto reopened = store::Store::open((dir_ / "t.db").string());
+  ASSERT_TRUE(reopened.ok()) << reopened.error();
+  store_.emplace(std::move(reopened).value());
+  EXPECT_EQ(store_->schema_version(), 6);
+  OrbitJobs jobs(*store_, mission_, {600, 5});
+  ASSERT_TRUE(jobs.schedule(2000).ok());
+  const auto third = store_->orbits().find(3).value();
+  ASSERT_TRUE(third.has_value());
+  EXPECT_DOUBLE_EQ(*third->end, third->start + 1.25 * 5700);
+  EXPECT_DOUBLE_EQ(third->changed_at, 2000);  // so its job runs again once settled
 }
 
 // METHODS §5 without dual-unit samples: NOAA-20's one-unit attitude packet, its orbits

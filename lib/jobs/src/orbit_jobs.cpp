@@ -24,6 +24,7 @@ Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrup
 store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partial_above_deg) {
   store::OrbitRules rules;
   rules.partial_above_deg = partial_above_deg;
+  rules.longest_orbit_s = 1.25 * m.constants.orbit_period_s;  // METHODS §5
   bool dual = false;
   for (const mission::PacketLayout& p : m.packets)
     dual = dual || p.kind == mission::PacketKind::kDual;

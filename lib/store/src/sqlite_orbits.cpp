@@ -148,7 +148,8 @@ Result<std::size_t> upsert_orbit(sql::Database& db, sql::Statement& u, const Orb
 }
 
 // Writes orbits from their dual samples (METHODS §5): orbit n starts at its first dual
-// sample and ends where the next orbit received starts; the last one is still open.
+// sample and ends where the next orbit received starts, or at most longest_orbit_s
+// after its start; the last one is still open.
 class OrbitWriter {
  public:
   static Result<OrbitWriter> prepare(sql::Database& db) {
@@ -168,7 +169,7 @@ class OrbitWriter {
   }
 
   // Orbit n again: the rows changed (0 or 1).
-  Result<std::size_t> write(std::int64_t n, double partial_above_deg, double now_unix) {
+  Result<std::size_t> write(std::int64_t n, const OrbitRules& rules, double now_unix) {
     const auto start = first(n);
     if (!start) return Error{start.error()};
     if (!start.value()) return std::size_t{0};  // no dual sample of this number
@@ -182,11 +183,12 @@ class OrbitWriter {
       if (next_start.value()) end = next_start.value()->first;
     }
     const auto [start_time, first_arg_lat_deg] = *start.value();
+    if (end) end = std::min(*end, start_time + rules.longest_orbit_s);
     auto mark = samples_in(db_, start_time, end.value_or(std::numeric_limits<double>::infinity()));
     if (!mark) return Error{mark.error()};
     return upsert_orbit(db_, *upsert_,
                         {n, start_time, end, first_arg_lat_deg,
-                         first_arg_lat_deg > partial_above_deg, mark.value()},
+                         first_arg_lat_deg > rules.partial_above_deg, mark.value()},
                         now_unix);
   }
 
@@ -293,7 +295,7 @@ Result<std::size_t> write_dual_orbits(sql::Database& db, const OrbitRules& rules
   if (!writer) return Error{writer.error()};
   std::size_t changed = 0;
   for (std::int64_t n : numbers.value()) {
-    const auto c = writer.value().write(n, rules.partial_above_deg, now_unix);
+    const auto c = writer.value().write(n, rules, now_unix);
     if (!c) return Error{c.error()};
     changed += c.value();
   }

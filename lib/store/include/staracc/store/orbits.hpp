@@ -12,7 +12,9 @@ namespace staracc::store {
 struct OrbitRecord {
   std::uint32_t number = 0;
   double start = 0;
-  std::optional<double> end;  // the next orbit's start, once it has arrived
+  // The next orbit's start once it has arrived, or start + OrbitRules::longest_orbit_s
+  // if that is sooner.
+  std::optional<double> end;
   double first_arg_lat_deg = 0;
   bool partial = false;        // the start was not received
   bool complete = false;       // samples of a later orbit have arrived
@@ -32,6 +34,10 @@ struct OrbitClock {
 struct OrbitRules {
   double partial_above_deg = 5;     // a first sample above this argument of latitude: partial
   std::optional<OrbitClock> clock;  // none: the dual-unit samples say
+  // METHODS §5: an orbit of the dual-unit samples ends where the next one received
+  // starts, but at most this long after its own start (1.25 nominal periods): the
+  // samples after it belong to no orbit. A reception gap is not a 16-hour orbit.
+  double longest_orbit_s = 1.25 * 5700;
 };
 
 class OrbitRepository {
