@@ -24,6 +24,7 @@ nlohmann::json truth_json(const sim::Truth& t) {
     };
     units[u.name] = {
         {"noise_3sigma_arcsec", axes(u.noise_3sigma_arcsec)},
+        {"error_3sigma_arcsec", axes(u.error_3sigma_arcsec)},
         {"noise_sigma_at_reference_stars_arcsec", axes(u.noise_sigma_at_reference_arcsec)},
         {"fov_error_amplitude_arcsec", axes(u.fov_error_amplitude_arcsec)},
         {"thermal_error_arcsec", u.thermal_error_arcsec},

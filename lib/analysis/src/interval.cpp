@@ -89,6 +89,25 @@ UnitResult analyze_unit(const std::string& name, std::span<const telemetry::Atti
   return ur;
 }
 
+// METHODS §7: each unit prepared again with a gap factor of 5 (step 1: the spline
+// bridges shorter gaps), on unit A's grid.
+RelativeResult relative_of_pair(std::span<const telemetry::AttitudeSample> a,
+                                std::span<const telemetry::AttitudeSample> b,
+                                const UnitResult& result_a, const UnitResult& result_b,
+                                const MethodOptions& own_a, const MethodOptions& own_b) {
+  SeriesOptions wide_a = own_a.series, wide_b = own_b.series;
+  wide_a.gap_factor = wide_b.gap_factor = 5.0;
+  RelativeOptions o = own_a.relative;
+  o.grid_period_s = own_a.nea.grid_period_s;
+  o.welch.sampling_hz = 1.0 / o.grid_period_s;
+  auto detrended = [](const UnitResult& u) -> std::optional<Axes> {
+    if (!u.nea.outcome.ok) return std::nullopt;
+    return u.nea.nea_detrended;
+  };
+  return relative_attitude(prepare_series(a, wide_a), prepare_series(b, wide_b),
+                           detrended(result_a), detrended(result_b), o);
+}
+
 }  // namespace
 
 MethodOptions MethodOptions::for_unit(const std::string& name) const {
@@ -114,10 +133,12 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
 
   std::vector<PreparedSeries> prepared(input.units.size());
   std::vector<Selection<telemetry::AuxSample>> aux(input.units.size());
+  std::vector<Selection<telemetry::AttitudeSample>> attitude(input.units.size());
   for (std::size_t u = 0; u < input.units.size(); ++u) {
     const UnitInput& unit = input.units[u];
-    const auto samples = in_interval(unit.attitude, result.from, result.to,
-                                     [](const telemetry::AttitudeSample& s) { return s.time; });
+    attitude[u] = in_interval(unit.attitude, result.from, result.to,
+                              [](const telemetry::AttitudeSample& s) { return s.time; });
+    const auto& samples = attitude[u];
     aux[u] = in_interval(unit.aux, result.from, result.to,
                          [](const telemetry::AuxSample& s) { return s.time; });
     const MethodOptions own = options.for_unit(unit.name);
@@ -150,9 +171,21 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
     result.angle.raw = result.angle.outcome;
     result.angle.aligned.outcome = result.angle.outcome;
     result.angle.orbit.outcome = result.angle.orbit_raw.outcome = result.angle.outcome;
+    result.relative.outcome = result.relative.band = result.relative.per_unit.outcome =
+        result.angle.outcome;
     return result;
   }
   result.angle = inter_boresight_angle(ai, options.angle);
+  const auto a = index_of(input.unit_a), b = index_of(input.unit_b);
+  if (!a || !b) {
+    result.relative.outcome.reason =
+        "no pair: the interval has no samples of " + (a ? input.unit_b : input.unit_a);
+    result.relative.band = result.relative.per_unit.outcome = result.relative.outcome;
+    return result;
+  }
+  result.relative =
+      relative_of_pair(attitude[*a].view, attitude[*b].view, result.units[*a], result.units[*b],
+                       options.for_unit(input.unit_a), options.for_unit(input.unit_b));
   return result;
 }
 

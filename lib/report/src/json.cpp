@@ -172,6 +172,47 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   return j;
 }
 
+json plain_axes(const Axes& a) { return {{"x", a.x}, {"y", a.y}, {"z", a.z}}; }
+
+// METHODS §7: null with a reason beside it where there is no pair or too little data.
+void add_relative(json& j, const IntervalResult& r) {
+  const RelativeResult& rel = r.relative;
+  if (!rel.outcome.ok) {
+    j["relative"] = nullptr;
+    j["relative_reason"] = rel.outcome.reason;
+    return;
+  }
+  json o = {{"frame", r.unit_a},
+            {"samples", rel.samples},
+            {"runs", rel.runs},
+            {"mounting_deg", rel.mounting_deg},
+            {"three_sigma", plain_axes(rel.three_sigma)},
+            {"white_3sigma", axes(rel.band, rel.white_3sigma)},
+            {"low_3sigma", axes(rel.band, rel.low_3sigma)}};
+  if (rel.band.ok) {
+    o["psd"] = {{"frequency_hz", rel.psd.frequency_hz},
+                {"x", rel.psd.x},
+                {"y", rel.psd.y},
+                {"z", rel.psd.z},
+                {"segments", rel.psd.segments}};
+  } else {
+    o["psd"] = nullptr;
+    o["band_reason"] = rel.band.reason;
+  }
+  const PerUnitSplit& s = rel.per_unit;
+  if (s.outcome.ok) {
+    o["per_unit"] = {
+        {r.unit_a, plain_axes(s.a)},
+        {r.unit_b, plain_axes(s.b)},
+        {"ratio", s.ratio},
+        {"assumption", "cross-boresight error powers in the ratio of the units' white noise"}};
+  } else {
+    o["per_unit"] = nullptr;
+    o["per_unit_reason"] = s.outcome.reason;
+  }
+  j["relative"] = std::move(o);
+}
+
 json parameters_json(const MethodOptions& m) {
   return {{"series",
            {{"nominal_period_s", m.series.nominal_period_s},
@@ -191,6 +232,12 @@ json parameters_json(const MethodOptions& m) {
            {{"nominal_deg", m.angle.nominal_angle_deg},
             {"default_sky_rate_deg_s", m.angle.default_sky_rate_deg_s},
             {"aligned_min_segment", m.angle.aligned_min_segment}}},
+          {"relative",
+           {{"method", "relative attitude of the pair (METHODS 7)"},
+            {"gap_factor", 5.0},
+            {"min_segment_samples", m.relative.min_segment},
+            {"psd", "Welch, periodic Hann, 256 points overlapping by 128, density"},
+            {"white_from_hz", m.relative.white_from_hz}}},
           {"sigma", "3 x sample standard deviation (N - 1)"},
           {"units", "arcsec unless the key says otherwise"}};
 }
@@ -207,6 +254,7 @@ json interval_json(const IntervalResult& result, const std::vector<std::string>&
   }
   j["units"] = std::move(unit_map);
   j["angle"] = angle_json(result.angle, result);
+  add_relative(j, result);
   j["parameters"] = parameters_json(result.options);
   return j;
 }

@@ -130,6 +130,34 @@ void angle_block(std::string& out, const IntervalResult& r) {
   corr(r.unit_b, a.temperature_b);
 }
 
+// METHODS §7: the pair's relative attitude, its band split and each unit's share.
+void relative_block(std::string& out, const IntervalResult& r) {
+  const RelativeResult& rel = r.relative;
+  if (!rel.outcome.ok) {
+    line(out, "Relative attitude: %s", rel.outcome.reason.c_str());
+    return;
+  }
+  line(out, "Relative attitude %s-%s in %s axes: %zu points in %zu runs, mounting %.5f deg",
+       r.unit_a.c_str(), r.unit_b.c_str(), r.unit_a.c_str(), rel.samples, rel.runs,
+       rel.mounting_deg);
+  line(out, "  %-18s %9s %9s %9s", "3 sigma, arcsec", "x", "y", "z (roll)");
+  const Outcome ok{true, ""};
+  axes_row(out, "full band", ok, rel.three_sigma, rel.samples);
+  axes_row(out, "white", rel.band, rel.white_3sigma, rel.psd.segments);
+  axes_row(out, "below 0.125 Hz", rel.band, rel.low_3sigma, rel.psd.segments);
+  const PerUnitSplit& s = rel.per_unit;
+  if (s.outcome.ok) {
+    axes_row(out, (r.unit_a + " full band").c_str(), ok, s.a, rel.samples);
+    axes_row(out, (r.unit_b + " full band").c_str(), ok, s.b, rel.samples);
+    line(out,
+         "  (split assuming cross-boresight error powers in the ratio %.3f of the units' "
+         "white noise)",
+         s.ratio);
+  } else {
+    line(out, "  per unit: %s", s.outcome.reason.c_str());
+  }
+}
+
 }  // namespace
 
 std::string interval_table(const IntervalResult& result, const std::vector<std::string>& units) {
@@ -145,6 +173,7 @@ std::string interval_table(const IntervalResult& result, const std::vector<std::
   }
   out += '\n';
   angle_block(out, result);
+  relative_block(out, result);
   return out;
 }
 

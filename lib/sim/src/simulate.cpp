@@ -68,6 +68,14 @@ Eigen::Vector3d systematic_error(const Scenario& sc, const TrackerSpec& u, doubl
   Eigen::Vector3d e =
       arcsec_vector(u.fov_error_arcsec.x * std::sin(p), u.fov_error_arcsec.y * std::sin(p + 0.9),
                     u.fov_error_arcsec.z * std::sin(p + 1.7));
+  if (u.slow_error_arcsec.x != 0 || u.slow_error_arcsec.y != 0 || u.slow_error_arcsec.z != 0) {
+    // A period of its own per axis, so that the axes' errors are uncorrelated over a
+    // day, as METHODS §7's split assumes of a unit.
+    const double ps = kTwoPi * t / u.slow_error_period_s;
+    e += arcsec_vector(u.slow_error_arcsec.x * std::sin(ps + 0.3),
+                       u.slow_error_arcsec.y * std::sin(1.37 * ps + 1.1),
+                       u.slow_error_arcsec.z * std::sin(0.71 * ps + 2.3));
+  }
   if (u.thermal_error_arcsec != 0) {
     const double arg_lat = kTwoPi * since_node(sc, t) / sc.orbit_period_s;
     const Eigen::Vector3d axis(u.thermal_axis[0], u.thermal_axis[1], u.thermal_axis[2]);
@@ -112,7 +120,7 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
   unit.name = spec.name;
   std::vector<telemetry::OrbitAngles> angles;
   std::vector<Measurement> meas;
-  std::vector<double> drawn_x, drawn_y, drawn_z;
+  std::vector<double> drawn_x, drawn_y, drawn_z, error_x, error_y, error_z;
   const double star_phase = 0.37 * static_cast<double>(u + 1);
   for (std::size_t k = 0; k < reads; ++k) {
     const double t_read = static_cast<double>(k) * sc.read_period_s;
@@ -136,6 +144,12 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
     drawn_x.push_back(noise.x() * kArcsecPerRad);
     drawn_y.push_back(noise.y() * kArcsecPerRad);
     drawn_z.push_back(noise.z() * kArcsecPerRad);
+    if (m.valid) {
+      const Eigen::Vector3d e = (systematic_error(sc, spec, t_exp) + noise) * kArcsecPerRad;
+      error_x.push_back(e.x());
+      error_y.push_back(e.y());
+      error_z.push_back(e.z());
+    }
 
     telemetry::AttitudeSample s;
     s.time = sc.start_time + m.time_s;
@@ -162,6 +176,7 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
   truth.noise_3sigma_arcsec = {sigma3(drawn_x), sigma3(drawn_y), sigma3(drawn_z)};
   truth.noise_sigma_at_reference_arcsec = spec.noise_arcsec;
   truth.fov_error_amplitude_arcsec = spec.fov_error_arcsec;
+  truth.error_3sigma_arcsec = {sigma3(error_x), sigma3(error_y), sigma3(error_z)};
   truth.thermal_error_arcsec = spec.thermal_error_arcsec;
   truth.exposure_period_s = spec.exposure_period_s;
   out.truth.units.push_back(truth);

@@ -12,6 +12,7 @@
 #include "staracc/analysis/boresight_angle.hpp"
 #include "staracc/analysis/health.hpp"
 #include "staracc/analysis/nea.hpp"
+#include "staracc/analysis/relative.hpp"
 #include "staracc/analysis/series.hpp"
 #include "staracc/analysis/stars.hpp"
 #include "staracc/analysis/total_error.hpp"
@@ -33,6 +34,7 @@ struct MethodOptions {
   TotalOptions total;
   AngleOptions angle;
   StarOptions stars;
+  RelativeOptions relative;
   // Per unit name; a unit not named here uses series, nea and total as they are.
   std::map<std::string, UnitTiming> units;
 
@@ -73,7 +75,8 @@ struct IntervalResult {
   std::vector<UnitResult> units;
   std::string unit_a, unit_b;  // the pair the angle is of
   AngleResult angle;
-  MethodOptions options;  // the parameters the figures were made with
+  RelativeResult relative;  // METHODS §7, of the pair
+  MethodOptions options;    // the parameters the figures were made with
 };
 
 IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options = {});

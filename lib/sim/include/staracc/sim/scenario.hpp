@@ -35,6 +35,10 @@ struct TrackerSpec {
   double star_swing = 0;              // attitude stars swing by ± this over a 15 min cycle
   analysis::Axes fov_error_arcsec{};  // amplitude of a field-of-view-period sine per axis
   double fov_error_period_s = 40;
+  // Errors slower than the sliding window follows (METHODS §7): sines of this period
+  // on x, 1/1.37 of it on y and 1/0.71 on z (uncorrelated axes).
+  analysis::Axes slow_error_arcsec{};
+  double slow_error_period_s = 600;
   double thermal_error_arcsec = 0;              // orbit-period sine in the argument of latitude
   std::array<double, 3> thermal_axis{1, 0, 0};  // about this sensor axis (unit vector)
   double mount_temp_mean_c = -5;
@@ -69,6 +73,9 @@ struct UnitTruth {
   analysis::Axes noise_3sigma_arcsec;
   analysis::Axes noise_sigma_at_reference_arcsec;
   analysis::Axes fov_error_amplitude_arcsec;
+  // 3σ of the whole error of the unit's samples (noise and every systematic term) per
+  // axis: what METHODS §7's per-unit split should recover.
+  analysis::Axes error_3sigma_arcsec;
   double thermal_error_arcsec = 0;
   double exposure_period_s = 0;
 };
