@@ -141,6 +141,7 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   aps.nea.nea = {4.0, 4.5,
                  std::numeric_limits<double>::quiet_NaN()};  // z: not finite, nothing to hold
   aps.nea.nea_white = {2.8, 3.2, 20.0};
+  aps.nea.nea_detrended = {3.1, 3.3, 26.0};
   aps.total.outcome = {false, "too few samples"};  // no total, so no observation
   aps.stars.outcome.ok = true;
   aps.stars.share_ratio_at_least_070 = 0.75;
@@ -156,7 +157,13 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   result.angle.aligned.outcome.ok = true;
   result.angle.aligned.angle_3sigma_arcsec = 9.0;
   result.angle.aligned.mean_deg = 25.92;
-  const auto obs = orbit_observations(result, "APS-CCD", 25.91);
+  result.unit_a = "APS";
+  result.unit_b = "CCD";
+  result.relative.outcome.ok = true;
+  result.relative.per_unit.outcome.ok = true;
+  result.relative.per_unit.a = {4.5, 4.6, 31.0};
+  result.relative.per_unit.b = {6.0, 6.1, 40.0};
+  auto obs = orbit_observations(result, "APS-CCD", 25.91);
   auto find = [&](const std::string& rule, const std::string& subject) -> std::optional<double> {
     for (const Observation& o : obs) {
       if (o.rule == rule && o.subject == subject) return o.value;
@@ -165,6 +172,9 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   };
   EXPECT_EQ(find("nea", "APS x"), 4.0);
   EXPECT_EQ(find("nea_white", "APS z"), 20.0);
+  EXPECT_EQ(find("nea_detrended", "APS z"), 26.0);
+  EXPECT_EQ(find("full_band", "APS z"), 31.0);
+  EXPECT_EQ(find("full_band", "CCD y"), 6.1);
   EXPECT_FALSE(find("nea", "APS z"));
   EXPECT_FALSE(find("total", "APS x"));
   EXPECT_FALSE(find("lsfe", "APS x"));
@@ -176,6 +186,9 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
   EXPECT_EQ(find("angle_3sigma", "APS-CCD"), 9.0);
   EXPECT_NEAR(*find("angle_drift", "APS-CCD"), 36.0, 1e-9);
   // The unit with nothing made gives its gap and nothing else.
+  result.relative.per_unit.outcome = {false, "no split"};
+  obs = orbit_observations(result, "APS-CCD", 25.91);
+  EXPECT_FALSE(find("full_band", "APS z"));
   std::size_t ccd_observations = 0;
   for (const Observation& o : obs)
     if (o.subject.rfind("CCD", 0) == 0) ++ccd_observations;

@@ -28,6 +28,12 @@ TEST_F(Rules, DefaultsComeFromTheMissionDictionary) {
   EXPECT_EQ(t("mount_temp_high").limit, 5);
   EXPECT_EQ(t("mount_temp_low").limit, -15);
   EXPECT_EQ(config_.rule("mount_temp_low")->direction, Direction::kBelow);
+  // The rules beyond the paper are there, with the paper's limits, and off.
+  EXPECT_EQ(t("nea_detrended", "z").limit, 35);
+  EXPECT_NEAR(t("full_band", "z").limit, std::hypot(35, 30), 1e-12);
+  EXPECT_FALSE(config_.rule("nea_detrended")->enabled);
+  EXPECT_FALSE(config_.rule("full_band")->enabled);
+  EXPECT_TRUE(config_.rule("nea")->enabled);
   // Every default has its clear value inside its limit: a value at the limit cannot flap.
   for (const Rule& r : config_.rules) {
     for (const auto& [axis, th] : r.thresholds) {

@@ -63,8 +63,9 @@ TEST(RelativeAttitude, ThePlatformCancelsAndWhiteNoiseHasNoLowBand) {
   const double roll = 3 * std::sqrt(64.0 + 100.0 * std::pow(std::cos(25.91 * kDeg), 2) +
                                     2.25 * std::pow(std::sin(25.91 * kDeg), 2));
   EXPECT_NEAR(rel.three_sigma.z, roll, 0.05 * roll);
-  for (auto [white, low, all] : {std::tuple{rel.white_3sigma.x, rel.low_3sigma.x, rel.three_sigma.x},
-                                 std::tuple{rel.white_3sigma.z, rel.low_3sigma.z, rel.three_sigma.z}}) {
+  for (auto [white, low, all] :
+       {std::tuple{rel.white_3sigma.x, rel.low_3sigma.x, rel.three_sigma.x},
+        std::tuple{rel.white_3sigma.z, rel.low_3sigma.z, rel.three_sigma.z}}) {
     EXPECT_NEAR(white, all, 0.05 * all);
     EXPECT_LT(low, 0.35 * all);
   }

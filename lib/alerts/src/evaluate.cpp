@@ -39,6 +39,7 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
       const analysis::Axes& value;
     } per_axis[] = {{"nea", u.nea.outcome, u.nea.nea},
                     {"nea_white", u.nea.outcome, u.nea.nea_white},
+                    {"nea_detrended", u.nea.outcome, u.nea.nea_detrended},
                     {"total", u.total.outcome, u.total.total},
                     {"lsfe", u.lsfe_outcome, u.lsfe}};
     for (const auto& m : per_axis) {
@@ -53,6 +54,15 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
     add("mount_temp_high", u.name, "", u.health.mount_temp_max_c);
     add("mount_temp_low", u.name, "", u.health.mount_temp_min_c);
     add("data_gap", u.name, "", u.health.longest_gap_s);
+  }
+  // METHODS §7: each unit's share of the relative attitude, where it was split.
+  const analysis::PerUnitSplit& split = r.relative.per_unit;
+  if (r.relative.outcome.ok && split.outcome.ok) {
+    for (const auto& [name, value] : {std::pair{r.unit_a, split.a}, std::pair{r.unit_b, split.b}}) {
+      add("full_band", name + " x", "x", value.x);
+      add("full_band", name + " y", "y", value.y);
+      add("full_band", name + " z", "z", value.z);
+    }
   }
   const analysis::AngleResult& angle = r.angle;
   if (angle.outcome.ok && angle.aligned.outcome.ok) {

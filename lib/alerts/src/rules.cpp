@@ -73,6 +73,19 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
   rules.push_back(per_axis("total", "total error 3σ by the sliding window (METHODS §3)", total));
   rules.push_back(
       per_axis("lsfe", "low spatial frequency error 3σ (METHODS §3)", c.lsfe_spec_arcsec));
+  // Beyond the paper, so off until an operator turns them on (docs/alerts.md): the NEA
+  // without the platform's varying rate, and each unit's full-band error from the
+  // pair's relative attitude, against the same limits as nea and total.
+  Rule detrended =
+      per_axis("nea_detrended", "NEA 3σ less the platform's varying rate (METHODS §2 step 8)",
+               c.nea_spec_arcsec);
+  detrended.enabled = false;
+  rules.push_back(std::move(detrended));
+  Rule full_band =
+      per_axis("full_band",
+               "a unit's full-band error 3σ from the pair's relative attitude (METHODS §7)", total);
+  full_band.enabled = false;
+  rules.push_back(std::move(full_band));
   // The ICD has no figure for the inter-boresight angle; the dictionary's is derived in
   // docs/alerts.md (both units' cross-boresight total error at specification and the
   // orbit-period thermal term neither unit's own methods can see).

@@ -193,7 +193,8 @@ RelativeResult relative_attitude(const PreparedSeries& a, const PreparedSeries& 
   }
   c /= static_cast<double>(r.residuals.size() - 1);
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) r.covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = c(i, j);
+    for (int j = 0; j < 3; ++j)
+      r.covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = c(i, j);
   }
   r.three_sigma = {3 * std::sqrt(c(0, 0)), 3 * std::sqrt(c(1, 1)), 3 * std::sqrt(c(2, 2))};
   r.outcome.ok = true;

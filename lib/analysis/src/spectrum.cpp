@@ -6,8 +6,7 @@
 
 namespace staracc::analysis {
 
-Spectrum welch_psd(std::span<const std::span<const AxisSample>> runs,
-                   const WelchOptions& options) {
+Spectrum welch_psd(std::span<const std::span<const AxisSample>> runs, const WelchOptions& options) {
   const std::size_t n = options.segment;
   const std::size_t bins = n / 2 + 1;
   Spectrum s;

@@ -36,7 +36,7 @@ struct RelativeResult {
   double mounting_deg = 0;  // acos(M33): the mean angle between the boresights
   Axes three_sigma;         // of δ, pooled over the runs
   std::array<std::array<double, 3>, 3> covariance{};  // of δ, arcsec²
-  Outcome band;            // the spectrum and the band split (steps 7–8)
+  Outcome band;  // the spectrum and the band split (steps 7–8)
   Spectrum psd;
   Axes white_3sigma, low_3sigma;
   PerUnitSplit per_unit;
