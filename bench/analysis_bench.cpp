@@ -53,6 +53,17 @@ void BM_TotalError(benchmark::State& state) {
 }
 BENCHMARK(BM_TotalError)->Unit(benchmark::kMicrosecond);
 
+// METHODS §7 on one orbit: both units' wide series, splines, SVD, Welch, the split.
+void BM_RelativeAttitude(benchmark::State& state) {
+  analysis::SeriesOptions wide;
+  wide.gap_factor = 5.0;
+  const auto a = analysis::prepare_series(one_orbit().units[0].attitude, wide);
+  const auto b = analysis::prepare_series(one_orbit().units[1].attitude, wide);
+  const analysis::Axes nea_a{5, 5, 34}, nea_b{6.4, 6.4, 42};
+  for (auto _ : state) benchmark::DoNotOptimize(analysis::relative_attitude(a, b, nea_a, nea_b));
+}
+BENCHMARK(BM_RelativeAttitude)->Unit(benchmark::kMicrosecond);
+
 void BM_InterBoresightAngle(benchmark::State& state) {
   const auto a = analysis::prepare_series(one_orbit().units[0].attitude);
   const auto b = analysis::prepare_series(one_orbit().units[1].attitude);

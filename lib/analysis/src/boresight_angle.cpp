@@ -135,7 +135,7 @@ TemperatureCorrelation correlate(std::span<const double> alpha, std::span<const 
   c.samples = a.size();
   if (a.size() < 3) {
     c.outcome.reason = "insufficient data: " + std::to_string(a.size()) +
-                       " dual samples with a mounting temperature (needs 3)";
+                       " samples of the angle with a mounting temperature (needs 3)";
     return c;
   }
   const double ma = mean(a), mt = mean(temp);
