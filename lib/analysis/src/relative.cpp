@@ -17,10 +17,11 @@ namespace {
 using attitude::Quaternion;
 
 // Step 2's runs: consecutive grid times of one A segment inside one B segment, with
-// the attitude matrix of each unit there (step 3).
+// the relative attitude there (step 3) as the quaternion q_B⁻¹ ⊗ q_A, whose attitude
+// matrix is R_k = A(q_A)·A(q_B)ᵀ (A(p ⊗ q) = A(q)·A(p)): B's sensor axes to A's.
 struct GridPoint {
   double t;
-  Eigen::Matrix3d r;  // A(q_A)·A(q_B)ᵀ: B's sensor axes to A's
+  Quaternion r;
 };
 
 class UnitBSplines {
@@ -59,9 +60,15 @@ std::vector<std::vector<GridPoint>> grid_runs(const PreparedSeries& a, const Pre
     if (seg.size() < options.min_segment) continue;
     const QuaternionSpline spline_a(seg.t, seg.q);
     std::vector<GridPoint> run;
+    const auto points = static_cast<std::size_t>(seg.duration() / options.grid_period_s) + 1;
+    run.reserve(points);
     std::optional<std::size_t> run_b;
     auto close_run = [&] {
-      if (run.size() >= 2) runs.push_back(std::move(run));
+      if (run.size() >= 2) {
+        runs.push_back(std::move(run));
+        run = {};
+        run.reserve(points);
+      }
       run.clear();
     };
     for (std::size_t k = 0;; ++k) {
@@ -71,9 +78,7 @@ std::vector<std::vector<GridPoint>> grid_runs(const PreparedSeries& a, const Pre
       if (!in_b || in_b != run_b) close_run();
       run_b = in_b;
       if (!in_b) continue;
-      const Eigen::Matrix3d ra = attitude::attitude_matrix(spline_a(t));
-      const Eigen::Matrix3d rb = attitude::attitude_matrix(unit_b.at(*in_b, t));
-      run.push_back({t, ra * rb.transpose()});
+      run.push_back({t, attitude::conjugate(unit_b.at(*in_b, t)) * spline_a(t)});
     }
     close_run();
   }
@@ -157,7 +162,7 @@ RelativeResult relative_attitude(const PreparedSeries& a, const PreparedSeries& 
   Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
   for (const auto& run : runs) {
     r.samples += run.size();
-    for (const GridPoint& p : run) sum += p.r;
+    for (const GridPoint& p : run) sum += attitude::attitude_matrix(p.r);
   }
   r.runs = runs.size();
   if (r.samples < 3) {
@@ -175,7 +180,7 @@ RelativeResult relative_attitude(const PreparedSeries& a, const PreparedSeries& 
   for (const auto& run : runs) {
     run_starts.push_back(r.residuals.size());
     for (const GridPoint& p : run) {
-      const Eigen::Matrix3d e = p.r * m.transpose();
+      const Eigen::Matrix3d e = attitude::attitude_matrix(p.r) * m.transpose();
       r.residuals.push_back({p.t, 0.5 * (e(1, 2) - e(2, 1)) * kArcsecPerRad,
                              0.5 * (e(2, 0) - e(0, 2)) * kArcsecPerRad,
                              0.5 * (e(0, 1) - e(1, 0)) * kArcsecPerRad});
