@@ -34,31 +34,6 @@ AngleStats angle_stats(std::span<const double> alpha_deg) {
   return {mean(alpha_deg), 3.0 * sample_sigma(alpha_deg) * kArcsecPerDeg};
 }
 
-// Unit B's attitude at time t from its own 2 s series: the natural spline of the
-// prepared segment holding t (METHODS §4 step 6). Splines are built once, on demand.
-class SeriesInterpolator {
- public:
-  SeriesInterpolator(const PreparedSeries& series, std::size_t min_segment)
-      : series_(series), min_segment_(min_segment), splines_(series.segments.size()) {}
-
-  std::optional<Quaternion> at(double t) {
-    const auto& segs = series_.segments;
-    auto it = std::upper_bound(segs.begin(), segs.end(), t,
-                               [](double v, const Segment& s) { return v < s.t.front(); });
-    if (it == segs.begin()) return std::nullopt;
-    --it;
-    if (it->size() < min_segment_ || t > it->t.back()) return std::nullopt;
-    auto& spline = splines_[static_cast<std::size_t>(it - segs.begin())];
-    if (!spline) spline.emplace(it->t, it->q);
-    return (*spline)(t);
-  }
-
- private:
-  const PreparedSeries& series_;
-  std::size_t min_segment_;
-  std::vector<std::optional<QuaternionSpline>> splines_;
-};
-
 // Unit B's attitude at time t by SLERP between the neighbouring dual samples of
 // unit B, where unit B has no 2 s series. Neighbours further apart than max_gap_s are
 // a gap and give nothing.
@@ -299,7 +274,8 @@ UnitBAt unit_b_interpolator(const AngleInputs& in,
                             const AngleOptions& options, std::string& method) {
   if (in.series_b != nullptr && !in.series_b->segments.empty()) {
     method = "spline";
-    auto spline = std::make_shared<SeriesInterpolator>(*in.series_b, options.aligned_min_segment);
+    // The natural spline of unit B's prepared segment holding t (METHODS §4 step 6).
+    auto spline = std::make_shared<SeriesSplines>(*in.series_b, options.aligned_min_segment);
     return [spline](double t) { return spline->at(t); };
   }
   method = "slerp";
@@ -420,7 +396,7 @@ AngleResult angle_of_unit_a_series(const AngleInputs& in, const AngleOptions& op
     return r;
   }
   sky_rate(in, options, r);  // step 4's ω; a formed sample has no Δt
-  std::optional<SeriesInterpolator> spline;
+  std::optional<SeriesSplines> spline;
   if (in.series_b != nullptr) spline.emplace(*in.series_b, options.aligned_min_segment);
   const UnitBAt unit_b_at = [&spline](double t) -> std::optional<Quaternion> {
     if (!spline) return std::nullopt;

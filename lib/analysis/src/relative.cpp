@@ -24,38 +24,10 @@ struct GridPoint {
   Quaternion r;
 };
 
-class UnitBSplines {
- public:
-  UnitBSplines(const PreparedSeries& b, std::size_t min_segment)
-      : b_(b), min_segment_(min_segment), splines_(b.segments.size()) {}
-
-  // The index of the usable B segment holding t, if any.
-  std::optional<std::size_t> segment_of(double t) const {
-    const auto& segs = b_.segments;
-    auto it = std::upper_bound(segs.begin(), segs.end(), t,
-                               [](double v, const Segment& s) { return v < s.t.front(); });
-    if (it == segs.begin()) return std::nullopt;
-    --it;
-    if (it->size() < min_segment_ || t > it->t.back()) return std::nullopt;
-    return static_cast<std::size_t>(it - segs.begin());
-  }
-
-  Quaternion at(std::size_t segment, double t) {
-    auto& s = splines_[segment];
-    if (!s) s.emplace(b_.segments[segment].t, b_.segments[segment].q);
-    return (*s)(t);
-  }
-
- private:
-  const PreparedSeries& b_;
-  std::size_t min_segment_;
-  std::vector<std::optional<QuaternionSpline>> splines_;
-};
-
 std::vector<std::vector<GridPoint>> grid_runs(const PreparedSeries& a, const PreparedSeries& b,
                                               const RelativeOptions& options) {
   std::vector<std::vector<GridPoint>> runs;
-  UnitBSplines unit_b(b, options.min_segment);
+  SeriesSplines unit_b(b, options.min_segment);
   for (const Segment& seg : a.segments) {
     if (seg.size() < options.min_segment) continue;
     const QuaternionSpline spline_a(seg.t, seg.q);
@@ -74,7 +46,7 @@ std::vector<std::vector<GridPoint>> grid_runs(const PreparedSeries& a, const Pre
     for (std::size_t k = 0;; ++k) {
       const double t = seg.t.front() + static_cast<double>(k) * options.grid_period_s;
       if (t > seg.t.back()) break;
-      const auto in_b = unit_b.segment_of(t);
+      const auto in_b = unit_b.segment_holding(t);
       if (!in_b || in_b != run_b) close_run();
       run_b = in_b;
       if (!in_b) continue;

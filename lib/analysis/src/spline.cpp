@@ -75,4 +75,29 @@ Quaternion QuaternionSpline::operator()(double x) const {
                                a * y0.q3 + b * y1.q3 + ca * m0.q3 + cb * m1.q3});
 }
 
+SeriesSplines::SeriesSplines(const PreparedSeries& series, std::size_t min_segment)
+    : series_(series), min_segment_(min_segment), splines_(series.segments.size()) {}
+
+std::optional<std::size_t> SeriesSplines::segment_holding(double t) const {
+  const auto& segs = series_.segments;
+  auto it = std::upper_bound(segs.begin(), segs.end(), t,
+                             [](double v, const Segment& s) { return v < s.t.front(); });
+  if (it == segs.begin()) return std::nullopt;
+  --it;
+  if (it->size() < min_segment_ || t > it->t.back()) return std::nullopt;
+  return static_cast<std::size_t>(it - segs.begin());
+}
+
+attitude::Quaternion SeriesSplines::at(std::size_t segment, double t) {
+  auto& spline = splines_[segment];
+  if (!spline) spline.emplace(series_.segments[segment].t, series_.segments[segment].q);
+  return (*spline)(t);
+}
+
+std::optional<attitude::Quaternion> SeriesSplines::at(double t) {
+  const auto segment = segment_holding(t);
+  if (!segment) return std::nullopt;
+  return at(*segment, t);
+}
+
 }  // namespace staracc::analysis
