@@ -25,11 +25,8 @@ store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partia
   store::OrbitRules rules;
   rules.partial_above_deg = partial_above_deg;
   rules.longest_orbit_s = 1.25 * m.constants.orbit_period_s;  // METHODS §5
-  bool dual = false;
-  for (const mission::PacketLayout& p : m.packets)
-    dual = dual || p.kind == mission::PacketKind::kDual;
   // METHODS §5: without dual-unit samples, the configured period and node time.
-  if (!dual && m.constants.node_unix)
+  if (m.packet_of(mission::PacketKind::kDual) == nullptr && m.constants.node_unix)
     rules.clock = store::OrbitClock{m.constants.orbit_period_s, *m.constants.node_unix};
   return rules;
 }

@@ -49,11 +49,9 @@ std::uint64_t raw_for(const StatusRule& rule, bool wanted) {
 PacketEncoder::PacketEncoder(const MissionDictionary& mission) : mission_(mission) {}
 
 const PacketLayout& PacketEncoder::layout(PacketKind kind, std::size_t unit) const {
-  for (const PacketLayout& p : mission_.packets) {
-    if (p.kind == kind && (kind == PacketKind::kDual || p.unit == unit)) return p;
-  }
-  STARACC_ENSURE(false, "the mission has no packet of this kind for this unit");
-  return mission_.packets.front();
+  const PacketLayout* p = mission_.packet_of(kind, unit);
+  STARACC_ENSURE(p != nullptr, "the mission has no packet of this kind for this unit");
+  return *p;
 }
 
 std::vector<std::uint8_t> PacketEncoder::header(std::uint16_t apid, std::size_t length,

@@ -206,6 +206,13 @@ const PacketLayout* MissionDictionary::find(std::uint16_t apid) const {
   return nullptr;
 }
 
+const PacketLayout* MissionDictionary::packet_of(PacketKind kind, std::size_t unit) const {
+  for (const PacketLayout& p : packets) {
+    if (p.kind == kind && (kind == PacketKind::kDual || p.unit == unit)) return &p;
+  }
+  return nullptr;
+}
+
 std::optional<std::size_t> MissionDictionary::unit_index(const std::string& name) const {
   for (std::size_t i = 0; i < units.size(); ++i) {
     if (units[i].name == name) return i;

@@ -1,6 +1,5 @@
 #include "staracc/mission/method_options.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 namespace staracc::mission {
@@ -34,10 +33,8 @@ analysis::MethodOptions method_options(const MissionDictionary& mission) {
   m.angle.slerp_max_gap_s = 1.5 * c.dual_sample_period_s;
   // METHODS §4, first paragraph: a pair without dual-unit packets forms its samples from
   // unit A's 2 s series, their argument of latitude from §5's clock.
-  const bool has_dual =
-      std::any_of(mission.packets.begin(), mission.packets.end(),
-                  [](const PacketLayout& p) { return p.kind == PacketKind::kDual; });
-  m.angle.form_from_series = !has_dual && !mission.unit_a().empty() && !mission.unit_b().empty();
+  m.angle.form_from_series = mission.packet_of(PacketKind::kDual) == nullptr &&
+                             !mission.unit_a().empty() && !mission.unit_b().empty();
   m.angle.orbit_period_s = c.orbit_period_s;
   m.angle.node_unix = c.node_unix.value_or(0.0);
   for (std::size_t u = 0; u < mission.units.size(); ++u) {

@@ -1,6 +1,5 @@
 #include "staracc/sim/archive.hpp"
 
-#include <algorithm>
 #include <random>
 
 #include "staracc/core/ensure.hpp"
@@ -87,15 +86,6 @@ class FaultyLink {
   std::uint8_t header1_mask_;
 };
 
-// Whether the mission has a packet of `kind` for unit `unit` (any unit for the dual one).
-bool has_packet(const mission::MissionDictionary& mission, mission::PacketKind kind,
-                std::size_t unit) {
-  return std::any_of(
-      mission.packets.begin(), mission.packets.end(), [&](const mission::PacketLayout& p) {
-        return p.kind == kind && (kind == mission::PacketKind::kDual || p.unit == unit);
-      });
-}
-
 }  // namespace
 
 Result<void> check_archive_mission(const SimulatedData& data,
@@ -105,7 +95,7 @@ Result<void> check_archive_mission(const SimulatedData& data,
     if (!i)
       return make_error("the mission dictionary '" + mission.mission + "' has no unit " + u.name +
                         " to simulate");
-    if (!has_packet(mission, mission::PacketKind::kAttitude, *i))
+    if (mission.packet_of(mission::PacketKind::kAttitude, *i) == nullptr)
       return make_error("the mission dictionary has no attitude packet of unit " + u.name);
   }
   return {};
@@ -132,10 +122,10 @@ void for_each_packet(const SimulatedData& data, const mission::MissionDictionary
   for (const analysis::UnitInput& u : data.units) {
     const auto i = mission.unit_index(u.name);
     STARACC_ENSURE(i.has_value(), "simulated unit missing from the mission dictionary");
-    units.push_back({*i, has_packet(mission, mission::PacketKind::kOrbitAngles, *i),
-                     has_packet(mission, mission::PacketKind::kAux, *i)});
+    units.push_back({*i, mission.packet_of(mission::PacketKind::kOrbitAngles, *i) != nullptr,
+                     mission.packet_of(mission::PacketKind::kAux, *i) != nullptr});
   }
-  const bool carries_dual = has_packet(mission, mission::PacketKind::kDual, 0);
+  const bool carries_dual = mission.packet_of(mission::PacketKind::kDual) != nullptr;
   const std::size_t reads = data.units.empty() ? 0 : data.units[0].attitude.size();
   std::size_t dual = 0;
   for (std::size_t k = 0; k < reads; ++k) {

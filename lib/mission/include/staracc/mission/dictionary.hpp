@@ -238,6 +238,9 @@ struct MissionDictionary {
 
   // The layout of an APID, or null when the mission does not know it.
   const PacketLayout* find(std::uint16_t apid) const;
+  // The packet of this kind for this unit (the dual one is of no unit), or null when
+  // the mission has none.
+  const PacketLayout* packet_of(PacketKind kind, std::size_t unit = 0) const;
   std::optional<std::size_t> unit_index(const std::string& name) const;
   // The pair: the units of roles A and B (the dual-unit sample's qa and qb where the
   // mission has that packet, METHODS §4); empty without.
