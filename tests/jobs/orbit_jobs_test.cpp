@@ -34,21 +34,34 @@ class OrbitJobsTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }
 
-  // Ingests a simulated span: `orbits` long, starting `node_offset_s` after a node.
-  void ingest(double orbits, double node_offset_s = 0, std::uint64_t seed = 1,
-              const std::string& name = "a.cadu", bool faults = false) {
-    sim::Scenario sc = sim::pujiang1_scenario(orbits, seed);
-    sc.node_offset_s = node_offset_s;
+  // Decodes `bytes` by mission `m` into the store as the file `name`.
+  void store_bytes(const mission::MissionDictionary& m, const std::string& name,
+                   std::span<const std::uint8_t> bytes) {
+    auto w = store_->samples().begin_ingest(m, name, "file", std::nullopt);
+    ASSERT_TRUE(w.ok()) << w.error();
+    link::Decoder dec(m, *w.value());
+    dec.push(bytes);
+    dec.finish();
+    ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+  }
+
+  // Ingests the scenario as a PuJiang-1 archive.
+  void ingest_scenario(const sim::Scenario& sc, std::uint64_t seed, const std::string& name,
+                       bool faults) {
     const sim::SimulatedData d = sim::simulate(sc);
     std::vector<std::uint8_t> bytes;
     sim::write_archive(d, mission_, {faults, seed}, [&](std::span<const std::uint8_t> b) {
       bytes.insert(bytes.end(), b.begin(), b.end());
     });
-    auto w = store_->samples().begin_ingest(mission_, name, "file", std::nullopt);
-    link::Decoder dec(mission_, *w.value());
-    dec.push(bytes);
-    dec.finish();
-    ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+    store_bytes(mission_, name, bytes);
+  }
+
+  // Ingests a simulated span: `orbits` long, starting `node_offset_s` after a node.
+  void ingest(double orbits, double node_offset_s = 0, std::uint64_t seed = 1,
+              const std::string& name = "a.cadu", bool faults = false) {
+    sim::Scenario sc = sim::pujiang1_scenario(orbits, seed);
+    sc.node_offset_s = node_offset_s;
+    ingest_scenario(sc, seed, name, faults);
   }
 
   // Two batches 16 h apart: 2.2 orbits from 2027-01-01T00:00Z, and 1.2 from 16:00.
@@ -56,16 +69,7 @@ class OrbitJobsTest : public ::testing::Test {
     ingest(2.2);
     sim::Scenario later = sim::pujiang1_scenario(1.2, 2);
     later.start_time += 16 * 3600.0;
-    const sim::SimulatedData d = sim::simulate(later);
-    std::vector<std::uint8_t> bytes;
-    sim::write_archive(d, mission_, {false, 2}, [&](std::span<const std::uint8_t> b) {
-      bytes.insert(bytes.end(), b.begin(), b.end());
-    });
-    auto w = store_->samples().begin_ingest(mission_, "later.cadu", "file", std::nullopt);
-    link::Decoder dec(mission_, *w.value());
-    dec.push(bytes);
-    dec.finish();
-    ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+    ingest_scenario(later, 2, "later.cadu", false);
   }
 
   std::size_t run_all(OrbitJobs& jobs) {
@@ -181,12 +185,7 @@ TEST_F(OrbitJobsTest, AMissionWithoutDualSamplesHasOrbitsByItsClockAndJobsOnThem
     const auto p = enc.attitude(0, s);
     l0.insert(l0.end(), p.begin(), p.end());
   }
-  auto w = store_->samples().begin_ingest(m, "noaa20.l0", "file", std::nullopt);
-  ASSERT_TRUE(w.ok()) << w.error();
-  link::Decoder dec(m, *w.value());
-  dec.push(l0);
-  dec.finish();
-  ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+  ASSERT_NO_FATAL_FAILURE(store_bytes(m, "noaa20.l0", l0));
 
   OrbitJobs jobs(*store_, m, {600, 5});
   const double now = 1e9;
@@ -237,12 +236,7 @@ TEST_F(OrbitJobsTest, ATwoUnitMissionWithoutDualPacketsFormsThePairFromUnitAsSer
       l0.insert(l0.end(), p.begin(), p.end());
     }
   }
-  auto w = store_->samples().begin_ingest(m, "pair.l0", "file", std::nullopt);
-  ASSERT_TRUE(w.ok()) << w.error();
-  link::Decoder dec(m, *w.value());
-  dec.push(l0);
-  dec.finish();
-  ASSERT_TRUE(w.value()->finish(dec.counters()).ok());
+  ASSERT_NO_FATAL_FAILURE(store_bytes(m, "pair.l0", l0));
 
   OrbitJobs jobs(*store_, m, {600, 5});
   ASSERT_TRUE(jobs.schedule(1e10).ok());  // found, not settled
