@@ -84,10 +84,15 @@ Eigen::Vector3d systematic_error(const Scenario& sc, const TrackerSpec& u, doubl
   return e;
 }
 
+// Unit u's attitude at t with its whole error (a rotation vector in sensor axes).
+Quaternion attitude_with_error(const Scenario& sc, const TrackerSpec& u, double t,
+                               const Eigen::Vector3d& error) {
+  return body_attitude(sc, t) * u.mount * attitude::from_rotation_vector(error);
+}
+
 Quaternion sensor_attitude(const Scenario& sc, const TrackerSpec& u, double t,
                            const Eigen::Vector3d& noise) {
-  return body_attitude(sc, t) * u.mount *
-         attitude::from_rotation_vector(systematic_error(sc, u, t) + noise);
+  return attitude_with_error(sc, u, t, systematic_error(sc, u, t) + noise);
 }
 
 double boresight_angle_deg(const Quaternion& a, const Quaternion& b) {
@@ -139,13 +144,14 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
     const double ny = spec.noise_arcsec.y * scale * draws.normal();
     const double nx = spec.noise_arcsec.x * scale * draws.normal();
     const Eigen::Vector3d noise = arcsec_vector(nx, ny, nz);
-    Measurement m{t_exp, sensor_attitude(sc, spec, t_exp, noise), noise,
+    const Eigen::Vector3d error = systematic_error(sc, spec, t_exp) + noise;
+    Measurement m{t_exp, attitude_with_error(sc, spec, t_exp, error), noise,
                   !in_invalid_span(spec, t_read), stars};
     drawn_x.push_back(noise.x() * kArcsecPerRad);
     drawn_y.push_back(noise.y() * kArcsecPerRad);
     drawn_z.push_back(noise.z() * kArcsecPerRad);
     if (m.valid) {
-      const Eigen::Vector3d e = (systematic_error(sc, spec, t_exp) + noise) * kArcsecPerRad;
+      const Eigen::Vector3d e = error * kArcsecPerRad;
       error_x.push_back(e.x());
       error_y.push_back(e.y());
       error_z.push_back(e.z());
