@@ -106,6 +106,17 @@ Result<double> parse_seconds(const std::string& text, const std::string& flag) {
   return v;
 }
 
+Result<std::size_t> parse_count(const std::string& text, const std::string& flag, std::size_t min,
+                                std::size_t max) {
+  std::size_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || v < min || v > max) {
+    return make_error(flag + " " + text + ": give a whole number from " + std::to_string(min) +
+                      " to " + std::to_string(max));
+  }
+  return v;
+}
+
 std::string OptionParser::help() const {
   std::string h = "usage: " + usage_ + "\n\n" + summary_ + "\n\noptions:\n";
   auto row = [&](const std::string& left, const std::string& text) {

@@ -51,5 +51,8 @@ class OptionParser {
 
 // A number of seconds, 0 or more, given to `flag` ("--settle 300").
 Result<double> parse_seconds(const std::string& text, const std::string& flag);
+// A whole number from `min` to `max` given to `flag` ("--workers 2").
+Result<std::size_t> parse_count(const std::string& text, const std::string& flag, std::size_t min,
+                                std::size_t max);
 
 }  // namespace staracc::service

@@ -1,10 +1,15 @@
 // staracc process: find the orbits in a store and run the accuracy job of each.
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+#include <vector>
 
 #include "commands.hpp"
 #include "options.hpp"
@@ -25,22 +30,28 @@ std::string figure(const nlohmann::json& j, std::initializer_list<const char*> p
 }
 
 struct ProcessFlags {
-  std::string db_path, mission_path, settle_text = "0";
+  std::string db_path, mission_path, settle_text = "0", workers_text = "1";
   bool json_out = false;
 };
 
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags& f) {
-  OptionParser p("staracc process --db PATH [--mission FILE] [--settle SECONDS] [--json]",
-                 "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
-                 "sample, ends where the next starts, and is partial when its start was not\n"
-                 "received), queues the accuracy job of every complete orbit whose data has not\n"
-                 "changed for --settle seconds and that has not yet run on its current data, and\n"
-                 "runs them. Jobs interrupted by a crash run again. Prints one line per orbit.");
+  OptionParser p(
+      "staracc process --db PATH [--mission FILE] [--settle SECONDS] [--workers N] [--json]",
+      "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
+      "sample, ends where the next starts, and is partial when its start was not\n"
+      "received), queues the accuracy job of every complete orbit whose data has not\n"
+      "changed for --settle seconds and that has not yet run on its current data, and\n"
+      "runs them, on --workers threads. Jobs interrupted by a crash run again. Prints\n"
+      "one line per orbit.");
   p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
   p.mission(&f.mission_path);
   p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)",
           &f.settle_text);
+  p.value("workers", "N",
+          "job threads (default 1); up to one per core speeds a reprocessing, each job's "
+          "result is the same",
+          &f.workers_text);
   p.flag("json", "print the orbits and their jobs as JSON", &f.json_out);
   if (const auto done = p.parse_command_line(args, "staracc process")) return done;
   if (f.db_path.empty()) {
@@ -54,21 +65,60 @@ struct JobsRun {
   std::size_t ran = 0, failed = 0;
 };
 
-// Every job queued, one after the other; a job that fails is reported and counted, a
-// store that fails ends the run.
-Result<JobsRun> run_jobs(jobs::OrbitJobs& orbit_jobs) {
-  JobsRun run;
-  while (true) {
-    auto outcome = orbit_jobs.run_next();
-    if (!outcome) return Error{outcome.error()};
-    if (!outcome.value()) return run;
-    ++run.ran;
-    if (const Result<void>& r = outcome.value()->result; !r) {
-      ++run.failed;
-      std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome.value()->orbit,
-                   r.error().c_str());
+// The queued jobs, run by `workers` threads until none is left. Each thread has its own
+// connection to the store: claiming a job is one atomic UPDATE, so no two threads take
+// the same one, and SQLite's WAL lets them read while one writes. A job that fails is
+// reported and counted; a store that fails stops every thread and ends the run. A
+// progress line goes to stderr every 5 s.
+Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDictionary& mission,
+                         const jobs::JobOptions& options, std::size_t workers,
+                         std::int64_t queued) {
+  std::atomic<std::size_t> ran{0}, failed{0}, finished{0};
+  std::atomic<bool> stop{false};
+  std::mutex error_mutex;
+  std::optional<std::string> store_error;
+  auto stop_with = [&](const std::string& why) {
+    const std::lock_guard lock(error_mutex);
+    if (!store_error) store_error = why;
+    stop = true;
+  };
+  auto work = [&] {
+    auto store = store::Store::open(db_path);
+    if (!store) {
+      stop_with(store.error());
+    } else {
+      jobs::OrbitJobs orbit_jobs(store.value(), mission, options);
+      while (!stop) {
+        auto outcome = orbit_jobs.run_next();
+        if (!outcome) {
+          stop_with(outcome.error());
+          break;
+        }
+        if (!outcome.value()) break;
+        ++ran;
+        if (const Result<void>& r = outcome.value()->result; !r) {
+          ++failed;
+          std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome.value()->orbit,
+                       r.error().c_str());
+        }
+      }
     }
+    ++finished;
+  };
+  std::vector<std::thread> threads;
+  threads.reserve(workers);
+  for (std::size_t i = 0; i < workers; ++i) threads.emplace_back(work);
+  auto last_line = std::chrono::steady_clock::now();
+  while (finished < workers) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (std::chrono::steady_clock::now() - last_line < std::chrono::seconds(5)) continue;
+    last_line = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "staracc process: %zu of %lld job(s) run, %zu failed\n", ran.load(),
+                 static_cast<long long>(queued), failed.load());
   }
+  for (std::thread& t : threads) t.join();
+  if (store_error) return make_error(*store_error);
+  return JobsRun{ran, failed};
 }
 
 // One line per orbit, or with --json one object per orbit, on stdout.
@@ -134,17 +184,24 @@ int process_command(std::span<char* const> args) {
   };
   const auto settle = parse_seconds(f.settle_text, "--settle");
   if (!settle) return fail(kExitUsage, settle.error());
+  const auto workers = parse_count(f.workers_text, "--workers", 1, 64);
+  if (!workers) return fail(kExitUsage, workers.error());
   if (!std::filesystem::exists(f.db_path))
     return fail(kExitFailure, f.db_path + ": no such database (fill one with 'staracc ingest')");
   auto mission = mission::load_mission_or_default(f.mission_path);
   if (!mission) return fail(kExitFailure, mission.error());
   auto store = store::Store::open(f.db_path);
   if (!store) return fail(kExitFailure, store.error());
-  jobs::OrbitJobs orbit_jobs(store.value(), mission.value(), {settle.value(), 5.0});
+  const jobs::JobOptions options{settle.value(), 5.0};
+  jobs::OrbitJobs orbit_jobs(store.value(), mission.value(), options);
   if (auto r = orbit_jobs.recover(); !r) return fail(kExitFailure, r.error());
   if (auto queued = orbit_jobs.schedule(unix_now()); !queued)
     return fail(kExitFailure, queued.error());
-  const auto run = run_jobs(orbit_jobs);
+  const auto counts = store.value().jobs().counts();
+  if (!counts) return fail(kExitFailure, counts.error());
+  const auto queued = counts.value().find(store::JobState::kQueued);
+  const auto run = run_jobs(f.db_path, mission.value(), options, workers.value(),
+                            queued == counts.value().end() ? 0 : queued->second);
   if (!run) return fail(kExitFailure, run.error());
   if (auto r = print_orbits(store.value(), mission.value(), f.json_out, run.value()); !r)
     return fail(kExitFailure, r.error());

@@ -268,11 +268,9 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
     config.settle_s = s.value();
   }
   if (!f.workers.empty()) {
-    const auto n = std::strtoul(f.workers.c_str(), nullptr, 10);
-    if (n == 0 || n > 64 || f.workers.find_first_not_of("0123456789") != std::string::npos) {
-      return make_error("--workers " + f.workers + ": give a whole number from 1 to 64");
-    }
-    config.workers = n;
+    const auto n = parse_count(f.workers, "--workers", 1, 64);
+    if (!n) return Error{n.error()};
+    config.workers = n.value();
   }
   return config;
 }

@@ -457,4 +457,23 @@ TEST_F(Ingest, ProcessRunsEveryCompleteOrbitsJobOnceAndSaysWhichAreOpen) {
   EXPECT_EQ(run("process --db " + db + " --settle soon").status, 2);
 }
 
+// Two job threads on one store: every orbit's job once, with the results of one thread.
+TEST_F(Ingest, ProcessWithTwoWorkersGivesTheResultsOfOne) {
+  const std::string one = path("one-worker.db"), two = path("two-workers.db");
+  for (const std::string& db : {one, two})
+    ASSERT_EQ(run("ingest --db " + db + " " + path("day.cadu") + " >/dev/null").status, 0);
+  const Outcome a = run("process --db " + one + " --json");
+  const Outcome b = run("process --db " + two + " --workers 2 --json");
+  ASSERT_EQ(a.status, 0) << a.out;
+  ASSERT_EQ(b.status, 0) << b.out;
+  const nlohmann::json ra = nlohmann::json::parse(a.out), rb = nlohmann::json::parse(b.out);
+  ASSERT_EQ(rb.size(), 15u);
+  EXPECT_EQ(ra, rb);
+  std::size_t done = 0;
+  for (const auto& o : rb) done += o["job"] == "done" ? 1u : 0u;
+  EXPECT_EQ(done, 14u);
+  for (const char* bad : {"0", "65", "two", "-1", ""})
+    EXPECT_EQ(run("process --db " + two + " --workers '" + bad + "'").status, 2) << bad;
+}
+
 }  // namespace
