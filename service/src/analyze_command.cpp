@@ -92,10 +92,8 @@ Result<void> load_from_store(const std::string& db_path, analysis::IntervalInput
     return make_error(db_path + ": no such database (fill one with 'staracc ingest')");
   auto store = store::Store::open(db_path);
   if (!store) return Error{store.error()};
-  auto loaded = store.value().samples().load_interval(input.from, input.to);
-  if (!loaded) return make_error(db_path + ": " + loaded.error());
-  input.units = std::move(loaded.value().units);
-  input.dual = std::move(loaded.value().dual);
+  if (auto r = store.value().samples().load_interval(input.from, input.to, input); !r)
+    return make_error(db_path + ": " + r.error());
   return {};
 }
 

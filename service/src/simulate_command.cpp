@@ -1,5 +1,6 @@
 // staracc simulate: a simulated PuJiang-1 data set with the truth it was made from.
 
+#include <charconv>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -27,13 +28,16 @@ nlohmann::json truth_json(const sim::Truth& t) {
         {"error_3sigma_arcsec", axes(u.error_3sigma_arcsec)},
         {"noise_sigma_at_reference_stars_arcsec", axes(u.noise_sigma_at_reference_arcsec)},
         {"fov_error_amplitude_arcsec", axes(u.fov_error_amplitude_arcsec)},
+        {"slow_error_amplitude_arcsec", axes(u.slow_error_amplitude_arcsec)},
+        {"slow_error_period_s", u.slow_error_period_s},
         {"thermal_error_arcsec", u.thermal_error_arcsec},
         {"exposure_period_s", u.exposure_period_s}};
   }
   return {{"units", units},
           {"inter_boresight_deg", t.inter_boresight_deg},
           {"angle_error_3sigma_arcsec", t.angle_error_3sigma_arcsec},
-          {"sky_rate_deg_s", t.sky_rate_deg_s}};
+          {"sky_rate_deg_s", t.sky_rate_deg_s},
+          {"pitch_rate_swing_percent", 100 * t.pitch_rate_swing}};
 }
 
 bool write_file(const std::filesystem::path& path, const auto& write) {  // NOLINT
@@ -74,23 +78,25 @@ nlohmann::json archive_json(const sim::ArchiveStats& stats, bool randomized) {
 
 struct SimulateFlags {
   std::string csv_dir, out_path, truth_path, mission_path;
-  std::string orbits_text = "1", seed_text = "1", start_text;
+  std::string orbits_text = "1", seed_text = "1", start_text, rate_swing_text;
   bool faults = false, randomize = false, packets = false;
-  std::vector<std::string> noise;
+  std::vector<std::string> noise, slow_error;
 };
 
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFlags& f) {
   OptionParser p(
       "staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] "
-      "[--faults] [--randomize] [--packets]",
+      "[--faults] [--randomize] [--packets] [--noise UNIT=FACTOR] [--slow-error UNIT=ARCSEC[@S]] "
+      "[--rate-swing PERCENT]",
       "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
       "APS and CCD 25.91 deg apart, each exposing at its own period (330 and 247 ms),\n"
       "white noise scaled with the star count, field-of-view-period errors, an orbit-\n"
       "period thermal term and two invalid minutes of the CCD per orbit. Writes an\n"
       "archive of CADUs per the ICD (--out) for 'staracc ingest', or with --packets a\n"
       "level-0 file of the same packets back to back, or CSV files (--csv-dir) for\n"
-      "'staracc analyze --csv', and the truth as JSON.");
+      "'staracc analyze --csv', and the truth as JSON. --slow-error and --rate-swing add\n"
+      "what the paper's methods cannot see (METHODS section 2 step 8 and section 7).");
   p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &f.out_path);
   p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here (made if missing)",
           &f.csv_dir);
@@ -110,6 +116,15 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &f.seed_text);
   p.values("noise", "UNIT=FACTOR", "multiply a unit's white noise, e.g. CCD=2 (repeatable)",
            &f.noise);
+  p.values("slow-error", "UNIT=ARCSEC[@S]",
+           "add errors slower than the sliding window: sines of ARCSEC on the unit's x and y "
+           "axes (its z/x noise ratio times it on z), of period S seconds (15 to 1200, default "
+           "600) on x, S/1.37 on y and S/0.71 on z (repeatable)",
+           &f.slow_error);
+  p.value("rate-swing", "PERCENT",
+          "the platform's pitch rate varies over the orbit by this percentage of the orbit "
+          "rate (NOAA-20's is 0.6; 0 to 5, default 0)",
+          &f.rate_swing_text);
   if (const auto done = p.parse_command_line(args, "staracc simulate")) return done;
   if (f.csv_dir.empty() == f.out_path.empty()) {
     std::fprintf(stderr,
@@ -141,6 +156,47 @@ Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
   }
   unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor,
                         unit->noise_arcsec.z * factor};
+  return {};
+}
+
+// --slow-error UNIT=ARCSEC[@S]: sines slower than the sliding window (METHODS §7).
+Result<void> apply_slow_error(const std::string& e, sim::Scenario& scenario) {
+  const auto eq = e.find('=');
+  const auto at = e.find('@', eq == std::string::npos ? 0 : eq);
+  sim::TrackerSpec* unit = nullptr;
+  for (sim::TrackerSpec& t : scenario.trackers) {
+    if (eq != std::string::npos && t.name == e.substr(0, eq)) unit = &t;
+  }
+  auto number = [](const std::string& text, double& out) {
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+    return !text.empty() && ec == std::errc{} && end == text.data() + text.size();
+  };
+  double arcsec = 0, period_s = 600;
+  const bool ok = unit != nullptr &&
+                  number(e.substr(eq + 1, at == std::string::npos ? at : at - eq - 1), arcsec) &&
+                  (at == std::string::npos || number(e.substr(at + 1), period_s)) && arcsec > 0 &&
+                  arcsec <= 3600 && period_s >= 15 && period_s <= 1200;
+  if (!ok) {
+    return make_error("--slow-error " + e +
+                      ": give UNIT=ARCSEC or UNIT=ARCSEC@SECONDS with a unit of the scenario "
+                      "(APS, CCD), arcsec above 0 and at most 3600, and a period from 15 to "
+                      "1200 s");
+  }
+  const double z_ratio = unit->noise_arcsec.z / unit->noise_arcsec.x;
+  unit->slow_error_arcsec = {arcsec, arcsec, arcsec * z_ratio};
+  unit->slow_error_period_s = period_s;
+  return {};
+}
+
+// --rate-swing PERCENT: the pitch rate's swing over the orbit.
+Result<void> apply_rate_swing(const std::string& text, sim::Scenario& scenario) {
+  double percent = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), percent);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !(percent >= 0) ||
+      percent > 5) {
+    return make_error("--rate-swing " + text + ": give a percentage from 0 to 5");
+  }
+  scenario.pitch_rate_swing = percent / 100;
   return {};
 }
 
@@ -176,6 +232,12 @@ Result<ScenarioChoice> choose_scenario(const SimulateFlags& f) {
   }
   for (const std::string& n : f.noise) {
     if (auto r = apply_noise(n, c.scenario); !r) return Error{r.error()};
+  }
+  for (const std::string& e : f.slow_error) {
+    if (auto r = apply_slow_error(e, c.scenario); !r) return Error{r.error()};
+  }
+  if (!f.rate_swing_text.empty()) {
+    if (auto r = apply_rate_swing(f.rate_swing_text, c.scenario); !r) return Error{r.error()};
   }
   return c;
 }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -95,6 +96,41 @@ TEST_F(Cli, AnalyzeJsonRecoversTheSimulatedNoise) {
   const double aligned = j["angle"]["aligned"]["angle_3sigma"];
   const double want = truth["angle_error_3sigma_arcsec"];
   EXPECT_NEAR(aligned, want, 0.15 * want);
+}
+
+// What the paper's methods cannot see, put in by simulate's flags and recovered by the
+// methods beyond it: a pitch rate swinging by 1 % over the orbit (METHODS §2 step 8)
+// and errors with periods of 5 and 15 min (§7), against the truth file.
+TEST_F(Cli, SimulatedRateSwingAndSlowErrorsAreRecoveredWhereThePapersMethodsMissThem) {
+  const std::filesystem::path dir = *dir_ / "beyond";
+  const Outcome sim =
+      run("simulate --orbits 2 --seed 5 --rate-swing 1 --slow-error APS=3@900 "
+          "--slow-error CCD=4@300 --csv-dir " +
+          dir.string());
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  const Outcome r = run("analyze --csv " + (dir / "samples.csv").string() + " --dual " +
+                        (dir / "dual.csv").string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  std::ifstream truth_file(dir / "truth.json");
+  const auto truth = nlohmann::json::parse(truth_file);
+  EXPECT_DOUBLE_EQ(truth["pitch_rate_swing_percent"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(truth["units"]["APS"]["slow_error_period_s"].get<double>(), 900.0);
+  ASSERT_TRUE(j["relative"].is_object()) << j["relative_reason"];
+  for (const char* unit : {"APS", "CCD"}) {
+    const auto& u = j["units"][unit];
+    const auto& t = truth["units"][unit];
+    // An increment is the difference of two samples: √2 times their noise.
+    const double white_y = std::sqrt(2.0) * t["noise_3sigma_arcsec"]["y"].get<double>();
+    EXPECT_GT(u["nea"]["y"].get<double>(), 1.5 * white_y) << unit;
+    EXPECT_NEAR(u["nea_detrended"]["y"].get<double>(), white_y, 0.1 * white_y) << unit;
+    const double roll = t["error_3sigma_arcsec"]["z"];
+    EXPECT_LT(u["total"]["z"].get<double>(), 0.85 * roll) << unit;
+    EXPECT_NEAR(j["relative"]["per_unit"][unit]["z"].get<double>(), roll, 0.05 * roll) << unit;
+  }
+  EXPECT_EQ(run("simulate --csv-dir " + dir.string() + " --rate-swing 6").status, 2);
+  for (const char* bad : {"APS", "APS=0", "XYZ=3", "APS=3@10", "APS=3@2000", "APS=3@"})
+    EXPECT_EQ(run("simulate --csv-dir " + dir.string() + " --slow-error " + bad).status, 2) << bad;
 }
 
 TEST_F(Cli, AnalyzeTableAndUnitAndInterval) {

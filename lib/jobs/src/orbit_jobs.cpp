@@ -38,11 +38,11 @@ Result<std::size_t> OrbitJobs::schedule(double now_unix) {
 
 Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& orbit) const {
   const double end = orbit.end.value_or(std::numeric_limits<double>::infinity());
-  auto input = store_.samples().load_interval(orbit.start, end);
-  if (!input) return make_error("cannot read the orbit's samples: " + input.error());
-  input.value().unit_a = mission_.unit_a();
-  input.value().unit_b = mission_.unit_b();
-  return analysis::analyze_interval(input.value(), methods_);
+  if (auto r = store_.samples().load_interval(orbit.start, end, samples_); !r)
+    return make_error("cannot read the orbit's samples: " + r.error());
+  samples_.unit_a = mission_.unit_a();
+  samples_.unit_b = mission_.unit_b();
+  return analysis::analyze_interval(samples_, methods_);
 }
 
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {

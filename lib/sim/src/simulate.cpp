@@ -18,24 +18,33 @@ Eigen::Vector3d arcsec_vector(double x, double y, double z) {
   return Eigen::Vector3d(x, y, z) / kArcsecPerRad;
 }
 
-// The wobble rotation vector, rad, body axes: the body's departure from Earth pointing.
-Eigen::Vector3d wobble(const Scenario& sc, double t) {
-  if (sc.wobble_arcsec <= 0) return Eigen::Vector3d::Zero();
-  const double p = kTwoPi * t / sc.wobble_period_s;
-  return arcsec_vector(sc.wobble_arcsec * std::sin(p), sc.wobble_arcsec * std::sin(0.7 * p + 1.0),
-                       sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
-}
-
 // Seconds since the ascending node of first_orbit, at t seconds from the start.
 double since_node(const Scenario& sc, double t) {
   return sc.start_time - sc.node_epoch + sc.node_offset_s + t;
 }
 
-// The body attitude at t seconds from the start: a constant rate and a slow wobble.
+// The body's departure from Earth pointing at t seconds from the start, as a rotation
+// vector in body axes, rad: the slow wobble, and the pitch swing of a rate that varies
+// over the orbit. Pitch θ = s·sin(2πu/P), u the time since the node, about the orbit
+// normal (−y) has the rate s·(2π/P)·cos(2πu/P): a swing of ± s times the orbit rate.
+Eigen::Vector3d departure(const Scenario& sc, double t) {
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  if (sc.wobble_arcsec > 0) {
+    const double p = kTwoPi * t / sc.wobble_period_s;
+    d = arcsec_vector(sc.wobble_arcsec * std::sin(p), sc.wobble_arcsec * std::sin(0.7 * p + 1.0),
+                      sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
+  }
+  if (sc.pitch_rate_swing > 0)
+    d.y() -= sc.pitch_rate_swing * std::sin(kTwoPi * since_node(sc, t) / sc.orbit_period_s);
+  return d;
+}
+
+// The body attitude at t seconds from the start: a constant rate and the departure.
 Quaternion body_attitude(const Scenario& sc, double t) {
   const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
   Quaternion q = sc.body_at_start * attitude::from_rotation_vector(rate * t);
-  if (sc.wobble_arcsec > 0) q = q * attitude::from_rotation_vector(wobble(sc, t));
+  if (sc.wobble_arcsec > 0 || sc.pitch_rate_swing > 0)
+    q = q * attitude::from_rotation_vector(departure(sc, t));
   return q;
 }
 
@@ -173,7 +182,7 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
     a.gray_dn = 800.0 + 20.0 * draws.normal();
     a.integration_ms = spec.exposure_period_s * 1000.0;
     unit.aux.push_back(a);
-    const Eigen::Vector3d w = wobble(sc, t_read) * (180.0 / std::numbers::pi);
+    const Eigen::Vector3d w = departure(sc, t_read) * (180.0 / std::numbers::pi);
     angles.push_back({sc.start_time + t_read, w.x(), w.y(), w.z(), m.valid});
     meas.push_back(m);
   }
@@ -182,6 +191,8 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
   truth.noise_3sigma_arcsec = {sigma3(drawn_x), sigma3(drawn_y), sigma3(drawn_z)};
   truth.noise_sigma_at_reference_arcsec = spec.noise_arcsec;
   truth.fov_error_amplitude_arcsec = spec.fov_error_arcsec;
+  truth.slow_error_amplitude_arcsec = spec.slow_error_arcsec;
+  truth.slow_error_period_s = spec.slow_error_period_s;
   truth.error_3sigma_arcsec = {sigma3(error_x), sigma3(error_y), sigma3(error_z)};
   truth.thermal_error_arcsec = spec.thermal_error_arcsec;
   truth.exposure_period_s = spec.exposure_period_s;
@@ -254,6 +265,7 @@ SimulatedData simulate(const Scenario& scenario) {
   }
   if (meas.size() >= 2) simulate_dual(sc, meas[0], meas[1], out);
   if (!sc.trackers.empty()) out.truth.sky_rate_deg_s = sky_rate_deg_s(sc);
+  out.truth.pitch_rate_swing = sc.pitch_rate_swing;
   return out;
 }
 

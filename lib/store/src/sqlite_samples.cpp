@@ -462,54 +462,70 @@ Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
       });
 }
 
-Result<analysis::IntervalInput> SqliteSamples::load_interval(std::optional<double> from,
-                                                             std::optional<double> to) const {
+SqliteSamples::SqliteSamples(sql::Database& db)
+    : db_(db),
+      unit_list_("SELECT id, name FROM unit ORDER BY id"),
+      // Per unit, so that each query is a range of the (unit_id, time) primary key
+      // rather than a scan of every unit's samples.
+      attitude_of_unit_(
+          "SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
+          "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time"),
+      aux_of_unit_(
+          "SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
+          "detector_temp_c, integration_ms FROM aux_sample "
+          "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time"),
+      dual_in_interval_(
+          "SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, "
+          "qb1, qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time") {}
+
+namespace {
+
+// The rows of a cached query over [lo, hi) (of one unit when given), each read by `of`
+// and appended to `out`.
+template <class T, class Of>
+Result<void> append_rows(CachedStatement& query, const sql::Database& db, double lo, double hi,
+                         std::optional<std::int64_t> unit_id, Of of, std::vector<T>& out) {
+  auto s = query.get(db);
+  if (!s) return Error{s.error()};
+  s.value()->bind(1, lo);
+  s.value()->bind(2, hi);
+  if (unit_id) s.value()->bind(3, *unit_id);
+  return s.value()->each_row([&](const sql::Statement& row) { out.push_back(of(row)); });
+}
+
+}  // namespace
+
+Result<void> SqliteSamples::load_interval(std::optional<double> from, std::optional<double> to,
+                                          analysis::IntervalInput& into) const {
   const sql::Database& db = db_;
-  analysis::IntervalInput in;
-  in.from = from;
-  in.to = to;
+  into.from = from;
+  into.to = to;
   const double lo = from.value_or(-1e300), hi = to.value_or(1e300);
-  auto units = all_rows<std::pair<std::int64_t, std::string>>(
-      db, "SELECT id, name FROM unit ORDER BY id", [](const sql::Statement& row) {
-        return std::pair{row.column_int(0), row.column_text(1)};
+  auto list = unit_list_.get(db);
+  if (!list) return Error{list.error()};
+  std::vector<std::pair<std::int64_t, std::string>> units;
+  if (auto r = list.value()->each_row([&](const sql::Statement& row) {
+        units.emplace_back(row.column_int(0), row.column_text(1));
       });
-  if (!units) return Error{units.error()};
-  // Rows of [lo, hi), of one unit (?3). Per unit, so that each query is a range of the
-  // (unit_id, time) primary key rather than a scan of every unit's samples.
-  auto of_unit = [&](std::int64_t unit_id) {
-    return [&, unit_id](sql::Statement& s) {
-      s.bind(1, lo);
-      s.bind(2, hi);
-      s.bind(3, unit_id);
-    };
-  };
-  for (const auto& [unit_id, name] : units.value()) {
-    auto attitude = all_rows<telemetry::AttitudeSample>(
-        db,
-        "SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
-        "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
-        attitude_of, of_unit(unit_id));
-    if (!attitude) return Error{attitude.error()};
-    auto aux = all_rows<telemetry::AuxSample>(
-        db,
-        "SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
-        "detector_temp_c, integration_ms FROM aux_sample "
-        "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time",
-        aux_of, of_unit(unit_id));
-    if (!aux) return Error{aux.error()};
-    in.units.push_back({name, std::move(attitude.value()), std::move(aux.value())});
+      !r) {
+    return r;
   }
-  auto dual = all_rows<telemetry::DualSample>(
-      db,
-      "SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
-      "qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time",
-      dual_of, [&](sql::Statement& s) {
-        s.bind(1, lo);
-        s.bind(2, hi);
-      });
-  if (!dual) return Error{dual.error()};
-  in.dual = std::move(dual.value());
-  return in;
+  into.units.resize(units.size());
+  for (std::size_t i = 0; i < units.size(); ++i) {
+    analysis::UnitInput& unit = into.units[i];
+    unit.name = units[i].second;
+    unit.attitude.clear();
+    unit.aux.clear();
+    if (auto r =
+            append_rows(attitude_of_unit_, db, lo, hi, units[i].first, attitude_of, unit.attitude);
+        !r) {
+      return r;
+    }
+    if (auto r = append_rows(aux_of_unit_, db, lo, hi, units[i].first, aux_of, unit.aux); !r)
+      return r;
+  }
+  into.dual.clear();
+  return append_rows(dual_in_interval_, db, lo, hi, std::nullopt, dual_of, into.dual);
 }
 
 Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(

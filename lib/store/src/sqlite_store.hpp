@@ -32,7 +32,7 @@ OrbitRecord orbit_of(const sql::Statement& s);
 
 class SqliteSamples final : public SampleRepository {
  public:
-  explicit SqliteSamples(sql::Database& db) : db_(db) {}
+  explicit SqliteSamples(sql::Database& db);
   Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
                                                      const std::string& source_name,
                                                      const std::string& kind,
@@ -41,8 +41,9 @@ class SqliteSamples final : public SampleRepository {
   using SampleRepository::begin_ingest;
   Result<std::vector<SourceInfo>> sources() const override;
   Result<std::vector<RawCheckpoint>> raw_checkpoints() const override;
-  Result<analysis::IntervalInput> load_interval(std::optional<double> from,
-                                                std::optional<double> to) const override;
+  Result<void> load_interval(std::optional<double> from, std::optional<double> to,
+                             analysis::IntervalInput& into) const override;
+  using SampleRepository::load_interval;
   Result<std::vector<telemetry::AttitudeSample>> attitude_page(const std::string& unit,
                                                                std::optional<double> from,
                                                                std::optional<double> to,
@@ -52,6 +53,9 @@ class SqliteSamples final : public SampleRepository {
 
  private:
   sql::Database& db_;
+  // load_interval's queries, prepared once per connection: a year's reprocessing runs
+  // them 5 500 times.
+  mutable CachedStatement unit_list_, attitude_of_unit_, aux_of_unit_, dual_in_interval_;
 };
 
 class SqliteOrbits final : public OrbitRepository {

@@ -59,6 +59,9 @@ class OrbitJobs {
   analysis::MethodOptions methods_;
   store::OrbitRules orbit_rules_;
   const alerts::AlertEngine* alerts_;
+  // The last orbit's samples: the next orbit's are loaded into the same vectors, so a
+  // long run of jobs does not allocate and fault in fresh memory for each.
+  mutable analysis::IntervalInput samples_;
 };
 
 }  // namespace staracc::jobs

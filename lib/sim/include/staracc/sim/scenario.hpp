@@ -63,6 +63,9 @@ struct Scenario {
   std::array<double, 3> body_rate_rad_s{0, 0, 0};
   double wobble_arcsec = 0;  // slow platform motion about body x, y, z
   double wobble_period_s = 600;
+  // The pitch rate varies over the orbit by ± this fraction of the orbit rate, as
+  // NOAA-20's does by ±0.006 (METHODS §2 step 8).
+  double pitch_rate_swing = 0;
   std::vector<TrackerSpec> trackers;  // trackers[0] is unit A, trackers[1] unit B
   std::uint64_t seed = 1;
 };
@@ -73,6 +76,8 @@ struct UnitTruth {
   analysis::Axes noise_3sigma_arcsec;
   analysis::Axes noise_sigma_at_reference_arcsec;
   analysis::Axes fov_error_amplitude_arcsec;
+  analysis::Axes slow_error_amplitude_arcsec;  // of the sines of TrackerSpec
+  double slow_error_period_s = 0;              // of the x axis' sine
   // 3σ of the whole error of the unit's samples (noise and every systematic term) per
   // axis: what METHODS §7's per-unit split should recover.
   analysis::Axes error_3sigma_arcsec;
@@ -88,6 +93,7 @@ struct Truth {
   // inter-boresight result should recover.
   double angle_error_3sigma_arcsec = 0;
   double sky_rate_deg_s = 0;
+  double pitch_rate_swing = 0;  // of the scenario
 };
 
 struct SimulatedData {

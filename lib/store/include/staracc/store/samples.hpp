@@ -94,9 +94,18 @@ class SampleRepository {
   // The raw archive checkpoints, for the recovery at start.
   virtual Result<std::vector<RawCheckpoint>> raw_checkpoints() const = 0;
 
-  // The stored samples of [from, to) (all when unset), ready for analyze_interval.
-  virtual Result<analysis::IntervalInput> load_interval(std::optional<double> from,
-                                                        std::optional<double> to) const = 0;
+  // The stored samples of [from, to) (all when unset), ready for analyze_interval, into
+  // `into`: its sample vectors are cleared, not freed, so a caller that loads interval
+  // after interval (the job workers) allocates and touches new memory only for the
+  // first. Its unit_a and unit_b are left as they are.
+  virtual Result<void> load_interval(std::optional<double> from, std::optional<double> to,
+                                     analysis::IntervalInput& into) const = 0;
+  Result<analysis::IntervalInput> load_interval(std::optional<double> from,
+                                                std::optional<double> to) const {
+    analysis::IntervalInput in;
+    if (auto r = load_interval(from, to, in); !r) return Error{r.error()};
+    return in;
+  }
   // A unit's attitude samples in [from, to) with a time above `after`, at most `limit`.
   virtual Result<std::vector<telemetry::AttitudeSample>> attitude_page(const std::string& unit,
                                                                        std::optional<double> from,
