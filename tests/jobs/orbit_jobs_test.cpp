@@ -139,7 +139,7 @@ TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
 }
 
 // A store whose orbits were found before the 1.25-period rule (schema version 5)
-// finds them again when it opens at version 6: the long orbit ends where it should.
+// finds them again when it opens at the newest: the long orbit ends where it should.
 TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
   ingest_with_gap();
   store::OrbitRules old_rule;
@@ -155,7 +155,7 @@ TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
   auto reopened = store::Store::open((dir_ / "t.db").string());
   ASSERT_TRUE(reopened.ok()) << reopened.error();
   store_.emplace(std::move(reopened).value());
-  EXPECT_EQ(store_->schema_version(), 6);
+  EXPECT_EQ(store_->schema_version(), 7);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   ASSERT_TRUE(jobs.schedule(2000).ok());
   const auto third = store_->orbits().find(3).value();

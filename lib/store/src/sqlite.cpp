@@ -2,10 +2,28 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
 #include <utility>
 
 namespace staracc::store::sql {
+namespace {
+
+// Another connection holds the write lock: wait for it, do not fail at once; give up
+// after about 5 s. SQLite's own busy timeout sleeps 1, 2, 5, 10 ms... between tries,
+// but the writers here (job workers, the ingest) hold the lock for a tenth of a
+// millisecond: each meeting cost a worker a millisecond or more, 8 % of a two-worker
+// reprocessing. Tries every 100 µs for the first 10 ms, then every millisecond.
+int wait_for_the_writer(void* /*unused*/, int tries) {
+  constexpr int kFast = 100, kAll = kFast + 4990;
+  if (tries >= kAll) return 0;
+  std::this_thread::sleep_for(tries < kFast ? std::chrono::microseconds(100)
+                                            : std::chrono::microseconds(1000));
+  return 1;
+}
+
+}  // namespace
 
 Result<Database> Database::open(const std::string& path) {
   sqlite3* db = nullptr;
@@ -16,7 +34,7 @@ Result<Database> Database::open(const std::string& path) {
     sqlite3_close(db);
     return make_error(path + ": cannot open the database: " + msg);
   }
-  sqlite3_busy_timeout(db, 5000);  // another process writing: wait, do not fail at once
+  sqlite3_busy_handler(db, wait_for_the_writer, nullptr);
   return Database(db);
 }
 
