@@ -9,3 +9,7 @@ staracc_target_settings(bench_link)
 add_executable(bench_alerts alerts_bench.cpp)
 target_link_libraries(bench_alerts PRIVATE staracc::alerts staracc::jobs staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_alerts)
+
+add_executable(bench_jobs jobs_bench.cpp)
+target_link_libraries(bench_jobs PRIVATE staracc::jobs staracc::link staracc::sim benchmark::benchmark)
+staracc_target_settings(bench_jobs)

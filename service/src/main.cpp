@@ -1,14 +1,13 @@
 // staracc: in-flight star tracker accuracy, orbit by orbit. One executable with a
 // subcommand per job; `staracc <command> --help` explains each.
 
-#include <malloc.h>
-
 #include <cstdio>
 #include <cstring>
 #include <span>
 #include <string_view>
 
 #include "commands.hpp"
+#include "staracc/core/allocator.hpp"
 #include "staracc/core/text.hpp"
 
 namespace {
@@ -59,13 +58,7 @@ static int run_command(int argc, char** argv) {
 // No exception ends the process with an abort: what escapes a command is a message
 // and exit code 1 (a command's own errors are handled where they arise).
 int main(int argc, char** argv) {
-  // The engine allocates the same temporaries for every orbit (series, splines,
-  // increments, residuals: a few MB). glibc hands blocks above 128 KiB back to the
-  // kernel when they are freed, and the next orbit faults them in again 4 KiB at a
-  // time: measured, 320 page faults per orbit and a sixth of a year's reprocessing.
-  // Kept in the heap, they are reused; memory stays at the largest orbit's working set.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  staracc::keep_freed_memory_for_reuse();
   try {
     return run_command(argc, argv);
   } catch (const std::exception& e) {

@@ -1,8 +1,10 @@
 #include "staracc/api/handler.hpp"
 
 #include <gtest/gtest.h>
+
 #include <sqlite3.h>
 #include <unistd.h>
+#include <cmath>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -170,6 +172,54 @@ TEST_F(Api, AnOrbitsResultIsTheStoredJobOutput) {
   const Response bad = get("/api/v1/orbits/one");
   EXPECT_EQ(bad.status, 400);
   EXPECT_EQ(body(bad)["error"]["code"], "bad_parameter");
+}
+
+// METHODS §7's residuals δ for plotting: the job's engine on the orbit's stored data,
+// so their 3σ is the stored result's; decimated, each bucket keeps its extremes.
+TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
+  const Response r = get("/api/v1/orbits/1/series?kind=relative");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json j = body(r);
+  EXPECT_EQ(j["frame"], "APS");
+  EXPECT_TRUE(j["reason"].is_null());
+  const std::size_t n = j["points"];
+  ASSERT_GT(n, 2000u);  // an orbit at 2 s
+  ASSERT_EQ(j["returned"], n);
+  const json& x = j["x"];
+  ASSERT_EQ(x.size(), n);
+  ASSERT_EQ(j["time_unix"].size(), n);
+  double mean = 0, var = 0;
+  for (const auto& v : x) mean += v.get<double>();
+  mean /= static_cast<double>(n);
+  for (const auto& v : x) var += (v.get<double>() - mean) * (v.get<double>() - mean);
+  const json stored = json::parse(service_->store().jobs().find(1).value()->result_json);
+  EXPECT_NEAR(3 * std::sqrt(var / static_cast<double>(n - 1)),
+              stored["relative"]["three_sigma"]["x"].get<double>(), 1e-9);
+
+  const json cut = body(get("/api/v1/orbits/1/series?kind=relative&max_points=60"));
+  EXPECT_EQ(cut["points"], n);
+  EXPECT_LE(cut["returned"].get<std::size_t>(), 60u);
+  EXPECT_EQ(cut["x"].size(), cut["returned"].get<std::size_t>());
+  for (const char* axis : {"x", "y", "z"}) {
+    auto extremes = [](const json& a) {
+      double lo = 1e300, hi = -1e300;
+      for (const auto& v : a) {
+        lo = std::min(lo, v.get<double>());
+        hi = std::max(hi, v.get<double>());
+      }
+      return std::pair{lo, hi};
+    };
+    EXPECT_EQ(extremes(cut[axis]), extremes(j[axis])) << axis;  // the spikes stay
+  }
+  const json& t = cut["time_unix"];
+  for (std::size_t i = 1; i < t.size(); ++i) EXPECT_LT(t[i - 1], t[i]);
+
+  EXPECT_EQ(get("/api/v1/orbits/1/series").status, 400);  // kind is required
+  EXPECT_EQ(body(get("/api/v1/orbits/1/series?kind=stars"))["error"]["code"], "bad_parameter");
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&max_points=5").status, 400);
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&every=2").status, 400);
+  EXPECT_EQ(get("/api/v1/orbits/99/series?kind=relative").status, 404);
+  EXPECT_EQ(post("/api/v1/orbits/1/series?kind=relative").status, 405);
 }
 
 TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
@@ -448,6 +498,7 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     if (auto i = target.find("{n}"); i != std::string::npos) target.replace(i, 3, "1");
     if (auto i = target.find("{name}"); i != std::string::npos) target.replace(i, 6, "APS");
     if (auto i = target.find("{id}"); i != std::string::npos) target.replace(i, 4, "1");
+    if (target.ends_with("/series")) target += "?kind=relative";
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
       std::string b = target == "/api/v1/analyses"

@@ -10,6 +10,7 @@
 
 #include "alerts_api.hpp"
 #include "query.hpp"
+#include "series_api.hpp"
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
@@ -335,6 +336,8 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
     }
     if (parts.size() == 5 && parts[4] == "reprocess")
       return post ? reprocess(*n, s) : wrong_method();
+    if (parts.size() == 5 && parts[4] == "series")
+      return get ? orbit_series(*n, q, s) : wrong_method();
   }
   if (what == "analyses" && parts.size() == 3) return post ? analyse(r, s, o) : wrong_method();
   if (what == "units") {

@@ -1,0 +1,85 @@
+// One orbit's whole job, as a worker runs it: claim it, read the orbit and its
+// samples from a file store, run every method, write the result JSON, finish it.
+// Target (issue 10): under 5 ms. The process's allocator is set as staracc's is.
+//
+//   cmake --workflow --preset release && ./build/bench/bench_jobs
+
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "staracc/core/allocator.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/link/decoder.hpp"
+#include "staracc/sim/archive.hpp"
+#include "staracc/sim/scenario.hpp"
+
+namespace {
+
+using namespace staracc;
+
+// A store holding 3.2 simulated PuJiang-1 orbits, every job run once.
+struct OrbitStore {
+  OrbitStore() : mission(mission::default_mission().value()) {
+    dir = std::filesystem::temp_directory_path() /
+          ("staracc-bench-jobs-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    store.emplace(store::Store::open((dir / "b.db").string()).value());
+    const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(3.2, 1));
+    std::vector<std::uint8_t> bytes;
+    sim::write_archive(d, mission, {false, 1}, [&](std::span<const std::uint8_t> b) {
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    });
+    auto writer = store->samples().begin_ingest(mission, "b.cadu", "file", std::nullopt).value();
+    link::Decoder decoder(mission, *writer);
+    decoder.push(bytes);
+    decoder.finish();
+    (void)writer->finish(decoder.counters());
+  }
+  ~OrbitStore() {
+    store.reset();
+    std::filesystem::remove_all(dir);
+  }
+  std::filesystem::path dir;
+  mission::MissionDictionary mission;
+  std::optional<store::Store> store;
+};
+
+void BM_OrbitJob(benchmark::State& state) {
+  OrbitStore s;
+  jobs::OrbitJobs jobs(*s.store, s.mission, {0, 5});
+  if (!jobs.schedule(2e9)) state.SkipWithError("cannot schedule");
+  while (true) {
+    const auto o = jobs.run_next();
+    if (!o || !o.value()) break;
+  }
+  std::size_t samples = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    (void)s.store->jobs().queue(2);  // a reprocessing of orbit 2
+    state.ResumeTiming();
+    const auto outcome = jobs.run_next();
+    if (!outcome || !outcome.value() || !outcome.value()->result) {
+      state.SkipWithError("the job did not run");
+      break;
+    }
+  }
+  const auto orbit = s.store->orbits().find(2).value();
+  if (orbit) samples = s.store->samples().load_interval(orbit->start, orbit->end).value().units[0].attitude.size();
+  state.counters["samples_per_unit"] = static_cast<double>(samples);
+}
+BENCHMARK(BM_OrbitJob)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  staracc::keep_freed_memory_for_reuse();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
