@@ -1,6 +1,7 @@
 // One orbit's whole job, as a worker runs it: claim it, read the orbit and its
 // samples from a file store, run every method, write the result JSON, finish it.
-// Target (issue 10): under 5 ms. The process's allocator is set as staracc's is.
+// Target (issue 10): under 5 ms. BM_LoadOrbit is its read alone. The process's
+// allocator is set as staracc's is.
 //
 //   cmake --workflow --preset release && ./build/bench/bench_jobs
 
@@ -24,8 +25,8 @@ using namespace staracc;
 // A store holding 3.2 simulated PuJiang-1 orbits, every job run once.
 struct OrbitStore {
   OrbitStore() : mission(mission::default_mission().value()) {
-    dir = std::filesystem::temp_directory_path() /
-          ("staracc-bench-jobs-" + std::to_string(getpid()));
+    dir =
+        std::filesystem::temp_directory_path() / ("staracc-bench-jobs-" + std::to_string(getpid()));
     std::filesystem::create_directories(dir);
     store.emplace(store::Store::open((dir / "b.db").string()).value());
     const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(3.2, 1));
@@ -68,10 +69,37 @@ void BM_OrbitJob(benchmark::State& state) {
     }
   }
   const auto orbit = s.store->orbits().find(2).value();
-  if (orbit) samples = s.store->samples().load_interval(orbit->start, orbit->end).value().units[0].attitude.size();
+  if (orbit)
+    samples =
+        s.store->samples().load_interval(orbit->start, orbit->end).value().units[0].attitude.size();
   state.counters["samples_per_unit"] = static_cast<double>(samples);
 }
 BENCHMARK(BM_OrbitJob)->Unit(benchmark::kMillisecond);
+
+// The job's read alone: one orbit's samples of both units and its dual-unit samples,
+// into the vectors of the orbit before (as a worker reads them).
+void BM_LoadOrbit(benchmark::State& state) {
+  OrbitStore s;
+  jobs::OrbitJobs jobs(*s.store, s.mission, {0, 5});
+  if (!jobs.schedule(2e9)) state.SkipWithError("cannot schedule");
+  const auto orbit = s.store->orbits().find(2).value();
+  if (!orbit || !orbit->end) {
+    state.SkipWithError("no orbit 2");
+    return;
+  }
+  analysis::IntervalInput into;
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    if (!s.store->samples().load_interval(orbit->start, *orbit->end, into)) {
+      state.SkipWithError("cannot load");
+      break;
+    }
+    rows = into.dual.size();
+    for (const auto& u : into.units) rows += u.attitude.size() + u.aux.size();
+  }
+  state.counters["rows"] = static_cast<double>(rows);
+}
+BENCHMARK(BM_LoadOrbit)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -222,6 +222,20 @@ TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
   EXPECT_EQ(post("/api/v1/orbits/1/series?kind=relative").status, 405);
 }
 
+// What the engine computes goes to the server's analysis pool, off the I/O threads.
+TEST(ApiRouting, AnalysesAndSeriesAreComputedReadsAreNot) {
+  auto computed = [](const char* method, const char* target) {
+    return is_computed({method, target, "", "", ""});
+  };
+  EXPECT_TRUE(computed("POST", "/api/v1/analyses"));
+  EXPECT_TRUE(computed("GET", "/api/v1/orbits/3/series?kind=relative"));
+  EXPECT_TRUE(computed("GET", "/api/v1/orbits/x/series"));  // the handler says 400, there
+  EXPECT_FALSE(computed("GET", "/api/v1/orbits/3"));
+  EXPECT_FALSE(computed("GET", "/api/v1/analyses"));
+  EXPECT_FALSE(computed("POST", "/api/v1/orbits/3/reprocess"));
+  EXPECT_FALSE(computed("GET", "/api/v1/orbits/3/series/extra"));
+}
+
 TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
   const Response unknown = get("/api/v1/orbits?form=2027-01-01");
   EXPECT_EQ(unknown.status, 400);

@@ -360,6 +360,15 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
 
 }  // namespace
 
+bool is_computed(const Request& r) {
+  const std::string_view path = std::string_view(r.target).substr(0, r.target.find('?'));
+  if (r.method == "POST" && path == "/api/v1/analyses") return true;
+  const auto parts = split_path(path);
+  return (r.method == "GET" || r.method == "HEAD") && parts && parts->size() == 5 &&
+         (*parts)[0] == "api" && (*parts)[1] == "v1" && (*parts)[2] == "orbits" &&
+         (*parts)[4] == "series";
+}
+
 std::string next_request_id() {
   static const long long start = static_cast<long long>(unix_now());
   static std::atomic<std::uint64_t> n{0};

@@ -97,9 +97,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
               std::string(req[http::field::authorization]), next_request_id()};
     const bool keep_alive = req.keep_alive();
     const unsigned version = req.version();
-    if (r.method == "POST" && r.target.substr(0, r.target.find('?')) == "/api/v1/analyses") {
+    if (is_computed(r))
       return analyse_off_the_io_thread(std::move(r), keep_alive, version, started);
-    }
     Response res = handle_request(r, shared_.service, shared_.api, &shared_.metrics);
     shared_.metrics.record(
         res.status,
@@ -107,9 +106,10 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     answer(std::move(res), keep_alive, version);
   }
 
-  // An analysis of up to a week of samples takes seconds: it runs on the bounded
-  // analysis pool, so the I/O threads go on answering /healthz and the rest; when
-  // the pool is full the client is told to come back (503, Retry-After).
+  // An analysis of up to a week of samples takes seconds, an orbit's series some
+  // milliseconds: they run on the bounded analysis pool, so the I/O threads go on
+  // answering /healthz and the rest; when the pool is full the client is told to come
+  // back (503, Retry-After).
   void analyse_off_the_io_thread(Request r, bool keep_alive, unsigned version,
                                  std::chrono::steady_clock::time_point started) {
     if (shared_.analyses_in_flight.fetch_add(1) >= shared_.server.analysis_queue) {

@@ -74,10 +74,10 @@ Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
   const auto orbit = from_store(s.store().orbits().find(n), "orbit");
   if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
   // The job's engine on the job's data, so the series is the one its figures came from.
-  analysis::IntervalInput input = from_store(
-      s.store().samples().load_interval(
-          orbit->start, orbit->end.value_or(std::numeric_limits<double>::infinity())),
-      "series");
+  analysis::IntervalInput input =
+      from_store(s.store().samples().load_interval(
+                     orbit->start, orbit->end.value_or(std::numeric_limits<double>::infinity())),
+                 "series");
   input.unit_a = s.mission().unit_a();
   input.unit_b = s.mission().unit_b();
   const analysis::IntervalResult result =
@@ -101,8 +101,8 @@ Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
                {"x", std::move(x)},
                {"y", std::move(y)},
                {"z", std::move(z)},
-               {"reason", result.relative.outcome.ok ? json(nullptr)
-                                                     : json(result.relative.outcome.reason)}};
+               {"reason",
+                result.relative.outcome.ok ? json(nullptr) : json(result.relative.outcome.reason)}};
   return reply(200, body);
 }
 

@@ -99,6 +99,10 @@ struct HttpMetrics {
   std::string text() const;
 };
 
+// Whether the answer is computed by the engine rather than read from the store: an
+// analysis, an orbit's series. The server runs these on its bounded analysis pool.
+bool is_computed(const Request& request);
+
 // Never throws: a bad request is a 4xx naming what is wrong, a failure inside the
 // service a 500 that names the request id under which the log has the details.
 Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
