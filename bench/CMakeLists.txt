@@ -1,4 +1,4 @@
-add_executable(bench_analysis analysis_bench.cpp)
+add_executable(bench_analysis analysis_bench.cpp bench_main.cpp)
 target_link_libraries(bench_analysis PRIVATE staracc::analysis staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_analysis)
 
@@ -10,6 +10,6 @@ add_executable(bench_alerts alerts_bench.cpp)
 target_link_libraries(bench_alerts PRIVATE staracc::alerts staracc::jobs staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_alerts)
 
-add_executable(bench_jobs jobs_bench.cpp)
+add_executable(bench_jobs jobs_bench.cpp bench_main.cpp)
 target_link_libraries(bench_jobs PRIVATE staracc::jobs staracc::link staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_jobs)

@@ -1,13 +1,12 @@
 // The accuracy engine on one simulated PuJiang-1 orbit: 2 units × 2 851 samples at 2 s
 // and 357 dual samples. Target (issue 2): the full analysis in at most 5 ms on one core.
-// The process's allocator is set as staracc's is (staracc/core/allocator.hpp).
+// The process's allocator is set as staracc's is (bench_main.cpp).
 //
 //   cmake --workflow --preset release && ./build/bench/bench_analysis
 
 #include <benchmark/benchmark.h>
 
 #include "staracc/analysis/interval.hpp"
-#include "staracc/core/allocator.hpp"
 #include "staracc/sim/scenario.hpp"
 
 namespace {
@@ -80,12 +79,3 @@ void BM_InterBoresightAngle(benchmark::State& state) {
 BENCHMARK(BM_InterBoresightAngle)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  staracc::keep_freed_memory_for_reuse();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

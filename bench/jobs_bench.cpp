@@ -12,7 +12,6 @@
 #include <optional>
 #include <vector>
 
-#include "staracc/core/allocator.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
@@ -102,12 +101,3 @@ void BM_LoadOrbit(benchmark::State& state) {
 BENCHMARK(BM_LoadOrbit)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  staracc::keep_freed_memory_for_reuse();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
