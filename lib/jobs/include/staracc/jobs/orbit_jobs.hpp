@@ -32,6 +32,8 @@ struct JobOutcome {
   Result<void> alerts_result;  // evaluated, or why the alerts could not be
 };
 
+// One thread uses an OrbitJobs at a time: each job worker has its own, over its own
+// store connection (it keeps the last orbit's samples to load the next into).
 class OrbitJobs {
  public:
   // With `alerts`, each outcome is evaluated against the alert rules.
