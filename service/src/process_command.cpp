@@ -1,5 +1,7 @@
 // staracc process: find the orbits in a store and run the accuracy job of each.
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -68,8 +70,9 @@ struct JobsRun {
 // The queued jobs, run by `workers` threads until none is left. Each thread has its own
 // connection to the store: claiming a job is one atomic UPDATE, so no two threads take
 // the same one, and SQLite's WAL lets them read while one writes. A job that fails is
-// reported and counted; a store that fails stops every thread and ends the run. A
-// progress line goes to stderr every 5 s.
+// reported and counted; a store that fails stops every thread and ends the run. When
+// stderr is a terminal, a progress line goes to it every 5 s (a log or a pipe, which
+// other tools read, gets only the failures and the summary).
 Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDictionary& mission,
                          const jobs::JobOptions& options, std::size_t workers,
                          std::int64_t queued) {
@@ -108,10 +111,12 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
   std::vector<std::thread> threads;
   threads.reserve(workers);
   for (std::size_t i = 0; i < workers; ++i) threads.emplace_back(work);
+  const bool progress = isatty(STDERR_FILENO) == 1;
   auto last_line = std::chrono::steady_clock::now();
   while (finished < workers) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (std::chrono::steady_clock::now() - last_line < std::chrono::seconds(5)) continue;
+    if (!progress || std::chrono::steady_clock::now() - last_line < std::chrono::seconds(5))
+      continue;
     last_line = std::chrono::steady_clock::now();
     std::fprintf(stderr, "staracc process: %zu of %lld job(s) run, %zu failed\n", ran.load(),
                  static_cast<long long>(queued), failed.load());

@@ -954,19 +954,18 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   // Alerts follow the orbits in the order their jobs are evaluated, and an orbit
   // evaluated after a newer one changes no alert (docs/alerts.md, "Lifecycle"). The
   // kills reorder the orbits (a pass cut by a kill completes in a later life, after a
-  // newer day's orbit), so an alert's count may be one or two evaluations short of the
-  // clean run's. What a kill must never do is lose an evaluation or apply one twice:
+  // newer day's orbit), and so do four feeds at once in the clean run itself (under
+  // ASan its day-1 orbit was once evaluated after day 2's): an alert's count may differ
+  // from the clean run's by the orbits either run skipped. What a kill must never do
+  // is lose an evaluation or apply one twice:
   EXPECT_EQ(alert_states(killed), alert_states(clean));
   const std::string killed_events = event_orbits(dir_ / "s.db");
   const std::string clean_events = event_orbits(clean_dir / "s.db");
   EXPECT_EQ(killed_events.find("twice"), std::string::npos) << killed_events;
   EXPECT_EQ(clean_events.find("twice"), std::string::npos) << clean_events;
+  // Each of the 7 complete orbits applied at most once: no count above 7.
   for (const auto& [key, state] : killed.alerts) {
-    const auto in_clean = clean.alerts.find(key);
-    if (in_clean == clean.alerts.end()) continue;  // the states' comparison above says so
-    EXPECT_LE(count_of(state), count_of(in_clean->second)) << key << "\n"
-                                                           << killed_events << "\n"
-                                                           << clean_events;
+    EXPECT_LE(count_of(state), 7) << key << "\n" << killed_events << "\n" << clean_events;
   }
   EXPECT_EQ(d.terminate(), 0);
   const auto check = shell("sqlite3 " + (dir_ / "s.db").string() + " 'PRAGMA integrity_check'");
