@@ -21,7 +21,7 @@ namespace {
 
 using namespace staracc;
 
-// A store holding 3.2 simulated PuJiang-1 orbits, every job run once.
+// A store holding 3.2 simulated PuJiang-1 orbits, their orbits found and jobs queued.
 struct OrbitStore {
   OrbitStore() : mission(mission::default_mission().value()) {
     dir =
@@ -38,22 +38,26 @@ struct OrbitStore {
     decoder.push(bytes);
     decoder.finish();
     (void)writer->finish(decoder.counters());
+    orbit_jobs.emplace(*store, mission, jobs::JobOptions{0, 5});
+    scheduled = orbit_jobs->schedule(2e9).ok();
   }
   ~OrbitStore() {
+    orbit_jobs.reset();
     store.reset();
     std::filesystem::remove_all(dir);
   }
   std::filesystem::path dir;
   mission::MissionDictionary mission;
   std::optional<store::Store> store;
+  std::optional<jobs::OrbitJobs> orbit_jobs;  // over `store`
+  bool scheduled = false;
 };
 
 void BM_OrbitJob(benchmark::State& state) {
   OrbitStore s;
-  jobs::OrbitJobs jobs(*s.store, s.mission, {0, 5});
-  if (!jobs.schedule(2e9)) state.SkipWithError("cannot schedule");
-  while (true) {
-    const auto o = jobs.run_next();
+  if (!s.scheduled) state.SkipWithError("cannot schedule");
+  while (true) {  // every job once, so that orbit 2's below is a reprocessing
+    const auto o = s.orbit_jobs->run_next();
     if (!o || !o.value()) break;
   }
   std::size_t samples = 0;
@@ -61,7 +65,7 @@ void BM_OrbitJob(benchmark::State& state) {
     state.PauseTiming();
     (void)s.store->jobs().queue(2);  // a reprocessing of orbit 2
     state.ResumeTiming();
-    const auto outcome = jobs.run_next();
+    const auto outcome = s.orbit_jobs->run_next();
     if (!outcome || !outcome.value() || !outcome.value()->result) {
       state.SkipWithError("the job did not run");
       break;
@@ -79,8 +83,7 @@ BENCHMARK(BM_OrbitJob)->Unit(benchmark::kMillisecond);
 // into the vectors of the orbit before (as a worker reads them).
 void BM_LoadOrbit(benchmark::State& state) {
   OrbitStore s;
-  jobs::OrbitJobs jobs(*s.store, s.mission, {0, 5});
-  if (!jobs.schedule(2e9)) state.SkipWithError("cannot schedule");
+  if (!s.scheduled) state.SkipWithError("cannot schedule");
   const auto orbit = s.store->orbits().find(2).value();
   if (!orbit || !orbit->end) {
     state.SkipWithError("no orbit 2");

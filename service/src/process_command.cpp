@@ -113,10 +113,9 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
   for (std::size_t i = 0; i < workers; ++i) threads.emplace_back(work);
   const bool progress = isatty(STDERR_FILENO) == 1;
   auto last_line = std::chrono::steady_clock::now();
-  while (finished < workers) {
+  while (progress && finished < workers) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (!progress || std::chrono::steady_clock::now() - last_line < std::chrono::seconds(5))
-      continue;
+    if (std::chrono::steady_clock::now() - last_line < std::chrono::seconds(5)) continue;
     last_line = std::chrono::steady_clock::now();
     std::fprintf(stderr, "staracc process: %zu of %lld job(s) run, %zu failed\n", ran.load(),
                  static_cast<long long>(queued), failed.load());

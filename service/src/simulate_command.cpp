@@ -159,6 +159,12 @@ Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
   return {};
 }
 
+// The whole of `text` as a number.
+bool read_number(const std::string& text, double& out) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  return !text.empty() && ec == std::errc{} && end == text.data() + text.size();
+}
+
 // --slow-error UNIT=ARCSEC[@S]: sines slower than the sliding window (METHODS §7).
 Result<void> apply_slow_error(const std::string& e, sim::Scenario& scenario) {
   const auto eq = e.find('=');
@@ -167,15 +173,12 @@ Result<void> apply_slow_error(const std::string& e, sim::Scenario& scenario) {
   for (sim::TrackerSpec& t : scenario.trackers) {
     if (eq != std::string::npos && t.name == e.substr(0, eq)) unit = &t;
   }
-  auto number = [](const std::string& text, double& out) {
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-    return !text.empty() && ec == std::errc{} && end == text.data() + text.size();
-  };
   double arcsec = 0, period_s = 600;
-  const bool ok = unit != nullptr &&
-                  number(e.substr(eq + 1, at == std::string::npos ? at : at - eq - 1), arcsec) &&
-                  (at == std::string::npos || number(e.substr(at + 1), period_s)) && arcsec > 0 &&
-                  arcsec <= 3600 && period_s >= 15 && period_s <= 1200;
+  const bool ok =
+      unit != nullptr &&
+      read_number(e.substr(eq + 1, at == std::string::npos ? at : at - eq - 1), arcsec) &&
+      (at == std::string::npos || read_number(e.substr(at + 1), period_s)) && arcsec > 0 &&
+      arcsec <= 3600 && period_s >= 15 && period_s <= 1200;
   if (!ok) {
     return make_error("--slow-error " + e +
                       ": give UNIT=ARCSEC or UNIT=ARCSEC@SECONDS with a unit of the scenario "
@@ -191,9 +194,7 @@ Result<void> apply_slow_error(const std::string& e, sim::Scenario& scenario) {
 // --rate-swing PERCENT: the pitch rate's swing over the orbit.
 Result<void> apply_rate_swing(const std::string& text, sim::Scenario& scenario) {
   double percent = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), percent);
-  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || !(percent >= 0) ||
-      percent > 5) {
+  if (!read_number(text, percent) || !(percent >= 0) || percent > 5) {
     return make_error("--rate-swing " + text + ": give a percentage from 0 to 5");
   }
   scenario.pitch_rate_swing = percent / 100;

@@ -363,6 +363,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
 bool is_computed(const Request& r) {
   const std::string_view path = std::string_view(r.target).substr(0, r.target.find('?'));
   if (r.method == "POST" && path == "/api/v1/analyses") return true;
+  if (!path.ends_with("/series")) return false;  // every other request, without a split
   const auto parts = split_path(path);
   return (r.method == "GET" || r.method == "HEAD") && parts && parts->size() == 5 &&
          (*parts)[0] == "api" && (*parts)[1] == "v1" && (*parts)[2] == "orbits" &&

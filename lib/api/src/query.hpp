@@ -77,16 +77,23 @@ class Query {
     return t.value();
   }
 
-  std::size_t limit(const ApiOptions& o) const {
-    auto it = params_.find("limit");
-    if (it == params_.end()) return o.default_limit;
+  // A whole number from `min` to `max`, `fallback` when the parameter is not given.
+  std::size_t whole_number(const char* name, std::size_t fallback, std::size_t min,
+                           std::size_t max) const {
+    auto it = params_.find(name);
+    if (it == params_.end()) return fallback;
     std::size_t v = 0;
     const auto& s = it->second;
     const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc{} || p != s.data() + s.size() || v == 0 || v > o.max_limit) {
-      throw BadParameter{"limit", "give a whole number from 1 to " + std::to_string(o.max_limit)};
+    if (ec != std::errc{} || p != s.data() + s.size() || v < min || v > max) {
+      throw BadParameter{
+          name, "give a whole number from " + std::to_string(min) + " to " + std::to_string(max)};
     }
     return v;
+  }
+
+  std::size_t limit(const ApiOptions& o) const {
+    return whole_number("limit", o.default_limit, 1, o.max_limit);
   }
 
   std::string text(const char* name, const std::string& fallback = "") const {

@@ -1,7 +1,6 @@
 #include "series_api.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,18 +15,6 @@ using nlohmann::json;
 namespace {
 
 constexpr std::size_t kDefaultMaxPoints = 10000, kLargestMaxPoints = 100000;
-
-std::size_t max_points_of(const Query& q) {
-  if (!q.has("max_points")) return kDefaultMaxPoints;
-  const std::string s = q.text("max_points");
-  std::size_t v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc{} || p != s.data() + s.size() || v < 6 || v > kLargestMaxPoints) {
-    throw BadParameter{"max_points",
-                       "give a whole number from 6 to " + std::to_string(kLargestMaxPoints)};
-  }
-  return v;
-}
 
 double axis(const analysis::AxisSample& s, std::size_t a) {
   return a == 0 ? s.x : a == 1 ? s.y : s.z;
@@ -70,7 +57,8 @@ Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
     throw BadParameter{"kind",
                        "give relative (METHODS section 7's residuals; the only kind so far)"};
   }
-  const std::size_t max_points = max_points_of(q);
+  const std::size_t max_points =
+      q.whole_number("max_points", kDefaultMaxPoints, 6, kLargestMaxPoints);
   const auto orbit = from_store(s.store().orbits().find(n), "orbit");
   if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
   // The job's engine on the job's data, so the series is the one its figures came from.
