@@ -52,3 +52,10 @@ find_package(Threads REQUIRED)
 staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alerts/engine_test.cpp
              alerts/webhook_test.cpp
              DEPS staracc::alerts staracc::jobs staracc::sim Boost::headers Threads::Threads)
+
+# METHODS.md implemented twice: the engine against the numpy/scipy reference
+# (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.
+add_test(NAME reference_agrees
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/reference/reference_agrees.sh $<TARGET_FILE:staracc>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(reference_agrees PROPERTIES TIMEOUT 300)
