@@ -30,6 +30,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_subdirectory(lib)
 if(NOT STARACC_FUZZ)
   add_subdirectory(service)
+  include(cmake/Packaging.cmake)
 endif()
 
 if(STARACC_BUILD_TESTS)

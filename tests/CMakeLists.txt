@@ -59,3 +59,10 @@ add_test(NAME reference_agrees
          COMMAND ${PROJECT_SOURCE_DIR}/tests/reference/reference_agrees.sh $<TARGET_FILE:staracc>
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(reference_agrees PROPERTIES TIMEOUT 300)
+
+# The Debian package: made, checked by lintian, unpacked and run outside the checkout
+# (deploy/package_test.sh). Not under the sanitizers: the package is a release artefact.
+if(NOT STARACC_SANITIZE)
+  add_test(NAME package COMMAND ${PROJECT_SOURCE_DIR}/deploy/package_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(package PROPERTIES TIMEOUT 300)
+endif()

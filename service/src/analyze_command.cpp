@@ -30,7 +30,7 @@ struct AnalyzeFlags {
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_analyze_flags(std::span<char* const> args, AnalyzeFlags& f) {
   OptionParser p(
-      "staracc analyze (--db PATH | --csv FILE [--dual FILE]) [--mission FILE] [--unit NAME] "
+      "staracc analyze (--db PATH | --csv FILE [--dual FILE]) [--mission FILE|NAME] [--unit NAME] "
       "[--from T] [--to T] [--json]",
       "Runs every accuracy method on the samples of an interval and prints a per-axis\n"
       "table (arcsec, 3 sigma), or JSON with --json. Times are unix seconds or ISO 8601\n"

@@ -69,7 +69,8 @@ struct IngestFlags {
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& f) {
   OptionParser p(
-      "staracc ingest --db PATH [--mission FILE] [--input cadu|packets] [--randomized] FILE...",
+      "staracc ingest --db PATH [--mission FILE|NAME] [--input cadu|packets] [--randomized] "
+      "FILE...",
       "Decodes ground-station archive files (plain streams of CADUs, ICD section 1, or\n"
       "level-0 files of space packets back to back, as the mission dictionary's\n"
       "link.input or --input says) and stores their star tracker samples. Ingesting a\n"

@@ -28,7 +28,10 @@ void OptionParser::values(std::string name, std::string metavar, std::string hel
 }
 
 void OptionParser::mission(std::string* out, const std::string& what) {
-  value("mission", "FILE", what + " (default $STARACC_MISSION, else the built-in PuJiang-1)", out);
+  value("mission", "FILE|NAME",
+        what + ": a file, or an installed dictionary's name such as cygnss-nst" +
+            " (default $STARACC_MISSION, else the built-in PuJiang-1)",
+        out);
 }
 
 void OptionParser::positionals(std::string metavar, std::string help,

@@ -20,7 +20,7 @@ class OptionParser {
   void value(std::string name, std::string metavar, std::string help, std::string* out);
   void values(std::string name, std::string metavar, std::string help,
               std::vector<std::string>* out);
-  // --mission FILE, as every command that reads a mission dictionary takes it, with its
+  // --mission FILE|NAME, as every command that reads a mission dictionary takes it, with its
   // default said once; `what` is what the dictionary describes in this command.
   void mission(std::string* out, const std::string& what = "the mission dictionary");
   // Arguments that are not options, e.g. FILE...; without this, any is an error.

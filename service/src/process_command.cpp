@@ -39,7 +39,7 @@ struct ProcessFlags {
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags& f) {
   OptionParser p(
-      "staracc process --db PATH [--mission FILE] [--settle SECONDS] [--workers N] [--json]",
+      "staracc process --db PATH [--mission FILE|NAME] [--settle SECONDS] [--workers N] [--json]",
       "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
       "sample, ends where the next starts, and is partial when its start was not\n"
       "received), queues the accuracy job of every complete orbit whose data has not\n"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -72,6 +73,33 @@ TEST(Mission, StaraccMissionNamesAnotherFileAndAGivenPathWins) {
   ASSERT_FALSE(absent.ok());
   EXPECT_NE(absent.error().find("other_mission.json.absent: cannot open"), std::string::npos)
       << absent.error();
+}
+
+TEST(Mission, AnInstalledDictionaryIsFoundByName) {
+  // STARACC_SCHEMA_DIR is <source>/schema/missions: as a data directory, <source>/schema.
+  const std::string data = std::filesystem::path(STARACC_SCHEMA_DIR).parent_path().string();
+  ::setenv("STARACC_DATA_DIR", data.c_str(), 1);
+  const auto by_name = load_mission_or_default("cygnss-nst");
+  const auto unknown = load_mission_or_default("no-such-mission");
+  const auto by_path = load_mission_or_default(STARACC_MISSION_FILE);
+  const std::vector<std::string> installed = installed_missions();
+  ::setenv("STARACC_DATA_DIR", (data + "/absent").c_str(), 1);
+  const auto nowhere = load_mission_or_default("cygnss-nst");
+  ::unsetenv("STARACC_DATA_DIR");
+  ASSERT_TRUE(by_name.ok()) << by_name.error();
+  EXPECT_NE(by_name.value().mission.find("CYGNSS"), std::string::npos) << by_name.value().mission;
+  ASSERT_TRUE(by_path.ok()) << by_path.error();
+  EXPECT_EQ(by_path.value().mission, "PuJiang-1");
+  EXPECT_EQ(installed, (std::vector<std::string>{"cygnss-nst", "noaa20-attitude", "pujiang1"}));
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().find("no mission dictionary named 'no-such-mission'"),
+            std::string::npos)
+      << unknown.error();
+  EXPECT_NE(unknown.error().find("installed: cygnss-nst, noaa20-attitude, pujiang1"),
+            std::string::npos)
+      << unknown.error();
+  ASSERT_FALSE(nowhere.ok());
+  EXPECT_NE(nowhere.error().find("(none installed)"), std::string::npos) << nowhere.error();
 }
 
 TEST(MethodOptions, ComeFromTheDictionary) {

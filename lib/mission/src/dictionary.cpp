@@ -1,10 +1,13 @@
 #include "staracc/mission/dictionary.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "names.hpp"
 #include "parsers.hpp"
+#include "staracc/core/data_dir.hpp"
 
 namespace staracc::mission {
 namespace {
@@ -262,8 +265,56 @@ Result<MissionDictionary> default_mission() {
   return parse_mission(builtin_mission_json(), "built-in pujiang1.json");
 }
 
-Result<MissionDictionary> load_mission_or_default(const std::string& path) {
-  return path.empty() ? default_mission() : load_mission(path);
+namespace {
+
+bool is_a_name(const std::string& s) {
+  return s.find('/') == std::string::npos && !s.ends_with(".json");
+}
+
+std::optional<std::filesystem::path> missions_dir() {
+  auto data = data_dir();
+  if (!data) return std::nullopt;
+  return *data / "missions";
+}
+
+}  // namespace
+
+std::vector<std::string> installed_missions() {
+  std::vector<std::string> names;
+  const auto dir = missions_dir();
+  std::error_code ec;
+  if (!dir || !std::filesystem::is_directory(*dir, ec)) return names;
+  for (const auto& entry : std::filesystem::directory_iterator(*dir, ec)) {
+    if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Result<MissionDictionary> load_mission_or_default(const std::string& path_or_name) {
+  if (path_or_name.empty()) return default_mission();
+  // A file of that name in the working directory is what the user meant.
+  std::error_code ec;
+  if (!is_a_name(path_or_name) || std::filesystem::is_regular_file(path_or_name, ec)) {
+    return load_mission(path_or_name);
+  }
+  const auto dir = missions_dir();
+  if (!dir) {
+    return make_error(
+        "no mission dictionary named '" + path_or_name +
+        "': no installed data directory (set STARACC_DATA_DIR, or give a file's path)");
+  }
+  const std::filesystem::path file = *dir / (path_or_name + ".json");
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    std::string known;
+    for (const std::string& n : installed_missions()) {
+      if (!known.empty()) known += ", ";
+      known += n;
+    }
+    return make_error("no mission dictionary named '" + path_or_name + "' in " + dir->string() +
+                      (known.empty() ? " (none installed)" : " (installed: " + known + ")"));
+  }
+  return load_mission(file.string());
 }
 
 }  // namespace staracc::mission

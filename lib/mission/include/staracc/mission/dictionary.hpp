@@ -256,8 +256,13 @@ Result<MissionDictionary> parse_mission(const std::string& json_text, const std:
 // else the PuJiang-1 dictionary compiled into the binary (so that it runs from any
 // directory and after installation, with no path to the source tree).
 Result<MissionDictionary> default_mission();
-// The file at `path` when it is not empty, else default_mission().
-Result<MissionDictionary> load_mission_or_default(const std::string& path);
+// What --mission and the config's "mission" accept: a file's path, or the name of an
+// installed dictionary (no '/' and no ".json": `cygnss-nst` is
+// <data_dir>/missions/cygnss-nst.json, see core/data_dir.hpp); empty for
+// default_mission().
+Result<MissionDictionary> load_mission_or_default(const std::string& path_or_name);
+// The dictionaries installed in <data_dir>/missions, by name, sorted.
+std::vector<std::string> installed_missions();
 // The text of the compiled-in dictionary (schema/missions/pujiang1.json).
 const std::string& builtin_mission_json();
 
