@@ -11,6 +11,7 @@ packages=(
   libsqlite3-dev sqlite3     # the store
   libboost-dev               # Asio, Beast, CRC (header-only parts)
   libfec-dev                 # Reed-Solomon (255,223) of CCSDS 131.0-B
+  libsystemd-dev             # sd_notify: Type=notify, STATUS and the watchdog under systemd
   libssl-dev openssl         # HTTPS for the API (Asio's SSL); openssl makes the test certificates
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks

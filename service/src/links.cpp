@@ -291,6 +291,7 @@ struct Links::Impl {
   net::io_context ioc;
   net::executor_work_guard<net::io_context::executor_type> work;
   std::thread thread, drop_thread;
+  std::function<void()> tick;  // every second on the I/O thread (the watchdog)
   std::optional<tcp::acceptor> acceptor;
   std::optional<net::steady_timer> accept_pause;
   int accept_pause_ms = 0;
@@ -521,6 +522,7 @@ struct Links::Impl {
       for (auto& [id, feed] : live) {
         if (*feed) (*feed)->flush();
       }
+      if (tick) tick();
       flush_every_second();
     });
   }
@@ -688,7 +690,10 @@ Links::Links(const ServeConfig& config, const mission::MissionDictionary& missio
              LinkRegistry& registry, StoreWriter& writer)
     : impl_(std::make_unique<Impl>(config, mission, registry, writer)) {}
 Links::~Links() { stop(); }
-Result<void> Links::start() { return impl_->start(); }
+Result<void> Links::start(std::function<void()> tick) {
+  impl_->tick = std::move(tick);
+  return impl_->start();
+}
 void Links::stop() { impl_->stop(); }
 unsigned short Links::tcp_port() const {
   return impl_->acceptor ? impl_->acceptor->local_endpoint().port() : 0;

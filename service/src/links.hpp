@@ -8,6 +8,7 @@
 // decoded batches go to the one store writer (store_writer.hpp), so no link ever
 // waits on the database.
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -55,7 +56,9 @@ class Links {
         LinkRegistry& registry, StoreWriter& writer);
   ~Links();
   // Binds the listeners and starts the I/O thread; an error names the setting.
-  Result<void> start();
+  // `tick`, when given, is called on the I/O thread every second (the watchdog's
+  // proof that the thread is turning, systemd.hpp).
+  Result<void> start(std::function<void()> tick = {});
   // Stops accepting, hands every feed's last batch to the writer, joins the threads.
   void stop();
   // The bound ports (after start), for tests that ask for port 0.

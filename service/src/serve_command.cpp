@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <thread>
 
 #include "alert_threads.hpp"
@@ -20,6 +21,7 @@
 #include "staracc/api/http_server.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "store_writer.hpp"
+#include "systemd.hpp"
 
 namespace staracc::service {
 namespace {
@@ -49,6 +51,32 @@ class Daemon : public api::ServiceView {
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
   void log_event(const std::string& line) override { log(Level::kInfo, line); }
   void log_error(const std::string& line) override { log(Level::kError, line); }
+  // One line for systemd's STATUS (systemctl status): the links by state, the queue
+  // and the open alerts.
+  std::string status_line() const {
+    std::map<std::string, int> by_state;
+    for (const api::LinkStatus& l : registry_.snapshot()) {
+      if (l.state != api::LinkState::kDone) ++by_state[std::string(api::link_state_name(l.state))];
+    }
+    std::string links;
+    for (const auto& [state, n] : by_state) {
+      if (!links.empty()) links += ", ";
+      links += std::to_string(n) + " " + state;
+    }
+    std::string line = "links: " + (links.empty() ? std::string("none") : links);
+    store::Store& st = thread_store(config_.db);
+    if (auto jobs = st.jobs().counts()) {
+      const auto q = jobs.value().find(store::JobState::kQueued);
+      line += "; jobs queued: " + std::to_string(q == jobs.value().end() ? 0 : q->second);
+    }
+    if (auto open = st.alerts().open_counts()) {
+      std::int64_t n = 0;
+      for (const auto& [severity, count] : open.value()) n += count;
+      line += "; alerts open: " + std::to_string(n);
+    }
+    return line;
+  }
+
   std::string metrics_text() const override {
     std::string t = registry_.metrics_text();
     store::Store& st = thread_store(config_.db);
@@ -101,7 +129,8 @@ class Daemon : public api::ServiceView {
   // A job worker, off the I/O threads, until stopped. Worker 0 also schedules; the
   // others only run what is queued (claiming a job is one atomic UPDATE, so two
   // workers never take the same one).
-  void run_jobs(const std::atomic<bool>& stop, bool schedules) {
+  void run_jobs(const std::atomic<bool>& stop, bool schedules, Heartbeats& beats,
+                std::size_t beat) {
     auto s = store::Store::open(config_.db);
     if (!s) {
       log(Level::kError, "jobs: " + s.error());
@@ -109,6 +138,7 @@ class Daemon : public api::ServiceView {
     }
     jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
     while (!stop) {
+      beats.beat(beat);
       if (schedules) {
         if (auto q = jobs.schedule(unix_now()); !q) {
           log(Level::kError, "jobs: " + q.error());
@@ -124,6 +154,7 @@ class Daemon : public api::ServiceView {
         }
         if (!next.value()) break;
         log_outcome(*next.value());
+        beats.beat(beat);
       }
       for (int i = 0; i < 10 && !stop; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -307,6 +338,49 @@ Result<api::ApiOptions> api_options_of(const ServeConfig& config) {
 // Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
 // archives, the links, the API, the job workers, the link watch and the webhooks;
 // then stops them in the order that stores what was received.
+// Until a stop is asked: READY for systemd now that the store is open and the links
+// listen, a STATUS line every 10 s, and the watchdog pinged at a third of its
+// interval while every watched loop has beaten within half of it (systemd.hpp).
+void supervise(const Daemon& daemon, const Heartbeats& beats) {
+  using Clock = std::chrono::steady_clock;
+  systemd::ready(daemon.status_line());
+  const auto watchdog = systemd::watchdog_interval();
+  if (watchdog) {
+    const double seconds = std::chrono::duration<double>(*watchdog).count();
+    log(Level::kInfo, "systemd watchdog: every " + std::to_string(static_cast<int>(seconds)) +
+                          " s, while the job workers and the links keep turning");
+  }
+  auto next_status = Clock::now() + std::chrono::seconds(10);
+  auto next_ping = Clock::now();
+  std::vector<std::string> stalled;
+  while (!g_stop) {
+    const auto now = Clock::now();
+    if (watchdog && now >= next_ping) {
+      next_ping = now + *watchdog / 3;
+      std::vector<std::string> stale = beats.stale(*watchdog / 2);
+      if (stale.empty()) systemd::watchdog();
+      if (stale != stalled) {
+        std::string names;
+        for (const std::string& n : stale) {
+          if (!names.empty()) names += ", ";
+          names += n;
+        }
+        if (!stale.empty()) {
+          log(Level::kError, "watchdog: not pinging systemd: " + names + " stopped turning");
+        } else {
+          log(Level::kInfo, "watchdog: every loop is turning again");
+        }
+        stalled = std::move(stale);
+      }
+    }
+    if (now >= next_status) {
+      next_status = now + std::chrono::seconds(10);
+      systemd::status(daemon.status_line());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
 int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
   const ServeConfig& config = daemon.config();
   raise_descriptor_limit();
@@ -316,14 +390,17 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
     return kExitFailure;
   }
   // What a crash received but did not store is stored before anything new arrives.
+  systemd::status("starting: storing what the raw archives hold from the last run");
   if (auto r = recover_raw_archives(config, daemon.mission(), writer, daemon.registry()); !r) {
     std::fprintf(stderr, "staracc serve: recovery from the raw archives failed: %s\n",
                  r.error().c_str());
     return kExitFailure;
   }
   daemon.set_writer(&writer);
+  Heartbeats beats;
+  const std::size_t links_beat = beats.add("the links' I/O thread");
   Links links(config, daemon.mission(), daemon.registry(), writer);
-  if (auto r = links.start(); !r) {
+  if (auto r = links.start([&beats, links_beat] { beats.beat(links_beat); }); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
@@ -348,7 +425,9 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
   daemon.evaluate_pending();
   std::vector<std::thread> workers;
   for (std::size_t i = 0; i < config.workers; ++i) {
-    workers.emplace_back([&daemon, i] { daemon.run_jobs(g_stop, i == 0); });
+    const std::size_t beat = beats.add("job worker " + std::to_string(i));
+    workers.emplace_back(
+        [&daemon, &beats, i, beat] { daemon.run_jobs(g_stop, i == 0, beats, beat); });
   }
   workers.emplace_back([&daemon] {
     watch_links(daemon.config().db, daemon.alerts(), daemon.registry(), g_stop,
@@ -363,8 +442,9 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
     log(Level::kInfo,
         "alerts: " + std::to_string(daemon.alerts().config().webhooks.size()) + " webhook(s)");
   }
-  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  supervise(daemon, beats);
 
+  systemd::stopping();
   log(Level::kInfo, "stopping: no new connections, committing open data");
   server.value()->stop();
   links.stop();
@@ -395,6 +475,7 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
     return kExitFailure;
   }
+  systemd::status("starting: opening and migrating the store");
   if (auto r = prepare_store(config.value()); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;

@@ -9,6 +9,7 @@
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -1026,6 +1027,71 @@ TEST_F(Serve, OverTlsCurlReadsAndWritesWithItsToken) {
 }  // namespace
 
 namespace {
+
+// A notify socket as systemd gives one (sd_notify(3)): the datagrams the daemon sends.
+class NotifySocket {
+ public:
+  NotifySocket() : path_(fs::temp_directory_path() / ("sa-notify-" + std::to_string(getpid()))) {
+    fs::remove(path_);
+    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path_.c_str());
+    bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    const timeval tv{0, 100000};
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  }
+  ~NotifySocket() {
+    close(fd_);
+    fs::remove(path_);
+  }
+  const fs::path& path() const { return path_; }
+  // Every message that arrives within `d`.
+  std::vector<std::string> read_for(std::chrono::milliseconds d) {
+    std::vector<std::string> out;
+    const auto until = std::chrono::steady_clock::now() + d;
+    char buf[4096];
+    while (std::chrono::steady_clock::now() < until) {
+      const ssize_t n = recv(fd_, buf, sizeof buf, 0);
+      if (n > 0) out.emplace_back(buf, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
+TEST_F(Serve, UnderSystemdItSaysReadyWithItsStatusPingsTheWatchdogAndSaysWhenItStops) {
+  NotifySocket notify;
+  ::setenv("NOTIFY_SOCKET", notify.path().c_str(), 1);
+  // Pings every second while every loop has beaten within 1.5 s (they beat each second).
+  ::setenv("WATCHDOG_USEC", "3000000", 1);
+  Daemon d(dir_, http_, tcp_, udp_, {"--workers", "2"});
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+  ASSERT_TRUE(d.up());
+  const std::vector<std::string> running = notify.read_for(3500ms);
+  // What it is doing while it starts, then READY with the first status of the running
+  // daemon.
+  const auto ready = std::find_if(running.begin(), running.end(), [](const std::string& m) {
+    return m.find("READY=1") != std::string::npos;
+  });
+  ASSERT_NE(ready, running.end());
+  ASSERT_NE(ready, running.begin());
+  EXPECT_EQ(running.front(), "STATUS=starting: opening and migrating the store");
+  EXPECT_NE(ready->find("STATUS=links: 2 listening, 1 watching; jobs queued: 0; alerts open: 0"),
+            std::string::npos)
+      << *ready;
+  const auto pings = std::count(running.begin(), running.end(), std::string("WATCHDOG=1"));
+  EXPECT_GE(pings, 3) << "in 3.5 s at a ping every second";
+  EXPECT_EQ(d.terminate(), 0);
+  const std::vector<std::string> stopped = notify.read_for(300ms);
+  EXPECT_TRUE(std::any_of(stopped.begin(), stopped.end(), [](const std::string& m) {
+    return m.find("STOPPING=1") != std::string::npos;
+  }));
+}
 
 TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
   const fs::path dir = fs::temp_directory_path() / ("staracc-config-" + std::to_string(getpid()));
