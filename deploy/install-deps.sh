@@ -18,6 +18,7 @@ packages=(
   wrk time curl python3      # the demo and bench/ scripts (HTTP load, memory, JSON)
   python3-numpy python3-scipy  # bench/reference: METHODS.md again in numpy/scipy, a test and a benchmark
   lintian help2man           # the Debian package: its check, and staracc(1) from the help texts
+  prometheus                 # promtool checks /metrics in the tests (Debian also starts its server)
   clang libclang-rt-14-dev   # the fuzz preset (libFuzzer, sanitizers)
   clang-format clang-tidy    # deploy/lint.sh: formatting and the stated clang-tidy checks
 )

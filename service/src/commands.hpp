@@ -10,6 +10,9 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
 
+// The project's version (CMakeLists.txt), for --version and staracc_build_info.
+inline constexpr const char* kVersion = STARACC_VERSION;
+
 int analyze_command(std::span<char* const> args);
 int simulate_command(std::span<char* const> args);
 int ingest_command(std::span<char* const> args);

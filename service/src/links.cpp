@@ -85,35 +85,126 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
   return out;
 }
 
-std::string LinkRegistry::metrics_text() const {
-  const std::lock_guard lock(mutex_);
-  std::string t =
-      "# HELP staracc_link_counter Link counters (ICD faults and throughput), per link.\n"
-      "# TYPE staracc_link_counter counter\n";
-  for (const Entry& e : entries_) {
-    const nlohmann::json j = link::counters_json(e.counters);
-    for (const auto& [k, v] : j.items()) {
-      if (!v.is_number()) continue;
-      t += "staracc_link_counter{link=\"" + e.name + "\",counter=\"" + k + "\"} " +
-           std::to_string(v.get<std::uint64_t>()) + "\n";
-    }
-    for (const auto& [vc, x] : j["vc"].items()) {
-      t += "staracc_link_frames_lost_total{link=\"" + e.name + "\",vc=\"" + vc + "\"} " +
-           std::to_string(x["frames_lost"].get<std::uint64_t>()) + "\n";
-    }
-    t += "staracc_link_up{link=\"" + e.name + "\",state=\"" +
-         std::string(api::link_state_name(e.state)) + "\"} 1\n";
+namespace {
+
+// What each link counter counts, for its HELP line; the names are counters_json's.
+constexpr std::pair<std::string_view, std::string_view> kCounterHelp[] = {
+    {"bytes", "Bytes received."},
+    {"cadus", "CADUs: sync markers followed by a whole frame."},
+    {"sync_losses", "Places where a sync marker was expected and none was found."},
+    {"garbage_bytes", "Bytes skipped while searching for a sync marker."},
+    {"truncated_cadus", "CADUs cut short by the next marker or the end of the data."},
+    {"crc_errors", "Frames whose frame error control field did not match."},
+    {"rs_codeblocks", "Reed-Solomon codeblocks decoded."},
+    {"rs_corrected_symbols", "Symbols the Reed-Solomon decoder corrected."},
+    {"rs_uncorrectable", "Reed-Solomon codeblocks beyond correction (their frames dropped)."},
+    {"wrong_spacecraft", "Frames of another spacecraft."},
+    {"bad_frame_header", "Frames of the wrong version or with a secondary header."},
+    {"idle_frames", "Idle frames."},
+    {"frames", "Good frames of this spacecraft."},
+    {"packets", "Packets of the mission's APIDs decoded."},
+    {"idle_packets", "Idle packets."},
+    {"unknown_apid", "Packets of APIDs the mission dictionary does not describe."},
+    {"bad_length", "Packets whose data length is not their layout's."},
+    {"reassembly_errors",
+     "Packets that did not end where the next frame's first header pointer says."},
+    {"sequence_gaps", "Jumps in a known APID's packet sequence count."},
+    {"packets_missing", "Packets missing in those jumps."},
+    {"bad_packet_headers", "Level-0 input: bytes that are no packet header."},
+    {"truncated_packets", "Level-0 input: packets cut short by the end of the data."},
+    {"attitude_samples", "Attitude samples decoded."},
+    {"aux_samples", "Auxiliary samples (star counts, temperatures) decoded."},
+    {"orbit_angle_samples", "Orbit-frame angle samples decoded."},
+    {"dual_samples", "Samples of both units taken together by the on-board computer decoded."},
+};
+
+std::string_view counter_help(std::string_view name) {
+  for (const auto& [n, help] : kCounterHelp) {
+    if (n == name) return help;
   }
-  t += "# HELP staracc_link_accept_errors_total Stations a link could not accept (out of "
-       "descriptors).\n"
-       "# TYPE staracc_link_accept_errors_total counter\n";
+  return "A link counter.";
+}
+
+// Up: doing its job (a server listening, a station connected, the drop directory
+// watched or being read); down: dialling, waiting to dial again, not started.
+bool is_up(api::LinkState s) {
+  return s == api::LinkState::kListening || s == api::LinkState::kConnected ||
+         s == api::LinkState::kWatching || s == api::LinkState::kIngesting;
+}
+
+}  // namespace
+
+// Families are written whole (every link's sample of one metric together), as the
+// format requires. The raw archives' recovery at start is a link in the counters
+// but has no up or state: it is not a link that can go down.
+void LinkRegistry::write_metrics(api::Exposition& out) const {
+  const std::lock_guard lock(mutex_);
+  auto live = [](const Entry& e) { return e.state != api::LinkState::kDone; };
+  out.family("staracc_link_up", "gauge",
+             "1 while a link does its job (listening, connected, watching), else 0.");
+  for (const Entry& e : entries_) {
+    if (live(e)) out.sample("staracc_link_up", {{"link", e.name}}, is_up(e.state) ? 1 : 0);
+  }
+  out.family("staracc_link_state_info", "gauge", "A link's state and kind, as a label.");
+  for (const Entry& e : entries_) {
+    if (!live(e)) continue;
+    out.sample("staracc_link_state_info",
+               {{"link", e.name},
+                {"kind", api::link_kind_name(e.kind)},
+                {"state", api::link_state_name(e.state)}},
+               1);
+  }
+  out.family("staracc_link_last_data_timestamp_seconds", "gauge",
+             "When data last arrived on a link, unix seconds.");
+  for (const Entry& e : entries_) {
+    if (e.last_data > 0)
+      out.sample("staracc_link_last_data_timestamp_seconds", {{"link", e.name}}, e.last_data);
+  }
+  std::vector<std::vector<std::pair<std::string_view, std::uint64_t>>> counters;
+  counters.reserve(entries_.size());
+  for (const Entry& e : entries_) counters.push_back(link::scalar_counters(e.counters));
+  const std::size_t n_counters = counters.empty() ? 0 : counters.front().size();
+  for (std::size_t c = 0; c < n_counters; ++c) {
+    const std::string name = "staracc_link_" + std::string(counters.front()[c].first) + "_total";
+    out.family(name, "counter", counter_help(counters.front()[c].first));
+    for (std::size_t l = 0; l < entries_.size(); ++l) {
+      out.sample(name, {{"link", entries_[l].name}}, static_cast<double>(counters[l][c].second));
+    }
+  }
+  struct VcMetric {
+    const char* name;
+    const char* help;
+    std::uint64_t link::VcCounters::*field;
+  };
+  for (const VcMetric& m : {
+           VcMetric{"staracc_link_vc_frames_total", "Good frames per virtual channel.",
+                    &link::VcCounters::frames},
+           VcMetric{"staracc_link_vc_gaps_total", "Jumps in a virtual channel's frame count.",
+                    &link::VcCounters::gaps},
+           VcMetric{"staracc_link_frames_lost_total", "Frames missing in those jumps.",
+                    &link::VcCounters::frames_lost},
+           VcMetric{"staracc_link_packets_broken_total",
+                    "Packets dropped because a frame gap cut them.",
+                    &link::VcCounters::packets_broken},
+       }) {
+    out.family(m.name, "counter", m.help);
+    for (const Entry& e : entries_) {
+      for (std::size_t v = 0; v < e.counters.vc.size(); ++v) {
+        const link::VcCounters& x = e.counters.vc[v];
+        if (x.frames == 0 && x.gaps == 0) continue;
+        out.sample(m.name, {{"link", e.name}, {"vc", std::to_string(v)}},
+                   static_cast<double>(x.*m.field));
+      }
+    }
+  }
+  out.family("staracc_link_accept_errors_total", "counter",
+             "Stations a TCP server link could not accept (out of descriptors).");
   for (const Entry& e : entries_) {
     if (e.kind == api::LinkKind::kTcpServer) {
-      t += "staracc_link_accept_errors_total{link=\"" + e.name + "\"} " +
-           std::to_string(e.accept_errors) + "\n";
+      out.sample("staracc_link_accept_errors_total", {{"link", e.name}},
+                 static_cast<double>(e.accept_errors));
     }
   }
-  return t;
 }
 
 // --- feeds ------------------------------------------------------------------------------

@@ -16,6 +16,7 @@
 
 #include "config.hpp"
 #include "staracc/api/handler.hpp"
+#include "staracc/api/prometheus.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/mission/dictionary.hpp"
 #include "store_writer.hpp"
@@ -42,7 +43,8 @@ class LinkRegistry {
   void accept_error(const std::string& name, const std::string& what);
   std::vector<api::LinkStatus> snapshot() const;
   std::vector<Entry> entries() const;
-  std::string metrics_text() const;
+  // Every link's metrics, one family per counter (docs/operations.md, "Metrics").
+  void write_metrics(api::Exposition& out) const;
 
  private:
   Entry& entry(const std::string& name);

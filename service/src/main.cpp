@@ -43,7 +43,7 @@ static int run_command(int argc, char** argv) {
     return kExitOk;
   }
   if (command == "--version") {
-    std::puts("staracc 0.1.0");
+    std::printf("staracc %s\n", kVersion);
     return kExitOk;
   }
   if (command == "analyze") return analyze_command(rest);

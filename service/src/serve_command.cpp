@@ -17,6 +17,7 @@
 #include "config.hpp"
 #include "links.hpp"
 #include "log.hpp"
+#include "metrics.hpp"
 #include "options.hpp"
 #include "staracc/api/http_server.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
@@ -44,7 +45,10 @@ store::Store& thread_store(const std::string& db) {
 class Daemon : public api::ServiceView {
  public:
   Daemon(ServeConfig c, mission::MissionDictionary m, alerts::AlertConfig a)
-      : config_(std::move(c)), mission_(std::move(m)), alerts_(std::move(a), mission_) {}
+      : config_(std::move(c)),
+        mission_(std::move(m)),
+        alerts_(std::move(a), mission_),
+        started_unix_(unix_now()) {}
 
   store::Store& store() override { return thread_store(config_.db); }
   const mission::MissionDictionary& mission() const override { return mission_; }
@@ -78,52 +82,62 @@ class Daemon : public api::ServiceView {
   }
 
   std::string metrics_text() const override {
-    std::string t = registry_.metrics_text();
+    api::Exposition out;
+    write_build_info(out, mission_);
+    write_process_metrics(out, started_unix_);
+    registry_.write_metrics(out);
     store::Store& st = thread_store(config_.db);
     using store::JobState;
-    t += gauges("staracc_jobs", "Per-orbit jobs by state.", "state",
-                {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed},
-                store::job_state_name, st.jobs().counts());
-    t +=
-        "# HELP staracc_job_seconds Time spent running jobs.\n# TYPE staracc_job_seconds summary\n";
-    t += "staracc_job_seconds_sum " + std::to_string(job_seconds_.load()) + "\n";
-    t += "staracc_job_seconds_count " + std::to_string(jobs_run_.load()) + "\n";
-    t += gauges("staracc_alerts_open",
-                "Open alerts (acknowledged and shelved included) by severity.", "severity",
-                {store::Severity::kWarning, store::Severity::kCritical}, store::severity_name,
-                st.alerts().open_counts());
+    gauges(out, "staracc_jobs", "Per-orbit jobs by state.", "state",
+           {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed},
+           store::job_state_name, st.jobs().counts());
+    out.family("staracc_job_duration_seconds", "summary", "Time spent running orbit jobs.")
+        .sample("staracc_job_duration_seconds_sum", job_seconds_.load())
+        .sample("staracc_job_duration_seconds_count", static_cast<double>(jobs_run_.load()));
+    gauges(out, "staracc_alerts_open",
+           "Open alerts (acknowledged and shelved included) by severity.", "severity",
+           {store::Severity::kWarning, store::Severity::kCritical}, store::severity_name,
+           st.alerts().open_counts());
     if (const StoreWriter* w = writer_.load()) {
-      t += "# HELP staracc_store_backlog_samples Decoded samples waiting for the store writer.\n"
-           "# TYPE staracc_store_backlog_samples gauge\n";
-      t += "staracc_store_backlog_samples " + std::to_string(w->backlog_samples()) + "\n";
-      t += "# HELP staracc_store_write_failures_total Store writes that failed and were retried.\n"
-           "# TYPE staracc_store_write_failures_total counter\n";
-      t += "staracc_store_write_failures_total " + std::to_string(w->write_failures()) + "\n";
+      out.family("staracc_store_backlog_samples", "gauge",
+                 "Decoded samples waiting for the store writer.")
+          .sample("staracc_store_backlog_samples", static_cast<double>(w->backlog_samples()));
+      out.family("staracc_store_write_failures_total", "counter",
+                 "Store writes that failed and were retried.")
+          .sample("staracc_store_write_failures_total", static_cast<double>(w->write_failures()));
     }
-    t += gauges("staracc_alert_deliveries", "Webhook notifications by state.", "state",
-                {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
-                 store::DeliveryState::kExpired},
-                store::delivery_state_name, st.outbox().counts());
-    return t;
+    gauges(out, "staracc_alert_deliveries", "Webhook notifications by state.", "state",
+           {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
+            store::DeliveryState::kExpired},
+           store::delivery_state_name, st.outbox().counts());
+    if (auto latest = st.jobs().latest_done()) {
+      std::optional<store::OrbitRecord> orbit;
+      if (latest.value()) {
+        if (auto o = st.orbits().find(latest.value()->orbit)) orbit = o.value();
+      }
+      write_orbit_figures(out, latest.value(), orbit);
+    } else {
+      log(Level::kError, "metrics: the latest orbit's figures: " + latest.error());
+    }
+    return out.text();
   }
 
   // One gauge family by a label; a store that cannot be read leaves the family out (a
   // series that is absent, not a false zero) and says so in the log.
   template <class Enum>
-  static std::string gauges(const char* name, const char* help, const char* label,
-                            std::initializer_list<Enum> values, std::string_view (*name_of)(Enum),
-                            const Result<std::map<Enum, std::int64_t>>& counts) {
+  static void gauges(api::Exposition& out, const char* name, const char* help, const char* label,
+                     std::initializer_list<Enum> values, std::string_view (*name_of)(Enum),
+                     const Result<std::map<Enum, std::int64_t>>& counts) {
     if (!counts) {
       log(Level::kError, std::string("metrics: ") + name + ": " + counts.error());
-      return "";
+      return;
     }
-    std::string t = std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " gauge\n";
+    out.family(name, "gauge", help);
     for (const Enum v : values) {
       const auto it = counts.value().find(v);
-      t += std::string(name) + "{" + label + "=\"" + std::string(name_of(v)) + "\"} " +
-           std::to_string(it == counts.value().end() ? 0 : it->second) + "\n";
+      out.sample(name, {{label, name_of(v)}},
+                 static_cast<double>(it == counts.value().end() ? 0 : it->second));
     }
-    return t;
   }
 
   // A job worker, off the I/O threads, until stopped. Worker 0 also schedules; the
@@ -206,6 +220,7 @@ class Daemon : public api::ServiceView {
   ServeConfig config_;
   mission::MissionDictionary mission_;
   alerts::AlertEngine alerts_;
+  double started_unix_;  // process_start_time_seconds
   mutable LinkRegistry registry_;
   std::atomic<const StoreWriter*> writer_{nullptr};
   std::atomic<double> job_seconds_{0};

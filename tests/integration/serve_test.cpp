@@ -16,8 +16,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -204,6 +206,42 @@ class Daemon {
   unsigned short http_;
 };
 
+// /metrics as Prometheus reads it: promtool (Debian's prometheus package) finds no
+// problem, and the latest orbit's figures are the job's own.
+void check_metrics(unsigned short port) {
+  const std::string metrics = http(port, "GET", "/metrics").body;
+  const fs::path file = fs::temp_directory_path() / ("metrics-" + std::to_string(getpid()));
+  std::ofstream(file) << metrics;
+  const std::string cmd = "promtool check metrics < " + file.string() + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int status = pclose(p);
+  fs::remove(file);
+  EXPECT_EQ(status, 0) << "promtool check metrics: " << out;
+  for (const char* family :
+       {"staracc_build_info{version=", "process_resident_memory_bytes ", "process_open_fds ",
+        "staracc_link_up{link=", "staracc_link_bytes_total{link=", "staracc_link_crc_errors_total{",
+        "staracc_link_frames_lost_total{link=", "staracc_jobs{state=\"done\"}",
+        "staracc_alerts_open{severity=", "staracc_last_orbit_end_timestamp_seconds "}) {
+    EXPECT_NE(metrics.find(family), std::string::npos) << family << " missing from\n" << metrics;
+  }
+  const std::string nea_x = "staracc_orbit_figure_arcsec{unit=\"APS\",axis=\"x\",figure=\"nea\"} ";
+  const std::size_t at = metrics.find(nea_x);
+  ASSERT_NE(at, std::string::npos) << metrics;
+  const std::string last_orbit = "\nstaracc_last_orbit_number ";  // the sample, not its HELP
+  const std::size_t orbit_at = metrics.find(last_orbit);
+  ASSERT_NE(orbit_at, std::string::npos);
+  // The newest complete orbit, and its figures as the API serves its job's result.
+  const int number = std::stoi(metrics.substr(orbit_at + last_orbit.size()));
+  const json result =
+      json::parse(http(port, "GET", "/api/v1/orbits/" + std::to_string(number)).body)["result"];
+  EXPECT_NEAR(std::stod(metrics.substr(at + nea_x.size())),
+              result["units"]["APS"]["nea"]["x"].get<double>(), 1e-12);
+}
+
 class Serve : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -293,8 +331,7 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   EXPECT_EQ(http(http_, "GET", "/api/v1/orbits?limit=abc").status, 400);
   EXPECT_EQ(http(http_, "POST", "/api/v1/orbits/1/reprocess").status,
             403);  // no tokens_file: read-only
-  EXPECT_NE(http(http_, "GET", "/metrics").body.find("staracc_jobs{state=\"done\"}"),
-            std::string::npos);
+  check_metrics(http_);
 
   EXPECT_EQ(d.terminate(), 0);  // SIGTERM: a clean stop
 }
@@ -1037,7 +1074,7 @@ class NotifySocket {
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
     std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path_.c_str());
-    bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    EXPECT_EQ(bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0) << std::strerror(errno);
     const timeval tv{0, 100000};
     setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   }

@@ -75,6 +75,12 @@ nlohmann::json counters_json(const LinkCounters& c) {
   return j;
 }
 
+std::vector<std::pair<std::string_view, std::uint64_t>> scalar_counters(const LinkCounters& c) {
+  std::vector<std::pair<std::string_view, std::uint64_t>> out;
+  each_scalar(c, [&](const char* name, const std::uint64_t& v) { out.emplace_back(name, v); });
+  return out;
+}
+
 LinkCounters counters_from_json(const nlohmann::json& j) {
   LinkCounters c;
   if (!j.is_object()) return c;

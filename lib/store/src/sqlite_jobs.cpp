@@ -128,6 +128,16 @@ Result<std::optional<JobRecord>> SqliteJobs::find(std::uint32_t orbit_number) co
   return s.value()->first_row(job_of);
 }
 
+Result<std::optional<JobRecord>> SqliteJobs::latest_done() const {
+  // Backwards along the job table's key: the first done job of a complete orbit.
+  auto s = sql::Statement::prepare(
+      db_, std::string("SELECT ") + kJobColumns +
+               " FROM job WHERE state = 'done' AND orbit IN (SELECT number FROM orbit WHERE "
+               "complete = 1) ORDER BY orbit DESC LIMIT 1");
+  if (!s) return Error{s.error()};
+  return s.value().first_row(job_of);
+}
+
 Result<std::map<JobState, std::int64_t>> SqliteJobs::counts() const {
   return counts_of(db_, "SELECT state, count(*) FROM job GROUP BY state", parse_job_state);
 }

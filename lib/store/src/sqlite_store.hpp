@@ -86,6 +86,7 @@ class SqliteJobs final : public JobQueue {
   Result<std::vector<JobRecord>> all() const override;
   Result<std::optional<JobRecord>> find(std::uint32_t orbit) const override;
   Result<std::vector<JobRecord>> unevaluated() const override;
+  Result<std::optional<JobRecord>> latest_done() const override;
   Result<std::map<JobState, std::int64_t>> counts() const override;
 
  private:

@@ -1,15 +1,21 @@
 #pragma once
 // Link counters as JSON, for the ingest summary, the store and the API.
 
+#include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "staracc/link/decoder.hpp"
 
 namespace staracc::link {
 
 nlohmann::json counters_json(const LinkCounters& c);
+// Every scalar counter by its name (counters_json's keys), in one fixed order.
+std::vector<std::pair<std::string_view, std::uint64_t>> scalar_counters(const LinkCounters& c);
 // The counters of counters_json's text (missing or malformed members are zero).
 LinkCounters counters_from_json(const nlohmann::json& j);
 

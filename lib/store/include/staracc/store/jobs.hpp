@@ -51,6 +51,8 @@ class JobQueue {
   virtual Result<std::optional<JobRecord>> find(std::uint32_t orbit) const = 0;
   // Jobs done or failed whose alert evaluation has not been stored, by orbit.
   virtual Result<std::vector<JobRecord>> unevaluated() const = 0;
+  // The done job of the newest complete orbit: the figures /metrics exports.
+  virtual Result<std::optional<JobRecord>> latest_done() const = 0;
   // How many jobs are in each state (without loading their results).
   virtual Result<std::map<JobState, std::int64_t>> counts() const = 0;
 };

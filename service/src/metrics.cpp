@@ -1,0 +1,138 @@
+#include "metrics.hpp"
+
+#include <dirent.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "commands.hpp"
+
+namespace staracc::service {
+
+void write_build_info(api::Exposition& out, const mission::MissionDictionary& mission) {
+  out.family("staracc_build_info", "gauge", "The running build's version and mission, as labels.");
+  out.sample("staracc_build_info", {{"version", kVersion}, {"mission", mission.mission}}, 1);
+}
+
+namespace {
+
+// Resident and virtual size in bytes from /proc/self/statm (pages).
+std::optional<std::pair<double, double>> memory_bytes() {
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return std::nullopt;
+  unsigned long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%lu %lu", &size, &resident);
+  std::fclose(f);
+  if (n != 2) return std::nullopt;
+  const auto page = static_cast<double>(sysconf(_SC_PAGESIZE));
+  return std::pair{static_cast<double>(resident) * page, static_cast<double>(size) * page};
+}
+
+std::optional<double> open_descriptors() {
+  DIR* d = opendir("/proc/self/fd");
+  if (d == nullptr) return std::nullopt;
+  double n = 0;
+  while (const dirent* e = readdir(d)) {
+    if (e->d_name[0] != '.') ++n;
+  }
+  closedir(d);
+  return n - 1;  // less the descriptor reading the directory
+}
+
+}  // namespace
+
+void write_process_metrics(api::Exposition& out, double started_unix) {
+  if (const auto mem = memory_bytes()) {
+    out.family("process_resident_memory_bytes", "gauge", "Resident memory size in bytes.");
+    out.sample("process_resident_memory_bytes", mem->first);
+    out.family("process_virtual_memory_bytes", "gauge", "Virtual memory size in bytes.");
+    out.sample("process_virtual_memory_bytes", mem->second);
+  }
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) == 0) {
+    const auto seconds = [](const timeval& t) {
+      return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) * 1e-6;
+    };
+    out.family("process_cpu_seconds_total", "counter", "User and system CPU time in seconds.");
+    out.sample("process_cpu_seconds_total", seconds(u.ru_utime) + seconds(u.ru_stime));
+  }
+  if (const auto fds = open_descriptors()) {
+    out.family("process_open_fds", "gauge", "Open file descriptors.");
+    out.sample("process_open_fds", *fds);
+  }
+  rlimit l{};
+  if (getrlimit(RLIMIT_NOFILE, &l) == 0) {
+    out.family("process_max_fds", "gauge", "The limit of open file descriptors.");
+    out.sample("process_max_fds", static_cast<double>(l.rlim_cur));
+  }
+  out.family("process_start_time_seconds", "gauge", "When the process started, unix seconds.");
+  out.sample("process_start_time_seconds", started_unix);
+}
+
+void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRecord>& job,
+                         const std::optional<store::OrbitRecord>& orbit) {
+  if (!job) return;
+  const nlohmann::json r = nlohmann::json::parse(job->result_json, nullptr, false);
+  if (!r.is_object()) return;
+  out.family("staracc_last_orbit_number", "gauge",
+             "The newest complete orbit whose accuracy job is done.");
+  out.sample("staracc_last_orbit_number", job->orbit);
+  if (orbit && orbit->end) {
+    out.family("staracc_last_orbit_end_timestamp_seconds", "gauge",
+               "When that orbit ended, unix seconds.");
+    out.sample("staracc_last_orbit_end_timestamp_seconds", *orbit->end);
+  }
+  const auto number = [](const nlohmann::json& j, const char* key) -> std::optional<double> {
+    const auto it = j.find(key);
+    if (it == j.end() || !it->is_number()) return std::nullopt;
+    return it->get<double>();
+  };
+  // Each axis of `axes` (an {x, y, z} object) as a sample; null figures are skipped.
+  const auto per_axis = [&](const std::string& unit, const char* figure,
+                            const nlohmann::json& axes) {
+    if (!axes.is_object()) return;
+    for (const char* axis : {"x", "y", "z"}) {
+      if (const auto v = number(axes, axis)) {
+        out.sample("staracc_orbit_figure_arcsec",
+                   {{"unit", unit}, {"axis", axis}, {"figure", figure}}, *v);
+      }
+    }
+  };
+  out.family("staracc_orbit_figure_arcsec", "gauge",
+             "Accuracy figures of the latest complete orbit, 3 sigma in arcseconds, per unit "
+             "and sensor axis (docs/methods.md).");
+  const nlohmann::json none = nlohmann::json::object();
+  const nlohmann::json& units = r.contains("units") ? r["units"] : none;
+  for (const auto& [unit, u] : units.items()) {
+    for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"}) {
+      if (u.contains(figure)) per_axis(unit, figure, u[figure]);
+    }
+  }
+  if (r.contains("relative") && r["relative"].is_object() && r["relative"].contains("per_unit") &&
+      r["relative"]["per_unit"].is_object()) {
+    for (const auto& [unit, axes] : r["relative"]["per_unit"].items()) {
+      if (axes.is_object()) per_axis(unit, "full_band", axes);
+    }
+  }
+  if (r.contains("angle") && r["angle"].is_object()) {
+    const nlohmann::json& a = r["angle"];
+    out.family("staracc_orbit_angle_arcsec", "gauge",
+               "The inter-boresight angle of the latest complete orbit, arcseconds: its 3 sigma "
+               "raw and aligned, and the orbit-period term's amplitude.");
+    const std::pair<const char*, std::optional<double>> figures[] = {
+        {"angle_3sigma", number(a, "angle_3sigma")},
+        {"aligned_3sigma", a.contains("aligned") && a["aligned"].is_object()
+                               ? number(a["aligned"], "angle_3sigma")
+                               : std::nullopt},
+        {"orbit_amplitude", number(a, "orbit_amplitude_arcsec")},
+    };
+    for (const auto& [figure, v] : figures) {
+      if (v) out.sample("staracc_orbit_angle_arcsec", {{"figure", figure}}, *v);
+    }
+  }
+}
+
+}  // namespace staracc::service
