@@ -109,6 +109,23 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
     }
     return {};
   }
+  if (key == "cors_origins") {
+    if (!v.is_array())
+      return setting_error(key, "must be a list of origins such as \"https://grafana.example\"");
+    for (const auto& x : v) {
+      // An origin is scheme://host[:port], without a path (RFC 6454); "*" is any.
+      const std::string o = x.is_string() ? x.get<std::string>() : "";
+      const bool origin = (o.starts_with("http://") || o.starts_with("https://")) &&
+                          o.find('/', o.find("//") + 2) == std::string::npos;
+      if (o != "*" && !origin) {
+        return setting_error(key,
+                             "each must be \"*\" or an origin, scheme://host[:port] "
+                             "without a path, such as \"https://grafana.example:3000\"");
+      }
+      c.cors_origins.push_back(o);
+    }
+    return {};
+  }
   if (key == "settle_s") {
     if (!v.is_number() || v.get<double>() < 0)
       return setting_error(key, "must be a number of seconds, 0 or more");

@@ -35,6 +35,9 @@ struct ServeConfig {
   // HTTPS for the API: PEM certificate (chain after it) and key files; empty: HTTP.
   std::string tls_certificate, tls_key;
   std::string log_level = "info";
+  // Web origins whose pages may call the API from a browser (CORS), e.g.
+  // "https://grafana.example:3000"; "*" for any; none by default.
+  std::vector<std::string> cors_origins;
   // The "alerts" object (docs/alerts.md), checked on load and applied over the
   // mission's defaults at start; empty for the defaults.
   std::string alerts_json;

@@ -338,6 +338,7 @@ Result<void> prepare_store(const ServeConfig& config) {
 // The API's access: the tokens file, or read-only without one.
 Result<api::ApiOptions> api_options_of(const ServeConfig& config) {
   api::ApiOptions options;
+  options.cors_origins = config.cors_origins;
   if (config.tokens_file.empty()) {
     log(Level::kInfo, "api: read-only (no tokens_file in the config)");
     return options;

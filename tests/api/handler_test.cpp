@@ -344,6 +344,59 @@ TEST_F(Api, AnalysesOfAnyIntervalHaveTheResultShape) {
       post("/api/v1/analyses", R"({"from": "2027-01-01T00:00:00Z", "to": "2027-03-01T00:00:00Z"})")
           .status,
       400);
+  // The query strings' time forms: unix seconds as a number or as text give the same.
+  const Response unix_number =
+      post("/api/v1/analyses", R"({"from": 1798762200, "to": "1798764000"})");
+  ASSERT_EQ(unix_number.status, 200) << unix_number.body;
+  EXPECT_EQ(body(unix_number), j);
+  EXPECT_EQ(post("/api/v1/analyses", R"({"from": true, "to": 1798764000})").status, 400);
+}
+
+TEST_F(Api, AWrongMethodIs405WithTheMethodsThePathTakes) {
+  const auto allow = [](const Response& r) {
+    for (const auto& [name, value] : r.headers) {
+      if (name == "Allow") return value;
+    }
+    return std::string("(none)");
+  };
+  const Response put = handle_request({"PUT", "/api/v1/orbits", "", "", ""}, *service_, options_);
+  EXPECT_EQ(put.status, 405);
+  EXPECT_EQ(allow(put), "GET, HEAD");
+  const Response get_reprocess = get("/api/v1/orbits/1/reprocess");
+  EXPECT_EQ(get_reprocess.status, 405);
+  EXPECT_EQ(allow(get_reprocess), "POST");
+  EXPECT_EQ(allow(get("/api/v1/analyses")), "POST");
+  EXPECT_EQ(allow(get("/api/v1/alerts/1/ack")), "POST");
+  const Response options =
+      handle_request({"OPTIONS", "/api/v1/orbits", "", "", ""}, *service_, options_);
+  EXPECT_EQ(options.status, 204);
+  EXPECT_EQ(allow(options), "GET, HEAD, POST, OPTIONS");
+}
+
+TEST_F(Api, BrowsersOfTheConfiguredOriginsMayReadTheApiAndNoOthers) {
+  ApiOptions cors = options_;
+  cors.cors_origins = {"https://grafana.example:3000"};
+  const auto header = [](const Response& r, const std::string& name) {
+    for (const auto& [n, value] : r.headers) {
+      if (n == name) return value;
+    }
+    return std::string("(none)");
+  };
+  Request from_grafana{"GET", "/healthz", "", "", "", "https://grafana.example:3000"};
+  const Response allowed = handle_request(from_grafana, *service_, cors);
+  EXPECT_EQ(header(allowed, "Access-Control-Allow-Origin"), "https://grafana.example:3000");
+  EXPECT_EQ(header(allowed, "Vary"), "Origin");
+  Request elsewhere{"GET", "/healthz", "", "", "", "https://evil.example"};
+  EXPECT_EQ(header(handle_request(elsewhere, *service_, cors), "Access-Control-Allow-Origin"),
+            "(none)");
+  // The browser's preflight before a POST with a token.
+  Request preflight{"OPTIONS", "/api/v1/alerts/1/ack", "", "", "", "https://grafana.example:3000"};
+  const Response pre = handle_request(preflight, *service_, cors);
+  EXPECT_EQ(pre.status, 204);
+  EXPECT_EQ(header(pre, "Access-Control-Allow-Headers"), "Authorization, Content-Type");
+  EXPECT_EQ(header(pre, "Access-Control-Allow-Origin"), "https://grafana.example:3000");
+  // Without cors_origins nothing is said about origins at all.
+  EXPECT_EQ(header(handle_request(from_grafana, *service_, options_), "Vary"), "(none)");
 }
 
 TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {

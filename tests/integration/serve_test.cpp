@@ -723,6 +723,28 @@ TEST_F(Serve, RequestsThatAreNotHttpGetAJsonAnswerAndTheDaemonStaysUp) {
   EXPECT_EQ(d.terminate(), 0);
 }
 
+TEST_F(Serve, HeadAnswersAsGetWithoutTheBodyAndEveryAnswerIsDated) {
+  Daemon d(dir_, http_, tcp_, udp_);
+  ASSERT_TRUE(d.up());
+  const std::string get = raw_http(http_, "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n");
+  const std::string head = raw_http(http_, "HEAD /healthz HTTP/1.1\r\nHost: x\r\n\r\n");
+  const auto header_end = [](const std::string& r) { return r.find("\r\n\r\n") + 4; };
+  const std::string get_body = get.substr(header_end(get));
+  ASSERT_FALSE(get_body.empty()) << get;
+  EXPECT_EQ(head.substr(0, 12), "HTTP/1.1 200") << head;
+  EXPECT_EQ(head.size(), header_end(head)) << "HEAD sent a body: " << head;
+  EXPECT_NE(head.find("Content-Length: " + std::to_string(get_body.size()) + "\r\n"),
+            std::string::npos)
+      << head;
+  // Date: Tue, 15 Dec 2026 14:05:42 GMT (RFC 9110 §5.6.7).
+  const std::size_t date = get.find("\r\nDate: ");
+  ASSERT_NE(date, std::string::npos) << get;
+  const std::string value = get.substr(date + 8, get.find("\r\n", date + 2) - date - 8);
+  EXPECT_EQ(value.size(), 29u) << value;
+  EXPECT_EQ(value.substr(25), " GMT") << value;
+  EXPECT_EQ(d.terminate(), 0);
+}
+
 TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFree) {
 #ifdef STARACC_SANITIZED
   // UBSan's vptr check opens a pipe to test whether memory is readable; out of

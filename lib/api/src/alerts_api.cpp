@@ -117,8 +117,11 @@ Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r
                          ServiceView& s, const ApiOptions& o, const std::optional<ApiToken>& who) {
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
-  auto wrong_method = [&] {
-    return error(405, "method_not_allowed", r.method + " is not allowed here");
+  // 405 with the methods the path takes (RFC 9110 §15.5.6).
+  auto wrong_method = [&](const char* allow = "GET, HEAD") {
+    Response res = error(405, "method_not_allowed", r.method + " is not allowed here");
+    res.headers.emplace_back("Allow", allow);
+    return res;
   };
   if (parts.size() == 3) return get ? list_alerts(q, s, o) : wrong_method();
   const auto id = alert_id(parts[3]);
@@ -130,7 +133,7 @@ Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r
     return get ? get_alert(*id, s) : wrong_method();
   }
   if (parts.size() == 5 && (parts[4] == "ack" || parts[4] == "shelve")) {
-    return post ? act_on_alert(*id, parts[4], r, s, who ? who->name : "") : wrong_method();
+    return post ? act_on_alert(*id, parts[4], r, s, who ? who->name : "") : wrong_method("POST");
   }
   return error(404, "not_found", "no such endpoint under /api/v1/alerts");
 }

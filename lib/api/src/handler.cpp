@@ -1,5 +1,7 @@
 #include "staracc/api/handler.hpp"
 
+#include <algorithm>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -184,11 +186,19 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
   }
   double t[2] = {0, 0};
   const char* names[2] = {"from", "to"};
+  // The time forms of the query strings: ISO 8601 UTC or unix seconds, the latter as a
+  // JSON number or as text.
   for (int i = 0; i < 2; ++i) {
-    if (!body.contains(names[i]) || !body[names[i]].is_string()) {
-      return error(400, "bad_body", std::string("'") + names[i] + "' must be an ISO 8601 UTC time");
+    const auto v = body.find(names[i]);
+    if (v != body.end() && v->is_number() && std::isfinite(v->get<double>())) {
+      t[i] = v->get<double>();
+      continue;
     }
-    auto p = parse_time(body[names[i]].get<std::string>());
+    if (v == body.end() || !v->is_string()) {
+      return error(400, "bad_body",
+                   std::string("'") + names[i] + "' must be an ISO 8601 UTC time or unix seconds");
+    }
+    auto p = parse_time(v->get<std::string>());
     if (!p) return error(400, "bad_body", std::string("'") + names[i] + "': " + p.error());
     t[i] = p.value();
   }
@@ -301,8 +311,12 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   const auto& parts = *split;
   const bool get = r.method == "GET" || r.method == "HEAD";
   const bool post = r.method == "POST";
-  auto wrong_method = [&] {
-    return error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path));
+  // 405 with the methods the path takes (RFC 9110 §15.5.6).
+  auto wrong_method = [&](const char* allow = "GET, HEAD") {
+    Response res =
+        error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path));
+    res.headers.emplace_back("Allow", allow);
+    return res;
   };
 
   if (parts.size() == 1 && parts[0] == "healthz") {
@@ -335,11 +349,13 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
       return get ? get_orbit(*n, s) : wrong_method();
     }
     if (parts.size() == 5 && parts[4] == "reprocess")
-      return post ? reprocess(*n, s) : wrong_method();
+      return post ? reprocess(*n, s) : wrong_method("POST");
     if (parts.size() == 5 && parts[4] == "series")
       return get ? orbit_series(*n, q, s) : wrong_method();
   }
-  if (what == "analyses" && parts.size() == 3) return post ? analyse(r, s, o) : wrong_method();
+  if (what == "analyses" && parts.size() == 3) {
+    return post ? analyse(r, s, o) : wrong_method("POST");
+  }
   if (what == "units") {
     if (parts.size() == 3) {
       if (!get) return wrong_method();
@@ -376,8 +392,40 @@ std::string next_request_id() {
   return "r" + std::to_string(start) + "-" + std::to_string(++n);
 }
 
-Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
-                        const HttpMetrics* metrics) {
+namespace {
+
+bool origin_allowed(const std::string& origin, const ApiOptions& o) {
+  if (origin.empty()) return false;
+  return std::any_of(o.cors_origins.begin(), o.cors_origins.end(), [&](const std::string& allowed) {
+    return allowed == "*" || allowed == origin;
+  });
+}
+
+// OPTIONS: the methods the API takes and, for an allowed origin, a browser's CORS
+// preflight answered.
+Response options_reply(const Request& r, const ApiOptions& o) {
+  Response res{204, "text/plain", ""};
+  res.headers.emplace_back("Allow", "GET, HEAD, POST, OPTIONS");
+  if (origin_allowed(r.origin, o)) {
+    res.headers.emplace_back("Access-Control-Allow-Methods", "GET, HEAD, POST");
+    res.headers.emplace_back("Access-Control-Allow-Headers", "Authorization, Content-Type");
+    res.headers.emplace_back("Access-Control-Max-Age", "600");
+  }
+  return res;
+}
+
+// A page of an allowed origin may read the answer; Vary tells caches that the answer
+// depends on the origin.
+void allow_origin(const Request& r, const ApiOptions& o, Response& res) {
+  if (o.cors_origins.empty()) return;
+  res.headers.emplace_back("Vary", "Origin");
+  if (origin_allowed(r.origin, o))
+    res.headers.emplace_back("Access-Control-Allow-Origin", r.origin);
+}
+
+// The route's answer, or the error a failure inside it turns into.
+Response routed(const Request& request, ServiceView& service, const ApiOptions& options,
+                const HttpMetrics* metrics) {
   // What the failure was goes to the log only: a library's text can show paths and
   // internals to a client that has no business with them.
   const auto internal = [&](const std::string& what) {
@@ -415,6 +463,16 @@ Response handle_request(const Request& request, ServiceView& service, const ApiO
     return {500, "application/json",
             R"({"error":{"code":"internal","message":"the request failed"}})"};
   }
+}
+
+}  // namespace
+
+Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
+                        const HttpMetrics* metrics) {
+  Response res = request.method == "OPTIONS" ? options_reply(request, options)
+                                             : routed(request, service, options, metrics);
+  allow_origin(request, options, res);
+  return res;
 }
 
 void HttpMetrics::record(int status, double seconds) {

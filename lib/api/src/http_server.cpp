@@ -1,5 +1,8 @@
 #include "staracc/api/http_server.hpp"
 
+#include <cstdio>
+#include <ctime>
+
 #include <algorithm>
 #include <atomic>
 #include <boost/asio/dispatch.hpp>
@@ -20,6 +23,20 @@
 
 namespace staracc::api {
 namespace {
+
+// The Date header (RFC 9110 §5.6.7): "Tue, 15 Dec 2026 14:05:42 GMT".
+std::string http_date() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  static constexpr const char* kDays[] = {"Sun", "Mon", "Tue", "Wed", "Thu", "Fri", "Sat"};
+  static constexpr const char* kMonths[] = {"Jan", "Feb", "Mar", "Apr", "May", "Jun",
+                                            "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"};
+  char b[40];
+  std::snprintf(b, sizeof b, "%s, %02d %s %04d %02d:%02d:%02d GMT", kDays[utc.tm_wday], utc.tm_mday,
+                kMonths[utc.tm_mon], utc.tm_year + 1900, utc.tm_hour, utc.tm_min, utc.tm_sec);
+  return b;
+}
 
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -83,6 +100,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   }
 
   void on_read(beast::error_code ec, std::size_t) {
+    head_ = false;
     if (ec == http::error::end_of_stream || ec == http::error::partial_message) return close();
     if (ec && ec.category() == http::make_error_code(http::error::bad_target).category()) {
       // The request cannot be parsed: answer why before closing (RFC 9112 §2.2), as a
@@ -93,8 +111,13 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     if (ec) return;  // timeout, reset: nothing to answer
     const auto started = std::chrono::steady_clock::now();
     auto& req = parser_->get();
-    Request r{std::string(req.method_string()), std::string(req.target()), std::move(req.body()),
-              std::string(req[http::field::authorization]), next_request_id()};
+    Request r{std::string(req.method_string()),
+              std::string(req.target()),
+              std::move(req.body()),
+              std::string(req[http::field::authorization]),
+              next_request_id(),
+              std::string(req[http::field::origin])};
+    head_ = req.method() == http::verb::head;
     const bool keep_alive = req.keep_alive();
     const unsigned version = req.version();
     if (is_computed(r))
@@ -152,11 +175,17 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     response_.version(version);
     response_.result(static_cast<http::status>(res.status));
     response_.set(http::field::server, "staracc");
+    response_.set(http::field::date, http_date());
     response_.set(http::field::content_type, res.content_type);
-    for (const auto& [name, value] : res.headers) response_.set(name, value);
+    for (const auto& [name, value] : res.headers) response_.insert(name, value);
     response_.keep_alive(keep_alive);
-    response_.body() = std::move(res.body);
-    response_.prepare_payload();
+    if (head_) {
+      // HEAD: the headers a GET would have, its length included, and no body.
+      response_.content_length(res.body.size());
+    } else {
+      response_.body() = std::move(res.body);
+      response_.prepare_payload();
+    }
     beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
     http::async_write(stream_, response_,
                       beast::bind_front_handler(&Session::on_write, this->shared_from_this(),
@@ -184,6 +213,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   http::response<http::string_body> response_;
+  bool head_ = false;  // the request being answered is a HEAD
   Shared& shared_;
 };
 

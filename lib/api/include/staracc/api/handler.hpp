@@ -22,6 +22,7 @@ struct Request {
   std::string body;
   std::string authorization;  // the Authorization header, if any
   std::string id;             // names the request in the log; made up when empty
+  std::string origin = {};    // the Origin header of a browser's request, if any (CORS)
 };
 
 struct Response {
@@ -83,6 +84,9 @@ struct ApiOptions {
   std::size_t default_limit = 100;
   std::size_t max_limit = 10000;
   double max_analysis_span_s = 86400 * 7.0;  // POST /analyses refuses longer intervals
+  // Web origins whose pages may call the API from a browser (CORS), e.g. a Grafana or
+  // Open MCT at "https://grafana.example:3000"; "*" for any. None by default.
+  std::vector<std::string> cors_origins;
 };
 
 // Requests and latencies, for /metrics; updated by the server.
