@@ -14,7 +14,7 @@ if [ -f "$demo/staracc.pid" ] && kill -0 "$(cat "$demo/staracc.pid")" 2>/dev/nul
 fi
 
 "$staracc" simulate --orbits 15 --seed 1 --out "$demo/day.cadu"
-"$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --settle 0 \
+"$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --create-dirs --settle 0 \
   > "$demo/serve.log" 2>&1 < /dev/null &
 echo $! > "$demo/staracc.pid"
 for _ in $(seq 100); do curl -sf "127.0.0.1:$port/healthz" >/dev/null && break; sleep 0.1; done

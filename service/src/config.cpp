@@ -126,6 +126,11 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
     }
     return {};
   }
+  if (key == "create_dirs") {
+    if (!v.is_boolean()) return setting_error(key, "must be true or false");
+    c.create_dirs = v.get<bool>();
+    return {};
+  }
   if (key == "settle_s") {
     if (!v.is_number() || v.get<double>() < 0)
       return setting_error(key, "must be a number of seconds, 0 or more");

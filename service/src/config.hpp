@@ -23,6 +23,7 @@ struct ServeConfig {
   std::vector<Endpoint> tcp_connect;   // stations whose servers we connect to
   std::optional<Endpoint> udp_listen;
   std::string drop_dir;
+  bool create_dirs = false;  // make drop_dir if missing (else a missing one is an error)
   // Every byte of every live link is archived here before it is decoded; empty for
   // the default, "<db>.raw" beside the database (docs/store.md, "Raw archives").
   std::string raw_dir;

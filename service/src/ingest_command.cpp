@@ -18,27 +18,34 @@
 namespace staracc::service {
 namespace {
 
-// A progress line on a terminal, at most twice a second; nothing when stderr is a file.
+// Progress on stderr: on a terminal a line redrawn twice a second; into a log or a
+// pipe a line of its own every 10 s, so that a long ingest shows it is alive without
+// filling the log (a short one prints nothing). Each gives the share done, the rate
+// and the time left at that rate.
 class Progress {
  public:
   Progress(std::string name, std::uintmax_t total)
       : name_(std::move(name)),
         total_(total),
         tty_(isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()) {}
+        start_(std::chrono::steady_clock::now()),
+        last_(start_) {}
 
   void update(std::uintmax_t done) {
-    if (!tty_) return;
     const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(500) && done < total_) return;
+    const auto every = tty_ ? std::chrono::milliseconds(500) : std::chrono::milliseconds(10000);
+    if (now - last_ < every && !(tty_ && done >= total_)) return;
     last_ = now;
     const double secs = std::chrono::duration<double>(now - start_).count();
+    const double mb = static_cast<double>(done) / 1e6;
+    const double rate = secs > 0 ? mb / secs : 0.0;
     const double pct =
         total_ > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
-    std::fprintf(stderr, "\r%s: %5.1f %%  %.1f MB  %.1f MB/s ", name_.c_str(), pct,
-                 static_cast<double>(done) / 1e6,
-                 secs > 0 ? static_cast<double>(done) / 1e6 / secs : 0.0);
-    shown_ = true;
+    const double left_s =
+        rate > 0 && total_ > done ? static_cast<double>(total_ - done) / 1e6 / rate : 0.0;
+    std::fprintf(stderr, "%sstaracc ingest: %s: %5.1f %%  %.1f MB  %.1f MB/s  %.0f s left%s",
+                 tty_ ? "\r" : "", name_.c_str(), pct, mb, rate, left_s, tty_ ? " " : "\n");
+    shown_ = tty_;
   }
   ~Progress() {
     if (shown_) std::fputc('\n', stderr);
@@ -49,7 +56,7 @@ class Progress {
   std::uintmax_t total_;
   bool tty_;
   bool shown_ = false;
-  std::chrono::steady_clock::time_point start_, last_{};
+  std::chrono::steady_clock::time_point start_, last_;
 };
 
 nlohmann::json stored_json(const std::map<std::string, store::StoreCount>& samples) {

@@ -507,6 +507,12 @@ struct Links::Impl {
     }
     for (const Endpoint& e : config.tcp_connect) connect(e, 1);
     if (!config.drop_dir.empty()) {
+      std::error_code exists_ec;
+      if (!config.create_dirs && !fs::is_directory(config.drop_dir, exists_ec)) {
+        return make_error("drop_dir " + config.drop_dir +
+                          ": no such directory (make it, or give --create-dirs)");
+      }
+      // done/ and failed/ are the daemon's own, inside it.
       for (const char* sub : {"", "done", "failed"}) {
         std::error_code fs_ec;
         fs::create_directories(fs::path(config.drop_dir) / sub, fs_ec);

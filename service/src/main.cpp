@@ -26,7 +26,7 @@ constexpr const char* kHelp =
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
     "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"
     "\n"
-    "Run 'staracc <command> --help' for a command's options.\n";
+    "Run 'staracc help <command>' (or 'staracc <command> --help') for a command's options.\n";
 
 }  // namespace
 
@@ -38,6 +38,20 @@ static int run_command(int argc, char** argv) {
   }
   const std::string_view command = argv[1];
   const std::span<char* const> rest(argv + 2, static_cast<std::size_t>(argc - 2));
+  if (command == "help" && argc > 2) {
+    // staracc help COMMAND: that command's --help.
+    char help_flag[] = "--help";
+    char* help_args[] = {help_flag};
+    const std::span<char* const> just_help(help_args, 1);
+    const std::string of = argv[2];
+    if (of == "analyze") return analyze_command(just_help);
+    if (of == "simulate") return simulate_command(just_help);
+    if (of == "ingest") return ingest_command(just_help);
+    if (of == "process") return process_command(just_help);
+    if (of == "serve") return serve_command(just_help);
+    std::fprintf(stderr, "staracc help: unknown command '%s'\n\n%s", argv[2], kHelp);
+    return kExitUsage;
+  }
   if (command == "--help" || command == "-h" || command == "help") {
     std::fputs(kHelp, stdout);
     return kExitOk;

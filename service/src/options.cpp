@@ -51,6 +51,10 @@ Result<bool> OptionParser::parse(std::span<char* const> args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string arg = args[i];
     if (arg == "--help" || arg == "-h") return false;
+    if (arg == "--version") {
+      version_asked_ = true;
+      return false;
+    }
     if (arg.rfind("--", 0) != 0 || arg == "--") {
       if (positionals_ == nullptr) {
         return make_error("unexpected argument '" + arg + "' (see --help)");
@@ -93,7 +97,11 @@ std::optional<int> OptionParser::parse_command_line(std::span<char* const> args,
     return kExitUsage;
   }
   if (!parsed.value()) {
-    std::fputs(help().c_str(), stdout);
+    if (version_asked_) {
+      std::printf("staracc %s\n", kVersion);
+    } else {
+      std::fputs(help().c_str(), stdout);
+    }
     return kExitOk;
   }
   return std::nullopt;
@@ -136,6 +144,7 @@ std::string OptionParser::help() const {
     row("--" + o.name + (o.metavar.empty() ? "" : " " + o.metavar), o.help);
   }
   row("--help", "show this help");
+  row("--version", "print the version");
   return h;
 }
 

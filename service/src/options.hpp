@@ -45,6 +45,7 @@ class OptionParser {
 
   std::string usage_, summary_;
   std::vector<Option> options_;
+  bool version_asked_ = false;  // --version was given: print it instead of the help
   std::string positional_metavar_, positional_help_;
   std::vector<std::string>* positionals_ = nullptr;
 };

@@ -31,6 +31,10 @@ std::string figure(const nlohmann::json& j, std::initializer_list<const char*> p
   return b;
 }
 
+std::string pad_left(const std::string& s, std::size_t width) {
+  return s.size() >= width ? s : std::string(width - s.size(), ' ') + s;
+}
+
 struct ProcessFlags {
   std::string db_path, mission_path, settle_text = "0", workers_text = "1";
   bool json_out = false;
@@ -130,12 +134,18 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
                           bool json_out, const JobsRun& run) {
   auto orbits = store.orbits().all();
   if (!orbits) return Error{orbits.error()};
-  const std::string a = mission.unit_a(), b = mission.unit_b();
+  // Every unit of the mission, NEA on each axis, then the pair's aligned angle.
+  std::vector<std::string> units;
+  for (const auto& u : mission.units) units.push_back(u.name);
+  const bool pair = !mission.unit_a().empty() && !mission.unit_b().empty();
   nlohmann::json out = nlohmann::json::array();
   if (!json_out) {
-    std::printf("%6s  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", "orbit", "start", "partial",
-                "job", (a + " x").c_str(), (a + " y").c_str(), (a + " z").c_str(),
-                (b + " x").c_str(), (b + " z").c_str(), "angle 3s");
+    std::string header;
+    for (const std::string& u : units) {
+      for (const char* axis : {" x", " y", " z"}) header += " " + pad_left(u + axis, 8);
+    }
+    std::printf("%6s  %-24s  %-7s  %-8s %s%s\n", "orbit", "start", "partial", "job", header.c_str(),
+                pair ? "   angle 3s" : "");
   }
   for (const store::OrbitRecord& o : orbits.value()) {
     auto found = store.jobs().find(o.number);
@@ -158,21 +168,21 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
            {"result", result}});
       continue;
     }
-    std::printf("%6u  %-24s  %-7s  %-8s  %8s %8s %8s  %8s %8s  %9s\n", o.number,
-                format_iso8601(o.start).c_str(), o.partial ? "partial" : "", state.c_str(),
-                figure(result, {"units", a.c_str(), "nea", "x"}).c_str(),
-                figure(result, {"units", a.c_str(), "nea", "y"}).c_str(),
-                figure(result, {"units", a.c_str(), "nea", "z"}).c_str(),
-                figure(result, {"units", b.c_str(), "nea", "x"}).c_str(),
-                figure(result, {"units", b.c_str(), "nea", "z"}).c_str(),
-                figure(result, {"angle", "aligned", "angle_3sigma"}).c_str());
+    std::string figures;
+    for (const std::string& u : units) {
+      for (const char* axis : {"x", "y", "z"})
+        figures += " " + pad_left(figure(result, {"units", u.c_str(), "nea", axis}), 8);
+    }
+    const std::string angle =
+        pair ? "  " + pad_left(figure(result, {"angle", "aligned", "angle_3sigma"}), 9) : "";
+    std::printf("%6u  %-24s  %-7s  %-8s %s%s\n", o.number, format_iso8601(o.start).c_str(),
+                o.partial ? "partial" : "", state.c_str(), figures.c_str(), angle.c_str());
   }
   if (json_out) {
     std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   } else {
-    std::printf(
-        "(NEA 3 sigma and aligned inter-boresight 3 sigma, arcsec; %zu job(s) run, %zu failed)\n",
-        run.ran, run.failed);
+    std::printf("(NEA 3 sigma per unit and axis%s, arcsec; %zu job(s) run, %zu failed)\n",
+                pair ? ", and the aligned inter-boresight 3 sigma" : "", run.ran, run.failed);
   }
   return {};
 }

@@ -248,6 +248,7 @@ struct ServeFlags {
   std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir,
       settle, workers;
   std::vector<std::string> tcp_connect;
+  bool create_dirs = false;
 };
 
 // The flags; an exit code when there is nothing to run (--help, or a usage error).
@@ -272,6 +273,7 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
           "ingest archive files dropped here, then move them to done/ or failed/", &f.drop_dir);
   p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)",
           &f.raw_dir);
+  p.flag("create-dirs", "make the drop directory if it does not exist", &f.create_dirs);
   p.value("settle", "SECONDS",
           "an orbit's data unchanged this long before its job runs (default 300)", &f.settle);
   p.value("workers", "N", "job threads (default 1)", &f.workers);
@@ -289,6 +291,7 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
   if (!f.db.empty()) config.db = f.db;
   if (!f.mission_path.empty()) config.mission = f.mission_path;
   if (!f.drop_dir.empty()) config.drop_dir = f.drop_dir;
+  config.create_dirs = config.create_dirs || f.create_dirs;
   if (!f.raw_dir.empty()) config.raw_dir = f.raw_dir;
   if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
   if (!f.listen.empty()) {

@@ -79,14 +79,15 @@ nlohmann::json archive_json(const sim::ArchiveStats& stats, bool randomized) {
 struct SimulateFlags {
   std::string csv_dir, out_path, truth_path, mission_path;
   std::string orbits_text = "1", seed_text = "1", start_text, rate_swing_text;
-  bool faults = false, randomize = false, packets = false;
+  bool faults = false, randomize = false, packets = false, create_dirs = false;
   std::vector<std::string> noise, slow_error;
 };
 
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFlags& f) {
   OptionParser p(
-      "staracc simulate (--out FILE | --csv-dir DIR) [--truth FILE] [--orbits N] [--seed S] "
+      "staracc simulate (--out FILE | --csv-dir DIR) [--create-dirs] [--truth FILE] [--orbits N] "
+      "[--seed S] "
       "[--faults] [--randomize] [--packets] [--noise UNIT=FACTOR] [--slow-error UNIT=ARCSEC[@S]] "
       "[--rate-swing PERCENT]",
       "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
@@ -98,8 +99,9 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
       "'staracc analyze --csv', and the truth as JSON. --slow-error and --rate-swing add\n"
       "what the paper's methods cannot see (METHODS section 2 step 8 and section 7).");
   p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &f.out_path);
-  p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here (made if missing)",
-          &f.csv_dir);
+  p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here", &f.csv_dir);
+  p.flag("create-dirs", "make the directory of --out or --csv-dir if it does not exist",
+         &f.create_dirs);
   p.value("truth", "FILE", "write the truth JSON here instead", &f.truth_path);
   p.mission(&f.mission_path, "the mission dictionary of the archive");
   p.flag("faults",
@@ -243,9 +245,15 @@ Result<ScenarioChoice> choose_scenario(const SimulateFlags& f) {
   return c;
 }
 
-Result<void> make_directories(const std::filesystem::path& dir) {
+// The directory a file goes to: it must exist, unless --create-dirs asks to make it
+// (a mistyped path should be an error, not a new tree somewhere).
+Result<void> make_directories(const std::filesystem::path& dir, bool create) {
   std::error_code ec;
-  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+  if (dir.empty() || std::filesystem::is_directory(dir, ec)) return {};
+  if (!create) {
+    return make_error(dir.string() + ": no such directory (give --create-dirs to make it)");
+  }
+  std::filesystem::create_directories(dir, ec);
   if (ec) return make_error("cannot make " + dir.string() + ": " + ec.message());
   return {};
 }
@@ -259,7 +267,8 @@ Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
   if (f.randomize) m.frames.randomized = true;
   if (auto r = sim::check_archive_mission(data, m); !r)
     return make_error("mission " + m.mission + ": " + r.error());
-  if (auto r = make_directories(std::filesystem::path(f.out_path).parent_path()); !r) return r;
+  if (auto r = make_directories(std::filesystem::path(f.out_path).parent_path(), f.create_dirs); !r)
+    return r;
   sim::ArchiveStats stats;
   const bool ok = write_file(f.out_path, [&](std::ostream& o) {
     const sim::ByteSink out = [&](std::span<const std::uint8_t> b) {
@@ -276,7 +285,7 @@ Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
 
 // --csv-dir: samples.csv and dual.csv.
 Result<void> write_csv_files(const SimulateFlags& f, const sim::SimulatedData& data) {
-  if (auto r = make_directories(f.csv_dir); !r) return r;
+  if (auto r = make_directories(f.csv_dir, f.create_dirs); !r) return r;
   const std::filesystem::path dir(f.csv_dir);
   const bool ok =
       write_file(dir / "samples.csv",

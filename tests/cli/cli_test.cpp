@@ -15,25 +15,34 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
 
 struct Outcome {
   int status = -1;
-  std::string out;  // stdout and stderr together
+  std::string out;      // stdout and stderr together, for the messages
+  std::string std_out;  // stdout alone, for the JSON (stderr may carry progress lines)
 };
 
 Outcome run(const std::string& args) {
-  const std::string cmd = std::string(STARACC_BINARY) + " " + args + " 2>&1";
+  const std::string err_file =
+      std::filesystem::temp_directory_path() / ("staracc-cli-stderr-" + std::to_string(getpid()));
+  const std::string cmd = std::string(STARACC_BINARY) + " " + args + " 2>" + err_file;
   Outcome r;
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
   char buf[4096];
   std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.std_out.append(buf, n);
   const int raw = pclose(p);
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream err(err_file);
+  std::stringstream err_text;
+  err_text << err.rdbuf();
+  std::filesystem::remove(err_file);
+  r.out = r.std_out + err_text.str();
   return r;
 }
 
@@ -43,7 +52,7 @@ class Cli : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new std::filesystem::path(std::filesystem::temp_directory_path() /
                                      ("staracc-cli-" + std::to_string(getpid())));
-    const Outcome r = run("simulate --orbits 1 --seed 7 --csv-dir " + dir_->string());
+    const Outcome r = run("simulate --orbits 1 --seed 7 --create-dirs --csv-dir " + dir_->string());
     ASSERT_EQ(r.status, 0) << r.out;
   }
   static void TearDownTestSuite() {
@@ -66,6 +75,36 @@ TEST_F(Cli, HelpNamesEveryCommandAndOption) {
     EXPECT_NE(analyze.out.find(opt), std::string::npos) << opt;
   }
   EXPECT_EQ(run("simulate --help").status, 0);
+  // staracc help COMMAND is COMMAND --help; --version works on every command.
+  EXPECT_EQ(run("help analyze").out, analyze.out);
+  EXPECT_EQ(run("help frobnicate").status, 2);
+  for (const char* command : {"", "serve ", "ingest ", "process ", "analyze ", "simulate "}) {
+    const Outcome v = run(std::string(command) + "--version");
+    EXPECT_EQ(v.status, 0) << command;
+    EXPECT_EQ(v.out.rfind("staracc ", 0), 0u) << command << v.out;
+  }
+}
+
+TEST_F(Cli, AMissingOutputDirectoryIsAnErrorUnlessAskedToMakeIt) {
+  const std::filesystem::path missing = *dir_ / "no" / "such";
+  const Outcome refused = run("simulate --orbits 0.05 --out " + (missing / "a.cadu").string());
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.out.find("no such directory (give --create-dirs to make it)"),
+            std::string::npos)
+      << refused.out;
+  EXPECT_FALSE(std::filesystem::exists(missing));
+  EXPECT_EQ(run("simulate --orbits 0.05 --csv-dir " + missing.string()).status, 1);
+  const Outcome made =
+      run("simulate --orbits 0.05 --create-dirs --out " + (missing / "a.cadu").string());
+  EXPECT_EQ(made.status, 0) << made.out;
+  EXPECT_TRUE(std::filesystem::exists(missing / "a.cadu"));
+  const Outcome serve = run("serve --db " + (*dir_ / "s.db").string() +
+                            " --listen 127.0.0.1:0 "
+                            "--drop-dir " +
+                            (*dir_ / "no-drop").string());
+  EXPECT_EQ(serve.status, 1);
+  EXPECT_NE(serve.out.find("no such directory (make it, or give --create-dirs)"), std::string::npos)
+      << serve.out;
 }
 
 TEST_F(Cli, BadUsageExitsTwoAndSaysWhy) {
@@ -83,7 +122,7 @@ TEST_F(Cli, AnalyzeJsonRecoversTheSimulatedNoise) {
   const Outcome r =
       run("analyze --csv " + path("samples.csv") + " --dual " + path("dual.csv") + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = nlohmann::json::parse(r.std_out);
   std::ifstream truth_file(path("truth.json"));
   const auto truth = nlohmann::json::parse(truth_file);
   for (const char* unit : {"APS", "CCD"}) {
@@ -105,13 +144,13 @@ TEST_F(Cli, SimulatedRateSwingAndSlowErrorsAreRecoveredWhereThePapersMethodsMiss
   const std::filesystem::path dir = *dir_ / "beyond";
   const Outcome sim =
       run("simulate --orbits 2 --seed 5 --rate-swing 1 --slow-error APS=3@900 "
-          "--slow-error CCD=4@300 --csv-dir " +
+          "--slow-error CCD=4@300 --create-dirs --csv-dir " +
           dir.string());
   ASSERT_EQ(sim.status, 0) << sim.out;
   const Outcome r = run("analyze --csv " + (dir / "samples.csv").string() + " --dual " +
                         (dir / "dual.csv").string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = nlohmann::json::parse(r.std_out);
   std::ifstream truth_file(dir / "truth.json");
   const auto truth = nlohmann::json::parse(truth_file);
   EXPECT_DOUBLE_EQ(truth["pitch_rate_swing_percent"].get<double>(), 1.0);
@@ -175,10 +214,7 @@ class Ingest : public ::testing::Test {
     delete dir_;
   }
   static std::string path(const std::string& name) { return (*dir_ / name).string(); }
-  static nlohmann::json json_of(const Outcome& r) {
-    const auto start = r.out.find('{');
-    return nlohmann::json::parse(r.out.substr(start == std::string::npos ? 0 : start));
-  }
+  static nlohmann::json json_of(const Outcome& r) { return nlohmann::json::parse(r.std_out); }
   static std::filesystem::path* dir_;
 };
 std::filesystem::path* Ingest::dir_ = nullptr;
@@ -208,7 +244,7 @@ TEST_F(Ingest, ASimulatedDayThroughIngestAndAnalyzeRecoversTheNoise) {
 
   const Outcome an = run("analyze --db " + path("day.db") + " --json");
   ASSERT_EQ(an.status, 0) << an.out;
-  const auto j = nlohmann::json::parse(an.out);
+  const auto j = nlohmann::json::parse(an.std_out);
   for (const char* unit : {"APS", "CCD"}) {
     for (const char* axis : {"x", "y", "z"}) {
       const double got = j["units"][unit]["nea_white"][axis];
@@ -261,7 +297,7 @@ TEST_F(Ingest, TheRealCygnssLevel0FileIsStoredAndAnalysedWithItsDictionary) {
             0u);
   const Outcome an = run("analyze --db " + db + " --mission " + mission + " --json");
   ASSERT_EQ(an.status, 0) << an.out;
-  const auto j = nlohmann::json::parse(an.out);
+  const auto j = nlohmann::json::parse(an.std_out);
   const auto& nst = j["units"]["NST"];
   EXPECT_EQ(nst["used"], 40) << nst.dump();
   EXPECT_EQ(j["parameters"]["nea"]["grid_period_s"], 1.0);
@@ -351,7 +387,7 @@ TEST_F(Ingest, APairWithoutDualPacketsIsSimulatedProcessedAndAnalysedOnItsClock)
 
   const Outcome proc = run("process --db " + path("pair.db") + with + " --settle 0 --json");
   ASSERT_EQ(proc.status, 0) << proc.out;
-  const auto orbits = nlohmann::json::parse(proc.out);
+  const auto orbits = nlohmann::json::parse(proc.std_out);
   ASSERT_EQ(orbits.size(), 3u);
   EXPECT_EQ(orbits[1]["start"], "2027-01-01T01:35:00.000Z");
   for (std::size_t i = 0; i < 2; ++i) {
@@ -457,7 +493,7 @@ TEST_F(Ingest, KilledAtRandomMomentsTwentyTimesThenFinishedEqualsACleanRun) {
   }
   ASSERT_EQ(run("ingest --db " + killed + " " + path("day.cadu") + " >/dev/null").status, 0);
   auto counts = [&](const std::string& db) {
-    const auto j = nlohmann::json::parse(run("analyze --db " + db + " --json").out);
+    const auto j = nlohmann::json::parse(run("analyze --db " + db + " --json").std_out);
     return std::vector<std::uint64_t>{j["units"]["APS"]["samples"], j["units"]["CCD"]["samples"],
                                       j["angle"]["input"], j["units"]["APS"]["stars"]["samples"]};
   };
@@ -478,7 +514,7 @@ TEST_F(Ingest, ProcessRunsEveryCompleteOrbitsJobOnceAndSaysWhichAreOpen) {
   ASSERT_EQ(run("ingest --db " + db + " " + path("day.cadu") + " >/dev/null").status, 0);
   const Outcome first = run("process --db " + db + " --json");
   ASSERT_EQ(first.status, 0) << first.out;
-  const auto orbits = nlohmann::json::parse(first.out);
+  const auto orbits = nlohmann::json::parse(first.std_out);
   ASSERT_EQ(orbits.size(), 15u);
   for (std::size_t i = 0; i + 1 < orbits.size(); ++i) {
     EXPECT_EQ(orbits[i]["job"], "done") << i;
@@ -502,7 +538,7 @@ TEST_F(Ingest, ProcessWithTwoWorkersGivesTheResultsOfOne) {
   const Outcome b = run("process --db " + two + " --workers 2 --json");
   ASSERT_EQ(a.status, 0) << a.out;
   ASSERT_EQ(b.status, 0) << b.out;
-  const nlohmann::json ra = nlohmann::json::parse(a.out), rb = nlohmann::json::parse(b.out);
+  const nlohmann::json ra = nlohmann::json::parse(a.std_out), rb = nlohmann::json::parse(b.std_out);
   ASSERT_EQ(rb.size(), 15u);
   EXPECT_EQ(ra, rb);
   std::size_t done = 0;

@@ -168,7 +168,7 @@ class Daemon {
                         u = "127.0.0.1:" + std::to_string(udp), drop = (dir / "drop").string();
       std::vector<std::string> args = {
           STARACC_BINARY, "serve", "--db",       db,   "--listen", listen, "--tcp-listen", t,
-          "--udp-listen", u,       "--drop-dir", drop, "--settle", "0"};
+          "--udp-listen", u,       "--drop-dir", drop, "--settle", "0",    "--create-dirs"};
       args.insert(args.end(), extra.begin(), extra.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());

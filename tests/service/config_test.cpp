@@ -16,7 +16,8 @@ TEST(Config, EverySettingReachesTheConfig) {
     "listen": "0.0.0.0:8443", "tcp_listen": "0.0.0.0:7000", "udp_listen": "127.0.0.1:7001",
     "tcp_connect": ["10.0.0.1:5000", "10.0.0.2:5001"], "settle_s": 60, "workers": 3,
     "http_threads": 5, "tls": {"certificate": "c.pem", "key": "k.pem"},
-    "alerts": {"backfill_age_s": 3600}, "cors_origins": ["https://grafana.example:3000", "*"]
+    "alerts": {"backfill_age_s": 3600}, "cors_origins": ["https://grafana.example:3000", "*"],
+    "create_dirs": true
   })",
                               "staracc.json");
   ASSERT_TRUE(c.ok()) << c.error();
@@ -42,6 +43,7 @@ TEST(Config, EverySettingReachesTheConfig) {
   EXPECT_EQ(v.tls_certificate, "c.pem");
   EXPECT_EQ(v.tls_key, "k.pem");
   EXPECT_NE(v.alerts_json.find("backfill_age_s"), std::string::npos);
+  EXPECT_TRUE(v.create_dirs);
   EXPECT_EQ(v.cors_origins, (std::vector<std::string>{"https://grafana.example:3000", "*"}));
   const auto with_path =
       parse_config(R"({"cors_origins": ["https://grafana.example/d/1"]})", "s.json");
