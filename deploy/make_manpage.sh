@@ -15,7 +15,7 @@ as_roff() { sed -e 's/\\/\\e/g' -e "s/^\([.']\)/\\\\\&\1/"; }
 
 {
   echo "[COMMANDS]"
-  for command in serve ingest process analyze simulate; do
+  for command in serve ingest process analyze simulate check-config; do
     echo ".SS $command"
     echo ".nf"
     "$staracc" "$command" --help | as_roff

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "log.hpp"
+#include "staracc/core/time.hpp"
 #include "staracc/link/counters_json.hpp"
 
 namespace staracc::service {

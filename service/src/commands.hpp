@@ -18,5 +18,6 @@ int simulate_command(std::span<char* const> args);
 int ingest_command(std::span<char* const> args);
 int process_command(std::span<char* const> args);
 int serve_command(std::span<char* const> args);
+int check_config_command(std::span<char* const> args);
 
 }  // namespace staracc::service

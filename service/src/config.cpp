@@ -78,6 +78,7 @@ std::string* text_setting(const std::string& key, ServeConfig& c) {
          : key == "raw_dir"     ? &c.raw_dir
          : key == "tokens_file" ? &c.tokens_file
          : key == "log_level"   ? &c.log_level
+         : key == "log_format"  ? &c.log_format
                                 : nullptr;
 }
 
@@ -161,6 +162,9 @@ Result<ServeConfig> parse_config(const std::string& text, const std::string& pat
   if (c.log_level != "debug" && c.log_level != "info" && c.log_level != "warning" &&
       c.log_level != "error") {
     return make_error(path + ": log_level: must be debug, info, warning or error");
+  }
+  if (c.log_format != "text" && c.log_format != "json") {
+    return make_error(path + ": log_format: must be text or json");
   }
   return c;
 }

@@ -36,6 +36,7 @@ struct ServeConfig {
   // HTTPS for the API: PEM certificate (chain after it) and key files; empty: HTTP.
   std::string tls_certificate, tls_key;
   std::string log_level = "info";
+  std::string log_format = "text";  // or "json": one object per line (journald, Loki)
   // Web origins whose pages may call the API from a browser (CORS), e.g.
   // "https://grafana.example:3000"; "*" for any; none by default.
   std::vector<std::string> cors_origins;

@@ -15,6 +15,7 @@
 
 #include "log.hpp"
 #include "raw_archive.hpp"
+#include "staracc/core/time.hpp"
 
 #include "staracc/link/counters_json.hpp"
 #include "staracc/store/store.hpp"

@@ -25,6 +25,7 @@ constexpr const char* kHelp =
     "  process    find the orbits in the store and run each orbit's accuracy job\n"
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
     "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"
+    "  check-config  check a daemon config as serve would at its start, without starting\n"
     "\n"
     "Run 'staracc help <command>' (or 'staracc <command> --help') for a command's options.\n";
 
@@ -49,6 +50,7 @@ static int run_command(int argc, char** argv) {
     if (of == "ingest") return ingest_command(just_help);
     if (of == "process") return process_command(just_help);
     if (of == "serve") return serve_command(just_help);
+    if (of == "check-config") return check_config_command(just_help);
     std::fprintf(stderr, "staracc help: unknown command '%s'\n\n%s", argv[2], kHelp);
     return kExitUsage;
   }
@@ -65,6 +67,7 @@ static int run_command(int argc, char** argv) {
   if (command == "ingest") return ingest_command(rest);
   if (command == "process") return process_command(rest);
   if (command == "serve") return serve_command(rest);
+  if (command == "check-config") return check_config_command(rest);
   std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
   return kExitUsage;
 }

@@ -20,6 +20,7 @@
 #include "metrics.hpp"
 #include "options.hpp"
 #include "staracc/api/http_server.hpp"
+#include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "store_writer.hpp"
 #include "systemd.hpp"
@@ -55,6 +56,8 @@ class Daemon : public api::ServiceView {
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
   void log_event(const std::string& line) override { log(Level::kInfo, line); }
   void log_error(const std::string& line) override { log(Level::kError, line); }
+  bool wants_access_log() const override { return log_threshold() == Level::kDebug; }
+  void log_access(const std::string& line) override { log(Level::kDebug, line); }
   // One line for systemd's STATUS (systemctl status): the links by state, the queue
   // and the open alerts.
   std::string status_line() const {
@@ -249,6 +252,7 @@ struct ServeFlags {
       settle, workers;
   std::vector<std::string> tcp_connect;
   bool create_dirs = false;
+  std::string log_level, log_format;
 };
 
 // The flags; an exit code when there is nothing to run (--help, or a usage error).
@@ -274,6 +278,10 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
   p.value("raw-dir", "DIR", "archive every byte the live links receive here first (default DB.raw)",
           &f.raw_dir);
   p.flag("create-dirs", "make the drop directory if it does not exist", &f.create_dirs);
+  p.value("log-level", "LEVEL", "debug (each request too), info, warning or error (default info)",
+          &f.log_level);
+  p.value("log-format", "FORMAT", "text, or json: one object per line (default text)",
+          &f.log_format);
   p.value("settle", "SECONDS",
           "an orbit's data unchanged this long before its job runs (default 300)", &f.settle);
   p.value("workers", "N", "job threads (default 1)", &f.workers);
@@ -292,6 +300,12 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
   if (!f.mission_path.empty()) config.mission = f.mission_path;
   if (!f.drop_dir.empty()) config.drop_dir = f.drop_dir;
   config.create_dirs = config.create_dirs || f.create_dirs;
+  if (!f.log_level.empty()) config.log_level = f.log_level;
+  if (!f.log_format.empty()) config.log_format = f.log_format;
+  if (!parse_level(config.log_level))
+    return make_error("--log-level " + config.log_level + ": debug, info, warning or error");
+  if (!parse_log_format(config.log_format))
+    return make_error("--log-format " + config.log_format + ": text or json");
   if (!f.raw_dir.empty()) config.raw_dir = f.raw_dir;
   if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
   if (!f.listen.empty()) {
@@ -484,11 +498,8 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", config.error().c_str());
     return kExitUsage;
   }
-  const std::string& level = config.value().log_level;
-  log_threshold() = level == "debug"     ? Level::kDebug
-                    : level == "warning" ? Level::kWarning
-                    : level == "error"   ? Level::kError
-                                         : Level::kInfo;
+  log_threshold() = parse_level(config.value().log_level).value_or(Level::kInfo);
+  log_format() = parse_log_format(config.value().log_format).value_or(LogFormat::kText);
   auto mission = mission::load_mission_or_default(config.value().mission);
   if (!mission) {
     std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());

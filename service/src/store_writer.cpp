@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "log.hpp"
+#include "staracc/core/time.hpp"
 
 namespace staracc::service {
 StoreWriter::StoreWriter(std::string db, const mission::MissionDictionary& mission)

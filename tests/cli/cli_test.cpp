@@ -85,6 +85,22 @@ TEST_F(Cli, HelpNamesEveryCommandAndOption) {
   }
 }
 
+TEST_F(Cli, CheckConfigSaysWhatAConfigSetsUpOrItsFirstProblem) {
+  const std::filesystem::path good = *dir_ / "good.json", bad = *dir_ / "bad.json";
+  std::ofstream(good) << R"({"tcp_listen": "0.0.0.0:7000", "log_format": "json",
+                             "alerts": {"rules": {"nea": {"enabled": false}}}})";
+  std::ofstream(bad) << R"({"tcp_listen": "0.0.0.0:7000", "mission": "no-such-mission"})";
+  const Outcome ok = run("check-config " + good.string());
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(ok.out.find("ok: mission PuJiang-1, 1 link(s), "), std::string::npos) << ok.out;
+  const Outcome refused = run("check-config " + bad.string());
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.out.find("mission: no mission dictionary named 'no-such-mission'"),
+            std::string::npos)
+      << refused.out;
+  EXPECT_EQ(run("check-config").status, 2);
+}
+
 TEST_F(Cli, AMissingOutputDirectoryIsAnErrorUnlessAskedToMakeIt) {
   const std::filesystem::path missing = *dir_ / "no" / "such";
   const Outcome refused = run("simulate --orbits 0.05 --out " + (missing / "a.cadu").string());

@@ -745,6 +745,30 @@ TEST_F(Serve, HeadAnswersAsGetWithoutTheBodyAndEveryAnswerIsDated) {
   EXPECT_EQ(d.terminate(), 0);
 }
 
+TEST_F(Serve, ItsJsonLogIsAnObjectPerLineWithAnAccessLineAtDebug) {
+  Daemon d(dir_, http_, tcp_, udp_, {"--log-level", "debug", "--log-format", "json"});
+  ASSERT_TRUE(d.up());
+  EXPECT_EQ(http(http_, "GET", "/api/v1/orbits?limit=1").status, 200);
+  EXPECT_EQ(d.terminate(), 0);
+  std::ifstream log(dir_ / "serve.log");
+  std::string line;
+  std::size_t lines = 0;
+  bool access = false;
+  while (std::getline(log, line)) {
+    const json j = json::parse(line, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << "not a JSON object: " << line;
+    EXPECT_TRUE(j["time"].is_string() && j["level"].is_string() && j["message"].is_string())
+        << line;
+    ++lines;
+    const std::string m = j["message"];
+    access = access || (j["level"] == "debug" && m.starts_with("http: ") &&
+                        m.find(" 127.0.0.1:") != std::string::npos &&
+                        m.find(" GET /api/v1/orbits?limit=1 200 ") != std::string::npos);
+  }
+  EXPECT_GT(lines, 3u);
+  EXPECT_TRUE(access) << "no access line for the request";
+}
+
 TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFree) {
 #ifdef STARACC_SANITIZED
   // UBSan's vptr check opens a pipe to test whether memory is readable; out of

@@ -24,6 +24,19 @@
 namespace staracc::api {
 namespace {
 
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+// "ADDRESS:PORT" of a connection's client, for the access log.
+std::string peer_of(const tcp::socket& socket) {
+  boost::system::error_code ec;
+  const tcp::endpoint e = socket.remote_endpoint(ec);
+  if (ec) return "?";
+  return e.address().to_string() + ":" + std::to_string(e.port());
+}
+
 // The Date header (RFC 9110 §5.6.7): "Tue, 15 Dec 2026 14:05:42 GMT".
 std::string http_date() {
   const std::time_t now = std::time(nullptr);
@@ -37,11 +50,6 @@ std::string http_date() {
                 kMonths[utc.tm_mon], utc.tm_year + 1900, utc.tm_hour, utc.tm_min, utc.tm_sec);
   return b;
 }
-
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
 
 struct Shared {
   Shared(ServiceView& s, ApiOptions a, ServerOptions o)
@@ -66,7 +74,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   static constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
 
   Session(tcp::socket&& socket, Shared& shared)
-      : stream_(make_stream(std::move(socket), shared)), shared_(shared) {}
+      : peer_(peer_of(socket)), stream_(make_stream(std::move(socket), shared)), shared_(shared) {}
 
   void run() {
     net::dispatch(stream_.get_executor(), [self = this->shared_from_this()] {
@@ -118,6 +126,12 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
               next_request_id(),
               std::string(req[http::field::origin])};
     head_ = req.method() == http::verb::head;
+    if (shared_.service.wants_access_log()) {
+      access_ = r.id + " " + peer_ + " " + r.method + " " + r.target;
+      started_ = started;
+    } else {
+      access_.clear();
+    }
     const bool keep_alive = req.keep_alive();
     const unsigned version = req.version();
     if (is_computed(r))
@@ -171,6 +185,15 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   }
 
   void answer(Response res, bool keep_alive, unsigned version) {
+    if (!access_.empty()) {
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_)
+              .count();
+      char tail[64];
+      std::snprintf(tail, sizeof tail, " %d %zu B %.2f ms", res.status, res.body.size(), ms);
+      shared_.service.log_access("http: " + access_ + tail);
+      access_.clear();
+    }
     response_ = {};
     response_.version(version);
     response_.result(static_cast<http::status>(res.status));
@@ -209,11 +232,15 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     }
   }
 
+  std::string peer_;  // the client's address and port, for the access log (before stream_,
+                      // which takes the socket it is read from)
   Stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   http::response<http::string_body> response_;
-  bool head_ = false;  // the request being answered is a HEAD
+  bool head_ = false;   // the request being answered is a HEAD
+  std::string access_;  // the access log line's start, while a request is answered
+  std::chrono::steady_clock::time_point started_;
   Shared& shared_;
 };
 

@@ -77,6 +77,9 @@ class ServiceView {
   virtual void log_event(const std::string& line) { (void)line; }
   // A line for the service's error log: a request that failed inside the service.
   virtual void log_error(const std::string& line) { (void)line; }
+  // Whether to write a line per request (the log at debug), and that line.
+  virtual bool wants_access_log() const { return false; }
+  virtual void log_access(const std::string& line) { (void)line; }
 };
 
 struct ApiOptions {
