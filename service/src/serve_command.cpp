@@ -368,9 +368,6 @@ Result<api::ApiOptions> api_options_of(const ServeConfig& config) {
   return options;
 }
 
-// Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
-// archives, the links, the API, the job workers, the link watch and the webhooks;
-// then stops them in the order that stores what was received.
 // Until a stop is asked: READY for systemd now that the store is open and the links
 // listen, a STATUS line every 10 s, and the watchdog pinged at a third of its
 // interval while every watched loop has beaten within half of it (systemd.hpp).
@@ -414,6 +411,9 @@ void supervise(const Daemon& daemon, const Heartbeats& beats) {
   }
 }
 
+// Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
+// archives, the links, the API, the job workers, the link watch and the webhooks;
+// then stops them in the order that stores what was received.
 int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
   const ServeConfig& config = daemon.config();
   raise_descriptor_limit();
