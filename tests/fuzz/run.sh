@@ -23,9 +23,11 @@ done
 # Seeds from the simulator: a short archive with every fault, and its CSV files.
 if [ -n "$staracc" ]; then
   tmp=$(mktemp -d)
-  "$staracc" simulate --orbits 0.02 --faults --seed 5 --out "$tmp/a.cadu" >/dev/null 2>&1
+  "$staracc" simulate --orbits 0.02 --faults --seed 5 --out "$tmp/a.cadu" >/dev/null 2>&1 ||
+    { echo "run.sh: $staracc simulate failed: no simulated seeds" >&2; exit 1; }
   { printf '\x00\x40'; head -c 60000 "$tmp/a.cadu"; } > "$corpus/decoder/sim.cadu"
-  "$staracc" simulate --orbits 0.005 --seed 6 --csv-dir "$tmp/csv" >/dev/null 2>&1
+  "$staracc" simulate --orbits 0.005 --seed 6 --create-dirs --csv-dir "$tmp/csv" >/dev/null 2>&1 ||
+    { echo "run.sh: $staracc simulate --csv-dir failed: no simulated seeds" >&2; exit 1; }
   head -c 20000 "$tmp/csv/samples.csv" > "$corpus/csv/sim-samples.csv"
   head -c 20000 "$tmp/csv/dual.csv" > "$corpus/csv/sim-dual.csv"
   rm -rf "$tmp"
