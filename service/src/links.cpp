@@ -88,44 +88,6 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
 
 namespace {
 
-// What each link counter counts, for its HELP line; the names are counters_json's.
-constexpr std::pair<std::string_view, std::string_view> kCounterHelp[] = {
-    {"bytes", "Bytes received."},
-    {"cadus", "CADUs: sync markers followed by a whole frame."},
-    {"sync_losses", "Places where a sync marker was expected and none was found."},
-    {"garbage_bytes", "Bytes skipped while searching for a sync marker."},
-    {"truncated_cadus", "CADUs cut short by the next marker or the end of the data."},
-    {"crc_errors", "Frames whose frame error control field did not match."},
-    {"rs_codeblocks", "Reed-Solomon codeblocks decoded."},
-    {"rs_corrected_symbols", "Symbols the Reed-Solomon decoder corrected."},
-    {"rs_uncorrectable", "Reed-Solomon codeblocks beyond correction (their frames dropped)."},
-    {"wrong_spacecraft", "Frames of another spacecraft."},
-    {"bad_frame_header", "Frames of the wrong version or with a secondary header."},
-    {"idle_frames", "Idle frames."},
-    {"frames", "Good frames of this spacecraft."},
-    {"packets", "Packets of the mission's APIDs decoded."},
-    {"idle_packets", "Idle packets."},
-    {"unknown_apid", "Packets of APIDs the mission dictionary does not describe."},
-    {"bad_length", "Packets whose data length is not their layout's."},
-    {"reassembly_errors",
-     "Packets that did not end where the next frame's first header pointer says."},
-    {"sequence_gaps", "Jumps in a known APID's packet sequence count."},
-    {"packets_missing", "Packets missing in those jumps."},
-    {"bad_packet_headers", "Level-0 input: bytes that are no packet header."},
-    {"truncated_packets", "Level-0 input: packets cut short by the end of the data."},
-    {"attitude_samples", "Attitude samples decoded."},
-    {"aux_samples", "Auxiliary samples (star counts, temperatures) decoded."},
-    {"orbit_angle_samples", "Orbit-frame angle samples decoded."},
-    {"dual_samples", "Samples of both units taken together by the on-board computer decoded."},
-};
-
-std::string_view counter_help(std::string_view name) {
-  for (const auto& [n, help] : kCounterHelp) {
-    if (n == name) return help;
-  }
-  return "A link counter.";
-}
-
 // Up: doing its job (a server listening, a station connected, the drop directory
 // watched or being read); down: dialling, waiting to dial again, not started.
 bool is_up(api::LinkState s) {
@@ -167,7 +129,8 @@ void LinkRegistry::write_metrics(api::Exposition& out) const {
   const std::size_t n_counters = counters.empty() ? 0 : counters.front().size();
   for (std::size_t c = 0; c < n_counters; ++c) {
     const std::string name = "staracc_link_" + std::string(counters.front()[c].first) + "_total";
-    out.family(name, "counter", counter_help(counters.front()[c].first));
+    const std::string_view help = link::counter_help(counters.front()[c].first);
+    out.family(name, "counter", help.empty() ? "A link counter." : help);
     for (std::size_t l = 0; l < entries_.size(); ++l) {
       out.sample(name, {{"link", entries_[l].name}}, static_cast<double>(counters[l][c].second));
     }

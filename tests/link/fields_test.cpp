@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "staracc/core/time.hpp"
+#include "staracc/link/counters_json.hpp"
 
 namespace staracc::link {
 namespace {
@@ -235,6 +236,24 @@ TEST(Fields, TheDecodersFieldReaderGivesReadValuesValueToTheBit) {
       }
     }
   }
+}
+
+}  // namespace
+}  // namespace staracc::link
+
+namespace staracc::link {
+namespace {
+
+// Every counter of the decoder says what it counts: /metrics gives each its own HELP
+// line (service/src/links.cpp), and the API its key.
+TEST(Counters, EveryCounterHasItsOwnHelpText) {
+  const auto counters = scalar_counters(LinkCounters{});
+  EXPECT_GT(counters.size(), 20u);
+  for (const auto& [name, value] : counters) {
+    EXPECT_FALSE(counter_help(name).empty()) << name << " has no help text";
+    EXPECT_EQ(value, 0u);
+  }
+  EXPECT_TRUE(counter_help("no_such_counter").empty());
 }
 
 }  // namespace

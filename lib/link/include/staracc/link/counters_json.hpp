@@ -14,6 +14,9 @@
 namespace staracc::link {
 
 nlohmann::json counters_json(const LinkCounters& c);
+// What a scalar counter counts, in a sentence (the HELP of its metric); empty for a
+// name that is no counter.
+std::string_view counter_help(std::string_view name);
 // Every scalar counter by its name (counters_json's keys), in one fixed order.
 std::vector<std::pair<std::string_view, std::uint64_t>> scalar_counters(const LinkCounters& c);
 // The counters of counters_json's text (missing or malformed members are zero).
