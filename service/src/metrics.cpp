@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "staracc/report/json.hpp"
 
 namespace staracc::service {
 
@@ -85,17 +86,12 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
                "When that orbit ended, unix seconds.");
     out.sample("staracc_last_orbit_end_timestamp_seconds", *orbit->end);
   }
-  const auto number = [](const nlohmann::json& j, const char* key) -> std::optional<double> {
-    const auto it = j.find(key);
-    if (it == j.end() || !it->is_number()) return std::nullopt;
-    return it->get<double>();
-  };
-  // Each axis of `axes` (an {x, y, z} object) as a sample; null figures are skipped.
+  // Each axis of an {x, y, z} object as a sample; null figures are skipped.
   const auto per_axis = [&](const std::string& unit, const char* figure,
-                            const nlohmann::json& axes) {
-    if (!axes.is_object()) return;
+                            const nlohmann::json* axes) {
+    if (axes == nullptr || !axes->is_object()) return;
     for (const char* axis : {"x", "y", "z"}) {
-      if (const auto v = number(axes, axis)) {
+      if (const auto v = report::number_at(*axes, {axis})) {
         out.sample("staracc_orbit_figure_arcsec",
                    {{"unit", unit}, {"axis", axis}, {"figure", figure}}, *v);
       }
@@ -104,30 +100,24 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
   out.family("staracc_orbit_figure_arcsec", "gauge",
              "Accuracy figures of the latest complete orbit, 3 sigma in arcseconds, per unit "
              "and sensor axis (docs/methods.md).");
-  const nlohmann::json none = nlohmann::json::object();
-  const nlohmann::json& units = r.contains("units") ? r["units"] : none;
-  for (const auto& [unit, u] : units.items()) {
-    for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"}) {
-      if (u.contains(figure)) per_axis(unit, figure, u[figure]);
+  if (const nlohmann::json* units = report::find_path(r, {"units"}); units && units->is_object()) {
+    for (const auto& [unit, u] : units->items()) {
+      for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"})
+        per_axis(unit, figure, report::find_path(u, {figure}));
     }
   }
-  if (r.contains("relative") && r["relative"].is_object() && r["relative"].contains("per_unit") &&
-      r["relative"]["per_unit"].is_object()) {
-    for (const auto& [unit, axes] : r["relative"]["per_unit"].items()) {
-      if (axes.is_object()) per_axis(unit, "full_band", axes);
-    }
+  if (const nlohmann::json* split = report::find_path(r, {"relative", "per_unit"});
+      split && split->is_object()) {
+    for (const auto& [unit, axes] : split->items()) per_axis(unit, "full_band", &axes);
   }
-  if (r.contains("angle") && r["angle"].is_object()) {
-    const nlohmann::json& a = r["angle"];
+  if (const nlohmann::json* a = report::find_path(r, {"angle"}); a && a->is_object()) {
     out.family("staracc_orbit_angle_arcsec", "gauge",
                "The inter-boresight angle of the latest complete orbit, arcseconds: its 3 sigma "
                "raw and aligned, and the orbit-period term's amplitude.");
     const std::pair<const char*, std::optional<double>> figures[] = {
-        {"angle_3sigma", number(a, "angle_3sigma")},
-        {"aligned_3sigma", a.contains("aligned") && a["aligned"].is_object()
-                               ? number(a["aligned"], "angle_3sigma")
-                               : std::nullopt},
-        {"orbit_amplitude", number(a, "orbit_amplitude_arcsec")},
+        {"angle_3sigma", report::number_at(*a, {"angle_3sigma"})},
+        {"aligned_3sigma", report::number_at(*a, {"aligned", "angle_3sigma"})},
+        {"orbit_amplitude", report::number_at(*a, {"orbit_amplitude_arcsec"})},
     };
     for (const auto& [figure, v] : figures) {
       if (v) out.sample("staracc_orbit_angle_arcsec", {{"figure", figure}}, *v);
