@@ -5,6 +5,7 @@
 #include <cstring>
 #include <span>
 #include <string_view>
+#include <utility>
 
 #include "commands.hpp"
 #include "staracc/core/allocator.hpp"
@@ -29,6 +30,22 @@ constexpr const char* kHelp =
     "\n"
     "Run 'staracc help <command>' (or 'staracc <command> --help') for a command's options.\n";
 
+using Command = int (*)(std::span<char* const>);
+
+// The command of that name, for `staracc NAME` and `staracc help NAME`; none if unknown.
+Command command_named(std::string_view name) {
+  using namespace staracc::service;
+  static constexpr std::pair<std::string_view, Command> kCommands[] = {
+      {"serve", serve_command},       {"ingest", ingest_command},
+      {"process", process_command},   {"analyze", analyze_command},
+      {"simulate", simulate_command}, {"check-config", check_config_command},
+  };
+  for (const auto& [n, run] : kCommands) {
+    if (n == name) return run;
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 static int run_command(int argc, char** argv) {
@@ -43,14 +60,7 @@ static int run_command(int argc, char** argv) {
     // staracc help COMMAND: that command's --help.
     char help_flag[] = "--help";
     char* help_args[] = {help_flag};
-    const std::span<char* const> just_help(help_args, 1);
-    const std::string of = argv[2];
-    if (of == "analyze") return analyze_command(just_help);
-    if (of == "simulate") return simulate_command(just_help);
-    if (of == "ingest") return ingest_command(just_help);
-    if (of == "process") return process_command(just_help);
-    if (of == "serve") return serve_command(just_help);
-    if (of == "check-config") return check_config_command(just_help);
+    if (const auto run = command_named(argv[2])) return run(std::span<char* const>(help_args, 1));
     std::fprintf(stderr, "staracc help: unknown command '%s'\n\n%s", argv[2], kHelp);
     return kExitUsage;
   }
@@ -62,12 +72,7 @@ static int run_command(int argc, char** argv) {
     std::printf("staracc %s\n", kVersion);
     return kExitOk;
   }
-  if (command == "analyze") return analyze_command(rest);
-  if (command == "simulate") return simulate_command(rest);
-  if (command == "ingest") return ingest_command(rest);
-  if (command == "process") return process_command(rest);
-  if (command == "serve") return serve_command(rest);
-  if (command == "check-config") return check_config_command(rest);
+  if (const auto run = command_named(command)) return run(rest);
   std::fprintf(stderr, "staracc: unknown command '%s'\n\n%s", argv[1], kHelp);
   return kExitUsage;
 }
