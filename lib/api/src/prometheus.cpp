@@ -78,9 +78,4 @@ Exposition& Exposition::sample(std::string_view name, Labels labels, double valu
   return *this;
 }
 
-Exposition& Exposition::append(std::string_view families) {
-  text_ += families;
-  return *this;
-}
-
 }  // namespace staracc::api

@@ -21,8 +21,6 @@ class Exposition {
   // (_sum, _count, _bucket). Integral values are written without a fraction.
   Exposition& sample(std::string_view name, Labels labels, double value);
   Exposition& sample(std::string_view name, double value) { return sample(name, {}, value); }
-  // Text made elsewhere in the same format (whole families), appended as it is.
-  Exposition& append(std::string_view families);
 
   const std::string& text() const { return text_; }
 
