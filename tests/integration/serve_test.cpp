@@ -206,19 +206,16 @@ class Daemon {
   unsigned short http_;
 };
 
+// A shell command's exit status and its output (defined below).
+std::pair<int, std::string> shell(const std::string& cmd);
+
 // /metrics as Prometheus reads it: promtool (Debian's prometheus package) finds no
 // problem, and the latest orbit's figures are the job's own.
 void check_metrics(unsigned short port) {
   const std::string metrics = http(port, "GET", "/metrics").body;
   const fs::path file = fs::temp_directory_path() / ("metrics-" + std::to_string(getpid()));
   std::ofstream(file) << metrics;
-  const std::string cmd = "promtool check metrics < " + file.string() + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
+  const auto [status, out] = shell("promtool check metrics < " + file.string() + " 2>&1");
   fs::remove(file);
   EXPECT_EQ(status, 0) << "promtool check metrics: " << out;
   for (const char* family :
@@ -867,8 +864,6 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   EXPECT_GE(busy, 1);
   EXPECT_EQ(d.terminate(), 0);
 }
-
-std::pair<int, std::string> shell(const std::string& cmd);
 
 // Everything the kill loop compares: rows per unit, each orbit's job and headline
 // figures, and each alert with its state and count.
