@@ -9,7 +9,7 @@ add_executable(staracc
   src/main.cpp src/options.cpp src/analyze_command.cpp src/simulate_command.cpp
   src/ingest_command.cpp src/process_command.cpp src/serve_command.cpp src/config.cpp src/links.cpp src/raw_archive.cpp src/store_writer.cpp
   src/alert_threads.cpp src/systemd.cpp src/metrics.cpp src/log.cpp
-  src/check_config_command.cpp)
+  src/check_config_command.cpp src/settings.cpp)
 target_include_directories(staracc PRIVATE src)
 target_compile_definitions(staracc PRIVATE STARACC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(staracc PRIVATE staracc::mission_methods staracc::report staracc::csv staracc::sim staracc::store staracc::jobs staracc::alerts staracc::api Boost::headers Threads::Threads PkgConfig::LIBSYSTEMD)

@@ -38,15 +38,15 @@ void log_transition(const store::AlertTransition& t) {
   log(level, alerts::transition_line(t));
 }
 
-void watch_links(const std::string& db, const alerts::AlertEngine& engine,
-                 const LinkRegistry& registry, const std::atomic<bool>& stop, double period_s) {
+void watch_links(const std::string& db, const EngineSource& engine, const LinkRegistry& registry,
+                 const std::atomic<bool>& stop) {
   auto s = store::Store::open(db);
   if (!s) {
     log(Level::kError, "alerts: " + s.error());
     return;
   }
   store::AlertRepository& store = s.value().alerts();
-  alerts::LinkIngests ingests(engine.config().link_window_cadus);
+  alerts::LinkIngests ingests(engine()->config().link_window_cadus);
   // Each link's open window is in the store, so a restart goes on with it.
   if (auto saved = store.link_windows(); saved) {
     for (const auto& [name, text] : saved.value()) {
@@ -56,15 +56,17 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine,
     log(Level::kError, "alerts: cannot read the link windows: " + saved.error());
   }
   while (!stop) {
-    pause(period_s, stop);
+    pause(engine()->config().link_check_s, stop);
     if (stop) break;
+    const std::shared_ptr<const alerts::AlertEngine> rules = engine();
+    ingests.set_window(rules->config().link_window_cadus);
     const double now = unix_now();
     std::vector<std::pair<std::string, link::LinkCounters>> totals;
     const auto entries = registry.entries();
     totals.reserve(entries.size());
     for (const LinkRegistry::Entry& e : entries) totals.emplace_back(e.name, e.counters);
     for (const auto& [name, counters] : ingests.update(totals)) {
-      log_all(engine.on_link_ingest(store, name, counters, now), name);
+      log_all(rules->on_link_ingest(store, name, counters, now), name);
     }
     for (const auto& [name, counters] : totals) {
       const std::string text = link::counters_json(ingests.pending(name)).dump();
@@ -75,7 +77,7 @@ void watch_links(const std::string& db, const alerts::AlertEngine& engine,
     for (const LinkRegistry::Entry& e : entries) {
       const double silent =
           e.state == api::LinkState::kConnected ? now - std::max(e.last_data, e.state_since) : 0.0;
-      log_all(engine.on_link_silence(store, e.name, silent, now), e.name);
+      log_all(rules->on_link_silence(store, e.name, silent, now), e.name);
     }
   }
 }
@@ -110,6 +112,24 @@ void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& opti
     // After a delivery the URL's next notification is due at once.
     if (!delivered) pause(period_s, stop);
   }
+}
+
+void WebhookThreads::run(const alerts::AlertConfig& config) {
+  if (!threads_.empty() && config.webhooks == urls_ && config.delivery == options_) return;
+  stop();
+  urls_ = config.webhooks;
+  options_ = config.delivery;
+  stop_ = false;
+  // Each thread reads the vectors' own copies, which live until the threads are joined.
+  for (const std::string& url : urls_) {
+    threads_.emplace_back([this, &url] { deliver_webhooks(db_, options_, url, stop_); });
+  }
+}
+
+void WebhookThreads::stop() {
+  stop_ = true;
+  for (std::thread& t : threads_) t.join();
+  threads_.clear();
 }
 
 }  // namespace staracc::service

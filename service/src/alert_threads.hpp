@@ -4,9 +4,16 @@
 // webhook URL delivers the outbox, so a slow receiver holds up only its own
 // notifications. Each runs on its own thread with its own store connection until
 // `stop`.
+//
+// A reload (SIGHUP) swaps the alert engine whole: each evaluation takes the engine of
+// its moment and keeps it to its end, so none sees half of two configs.
 
 #include <atomic>
+#include <functional>
+#include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "links.hpp"
 #include "staracc/alerts/engine.hpp"
@@ -18,10 +25,37 @@ namespace staracc::service {
 // information, updates at debug level.
 void log_transition(const store::AlertTransition& t);
 
-void watch_links(const std::string& db, const alerts::AlertEngine& engine,
-                 const LinkRegistry& registry, const std::atomic<bool>& stop, double period_s = 10);
+// The alert engine in use.
+using EngineSource = std::function<std::shared_ptr<const alerts::AlertEngine>()>;
+
+// Every link_check_s of the engine in use.
+void watch_links(const std::string& db, const EngineSource& engine, const LinkRegistry& registry,
+                 const std::atomic<bool>& stop);
 
 void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options,
                       const std::string& url, const std::atomic<bool>& stop, double period_s = 0.5);
+
+// A delivery thread per webhook URL of a config; started again for a reload that
+// changes the URLs or the delivery options. Notifications wait in the store's outbox
+// meanwhile, so a restart of the threads loses none.
+class WebhookThreads {
+ public:
+  explicit WebhookThreads(std::string db) : db_(std::move(db)) {}
+  ~WebhookThreads() { stop(); }
+  WebhookThreads(const WebhookThreads&) = delete;
+  WebhookThreads& operator=(const WebhookThreads&) = delete;
+
+  // Stops the threads running (each finishes its POST in flight) and starts those of
+  // `config`; nothing when `config` delivers as they do.
+  void run(const alerts::AlertConfig& config);
+  void stop();
+
+ private:
+  std::string db_;
+  std::vector<std::string> urls_;
+  alerts::DeliveryOptions options_;
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 
 }  // namespace staracc::service

@@ -10,46 +10,32 @@
 #include "commands.hpp"
 #include "config.hpp"
 #include "options.hpp"
-#include "staracc/alerts/rules.hpp"
-#include "staracc/api/auth.hpp"
+#include "settings.hpp"
 #include "staracc/mission/dictionary.hpp"
 
 namespace staracc::service {
 namespace {
 
-// The checks, in the order serve makes them; the first failure is the error. What the
-// config sets up, when it is good.
+// The checks serve makes at its start, in its order; the first failure is the error.
+// What the config sets up, when it is good.
 Result<std::string> check(const std::string& path) {
   auto config = load_config(path);
   if (!config) return Error{config.error()};
   const ServeConfig& c = config.value();
   auto mission = mission::load_mission_or_default(c.mission);
   if (!mission) return make_error(path + ": mission: " + mission.error());
-  alerts::AlertConfig alerts = alerts::default_alert_config(mission.value());
-  if (!c.alerts_json.empty()) {
-    if (auto r = alerts::apply_alert_config(c.alerts_json, alerts); !r)
-      return make_error(path + ": alerts: " + r.error());
-  }
-  std::size_t tokens = 0;
-  if (!c.tokens_file.empty()) {
-    auto access = api::load_access(c.tokens_file);
-    if (!access) return make_error(path + ": tokens_file: " + access.error());
-    tokens = access.value().tokens.size();
-  }
+  auto settings = settings_of(c, mission.value());
+  if (!settings) return make_error(path + ": " + settings.error());
   for (const std::string* file : {&c.tls_certificate, &c.tls_key}) {
     if (!file->empty() && !std::ifstream(*file)) {
       return make_error(path + ": tls: cannot read " + *file);
     }
   }
-  std::size_t rules = 0;
-  for (const alerts::Rule& r : alerts.rules) rules += r.enabled ? 1 : 0;
   const std::size_t links = (c.tcp_listen ? 1U : 0U) + (c.udp_listen ? 1U : 0U) +
                             c.tcp_connect.size() + (c.drop_dir.empty() ? 0U : 1U);
   return "mission " + mission.value().mission + ", " + std::to_string(links) + " link(s), " +
-         std::to_string(rules) + " alert rule(s) on, " + std::to_string(alerts.webhooks.size()) +
-         " webhook(s), " + (tokens > 0 ? std::to_string(tokens) + " token(s)" : "read-only API") +
-         ", API on " + c.listen.host + ":" + std::to_string(c.listen.port) +
-         (c.tls_certificate.empty() ? "" : " over TLS");
+         settings_summary(settings.value()) + ", API on " + c.listen.host + ":" +
+         std::to_string(c.listen.port) + (c.tls_certificate.empty() ? "" : " over TLS");
 }
 
 }  // namespace

@@ -13,6 +13,7 @@ namespace staracc::service {
 struct Endpoint {
   std::string host;
   unsigned short port = 0;
+  bool operator==(const Endpoint&) const = default;
 };
 
 struct ServeConfig {

@@ -15,13 +15,13 @@ constexpr const char* kNames[] = {"debug", "info", "warning", "error"};
 
 }  // namespace
 
-Level& log_threshold() {
-  static Level level = Level::kInfo;
+std::atomic<Level>& log_threshold() {
+  static std::atomic<Level> level{Level::kInfo};
   return level;
 }
 
-LogFormat& log_format() {
-  static LogFormat format = LogFormat::kText;
+std::atomic<LogFormat>& log_format() {
+  static std::atomic<LogFormat> format{LogFormat::kText};
   return format;
 }
 

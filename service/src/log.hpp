@@ -6,6 +6,7 @@
 // are escaped in text and JSON alike: one message is always one line, and nobody can
 // forge a line by typing a newline.
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -15,8 +16,9 @@ namespace staracc::service {
 enum class Level { kDebug, kInfo, kWarning, kError };
 enum class LogFormat { kText, kJson };
 
-Level& log_threshold();
-LogFormat& log_format();
+// Read by every thread, set at start and by a reload (SIGHUP).
+std::atomic<Level>& log_threshold();
+std::atomic<LogFormat>& log_format();
 void log(Level level, const std::string& message);
 
 // "debug", "info", "warning", "error"; and "text", "json".

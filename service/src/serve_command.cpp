@@ -19,6 +19,7 @@
 #include "log.hpp"
 #include "metrics.hpp"
 #include "options.hpp"
+#include "settings.hpp"
 #include "staracc/api/http_server.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
@@ -48,7 +49,7 @@ class Daemon : public api::ServiceView {
   Daemon(ServeConfig c, mission::MissionDictionary m, alerts::AlertConfig a)
       : config_(std::move(c)),
         mission_(std::move(m)),
-        alerts_(std::move(a), mission_),
+        alerts_(std::make_shared<const alerts::AlertEngine>(std::move(a), mission_)),
         started_unix_(unix_now()) {}
 
   store::Store& store() override { return thread_store(config_.db); }
@@ -153,9 +154,12 @@ class Daemon : public api::ServiceView {
       log(Level::kError, "jobs: " + s.error());
       return;
     }
-    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
+    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
     while (!stop) {
       beats.beat(beat);
+      // The rules of this round's jobs, kept to the round's end whatever a reload does.
+      const std::shared_ptr<const alerts::AlertEngine> rules = alerts();
+      jobs.use_alerts(rules.get());
       if (schedules) {
         if (auto q = jobs.schedule(unix_now()); !q) {
           log(Level::kError, "jobs: " + q.error());
@@ -197,7 +201,8 @@ class Daemon : public api::ServiceView {
   void evaluate_pending() {
     auto s = store::Store::open(config_.db);
     if (!s) return;
-    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, &alerts_);
+    const std::shared_ptr<const alerts::AlertEngine> rules = alerts();
+    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, rules.get());
     const auto evaluated = jobs.evaluate_pending();
     if (!evaluated) {
       log(Level::kError, "alerts: " + evaluated.error());
@@ -216,14 +221,18 @@ class Daemon : public api::ServiceView {
 
   LinkRegistry& registry() { return registry_; }
   void set_writer(const StoreWriter* w) { writer_ = w; }
+  // The config the daemon started with (a reload changes only its settings.hpp part).
   const ServeConfig& config() const { return config_; }
-  const alerts::AlertEngine& alerts() const { return alerts_; }
+  std::shared_ptr<const alerts::AlertEngine> alerts() const { return alerts_.load(); }
+  void set_alerts(alerts::AlertConfig a) {
+    alerts_.store(std::make_shared<const alerts::AlertEngine>(std::move(a), mission_));
+  }
 
  private:
   ServeConfig config_;
   mission::MissionDictionary mission_;
-  alerts::AlertEngine alerts_;
-  double started_unix_;  // process_start_time_seconds
+  std::atomic<std::shared_ptr<const alerts::AlertEngine>> alerts_;  // swapped by a reload
+  double started_unix_;                                             // process_start_time_seconds
   mutable LinkRegistry registry_;
   std::atomic<const StoreWriter*> writer_{nullptr};
   std::atomic<double> job_seconds_{0};
@@ -244,7 +253,9 @@ void raise_descriptor_limit() {
 }
 
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_reload{false};
 void on_signal(int) { g_stop = true; }
+void on_hangup(int) { g_reload = true; }
 
 // The flags of staracc serve as given; empty is not given.
 struct ServeFlags {
@@ -263,7 +274,9 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
       "accuracy job once the orbit is complete and its data has settled (again when\n"
       "late data arrives), and answers the JSON HTTP API (docs/operations.md). The\n"
       "flags override the config file; with neither, the database is ./staracc.db and\n"
-      "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly.");
+      "the API listens on 127.0.0.1:8080. SIGTERM or SIGINT stops it cleanly; SIGHUP\n"
+      "reloads the config's alert rules, webhooks, tokens, CORS origins and log settings\n"
+      "without dropping a link.");
   p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)",
           &f.config_path);
   p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &f.db);
@@ -352,26 +365,11 @@ Result<void> prepare_store(const ServeConfig& config) {
   return {};
 }
 
-// The API's access: the tokens file, or read-only without one.
-Result<api::ApiOptions> api_options_of(const ServeConfig& config) {
-  api::ApiOptions options;
-  options.cors_origins = config.cors_origins;
-  if (config.tokens_file.empty()) {
-    log(Level::kInfo, "api: read-only (no tokens_file in the config)");
-    return options;
-  }
-  auto access = api::load_access(config.tokens_file);
-  if (!access) return Error{access.error()};
-  options.access = std::move(access).value();
-  log(Level::kInfo, "api: " + std::to_string(options.access.tokens.size()) + " token(s)" +
-                        (options.access.tokens_for_reads ? ", reads need one too" : ""));
-  return options;
-}
-
 // Until a stop is asked: READY for systemd now that the store is open and the links
-// listen, a STATUS line every 10 s, and the watchdog pinged at a third of its
-// interval while every watched loop has beaten within half of it (systemd.hpp).
-void supervise(const Daemon& daemon, const Heartbeats& beats) {
+// listen, a STATUS line every 10 s, the watchdog pinged at a third of its interval
+// while every watched loop has beaten within half of it (systemd.hpp), and a reload
+// after each SIGHUP.
+void supervise(const Daemon& daemon, const Heartbeats& beats, const std::function<void()>& reload) {
   using Clock = std::chrono::steady_clock;
   systemd::ready(daemon.status_line());
   const auto watchdog = systemd::watchdog_interval();
@@ -384,6 +382,7 @@ void supervise(const Daemon& daemon, const Heartbeats& beats) {
   auto next_ping = Clock::now();
   std::vector<std::string> stalled;
   while (!g_stop) {
+    if (g_reload.exchange(false)) reload();
     const auto now = Clock::now();
     if (watchdog && now >= next_ping) {
       next_ping = now + *watchdog / 3;
@@ -411,10 +410,47 @@ void supervise(const Daemon& daemon, const Heartbeats& beats) {
   }
 }
 
+// What the running daemon uses of a reload: the API server and the webhook threads.
+struct Reloadable {
+  api::HttpServer& server;
+  WebhookThreads& webhooks;
+};
+
+// SIGHUP: the config file is read again with the flags over it, as at the start, and
+// its settings (settings.hpp) replace the running ones whole; with any problem none
+// do, and the log says why. The links, the store and the jobs go on throughout; keys
+// that only a restart changes are named.
+void reload(const ServeFlags& flags, Daemon& daemon, Reloadable running) {
+  systemd::reloading();
+  log(Level::kInfo,
+      "reload: reading " + (flags.config_path.empty() ? std::string("the flags (no config file)")
+                                                      : flags.config_path));
+  auto config = effective_config(flags);
+  auto settings = config ? settings_of(config.value(), daemon.mission())
+                         : Result<Settings>{Error{config.error()}};
+  if (!settings) {
+    log(Level::kError, "reload: " + settings.error() + "; the running settings stay");
+    systemd::ready(daemon.status_line());
+    return;
+  }
+  for (const std::string& key : restart_only_changes(daemon.config(), config.value())) {
+    log(Level::kWarning, "reload: " + key + " changed; it takes effect at a restart");
+  }
+  Settings& s = settings.value();
+  log_threshold() = s.log_level;
+  log_format() = s.log_format;
+  const std::string summary = settings_summary(s);
+  running.server.set_api_options(std::move(s.api));
+  daemon.set_alerts(s.alerts);
+  running.webhooks.run(s.alerts);
+  log(Level::kInfo, "reload: done: " + summary);
+  systemd::ready(daemon.status_line());
+}
+
 // Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
 // archives, the links, the API, the job workers, the link watch and the webhooks;
 // then stops them in the order that stores what was received.
-int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
+int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFlags& flags) {
   const ServeConfig& config = daemon.config();
   raise_descriptor_limit();
   StoreWriter writer(config.db, daemon.mission());
@@ -463,19 +499,12 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
         [&daemon, &beats, i, beat] { daemon.run_jobs(g_stop, i == 0, beats, beat); });
   }
   workers.emplace_back([&daemon] {
-    watch_links(daemon.config().db, daemon.alerts(), daemon.registry(), g_stop,
-                daemon.alerts().config().link_check_s);
+    watch_links(
+        daemon.config().db, [&daemon] { return daemon.alerts(); }, daemon.registry(), g_stop);
   });
-  for (const std::string& url : daemon.alerts().config().webhooks) {
-    workers.emplace_back([&daemon, &url] {
-      deliver_webhooks(daemon.config().db, daemon.alerts().config().delivery, url, g_stop);
-    });
-  }
-  if (!daemon.alerts().config().webhooks.empty()) {
-    log(Level::kInfo,
-        "alerts: " + std::to_string(daemon.alerts().config().webhooks.size()) + " webhook(s)");
-  }
-  supervise(daemon, beats);
+  WebhookThreads webhooks(config.db);
+  webhooks.run(daemon.alerts()->config());
+  supervise(daemon, beats, [&] { reload(flags, daemon, {*server.value(), webhooks}); });
 
   systemd::stopping();
   log(Level::kInfo, "stopping: no new connections, committing open data");
@@ -483,6 +512,7 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options) {
   links.stop();
   writer.stop(10);
   daemon.set_writer(nullptr);
+  webhooks.stop();
   for (auto& w : workers) w.join();
   log(Level::kInfo, "stopped");
   return kExitOk;
@@ -510,25 +540,22 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
-  alerts::AlertConfig alert_config = alerts::default_alert_config(mission.value());
-  if (!config.value().alerts_json.empty()) {
-    if (auto r = alerts::apply_alert_config(config.value().alerts_json, alert_config); !r) {
-      std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
-      return kExitUsage;
-    }
-  }
-  auto api_options = api_options_of(config.value());
-  if (!api_options) {
-    std::fprintf(stderr, "staracc serve: %s\n", api_options.error().c_str());
+  auto settings = settings_of(config.value(), mission.value());
+  if (!settings) {
+    std::fprintf(stderr, "staracc serve: %s\n", settings.error().c_str());
     return kExitUsage;
   }
-  Daemon daemon(config.value(), std::move(mission).value(), std::move(alert_config));
+  log(Level::kInfo, "settings: " + settings_summary(settings.value()));
+  Daemon daemon(config.value(), std::move(mission).value(), settings.value().alerts);
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // A SIGHUP before the daemon runs is seen by its first turn of supervise().
+  sa.sa_handler = on_hangup;
+  sigaction(SIGHUP, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
-  return run_daemon(daemon, api_options.value());
+  return run_daemon(daemon, settings.value().api, flags);
 }
 
 }  // namespace staracc::service

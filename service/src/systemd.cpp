@@ -53,6 +53,16 @@ void ready(const std::string& status) {
 
 void status(const std::string& status) { sd_notify(0, ("STATUS=" + one_line(status)).c_str()); }
 
+void reloading() {
+  // systemd 253's Type=notify-reload wants the time of the reload beside it (sd_notify(3)).
+  const auto usec = std::chrono::duration_cast<std::chrono::microseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch())
+                        .count();
+  sd_notify(
+      0,
+      ("RELOADING=1\nSTATUS=reloading the config\nMONOTONIC_USEC=" + std::to_string(usec)).c_str());
+}
+
 void stopping() { sd_notify(0, "STOPPING=1\nSTATUS=stopping: committing open data"); }
 
 void watchdog() { sd_notify(0, "WATCHDOG=1"); }

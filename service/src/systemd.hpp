@@ -39,6 +39,8 @@ namespace systemd {
 std::optional<std::chrono::microseconds> watchdog_interval();
 void ready(const std::string& status);
 void status(const std::string& status);
+// A reload begins; ready() again ends it.
+void reloading();
 void stopping();
 void watchdog();
 

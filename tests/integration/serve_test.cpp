@@ -200,6 +200,7 @@ class Daemon {
     pid_ = -1;
   }
   bool up() const { return http(http_, "GET", "/healthz").status == 200; }
+  void hangup() const { kill(pid_, SIGHUP); }
 
  private:
   pid_t pid_ = -1;
@@ -636,7 +637,6 @@ TEST_F(Serve, TwoStationsAUdpStreamAndADroppedFileAtOnceStoreEverySample) {
   }
   EXPECT_EQ(got, want);
   EXPECT_TRUE(fs::exists(dir_ / "drop" / "done" / "f.cadu"));
-  EXPECT_EQ(read_file(dir_ / "serve.log").size(), read_file(dir_ / "serve.log").size());
   const std::string log(read_file(dir_ / "serve.log").data(), read_file(dir_ / "serve.log").size());
   EXPECT_EQ(log.find("locked"), std::string::npos) << log;
   EXPECT_EQ(d.terminate(), 0);
@@ -1214,6 +1214,110 @@ TEST(ServeConfig, ABadConfigIsRefusedAtStartWithTheKeyAndTheReason) {
   EXPECT_EQ(pclose(p), 0);
   EXPECT_NE(out.find("--tcp-connect"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// The serve.log text, and how often `line` is in it.
+std::string log_text(const fs::path& dir) {
+  const auto bytes = read_file(dir / "serve.log");
+  return {bytes.data(), bytes.size()};
+}
+std::size_t occurrences(const std::string& text, const std::string& line) {
+  std::size_t n = 0;
+  for (auto at = text.find(line); at != std::string::npos; at = text.find(line, at + 1)) ++n;
+  return n;
+}
+
+TEST_F(Serve, ASighupReloadsTokensWebhooksAndTheLogLevelWithoutDroppingAStation) {
+  // Live orbits (six hours ago), the CCD noisy enough to open alerts.
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  const long start = std::chrono::duration_cast<std::chrono::seconds>(now).count() - 6L * 3600;
+  const fs::path pass = dir_ / "pass.cadu";
+  run("simulate --orbits 2.2 --noise CCD=2 --start " + std::to_string(start) + " --out " +
+      pass.string());
+  const auto want = clean_counts(dir_, {pass});
+  const unsigned short hook = free_port(SOCK_STREAM);
+  HookReceiver receiver(hook);
+  ASSERT_TRUE(receiver.bound());
+  const fs::path config = dir_ / "c.json";
+  std::ofstream(config) << R"({"log_level": "info"})";
+  NotifySocket notify;
+  ::setenv("NOTIFY_SOCKET", notify.path().c_str(), 1);
+  Daemon d(dir_, http_, tcp_, udp_, {"--config", config.string()});
+  ::unsetenv("NOTIFY_SOCKET");
+  ASSERT_TRUE(d.up()) << log_text(dir_);
+  const std::string token = "anna-0123456789abcdef";
+  EXPECT_EQ(http(http_, "POST", "/api/v1/alerts/1/ack", "{}", token).status, 403);  // read-only
+
+  // A station streams the first third, and stays connected through the reload.
+  const auto bytes = read_file(pass);
+  const int station = connect_tcp(tcp_);
+  ASSERT_GE(station, 0);
+  const std::size_t third = bytes.size() / 3;
+  ASSERT_EQ(write(station, bytes.data(), third), static_cast<ssize_t>(third));
+
+  std::ofstream(dir_ / "tokens.json")
+      << R"({"tokens": [{"name": "ops-anna", "role": "operate", "token": ")" << token << R"("}]})";
+  fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
+  std::ofstream(config) << R"({"log_level": "debug", "workers": 2, "tokens_file": ")"
+                        << (dir_ / "tokens.json").string()
+                        << R"(", "alerts": {"webhooks": ["http://127.0.0.1:)" << hook
+                        << R"(/hook"]}})";
+  (void)notify.read_for(100ms);  // what it said while starting
+  d.hangup();
+  for (int i = 0; i < 100 && log_text(dir_).find("reload: done") == std::string::npos; ++i)
+    std::this_thread::sleep_for(50ms);
+  const std::string reloaded = log_text(dir_);
+  EXPECT_NE(reloaded.find("reload: done: 15 alert rule(s) on, 1 webhook(s), 1 token(s)"),
+            std::string::npos)
+      << reloaded;
+  EXPECT_NE(reloaded.find("reload: workers changed; it takes effect at a restart"),
+            std::string::npos);
+  const std::vector<std::string> said = notify.read_for(300ms);
+  const auto reloading = std::find_if(said.begin(), said.end(), [](const std::string& m) {
+    return m.rfind("RELOADING=1\nSTATUS=reloading the config\nMONOTONIC_USEC=", 0) == 0;
+  });
+  ASSERT_NE(reloading, said.end());
+  EXPECT_TRUE(std::any_of(reloading, said.end(), [](const std::string& m) {
+    return m.rfind("READY=1\nSTATUS=links: ", 0) == 0;
+  }));
+
+  // The rest of the pass on the same connection; its orbits' alerts go to the webhook
+  // the reload added, and the operator acknowledges with the token it loaded.
+  ASSERT_EQ(write(station, bytes.data() + third, bytes.size() - third),
+            static_cast<ssize_t>(bytes.size() - third));
+  close(station);
+  ASSERT_GE(wait_for_done_jobs(2).size(), 2u) << log_text(dir_);
+  std::map<std::string, long> got;
+  for (int i = 0; i < 100 && got != want; ++i) {
+    got = unit_counts(http_);
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(got, want);
+  for (int i = 0; i < 100 && receiver.keys().empty(); ++i) std::this_thread::sleep_for(100ms);
+  EXPECT_FALSE(receiver.keys().empty()) << log_text(dir_);
+  EXPECT_EQ(http(http_, "POST", "/api/v1/alerts/1/ack", "{}").status, 401);
+  EXPECT_EQ(http(http_, "POST", "/api/v1/alerts/1/ack", "{}", token).status, 200);
+  const std::string after = log_text(dir_);
+  EXPECT_EQ(occurrences(after, "station connected from"), 1u) << after;
+  EXPECT_NE(after.find(" POST /api/v1/alerts/1/ack 200 "), std::string::npos)
+      << "the access log of debug level\n"
+      << after;
+
+  // A config with a mistake changes nothing, and says why.
+  std::ofstream(config) << R"({"log_level": "loud"})";
+  d.hangup();
+  for (int i = 0; i < 100 && log_text(dir_).find("the running settings stay") == std::string::npos;
+       ++i)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_NE(
+      log_text(dir_).find(
+          "c.json: log_level: must be debug, info, warning or error; the running settings stay"),
+      std::string::npos)
+      << log_text(dir_);
+  EXPECT_EQ(http(http_, "POST", "/api/v1/alerts/1/shelve", R"({"duration_s": 3600})", token).status,
+            200);
+  EXPECT_NE(log_text(dir_).find(" POST /api/v1/alerts/1/shelve 200 "), std::string::npos);
+  EXPECT_EQ(d.terminate(), 0);
 }
 
 }  // namespace

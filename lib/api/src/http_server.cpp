@@ -14,6 +14,7 @@
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/version.hpp>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <thread>
 #include <type_traits>
@@ -53,9 +54,10 @@ std::string http_date() {
 
 struct Shared {
   Shared(ServiceView& s, ApiOptions a, ServerOptions o)
-      : service(s), api(std::move(a)), server(std::move(o)) {}
+      : service(s), api(std::make_shared<const ApiOptions>(std::move(a))), server(std::move(o)) {}
   ServiceView& service;
-  ApiOptions api;
+  // Swapped whole by a reload; each request answers with the options of its start.
+  std::atomic<std::shared_ptr<const ApiOptions>> api;
   ServerOptions server;
   HttpMetrics metrics;
   std::optional<net::ssl::context> tls;  // set when the server speaks HTTPS
@@ -136,7 +138,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     const unsigned version = req.version();
     if (is_computed(r))
       return analyse_off_the_io_thread(std::move(r), keep_alive, version, started);
-    Response res = handle_request(r, shared_.service, shared_.api, &shared_.metrics);
+    Response res = handle_request(r, shared_.service, *shared_.api.load(), &shared_.metrics);
     shared_.metrics.record(
         res.status,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
@@ -158,8 +160,8 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     }
     net::post(*shared_.analysis_pool, [self = this->shared_from_this(), r = std::move(r),
                                        keep_alive, version, started] {
-      Response res =
-          handle_request(r, self->shared_.service, self->shared_.api, &self->shared_.metrics);
+      Response res = handle_request(r, self->shared_.service, *self->shared_.api.load(),
+                                    &self->shared_.metrics);
       --self->shared_.analyses_in_flight;
       self->shared_.metrics.record(
           res.status,
@@ -328,6 +330,10 @@ Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& optio
 unsigned short HttpServer::port() const { return impl_->acceptor.local_endpoint().port(); }
 
 const HttpMetrics& HttpServer::metrics() const { return impl_->shared.metrics; }
+
+void HttpServer::set_api_options(ApiOptions options) {
+  impl_->shared.api.store(std::make_shared<const ApiOptions>(std::move(options)));
+}
 
 void HttpServer::stop() {
   if (impl_->stopped) return;

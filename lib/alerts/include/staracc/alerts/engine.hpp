@@ -58,6 +58,8 @@ class AlertEngine {
 class LinkIngests {
  public:
   explicit LinkIngests(std::uint64_t window_cadus) : window_(window_cadus) {}
+  // The window of the ingests from now on (a reload); open windows keep what they hold.
+  void set_window(std::uint64_t window_cadus) { window_ = window_cadus; }
   std::vector<std::pair<std::string, link::LinkCounters>> update(
       const std::vector<std::pair<std::string, link::LinkCounters>>& totals);
   // The open window of a link, to persist it; and one restored at start.

@@ -35,6 +35,9 @@ class HttpServer {
   ~HttpServer();  // stops accepting, closes, joins
   unsigned short port() const;
   const HttpMetrics& metrics() const;
+  // The tokens, limits and CORS origins of the requests from now on (a reload); the
+  // requests being answered finish with the options they started with.
+  void set_api_options(ApiOptions options);
   void stop();
 
  private:

@@ -40,6 +40,9 @@ class OrbitJobs {
   OrbitJobs(store::Store& store, const mission::MissionDictionary& mission, JobOptions options = {},
             const alerts::AlertEngine* alerts = nullptr);
 
+  // The alert rules of the jobs from now on (a reload); nullptr: none.
+  void use_alerts(const alerts::AlertEngine* alerts) { alerts_ = alerts; }
+
   // Jobs left running by a process that died are queued again; call once at start.
   Result<std::size_t> recover();
   // Refreshes the orbits and queues the jobs that are due; returns how many were queued.
