@@ -27,6 +27,7 @@ include(cmake/StaraccWarnings.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 
+add_subdirectory(web)  # the console's bundle, compiled into lib/api
 add_subdirectory(lib)
 if(NOT STARACC_FUZZ)
   add_subdirectory(service)

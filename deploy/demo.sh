@@ -56,7 +56,9 @@ for a in sorted(alerts, key=lambda a: (a["subject"], a["rule"])):
 PY
 cat <<TXT
 
-The daemon is running (pid $(cat "$demo/staracc.pid"), database ./staracc.db, log $demo/serve.log):
+The daemon is running (pid $(cat "$demo/staracc.pid"), database ./staracc.db, log $demo/serve.log).
+Open the console in a browser:  http://127.0.0.1:$port/   (docs/console.md)
+Or ask the API:
   curl -s 127.0.0.1:$port/api/v1/orbits            orbits and headline figures
   curl -s 127.0.0.1:$port/api/v1/orbits/1          one orbit's full result
   curl -s 127.0.0.1:$port/api/v1/alerts            alerts; /api/v1/alerts/ID for one with its history

@@ -21,7 +21,13 @@ packages=(
   prometheus                 # promtool checks /metrics in the tests (Debian also starts its server)
   clang libclang-rt-14-dev   # the fuzz preset (libFuzzer, sanitizers)
   clang-format clang-tidy    # deploy/lint.sh: formatting and the stated clang-tidy checks
+  gzip                       # the console's assets go compiled in with their gzip form
+  chromium                   # the console's browser test, headless (web/test/)
 )
+# The console is bundled with npm packages (web/package-lock.json): Node.js and npm
+# from Debian unless the machine has them already (a NodeSource Node.js brings its
+# own npm, which Debian's npm package would conflict with).
+command -v npm > /dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

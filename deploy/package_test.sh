@@ -3,8 +3,8 @@
 # checked by lintian (no error, no warning), unpacked into a temporary root with
 # dpkg-deb -x, and its binary run from a directory outside the checkout with no
 # environment pointing anywhere: simulate, ingest with a dictionary found by name,
-# process, analyze and a short serve answering /healthz, reloaded by SIGHUP, then
-# stopped by SIGTERM.
+# process, analyze and a short serve answering /healthz and the console, reloaded by
+# SIGHUP, then stopped by SIGTERM.
 # The unit is checked with systemd-analyze verify where systemd is installed.
 #
 #   deploy/package_test.sh BUILD_DIR        (ctest runs it on the dev build)
@@ -74,6 +74,11 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 grep -q '"ok"' healthz.json 2>/dev/null || { cat serve.log >&2; fail "serve did not answer /healthz"; }
+# The console is inside the binary: its page and its bundle, gzip-compressed on request.
+curl -fsS "http://127.0.0.1:$port/orbits/1" | grep -q '<title>StarAcc</title>' || fail "no console page"
+curl -fsS -H 'Accept-Encoding: gzip' -D console.headers -o /dev/null "http://127.0.0.1:$port/assets/app.js" ||
+  fail "no console bundle"
+grep -qi '^content-encoding: gzip' console.headers || fail "the console bundle did not go gzip-compressed"
 # systemctl reload's signal: the settings are reloaded and the daemon goes on serving.
 kill -HUP "$server_pid"
 for _ in $(seq 50); do grep -q 'reload: done' serve.log && break; sleep 0.1; done

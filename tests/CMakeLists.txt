@@ -64,6 +64,14 @@ add_test(NAME reference_agrees
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(reference_agrees PROPERTIES TIMEOUT 300)
 
+# The console in Debian's chromium, headless, against a real daemon (web/test/); its
+# screenshots land in build/console-screenshots (docs/console.md).
+add_test(NAME console_browser
+         COMMAND node ${PROJECT_SOURCE_DIR}/web/test/console_test.cjs $<TARGET_FILE:staracc>
+                 ${CMAKE_BINARY_DIR}/console-screenshots)
+set_tests_properties(console_browser PROPERTIES TIMEOUT 300
+                     ENVIRONMENT NODE_PATH=${CMAKE_BINARY_DIR}/web/node_modules)
+
 # The Debian package: made, checked by lintian, unpacked and run outside the checkout
 # (deploy/package_test.sh). Not under the sanitizers: the package is a release artefact.
 if(NOT STARACC_SANITIZE)

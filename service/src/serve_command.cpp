@@ -224,6 +224,7 @@ class Daemon : public api::ServiceView {
   // The config the daemon started with (a reload changes only its settings.hpp part).
   const ServeConfig& config() const { return config_; }
   std::shared_ptr<const alerts::AlertEngine> alerts() const { return alerts_.load(); }
+  alerts::AlertConfig alert_rules() const override { return alerts()->config(); }
   void set_alerts(alerts::AlertConfig a) {
     alerts_.store(std::make_shared<const alerts::AlertEngine>(std::move(a), mission_));
   }

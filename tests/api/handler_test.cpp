@@ -161,6 +161,40 @@ TEST_F(Api, OrbitsArePagedWithACursor) {
   EXPECT_EQ(later["orbits"][0]["number"], 2);
 }
 
+TEST_F(Api, OrbitsNewestFirstWithOrderDesc) {
+  const json first = body(get("/api/v1/orbits?order=desc&limit=2"));
+  ASSERT_EQ(first["orbits"].size(), 2u);
+  EXPECT_EQ(first["orbits"][0]["number"], 3);
+  EXPECT_EQ(first["orbits"][1]["number"], 2);
+  // The headline carries every per-axis figure the console's overview shows.
+  for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"}) {
+    EXPECT_TRUE(first["orbits"][1]["headline"]["CCD"][figure]["y"].is_number()) << figure;
+  }
+  EXPECT_TRUE(first["orbits"][1]["headline"]["angle_aligned_3sigma"].is_number());
+  ASSERT_EQ(first["next_cursor"], "2");
+  const json second = body(get("/api/v1/orbits?order=desc&limit=2&cursor=2"));
+  ASSERT_EQ(second["orbits"].size(), 1u);
+  EXPECT_EQ(second["orbits"][0]["number"], 1);
+  EXPECT_TRUE(second["next_cursor"].is_null());
+  const Response bad = get("/api/v1/orbits?order=newest");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_NE(bad.body.find("order: asc"), std::string::npos) << bad.body;
+}
+
+TEST_F(Api, TheAlertRulesAreServedWithTheirLimits) {
+  const json rules = body(get("/api/v1/alert-rules"))["rules"];
+  const auto nea =
+      std::find_if(rules.begin(), rules.end(), [](const json& r) { return r["name"] == "nea"; });
+  ASSERT_NE(nea, rules.end()) << rules.dump();
+  EXPECT_EQ((*nea)["enabled"], true);
+  EXPECT_EQ((*nea)["unit"], "arcsec");
+  EXPECT_EQ((*nea)["direction"], "above");
+  // The ICD's specification, from the mission dictionary.
+  EXPECT_EQ((*nea)["thresholds"]["x"]["limit"], 5.0);
+  EXPECT_EQ((*nea)["thresholds"]["z"]["limit"], 35.0);
+  EXPECT_EQ(get("/api/v1/alert-rules?x=1").status, 400);
+}
+
 TEST_F(Api, AnOrbitsResultIsTheStoredJobOutput) {
   const Response r = get("/api/v1/orbits/1");
   ASSERT_EQ(r.status, 200);
@@ -577,6 +611,65 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
           handle_request({m, target, b, "Bearer admin-token-0123456789", ""}, *service_, options_);
       EXPECT_LT(x.status, 300) << m << " " << target << ": " << x.body;
     }
+  }
+}
+
+// A GET of the console with the request headers a browser sends.
+Response console_get(ServiceView& s, const ApiOptions& o, const std::string& target,
+                     const std::string& if_none_match = "",
+                     const std::string& accept_encoding = "") {
+  return handle_request({"GET", target, "", "", "", "", if_none_match, accept_encoding}, s, o);
+}
+
+std::string header(const Response& r, const std::string& name) {
+  for (const auto& [k, v] : r.headers) {
+    if (k == name) return v;
+  }
+  return "";
+}
+
+TEST_F(Api, TheConsoleIsServedAtEachOfItsUrlsWithItsETagAndGzip) {
+  const Response page = console_get(*service_, options_, "/");
+  ASSERT_EQ(page.status, 200);
+  EXPECT_EQ(page.content_type, "text/html; charset=utf-8");
+  EXPECT_NE(page.body.find("<title>StarAcc</title>"), std::string::npos);
+  EXPECT_EQ(header(page, "Cache-Control"), "no-cache");
+  EXPECT_NE(header(page, "Content-Security-Policy").find("default-src 'self'"), std::string::npos);
+  // Every page is the same shell, which routes in the browser.
+  for (const char* url : {"/orbits/12", "/alerts", "/alerts/3", "/links"}) {
+    const Response r = console_get(*service_, options_, url);
+    EXPECT_EQ(r.status, 200) << url;
+    EXPECT_EQ(r.body, page.body) << url;
+  }
+  EXPECT_EQ(console_get(*service_, options_, "/orbits/twelve").status, 404);
+  EXPECT_EQ(console_get(*service_, options_, "/assets/nothing.js").status, 404);
+  EXPECT_EQ(post("/").status, 405);
+
+  const Response js = console_get(*service_, options_, "/assets/app.js");
+  ASSERT_EQ(js.status, 200);
+  EXPECT_EQ(js.content_type, "text/javascript; charset=utf-8");
+  const std::string etag = header(js, "ETag");
+  ASSERT_EQ(etag.size(), 22u) << etag;  // a quoted 20-digit hash
+  EXPECT_EQ(header(js, "Vary"), "Accept-Encoding");
+  EXPECT_TRUE(header(js, "Content-Encoding").empty());
+  // Revalidation: the same ETag (weak or strong, or among others) is a 304 with no body.
+  for (const std::string& tag : {etag, "W/" + etag, "\"other\", " + etag, std::string("*")}) {
+    const Response again = console_get(*service_, options_, "/assets/app.js", tag);
+    EXPECT_EQ(again.status, 304) << tag;
+    EXPECT_TRUE(again.body.empty());
+  }
+  EXPECT_EQ(console_get(*service_, options_, "/assets/app.js", "\"other\"").status, 200);
+  // gzip to a client that accepts it, and only then.
+  const Response gz = console_get(*service_, options_, "/assets/app.js", "", "br, gzip;q=0.8");
+  EXPECT_EQ(header(gz, "Content-Encoding"), "gzip");
+  ASSERT_GE(gz.body.size(), 2u);
+  EXPECT_EQ(gz.body.substr(0, 2), "\x1f\x8b");
+  EXPECT_LT(gz.body.size(), js.body.size() / 2);
+  for (const char* refused : {"gzip;q=0", "identity", "br"}) {
+    EXPECT_TRUE(
+        header(console_get(*service_, options_, "/assets/app.js", "", refused), "Content-Encoding")
+            .empty())
+        << refused;
   }
 }
 

@@ -138,4 +138,28 @@ Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r
   return error(404, "not_found", "no such endpoint under /api/v1/alerts");
 }
 
+Response alert_rules(const Query& q, const ServiceView& s) {
+  if (auto bad = q.only({})) throw *bad;
+  const alerts::AlertConfig config = s.alert_rules();
+  json rules = json::array();
+  for (const alerts::Rule& r : config.rules) {
+    json thresholds = json::object();
+    for (const auto& [axis, t] : r.thresholds) {
+      thresholds[axis] = {{"limit", t.limit},
+                          {"clear", t.clear},
+                          {"critical", t.critical ? json(*t.critical) : json(nullptr)}};
+    }
+    rules.push_back({{"name", r.name},
+                     {"description", r.description},
+                     {"enabled", r.enabled},
+                     {"unit", r.value_unit},
+                     {"direction", r.direction == alerts::Direction::kAbove ? "above" : "below"},
+                     {"severity", store::severity_name(r.severity)},
+                     {"persistence", r.persistence},
+                     {"clear_after", r.clear_after},
+                     {"thresholds", std::move(thresholds)}});
+  }
+  return reply(200, {{"rules", std::move(rules)}});
+}
+
 }  // namespace staracc::api

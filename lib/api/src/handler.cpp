@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "alerts_api.hpp"
+#include "console.hpp"
 #include "query.hpp"
 #include "series_api.hpp"
 #include "staracc/analysis/interval.hpp"
@@ -73,12 +74,14 @@ json headline(const json& result) {
   if (!result.is_object()) return h;
   const json units = result.value("units", json::object());  // kept alive for the loop
   for (const auto& [unit, u] : units.items()) {
-    h[unit] = {{"nea", u.value("nea", json::object())},
-               {"total", u.value("total", json::object())}};
-    h[unit]["nea"].erase("samples");
-    for (const char* k : {"segments", "segments_skipped", "samples_skipped"}) {
-      h[unit]["nea"].erase(k);
-      h[unit]["total"].erase(k);
+    // The per-axis figures of the unit, without their counts.
+    for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"}) {
+      json f = json::object();
+      for (const char* axis : {"x", "y", "z"}) {
+        const json v = u.value(figure, json::object()).value(axis, json(nullptr));
+        if (!v.is_null()) f[axis] = v;
+      }
+      h[unit][figure] = std::move(f);
     }
   }
   if (result.contains("angle")) {
@@ -131,15 +134,20 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
 }
 
 Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
-  if (auto bad = q.only({"from", "to", "limit", "cursor"})) throw *bad;
+  if (auto bad = q.only({"from", "to", "limit", "cursor", "order"})) throw *bad;
   const auto from = q.time("from"), to = q.time("to");
+  const std::string order = q.has("order") ? q.text("order") : "asc";
+  if (order != "asc" && order != "desc") {
+    throw BadParameter{"order", "asc (oldest first, the default) or desc (newest first)"};
+  }
   const std::size_t limit = q.limit(o);
   std::optional<std::uint32_t> after;
   if (q.has("cursor")) {
     after = orbit_number(q.text("cursor"));
     if (!after) throw BadParameter{"cursor", "not a cursor this API gave"};
   }
-  const auto orbits = from_store(s.store().orbits().page(from, to, after, limit + 1), "orbits");
+  const auto orbits =
+      from_store(s.store().orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
   json list = json::array();
   for (std::size_t i = 0; i < orbits.size() && i < limit; ++i) {
     json item = orbit_json(orbits[i]);
@@ -319,6 +327,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
     return res;
   };
 
+  if (auto page = console_answer(path, r)) return get ? *std::move(page) : wrong_method();
   if (parts.size() == 1 && parts[0] == "healthz") {
     if (!get) return wrong_method();
     return reply(200, {{"status", "ok"}, {"schema_version", s.store().schema_version()}});
@@ -371,6 +380,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
   if (what == "alerts") return alerts_endpoint(parts, r, q, s, o, who);
+  if (what == "alert-rules" && parts.size() == 3) return get ? alert_rules(q, s) : wrong_method();
   return error(404, "not_found", "no such endpoint: " + std::string(path));
 }
 

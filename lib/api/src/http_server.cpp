@@ -126,7 +126,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
               std::move(req.body()),
               std::string(req[http::field::authorization]),
               next_request_id(),
-              std::string(req[http::field::origin])};
+              std::string(req[http::field::origin]),
+              std::string(req[http::field::if_none_match]),
+              std::string(req[http::field::accept_encoding])};
     head_ = req.method() == http::verb::head;
     if (shared_.service.wants_access_log()) {
       access_ = r.id + " " + peer_ + " " + r.method + " " + r.target;

@@ -346,17 +346,19 @@ Result<std::optional<OrbitRecord>> SqliteOrbits::find(std::uint32_t number) cons
 Result<std::vector<OrbitRecord>> SqliteOrbits::page(std::optional<double> from,
                                                     std::optional<double> to,
                                                     std::optional<std::uint32_t> after,
-                                                    std::size_t limit) const {
-  return all_rows<OrbitRecord>(
-      db_,
-      std::string("SELECT ") + kOrbitColumns +
-          " FROM orbit WHERE start >= ?1 AND start < ?2 AND number > ?3 ORDER BY number LIMIT ?4",
-      orbit_of, [&](sql::Statement& s) {
-        s.bind(1, from.value_or(-std::numeric_limits<double>::infinity()));
-        s.bind(2, to.value_or(std::numeric_limits<double>::infinity()));
-        s.bind(3, after ? std::int64_t{*after} : std::int64_t{-1});
-        s.bind(4, static_cast<std::int64_t>(limit));
-      });
+                                                    std::size_t limit, bool newest_first) const {
+  const char* order = newest_first ? " AND number < ?3 ORDER BY number DESC LIMIT ?4"
+                                   : " AND number > ?3 ORDER BY number LIMIT ?4";
+  const std::int64_t no_cursor = newest_first ? std::numeric_limits<std::int64_t>::max() : -1;
+  return all_rows<OrbitRecord>(db_,
+                               std::string("SELECT ") + kOrbitColumns +
+                                   " FROM orbit WHERE start >= ?1 AND start < ?2" + order,
+                               orbit_of, [&](sql::Statement& s) {
+                                 s.bind(1, from.value_or(-std::numeric_limits<double>::infinity()));
+                                 s.bind(2, to.value_or(std::numeric_limits<double>::infinity()));
+                                 s.bind(3, after ? std::int64_t{*after} : no_cursor);
+                                 s.bind(4, static_cast<std::int64_t>(limit));
+                               });
 }
 
 }  // namespace staracc::store

@@ -65,8 +65,8 @@ class SqliteOrbits final : public OrbitRepository {
   Result<std::vector<OrbitRecord>> all() const override;
   Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
   Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,
-                                        std::optional<std::uint32_t> after,
-                                        std::size_t limit) const override;
+                                        std::optional<std::uint32_t> after, std::size_t limit,
+                                        bool newest_first) const override;
 
  private:
   sql::Database& db_;

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "staracc/alerts/rules.hpp"
 #include "staracc/api/auth.hpp"
 #include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
@@ -20,9 +21,11 @@ struct Request {
   std::string method;  // GET, POST, ...
   std::string target;  // path and query, as sent
   std::string body;
-  std::string authorization;  // the Authorization header, if any
-  std::string id;             // names the request in the log; made up when empty
-  std::string origin = {};    // the Origin header of a browser's request, if any (CORS)
+  std::string authorization;         // the Authorization header, if any
+  std::string id;                    // names the request in the log; made up when empty
+  std::string origin = {};           // the Origin header of a browser's request, if any (CORS)
+  std::string if_none_match = {};    // revalidation of a console file (its ETag)
+  std::string accept_encoding = {};  // whether a console file may go gzip-compressed
 };
 
 struct Response {
@@ -80,6 +83,11 @@ class ServiceView {
   // Whether to write a line per request (the log at debug), and that line.
   virtual bool wants_access_log() const { return false; }
   virtual void log_access(const std::string& line) { (void)line; }
+  // The alert rules in use (GET /api/v1/alert-rules; the console's limits): the
+  // mission's defaults unless the service says otherwise.
+  virtual alerts::AlertConfig alert_rules() const {
+    return alerts::default_alert_config(mission());
+  }
 };
 
 struct ApiOptions {

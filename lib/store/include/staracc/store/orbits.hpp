@@ -51,11 +51,12 @@ class OrbitRepository {
   virtual Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) = 0;
   virtual Result<std::vector<OrbitRecord>> all() const = 0;
   virtual Result<std::optional<OrbitRecord>> find(std::uint32_t number) const = 0;
-  // Orbits starting in [from, to) with a number above `after`, at most `limit`.
+  // Orbits starting in [from, to), at most `limit`: by number from the lowest, with a
+  // number above `after`; or, `newest_first`, from the highest, with one below it.
   virtual Result<std::vector<OrbitRecord>> page(std::optional<double> from,
                                                 std::optional<double> to,
                                                 std::optional<std::uint32_t> after,
-                                                std::size_t limit) const = 0;
+                                                std::size_t limit, bool newest_first) const = 0;
 };
 
 }  // namespace staracc::store

@@ -1,0 +1,53 @@
+// The daemon's JSON API, from the page's own origin (docs/operations.md, "The API").
+
+export class ApiError extends Error {
+  constructor(status, message) {
+    super(message);
+    this.status = status;
+  }
+}
+
+// GET or POST a path of the API; the parsed JSON, or an ApiError with the API's message.
+export async function api(path, { method = 'GET', body, token } = {}) {
+  const headers = {};
+  if (body !== undefined) headers['Content-Type'] = 'application/json';
+  if (token) headers.Authorization = `Bearer ${token}`;
+  const res = await fetch(path, {
+    method,
+    headers,
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  const text = await res.text();
+  let json = null;
+  try {
+    json = text ? JSON.parse(text) : null;
+  } catch {
+    throw new ApiError(res.status, `${path}: not JSON (HTTP ${res.status})`);
+  }
+  if (!res.ok) {
+    throw new ApiError(res.status, json?.error?.message ?? `${path}: HTTP ${res.status}`);
+  }
+  return json;
+}
+
+// Every page of a cursor-paged list: `key` is the list's name in the answer.
+export async function all(path, key, max = 100000) {
+  const out = [];
+  let cursor = null;
+  do {
+    const sep = path.includes('?') ? '&' : '?';
+    const page = await api(cursor ? `${path}${sep}cursor=${encodeURIComponent(cursor)}` : path);
+    out.push(...page[key]);
+    cursor = page.next_cursor;
+  } while (cursor && out.length < max);
+  return out;
+}
+
+// The operator's token for writes, kept in this browser's session only.
+export function token() {
+  return sessionStorage.getItem('staracc-token') ?? '';
+}
+export function setToken(t) {
+  if (t) sessionStorage.setItem('staracc-token', t);
+  else sessionStorage.removeItem('staracc-token');
+}

@@ -1,0 +1,42 @@
+// The console's entry: one page per URL, so that a link to an orbit or an alert can be
+// pasted into a report. The daemon answers every console URL with index.html.
+
+import 'uplot/dist/uPlot.min.css';
+import './style.css';
+import { alertPage, alertsPage } from './alerts.js';
+import { el } from './format.js';
+import { linksPage } from './links.js';
+import { orbitPage } from './orbit.js';
+import { overview } from './overview.js';
+
+const ROUTES = [
+  [/^\/$/, 'overview', (main) => overview(main)],
+  [/^\/orbits\/(\d+)$/, 'overview', (main, m) => orbitPage(main, Number(m[1]))],
+  [/^\/alerts$/, 'alerts', (main) => alertsPage(main)],
+  [/^\/alerts\/(\d+)$/, 'alerts', (main, m) => alertPage(main, Number(m[1]))],
+  [/^\/links$/, 'links', (main) => linksPage(main)],
+];
+
+async function route() {
+  const main = document.getElementById('page');
+  for (const [pattern, nav, page] of ROUTES) {
+    const m = location.pathname.match(pattern);
+    if (!m) continue;
+    for (const a of document.querySelectorAll('nav a')) {
+      a.classList.toggle('current', a.dataset.page === nav);
+    }
+    try {
+      await page(main, m);
+      document.body.dataset.ready = 'yes';  // the browser test waits for this
+    } catch (e) {
+      main.replaceChildren(el('h1', {}, 'Cannot show this page'), el('p', { class: 'over', role: 'alert' }, e.message));
+      document.body.dataset.ready = 'error';
+    }
+    return;
+  }
+  main.replaceChildren(el('h1', {}, 'No such page'), el('p', {}, el('a', { href: '/' }, 'Overview')));
+  document.body.dataset.ready = 'error';
+}
+
+addEventListener('popstate', route);
+route();

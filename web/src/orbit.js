@@ -1,0 +1,140 @@
+// Orbit: the paper's figures and tables for one orbit, from its job's result and the
+// series endpoint; each number as the API gives it.
+
+import { api } from './api.js';
+import { el, num } from './format.js';
+import { AXES, figureCell, figureHead, limitOf, UNIT_FIGURES } from './figures.js';
+import { plot } from './plot.js';
+
+function unitTable(result, rules) {
+  const units = Object.keys(result.units ?? {}).sort();
+  return el('table', { class: 'figures', id: 'unit-figures' },
+    figureHead(rules, UNIT_FIGURES, ['unit']),
+    el('tbody', {}, units.map((u) => el('tr', { 'data-unit': u }, el('td', {}, u),
+      UNIT_FIGURES.map(([key, , rule]) => AXES.map((a) =>
+        figureCell(result.units[u][key]?.[a], limitOf(rules, rule, a))))))));
+}
+
+function kv(rows) {
+  return el('table', { class: 'plain kv' }, el('tbody', {}, rows.map(([k, v]) =>
+    el('tr', {}, el('th', {}, k), el('td', { class: 'num' }, v)))));
+}
+
+function angleTable(angle, rules) {
+  if (!angle) return el('p', { class: 'muted' }, 'No inter-boresight angle for this orbit.');
+  const lim = limitOf(rules, 'angle_3sigma');
+  return kv([
+    ['raw 3σ (arcsec)', num(angle.angle_3sigma)],
+    ['paper: combined / per unit (arcsec)', `${num(angle.paper?.combined)} / ${num(angle.paper?.per_unit)}`],
+    ['aligned 3σ (arcsec)', el('span', { class: angle.aligned?.angle_3sigma > lim ? 'over' : 'within' },
+      `${num(angle.aligned?.angle_3sigma)} (limit ${num(lim, 1)})`)],
+    ['exposure misalignment Δt rms / max (s)', `${num(angle.dt_rms_s, 3)} / ${num(angle.dt_max_s, 3)}`],
+    ['orbit-period term, aligned / raw (arcsec)', `${num(angle.orbit_amplitude_arcsec)} / ${num(angle.orbit_amplitude_raw_arcsec)}`],
+    ['mean angle (deg)', num(angle.mean_deg, 5)],
+    ['samples', angle.samples],
+    ...Object.entries(angle.temperature_correlation ?? {}).map(([u, c]) =>
+      [`correlation with ${u} mounting temperature`, num(c.r, 3)]),
+  ]);
+}
+
+function relativeSection(box, relative, series) {
+  if (!relative || relative.reason) {
+    box.append(el('p', { class: 'muted' }, relative?.reason ?? 'No relative attitude for this orbit.'));
+    return;
+  }
+  box.append(el('table', { class: 'figures', id: 'relative-figures' },
+    el('thead', {}, el('tr', {}, el('th', {}, ''), AXES.map((a) => el('th', {}, a)))),
+    el('tbody', {},
+      [['full band 3σ', relative.three_sigma], ['white 3σ', relative.white_3sigma],
+       ['low-frequency 3σ', relative.low_3sigma],
+       ...Object.entries(relative.per_unit ?? {}).filter(([, v]) => typeof v === 'object')
+         .map(([u, v]) => [`${u} full band 3σ`, v])]
+        .map(([k, v]) => el('tr', {}, el('th', {}, k), AXES.map((a) => el('td', { class: 'num' }, num(v?.[a]))))))));
+  if (relative.per_unit?.assumption) {
+    box.append(el('p', { class: 'muted' }, `Per-unit split: ${relative.per_unit.assumption}.`));
+  }
+  if (series?.time_unix?.length) {
+    const note = `${series.returned} of ${series.points} points, each bucket's extremes kept`;
+    for (const group of [['x', 'y'], ['z']]) {
+      plot(box, { title: `Relative residuals δ ${group.join(', ')} in the ${series.frame} frame`,
+                  yLabel: 'δ (arcsec)', x: series.time_unix,
+                  ys: group.map((a) => ({ label: a, values: series[a] })) });
+    }
+    box.append(el('p', { class: 'muted' }, `δ: ${note}.`));
+  }
+  const psd = relative.psd;
+  if (psd?.frequency_hz?.length > 1) {
+    const keep = psd.frequency_hz.map((f, i) => i).filter((i) => psd.frequency_hz[i] > 0);
+    plot(box, { title: 'Spectrum of δ (Welch)', time: false, logX: true, logY: true, xLabel: 'frequency (Hz)',
+                yLabel: 'PSD (arcsec²/Hz)', x: keep.map((i) => psd.frequency_hz[i]),
+                ys: AXES.map((a) => ({ label: a, values: keep.map((i) => psd[a][i]) })) });
+  }
+}
+
+// Table 2 of the paper: NEA per attitude-star-count bin, with the fitted k/√N.
+function starTable(box, result) {
+  for (const [u, r] of Object.entries(result.units ?? {})) {
+    const s = r.stars;
+    if (!s?.nea_by_attitude_stars?.length) continue;
+    const bins = s.nea_by_attitude_stars;
+    box.append(el('h3', {}, `${u}: NEA by attitude star count`),
+      el('table', { class: 'plain', 'data-unit': u },
+        el('thead', {}, el('tr', {}, ['attitude stars', 'mean', 'samples', ...AXES.map((a) => `NEA ${a}`),
+          ...AXES.map((a) => `k/√N ${a}`)].map((t) => el('th', {}, t)))),
+        el('tbody', {}, bins.map((b) => el('tr', {}, el('td', {}, b.stars ?? '—'),
+          el('td', { class: 'num' }, num(b.mean_stars)),
+          el('td', { class: 'num' }, b.samples ?? '—'),
+          AXES.map((a) => el('td', { class: 'num' }, num(b.nea?.[a]))),
+          AXES.map((a) => el('td', { class: 'num' }, num(s.fit?.k?.[a] / Math.sqrt(b.mean_stars)))))))));
+    // Bins with samples, by their mean star count (a plot's x must rise).
+    const order = bins.map((b, i) => i).filter((i) => typeof bins[i].mean_stars === 'number')
+      .sort((i, j) => bins[i].mean_stars - bins[j].mean_stars);
+    plot(box, { title: `${u}: NEA against attitude stars, with the fitted k/√N`, time: false,
+                xLabel: 'attitude stars (mean of the bin)', yLabel: 'NEA 3σ (arcsec)', points: true,
+                x: order.map((i) => bins[i].mean_stars),
+                ys: [...AXES.map((a) => ({ label: `NEA ${a}`, values: order.map((i) => bins[i].nea?.[a] ?? null) })),
+                     ...AXES.map((a) => ({ label: `k/√N ${a}`,
+                                           values: order.map((i) => s.fit?.k?.[a] / Math.sqrt(bins[i].mean_stars)) }))] });
+  }
+}
+
+function parameters(p, prefix = '') {
+  const rows = [];
+  for (const [k, v] of Object.entries(p ?? {})) {
+    if (v && typeof v === 'object' && !Array.isArray(v)) rows.push(...parameters(v, `${prefix}${k}.`));
+    else rows.push([`${prefix}${k}`, String(v)]);
+  }
+  return rows;
+}
+
+export async function orbitPage(main, n) {
+  const [data, rules] = await Promise.all([api(`/api/v1/orbits/${n}`), api('/api/v1/alert-rules')]);
+  const { orbit, job, result } = data;
+  const nav = el('p', { class: 'pager' },
+    n > 1 ? el('a', { href: `/orbits/${n - 1}` }, `← orbit ${n - 1}`) : '', ' ',
+    el('a', { href: `/orbits/${n + 1}` }, `orbit ${n + 1} →`));
+  main.replaceChildren(
+    el('h1', {}, `Orbit ${orbit.number}`), nav,
+    kv([['start (UTC)', orbit.start], ['end (UTC)', orbit.end],
+        ['complete', orbit.complete ? 'yes' : 'no'], ['partial', orbit.partial ? 'yes' : 'no'],
+        ['job', job ? `${job.state}${job.duration_s ? `, ${num(job.duration_s * 1000, 0)} ms` : ''}` : 'none']]));
+  if (!result) {
+    main.append(el('p', { class: 'muted' }, 'This orbit has no result yet.'));
+    return;
+  }
+  let series = null;
+  try {
+    series = await api(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`);
+  } catch (e) {
+    if (e.status !== 404 && e.status !== 422) throw e;
+  }
+  const rel = el('section', {}, el('h2', {}, 'Relative attitude of the pair (METHODS §7)'));
+  relativeSection(rel, result.relative, series);
+  const stars = el('section', {}, el('h2', {}, 'Table 2: NEA by star count'));
+  starTable(stars, result);
+  main.append(
+    el('section', {}, el('h2', {}, 'Per unit (arcsec; the limits are the alert rules\')'), unitTable(result, rules.rules)),
+    el('section', {}, el('h2', {}, 'Inter-boresight angle (Fig. 4)'), angleTable(result.angle, rules.rules)),
+    rel, stars,
+    el('section', {}, el('h2', {}, 'Parameters'), kv(parameters(result.parameters))));
+}

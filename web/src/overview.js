@@ -1,0 +1,144 @@
+// Overview: the latest orbits, newest first, each figure coloured against its limit;
+// trends of each figure over a chosen range with the limit drawn; the links; the open
+// alerts. A click on an orbit opens it.
+
+import { all, api } from './api.js';
+import { el, num } from './format.js';
+import { AXES, figureCell, figureHead, limitOf, UNIT_FIGURES } from './figures.js';
+import { plot } from './plot.js';
+
+const RANGES = { day: 86400, week: 7 * 86400, month: 30 * 86400, all: null };
+
+function unitsOf(orbits) {
+  const names = new Set();
+  for (const o of orbits) for (const k of Object.keys(o.headline ?? {})) {
+    if (k !== 'angle_aligned_3sigma') names.add(k);
+  }
+  return [...names].sort();
+}
+
+function latestTable(orbits, rules) {
+  const units = unitsOf(orbits);
+  const angleLimit = limitOf(rules, 'angle_3sigma');
+  const head = figureHead(rules, UNIT_FIGURES, ['orbit', 'start (UTC)', 'job', 'unit']);
+  head.rows[0].append(el('th', { rowspan: 2 }, 'angle aligned 3σ'));
+  head.rows[2].append(el('th', { class: 'num' }, num(angleLimit, 1)));
+  const body = el('tbody');
+  for (const o of orbits) {
+    units.forEach((unit, i) => {
+      const h = o.headline?.[unit] ?? {};
+      const row = el('tr', { class: i === 0 ? 'first' : '', 'data-orbit': o.number });
+      const span = units.length;
+      if (i === 0) {
+        row.append(
+          el('td', { rowspan: span }, el('a', { href: `/orbits/${o.number}` }, o.number)),
+          el('td', { rowspan: span }, o.start),
+          el('td', { rowspan: span }, o.job?.state ?? '—'));
+      }
+      row.append(el('td', {}, unit));
+      for (const [key] of UNIT_FIGURES) {
+        for (const a of AXES) row.append(figureCell(h[key]?.[a], limitOf(rules, UNIT_FIGURES.find((f) => f[0] === key)[2], a)));
+      }
+      if (i === 0) {
+        const cell = figureCell(o.headline?.angle_aligned_3sigma, angleLimit);
+        cell.setAttribute('rowspan', span);
+        row.append(cell);
+      }
+      row.addEventListener('click', (e) => {
+        if (e.target.tagName !== 'A') location.assign(`/orbits/${o.number}`);
+      });
+      body.append(row);
+    });
+  }
+  return el('table', { class: 'figures clickable', id: 'latest' }, head, body);
+}
+
+// One trend plot per figure and axis group (x and y share a limit, z has its own).
+function trends(box, orbits, rules) {
+  box.replaceChildren();
+  const done = orbits.filter((o) => o.headline && Object.keys(o.headline).length);
+  if (!done.length) {
+    box.append(el('p', { class: 'muted' }, 'No orbit in this range has a result yet.'));
+    return;
+  }
+  const x = done.map((o) => Date.parse(o.start) / 1000);
+  const units = unitsOf(done);
+  for (const [key, title, rule] of UNIT_FIGURES) {
+    for (const group of [['x', 'y'], ['z']]) {
+      const ys = [];
+      for (const u of units) for (const a of group) {
+        ys.push({ label: `${u} ${a}`, values: done.map((o) => o.headline[u]?.[key]?.[a] ?? null) });
+      }
+      plot(box, { title: `${title}, ${group.join(' and ')}`, yLabel: `${title} (arcsec)`, x, ys,
+                  limit: limitOf(rules, rule, group[0]), points: true });
+    }
+  }
+  plot(box, { title: 'Inter-boresight angle, aligned 3σ', yLabel: '3σ (arcsec)', x,
+              ys: [{ label: 'angle', values: done.map((o) => o.headline.angle_aligned_3sigma ?? null) }],
+              limit: limitOf(rules, 'angle_3sigma'), points: true });
+}
+
+function rangeControls(onChange) {
+  const form = el('form', { class: 'range' });
+  for (const name of Object.keys(RANGES)) {
+    form.append(el('button', { type: 'button', 'data-range': name, onclick: () => onChange(name) }, name));
+  }
+  const from = el('input', { type: 'datetime-local', name: 'from', 'aria-label': 'from (UTC)' });
+  const to = el('input', { type: 'datetime-local', name: 'to', 'aria-label': 'to (UTC)' });
+  form.append(' from ', from, ' to ', to, ' (UTC) ',
+    el('button', { type: 'submit' }, 'show'));
+  form.addEventListener('submit', (e) => {
+    e.preventDefault();
+    onChange('custom', from.value ? `${from.value}:00Z` : '', to.value ? `${to.value}:00Z` : '');
+  });
+  return form;
+}
+
+function linksTable(links) {
+  if (!links.length) return el('p', { class: 'muted' }, 'No link is configured.');
+  return el('table', { class: 'plain' },
+    el('thead', {}, el('tr', {}, ['link', 'state', 'last data (UTC)'].map((t) => el('th', {}, t)))),
+    el('tbody', {}, links.map((l) => el('tr', {},
+      el('td', {}, l.name), el('td', { class: `state-${l.state}` }, l.state),
+      el('td', {}, l.last_data_time ?? '—')))));
+}
+
+function alertsList(alerts) {
+  if (!alerts.length) return el('p', { class: 'within' }, 'No alert is open.');
+  return el('table', { class: 'plain', id: 'open-alerts' },
+    el('thead', {}, el('tr', {}, ['id', 'severity', 'state', 'message', 'orbit'].map((t) => el('th', {}, t)))),
+    el('tbody', {}, alerts.map((a) => el('tr', { class: `sev-${a.severity}` },
+      el('td', {}, el('a', { href: `/alerts/${a.id}` }, a.id)), el('td', {}, a.severity),
+      el('td', {}, a.state), el('td', {}, a.message),
+      el('td', {}, a.last_orbit ? el('a', { href: `/orbits/${a.last_orbit}` }, a.last_orbit) : '—')))));
+}
+
+export async function overview(main) {
+  const [rules, latest, links, alerts] = await Promise.all([
+    api('/api/v1/alert-rules'), api('/api/v1/orbits?order=desc&limit=20'), api('/api/v1/links'),
+    api('/api/v1/alerts?state=active&limit=50')]);
+  const trendBox = el('div', { id: 'trends', class: 'plots' });
+  const newest = latest.orbits[0] ? Date.parse(latest.orbits[0].start) / 1000 : null;
+  const show = async (range, from = '', to = '') => {
+    let q = '?limit=10000';
+    if (range !== 'custom' && RANGES[range] && newest) {
+      q += `&from=${Math.floor(newest - RANGES[range])}`;
+    } else if (range === 'custom') {
+      if (from) q += `&from=${encodeURIComponent(from)}`;
+      if (to) q += `&to=${encodeURIComponent(to)}`;
+    }
+    trendBox.replaceChildren(el('p', { class: 'muted' }, 'Loading…'));
+    trends(trendBox, await all(`/api/v1/orbits${q}`, 'orbits'), rules.rules);
+  };
+  main.replaceChildren(
+    el('h1', {}, 'Overview'),
+    el('section', {}, el('h2', {}, 'Open alerts'), alertsList(alerts.alerts)),
+    el('section', {}, el('h2', {}, 'Latest orbits'),
+      latest.orbits.length ? latestTable(latest.orbits, rules.rules)
+        : el('p', { class: 'muted' }, 'No orbit is stored yet.')),
+    el('section', {}, el('h2', {}, 'Trends'),
+      el('p', { class: 'muted' }, 'Per orbit, by its start; the dashed line is the alert limit. The range counts back from the newest orbit.'),
+      rangeControls(show), trendBox),
+    el('section', {}, el('h2', {}, 'Links'), linksTable(links.links)));
+  await show('week');
+}

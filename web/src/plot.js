@@ -1,0 +1,89 @@
+// Time-series plots with uPlot (made for long series: an orbit is 2,850 samples a
+// unit, a relative series 43,000 points a day). Times are UTC; every axis is labelled
+// with its unit; a limit is drawn as a dashed red line.
+
+import uPlot from 'uplot';
+
+const COLOURS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf'];
+
+function utc(ts) {
+  return uPlot.tzDate(new Date(ts * 1000), 'Etc/UTC');
+}
+
+// Tick labels in UTC, 24 h: "HH:MM" within a day, "MM-DD HH:MM" beyond, the date alone
+// beyond a month.
+function utcTicks(u, splits) {
+  const span = splits.length > 1 ? splits[splits.length - 1] - splits[0] : 0;
+  return splits.map((v) => {
+    const t = new Date(v * 1000).toISOString();
+    if (span > 30 * 86400) return t.slice(0, 10);
+    return span > 86400 ? `${t.slice(5, 10)} ${t.slice(11, 16)}` : t.slice(11, 16);
+  });
+}
+
+// Draws `limit` (a number) across the plot.
+function limitLine(limit) {
+  return {
+    hooks: {
+      draw: [
+        (u) => {
+          if (typeof limit !== 'number') return;
+          const y = u.valToPos(limit, 'y', true);
+          const ctx = u.ctx;
+          ctx.save();
+          ctx.strokeStyle = '#c00';
+          ctx.setLineDash([6, 4]);
+          ctx.lineWidth = 1.5;
+          ctx.beginPath();
+          ctx.moveTo(u.bbox.left, y);
+          ctx.lineTo(u.bbox.left + u.bbox.width, y);
+          ctx.stroke();
+          ctx.restore();
+        },
+      ],
+    },
+  };
+}
+
+// A plot in `parent`: `x` the times (unix seconds, or any number with xLabel), `ys`
+// the series as {label, values}; points as well as lines when `points`. Returns the
+// uPlot, whose data the browser test compares with the API's.
+export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limit, points = false,
+                               time = true, width, logX = false, logY = false }) {
+  const box = document.createElement('div');
+  box.className = 'plot';
+  parent.append(box);
+  const w = width ?? 640;
+  let yRange;
+  if (typeof limit === 'number') {
+    yRange = (u, min, max) => [Math.min(min, 0), Math.max(max, limit * 1.1)];
+  }
+  const opts = {
+    title,
+    width: w,
+    height: 260,
+    tzDate: utc,
+    scales: {
+      x: logX ? { time: false, distr: 3 } : { time },
+      y: logY ? { distr: 3 } : yRange ? { range: yRange } : {},
+    },
+    axes: [
+      { label: xLabel, values: time ? utcTicks : undefined, space: 70 },
+      { label: yLabel, size: 60 },
+    ],
+    series: [
+      { label: time ? 'UTC' : xLabel, value: time ? (u, v) => (v == null ? '—' : new Date(v * 1000).toISOString()) : undefined },
+      ...ys.map((s, i) => ({
+        label: s.label,
+        stroke: s.colour ?? COLOURS[i % COLOURS.length],
+        width: 1.25,
+        points: { show: points, size: 4 },
+        spanGaps: false,
+      })),
+    ],
+    plugins: [limitLine(limit)],
+  };
+  const u = new uPlot(opts, [x, ...ys.map((s) => s.values)], box);
+  box.uplot = u;
+  return u;
+}

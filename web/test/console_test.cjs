@@ -1,0 +1,163 @@
+// The console in a real browser: Debian's chromium, headless, driven over the DevTools
+// protocol by puppeteer-core (nothing downloads a browser), against a real daemon fed
+// a simulated archive. Every page loads with no console error; the tables show the
+// API's numbers and the plots the API's points; acknowledging from the page changes
+// the alert in the API. A screenshot of each page goes to OUT_DIR.
+//
+//   node console_test.cjs STARACC_BINARY OUT_DIR     (NODE_PATH: build/web/node_modules)
+// Exit 0 when every check passes; 1 with the failures listed.
+
+'use strict';
+const { spawn, execFileSync } = require('node:child_process');
+const fs = require('node:fs');
+const net = require('node:net');
+const os = require('node:os');
+const path = require('node:path');
+const puppeteer = require('puppeteer-core');
+
+const [binary, outDir] = process.argv.slice(2);
+if (!binary || !outDir) {
+  console.error('usage: node console_test.cjs STARACC_BINARY OUT_DIR');
+  process.exit(2);
+}
+const browserPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const failures = [];
+const check = (ok, what) => {
+  if (!ok) failures.push(what);
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+};
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+function freePort() {
+  return new Promise((resolve) => {
+    const s = net.createServer();
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+async function waitFor(what, f, ms = 120000) {
+  const until = Date.now() + ms;
+  for (;;) {
+    try {
+      const v = await f();
+      if (v) return v;
+    } catch { /* not yet */ }
+    if (Date.now() > until) throw new Error(`timed out waiting for ${what}`);
+    await sleep(250);
+  }
+}
+
+async function main() {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'staracc-console-'));
+  fs.mkdirSync(outDir, { recursive: true });
+  const token = 'anna-0123456789abcdef';
+  fs.writeFileSync(path.join(dir, 'tokens.json'), JSON.stringify({
+    tokens: [{ name: 'ops-anna', role: 'operate', token }] }), { mode: 0o600 });
+  fs.writeFileSync(path.join(dir, 'c.json'), JSON.stringify({ tokens_file: path.join(dir, 'tokens.json') }));
+  // Live orbits (an hour back), the CCD noisy enough to open alerts to acknowledge.
+  const start = Math.floor(Date.now() / 1000) - 6 * 3600;
+  execFileSync(binary, ['simulate', '--orbits', '3.2', '--noise', 'CCD=2', '--start', String(start),
+                        '--out', path.join(dir, 'pass.cadu')], { stdio: 'ignore' });
+  const port = await freePort();
+  const base = `http://127.0.0.1:${port}`;
+  const log = fs.openSync(path.join(dir, 'serve.log'), 'a');
+  const daemon = spawn(binary, ['serve', '--config', path.join(dir, 'c.json'), '--db', path.join(dir, 's.db'),
+                                '--listen', `127.0.0.1:${port}`, '--drop-dir', path.join(dir, 'drop'),
+                                '--create-dirs', '--settle', '0'], { stdio: ['ignore', log, log] });
+  let browser;
+  try {
+    const get = async (p) => (await fetch(base + p)).json();
+    await waitFor('the daemon', async () => (await fetch(`${base}/healthz`)).ok, 20000);
+    fs.copyFileSync(path.join(dir, 'pass.cadu'), path.join(dir, 'drop', 'pass.cadu'));
+    await waitFor('three jobs done', async () => (await get('/api/v1/jobs?state=done')).jobs.length >= 3);
+    await waitFor('the alerts', async () => (await get('/api/v1/alerts')).alerts.length > 0);
+
+    browser = await puppeteer.launch({
+      executablePath: browserPath, headless: true,
+      args: [...(process.getuid?.() === 0 ? ['--no-sandbox'] : []), '--disable-gpu', '--no-first-run'],
+    });
+    const page = await browser.newPage();
+    await page.setViewport({ width: 1400, height: 1000 });
+    const errors = [];
+    page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+    page.on('pageerror', (e) => errors.push(e.message));
+    page.on('requestfailed', (r) => errors.push(`${r.url()}: ${r.failure()?.errorText}`));
+
+    // Opens a console URL; the milliseconds until it was drawn.
+    const open = async (url, shot) => {
+      errors.length = 0;
+      const t0 = Date.now();
+      await page.goto(base + url, { waitUntil: 'load' });
+      await page.waitForSelector('body[data-ready]', { timeout: 30000 });
+      const ms = Date.now() - t0;
+      const ready = await page.$eval('body', (b) => b.dataset.ready);
+      check(ready === 'yes', `${url}: drawn (${ms} ms)`);
+      await page.screenshot({ path: path.join(outDir, `console-${shot}.png`), fullPage: true });
+      check(errors.length === 0, `${url}: no console error${errors.length ? `: ${errors.join(' | ')}` : ''}`);
+      return ms;
+    };
+
+    // Overview: the latest orbits newest first, their figures as the API has them.
+    await open('/', 'overview');
+    const latest = (await get('/api/v1/orbits?order=desc&limit=20')).orbits;
+    const shown = await page.$$eval('#latest tbody tr[data-orbit].first', (rows) => rows.map((r) => Number(r.dataset.orbit)));
+    check(JSON.stringify(shown) === JSON.stringify(latest.map((o) => o.number)), `overview lists orbits ${shown} newest first`);
+    const withResult = latest.find((o) => o.headline?.APS);
+    const cell = await page.$eval(`#latest tr[data-orbit="${withResult.number}"] td.num`, (td) => td.textContent);
+    check(cell === withResult.headline.APS.nea.x.toFixed(2), `overview: orbit ${withResult.number} APS NEA x is ${cell}`);
+    const trendPoints = await page.$eval('#trends .plot', (p) => p.uplot.data[0].length);
+    check(trendPoints === latest.filter((o) => o.headline && Object.keys(o.headline).length).length,
+          `overview: the trend plots ${trendPoints} orbits`);
+
+    // Orbit: the figures table and the relative residuals are the API's.
+    const n = withResult.number;
+    await open(`/orbits/${n}`, 'orbit');
+    const result = (await get(`/api/v1/orbits/${n}`)).result;
+    const aps = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
+    check(aps[0] === result.units.APS.nea.x.toFixed(2) && aps[2] === result.units.APS.nea.z.toFixed(2),
+          `orbit ${n}: APS NEA ${aps.slice(0, 3)}`);
+    const series = await get(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`);
+    const plotted = await page.evaluate(() => {
+      const u = [...document.querySelectorAll('.plot')].map((p) => p.uplot).find((p) => p.series[1].label === 'x');
+      return { t: u.data[0], x: u.data[1] };
+    });
+    check(plotted.t.length === series.time_unix.length && plotted.x.every((v, i) => v === series.x[i]),
+          `orbit ${n}: the relative plot has the API's ${series.returned} points`);
+
+    // Alerts: acknowledge the first one from the page; the API has it acknowledged.
+    await open('/alerts', 'alerts');
+    const first = await page.$eval('#alerts tbody tr', (r) => Number(r.dataset.id));
+    await page.type('#token', token);
+    await page.$eval('#token', (e) => e.dispatchEvent(new Event('change')));
+    await page.type('#comment', 'seen in the browser test');
+    await page.click(`#alerts tbody tr[data-id="${first}"] input[type=checkbox]`);
+    await page.click('#ack');
+    await page.waitForFunction(() => /done|alert/.test(document.getElementById('action-status').textContent) &&
+                               !/Working/.test(document.getElementById('action-status').textContent));
+    const acked = (await get(`/api/v1/alerts/${first}`)).alert;
+    check(acked.ack?.by === 'ops-anna' && acked.ack?.comment === 'seen in the browser test',
+          `alert ${first} acknowledged from the page by ${acked.ack?.by}`);
+    await open(`/alerts/${first}`, 'alert');
+    await open('/links', 'links');
+  } finally {
+    if (browser) await browser.close();
+    daemon.kill('SIGTERM');
+    await new Promise((r) => daemon.once('exit', r));
+    if (failures.length) console.log(fs.readFileSync(path.join(dir, 'serve.log'), 'utf8').slice(-4000));
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+main().then(() => {
+  if (failures.length) {
+    console.error(`${failures.length} check(s) failed:\n  ${failures.join('\n  ')}`);
+    process.exit(1);
+  }
+  console.log('console: every check passed');
+}, (e) => {
+  console.error(`console test: ${e.stack ?? e}`);
+  process.exit(1);
+});
