@@ -250,6 +250,7 @@ TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
 
   EXPECT_EQ(get("/api/v1/orbits/1/series").status, 400);  // kind is required
   EXPECT_EQ(body(get("/api/v1/orbits/1/series?kind=stars"))["error"]["code"], "bad_parameter");
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=spectrum").status, 400);
   EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&max_points=5").status, 400);
   EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&every=2").status, 400);
   EXPECT_EQ(get("/api/v1/orbits/99/series?kind=relative").status, 404);
@@ -257,6 +258,67 @@ TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
 }
 
 // What the engine computes goes to the server's analysis pool, off the I/O threads.
+// 3σ of a column as METHODS fixes it: 3 × the sample standard deviation (N − 1).
+double three_sigma(const json& column) {
+  double mean = 0, var = 0;
+  for (const auto& v : column) mean += v.get<double>();
+  mean /= static_cast<double>(column.size());
+  for (const auto& v : column) var += (v.get<double>() - mean) * (v.get<double>() - mean);
+  return 3 * std::sqrt(var / static_cast<double>(column.size() - 1));
+}
+
+// The series of Fig. 2 and 3 of a unit: each is the job's own, so the stored figures
+// are their 3σ, their counts and their extremes.
+TEST_F(Api, AUnitsSeriesAreTheOnesItsFiguresCameFrom) {
+  const json stored =
+      json::parse(service_->store().jobs().find(1).value()->result_json)["units"]["CCD"];
+  auto series = [&](const std::string& kind) {
+    const Response r = get("/api/v1/orbits/1/series?kind=" + kind + "&unit=CCD");
+    EXPECT_EQ(r.status, 200) << kind << ": " << r.body;
+    json j = body(r);
+    EXPECT_EQ(j["frame"], "CCD");
+    EXPECT_EQ(j["returned"], j["points"]);
+    return j;
+  };
+  const json nea = series("nea");
+  EXPECT_EQ(nea["columns"], json::array({"x", "y", "z"}));
+  EXPECT_EQ(nea["points"], stored["nea"]["samples"]);  // the increments the 3σ is of
+  for (const char* axis : {"x", "y", "z"}) {
+    EXPECT_NEAR(three_sigma(nea[axis]), stored["nea"][axis].get<double>(), 1e-9) << axis;
+  }
+  const json residuals = series("residuals");
+  EXPECT_EQ(residuals["points"], stored["total"]["samples"]);
+  EXPECT_NEAR(three_sigma(residuals["z"]), stored["total"]["z"].get<double>(), 1e-9);
+
+  const json attitude = series("attitude");
+  EXPECT_EQ(attitude["columns"], json::array({"q0", "q1", "q2", "q3", "valid"}));
+  EXPECT_EQ(attitude["points"], stored["samples"]);
+  const double q0 = attitude["q0"][0], q1 = attitude["q1"][0], q2 = attitude["q2"][0],
+               q3 = attitude["q3"][0];
+  EXPECT_NEAR(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3, 1.0, 1e-6);
+
+  const json stars = series("stars");
+  EXPECT_EQ(stars["columns"], json::array({"detected", "guide", "attitude", "gray_dn"}));
+  double most = 0;
+  for (const auto& v : stars["attitude"]) most = std::max(most, v.get<double>());
+  EXPECT_EQ(most, stored["stars"]["attitude"]["max"].get<double>());
+  const json temperatures = series("temperatures");
+  double lowest = 1e300;
+  for (const auto& v : temperatures["mount_c"]) lowest = std::min(lowest, v.get<double>());
+  EXPECT_EQ(lowest, stored["health"]["mount_temp_c"]["min"].get<double>());
+
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=nea").status, 400);  // which unit?
+  const Response other = get("/api/v1/orbits/1/series?kind=nea&unit=WFI");
+  EXPECT_EQ(other.status, 400);
+  EXPECT_NE(other.body.find("no samples of 'WFI'"), std::string::npos) << other.body;
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&unit=CCD").status, 400);
+  const json cut = body(get("/api/v1/orbits/1/series?kind=stars&unit=CCD&max_points=80"));
+  EXPECT_LE(cut["returned"].get<std::size_t>(), 80u);
+  double cut_most = 0;
+  for (const auto& v : cut["attitude"]) cut_most = std::max(cut_most, v.get<double>());
+  EXPECT_EQ(cut_most, most);  // each bucket keeps each column's extremes
+}
+
 TEST(ApiRouting, AnalysesAndSeriesAreComputedReadsAreNot) {
   auto computed = [](const char* method, const char* target) {
     return is_computed({method, target, "", "", ""});
@@ -599,7 +661,7 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     if (auto i = target.find("{n}"); i != std::string::npos) target.replace(i, 3, "1");
     if (auto i = target.find("{name}"); i != std::string::npos) target.replace(i, 6, "APS");
     if (auto i = target.find("{id}"); i != std::string::npos) target.replace(i, 4, "1");
-    if (target.ends_with("/series")) target += "?kind=relative";
+    if (target.ends_with("/series")) target += "?kind=nea&unit=APS";
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
       std::string b = target == "/api/v1/analyses"

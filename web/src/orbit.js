@@ -98,6 +98,58 @@ function starTable(box, result) {
   }
 }
 
+// A series of the orbit; null where the orbit has none of that kind.
+async function seriesOf(n, kind, unit) {
+  try {
+    return await api(`/api/v1/orbits/${n}/series?kind=${kind}&unit=${encodeURIComponent(unit)}&max_points=4000`);
+  } catch (e) {
+    if (e.status === 400 || e.status === 404) return null;
+    throw e;
+  }
+}
+
+const columnPlot = (box, s, title, yLabel, columns, extra = {}) => {
+  if (!s?.time_unix?.length) return;
+  plot(box, { title, yLabel, x: s.time_unix, ys: columns.map((c) => ({ label: c, values: s[c] })), ...extra });
+};
+
+// Fig. 2 and Fig. 3 of the paper for one unit: its quaternion, NEA increments, star
+// counts, valid flag and gray value, and its sliding-window residuals, against time.
+// The series are fetched one after another: each is computed on the API's bounded
+// analysis threads.
+async function unitFigures(box, n, unit) {
+  const q = await seriesOf(n, 'attitude', unit);
+  const nea = await seriesOf(n, 'nea', unit);
+  const stars = await seriesOf(n, 'stars', unit);
+  const residuals = await seriesOf(n, 'residuals', unit);
+  const fig2 = el('div', { class: 'plots' });
+  const fig3 = el('div', { class: 'plots' });
+  box.append(el('h3', {}, `${unit}: Fig. 2, attitude, NEA increments and stars`), fig2,
+    el('h3', {}, `${unit}: Fig. 3, sliding-window residuals`), fig3);
+  columnPlot(fig2, q, `${unit} quaternion`, 'component', ['q0', 'q1', 'q2', 'q3']);
+  columnPlot(fig2, nea, `${unit} NEA increments x, y`, 'increment (arcsec)', ['x', 'y']);
+  columnPlot(fig2, nea, `${unit} NEA increments z`, 'increment (arcsec)', ['z']);
+  columnPlot(fig2, stars, `${unit} star counts`, 'stars', ['detected', 'guide', 'attitude']);
+  columnPlot(fig2, q, `${unit} valid flag`, 'valid (1) or not (0)', ['valid']);
+  columnPlot(fig2, stars, `${unit} gray value`, 'gray value (DN)', ['gray_dn']);
+  columnPlot(fig3, residuals, `${unit} residuals x, y`, 'residual (arcsec)', ['x', 'y']);
+  columnPlot(fig3, residuals, `${unit} residuals z`, 'residual (arcsec)', ['z']);
+}
+
+async function temperatures(box, n, units) {
+  const ys = [];
+  let x = null;
+  for (const u of units) {
+    const t = await seriesOf(n, 'temperatures', u);
+    if (!t?.time_unix?.length) continue;
+    // One time axis for the plot: each unit's values on the first unit's times.
+    if (!x) x = t.time_unix;
+    const at = new Map(t.time_unix.map((v, i) => [v, t.mount_c[i]]));
+    ys.push({ label: `${u} mounting`, values: x.map((v) => at.get(v) ?? null) });
+  }
+  if (x) plot(box, { title: 'Mounting temperatures', yLabel: 'temperature (°C)', x, ys, points: true });
+}
+
 function parameters(p, prefix = '') {
   const rows = [];
   for (const [k, v] of Object.entries(p ?? {})) {
@@ -132,9 +184,13 @@ export async function orbitPage(main, n) {
   relativeSection(rel, result.relative, series);
   const stars = el('section', {}, el('h2', {}, 'Table 2: NEA by star count'));
   starTable(stars, result);
+  const units = Object.keys(result.units ?? {}).sort();
+  const angle = el('section', {}, el('h2', {}, 'Inter-boresight angle (Fig. 4)'), angleTable(result.angle, rules.rules));
+  const figures = el('section', { id: 'unit-series' }, el('h2', {}, 'Each unit against time (Fig. 2 and 3)'));
   main.append(
     el('section', {}, el('h2', {}, 'Per unit (arcsec; the limits are the alert rules\')'), unitTable(result, rules.rules)),
-    el('section', {}, el('h2', {}, 'Inter-boresight angle (Fig. 4)'), angleTable(result.angle, rules.rules)),
-    rel, stars,
+    angle, rel, figures, stars,
     el('section', {}, el('h2', {}, 'Parameters'), kv(parameters(result.parameters))));
+  await temperatures(angle, n, units);
+  for (const u of units) await unitFigures(figures, n, u);
 }

@@ -127,6 +127,15 @@ async function main() {
     check(plotted.t.length === series.time_unix.length && plotted.x.every((v, i) => v === series.x[i]),
           `orbit ${n}: the relative plot has the API's ${series.returned} points`);
 
+    const nea = await get(`/api/v1/orbits/${n}/series?kind=nea&unit=APS&max_points=4000`);
+    const neaPlotted = await page.evaluate(() => {
+      const u = [...document.querySelectorAll('.plot')].map((p) => p.uplot)
+        .find((p) => p.root.querySelector('.u-title')?.textContent === 'APS NEA increments x, y');
+      return u ? { t: u.data[0].length, y: u.data[2] } : null;
+    });
+    check(neaPlotted?.t === nea.returned && neaPlotted.y.every((v, i) => v === nea.y[i]),
+          `orbit ${n}: Fig. 2's APS NEA increments have the API's ${nea.returned} points`);
+
     // Alerts: acknowledge the first one from the page; the API has it acknowledged.
     await open('/alerts', 'alerts');
     const first = await page.$eval('#alerts tbody tr', (r) => Number(r.dataset.id));
