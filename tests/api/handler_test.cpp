@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <sqlite3.h>
 #include <unistd.h>
 #include <cmath>
@@ -179,6 +181,62 @@ TEST_F(Api, OrbitsNewestFirstWithOrderDesc) {
   const Response bad = get("/api/v1/orbits?order=newest");
   EXPECT_EQ(bad.status, 400);
   EXPECT_NE(bad.body.find("order: asc"), std::string::npos) << bad.body;
+}
+
+TEST_F(Api, TheLatestOrbitIsTheNewestWithAResult) {
+  const json latest = body(get("/api/v1/orbits/latest"));
+  EXPECT_EQ(latest["orbit"]["number"], 2);  // orbit 3 is not complete
+  EXPECT_TRUE(latest["result"].is_object());
+  EXPECT_EQ(get("/api/v1/orbits/latest?x=1").status, 400);
+}
+
+TEST_F(Api, TrendsAreEachOrbitsFigureOrItsBucketsWithTheLimit) {
+  const json stored = json::parse(service_->store().jobs().find(2).value()->result_json);
+  const json t = body(get("/api/v1/trends?figure=nea&unit=APS&axis=z"));
+  EXPECT_EQ(t["limit"], 35.0);
+  EXPECT_EQ(t["orbits"]["orbit"], json::array({1, 2}));
+  EXPECT_EQ(t["orbits"]["value"][1], stored["units"]["APS"]["nea"]["z"]);
+  const json angle = body(get("/api/v1/trends?figure=angle_aligned&bucket=day"));
+  ASSERT_EQ(angle["buckets"]["count"], json::array({2}));
+  const double a1 = json::parse(
+      service_->store().jobs().find(1).value()->result_json)["angle"]["aligned"]["angle_3sigma"];
+  const double a2 = stored["angle"]["aligned"]["angle_3sigma"];
+  EXPECT_EQ(angle["buckets"]["min"][0], std::min(a1, a2));
+  EXPECT_NEAR(angle["buckets"]["mean"][0].get<double>(), (a1 + a2) / 2, 1e-12);
+  const Response csv = get("/api/v1/trends?figure=full_band&unit=CCD&axis=x&format=csv");
+  EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
+  EXPECT_EQ(csv.body.rfind("orbit,start,full_band\n1,2027-01-01T", 0), 0u) << csv.body;
+  bool named = false;
+  for (const auto& [k, v] : csv.headers)
+    named = named || (k == "Content-Disposition" &&
+                      v.find("staracc-trend-full_band-CCD-x.csv") != std::string::npos);
+  EXPECT_TRUE(named);
+  for (const char* bad : {"figure=sharpness", "figure=nea&axis=x", "figure=nea&unit=APS&axis=w",
+                          "figure=angle_raw&axis=x", "figure=nea&unit=APS&axis=x&bucket=10",
+                          "figure=nea&unit=APS&axis=x&format=xml"}) {
+    EXPECT_EQ(get(std::string("/api/v1/trends?") + bad).status, 400) << bad;
+  }
+}
+
+TEST_F(Api, TheOrbitListAsCsvHasARowPerOrbitAndItsNextPageInALink) {
+  const Response r = get("/api/v1/orbits?format=csv&limit=2&order=desc");
+  ASSERT_EQ(r.status, 200) << r.body;
+  std::istringstream lines(r.body);
+  std::string head, first, second, more;
+  std::getline(lines, head);
+  std::getline(lines, first);
+  std::getline(lines, second);
+  EXPECT_FALSE(std::getline(lines, more));
+  EXPECT_EQ(head.rfind("orbit,start,end,complete,job,APS_nea_x,", 0), 0u) << head;
+  EXPECT_EQ(first.rfind("3,", 0), 0u) << first;
+  EXPECT_EQ(second.rfind("2,2027-01-01T", 0), 0u) << second;
+  EXPECT_EQ(std::count(head.begin(), head.end(), ','),
+            std::count(second.begin(), second.end(), ','));
+  std::string link;
+  for (const auto& [k, v] : r.headers) {
+    if (k == "Link") link = v;
+  }
+  EXPECT_EQ(link, "</api/v1/orbits?format=csv&limit=2&order=desc&cursor=2>; rel=\"next\"");
 }
 
 TEST_F(Api, TheAlertRulesAreServedWithTheirLimits) {
@@ -662,6 +720,7 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     if (auto i = target.find("{name}"); i != std::string::npos) target.replace(i, 6, "APS");
     if (auto i = target.find("{id}"); i != std::string::npos) target.replace(i, 4, "1");
     if (target.ends_with("/series")) target += "?kind=nea&unit=APS";
+    if (target == "/api/v1/trends") target += "?figure=nea&unit=APS&axis=x";
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
       std::string b = target == "/api/v1/analyses"

@@ -118,6 +118,7 @@ export async function overview(main) {
     api('/api/v1/alert-rules'), api('/api/v1/orbits?order=desc&limit=20'), api('/api/v1/links'),
     api('/api/v1/alerts?state=active&limit=50')]);
   const trendBox = el('div', { id: 'trends', class: 'plots' });
+  const csv = el('a', { id: 'orbits-csv', download: 'staracc-orbits.csv' }, 'the orbits of this range as CSV');
   const newest = latest.orbits[0] ? Date.parse(latest.orbits[0].start) / 1000 : null;
   const show = async (range, from = '', to = '') => {
     let q = '?limit=10000';
@@ -127,6 +128,7 @@ export async function overview(main) {
       if (from) q += `&from=${encodeURIComponent(from)}`;
       if (to) q += `&to=${encodeURIComponent(to)}`;
     }
+    csv.href = `/api/v1/orbits${q}&format=csv`;
     trendBox.replaceChildren(el('p', { class: 'muted' }, 'Loading…'));
     trends(trendBox, await all(`/api/v1/orbits${q}`, 'orbits'), rules.rules);
   };
@@ -138,7 +140,7 @@ export async function overview(main) {
         : el('p', { class: 'muted' }, 'No orbit is stored yet.')),
     el('section', {}, el('h2', {}, 'Trends'),
       el('p', { class: 'muted' }, 'Per orbit, by its start; the dashed line is the alert limit. The range counts back from the newest orbit.'),
-      rangeControls(show), trendBox),
+      rangeControls(show), el('p', {}, 'Download ', csv, '.'), trendBox),
     el('section', {}, el('h2', {}, 'Links'), linksTable(links.links)));
   await show('week');
 }

@@ -112,6 +112,11 @@ async function main() {
     check(trendPoints === latest.filter((o) => o.headline && Object.keys(o.headline).length).length,
           `overview: the trend plots ${trendPoints} orbits`);
 
+    const csvHref = await page.$eval('#orbits-csv', (a) => a.getAttribute('href'));
+    const csvText = await (await fetch(base + csvHref)).text();
+    check(csvText.split('\n').filter((l) => /^\d+,/.test(l)).length === latest.length,
+          `overview: the CSV link (${csvHref}) holds a row per orbit`);
+
     // Orbit: the figures table and the relative residuals are the API's.
     const n = withResult.number;
     await open(`/orbits/${n}`, 'orbit');

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
+#include "trends_api.hpp"
 
 namespace staracc::api {
 namespace {
@@ -133,8 +135,72 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
   return Role::kAdmin;                                                   // reprocess, analyses
 }
 
+// A query value as a URL carries it: unreserved characters as they are (RFC 3986 §2.3).
+std::string percent_encode(const std::string& v) {
+  std::string out;
+  char hex[4];
+  for (const char c : v) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) || c == '-' || c == '.' || c == '_' || c == '~') {
+      out += c;
+    } else {
+      std::snprintf(hex, sizeof hex, "%%%02X", u);
+      out += hex;
+    }
+  }
+  return out;
+}
+
+// The orbit list as CSV for a spreadsheet or a report: one row per orbit, its times in
+// ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
+Response orbits_csv(const json& list, const std::string& next, const Query& q,
+                    const mission::MissionDictionary& mission) {
+  static constexpr const char* kFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
+  std::string out = "orbit,start,end,complete,job";
+  for (const mission::UnitInfo& u : mission.units) {
+    for (const char* f : kFigures) {
+      for (const char* a : {"x", "y", "z"}) out += "," + u.name + "_" + f + "_" + a;
+    }
+  }
+  out += ",angle_aligned_3sigma\n";
+  char number[32];
+  auto cell = [&](const json& v) {
+    if (!v.is_number()) return std::string(",");
+    std::snprintf(number, sizeof number, ",%.17g", v.get<double>());
+    return std::string(number);
+  };
+  for (const json& o : list) {
+    const json h = o.value("headline", json::object());
+    const json none = json::object();
+    out += std::to_string(o["number"].get<std::uint32_t>()) + "," + o["start"].get<std::string>() +
+           "," + (o["end"].is_string() ? o["end"].get<std::string>() : "") + "," +
+           (o["complete"].get<bool>() ? "1" : "0") + "," +
+           (o["job"].is_object() ? o["job"]["state"].get<std::string>() : "");
+    for (const mission::UnitInfo& u : mission.units) {
+      const json& unit = h.is_object() && h.contains(u.name) ? h[u.name] : none;
+      for (const char* f : kFigures) {
+        for (const char* a : {"x", "y", "z"}) out += cell(unit.value(f, none).value(a, json()));
+      }
+    }
+    out += cell(h.is_object() ? h.value("angle_aligned_3sigma", json()) : json()) + "\n";
+  }
+  Response res(200, "text/csv; charset=utf-8", std::move(out));
+  res.headers.emplace_back("Content-Disposition", "attachment; filename=\"staracc-orbits.csv\"");
+  if (!next.empty()) {
+    // The same query from the next page on (the values as the client sent them).
+    std::string link = "</api/v1/orbits?format=csv";
+    for (const char* k : {"from", "to", "limit", "order"}) {
+      if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
+    }
+    res.headers.emplace_back("Link", link + "&cursor=" + next + ">; rel=\"next\"");
+  }
+  return res;
+}
+
 Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
-  if (auto bad = q.only({"from", "to", "limit", "cursor", "order"})) throw *bad;
+  if (auto bad = q.only({"from", "to", "limit", "cursor", "order", "format"})) throw *bad;
+  const std::string format = q.text("format", "json");
+  if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   const auto from = q.time("from"), to = q.time("to");
   const std::string order = q.has("order") ? q.text("order") : "asc";
   if (order != "asc" && order != "desc") {
@@ -158,8 +224,10 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
                            : json(nullptr);
     list.push_back(std::move(item));
   }
-  json body = {{"orbits", list}, {"next_cursor", nullptr}};
-  if (orbits.size() > limit) body["next_cursor"] = std::to_string(orbits[limit - 1].number);
+  const std::string next =
+      orbits.size() > limit ? std::to_string(orbits[limit - 1].number) : std::string();
+  if (format == "csv") return orbits_csv(list, next, q, s.mission());
+  json body = {{"orbits", list}, {"next_cursor", next.empty() ? json(nullptr) : json(next)}};
   return reply(200, body);
 }
 
@@ -177,6 +245,13 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
            : std::string("null")) +
       ",\"result\":" + (has_result ? job->result_json : std::string("null")) + "}";
   return {200, "application/json", std::move(body)};
+}
+
+// The newest orbit whose job is done: what an operator looks at first.
+Response latest_orbit(ServiceView& s) {
+  const auto latest = from_store(s.store().jobs().latest_done(), "latest orbit");
+  if (!latest) return error(404, "not_found", "no orbit has a result yet");
+  return get_orbit(latest->orbit, s);
 }
 
 Response reprocess(std::uint32_t n, ServiceView& s) {
@@ -305,6 +380,30 @@ Response list_links(ServiceView& s) {
   return reply(200, {{"links", list}});
 }
 
+// /api/v1/orbits and below; `wrong_method` is route()'s 405.
+template <class WrongMethod>
+Response orbits_endpoint(const std::vector<std::string>& parts, const Query& q, ServiceView& s,
+                         const ApiOptions& o, bool get, bool post,
+                         const WrongMethod& wrong_method) {
+  if (parts.size() == 3) return get ? list_orbits(q, s, o) : wrong_method();
+  if (parts.size() == 4 && parts[3] == "latest") {
+    if (auto bad = q.only({})) throw *bad;
+    return get ? latest_orbit(s) : wrong_method();
+  }
+  const auto n = orbit_number(parts[3]);
+  if (!n)
+    return error(400, "bad_parameter", "orbit number: '" + parts[3] + "' is not a whole number");
+  if (parts.size() == 4) {
+    if (auto bad = q.only({})) throw *bad;
+    return get ? get_orbit(*n, s) : wrong_method();
+  }
+  if (parts.size() == 5 && parts[4] == "reprocess")
+    return post ? reprocess(*n, s) : wrong_method("POST");
+  if (parts.size() == 5 && parts[4] == "series")
+    return get ? orbit_series(*n, q, s) : wrong_method();
+  return error(404, "not_found", "no such endpoint under /api/v1/orbits");
+}
+
 Response route(const Request& r, ServiceView& s, const ApiOptions& o, const HttpMetrics* metrics) {
   const auto qmark = r.target.find('?');
   const std::string_view path = std::string_view(r.target).substr(0, qmark);
@@ -348,20 +447,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
     if (!get) return wrong_method();
     return {200, "application/json", openapi_document()};
   }
-  if (what == "orbits") {
-    if (parts.size() == 3) return get ? list_orbits(q, s, o) : wrong_method();
-    const auto n = orbit_number(parts[3]);
-    if (!n)
-      return error(400, "bad_parameter", "orbit number: '" + parts[3] + "' is not a whole number");
-    if (parts.size() == 4) {
-      if (auto bad = q.only({})) throw *bad;
-      return get ? get_orbit(*n, s) : wrong_method();
-    }
-    if (parts.size() == 5 && parts[4] == "reprocess")
-      return post ? reprocess(*n, s) : wrong_method("POST");
-    if (parts.size() == 5 && parts[4] == "series")
-      return get ? orbit_series(*n, q, s) : wrong_method();
-  }
+  if (what == "orbits") return orbits_endpoint(parts, q, s, o, get, post, wrong_method);
   if (what == "analyses" && parts.size() == 3) {
     return post ? analyse(r, s, o) : wrong_method("POST");
   }
@@ -381,6 +467,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
   if (what == "alerts") return alerts_endpoint(parts, r, q, s, o, who);
   if (what == "alert-rules" && parts.size() == 3) return get ? alert_rules(q, s) : wrong_method();
+  if (what == "trends" && parts.size() == 3) return get ? trends(q, s) : wrong_method();
   return error(404, "not_found", "no such endpoint: " + std::string(path));
 }
 
