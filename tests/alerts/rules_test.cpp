@@ -55,11 +55,13 @@ TEST_F(Rules, DefaultsComeFromTheMissionDictionary) {
 TEST_F(Rules, TheConfigOverridesARuleAndKeepsItsProportions) {
   ASSERT_TRUE(apply_alert_config(R"({
     "webhooks": ["http://127.0.0.1:9/hook"], "push_backfill": true, "backfill_age_s": 3600,
+    "delivery": {"console_url": "https://ops.example:8443/"},
     "rules": {"nea": {"limit": {"x": 10, "y": 10, "z": 70}, "severity": "critical", "persistence": 3},
               "data_gap": {"limit": 120, "clear": 100, "critical": 600},
               "lsfe": {"enabled": false}}})",
                                  config_));
   EXPECT_EQ(config_.webhooks.size(), 1u);
+  EXPECT_EQ(config_.delivery.console_url, "https://ops.example:8443");  // no trailing slash
   EXPECT_TRUE(config_.push_backfill);
   EXPECT_EQ(config_.backfill_age_s, 3600);
   EXPECT_EQ(t("nea", "x").limit, 10);
@@ -96,6 +98,8 @@ TEST_F(Rules, BadSettingsAreRefusedWithTheKeyNamed) {
   EXPECT_EQ(error_of(R"({"colour": 1})"), "alerts.colour: unknown setting");
   EXPECT_EQ(error_of(R"({"delivery": {"retry_base_s": 0}})"),
             "alerts.delivery.retry_base_s: must be a number of seconds above 0");
+  EXPECT_EQ(error_of(R"({"delivery": {"console_url": "ops.example"}})"),
+            "alerts.delivery.console_url: must be an http:// or https:// URL");
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "staracc/alerts/alert_json.hpp"
 #include "staracc/alerts/engine.hpp"
 
 namespace staracc::alerts {
@@ -117,7 +118,7 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   const mission::MissionDictionary mission = mission::default_mission().value();
   AlertConfig config = default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:" + std::to_string(port) + "/hooks/staracc"};
-  config.delivery = {0.2, 5, 300, 7 * 86400.0};
+  config.delivery = {0.2, 5, 300, 7 * 86400.0, ""};
   const AlertEngine engine(config, mission);
   double now = 2e9;
   // Three links out of limits and one back: four notifications.
@@ -194,16 +195,39 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   EXPECT_EQ(got.back().second["event"], "clear");
   EXPECT_EQ(got.back().second["alert"]["rule"], "link_crc_rate");
   EXPECT_EQ(got.back().second["alert"]["subject"], "a");
+  // A link's alert has no orbit: the console's page of the alert, and no on-board time.
+  EXPECT_EQ(got.back().second["console"], (nlohmann::json{{"alert", "/alerts/1"}}));
+  EXPECT_TRUE(got.back().second["orbit_time"].is_null());
   const auto d = store_->outbox().of_alert(1).value();
   EXPECT_EQ(store::delivery_state_name(d[0].state), "delivered");
   EXPECT_GT(d[0].attempts, 1);
+}
+
+TEST(Notification, CarriesItsOrbitsOnBoardTimeAndTheConsolesPages) {
+  store::AlertRecord a;
+  a.id = 12;
+  a.rule = "nea";
+  a.subject = "CCD z";
+  store::AlertEvent e;
+  e.orbit = 3641;
+  store::OrbitRecord orbit;
+  orbit.number = 3641;
+  orbit.start = 1798761600;  // 2027-01-01T00:00:00Z, on board
+  orbit.end = 1798761600 + 5700.0;
+  const nlohmann::json n =
+      notification_json(a, e, "staracc-alert-12-event-40", orbit, "https://ops.example:8443");
+  EXPECT_EQ(n["orbit_time"]["start"], "2027-01-01T00:00:00.000Z");
+  EXPECT_EQ(n["orbit_time"]["end"], "2027-01-01T01:35:00.000Z");
+  EXPECT_EQ(n["console"]["alert"], "https://ops.example:8443/alerts/12");
+  EXPECT_EQ(n["console"]["orbit"], "https://ops.example:8443/orbits/3641");
+  EXPECT_EQ(n["alert"]["orbit"], 3641);
 }
 
 TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
   const mission::MissionDictionary mission = mission::default_mission().value();
   AlertConfig config = default_alert_config(mission);
   config.webhooks = {"http://127.0.0.1:" + std::to_string(free_port()) + "/"};
-  config.delivery = {0.2, 1, 60, 600};
+  config.delivery = {0.2, 1, 60, 600, ""};
   const AlertEngine engine(config, mission);
   link::LinkCounters bad;
   bad.cadus = 100;
@@ -223,7 +247,7 @@ TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
   const std::string down = "http://127.0.0.1:" + std::to_string(free_port()) + "/down";
   const std::string up = "http://127.0.0.1:" + std::to_string(up_port) + "/up";
   config.webhooks = {down, up};
-  config.delivery = {0.2, 60, 300, 7 * 86400.0};
+  config.delivery = {0.2, 60, 300, 7 * 86400.0, ""};
   const AlertEngine engine(config, mission);
   link::LinkCounters bad;
   bad.cadus = 100;

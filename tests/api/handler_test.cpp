@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <set>
 #include <sstream>
 
 #include <sqlite3.h>
@@ -607,6 +609,45 @@ TEST_F(Api, AlertsAreListedFilteredAndShownWithTheirHistory) {
   EXPECT_EQ(get("/api/v1/alerts?state=burning").status, 400);
   EXPECT_EQ(get("/api/v1/alerts?severity=minor").status, 400);
   EXPECT_EQ(get("/api/v1/alerts?colour=red").status, 400);
+}
+
+// Filters on what an alert is of: its rule, its unit, an orbit, the orbits' on-board
+// time (the fixture's orbits are of 2027, stored today).
+TEST_F(Api, AlertsAreFilteredByRuleUnitOrbitAndOnBoardTime) {
+  const json all = body(get("/api/v1/alerts?limit=1000"))["alerts"];
+  auto ids = [](const json& list) {
+    std::set<int> out;
+    for (const json& a : list) out.insert(a["id"].get<int>());
+    return out;
+  };
+  auto expected = [&](const std::function<bool(const json&)>& keep) {
+    std::set<int> out;
+    for (const json& a : all) {
+      if (keep(a)) out.insert(a["id"].get<int>());
+    }
+    return out;
+  };
+  const std::string rule = all[0]["rule"];
+  EXPECT_EQ(ids(body(get("/api/v1/alerts?limit=1000&rule=" + rule))["alerts"]),
+            expected([&](const json& a) { return a["rule"] == rule; }));
+  const auto ccd = ids(body(get("/api/v1/alerts?limit=1000&unit=CCD"))["alerts"]);
+  EXPECT_EQ(ccd, expected([](const json& a) {
+              return a["subject"].get<std::string>().rfind("CCD ", 0) == 0;
+            }));
+  EXPECT_FALSE(ccd.empty());
+  EXPECT_TRUE(body(get("/api/v1/alerts?unit=CC"))["alerts"].empty());  // a whole unit name
+  EXPECT_EQ(ids(body(get("/api/v1/alerts?limit=1000&orbit=2"))["alerts"]),
+            expected([](const json& a) {
+              const int first = a["first_orbit"],
+                        last = a["last_orbit"].is_null() ? first : a["last_orbit"].get<int>();
+              return first <= 2 && 2 <= last;
+            }));
+  EXPECT_EQ(ids(body(get("/api/v1/alerts?limit=1000&onboard_from=2027-01-01T00:00:00Z"
+                         "&onboard_to=2027-01-02T00:00:00Z"))["alerts"]),
+            ids(all));
+  EXPECT_TRUE(body(get("/api/v1/alerts?onboard_from=2030-01-01T00:00:00Z"))["alerts"].empty());
+  EXPECT_TRUE(body(get("/api/v1/alerts?onboard_to=2026-01-01T00:00:00Z"))["alerts"].empty());
+  EXPECT_EQ(get("/api/v1/alerts?orbit=none").status, 400);
 }
 
 TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {

@@ -68,23 +68,16 @@ function filters(params, apply) {
   return form;
 }
 
-// What the API filters (state, severity), then what the page filters itself.
-function matches(a, params) {
-  const unit = params.get('unit'), rule = params.get('rule'), orbit = params.get('orbit');
-  if (unit && !a.subject.split(' ').includes(unit)) return false;
-  if (rule && a.rule !== rule) return false;
-  if (orbit && !(a.first_orbit <= Number(orbit) && Number(orbit) <= (a.last_orbit ?? a.first_orbit))) return false;
-  return true;
-}
-
 export async function alertsPage(main) {
   const params = new URLSearchParams(location.search);
   if (!params.get('state')) params.set('state', 'active');
   const list = el('div', { id: 'alert-list' });
   const load = async () => {
-    let q = `/api/v1/alerts?state=${encodeURIComponent(params.get('state'))}&limit=1000`;
-    if (params.get('severity')) q += `&severity=${encodeURIComponent(params.get('severity'))}`;
-    const alerts = (await all(q, 'alerts', 5000)).filter((a) => matches(a, params));
+    let q = '/api/v1/alerts?limit=1000';
+    for (const k of ['state', 'severity', 'unit', 'rule', 'orbit']) {
+      if (params.get(k)) q += `&${k}=${encodeURIComponent(params.get(k))}`;
+    }
+    const alerts = await all(q, 'alerts', 5000);
     const boxes = [];
     list.replaceChildren(alerts.length ? el('table', { class: 'plain', id: 'alerts' },
       el('thead', {}, el('tr', {}, el('th', {}, el('input', { type: 'checkbox', 'aria-label': 'select all',

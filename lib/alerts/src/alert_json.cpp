@@ -84,8 +84,19 @@ json delivery_json(const store::Delivery& d) {
 }
 
 json notification_json(const store::AlertRecord& a, const store::AlertEvent& e,
-                       const std::string& idempotency_key) {
+                       const std::string& idempotency_key,
+                       const std::optional<store::OrbitRecord>& orbit,
+                       const std::string& console_url) {
+  json console = {{"alert", console_url + "/alerts/" + std::to_string(a.id)}};
+  if (e.orbit) console["orbit"] = console_url + "/orbits/" + std::to_string(*e.orbit);
+  json on_board = nullptr;
+  if (orbit) {
+    on_board = {{"start", format_iso8601(orbit->start)},
+                {"end", orbit->end ? json(format_iso8601(*orbit->end)) : json(nullptr)}};
+  }
   return {{"idempotency_key", idempotency_key},
+          {"console", std::move(console)},
+          {"orbit_time", std::move(on_board)},
           {"event", name_json(store::event_kind_name, e.kind)},
           {"at", e.at},
           {"alert",

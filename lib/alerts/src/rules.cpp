@@ -156,6 +156,14 @@ Result<void> apply_webhooks(const json& v, std::vector<std::string>& webhooks) {
 Result<void> apply_delivery(const json& v, DeliveryOptions& d) {
   if (!v.is_object()) return config_error("delivery", "must be an object");
   for (const auto& [k, x] : v.items()) {
+    if (k == "console_url") {
+      const bool url = x.is_string() && (x.get<std::string>().rfind("http://", 0) == 0 ||
+                                         x.get<std::string>().rfind("https://", 0) == 0);
+      if (!url) return config_error("delivery.console_url", "must be an http:// or https:// URL");
+      d.console_url = x.get<std::string>();
+      while (d.console_url.ends_with("/")) d.console_url.pop_back();
+      continue;
+    }
     double* slot = k == "timeout_s"         ? &d.timeout_s
                    : k == "retry_base_s"    ? &d.retry_base_s
                    : k == "retry_max_s"     ? &d.retry_max_s

@@ -120,7 +120,13 @@ Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store,
     if (!alert.value() || !event.value()) {
       o.result = make_error("the alert or its event is no longer in the store");
     } else {
-      const std::string body = notification_json(*alert.value(), *event.value(), d.idempotency_key)
+      // The orbit's on-board time, when the store still has the orbit.
+      std::optional<store::OrbitRecord> orbit;
+      if (event.value()->orbit) {
+        if (auto found = store.orbits().find(*event.value()->orbit); found) orbit = found.value();
+      }
+      const std::string body = notification_json(*alert.value(), *event.value(), d.idempotency_key,
+                                                 orbit, options.console_url)
                                    .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
       if (auto r = post_json(d.url, body, d.idempotency_key, options.timeout_s); !r)
         o.result = Error{r.error()};

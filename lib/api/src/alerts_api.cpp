@@ -1,5 +1,7 @@
 #include "alerts_api.hpp"
 
+#include <limits>
+
 #include "staracc/alerts/alert_json.hpp"
 
 namespace staracc::api {
@@ -15,7 +17,9 @@ std::optional<std::int64_t> alert_id(const std::string& s) {
 }
 
 Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
-  if (auto bad = q.only({"state", "severity", "since", "limit", "cursor"})) throw *bad;
+  if (auto bad = q.only({"state", "severity", "since", "rule", "unit", "orbit", "onboard_from",
+                         "onboard_to", "limit", "cursor"}))
+    throw *bad;
   store::AlertFilter f;
   if (const std::string state = q.text("state"); !state.empty()) {
     const auto view = store::parse_alert_view(state);
@@ -30,6 +34,14 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
     if (!f.severity) throw BadParameter{"severity", "warning or critical"};
   }
   if (const auto since = q.time("since")) f.since = format_iso8601(*since);
+  f.rule = q.text("rule");
+  f.unit = q.text("unit");
+  if (q.has("orbit")) {
+    const std::size_t n = q.whole_number("orbit", 0, 1, std::numeric_limits<std::uint32_t>::max());
+    f.orbit = static_cast<std::uint32_t>(n);
+  }
+  f.onboard_from = q.time("onboard_from");
+  f.onboard_to = q.time("onboard_to");
   if (q.has("cursor")) {
     f.before_id = alert_id(q.text("cursor"));
     if (!f.before_id) throw BadParameter{"cursor", "not a cursor this API gave"};

@@ -360,18 +360,31 @@ Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const 
       state = "state = 'cleared'";
       break;
   }
-  const bool reads_clock = state.find("?4") != std::string::npos;
+  // An alert's orbits run from first_orbit to last_orbit (first alone when it has no
+  // last); an on-board time range matches when one of those orbits overlaps it.
+  const char* orbits =
+      " AND (?7 IS NULL OR (first_orbit <= ?7 AND coalesce(last_orbit, first_orbit) >= ?7))"
+      " AND ((?8 IS NULL AND ?9 IS NULL) OR EXISTS (SELECT 1 FROM orbit o WHERE o.number"
+      " BETWEEN alert.first_orbit AND coalesce(alert.last_orbit, alert.first_orbit)"
+      " AND (?9 IS NULL OR o.start < ?9) AND (?8 IS NULL OR coalesce(o.end, o.start) >= ?8)))";
   return all_rows<AlertRecord>(
       db_,
       std::string("SELECT ") + kAlertColumns +
           " FROM alert WHERE (?1 = '' OR severity = ?1) AND (?2 = '' OR updated_at >= ?2) "
-          "AND (?3 IS NULL OR id < ?3) AND " +
-          state + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
+          "AND (?3 IS NULL OR id < ?3) AND (?5 = '' OR rule = ?5) "
+          "AND (?6 = '' OR subject = ?6 OR substr(subject, 1, length(?6) + 1) = ?6 || ' ') "
+          "AND " +
+          state + orbits + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
       alert_of, [&](sql::Statement& st) {
         st.bind(1, f.severity ? std::string(severity_name(*f.severity)) : std::string());
         st.bind(2, f.since);
         f.before_id ? st.bind(3, *f.before_id) : st.bind_null(3);
-        if (reads_clock) st.bind(4, f.now_unix);
+        st.bind(4, f.now_unix);
+        st.bind(5, f.rule);
+        st.bind(6, f.unit);
+        f.orbit ? st.bind(7, std::int64_t{*f.orbit}) : st.bind_null(7);
+        f.onboard_from ? st.bind(8, *f.onboard_from) : st.bind_null(8);
+        f.onboard_to ? st.bind(9, *f.onboard_to) : st.bind_null(9);
       });
 }
 

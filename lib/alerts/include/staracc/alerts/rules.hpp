@@ -45,6 +45,9 @@ struct DeliveryOptions {
   double retry_base_s = 5;               // the first retry after this, doubling
   double retry_max_s = 300;              // and at most this apart
   double give_up_after_s = 7 * 86400.0;  // a notification still undelivered then is expired
+  // Where operators open the console ("https://staracc.example:8443"): the links in a
+  // notification start with it; empty, they are paths ("/alerts/12").
+  std::string console_url;
   bool operator==(const DeliveryOptions&) const = default;
 };
 

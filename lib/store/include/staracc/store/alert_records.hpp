@@ -119,8 +119,14 @@ std::optional<AlertView> parse_alert_view(std::string_view name);
 
 struct AlertFilter {
   AlertView view = AlertView::kAll;
-  std::optional<Severity> severity;       // both when none
-  std::string since;                      // ISO 8601: updated at or after
+  std::optional<Severity> severity;  // both when none
+  std::string since;                 // ISO 8601: updated at or after
+  std::string rule;                  // this rule only, when not empty
+  std::string unit;  // subjects of this unit ("APS" matches "APS x"), when not empty
+  std::optional<std::uint32_t> orbit;  // alerts whose orbits include this one
+  // Alerts of orbits that overlap [onboard_from, onboard_to) in on-board time, unix
+  // seconds (an archive stored today of last year's orbits).
+  std::optional<double> onboard_from, onboard_to;
   std::optional<std::int64_t> before_id;  // paging: ids below this
   std::size_t limit = 100;
   double now_unix = 0;  // for whether an alert is shelved now
