@@ -18,8 +18,7 @@ async function act(ids, action, comment, extra = {}) {
   const errors = [];
   for (const id of ids) {
     try {
-      await api(`/api/v1/alerts/${id}/${action}`, { method: 'POST', token: token(),
-                                                    body: { comment, ...extra } });
+      await api(`/api/v1/alerts/${id}/${action}`, { method: 'POST', body: { comment, ...extra } });
     } catch (e) {
       errors.push(`alert ${id}: ${e.message}`);
     }

@@ -7,11 +7,13 @@ export class ApiError extends Error {
   }
 }
 
-// GET or POST a path of the API; the parsed JSON, or an ApiError with the API's message.
-export async function api(path, { method = 'GET', body, token } = {}) {
+// GET or POST a path of the API with the session's token, if any (a daemon whose
+// config sets tokens_for_reads wants one for reads too); the parsed JSON, or an
+// ApiError with the API's message.
+export async function api(path, { method = 'GET', body } = {}) {
   const headers = {};
   if (body !== undefined) headers['Content-Type'] = 'application/json';
-  if (token) headers.Authorization = `Bearer ${token}`;
+  if (token()) headers.Authorization = `Bearer ${token()}`;
   const res = await fetch(path, {
     method,
     headers,

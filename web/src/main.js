@@ -4,6 +4,7 @@
 import 'uplot/dist/uPlot.min.css';
 import './style.css';
 import { alertPage, alertsPage } from './alerts.js';
+import { setToken } from './api.js';
 import { el } from './format.js';
 import { linksPage } from './links.js';
 import { orbitPage } from './orbit.js';
@@ -16,6 +17,18 @@ const ROUTES = [
   [/^\/alerts\/(\d+)$/, 'alerts', (main, m) => alertPage(main, Number(m[1]))],
   [/^\/links$/, 'links', (main) => linksPage(main)],
 ];
+
+// This daemon wants a token for reads too: ask for it, keep it for the tab's session.
+function tokenPrompt() {
+  const input = el('input', { type: 'password', placeholder: 'token', 'aria-label': 'token', autocomplete: 'off' });
+  const form = el('form', { class: 'actions' }, 'Token ', input, el('button', { type: 'submit' }, 'use'));
+  form.addEventListener('submit', (e) => {
+    e.preventDefault();
+    setToken(input.value.trim());
+    route();
+  });
+  return form;
+}
 
 async function route() {
   const main = document.getElementById('page');
@@ -30,6 +43,7 @@ async function route() {
       document.body.dataset.ready = 'yes';  // the browser test waits for this
     } catch (e) {
       main.replaceChildren(el('h1', {}, 'Cannot show this page'), el('p', { class: 'over', role: 'alert' }, e.message));
+      if (e.status === 401) main.append(tokenPrompt());
       document.body.dataset.ready = 'error';
     }
     return;

@@ -156,6 +156,25 @@ async function main() {
           `alert ${first} acknowledged from the page by ${acked.ack?.by}`);
     await open(`/alerts/${first}`, 'alert');
     await open('/links', 'links');
+
+    // Reads need a token once a reload says so: a new session is asked for one, and
+    // with it the page draws.
+    fs.writeFileSync(path.join(dir, 'tokens.json'), JSON.stringify({
+      tokens: [{ name: 'ops-anna', role: 'operate', token }], tokens_for_reads: true }), { mode: 0o600 });
+    daemon.kill('SIGHUP');
+    await waitFor('the reload', async () => fs.readFileSync(path.join(dir, 'serve.log'), 'utf8').includes('reload: done'), 10000);
+    const fresh = await (await browser.createBrowserContext()).newPage();
+    await fresh.goto(`${base}/`, { waitUntil: 'load' });
+    await fresh.waitForSelector('body[data-ready]');
+    const asked = await fresh.$eval('body', (b) => b.dataset.ready === 'error' && !!document.querySelector('main form input[type=password]'));
+    check(asked, 'with tokens_for_reads a session without a token is asked for one');
+    await fresh.type('main form input[type=password]', token);
+    await fresh.$eval('main form', (f) => f.requestSubmit());
+    await fresh.waitForFunction(() => document.body.dataset.ready !== 'error' || !document.querySelector('main form'),
+                                { timeout: 15000 });
+    await fresh.waitForSelector('body[data-ready="yes"] #latest', { timeout: 15000 });
+    const rows = await fresh.$$eval('#latest tbody tr[data-orbit].first', (r) => r.length);
+    check(rows === latest.length, `with the token given, the overview draws its ${rows} orbits`);
   } finally {
     if (browser) await browser.close();
     daemon.kill('SIGTERM');
