@@ -70,14 +70,17 @@ json orbit_json(const store::OrbitRecord& o) {
           {"complete", o.complete}};
 }
 
-// The figures an orbit list shows: NEA and total per unit and axis, the aligned angle.
+// The per-axis figures of each unit that an orbit list shows, in JSON and in CSV.
+constexpr const char* kHeadlineFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
+
+// The figures an orbit list shows: kHeadlineFigures per unit and axis, the aligned angle.
 json headline(const json& result) {
   json h = json::object();
   if (!result.is_object()) return h;
   const json units = result.value("units", json::object());  // kept alive for the loop
   for (const auto& [unit, u] : units.items()) {
     // The per-axis figures of the unit, without their counts.
-    for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"}) {
+    for (const char* figure : kHeadlineFigures) {
       json f = json::object();
       for (const char* axis : {"x", "y", "z"}) {
         const json v = u.value(figure, json::object()).value(axis, json(nullptr));
@@ -155,10 +158,9 @@ std::string percent_encode(const std::string& v) {
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
                     const mission::MissionDictionary& mission) {
-  static constexpr const char* kFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
   std::string out = "orbit,start,end,complete,job";
   for (const mission::UnitInfo& u : mission.units) {
-    for (const char* f : kFigures) {
+    for (const char* f : kHeadlineFigures) {
       for (const char* a : {"x", "y", "z"}) out += "," + u.name + "_" + f + "_" + a;
     }
   }
@@ -178,7 +180,7 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
            (o["job"].is_object() ? o["job"]["state"].get<std::string>() : "");
     for (const mission::UnitInfo& u : mission.units) {
       const json& unit = h.is_object() && h.contains(u.name) ? h[u.name] : none;
-      for (const char* f : kFigures) {
+      for (const char* f : kHeadlineFigures) {
         for (const char* a : {"x", "y", "z"}) out += cell(unit.value(f, none).value(a, json()));
       }
     }
