@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 db=${1:-build/bench/year.db}
 days=${2:-365}
-staracc=./build/staracc
+staracc=${STARACC:-./build/staracc}  # STARACC: another build's binary
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$(dirname "$db")"

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The main job: starts the daemon on the embedded SQLite default (./staracc.db), feeds
-# it a simulated day of PuJiang-1 downlink through its drop directory, waits for the
-# orbit jobs, prints each orbit's headline figures and where to look. The daemon keeps
-# running; stop it with: kill "$(cat build/demo/staracc.pid)"
+# it two simulated days of PuJiang-1 downlink through its drop directory (a healthy
+# day, then a day on which the CCD's noise doubles from orbit 23 on), waits for the
+# orbit jobs, prints each orbit's headline figures, the alerts and where to look. The
+# daemon keeps running; stop it with: kill "$(cat build/demo/staracc.pid)"
 set -euo pipefail
 cd "$(dirname "$0")/.."
-staracc=./build/staracc
+staracc=${STARACC:-./build/staracc}  # STARACC: another build's binary
 port=${STARACC_DEMO_PORT:-8080}
 demo=build/demo
 mkdir -p "$demo/drop"
@@ -13,7 +14,11 @@ if [ -f "$demo/staracc.pid" ] && kill -0 "$(cat "$demo/staracc.pid")" 2>/dev/nul
   kill "$(cat "$demo/staracc.pid")"; sleep 1
 fi
 
-"$staracc" simulate --orbits 15 --seed 1 --out "$demo/day.cadu"
+# 15 orbits a day (95 min each) from 2027-01-01T00:00:00Z; the second day continues
+# the orbit count, its CCD degrading from orbit 23 on.
+"$staracc" simulate --orbits 15 --seed 1 --out "$demo/day1.cadu" > /dev/null
+"$staracc" simulate --orbits 15 --seed 2 --start $((1798761600 + 15 * 5700)) --noise CCD=2@23 \
+  --out "$demo/day2.cadu" > /dev/null
 "$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --create-dirs --settle 0 \
   > "$demo/serve.log" 2>&1 < /dev/null &
 echo $! > "$demo/staracc.pid"
@@ -21,15 +26,17 @@ for _ in $(seq 100); do curl -sf "127.0.0.1:$port/healthz" >/dev/null && break; 
 curl -sf "127.0.0.1:$port/healthz" >/dev/null || { echo "demo: the daemon did not start:"; cat "$demo/serve.log"; exit 1; }
 
 # Dropped as .tmp and renamed, as a station's archive copy would be.
-cp "$demo/day.cadu" "$demo/drop/day.cadu.tmp" && mv "$demo/drop/day.cadu.tmp" "$demo/drop/day.cadu"
-echo "demo: fed a simulated day (15 orbits) to the daemon; waiting for the orbit jobs ..."
-for _ in $(seq 600); do
+for day in day1 day2; do
+  cp "$demo/$day.cadu" "$demo/drop/$day.cadu.tmp" && mv "$demo/drop/$day.cadu.tmp" "$demo/drop/$day.cadu"
+done
+echo "demo: fed two simulated days (30 orbits) to the daemon; waiting for the orbit jobs ..."
+for _ in $(seq 900); do
   done_jobs=$(curl -s "127.0.0.1:$port/api/v1/jobs?state=done" | python3 -c "import json,sys; print(len(json.load(sys.stdin)['jobs']))")
-  [ "$done_jobs" -ge 14 ] && break
+  [ "$done_jobs" -ge 29 ] && break
   sleep 0.2
 done
 
-curl -s "127.0.0.1:$port/api/v1/orbits?limit=20" > "$demo/orbits.json"
+curl -s "127.0.0.1:$port/api/v1/orbits?limit=100" > "$demo/orbits.json"
 python3 - "$demo/orbits.json" <<'PY'
 import json, sys
 orbits = json.load(open(sys.argv[1]))["orbits"]
@@ -40,7 +47,7 @@ for o in orbits:
     def nea(unit):
         n = (h.get(unit) or {}).get("nea") or {}
         return " ".join(f"{n[a]:7.2f}" if isinstance(n.get(a), (int, float)) else "      -" for a in "xyz")
-    a = h.get("angle_aligned_3sigma")
+    a = (h.get("angle_aligned_3sigma") or {}).get("value")
     state = (o.get("job") or {}).get("state", "open")
     angle = f"{a:7.2f}" if isinstance(a, (int, float)) else "      -"
     print(f"{o['number']:>5}  {o['start']:24}  {state:7}  {nea('APS'):>23}  {nea('CCD'):>23}  {angle}")
@@ -58,6 +65,9 @@ cat <<TXT
 
 The daemon is running (pid $(cat "$demo/staracc.pid"), database ./staracc.db, log $demo/serve.log).
 Open the console in a browser:  http://127.0.0.1:$port/   (docs/console.md)
+The CCD's noise doubles from orbit 23 on: its NEA is over the limit from there, and its
+alerts open at orbit 24, the second orbit out (persistence 2, docs/alerts.md):
+  http://127.0.0.1:$port/orbits/23
 Or ask the API:
   curl -s 127.0.0.1:$port/api/v1/orbits            orbits and headline figures
   curl -s 127.0.0.1:$port/api/v1/orbits/1          one orbit's full result

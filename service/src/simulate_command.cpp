@@ -1,6 +1,7 @@
 // staracc simulate: a simulated PuJiang-1 data set with the truth it was made from.
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -88,7 +89,8 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
   OptionParser p(
       "staracc simulate (--out FILE | --csv-dir DIR) [--create-dirs] [--truth FILE] [--orbits N] "
       "[--seed S] "
-      "[--faults] [--randomize] [--packets] [--noise UNIT=FACTOR] [--slow-error UNIT=ARCSEC[@S]] "
+      "[--faults] [--randomize] [--packets] [--noise UNIT=FACTOR[@ORBIT]] [--slow-error "
+      "UNIT=ARCSEC[@S]] "
       "[--rate-swing PERCENT]",
       "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
       "APS and CCD 25.91 deg apart, each exposing at its own period (330 and 247 ms),\n"
@@ -116,7 +118,9 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
           "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)",
           &f.start_text);
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &f.seed_text);
-  p.values("noise", "UNIT=FACTOR", "multiply a unit's white noise, e.g. CCD=2 (repeatable)",
+  p.values("noise", "UNIT=FACTOR",
+           "multiply a unit's white noise, e.g. CCD=2, or from orbit N on with CCD=2@N "
+           "(repeatable)",
            &f.noise);
   p.values("slow-error", "UNIT=ARCSEC[@S]",
            "add errors slower than the sliding window: sines of ARCSEC on the unit's x and y "
@@ -142,29 +146,41 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
   return std::nullopt;
 }
 
-// --noise UNIT=FACTOR: the unit's white noise times the factor.
-Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
-  const auto eq = n.find('=');
-  sim::TrackerSpec* unit = nullptr;
-  for (sim::TrackerSpec& t : scenario.trackers) {
-    if (eq != std::string::npos && t.name == n.substr(0, eq)) unit = &t;
-  }
-  char* end = nullptr;
-  const double factor = eq == std::string::npos ? 0 : std::strtod(n.c_str() + eq + 1, &end);
-  if (!unit || end == n.c_str() + eq + 1 || *end != '\0' || !(factor > 0) || factor > 100) {
-    return make_error("--noise " + n +
-                      ": give UNIT=FACTOR with a unit of the scenario (APS, CCD) and a factor "
-                      "above 0 and at most 100");
-  }
-  unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor,
-                        unit->noise_arcsec.z * factor};
-  return {};
-}
-
 // The whole of `text` as a number.
 bool read_number(const std::string& text, double& out) {
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
   return !text.empty() && ec == std::errc{} && end == text.data() + text.size();
+}
+
+// --noise UNIT=FACTOR[@ORBIT]: the unit's white noise times the factor, from orbit
+// ORBIT on (the scenario's numbering) or throughout.
+Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
+  const auto eq = n.find('=');
+  const auto at = n.find('@', eq == std::string::npos ? 0 : eq);
+  sim::TrackerSpec* unit = nullptr;
+  for (sim::TrackerSpec& t : scenario.trackers) {
+    if (eq != std::string::npos && t.name == n.substr(0, eq)) unit = &t;
+  }
+  double factor = 0, orbit = 0;
+  const bool ok =
+      unit != nullptr &&
+      read_number(n.substr(eq + 1, at == std::string::npos ? at : at - eq - 1), factor) &&
+      factor > 0 && factor <= 100 &&
+      (at == std::string::npos || (read_number(n.substr(at + 1), orbit) && orbit >= 1 &&
+                                   orbit <= 1e9 && orbit == std::floor(orbit)));
+  if (!ok) {
+    return make_error("--noise " + n +
+                      ": give UNIT=FACTOR or UNIT=FACTOR@ORBIT with a unit of the scenario "
+                      "(APS, CCD), a factor above 0 and at most 100 and a whole orbit number");
+  }
+  if (at == std::string::npos) {
+    unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor,
+                          unit->noise_arcsec.z * factor};
+    return {};
+  }
+  unit->noise_step_orbit = static_cast<std::uint32_t>(orbit);
+  unit->noise_step_factor = factor;
+  return {};
 }
 
 // --slow-error UNIT=ARCSEC[@S]: sines slower than the sliding window (METHODS §7).

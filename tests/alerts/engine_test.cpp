@@ -36,17 +36,15 @@ class Engine : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }
 
-  // PuJiang-1 with both units inside their specification (the simulation's CCD is
-  // not: its NEA is 7″ against 5″), the CCD's white noise then × ccd_factor.
+  // PuJiang-1 as simulated, both units inside their specification, the CCD's white
+  // noise then × ccd_factor.
   sim::Scenario scenario(double orbits, double start, double ccd_factor) {
     sim::Scenario sc = sim::pujiang1_scenario(orbits, 7);
     sc.start_time = start;
     sc.node_epoch = start_;
-    auto scale = [](sim::TrackerSpec& t, double f) {
-      t.noise_arcsec = {t.noise_arcsec.x * f, t.noise_arcsec.y * f, t.noise_arcsec.z * f};
-    };
-    scale(sc.trackers[0], 0.75);
-    scale(sc.trackers[1], 0.6 * ccd_factor);
+    sim::TrackerSpec& ccd = sc.trackers[1];
+    ccd.noise_arcsec = {ccd.noise_arcsec.x * ccd_factor, ccd.noise_arcsec.y * ccd_factor,
+                        ccd.noise_arcsec.z * ccd_factor};
     return sc;
   }
 

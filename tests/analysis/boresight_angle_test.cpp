@@ -161,7 +161,7 @@ TEST(InterBoresightAngle, TheOrbitTermOfTheAlignedAngleIsCloserToTheTruthThanThe
     fits += " aligned " + std::to_string(r.result.orbit.amplitude_arcsec) + " raw " +
             std::to_string(r.result.orbit_raw.amplitude_arcsec) + ";";
   }
-  // Six orbits give aligned 1.7–2.3″ and raw 1.2–1.7″ for the 2″ term.
+  // Six orbits give aligned 1.8–2.2″ and raw 1.2–1.6″ for the 2″ term.
   EXPECT_LT(worst_aligned, 0.5) << fits;
   EXPECT_GT(worst_raw, 2 * worst_aligned) << fits;
 }

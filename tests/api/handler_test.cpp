@@ -46,7 +46,11 @@ const Prepared& prepared() {
     out.db = dir.path / "prepared.db";
     const mission::MissionDictionary mission = mission::default_mission().value();
     auto store = store::Store::open(out.db.string()).value();
-    const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(2.2, 3));
+    // The CCD's noise doubled: beyond its NEA specification, so the jobs open alerts.
+    sim::Scenario sc = sim::pujiang1_scenario(2.2, 3);
+    sim::TrackerSpec& ccd = sc.trackers[1];
+    ccd.noise_arcsec = {2 * ccd.noise_arcsec.x, 2 * ccd.noise_arcsec.y, 2 * ccd.noise_arcsec.z};
+    const sim::SimulatedData d = sim::simulate(sc);
     std::vector<std::uint8_t> bytes;
     sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) {
       bytes.insert(bytes.end(), b.begin(), b.end());
@@ -57,7 +61,6 @@ const Prepared& prepared() {
     dec.finish();
     out.counters = dec.counters();
     EXPECT_TRUE(w.value()->finish(out.counters).ok());
-    // The simulated CCD is beyond its NEA specification: the jobs open alerts.
     const alerts::AlertEngine engine(
         [&] {
           auto c = alerts::default_alert_config(mission);

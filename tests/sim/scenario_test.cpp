@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace staracc::sim {
@@ -53,6 +54,48 @@ TEST(Pujiang1Scenario, TheCcdIsInvalidTwoMinutesPerOrbitAndTheTruthIsSane) {
   EXPECT_NEAR(d.truth.inter_boresight_deg, 25.91, 1e-9);
   EXPECT_NEAR(d.truth.sky_rate_deg_s, 0.06, 0.005);
   EXPECT_GT(d.truth.units[0].noise_3sigma_arcsec.z, 6 * d.truth.units[0].noise_3sigma_arcsec.x);
+}
+
+// Two data sets one after the other join as one mission's: the second's first read is
+// the first's last, with the same exposure time and the same attitude but for the
+// noise (a day, then the next, as the demo feeds them).
+TEST(Simulate, ConsecutiveDataSetsJoinAtTheSameAttitude) {
+  const Scenario first = pujiang1_scenario(1.0, 1);
+  Scenario second = pujiang1_scenario(1.0, 2);
+  second.start_time = first.start_time + first.duration_s;
+  const SimulatedData a = simulate(first), b = simulate(second);
+  for (std::size_t u = 0; u < 2; ++u) {
+    const telemetry::AttitudeSample& last = a.units[u].attitude.back();
+    const telemetry::AttitudeSample& next = b.units[u].attitude.front();
+    EXPECT_EQ(last.time, next.time) << u;
+    const double dot = std::abs(last.q.q0 * next.q.q0 + last.q.q1 * next.q.q1 +
+                                last.q.q2 * next.q.q2 + last.q.q3 * next.q.q3);
+    const double apart_arcsec = 2 * std::acos(std::min(1.0, dot)) * 206264.806;
+    EXPECT_LT(apart_arcsec, 60.0) << u;  // the two draws of noise, nothing else
+  }
+  EXPECT_EQ(b.dual.front().orbit, 2u);
+}
+
+// --noise UNIT=FACTOR@ORBIT: the unit's white noise times the factor from that orbit on.
+TEST(Simulate, ANoiseStepTakesEffectFromItsOrbit) {
+  Scenario sc = pujiang1_scenario(2.0, 5);
+  sc.trackers[1].noise_step_orbit = 2;
+  sc.trackers[1].noise_step_factor = 3;
+  const SimulatedData stepped = simulate(sc);
+  const SimulatedData plain = simulate(pujiang1_scenario(2.0, 5));
+  // Differences from the same day without the step: none in orbit 1, the noise
+  // doubled (3 − 1) in orbit 2.
+  const auto& s = stepped.units[1].attitude;
+  const auto& p = plain.units[1].attitude;
+  ASSERT_EQ(s.size(), p.size());
+  double before = 0, after = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double d = std::abs(s[k].q.q1 - p[k].q.q1) + std::abs(s[k].q.q2 - p[k].q.q2);
+    // By the read time (the exposure is up to 0.25 s before it).
+    (stepped.units[1].aux[k].time - sc.start_time < 5700 ? before : after) += d;
+  }
+  EXPECT_EQ(before, 0.0);
+  EXPECT_GT(after, 0.0);
 }
 
 TEST(Simulate, IsDeterministicForASeed) {

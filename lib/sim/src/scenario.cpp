@@ -34,7 +34,9 @@ Scenario pujiang1_scenario(double orbits, std::uint64_t seed) {
   aps.mount = aps_mount;
   aps.exposure_period_s = 0.330;
   aps.exposure_phase_s = 0.11;
-  aps.noise_arcsec = {1.2, 1.2, 8.0};
+  // White noise for about the real-sky NEA the paper measured (3.8″, 3.7″, 27.6″), inside
+  // the ICD's 5″/5″/35″ with the CCD a little noisier: a healthy mission by default.
+  aps.noise_arcsec = {0.83, 0.81, 6.2};
   aps.noise_scales_with_stars = true;
   aps.mean_attitude_stars = 9;
   aps.star_swing = 4;
@@ -48,7 +50,7 @@ Scenario pujiang1_scenario(double orbits, std::uint64_t seed) {
   ccd.mount = aps_mount * tilt;
   ccd.exposure_period_s = 0.247;
   ccd.exposure_phase_s = 0.05;
-  ccd.noise_arcsec = {1.5, 1.5, 10.0};
+  ccd.noise_arcsec = {0.89, 0.89, 6.1};
   ccd.noise_scales_with_stars = true;
   ccd.mean_attitude_stars = 8;
   ccd.star_swing = 3;

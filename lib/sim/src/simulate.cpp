@@ -23,6 +23,11 @@ double since_node(const Scenario& sc, double t) {
   return sc.start_time - sc.node_epoch + sc.node_offset_s + t;
 }
 
+// Every motion and every systematic error below is a function of the time since the
+// node of first_orbit, not since the start: two data sets one after the other (a day,
+// then the next) join as one mission would, with the same attitude at the seam and the
+// same exposure times, so that an overlap is the same samples twice.
+
 // The body's departure from Earth pointing at t seconds from the start, as a rotation
 // vector in body axes, rad: the slow wobble, and the pitch swing of a rate that varies
 // over the orbit. Pitch θ = s·sin(2πu/P), u the time since the node, about the orbit
@@ -30,7 +35,7 @@ double since_node(const Scenario& sc, double t) {
 Eigen::Vector3d departure(const Scenario& sc, double t) {
   Eigen::Vector3d d = Eigen::Vector3d::Zero();
   if (sc.wobble_arcsec > 0) {
-    const double p = kTwoPi * t / sc.wobble_period_s;
+    const double p = kTwoPi * since_node(sc, t) / sc.wobble_period_s;
     d = arcsec_vector(sc.wobble_arcsec * std::sin(p), sc.wobble_arcsec * std::sin(0.7 * p + 1.0),
                       sc.wobble_arcsec * std::sin(1.3 * p + 2.0));
   }
@@ -39,19 +44,25 @@ Eigen::Vector3d departure(const Scenario& sc, double t) {
   return d;
 }
 
-// The body attitude at t seconds from the start: a constant rate and the departure.
+// The body attitude at t seconds from the start: body_at_start at the node, turned at
+// a constant rate since, and the departure.
 Quaternion body_attitude(const Scenario& sc, double t) {
   const Eigen::Vector3d rate(sc.body_rate_rad_s[0], sc.body_rate_rad_s[1], sc.body_rate_rad_s[2]);
-  Quaternion q = sc.body_at_start * attitude::from_rotation_vector(rate * t);
+  // The turn of whole orbits is left out: the same attitude, and no loss of digits a
+  // year after the node.
+  double since = since_node(sc, t);
+  if (const double norm = rate.norm(); norm > 0) since = std::fmod(since, kTwoPi / norm);
+  Quaternion q = sc.body_at_start * attitude::from_rotation_vector(rate * since);
   if (sc.wobble_arcsec > 0 || sc.pitch_rate_swing > 0)
     q = q * attitude::from_rotation_vector(departure(sc, t));
   return q;
 }
 
-// Latest exposure mid-time at or before the read at time t (ICD §4.1).
-double exposure_time(const TrackerSpec& u, double t) {
+// Latest exposure mid-time at or before the read at time t from the start (ICD §4.1);
+// the unit exposes at its phase since the node.
+double exposure_time(const Scenario& sc, const TrackerSpec& u, double t) {
   if (u.exposure_period_s <= 0) return t;
-  const double since = std::fmod(t - u.exposure_phase_s, u.exposure_period_s);
+  const double since = std::fmod(since_node(sc, t) - u.exposure_phase_s, u.exposure_period_s);
   return t - (since < 0 ? since + u.exposure_period_s : since);
 }
 
@@ -73,14 +84,15 @@ struct Measurement {
 // The systematic (non-white) sensor error of unit u at time t: field-of-view-period
 // sines, and on the thermal axis an orbit-period sine in the argument of latitude.
 Eigen::Vector3d systematic_error(const Scenario& sc, const TrackerSpec& u, double t) {
-  const double p = kTwoPi * t / u.fov_error_period_s;
+  const double from_node = since_node(sc, t);
+  const double p = kTwoPi * from_node / u.fov_error_period_s;
   Eigen::Vector3d e =
       arcsec_vector(u.fov_error_arcsec.x * std::sin(p), u.fov_error_arcsec.y * std::sin(p + 0.9),
                     u.fov_error_arcsec.z * std::sin(p + 1.7));
   if (u.slow_error_arcsec.x != 0 || u.slow_error_arcsec.y != 0 || u.slow_error_arcsec.z != 0) {
     // A period of its own per axis, so that the axes' errors are uncorrelated over a
     // day, as METHODS §7's split assumes of a unit.
-    const double ps = kTwoPi * t / u.slow_error_period_s;
+    const double ps = kTwoPi * from_node / u.slow_error_period_s;
     e += arcsec_vector(u.slow_error_arcsec.x * std::sin(ps + 0.3),
                        u.slow_error_arcsec.y * std::sin(1.37 * ps + 1.1),
                        u.slow_error_arcsec.z * std::sin(0.71 * ps + 2.3));
@@ -138,14 +150,20 @@ std::vector<Measurement> simulate_unit(const Scenario& sc, std::size_t u, std::s
   const double star_phase = 0.37 * static_cast<double>(u + 1);
   for (std::size_t k = 0; k < reads; ++k) {
     const double t_read = static_cast<double>(k) * sc.read_period_s;
-    const double t_exp = exposure_time(spec, t_read);
+    const double t_exp = exposure_time(sc, spec, t_read);
     // Attitude stars: a slow 15 min swing plus a star more or less at random.
-    const double swing = spec.star_swing * std::sin(kTwoPi * t_read / 900.0 + star_phase);
+    const double swing =
+        spec.star_swing * std::sin(kTwoPi * since_node(sc, t_read) / 900.0 + star_phase);
     const int stars = std::max(3, static_cast<int>(std::lround(spec.mean_attitude_stars + swing)) +
                                       draws.one_of_three() - 1);
-    const double scale = spec.noise_scales_with_stars
-                             ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
-                             : 1.0;
+    const bool stepped =
+        spec.noise_step_orbit && static_cast<double>(sc.first_orbit) +
+                                         std::floor(since_node(sc, t_read) / sc.orbit_period_s) >=
+                                     static_cast<double>(*spec.noise_step_orbit);
+    const double step = stepped ? spec.noise_step_factor : 1.0;
+    const double scale = step * (spec.noise_scales_with_stars
+                                     ? std::sqrt(spec.reference_stars / static_cast<double>(stars))
+                                     : 1.0);
     // Drawn z, y, x: the order GCC gave the three draws when they were the unsequenced
     // arguments of one call (clang gave x, y, z, so the same seed simulated another
     // day). Sequenced now, in GCC's order, so every seed's day is as before.

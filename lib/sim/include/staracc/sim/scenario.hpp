@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,10 @@ struct TrackerSpec {
   double exposure_phase_s = 0;
   analysis::Axes noise_arcsec{1, 1, 7};  // 1σ white noise per sensor axis, at reference stars
   bool noise_scales_with_stars = false;  // σ·√(reference / N) for N attitude stars
+  // From this orbit on (the scenario's numbering) the white noise is times
+  // noise_step_factor: a unit degrading from one orbit on, for demos and alert tests.
+  std::optional<std::uint32_t> noise_step_orbit;
+  double noise_step_factor = 1;
   double reference_stars = 9;
   double mean_attitude_stars = 9;
   double star_swing = 0;              // attitude stars swing by ± this over a 15 min cycle
@@ -58,7 +63,7 @@ struct Scenario {
   double node_epoch = 1798761600.0;
   double node_offset_s = 0;  // and the start is this much further past a node
   std::uint32_t first_orbit = 1;
-  attitude::Quaternion body_at_start;
+  attitude::Quaternion body_at_start;  // at the node of first_orbit (node_epoch)
   // Constant body rate in body axes, rad/s; Earth pointing is 2π/period about −y.
   std::array<double, 3> body_rate_rad_s{0, 0, 0};
   double wobble_arcsec = 0;  // slow platform motion about body x, y, z
