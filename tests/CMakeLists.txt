@@ -41,7 +41,7 @@ staracc_test(store SOURCES store/store_test.cpp store/sqlite_test.cpp DEPS stara
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim SQLite::SQLite3)
 target_compile_definitions(test_jobs PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
-staracc_test(api SOURCES api/handler_test.cpp api/prometheus_test.cpp DEPS staracc::api staracc::sim SQLite::SQLite3)
+staracc_test(api SOURCES api/handler_test.cpp api/prometheus_test.cpp DEPS staracc::api staracc::sim staracc::csv SQLite::SQLite3)
 
 # The daemon, started for real on loopback ports (tests/integration).
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)

@@ -40,8 +40,9 @@ std::optional<int> parse_analyze_flags(std::span<char* const> args, AnalyzeFlags
       "per-orbit jobs.");
   p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
   p.value("csv", "FILE",
-          "attitude samples: "
-          "unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c]",
+          "attitude samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,"
+          "mount_temp_c,detector_temp_c,gray_dn] (an empty cell: no value), as the API's "
+          "sample CSV has them",
           &f.csv_path);
   p.value("dual", "FILE",
           "OBC dual-unit samples: "

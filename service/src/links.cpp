@@ -88,6 +88,45 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
 
 namespace {
 
+api::LinkCountersAt counters_at(const link::LinkCounters& c, double now) {
+  return {now,
+          c.bytes,
+          c.cadus,
+          c.frames,
+          c.crc_errors + c.rs_uncorrectable,
+          c.packets,
+          c.packets_missing,
+          c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples};
+}
+
+}  // namespace
+
+void LinkRegistry::record_history(double now) {
+  const std::lock_guard lock(mutex_);
+  if (last_recorded_ != 0 && now - last_recorded_ < api::kLinkHistoryStep_s) return;
+  last_recorded_ = now;
+  for (const Entry& e : entries_) {
+    std::deque<api::LinkCountersAt>& kept = history_[e.name];
+    kept.push_back(counters_at(e.counters, now));
+    while (kept.size() > api::kLinkHistoryPoints) kept.pop_front();
+  }
+}
+
+std::vector<api::LinkCountersAt> LinkRegistry::history(const std::string& name, double now) const {
+  const std::lock_guard lock(mutex_);
+  const auto e = std::find_if(entries_.begin(), entries_.end(),
+                              [&name](const Entry& x) { return x.name == name; });
+  if (e == entries_.end()) return {};
+  std::vector<api::LinkCountersAt> out;
+  if (const auto kept = history_.find(name); kept != history_.end()) {
+    out.assign(kept->second.begin(), kept->second.end());
+  }
+  out.push_back(counters_at(e->counters, now));
+  return out;
+}
+
+namespace {
+
 // Up: doing its job (a server listening, a station connected, the drop directory
 // watched or being read); down: dialling, waiting to dial again, not started.
 bool is_up(api::LinkState s) {

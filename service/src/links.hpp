@@ -8,7 +8,9 @@
 // decoded batches go to the one store writer (store_writer.hpp), so no link ever
 // waits on the database.
 
+#include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -42,6 +44,13 @@ class LinkRegistry {
   void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
   void accept_error(const std::string& name, const std::string& what);
   std::vector<api::LinkStatus> snapshot() const;
+  // Keeps every link's counters at `now`, at most once per api::kLinkHistoryStep_s and
+  // for the last api::kLinkHistoryPoints (the links' rates over time); the I/O thread
+  // calls it each second.
+  void record_history(double now);
+  // A link's kept counters, oldest first, then its counters at `now`; none for a link
+  // the registry does not know.
+  std::vector<api::LinkCountersAt> history(const std::string& name, double now) const;
   std::vector<Entry> entries() const;
   // Every link's metrics, one family per counter (docs/operations.md, "Metrics").
   void write_metrics(api::Exposition& out) const;
@@ -50,6 +59,9 @@ class LinkRegistry {
   Entry& entry(const std::string& name);
   mutable std::mutex mutex_;
   std::vector<Entry> entries_;
+  // Outside Entry, so entries() and snapshot() do not copy a day of history.
+  std::map<std::string, std::deque<api::LinkCountersAt>> history_;
+  double last_recorded_ = 0;
 };
 
 class Links {

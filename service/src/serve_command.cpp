@@ -55,6 +55,9 @@ class Daemon : public api::ServiceView {
   store::Store& store() override { return thread_store(config_.db); }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
+  std::vector<api::LinkCountersAt> link_history(const std::string& name) const override {
+    return registry_.history(name, unix_now());
+  }
   void log_event(const std::string& line) override { log(Level::kInfo, line); }
   void log_error(const std::string& line) override { log(Level::kError, line); }
   bool wants_access_log() const override { return log_threshold() == Level::kDebug; }
@@ -470,7 +473,12 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   Heartbeats beats;
   const std::size_t links_beat = beats.add("the links' I/O thread");
   Links links(config, daemon.mission(), daemon.registry(), writer);
-  if (auto r = links.start([&beats, links_beat] { beats.beat(links_beat); }); !r) {
+  LinkRegistry& registry = daemon.registry();
+  const auto tick = [&beats, links_beat, &registry] {
+    beats.beat(links_beat);
+    registry.record_history(unix_now());
+  };
+  if (auto r = links.start(tick); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "staracc/csv/samples_csv.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/link/counters_json.hpp"
 #include "staracc/report/json.hpp"
@@ -20,6 +21,14 @@
 
 namespace staracc::api {
 namespace {
+
+// A response header, "" when it has none.
+std::string header(const Response& r, const std::string& name) {
+  for (const auto& [k, v] : r.headers) {
+    if (k == name) return v;
+  }
+  return "";
+}
 
 using nlohmann::json;
 
@@ -100,6 +109,14 @@ class Service : public ServiceView {
              link::counters_json(prepared().counters).dump(), "2027-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
+  // Three snapshots 10 s apart and now's, 5 s later: 0, 1000, 1000, 1500 CADUs.
+  std::vector<LinkCountersAt> link_history(const std::string& name) const override {
+    if (name != "archive") return {};
+    return {{1000, 0, 0, 0, 0, 0, 0, 0},
+            {1010, 1'115'000, 1000, 990, 10, 3000, 4, 6000},
+            {1020, 1'115'000, 1000, 990, 10, 3000, 4, 6000},
+            {1025, 1'672'500, 1500, 1490, 10, 4500, 4, 9000}};
+  }
   void log_event(const std::string& line) override { logged.push_back(line); }
   void log_error(const std::string& line) override { errors.push_back(line); }
   const std::filesystem::path& dir() const { return dir_; }
@@ -177,7 +194,16 @@ TEST_F(Api, OrbitsNewestFirstWithOrderDesc) {
   for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"}) {
     EXPECT_TRUE(first["orbits"][1]["headline"]["CCD"][figure]["y"].is_number()) << figure;
   }
-  EXPECT_TRUE(first["orbits"][1]["headline"]["angle_aligned_3sigma"].is_number());
+  const json& angle = first["orbits"][1]["headline"]["angle_aligned_3sigma"];
+  EXPECT_TRUE(angle["value"].is_number());
+  // Each figure carries its unit and the limit of its rule (the ICD's, from the
+  // mission dictionary), null where no rule is on.
+  EXPECT_EQ(angle["unit"], "arcsec");
+  EXPECT_EQ(angle["limit"], 12.5);
+  const json& nea = first["orbits"][1]["headline"]["CCD"]["nea"];
+  EXPECT_EQ(nea["unit"], "arcsec");
+  EXPECT_EQ(nea["limit"], (json{{"x", 5.0}, {"y", 5.0}, {"z", 35.0}}));
+  EXPECT_TRUE(first["orbits"][1]["headline"]["CCD"]["nea_detrended"]["limit"].is_null());
   ASSERT_EQ(first["next_cursor"], "2");
   const json second = body(get("/api/v1/orbits?order=desc&limit=2&cursor=2"));
   ASSERT_EQ(second["orbits"].size(), 1u);
@@ -265,6 +291,9 @@ TEST_F(Api, AnOrbitsResultIsTheStoredJobOutput) {
   EXPECT_EQ(j["orbit"]["number"], 1);
   EXPECT_EQ(j["job"]["state"], "done");
   EXPECT_EQ(j["result"], json::parse(service_->store().jobs().find(1).value()->result_json));
+  EXPECT_EQ(j["limits"]["unit"], "arcsec");
+  EXPECT_EQ(j["limits"]["nea"]["z"], 35.0);
+  EXPECT_EQ(j["limits"]["angle_3sigma"], 12.5);
   EXPECT_EQ(get("/api/v1/orbits/99").status, 404);
   const Response bad = get("/api/v1/orbits/one");
   EXPECT_EQ(bad.status, 400);
@@ -276,7 +305,12 @@ TEST_F(Api, AnOrbitsResultIsTheStoredJobOutput) {
 TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
   const Response r = get("/api/v1/orbits/1/series?kind=relative");
   ASSERT_EQ(r.status, 200) << r.body;
-  const json j = body(r);
+  const json whole = body(r);
+  EXPECT_EQ(whole["orbit"], 1);
+  ASSERT_EQ(whole["series"].size(), 1u);
+  const json j = whole["series"][0];
+  EXPECT_EQ(j["kind"], "relative");
+  EXPECT_TRUE(j["tracker"].is_null());
   EXPECT_EQ(j["frame"], "APS");
   EXPECT_TRUE(j["reason"].is_null());
   const std::size_t n = j["points"];
@@ -293,7 +327,7 @@ TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
   EXPECT_NEAR(3 * std::sqrt(var / static_cast<double>(n - 1)),
               stored["relative"]["three_sigma"]["x"].get<double>(), 1e-9);
 
-  const json cut = body(get("/api/v1/orbits/1/series?kind=relative&max_points=60"));
+  const json cut = body(get("/api/v1/orbits/1/series?kind=relative&max_points=60"))["series"][0];
   EXPECT_EQ(cut["points"], n);
   EXPECT_LE(cut["returned"].get<std::size_t>(), 60u);
   EXPECT_EQ(cut["x"].size(), cut["returned"].get<std::size_t>());
@@ -312,8 +346,9 @@ TEST_F(Api, AnOrbitsRelativeResidualsAreTheSeriesItsFiguresCameFrom) {
   for (std::size_t i = 1; i < t.size(); ++i) EXPECT_LT(t[i - 1], t[i]);
 
   EXPECT_EQ(get("/api/v1/orbits/1/series").status, 400);  // kind is required
-  EXPECT_EQ(body(get("/api/v1/orbits/1/series?kind=stars"))["error"]["code"], "bad_parameter");
+  EXPECT_EQ(body(get("/api/v1/orbits/1/series?kind=,"))["error"]["code"], "bad_parameter");
   EXPECT_EQ(get("/api/v1/orbits/1/series?kind=spectrum").status, 400);
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative,nea,relative").status, 400);
   EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&max_points=5").status, 400);
   EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&every=2").status, 400);
   EXPECT_EQ(get("/api/v1/orbits/99/series?kind=relative").status, 404);
@@ -338,7 +373,9 @@ TEST_F(Api, AUnitsSeriesAreTheOnesItsFiguresCameFrom) {
   auto series = [&](const std::string& kind) {
     const Response r = get("/api/v1/orbits/1/series?kind=" + kind + "&unit=CCD");
     EXPECT_EQ(r.status, 200) << kind << ": " << r.body;
-    json j = body(r);
+    json j = body(r)["series"][0];
+    EXPECT_EQ(j["kind"], kind);
+    EXPECT_EQ(j["tracker"], "CCD");
     EXPECT_EQ(j["frame"], "CCD");
     EXPECT_EQ(j["returned"], j["points"]);
     return j;
@@ -370,16 +407,75 @@ TEST_F(Api, AUnitsSeriesAreTheOnesItsFiguresCameFrom) {
   for (const auto& v : temperatures["mount_c"]) lowest = std::min(lowest, v.get<double>());
   EXPECT_EQ(lowest, stored["health"]["mount_temp_c"]["min"].get<double>());
 
-  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=nea").status, 400);  // which unit?
   const Response other = get("/api/v1/orbits/1/series?kind=nea&unit=WFI");
   EXPECT_EQ(other.status, 400);
   EXPECT_NE(other.body.find("no samples of 'WFI'"), std::string::npos) << other.body;
   EXPECT_EQ(get("/api/v1/orbits/1/series?kind=relative&unit=CCD").status, 400);
-  const json cut = body(get("/api/v1/orbits/1/series?kind=stars&unit=CCD&max_points=80"));
+  const json cut =
+      body(get("/api/v1/orbits/1/series?kind=stars&unit=CCD&max_points=80"))["series"][0];
   EXPECT_LE(cut["returned"].get<std::size_t>(), 80u);
   double cut_most = 0;
   for (const auto& v : cut["attitude"]) cut_most = std::max(cut_most, v.get<double>());
   EXPECT_EQ(cut_most, most);  // each bucket keeps each column's extremes
+}
+
+// One request for every series of a page: kinds in the order asked, each per-unit
+// kind for every unit (or the units named), all on one load of the orbit, each with
+// the argument of latitude at its times.
+TEST_F(Api, OneRequestGivesSeveralKindsForEveryUnitWithTheArgumentOfLatitude) {
+  const Response r = get("/api/v1/orbits/1/series?kind=nea,angle,stars");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json whole = body(r);
+  const json& series = whole["series"];
+  std::vector<std::string> got;
+  for (const json& one : series) {
+    got.push_back(one["kind"].get<std::string>() + ":" +
+                  (one["tracker"].is_null() ? "pair" : one["tracker"].get<std::string>()));
+    ASSERT_EQ(one["arg_lat_deg"].size(), one["time_unix"].size()) << got.back();
+  }
+  EXPECT_EQ(got, (std::vector<std::string>{"nea:APS", "nea:CCD", "angle:pair", "stars:APS",
+                                           "stars:CCD"}));
+  // The argument of latitude rises with time over the orbit, and at the dual samples'
+  // times it is theirs (the orbit starts at its ascending node).
+  const json& u = series[0]["arg_lat_deg"];
+  for (std::size_t i = 1; i < u.size(); ++i) ASSERT_LT(u[i - 1], u[i]) << i;
+  EXPECT_GE(u[0].get<double>(), 0.0);
+  EXPECT_LE(u.back().get<double>(), 361.0);
+  const auto dual = service_->store().samples().load_interval(0, 1e12).value().dual;
+  ASSERT_FALSE(dual.empty());
+  const json& angle = series[2];
+  const json& t = angle["time_unix"];
+  std::size_t matched = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    for (const auto& d : dual) {
+      if (d.time != t[i].get<double>()) continue;
+      EXPECT_NEAR(angle["arg_lat_deg"][i].get<double>(), d.arg_lat_deg, 1e-9);
+      ++matched;
+    }
+  }
+  EXPECT_EQ(matched, t.size());
+
+  const json only = body(get("/api/v1/orbits/1/series?kind=nea&unit=CCD"));
+  ASSERT_EQ(only["series"].size(), 1u);
+  EXPECT_EQ(only["series"][0]["x"], series[1]["x"]);
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=angle&unit=CCD").status, 400);
+}
+
+// Fig. 4: the angle over the orbit, raw and aligned, as α − nominal; their 3σ are the
+// stored figures.
+TEST_F(Api, TheAngleSeriesIsRawAndAlignedWithTheStoredThreeSigma) {
+  const json j = body(get("/api/v1/orbits/1/series?kind=angle"))["series"][0];
+  EXPECT_EQ(j["columns"], json::array({"raw", "aligned"}));
+  EXPECT_EQ(j["unit"], "arcsec from the nominal angle");
+  const json stored = json::parse(service_->store().jobs().find(1).value()->result_json)["angle"];
+  EXPECT_EQ(j["points"], stored["samples"]);
+  EXPECT_NEAR(three_sigma(j["raw"]), stored["angle_3sigma"].get<double>(), 1e-6);
+  json aligned = json::array();
+  for (const auto& v : j["aligned"]) {
+    if (!v.is_null()) aligned.push_back(v);
+  }
+  EXPECT_EQ(aligned.size(), stored["aligned"]["samples"].get<std::size_t>());
+  EXPECT_NEAR(three_sigma(aligned), stored["aligned"]["angle_3sigma"].get<double>(), 1e-6);
 }
 
 TEST(ApiRouting, AnalysesAndSeriesAreComputedReadsAreNot) {
@@ -535,19 +631,12 @@ TEST_F(Api, AWrongMethodIs405WithTheMethodsThePathTakes) {
 TEST_F(Api, BrowsersOfTheConfiguredOriginsMayReadTheApiAndNoOthers) {
   ApiOptions cors = options_;
   cors.cors_origins = {"https://grafana.example:3000"};
-  const auto header = [](const Response& r, const std::string& name) {
-    for (const auto& [n, value] : r.headers) {
-      if (n == name) return value;
-    }
-    return std::string("(none)");
-  };
   Request from_grafana{"GET", "/healthz", "", "", "", "https://grafana.example:3000"};
   const Response allowed = handle_request(from_grafana, *service_, cors);
   EXPECT_EQ(header(allowed, "Access-Control-Allow-Origin"), "https://grafana.example:3000");
   EXPECT_EQ(header(allowed, "Vary"), "Origin");
   Request elsewhere{"GET", "/healthz", "", "", "", "https://evil.example"};
-  EXPECT_EQ(header(handle_request(elsewhere, *service_, cors), "Access-Control-Allow-Origin"),
-            "(none)");
+  EXPECT_EQ(header(handle_request(elsewhere, *service_, cors), "Access-Control-Allow-Origin"), "");
   // The browser's preflight before a POST with a token.
   Request preflight{"OPTIONS", "/api/v1/alerts/1/ack", "", "", "", "https://grafana.example:3000"};
   const Response pre = handle_request(preflight, *service_, cors);
@@ -555,7 +644,7 @@ TEST_F(Api, BrowsersOfTheConfiguredOriginsMayReadTheApiAndNoOthers) {
   EXPECT_EQ(header(pre, "Access-Control-Allow-Headers"), "Authorization, Content-Type");
   EXPECT_EQ(header(pre, "Access-Control-Allow-Origin"), "https://grafana.example:3000");
   // Without cors_origins nothing is said about origins at all.
-  EXPECT_EQ(header(handle_request(from_grafana, *service_, options_), "Vary"), "(none)");
+  EXPECT_EQ(header(handle_request(from_grafana, *service_, options_), "Vary"), "");
 }
 
 TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
@@ -567,9 +656,33 @@ TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
   const json next = body(
       get("/api/v1/units/APS/samples?limit=3&cursor=" + page["next_cursor"].get<std::string>()));
   EXPECT_GT(next["samples"][0]["t"].get<double>(), page["samples"][2]["t"].get<double>());
-  const Response csv = get("/api/v1/units/CCD/samples?limit=2&format=csv");
-  EXPECT_EQ(csv.content_type, "text/csv");
-  EXPECT_EQ(csv.body.rfind("unit,time,q0,q1,q2,q3,valid,mode\nCCD,", 0), 0u) << csv.body;
+  // Each attitude sample with its star counts, temperatures and gray value.
+  const json& aux = page["samples"][0]["aux"];
+  EXPECT_TRUE(aux["stars"]["attitude"].is_number()) << aux;
+  EXPECT_TRUE(aux["mount_temp_c"].is_number()) << aux;
+  const Response csv =
+      get("/api/v1/units/CCD/samples?limit=2&format=csv&from=2027-01-01T00:00:00Z");
+  EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
+  const std::string head =
+      "unit,time,q0,q1,q2,q3,valid,mode,detected,guide,attitude_stars,mount_temp_c,"
+      "detector_temp_c,gray_dn\nCCD,";
+  EXPECT_EQ(csv.body.rfind(head, 0), 0u) << csv.body;
+  EXPECT_EQ(csv.body.find('#'), std::string::npos) << csv.body;  // no trailing comment
+  // The next page in a Link header, with the query as it was.
+  const std::string link = header(csv, "Link");
+  EXPECT_EQ(link.rfind("</api/v1/units/CCD/samples?format=csv&from=2027-01-01T00%3A00%3A00Z&limit=2"
+                       "&cursor=",
+                       0),
+            0u)
+      << link;
+  EXPECT_NE(link.find(">; rel=\"next\""), std::string::npos) << link;
+  // A page in CSV reads back into the samples `staracc analyze --csv` takes.
+  std::istringstream in(csv.body);
+  const auto back = csv::read_samples(in, "page.csv");
+  ASSERT_TRUE(back.ok()) << back.error();
+  ASSERT_EQ(back.value()[0].attitude.size(), 2u);
+  ASSERT_EQ(back.value()[0].aux.size(), 2u);
+  EXPECT_TRUE(back.value()[0].aux[0].stars);
   EXPECT_EQ(get("/api/v1/units/XYZ/samples").status, 404);
   EXPECT_EQ(get("/api/v1/units/APS/samples?format=xml").status, 400);
 }
@@ -580,6 +693,25 @@ TEST_F(Api, JobsAndLinks) {
   const json links = body(get("/api/v1/links"));
   EXPECT_EQ(links["links"][0]["name"], "archive");
   EXPECT_GT(links["links"][0]["counters"]["cadus"].get<int>(), 0);
+}
+
+// A link's rates: each counter's increase over each interval between snapshots, per
+// second, at the interval's end; a quiet interval is a rate of 0.
+TEST_F(Api, ALinksRatesOverTimeAreItsCountersDifferencesPerSecond) {
+  const json r = body(get("/api/v1/links/archive/rates"));
+  EXPECT_EQ(r["link"], "archive");
+  EXPECT_EQ(r["step_s"], 10.0);
+  EXPECT_EQ(r["start_unix"], json::array({1000.0, 1010.0, 1020.0}));
+  EXPECT_EQ(r["time_unix"], json::array({1010.0, 1020.0, 1025.0}));
+  EXPECT_EQ(r["cadus_per_s"], json::array({100.0, 0.0, 100.0}));
+  EXPECT_EQ(r["frame_errors_per_s"], json::array({1.0, 0.0, 0.0}));
+  EXPECT_EQ(r["samples_per_s"], json::array({600.0, 0.0, 600.0}));
+  EXPECT_EQ(r["columns"].size(), 7u);
+  const json later = body(get("/api/v1/links/archive/rates?from=1015"));
+  EXPECT_EQ(later["time_unix"], json::array({1020.0, 1025.0}));
+  EXPECT_EQ(get("/api/v1/links/station-9/rates").status, 404);
+  EXPECT_EQ(get("/api/v1/links/archive/rates?step=5").status, 400);
+  EXPECT_EQ(post("/api/v1/links/archive/rates").status, 405);
 }
 
 TEST_F(Api, AlertsAreListedFilteredAndShownWithTheirHistory) {
@@ -761,6 +893,8 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
   for (const auto& [path, ops] : doc["paths"].items()) {
     std::string target = path;
     if (auto i = target.find("{n}"); i != std::string::npos) target.replace(i, 3, "1");
+    if (auto i = target.find("/links/{name}"); i != std::string::npos)
+      target.replace(i + 7, 6, "archive");
     if (auto i = target.find("{name}"); i != std::string::npos) target.replace(i, 6, "APS");
     if (auto i = target.find("{id}"); i != std::string::npos) target.replace(i, 4, "1");
     if (target.ends_with("/series")) target += "?kind=nea&unit=APS";
@@ -784,13 +918,6 @@ Response console_get(ServiceView& s, const ApiOptions& o, const std::string& tar
                      const std::string& if_none_match = "",
                      const std::string& accept_encoding = "") {
   return handle_request({"GET", target, "", "", "", "", if_none_match, accept_encoding}, s, o);
-}
-
-std::string header(const Response& r, const std::string& name) {
-  for (const auto& [k, v] : r.headers) {
-    if (k == name) return v;
-  }
-  return "";
 }
 
 TEST_F(Api, TheConsoleIsServedAtEachOfItsUrlsWithItsETagAndGzip) {

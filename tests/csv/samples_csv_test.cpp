@@ -91,6 +91,31 @@ TEST(SamplesCsv, RefusesABadHeader) {
             "s.csv: star counts need all three columns detected, guide and attitude_stars");
 }
 
+// The API's sample CSV: every auxiliary column, a cell left empty where the telemetry
+// had no value; a row with none has no auxiliary sample.
+TEST(SamplesCsv, EmptyAuxiliaryCellsAreValuesTheRowDoesNotHave) {
+  std::istringstream in(
+      "unit,time,q0,q1,q2,q3,valid,mode,detected,guide,attitude_stars,mount_temp_c,"
+      "detector_temp_c,gray_dn\n"
+      "A,0,1,0,0,0,1,2,12,10,9,-4.5,-20.25,610\n"
+      "A,2,1,0,0,0,1,2,,,,-4.5,,\n"
+      "A,4,1,0,0,0,1,2,,,,,,\n");
+  const auto r = read_samples(in, "s.csv");
+  ASSERT_TRUE(r.ok()) << r.error();
+  const auto& aux = r.value()[0].aux;
+  ASSERT_EQ(aux.size(), 2u);
+  EXPECT_EQ(aux[0].stars->guide, 10);
+  EXPECT_EQ(*aux[0].detector_temp_c, -20.25);
+  EXPECT_EQ(*aux[0].gray_dn, 610);
+  EXPECT_FALSE(aux[1].stars);
+  EXPECT_EQ(*aux[1].mount_temp_c, -4.5);
+  EXPECT_FALSE(aux[1].gray_dn);
+  EXPECT_EQ(error_of("unit,time,q0,q1,q2,q3,valid,mode,detected,guide,attitude_stars\n"
+                     "A,0,1,0,0,0,1,2,12,,9\n"),
+            "s.csv:2: column 'detected' (9): star counts need all three of detected, guide and "
+            "attitude_stars");
+}
+
 TEST(DualCsv, ChecksTheArgumentOfLatitude) {
   std::istringstream in(
       "time,orbit,arg_lat_deg,time_a,qa0,qa1,qa2,qa3,valid_a,time_b,qb0,qb1,qb2,qb3,valid_b\n"

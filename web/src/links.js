@@ -1,8 +1,29 @@
-// Links: each link and its virtual channels, with every counter, its state and the
-// time of its last data; renewed every 5 s while the page is open.
+// Links: each link and its virtual channels, with every counter, its state, the time
+// of its last data and its rates over the last hour or day (the daemon keeps a day,
+// in memory); renewed every 5 s while the page is open.
 
 import { api } from './api.js';
 import { el } from './format.js';
+import { plot } from './plot.js';
+
+const SPANS = { hour: 3600, day: 86400 };
+
+// The link's rates since `from`: what arrives, and what was lost or bad.
+async function ratePlots(name, from) {
+  const box = el('div', { class: 'plots', 'data-rates': name });
+  const r = await api(`/api/v1/links/${encodeURIComponent(name)}/rates?from=${Math.floor(from)}`);
+  if (r.time_unix.length < 1) {
+    box.append(el('p', { class: 'muted' }, 'No rates yet: the daemon keeps one every 10 s.'));
+    return box;
+  }
+  plot(box, { title: `${name}: CADUs and samples`, yLabel: 'per second', x: r.time_unix, points: r.time_unix.length < 3,
+              ys: [{ label: 'CADUs/s', values: r.cadus_per_s }, { label: 'samples/s', values: r.samples_per_s }] });
+  plot(box, { title: `${name}: frame errors and missing packets`, yLabel: 'per second', x: r.time_unix,
+              points: r.time_unix.length < 3,
+              ys: [{ label: 'frame errors/s', values: r.frame_errors_per_s },
+                   { label: 'packets missing/s', values: r.packets_missing_per_s }] });
+  return box;
+}
 
 const label = (k) => k.replaceAll('_', ' ');
 
@@ -35,15 +56,24 @@ function counterTable(counters) {
 
 export async function linksPage(main) {
   const box = el('div', { id: 'links' });
+  const span = el('select', { id: 'rates-span' },
+    el('option', { value: 'hour' }, 'last hour'), el('option', { value: 'day' }, 'last day'));
   const render = async () => {
     const { links } = await api('/api/v1/links');
-    box.replaceChildren(...(links.length ? links.map((l) => el('section', { class: 'link', 'data-link': l.name },
-      el('h2', {}, l.name, ' ', el('span', { class: `state-${l.state}` }, l.state)),
-      el('p', {}, `last data ${l.last_data_time ?? '—'} (UTC)`, l.last_error ? ` · last error: ${l.last_error}` : '',
-        l.accept_errors ? ` · accept errors: ${l.accept_errors}` : ''),
-      ...counterTable(l.counters))) : [el('p', { class: 'muted' }, 'No link is configured.')]));
+    const from = Date.now() / 1000 - SPANS[span.value];
+    const sections = [];
+    for (const l of links) {
+      sections.push(el('section', { class: 'link', 'data-link': l.name },
+        el('h2', {}, l.name, ' ', el('span', { class: `state-${l.state}` }, l.state)),
+        el('p', {}, `last data ${l.last_data_time ?? '—'} (UTC)`, l.last_error ? ` · last error: ${l.last_error}` : '',
+          l.accept_errors ? ` · accept errors: ${l.accept_errors}` : ''),
+        await ratePlots(l.name, from),
+        ...counterTable(l.counters)));
+    }
+    box.replaceChildren(...(sections.length ? sections : [el('p', { class: 'muted' }, 'No link is configured.')]));
   };
-  main.replaceChildren(el('h1', {}, 'Links'), box);
+  span.addEventListener('change', () => render().catch(() => {}));
+  main.replaceChildren(el('h1', {}, 'Links'), el('p', { class: 'controls' }, el('label', {}, 'Rates over the ', span)), box);
   await render();
   const timer = setInterval(() => render().catch(() => {}), 5000);
   addEventListener('pagehide', () => clearInterval(timer), { once: true });

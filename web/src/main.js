@@ -40,7 +40,12 @@ async function route() {
     }
     try {
       await page(main, m);
-      document.body.dataset.ready = 'yes';  // the browser test waits for this
+      // Ready once the page's first frame is painted; drawn-ms is when, counted from the
+      // navigation's start (the browser test reports it).
+      requestAnimationFrame(() => setTimeout(() => {
+        document.body.dataset.drawnMs = String(Math.round(performance.now()));
+        document.body.dataset.ready = 'yes';  // the browser test waits for this
+      }));
     } catch (e) {
       main.replaceChildren(el('h1', {}, 'Cannot show this page'), el('p', { class: 'over', role: 'alert' }, e.message));
       if (e.status === 401) main.append(tokenPrompt());

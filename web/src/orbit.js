@@ -37,7 +37,7 @@ function angleTable(angle, rules) {
   ]);
 }
 
-function relativeSection(box, relative, series) {
+function relativeSection(box, relative) {
   if (!relative || relative.reason) {
     box.append(el('p', { class: 'muted' }, relative?.reason ?? 'No relative attitude for this orbit.'));
     return;
@@ -53,15 +53,6 @@ function relativeSection(box, relative, series) {
   if (relative.per_unit?.assumption) {
     box.append(el('p', { class: 'muted' }, `Per-unit split: ${relative.per_unit.assumption}.`));
   }
-  if (series?.time_unix?.length) {
-    const note = `${series.returned} of ${series.points} points, each bucket's extremes kept`;
-    for (const group of [['x', 'y'], ['z']]) {
-      plot(box, { title: `Relative residuals δ ${group.join(', ')} in the ${series.frame} frame`,
-                  yLabel: 'δ (arcsec)', x: series.time_unix,
-                  ys: group.map((a) => ({ label: a, values: series[a] })) });
-    }
-    box.append(el('p', { class: 'muted' }, `δ: ${note}.`));
-  }
   const psd = relative.psd;
   if (psd?.frequency_hz?.length > 1) {
     const keep = psd.frequency_hz.map((f, i) => i).filter((i) => psd.frequency_hz[i] > 0);
@@ -69,6 +60,16 @@ function relativeSection(box, relative, series) {
                 yLabel: 'PSD (arcsec²/Hz)', x: keep.map((i) => psd.frequency_hz[i]),
                 ys: AXES.map((a) => ({ label: a, values: keep.map((i) => psd[a][i]) })) });
   }
+}
+
+function relativePlots(box, series, against) {
+  if (!series?.time_unix?.length) return;
+  for (const group of [['x', 'y'], ['z']]) {
+    columnPlot(box, series, against, `Relative residuals δ ${group.join(', ')} in the ${series.frame} frame`,
+               'δ (arcsec)', group);
+  }
+  box.append(el('p', { class: 'muted' },
+    `δ: ${series.returned} of ${series.points} points, each bucket's extremes kept.`));
 }
 
 // Table 2 of the paper: NEA per attitude-star-count bin, with the fitted k/√N.
@@ -98,56 +99,87 @@ function starTable(box, result) {
   }
 }
 
-// A series of the orbit; null where the orbit has none of that kind.
-async function seriesOf(n, kind, unit) {
+// Every series of the orbit in one request (the API loads the orbit once for all).
+const KINDS = 'attitude,nea,stars,residuals,temperatures,angle,relative';
+async function seriesOf(n) {
   try {
-    return await api(`/api/v1/orbits/${n}/series?kind=${kind}&unit=${encodeURIComponent(unit)}&max_points=4000`);
+    return (await api(`/api/v1/orbits/${n}/series?kind=${KINDS}&max_points=3000`)).series;
   } catch (e) {
-    if (e.status === 400 || e.status === 404) return null;
+    if (e.status === 400 || e.status === 404) return [];
     throw e;
   }
 }
+const find = (all, kind, tracker = null) => all.find((s) => s.kind === kind && s.tracker === tracker);
 
-const columnPlot = (box, s, title, yLabel, columns, extra = {}) => {
-  if (!s?.time_unix?.length) return;
-  plot(box, { title, yLabel, x: s.time_unix, ys: columns.map((c) => ({ label: c, values: s[c] })), ...extra });
+// The x axis of the orbit's plots: UTC time or the argument of latitude (paper Fig. 2
+// has both).
+const AGAINST = {
+  time: { key: 'time_unix', label: 'time (UTC)', time: true },
+  arg_lat: { key: 'arg_lat_deg', label: 'argument of latitude (deg)', time: false },
 };
 
+function columnPlot(box, s, against, title, yLabel, columns, extra = {}) {
+  if (!s?.time_unix?.length) return;
+  const ax = AGAINST[against];
+  plot(box, { title, yLabel, x: s[ax.key], xLabel: ax.label, time: ax.time,
+              ys: columns.map((c) => ({ label: c, values: s[c] })), ...extra });
+}
+
 // Fig. 2 and Fig. 3 of the paper for one unit: its quaternion, NEA increments, star
-// counts, valid flag and gray value, and its sliding-window residuals, against time.
-// The series are fetched one after another: each is computed on the API's bounded
-// analysis threads.
-async function unitFigures(box, n, unit) {
-  const q = await seriesOf(n, 'attitude', unit);
-  const nea = await seriesOf(n, 'nea', unit);
-  const stars = await seriesOf(n, 'stars', unit);
-  const residuals = await seriesOf(n, 'residuals', unit);
+// counts, valid flag and gray value, and its sliding-window residuals.
+function unitFigures(box, all, unit, against) {
+  const q = find(all, 'attitude', unit);
+  const nea = find(all, 'nea', unit);
+  const stars = find(all, 'stars', unit);
+  const residuals = find(all, 'residuals', unit);
   const fig2 = el('div', { class: 'plots' });
   const fig3 = el('div', { class: 'plots' });
   box.append(el('h3', {}, `${unit}: Fig. 2, attitude, NEA increments and stars`), fig2,
     el('h3', {}, `${unit}: Fig. 3, sliding-window residuals`), fig3);
-  columnPlot(fig2, q, `${unit} quaternion`, 'component', ['q0', 'q1', 'q2', 'q3']);
-  columnPlot(fig2, nea, `${unit} NEA increments x, y`, 'increment (arcsec)', ['x', 'y']);
-  columnPlot(fig2, nea, `${unit} NEA increments z`, 'increment (arcsec)', ['z']);
-  columnPlot(fig2, stars, `${unit} star counts`, 'stars', ['detected', 'guide', 'attitude']);
-  columnPlot(fig2, q, `${unit} valid flag`, 'valid (1) or not (0)', ['valid']);
-  columnPlot(fig2, stars, `${unit} gray value`, 'gray value (DN)', ['gray_dn']);
-  columnPlot(fig3, residuals, `${unit} residuals x, y`, 'residual (arcsec)', ['x', 'y']);
-  columnPlot(fig3, residuals, `${unit} residuals z`, 'residual (arcsec)', ['z']);
+  columnPlot(fig2, q, against, `${unit} quaternion`, 'component', ['q0', 'q1', 'q2', 'q3']);
+  columnPlot(fig2, nea, against, `${unit} NEA increments x, y`, 'increment (arcsec)', ['x', 'y']);
+  columnPlot(fig2, nea, against, `${unit} NEA increments z`, 'increment (arcsec)', ['z']);
+  columnPlot(fig2, stars, against, `${unit} star counts`, 'stars', ['detected', 'guide', 'attitude']);
+  columnPlot(fig2, q, against, `${unit} valid flag`, 'valid (1) or not (0)', ['valid']);
+  columnPlot(fig2, stars, against, `${unit} gray value`, 'gray value (DN)', ['gray_dn']);
+  columnPlot(fig3, residuals, against, `${unit} residuals x, y`, 'residual (arcsec)', ['x', 'y']);
+  columnPlot(fig3, residuals, against, `${unit} residuals z`, 'residual (arcsec)', ['z']);
 }
 
-async function temperatures(box, n, units) {
+// Fig. 4: the angle over the orbit, raw and aligned, and the mounting temperatures.
+function angleFigures(box, all, units, against) {
+  const angle = find(all, 'angle');
+  if (angle?.time_unix?.length) {
+    columnPlot(box, angle, against, 'Inter-boresight angle α − nominal, raw and aligned',
+               'α − nominal (arcsec)', ['raw', 'aligned'], { points: true });
+  } else if (angle?.reason) {
+    box.append(el('p', { class: 'muted' }, `Angle: ${angle.reason}`));
+  }
+  const ax = AGAINST[against];
   const ys = [];
   let x = null;
   for (const u of units) {
-    const t = await seriesOf(n, 'temperatures', u);
+    const t = find(all, 'temperatures', u);
     if (!t?.time_unix?.length) continue;
-    // One time axis for the plot: each unit's values on the first unit's times.
-    if (!x) x = t.time_unix;
+    // One x axis for the plot: each unit's values on the first unit's samples.
+    if (!x) x = t;
     const at = new Map(t.time_unix.map((v, i) => [v, t.mount_c[i]]));
-    ys.push({ label: `${u} mounting`, values: x.map((v) => at.get(v) ?? null) });
+    ys.push({ label: `${u} mounting`, values: x.time_unix.map((v) => at.get(v) ?? null) });
   }
-  if (x) plot(box, { title: 'Mounting temperatures', yLabel: 'temperature (°C)', x, ys, points: true });
+  if (x) {
+    plot(box, { title: 'Mounting temperatures', yLabel: 'temperature (°C)', x: x[ax.key],
+                xLabel: ax.label, time: ax.time, ys, points: true });
+  }
+}
+
+// The orbit's series plots, drawn again when the x axis changes.
+function seriesPlots(box, all, units, against) {
+  box.angle.replaceChildren();
+  box.units.replaceChildren();
+  box.relative.replaceChildren();
+  angleFigures(box.angle, all, units, against);
+  for (const u of units) unitFigures(box.units, all, u, against);
+  relativePlots(box.relative, find(all, 'relative'), against);
 }
 
 function parameters(p, prefix = '') {
@@ -174,23 +206,25 @@ export async function orbitPage(main, n) {
     main.append(el('p', { class: 'muted' }, 'This orbit has no result yet.'));
     return;
   }
-  let series = null;
-  try {
-    series = await api(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`);
-  } catch (e) {
-    if (e.status !== 404 && e.status !== 422) throw e;
-  }
+  const all = await seriesOf(n);
+  const units = Object.keys(result.units ?? {}).sort();
+  const box = { angle: el('div', { class: 'plots' }), units: el('div', { id: 'unit-series' }),
+                relative: el('div', { class: 'plots' }) };
   const rel = el('section', {}, el('h2', {}, 'Relative attitude of the pair (METHODS §7)'));
-  relativeSection(rel, result.relative, series);
+  relativeSection(rel, result.relative);
+  rel.append(box.relative);
   const stars = el('section', {}, el('h2', {}, 'Table 2: NEA by star count'));
   starTable(stars, result);
-  const units = Object.keys(result.units ?? {}).sort();
-  const angle = el('section', {}, el('h2', {}, 'Inter-boresight angle (Fig. 4)'), angleTable(result.angle, rules.rules));
-  const figures = el('section', { id: 'unit-series' }, el('h2', {}, 'Each unit against time (Fig. 2 and 3)'));
+  const angle = el('section', {}, el('h2', {}, 'Inter-boresight angle (Fig. 4)'),
+    angleTable(result.angle, rules.rules), box.angle);
+  const picker = el('select', { id: 'against' },
+    el('option', { value: 'time' }, 'time (UTC)'), el('option', { value: 'arg_lat' }, 'argument of latitude'));
+  picker.addEventListener('change', () => seriesPlots(box, all, units, picker.value));
+  const figures = el('section', {}, el('h2', {}, 'Each unit over the orbit (Fig. 2 and 3)'), box.units);
   main.append(
     el('section', {}, el('h2', {}, 'Per unit (arcsec; the limits are the alert rules\')'), unitTable(result, rules.rules)),
+    el('p', { class: 'controls' }, el('label', {}, 'Plot against ', picker)),
     angle, rel, figures, stars,
     el('section', {}, el('h2', {}, 'Parameters'), kv(parameters(result.parameters))));
-  await temperatures(angle, n, units);
-  for (const u of units) await unitFigures(figures, n, u);
+  seriesPlots(box, all, units, 'time');
 }

@@ -40,7 +40,7 @@ function latestTable(orbits, rules) {
         for (const a of AXES) row.append(figureCell(h[key]?.[a], limitOf(rules, UNIT_FIGURES.find((f) => f[0] === key)[2], a)));
       }
       if (i === 0) {
-        const cell = figureCell(o.headline?.angle_aligned_3sigma, angleLimit);
+        const cell = figureCell(o.headline?.angle_aligned_3sigma?.value, angleLimit);
         cell.setAttribute('rowspan', span);
         row.append(cell);
       }
@@ -74,7 +74,7 @@ function trends(box, orbits, rules) {
     }
   }
   plot(box, { title: 'Inter-boresight angle, aligned 3σ', yLabel: '3σ (arcsec)', x,
-              ys: [{ label: 'angle', values: done.map((o) => o.headline.angle_aligned_3sigma ?? null) }],
+              ys: [{ label: 'angle', values: done.map((o) => o.headline.angle_aligned_3sigma?.value ?? null) }],
               limit: limitOf(rules, 'angle_3sigma'), points: true });
 }
 

@@ -45,15 +45,42 @@ function limitLine(limit) {
   };
 }
 
+// Plots are made when they come near the screen, not all at once: an orbit page has
+// some thirty, and making each one lays the page out again. Before printing (an orbit
+// page goes into reports) every plot is made.
+const HEIGHT = 260;
+let observer = null;
+function whenNear(box) {
+  if (!('IntersectionObserver' in window)) {
+    box.draw();
+    return;
+  }
+  observer ??= new IntersectionObserver((entries) => {
+    for (const e of entries) {
+      if (!e.isIntersecting) continue;
+      observer.unobserve(e.target);
+      e.target.draw();
+    }
+  }, { rootMargin: '200px 0px' });
+  observer.observe(box);
+}
+addEventListener('beforeprint', () => {
+  for (const box of document.querySelectorAll('.plot')) box.draw?.();
+});
+
 // A plot in `parent`: `x` the times (unix seconds, or any number with xLabel), `ys`
-// the series as {label, values}; points as well as lines when `points`. Returns the
-// uPlot, whose data the browser test compares with the API's.
+// the series as {label, values}; points as well as lines when `points`. The box holds
+// the title as data-title; its uplot, once drawn, has the data the browser test
+// compares with the API's, and box.draw() draws it now.
 export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limit, points = false,
                                time = true, width, logX = false, logY = false }) {
   const box = document.createElement('div');
   box.className = 'plot';
-  parent.append(box);
+  box.dataset.title = title;
   const w = width ?? 640;
+  box.style.minWidth = `${w}px`;
+  box.style.minHeight = `${HEIGHT + 60}px`;  // the title and legend too, so nothing moves
+  parent.append(box);
   let yRange;
   if (typeof limit === 'number') {
     yRange = (u, min, max) => [Math.min(min, 0), Math.max(max, limit * 1.1)];
@@ -61,7 +88,7 @@ export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limi
   const opts = {
     title,
     width: w,
-    height: 260,
+    height: HEIGHT,
     tzDate: utc,
     scales: {
       x: logX ? { time: false, distr: 3 } : { time },
@@ -83,7 +110,10 @@ export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limi
     ],
     plugins: [limitLine(limit)],
   };
-  const u = new uPlot(opts, [x, ...ys.map((s) => s.values)], box);
-  box.uplot = u;
-  return u;
+  box.draw = () => {
+    box.uplot ??= new uPlot(opts, [x, ...ys.map((s) => s.values)], box);
+    return box.uplot;
+  };
+  whenNear(box);
+  return box;
 }

@@ -57,9 +57,10 @@ async function main() {
   fs.writeFileSync(path.join(dir, 'tokens.json'), JSON.stringify({
     tokens: [{ name: 'ops-anna', role: 'operate', token }] }), { mode: 0o600 });
   fs.writeFileSync(path.join(dir, 'c.json'), JSON.stringify({ tokens_file: path.join(dir, 'tokens.json') }));
-  // Live orbits (an hour back), the CCD noisy enough to open alerts to acknowledge.
+  // Live orbits (hours back); the CCD's noise doubles from orbit 2 on, so alerts open
+  // at orbit 3 (persistence 2) to acknowledge.
   const start = Math.floor(Date.now() / 1000) - 6 * 3600;
-  execFileSync(binary, ['simulate', '--orbits', '3.2', '--noise', 'CCD=2', '--start', String(start),
+  execFileSync(binary, ['simulate', '--orbits', '3.2', '--noise', 'CCD=2@2', '--start', String(start),
                         '--out', path.join(dir, 'pass.cadu')], { stdio: 'ignore' });
   const port = await freePort();
   const base = `http://127.0.0.1:${port}`;
@@ -86,6 +87,21 @@ async function main() {
     page.on('pageerror', (e) => errors.push(e.message));
     page.on('requestfailed', (r) => errors.push(`${r.url()}: ${r.failure()?.errorText}`));
 
+    // Plots are drawn as they come near the screen; printing draws them all, and so
+    // does this, before a full-page screenshot.
+    const drawAll = () => page.evaluate(() => new Promise((done) => {
+      dispatchEvent(new Event('beforeprint'));
+      requestAnimationFrame(() => setTimeout(done));
+    }));
+    // A plot by its title, scrolled to as a reader would: its x and y data once drawn.
+    const plotOf = async (title, within = '') => {
+      const sel = `${within} .plot[data-title="${title}"]`;
+      const box = await page.$(sel);
+      if (!box) return null;
+      await box.evaluate((b) => b.scrollIntoView());
+      await page.waitForFunction((q) => document.querySelector(q)?.uplot, { timeout: 5000 }, sel);
+      return box.evaluate((b) => ({ x: b.uplot.data[0], ys: b.uplot.data.slice(1) }));
+    };
     // Opens a console URL; the milliseconds until it was drawn.
     const open = async (url, shot) => {
       errors.length = 0;
@@ -93,8 +109,9 @@ async function main() {
       await page.goto(base + url, { waitUntil: 'load' });
       await page.waitForSelector('body[data-ready]', { timeout: 30000 });
       const ms = Date.now() - t0;
-      const ready = await page.$eval('body', (b) => b.dataset.ready);
-      check(ready === 'yes', `${url}: drawn (${ms} ms)`);
+      const [ready, drawn] = await page.$eval('body', (b) => [b.dataset.ready, b.dataset.drawnMs]);
+      check(ready === 'yes', `${url}: drawn ${drawn} ms after the navigation began (${ms} ms with the test's own waits)`);
+      await drawAll();
       await page.screenshot({ path: path.join(outDir, `console-${shot}.png`), fullPage: true });
       check(errors.length === 0, `${url}: no console error${errors.length ? `: ${errors.join(' | ')}` : ''}`);
       return ms;
@@ -108,7 +125,17 @@ async function main() {
     const withResult = latest.find((o) => o.headline?.APS);
     const cell = await page.$eval(`#latest tr[data-orbit="${withResult.number}"] td.num`, (td) => td.textContent);
     check(cell === withResult.headline.APS.nea.x.toFixed(2), `overview: orbit ${withResult.number} APS NEA x is ${cell}`);
-    const trendPoints = await page.$eval('#trends .plot', (p) => p.uplot.data[0].length);
+    // The healthy orbit is within its limits and the noisier ones over them; the alerts
+    // open at orbit 3 and no earlier.
+    const ccdNea = (o) => page.$eval(`#latest tr[data-orbit="${o}"]:not(.first) td.num`, (td) => td.className);
+    check(!/over/.test(await ccdNea(1)) && /over/.test(await ccdNea(2)),
+          `overview: CCD NEA x of orbit 1 (${await ccdNea(1)}) within and of orbit 2 (${await ccdNea(2)}) over its limit`);
+    const opened = (await get('/api/v1/alerts?limit=1000')).alerts;
+    check(opened.length > 0 && opened.every((a) => a.first_orbit >= 3) &&
+          opened.some((a) => a.rule === 'nea' && a.subject === 'CCD x' && a.first_orbit === 3),
+          `alerts open from orbit 3 on: ${opened.map((a) => `${a.rule} ${a.subject} at ${a.first_orbit}`).join(', ')}`);
+    const firstTrend = await page.$eval('#trends .plot', (p) => p.dataset.title);
+    const trendPoints = (await plotOf(firstTrend, '#trends')).x.length;
     check(trendPoints === latest.filter((o) => o.headline && Object.keys(o.headline).length).length,
           `overview: the trend plots ${trendPoints} orbits`);
 
@@ -124,22 +151,27 @@ async function main() {
     const aps = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
     check(aps[0] === result.units.APS.nea.x.toFixed(2) && aps[2] === result.units.APS.nea.z.toFixed(2),
           `orbit ${n}: APS NEA ${aps.slice(0, 3)}`);
-    const series = await get(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`);
-    const plotted = await page.evaluate(() => {
-      const u = [...document.querySelectorAll('.plot')].map((p) => p.uplot).find((p) => p.series[1].label === 'x');
-      return { t: u.data[0], x: u.data[1] };
-    });
-    check(plotted.t.length === series.time_unix.length && plotted.x.every((v, i) => v === series.x[i]),
+    const series = (await get(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`)).series[0];
+    const plotted = await plotOf(`Relative residuals δ x, y in the ${series.frame} frame`);
+    check(plotted?.x.length === series.time_unix.length && plotted.ys[0].every((v, i) => v === series.x[i]),
           `orbit ${n}: the relative plot has the API's ${series.returned} points`);
-
-    const nea = await get(`/api/v1/orbits/${n}/series?kind=nea&unit=APS&max_points=4000`);
-    const neaPlotted = await page.evaluate(() => {
-      const u = [...document.querySelectorAll('.plot')].map((p) => p.uplot)
-        .find((p) => p.root.querySelector('.u-title')?.textContent === 'APS NEA increments x, y');
-      return u ? { t: u.data[0].length, y: u.data[2] } : null;
-    });
-    check(neaPlotted?.t === nea.returned && neaPlotted.y.every((v, i) => v === nea.y[i]),
+    const nea = (await get(`/api/v1/orbits/${n}/series?kind=nea&unit=APS&max_points=3000`)).series[0];
+    const neaPlotted = await plotOf('APS NEA increments x, y');
+    check(neaPlotted?.x.length === nea.returned && neaPlotted.ys[1].every((v, i) => v === nea.y[i]),
           `orbit ${n}: Fig. 2's APS NEA increments have the API's ${nea.returned} points`);
+    const angle = (await get(`/api/v1/orbits/${n}/series?kind=angle&max_points=3000`)).series[0];
+    const anglePlotted = await plotOf('Inter-boresight angle α − nominal, raw and aligned');
+    check(anglePlotted?.x.length === angle.returned && angle.returned > 100 &&
+          anglePlotted.ys[0].every((v, i) => v === angle.raw[i]) &&
+          anglePlotted.ys[1].every((v, i) => v === angle.aligned[i]),
+          `orbit ${n}: Fig. 4's angle, raw and aligned, has the API's ${angle.returned} points`);
+    // Against the argument of latitude: the same values on the API's u axis.
+    await page.select('#against', 'arg_lat');
+    const byU = await plotOf('APS NEA increments x, y');
+    check(byU?.x.every((v, i) => v === nea.arg_lat_deg[i]) && byU.ys[1].every((v, i) => v === nea.y[i]),
+          `orbit ${n}: Fig. 2 against the argument of latitude, ${byU?.x[0]?.toFixed(1)} to ${byU?.x.at(-1)?.toFixed(1)} deg`);
+    await drawAll();
+    await page.screenshot({ path: path.join(outDir, 'console-orbit-arg-lat.png'), fullPage: true });
 
     // Alerts: acknowledge the first one from the page; the API has it acknowledged.
     await open('/alerts', 'alerts');
@@ -156,6 +188,14 @@ async function main() {
           `alert ${first} acknowledged from the page by ${acked.ack?.by}`);
     await open(`/alerts/${first}`, 'alert');
     await open('/links', 'links');
+    // The rates plotted are the API's: over the intervals they add up to the counters.
+    const fed = (await get('/api/v1/links')).links.find((l) => l.counters?.cadus > 0);
+    const rates = await get(`/api/v1/links/${encodeURIComponent(fed.name)}/rates`);
+    const cadus = rates.cadus_per_s.reduce((sum, r, i) => sum + r * (rates.time_unix[i] - rates.start_unix[i]), 0);
+    check(Math.abs(cadus - fed.counters.cadus) < 1e-6 * fed.counters.cadus,
+          `links: ${fed.name}'s CADU rates over ${rates.time_unix.length} intervals add up to its ${fed.counters.cadus} CADUs`);
+    const plottedRates = (await plotOf(`${fed.name}: CADUs and samples`, `[data-rates="${fed.name}"]`))?.x.length;
+    check(plottedRates >= 1, `links: ${fed.name}'s rates plotted (${plottedRates} intervals)`);
 
     // Reads need a token once a reload says so: a new session is asked for one, and
     // with it the page draws.

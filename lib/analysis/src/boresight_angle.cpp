@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 
 #include "staracc/analysis/spline.hpp"
@@ -241,16 +242,22 @@ struct SampleOfA {
 using UnitBAt = std::function<std::optional<Quaternion>(double)>;
 
 // Step 6: unit B brought to each t_A, so the misalignment is removed, not subtracted.
+// Each sample's aligned α − nominal goes to `points` (NaN where it has none).
 AlignedAngle aligned_angle(const std::vector<SampleOfA>& samples, const UnitBAt& unit_b_at,
-                           const AngleOptions& options, AngleSeries& angles) {
+                           const AngleOptions& options, AngleSeries& angles,
+                           std::vector<double>& points) {
   AlignedAngle al;
+  points.reserve(samples.size());
   for (const SampleOfA& s : samples) {
     const auto qb = unit_b_at(s.t_a);
     if (!qb) {
       ++al.left_out;
+      points.push_back(std::numeric_limits<double>::quiet_NaN());
       continue;
     }
-    angles.add(included_angle_deg(s.q_a, *qb), s.u_deg, s.time);
+    const double alpha = included_angle_deg(s.q_a, *qb);
+    angles.add(alpha, s.u_deg, s.time);
+    points.push_back((alpha - options.nominal_angle_deg) * kArcsecPerDeg);
   }
   al.samples = angles.size();
   if (angles.size() < 2) {
@@ -364,8 +371,13 @@ AngleResult angle_of_dual_samples(const AngleInputs& in, const AngleOptions& opt
   std::string method;
   const UnitBAt unit_b_at = unit_b_interpolator(in, used, options, method);
   AngleSeries aligned;
-  r.aligned = aligned_angle(at_a, unit_b_at, options, aligned);  // step 6
+  r.aligned = aligned_angle(at_a, unit_b_at, options, aligned, r.points.aligned_arcsec);  // step 6
   r.aligned.method = method;
+  r.points.time = raw.time;
+  r.points.arg_lat_deg = raw.u_deg;
+  for (const double alpha : raw.alpha_deg) {
+    r.points.raw_arcsec.push_back((alpha - options.nominal_angle_deg) * kArcsecPerDeg);
+  }
   orbit_terms(in, options, raw, aligned, r);  // step 7
   r.outcome.ok = true;
   return r;
@@ -403,8 +415,13 @@ AngleResult angle_of_unit_a_series(const AngleInputs& in, const AngleOptions& op
     return spline->at(t);
   };
   AngleSeries aligned;
-  r.aligned = aligned_angle(at_a, unit_b_at, options, aligned);
+  r.aligned = aligned_angle(at_a, unit_b_at, options, aligned, r.points.aligned_arcsec);
   r.aligned.method = "spline";
+  for (const SampleOfA& s : at_a) {
+    r.points.time.push_back(s.time);
+    r.points.arg_lat_deg.push_back(s.u_deg);
+  }
+  r.points.raw_arcsec.assign(at_a.size(), std::numeric_limits<double>::quiet_NaN());
   orbit_terms(in, options, {}, aligned, r);
   r.outcome.ok = true;
   return r;

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -73,8 +74,38 @@ json orbit_json(const store::OrbitRecord& o) {
 // The per-axis figures of each unit that an orbit list shows, in JSON and in CSV.
 constexpr const char* kHeadlineFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
 
-// The figures an orbit list shows: kHeadlineFigures per unit and axis, the aligned angle.
-json headline(const json& result) {
+// The limits of a figure from its alert rule (the mission dictionary's specification,
+// or the config's override): by axis for a per-axis rule, else one number; null where
+// no enabled rule holds one (the console then colours nothing).
+json limit_of(const alerts::AlertConfig& rules, const std::string& rule, bool per_axis) {
+  const alerts::Rule* r = rules.rule(rule);
+  if (r == nullptr || !r->enabled) return nullptr;
+  if (!per_axis) {
+    const alerts::Threshold* t = r->threshold("");
+    return t ? json(t->limit) : json(nullptr);
+  }
+  json out = json::object();
+  for (const char* axis : {"x", "y", "z"}) {
+    const alerts::Threshold* t = r->threshold(axis);
+    out[axis] = t ? json(t->limit) : json(nullptr);
+  }
+  return out;
+}
+
+// The limits of the headline figures, once per request.
+struct HeadlineLimits {
+  std::map<std::string, json> per_unit;  // by figure
+  json angle;
+
+  explicit HeadlineLimits(const alerts::AlertConfig& rules)
+      : angle(limit_of(rules, "angle_3sigma", false)) {
+    for (const char* figure : kHeadlineFigures) per_unit[figure] = limit_of(rules, figure, true);
+  }
+};
+
+// The figures an orbit list shows: kHeadlineFigures per unit and axis, the aligned
+// angle; each with its unit and its limit.
+json headline(const json& result, const HeadlineLimits& limits) {
   json h = json::object();
   if (!result.is_object()) return h;
   const json units = result.value("units", json::object());  // kept alive for the loop
@@ -86,12 +117,17 @@ json headline(const json& result) {
         const json v = u.value(figure, json::object()).value(axis, json(nullptr));
         if (!v.is_null()) f[axis] = v;
       }
+      f["unit"] = "arcsec";
+      f["limit"] = limits.per_unit.at(figure);
       h[unit][figure] = std::move(f);
     }
   }
   if (result.contains("angle")) {
-    h["angle_aligned_3sigma"] =
-        result["angle"].value("aligned", json::object()).value("angle_3sigma", json(nullptr));
+    h["angle_aligned_3sigma"] = {
+        {"value",
+         result["angle"].value("aligned", json::object()).value("angle_3sigma", json(nullptr))},
+        {"unit", "arcsec"},
+        {"limit", limits.angle}};
   }
   return h;
 }
@@ -184,7 +220,8 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
         for (const char* a : {"x", "y", "z"}) out += cell(unit.value(f, none).value(a, json()));
       }
     }
-    out += cell(h.is_object() ? h.value("angle_aligned_3sigma", json()) : json()) + "\n";
+    const json angle = h.is_object() ? h.value("angle_aligned_3sigma", json::object()) : json();
+    out += cell(angle.is_object() ? angle.value("value", json()) : json()) + "\n";
   }
   Response res(200, "text/csv; charset=utf-8", std::move(out));
   res.headers.emplace_back("Content-Disposition", "attachment; filename=\"staracc-orbits.csv\"");
@@ -216,13 +253,14 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
   }
   const auto orbits =
       from_store(s.store().orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
+  const HeadlineLimits limits(s.alert_rules());
   json list = json::array();
   for (std::size_t i = 0; i < orbits.size() && i < limit; ++i) {
     json item = orbit_json(orbits[i]);
     const auto job = from_store(s.store().jobs().find(orbits[i].number), "job");
     item["job"] = job ? job_json(*job) : json(nullptr);
     item["headline"] = job && !job->result_json.empty()
-                           ? headline(json::parse(job->result_json, nullptr, false))
+                           ? headline(json::parse(job->result_json, nullptr, false), limits)
                            : json(nullptr);
     list.push_back(std::move(item));
   }
@@ -231,6 +269,17 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
   if (format == "csv") return orbits_csv(list, next, q, s.mission());
   json body = {{"orbits", list}, {"next_cursor", next.empty() ? json(nullptr) : json(next)}};
   return reply(200, body);
+}
+
+// The limits of every figure of a result with an alert rule, by the rule's name (the
+// per-unit figures' limits are the same for each unit), all in arcseconds.
+json figure_limits(const alerts::AlertConfig& rules) {
+  json out = {{"unit", "arcsec"}};
+  for (const alerts::Rule& r : rules.rules) {
+    if (r.value_unit != "arcsec") continue;
+    out[r.name] = limit_of(rules, r.name, r.threshold("") == nullptr);
+  }
+  return out;
 }
 
 Response get_orbit(std::uint32_t n, ServiceView& s) {
@@ -245,7 +294,8 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
       ",\"job\":" +
       (job ? job_json(*job).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
            : std::string("null")) +
-      ",\"result\":" + (has_result ? job->result_json : std::string("null")) + "}";
+      ",\"result\":" + (has_result ? job->result_json : std::string("null")) +
+      ",\"limits\":" + figure_limits(s.alert_rules()).dump() + "}";
   return {200, "application/json", std::move(body)};
 }
 
@@ -300,6 +350,99 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
   return reply(200, report::interval_json(result));
 }
 
+// Each attitude sample's auxiliary sample (star counts, temperatures, gray value): the
+// unit's nearest in time within half its nominal period, else none. Aux packets are
+// stamped with the read time, attitude with the exposure mid-time (ICD §4.1, §4.4).
+std::vector<const telemetry::AuxSample*> aux_of_rows(
+    const std::vector<telemetry::AttitudeSample>& rows, std::size_t n, const std::string& unit,
+    ServiceView& s) {
+  std::vector<const telemetry::AuxSample*> out(n, nullptr);
+  if (n == 0) return out;
+  const double half =
+      mission::method_options(s.mission()).for_unit(unit).series.nominal_period_s / 2;
+  thread_local analysis::IntervalInput loaded;  // reused: a page's aux, no new memory
+  from_store(
+      s.store().samples().load_interval(rows.front().time - half, rows[n - 1].time + half, loaded),
+      "samples");
+  const analysis::UnitInput* u = nullptr;
+  for (const analysis::UnitInput& each : loaded.units) {
+    if (each.name == unit) u = &each;
+  }
+  if (u == nullptr || u->aux.empty()) return out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = rows[i].time;
+    auto it = std::lower_bound(u->aux.begin(), u->aux.end(), t,
+                               [](const telemetry::AuxSample& a, double v) { return a.time < v; });
+    const telemetry::AuxSample* best = nullptr;
+    for (auto c : {it, it == u->aux.begin() ? it : it - 1}) {
+      if (c == u->aux.end() || std::abs(c->time - t) > half) continue;
+      if (best == nullptr || std::abs(c->time - t) < std::abs(best->time - t)) best = &*c;
+    }
+    out[i] = best;
+  }
+  return out;
+}
+
+// A page of samples as CSV, in the columns `staracc analyze --csv` reads (an empty cell
+// where the telemetry had no value); the next page in a Link header.
+Response samples_csv(const std::string& unit, const std::vector<telemetry::AttitudeSample>& rows,
+                     const std::vector<const telemetry::AuxSample*>& aux, const char* cursor,
+                     const Query& q) {
+  std::string out =
+      "unit,time,q0,q1,q2,q3,valid,mode,detected,guide,attitude_stars,mount_temp_c,"
+      "detector_temp_c,gray_dn\n";
+  char line[320];
+  auto number = [](const std::optional<double>& v) {
+    char b[32] = "";
+    if (v) std::snprintf(b, sizeof b, "%.17g", *v);
+    return std::string(b);
+  };
+  for (std::size_t i = 0; i < aux.size(); ++i) {
+    const auto& a = rows[i];
+    std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,", unit.c_str(),
+                  a.time, a.q.q0, a.q.q1, a.q.q2, a.q.q3, a.valid ? 1 : 0,
+                  static_cast<int>(a.mode));
+    out += line;
+    const telemetry::AuxSample* x = aux[i];
+    if (x != nullptr && x->stars) {
+      out += std::to_string(x->stars->detected) + "," + std::to_string(x->stars->guide) + "," +
+             std::to_string(x->stars->attitude) + ",";
+    } else {
+      out += ",,,";
+    }
+    out += x ? number(x->mount_temp_c) + "," + number(x->detector_temp_c) + "," +
+                   number(x->gray_dn) + "\n"
+             : ",,\n";
+  }
+  Response res(200, "text/csv; charset=utf-8", std::move(out));
+  std::string file = unit;  // a dictionary's unit name, kept to what a file name may hold
+  for (char& c : file) {
+    if (std::isalnum(static_cast<unsigned char>(c)) == 0 && c != '-' && c != '_') c = '_';
+  }
+  res.headers.emplace_back("Content-Disposition",
+                           "attachment; filename=\"staracc-samples-" + file + ".csv\"");
+  if (*cursor != '\0') {
+    std::string link = "</api/v1/units/" + percent_encode(unit) + "/samples?format=csv";
+    for (const char* k : {"from", "to", "limit"}) {
+      if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
+    }
+    res.headers.emplace_back("Link", link + "&cursor=" + cursor + ">; rel=\"next\"");
+  }
+  return res;
+}
+
+json aux_json(const telemetry::AuxSample* x) {
+  if (x == nullptr) return nullptr;
+  auto v = [](const std::optional<double>& d) { return d ? json(*d) : json(nullptr); };
+  return {{"stars", x->stars ? json{{"detected", x->stars->detected},
+                                    {"guide", x->stars->guide},
+                                    {"attitude", x->stars->attitude}}
+                             : json(nullptr)},
+          {"mount_temp_c", v(x->mount_temp_c)},
+          {"detector_temp_c", v(x->detector_temp_c)},
+          {"gray_dn", v(x->gray_dn)}};
+}
+
 Response samples(const std::string& unit, const Query& q, ServiceView& s, const ApiOptions& o) {
   if (auto bad = q.only({"from", "to", "limit", "cursor", "format"})) throw *bad;
   const std::string format = q.text("format", "json");
@@ -324,19 +467,8 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
   const std::size_t n = std::min(rows.size(), limit);
   char cursor[40] = "";
   if (rows.size() > limit) std::snprintf(cursor, sizeof cursor, "%.17g", rows[limit - 1].time);
-  if (format == "csv") {
-    std::string out = "unit,time,q0,q1,q2,q3,valid,mode\n";
-    char line[256];
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto& a = rows[i];
-      std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d\n", unit.c_str(),
-                    a.time, a.q.q0, a.q.q1, a.q.q2, a.q.q3, a.valid ? 1 : 0,
-                    static_cast<int>(a.mode));
-      out += line;
-    }
-    if (*cursor != '\0') out += std::string("# next_cursor=") + cursor + "\n";
-    return {200, "text/csv", std::move(out)};
-  }
+  const std::vector<const telemetry::AuxSample*> aux = aux_of_rows(rows, n, unit, s);
+  if (format == "csv") return samples_csv(unit, rows, aux, cursor, q);
   json list = json::array();
   for (std::size_t i = 0; i < n; ++i) {
     const auto& a = rows[i];
@@ -344,7 +476,8 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
                     {"t", a.time},
                     {"q", {a.q.q0, a.q.q1, a.q.q2, a.q.q3}},
                     {"valid", a.valid},
-                    {"mode", a.mode}});
+                    {"mode", a.mode},
+                    {"aux", aux_json(aux[i])}});
   }
   return reply(
       200,
@@ -380,6 +513,47 @@ Response list_links(ServiceView& s) {
          {"last_error", l.last_error.empty() ? json(nullptr) : json(l.last_error)}});
   }
   return reply(200, {{"links", list}});
+}
+
+// A link's rates over time: per interval between the daemon's snapshots of its
+// counters (start_unix to time_unix), each counter's increase over its seconds.
+Response link_rates(const std::string& name, const Query& q, const ServiceView& s) {
+  if (auto bad = q.only({"from"})) throw *bad;
+  const std::vector<LinkCountersAt> points = s.link_history(name);
+  if (points.empty()) return error(404, "not_found", "no link " + name);
+  const std::optional<double> from = q.time("from");
+  using Counter = std::uint64_t LinkCountersAt::*;
+  const std::pair<const char*, Counter> counters[] = {
+      {"bytes_per_s", &LinkCountersAt::bytes},
+      {"cadus_per_s", &LinkCountersAt::cadus},
+      {"frames_per_s", &LinkCountersAt::frames},
+      {"frame_errors_per_s", &LinkCountersAt::frame_errors},
+      {"packets_per_s", &LinkCountersAt::packets},
+      {"packets_missing_per_s", &LinkCountersAt::packets_missing},
+      {"samples_per_s", &LinkCountersAt::samples}};
+  json body = {{"link", name},
+               {"step_s", kLinkHistoryStep_s},
+               {"kept_s", kLinkHistoryStep_s * static_cast<double>(kLinkHistoryPoints)},
+               {"start_unix", json::array()},
+               {"time_unix", json::array()},
+               {"columns", json::array()}};
+  for (const auto& [column, member] : counters) {
+    body["columns"].push_back(column);
+    body[column] = json::array();
+  }
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const LinkCountersAt &a = points[i - 1], &b = points[i];
+    const double seconds = b.time - a.time;
+    if (!(seconds > 0) || (from && b.time < *from)) continue;
+    body["start_unix"].push_back(a.time);
+    body["time_unix"].push_back(b.time);
+    for (const auto& [column, member] : counters) {
+      // Counters only grow; a smaller one would be a restarted count, not a rate.
+      const double grown = b.*member >= a.*member ? static_cast<double>(b.*member - a.*member) : 0;
+      body[column].push_back(grown / seconds);
+    }
+  }
+  return reply(200, body);
 }
 
 // /api/v1/orbits and below; `wrong_method` is route()'s 405.
@@ -467,6 +641,8 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
   }
   if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
+  if (what == "links" && parts.size() == 5 && parts[4] == "rates")
+    return get ? link_rates(parts[3], q, s) : wrong_method();
   if (what == "alerts") return alerts_endpoint(parts, r, q, s, o, who);
   if (what == "alert-rules" && parts.size() == 3) return get ? alert_rules(q, s) : wrong_method();
   if (what == "trends" && parts.size() == 3) return get ? trends(q, s) : wrong_method();

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "staracc/analysis/interval.hpp"
@@ -17,7 +19,7 @@ namespace {
 
 constexpr std::size_t kDefaultMaxPoints = 10000, kLargestMaxPoints = 100000;
 constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
-constexpr const char* kKinds = "attitude, nea, residuals, stars, temperatures or relative";
+constexpr const char* kKinds = "attitude, nea, residuals, stars, temperatures, angle, relative";
 
 SeriesColumns axes_of(const std::vector<analysis::AxisSample>& samples) {
   SeriesColumns s;
@@ -77,18 +79,22 @@ SeriesColumns aux_of(const std::vector<telemetry::AuxSample>& samples, bool temp
   return s;
 }
 
-// The series of a unit's kind: its samples, prepared as the job prepares them.
+// The series of a unit's kind: its samples, prepared as the job prepares them (once
+// per unit and request, in `prepared`).
 SeriesColumns unit_series(const std::string& kind, const analysis::UnitInput& unit, double from,
-                          double to, const analysis::MethodOptions& options) {
-  const auto attitude = within(unit.attitude, from, to);
-  if (kind == "attitude") return attitude_of(attitude);
+                          double to, const analysis::MethodOptions& options,
+                          std::map<std::string, analysis::PreparedSeries>& prepared) {
   if (kind == "stars" || kind == "temperatures") {
     return aux_of(within(unit.aux, from, to), kind == "temperatures");
   }
+  const auto attitude = within(unit.attitude, from, to);
+  if (kind == "attitude") return attitude_of(attitude);
   const analysis::MethodOptions own = options.for_unit(unit.name);
-  const analysis::PreparedSeries series = analysis::prepare_series(attitude, own.series);
-  if (kind == "nea") return axes_of(analysis::nea_increments(series, own.nea));
-  return axes_of(analysis::sliding_window_residuals(series, own.total));
+  auto it = prepared.find(unit.name);
+  if (it == prepared.end())
+    it = prepared.emplace(unit.name, analysis::prepare_series(attitude, own.series)).first;
+  if (kind == "nea") return axes_of(analysis::nea_increments(it->second, own.nea));
+  return axes_of(analysis::sliding_window_residuals(it->second, own.total));
 }
 
 json numbers(const std::vector<double>& v, const std::vector<std::size_t>& keep) {
@@ -134,63 +140,203 @@ std::vector<std::size_t> min_max_decimation(const SeriesColumns& series, std::si
   return keep;
 }
 
-Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
-  if (auto bad = q.only({"kind", "max_points", "unit"})) throw *bad;
-  const std::string kind = q.text("kind");
-  const bool of_unit = kind == "attitude" || kind == "nea" || kind == "residuals" ||
-                       kind == "stars" || kind == "temperatures";
-  if (!of_unit && kind != "relative") throw BadParameter{"kind", std::string("give ") + kKinds};
-  const std::size_t max_points =
-      q.whole_number("max_points", kDefaultMaxPoints, 6, kLargestMaxPoints);
-  const std::string unit = q.text("unit");
-  if (of_unit && unit.empty()) throw BadParameter{"unit", "give the unit of kind " + kind};
-  if (!of_unit && !unit.empty()) throw BadParameter{"unit", "relative is of the pair: give none"};
-  const auto orbit = from_store(s.store().orbits().find(n), "orbit");
-  if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
-  const double from = orbit->start;
-  const double to = orbit->end.value_or(std::numeric_limits<double>::infinity());
-  // The job's engine on the job's data, so a series is the one its figures came from.
-  analysis::IntervalInput input = from_store(s.store().samples().load_interval(from, to), "series");
-  input.unit_a = s.mission().unit_a();
-  input.unit_b = s.mission().unit_b();
-  const analysis::MethodOptions options = mission::method_options(s.mission());
-  SeriesColumns series;
-  std::string frame = input.unit_a, value_unit = "arcsec";
-  json reason = nullptr;
-  if (of_unit) {
-    const auto it = std::find_if(input.units.begin(), input.units.end(),
-                                 [&unit](const analysis::UnitInput& u) { return u.name == unit; });
-    if (it == input.units.end()) {
-      throw BadParameter{"unit",
-                         "orbit " + std::to_string(n) + " has no samples of '" + unit + "'"};
+namespace {
+
+// The argument of latitude at any time of an interval, for plotting a series against
+// it (paper Fig. 2): linear between the dual-unit samples' u (unwrapped with the
+// nominal rate, so a data gap cannot slip a turn), continued at the nominal rate past
+// the first and last; a mission without dual-unit packets takes METHODS §5's clock.
+class ArgumentOfLatitude {
+ public:
+  ArgumentOfLatitude(const std::vector<telemetry::DualSample>& dual,
+                     const analysis::AngleOptions& clock)
+      : period_s_(clock.orbit_period_s), node_unix_(clock.node_unix) {
+    std::vector<std::pair<double, double>> samples;
+    for (const telemetry::DualSample& d : dual) {
+      if (std::isfinite(d.time) && std::isfinite(d.arg_lat_deg))
+        samples.emplace_back(d.time, d.arg_lat_deg);
     }
-    series = unit_series(kind, *it, from, to, options);
-    frame = unit;
-    value_unit = kind == "attitude"       ? "1"
-                 : kind == "stars"        ? "stars (gray_dn: DN)"
-                 : kind == "temperatures" ? "degC"
-                                          : "arcsec";
-  } else {
-    const analysis::IntervalResult result = analysis::analyze_interval(input, options);
-    series = axes_of(result.relative.residuals);
-    if (!result.relative.outcome.ok) reason = result.relative.outcome.reason;
+    std::sort(samples.begin(), samples.end());
+    for (const auto& [t, u] : samples) {
+      if (!time_.empty() && t == time_.back()) continue;
+      double unwrapped = u;
+      if (!time_.empty()) {
+        const double expected = u_.back() + 360.0 * (t - time_.back()) / period_s_;
+        unwrapped += 360.0 * std::round((expected - u) / 360.0);
+      }
+      time_.push_back(t);
+      u_.push_back(unwrapped);
+    }
   }
+
+  double at(double t) const {
+    if (time_.empty()) return 360.0 * (t - node_unix_) / period_s_;
+    const auto hi = std::upper_bound(time_.begin(), time_.end(), t);
+    if (hi == time_.begin()) return u_.front() - 360.0 * (time_.front() - t) / period_s_;
+    if (hi == time_.end()) return u_.back() + 360.0 * (t - time_.back()) / period_s_;
+    const auto i = static_cast<std::size_t>(hi - time_.begin());
+    const double f = (t - time_[i - 1]) / (time_[i] - time_[i - 1]);
+    return u_[i - 1] + f * (u_[i] - u_[i - 1]);
+  }
+
+ private:
+  double period_s_, node_unix_;
+  std::vector<double> time_, u_;
+};
+
+std::vector<std::string> listed(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  while (from <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', from), text.size());
+    if (comma > from) out.push_back(text.substr(from, comma - from));
+    from = comma + 1;
+  }
+  return out;
+}
+
+bool is_unit_kind(const std::string& kind) {
+  return kind == "attitude" || kind == "nea" || kind == "residuals" || kind == "stars" ||
+         kind == "temperatures";
+}
+
+SeriesColumns angle_of(const analysis::AnglePoints& p) {
+  SeriesColumns s;
+  s.time = p.time;
+  s.columns = {{"raw", p.raw_arcsec}, {"aligned", p.aligned_arcsec}};
+  return s;
+}
+
+std::string value_unit_of(const std::string& kind) {
+  if (kind == "attitude") return "1";
+  if (kind == "stars") return "stars (gray_dn: DN)";
+  if (kind == "temperatures") return "degC";
+  if (kind == "angle") return "arcsec from the nominal angle";
+  return "arcsec";
+}
+
+// What one request asked for: its kinds, the units of the per-unit kinds, max_points.
+struct SeriesRequest {
+  std::vector<std::string> kinds, units;
+  bool units_named = false, wants_pair = false;
+  std::size_t max_points = kDefaultMaxPoints;
+};
+
+SeriesRequest series_request(const Query& q) {
+  if (auto bad = q.only({"kind", "max_points", "unit"})) throw *bad;
+  SeriesRequest r;
+  r.kinds = listed(q.text("kind"));
+  if (r.kinds.empty()) throw BadParameter{"kind", std::string("give one or more of ") + kKinds};
+  bool wants_unit = false;
+  for (const std::string& kind : r.kinds) {
+    if (!is_unit_kind(kind) && kind != "relative" && kind != "angle")
+      throw BadParameter{"kind", "'" + kind + "': give one or more of " + kKinds};
+    if (std::count(r.kinds.begin(), r.kinds.end(), kind) > 1)
+      throw BadParameter{"kind", "'" + kind + "' is named twice"};
+    wants_unit = wants_unit || is_unit_kind(kind);
+    r.wants_pair = r.wants_pair || !is_unit_kind(kind);
+  }
+  r.units = listed(q.text("unit"));
+  r.units_named = !r.units.empty();
+  if (r.units_named && !wants_unit)
+    throw BadParameter{"unit", "relative and angle are of the pair: give no unit"};
+  r.max_points = q.whole_number("max_points", kDefaultMaxPoints, 6, kLargestMaxPoints);
+  return r;
+}
+
+json series_json(const std::string& kind, const json& tracker, const std::string& frame,
+                 const SeriesColumns& series, const ArgumentOfLatitude& u, std::size_t max_points,
+                 const json& reason) {
   const std::vector<std::size_t> keep = min_max_decimation(series, max_points);
-  json body = {{"orbit", n},
-               {"kind", kind},
+  json arg_lat = json::array();
+  for (const std::size_t i : keep) arg_lat.push_back(u.at(series.time[i]));
+  json body = {{"kind", kind},
+               {"tracker", tracker},
                {"frame", frame},
-               {"unit", value_unit},
+               {"unit", value_unit_of(kind)},
                {"points", series.time.size()},
                {"returned", keep.size()},
-               {"max_points", max_points},
                {"time_unix", numbers(series.time, keep)},
+               {"arg_lat_deg", std::move(arg_lat)},
                {"columns", json::array()},
                {"reason", reason}};
   for (const auto& [name, values] : series.columns) {
     body["columns"].push_back(name);
     body[name] = numbers(values, keep);
   }
-  return reply(200, body);
+  return body;
+}
+
+const analysis::UnitInput* unit_named(const analysis::IntervalInput& input,
+                                      const std::string& name) {
+  for (const analysis::UnitInput& u : input.units) {
+    if (u.name == name) return &u;
+  }
+  return nullptr;
+}
+
+// The units a request's per-unit kinds are of: those named (each must have samples
+// in the orbit), else every unit that has.
+std::vector<const analysis::UnitInput*> units_of(const SeriesRequest& r,
+                                                 const analysis::IntervalInput& input,
+                                                 std::uint32_t n) {
+  std::vector<const analysis::UnitInput*> out;
+  if (!r.units_named) {
+    for (const analysis::UnitInput& u : input.units) out.push_back(&u);
+    std::sort(out.begin(), out.end(),
+              [](const auto* a, const auto* b) { return a->name < b->name; });
+    return out;
+  }
+  for (const std::string& name : r.units) {
+    const analysis::UnitInput* u = unit_named(input, name);
+    if (u == nullptr)
+      throw BadParameter{"unit",
+                         "orbit " + std::to_string(n) + " has no samples of '" + name + "'"};
+    if (std::find(out.begin(), out.end(), u) == out.end()) out.push_back(u);
+  }
+  return out;
+}
+
+}  // namespace
+
+Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
+  const SeriesRequest request = series_request(q);
+  const auto orbit = from_store(s.store().orbits().find(n), "orbit");
+  if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
+  const double from = orbit->start;
+  const double to = orbit->end.value_or(std::numeric_limits<double>::infinity());
+  // The job's engine on the job's data, so a series is the one its figures came from;
+  // the orbit is loaded once for every series asked for.
+  analysis::IntervalInput input = from_store(s.store().samples().load_interval(from, to), "series");
+  input.unit_a = s.mission().unit_a();
+  input.unit_b = s.mission().unit_b();
+  const analysis::MethodOptions options = mission::method_options(s.mission());
+  const std::vector<const analysis::UnitInput*> units = units_of(request, input, n);
+  const ArgumentOfLatitude arg_lat(input.dual, options.angle);
+  std::map<std::string, analysis::PreparedSeries> prepared;
+  std::optional<analysis::IntervalResult> pair;
+  if (request.wants_pair) pair = analysis::analyze_interval(input, options);
+
+  json out = json::array();
+  for (const std::string& kind : request.kinds) {
+    if (kind == "relative") {
+      const json reason =
+          pair->relative.outcome.ok ? json(nullptr) : json(pair->relative.outcome.reason);
+      out.push_back(series_json(kind, nullptr, input.unit_a, axes_of(pair->relative.residuals),
+                                arg_lat, request.max_points, reason));
+    } else if (kind == "angle") {
+      const json reason = pair->angle.outcome.ok ? json(nullptr) : json(pair->angle.outcome.reason);
+      out.push_back(series_json(kind, nullptr, input.unit_a + "-" + input.unit_b,
+                                angle_of(pair->angle.points), arg_lat, request.max_points, reason));
+    } else {
+      for (const analysis::UnitInput* u : units) {
+        out.push_back(series_json(kind, u->name, u->name,
+                                  unit_series(kind, *u, from, to, options, prepared), arg_lat,
+                                  request.max_points, nullptr));
+      }
+    }
+  }
+  return reply(200, {{"orbit", n}, {"max_points", request.max_points}, {"series", std::move(out)}});
 }
 
 }  // namespace staracc::api

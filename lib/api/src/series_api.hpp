@@ -1,15 +1,21 @@
 #pragma once
 // /api/v1/orbits/{n}/series: the series behind an orbit's figures, for plotting,
-// computed from the store by the job's engine on the job's samples:
+// computed from the store by the job's engine on the job's samples. `kind` lists one
+// or more of
 //
-//   kind=attitude      unit's quaternion q0..q3 (ICD §4.1), as stored
-//   kind=nea           unit's NEA increments per axis (METHODS §2 steps 3–5), arcsec
-//   kind=residuals     unit's sliding-window residuals per axis (METHODS §3), arcsec
-//   kind=stars         unit's detected, guide and attitude star counts and gray value
-//   kind=temperatures  unit's mounting and detector temperatures, °C
-//   kind=relative      the pair's relative residuals δ (METHODS §7 step 5), arcsec
+//   attitude      per unit: quaternion q0..q3 (ICD §4.1) as stored, and the valid flag
+//   nea           per unit: NEA increments per axis (METHODS §2 steps 3–5), arcsec
+//   residuals     per unit: sliding-window residuals per axis (METHODS §3), arcsec
+//   stars         per unit: detected, guide and attitude star counts and gray value
+//   temperatures  per unit: mounting and detector temperatures, °C
+//   angle         of the pair: the inter-boresight angle, raw and aligned (METHODS §4),
+//                 arcsec from the nominal angle (paper Fig. 4)
+//   relative      of the pair: the relative residuals δ (METHODS §7 step 5), arcsec
 //
-// Each as times and named columns, cut to max_points by min/max decimation.
+// and `unit` the units of the per-unit kinds (default: every unit in the orbit). The
+// orbit is loaded once for all of them, so a page asks once. Each series has its
+// times, the argument of latitude at each (paper Fig. 2's other axis) and named
+// columns, cut to max_points by min/max decimation.
 
 #include <cstddef>
 #include <string>

@@ -163,9 +163,44 @@ Result<std::vector<UnitInput>> fail_open(const std::string& path) {
 
 }  // namespace
 
+// A row's auxiliary sample from the optional columns: a column left out, or a cell
+// left empty, is a value the row does not have (the API's sample CSV leaves a cell
+// empty where the telemetry had none); the three star counts come together or not at
+// all. nullopt when the row has no auxiliary value.
+Result<std::optional<telemetry::AuxSample>> aux_of_row(const Table& t, double time) {
+  telemetry::AuxSample a;
+  a.time = time;
+  auto given = [&t](const char* column) { return t.has(column) && !t.text(column).empty(); };
+  const int counts = int{given("detected")} + int{given("guide")} + int{given("attitude_stars")};
+  if (counts != 0 && counts != 3) {
+    return t.bad("detected", "star counts need all three of detected, guide and attitude_stars");
+  }
+  if (counts == 3) {
+    STARACC_TRY(detected, t.integer("detected", 0, 255));
+    STARACC_TRY(guide, t.integer("guide", 0, 255));
+    STARACC_TRY(att, t.integer("attitude_stars", 0, 255));
+    a.stars = telemetry::StarCounts{static_cast<int>(detected), static_cast<int>(guide),
+                                    static_cast<int>(att)};
+  }
+  const std::pair<const char*, std::optional<double> telemetry::AuxSample::*> numbers[] = {
+      {"mount_temp_c", &telemetry::AuxSample::mount_temp_c},
+      {"detector_temp_c", &telemetry::AuxSample::detector_temp_c},
+      {"gray_dn", &telemetry::AuxSample::gray_dn}};
+  bool any = counts == 3;
+  for (const auto& [column, member] : numbers) {
+    if (!given(column)) continue;
+    STARACC_TRY(v, t.number(column));
+    a.*member = v;
+    any = true;
+  }
+  if (!any) return std::optional<telemetry::AuxSample>{};
+  return std::optional<telemetry::AuxSample>{a};
+}
+
 Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string& name) {
   Table t(in, name);
-  const std::vector<std::string> aux_columns{"detected", "guide", "attitude_stars", "mount_temp_c"};
+  const std::vector<std::string> aux_columns{"detected",     "guide",           "attitude_stars",
+                                             "mount_temp_c", "detector_temp_c", "gray_dn"};
   if (auto e =
           t.read_header({"unit", "time", "q0", "q1", "q2", "q3", "valid", "mode"}, aux_columns)) {
     return *e;
@@ -175,7 +210,6 @@ Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string&
     return make_error(name +
                       ": star counts need all three columns detected, guide and attitude_stars");
   }
-  const bool has_temp = t.has("mount_temp_c");
 
   std::vector<UnitInput> units;
   std::map<std::string, std::size_t, std::less<>> unit_index;
@@ -196,23 +230,8 @@ Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string&
     STARACC_TRY(mode, t.integer("mode", 0, 255));
     unit.attitude.push_back(
         telemetry::AttitudeSample{time, q, valid == 1, static_cast<std::uint8_t>(mode)});
-
-    if (has_stars || has_temp) {
-      telemetry::AuxSample a;
-      a.time = time;
-      if (has_stars) {
-        STARACC_TRY(detected, t.integer("detected", 0, 255));
-        STARACC_TRY(guide, t.integer("guide", 0, 255));
-        STARACC_TRY(att, t.integer("attitude_stars", 0, 255));
-        a.stars = telemetry::StarCounts{static_cast<int>(detected), static_cast<int>(guide),
-                                        static_cast<int>(att)};
-      }
-      if (has_temp) {
-        STARACC_TRY(temp, t.number("mount_temp_c"));
-        a.mount_temp_c = temp;
-      }
-      unit.aux.push_back(a);
-    }
+    STARACC_TRY(aux, aux_of_row(t, time));
+    if (aux) unit.aux.push_back(*aux);
   }
   if (error) return *error;
   return units;

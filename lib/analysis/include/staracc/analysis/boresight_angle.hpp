@@ -63,6 +63,16 @@ struct OrbitTerm {
   double amplitude_arcsec = 0;  // √(b² + c²)
 };
 
+// The angle of each sample over the interval, for plotting (paper Fig. 4): the raw α
+// of the pair as sampled and the aligned α of step 6, both as α − nominal in
+// arcseconds, NaN where a sample has none (a formed sample has no raw α; one whose
+// t_A lies in no segment of unit B has no aligned α).
+struct AnglePoints {
+  std::vector<double> time;  // the OBC time; t_A for a formed sample
+  std::vector<double> arg_lat_deg;
+  std::vector<double> raw_arcsec, aligned_arcsec;
+};
+
 // Where the pair's samples come from.
 enum class PairSource : std::uint8_t {
   kDualPackets,  // the OBC's dual-unit samples
@@ -94,6 +104,7 @@ struct AngleResult {
   OrbitTerm orbit, orbit_raw;
   bool orbit_from_aligned = false;
   TemperatureCorrelation temperature_a, temperature_b;
+  AnglePoints points;
 };
 
 // The attitude error of an exposure misalignment dt at sky rate ω: ω·dt in arcseconds

@@ -66,6 +66,19 @@ struct LinkStatus {
   std::string last_error;           // the latest of them, with its time
 };
 
+// A link's counters at one time; the rates over time are the differences of
+// consecutive ones (GET /api/v1/links/{name}/rates). The daemon keeps one every
+// kLinkHistoryStep_s for the last kLinkHistoryPoints, in memory.
+struct LinkCountersAt {
+  double time = 0;  // unix seconds
+  std::uint64_t bytes = 0, cadus = 0, frames = 0;
+  std::uint64_t frame_errors = 0;  // CRC errors and uncorrectable Reed-Solomon codeblocks
+  std::uint64_t packets = 0, packets_missing = 0;
+  std::uint64_t samples = 0;  // attitude, aux, orbit-angle and dual samples decoded
+};
+constexpr double kLinkHistoryStep_s = 10;
+constexpr std::size_t kLinkHistoryPoints = 8640;  // a day
+
 // What the API reads and asks of the running service.
 class ServiceView {
  public:
@@ -74,6 +87,12 @@ class ServiceView {
   virtual store::Store& store() = 0;
   virtual const mission::MissionDictionary& mission() const = 0;
   virtual std::vector<LinkStatus> links() const = 0;
+  // A link's counters over time, oldest first, the last being now's; none for a link
+  // the service does not know.
+  virtual std::vector<LinkCountersAt> link_history(const std::string& name) const {
+    (void)name;
+    return {};
+  }
   // Prometheus text lines of the service's own metrics (links, ingest, jobs).
   virtual std::string metrics_text() const = 0;
   // A line for the service's log (an operator acknowledged or shelved an alert).

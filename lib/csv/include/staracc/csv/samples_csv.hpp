@@ -2,11 +2,13 @@
 // Samples as CSV, for ground real-sky tests and for analysts (the paper's methods
 // serve both). Two files:
 //
-//   samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c]
+//   samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,mount_temp_c,
+//            detector_temp_c,gray_dn]
 //   dual:    time,orbit,arg_lat_deg,time_a,qa0,qa1,qa2,qa3,valid_a,time_b,qb0,qb1,qb2,qb3,valid_b
 //
 // The header names the columns, in any order; the optional ones may be left out
-// (all of them, or any). Times are unix seconds or ISO 8601 UTC. Blank lines and lines
+// (all of them, or any), and an optional cell may be empty (no value; the star
+// counts are all three or none). Times are unix seconds or ISO 8601 UTC. Blank lines and lines
 // starting with '#' are skipped. Anything else that does not parse is an error naming
 // the file, line and column, never a silent skip.
 
