@@ -785,6 +785,44 @@ TEST_F(Api, AlertsAreFilteredByRuleUnitOrbitAndOnBoardTime) {
   EXPECT_EQ(get("/api/v1/alerts?orbit=none").status, 400);
 }
 
+// Alerts with their history for a spreadsheet: a row per event with its alert's
+// columns; text with a comma or a quote is quoted (RFC 4180); more alerts than the
+// page go in a Link header.
+TEST_F(Api, AlertsAsCsvAreARowPerEventWithItsAlertsColumns) {
+  const json open = body(get("/api/v1/alerts?limit=1000"));
+  ASSERT_GE(open["alerts"].size(), 3u);
+  const int id = open["alerts"][0]["id"];
+  ASSERT_EQ(post("/api/v1/alerts/" + std::to_string(id) + "/ack",
+                 R"({"comment":"baffle, \"known\""})", "Bearer anna-token-0123456789")
+                .status,
+            200);
+  const Response csv = get("/api/v1/alerts?format=csv&limit=2&severity=warning");
+  ASSERT_EQ(csv.status, 200) << csv.body;
+  EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
+  EXPECT_EQ(header(csv, "Content-Disposition"), "attachment; filename=\"staracc-alerts.csv\"");
+  std::vector<std::string> lines;
+  std::istringstream in(csv.body);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0],
+            "alert_id,rule,subject,severity,state,first_orbit,last_orbit,limit,peak_value,"
+            "event_at,event,event_severity,event_orbit,event_value,by,comment");
+  // As many rows as the page's two alerts have events.
+  const json page = body(get("/api/v1/alerts?limit=2&severity=warning"));
+  std::size_t events = 0;
+  for (const json& a : page["alerts"]) {
+    events += body(get("/api/v1/alerts/" + std::to_string(a["id"].get<int>())))["history"].size();
+  }
+  EXPECT_EQ(lines.size(), 1 + events);
+  EXPECT_EQ(header(csv, "Link"), "</api/v1/alerts?format=csv&severity=warning&limit=2&cursor=" +
+                                     page["next_cursor"].get<std::string>() + ">; rel=\"next\"");
+  const Response acked = get("/api/v1/alerts?format=csv&limit=1000");
+  EXPECT_NE(acked.body.find(",ack,warning,,,ops-anna,\"baffle, \"\"known\"\"\"\n"),
+            std::string::npos)
+      << acked.body;
+  EXPECT_EQ(get("/api/v1/alerts?format=xml").status, 400);
+}
+
 TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {
   const int id = body(get("/api/v1/alerts?state=open"))["alerts"][0]["id"];
   const std::string at = "/api/v1/alerts/" + std::to_string(id);

@@ -2,7 +2,7 @@
 // its history and deliveries; acknowledge, shelve and unshelve, one or several at once,
 // with the operator's token (kept for this browser session only).
 
-import { all, api, setToken, token } from './api.js';
+import { all, api, csvLink, setToken, token } from './api.js';
 import { el, num } from './format.js';
 
 const STATES = ['active', 'open', 'acknowledged', 'shelved', 'cleared'];
@@ -71,11 +71,15 @@ export async function alertsPage(main) {
   const params = new URLSearchParams(location.search);
   if (!params.get('state')) params.set('state', 'active');
   const list = el('div', { id: 'alert-list' });
+  let filter = '';
+  for (const k of ['state', 'severity', 'unit', 'rule', 'orbit']) {
+    if (params.get(k)) filter += `&${k}=${encodeURIComponent(params.get(k))}`;
+  }
+  const csv = csvLink(el('a', { id: 'alerts-csv', download: 'staracc-alerts.csv',
+                                href: `/api/v1/alerts?format=csv&limit=10000${filter}` },
+    'these alerts with their history as CSV'));
   const load = async () => {
-    let q = '/api/v1/alerts?limit=1000';
-    for (const k of ['state', 'severity', 'unit', 'rule', 'orbit']) {
-      if (params.get(k)) q += `&${k}=${encodeURIComponent(params.get(k))}`;
-    }
+    const q = `/api/v1/alerts?limit=1000${filter}`;
     const alerts = await all(q, 'alerts', 5000);
     const boxes = [];
     list.replaceChildren(alerts.length ? el('table', { class: 'plain', id: 'alerts' },
@@ -97,7 +101,7 @@ export async function alertsPage(main) {
   };
   main.replaceChildren(el('h1', {}, 'Alerts'),
     filters(params, (q) => { history.pushState(null, '', `/alerts?${q}`); alertsPage(main); }),
-    actions(() => list.selected?.() ?? [], load), list);
+    actions(() => list.selected?.() ?? [], load), list, el('p', {}, 'Download ', csv, '.'));
   await load();
 }
 

@@ -45,6 +45,23 @@ export async function all(path, key, max = 100000) {
   return out;
 }
 
+// A download link of the API's CSV: a plain link, but where the session has a token
+// (the daemon may want one for reads) the file is fetched with it and saved from
+// memory, since a link cannot send an Authorization header.
+export function csvLink(a) {
+  a.addEventListener('click', async (e) => {
+    if (!token()) return;
+    e.preventDefault();
+    const res = await fetch(a.href, { headers: { Authorization: `Bearer ${token()}` } });
+    if (!res.ok) return;
+    const url = URL.createObjectURL(await res.blob());
+    const save = Object.assign(document.createElement('a'), { href: url, download: a.download });
+    save.click();
+    setTimeout(() => URL.revokeObjectURL(url), 1000);
+  });
+  return a;
+}
+
 // The operator's token for writes, kept in this browser's session only.
 export function token() {
   return sessionStorage.getItem('staracc-token') ?? '';

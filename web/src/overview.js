@@ -2,7 +2,7 @@
 // trends of each figure over a chosen range with the limit drawn; the links; the open
 // alerts. A click on an orbit opens it.
 
-import { all, api } from './api.js';
+import { all, api, csvLink } from './api.js';
 import { el, num } from './format.js';
 import { AXES, figureCell, figureHead, limitOf, UNIT_FIGURES } from './figures.js';
 import { plot } from './plot.js';
@@ -118,7 +118,7 @@ export async function overview(main) {
     api('/api/v1/alert-rules'), api('/api/v1/orbits?order=desc&limit=20'), api('/api/v1/links'),
     api('/api/v1/alerts?state=active&limit=50')]);
   const trendBox = el('div', { id: 'trends', class: 'plots' });
-  const csv = el('a', { id: 'orbits-csv', download: 'staracc-orbits.csv' }, 'the orbits of this range as CSV');
+  const csv = csvLink(el('a', { id: 'orbits-csv', download: 'staracc-orbits.csv' }, 'the orbits of this range as CSV'));
   const newest = latest.orbits[0] ? Date.parse(latest.orbits[0].start) / 1000 : null;
   const show = async (range, from = '', to = '') => {
     let q = '?limit=10000';

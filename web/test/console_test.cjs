@@ -186,6 +186,10 @@ async function main() {
     const acked = (await get(`/api/v1/alerts/${first}`)).alert;
     check(acked.ack?.by === 'ops-anna' && acked.ack?.comment === 'seen in the browser test',
           `alert ${first} acknowledged from the page by ${acked.ack?.by}`);
+    const alertsHref = await page.$eval('#alerts-csv', (a) => a.getAttribute('href'));
+    const alertsCsv = (await (await fetch(base + alertsHref)).text()).trim().split('\n');
+    check(alertsCsv[0].startsWith('alert_id,rule,subject') && alertsCsv.some((l) => l.includes(',ack,') && l.includes('ops-anna')),
+          `alerts: the CSV link (${alertsHref}) has ${alertsCsv.length - 1} events, the acknowledgement among them`);
     await open(`/alerts/${first}`, 'alert');
     await open('/links', 'links');
     // The rates plotted are the API's: over the intervals they add up to the counters.

@@ -1,5 +1,6 @@
 #include "alerts_api.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include "staracc/alerts/alert_json.hpp"
@@ -16,10 +17,54 @@ std::optional<std::int64_t> alert_id(const std::string& s) {
   return v;
 }
 
+constexpr const char* kFilters[] = {"state",        "severity",   "since", "rule", "unit",
+                                    "onboard_from", "onboard_to", "orbit", "limit"};
+
+// Alerts with their history as CSV: a row per event (open, update, escalate, ack,
+// shelve, clear ...), each with its alert's columns, oldest event first within an
+// alert; the next page of alerts in a Link header with the same filters.
+Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, const Query& q,
+                    ServiceView& s, double now) {
+  std::string out =
+      "alert_id,rule,subject,severity,state,first_orbit,last_orbit,limit,peak_value,event_at,"
+      "event,event_severity,event_orbit,event_value,by,comment\n";
+  auto orbit = [](const std::optional<std::uint32_t>& o) {
+    return o ? std::to_string(*o) : std::string();
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const store::AlertRecord& a = rows[i];
+    const std::string alert = std::to_string(a.id) + "," + csv_text(a.rule) + "," +
+                              csv_text(a.subject) + "," +
+                              std::string(store::severity_name(a.severity)) + "," +
+                              std::string(store::alert_view_name(alerts::view_of(a, now))) + "," +
+                              orbit(a.first_orbit) + "," + orbit(a.last_orbit) + "," +
+                              csv_number(a.limit_value) + "," + csv_number(a.peak_value);
+    for (const store::AlertEvent& e : from_store(s.store().alerts().events(a.id), "alert events")) {
+      out += alert + "," + e.at + "," + std::string(store::event_kind_name(e.kind)) + "," +
+             std::string(store::severity_name(e.severity)) + "," + orbit(e.orbit) + "," +
+             (e.value ? csv_number(*e.value) : std::string()) + "," + csv_text(e.actor) + "," +
+             csv_text(e.comment) + "\n";
+    }
+  }
+  Response res(200, "text/csv; charset=utf-8", std::move(out));
+  res.headers.emplace_back("Content-Disposition", "attachment; filename=\"staracc-alerts.csv\"");
+  if (n < rows.size()) {
+    std::string link = "</api/v1/alerts?format=csv";
+    for (const char* k : kFilters) {
+      if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
+    }
+    res.headers.emplace_back(
+        "Link", link + "&cursor=" + std::to_string(rows[n - 1].id) + ">; rel=\"next\"");
+  }
+  return res;
+}
+
 Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   if (auto bad = q.only({"state", "severity", "since", "rule", "unit", "orbit", "onboard_from",
-                         "onboard_to", "limit", "cursor"}))
+                         "onboard_to", "limit", "cursor", "format"}))
     throw *bad;
+  const std::string format = q.text("format", "json");
+  if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   store::AlertFilter f;
   if (const std::string state = q.text("state"); !state.empty()) {
     const auto view = store::parse_alert_view(state);
@@ -49,6 +94,8 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   f.limit = q.limit(o) + 1;
   f.now_unix = unix_now();
   const auto rows = from_store(s.store().alerts().list(f), "alerts");
+  if (format == "csv")
+    return alerts_csv(rows, std::min(rows.size(), f.limit - 1), q, s, f.now_unix);
   json list = json::array();
   for (std::size_t i = 0; i < rows.size() && i + 1 < f.limit; ++i)
     list.push_back(alerts::alert_json(rows[i], f.now_unix));

@@ -174,22 +174,6 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
   return Role::kAdmin;                                                   // reprocess, analyses
 }
 
-// A query value as a URL carries it: unreserved characters as they are (RFC 3986 §2.3).
-std::string percent_encode(const std::string& v) {
-  std::string out;
-  char hex[4];
-  for (const char c : v) {
-    const auto u = static_cast<unsigned char>(c);
-    if (std::isalnum(u) || c == '-' || c == '.' || c == '_' || c == '~') {
-      out += c;
-    } else {
-      std::snprintf(hex, sizeof hex, "%%%02X", u);
-      out += hex;
-    }
-  }
-  return out;
-}
-
 // The orbit list as CSV for a spreadsheet or a report: one row per orbit, its times in
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,

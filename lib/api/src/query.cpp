@@ -1,5 +1,8 @@
 #include "query.hpp"
 
+#include <cctype>
+#include <cstdio>
+
 #include "staracc/core/text.hpp"
 
 namespace staracc::api {
@@ -56,6 +59,37 @@ std::string percent_decode(std::string_view s) {
     }
   }
   return out;
+}
+
+std::string percent_encode(const std::string& v) {
+  std::string out;
+  char hex[4];
+  for (const char c : v) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) || c == '-' || c == '.' || c == '_' || c == '~') {
+      out += c;
+    } else {
+      std::snprintf(hex, sizeof hex, "%%%02X", u);
+      out += hex;
+    }
+  }
+  return out;
+}
+
+std::string csv_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string csv_text(std::string_view v) {
+  if (v.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(v);
+  std::string out = "\"";
+  for (const char c : v) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
 }
 
 }  // namespace staracc::api

@@ -52,6 +52,13 @@ inline void from_store(Result<void>&& r, const std::string& what) {
 }
 
 std::string percent_decode(std::string_view s);
+// A query value as a URL carries it: unreserved characters as they are, the others
+// %XX (RFC 3986 §2.3), for the Link headers of CSV pages.
+std::string percent_encode(const std::string& v);
+// A CSV cell: a number in full (%.17g), or text quoted where it must be (RFC 4180:
+// a comma, a quote or a line break in it; quotes doubled).
+std::string csv_number(double v);
+std::string csv_text(std::string_view v);
 
 class Query {
  public:

@@ -106,12 +106,6 @@ std::vector<Bucket> buckets_of(const std::vector<Point>& points, double seconds)
   return out;
 }
 
-std::string csv_number(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
 // What a trends query asks for: the figure, where it is in a result, and its limit.
 struct TrendQuery {
   const TrendFigure* figure = nullptr;
