@@ -16,12 +16,15 @@ async function ratePlots(name, from) {
     box.append(el('p', { class: 'muted' }, 'No rates yet: the daemon keeps one every 10 s.'));
     return box;
   }
-  plot(box, { title: `${name}: CADUs and samples`, yLabel: 'per second', x: r.time_unix, points: r.time_unix.length < 3,
-              ys: [{ label: 'CADUs/s', values: r.cadus_per_s }, { label: 'samples/s', values: r.samples_per_s }] });
-  plot(box, { title: `${name}: frame errors and missing packets`, yLabel: 'per second', x: r.time_unix,
-              points: r.time_unix.length < 3,
-              ys: [{ label: 'frame errors/s', values: r.frame_errors_per_s },
-                   { label: 'packets missing/s', values: r.packets_missing_per_s }] });
+  // Each rate holds over its interval: steps from each interval's start, the last
+  // carried to its end.
+  const x = [...r.start_unix, r.time_unix.at(-1)];
+  const held = (v) => [...v, v.at(-1)];
+  plot(box, { title: `${name}: CADUs and samples`, yLabel: 'per second', x, steps: true,
+              ys: [{ label: 'CADUs/s', values: held(r.cadus_per_s) }, { label: 'samples/s', values: held(r.samples_per_s) }] });
+  plot(box, { title: `${name}: frame errors and missing packets`, yLabel: 'per second', x, steps: true,
+              ys: [{ label: 'frame errors/s', values: held(r.frame_errors_per_s) },
+                   { label: 'packets missing/s', values: held(r.packets_missing_per_s) }] });
   return box;
 }
 

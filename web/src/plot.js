@@ -10,14 +10,15 @@ function utc(ts) {
   return uPlot.tzDate(new Date(ts * 1000), 'Etc/UTC');
 }
 
-// Tick labels in UTC, 24 h: "HH:MM" within a day, "MM-DD HH:MM" beyond, the date alone
-// beyond a month.
+// Tick labels in UTC, 24 h: "HH:MM:SS" within ten minutes, "HH:MM" within a day,
+// "MM-DD HH:MM" beyond, the date alone beyond a month.
 function utcTicks(u, splits) {
   const span = splits.length > 1 ? splits[splits.length - 1] - splits[0] : 0;
   return splits.map((v) => {
     const t = new Date(v * 1000).toISOString();
     if (span > 30 * 86400) return t.slice(0, 10);
-    return span > 86400 ? `${t.slice(5, 10)} ${t.slice(11, 16)}` : t.slice(11, 16);
+    if (span > 86400) return `${t.slice(5, 10)} ${t.slice(11, 16)}`;
+    return span > 600 ? t.slice(11, 16) : t.slice(11, 19);
   });
 }
 
@@ -69,11 +70,12 @@ addEventListener('beforeprint', () => {
 });
 
 // A plot in `parent`: `x` the times (unix seconds, or any number with xLabel), `ys`
-// the series as {label, values}; points as well as lines when `points`. The box holds
+// the series as {label, values}; points as well as lines when `points`, steps instead
+// of lines when `steps`. The box holds
 // the title as data-title; its uplot, once drawn, has the data the browser test
 // compares with the API's, and box.draw() draws it now.
 export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limit, points = false,
-                               time = true, width, logX = false, logY = false }) {
+                               time = true, width, logX = false, logY = false, steps = false }) {
   const box = document.createElement('div');
   box.className = 'plot';
   box.dataset.title = title;
@@ -106,6 +108,8 @@ export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limi
         width: 1.25,
         points: { show: points, size: 4 },
         spanGaps: false,
+        // A value that holds from its x to the next (a rate over an interval).
+        ...(steps ? { paths: uPlot.paths.stepped({ align: 1 }) } : {}),
       })),
     ],
     plugins: [limitLine(limit)],

@@ -198,8 +198,11 @@ async function main() {
     const cadus = rates.cadus_per_s.reduce((sum, r, i) => sum + r * (rates.time_unix[i] - rates.start_unix[i]), 0);
     check(Math.abs(cadus - fed.counters.cadus) < 1e-6 * fed.counters.cadus,
           `links: ${fed.name}'s CADU rates over ${rates.time_unix.length} intervals add up to its ${fed.counters.cadus} CADUs`);
-    const plottedRates = (await plotOf(`${fed.name}: CADUs and samples`, `[data-rates="${fed.name}"]`))?.x.length;
-    check(plottedRates >= 1, `links: ${fed.name}'s rates plotted (${plottedRates} intervals)`);
+    // Plotted as steps over the intervals, they add up to the same.
+    const steps = await plotOf(`${fed.name}: CADUs and samples`, `[data-rates="${fed.name}"]`);
+    const plottedCadus = steps ? steps.ys[0].slice(0, -1).reduce((sum, r, i) => sum + r * (steps.x[i + 1] - steps.x[i]), 0) : -1;
+    check(Math.abs(plottedCadus - fed.counters.cadus) < 1e-6 * fed.counters.cadus,
+          `links: ${fed.name}'s plotted rates (${steps?.x.length - 1} intervals) add up to its CADUs`);
 
     // Reads need a token once a reload says so: a new session is asked for one, and
     // with it the page draws.
