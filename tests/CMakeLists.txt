@@ -42,6 +42,7 @@ target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/sr
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim SQLite::SQLite3)
 target_compile_definitions(test_jobs PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
 staracc_test(api SOURCES api/handler_test.cpp api/prometheus_test.cpp DEPS staracc::api staracc::sim staracc::csv SQLite::SQLite3)
+target_include_directories(test_api PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
 
 # The daemon, started for real on loopback ports (tests/integration).
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "series_api.hpp"
 #include "staracc/csv/samples_csv.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/link/counters_json.hpp"
@@ -476,6 +477,33 @@ TEST_F(Api, TheAngleSeriesIsRawAndAlignedWithTheStoredThreeSigma) {
   }
   EXPECT_EQ(aligned.size(), stored["aligned"]["samples"].get<std::size_t>());
   EXPECT_NEAR(three_sigma(aligned), stored["aligned"]["angle_3sigma"].get<double>(), 1e-6);
+}
+
+// Paper Fig. 2's other axis: through a node (359° to 1°) and over a gap of a whole
+// orbit and a bit, u keeps rising; without dual samples, METHODS §5's clock from the
+// interval's start.
+TEST(ArgumentOfLatitudeAxis, RisesThroughNodesAndGapsAndFollowsTheClockWithoutDualSamples) {
+  analysis::AngleOptions clock;
+  clock.orbit_period_s = 5700;
+  clock.node_unix = 1000;
+  auto dual_at = [](double t, double u) {
+    telemetry::DualSample d;
+    d.time = t;
+    d.arg_lat_deg = u;
+    return d;
+  };
+  const double deg_per_s = 360.0 / 5700;
+  const std::vector<telemetry::DualSample> dual = {
+      dual_at(0, 358), dual_at(16, 358 + 16 * deg_per_s - 360),
+      dual_at(16 + 5700 + 32, 358 + (16 + 32) * deg_per_s - 360)};  // an orbit later
+  const ArgumentOfLatitude u(dual, clock, 0);
+  EXPECT_DOUBLE_EQ(u.at(0), 358);
+  EXPECT_NEAR(u.at(8), 358 + 8 * deg_per_s, 1e-9);                         // across the node
+  EXPECT_NEAR(u.at(16 + 5700 + 32), 358 + (5700 + 48) * deg_per_s, 1e-9);  // not a turn short
+  EXPECT_NEAR(u.at(-10), 358 - 10 * deg_per_s, 1e-9);                      // before the first
+  const ArgumentOfLatitude by_clock({}, clock, 1000 + 2.5 * 5700);
+  EXPECT_NEAR(by_clock.at(1000 + 2.5 * 5700), 180, 1e-9);
+  EXPECT_NEAR(by_clock.at(1000 + 3.75 * 5700), 630, 1e-9);  // on past the node, no wrap
 }
 
 TEST(ApiRouting, AnalysesAndSeriesAreComputedReadsAreNot) {

@@ -105,6 +105,39 @@ json numbers(const std::vector<double>& v, const std::vector<std::size_t>& keep)
 
 }  // namespace
 
+ArgumentOfLatitude::ArgumentOfLatitude(const std::vector<telemetry::DualSample>& dual,
+                                       const analysis::AngleOptions& clock, double from)
+    : period_s_(clock.orbit_period_s),
+      node_unix_(clock.node_unix + period_s_ * std::floor((from - clock.node_unix) / period_s_)) {
+  std::vector<std::pair<double, double>> samples;
+  for (const telemetry::DualSample& d : dual) {
+    if (std::isfinite(d.time) && std::isfinite(d.arg_lat_deg))
+      samples.emplace_back(d.time, d.arg_lat_deg);
+  }
+  std::sort(samples.begin(), samples.end());
+  for (const auto& [t, u] : samples) {
+    if (!time_.empty() && t == time_.back()) continue;
+    double unwrapped = u;
+    if (!time_.empty()) {
+      // The nominal rate says how many turns lie between two samples.
+      const double expected = u_.back() + 360.0 * (t - time_.back()) / period_s_;
+      unwrapped += 360.0 * std::round((expected - u) / 360.0);
+    }
+    time_.push_back(t);
+    u_.push_back(unwrapped);
+  }
+}
+
+double ArgumentOfLatitude::at(double t) const {
+  if (time_.empty()) return 360.0 * (t - node_unix_) / period_s_;
+  const auto hi = std::upper_bound(time_.begin(), time_.end(), t);
+  if (hi == time_.begin()) return u_.front() - 360.0 * (time_.front() - t) / period_s_;
+  if (hi == time_.end()) return u_.back() + 360.0 * (t - time_.back()) / period_s_;
+  const auto i = static_cast<std::size_t>(hi - time_.begin());
+  const double f = (t - time_[i - 1]) / (time_[i] - time_[i - 1]);
+  return u_[i - 1] + f * (u_[i] - u_[i - 1]);
+}
+
 std::vector<std::size_t> min_max_decimation(const SeriesColumns& series, std::size_t max_points) {
   const std::size_t n = series.time.size();
   std::vector<std::size_t> keep;
@@ -141,48 +174,6 @@ std::vector<std::size_t> min_max_decimation(const SeriesColumns& series, std::si
 }
 
 namespace {
-
-// The argument of latitude at any time of an interval, for plotting a series against
-// it (paper Fig. 2): linear between the dual-unit samples' u (unwrapped with the
-// nominal rate, so a data gap cannot slip a turn), continued at the nominal rate past
-// the first and last; a mission without dual-unit packets takes METHODS §5's clock.
-class ArgumentOfLatitude {
- public:
-  ArgumentOfLatitude(const std::vector<telemetry::DualSample>& dual,
-                     const analysis::AngleOptions& clock)
-      : period_s_(clock.orbit_period_s), node_unix_(clock.node_unix) {
-    std::vector<std::pair<double, double>> samples;
-    for (const telemetry::DualSample& d : dual) {
-      if (std::isfinite(d.time) && std::isfinite(d.arg_lat_deg))
-        samples.emplace_back(d.time, d.arg_lat_deg);
-    }
-    std::sort(samples.begin(), samples.end());
-    for (const auto& [t, u] : samples) {
-      if (!time_.empty() && t == time_.back()) continue;
-      double unwrapped = u;
-      if (!time_.empty()) {
-        const double expected = u_.back() + 360.0 * (t - time_.back()) / period_s_;
-        unwrapped += 360.0 * std::round((expected - u) / 360.0);
-      }
-      time_.push_back(t);
-      u_.push_back(unwrapped);
-    }
-  }
-
-  double at(double t) const {
-    if (time_.empty()) return 360.0 * (t - node_unix_) / period_s_;
-    const auto hi = std::upper_bound(time_.begin(), time_.end(), t);
-    if (hi == time_.begin()) return u_.front() - 360.0 * (time_.front() - t) / period_s_;
-    if (hi == time_.end()) return u_.back() + 360.0 * (t - time_.back()) / period_s_;
-    const auto i = static_cast<std::size_t>(hi - time_.begin());
-    const double f = (t - time_[i - 1]) / (time_[i] - time_[i - 1]);
-    return u_[i - 1] + f * (u_[i] - u_[i - 1]);
-  }
-
- private:
-  double period_s_, node_unix_;
-  std::vector<double> time_, u_;
-};
 
 std::vector<std::string> listed(const std::string& text) {
   std::vector<std::string> out;
@@ -312,7 +303,7 @@ Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
   input.unit_b = s.mission().unit_b();
   const analysis::MethodOptions options = mission::method_options(s.mission());
   const std::vector<const analysis::UnitInput*> units = units_of(request, input, n);
-  const ArgumentOfLatitude arg_lat(input.dual, options.angle);
+  const ArgumentOfLatitude arg_lat(input.dual, options.angle, from);
   std::map<std::string, analysis::PreparedSeries> prepared;
   std::optional<analysis::IntervalResult> pair;
   if (request.wants_pair) pair = analysis::analyze_interval(input, options);

@@ -23,6 +23,8 @@
 #include <vector>
 
 #include "query.hpp"
+#include "staracc/analysis/boresight_angle.hpp"
+#include "staracc/telemetry/samples.hpp"
 
 namespace staracc::api {
 
@@ -37,6 +39,23 @@ struct SeriesColumns {
 // bucket's minimum and maximum of each column (a spike stays visible), in order. All
 // of them when there are max_points or fewer.
 std::vector<std::size_t> min_max_decimation(const SeriesColumns& series, std::size_t max_points);
+
+// The argument of latitude at any time of an interval, for plotting a series against
+// it (paper Fig. 2): linear between the dual-unit samples' u, unwrapped with the
+// nominal rate (so a data gap cannot slip a turn) and continued at that rate past the
+// first and last; where there are none, METHODS §5's clock from the node time. It
+// rises through the interval without wrapping; with the clock, from [0, 360) at
+// `from`, the interval's start.
+class ArgumentOfLatitude {
+ public:
+  ArgumentOfLatitude(const std::vector<telemetry::DualSample>& dual,
+                     const analysis::AngleOptions& clock, double from);
+  double at(double t) const;
+
+ private:
+  double period_s_, node_unix_;
+  std::vector<double> time_, u_;
+};
 
 Response orbit_series(std::uint32_t orbit, const Query& q, ServiceView& s);
 
