@@ -1023,7 +1023,14 @@ TEST_F(Api, TheConsoleIsServedAtEachOfItsUrlsWithItsETagAndGzip) {
   ASSERT_GE(gz.body.size(), 2u);
   EXPECT_EQ(gz.body.substr(0, 2), "\x1f\x8b");
   EXPECT_LT(gz.body.size(), js.body.size() / 2);
-  for (const char* refused : {"gzip;q=0", "identity", "br"}) {
+  for (const char* accepted : {"*", "br;q=1, *;q=0.1", "GZIP", "x-gzip", "gzip;q=0.5, *;q=0"}) {
+    EXPECT_EQ(header(console_get(*service_, options_, "/assets/app.js", "", accepted),
+                     "Content-Encoding"),
+              "gzip")
+        << accepted;
+  }
+  // "*" stands only for the codings not named: gzip;q=0 refuses gzip whatever it says.
+  for (const char* refused : {"gzip;q=0", "identity", "br", "gzip;q=0, *", "*, gzip;q=0"}) {
     EXPECT_TRUE(
         header(console_get(*service_, options_, "/assets/app.js", "", refused), "Content-Encoding")
             .empty())

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "console_assets.hpp"
@@ -55,10 +56,12 @@ void for_each_element(std::string_view list, F&& f) {
   }
 }
 
-// Accept-Encoding names gzip (or *) with a weight above 0 (RFC 9110 §12.5.3).
+// Accept-Encoding gives gzip a weight above 0 (RFC 9110 §12.5.3): named as gzip (or
+// x-gzip), or else through "*", which stands only for the codings not named, so
+// "gzip;q=0, *" refuses it.
 bool accepts_gzip(std::string_view accept_encoding) {
-  bool yes = false;
-  for_each_element(accept_encoding, [&yes](std::string_view e) {
+  std::optional<bool> named, any;
+  for_each_element(accept_encoding, [&named, &any](std::string_view e) {
     const auto semi = e.find(';');
     const std::string coding = lower(trim(e.substr(0, semi)));
     if (coding != "gzip" && coding != "x-gzip" && coding != "*") return;
@@ -68,9 +71,10 @@ bool accepts_gzip(std::string_view accept_encoding) {
       const auto q = params.find("q=");
       if (q != std::string::npos) zero = std::strtod(params.c_str() + q + 2, nullptr) <= 0;
     }
-    yes = yes || !zero;
+    std::optional<bool>& which = coding == "*" ? any : named;
+    which = which.value_or(false) || !zero;
   });
-  return yes;
+  return named.value_or(any.value_or(false));
 }
 
 // If-None-Match holds the ETag, weakly compared (RFC 9110 §13.1.2), or is "*".
