@@ -648,7 +648,12 @@ bool is_computed(const Request& r) {
 std::string next_request_id() {
   static const long long start = static_cast<long long>(unix_now());
   static std::atomic<std::uint64_t> n{0};
-  return "r" + std::to_string(start) + "-" + std::to_string(++n);
+  // Appended, not "r" + ...: GCC 12 at -O3 warns falsely (-Wrestrict) on the latter.
+  std::string id = "r";
+  id += std::to_string(start);
+  id += '-';
+  id += std::to_string(++n);
+  return id;
 }
 
 namespace {
