@@ -17,9 +17,6 @@ std::optional<std::int64_t> alert_id(const std::string& s) {
   return v;
 }
 
-constexpr const char* kFilters[] = {"state",        "severity",   "since", "rule", "unit",
-                                    "onboard_from", "onboard_to", "orbit", "limit"};
-
 // Alerts with their history as CSV: a row per event (open, update, escalate, ack,
 // shelve, clear ...), each with its alert's columns, oldest event first within an
 // alert; the next page of alerts in a Link header with the same filters.
@@ -46,15 +43,12 @@ Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, 
              csv_text(e.comment) + "\n";
     }
   }
-  Response res(200, "text/csv; charset=utf-8", std::move(out));
-  res.headers.emplace_back("Content-Disposition", "attachment; filename=\"staracc-alerts.csv\"");
+  Response res = csv_attachment(std::move(out), "alerts");
   if (n < rows.size()) {
-    std::string link = "</api/v1/alerts?format=csv";
-    for (const char* k : kFilters) {
-      if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
-    }
-    res.headers.emplace_back(
-        "Link", link + "&cursor=" + std::to_string(rows[n - 1].id) + ">; rel=\"next\"");
+    link_next_csv_page(res, "/api/v1/alerts",
+                       {"state", "severity", "since", "rule", "unit", "onboard_from", "onboard_to",
+                        "orbit", "limit"},
+                       q, std::to_string(rows[n - 1].id));
   }
   return res;
 }

@@ -185,11 +185,8 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
     }
   }
   out += ",angle_aligned_3sigma\n";
-  char number[32];
-  auto cell = [&](const json& v) {
-    if (!v.is_number()) return std::string(",");
-    std::snprintf(number, sizeof number, ",%.17g", v.get<double>());
-    return std::string(number);
+  auto cell = [](const json& v) {
+    return v.is_number() ? "," + csv_number(v.get<double>()) : std::string(",");
   };
   for (const json& o : list) {
     const json h = o.value("headline", json::object());
@@ -207,16 +204,10 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
     const json angle = h.is_object() ? h.value("angle_aligned_3sigma", json::object()) : json();
     out += cell(angle.is_object() ? angle.value("value", json()) : json()) + "\n";
   }
-  Response res(200, "text/csv; charset=utf-8", std::move(out));
-  res.headers.emplace_back("Content-Disposition", "attachment; filename=\"staracc-orbits.csv\"");
-  if (!next.empty()) {
-    // The same query from the next page on (the values as the client sent them).
-    std::string link = "</api/v1/orbits?format=csv";
-    for (const char* k : {"from", "to", "limit", "order"}) {
-      if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
-    }
-    res.headers.emplace_back("Link", link + "&cursor=" + next + ">; rel=\"next\"");
-  }
+  Response res = csv_attachment(std::move(out), "orbits");
+  // The same query from the next page on.
+  if (!next.empty())
+    link_next_csv_page(res, "/api/v1/orbits", {"from", "to", "limit", "order"}, q, next);
   return res;
 }
 
@@ -376,11 +367,7 @@ Response samples_csv(const std::string& unit, const std::vector<telemetry::Attit
       "unit,time,q0,q1,q2,q3,valid,mode,detected,guide,attitude_stars,mount_temp_c,"
       "detector_temp_c,gray_dn\n";
   char line[320];
-  auto number = [](const std::optional<double>& v) {
-    char b[32] = "";
-    if (v) std::snprintf(b, sizeof b, "%.17g", *v);
-    return std::string(b);
-  };
+  auto number = [](const std::optional<double>& v) { return v ? csv_number(*v) : std::string(); };
   for (std::size_t i = 0; i < aux.size(); ++i) {
     const auto& a = rows[i];
     std::snprintf(line, sizeof line, "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,", unit.c_str(),
@@ -398,19 +385,10 @@ Response samples_csv(const std::string& unit, const std::vector<telemetry::Attit
                    number(x->gray_dn) + "\n"
              : ",,\n";
   }
-  Response res(200, "text/csv; charset=utf-8", std::move(out));
-  std::string file = unit;  // a dictionary's unit name, kept to what a file name may hold
-  for (char& c : file) {
-    if (std::isalnum(static_cast<unsigned char>(c)) == 0 && c != '-' && c != '_') c = '_';
-  }
-  res.headers.emplace_back("Content-Disposition",
-                           "attachment; filename=\"staracc-samples-" + file + ".csv\"");
+  Response res = csv_attachment(std::move(out), "samples-" + unit);
   if (*cursor != '\0') {
-    std::string link = "</api/v1/units/" + percent_encode(unit) + "/samples?format=csv";
-    for (const char* k : {"from", "to", "limit"}) {
-      if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
-    }
-    res.headers.emplace_back("Link", link + "&cursor=" + cursor + ">; rel=\"next\"");
+    link_next_csv_page(res, "/api/v1/units/" + percent_encode(unit) + "/samples",
+                       {"from", "to", "limit"}, q, cursor);
   }
   return res;
 }

@@ -92,4 +92,25 @@ std::string csv_text(std::string_view v) {
   return out + "\"";
 }
 
+Response csv_attachment(std::string body, const std::string& file) {
+  std::string name = file;
+  for (char& c : name) {
+    if (std::isalnum(static_cast<unsigned char>(c)) == 0 && c != '-' && c != '_') c = '_';
+  }
+  Response res(200, "text/csv; charset=utf-8", std::move(body));
+  res.headers.emplace_back("Content-Disposition",
+                           "attachment; filename=\"staracc-" + name + ".csv\"");
+  return res;
+}
+
+void link_next_csv_page(Response& res, const std::string& path,
+                        std::initializer_list<const char*> kept, const Query& q,
+                        const std::string& cursor) {
+  std::string link = "<" + path + "?format=csv";
+  for (const char* k : kept) {
+    if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
+  }
+  res.headers.emplace_back("Link", link + "&cursor=" + cursor + ">; rel=\"next\"");
+}
+
 }  // namespace staracc::api

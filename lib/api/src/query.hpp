@@ -114,4 +114,13 @@ class Query {
   std::map<std::string, std::string> params_;
 };
 
+// A CSV answer, as an attachment named `file` (staracc-<file>.csv; a character a file
+// name should not hold becomes '_').
+Response csv_attachment(std::string body, const std::string& file);
+// Names the next page of a CSV answer in a Link header (RFC 8288): `path` with
+// format=csv, the query's `kept` parameters as the client sent them, and `cursor`.
+void link_next_csv_page(Response& res, const std::string& path,
+                        std::initializer_list<const char*> kept, const Query& q,
+                        const std::string& cursor);
+
 }  // namespace staracc::api

@@ -163,10 +163,7 @@ Response csv_reply(const TrendQuery& t, const std::vector<Point>& points, double
   }
   const std::string what =
       t.figure->name + (t.unit.empty() ? "" : "-" + t.unit) + (t.axis.empty() ? "" : "-" + t.axis);
-  Response res(200, "text/csv; charset=utf-8", std::move(out));
-  res.headers.emplace_back("Content-Disposition",
-                           "attachment; filename=\"staracc-trend-" + what + ".csv\"");
-  return res;
+  return csv_attachment(std::move(out), "trend-" + what);
 }
 
 json columns_of(const std::vector<Point>& points, double bucket) {
