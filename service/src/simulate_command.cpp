@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "options.hpp"
@@ -152,60 +153,70 @@ bool read_number(const std::string& text, double& out) {
   return !text.empty() && ec == std::errc{} && end == text.data() + text.size();
 }
 
+// UNIT=VALUE[@AT], the form of --noise and --slow-error: the scenario's unit, its
+// value and AT where given; nothing where the text has another form.
+struct UnitValue {
+  sim::TrackerSpec* unit = nullptr;
+  double value = 0;
+  std::optional<double> at;
+};
+
+std::optional<UnitValue> unit_value(const std::string& text, sim::Scenario& scenario) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) return std::nullopt;
+  const auto at = text.find('@', eq);
+  UnitValue v;
+  for (sim::TrackerSpec& t : scenario.trackers) {
+    if (t.name == text.substr(0, eq)) v.unit = &t;
+  }
+  const std::string value = text.substr(eq + 1, at == std::string::npos ? at : at - eq - 1);
+  if (v.unit == nullptr || !read_number(value, v.value)) return std::nullopt;
+  if (at != std::string::npos) {
+    double a = 0;
+    if (!read_number(text.substr(at + 1), a)) return std::nullopt;
+    v.at = a;
+  }
+  return v;
+}
+
 // --noise UNIT=FACTOR[@ORBIT]: the unit's white noise times the factor, from orbit
 // ORBIT on (the scenario's numbering) or throughout.
 Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
-  const auto eq = n.find('=');
-  const auto at = n.find('@', eq == std::string::npos ? 0 : eq);
-  sim::TrackerSpec* unit = nullptr;
-  for (sim::TrackerSpec& t : scenario.trackers) {
-    if (eq != std::string::npos && t.name == n.substr(0, eq)) unit = &t;
-  }
-  double factor = 0, orbit = 0;
-  const bool ok =
-      unit != nullptr &&
-      read_number(n.substr(eq + 1, at == std::string::npos ? at : at - eq - 1), factor) &&
-      factor > 0 && factor <= 100 &&
-      (at == std::string::npos || (read_number(n.substr(at + 1), orbit) && orbit >= 1 &&
-                                   orbit <= 1e9 && orbit == std::floor(orbit)));
+  const std::optional<UnitValue> v = unit_value(n, scenario);
+  const bool ok = v && v->value > 0 && v->value <= 100 &&
+                  (!v->at || (*v->at >= 1 && *v->at <= 1e9 && *v->at == std::floor(*v->at)));
   if (!ok) {
     return make_error("--noise " + n +
                       ": give UNIT=FACTOR or UNIT=FACTOR@ORBIT with a unit of the scenario "
                       "(APS, CCD), a factor above 0 and at most 100 and a whole orbit number");
   }
-  if (at == std::string::npos) {
-    unit->noise_arcsec = {unit->noise_arcsec.x * factor, unit->noise_arcsec.y * factor,
-                          unit->noise_arcsec.z * factor};
+  sim::TrackerSpec& unit = *v->unit;
+  const double factor = v->value;
+  if (!v->at) {
+    unit.noise_arcsec = {unit.noise_arcsec.x * factor, unit.noise_arcsec.y * factor,
+                         unit.noise_arcsec.z * factor};
     return {};
   }
-  unit->noise_step_orbit = static_cast<std::uint32_t>(orbit);
-  unit->noise_step_factor = factor;
+  unit.noise_step_orbit = static_cast<std::uint32_t>(*v->at);
+  unit.noise_step_factor = factor;
   return {};
 }
 
 // --slow-error UNIT=ARCSEC[@S]: sines slower than the sliding window (METHODS §7).
 Result<void> apply_slow_error(const std::string& e, sim::Scenario& scenario) {
-  const auto eq = e.find('=');
-  const auto at = e.find('@', eq == std::string::npos ? 0 : eq);
-  sim::TrackerSpec* unit = nullptr;
-  for (sim::TrackerSpec& t : scenario.trackers) {
-    if (eq != std::string::npos && t.name == e.substr(0, eq)) unit = &t;
-  }
-  double arcsec = 0, period_s = 600;
-  const bool ok =
-      unit != nullptr &&
-      read_number(e.substr(eq + 1, at == std::string::npos ? at : at - eq - 1), arcsec) &&
-      (at == std::string::npos || read_number(e.substr(at + 1), period_s)) && arcsec > 0 &&
-      arcsec <= 3600 && period_s >= 15 && period_s <= 1200;
+  const std::optional<UnitValue> v = unit_value(e, scenario);
+  const double arcsec = v ? v->value : 0, period_s = v ? v->at.value_or(600) : 0;
+  const bool ok = v && arcsec > 0 && arcsec <= 3600 && period_s >= 15 && period_s <= 1200;
   if (!ok) {
     return make_error("--slow-error " + e +
                       ": give UNIT=ARCSEC or UNIT=ARCSEC@SECONDS with a unit of the scenario "
                       "(APS, CCD), arcsec above 0 and at most 3600, and a period from 15 to "
                       "1200 s");
   }
-  const double z_ratio = unit->noise_arcsec.z / unit->noise_arcsec.x;
-  unit->slow_error_arcsec = {arcsec, arcsec, arcsec * z_ratio};
-  unit->slow_error_period_s = period_s;
+  sim::TrackerSpec& unit = *v->unit;
+  const double z_ratio = unit.noise_arcsec.z / unit.noise_arcsec.x;
+  unit.slow_error_arcsec = {arcsec, arcsec, arcsec * z_ratio};
+  unit.slow_error_period_s = period_s;
   return {};
 }
 
