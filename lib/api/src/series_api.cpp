@@ -33,16 +33,6 @@ SeriesColumns axes_of(const std::vector<analysis::AxisSample>& samples) {
   return s;
 }
 
-// The samples of [from, to), as the job takes them.
-template <class Sample>
-std::vector<Sample> within(const std::vector<Sample>& all, double from, double to) {
-  std::vector<Sample> out;
-  for (const Sample& s : all) {
-    if (s.time >= from && s.time < to) out.push_back(s);
-  }
-  return out;
-}
-
 SeriesColumns attitude_of(const std::vector<telemetry::AttitudeSample>& samples) {
   SeriesColumns s;
   s.columns = {{"q0", {}}, {"q1", {}}, {"q2", {}}, {"q3", {}}, {"valid", {}}};
@@ -79,20 +69,20 @@ SeriesColumns aux_of(const std::vector<telemetry::AuxSample>& samples, bool temp
   return s;
 }
 
-// The series of a unit's kind: its samples, prepared as the job prepares them (once
-// per unit and request, in `prepared`).
-SeriesColumns unit_series(const std::string& kind, const analysis::UnitInput& unit, double from,
-                          double to, const analysis::MethodOptions& options,
+// The series of a unit's kind: its samples of the orbit (the store loads only those,
+// as for the job), prepared as the job prepares them (once per unit and request, in
+// `prepared`).
+SeriesColumns unit_series(const std::string& kind, const analysis::UnitInput& unit,
+                          const analysis::MethodOptions& options,
                           std::map<std::string, analysis::PreparedSeries>& prepared) {
   if (kind == "stars" || kind == "temperatures") {
-    return aux_of(within(unit.aux, from, to), kind == "temperatures");
+    return aux_of(unit.aux, kind == "temperatures");
   }
-  const auto attitude = within(unit.attitude, from, to);
-  if (kind == "attitude") return attitude_of(attitude);
+  if (kind == "attitude") return attitude_of(unit.attitude);
   const analysis::MethodOptions own = options.for_unit(unit.name);
   auto it = prepared.find(unit.name);
   if (it == prepared.end())
-    it = prepared.emplace(unit.name, analysis::prepare_series(attitude, own.series)).first;
+    it = prepared.emplace(unit.name, analysis::prepare_series(unit.attitude, own.series)).first;
   if (kind == "nea") return axes_of(analysis::nea_increments(it->second, own.nea));
   return axes_of(analysis::sliding_window_residuals(it->second, own.total));
 }
@@ -321,9 +311,8 @@ Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
                                 angle_of(pair->angle.points), arg_lat, request.max_points, reason));
     } else {
       for (const analysis::UnitInput* u : units) {
-        out.push_back(series_json(kind, u->name, u->name,
-                                  unit_series(kind, *u, from, to, options, prepared), arg_lat,
-                                  request.max_points, nullptr));
+        out.push_back(series_json(kind, u->name, u->name, unit_series(kind, *u, options, prepared),
+                                  arg_lat, request.max_points, nullptr));
       }
     }
   }
