@@ -1,6 +1,5 @@
 #include "staracc/analysis/total_error.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -14,6 +13,56 @@ namespace staracc::analysis {
 namespace {
 
 using attitude::Quaternion;
+
+// The Cholesky factor L Lᵀ = G of a small fixed-size positive definite matrix, and
+// solves with it. Written out for M ≤ 8 because Eigen's LLT, even of a fixed 8 × 8
+// matrix, goes through its general blocked kernels (matrix-vector products of
+// run-time size): the factorisation was a quarter of the sliding fit, which is a third
+// of an orbit's job (issue 10's 5 ms). Same arithmetic as LLT, in another order.
+template <int M>
+class SmallCholesky {
+ public:
+  using Mat = Eigen::Matrix<double, M, M>;
+  using Vec = Eigen::Matrix<double, M, 1>;
+
+  // Factors the lower half of `g`; false when it is not positive definite.
+  bool compute(const Mat& g) {
+    for (int j = 0; j < M; ++j) {
+      double d = g(j, j);
+      for (int k = 0; k < j; ++k) d -= l_(j, k) * l_(j, k);
+      if (!(d > 0)) return false;
+      l_(j, j) = std::sqrt(d);
+      inv_diag_(j) = 1.0 / l_(j, j);
+      for (int i = j + 1; i < M; ++i) {
+        double v = g(i, j);
+        for (int k = 0; k < j; ++k) v -= l_(i, k) * l_(j, k);
+        l_(i, j) = v * inv_diag_(j);
+      }
+    }
+    return true;
+  }
+
+  // x with G x = b: L y = b forward, then Lᵀ x = y backward.
+  Vec solve(const Vec& b) const {
+    Vec y;
+    for (int i = 0; i < M; ++i) {
+      double v = b(i);
+      for (int k = 0; k < i; ++k) v -= l_(i, k) * y(k);
+      y(i) = v * inv_diag_(i);
+    }
+    Vec x;
+    for (int i = M - 1; i >= 0; --i) {
+      double v = y(i);
+      for (int k = i + 1; k < M; ++k) v -= l_(k, i) * x(k);
+      x(i) = v * inv_diag_(i);
+    }
+    return x;
+  }
+
+ private:
+  Mat l_ = Mat::Zero();
+  Vec inv_diag_ = Vec::Ones();
+};
 
 // The sliding-window residuals of one segment, appended per axis in arcseconds.
 //
@@ -57,8 +106,8 @@ class SlidingWindowFit {
           accumulate(seg, s - 1, -1.0);
           accumulate(seg, s + w_ - 1, +1.0);
         }
-        llt_.compute(gram_);
-        STARACC_ENSURE(llt_.info() == Eigen::Success,
+        const bool factored = cholesky_.compute(gram_);
+        STARACC_ENSURE(factored,
                        "window Gram matrix not positive definite (times not increasing?)");
         // Window s serves sample i when s = min(max(i − W/2, 0), n − W) (step 1): the
         // first window serves i ≤ W/2, the last serves i ≥ n − W + W/2, every other
@@ -123,7 +172,7 @@ class SlidingWindowFit {
 
   AxisSample residual(const Segment& seg, std::size_t i) const {
     // q_ref = p(τ_i)ᵀ G⁻¹ R: one solve for the four components (step 3).
-    const Vec w = llt_.solve(basis(seg.t[i]));
+    const Vec w = cholesky_.solve(basis(seg.t[i]));
     attitude::Quaternion f{0, 0, 0, 0};
     for (int a = 0; a < M; ++a) {
       f.q0 += w(a) * rhs_(a, 0);
@@ -140,7 +189,7 @@ class SlidingWindowFit {
   std::size_t w_;
   Mat gram_;
   Rhs rhs_;
-  Eigen::LLT<Mat> llt_;
+  SmallCholesky<M> cholesky_;
   double t_mid_ = 0, inv_h_ = 1;
 };
 
