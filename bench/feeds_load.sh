@@ -21,7 +21,7 @@ for i in 1 2 3 4 5 6; do
   "$staracc" simulate --orbits "$orbits" --seed $i --start "2027-01-0${i}T00:00:00Z" --out "$work/p$i.cadu" 2>/dev/null
 done
 "$staracc" ingest --db "$work/clean.db" "$work"/p*.cadu > /dev/null 2>&1
-want=$(sqlite3 "$work/clean.db" "SELECT count(*) FROM attitude_sample")
+want=$(sqlite3 "$work/clean.db" "SELECT coalesce(sum(n), 0) FROM attitude_block")
 
 mkdir -p "$work/drop"
 "$staracc" serve --db "$work/s.db" --listen 127.0.0.1:$http_port --tcp-listen 127.0.0.1:$tcp_port \

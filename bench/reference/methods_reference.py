@@ -365,20 +365,47 @@ def relative(series_a, series_b, nea_a, nea_b):
 
 # --- the stored interval ---------------------------------------------------------------
 
+# A unit's 2 s series are stored in blocks of columns (lib/store/src/sample_blocks.hpp):
+# a header of 8 bytes whose last 4 are the sample count n, then n values of each column.
+ATTITUDE_COLUMNS = [("time", "<f8"), ("q0", "<f8"), ("q1", "<f8"), ("q2", "<f8"), ("q3", "<f8"),
+                    ("valid", "u1"), ("mode", "u1"), ("source", "<i8")]
+AUX_COLUMNS = [("time", "<f8"), ("present", "u1"), ("detected", "<i4"), ("guide", "<i4"),
+               ("attitude", "<i4"), ("mount_temp_c", "<f8"), ("detector_temp_c", "<f8"),
+               ("gray_dn", "<f8"), ("integration_ms", "<f8"), ("source", "<i8")]
+
+
+def read_blocks(con, table, unit_id, columns):
+    parts = {name: [] for name, _ in columns}
+    for (data,) in con.execute(f"SELECT data FROM {table} WHERE unit_id = ? ORDER BY block",
+                               (unit_id,)):
+        n = int.from_bytes(data[4:8], "little")
+        at = 8
+        for name, dtype in columns:
+            column = np.frombuffer(data, dtype=dtype, count=n, offset=at)
+            parts[name].append(column)
+            at += n * column.itemsize
+    return {name: np.concatenate(p) if p else np.array([], dtype=dtype)
+            for (name, dtype), p in zip(columns, parts.values())}
+
+
 def load(db, unit_a, unit_b):
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     units = dict(con.execute("SELECT name, id FROM unit"))
     data = {}
     for name in (unit_a, unit_b):
-        rows = np.array(con.execute(
-            "SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample WHERE unit_id = ? "
-            "ORDER BY time", (units[name],)).fetchall(), dtype=float)
-        aux = np.array(con.execute(
-            "SELECT time, detected, guide, attitude_stars, mount_temp_c FROM aux_sample "
-            "WHERE unit_id = ? ORDER BY time", (units[name],)).fetchall(), dtype=float)
-        data[name] = {"t": rows[:, 0], "q": rows[:, 1:5], "valid": rows[:, 5], "mode": rows[:, 6],
-                      "aux": {"time": aux[:, 0], "detected": aux[:, 1], "guide": aux[:, 2],
-                              "attitude": aux[:, 3], "mount_temp_c": aux[:, 4]}}
+        att = read_blocks(con, "attitude_block", units[name], ATTITUDE_COLUMNS)
+        aux = read_blocks(con, "aux_block", units[name], AUX_COLUMNS)
+        stars = (aux["present"] & 1) != 0
+        mount = (aux["present"] & 2) != 0
+        absent_if = lambda column, has: np.where(has, column.astype(float), np.nan)
+        data[name] = {"t": att["time"],
+                      "q": np.column_stack([att["q0"], att["q1"], att["q2"], att["q3"]]),
+                      "valid": att["valid"].astype(float), "mode": att["mode"].astype(float),
+                      "aux": {"time": aux["time"],
+                              "detected": absent_if(aux["detected"], stars),
+                              "guide": absent_if(aux["guide"], stars),
+                              "attitude": absent_if(aux["attitude"], stars),
+                              "mount_temp_c": absent_if(aux["mount_temp_c"], mount)}}
     dual = np.array(con.execute(
         "SELECT time, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, qb2, qb3, "
         "valid_b FROM dual_sample ORDER BY time").fetchall(), dtype=float)

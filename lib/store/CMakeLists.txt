@@ -26,7 +26,7 @@ ${body}  };
 ")
 
 staracc_module(store
-  SOURCES src/names.cpp src/sqlite.cpp src/store.cpp src/sqlite_samples.cpp src/sqlite_orbits.cpp src/sqlite_jobs.cpp
+  SOURCES src/names.cpp src/sqlite.cpp src/store.cpp src/sqlite_samples.cpp src/sample_blocks.cpp src/sqlite_blocks.cpp src/sqlite_orbits.cpp src/sqlite_jobs.cpp
           src/sqlite_alerts.cpp src/sqlite_outbox.cpp ${MIGRATIONS_CPP}
   PUBLIC_DEPS staracc::link staracc::analysis
   PRIVATE_DEPS SQLite::SQLite3)

@@ -1,15 +1,16 @@
 # Fuzz targets for every parser of outside input (STYLE.md): the CADU decoder, the
-# mission dictionary, the CSV readers, the config file, the query string and the
-# whole of handle_request. With STARACC_FUZZ (the `fuzz` preset, clang) they are
+# mission dictionary, the CSV readers, the config file, the query string, the
+# whole of handle_request, and the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the `fuzz` preset, clang) they are
 # libFuzzer programs, run by tests/fuzz/run.sh; in the other builds each is a test
 # that replays its committed seeds and regressions (tests/fuzz/{seeds,regressions}/).
-set(targets decoder mission csv config query request)
+set(targets decoder mission csv config query request blocks)
 set(deps_decoder staracc::link)
 set(deps_mission staracc::link)
 set(deps_csv staracc::csv)
 set(deps_config staracc::alerts)
 set(deps_query staracc::api)
 set(deps_request staracc::api staracc::jobs staracc::sim)
+set(deps_blocks staracc::store)
 
 foreach(t ${targets})
   if(STARACC_FUZZ)
@@ -28,7 +29,7 @@ foreach(t ${targets})
 endforeach()
 
 # The config parser lives in the executable's sources; the query parser is internal
-# to the API.
+# to the API, and the sample blocks to the store.
 if(STARACC_FUZZ)
   set(prefix fuzz)
 else()
@@ -37,6 +38,7 @@ endif()
 target_sources(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src/config.cpp)
 target_include_directories(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
 target_include_directories(${prefix}_query PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
+target_include_directories(${prefix}_blocks PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 # The decoder target reads the shipped CYGNSS NST dictionary: bit fields, calendar times.
 target_compile_definitions(${prefix}_decoder PRIVATE
                            STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")

@@ -155,7 +155,7 @@ TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
   auto reopened = store::Store::open((dir_ / "t.db").string());
   ASSERT_TRUE(reopened.ok()) << reopened.error();
   store_.emplace(std::move(reopened).value());
-  EXPECT_EQ(store_->schema_version(), 7);
+  EXPECT_EQ(store_->schema_version(), 8);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   ASSERT_TRUE(jobs.schedule(2000).ok());
   const auto third = store_->orbits().find(3).value();

@@ -64,12 +64,11 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(),
-              7);  // 001_initial … 007_job_claim_index
+    EXPECT_EQ(s.value().schema_version(), 8);  // 001_initial … 008_sample_blocks
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again.value().schema_version(), 7);
+  EXPECT_EQ(again.value().schema_version(), 8);
 }
 
 TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
@@ -256,7 +255,7 @@ TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
   }
   auto s = Store::open(path);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s.value().schema_version(), 7);
+  EXPECT_EQ(s.value().schema_version(), 8);
 }
 
 // An alert evaluation is one transaction: abandoned, it leaves nothing; while it is

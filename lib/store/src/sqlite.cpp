@@ -100,6 +100,9 @@ void Statement::bind(int i, const std::string& v) {
   check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8), i);
 }
 void Statement::bind_null(int i) { check_bind(sqlite3_bind_null(stmt_, i), i); }
+void Statement::bind(int i, std::span<const std::uint8_t> v) {
+  check_bind(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT), i);
+}
 
 Result<bool> Statement::step() {
   if (bind_error_) return make_error(*bind_error_);
@@ -136,6 +139,13 @@ std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(st
 std::string Statement::column_text(int i) const {
   const auto* t = sqlite3_column_text(stmt_, i);
   return t != nullptr ? reinterpret_cast<const char*>(t) : "";
+}
+std::span<const std::uint8_t> Statement::column_blob(int i) const {
+  // The pointer first, then the size (SQLite's documented order).
+  const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, i));
+  const int n = sqlite3_column_bytes(stmt_, i);
+  if (p == nullptr || n <= 0) return {};
+  return {p, static_cast<std::size_t>(n)};
 }
 bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
 std::optional<double> Statement::column_optional_double(int i) const {

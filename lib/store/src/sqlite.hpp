@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 
@@ -53,6 +54,8 @@ class Statement {
   void bind(int index, std::int64_t value);
   void bind(int index, const std::string& value);
   void bind_null(int index);
+  // A BLOB, copied by SQLite (the bytes need not outlive the call).
+  void bind(int index, std::span<const std::uint8_t> value);
   void bind(int index, std::optional<double> value) {
     value ? bind(index, *value) : bind_null(index);
   }
@@ -95,6 +98,8 @@ class Statement {
   double column_double(int index) const;
   std::int64_t column_int(int index) const;
   std::string column_text(int index) const;
+  // A BLOB column's bytes, valid until the next step or reset; empty for NULL.
+  std::span<const std::uint8_t> column_blob(int index) const;
   bool column_is_null(int index) const;
   // The column's value, or nothing when it is NULL.
   std::optional<double> column_optional_double(int index) const;

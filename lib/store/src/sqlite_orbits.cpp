@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 
+#include "sqlite_blocks.hpp"
 #include "sqlite_store.hpp"
 
 namespace staracc::store {
@@ -17,7 +18,7 @@ Result<std::vector<std::int64_t>> unit_ids(const sql::Database& db) {
 }
 
 // Samples of every kind stored in [from, to): what a job of the orbit would read. Per
-// unit, so that each count is a range of the (unit_id, time) primary key.
+// unit, so that each count is a range of the (unit_id, block) primary key.
 Result<std::int64_t> samples_in(const sql::Database& db, double from, double to) {
   std::int64_t n = 0;
   auto count = [&](const std::string& text, std::optional<std::int64_t> unit) -> Result<void> {
@@ -34,12 +35,11 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
   auto ids = unit_ids(db);
   if (!ids) return Error{ids.error()};
   for (std::int64_t id : ids.value()) {
-    for (const char* table : {"attitude_sample", "aux_sample"}) {
-      auto r = count(std::string("SELECT count(*) FROM ") + table +
-                         " WHERE unit_id = ?3 AND time >= ?1 AND time < ?2",
-                     id);
-      if (!r) return Error{r.error()};
-    }
+    const auto attitude = count_interval<telemetry::AttitudeSample>(db, id, from, to);
+    if (!attitude) return Error{attitude.error()};
+    const auto aux = count_interval<telemetry::AuxSample>(db, id, from, to);
+    if (!aux) return Error{aux.error()};
+    n += static_cast<std::int64_t>(attitude.value().n + aux.value().n);
   }
   auto r = count("SELECT count(*) FROM dual_sample WHERE time >= ?1 AND time < ?2", std::nullopt);
   if (!r) return Error{r.error()};
@@ -228,23 +228,15 @@ OrbitRecord orbit_of(const sql::Statement& s) {
 
 namespace {
 
-// The earliest attitude sample of any unit in [from, to). Per unit, so that each is a
-// range of the (unit_id, time) primary key, not a scan of the table.
+// The earliest attitude sample of any unit in [from, to).
 Result<std::optional<double>> first_attitude_time(const sql::Database& db, double from, double to) {
   auto ids = unit_ids(db);
   if (!ids) return Error{ids.error()};
-  auto s = sql::Statement::prepare(
-      db, "SELECT min(time) FROM attitude_sample WHERE unit_id = ?1 AND time >= ?2 AND time < ?3");
-  if (!s) return Error{s.error()};
   std::optional<double> first;
   for (std::int64_t id : ids.value()) {
-    s.value().bind(1, id);
-    s.value().bind(2, from);
-    s.value().bind(3, to);
-    auto t = s.value().first_row(
-        [](const sql::Statement& row) { return row.column_optional_double(0); });
+    const auto t = first_time<telemetry::AttitudeSample>(db, id, from, to);
     if (!t) return Error{t.error()};
-    if (const auto v = t.value().value_or(std::nullopt); v && (!first || *v < *first)) first = v;
+    if (t.value() && (!first || *t.value() < *first)) first = t.value();
   }
   return first;
 }

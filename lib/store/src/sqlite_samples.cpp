@@ -6,37 +6,14 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "sqlite_blocks.hpp"
 #include "sqlite_store.hpp"
 #include "staracc/link/counters_json.hpp"
 
 namespace staracc::store {
 namespace {
 
-// The samples as read back: columns in the order of the SELECTs below.
-telemetry::AttitudeSample attitude_of(const sql::Statement& s) {
-  telemetry::AttitudeSample a;
-  a.time = s.column_double(0);
-  a.q = {s.column_double(1), s.column_double(2), s.column_double(3), s.column_double(4)};
-  a.valid = s.column_int(5) == 1;
-  a.mode = static_cast<std::uint8_t>(s.column_int(6));
-  return a;
-}
-
-telemetry::AuxSample aux_of(const sql::Statement& s) {
-  telemetry::AuxSample a;
-  a.time = s.column_double(0);
-  a.gray_dn = s.column_optional_double(1);
-  if (!s.column_is_null(2)) {
-    a.stars =
-        telemetry::StarCounts{static_cast<int>(s.column_int(2)), static_cast<int>(s.column_int(3)),
-                              static_cast<int>(s.column_int(4))};
-  }
-  a.mount_temp_c = s.column_optional_double(5);
-  a.detector_temp_c = s.column_optional_double(6);
-  a.integration_ms = s.column_optional_double(7);
-  return a;
-}
-
+// A dual-unit sample as read back: columns in the order of the SELECT below.
 telemetry::DualSample dual_of(const sql::Statement& s) {
   telemetry::DualSample d;
   d.time = s.column_double(0);
@@ -64,7 +41,13 @@ struct IngestState {
   std::size_t batch_rows = 20000;
   SampleBatch pending;               // what the sink calls gathered, not yet stored
   std::optional<std::string> error;  // the first storing error of the sink calls
-  sql::Statement attitude, aux, angles, dual, source_done, source_failed, log_commit, checkpoint;
+  sql::Statement angles, dual, source_done, source_failed, log_commit, checkpoint;
+  // The 2 s series go into blocks of columns (sample_blocks.hpp), a batch's samples
+  // first gathered per unit.
+  std::optional<BlockWriter<telemetry::AttitudeSample>> attitude_blocks;
+  std::optional<BlockWriter<telemetry::AuxSample>> aux_blocks;
+  std::vector<std::vector<telemetry::AttitudeSample>> attitude_of_unit;
+  std::vector<std::vector<telemetry::AuxSample>> aux_of_unit;
   std::map<std::string, StoreCount> counts;
   // Per unit, the count slots, so the hot path does not build map keys.
   std::vector<StoreCount*> attitude_count, aux_count, angle_count;
@@ -97,12 +80,11 @@ struct IngestState {
   }
 
   Result<void> insert_all(const SampleBatch& batch, BatchCounts& b) {
-    for (const auto& [unit, a] : batch.attitude) {
-      if (auto r = insert_attitude(unit, a, b); !r) return r;
+    if (auto r = store_blocks(batch.attitude, *attitude_blocks, attitude_of_unit, b.attitude, b);
+        !r) {
+      return r;
     }
-    for (const auto& [unit, a] : batch.aux) {
-      if (auto r = insert_aux(unit, a, b); !r) return r;
-    }
+    if (auto r = store_blocks(batch.aux, *aux_blocks, aux_of_unit, b.aux, b); !r) return r;
     for (const auto& [unit, a] : batch.orbit_angles) {
       if (auto r = insert_angles(unit, a, b); !r) return r;
     }
@@ -112,42 +94,29 @@ struct IngestState {
     return {};
   }
 
-  Result<void> insert_attitude(std::size_t unit, const telemetry::AttitudeSample& a,
-                               BatchCounts& b) {
-    if (unit >= unit_ids.size()) return bad_unit(unit);
-    auto& st = attitude;
-    st.bind(1, unit_ids[unit]);
-    st.bind(2, a.time);
-    st.bind(3, a.q.q0);
-    st.bind(4, a.q.q1);
-    st.bind(5, a.q.q2);
-    st.bind(6, a.q.q3);
-    st.bind(7, std::int64_t{a.valid ? 1 : 0});
-    st.bind(8, std::int64_t{a.mode});
-    st.bind(9, source_id);
-    return insert(st, b.attitude[unit], a.time, b);
-  }
-
-  Result<void> insert_aux(std::size_t unit, const telemetry::AuxSample& a, BatchCounts& b) {
-    if (unit >= unit_ids.size()) return bad_unit(unit);
-    auto& st = aux;
-    st.bind(1, unit_ids[unit]);
-    st.bind(2, a.time);
-    st.bind(3, a.gray_dn);
-    if (a.stars) {
-      st.bind(4, std::int64_t{a.stars->detected});
-      st.bind(5, std::int64_t{a.stars->guide});
-      st.bind(6, std::int64_t{a.stars->attitude});
-    } else {
-      st.bind_null(4);
-      st.bind_null(5);
-      st.bind_null(6);
+  // A batch's samples of one kind, per unit into that unit's blocks.
+  template <class Sample>
+  Result<void> store_blocks(const std::vector<std::pair<std::size_t, Sample>>& samples,
+                            BlockWriter<Sample>& writer, std::vector<std::vector<Sample>>& of_unit,
+                            std::vector<StoreCount>& unit_counts, BatchCounts& b) {
+    of_unit.resize(unit_ids.size());
+    for (auto& v : of_unit) v.clear();
+    for (const auto& [unit, sample] : samples) {
+      if (unit >= unit_ids.size()) return bad_unit(unit);
+      of_unit[unit].push_back(sample);
     }
-    st.bind(7, a.mount_temp_c);
-    st.bind(8, a.detector_temp_c);
-    st.bind(9, a.integration_ms);
-    st.bind(10, source_id);
-    return insert(st, b.aux[unit], a.time, b);
+    for (std::size_t u = 0; u < unit_ids.size(); ++u) {
+      if (of_unit[u].empty()) continue;
+      const auto c = writer.store(unit_ids[u], of_unit[u], source_id);
+      if (!c) return Error{c.error()};
+      unit_counts[u].stored += c.value().stored;
+      unit_counts[u].duplicates += c.value().duplicates;
+      if (c.value().stored > 0) {
+        b.min_time = std::min(b.min_time, c.value().min_time);
+        b.max_time = std::max(b.max_time, c.value().max_time);
+      }
+    }
+    return {};
   }
 
   Result<void> insert_angles(std::size_t unit, const telemetry::OrbitAngles& a, BatchCounts& b) {
@@ -369,14 +338,6 @@ Result<void> prepare_ingest(IngestState& w) {
     sql::Statement* into;
     const char* text;
   } statements[] = {
-      {&w.attitude,
-       "INSERT OR IGNORE INTO attitude_sample (unit_id, time, q0, q1, q2, q3, valid, mode, "
-       "source_id) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)"},
-      {&w.aux,
-       "INSERT OR IGNORE INTO aux_sample (unit_id, time, gray_dn, detected, guide, attitude_stars, "
-       "mount_temp_c, detector_temp_c, integration_ms, source_id) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"},
       {&w.angles,
        "INSERT OR IGNORE INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, "
        "valid, "
@@ -406,6 +367,12 @@ Result<void> prepare_ingest(IngestState& w) {
     if (!p) return Error{p.error()};
     *s.into = std::move(p).value();
   }
+  auto attitude = BlockWriter<telemetry::AttitudeSample>::prepare(w.db);
+  if (!attitude) return Error{attitude.error()};
+  w.attitude_blocks.emplace(std::move(attitude).value());
+  auto aux = BlockWriter<telemetry::AuxSample>::prepare(w.db);
+  if (!aux) return Error{aux.error()};
+  w.aux_blocks.emplace(std::move(aux).value());
   return {};
 }
 
@@ -465,31 +432,25 @@ Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
 SqliteSamples::SqliteSamples(sql::Database& db)
     : db_(db),
       unit_list_("SELECT id, name FROM unit ORDER BY id"),
-      // Per unit, so that each query is a range of the (unit_id, time) primary key
-      // rather than a scan of every unit's samples.
-      attitude_of_unit_(
-          "SELECT time, q0, q1, q2, q3, valid, mode FROM attitude_sample "
-          "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time"),
-      aux_of_unit_(
-          "SELECT time, gray_dn, detected, guide, attitude_stars, mount_temp_c, "
-          "detector_temp_c, integration_ms FROM aux_sample "
-          "WHERE unit_id = ?3 AND time >= ?1 AND time < ?2 ORDER BY time"),
+      // Per unit, so that each query is a range of the (unit_id, block) primary key.
+      attitude_of_unit_(blocks_query<telemetry::AttitudeSample>()),
+      aux_of_unit_(blocks_query<telemetry::AuxSample>()),
+      attitude_size_(blocks_size_query<telemetry::AttitudeSample>()),
+      aux_size_(blocks_size_query<telemetry::AuxSample>()),
       dual_in_interval_(
           "SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, "
           "qb1, qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time") {}
 
 namespace {
 
-// The rows of a cached query over [lo, hi) (of one unit when given), each read by `of`
-// and appended to `out`.
+// The rows of a cached query over [lo, hi), each read by `of` and appended to `out`.
 template <class T, class Of>
 Result<void> append_rows(CachedStatement& query, const sql::Database& db, double lo, double hi,
-                         std::optional<std::int64_t> unit_id, Of of, std::vector<T>& out) {
+                         Of of, std::vector<T>& out) {
   auto s = query.get(db);
   if (!s) return Error{s.error()};
   s.value()->bind(1, lo);
   s.value()->bind(2, hi);
-  if (unit_id) s.value()->bind(3, *unit_id);
   return s.value()->each_row([&](const sql::Statement& row) { out.push_back(of(row)); });
 }
 
@@ -516,42 +477,55 @@ Result<void> SqliteSamples::load_interval(std::optional<double> from, std::optio
     unit.name = units[i].second;
     unit.attitude.clear();
     unit.aux.clear();
-    if (auto r =
-            append_rows(attitude_of_unit_, db, lo, hi, units[i].first, attitude_of, unit.attitude);
-        !r) {
-      return r;
-    }
-    if (auto r = append_rows(aux_of_unit_, db, lo, hi, units[i].first, aux_of, unit.aux); !r)
-      return r;
+    if (auto r = append_interval(attitude_of_unit_, attitude_size_, db, units[i].first, lo, hi,
+                                 unit.attitude);
+        !r)
+      return make_error("unit " + unit.name + ": " + r.error());
+    if (auto r = append_interval(aux_of_unit_, aux_size_, db, units[i].first, lo, hi, unit.aux); !r)
+      return make_error("unit " + unit.name + ": " + r.error());
   }
   into.dual.clear();
-  return append_rows(dual_in_interval_, db, lo, hi, std::nullopt, dual_of, into.dual);
+  return append_rows(dual_in_interval_, db, lo, hi, dual_of, into.dual);
 }
 
 Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(
     const std::string& unit, std::optional<double> from, std::optional<double> to,
     std::optional<double> after, std::size_t limit) const {
   const double inf = std::numeric_limits<double>::infinity();
-  return all_rows<telemetry::AttitudeSample>(
-      db_,
-      "SELECT a.time, a.q0, a.q1, a.q2, a.q3, a.valid, a.mode FROM attitude_sample a "
-      "JOIN unit u ON u.id = a.unit_id WHERE u.name = ?1 AND a.time >= ?2 AND a.time < ?3 AND "
-      "a.time > ?4 "
-      "ORDER BY a.time LIMIT ?5",
-      attitude_of, [&](sql::Statement& s) {
-        s.bind(1, unit);
-        s.bind(2, from.value_or(-inf));
-        s.bind(3, to.value_or(inf));
-        s.bind(4, after.value_or(-inf));
-        s.bind(5, static_cast<std::int64_t>(limit));
-      });
+  auto id = all_rows<std::int64_t>(
+      db_, "SELECT id FROM unit WHERE name = ?1",
+      [](const sql::Statement& s) { return s.column_int(0); },
+      [&](sql::Statement& s) { s.bind(1, unit); });
+  if (!id) return Error{id.error()};
+  std::vector<telemetry::AttitudeSample> out;
+  if (id.value().empty() || limit == 0) return out;
+  // From the block that `after` is in: a page reads its own blocks only.
+  const double lo = std::max(from.value_or(-inf), after.value_or(-inf));
+  const double hi = to.value_or(inf);
+  auto s = sql::Statement::prepare(db_, blocks_query<telemetry::AttitudeSample>());
+  if (!s) return Error{s.error()};
+  s.value().bind(1, id.value().front());
+  s.value().bind(2, blocks::block_of(lo));
+  s.value().bind(3, blocks::block_of(hi));
+  while (out.size() < limit) {
+    auto row = s.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) break;
+    if (auto r = blocks::append(s.value().column_blob(0), lo, hi, out); !r) return Error{r.error()};
+    // A sample at `after` itself was on the previous page.
+    if (after) {
+      std::erase_if(out, [&](const telemetry::AttitudeSample& a) { return a.time <= *after; });
+    }
+  }
+  if (out.size() > limit) out.resize(limit);
+  return out;
 }
 
 Result<std::vector<std::pair<std::string, std::int64_t>>> SqliteSamples::units() const {
   return all_rows<std::pair<std::string, std::int64_t>>(
       db_,
-      "SELECT u.name, (SELECT count(*) FROM attitude_sample a WHERE a.unit_id = u.id) FROM unit u "
-      "ORDER BY u.id",
+      "SELECT u.name, (SELECT coalesce(sum(b.n), 0) FROM attitude_block b WHERE b.unit_id = u.id) "
+      "FROM unit u ORDER BY u.id",
       [](const sql::Statement& s) {
         return std::pair{s.column_text(0), s.column_int(1)};
       });

@@ -55,7 +55,8 @@ class SqliteSamples final : public SampleRepository {
   sql::Database& db_;
   // load_interval's queries, prepared once per connection: a year's reprocessing runs
   // them 5 500 times.
-  mutable CachedStatement unit_list_, attitude_of_unit_, aux_of_unit_, dual_in_interval_;
+  mutable CachedStatement unit_list_, attitude_of_unit_, aux_of_unit_, attitude_size_, aux_size_,
+      dual_in_interval_;
 };
 
 class SqliteOrbits final : public OrbitRepository {

@@ -8,6 +8,7 @@
 
 #include "migrations.hpp"
 #include "sqlite.hpp"
+#include "sqlite_blocks.hpp"
 #include "sqlite_store.hpp"
 #include "staracc/core/time.hpp"
 
@@ -57,6 +58,11 @@ Result<int> migrate(sql::Database& d) {
     if (auto r = d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";");
         !r) {
       return make_error(std::string("migration ") + m.name + " failed: " + r.error());
+    }
+    // Version 8 moves the samples of the row tables into blocks, which SQL cannot pack.
+    if (v == 8) {
+      if (auto r = pack_sample_rows(d); !r)
+        return make_error(std::string("migration ") + m.name + " failed: " + r.error());
     }
     at = v;
   }
@@ -139,9 +145,15 @@ const Outbox& Store::outbox() const { return impl_->outbox; }
 
 Result<std::map<std::string, std::int64_t>> Store::table_counts() const {
   std::map<std::string, std::int64_t> out;
-  for (const char* t :
-       {"attitude_sample", "aux_sample", "orbit_angle_sample", "dual_sample", "ingest_source"}) {
-    auto s = sql::Statement::prepare(impl_->db, std::string("SELECT count(*) FROM ") + t);
+  // The samples of the block tables keep the names of the row tables they were.
+  const std::pair<const char*, const char*> counts[] = {
+      {"attitude_sample", "SELECT coalesce(sum(n), 0) FROM attitude_block"},
+      {"aux_sample", "SELECT coalesce(sum(n), 0) FROM aux_block"},
+      {"orbit_angle_sample", "SELECT count(*) FROM orbit_angle_sample"},
+      {"dual_sample", "SELECT count(*) FROM dual_sample"},
+      {"ingest_source", "SELECT count(*) FROM ingest_source"}};
+  for (const auto& [t, query] : counts) {
+    auto s = sql::Statement::prepare(impl_->db, query);
     if (!s) return Error{s.error()};
     auto n = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
     if (!n) return Error{n.error()};
