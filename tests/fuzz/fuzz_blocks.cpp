@@ -3,6 +3,7 @@
 // block, never a read past the blob; a block that decodes encodes again to the same
 // samples, and merging it into itself stores nothing.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -23,14 +24,16 @@ void check(std::span<const std::uint8_t> bytes) {
   (void)blocks::count_times(bytes, 0, 1e10);
   blocks::Block<Sample> block;
   if (!blocks::decode(bytes, block)) return;
-  if (block.samples.size() != out.size()) __builtin_trap();
   blocks::Block<Sample> again;
   if (!blocks::decode(blocks::encode(block), again) || again.samples.size() != block.samples.size())
     __builtin_trap();
-  // Only a block of sorted, distinct times is one the store writes.
-  for (std::size_t i = 1; i < block.samples.size(); ++i) {
-    if (!(block.samples[i - 1].time < block.samples[i].time)) return;
+  // Only a block of sorted, distinct, finite times is one the store writes; of such a
+  // block the open interval reads every sample.
+  for (std::size_t i = 0; i < block.samples.size(); ++i) {
+    if (!std::isfinite(block.samples[i].time)) return;
+    if (i > 0 && !(block.samples[i - 1].time < block.samples[i].time)) return;
   }
+  if (block.samples.size() != out.size()) __builtin_trap();
   const std::vector<Sample> same = block.samples;
   const blocks::MergeCount c = blocks::merge<Sample>(block, same, 1);
   if (c.stored != 0 || c.duplicates != same.size()) __builtin_trap();
