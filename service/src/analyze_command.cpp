@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "staracc/analysis/interval.hpp"
+#include "staracc/core/allocator.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/csv/samples_csv.hpp"
 #include "staracc/mission/method_options.hpp"
@@ -137,6 +138,7 @@ int analyze_command(std::span<char* const> args) {
   };
   const auto mission = mission::load_mission_or_default(f.mission_path);
   if (!mission) return fail(kExitFailure, mission.error());
+  prefer_huge_pages_for_heap(std::size_t{48} << 20);  // an interval is read once, then ends
   analysis::IntervalInput input;
   input.unit_a = f.unit_a.empty() ? mission.value().unit_a() : f.unit_a;
   input.unit_b = f.unit_b.empty() ? mission.value().unit_b() : f.unit_b;

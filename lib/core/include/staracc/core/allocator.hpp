@@ -1,4 +1,6 @@
 #pragma once
+
+#include <cstddef>
 // How the process's allocator treats freed memory; each executable calls this first.
 
 namespace staracc {
@@ -10,5 +12,14 @@ namespace staracc {
 // virtual machine. Kept in the heap, they are reused, and the process's memory stays
 // at its largest orbit's working set.
 void keep_freed_memory_for_reuse();
+
+// Asks the kernel to back the next `bytes` of the heap with 2 MiB pages, for a command
+// that reads a large interval once and ends (staracc analyze). Each 4 KiB page a
+// process touches first is a page fault; on a virtual machine a stored day's analysis
+// (35 MB) spent a third of its time in them, and with 2 MiB pages it takes two thirds
+// as long. The memory is touched as before, so the resident size rounds up to whole
+// 2 MiB pages; a long-running process (serve) does not call this. Where the kernel
+// has transparent huge pages off, nothing changes.
+void prefer_huge_pages_for_heap(std::size_t bytes);
 
 }  // namespace staracc
