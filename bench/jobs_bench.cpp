@@ -53,9 +53,12 @@ struct OrbitStore {
   bool scheduled = false;
 };
 
+// The argument: the threads the job's two units are analysed on (1, or 2 as the
+// daemon and process run a single job worker on a two-core machine).
 void BM_OrbitJob(benchmark::State& state) {
   OrbitStore s;
   if (!s.scheduled) state.SkipWithError("cannot schedule");
+  s.orbit_jobs->analyse_units_on(static_cast<std::size_t>(state.range(0)));
   while (true) {  // every job once, so that orbit 2's below is a reprocessing
     const auto o = s.orbit_jobs->run_next();
     if (!o || !o.value()) break;
@@ -77,7 +80,7 @@ void BM_OrbitJob(benchmark::State& state) {
         s.store->samples().load_interval(orbit->start, orbit->end).value().units[0].attitude.size();
   state.counters["samples_per_unit"] = static_cast<double>(samples);
 }
-BENCHMARK(BM_OrbitJob)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OrbitJob)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // The job's read alone: one orbit's samples of both units and its dual-unit samples,
 // into the vectors of the orbit before (as a worker reads them).

@@ -95,6 +95,7 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
       stop_with(store.error());
     } else {
       jobs::OrbitJobs orbit_jobs(store.value(), mission, options);
+      orbit_jobs.analyse_units_on(jobs::unit_threads_per_worker(workers));
       while (!stop) {
         auto outcome = orbit_jobs.run_next();
         if (!outcome) {

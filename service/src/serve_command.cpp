@@ -158,6 +158,7 @@ class Daemon : public api::ServiceView {
       return;
     }
     jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
+    jobs.analyse_units_on(jobs::unit_threads_per_worker(config_.workers));
     while (!stop) {
       beats.beat(beat);
       // The rules of this round's jobs, kept to the round's end whatever a reload does.

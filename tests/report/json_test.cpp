@@ -82,3 +82,24 @@ TEST(IntervalTable, ShowsEachUnitAndTheAngle) {
 
 }  // namespace
 }  // namespace staracc::report
+
+namespace staracc::report {
+namespace {
+
+// analyze_interval's unit threads change when a figure is ready, never the figure: the
+// whole result, as JSON, is the same on one thread, two and more threads than units.
+TEST(IntervalJson, TheResultIsTheSameOnAnyNumberOfUnitThreads) {
+  sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(0.5, 7));
+  analysis::IntervalInput in;
+  in.units = d.units;
+  in.dual = d.dual;
+  in.unit_a = "APS";
+  in.unit_b = "CCD";
+  const std::string one = interval_json(analysis::analyze_interval(in, {}, 1)).dump();
+  EXPECT_EQ(interval_json(analysis::analyze_interval(in, {}, 2)).dump(), one);
+  EXPECT_EQ(interval_json(analysis::analyze_interval(in, {}, 5)).dump(), one);
+  EXPECT_NE(one.find("\"APS\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace staracc::report

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iterator>
 #include <limits>
 #include <numbers>
 #include <span>
+#include <thread>
 
 namespace staracc::analysis {
 namespace {
@@ -108,6 +110,33 @@ RelativeResult relative_of_pair(std::span<const telemetry::AttitudeSample> a,
                            detrended(result_a), detrended(result_b), o);
 }
 
+// Calls each(i) for i in [0, n), on `threads` threads (this one included): thread k
+// takes k, k + threads, ... An exception of any is thrown here once all have ended.
+template <class Each>
+void for_each_index(std::size_t n, std::size_t threads, Each each) {
+  threads = std::min(threads, n);
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n; ++i) each(i);
+    return;
+  }
+  std::vector<std::exception_ptr> errors(threads);
+  auto run = [&](std::size_t k) {
+    try {
+      for (std::size_t i = k; i < n; i += threads) each(i);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> others;
+  others.reserve(threads - 1);
+  for (std::size_t k = 1; k < threads; ++k) others.emplace_back(run, k);
+  run(0);
+  for (std::thread& t : others) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+}
+
 }  // namespace
 
 MethodOptions MethodOptions::for_unit(const std::string& name) const {
@@ -122,7 +151,8 @@ MethodOptions MethodOptions::for_unit(const std::string& name) const {
   return o;
 }
 
-IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options) {
+IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options,
+                                std::size_t unit_threads) {
   IntervalResult result;
   result.options = options;
   result.unit_a = input.unit_a;
@@ -131,21 +161,24 @@ IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions&
   result.from = input.from.value_or(lo);
   result.to = input.to.value_or(hi);
 
-  std::vector<PreparedSeries> prepared(input.units.size());
-  std::vector<Selection<telemetry::AuxSample>> aux(input.units.size());
-  std::vector<Selection<telemetry::AttitudeSample>> attitude(input.units.size());
-  for (std::size_t u = 0; u < input.units.size(); ++u) {
+  const std::size_t n = input.units.size();
+  std::vector<PreparedSeries> prepared(n);
+  std::vector<Selection<telemetry::AuxSample>> aux(n);
+  std::vector<Selection<telemetry::AttitudeSample>> attitude(n);
+  std::vector<UnitResult> units(n);
+  // Unit u's methods: they read only the unit's own input and `result`'s interval.
+  auto analyse = [&](std::size_t u) {
     const UnitInput& unit = input.units[u];
     attitude[u] = in_interval(unit.attitude, result.from, result.to,
                               [](const telemetry::AttitudeSample& s) { return s.time; });
-    const auto& samples = attitude[u];
     aux[u] = in_interval(unit.aux, result.from, result.to,
                          [](const telemetry::AuxSample& s) { return s.time; });
     const MethodOptions own = options.for_unit(unit.name);
-    prepared[u] = prepare_series(samples.view, own.series);
-    result.units.push_back(
-        analyze_unit(unit.name, samples.view, aux[u].view, prepared[u], own, result));
-  }
+    prepared[u] = prepare_series(attitude[u].view, own.series);
+    units[u] = analyze_unit(unit.name, attitude[u].view, aux[u].view, prepared[u], own, result);
+  };
+  for_each_index(n, std::max<std::size_t>(1, unit_threads), analyse);
+  result.units = std::move(units);
 
   auto index_of = [&](const std::string& name) -> std::optional<std::size_t> {
     for (std::size_t u = 0; u < input.units.size(); ++u) {

@@ -1,8 +1,10 @@
 #include "staracc/jobs/orbit_jobs.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "staracc/core/time.hpp"
 #include "staracc/mission/method_options.hpp"
@@ -18,6 +20,11 @@ OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& miss
       methods_(mission::method_options(mission)),
       orbit_rules_(orbit_rules(mission, options.partial_above_deg)),
       alerts_(alerts) {}
+
+std::size_t unit_threads_per_worker(std::size_t workers) {
+  const std::size_t cores = std::max(1U, std::thread::hardware_concurrency());
+  return std::max<std::size_t>(1, cores / std::max<std::size_t>(1, workers));
+}
 
 Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrupted(); }
 
@@ -42,7 +49,7 @@ Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& or
     return make_error("cannot read the orbit's samples: " + r.error());
   samples_.unit_a = mission_.unit_a();
   samples_.unit_b = mission_.unit_b();
-  return analysis::analyze_interval(samples_, methods_);
+  return analysis::analyze_interval(samples_, methods_, unit_threads_);
 }
 
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {

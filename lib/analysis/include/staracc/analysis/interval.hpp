@@ -79,6 +79,11 @@ struct IntervalResult {
   MethodOptions options;    // the parameters the figures were made with
 };
 
-IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options = {});
+// Every method on the interval. The units' own methods (METHODS §2, §3, §6) are
+// independent of each other: with `unit_threads` above 1 they run on that many threads
+// at once (the calling one included), for a job whose figures are wanted soonest on a
+// machine with a core to spare. The result is the same whatever the count.
+IntervalResult analyze_interval(const IntervalInput& input, const MethodOptions& options = {},
+                                std::size_t unit_threads = 1);
 
 }  // namespace staracc::analysis

@@ -32,6 +32,10 @@ struct JobOutcome {
   Result<void> alerts_result;  // evaluated, or why the alerts could not be
 };
 
+// The threads each of `workers` job workers may analyse its units on: the machine's
+// cores shared out among them, at least one.
+std::size_t unit_threads_per_worker(std::size_t workers);
+
 // One thread uses an OrbitJobs at a time: each job worker has its own, over its own
 // store connection (it keeps the last orbit's samples to load the next into).
 class OrbitJobs {
@@ -42,6 +46,9 @@ class OrbitJobs {
 
   // The alert rules of the jobs from now on (a reload); nullptr: none.
   void use_alerts(const alerts::AlertEngine* alerts) { alerts_ = alerts; }
+  // The threads one job's units are analysed on (analysis::analyze_interval; default
+  // 1): more where the machine has cores no other job worker uses.
+  void analyse_units_on(std::size_t threads) { unit_threads_ = threads; }
 
   // Jobs left running by a process that died are queued again; call once at start.
   Result<std::size_t> recover();
@@ -64,6 +71,7 @@ class OrbitJobs {
   analysis::MethodOptions methods_;
   store::OrbitRules orbit_rules_;
   const alerts::AlertEngine* alerts_;
+  std::size_t unit_threads_ = 1;
   // The last orbit's samples: the next orbit's are loaded into the same vectors, so a
   // long run of jobs does not allocate and fault in fresh memory for each.
   mutable analysis::IntervalInput samples_;
