@@ -27,3 +27,9 @@ CREATE TABLE IF NOT EXISTS aux_block (
   data       BLOB NOT NULL,
   PRIMARY KEY (unit_id, block)
 );
+
+-- Sample counts without reading the blocks: the samples of a unit (the API's unit
+-- list sums a year's 31 000 blocks a unit) and of an interval (a read's one
+-- allocation) come from these indexes alone.
+CREATE INDEX IF NOT EXISTS attitude_block_count ON attitude_block (unit_id, block, n);
+CREATE INDEX IF NOT EXISTS aux_block_count ON aux_block (unit_id, block, n);
