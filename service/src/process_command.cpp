@@ -37,19 +37,21 @@ std::string pad_left(const std::string& s, std::size_t width) {
 
 struct ProcessFlags {
   std::string db_path, mission_path, settle_text = "0", workers_text = "1";
-  bool json_out = false;
+  bool json_out = false, reprocess = false;
 };
 
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags& f) {
   OptionParser p(
-      "staracc process --db PATH [--mission FILE|NAME] [--settle SECONDS] [--workers N] [--json]",
+      "staracc process --db PATH [--mission FILE|NAME] [--settle SECONDS] [--workers N] "
+      "[--reprocess] [--json]",
       "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
       "sample, ends where the next starts, and is partial when its start was not\n"
       "received), queues the accuracy job of every complete orbit whose data has not\n"
       "changed for --settle seconds and that has not yet run on its current data, and\n"
-      "runs them, on --workers threads. Jobs interrupted by a crash run again. Prints\n"
-      "one line per orbit.");
+      "runs them, on --workers threads. Jobs interrupted by a crash run again. With\n"
+      "--reprocess, every complete orbit's job runs again, as after a change of method\n"
+      "or mission dictionary. Prints one line per orbit.");
   p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
   p.mission(&f.mission_path);
   p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)",
@@ -58,6 +60,8 @@ std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags
           "job threads (default 1); up to one per core speeds a reprocessing, each job's "
           "result is the same",
           &f.workers_text);
+  p.flag("reprocess", "run every complete orbit's job again, not only those with new data",
+         &f.reprocess);
   p.flag("json", "print the orbits and their jobs as JSON", &f.json_out);
   if (const auto done = p.parse_command_line(args, "staracc process")) return done;
   if (f.db_path.empty()) {
@@ -212,6 +216,10 @@ int process_command(std::span<char* const> args) {
   if (auto r = orbit_jobs.recover(); !r) return fail(kExitFailure, r.error());
   if (auto queued = orbit_jobs.schedule(unix_now()); !queued)
     return fail(kExitFailure, queued.error());
+  if (f.reprocess) {
+    if (auto again = store.value().jobs().queue_all_settled(settle.value(), unix_now()); !again)
+      return fail(kExitFailure, again.error());
+  }
   const auto counts = store.value().jobs().counts();
   if (!counts) return fail(kExitFailure, counts.error());
   const auto queued = counts.value().find(store::JobState::kQueued);

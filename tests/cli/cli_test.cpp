@@ -541,6 +541,16 @@ TEST_F(Ingest, ProcessRunsEveryCompleteOrbitsJobOnceAndSaysWhichAreOpen) {
   const Outcome again = run("process --db " + db);
   EXPECT_EQ(again.status, 0);
   EXPECT_NE(again.out.find("0 job(s) run"), std::string::npos) << again.out;
+  // --reprocess runs every complete orbit's job again, to the same figures.
+  const Outcome reprocessed = run("process --db " + db + " --reprocess");
+  ASSERT_EQ(reprocessed.status, 0) << reprocessed.out;
+  EXPECT_NE(reprocessed.out.find("14 job(s) run"), std::string::npos) << reprocessed.out;
+  const Outcome listed = run("process --db " + db + " --json");
+  ASSERT_EQ(listed.status, 0) << listed.out;
+  const auto second = nlohmann::json::parse(listed.std_out);
+  ASSERT_EQ(second.size(), orbits.size());
+  for (std::size_t i = 0; i + 1 < orbits.size(); ++i)
+    EXPECT_EQ(second[i]["result"]["units"], orbits[i]["result"]["units"]) << i;
   EXPECT_EQ(run("process --db " + path("none.db")).status, 1);
   EXPECT_EQ(run("process --db " + db + " --settle soon").status, 2);
 }

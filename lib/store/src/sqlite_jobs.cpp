@@ -45,6 +45,20 @@ Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) 
   return static_cast<std::size_t>(db_.changes());
 }
 
+Result<std::size_t> SqliteJobs::queue_all_settled(double settle_s, double now_unix) {
+  auto s = sql::Statement::prepare(
+      db_,
+      "INSERT INTO job (orbit, state, queued_at) "
+      "SELECT number, 'queued', ?1 FROM orbit WHERE complete = 1 AND changed_at <= ?2 "
+      "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
+      "reason = NULL WHERE state != 'running'");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, now_iso());
+  s.value().bind(2, now_unix - settle_s);
+  if (auto r = s.value().run(); !r) return Error{r.error()};
+  return static_cast<std::size_t>(db_.changes());
+}
+
 Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
   // Only for an orbit the store has; a job is never without its orbit (the foreign
   // key), so no job after this means no such orbit.

@@ -78,6 +78,7 @@ class SqliteJobs final : public JobQueue {
  public:
   explicit SqliteJobs(sql::Database& db);
   Result<std::size_t> queue_settled(double settle_s, double now_unix) override;
+  Result<std::size_t> queue_all_settled(double settle_s, double now_unix) override;
   Result<std::optional<JobRecord>> queue(std::uint32_t orbit) override;
   Result<std::size_t> requeue_interrupted() override;
   Result<std::optional<JobRecord>> claim() override;

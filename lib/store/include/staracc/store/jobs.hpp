@@ -36,6 +36,10 @@ class JobQueue {
   // Queues the job of every complete orbit whose data has not changed for `settle_s`
   // and whose last run did not see its current data (new orbits, and late data).
   virtual Result<std::size_t> queue_settled(double settle_s, double now_unix) = 0;
+  // Queues the job of every complete orbit whose data has not changed for `settle_s`
+  // again, whatever data its last run saw (after a change of method or dictionary);
+  // a running job is left to finish. How many were queued.
+  virtual Result<std::size_t> queue_all_settled(double settle_s, double now_unix) = 0;
   // Queues one orbit's job again (reprocess): the job, or nothing when there is no
   // such orbit.
   virtual Result<std::optional<JobRecord>> queue(std::uint32_t orbit) = 0;
