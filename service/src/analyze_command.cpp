@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "commands.hpp"
 #include "options.hpp"
@@ -147,8 +148,10 @@ int analyze_command(std::span<char* const> args) {
   if (!loaded) return fail(kExitFailure, loaded.error());
   if (auto r = check_units(f, input); !r) return fail(kExitFailure, r.error());
 
+  // One interval, nothing else to run: its units on as many cores as there are.
   const analysis::IntervalResult result =
-      analysis::analyze_interval(input, mission::method_options(mission.value()));
+      analysis::analyze_interval(input, mission::method_options(mission.value()),
+                                 std::max(1U, std::thread::hardware_concurrency()));
   if (f.json_out) {
     std::cout << report::interval_json(result, f.units)
                      .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)

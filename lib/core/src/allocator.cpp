@@ -16,6 +16,9 @@ void keep_freed_memory_for_reuse() {
 
 void prefer_huge_pages_for_heap(std::size_t bytes) {
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  // Every thread allocates from the main heap, so that threads started later (the
+  // units' analyses) use the advised pages too, rather than arenas of their own.
+  mallopt(M_ARENA_MAX, 1);
   // Grow the heap by `bytes` (below M_MMAP_THRESHOLD, malloc takes it from the heap)
   // and give it back to the heap's top, where M_TRIM_THRESHOLD keeps it; then advise
   // the whole 2 MiB pages of what it grew by. Nothing of it is touched yet but a

@@ -18,8 +18,9 @@ void keep_freed_memory_for_reuse();
 // process touches first is a page fault; on a virtual machine a stored day's analysis
 // (35 MB) spent a third of its time in them, and with 2 MiB pages it takes two thirds
 // as long. The memory is touched as before, so the resident size rounds up to whole
-// 2 MiB pages; a long-running process (serve) does not call this. Where the kernel
-// has transparent huge pages off, nothing changes.
+// 2 MiB pages; a long-running process (serve) does not call this. Every thread then
+// allocates from that one heap (M_ARENA_MAX 1), so that threads started later share
+// the pages. Where the kernel has transparent huge pages off, nothing changes.
 void prefer_huge_pages_for_heap(std::size_t bytes);
 
 }  // namespace staracc
