@@ -29,34 +29,42 @@ constexpr const char* kJobColumns =
 SqliteJobs::SqliteJobs(sql::Database& db)
     : db_(db), by_orbit_(std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1") {}
 
+namespace {
+
+// Runs a statement that queues jobs of the orbits settled by `now_unix` (?1 the queue
+// time, ?2 the latest change a settled orbit may have): how many it queued.
+Result<std::size_t> queue_jobs(sql::Database& db, const char* text, double settle_s,
+                               double now_unix) {
+  auto s = sql::Statement::prepare(db, text);
+  if (!s) return Error{s.error()};
+  s.value().bind(1, now_iso());
+  s.value().bind(2, now_unix - settle_s);
+  if (auto r = s.value().run(); !r) return Error{r.error()};
+  return static_cast<std::size_t>(db.changes());
+}
+
+}  // namespace
+
 Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) {
-  auto s = sql::Statement::prepare(
+  return queue_jobs(
       db_,
       "INSERT INTO job (orbit, state, queued_at) "
       "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
       "WHERE o.complete = 1 AND o.changed_at <= ?2 "
       "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason "
-      "= NULL");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, now_iso());
-  s.value().bind(2, now_unix - settle_s);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
-  return static_cast<std::size_t>(db_.changes());
+      "= NULL",
+      settle_s, now_unix);
 }
 
 Result<std::size_t> SqliteJobs::queue_all_settled(double settle_s, double now_unix) {
-  auto s = sql::Statement::prepare(
+  return queue_jobs(
       db_,
       "INSERT INTO job (orbit, state, queued_at) "
       "SELECT number, 'queued', ?1 FROM orbit WHERE complete = 1 AND changed_at <= ?2 "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
-      "reason = NULL WHERE state != 'running'");
-  if (!s) return Error{s.error()};
-  s.value().bind(1, now_iso());
-  s.value().bind(2, now_unix - settle_s);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
-  return static_cast<std::size_t>(db_.changes());
+      "reason = NULL WHERE state != 'running'",
+      settle_s, now_unix);
 }
 
 Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
