@@ -45,6 +45,12 @@ Result<sql::Statement> prepare_put(sql::Database& db) {
 
 }  // namespace
 
+void bind_block_range(sql::Statement& s, std::int64_t unit_id, double from, double to) {
+  s.bind(1, unit_id);
+  s.bind(2, blocks::block_of(from));
+  s.bind(3, blocks::block_of(to));
+}
+
 template <class Sample>
 Result<BlockWriter<Sample>> BlockWriter<Sample>::prepare(sql::Database& db) {
   auto get = sql::Statement::prepare(db, std::string("SELECT data FROM ") + block_table<Sample>() +
@@ -113,18 +119,14 @@ Result<void> append_interval(CachedStatement& query, CachedStatement& size_query
                              std::vector<Sample>& out) {
   auto size = size_query.get(db);
   if (!size) return Error{size.error()};
-  size.value()->bind(1, unit_id);
-  size.value()->bind(2, blocks::block_of(from));
-  size.value()->bind(3, blocks::block_of(to));
+  bind_block_range(*size.value(), unit_id, from, to);
   auto n = size.value()->first_row([](const sql::Statement& row) { return row.column_int(0); });
   if (!n) return Error{n.error()};
   out.reserve(out.size() +
               static_cast<std::size_t>(std::max<std::int64_t>(0, n.value().value_or(0))));
   auto s = query.get(db);
   if (!s) return Error{s.error()};
-  s.value()->bind(1, unit_id);
-  s.value()->bind(2, blocks::block_of(from));
-  s.value()->bind(3, blocks::block_of(to));
+  bind_block_range(*s.value(), unit_id, from, to);
   Result<void> decoded;
   auto r = s.value()->each_row([&](const sql::Statement& row) {
     if (decoded) decoded = blocks::append(row.column_blob(0), from, to, out);
@@ -133,47 +135,46 @@ Result<void> append_interval(CachedStatement& query, CachedStatement& size_query
   return decoded;
 }
 
+namespace {
+
+// Counts the samples in [from, to) of a unit's blocks, block by block in time order,
+// until `more(count so far)` says enough.
+template <class Sample, class More>
+Result<blocks::TimeSpanCount> count_blocks(const sql::Database& db, std::int64_t unit_id,
+                                           double from, double to, More more) {
+  auto s = sql::Statement::prepare(db, blocks_query<Sample>());
+  if (!s) return Error{s.error()};
+  bind_block_range(s.value(), unit_id, from, to);
+  blocks::TimeSpanCount all;
+  while (more(all)) {
+    auto row = s.value().step();
+    if (!row) return Error{row.error()};
+    if (!row.value()) break;
+    const auto c = blocks::count_times(s.value().column_blob(0), from, to);
+    if (!c) return Error{c.error()};
+    if (all.n == 0) all.first = c.value().first;  // blocks come in time order
+    all.n += c.value().n;
+  }
+  return all;
+}
+
+}  // namespace
+
 template <class Sample>
 Result<blocks::TimeSpanCount> count_interval(const sql::Database& db, std::int64_t unit_id,
                                              double from, double to) {
-  auto s = sql::Statement::prepare(db, blocks_query<Sample>());
-  if (!s) return Error{s.error()};
-  s.value().bind(1, unit_id);
-  s.value().bind(2, blocks::block_of(from));
-  s.value().bind(3, blocks::block_of(to));
-  blocks::TimeSpanCount all;
-  Result<void> decoded;
-  auto r = s.value().each_row([&](const sql::Statement& row) {
-    if (!decoded) return;
-    const auto c = blocks::count_times(row.column_blob(0), from, to);
-    if (!c) {
-      decoded = Error{c.error()};
-      return;
-    }
-    if (all.n == 0) all.first = c.value().first;  // blocks come in time order
-    all.n += c.value().n;
-  });
-  if (!r) return Error{r.error()};
-  if (!decoded) return Error{decoded.error()};
-  return all;
+  return count_blocks<Sample>(db, unit_id, from, to,
+                              [](const blocks::TimeSpanCount&) { return true; });
 }
 
 template <class Sample>
 Result<std::optional<double>> first_time(const sql::Database& db, std::int64_t unit_id, double from,
                                          double to) {
-  auto s = sql::Statement::prepare(db, blocks_query<Sample>());
-  if (!s) return Error{s.error()};
-  s.value().bind(1, unit_id);
-  s.value().bind(2, blocks::block_of(from));
-  s.value().bind(3, blocks::block_of(to));
-  while (true) {
-    auto row = s.value().step();
-    if (!row) return Error{row.error()};
-    if (!row.value()) return std::optional<double>{};
-    const auto c = blocks::count_times(s.value().column_blob(0), from, to);
-    if (!c) return Error{c.error()};
-    if (c.value().n > 0) return std::optional<double>{c.value().first};
-  }
+  const auto c = count_blocks<Sample>(
+      db, unit_id, from, to, [](const blocks::TimeSpanCount& so_far) { return so_far.n == 0; });
+  if (!c) return Error{c.error()};
+  if (c.value().n == 0) return std::optional<double>{};
+  return std::optional<double>{c.value().first};
 }
 
 namespace {

@@ -36,6 +36,10 @@ class BlockWriter {
   blocks::Block<Sample> block_;
 };
 
+// Binds a unit (?1) and the blocks that [from, to) spans (?2 to ?3) to a query of
+// blocks_query's or blocks_size_query's form.
+void bind_block_range(sql::Statement& s, std::int64_t unit_id, double from, double to);
+
 // The query that reads a unit's blocks from ?2 to ?3, and the one that counts their
 // samples, for append_interval.
 template <class Sample>

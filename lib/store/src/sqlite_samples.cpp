@@ -2,6 +2,7 @@
 // with their commit log span and raw checkpoint), sources, and reading back.
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -499,23 +500,18 @@ Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(
   if (!id) return Error{id.error()};
   std::vector<telemetry::AttitudeSample> out;
   if (id.value().empty() || limit == 0) return out;
-  // From the block that `after` is in: a page reads its own blocks only.
-  const double lo = std::max(from.value_or(-inf), after.value_or(-inf));
+  // From the block that `after` is in: a page reads its own blocks only. A sample at
+  // `after` itself was on the previous page: the page starts at the next double.
+  const double lo = std::max(from.value_or(-inf), after ? std::nextafter(*after, inf) : -inf);
   const double hi = to.value_or(inf);
   auto s = sql::Statement::prepare(db_, blocks_query<telemetry::AttitudeSample>());
   if (!s) return Error{s.error()};
-  s.value().bind(1, id.value().front());
-  s.value().bind(2, blocks::block_of(lo));
-  s.value().bind(3, blocks::block_of(hi));
+  bind_block_range(s.value(), id.value().front(), lo, hi);
   while (out.size() < limit) {
     auto row = s.value().step();
     if (!row) return Error{row.error()};
     if (!row.value()) break;
     if (auto r = blocks::append(s.value().column_blob(0), lo, hi, out); !r) return Error{r.error()};
-    // A sample at `after` itself was on the previous page.
-    if (after) {
-      std::erase_if(out, [&](const telemetry::AttitudeSample& a) { return a.time <= *after; });
-    }
   }
   if (out.size() > limit) out.resize(limit);
   return out;

@@ -1,7 +1,7 @@
 #pragma once
+// How the process's allocator treats freed memory; each executable calls this first.
 
 #include <cstddef>
-// How the process's allocator treats freed memory; each executable calls this first.
 
 namespace staracc {
 
