@@ -9,6 +9,8 @@ packages=(
   libeigen3-dev              # linear algebra (attitude, analysis)
   nlohmann-json3-dev         # JSON output, mission dictionary
   libsqlite3-dev sqlite3     # the store
+  libpq-dev                  # the store's PostgreSQL backend (libpq)
+  postgresql-15              # its tests start a throwaway cluster (tests/support/postgres_cluster.sh)
   libboost-dev               # Asio, Beast, CRC (header-only parts)
   libfec-dev                 # Reed-Solomon (255,223) of CCSDS 131.0-B
   libsystemd-dev             # sd_notify: Type=notify, STATUS and the watchdog under systemd

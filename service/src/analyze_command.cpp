@@ -40,7 +40,7 @@ std::optional<int> parse_analyze_flags(std::span<char* const> args, AnalyzeFlags
       "extent of the data where they are not given. The method options (sample\n"
       "periods, nominal angle, sky rate) come from the mission dictionary, as in the\n"
       "per-orbit jobs.");
-  p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
+  p.value("db", "PATH|URI", "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI", &f.db_path);
   p.value("csv", "FILE",
           "attitude samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,"
           "mount_temp_c,detector_temp_c,gray_dn] (an empty cell: no value), as the API's "
@@ -91,7 +91,7 @@ Result<void> read_bounds(const AnalyzeFlags& f, analysis::IntervalInput& input) 
 
 // The interval's samples from the store.
 Result<void> load_from_store(const std::string& db_path, analysis::IntervalInput& input) {
-  if (!std::filesystem::exists(db_path))
+  if (!store::is_postgres_location(db_path) && !std::filesystem::exists(db_path))
     return make_error(db_path + ": no such database (fill one with 'staracc ingest')");
   auto store = store::Store::open(db_path);
   if (!store) return Error{store.error()};

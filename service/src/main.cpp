@@ -22,7 +22,7 @@ constexpr const char* kHelp =
     "\n"
     "commands:\n"
     "  serve      the daemon: live links, per-orbit jobs, the JSON HTTP API\n"
-    "  ingest     decode archive files of CADUs into the SQLite store\n"
+    "  ingest     decode archive files of CADUs into the store (SQLite or PostgreSQL)\n"
     "  process    find the orbits in the store and run each orbit's accuracy job\n"
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
     "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"

@@ -52,7 +52,7 @@ std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags
       "runs them, on --workers threads. Jobs interrupted by a crash run again. With\n"
       "--reprocess, every complete orbit's job runs again, as after a change of method\n"
       "or mission dictionary. Prints one line per orbit.");
-  p.value("db", "PATH", "the SQLite store that 'staracc ingest' filled", &f.db_path);
+  p.value("db", "PATH|URI", "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI", &f.db_path);
   p.mission(&f.mission_path);
   p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)",
           &f.settle_text);
@@ -205,7 +205,7 @@ int process_command(std::span<char* const> args) {
   if (!settle) return fail(kExitUsage, settle.error());
   const auto workers = parse_count(f.workers_text, "--workers", 1, 64);
   if (!workers) return fail(kExitUsage, workers.error());
-  if (!std::filesystem::exists(f.db_path))
+  if (!store::is_postgres_location(f.db_path) && !std::filesystem::exists(f.db_path))
     return fail(kExitFailure, f.db_path + ": no such database (fill one with 'staracc ingest')");
   auto mission = mission::load_mission_or_default(f.mission_path);
   if (!mission) return fail(kExitFailure, mission.error());

@@ -284,7 +284,7 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
       "without dropping a link.");
   p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)",
           &f.config_path);
-  p.value("db", "PATH", "the SQLite database (default ./staracc.db)", &f.db);
+  p.value("db", "PATH|URI", "the store: an SQLite file (default ./staracc.db) or a postgresql:// URI", &f.db);
   p.mission(&f.mission_path);
   p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &f.listen);
   p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &f.tcp_listen);

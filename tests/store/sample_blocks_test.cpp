@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "migrations.hpp"
-#include "sqlite.hpp"
+#include "sql.hpp"
 #include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
 
@@ -165,7 +165,7 @@ TEST(SampleBlocks, BlockOfIsTheFloorAndClampsTheOpenEnds) {
 // A store as version 7 left it, with samples in the row tables.
 void make_version_7_store(const std::string& path) {
   auto db = sql::Database::open(path).value();
-  for (const Migration& m : migrations()) {
+  for (const Migration& m : migrations(sql::Dialect::kSqlite)) {
     if (std::atoi(m.name) > 7) break;
     ASSERT_TRUE(db.exec(m.sql).ok()) << m.name;
   }

@@ -1,6 +1,6 @@
 // The SQLite layer under the repositories: every return code is checked.
 
-#include "sqlite.hpp"
+#include "sql.hpp"
 
 #include <gtest/gtest.h>
 

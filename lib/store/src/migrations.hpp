@@ -1,6 +1,8 @@
 #pragma once
 #include <vector>
 
+#include "sql.hpp"
+
 namespace staracc::store {
 
 struct Migration {
@@ -8,7 +10,8 @@ struct Migration {
   const char* sql;
 };
 
-// Every migration, in order of its number.
-const std::vector<Migration>& migrations();
+// Every migration of a backend's dialect, in order of its number; both backends have
+// the same numbers.
+const std::vector<Migration>& migrations(sql::Dialect dialect);
 
 }  // namespace staracc::store

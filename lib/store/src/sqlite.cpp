@@ -1,4 +1,4 @@
-#include "sqlite.hpp"
+// The SQLite backend of the SQL layer (sql.hpp): the embedded store.
 
 #include <sqlite3.h>
 
@@ -6,6 +6,9 @@
 #include <string>
 #include <thread>
 #include <utility>
+
+#include "sql.hpp"
+#include "sql_backends.hpp"
 
 namespace staracc::store::sql {
 namespace {
@@ -23,9 +26,117 @@ int wait_for_the_writer(void* /*unused*/, int tries) {
   return 1;
 }
 
+class SqliteStatement final : public StatementBackend {
+ public:
+  SqliteStatement(sqlite3_stmt* s, sqlite3* db) : stmt_(s), db_(db) {}
+  SqliteStatement(const SqliteStatement&) = delete;
+  SqliteStatement& operator=(const SqliteStatement&) = delete;
+  ~SqliteStatement() override { sqlite3_finalize(stmt_); }
+
+  void bind(int i, double v) override { check_bind(sqlite3_bind_double(stmt_, i, v), i); }
+  void bind(int i, std::int64_t v) override { check_bind(sqlite3_bind_int64(stmt_, i, v), i); }
+  void bind(int i, const std::string& v) override {
+    check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8),
+               i);
+  }
+  void bind_null(int i) override { check_bind(sqlite3_bind_null(stmt_, i), i); }
+  void bind(int i, std::span<const std::uint8_t> v) override {
+    check_bind(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT), i);
+  }
+
+  Result<bool> step() override {
+    if (bind_error_) return make_error(*bind_error_);
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    step_failed_ = true;
+    return make_error(sqlite3_errmsg(db_));
+  }
+
+  Result<void> reset() override {
+    // sqlite3_reset repeats the error of a failed step, which step() has returned.
+    const int rc = sqlite3_reset(stmt_);
+    const bool new_error = rc != SQLITE_OK && !step_failed_ && !bind_error_;
+    std::string message = new_error ? sqlite3_errmsg(db_) : "";
+    bind_error_.reset();
+    step_failed_ = false;
+    if (const int cleared = sqlite3_clear_bindings(stmt_); cleared != SQLITE_OK && !new_error) {
+      return make_error(std::string("cannot clear bindings: ") + sqlite3_errstr(cleared));
+    }
+    if (new_error) return make_error(message);
+    return {};
+  }
+
+  double column_double(int i) const override { return sqlite3_column_double(stmt_, i); }
+  std::int64_t column_int(int i) const override { return sqlite3_column_int64(stmt_, i); }
+  std::string column_text(int i) const override {
+    const auto* t = sqlite3_column_text(stmt_, i);
+    return t != nullptr ? reinterpret_cast<const char*>(t) : "";
+  }
+  std::span<const std::uint8_t> column_blob(int i) const override {
+    // The pointer first, then the size (SQLite's documented order).
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, i));
+    const int n = sqlite3_column_bytes(stmt_, i);
+    if (p == nullptr || n <= 0) return {};
+    return {p, static_cast<std::size_t>(n)};
+  }
+  bool column_is_null(int i) const override {
+    return sqlite3_column_type(stmt_, i) == SQLITE_NULL;
+  }
+
+ private:
+  void check_bind(int rc, int index) {
+    if (rc != SQLITE_OK && !bind_error_) {
+      bind_error_ = "cannot bind parameter " + std::to_string(index) + ": " + sqlite3_errstr(rc);
+    }
+  }
+  sqlite3_stmt* stmt_ = nullptr;
+  sqlite3* db_ = nullptr;
+  std::optional<std::string> bind_error_;  // the first failed bind since the last reset
+  bool step_failed_ = false;               // the last step's error was already returned
+};
+
+class SqliteConnection final : public ConnectionBackend {
+ public:
+  explicit SqliteConnection(sqlite3* db) : db_(db) {}
+  SqliteConnection(const SqliteConnection&) = delete;
+  SqliteConnection& operator=(const SqliteConnection&) = delete;
+  ~SqliteConnection() override { sqlite3_close(db_); }
+
+  Dialect dialect() const override { return Dialect::kSqlite; }
+
+  Result<void> exec(const std::string& sql) override {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      std::string msg = err != nullptr ? err : "unknown error";
+      sqlite3_free(err);
+      return make_error(msg);
+    }
+    return {};
+  }
+
+  int changes() const override { return sqlite3_changes(db_); }
+
+  Result<std::unique_ptr<StatementBackend>> prepare(const std::string& sql) override {
+    sqlite3_stmt* s = nullptr;
+    if (sqlite3_prepare_v3(db_, sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) !=
+        SQLITE_OK) {
+      return make_error("cannot prepare '" + sql + "': " + sqlite3_errmsg(db_));
+    }
+    return std::unique_ptr<StatementBackend>(std::make_unique<SqliteStatement>(s, db_));
+  }
+
+  Result<void> begin(bool exclusive) override {
+    return exec(exclusive ? "BEGIN IMMEDIATE" : "BEGIN");
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
 }  // namespace
 
-Result<Database> Database::open(const std::string& path) {
+Result<std::unique_ptr<ConnectionBackend>> open_sqlite(const std::string& path) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(
       path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
@@ -35,140 +146,7 @@ Result<Database> Database::open(const std::string& path) {
     return make_error(path + ": cannot open the database: " + msg);
   }
   sqlite3_busy_handler(db, wait_for_the_writer, nullptr);
-  return Database(db);
-}
-
-Database::Database(Database&& o) noexcept : db_(std::exchange(o.db_, nullptr)) {}
-Database& Database::operator=(Database&& o) noexcept {
-  if (this != &o) {
-    sqlite3_close(db_);
-    db_ = std::exchange(o.db_, nullptr);
-  }
-  return *this;
-}
-Database::~Database() { sqlite3_close(db_); }
-
-Result<void> Database::exec(const std::string& sql) {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string msg = err != nullptr ? err : "unknown error";
-    sqlite3_free(err);
-    return make_error(msg);
-  }
-  return {};
-}
-
-std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
-int Database::changes() const { return sqlite3_changes(db_); }
-std::string Database::error_message() const { return sqlite3_errmsg(db_); }
-
-Result<Statement> Statement::prepare(const Database& db, const std::string& sql) {
-  sqlite3_stmt* s = nullptr;
-  if (sqlite3_prepare_v3(db.handle(), sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) !=
-      SQLITE_OK) {
-    return make_error("cannot prepare '" + sql + "': " + db.error_message());
-  }
-  return Statement(s, db.handle());
-}
-
-Statement::Statement(Statement&& o) noexcept
-    : stmt_(std::exchange(o.stmt_, nullptr)),
-      db_(std::exchange(o.db_, nullptr)),
-      bind_error_(std::exchange(o.bind_error_, std::nullopt)),
-      step_failed_(std::exchange(o.step_failed_, false)) {}
-Statement& Statement::operator=(Statement&& o) noexcept {
-  if (this != &o) {
-    sqlite3_finalize(stmt_);
-    stmt_ = std::exchange(o.stmt_, nullptr);
-    db_ = std::exchange(o.db_, nullptr);
-    bind_error_ = std::exchange(o.bind_error_, std::nullopt);
-    step_failed_ = std::exchange(o.step_failed_, false);
-  }
-  return *this;
-}
-Statement::~Statement() { sqlite3_finalize(stmt_); }
-
-void Statement::check_bind(int rc, int index) {
-  if (rc != SQLITE_OK && !bind_error_) {
-    bind_error_ = "cannot bind parameter " + std::to_string(index) + ": " + sqlite3_errstr(rc);
-  }
-}
-
-void Statement::bind(int i, double v) { check_bind(sqlite3_bind_double(stmt_, i, v), i); }
-void Statement::bind(int i, std::int64_t v) { check_bind(sqlite3_bind_int64(stmt_, i, v), i); }
-void Statement::bind(int i, const std::string& v) {
-  check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8), i);
-}
-void Statement::bind_null(int i) { check_bind(sqlite3_bind_null(stmt_, i), i); }
-void Statement::bind(int i, std::span<const std::uint8_t> v) {
-  check_bind(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT), i);
-}
-
-Result<bool> Statement::step() {
-  if (bind_error_) return make_error(*bind_error_);
-  const int rc = sqlite3_step(stmt_);
-  if (rc == SQLITE_ROW) return true;
-  if (rc == SQLITE_DONE) return false;
-  step_failed_ = true;
-  return make_error(sqlite3_errmsg(db_));
-}
-
-Result<void> Statement::reset() {
-  // sqlite3_reset repeats the error of a failed step, which step() has returned.
-  const int rc = sqlite3_reset(stmt_);
-  const bool new_error = rc != SQLITE_OK && !step_failed_ && !bind_error_;
-  std::string message = new_error ? sqlite3_errmsg(db_) : "";
-  bind_error_.reset();
-  step_failed_ = false;
-  if (const int cleared = sqlite3_clear_bindings(stmt_); cleared != SQLITE_OK && !new_error) {
-    return make_error(std::string("cannot clear bindings: ") + sqlite3_errstr(cleared));
-  }
-  if (new_error) return make_error(message);
-  return {};
-}
-
-Result<void> Statement::run() {
-  auto r = step();
-  auto reset_result = reset();
-  if (!r) return Error{r.error()};
-  return reset_result;
-}
-
-double Statement::column_double(int i) const { return sqlite3_column_double(stmt_, i); }
-std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(stmt_, i); }
-std::string Statement::column_text(int i) const {
-  const auto* t = sqlite3_column_text(stmt_, i);
-  return t != nullptr ? reinterpret_cast<const char*>(t) : "";
-}
-std::span<const std::uint8_t> Statement::column_blob(int i) const {
-  // The pointer first, then the size (SQLite's documented order).
-  const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, i));
-  const int n = sqlite3_column_bytes(stmt_, i);
-  if (p == nullptr || n <= 0) return {};
-  return {p, static_cast<std::size_t>(n)};
-}
-bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
-std::optional<double> Statement::column_optional_double(int i) const {
-  return column_is_null(i) ? std::nullopt : std::optional<double>(column_double(i));
-}
-std::optional<std::int64_t> Statement::column_optional_int(int i) const {
-  return column_is_null(i) ? std::nullopt : std::optional<std::int64_t>(column_int(i));
-}
-
-Result<void> Transaction::begin(Mode mode) {
-  auto r = db_.exec(mode == kImmediate ? "BEGIN IMMEDIATE" : "BEGIN");
-  open_ = r.ok();
-  return r;
-}
-
-Result<void> Transaction::commit() {
-  auto r = db_.exec("COMMIT");
-  if (r) open_ = false;
-  return r;
-}
-
-Transaction::~Transaction() {
-  if (open_) (void)db_.exec("ROLLBACK");
+  return std::unique_ptr<ConnectionBackend>(std::make_unique<SqliteConnection>(db));
 }
 
 }  // namespace staracc::store::sql

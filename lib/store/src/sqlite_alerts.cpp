@@ -88,7 +88,7 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
   auto s = sql::Statement::prepare(
       db,
       "INSERT INTO alert_event (alert_id, at, kind, severity, orbit, value, actor, comment) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, nullif(?7, ''), nullif(?8, ''))");
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, nullif(?7, ''), nullif(?8, '')) RETURNING id");
   if (!s) return Error{s.error()};
   s.value().bind(1, alert_id);
   s.value().bind(2, at);
@@ -98,8 +98,7 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
   s.value().bind(6, value);
   s.value().bind(7, actor);
   s.value().bind(8, comment);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
-  return db.last_insert_rowid();
+  return inserted_id(s.value());
 }
 
 template <class Bind>
@@ -152,7 +151,7 @@ Result<std::int64_t> insert_alert(sql::Database& db, const AlertKey& key, const 
       db,
       "INSERT INTO alert (rule, subject, backfill, severity, state, opened_at, updated_at, "
       "first_orbit, last_orbit, last_value, peak_value, limit_value, count, message) "
-      "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9)");
+      "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9) RETURNING id");
   if (!s) return Error{s.error()};
   bind_key(s.value(), key);
   s.value().bind(4, std::string(severity_name(w.severity)));
@@ -161,8 +160,7 @@ Result<std::int64_t> insert_alert(sql::Database& db, const AlertKey& key, const 
   s.value().bind(7, w.value);
   s.value().bind(8, w.limit);
   s.value().bind(9, w.message);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
-  return db.last_insert_rowid();
+  return inserted_id(s.value());
 }
 
 Result<void> update_alert(sql::Database& db, std::int64_t id, const AlertWrite& w,
@@ -366,7 +364,7 @@ Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const 
       " AND (?7 IS NULL OR (first_orbit <= ?7 AND coalesce(last_orbit, first_orbit) >= ?7))"
       " AND ((?8 IS NULL AND ?9 IS NULL) OR EXISTS (SELECT 1 FROM orbit o WHERE o.number"
       " BETWEEN alert.first_orbit AND coalesce(alert.last_orbit, alert.first_orbit)"
-      " AND (?9 IS NULL OR o.start < ?9) AND (?8 IS NULL OR coalesce(o.end, o.start) >= ?8)))";
+      " AND (?9 IS NULL OR o.start < ?9) AND (?8 IS NULL OR coalesce(o.\"end\", o.start) >= ?8)))";
   return all_rows<AlertRecord>(
       db_,
       std::string("SELECT ") + kAlertColumns +

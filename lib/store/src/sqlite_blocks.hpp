@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "sample_blocks.hpp"
-#include "sqlite.hpp"
+#include "sql.hpp"
 #include "sqlite_store.hpp"
 
 namespace staracc::store {

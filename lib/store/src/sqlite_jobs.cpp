@@ -1,4 +1,4 @@
-// The job queue on SQLite: one row per orbit, claimed with one atomic UPDATE.
+// The job queue: one row per orbit, claimed with one atomic UPDATE.
 
 #include "sqlite_store.hpp"
 
@@ -51,7 +51,7 @@ Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) 
       "INSERT INTO job (orbit, state, queued_at) "
       "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
       "WHERE o.complete = 1 AND o.changed_at <= ?2 "
-      "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS NOT o.data_mark)) "
+      "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS DISTINCT FROM o.data_mark)) "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason "
       "= NULL",
       settle_s, now_unix);
@@ -63,7 +63,7 @@ Result<std::size_t> SqliteJobs::queue_all_settled(double settle_s, double now_un
       "INSERT INTO job (orbit, state, queued_at) "
       "SELECT number, 'queued', ?1 FROM orbit WHERE complete = 1 AND changed_at <= ?2 "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
-      "reason = NULL WHERE state != 'running'",
+      "reason = NULL WHERE job.state != 'running'",
       settle_s, now_unix);
 }
 
@@ -75,7 +75,7 @@ Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
       "INSERT INTO job (orbit, state, queued_at) "
       "SELECT ?1, 'queued', ?2 WHERE EXISTS (SELECT 1 FROM orbit WHERE number = ?1) "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
-      "reason = NULL WHERE state != 'running'");
+      "reason = NULL WHERE job.state != 'running'");
   if (!s) return Error{s.error()};
   s.value().bind(1, std::int64_t{orbit_number});
   s.value().bind(2, now_iso());
@@ -90,11 +90,15 @@ Result<std::size_t> SqliteJobs::requeue_interrupted() {
 }
 
 Result<std::optional<JobRecord>> SqliteJobs::claim() {
+  // SQLite runs one writer at a time, so the oldest queued job is this worker's. On
+  // PostgreSQL two workers may read the same oldest job at once: the row lock, skipping
+  // rows another worker holds, makes each take a different one.
+  const char* lock = db_.dialect() == sql::Dialect::kPostgres ? " FOR UPDATE SKIP LOCKED" : "";
   auto s = sql::Statement::prepare(
       db_, std::string("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1 "
-                       "WHERE orbit = (SELECT orbit FROM job WHERE state = 'queued' "
-                       "ORDER BY queued_at, orbit LIMIT 1) RETURNING ") +
-               kJobColumns);
+                       "WHERE state = 'queued' AND orbit = (SELECT orbit FROM job WHERE state = "
+                       "'queued' ORDER BY queued_at, orbit LIMIT 1") +
+               lock + ") RETURNING " + kJobColumns);
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   // first_row resets the statement, which completes the update.

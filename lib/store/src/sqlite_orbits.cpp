@@ -97,7 +97,7 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo
   if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2");
       !r)
     return Error{r.error()};
-  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (end IS NULL OR end > ?1)");
+  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (\"end\" IS NULL OR \"end\" > ?1)");
       !r)
     return Error{r.error()};
   if (!numbers.empty()) {
@@ -111,17 +111,18 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo
 
 // changed_at moves only when what a job would read moves: its data or its bounds.
 constexpr const char* kUpsertOrbit =
-    "INSERT INTO orbit (number, start, end, first_arg_lat_deg, partial, complete, data_mark, "
+    "INSERT INTO orbit (number, start, \"end\", first_arg_lat_deg, partial, complete, data_mark, "
     "changed_at) "
     "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
     "ON CONFLICT (number) DO UPDATE SET "
-    "changed_at = CASE WHEN data_mark != excluded.data_mark OR end IS NOT excluded.end "
-    "OR start != excluded.start THEN excluded.changed_at ELSE changed_at END, "
-    "start = excluded.start, end = excluded.end, "
+    "changed_at = CASE WHEN orbit.data_mark != excluded.data_mark "
+    "OR orbit.\"end\" IS DISTINCT FROM excluded.\"end\" OR orbit.start != excluded.start "
+    "THEN excluded.changed_at ELSE orbit.changed_at END, "
+    "start = excluded.start, \"end\" = excluded.\"end\", "
     "first_arg_lat_deg = excluded.first_arg_lat_deg, "
     "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
-    "WHERE data_mark != excluded.data_mark OR end IS NOT excluded.end "
-    "OR start != excluded.start OR complete != excluded.complete";
+    "WHERE orbit.data_mark != excluded.data_mark OR orbit.\"end\" IS DISTINCT FROM excluded.\"end\" "
+    "OR orbit.start != excluded.start OR orbit.complete != excluded.complete";
 
 // One orbit's row, new or again: the rows changed (0 or 1).
 struct OrbitRow {

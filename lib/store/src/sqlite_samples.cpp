@@ -70,7 +70,7 @@ struct IngestState {
       b.min_time = std::min(b.min_time, time);
       b.max_time = std::max(b.max_time, time);
     } else {
-      ++count.duplicates;  // INSERT OR IGNORE met the sample's unique key
+      ++count.duplicates;  // ON CONFLICT DO NOTHING met the sample's unique key
     }
     return {};
   }
@@ -294,7 +294,7 @@ namespace {
 // The store's id of each of the mission's units, made on first use.
 Result<void> register_units(sql::Database& db, const mission::MissionDictionary& mission,
                             IngestState& w) {
-  auto unit_insert = sql::Statement::prepare(db, "INSERT OR IGNORE INTO unit (name) VALUES (?1)");
+  auto unit_insert = sql::Statement::prepare(db, "INSERT INTO unit (name) VALUES (?1) ON CONFLICT (name) DO NOTHING");
   auto unit_select = sql::Statement::prepare(db, "SELECT id FROM unit WHERE name = ?1");
   if (!unit_insert || !unit_select)
     return Error{!unit_insert ? unit_insert.error() : unit_select.error()};
@@ -340,14 +340,13 @@ Result<void> prepare_ingest(IngestState& w) {
     const char* text;
   } statements[] = {
       {&w.angles,
-       "INSERT OR IGNORE INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, "
-       "valid, "
-       "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)"},
+       "INSERT INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, "
+       "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT DO NOTHING"},
       {&w.dual,
-       "INSERT OR IGNORE INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, "
-       "valid_a, "
+       "INSERT INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, "
        "time_b, qb0, qb1, qb2, qb3, valid_b, source_id) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)"},
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16) "
+       "ON CONFLICT DO NOTHING"},
       {&w.source_done,
        "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
        "stored = ?3 WHERE id = ?4"},
@@ -359,9 +358,10 @@ Result<void> prepare_ingest(IngestState& w) {
       {&w.checkpoint,
        "INSERT INTO raw_checkpoint (file, resume_offset, closed, updated_at) VALUES (?1, ?2, ?3, "
        "?4) "
-       "ON CONFLICT (file) DO UPDATE SET resume_offset = max(resume_offset, "
-       "excluded.resume_offset), "
-       "closed = max(closed, excluded.closed), updated_at = excluded.updated_at"},
+       "ON CONFLICT (file) DO UPDATE SET resume_offset = CASE WHEN excluded.resume_offset > "
+       "raw_checkpoint.resume_offset THEN excluded.resume_offset ELSE raw_checkpoint.resume_offset "
+       "END, closed = CASE WHEN excluded.closed > raw_checkpoint.closed THEN excluded.closed ELSE "
+       "raw_checkpoint.closed END, updated_at = excluded.updated_at"},
   };
   for (auto& s : statements) {
     auto p = sql::Statement::prepare(w.db, s.text);

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "sqlite.hpp"
+#include "sql.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/store/store.hpp"
 
@@ -27,7 +27,7 @@ class CachedStatement {
 
 // An orbit row in the column order of kOrbitColumns.
 inline constexpr const char* kOrbitColumns =
-    "number, start, end, first_arg_lat_deg, partial, complete, data_mark, changed_at";
+    "number, start, \"end\", first_arg_lat_deg, partial, complete, data_mark, changed_at";
 OrbitRecord orbit_of(const sql::Statement& s);
 
 class SqliteSamples final : public SampleRepository {
@@ -153,6 +153,14 @@ Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text
 template <class T, class Of>
 Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text, Of of) {
   return all_rows<T>(db, text, of, [](sql::Statement&) {});
+}
+
+// The id an INSERT … RETURNING id gave (on both backends, no last_insert_rowid()).
+inline Result<std::int64_t> inserted_id(sql::Statement& insert) {
+  auto id = insert.first_row([](const sql::Statement& row) { return row.column_int(0); });
+  if (!id) return Error{id.error()};
+  if (!id.value()) return make_error("the insert returned no id");
+  return *id.value();
 }
 
 // "SELECT key, count(*) ... GROUP BY key" as a map.

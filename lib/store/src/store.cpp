@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "migrations.hpp"
-#include "sqlite.hpp"
+#include "sql.hpp"
 #include "sqlite_blocks.hpp"
 #include "sqlite_store.hpp"
 #include "staracc/core/time.hpp"
@@ -35,12 +35,28 @@ Result<void> set_pragmas(sql::Database& d) {
   return {};
 }
 
-Result<int> user_version(const sql::Database& d) {
-  auto s = sql::Statement::prepare(d, "PRAGMA user_version");
+// The schema version the store is at: SQLite's PRAGMA user_version, and on PostgreSQL
+// the one row of staracc_schema (made here: migrations cannot make what tells them
+// apart). 0 for a new store.
+Result<int> schema_version_of(sql::Database& d) {
+  const bool postgres = d.dialect() == sql::Dialect::kPostgres;
+  if (postgres) {
+    if (auto r = d.exec("CREATE TABLE IF NOT EXISTS staracc_schema (version bigint NOT NULL)"); !r)
+      return Error{r.error()};
+  }
+  auto s = sql::Statement::prepare(
+      d, postgres ? "SELECT max(version) FROM staracc_schema" : "PRAGMA user_version");
   if (!s) return Error{s.error()};
   auto version = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
   if (!version) return Error{version.error()};
   return static_cast<int>(version.value().value_or(0));
+}
+
+std::string set_version_sql(sql::Dialect dialect, int v) {
+  return dialect == sql::Dialect::kPostgres
+             ? "DELETE FROM staracc_schema; INSERT INTO staracc_schema VALUES (" +
+                   std::to_string(v) + ");"
+             : "PRAGMA user_version = " + std::to_string(v) + ";";
 }
 
 // Applies the migrations above the store's version: the write lock first, then the
@@ -49,18 +65,18 @@ Result<int> user_version(const sql::Database& d) {
 Result<int> migrate(sql::Database& d) {
   sql::Transaction tx(d);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
-  auto version = user_version(d);
+  auto version = schema_version_of(d);
   if (!version) return Error{version.error()};
   int at = version.value();
-  for (const Migration& m : migrations()) {
+  for (const Migration& m : migrations(d.dialect())) {
     const int v = version_of(m.name);
     if (v <= at) continue;
-    if (auto r = d.exec(std::string(m.sql) + "\nPRAGMA user_version = " + std::to_string(v) + ";");
-        !r) {
+    if (auto r = d.exec(std::string(m.sql) + "\n" + set_version_sql(d.dialect(), v)); !r) {
       return make_error(std::string("migration ") + m.name + " failed: " + r.error());
     }
-    // Version 8 moves the samples of the row tables into blocks, which SQL cannot pack.
-    if (v == 8) {
+    // Version 8 moves the samples of SQLite's row tables into blocks, which SQL
+    // cannot pack (PostgreSQL's schema began with blocks).
+    if (v == 8 && d.dialect() == sql::Dialect::kSqlite) {
       if (auto r = pack_sample_rows(d); !r)
         return make_error(std::string("migration ") + m.name + " failed: " + r.error());
     }
@@ -102,22 +118,32 @@ Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db,
   return std::map<std::string, std::int64_t>(rows.value().begin(), rows.value().end());
 }
 
+bool is_postgres_location(const std::string& location) {
+  return sql::is_postgres_location(location);
+}
+
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Store::Store(Store&&) noexcept = default;
 Store& Store::operator=(Store&&) noexcept = default;
 Store::~Store() = default;
 
-Result<Store> Store::open(const std::string& path) {
-  auto db = sql::Database::open(path);
+Result<Store> Store::open(const std::string& location) {
+  auto db = sql::Database::open(location);
   if (!db) return Error{db.error()};
   auto impl = std::make_unique<Impl>(std::move(db).value());
-  auto fail = [&](const std::string& e) { return make_error(path + ": " + e); };
-  if (auto r = set_pragmas(impl->db); !r) return fail(r.error());
-  auto version = user_version(impl->db);
-  if (!version) return fail(version.error());
-  impl->version = version.value();
-  const int newest = migrations().empty() ? 0 : version_of(migrations().back().name);
-  if (impl->version < newest) {
+  auto fail = [&](const std::string& e) { return make_error(location + ": " + e); };
+  const sql::Dialect dialect = impl->db.dialect();
+  const auto& all = migrations(dialect);
+  const int newest = all.empty() ? 0 : version_of(all.back().name);
+  if (dialect == sql::Dialect::kSqlite) {
+    if (auto r = set_pragmas(impl->db); !r) return fail(r.error());
+    auto version = schema_version_of(impl->db);
+    if (!version) return fail(version.error());
+    impl->version = version.value();
+  }
+  // On PostgreSQL even the version is read under the write lock: the first opening
+  // makes its table, and two processes must not both try.
+  if (dialect == sql::Dialect::kPostgres || impl->version < newest) {
     auto migrated = migrate(impl->db);
     if (!migrated) return fail(migrated.error());
     impl->version = migrated.value();

@@ -1,8 +1,9 @@
 #pragma once
-// The store of decoded downlink and of what is made of it: one connection (SQLite in
-// WAL mode, the schema in numbered migrations under schema/sql/) and a repository per
-// concern over it. The repositories are the interface a second backend implements;
-// SQL and its dialect stay behind them (lib/store/src/sqlite_*.cpp).
+// The store of decoded downlink and of what is made of it: one connection and a
+// repository per concern over it. The connection is an SQLite file in WAL mode (the
+// embedded default) or a PostgreSQL database (a postgresql:// URI), each with its
+// schema in numbered migrations under schema/sql/ and schema/postgresql/. SQL and its
+// dialects stay behind the repositories (lib/store/src/).
 
 #include <cstdint>
 #include <map>
@@ -18,10 +19,15 @@
 
 namespace staracc::store {
 
+// Whether a --db value names a PostgreSQL database (a postgresql:// or postgres://
+// URI, as libpq reads them) rather than an SQLite file.
+bool is_postgres_location(const std::string& location);
+
 class Store {
  public:
-  // Opens or creates the database and applies the migrations it lacks.
-  static Result<Store> open(const std::string& path);
+  // Opens or creates the database (an SQLite path, or a postgresql:// URI of a database
+  // that exists) and applies the migrations it lacks.
+  static Result<Store> open(const std::string& location);
   Store(Store&&) noexcept;
   Store& operator=(Store&&) noexcept;
   ~Store();

@@ -1,0 +1,1 @@
+-- In 001_initial.sql for PostgreSQL: its schema began at version 8 (see there).

@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# A throwaway PostgreSQL 15 cluster for the tests and benchmarks: Debian's initdb and
+# pg_ctl into a temporary directory, listening on a Unix socket only (no TCP port to
+# collide with), trusting local connections as the role "staracc".
+#
+#   postgres_cluster.sh start DIR   starts one; writes DIR/socket (the socket's
+#                                   directory) and DIR/url (a libpq URI of the
+#                                   database "postgres")
+#   postgres_cluster.sh stop DIR    stops it and removes its files
+#
+# PostgreSQL refuses to run as root, so as root the server runs as the unprivileged
+# system user staracc-pg (made when absent); the tests connect over the socket as
+# the role staracc whoever they run as.
+set -euo pipefail
+
+action=${1:?usage: postgres_cluster.sh start|stop DIR}
+dir=${2:?usage: postgres_cluster.sh start|stop DIR}
+bin=$(ls -d /usr/lib/postgresql/*/bin 2> /dev/null | sort -V | tail -1)
+[ -x "$bin/initdb" ] || { echo "postgres_cluster: no PostgreSQL server (deploy/install-deps.sh installs it)" >&2; exit 1; }
+
+as_server=()
+if [ "$(id -u)" -eq 0 ]; then
+  id staracc-pg > /dev/null 2>&1 ||
+    useradd --system --no-create-home --shell /usr/sbin/nologin staracc-pg
+  as_server=(runuser -u staracc-pg --)
+fi
+
+stop() {
+  [ -f "$dir/cluster" ] || return 0
+  local cluster
+  cluster=$(cat "$dir/cluster")
+  "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -m immediate stop > /dev/null 2>&1 || true
+  rm -rf "$cluster"
+  rm -f "$dir/cluster" "$dir/socket" "$dir/url"
+}
+
+case $action in
+  start)
+    mkdir -p "$dir"
+    stop  # a cluster a killed run left behind
+    # Under /tmp, not the build tree: the server's user must reach it, and a socket's
+    # path must be short (107 bytes).
+    cluster=$(mktemp -d /tmp/staracc-pg.XXXXXX)
+    chmod 755 "$cluster"
+    echo "$cluster" > "$dir/cluster"
+    [ ${#as_server[@]} -eq 0 ] || chown staracc-pg "$cluster"
+    "${as_server[@]}" "$bin/initdb" -D "$cluster/data" -U staracc --auth=trust -E UTF8 \
+      --no-sync > "$cluster/initdb.log" 2>&1 ||
+      { cat "$cluster/initdb.log" >&2; exit 1; }
+    # fsync off: a test cluster need not survive a power cut, and it is much faster.
+    "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
+      -o "-k $cluster -c listen_addresses= -c fsync=off -c synchronous_commit=off -c max_connections=200" \
+      start > /dev/null ||
+      { cat "$cluster/server.log" >&2; exit 1; }
+    echo "$cluster" > "$dir/socket"
+    echo "postgresql:///postgres?host=$cluster&user=staracc" > "$dir/url"
+    echo "postgres_cluster: running, socket in $cluster"
+    ;;
+  stop)
+    stop
+    echo "postgres_cluster: stopped"
+    ;;
+  *)
+    echo "usage: postgres_cluster.sh start|stop DIR" >&2
+    exit 2
+    ;;
+esac
