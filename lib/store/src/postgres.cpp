@@ -55,7 +55,8 @@ std::string dollar_parameters(const std::string& sql, int& count) {
     }
     if (c == '\'' || c == '"') {
       quote = c;
-    } else if (c == '?' && i + 1 < sql.size() && std::isdigit(static_cast<unsigned char>(sql[i + 1]))) {
+    } else if (c == '?' && i + 1 < sql.size() &&
+               std::isdigit(static_cast<unsigned char>(sql[i + 1]))) {
       std::size_t j = i + 1;
       int n = 0;
       while (j < sql.size() && std::isdigit(static_cast<unsigned char>(sql[j]))) {
@@ -223,8 +224,8 @@ class PostgresConnection final : public ConnectionBackend {
   // Runs a prepared statement, preparing it first when this connection has not: the
   // result (the caller clears it) or an error.
   Result<PGresult*> execute(const std::string& text, const std::vector<Oid>& types,
-                            const std::vector<const char*>& values,
-                            const std::vector<int>& lengths, const std::vector<int>& formats) {
+                            const std::vector<const char*>& values, const std::vector<int>& lengths,
+                            const std::vector<int>& formats) {
     auto name = prepared(text, types);
     if (!name) return Error{name.error()};
     PGresult* r = PQexecPrepared(conn_, name.value().c_str(), static_cast<int>(values.size()),
@@ -256,10 +257,11 @@ class PostgresConnection final : public ConnectionBackend {
       recent_.pop_back();
     }
     std::string name = "staracc_" + std::to_string(++prepared_count_);
-    PGresult* r = PQprepare(conn_, name.c_str(), text.c_str(), static_cast<int>(types.size()),
-                            types.data());
+    PGresult* r =
+        PQprepare(conn_, name.c_str(), text.c_str(), static_cast<int>(types.size()), types.data());
     const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-    std::string error = ok ? "" : trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
+    std::string error =
+        ok ? "" : trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
     PQclear(r);
     if (!ok) return make_error("cannot prepare '" + text + "': " + error);
     recent_.push_front(key);
@@ -320,7 +322,8 @@ Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri)
     return make_error(uri + ": cannot connect: " + error);
   }
   // Notices (a CREATE … IF NOT EXISTS that found it) are not errors: not on stderr.
-  PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);
+  PQsetNoticeProcessor(
+      c, [](void*, const char*) {}, nullptr);
   auto connection = std::make_unique<PostgresConnection>(c);
   if (auto r = connection->exec("SET extra_float_digits = 3; SET client_min_messages = warning");
       !r) {

@@ -36,8 +36,7 @@ class SqliteStatement final : public StatementBackend {
   void bind(int i, double v) override { check_bind(sqlite3_bind_double(stmt_, i, v), i); }
   void bind(int i, std::int64_t v) override { check_bind(sqlite3_bind_int64(stmt_, i, v), i); }
   void bind(int i, const std::string& v) override {
-    check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8),
-               i);
+    check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8), i);
   }
   void bind_null(int i) override { check_bind(sqlite3_bind_null(stmt_, i), i); }
   void bind(int i, std::span<const std::uint8_t> v) override {
@@ -80,9 +79,7 @@ class SqliteStatement final : public StatementBackend {
     if (p == nullptr || n <= 0) return {};
     return {p, static_cast<std::size_t>(n)};
   }
-  bool column_is_null(int i) const override {
-    return sqlite3_column_type(stmt_, i) == SQLITE_NULL;
-  }
+  bool column_is_null(int i) const override { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
 
  private:
   void check_bind(int rc, int index) {

@@ -7,9 +7,9 @@
 #include <thread>
 
 #include "migrations.hpp"
+#include "repositories.hpp"
 #include "sql.hpp"
-#include "sqlite_blocks.hpp"
-#include "sqlite_store.hpp"
+#include "sql_blocks.hpp"
 #include "staracc/core/time.hpp"
 
 namespace staracc::store {
@@ -93,11 +93,11 @@ struct Store::Impl {
       : db(std::move(d)), samples(db), orbits(db), jobs(db), alerts(db), outbox(db) {}
   sql::Database db;
   int version = 0;
-  SqliteSamples samples;
-  SqliteOrbits orbits;
-  SqliteJobs jobs;
-  SqliteAlerts alerts;
-  SqliteOutbox outbox;
+  SqlSamples samples;
+  SqlOrbits orbits;
+  SqlJobs jobs;
+  SqlAlerts alerts;
+  SqlOutbox outbox;
 };
 
 Result<sql::Statement*> CachedStatement::get(const sql::Database& db) {

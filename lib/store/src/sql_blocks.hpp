@@ -1,5 +1,5 @@
 #pragma once
-// The block tables on SQLite (schema/sql/008_sample_blocks.sql): storing a batch's
+// The block tables (schema/sql/008_sample_blocks.sql, schema/postgresql/001): storing a batch's
 // samples into their blocks, reading an interval back, counting, and packing the row
 // tables of an older store. Internal to the store.
 
@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "repositories.hpp"
 #include "sample_blocks.hpp"
 #include "sql.hpp"
-#include "sqlite_store.hpp"
 
 namespace staracc::store {
 

@@ -1,6 +1,7 @@
 #pragma once
-// The SQLite repositories over one connection: the store's private classes, one per
-// public interface (lib/store/include/staracc/store/). Internal to the store.
+// The repositories over one connection, SQLite or PostgreSQL (one SQL for both,
+// sql.hpp): the store's private classes, one per public interface
+// (lib/store/include/staracc/store/). Internal to the store.
 
 #include <optional>
 #include <string>
@@ -30,9 +31,9 @@ inline constexpr const char* kOrbitColumns =
     "number, start, \"end\", first_arg_lat_deg, partial, complete, data_mark, changed_at";
 OrbitRecord orbit_of(const sql::Statement& s);
 
-class SqliteSamples final : public SampleRepository {
+class SqlSamples final : public SampleRepository {
  public:
-  explicit SqliteSamples(sql::Database& db);
+  explicit SqlSamples(sql::Database& db);
   Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
                                                      const std::string& source_name,
                                                      const std::string& kind,
@@ -59,9 +60,9 @@ class SqliteSamples final : public SampleRepository {
       dual_in_interval_;
 };
 
-class SqliteOrbits final : public OrbitRepository {
+class SqlOrbits final : public OrbitRepository {
  public:
-  explicit SqliteOrbits(sql::Database& db);
+  explicit SqlOrbits(sql::Database& db);
   Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) override;
   Result<std::vector<OrbitRecord>> all() const override;
   Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
@@ -74,9 +75,9 @@ class SqliteOrbits final : public OrbitRepository {
   mutable CachedStatement by_number_;  // the API's hot path
 };
 
-class SqliteJobs final : public JobQueue {
+class SqlJobs final : public JobQueue {
  public:
-  explicit SqliteJobs(sql::Database& db);
+  explicit SqlJobs(sql::Database& db);
   Result<std::size_t> queue_settled(double settle_s, double now_unix) override;
   Result<std::size_t> queue_all_settled(double settle_s, double now_unix) override;
   Result<std::optional<JobRecord>> queue(std::uint32_t orbit) override;
@@ -96,9 +97,9 @@ class SqliteJobs final : public JobQueue {
   mutable CachedStatement by_orbit_;  // the API's hot path
 };
 
-class SqliteAlerts final : public AlertRepository {
+class SqlAlerts final : public AlertRepository {
  public:
-  explicit SqliteAlerts(sql::Database& db) : db_(db) {}
+  explicit SqlAlerts(sql::Database& db) : db_(db) {}
   Result<std::unique_ptr<AlertEvaluation>> begin_evaluation(
       std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
       double now_unix) override;
@@ -123,9 +124,9 @@ class SqliteAlerts final : public AlertRepository {
   sql::Database& db_;
 };
 
-class SqliteOutbox final : public Outbox {
+class SqlOutbox final : public Outbox {
  public:
-  explicit SqliteOutbox(sql::Database& db) : db_(db) {}
+  explicit SqlOutbox(sql::Database& db) : db_(db) {}
   Result<std::vector<Delivery>> of_alert(std::int64_t alert_id) const override;
   Result<std::vector<Delivery>> due(double now_unix, const std::string& url) const override;
   Result<void> succeeded(std::int64_t id) override;

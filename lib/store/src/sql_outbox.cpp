@@ -1,7 +1,7 @@
-// The webhook outbox on SQLite: rows written in the alert's transaction
-// (sqlite_alerts.cpp), delivered one at a time per URL.
+// The webhook outbox in SQL: rows written in the alert's transaction
+// (sql_alerts.cpp), delivered one at a time per URL.
 
-#include "sqlite_store.hpp"
+#include "repositories.hpp"
 
 namespace staracc::store {
 namespace {
@@ -29,7 +29,7 @@ Delivery delivery_of(const sql::Statement& s) {
 
 }  // namespace
 
-Result<std::vector<Delivery>> SqliteOutbox::of_alert(std::int64_t alert_id) const {
+Result<std::vector<Delivery>> SqlOutbox::of_alert(std::int64_t alert_id) const {
   return all_rows<Delivery>(db_,
                             std::string("SELECT ") + kDeliveryColumns +
                                 " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
@@ -37,12 +37,12 @@ Result<std::vector<Delivery>> SqliteOutbox::of_alert(std::int64_t alert_id) cons
                             delivery_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
-Result<std::map<DeliveryState, std::int64_t>> SqliteOutbox::counts() const {
+Result<std::map<DeliveryState, std::int64_t>> SqlOutbox::counts() const {
   return counts_of(db_, "SELECT state, count(*) FROM alert_outbox GROUP BY state",
                    parse_delivery_state);
 }
 
-Result<std::vector<Delivery>> SqliteOutbox::due(double now_unix, const std::string& url) const {
+Result<std::vector<Delivery>> SqlOutbox::due(double now_unix, const std::string& url) const {
   // The oldest pending row of each URL, if it is due.
   return all_rows<Delivery>(
       db_,
@@ -57,7 +57,7 @@ Result<std::vector<Delivery>> SqliteOutbox::due(double now_unix, const std::stri
       });
 }
 
-Result<void> SqliteOutbox::succeeded(std::int64_t id) {
+Result<void> SqlOutbox::succeeded(std::int64_t id) {
   auto s = sql::Statement::prepare(
       db_,
       "UPDATE alert_outbox SET state = 'delivered', attempts = attempts + 1, "
@@ -68,8 +68,8 @@ Result<void> SqliteOutbox::succeeded(std::int64_t id) {
   return s.value().run();
 }
 
-Result<void> SqliteOutbox::failed(std::int64_t id, const std::string& error,
-                                  double next_attempt_unix) {
+Result<void> SqlOutbox::failed(std::int64_t id, const std::string& error,
+                               double next_attempt_unix) {
   auto s =
       sql::Statement::prepare(db_,
                               "UPDATE alert_outbox SET attempts = attempts + 1, last_error = ?1, "
@@ -81,7 +81,7 @@ Result<void> SqliteOutbox::failed(std::int64_t id, const std::string& error,
   return s.value().run();
 }
 
-Result<std::size_t> SqliteOutbox::expire(double created_before_unix) {
+Result<std::size_t> SqlOutbox::expire(double created_before_unix) {
   auto s = sql::Statement::prepare(db_,
                                    "UPDATE alert_outbox SET state = 'expired' "
                                    "WHERE state = 'pending' AND created_at < ?1");

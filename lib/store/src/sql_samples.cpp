@@ -1,4 +1,4 @@
-// The samples repository on SQLite: the ingest writer (batched IMMEDIATE transactions
+// The samples repository in SQL: the ingest writer (batched IMMEDIATE transactions
 // with their commit log span and raw checkpoint), sources, and reading back.
 
 #include <algorithm>
@@ -7,8 +7,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "sqlite_blocks.hpp"
-#include "sqlite_store.hpp"
+#include "repositories.hpp"
+#include "sql_blocks.hpp"
 #include "staracc/link/counters_json.hpp"
 
 namespace staracc::store {
@@ -168,7 +168,7 @@ struct IngestState {
     if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r;
     if (auto r = insert_all(batch, b); !r) return r;
     if (b.max_time >= b.min_time) {
-      // The span this batch stored, in the same transaction (sqlite_orbits.cpp).
+      // The span this batch stored, in the same transaction (sql_orbits.cpp).
       log_commit.bind(1, source_id);
       log_commit.bind(2, b.min_time);
       log_commit.bind(3, b.max_time);
@@ -217,9 +217,9 @@ StoreCount& operator+=(StoreCount& a, const StoreCount& b) {
 
 namespace {
 
-class SqliteIngestWriter final : public IngestWriter {
+class SqlIngestWriter final : public IngestWriter {
  public:
-  explicit SqliteIngestWriter(std::unique_ptr<IngestState> state) : w_(std::move(state)) {}
+  explicit SqlIngestWriter(std::unique_ptr<IngestState> state) : w_(std::move(state)) {}
 
   void attitude(std::size_t unit, const telemetry::AttitudeSample& s) override {
     w_->pending.attitude.emplace_back(unit, s);
@@ -294,7 +294,8 @@ namespace {
 // The store's id of each of the mission's units, made on first use.
 Result<void> register_units(sql::Database& db, const mission::MissionDictionary& mission,
                             IngestState& w) {
-  auto unit_insert = sql::Statement::prepare(db, "INSERT INTO unit (name) VALUES (?1) ON CONFLICT (name) DO NOTHING");
+  auto unit_insert = sql::Statement::prepare(
+      db, "INSERT INTO unit (name) VALUES (?1) ON CONFLICT (name) DO NOTHING");
   auto unit_select = sql::Statement::prepare(db, "SELECT id FROM unit WHERE name = ?1");
   if (!unit_insert || !unit_select)
     return Error{!unit_insert ? unit_insert.error() : unit_select.error()};
@@ -379,7 +380,7 @@ Result<void> prepare_ingest(IngestState& w) {
 
 }  // namespace
 
-Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(
+Result<std::unique_ptr<IngestWriter>> SqlSamples::begin_ingest(
     const mission::MissionDictionary& mission, const std::string& source_name,
     const std::string& kind, std::optional<std::int64_t> size_bytes, std::size_t batch_rows) {
   auto fail = [&](const std::string& e) { return make_error(source_name + ": " + e); };
@@ -397,10 +398,10 @@ Result<std::unique_ptr<IngestWriter>> SqliteSamples::begin_ingest(
     w->angle_count.push_back(&w->counts["orbit_angles/" + name]);
   }
   w->dual_count = &w->counts["dual"];
-  return std::unique_ptr<IngestWriter>(std::make_unique<SqliteIngestWriter>(std::move(w)));
+  return std::unique_ptr<IngestWriter>(std::make_unique<SqlIngestWriter>(std::move(w)));
 }
 
-Result<std::vector<RawCheckpoint>> SqliteSamples::raw_checkpoints() const {
+Result<std::vector<RawCheckpoint>> SqlSamples::raw_checkpoints() const {
   return all_rows<RawCheckpoint>(
       db_, "SELECT file, resume_offset, closed FROM raw_checkpoint ORDER BY file",
       [](const sql::Statement& s) {
@@ -409,7 +410,7 @@ Result<std::vector<RawCheckpoint>> SqliteSamples::raw_checkpoints() const {
       });
 }
 
-Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
+Result<std::vector<SourceInfo>> SqlSamples::sources() const {
   return all_rows<SourceInfo>(
       db_,
       "SELECT id, name, kind, size_bytes, state, started_at, finished_at, counters, stored, error "
@@ -430,7 +431,7 @@ Result<std::vector<SourceInfo>> SqliteSamples::sources() const {
       });
 }
 
-SqliteSamples::SqliteSamples(sql::Database& db)
+SqlSamples::SqlSamples(sql::Database& db)
     : db_(db),
       unit_list_("SELECT id, name FROM unit ORDER BY id"),
       // Per unit, so that each query is a range of the (unit_id, block) primary key.
@@ -457,8 +458,8 @@ Result<void> append_rows(CachedStatement& query, const sql::Database& db, double
 
 }  // namespace
 
-Result<void> SqliteSamples::load_interval(std::optional<double> from, std::optional<double> to,
-                                          analysis::IntervalInput& into) const {
+Result<void> SqlSamples::load_interval(std::optional<double> from, std::optional<double> to,
+                                       analysis::IntervalInput& into) const {
   const sql::Database& db = db_;
   into.from = from;
   into.to = to;
@@ -489,7 +490,7 @@ Result<void> SqliteSamples::load_interval(std::optional<double> from, std::optio
   return append_rows(dual_in_interval_, db, lo, hi, dual_of, into.dual);
 }
 
-Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(
+Result<std::vector<telemetry::AttitudeSample>> SqlSamples::attitude_page(
     const std::string& unit, std::optional<double> from, std::optional<double> to,
     std::optional<double> after, std::size_t limit) const {
   const double inf = std::numeric_limits<double>::infinity();
@@ -517,7 +518,7 @@ Result<std::vector<telemetry::AttitudeSample>> SqliteSamples::attitude_page(
   return out;
 }
 
-Result<std::vector<std::pair<std::string, std::int64_t>>> SqliteSamples::units() const {
+Result<std::vector<std::pair<std::string, std::int64_t>>> SqlSamples::units() const {
   return all_rows<std::pair<std::string, std::int64_t>>(
       db_,
       "SELECT u.name, (SELECT coalesce(sum(b.n), 0) FROM attitude_block b WHERE b.unit_id = u.id) "

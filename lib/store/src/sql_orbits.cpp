@@ -1,4 +1,4 @@
-// The orbits repository on SQLite: orbits found in the dual-unit samples (METHODS §5),
+// The orbits repository in SQL: orbits found in the dual-unit samples (METHODS §5),
 // refreshed from the commit log of what the ingest stored since the last refresh.
 
 #include <algorithm>
@@ -6,8 +6,8 @@
 #include <limits>
 #include <set>
 
-#include "sqlite_blocks.hpp"
-#include "sqlite_store.hpp"
+#include "repositories.hpp"
+#include "sql_blocks.hpp"
 
 namespace staracc::store {
 namespace {
@@ -97,7 +97,8 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo
   if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2");
       !r)
     return Error{r.error()};
-  if (auto r = collect("SELECT number FROM orbit WHERE start <= ?2 AND (\"end\" IS NULL OR \"end\" > ?1)");
+  if (auto r = collect(
+          "SELECT number FROM orbit WHERE start <= ?2 AND (\"end\" IS NULL OR \"end\" > ?1)");
       !r)
     return Error{r.error()};
   if (!numbers.empty()) {
@@ -121,7 +122,8 @@ constexpr const char* kUpsertOrbit =
     "start = excluded.start, \"end\" = excluded.\"end\", "
     "first_arg_lat_deg = excluded.first_arg_lat_deg, "
     "partial = excluded.partial, complete = excluded.complete, data_mark = excluded.data_mark "
-    "WHERE orbit.data_mark != excluded.data_mark OR orbit.\"end\" IS DISTINCT FROM excluded.\"end\" "
+    "WHERE orbit.data_mark != excluded.data_mark OR orbit.\"end\" IS DISTINCT FROM "
+    "excluded.\"end\" "
     "OR orbit.start != excluded.start OR orbit.complete != excluded.complete";
 
 // One orbit's row, new or again: the rows changed (0 or 1).
@@ -210,7 +212,7 @@ class OrbitWriter {
 
 }  // namespace
 
-SqliteOrbits::SqliteOrbits(sql::Database& db)
+SqlOrbits::SqlOrbits(sql::Database& db)
     : db_(db),
       by_number_(std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1") {}
 
@@ -297,7 +299,7 @@ Result<std::size_t> write_dual_orbits(sql::Database& db, const OrbitRules& rules
 
 }  // namespace
 
-Result<std::size_t> SqliteOrbits::refresh(const OrbitRules& rules, double now_unix) {
+Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix) {
   sql::Database& db = db_;
   if (now_unix == 0) now_unix = unix_now();
   // The reads and the writes in one IMMEDIATE transaction: a read snapshot that turns
@@ -324,22 +326,22 @@ Result<std::size_t> SqliteOrbits::refresh(const OrbitRules& rules, double now_un
   return changed.value();
 }
 
-Result<std::vector<OrbitRecord>> SqliteOrbits::all() const {
+Result<std::vector<OrbitRecord>> SqlOrbits::all() const {
   return all_rows<OrbitRecord>(
       db_, std::string("SELECT ") + kOrbitColumns + " FROM orbit ORDER BY number", orbit_of);
 }
 
-Result<std::optional<OrbitRecord>> SqliteOrbits::find(std::uint32_t number) const {
+Result<std::optional<OrbitRecord>> SqlOrbits::find(std::uint32_t number) const {
   auto s = by_number_.get(db_);
   if (!s) return Error{s.error()};
   s.value()->bind(1, std::int64_t{number});
   return s.value()->first_row(orbit_of);
 }
 
-Result<std::vector<OrbitRecord>> SqliteOrbits::page(std::optional<double> from,
-                                                    std::optional<double> to,
-                                                    std::optional<std::uint32_t> after,
-                                                    std::size_t limit, bool newest_first) const {
+Result<std::vector<OrbitRecord>> SqlOrbits::page(std::optional<double> from,
+                                                 std::optional<double> to,
+                                                 std::optional<std::uint32_t> after,
+                                                 std::size_t limit, bool newest_first) const {
   const char* order = newest_first ? " AND number < ?3 ORDER BY number DESC LIMIT ?4"
                                    : " AND number > ?3 ORDER BY number LIMIT ?4";
   const std::int64_t no_cursor = newest_first ? std::numeric_limits<std::int64_t>::max() : -1;

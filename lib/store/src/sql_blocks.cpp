@@ -1,4 +1,4 @@
-#include "sqlite_blocks.hpp"
+#include "sql_blocks.hpp"
 
 #include <algorithm>
 #include <cmath>

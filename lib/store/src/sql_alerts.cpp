@@ -1,7 +1,7 @@
-// The alerts repository on SQLite: tracks, alerts, their events, and the outbox rows
+// The alerts repository in SQL: tracks, alerts, their events, and the outbox rows
 // an evaluation writes, each evaluation in one transaction (docs/alerts.md).
 
-#include "sqlite_store.hpp"
+#include "repositories.hpp"
 
 namespace staracc::store {
 namespace {
@@ -221,10 +221,10 @@ Result<AlertTransition> read_transition(const sql::Database& db, std::int64_t al
 
 // The SQLite evaluation: one IMMEDIATE transaction, so no other connection writes
 // between its reads and its writes.
-class SqliteAlertEvaluation final : public AlertEvaluation {
+class SqlAlertEvaluation final : public AlertEvaluation {
  public:
-  SqliteAlertEvaluation(sql::Database& db, std::optional<std::uint32_t> orbit,
-                        std::vector<std::string> webhook_urls, double now_unix)
+  SqlAlertEvaluation(sql::Database& db, std::optional<std::uint32_t> orbit,
+                     std::vector<std::string> webhook_urls, double now_unix)
       : db_(db), tx_(db), orbit_(orbit), urls_(std::move(webhook_urls)), now_unix_(now_unix) {}
 
   Result<void> begin() { return tx_.begin(sql::Transaction::kImmediate); }
@@ -305,8 +305,8 @@ class SqliteAlertEvaluation final : public AlertEvaluation {
 
 }  // namespace
 
-Result<void> SqliteAlerts::save_link_window(const std::string& link,
-                                            const std::string& counters_json, double now_unix) {
+Result<void> SqlAlerts::save_link_window(const std::string& link, const std::string& counters_json,
+                                         double now_unix) {
   auto s = sql::Statement::prepare(
       db_,
       "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
@@ -319,7 +319,7 @@ Result<void> SqliteAlerts::save_link_window(const std::string& link,
   return s.value().run();
 }
 
-Result<std::map<std::string, std::string>> SqliteAlerts::link_windows() const {
+Result<std::map<std::string, std::string>> SqlAlerts::link_windows() const {
   auto rows = all_rows<std::pair<std::string, std::string>>(
       db_, "SELECT link, counters FROM link_window", [](const sql::Statement& s) {
         return std::pair{s.column_text(0), s.column_text(1)};
@@ -328,15 +328,15 @@ Result<std::map<std::string, std::string>> SqliteAlerts::link_windows() const {
   return std::map<std::string, std::string>(rows.value().begin(), rows.value().end());
 }
 
-Result<std::unique_ptr<AlertEvaluation>> SqliteAlerts::begin_evaluation(
+Result<std::unique_ptr<AlertEvaluation>> SqlAlerts::begin_evaluation(
     std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
     double now_unix) {
-  auto evaluation = std::make_unique<SqliteAlertEvaluation>(db_, orbit, webhook_urls, now_unix);
+  auto evaluation = std::make_unique<SqlAlertEvaluation>(db_, orbit, webhook_urls, now_unix);
   if (auto r = evaluation->begin(); !r) return Error{r.error()};
   return std::unique_ptr<AlertEvaluation>(std::move(evaluation));
 }
 
-Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const {
+Result<std::vector<AlertRecord>> SqlAlerts::list(const AlertFilter& f) const {
   // Only open, acknowledged and shelved read the clock (?4).
   std::string state = "1";
   switch (f.view) {
@@ -386,18 +386,18 @@ Result<std::vector<AlertRecord>> SqliteAlerts::list(const AlertFilter& f) const 
       });
 }
 
-Result<std::optional<AlertRecord>> SqliteAlerts::find(std::int64_t id) const {
+Result<std::optional<AlertRecord>> SqlAlerts::find(std::int64_t id) const {
   return read_alert(db_, "id = ?1", [&](sql::Statement& s) { s.bind(1, id); });
 }
 
-Result<std::vector<AlertEvent>> SqliteAlerts::events(std::int64_t alert_id) const {
+Result<std::vector<AlertEvent>> SqlAlerts::events(std::int64_t alert_id) const {
   return all_rows<AlertEvent>(
       db_,
       std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE alert_id = ?1 ORDER BY id",
       event_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
-Result<std::optional<AlertEvent>> SqliteAlerts::event(std::int64_t event_id) const {
+Result<std::optional<AlertEvent>> SqlAlerts::event(std::int64_t event_id) const {
   return read_event(db_, event_id);
 }
 
@@ -405,7 +405,7 @@ Result<std::optional<AlertEvent>> SqliteAlerts::event(std::int64_t event_id) con
 // and its event. Returns the alert after it; nothing when there is no such alert; the
 // alert unchanged when it has cleared (there is nothing to act on).
 template <class Act>
-Result<std::optional<AlertRecord>> SqliteAlerts::on_open_alert(std::int64_t id, Act act) {
+Result<std::optional<AlertRecord>> SqlAlerts::on_open_alert(std::int64_t id, Act act) {
   sql::Transaction tx(db_);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   const auto found = find(id);
@@ -416,8 +416,8 @@ Result<std::optional<AlertRecord>> SqliteAlerts::on_open_alert(std::int64_t id, 
   return find(id);
 }
 
-Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std::string& by,
-                                                     const std::string& comment) {
+Result<std::optional<AlertRecord>> SqlAlerts::ack(std::int64_t id, const std::string& by,
+                                                  const std::string& comment) {
   return on_open_alert(id, [&](const AlertRecord& a) -> Result<void> {
     const std::string at = now_iso();
     auto s = sql::Statement::prepare(
@@ -439,10 +439,9 @@ Result<std::optional<AlertRecord>> SqliteAlerts::ack(std::int64_t id, const std:
   });
 }
 
-Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const std::string& by,
-                                                        double until_unix,
-                                                        const std::string& comment,
-                                                        double now_unix) {
+Result<std::optional<AlertRecord>> SqlAlerts::shelve(std::int64_t id, const std::string& by,
+                                                     double until_unix, const std::string& comment,
+                                                     double now_unix) {
   return on_open_alert(id, [&](const AlertRecord& a) -> Result<void> {
     const bool unshelve = until_unix <= now_unix;
     auto s =
@@ -472,7 +471,7 @@ Result<std::optional<AlertRecord>> SqliteAlerts::shelve(std::int64_t id, const s
   });
 }
 
-Result<std::map<Severity, std::int64_t>> SqliteAlerts::open_counts() const {
+Result<std::map<Severity, std::int64_t>> SqlAlerts::open_counts() const {
   return counts_of(db_,
                    "SELECT severity, count(*) FROM alert WHERE state = \'open\' GROUP BY severity",
                    parse_severity);

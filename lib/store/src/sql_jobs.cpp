@@ -1,6 +1,6 @@
 // The job queue: one row per orbit, claimed with one atomic UPDATE.
 
-#include "sqlite_store.hpp"
+#include "repositories.hpp"
 
 namespace staracc::store {
 namespace {
@@ -26,7 +26,7 @@ constexpr const char* kJobColumns =
 
 }  // namespace
 
-SqliteJobs::SqliteJobs(sql::Database& db)
+SqlJobs::SqlJobs(sql::Database& db)
     : db_(db), by_orbit_(std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1") {}
 
 namespace {
@@ -45,19 +45,20 @@ Result<std::size_t> queue_jobs(sql::Database& db, const char* text, double settl
 
 }  // namespace
 
-Result<std::size_t> SqliteJobs::queue_settled(double settle_s, double now_unix) {
+Result<std::size_t> SqlJobs::queue_settled(double settle_s, double now_unix) {
   return queue_jobs(
       db_,
       "INSERT INTO job (orbit, state, queued_at) "
       "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
       "WHERE o.complete = 1 AND o.changed_at <= ?2 "
-      "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS DISTINCT FROM o.data_mark)) "
+      "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS DISTINCT FROM "
+      "o.data_mark)) "
       "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason "
       "= NULL",
       settle_s, now_unix);
 }
 
-Result<std::size_t> SqliteJobs::queue_all_settled(double settle_s, double now_unix) {
+Result<std::size_t> SqlJobs::queue_all_settled(double settle_s, double now_unix) {
   return queue_jobs(
       db_,
       "INSERT INTO job (orbit, state, queued_at) "
@@ -67,7 +68,7 @@ Result<std::size_t> SqliteJobs::queue_all_settled(double settle_s, double now_un
       settle_s, now_unix);
 }
 
-Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
+Result<std::optional<JobRecord>> SqlJobs::queue(std::uint32_t orbit_number) {
   // Only for an orbit the store has; a job is never without its orbit (the foreign
   // key), so no job after this means no such orbit.
   auto s = sql::Statement::prepare(
@@ -83,13 +84,13 @@ Result<std::optional<JobRecord>> SqliteJobs::queue(std::uint32_t orbit_number) {
   return find(orbit_number);
 }
 
-Result<std::size_t> SqliteJobs::requeue_interrupted() {
+Result<std::size_t> SqlJobs::requeue_interrupted() {
   if (auto r = db_.exec("UPDATE job SET state = 'queued' WHERE state = 'running'"); !r)
     return Error{r.error()};
   return static_cast<std::size_t>(db_.changes());
 }
 
-Result<std::optional<JobRecord>> SqliteJobs::claim() {
+Result<std::optional<JobRecord>> SqlJobs::claim() {
   // SQLite runs one writer at a time, so the oldest queued job is this worker's. On
   // PostgreSQL two workers may read the same oldest job at once: the row lock, skipping
   // rows another worker holds, makes each take a different one.
@@ -105,8 +106,8 @@ Result<std::optional<JobRecord>> SqliteJobs::claim() {
   return s.value().first_row(job_of);
 }
 
-Result<void> SqliteJobs::finish(std::uint32_t orbit_number, std::int64_t data_mark,
-                                const std::string& result_json, double duration_s) {
+Result<void> SqlJobs::finish(std::uint32_t orbit_number, std::int64_t data_mark,
+                             const std::string& result_json, double duration_s) {
   auto s = sql::Statement::prepare(
       db_,
       "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
@@ -120,8 +121,8 @@ Result<void> SqliteJobs::finish(std::uint32_t orbit_number, std::int64_t data_ma
   return s.value().run();
 }
 
-Result<void> SqliteJobs::fail(std::uint32_t orbit_number, const std::string& reason,
-                              double duration_s) {
+Result<void> SqlJobs::fail(std::uint32_t orbit_number, const std::string& reason,
+                           double duration_s) {
   auto s = sql::Statement::prepare(
       db_,
       "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
@@ -134,7 +135,7 @@ Result<void> SqliteJobs::fail(std::uint32_t orbit_number, const std::string& rea
   return s.value().run();
 }
 
-Result<std::vector<JobRecord>> SqliteJobs::unevaluated() const {
+Result<std::vector<JobRecord>> SqlJobs::unevaluated() const {
   return all_rows<JobRecord>(
       db_,
       std::string("SELECT ") + kJobColumns +
@@ -142,19 +143,19 @@ Result<std::vector<JobRecord>> SqliteJobs::unevaluated() const {
       job_of);
 }
 
-Result<std::vector<JobRecord>> SqliteJobs::all() const {
+Result<std::vector<JobRecord>> SqlJobs::all() const {
   return all_rows<JobRecord>(db_, std::string("SELECT ") + kJobColumns + " FROM job ORDER BY orbit",
                              job_of);
 }
 
-Result<std::optional<JobRecord>> SqliteJobs::find(std::uint32_t orbit_number) const {
+Result<std::optional<JobRecord>> SqlJobs::find(std::uint32_t orbit_number) const {
   auto s = by_orbit_.get(db_);
   if (!s) return Error{s.error()};
   s.value()->bind(1, std::int64_t{orbit_number});
   return s.value()->first_row(job_of);
 }
 
-Result<std::optional<JobRecord>> SqliteJobs::latest_done() const {
+Result<std::optional<JobRecord>> SqlJobs::latest_done() const {
   // Backwards along the job table's key: the first done job of a complete orbit.
   auto s = sql::Statement::prepare(
       db_, std::string("SELECT ") + kJobColumns +
@@ -164,7 +165,7 @@ Result<std::optional<JobRecord>> SqliteJobs::latest_done() const {
   return s.value().first_row(job_of);
 }
 
-Result<std::map<JobState, std::int64_t>> SqliteJobs::counts() const {
+Result<std::map<JobState, std::int64_t>> SqlJobs::counts() const {
   return counts_of(db_, "SELECT state, count(*) FROM job GROUP BY state", parse_job_state);
 }
 
