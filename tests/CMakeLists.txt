@@ -1,4 +1,28 @@
 find_package(SQLite3 REQUIRED)  # the store and API tests reach under the store
+
+# The suites that run on both store backends find their store through
+# tests/support/test_store.hpp: SQLite files by default; the same tests again as
+# pg.<name>, with STARACC_TEST_POSTGRES set, against a throwaway PostgreSQL cluster
+# that the fixture below starts before the first of them and stops after the last.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TEST_LIBPQ REQUIRED IMPORTED_TARGET libpq)
+add_library(staracc_test_support STATIC support/test_store.cpp)
+target_include_directories(staracc_test_support PUBLIC support)
+target_link_libraries(staracc_test_support PUBLIC PkgConfig::TEST_LIBPQ SQLite::SQLite3)
+staracc_target_settings(staracc_test_support)
+set(STARACC_TEST_CLUSTER ${CMAKE_BINARY_DIR}/postgres-test)
+add_test(NAME postgres_start
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh start ${STARACC_TEST_CLUSTER})
+add_test(NAME postgres_stop
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh stop ${STARACC_TEST_CLUSTER})
+set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres LABELS postgres TIMEOUT 120)
+set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres LABELS postgres)
+function(staracc_test_on_postgres name)
+  target_link_libraries(test_${name} PRIVATE staracc_test_support)
+  gtest_discover_tests(test_${name} TEST_PREFIX "pg." DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS postgres FIXTURES_REQUIRED postgres
+                                  ENVIRONMENT STARACC_TEST_POSTGRES=${STARACC_TEST_CLUSTER})
+endfunction()
 staracc_test(core SOURCES core/time_test.cpp core/text_test.cpp DEPS staracc::core)
 staracc_test(attitude SOURCES attitude/quaternion_test.cpp attitude/rotation_test.cpp
              DEPS staracc::attitude)
@@ -36,13 +60,16 @@ staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp link/fields
              DEPS staracc::link staracc::sim staracc::mission_methods)
 target_compile_definitions(test_link PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
                            STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-staracc_test(store SOURCES store/store_test.cpp store/sqlite_test.cpp store/sample_blocks_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
+staracc_test(store SOURCES store/store_test.cpp store/sql_test.cpp store/sample_blocks_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
+staracc_test_on_postgres(store)
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim SQLite::SQLite3)
 target_compile_definitions(test_jobs PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
+staracc_test_on_postgres(jobs)
 staracc_test(api SOURCES api/handler_test.cpp api/prometheus_test.cpp DEPS staracc::api staracc::sim staracc::csv SQLite::SQLite3)
 target_include_directories(test_api PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
+staracc_test_on_postgres(api)
 
 # The daemon, started for real on loopback ports (tests/integration).
 staracc_test(integration SOURCES integration/serve_test.cpp DEPS nlohmann_json::nlohmann_json)
@@ -57,6 +84,7 @@ find_package(Threads REQUIRED)
 staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alerts/engine_test.cpp
              alerts/webhook_test.cpp
              DEPS staracc::alerts staracc::jobs staracc::sim Boost::headers Threads::Threads)
+staracc_test_on_postgres(alerts)
 
 # METHODS.md implemented twice: the engine against the numpy/scipy reference
 # (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.

@@ -15,6 +15,7 @@
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
+#include "test_store.hpp"
 
 namespace staracc::alerts {
 namespace {
@@ -27,7 +28,7 @@ class Engine : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
     mission_ = mission::default_mission().value();
-    store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+    store_.emplace(store::Store::open(testing::store_location(dir_, "t.db")).value());
     config_ = default_alert_config(mission_);
     config_.webhooks = {"http://127.0.0.1:9/hook"};
   }
@@ -161,7 +162,7 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   EXPECT_EQ(summary(), recovered);
 
   // The same day run cleanly in another store.
-  store_.emplace(store::Store::open((dir_ / "clean.db").string()).value());
+  store_.emplace(store::Store::open(testing::store_location(dir_, "clean.db")).value());
   ingest(scenario(6.2, start_, 3.5), "day.cadu");
   run_jobs(engine);
   EXPECT_EQ(recovered, summary());
@@ -209,8 +210,7 @@ TEST_F(Engine, OrbitsOfAnOldArchiveAreBackfillAndNotPushedUnlessConfigured) {
   }
   // With push_backfill, the same archive in a fresh store pushes them.
   store_.reset();
-  std::filesystem::remove(dir_ / "t.db");
-  store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+  store_.emplace(store::Store::open(testing::store_location(dir_, "fresh.db")).value());
   ingest(scenario(3.2, old_start, 2.0), "old.cadu");
   config_.push_backfill = true;
   run_jobs(AlertEngine(config_, mission_));

@@ -18,6 +18,7 @@
 
 #include "staracc/alerts/alert_json.hpp"
 #include "staracc/alerts/engine.hpp"
+#include "test_store.hpp"
 
 namespace staracc::alerts {
 namespace {
@@ -103,7 +104,7 @@ class Webhooks : public ::testing::Test {
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() / ("staracc-webhook-" + std::to_string(getpid()));
     std::filesystem::create_directories(dir_);
-    store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+    store_.emplace(store::Store::open(testing::store_location(dir_, "t.db")).value());
   }
   void TearDown() override {
     store_.reset();

@@ -6,7 +6,6 @@
 #include <set>
 #include <sstream>
 
-#include <sqlite3.h>
 #include <unistd.h>
 #include <cmath>
 
@@ -19,6 +18,7 @@
 #include "staracc/link/counters_json.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/sim/archive.hpp"
+#include "test_store.hpp"
 
 namespace staracc::api {
 namespace {
@@ -37,7 +37,8 @@ using nlohmann::json;
 // Each test opens a copy of this database, so that none sees what another changed
 // (the tests pass in any order: --gtest_shuffle).
 struct Prepared {
-  std::filesystem::path db;
+  std::filesystem::path dir;
+  std::string db;  // its location (tests/support/test_store.hpp)
   link::LinkCounters counters;
 };
 
@@ -53,9 +54,10 @@ const Prepared& prepared() {
   static const Prepared p = [] {
     Prepared out;
     std::filesystem::create_directories(dir.path);
-    out.db = dir.path / "prepared.db";
+    out.dir = dir.path;
+    out.db = testing::store_location(dir.path, "prepared.db");
     const mission::MissionDictionary mission = mission::default_mission().value();
-    auto store = store::Store::open(out.db.string()).value();
+    auto store = store::Store::open(out.db).value();
     // The CCD's noise doubled: beyond its NEA specification, so the jobs open alerts.
     sim::Scenario sc = sim::pujiang1_scenario(2.2, 3);
     sim::TrackerSpec& ccd = sc.trackers[1];
@@ -92,12 +94,11 @@ class Service : public ServiceView {
  public:
   Service() {
     const auto name = std::string(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    dir_ = prepared().db.parent_path() / name;
+    dir_ = prepared().dir / name;
     std::filesystem::create_directories(dir_);
-    std::filesystem::copy_file(prepared().db, dir_ / "t.db",
-                               std::filesystem::copy_options::overwrite_existing);
+    location_ = testing::copy_store(prepared().db, dir_, "t.db");
     mission_ = mission::default_mission().value();
-    store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+    store_.emplace(store::Store::open(location_).value());
   }
   ~Service() override {
     store_.reset();
@@ -121,10 +122,12 @@ class Service : public ServiceView {
   void log_event(const std::string& line) override { logged.push_back(line); }
   void log_error(const std::string& line) override { errors.push_back(line); }
   const std::filesystem::path& dir() const { return dir_; }
+  const std::string& location() const { return location_; }
   std::vector<std::string> logged, errors;
 
  private:
   std::filesystem::path dir_;
+  std::string location_;
   mission::MissionDictionary mission_;
   std::optional<store::Store> store_;
 };
@@ -904,14 +907,10 @@ TEST_F(Api, TextThatIsNotUtf8IsA400NeverACrash) {
 TEST_F(Api, AStoreThatFailsIsA500NotANotFound) {
   // The tables gone behind the service's back (a broken or foreign file): every read
   // fails, and no endpoint may answer "no orbit" or an empty list for it.
-  {
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open((service_dir() / "t.db").c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "DROP TABLE job; DROP TABLE orbit; DROP TABLE alert_event;", nullptr,
-                           nullptr, nullptr),
-              SQLITE_OK);
-    sqlite3_close(db);
-  }
+  testing::execute_sql(service_->location(),
+                       testing::testing_postgres()
+                           ? "DROP TABLE job, orbit, alert_event CASCADE"
+                           : "DROP TABLE job; DROP TABLE orbit; DROP TABLE alert_event;");
   for (const char* target :
        {"/api/v1/orbits/1", "/api/v1/orbits", "/api/v1/jobs", "/api/v1/alerts/1"}) {
     const Response r = get(target);

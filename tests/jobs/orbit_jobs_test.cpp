@@ -13,6 +13,7 @@
 #include "staracc/link/encoder.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
+#include "test_store.hpp"
 
 namespace staracc::jobs {
 namespace {
@@ -25,7 +26,7 @@ class OrbitJobsTest : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
     mission_ = mission::default_mission().value();
-    auto s = store::Store::open((dir_ / "t.db").string());
+    auto s = store::Store::open(testing::store_location(dir_, "t.db"));
     ASSERT_TRUE(s.ok()) << s.error();
     store_.emplace(std::move(s).value());
   }
@@ -141,6 +142,7 @@ TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
 // A store whose orbits were found before the 1.25-period rule (schema version 5)
 // finds them again when it opens at the newest: the long orbit ends where it should.
 TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
+  if (testing::testing_postgres()) GTEST_SKIP() << "an upgrade of SQLite stores only";
   ingest_with_gap();
   store::OrbitRules old_rule;
   old_rule.longest_orbit_s = std::numeric_limits<double>::infinity();
@@ -152,7 +154,7 @@ TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
   ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 5", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(raw);
 
-  auto reopened = store::Store::open((dir_ / "t.db").string());
+  auto reopened = store::Store::open(testing::store_location(dir_, "t.db"));
   ASSERT_TRUE(reopened.ok()) << reopened.error();
   store_.emplace(std::move(reopened).value());
   EXPECT_EQ(store_->schema_version(), 8);
@@ -341,7 +343,7 @@ TEST_F(OrbitJobsTest, AJobRunningWhenTheProcessDiedRunsAgainAfterRestart) {
     EXPECT_EQ(store_->jobs().find(1).value()->state, store::JobState::kRunning);
   }
   store_.reset();
-  store_.emplace(store::Store::open((dir_ / "t.db").string()).value());
+  store_.emplace(store::Store::open(testing::store_location(dir_, "t.db")).value());
   OrbitJobs jobs(*store_, mission_, {0, 5});
   EXPECT_EQ(jobs.recover().value(), 1u);
   EXPECT_EQ(run_all(jobs), 1u);

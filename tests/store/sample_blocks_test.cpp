@@ -18,6 +18,7 @@
 #include "sql.hpp"
 #include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
+#include "test_store.hpp"
 
 namespace staracc::store {
 namespace {
@@ -196,6 +197,7 @@ void make_version_7_store(const std::string& path) {
 }
 
 TEST(SampleBlocks, OpeningAVersion7StorePacksEverySampleIntoBlocks) {
+  if (testing::testing_postgres()) GTEST_SKIP() << "an upgrade of SQLite stores only";
   const auto dir =
       std::filesystem::temp_directory_path() / ("staracc-blocks-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -246,7 +248,7 @@ TEST(SampleBlocks, BatchesInAnyOrderReadBackSortedOnceAndPageAcrossBlocks) {
   std::filesystem::create_directories(dir);
   const mission::MissionDictionary mission = mission::default_mission().value();
   {
-    auto s = Store::open((dir / "s.db").string()).value();
+    auto s = Store::open(testing::store_location(dir, "s.db")).value();
     auto w = s.samples().begin_ingest(mission, "a.cadu", "file", std::nullopt).value();
     // 4000 samples of unit 0 over eight blocks, in three batches: the odd ones
     // backwards, then the even ones, then every tenth again.

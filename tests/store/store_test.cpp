@@ -8,6 +8,7 @@
 
 #include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
+#include "test_store.hpp"
 
 namespace staracc::store {
 namespace {
@@ -54,7 +55,7 @@ class StoreTest : public ::testing::Test {
     return n;
   }
 
-  std::string db() const { return (dir_ / "t.db").string(); }
+  std::string db() const { return testing::store_location(dir_, "t.db"); }
   std::filesystem::path dir_;
   mission::MissionDictionary mission_;
   sim::SimulatedData data_;
@@ -140,7 +141,7 @@ TEST_F(StoreTest, AnIngestStoppedMidwayIsCompletedByRunningItAgain) {
   const auto bytes = archive(0.3, 4);
   std::map<std::string, std::int64_t> want;
   {
-    auto clean = Store::open((dir_ / "clean.db").string());
+    auto clean = Store::open(testing::store_location(dir_, "clean.db"));
     ingest(clean.value(), "a.cadu", bytes);
     want = clean.value().table_counts().value();
   }
@@ -181,6 +182,13 @@ TEST_F(StoreTest, LoadIntervalIsHalfOpen) {
 }
 
 TEST_F(StoreTest, AnUnopenableDatabaseIsAClearError) {
+  if (testing::testing_postgres()) {
+    const std::string uri = "postgresql:///x?host=/nonexistent/dir";
+    auto s = Store::open(uri);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().find(uri + ": cannot connect"), std::string::npos) << s.error();
+    return;
+  }
   auto s = Store::open("/nonexistent/dir/x.db");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("/nonexistent/dir/x.db: cannot open the database"), std::string::npos)
@@ -188,7 +196,7 @@ TEST_F(StoreTest, AnUnopenableDatabaseIsAClearError) {
 }
 
 TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
-  auto s = Store::open((dir_ / "b.db").string());
+  auto s = Store::open(testing::store_location(dir_, "b.db"));
   ASSERT_TRUE(s.ok()) << s.error();
   const auto bytes = archive(0.2, 3);
   BatchSink sink;
@@ -234,9 +242,9 @@ TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {
 }
 
 TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
-  const std::string path = (dir_ / "race.db").string();
+  std::string path;
   for (int round = 0; round < 5; ++round) {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+    path = testing::store_location(dir_, "race" + std::to_string(round) + ".db");
     std::vector<pid_t> children;
     for (int i = 0; i < 4; ++i) {
       const pid_t pid = fork();

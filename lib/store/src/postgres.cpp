@@ -99,10 +99,12 @@ class PostgresStatement final : public StatementBackend {
   void bind(int i, double v) override { set(i, text_of(v), kFloat8Oid, 0); }
   void bind(int i, std::int64_t v) override { set(i, std::to_string(v), kInt8Oid, 0); }
   void bind(int i, const std::string& v) override { set(i, v, kTextOid, 0); }
-  void bind_null(int i) override {
+  void bind_null(int i, NullOf type) override {
     if (!in_range(i)) return;
     values_[static_cast<std::size_t>(i - 1)].reset();
-    types_[static_cast<std::size_t>(i - 1)] = kUnknownOid;
+    types_[static_cast<std::size_t>(i - 1)] = type == NullOf::kInteger ? kInt8Oid
+                                              : type == NullOf::kReal  ? kFloat8Oid
+                                                                       : kUnknownOid;
   }
   void bind(int i, std::span<const std::uint8_t> v) override {
     set(i, std::string(reinterpret_cast<const char*>(v.data()), v.size()), kByteaOid, 1);
@@ -325,7 +327,10 @@ Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri)
   PQsetNoticeProcessor(
       c, [](void*, const char*) {}, nullptr);
   auto connection = std::make_unique<PostgresConnection>(c);
-  if (auto r = connection->exec("SET extra_float_digits = 3; SET client_min_messages = warning");
+  // A lock held elsewhere is waited for 5 s and then an error, as SQLite's busy wait
+  // (sqlite.cpp): a writer that hangs shows as an error, not as a store that hangs.
+  if (auto r = connection->exec("SET extra_float_digits = 3; SET client_min_messages = warning; "
+                                "SET lock_timeout = '5s'");
       !r) {
     return make_error(uri + ": " + r.error());
   }

@@ -22,6 +22,10 @@ namespace staracc::store::sql {
 
 enum class Dialect : std::uint8_t { kSqlite, kPostgres };
 
+// What a NULL parameter stands for. SQLite needs no type; PostgreSQL must know each
+// parameter's, and cannot always tell it from the SQL ("?3 IS NULL OR id < ?3").
+enum class NullOf : std::uint8_t { kAny, kInteger, kReal };
+
 // "postgresql://…" or "postgres://…" (libpq's connection URIs): a PostgreSQL store;
 // anything else is the path of an SQLite file.
 bool is_postgres_location(const std::string& location);
@@ -33,7 +37,7 @@ class StatementBackend {
   virtual void bind(int index, double value) = 0;
   virtual void bind(int index, std::int64_t value) = 0;
   virtual void bind(int index, const std::string& value) = 0;
-  virtual void bind_null(int index) = 0;
+  virtual void bind_null(int index, NullOf type) = 0;
   virtual void bind(int index, std::span<const std::uint8_t> value) = 0;
   virtual Result<bool> step() = 0;
   virtual Result<void> reset() = 0;
@@ -90,11 +94,14 @@ class Statement {
   void bind(int index, double value) { backend_->bind(index, value); }
   void bind(int index, std::int64_t value) { backend_->bind(index, value); }
   void bind(int index, const std::string& value) { backend_->bind(index, value); }
-  void bind_null(int index) { backend_->bind_null(index); }
+  void bind_null(int index) { backend_->bind_null(index, NullOf::kAny); }
   // A BLOB, copied (the bytes need not outlive the call).
   void bind(int index, std::span<const std::uint8_t> value) { backend_->bind(index, value); }
   void bind(int index, std::optional<double> value) {
-    value ? bind(index, *value) : bind_null(index);
+    value ? bind(index, *value) : backend_->bind_null(index, NullOf::kReal);
+  }
+  void bind(int index, std::optional<std::int64_t> value) {
+    value ? bind(index, *value) : backend_->bind_null(index, NullOf::kInteger);
   }
 
   // One step: true when a row is ready, false when done; an error is a message.

@@ -63,7 +63,7 @@ AlertEvent event_of(const sql::Statement& s) {
 }
 
 void bind_orbit(sql::Statement& s, int i, std::optional<std::uint32_t> orbit) {
-  orbit ? s.bind(i, std::int64_t{*orbit}) : s.bind_null(i);
+  s.bind(i, orbit ? std::optional<std::int64_t>(*orbit) : std::nullopt);
 }
 
 AlertEventKind event_of_change(AlertWrite::Change c) {
@@ -338,7 +338,7 @@ Result<std::unique_ptr<AlertEvaluation>> SqlAlerts::begin_evaluation(
 
 Result<std::vector<AlertRecord>> SqlAlerts::list(const AlertFilter& f) const {
   // Only open, acknowledged and shelved read the clock (?4).
-  std::string state = "1";
+  std::string state = "1 = 1";
   switch (f.view) {
     case AlertView::kAll:
       break;
@@ -376,13 +376,13 @@ Result<std::vector<AlertRecord>> SqlAlerts::list(const AlertFilter& f) const {
       alert_of, [&](sql::Statement& st) {
         st.bind(1, f.severity ? std::string(severity_name(*f.severity)) : std::string());
         st.bind(2, f.since);
-        f.before_id ? st.bind(3, *f.before_id) : st.bind_null(3);
+        st.bind(3, f.before_id);
         st.bind(4, f.now_unix);
         st.bind(5, f.rule);
         st.bind(6, f.unit);
-        f.orbit ? st.bind(7, std::int64_t{*f.orbit}) : st.bind_null(7);
-        f.onboard_from ? st.bind(8, *f.onboard_from) : st.bind_null(8);
-        f.onboard_to ? st.bind(9, *f.onboard_to) : st.bind_null(9);
+        st.bind(7, f.orbit ? std::optional<std::int64_t>(*f.orbit) : std::nullopt);
+        st.bind(8, f.onboard_from);
+        st.bind(9, f.onboard_to);
       });
 }
 

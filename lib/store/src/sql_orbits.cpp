@@ -140,7 +140,7 @@ Result<std::size_t> upsert_orbit(sql::Database& db, sql::Statement& u, const Orb
                                  double now_unix) {
   u.bind(1, o.number);
   u.bind(2, o.start);
-  o.end ? u.bind(3, *o.end) : u.bind_null(3);
+  u.bind(3, o.end);
   u.bind(4, o.first_arg_lat_deg);
   u.bind(5, std::int64_t{o.partial ? 1 : 0});
   u.bind(6, std::int64_t{o.end ? 1 : 0});

@@ -326,7 +326,7 @@ Result<std::int64_t> start_source(sql::Database& db, const std::string& source_n
   if (!source) return Error{source.error()};
   source.value().bind(1, source_name);
   source.value().bind(2, kind);
-  size_bytes ? source.value().bind(3, *size_bytes) : source.value().bind_null(3);
+  source.value().bind(3, size_bytes);
   source.value().bind(4, now_iso());
   auto id = source.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
   if (!id) return Error{id.error()};

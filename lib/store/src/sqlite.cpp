@@ -38,7 +38,7 @@ class SqliteStatement final : public StatementBackend {
   void bind(int i, const std::string& v) override {
     check_bind(sqlite3_bind_text64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT, SQLITE_UTF8), i);
   }
-  void bind_null(int i) override { check_bind(sqlite3_bind_null(stmt_, i), i); }
+  void bind_null(int i, NullOf /*type*/) override { check_bind(sqlite3_bind_null(stmt_, i), i); }
   void bind(int i, std::span<const std::uint8_t> v) override {
     check_bind(sqlite3_bind_blob64(stmt_, i, v.data(), v.size(), SQLITE_TRANSIENT), i);
   }

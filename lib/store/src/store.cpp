@@ -36,13 +36,16 @@ Result<void> set_pragmas(sql::Database& d) {
 }
 
 // The schema version the store is at: SQLite's PRAGMA user_version, and on PostgreSQL
-// the one row of staracc_schema (made here: migrations cannot make what tells them
-// apart). 0 for a new store.
+// the one row of staracc_schema (which migrate() makes: migrations cannot make what
+// tells them apart). 0 for a new store.
 Result<int> schema_version_of(sql::Database& d) {
   const bool postgres = d.dialect() == sql::Dialect::kPostgres;
   if (postgres) {
-    if (auto r = d.exec("CREATE TABLE IF NOT EXISTS staracc_schema (version bigint NOT NULL)"); !r)
-      return Error{r.error()};
+    auto made = sql::Statement::prepare(d, "SELECT to_regclass('staracc_schema') IS NOT NULL");
+    if (!made) return Error{made.error()};
+    auto yes = made.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
+    if (!yes) return Error{yes.error()};
+    if (yes.value().value_or(0) == 0) return 0;
   }
   auto s = sql::Statement::prepare(
       d, postgres ? "SELECT max(version) FROM staracc_schema" : "PRAGMA user_version");
@@ -65,6 +68,10 @@ std::string set_version_sql(sql::Dialect dialect, int v) {
 Result<int> migrate(sql::Database& d) {
   sql::Transaction tx(d);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  if (d.dialect() == sql::Dialect::kPostgres) {
+    if (auto r = d.exec("CREATE TABLE IF NOT EXISTS staracc_schema (version bigint NOT NULL)"); !r)
+      return Error{r.error()};
+  }
   auto version = schema_version_of(d);
   if (!version) return Error{version.error()};
   int at = version.value();
@@ -137,13 +144,11 @@ Result<Store> Store::open(const std::string& location) {
   const int newest = all.empty() ? 0 : version_of(all.back().name);
   if (dialect == sql::Dialect::kSqlite) {
     if (auto r = set_pragmas(impl->db); !r) return fail(r.error());
-    auto version = schema_version_of(impl->db);
-    if (!version) return fail(version.error());
-    impl->version = version.value();
   }
-  // On PostgreSQL even the version is read under the write lock: the first opening
-  // makes its table, and two processes must not both try.
-  if (dialect == sql::Dialect::kPostgres || impl->version < newest) {
+  auto version = schema_version_of(impl->db);
+  if (!version) return fail(version.error());
+  impl->version = version.value();
+  if (impl->version < newest) {
     auto migrated = migrate(impl->db);
     if (!migrated) return fail(migrated.error());
     impl->version = migrated.value();
