@@ -139,8 +139,9 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
     return {};
   }
   if (key == "http_threads" || key == "workers") {
-    if (!v.is_number_unsigned() || v.get<std::size_t>() == 0 || v.get<std::size_t>() > 64)
-      return setting_error(key, "must be a whole number from 1 to 64");
+    const std::size_t least = key == "workers" ? 0 : 1;  // 0 workers: staracc worker runs them
+    if (!v.is_number_unsigned() || v.get<std::size_t>() < least || v.get<std::size_t>() > 64)
+      return setting_error(key, "must be a whole number from " + std::to_string(least) + " to 64");
     (key == "workers" ? c.workers : c.http_threads) = v.get<std::size_t>();
     return {};
   }

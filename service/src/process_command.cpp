@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/report/json.hpp"
 
@@ -52,13 +53,15 @@ std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags
       "runs them, on --workers threads. Jobs interrupted by a crash run again. With\n"
       "--reprocess, every complete orbit's job runs again, as after a change of method\n"
       "or mission dictionary. Prints one line per orbit.");
-  p.value("db", "PATH|URI", "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI", &f.db_path);
+  p.value("db", "PATH|URI",
+          "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI",
+          &f.db_path);
   p.mission(&f.mission_path);
   p.value("settle", "SECONDS", "how long an orbit's data must be unchanged (default 0: archives)",
           &f.settle_text);
   p.value("workers", "N",
           "job threads (default 1); up to one per core speeds a reprocessing, each job's "
-          "result is the same",
+          "result is the same; 0 only queues the jobs, for staracc worker processes",
           &f.workers_text);
   p.flag("reprocess", "run every complete orbit's job again, not only those with new data",
          &f.reprocess);
@@ -117,6 +120,10 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
     }
     ++finished;
   };
+  // The leases of this run's jobs renewed while it lasts (a long job, another
+  // process's workers on the same store).
+  auto leases = jobs::LeaseKeeper::start(db_path, store::kDefaultLeaseS);
+  if (!leases) return Error{leases.error()};
   std::vector<std::thread> threads;
   threads.reserve(workers);
   for (std::size_t i = 0; i < workers; ++i) threads.emplace_back(work);
@@ -203,7 +210,7 @@ int process_command(std::span<char* const> args) {
   };
   const auto settle = parse_seconds(f.settle_text, "--settle");
   if (!settle) return fail(kExitUsage, settle.error());
-  const auto workers = parse_count(f.workers_text, "--workers", 1, 64);
+  const auto workers = parse_count(f.workers_text, "--workers", 0, 64);
   if (!workers) return fail(kExitUsage, workers.error());
   if (!store::is_postgres_location(f.db_path) && !std::filesystem::exists(f.db_path))
     return fail(kExitFailure, f.db_path + ": no such database (fill one with 'staracc ingest')");
@@ -223,6 +230,11 @@ int process_command(std::span<char* const> args) {
   const auto counts = store.value().jobs().counts();
   if (!counts) return fail(kExitFailure, counts.error());
   const auto queued = counts.value().find(store::JobState::kQueued);
+  if (workers.value() == 0) {  // staracc worker processes run them
+    std::printf("%lld job(s) queued for staracc worker\n",
+                static_cast<long long>(queued == counts.value().end() ? 0 : queued->second));
+    return kExitOk;
+  }
   const auto run = run_jobs(f.db_path, mission.value(), options, workers.value(),
                             queued == counts.value().end() ? 0 : queued->second);
   if (!run) return fail(kExitFailure, run.error());

@@ -22,6 +22,7 @@
 #include "settings.hpp"
 #include "staracc/api/http_server.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "store_writer.hpp"
 #include "systemd.hpp"
@@ -149,8 +150,9 @@ class Daemon : public api::ServiceView {
 
   // A job worker, off the I/O threads, until stopped. Worker 0 also schedules; the
   // others only run what is queued (claiming a job is one atomic UPDATE, so two
-  // workers never take the same one).
-  void run_jobs(const std::atomic<bool>& stop, bool schedules, Heartbeats& beats,
+  // workers never take the same one). With no job workers (--workers 0), one thread
+  // only schedules, and staracc worker processes run the jobs.
+  void run_jobs(const std::atomic<bool>& stop, bool schedules, bool runs, Heartbeats& beats,
                 std::size_t beat) {
     auto s = store::Store::open(config_.db);
     if (!s) {
@@ -171,7 +173,7 @@ class Daemon : public api::ServiceView {
           log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");
         }
       }
-      while (!stop) {
+      while (runs && !stop) {
         const auto next = jobs.run_next();
         if (!next) {
           log(Level::kError, "jobs: " + next.error());
@@ -284,7 +286,8 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
       "without dropping a link.");
   p.value("config", "FILE", "JSON config file (deploy/staracc.json is a commented sample)",
           &f.config_path);
-  p.value("db", "PATH|URI", "the store: an SQLite file (default ./staracc.db) or a postgresql:// URI", &f.db);
+  p.value("db", "PATH|URI",
+          "the store: an SQLite file (default ./staracc.db) or a postgresql:// URI", &f.db);
   p.mission(&f.mission_path);
   p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &f.listen);
   p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &f.tcp_listen);
@@ -302,7 +305,8 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
           &f.log_format);
   p.value("settle", "SECONDS",
           "an orbit's data unchanged this long before its job runs (default 300)", &f.settle);
-  p.value("workers", "N", "job threads (default 1)", &f.workers);
+  p.value("workers", "N", "job threads (default 1); 0 leaves the jobs to staracc worker processes",
+          &f.workers);
   return p.parse_command_line(args, "staracc serve");
 }
 
@@ -349,7 +353,7 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
     config.settle_s = s.value();
   }
   if (!f.workers.empty()) {
-    const auto n = parse_count(f.workers, "--workers", 1, 64);
+    const auto n = parse_count(f.workers, "--workers", 0, 64);
     if (!n) return Error{n.error()};
     config.workers = n.value();
   }
@@ -502,11 +506,20 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
                         (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));
   daemon.evaluate_pending();
+  // The heartbeat of this process's jobs: their leases renewed while it lives.
+  std::unique_ptr<jobs::LeaseKeeper> leases;
+  if (config.workers > 0) {
+    auto keeper = jobs::LeaseKeeper::start(config.db, store::kDefaultLeaseS);
+    if (!keeper) log(Level::kError, "jobs: cannot renew their leases: " + keeper.error());
+    if (keeper) leases = std::move(keeper).value();
+  }
   std::vector<std::thread> workers;
-  for (std::size_t i = 0; i < config.workers; ++i) {
-    const std::size_t beat = beats.add("job worker " + std::to_string(i));
+  for (std::size_t i = 0; i < std::max<std::size_t>(config.workers, 1); ++i) {
+    const std::size_t beat =
+        beats.add(config.workers > 0 ? "job worker " + std::to_string(i) : "job scheduler");
+    const bool runs = config.workers > 0;
     workers.emplace_back(
-        [&daemon, &beats, i, beat] { daemon.run_jobs(g_stop, i == 0, beats, beat); });
+        [&daemon, &beats, i, beat, runs] { daemon.run_jobs(g_stop, i == 0, runs, beats, beat); });
   }
   workers.emplace_back([&daemon] {
     watch_links(
@@ -524,6 +537,7 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   daemon.set_writer(nullptr);
   webhooks.stop();
   for (auto& w : workers) w.join();
+  leases.reset();
   log(Level::kInfo, "stopped");
   return kExitOk;
 }

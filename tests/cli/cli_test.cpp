@@ -570,8 +570,19 @@ TEST_F(Ingest, ProcessWithTwoWorkersGivesTheResultsOfOne) {
   std::size_t done = 0;
   for (const auto& o : rb) done += o["job"] == "done" ? 1u : 0u;
   EXPECT_EQ(done, 14u);
-  for (const char* bad : {"0", "65", "two", "-1", ""})
+  for (const char* bad : {"65", "two", "-1", ""})
     EXPECT_EQ(run("process --db " + two + " --workers '" + bad + "'").status, 2) << bad;
+  // --workers 0 only queues; staracc worker runs the jobs, to the same figures.
+  const Outcome queued = run("process --db " + two + " --reprocess --workers 0");
+  ASSERT_EQ(queued.status, 0) << queued.out;
+  EXPECT_NE(queued.std_out.find("14 job(s) queued for staracc worker"), std::string::npos)
+      << queued.std_out;
+  const Outcome worked = run("worker --db " + two + " --once --threads 2");
+  ASSERT_EQ(worked.status, 0) << worked.out;
+  EXPECT_NE(worked.out.find("14 job(s) run"), std::string::npos) << worked.out;
+  const Outcome c = run("process --db " + two + " --json");
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_EQ(nlohmann::json::parse(c.std_out), ra);
 }
 
 }  // namespace

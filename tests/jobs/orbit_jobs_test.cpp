@@ -4,10 +4,12 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "staracc/core/time.hpp"
 #include "staracc/link/encoder.hpp"
@@ -151,13 +153,18 @@ TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
   store_.reset();
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open((dir_ / "t.db").c_str(), &raw), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(raw, "PRAGMA user_version = 5", nullptr, nullptr, nullptr), SQLITE_OK);
+  // Version 5 had no leases (009): the columns go too, for 009 to add them again.
+  ASSERT_EQ(sqlite3_exec(raw,
+                         "DROP INDEX job_lease; ALTER TABLE job DROP COLUMN leased_by; "
+                         "ALTER TABLE job DROP COLUMN lease_until; PRAGMA user_version = 5",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(raw);
 
   auto reopened = store::Store::open(testing::store_location(dir_, "t.db"));
   ASSERT_TRUE(reopened.ok()) << reopened.error();
   store_.emplace(std::move(reopened).value());
-  EXPECT_EQ(store_->schema_version(), 8);
+  EXPECT_EQ(store_->schema_version(), 9);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   ASSERT_TRUE(jobs.schedule(2000).ok());
   const auto third = store_->orbits().find(3).value();
@@ -339,16 +346,49 @@ TEST_F(OrbitJobsTest, AJobRunningWhenTheProcessDiedRunsAgainAfterRestart) {
   {
     OrbitJobs jobs(*store_, mission_, {0, 5});
     ASSERT_EQ(jobs.schedule(1e9).value(), 1u);
-    ASSERT_TRUE(store_->jobs().claim().value().has_value());  // claimed, then the process "dies"
+    // Claimed for 0.2 s, then the process "dies".
+    ASSERT_TRUE(store_->jobs().claim(0.2).value().has_value());
     EXPECT_EQ(store_->jobs().find(1).value()->state, store::JobState::kRunning);
   }
   store_.reset();
   store_.emplace(store::Store::open(testing::store_location(dir_, "t.db")).value());
   OrbitJobs jobs(*store_, mission_, {0, 5});
+  EXPECT_EQ(jobs.recover().value(), 0u) << "its lease still holds: its worker may be alive";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(jobs.recover().value(), 1u);
   EXPECT_EQ(run_all(jobs), 1u);
   EXPECT_EQ(store_->jobs().find(1).value()->state, store::JobState::kDone);
   EXPECT_EQ(store_->jobs().find(1).value()->runs, 2);
+}
+
+// A worker that stops renewing loses its job to another once the lease runs out, and
+// cannot then store its outcome over the other's: the run number fences it.
+TEST_F(OrbitJobsTest, AJobWhoseLeaseRanOutIsClaimedAgainAndItsFirstRunCannotFinish) {
+  ingest(1.1);
+  OrbitJobs jobs(*store_, mission_, {0, 5});
+  ASSERT_EQ(jobs.schedule(1e9).value(), 1u);
+  auto other = store::Store::open(testing::store_location(dir_, "t.db"));
+  ASSERT_TRUE(other.ok()) << other.error();
+  const auto first = store_->jobs().claim(0.2).value();
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->leased_by, store::this_worker());
+  EXPECT_FALSE(other.value().jobs().claim(30).value()) << "leased: no second claim";
+  // Renewed, it holds past its first lease.
+  EXPECT_EQ(store_->jobs().renew_leases(0.5).value(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_FALSE(other.value().jobs().claim(30).value()) << "renewed: still held";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto second = other.value().jobs().claim(30).value();
+  ASSERT_TRUE(second.has_value()) << "the lease ran out: claimed again";
+  EXPECT_EQ(second->orbit, first->orbit);
+  EXPECT_EQ(second->runs, first->runs + 1);
+  const auto late = store_->jobs().finish(*first, 1, "{}", 0.1);
+  ASSERT_FALSE(late.ok());
+  EXPECT_NE(late.error().find("lost its lease"), std::string::npos) << late.error();
+  EXPECT_FALSE(store_->jobs().fail(*first, "late", 0.1).ok());
+  ASSERT_TRUE(other.value().jobs().finish(*second, 1, "{}", 0.1).ok());
+  EXPECT_EQ(store_->jobs().find(1).value()->state, store::JobState::kDone);
+  EXPECT_FALSE(store_->jobs().find(1).value()->lease_until) << "a finished job has no lease";
 }
 
 TEST_F(OrbitJobsTest, ReprocessQueuesAnOrbitAgain) {

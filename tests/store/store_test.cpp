@@ -65,11 +65,11 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 8);  // 001_initial … 008_sample_blocks
+    EXPECT_EQ(s.value().schema_version(), 9);  // 001_initial … 009_job_leases
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again.value().schema_version(), 8);
+  EXPECT_EQ(again.value().schema_version(), 9);
 }
 
 TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
@@ -263,7 +263,7 @@ TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
   }
   auto s = Store::open(path);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s.value().schema_version(), 8);
+  EXPECT_EQ(s.value().schema_version(), 9);
 }
 
 // An alert evaluation is one transaction: abandoned, it leaves nothing; while it is

@@ -53,7 +53,7 @@ Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& or
 }
 
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
-  const auto claimed = store_.jobs().claim();
+  const auto claimed = store_.jobs().claim(lease_s_);
   if (!claimed) return Error{claimed.error()};
   if (!claimed.value()) return std::optional<JobOutcome>{};
   const store::JobRecord& job = *claimed.value();
@@ -78,7 +78,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
     out.result = make_error(why);
     out.duration_s = elapsed();
     // A failure that cannot be recorded leaves the job running: the next start queues it again.
-    (void)store_.jobs().fail(job.orbit, why, out.duration_s);
+    (void)store_.jobs().fail(job, why, out.duration_s);
     if (alerts_) evaluate(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, why, unix_now()));
     return std::optional<JobOutcome>{out};
   };
@@ -100,7 +100,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (auto r = store_.jobs().finish(job.orbit, mark, result_text, out.duration_s); !r) {
+  if (auto r = store_.jobs().finish(job, mark, result_text, out.duration_s); !r) {
     return fail("cannot store the result: " + r.error());
   }
   if (alerts_) {

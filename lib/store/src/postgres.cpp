@@ -223,6 +223,30 @@ class PostgresConnection final : public ConnectionBackend {
     return r;
   }
 
+  Result<void> copy_in(const std::string& copy_sql, std::string_view rows) override {
+    PGresult* r = PQexec(conn_, copy_sql.c_str());
+    const bool ready = PQresultStatus(r) == PGRES_COPY_IN;
+    std::string error = ready ? "" : trimmed(PQresultErrorMessage(r));
+    PQclear(r);
+    if (!ready) return make_error(copy_sql + ": " + error);
+    // In pieces of 1 MiB: libpq buffers what it cannot send at once.
+    constexpr std::size_t kPiece = 1 << 20;
+    bool sent = true;
+    for (std::size_t at = 0; at < rows.size() && sent; at += kPiece) {
+      const auto piece = rows.substr(at, kPiece);
+      sent = PQputCopyData(conn_, piece.data(), static_cast<int>(piece.size())) == 1;
+    }
+    if (PQputCopyEnd(conn_, sent ? nullptr : "the rows could not be sent") != 1) sent = false;
+    while ((r = PQgetResult(conn_)) != nullptr) {
+      if (PQresultStatus(r) != PGRES_COMMAND_OK && error.empty())
+        error = trimmed(PQresultErrorMessage(r));
+      PQclear(r);
+    }
+    if (!sent && error.empty()) error = trimmed(PQerrorMessage(conn_));
+    if (!error.empty()) return make_error(copy_sql + ": " + error);
+    return {};
+  }
+
   // Runs a prepared statement, preparing it first when this connection has not: the
   // result (the caller clears it) or an error.
   Result<PGresult*> execute(const std::string& text, const std::vector<Oid>& types,

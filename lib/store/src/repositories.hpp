@@ -82,10 +82,13 @@ class SqlJobs final : public JobQueue {
   Result<std::size_t> queue_all_settled(double settle_s, double now_unix) override;
   Result<std::optional<JobRecord>> queue(std::uint32_t orbit) override;
   Result<std::size_t> requeue_interrupted() override;
-  Result<std::optional<JobRecord>> claim() override;
-  Result<void> finish(std::uint32_t orbit, std::int64_t data_mark, const std::string& result_json,
-                      double duration_s) override;
-  Result<void> fail(std::uint32_t orbit, const std::string& reason, double duration_s) override;
+  Result<std::optional<JobRecord>> claim(double lease_s) override;
+  using JobQueue::claim;
+  Result<std::size_t> renew_leases(double lease_s) override;
+  Result<void> finish(const JobRecord& claimed, std::int64_t data_mark,
+                      const std::string& result_json, double duration_s) override;
+  Result<void> fail(const JobRecord& claimed, const std::string& reason,
+                    double duration_s) override;
   Result<std::vector<JobRecord>> all() const override;
   Result<std::optional<JobRecord>> find(std::uint32_t orbit) const override;
   Result<std::vector<JobRecord>> unevaluated() const override;

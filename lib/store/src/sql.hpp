@@ -14,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "staracc/core/result.hpp"
@@ -58,6 +59,8 @@ class ConnectionBackend {
   virtual Result<std::unique_ptr<StatementBackend>> prepare(const std::string& sql) = 0;
   // Starts a transaction; `exclusive` takes the store's one write lock at once.
   virtual Result<void> begin(bool exclusive) = 0;
+  // PostgreSQL's COPY … FROM STDIN of `rows` in its text format (SQLite has none).
+  virtual Result<void> copy_in(const std::string& copy_sql, std::string_view rows) = 0;
 };
 
 class Database {
@@ -76,6 +79,10 @@ class Database {
   Result<void> exec(const std::string& sql) { return backend_->exec(sql); }
   // Rows the last INSERT, UPDATE or DELETE changed.
   int changes() const { return backend_->changes(); }
+  // PostgreSQL only: COPY … FROM STDIN of `rows`, tab-separated lines.
+  Result<void> copy_in(const std::string& copy_sql, std::string_view rows) {
+    return backend_->copy_in(copy_sql, rows);
+  }
   ConnectionBackend& backend() const { return *backend_; }
 
  private:

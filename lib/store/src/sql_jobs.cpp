@@ -1,8 +1,24 @@
 // The job queue: one row per orbit, claimed with one atomic UPDATE.
 
+#include <unistd.h>
+
+#include <array>
+
 #include "repositories.hpp"
 
 namespace staracc::store {
+
+const std::string& this_worker() {
+  static const std::string name = [] {
+    std::array<char, 256> host{};
+    if (gethostname(host.data(), host.size() - 1) != 0) host = {'?'};
+    // The start time tells apart two lives of one pid.
+    return std::string(host.data()) + ":" + std::to_string(getpid()) + ":" +
+           std::to_string(static_cast<std::int64_t>(unix_now() * 1e6));
+  }();
+  return name;
+}
+
 namespace {
 
 JobRecord job_of(const sql::Statement& s) {
@@ -18,11 +34,15 @@ JobRecord job_of(const sql::Statement& s) {
   j.data_mark = s.column_optional_int(7);
   j.duration_s = s.column_optional_double(8);
   j.result_json = s.column_text(9);
+  j.leased_by = s.column_text(10);
+  j.lease_until = s.column_optional_double(11);
   return j;
 }
 
 constexpr const char* kJobColumns =
-    "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, result";
+    "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, "
+    "result, "
+    "leased_by, lease_until";
 
 }  // namespace
 
@@ -85,54 +105,103 @@ Result<std::optional<JobRecord>> SqlJobs::queue(std::uint32_t orbit_number) {
 }
 
 Result<std::size_t> SqlJobs::requeue_interrupted() {
-  if (auto r = db_.exec("UPDATE job SET state = 'queued' WHERE state = 'running'"); !r)
-    return Error{r.error()};
+  // A job without a lease was left by a version before leases (8).
+  auto s = sql::Statement::prepare(
+      db_,
+      "UPDATE job SET state = 'queued', leased_by = NULL, lease_until = NULL "
+      "WHERE state = 'running' AND (lease_until IS NULL OR lease_until < ?1)");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, unix_now());
+  if (auto r = s.value().run(); !r) return Error{r.error()};
   return static_cast<std::size_t>(db_.changes());
 }
 
-Result<std::optional<JobRecord>> SqlJobs::claim() {
-  // SQLite runs one writer at a time, so the oldest queued job is this worker's. On
-  // PostgreSQL two workers may read the same oldest job at once: the row lock, skipping
-  // rows another worker holds, makes each take a different one.
+Result<std::optional<JobRecord>> SqlJobs::claim(double lease_s) {
+  // SQLite runs one writer at a time, so the job the subquery picks is this worker's.
+  // On PostgreSQL two workers may pick the same one at once: the row lock, skipping
+  // rows another worker holds, makes each take a different one, and the outer WHERE
+  // checks again what the subquery chose. Queued jobs first, in the order they were
+  // queued (the job_claim index), then those whose holder's lease has run out.
   const char* lock = db_.dialect() == sql::Dialect::kPostgres ? " FOR UPDATE SKIP LOCKED" : "";
-  auto s = sql::Statement::prepare(
-      db_, std::string("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1 "
-                       "WHERE state = 'queued' AND orbit = (SELECT orbit FROM job WHERE state = "
-                       "'queued' ORDER BY queued_at, orbit LIMIT 1") +
-               lock + ") RETURNING " + kJobColumns);
-  if (!s) return Error{s.error()};
-  s.value().bind(1, now_iso());
-  // first_row resets the statement, which completes the update.
-  return s.value().first_row(job_of);
+  const std::string claimable[] = {
+      "state = 'queued'",
+      "state = 'running' AND lease_until < ?4",
+  };
+  const std::string order[] = {"queued_at, orbit", "lease_until, orbit"};
+  const double now = unix_now();
+  for (int k = 0; k < 2; ++k) {
+    auto s = sql::Statement::prepare(
+        db_,
+        "UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1, leased_by = ?2, "
+        "lease_until = ?3 WHERE " +
+            claimable[k] + " AND orbit = (SELECT orbit FROM job WHERE " + claimable[k] +
+            " ORDER BY " + order[k] + " LIMIT 1" + lock + ") RETURNING " + kJobColumns);
+    if (!s) return Error{s.error()};
+    s.value().bind(1, now_iso());
+    s.value().bind(2, this_worker());
+    s.value().bind(3, now + lease_s);
+    if (k == 1) s.value().bind(4, now);
+    // first_row resets the statement, which completes the update.
+    auto claimed = s.value().first_row(job_of);
+    if (!claimed || claimed.value()) return claimed;
+  }
+  return std::optional<JobRecord>{};
 }
 
-Result<void> SqlJobs::finish(std::uint32_t orbit_number, std::int64_t data_mark,
+Result<std::size_t> SqlJobs::renew_leases(double lease_s) {
+  auto s = sql::Statement::prepare(
+      db_, "UPDATE job SET lease_until = ?1 WHERE state = 'running' AND leased_by = ?2");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, unix_now() + lease_s);
+  s.value().bind(2, this_worker());
+  if (auto r = s.value().run(); !r) return Error{r.error()};
+  return static_cast<std::size_t>(db_.changes());
+}
+
+namespace {
+
+// The outcome of a claim is stored only while that claim holds the job: its run
+// number (runs) is the fence.
+Result<void> store_outcome(sql::Database& db, sql::Statement& s, const JobRecord& claimed) {
+  if (auto r = s.run(); !r) return r;
+  if (db.changes() == 1) return {};
+  return make_error("the job of orbit " + std::to_string(claimed.orbit) + " (run " +
+                    std::to_string(claimed.runs) +
+                    ") lost its lease and was claimed again; its outcome is not stored");
+}
+
+}  // namespace
+
+Result<void> SqlJobs::finish(const JobRecord& claimed, std::int64_t data_mark,
                              const std::string& result_json, double duration_s) {
   auto s = sql::Statement::prepare(
       db_,
       "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
-      "duration_s = ?4, reason = NULL, evaluated = 0 WHERE orbit = ?5");
+      "duration_s = ?4, reason = NULL, evaluated = 0, leased_by = NULL, lease_until = NULL "
+      "WHERE orbit = ?5 AND state = 'running' AND runs = ?6");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, data_mark);
   s.value().bind(3, result_json);
   s.value().bind(4, duration_s);
-  s.value().bind(5, std::int64_t{orbit_number});
-  return s.value().run();
+  s.value().bind(5, std::int64_t{claimed.orbit});
+  s.value().bind(6, std::int64_t{claimed.runs});
+  return store_outcome(db_, s.value(), claimed);
 }
 
-Result<void> SqlJobs::fail(std::uint32_t orbit_number, const std::string& reason,
-                           double duration_s) {
+Result<void> SqlJobs::fail(const JobRecord& claimed, const std::string& reason, double duration_s) {
   auto s = sql::Statement::prepare(
       db_,
       "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
-      "evaluated = 0 WHERE orbit = ?4");
+      "evaluated = 0, leased_by = NULL, lease_until = NULL "
+      "WHERE orbit = ?4 AND state = 'running' AND runs = ?5");
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, reason);
   s.value().bind(3, duration_s);
-  s.value().bind(4, std::int64_t{orbit_number});
-  return s.value().run();
+  s.value().bind(4, std::int64_t{claimed.orbit});
+  s.value().bind(5, std::int64_t{claimed.runs});
+  return store_outcome(db_, s.value(), claimed);
 }
 
 Result<std::vector<JobRecord>> SqlJobs::unevaluated() const {

@@ -2,6 +2,7 @@
 // with their commit log span and raw checkpoint), sources, and reading back.
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -86,6 +87,7 @@ struct IngestState {
       return r;
     }
     if (auto r = store_blocks(batch.aux, *aux_blocks, aux_of_unit, b.aux, b); !r) return r;
+    if (db.dialect() == sql::Dialect::kPostgres) return copy_rows(batch, b);
     for (const auto& [unit, a] : batch.orbit_angles) {
       if (auto r = insert_angles(unit, a, b); !r) return r;
     }
@@ -152,6 +154,108 @@ struct IngestState {
     st.bind(15, std::int64_t{d.valid_b ? 1 : 0});
     st.bind(16, source_id);
     return insert(st, b.dual, d.time, b);
+  }
+
+  // PostgreSQL: the batch's rows (orbit angles, dual samples) COPYed into a staging
+  // table and merged from there in one INSERT, instead of one round trip per row. The
+  // merge keeps what SQLite's row by row insert keeps: a key already stored is a
+  // duplicate, and of equal keys in the batch the first (seq) is stored.
+  Result<void> copy_rows(const SampleBatch& batch, BatchCounts& b) {
+    std::string rows;
+    rows.reserve(batch.orbit_angles.size() * 96);
+    std::size_t seq = 0;
+    std::vector<std::uint64_t> sent(unit_ids.size());
+    for (const auto& [unit, a] : batch.orbit_angles) {
+      if (unit >= unit_ids.size()) return bad_unit(unit);
+      ++sent[unit];
+      append_row(rows, {std::to_string(seq++), std::to_string(unit_ids[unit]), text_of(a.time),
+                        text_of(a.roll_deg), text_of(a.pitch_deg), text_of(a.yaw_deg),
+                        a.valid ? "1" : "0", std::to_string(source_id)});
+    }
+    auto angles_stored =
+        merge("orbit_angle_sample", "unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, source_id",
+              "unit_id, time", "unit_id", rows, b);
+    if (!angles_stored) return Error{angles_stored.error()};
+    for (std::size_t u = 0; u < unit_ids.size(); ++u) {
+      const auto it = angles_stored.value().find(unit_ids[u]);
+      const std::uint64_t stored = it == angles_stored.value().end() ? 0 : it->second;
+      b.angles[u].stored += stored;
+      b.angles[u].duplicates += sent[u] - stored;
+    }
+    rows.clear();
+    seq = 0;
+    for (const telemetry::DualSample& d : batch.dual) {
+      append_row(rows,
+                 {std::to_string(seq++), text_of(d.time), std::to_string(d.orbit),
+                  text_of(d.arg_lat_deg), text_of(d.time_a), text_of(d.q_a.q0), text_of(d.q_a.q1),
+                  text_of(d.q_a.q2), text_of(d.q_a.q3), d.valid_a ? "1" : "0", text_of(d.time_b),
+                  text_of(d.q_b.q0), text_of(d.q_b.q1), text_of(d.q_b.q2), text_of(d.q_b.q3),
+                  d.valid_b ? "1" : "0", std::to_string(source_id)});
+    }
+    auto dual_stored =
+        merge("dual_sample",
+              "time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
+              "qb2, qb3, valid_b, source_id",
+              "time", "0", rows, b);
+    if (!dual_stored) return Error{dual_stored.error()};
+    const std::uint64_t stored = dual_stored.value().empty() ? 0 : dual_stored.value().at(0);
+    b.dual.stored += stored;
+    b.dual.duplicates += batch.dual.size() - stored;
+    return {};
+  }
+
+  static std::string text_of(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    std::string s(buf, r.ptr);
+    if (s == "inf") return "Infinity";
+    if (s == "-inf") return "-Infinity";
+    if (s == "nan" || s == "-nan") return "NaN";
+    return s;
+  }
+
+  static void append_row(std::string& rows, std::initializer_list<std::string> values) {
+    bool first = true;
+    for (const std::string& v : values) {
+      if (!first) rows += '\t';
+      rows += v;
+      first = false;
+    }
+    rows += '\n';
+  }
+
+  // `rows` (seq, then `columns`) into `table` through its staging table: the rows
+  // stored per `group` (a column, or a constant for one group), and the span of their
+  // times added to the batch's.
+  Result<std::map<std::int64_t, std::uint64_t>> merge(const std::string& table,
+                                                      const std::string& columns,
+                                                      const std::string& key,
+                                                      const std::string& group,
+                                                      const std::string& rows, BatchCounts& b) {
+    std::map<std::int64_t, std::uint64_t> out;
+    if (rows.empty()) return out;
+    const std::string staging = "staging_" + table;
+    // A temporary table per connection, emptied by each commit (and by a rollback
+    // of the batch, with everything else).
+    if (auto r = db.exec("CREATE TEMP TABLE IF NOT EXISTS " + staging + " (seq bigint, LIKE " +
+                         table + ") ON COMMIT DELETE ROWS");
+        !r)
+      return Error{r.error()};
+    if (auto r = db.copy_in("COPY " + staging + " (seq, " + columns + ") FROM STDIN", rows); !r)
+      return Error{r.error()};
+    auto s = sql::Statement::prepare(
+        db, "WITH stored AS (INSERT INTO " + table + " (" + columns + ") SELECT DISTINCT ON (" +
+                key + ") " + columns + " FROM " + staging + " ORDER BY " + key +
+                ", seq ON CONFLICT DO NOTHING RETURNING " + group +
+                " AS g, time) SELECT g, count(*), min(time), max(time) FROM stored GROUP BY g");
+    if (!s) return Error{s.error()};
+    auto each = s.value().each_row([&](const sql::Statement& row) {
+      out[row.column_int(0)] = static_cast<std::uint64_t>(row.column_int(1));
+      b.min_time = std::min(b.min_time, row.column_double(2));
+      b.max_time = std::max(b.max_time, row.column_double(3));
+    });
+    if (!each) return Error{each.error()};
+    return out;
   }
 
   // One batch in one IMMEDIATE transaction (the write lock first, so that a writer

@@ -127,6 +127,10 @@ class SqliteConnection final : public ConnectionBackend {
     return exec(exclusive ? "BEGIN IMMEDIATE" : "BEGIN");
   }
 
+  Result<void> copy_in(const std::string& /*copy_sql*/, std::string_view /*rows*/) override {
+    return make_error("COPY is PostgreSQL's; SQLite has no bulk load to use");
+  }
+
  private:
   sqlite3* db_ = nullptr;
 };

@@ -49,6 +49,8 @@ class OrbitJobs {
   // The threads one job's units are analysed on (analysis::analyze_interval; default
   // 1): more where the machine has cores no other job worker uses.
   void analyse_units_on(std::size_t threads) { unit_threads_ = threads; }
+  // How long a claimed job stays this process's without a renewal (LeaseKeeper's).
+  void lease_for(double seconds) { lease_s_ = seconds; }
 
   // Jobs left running by a process that died are queued again; call once at start.
   Result<std::size_t> recover();
@@ -72,6 +74,7 @@ class OrbitJobs {
   store::OrbitRules orbit_rules_;
   const alerts::AlertEngine* alerts_;
   std::size_t unit_threads_ = 1;
+  double lease_s_ = store::kDefaultLeaseS;
   // The last orbit's samples: the next orbit's are loaded into the same vectors, so a
   // long run of jobs does not allocate and fault in fresh memory for each.
   mutable analysis::IntervalInput samples_;

@@ -1,6 +1,9 @@
 #pragma once
 // The job queue of the store: one accuracy job per orbit, claimed by any number of
-// workers, each claim one atomic UPDATE.
+// workers in any number of processes, each claim one atomic UPDATE. A claimed job is
+// leased to its process (this_worker()) for a while; the process renews the lease as
+// long as it runs the job, and a job whose lease ran out (its process died, or its
+// host) is claimed again by another. Clocks of the hosts are assumed in step (NTP).
 
 #include <cstdint>
 #include <map>
@@ -23,11 +26,20 @@ struct JobRecord {
   std::uint32_t orbit = 0;
   JobState state = JobState::kQueued;
   std::string reason, queued_at, started_at, finished_at;
-  int runs = 0;
+  int runs = 0;  // claims so far; the running claim's number fences its result
+  std::string leased_by;              // the process that holds it while running
+  std::optional<double> lease_until;  // unix seconds
   std::optional<std::int64_t> data_mark;
   std::optional<double> duration_s;
   std::string result_json;
 };
+
+// This process as a job's holder: "host:pid:start", unique across the hosts of a
+// store and the lifetimes of a pid.
+const std::string& this_worker();
+
+// How long a claim holds a job when its holder does not renew it.
+inline constexpr double kDefaultLeaseS = 30;
 
 class JobQueue {
  public:
@@ -43,13 +55,20 @@ class JobQueue {
   // Queues one orbit's job again (reprocess): the job, or nothing when there is no
   // such orbit.
   virtual Result<std::optional<JobRecord>> queue(std::uint32_t orbit) = 0;
-  // Jobs that were running when the process died are queued again.
+  // Jobs left running whose lease has run out (their process died) are queued again.
   virtual Result<std::size_t> requeue_interrupted() = 0;
-  // The oldest queued job, now marked running; nothing when none is queued.
-  virtual Result<std::optional<JobRecord>> claim() = 0;
-  virtual Result<void> finish(std::uint32_t orbit, std::int64_t data_mark,
+  // The oldest queued job, or else the oldest running one whose lease has run out,
+  // now running and leased to this process for `lease_s`; nothing when there is none.
+  virtual Result<std::optional<JobRecord>> claim(double lease_s) = 0;
+  Result<std::optional<JobRecord>> claim() { return claim(kDefaultLeaseS); }
+  // Renews for `lease_s` the lease of every job this process runs; how many.
+  virtual Result<std::size_t> renew_leases(double lease_s) = 0;
+  // Stores the outcome of the claim `claimed`: an error, and nothing stored, when that
+  // claim's lease was lost and the job claimed again since.
+  virtual Result<void> finish(const JobRecord& claimed, std::int64_t data_mark,
                               const std::string& result_json, double duration_s) = 0;
-  virtual Result<void> fail(std::uint32_t orbit, const std::string& reason, double duration_s) = 0;
+  virtual Result<void> fail(const JobRecord& claimed, const std::string& reason,
+                            double duration_s) = 0;
 
   virtual Result<std::vector<JobRecord>> all() const = 0;
   virtual Result<std::optional<JobRecord>> find(std::uint32_t orbit) const = 0;

@@ -1,0 +1,45 @@
+#pragma once
+// The heartbeat of a process's job workers: renews the lease of every job the process
+// runs (store::JobQueue::renew_leases), every quarter of the lease, on a store
+// connection of its own, until destroyed. While the process lives its jobs stay its
+// own, however long one runs; once it dies they are claimed again by another worker
+// when their lease runs out.
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "staracc/core/result.hpp"
+#include "staracc/store/store.hpp"
+
+namespace staracc::jobs {
+
+class LeaseKeeper {
+ public:
+  // Opens its own connection to the store at `location`.
+  static Result<std::unique_ptr<LeaseKeeper>> start(const std::string& location, double lease_s);
+  LeaseKeeper(const LeaseKeeper&) = delete;
+  LeaseKeeper& operator=(const LeaseKeeper&) = delete;
+  ~LeaseKeeper();
+
+  double lease_s() const { return lease_s_; }
+  // The last renewal's error, if it failed (the keeper goes on trying).
+  std::optional<std::string> last_error() const;
+
+ private:
+  LeaseKeeper(store::Store store, double lease_s);
+  void run();
+
+  store::Store store_;
+  double lease_s_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::optional<std::string> last_error_;
+  std::thread thread_;
+};
+
+}  // namespace staracc::jobs

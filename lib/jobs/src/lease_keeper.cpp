@@ -1,0 +1,44 @@
+#include "staracc/jobs/lease_keeper.hpp"
+
+#include <chrono>
+
+namespace staracc::jobs {
+
+Result<std::unique_ptr<LeaseKeeper>> LeaseKeeper::start(const std::string& location,
+                                                        double lease_s) {
+  auto s = store::Store::open(location);
+  if (!s) return Error{s.error()};
+  return std::unique_ptr<LeaseKeeper>(new LeaseKeeper(std::move(s).value(), lease_s));
+}
+
+LeaseKeeper::LeaseKeeper(store::Store store, double lease_s)
+    : store_(std::move(store)), lease_s_(lease_s), thread_([this] { run(); }) {}
+
+LeaseKeeper::~LeaseKeeper() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+std::optional<std::string> LeaseKeeper::last_error() const {
+  std::lock_guard lock(mutex_);
+  return last_error_;
+}
+
+void LeaseKeeper::run() {
+  // A quarter of the lease: three renewals may fail (a busy store, a restarted
+  // primary) before another worker may take a job.
+  const auto period = std::chrono::duration<double>(lease_s_ / 4);
+  std::unique_lock lock(mutex_);
+  while (!wake_.wait_for(lock, period, [this] { return stop_; })) {
+    lock.unlock();
+    auto renewed = store_.jobs().renew_leases(lease_s_);
+    lock.lock();
+    last_error_ = renewed ? std::nullopt : std::optional<std::string>(renewed.error());
+  }
+}
+
+}  // namespace staracc::jobs

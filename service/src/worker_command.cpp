@@ -1,0 +1,195 @@
+// staracc worker: a process that only runs orbit jobs, on any host that reaches the
+// store. Any number of them share one queue: a claim leases its job to the process,
+// a LeaseKeeper renews the leases while it lives, and the job of a worker that died
+// is claimed again by another once its lease runs out (store/jobs.hpp).
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "config.hpp"
+#include "log.hpp"
+#include "options.hpp"
+#include "settings.hpp"
+#include "staracc/core/time.hpp"
+#include "staracc/jobs/lease_keeper.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/mission/dictionary.hpp"
+
+namespace staracc::service {
+namespace {
+
+std::atomic<bool> g_worker_stop{false};
+void on_worker_signal(int) { g_worker_stop = true; }
+
+struct WorkerFlags {
+  std::string config_path, db, mission_path, threads = "1", lease = "30", poll = "1";
+  bool schedule = false, once = false;
+};
+
+std::optional<int> parse_worker_flags(std::span<char* const> args, WorkerFlags& f) {
+  OptionParser p(
+      "staracc worker --db PATH|URI [--config FILE] [--mission FILE|NAME] [--threads N] "
+      "[--lease SECONDS] [--poll SECONDS] [--schedule] [--once]",
+      "Runs the store's queued orbit jobs, and nothing else, until SIGTERM or SIGINT:\n"
+      "any number of workers on any hosts share one store (a postgresql:// URI, or an\n"
+      "SQLite file on this host). Each job claimed is leased to this process for\n"
+      "--lease seconds and renewed every quarter of it while the process lives; the job\n"
+      "of a worker that dies is claimed again by another once its lease runs out. Jobs\n"
+      "are evaluated against the alert rules of --config (as staracc serve's), or the\n"
+      "mission's defaults. With --schedule it also finds the orbits and queues their\n"
+      "jobs (else staracc serve or process does); with --once it stops when the queue\n"
+      "is empty.");
+  p.value("config", "FILE", "the daemon's JSON config: its db, mission and alert rules",
+          &f.config_path);
+  p.value("db", "PATH|URI", "the store (overrides the config's)", &f.db);
+  p.mission(&f.mission_path);
+  p.value("threads", "N", "job threads (default 1)", &f.threads);
+  p.value("lease", "SECONDS", "how long a job stays this worker's without a renewal (default 30)",
+          &f.lease);
+  p.value("poll", "SECONDS", "how long to wait when the queue is empty (default 1)", &f.poll);
+  p.flag("schedule", "also find the orbits and queue the jobs that are due", &f.schedule);
+  p.flag("once", "stop when no job is queued", &f.once);
+  if (const auto done = p.parse_command_line(args, "staracc worker")) return done;
+  if (f.db.empty() && f.config_path.empty()) {
+    std::fprintf(stderr, "staracc worker: give --db PATH|URI or --config FILE (see --help)\n");
+    return kExitUsage;
+  }
+  return std::nullopt;
+}
+
+// One job thread: its own store connection, until stopped (or, `once`, until the
+// queue is empty). Thread 0 schedules when asked. Errors of the store are logged and
+// tried again after a poll.
+void work(const ServeConfig& config, const mission::MissionDictionary& mission,
+          const alerts::AlertEngine& rules, std::size_t threads, double lease_s, double poll_s,
+          bool schedules, bool once, std::atomic<std::size_t>& ran) {
+  std::optional<store::Store> store;
+  std::optional<jobs::OrbitJobs> jobs;
+  while (!g_worker_stop) {
+    if (!store) {
+      auto s = store::Store::open(config.db);
+      if (!s) {
+        log(Level::kError, "worker: " + s.error());
+        if (once) return;
+        std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
+        continue;
+      }
+      store.emplace(std::move(s).value());
+      jobs.emplace(*store, mission, jobs::JobOptions{config.settle_s, 5.0}, &rules);
+      jobs->analyse_units_on(jobs::unit_threads_per_worker(threads));
+      jobs->lease_for(lease_s);
+    }
+    if (schedules) {
+      if (auto q = jobs->schedule(unix_now()); !q) {
+        log(Level::kError, "worker: " + q.error());
+      } else if (q.value() > 0) {
+        log(Level::kInfo, "worker: " + std::to_string(q.value()) + " orbit job(s) queued");
+      }
+    }
+    bool idle = true;
+    while (!g_worker_stop) {
+      const auto next = jobs->run_next();
+      if (!next) {
+        log(Level::kError, "worker: " + next.error());
+        // A lost connection (a restarted primary): open a new one after the poll.
+        jobs.reset();
+        store.reset();
+        break;
+      }
+      if (!next.value()) break;
+      idle = false;
+      ++ran;
+      const jobs::JobOutcome& o = *next.value();
+      const std::string orbit = "orbit " + std::to_string(o.orbit);
+      if (o.result) {
+        log(Level::kInfo, "worker: " + orbit + " done in " +
+                              std::to_string(static_cast<int>(o.duration_s * 1000)) + " ms");
+      } else {
+        log(Level::kError, "worker: " + orbit + " failed: " + o.result.error());
+      }
+      if (!o.alerts_result)
+        log(Level::kError, "worker: " + orbit + " alerts: " + o.alerts_result.error());
+    }
+    if (once && idle && store) return;
+    for (double waited = 0; waited < poll_s && !g_worker_stop; waited += 0.1)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+}  // namespace
+
+int worker_command(std::span<char* const> args) {
+  WorkerFlags f;
+  if (const auto done = parse_worker_flags(args, f)) return *done;
+  ServeConfig config;
+  if (!f.config_path.empty()) {
+    auto loaded = load_config(f.config_path);
+    if (!loaded) {
+      std::fprintf(stderr, "staracc worker: %s\n", loaded.error().c_str());
+      return kExitUsage;
+    }
+    config = std::move(loaded).value();
+  }
+  if (!f.db.empty()) config.db = f.db;
+  if (!f.mission_path.empty()) config.mission = f.mission_path;
+  const auto threads = parse_count(f.threads, "--threads", 1, 64);
+  const auto lease = parse_seconds(f.lease, "--lease");
+  const auto poll = parse_seconds(f.poll, "--poll");
+  const std::string usage = !threads ? threads.error()
+                            : !lease ? lease.error()
+                            : !poll  ? poll.error()
+                                     : "";
+  if (!usage.empty()) {
+    std::fprintf(stderr, "staracc worker: %s\n", usage.c_str());
+    return kExitUsage;
+  }
+  if (lease.value() < 1) {
+    std::fprintf(stderr, "staracc worker: --lease must be 1 s or more\n");
+    return kExitUsage;
+  }
+  log_threshold() = parse_level(config.log_level).value_or(Level::kInfo);
+  log_format() = parse_log_format(config.log_format).value_or(LogFormat::kText);
+  auto mission = mission::load_mission_or_default(config.mission);
+  if (!mission) {
+    std::fprintf(stderr, "staracc worker: %s\n", mission.error().c_str());
+    return kExitFailure;
+  }
+  auto settings = settings_of(config, mission.value());
+  if (!settings) {
+    std::fprintf(stderr, "staracc worker: %s\n", settings.error().c_str());
+    return kExitUsage;
+  }
+  const alerts::AlertEngine rules(settings.value().alerts, mission.value());
+  auto keeper = jobs::LeaseKeeper::start(config.db, lease.value());
+  if (!keeper) {
+    std::fprintf(stderr, "staracc worker: %s\n", keeper.error().c_str());
+    return kExitFailure;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_worker_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  log(Level::kInfo, "worker " + store::this_worker() + ": " + std::to_string(threads.value()) +
+                        " thread(s) on " + config.db + ", lease " +
+                        std::to_string(static_cast<int>(lease.value())) + " s");
+  std::atomic<std::size_t> ran{0};
+  std::vector<std::thread> pool;
+  for (std::size_t i = 0; i < threads.value(); ++i) {
+    pool.emplace_back([&, i] {
+      work(config, mission.value(), rules, threads.value(), lease.value(), poll.value(),
+           f.schedule && i == 0, f.once, ran);
+    });
+  }
+  for (auto& t : pool) t.join();
+  log(Level::kInfo, "worker stopped: " + std::to_string(ran.load()) + " job(s) run");
+  return kExitOk;
+}
+
+}  // namespace staracc::service
