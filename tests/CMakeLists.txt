@@ -86,6 +86,13 @@ staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alert
              DEPS staracc::alerts staracc::jobs staracc::sim Boost::headers Threads::Threads)
 staracc_test_on_postgres(alerts)
 
+# Worker processes, overlapping ingests and a killed worker on one PostgreSQL store.
+add_test(NAME workers_on_postgres
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/workers_test.sh $<TARGET_FILE:staracc>)
+set_tests_properties(workers_on_postgres PROPERTIES TIMEOUT 600 LABELS postgres
+                     FIXTURES_REQUIRED postgres
+                     ENVIRONMENT STARACC_TEST_POSTGRES=${STARACC_TEST_CLUSTER})
+
 # METHODS.md implemented twice: the engine against the numpy/scipy reference
 # (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.
 add_test(NAME reference_agrees

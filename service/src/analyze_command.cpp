@@ -40,7 +40,9 @@ std::optional<int> parse_analyze_flags(std::span<char* const> args, AnalyzeFlags
       "extent of the data where they are not given. The method options (sample\n"
       "periods, nominal angle, sky rate) come from the mission dictionary, as in the\n"
       "per-orbit jobs.");
-  p.value("db", "PATH|URI", "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI", &f.db_path);
+  p.value("db", "PATH|URI",
+          "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI",
+          &f.db_path);
   p.value("csv", "FILE",
           "attitude samples: unit,time,q0,q1,q2,q3,valid,mode[,detected,guide,attitude_stars,"
           "mount_temp_c,detector_temp_c,gray_dn] (an empty cell: no value), as the API's "

@@ -85,7 +85,9 @@ std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& 
       "overlap, stores each sample once; an ingest that was killed is completed by\n"
       "running it again. Ends with a JSON summary on stdout: the link counters, the\n"
       "samples stored per kind and unit, and the duplicates.");
-  p.value("db", "PATH|URI", "the store: an SQLite file (created if missing) or a postgresql:// URI of a database", &f.db_path);
+  p.value("db", "PATH|URI",
+          "the store: an SQLite file (created if missing) or a postgresql:// URI of a database",
+          &f.db_path);
   p.mission(&f.mission_path);
   p.value("input", "KIND",
           "cadu (CADUs of TM frames) or packets (level-0: packets back to back); "

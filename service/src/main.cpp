@@ -37,10 +37,13 @@ using Command = int (*)(std::span<char* const>);
 Command command_named(std::string_view name) {
   using namespace staracc::service;
   static constexpr std::pair<std::string_view, Command> kCommands[] = {
-      {"serve", serve_command},       {"ingest", ingest_command},
-      {"process", process_command},   {"analyze", analyze_command},
+      {"serve", serve_command},
+      {"ingest", ingest_command},
+      {"process", process_command},
+      {"analyze", analyze_command},
       {"worker", worker_command},
-      {"simulate", simulate_command}, {"check-config", check_config_command},
+      {"simulate", simulate_command},
+      {"check-config", check_config_command},
   };
   for (const auto& [n, run] : kCommands) {
     if (n == name) return run;

@@ -456,6 +456,28 @@ void reload(const ServeFlags& flags, Daemon& daemon, Reloadable running) {
   systemd::ready(daemon.status_line());
 }
 
+// The job threads into `threads`: `workers` of them, the first also scheduling, or
+// with none (--workers 0) one that only schedules and leaves the jobs to staracc
+// worker processes. And the heartbeat of their leases, renewed while this lives.
+std::unique_ptr<jobs::LeaseKeeper> start_jobs(Daemon& daemon, Heartbeats& beats,
+                                              std::vector<std::thread>& threads) {
+  const std::size_t workers = daemon.config().workers;
+  std::unique_ptr<jobs::LeaseKeeper> leases;
+  if (workers > 0) {
+    auto keeper = jobs::LeaseKeeper::start(daemon.config().db, store::kDefaultLeaseS);
+    if (!keeper) log(Level::kError, "jobs: cannot renew their leases: " + keeper.error());
+    if (keeper) leases = std::move(keeper).value();
+  }
+  for (std::size_t i = 0; i < std::max<std::size_t>(workers, 1); ++i) {
+    const std::size_t beat =
+        beats.add(workers > 0 ? "job worker " + std::to_string(i) : "job scheduler");
+    const bool runs = workers > 0;
+    threads.emplace_back(
+        [&daemon, &beats, i, beat, runs] { daemon.run_jobs(g_stop, i == 0, runs, beats, beat); });
+  }
+  return leases;
+}
+
 // Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
 // archives, the links, the API, the job workers, the link watch and the webhooks;
 // then stops them in the order that stores what was received.
@@ -506,21 +528,8 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
                         (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));
   daemon.evaluate_pending();
-  // The heartbeat of this process's jobs: their leases renewed while it lives.
-  std::unique_ptr<jobs::LeaseKeeper> leases;
-  if (config.workers > 0) {
-    auto keeper = jobs::LeaseKeeper::start(config.db, store::kDefaultLeaseS);
-    if (!keeper) log(Level::kError, "jobs: cannot renew their leases: " + keeper.error());
-    if (keeper) leases = std::move(keeper).value();
-  }
   std::vector<std::thread> workers;
-  for (std::size_t i = 0; i < std::max<std::size_t>(config.workers, 1); ++i) {
-    const std::size_t beat =
-        beats.add(config.workers > 0 ? "job worker " + std::to_string(i) : "job scheduler");
-    const bool runs = config.workers > 0;
-    workers.emplace_back(
-        [&daemon, &beats, i, beat, runs] { daemon.run_jobs(g_stop, i == 0, runs, beats, beat); });
-  }
+  const auto leases = start_jobs(daemon, beats, workers);
   workers.emplace_back([&daemon] {
     watch_links(
         daemon.config().db, [&daemon] { return daemon.alerts(); }, daemon.registry(), g_stop);
@@ -537,7 +546,6 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   daemon.set_writer(nullptr);
   webhooks.stop();
   for (auto& w : workers) w.join();
-  leases.reset();
   log(Level::kInfo, "stopped");
   return kExitOk;
 }

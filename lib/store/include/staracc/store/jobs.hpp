@@ -26,7 +26,7 @@ struct JobRecord {
   std::uint32_t orbit = 0;
   JobState state = JobState::kQueued;
   std::string reason, queued_at, started_at, finished_at;
-  int runs = 0;  // claims so far; the running claim's number fences its result
+  int runs = 0;                       // claims so far; the running claim's number fences its result
   std::string leased_by;              // the process that holds it while running
   std::optional<double> lease_until;  // unix seconds
   std::optional<std::int64_t> data_mark;
