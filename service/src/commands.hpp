@@ -18,6 +18,7 @@ int simulate_command(std::span<char* const> args);
 int ingest_command(std::span<char* const> args);
 int process_command(std::span<char* const> args);
 int worker_command(std::span<char* const> args);
+int migrate_command(std::span<char* const> args);
 int serve_command(std::span<char* const> args);
 int check_config_command(std::span<char* const> args);
 

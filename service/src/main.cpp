@@ -25,6 +25,7 @@ constexpr const char* kHelp =
     "  ingest     decode archive files of CADUs into the store (SQLite or PostgreSQL)\n"
     "  process    find the orbits in the store and run each orbit's accuracy job\n"
     "  worker     run the store's queued orbit jobs, one of any number of processes and hosts\n"
+    "  migrate    copy an SQLite store into PostgreSQL, its counts verified\n"
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
     "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"
     "  check-config  check a daemon config as serve would at its start, without starting\n"
@@ -37,13 +38,10 @@ using Command = int (*)(std::span<char* const>);
 Command command_named(std::string_view name) {
   using namespace staracc::service;
   static constexpr std::pair<std::string_view, Command> kCommands[] = {
-      {"serve", serve_command},
-      {"ingest", ingest_command},
-      {"process", process_command},
-      {"analyze", analyze_command},
-      {"worker", worker_command},
-      {"simulate", simulate_command},
-      {"check-config", check_config_command},
+      {"serve", serve_command},       {"ingest", ingest_command},
+      {"process", process_command},   {"analyze", analyze_command},
+      {"worker", worker_command},     {"migrate", migrate_command},
+      {"simulate", simulate_command}, {"check-config", check_config_command},
   };
   for (const auto& [n, run] : kCommands) {
     if (n == name) return run;

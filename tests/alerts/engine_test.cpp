@@ -15,6 +15,7 @@
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
+#include "staracc/store/copy.hpp"
 #include "test_store.hpp"
 
 namespace staracc::alerts {
@@ -167,6 +168,50 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   run_jobs(engine);
   EXPECT_EQ(recovered, summary());
   EXPECT_EQ(recovered.size(), 10u);
+}
+
+// staracc migrate's copy: an SQLite store with alerts, events and outbox rows into
+// PostgreSQL, where every row is the same and the store goes on from there.
+TEST_F(Engine, AStoreCopiedIntoPostgresHasTheSameAlertsJobsAndOutbox) {
+  if (!testing::testing_postgres()) GTEST_SKIP() << "the copy goes into PostgreSQL";
+  store_.emplace(store::Store::open((dir_ / "sqlite.db").string()).value());
+  ingest(scenario(3.2, start_, 3.5), "day.cadu");
+  run_jobs(AlertEngine(config_, mission_));
+  const auto alerts = all_alerts();
+  ASSERT_FALSE(alerts.empty());
+  const std::string target = testing::store_location(dir_, "copy.db");
+  const auto copied = store::copy_store((dir_ / "sqlite.db").string(), target, nullptr);
+  ASSERT_TRUE(copied.ok()) << copied.error();
+  for (const store::TableCopy& t : copied.value())
+    EXPECT_EQ(t.source_rows, t.target_rows) << t.table;
+  const auto jobs = store_->jobs().all().value();
+  const auto outbox = store_->outbox().counts().value();
+  const auto samples = store_->table_counts().value();
+  std::vector<std::size_t> events;
+  for (const auto& a : alerts) events.push_back(store_->alerts().events(a.id).value().size());
+  store_.emplace(store::Store::open(target).value());
+  const auto copied_alerts = all_alerts();
+  ASSERT_EQ(copied_alerts.size(), alerts.size());
+  for (std::size_t i = 0; i < alerts.size(); ++i) {
+    EXPECT_EQ(copied_alerts[i].id, alerts[i].id);
+    EXPECT_EQ(copied_alerts[i].message, alerts[i].message);
+    EXPECT_EQ(copied_alerts[i].peak_value, alerts[i].peak_value);
+    EXPECT_EQ(store_->alerts().events(copied_alerts[i].id).value().size(), events[i]);
+  }
+  const auto copied_jobs = store_->jobs().all().value();
+  ASSERT_EQ(copied_jobs.size(), jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i)
+    EXPECT_EQ(copied_jobs[i].result_json, jobs[i].result_json) << jobs[i].orbit;
+  EXPECT_EQ(store_->outbox().counts().value(), outbox);
+  EXPECT_EQ(store_->table_counts().value(), samples);
+  // Ids go on above the copied ones: more data and its jobs store as before.
+  ingest(scenario(1.2, start_ + 3.2 * 5700, 3.5), "next.cadu");
+  run_jobs(AlertEngine(config_, mission_));
+  EXPECT_GT(store_->jobs().all().value().size(), jobs.size());
+  // And a store with rows is no target.
+  const auto again = store::copy_store((dir_ / "sqlite.db").string(), target, nullptr);
+  ASSERT_FALSE(again.ok());
+  EXPECT_NE(again.error().find("already holds"), std::string::npos) << again.error();
 }
 
 TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {

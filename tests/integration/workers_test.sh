@@ -100,5 +100,17 @@ echo "workers_test: another worker finished it once its lease ran out"
 "$staracc" process --db "$uri" --json > "$work/postgres.json"
 cmp -s "$work/sqlite.json" "$work/postgres.json" || fail "PostgreSQL's results differ from SQLite's"
 echo "workers_test: every orbit's result is SQLite's, byte for byte"
-psql -qX "$admin" -c "DROP DATABASE $database"
+# staracc migrate: the SQLite store copied into a new database, its counts verified,
+# answers the same.
+psql -qX "$admin" -c "CREATE DATABASE ${database}_copy"
+copy="postgresql:///${database}_copy?host=$socket&user=staracc"
+"$staracc" migrate --from "$work/one.db" --to "$copy" > "$work/migrate.txt" 2> /dev/null ||
+  fail "migrate: $(cat "$work/migrate.txt")"
+grep -q "the copy is whole" "$work/migrate.txt" || fail "migrate did not verify its counts"
+"$staracc" process --db "$copy" --json > "$work/copy.json"
+cmp -s "$work/sqlite.json" "$work/copy.json" || fail "the migrated store's results differ"
+"$staracc" migrate --from "$work/one.db" --to "$copy" > /dev/null 2>&1 &&
+  fail "migrate into a store with rows succeeded"
+echo "workers_test: staracc migrate copied the SQLite store whole, with the same results"
+psql -qX "$admin" -c "DROP DATABASE $database" -c "DROP DATABASE ${database}_copy"
 echo "workers_test: passed"

@@ -146,6 +146,28 @@ class PostgresStatement final : public StatementBackend {
   bool column_is_null(int i) const override {
     return result_ == nullptr || PQgetisnull(result_, row_, i) != 0;
   }
+  ValueKind column_kind(int i) const override {
+    if (column_is_null(i)) return ValueKind::kNull;
+    switch (PQftype(result_, i)) {
+      case kInt8Oid:
+      case 21:  // int2
+      case 23:  // int4
+        return ValueKind::kInteger;
+      case kFloat8Oid:
+      case 700:   // float4
+      case 1700:  // numeric
+        return ValueKind::kReal;
+      case kByteaOid:
+        return ValueKind::kBlob;
+      default:
+        return ValueKind::kText;
+    }
+  }
+  int column_count() const override { return result_ == nullptr ? 0 : PQnfields(result_); }
+  std::string column_name(int i) const override {
+    const char* name = result_ == nullptr ? nullptr : PQfname(result_, i);
+    return name != nullptr ? name : "";
+  }
 
  private:
   bool in_range(int i) {

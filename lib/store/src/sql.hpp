@@ -27,6 +27,9 @@ enum class Dialect : std::uint8_t { kSqlite, kPostgres };
 // parameter's, and cannot always tell it from the SQL ("?3 IS NULL OR id < ?3").
 enum class NullOf : std::uint8_t { kAny, kInteger, kReal };
 
+// What a column's value in the current row is.
+enum class ValueKind : std::uint8_t { kNull, kInteger, kReal, kText, kBlob };
+
 // "postgresql://…" or "postgres://…" (libpq's connection URIs): a PostgreSQL store;
 // anything else is the path of an SQLite file.
 bool is_postgres_location(const std::string& location);
@@ -47,6 +50,9 @@ class StatementBackend {
   virtual std::string column_text(int index) const = 0;
   virtual std::span<const std::uint8_t> column_blob(int index) const = 0;
   virtual bool column_is_null(int index) const = 0;
+  virtual ValueKind column_kind(int index) const = 0;
+  virtual int column_count() const = 0;
+  virtual std::string column_name(int index) const = 0;
 };
 
 // What one backend does for a connection.
@@ -154,6 +160,9 @@ class Statement {
     return backend_->column_blob(index);
   }
   bool column_is_null(int index) const { return backend_->column_is_null(index); }
+  ValueKind column_kind(int index) const { return backend_->column_kind(index); }
+  int column_count() const { return backend_->column_count(); }
+  std::string column_name(int index) const { return backend_->column_name(index); }
   // The column's value, or nothing when it is NULL.
   std::optional<double> column_optional_double(int index) const {
     return column_is_null(index) ? std::nullopt : std::optional<double>(column_double(index));

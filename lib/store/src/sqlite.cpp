@@ -80,6 +80,25 @@ class SqliteStatement final : public StatementBackend {
     return {p, static_cast<std::size_t>(n)};
   }
   bool column_is_null(int i) const override { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+  ValueKind column_kind(int i) const override {
+    switch (sqlite3_column_type(stmt_, i)) {
+      case SQLITE_INTEGER:
+        return ValueKind::kInteger;
+      case SQLITE_FLOAT:
+        return ValueKind::kReal;
+      case SQLITE_TEXT:
+        return ValueKind::kText;
+      case SQLITE_BLOB:
+        return ValueKind::kBlob;
+      default:
+        return ValueKind::kNull;
+    }
+  }
+  int column_count() const override { return sqlite3_column_count(stmt_); }
+  std::string column_name(int i) const override {
+    const char* name = sqlite3_column_name(stmt_, i);
+    return name != nullptr ? name : "";
+  }
 
  private:
   void check_bind(int rc, int index) {
