@@ -93,7 +93,7 @@ void work(const ServeConfig& config, const mission::MissionDictionary& mission,
         log(Level::kInfo, "worker: " + std::to_string(q.value()) + " orbit job(s) queued");
       }
     }
-    bool idle = true;
+    bool drained = false;  // the queue had no job for this worker
     while (!g_worker_stop) {
       const auto next = jobs->run_next();
       if (!next) {
@@ -103,8 +103,10 @@ void work(const ServeConfig& config, const mission::MissionDictionary& mission,
         store.reset();
         break;
       }
-      if (!next.value()) break;
-      idle = false;
+      if (!next.value()) {
+        drained = true;
+        break;
+      }
       ++ran;
       const jobs::JobOutcome& o = *next.value();
       const std::string orbit = "orbit " + std::to_string(o.orbit);
@@ -117,7 +119,7 @@ void work(const ServeConfig& config, const mission::MissionDictionary& mission,
       if (!o.alerts_result)
         log(Level::kError, "worker: " + orbit + " alerts: " + o.alerts_result.error());
     }
-    if (once && idle && store) return;
+    if (once && drained) return;
     for (double waited = 0; waited < poll_s && !g_worker_stop; waited += 0.1)
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }

@@ -48,8 +48,12 @@ case $action in
       --no-sync > "$cluster/initdb.log" 2>&1 ||
       { cat "$cluster/initdb.log" >&2; exit 1; }
     # fsync off: a test cluster need not survive a power cut, and it is much faster.
+    # A benchmark sets STARACC_PG_FSYNC=on: then it is as durable as the SQLite store
+    # (synchronous_commit off, as WAL's synchronous=NORMAL: a crash of the process or
+    # the server loses nothing committed, a power cut may lose the last commits).
+    fsync=${STARACC_PG_FSYNC:-off}
     "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
-      -o "-k $cluster -c listen_addresses= -c fsync=off -c synchronous_commit=off -c max_connections=200" \
+      -o "-k $cluster -c listen_addresses= -c fsync=$fsync -c synchronous_commit=off -c max_connections=200" \
       start > /dev/null ||
       { cat "$cluster/server.log" >&2; exit 1; }
     echo "$cluster" > "$dir/socket"
