@@ -73,6 +73,7 @@ Result<void> apply_alerts(const json& v, ServeConfig& c) {
 // The settings that are one string each.
 std::string* text_setting(const std::string& key, ServeConfig& c) {
   return key == "db"            ? &c.db
+         : key == "read_db"     ? &c.read_db
          : key == "mission"     ? &c.mission
          : key == "drop_dir"    ? &c.drop_dir
          : key == "raw_dir"     ? &c.raw_dir

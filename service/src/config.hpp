@@ -18,6 +18,9 @@ struct Endpoint {
 
 struct ServeConfig {
   std::string db = "staracc.db";
+  // Where the API reads (a PostgreSQL streaming replica of db); empty: db. Its writes
+  // (acknowledge, shelve, reprocess) and everything else go to db.
+  std::string read_db;
   std::string mission;  // empty: the default dictionary
   Endpoint listen{"127.0.0.1", 8080};
   std::optional<Endpoint> tcp_listen;  // stations connect and stream CADUs

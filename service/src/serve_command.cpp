@@ -33,15 +33,15 @@ namespace {
 // The store connection of the calling thread: SQLite connections are not shared
 // across threads, and WAL lets these read while the links write.
 store::Store& thread_store(const std::string& db) {
-  thread_local std::optional<store::Store> connection;
-  thread_local std::string connection_path;
-  if (!connection || connection_path != db) {
+  // One per store location (the API's threads hold the primary's and the replica's).
+  thread_local std::map<std::string, store::Store> connections;
+  auto it = connections.find(db);
+  if (it == connections.end()) {
     auto s = store::Store::open(db);
     if (!s) throw std::runtime_error(s.error());
-    connection.emplace(std::move(s).value());
-    connection_path = db;
+    it = connections.emplace(db, std::move(s).value()).first;
   }
-  return *connection;
+  return it->second;
 }
 
 // What the API sees of the running daemon.
@@ -53,7 +53,10 @@ class Daemon : public api::ServiceView {
         alerts_(std::make_shared<const alerts::AlertEngine>(std::move(a), mission_)),
         started_unix_(unix_now()) {}
 
-  store::Store& store() override { return thread_store(config_.db); }
+  store::Store& store() override {
+    return thread_store(config_.read_db.empty() ? config_.db : config_.read_db);
+  }
+  store::Store& primary_store() override { return thread_store(config_.db); }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
   std::vector<api::LinkCountersAt> link_history(const std::string& name) const override {
@@ -266,8 +269,8 @@ void on_hangup(int) { g_reload = true; }
 
 // The flags of staracc serve as given; empty is not given.
 struct ServeFlags {
-  std::string config_path, db, mission_path, listen, tcp_listen, udp_listen, drop_dir, raw_dir,
-      settle, workers;
+  std::string config_path, db, read_db, mission_path, listen, tcp_listen, udp_listen, drop_dir,
+      raw_dir, settle, workers;
   std::vector<std::string> tcp_connect;
   bool create_dirs = false;
   std::string log_level, log_format;
@@ -288,6 +291,8 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
           &f.config_path);
   p.value("db", "PATH|URI",
           "the store: an SQLite file (default ./staracc.db) or a postgresql:// URI", &f.db);
+  p.value("read-db", "URI",
+          "the API reads from this streaming replica of --db (its writes go to --db)", &f.read_db);
   p.mission(&f.mission_path);
   p.value("listen", "HOST:PORT", "the HTTP API (default 127.0.0.1:8080)", &f.listen);
   p.value("tcp-listen", "HOST:PORT", "accept stations streaming CADUs over TCP", &f.tcp_listen);
@@ -319,6 +324,7 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
     config = std::move(c).value();
   }
   if (!f.db.empty()) config.db = f.db;
+  if (!f.read_db.empty()) config.read_db = f.read_db;
   if (!f.mission_path.empty()) config.mission = f.mission_path;
   if (!f.drop_dir.empty()) config.drop_dir = f.drop_dir;
   config.create_dirs = config.create_dirs || f.create_dirs;

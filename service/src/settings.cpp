@@ -46,6 +46,7 @@ std::vector<std::string> restart_only_changes(const ServeConfig& running,
     if (!same) changed.emplace_back(key);
   };
   check(running.db == loaded.db, "db");
+  check(running.read_db == loaded.read_db, "read_db");
   check(running.mission == loaded.mission, "mission");
   check(running.listen == loaded.listen, "listen");
   check(running.tcp_listen == loaded.tcp_listen, "tcp_listen");

@@ -101,10 +101,18 @@ class Service : public ServiceView {
     store_.emplace(store::Store::open(location_).value());
   }
   ~Service() override {
+    replica_.reset();
     store_.reset();
     std::filesystem::remove_all(dir_);
   }
-  store::Store& store() override { return *store_; }
+  store::Store& store() override { return replica_ ? *replica_ : *store_; }
+  store::Store& primary_store() override { return *store_; }
+  // Reads from now on from another copy of the prepared store, as from a replica
+  // that has not caught up.
+  void read_from_replica() {
+    replica_.emplace(
+        store::Store::open(testing::copy_store(prepared().db, dir_, "replica.db")).value());
+  }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
     return {{"archive", LinkKind::kFile, LinkState::kIdle,
@@ -129,7 +137,7 @@ class Service : public ServiceView {
   std::filesystem::path dir_;
   std::string location_;
   mission::MissionDictionary mission_;
-  std::optional<store::Store> store_;
+  std::optional<store::Store> store_, replica_;
 };
 
 class Api : public ::testing::Test {
@@ -852,6 +860,21 @@ TEST_F(Api, AlertsAsCsvAreARowPerEventWithItsAlertsColumns) {
             std::string::npos)
       << acked.body;
   EXPECT_EQ(get("/api/v1/alerts?format=xml").status, 400);
+}
+
+// serve --read-db: the API reads from the replica, and writes to the primary only.
+TEST_F(Api, WithAReadReplicaReadsGoThereAndWritesToThePrimary) {
+  service_->read_from_replica();
+  const int id = body(get("/api/v1/alerts?state=open"))["alerts"][0]["id"];
+  const std::string at = "/api/v1/alerts/" + std::to_string(id);
+  const Response r = post(at + "/ack", R"({"comment":"seen"})", "Bearer anna-token-0123456789");
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(body(r)["alert"]["state"], "acknowledged");  // the primary's answer
+  EXPECT_EQ(service_->primary_store().alerts().find(id).value()->acked_by, "ops-anna");
+  EXPECT_EQ(body(get(at))["alert"]["state"], "open") << "the replica has not caught up";
+  ASSERT_EQ(post("/api/v1/orbits/1/reprocess").status, 202);
+  EXPECT_EQ(service_->primary_store().jobs().find(1).value()->state, store::JobState::kQueued);
+  EXPECT_EQ(service_->store().jobs().find(1).value()->state, store::JobState::kDone);
 }
 
 TEST_F(Api, OperatorsAcknowledgeAndShelveAlerts) {

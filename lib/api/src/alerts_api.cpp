@@ -98,15 +98,16 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   return reply(200, body);
 }
 
-Response get_alert(std::int64_t id, ServiceView& s) {
-  const auto a = from_store(s.store().alerts().find(id), "alert");
+// The alert with its history and deliveries, as `store` has it.
+Response get_alert(std::int64_t id, store::Store& store) {
+  const auto a = from_store(store.alerts().find(id), "alert");
   if (!a) return error(404, "not_found", "no alert " + std::to_string(id));
   json history = json::array();
-  for (const auto& e : from_store(s.store().alerts().events(id), "alert events")) {
+  for (const auto& e : from_store(store.alerts().events(id), "alert events")) {
     history.push_back(alerts::event_json(e));
   }
   json deliveries = json::array();
-  for (const auto& d : from_store(s.store().outbox().of_alert(id), "deliveries")) {
+  for (const auto& d : from_store(store.outbox().of_alert(id), "deliveries")) {
     deliveries.push_back(alerts::delivery_json(d));
   }
   return reply(200, {{"alert", alerts::alert_json(*a, unix_now())},
@@ -146,12 +147,13 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
       return error(400, "bad_body", "'duration_s' must be seconds from 0 (unshelve) to 90 days");
     }
     const double duration = body["duration_s"].get<double>();
-    done = from_store(s.store().alerts().shelve(id, by, now + duration, comment, now), "shelve");
+    done = from_store(s.primary_store().alerts().shelve(id, by, now + duration, comment, now),
+                      "shelve");
     line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " +
                               format_iso8601(now + duration)
                         : "alert " + std::to_string(id) + " unshelved by " + by;
   } else {
-    done = from_store(s.store().alerts().ack(id, by, comment), "acknowledge");
+    done = from_store(s.primary_store().alerts().ack(id, by, comment), "acknowledge");
     line = "alert " + std::to_string(id) + " acknowledged by " + by;
   }
   if (!done) return error(404, "not_found", "no alert " + std::to_string(id));
@@ -161,7 +163,7 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
                      (shelve ? "shelve" : "acknowledge"));
   }
   s.log_event(line + (comment.empty() ? "" : ": " + comment));
-  return get_alert(id, s);
+  return get_alert(id, s.primary_store());  // what was written, not a replica behind it
 }
 
 }  // namespace
@@ -183,7 +185,7 @@ Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r
                  "alert id: '" + parts[3] + "' is not a whole number above 0");
   if (parts.size() == 4) {
     if (auto bad = q.only({})) throw *bad;
-    return get ? get_alert(*id, s) : wrong_method();
+    return get ? get_alert(*id, s.store()) : wrong_method();
   }
   if (parts.size() == 5 && (parts[4] == "ack" || parts[4] == "shelve")) {
     return post ? act_on_alert(*id, parts[4], r, s, who ? who->name : "") : wrong_method("POST");

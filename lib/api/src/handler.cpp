@@ -282,7 +282,7 @@ Response latest_orbit(ServiceView& s) {
 }
 
 Response reprocess(std::uint32_t n, ServiceView& s) {
-  const auto queued = from_store(s.store().jobs().queue(n), "reprocess");
+  const auto queued = from_store(s.primary_store().jobs().queue(n), "reprocess");
   if (!queued) return error(404, "not_found", "no orbit " + std::to_string(n));
   return reply(202, {{"orbit", n}, {"job", "queued"}});
 }

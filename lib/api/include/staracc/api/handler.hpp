@@ -83,8 +83,12 @@ constexpr std::size_t kLinkHistoryPoints = 8640;  // a day
 class ServiceView {
  public:
   virtual ~ServiceView() = default;
-  // The store connection of the calling thread.
+  // The store connection of the calling thread that the API reads through: the store,
+  // or a read replica of it (serve --read-db).
   virtual store::Store& store() = 0;
+  // The calling thread's connection to the store itself, for the API's writes
+  // (acknowledge, shelve, reprocess): the same as store() without a replica.
+  virtual store::Store& primary_store() { return store(); }
   virtual const mission::MissionDictionary& mission() const = 0;
   virtual std::vector<LinkStatus> links() const = 0;
   // A link's counters over time, oldest first, the last being now's; none for a link
