@@ -185,8 +185,9 @@ int ingest_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());
     return kExitFailure;
   }
-  nlohmann::json summary = {
-      {"database", f.db_path}, {"mission", m.mission}, {"sources", nlohmann::json::array()}};
+  nlohmann::json summary = {{"database", store::redacted_location(f.db_path)},
+                            {"mission", m.mission},
+                            {"sources", nlohmann::json::array()}};
   link::LinkCounters total;
   int status = kExitOk;
   std::vector<char> chunk(1 << 20);

@@ -335,7 +335,10 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
   if (!parse_log_format(config.log_format))
     return make_error("--log-format " + config.log_format + ": text or json");
   if (!f.raw_dir.empty()) config.raw_dir = f.raw_dir;
-  if (config.raw_dir.empty()) config.raw_dir = config.db + ".raw";
+  // Beside an SQLite file; for a PostgreSQL store, in the working directory (the
+  // bytes are kept on the daemon's own disk either way).
+  if (config.raw_dir.empty())
+    config.raw_dir = store::is_postgres_location(config.db) ? "staracc.raw" : config.db + ".raw";
   if (!f.listen.empty()) {
     auto e = parse_endpoint(f.listen, "--listen");
     if (!e) return Error{e.error()};
@@ -529,7 +532,7 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   }
   log(Level::kInfo, std::string("serving ") + (config.tls_certificate.empty() ? "http" : "https") +
                         "://" + config.listen.host + ":" + std::to_string(server.value()->port()) +
-                        "/ (database " + config.db + ")" +
+                        "/ (database " + store::redacted_location(config.db) + ")" +
                         (config.tcp_listen ? ", tcp " + std::to_string(links.tcp_port()) : "") +
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
                         (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));

@@ -179,7 +179,7 @@ int worker_command(std::span<char* const> args) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   log(Level::kInfo, "worker " + store::this_worker() + ": " + std::to_string(threads.value()) +
-                        " thread(s) on " + config.db + ", lease " +
+                        " thread(s) on " + store::redacted_location(config.db) + ", lease " +
                         std::to_string(static_cast<int>(lease.value())) + " s");
   std::atomic<std::size_t> ran{0};
   std::vector<std::thread> pool;

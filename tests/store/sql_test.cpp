@@ -110,5 +110,18 @@ TEST(SqlLayer, DoublesAndBlobsComeBackBitForBit) {
   EXPECT_EQ(i, std::size(values));
 }
 
+// What the logs and the errors show of a URI: never its password.
+TEST(SqlLayer, ALocationsPasswordIsNeverShown) {
+  EXPECT_EQ(redacted("postgresql://ops:s3cret@db1:5432/staracc"),
+            "postgresql://ops:***@db1:5432/staracc");
+  EXPECT_EQ(redacted("postgresql://db1/staracc?user=ops&password=s3cret&sslmode=require"),
+            "postgresql://db1/staracc?user=ops&password=***&sslmode=require");
+  EXPECT_EQ(redacted("postgresql://ops@db1/staracc"), "postgresql://ops@db1/staracc");
+  EXPECT_EQ(redacted("/var/lib/staracc/a:b@c.db"), "/var/lib/staracc/a:b@c.db");
+  const auto unreachable = Database::open("postgresql://ops:s3cret@/nowhere?host=/nonexistent");
+  ASSERT_FALSE(unreachable.ok());
+  EXPECT_EQ(unreachable.error().find("s3cret"), std::string::npos) << unreachable.error();
+}
+
 }  // namespace
 }  // namespace staracc::store::sql

@@ -56,21 +56,9 @@ void append_value(std::string& out, const sql::Statement& row, int i) {
     case sql::ValueKind::kInteger:
       out += std::to_string(row.column_int(i));
       return;
-    case sql::ValueKind::kReal: {
-      const double v = row.column_double(i);
-      if (v != v) {
-        out += "NaN";
-      } else if (v == std::numeric_limits<double>::infinity()) {
-        out += "Infinity";
-      } else if (v == -std::numeric_limits<double>::infinity()) {
-        out += "-Infinity";
-      } else {
-        std::array<char, 32> b{};
-        const auto r = std::to_chars(b.data(), b.data() + b.size(), v);
-        out.append(b.data(), r.ptr);
-      }
+    case sql::ValueKind::kReal:
+      out += sql::double_text(row.column_double(i));
       return;
-    }
     case sql::ValueKind::kText:
       for (const char c : row.column_text(i)) {
         if (c == '\\') {

@@ -40,7 +40,7 @@ std::string trimmed(std::string s) {
   return s;
 }
 
-// ?1, ?2… outside quotes and comments become $1, $2…; `count` is the highest number.
+// ?1, ?2… outside quoted text and names become $1, $2…; `count` is the highest number.
 std::string dollar_parameters(const std::string& sql, int& count) {
   std::string out;
   out.reserve(sql.size());
@@ -74,14 +74,6 @@ std::string dollar_parameters(const std::string& sql, int& count) {
   return out;
 }
 
-std::string text_of(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return {buf, r.ptr};
-}
-
 class PostgresConnection;
 
 class PostgresStatement final : public StatementBackend {
@@ -96,7 +88,7 @@ class PostgresStatement final : public StatementBackend {
   PostgresStatement& operator=(const PostgresStatement&) = delete;
   ~PostgresStatement() override { PQclear(result_); }
 
-  void bind(int i, double v) override { set(i, text_of(v), kFloat8Oid, 0); }
+  void bind(int i, double v) override { set(i, double_text(v), kFloat8Oid, 0); }
   void bind(int i, std::int64_t v) override { set(i, std::to_string(v), kInt8Oid, 0); }
   void bind(int i, const std::string& v) override { set(i, v, kTextOid, 0); }
   void bind_null(int i, NullOf type) override {
@@ -363,11 +355,11 @@ std::span<const std::uint8_t> PostgresStatement::column_blob(int i) const {
 
 Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri) {
   PGconn* c = PQconnectdb(uri.c_str());
-  if (c == nullptr) return make_error(uri + ": cannot connect: out of memory");
+  if (c == nullptr) return make_error(redacted(uri) + ": cannot connect: out of memory");
   if (PQstatus(c) != CONNECTION_OK) {
     std::string error = trimmed(PQerrorMessage(c));
     PQfinish(c);
-    return make_error(uri + ": cannot connect: " + error);
+    return make_error(redacted(uri) + ": cannot connect: " + error);
   }
   // Notices (a CREATE … IF NOT EXISTS that found it) are not errors: not on stderr.
   PQsetNoticeProcessor(
@@ -378,7 +370,7 @@ Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri)
   if (auto r = connection->exec("SET extra_float_digits = 3; SET client_min_messages = warning; "
                                 "SET lock_timeout = '5s'");
       !r) {
-    return make_error(uri + ": " + r.error());
+    return make_error(redacted(uri) + ": " + r.error());
   }
   return std::unique_ptr<ConnectionBackend>(std::move(connection));
 }

@@ -2,12 +2,42 @@
 
 #include "sql.hpp"
 
+#include <array>
+#include <charconv>
+#include <cmath>
+
 #include "sql_backends.hpp"
 
 namespace staracc::store::sql {
 
 bool is_postgres_location(const std::string& location) {
   return location.starts_with("postgresql://") || location.starts_with("postgres://");
+}
+
+std::string redacted(const std::string& location) {
+  if (!is_postgres_location(location)) return location;
+  std::string out = location;
+  const std::size_t authority = out.find("://") + 3;
+  const std::size_t at = out.find('@', authority);
+  const std::size_t slash = out.find('/', authority);
+  if (at != std::string::npos && (slash == std::string::npos || at < slash)) {
+    const std::size_t colon = out.find(':', authority);
+    if (colon != std::string::npos && colon < at) out.replace(colon + 1, at - colon - 1, "***");
+  }
+  for (std::size_t p = out.find("password="); p != std::string::npos;
+       p = out.find("password=", p + 1)) {
+    const std::size_t end = out.find('&', p);
+    out.replace(p + 9, (end == std::string::npos ? out.size() : end) - p - 9, "***");
+  }
+  return out;
+}
+
+std::string double_text(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  std::array<char, 32> b{};
+  const auto r = std::to_chars(b.data(), b.data() + b.size(), v);
+  return {b.data(), r.ptr};
 }
 
 Result<Database> Database::open(const std::string& location) {

@@ -34,6 +34,14 @@ enum class ValueKind : std::uint8_t { kNull, kInteger, kReal, kText, kBlob };
 // anything else is the path of an SQLite file.
 bool is_postgres_location(const std::string& location);
 
+// The location for messages and logs: a URI's password (user:PASSWORD@, or
+// password=…) replaced by ***.
+std::string redacted(const std::string& location);
+
+// A double as PostgreSQL reads it, in its shortest text that reads back to the same
+// bits (Infinity, -Infinity, NaN for the others).
+std::string double_text(double v);
+
 // What one backend does for a prepared statement (sqlite.cpp, postgres.cpp).
 class StatementBackend {
  public:

@@ -168,9 +168,10 @@ struct IngestState {
     for (const auto& [unit, a] : batch.orbit_angles) {
       if (unit >= unit_ids.size()) return bad_unit(unit);
       ++sent[unit];
-      append_row(rows, {std::to_string(seq++), std::to_string(unit_ids[unit]), text_of(a.time),
-                        text_of(a.roll_deg), text_of(a.pitch_deg), text_of(a.yaw_deg),
-                        a.valid ? "1" : "0", std::to_string(source_id)});
+      append_row(rows,
+                 {std::to_string(seq++), std::to_string(unit_ids[unit]), sql::double_text(a.time),
+                  sql::double_text(a.roll_deg), sql::double_text(a.pitch_deg),
+                  sql::double_text(a.yaw_deg), a.valid ? "1" : "0", std::to_string(source_id)});
     }
     auto angles_stored =
         merge("orbit_angle_sample", "unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, source_id",
@@ -185,12 +186,13 @@ struct IngestState {
     rows.clear();
     seq = 0;
     for (const telemetry::DualSample& d : batch.dual) {
-      append_row(rows,
-                 {std::to_string(seq++), text_of(d.time), std::to_string(d.orbit),
-                  text_of(d.arg_lat_deg), text_of(d.time_a), text_of(d.q_a.q0), text_of(d.q_a.q1),
-                  text_of(d.q_a.q2), text_of(d.q_a.q3), d.valid_a ? "1" : "0", text_of(d.time_b),
-                  text_of(d.q_b.q0), text_of(d.q_b.q1), text_of(d.q_b.q2), text_of(d.q_b.q3),
-                  d.valid_b ? "1" : "0", std::to_string(source_id)});
+      append_row(
+          rows, {std::to_string(seq++), sql::double_text(d.time), std::to_string(d.orbit),
+                 sql::double_text(d.arg_lat_deg), sql::double_text(d.time_a),
+                 sql::double_text(d.q_a.q0), sql::double_text(d.q_a.q1), sql::double_text(d.q_a.q2),
+                 sql::double_text(d.q_a.q3), d.valid_a ? "1" : "0", sql::double_text(d.time_b),
+                 sql::double_text(d.q_b.q0), sql::double_text(d.q_b.q1), sql::double_text(d.q_b.q2),
+                 sql::double_text(d.q_b.q3), d.valid_b ? "1" : "0", std::to_string(source_id)});
     }
     auto dual_stored =
         merge("dual_sample",
@@ -202,16 +204,6 @@ struct IngestState {
     b.dual.stored += stored;
     b.dual.duplicates += batch.dual.size() - stored;
     return {};
-  }
-
-  static std::string text_of(double v) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    std::string s(buf, r.ptr);
-    if (s == "inf") return "Infinity";
-    if (s == "-inf") return "-Infinity";
-    if (s == "nan" || s == "-nan") return "NaN";
-    return s;
   }
 
   static void append_row(std::string& rows, std::initializer_list<std::string> values) {

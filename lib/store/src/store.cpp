@@ -129,6 +129,8 @@ bool is_postgres_location(const std::string& location) {
   return sql::is_postgres_location(location);
 }
 
+std::string redacted_location(const std::string& location) { return sql::redacted(location); }
+
 Store::Store(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Store::Store(Store&&) noexcept = default;
 Store& Store::operator=(Store&&) noexcept = default;
@@ -138,7 +140,7 @@ Result<Store> Store::open(const std::string& location) {
   auto db = sql::Database::open(location);
   if (!db) return Error{db.error()};
   auto impl = std::make_unique<Impl>(std::move(db).value());
-  auto fail = [&](const std::string& e) { return make_error(location + ": " + e); };
+  auto fail = [&](const std::string& e) { return make_error(sql::redacted(location) + ": " + e); };
   const sql::Dialect dialect = impl->db.dialect();
   const auto& all = migrations(dialect);
   const int newest = all.empty() ? 0 : version_of(all.back().name);

@@ -22,6 +22,8 @@ namespace staracc::store {
 // Whether a --db value names a PostgreSQL database (a postgresql:// or postgres://
 // URI, as libpq reads them) rather than an SQLite file.
 bool is_postgres_location(const std::string& location);
+// The location for messages and logs: a URI's password replaced by ***.
+std::string redacted_location(const std::string& location);
 
 class Store {
  public:
