@@ -7,10 +7,10 @@
 #
 #   cmake --workflow --preset release && bench/postgres.sh [ORBITS]
 #
-# ORBITS defaults to 455 (a month).
+# ORBITS defaults to 400 (26 days, the most the simulator makes at once).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-orbits=${1:-455}
+orbits=${1:-400}
 staracc=${STARACC:-./build/staracc}
 work=$(mktemp -d /tmp/staracc-pgbench.XXXXXX)
 cluster=$work/cluster
