@@ -38,6 +38,19 @@ void log_transition(const store::AlertTransition& t) {
   log(level, alerts::transition_line(t));
 }
 
+void log_job_outcome(const jobs::JobOutcome& outcome) {
+  const std::string orbit = "orbit " + std::to_string(outcome.orbit);
+  if (outcome.result) {
+    log(Level::kInfo, "jobs: " + orbit + " done in " +
+                          std::to_string(static_cast<int>(outcome.duration_s * 1000)) + " ms");
+  } else {
+    log(Level::kError, "jobs: " + orbit + " failed: " + outcome.result.error());
+  }
+  for (const auto& t : outcome.alerts) log_transition(t);
+  if (!outcome.alerts_result)
+    log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
+}
+
 void watch_links(const std::string& db, const EngineSource& engine, const LinkRegistry& registry,
                  const std::atomic<bool>& stop) {
   auto s = store::Store::open(db);

@@ -18,12 +18,17 @@
 #include "links.hpp"
 #include "staracc/alerts/engine.hpp"
 #include "staracc/alerts/webhook.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
 
 namespace staracc::service {
 
 // A log line per alert transition: opening and escalating as warnings, clearing as
 // information, updates at debug level.
 void log_transition(const store::AlertTransition& t);
+
+// The log lines of one job's outcome, wherever it ran (serve's job threads, staracc
+// worker): done in how long or failed and why, then its alert transitions.
+void log_job_outcome(const jobs::JobOutcome& outcome);
 
 // The alert engine in use.
 using EngineSource = std::function<std::shared_ptr<const alerts::AlertEngine>()>;

@@ -194,16 +194,7 @@ class Daemon : public api::ServiceView {
   void log_outcome(const jobs::JobOutcome& outcome) {
     job_seconds_ = job_seconds_.load() + outcome.duration_s;
     ++jobs_run_;
-    const std::string orbit = "orbit " + std::to_string(outcome.orbit);
-    if (outcome.result) {
-      log(Level::kInfo, "jobs: " + orbit + " done in " +
-                            std::to_string(static_cast<int>(outcome.duration_s * 1000)) + " ms");
-    } else {
-      log(Level::kError, "jobs: " + orbit + " failed: " + outcome.result.error());
-    }
-    for (const auto& t : outcome.alerts) log_transition(t);
-    if (!outcome.alerts_result)
-      log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
+    log_job_outcome(outcome);
   }
 
   // Jobs a crash left done but not evaluated are evaluated before any worker runs.

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "alert_threads.hpp"
 #include "commands.hpp"
 #include "config.hpp"
 #include "log.hpp"
@@ -108,16 +109,7 @@ void work(const ServeConfig& config, const mission::MissionDictionary& mission,
         break;
       }
       ++ran;
-      const jobs::JobOutcome& o = *next.value();
-      const std::string orbit = "orbit " + std::to_string(o.orbit);
-      if (o.result) {
-        log(Level::kInfo, "worker: " + orbit + " done in " +
-                              std::to_string(static_cast<int>(o.duration_s * 1000)) + " ms");
-      } else {
-        log(Level::kError, "worker: " + orbit + " failed: " + o.result.error());
-      }
-      if (!o.alerts_result)
-        log(Level::kError, "worker: " + orbit + " alerts: " + o.alerts_result.error());
+      log_job_outcome(*next.value());
     }
     if (once && drained) return;
     for (double waited = 0; waited < poll_s && !g_worker_stop; waited += 0.1)

@@ -208,12 +208,12 @@ class PostgresConnection final : public ConnectionBackend {
     if (status == PGRES_EMPTY_QUERY) {
       // Only comments: a migration that PostgreSQL's schema had from the start.
     } else if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
-      error = trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
+      error = error_of(r);
     } else if (sql == "COMMIT" && std::strcmp(PQcmdStatus(r), "ROLLBACK") == 0) {
       // A statement of the transaction failed, so PostgreSQL rolled it back.
       error = "the transaction was rolled back after an error";
-    } else if (std::strncmp(PQcmdStatus(r), "SELECT", 6) != 0) {
-      changes_ = std::atoi(PQcmdTuples(r));
+    } else {
+      note_changes(r);
     }
     PQclear(r);
     if (!error.empty()) return make_error(error);
@@ -272,16 +272,25 @@ class PostgresConnection final : public ConnectionBackend {
                                  values.data(), lengths.data(), formats.data(), 0);
     const auto status = PQresultStatus(r);
     if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
-      std::string error = trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
+      std::string error = error_of(r);
       PQclear(r);
       return make_error(error);
     }
-    const char* command = PQcmdStatus(r);
-    if (std::strncmp(command, "SELECT", 6) != 0) changes_ = std::atoi(PQcmdTuples(r));
+    note_changes(r);
     return r;
   }
 
  private:
+  // The error of a result, or of the connection when there is no result.
+  std::string error_of(const PGresult* r) const {
+    return trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
+  }
+
+  // changes(): the rows an INSERT, UPDATE or DELETE changed (a SELECT changes none).
+  void note_changes(PGresult* r) {
+    if (std::strncmp(PQcmdStatus(r), "SELECT", 6) != 0) changes_ = std::atoi(PQcmdTuples(r));
+  }
+
   Result<std::string> prepared(const std::string& text, const std::vector<Oid>& types) {
     std::string key = text;
     key += '\0';
@@ -300,8 +309,7 @@ class PostgresConnection final : public ConnectionBackend {
     PGresult* r =
         PQprepare(conn_, name.c_str(), text.c_str(), static_cast<int>(types.size()), types.data());
     const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-    std::string error =
-        ok ? "" : trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
+    std::string error = ok ? "" : error_of(r);
     PQclear(r);
     if (!ok) return make_error("cannot prepare '" + text + "': " + error);
     recent_.push_front(key);

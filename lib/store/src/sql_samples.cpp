@@ -15,6 +15,14 @@
 namespace staracc::store {
 namespace {
 
+// The columns of the orbit-frame and dual rows, in the order in which both ways of
+// storing them give their values: an INSERT per row (SQLite), or COPY (PostgreSQL).
+constexpr const char* kAngleColumns =
+    "unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, source_id";
+constexpr const char* kDualColumns =
+    "time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, qb2, qb3, "
+    "valid_b, source_id";
+
 // A dual-unit sample as read back: columns in the order of the SELECT below.
 telemetry::DualSample dual_of(const sql::Statement& s) {
   telemetry::DualSample d;
@@ -174,8 +182,7 @@ struct IngestState {
                   sql::double_text(a.yaw_deg), a.valid ? "1" : "0", std::to_string(source_id)});
     }
     auto angles_stored =
-        merge("orbit_angle_sample", "unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, source_id",
-              "unit_id, time", "unit_id", rows, b);
+        merge("orbit_angle_sample", kAngleColumns, "unit_id, time", "unit_id", rows, b);
     if (!angles_stored) return Error{angles_stored.error()};
     for (std::size_t u = 0; u < unit_ids.size(); ++u) {
       const auto it = angles_stored.value().find(unit_ids[u]);
@@ -194,11 +201,7 @@ struct IngestState {
                  sql::double_text(d.q_b.q0), sql::double_text(d.q_b.q1), sql::double_text(d.q_b.q2),
                  sql::double_text(d.q_b.q3), d.valid_b ? "1" : "0", std::to_string(source_id)});
     }
-    auto dual_stored =
-        merge("dual_sample",
-              "time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, qb1, "
-              "qb2, qb3, valid_b, source_id",
-              "time", "0", rows, b);
+    auto dual_stored = merge("dual_sample", kDualColumns, "time", "0", rows, b);
     if (!dual_stored) return Error{dual_stored.error()};
     const std::uint64_t stored = dual_stored.value().empty() ? 0 : dual_stored.value().at(0);
     b.dual.stored += stored;
@@ -434,16 +437,13 @@ Result<std::int64_t> start_source(sql::Database& db, const std::string& source_n
 Result<void> prepare_ingest(IngestState& w) {
   struct {
     sql::Statement* into;
-    const char* text;
+    std::string text;
   } statements[] = {
-      {&w.angles,
-       "INSERT INTO orbit_angle_sample (unit_id, time, roll_deg, pitch_deg, yaw_deg, valid, "
-       "source_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT DO NOTHING"},
-      {&w.dual,
-       "INSERT INTO dual_sample (time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, "
-       "time_b, qb0, qb1, qb2, qb3, valid_b, source_id) "
-       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16) "
-       "ON CONFLICT DO NOTHING"},
+      {&w.angles, std::string("INSERT INTO orbit_angle_sample (") + kAngleColumns +
+                      ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT DO NOTHING"},
+      {&w.dual, std::string("INSERT INTO dual_sample (") + kDualColumns +
+                    ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
+                    "?16) ON CONFLICT DO NOTHING"},
       {&w.source_done,
        "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
        "stored = ?3 WHERE id = ?4"},
