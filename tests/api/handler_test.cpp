@@ -167,7 +167,7 @@ const ApiOptions Api::options_ = [] {
 
 TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(get("/healthz").status, 200);
-  EXPECT_EQ(body(get("/healthz"))["schema_version"], 9);
+  EXPECT_EQ(body(get("/healthz"))["schema_version"], 10);
   HttpMetrics m;
   m.record(200, 0.0004);
   m.record(404, 0.02);

@@ -142,8 +142,10 @@ TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
 }
 
 // A store whose orbits were found before the 1.25-period rule (schema version 5)
-// finds them again when it opens at the newest: the long orbit ends where it should.
-TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
+// finds them again: migration 006 set the orbit refresh back to the commit log's
+// start, as this test does by hand in today's schema (where the refresh's place is
+// the mission's orbits_seq), and the long orbit ends where it should.
+TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenFoundAgain) {
   if (testing::testing_postgres()) GTEST_SKIP() << "an upgrade of SQLite stores only";
   ingest_with_gap();
   store::OrbitRules old_rule;
@@ -153,18 +155,13 @@ TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenItOpens) {
   store_.reset();
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open((dir_ / "t.db").c_str(), &raw), SQLITE_OK);
-  // Version 5 had no leases (009): the columns go too, for 009 to add them again.
-  ASSERT_EQ(sqlite3_exec(raw,
-                         "DROP INDEX job_lease; ALTER TABLE job DROP COLUMN leased_by; "
-                         "ALTER TABLE job DROP COLUMN lease_until; PRAGMA user_version = 5",
-                         nullptr, nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(raw, "UPDATE mission SET orbits_seq = 0", nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(raw);
 
   auto reopened = store::Store::open(testing::store_location(dir_, "t.db"));
   ASSERT_TRUE(reopened.ok()) << reopened.error();
   store_.emplace(std::move(reopened).value());
-  EXPECT_EQ(store_->schema_version(), 9);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   ASSERT_TRUE(jobs.schedule(2000).ok());
   const auto third = store_->orbits().find(3).value();

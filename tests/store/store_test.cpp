@@ -65,11 +65,11 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 9);  // 001_initial … 009_job_leases
+    EXPECT_EQ(s.value().schema_version(), 10);  // 001_initial … 010_missions
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again.value().schema_version(), 9);
+  EXPECT_EQ(again.value().schema_version(), 10);
 }
 
 TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
@@ -263,7 +263,7 @@ TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
   }
   auto s = Store::open(path);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s.value().schema_version(), 9);
+  EXPECT_EQ(s.value().schema_version(), 10);
 }
 
 // An alert evaluation is one transaction: abandoned, it leaves nothing; while it is

@@ -243,7 +243,9 @@ Result<MissionDictionary> parse_mission(const std::string& json_text, const std:
   const json j = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) return make_error(name + ": not valid JSON");
   try {
-    return parse_dictionary(j, Reader(name));
+    MissionDictionary m = parse_dictionary(j, Reader(name));
+    m.json = json_text;
+    return m;
   } catch (const std::runtime_error& e) {
     return make_error(e.what());
   } catch (const std::exception& e) {

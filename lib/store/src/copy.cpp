@@ -4,6 +4,7 @@
 #include <charconv>
 #include <limits>
 
+#include "migrations.hpp"
 #include "sql.hpp"
 #include "staracc/store/store.hpp"
 
@@ -11,26 +12,18 @@ namespace staracc::store {
 namespace {
 
 // Every table of the schema, each after those its foreign keys name.
-constexpr std::array<const char*, 16> kTables = {"unit",
-                                                 "ingest_source",
-                                                 "attitude_block",
-                                                 "aux_block",
-                                                 "orbit_angle_sample",
-                                                 "dual_sample",
-                                                 "orbit",
-                                                 "job",
-                                                 "commit_log",
-                                                 "meta",
-                                                 "alert",
-                                                 "alert_event",
-                                                 "alert_track",
-                                                 "alert_outbox",
-                                                 "raw_checkpoint",
-                                                 "link_window"};
+constexpr std::array<const char*, 17> kTables = {
+    "mission",        "unit",        "ingest_source",
+    "attitude_block", "aux_block",   "orbit_angle_sample",
+    "dual_sample",    "orbit",       "job",
+    "commit_log",     "meta",        "alert",
+    "alert_event",    "alert_track", "alert_outbox",
+    "raw_checkpoint", "link_window"};
 
 // The identity columns, whose sequences must start above the ids copied.
-constexpr std::array<std::pair<const char*, const char*>, 6> kIdentities = {
-    {{"unit", "id"},
+constexpr std::array<std::pair<const char*, const char*>, 7> kIdentities = {
+    {{"mission", "id"},
+     {"unit", "id"},
      {"ingest_source", "id"},
      {"alert", "id"},
      {"alert_event", "id"},
@@ -127,18 +120,15 @@ Result<std::vector<TableCopy>> copy_store(const std::string& from, const std::st
                                           const std::function<void(const TableCopy&)>& progress) {
   if (!is_postgres_location(to))
     return make_error(to + ": the copy goes into PostgreSQL (a postgresql:// URI)");
-  {
-    // Both at this staracc's schema, so that their tables are the same.
-    auto source = Store::open(from);
-    if (!source) return Error{source.error()};
-    auto target = Store::open(to);
-    if (!target) return Error{target.error()};
-  }
-  auto src = sql::Database::open(from);
+  // Both at this staracc's schema, so that their tables are the same.
+  int version = 0;
+  auto src = open_upgraded(from, version);
   if (!src) return Error{src.error()};
-  auto dst = sql::Database::open(to);
+  auto dst = open_upgraded(to, version);
   if (!dst) return Error{dst.error()};
   for (const char* table : kTables) {
+    // A new store has its one unnamed mission, which the copy replaces.
+    if (std::string_view(table) == "mission") continue;
     auto n = rows_of(dst.value(), table);
     if (!n) return Error{n.error()};
     if (n.value() > 0) {
@@ -151,6 +141,7 @@ Result<std::vector<TableCopy>> copy_store(const std::string& from, const std::st
   if (auto r = read.begin(); !r) return Error{r.error()};
   sql::Transaction write(dst.value());
   if (auto r = write.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  if (auto r = dst.value().exec("DELETE FROM mission"); !r) return Error{r.error()};
   std::vector<TableCopy> out;
   for (const char* table : kTables) {
     auto sent = copy_table(src.value(), dst.value(), table);

@@ -14,4 +14,9 @@ struct Migration {
 // the same numbers.
 const std::vector<Migration>& migrations(sql::Dialect dialect);
 
+// Opens the database at `location` and applies the migrations it lacks, as
+// Store::open does, without taking a mission (staracc migrate copies them all):
+// `version` the version reached.
+Result<sql::Database> open_upgraded(const std::string& location, int& version);
+
 }  // namespace staracc::store

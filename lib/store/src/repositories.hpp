@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "sql.hpp"
 #include "staracc/core/time.hpp"
@@ -14,6 +15,14 @@ namespace staracc::store {
 
 // The wall clock as ISO 8601 UTC, for the store's *_at columns.
 inline std::string now_iso() { return format_iso8601(unix_now()); }
+
+// One mission's SQL: each `{mission}` in the text becomes the mission's id. The id is
+// the store's own integer (the mission table's), never text from outside, so it is
+// written into the statement rather than bound: each statement keeps its parameter
+// numbers, and each mission's statements are prepared apart. Every query of a
+// mission's rows (units, dual samples, orbits, jobs, commit log, alerts) goes
+// through it.
+std::string scoped(std::string_view text, std::int64_t mission);
 
 // A statement prepared on first use and kept for the connection's life.
 class CachedStatement {
@@ -33,7 +42,7 @@ OrbitRecord orbit_of(const sql::Statement& s);
 
 class SqlSamples final : public SampleRepository {
  public:
-  explicit SqlSamples(sql::Database& db);
+  SqlSamples(sql::Database& db, std::int64_t mission);
   Result<std::unique_ptr<IngestWriter>> begin_ingest(const mission::MissionDictionary& mission,
                                                      const std::string& source_name,
                                                      const std::string& kind,
@@ -54,6 +63,7 @@ class SqlSamples final : public SampleRepository {
 
  private:
   sql::Database& db_;
+  std::int64_t mission_;
   // load_interval's queries, prepared once per connection: a year's reprocessing runs
   // them 5 500 times.
   mutable CachedStatement unit_list_, attitude_of_unit_, aux_of_unit_, attitude_size_, aux_size_,
@@ -62,7 +72,7 @@ class SqlSamples final : public SampleRepository {
 
 class SqlOrbits final : public OrbitRepository {
  public:
-  explicit SqlOrbits(sql::Database& db);
+  SqlOrbits(sql::Database& db, std::int64_t mission);
   Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) override;
   Result<std::vector<OrbitRecord>> all() const override;
   Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
@@ -72,12 +82,13 @@ class SqlOrbits final : public OrbitRepository {
 
  private:
   sql::Database& db_;
+  std::int64_t mission_;
   mutable CachedStatement by_number_;  // the API's hot path
 };
 
 class SqlJobs final : public JobQueue {
  public:
-  explicit SqlJobs(sql::Database& db);
+  SqlJobs(sql::Database& db, std::int64_t mission);
   Result<std::size_t> queue_settled(double settle_s, double now_unix) override;
   Result<std::size_t> queue_all_settled(double settle_s, double now_unix) override;
   Result<std::optional<JobRecord>> queue(std::uint32_t orbit) override;
@@ -97,12 +108,13 @@ class SqlJobs final : public JobQueue {
 
  private:
   sql::Database& db_;
+  std::int64_t mission_;
   mutable CachedStatement by_orbit_;  // the API's hot path
 };
 
 class SqlAlerts final : public AlertRepository {
  public:
-  explicit SqlAlerts(sql::Database& db) : db_(db) {}
+  SqlAlerts(sql::Database& db, std::int64_t mission) : db_(db), mission_(mission) {}
   Result<std::unique_ptr<AlertEvaluation>> begin_evaluation(
       std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
       double now_unix) override;
@@ -125,11 +137,12 @@ class SqlAlerts final : public AlertRepository {
   Result<std::optional<AlertRecord>> on_open_alert(std::int64_t id, Act act);
 
   sql::Database& db_;
+  std::int64_t mission_;
 };
 
 class SqlOutbox final : public Outbox {
  public:
-  explicit SqlOutbox(sql::Database& db) : db_(db) {}
+  SqlOutbox(sql::Database& db, std::int64_t mission) : db_(db), mission_(mission) {}
   Result<std::vector<Delivery>> of_alert(std::int64_t alert_id) const override;
   Result<std::vector<Delivery>> due(double now_unix, const std::string& url) const override;
   Result<void> succeeded(std::int64_t id) override;
@@ -139,6 +152,7 @@ class SqlOutbox final : public Outbox {
 
  private:
   sql::Database& db_;
+  std::int64_t mission_;
 };
 
 // Rows of a query as a vector, each read by `of`; `bind` binds its parameters.

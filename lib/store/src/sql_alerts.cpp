@@ -102,18 +102,24 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
 }
 
 template <class Bind>
-Result<std::optional<AlertRecord>> read_alert(const sql::Database& db, const std::string& where,
-                                              Bind bind) {
+Result<std::optional<AlertRecord>> read_alert(const sql::Database& db, std::int64_t mission,
+                                              const std::string& where, Bind bind) {
   auto s = sql::Statement::prepare(
-      db, std::string("SELECT ") + kAlertColumns + " FROM alert WHERE " + where);
+      db, scoped(std::string("SELECT ") + kAlertColumns +
+                     " FROM alert WHERE mission_id = {mission} AND " + where,
+                 mission));
   if (!s) return Error{s.error()};
   bind(s.value());
   return s.value().first_row(alert_of);
 }
 
-Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64_t event_id) {
-  auto s = sql::Statement::prepare(
-      db, std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE id = ?1");
+Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64_t mission,
+                                             std::int64_t event_id) {
+  auto s =
+      sql::Statement::prepare(db, scoped(std::string("SELECT ") + kEventColumns +
+                                             " FROM alert_event WHERE id = ?1 AND alert_id IN "
+                                             "(SELECT id FROM alert WHERE mission_id = {mission})",
+                                         mission));
   if (!s) return Error{s.error()};
   s.value().bind(1, event_id);
   return s.value().first_row(event_of);
@@ -130,13 +136,15 @@ bool same_track(const AlertTrack& a, const AlertTrack& b) {
          a.last_orbit == b.last_orbit;
 }
 
-Result<void> write_track(sql::Database& db, const AlertKey& key, const AlertTrack& track) {
+Result<void> write_track(sql::Database& db, std::int64_t mission, const AlertKey& key,
+                         const AlertTrack& track) {
   auto s = sql::Statement::prepare(
-      db,
-      "INSERT INTO alert_track (rule, subject, backfill, breach_streak, clear_streak, last_orbit) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (rule, subject, backfill) DO UPDATE SET "
-      "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
-      "last_orbit = excluded.last_orbit");
+      db, scoped("INSERT INTO alert_track (mission_id, rule, subject, backfill, breach_streak, "
+                 "clear_streak, last_orbit) VALUES ({mission}, ?1, ?2, ?3, ?4, ?5, ?6) "
+                 "ON CONFLICT (mission_id, rule, subject, backfill) DO UPDATE SET "
+                 "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
+                 "last_orbit = excluded.last_orbit",
+                 mission));
   if (!s) return Error{s.error()};
   bind_key(s.value(), key);
   s.value().bind(4, std::int64_t{track.breach_streak});
@@ -145,13 +153,15 @@ Result<void> write_track(sql::Database& db, const AlertKey& key, const AlertTrac
   return s.value().run();
 }
 
-Result<std::int64_t> insert_alert(sql::Database& db, const AlertKey& key, const AlertWrite& w,
-                                  std::optional<std::uint32_t> orbit, const std::string& at) {
+Result<std::int64_t> insert_alert(sql::Database& db, std::int64_t mission, const AlertKey& key,
+                                  const AlertWrite& w, std::optional<std::uint32_t> orbit,
+                                  const std::string& at) {
   auto s = sql::Statement::prepare(
-      db,
-      "INSERT INTO alert (rule, subject, backfill, severity, state, opened_at, updated_at, "
-      "first_orbit, last_orbit, last_value, peak_value, limit_value, count, message) "
-      "VALUES (?1, ?2, ?3, ?4, 'open', ?5, ?5, ?6, ?6, ?7, ?7, ?8, 1, ?9) RETURNING id");
+      db, scoped("INSERT INTO alert (mission_id, rule, subject, backfill, severity, state, "
+                 "opened_at, updated_at, first_orbit, last_orbit, last_value, peak_value, "
+                 "limit_value, count, message) VALUES ({mission}, ?1, ?2, ?3, ?4, 'open', ?5, ?5, "
+                 "?6, ?6, ?7, ?7, ?8, 1, ?9) RETURNING id",
+                 mission));
   if (!s) return Error{s.error()};
   bind_key(s.value(), key);
   s.value().bind(4, std::string(severity_name(w.severity)));
@@ -207,11 +217,12 @@ Result<void> queue_deliveries(sql::Database& db, std::int64_t alert_id, std::int
   return {};
 }
 
-Result<AlertTransition> read_transition(const sql::Database& db, std::int64_t alert_id,
-                                        std::int64_t event_id) {
-  auto written = read_alert(db, "id = ?1", [&](sql::Statement& s) { s.bind(1, alert_id); });
+Result<AlertTransition> read_transition(const sql::Database& db, std::int64_t mission,
+                                        std::int64_t alert_id, std::int64_t event_id) {
+  auto written =
+      read_alert(db, mission, "id = ?1", [&](sql::Statement& s) { s.bind(1, alert_id); });
   if (!written) return Error{written.error()};
-  auto event = read_event(db, event_id);
+  auto event = read_event(db, mission, event_id);
   if (!event) return Error{event.error()};
   if (!written.value() || !event.value()) {
     return make_error("alert " + std::to_string(alert_id) + " vanished while being written");
@@ -223,18 +234,23 @@ Result<AlertTransition> read_transition(const sql::Database& db, std::int64_t al
 // between its reads and its writes.
 class SqlAlertEvaluation final : public AlertEvaluation {
  public:
-  SqlAlertEvaluation(sql::Database& db, std::optional<std::uint32_t> orbit,
+  SqlAlertEvaluation(sql::Database& db, std::int64_t mission, std::optional<std::uint32_t> orbit,
                      std::vector<std::string> webhook_urls, double now_unix)
-      : db_(db), tx_(db), orbit_(orbit), urls_(std::move(webhook_urls)), now_unix_(now_unix) {}
+      : db_(db),
+        mission_(mission),
+        tx_(db),
+        orbit_(orbit),
+        urls_(std::move(webhook_urls)),
+        now_unix_(now_unix) {}
 
   Result<void> begin() { return tx_.begin(sql::Transaction::kImmediate); }
 
   Result<TrackedAlert> read(const AlertKey& key) override {
     TrackedAlert out;
-    auto s =
-        sql::Statement::prepare(db_,
-                                "SELECT breach_streak, clear_streak, last_orbit FROM "
-                                "alert_track WHERE rule = ?1 AND subject = ?2 AND backfill = ?3");
+    auto s = sql::Statement::prepare(
+        db_, scoped("SELECT breach_streak, clear_streak, last_orbit FROM alert_track WHERE "
+                    "mission_id = {mission} AND rule = ?1 AND subject = ?2 AND backfill = ?3",
+                    mission_));
     if (!s) return Error{s.error()};
     bind_key(s.value(), key);
     auto track = s.value().first_row([](const sql::Statement& r) {
@@ -243,8 +259,9 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     });
     if (!track) return Error{track.error()};
     if (track.value()) out.track = *track.value();
-    auto open = read_alert(db_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
-                           [&](sql::Statement& st) { bind_key(st, key); });
+    auto open =
+        read_alert(db_, mission_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
+                   [&](sql::Statement& st) { bind_key(st, key); });
     if (!open) return Error{open.error()};
     out.open = std::move(open.value());
     return out;
@@ -256,7 +273,7 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     // seconds. An untracked subject reads as the zero track, so one that stays healthy
     // is never written at all.
     if (!same_track(w.track, before.track)) {
-      if (auto r = write_track(db_, key, w.track); !r) return Error{r.error()};
+      if (auto r = write_track(db_, mission_, key, w.track); !r) return Error{r.error()};
     }
     using Change = AlertWrite::Change;
     if (w.change == Change::kNone) return std::optional<AlertTransition>{};
@@ -267,7 +284,7 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     const std::string at = now_iso();
     std::int64_t alert_id = 0;
     if (w.change == Change::kOpen) {
-      auto id = insert_alert(db_, key, w, orbit_, at);
+      auto id = insert_alert(db_, mission_, key, w, orbit_, at);
       if (!id) return Error{id.error()};
       alert_id = id.value();
     } else {
@@ -281,13 +298,15 @@ class SqlAlertEvaluation final : public AlertEvaluation {
       if (auto r = queue_deliveries(db_, alert_id, event_id.value(), urls_, now_unix_); !r)
         return Error{r.error()};
     }
-    auto transition = read_transition(db_, alert_id, event_id.value());
+    auto transition = read_transition(db_, mission_, alert_id, event_id.value());
     if (!transition) return Error{transition.error()};
     return std::optional<AlertTransition>{std::move(transition.value())};
   }
 
   Result<void> mark_job_evaluated(std::uint32_t orbit) override {
-    auto mark = sql::Statement::prepare(db_, "UPDATE job SET evaluated = 1 WHERE orbit = ?1");
+    auto mark = sql::Statement::prepare(
+        db_, scoped("UPDATE job SET evaluated = 1 WHERE mission_id = {mission} AND orbit = ?1",
+                    mission_));
     if (!mark) return Error{mark.error()};
     mark.value().bind(1, std::int64_t{orbit});
     return mark.value().run();
@@ -297,6 +316,7 @@ class SqlAlertEvaluation final : public AlertEvaluation {
 
  private:
   sql::Database& db_;
+  std::int64_t mission_;
   sql::Transaction tx_;
   std::optional<std::uint32_t> orbit_;
   std::vector<std::string> urls_;
@@ -331,7 +351,8 @@ Result<std::map<std::string, std::string>> SqlAlerts::link_windows() const {
 Result<std::unique_ptr<AlertEvaluation>> SqlAlerts::begin_evaluation(
     std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
     double now_unix) {
-  auto evaluation = std::make_unique<SqlAlertEvaluation>(db_, orbit, webhook_urls, now_unix);
+  auto evaluation =
+      std::make_unique<SqlAlertEvaluation>(db_, mission_, orbit, webhook_urls, now_unix);
   if (auto r = evaluation->begin(); !r) return Error{r.error()};
   return std::unique_ptr<AlertEvaluation>(std::move(evaluation));
 }
@@ -362,17 +383,20 @@ Result<std::vector<AlertRecord>> SqlAlerts::list(const AlertFilter& f) const {
   // last); an on-board time range matches when one of those orbits overlaps it.
   const char* orbits =
       " AND (?7 IS NULL OR (first_orbit <= ?7 AND coalesce(last_orbit, first_orbit) >= ?7))"
-      " AND ((?8 IS NULL AND ?9 IS NULL) OR EXISTS (SELECT 1 FROM orbit o WHERE o.number"
+      " AND ((?8 IS NULL AND ?9 IS NULL) OR EXISTS (SELECT 1 FROM orbit o WHERE"
+      " o.mission_id = alert.mission_id AND o.number"
       " BETWEEN alert.first_orbit AND coalesce(alert.last_orbit, alert.first_orbit)"
       " AND (?9 IS NULL OR o.start < ?9) AND (?8 IS NULL OR coalesce(o.\"end\", o.start) >= ?8)))";
   return all_rows<AlertRecord>(
       db_,
-      std::string("SELECT ") + kAlertColumns +
-          " FROM alert WHERE (?1 = '' OR severity = ?1) AND (?2 = '' OR updated_at >= ?2) "
-          "AND (?3 IS NULL OR id < ?3) AND (?5 = '' OR rule = ?5) "
-          "AND (?6 = '' OR subject = ?6 OR substr(subject, 1, length(?6) + 1) = ?6 || ' ') "
-          "AND " +
-          state + orbits + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
+      scoped(std::string("SELECT ") + kAlertColumns +
+                 " FROM alert WHERE mission_id = {mission} AND (?1 = '' OR severity = ?1) "
+                 "AND (?2 = '' OR updated_at >= ?2) "
+                 "AND (?3 IS NULL OR id < ?3) AND (?5 = '' OR rule = ?5) "
+                 "AND (?6 = '' OR subject = ?6 OR substr(subject, 1, length(?6) + 1) = ?6 || ' ') "
+                 "AND " +
+                 state + orbits + " ORDER BY id DESC LIMIT " + std::to_string(f.limit),
+             mission_),
       alert_of, [&](sql::Statement& st) {
         st.bind(1, f.severity ? std::string(severity_name(*f.severity)) : std::string());
         st.bind(2, f.since);
@@ -387,18 +411,21 @@ Result<std::vector<AlertRecord>> SqlAlerts::list(const AlertFilter& f) const {
 }
 
 Result<std::optional<AlertRecord>> SqlAlerts::find(std::int64_t id) const {
-  return read_alert(db_, "id = ?1", [&](sql::Statement& s) { s.bind(1, id); });
+  return read_alert(db_, mission_, "id = ?1", [&](sql::Statement& s) { s.bind(1, id); });
 }
 
 Result<std::vector<AlertEvent>> SqlAlerts::events(std::int64_t alert_id) const {
   return all_rows<AlertEvent>(
       db_,
-      std::string("SELECT ") + kEventColumns + " FROM alert_event WHERE alert_id = ?1 ORDER BY id",
+      scoped(std::string("SELECT ") + kEventColumns +
+                 " FROM alert_event WHERE alert_id = ?1 AND alert_id IN "
+                 "(SELECT id FROM alert WHERE mission_id = {mission}) ORDER BY id",
+             mission_),
       event_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
 Result<std::optional<AlertEvent>> SqlAlerts::event(std::int64_t event_id) const {
-  return read_event(db_, event_id);
+  return read_event(db_, mission_, event_id);
 }
 
 // An operator's action on an open alert, in one IMMEDIATE transaction: `act` writes it
@@ -473,7 +500,9 @@ Result<std::optional<AlertRecord>> SqlAlerts::shelve(std::int64_t id, const std:
 
 Result<std::map<Severity, std::int64_t>> SqlAlerts::open_counts() const {
   return counts_of(db_,
-                   "SELECT severity, count(*) FROM alert WHERE state = \'open\' GROUP BY severity",
+                   scoped("SELECT severity, count(*) FROM alert WHERE mission_id = {mission} AND "
+                          "state = 'open' GROUP BY severity",
+                          mission_),
                    parse_severity);
 }
 

@@ -46,14 +46,18 @@ constexpr const char* kJobColumns =
 
 }  // namespace
 
-SqlJobs::SqlJobs(sql::Database& db)
-    : db_(db), by_orbit_(std::string("SELECT ") + kJobColumns + " FROM job WHERE orbit = ?1") {}
+SqlJobs::SqlJobs(sql::Database& db, std::int64_t mission)
+    : db_(db),
+      mission_(mission),
+      by_orbit_(scoped(std::string("SELECT ") + kJobColumns +
+                           " FROM job WHERE mission_id = {mission} AND orbit = ?1",
+                       mission)) {}
 
 namespace {
 
 // Runs a statement that queues jobs of the orbits settled by `now_unix` (?1 the queue
 // time, ?2 the latest change a settled orbit may have): how many it queued.
-Result<std::size_t> queue_jobs(sql::Database& db, const char* text, double settle_s,
+Result<std::size_t> queue_jobs(sql::Database& db, const std::string& text, double settle_s,
                                double now_unix) {
   auto s = sql::Statement::prepare(db, text);
   if (!s) return Error{s.error()};
@@ -68,23 +72,27 @@ Result<std::size_t> queue_jobs(sql::Database& db, const char* text, double settl
 Result<std::size_t> SqlJobs::queue_settled(double settle_s, double now_unix) {
   return queue_jobs(
       db_,
-      "INSERT INTO job (orbit, state, queued_at) "
-      "SELECT o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j ON j.orbit = o.number "
-      "WHERE o.complete = 1 AND o.changed_at <= ?2 "
-      "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS DISTINCT FROM "
-      "o.data_mark)) "
-      "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, reason "
-      "= NULL",
+      scoped("INSERT INTO job (mission_id, orbit, state, queued_at) "
+             "SELECT o.mission_id, o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j "
+             "ON j.mission_id = o.mission_id AND j.orbit = o.number "
+             "WHERE o.mission_id = {mission} AND o.complete = 1 AND o.changed_at <= ?2 "
+             "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS "
+             "DISTINCT FROM o.data_mark)) "
+             "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
+             "queued_at = excluded.queued_at, reason = NULL",
+             mission_),
       settle_s, now_unix);
 }
 
 Result<std::size_t> SqlJobs::queue_all_settled(double settle_s, double now_unix) {
   return queue_jobs(
       db_,
-      "INSERT INTO job (orbit, state, queued_at) "
-      "SELECT number, 'queued', ?1 FROM orbit WHERE complete = 1 AND changed_at <= ?2 "
-      "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
-      "reason = NULL WHERE job.state != 'running'",
+      scoped("INSERT INTO job (mission_id, orbit, state, queued_at) "
+             "SELECT mission_id, number, 'queued', ?1 FROM orbit "
+             "WHERE mission_id = {mission} AND complete = 1 AND changed_at <= ?2 "
+             "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
+             "queued_at = excluded.queued_at, reason = NULL WHERE job.state != 'running'",
+             mission_),
       settle_s, now_unix);
 }
 
@@ -92,11 +100,12 @@ Result<std::optional<JobRecord>> SqlJobs::queue(std::uint32_t orbit_number) {
   // Only for an orbit the store has; a job is never without its orbit (the foreign
   // key), so no job after this means no such orbit.
   auto s = sql::Statement::prepare(
-      db_,
-      "INSERT INTO job (orbit, state, queued_at) "
-      "SELECT ?1, 'queued', ?2 WHERE EXISTS (SELECT 1 FROM orbit WHERE number = ?1) "
-      "ON CONFLICT (orbit) DO UPDATE SET state = 'queued', queued_at = excluded.queued_at, "
-      "reason = NULL WHERE job.state != 'running'");
+      db_, scoped("INSERT INTO job (mission_id, orbit, state, queued_at) "
+                  "SELECT {mission}, ?1, 'queued', ?2 WHERE EXISTS (SELECT 1 FROM orbit "
+                  "WHERE mission_id = {mission} AND number = ?1) "
+                  "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
+                  "queued_at = excluded.queued_at, reason = NULL WHERE job.state != 'running'",
+                  mission_));
   if (!s) return Error{s.error()};
   s.value().bind(1, std::int64_t{orbit_number});
   s.value().bind(2, now_iso());
@@ -107,9 +116,10 @@ Result<std::optional<JobRecord>> SqlJobs::queue(std::uint32_t orbit_number) {
 Result<std::size_t> SqlJobs::requeue_interrupted() {
   // A job without a lease was left by a version before leases (8).
   auto s = sql::Statement::prepare(
-      db_,
-      "UPDATE job SET state = 'queued', leased_by = NULL, lease_until = NULL "
-      "WHERE state = 'running' AND (lease_until IS NULL OR lease_until < ?1)");
+      db_, scoped("UPDATE job SET state = 'queued', leased_by = NULL, lease_until = NULL "
+                  "WHERE mission_id = {mission} AND state = 'running' "
+                  "AND (lease_until IS NULL OR lease_until < ?1)",
+                  mission_));
   if (!s) return Error{s.error()};
   s.value().bind(1, unix_now());
   if (auto r = s.value().run(); !r) return Error{r.error()};
@@ -124,18 +134,18 @@ Result<std::optional<JobRecord>> SqlJobs::claim(double lease_s) {
   // queued (the job_claim index), then those whose holder's lease has run out.
   const char* lock = db_.dialect() == sql::Dialect::kPostgres ? " FOR UPDATE SKIP LOCKED" : "";
   const std::string claimable[] = {
-      "state = 'queued'",
-      "state = 'running' AND lease_until < ?4",
+      "mission_id = {mission} AND state = 'queued'",
+      "mission_id = {mission} AND state = 'running' AND lease_until < ?4",
   };
   const std::string order[] = {"queued_at, orbit", "lease_until, orbit"};
   const double now = unix_now();
   for (int k = 0; k < 2; ++k) {
     auto s = sql::Statement::prepare(
-        db_,
-        "UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1, leased_by = ?2, "
-        "lease_until = ?3 WHERE " +
-            claimable[k] + " AND orbit = (SELECT orbit FROM job WHERE " + claimable[k] +
-            " ORDER BY " + order[k] + " LIMIT 1" + lock + ") RETURNING " + kJobColumns);
+        db_, scoped("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1, "
+                    "leased_by = ?2, lease_until = ?3 WHERE " +
+                        claimable[k] + " AND orbit = (SELECT orbit FROM job WHERE " + claimable[k] +
+                        " ORDER BY " + order[k] + " LIMIT 1" + lock + ") RETURNING " + kJobColumns,
+                    mission_));
     if (!s) return Error{s.error()};
     s.value().bind(1, now_iso());
     s.value().bind(2, this_worker());
@@ -175,10 +185,12 @@ Result<void> store_outcome(sql::Database& db, sql::Statement& s, const JobRecord
 Result<void> SqlJobs::finish(const JobRecord& claimed, std::int64_t data_mark,
                              const std::string& result_json, double duration_s) {
   auto s = sql::Statement::prepare(
-      db_,
-      "UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
-      "duration_s = ?4, reason = NULL, evaluated = 0, leased_by = NULL, lease_until = NULL "
-      "WHERE orbit = ?5 AND state = 'running' AND runs = ?6");
+      db_, scoped("UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
+                  "duration_s = ?4, reason = NULL, evaluated = 0, leased_by = NULL, "
+                  "lease_until = NULL "
+                  "WHERE mission_id = {mission} AND orbit = ?5 AND state = 'running' AND "
+                  "runs = ?6",
+                  mission_));
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, data_mark);
@@ -191,10 +203,11 @@ Result<void> SqlJobs::finish(const JobRecord& claimed, std::int64_t data_mark,
 
 Result<void> SqlJobs::fail(const JobRecord& claimed, const std::string& reason, double duration_s) {
   auto s = sql::Statement::prepare(
-      db_,
-      "UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, duration_s = ?3, "
-      "evaluated = 0, leased_by = NULL, lease_until = NULL "
-      "WHERE orbit = ?4 AND state = 'running' AND runs = ?5");
+      db_, scoped("UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, "
+                  "duration_s = ?3, evaluated = 0, leased_by = NULL, lease_until = NULL "
+                  "WHERE mission_id = {mission} AND orbit = ?4 AND state = 'running' AND "
+                  "runs = ?5",
+                  mission_));
   if (!s) return Error{s.error()};
   s.value().bind(1, now_iso());
   s.value().bind(2, reason);
@@ -207,13 +220,18 @@ Result<void> SqlJobs::fail(const JobRecord& claimed, const std::string& reason, 
 Result<std::vector<JobRecord>> SqlJobs::unevaluated() const {
   return all_rows<JobRecord>(
       db_,
-      std::string("SELECT ") + kJobColumns +
-          " FROM job WHERE evaluated = 0 AND state IN ('done', 'failed') ORDER BY orbit",
+      scoped(std::string("SELECT ") + kJobColumns +
+                 " FROM job WHERE mission_id = {mission} AND evaluated = 0 AND state IN "
+                 "('done', 'failed') ORDER BY orbit",
+             mission_),
       job_of);
 }
 
 Result<std::vector<JobRecord>> SqlJobs::all() const {
-  return all_rows<JobRecord>(db_, std::string("SELECT ") + kJobColumns + " FROM job ORDER BY orbit",
+  return all_rows<JobRecord>(db_,
+                             scoped(std::string("SELECT ") + kJobColumns +
+                                        " FROM job WHERE mission_id = {mission} ORDER BY orbit",
+                                    mission_),
                              job_of);
 }
 
@@ -227,15 +245,21 @@ Result<std::optional<JobRecord>> SqlJobs::find(std::uint32_t orbit_number) const
 Result<std::optional<JobRecord>> SqlJobs::latest_done() const {
   // Backwards along the job table's key: the first done job of a complete orbit.
   auto s = sql::Statement::prepare(
-      db_, std::string("SELECT ") + kJobColumns +
-               " FROM job WHERE state = 'done' AND orbit IN (SELECT number FROM orbit WHERE "
-               "complete = 1) ORDER BY orbit DESC LIMIT 1");
+      db_, scoped(std::string("SELECT ") + kJobColumns +
+                      " FROM job WHERE mission_id = {mission} AND state = 'done' AND orbit IN "
+                      "(SELECT number FROM orbit WHERE mission_id = {mission} AND complete = 1) "
+                      "ORDER BY orbit DESC LIMIT 1",
+                  mission_));
   if (!s) return Error{s.error()};
   return s.value().first_row(job_of);
 }
 
 Result<std::map<JobState, std::int64_t>> SqlJobs::counts() const {
-  return counts_of(db_, "SELECT state, count(*) FROM job GROUP BY state", parse_job_state);
+  return counts_of(
+      db_,
+      scoped("SELECT state, count(*) FROM job WHERE mission_id = {mission} GROUP BY state",
+             mission_),
+      parse_job_state);
 }
 
 }  // namespace staracc::store

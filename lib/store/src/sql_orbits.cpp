@@ -12,14 +12,16 @@
 namespace staracc::store {
 namespace {
 
-Result<std::vector<std::int64_t>> unit_ids(const sql::Database& db) {
-  return all_rows<std::int64_t>(db, "SELECT id FROM unit",
+Result<std::vector<std::int64_t>> unit_ids(const sql::Database& db, std::int64_t mission) {
+  return all_rows<std::int64_t>(db,
+                                scoped("SELECT id FROM unit WHERE mission_id = {mission}", mission),
                                 [](const sql::Statement& s) { return s.column_int(0); });
 }
 
 // Samples of every kind stored in [from, to): what a job of the orbit would read. Per
 // unit, so that each count is a range of the (unit_id, block) primary key.
-Result<std::int64_t> samples_in(const sql::Database& db, double from, double to) {
+Result<std::int64_t> samples_in(const sql::Database& db, std::int64_t mission, double from,
+                                double to) {
   std::int64_t n = 0;
   auto count = [&](const std::string& text, std::optional<std::int64_t> unit) -> Result<void> {
     auto s = sql::Statement::prepare(db, text);
@@ -32,7 +34,7 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
     n += c.value().value_or(0);
     return {};
   };
-  auto ids = unit_ids(db);
+  auto ids = unit_ids(db, mission);
   if (!ids) return Error{ids.error()};
   for (std::int64_t id : ids.value()) {
     const auto attitude = count_interval<telemetry::AttitudeSample>(db, id, from, to);
@@ -41,7 +43,10 @@ Result<std::int64_t> samples_in(const sql::Database& db, double from, double to)
     if (!aux) return Error{aux.error()};
     n += static_cast<std::int64_t>(attitude.value().n + aux.value().n);
   }
-  auto r = count("SELECT count(*) FROM dual_sample WHERE time >= ?1 AND time < ?2", std::nullopt);
+  auto r = count(scoped("SELECT count(*) FROM dual_sample WHERE mission_id = {mission} AND "
+                        "time >= ?1 AND time < ?2",
+                        mission),
+                 std::nullopt);
   if (!r) return Error{r.error()};
   return n;
 }
@@ -66,11 +71,14 @@ struct CommittedSpan {
   double lo, hi;
 };
 
-Result<std::optional<CommittedSpan>> unseen_span(const sql::Database& db) {
-  const auto seen = scalar(db, "SELECT value FROM meta WHERE key = 'orbits_seq'", {});
+Result<std::optional<CommittedSpan>> unseen_span(const sql::Database& db, std::int64_t mission) {
+  const auto seen =
+      scalar(db, scoped("SELECT orbits_seq FROM mission WHERE id = {mission}", mission), {});
   if (!seen) return Error{seen.error()};
   auto span = sql::Statement::prepare(
-      db, "SELECT max(seq), min(min_time), max(max_time) FROM commit_log WHERE seq > ?1");
+      db, scoped("SELECT max(seq), min(min_time), max(max_time) FROM commit_log "
+                 "WHERE mission_id = {mission} AND seq > ?1",
+                 mission));
   if (!span) return Error{span.error()};
   span.value().bind(1, seen.value().value_or(0));
   auto got = span.value().first_row([](const sql::Statement& s) {
@@ -84,25 +92,30 @@ Result<std::optional<CommittedSpan>> unseen_span(const sql::Database& db) {
 
 // The orbit numbers to look at again: those with dual samples in [lo, hi], those
 // whose interval holds any of it, and the one before them (its end may move).
-Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo, double hi) {
+Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, std::int64_t mission,
+                                              double lo, double hi) {
   std::set<std::int64_t> numbers;
   auto collect = [&](const std::string& text) -> Result<void> {
-    auto s = sql::Statement::prepare(db, text);
+    auto s = sql::Statement::prepare(db, scoped(text, mission));
     if (!s) return Error{s.error()};
     s.value().bind(1, lo);
     s.value().bind(2, hi);
     return s.value().each_row(
         [&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
   };
-  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE time >= ?1 AND time <= ?2");
+  if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE mission_id = {mission} AND "
+                       "time >= ?1 AND time <= ?2");
       !r)
     return Error{r.error()};
-  if (auto r = collect(
-          "SELECT number FROM orbit WHERE start <= ?2 AND (\"end\" IS NULL OR \"end\" > ?1)");
+  if (auto r = collect("SELECT number FROM orbit WHERE mission_id = {mission} AND start <= ?2 AND "
+                       "(\"end\" IS NULL OR \"end\" > ?1)");
       !r)
     return Error{r.error()};
   if (!numbers.empty()) {
-    auto prev = scalar(db, "SELECT max(orbit) FROM dual_sample WHERE orbit < ?1",
+    auto prev = scalar(db,
+                       scoped("SELECT max(orbit) FROM dual_sample WHERE mission_id = {mission} AND "
+                              "orbit < ?1",
+                              mission),
                        {static_cast<double>(*numbers.begin())});
     if (!prev) return Error{prev.error()};
     if (prev.value()) numbers.insert(*prev.value());
@@ -112,10 +125,10 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, double lo
 
 // changed_at moves only when what a job would read moves: its data or its bounds.
 constexpr const char* kUpsertOrbit =
-    "INSERT INTO orbit (number, start, \"end\", first_arg_lat_deg, partial, complete, data_mark, "
-    "changed_at) "
-    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
-    "ON CONFLICT (number) DO UPDATE SET "
+    "INSERT INTO orbit (mission_id, number, start, \"end\", first_arg_lat_deg, partial, complete, "
+    "data_mark, changed_at) "
+    "VALUES ({mission}, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+    "ON CONFLICT (mission_id, number) DO UPDATE SET "
     "changed_at = CASE WHEN orbit.data_mark != excluded.data_mark "
     "OR orbit.\"end\" IS DISTINCT FROM excluded.\"end\" OR orbit.start != excluded.start "
     "THEN excluded.changed_at ELSE orbit.changed_at END, "
@@ -155,13 +168,17 @@ Result<std::size_t> upsert_orbit(sql::Database& db, sql::Statement& u, const Orb
 // after its start; the last one is still open.
 class OrbitWriter {
  public:
-  static Result<OrbitWriter> prepare(sql::Database& db) {
-    OrbitWriter w(db);
+  static Result<OrbitWriter> prepare(sql::Database& db, std::int64_t mission) {
+    OrbitWriter w(db, mission);
     auto first_of = sql::Statement::prepare(
-        db, "SELECT time, arg_lat_deg FROM dual_sample WHERE orbit = ?1 ORDER BY time LIMIT 1");
+        db, scoped("SELECT time, arg_lat_deg FROM dual_sample WHERE mission_id = {mission} AND "
+                   "orbit = ?1 ORDER BY time LIMIT 1",
+                   mission));
     auto next_of = sql::Statement::prepare(
-        db, "SELECT orbit FROM dual_sample WHERE orbit > ?1 ORDER BY orbit LIMIT 1");
-    auto upsert = sql::Statement::prepare(db, kUpsertOrbit);
+        db, scoped("SELECT orbit FROM dual_sample WHERE mission_id = {mission} AND orbit > ?1 "
+                   "ORDER BY orbit LIMIT 1",
+                   mission));
+    auto upsert = sql::Statement::prepare(db, scoped(kUpsertOrbit, mission));
     for (auto* st : {&first_of, &next_of, &upsert}) {
       if (!*st) return Error{st->error()};
     }
@@ -187,7 +204,8 @@ class OrbitWriter {
     }
     const auto [start_time, first_arg_lat_deg] = *start.value();
     if (end) end = std::min(*end, start_time + rules.longest_orbit_s);
-    auto mark = samples_in(db_, start_time, end.value_or(std::numeric_limits<double>::infinity()));
+    auto mark = samples_in(db_, mission_, start_time,
+                           end.value_or(std::numeric_limits<double>::infinity()));
     if (!mark) return Error{mark.error()};
     return upsert_orbit(db_, *upsert_,
                         {n, start_time, end, first_arg_lat_deg,
@@ -196,7 +214,7 @@ class OrbitWriter {
   }
 
  private:
-  explicit OrbitWriter(sql::Database& db) : db_(db) {}
+  OrbitWriter(sql::Database& db, std::int64_t mission) : db_(db), mission_(mission) {}
 
   // The first dual sample of orbit n: its time and argument of latitude.
   Result<std::optional<std::pair<double, double>>> first(std::int64_t n) {
@@ -207,14 +225,18 @@ class OrbitWriter {
   }
 
   sql::Database& db_;
+  std::int64_t mission_;
   std::optional<sql::Statement> first_of_, next_of_, upsert_;
 };
 
 }  // namespace
 
-SqlOrbits::SqlOrbits(sql::Database& db)
+SqlOrbits::SqlOrbits(sql::Database& db, std::int64_t mission)
     : db_(db),
-      by_number_(std::string("SELECT ") + kOrbitColumns + " FROM orbit WHERE number = ?1") {}
+      mission_(mission),
+      by_number_(scoped(std::string("SELECT ") + kOrbitColumns +
+                            " FROM orbit WHERE mission_id = {mission} AND number = ?1",
+                        mission)) {}
 
 OrbitRecord orbit_of(const sql::Statement& s) {
   OrbitRecord o;
@@ -232,8 +254,9 @@ OrbitRecord orbit_of(const sql::Statement& s) {
 namespace {
 
 // The earliest attitude sample of any unit in [from, to).
-Result<std::optional<double>> first_attitude_time(const sql::Database& db, double from, double to) {
-  auto ids = unit_ids(db);
+Result<std::optional<double>> first_attitude_time(const sql::Database& db, std::int64_t mission,
+                                                  double from, double to) {
+  auto ids = unit_ids(db, mission);
   if (!ids) return Error{ids.error()};
   std::optional<double> first;
   for (std::int64_t id : ids.value()) {
@@ -247,8 +270,9 @@ Result<std::optional<double>> first_attitude_time(const sql::Database& db, doubl
 // Orbits by the clock (METHODS §5, without dual-unit samples): orbit n is
 // [node + (n - 1) P, node + n P); it is complete once a sample after its end is
 // stored, partial when its first sample is past partial_above_deg of the orbit.
-Result<std::size_t> write_clock_orbits(sql::Database& db, const OrbitRules& rules,
-                                       const CommittedSpan& span, double now_unix) {
+Result<std::size_t> write_clock_orbits(sql::Database& db, std::int64_t mission,
+                                       const OrbitRules& rules, const CommittedSpan& span,
+                                       double now_unix) {
   const OrbitClock& c = *rules.clock;
   auto number_at = [&](double t) {
     return static_cast<std::int64_t>(std::floor((t - c.node_unix) / c.period_s)) + 1;
@@ -257,18 +281,19 @@ Result<std::size_t> write_clock_orbits(sql::Database& db, const OrbitRules& rule
   // have become complete.
   const std::int64_t lo = std::max<std::int64_t>(1, number_at(span.lo) - 1);
   const std::int64_t hi = number_at(span.hi);
-  auto upsert = sql::Statement::prepare(db, kUpsertOrbit);
+  auto upsert = sql::Statement::prepare(db, scoped(kUpsertOrbit, mission));
   if (!upsert) return Error{upsert.error()};
   std::size_t changed = 0;
   for (std::int64_t n = lo; n <= hi; ++n) {
     const double start = c.node_unix + static_cast<double>(n - 1) * c.period_s;
     const double end = start + c.period_s;
-    const auto first = first_attitude_time(db, start, end);
+    const auto first = first_attitude_time(db, mission, start, end);
     if (!first) return Error{first.error()};
     if (!first.value()) continue;  // nothing in this orbit
-    const auto later = first_attitude_time(db, end, std::numeric_limits<double>::infinity());
+    const auto later =
+        first_attitude_time(db, mission, end, std::numeric_limits<double>::infinity());
     if (!later) return Error{later.error()};
-    auto mark = samples_in(db, start, end);
+    auto mark = samples_in(db, mission, start, end);
     if (!mark) return Error{mark.error()};
     const double arg_lat = (*first.value() - start) / c.period_s * 360.0;
     auto r = upsert_orbit(db, upsert.value(),
@@ -282,11 +307,12 @@ Result<std::size_t> write_clock_orbits(sql::Database& db, const OrbitRules& rule
 }
 
 // Orbits from the dual-unit samples' orbit numbers (METHODS §5).
-Result<std::size_t> write_dual_orbits(sql::Database& db, const OrbitRules& rules,
-                                      const CommittedSpan& span, double now_unix) {
-  const auto numbers = orbits_touched(db, span.lo, span.hi);
+Result<std::size_t> write_dual_orbits(sql::Database& db, std::int64_t mission,
+                                      const OrbitRules& rules, const CommittedSpan& span,
+                                      double now_unix) {
+  const auto numbers = orbits_touched(db, mission, span.lo, span.hi);
   if (!numbers) return Error{numbers.error()};
-  auto writer = OrbitWriter::prepare(db);
+  auto writer = OrbitWriter::prepare(db, mission);
   if (!writer) return Error{writer.error()};
   std::size_t changed = 0;
   for (std::int64_t n : numbers.value()) {
@@ -309,16 +335,15 @@ Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix)
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   // Only the orbits that the batches committed since the last refresh touched: every
   // committed batch logs the span of sample times it stored (commit_log).
-  const auto span = unseen_span(db);
+  const auto span = unseen_span(db, mission_);
   if (!span) return Error{span.error()};
   if (!span.value()) return std::size_t{0};  // nothing new
-  const auto changed = rules.clock ? write_clock_orbits(db, rules, *span.value(), now_unix)
-                                   : write_dual_orbits(db, rules, *span.value(), now_unix);
+  const auto changed = rules.clock
+                           ? write_clock_orbits(db, mission_, rules, *span.value(), now_unix)
+                           : write_dual_orbits(db, mission_, rules, *span.value(), now_unix);
   if (!changed) return Error{changed.error()};
-  auto mark_seen =
-      sql::Statement::prepare(db,
-                              "INSERT INTO meta (key, value) VALUES ('orbits_seq', ?1) ON CONFLICT "
-                              "(key) DO UPDATE SET value = excluded.value");
+  auto mark_seen = sql::Statement::prepare(
+      db, scoped("UPDATE mission SET orbits_seq = ?1 WHERE id = {mission}", mission_));
   if (!mark_seen) return Error{mark_seen.error()};
   mark_seen.value().bind(1, span.value()->newest);
   if (auto x = mark_seen.value().run(); !x) return Error{x.error()};
@@ -328,7 +353,11 @@ Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix)
 
 Result<std::vector<OrbitRecord>> SqlOrbits::all() const {
   return all_rows<OrbitRecord>(
-      db_, std::string("SELECT ") + kOrbitColumns + " FROM orbit ORDER BY number", orbit_of);
+      db_,
+      scoped(std::string("SELECT ") + kOrbitColumns +
+                 " FROM orbit WHERE mission_id = {mission} ORDER BY number",
+             mission_),
+      orbit_of);
 }
 
 Result<std::optional<OrbitRecord>> SqlOrbits::find(std::uint32_t number) const {
@@ -346,8 +375,11 @@ Result<std::vector<OrbitRecord>> SqlOrbits::page(std::optional<double> from,
                                    : " AND number > ?3 ORDER BY number LIMIT ?4";
   const std::int64_t no_cursor = newest_first ? std::numeric_limits<std::int64_t>::max() : -1;
   return all_rows<OrbitRecord>(db_,
-                               std::string("SELECT ") + kOrbitColumns +
-                                   " FROM orbit WHERE start >= ?1 AND start < ?2" + order,
+                               scoped(std::string("SELECT ") + kOrbitColumns +
+                                          " FROM orbit WHERE mission_id = {mission} AND "
+                                          "start >= ?1 AND start < ?2" +
+                                          order,
+                                      mission_),
                                orbit_of, [&](sql::Statement& s) {
                                  s.bind(1, from.value_or(-std::numeric_limits<double>::infinity()));
                                  s.bind(2, to.value_or(std::numeric_limits<double>::infinity()));

@@ -27,18 +27,28 @@ Delivery delivery_of(const sql::Statement& s) {
   return d;
 }
 
+// The mission's outbox rows: those of its alerts' events.
+constexpr const char* kOfMission =
+    "event_id IN (SELECT e.id FROM alert_event e JOIN alert a ON a.id = e.alert_id "
+    "WHERE a.mission_id = {mission})";
+
 }  // namespace
 
 Result<std::vector<Delivery>> SqlOutbox::of_alert(std::int64_t alert_id) const {
   return all_rows<Delivery>(db_,
-                            std::string("SELECT ") + kDeliveryColumns +
-                                " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
-                                "WHERE e.alert_id = ?1 ORDER BY d.id",
+                            scoped(std::string("SELECT ") + kDeliveryColumns +
+                                       " FROM alert_outbox d JOIN alert_event e ON e.id = "
+                                       "d.event_id WHERE e.alert_id = ?1 AND " +
+                                       kOfMission + " ORDER BY d.id",
+                                   mission_),
                             delivery_of, [&](sql::Statement& s) { s.bind(1, alert_id); });
 }
 
 Result<std::map<DeliveryState, std::int64_t>> SqlOutbox::counts() const {
-  return counts_of(db_, "SELECT state, count(*) FROM alert_outbox GROUP BY state",
+  return counts_of(db_,
+                   scoped(std::string("SELECT state, count(*) FROM alert_outbox WHERE ") +
+                              kOfMission + " GROUP BY state",
+                          mission_),
                    parse_delivery_state);
 }
 
@@ -46,11 +56,12 @@ Result<std::vector<Delivery>> SqlOutbox::due(double now_unix, const std::string&
   // The oldest pending row of each URL, if it is due.
   return all_rows<Delivery>(
       db_,
-      std::string("SELECT ") + kDeliveryColumns +
-          " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
-          "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' "
-          "AND (?2 = '' OR url = ?2) GROUP BY url) "
-          "AND d.next_attempt_at <= ?1 ORDER BY d.id",
+      scoped(std::string("SELECT ") + kDeliveryColumns +
+                 " FROM alert_outbox d JOIN alert_event e ON e.id = d.event_id "
+                 "WHERE d.id IN (SELECT min(id) FROM alert_outbox WHERE state = 'pending' "
+                 "AND (?2 = '' OR url = ?2) AND " +
+                 kOfMission + " GROUP BY url) AND d.next_attempt_at <= ?1 ORDER BY d.id",
+             mission_),
       delivery_of, [&](sql::Statement& s) {
         s.bind(1, now_unix);
         s.bind(2, url);
@@ -82,9 +93,11 @@ Result<void> SqlOutbox::failed(std::int64_t id, const std::string& error,
 }
 
 Result<std::size_t> SqlOutbox::expire(double created_before_unix) {
-  auto s = sql::Statement::prepare(db_,
-                                   "UPDATE alert_outbox SET state = 'expired' "
-                                   "WHERE state = 'pending' AND created_at < ?1");
+  auto s = sql::Statement::prepare(
+      db_, scoped(std::string("UPDATE alert_outbox SET state = 'expired' "
+                              "WHERE state = 'pending' AND created_at < ?1 AND ") +
+                      kOfMission,
+                  mission_));
   if (!s) return Error{s.error()};
   s.value().bind(1, created_before_unix);
   if (auto r = s.value().run(); !r) return Error{r.error()};

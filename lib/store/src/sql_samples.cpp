@@ -42,8 +42,9 @@ telemetry::DualSample dual_of(const sql::Statement& s) {
 
 // The state of one ingest, and its SQL.
 struct IngestState {
-  explicit IngestState(sql::Database& d) : db(d) {}
+  IngestState(sql::Database& d, std::int64_t m) : db(d), mission(m) {}
   sql::Database& db;
+  std::int64_t mission;
   std::int64_t source_id = 0;
   std::string source_name;
   std::vector<std::int64_t> unit_ids;  // by mission unit index
@@ -181,8 +182,9 @@ struct IngestState {
                   sql::double_text(a.roll_deg), sql::double_text(a.pitch_deg),
                   sql::double_text(a.yaw_deg), a.valid ? "1" : "0", std::to_string(source_id)});
     }
+    // The unit's id says the mission of an angle; a dual sample's is written.
     auto angles_stored =
-        merge("orbit_angle_sample", kAngleColumns, "unit_id, time", "unit_id", rows, b);
+        merge("orbit_angle_sample", kAngleColumns, false, "unit_id, time", "unit_id", rows, b);
     if (!angles_stored) return Error{angles_stored.error()};
     for (std::size_t u = 0; u < unit_ids.size(); ++u) {
       const auto it = angles_stored.value().find(unit_ids[u]);
@@ -201,7 +203,7 @@ struct IngestState {
                  sql::double_text(d.q_b.q0), sql::double_text(d.q_b.q1), sql::double_text(d.q_b.q2),
                  sql::double_text(d.q_b.q3), d.valid_b ? "1" : "0", std::to_string(source_id)});
     }
-    auto dual_stored = merge("dual_sample", kDualColumns, "time", "0", rows, b);
+    auto dual_stored = merge("dual_sample", kDualColumns, true, "time", "0", rows, b);
     if (!dual_stored) return Error{dual_stored.error()};
     const std::uint64_t stored = dual_stored.value().empty() ? 0 : dual_stored.value().at(0);
     b.dual.stored += stored;
@@ -219,11 +221,12 @@ struct IngestState {
     rows += '\n';
   }
 
-  // `rows` (seq, then `columns`) into `table` through its staging table: the rows
-  // stored per `group` (a column, or a constant for one group), and the span of their
-  // times added to the batch's.
+  // `rows` (seq, then `columns`) into `table` through its staging table, with the
+  // mission's id as its mission_id when it has one: the rows stored per `group` (a
+  // column, or a constant for one group), and the span of their times added to the
+  // batch's.
   Result<std::map<std::int64_t, std::uint64_t>> merge(const std::string& table,
-                                                      const std::string& columns,
+                                                      const std::string& columns, bool with_mission,
                                                       const std::string& key,
                                                       const std::string& group,
                                                       const std::string& rows, BatchCounts& b) {
@@ -232,15 +235,18 @@ struct IngestState {
     const std::string staging = "staging_" + table;
     // A temporary table per connection, emptied by each commit (and by a rollback
     // of the batch, with everything else).
-    if (auto r = db.exec("CREATE TEMP TABLE IF NOT EXISTS " + staging + " (seq bigint, LIKE " +
-                         table + ") ON COMMIT DELETE ROWS");
+    if (auto r = db.exec("CREATE TEMP TABLE IF NOT EXISTS " + staging +
+                         " ON COMMIT DELETE ROWS AS SELECT 0::bigint AS seq, " + columns +
+                         " FROM " + table + " WITH NO DATA");
         !r)
       return Error{r.error()};
     if (auto r = db.copy_in("COPY " + staging + " (seq, " + columns + ") FROM STDIN", rows); !r)
       return Error{r.error()};
+    const std::string into = with_mission ? "mission_id, " + columns : columns;
+    const std::string values = with_mission ? scoped("{mission}, " + columns, mission) : columns;
     auto s = sql::Statement::prepare(
-        db, "WITH stored AS (INSERT INTO " + table + " (" + columns + ") SELECT DISTINCT ON (" +
-                key + ") " + columns + " FROM " + staging + " ORDER BY " + key +
+        db, "WITH stored AS (INSERT INTO " + table + " (" + into + ") SELECT DISTINCT ON (" + key +
+                ") " + values + " FROM " + staging + " ORDER BY " + key +
                 ", seq ON CONFLICT DO NOTHING RETURNING " + group +
                 " AS g, time) SELECT g, count(*), min(time), max(time) FROM stored GROUP BY g");
     if (!s) return Error{s.error()};
@@ -394,8 +400,11 @@ namespace {
 Result<void> register_units(sql::Database& db, const mission::MissionDictionary& mission,
                             IngestState& w) {
   auto unit_insert = sql::Statement::prepare(
-      db, "INSERT INTO unit (name) VALUES (?1) ON CONFLICT (name) DO NOTHING");
-  auto unit_select = sql::Statement::prepare(db, "SELECT id FROM unit WHERE name = ?1");
+      db, scoped("INSERT INTO unit (mission_id, name) VALUES ({mission}, ?1) "
+                 "ON CONFLICT (mission_id, name) DO NOTHING",
+                 w.mission));
+  auto unit_select = sql::Statement::prepare(
+      db, scoped("SELECT id FROM unit WHERE mission_id = {mission} AND name = ?1", w.mission));
   if (!unit_insert || !unit_select)
     return Error{!unit_insert ? unit_insert.error() : unit_select.error()};
   for (const mission::UnitInfo& u : mission.units) {
@@ -413,15 +422,17 @@ Result<void> register_units(sql::Database& db, const mission::MissionDictionary&
 }
 
 // The source's row, running (again, for a source ingested before): its id.
-Result<std::int64_t> start_source(sql::Database& db, const std::string& source_name,
-                                  const std::string& kind, std::optional<std::int64_t> size_bytes) {
+Result<std::int64_t> start_source(sql::Database& db, std::int64_t mission,
+                                  const std::string& source_name, const std::string& kind,
+                                  std::optional<std::int64_t> size_bytes) {
   auto source = sql::Statement::prepare(
-      db,
-      "INSERT INTO ingest_source (name, kind, size_bytes, state, started_at) "
-      "VALUES (?1, ?2, ?3, 'running', ?4) "
-      "ON CONFLICT (name) DO UPDATE SET kind = excluded.kind, size_bytes = excluded.size_bytes, "
-      "state = 'running', started_at = excluded.started_at, finished_at = NULL, error = NULL "
-      "RETURNING id");
+      db, scoped("INSERT INTO ingest_source (mission_id, name, kind, size_bytes, state, "
+                 "started_at) VALUES ({mission}, ?1, ?2, ?3, 'running', ?4) "
+                 "ON CONFLICT (name) DO UPDATE SET mission_id = excluded.mission_id, "
+                 "kind = excluded.kind, size_bytes = excluded.size_bytes, state = 'running', "
+                 "started_at = excluded.started_at, finished_at = NULL, error = NULL "
+                 "RETURNING id",
+                 mission));
   if (!source) return Error{source.error()};
   source.value().bind(1, source_name);
   source.value().bind(2, kind);
@@ -441,17 +452,19 @@ Result<void> prepare_ingest(IngestState& w) {
   } statements[] = {
       {&w.angles, std::string("INSERT INTO orbit_angle_sample (") + kAngleColumns +
                       ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT DO NOTHING"},
-      {&w.dual, std::string("INSERT INTO dual_sample (") + kDualColumns +
-                    ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
-                    "?16) ON CONFLICT DO NOTHING"},
+      {&w.dual, scoped(std::string("INSERT INTO dual_sample (mission_id, ") + kDualColumns +
+                           ") VALUES ({mission}, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, "
+                           "?12, ?13, ?14, ?15, ?16) ON CONFLICT DO NOTHING",
+                       w.mission)},
       {&w.source_done,
        "UPDATE ingest_source SET state = 'complete', finished_at = ?1, counters = ?2, "
        "stored = ?3 WHERE id = ?4"},
       {&w.source_failed,
        "UPDATE ingest_source SET state = 'failed', finished_at = ?1, error = ?2 WHERE id = ?3"},
       {&w.log_commit,
-       "INSERT INTO commit_log (source_id, min_time, max_time, committed_at) VALUES (?1, ?2, ?3, "
-       "?4)"},
+       scoped("INSERT INTO commit_log (mission_id, source_id, min_time, max_time, committed_at) "
+              "VALUES ({mission}, ?1, ?2, ?3, ?4)",
+              w.mission)},
       {&w.checkpoint,
        "INSERT INTO raw_checkpoint (file, resume_offset, closed, updated_at) VALUES (?1, ?2, ?3, "
        "?4) "
@@ -480,11 +493,11 @@ Result<std::unique_ptr<IngestWriter>> SqlSamples::begin_ingest(
     const mission::MissionDictionary& mission, const std::string& source_name,
     const std::string& kind, std::optional<std::int64_t> size_bytes, std::size_t batch_rows) {
   auto fail = [&](const std::string& e) { return make_error(source_name + ": " + e); };
-  auto w = std::make_unique<IngestState>(db_);
+  auto w = std::make_unique<IngestState>(db_, mission_);
   w->source_name = source_name;
   w->batch_rows = std::max<std::size_t>(1, batch_rows);
   if (auto r = register_units(db_, mission, *w); !r) return fail(r.error());
-  auto source_id = start_source(db_, source_name, kind, size_bytes);
+  auto source_id = start_source(db_, mission_, source_name, kind, size_bytes);
   if (!source_id) return fail(source_id.error());
   w->source_id = source_id.value();
   if (auto r = prepare_ingest(*w); !r) return fail(r.error());
@@ -509,8 +522,9 @@ Result<std::vector<RawCheckpoint>> SqlSamples::raw_checkpoints() const {
 Result<std::vector<SourceInfo>> SqlSamples::sources() const {
   return all_rows<SourceInfo>(
       db_,
-      "SELECT id, name, kind, size_bytes, state, started_at, finished_at, counters, stored, error "
-      "FROM ingest_source ORDER BY id",
+      scoped("SELECT id, name, kind, size_bytes, state, started_at, finished_at, counters, "
+             "stored, error FROM ingest_source WHERE mission_id = {mission} ORDER BY id",
+             mission_),
       [](const sql::Statement& st) {
         SourceInfo i;
         i.id = st.column_int(0);
@@ -527,17 +541,21 @@ Result<std::vector<SourceInfo>> SqlSamples::sources() const {
       });
 }
 
-SqlSamples::SqlSamples(sql::Database& db)
+SqlSamples::SqlSamples(sql::Database& db, std::int64_t mission)
     : db_(db),
-      unit_list_("SELECT id, name FROM unit ORDER BY id"),
+      mission_(mission),
+      unit_list_(
+          scoped("SELECT id, name FROM unit WHERE mission_id = {mission} ORDER BY id", mission)),
       // Per unit, so that each query is a range of the (unit_id, block) primary key.
       attitude_of_unit_(blocks_query<telemetry::AttitudeSample>()),
       aux_of_unit_(blocks_query<telemetry::AuxSample>()),
       attitude_size_(blocks_size_query<telemetry::AttitudeSample>()),
       aux_size_(blocks_size_query<telemetry::AuxSample>()),
-      dual_in_interval_(
+      dual_in_interval_(scoped(
           "SELECT time, orbit, arg_lat_deg, time_a, qa0, qa1, qa2, qa3, valid_a, time_b, qb0, "
-          "qb1, qb2, qb3, valid_b FROM dual_sample WHERE time >= ?1 AND time < ?2 ORDER BY time") {}
+          "qb1, qb2, qb3, valid_b FROM dual_sample WHERE mission_id = {mission} AND time >= ?1 "
+          "AND time < ?2 ORDER BY time",
+          mission)) {}
 
 namespace {
 
@@ -591,7 +609,7 @@ Result<std::vector<telemetry::AttitudeSample>> SqlSamples::attitude_page(
     std::optional<double> after, std::size_t limit) const {
   const double inf = std::numeric_limits<double>::infinity();
   auto id = all_rows<std::int64_t>(
-      db_, "SELECT id FROM unit WHERE name = ?1",
+      db_, scoped("SELECT id FROM unit WHERE mission_id = {mission} AND name = ?1", mission_),
       [](const sql::Statement& s) { return s.column_int(0); },
       [&](sql::Statement& s) { s.bind(1, unit); });
   if (!id) return Error{id.error()};
@@ -617,8 +635,9 @@ Result<std::vector<telemetry::AttitudeSample>> SqlSamples::attitude_page(
 Result<std::vector<std::pair<std::string, std::int64_t>>> SqlSamples::units() const {
   return all_rows<std::pair<std::string, std::int64_t>>(
       db_,
-      "SELECT u.name, (SELECT coalesce(sum(b.n), 0) FROM attitude_block b WHERE b.unit_id = u.id) "
-      "FROM unit u ORDER BY u.id",
+      scoped("SELECT u.name, (SELECT coalesce(sum(b.n), 0) FROM attitude_block b "
+             "WHERE b.unit_id = u.id) FROM unit u WHERE u.mission_id = {mission} ORDER BY u.id",
+             mission_),
       [](const sql::Statement& s) {
         return std::pair{s.column_text(0), s.column_int(1)};
       });

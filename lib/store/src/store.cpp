@@ -62,10 +62,33 @@ std::string set_version_sql(sql::Dialect dialect, int v) {
              : "PRAGMA user_version = " + std::to_string(v) + ";";
 }
 
+Result<int> migrate_locked(sql::Database& d);
+
 // Applies the migrations above the store's version: the write lock first, then the
 // version again, so two processes opening a new store at once both succeed, the
 // second finding the first one's work done. The version reached.
+//
+// SQLite changes a table's key only by rebuilding the table (010), which its foreign
+// keys forbid while they are on: they are off during the migration, which checks them
+// all before it commits, as SQLite's ALTER TABLE page asks.
 Result<int> migrate(sql::Database& d) {
+  if (d.dialect() == sql::Dialect::kPostgres) return migrate_locked(d);
+  if (auto r = d.exec("PRAGMA foreign_keys=OFF"); !r) return Error{r.error()};
+  auto at = migrate_locked(d);
+  if (auto r = d.exec("PRAGMA foreign_keys=ON"); !r) return Error{r.error()};
+  return at;
+}
+
+// The first row of PRAGMA foreign_key_check, as a message; none when every key holds.
+Result<std::optional<std::string>> broken_foreign_key(const sql::Database& d) {
+  auto s = sql::Statement::prepare(d, "PRAGMA foreign_key_check");
+  if (!s) return Error{s.error()};
+  return s.value().first_row([](const sql::Statement& row) {
+    return "a row of " + row.column_text(0) + " names a missing row of " + row.column_text(2);
+  });
+}
+
+Result<int> migrate_locked(sql::Database& d) {
   sql::Transaction tx(d);
   if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
   if (d.dialect() == sql::Dialect::kPostgres) {
@@ -89,23 +112,128 @@ Result<int> migrate(sql::Database& d) {
     }
     at = v;
   }
+  if (d.dialect() == sql::Dialect::kSqlite) {
+    auto broken = broken_foreign_key(d);
+    if (!broken) return Error{broken.error()};
+    if (broken.value())
+      return make_error("the migrated store is not consistent: " + *broken.value());
+  }
   if (auto r = tx.commit(); !r) return Error{r.error()};
   return at;
 }
 
+struct MissionRow {
+  std::int64_t id;
+  std::string name;
+};
+
+Result<std::vector<MissionRow>> mission_rows(const sql::Database& d) {
+  return all_rows<MissionRow>(d, "SELECT id, name FROM mission ORDER BY name",
+                              [](const sql::Statement& s) {
+                                return MissionRow{s.column_int(0), s.column_text(1)};
+                              });
+}
+
+std::string names_of(const std::vector<MissionRow>& rows) {
+  std::string out;
+  for (const MissionRow& m : rows) {
+    if (!out.empty()) out += ", ";
+    out += m.name.empty() ? "(unnamed)" : m.name;
+  }
+  return out.empty() ? "none" : out;
+}
+
+// The mission a Store is asked for, by Store::open's rules: its id and name. What it
+// reads and what it writes are one IMMEDIATE transaction when it may write, so two
+// processes naming a new mission at once make it once.
+Result<MissionRow> take_mission(sql::Database& d, const std::string& name, MissionUse use) {
+  auto rows = mission_rows(d);
+  if (!rows) return Error{rows.error()};
+  auto find = [&](const std::vector<MissionRow>& all) -> std::optional<MissionRow> {
+    for (const MissionRow& m : all) {
+      if (m.name == name) return m;
+    }
+    if (all.size() == 1 && all.front().name.empty()) return all.front();
+    return std::nullopt;
+  };
+  if (name.empty()) {
+    if (rows.value().size() == 1) return rows.value().front();
+    return make_error("the store holds " + std::to_string(rows.value().size()) + " missions (" +
+                      names_of(rows.value()) + "): name one");
+  }
+  auto found = find(rows.value());
+  if (found && found->name == name) return *found;
+  if (use == MissionUse::kExisting) {
+    if (found) return *found;  // the unnamed one, read as it is
+    return make_error("no mission " + name + " in the store (it holds " + names_of(rows.value()) +
+                      ")");
+  }
+  sql::Transaction tx(d);
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  rows = mission_rows(d);  // again, under the write lock
+  if (!rows) return Error{rows.error()};
+  found = find(rows.value());
+  std::int64_t id = 0;
+  if (found && found->name == name) {
+    id = found->id;
+  } else if (found) {
+    auto s = sql::Statement::prepare(d, "UPDATE mission SET name = ?1 WHERE id = ?2");
+    if (!s) return Error{s.error()};
+    s.value().bind(1, name);
+    s.value().bind(2, found->id);
+    if (auto r = s.value().run(); !r) return Error{r.error()};
+    id = found->id;
+  } else {
+    auto s = sql::Statement::prepare(d, "INSERT INTO mission (name) VALUES (?1) RETURNING id");
+    if (!s) return Error{s.error()};
+    s.value().bind(1, name);
+    auto made = inserted_id(s.value());
+    if (!made) return Error{made.error()};
+    id = made.value();
+  }
+  if (auto r = tx.commit(); !r) return Error{r.error()};
+  return MissionRow{id, name};
+}
+
 }  // namespace
 
-struct Store::Impl {
-  explicit Impl(sql::Database d)
-      : db(std::move(d)), samples(db), orbits(db), jobs(db), alerts(db), outbox(db) {}
-  sql::Database db;
-  int version = 0;
+// The repositories of one mission over one connection.
+struct MissionRepositories {
+  MissionRepositories(sql::Database& db, std::int64_t mission)
+      : samples(db, mission),
+        orbits(db, mission),
+        jobs(db, mission),
+        alerts(db, mission),
+        outbox(db, mission) {}
   SqlSamples samples;
   SqlOrbits orbits;
   SqlJobs jobs;
   SqlAlerts alerts;
   SqlOutbox outbox;
 };
+
+struct Store::Impl {
+  explicit Impl(sql::Database d) : db(std::move(d)) {}
+  sql::Database db;
+  int version = 0;
+  std::int64_t mission_id = 0;
+  std::string mission;
+  std::optional<MissionRepositories> repositories;  // once the mission is known
+};
+
+std::string scoped(std::string_view text, std::int64_t mission) {
+  static constexpr std::string_view kToken = "{mission}";
+  const std::string id = std::to_string(mission);
+  std::string out;
+  out.reserve(text.size() + 8);
+  for (std::size_t at = 0;;) {
+    const std::size_t next = text.find(kToken, at);
+    out += text.substr(at, next == std::string_view::npos ? std::string_view::npos : next - at);
+    if (next == std::string_view::npos) return out;
+    out += id;
+    at = next + kToken.size();
+  }
+}
 
 Result<sql::Statement*> CachedStatement::get(const sql::Database& db) {
   if (!statement_) {
@@ -136,57 +264,108 @@ Store::Store(Store&&) noexcept = default;
 Store& Store::operator=(Store&&) noexcept = default;
 Store::~Store() = default;
 
-Result<Store> Store::open(const std::string& location) {
+Result<sql::Database> open_upgraded(const std::string& location, int& version) {
   auto db = sql::Database::open(location);
   if (!db) return Error{db.error()};
-  auto impl = std::make_unique<Impl>(std::move(db).value());
   auto fail = [&](const std::string& e) { return make_error(sql::redacted(location) + ": " + e); };
-  const sql::Dialect dialect = impl->db.dialect();
+  const sql::Dialect dialect = db.value().dialect();
   const auto& all = migrations(dialect);
   const int newest = all.empty() ? 0 : version_of(all.back().name);
   if (dialect == sql::Dialect::kSqlite) {
-    if (auto r = set_pragmas(impl->db); !r) return fail(r.error());
+    if (auto r = set_pragmas(db.value()); !r) return fail(r.error());
   }
-  auto version = schema_version_of(impl->db);
-  if (!version) return fail(version.error());
-  impl->version = version.value();
-  if (impl->version < newest) {
-    auto migrated = migrate(impl->db);
+  auto at = schema_version_of(db.value());
+  if (!at) return fail(at.error());
+  version = at.value();
+  if (version < newest) {
+    auto migrated = migrate(db.value());
     if (!migrated) return fail(migrated.error());
-    impl->version = migrated.value();
+    version = migrated.value();
   }
-  if (impl->version > newest) {
-    return fail("schema version " + std::to_string(impl->version) +
+  if (version > newest) {
+    return fail("schema version " + std::to_string(version) +
                 " is newer than this staracc knows (" + std::to_string(newest) +
                 "); upgrade staracc");
   }
+  return db;
+}
+
+Result<Store> Store::open(const std::string& location, const std::string& mission, MissionUse use) {
+  int version = 0;
+  auto db = open_upgraded(location, version);
+  if (!db) return Error{db.error()};
+  auto impl = std::make_unique<Impl>(std::move(db).value());
+  impl->version = version;
+  auto fail = [&](const std::string& e) { return make_error(sql::redacted(location) + ": " + e); };
+  auto taken = take_mission(impl->db, mission, use);
+  if (!taken) return fail(taken.error());
+  impl->mission_id = taken.value().id;
+  impl->mission = taken.value().name;
+  impl->repositories.emplace(impl->db, impl->mission_id);
   return Store(std::move(impl));
 }
 
 int Store::schema_version() const { return impl_->version; }
+const std::string& Store::mission() const { return impl_->mission; }
 
-SampleRepository& Store::samples() { return impl_->samples; }
-const SampleRepository& Store::samples() const { return impl_->samples; }
-OrbitRepository& Store::orbits() { return impl_->orbits; }
-const OrbitRepository& Store::orbits() const { return impl_->orbits; }
-JobQueue& Store::jobs() { return impl_->jobs; }
-const JobQueue& Store::jobs() const { return impl_->jobs; }
-AlertRepository& Store::alerts() { return impl_->alerts; }
-const AlertRepository& Store::alerts() const { return impl_->alerts; }
-Outbox& Store::outbox() { return impl_->outbox; }
-const Outbox& Store::outbox() const { return impl_->outbox; }
+Result<std::vector<std::string>> Store::missions() const {
+  auto rows = mission_rows(impl_->db);
+  if (!rows) return Error{rows.error()};
+  std::vector<std::string> out;
+  for (const MissionRow& m : rows.value()) out.push_back(m.name);
+  return out;
+}
+
+Result<std::string> Store::mission_dictionary(const std::string& mission) const {
+  auto s = sql::Statement::prepare(impl_->db, "SELECT dictionary FROM mission WHERE name = ?1");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, mission);
+  auto text = s.value().first_row([](const sql::Statement& row) { return row.column_text(0); });
+  if (!text) return Error{text.error()};
+  return text.value().value_or(std::string());
+}
+
+Result<void> Store::register_dictionary(const std::string& dictionary_json) {
+  // Read first: a daemon's every connection registers it, and an unchanged
+  // dictionary is no write.
+  auto now = mission_dictionary(impl_->mission);
+  if (!now) return Error{now.error()};
+  if (now.value() == dictionary_json) return {};
+  auto s = sql::Statement::prepare(impl_->db, "UPDATE mission SET dictionary = ?1 WHERE id = ?2");
+  if (!s) return Error{s.error()};
+  s.value().bind(1, dictionary_json);
+  s.value().bind(2, impl_->mission_id);
+  return s.value().run();
+}
+
+SampleRepository& Store::samples() { return impl_->repositories->samples; }
+const SampleRepository& Store::samples() const { return impl_->repositories->samples; }
+OrbitRepository& Store::orbits() { return impl_->repositories->orbits; }
+const OrbitRepository& Store::orbits() const { return impl_->repositories->orbits; }
+JobQueue& Store::jobs() { return impl_->repositories->jobs; }
+const JobQueue& Store::jobs() const { return impl_->repositories->jobs; }
+AlertRepository& Store::alerts() { return impl_->repositories->alerts; }
+const AlertRepository& Store::alerts() const { return impl_->repositories->alerts; }
+Outbox& Store::outbox() { return impl_->repositories->outbox; }
+const Outbox& Store::outbox() const { return impl_->repositories->outbox; }
 
 Result<std::map<std::string, std::int64_t>> Store::table_counts() const {
   std::map<std::string, std::int64_t> out;
   // The samples of the block tables keep the names of the row tables they were.
   const std::pair<const char*, const char*> counts[] = {
-      {"attitude_sample", "SELECT coalesce(sum(n), 0) FROM attitude_block"},
-      {"aux_sample", "SELECT coalesce(sum(n), 0) FROM aux_block"},
-      {"orbit_angle_sample", "SELECT count(*) FROM orbit_angle_sample"},
-      {"dual_sample", "SELECT count(*) FROM dual_sample"},
-      {"ingest_source", "SELECT count(*) FROM ingest_source"}};
+      {"attitude_sample",
+       "SELECT coalesce(sum(n), 0) FROM attitude_block WHERE unit_id IN "
+       "(SELECT id FROM unit WHERE mission_id = {mission})"},
+      {"aux_sample",
+       "SELECT coalesce(sum(n), 0) FROM aux_block WHERE unit_id IN "
+       "(SELECT id FROM unit WHERE mission_id = {mission})"},
+      {"orbit_angle_sample",
+       "SELECT count(*) FROM orbit_angle_sample WHERE unit_id IN "
+       "(SELECT id FROM unit WHERE mission_id = {mission})"},
+      {"dual_sample", "SELECT count(*) FROM dual_sample WHERE mission_id = {mission}"},
+      {"ingest_source", "SELECT count(*) FROM ingest_source WHERE mission_id = {mission}"}};
   for (const auto& [t, query] : counts) {
-    auto s = sql::Statement::prepare(impl_->db, query);
+    auto s = sql::Statement::prepare(impl_->db, scoped(query, impl_->mission_id));
     if (!s) return Error{s.error()};
     auto n = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
     if (!n) return Error{n.error()};

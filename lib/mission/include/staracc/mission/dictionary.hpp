@@ -235,6 +235,7 @@ struct MissionDictionary {
   std::vector<UnitInfo> units;
   std::vector<PacketLayout> packets;
   MissionConstants constants;
+  std::string json;  // the text it was parsed from (the store keeps it for readers)
 
   // The layout of an APID, or null when the mission does not know it.
   const PacketLayout* find(std::uint16_t apid) const;

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "staracc/core/result.hpp"
 #include "staracc/store/alert_repository.hpp"
@@ -25,16 +26,42 @@ bool is_postgres_location(const std::string& location);
 // The location for messages and logs: a URI's password replaced by ***.
 std::string redacted_location(const std::string& location);
 
+// How Store::open takes the mission it is asked for.
+enum class MissionUse : std::uint8_t {
+  kCreate,   // a process that writes the mission's data: the mission is made if new
+  kExisting  // a reader: the mission must be in the store
+};
+
+// A store holds one or several missions (a constellation's satellites); each Store
+// object reads and writes one of them, and every repository it hands out sees only
+// that mission's units, samples, orbits, jobs and alerts. A mission is named by its
+// dictionary's "mission" (mission::MissionDictionary::mission).
 class Store {
  public:
   // Opens or creates the database (an SQLite path, or a postgresql:// URI of a database
-  // that exists) and applies the migrations it lacks.
-  static Result<Store> open(const std::string& location);
+  // that exists), applies the migrations it lacks, and takes the mission named:
+  // - none (""): the store's only mission; an error when it holds several;
+  // - a name: that mission. A store whose only mission has no name yet (made before
+  //   missions were, or by a process that named none) is that one's, and kCreate
+  //   gives it the name. Otherwise kCreate makes the mission and kExisting is an
+  //   error naming the missions there are.
+  static Result<Store> open(const std::string& location, const std::string& mission = {},
+                            MissionUse use = MissionUse::kCreate);
   Store(Store&&) noexcept;
   Store& operator=(Store&&) noexcept;
   ~Store();
 
   int schema_version() const;
+  // The mission this object reads and writes ('' while unnamed).
+  const std::string& mission() const;
+  // Every mission of the store, by name, sorted.
+  Result<std::vector<std::string>> missions() const;
+  // The dictionary JSON the mission's writer last registered (kCreate with
+  // `dictionary_json`), or '' when none did.
+  Result<std::string> mission_dictionary(const std::string& mission) const;
+  // Records the dictionary the mission is written with, so that a reader without it
+  // (the API of another mission's daemon) can describe the mission.
+  Result<void> register_dictionary(const std::string& dictionary_json);
 
   SampleRepository& samples();
   const SampleRepository& samples() const;
