@@ -60,7 +60,7 @@ staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp link/fields
              DEPS staracc::link staracc::sim staracc::mission_methods)
 target_compile_definitions(test_link PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
                            STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-staracc_test(store SOURCES store/store_test.cpp store/sql_test.cpp store/sample_blocks_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
+staracc_test(store SOURCES store/store_test.cpp store/missions_test.cpp store/sql_test.cpp store/sample_blocks_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
 staracc_test_on_postgres(store)
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)

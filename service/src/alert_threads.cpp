@@ -51,9 +51,9 @@ void log_job_outcome(const jobs::JobOutcome& outcome) {
     log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
 }
 
-void watch_links(const std::string& db, const EngineSource& engine, const LinkRegistry& registry,
-                 const std::atomic<bool>& stop) {
-  auto s = store::Store::open(db);
+void watch_links(const std::string& db, const std::string& mission, const EngineSource& engine,
+                 const LinkRegistry& registry, const std::atomic<bool>& stop) {
+  auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
   if (!s) {
     log(Level::kError, "alerts: " + s.error());
     return;
@@ -95,9 +95,10 @@ void watch_links(const std::string& db, const EngineSource& engine, const LinkRe
   }
 }
 
-void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options,
-                      const std::string& url, const std::atomic<bool>& stop, double period_s) {
-  auto s = store::Store::open(db);
+void deliver_webhooks(const std::string& db, const std::string& mission,
+                      const alerts::DeliveryOptions& options, const std::string& url,
+                      const std::atomic<bool>& stop, double period_s) {
+  auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
   if (!s) {
     log(Level::kError, "webhooks: " + s.error());
     return;
@@ -135,7 +136,7 @@ void WebhookThreads::run(const alerts::AlertConfig& config) {
   stop_ = false;
   // Each thread reads the vectors' own copies, which live until the threads are joined.
   for (const std::string& url : urls_) {
-    threads_.emplace_back([this, &url] { deliver_webhooks(db_, options_, url, stop_); });
+    threads_.emplace_back([this, &url] { deliver_webhooks(db_, mission_, options_, url, stop_); });
   }
 }
 

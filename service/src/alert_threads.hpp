@@ -33,19 +33,23 @@ void log_job_outcome(const jobs::JobOutcome& outcome);
 // The alert engine in use.
 using EngineSource = std::function<std::shared_ptr<const alerts::AlertEngine>()>;
 
-// Every link_check_s of the engine in use.
-void watch_links(const std::string& db, const EngineSource& engine, const LinkRegistry& registry,
-                 const std::atomic<bool>& stop);
+// Every link_check_s of the engine in use. `mission` names the daemon's mission in
+// the store at `db` (its alerts are that mission's).
+void watch_links(const std::string& db, const std::string& mission, const EngineSource& engine,
+                 const LinkRegistry& registry, const std::atomic<bool>& stop);
 
-void deliver_webhooks(const std::string& db, const alerts::DeliveryOptions& options,
-                      const std::string& url, const std::atomic<bool>& stop, double period_s = 0.5);
+// The outbox of the mission's alerts, to `url`.
+void deliver_webhooks(const std::string& db, const std::string& mission,
+                      const alerts::DeliveryOptions& options, const std::string& url,
+                      const std::atomic<bool>& stop, double period_s = 0.5);
 
 // A delivery thread per webhook URL of a config; started again for a reload that
 // changes the URLs or the delivery options. Notifications wait in the store's outbox
 // meanwhile, so a restart of the threads loses none.
 class WebhookThreads {
  public:
-  explicit WebhookThreads(std::string db) : db_(std::move(db)) {}
+  WebhookThreads(std::string db, std::string mission)
+      : db_(std::move(db)), mission_(std::move(mission)) {}
   ~WebhookThreads() { stop(); }
   WebhookThreads(const WebhookThreads&) = delete;
   WebhookThreads& operator=(const WebhookThreads&) = delete;
@@ -56,7 +60,7 @@ class WebhookThreads {
   void stop();
 
  private:
-  std::string db_;
+  std::string db_, mission_;
   std::vector<std::string> urls_;
   alerts::DeliveryOptions options_;
   std::atomic<bool> stop_{false};

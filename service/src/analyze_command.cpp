@@ -91,11 +91,12 @@ Result<void> read_bounds(const AnalyzeFlags& f, analysis::IntervalInput& input) 
   return {};
 }
 
-// The interval's samples from the store.
-Result<void> load_from_store(const std::string& db_path, analysis::IntervalInput& input) {
+// The interval's samples of the mission from the store.
+Result<void> load_from_store(const std::string& db_path, const std::string& mission,
+                             analysis::IntervalInput& input) {
   if (!store::is_postgres_location(db_path) && !std::filesystem::exists(db_path))
     return make_error(db_path + ": no such database (fill one with 'staracc ingest')");
-  auto store = store::Store::open(db_path);
+  auto store = store::Store::open(db_path, mission, store::MissionUse::kExisting);
   if (!store) return Error{store.error()};
   if (auto r = store.value().samples().load_interval(input.from, input.to, input); !r)
     return make_error(db_path + ": " + r.error());
@@ -146,7 +147,8 @@ int analyze_command(std::span<char* const> args) {
   input.unit_a = f.unit_a.empty() ? mission.value().unit_a() : f.unit_a;
   input.unit_b = f.unit_b.empty() ? mission.value().unit_b() : f.unit_b;
   if (auto r = read_bounds(f, input); !r) return fail(kExitUsage, r.error());
-  auto loaded = f.db_path.empty() ? load_from_csv(f, input) : load_from_store(f.db_path, input);
+  auto loaded = f.db_path.empty() ? load_from_csv(f, input)
+                                  : load_from_store(f.db_path, mission.value().mission, input);
   if (!loaded) return fail(kExitFailure, loaded.error());
   if (auto r = check_units(f, input); !r) return fail(kExitFailure, r.error());
 

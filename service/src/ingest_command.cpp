@@ -180,7 +180,7 @@ int ingest_command(std::span<char* const> args) {
                  "CADUs cannot be read (a level-0 file is --input packets)\n");
     return kExitFailure;
   }
-  auto store = store::Store::open(f.db_path);
+  auto store = store::Store::open(f.db_path, m);
   if (!store) {
     std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());
     return kExitFailure;

@@ -753,7 +753,7 @@ struct Links::Impl {
 Result<std::size_t> recover_raw_archives(const ServeConfig& config,
                                          const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry) {
-  auto store = store::Store::open(config.db);
+  auto store = store::Store::open(config.db, mission);
   if (!store) return Error{store.error()};
   auto checkpoints = store.value().samples().raw_checkpoints();
   if (!checkpoints) return Error{checkpoints.error()};

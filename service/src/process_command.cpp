@@ -97,7 +97,7 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
     stop = true;
   };
   auto work = [&] {
-    auto store = store::Store::open(db_path);
+    auto store = store::Store::open(db_path, mission, store::MissionUse::kExisting);
     if (!store) {
       stop_with(store.error());
     } else {
@@ -122,7 +122,7 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
   };
   // The leases of this run's jobs renewed while it lasts (a long job, another
   // process's workers on the same store).
-  auto leases = jobs::LeaseKeeper::start(db_path, store::kDefaultLeaseS);
+  auto leases = jobs::LeaseKeeper::start(db_path, mission.mission, store::kDefaultLeaseS);
   if (!leases) return Error{leases.error()};
   std::vector<std::thread> threads;
   threads.reserve(workers);
@@ -216,8 +216,9 @@ int process_command(std::span<char* const> args) {
     return fail(kExitFailure, f.db_path + ": no such database (fill one with 'staracc ingest')");
   auto mission = mission::load_mission_or_default(f.mission_path);
   if (!mission) return fail(kExitFailure, mission.error());
-  auto store = store::Store::open(f.db_path);
-  if (!store) return fail(kExitFailure, store.error());
+  // Its jobs are of the mission ingested: one the store lacks is a mistake to name.
+  auto store = store::Store::open(f.db_path, mission.value(), store::MissionUse::kExisting);
+  if (!store) return fail(kExitFailure, store.error() + " (--mission names the dictionary)");
   const jobs::JobOptions options{settle.value(), 5.0};
   jobs::OrbitJobs orbit_jobs(store.value(), mission.value(), options);
   if (auto r = orbit_jobs.recover(); !r) return fail(kExitFailure, r.error());

@@ -30,18 +30,26 @@
 namespace staracc::service {
 namespace {
 
-// The store connection of the calling thread: SQLite connections are not shared
-// across threads, and WAL lets these read while the links write.
-store::Store& thread_store(const std::string& db) {
-  // One per store location (the API's threads hold the primary's and the replica's).
-  thread_local std::map<std::string, store::Store> connections;
-  auto it = connections.find(db);
+// The calling thread's store connection to one mission: SQLite connections are not
+// shared across threads, and WAL lets these read while the links write. The daemon
+// made its own mission at start (prepare_store), so this only finds missions.
+Result<store::Store*> thread_store(const std::string& db, const std::string& mission) {
+  // One per store location and mission (the API's threads hold the primary's and the
+  // replica's, and those of the missions requests name).
+  thread_local std::map<std::pair<std::string, std::string>, store::Store> connections;
+  auto it = connections.find({db, mission});
   if (it == connections.end()) {
-    auto s = store::Store::open(db);
-    if (!s) throw std::runtime_error(s.error());
-    it = connections.emplace(db, std::move(s).value()).first;
+    auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
+    if (!s) return Error{s.error()};
+    it = connections.emplace(std::pair{db, mission}, std::move(s).value()).first;
   }
-  return it->second;
+  return &it->second;
+}
+
+store::Store& thread_store_or_throw(const std::string& db, const std::string& mission) {
+  auto s = thread_store(db, mission);
+  if (!s) throw std::runtime_error(s.error());
+  return *s.value();
 }
 
 // What the API sees of the running daemon.
@@ -53,12 +61,18 @@ class Daemon : public api::ServiceView {
         alerts_(std::make_shared<const alerts::AlertEngine>(std::move(a), mission_)),
         started_unix_(unix_now()) {}
 
-  store::Store& store() override {
-    return thread_store(config_.read_db.empty() ? config_.db : config_.read_db);
+  store::Store& store() override { return thread_store_or_throw(read_db(), mission_.mission); }
+  store::Store& primary_store() override {
+    return thread_store_or_throw(config_.db, mission_.mission);
   }
-  store::Store& primary_store() override { return thread_store(config_.db); }
+  Result<store::Store*> mission_store(const std::string& mission, bool primary) override {
+    return thread_store(primary ? config_.db : read_db(), mission);
+  }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override { return registry_.snapshot(); }
+  const std::string& read_db() const {
+    return config_.read_db.empty() ? config_.db : config_.read_db;
+  }
   std::vector<api::LinkCountersAt> link_history(const std::string& name) const override {
     return registry_.history(name, unix_now());
   }
@@ -79,7 +93,7 @@ class Daemon : public api::ServiceView {
       links += std::to_string(n) + " " + state;
     }
     std::string line = "links: " + (links.empty() ? std::string("none") : links);
-    store::Store& st = thread_store(config_.db);
+    store::Store& st = thread_store_or_throw(config_.db, mission_.mission);
     if (auto jobs = st.jobs().counts()) {
       const auto q = jobs.value().find(store::JobState::kQueued);
       line += "; jobs queued: " + std::to_string(q == jobs.value().end() ? 0 : q->second);
@@ -97,7 +111,7 @@ class Daemon : public api::ServiceView {
     write_build_info(out, mission_);
     write_process_metrics(out, started_unix_);
     registry_.write_metrics(out);
-    store::Store& st = thread_store(config_.db);
+    store::Store& st = thread_store_or_throw(config_.db, mission_.mission);
     using store::JobState;
     gauges(out, "staracc_jobs", "Per-orbit jobs by state.", "state",
            {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed},
@@ -157,7 +171,7 @@ class Daemon : public api::ServiceView {
   // only schedules, and staracc worker processes run the jobs.
   void run_jobs(const std::atomic<bool>& stop, bool schedules, bool runs, Heartbeats& beats,
                 std::size_t beat) {
-    auto s = store::Store::open(config_.db);
+    auto s = store::Store::open(config_.db, mission_);
     if (!s) {
       log(Level::kError, "jobs: " + s.error());
       return;
@@ -199,7 +213,7 @@ class Daemon : public api::ServiceView {
 
   // Jobs a crash left done but not evaluated are evaluated before any worker runs.
   void evaluate_pending() {
-    auto s = store::Store::open(config_.db);
+    auto s = store::Store::open(config_.db, mission_);
     if (!s) return;
     const std::shared_ptr<const alerts::AlertEngine> rules = alerts();
     jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0}, rules.get());
@@ -360,10 +374,11 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
   return config;
 }
 
-// Creates or migrates the store before anything runs, and queues again the jobs a
-// crash left running.
-Result<void> prepare_store(const ServeConfig& config) {
-  auto s = store::Store::open(config.db);
+// Creates or migrates the store before anything runs, makes the daemon's mission in
+// it (with its dictionary, for readers), and queues again the jobs a crash left
+// running.
+Result<void> prepare_store(const ServeConfig& config, const mission::MissionDictionary& mission) {
+  auto s = store::Store::open(config.db, mission);
   if (!s) return Error{s.error()};
   if (auto r = s.value().jobs().requeue_interrupted(); !r) {
     log(Level::kError, "jobs: cannot queue the interrupted jobs again: " + r.error());
@@ -464,7 +479,8 @@ std::unique_ptr<jobs::LeaseKeeper> start_jobs(Daemon& daemon, Heartbeats& beats,
   const std::size_t workers = daemon.config().workers;
   std::unique_ptr<jobs::LeaseKeeper> leases;
   if (workers > 0) {
-    auto keeper = jobs::LeaseKeeper::start(daemon.config().db, store::kDefaultLeaseS);
+    auto keeper = jobs::LeaseKeeper::start(daemon.config().db, daemon.mission().mission,
+                                           store::kDefaultLeaseS);
     if (!keeper) log(Level::kError, "jobs: cannot renew their leases: " + keeper.error());
     if (keeper) leases = std::move(keeper).value();
   }
@@ -532,9 +548,10 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   const auto leases = start_jobs(daemon, beats, workers);
   workers.emplace_back([&daemon] {
     watch_links(
-        daemon.config().db, [&daemon] { return daemon.alerts(); }, daemon.registry(), g_stop);
+        daemon.config().db, daemon.mission().mission, [&daemon] { return daemon.alerts(); },
+        daemon.registry(), g_stop);
   });
-  WebhookThreads webhooks(config.db);
+  WebhookThreads webhooks(config.db, daemon.mission().mission);
   webhooks.run(daemon.alerts()->config());
   supervise(daemon, beats, [&] { reload(flags, daemon, {*server.value(), webhooks}); });
 
@@ -568,7 +585,7 @@ int serve_command(std::span<char* const> args) {
     return kExitFailure;
   }
   systemd::status("starting: opening and migrating the store");
-  if (auto r = prepare_store(config.value()); !r) {
+  if (auto r = prepare_store(config.value(), mission.value()); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }

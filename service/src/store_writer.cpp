@@ -13,7 +13,7 @@ StoreWriter::StoreWriter(std::string db, const mission::MissionDictionary& missi
 StoreWriter::~StoreWriter() { stop(0); }
 
 Result<void> StoreWriter::start() {
-  auto s = store::Store::open(db_);
+  auto s = store::Store::open(db_, mission_);
   if (!s) return Error{s.error()};
   store_.emplace(std::move(s).value());
   thread_ = std::thread([this] { run(); });

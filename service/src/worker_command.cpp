@@ -75,7 +75,7 @@ void work(const ServeConfig& config, const mission::MissionDictionary& mission,
   std::optional<jobs::OrbitJobs> jobs;
   while (!g_worker_stop) {
     if (!store) {
-      auto s = store::Store::open(config.db);
+      auto s = store::Store::open(config.db, mission);
       if (!s) {
         log(Level::kError, "worker: " + s.error());
         if (once) return;
@@ -161,7 +161,7 @@ int worker_command(std::span<char* const> args) {
     return kExitUsage;
   }
   const alerts::AlertEngine rules(settings.value().alerts, mission.value());
-  auto keeper = jobs::LeaseKeeper::start(config.db, lease.value());
+  auto keeper = jobs::LeaseKeeper::start(config.db, mission.value().mission, lease.value());
   if (!keeper) {
     std::fprintf(stderr, "staracc worker: %s\n", keeper.error().c_str());
     return kExitFailure;

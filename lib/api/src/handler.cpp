@@ -14,6 +14,7 @@
 
 #include "alerts_api.hpp"
 #include "console.hpp"
+#include "mission_view.hpp"
 #include "query.hpp"
 #include "series_api.hpp"
 #include "staracc/analysis/interval.hpp"
@@ -542,15 +543,43 @@ Response orbits_endpoint(const std::vector<std::string>& parts, const Query& q, 
   return error(404, "not_found", "no such endpoint under /api/v1/orbits");
 }
 
-Response route(const Request& r, ServiceView& s, const ApiOptions& o, const HttpMetrics* metrics) {
+// GET /api/v1/missions: the store's missions, and the one a request without
+// mission= reads (the service's own).
+Response list_missions(ServiceView& s) {
+  json list = json::array();
+  for (const std::string& name : from_store(s.store().missions(), "missions")) {
+    list.push_back({{"name", name}});
+  }
+  return reply(200, {{"missions", list}, {"default", s.store().mission()}});
+}
+
+// The view of the mission a request names (mission=), when it is not the service's
+// own: null for the service's own; an error answer for a mission the store lacks.
+Result<std::unique_ptr<MissionView>> view_of(const Query& q, ServiceView& s) {
+  if (q.mission().empty() || q.mission() == s.store().mission())
+    return std::unique_ptr<MissionView>();
+  const auto known = from_store(s.store().missions(), "missions");
+  if (std::find(known.begin(), known.end(), q.mission()) == known.end()) {
+    return make_error("no mission " + q.mission() +
+                      " in the store (GET /api/v1/missions lists them)");
+  }
+  return MissionView::open(s, q.mission());
+}
+
+Response route(const Request& r, ServiceView& service, const ApiOptions& o,
+               const HttpMetrics* metrics) {
   const auto qmark = r.target.find('?');
   const std::string_view path = std::string_view(r.target).substr(0, qmark);
   if (!is_valid_utf8(path)) return error(400, "bad_path", "the path is not UTF-8");
-  const auto parsed =
+  auto parsed =
       Query::parse(qmark == std::string::npos ? std::string_view()
                                               : std::string_view(r.target).substr(qmark + 1));
   if (!parsed) return error(400, "bad_parameter", parsed.error());
+  parsed.value().take_mission();
   const Query& q = parsed.value();
+  auto other = view_of(q, service);
+  if (!other) return error(404, "not_found", other.error());
+  ServiceView& s = other.value() ? *other.value() : service;
   const auto split = split_path(path);
   if (!split) return error(400, "bad_path", "a path segment is not UTF-8 once percent-decoded");
   const auto& parts = *split;
@@ -602,6 +631,7 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
       return get ? samples(parts[3], q, s, o) : wrong_method();
   }
   if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
+  if (what == "missions" && parts.size() == 3) return get ? list_missions(s) : wrong_method();
   if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
   if (what == "links" && parts.size() == 5 && parts[4] == "rates")
     return get ? link_rates(parts[3], q, s) : wrong_method();
@@ -612,6 +642,11 @@ Response route(const Request& r, ServiceView& s, const ApiOptions& o, const Http
 }
 
 }  // namespace
+
+Result<store::Store*> ServiceView::mission_store(const std::string& mission, bool primary) {
+  (void)primary;
+  return make_error("this service reads its own mission only, not " + mission);
+}
 
 bool is_computed(const Request& r) {
   const std::string_view path = std::string_view(r.target).substr(0, r.target.find('?'));

@@ -110,6 +110,7 @@ void link_next_csv_page(Response& res, const std::string& path,
   for (const char* k : kept) {
     if (q.has(k)) link += std::string("&") + k + "=" + percent_encode(q.text(k));
   }
+  if (!q.mission().empty()) link += "&mission=" + percent_encode(q.mission());
   res.headers.emplace_back("Link", link + "&cursor=" + cursor + ">; rel=\"next\"");
 }
 

@@ -110,8 +110,20 @@ class Query {
 
   bool has(const char* name) const { return params_.count(name) != 0; }
 
+  // mission=, which every endpoint takes (the store's mission to read, docs/api.md):
+  // taken out of the parameters by the router, so that the endpoints' own checks
+  // (only()) need not name it, and kept for the Link of a CSV page.
+  void take_mission() {
+    if (auto it = params_.find("mission"); it != params_.end()) {
+      mission_ = it->second;
+      params_.erase(it);
+    }
+  }
+  const std::string& mission() const { return mission_; }
+
  private:
   std::map<std::string, std::string> params_;
+  std::string mission_;
 };
 
 // A CSV answer, as an attachment named `file` (staracc-<file>.csv; a character a file

@@ -5,8 +5,9 @@
 namespace staracc::jobs {
 
 Result<std::unique_ptr<LeaseKeeper>> LeaseKeeper::start(const std::string& location,
+                                                        const std::string& mission,
                                                         double lease_s) {
-  auto s = store::Store::open(location);
+  auto s = store::Store::open(location, mission);
   if (!s) return Error{s.error()};
   return std::unique_ptr<LeaseKeeper>(new LeaseKeeper(std::move(s).value(), lease_s));
 }

@@ -305,6 +305,15 @@ Result<Store> Store::open(const std::string& location, const std::string& missio
   return Store(std::move(impl));
 }
 
+Result<Store> Store::open(const std::string& location, const mission::MissionDictionary& dictionary,
+                          MissionUse use) {
+  auto s = open(location, dictionary.mission, use);
+  if (!s) return s;
+  if (auto r = s.value().register_dictionary(dictionary.json); !r)
+    return make_error(sql::redacted(location) + ": " + r.error());
+  return s;
+}
+
 int Store::schema_version() const { return impl_->version; }
 const std::string& Store::mission() const { return impl_->mission; }
 

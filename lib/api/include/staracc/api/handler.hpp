@@ -89,6 +89,13 @@ class ServiceView {
   // The calling thread's connection to the store itself, for the API's writes
   // (acknowledge, shelve, reprocess): the same as store() without a replica.
   virtual store::Store& primary_store() { return store(); }
+  // The calling thread's connection to another mission of the store than the
+  // service's own (a request's mission=): the one the API reads through, or with
+  // `primary` the store itself. An error when the store has no such mission, or when
+  // the service reads its own only (the default).
+  virtual Result<store::Store*> mission_store(const std::string& mission, bool primary);
+  // The service's mission dictionary (for another mission, the API reads the one its
+  // writer recorded in the store).
   virtual const mission::MissionDictionary& mission() const = 0;
   virtual std::vector<LinkStatus> links() const = 0;
   // A link's counters over time, oldest first, the last being now's; none for a link

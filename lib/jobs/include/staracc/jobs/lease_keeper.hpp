@@ -19,8 +19,10 @@ namespace staracc::jobs {
 
 class LeaseKeeper {
  public:
-  // Opens its own connection to the store at `location`.
-  static Result<std::unique_ptr<LeaseKeeper>> start(const std::string& location, double lease_s);
+  // Opens its own connection to the store at `location`, for the mission whose jobs
+  // the process runs (made if new, as the process's own connections would make it).
+  static Result<std::unique_ptr<LeaseKeeper>> start(const std::string& location,
+                                                    const std::string& mission, double lease_s);
   LeaseKeeper(const LeaseKeeper&) = delete;
   LeaseKeeper& operator=(const LeaseKeeper&) = delete;
   ~LeaseKeeper();

@@ -47,6 +47,11 @@ class Store {
   //   error naming the missions there are.
   static Result<Store> open(const std::string& location, const std::string& mission = {},
                             MissionUse use = MissionUse::kCreate);
+  // For a process that writes a mission's data (ingest, serve, process, worker): the
+  // mission the dictionary names, by `use`, with the dictionary recorded.
+  static Result<Store> open(const std::string& location,
+                            const mission::MissionDictionary& dictionary,
+                            MissionUse use = MissionUse::kCreate);
   Store(Store&&) noexcept;
   Store& operator=(Store&&) noexcept;
   ~Store();

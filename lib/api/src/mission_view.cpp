@@ -1,0 +1,52 @@
+#include "mission_view.hpp"
+
+#include <map>
+#include <mutex>
+
+#include "query.hpp"
+
+namespace staracc::api {
+namespace {
+
+// The dictionaries read from the store, parsed once each: a request of another
+// mission reads its JSON (one row) and finds it parsed here. Few texts ever arrive (a
+// mission's dictionary changes with a new release of its writer), so none is dropped.
+Result<std::shared_ptr<const mission::MissionDictionary>> parsed(const std::string& name,
+                                                                 const std::string& json) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const mission::MissionDictionary>> by_text;
+  const std::lock_guard lock(mutex);
+  if (auto it = by_text.find(json); it != by_text.end()) return it->second;
+  auto d = mission::parse_mission(json, "the dictionary of mission " + name + " in the store");
+  if (!d) return Error{d.error()};
+  auto shared = std::make_shared<const mission::MissionDictionary>(std::move(d).value());
+  by_text.emplace(json, shared);
+  return shared;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<MissionView>> MissionView::open(ServiceView& service,
+                                                       const std::string& mission) {
+  // The mission is in the store (the router asked): a failure to open it is the store's.
+  auto read = service.mission_store(mission, false);
+  if (!read) throw store_failure("mission " + mission, read.error());
+  const std::string json =
+      from_store(read.value()->mission_dictionary(read.value()->mission()), "missions");
+  if (json.empty()) {
+    return make_error("mission " + mission +
+                      " has no dictionary in the store: its ingest or daemon records it");
+  }
+  auto dictionary = parsed(mission, json);
+  if (!dictionary) return Error{dictionary.error()};
+  return std::unique_ptr<MissionView>(
+      new MissionView(service, mission, *read.value(), std::move(dictionary).value()));
+}
+
+store::Store& MissionView::primary_store() {
+  auto primary = service_.mission_store(mission_, true);
+  if (!primary) throw store_failure("mission " + mission_, primary.error());
+  return *primary.value();
+}
+
+}  // namespace staracc::api
