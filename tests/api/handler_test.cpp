@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -48,6 +49,31 @@ struct TempDir {
   ~TempDir() { std::filesystem::remove_all(path); }
 };
 
+// A second satellite in the same store (mission=): PuJiang-2, of PuJiang-1's build,
+// with 1.3 orbits of its own and its orbits found but no job run.
+mission::MissionDictionary second_mission() {
+  std::string text = mission::default_mission().value().json;
+  const std::string name = "\"mission\": \"PuJiang-1\"";
+  text.replace(text.find(name), name.size(), "\"mission\": \"PuJiang-2\"");
+  return mission::parse_mission(text, "pujiang2.json").value();
+}
+
+void ingest_second_mission(const std::string& db) {
+  const mission::MissionDictionary mission = second_mission();
+  auto store = store::Store::open(db, mission).value();
+  const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(1.3, 11));
+  std::vector<std::uint8_t> bytes;
+  sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) {
+    bytes.insert(bytes.end(), b.begin(), b.end());
+  });
+  auto w = store.samples().begin_ingest(mission, "pj2.cadu", "file", std::nullopt);
+  link::Decoder dec(mission, *w.value());
+  dec.push(bytes);
+  dec.finish();
+  EXPECT_TRUE(w.value()->finish(dec.counters()).ok());
+  EXPECT_TRUE(store.orbits().refresh({}, 2e9).ok());
+}
+
 const Prepared& prepared() {
   static const TempDir dir{std::filesystem::temp_directory_path() /
                            ("staracc-api-" + std::to_string(getpid()))};
@@ -57,7 +83,7 @@ const Prepared& prepared() {
     out.dir = dir.path;
     out.db = testing::store_location(dir.path, "prepared.db");
     const mission::MissionDictionary mission = mission::default_mission().value();
-    auto store = store::Store::open(out.db).value();
+    auto store = store::Store::open(out.db, mission).value();
     // The CCD's noise doubled: beyond its NEA specification, so the jobs open alerts.
     sim::Scenario sc = sim::pujiang1_scenario(2.2, 3);
     sim::TrackerSpec& ccd = sc.trackers[1];
@@ -84,6 +110,7 @@ const Prepared& prepared() {
     EXPECT_TRUE(j.schedule(2e9).ok());
     while (j.run_next().value()) {
     }
+    ingest_second_mission(out.db);
     return out;  // the store closes here: its WAL is checkpointed into the file
   }();
   return p;
@@ -98,9 +125,11 @@ class Service : public ServiceView {
     std::filesystem::create_directories(dir_);
     location_ = testing::copy_store(prepared().db, dir_, "t.db");
     mission_ = mission::default_mission().value();
-    store_.emplace(store::Store::open(location_).value());
+    store_.emplace(store::Store::open(location_, mission_.mission).value());
   }
   ~Service() override {
+    others_.clear();
+    replica_others_.clear();
     replica_.reset();
     store_.reset();
     std::filesystem::remove_all(dir_);
@@ -110,8 +139,19 @@ class Service : public ServiceView {
   // Reads from now on from another copy of the prepared store, as from a replica
   // that has not caught up.
   void read_from_replica() {
-    replica_.emplace(
-        store::Store::open(testing::copy_store(prepared().db, dir_, "replica.db")).value());
+    replica_location_ = testing::copy_store(prepared().db, dir_, "replica.db");
+    replica_.emplace(store::Store::open(replica_location_, mission_.mission).value());
+  }
+  // Another mission's connections, as the daemon keeps them (one per mission).
+  Result<store::Store*> mission_store(const std::string& mission, bool primary) override {
+    auto& kept = (primary || !replica_ ? others_ : replica_others_)[mission];
+    if (!kept) {
+      auto s = store::Store::open(primary || !replica_ ? location_ : replica_location_, mission,
+                                  store::MissionUse::kExisting);
+      if (!s) return Error{s.error()};
+      kept.emplace(std::move(s).value());
+    }
+    return &*kept;
   }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
@@ -135,9 +175,10 @@ class Service : public ServiceView {
 
  private:
   std::filesystem::path dir_;
-  std::string location_;
+  std::string location_, replica_location_;
   mission::MissionDictionary mission_;
   std::optional<store::Store> store_, replica_;
+  std::map<std::string, std::optional<store::Store>> others_, replica_others_;
 };
 
 class Api : public ::testing::Test {
@@ -178,6 +219,50 @@ TEST_F(Api, HealthzAndMetrics) {
   EXPECT_NE(r.body.find("staracc_http_request_seconds_bucket{le=\"0.0005\"} 1"), std::string::npos)
       << r.body;
   EXPECT_NE(r.body.find("staracc_http_errors_total{class=\"4xx\"} 1"), std::string::npos);
+}
+
+// A second mission in the store, read by name (mission=); the daemon's own by default.
+TEST_F(Api, TheStoresMissionsAreListedAndEachIsReadByName) {
+  const json missions = body(get("/api/v1/missions"));
+  EXPECT_EQ(missions["missions"], json::parse(R"([{"name": "PuJiang-1"}, {"name": "PuJiang-2"}])"));
+  EXPECT_EQ(missions["default"], "PuJiang-1");
+  const json own = body(get("/api/v1/orbits"));
+  EXPECT_EQ(body(get("/api/v1/orbits?mission=PuJiang-1")), own);
+  const json other = body(get("/api/v1/orbits?mission=PuJiang-2"));
+  ASSERT_EQ(own["orbits"].size(), 3u);
+  ASSERT_EQ(other["orbits"].size(), 2u);             // 1.3 orbits: the first and the one begun
+  EXPECT_TRUE(other["orbits"][0]["job"].is_null());  // none ran in PuJiang-2
+  EXPECT_EQ(own["orbits"][0]["job"]["state"], "done");
+  const json units = body(get("/api/v1/units?mission=PuJiang-2"))["units"];
+  ASSERT_EQ(units.size(), 2u);
+  EXPECT_LT(units[0]["samples"].get<int>(), body(get("/api/v1/units"))["units"][0]["samples"]);
+  // Its alerts are its own (the CCD's of PuJiang-1 are not), and its links none: the
+  // daemon's links carry its own mission.
+  EXPECT_FALSE(body(get("/api/v1/alerts"))["alerts"].empty());
+  EXPECT_TRUE(body(get("/api/v1/alerts?mission=PuJiang-2"))["alerts"].empty());
+  EXPECT_TRUE(body(get("/api/v1/links?mission=PuJiang-2"))["links"].empty());
+  EXPECT_EQ(body(get("/api/v1/links"))["links"].size(), 1u);
+  const Response unknown = get("/api/v1/orbits?mission=PuJiang-9");
+  EXPECT_EQ(unknown.status, 404);
+  EXPECT_EQ(body(unknown)["error"]["message"],
+            "no mission PuJiang-9 in the store (GET /api/v1/missions lists them)");
+}
+
+TEST_F(Api, AReprocessOfAnotherMissionQueuesItsJobNotTheDaemons) {
+  const Response r = post("/api/v1/orbits/1/reprocess?mission=PuJiang-2");
+  ASSERT_EQ(r.status, 202) << r.body;
+  const json jobs = body(get("/api/v1/jobs?mission=PuJiang-2"))["jobs"];
+  ASSERT_EQ(jobs.size(), 1u);
+  EXPECT_EQ(jobs[0]["orbit"], 1);
+  EXPECT_EQ(jobs[0]["state"], "queued");
+  EXPECT_EQ(body(get("/api/v1/orbits/1"))["job"]["state"], "done");
+}
+
+TEST_F(Api, ACsvPageOfAnotherMissionLinksToTheNextPageOfTheSameMission) {
+  const Response csv = get("/api/v1/orbits?format=csv&limit=1&mission=PuJiang-2");
+  ASSERT_EQ(csv.status, 200) << csv.body;
+  EXPECT_NE(header(csv, "Link").find("&mission=PuJiang-2&cursor="), std::string::npos)
+      << header(csv, "Link");
 }
 
 TEST_F(Api, OrbitsArePagedWithACursor) {

@@ -2,7 +2,7 @@
 // its history and deliveries; acknowledge, shelve and unshelve, one or several at once,
 // with the operator's token (kept for this browser session only).
 
-import { all, api, csvLink, setToken, token } from './api.js';
+import { all, api, csvLink, setToken, token, withMission } from './api.js';
 import { el, num } from './format.js';
 
 const STATES = ['active', 'open', 'acknowledged', 'shelved', 'cleared'];
@@ -100,7 +100,7 @@ export async function alertsPage(main) {
     list.selected = () => boxes.filter((b) => b.checked).map((b) => Number(b.value));
   };
   main.replaceChildren(el('h1', {}, 'Alerts'),
-    filters(params, (q) => { history.pushState(null, '', `/alerts?${q}`); alertsPage(main); }),
+    filters(params, (q) => { history.pushState(null, '', withMission(`/alerts?${q}`)); alertsPage(main); }),
     actions(() => list.selected?.() ?? [], load), list, el('p', {}, 'Download ', csv, '.'));
   await load();
 }

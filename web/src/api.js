@@ -7,14 +7,28 @@ export class ApiError extends Error {
   }
 }
 
-// GET or POST a path of the API with the session's token, if any (a daemon whose
-// config sets tokens_for_reads wants one for reads too); the parsed JSON, or an
-// ApiError with the API's message.
+// The mission the page shows: its URL's ?mission=, or '' for the daemon's own (a
+// store may hold several satellites; GET /api/v1/missions lists them).
+export function mission() {
+  return new URLSearchParams(location.search).get('mission') ?? '';
+}
+
+// A path of the API or of the console with the page's mission, so that every request
+// and every link of the page stays on it.
+export function withMission(path) {
+  const m = mission();
+  if (!m || /[?&]mission=/.test(path)) return path;
+  return `${path}${path.includes('?') ? '&' : '?'}mission=${encodeURIComponent(m)}`;
+}
+
+// GET or POST a path of the API, for the page's mission, with the session's token, if
+// any (a daemon whose config sets tokens_for_reads wants one for reads too); the parsed
+// JSON, or an ApiError with the API's message.
 export async function api(path, { method = 'GET', body } = {}) {
   const headers = {};
   if (body !== undefined) headers['Content-Type'] = 'application/json';
   if (token()) headers.Authorization = `Bearer ${token()}`;
-  const res = await fetch(path, {
+  const res = await fetch(withMission(path), {
     method,
     headers,
     body: body === undefined ? undefined : JSON.stringify(body),

@@ -4,7 +4,7 @@
 import 'uplot/dist/uPlot.min.css';
 import './style.css';
 import { alertPage, alertsPage } from './alerts.js';
-import { setToken } from './api.js';
+import { api, mission, setToken, withMission } from './api.js';
 import { el } from './format.js';
 import { linksPage } from './links.js';
 import { orbitPage } from './orbit.js';
@@ -57,5 +57,53 @@ async function route() {
   document.body.dataset.ready = 'error';
 }
 
+// Every link of the page to the console or the API keeps the page's mission, those
+// drawn later (a refresh, a CSV link's new range) too.
+function keepMission(root) {
+  if (!mission()) return;
+  const fix = (a) => {
+    const href = a.getAttribute('href');
+    if (href?.startsWith('/') && withMission(href) !== href) a.setAttribute('href', withMission(href));
+  };
+  root.querySelectorAll('a[href]').forEach(fix);
+  new MutationObserver((changes) => {
+    for (const c of changes) {
+      if (c.type === 'attributes') fix(c.target);
+      for (const n of c.addedNodes) {
+        if (n.nodeType !== Node.ELEMENT_NODE) continue;
+        if (n.matches('a[href]')) fix(n);
+        n.querySelectorAll('a[href]').forEach(fix);
+      }
+    }
+  }).observe(root, { subtree: true, childList: true, attributes: true, attributeFilter: ['href'] });
+}
+
+// A store of several missions: a picker in the header, which opens the page again on
+// the mission chosen (the daemon's own without ?mission=).
+async function missionPicker() {
+  let list;
+  try {
+    list = await api('/api/v1/missions');
+  } catch {
+    return;  // the page itself says what is wrong
+  }
+  const box = document.getElementById('mission');
+  if (list.missions.length < 2) {
+    box.replaceChildren();
+    return;
+  }
+  const shown = mission() || list.default;
+  const select = el('select', { id: 'mission-picker', 'aria-label': 'mission' },
+    list.missions.map((m) => el('option', { value: m.name, selected: m.name === shown }, m.name || '(unnamed)')));
+  select.addEventListener('change', () => {
+    const url = new URL(location.href);
+    url.searchParams.set('mission', select.value);
+    location.assign(url);
+  });
+  box.replaceChildren('Mission ', select);
+}
+
 addEventListener('popstate', route);
+keepMission(document.body);
+missionPicker();
 route();

@@ -204,6 +204,42 @@ async function main() {
     check(Math.abs(plottedCadus - fed.counters.cadus) < 1e-6 * fed.counters.cadus,
           `links: ${fed.name}'s plotted rates (${steps?.x.length - 1} intervals) add up to its CADUs`);
 
+    // A second satellite in the same store, its jobs run by staracc process: the header
+    // picks the mission, and every figure and link of the page is that mission's.
+    const pj2 = path.join(dir, 'pujiang2.json');
+    fs.writeFileSync(pj2, fs.readFileSync(path.join(__dirname, '..', '..', 'schema', 'missions', 'pujiang1.json'), 'utf8')
+      .replace('"mission": "PuJiang-1"', '"mission": "PuJiang-2"'));
+    execFileSync(binary, ['simulate', '--orbits', '2.2', '--seed', '9', '--start', String(start),
+                          '--out', path.join(dir, 'pj2.cadu')], { stdio: 'ignore' });
+    execFileSync(binary, ['ingest', '--db', path.join(dir, 's.db'), '--mission', pj2, path.join(dir, 'pj2.cadu')], { stdio: 'ignore' });
+    execFileSync(binary, ['process', '--db', path.join(dir, 's.db'), '--mission', pj2, '--settle', '0'], { stdio: 'ignore' });
+    const missions = await get('/api/v1/missions');
+    check(missions.missions.map((m) => m.name).join() === 'PuJiang-1,PuJiang-2' && missions.default === 'PuJiang-1',
+          `missions: the store holds ${missions.missions.map((m) => m.name).join(' and ')}, the daemon's own by default`);
+    await open('/', 'overview-own-mission');
+    const picker = await page.$$eval('#mission-picker option', (o) => o.map((x) => [x.value, x.selected]));
+    check(JSON.stringify(picker) === '[["PuJiang-1",true],["PuJiang-2",false]]', `the header picks the mission: ${JSON.stringify(picker)}`);
+    await Promise.all([page.waitForNavigation({ waitUntil: 'load' }), page.select('#mission-picker', 'PuJiang-2')]);
+    await page.waitForSelector('body[data-ready]', { timeout: 30000 });
+    await drawAll();
+    await page.screenshot({ path: path.join(outDir, 'console-overview-PuJiang-2.png'), fullPage: true });
+    check(new URL(page.url()).searchParams.get('mission') === 'PuJiang-2', `picking PuJiang-2 opens ${page.url()}`);
+    const theirs = (await get('/api/v1/orbits?order=desc&limit=20&mission=PuJiang-2')).orbits;
+    const listed = await page.$$eval('#latest tbody tr[data-orbit].first', (rows) => rows.map((r) => Number(r.dataset.orbit)));
+    check(theirs.length >= 2 && JSON.stringify(listed) === JSON.stringify(theirs.map((o) => o.number)),
+          `PuJiang-2's overview lists its orbits ${listed.join(', ')} (the API: ${theirs.map((o) => o.number).join(', ')})`);
+    const hrefs = await page.$$eval('main a[href^="/"]', (as) => as.map((a) => a.getAttribute('href')));
+    check(hrefs.length > 0 && hrefs.every((h) => h.includes('mission=PuJiang-2')),
+          `every link of PuJiang-2's page keeps the mission (${hrefs.length} links, e.g. ${hrefs[0]})`);
+    const done = theirs.find((o) => o.job?.state === 'done');
+    const orbitLink = hrefs.find((h) => h.startsWith(`/orbits/${done?.number}?`));
+    check(!!orbitLink, `PuJiang-2's overview links to its orbit ${done?.number}, whose job is done`);
+    await open(orbitLink, 'orbit-PuJiang-2');
+    const their = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
+    const theirOrbit = await get(`/api/v1/orbits/${done.number}?mission=PuJiang-2`);
+    check(their.length > 0 && their[0] === theirOrbit.result.units.APS.nea.x.toFixed(2),
+          `PuJiang-2's orbit page shows its own APS NEA x (${their[0]}, the API ${theirOrbit.result?.units?.APS?.nea?.x})`);
+
     // Reads need a token once a reload says so: a new session is asked for one, and
     // with it the page draws.
     fs.writeFileSync(path.join(dir, 'tokens.json'), JSON.stringify({
