@@ -170,6 +170,67 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   EXPECT_EQ(recovered.size(), 10u);
 }
 
+// A job's result and its alert steps are one transaction. When a step fails (here the
+// store refuses every alert event), nothing of the steps is kept, not even a track,
+// but the result is: stored alone and not evaluated, its steps are taken once the store
+// takes them again, and the alerts are then those of a clean run.
+TEST_F(Engine, AFailedAlertStepRollsBackTheStepsButNeverTheResult) {
+  config_.backfill_age_s = 10 * 86400.0;
+  const AlertEngine engine(config_, mission_);
+  const std::string location = testing::store_location(dir_, "t.db");
+  ingest(scenario(4.2, start_, 3.5), "day.cadu");
+  testing::execute_sql(
+      location,
+      testing::testing_postgres()
+          ? "CREATE FUNCTION no_events() RETURNS trigger AS $$ BEGIN RAISE EXCEPTION "
+            "'no events today'; END $$ LANGUAGE plpgsql; CREATE TRIGGER no_events BEFORE INSERT "
+            "ON alert_event FOR EACH ROW EXECUTE FUNCTION no_events()"
+          : "CREATE TRIGGER no_events BEFORE INSERT ON alert_event BEGIN SELECT RAISE(ABORT, 'no "
+            "events today'); END");
+  {
+    jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
+    ASSERT_TRUE(j.schedule(unix_now() + 1e6).ok());
+    std::size_t refused = 0;
+    while (auto next = j.run_next().value()) {
+      EXPECT_TRUE(next->result.ok()) << next->result.error();
+      EXPECT_TRUE(next->alerts.empty());
+      if (!next->alerts_result) {
+        ++refused;
+        EXPECT_NE(next->alerts_result.error().find("no events today"), std::string::npos);
+      }
+    }
+    EXPECT_GE(refused, 1u);  // orbit 2 opens alerts (persistence 2), which need events
+  }
+  EXPECT_TRUE(all_alerts().empty());
+  EXPECT_TRUE(store_->outbox().counts().value().empty());
+  for (const auto& job : store_->jobs().all().value()) {
+    EXPECT_EQ(job.state, store::JobState::kDone) << job.orbit;
+    EXPECT_FALSE(job.result_json.empty()) << job.orbit;
+  }
+  const auto unevaluated = store_->jobs().unevaluated().value().size();
+  EXPECT_GE(unevaluated, 1u);
+  testing::execute_sql(
+      location,
+      "DROP TRIGGER no_events" + std::string(testing::testing_postgres() ? " ON alert_event" : ""));
+  jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
+  const auto evaluated = j.evaluate_pending().value();
+  EXPECT_EQ(evaluated.size(), unevaluated);
+  for (const auto& o : evaluated) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit;
+  EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
+  auto summary = [&] {
+    std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> out;
+    for (const auto& a : all_alerts()) out[a.rule + " " + a.subject] = {a.count, a.last_orbit};
+    return out;
+  };
+  const auto recovered = summary();
+  store_.emplace(store::Store::open(testing::store_location(dir_, "clean.db")).value());
+  ingest(scenario(4.2, start_, 3.5), "day.cadu");
+  run_jobs(engine);
+  EXPECT_TRUE(store_->jobs().unevaluated().value().empty());  // evaluated in the job's commit
+  EXPECT_EQ(summary(), recovered);
+  EXPECT_FALSE(recovered.empty());
+}
+
 // staracc migrate's copy: an SQLite store with alerts, events and outbox rows into
 // PostgreSQL, where every row is the same and the store goes on from there.
 TEST_F(Engine, AStoreCopiedIntoPostgresHasTheSameAlertsJobsAndOutbox) {

@@ -7,16 +7,12 @@ AlertEngine::AlertEngine(AlertConfig config, const mission::MissionDictionary& m
       pair_(mission.unit_a() + "-" + mission.unit_b()),
       nominal_angle_deg_(mission.constants.nominal_inter_boresight_deg) {}
 
-Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts,
-                                         const std::vector<Observation>& observations,
-                                         std::optional<std::uint32_t> orbit, bool backfill,
-                                         double now_unix,
-                                         std::optional<std::uint32_t> evaluated_job) const {
+Result<void> AlertEngine::observe_in(store::AlertEvaluation& tx,
+                                     const std::vector<Observation>& observations,
+                                     std::optional<std::uint32_t> orbit, bool backfill,
+                                     double now_unix, Transitions& out) const {
   const bool push = !backfill || config_.push_backfill;
-  auto evaluation = alerts.begin_evaluation(orbit, config_.webhooks, now_unix);
-  if (!evaluation) return Error{evaluation.error()};
-  store::AlertEvaluation& tx = *evaluation.value();
-  Transitions out;
+  tx.set_orbit(orbit);
   for (const Observation& o : observations) {
     const Rule* rule = config_.rule(o.rule);
     if (!rule || !rule->enabled) continue;
@@ -36,6 +32,20 @@ Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts,
     if (!written) return Error{written.error()};
     if (written.value()) out.push_back(std::move(*written.value()));
   }
+  return {};
+}
+
+Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts,
+                                         const std::vector<Observation>& observations,
+                                         std::optional<std::uint32_t> orbit, bool backfill,
+                                         double now_unix,
+                                         std::optional<std::uint32_t> evaluated_job) const {
+  auto evaluation = alerts.begin_evaluation(orbit, config_.webhooks, now_unix);
+  if (!evaluation) return Error{evaluation.error()};
+  store::AlertEvaluation& tx = *evaluation.value();
+  Transitions out;
+  if (auto r = observe_in(tx, observations, orbit, backfill, now_unix, out); !r)
+    return Error{r.error()};
   if (evaluated_job) {
     if (auto r = tx.mark_job_evaluated(*evaluated_job); !r) return Error{r.error()};
   }
@@ -52,16 +62,43 @@ Result<Transitions> AlertEngine::on_orbit(store::AlertRepository& alerts, std::u
                  now_unix - orbit_end > config_.backfill_age_s, now_unix);
 }
 
+Observation AlertEngine::job_observation(std::uint32_t orbit, const std::string& failure) const {
+  // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
+  // outcomes as they come rather than orbits in order; the orbit goes in the message.
+  return {"job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
+          "orbit " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
+}
+
 Result<Transitions> AlertEngine::on_job(store::AlertRepository& alerts, std::uint32_t orbit,
                                         double orbit_end, const std::string& failure,
                                         double now_unix) const {
-  // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
-  // outcomes as they come rather than orbits in order; the orbit goes in the message.
-  const Observation o{
-      "job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
-      "orbit " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
-  return observe(alerts, {o}, std::nullopt, now_unix - orbit_end > config_.backfill_age_s, now_unix,
-                 orbit);
+  return observe(alerts, {job_observation(orbit, failure)}, std::nullopt,
+                 now_unix - orbit_end > config_.backfill_age_s, now_unix, orbit);
+}
+
+Result<Transitions> AlertEngine::on_outcome(
+    store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
+    const analysis::IntervalResult* result, const std::string& failure, double now_unix,
+    const std::function<Result<void>()>& store_outcome) const {
+  auto evaluation = alerts.begin_evaluation(orbit, config_.webhooks, now_unix);
+  if (!evaluation) return Error{evaluation.error()};
+  store::AlertEvaluation& tx = *evaluation.value();
+  if (auto r = store_outcome(); !r) return Error{r.error()};
+  const bool backfill = now_unix - orbit_end > config_.backfill_age_s;
+  Transitions out;
+  if (result) {
+    if (auto r = observe_in(tx, orbit_observations(*result, pair_, nominal_angle_deg_), orbit,
+                            backfill, now_unix, out);
+        !r)
+      return Error{r.error()};
+  }
+  if (auto r =
+          observe_in(tx, {job_observation(orbit, failure)}, std::nullopt, backfill, now_unix, out);
+      !r)
+    return Error{r.error()};
+  if (auto r = tx.mark_job_evaluated(orbit); !r) return Error{r.error()};
+  if (auto r = tx.commit(); !r) return Error{r.error()};
+  return out;
 }
 
 Result<Transitions> AlertEngine::on_link_ingest(store::AlertRepository& alerts,

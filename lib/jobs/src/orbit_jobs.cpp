@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -65,21 +66,34 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   out.orbit = job.orbit;
   const auto found = store_.orbits().find(job.orbit);
   const std::optional<store::OrbitRecord> orbit = found ? found.value() : std::nullopt;
-  // The result and the job's outcome against the alert rules, after the job is stored.
-  auto evaluate = [&](const Result<alerts::Transitions>& r) {
-    if (!r) {
-      out.alerts_result = Error{r.error()};
-      return;
-    }
-    out.alerts.insert(out.alerts.end(), r.value().begin(), r.value().end());
-  };
   const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
+  // The job's outcome (`write`) and its alert steps in one transaction
+  // (AlertEngine::on_outcome). Should a step fail, the outcome is stored alone, not
+  // evaluated, and evaluate_pending() takes the steps again: no result is lost to an
+  // alert. A claim that lost its lease stores nothing, alerts neither.
+  auto store_outcome = [&](const analysis::IntervalResult* result, const std::string& failure,
+                           const std::function<Result<void>()>& write) -> Result<void> {
+    if (!alerts_) return write();
+    bool stored = false;
+    auto steps = alerts_->on_outcome(store_.alerts(), job.orbit, orbit_end, result, failure,
+                                     unix_now(), [&] {
+                                       auto r = write();
+                                       stored = r.ok();
+                                       return r;
+                                     });
+    if (steps) {
+      out.alerts = std::move(steps).value();
+      return {};
+    }
+    if (!stored) return Error{steps.error()};
+    out.alerts_result = Error{steps.error()};
+    return write();
+  };
   auto fail = [&](const std::string& why) {
     out.result = make_error(why);
     out.duration_s = elapsed();
     // A failure that cannot be recorded leaves the job running: the next start queues it again.
-    (void)store_.jobs().fail(job, why, out.duration_s);
-    if (alerts_) evaluate(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, why, unix_now()));
+    (void)store_outcome(nullptr, why, [&] { return store_.jobs().fail(job, why, out.duration_s); });
     return std::optional<JobOutcome>{out};
   };
   if (!found) return fail("cannot read the orbit: " + found.error());
@@ -100,12 +114,11 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  if (auto r = store_.jobs().finish(job, mark, result_text, out.duration_s); !r) {
+  if (auto r = store_outcome(
+          &result, "",
+          [&] { return store_.jobs().finish(job, mark, result_text, out.duration_s); });
+      !r) {
     return fail("cannot store the result: " + r.error());
-  }
-  if (alerts_) {
-    evaluate(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result, unix_now()));
-    evaluate(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, "", unix_now()));
   }
   return std::optional<JobOutcome>{std::move(out)};
 }

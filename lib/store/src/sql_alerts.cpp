@@ -312,6 +312,8 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     return mark.value().run();
   }
 
+  void set_orbit(std::optional<std::uint32_t> orbit) override { orbit_ = orbit; }
+
   Result<void> commit() override { return tx_.commit(); }
 
  private:

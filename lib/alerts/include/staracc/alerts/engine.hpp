@@ -5,6 +5,7 @@
 // so a restart continues every streak. Safe to call from several threads, each with
 // its own store connection (each step is one IMMEDIATE transaction).
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,6 +35,15 @@ class AlertEngine {
   // evaluated in its transaction.
   Result<Transitions> on_job(store::AlertRepository& alerts, std::uint32_t orbit, double orbit_end,
                              const std::string& failure, double now_unix) const;
+  // A job's outcome and its alert steps in one transaction of the store's connection:
+  // `store_outcome` first stores the job's result or failure in it (on the same Store
+  // as `alerts`), then the orbit's rules read `result` (when the job succeeded), the
+  // job rule reads `failure`, and the job is marked evaluated. All of it is committed,
+  // or none: an error of `store_outcome` or of a step rolls everything back.
+  Result<Transitions> on_outcome(store::AlertRepository& alerts, std::uint32_t orbit,
+                                 double orbit_end, const analysis::IntervalResult* result,
+                                 const std::string& failure, double now_unix,
+                                 const std::function<Result<void>()>& store_outcome) const;
   // The counters of one ingest of a link against the link rules.
   Result<Transitions> on_link_ingest(store::AlertRepository& alerts, const std::string& link,
                                      const link::LinkCounters& counters, double now_unix) const;
@@ -47,6 +57,11 @@ class AlertEngine {
                               const std::vector<Observation>& observations,
                               std::optional<std::uint32_t> orbit, bool backfill, double now_unix,
                               std::optional<std::uint32_t> evaluated_job = std::nullopt) const;
+  // The steps of `observations` written in `tx`, appended to `out`.
+  Result<void> observe_in(store::AlertEvaluation& tx, const std::vector<Observation>& observations,
+                          std::optional<std::uint32_t> orbit, bool backfill, double now_unix,
+                          Transitions& out) const;
+  Observation job_observation(std::uint32_t orbit, const std::string& failure) const;
   AlertConfig config_;
   std::string pair_;
   double nominal_angle_deg_;

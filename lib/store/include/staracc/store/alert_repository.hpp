@@ -16,7 +16,9 @@ namespace staracc::store {
 
 // One evaluation's transaction: what it reads is what it writes over, so two workers
 // evaluating the same subject never both open its alert. Destroyed uncommitted, it
-// rolls back and the evaluation leaves no trace.
+// rolls back and the evaluation leaves no trace. It is the transaction of the store's
+// connection: what the store's other repositories write meanwhile, on the same Store,
+// is in it too (a job's outcome, jobs::OrbitJobs).
 class AlertEvaluation {
  public:
   virtual ~AlertEvaluation() = default;
@@ -30,6 +32,9 @@ class AlertEvaluation {
                                                        const AlertWrite& write) = 0;
   // Marks an orbit's job evaluated, in this transaction.
   virtual Result<void> mark_job_evaluated(std::uint32_t orbit) = 0;
+  // The orbit the events written from now on carry (begin_evaluation's at first): a
+  // job's evaluation writes its orbit's rules, then the job rule of no orbit.
+  virtual void set_orbit(std::optional<std::uint32_t> orbit) = 0;
   virtual Result<void> commit() = 0;
 };
 
