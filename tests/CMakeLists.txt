@@ -79,6 +79,7 @@ if(STARACC_SANITIZE)
   target_compile_definitions(test_integration PRIVATE STARACC_SANITIZED)
 endif()
 add_dependencies(test_integration staracc)
+staracc_test_on_postgres(integration)
 find_package(Boost 1.74 REQUIRED)  # Beast, for the loopback webhook receiver
 find_package(Threads REQUIRED)
 staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alerts/engine_test.cpp

@@ -31,6 +31,8 @@
 #include <thread>
 #include <vector>
 
+#include "test_store.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -138,6 +140,19 @@ void send_udp(unsigned short port, const std::vector<char>& bytes) {
   close(s);
 }
 
+// The --db of the store `name` in `dir` (tests/support/test_store.hpp: an SQLite
+// file, or under pg.* a PostgreSQL database of its own), quoted for the shell.
+std::string db_arg(const fs::path& dir, const std::string& name = "s.db") {
+  return "'" + staracc::testing::store_location(dir, name) + "'";
+}
+
+// A shell command printing a query's rows, '|' between columns: sqlite3 or psql.
+std::string query_command(const fs::path& dir, const std::string& sql) {
+  return (staracc::testing::testing_postgres() ? "psql -X -q -At -F '|' "
+                                               : "sqlite3 -separator '|' ") +
+         db_arg(dir) + " \"" + sql + "\"";
+}
+
 std::string run(const std::string& args) {
   std::string out;
   FILE* p = popen((std::string(STARACC_BINARY) + " " + args + " 2>/dev/null").c_str(), "r");
@@ -153,6 +168,9 @@ class Daemon {
   Daemon(const fs::path& dir, unsigned short http_port, unsigned short tcp, unsigned short udp,
          std::vector<std::string> extra = {}, rlim_t descriptors = 0, bool plain_http = true)
       : http_(http_port) {
+    // The store's location is found before the fork: on PostgreSQL, its first call
+    // makes the database, which a restarted daemon must find again.
+    const std::string db = staracc::testing::store_location(dir, "s.db");
     pid_ = fork();
     if (pid_ == 0) {
       if (descriptors > 0) {
@@ -162,13 +180,14 @@ class Daemon {
       const int log = open((dir / "serve.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       dup2(log, 2);
       dup2(log, 1);
-      const std::string db = (dir / "s.db").string(),
-                        listen = "127.0.0.1:" + std::to_string(http_port),
+      const std::string listen = "127.0.0.1:" + std::to_string(http_port),
                         t = "127.0.0.1:" + std::to_string(tcp),
-                        u = "127.0.0.1:" + std::to_string(udp), drop = (dir / "drop").string();
+                        u = "127.0.0.1:" + std::to_string(udp), drop = (dir / "drop").string(),
+                        raw = (dir / "s.db.raw").string();
       std::vector<std::string> args = {
-          STARACC_BINARY, "serve", "--db",       db,   "--listen", listen, "--tcp-listen", t,
-          "--udp-listen", u,       "--drop-dir", drop, "--settle", "0",    "--create-dirs"};
+          STARACC_BINARY, "serve", "--db",         db,  "--listen",     listen,
+          "--tcp-listen", t,       "--udp-listen", u,   "--drop-dir",   drop,
+          "--raw-dir",    raw,     "--settle",     "0", "--create-dirs"};
       args.insert(args.end(), extra.begin(), extra.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
@@ -317,8 +336,7 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   ASSERT_EQ(orbit["job"]["state"], "done");
   json result = orbit["result"];
   result.erase("orbit");
-  const std::string db = (dir_ / "s.db").string();
-  const json analyzed = json::parse(run("analyze --db " + db + " --json --from " +
+  const json analyzed = json::parse(run("analyze --db " + db_arg(dir_) + " --json --from " +
                                         orbit["orbit"]["start"].get<std::string>() + " --to " +
                                         orbit["orbit"]["end"].get<std::string>()));
   EXPECT_EQ(result, analyzed);
@@ -381,7 +399,7 @@ TEST_F(Serve, ALevel0MissionWithoutDualPacketsIsFedOverTcpAndTheDropDirectory) {
 
 TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
   const fs::path jan = simulate("jan.cadu", 2.2, "2027-01-01T00:00:00Z");
-  const std::string clean_db = (dir_ / "clean.db").string();
+  const std::string clean_db = db_arg(dir_, "clean.db");
   run("ingest --db " + clean_db + " " + jan.string());
   const json want = json::parse(run("analyze --db " + clean_db + " --json"));
   {
@@ -397,7 +415,7 @@ TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
   const json done = wait_for_done_jobs(2);
   ASSERT_GE(done.size(), 2u);
   ASSERT_EQ(d.terminate(), 0);
-  const json got = json::parse(run("analyze --db " + (dir_ / "s.db").string() + " --json"));
+  const json got = json::parse(run("analyze --db " + db_arg(dir_) + " --json"));
   for (const char* unit : {"APS", "CCD"}) {
     EXPECT_EQ(got["units"][unit]["samples"], want["units"][unit]["samples"]) << unit;
     EXPECT_EQ(got["units"][unit]["stars"]["samples"], want["units"][unit]["stars"]["samples"])
@@ -600,7 +618,7 @@ std::map<std::string, long> unit_counts(unsigned short port) {
 
 // What a clean `staracc ingest` of the files stores, per unit.
 std::map<std::string, long> clean_counts(const fs::path& dir, const std::vector<fs::path>& files) {
-  const std::string db = (dir / "clean.db").string();
+  const std::string db = db_arg(dir, "clean.db");
   std::string args = "ingest --db " + db;
   for (const auto& f : files) args += " " + f.string();
   run(args);
@@ -679,9 +697,9 @@ TEST_F(Serve, KilledBeforeItsFirstCommitItStoresWhatArrivedFromTheRawArchive) {
   for (const auto& e : fs::recursive_directory_iterator(dir_ / "s.db.raw")) {
     if (e.is_regular_file()) raws += " " + e.path().string();
   }
-  run("ingest --db " + (dir_ / "rebuilt.db").string() + raws);
+  run("ingest --db " + db_arg(dir_, "rebuilt.db") + raws);
   const json rebuilt =
-      json::parse(run("analyze --db " + (dir_ / "rebuilt.db").string() + " --json"))["units"];
+      json::parse(run("analyze --db " + db_arg(dir_, "rebuilt.db") + " --json"))["units"];
   for (const auto& [name, n] : want) EXPECT_EQ(rebuilt[name]["samples"].get<long>(), n) << name;
 }
 
@@ -912,11 +930,12 @@ long count_of(const std::string& state_and_count) {
 
 // Every track's evaluated orbits in the order their events were written, one line per
 // track, ending "twice" where an orbit was applied to the track again.
-std::string event_orbits(const fs::path& db) {
+std::string event_orbits(const fs::path& dir) {
   const auto rows =
-      shell("sqlite3 -separator '|' " + db.string() +
-            " \"SELECT a.rule || ' ' || a.subject || ' ' || a.backfill, e.orbit FROM alert_event e"
-            " JOIN alert a ON a.id = e.alert_id WHERE e.orbit IS NOT NULL ORDER BY e.id\"");
+      shell(query_command(dir,
+                          "SELECT a.rule || ' ' || a.subject || ' ' || a.backfill, e.orbit FROM "
+                          "alert_event e JOIN alert a ON a.id = e.alert_id WHERE e.orbit IS NOT "
+                          "NULL ORDER BY e.id"));
   std::map<std::string, std::vector<long>> tracks;
   std::istringstream in(rows.second);
   for (std::string line; std::getline(in, line);) {
@@ -988,9 +1007,8 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
     // A job's alerts are written after it is done, by its evaluation, whose last
     // transaction marks the job evaluated: wait for that, not for a guess of how long it
     // takes (under ASan, with the store writer busy, 1.5 s was once too short).
-    const std::string unevaluated =
-        "sqlite3 " + (dir / "s.db").string() +
-        " \"SELECT count(*) FROM job WHERE evaluated = 0 AND state IN ('done', 'failed')\"";
+    const std::string unevaluated = query_command(
+        dir, "SELECT count(*) FROM job WHERE evaluated = 0 AND state IN ('done', 'failed')");
     for (int i = 0; i < 300 && shell(unevaluated).second.rfind("0", 0) != 0; ++i) {
       std::this_thread::sleep_for(100ms);
     }
@@ -1038,8 +1056,8 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   // from the clean run's by the orbits either run skipped. What a kill must never do
   // is lose an evaluation or apply one twice:
   EXPECT_EQ(alert_states(killed), alert_states(clean));
-  const std::string killed_events = event_orbits(dir_ / "s.db");
-  const std::string clean_events = event_orbits(clean_dir / "s.db");
+  const std::string killed_events = event_orbits(dir_);
+  const std::string clean_events = event_orbits(clean_dir);
   EXPECT_EQ(killed_events.find("twice"), std::string::npos) << killed_events;
   EXPECT_EQ(clean_events.find("twice"), std::string::npos) << clean_events;
   // Each of the 7 complete orbits applied at most once: no count above 7.
@@ -1047,8 +1065,10 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
     EXPECT_LE(count_of(state), 7) << key << "\n" << killed_events << "\n" << clean_events;
   }
   EXPECT_EQ(d.terminate(), 0);
-  const auto check = shell("sqlite3 " + (dir_ / "s.db").string() + " 'PRAGMA integrity_check'");
-  EXPECT_EQ(check.second, "ok\n");
+  if (!staracc::testing::testing_postgres()) {  // PostgreSQL has no integrity_check
+    const auto check = shell(query_command(dir_, "PRAGMA integrity_check"));
+    EXPECT_EQ(check.second, "ok\n");
+  }
 }
 
 // What a shell command printed (stdout), and its exit status.
