@@ -242,10 +242,11 @@ Result<ScenarioChoice> choose_scenario(const SimulateFlags& f) {
   try {
     std::size_t used = 0;
     c.orbits = std::stod(f.orbits_text, &used);
-    if (used != f.orbits_text.size() || !(c.orbits > 0) || c.orbits > 400)
+    if (used != f.orbits_text.size() || !(c.orbits > 0) || c.orbits > 500)
       throw std::invalid_argument("");
   } catch (const std::exception&) {
-    return make_error("--orbits " + f.orbits_text + ": give a number above 0 and at most 400");
+    return make_error("--orbits " + f.orbits_text +
+                      ": give a number above 0 and at most 500 (a month is 455)");
   }
   try {
     std::size_t used = 0;

@@ -3,7 +3,8 @@
 # throwaway cluster of the ctest fixture (STARACC_TEST_POSTGRES):
 #   1. three ingests at once of overlapping archives store every sample once: the
 #      counts of one SQLite ingest of the whole archive;
-#   2. two, then four, worker processes run every orbit's job exactly once;
+#   2. two, then four, worker processes run every orbit's job of a simulated month
+#      (455 orbits) exactly once;
 #   3. a worker SIGKILLed mid-job loses its lease, and another finishes the job;
 #   4. the results are those of staracc process on SQLite, figure for figure.
 #
@@ -11,7 +12,7 @@
 set -euo pipefail
 
 staracc=${1:?usage: workers_test.sh STARACC [ORBITS]}
-orbits=${2:-30}
+orbits=${2:-455}  # a month of 95 min orbits
 cluster=${STARACC_TEST_POSTGRES:?run under ctest (the postgres fixture), or set it}
 socket=$(cat "$cluster/socket")
 work=$(mktemp -d /tmp/staracc-workers.XXXXXX)
