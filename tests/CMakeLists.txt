@@ -94,6 +94,11 @@ set_tests_properties(workers_on_postgres PROPERTIES TIMEOUT 600 LABELS postgres
                      FIXTURES_REQUIRED postgres
                      ENVIRONMENT STARACC_TEST_POSTGRES=${STARACC_TEST_CLUSTER})
 
+# The API on a real streaming replica, and the replica promoted (its own clusters).
+add_test(NAME replica_on_postgres
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/replica_test.sh $<TARGET_FILE:staracc>)
+set_tests_properties(replica_on_postgres PROPERTIES TIMEOUT 300 LABELS postgres)
+
 # METHODS.md implemented twice: the engine against the numpy/scipy reference
 # (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.
 add_test(NAME reference_agrees

@@ -6,6 +6,10 @@
 #   postgres_cluster.sh start DIR   starts one; writes DIR/socket (the socket's
 #                                   directory) and DIR/url (a libpq URI of the
 #                                   database "postgres")
+#   postgres_cluster.sh replica PRIMARY_DIR DIR
+#                                   starts a streaming replica of the cluster of
+#                                   PRIMARY_DIR (pg_basebackup -R: a hot standby
+#                                   following its WAL), with DIR/socket and DIR/url
 #   postgres_cluster.sh stop DIR    stops it and removes its files
 #
 # PostgreSQL refuses to run as root, so as root the server runs as the unprivileged
@@ -13,8 +17,14 @@
 # the role staracc whoever they run as.
 set -euo pipefail
 
-action=${1:?usage: postgres_cluster.sh start|stop DIR}
-dir=${2:?usage: postgres_cluster.sh start|stop DIR}
+usage="usage: postgres_cluster.sh start|stop DIR, or replica PRIMARY_DIR DIR"
+action=${1:?$usage}
+if [ "$action" = replica ]; then
+  primary=${2:?$usage}
+  dir=${3:?$usage}
+else
+  dir=${2:?$usage}
+fi
 bin=$(ls -d /usr/lib/postgresql/*/bin 2> /dev/null | sort -V | tail -1)
 [ -x "$bin/initdb" ] || { echo "postgres_cluster: no PostgreSQL server (deploy/install-deps.sh installs it)" >&2; exit 1; }
 
@@ -60,12 +70,33 @@ case $action in
     echo "postgresql:///postgres?host=$cluster&user=staracc" > "$dir/url"
     echo "postgres_cluster: running, socket in $cluster"
     ;;
+  replica)
+    mkdir -p "$dir"
+    stop
+    [ -f "$primary/socket" ] || { echo "postgres_cluster: no cluster runs in $primary" >&2; exit 1; }
+    cluster=$(mktemp -d /tmp/staracc-pg.XXXXXX)
+    chmod 755 "$cluster"
+    echo "$cluster" > "$dir/cluster"
+    [ ${#as_server[@]} -eq 0 ] || chown staracc-pg "$cluster"
+    # The primary's whole data directory, with standby.signal and the primary's
+    # address (-R): started, it replays the primary's WAL as it comes, read-only.
+    "${as_server[@]}" "$bin/pg_basebackup" -h "$(cat "$primary/socket")" -U staracc \
+      -D "$cluster/data" -R -X stream --checkpoint=fast --no-sync > "$cluster/basebackup.log" 2>&1 ||
+      { cat "$cluster/basebackup.log" >&2; exit 1; }
+    "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
+      -o "-k $cluster -c listen_addresses= -c fsync=${STARACC_PG_FSYNC:-off} -c max_connections=200" \
+      start > /dev/null ||
+      { cat "$cluster/server.log" >&2; exit 1; }
+    echo "$cluster" > "$dir/socket"
+    echo "postgresql:///postgres?host=$cluster&user=staracc" > "$dir/url"
+    echo "postgres_cluster: replica running, socket in $cluster"
+    ;;
   stop)
     stop
     echo "postgres_cluster: stopped"
     ;;
   *)
-    echo "usage: postgres_cluster.sh start|stop DIR" >&2
+    echo "$usage" >&2
     exit 2
     ;;
 esac
