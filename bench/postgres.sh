@@ -7,7 +7,7 @@
 #
 #   cmake --workflow --preset release && bench/postgres.sh [ORBITS]
 #
-# ORBITS defaults to 400 (26 days, the most the simulator makes at once).
+# ORBITS defaults to 400 (26 days).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 orbits=${1:-400}

@@ -88,8 +88,16 @@ staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alert
 staracc_test_on_postgres(alerts)
 
 # Worker processes, overlapping ingests and a killed worker on one PostgreSQL store.
+# A simulated month (455 orbits); under the sanitizers, which look for memory errors
+# rather than scale, 60 orbits.
+if(STARACC_SANITIZE)
+  set(STARACC_WORKERS_ORBITS 60)
+else()
+  set(STARACC_WORKERS_ORBITS 455)
+endif()
 add_test(NAME workers_on_postgres
-         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/workers_test.sh $<TARGET_FILE:staracc>)
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/workers_test.sh $<TARGET_FILE:staracc>
+                 ${STARACC_WORKERS_ORBITS})
 set_tests_properties(workers_on_postgres PROPERTIES TIMEOUT 600 LABELS postgres
                      FIXTURES_REQUIRED postgres
                      ENVIRONMENT STARACC_TEST_POSTGRES=${STARACC_TEST_CLUSTER})
