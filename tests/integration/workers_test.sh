@@ -2,7 +2,8 @@
 # Job workers as separate processes on one PostgreSQL store (issue 15), against the
 # throwaway cluster of the ctest fixture (STARACC_TEST_POSTGRES):
 #   1. three ingests at once of overlapping archives store every sample once: the
-#      counts of one SQLite ingest of the whole archive;
+#      counts of one SQLite ingest of the whole archive; and so does an ingest
+#      SIGKILLed at random moments eight times, then let finish;
 #   2. two, then four, worker processes run every orbit's job of a simulated month
 #      (455 orbits) exactly once;
 #   3. a worker SIGKILLed mid-job loses its lease, and another finishes the job;
@@ -43,6 +44,30 @@ got=$(q "SELECT (SELECT sum(n) FROM attitude_block) || '|' || (SELECT sum(n) FRO
   (SELECT count(*) FROM orbit_angle_sample) || '|' || (SELECT count(*) FROM dual_sample)")
 [ "$want" = "$got" ] || fail "three ingests at once stored $got samples, one ingest $want"
 echo "workers_test: 3 overlapping ingests at once stored each sample once ($got)"
+
+# An ingest SIGKILLed at random moments, eight times, then let finish: every batch
+# is whole or absent, so the store ends with what one clean ingest stores, and the
+# file's source complete.
+killed_db=${database}_killed
+psql -qX "$admin" -c "DROP DATABASE IF EXISTS $killed_db" -c "CREATE DATABASE $killed_db"
+killed_uri="postgresql:///$killed_db?host=$socket&user=staracc"
+RANDOM=15
+for _ in $(seq 8); do
+  "$staracc" ingest --db "$killed_uri" "$work/all.cadu" > /dev/null 2>&1 &
+  pid=$!
+  sleep "$((RANDOM % 4)).$((RANDOM % 10))"
+  kill -KILL "$pid" 2> /dev/null || true
+  wait "$pid" 2> /dev/null || true
+done
+"$staracc" ingest --db "$killed_uri" "$work/all.cadu" > /dev/null || fail "the ingest after the kills failed"
+got_killed=$(psql -qXAt "$killed_uri" -c "SELECT (SELECT sum(n) FROM attitude_block) || '|' ||
+  (SELECT sum(n) FROM aux_block) || '|' || (SELECT count(*) FROM orbit_angle_sample) || '|' ||
+  (SELECT count(*) FROM dual_sample)")
+[ "$got_killed" = "$want" ] || fail "an ingest killed 8 times stored $got_killed samples, one ingest $want"
+[ "$(psql -qXAt "$killed_uri" -c "SELECT state FROM ingest_source")" = complete ] ||
+  fail "the killed ingest's source is not complete"
+psql -qX "$admin" -c "DROP DATABASE $killed_db"
+echo "workers_test: an ingest SIGKILLed 8 times at random moments, then finished, stored each sample once"
 
 # Runs `n` workers at once until the queue is empty; every job must then be done,
 # each run exactly `runs` times, and the workers' logs must name each job once.
