@@ -21,6 +21,12 @@ export function withMission(path) {
   return `${path}${path.includes('?') ? '&' : '?'}mission=${encodeURIComponent(m)}`;
 }
 
+// What a page says for an empty link list: the links of a daemon are its own mission's,
+// so another mission's page has none.
+export function noLinks() {
+  return mission() ? `No link of ${mission()} is configured on this daemon.` : 'No link is configured.';
+}
+
 // GET or POST a path of the API, for the page's mission, with the session's token, if
 // any (a daemon whose config sets tokens_for_reads wants one for reads too); the parsed
 // JSON, or an ApiError with the API's message.

@@ -2,7 +2,7 @@
 // of its last data and its rates over the last hour or day (the daemon keeps a day,
 // in memory); renewed every 5 s while the page is open.
 
-import { api } from './api.js';
+import { api, noLinks } from './api.js';
 import { el } from './format.js';
 import { plot } from './plot.js';
 
@@ -73,7 +73,7 @@ export async function linksPage(main) {
         await ratePlots(l.name, from),
         ...counterTable(l.counters)));
     }
-    box.replaceChildren(...(sections.length ? sections : [el('p', { class: 'muted' }, 'No link is configured.')]));
+    box.replaceChildren(...(sections.length ? sections : [el('p', { class: 'muted' }, noLinks())]));
   };
   span.addEventListener('change', () => render().catch(() => {}));
   main.replaceChildren(el('h1', {}, 'Links'), el('p', { class: 'controls' }, el('label', {}, 'Rates over the ', span)), box);

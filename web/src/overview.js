@@ -2,7 +2,7 @@
 // trends of each figure over a chosen range with the limit drawn; the links; the open
 // alerts. A click on an orbit opens it.
 
-import { all, api, csvLink } from './api.js';
+import { all, api, csvLink, noLinks } from './api.js';
 import { el, num } from './format.js';
 import { AXES, figureCell, figureHead, limitOf, UNIT_FIGURES } from './figures.js';
 import { plot } from './plot.js';
@@ -95,7 +95,7 @@ function rangeControls(onChange) {
 }
 
 function linksTable(links) {
-  if (!links.length) return el('p', { class: 'muted' }, 'No link is configured.');
+  if (!links.length) return el('p', { class: 'muted' }, noLinks());
   return el('table', { class: 'plain' },
     el('thead', {}, el('tr', {}, ['link', 'state', 'last data (UTC)'].map((t) => el('th', {}, t)))),
     el('tbody', {}, links.map((l) => el('tr', {},
@@ -141,6 +141,6 @@ export async function overview(main) {
     el('section', {}, el('h2', {}, 'Trends'),
       el('p', { class: 'muted' }, 'Per orbit, by its start; the dashed line is the alert limit. The range counts back from the newest orbit.'),
       rangeControls(show), el('p', {}, 'Download ', csv, '.'), trendBox),
-    el('section', {}, el('h2', {}, 'Links'), linksTable(links.links)));
+    el('section', { id: 'links-summary' }, el('h2', {}, 'Links'), linksTable(links.links)));
   await show('week');
 }

@@ -231,6 +231,9 @@ async function main() {
     const hrefs = await page.$$eval('main a[href^="/"]', (as) => as.map((a) => a.getAttribute('href')));
     check(hrefs.length > 0 && hrefs.every((h) => h.includes('mission=PuJiang-2')),
           `every link of PuJiang-2's page keeps the mission (${hrefs.length} links, e.g. ${hrefs[0]})`);
+    const noLinks = await page.$eval('#links-summary', (s) => s.textContent).catch(() => '');
+    check(noLinks.includes('No link of PuJiang-2 is configured on this daemon'),
+          `PuJiang-2's overview says the daemon has no link of it: "${noLinks.trim().slice(0, 80)}"`);
     const done = theirs.find((o) => o.job?.state === 'done');
     const orbitLink = hrefs.find((h) => h.startsWith(`/orbits/${done?.number}?`));
     check(!!orbitLink, `PuJiang-2's overview links to its orbit ${done?.number}, whose job is done`);
