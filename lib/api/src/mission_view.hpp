@@ -1,6 +1,6 @@
 #pragma once
 // The service as one request sees it when it names another mission of the store than
-// the service's own (mission=, docs/api.md "Missions"): that mission's store
+// the service's own (mission=, docs/operations.md "The API"): that mission's store
 // connections and dictionary, the service's own logs and metrics, and no links (a
 // daemon's links carry its own mission). Internal to the API.
 

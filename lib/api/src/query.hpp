@@ -110,9 +110,9 @@ class Query {
 
   bool has(const char* name) const { return params_.count(name) != 0; }
 
-  // mission=, which every endpoint takes (the store's mission to read, docs/api.md):
-  // taken out of the parameters by the router, so that the endpoints' own checks
-  // (only()) need not name it, and kept for the Link of a CSV page.
+  // mission=, which every endpoint takes (the store's mission to read; docs/operations.md
+  // "The API"): taken out of the parameters by the router, so that the endpoints' own
+  // checks (only()) need not name it, and kept for the Link of a CSV page.
   void take_mission() {
     if (auto it = params_.find("mission"); it != params_.end()) {
       mission_ = it->second;
