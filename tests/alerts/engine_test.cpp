@@ -86,6 +86,13 @@ class Engine : public ::testing::Test {
     return store_->alerts().list(f).value();
   }
 
+  // Each alert's evaluation count and last orbit, by rule and subject.
+  std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> alert_summary() {
+    std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> out;
+    for (const auto& a : all_alerts()) out[a.rule + " " + a.subject] = {a.count, a.last_orbit};
+    return out;
+  }
+
   std::filesystem::path dir_;
   mission::MissionDictionary mission_;
   std::optional<store::Store> store_;
@@ -153,20 +160,15 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
   for (const auto& o : j.evaluate_pending().value()) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit;
   EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
-  auto summary = [&] {
-    std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> out;
-    for (const auto& a : all_alerts()) out[a.rule + " " + a.subject] = {a.count, a.last_orbit};
-    return out;
-  };
-  const auto recovered = summary();
+  const auto recovered = alert_summary();
   EXPECT_TRUE(j.evaluate_pending().value().empty());
-  EXPECT_EQ(summary(), recovered);
+  EXPECT_EQ(alert_summary(), recovered);
 
   // The same day run cleanly in another store.
   store_.emplace(store::Store::open(testing::store_location(dir_, "clean.db")).value());
   ingest(scenario(6.2, start_, 3.5), "day.cadu");
   run_jobs(engine);
-  EXPECT_EQ(recovered, summary());
+  EXPECT_EQ(recovered, alert_summary());
   EXPECT_EQ(recovered.size(), 10u);
 }
 
@@ -217,17 +219,12 @@ TEST_F(Engine, AFailedAlertStepRollsBackTheStepsButNeverTheResult) {
   EXPECT_EQ(evaluated.size(), unevaluated);
   for (const auto& o : evaluated) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit;
   EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
-  auto summary = [&] {
-    std::map<std::string, std::pair<std::int64_t, std::optional<std::uint32_t>>> out;
-    for (const auto& a : all_alerts()) out[a.rule + " " + a.subject] = {a.count, a.last_orbit};
-    return out;
-  };
-  const auto recovered = summary();
+  const auto recovered = alert_summary();
   store_.emplace(store::Store::open(testing::store_location(dir_, "clean.db")).value());
   ingest(scenario(4.2, start_, 3.5), "day.cadu");
   run_jobs(engine);
   EXPECT_TRUE(store_->jobs().unevaluated().value().empty());  // evaluated in the job's commit
-  EXPECT_EQ(summary(), recovered);
+  EXPECT_EQ(alert_summary(), recovered);
   EXPECT_FALSE(recovered.empty());
 }
 

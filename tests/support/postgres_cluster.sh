@@ -44,51 +44,53 @@ stop() {
   rm -f "$dir/cluster" "$dir/socket" "$dir/url"
 }
 
+# A new directory for a cluster's files, under /tmp, not the build tree: the server's
+# user must reach it, and a socket's path must be short (107 bytes).
+new_cluster() {
+  cluster=$(mktemp -d /tmp/staracc-pg.XXXXXX)
+  chmod 755 "$cluster"
+  echo "$cluster" > "$dir/cluster"
+  [ ${#as_server[@]} -eq 0 ] || chown staracc-pg "$cluster"
+}
+
+# Starts the server of $cluster/data on a socket in $cluster, and says where.
+#
+# fsync off: a test cluster need not survive a power cut, and it is much faster. A
+# benchmark sets STARACC_PG_FSYNC=on: then it is as durable as the SQLite store
+# (synchronous_commit off, as WAL's synchronous=NORMAL: a crash of the process or the
+# server loses nothing committed, a power cut may lose the last commits).
+start_server() {
+  local fsync=${STARACC_PG_FSYNC:-off}
+  "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
+    -o "-k $cluster -c listen_addresses= -c fsync=$fsync -c synchronous_commit=off -c max_connections=200" \
+    start > /dev/null ||
+    { cat "$cluster/server.log" >&2; exit 1; }
+  echo "$cluster" > "$dir/socket"
+  echo "postgresql:///postgres?host=$cluster&user=staracc" > "$dir/url"
+}
+
 case $action in
   start)
     mkdir -p "$dir"
     stop  # a cluster a killed run left behind
-    # Under /tmp, not the build tree: the server's user must reach it, and a socket's
-    # path must be short (107 bytes).
-    cluster=$(mktemp -d /tmp/staracc-pg.XXXXXX)
-    chmod 755 "$cluster"
-    echo "$cluster" > "$dir/cluster"
-    [ ${#as_server[@]} -eq 0 ] || chown staracc-pg "$cluster"
+    new_cluster
     "${as_server[@]}" "$bin/initdb" -D "$cluster/data" -U staracc --auth=trust -E UTF8 \
       --no-sync > "$cluster/initdb.log" 2>&1 ||
       { cat "$cluster/initdb.log" >&2; exit 1; }
-    # fsync off: a test cluster need not survive a power cut, and it is much faster.
-    # A benchmark sets STARACC_PG_FSYNC=on: then it is as durable as the SQLite store
-    # (synchronous_commit off, as WAL's synchronous=NORMAL: a crash of the process or
-    # the server loses nothing committed, a power cut may lose the last commits).
-    fsync=${STARACC_PG_FSYNC:-off}
-    "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
-      -o "-k $cluster -c listen_addresses= -c fsync=$fsync -c synchronous_commit=off -c max_connections=200" \
-      start > /dev/null ||
-      { cat "$cluster/server.log" >&2; exit 1; }
-    echo "$cluster" > "$dir/socket"
-    echo "postgresql:///postgres?host=$cluster&user=staracc" > "$dir/url"
+    start_server
     echo "postgres_cluster: running, socket in $cluster"
     ;;
   replica)
     mkdir -p "$dir"
     stop
     [ -f "$primary/socket" ] || { echo "postgres_cluster: no cluster runs in $primary" >&2; exit 1; }
-    cluster=$(mktemp -d /tmp/staracc-pg.XXXXXX)
-    chmod 755 "$cluster"
-    echo "$cluster" > "$dir/cluster"
-    [ ${#as_server[@]} -eq 0 ] || chown staracc-pg "$cluster"
+    new_cluster
     # The primary's whole data directory, with standby.signal and the primary's
     # address (-R): started, it replays the primary's WAL as it comes, read-only.
     "${as_server[@]}" "$bin/pg_basebackup" -h "$(cat "$primary/socket")" -U staracc \
       -D "$cluster/data" -R -X stream --checkpoint=fast --no-sync > "$cluster/basebackup.log" 2>&1 ||
       { cat "$cluster/basebackup.log" >&2; exit 1; }
-    "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
-      -o "-k $cluster -c listen_addresses= -c fsync=${STARACC_PG_FSYNC:-off} -c max_connections=200" \
-      start > /dev/null ||
-      { cat "$cluster/server.log" >&2; exit 1; }
-    echo "$cluster" > "$dir/socket"
-    echo "postgresql:///postgres?host=$cluster&user=staracc" > "$dir/url"
+    start_server
     echo "postgres_cluster: replica running, socket in $cluster"
     ;;
   stop)
