@@ -46,7 +46,8 @@ std::optional<int> parse_worker_flags(std::span<char* const> args, WorkerFlags& 
       "are evaluated against the alert rules of --config (as staracc serve's), or the\n"
       "mission's defaults. With --schedule it also finds the orbits and queues their\n"
       "jobs (else staracc serve or process does); with --once it stops when the queue\n"
-      "is empty.");
+      "is empty. A worker runs its mission's jobs only (the config's or --mission's): a\n"
+      "store of several satellites has workers for each.");
   p.value("config", "FILE", "the daemon's JSON config: its db, mission and alert rules",
           &f.config_path);
   p.value("db", "PATH|URI", "the store (overrides the config's)", &f.db);
