@@ -553,7 +553,22 @@ TEST_F(Serve, KilledBetweenOpeningAnAlertAndDeliveringItDeliversItAfterRestart) 
     ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
     fs::copy_file(pass, dir_ / "drop" / "pass.cadu");
     ASSERT_GE(wait_for_done_jobs(2).size(), 2u);
-    std::this_thread::sleep_for(1s);  // the alerts of the last job are written after it
+    // Everything the pass brings is stored and evaluated before the kill: the file is
+    // done, a scheduling round has seen the last of it, and no job is queued or
+    // running. (A job that ran on part of its orbit runs again once the rest is
+    // stored, and may open another alert: on a slower store, after the restart.)
+    for (int i = 0; i < 300 && !fs::exists(dir_ / "drop" / "done" / "pass.cadu"); ++i)
+      std::this_thread::sleep_for(100ms);
+    ASSERT_TRUE(fs::exists(dir_ / "drop" / "done" / "pass.cadu"));
+    std::this_thread::sleep_for(1500ms);
+    for (int i = 0; i < 300; ++i) {
+      const json jobs = json::parse(http(http_, "GET", "/api/v1/jobs").body)["jobs"];
+      if (std::none_of(jobs.begin(), jobs.end(), [](const json& j) {
+            return j["state"] == "queued" || j["state"] == "running";
+          }))
+        break;
+      std::this_thread::sleep_for(100ms);
+    }
     // One notification at a time per URL: the oldest has been tried, the rest wait.
     json alerts;
     for (int i = 0; i < 100; ++i) {

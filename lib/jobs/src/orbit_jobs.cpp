@@ -68,24 +68,25 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   const std::optional<store::OrbitRecord> orbit = found ? found.value() : std::nullopt;
   const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
   // The job's outcome (`write`) and its alert steps in one transaction
-  // (AlertEngine::on_outcome). Should a step fail, the outcome is stored alone, not
-  // evaluated, and evaluate_pending() takes the steps again: no result is lost to an
+  // (AlertEngine::on_outcome). Should the steps fail, or their transaction not begin
+  // (the store busy), the outcome is stored alone, not evaluated, and
+  // evaluate_pending() takes the steps at the next start: no result is lost to an
   // alert. A claim that lost its lease stores nothing, alerts neither.
   auto store_outcome = [&](const analysis::IntervalResult* result, const std::string& failure,
                            const std::function<Result<void>()>& write) -> Result<void> {
     if (!alerts_) return write();
-    bool stored = false;
+    std::optional<bool> wrote;  // none: the transaction failed before the outcome
     auto steps = alerts_->on_outcome(store_.alerts(), job.orbit, orbit_end, result, failure,
                                      unix_now(), [&] {
                                        auto r = write();
-                                       stored = r.ok();
+                                       wrote = r.ok();
                                        return r;
                                      });
     if (steps) {
       out.alerts = std::move(steps).value();
       return {};
     }
-    if (!stored) return Error{steps.error()};
+    if (wrote == false) return Error{steps.error()};  // the outcome itself was refused
     out.alerts_result = Error{steps.error()};
     return write();
   };
