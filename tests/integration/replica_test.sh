@@ -81,8 +81,19 @@ done_jobs=$(curl -sf "$api/api/v1/jobs?state=done" | count jobs)
 [ "$done_jobs" -ge 3 ] || fail "the API read $done_jobs done jobs"
 theirs=$(curl -sf "$api/api/v1/orbits?mission=PuJiang-2" | count orbits)
 [ "$theirs" -ge 2 ] || fail "the API read $theirs orbits of PuJiang-2"
-alert=$(curl -sf "$api/api/v1/alerts?state=open" |
-  python3 -c "import json,sys; print(json.load(sys.stdin)['alerts'][0]['id'])")
+# staracc process runs the jobs without the alert rules: the daemon evaluates them as
+# it starts, on the primary, and the replica has the alerts a moment later.
+first_open() {
+  curl -sf "$api/api/v1/alerts?state=open" |
+    python3 -c "import json,sys; a=json.load(sys.stdin)['alerts']; print(a[0]['id'] if a else '')"
+}
+alert=
+for _ in $(seq 600); do
+  alert=$(first_open)
+  [ -z "$alert" ] || break
+  sleep 0.1
+done
+[ -n "$alert" ] || fail "no alert opened within 60 s"
 echo "replica_test: the API reads the primary's data through the replica" \
   "($orbits orbits, $done_jobs done jobs, $theirs orbits of PuJiang-2, alert $alert open)"
 
