@@ -6,9 +6,10 @@ find_package(SQLite3 REQUIRED)  # the store and API tests reach under the store
 # that the fixture below starts before the first of them and stops after the last.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TEST_LIBPQ REQUIRED IMPORTED_TARGET libpq)
-add_library(staracc_test_support STATIC support/test_store.cpp)
+add_library(staracc_test_support STATIC support/test_store.cpp support/test_missions.cpp)
 target_include_directories(staracc_test_support PUBLIC support)
-target_link_libraries(staracc_test_support PUBLIC PkgConfig::TEST_LIBPQ SQLite::SQLite3)
+target_link_libraries(staracc_test_support PUBLIC PkgConfig::TEST_LIBPQ SQLite::SQLite3
+                                                  staracc::mission)
 staracc_target_settings(staracc_test_support)
 set(STARACC_TEST_CLUSTER ${CMAKE_BINARY_DIR}/postgres-test)
 add_test(NAME postgres_start

@@ -19,6 +19,7 @@
 #include "staracc/link/counters_json.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/sim/archive.hpp"
+#include "test_missions.hpp"
 #include "test_store.hpp"
 
 namespace staracc::api {
@@ -49,28 +50,28 @@ struct TempDir {
   ~TempDir() { std::filesystem::remove_all(path); }
 };
 
-// A second satellite in the same store (mission=): PuJiang-2, of PuJiang-1's build,
-// with 1.3 orbits of its own and its orbits found but no job run.
-mission::MissionDictionary second_mission() {
-  std::string text = mission::default_mission().value().json;
-  const std::string name = "\"mission\": \"PuJiang-1\"";
-  text.replace(text.find(name), name.size(), "\"mission\": \"PuJiang-2\"");
-  return mission::parse_mission(text, "pujiang2.json").value();
-}
-
-void ingest_second_mission(const std::string& db) {
-  const mission::MissionDictionary mission = second_mission();
-  auto store = store::Store::open(db, mission).value();
-  const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(1.3, 11));
+// A simulated scenario into the store's mission as the file `name`: the link counters.
+link::LinkCounters ingest(store::Store& store, const mission::MissionDictionary& mission,
+                          const sim::Scenario& sc, const std::string& name) {
+  const sim::SimulatedData d = sim::simulate(sc);
   std::vector<std::uint8_t> bytes;
   sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) {
     bytes.insert(bytes.end(), b.begin(), b.end());
   });
-  auto w = store.samples().begin_ingest(mission, "pj2.cadu", "file", std::nullopt);
+  auto w = store.samples().begin_ingest(mission, name, "file", std::nullopt);
   link::Decoder dec(mission, *w.value());
   dec.push(bytes);
   dec.finish();
   EXPECT_TRUE(w.value()->finish(dec.counters()).ok());
+  return dec.counters();
+}
+
+// A second satellite in the same store (mission=): PuJiang-2, of PuJiang-1's build,
+// with 1.3 orbits of its own and its orbits found but no job run.
+void ingest_second_mission(const std::string& db) {
+  const mission::MissionDictionary mission = testing::pujiang1_renamed("PuJiang-2");
+  auto store = store::Store::open(db, mission).value();
+  ingest(store, mission, sim::pujiang1_scenario(1.3, 11), "pj2.cadu");
   EXPECT_TRUE(store.orbits().refresh({}, 2e9).ok());
 }
 
@@ -88,17 +89,7 @@ const Prepared& prepared() {
     sim::Scenario sc = sim::pujiang1_scenario(2.2, 3);
     sim::TrackerSpec& ccd = sc.trackers[1];
     ccd.noise_arcsec = {2 * ccd.noise_arcsec.x, 2 * ccd.noise_arcsec.y, 2 * ccd.noise_arcsec.z};
-    const sim::SimulatedData d = sim::simulate(sc);
-    std::vector<std::uint8_t> bytes;
-    sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) {
-      bytes.insert(bytes.end(), b.begin(), b.end());
-    });
-    auto w = store.samples().begin_ingest(mission, "a.cadu", "file", std::nullopt);
-    link::Decoder dec(mission, *w.value());
-    dec.push(bytes);
-    dec.finish();
-    out.counters = dec.counters();
-    EXPECT_TRUE(w.value()->finish(out.counters).ok());
+    out.counters = ingest(store, mission, sc, "a.cadu");
     const alerts::AlertEngine engine(
         [&] {
           auto c = alerts::default_alert_config(mission);

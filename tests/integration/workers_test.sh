@@ -24,6 +24,12 @@ admin="postgresql:///postgres?host=$socket&user=staracc"
 uri="postgresql:///$database?host=$socket&user=staracc"
 psql -qX "$admin" -c "DROP DATABASE IF EXISTS $database" -c "CREATE DATABASE $database"
 q() { psql -qXAt "$uri" -c "$1"; }
+# The samples of every kind a store at URI $1 holds: attitude|aux|orbit angles|dual.
+sample_counts() {
+  psql -qXAt "$1" -c "SELECT (SELECT sum(n) FROM attitude_block) || '|' ||
+    (SELECT sum(n) FROM aux_block) || '|' || (SELECT count(*) FROM orbit_angle_sample) || '|' ||
+    (SELECT count(*) FROM dual_sample)"
+}
 fail() { echo "workers_test: FAILED: $*" >&2; exit 1; }
 
 echo "workers_test: simulating $orbits orbits"
@@ -40,8 +46,7 @@ done
 wait
 want=$(sqlite3 "$work/one.db" "SELECT (SELECT sum(n) FROM attitude_block), (SELECT sum(n) FROM aux_block),
   (SELECT count(*) FROM orbit_angle_sample), (SELECT count(*) FROM dual_sample)")
-got=$(q "SELECT (SELECT sum(n) FROM attitude_block) || '|' || (SELECT sum(n) FROM aux_block) || '|' ||
-  (SELECT count(*) FROM orbit_angle_sample) || '|' || (SELECT count(*) FROM dual_sample)")
+got=$(sample_counts "$uri")
 [ "$want" = "$got" ] || fail "three ingests at once stored $got samples, one ingest $want"
 echo "workers_test: 3 overlapping ingests at once stored each sample once ($got)"
 
@@ -60,9 +65,7 @@ for _ in $(seq 8); do
   wait "$pid" 2> /dev/null || true
 done
 "$staracc" ingest --db "$killed_uri" "$work/all.cadu" > /dev/null || fail "the ingest after the kills failed"
-got_killed=$(psql -qXAt "$killed_uri" -c "SELECT (SELECT sum(n) FROM attitude_block) || '|' ||
-  (SELECT sum(n) FROM aux_block) || '|' || (SELECT count(*) FROM orbit_angle_sample) || '|' ||
-  (SELECT count(*) FROM dual_sample)")
+got_killed=$(sample_counts "$killed_uri")
 [ "$got_killed" = "$want" ] || fail "an ingest killed 8 times stored $got_killed samples, one ingest $want"
 [ "$(psql -qXAt "$killed_uri" -c "SELECT state FROM ingest_source")" = complete ] ||
   fail "the killed ingest's source is not complete"

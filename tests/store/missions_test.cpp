@@ -12,6 +12,7 @@
 #include "staracc/sim/archive.hpp"
 #include "staracc/store/copy.hpp"
 #include "staracc/store/store.hpp"
+#include "test_missions.hpp"
 #include "test_store.hpp"
 
 namespace staracc::store {
@@ -25,13 +26,8 @@ class Missions : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
     first_ = mission::default_mission().value();
-    // A second satellite of the same build: its dictionary is the first's but for its
-    // name, so that only the mission keeps their samples apart.
-    std::string json = first_.json;
-    const std::string name = "\"mission\": \"PuJiang-1\"";
-    ASSERT_NE(json.find(name), std::string::npos);
-    json.replace(json.find(name), name.size(), "\"mission\": \"PuJiang-2\"");
-    second_ = mission::parse_mission(json, "pujiang2.json").value();
+    // A second satellite of the same build.
+    second_ = testing::pujiang1_renamed("PuJiang-2");
     ASSERT_EQ(second_.mission, "PuJiang-2");
     sim::Scenario sc = sim::pujiang1_scenario(2.2, 7);
     const sim::SimulatedData d = sim::simulate(sc);
