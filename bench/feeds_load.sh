@@ -25,7 +25,7 @@ want=$(sqlite3 "$work/clean.db" "SELECT coalesce(sum(n), 0) FROM attitude_block"
 
 mkdir -p "$work/drop"
 "$staracc" serve --db "$work/s.db" --listen 127.0.0.1:$http_port --tcp-listen 127.0.0.1:$tcp_port \
-  --udp-listen 127.0.0.1:$udp_port --drop-dir "$work/drop" --create-dirs --settle 5 2> "$work/serve.log" &
+  --udp-listen 127.0.0.1:$udp_port --drop-dir "$work/drop" --create-dirs --drop-settle 1 --settle 5 2> "$work/serve.log" &
 pid=$!
 trap 'kill $pid 2>/dev/null; wait $pid 2>/dev/null; rm -rf "$work"' EXIT
 for _ in $(seq 100); do curl -sf 127.0.0.1:$http_port/healthz >/dev/null && break; sleep 0.1; done

@@ -19,7 +19,7 @@ fi
 "$staracc" simulate --orbits 15 --seed 1 --out "$demo/day1.cadu" > /dev/null
 "$staracc" simulate --orbits 15 --seed 2 --start $((1798761600 + 15 * 5700)) --noise CCD=2@23 \
   --out "$demo/day2.cadu" > /dev/null
-"$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --create-dirs --settle 0 \
+"$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --create-dirs --drop-settle 0 --settle 0 \
   > "$demo/serve.log" 2>&1 < /dev/null &
 echo $! > "$demo/staracc.pid"
 for _ in $(seq 100); do curl -sf "127.0.0.1:$port/healthz" >/dev/null && break; sleep 0.1; done

@@ -15,7 +15,7 @@ as_roff() { sed -e 's/\\/\\e/g' -e "s/^\([.']\)/\\\\\&\1/"; }
 
 {
   echo "[COMMANDS]"
-  for command in serve ingest process analyze simulate check-config; do
+  for command in serve ingest process analyze simulate check-config check-store; do
     echo ".SS $command"
     echo ".nf"
     "$staracc" "$command" --help | as_roff

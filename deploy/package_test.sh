@@ -52,7 +52,11 @@ cd "$run"  # outside the checkout: nothing may be found through the source tree
 unset STARACC_MISSION STARACC_DATA_DIR
 
 "$bin" --version | grep -q '^staracc ' || fail "--version"
-"$bin" check-config "$root/etc/staracc/staracc.json" || fail "the packaged config does not check"
+# The config checks as on an installed system: its /var/lib/staracc (the unit's
+# StateDirectory, with drop/ made by the package) put under the unpacked root.
+mkdir -p "$root/var/lib/staracc/drop"
+sed "s|/var/lib/staracc|$root/var/lib/staracc|g" "$root/etc/staracc/staracc.json" > installed.json
+"$bin" check-config installed.json || fail "the packaged config does not check"
 "$bin" simulate --orbits 1.2 --out pass.cadu > /dev/null 2>&1 || fail "simulate"
 "$bin" ingest --db store.db --mission pujiang1 pass.cadu > ingest.log 2>&1 ||
   { cat ingest.log >&2; fail "ingest with the dictionary found by name"; }

@@ -7,7 +7,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET GLOBAL libsystemd)
 add_executable(staracc
   src/main.cpp src/options.cpp src/analyze_command.cpp src/simulate_command.cpp
-  src/ingest_command.cpp src/process_command.cpp src/worker_command.cpp src/migrate_command.cpp src/serve_command.cpp src/config.cpp src/links.cpp src/raw_archive.cpp src/store_writer.cpp
+  src/ingest_command.cpp src/process_command.cpp src/worker_command.cpp src/migrate_command.cpp src/serve_command.cpp src/check_store_command.cpp src/config.cpp src/links.cpp src/raw_archive.cpp src/store_writer.cpp
   src/alert_threads.cpp src/systemd.cpp src/metrics.cpp src/log.cpp
   src/check_config_command.cpp src/settings.cpp)
 target_include_directories(staracc PRIVATE src)

@@ -108,6 +108,13 @@ add_test(NAME replica_on_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/replica_test.sh $<TARGET_FILE:staracc>)
 set_tests_properties(replica_on_postgres PROPERTIES TIMEOUT 300 LABELS postgres)
 
+# The daemon under storage faults (a full disk, a store read-only, deleted, damaged,
+# a PostgreSQL restart), the drop directory's bytes and the HTTP limits: the real
+# daemon each time (tests/integration/storage_faults_test.sh; its mounts need root).
+add_test(NAME storage_faults
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/storage_faults_test.sh $<TARGET_FILE:staracc>)
+set_tests_properties(storage_faults PROPERTIES TIMEOUT 600 LABELS postgres)
+
 # METHODS.md implemented twice: the engine against the numpy/scipy reference
 # (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.
 add_test(NAME reference_agrees

@@ -1,6 +1,8 @@
 #include "alert_threads.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +19,26 @@ void pause(double seconds, const std::atomic<bool>& stop) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (!stop && std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
+// A connection to the store, trying again with backoff until it opens or a stop: a
+// store that is down at the start or after a restart of its server is waited for,
+// the first failure logged. None once stopped.
+std::optional<store::Store> open_when_reachable(const std::string& db, const std::string& mission,
+                                                const std::string& who,
+                                                const std::atomic<bool>& stop) {
+  double backoff_s = 0;
+  while (!stop) {
+    auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
+    if (s) {
+      if (backoff_s > 0) log(Level::kInfo, who + ": connected to the store again");
+      return std::move(s).value();
+    }
+    if (backoff_s == 0) log(Level::kError, who + ": " + s.error() + "; trying again");
+    backoff_s = std::clamp(backoff_s * 2, 0.2, 5.0);
+    pause(backoff_s, stop);
+  }
+  return std::nullopt;
 }
 
 void log_all(const Result<alerts::Transitions>& r, const std::string& what) {
@@ -51,24 +73,43 @@ void log_job_outcome(const jobs::JobOutcome& outcome) {
     log(Level::kError, "alerts: " + orbit + ": " + outcome.alerts_result.error());
 }
 
+namespace {
+void watch_links_on(store::AlertRepository& store, const store::Store& connection,
+                    const EngineSource& engine, const LinkRegistry& registry,
+                    alerts::LinkIngests& ingests, const std::atomic<bool>& stop);
+}  // namespace
+
 void watch_links(const std::string& db, const std::string& mission, const EngineSource& engine,
                  const LinkRegistry& registry, const std::atomic<bool>& stop) {
-  auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
-  if (!s) {
-    log(Level::kError, "alerts: " + s.error());
-    return;
-  }
-  store::AlertRepository& store = s.value().alerts();
   alerts::LinkIngests ingests(engine()->config().link_window_cadus);
-  // Each link's open window is in the store, so a restart goes on with it.
-  if (auto saved = store.link_windows(); saved) {
-    for (const auto& [name, text] : saved.value()) {
-      ingests.restore(name, link::counters_from_json(nlohmann::json::parse(text, nullptr, false)));
-    }
-  } else {
-    log(Level::kError, "alerts: cannot read the link windows: " + saved.error());
-  }
+  bool restored = false;
   while (!stop) {
+    auto s = open_when_reachable(db, mission, "alerts", stop);
+    if (!s) return;
+    store::AlertRepository& store = s->alerts();
+    // Each link's open window is in the store, so a restart goes on with it.
+    if (!restored) {
+      if (auto saved = store.link_windows(); saved) {
+        for (const auto& [name, text] : saved.value()) {
+          ingests.restore(name,
+                          link::counters_from_json(nlohmann::json::parse(text, nullptr, false)));
+        }
+        restored = true;
+      } else {
+        log(Level::kError, "alerts: cannot read the link windows: " + saved.error());
+      }
+    }
+    watch_links_on(store, *s, engine, registry, ingests, stop);
+  }
+}
+
+namespace {
+
+// The link rules on one store connection, until a stop or until it is lost.
+void watch_links_on(store::AlertRepository& store, const store::Store& connection,
+                    const EngineSource& engine, const LinkRegistry& registry,
+                    alerts::LinkIngests& ingests, const std::atomic<bool>& stop) {
+  while (!stop && !connection.connection_lost()) {
     pause(engine()->config().link_check_s, stop);
     if (stop) break;
     const std::shared_ptr<const alerts::AlertEngine> rules = engine();
@@ -91,21 +132,28 @@ void watch_links(const std::string& db, const std::string& mission, const Engine
       const double silent =
           e.state == api::LinkState::kConnected ? now - std::max(e.last_data, e.state_since) : 0.0;
       log_all(rules->on_link_silence(store, e.name, silent, now), e.name);
+      // A live link whose raw archive cannot be written reads nothing: critical.
+      if (e.kind != api::LinkKind::kDropDir && e.kind != api::LinkKind::kRawArchive) {
+        const double failing = e.archive_failing_since > 0 ? now - e.archive_failing_since : 0.0;
+        log_all(rules->on_link_archive(store, e.name, failing, now), e.name);
+      }
     }
   }
 }
 
+}  // namespace
+
 void deliver_webhooks(const std::string& db, const std::string& mission,
                       const alerts::DeliveryOptions& options, const std::string& url,
                       const std::atomic<bool>& stop, double period_s) {
-  auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
-  if (!s) {
-    log(Level::kError, "webhooks: " + s.error());
-    return;
-  }
+  std::optional<store::Store> s;
   while (!stop) {
+    if (!s || s->connection_lost()) {
+      s = open_when_reachable(db, mission, "webhooks", stop);
+      if (!s) return;
+    }
     bool delivered = false;
-    const auto outcomes = alerts::deliver_due(s.value(), options, unix_now(), url);
+    const auto outcomes = alerts::deliver_due(*s, options, unix_now(), url);
     if (!outcomes) log(Level::kError, "webhooks: " + url + ": " + outcomes.error());
     for (const alerts::DeliveryOutcome& o :
          outcomes ? outcomes.value() : std::vector<alerts::DeliveryOutcome>{}) {

@@ -83,7 +83,7 @@ Result<void> read_bounds(const AnalyzeFlags& f, analysis::IntervalInput& input) 
                                   std::tuple{&f.to_text, &input.to, "--to"}}) {
     if (text->empty()) continue;
     const auto t = parse_time(*text);
-    if (!t) return make_error(std::string(name) + ": " + t.error());
+    if (!t) return t.failure().in(std::string(name) + ": ");
     *slot = t.value();
   }
   if (input.from && input.to && *input.to <= *input.from)
@@ -97,9 +97,9 @@ Result<void> load_from_store(const std::string& db_path, const std::string& miss
   if (!store::is_postgres_location(db_path) && !std::filesystem::exists(db_path))
     return make_error(db_path + ": no such database (fill one with 'staracc ingest')");
   auto store = store::Store::open(db_path, mission, store::MissionUse::kExisting);
-  if (!store) return Error{store.error()};
+  if (!store) return store.failure();
   if (auto r = store.value().samples().load_interval(input.from, input.to, input); !r)
-    return make_error(db_path + ": " + r.error());
+    return r.failure().in(db_path + ": ");
   return {};
 }
 
@@ -107,12 +107,12 @@ Result<void> load_from_store(const std::string& db_path, const std::string& miss
 Result<void> load_from_csv(const AnalyzeFlags& f, analysis::IntervalInput& input) {
   if (!f.csv_path.empty()) {
     auto samples = csv::read_samples_file(f.csv_path);
-    if (!samples) return Error{samples.error()};
+    if (!samples) return samples.failure();
     input.units = std::move(samples).value();
   }
   if (!f.dual_path.empty()) {
     auto dual = csv::read_dual_file(f.dual_path);
-    if (!dual) return Error{dual.error()};
+    if (!dual) return dual.failure();
     input.dual = std::move(dual).value();
   }
   return {};

@@ -20,12 +20,13 @@ namespace {
 // What the config sets up, when it is good.
 Result<std::string> check(const std::string& path) {
   auto config = load_config(path);
-  if (!config) return Error{config.error()};
+  if (!config) return config.failure();
   const ServeConfig& c = config.value();
+  if (auto r = check_paths(c); !r) return r.failure().in(path + ": ");
   auto mission = mission::load_mission_or_default(c.mission);
-  if (!mission) return make_error(path + ": mission: " + mission.error());
+  if (!mission) return mission.failure().in(path + ": mission: ");
   auto settings = settings_of(c, mission.value());
-  if (!settings) return make_error(path + ": " + settings.error());
+  if (!settings) return settings.failure().in(path + ": ");
   for (const std::string* file : {&c.tls_certificate, &c.tls_key}) {
     if (!file->empty() && !std::ifstream(*file)) {
       return make_error(path + ": tls: cannot read " + *file);

@@ -21,5 +21,6 @@ int worker_command(std::span<char* const> args);
 int migrate_command(std::span<char* const> args);
 int serve_command(std::span<char* const> args);
 int check_config_command(std::span<char* const> args);
+int check_store_command(std::span<char* const> args);
 
 }  // namespace staracc::service

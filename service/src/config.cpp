@@ -1,11 +1,15 @@
 #include "config.hpp"
 
+#include <unistd.h>
+
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "staracc/alerts/rules.hpp"
+#include "staracc/store/store.hpp"
 
 namespace staracc::service {
 
@@ -96,7 +100,7 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
   }
   if (key == "listen" || key == "tcp_listen" || key == "udp_listen") {
     auto e = endpoint_of(v, key);
-    if (!e) return Error{e.error()};
+    if (!e) return e.failure();
     if (key == "listen") c.listen = e.value();
     if (key == "tcp_listen") c.tcp_listen = e.value();
     if (key == "udp_listen") c.udp_listen = e.value();
@@ -106,7 +110,7 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
     if (!v.is_array()) return setting_error(key, "must be a list of \"HOST:PORT\" strings");
     for (const auto& x : v) {
       auto e = endpoint_of(x, key);
-      if (!e) return Error{e.error()};
+      if (!e) return e.failure();
       c.tcp_connect.push_back(e.value());
     }
     return {};
@@ -133,10 +137,10 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
     c.create_dirs = v.get<bool>();
     return {};
   }
-  if (key == "settle_s") {
+  if (key == "settle_s" || key == "drop_settle_s") {
     if (!v.is_number() || v.get<double>() < 0)
       return setting_error(key, "must be a number of seconds, 0 or more");
-    c.settle_s = v.get<double>();
+    (key == "settle_s" ? c.settle_s : c.drop_settle_s) = v.get<double>();
     return {};
   }
   if (key == "http_threads" || key == "workers") {
@@ -151,15 +155,75 @@ Result<void> apply_setting(const std::string& key, const json& v, ServeConfig& c
   return setting_error(key, "unknown setting");
 }
 
+// The key of the first string of `v` that holds a control character (a CR or LF would
+// split a header the daemon writes from it, a log line, or a webhook request), if any.
+std::optional<std::string> control_character_at(const json& v, const std::string& key) {
+  if (v.is_string()) {
+    for (const char ch : v.get_ref<const std::string&>()) {
+      const auto byte = static_cast<unsigned char>(ch);
+      if (byte < 0x20 || byte == 0x7f) return key;
+    }
+    return std::nullopt;
+  }
+  if (v.is_object()) {
+    for (const auto& item : v.items()) {
+      if (auto at =
+              control_character_at(item.value(), key.empty() ? item.key() : key + "." + item.key()))
+        return at;
+    }
+  }
+  if (v.is_array()) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (auto at = control_character_at(v[i], key + "[" + std::to_string(i) + "]")) return at;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
+
+Result<void> check_paths(const ServeConfig& c) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (c.db.empty())
+    return make_error(ErrorKind::kInvalidInput,
+                      "db: must name an SQLite file or a postgresql:// URI");
+  if (!store::is_postgres_location(c.db)) {
+    if (fs::is_directory(c.db, ec))
+      return make_error(ErrorKind::kInvalidInput,
+                        "db: " + c.db + " is a directory, not an SQLite file");
+    const fs::path parent = fs::absolute(fs::path(c.db), ec).parent_path();
+    if (!fs::is_directory(parent, ec))
+      return make_error(ErrorKind::kInvalidInput,
+                        "db: " + c.db + ": its directory " + parent.string() + " does not exist");
+    if (!fs::exists(c.db, ec) && ::access(parent.c_str(), W_OK) != 0)
+      return make_error(ErrorKind::kInvalidInput, "db: " + c.db + ": cannot be made in " +
+                                                      parent.string() + " (not writable)");
+  }
+  if (!c.drop_dir.empty()) {
+    if (fs::exists(c.drop_dir, ec) && !fs::is_directory(c.drop_dir, ec))
+      return make_error(ErrorKind::kInvalidInput,
+                        "drop_dir: " + c.drop_dir + " is a file, not a directory");
+    if (!c.create_dirs && !fs::is_directory(c.drop_dir, ec))
+      return make_error(
+          ErrorKind::kInvalidInput,
+          "drop_dir: " + c.drop_dir + ": no such directory (make it, or give --create-dirs)");
+  }
+  if (!c.raw_dir.empty() && fs::exists(c.raw_dir, ec) && !fs::is_directory(c.raw_dir, ec))
+    return make_error(ErrorKind::kInvalidInput,
+                      "raw_dir: " + c.raw_dir + " is a file, not a directory");
+  return {};
+}
 
 Result<ServeConfig> parse_config(const std::string& text, const std::string& path) {
   const auto j = json::parse(text, nullptr, false, /*ignore_comments=*/true);
   if (j.is_discarded() || !j.is_object()) return make_error(path + ": not a JSON object");
+  if (auto key = control_character_at(j, ""))
+    return make_error(ErrorKind::kInvalidInput,
+                      path + ": " + *key + ": must not hold control characters (CR, LF, tab)");
   ServeConfig c;
   for (const auto& item : j.items()) {
-    if (auto r = apply_setting(item.key(), item.value(), c); !r)
-      return make_error(path + ": " + r.error());
+    if (auto r = apply_setting(item.key(), item.value(), c); !r) return r.failure().in(path + ": ");
   }
   if (c.log_level != "debug" && c.log_level != "info" && c.log_level != "warning" &&
       c.log_level != "error") {

@@ -28,6 +28,8 @@ struct ServeConfig {
   std::optional<Endpoint> udp_listen;
   std::string drop_dir;
   bool create_dirs = false;  // make drop_dir if missing (else a missing one is an error)
+  // A dropped file is taken once its size and time have not changed for this long.
+  double drop_settle_s = 5;
   // Every byte of every live link is archived here before it is decoded; empty for
   // the default, "<db>.raw" beside the database (docs/store.md, "Raw archives").
   std::string raw_dir;
@@ -56,5 +58,10 @@ Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key)
 Result<ServeConfig> load_config(const std::string& path);
 // The same from the file's text; `path` names it in the errors.
 Result<ServeConfig> parse_config(const std::string& text, const std::string& path);
+
+// What serve checks of the config's paths before it creates or opens anything, and
+// check-config the same: db names a file that is or can be made (or a PostgreSQL
+// URI), the drop and raw directories are directories.
+Result<void> check_paths(const ServeConfig& config);
 
 }  // namespace staracc::service

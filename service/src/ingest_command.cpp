@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -115,6 +116,22 @@ struct FileIngest {
   bool store_failed = false;
 };
 
+// A file of CADUs read as level-0 packets would decode its sync markers and frame
+// headers as packet headers into samples of any date: refused, naming the mode that
+// fits. The stream is left at its start.
+std::optional<std::string> wrong_input_mode(std::istream& in, const mission::MissionDictionary& m) {
+  if (m.input != mission::Input::kPackets) return std::nullopt;
+  std::array<unsigned char, 4> head{};
+  in.read(reinterpret_cast<char*>(head.data()), head.size());
+  const bool sync =
+      in.gcount() == 4 && head == std::array<unsigned char, 4>{0x1A, 0xCF, 0xFC, 0x1D};
+  in.clear();
+  in.seekg(0);
+  if (!sync) return std::nullopt;
+  return "starts with the CCSDS sync marker 1ACFFC1D: it is a stream of CADUs, not level-0 "
+         "packets; give --input cadu";
+}
+
 FileIngest ingest_file(store::Store& store, const mission::MissionDictionary& m,
                        const std::string& file, std::vector<char>& chunk) {
   std::error_code ec;
@@ -122,9 +139,10 @@ FileIngest ingest_file(store::Store& store, const mission::MissionDictionary& m,
   std::ifstream in(file, std::ios::binary);
   if (ec || !in)
     return {make_error(file + ": cannot read: " + (ec ? ec.message() : "cannot open")), {}};
+  if (auto wrong = wrong_input_mode(in, m)) return {make_error(file + ": " + *wrong), {}};
   auto writer = store.samples().begin_ingest(m, std::filesystem::absolute(file).string(), "file",
                                              static_cast<std::int64_t>(size));
-  if (!writer) return {Error{writer.error()}, {}, true};
+  if (!writer) return {writer.failure(), {}, true};
   link::Decoder decoder(m, *writer.value());
   Progress progress(file, size);
   std::uintmax_t done = 0;
@@ -146,7 +164,7 @@ FileIngest ingest_file(store::Store& store, const mission::MissionDictionary& m,
     return {make_error(file + ": " + *no_samples), {}};
   }
   auto result = writer.value()->finish(c);
-  if (!result) return {Error{result.error()}, {}};
+  if (!result) return {result.failure(), {}};
   std::uint64_t duplicates = 0, stored = 0;
   for (const auto& [key, n] : result.value().samples) {
     duplicates += n.duplicates;
@@ -181,6 +199,10 @@ int ingest_command(std::span<char* const> args) {
     return kExitFailure;
   }
   auto store = store::Store::open(f.db_path, m);
+  if (store) {
+    // A damaged store is refused before anything is written into it.
+    if (auto sound = store.value().check(); !sound) store = sound.failure().in(f.db_path + ": ");
+  }
   if (!store) {
     std::fprintf(stderr, "staracc ingest: %s\n", store.error().c_str());
     return kExitFailure;

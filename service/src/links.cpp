@@ -69,6 +69,36 @@ void LinkRegistry::accept_error(const std::string& name, const std::string& what
   e.last_error = format_iso8601(unix_now()) + " cannot accept: " + what;
 }
 
+void LinkRegistry::archive_failing(const std::string& name, const std::string& why) {
+  const std::lock_guard lock(mutex_);
+  Entry& e = entry(name);
+  if (why.empty()) {
+    e.archive_error.clear();
+    e.archive_failing_since = 0;
+    return;
+  }
+  e.archive_error = why;
+  e.archive_failing_since = unix_now();
+  e.last_error = format_iso8601(e.archive_failing_since) + " raw archive: " + why;
+}
+
+void LinkRegistry::datagram_dropped(const std::string& name) {
+  const std::lock_guard lock(mutex_);
+  ++entry(name).datagrams_dropped;
+}
+
+std::vector<std::string> LinkRegistry::archive_problems() const {
+  const std::lock_guard lock(mutex_);
+  std::vector<std::string> out;
+  for (const Entry& e : entries_) {
+    if (e.archive_error.empty()) continue;
+    out.push_back(e.name + ": the raw archive cannot be written since " +
+                  format_iso8601(e.archive_failing_since) + " (" + e.archive_error +
+                  "); the link has stopped reading");
+  }
+  return out;
+}
+
 std::vector<LinkRegistry::Entry> LinkRegistry::entries() const {
   const std::lock_guard lock(mutex_);
   return entries_;
@@ -132,6 +162,29 @@ namespace {
 bool is_up(api::LinkState s) {
   return s == api::LinkState::kListening || s == api::LinkState::kConnected ||
          s == api::LinkState::kWatching || s == api::LinkState::kIngesting;
+}
+
+}  // namespace
+
+namespace {
+
+// Whether each live link's raw archive takes its bytes, and the datagrams dropped
+// while one did not (docs/store.md, "Raw archives").
+void write_archive_metrics(api::Exposition& out, const std::vector<LinkRegistry::Entry>& entries) {
+  out.family("staracc_link_archive_failing", "gauge",
+             "1 while a link's raw archive cannot be written, so that it has stopped reading.");
+  for (const LinkRegistry::Entry& e : entries) {
+    if (e.state != api::LinkState::kDone)
+      out.sample("staracc_link_archive_failing", {{"link", e.name}},
+                 e.archive_error.empty() ? 0 : 1);
+  }
+  out.family("staracc_link_datagrams_dropped_total", "counter",
+             "UDP datagrams dropped because the raw archive could not be written.");
+  for (const LinkRegistry::Entry& e : entries) {
+    if (e.kind == api::LinkKind::kUdp)
+      out.sample("staracc_link_datagrams_dropped_total", {{"link", e.name}},
+                 static_cast<double>(e.datagrams_dropped));
+  }
 }
 
 }  // namespace
@@ -200,6 +253,7 @@ void LinkRegistry::write_metrics(api::Exposition& out) const {
       }
     }
   }
+  write_archive_metrics(out, entries_);
   out.family("staracc_link_accept_errors_total", "counter",
              "Stations a TCP server link could not accept (out of descriptors).");
   for (const Entry& e : entries_) {
@@ -214,8 +268,8 @@ void LinkRegistry::write_metrics(api::Exposition& out) const {
 
 namespace {
 
-constexpr std::size_t kBatchSamples = 5000;         // one short transaction
-constexpr std::size_t kMaxBacklog = 400000;         // queued samples before TCP reads pause
+constexpr std::size_t kBatchSamples = 5000;  // one short transaction
+constexpr std::size_t kMaxBacklog = kMaxBacklogSamples;
 constexpr std::size_t kMaxRotationTail = 16 << 20;  // bytes carried into a new day's file
 
 }  // namespace
@@ -236,38 +290,66 @@ class Feed {
     auto f = std::unique_ptr<Feed>(new Feed(w, m, r, std::move(o)));
     if (f->options_.raw_dir) {
       auto raw = RawArchive::open(*f->options_.raw_dir, f->options_.link);
-      if (!raw) return Error{raw.error()};
+      if (!raw) return raw.failure();
       f->raw_.emplace(std::move(raw).value());
     }
     f->id_ = w.begin(f->options_.source, f->options_.kind, f->options_.size_bytes);
     return f;
   }
 
-  // Archives, then decodes; a full batch goes to the writer at once.
-  void push(std::span<const std::uint8_t> bytes) {
-    if (raw_) {
-      if (auto r = raw_->append(bytes); !r && !raw_failed_) {
-        raw_failed_ = true;  // logged once; the bytes are still decoded and stored
-        log(Level::kError, options_.link + ": " + r.error());
-      }
+  // Archives, then decodes what the archive took; a full batch goes to the writer at
+  // once. The raw archive is the link's acknowledgement (docs/store.md, "Raw
+  // archives"): false when it could not take every byte, which are then held here, and
+  // the caller reads nothing more from its station until retry() is true.
+  bool push(std::span<const std::uint8_t> bytes) {
+    if (!raw_) {
+      decode(bytes);
+      return true;
     }
-    decoder_->push(bytes);
-    if (sink_.size() >= kBatchSamples) hand_over(false);
+    if (!held_.empty()) {
+      held_.insert(held_.end(), bytes.begin(), bytes.end());
+      return false;
+    }
+    return archive(bytes);
   }
+
+  // Offers the held bytes to the archive again, no more often than the backoff allows:
+  // true once they are all written and decoded, so the link may read again.
+  bool retry() {
+    if (held_.empty()) return true;
+    if (std::chrono::steady_clock::now() < next_try_) return false;
+    const std::vector<std::uint8_t> held = std::exchange(held_, {});
+    return archive(held);
+  }
+
+  // The archive cannot be written: the link must not read.
+  bool stalled() const { return !held_.empty(); }
 
   // Once a second: what was decoded goes to the writer, the archive to disk, the
   // counters to the registry; at a new UTC day, a new archive file.
   void flush() {
     hand_over(false);
     if (raw_) {
-      (void)raw_->sync();
-      if (utc_day(unix_now()) != raw_->day()) rotate();
+      (void)retry();
+      if (auto r = raw_->sync(); !r) {
+        // The kernel could not make the bytes durable (EIO): the same fault as a write
+        // that fails, to be seen by the operator; what is written stays.
+        failing(r.error());
+      } else if (held_.empty()) {
+        recovered();
+      }
+      if (utc_day(unix_now()) != raw_->day() && held_.empty()) rotate();
     }
     report();
   }
 
   // The end of the stream: everything goes to the writer, the archive is closed.
   std::future<Result<store::IngestSummary>> finish() {
+    if (!held_.empty() && !retry()) {
+      log(Level::kError, options_.link + ": " + std::to_string(held_.size()) +
+                             " byte(s) received could not be written to the raw archive before "
+                             "the link closed; the station must send them again");
+    }
     decoder_->finish();
     auto s = sink_.take();
     const auto cp = checkpoint(/*closed=*/true);
@@ -298,6 +380,47 @@ class Feed {
                                   closed};
     }
     return std::nullopt;
+  }
+
+  void decode(std::span<const std::uint8_t> bytes) {
+    decoder_->push(bytes);
+    if (sink_.size() >= kBatchSamples) hand_over(false);
+  }
+
+  // Writes to the archive and decodes what it took; what it did not is held.
+  bool archive(std::span<const std::uint8_t> bytes) {
+    std::span<const std::uint8_t> rest = bytes;
+    const auto r = raw_->append(rest);
+    decode(bytes.first(bytes.size() - rest.size()));
+    if (r) {
+      recovered();
+      return true;
+    }
+    held_.assign(rest.begin(), rest.end());
+    failing(r.error());
+    backoff_ms_ = std::clamp(backoff_ms_ * 2, 100, 5000);
+    next_try_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(backoff_ms_);
+    return false;
+  }
+
+  void failing(const std::string& why) {
+    if (!archive_error_.empty()) return;  // logged once per fault
+    archive_error_ = why;
+    log(Level::kError, options_.link + ": the raw archive cannot be written (" + why +
+                           "); reading from the station is paused until it can");
+    // For the API without the file's path (an unauthenticated client reads /healthz).
+    std::string reason = why;
+    if (const std::string prefix = raw_->path() + ": "; reason.starts_with(prefix))
+      reason.erase(0, prefix.size());
+    registry_.archive_failing(options_.link, reason);
+  }
+
+  void recovered() {
+    if (archive_error_.empty()) return;
+    log(Level::kInfo, options_.link + ": the raw archive is written again; reading resumes");
+    archive_error_.clear();
+    backoff_ms_ = 0;
+    registry_.archive_failing(options_.link, "");
   }
 
   void hand_over(bool closed) {
@@ -336,7 +459,7 @@ class Feed {
     decoder_ = std::make_unique<link::Decoder>(mission_, sink_);
     reported_ = {};
     handed_offset_ = 0;
-    if (tail && !tail.value().empty()) push(tail.value());
+    if (tail && !tail.value().empty()) (void)push(tail.value());
   }
 
   StoreWriter& writer_;
@@ -346,7 +469,10 @@ class Feed {
   store::BatchSink sink_;
   std::unique_ptr<link::Decoder> decoder_;
   std::optional<RawArchive> raw_;
-  bool raw_failed_ = false;
+  std::vector<std::uint8_t> held_;  // received, not yet written to the archive
+  std::string archive_error_;       // why the archive cannot be written; empty: it can
+  int backoff_ms_ = 0;
+  std::chrono::steady_clock::time_point next_try_{};
   StoreWriter::FeedId id_ = 0;
   std::uint64_t handed_offset_ = 0;
   link::LinkCounters reported_, before_;
@@ -363,7 +489,7 @@ static void push_file(std::istream& in, Feed& feed, const StoreWriter& writer,
     in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
     const auto n = static_cast<std::size_t>(in.gcount());
     if (n == 0) break;
-    feed.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});
+    (void)feed.push({reinterpret_cast<const std::uint8_t*>(chunk.data()), n});  // no archive
     while (writer.backlog_samples() > kMaxBacklog && !stopped())
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -391,6 +517,7 @@ struct Links::Impl {
   int accept_pause_ms = 0;
   std::optional<udp::socket> udp_socket;
   std::unique_ptr<Feed> udp_feed;
+  std::string udp_name;
   std::array<std::uint8_t, 65536> datagram{};
   udp::endpoint datagram_from;
   net::steady_timer flush_timer;
@@ -448,8 +575,21 @@ struct Links::Impl {
       }
       socket.async_read_some(net::buffer(buffer), [self = shared_from_this()](
                                                       boost::system::error_code ec, std::size_t n) {
-        if (n > 0 && self->feed) self->feed->push({self->buffer.data(), n});
+        const bool archived = n == 0 || !self->feed || self->feed->push({self->buffer.data(), n});
+        if (!archived) return self->wait_for_archive(ec);
         if (ec) return self->end(ec);
+        self->read();
+      });
+    }
+    // The raw archive cannot take what was read: nothing more is read (the station's
+    // TCP window fills, and it waits) until the held bytes are written; then the
+    // connection goes on, or ends if the station had closed it meanwhile.
+    void wait_for_archive(boost::system::error_code ended) {
+      pause.expires_after(std::chrono::milliseconds(100));
+      pause.async_wait([self = shared_from_this(), ended](boost::system::error_code ec) {
+        if (ec || self->impl.stopping) return self->end(ec ? ec : net::error::operation_aborted);
+        if (!self->feed->retry()) return self->wait_for_archive(ended);
+        if (ended) return self->end(ended);
         self->read();
       });
     }
@@ -498,11 +638,11 @@ struct Links::Impl {
                      sizeof bytes) != 0) {
         (void)setsockopt(udp_socket->native_handle(), SOL_SOCKET, SO_RCVBUF, &bytes, sizeof bytes);
       }
-      const std::string name =
-          "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
+      udp_name = "udp " + e.host + ":" + std::to_string(udp_socket->local_endpoint().port());
+      const std::string& name = udp_name;
       auto f = Feed::open(writer, mission, registry,
                           live_feed(name, name + " since " + format_iso8601(unix_now()), "udp"));
-      if (!f) return make_error("udp_listen: " + f.error());
+      if (!f) return f.failure().in("udp_listen: ");
       udp_feed = std::move(f).value();
       live[next_id++] = &udp_feed;
       registry.update(name, api::LinkKind::kUdp, api::LinkState::kListening);
@@ -608,11 +748,21 @@ struct Links::Impl {
     udp_socket->async_receive_from(net::buffer(datagram), datagram_from,
                                    [this](boost::system::error_code ec, std::size_t n) {
                                      if (stopping || ec == net::error::operation_aborted) return;
-                                     if (!ec) udp_feed->push({datagram.data(), n});
+                                     if (!ec) take_datagram(n);
                                      // A datagram error (ICMP unreachable, truncation) ends
                                      // nothing.
                                      receive();
                                    });
+  }
+
+  // A datagram is archived, or when the archive cannot be written, counted as dropped:
+  // UDP has no way to make the station wait.
+  void take_datagram(std::size_t n) {
+    if (udp_feed->stalled() && !udp_feed->retry()) {
+      registry.datagram_dropped(udp_name);
+      return;
+    }
+    (void)udp_feed->push({datagram.data(), n});  // not taken: held, and the next are dropped
   }
 
   void flush_every_second() {
@@ -636,13 +786,18 @@ struct Links::Impl {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 
-  // Files that stopped growing between two scans are ingested, then moved away.
+  // A file is taken once it is complete: its size and time unchanged between two scans
+  // and its last write at least drop_settle_s ago, so that a writer that pauses
+  // mid-file for less than that is not cut in half. (A writer that renames its file
+  // into the directory once written, or names it .tmp or .part until then, is never
+  // cut.) Taken files are ingested, then moved away.
   void watch_drop_dir() {
     std::map<fs::path, std::pair<std::uintmax_t, fs::file_time_type>> seen;
     std::map<fs::path, int> read_failures;
     while (!stopping) {
       std::error_code ec;
       std::vector<fs::path> ready;
+      const auto now = fs::file_time_type::clock::now();
       for (const auto& entry : fs::directory_iterator(fs::path(config.drop_dir), ec)) {
         std::error_code e;
         if (!entry.is_regular_file(e)) continue;
@@ -657,6 +812,7 @@ struct Links::Impl {
           seen[p] = stamp;
           continue;
         }
+        if (now - stamp.second < std::chrono::duration<double>(config.drop_settle_s)) continue;
         seen.erase(it);
         ready.push_back(p);
       }
@@ -667,6 +823,18 @@ struct Links::Impl {
       }
       pause_drop(1.0);
     }
+  }
+
+  // Where a taken file goes in done/ or failed/: its own name, or when a file of that
+  // name is there already (a station that sends pass.cadu every day), NAME.2.EXT,
+  // NAME.3.EXT …, so that no file's bytes are ever written over.
+  static fs::path unique_destination(const fs::path& dir, const fs::path& name) {
+    std::error_code ec;
+    fs::path to = dir / name;
+    for (int n = 2; fs::exists(to, ec) || fs::exists(to.string() + ".reason", ec); ++n) {
+      to = dir / (name.stem().string() + "." + std::to_string(n) + name.extension().string());
+    }
+    return to;
   }
 
   // A dropped file goes to done/ only once every sample of it is stored, to failed/
@@ -701,7 +869,15 @@ struct Links::Impl {
         failure = "reading the file failed part way";
       }
       const link::LinkCounters counters = feed->counters();
-      auto stored = feed->finish().get();  // waits until every sample is stored
+      auto pending = feed->finish();
+      // Until every sample is stored, or a stop: then the file stays where it is.
+      while (pending.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+        if (stopping) {
+          registry.update(kDropLink, api::LinkKind::kDropDir, api::LinkState::kWatching);
+          return;
+        }
+      }
+      auto stored = pending.get();
       feed->flush();
       if (!stored) {
         log(Level::kWarning, std::string(kDropLink) + ": " + p.filename().string() + ": " +
@@ -713,8 +889,8 @@ struct Links::Impl {
         if (auto why = link::why_no_samples(counters, mission)) failure = *why;
       }
     }
-    const fs::path to =
-        fs::path(config.drop_dir) / (failure.empty() ? "done" : "failed") / p.filename();
+    const fs::path to = unique_destination(
+        fs::path(config.drop_dir) / (failure.empty() ? "done" : "failed"), p.filename());
     fs::rename(p, to, ec);
     if (ec)
       log(Level::kError,
@@ -754,9 +930,9 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config,
                                          const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry) {
   auto store = store::Store::open(config.db, mission);
-  if (!store) return Error{store.error()};
+  if (!store) return store.failure();
   auto checkpoints = store.value().samples().raw_checkpoints();
-  if (!checkpoints) return Error{checkpoints.error()};
+  if (!checkpoints) return checkpoints.failure();
   std::map<std::string, store::RawCheckpoint> by_file;
   for (auto& c : checkpoints.value()) by_file[c.file] = c;
   std::size_t recovered = 0;
@@ -774,7 +950,7 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config,
     auto& feed = f.value();
     push_file(in, *feed, writer, nullptr);
     auto done = feed->finish().get();
-    if (!done) return make_error(file.string() + ": " + done.error());
+    if (!done) return done.failure().in(file.string() + ": ");
     std::uint64_t stored = 0;
     for (const auto& [key, c] : done.value().samples) stored += c.stored;
     log(Level::kInfo, "recovery: " + file.filename().string() + " decoded again from byte " +

@@ -25,6 +25,10 @@
 
 namespace staracc::service {
 
+// Decoded samples queued for the store writer above which TCP links stop reading (the
+// stations wait) and the daemon is not ready (/readyz).
+constexpr std::size_t kMaxBacklogSamples = 400000;
+
 // Every link's state and counters, for the API and /metrics.
 class LinkRegistry {
  public:
@@ -38,11 +42,22 @@ class LinkRegistry {
     double last_data = 0;             // unix seconds: when CADUs last arrived (0: never)
     std::uint64_t accept_errors = 0;  // connections the link could not accept
     std::string last_error;
+    // Why the link's raw archive cannot be written, so that it has stopped reading
+    // (empty: it can), and since when (unix seconds).
+    std::string archive_error;
+    double archive_failing_since = 0;
+    std::uint64_t datagrams_dropped = 0;  // UDP datagrams not taken: the archive failed
   };
   // A link's entry, made on first use.
   void update(const std::string& name, api::LinkKind kind, api::LinkState state);
   void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
   void accept_error(const std::string& name, const std::string& what);
+  // The link's raw archive cannot be written (`why`), or can again (empty).
+  void archive_failing(const std::string& name, const std::string& why);
+  void datagram_dropped(const std::string& name);
+  // The links that stopped reading because their raw archive cannot be written, each
+  // a sentence for /healthz.
+  std::vector<std::string> archive_problems() const;
   std::vector<api::LinkStatus> snapshot() const;
   // Keeps every link's counters at `now`, at most once per api::kLinkHistoryStep_s and
   // for the last api::kLinkHistoryPoints (the links' rates over time); the I/O thread

@@ -29,6 +29,7 @@ constexpr const char* kHelp =
     "  analyze    accuracy analysis of stored samples or of CSV files (ground tests)\n"
     "  simulate   write a simulated PuJiang-1 archive or CSV data set, with its truth\n"
     "  check-config  check a daemon config as serve would at its start, without starting\n"
+    "  check-store   check that a store's file is sound (serve and ingest do at their start)\n"
     "\n"
     "Run 'staracc help <command>' (or 'staracc <command> --help') for a command's options.\n";
 
@@ -38,10 +39,15 @@ using Command = int (*)(std::span<char* const>);
 Command command_named(std::string_view name) {
   using namespace staracc::service;
   static constexpr std::pair<std::string_view, Command> kCommands[] = {
-      {"serve", serve_command},       {"ingest", ingest_command},
-      {"process", process_command},   {"analyze", analyze_command},
-      {"worker", worker_command},     {"migrate", migrate_command},
-      {"simulate", simulate_command}, {"check-config", check_config_command},
+      {"serve", serve_command},
+      {"ingest", ingest_command},
+      {"process", process_command},
+      {"analyze", analyze_command},
+      {"worker", worker_command},
+      {"migrate", migrate_command},
+      {"simulate", simulate_command},
+      {"check-config", check_config_command},
+      {"check-store", check_store_command},
   };
   for (const auto& [n, run] : kCommands) {
     if (n == name) return run;

@@ -123,7 +123,7 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
   // The leases of this run's jobs renewed while it lasts (a long job, another
   // process's workers on the same store).
   auto leases = jobs::LeaseKeeper::start(db_path, mission.mission, store::kDefaultLeaseS);
-  if (!leases) return Error{leases.error()};
+  if (!leases) return leases.failure();
   std::vector<std::thread> threads;
   threads.reserve(workers);
   for (std::size_t i = 0; i < workers; ++i) threads.emplace_back(work);
@@ -145,7 +145,7 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
 Result<void> print_orbits(store::Store& store, const mission::MissionDictionary& mission,
                           bool json_out, const JobsRun& run) {
   auto orbits = store.orbits().all();
-  if (!orbits) return Error{orbits.error()};
+  if (!orbits) return orbits.failure();
   // Every unit of the mission, NEA on each axis, then the pair's aligned angle.
   std::vector<std::string> units;
   for (const auto& u : mission.units) units.push_back(u.name);
@@ -161,7 +161,7 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
   }
   for (const store::OrbitRecord& o : orbits.value()) {
     auto found = store.jobs().find(o.number);
-    if (!found) return Error{found.error()};
+    if (!found) return found.failure();
     const std::optional<store::JobRecord>& job = found.value();
     const nlohmann::json result = job && !job->result_json.empty()
                                       ? nlohmann::json::parse(job->result_json)

@@ -64,15 +64,15 @@ RawArchive::~RawArchive() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-Result<void> RawArchive::append(std::span<const std::uint8_t> bytes) {
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+Result<void> RawArchive::append(std::span<const std::uint8_t>& rest) {
+  while (!rest.empty()) {
+    const ssize_t n = ::write(fd_, rest.data(), rest.size());
     if (n < 0) {
       if (errno == EINTR) continue;
       return make_error(path_ + ": " + std::strerror(errno));
     }
     size_ += static_cast<std::uint64_t>(n);
-    bytes = bytes.subspan(static_cast<std::size_t>(n));
+    rest = rest.subspan(static_cast<std::size_t>(n));
   }
   return {};
 }

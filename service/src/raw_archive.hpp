@@ -26,7 +26,10 @@ class RawArchive {
   RawArchive& operator=(const RawArchive&) = delete;
   ~RawArchive();
 
-  Result<void> append(std::span<const std::uint8_t> bytes);
+  // Writes `rest` to the file's end. On success `rest` is empty; on an error (ENOSPC,
+  // EIO, a read-only file system) it holds the bytes not written, which the caller
+  // keeps and offers again: the file never has a hole.
+  Result<void> append(std::span<const std::uint8_t>& rest);
   Result<void> sync();
   // The bytes of the file from `offset` to its end (at most `max_bytes`; fewer means
   // the rest was longer than that).

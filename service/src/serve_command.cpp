@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -38,9 +39,14 @@ Result<store::Store*> thread_store(const std::string& db, const std::string& mis
   // replica's, and those of the missions requests name).
   thread_local std::map<std::pair<std::string, std::string>, store::Store> connections;
   auto it = connections.find({db, mission});
+  if (it != connections.end() && it->second.connection_lost()) {
+    // The server went away (a PostgreSQL restart): this request opens a new one.
+    connections.erase(it);
+    it = connections.end();
+  }
   if (it == connections.end()) {
     auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     it = connections.emplace(std::pair{db, mission}, std::move(s).value()).first;
   }
   return &it->second;
@@ -75,6 +81,20 @@ class Daemon : public api::ServiceView {
   }
   std::vector<api::LinkCountersAt> link_history(const std::string& name) const override {
     return registry_.history(name, unix_now());
+  }
+  api::ServiceHealth health() const override {
+    api::ServiceHealth h;
+    if (const StoreWriter* w = writer_.load()) {
+      if (std::string p = w->problem(); !p.empty()) h.failing.push_back(std::move(p));
+      if (w->backlog_samples() > kMaxBacklogSamples) {
+        h.not_ready.push_back(
+            "the store writer is behind: " + std::to_string(w->backlog_samples()) +
+            " sample(s) wait, over the bound of " + std::to_string(kMaxBacklogSamples) +
+            " (TCP stations are paused)");
+      }
+    }
+    for (std::string& p : registry_.archive_problems()) h.failing.push_back(std::move(p));
+    return h;
   }
   void log_event(const std::string& line) override { log(Level::kInfo, line); }
   void log_error(const std::string& line) override { log(Level::kError, line); }
@@ -130,7 +150,17 @@ class Daemon : public api::ServiceView {
       out.family("staracc_store_write_failures_total", "counter",
                  "Store writes that failed and were retried.")
           .sample("staracc_store_write_failures_total", static_cast<double>(w->write_failures()));
+      out.family("staracc_store_writable", "gauge",
+                 "1 while the store writer stores, 0 while the store cannot be written.")
+          .sample("staracc_store_writable", w->problem().empty() ? 1 : 0);
     }
+    const api::ServiceHealth h = health();
+    out.family("staracc_health_failing", "gauge",
+               "What keeps the daemon from making progress (/healthz answers 503 above 0).")
+        .sample("staracc_health_failing", static_cast<double>(h.failing.size()));
+    out.family("staracc_health_not_ready", "gauge",
+               "What keeps it from taking more work, beyond the failing (/readyz).")
+        .sample("staracc_health_not_ready", static_cast<double>(h.not_ready.size()));
     gauges(out, "staracc_alert_deliveries", "Webhook notifications by state.", "state",
            {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
             store::DeliveryState::kExpired},
@@ -171,13 +201,44 @@ class Daemon : public api::ServiceView {
   // only schedules, and staracc worker processes run the jobs.
   void run_jobs(const std::atomic<bool>& stop, bool schedules, bool runs, Heartbeats& beats,
                 std::size_t beat) {
-    auto s = store::Store::open(config_.db, mission_);
-    if (!s) {
-      log(Level::kError, "jobs: " + s.error());
-      return;
+    int backoff_ms = 0;
+    auto wait = [&] {
+      backoff_ms = std::clamp(backoff_ms * 2, 200, 5000);
+      for (int waited = 0; waited < backoff_ms && !stop; waited += 100) {
+        beats.beat(beat);
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    };
+    while (!stop) {
+      beats.beat(beat);
+      auto s = store::Store::open(config_.db, mission_, store::MissionUse::kExisting);
+      if (!s) {
+        // Logged at the first failure; the loop goes on trying with backoff, so a store
+        // that comes back (a PostgreSQL restart) is used again without a restart.
+        if (backoff_ms == 0) log(Level::kError, "jobs: " + s.error() + "; trying again");
+        wait();
+        continue;
+      }
+      jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
+      jobs.analyse_units_on(jobs::unit_threads_per_worker(config_.workers));
+      // Rounds that went well reset the backoff; a store that fails at once (a full
+      // disk, a server gone) is tried again no faster than it allows.
+      if (run_jobs_on(s.value(), jobs, stop, schedules, runs, beats, beat, backoff_ms == 0) > 0)
+        backoff_ms = 0;
+      if (!stop) wait();
     }
-    jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
-    jobs.analyse_units_on(jobs::unit_threads_per_worker(config_.workers));
+  }
+
+  // The job loop on one store connection, until stopped or until the store fails in a
+  // way a new connection may mend (then run_jobs opens another): the rounds that
+  // went well. `log_errors`: the first error of a failing streak is logged, not every.
+  std::size_t run_jobs_on(const store::Store& s, jobs::OrbitJobs& jobs,
+                          const std::atomic<bool>& stop, bool schedules, bool runs,
+                          Heartbeats& beats, std::size_t beat, bool log_errors) {
+    auto unavailable = [&s](const Error& e) {
+      return e.kind == ErrorKind::kUnavailable || s.connection_lost();
+    };
+    std::size_t good = 0;
     while (!stop) {
       beats.beat(beat);
       // The rules of this round's jobs, kept to the round's end whatever a reload does.
@@ -185,7 +246,8 @@ class Daemon : public api::ServiceView {
       jobs.use_alerts(rules.get());
       if (schedules) {
         if (auto q = jobs.schedule(unix_now()); !q) {
-          log(Level::kError, "jobs: " + q.error());
+          if (log_errors || good > 0) log(Level::kError, "jobs: " + q.error());
+          if (unavailable(q.failure())) return good;
         } else if (q.value() > 0) {
           log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");
         }
@@ -193,16 +255,19 @@ class Daemon : public api::ServiceView {
       while (runs && !stop) {
         const auto next = jobs.run_next();
         if (!next) {
-          log(Level::kError, "jobs: " + next.error());
+          if (log_errors || good > 0) log(Level::kError, "jobs: " + next.error());
+          if (unavailable(next.failure())) return good;
           break;
         }
         if (!next.value()) break;
         log_outcome(*next.value());
         beats.beat(beat);
       }
+      ++good;
       for (int i = 0; i < 10 && !stop; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
+    return good;
   }
 
   void log_outcome(const jobs::JobOutcome& outcome) {
@@ -275,7 +340,7 @@ void on_hangup(int) { g_reload = true; }
 // The flags of staracc serve as given; empty is not given.
 struct ServeFlags {
   std::string config_path, db, read_db, mission_path, listen, tcp_listen, udp_listen, drop_dir,
-      raw_dir, settle, workers;
+      raw_dir, settle, drop_settle, workers;
   std::vector<std::string> tcp_connect;
   bool create_dirs = false;
   std::string log_level, log_format;
@@ -315,6 +380,8 @@ std::optional<int> parse_serve_flags(std::span<char* const> args, ServeFlags& f)
           &f.log_format);
   p.value("settle", "SECONDS",
           "an orbit's data unchanged this long before its job runs (default 300)", &f.settle);
+  p.value("drop-settle", "SECONDS",
+          "a dropped file unchanged this long before it is taken (default 5)", &f.drop_settle);
   p.value("workers", "N", "job threads (default 1); 0 leaves the jobs to staracc worker processes",
           &f.workers);
   return p.parse_command_line(args, "staracc serve");
@@ -325,7 +392,7 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
   ServeConfig config;
   if (!f.config_path.empty()) {
     auto c = load_config(f.config_path);
-    if (!c) return Error{c.error()};
+    if (!c) return c.failure();
     config = std::move(c).value();
   }
   if (!f.db.empty()) config.db = f.db;
@@ -346,29 +413,34 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
     config.raw_dir = store::is_postgres_location(config.db) ? "staracc.raw" : config.db + ".raw";
   if (!f.listen.empty()) {
     auto e = parse_endpoint(f.listen, "--listen");
-    if (!e) return Error{e.error()};
+    if (!e) return e.failure();
     config.listen = e.value();
   }
   for (auto [text, flag, slot] : {std::tuple{&f.tcp_listen, "--tcp-listen", &config.tcp_listen},
                                   std::tuple{&f.udp_listen, "--udp-listen", &config.udp_listen}}) {
     if (text->empty()) continue;
     auto e = parse_endpoint(*text, flag);
-    if (!e) return Error{e.error()};
+    if (!e) return e.failure();
     *slot = e.value();
   }
   for (const std::string& t : f.tcp_connect) {
     auto e = parse_endpoint(t, "--tcp-connect");
-    if (!e) return Error{e.error()};
+    if (!e) return e.failure();
     config.tcp_connect.push_back(e.value());
   }
   if (!f.settle.empty()) {
     const auto s = parse_seconds(f.settle, "--settle");
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     config.settle_s = s.value();
+  }
+  if (!f.drop_settle.empty()) {
+    const auto s = parse_seconds(f.drop_settle, "--drop-settle");
+    if (!s) return s.failure();
+    config.drop_settle_s = s.value();
   }
   if (!f.workers.empty()) {
     const auto n = parse_count(f.workers, "--workers", 0, 64);
-    if (!n) return Error{n.error()};
+    if (!n) return n.failure();
     config.workers = n.value();
   }
   return config;
@@ -379,7 +451,10 @@ Result<ServeConfig> effective_config(const ServeFlags& f) {
 // running.
 Result<void> prepare_store(const ServeConfig& config, const mission::MissionDictionary& mission) {
   auto s = store::Store::open(config.db, mission);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
+  // A damaged store is found at the door, not by the first write that meets it.
+  if (auto r = s.value().check(); !r)
+    return r.failure().in(store::redacted_location(config.db) + ": ");
   if (auto r = s.value().jobs().requeue_interrupted(); !r) {
     log(Level::kError, "jobs: cannot queue the interrupted jobs again: " + r.error());
   } else if (r.value() > 0) {
@@ -393,7 +468,8 @@ Result<void> prepare_store(const ServeConfig& config, const mission::MissionDict
 // listen, a STATUS line every 10 s, the watchdog pinged at a third of its interval
 // while every watched loop has beaten within half of it (systemd.hpp), and a reload
 // after each SIGHUP.
-void supervise(const Daemon& daemon, const Heartbeats& beats, const std::function<void()>& reload) {
+void supervise(const Daemon& daemon, const Heartbeats& beats, const StoreWriter& writer,
+               const std::function<void()>& reload) {
   using Clock = std::chrono::steady_clock;
   systemd::ready(daemon.status_line());
   const auto watchdog = systemd::watchdog_interval();
@@ -411,6 +487,9 @@ void supervise(const Daemon& daemon, const Heartbeats& beats, const std::functio
     if (watchdog && now >= next_ping) {
       next_ping = now + *watchdog / 3;
       std::vector<std::string> stale = beats.stale(*watchdog / 2);
+      // A store writer waiting on a store that fails still turns (it retries); one
+      // stuck inside a single call does not.
+      if (writer.stuck(*watchdog / 2)) stale.emplace_back("the store writer");
       if (stale.empty()) systemd::watchdog();
       if (stale != stalled) {
         std::string names;
@@ -450,8 +529,8 @@ void reload(const ServeFlags& flags, Daemon& daemon, Reloadable running) {
       "reload: reading " + (flags.config_path.empty() ? std::string("the flags (no config file)")
                                                       : flags.config_path));
   auto config = effective_config(flags);
-  auto settings = config ? settings_of(config.value(), daemon.mission())
-                         : Result<Settings>{Error{config.error()}};
+  auto settings =
+      config ? settings_of(config.value(), daemon.mission()) : Result<Settings>{config.failure()};
   if (!settings) {
     log(Level::kError, "reload: " + settings.error() + "; the running settings stay");
     systemd::ready(daemon.status_line());
@@ -492,6 +571,22 @@ std::unique_ptr<jobs::LeaseKeeper> start_jobs(Daemon& daemon, Heartbeats& beats,
         [&daemon, &beats, i, beat, runs] { daemon.run_jobs(g_stop, i == 0, runs, beats, beat); });
   }
   return leases;
+}
+
+// A stop takes at most this long, whatever the store does (a PostgreSQL server that
+// does not answer, a disk that hangs): what was not stored by then is in the raw
+// archives, and drop files stay in the drop directory, for the next start.
+constexpr int kStopWithin_s = 10;
+
+// Ends the process `within` from now if the orderly stop has not ended it by then.
+void end_within(std::chrono::seconds within) {
+  std::thread([within] {
+    std::this_thread::sleep_for(within);
+    log(Level::kError, "stopping took over " + std::to_string(within.count()) +
+                           " s (the store does not answer): exiting now; what was not stored "
+                           "is in the raw archives for the next start");
+    std::_Exit(kExitFailure);
+  }).detach();
 }
 
 // Runs the daemon until SIGTERM or SIGINT: the store writer, the recovery of the raw
@@ -553,13 +648,14 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   });
   WebhookThreads webhooks(config.db, daemon.mission().mission);
   webhooks.run(daemon.alerts()->config());
-  supervise(daemon, beats, [&] { reload(flags, daemon, {*server.value(), webhooks}); });
+  supervise(daemon, beats, writer, [&] { reload(flags, daemon, {*server.value(), webhooks}); });
 
   systemd::stopping();
   log(Level::kInfo, "stopping: no new connections, committing open data");
+  end_within(std::chrono::seconds(kStopWithin_s));
   server.value()->stop();
   links.stop();
-  writer.stop(10);
+  writer.stop(kStopWithin_s / 2.0);
   daemon.set_writer(nullptr);
   webhooks.stop();
   for (auto& w : workers) w.join();
@@ -583,6 +679,12 @@ int serve_command(std::span<char* const> args) {
   if (!mission) {
     std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
     return kExitFailure;
+  }
+  // The paths before anything is made: a bad one is a bad config (exit 2), and no
+  // empty database is left behind by a start that was never going to run.
+  if (auto r = check_paths(config.value()); !r) {
+    std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+    return kExitUsage;
   }
   systemd::status("starting: opening and migrating the store");
   if (auto r = prepare_store(config.value(), mission.value()); !r) {

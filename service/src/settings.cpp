@@ -9,13 +9,13 @@ Result<Settings> settings_of(const ServeConfig& config, const mission::MissionDi
   if (!config.alerts_json.empty()) {
     // apply_alert_config names its keys from "alerts." on.
     if (auto r = alerts::apply_alert_config(config.alerts_json, s.alerts); !r) {
-      return Error{r.error()};
+      return r.failure();
     }
   }
   s.api.cors_origins = config.cors_origins;
   if (!config.tokens_file.empty()) {
     auto access = api::load_access(config.tokens_file);
-    if (!access) return make_error("tokens_file: " + access.error());
+    if (!access) return access.failure().in("tokens_file: ");
     s.api.access = std::move(access).value();
   }
   const auto level = parse_level(config.log_level);
@@ -56,6 +56,7 @@ std::vector<std::string> restart_only_changes(const ServeConfig& running,
   check(running.create_dirs == loaded.create_dirs, "create_dirs");
   check(running.raw_dir == loaded.raw_dir, "raw_dir");
   check(running.settle_s == loaded.settle_s, "settle_s");
+  check(running.drop_settle_s == loaded.drop_settle_s, "drop_settle_s");
   check(running.http_threads == loaded.http_threads, "http_threads");
   check(running.workers == loaded.workers, "workers");
   check(running.tls_certificate == loaded.tls_certificate && running.tls_key == loaded.tls_key,

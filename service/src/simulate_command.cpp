@@ -43,6 +43,17 @@ nlohmann::json truth_json(const sim::Truth& t) {
 }
 
 bool write_file(const std::filesystem::path& path, const auto& write) {  // NOLINT
+  std::error_code status_ec;
+  const auto status = std::filesystem::status(path, status_ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    // A device or a pipe (/dev/stdout, a FIFO): written in place, never replaced by a
+    // file of ours; a write that fails there (/dev/full) is the command's failure.
+    std::ofstream out(path);
+    if (!out) return false;
+    write(out);
+    out.flush();
+    return static_cast<bool>(out);
+  }
   // Written beside the target and renamed into place, so that a reader never sees a
   // half-written file and an interrupted run leaves the old one.
   const std::filesystem::path tmp = path.string() + ".tmp";
@@ -258,17 +269,17 @@ Result<ScenarioChoice> choose_scenario(const SimulateFlags& f) {
   c.scenario = sim::pujiang1_scenario(c.orbits, c.seed);
   if (!f.start_text.empty()) {
     const auto t = parse_time(f.start_text);
-    if (!t) return make_error("--start: " + t.error());
+    if (!t) return t.failure().in("--start: ");
     c.scenario.start_time = t.value();
   }
   for (const std::string& n : f.noise) {
-    if (auto r = apply_noise(n, c.scenario); !r) return Error{r.error()};
+    if (auto r = apply_noise(n, c.scenario); !r) return r.failure();
   }
   for (const std::string& e : f.slow_error) {
-    if (auto r = apply_slow_error(e, c.scenario); !r) return Error{r.error()};
+    if (auto r = apply_slow_error(e, c.scenario); !r) return r.failure();
   }
   if (!f.rate_swing_text.empty()) {
-    if (auto r = apply_rate_swing(f.rate_swing_text, c.scenario); !r) return Error{r.error()};
+    if (auto r = apply_rate_swing(f.rate_swing_text, c.scenario); !r) return r.failure();
   }
   return c;
 }
@@ -290,11 +301,11 @@ Result<void> make_directories(const std::filesystem::path& dir, bool create) {
 Result<void> write_archive_file(const SimulateFlags& f, std::uint64_t seed,
                                 const sim::SimulatedData& data, nlohmann::json& truth) {
   auto mission = mission::load_mission_or_default(f.mission_path);
-  if (!mission) return Error{mission.error()};
+  if (!mission) return mission.failure();
   mission::MissionDictionary m = std::move(mission).value();
   if (f.randomize) m.frames.randomized = true;
   if (auto r = sim::check_archive_mission(data, m); !r)
-    return make_error("mission " + m.mission + ": " + r.error());
+    return r.failure().in("mission " + m.mission + ": ");
   if (auto r = make_directories(std::filesystem::path(f.out_path).parent_path(), f.create_dirs); !r)
     return r;
   sim::ArchiveStats stats;

@@ -139,7 +139,7 @@ class Service : public ServiceView {
     if (!kept) {
       auto s = store::Store::open(primary || !replica_ ? location_ : replica_location_, mission,
                                   store::MissionUse::kExisting);
-      if (!s) return Error{s.error()};
+      if (!s) return s.failure();
       kept.emplace(std::move(s).value());
     }
     return &*kept;
@@ -160,6 +160,8 @@ class Service : public ServiceView {
   }
   void log_event(const std::string& line) override { logged.push_back(line); }
   void log_error(const std::string& line) override { errors.push_back(line); }
+  ServiceHealth health() const override { return health_now; }
+  ServiceHealth health_now;  // what /healthz and /readyz report
   const std::filesystem::path& dir() const { return dir_; }
   const std::string& location() const { return location_; }
   std::vector<std::string> logged, errors;
@@ -660,6 +662,43 @@ TEST_F(Api, WithoutTokensTheApiIsReadOnly) {
             200);  // for the supervisor
 }
 
+TEST_F(Api, AnAnonymousClientLearnsNoMissionNames) {
+  // With tokens_for_reads the 401 comes before any mission is looked up: a mission the
+  // store lacks and one it has answer alike.
+  ApiOptions reads = options_;
+  reads.access.tokens_for_reads = true;
+  for (const char* target : {"/api/v1/orbits?mission=Nope", "/api/v1/orbits?mission=PuJiang-1",
+                             "/metrics?mission=Nope"}) {
+    EXPECT_EQ(handle_request({"GET", target, "", "", ""}, *service_, reads).status, 401) << target;
+  }
+  EXPECT_EQ(
+      handle_request({"GET", "/api/v1/orbits?mission=Nope", "", "Bearer read-token-0123456789", ""},
+                     *service_, reads)
+          .status,
+      404);
+}
+
+TEST_F(Api, HealthAndReadinessSayWhatStandsInTheWay) {
+  EXPECT_EQ(get("/readyz").status, 200);
+  EXPECT_EQ(body(get("/readyz"))["status"], "ok");
+  // Behind, not failing: ready no, live yes.
+  service_->health_now.not_ready = {"the store writer is behind"};
+  EXPECT_EQ(get("/healthz").status, 200);
+  Response r = get("/readyz");
+  EXPECT_EQ(r.status, 503);
+  EXPECT_EQ(body(r)["status"], "not_ready");
+  EXPECT_EQ(body(r)["problems"], json::array({"the store writer is behind"}));
+  // Failing: both 503, the failing reasons first.
+  service_->health_now.failing = {"the store cannot be written"};
+  r = get("/healthz");
+  EXPECT_EQ(r.status, 503);
+  EXPECT_EQ(body(r)["status"], "failing");
+  EXPECT_EQ(body(r)["problems"], json::array({"the store cannot be written"}));
+  EXPECT_EQ(body(get("/readyz"))["problems"],
+            json::array({"the store cannot be written", "the store writer is behind"}));
+  EXPECT_EQ(handle_request({"POST", "/readyz", "", "", ""}, *service_, options_).status, 405);
+}
+
 TEST(Access, TheTokensFileIsStrictAndItsSecretsLong) {
   EXPECT_TRUE(
       parse_access(R"({"tokens": [{"name": "a", "role": "admin", "token": "0123456789abcdef"}]})",
@@ -1044,9 +1083,15 @@ TEST(ApiFailure, A500NamesARequestIdThatTheLogCarriesAndNoLibraryText) {
   EXPECT_NE(broken.errors[0].find("r1-42"), std::string::npos);
   EXPECT_NE(broken.errors[0].find("disk I/O error"), std::string::npos);
   // Without an id from the server, one is made up.
-  const Response again = handle_request({"GET", "/healthz", "", "", ""}, broken, {});
+  const Response again = handle_request({"GET", "/api/v1/jobs", "", "", ""}, broken, {});
   EXPECT_EQ(again.status, 500);
   EXPECT_NE(again.body.find('r'), std::string::npos);
+  // /healthz tells the truth: failing, why in words, and no path for the anonymous.
+  const Response health = handle_request({"GET", "/healthz", "", "", ""}, broken, {});
+  EXPECT_EQ(health.status, 503);
+  EXPECT_NE(health.body.find("the store cannot be opened"), std::string::npos) << health.body;
+  EXPECT_EQ(health.body.find("/var/lib"), std::string::npos) << health.body;
+  EXPECT_NE(broken.errors.back().find("/var/lib/secret/staracc.db"), std::string::npos);
 }
 
 TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {

@@ -118,9 +118,11 @@ TEST_F(Cli, AMissingOutputDirectoryIsAnErrorUnlessAskedToMakeIt) {
                             " --listen 127.0.0.1:0 "
                             "--drop-dir " +
                             (*dir_ / "no-drop").string());
-  EXPECT_EQ(serve.status, 1);
+  // A bad config (exit 2), found before anything is made.
+  EXPECT_EQ(serve.status, 2);
   EXPECT_NE(serve.out.find("no such directory (make it, or give --create-dirs)"), std::string::npos)
       << serve.out;
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "s.db"));
 }
 
 TEST_F(Cli, BadUsageExitsTwoAndSaysWhy) {

@@ -1,9 +1,10 @@
 # Fuzz targets for every parser of outside input (STYLE.md): the CADU decoder, the
 # mission dictionary, the CSV readers, the config file, the query string, the
-# whole of handle_request, and the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the `fuzz` preset, clang) they are
+# whole of handle_request, the HTTP server itself over loopback (plain and TLS), and
+# the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the `fuzz` preset, clang) they are
 # libFuzzer programs, run by tests/fuzz/run.sh; in the other builds each is a test
 # that replays its committed seeds and regressions (tests/fuzz/{seeds,regressions}/).
-set(targets decoder mission csv config query request blocks)
+set(targets decoder mission csv config query request http blocks)
 set(deps_decoder staracc::link)
 set(deps_mission staracc::link)
 set(deps_csv staracc::csv)
@@ -11,6 +12,8 @@ set(deps_config staracc::alerts)
 set(deps_query staracc::api)
 set(deps_request staracc::api staracc::jobs staracc::sim)
 set(deps_blocks staracc::store)
+find_package(OpenSSL REQUIRED)  # the TLS client of fuzz_http
+set(deps_http staracc::api OpenSSL::SSL)
 
 foreach(t ${targets})
   if(STARACC_FUZZ)

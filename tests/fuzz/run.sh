@@ -16,7 +16,7 @@ for b in build/staracc build-dev/staracc; do [ -x "$b" ] && staracc="$b" && brea
 corpus="$build/corpus"
 findings="$build/findings"
 rm -rf "$corpus" "$findings"
-for t in decoder mission csv config query request blocks; do
+for t in decoder mission csv config query request http blocks; do
   mkdir -p "$corpus/$t" "$findings/$t"
   cp tests/fuzz/seeds/$t/* "$corpus/$t/" 2>/dev/null || true
 done
@@ -34,7 +34,7 @@ if [ -n "$staracc" ]; then
 fi
 
 status=0
-for t in decoder mission csv config query request blocks; do
+for t in decoder mission csv config query request http blocks; do
   echo "== fuzz_$t for ${seconds}s"
   if [ ! -x "$bin/fuzz_$t" ]; then
     echo "fuzz_$t: not built; run cmake --workflow --preset fuzz first"

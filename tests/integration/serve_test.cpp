@@ -184,10 +184,25 @@ class Daemon {
                         t = "127.0.0.1:" + std::to_string(tcp),
                         u = "127.0.0.1:" + std::to_string(udp), drop = (dir / "drop").string(),
                         raw = (dir / "s.db.raw").string();
-      std::vector<std::string> args = {
-          STARACC_BINARY, "serve", "--db",         db,  "--listen",     listen,
-          "--tcp-listen", t,       "--udp-listen", u,   "--drop-dir",   drop,
-          "--raw-dir",    raw,     "--settle",     "0", "--create-dirs"};
+      std::vector<std::string> args = {STARACC_BINARY,
+                                       "serve",
+                                       "--db",
+                                       db,
+                                       "--listen",
+                                       listen,
+                                       "--tcp-listen",
+                                       t,
+                                       "--udp-listen",
+                                       u,
+                                       "--drop-dir",
+                                       drop,
+                                       "--raw-dir",
+                                       raw,
+                                       "--settle",
+                                       "0",
+                                       "--create-dirs",
+                                       "--drop-settle",
+                                       "0"};
       args.insert(args.end(), extra.begin(), extra.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
@@ -1302,7 +1317,7 @@ TEST_F(Serve, ASighupReloadsTokensWebhooksAndTheLogLevelWithoutDroppingAStation)
   for (int i = 0; i < 100 && log_text(dir_).find("reload: done") == std::string::npos; ++i)
     std::this_thread::sleep_for(50ms);
   const std::string reloaded = log_text(dir_);
-  EXPECT_NE(reloaded.find("reload: done: 15 alert rule(s) on, 1 webhook(s), 1 token(s)"),
+  EXPECT_NE(reloaded.find("reload: done: 16 alert rule(s) on, 1 webhook(s), 1 token(s)"),
             std::string::npos)
       << reloaded;
   EXPECT_NE(reloaded.find("reload: workers changed; it takes effect at a restart"),

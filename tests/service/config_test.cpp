@@ -4,6 +4,10 @@
 #include "config.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 namespace staracc::service {
 namespace {
@@ -65,12 +69,53 @@ TEST(Config, ABadSettingNamesTheFileAndTheKey) {
       {R"({"log_level": "loud"})", "staracc.json: log_level: must be debug, info, warning"},
       {R"({"token": "s3cret"})", "staracc.json: token: tokens are no longer given here"},
       {"[1]", "staracc.json: not a JSON object"},
+      {R"({"cors_origins": ["https://a.example\r\nX-Evil: 1"]})",
+       "staracc.json: cors_origins[0]: must not hold control characters"},
+      {R"({"alerts": {"webhooks": ["http://h:1/\nx"]}})",
+       "staracc.json: alerts.webhooks[0]: must not hold control characters"},
+      {R"({"drop_settle_s": -1})", "staracc.json: drop_settle_s: must be a number of seconds"},
   };
   for (const auto& [text, want] : cases) {
     const auto c = parse_config(text, "staracc.json");
     ASSERT_FALSE(c.ok()) << text;
     EXPECT_EQ(c.error().rfind(want, 0), 0u) << text << " gave " << c.error();
   }
+}
+
+TEST(Config, ThePathsAreCheckedBeforeAnythingIsMade) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("staracc-paths-" + std::to_string(getpid()));
+  fs::create_directories(dir / "adir");
+  std::ofstream(dir / "afile") << "x";
+  auto refused = [](const ServeConfig& c) {
+    const auto r = check_paths(c);
+    return r.ok() ? std::string("(accepted)") : r.error();
+  };
+  ServeConfig c;
+  c.db = (dir / "s.db").string();
+  EXPECT_TRUE(check_paths(c).ok());
+  EXPECT_FALSE(fs::exists(dir / "s.db"));  // checking makes nothing
+  ServeConfig empty = c;
+  empty.db = "";
+  EXPECT_EQ(refused(empty).rfind("db: must name", 0), 0u) << refused(empty);
+  ServeConfig directory = c;
+  directory.db = (dir / "adir").string();
+  EXPECT_NE(refused(directory).find("is a directory"), std::string::npos);
+  ServeConfig nowhere = c;
+  nowhere.db = (dir / "missing" / "s.db").string();
+  EXPECT_NE(refused(nowhere).find("does not exist"), std::string::npos);
+  ServeConfig drop_file = c;
+  drop_file.drop_dir = (dir / "afile").string();
+  EXPECT_NE(refused(drop_file).find("drop_dir: "), std::string::npos);
+  ServeConfig drop_missing = c;
+  drop_missing.drop_dir = (dir / "nodrop").string();
+  EXPECT_NE(refused(drop_missing).find("--create-dirs"), std::string::npos);
+  drop_missing.create_dirs = true;
+  EXPECT_TRUE(check_paths(drop_missing).ok());
+  ServeConfig postgres = c;
+  postgres.db = "postgresql:///staracc";
+  EXPECT_TRUE(check_paths(postgres).ok());
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
@@ -193,6 +194,51 @@ TEST_F(StoreTest, AnUnopenableDatabaseIsAClearError) {
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().find("/nonexistent/dir/x.db: cannot open the database"), std::string::npos)
       << s.error();
+}
+
+TEST_F(StoreTest, AFailureHasAKindACallerCanActOn) {
+  if (testing::testing_postgres()) {
+    auto s = Store::open("postgresql:///x?host=/nonexistent/dir");
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.kind(), ErrorKind::kUnavailable) << s.error();
+    return;
+  }
+  EXPECT_EQ(Store::open("/nonexistent/dir/x.db").kind(), ErrorKind::kUnavailable);
+  // A reader never makes a store: a missing file stays missing.
+  const auto missing =
+      Store::open((dir_ / "missing.db").string(), "PuJiang-1", MissionUse::kExisting);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "missing.db"));
+  EXPECT_NE(missing.error().find("does not exist"), std::string::npos) << missing.error();
+  // A file that is not a database is corrupt, not a failure to retry.
+  std::ofstream(dir_ / "junk.db") << std::string(8192, 'j');
+  const auto junk = Store::open((dir_ / "junk.db").string());
+  ASSERT_FALSE(junk.ok());
+  EXPECT_EQ(junk.kind(), ErrorKind::kCorrupt) << junk.error();
+}
+
+TEST_F(StoreTest, ADamagedStoreIsFoundByItsCheck) {
+  {
+    auto s = Store::open(db(), mission_);
+    ASSERT_TRUE(s.ok()) << s.error();
+    ingest(s.value(), "a.cadu", archive(1.0, 28));
+    EXPECT_TRUE(s.value().check().ok());
+    EXPECT_TRUE(s.value().check(/*full=*/true).ok());
+  }
+  if (testing::testing_postgres()) return;  // PostgreSQL checks its own pages
+  EXPECT_TRUE(Store::check_location(db(), false).ok());
+  // Pages in the middle of the file overwritten, as a disk or a copy gone wrong would.
+  const auto size = std::filesystem::file_size(db());
+  {
+    std::fstream f(db(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(size / 2));
+    const std::string junk(16384, '\x5a');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  const auto checked = Store::check_location(db(), false);
+  ASSERT_FALSE(checked.ok());
+  EXPECT_EQ(checked.kind(), ErrorKind::kCorrupt) << checked.error();
+  EXPECT_NE(checked.error().find("restore it from a backup"), std::string::npos) << checked.error();
 }
 
 TEST_F(StoreTest, ABatchIsStoredWholeWithItsCheckpointOrNotAtAll) {

@@ -11,13 +11,16 @@
 #                                   PRIMARY_DIR (pg_basebackup -R: a hot standby
 #                                   following its WAL), with DIR/socket and DIR/url
 #   postgres_cluster.sh stop DIR    stops it and removes its files
+#   postgres_cluster.sh halt DIR    stops its server at once (-m immediate, as a crash
+#                                   would), keeping its files
+#   postgres_cluster.sh resume DIR  starts a halted server again, on the same socket
 #
 # PostgreSQL refuses to run as root, so as root the server runs as the unprivileged
 # system user staracc-pg (made when absent); the tests connect over the socket as
 # the role staracc whoever they run as.
 set -euo pipefail
 
-usage="usage: postgres_cluster.sh start|stop DIR, or replica PRIMARY_DIR DIR"
+usage="usage: postgres_cluster.sh start|stop|halt|resume DIR, or replica PRIMARY_DIR DIR"
 action=${1:?$usage}
 if [ "$action" = replica ]; then
   primary=${2:?$usage}
@@ -59,10 +62,15 @@ new_cluster() {
 # benchmark sets STARACC_PG_FSYNC=on: then it is as durable as the SQLite store
 # (synchronous_commit off, as WAL's synchronous=NORMAL: a crash of the process or the
 # server loses nothing committed, a power cut may lose the last commits).
+#
+# STARACC_PG_SYNCHRONOUS_COMMIT=on makes a commit wait for its WAL to be written: what
+# a test that crashes the server (postgres_cluster.sh halt) needs, since with it off a
+# server crash loses the commits of its last few hundred milliseconds.
 start_server() {
   local fsync=${STARACC_PG_FSYNC:-off}
+  local synchronous_commit=${STARACC_PG_SYNCHRONOUS_COMMIT:-off}
   "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -l "$cluster/server.log" -w \
-    -o "-k $cluster -c listen_addresses= -c fsync=$fsync -c synchronous_commit=off -c max_connections=200" \
+    -o "-k $cluster -c listen_addresses= -c fsync=$fsync -c synchronous_commit=$synchronous_commit -c max_connections=200" \
     start > /dev/null ||
     { cat "$cluster/server.log" >&2; exit 1; }
   echo "$cluster" > "$dir/socket"
@@ -70,6 +78,14 @@ start_server() {
 }
 
 case $action in
+  halt)
+    cluster=$(cat "$dir/cluster")
+    "${as_server[@]}" "$bin/pg_ctl" -D "$cluster/data" -m immediate stop > /dev/null
+    ;;
+  resume)
+    cluster=$(cat "$dir/cluster")
+    start_server
+    ;;
   start)
     mkdir -p "$dir"
     stop  # a cluster a killed run left behind

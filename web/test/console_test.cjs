@@ -67,7 +67,7 @@ async function main() {
   const log = fs.openSync(path.join(dir, 'serve.log'), 'a');
   const daemon = spawn(binary, ['serve', '--config', path.join(dir, 'c.json'), '--db', path.join(dir, 's.db'),
                                 '--listen', `127.0.0.1:${port}`, '--drop-dir', path.join(dir, 'drop'),
-                                '--create-dirs', '--settle', '0'], { stdio: ['ignore', log, log] });
+                                '--create-dirs', '--drop-settle', '1', '--settle', '0'], { stdio: ['ignore', log, log] });
   let browser;
   try {
     const get = async (p) => (await fetch(base + p)).json();

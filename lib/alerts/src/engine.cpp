@@ -20,7 +20,7 @@ Result<void> AlertEngine::observe_in(store::AlertEvaluation& tx,
     if (!t) continue;
     const store::AlertKey key{o.rule, o.subject, backfill};
     const auto before = tx.read(key);
-    if (!before) return Error{before.error()};
+    if (!before) return before.failure();
     const store::AlertRecord* open = before.value().open ? &*before.value().open : nullptr;
     const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
     store::AlertWrite step =
@@ -29,7 +29,7 @@ Result<void> AlertEngine::observe_in(store::AlertEvaluation& tx,
     if (!o.note.empty() && step.change != store::AlertWrite::Change::kNone)
       step.message += " (" + o.note + ")";
     auto written = tx.write(key, before.value(), step);
-    if (!written) return Error{written.error()};
+    if (!written) return written.failure();
     if (written.value()) out.push_back(std::move(*written.value()));
   }
   return {};
@@ -41,17 +41,16 @@ Result<Transitions> AlertEngine::observe(store::AlertRepository& alerts,
                                          double now_unix,
                                          std::optional<std::uint32_t> evaluated_job) const {
   auto evaluation = alerts.begin_evaluation(orbit, config_.webhooks, now_unix);
-  if (!evaluation) return Error{evaluation.error()};
+  if (!evaluation) return evaluation.failure();
   store::AlertEvaluation& tx = *evaluation.value();
   Transitions out;
-  if (auto r = observe_in(tx, observations, orbit, backfill, now_unix, out); !r)
-    return Error{r.error()};
+  if (auto r = observe_in(tx, observations, orbit, backfill, now_unix, out); !r) return r.failure();
   if (evaluated_job) {
-    if (auto r = tx.mark_job_evaluated(*evaluated_job); !r) return Error{r.error()};
+    if (auto r = tx.mark_job_evaluated(*evaluated_job); !r) return r.failure();
   }
   // One transaction for the evaluation: an orbit's alerts are stored whole, at one
   // commit instead of one per rule and subject.
-  if (auto r = tx.commit(); !r) return Error{r.error()};
+  if (auto r = tx.commit(); !r) return r.failure();
   return out;
 }
 
@@ -81,23 +80,23 @@ Result<Transitions> AlertEngine::on_outcome(
     const analysis::IntervalResult* result, const std::string& failure, double now_unix,
     const std::function<Result<void>()>& store_outcome) const {
   auto evaluation = alerts.begin_evaluation(orbit, config_.webhooks, now_unix);
-  if (!evaluation) return Error{evaluation.error()};
+  if (!evaluation) return evaluation.failure();
   store::AlertEvaluation& tx = *evaluation.value();
-  if (auto r = store_outcome(); !r) return Error{r.error()};
+  if (auto r = store_outcome(); !r) return r.failure();
   const bool backfill = now_unix - orbit_end > config_.backfill_age_s;
   Transitions out;
   if (result) {
     if (auto r = observe_in(tx, orbit_observations(*result, pair_, nominal_angle_deg_), orbit,
                             backfill, now_unix, out);
         !r)
-      return Error{r.error()};
+      return r.failure();
   }
   if (auto r =
           observe_in(tx, {job_observation(orbit, failure)}, std::nullopt, backfill, now_unix, out);
       !r)
-    return Error{r.error()};
-  if (auto r = tx.mark_job_evaluated(orbit); !r) return Error{r.error()};
-  if (auto r = tx.commit(); !r) return Error{r.error()};
+    return r.failure();
+  if (auto r = tx.mark_job_evaluated(orbit); !r) return r.failure();
+  if (auto r = tx.commit(); !r) return r.failure();
   return out;
 }
 
@@ -118,6 +117,13 @@ Result<Transitions> AlertEngine::on_link_silence(store::AlertRepository& alerts,
                                                  const std::string& link, double silent_s,
                                                  double now_unix) const {
   return observe(alerts, {{"link_silent", link, "", silent_s, ""}}, std::nullopt, false, now_unix);
+}
+
+Result<Transitions> AlertEngine::on_link_archive(store::AlertRepository& alerts,
+                                                 const std::string& link, double failing_s,
+                                                 double now_unix) const {
+  return observe(alerts, {{"raw_archive_failing", link, "", failing_s, ""}}, std::nullopt, false,
+                 now_unix);
 }
 
 std::vector<std::pair<std::string, link::LinkCounters>> LinkIngests::update(

@@ -118,6 +118,11 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
                          "frames", Direction::kAbove, {100, 10, 1000}));
   rules.push_back(single("link_silent", "a connected live link receiving nothing", "s",
                          Direction::kAbove, {300, 60, std::nullopt}));
+  // Critical after a second: the link has stopped reading its station (docs/store.md).
+  rules.push_back(single("raw_archive_failing",
+                         "seconds a live link's raw archive has not been writable (the link "
+                         "has stopped reading)",
+                         "s", Direction::kAbove, {0, 0, 1}));
   rules.push_back(single("job_failed", "an orbit's accuracy job failed", "failures",
                          Direction::kAbove, {0.5, 0, std::nullopt}));
   return config;

@@ -41,7 +41,7 @@ Result<Url> parse_url(const std::string& url) {
 Result<int> post_json(const std::string& url, const std::string& body,
                       const std::string& idempotency_key, double timeout_s) {
   const auto u = parse_url(url);
-  if (!u) return Error{u.error()};
+  if (!u) return u.failure();
   try {
     net::io_context io;
     tcp::resolver resolver(io);
@@ -107,10 +107,9 @@ double retry_delay_s(const DeliveryOptions& options, int failed_attempts) {
 Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store,
                                                  const DeliveryOptions& options, double now_unix,
                                                  const std::string& url) {
-  if (auto r = store.outbox().expire(now_unix - options.give_up_after_s); !r)
-    return Error{r.error()};
+  if (auto r = store.outbox().expire(now_unix - options.give_up_after_s); !r) return r.failure();
   auto due = store.outbox().due(now_unix, url);
-  if (!due) return Error{due.error()};
+  if (!due) return due.failure();
   std::vector<DeliveryOutcome> out;
   for (const store::Delivery& d : due.value()) {
     DeliveryOutcome o{d, {}, 0};
@@ -129,14 +128,14 @@ Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store,
                                                  orbit, options.console_url)
                                    .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
       if (auto r = post_json(d.url, body, d.idempotency_key, options.timeout_s); !r)
-        o.result = Error{r.error()};
+        o.result = r.failure();
     }
     if (o.result) {
-      if (auto r = store.outbox().succeeded(d.id); !r) return Error{r.error()};
+      if (auto r = store.outbox().succeeded(d.id); !r) return r.failure();
     } else {
       o.next_attempt_at = now_unix + retry_delay_s(options, d.attempts + 1);
       if (auto r = store.outbox().failed(d.id, o.result.error(), o.next_attempt_at); !r)
-        return Error{r.error()};
+        return r.failure();
     }
     out.push_back(std::move(o));
   }

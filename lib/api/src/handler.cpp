@@ -566,6 +566,30 @@ Result<std::unique_ptr<MissionView>> view_of(const Query& q, ServiceView& s) {
   return MissionView::open(s, q.mission());
 }
 
+// GET /healthz (liveness) and /readyz (readiness): 200 while nothing stands in the
+// way, else 503 with the reasons, so a supervisor (systemd's watchdog, a load balancer,
+// Kubernetes' probes) and an operator both see why.
+Response health_reply(ServiceView& s, bool readiness) {
+  ServiceHealth h = s.health();
+  json body = json::object();
+  try {
+    body["schema_version"] = s.store().schema_version();
+  } catch (const std::exception& e) {
+    // The store cannot even be opened: the daemon cannot make progress. The reason,
+    // with its path, goes to the log; the client, unauthenticated, gets none of it.
+    s.log_error(std::string("healthz: ") + e.what());
+    h.failing.emplace_back("the store cannot be opened (the log says why)");
+  }
+  json problems = json::array();
+  for (const std::string& p : h.failing) problems.push_back(p);
+  if (readiness) {
+    for (const std::string& p : h.not_ready) problems.push_back(p);
+  }
+  body["status"] = problems.empty() ? "ok" : (h.failing.empty() ? "not_ready" : "failing");
+  if (!problems.empty()) body["problems"] = problems;
+  return reply(problems.empty() ? 200 : 503, body);
+}
+
 Response route(const Request& r, ServiceView& service, const ApiOptions& o,
                const HttpMetrics* metrics) {
   const auto qmark = r.target.find('?');
@@ -577,9 +601,6 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
   if (!parsed) return error(400, "bad_parameter", parsed.error());
   parsed.value().take_mission();
   const Query& q = parsed.value();
-  auto other = view_of(q, service);
-  if (!other) return error(404, "not_found", other.error());
-  ServiceView& s = other.value() ? *other.value() : service;
   const auto split = split_path(path);
   if (!split) return error(400, "bad_path", "a path segment is not UTF-8 once percent-decoded");
   const auto& parts = *split;
@@ -594,22 +615,27 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
   };
 
   if (auto page = console_answer(path, r)) return get ? *std::move(page) : wrong_method();
-  if (parts.size() == 1 && parts[0] == "healthz") {
+  if (parts.size() == 1 && (parts[0] == "healthz" || parts[0] == "readyz")) {
     if (!get) return wrong_method();
-    return reply(200, {{"status", "ok"}, {"schema_version", s.store().schema_version()}});
+    return health_reply(service, parts[0] == "readyz");
   }
-  if (parts.size() == 1 && parts[0] == "metrics") {
-    if (!get) return wrong_method();
-    std::optional<ApiToken> who;
-    if (auto refused = refuse(r, o, needed_role(parts, false, o), who)) return *refused;
-    return {200, "text/plain; version=0.0.4", s.metrics_text() + (metrics ? metrics->text() : "")};
-  }
-  if (parts.size() < 3 || parts[0] != "api" || parts[1] != "v1") {
+  const bool metrics_path = parts.size() == 1 && parts[0] == "metrics";
+  if (metrics_path && !get) return wrong_method();
+  if (!metrics_path && (parts.size() < 3 || parts[0] != "api" || parts[1] != "v1")) {
     return error(404, "not_found", "no such endpoint: " + std::string(path));
   }
-  const std::string& what = parts[2];
+  // Who asks is settled before any mission is looked up, so that an anonymous client
+  // cannot tell the store's missions from the answers (401 whatever mission= names).
   std::optional<ApiToken> who;
-  if (auto refused = refuse(r, o, needed_role(parts, post, o), who)) return *refused;
+  if (auto refused = refuse(r, o, needed_role(parts, post && !metrics_path, o), who))
+    return *refused;
+  auto other = view_of(q, service);
+  if (!other) return error(404, "not_found", other.error());
+  ServiceView& s = other.value() ? *other.value() : service;
+  if (metrics_path) {
+    return {200, "text/plain; version=0.0.4", s.metrics_text() + (metrics ? metrics->text() : "")};
+  }
+  const std::string& what = parts[2];
   if (what == "openapi.json" && parts.size() == 3) {
     if (!get) return wrong_method();
     return {200, "application/json", openapi_document()};
@@ -718,12 +744,16 @@ Response routed(const Request& request, ServiceView& service, const ApiOptions& 
     return error(400, "bad_parameter", b.name + ": " + b.why);
   } catch (const StoreFailure& f) {
     try {
-      if (!f.busy) return internal("the store failed: " + f.what);
+      if (!f.transient()) return internal("the store failed: " + f.what);
+      const bool busy = f.kind == ErrorKind::kBusy;
       const std::string id = request.id.empty() ? next_request_id() : request.id;
-      service.log_error("request " + id + ": the store is busy: " + f.what);
-      Response res =
-          error(503, "store_busy", "the store is busy; try again (the log names " + id + ")");
-      res.headers.emplace_back("Retry-After", "1");
+      service.log_error("request " + id + ": the store is " + (busy ? "busy" : "unavailable") +
+                        ": " + f.what);
+      Response res = error(503, busy ? "store_busy" : "store_unavailable",
+                           std::string("the store is ") +
+                               (busy ? "busy" : "unavailable (the daemon reconnects)") +
+                               "; try again (the log names " + id + ")");
+      res.headers.emplace_back("Retry-After", busy ? "1" : "5");
       return res;
     } catch (...) {
       return {500, "application/json",
@@ -786,6 +816,15 @@ std::string HttpMetrics::text() const {
        "# TYPE staracc_http_accept_errors_total counter\n";
   add("staracc_http_accept_errors_total %llu\n",
       static_cast<unsigned long long>(accept_errors.load()));
+  t += "# HELP staracc_http_handler_exceptions_total Connections ended by an exception in the "
+       "server (each a bug to report; the server goes on).\n"
+       "# TYPE staracc_http_handler_exceptions_total counter\n";
+  add("staracc_http_handler_exceptions_total %llu\n",
+      static_cast<unsigned long long>(handler_exceptions.load()));
+  t += "# HELP staracc_http_answers_held_bytes Answers built and not yet read by their clients.\n"
+       "# TYPE staracc_http_answers_held_bytes gauge\n";
+  add("staracc_http_answers_held_bytes %llu\n",
+      static_cast<unsigned long long>(answers_held_bytes.load()));
   t += "# HELP staracc_http_request_seconds Time to answer a request.\n# TYPE "
        "staracc_http_request_seconds histogram\n";
   std::uint64_t cumulative = 0;

@@ -65,6 +65,22 @@ struct Shared {
   std::atomic<std::size_t> analyses_in_flight{0};  // running or waiting for a thread
 };
 
+// A trailer or a chunk header must fit in what the session buffers of the request
+// beyond its body. Beast's fields refuse a value of 64 KiB or more by throwing, and
+// nothing else bounds a trailer (Boost 1.74), so the bound is below that: a longer
+// one is a 431, never an exception.
+constexpr std::size_t kMaxBufferedRequest = std::size_t{32} * 1024;
+
+// Whether a request's framing is one the server reads unambiguously (RFC 9112 §6.1):
+// no Transfer-Encoding, or exactly "chunked". Anything else ("chunked, gzip",
+// "xchunked") Beast would read as a request without a body, and the bytes after it as
+// the next request; so it is refused and the connection closed.
+bool framing_is_plain(const http::request<http::string_body>& req) {
+  const auto te = req.find(http::field::transfer_encoding);
+  if (te == req.end()) return true;
+  return beast::iequals(te->value(), "chunked");
+}
+
 using PlainStream = beast::tcp_stream;
 using TlsStream = beast::ssl_stream<beast::tcp_stream>;
 
@@ -121,6 +137,19 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     if (ec) return;  // timeout, reset: nothing to answer
     const auto started = std::chrono::steady_clock::now();
     auto& req = parser_->get();
+    if (!framing_is_plain(req)) {
+      shared_.metrics.record(400, 0);
+      return answer(
+          error(400, "bad_request", "Transfer-Encoding other than \"chunked\" is not accepted"),
+          /*keep_alive=*/false, 11);
+    }
+    // origin-form (RFC 9112 §3.2.1): a path from "/", or "*" for OPTIONS.
+    if (!req.target().starts_with('/') &&
+        !(req.method() == http::verb::options && req.target() == "*")) {
+      shared_.metrics.record(400, 0);
+      return answer(error(400, "bad_request", "the request target must start with '/'"),
+                    /*keep_alive=*/false, 11);
+    }
     Request r{std::string(req.method_string()),
               std::string(req.target()),
               std::move(req.body()),
@@ -138,6 +167,9 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     }
     const bool keep_alive = req.keep_alive();
     const unsigned version = req.version();
+    if (shared_.metrics.answers_held_bytes.load() >= shared_.server.answers_memory_limit &&
+        !is_probe(r))
+      return answer(too_many_held(), keep_alive, version);
     if (is_computed(r))
       return analyse_off_the_io_thread(std::move(r), keep_alive, version, started);
     Response res = handle_request(r, shared_.service, *shared_.api.load(), &shared_.metrics);
@@ -175,6 +207,30 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     });
   }
 
+  // The probes answer whatever the other connections hold: they are small, and a
+  // supervisor must hear from the daemon most of all when it is loaded.
+  static bool is_probe(const Request& r) { return r.target == "/healthz" || r.target == "/readyz"; }
+
+  static Response too_many_held() {
+    Response busy = error(503, "busy",
+                          "the server holds too many answers that their clients have not read; "
+                          "try again shortly");
+    busy.headers.emplace_back("Retry-After", "5");
+    return busy;
+  }
+
+  // The answer's bytes count against HttpMetrics::answers_held_bytes until the client has read
+  // them or the connection ends.
+  void hold(const Response& res) {
+    held_ = res.body.size();
+    shared_.metrics.answers_held_bytes += held_;
+  }
+  void release() { shared_.metrics.answers_held_bytes -= std::exchange(held_, 0); }
+
+ public:
+  ~Session() { release(); }
+
+ private:
   static Response protocol_error(beast::error_code ec) {
     int status = 400;
     std::string message = "the request is not valid HTTP/1.1: " + ec.message();
@@ -184,11 +240,17 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     } else if (ec == http::error::header_limit) {
       status = 431;
       message = "the request's header is over 8 kB";
+    } else if (ec == http::error::buffer_overflow) {
+      status = 431;
+      message = "a chunk header or the trailer is over 32 kB";
     }
     return error(status, status == 400 ? "bad_request" : "too_large", message);
   }
 
   void answer(Response res, bool keep_alive, unsigned version) {
+    if (!is_small(res) && shared_.metrics.answers_held_bytes.load() + res.body.size() >
+                              shared_.server.answers_memory_limit)
+      res = too_many_held();
     if (!access_.empty()) {
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_)
@@ -206,6 +268,7 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     response_.set(http::field::content_type, res.content_type);
     for (const auto& [name, value] : res.headers) response_.insert(name, value);
     response_.keep_alive(keep_alive);
+    if (!head_) hold(res);
     if (head_) {
       // HEAD: the headers a GET would have, its length included, and no body.
       response_.content_length(res.body.size());
@@ -213,13 +276,19 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
       response_.body() = std::move(res.body);
       response_.prepare_payload();
     }
+    // A client that does not read its answer is cut off at the timeout, and the
+    // answer's memory freed.
     beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(shared_.server.timeout_s));
     http::async_write(stream_, response_,
                       beast::bind_front_handler(&Session::on_write, this->shared_from_this(),
                                                 response_.need_eof()));
   }
 
+  static bool is_small(const Response& res) { return res.body.size() <= std::size_t{64} * 1024; }
+
   void on_write(bool close_after, beast::error_code ec, std::size_t) {
+    release();
+    response_ = {};
     if (ec) return;
     if (close_after) return close();
     read();
@@ -239,11 +308,12 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
   std::string peer_;  // the client's address and port, for the access log (before stream_,
                       // which takes the socket it is read from)
   Stream stream_;
-  beast::flat_buffer buffer_;
+  beast::flat_buffer buffer_{kMaxBufferedRequest};
   std::optional<http::request_parser<http::string_body>> parser_;
   http::response<http::string_body> response_;
-  bool head_ = false;   // the request being answered is a HEAD
-  std::string access_;  // the access log line's start, while a request is answered
+  std::size_t held_ = 0;  // this connection's part of HttpMetrics::answers_held_bytes
+  bool head_ = false;     // the request being answered is a HEAD
+  std::string access_;    // the access log line's start, while a request is answered
   std::chrono::steady_clock::time_point started_;
   Shared& shared_;
 };
@@ -266,6 +336,23 @@ struct HttpServer::Impl {
 
   net::steady_timer accept_pause{ioc};
   int pause_ms = 0;
+
+  // An I/O thread. An exception out of a handler (a bug, or a library that throws
+  // where it should return an error) ends only the connection whose handler threw,
+  // whose session is freed as the stack unwinds; the thread goes on serving the rest
+  // (Asio: run() may be called again after a handler threw).
+  void run() {
+    while (true) {
+      try {
+        ioc.run();
+        return;  // stopped
+      } catch (const std::exception& e) {
+        ++shared.metrics.handler_exceptions;
+        shared.service.log_error(std::string("http: a connection ended on an exception: ") +
+                                 e.what());
+      }
+    }
+  }
 
   // Accepts until stopped. An error (out of descriptors at EMFILE/ENFILE, above all)
   // pauses accepting for a while instead of retrying at once, which would spin, and
@@ -324,7 +411,7 @@ Result<std::unique_ptr<HttpServer>> HttpServer::start(const ServerOptions& optio
   if (ec) return make_error("listen on " + where + ": " + ec.message());
   impl->accept();
   for (std::size_t i = 0; i < std::max<std::size_t>(1, options.threads); ++i) {
-    impl->threads.emplace_back([io = &impl->ioc] { io->run(); });
+    impl->threads.emplace_back([i = impl.get()] { i->run(); });
   }
   return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
 }

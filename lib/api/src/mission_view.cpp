@@ -18,7 +18,7 @@ Result<std::shared_ptr<const mission::MissionDictionary>> parsed(const std::stri
   const std::lock_guard lock(mutex);
   if (auto it = by_text.find(json); it != by_text.end()) return it->second;
   auto d = mission::parse_mission(json, "the dictionary of mission " + name + " in the store");
-  if (!d) return Error{d.error()};
+  if (!d) return d.failure();
   auto shared = std::make_shared<const mission::MissionDictionary>(std::move(d).value());
   by_text.emplace(json, shared);
   return shared;
@@ -30,7 +30,7 @@ Result<std::unique_ptr<MissionView>> MissionView::open(ServiceView& service,
                                                        const std::string& mission) {
   // The mission is in the store (the router asked): a failure to open it is the store's.
   auto read = service.mission_store(mission, false);
-  if (!read) throw store_failure("mission " + mission, read.error());
+  if (!read) throw store_failure("mission " + mission, read.failure());
   const std::string json =
       from_store(read.value()->mission_dictionary(read.value()->mission()), "missions");
   if (json.empty()) {
@@ -38,14 +38,14 @@ Result<std::unique_ptr<MissionView>> MissionView::open(ServiceView& service,
                       " has no dictionary in the store: its ingest or daemon records it");
   }
   auto dictionary = parsed(mission, json);
-  if (!dictionary) return Error{dictionary.error()};
+  if (!dictionary) return dictionary.failure();
   return std::unique_ptr<MissionView>(
       new MissionView(service, mission, *read.value(), std::move(dictionary).value()));
 }
 
 store::Store& MissionView::primary_store() {
   auto primary = service_.mission_store(mission_, true);
-  if (!primary) throw store_failure("mission " + mission_, primary.error());
+  if (!primary) throw store_failure("mission " + mission_, primary.failure());
   return *primary.value();
 }
 

@@ -26,29 +26,27 @@ struct BadParameter {
   std::string name, why;
 };
 
-// The store could not answer (busy, or failing): 503 when it is busy, else 500; the
-// store's own text goes to the log, not to the client.
+// The store could not answer: 503 with Retry-After when it is busy or unavailable
+// (the client may try again), else 500; the store's own text goes to the log, not to
+// the client.
 struct StoreFailure {
   std::string what;  // what was being read or written, and the store's error
-  bool busy = false;
+  ErrorKind kind = ErrorKind::kFailed;
+  bool transient() const { return kind == ErrorKind::kBusy || kind == ErrorKind::kUnavailable; }
 };
 
-inline StoreFailure store_failure(const std::string& what, const std::string& error) {
-  // SQLite's SQLITE_BUSY and SQLITE_LOCKED: another connection holds the lock past the
-  // busy timeout; the client may try again.
-  const bool busy =
-      error.find("locked") != std::string::npos || error.find("busy") != std::string::npos;
-  return {what + ": " + error, busy};
+inline StoreFailure store_failure(const std::string& what, const Error& error) {
+  return {what + ": " + error.message, error.kind};
 }
 
 // The value of a store call, or a StoreFailure naming `what` it was doing.
 template <class T>
 T from_store(Result<T>&& r, const std::string& what) {
-  if (!r) throw store_failure(what, r.error());
+  if (!r) throw store_failure(what, r.failure());
   return std::move(r).value();
 }
 inline void from_store(Result<void>&& r, const std::string& what) {
-  if (!r) throw store_failure(what, r.error());
+  if (!r) throw store_failure(what, r.failure());
 }
 
 std::string percent_decode(std::string_view s);

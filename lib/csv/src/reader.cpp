@@ -142,18 +142,18 @@ class Table {
 
 // `var` is pasted into names, not an expression.
 // NOLINTBEGIN(bugprone-macro-parentheses)
-#define STARACC_TRY(var, expr)                           \
-  auto var##_result = (expr);                            \
-  if (!var##_result) return Error{var##_result.error()}; \
+#define STARACC_ASSIGN_OR_RETURN(var, expr)         \
+  auto var##_result = (expr);                       \
+  if (!var##_result) return var##_result.failure(); \
   const auto var = var##_result.value()
 // NOLINTEND(bugprone-macro-parentheses)
 
 Result<attitude::Quaternion> quaternion(const Table& t, const char* c0, const char* c1,
                                         const char* c2, const char* c3) {
-  STARACC_TRY(a, t.number(c0));
-  STARACC_TRY(b, t.number(c1));
-  STARACC_TRY(c, t.number(c2));
-  STARACC_TRY(d, t.number(c3));
+  STARACC_ASSIGN_OR_RETURN(a, t.number(c0));
+  STARACC_ASSIGN_OR_RETURN(b, t.number(c1));
+  STARACC_ASSIGN_OR_RETURN(c, t.number(c2));
+  STARACC_ASSIGN_OR_RETURN(d, t.number(c3));
   return attitude::Quaternion{a, b, c, d};
 }
 
@@ -176,9 +176,9 @@ Result<std::optional<telemetry::AuxSample>> aux_of_row(const Table& t, double ti
     return t.bad("detected", "star counts need all three of detected, guide and attitude_stars");
   }
   if (counts == 3) {
-    STARACC_TRY(detected, t.integer("detected", 0, 255));
-    STARACC_TRY(guide, t.integer("guide", 0, 255));
-    STARACC_TRY(att, t.integer("attitude_stars", 0, 255));
+    STARACC_ASSIGN_OR_RETURN(detected, t.integer("detected", 0, 255));
+    STARACC_ASSIGN_OR_RETURN(guide, t.integer("guide", 0, 255));
+    STARACC_ASSIGN_OR_RETURN(att, t.integer("attitude_stars", 0, 255));
     a.stars = telemetry::StarCounts{static_cast<int>(detected), static_cast<int>(guide),
                                     static_cast<int>(att)};
   }
@@ -189,7 +189,7 @@ Result<std::optional<telemetry::AuxSample>> aux_of_row(const Table& t, double ti
   bool any = counts == 3;
   for (const auto& [column, member] : numbers) {
     if (!given(column)) continue;
-    STARACC_TRY(v, t.number(column));
+    STARACC_ASSIGN_OR_RETURN(v, t.number(column));
     a.*member = v;
     any = true;
   }
@@ -224,13 +224,13 @@ Result<std::vector<UnitInput>> read_samples(std::istream& in, const std::string&
     }
     UnitInput& unit = units[it->second];
 
-    STARACC_TRY(time, t.time("time"));
-    STARACC_TRY(q, quaternion(t, "q0", "q1", "q2", "q3"));
-    STARACC_TRY(valid, t.integer("valid", 0, 1));
-    STARACC_TRY(mode, t.integer("mode", 0, 255));
+    STARACC_ASSIGN_OR_RETURN(time, t.time("time"));
+    STARACC_ASSIGN_OR_RETURN(q, quaternion(t, "q0", "q1", "q2", "q3"));
+    STARACC_ASSIGN_OR_RETURN(valid, t.integer("valid", 0, 1));
+    STARACC_ASSIGN_OR_RETURN(mode, t.integer("mode", 0, 255));
     unit.attitude.push_back(
         telemetry::AttitudeSample{time, q, valid == 1, static_cast<std::uint8_t>(mode)});
-    STARACC_TRY(aux, aux_of_row(t, time));
+    STARACC_ASSIGN_OR_RETURN(aux, aux_of_row(t, time));
     if (aux) unit.aux.push_back(*aux);
   }
   if (error) return *error;
@@ -254,15 +254,15 @@ Result<std::vector<telemetry::DualSample>> read_dual(std::istream& in, const std
   std::optional<Error> error;
   while (t.next_row(error)) {
     telemetry::DualSample d;
-    STARACC_TRY(time, t.time("time"));
-    STARACC_TRY(orbit, t.integer("orbit", 0, 4294967295LL));
-    STARACC_TRY(arg_lat, t.number("arg_lat_deg"));
-    STARACC_TRY(time_a, t.time("time_a"));
-    STARACC_TRY(qa, quaternion(t, "qa0", "qa1", "qa2", "qa3"));
-    STARACC_TRY(valid_a, t.integer("valid_a", 0, 1));
-    STARACC_TRY(time_b, t.time("time_b"));
-    STARACC_TRY(qb, quaternion(t, "qb0", "qb1", "qb2", "qb3"));
-    STARACC_TRY(valid_b, t.integer("valid_b", 0, 1));
+    STARACC_ASSIGN_OR_RETURN(time, t.time("time"));
+    STARACC_ASSIGN_OR_RETURN(orbit, t.integer("orbit", 0, 4294967295LL));
+    STARACC_ASSIGN_OR_RETURN(arg_lat, t.number("arg_lat_deg"));
+    STARACC_ASSIGN_OR_RETURN(time_a, t.time("time_a"));
+    STARACC_ASSIGN_OR_RETURN(qa, quaternion(t, "qa0", "qa1", "qa2", "qa3"));
+    STARACC_ASSIGN_OR_RETURN(valid_a, t.integer("valid_a", 0, 1));
+    STARACC_ASSIGN_OR_RETURN(time_b, t.time("time_b"));
+    STARACC_ASSIGN_OR_RETURN(qb, quaternion(t, "qb0", "qb1", "qb2", "qb3"));
+    STARACC_ASSIGN_OR_RETURN(valid_b, t.integer("valid_b", 0, 1));
     if (arg_lat < 0 || arg_lat >= 360) return t.bad("arg_lat_deg", "outside [0, 360)");
     d.time = time;
     d.orbit = static_cast<std::uint32_t>(orbit);

@@ -8,12 +8,18 @@ Result<std::unique_ptr<LeaseKeeper>> LeaseKeeper::start(const std::string& locat
                                                         const std::string& mission,
                                                         double lease_s) {
   auto s = store::Store::open(location, mission);
-  if (!s) return Error{s.error()};
-  return std::unique_ptr<LeaseKeeper>(new LeaseKeeper(std::move(s).value(), lease_s));
+  if (!s) return s.failure();
+  return std::unique_ptr<LeaseKeeper>(
+      new LeaseKeeper(std::move(s).value(), location, mission, lease_s));
 }
 
-LeaseKeeper::LeaseKeeper(store::Store store, double lease_s)
-    : store_(std::move(store)), lease_s_(lease_s), thread_([this] { run(); }) {}
+LeaseKeeper::LeaseKeeper(store::Store store, std::string location, std::string mission,
+                         double lease_s)
+    : store_(std::move(store)),
+      location_(std::move(location)),
+      mission_(std::move(mission)),
+      lease_s_(lease_s),
+      thread_([this] { run(); }) {}
 
 LeaseKeeper::~LeaseKeeper() {
   {
@@ -36,7 +42,18 @@ void LeaseKeeper::run() {
   std::unique_lock lock(mutex_);
   while (!wake_.wait_for(lock, period, [this] { return stop_; })) {
     lock.unlock();
-    auto renewed = store_.jobs().renew_leases(lease_s_);
+    if (!store_) {
+      // The last connection was lost (a PostgreSQL restart): a new one, or the error.
+      auto s = store::Store::open(location_, mission_, store::MissionUse::kExisting);
+      if (!s) {
+        lock.lock();
+        last_error_ = s.error();
+        continue;
+      }
+      store_.emplace(std::move(s).value());
+    }
+    auto renewed = store_->jobs().renew_leases(lease_s_);
+    if (!renewed && store_->connection_lost()) store_.reset();
     lock.lock();
     last_error_ = renewed ? std::nullopt : std::optional<std::string>(renewed.error());
   }

@@ -40,14 +40,14 @@ store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partia
 }
 
 Result<std::size_t> OrbitJobs::schedule(double now_unix) {
-  if (auto r = store_.orbits().refresh(orbit_rules_, now_unix); !r) return Error{r.error()};
+  if (auto r = store_.orbits().refresh(orbit_rules_, now_unix); !r) return r.failure();
   return store_.jobs().queue_settled(options_.settle_s, now_unix);
 }
 
 Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& orbit) const {
   const double end = orbit.end.value_or(std::numeric_limits<double>::infinity());
   if (auto r = store_.samples().load_interval(orbit.start, end, samples_); !r)
-    return make_error("cannot read the orbit's samples: " + r.error());
+    return r.failure().in("cannot read the orbit's samples: ");
   samples_.unit_a = mission_.unit_a();
   samples_.unit_b = mission_.unit_b();
   return analysis::analyze_interval(samples_, methods_, unit_threads_);
@@ -55,7 +55,7 @@ Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& or
 
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   const auto claimed = store_.jobs().claim(lease_s_);
-  if (!claimed) return Error{claimed.error()};
+  if (!claimed) return claimed.failure();
   if (!claimed.value()) return std::optional<JobOutcome>{};
   const store::JobRecord& job = *claimed.value();
   const auto started = std::chrono::steady_clock::now();
@@ -86,8 +86,8 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       out.alerts = std::move(steps).value();
       return {};
     }
-    if (wrote == false) return Error{steps.error()};  // the outcome itself was refused
-    out.alerts_result = Error{steps.error()};
+    if (wrote == false) return steps.failure();  // the outcome itself was refused
+    out.alerts_result = steps.failure();
     return write();
   };
   auto fail = [&](const std::string& why) {
@@ -128,19 +128,18 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
   std::vector<JobOutcome> out;
   if (!alerts_) return out;
   const auto pending = store_.jobs().unevaluated();
-  if (!pending) return make_error("cannot list the jobs to evaluate: " + pending.error());
+  if (!pending) return pending.failure().in("cannot list the jobs to evaluate: ");
   for (const store::JobRecord& job : pending.value()) {
     JobOutcome o;
     o.orbit = job.orbit;
     const bool done = job.state == store::JobState::kDone;
     if (!done) o.result = make_error(job.reason);
     const auto orbit = store_.orbits().find(job.orbit);
-    if (!orbit)
-      return make_error("cannot read orbit " + std::to_string(job.orbit) + ": " + orbit.error());
+    if (!orbit) return orbit.failure().in("cannot read orbit " + std::to_string(job.orbit) + ": ");
     const double orbit_end = orbit.value() ? orbit.value()->end.value_or(orbit.value()->start) : 0;
     auto add = [&](const Result<alerts::Transitions>& r) {
       if (!r) {
-        o.alerts_result = Error{r.error()};
+        o.alerts_result = r.failure();
         return false;
       }
       o.alerts.insert(o.alerts.end(), r.value().begin(), r.value().end());
@@ -151,8 +150,8 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
     if (done && orbit.value()) {
       const auto result = analyse(*orbit.value());
       if (!result) {
-        o.alerts_result = make_error("cannot analyse orbit " + std::to_string(job.orbit) +
-                                     " again: " + result.error());
+        o.alerts_result =
+            result.failure().in("cannot analyse orbit " + std::to_string(job.orbit) + " again: ");
         out.push_back(std::move(o));
         continue;
       }

@@ -34,9 +34,9 @@ constexpr std::size_t kPieceBytes = 8 << 20;  // COPY in pieces of about 8 MB
 
 Result<std::int64_t> rows_of(const sql::Database& db, const std::string& table) {
   auto s = sql::Statement::prepare(db, "SELECT count(*) FROM " + table);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   auto n = s.value().first_row([](const sql::Statement& r) { return r.column_int(0); });
-  if (!n) return Error{n.error()};
+  if (!n) return n.failure();
   return n.value().value_or(0);
 }
 
@@ -83,7 +83,7 @@ void append_value(std::string& out, const sql::Statement& row, int i) {
 Result<std::int64_t> copy_table(const sql::Database& src, sql::Database& dst,
                                 const std::string& table) {
   auto s = sql::Statement::prepare(src, "SELECT * FROM " + table);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   std::string copy, rows;
   std::int64_t sent = 0;
   Result<void> written;
@@ -106,10 +106,10 @@ Result<std::int64_t> copy_table(const sql::Database& src, sql::Database& dst,
       rows.clear();
     }
   });
-  if (!each) return Error{each.error()};
-  if (!written) return Error{written.error()};
+  if (!each) return each.failure();
+  if (!written) return written.failure();
   if (!rows.empty()) {
-    if (auto r = dst.copy_in(copy, rows); !r) return Error{r.error()};
+    if (auto r = dst.copy_in(copy, rows); !r) return r.failure();
   }
   return sent;
 }
@@ -122,15 +122,15 @@ Result<std::vector<TableCopy>> copy_store(const std::string& from, const std::st
     return make_error(to + ": the copy goes into PostgreSQL (a postgresql:// URI)");
   // Both at this staracc's schema, so that their tables are the same.
   int version = 0;
-  auto src = open_upgraded(from, version);
-  if (!src) return Error{src.error()};
-  auto dst = open_upgraded(to, version);
-  if (!dst) return Error{dst.error()};
+  auto src = open_upgraded(from, /*create=*/false, version);  // the copy's source must exist
+  if (!src) return src.failure();
+  auto dst = open_upgraded(to, /*create=*/true, version);
+  if (!dst) return dst.failure();
   for (const char* table : kTables) {
     // A new store has its one unnamed mission, which the copy replaces.
     if (std::string_view(table) == "mission") continue;
     auto n = rows_of(dst.value(), table);
-    if (!n) return Error{n.error()};
+    if (!n) return n.failure();
     if (n.value() > 0) {
       return make_error(to + " already holds " + std::to_string(n.value()) + " row(s) of " + table +
                         ": the copy goes into a store without any");
@@ -138,14 +138,14 @@ Result<std::vector<TableCopy>> copy_store(const std::string& from, const std::st
   }
   // One snapshot of the source, one transaction of the target.
   sql::Transaction read(src.value());
-  if (auto r = read.begin(); !r) return Error{r.error()};
+  if (auto r = read.begin(); !r) return r.failure();
   sql::Transaction write(dst.value());
-  if (auto r = write.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
-  if (auto r = dst.value().exec("DELETE FROM mission"); !r) return Error{r.error()};
+  if (auto r = write.begin(sql::Transaction::kImmediate); !r) return r.failure();
+  if (auto r = dst.value().exec("DELETE FROM mission"); !r) return r.failure();
   std::vector<TableCopy> out;
   for (const char* table : kTables) {
     auto sent = copy_table(src.value(), dst.value(), table);
-    if (!sent) return make_error(std::string(table) + ": " + sent.error());
+    if (!sent) return sent.failure().in(std::string(table) + ": ");
     out.push_back({table, sent.value(), 0});
     if (progress) progress(out.back());
   }
@@ -155,14 +155,14 @@ Result<std::vector<TableCopy>> copy_store(const std::string& from, const std::st
             dst.value().exec("SELECT setval(pg_get_serial_sequence('" + t + "', '" + c +
                              "'), (SELECT coalesce(max(" + c + "), 0) + 1 FROM " + t + "), false)");
         !r)
-      return Error{r.error()};
+      return r.failure();
   }
-  if (auto r = write.commit(); !r) return Error{r.error()};
+  if (auto r = write.commit(); !r) return r.failure();
   for (TableCopy& t : out) {
     auto source_rows = rows_of(src.value(), t.table);
-    if (!source_rows) return Error{source_rows.error()};
+    if (!source_rows) return source_rows.failure();
     auto target_rows = rows_of(dst.value(), t.table);
-    if (!target_rows) return Error{target_rows.error()};
+    if (!target_rows) return target_rows.failure();
     t.source_rows = source_rows.value();
     t.target_rows = target_rows.value();
   }

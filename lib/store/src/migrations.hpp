@@ -16,7 +16,7 @@ const std::vector<Migration>& migrations(sql::Dialect dialect);
 
 // Opens the database at `location` and applies the migrations it lacks, as
 // Store::open does, without taking a mission (staracc migrate copies them all):
-// `version` the version reached.
-Result<sql::Database> open_upgraded(const std::string& location, int& version);
+// `version` the version reached. `create`: an SQLite file that is missing is made.
+Result<sql::Database> open_upgraded(const std::string& location, bool create, int& version);
 
 }  // namespace staracc::store

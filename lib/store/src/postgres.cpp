@@ -205,10 +205,12 @@ class PostgresConnection final : public ConnectionBackend {
     PGresult* r = PQexec(conn_, sql.c_str());
     const auto status = PQresultStatus(r);
     std::string error;
+    ErrorKind kind = ErrorKind::kFailed;
     if (status == PGRES_EMPTY_QUERY) {
       // Only comments: a migration that PostgreSQL's schema had from the start.
     } else if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
       error = error_of(r);
+      kind = kind_of(r);
     } else if (sql == "COMMIT" && std::strcmp(PQcmdStatus(r), "ROLLBACK") == 0) {
       // A statement of the transaction failed, so PostgreSQL rolled it back.
       error = "the transaction was rolled back after an error";
@@ -216,11 +218,12 @@ class PostgresConnection final : public ConnectionBackend {
       note_changes(r);
     }
     PQclear(r);
-    if (!error.empty()) return make_error(error);
+    if (!error.empty()) return make_error(kind, error);
     return {};
   }
 
   int changes() const override { return changes_; }
+  bool lost() const override { return PQstatus(conn_) == CONNECTION_BAD; }
 
   Result<std::unique_ptr<StatementBackend>> prepare(const std::string& sql) override {
     int parameters = 0;
@@ -242,7 +245,10 @@ class PostgresConnection final : public ConnectionBackend {
     const bool ready = PQresultStatus(r) == PGRES_COPY_IN;
     std::string error = ready ? "" : trimmed(PQresultErrorMessage(r));
     PQclear(r);
-    if (!ready) return make_error(copy_sql + ": " + error);
+    if (!ready)
+      return make_error(
+          PQstatus(conn_) == CONNECTION_BAD ? ErrorKind::kUnavailable : ErrorKind::kFailed,
+          copy_sql + ": " + error);
     // In pieces of 1 MiB: libpq buffers what it cannot send at once.
     constexpr std::size_t kPiece = 1 << 20;
     bool sent = true;
@@ -257,7 +263,10 @@ class PostgresConnection final : public ConnectionBackend {
       PQclear(r);
     }
     if (!sent && error.empty()) error = trimmed(PQerrorMessage(conn_));
-    if (!error.empty()) return make_error(copy_sql + ": " + error);
+    if (!error.empty())
+      return make_error(
+          PQstatus(conn_) == CONNECTION_BAD ? ErrorKind::kUnavailable : ErrorKind::kFailed,
+          copy_sql + ": " + error);
     return {};
   }
 
@@ -267,14 +276,15 @@ class PostgresConnection final : public ConnectionBackend {
                             const std::vector<const char*>& values, const std::vector<int>& lengths,
                             const std::vector<int>& formats) {
     auto name = prepared(text, types);
-    if (!name) return Error{name.error()};
+    if (!name) return name.failure();
     PGresult* r = PQexecPrepared(conn_, name.value().c_str(), static_cast<int>(values.size()),
                                  values.data(), lengths.data(), formats.data(), 0);
     const auto status = PQresultStatus(r);
     if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) {
       std::string error = error_of(r);
+      const ErrorKind kind = kind_of(r);
       PQclear(r);
-      return make_error(error);
+      return make_error(kind, error);
     }
     note_changes(r);
     return r;
@@ -286,6 +296,25 @@ class PostgresConnection final : public ConnectionBackend {
     return trimmed(r != nullptr ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
   }
 
+ public:
+  // The kind of a failed result (result.hpp's ErrorKind) by its SQLSTATE (PostgreSQL's
+  // Appendix A), or by the connection's state when the server never answered.
+  ErrorKind kind_of(const PGresult* r) const {
+    if (PQstatus(conn_) == CONNECTION_BAD) return ErrorKind::kUnavailable;
+    const char* code = r != nullptr ? PQresultErrorField(r, PG_DIAG_SQLSTATE) : nullptr;
+    if (code == nullptr) return ErrorKind::kUnavailable;  // no answer: the link broke
+    const std::string_view state(code);
+    if (state.starts_with("08") ||  // connection exception
+        state.starts_with("53") ||  // insufficient resources: disk full, out of memory
+        state.starts_with("57P") || state == "25006")  // shut down, read-only transaction
+      return ErrorKind::kUnavailable;
+    if (state == "55P03" || state == "40001" || state == "40P01")  // lock, serialization
+      return ErrorKind::kBusy;
+    if (state == "XX001" || state == "XX002") return ErrorKind::kCorrupt;  // data, index
+    return ErrorKind::kFailed;
+  }
+
+ private:
   // changes(): the rows an INSERT, UPDATE or DELETE changed (a SELECT changes none).
   void note_changes(PGresult* r) {
     if (std::strncmp(PQcmdStatus(r), "SELECT", 6) != 0) changes_ = std::atoi(PQcmdTuples(r));
@@ -310,8 +339,9 @@ class PostgresConnection final : public ConnectionBackend {
         PQprepare(conn_, name.c_str(), text.c_str(), static_cast<int>(types.size()), types.data());
     const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
     std::string error = ok ? "" : error_of(r);
+    const ErrorKind kind = ok ? ErrorKind::kFailed : kind_of(r);
     PQclear(r);
-    if (!ok) return make_error("cannot prepare '" + text + "': " + error);
+    if (!ok) return make_error(kind, "cannot prepare '" + text + "': " + error);
     recent_.push_front(key);
     kept_.emplace(key, std::pair{name, recent_.begin()});
     return name;
@@ -335,7 +365,7 @@ Result<bool> PostgresStatement::step() {
       lengths[k] = values_[k] ? static_cast<int>(values_[k]->size()) : 0;
     }
     auto r = connection_.execute(text_, types_, values, lengths, formats_);
-    if (!r) return Error{r.error()};
+    if (!r) return r.failure();
     result_ = r.value();
     row_ = -1;
   }
@@ -367,7 +397,7 @@ Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri)
   if (PQstatus(c) != CONNECTION_OK) {
     std::string error = trimmed(PQerrorMessage(c));
     PQfinish(c);
-    return make_error(redacted(uri) + ": cannot connect: " + error);
+    return make_error(ErrorKind::kUnavailable, redacted(uri) + ": cannot connect: " + error);
   }
   // Notices (a CREATE … IF NOT EXISTS that found it) are not errors: not on stderr.
   PQsetNoticeProcessor(
@@ -378,7 +408,7 @@ Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri)
   if (auto r = connection->exec("SET extra_float_digits = 3; SET client_min_messages = warning; "
                                 "SET lock_timeout = '5s'");
       !r) {
-    return make_error(redacted(uri) + ": " + r.error());
+    return r.failure().in(redacted(uri) + ": ");
   }
   return std::unique_ptr<ConnectionBackend>(std::move(connection));
 }

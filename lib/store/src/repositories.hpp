@@ -160,11 +160,11 @@ template <class T, class Of, class Bind>
 Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text, Of of,
                                 Bind bind) {
   auto s = sql::Statement::prepare(db, text);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind(s.value());
   std::vector<T> out;
   if (auto r = s.value().each_row([&](const sql::Statement& row) { out.push_back(of(row)); }); !r) {
-    return Error{r.error()};
+    return r.failure();
   }
   return out;
 }
@@ -176,7 +176,7 @@ Result<std::vector<T>> all_rows(const sql::Database& db, const std::string& text
 // The id an INSERT … RETURNING id gave (on both backends, no last_insert_rowid()).
 inline Result<std::int64_t> inserted_id(sql::Statement& insert) {
   auto id = insert.first_row([](const sql::Statement& row) { return row.column_int(0); });
-  if (!id) return Error{id.error()};
+  if (!id) return id.failure();
   if (!id.value()) return make_error("the insert returned no id");
   return *id.value();
 }
@@ -191,7 +191,7 @@ template <class Enum>
 Result<std::map<Enum, std::int64_t>> counts_of(const sql::Database& db, const std::string& text,
                                                std::optional<Enum> (*parse)(std::string_view)) {
   const auto by_name = counts_of(db, text);
-  if (!by_name) return Error{by_name.error()};
+  if (!by_name) return by_name.failure();
   std::map<Enum, std::int64_t> out;
   for (const auto& [name, n] : by_name.value()) {
     if (const auto key = parse(name)) out[*key] = n;

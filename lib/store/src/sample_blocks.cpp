@@ -155,7 +155,7 @@ Result<void> append_block(std::span<const std::uint8_t> blob, std::uint8_t kind,
                           std::span<const std::size_t> columns, double from, double to,
                           std::vector<Sample>& out, Read read) {
   auto r = ColumnReader::open(blob, kind, columns);
-  if (!r) return Error{r.error()};
+  if (!r) return r.failure();
   const auto [first, end] = time_range(r.value(), from, to);
   const std::size_t at = out.size();
   out.resize(at + (end - first));
@@ -167,7 +167,7 @@ template <class Sample, class Read>
 Result<void> decode_block(std::span<const std::uint8_t> blob, std::uint8_t kind,
                           std::span<const std::size_t> columns, Block<Sample>& into, Read read) {
   auto r = ColumnReader::open(blob, kind, columns);
-  if (!r) return Error{r.error()};
+  if (!r) return r.failure();
   const std::size_t n = r.value().size();
   into.samples.resize(n);
   into.sources.resize(n);
@@ -242,7 +242,7 @@ Result<TimeSpanCount> count_times(std::span<const std::uint8_t> blob, double fro
   if (blob.size() < kHeader) return make_error("a sample block of an unknown format or kind");
   auto r = blob[1] == kAttitude ? ColumnReader::open(blob, kAttitude, kAttitudeColumns)
                                 : ColumnReader::open(blob, kAux, kAuxColumns);
-  if (!r) return Error{r.error()};
+  if (!r) return r.failure();
   const auto [first, end] = time_range(r.value(), from, to);
   TimeSpanCount c;
   c.n = end - first;

@@ -40,22 +40,23 @@ std::string double_text(double v) {
   return {b.data(), r.ptr};
 }
 
-Result<Database> Database::open(const std::string& location) {
-  auto backend = is_postgres_location(location) ? open_postgres(location) : open_sqlite(location);
-  if (!backend) return Error{backend.error()};
+Result<Database> Database::open(const std::string& location, bool create) {
+  auto backend =
+      is_postgres_location(location) ? open_postgres(location) : open_sqlite(location, create);
+  if (!backend) return backend.failure();
   return Database(std::move(backend).value());
 }
 
 Result<Statement> Statement::prepare(const Database& db, const std::string& sql) {
   auto backend = db.backend().prepare(sql);
-  if (!backend) return Error{backend.error()};
+  if (!backend) return backend.failure();
   return Statement(std::move(backend).value());
 }
 
 Result<void> Statement::run() {
   auto r = step();
   auto reset_result = reset();
-  if (!r) return Error{r.error()};
+  if (!r) return r.failure();
   return reset_result;
 }
 

@@ -75,13 +75,18 @@ class ConnectionBackend {
   virtual Result<void> begin(bool exclusive) = 0;
   // PostgreSQL's COPY … FROM STDIN of `rows` in its text format (SQLite has none).
   virtual Result<void> copy_in(const std::string& copy_sql, std::string_view rows) = 0;
+  // The connection is known to be lost (PostgreSQL's server went away): every call
+  // fails until a new one is opened. Costs no round trip.
+  virtual bool lost() const { return false; }
 };
 
 class Database {
  public:
   // An SQLite file (created when absent) or, for a postgresql:// URI, a PostgreSQL
   // database (which must exist).
-  static Result<Database> open(const std::string& location);
+  // `create`: an SQLite file that does not exist is made (a PostgreSQL database must
+  // exist either way).
+  static Result<Database> open(const std::string& location, bool create = true);
   Database(Database&& other) noexcept = default;
   Database& operator=(Database&& other) noexcept = default;
   Database(const Database&) = delete;
@@ -98,6 +103,7 @@ class Database {
     return backend_->copy_in(copy_sql, rows);
   }
   ConnectionBackend& backend() const { return *backend_; }
+  bool lost() const { return backend_->lost(); }
 
  private:
   explicit Database(std::unique_ptr<ConnectionBackend> backend) : backend_(std::move(backend)) {}
@@ -139,7 +145,7 @@ class Statement {
       auto row = step();
       if (!row) {
         (void)reset();
-        return Error{row.error()};
+        return row.failure();
       }
       if (!row.value()) return reset();
       each(static_cast<const Statement&>(*this));
@@ -152,11 +158,11 @@ class Statement {
     auto row = step();
     if (!row) {
       (void)reset();
-      return Error{row.error()};
+      return row.failure();
     }
     std::optional<T> out;
     if (row.value()) out = of(static_cast<const Statement&>(*this));
-    if (auto r = reset(); !r) return Error{r.error()};
+    if (auto r = reset(); !r) return r.failure();
     return out;
   }
 

@@ -89,7 +89,7 @@ Result<std::int64_t> insert_event(sql::Database& db, std::int64_t alert_id, cons
       db,
       "INSERT INTO alert_event (alert_id, at, kind, severity, orbit, value, actor, comment) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, nullif(?7, ''), nullif(?8, '')) RETURNING id");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, alert_id);
   s.value().bind(2, at);
   s.value().bind(3, std::string(event_kind_name(kind)));
@@ -108,7 +108,7 @@ Result<std::optional<AlertRecord>> read_alert(const sql::Database& db, std::int6
       db, scoped(std::string("SELECT ") + kAlertColumns +
                      " FROM alert WHERE mission_id = {mission} AND " + where,
                  mission));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind(s.value());
   return s.value().first_row(alert_of);
 }
@@ -120,7 +120,7 @@ Result<std::optional<AlertEvent>> read_event(const sql::Database& db, std::int64
                                              " FROM alert_event WHERE id = ?1 AND alert_id IN "
                                              "(SELECT id FROM alert WHERE mission_id = {mission})",
                                          mission));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, event_id);
   return s.value().first_row(event_of);
 }
@@ -145,7 +145,7 @@ Result<void> write_track(sql::Database& db, std::int64_t mission, const AlertKey
                  "breach_streak = excluded.breach_streak, clear_streak = excluded.clear_streak, "
                  "last_orbit = excluded.last_orbit",
                  mission));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind_key(s.value(), key);
   s.value().bind(4, std::int64_t{track.breach_streak});
   s.value().bind(5, std::int64_t{track.clear_streak});
@@ -162,7 +162,7 @@ Result<std::int64_t> insert_alert(sql::Database& db, std::int64_t mission, const
                  "limit_value, count, message) VALUES ({mission}, ?1, ?2, ?3, ?4, 'open', ?5, ?5, "
                  "?6, ?6, ?7, ?7, ?8, 1, ?9) RETURNING id",
                  mission));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind_key(s.value(), key);
   s.value().bind(4, std::string(severity_name(w.severity)));
   s.value().bind(5, at);
@@ -186,7 +186,7 @@ Result<void> update_alert(sql::Database& db, std::int64_t id, const AlertWrite& 
           (w.change == Change::kEscalate ? ", acked_by = NULL, acked_at = NULL, ack_comment = NULL "
                                          : "") +
           "WHERE id = ?7");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, at);
   s.value().bind(2, w.value);
   s.value().bind(3, w.message);
@@ -203,7 +203,7 @@ Result<void> queue_deliveries(sql::Database& db, std::int64_t alert_id, std::int
                                    "INSERT INTO alert_outbox (event_id, url, idempotency_key, "
                                    "state, created_at, next_attempt_at) "
                                    "VALUES (?1, ?2, ?3, 'pending', ?4, ?4)");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   // Stable for the event, whatever the number of attempts: receivers drop repeats.
   const std::string idempotency_key =
       "staracc-alert-" + std::to_string(alert_id) + "-event-" + std::to_string(event_id);
@@ -221,9 +221,9 @@ Result<AlertTransition> read_transition(const sql::Database& db, std::int64_t mi
                                         std::int64_t alert_id, std::int64_t event_id) {
   auto written =
       read_alert(db, mission, "id = ?1", [&](sql::Statement& s) { s.bind(1, alert_id); });
-  if (!written) return Error{written.error()};
+  if (!written) return written.failure();
   auto event = read_event(db, mission, event_id);
-  if (!event) return Error{event.error()};
+  if (!event) return event.failure();
   if (!written.value() || !event.value()) {
     return make_error("alert " + std::to_string(alert_id) + " vanished while being written");
   }
@@ -251,18 +251,18 @@ class SqlAlertEvaluation final : public AlertEvaluation {
         db_, scoped("SELECT breach_streak, clear_streak, last_orbit FROM alert_track WHERE "
                     "mission_id = {mission} AND rule = ?1 AND subject = ?2 AND backfill = ?3",
                     mission_));
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     bind_key(s.value(), key);
     auto track = s.value().first_row([](const sql::Statement& r) {
       return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)),
                         orbit_or_null(r, 2)};
     });
-    if (!track) return Error{track.error()};
+    if (!track) return track.failure();
     if (track.value()) out.track = *track.value();
     auto open =
         read_alert(db_, mission_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
                    [&](sql::Statement& st) { bind_key(st, key); });
-    if (!open) return Error{open.error()};
+    if (!open) return open.failure();
     out.open = std::move(open.value());
     return out;
   }
@@ -273,7 +273,7 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     // seconds. An untracked subject reads as the zero track, so one that stays healthy
     // is never written at all.
     if (!same_track(w.track, before.track)) {
-      if (auto r = write_track(db_, mission_, key, w.track); !r) return Error{r.error()};
+      if (auto r = write_track(db_, mission_, key, w.track); !r) return r.failure();
     }
     using Change = AlertWrite::Change;
     if (w.change == Change::kNone) return std::optional<AlertTransition>{};
@@ -285,21 +285,21 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     std::int64_t alert_id = 0;
     if (w.change == Change::kOpen) {
       auto id = insert_alert(db_, mission_, key, w, orbit_, at);
-      if (!id) return Error{id.error()};
+      if (!id) return id.failure();
       alert_id = id.value();
     } else {
       alert_id = before.open->id;
-      if (auto r = update_alert(db_, alert_id, w, orbit_, at); !r) return Error{r.error()};
+      if (auto r = update_alert(db_, alert_id, w, orbit_, at); !r) return r.failure();
     }
     auto event_id = insert_event(db_, alert_id, at, event_of_change(w.change), w.severity, orbit_,
                                  w.value, "", w.message);
-    if (!event_id) return Error{event_id.error()};
+    if (!event_id) return event_id.failure();
     if (w.notify) {
       if (auto r = queue_deliveries(db_, alert_id, event_id.value(), urls_, now_unix_); !r)
-        return Error{r.error()};
+        return r.failure();
     }
     auto transition = read_transition(db_, mission_, alert_id, event_id.value());
-    if (!transition) return Error{transition.error()};
+    if (!transition) return transition.failure();
     return std::optional<AlertTransition>{std::move(transition.value())};
   }
 
@@ -307,7 +307,7 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     auto mark = sql::Statement::prepare(
         db_, scoped("UPDATE job SET evaluated = 1 WHERE mission_id = {mission} AND orbit = ?1",
                     mission_));
-    if (!mark) return Error{mark.error()};
+    if (!mark) return mark.failure();
     mark.value().bind(1, std::int64_t{orbit});
     return mark.value().run();
   }
@@ -334,7 +334,7 @@ Result<void> SqlAlerts::save_link_window(const std::string& link, const std::str
       "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
       "ON CONFLICT (link) DO UPDATE SET counters = excluded.counters, "
       "updated_at = excluded.updated_at");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, link);
   s.value().bind(2, counters_json);
   s.value().bind(3, now_unix);
@@ -346,7 +346,7 @@ Result<std::map<std::string, std::string>> SqlAlerts::link_windows() const {
       db_, "SELECT link, counters FROM link_window", [](const sql::Statement& s) {
         return std::pair{s.column_text(0), s.column_text(1)};
       });
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   return std::map<std::string, std::string>(rows.value().begin(), rows.value().end());
 }
 
@@ -355,7 +355,7 @@ Result<std::unique_ptr<AlertEvaluation>> SqlAlerts::begin_evaluation(
     double now_unix) {
   auto evaluation =
       std::make_unique<SqlAlertEvaluation>(db_, mission_, orbit, webhook_urls, now_unix);
-  if (auto r = evaluation->begin(); !r) return Error{r.error()};
+  if (auto r = evaluation->begin(); !r) return r.failure();
   return std::unique_ptr<AlertEvaluation>(std::move(evaluation));
 }
 
@@ -436,12 +436,12 @@ Result<std::optional<AlertEvent>> SqlAlerts::event(std::int64_t event_id) const 
 template <class Act>
 Result<std::optional<AlertRecord>> SqlAlerts::on_open_alert(std::int64_t id, Act act) {
   sql::Transaction tx(db_);
-  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r.failure();
   const auto found = find(id);
-  if (!found) return Error{found.error()};
+  if (!found) return found.failure();
   if (!found.value() || found.value()->state != AlertState::kOpen) return found.value();
-  if (auto r = act(*found.value()); !r) return Error{r.error()};
-  if (auto r = tx.commit(); !r) return Error{r.error()};
+  if (auto r = act(*found.value()); !r) return r.failure();
+  if (auto r = tx.commit(); !r) return r.failure();
   return find(id);
 }
 
@@ -453,7 +453,7 @@ Result<std::optional<AlertRecord>> SqlAlerts::ack(std::int64_t id, const std::st
         db_,
         "UPDATE alert SET acked_by = ?1, acked_at = ?2, ack_comment = nullif(?3, '') "
         "WHERE id = ?4");
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     s.value().bind(1, by);
     s.value().bind(2, at);
     s.value().bind(3, comment);
@@ -462,7 +462,7 @@ Result<std::optional<AlertRecord>> SqlAlerts::ack(std::int64_t id, const std::st
     if (auto e = insert_event(db_, id, at, AlertEventKind::kAck, a.severity, std::nullopt,
                               std::nullopt, by, comment);
         !e) {
-      return Error{e.error()};
+      return e.failure();
     }
     return {};
   });
@@ -477,7 +477,7 @@ Result<std::optional<AlertRecord>> SqlAlerts::shelve(std::int64_t id, const std:
         sql::Statement::prepare(db_,
                                 "UPDATE alert SET shelved_until = ?1, shelved_by = nullif(?2, ''), "
                                 "shelve_comment = nullif(?3, '') WHERE id = ?4");
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     if (unshelve) {
       s.value().bind_null(1);
     } else {
@@ -494,7 +494,7 @@ Result<std::optional<AlertRecord>> SqlAlerts::shelve(std::int64_t id, const std:
                               unshelve ? AlertEventKind::kUnshelve : AlertEventKind::kShelve,
                               a.severity, std::nullopt, std::nullopt, by, note);
         !e) {
-      return Error{e.error()};
+      return e.failure();
     }
     return {};
   });

@@ -8,7 +8,7 @@
 
 namespace staracc::store::sql {
 
-Result<std::unique_ptr<ConnectionBackend>> open_sqlite(const std::string& path);
+Result<std::unique_ptr<ConnectionBackend>> open_sqlite(const std::string& path, bool create);
 Result<std::unique_ptr<ConnectionBackend>> open_postgres(const std::string& uri);
 
 }  // namespace staracc::store::sql

@@ -55,9 +55,9 @@ template <class Sample>
 Result<BlockWriter<Sample>> BlockWriter<Sample>::prepare(sql::Database& db) {
   auto get = sql::Statement::prepare(db, std::string("SELECT data FROM ") + block_table<Sample>() +
                                              " WHERE unit_id = ?1 AND block = ?2");
-  if (!get) return Error{get.error()};
+  if (!get) return get.failure();
   auto put = prepare_put<Sample>(db);
-  if (!put) return Error{put.error()};
+  if (!put) return put.failure();
   return BlockWriter(std::move(get).value(), std::move(put).value());
 }
 
@@ -85,12 +85,12 @@ Result<blocks::MergeCount> BlockWriter<Sample>::store(std::int64_t unit_id,
       decoded = blocks::decode(row.column_blob(0), block_);
       return true;
     });
-    if (!found) return Error{found.error()};
-    if (!decoded) return make_error("block " + std::to_string(block) + ": " + decoded.error());
+    if (!found) return found.failure();
+    if (!decoded) return decoded.failure().in("block " + std::to_string(block) + ": ");
     const blocks::MergeCount c = blocks::merge<Sample>(
         block_, std::span<const Sample>(sorted_).subspan(first, end - first), source_id);
     if (c.stored > 0) {
-      if (auto r = put_block(put_, unit_id, block, block_); !r) return Error{r.error()};
+      if (auto r = put_block(put_, unit_id, block, block_); !r) return r.failure();
       all.min_time = all.stored == 0 ? c.min_time : std::min(all.min_time, c.min_time);
       all.max_time = all.stored == 0 ? c.max_time : std::max(all.max_time, c.max_time);
     }
@@ -118,14 +118,14 @@ Result<void> append_interval(CachedStatement& query, CachedStatement& size_query
                              const sql::Database& db, std::int64_t unit_id, double from, double to,
                              std::vector<Sample>& out) {
   auto size = size_query.get(db);
-  if (!size) return Error{size.error()};
+  if (!size) return size.failure();
   bind_block_range(*size.value(), unit_id, from, to);
   auto n = size.value()->first_row([](const sql::Statement& row) { return row.column_int(0); });
-  if (!n) return Error{n.error()};
+  if (!n) return n.failure();
   out.reserve(out.size() +
               static_cast<std::size_t>(std::max<std::int64_t>(0, n.value().value_or(0))));
   auto s = query.get(db);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind_block_range(*s.value(), unit_id, from, to);
   Result<void> decoded;
   auto r = s.value()->each_row([&](const sql::Statement& row) {
@@ -143,15 +143,15 @@ template <class Sample, class More>
 Result<blocks::TimeSpanCount> count_blocks(const sql::Database& db, std::int64_t unit_id,
                                            double from, double to, More more) {
   auto s = sql::Statement::prepare(db, blocks_query<Sample>());
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind_block_range(s.value(), unit_id, from, to);
   blocks::TimeSpanCount all;
   while (more(all)) {
     auto row = s.value().step();
-    if (!row) return Error{row.error()};
+    if (!row) return row.failure();
     if (!row.value()) break;
     const auto c = blocks::count_times(s.value().column_blob(0), from, to);
-    if (!c) return Error{c.error()};
+    if (!c) return c.failure();
     if (all.n == 0) all.first = c.value().first;  // blocks come in time order
     all.n += c.value().n;
   }
@@ -172,7 +172,7 @@ Result<std::optional<double>> first_time(const sql::Database& db, std::int64_t u
                                          double to) {
   const auto c = count_blocks<Sample>(
       db, unit_id, from, to, [](const blocks::TimeSpanCount& so_far) { return so_far.n == 0; });
-  if (!c) return Error{c.error()};
+  if (!c) return c.failure();
   if (c.value().n == 0) return std::optional<double>{};
   return std::optional<double>{c.value().first};
 }
@@ -207,9 +207,9 @@ AuxSample aux_row(const sql::Statement& s) {
 template <class Sample, class Of>
 Result<void> pack_table(sql::Database& db, const std::string& select, int source_column, Of of) {
   auto rows = sql::Statement::prepare(db, select);
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   auto put = prepare_put<Sample>(db);
-  if (!put) return Error{put.error()};
+  if (!put) return put.failure();
   blocks::Block<Sample> b;
   std::int64_t unit = 0, block = 0;
   Result<void> written;
@@ -241,7 +241,7 @@ Result<void> pack_sample_rows(sql::Database& db) {
   auto rows = all_rows<std::int64_t>(
       db, "SELECT count(*) FROM sqlite_schema WHERE name IN ('attitude_sample', 'aux_sample')",
       [](const sql::Statement& s) { return s.column_int(0); });
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   if (rows.value().empty() || rows.value().front() == 0) return {};
   if (auto r = pack_table<AttitudeSample>(
           db,
@@ -249,7 +249,7 @@ Result<void> pack_sample_rows(sql::Database& db) {
           "ORDER BY unit_id, time",
           8, attitude_row);
       !r) {
-    return make_error("packing attitude_sample: " + r.error());
+    return r.failure().in("packing attitude_sample: ");
   }
   if (auto r = pack_table<AuxSample>(
           db,
@@ -257,7 +257,7 @@ Result<void> pack_sample_rows(sql::Database& db) {
           "detector_temp_c, integration_ms, source_id FROM aux_sample ORDER BY unit_id, time",
           9, aux_row);
       !r) {
-    return make_error("packing aux_sample: " + r.error());
+    return r.failure().in("packing aux_sample: ");
   }
   return db.exec("DROP TABLE attitude_sample; DROP TABLE aux_sample;");
 }

@@ -60,10 +60,10 @@ namespace {
 Result<std::size_t> queue_jobs(sql::Database& db, const std::string& text, double settle_s,
                                double now_unix) {
   auto s = sql::Statement::prepare(db, text);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, now_iso());
   s.value().bind(2, now_unix - settle_s);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return r.failure();
   return static_cast<std::size_t>(db.changes());
 }
 
@@ -106,10 +106,10 @@ Result<std::optional<JobRecord>> SqlJobs::queue(std::uint32_t orbit_number) {
                   "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
                   "queued_at = excluded.queued_at, reason = NULL WHERE job.state != 'running'",
                   mission_));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, std::int64_t{orbit_number});
   s.value().bind(2, now_iso());
-  if (auto r = s.value().run(); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return r.failure();
   return find(orbit_number);
 }
 
@@ -120,9 +120,9 @@ Result<std::size_t> SqlJobs::requeue_interrupted() {
                   "WHERE mission_id = {mission} AND state = 'running' "
                   "AND (lease_until IS NULL OR lease_until < ?1)",
                   mission_));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, unix_now());
-  if (auto r = s.value().run(); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return r.failure();
   return static_cast<std::size_t>(db_.changes());
 }
 
@@ -146,7 +146,7 @@ Result<std::optional<JobRecord>> SqlJobs::claim(double lease_s) {
                         claimable[k] + " AND orbit = (SELECT orbit FROM job WHERE " + claimable[k] +
                         " ORDER BY " + order[k] + " LIMIT 1" + lock + ") RETURNING " + kJobColumns,
                     mission_));
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     s.value().bind(1, now_iso());
     s.value().bind(2, this_worker());
     s.value().bind(3, now + lease_s);
@@ -161,10 +161,10 @@ Result<std::optional<JobRecord>> SqlJobs::claim(double lease_s) {
 Result<std::size_t> SqlJobs::renew_leases(double lease_s) {
   auto s = sql::Statement::prepare(
       db_, "UPDATE job SET lease_until = ?1 WHERE state = 'running' AND leased_by = ?2");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, unix_now() + lease_s);
   s.value().bind(2, this_worker());
-  if (auto r = s.value().run(); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return r.failure();
   return static_cast<std::size_t>(db_.changes());
 }
 
@@ -191,7 +191,7 @@ Result<void> SqlJobs::finish(const JobRecord& claimed, std::int64_t data_mark,
                   "WHERE mission_id = {mission} AND orbit = ?5 AND state = 'running' AND "
                   "runs = ?6",
                   mission_));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, now_iso());
   s.value().bind(2, data_mark);
   s.value().bind(3, result_json);
@@ -208,7 +208,7 @@ Result<void> SqlJobs::fail(const JobRecord& claimed, const std::string& reason, 
                   "WHERE mission_id = {mission} AND orbit = ?4 AND state = 'running' AND "
                   "runs = ?5",
                   mission_));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, now_iso());
   s.value().bind(2, reason);
   s.value().bind(3, duration_s);
@@ -237,7 +237,7 @@ Result<std::vector<JobRecord>> SqlJobs::all() const {
 
 Result<std::optional<JobRecord>> SqlJobs::find(std::uint32_t orbit_number) const {
   auto s = by_orbit_.get(db_);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value()->bind(1, std::int64_t{orbit_number});
   return s.value()->first_row(job_of);
 }
@@ -250,7 +250,7 @@ Result<std::optional<JobRecord>> SqlJobs::latest_done() const {
                       "(SELECT number FROM orbit WHERE mission_id = {mission} AND complete = 1) "
                       "ORDER BY orbit DESC LIMIT 1",
                   mission_));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   return s.value().first_row(job_of);
 }
 

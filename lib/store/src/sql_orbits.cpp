@@ -25,29 +25,29 @@ Result<std::int64_t> samples_in(const sql::Database& db, std::int64_t mission, d
   std::int64_t n = 0;
   auto count = [&](const std::string& text, std::optional<std::int64_t> unit) -> Result<void> {
     auto s = sql::Statement::prepare(db, text);
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     s.value().bind(1, from);
     s.value().bind(2, to);
     if (unit) s.value().bind(3, *unit);
     auto c = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
-    if (!c) return Error{c.error()};
+    if (!c) return c.failure();
     n += c.value().value_or(0);
     return {};
   };
   auto ids = unit_ids(db, mission);
-  if (!ids) return Error{ids.error()};
+  if (!ids) return ids.failure();
   for (std::int64_t id : ids.value()) {
     const auto attitude = count_interval<telemetry::AttitudeSample>(db, id, from, to);
-    if (!attitude) return Error{attitude.error()};
+    if (!attitude) return attitude.failure();
     const auto aux = count_interval<telemetry::AuxSample>(db, id, from, to);
-    if (!aux) return Error{aux.error()};
+    if (!aux) return aux.failure();
     n += static_cast<std::int64_t>(attitude.value().n + aux.value().n);
   }
   auto r = count(scoped("SELECT count(*) FROM dual_sample WHERE mission_id = {mission} AND "
                         "time >= ?1 AND time < ?2",
                         mission),
                  std::nullopt);
-  if (!r) return Error{r.error()};
+  if (!r) return r.failure();
   return n;
 }
 
@@ -55,12 +55,12 @@ Result<std::int64_t> samples_in(const sql::Database& db, std::int64_t mission, d
 Result<std::optional<std::int64_t>> scalar(const sql::Database& db, const std::string& text,
                                            std::initializer_list<double> params) {
   auto s = sql::Statement::prepare(db, text);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   int i = 1;
   for (double p : params) s.value().bind(i++, p);
   auto v =
       s.value().first_row([](const sql::Statement& row) { return row.column_optional_int(0); });
-  if (!v) return Error{v.error()};
+  if (!v) return v.failure();
   return v.value().value_or(std::nullopt);
 }
 
@@ -74,19 +74,19 @@ struct CommittedSpan {
 Result<std::optional<CommittedSpan>> unseen_span(const sql::Database& db, std::int64_t mission) {
   const auto seen =
       scalar(db, scoped("SELECT orbits_seq FROM mission WHERE id = {mission}", mission), {});
-  if (!seen) return Error{seen.error()};
+  if (!seen) return seen.failure();
   auto span = sql::Statement::prepare(
       db, scoped("SELECT max(seq), min(min_time), max(max_time) FROM commit_log "
                  "WHERE mission_id = {mission} AND seq > ?1",
                  mission));
-  if (!span) return Error{span.error()};
+  if (!span) return span.failure();
   span.value().bind(1, seen.value().value_or(0));
   auto got = span.value().first_row([](const sql::Statement& s) {
     return s.column_is_null(0) ? std::nullopt
                                : std::optional<CommittedSpan>(CommittedSpan{
                                      s.column_int(0), s.column_double(1), s.column_double(2)});
   });
-  if (!got) return Error{got.error()};
+  if (!got) return got.failure();
   return got.value().value_or(std::nullopt);
 }
 
@@ -97,7 +97,7 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, std::int6
   std::set<std::int64_t> numbers;
   auto collect = [&](const std::string& text) -> Result<void> {
     auto s = sql::Statement::prepare(db, scoped(text, mission));
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     s.value().bind(1, lo);
     s.value().bind(2, hi);
     return s.value().each_row(
@@ -106,18 +106,18 @@ Result<std::set<std::int64_t>> orbits_touched(const sql::Database& db, std::int6
   if (auto r = collect("SELECT DISTINCT orbit FROM dual_sample WHERE mission_id = {mission} AND "
                        "time >= ?1 AND time <= ?2");
       !r)
-    return Error{r.error()};
+    return r.failure();
   if (auto r = collect("SELECT number FROM orbit WHERE mission_id = {mission} AND start <= ?2 AND "
                        "(\"end\" IS NULL OR \"end\" > ?1)");
       !r)
-    return Error{r.error()};
+    return r.failure();
   if (!numbers.empty()) {
     auto prev = scalar(db,
                        scoped("SELECT max(orbit) FROM dual_sample WHERE mission_id = {mission} AND "
                               "orbit < ?1",
                               mission),
                        {static_cast<double>(*numbers.begin())});
-    if (!prev) return Error{prev.error()};
+    if (!prev) return prev.failure();
     if (prev.value()) numbers.insert(*prev.value());
   }
   return numbers;
@@ -159,7 +159,7 @@ Result<std::size_t> upsert_orbit(sql::Database& db, sql::Statement& u, const Orb
   u.bind(6, std::int64_t{o.end ? 1 : 0});
   u.bind(7, o.data_mark);
   u.bind(8, now_unix);
-  if (auto x = u.run(); !x) return Error{x.error()};
+  if (auto x = u.run(); !x) return x.failure();
   return static_cast<std::size_t>(db.changes());
 }
 
@@ -180,7 +180,7 @@ class OrbitWriter {
                    mission));
     auto upsert = sql::Statement::prepare(db, scoped(kUpsertOrbit, mission));
     for (auto* st : {&first_of, &next_of, &upsert}) {
-      if (!*st) return Error{st->error()};
+      if (!*st) return st->failure();
     }
     w.first_of_.emplace(std::move(first_of.value()));
     w.next_of_.emplace(std::move(next_of.value()));
@@ -191,22 +191,22 @@ class OrbitWriter {
   // Orbit n again: the rows changed (0 or 1).
   Result<std::size_t> write(std::int64_t n, const OrbitRules& rules, double now_unix) {
     const auto start = first(n);
-    if (!start) return Error{start.error()};
+    if (!start) return start.failure();
     if (!start.value()) return std::size_t{0};  // no dual sample of this number
     next_of_->bind(1, n);
     const auto next = next_of_->first_row([](const sql::Statement& s) { return s.column_int(0); });
-    if (!next) return Error{next.error()};
+    if (!next) return next.failure();
     std::optional<double> end;
     if (next.value()) {
       const auto next_start = first(*next.value());
-      if (!next_start) return Error{next_start.error()};
+      if (!next_start) return next_start.failure();
       if (next_start.value()) end = next_start.value()->first;
     }
     const auto [start_time, first_arg_lat_deg] = *start.value();
     if (end) end = std::min(*end, start_time + rules.longest_orbit_s);
     auto mark = samples_in(db_, mission_, start_time,
                            end.value_or(std::numeric_limits<double>::infinity()));
-    if (!mark) return Error{mark.error()};
+    if (!mark) return mark.failure();
     return upsert_orbit(db_, *upsert_,
                         {n, start_time, end, first_arg_lat_deg,
                          first_arg_lat_deg > rules.partial_above_deg, mark.value()},
@@ -257,11 +257,11 @@ namespace {
 Result<std::optional<double>> first_attitude_time(const sql::Database& db, std::int64_t mission,
                                                   double from, double to) {
   auto ids = unit_ids(db, mission);
-  if (!ids) return Error{ids.error()};
+  if (!ids) return ids.failure();
   std::optional<double> first;
   for (std::int64_t id : ids.value()) {
     const auto t = first_time<telemetry::AttitudeSample>(db, id, from, to);
-    if (!t) return Error{t.error()};
+    if (!t) return t.failure();
     if (t.value() && (!first || *t.value() < *first)) first = t.value();
   }
   return first;
@@ -282,25 +282,25 @@ Result<std::size_t> write_clock_orbits(sql::Database& db, std::int64_t mission,
   const std::int64_t lo = std::max<std::int64_t>(1, number_at(span.lo) - 1);
   const std::int64_t hi = number_at(span.hi);
   auto upsert = sql::Statement::prepare(db, scoped(kUpsertOrbit, mission));
-  if (!upsert) return Error{upsert.error()};
+  if (!upsert) return upsert.failure();
   std::size_t changed = 0;
   for (std::int64_t n = lo; n <= hi; ++n) {
     const double start = c.node_unix + static_cast<double>(n - 1) * c.period_s;
     const double end = start + c.period_s;
     const auto first = first_attitude_time(db, mission, start, end);
-    if (!first) return Error{first.error()};
+    if (!first) return first.failure();
     if (!first.value()) continue;  // nothing in this orbit
     const auto later =
         first_attitude_time(db, mission, end, std::numeric_limits<double>::infinity());
-    if (!later) return Error{later.error()};
+    if (!later) return later.failure();
     auto mark = samples_in(db, mission, start, end);
-    if (!mark) return Error{mark.error()};
+    if (!mark) return mark.failure();
     const double arg_lat = (*first.value() - start) / c.period_s * 360.0;
     auto r = upsert_orbit(db, upsert.value(),
                           {n, start, later.value() ? std::optional<double>(end) : std::nullopt,
                            arg_lat, arg_lat > rules.partial_above_deg, mark.value()},
                           now_unix);
-    if (!r) return Error{r.error()};
+    if (!r) return r.failure();
     changed += r.value();
   }
   return changed;
@@ -311,13 +311,13 @@ Result<std::size_t> write_dual_orbits(sql::Database& db, std::int64_t mission,
                                       const OrbitRules& rules, const CommittedSpan& span,
                                       double now_unix) {
   const auto numbers = orbits_touched(db, mission, span.lo, span.hi);
-  if (!numbers) return Error{numbers.error()};
+  if (!numbers) return numbers.failure();
   auto writer = OrbitWriter::prepare(db, mission);
-  if (!writer) return Error{writer.error()};
+  if (!writer) return writer.failure();
   std::size_t changed = 0;
   for (std::int64_t n : numbers.value()) {
     const auto c = writer.value().write(n, rules, now_unix);
-    if (!c) return Error{c.error()};
+    if (!c) return c.failure();
     changed += c.value();
   }
   return changed;
@@ -332,22 +332,22 @@ Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix)
   // into a write after the store writer has committed fails at once ("database is
   // locked", SQLITE_BUSY_SNAPSHOT) instead of waiting its turn.
   sql::Transaction tx(db);
-  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r.failure();
   // Only the orbits that the batches committed since the last refresh touched: every
   // committed batch logs the span of sample times it stored (commit_log).
   const auto span = unseen_span(db, mission_);
-  if (!span) return Error{span.error()};
+  if (!span) return span.failure();
   if (!span.value()) return std::size_t{0};  // nothing new
   const auto changed = rules.clock
                            ? write_clock_orbits(db, mission_, rules, *span.value(), now_unix)
                            : write_dual_orbits(db, mission_, rules, *span.value(), now_unix);
-  if (!changed) return Error{changed.error()};
+  if (!changed) return changed.failure();
   auto mark_seen = sql::Statement::prepare(
       db, scoped("UPDATE mission SET orbits_seq = ?1 WHERE id = {mission}", mission_));
-  if (!mark_seen) return Error{mark_seen.error()};
+  if (!mark_seen) return mark_seen.failure();
   mark_seen.value().bind(1, span.value()->newest);
-  if (auto x = mark_seen.value().run(); !x) return Error{x.error()};
-  if (auto x = tx.commit(); !x) return Error{x.error()};
+  if (auto x = mark_seen.value().run(); !x) return x.failure();
+  if (auto x = tx.commit(); !x) return x.failure();
   return changed.value();
 }
 
@@ -362,7 +362,7 @@ Result<std::vector<OrbitRecord>> SqlOrbits::all() const {
 
 Result<std::optional<OrbitRecord>> SqlOrbits::find(std::uint32_t number) const {
   auto s = by_number_.get(db_);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value()->bind(1, std::int64_t{number});
   return s.value()->first_row(orbit_of);
 }

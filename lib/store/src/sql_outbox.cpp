@@ -73,7 +73,7 @@ Result<void> SqlOutbox::succeeded(std::int64_t id) {
       db_,
       "UPDATE alert_outbox SET state = 'delivered', attempts = attempts + 1, "
       "delivered_at = ?1, last_error = NULL WHERE id = ?2");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, now_iso());
   s.value().bind(2, id);
   return s.value().run();
@@ -85,7 +85,7 @@ Result<void> SqlOutbox::failed(std::int64_t id, const std::string& error,
       sql::Statement::prepare(db_,
                               "UPDATE alert_outbox SET attempts = attempts + 1, last_error = ?1, "
                               "next_attempt_at = ?2 WHERE id = ?3");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, error);
   s.value().bind(2, next_attempt_unix);
   s.value().bind(3, id);
@@ -98,9 +98,9 @@ Result<std::size_t> SqlOutbox::expire(double created_before_unix) {
                               "WHERE state = 'pending' AND created_at < ?1 AND ") +
                       kOfMission,
                   mission_));
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, created_before_unix);
-  if (auto r = s.value().run(); !r) return Error{r.error()};
+  if (auto r = s.value().run(); !r) return r.failure();
   return static_cast<std::size_t>(db_.changes());
 }
 

@@ -120,7 +120,7 @@ struct IngestState {
     for (std::size_t u = 0; u < unit_ids.size(); ++u) {
       if (of_unit[u].empty()) continue;
       const auto c = writer.store(unit_ids[u], of_unit[u], source_id);
-      if (!c) return Error{c.error()};
+      if (!c) return c.failure();
       unit_counts[u].stored += c.value().stored;
       unit_counts[u].duplicates += c.value().duplicates;
       if (c.value().stored > 0) {
@@ -185,7 +185,7 @@ struct IngestState {
     // The unit's id says the mission of an angle; a dual sample's is written.
     auto angles_stored =
         merge("orbit_angle_sample", kAngleColumns, false, "unit_id, time", "unit_id", rows, b);
-    if (!angles_stored) return Error{angles_stored.error()};
+    if (!angles_stored) return angles_stored.failure();
     for (std::size_t u = 0; u < unit_ids.size(); ++u) {
       const auto it = angles_stored.value().find(unit_ids[u]);
       const std::uint64_t stored = it == angles_stored.value().end() ? 0 : it->second;
@@ -204,7 +204,7 @@ struct IngestState {
                  sql::double_text(d.q_b.q3), d.valid_b ? "1" : "0", std::to_string(source_id)});
     }
     auto dual_stored = merge("dual_sample", kDualColumns, true, "time", "0", rows, b);
-    if (!dual_stored) return Error{dual_stored.error()};
+    if (!dual_stored) return dual_stored.failure();
     const std::uint64_t stored = dual_stored.value().empty() ? 0 : dual_stored.value().at(0);
     b.dual.stored += stored;
     b.dual.duplicates += batch.dual.size() - stored;
@@ -239,9 +239,9 @@ struct IngestState {
                          " ON COMMIT DELETE ROWS AS SELECT 0::bigint AS seq, " + columns +
                          " FROM " + table + " WITH NO DATA");
         !r)
-      return Error{r.error()};
+      return r.failure();
     if (auto r = db.copy_in("COPY " + staging + " (seq, " + columns + ") FROM STDIN", rows); !r)
-      return Error{r.error()};
+      return r.failure();
     const std::string into = with_mission ? "mission_id, " + columns : columns;
     const std::string values = with_mission ? scoped("{mission}, " + columns, mission) : columns;
     auto s = sql::Statement::prepare(
@@ -249,13 +249,13 @@ struct IngestState {
                 ") " + values + " FROM " + staging + " ORDER BY " + key +
                 ", seq ON CONFLICT DO NOTHING RETURNING " + group +
                 " AS g, time) SELECT g, count(*), min(time), max(time) FROM stored GROUP BY g");
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     auto each = s.value().each_row([&](const sql::Statement& row) {
       out[row.column_int(0)] = static_cast<std::uint64_t>(row.column_int(1));
       b.min_time = std::min(b.min_time, row.column_double(2));
       b.max_time = std::max(b.max_time, row.column_double(3));
     });
-    if (!each) return Error{each.error()};
+    if (!each) return each.failure();
     return out;
   }
 
@@ -348,8 +348,7 @@ class SqlIngestWriter final : public IngestWriter {
   using IngestWriter::write;
   Result<void> write(const SampleBatch& batch,
                      const std::optional<RawCheckpoint>& checkpoint) override {
-    if (auto r = w_->write(batch, checkpoint); !r)
-      return make_error(w_->source_name + ": " + r.error());
+    if (auto r = w_->write(batch, checkpoint); !r) return r.failure().in(w_->source_name + ": ");
     return {};
   }
 
@@ -373,7 +372,7 @@ class SqlIngestWriter final : public IngestWriter {
                                                  nlohmann::json::error_handler_t::replace));
     s.bind(3, stored.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     s.bind(4, w.source_id);
-    if (auto r = s.run(); !r) return make_error(w.source_name + ": " + r.error());
+    if (auto r = s.run(); !r) return r.failure().in(w.source_name + ": ");
     return IngestSummary{w.source_name, counters, w.counts};
   }
 
@@ -413,7 +412,7 @@ Result<void> register_units(sql::Database& db, const mission::MissionDictionary&
     unit_select.value().bind(1, u.name);
     auto id =
         unit_select.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
-    if (!id) return Error{id.error()};
+    if (!id) return id.failure();
     if (!id.value()) return make_error("cannot find unit " + u.name);
     w.unit_ids.push_back(*id.value());
     w.unit_names.push_back(u.name);
@@ -433,13 +432,13 @@ Result<std::int64_t> start_source(sql::Database& db, std::int64_t mission,
                  "started_at = excluded.started_at, finished_at = NULL, error = NULL "
                  "RETURNING id",
                  mission));
-  if (!source) return Error{source.error()};
+  if (!source) return source.failure();
   source.value().bind(1, source_name);
   source.value().bind(2, kind);
   source.value().bind(3, size_bytes);
   source.value().bind(4, now_iso());
   auto id = source.value().first_row([](const sql::Statement& s) { return s.column_int(0); });
-  if (!id) return Error{id.error()};
+  if (!id) return id.failure();
   if (!id.value()) return make_error("no source id");
   return *id.value();
 }
@@ -475,14 +474,14 @@ Result<void> prepare_ingest(IngestState& w) {
   };
   for (auto& s : statements) {
     auto p = sql::Statement::prepare(w.db, s.text);
-    if (!p) return Error{p.error()};
+    if (!p) return p.failure();
     *s.into = std::move(p).value();
   }
   auto attitude = BlockWriter<telemetry::AttitudeSample>::prepare(w.db);
-  if (!attitude) return Error{attitude.error()};
+  if (!attitude) return attitude.failure();
   w.attitude_blocks.emplace(std::move(attitude).value());
   auto aux = BlockWriter<telemetry::AuxSample>::prepare(w.db);
-  if (!aux) return Error{aux.error()};
+  if (!aux) return aux.failure();
   w.aux_blocks.emplace(std::move(aux).value());
   return {};
 }
@@ -564,7 +563,7 @@ template <class T, class Of>
 Result<void> append_rows(CachedStatement& query, const sql::Database& db, double lo, double hi,
                          Of of, std::vector<T>& out) {
   auto s = query.get(db);
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value()->bind(1, lo);
   s.value()->bind(2, hi);
   return s.value()->each_row([&](const sql::Statement& row) { out.push_back(of(row)); });
@@ -579,7 +578,7 @@ Result<void> SqlSamples::load_interval(std::optional<double> from, std::optional
   into.to = to;
   const double lo = from.value_or(-1e300), hi = to.value_or(1e300);
   auto list = unit_list_.get(db);
-  if (!list) return Error{list.error()};
+  if (!list) return list.failure();
   std::vector<std::pair<std::int64_t, std::string>> units;
   if (auto r = list.value()->each_row([&](const sql::Statement& row) {
         units.emplace_back(row.column_int(0), row.column_text(1));
@@ -596,9 +595,9 @@ Result<void> SqlSamples::load_interval(std::optional<double> from, std::optional
     if (auto r = append_interval(attitude_of_unit_, attitude_size_, db, units[i].first, lo, hi,
                                  unit.attitude);
         !r)
-      return make_error("unit " + unit.name + ": " + r.error());
+      return r.failure().in("unit " + unit.name + ": ");
     if (auto r = append_interval(aux_of_unit_, aux_size_, db, units[i].first, lo, hi, unit.aux); !r)
-      return make_error("unit " + unit.name + ": " + r.error());
+      return r.failure().in("unit " + unit.name + ": ");
   }
   into.dual.clear();
   return append_rows(dual_in_interval_, db, lo, hi, dual_of, into.dual);
@@ -612,7 +611,7 @@ Result<std::vector<telemetry::AttitudeSample>> SqlSamples::attitude_page(
       db_, scoped("SELECT id FROM unit WHERE mission_id = {mission} AND name = ?1", mission_),
       [](const sql::Statement& s) { return s.column_int(0); },
       [&](sql::Statement& s) { s.bind(1, unit); });
-  if (!id) return Error{id.error()};
+  if (!id) return id.failure();
   std::vector<telemetry::AttitudeSample> out;
   if (id.value().empty() || limit == 0) return out;
   // From the block that `after` is in: a page reads its own blocks only. A sample at
@@ -620,13 +619,13 @@ Result<std::vector<telemetry::AttitudeSample>> SqlSamples::attitude_page(
   const double lo = std::max(from.value_or(-inf), after ? std::nextafter(*after, inf) : -inf);
   const double hi = to.value_or(inf);
   auto s = sql::Statement::prepare(db_, blocks_query<telemetry::AttitudeSample>());
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   bind_block_range(s.value(), id.value().front(), lo, hi);
   while (out.size() < limit) {
     auto row = s.value().step();
-    if (!row) return Error{row.error()};
+    if (!row) return row.failure();
     if (!row.value()) break;
-    if (auto r = blocks::append(s.value().column_blob(0), lo, hi, out); !r) return Error{r.error()};
+    if (auto r = blocks::append(s.value().column_blob(0), lo, hi, out); !r) return r.failure();
   }
   if (out.size() > limit) out.resize(limit);
   return out;

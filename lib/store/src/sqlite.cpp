@@ -13,6 +13,33 @@
 namespace staracc::store::sql {
 namespace {
 
+// What a caller may do about an SQLite result code (result.hpp's ErrorKind): a lock
+// is waited out, a full disk, a read-only or vanished file or an I/O error may pass,
+// a damaged file will not.
+ErrorKind kind_of(int rc) {
+  switch (rc & 0xff) {  // the primary code of an extended one
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return ErrorKind::kBusy;
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return ErrorKind::kCorrupt;
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+    case SQLITE_NOMEM:
+      return ErrorKind::kUnavailable;
+    default:
+      return ErrorKind::kFailed;
+  }
+}
+
+Error sqlite_error(int rc, std::string message) {
+  return make_error(kind_of(rc), std::move(message));
+}
+
 // Another connection holds the write lock: wait for it, do not fail at once; give up
 // after about 5 s. SQLite's own busy timeout sleeps 1, 2, 5, 10 ms... between tries,
 // but the writers here (job workers, the ingest) hold the lock for a tenth of a
@@ -49,7 +76,7 @@ class SqliteStatement final : public StatementBackend {
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
     step_failed_ = true;
-    return make_error(sqlite3_errmsg(db_));
+    return sqlite_error(rc, sqlite3_errmsg(db_));
   }
 
   Result<void> reset() override {
@@ -62,7 +89,7 @@ class SqliteStatement final : public StatementBackend {
     if (const int cleared = sqlite3_clear_bindings(stmt_); cleared != SQLITE_OK && !new_error) {
       return make_error(std::string("cannot clear bindings: ") + sqlite3_errstr(cleared));
     }
-    if (new_error) return make_error(message);
+    if (new_error) return sqlite_error(rc, message);
     return {};
   }
 
@@ -123,10 +150,10 @@ class SqliteConnection final : public ConnectionBackend {
 
   Result<void> exec(const std::string& sql) override {
     char* err = nullptr;
-    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    if (const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err); rc != SQLITE_OK) {
       std::string msg = err != nullptr ? err : "unknown error";
       sqlite3_free(err);
-      return make_error(msg);
+      return sqlite_error(rc, msg);
     }
     return {};
   }
@@ -135,9 +162,10 @@ class SqliteConnection final : public ConnectionBackend {
 
   Result<std::unique_ptr<StatementBackend>> prepare(const std::string& sql) override {
     sqlite3_stmt* s = nullptr;
-    if (sqlite3_prepare_v3(db_, sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr) !=
-        SQLITE_OK) {
-      return make_error("cannot prepare '" + sql + "': " + sqlite3_errmsg(db_));
+    if (const int rc =
+            sqlite3_prepare_v3(db_, sql.c_str(), -1, SQLITE_PREPARE_PERSISTENT, &s, nullptr);
+        rc != SQLITE_OK) {
+      return sqlite_error(rc, "cannot prepare '" + sql + "': " + sqlite3_errmsg(db_));
     }
     return std::unique_ptr<StatementBackend>(std::make_unique<SqliteStatement>(s, db_));
   }
@@ -156,14 +184,17 @@ class SqliteConnection final : public ConnectionBackend {
 
 }  // namespace
 
-Result<std::unique_ptr<ConnectionBackend>> open_sqlite(const std::string& path) {
+Result<std::unique_ptr<ConnectionBackend>> open_sqlite(const std::string& path, bool create) {
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(
-      path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+      path.c_str(), &db,
+      SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     std::string msg = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     sqlite3_close(db);
-    return make_error(path + ": cannot open the database: " + msg);
+    if (!create && (rc & 0xff) == SQLITE_CANTOPEN)
+      msg += " (it does not exist, and is not made here)";
+    return sqlite_error(rc, path + ": cannot open the database: " + msg);
   }
   sqlite3_busy_handler(db, wait_for_the_writer, nullptr);
   return std::unique_ptr<ConnectionBackend>(std::make_unique<SqliteConnection>(db));

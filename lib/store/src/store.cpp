@@ -42,16 +42,16 @@ Result<int> schema_version_of(sql::Database& d) {
   const bool postgres = d.dialect() == sql::Dialect::kPostgres;
   if (postgres) {
     auto made = sql::Statement::prepare(d, "SELECT to_regclass('staracc_schema') IS NOT NULL");
-    if (!made) return Error{made.error()};
+    if (!made) return made.failure();
     auto yes = made.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
-    if (!yes) return Error{yes.error()};
+    if (!yes) return yes.failure();
     if (yes.value().value_or(0) == 0) return 0;
   }
   auto s = sql::Statement::prepare(
       d, postgres ? "SELECT max(version) FROM staracc_schema" : "PRAGMA user_version");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   auto version = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
-  if (!version) return Error{version.error()};
+  if (!version) return version.failure();
   return static_cast<int>(version.value().value_or(0));
 }
 
@@ -73,16 +73,16 @@ Result<int> migrate_locked(sql::Database& d);
 // all before it commits, as SQLite's ALTER TABLE page asks.
 Result<int> migrate(sql::Database& d) {
   if (d.dialect() == sql::Dialect::kPostgres) return migrate_locked(d);
-  if (auto r = d.exec("PRAGMA foreign_keys=OFF"); !r) return Error{r.error()};
+  if (auto r = d.exec("PRAGMA foreign_keys=OFF"); !r) return r.failure();
   auto at = migrate_locked(d);
-  if (auto r = d.exec("PRAGMA foreign_keys=ON"); !r) return Error{r.error()};
+  if (auto r = d.exec("PRAGMA foreign_keys=ON"); !r) return r.failure();
   return at;
 }
 
 // The first row of PRAGMA foreign_key_check, as a message; none when every key holds.
 Result<std::optional<std::string>> broken_foreign_key(const sql::Database& d) {
   auto s = sql::Statement::prepare(d, "PRAGMA foreign_key_check");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   return s.value().first_row([](const sql::Statement& row) {
     return "a row of " + row.column_text(0) + " names a missing row of " + row.column_text(2);
   });
@@ -90,35 +90,35 @@ Result<std::optional<std::string>> broken_foreign_key(const sql::Database& d) {
 
 Result<int> migrate_locked(sql::Database& d) {
   sql::Transaction tx(d);
-  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r.failure();
   if (d.dialect() == sql::Dialect::kPostgres) {
     if (auto r = d.exec("CREATE TABLE IF NOT EXISTS staracc_schema (version bigint NOT NULL)"); !r)
-      return Error{r.error()};
+      return r.failure();
   }
   auto version = schema_version_of(d);
-  if (!version) return Error{version.error()};
+  if (!version) return version.failure();
   int at = version.value();
   for (const Migration& m : migrations(d.dialect())) {
     const int v = version_of(m.name);
     if (v <= at) continue;
     if (auto r = d.exec(std::string(m.sql) + "\n" + set_version_sql(d.dialect(), v)); !r) {
-      return make_error(std::string("migration ") + m.name + " failed: " + r.error());
+      return r.failure().in(std::string("migration ") + m.name + " failed: ");
     }
     // Version 8 moves the samples of SQLite's row tables into blocks, which SQL
     // cannot pack (PostgreSQL's schema began with blocks).
     if (v == 8 && d.dialect() == sql::Dialect::kSqlite) {
       if (auto r = pack_sample_rows(d); !r)
-        return make_error(std::string("migration ") + m.name + " failed: " + r.error());
+        return r.failure().in(std::string("migration ") + m.name + " failed: ");
     }
     at = v;
   }
   if (d.dialect() == sql::Dialect::kSqlite) {
     auto broken = broken_foreign_key(d);
-    if (!broken) return Error{broken.error()};
+    if (!broken) return broken.failure();
     if (broken.value())
       return make_error("the migrated store is not consistent: " + *broken.value());
   }
-  if (auto r = tx.commit(); !r) return Error{r.error()};
+  if (auto r = tx.commit(); !r) return r.failure();
   return at;
 }
 
@@ -148,7 +148,7 @@ std::string names_of(const std::vector<MissionRow>& rows) {
 // processes naming a new mission at once make it once.
 Result<MissionRow> take_mission(sql::Database& d, const std::string& name, MissionUse use) {
   auto rows = mission_rows(d);
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   auto find = [&](const std::vector<MissionRow>& all) -> std::optional<MissionRow> {
     for (const MissionRow& m : all) {
       if (m.name == name) return m;
@@ -169,29 +169,29 @@ Result<MissionRow> take_mission(sql::Database& d, const std::string& name, Missi
                       ")");
   }
   sql::Transaction tx(d);
-  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return Error{r.error()};
+  if (auto r = tx.begin(sql::Transaction::kImmediate); !r) return r.failure();
   rows = mission_rows(d);  // again, under the write lock
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   found = find(rows.value());
   std::int64_t id = 0;
   if (found && found->name == name) {
     id = found->id;
   } else if (found) {
     auto s = sql::Statement::prepare(d, "UPDATE mission SET name = ?1 WHERE id = ?2");
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     s.value().bind(1, name);
     s.value().bind(2, found->id);
-    if (auto r = s.value().run(); !r) return Error{r.error()};
+    if (auto r = s.value().run(); !r) return r.failure();
     id = found->id;
   } else {
     auto s = sql::Statement::prepare(d, "INSERT INTO mission (name) VALUES (?1) RETURNING id");
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     s.value().bind(1, name);
     auto made = inserted_id(s.value());
-    if (!made) return Error{made.error()};
+    if (!made) return made.failure();
     id = made.value();
   }
-  if (auto r = tx.commit(); !r) return Error{r.error()};
+  if (auto r = tx.commit(); !r) return r.failure();
   return MissionRow{id, name};
 }
 
@@ -238,7 +238,7 @@ std::string scoped(std::string_view text, std::int64_t mission) {
 Result<sql::Statement*> CachedStatement::get(const sql::Database& db) {
   if (!statement_) {
     auto s = sql::Statement::prepare(db, text_);
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     statement_.emplace(std::move(s).value());
   }
   return &*statement_;
@@ -249,7 +249,7 @@ Result<std::map<std::string, std::int64_t>> counts_of(const sql::Database& db,
   auto rows = all_rows<std::pair<std::string, std::int64_t>>(db, text, [](const sql::Statement& s) {
     return std::pair{s.column_text(0), s.column_int(1)};
   });
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   return std::map<std::string, std::int64_t>(rows.value().begin(), rows.value().end());
 }
 
@@ -264,41 +264,43 @@ Store::Store(Store&&) noexcept = default;
 Store& Store::operator=(Store&&) noexcept = default;
 Store::~Store() = default;
 
-Result<sql::Database> open_upgraded(const std::string& location, int& version) {
-  auto db = sql::Database::open(location);
-  if (!db) return Error{db.error()};
-  auto fail = [&](const std::string& e) { return make_error(sql::redacted(location) + ": " + e); };
+Result<sql::Database> open_upgraded(const std::string& location, bool create, int& version) {
+  auto db = sql::Database::open(location, create);
+  if (!db) return db.failure();
+  auto fail = [&](const Error& e) { return e.in(sql::redacted(location) + ": "); };
   const sql::Dialect dialect = db.value().dialect();
   const auto& all = migrations(dialect);
   const int newest = all.empty() ? 0 : version_of(all.back().name);
   if (dialect == sql::Dialect::kSqlite) {
-    if (auto r = set_pragmas(db.value()); !r) return fail(r.error());
+    if (auto r = set_pragmas(db.value()); !r) return fail(r.failure());
   }
   auto at = schema_version_of(db.value());
-  if (!at) return fail(at.error());
+  if (!at) return fail(at.failure());
   version = at.value();
   if (version < newest) {
     auto migrated = migrate(db.value());
-    if (!migrated) return fail(migrated.error());
+    if (!migrated) return fail(migrated.failure());
     version = migrated.value();
   }
   if (version > newest) {
-    return fail("schema version " + std::to_string(version) +
-                " is newer than this staracc knows (" + std::to_string(newest) +
-                "); upgrade staracc");
+    return fail(make_error("schema version " + std::to_string(version) +
+                           " is newer than this staracc knows (" + std::to_string(newest) +
+                           "); upgrade staracc"));
   }
   return db;
 }
 
 Result<Store> Store::open(const std::string& location, const std::string& mission, MissionUse use) {
   int version = 0;
-  auto db = open_upgraded(location, version);
-  if (!db) return Error{db.error()};
+  // A reader, or a writer of a mission that must exist, never makes a database: a
+  // store deleted under a running daemon stays missing rather than coming back empty.
+  auto db = open_upgraded(location, use == MissionUse::kCreate, version);
+  if (!db) return db.failure();
   auto impl = std::make_unique<Impl>(std::move(db).value());
   impl->version = version;
-  auto fail = [&](const std::string& e) { return make_error(sql::redacted(location) + ": " + e); };
+  auto fail = [&](const Error& e) { return e.in(sql::redacted(location) + ": "); };
   auto taken = take_mission(impl->db, mission, use);
-  if (!taken) return fail(taken.error());
+  if (!taken) return fail(taken.failure());
   impl->mission_id = taken.value().id;
   impl->mission = taken.value().name;
   impl->repositories.emplace(impl->db, impl->mission_id);
@@ -310,16 +312,49 @@ Result<Store> Store::open(const std::string& location, const mission::MissionDic
   auto s = open(location, dictionary.mission, use);
   if (!s) return s;
   if (auto r = s.value().register_dictionary(dictionary.json); !r)
-    return make_error(sql::redacted(location) + ": " + r.error());
+    return r.failure().in(sql::redacted(location) + ": ");
   return s;
 }
 
 int Store::schema_version() const { return impl_->version; }
+bool Store::connection_lost() const { return impl_->db.lost(); }
+
+namespace {
+
+Result<void> check_database(const sql::Database& db, bool full) {
+  if (db.dialect() != sql::Dialect::kSqlite) return {};
+  auto s =
+      sql::Statement::prepare(db, full ? "PRAGMA integrity_check(5)" : "PRAGMA quick_check(5)");
+  if (!s) return s.failure();
+  std::string problems;
+  auto each = s.value().each_row([&](const sql::Statement& row) {
+    const std::string line = row.column_text(0);
+    if (line == "ok") return;
+    if (!problems.empty()) problems += "; ";
+    problems += line;
+  });
+  if (!each) return each.failure();
+  if (problems.empty()) return {};
+  return make_error(ErrorKind::kCorrupt,
+                    "the store is damaged (" + problems +
+                        "): restore it from a backup, or rebuild it by ingesting its raw archives "
+                        "(DB.raw/) and archive files into a new store");
+}
+
+}  // namespace
+
+Result<void> Store::check(bool full) const { return check_database(impl_->db, full); }
+
+Result<void> Store::check_location(const std::string& location, bool full) {
+  auto db = sql::Database::open(location, /*create=*/false);
+  if (!db) return db.failure().in(sql::redacted(location) + ": ");
+  return check_database(db.value(), full);
+}
 const std::string& Store::mission() const { return impl_->mission; }
 
 Result<std::vector<std::string>> Store::missions() const {
   auto rows = mission_rows(impl_->db);
-  if (!rows) return Error{rows.error()};
+  if (!rows) return rows.failure();
   std::vector<std::string> out;
   for (const MissionRow& m : rows.value()) out.push_back(m.name);
   return out;
@@ -327,10 +362,10 @@ Result<std::vector<std::string>> Store::missions() const {
 
 Result<std::string> Store::mission_dictionary(const std::string& mission) const {
   auto s = sql::Statement::prepare(impl_->db, "SELECT dictionary FROM mission WHERE name = ?1");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, mission);
   auto text = s.value().first_row([](const sql::Statement& row) { return row.column_text(0); });
-  if (!text) return Error{text.error()};
+  if (!text) return text.failure();
   return text.value().value_or(std::string());
 }
 
@@ -338,10 +373,10 @@ Result<void> Store::register_dictionary(const std::string& dictionary_json) {
   // Read first: a daemon's every connection registers it, and an unchanged
   // dictionary is no write.
   auto now = mission_dictionary(impl_->mission);
-  if (!now) return Error{now.error()};
+  if (!now) return now.failure();
   if (now.value() == dictionary_json) return {};
   auto s = sql::Statement::prepare(impl_->db, "UPDATE mission SET dictionary = ?1 WHERE id = ?2");
-  if (!s) return Error{s.error()};
+  if (!s) return s.failure();
   s.value().bind(1, dictionary_json);
   s.value().bind(2, impl_->mission_id);
   return s.value().run();
@@ -375,9 +410,9 @@ Result<std::map<std::string, std::int64_t>> Store::table_counts() const {
       {"ingest_source", "SELECT count(*) FROM ingest_source WHERE mission_id = {mission}"}};
   for (const auto& [t, query] : counts) {
     auto s = sql::Statement::prepare(impl_->db, scoped(query, impl_->mission_id));
-    if (!s) return Error{s.error()};
+    if (!s) return s.failure();
     auto n = s.value().first_row([](const sql::Statement& row) { return row.column_int(0); });
-    if (!n) return Error{n.error()};
+    if (!n) return n.failure();
     out[t] = n.value().value_or(0);
   }
   return out;

@@ -51,6 +51,9 @@ class AlertEngine {
   // or receiving).
   Result<Transitions> on_link_silence(store::AlertRepository& alerts, const std::string& link,
                                       double silent_s, double now_unix) const;
+  // How long a live link's raw archive has not been writable (0 when it is).
+  Result<Transitions> on_link_archive(store::AlertRepository& alerts, const std::string& link,
+                                      double failing_s, double now_unix) const;
 
  private:
   Result<Transitions> observe(store::AlertRepository& alerts,

@@ -79,6 +79,18 @@ struct LinkCountersAt {
 constexpr double kLinkHistoryStep_s = 10;
 constexpr std::size_t kLinkHistoryPoints = 8640;  // a day
 
+// What stands in the way of the service's work, each a sentence for an operator. An
+// unauthenticated client reads them (/healthz): no file path, no secret; the log
+// carries the whole error.
+struct ServiceHealth {
+  // It cannot make progress: the store unwritable or gone, a raw archive that cannot
+  // be written. /healthz and /readyz answer 503.
+  std::vector<std::string> failing;
+  // It works but should not be given more now: a backlog over its bound, a link
+  // stopped. /readyz answers 503.
+  std::vector<std::string> not_ready;
+};
+
 // What the API reads and asks of the running service.
 class ServiceView {
  public:
@@ -104,6 +116,8 @@ class ServiceView {
     (void)name;
     return {};
   }
+  // What keeps the service from its work now (GET /healthz, /readyz).
+  virtual ServiceHealth health() const { return {}; }
   // Prometheus text lines of the service's own metrics (links, ingest, jobs).
   virtual std::string metrics_text() const = 0;
   // A line for the service's log (an operator acknowledged or shelved an alert).
@@ -134,7 +148,11 @@ struct ApiOptions {
 struct HttpMetrics {
   std::atomic<std::uint64_t> requests{0};
   std::atomic<std::uint64_t> errors_4xx{0}, errors_5xx{0};
-  std::atomic<std::uint64_t> accept_errors{0};  // connections the server could not accept
+  std::atomic<std::uint64_t> accept_errors{0};       // connections the server could not accept
+  std::atomic<std::uint64_t> handler_exceptions{0};  // connections ended by an exception
+  // Bytes of answers built and not yet read by their clients (ServerOptions'
+  // answers_memory_limit bounds it).
+  std::atomic<std::size_t> answers_held_bytes{0};
   // Latency histogram buckets (seconds) and their counts, Prometheus style.
   static constexpr double kBuckets[] = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.1, 1.0};
   std::atomic<std::uint64_t> bucket_counts[std::size(kBuckets) + 1]{};

@@ -22,6 +22,9 @@ struct ServerOptions {
   // waiting, it answers 503 with Retry-After.
   std::size_t analysis_threads = 1;
   std::size_t analysis_queue = 4;
+  // Answers built and not yet read by their clients, over all connections; past it a
+  // request is answered 503 with Retry-After (the probes always answer).
+  std::size_t answers_memory_limit = std::size_t{64} << 20;
   // HTTPS with this certificate (PEM, the chain after it) and key; both empty: HTTP.
   std::string tls_certificate, tls_key;
 };

@@ -2,8 +2,11 @@
 // Result<T>: a value, or an error message that says what went wrong, where, and what
 // to do; Result<void>: success, or that message. The one failure shape of the code:
 // for failures a caller can handle (bad files, bad options, bad input, a busy
-// database); a broken invariant uses STARACC_ENSURE instead.
+// database); a broken invariant uses STARACC_ENSURE instead. An error has a kind, for
+// the few decisions a caller makes on it (retry, reconnect, give up, which HTTP
+// status); the message is for people.
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <variant>
@@ -12,8 +15,25 @@
 
 namespace staracc {
 
+// What a caller may do about an error. Most are kFailed: the message is all there is.
+enum class ErrorKind : std::uint8_t {
+  kFailed,        // anything not below
+  kInvalidInput,  // the input is wrong (a file, an option, a request): fix it, do not retry
+  kNotFound,      // what was named does not exist
+  kBusy,          // another writer holds a lock: the same call may succeed shortly
+  kUnavailable,   // the store cannot be reached or written now (connection lost, disk
+                  // full, read-only, I/O error): retry with backoff, reconnect
+  kCorrupt,       // the store's data is damaged: no retry helps, an operator must act
+};
+
+// "failed", "invalid_input", "not_found", "busy", "unavailable", "corrupt"
+const char* error_kind_name(ErrorKind kind);
+
 struct Error {
   std::string message;
+  ErrorKind kind = ErrorKind::kFailed;
+  // The same error with `prefix` before its message (where it happened), kind kept.
+  Error in(const std::string& prefix) const { return {prefix + message, kind}; }
 };
 
 template <class T>
@@ -38,9 +58,12 @@ class [[nodiscard]] Result {
     STARACC_ENSURE(ok(), "value() of a failed Result");
     return std::get<T>(std::move(state_));
   }
-  const std::string& error() const {
-    STARACC_ENSURE(!ok(), "error() of a successful Result");
-    return std::get<Error>(state_).message;
+  const std::string& error() const { return failure().message; }
+  ErrorKind kind() const { return failure().kind; }
+  // The error whole, message and kind, to forward: `return r.failure();`.
+  const Error& failure() const {
+    STARACC_ENSURE(!ok(), "failure() of a successful Result");
+    return std::get<Error>(state_);
   }
 
  private:
@@ -57,9 +80,11 @@ class [[nodiscard]] Result<void> {
 
   bool ok() const { return !failed_; }
   explicit operator bool() const { return ok(); }
-  const std::string& error() const {
-    STARACC_ENSURE(failed_, "error() of a successful Result");
-    return error_.message;
+  const std::string& error() const { return failure().message; }
+  ErrorKind kind() const { return failure().kind; }
+  const Error& failure() const {
+    STARACC_ENSURE(failed_, "failure() of a successful Result");
+    return error_;
   }
 
  private:
@@ -68,5 +93,17 @@ class [[nodiscard]] Result<void> {
 };
 
 inline Error make_error(std::string message) { return Error{std::move(message)}; }
+inline Error make_error(ErrorKind kind, std::string message) {
+  return Error{std::move(message), kind};
+}
+
+// Forwards a failed Result's error, kind and all, from a function returning a Result:
+//   STARACC_TRY(tx.begin());
+#define STARACC_TRY(expr)                            \
+  do {                                               \
+    if (auto staracc_try_ = (expr); !staracc_try_) { \
+      return staracc_try_.failure();                 \
+    }                                                \
+  } while (false)
 
 }  // namespace staracc

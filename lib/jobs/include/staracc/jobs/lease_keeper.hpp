@@ -32,10 +32,11 @@ class LeaseKeeper {
   std::optional<std::string> last_error() const;
 
  private:
-  LeaseKeeper(store::Store store, double lease_s);
+  LeaseKeeper(store::Store store, std::string location, std::string mission, double lease_s);
   void run();
 
-  store::Store store_;
+  std::optional<store::Store> store_;  // none after its connection was lost, until reopened
+  std::string location_, mission_;
   double lease_s_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;

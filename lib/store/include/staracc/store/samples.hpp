@@ -103,7 +103,7 @@ class SampleRepository {
   Result<analysis::IntervalInput> load_interval(std::optional<double> from,
                                                 std::optional<double> to) const {
     analysis::IntervalInput in;
-    if (auto r = load_interval(from, to, in); !r) return Error{r.error()};
+    if (auto r = load_interval(from, to, in); !r) return r.failure();
     return in;
   }
   // A unit's attitude samples in [from, to) with a time above `after`, at most `limit`.

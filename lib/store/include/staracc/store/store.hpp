@@ -57,6 +57,17 @@ class Store {
   ~Store();
 
   int schema_version() const;
+  // Whether the store's file is sound: SQLite's PRAGMA quick_check (the pages and the
+  // tables' structure, in about the time of reading the file once) or with `full`
+  // PRAGMA integrity_check (every index against its table too). A damaged store is a
+  // kCorrupt error naming the first problems and what to do. PostgreSQL checks its own
+  // pages (data checksums, when the cluster has them): nothing to do here.
+  Result<void> check(bool full = false) const;
+  // The same of a store's file, whatever its missions, without migrating it.
+  static Result<void> check_location(const std::string& location, bool full);
+  // The connection is known to be lost (a PostgreSQL server that restarted): open a
+  // new Store to go on. Costs no round trip; an SQLite store is never lost.
+  bool connection_lost() const;
   // The mission this object reads and writes ('' while unnamed).
   const std::string& mission() const;
   // Every mission of the store, by name, sorted.
