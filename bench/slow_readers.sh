@@ -42,15 +42,21 @@ for _ in range(n):
     s.connect(("127.0.0.1", port))
     s.sendall(request)
     held.append(s)
-peak, slowest, answered = 0, 0.0, {}
+# Once the flood is in (each request answered or refused; none read), /healthz is
+# asked every half second for 15 s while the connections stay open.
+time.sleep(1)
+peak, slowest, answered, times = 0, 0.0, {}, []
 deadline = time.time() + 15
 while time.time() < deadline:
     peak = max(peak, rss())
-    start = time.time()
-    out = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code}", "-m", "5",
-                          f"http://127.0.0.1:{port}/healthz"], capture_output=True, text=True)
-    slowest = max(slowest, time.time() - start)
-    answered[out.stdout] = answered.get(out.stdout, 0) + 1
+    # curl's own time from its connect to the last byte (not its process start).
+    out = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code} %{time_total}",
+                          "-m", "5", f"http://127.0.0.1:{port}/healthz"],
+                         capture_output=True, text=True)
+    code, took = out.stdout.split()
+    slowest = max(slowest, float(took))
+    times.append(float(took))
+    answered[code] = answered.get(code, 0) + 1
     time.sleep(0.5)
 # How the held requests were answered: the first status line of what each received.
 statuses = {}
@@ -64,8 +70,10 @@ for s in held:
     s.close()
 time.sleep(2)
 after = rss()
+times.sort()
 print(f"slow_readers: peak RSS {peak} MB while held, {after} MB after they closed; "
-      f"/healthz slowest {slowest * 1000:.0f} ms of {sum(answered.values())} ({answered})")
+      f"/healthz median {times[len(times) // 2] * 1000:.1f} ms, slowest {slowest * 1000:.1f} ms "
+      f"of {sum(answered.values())} ({answered})")
 print(f"slow_readers: the held requests saw {statuses}")
 bad = []
 if peak >= 256: bad.append(f"peak RSS {peak} MB >= 256")

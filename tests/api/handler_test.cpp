@@ -595,7 +595,7 @@ TEST(ArgumentOfLatitudeAxis, RisesThroughNodesAndGapsAndFollowsTheClockWithoutDu
   EXPECT_NEAR(by_clock.at(1000 + 3.75 * 5700), 630, 1e-9);  // on past the node, no wrap
 }
 
-TEST(ApiRouting, AnalysesAndSeriesAreComputedReadsAreNot) {
+TEST(ApiRouting, AnalysesSeriesAndSamplePagesAreComputedOtherReadsAreNot) {
   auto computed = [](const char* method, const char* target) {
     return is_computed({method, target, "", "", ""});
   };
@@ -606,6 +606,10 @@ TEST(ApiRouting, AnalysesAndSeriesAreComputedReadsAreNot) {
   EXPECT_FALSE(computed("GET", "/api/v1/analyses"));
   EXPECT_FALSE(computed("POST", "/api/v1/orbits/3/reprocess"));
   EXPECT_FALSE(computed("GET", "/api/v1/orbits/3/series/extra"));
+  // A page of samples (up to 1.5 MB) is off the I/O threads too.
+  EXPECT_TRUE(computed("GET", "/api/v1/units/APS/samples?format=csv&limit=10000"));
+  EXPECT_FALSE(computed("GET", "/api/v1/units"));
+  EXPECT_FALSE(computed("GET", "/api/v1/orbits/3/samples"));
 }
 
 TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {

@@ -677,11 +677,15 @@ Result<store::Store*> ServiceView::mission_store(const std::string& mission, boo
 bool is_computed(const Request& r) {
   const std::string_view path = std::string_view(r.target).substr(0, r.target.find('?'));
   if (r.method == "POST" && path == "/api/v1/analyses") return true;
-  if (!path.ends_with("/series")) return false;  // every other request, without a split
+  // An orbit's series, and a page of samples (up to 10,000 rows, 1.5 MB of CSV, tens of
+  // milliseconds): a client asking for many at once must not keep the I/O threads from
+  // /healthz, nor hold a page per connection.
+  if (!path.ends_with("/series") && !path.ends_with("/samples")) return false;
   const auto parts = split_path(path);
   return (r.method == "GET" || r.method == "HEAD") && parts && parts->size() == 5 &&
-         (*parts)[0] == "api" && (*parts)[1] == "v1" && (*parts)[2] == "orbits" &&
-         (*parts)[4] == "series";
+         (*parts)[0] == "api" && (*parts)[1] == "v1" &&
+         (((*parts)[2] == "orbits" && (*parts)[4] == "series") ||
+          ((*parts)[2] == "units" && (*parts)[4] == "samples"));
 }
 
 std::string next_request_id() {

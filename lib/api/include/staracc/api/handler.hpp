@@ -162,8 +162,10 @@ struct HttpMetrics {
   std::string text() const;
 };
 
-// Whether the answer is computed by the engine rather than read from the store: an
-// analysis, an orbit's series. The server runs these on its bounded analysis pool.
+// Whether the answer is computed by the engine, or is a large read: an analysis, an
+// orbit's series, a page of samples. The server runs these on its bounded analysis
+// pool, so that they never hold up the I/O threads (/healthz) and a flood of them is
+// answered 503 rather than held in memory.
 bool is_computed(const Request& request);
 
 // Never throws: a bad request is a 4xx naming what is wrong, a failure inside the
