@@ -2,8 +2,9 @@
 # The daemon's first promise under storage faults (issue 28): it never loses what it
 # received and stays up. Each case starts the real daemon on loopback:
 #   1. a full disk under the raw archive and the store while a station streams: the
-#      link stops reading (the station waits, its stream paused, not cut), /healthz and
-#      /readyz say why; with room again it resumes by itself and stores every sample;
+#      link stops reading (the station waits, its stream paused, not cut; UDP datagrams
+#      are counted dropped), /healthz and /readyz say why; with room again it resumes
+#      by itself and stores every sample;
 #   2. the same, killed while full and restarted with room: the store holds every
 #      sample of what the raw archive took, and no checkpoint claims more bytes than
 #      its file holds;
@@ -117,9 +118,11 @@ full_disk() {  # $1: "resume" or "kill"
   local disk="$work/disk-$mode"
   mkdir -p "$disk"
   mount -t tmpfs -o size=6m tmpfs "$disk"
-  local tcp
+  local tcp udp
   tcp=$(port)
-  start_daemon "$work/full-$mode.log" --db "$disk/s.db" --raw-dir "$disk/raw" --tcp-listen "127.0.0.1:$tcp"
+  udp=$(port)
+  start_daemon "$work/full-$mode.log" --db "$disk/s.db" --raw-dir "$disk/raw" --tcp-listen "127.0.0.1:$tcp" \
+    --udp-listen "127.0.0.1:$udp"
   station "$tcp" "$work/pass.cadu" "$work/sent-$mode"
   wait_for 60 'test "$(status_of "$api" /healthz)" = 503' || fail "/healthz never said the disk is full"
   grep -q "raw archive cannot be written" <<< "$(curl -s "http://127.0.0.1:$api/healthz")" ||
@@ -135,6 +138,18 @@ full_disk() {  # $1: "resume" or "kill"
   [ ! -f "$work/sent-$mode" ] || fail "the station finished although the disk is full"
   [ "$before" = "$after" ] || fail "the station's stream went on ($before, then $after bytes) on a full disk"
   say "full disk: the station paused at $after of $(stat -c %s "$work/pass.cadu") bytes, /healthz 503"
+  # UDP cannot make its station wait: the datagrams the archive cannot take are
+  # counted dropped (the pass's first 200 CADUs of 1,028 bytes, stored by TCP anyway).
+  python3 - "$udp" "$work/pass.cadu" << 'EOF'
+import socket, sys, time
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+data = open(sys.argv[2], "rb").read(200 * 1028)
+for i in range(200):
+    s.sendto(data[i * 1028:(i + 1) * 1028], ("127.0.0.1", int(sys.argv[1])))
+    time.sleep(0.002)
+EOF
+  wait_for 10 'grep -q "^staracc_link_datagrams_dropped_total{.*} [1-9]" <<< "$(curl -s "http://127.0.0.1:$api/metrics")"' ||
+    fail "no UDP datagram was counted dropped on a full disk"
   if [ "$mode" = kill ]; then
     kill -KILL "$daemon"
     wait "$daemon" 2> /dev/null || true
@@ -144,7 +159,7 @@ full_disk() {  # $1: "resume" or "kill"
     start_daemon "$work/full-$mode.log" --db "$disk/s.db" --raw-dir "$disk/raw" --tcp-listen "127.0.0.1:$tcp"
     stop_daemon
     local files
-    files=$(find "$disk/raw" -name '*.raw' | sort)
+    files=$(find "$disk/raw" -name '*.raw' -size +0 | sort)  # an empty one is no archive
     # shellcheck disable=SC2086
     "$staracc" ingest --db "$work/want-raw.db" $files > /dev/null
     local want got
