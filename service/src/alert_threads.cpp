@@ -14,31 +14,15 @@
 namespace staracc::service {
 namespace {
 
-// Sleeps `seconds` in short steps, so that a stop is seen at once.
-void pause(double seconds, const std::atomic<bool>& stop) {
+// Sleeps `seconds` in short steps, so that a stop is seen at once; `each_step`, when
+// given, runs at every step (a heartbeat).
+void pause(double seconds, const std::atomic<bool>& stop,
+           const std::function<void()>& each_step = {}) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!stop && std::chrono::steady_clock::now() < until)
+  while (!stop && std::chrono::steady_clock::now() < until) {
+    if (each_step) each_step();
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-}
-
-// A connection to the store, trying again with backoff until it opens or a stop: a
-// store that is down at the start or after a restart of its server is waited for,
-// the first failure logged. None once stopped.
-std::optional<store::Store> open_when_reachable(const std::string& db, const std::string& mission,
-                                                const std::string& who,
-                                                const std::atomic<bool>& stop) {
-  double backoff_s = 0;
-  while (!stop) {
-    auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
-    if (s) {
-      if (backoff_s > 0) log(Level::kInfo, who + ": connected to the store again");
-      return std::move(s).value();
-    }
-    if (backoff_s == 0) log(Level::kError, who + ": " + s.error() + "; trying again");
-    backoff_s = std::clamp(backoff_s * 2, 0.2, 5.0);
-    pause(backoff_s, stop);
   }
-  return std::nullopt;
 }
 
 void log_all(const Result<alerts::Transitions>& r, const std::string& what) {
@@ -50,6 +34,24 @@ void log_all(const Result<alerts::Transitions>& r, const std::string& what) {
 }
 
 }  // namespace
+
+std::optional<store::Store> open_when_reachable(const std::string& db, const std::string& mission,
+                                                const std::string& who,
+                                                const std::atomic<bool>& stop,
+                                                const std::function<void()>& while_waiting) {
+  double backoff_s = 0;
+  while (!stop) {
+    auto s = store::Store::open(db, mission, store::MissionUse::kExisting);
+    if (s) {
+      if (backoff_s > 0) log(Level::kInfo, who + ": connected to the store again");
+      return std::move(s).value();
+    }
+    if (backoff_s == 0) log(Level::kError, who + ": " + s.error() + "; trying again");
+    backoff_s = std::clamp(backoff_s * 2, 0.2, 5.0);
+    pause(backoff_s, stop, while_waiting);
+  }
+  return std::nullopt;
+}
 
 void log_transition(const store::AlertTransition& t) {
   using Kind = store::AlertEventKind;

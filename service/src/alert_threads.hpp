@@ -11,6 +11,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,6 +30,15 @@ void log_transition(const store::AlertTransition& t);
 // The log lines of one job's outcome, wherever it ran (serve's job threads, staracc
 // worker): done in how long or failed and why, then its alert transitions.
 void log_job_outcome(const jobs::JobOutcome& outcome);
+
+// A connection to the mission's store, trying again with backoff (0.2 s doubling to
+// 5 s) until it opens or a stop: a store that is down at the start, or after a restart
+// of its server, is waited for, the first failure logged under `who`, and the
+// reconnection too. `while_waiting` runs as it waits (a heartbeat). None once stopped.
+std::optional<store::Store> open_when_reachable(const std::string& db, const std::string& mission,
+                                                const std::string& who,
+                                                const std::atomic<bool>& stop,
+                                                const std::function<void()>& while_waiting = {});
 
 // The alert engine in use.
 using EngineSource = std::function<std::shared_ptr<const alerts::AlertEngine>()>;

@@ -201,31 +201,22 @@ class Daemon : public api::ServiceView {
   // only schedules, and staracc worker processes run the jobs.
   void run_jobs(const std::atomic<bool>& stop, bool schedules, bool runs, Heartbeats& beats,
                 std::size_t beat) {
-    int backoff_ms = 0;
-    auto wait = [&] {
-      backoff_ms = std::clamp(backoff_ms * 2, 200, 5000);
-      for (int waited = 0; waited < backoff_ms && !stop; waited += 100) {
-        beats.beat(beat);
+    const auto beating = [&beats, beat] { beats.beat(beat); };
+    double backoff_s = 0;  // after a connection that failed at once
+    while (!stop) {
+      auto s = open_when_reachable(config_.db, mission_.mission, "jobs", stop, beating);
+      if (!s) return;
+      jobs::OrbitJobs jobs(*s, mission_, {config_.settle_s, 5.0});
+      jobs.analyse_units_on(jobs::unit_threads_per_worker(config_.workers));
+      // Rounds that went well reset the backoff; a store that opens but fails at once
+      // (a full disk) is tried again no faster than it allows.
+      if (run_jobs_on(*s, jobs, stop, schedules, runs, beats, beat, backoff_s == 0) > 0)
+        backoff_s = 0;
+      backoff_s = std::clamp(backoff_s * 2, 0.2, 5.0);
+      for (double waited = 0; waited < backoff_s && !stop; waited += 0.1) {
+        beating();
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
-    };
-    while (!stop) {
-      beats.beat(beat);
-      auto s = store::Store::open(config_.db, mission_, store::MissionUse::kExisting);
-      if (!s) {
-        // Logged at the first failure; the loop goes on trying with backoff, so a store
-        // that comes back (a PostgreSQL restart) is used again without a restart.
-        if (backoff_ms == 0) log(Level::kError, "jobs: " + s.error() + "; trying again");
-        wait();
-        continue;
-      }
-      jobs::OrbitJobs jobs(s.value(), mission_, {config_.settle_s, 5.0});
-      jobs.analyse_units_on(jobs::unit_threads_per_worker(config_.workers));
-      // Rounds that went well reset the backoff; a store that fails at once (a full
-      // disk, a server gone) is tried again no faster than it allows.
-      if (run_jobs_on(s.value(), jobs, stop, schedules, runs, beats, beat, backoff_ms == 0) > 0)
-        backoff_ms = 0;
-      if (!stop) wait();
     }
   }
 

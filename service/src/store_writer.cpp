@@ -52,14 +52,11 @@ Result<void> StoreWriter::reconnect() {
   if (!s) return s.failure();
   store_.emplace(std::move(s).value());
   for (const auto& [id, b] : begun_) {
-    auto w = store_->samples().begin_ingest(mission_, b.name, b.kind, b.size_bytes,
-                                            std::size_t{1} << 30);
-    if (!w) {
+    if (auto r = begin_on_store(id, b); !r) {
       writers_.clear();
       store_.reset();
-      return w.failure();
+      return r;
     }
-    writers_[id] = std::move(w).value();
   }
   log(Level::kInfo, "store writer: connected again to " + store::redacted_location(db_));
   return {};
@@ -79,6 +76,14 @@ void StoreWriter::set_problem(std::optional<ErrorKind> kind) {
 void StoreWriter::halt(std::string why) {
   halted_ = std::move(why);
   halted_now_ = true;
+  set_problem(ErrorKind::kCorrupt);
+}
+
+bool StoreWriter::still_ours() {
+  if (!halted_.empty()) return false;
+  auto r = check_identity();
+  if (!r) halt(r.error());
+  return r.ok();
 }
 
 bool StoreWriter::stuck(std::chrono::steady_clock::duration within) const {
@@ -146,13 +151,18 @@ void StoreWriter::push(Message m) {
   wake_.notify_one();
 }
 
+Result<void> StoreWriter::begin_on_store(FeedId feed, const Begin& b) {
+  // Batches come whole from the feeds: the writer's own batching is never used.
+  auto w =
+      store_->samples().begin_ingest(mission_, b.name, b.kind, b.size_bytes, std::size_t{1} << 30);
+  if (!w) return w.failure();
+  writers_[feed] = std::move(w).value();
+  return {};
+}
+
 Result<void> StoreWriter::apply(Message& m) {
   if (auto* b = std::get_if<Begin>(&m.what)) {
-    // Batches come whole from the feeds: the writer's own batching is never used.
-    auto w = store_->samples().begin_ingest(mission_, b->name, b->kind, b->size_bytes,
-                                            std::size_t{1} << 30);
-    if (!w) return w.failure();
-    writers_[m.feed] = std::move(w).value();
+    STARACC_TRY(begin_on_store(m.feed, *b));
     begun_[m.feed] = *b;
     return {};
   }
@@ -176,10 +186,7 @@ Result<void> StoreWriter::apply(Message& m) {
 }
 
 Result<void> StoreWriter::attempt(Message& m) {
-  if (halted_.empty()) {
-    if (auto r = check_identity(); !r) halt(r.error());
-  }
-  if (!halted_.empty()) return make_error(ErrorKind::kCorrupt, halted_);
+  if (!still_ours()) return make_error(ErrorKind::kCorrupt, halted_);
   if (!store_) STARACC_TRY(reconnect());
   auto r = apply(m);
   if (r) return r;
@@ -205,12 +212,7 @@ void StoreWriter::run() {
       // once that it was deleted or replaced, not at the next write.
       while (!wake_.wait_for(lock, std::chrono::seconds(1),
                              [&] { return stopping_ || !queue_.empty(); })) {
-        if (!halted_.empty()) continue;
-        if (auto r = check_identity(); !r) {
-          halt(r.error());
-          set_problem(ErrorKind::kCorrupt);
-          log(Level::kError, "store writer: " + r.error());
-        }
+        if (halted_.empty() && !still_ours()) log(Level::kError, "store writer: " + halted_);
       }
       if (queue_.empty()) break;  // stopping, all stored
       if (stopping_ && backoff_ms > 0 && std::chrono::steady_clock::now() >= give_up_at_) break;

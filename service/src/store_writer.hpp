@@ -88,6 +88,9 @@ class StoreWriter {
   void run();
   // Applies one message; an error leaves it to be tried again.
   Result<void> apply(Message& m);
+  // The source's ingest begun on the current connection (a Begin, or again after a
+  // reconnection).
+  Result<void> begin_on_store(FeedId feed, const Begin& b);
   // apply() on a connection that is sound, after the store's identity is checked.
   Result<void> attempt(Message& m);
   // A new connection in place of one that failed, and each open source begun on it
@@ -99,6 +102,9 @@ class StoreWriter {
   void set_problem(std::optional<ErrorKind> kind);
   // Writes no more, for `why` (the writer's thread only).
   void halt(std::string why);
+  // Whether the writer may still write: not halted, and its SQLite file the one it
+  // opened (else it halts, saying why).
+  bool still_ours();
 
   const std::string db_;
   const mission::MissionDictionary& mission_;

@@ -168,8 +168,10 @@ class Session : public std::enable_shared_from_this<Session<Stream>> {
     const bool keep_alive = req.keep_alive();
     const unsigned version = req.version();
     if (shared_.metrics.answers_held_bytes.load() >= shared_.server.answers_memory_limit &&
-        !is_probe(r))
+        !is_probe(r)) {
+      shared_.metrics.record(503, 0);
       return answer(too_many_held(), keep_alive, version);
+    }
     if (is_computed(r))
       return analyse_off_the_io_thread(std::move(r), keep_alive, version, started);
     Response res = handle_request(r, shared_.service, *shared_.api.load(), &shared_.metrics);
