@@ -88,14 +88,11 @@ staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alert
              DEPS staracc::alerts staracc::jobs staracc::sim Boost::headers Threads::Threads)
 staracc_test_on_postgres(alerts)
 
-# Worker processes, overlapping ingests and a killed worker on one PostgreSQL store.
-# A simulated month (455 orbits); under the sanitizers, which look for memory errors
-# rather than scale, 60 orbits.
-if(STARACC_SANITIZE)
-  set(STARACC_WORKERS_ORBITS 60)
-else()
-  set(STARACC_WORKERS_ORBITS 455)
-endif()
+# Worker processes, overlapping ingests and a killed worker on one PostgreSQL store,
+# over 60 orbits (four days): enough jobs for four workers to race over and an
+# archive an ingest is killed in the middle of. The month the issue measured (455
+# orbits, 9 minutes here) is `tests/integration/workers_test.sh build/staracc 455`.
+set(STARACC_WORKERS_ORBITS 60)
 add_test(NAME workers_on_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/workers_test.sh $<TARGET_FILE:staracc>
                  ${STARACC_WORKERS_ORBITS})

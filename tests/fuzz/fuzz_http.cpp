@@ -13,10 +13,12 @@
 #include <sys/time.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -84,9 +86,10 @@ struct Servers {
   SSL_CTX* client = nullptr;
 };
 
-// A loopback connection whose reads give up after two seconds.
-int dial(unsigned short port) {
+// A loopback connection whose reads give up after two seconds, or -1.
+int dial_once(unsigned short port) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(port);
@@ -101,10 +104,24 @@ int dial(unsigned short port) {
   return fd;
 }
 
+// A connection to the server; a server that refuses three tries in a row has stopped
+// listening, which is a finding. One failed connect alone is not: libFuzzer's -timeout
+// alarm (SIGALRM, installed without SA_RESTART) can interrupt connect() with EINTR.
+int dial(unsigned short port) {
+  int error = 0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const int fd = dial_once(port);
+    if (fd >= 0) return fd;
+    error = errno;
+    ::usleep(100'000);
+  }
+  std::fprintf(stderr, "fuzz_http: the server refuses connections (%s)\n", std::strerror(error));
+  std::abort();
+}
+
 // Sends the bytes, ends the sending side, and reads the answers until the server closes.
 void plain_exchange(unsigned short port, const std::uint8_t* data, std::size_t size) {
   const int fd = dial(port);
-  if (fd < 0) std::abort();  // the server stopped listening: a finding
   for (std::size_t at = 0; at < size;) {
     const ssize_t n = ::send(fd, data + at, size - at, MSG_NOSIGNAL);
     if (n <= 0) break;
@@ -119,7 +136,6 @@ void plain_exchange(unsigned short port, const std::uint8_t* data, std::size_t s
 
 void tls_exchange(SSL_CTX* ctx, unsigned short port, const std::uint8_t* data, std::size_t size) {
   const int fd = dial(port);
-  if (fd < 0) std::abort();
   SSL* ssl = SSL_new(ctx);
   SSL_set_fd(ssl, fd);
   if (SSL_connect(ssl) == 1) {

@@ -148,9 +148,10 @@ std::string db_arg(const fs::path& dir, const std::string& name = "s.db") {
 
 // A shell command printing a query's rows, '|' between columns: sqlite3 or psql.
 std::string query_command(const fs::path& dir, const std::string& sql) {
-  return (staracc::testing::testing_postgres() ? "psql -X -q -At -F '|' "
-                                               : "sqlite3 -separator '|' ") +
-         db_arg(dir) + " \"" + sql + "\"";
+  // psql takes the query after -c: a second plain argument would be its user name.
+  return (staracc::testing::testing_postgres() ? "psql -X -q -At -F '|' " + db_arg(dir) + " -c"
+                                               : "sqlite3 -separator '|' " + db_arg(dir)) +
+         " \"" + sql + "\"";
 }
 
 std::string run(const std::string& args) {
@@ -1024,24 +1025,30 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   auto finish = [&](const fs::path& dir, unsigned short port) {
     const auto want = clean_counts(dir, files);
     StoreState st;
-    for (int i = 0; i < 600; ++i) {
+    bool finished = false;
+    std::size_t done = 0;
+    for (int i = 0; i < 600 && !finished; ++i) {
+      if (i > 0) std::this_thread::sleep_for(100ms);
       st = store_state(port);
-      std::size_t done = 0;
+      done = 0;
       for (const auto& [orbit, job] : st.jobs) done += job.rfind("done", 0) == 0 ? 1u : 0u;
       // Four passes of 1.1 orbits: eight orbits, each complete but the last.
-      if (st.units == want && st.jobs.size() == 8 && done == 7 &&
-          fs::exists(dir / "drop" / "done" / "f.cadu"))
-        break;
-      std::this_thread::sleep_for(100ms);
+      finished = st.units == want && st.jobs.size() == 8 && done == 7 &&
+                 fs::exists(dir / "drop" / "done" / "f.cadu");
     }
+    EXPECT_TRUE(finished) << st.jobs.size() << " orbits, " << done << " done, units "
+                          << (st.units == want ? "as a clean ingest" : "differ");
     // A job's alerts are written after it is done, by its evaluation, whose last
     // transaction marks the job evaluated: wait for that, not for a guess of how long it
     // takes (under ASan, with the store writer busy, 1.5 s was once too short).
     const std::string unevaluated = query_command(
         dir, "SELECT count(*) FROM job WHERE evaluated = 0 AND state IN ('done', 'failed')");
-    for (int i = 0; i < 300 && shell(unevaluated).second.rfind("0", 0) != 0; ++i) {
+    std::string left = shell(unevaluated).second;
+    for (int i = 0; i < 300 && left != "0\n"; ++i) {
       std::this_thread::sleep_for(100ms);
+      left = shell(unevaluated).second;
     }
+    EXPECT_EQ(left, "0\n") << "jobs done but not evaluated";
     return store_state(port);
   };
 
