@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "staracc/link/decoder.hpp"
 
 #include <algorithm>
@@ -155,14 +156,17 @@ struct Decoder::State {
 
   // The first marker at or after `from` in buffer, or npos.
   std::size_t find_marker(std::size_t from) const {
+    // In indices, not pointers: the buffer may be empty (data() null), and a pointer
+    // four bytes past a null one is undefined even unread (UBSan says so).
     const std::uint8_t* begin = buffer.data();
-    const std::uint8_t* end = begin + buffer.size();
-    for (const std::uint8_t* p = begin + from; p + 4 <= end;) {
-      p = static_cast<const std::uint8_t*>(
-          std::memchr(p, kSyncMarker[0], static_cast<std::size_t>(end - p)));
-      if (p == nullptr || p + 4 > end) break;
-      if (is_marker(p)) return static_cast<std::size_t>(p - begin);
-      ++p;
+    for (std::size_t at = from; at + 4 <= buffer.size();) {
+      const auto* p = static_cast<const std::uint8_t*>(
+          std::memchr(begin + at, kSyncMarker[0], buffer.size() - at));
+      if (p == nullptr) break;
+      at = static_cast<std::size_t>(p - begin);
+      if (at + 4 > buffer.size()) break;
+      if (is_marker(p)) return at;
+      ++at;
     }
     return std::string::npos;
   }
