@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The Debian package as an operator meets it: made by CPack from a build directory,
 # checked by lintian (no error, no warning), unpacked into a temporary root with
 # dpkg-deb -x, and its binary run from a directory outside the checkout with no
@@ -57,6 +58,13 @@ unset STARACC_MISSION STARACC_DATA_DIR
 mkdir -p "$root/var/lib/staracc/drop"
 sed "s|/var/lib/staracc|$root/var/lib/staracc|g" "$root/etc/staracc/staracc.json" > installed.json
 "$bin" check-config installed.json || fail "the packaged config does not check"
+# Safe as shipped: every address it listens on is loopback, and it names no link.
+settings=$(grep -v '^ *//' "$root/etc/staracc/staracc.json")
+grep -Eq '"(tcp_listen|udp_listen)"' <<< "$settings" && fail "the packaged config names a link"
+grep -o '"listen": *"[^"]*"' <<< "$settings" | grep -vq '"127\.0\.0\.1:' &&
+  fail "the packaged config listens beyond loopback"
+grep -q '^d /etc/staracc/private *0700 staracc staracc' "$root/usr/lib/tmpfiles.d/staracc.conf" ||
+  fail "no private directory for the tokens file"
 "$bin" simulate --orbits 1.2 --out pass.cadu > /dev/null 2>&1 || fail "simulate"
 "$bin" ingest --db store.db --mission pujiang1 pass.cadu > ingest.log 2>&1 ||
   { cat ingest.log >&2; fail "ingest with the dictionary found by name"; }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "config.hpp"
 
 #include <unistd.h>
@@ -23,7 +24,11 @@ Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key)
   const auto [p, ec] = std::from_chars(b, e, port);
   if (ec != std::errc{} || p != e || port > 65535)
     return make_error(key + ": '" + text + "' has no valid port");
-  return Endpoint{text.substr(0, colon), static_cast<unsigned short>(port)};
+  std::string host = text.substr(0, colon);
+  // "[::1]:8080": an IPv6 address in brackets, as in a URL.
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  return Endpoint{host, static_cast<unsigned short>(port)};
 }
 
 Result<ServeConfig> load_config(const std::string& path) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon's configuration: a JSON file (docs/operations.md, deploy/staracc.json)
 // whose settings the command line overrides. Every default works with no file.
@@ -51,7 +52,7 @@ struct ServeConfig {
   std::string alerts_json;
 };
 
-// "HOST:PORT" with a port of 0 to 65535.
+// "HOST:PORT" with a port of 0 to 65535; an IPv6 host may be in brackets, "[::1]:8080".
 Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key);
 
 // Reads a config file; unknown keys and wrong types are refused with the key named.

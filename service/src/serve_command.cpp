@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc serve: the daemon. Links feed the store, a worker finds the orbits and runs
 // their jobs, and the HTTP API answers operators (docs/operations.md).
 
@@ -25,6 +26,7 @@
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "start_checks.hpp"
 #include "store_writer.hpp"
 #include "systemd.hpp"
 
@@ -666,29 +668,24 @@ int serve_command(std::span<char* const> args) {
   }
   log_threshold() = parse_level(config.value().log_level).value_or(Level::kInfo);
   log_format() = parse_log_format(config.value().log_format).value_or(LogFormat::kText);
-  auto mission = mission::load_mission_or_default(config.value().mission);
-  if (!mission) {
-    std::fprintf(stderr, "staracc serve: %s\n", mission.error().c_str());
-    return kExitFailure;
-  }
-  // The paths before anything is made: a bad one is a bad config (exit 2), and no
-  // empty database is left behind by a start that was never going to run.
-  if (auto r = check_paths(config.value()); !r) {
-    std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
+  // Everything check-config checks, before anything is made: a failure is a bad config
+  // (exit 2), and no empty database is left behind by a start that was never going to
+  // run.
+  auto plan = check_before_start(config.value(), PortCheck::kBind);
+  if (!plan) {
+    // Worded as check-config words it: the file, then the key.
+    const std::string file = flags.config_path.empty() ? "" : flags.config_path + ": ";
+    std::fprintf(stderr, "staracc serve: %s%s\n", file.c_str(), plan.error().c_str());
     return kExitUsage;
   }
   systemd::status("starting: opening and migrating the store");
-  if (auto r = prepare_store(config.value(), mission.value()); !r) {
+  if (auto r = prepare_store(config.value(), plan.value().mission); !r) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
-  auto settings = settings_of(config.value(), mission.value());
-  if (!settings) {
-    std::fprintf(stderr, "staracc serve: %s\n", settings.error().c_str());
-    return kExitUsage;
-  }
-  log(Level::kInfo, "settings: " + settings_summary(settings.value()));
-  Daemon daemon(config.value(), std::move(mission).value(), settings.value().alerts);
+  const Settings settings = plan.value().settings;
+  log(Level::kInfo, "settings: " + settings_summary(settings));
+  Daemon daemon(config.value(), std::move(plan.value().mission), settings.alerts);
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
@@ -697,7 +694,7 @@ int serve_command(std::span<char* const> args) {
   sa.sa_handler = on_hangup;
   sigaction(SIGHUP, &sa, nullptr);
   signal(SIGPIPE, SIG_IGN);
-  return run_daemon(daemon, settings.value().api, flags);
+  return run_daemon(daemon, settings.api, flags);
 }
 
 }  // namespace staracc::service

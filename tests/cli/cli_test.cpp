@@ -1,11 +1,15 @@
+// SPDX-License-Identifier: Apache-2.0
 // The staracc command line, run as a user runs it: a child process, its output, its
 // exit status.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -87,7 +93,10 @@ TEST_F(Cli, HelpNamesEveryCommandAndOption) {
 
 TEST_F(Cli, CheckConfigSaysWhatAConfigSetsUpOrItsFirstProblem) {
   const std::filesystem::path good = *dir_ / "good.json", bad = *dir_ / "bad.json";
-  std::ofstream(good) << R"({"tcp_listen": "0.0.0.0:7000", "log_format": "json",
+  // Port 0: any free port, so that the check's trial bind never meets another test.
+  std::ofstream(good) << R"({"listen": "127.0.0.1:0", "tcp_listen": "0.0.0.0:0",
+                             "log_format": "json", "db": ")"
+                      << (*dir_ / "good.db").string() << R"(",
                              "alerts": {"rules": {"nea": {"enabled": false}}}})";
   std::ofstream(bad) << R"({"tcp_listen": "0.0.0.0:7000", "mission": "no-such-mission"})";
   const Outcome ok = run("check-config " + good.string());
@@ -99,6 +108,94 @@ TEST_F(Cli, CheckConfigSaysWhatAConfigSetsUpOrItsFirstProblem) {
             std::string::npos)
       << refused.out;
   EXPECT_EQ(run("check-config").status, 2);
+}
+
+// A socket listening on a free loopback port, held for the test: a port in use.
+class HeldPort {
+ public:
+  HeldPort() : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t n = sizeof a;
+    if (::bind(fd_, reinterpret_cast<sockaddr*>(&a), n) != 0 || ::listen(fd_, 1) != 0 ||
+        ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n) != 0)
+      ADD_FAILURE() << "cannot hold a port";
+    port_ = ntohs(a.sin_port);
+  }
+  ~HeldPort() { ::close(fd_); }
+  HeldPort(const HeldPort&) = delete;
+  HeldPort& operator=(const HeldPort&) = delete;
+  unsigned short port() const { return port_; }
+
+ private:
+  int fd_;
+  unsigned short port_ = 0;
+};
+
+// check-config and serve make one set of checks (service/src/start_checks.hpp): over
+// every bad config below both exit 2 with the same words, and serve leaves nothing
+// behind (no database made for a start that was never going to run).
+TEST_F(Cli, CheckConfigRefusesEveryConfigServeRefusesWithTheSameWords) {
+  namespace fs = std::filesystem;
+  const fs::path dir = *dir_ / "matrix";
+  fs::create_directories(dir / "a-directory");
+  std::ofstream(dir / "a-file") << "x";
+  std::ofstream(dir / "open-tokens.json") << R"({"tokens": []})";
+  fs::permissions(dir / "open-tokens.json", fs::perms(0644));
+  const HeldPort taken;
+  const std::string db = (dir / "x.db").string(), held = std::to_string(taken.port());
+  // Each case: the settings besides "db", and what the error says.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"("drop_dir": ")" + (dir / "missing").string() + "\"", "drop_dir: "},
+      {R"("drop_dir": ")" + (dir / "a-file").string() + "\"", "is a file, not a directory"},
+      {R"("raw_dir": ")" + (dir / "a-file").string() + "\"", "raw_dir: "},
+      {R"("mission": "no-such-mission")", "mission: no mission dictionary named"},
+      {R"("alerts": {"rules": {"nea": {"limit": "high"}}})", "alerts.rules.nea"},
+      {R"("tokens_file": ")" + (dir / "no-tokens.json").string() + "\"", "tokens_file"},
+      {R"("tokens_file": ")" + (dir / "open-tokens.json").string() + "\"", "tokens_file"},
+      {R"("tls": {"certificate": "/no/cert.pem", "key": "/no/key.pem"})", "tls: cannot read"},
+      {R"("listen": "localhost:0")", "listen: 'localhost' is not an IP address"},
+      {R"("listen": "127.0.0.1:0", "tcp_listen": "localhost:0")", "tcp_listen: 'localhost'"},
+      {R"("listen": "127.0.0.1:0", "tcp_connect": ["station.example:7000"])",
+       "tcp_connect: 'station.example' is not an IP address"},
+      {R"("listen": "127.0.0.1:7123", "tcp_listen": "0.0.0.0:7123")",
+       "tcp_listen: 0.0.0.0:7123 is the port of listen"},
+      {R"("listen": "127.0.0.1:0", "tcp_listen": "0.0.0.0:7124", "udp_listen": "127.0.0.1:7124")",
+       ""},  // one TCP and one UDP port of one number: no conflict, and free
+      {R"("listen": "127.0.0.1:)" + held + "\"", "listen: cannot listen on 127.0.0.1:" + held},
+      {R"("listen": "127.0.0.1:0", "tcp_listen": "127.0.0.1:)" + held + "\"",
+       "tcp_listen: cannot listen on 127.0.0.1:" + held},
+      {R"("log_level": "loud")", "log_level"},
+  };
+  int i = 0;
+  for (const auto& [settings, says] : cases) {
+    const fs::path config = dir / ("case-" + std::to_string(i++) + ".json");
+    const std::string db_of = R"("db": ")" + db + "\"";
+    std::ofstream(config) << "{" << db_of << ", " << settings << "}";
+    const Outcome checked = run("check-config " + config.string());
+    if (says.empty()) {  // a good one: checked, not served
+      EXPECT_EQ(checked.status, 0) << settings << "\n" << checked.out;
+      continue;
+    }
+    const Outcome served = run("serve --config " + config.string());
+    EXPECT_EQ(checked.status, 2) << settings << "\n" << checked.out;
+    EXPECT_EQ(served.status, 2) << settings << "\n" << served.out;
+    EXPECT_NE(checked.out.find(says), std::string::npos) << settings << "\n" << checked.out;
+    const std::string prefix_checked = "staracc check-config: ", prefix_served = "staracc serve: ";
+    ASSERT_EQ(checked.out.rfind(prefix_checked, 0), 0u) << checked.out;
+    ASSERT_EQ(served.out.rfind(prefix_served, 0), 0u) << served.out;
+    EXPECT_EQ(checked.out.substr(prefix_checked.size()), served.out.substr(prefix_served.size()))
+        << settings;
+    EXPECT_FALSE(fs::exists(db)) << settings << ": serve made the database";
+    fs::remove(db);
+  }
+  // A reload's check leaves out the ports, which the running daemon holds.
+  const fs::path running = dir / "running.json";
+  std::ofstream(running) << R"({"db": ")" << db << R"(", "listen": "127.0.0.1:)" << held << "\"}";
+  EXPECT_EQ(run("check-config " + running.string()).status, 2);
+  const Outcome reload = run("check-config --running " + running.string());
+  EXPECT_EQ(reload.status, 0) << reload.out;
 }
 
 TEST_F(Cli, AMissingOutputDirectoryIsAnErrorUnlessAskedToMakeIt) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The daemon's config file (service/src/config.cpp; docs/operations.md): every setting
 // reaches the config, and a bad one names the file and the key.
 
@@ -116,6 +117,16 @@ TEST(Config, ThePathsAreCheckedBeforeAnythingIsMade) {
   postgres.db = "postgresql:///staracc";
   EXPECT_TRUE(check_paths(postgres).ok());
   fs::remove_all(dir);
+}
+
+TEST(Config, AnIpv6AddressMayBeInBrackets) {
+  const auto bracketed = parse_endpoint("[::1]:8080", "listen");
+  ASSERT_TRUE(bracketed.ok()) << bracketed.error();
+  EXPECT_EQ(bracketed.value(), (Endpoint{"::1", 8080}));
+  const auto bare = parse_endpoint("::1:8080", "listen");
+  ASSERT_TRUE(bare.ok());
+  EXPECT_EQ(bare.value(), (Endpoint{"::1", 8080}));
+  EXPECT_FALSE(parse_endpoint("[::1]", "listen").ok());
 }
 
 }  // namespace
