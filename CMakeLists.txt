@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.25)
 project(staracc VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "In-flight star tracker accuracy service")
@@ -11,7 +12,7 @@ option(STARACC_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(STARACC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STARACC_BUILD_TESTS "Build the GoogleTest executables" ON)
 option(STARACC_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-option(STARACC_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
+option(STARACC_FUZZ "Build the fuzz targets as libFuzzer programs (clang; the asan preset)" OFF)
 
 # ccache halves rebuild times on the 2-core build machines.
 # With base_dir at the source tree and the build directory left out of the hash, a
@@ -29,10 +30,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(web)  # the console's bundle, compiled into lib/api
 add_subdirectory(lib)
-if(NOT STARACC_FUZZ)
-  add_subdirectory(service)
-  include(cmake/Packaging.cmake)
-endif()
+add_subdirectory(service)
+include(cmake/Packaging.cmake)
 
 if(STARACC_BUILD_TESTS)
   enable_testing()

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # One place for the project's compiler settings; every target calls
 # staracc_target_settings() so that warnings and sanitizers are uniform.
 function(staracc_target_settings target)
@@ -9,18 +10,23 @@ function(staracc_target_settings target)
   endif()
 endfunction()
 
-if(STARACC_FUZZ)
-  # Coverage for libFuzzer in every library; the fuzz targets link the fuzzer itself.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+if(STARACC_FUZZ AND NOT STARACC_SANITIZE)
+  message(FATAL_ERROR "STARACC_FUZZ needs STARACC_SANITIZE: the fuzz targets run under ASan + UBSan")
 endif()
-
 if(STARACC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# libFuzzer's coverage (STARACC_FUZZ, clang) in the libraries and the fuzz targets
+# only: the tests of the same build link them without it, the sanitizers' runtime
+# answering the coverage hooks.
+function(staracc_fuzz_coverage target)
+  if(STARACC_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 # A module is one static library with an alias staracc::<name>, its public headers
 # under lib/<name>/include/staracc/<name>/; a module of plain types without SOURCES is
@@ -40,6 +46,7 @@ function(staracc_module name)
     ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(staracc_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   staracc_target_settings(staracc_${name})
+  staracc_fuzz_coverage(staracc_${name})
 endfunction()
 
 # One GoogleTest executable per module, its cases registered with CTest.

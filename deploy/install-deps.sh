@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs every Debian 12 package that StarAcc's build, tests and benchmarks need.
 # Idempotent and quiet: packages already present are not fetched again, and the
 # package index is refreshed at most once per run (only when something is missing).
@@ -21,7 +22,7 @@ packages=(
   python3-numpy python3-scipy  # bench/reference: METHODS.md again in numpy/scipy, a test and a benchmark
   lintian help2man           # the Debian package: its check, and staracc(1) from the help texts
   prometheus                 # promtool checks /metrics in the tests (Debian also starts its server)
-  clang libclang-rt-14-dev   # the fuzz preset (libFuzzer, sanitizers)
+  clang libclang-rt-14-dev   # the asan preset (sanitizers, libFuzzer)
   clang-format clang-tidy    # deploy/lint.sh: formatting and the stated clang-tidy checks
   gzip                       # the console's assets go compiled in with their gzip form
   chromium                   # the console's browser test, headless (web/test/)

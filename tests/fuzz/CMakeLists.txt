@@ -1,9 +1,11 @@
+# SPDX-License-Identifier: Apache-2.0
 # Fuzz targets for every parser of outside input (STYLE.md): the CADU decoder, the
 # mission dictionary, the CSV readers, the config file, the query string, the
 # whole of handle_request, the HTTP server itself over loopback (plain and TLS), and
-# the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the `fuzz` preset, clang) they are
-# libFuzzer programs, run by tests/fuzz/run.sh; in the other builds each is a test
-# that replays its committed seeds and regressions (tests/fuzz/{seeds,regressions}/).
+# the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the asan
+# preset, clang) they are libFuzzer programs, run by tests/fuzz/run.sh; in every build
+# each is also a test that replays its committed seeds and regressions
+# (tests/fuzz/{seeds,regressions}/).
 set(targets decoder mission csv config query request http blocks)
 set(deps_decoder staracc::link)
 set(deps_mission staracc::link)
@@ -16,17 +18,20 @@ find_package(OpenSSL REQUIRED)  # the TLS client of fuzz_http
 set(deps_http staracc::api OpenSSL::SSL)
 
 foreach(t ${targets})
+  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
   if(STARACC_FUZZ)
+    # A libFuzzer program; as a test it runs each seed and regression once (-runs=0).
     set(exe fuzz_${t})
     add_executable(${exe} fuzz_${t}.cpp)
     target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+    staracc_fuzz_coverage(${exe})
+    add_test(NAME fuzz_replay.${t} COMMAND ${exe} -runs=0 ${inputs})
   else()
     set(exe replay_${t})
     add_executable(${exe} fuzz_${t}.cpp replay_main.cpp)
-    add_test(NAME fuzz_replay.${t}
-             COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
-    set_tests_properties(fuzz_replay.${t} PROPERTIES LABELS fuzz)
+    add_test(NAME fuzz_replay.${t} COMMAND ${exe} ${inputs})
   endif()
+  set_tests_properties(fuzz_replay.${t} PROPERTIES LABELS fuzz)
   target_link_libraries(${exe} PRIVATE ${deps_${t}})
   staracc_target_settings(${exe})
 endforeach()

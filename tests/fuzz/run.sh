@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target of build-fuzz/ for a bounded time each (CI: about a
+# SPDX-License-Identifier: Apache-2.0
+# Runs every libFuzzer target of build-asan/ for a bounded time each (CI: about a
 # minute) from its committed seeds plus seeds the simulator makes, and fails on any
-# finding. A finding is left in build-fuzz/findings/<target>/; copy it into
+# finding. A finding is left in build-asan/findings/<target>/; copy it into
 # tests/fuzz/regressions/<target>/ with the fix, and it is replayed by every test run.
 #
 #   tests/fuzz/run.sh [SECONDS_EACH]        (default 60)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds="${1:-60}"
-build="$PWD/build-fuzz"
+build="$PWD/build-asan"
 bin="$build/tests/fuzz"
 staracc=""
 for b in build/staracc build-dev/staracc; do [ -x "$b" ] && staracc="$b" && break; done
@@ -37,13 +38,13 @@ status=0
 for t in decoder mission csv config query request http blocks; do
   echo "== fuzz_$t for ${seconds}s"
   if [ ! -x "$bin/fuzz_$t" ]; then
-    echo "fuzz_$t: not built; run cmake --workflow --preset fuzz first"
+    echo "fuzz_$t: not built; run cmake --preset asan && cmake --build --preset asan first"
     exit 2
   fi
   # -rss_limit_mb: a 2-core, 24 GiB machine; -timeout: one input may take 10 s at most.
   if ! (cd "$findings/$t" && "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
           -print_final_stats=1 -artifact_prefix="./" "$corpus/$t" > "$findings/$t.log" 2>&1); then
-    echo "fuzz_$t: FINDING (build-fuzz/findings/$t/):"
+    echo "fuzz_$t: FINDING (build-asan/findings/$t/):"
     tail -40 "$findings/$t.log"
     status=1
   else

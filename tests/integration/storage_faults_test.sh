@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The daemon's first promise under storage faults (issue 28): it never loses what it
 # received and stays up. Each case starts the real daemon on loopback:
 #   1. a full disk under the raw archive and the store while a station streams: the
@@ -139,17 +140,24 @@ full_disk() {  # $1: "resume" or "kill"
   [ "$before" = "$after" ] || fail "the station's stream went on ($before, then $after bytes) on a full disk"
   say "full disk: the station paused at $after of $(stat -c %s "$work/pass.cadu") bytes, /healthz 503"
   # UDP cannot make its station wait: the datagrams the archive cannot take are
-  # counted dropped (the pass's first 200 CADUs of 1,028 bytes, stored by TCP anyway).
-  python3 - "$udp" "$work/pass.cadu" << 'EOF'
-import socket, sys, time
+  # counted dropped (CADUs of 1,028 bytes from the pass's start, stored by TCP anyway).
+  # They go on until one is counted, up to 5,000: the store beside the archive may
+  # give the disk back a few pages (a WAL checkpoint), which the first ones fill.
+  python3 - "$udp" "$work/pass.cadu" "$work/udp-stop-$mode" << 'EOF' &
+import os, socket, sys, time
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-data = open(sys.argv[2], "rb").read(200 * 1028)
-for i in range(200):
+data = open(sys.argv[2], "rb").read(5000 * 1028)
+for i in range(5000):
+    if os.path.exists(sys.argv[3]):
+        break
     s.sendto(data[i * 1028:(i + 1) * 1028], ("127.0.0.1", int(sys.argv[1])))
     time.sleep(0.002)
 EOF
-  wait_for 10 'grep -q "^staracc_link_datagrams_dropped_total{.*} [1-9]" <<< "$(curl -s "http://127.0.0.1:$api/metrics")"' ||
+  local sender=$!
+  wait_for 20 'grep -q "^staracc_link_datagrams_dropped_total{.*} [1-9]" <<< "$(curl -s "http://127.0.0.1:$api/metrics")"' ||
     fail "no UDP datagram was counted dropped on a full disk"
+  touch "$work/udp-stop-$mode"
+  wait "$sender"
   if [ "$mode" = kill ]; then
     kill -KILL "$daemon"
     wait "$daemon" 2> /dev/null || true
