@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 add_executable(bench_analysis analysis_bench.cpp bench_main.cpp)
 target_link_libraries(bench_analysis PRIVATE staracc::analysis staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_analysis)

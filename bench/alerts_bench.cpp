@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the alert rules add to each orbit's job: one orbit's result through every rule,
 // each (rule, subject) step one IMMEDIATE transaction on a file store, and the
 // delivery thread's look for due notifications with a backlog in the outbox.

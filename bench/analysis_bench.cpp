@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The accuracy engine on one simulated PuJiang-1 orbit: 2 units × 2 851 samples at 2 s
 // and 357 dual samples. Target (issue 2): the full analysis in at most 5 ms on one core.
 // The process's allocator is set as staracc's is (bench_main.cpp).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The benchmarks' main: Google Benchmark's, with the process's allocator set as
 // staracc's is (staracc/core/allocator.hpp), so they time what the service runs.
 

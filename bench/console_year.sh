@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The console and the series endpoint on a stored year (issue 11): the overview drawn
 # in under 1 s, an orbit page in under 500 ms, and the series endpoint answering one
 # orbit in under 50 ms, with 5 500 orbits in the store. Loopback only.

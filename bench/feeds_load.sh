@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Four TCP stations, one UDP stream and the drop directory feeding the daemon at once,
 # each at 100x real time, while wrk loads the API (issue 12). Reports whether every
 # sample was stored (against a clean `staracc ingest` of the same files), the API's

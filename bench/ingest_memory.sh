@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Peak memory of `staracc ingest` as the archive grows (issue 3: a 1 GB archive under
 # 64 MB RSS). Makes distinct simulated archives (different start times) and joins
 # them into one file of about SIZE_MB, then reports the ingest's maximum RSS.

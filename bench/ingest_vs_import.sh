@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Ingest into SQLite end to end, against the sqlite3 shell's .import of the same number
 # of equivalent rows from CSV on the same machine (issue 3: ingest at least as fast).
 #

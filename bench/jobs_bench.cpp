@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One orbit's whole job, as a worker runs it: claim it, read the orbit and its
 // samples from a file store, run every method, write the result JSON, finish it.
 // Target (issue 10): under 5 ms. BM_LoadOrbit is its read alone. The process's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The downlink decoder alone, on a simulated day (15 orbits, about 12 MB of CADUs with
 // faults), into a sink that keeps nothing. Targets: TM frames and level-0 packets at
 // least 200 MB/s on one core (issues 3, 9); AOS frames with Reed-Solomon (I = 5)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The PostgreSQL store against SQLite's, on the same machine, one after the other
 # (issue 15): ingest samples/s into each and a psql \copy of the same rows, and orbit
 # jobs/s with 1, 2 and 4 staracc worker processes against process on SQLite. A

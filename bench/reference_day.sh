@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Every method on a stored day, StarAcc against the numpy/scipy reference
 # (bench/reference/methods_reference.py), whole process, side by side in one run:
 # the figures of the two must agree, then each is timed (median of its runs).

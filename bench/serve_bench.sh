@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The daemon under load on loopback (issue 4): GET /api/v1/orbits/{n} with a year of
 # orbits stored (target 20 000 requests/s, p99 under 10 ms), a live TCP feed of a
 # simulated day while the API is under load (target 100x real time), and the daemon's

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Slow readers on loopback (issue 28): N connections (default 1000) each ask for a
 # page of 10,000 samples as CSV (about 1.5 MB) and never read the answer. The daemon's
 # memory must stay bounded (answers held over all connections are capped) and

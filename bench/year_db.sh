@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Builds a database holding a year of simulated PuJiang-1 downlink (about 5 500 orbits)
 # with every orbit's job run, for the daemon's benchmarks (bench/serve_bench.sh).
 #

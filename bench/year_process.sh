@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # A stored year reprocessed, as after a change of method or mission dictionary:
 # `staracc process --reprocess` runs every complete orbit's job again on --workers
 # threads, timed whole process with its peak RSS (issue 10: under 30 s on two cores,

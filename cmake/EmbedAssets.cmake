@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # cmake -DOUT=file.cpp -DDIST=dir -DGZIP=gzip -DFILES=a,b -P EmbedAssets.cmake
 #
 # Writes the console's built files into OUT as string literals, each with its content

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # What `cmake --install` puts where, and the Debian package CPack makes of it
 # (`cpack -G DEB` in a build directory; deploy/package_test.sh checks the result).
 # The layout is the FHS one; the binary finds its data as ../share/staracc from its

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The main job: starts the daemon on the embedded SQLite default (./staracc.db), feeds
 # it two simulated days of PuJiang-1 downlink through its drop directory (a healthy
 # day, then a day on which the CCD's noise doubles from orbit 23 on), waits for the

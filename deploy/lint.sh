@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The habits CI holds the code to: every C++ file formatted by the repository's
-# .clang-format, and no finding of the checks .clang-tidy states (tests/.clang-tidy
+# .clang-format, every source file with its SPDX licence line, and no finding of the checks .clang-tidy states (tests/.clang-tidy
 # leaves one out for the tests), over the libraries, the service, the tests and the
 # benchmarks.
 #
@@ -22,6 +23,23 @@ fi
 if [ "$what" = all ] || [ "$what" = format ]; then
   echo "lint: clang-format over ${#sources[@]} files"
   clang-format --dry-run --Werror "${sources[@]}"
+  # Every source file says its licence in its first lines (the data, JSON and the
+  # Debian control files, which have no comments, aside).
+  mapfile -t licensed < <(git ls-files -- '*.cpp' '*.hpp' '*.js' '*.cjs' '*.css' '*.html' '*.sql' \
+                            '*.sh' '*.py' '*.cmake' '*CMakeLists.txt' '*.conf' '*.service' \
+                            .ci/run .clang-format '*.clang-tidy' .gitignore \
+                            'deploy/debian/post*' 'deploy/debian/prerm' |
+                          grep -v '^tests/fuzz/\(seeds\|regressions\)/')
+  unlicensed=()
+  for f in "${licensed[@]}"; do
+    head -3 "$f" | grep -q 'SPDX-License-Identifier: Apache-2.0' || unlicensed+=("$f")
+  done
+  if [ ${#unlicensed[@]} -gt 0 ]; then
+    echo "lint: no 'SPDX-License-Identifier: Apache-2.0' in the first three lines of:" >&2
+    printf '  %s\n' "${unlicensed[@]}" >&2
+    exit 1
+  fi
+  echo "lint: an SPDX licence line in each of ${#licensed[@]} source files"
 fi
 
 if [ "$what" = all ]; then

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Writes staracc(1), gzipped, from the help texts themselves (help2man), so that the
 # manual and `--help` cannot disagree: the overview from `staracc --help`, then each
 # command's whole `--help` in COMMANDS, and the files, environment and exit status.

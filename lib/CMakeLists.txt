@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Modules in dependency order; arrows point one way (docs/architecture.md):
 #   core <- attitude <- telemetry (the sample types) <- analysis <- report
 #   core <- mission (the dictionary); mission + analysis <- mission_methods

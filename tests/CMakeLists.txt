@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(SQLite3 REQUIRED)  # the store and API tests reach under the store
 
 # The suites that run on both store backends find their store through

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The operator console (docs/console.md). Its JavaScript dependencies come from npm by
 # the committed lockfile (npm ci into the build tree: the source tree stays clean), the
 # sources are bundled and minified by esbuild, and the bundle is compiled into the

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """Compares the reference's figures with StarAcc's `analyze --json` for the same data.
 
     compare.py REFERENCE.json STARACC.json [--tolerance 1e-6]

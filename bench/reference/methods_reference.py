@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
 """The accuracy methods of METHODS.md written again in numpy/scipy, from the page alone.
 
 Two uses (bench/reference_day.sh runs both):

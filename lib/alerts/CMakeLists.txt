@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(Boost 1.74 REQUIRED)  # Beast, for the webhook client
 find_package(Threads REQUIRED)
 staracc_module(alerts

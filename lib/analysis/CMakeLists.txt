@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 staracc_module(analysis
   SOURCES src/figures.cpp src/series.cpp src/spline.cpp src/nea.cpp src/total_error.cpp
           src/boresight_angle.cpp src/stars.cpp src/health.cpp src/interval.cpp

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The OpenAPI document is compiled in from schema/api/openapi.json.
 set(OPENAPI_CPP ${CMAKE_CURRENT_BINARY_DIR}/openapi.cpp)
 staracc_embed_text(${OPENAPI_CPP} ${PROJECT_SOURCE_DIR}/schema/api/openapi.json

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.CRC
 # Reed-Solomon (255,223) of CCSDS 131.0-B: Phil Karn's libfec (Debian's libfec-dev), a
 # codec long used on ground and in flight, rather than one of our own.

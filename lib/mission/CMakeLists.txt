@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The mission dictionary. The PuJiang-1 file is compiled in, so that the binary needs
 # no path to the source tree at run time (default_mission()).
 set(BUILTIN_MISSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/builtin_mission.cpp)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(SQLite3 REQUIRED)
 
 find_package(PkgConfig REQUIRED)

@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- The PostgreSQL schema of the store, as SQLite's is at version 8 (schema/sql/001–008):
 -- the PostgreSQL backend began there, so this one file makes version 8 and 002–008
 -- are empty. Every later migration comes in both directories with the same number

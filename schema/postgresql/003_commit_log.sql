@@ -1,1 +1,2 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- In 001_initial.sql for PostgreSQL: its schema began at version 8 (see there).

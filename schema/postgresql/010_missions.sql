@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 10: several missions in one store (schema/sql/010_missions.sql
 -- says why). PostgreSQL changes the keys in place.
 

@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 1: the decoded downlink and where it came from.
 -- Values are kept as decoded: REAL is the 8-byte IEEE double the decoder made
 -- (q = raw × 2^-30 and CUC times are exact in a double), so a sample read back is

@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 2: the orbits found in the dual-unit samples (METHODS §5) and
 -- one accuracy job per orbit, kept here so that jobs survive a restart.
 

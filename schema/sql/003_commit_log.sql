@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 3: which time spans each committed batch of samples touched,
 -- so that finding the orbits after new data reads only the orbits that data is in,
 -- not a year of samples every second.

@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 4: anomaly alerts (docs/alerts.md). An alert is one rule
 -- out of limits for one subject (a unit and axis, the pair, a link, the jobs); its
 -- events are its history; the outbox holds the webhook notifications still to send,

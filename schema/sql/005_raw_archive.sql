@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 5: what the daemon needs to lose nothing across a crash.
 
 -- Every byte a live link receives is appended to a raw archive file before it is

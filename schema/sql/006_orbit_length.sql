@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 6: an orbit ends at most 1.25 nominal periods after its start
 -- (METHODS §5), where it once ran on to the next orbit received, 16 hours later
 -- after a reception gap.

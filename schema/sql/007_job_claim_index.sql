@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 7: claiming a job reads one index entry.
 --
 -- A claim takes the oldest queued job (ORDER BY queued_at, orbit). With an index on

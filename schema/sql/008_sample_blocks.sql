@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 8: each unit's 2 s series, attitude and aux samples, in
 -- blocks of columns (lib/store/src/sample_blocks.hpp has the layout): one row per unit
 -- and 1024 s, where there was a row per sample. A reprocessing reads an orbit of two

@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 9: a running job is leased to the process that claimed it.
 --
 -- Job workers may run in several processes on several hosts (staracc worker). A

@@ -1,3 +1,4 @@
+-- SPDX-License-Identifier: Apache-2.0
 -- StarAcc store, version 10: several missions in one store (issue 15).
 --
 -- A constellation's satellites share one store: each mission's units, dual samples,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon's alert loops (docs/alerts.md): one watches the links — their ingests
 // against the CRC and lost-frame rules, their silence while connected — and one per

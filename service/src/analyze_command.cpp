@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc analyze: the accuracy engine over CSV samples (docs/methods.md).
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc check-store: whether a store's file is sound, before an operator trusts it
 // or after a fault (a full disk, a crash of the machine, a copy that was cut short).
 // serve and ingest run the quick check at their start; this command runs it, or the

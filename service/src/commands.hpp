@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The subcommands of `staracc`. Each takes the arguments after its name and returns
 // the process exit code: 0 success, 1 a failure (bad file, bad data), 2 bad usage.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc ingest: archive files of CADUs into the store.
 
 #include <unistd.h>

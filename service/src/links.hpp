@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon's links, all feeding the one incremental decoder (lib/link): a TCP server
 // stations connect to, TCP clients that connect to stations' servers and reconnect

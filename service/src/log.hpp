@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Log lines on stderr, one per message, from any thread without interleaving: as text,
 // an ISO 8601 UTC timestamp, a level and the message, or with --log-format json one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc: in-flight star tracker accuracy, orbit by orbit. One executable with a
 // subcommand per job; `staracc <command> --help` explains each.
 

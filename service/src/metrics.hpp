@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon's own families of /metrics, beside the links' (links.hpp) and the API's
 // (api/handler.hpp): the build, the process, and the accuracy of the latest complete

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc migrate: an SQLite store copied into PostgreSQL, its counts verified.
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A small command-line option parser: long options only (--name VALUE, --name=VALUE,
 // --flag), a generated --help, and errors that name the option. The commands are few

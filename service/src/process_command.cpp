@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc process: find the orbits in a store and run the accuracy job of each.
 
 #include <unistd.h>

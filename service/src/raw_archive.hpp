@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A live link's raw archive: every byte the link receives is appended here before it
 // is decoded, so the store is a product of the raw archives (`staracc ingest` of

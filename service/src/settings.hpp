@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What a config sets up beyond the store and the links: the alert rules and webhooks
 // over the mission's defaults, the API's tokens and CORS origins, and the log's level

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc simulate: a simulated PuJiang-1 data set with the truth it was made from.
 
 #include <charconv>

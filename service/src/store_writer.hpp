@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon's one store writer. Every link and the drop directory hand their decoded
 // batches to this thread, which stores them over one connection in short

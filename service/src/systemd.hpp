@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon's side of systemd's service protocol (sd_notify(3), libsystemd): READY
 // once it serves, STATUS lines, STOPPING, and the watchdog. Outside systemd (no

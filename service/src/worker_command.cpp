@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // staracc worker: a process that only runs orbit jobs, on any host that reaches the
 // store. Any number of them share one queue: a claim leases its job to the process,
 // a LeaseKeeper renews the leases while it lives, and the job of a worker that died

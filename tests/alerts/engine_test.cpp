@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The alert engine over a real store and simulated downlink: the rules against each
 // orbit's job, the lifecycle an operator sees, and what goes to the outbox.
 

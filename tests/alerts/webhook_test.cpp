@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Webhook delivery against a receiver on loopback that is down, then slow, then up:
 // every notification arrives, in order, and once delivered is never sent again.
 

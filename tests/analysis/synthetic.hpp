@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Scenarios for the method tests, built on the simulator: a constant-rate rotation at
 // the PuJiang-1 sky rate with the errors each test asks for, and nothing else.

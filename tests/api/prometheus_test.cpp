@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The exposition writer (api/prometheus.hpp): escaping and numbers as Prometheus reads
 // them. The whole /metrics is checked by promtool in tests/integration.
 

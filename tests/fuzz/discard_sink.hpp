@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A SampleSink that keeps nothing: the fuzz targets check that decoding survives,
 // not what it decodes.

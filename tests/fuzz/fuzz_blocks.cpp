@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the store's sample blocks (lib/store/src/sample_blocks.hpp) as a
 // damaged database file could hold them. Every read of any bytes is an error or a
 // block, never a read past the blob; a block that decodes encodes again to the same

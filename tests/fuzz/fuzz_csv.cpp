@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the two CSV readers (samples and dual), on the same input.
 
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the incremental decoder, fed the input in chunks whose sizes the
 // input's own first bytes choose (a TCP stream splits anywhere). The first byte also
 // chooses the link: plain or randomised TM frames, level-0 packets, the NST's bit

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the real HTTP server (lib/api's HttpServer: Beast's parser, the
 // session, the limits, TLS) over loopback, fed arbitrary bytes as a client would
 // send them. The first byte picks the way in: even, plain HTTP; odd, through a TLS

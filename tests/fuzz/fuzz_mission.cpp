@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the mission dictionary loader. Any text is a dictionary or an
 // error message, never a crash; an accepted one builds a decoder.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the API's query string parser and the typed parameters read from it.
 
 #include <cstddef>

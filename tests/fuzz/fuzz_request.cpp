@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the whole of handle_request over a real store of a simulated
 // orbit. The input is "METHOD\nTARGET\nAUTHORIZATION\nBODY". Every request is an
 // answer with a status and a JSON (or CSV, text) body; a 500 is a finding too, since

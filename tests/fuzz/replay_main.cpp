@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs a fuzz target's LLVMFuzzerTestOneInput over files, as a plain test: every
 // finding kept under tests/fuzz/regressions/<target>/ and every committed seed stays
 // a regression test in the normal builds (GCC, ASan), not only under libFuzzer.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The daemon's API on a real streaming replica (issue 15, docs/operations.md "Past one
 # machine"): a primary and a hot standby made by pg_basebackup -R, as the docs say,
 # then `serve --db PRIMARY --read-db REPLICA`:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The daemon as its users meet it: started on free loopback ports with a temporary
 // database, fed over TCP, UDP and the drop directory, queried over HTTP, stopped
 // with SIGTERM and killed with SIGKILL.

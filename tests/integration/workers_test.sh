@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Job workers as separate processes on one PostgreSQL store (issue 15), against the
 # throwaway cluster of the ctest fixture (STARACC_TEST_POSTGRES):
 #   1. three ingests at once of overlapping archives store every sample once: the

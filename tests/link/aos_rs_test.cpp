@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // AOS transfer frames (CCSDS 732.0-B) and Reed-Solomon (255,223) codeblocks (CCSDS
 // 131.0-B), alone and together, clean and with symbol errors.
 

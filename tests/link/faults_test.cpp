@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The decoder against each link fault of ICD §1–3, one at a time and together, on
 // streams built byte by byte.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Every field type, bit layout, byte order and time code against bytes written by hand
 // here, not only round trips through the encoder.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The shipped dictionaries of other missions against data nobody here wrote: CYGNSS
 // FM7's real level-0 file (tests/data/cygnss-fm7, BSD licence beside it) and NOAA-20's
 // attitude packet as its layout describes it.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # METHODS.md implemented twice must give the same figures: StarAcc's engine, and the
 # numpy/scipy reference written from the page alone (bench/reference). Two simulated
 # orbits with lost frames, the CCD's invalid minutes, errors slower than the window and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The watchdog's view of the daemon's loops (service/src/systemd.hpp): a loop that
 // stops beating is named, and one that beats again is not.
 

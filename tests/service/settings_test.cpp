@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What a config sets up beyond the store and the links, and what a reload may change
 // (service/src/settings.cpp; docs/operations.md, SIGHUP).
 

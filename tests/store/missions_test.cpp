@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Several missions in one store (issue 15): each Store object sees one mission's
 // units, samples, orbits, jobs, sources and alerts, and nothing of another's, however
 // alike their data; a store of one unnamed mission is named by its first writer.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The 2 s series in blocks of columns: what a block holds comes back bit for bit, a
 // merge stores each time once as the row tables' key did, a damaged block is an error,
 // and a store of version 7 keeps every sample when its rows are packed.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SQL layer under the repositories, on SQLite or PostgreSQL (test_store.hpp):
 // every return code is checked, and values come back as they went.
 

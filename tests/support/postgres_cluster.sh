@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # A throwaway PostgreSQL 15 cluster for the tests and benchmarks: Debian's initdb and
 # pg_ctl into a temporary directory, listening on a Unix socket only (no TCP port to
 # collide with), trusting local connections as the role "staracc".

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A second satellite for the tests of several missions in one store: the PuJiang-1
 // dictionary but for its name, so that only the mission keeps two satellites' samples

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Where a test's store lives, so that one test runs against either backend: an SQLite
 // file by default, or, when STARACC_TEST_POSTGRES names the directory of a running

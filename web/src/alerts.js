@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Alerts: the list by state, severity, unit, rule and orbit; an alert's detail with
 // its history and deliveries; acknowledge, shelve and unshelve, one or several at once,
 // with the operator's token (kept for this browser session only).

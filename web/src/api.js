@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The daemon's JSON API, from the page's own origin (docs/operations.md, "The API").
 
 export class ApiError extends Error {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The figures of an orbit's result the console shows, each with the alert rule that
 // holds its limit (GET /api/v1/alert-rules), by unit and axis.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How figures and times are written on every page: UTC ISO 8601, arcseconds with
 // their unit, and an element builder that never parses text as HTML.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Links: each link and its virtual channels, with every counter, its state, the time
 // of its last data and its rates over the last hour or day (the daemon keeps a day,
 // in memory); renewed every 5 s while the page is open.

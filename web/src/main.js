@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The console's entry: one page per URL, so that a link to an orbit or an alert can be
 // pasted into a report. The daemon answers every console URL with index.html.
 

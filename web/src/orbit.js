@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Orbit: the paper's figures and tables for one orbit, from its job's result and the
 // series endpoint; each number as the API gives it.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Overview: the latest orbits, newest first, each figure coloured against its limit;
 // trends of each figure over a chosen range with the limit drawn; the links; the open
 // alerts. A click on an orbit opens it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Time-series plots with uPlot (made for long series: an orbit is 2,850 samples a
 // unit, a relative series 43,000 points a day). Times are UTC; every axis is labelled
 // with its unit; a limit is drawn as a dashed red line.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The console in a real browser: Debian's chromium, headless, driven over the DevTools
 // protocol by puppeteer-core (nothing downloads a browser), against a real daemon fed
 // a simulated archive. Every page loads with no console error; the tables show the

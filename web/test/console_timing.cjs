@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How long the console's pages take to draw against a running daemon, in headless
 // chromium: each page opened RUNS times, the median of the page's own drawn-ms (from
 // the navigation's start to its first painted frame after the page's data is in).

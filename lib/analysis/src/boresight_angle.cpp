@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "staracc/analysis/boresight_angle.hpp"
 
 #include <Eigen/Core>

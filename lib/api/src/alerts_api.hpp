@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // /api/v1/alerts: the list, one alert with its history and deliveries, and the
 // operators' acknowledge and shelve (docs/alerts.md); /api/v1/alert-rules: the rules

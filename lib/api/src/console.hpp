@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The console's pages and assets (docs/console.md): every console URL (/, /orbits/N,
 // /alerts, /alerts/N, /links) answers the page shell, which routes in the browser;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The operator console's built files (web/), compiled into the executable by
 // cmake/EmbedAssets.cmake: each with its content type, its ETag and its gzip form.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The names of a link's kind and state (GET /api/v1/links, /metrics).
 
 #include "staracc/api/handler.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The service as one request sees it when it names another mission of the store than
 // the service's own (mission=, docs/operations.md "The API"): that mission's store

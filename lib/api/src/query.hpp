@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The pieces every endpoint uses: JSON replies and errors, and the query string with
 // its parameters checked (internal to the API).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // /api/v1/orbits/{n}/series: the series behind an orbit's figures, for plotting,
 // computed from the store by the job's engine on the job's samples. `kind` lists one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // /api/v1/trends: one figure of every orbit in a time range, for the console's trend
 // plots, Grafana and a report's table: per orbit, or min / max / mean / count per

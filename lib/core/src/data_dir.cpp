@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "staracc/core/data_dir.hpp"
 
 #include <cstdlib>

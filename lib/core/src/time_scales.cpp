@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TAI − UTC from the leap-second table (IERS Bulletin C). A new leap second is a new
 // line here and a release: the service runs on closed ground networks and fetches
 // nothing at run time.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "staracc/jobs/lease_keeper.hpp"
 
 #include <chrono>

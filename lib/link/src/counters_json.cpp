@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "staracc/link/counters_json.hpp"
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Reed-Solomon (255,223) of CCSDS 131.0-B over a codeblock: I codewords interleaved
 // symbol by symbol, each shortened by a virtual fill of q leading zero symbols, the

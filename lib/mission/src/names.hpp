@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The dictionary's names for its enums, one table each (core/enum_names.hpp): what the
 // parser reads and its messages print.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One field of a packet: where its bits are, how they are read, what they convert to.
 
 #include <map>

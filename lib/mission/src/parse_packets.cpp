@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // "packets": each packet's kind, unit, length, fields and status rules.
 
 #include "names.hpp"

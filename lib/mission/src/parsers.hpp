@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The sections of a dictionary, each parsed and checked by a file of its own.
 

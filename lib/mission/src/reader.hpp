@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The dictionary parser's reader: typed access to the JSON that names the place of
 // every error ("file: packets[2].fields[1].byte: ..."), shared by the parser's files.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The names of the store's enums: the schema's CHECKs (schema/sql/) and the API's
 // documented values (docs/alerts.md, the OpenAPI document).
 

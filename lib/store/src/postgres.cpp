@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The PostgreSQL backend of the SQL layer (sql.hpp), over libpq.
 //
 // Values travel as text both ways, except BLOBs (bytea), which are bound in binary.

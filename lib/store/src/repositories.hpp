@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The repositories over one connection, SQLite or PostgreSQL (one SQL for both,
 // sql.hpp): the store's private classes, one per public interface

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The 2 s series of each unit, attitude and aux samples, are stored in blocks of
 // columns: one row per unit and kSpan_s of time, its samples sorted by time in one

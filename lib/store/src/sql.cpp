@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the SQL layer's handles do the same on either backend (sql.hpp).
 
 #include "sql.hpp"

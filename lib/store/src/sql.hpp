@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A thin RAII layer over the two databases the store runs on, SQLite (embedded, the
 // default) and PostgreSQL (libpq), in the manner of SQLiteCpp: the database, prepared

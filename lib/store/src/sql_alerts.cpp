@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The alerts repository in SQL: tracks, alerts, their events, and the outbox rows
 // an evaluation writes, each evaluation in one transaction (docs/alerts.md).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The two backends' constructors, for sql.cpp's Database::open. Internal to the store.
 

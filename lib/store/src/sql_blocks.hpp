@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The block tables (schema/sql/008_sample_blocks.sql, schema/postgresql/001): storing a batch's
 // samples into their blocks, reading an interval back, counting, and packing the row

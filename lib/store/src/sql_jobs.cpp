@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The job queue: one row per orbit, claimed with one atomic UPDATE.
 
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The orbits repository in SQL: orbits found in the dual-unit samples (METHODS §5),
 // refreshed from the commit log of what the ingest stored since the last refresh.
 

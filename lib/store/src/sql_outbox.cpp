@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The webhook outbox in SQL: rows written in the alert's transaction
 // (sql_alerts.cpp), delivered one at a time per URL.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The samples repository in SQL: the ingest writer (batched IMMEDIATE transactions
 // with their commit log span and raw checkpoint), sources, and reading back.
 

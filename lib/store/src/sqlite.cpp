@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The SQLite backend of the SQL layer (sql.hpp): the embedded store.
 
 #include <sqlite3.h>

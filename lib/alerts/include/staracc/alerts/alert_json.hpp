@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Alerts as JSON, one shape for the API and the webhooks (docs/alerts.md).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The alert engine: holds the rules and turns each evaluation — an orbit's result, a
 // job's outcome, a link's ingest, a link's silence — into steps the store applies

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the rules see and decide, as pure functions: the values of an orbit's result
 // for each rule and subject, and the step of a (rule, subject) given its track, its

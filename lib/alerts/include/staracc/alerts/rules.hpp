@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The alert rules (docs/alerts.md): what is watched, its limits, severity, persistence
 // and clear condition. Defaults come from the mission dictionary (ICD §5) where it has

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Webhook delivery from the store's outbox (docs/alerts.md, "Delivery"): each pending
 // notification is POSTed as JSON with its idempotency key; a 2xx answer delivers it,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The inter-boresight (optical axis included) angle of the two units, from the OBC
 // dual-unit samples, or formed from unit A's 2 s series where a mission has none

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shapes shared by the method results, and the statistics of METHODS §1.
 

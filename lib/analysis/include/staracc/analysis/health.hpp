@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A unit's health over an interval, beside its accuracy: the mounting temperature it
 // ran at and the longest hole in its attitude data. The alert rules read these

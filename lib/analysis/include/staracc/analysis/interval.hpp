@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The full analysis of one time interval: every method for each unit and the
 // inter-boresight angle of the pair. The per-orbit jobs and `staracc analyze` both

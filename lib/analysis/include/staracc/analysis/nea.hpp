@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Noise equivalent angle by the epoch-difference method (METHODS §2, paper §2.2).
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The two units' relative attitude over the whole band (METHODS §7, beyond the paper):
 // the platform cancels exactly, and both units' errors remain at every frequency, on

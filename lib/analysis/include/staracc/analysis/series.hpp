@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Preparation of one unit's 2 s attitude series for any method (METHODS §1): the
 // samples a method may use, split into segments at gaps.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The power spectral density of series of sensor angles by Welch's method (METHODS §7
 // step 7): scipy.signal.welch with a periodic Hann window, constant detrend and density

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Natural cubic spline through non-uniformly spaced samples, for each of the four
 // quaternion components separately (METHODS §2 step 2, §4 step 6).

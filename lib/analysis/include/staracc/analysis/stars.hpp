@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Star-count statistics and NEA per attitude-star-count bin (METHODS §6, paper §3.2).
 

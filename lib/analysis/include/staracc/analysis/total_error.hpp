@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Total error by the sliding polynomial window, and the low spatial frequency error
 // (METHODS §3, paper §2.3).

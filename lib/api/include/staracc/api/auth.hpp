@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Who may do what. Tokens come from a file the config names (never the command
 // line, where `ps` shows them to every user), each with a name and a role. Without

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The JSON HTTP API as a pure function from request to response, in the manner of
 // Boost.Beast's handle_request: it never touches a socket, so every endpoint is

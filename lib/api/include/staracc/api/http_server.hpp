@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The HTTP server: Boost.Beast's asynchronous server pattern (a listener, one session
 // per connection, a timeout on every read and write, a body size limit), answering

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Prometheus's text exposition format, version 0.0.4: each family's HELP and TYPE once,
 // then its samples, label values escaped. Checked by `promtool check metrics` in the

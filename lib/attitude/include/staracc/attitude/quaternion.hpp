@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Attitude quaternions as the ICD and METHODS §1 define them: scalar first,
 // q = [q0, q1, q2, q3], composed with the Hamilton product (the product of Eigen's

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The matrix side of attitude (METHODS §1): the attitude matrix A(q), the three
 // sensor-axis angles, the boresight, and rotation vectors. Includes Eigen; include it

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // How the process's allocator treats freed memory; each executable calls this first.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Where the installed data is (mission dictionaries), found from the executable's own
 // location, so that an installed, unpacked or relocated package works as it is.

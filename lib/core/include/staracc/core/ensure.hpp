@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A broken invariant is a bug, not an error to handle: it aborts with the place and
 // the condition. Bad input from outside never reaches this; it is returned as a Result.

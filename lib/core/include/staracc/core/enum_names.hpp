@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The names an enum has in the database and the API, one table per enum: the
 // enumerators are 0, 1, 2… in the order of their names.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Result<T>: a value, or an error message that says what went wrong, where, and what
 // to do; Result<void>: success, or that message. The one failure shape of the code:

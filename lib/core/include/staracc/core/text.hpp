@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Text that comes from outside (a request, a file name, a unit name, a log line
 // built from either): checked before it is used, escaped before it is printed.

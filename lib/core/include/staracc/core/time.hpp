@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Time on the ground: UTC seconds since 1970-01-01T00:00:00Z without leap seconds
 // (POSIX time), held as a double. At 2026 epochs a double resolves 0.24 µs, far below

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Samples as CSV, for ground real-sky tests and for analysts (the paper's methods
 // serve both). Two files:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The heartbeat of a process's job workers: renews the lease of every job the process
 // runs (store::JobQueue::renew_leases), every quarter of the lease, on a store

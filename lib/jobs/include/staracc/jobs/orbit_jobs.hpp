@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The per-orbit accuracy jobs: find the orbits in the stored dual-unit samples
 // (METHODS §5), queue the job of each orbit once it is complete and its data has

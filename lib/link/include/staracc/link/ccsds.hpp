@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The CCSDS pieces shared by the decoder and the encoder: the attached sync marker,
 // the frame error control CRC and the pseudo-randomiser. Field values and time codes

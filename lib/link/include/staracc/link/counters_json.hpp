@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Link counters as JSON, for the ingest summary, the store and the API.
 

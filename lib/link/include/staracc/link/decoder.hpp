@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The incremental downlink decoder: bytes in, in chunks of any size (a file read, a
 // TCP segment, a UDP datagram), samples out. Either CADUs (sync, derandomisation, TM

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The ground-side inverse of the decoder: samples to space packets, packets to TM
 // frames and CADUs, exactly as the ICD lays them out. For the simulator's archives and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A dictionary field's bits in a packet, read and written: bit spans numbered from the
 // most significant bit (CCSDS), either byte order, two's complement of any length,

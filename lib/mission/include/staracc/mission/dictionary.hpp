@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The mission dictionary: what a satellite's downlink looks like (level-0 packets or
 // CADUs of TM frames, spacecraft id, randomisation) and where each value the engine

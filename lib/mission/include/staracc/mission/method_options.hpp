@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What a mission dictionary implies for the accuracy methods: the sample periods, the
 // nominal inter-boresight angle and the sky rate (METHODS §2–4). The per-orbit jobs,

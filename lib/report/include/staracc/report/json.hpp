@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The result of an interval analysis as JSON: the one shape that `staracc analyze
 // --json`, the per-orbit jobs and the API all give (docs/methods.md, "Result shape").

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The result of an interval analysis as a readable per-axis table for a terminal.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A simulated data set written as a ground-station archive: a plain stream of CADUs
 // exactly as the ICD lays them out, with other subsystems' packets on VC 0, idle

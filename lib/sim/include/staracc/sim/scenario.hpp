@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A physical model of two star trackers on an Earth-pointing satellite, for demos and
 // for tests that check the engine recovers what was put in. Deterministic for a seed.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The stored shapes of alerts (schema/sql/004_alerts.sql): what lib/alerts decides and
 // the API shows. Plain data; the rules and the state machine are in lib/alerts.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The alerts of the store: their tracks, the alerts and their events, written in one
 // transaction per evaluation; the rules and the state machine are in lib/alerts.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Copying a whole store into an empty PostgreSQL one (staracc migrate): every table,
 // row for row, its values as they are, then each table's rows counted on both sides.

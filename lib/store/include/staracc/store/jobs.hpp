@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The job queue of the store: one accuracy job per orbit, claimed by any number of
 // workers in any number of processes, each claim one atomic UPDATE. A claimed job is

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The orbits of the store (METHODS §5), found in the dual-unit samples or by a clock.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The webhook outbox of the store: one row per event and URL, written in the alert's
 // transaction, delivered at least once, in order per URL.

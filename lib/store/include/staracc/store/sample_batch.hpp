@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Decoded samples gathered for one store transaction, and the sink that gathers them.
 // A batch is a plain value: a link's thread fills it, the store's one writer thread

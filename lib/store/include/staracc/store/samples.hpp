@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The samples of the store: ingesting decoded downlink, the sources it came from, the
 // raw archive checkpoints, and reading intervals and pages back. Ingesting is

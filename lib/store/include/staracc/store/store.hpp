@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The store of decoded downlink and of what is made of it: one connection and a
 // repository per concern over it. The connection is an SQLite file in WAL mode (the

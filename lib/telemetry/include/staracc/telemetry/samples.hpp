@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The star tracker telemetry as plain values (no Eigen, no I/O): one definition of each
 // sample, which the decoder, the encoder, the simulator, the store and the CSV reader
