@@ -65,8 +65,8 @@ Result<void> try_bind(const Listener& l) {
   const Address a = address_of(l.endpoint);
   const int fd = ::socket(a.family, l.type | SOCK_CLOEXEC, 0);
   if (fd < 0) {
-    return make_error(ErrorKind::kInvalidInput,
-                      std::string(l.key) + ": " + text_of(l.endpoint) + ": " + std::strerror(errno));
+    return make_error(ErrorKind::kInvalidInput, std::string(l.key) + ": " + text_of(l.endpoint) +
+                                                    ": " + std::strerror(errno));
   }
   const int on = 1;
   if (l.type == SOCK_STREAM) (void)::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof on);
@@ -74,9 +74,9 @@ Result<void> try_bind(const Listener& l) {
   const int error = errno;
   ::close(fd);
   if (r != 0) {
-    return make_error(ErrorKind::kInvalidInput,
-                      std::string(l.key) + ": cannot listen on " + text_of(l.endpoint) + ": " +
-                          std::strerror(error));
+    return make_error(ErrorKind::kInvalidInput, std::string(l.key) + ": cannot listen on " +
+                                                    text_of(l.endpoint) + ": " +
+                                                    std::strerror(error));
   }
   return {};
 }
@@ -97,9 +97,9 @@ Result<void> check_addresses(const ServeConfig& c, PortCheck ports) {
   }
   for (const Endpoint& e : c.tcp_connect) {
     if (address_of(e).family == 0) {
-      return make_error(ErrorKind::kInvalidInput,
-                        "tcp_connect: '" + e.host + "' is not an IP address (names are not "
-                                                    "resolved: give the station's address)");
+      return make_error(ErrorKind::kInvalidInput, "tcp_connect: '" + e.host +
+                                                      "' is not an IP address (names are not "
+                                                      "resolved: give the station's address)");
     }
   }
   for (std::size_t i = 0; i < listeners.size(); ++i) {
