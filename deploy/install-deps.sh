@@ -18,7 +18,7 @@ packages=(
   libssl-dev openssl         # HTTPS for the API (Asio's SSL); openssl makes the test certificates
   libgtest-dev libgmock-dev  # unit tests
   libbenchmark-dev           # benchmarks
-  wrk time curl python3      # the demo and bench/ scripts (HTTP load, memory, JSON)
+  wrk time curl python3      # the demo, bench/ scripts (HTTP load, memory, JSON), lint keys
   python3-numpy python3-scipy  # bench/reference: METHODS.md again in numpy/scipy, a test and a benchmark
   lintian help2man           # the Debian package: its check, and staracc(1) from the help texts
   prometheus                 # promtool checks /metrics in the tests (Debian also starts its server)

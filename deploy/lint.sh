@@ -5,7 +5,9 @@
 # leaves one out for the tests), over the libraries, the service, the tests and the
 # benchmarks.
 #
-#   deploy/lint.sh           both; needs build-dev/compile_commands.json (cmake --preset dev)
+#   deploy/lint.sh           both; needs build-dev/compile_commands.json (cmake --preset dev);
+#                            units unchanged since they passed are not checked again
+#                            (LINT_CACHE=0: every one)
 #   deploy/lint.sh format    formatting only
 #   deploy/lint.sh fix       reformat in place
 set -euo pipefail
@@ -45,8 +47,25 @@ fi
 if [ "$what" = all ]; then
   [ -f build-dev/compile_commands.json ] || { echo "lint: run 'cmake --preset dev' first" >&2; exit 2; }
   mapfile -t units < <(git ls-files -- 'lib/*.cpp' 'service/*.cpp' 'tests/*.cpp' 'bench/*.cpp')
-  echo "lint: clang-tidy over ${#units[@]} translation units"
+  # A unit whose key (deploy/lint_keys.py: the checks, its flags, its bytes and its
+  # headers') passed before is not checked again; a fresh build directory has no
+  # cache, so CI checks every unit. LINT_CACHE=0 checks every unit here too.
+  cache=build-dev/lint-cache
+  mkdir -p "$cache"
+  declare -A key_of=()
+  if [ "${LINT_CACHE:-1}" != 0 ]; then
+    while read -r key unit; do key_of[$unit]=$key; done < <(python3 deploy/lint_keys.py build-dev "${units[@]}")
+  fi
+  todo=()
+  for u in "${units[@]}"; do
+    [ -n "${key_of[$u]:-}" ] && [ -f "$cache/${key_of[$u]}" ] || todo+=("$u")
+  done
+  echo "lint: clang-tidy over ${#todo[@]} of ${#units[@]} translation units" \
+       "($((${#units[@]} - ${#todo[@]})) unchanged since they passed)"
   # Two at a time (the machine has two cores); any finding is an error (.clang-tidy).
-  printf '%s\n' "${units[@]}" | xargs -P2 -n4 clang-tidy -p build-dev --quiet 2>/dev/null
+  # A unit that passes has its key recorded.
+  for u in "${todo[@]}"; do printf '%s %s\n' "$u" "${key_of[$u]:-none}"; done |
+    xargs -r -P2 -L1 sh -c 'clang-tidy -p build-dev --quiet "$0" 2>/dev/null &&
+                         { [ "$1" = none ] || touch "'"$cache"'/$1"; }'
 fi
 echo "lint: clean"
