@@ -28,7 +28,8 @@ Result<std::string> check(const std::string& path, PortCheck ports) {
                             c.tcp_connect.size() + (c.drop_dir.empty() ? 0U : 1U);
   return "mission " + plan.value().mission.mission + ", " + std::to_string(links) + " link(s), " +
          settings_summary(plan.value().settings) + ", API on " + c.listen.host + ":" +
-         std::to_string(c.listen.port) + (c.tls_certificate.empty() ? "" : " over TLS");
+         std::to_string(c.listen.port) + (c.tls_certificate.empty() ? "" : " over TLS") +
+         (ports == PortCheck::kRunning ? "; ports not tried (--running)" : "");
 }
 
 }  // namespace

@@ -683,7 +683,7 @@ int serve_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc serve: %s\n", r.error().c_str());
     return kExitFailure;
   }
-  const Settings settings = plan.value().settings;
+  const Settings settings = std::move(plan.value().settings);
   log(Level::kInfo, "settings: " + settings_summary(settings));
   Daemon daemon(config.value(), std::move(plan.value().mission), settings.alerts);
   struct sigaction sa {};

@@ -52,11 +52,13 @@ struct Listener {
 };
 
 // Whether two listeners would want one socket: one protocol, one port, and addresses
-// that meet (the same, or either of them every address of the host).
+// that meet (the same address however written, "::1" or "0:0:0:0:0:0:0:1", or either
+// of them every address of the host). Both are numeric: checked before this.
 bool collide(const Listener& a, const Listener& b) {
   if (a.type != b.type || a.endpoint.port != b.endpoint.port || a.endpoint.port == 0) return false;
   const Address x = address_of(a.endpoint), y = address_of(b.endpoint);
-  return x.unspecified || y.unspecified || a.endpoint.host == b.endpoint.host;
+  return x.unspecified || y.unspecified ||
+         (x.length == y.length && std::memcmp(&x.storage, &y.storage, x.length) == 0);
 }
 
 // Binds a socket as the daemon will (TCP with SO_REUSEADDR, as Asio's acceptor) and

@@ -161,6 +161,8 @@ TEST_F(Cli, CheckConfigRefusesEveryConfigServeRefusesWithTheSameWords) {
        "tcp_connect: 'station.example' is not an IP address"},
       {R"("listen": "127.0.0.1:7123", "tcp_listen": "0.0.0.0:7123")",
        "tcp_listen: 0.0.0.0:7123 is the port of listen"},
+      {R"("listen": "::1:7125", "tcp_listen": "0:0:0:0:0:0:0:1:7125")",
+       "tcp_listen: [0:0:0:0:0:0:0:1]:7125 is the port of listen ([::1]:7125)"},
       {R"("listen": "127.0.0.1:0", "tcp_listen": "0.0.0.0:7124", "udp_listen": "127.0.0.1:7124")",
        ""},  // one TCP and one UDP port of one number: no conflict, and free
       {R"("listen": "127.0.0.1:)" + held + "\"", "listen: cannot listen on 127.0.0.1:" + held},
@@ -196,6 +198,7 @@ TEST_F(Cli, CheckConfigRefusesEveryConfigServeRefusesWithTheSameWords) {
   EXPECT_EQ(run("check-config " + running.string()).status, 2);
   const Outcome reload = run("check-config --running " + running.string());
   EXPECT_EQ(reload.status, 0) << reload.out;
+  EXPECT_NE(reload.out.find("ports not tried (--running)"), std::string::npos) << reload.out;
 }
 
 TEST_F(Cli, AMissingOutputDirectoryIsAnErrorUnlessAskedToMakeIt) {
