@@ -19,7 +19,7 @@ command -v wrk >/dev/null || { echo "feeds_load: wrk missing; run deploy/install
 
 # Six passes, a day apart, so that every sample is its own.
 for i in 1 2 3 4 5 6; do
-  "$staracc" simulate --orbits "$orbits" --seed $i --start "2027-01-0${i}T00:00:00Z" --out "$work/p$i.cadu" 2>/dev/null
+  "$staracc" simulate --orbits "$orbits" --seed $i --start "2026-01-0${i}T00:00:00Z" --out "$work/p$i.cadu" 2>/dev/null
 done
 "$staracc" ingest --db "$work/clean.db" "$work"/p*.cadu > /dev/null 2>&1
 want=$(sqlite3 "$work/clean.db" "SELECT coalesce(sum(n), 0) FROM attitude_block")

@@ -15,7 +15,7 @@ trap 'rm -rf "$work"' EXIT
 # 100 orbits are about 80 MB of CADUs.
 parts=$(( (size_mb + 79) / 80 ))
 for i in $(seq 0 $((parts - 1))); do
-  start=$((1798761600 + i * 100 * 5700))
+  start=$((1767225600 + i * 100 * 5700))
   "$staracc" simulate --orbits 100 --seed $((i + 1)) --start "$start" --out "$work/part$i.cadu" 2>/dev/null
 done
 cat "$work"/part*.cadu > "$work/big.cadu"

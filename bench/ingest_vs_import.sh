@@ -25,7 +25,7 @@ ingest_s=$(python3 -c "print($end - $start)")
 python3 - "$rows" > "$work/rows.csv" <<'PY'
 import sys
 n = int(sys.argv[1])
-t = 1798761600.0
+t = 1767225600.0
 for i in range(n):
     print(f"{i % 2 + 1},{t + i * 0.5!r},0.5000000037252903,-0.49999999627470970,0.5,0.5,1,2,1")
 PY

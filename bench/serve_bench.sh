@@ -39,7 +39,7 @@ wrk -t2 -c32 -d15s --latency -s "$work/orbits.lua" http://127.0.0.1:$http_port/ 
 echo "daemon RSS after the load: $(ps -o rss= -p $pid | awk '{printf "%.1f MB", $1/1024}')"
 
 echo "== a live TCP feed of one simulated day while the API is under load"
-"$staracc" simulate --orbits 15 --seed 99 --start 2028-06-01T00:00:00Z --out "$work/day.cadu" 2>/dev/null
+"$staracc" simulate --orbits 15 --seed 99 --start 2026-06-01T00:00:00Z --out "$work/day.cadu" 2>/dev/null
 bytes=$(stat -c %s "$work/day.cadu")
 wrk -t1 -c16 -d30s -s "$work/orbits.lua" http://127.0.0.1:$http_port/ > "$work/wrk2.txt" &
 wrk_pid=$!

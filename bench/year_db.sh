@@ -14,7 +14,7 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$(dirname "$db")"
 orbits_total=$(python3 -c "print(int($days * 86400 / 5700) + 1)")
 part=400   # orbits per simulated archive
-start=1798761600
+start=1735689600  # 2025-01-01: a year of data ends before today
 done_orbits=0
 while [ "$done_orbits" -lt "$orbits_total" ]; do
   n=$(( orbits_total - done_orbits < part ? orbits_total - done_orbits : part ))

@@ -15,10 +15,10 @@ if [ -f "$demo/staracc.pid" ] && kill -0 "$(cat "$demo/staracc.pid")" 2>/dev/nul
   kill "$(cat "$demo/staracc.pid")"; sleep 1
 fi
 
-# 15 orbits a day (95 min each) from 2027-01-01T00:00:00Z; the second day continues
+# 15 orbits a day (95 min each) from 2026-01-01T00:00:00Z; the second day continues
 # the orbit count, its CCD degrading from orbit 23 on.
 "$staracc" simulate --orbits 15 --seed 1 --out "$demo/day1.cadu" > /dev/null
-"$staracc" simulate --orbits 15 --seed 2 --start $((1798761600 + 15 * 5700)) --noise CCD=2@23 \
+"$staracc" simulate --orbits 15 --seed 2 --start $((1767225600 + 15 * 5700)) --noise CCD=2@23 \
   --out "$demo/day2.cadu" > /dev/null
 "$staracc" serve --db staracc.db --listen "127.0.0.1:$port" --drop-dir "$demo/drop" --create-dirs --drop-settle 0 --settle 0 \
   > "$demo/serve.log" 2>&1 < /dev/null &

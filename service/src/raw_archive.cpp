@@ -37,7 +37,7 @@ Result<RawArchive> RawArchive::open(const fs::path& dir, const std::string& link
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) return make_error("raw archive " + folder.string() + ": " + ec.message());
-  // 2027-01-01T000000Z-<pid>-<n>.raw: sorts by time, unique within and across runs.
+  // 2026-01-01T000000Z-<pid>-<n>.raw: sorts by time, unique within and across runs.
   std::string stamp = format_iso8601(now).substr(0, 19) + "Z";
   stamp.erase(std::remove(stamp.begin(), stamp.end(), ':'), stamp.end());
   const fs::path file = folder / (stamp + "-" + std::to_string(::getpid()) + "-" +

@@ -128,7 +128,7 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
          &f.packets);
   p.value("orbits", "N", "how many 95 min orbits (default 1; fractions allowed)", &f.orbits_text);
   p.value("start", "T",
-          "first sample time, unix seconds or ISO 8601 UTC (default 2027-01-01T00:00:00Z)",
+          "first sample time, unix seconds or ISO 8601 UTC (default 2026-01-01T00:00:00Z)",
           &f.start_text);
   p.value("seed", "S", "random seed (default 1); the same seed gives the same data", &f.seed_text);
   p.values("noise", "UNIT=FACTOR",

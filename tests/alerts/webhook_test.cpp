@@ -214,12 +214,12 @@ TEST(Notification, CarriesItsOrbitsOnBoardTimeAndTheConsolesPages) {
   e.orbit = 3641;
   store::OrbitRecord orbit;
   orbit.number = 3641;
-  orbit.start = 1798761600;  // 2027-01-01T00:00:00Z, on board
-  orbit.end = 1798761600 + 5700.0;
+  orbit.start = 1767225600;  // 2026-01-01T00:00:00Z, on board
+  orbit.end = 1767225600 + 5700.0;
   const nlohmann::json n =
       notification_json(a, e, "staracc-alert-12-event-40", orbit, "https://ops.example:8443");
-  EXPECT_EQ(n["orbit_time"]["start"], "2027-01-01T00:00:00.000Z");
-  EXPECT_EQ(n["orbit_time"]["end"], "2027-01-01T01:35:00.000Z");
+  EXPECT_EQ(n["orbit_time"]["start"], "2026-01-01T00:00:00.000Z");
+  EXPECT_EQ(n["orbit_time"]["end"], "2026-01-01T01:35:00.000Z");
   EXPECT_EQ(n["console"]["alert"], "https://ops.example:8443/alerts/12");
   EXPECT_EQ(n["console"]["orbit"], "https://ops.example:8443/orbits/3641");
   EXPECT_EQ(n["alert"]["orbit"], 3641);

@@ -95,6 +95,8 @@ const Prepared& prepared() {
         [&] {
           auto c = alerts::default_alert_config(mission);
           c.webhooks = {"http://127.0.0.1:9/hook"};
+          // The simulated orbits are of January 2026: live, not backfill, here.
+          c.backfill_age_s = 3650 * 86400.0;
           return c;
         }(),
         mission);
@@ -148,7 +150,7 @@ class Service : public ServiceView {
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
     return {{"archive", LinkKind::kFile, LinkState::kIdle,
-             link::counters_json(prepared().counters).dump(), "2027-01-01T00:00:00.000Z", 0, ""}};
+             link::counters_json(prepared().counters).dump(), "2026-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   // Three snapshots 10 s apart and now's, 5 s later: 0, 1000, 1000, 1500 CADUs.
@@ -272,7 +274,7 @@ TEST_F(Api, OrbitsArePagedWithACursor) {
   EXPECT_EQ(second["orbits"][0]["number"], 3);
   EXPECT_TRUE(second["orbits"][0]["job"].is_null());  // orbit 3 is not complete
   EXPECT_TRUE(second["next_cursor"].is_null());
-  const json later = body(get("/api/v1/orbits?from=2027-01-01T01:00:00Z"));
+  const json later = body(get("/api/v1/orbits?from=2026-01-01T01:00:00Z"));
   EXPECT_EQ(later["orbits"][0]["number"], 2);
 }
 
@@ -327,7 +329,7 @@ TEST_F(Api, TrendsAreEachOrbitsFigureOrItsBucketsWithTheLimit) {
   EXPECT_NEAR(angle["buckets"]["mean"][0].get<double>(), (a1 + a2) / 2, 1e-12);
   const Response csv = get("/api/v1/trends?figure=full_band&unit=CCD&axis=x&format=csv");
   EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
-  EXPECT_EQ(csv.body.rfind("orbit,start,full_band\n1,2027-01-01T", 0), 0u) << csv.body;
+  EXPECT_EQ(csv.body.rfind("orbit,start,full_band\n1,2026-01-01T", 0), 0u) << csv.body;
   bool named = false;
   for (const auto& [k, v] : csv.headers)
     named = named || (k == "Content-Disposition" &&
@@ -351,7 +353,7 @@ TEST_F(Api, TheOrbitListAsCsvHasARowPerOrbitAndItsNextPageInALink) {
   EXPECT_FALSE(std::getline(lines, more));
   EXPECT_EQ(head.rfind("orbit,start,end,complete,job,APS_nea_x,", 0), 0u) << head;
   EXPECT_EQ(first.rfind("3,", 0), 0u) << first;
-  EXPECT_EQ(second.rfind("2,2027-01-01T", 0), 0u) << second;
+  EXPECT_EQ(second.rfind("2,2026-01-01T", 0), 0u) << second;
   EXPECT_EQ(std::count(head.begin(), head.end(), ','),
             std::count(second.begin(), second.end(), ','));
   std::string link;
@@ -614,7 +616,7 @@ TEST(ApiRouting, AnalysesSeriesAndSamplePagesAreComputedOtherReadsAreNot) {
 }
 
 TEST_F(Api, UnknownOrMalformedParametersAre400WithTheParameterNamed) {
-  const Response unknown = get("/api/v1/orbits?form=2027-01-01");
+  const Response unknown = get("/api/v1/orbits?form=2026-01-01");
   EXPECT_EQ(unknown.status, 400);
   EXPECT_NE(body(unknown)["error"]["message"].get<std::string>().find("form"), std::string::npos);
   const Response time = get("/api/v1/orbits?from=yesterday");
@@ -743,27 +745,27 @@ TEST(Access, TheTokensFileIsStrictAndItsSecretsLong) {
 
 TEST_F(Api, AnalysesOfAnyIntervalHaveTheResultShape) {
   const Response r =
-      post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z", "to": "2027-01-01T00:40:00Z"})");
+      post("/api/v1/analyses", R"({"from": "2026-01-01T00:10:00Z", "to": "2026-01-01T00:40:00Z"})");
   ASSERT_EQ(r.status, 200) << r.body;
   const json j = body(r);
-  EXPECT_EQ(j["interval"]["from"], "2027-01-01T00:10:00.000Z");
+  EXPECT_EQ(j["interval"]["from"], "2026-01-01T00:10:00.000Z");
   EXPECT_TRUE(j["units"]["CCD"]["nea"]["x"].is_number());
   EXPECT_EQ(post("/api/v1/analyses", "{").status, 400);
-  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2027-01-01T00:10:00Z"})").status, 400);
+  EXPECT_EQ(post("/api/v1/analyses", R"({"from": "2026-01-01T00:10:00Z"})").status, 400);
   EXPECT_EQ(
-      post("/api/v1/analyses", R"({"from": "2027-01-02T00:00:00Z", "to": "2027-01-01T00:00:00Z"})")
+      post("/api/v1/analyses", R"({"from": "2026-01-02T00:00:00Z", "to": "2026-01-01T00:00:00Z"})")
           .status,
       400);
   EXPECT_EQ(
-      post("/api/v1/analyses", R"({"from": "2027-01-01T00:00:00Z", "to": "2027-03-01T00:00:00Z"})")
+      post("/api/v1/analyses", R"({"from": "2026-01-01T00:00:00Z", "to": "2026-03-01T00:00:00Z"})")
           .status,
       400);
   // The query strings' time forms: unix seconds as a number or as text give the same.
   const Response unix_number =
-      post("/api/v1/analyses", R"({"from": 1798762200, "to": "1798764000"})");
+      post("/api/v1/analyses", R"({"from": 1767226200, "to": "1767228000"})");
   ASSERT_EQ(unix_number.status, 200) << unix_number.body;
   EXPECT_EQ(body(unix_number), j);
-  EXPECT_EQ(post("/api/v1/analyses", R"({"from": true, "to": 1798764000})").status, 400);
+  EXPECT_EQ(post("/api/v1/analyses", R"({"from": true, "to": 1767228000})").status, 400);
 }
 
 TEST_F(Api, AWrongMethodIs405WithTheMethodsThePathTakes) {
@@ -820,7 +822,7 @@ TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
   EXPECT_TRUE(aux["stars"]["attitude"].is_number()) << aux;
   EXPECT_TRUE(aux["mount_temp_c"].is_number()) << aux;
   const Response csv =
-      get("/api/v1/units/CCD/samples?limit=2&format=csv&from=2027-01-01T00:00:00Z");
+      get("/api/v1/units/CCD/samples?limit=2&format=csv&from=2026-01-01T00:00:00Z");
   EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
   const std::string head =
       "unit,time,q0,q1,q2,q3,valid,mode,detected,guide,attitude_stars,mount_temp_c,"
@@ -829,7 +831,7 @@ TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
   EXPECT_EQ(csv.body.find('#'), std::string::npos) << csv.body;  // no trailing comment
   // The next page in a Link header, with the query as it was.
   const std::string link = header(csv, "Link");
-  EXPECT_EQ(link.rfind("</api/v1/units/CCD/samples?format=csv&from=2027-01-01T00%3A00%3A00Z&limit=2"
+  EXPECT_EQ(link.rfind("</api/v1/units/CCD/samples?format=csv&from=2026-01-01T00%3A00%3A00Z&limit=2"
                        "&cursor=",
                        0),
             0u)
@@ -936,8 +938,8 @@ TEST_F(Api, AlertsAreFilteredByRuleUnitOrbitAndOnBoardTime) {
                         last = a["last_orbit"].is_null() ? first : a["last_orbit"].get<int>();
               return first <= 2 && 2 <= last;
             }));
-  EXPECT_EQ(ids(body(get("/api/v1/alerts?limit=1000&onboard_from=2027-01-01T00:00:00Z"
-                         "&onboard_to=2027-01-02T00:00:00Z"))["alerts"]),
+  EXPECT_EQ(ids(body(get("/api/v1/alerts?limit=1000&onboard_from=2026-01-01T00:00:00Z"
+                         "&onboard_to=2026-01-02T00:00:00Z"))["alerts"]),
             ids(all));
   EXPECT_TRUE(body(get("/api/v1/alerts?onboard_from=2030-01-01T00:00:00Z"))["alerts"].empty());
   EXPECT_TRUE(body(get("/api/v1/alerts?onboard_to=2026-01-01T00:00:00Z"))["alerts"].empty());
@@ -1116,7 +1118,7 @@ TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {
     for (const auto& [method, op] : ops.items()) {
       const std::string m = method == "get" ? "GET" : "POST";
       std::string b = target == "/api/v1/analyses"
-                          ? R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-01T00:30:00Z"})"
+                          ? R"({"from":"2026-01-01T00:00:00Z","to":"2026-01-01T00:30:00Z"})"
                           : "";
       if (target == "/api/v1/alerts/1/ack") b = R"({"comment":"openapi test"})";
       if (target == "/api/v1/alerts/1/shelve") b = R"({"duration_s":0})";

@@ -292,11 +292,11 @@ TEST_F(Cli, SimulatedRateSwingAndSlowErrorsAreRecoveredWhereThePapersMethodsMiss
 
 TEST_F(Cli, AnalyzeTableAndUnitAndInterval) {
   const Outcome r = run("analyze --csv " + path("samples.csv") +
-                        " --unit CCD --from 1798761600 --to 2027-01-01T00:30:00Z");
+                        " --unit CCD --from 1767225600 --to 2026-01-01T00:30:00Z");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Unit CCD: 900 samples"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("Unit APS"), std::string::npos);
-  EXPECT_NE(r.out.find("2027-01-01T00:30:00.000Z"), std::string::npos);
+  EXPECT_NE(r.out.find("2026-01-01T00:30:00.000Z"), std::string::npos);
   const Outcome missing = run("analyze --csv " + path("samples.csv") + " --unit XYZ");
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.out.find("no such unit"), std::string::npos);
@@ -493,7 +493,7 @@ TEST_F(Ingest, APairWithoutDualPacketsIsSimulatedProcessedAndAnalysedOnItsClock)
   packets.erase(std::remove_if(packets.begin(), packets.end(),
                                [](const nlohmann::json& p) { return p["kind"] == "dual"; }),
                 packets.end());
-  m["constants"]["node_time"] = "2027-01-01T00:00:00Z";
+  m["constants"]["node_time"] = "2026-01-01T00:00:00Z";
   const std::string mission = path("pair.json");
   std::ofstream(mission) << m.dump();
   const std::string with = " --mission " + mission;
@@ -507,7 +507,7 @@ TEST_F(Ingest, APairWithoutDualPacketsIsSimulatedProcessedAndAnalysedOnItsClock)
   ASSERT_EQ(proc.status, 0) << proc.out;
   const auto orbits = nlohmann::json::parse(proc.std_out);
   ASSERT_EQ(orbits.size(), 3u);
-  EXPECT_EQ(orbits[1]["start"], "2027-01-01T01:35:00.000Z");
+  EXPECT_EQ(orbits[1]["start"], "2026-01-01T01:35:00.000Z");
   for (std::size_t i = 0; i < 2; ++i) {
     const auto& angle = orbits[i]["result"]["angle"];
     EXPECT_EQ(angle["samples_from"], "unit A's 2 s series") << angle.dump();

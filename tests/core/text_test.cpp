@@ -28,7 +28,7 @@ TEST(Utf8, RefusesWhatJsonCannotCarry) {
 
 TEST(EscapeControl, NewlinesAndBadBytesCannotForgeALogLine) {
   EXPECT_EQ(escape_control("ops-anna"), "ops-anna");
-  EXPECT_EQ(escape_control("anna\n2027-01-01 error forged"), "anna\\x0A2027-01-01 error forged");
+  EXPECT_EQ(escape_control("anna\n2026-01-01 error forged"), "anna\\x0A2026-01-01 error forged");
   EXPECT_EQ(escape_control("a\rb\x1b[31m\x7f"), "a\\x0Db\\x1B[31m\\x7F");
   EXPECT_EQ(escape_control("\xFFz"), "\\xFFz");
   EXPECT_EQ(escape_control("\xE2\x80\xB3"), "\xE2\x80\xB3");  // valid text stays as it is

@@ -37,7 +37,7 @@ TEST(FormatIso8601, RoundsToMillisecondsAndCarries) {
 }
 
 TEST(FormatIso8601, RoundTripsThroughParse) {
-  for (double t : {0.0, 946684800.5, 1709208000.25, 1798761600.999}) {
+  for (double t : {0.0, 946684800.5, 1709208000.25, 1767225600.999}) {
     EXPECT_NEAR(parse_time(format_iso8601(t)).value(), t, 5e-4);
   }
 }

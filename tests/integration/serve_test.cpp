@@ -328,9 +328,9 @@ class Serve : public ::testing::Test {
 };
 
 TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
-  const fs::path jan = simulate("jan.cadu", 2.2, "2027-01-01T00:00:00Z");
-  const fs::path feb = simulate("feb.cadu", 1.1, "2027-02-01T00:00:00Z");
-  const fs::path mar = simulate("mar.cadu", 1.1, "2027-03-01T00:00:00Z");
+  const fs::path jan = simulate("jan.cadu", 2.2, "2026-01-01T00:00:00Z");
+  const fs::path feb = simulate("feb.cadu", 1.1, "2026-02-01T00:00:00Z");
+  const fs::path mar = simulate("mar.cadu", 1.1, "2026-03-01T00:00:00Z");
   Daemon d(dir_, http_, tcp_, udp_);
   ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
 
@@ -380,12 +380,12 @@ TEST_F(Serve, ALevel0MissionWithoutDualPacketsIsFedOverTcpAndTheDropDirectory) {
                                [](const json& p) { return p["kind"] == "dual"; }),
                 packets.end());
   m["link"]["input"] = "packets";
-  m["constants"]["node_time"] = "2027-01-01T00:00:00Z";
+  m["constants"]["node_time"] = "2026-01-01T00:00:00Z";
   const std::string mission = (dir_ / "pair.json").string();
   std::ofstream(mission) << m.dump();
   const fs::path jan = dir_ / "jan.l0", mar = dir_ / "mar.l0";
   run("simulate --mission " + mission + " --packets --orbits 2.2 --out " + jan.string());
-  run("simulate --mission " + mission + " --packets --orbits 1.1 --start 2027-03-01T00:00:00Z " +
+  run("simulate --mission " + mission + " --packets --orbits 1.1 --start 2026-03-01T00:00:00Z " +
       "--out " + mar.string());
   Daemon d(dir_, http_, tcp_, udp_, {"--mission", mission});
   ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
@@ -398,7 +398,7 @@ TEST_F(Serve, ALevel0MissionWithoutDualPacketsIsFedOverTcpAndTheDropDirectory) {
   const json done = wait_for_done_jobs(3);
   ASSERT_GE(done.size(), 3u) << http(http_, "GET", "/api/v1/jobs").body;
   const json orbit = json::parse(http(http_, "GET", "/api/v1/orbits/2").body);
-  EXPECT_EQ(orbit["orbit"]["start"], "2027-01-01T01:35:00.000Z");
+  EXPECT_EQ(orbit["orbit"]["start"], "2026-01-01T01:35:00.000Z");
   const json& angle = orbit["result"]["angle"];
   EXPECT_EQ(angle["samples_from"], "unit A's 2 s series") << angle.dump();
   EXPECT_TRUE(angle["aligned"]["angle_3sigma"].is_number()) << angle.dump();
@@ -415,7 +415,7 @@ TEST_F(Serve, ALevel0MissionWithoutDualPacketsIsFedOverTcpAndTheDropDirectory) {
 }
 
 TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
-  const fs::path jan = simulate("jan.cadu", 2.2, "2027-01-01T00:00:00Z");
+  const fs::path jan = simulate("jan.cadu", 2.2, "2026-01-01T00:00:00Z");
   const std::string clean_db = db_arg(dir_, "clean.db");
   run("ingest --db " + clean_db + " " + jan.string());
   const json want = json::parse(run("analyze --db " + clean_db + " --json"));
@@ -443,7 +443,7 @@ TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
 }
 
 TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
-  const fs::path jan = simulate("jan.cadu", 1.1, "2027-01-01T00:00:00Z");
+  const fs::path jan = simulate("jan.cadu", 1.1, "2026-01-01T00:00:00Z");
   const unsigned short station = free_port(SOCK_STREAM);
   const int listener = listen_on(station);
   ASSERT_GE(listener, 0);
@@ -663,10 +663,10 @@ std::map<std::string, long> clean_counts(const fs::path& dir, const std::vector<
 TEST_F(Serve, TwoStationsAUdpStreamAndADroppedFileAtOnceStoreEverySample) {
   // Each station's pass is a day apart, so every sample is its own; the second
   // station sends the first one's pass too (two stations seeing one pass).
-  const fs::path a = simulate("a.cadu", 1.1, "2027-01-01T00:00:00Z");
-  const fs::path b = simulate("b.cadu", 1.1, "2027-01-02T00:00:00Z");
-  const fs::path u = simulate("u.cadu", 1.1, "2027-01-03T00:00:00Z");
-  const fs::path f = simulate("f.cadu", 1.1, "2027-01-04T00:00:00Z");
+  const fs::path a = simulate("a.cadu", 1.1, "2026-01-01T00:00:00Z");
+  const fs::path b = simulate("b.cadu", 1.1, "2026-01-02T00:00:00Z");
+  const fs::path u = simulate("u.cadu", 1.1, "2026-01-03T00:00:00Z");
+  const fs::path f = simulate("f.cadu", 1.1, "2026-01-04T00:00:00Z");
   const auto want = clean_counts(dir_, {a, b, u, f});
   Daemon d(dir_, http_, tcp_, udp_);
   ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
@@ -693,7 +693,7 @@ TEST_F(Serve, TwoStationsAUdpStreamAndADroppedFileAtOnceStoreEverySample) {
 }
 
 TEST_F(Serve, KilledBeforeItsFirstCommitItStoresWhatArrivedFromTheRawArchive) {
-  const fs::path jan = simulate("jan.cadu", 1.1, "2027-01-01T00:00:00Z");
+  const fs::path jan = simulate("jan.cadu", 1.1, "2026-01-01T00:00:00Z");
   const auto want = clean_counts(dir_, {jan});
   const auto bytes = read_file(jan);
   {
@@ -822,7 +822,7 @@ TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFre
   // descriptors it fails and reports a valid object as invalid. The dev build runs it.
   GTEST_SKIP() << "not under the sanitizers: they need descriptors of their own";
 #endif
-  const fs::path jan = simulate("jan.cadu", 0.3, "2027-01-01T00:00:00Z");
+  const fs::path jan = simulate("jan.cadu", 0.3, "2026-01-01T00:00:00Z");
   Daemon d(dir_, http_, tcp_, udp_, {}, 128);
   ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
   std::vector<int> idle;
@@ -859,7 +859,7 @@ TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFre
 }
 
 TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
-  const fs::path days = simulate("days.cadu", 30, "2027-01-01T00:00:00Z");
+  const fs::path days = simulate("days.cadu", 30, "2026-01-01T00:00:00Z");
   std::ofstream(dir_ / "tokens.json")
       << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
   fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
@@ -877,7 +877,7 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   std::vector<std::string> replies;
   for (int i = 0; i < 8; ++i) {
     clients.emplace_back([&] {
-      const std::string body = R"({"from":"2027-01-01T00:00:00Z","to":"2027-01-03T00:00:00Z"})";
+      const std::string body = R"({"from":"2026-01-01T00:00:00Z","to":"2026-01-03T00:00:00Z"})";
       // Raw, for the Retry-After header that http() does not keep.
       const std::string raw =
           raw_http(http_,
@@ -1014,10 +1014,10 @@ void feed_everything(unsigned short tcp, unsigned short udp,
 
 TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   signal(SIGPIPE, SIG_IGN);  // the feeds write to a daemon that is killed under them
-  const std::vector<fs::path> files = {simulate("a.cadu", 1.1, "2027-01-01T00:00:00Z"),
-                                       simulate("b.cadu", 1.1, "2027-01-02T00:00:00Z"),
-                                       simulate("u.cadu", 1.1, "2027-01-03T00:00:00Z"),
-                                       simulate("f.cadu", 1.1, "2027-01-04T00:00:00Z")};
+  const std::vector<fs::path> files = {simulate("a.cadu", 1.1, "2026-01-01T00:00:00Z"),
+                                       simulate("b.cadu", 1.1, "2026-01-02T00:00:00Z"),
+                                       simulate("u.cadu", 1.1, "2026-01-03T00:00:00Z"),
+                                       simulate("f.cadu", 1.1, "2026-01-04T00:00:00Z")};
   std::vector<std::vector<char>> passes;
   for (const auto& f : files) passes.push_back(read_file(f));
   const std::vector<std::string> settle = {"--settle", "2"};
@@ -1151,7 +1151,7 @@ TEST_F(Serve, OverTlsCurlReadsAndWritesWithItsToken) {
   const auto analysed = shell(
       curl +
       "-o /dev/null -w '%{http_code}' -X POST -H 'Authorization: Bearer admin-0123456789abcdef' "
-      "-d '{\"from\":\"2027-01-01T00:00:00Z\",\"to\":\"2027-01-01T00:10:00Z\"}' " +
+      "-d '{\"from\":\"2026-01-01T00:00:00Z\",\"to\":\"2026-01-01T00:10:00Z\"}' " +
       url + "/api/v1/analyses");
   EXPECT_EQ(analysed.second, "200");
   // Plain HTTP to the TLS port is not served, and the daemon stays up.

@@ -68,7 +68,7 @@ class OrbitJobsTest : public ::testing::Test {
     ingest_scenario(sc, seed, name, faults);
   }
 
-  // Two batches 16 h apart: 2.2 orbits from 2027-01-01T00:00Z, and 1.2 from 16:00.
+  // Two batches 16 h apart: 2.2 orbits from 2026-01-01T00:00Z, and 1.2 from 16:00.
   void ingest_with_gap() {
     ingest(2.2);
     sim::Scenario later = sim::pujiang1_scenario(1.2, 2);
@@ -99,7 +99,7 @@ TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts)
   const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 4u);
   EXPECT_EQ(orbits[0].number, 1u);
-  EXPECT_DOUBLE_EQ(orbits[0].start, 1798761600.0);
+  EXPECT_DOUBLE_EQ(orbits[0].start, 1767225600.0);
   EXPECT_FALSE(orbits[0].partial);
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_TRUE(orbits[i].complete);
@@ -126,7 +126,7 @@ TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
   ASSERT_TRUE(third.complete);
   EXPECT_DOUBLE_EQ(*third.end, third.start + 1.25 * 5700);
   // The next orbit received starts 16 h after the first batch.
-  EXPECT_GT(orbits[3].start, 1798761600.0 + 16 * 3600.0 - 1);
+  EXPECT_GT(orbits[3].start, 1767225600.0 + 16 * 3600.0 - 1);
   for (const store::OrbitRecord& o : orbits) {
     if (o.end) {
       EXPECT_LE(*o.end - o.start, 1.25 * 5700) << "orbit " << o.number;
@@ -152,7 +152,7 @@ TEST_F(OrbitJobsTest, AStoreOfTheOldRuleHasItsLongOrbitsCutWhenFoundAgain) {
   store::OrbitRules old_rule;
   old_rule.longest_orbit_s = std::numeric_limits<double>::infinity();
   ASSERT_TRUE(store_->orbits().refresh(old_rule, 1000).ok());
-  ASSERT_GT(*store_->orbits().find(3).value()->end - 1798761600.0, 16 * 3600.0 - 1);
+  ASSERT_GT(*store_->orbits().find(3).value()->end - 1767225600.0, 16 * 3600.0 - 1);
   store_.reset();
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open((dir_ / "t.db").c_str(), &raw), SQLITE_OK);

@@ -85,7 +85,7 @@ TEST(Aos, AnAosFrameWrittenByHandDecodes) {
   cadu.push_back(0x00);
   PacketEncoder enc(m);
   telemetry::AttitudeSample s;
-  s.time = 1798761600.5;
+  s.time = 1767225600.5;
   s.q = {1, 0, 0, 0};
   s.valid = true;
   s.mode = 2;

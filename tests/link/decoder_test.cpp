@@ -6,6 +6,7 @@
 #include <random>
 
 #include "staracc/link/ccsds.hpp"
+#include "staracc/link/counters_json.hpp"
 #include "staracc/link/encoder.hpp"
 #include "staracc/sim/archive.hpp"
 
@@ -80,8 +81,8 @@ TEST(Decoder, ACaduWrittenByHandFromTheIcdDecodes) {
   // clang-format off
   const std::vector<std::uint8_t> attitude_packet = {
       0x09, 0x01, 0xC0, 0x00, 0x00, 0x1D,  // telemetry, secondary header, APID 0x101; 30 bytes follow
-      0x32, 0xC9, 0xA9, 0x00, 0x00, 0x00,  // generated 2027-01-01T00:00:00Z (CUC 852076800)
-      0x32, 0xC9, 0xA8, 0xFF, 0xC0, 0x00,  // exposure mid-time: 0.25 s before the second
+      0x30, 0xE8, 0x75, 0x80, 0x00, 0x00,  // generated 2026-01-01T00:00:00Z (CUC 820540800)
+      0x30, 0xE8, 0x75, 0x7F, 0xC0, 0x00,  // exposure mid-time: 0.25 s before the second
       0x20, 0x00, 0x00, 0x00,              // q0 = 0.5 (2^29 × 2^-30)
       0xE0, 0x00, 0x00, 0x00,              // q1 = -0.5
       0x20, 0x00, 0x00, 0x00,              // q2 = 0.5
@@ -113,7 +114,7 @@ TEST(Decoder, ACaduWrittenByHandFromTheIcdDecodes) {
   ASSERT_EQ(c.att.size(), 1u);
   EXPECT_EQ(c.att[0].first, 0u);  // unit A, APS
   const telemetry::AttitudeSample& a = c.att[0].second;
-  EXPECT_DOUBLE_EQ(a.time, 1798761600.0 - 0.25);
+  EXPECT_DOUBLE_EQ(a.time, 1767225600.0 - 0.25);
   EXPECT_DOUBLE_EQ(a.q.q0, 0.5);
   EXPECT_DOUBLE_EQ(a.q.q1, -0.5);
   EXPECT_DOUBLE_EQ(a.q.q2, 0.5);
@@ -262,6 +263,73 @@ TEST(Decoder, GarbageAloneDecodesToNothing) {
   dec.finish();
   EXPECT_EQ(dec.counters().cadus, 0u);
   EXPECT_EQ(dec.counters().bytes, junk.size());
+}
+
+// #28: a sample dated before the launch or beyond the clock's margin is counted, not
+// given; the rest of the stream is, exactly.
+TEST(Decoder, SamplesBeforeTheLaunchOrInTheFutureAreCountedNotGiven) {
+  MissionDictionary m = pujiang1();
+  const sim::SimulatedData d = sim::simulate(sim::pujiang1_scenario(0.1, 3));
+  const auto bytes = archive(m, d, {});
+  const double first = d.units[0].attitude.front().time;
+  const double last = d.units[0].attitude.back().time;
+  const auto count = [&](double clock) {
+    Collector c;
+    Decoder dec(m, c, [clock] { return clock; });
+    dec.push(bytes);
+    dec.finish();
+    return std::pair{c, dec.counters()};
+  };
+  // A clock an hour after the data: everything is plausible.
+  const auto [all, all_counters] = count(last + 3600);
+  ASSERT_GT(all.att.size(), 100u);
+  EXPECT_EQ(all_counters.before_launch + all_counters.in_future, 0u);
+  // A clock two days before the data, beyond the default margin of a day: nothing is.
+  const auto [none, none_counters] = count(first - 2 * 86400.0);
+  EXPECT_TRUE(none.att.empty());
+  EXPECT_TRUE(none.dual_.empty());
+  EXPECT_TRUE(none.aux_.empty());
+  EXPECT_EQ(none_counters.in_future, none_counters.packets);
+  EXPECT_EQ(none_counters.before_launch, 0u);
+  const auto why = why_no_samples(none_counters, m);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find(std::to_string(none_counters.in_future) +
+                      " dated more than 86400 s after this computer's clock"),
+            std::string::npos)
+      << *why;
+  // A launch in the middle of the data: the samples before it are counted, the rest
+  // given, each once.
+  const double launch = first + (last - first) / 2;
+  m.constants.launch_unix = launch;
+  const auto [half, half_counters] = count(last + 3600);
+  std::size_t before = 0;
+  for (const auto& [unit, s] : all.att) before += s.time < launch ? 1 : 0;
+  ASSERT_GT(before, 10u);
+  EXPECT_EQ(half.att.size(), all.att.size() - before);
+  for (const auto& [unit, s] : half.att) EXPECT_GE(s.time, launch);
+  EXPECT_GE(half_counters.before_launch, before);
+  EXPECT_EQ(half_counters.in_future, 0u);
+  EXPECT_FALSE(why_no_samples(half_counters, m).has_value());  // some were plausible
+  const auto [early, early_counters] = [&] {
+    MissionDictionary later = m;
+    later.constants.launch_unix = last + 1;  // launched after the data
+    Collector c;
+    Decoder dec(later, c, [last] { return last; });
+    dec.push(bytes);
+    dec.finish();
+    return std::pair{c, dec.counters()};
+  }();
+  EXPECT_TRUE(early.att.empty());
+  const auto early_why = why_no_samples(early_counters, m);
+  ASSERT_TRUE(early_why.has_value());
+  EXPECT_NE(early_why->find(std::to_string(early_counters.before_launch) +
+                            " dated before the mission's launch ("),
+            std::string::npos)
+      << *early_why;
+  std::size_t dual_before = 0;
+  for (const auto& x : all.dual_) dual_before += x.time < launch ? 1 : 0;
+  EXPECT_EQ(half.dual_.size(), all.dual_.size() - dual_before);
+  EXPECT_EQ(half_counters.packets, all_counters.packets);  // decoded, then judged
 }
 
 }  // namespace

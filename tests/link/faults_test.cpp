@@ -18,7 +18,14 @@ using mission::PacketKind;
 
 using Bytes = std::vector<std::uint8_t>;
 
-MissionDictionary mission() { return mission::default_mission().value(); }
+// PuJiang-1 without its launch date: these streams are dated from the time code's
+// epoch (2000), where the bytes are easiest to read; the plausibility of sample times
+// is Decoder.SamplesBeforeTheLaunchOrInTheFutureAreCountedNotGiven's.
+MissionDictionary mission() {
+  MissionDictionary m = mission::default_mission().value();
+  m.constants.launch_unix.reset();
+  return m;
+}
 
 struct Count : SampleSink {
   std::vector<telemetry::AttitudeSample> att;

@@ -127,15 +127,15 @@ TEST(MethodOptions, APairWithoutDualPacketsFormsItsSamplesOnTheDictionarysClock)
   packets.erase(std::remove_if(packets.begin(), packets.end(),
                                [](const nlohmann::json& p) { return p["kind"] == "dual"; }),
                 packets.end());
-  j["constants"]["node_time"] = "2027-01-01T00:30:00Z";
+  j["constants"]["node_time"] = "2026-01-01T00:30:00Z";
   j["constants"]["orbit_period_s"] = 6000;
   const auto m = parse_mission(j.dump(), "m.json");
   ASSERT_TRUE(m.ok()) << m.error();
   ASSERT_TRUE(m.value().constants.node_unix.has_value());
-  EXPECT_EQ(*m.value().constants.node_unix, 1798763400.0);
+  EXPECT_EQ(*m.value().constants.node_unix, 1767227400.0);
   const analysis::MethodOptions o = method_options(m.value());
   EXPECT_TRUE(o.angle.form_from_series);
-  EXPECT_EQ(o.angle.node_unix, 1798763400.0);
+  EXPECT_EQ(o.angle.node_unix, 1767227400.0);
   EXPECT_EQ(o.angle.orbit_period_s, 6000.0);
 }
 

@@ -69,9 +69,9 @@ TEST(SampleBlocks, ABlockComesBackBitForBit) {
   blocks::Block<AttitudeSample> att;
   blocks::Block<AuxSample> aux;
   for (int i = 0; i < 512; ++i) {
-    att.samples.push_back(attitude_at(1798761600.0 + 2 * i + 0.123456789));
+    att.samples.push_back(attitude_at(1767225600.0 + 2 * i + 0.123456789));
     att.sources.push_back(i % 3);
-    aux.samples.push_back(aux_at(1798761600.0 + 2 * i));
+    aux.samples.push_back(aux_at(1767225600.0 + 2 * i));
     aux.sources.push_back(7);
   }
   blocks::Block<AttitudeSample> att_back;
@@ -184,7 +184,7 @@ void make_version_7_store(const std::string& path) {
   ASSERT_TRUE(db.exec("BEGIN").ok());
   for (std::int64_t unit : {1, 2}) {
     for (int i = 0; i < 3000; ++i) {  // six blocks of each unit, the last one partly
-      const double t = 1798761600.0 + 2.0 * i + 0.25 * static_cast<double>(unit);
+      const double t = 1767225600.0 + 2.0 * i + 0.25 * static_cast<double>(unit);
       att.value().bind(1, unit);
       att.value().bind(2, t);
       att.value().bind(3, 0.5 + 1e-9 * i);
@@ -219,7 +219,7 @@ TEST(SampleBlocks, OpeningAVersion7StorePacksEverySampleIntoBlocks) {
       ASSERT_EQ(unit.aux.size(), 3000U) << unit.name;
       const double offset = unit.name == "APS" ? 0.25 : 0.5;
       for (std::size_t i = 0; i < unit.attitude.size(); ++i) {
-        ASSERT_EQ(unit.attitude[i].time, 1798761600.0 + 2.0 * static_cast<double>(i) + offset);
+        ASSERT_EQ(unit.attitude[i].time, 1767225600.0 + 2.0 * static_cast<double>(i) + offset);
         ASSERT_EQ(unit.attitude[i].q.q2, 0.5 + 1e-9 * static_cast<double>(i));
         ASSERT_TRUE(unit.attitude[i].valid);
         ASSERT_EQ(unit.attitude[i].mode, 2);
@@ -253,7 +253,7 @@ TEST(SampleBlocks, BatchesInAnyOrderReadBackSortedOnceAndPageAcrossBlocks) {
     auto w = s.samples().begin_ingest(mission, "a.cadu", "file", std::nullopt).value();
     // 4000 samples of unit 0 over eight blocks, in three batches: the odd ones
     // backwards, then the even ones, then every tenth again.
-    const double t0 = 1798761600.0;
+    const double t0 = 1767225600.0;
     SampleBatch odd, even, again;
     for (int i = 3999; i >= 0; --i) {
       (i % 2 == 1 ? odd : even).attitude.emplace_back(0, attitude_at(t0 + 2.0 * i));

@@ -58,10 +58,12 @@ async function main() {
   fs.writeFileSync(path.join(dir, 'tokens.json'), JSON.stringify({
     tokens: [{ name: 'ops-anna', role: 'operate', token }] }), { mode: 0o600 });
   fs.writeFileSync(path.join(dir, 'c.json'), JSON.stringify({ tokens_file: path.join(dir, 'tokens.json') }));
-  // Live orbits (hours back); the CCD's noise doubles from orbit 2 on, so alerts open
-  // at orbit 3 (persistence 2) to acknowledge.
+  // Live orbits (hours back); the CCD's noise doubles from the second orbit on, so alerts
+  // open at the third (persistence 2) to acknowledge. The simulator counts its 95-minute
+  // orbits from its node epoch, 2026-01-01T00:00:00Z.
   const start = Math.floor(Date.now() / 1000) - 6 * 3600;
-  execFileSync(binary, ['simulate', '--orbits', '3.2', '--noise', 'CCD=2@2', '--start', String(start),
+  const second = Math.floor((start - 1767225600) / 5700) + 2;
+  execFileSync(binary, ['simulate', '--orbits', '3.2', '--noise', `CCD=2@${second}`, '--start', String(start),
                         '--out', path.join(dir, 'pass.cadu')], { stdio: 'ignore' });
   const port = await freePort();
   const base = `http://127.0.0.1:${port}`;
@@ -127,14 +129,16 @@ async function main() {
     const cell = await page.$eval(`#latest tr[data-orbit="${withResult.number}"] td.num`, (td) => td.textContent);
     check(cell === withResult.headline.APS.nea.x.toFixed(2), `overview: orbit ${withResult.number} APS NEA x is ${cell}`);
     // The healthy orbit is within its limits and the noisier ones over them; the alerts
-    // open at orbit 3 and no earlier.
+    // open at the third orbit and no earlier.
+    // The data start 6 h ago, so its orbits carry today's numbers: the first is `o1`.
+    const o1 = Math.min(...latest.map((o) => o.number));
     const ccdNea = (o) => page.$eval(`#latest tr[data-orbit="${o}"]:not(.first) td.num`, (td) => td.className);
-    check(!/over/.test(await ccdNea(1)) && /over/.test(await ccdNea(2)),
-          `overview: CCD NEA x of orbit 1 (${await ccdNea(1)}) within and of orbit 2 (${await ccdNea(2)}) over its limit`);
+    check(!/over/.test(await ccdNea(o1)) && /over/.test(await ccdNea(o1 + 1)),
+          `overview: CCD NEA x of orbit ${o1} (${await ccdNea(o1)}) within and of orbit ${o1 + 1} (${await ccdNea(o1 + 1)}) over its limit`);
     const opened = (await get('/api/v1/alerts?limit=1000')).alerts;
-    check(opened.length > 0 && opened.every((a) => a.first_orbit >= 3) &&
-          opened.some((a) => a.rule === 'nea' && a.subject === 'CCD x' && a.first_orbit === 3),
-          `alerts open from orbit 3 on: ${opened.map((a) => `${a.rule} ${a.subject} at ${a.first_orbit}`).join(', ')}`);
+    check(opened.length > 0 && opened.every((a) => a.first_orbit >= o1 + 2) &&
+          opened.some((a) => a.rule === 'nea' && a.subject === 'CCD x' && a.first_orbit === o1 + 2),
+          `alerts open from orbit ${o1 + 2} on: ${opened.map((a) => `${a.rule} ${a.subject} at ${a.first_orbit}`).join(', ')}`);
     const firstTrend = await page.$eval('#trends .plot', (p) => p.dataset.title);
     const trendPoints = (await plotOf(firstTrend, '#trends')).x.length;
     check(trendPoints === latest.filter((o) => o.headline && Object.keys(o.headline).length).length,

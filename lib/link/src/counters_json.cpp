@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
+#include "staracc/core/time.hpp"
+
 namespace staracc::link {
 
 // The dictionary's types, read on every line below.
@@ -36,6 +38,8 @@ void each_scalar(C& c, F f) {
   f("packets_missing", c.packets_missing);
   f("bad_packet_headers", c.bad_packet_headers);
   f("truncated_packets", c.truncated_packets);
+  f("before_launch", c.before_launch);
+  f("in_future", c.in_future);
   f("attitude_samples", c.attitude_samples);
   f("aux_samples", c.aux_samples);
   f("orbit_angle_samples", c.orbit_angle_samples);
@@ -77,6 +81,8 @@ constexpr std::pair<std::string_view, std::string_view> kCounterHelp[] = {
     {"packets_missing", "Packets missing in those jumps."},
     {"bad_packet_headers", "Level-0 input: bytes that are no packet header."},
     {"truncated_packets", "Level-0 input: packets cut short by the end of the data."},
+    {"before_launch", "Samples not stored: dated before the mission's launch."},
+    {"in_future", "Samples not stored: dated later than the clock allows (future_margin_s)."},
     {"attitude_samples", "Attitude samples decoded."},
     {"aux_samples", "Auxiliary samples (star counts, temperatures) decoded."},
     {"orbit_angle_samples", "Orbit-frame angle samples decoded."},
@@ -156,6 +162,20 @@ std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDi
   if (c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples > 0)
     return std::nullopt;
   const std::string n = std::to_string(c.bytes) + " bytes";
+  if (c.before_launch + c.in_future > 0) {
+    const auto& k = mission.constants;
+    std::string why;
+    if (c.before_launch > 0)
+      why = std::to_string(c.before_launch) + " dated before the mission's launch (" +
+            format_iso8601(k.launch_unix.value_or(0)) + ")";
+    if (c.in_future > 0)
+      why += (why.empty() ? "" : ", ") + std::to_string(c.in_future) + " dated more than " +
+             std::to_string(static_cast<long long>(k.future_margin_s)) +
+             " s after this computer's clock";
+    return "no plausible sample in " + n + ": " + why +
+           ". Check the time fields' epoch in the mission dictionary, the on-board clock, and "
+           "this computer's clock";
+  }
   if (mission.input == mission::Input::kPackets) {
     if (c.packets == 0)
       return "no packet of the mission's APIDs in " + n + " of level-0 packets (" +

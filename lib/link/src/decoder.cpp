@@ -2,6 +2,7 @@
 #include "staracc/link/decoder.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 
 #include "reed_solomon.hpp"
@@ -76,6 +77,8 @@ void combine(LinkCounters& a, const LinkCounters& o, Op op) {
                       {&a.packets_missing, &o.packets_missing},
                       {&a.bad_packet_headers, &o.bad_packet_headers},
                       {&a.truncated_packets, &o.truncated_packets},
+                      {&a.before_launch, &o.before_launch},
+                      {&a.in_future, &o.in_future},
                       {&a.attitude_samples, &o.attitude_samples},
                       {&a.aux_samples, &o.aux_samples},
                       {&a.orbit_angle_samples, &o.orbit_angle_samples},
@@ -105,8 +108,8 @@ LinkCounters& LinkCounters::operator-=(const LinkCounters& o) {
 }
 
 struct Decoder::State {
-  State(const MissionDictionary& m, SampleSink& s)
-      : mission(m), sink(s), cadu_length(4 + m.frames.codeblock_length()) {
+  State(const MissionDictionary& m, SampleSink& s, WallClock clock)
+      : mission(m), sink(s), now(std::move(clock)), cadu_length(4 + m.frames.codeblock_length()) {
     if (m.frames.randomized) pn = pseudo_random_sequence(m.frames.codeblock_length());
     by_apid.resize(2048);
     last_sequence.assign(2048, -1);
@@ -127,6 +130,8 @@ struct Decoder::State {
 
   const MissionDictionary& mission;
   SampleSink& sink;
+  WallClock now;
+  double latest_plausible = 0;  // now() + the margin, at the start of each push
   const std::size_t cadu_length;
   std::vector<std::uint8_t> pn;
   std::vector<CompiledLayout> by_apid;
@@ -474,8 +479,23 @@ struct Decoder::State {
       v[f.role] = f.read(p.data());
       have[f.role] = true;
     }
+    if (have[static_cast<std::size_t>(Role::kTime)] && !plausible(at(v, Role::kTime))) return;
     emit(*c.layout, p.data(), v, have);
     if (c.carries_aux) emit_aux(*c.layout, v, have);
+  }
+
+  // Whether the mission can have sent a sample of this time
+  // (mission::MissionConstants::launch_unix); one it cannot is counted. A NaN is none.
+  bool plausible(double t) {
+    if (t > latest_plausible) {
+      ++counters.in_future;
+      return false;
+    }
+    if (!(t >= mission.constants.launch_unix.value_or(-1e300))) {
+      ++counters.before_launch;
+      return false;
+    }
+    return true;
   }
 
   // A jump in an APID's 14-bit sequence count: packets lost before this one.
@@ -559,10 +579,17 @@ struct Decoder::State {
   }
 };
 
-Decoder::Decoder(const MissionDictionary& mission, SampleSink& sink)
-    : state_(std::make_unique<State>(mission, sink)) {}
+double system_clock_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+Decoder::Decoder(const MissionDictionary& mission, SampleSink& sink, WallClock now)
+    : state_(std::make_unique<State>(mission, sink, std::move(now))) {}
 Decoder::~Decoder() = default;
-void Decoder::push(std::span<const std::uint8_t> bytes) { state_->push(bytes); }
+void Decoder::push(std::span<const std::uint8_t> bytes) {
+  state_->latest_plausible = state_->now() + state_->mission.constants.future_margin_s;
+  state_->push(bytes);
+}
 void Decoder::finish() { state_->finish(); }
 const LinkCounters& Decoder::counters() const { return state_->counters; }
 std::uint64_t Decoder::resume_offset() const { return state_->resume_offset(); }

@@ -125,7 +125,7 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
       c, "constants",
       {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s", "nominal_sample_period_s",
        "dual_sample_period_s", "window_s", "angle_3sigma_limit_arcsec", "nea_spec_arcsec",
-       "lsfe_spec_arcsec", "mount_temp_range_c", "node_time"});
+       "lsfe_spec_arcsec", "mount_temp_range_c", "node_time", "launch_time", "future_margin_s"});
   auto opt = [&](const char* key, double& value, double lo, double hi, const char* meaning) {
     if (c.contains(key)) value = r.number_in(c, "constants", key, lo, hi, true, meaning);
   };
@@ -140,6 +140,10 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
       "seconds, above 0 and at most an hour");
   opt("window_s", out.window_s, 0, 86400, "seconds, above 0 and at most a day");
   if (c.contains("node_time")) out.node_unix = parse::parse_epoch(c, "constants", "node_time", r);
+  if (c.contains("launch_time"))
+    out.launch_unix = parse::parse_epoch(c, "constants", "launch_time", r);
+  opt("future_margin_s", out.future_margin_s, 0, 366 * 86400.0,
+      "seconds, above 0 and at most a year");
   opt("angle_3sigma_limit_arcsec", out.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
   auto axes = [&](const char* key, std::array<double, 3>& value) {
     if (!c.contains(key)) return;

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -62,6 +63,8 @@ struct LinkCounters {
                                          // first header pointer says the next one starts
   std::array<std::uint64_t, 2048> packets_by_apid{};
   std::array<std::uint64_t, 2048> sequence_gaps_by_apid{};
+  std::uint64_t before_launch = 0;  // samples dated before the mission's launch: not given
+  std::uint64_t in_future = 0;      // samples dated beyond the clock's margin: not given
   std::uint64_t attitude_samples = 0, aux_samples = 0, orbit_angle_samples = 0, dual_samples = 0;
 
   LinkCounters& operator+=(const LinkCounters& other);
@@ -69,9 +72,15 @@ struct LinkCounters {
   LinkCounters& operator-=(const LinkCounters& other);
 };
 
+// The receiving computer's clock, unix seconds: samples dated more than the mission's
+// future_margin_s after it are not plausible. Tests give a fixed one.
+using WallClock = std::function<double()>;
+double system_clock_now();
+
 class Decoder {
  public:
-  Decoder(const mission::MissionDictionary& mission, SampleSink& sink);
+  Decoder(const mission::MissionDictionary& mission, SampleSink& sink,
+          WallClock now = system_clock_now);
   ~Decoder();
   Decoder(const Decoder&) = delete;
   Decoder& operator=(const Decoder&) = delete;

@@ -200,6 +200,12 @@ struct MissionConstants {
   // METHODS §5 without dual-unit packets: the time of an ascending node, from which
   // orbits of orbit_period_s are counted (orbit 1 starts there).
   std::optional<double> node_unix;
+  // Which sample times are plausible (a sample outside is counted and not stored): not
+  // before the launch, where the dictionary gives it, and not more than
+  // future_margin_s after the receiving computer's clock. A time outside is a wrong
+  // epoch, a bit error that the CRC missed, or an on-board clock that was never set.
+  std::optional<double> launch_unix;
+  double future_margin_s = 86400;
 };
 
 // What arrives on the link: CADUs of transfer frames, or level-0 packets back to back.

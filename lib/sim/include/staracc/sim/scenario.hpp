@@ -53,7 +53,7 @@ struct TrackerSpec {
 };
 
 struct Scenario {
-  double start_time = 1798761600.0;  // 2027-01-01T00:00:00Z
+  double start_time = 1767225600.0;  // 2026-01-01T00:00:00Z
   double duration_s = 3600;
   double read_period_s = 2.0;        // the OBC reads each unit every 2 s (ICD §4.1)
   std::size_t dual_every_reads = 8;  // and both together every 16 s (ICD §4.3)
@@ -61,7 +61,7 @@ struct Scenario {
   // Orbit first_orbit begins at its ascending node at node_epoch; a start later than
   // that continues the count (a data set of February has February's orbit numbers);
   // one earlier counts from first_orbit at the last node before the start.
-  double node_epoch = 1798761600.0;
+  double node_epoch = 1767225600.0;
   double node_offset_s = 0;  // and the start is this much further past a node
   std::uint32_t first_orbit = 1;
   attitude::Quaternion body_at_start;  // at the node of first_orbit (node_epoch)
