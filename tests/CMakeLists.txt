@@ -38,7 +38,7 @@ staracc_test(csv SOURCES csv/samples_csv_test.cpp DEPS staracc::csv staracc::sim
 staracc_test(report SOURCES report/json_test.cpp DEPS staracc::report staracc::sim)
 
 # The command line as a user meets it: runs the built staracc executable.
-staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json)
+staracc_test(cli SOURCES cli/cli_test.cpp DEPS nlohmann_json::nlohmann_json SQLite::SQLite3)
 target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:staracc>"
                            STARACC_MISSION_FILE="${PROJECT_SOURCE_DIR}/schema/missions/pujiang1.json"
                            STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
@@ -62,7 +62,7 @@ staracc_test(link SOURCES link/decoder_test.cpp link/faults_test.cpp link/fields
              DEPS staracc::link staracc::sim staracc::mission_methods)
 target_compile_definitions(test_link PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
                            STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
-staracc_test(store SOURCES store/store_test.cpp store/missions_test.cpp store/sql_test.cpp store/sample_blocks_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
+staracc_test(store SOURCES store/store_test.cpp store/missions_test.cpp store/sql_test.cpp store/sample_blocks_test.cpp store/orbit_identity_test.cpp DEPS staracc::store staracc::sim SQLite::SQLite3)
 staracc_test_on_postgres(store)
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)

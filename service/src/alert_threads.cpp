@@ -64,7 +64,7 @@ void log_transition(const store::AlertTransition& t) {
 }
 
 void log_job_outcome(const jobs::JobOutcome& outcome) {
-  const std::string orbit = "orbit " + std::to_string(outcome.orbit);
+  const std::string& orbit = outcome.orbit_label;
   if (outcome.result) {
     log(Level::kInfo, "jobs: " + orbit + " done in " +
                           std::to_string(static_cast<int>(outcome.duration_s * 1000)) + " ms");

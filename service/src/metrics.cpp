@@ -80,8 +80,11 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
   const nlohmann::json r = nlohmann::json::parse(job->result_json, nullptr, false);
   if (!r.is_object()) return;
   out.family("staracc_last_orbit_number", "gauge",
-             "The newest complete orbit whose accuracy job is done.");
-  out.sample("staracc_last_orbit_number", job->orbit);
+             "The on-board number of the newest complete orbit whose accuracy job is done.");
+  out.sample("staracc_last_orbit_number", orbit ? orbit->number : 0);
+  out.family("staracc_last_orbit_id", "gauge",
+             "That orbit's id in the store (/api/v1/orbits/@ID): numbers may repeat.");
+  out.sample("staracc_last_orbit_id", job->orbit_id);
   if (orbit && orbit->end) {
     out.family("staracc_last_orbit_end_timestamp_seconds", "gauge",
                "When that orbit ended, unix seconds.");

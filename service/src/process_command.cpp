@@ -114,8 +114,8 @@ Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDicti
         ++ran;
         if (const Result<void>& r = outcome.value()->result; !r) {
           ++failed;
-          std::fprintf(stderr, "staracc process: orbit %u failed: %s\n", outcome.value()->orbit,
-                       r.error().c_str());
+          std::fprintf(stderr, "staracc process: %s failed: %s\n",
+                       outcome.value()->orbit_label.c_str(), r.error().c_str());
         }
       }
     }
@@ -157,11 +157,12 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
     for (const std::string& u : units) {
       for (const char* axis : {" x", " y", " z"}) header += " " + pad_left(u + axis, 8);
     }
-    std::printf("%6s  %-24s  %-7s  %-8s %s%s\n", "orbit", "start", "partial", "job", header.c_str(),
+    std::printf("%6s  %6s  %-24s  %-7s  %-8s %s%s\n", "orbit", "id", "start", "partial", "job",
+                header.c_str(),
                 pair ? "   angle 3s" : "");
   }
   for (const store::OrbitRecord& o : orbits.value()) {
-    auto found = store.jobs().find(o.number);
+    auto found = store.jobs().find(o.id);
     if (!found) return found.failure();
     const std::optional<store::JobRecord>& job = found.value();
     const nlohmann::json result = job && !job->result_json.empty()
@@ -172,6 +173,7 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
     if (json_out) {
       out.push_back(
           {{"orbit", o.number},
+           {"id", o.id},
            {"start", format_iso8601(o.start)},
            {"end", o.end ? nlohmann::json(format_iso8601(*o.end)) : nlohmann::json(nullptr)},
            {"partial", o.partial},
@@ -188,7 +190,7 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
     }
     const std::string angle =
         pair ? "  " + pad_left(figure(result, {"angle", "aligned", "angle_3sigma"}), 9) : "";
-    std::printf("%6u  %-24s  %-7s  %-8s %s%s\n", o.number, format_iso8601(o.start).c_str(),
+    std::printf("%6u  %6u  %-24s  %-7s  %-8s %s%s\n", o.number, o.id, format_iso8601(o.start).c_str(),
                 o.partial ? "partial" : "", state.c_str(), figures.c_str(), angle.c_str());
   }
   if (json_out) {

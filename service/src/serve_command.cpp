@@ -167,10 +167,24 @@ class Daemon : public api::ServiceView {
            {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
             store::DeliveryState::kExpired},
            store::delivery_state_name, st.outbox().counts());
+    if (auto events = st.orbits().counter_events()) {
+      std::map<store::CounterEventKind, double> by_kind;
+      for (const store::CounterEvent& e : events.value()) ++by_kind[e.kind];
+      out.family("staracc_orbit_numbering_events_total", "counter",
+                 "Orbits where the on-board orbit counter did not count on (docs/store.md): "
+                 "back (a reset), repeat (a number seen at another time), jump.");
+      for (const auto kind : {store::CounterEventKind::kBack, store::CounterEventKind::kRepeat,
+                              store::CounterEventKind::kJump}) {
+        out.sample("staracc_orbit_numbering_events_total",
+                   {{"kind", store::counter_event_name(kind)}}, by_kind[kind]);
+      }
+    } else {
+      log(Level::kError, "metrics: the orbit counter's events: " + events.error());
+    }
     if (auto latest = st.jobs().latest_done()) {
       std::optional<store::OrbitRecord> orbit;
       if (latest.value()) {
-        if (auto o = st.orbits().find(latest.value()->orbit)) orbit = o.value();
+        if (auto o = st.orbits().find(latest.value()->orbit_id)) orbit = o.value();
       }
       write_orbit_figures(out, latest.value(), orbit);
     } else {
@@ -283,10 +297,10 @@ class Daemon : public api::ServiceView {
     for (const auto& o : evaluated.value()) {
       if (!o.alerts_result) {
         log(Level::kError,
-            "alerts: orbit " + std::to_string(o.orbit) + ": " + o.alerts_result.error());
+            "alerts: " + o.orbit_label + ": " + o.alerts_result.error());
         continue;
       }
-      log(Level::kInfo, "alerts: orbit " + std::to_string(o.orbit) + " evaluated after a restart");
+      log(Level::kInfo, "alerts: " + o.orbit_label + " evaluated after a restart");
       for (const auto& t : o.alerts) log_transition(t);
     }
   }

@@ -159,7 +159,7 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   }
   ASSERT_EQ(store_->jobs().unevaluated().value().size(), 6u);
   jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
-  for (const auto& o : j.evaluate_pending().value()) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit;
+  for (const auto& o : j.evaluate_pending().value()) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit_label;
   EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
   const auto recovered = alert_summary();
   EXPECT_TRUE(j.evaluate_pending().value().empty());
@@ -207,8 +207,8 @@ TEST_F(Engine, AFailedAlertStepRollsBackTheStepsButNeverTheResult) {
   EXPECT_TRUE(all_alerts().empty());
   EXPECT_TRUE(store_->outbox().counts().value().empty());
   for (const auto& job : store_->jobs().all().value()) {
-    EXPECT_EQ(job.state, store::JobState::kDone) << job.orbit;
-    EXPECT_FALSE(job.result_json.empty()) << job.orbit;
+    EXPECT_EQ(job.state, store::JobState::kDone) << job.orbit_id;
+    EXPECT_FALSE(job.result_json.empty()) << job.orbit_id;
   }
   const auto unevaluated = store_->jobs().unevaluated().value().size();
   EXPECT_GE(unevaluated, 1u);
@@ -218,7 +218,7 @@ TEST_F(Engine, AFailedAlertStepRollsBackTheStepsButNeverTheResult) {
   jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
   const auto evaluated = j.evaluate_pending().value();
   EXPECT_EQ(evaluated.size(), unevaluated);
-  for (const auto& o : evaluated) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit;
+  for (const auto& o : evaluated) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit_label;
   EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
   const auto recovered = alert_summary();
   store_.emplace(store::Store::open(testing::store_location(dir_, "clean.db")).value());
@@ -260,7 +260,7 @@ TEST_F(Engine, AStoreCopiedIntoPostgresHasTheSameAlertsJobsAndOutbox) {
   const auto copied_jobs = store_->jobs().all().value();
   ASSERT_EQ(copied_jobs.size(), jobs.size());
   for (std::size_t i = 0; i < jobs.size(); ++i)
-    EXPECT_EQ(copied_jobs[i].result_json, jobs[i].result_json) << jobs[i].orbit;
+    EXPECT_EQ(copied_jobs[i].result_json, jobs[i].result_json) << jobs[i].orbit_id;
   EXPECT_EQ(store_->outbox().counts().value(), outbox);
   EXPECT_EQ(store_->table_counts().value(), samples);
   // Ids go on above the copied ones: more data and its jobs store as before.
@@ -405,7 +405,7 @@ TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
   EXPECT_EQ(r.value()[0].alert.rule, "job_failed");
   EXPECT_EQ(r.value()[0].alert.message,
             "jobs job_failed 1 failures above the limit 0.5 for 1 evaluation(s) "
-            "(orbit 12: cannot read the orbit's samples: disk I/O error)");
+            "(orbit id 12: cannot read the orbit's samples: disk I/O error)");
   EXPECT_EQ(engine.on_job(store_->alerts(), 13, now, "no samples", now).value()[0].event.kind,
             store::AlertEventKind::kUpdate);
   EXPECT_EQ(engine.on_job(store_->alerts(), 14, now, "", now).value()[0].event.kind,

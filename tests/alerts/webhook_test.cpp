@@ -211,8 +211,10 @@ TEST(Notification, CarriesItsOrbitsOnBoardTimeAndTheConsolesPages) {
   a.rule = "nea";
   a.subject = "CCD z";
   store::AlertEvent e;
-  e.orbit = 3641;
+  e.orbit = 17;  // the orbit's id; its number is 3641
+  e.orbit_number = 3641;
   store::OrbitRecord orbit;
+  orbit.id = 17;
   orbit.number = 3641;
   orbit.start = 1767225600;  // 2026-01-01T00:00:00Z, on board
   orbit.end = 1767225600 + 5700.0;
@@ -221,8 +223,9 @@ TEST(Notification, CarriesItsOrbitsOnBoardTimeAndTheConsolesPages) {
   EXPECT_EQ(n["orbit_time"]["start"], "2026-01-01T00:00:00.000Z");
   EXPECT_EQ(n["orbit_time"]["end"], "2026-01-01T01:35:00.000Z");
   EXPECT_EQ(n["console"]["alert"], "https://ops.example:8443/alerts/12");
-  EXPECT_EQ(n["console"]["orbit"], "https://ops.example:8443/orbits/3641");
+  EXPECT_EQ(n["console"]["orbit"], "https://ops.example:8443/orbits/@17");
   EXPECT_EQ(n["alert"]["orbit"], 3641);
+  EXPECT_EQ(n["alert"]["orbit_id"], 17);
 }
 
 TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {

@@ -204,7 +204,7 @@ const ApiOptions Api::options_ = [] {
 
 TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(get("/healthz").status, 200);
-  EXPECT_EQ(body(get("/healthz"))["schema_version"], 10);
+  EXPECT_EQ(body(get("/healthz"))["schema_version"], 11);
   HttpMetrics m;
   m.record(200, 0.0004);
   m.record(404, 0.02);
@@ -297,8 +297,14 @@ TEST_F(Api, OrbitsNewestFirstWithOrderDesc) {
   EXPECT_EQ(nea["unit"], "arcsec");
   EXPECT_EQ(nea["limit"], (json{{"x", 5.0}, {"y", 5.0}, {"z", 35.0}}));
   EXPECT_TRUE(first["orbits"][1]["headline"]["CCD"]["nea_detrended"]["limit"].is_null());
-  ASSERT_EQ(first["next_cursor"], "2");
-  const json second = body(get("/api/v1/orbits?order=desc&limit=2&cursor=2"));
+  // The cursor is the last orbit's start, in full.
+  const auto last_shown =
+      service_->store().orbits().find(first["orbits"][1]["id"].get<std::uint32_t>()).value();
+  ASSERT_TRUE(last_shown.has_value());
+  char full[32];
+  std::snprintf(full, sizeof full, "%.17g", last_shown->start);
+  ASSERT_EQ(first["next_cursor"], full);
+  const json second = body(get("/api/v1/orbits?order=desc&limit=2&cursor=" + first["next_cursor"].get<std::string>()));
   ASSERT_EQ(second["orbits"].size(), 1u);
   EXPECT_EQ(second["orbits"][0]["number"], 1);
   EXPECT_TRUE(second["next_cursor"].is_null());
@@ -351,16 +357,17 @@ TEST_F(Api, TheOrbitListAsCsvHasARowPerOrbitAndItsNextPageInALink) {
   std::getline(lines, first);
   std::getline(lines, second);
   EXPECT_FALSE(std::getline(lines, more));
-  EXPECT_EQ(head.rfind("orbit,start,end,complete,job,APS_nea_x,", 0), 0u) << head;
-  EXPECT_EQ(first.rfind("3,", 0), 0u) << first;
-  EXPECT_EQ(second.rfind("2,2026-01-01T", 0), 0u) << second;
+  EXPECT_EQ(head.rfind("orbit,id,start,end,complete,job,APS_nea_x,", 0), 0u) << head;
+  EXPECT_EQ(first.rfind("3,3,", 0), 0u) << first;
+  EXPECT_EQ(second.rfind("2,2,2026-01-01T", 0), 0u) << second;
   EXPECT_EQ(std::count(head.begin(), head.end(), ','),
             std::count(second.begin(), second.end(), ','));
   std::string link;
   for (const auto& [k, v] : r.headers) {
     if (k == "Link") link = v;
   }
-  EXPECT_EQ(link, "</api/v1/orbits?format=csv&limit=2&order=desc&cursor=2>; rel=\"next\"");
+  EXPECT_EQ(link.rfind("</api/v1/orbits?format=csv&limit=2&order=desc&cursor=", 0), 0u) << link;
+  EXPECT_NE(link.find(">; rel=\"next\""), std::string::npos) << link;
 }
 
 TEST_F(Api, TheAlertRulesAreServedWithTheirLimits) {
@@ -846,6 +853,48 @@ TEST_F(Api, UnitsAndTheirSamplesAsJsonAndCsv) {
   EXPECT_TRUE(back.value()[0].aux[0].stars);
   EXPECT_EQ(get("/api/v1/units/XYZ/samples").status, 404);
   EXPECT_EQ(get("/api/v1/units/APS/samples?format=xml").status, 400);
+}
+
+// #29: a number two orbits have (an older archive, an on-board reset) is a 409 that
+// lists both with the id that names each; "@ID" names one whatever the store holds.
+TEST_F(Api, AnOrbitNumberTwoOrbitsHaveIsA409WithTheCandidatesAndAnIdNamesOne) {
+  store::Store& st = service_->primary_store();
+  const auto mission = mission::default_mission().value();
+  sim::Scenario older = sim::pujiang1_scenario(1.2, 5);  // orbits 1 and 2, a month before
+  older.start_time -= 31 * 86400.0;
+  older.node_epoch = older.start_time;
+  ingest(st, mission, older, "older.cadu");
+  ASSERT_TRUE(st.orbits().refresh(jobs::orbit_rules(mission, 5), 0).ok());
+
+  const Response r = get("/api/v1/orbits/1");
+  EXPECT_EQ(r.status, 409);
+  const json b = body(r);
+  EXPECT_EQ(b["error"]["code"], "ambiguous_orbit");
+  ASSERT_EQ(b["error"]["candidates"].size(), 2u);
+  const json older_one = b["error"]["candidates"][0];
+  EXPECT_EQ(older_one["number"], 1);
+  EXPECT_LT(older_one["start"].get<std::string>(), b["error"]["candidates"][1]["start"].get<std::string>());
+  const std::string ref = older_one["ref"];
+  EXPECT_EQ(ref, "@" + std::to_string(older_one["id"].get<int>()));
+  const Response one = get("/api/v1/orbits/" + ref);
+  ASSERT_EQ(one.status, 200);
+  EXPECT_EQ(body(one)["orbit"]["id"], older_one["id"]);
+  EXPECT_EQ(body(one)["orbit"]["start"], older_one["start"]);
+  EXPECT_EQ(get("/api/v1/orbits/3").status, 200);  // January's alone
+  EXPECT_EQ(get("/api/v1/orbits/@99999").status, 404);
+  EXPECT_EQ(get("/api/v1/orbits/@x").status, 400);
+  EXPECT_EQ(get("/api/v1/orbits/1/series?kind=nea").status, 409);
+  const Response series = get("/api/v1/orbits/" + ref + "/series?kind=nea&unit=APS");
+  ASSERT_EQ(series.status, 200);
+  EXPECT_EQ(body(series)["orbit_id"], older_one["id"]);
+  EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 409);
+  // The list is in time order, the older orbits first, each with its id.
+  const json list = body(get("/api/v1/orbits?limit=2"));
+  EXPECT_EQ(list["orbits"][0]["id"], older_one["id"]);
+  EXPECT_EQ(list["orbits"][1]["number"], 2);
+  const json next = body(get("/api/v1/orbits?limit=2&cursor=" + list["next_cursor"].get<std::string>()));
+  EXPECT_EQ(next["orbits"][0]["number"], 1);  // January's
+  EXPECT_GT(next["orbits"][0]["start"].get<std::string>(), list["orbits"][1]["start"].get<std::string>());
 }
 
 TEST_F(Api, JobsAndLinks) {

@@ -3,6 +3,7 @@
 // exit status.
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 
 #include <arpa/inet.h>
@@ -655,6 +656,57 @@ TEST_F(Ingest, ProcessRunsEveryCompleteOrbitsJobOnceAndSaysWhichAreOpen) {
     EXPECT_EQ(second[i]["result"]["units"], orbits[i]["result"]["units"]) << i;
   EXPECT_EQ(run("process --db " + path("none.db")).status, 1);
   EXPECT_EQ(run("process --db " + db + " --settle soon").status, 2);
+}
+
+// #29, the reproduction: an older archive numbered 1 to 5 again, ingested and processed
+// after a newer day. Both days' orbits are there with their own times and figures, none
+// moved, and each of the older orbits is recorded where the counter repeated.
+TEST_F(Ingest, AnOlderArchiveOfRepeatedOrbitNumbersKeepsBothDaysOrbitsApart) {
+  const std::string db = path("repeat.db");
+  ASSERT_EQ(run("ingest --db " + db + " " + path("day.cadu") + " >/dev/null").status, 0);
+  const Outcome first = run("process --db " + db + " --json");
+  ASSERT_EQ(first.status, 0) << first.out;
+  const auto day = nlohmann::json::parse(first.std_out);
+  ASSERT_EQ(day.size(), 15u);
+  ASSERT_EQ(run("simulate --orbits 4 --noise CCD=2 --start 2025-12-01T00:00:00Z --out " +
+                path("old.cadu"))
+                .status,
+            0);
+  ASSERT_EQ(run("ingest --db " + db + " " + path("old.cadu") + " >/dev/null").status, 0);
+  const Outcome second = run("process --db " + db + " --json");
+  ASSERT_EQ(second.status, 0) << second.out;
+  const auto all = nlohmann::json::parse(second.std_out);
+  ASSERT_EQ(all.size(), 20u);  // December's 1 to 5, then the day's 15
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(all[i]["orbit"], i + 1);
+    EXPECT_EQ(all[i]["start"].get<std::string>().rfind("2025-12-01T", 0), 0u) << all[i]["start"];
+    EXPECT_EQ(all[i]["job"], "done") << i;
+  }
+  for (std::size_t i = 0; i < day.size(); ++i) {
+    const auto& now = all[5 + i];
+    EXPECT_EQ(now["id"], day[i]["id"]) << i;
+    EXPECT_EQ(now["start"], day[i]["start"]) << i;
+    EXPECT_EQ(now["end"], day[i]["end"]) << i;
+    EXPECT_EQ(now["result"], day[i]["result"]) << i;  // not run again, not moved
+  }
+  // December's CCD is twice as noisy: its figures are its own.
+  const auto ccd_z = [](const nlohmann::json& o) {
+    return o["result"]["units"]["CCD"]["nea"]["z"].get<double>();
+  };
+  EXPECT_GT(ccd_z(all[2]), 1.6 * ccd_z(all[7]));
+  EXPECT_EQ(all[2]["result"]["orbit"]["id"], all[2]["id"]);
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  int repeats = 0;
+  sqlite3_exec(
+      raw, "SELECT count(*) FROM orbit_counter_event WHERE kind = 'repeat'",
+      [](void* n, int, char** v, char**) {
+        *static_cast<int*>(n) = std::atoi(v[0]);
+        return 0;
+      },
+      &repeats, nullptr);
+  sqlite3_close(raw);
+  EXPECT_EQ(repeats, 5);
 }
 
 // Two job threads on one store: every orbit's job once, with the results of one thread.

@@ -103,7 +103,7 @@ for attempt in 1 2 3 4 5; do
   until grep -q "done in" "$work/killed.log"; do sleep 0.01; done
   kill -KILL "$pid"
   wait "$pid" 2> /dev/null || true
-  held=$(q "SELECT orbit || ' ' || runs FROM job WHERE state = 'running'")
+  held=$(q "SELECT orbit_id || ' ' || runs FROM job WHERE state = 'running'")
   [ -n "$held" ] && break
   "$staracc" process --db "$uri" --workers 0 > /dev/null
 done
@@ -113,15 +113,15 @@ echo "workers_test: killed a worker holding orbit $orbit's job (run $runs)"
 "$staracc" worker --db "$uri" --once --lease 2 > "$work/survivor.log" 2>&1
 # Unless its 5 s lease ran out meanwhile (a slow machine), the killed job is still
 # its dead worker's: the survivor left it.
-if [ "$(q "SELECT lease_until > extract(epoch FROM now()) FROM job WHERE orbit = $orbit")" = t ]; then
-  [ "$(q "SELECT state FROM job WHERE orbit = $orbit")" = running ] ||
+if [ "$(q "SELECT lease_until > extract(epoch FROM now()) FROM job WHERE orbit_id = $orbit")" = t ]; then
+  [ "$(q "SELECT state FROM job WHERE orbit_id = $orbit")" = running ] ||
     fail "the killed worker's job was taken before its lease ran out"
 fi
 until [ "$(q "SELECT coalesce(lease_until < extract(epoch FROM now()), true) FROM job
-              WHERE orbit = $orbit")" = t ]; do sleep 0.2; done
+              WHERE orbit_id = $orbit")" = t ]; do sleep 0.2; done
 "$staracc" worker --db "$uri" --once --lease 2 > "$work/survivor2.log" 2>&1
-[ "$(q "SELECT state || ' ' || runs FROM job WHERE orbit = $orbit")" = "done $((runs + 1))" ] ||
-  fail "orbit $orbit after its lease ran out: $(q "SELECT state, runs FROM job WHERE orbit = $orbit")"
+[ "$(q "SELECT state || ' ' || runs FROM job WHERE orbit_id = $orbit")" = "done $((runs + 1))" ] ||
+  fail "orbit $orbit after its lease ran out: $(q "SELECT state, runs FROM job WHERE orbit_id = $orbit")"
 [ "$(q "SELECT count(*) FROM job WHERE state != 'done'")" = 0 ] || fail "jobs left undone"
 echo "workers_test: another worker finished it once its lease ran out"
 

@@ -95,7 +95,7 @@ class OrbitJobsTest : public ::testing::Test {
 
 TEST_F(OrbitJobsTest, OrbitsStartAtTheirFirstDualSampleAndEndWhereTheNextStarts) {
   ingest(3.2);
-  ASSERT_TRUE(store_->orbits().refresh({5.0, std::nullopt}, 1000).ok());
+  ASSERT_TRUE(store_->orbits().refresh(store::OrbitRules{}, 1000).ok());
   const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 4u);
   EXPECT_EQ(orbits[0].number, 1u);
@@ -272,7 +272,7 @@ TEST_F(OrbitJobsTest, ATwoUnitMissionWithoutDualPacketsFormsThePairFromUnitAsSer
 
 TEST_F(OrbitJobsTest, AnOrbitWhoseStartWasNotReceivedIsPartial) {
   ingest(1.5, 1000);  // starts 1000 s (63°) after the node
-  ASSERT_TRUE(store_->orbits().refresh({5.0, std::nullopt}, 1000).ok());
+  ASSERT_TRUE(store_->orbits().refresh(store::OrbitRules{}, 1000).ok());
   const auto orbits = store_->orbits().all().value();
   ASSERT_EQ(orbits.size(), 2u);
   EXPECT_TRUE(orbits[0].partial);
@@ -284,7 +284,7 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   ingest(2.1);
   OrbitJobs jobs(*store_, mission_, {600, 5});
   const double now = 1e9;  // the data was stored "now"
-  ASSERT_TRUE(store_->orbits().refresh({5, std::nullopt}, now).ok());
+  ASSERT_TRUE(store_->orbits().refresh(store::OrbitRules{}, now).ok());
   EXPECT_EQ(jobs.schedule(now + 10).value(), 0u);   // not settled yet
   EXPECT_EQ(jobs.schedule(now + 601).value(), 2u);  // orbits 1 and 2; 3 is not complete
   EXPECT_EQ(run_all(jobs), 2u);
@@ -317,6 +317,108 @@ TEST_F(OrbitJobsTest, CompleteOrbitsRunOnceSettledAndRecoverTheSimulatedTruth) {
   EXPECT_NEAR(aligned["angle_3sigma"].get<double>(), truth.angle_error_3sigma_arcsec,
               0.15 * truth.angle_error_3sigma_arcsec);
   EXPECT_NEAR(aligned["mean_deg"].get<double>(), truth.inter_boresight_deg, 1.0 / 3600);
+}
+
+// #29: an older archive arriving late carries the numbers the store already has (the
+// counter restarted since). Its orbits are orbits of their own, with their own jobs and
+// figures; the later orbits keep their ids, bounds and results, and nothing runs again.
+TEST_F(OrbitJobsTest, AnOlderArchiveOfTheSameNumbersFillsItsOwnOrbitsAndMovesNoOther) {
+  ingest(3.2);
+  OrbitJobs jobs(*store_, mission_, {0, 5});
+  ASSERT_TRUE(jobs.schedule(1e10).ok());
+  EXPECT_EQ(run_all(jobs), 3u);
+  const auto january = store_->orbits().all().value();
+  ASSERT_EQ(january.size(), 4u);
+  const auto january_jobs = store_->jobs().all().value();
+
+  // A month earlier, the CCD twice as noisy, numbered 1 to 3 again.
+  sim::Scenario december = sim::pujiang1_scenario(2.2, 7);
+  december.start_time -= 31 * 86400.0;
+  december.node_epoch = december.start_time;
+  sim::TrackerSpec& ccd = december.trackers[1];
+  ccd.noise_arcsec = {2 * ccd.noise_arcsec.x, 2 * ccd.noise_arcsec.y, 2 * ccd.noise_arcsec.z};
+  ingest_scenario(december, 7, "december.cadu", false);
+  ASSERT_TRUE(jobs.schedule(1e10).ok());
+  // December's three (its last, a fifth of an orbit, ends by the longest-orbit rule),
+  // nothing of January's.
+  EXPECT_EQ(run_all(jobs), 3u);
+
+  const auto all = store_->orbits().all().value();
+  ASSERT_EQ(all.size(), 7u);
+  // In time order: December's 1, 2, 3, then January's as they were.
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(all[i].number, i + 1);
+    EXPECT_LT(all[i].start, january.front().start - 30 * 86400.0);
+  }
+  for (std::size_t i = 0; i < january.size(); ++i) {
+    const store::OrbitRecord& now = all[3 + i];
+    EXPECT_EQ(now.id, january[i].id);
+    EXPECT_EQ(now.number, january[i].number);
+    EXPECT_EQ(now.start, january[i].start);
+    EXPECT_EQ(now.end, january[i].end);
+    EXPECT_EQ(now.data_mark, january[i].data_mark);
+  }
+  for (const store::JobRecord& before : january_jobs) {
+    const auto after = store_->jobs().find(before.orbit_id).value();
+    ASSERT_TRUE(after.has_value());
+    EXPECT_EQ(after->runs, before.runs);
+    EXPECT_EQ(after->result_json, before.result_json);
+  }
+  // December's figures are December's: its CCD's NEA twice January's.
+  const auto ccd_nea_z = [&](store::OrbitId id) {
+    return nlohmann::json::parse(store_->jobs().find(id).value()->result_json)["units"]["CCD"]["nea"]["z"]
+        .get<double>();
+  };
+  EXPECT_GT(ccd_nea_z(all[1].id), 1.6 * ccd_nea_z(all[4].id));
+  // Number 1 names two orbits; each of December's is recorded where the counter repeated.
+  const auto ones = store_->orbits().numbered(1).value();
+  ASSERT_EQ(ones.size(), 2u);
+  EXPECT_EQ(ones[0].id, all[0].id);
+  EXPECT_EQ(ones[1].id, january.front().id);
+  const auto events = store_->orbits().counter_events().value();
+  ASSERT_EQ(events.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(events[i].orbit_id, all[i].id);
+    EXPECT_EQ(events[i].kind, store::CounterEventKind::kRepeat);
+    EXPECT_EQ(events[i].number, i + 1);
+  }
+}
+
+// A counter that restarts in a live pass (an on-board reset) or jumps by thousands: the
+// orbits after it are new orbits, each recorded where the counter did not count on.
+TEST_F(OrbitJobsTest, ACounterThatGoesBackOrJumpsStartsNewOrbitsAndIsRecorded) {
+  ingest(2.2);
+  const auto first = sim::simulate(sim::pujiang1_scenario(2.2, 1));
+  const double after_first = first.dual.back().time + 16;
+  sim::Scenario reset = sim::pujiang1_scenario(1.1, 3);
+  reset.start_time = reset.node_epoch = after_first;  // orbit 1 again, at once
+  ingest_scenario(reset, 3, "reset.cadu", false);
+  sim::Scenario jump = sim::pujiang1_scenario(1.1, 4);
+  jump.start_time = jump.node_epoch = after_first + 1.1 * 5700 + 16;
+  jump.first_orbit = 5000;
+  ingest_scenario(jump, 4, "jump.cadu", false);
+  ASSERT_TRUE(store_->orbits().refresh(orbit_rules(mission_, 5), 1000).ok());
+
+  const auto all = store_->orbits().all().value();
+  std::vector<std::uint32_t> numbers;
+  for (const auto& o : all) numbers.push_back(o.number);
+  EXPECT_EQ(numbers, (std::vector<std::uint32_t>{1, 2, 3, 1, 2, 5000, 5001}));
+  // The orbit before the reset ends where the next one starts, as any orbit does.
+  EXPECT_EQ(all[2].end, all[3].start);
+  const auto events = store_->orbits().counter_events().value();
+  ASSERT_EQ(events.size(), 3u) << "orbit 1 and 2 again, then 5000";
+  EXPECT_EQ(events[0].kind, store::CounterEventKind::kBack);
+  EXPECT_EQ(events[0].orbit_id, all[3].id);
+  EXPECT_EQ(events[0].previous_number, 3u);
+  EXPECT_EQ(events[1].kind, store::CounterEventKind::kRepeat);  // 2 after 1, but seen before
+  EXPECT_EQ(events[1].orbit_id, all[4].id);
+  EXPECT_EQ(events[2].kind, store::CounterEventKind::kJump);
+  EXPECT_EQ(events[2].orbit_id, all[5].id);
+  EXPECT_EQ(events[2].previous_number, 2u);
+  // Found again, nothing changes and nothing is recorded twice.
+  ASSERT_TRUE(store_->orbits().refresh(orbit_rules(mission_, 5), 2000).ok());
+  EXPECT_EQ(store_->orbits().counter_events().value().size(), 3u);
+  EXPECT_EQ(store_->orbits().all().value().size(), all.size());
 }
 
 TEST_F(OrbitJobsTest, LateDataRunsTheOrbitsJobAgain) {
@@ -378,7 +480,7 @@ TEST_F(OrbitJobsTest, AJobWhoseLeaseRanOutIsClaimedAgainAndItsFirstRunCannotFini
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto second = other.value().jobs().claim(30).value();
   ASSERT_TRUE(second.has_value()) << "the lease ran out: claimed again";
-  EXPECT_EQ(second->orbit, first->orbit);
+  EXPECT_EQ(second->orbit_id, first->orbit_id);
   EXPECT_EQ(second->runs, first->runs + 1);
   const auto late = store_->jobs().finish(*first, 1, "{}", 0.1);
   ASSERT_FALSE(late.ok());

@@ -105,13 +105,19 @@ TEST_F(Missions, TwoMissionsInOneStoreKeepTheirOwnSamplesOrbitsAndJobs) {
   EXPECT_FALSE(b.value().jobs().claim().value().has_value());
   const auto claimed = a.value().jobs().claim().value();
   ASSERT_TRUE(claimed.has_value());
-  EXPECT_FALSE(b.value().jobs().find(claimed->orbit).value().has_value());
+  EXPECT_FALSE(b.value().jobs().find(claimed->orbit_id).value().has_value());
+  // An orbit id is the store's: one mission cannot queue another's orbit.
+  EXPECT_FALSE(b.value().jobs().queue(claimed->orbit_id).value().has_value());
   // A job of the other mission's orbit of the same number is another job.
-  ASSERT_TRUE(b.value().jobs().queue(claimed->orbit).value().has_value());
-  EXPECT_EQ(b.value().jobs().find(claimed->orbit).value()->state, JobState::kQueued);
-  EXPECT_EQ(a.value().jobs().find(claimed->orbit).value()->state, JobState::kRunning);
+  const auto number = a.value().orbits().find(claimed->orbit_id).value()->number;
+  const auto theirs = b.value().orbits().numbered(number).value();
+  ASSERT_EQ(theirs.size(), 1U);
+  EXPECT_NE(theirs[0].id, claimed->orbit_id);
+  ASSERT_TRUE(b.value().jobs().queue(theirs[0].id).value().has_value());
+  EXPECT_EQ(b.value().jobs().find(theirs[0].id).value()->state, JobState::kQueued);
+  EXPECT_EQ(a.value().jobs().find(claimed->orbit_id).value()->state, JobState::kRunning);
   ASSERT_TRUE(a.value().jobs().finish(*claimed, 1, "{}", 0.1).ok());
-  EXPECT_EQ(b.value().jobs().find(claimed->orbit).value()->state, JobState::kQueued);
+  EXPECT_EQ(b.value().jobs().find(theirs[0].id).value()->state, JobState::kQueued);
 
   // What the samples read back is each mission's.
   const auto units_b = b.value().samples().units().value();

@@ -94,8 +94,8 @@ export async function alertsPage(main) {
           el('td', {}, el('a', { href: `/alerts/${a.id}` }, a.id)), el('td', {}, a.severity), el('td', {}, a.state),
           el('td', {}, a.rule), el('td', {}, a.subject), el('td', { class: 'num' }, num(a.last_value)),
           el('td', { class: 'num' }, num(a.limit)),
-          el('td', {}, el('a', { href: `/orbits/${a.first_orbit}` }, a.first_orbit),
-            a.last_orbit && a.last_orbit !== a.first_orbit ? ['–', el('a', { href: `/orbits/${a.last_orbit}` }, a.last_orbit)] : ''),
+          el('td', {}, a.first_orbit_id ? el('a', { href: `/orbits/@${a.first_orbit_id}` }, a.first_orbit) : '—',
+            a.last_orbit_id && a.last_orbit_id !== a.first_orbit_id ? ['–', el('a', { href: `/orbits/@${a.last_orbit_id}` }, a.last_orbit)] : ''),
           el('td', {}, a.opened_at), el('td', {}, a.message));
       }))) : el('p', { class: 'muted' }, 'No alert matches.'));
     list.selected = () => boxes.filter((b) => b.checked).map((b) => Number(b.value));

@@ -2,9 +2,10 @@
 // The daemon's JSON API, from the page's own origin (docs/operations.md, "The API").
 
 export class ApiError extends Error {
-  constructor(status, message) {
+  constructor(status, message, candidates) {
     super(message);
     this.status = status;
+    this.candidates = candidates;  // a 409's orbits of one number, each with its ref
   }
 }
 
@@ -48,7 +49,8 @@ export async function api(path, { method = 'GET', body } = {}) {
     throw new ApiError(res.status, `${path}: not JSON (HTTP ${res.status})`);
   }
   if (!res.ok) {
-    throw new ApiError(res.status, json?.error?.message ?? `${path}: HTTP ${res.status}`);
+    throw new ApiError(res.status, json?.error?.message ?? `${path}: HTTP ${res.status}`,
+                       json?.error?.candidates);
   }
   return json;
 }

@@ -13,7 +13,7 @@ import { overview } from './overview.js';
 
 const ROUTES = [
   [/^\/$/, 'overview', (main) => overview(main)],
-  [/^\/orbits\/(\d+)$/, 'overview', (main, m) => orbitPage(main, Number(m[1]))],
+  [/^\/orbits\/(@?\d+)$/, 'overview', (main, m) => orbitPage(main, m[1])],
   [/^\/alerts$/, 'alerts', (main) => alertsPage(main)],
   [/^\/alerts\/(\d+)$/, 'alerts', (main, m) => alertPage(main, Number(m[1]))],
   [/^\/links$/, 'links', (main) => linksPage(main)],

@@ -192,15 +192,41 @@ function parameters(p, prefix = '') {
   return rows;
 }
 
-export async function orbitPage(main, n) {
-  const [data, rules] = await Promise.all([api(`/api/v1/orbits/${n}`), api('/api/v1/alert-rules')]);
+// The orbits just before and after one in time, those the store has (numbers may skip
+// or repeat: docs/store.md, "Orbit identity"); the list's cursor is an orbit's start.
+async function neighbours(orbit) {
+  const start = Date.parse(orbit.start) / 1000;
+  const [before, after] = await Promise.all([
+    api(`/api/v1/orbits?order=desc&limit=1&cursor=${start - 0.001}`),
+    api(`/api/v1/orbits?limit=1&cursor=${start + 0.001}`)]);
+  return [before.orbits[0], after.orbits[0]];
+}
+
+// An orbit number that several orbits have: the page lists them, each by its id.
+function candidatesPage(main, n, e) {
+  main.replaceChildren(el('h1', {}, `Orbit ${n}`),
+    el('p', {}, e.message),
+    el('ul', { id: 'candidates' }, (e.candidates ?? []).map((c) =>
+      el('li', {}, el('a', { href: `/orbits/${c.ref}` }, `orbit ${c.number} from ${c.start}`)))));
+}
+
+export async function orbitPage(main, ref) {
+  let data, rules;
+  try {
+    [data, rules] = await Promise.all([api(`/api/v1/orbits/${ref}`), api('/api/v1/alert-rules')]);
+  } catch (e) {
+    if (e.status === 409) return candidatesPage(main, ref, e);
+    throw e;
+  }
   const { orbit, job, result } = data;
+  const n = `@${orbit.id}`;
+  const [before, after] = await neighbours(orbit);
   const nav = el('p', { class: 'pager' },
-    n > 1 ? el('a', { href: `/orbits/${n - 1}` }, `← orbit ${n - 1}`) : '', ' ',
-    el('a', { href: `/orbits/${n + 1}` }, `orbit ${n + 1} →`));
+    before ? el('a', { href: `/orbits/@${before.id}`, rel: 'prev' }, `← orbit ${before.number}`) : '', ' ',
+    after ? el('a', { href: `/orbits/@${after.id}`, rel: 'next' }, `orbit ${after.number} →`) : '');
   main.replaceChildren(
     el('h1', {}, `Orbit ${orbit.number}`), nav,
-    kv([['start (UTC)', orbit.start], ['end (UTC)', orbit.end],
+    kv([['start (UTC)', orbit.start], ['end (UTC)', orbit.end], ['id', n],
         ['complete', orbit.complete ? 'yes' : 'no'], ['partial', orbit.partial ? 'yes' : 'no'],
         ['job', job ? `${job.state}${job.duration_s ? `, ${num(job.duration_s * 1000, 0)} ms` : ''}` : 'none']]));
   if (!result) {

@@ -32,7 +32,7 @@ function latestTable(orbits, rules) {
       const span = units.length;
       if (i === 0) {
         row.append(
-          el('td', { rowspan: span }, el('a', { href: `/orbits/${o.number}` }, o.number)),
+          el('td', { rowspan: span }, el('a', { href: `/orbits/@${o.id}` }, o.number)),
           el('td', { rowspan: span }, o.start),
           el('td', { rowspan: span }, o.job?.state ?? '—'));
       }
@@ -46,7 +46,7 @@ function latestTable(orbits, rules) {
         row.append(cell);
       }
       row.addEventListener('click', (e) => {
-        if (e.target.tagName !== 'A') location.assign(`/orbits/${o.number}`);
+        if (e.target.tagName !== 'A') location.assign(`/orbits/@${o.id}`);
       });
       body.append(row);
     });
@@ -111,7 +111,7 @@ function alertsList(alerts) {
     el('tbody', {}, alerts.map((a) => el('tr', { class: `sev-${a.severity}` },
       el('td', {}, el('a', { href: `/alerts/${a.id}` }, a.id)), el('td', {}, a.severity),
       el('td', {}, a.state), el('td', {}, a.message),
-      el('td', {}, a.last_orbit ? el('a', { href: `/orbits/${a.last_orbit}` }, a.last_orbit) : '—')))));
+      el('td', {}, a.last_orbit_id ? el('a', { href: `/orbits/@${a.last_orbit_id}` }, a.last_orbit) : '—')))));
 }
 
 export async function overview(main) {

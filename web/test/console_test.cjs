@@ -151,8 +151,15 @@ async function main() {
 
     // Orbit: the figures table and the relative residuals are the API's.
     const n = withResult.number;
-    await open(`/orbits/${n}`, 'orbit');
+    await open(`/orbits/@${withResult.id}`, 'orbit');
     const result = (await get(`/api/v1/orbits/${n}`)).result;
+    // The pager goes to the orbits before and after in time, by their ids.
+    const inTime = [...latest].sort((a, b) => a.start.localeCompare(b.start));
+    const at = inTime.findIndex((o) => o.id === withResult.id);
+    const pager = await page.$$eval('.pager a', (as) => as.map((a) => [a.rel, a.getAttribute('href')]));
+    const want = [at > 0 ? ['prev', `/orbits/@${inTime[at - 1].id}`] : null,
+                  at + 1 < inTime.length ? ['next', `/orbits/@${inTime[at + 1].id}`] : null].filter(Boolean);
+    check(JSON.stringify(pager) === JSON.stringify(want), `orbit ${n}: the pager links ${JSON.stringify(pager)}`);
     const aps = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
     check(aps[0] === result.units.APS.nea.x.toFixed(2) && aps[2] === result.units.APS.nea.z.toFixed(2),
           `orbit ${n}: APS NEA ${aps.slice(0, 3)}`);
@@ -240,11 +247,11 @@ async function main() {
     check(noLinks.includes('No link of PuJiang-2 is configured on this daemon'),
           `PuJiang-2's overview says the daemon has no link of it: "${noLinks.trim().slice(0, 80)}"`);
     const done = theirs.find((o) => o.job?.state === 'done');
-    const orbitLink = hrefs.find((h) => h.startsWith(`/orbits/${done?.number}?`));
+    const orbitLink = hrefs.find((h) => h.startsWith(`/orbits/@${done?.id}?`));
     check(!!orbitLink, `PuJiang-2's overview links to its orbit ${done?.number}, whose job is done`);
     await open(orbitLink, 'orbit-PuJiang-2');
     const their = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
-    const theirOrbit = await get(`/api/v1/orbits/${done.number}?mission=PuJiang-2`);
+    const theirOrbit = await get(`/api/v1/orbits/@${done.id}?mission=PuJiang-2`);
     check(their.length > 0 && their[0] === theirOrbit.result.units.APS.nea.x.toFixed(2),
           `PuJiang-2's orbit page shows its own APS NEA x (${their[0]}, the API ${theirOrbit.result?.units?.APS?.nea?.x})`);
 

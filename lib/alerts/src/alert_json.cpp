@@ -42,8 +42,11 @@ json alert_json(const store::AlertRecord& a, double now_unix) {
           {"opened_at", a.opened_at},
           {"updated_at", a.updated_at},
           {"cleared_at", text_or_null(a.cleared_at)},
-          {"first_orbit", optional_json(a.first_orbit)},
-          {"last_orbit", optional_json(a.last_orbit)},
+          // The orbits' on-board numbers for people, their ids for links (docs/store.md).
+          {"first_orbit", optional_json(a.first_orbit_number)},
+          {"first_orbit_id", optional_json(a.first_orbit)},
+          {"last_orbit", optional_json(a.last_orbit_number)},
+          {"last_orbit_id", optional_json(a.last_orbit)},
           {"last_value", a.last_value},
           {"peak_value", a.peak_value},
           {"limit", a.limit_value},
@@ -64,7 +67,8 @@ json event_json(const store::AlertEvent& e) {
           {"at", e.at},
           {"kind", name_json(store::event_kind_name, e.kind)},
           {"severity", name_json(store::severity_name, e.severity)},
-          {"orbit", optional_json(e.orbit)},
+          {"orbit", optional_json(e.orbit_number)},
+          {"orbit_id", optional_json(e.orbit)},
           {"value", optional_json(e.value)},
           {"by", text_or_null(e.actor)},
           {"comment", text_or_null(e.comment)}};
@@ -89,7 +93,7 @@ json notification_json(const store::AlertRecord& a, const store::AlertEvent& e,
                        const std::optional<store::OrbitRecord>& orbit,
                        const std::string& console_url) {
   json console = {{"alert", console_url + "/alerts/" + std::to_string(a.id)}};
-  if (e.orbit) console["orbit"] = console_url + "/orbits/" + std::to_string(*e.orbit);
+  if (e.orbit) console["orbit"] = console_url + "/orbits/@" + std::to_string(*e.orbit);
   json on_board = nullptr;
   if (orbit) {
     on_board = {{"start", format_iso8601(orbit->start)},
@@ -106,7 +110,8 @@ json notification_json(const store::AlertRecord& a, const store::AlertEvent& e,
             {"subject", a.subject},
             {"severity", name_json(store::severity_name, e.severity)},
             {"backfill", a.backfill},
-            {"orbit", optional_json(e.orbit)},
+            {"orbit", optional_json(e.orbit_number)},
+            {"orbit_id", optional_json(e.orbit)},
             {"value", optional_json(e.value)},
             {"limit", a.limit_value},
             {"opened_at", a.opened_at},

@@ -66,7 +66,7 @@ Observation AlertEngine::job_observation(std::uint32_t orbit, const std::string&
   // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
   // outcomes as they come rather than orbits in order; the orbit goes in the message.
   return {"job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
-          "orbit " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
+          "orbit id " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
 }
 
 Result<Transitions> AlertEngine::on_job(store::AlertRepository& alerts, std::uint32_t orbit,
@@ -150,7 +150,11 @@ std::string transition_line(const store::AlertTransition& t) {
                      std::string(store::event_kind_name(t.event.kind)) + " " +
                      std::string(store::severity_name(t.alert.severity)) +
                      (t.alert.backfill ? " (backfill)" : "") + ": " + t.alert.message;
-  if (t.event.orbit) line += " (orbit " + std::to_string(*t.event.orbit) + ")";
+  if (t.event.orbit) {
+    line += " (orbit " +
+            (t.event.orbit_number ? std::to_string(*t.event.orbit_number) + ", id " : "id ") +
+            std::to_string(*t.event.orbit) + ")";
+  }
   return line;
 }
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "orbit_ref.hpp"
 #include "staracc/alerts/alert_json.hpp"
 
 namespace staracc::api {
@@ -35,11 +36,12 @@ Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, 
                               csv_text(a.subject) + "," +
                               std::string(store::severity_name(a.severity)) + "," +
                               std::string(store::alert_view_name(alerts::view_of(a, now))) + "," +
-                              orbit(a.first_orbit) + "," + orbit(a.last_orbit) + "," +
+                              orbit(a.first_orbit_number) + "," + orbit(a.last_orbit_number) +
+                              "," +
                               csv_number(a.limit_value) + "," + csv_number(a.peak_value);
     for (const store::AlertEvent& e : from_store(s.store().alerts().events(a.id), "alert events")) {
       out += alert + "," + e.at + "," + std::string(store::event_kind_name(e.kind)) + "," +
-             std::string(store::severity_name(e.severity)) + "," + orbit(e.orbit) + "," +
+             std::string(store::severity_name(e.severity)) + "," + orbit(e.orbit_number) + "," +
              (e.value ? csv_number(*e.value) : std::string()) + "," + csv_text(e.actor) + "," +
              csv_text(e.comment) + "\n";
     }
@@ -76,10 +78,7 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   if (const auto since = q.time("since")) f.since = format_iso8601(*since);
   f.rule = q.text("rule");
   f.unit = q.text("unit");
-  if (q.has("orbit")) {
-    const std::size_t n = q.whole_number("orbit", 0, 1, std::numeric_limits<std::uint32_t>::max());
-    f.orbit = static_cast<std::uint32_t>(n);
-  }
+  if (q.has("orbit")) f.orbit = find_orbit(q.text("orbit"), s, "orbit").id;
   f.onboard_from = q.time("onboard_from");
   f.onboard_to = q.time("onboard_to");
   if (q.has("cursor")) {

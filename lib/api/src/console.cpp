@@ -29,7 +29,10 @@ bool all_digits(std::string_view s) {
 bool is_page(std::string_view path) {
   if (path == "/" || path == "/alerts" || path == "/links") return true;
   for (const std::string_view prefix : {"/orbits/", "/alerts/"}) {
-    if (path.starts_with(prefix) && all_digits(path.substr(prefix.size()))) return true;
+    if (!path.starts_with(prefix)) continue;
+    std::string_view rest = path.substr(prefix.size());
+    if (prefix == "/orbits/" && rest.starts_with('@')) rest.remove_prefix(1);  // an orbit's id
+    if (all_digits(rest)) return true;
   }
   return false;
 }

@@ -16,6 +16,7 @@
 #include "alerts_api.hpp"
 #include "console.hpp"
 #include "mission_view.hpp"
+#include "orbit_ref.hpp"
 #include "query.hpp"
 #include "series_api.hpp"
 #include "staracc/analysis/interval.hpp"
@@ -48,13 +49,6 @@ std::optional<std::vector<std::string>> split_path(std::string_view path) {
   return parts;
 }
 
-std::optional<std::uint32_t> orbit_number(const std::string& s) {
-  std::uint32_t v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc{} || p != s.data() + s.size()) return std::nullopt;
-  return v;
-}
-
 json job_json(const store::JobRecord& j) {
   json o = {
       {"state", store::job_state_name(j.state)}, {"runs", j.runs}, {"queued_at", j.queued_at}};
@@ -65,13 +59,6 @@ json job_json(const store::JobRecord& j) {
   return o;
 }
 
-json orbit_json(const store::OrbitRecord& o) {
-  return {{"number", o.number},
-          {"start", format_iso8601(o.start)},
-          {"end", o.end ? json(format_iso8601(*o.end)) : json(nullptr)},
-          {"partial", o.partial},
-          {"complete", o.complete}};
-}
 
 // The per-axis figures of each unit that an orbit list shows, in JSON and in CSV.
 constexpr const char* kHeadlineFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
@@ -180,7 +167,7 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
                     const mission::MissionDictionary& mission) {
-  std::string out = "orbit,start,end,complete,job";
+  std::string out = "orbit,id,start,end,complete,job";
   for (const mission::UnitInfo& u : mission.units) {
     for (const char* f : kHeadlineFigures) {
       for (const char* a : {"x", "y", "z"}) out += "," + u.name + "_" + f + "_" + a;
@@ -193,7 +180,8 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
   for (const json& o : list) {
     const json h = o.value("headline", json::object());
     const json none = json::object();
-    out += std::to_string(o["number"].get<std::uint32_t>()) + "," + o["start"].get<std::string>() +
+    out += std::to_string(o["number"].get<std::uint32_t>()) + "," +
+           std::to_string(o["id"].get<std::uint32_t>()) + "," + o["start"].get<std::string>() +
            "," + (o["end"].is_string() ? o["end"].get<std::string>() : "") + "," +
            (o["complete"].get<bool>() ? "1" : "0") + "," +
            (o["job"].is_object() ? o["job"]["state"].get<std::string>() : "");
@@ -223,10 +211,15 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
     throw BadParameter{"order", "asc (oldest first, the default) or desc (newest first)"};
   }
   const std::size_t limit = q.limit(o);
-  std::optional<std::uint32_t> after;
+  // The cursor is the last orbit's start, in full (orbits are listed in time order).
+  std::optional<double> after;
   if (q.has("cursor")) {
-    after = orbit_number(q.text("cursor"));
-    if (!after) throw BadParameter{"cursor", "not a cursor this API gave"};
+    const std::string c = q.text("cursor");
+    double v = 0;
+    const auto [p, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+    if (c.empty() || ec != std::errc{} || p != c.data() + c.size() || !std::isfinite(v))
+      throw BadParameter{"cursor", "not a cursor this API gave"};
+    after = v;
   }
   const auto orbits =
       from_store(s.store().orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
@@ -234,7 +227,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
   json list = json::array();
   for (std::size_t i = 0; i < orbits.size() && i < limit; ++i) {
     json item = orbit_json(orbits[i]);
-    const auto job = from_store(s.store().jobs().find(orbits[i].number), "job");
+    const auto job = from_store(s.store().jobs().find(orbits[i].id), "job");
     item["job"] = job ? job_json(*job) : json(nullptr);
     item["headline"] = job && !job->result_json.empty()
                            ? headline(json::parse(job->result_json, nullptr, false), limits)
@@ -242,7 +235,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
     list.push_back(std::move(item));
   }
   const std::string next =
-      orbits.size() > limit ? std::to_string(orbits[limit - 1].number) : std::string();
+      orbits.size() > limit ? csv_number(orbits[limit - 1].start) : std::string();
   if (format == "csv") return orbits_csv(list, next, q, s.mission());
   json body = {{"orbits", list}, {"next_cursor", next.empty() ? json(nullptr) : json(next)}};
   return reply(200, body);
@@ -259,15 +252,13 @@ json figure_limits(const alerts::AlertConfig& rules) {
   return out;
 }
 
-Response get_orbit(std::uint32_t n, ServiceView& s) {
-  const auto orbit = from_store(s.store().orbits().find(n), "orbit");
-  if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
-  const auto job = from_store(s.store().jobs().find(n), "job");
+Response get_orbit(const store::OrbitRecord& orbit, ServiceView& s) {
+  const auto job = from_store(s.store().jobs().find(orbit.id), "job");
   // The stored job output goes out as it is: never recomputed, never re-parsed.
   const bool has_result = job && !job->result_json.empty();
   std::string body =
       "{\"orbit\":" +
-      orbit_json(*orbit).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+      orbit_json(orbit).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
       ",\"job\":" +
       (job ? job_json(*job).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
            : std::string("null")) +
@@ -280,13 +271,15 @@ Response get_orbit(std::uint32_t n, ServiceView& s) {
 Response latest_orbit(ServiceView& s) {
   const auto latest = from_store(s.store().jobs().latest_done(), "latest orbit");
   if (!latest) return error(404, "not_found", "no orbit has a result yet");
-  return get_orbit(latest->orbit, s);
+  const auto orbit = from_store(s.store().orbits().find(latest->orbit_id), "latest orbit");
+  if (!orbit) return error(404, "not_found", "no orbit has a result yet");
+  return get_orbit(*orbit, s);
 }
 
-Response reprocess(std::uint32_t n, ServiceView& s) {
-  const auto queued = from_store(s.primary_store().jobs().queue(n), "reprocess");
-  if (!queued) return error(404, "not_found", "no orbit " + std::to_string(n));
-  return reply(202, {{"orbit", n}, {"job", "queued"}});
+Response reprocess(const store::OrbitRecord& orbit, ServiceView& s) {
+  const auto queued = from_store(s.primary_store().jobs().queue(orbit.id), "reprocess");
+  if (!queued) return error(404, "not_found", "no orbit " + orbit_ref(orbit));
+  return reply(202, {{"orbit", orbit.number}, {"orbit_id", orbit.id}, {"job", "queued"}});
 }
 
 Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
@@ -457,7 +450,9 @@ Response list_jobs(const Query& q, ServiceView& s) {
   for (const auto& j : from_store(s.store().jobs().all(), "jobs")) {
     if (state && j.state != *state) continue;
     json item = job_json(j);
-    item["orbit"] = j.orbit;
+    const auto orbit = from_store(s.store().orbits().find(j.orbit_id), "job's orbit");
+    item["orbit"] = orbit ? json(orbit->number) : json(nullptr);
+    item["orbit_id"] = j.orbit_id;
     list.push_back(std::move(item));
   }
   return reply(200, {{"jobs", list}});
@@ -530,17 +525,17 @@ Response orbits_endpoint(const std::vector<std::string>& parts, const Query& q, 
     if (auto bad = q.only({})) throw *bad;
     return get ? latest_orbit(s) : wrong_method();
   }
-  const auto n = orbit_number(parts[3]);
-  if (!n)
-    return error(400, "bad_parameter", "orbit number: '" + parts[3] + "' is not a whole number");
+  if (parts.size() > 5 || (parts.size() == 5 && parts[4] != "reprocess" && parts[4] != "series"))
+    return error(404, "not_found", "no such endpoint under /api/v1/orbits");
+  const store::OrbitRecord orbit = find_orbit(parts[3], s, "orbit");
   if (parts.size() == 4) {
     if (auto bad = q.only({})) throw *bad;
-    return get ? get_orbit(*n, s) : wrong_method();
+    return get ? get_orbit(orbit, s) : wrong_method();
   }
   if (parts.size() == 5 && parts[4] == "reprocess")
-    return post ? reprocess(*n, s) : wrong_method("POST");
+    return post ? reprocess(orbit, s) : wrong_method("POST");
   if (parts.size() == 5 && parts[4] == "series")
-    return get ? orbit_series(*n, q, s) : wrong_method();
+    return get ? orbit_series(orbit, q, s) : wrong_method();
   return error(404, "not_found", "no such endpoint under /api/v1/orbits");
 }
 
@@ -747,6 +742,8 @@ Response routed(const Request& request, ServiceView& service, const ApiOptions& 
     return route(request, service, options, metrics);
   } catch (const BadParameter& b) {
     return error(400, "bad_parameter", b.name + ": " + b.why);
+  } catch (EarlyAnswer& a) {
+    return std::move(a.response);
   } catch (const StoreFailure& f) {
     try {
       if (!f.transient()) return internal("the store failed: " + f.what);

@@ -27,6 +27,12 @@ struct BadParameter {
   std::string name, why;
 };
 
+// An answer decided deep inside an endpoint (a 404, a 409 with its candidates): the
+// route returns it as it is.
+struct EarlyAnswer {
+  Response response;
+};
+
 // The store could not answer: 503 with Retry-After when it is busy or unavailable
 // (the client may try again), else 500; the store's own text goes to the log, not to
 // the client.

@@ -261,7 +261,7 @@ const analysis::UnitInput* unit_named(const analysis::IntervalInput& input,
 // in the orbit), else every unit that has.
 std::vector<const analysis::UnitInput*> units_of(const SeriesRequest& r,
                                                  const analysis::IntervalInput& input,
-                                                 std::uint32_t n) {
+                                                 const store::OrbitRecord& orbit) {
   std::vector<const analysis::UnitInput*> out;
   if (!r.units_named) {
     for (const analysis::UnitInput& u : input.units) out.push_back(&u);
@@ -273,7 +273,8 @@ std::vector<const analysis::UnitInput*> units_of(const SeriesRequest& r,
     const analysis::UnitInput* u = unit_named(input, name);
     if (u == nullptr)
       throw BadParameter{"unit",
-                         "orbit " + std::to_string(n) + " has no samples of '" + name + "'"};
+                         "orbit " + std::to_string(orbit.number) + " has no samples of '" + name +
+                             "'"};
     if (std::find(out.begin(), out.end(), u) == out.end()) out.push_back(u);
   }
   return out;
@@ -281,19 +282,17 @@ std::vector<const analysis::UnitInput*> units_of(const SeriesRequest& r,
 
 }  // namespace
 
-Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
+Response orbit_series(const store::OrbitRecord& orbit, const Query& q, ServiceView& s) {
   const SeriesRequest request = series_request(q);
-  const auto orbit = from_store(s.store().orbits().find(n), "orbit");
-  if (!orbit) return error(404, "not_found", "no orbit " + std::to_string(n));
-  const double from = orbit->start;
-  const double to = orbit->end.value_or(std::numeric_limits<double>::infinity());
+  const double from = orbit.start;
+  const double to = orbit.end.value_or(std::numeric_limits<double>::infinity());
   // The job's engine on the job's data, so a series is the one its figures came from;
   // the orbit is loaded once for every series asked for.
   analysis::IntervalInput input = from_store(s.store().samples().load_interval(from, to), "series");
   input.unit_a = s.mission().unit_a();
   input.unit_b = s.mission().unit_b();
   const analysis::MethodOptions options = mission::method_options(s.mission());
-  const std::vector<const analysis::UnitInput*> units = units_of(request, input, n);
+  const std::vector<const analysis::UnitInput*> units = units_of(request, input, orbit);
   const ArgumentOfLatitude arg_lat(input.dual, options.angle, from);
   std::map<std::string, analysis::PreparedSeries> prepared;
   std::optional<analysis::IntervalResult> pair;
@@ -317,7 +316,10 @@ Response orbit_series(std::uint32_t n, const Query& q, ServiceView& s) {
       }
     }
   }
-  return reply(200, {{"orbit", n}, {"max_points", request.max_points}, {"series", std::move(out)}});
+  return reply(200, {{"orbit", orbit.number},
+                     {"orbit_id", orbit.id},
+                     {"max_points", request.max_points},
+                     {"series", std::move(out)}});
 }
 
 }  // namespace staracc::api

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "query.hpp"
+#include "staracc/store/orbits.hpp"
 #include "staracc/analysis/boresight_angle.hpp"
 #include "staracc/telemetry/samples.hpp"
 
@@ -58,6 +59,7 @@ class ArgumentOfLatitude {
   std::vector<double> time_, u_;
 };
 
-Response orbit_series(std::uint32_t orbit, const Query& q, ServiceView& s);
+// One orbit's series (GET /api/v1/orbits/{orbit}/series).
+Response orbit_series(const store::OrbitRecord& orbit, const Query& q, ServiceView& s);
 
 }  // namespace staracc::api

@@ -64,15 +64,15 @@ struct Point {
   double value;
 };
 
-// The figure of each orbit in [from, to) that has a result holding it, in orbit order.
+// The figure of each orbit in [from, to) that has a result holding it, in time order.
 std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
                              std::optional<double> from, std::optional<double> to) {
   std::vector<Point> out;
-  std::optional<std::uint32_t> after;
+  std::optional<double> after;
   for (;;) {
     const auto page = from_store(s.store().orbits().page(from, to, after, 1000, false), "trends");
     for (const store::OrbitRecord& o : page) {
-      const auto job = from_store(s.store().jobs().find(o.number), "trends");
+      const auto job = from_store(s.store().jobs().find(o.id), "trends");
       if (!job || job->result_json.empty()) continue;
       const json result = json::parse(job->result_json, nullptr, false);
       if (!result.is_object() || !result.contains(where)) continue;
@@ -80,7 +80,7 @@ std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
       if (v.is_number()) out.push_back({o.number, o.start, v.get<double>()});
     }
     if (page.size() < 1000) return out;
-    after = page.back().number;
+    after = page.back().start;
   }
 }
 

@@ -34,6 +34,7 @@ store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partia
   store::OrbitRules rules;
   rules.partial_above_deg = partial_above_deg;
   rules.longest_orbit_s = 1.25 * m.constants.orbit_period_s;  // METHODS §5
+  rules.nominal_period_s = m.constants.orbit_period_s;
   // METHODS §5: without dual-unit samples, the configured period and node time.
   if (m.packet_of(mission::PacketKind::kDual) == nullptr && m.constants.node_unix)
     rules.clock = store::OrbitClock{m.constants.orbit_period_s, *m.constants.node_unix};
@@ -64,9 +65,11 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
   JobOutcome out;
-  out.orbit = job.orbit;
-  const auto found = store_.orbits().find(job.orbit);
+  out.orbit_id = job.orbit_id;
+  out.orbit_label = "orbit id " + std::to_string(job.orbit_id);
+  const auto found = store_.orbits().find(job.orbit_id);
   const std::optional<store::OrbitRecord> orbit = found ? found.value() : std::nullopt;
+  if (orbit) out.orbit_label = store::orbit_label(*orbit);
   const double orbit_end = orbit ? orbit->end.value_or(orbit->start) : 0;
   // The job's outcome (`write`) and its alert steps in one transaction
   // (AlertEngine::on_outcome). Should the steps fail, or their transaction not begin
@@ -77,7 +80,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
                            const std::function<Result<void>()>& write) -> Result<void> {
     if (!alerts_) return write();
     std::optional<bool> wrote;  // none: the transaction failed before the outcome
-    auto steps = alerts_->on_outcome(store_.alerts(), job.orbit, orbit_end, result, failure,
+    auto steps = alerts_->on_outcome(store_.alerts(), job.orbit_id, orbit_end, result, failure,
                                      unix_now(), [&] {
                                        auto r = write();
                                        wrote = r.ok();
@@ -108,6 +111,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
   const analysis::IntervalResult& result = analysed.value();
   nlohmann::json j = report::interval_json(result);
   j["orbit"] = {
+      {"id", orbit->id},
       {"number", orbit->number},
       {"start", format_iso8601(orbit->start)},
       {"end", orbit->end ? nlohmann::json(format_iso8601(*orbit->end)) : nlohmann::json(nullptr)},
@@ -132,11 +136,13 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
   if (!pending) return pending.failure().in("cannot list the jobs to evaluate: ");
   for (const store::JobRecord& job : pending.value()) {
     JobOutcome o;
-    o.orbit = job.orbit;
+    o.orbit_id = job.orbit_id;
+    o.orbit_label = "orbit id " + std::to_string(job.orbit_id);
     const bool done = job.state == store::JobState::kDone;
     if (!done) o.result = make_error(job.reason);
-    const auto orbit = store_.orbits().find(job.orbit);
-    if (!orbit) return orbit.failure().in("cannot read orbit " + std::to_string(job.orbit) + ": ");
+    const auto orbit = store_.orbits().find(job.orbit_id);
+    if (!orbit) return orbit.failure().in("cannot read " + o.orbit_label + ": ");
+    if (orbit.value()) o.orbit_label = store::orbit_label(*orbit.value());
     const double orbit_end = orbit.value() ? orbit.value()->end.value_or(orbit.value()->start) : 0;
     auto add = [&](const Result<alerts::Transitions>& r) {
       if (!r) {
@@ -152,17 +158,18 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
       const auto result = analyse(*orbit.value());
       if (!result) {
         o.alerts_result =
-            result.failure().in("cannot analyse orbit " + std::to_string(job.orbit) + " again: ");
+            result.failure().in("cannot analyse " + o.orbit_label + " again: ");
         out.push_back(std::move(o));
         continue;
       }
-      if (!add(alerts_->on_orbit(store_.alerts(), job.orbit, orbit_end, result.value(),
+      if (!add(alerts_->on_orbit(store_.alerts(), job.orbit_id, orbit_end, result.value(),
                                  unix_now()))) {
         out.push_back(std::move(o));
         continue;
       }
     }
-    add(alerts_->on_job(store_.alerts(), job.orbit, orbit_end, done ? "" : job.reason, unix_now()));
+    add(alerts_->on_job(store_.alerts(), job.orbit_id, orbit_end, done ? "" : job.reason,
+                        unix_now()));
     out.push_back(std::move(o));
   }
   return out;

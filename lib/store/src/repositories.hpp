@@ -38,7 +38,7 @@ class CachedStatement {
 
 // An orbit row in the column order of kOrbitColumns.
 inline constexpr const char* kOrbitColumns =
-    "number, start, \"end\", first_arg_lat_deg, partial, complete, data_mark, changed_at";
+    "id, number, start, \"end\", first_arg_lat_deg, partial, complete, data_mark, changed_at";
 OrbitRecord orbit_of(const sql::Statement& s);
 
 class SqlSamples final : public SampleRepository {
@@ -76,15 +76,17 @@ class SqlOrbits final : public OrbitRepository {
   SqlOrbits(sql::Database& db, std::int64_t mission);
   Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) override;
   Result<std::vector<OrbitRecord>> all() const override;
-  Result<std::optional<OrbitRecord>> find(std::uint32_t number) const override;
+  Result<std::optional<OrbitRecord>> find(OrbitId id) const override;
+  Result<std::vector<OrbitRecord>> numbered(std::uint32_t number) const override;
   Result<std::vector<OrbitRecord>> page(std::optional<double> from, std::optional<double> to,
-                                        std::optional<std::uint32_t> after, std::size_t limit,
+                                        std::optional<double> after_start, std::size_t limit,
                                         bool newest_first) const override;
+  Result<std::vector<CounterEvent>> counter_events() const override;
 
  private:
   sql::Database& db_;
   std::int64_t mission_;
-  mutable CachedStatement by_number_;  // the API's hot path
+  mutable CachedStatement by_id_;  // the API's hot path
 };
 
 class SqlJobs final : public JobQueue {
@@ -92,7 +94,7 @@ class SqlJobs final : public JobQueue {
   SqlJobs(sql::Database& db, std::int64_t mission);
   Result<std::size_t> queue_settled(double settle_s, double now_unix) override;
   Result<std::size_t> queue_all_settled(double settle_s, double now_unix) override;
-  Result<std::optional<JobRecord>> queue(std::uint32_t orbit) override;
+  Result<std::optional<JobRecord>> queue(OrbitId orbit) override;
   Result<std::size_t> requeue_interrupted() override;
   Result<std::optional<JobRecord>> claim(double lease_s) override;
   using JobQueue::claim;
@@ -102,7 +104,7 @@ class SqlJobs final : public JobQueue {
   Result<void> fail(const JobRecord& claimed, const std::string& reason,
                     double duration_s) override;
   Result<std::vector<JobRecord>> all() const override;
-  Result<std::optional<JobRecord>> find(std::uint32_t orbit) const override;
+  Result<std::optional<JobRecord>> find(OrbitId orbit) const override;
   Result<std::vector<JobRecord>> unevaluated() const override;
   Result<std::optional<JobRecord>> latest_done() const override;
   Result<std::map<JobState, std::int64_t>> counts() const override;

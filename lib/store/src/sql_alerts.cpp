@@ -11,7 +11,9 @@ constexpr const char* kAlertColumns =
     "id, rule, subject, backfill, severity, state, opened_at, updated_at, cleared_at, first_orbit, "
     "last_orbit, last_value, peak_value, limit_value, count, message, acked_by, acked_at, "
     "ack_comment, "
-    "shelved_until, shelved_by, shelve_comment";
+    "shelved_until, shelved_by, shelve_comment, "
+    "(SELECT number FROM orbit WHERE id = alert.first_orbit), "
+    "(SELECT number FROM orbit WHERE id = alert.last_orbit)";
 
 std::optional<std::uint32_t> orbit_or_null(const sql::Statement& s, int i) {
   if (s.column_is_null(i)) return std::nullopt;
@@ -43,11 +45,14 @@ AlertRecord alert_of(const sql::Statement& s) {
   a.shelved_until = s.column_optional_double(19);
   a.shelved_by = s.column_text(20);
   a.shelve_comment = s.column_text(21);
+  a.first_orbit_number = orbit_or_null(s, 22);
+  a.last_orbit_number = orbit_or_null(s, 23);
   return a;
 }
 
 constexpr const char* kEventColumns =
-    "id, alert_id, at, kind, severity, orbit, value, actor, comment";
+    "id, alert_id, at, kind, severity, orbit, value, actor, comment, "
+    "(SELECT number FROM orbit WHERE id = alert_event.orbit)";
 
 AlertEvent event_of(const sql::Statement& s) {
   AlertEvent e;
@@ -60,6 +65,7 @@ AlertEvent event_of(const sql::Statement& s) {
   e.value = s.column_optional_double(6);
   e.actor = s.column_text(7);
   e.comment = s.column_text(8);
+  e.orbit_number = orbit_or_null(s, 9);
   return e;
 }
 
@@ -306,7 +312,7 @@ class SqlAlertEvaluation final : public AlertEvaluation {
 
   Result<void> mark_job_evaluated(std::uint32_t orbit) override {
     auto mark = sql::Statement::prepare(
-        db_, scoped("UPDATE job SET evaluated = 1 WHERE mission_id = {mission} AND orbit = ?1",
+        db_, scoped("UPDATE job SET evaluated = 1 WHERE mission_id = {mission} AND orbit_id = ?1",
                     mission_));
     if (!mark) return mark.failure();
     mark.value().bind(1, std::int64_t{orbit});
@@ -383,13 +389,15 @@ Result<std::vector<AlertRecord>> SqlAlerts::list(const AlertFilter& f) const {
       break;
   }
   // An alert's orbits run from first_orbit to last_orbit (first alone when it has no
-  // last); an on-board time range matches when one of those orbits overlaps it.
+  // last), in on-board time: an orbit is among them when its start lies between theirs,
+  // and an on-board time range matches when it overlaps their span.
   const char* orbits =
-      " AND (?7 IS NULL OR (first_orbit <= ?7 AND coalesce(last_orbit, first_orbit) >= ?7))"
-      " AND ((?8 IS NULL AND ?9 IS NULL) OR EXISTS (SELECT 1 FROM orbit o WHERE"
-      " o.mission_id = alert.mission_id AND o.number"
-      " BETWEEN alert.first_orbit AND coalesce(alert.last_orbit, alert.first_orbit)"
-      " AND (?9 IS NULL OR o.start < ?9) AND (?8 IS NULL OR coalesce(o.\"end\", o.start) >= ?8)))";
+      " AND (?7 IS NULL OR EXISTS (SELECT 1 FROM orbit x, orbit f, orbit l WHERE x.id = ?7 AND"
+      " f.id = alert.first_orbit AND l.id = coalesce(alert.last_orbit, alert.first_orbit) AND"
+      " x.start >= f.start AND x.start <= l.start))"
+      " AND ((?8 IS NULL AND ?9 IS NULL) OR EXISTS (SELECT 1 FROM orbit f, orbit l WHERE"
+      " f.id = alert.first_orbit AND l.id = coalesce(alert.last_orbit, alert.first_orbit)"
+      " AND (?9 IS NULL OR f.start < ?9) AND (?8 IS NULL OR coalesce(l.\"end\", l.start) >= ?8)))";
   return all_rows<AlertRecord>(
       db_,
       scoped(std::string("SELECT ") + kAlertColumns +

@@ -24,7 +24,7 @@ namespace {
 
 JobRecord job_of(const sql::Statement& s) {
   JobRecord j;
-  j.orbit = static_cast<std::uint32_t>(s.column_int(0));
+  j.orbit_id = static_cast<OrbitId>(s.column_int(0));
   // The schema's CHECK constraint admits only the four names.
   j.state = parse_job_state(s.column_text(1)).value_or(JobState::kFailed);
   j.reason = s.column_text(2);
@@ -41,7 +41,7 @@ JobRecord job_of(const sql::Statement& s) {
 }
 
 constexpr const char* kJobColumns =
-    "orbit, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, "
+    "orbit_id, state, reason, queued_at, started_at, finished_at, runs, data_mark, duration_s, "
     "result, "
     "leased_by, lease_until";
 
@@ -51,7 +51,7 @@ SqlJobs::SqlJobs(sql::Database& db, std::int64_t mission)
     : db_(db),
       mission_(mission),
       by_orbit_(scoped(std::string("SELECT ") + kJobColumns +
-                           " FROM job WHERE mission_id = {mission} AND orbit = ?1",
+                           " FROM job WHERE mission_id = {mission} AND orbit_id = ?1",
                        mission)) {}
 
 namespace {
@@ -73,13 +73,13 @@ Result<std::size_t> queue_jobs(sql::Database& db, const std::string& text, doubl
 Result<std::size_t> SqlJobs::queue_settled(double settle_s, double now_unix) {
   return queue_jobs(
       db_,
-      scoped("INSERT INTO job (mission_id, orbit, state, queued_at) "
-             "SELECT o.mission_id, o.number, 'queued', ?1 FROM orbit o LEFT JOIN job j "
-             "ON j.mission_id = o.mission_id AND j.orbit = o.number "
+      scoped("INSERT INTO job (orbit_id, mission_id, state, queued_at) "
+             "SELECT o.id, o.mission_id, 'queued', ?1 FROM orbit o LEFT JOIN job j "
+             "ON j.orbit_id = o.id "
              "WHERE o.mission_id = {mission} AND o.complete = 1 AND o.changed_at <= ?2 "
-             "AND (j.orbit IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS "
+             "AND (j.orbit_id IS NULL OR (j.state IN ('done', 'failed') AND j.data_mark IS "
              "DISTINCT FROM o.data_mark)) "
-             "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
+             "ON CONFLICT (orbit_id) DO UPDATE SET state = 'queued', "
              "queued_at = excluded.queued_at, reason = NULL",
              mission_),
       settle_s, now_unix);
@@ -88,30 +88,30 @@ Result<std::size_t> SqlJobs::queue_settled(double settle_s, double now_unix) {
 Result<std::size_t> SqlJobs::queue_all_settled(double settle_s, double now_unix) {
   return queue_jobs(
       db_,
-      scoped("INSERT INTO job (mission_id, orbit, state, queued_at) "
-             "SELECT mission_id, number, 'queued', ?1 FROM orbit "
+      scoped("INSERT INTO job (orbit_id, mission_id, state, queued_at) "
+             "SELECT id, mission_id, 'queued', ?1 FROM orbit "
              "WHERE mission_id = {mission} AND complete = 1 AND changed_at <= ?2 "
-             "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
+             "ON CONFLICT (orbit_id) DO UPDATE SET state = 'queued', "
              "queued_at = excluded.queued_at, reason = NULL WHERE job.state != 'running'",
              mission_),
       settle_s, now_unix);
 }
 
-Result<std::optional<JobRecord>> SqlJobs::queue(std::uint32_t orbit_number) {
+Result<std::optional<JobRecord>> SqlJobs::queue(OrbitId orbit) {
   // Only for an orbit the store has; a job is never without its orbit (the foreign
   // key), so no job after this means no such orbit.
   auto s = sql::Statement::prepare(
-      db_, scoped("INSERT INTO job (mission_id, orbit, state, queued_at) "
-                  "SELECT {mission}, ?1, 'queued', ?2 WHERE EXISTS (SELECT 1 FROM orbit "
-                  "WHERE mission_id = {mission} AND number = ?1) "
-                  "ON CONFLICT (mission_id, orbit) DO UPDATE SET state = 'queued', "
+      db_, scoped("INSERT INTO job (orbit_id, mission_id, state, queued_at) "
+                  "SELECT ?1, {mission}, 'queued', ?2 WHERE EXISTS (SELECT 1 FROM orbit "
+                  "WHERE mission_id = {mission} AND id = ?1) "
+                  "ON CONFLICT (orbit_id) DO UPDATE SET state = 'queued', "
                   "queued_at = excluded.queued_at, reason = NULL WHERE job.state != 'running'",
                   mission_));
   if (!s) return s.failure();
-  s.value().bind(1, std::int64_t{orbit_number});
+  s.value().bind(1, std::int64_t{orbit});
   s.value().bind(2, now_iso());
   if (auto r = s.value().run(); !r) return r.failure();
-  return find(orbit_number);
+  return find(orbit);
 }
 
 Result<std::size_t> SqlJobs::requeue_interrupted() {
@@ -138,13 +138,14 @@ Result<std::optional<JobRecord>> SqlJobs::claim(double lease_s) {
       "mission_id = {mission} AND state = 'queued'",
       "mission_id = {mission} AND state = 'running' AND lease_until < ?4",
   };
-  const std::string order[] = {"queued_at, orbit", "lease_until, orbit"};
+  const std::string order[] = {"queued_at, orbit_id", "lease_until, orbit_id"};
   const double now = unix_now();
   for (int k = 0; k < 2; ++k) {
     auto s = sql::Statement::prepare(
         db_, scoped("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1, "
                     "leased_by = ?2, lease_until = ?3 WHERE " +
-                        claimable[k] + " AND orbit = (SELECT orbit FROM job WHERE " + claimable[k] +
+                        claimable[k] + " AND orbit_id = (SELECT orbit_id FROM job WHERE " +
+                        claimable[k] +
                         " ORDER BY " + order[k] + " LIMIT 1" + lock + ") RETURNING " + kJobColumns,
                     mission_));
     if (!s) return s.failure();
@@ -176,7 +177,7 @@ namespace {
 Result<void> store_outcome(sql::Database& db, sql::Statement& s, const JobRecord& claimed) {
   if (auto r = s.run(); !r) return r;
   if (db.changes() == 1) return {};
-  return make_error("the job of orbit " + std::to_string(claimed.orbit) + " (run " +
+  return make_error("the job of orbit @" + std::to_string(claimed.orbit_id) + " (run " +
                     std::to_string(claimed.runs) +
                     ") lost its lease and was claimed again; its outcome is not stored");
 }
@@ -189,7 +190,7 @@ Result<void> SqlJobs::finish(const JobRecord& claimed, std::int64_t data_mark,
       db_, scoped("UPDATE job SET state = 'done', finished_at = ?1, data_mark = ?2, result = ?3, "
                   "duration_s = ?4, reason = NULL, evaluated = 0, leased_by = NULL, "
                   "lease_until = NULL "
-                  "WHERE mission_id = {mission} AND orbit = ?5 AND state = 'running' AND "
+                  "WHERE mission_id = {mission} AND orbit_id = ?5 AND state = 'running' AND "
                   "runs = ?6",
                   mission_));
   if (!s) return s.failure();
@@ -197,7 +198,7 @@ Result<void> SqlJobs::finish(const JobRecord& claimed, std::int64_t data_mark,
   s.value().bind(2, data_mark);
   s.value().bind(3, result_json);
   s.value().bind(4, duration_s);
-  s.value().bind(5, std::int64_t{claimed.orbit});
+  s.value().bind(5, std::int64_t{claimed.orbit_id});
   s.value().bind(6, std::int64_t{claimed.runs});
   return store_outcome(db_, s.value(), claimed);
 }
@@ -206,14 +207,14 @@ Result<void> SqlJobs::fail(const JobRecord& claimed, const std::string& reason, 
   auto s = sql::Statement::prepare(
       db_, scoped("UPDATE job SET state = 'failed', finished_at = ?1, reason = ?2, "
                   "duration_s = ?3, evaluated = 0, leased_by = NULL, lease_until = NULL "
-                  "WHERE mission_id = {mission} AND orbit = ?4 AND state = 'running' AND "
+                  "WHERE mission_id = {mission} AND orbit_id = ?4 AND state = 'running' AND "
                   "runs = ?5",
                   mission_));
   if (!s) return s.failure();
   s.value().bind(1, now_iso());
   s.value().bind(2, reason);
   s.value().bind(3, duration_s);
-  s.value().bind(4, std::int64_t{claimed.orbit});
+  s.value().bind(4, std::int64_t{claimed.orbit_id});
   s.value().bind(5, std::int64_t{claimed.runs});
   return store_outcome(db_, s.value(), claimed);
 }
@@ -223,7 +224,7 @@ Result<std::vector<JobRecord>> SqlJobs::unevaluated() const {
       db_,
       scoped(std::string("SELECT ") + kJobColumns +
                  " FROM job WHERE mission_id = {mission} AND evaluated = 0 AND state IN "
-                 "('done', 'failed') ORDER BY orbit",
+                 "('done', 'failed') ORDER BY (SELECT start FROM orbit WHERE id = job.orbit_id)",
              mission_),
       job_of);
 }
@@ -231,25 +232,27 @@ Result<std::vector<JobRecord>> SqlJobs::unevaluated() const {
 Result<std::vector<JobRecord>> SqlJobs::all() const {
   return all_rows<JobRecord>(db_,
                              scoped(std::string("SELECT ") + kJobColumns +
-                                        " FROM job WHERE mission_id = {mission} ORDER BY orbit",
+                                        " FROM job WHERE mission_id = {mission} ORDER BY "
+                                        "(SELECT start FROM orbit WHERE id = job.orbit_id)",
                                     mission_),
                              job_of);
 }
 
-Result<std::optional<JobRecord>> SqlJobs::find(std::uint32_t orbit_number) const {
+Result<std::optional<JobRecord>> SqlJobs::find(OrbitId orbit) const {
   auto s = by_orbit_.get(db_);
   if (!s) return s.failure();
-  s.value()->bind(1, std::int64_t{orbit_number});
+  s.value()->bind(1, std::int64_t{orbit});
   return s.value()->first_row(job_of);
 }
 
 Result<std::optional<JobRecord>> SqlJobs::latest_done() const {
-  // Backwards along the job table's key: the first done job of a complete orbit.
+  // Backwards along the orbits' starts: the first complete one whose job is done.
   auto s = sql::Statement::prepare(
-      db_, scoped(std::string("SELECT ") + kJobColumns +
-                      " FROM job WHERE mission_id = {mission} AND state = 'done' AND orbit IN "
-                      "(SELECT number FROM orbit WHERE mission_id = {mission} AND complete = 1) "
-                      "ORDER BY orbit DESC LIMIT 1",
+      db_, scoped("SELECT j.orbit_id, j.state, j.reason, j.queued_at, j.started_at, "
+                  "j.finished_at, j.runs, j.data_mark, j.duration_s, j.result, j.leased_by, "
+                  "j.lease_until FROM orbit o JOIN job j ON j.orbit_id = o.id "
+                  "WHERE o.mission_id = {mission} AND o.complete = 1 AND j.state = 'done' "
+                  "ORDER BY o.start DESC LIMIT 1",
                   mission_));
   if (!s) return s.failure();
   return s.value().first_row(job_of);

@@ -26,7 +26,8 @@ struct JobOptions {
 store::OrbitRules orbit_rules(const mission::MissionDictionary& mission, double partial_above_deg);
 
 struct JobOutcome {
-  std::uint32_t orbit = 0;
+  store::OrbitId orbit_id = 0;
+  std::string orbit_label;  // store::orbit_label's, for the log
   Result<void> result;  // done, or why the job failed
   double duration_s = 0;
   alerts::Transitions alerts;  // what the outcome did to the alerts

@@ -43,7 +43,7 @@ struct AlertKey {
 struct AlertTrack {
   int breach_streak = 0;  // consecutive evaluations out of limits
   int clear_streak = 0;   // consecutive evaluations within the clear value, while open
-  std::optional<std::uint32_t> last_orbit;
+  std::optional<std::uint32_t> last_orbit;  // its id (OrbitRecord::id)
 };
 
 struct AlertRecord {
@@ -53,7 +53,9 @@ struct AlertRecord {
   Severity severity = Severity::kWarning;
   AlertState state = AlertState::kOpen;
   std::string opened_at, updated_at, cleared_at;
+  // The orbits' ids (OrbitRecord::id), and their on-board numbers for people to read.
   std::optional<std::uint32_t> first_orbit, last_orbit;
+  std::optional<std::uint32_t> first_orbit_number, last_orbit_number;
   double last_value = 0, peak_value = 0, limit_value = 0;
   std::int64_t count = 0;  // evaluations while open, the opening one included
   std::string message;
@@ -67,7 +69,8 @@ struct AlertEvent {
   std::string at;
   AlertEventKind kind = AlertEventKind::kOpen;
   Severity severity = Severity::kWarning;
-  std::optional<std::uint32_t> orbit;
+  std::optional<std::uint32_t> orbit;         // its id (OrbitRecord::id)
+  std::optional<std::uint32_t> orbit_number;  // and its on-board number
   std::optional<double> value;
   std::string actor;    // who acknowledged or shelved; empty for the rules' own events
   std::string comment;  // the operator's comment, or the rule's message of the moment
@@ -124,7 +127,7 @@ struct AlertFilter {
   std::string since;                 // ISO 8601: updated at or after
   std::string rule;                  // this rule only, when not empty
   std::string unit;  // subjects of this unit ("APS" matches "APS x"), when not empty
-  std::optional<std::uint32_t> orbit;  // alerts whose orbits include this one
+  std::optional<std::uint32_t> orbit;  // alerts whose orbits include this one (its id)
   // Alerts of orbits that overlap [onboard_from, onboard_to) in on-board time, unix
   // seconds (an archive stored today of last year's orbits).
   std::optional<double> onboard_from, onboard_to;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "staracc/core/result.hpp"
+#include "staracc/store/orbits.hpp"
 
 namespace staracc::store {
 
@@ -24,7 +25,7 @@ std::optional<JobState> parse_job_state(std::string_view name);
 
 // The accuracy job of one orbit.
 struct JobRecord {
-  std::uint32_t orbit = 0;
+  OrbitId orbit_id = 0;  // OrbitRecord::id
   JobState state = JobState::kQueued;
   std::string reason, queued_at, started_at, finished_at;
   int runs = 0;                       // claims so far; the running claim's number fences its result
@@ -55,7 +56,7 @@ class JobQueue {
   virtual Result<std::size_t> queue_all_settled(double settle_s, double now_unix) = 0;
   // Queues one orbit's job again (reprocess): the job, or nothing when there is no
   // such orbit.
-  virtual Result<std::optional<JobRecord>> queue(std::uint32_t orbit) = 0;
+  virtual Result<std::optional<JobRecord>> queue(OrbitId orbit) = 0;
   // Jobs left running whose lease has run out (their process died) are queued again.
   virtual Result<std::size_t> requeue_interrupted() = 0;
   // The oldest queued job, or else the oldest running one whose lease has run out,
@@ -72,8 +73,8 @@ class JobQueue {
                             double duration_s) = 0;
 
   virtual Result<std::vector<JobRecord>> all() const = 0;
-  virtual Result<std::optional<JobRecord>> find(std::uint32_t orbit) const = 0;
-  // Jobs done or failed whose alert evaluation has not been stored, by orbit.
+  virtual Result<std::optional<JobRecord>> find(OrbitId orbit) const = 0;
+  // Jobs done or failed whose alert evaluation has not been stored, in orbit time order.
   virtual Result<std::vector<JobRecord>> unevaluated() const = 0;
   // The done job of the newest complete orbit: the figures /metrics exports.
   virtual Result<std::optional<JobRecord>> latest_done() const = 0;
