@@ -158,8 +158,7 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
       for (const char* axis : {" x", " y", " z"}) header += " " + pad_left(u + axis, 8);
     }
     std::printf("%6s  %6s  %-24s  %-7s  %-8s %s%s\n", "orbit", "id", "start", "partial", "job",
-                header.c_str(),
-                pair ? "   angle 3s" : "");
+                header.c_str(), pair ? "   angle 3s" : "");
   }
   for (const store::OrbitRecord& o : orbits.value()) {
     auto found = store.jobs().find(o.id);
@@ -190,8 +189,9 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
     }
     const std::string angle =
         pair ? "  " + pad_left(figure(result, {"angle", "aligned", "angle_3sigma"}), 9) : "";
-    std::printf("%6u  %6u  %-24s  %-7s  %-8s %s%s\n", o.number, o.id, format_iso8601(o.start).c_str(),
-                o.partial ? "partial" : "", state.c_str(), figures.c_str(), angle.c_str());
+    std::printf("%6u  %6u  %-24s  %-7s  %-8s %s%s\n", o.number, o.id,
+                format_iso8601(o.start).c_str(), o.partial ? "partial" : "", state.c_str(),
+                figures.c_str(), angle.c_str());
   }
   if (json_out) {
     std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';

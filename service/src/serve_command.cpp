@@ -296,8 +296,7 @@ class Daemon : public api::ServiceView {
     }
     for (const auto& o : evaluated.value()) {
       if (!o.alerts_result) {
-        log(Level::kError,
-            "alerts: " + o.orbit_label + ": " + o.alerts_result.error());
+        log(Level::kError, "alerts: " + o.orbit_label + ": " + o.alerts_result.error());
         continue;
       }
       log(Level::kInfo, "alerts: " + o.orbit_label + " evaluated after a restart");

@@ -159,7 +159,8 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
   }
   ASSERT_EQ(store_->jobs().unevaluated().value().size(), 6u);
   jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
-  for (const auto& o : j.evaluate_pending().value()) EXPECT_TRUE(o.alerts_result.ok()) << o.orbit_label;
+  for (const auto& o : j.evaluate_pending().value())
+    EXPECT_TRUE(o.alerts_result.ok()) << o.orbit_label;
   EXPECT_TRUE(store_->jobs().unevaluated().value().empty());
   const auto recovered = alert_summary();
   EXPECT_TRUE(j.evaluate_pending().value().empty());

@@ -304,7 +304,8 @@ TEST_F(Api, OrbitsNewestFirstWithOrderDesc) {
   char full[32];
   std::snprintf(full, sizeof full, "%.17g", last_shown->start);
   ASSERT_EQ(first["next_cursor"], full);
-  const json second = body(get("/api/v1/orbits?order=desc&limit=2&cursor=" + first["next_cursor"].get<std::string>()));
+  const json second = body(
+      get("/api/v1/orbits?order=desc&limit=2&cursor=" + first["next_cursor"].get<std::string>()));
   ASSERT_EQ(second["orbits"].size(), 1u);
   EXPECT_EQ(second["orbits"][0]["number"], 1);
   EXPECT_TRUE(second["next_cursor"].is_null());
@@ -873,7 +874,8 @@ TEST_F(Api, AnOrbitNumberTwoOrbitsHaveIsA409WithTheCandidatesAndAnIdNamesOne) {
   ASSERT_EQ(b["error"]["candidates"].size(), 2u);
   const json older_one = b["error"]["candidates"][0];
   EXPECT_EQ(older_one["number"], 1);
-  EXPECT_LT(older_one["start"].get<std::string>(), b["error"]["candidates"][1]["start"].get<std::string>());
+  EXPECT_LT(older_one["start"].get<std::string>(),
+            b["error"]["candidates"][1]["start"].get<std::string>());
   const std::string ref = older_one["ref"];
   EXPECT_EQ(ref, "@" + std::to_string(older_one["id"].get<int>()));
   const Response one = get("/api/v1/orbits/" + ref);
@@ -892,9 +894,11 @@ TEST_F(Api, AnOrbitNumberTwoOrbitsHaveIsA409WithTheCandidatesAndAnIdNamesOne) {
   const json list = body(get("/api/v1/orbits?limit=2"));
   EXPECT_EQ(list["orbits"][0]["id"], older_one["id"]);
   EXPECT_EQ(list["orbits"][1]["number"], 2);
-  const json next = body(get("/api/v1/orbits?limit=2&cursor=" + list["next_cursor"].get<std::string>()));
+  const json next =
+      body(get("/api/v1/orbits?limit=2&cursor=" + list["next_cursor"].get<std::string>()));
   EXPECT_EQ(next["orbits"][0]["number"], 1);  // January's
-  EXPECT_GT(next["orbits"][0]["start"].get<std::string>(), list["orbits"][1]["start"].get<std::string>());
+  EXPECT_GT(next["orbits"][0]["start"].get<std::string>(),
+            list["orbits"][1]["start"].get<std::string>());
 }
 
 TEST_F(Api, JobsAndLinks) {

@@ -366,7 +366,8 @@ TEST_F(OrbitJobsTest, AnOlderArchiveOfTheSameNumbersFillsItsOwnOrbitsAndMovesNoO
   }
   // December's figures are December's: its CCD's NEA twice January's.
   const auto ccd_nea_z = [&](store::OrbitId id) {
-    return nlohmann::json::parse(store_->jobs().find(id).value()->result_json)["units"]["CCD"]["nea"]["z"]
+    return nlohmann::json::parse(
+               store_->jobs().find(id).value()->result_json)["units"]["CCD"]["nea"]["z"]
         .get<double>();
   };
   EXPECT_GT(ccd_nea_z(all[1].id), 1.6 * ccd_nea_z(all[4].id));

@@ -46,8 +46,8 @@ void make_version_10_store(const std::string& path) {
 }
 
 TEST(OrbitIdentity, AVersion10StoreGetsAnIdPerOrbitAndKeepsItsJobsAndAlertsOnTheirOrbits) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("staracc-identity-" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("staracc-identity-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "v10.db").string();
   make_version_10_store(path);

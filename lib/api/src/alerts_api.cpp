@@ -36,8 +36,7 @@ Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, 
                               csv_text(a.subject) + "," +
                               std::string(store::severity_name(a.severity)) + "," +
                               std::string(store::alert_view_name(alerts::view_of(a, now))) + "," +
-                              orbit(a.first_orbit_number) + "," + orbit(a.last_orbit_number) +
-                              "," +
+                              orbit(a.first_orbit_number) + "," + orbit(a.last_orbit_number) + "," +
                               csv_number(a.limit_value) + "," + csv_number(a.peak_value);
     for (const store::AlertEvent& e : from_store(s.store().alerts().events(a.id), "alert events")) {
       out += alert + "," + e.at + "," + std::string(store::event_kind_name(e.kind)) + "," +

@@ -59,7 +59,6 @@ json job_json(const store::JobRecord& j) {
   return o;
 }
 
-
 // The per-axis figures of each unit that an orbit list shows, in JSON and in CSV.
 constexpr const char* kHeadlineFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
 

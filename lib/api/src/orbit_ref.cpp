@@ -34,8 +34,7 @@ store::OrbitRecord find_orbit(const std::string& ref, ServiceView& s, const std:
   const bool by_id = !ref.empty() && ref[0] == '@';
   const auto n = whole_number(by_id ? std::string_view(ref).substr(1) : std::string_view(ref));
   if (!n) {
-    throw BadParameter{what, "'" + ref +
-                                 "' is neither an orbit number (5) nor an orbit id (@17)"};
+    throw BadParameter{what, "'" + ref + "' is neither an orbit number (5) nor an orbit id (@17)"};
   }
   if (by_id) {
     const auto orbit = from_store(s.store().orbits().find(*n), "orbit");

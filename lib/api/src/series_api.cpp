@@ -272,9 +272,8 @@ std::vector<const analysis::UnitInput*> units_of(const SeriesRequest& r,
   for (const std::string& name : r.units) {
     const analysis::UnitInput* u = unit_named(input, name);
     if (u == nullptr)
-      throw BadParameter{"unit",
-                         "orbit " + std::to_string(orbit.number) + " has no samples of '" + name +
-                             "'"};
+      throw BadParameter{
+          "unit", "orbit " + std::to_string(orbit.number) + " has no samples of '" + name + "'"};
     if (std::find(out.begin(), out.end(), u) == out.end()) out.push_back(u);
   }
   return out;

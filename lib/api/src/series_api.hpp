@@ -24,8 +24,8 @@
 #include <vector>
 
 #include "query.hpp"
-#include "staracc/store/orbits.hpp"
 #include "staracc/analysis/boresight_angle.hpp"
+#include "staracc/store/orbits.hpp"
 #include "staracc/telemetry/samples.hpp"
 
 namespace staracc::api {

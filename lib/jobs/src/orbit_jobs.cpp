@@ -157,8 +157,7 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
     if (done && orbit.value()) {
       const auto result = analyse(*orbit.value());
       if (!result) {
-        o.alerts_result =
-            result.failure().in("cannot analyse " + o.orbit_label + " again: ");
+        o.alerts_result = result.failure().in("cannot analyse " + o.orbit_label + " again: ");
         out.push_back(std::move(o));
         continue;
       }

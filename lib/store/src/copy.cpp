@@ -13,13 +13,24 @@ namespace staracc::store {
 namespace {
 
 // Every table of the schema, each after those its foreign keys name.
-constexpr std::array<const char*, 18> kTables = {
-    "mission",        "unit",        "ingest_source",
-    "attitude_block", "aux_block",   "orbit_angle_sample",
-    "dual_sample",    "orbit",       "orbit_counter_event", "job",
-    "commit_log",     "meta",        "alert",
-    "alert_event",    "alert_track", "alert_outbox",
-    "raw_checkpoint", "link_window"};
+constexpr std::array<const char*, 18> kTables = {"mission",
+                                                 "unit",
+                                                 "ingest_source",
+                                                 "attitude_block",
+                                                 "aux_block",
+                                                 "orbit_angle_sample",
+                                                 "dual_sample",
+                                                 "orbit",
+                                                 "orbit_counter_event",
+                                                 "job",
+                                                 "commit_log",
+                                                 "meta",
+                                                 "alert",
+                                                 "alert_event",
+                                                 "alert_track",
+                                                 "alert_outbox",
+                                                 "raw_checkpoint",
+                                                 "link_window"};
 
 // The identity columns, whose sequences must start above the ids copied.
 constexpr std::array<std::pair<const char*, const char*>, 8> kIdentities = {

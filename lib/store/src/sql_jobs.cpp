@@ -145,8 +145,8 @@ Result<std::optional<JobRecord>> SqlJobs::claim(double lease_s) {
         db_, scoped("UPDATE job SET state = 'running', started_at = ?1, runs = runs + 1, "
                     "leased_by = ?2, lease_until = ?3 WHERE " +
                         claimable[k] + " AND orbit_id = (SELECT orbit_id FROM job WHERE " +
-                        claimable[k] +
-                        " ORDER BY " + order[k] + " LIMIT 1" + lock + ") RETURNING " + kJobColumns,
+                        claimable[k] + " ORDER BY " + order[k] + " LIMIT 1" + lock +
+                        ") RETURNING " + kJobColumns,
                     mission_));
     if (!s) return s.failure();
     s.value().bind(1, now_iso());

@@ -163,9 +163,8 @@ Result<void> note_counter_event(sql::Database& db, std::int64_t mission, const O
                  mission));
   if (!before) return before.failure();
   before.value().bind(1, o.start);
-  const auto prev = before.value().first_row([](const sql::Statement& r) {
-    return std::make_pair(r.column_int(0), r.column_double(1));
-  });
+  const auto prev = before.value().first_row(
+      [](const sql::Statement& r) { return std::make_pair(r.column_int(0), r.column_double(1)); });
   if (!prev) return prev.failure();
   auto same_number = sql::Statement::prepare(
       db, scoped("SELECT count(*) FROM orbit WHERE mission_id = {mission} AND number = ?1 AND "
@@ -200,8 +199,8 @@ Result<void> note_counter_event(sql::Database& db, std::int64_t mission, const O
   if (!insert) return insert.failure();
   insert.value().bind(1, std::int64_t{o.id});
   insert.value().bind(2, std::string(counter_event_name(*kind)));
-  insert.value().bind(3, prev.value() ? std::optional<std::int64_t>(prev.value()->first)
-                                      : std::nullopt);
+  insert.value().bind(
+      3, prev.value() ? std::optional<std::int64_t>(prev.value()->first) : std::nullopt);
   insert.value().bind(4, number);
   insert.value().bind(5, o.start);
   insert.value().bind(6, now_iso());
@@ -260,8 +259,8 @@ Result<std::vector<Span>> spans_of(const sql::Database& db, std::int64_t mission
 
 // The orbits of one number as they are stored: id and start, in time order.
 Result<std::vector<std::pair<OrbitId, double>>> rows_of_number(const sql::Database& db,
-                                                                std::int64_t mission,
-                                                                std::int64_t n) {
+                                                               std::int64_t mission,
+                                                               std::int64_t n) {
   return all_rows<std::pair<OrbitId, double>>(
       db,
       scoped("SELECT id, start FROM orbit WHERE mission_id = {mission} AND number = ?1 "
@@ -276,9 +275,9 @@ Result<std::vector<std::pair<OrbitId, double>>> rows_of_number(const sql::Databa
 // An orbit found twice that late data has shown to be one: the later-found row goes,
 // with its job and counter event (the earlier keeps its id).
 Result<void> drop_orbit(sql::Database& db, OrbitId id) {
-  for (const char* text : {"DELETE FROM job WHERE orbit_id = ?1",
-                           "DELETE FROM orbit_counter_event WHERE orbit_id = ?1",
-                           "DELETE FROM orbit WHERE id = ?1"}) {
+  for (const char* text :
+       {"DELETE FROM job WHERE orbit_id = ?1",
+        "DELETE FROM orbit_counter_event WHERE orbit_id = ?1", "DELETE FROM orbit WHERE id = ?1"}) {
     auto s = sql::Statement::prepare(db, text);
     if (!s) return s.failure();
     s.value().bind(1, std::int64_t{id});
@@ -457,9 +456,9 @@ Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix)
   if (!span) return span.failure();
   if (!span.value()) return std::size_t{0};  // nothing new
   std::vector<OrbitId> found;
-  const auto changed =
-      rules.clock ? write_clock_orbits(db, mission_, rules, *span.value(), found, now_unix)
-                  : write_dual_orbits(db, mission_, rules, *span.value(), found, now_unix);
+  const auto changed = rules.clock
+                           ? write_clock_orbits(db, mission_, rules, *span.value(), found, now_unix)
+                           : write_dual_orbits(db, mission_, rules, *span.value(), found, now_unix);
   if (!changed) return changed.failure();
   // What the counter did at each new orbit, now that every orbit is in place: in time
   // order, so that each is judged against those before it.
@@ -546,7 +545,8 @@ Result<std::vector<CounterEvent>> SqlOrbits::counter_events() const {
         e.kind = kind == "repeat" ? CounterEventKind::kRepeat
                  : kind == "jump" ? CounterEventKind::kJump
                                   : CounterEventKind::kBack;
-        if (const auto p = r.column_optional_int(2)) e.previous_number = static_cast<std::uint32_t>(*p);
+        if (const auto p = r.column_optional_int(2))
+          e.previous_number = static_cast<std::uint32_t>(*p);
         e.number = static_cast<std::uint32_t>(r.column_int(3));
         e.at = r.column_double(4);
         e.found_at = r.column_text(5);

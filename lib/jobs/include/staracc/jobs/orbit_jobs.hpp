@@ -28,7 +28,7 @@ store::OrbitRules orbit_rules(const mission::MissionDictionary& mission, double 
 struct JobOutcome {
   store::OrbitId orbit_id = 0;
   std::string orbit_label;  // store::orbit_label's, for the log
-  Result<void> result;  // done, or why the job failed
+  Result<void> result;      // done, or why the job failed
   double duration_s = 0;
   alerts::Transitions alerts;  // what the outcome did to the alerts
   Result<void> alerts_result;  // evaluated, or why the alerts could not be

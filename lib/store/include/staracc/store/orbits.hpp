@@ -61,8 +61,8 @@ struct CounterEvent {
 };
 
 struct OrbitRules {
-  double partial_above_deg = 5;
-  double nominal_period_s = 5700;  // what the counter's steps are checked against     // a first sample above this argument of latitude: partial
+  double partial_above_deg = 5;     // a first sample above this argument of latitude: partial
+  double nominal_period_s = 5700;   // what the counter's steps are checked against
   std::optional<OrbitClock> clock;  // none: the dual-unit samples say
   // METHODS §5: an orbit of the dual-unit samples ends where the next one received
   // starts, but at most this long after its own start (1.25 nominal periods): the
