@@ -44,6 +44,10 @@ orbits = json.load(open(sys.argv[1]))["orbits"]
 print("Each orbit's noise equivalent angle per axis and aligned inter-boresight angle, 3 sigma, arcsec:")
 print(f"{'orbit':>5}  {'start':24}  {'job':7}  {'APS NEA x y z':>23}  {'CCD NEA x y z':>23}  {'angle':>7}")
 for o in orbits:
+    if "gap" in o:  # orbits not received
+        g = o["gap"]
+        print(f"{'':>5}  {g['missing_orbits']} orbit(s) missing from {g['from']} to {g['to']}")
+        continue
     h = o.get("headline") or {}
     def nea(unit):
         n = (h.get(unit) or {}).get("nea") or {}

@@ -31,7 +31,7 @@ staracc_test(attitude SOURCES attitude/quaternion_test.cpp attitude/rotation_tes
 staracc_test(analysis
   SOURCES analysis/series_test.cpp analysis/spline_test.cpp analysis/nea_test.cpp
           analysis/total_error_test.cpp analysis/boresight_angle_test.cpp
-          analysis/stars_test.cpp analysis/health_test.cpp analysis/interval_test.cpp
+          analysis/stars_test.cpp analysis/health_test.cpp analysis/interval_test.cpp analysis/coverage_test.cpp
           analysis/spectrum_test.cpp analysis/relative_test.cpp
   DEPS staracc::analysis staracc::sim)
 staracc_test(csv SOURCES csv/samples_csv_test.cpp DEPS staracc::csv staracc::sim)

@@ -189,8 +189,11 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
     }
     const std::string angle =
         pair ? "  " + pad_left(figure(result, {"angle", "aligned", "angle_3sigma"}), 9) : "";
+    // Partial: its start not received, or less of it than the coverage rules want.
+    const nlohmann::json* covered = report::find_path(result, {"coverage", "complete"});
+    const bool partial = o.partial || (covered != nullptr && covered->is_boolean() && !*covered);
     std::printf("%6u  %6u  %-24s  %-7s  %-8s %s%s\n", o.number, o.id,
-                format_iso8601(o.start).c_str(), o.partial ? "partial" : "", state.c_str(),
+                format_iso8601(o.start).c_str(), partial ? "partial" : "", state.c_str(),
                 figures.c_str(), angle.c_str());
   }
   if (json_out) {

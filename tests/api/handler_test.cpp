@@ -896,9 +896,27 @@ TEST_F(Api, AnOrbitNumberTwoOrbitsHaveIsA409WithTheCandidatesAndAnIdNamesOne) {
   EXPECT_EQ(list["orbits"][1]["number"], 2);
   const json next =
       body(get("/api/v1/orbits?limit=2&cursor=" + list["next_cursor"].get<std::string>()));
-  EXPECT_EQ(next["orbits"][0]["number"], 1);  // January's
-  EXPECT_GT(next["orbits"][0]["start"].get<std::string>(),
+  // The month between is shown as the orbits it lacks: a row of its own, at the head
+  // of the page that follows December's last orbit.
+  ASSERT_TRUE(next["orbits"][0].contains("gap")) << next["orbits"][0].dump();
+  const json& gap = next["orbits"][0]["gap"];
+  EXPECT_EQ(gap["after_id"], list["orbits"][1]["id"]);
+  EXPECT_EQ(gap["to"], next["orbits"][1]["start"]);
+  const double month = parse_time(gap["to"].get<std::string>()).value() -
+                       parse_time(list["orbits"][1]["start"].get<std::string>()).value();
+  EXPECT_EQ(gap["missing_orbits"], std::llround(month / 5700) - 1);
+  EXPECT_EQ(next["orbits"][1]["number"], 1);  // January's
+  EXPECT_GT(next["orbits"][1]["start"].get<std::string>(),
             list["orbits"][1]["start"].get<std::string>());
+  const json whole = body(get("/api/v1/orbits?limit=100"));
+  std::size_t gaps = 0;
+  for (const json& row : whole["orbits"]) gaps += row.contains("gap") ? 1U : 0U;
+  EXPECT_EQ(gaps, 1u);
+  const Response csv = get("/api/v1/orbits?limit=100&format=csv");
+  EXPECT_NE(
+      csv.body.find(",0,missing " + std::to_string(gap["missing_orbits"].get<long long>()) + ","),
+      std::string::npos)
+      << csv.body.substr(0, 600);
 }
 
 TEST_F(Api, JobsAndLinks) {

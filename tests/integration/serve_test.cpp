@@ -353,6 +353,9 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
   ASSERT_EQ(orbit["job"]["state"], "done");
   json result = orbit["result"];
   result.erase("orbit");
+  // The job's own: what the figures were computed from (the whole of orbit 1).
+  EXPECT_TRUE(result["coverage"]["complete"].get<bool>()) << result["coverage"].dump();
+  result.erase("coverage");
   const json analyzed = json::parse(run("analyze --db " + db_arg(dir_) + " --json --from " +
                                         orbit["orbit"]["start"].get<std::string>() + " --to " +
                                         orbit["orbit"]["end"].get<std::string>()));

@@ -140,6 +140,23 @@ TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
   const nlohmann::json got = nlohmann::json::parse(job->result_json);
   EXPECT_LT(got["units"]["APS"]["health"]["longest_gap_s"].get<double>(), 1.25 * 5700)
       << got["units"]["APS"]["health"].dump();
+  // #29: its figures are of a fifth of it, and its coverage says so, and why.
+  const nlohmann::json& c = got["coverage"];
+  EXPECT_FALSE(c["complete"].get<bool>()) << c.dump();
+  EXPECT_EQ(c["end"], "1.25 nominal periods after its start");
+  const double period = 1.25 * 5700;
+  EXPECT_EQ(c["units"]["APS"]["expected"], static_cast<int>(std::floor(period / 2 + 0.5)));
+  EXPECT_NEAR(c["units"]["APS"]["share"].get<double>(), 0.2 / 1.25, 0.01);
+  EXPECT_NEAR(c["units"]["APS"]["longest_gap_s"].get<double>(), 1.05 * 5700, 20);
+  EXPECT_NEAR(c["dual"]["share"].get<double>(), 0.2 / 1.25, 0.01);
+  ASSERT_EQ(c["shortfalls"].size(), 6u) << c.dump();  // share and gap: APS, CCD, dual
+  EXPECT_EQ(c["shortfalls"][0].get<std::string>().rfind("APS: ", 0), 0u);
+  // The first orbit was received whole.
+  const nlohmann::json first = nlohmann::json::parse(store_->jobs().find(1).value()->result_json);
+  EXPECT_TRUE(first["coverage"]["complete"].get<bool>()) << first["coverage"].dump();
+  EXPECT_EQ(first["coverage"]["end"], "the next orbit's start");
+  EXPECT_EQ(first["coverage"]["units"]["CCD"]["received"],
+            first["coverage"]["units"]["CCD"]["expected"]);
 }
 
 // A store whose orbits were found before the 1.25-period rule (schema version 5)

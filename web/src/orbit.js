@@ -227,7 +227,9 @@ export async function orbitPage(main, ref) {
   main.replaceChildren(
     el('h1', {}, `Orbit ${orbit.number}`), nav,
     kv([['start (UTC)', orbit.start], ['end (UTC)', orbit.end], ['id', n],
-        ['complete', orbit.complete ? 'yes' : 'no'], ['partial', orbit.partial ? 'yes' : 'no'],
+        ['closed', orbit.complete ? 'yes: data after its end arrived' : 'no'],
+        ['coverage', !result?.coverage ? '—' : result.coverage.complete ? 'the whole orbit'
+          : `partial: ${result.coverage.shortfalls.join('; ')}`],
         ['job', job ? `${job.state}${job.duration_s ? `, ${num(job.duration_s * 1000, 0)} ms` : ''}` : 'none']]));
   if (!result) {
     main.append(el('p', { class: 'muted' }, 'This orbit has no result yet.'));

@@ -25,16 +25,25 @@ function latestTable(orbits, rules) {
   head.rows[0].append(el('th', { rowspan: 2 }, 'angle aligned 3σ'));
   head.rows[2].append(el('th', { class: 'num' }, num(angleLimit, 1)));
   const body = el('tbody');
+  const columns = 4 + UNIT_FIGURES.length * AXES.length + 1;
   for (const o of orbits) {
+    if (o.gap) {  // orbits not received: shown, not left out
+      body.append(el('tr', { class: 'gap' }, el('td', { colspan: columns },
+        `${o.gap.missing_orbits} orbit(s) missing: nothing received from ${o.gap.from} to ${o.gap.to}`)));
+      continue;
+    }
     units.forEach((unit, i) => {
       const h = o.headline?.[unit] ?? {};
-      const row = el('tr', { class: i === 0 ? 'first' : '', 'data-orbit': o.number });
+      // A partial orbit's figures are of part of it: not green, and its job says why.
+      const partial = o.coverage && !o.coverage.complete;
+      const row = el('tr', { class: `${i === 0 ? 'first' : ''}${partial ? ' partial' : ''}`, 'data-orbit': o.number });
       const span = units.length;
       if (i === 0) {
         row.append(
           el('td', { rowspan: span }, el('a', { href: `/orbits/@${o.id}` }, o.number)),
           el('td', { rowspan: span }, o.start),
-          el('td', { rowspan: span }, o.job?.state ?? '—'));
+          el('td', { rowspan: span, title: partial ? o.coverage.shortfalls.join('\n') : undefined },
+            o.job?.state ?? '—', partial ? el('span', { class: 'partial-tag' }, ' partial') : ''));
       }
       row.append(el('td', {}, unit));
       for (const [key] of UNIT_FIGURES) {
@@ -57,25 +66,27 @@ function latestTable(orbits, rules) {
 // One trend plot per figure and axis group (x and y share a limit, z has its own).
 function trends(box, orbits, rules) {
   box.replaceChildren();
-  const done = orbits.filter((o) => o.headline && Object.keys(o.headline).length);
-  if (!done.length) {
+  // A gap (orbits not received) is a point of no value: the lines break there rather
+  // than join across it.
+  const done = orbits.filter((o) => o.gap || (o.headline && Object.keys(o.headline).length));
+  if (!done.some((o) => !o.gap)) {
     box.append(el('p', { class: 'muted' }, 'No orbit in this range has a result yet.'));
     return;
   }
-  const x = done.map((o) => Date.parse(o.start) / 1000);
+  const x = done.map((o) => Date.parse(o.gap ? o.gap.from : o.start) / 1000);
   const units = unitsOf(done);
   for (const [key, title, rule] of UNIT_FIGURES) {
     for (const group of [['x', 'y'], ['z']]) {
       const ys = [];
       for (const u of units) for (const a of group) {
-        ys.push({ label: `${u} ${a}`, values: done.map((o) => o.headline[u]?.[key]?.[a] ?? null) });
+        ys.push({ label: `${u} ${a}`, values: done.map((o) => o.headline?.[u]?.[key]?.[a] ?? null) });
       }
       plot(box, { title: `${title}, ${group.join(' and ')}`, yLabel: `${title} (arcsec)`, x, ys,
                   limit: limitOf(rules, rule, group[0]), points: true });
     }
   }
   plot(box, { title: 'Inter-boresight angle, aligned 3σ', yLabel: '3σ (arcsec)', x,
-              ys: [{ label: 'angle', values: done.map((o) => o.headline.angle_aligned_3sigma?.value ?? null) }],
+              ys: [{ label: 'angle', values: done.map((o) => o.headline?.angle_aligned_3sigma?.value ?? null) }],
               limit: limitOf(rules, 'angle_3sigma'), points: true });
 }
 

@@ -130,6 +130,12 @@ async function main() {
     check(cell === withResult.headline.APS.nea.x.toFixed(2), `overview: orbit ${withResult.number} APS NEA x is ${cell}`);
     // The healthy orbit is within its limits and the noisier ones over them; the alerts
     // open at the third orbit and no earlier.
+    // The first orbit's start was not received (the pass began mid-orbit): the table
+    // says it is partial, and why, and does not colour its figures as within limits.
+    const firstRow = await page.$eval(`#latest tr[data-orbit="${Math.min(...latest.map((o) => o.number))}"]`,
+      (tr) => ({ cls: tr.className, tag: !!tr.querySelector('.partial-tag'), why: tr.querySelector('td[title]')?.title ?? '' }));
+    check(firstRow.tag && /partial/.test(firstRow.cls) && /start was not received/.test(firstRow.why),
+          `overview: the first orbit is marked partial (${firstRow.why.split('\n')[0]})`);
     // The data start 6 h ago, so its orbits carry today's numbers: the first is `o1`.
     const o1 = Math.min(...latest.map((o) => o.number));
     const ccdNea = (o) => page.$eval(`#latest tr[data-orbit="${o}"]:not(.first) td.num`, (td) => td.className);

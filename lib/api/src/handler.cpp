@@ -167,9 +167,13 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
                     const mission::MissionDictionary& mission) {
   std::string out = "orbit,id,start,end,complete,job";
+  std::string no_figures = ",";  // a gap row's empty figure cells, the angle's included
   for (const mission::UnitInfo& u : mission.units) {
     for (const char* f : kHeadlineFigures) {
-      for (const char* a : {"x", "y", "z"}) out += "," + u.name + "_" + f + "_" + a;
+      for (const char* a : {"x", "y", "z"}) {
+        out += "," + u.name + "_" + f + "_" + a;
+        no_figures += ",";
+      }
     }
   }
   out += ",angle_aligned_3sigma\n";
@@ -177,6 +181,13 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
     return v.is_number() ? "," + csv_number(v.get<double>()) : std::string(",");
   };
   for (const json& o : list) {
+    if (o.contains("gap")) {  // orbits missing: their span, the row's figures empty
+      const json& g = o["gap"];
+      out += ",," + g["from"].get<std::string>() + "," + g["to"].get<std::string>() +
+             ",0,missing " + std::to_string(g["missing_orbits"].get<long long>()) + no_figures +
+             "\n";
+      continue;
+    }
     const json h = o.value("headline", json::object());
     const json none = json::object();
     out += std::to_string(o["number"].get<std::uint32_t>()) + "," +
@@ -198,6 +209,24 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
   if (!next.empty())
     link_next_csv_page(res, "/api/v1/orbits", {"from", "to", "limit", "order"}, q, next);
   return res;
+}
+
+// A row for the orbits missing between two listed ones (in either order), when the
+// time between their starts holds at least one more nominal period: what was not
+// received is shown, not left out.
+std::optional<json> gap_between(const store::OrbitRecord& a, const store::OrbitRecord& b,
+                                double period_s) {
+  const store::OrbitRecord& early = a.start < b.start ? a : b;
+  const store::OrbitRecord& late = a.start < b.start ? b : a;
+  const long long missing = std::llround((late.start - early.start) / period_s) - 1;
+  if (missing < 1) return std::nullopt;
+  const double from = early.end.value_or(early.start + period_s);
+  return json{{"gap",
+               {{"from", format_iso8601(from)},
+                {"to", format_iso8601(late.start)},
+                {"missing_orbits", missing},
+                {"after_id", early.id},
+                {"before_id", late.id}}}};
 }
 
 Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
@@ -224,13 +253,32 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
       from_store(s.store().orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
   const HeadlineLimits limits(s.alert_rules());
   json list = json::array();
+  const double period = s.mission().constants.orbit_period_s;
+  // A page after the first opens with the gap before its first orbit, if any: the
+  // orbit the previous page ended with is the cursor's.
+  if (after && !orbits.empty()) {
+    const auto before = from_store(
+        s.store().orbits().page(from, to, orbits.front().start, 1, order != "desc"), "orbits");
+    if (!before.empty()) {
+      if (auto gap = gap_between(before.front(), orbits.front(), period)) list.push_back(*gap);
+    }
+  }
   for (std::size_t i = 0; i < orbits.size() && i < limit; ++i) {
+    if (i > 0) {
+      if (auto gap = gap_between(orbits[i - 1], orbits[i], period)) list.push_back(*gap);
+    }
     json item = orbit_json(orbits[i]);
     const auto job = from_store(s.store().jobs().find(orbits[i].id), "job");
     item["job"] = job ? job_json(*job) : json(nullptr);
-    item["headline"] = job && !job->result_json.empty()
-                           ? headline(json::parse(job->result_json, nullptr, false), limits)
-                           : json(nullptr);
+    const json result =
+        job && !job->result_json.empty() ? json::parse(job->result_json, nullptr, false) : json();
+    item["headline"] = result.is_object() ? headline(result, limits) : json(nullptr);
+    // Whether the figures are of the whole orbit, and if not why (docs/methods.md,
+    // "Coverage"); null before the orbit has a result.
+    const json* coverage = result.is_object() ? report::find_path(result, {"coverage"}) : nullptr;
+    item["coverage"] = coverage ? json{{"complete", coverage->value("complete", false)},
+                                       {"shortfalls", coverage->value("shortfalls", json::array())}}
+                                : json(nullptr);
     list.push_back(std::move(item));
   }
   const std::string next =

@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "staracc/analysis/coverage.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
@@ -53,6 +55,35 @@ Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& or
   samples_.unit_a = mission_.unit_a();
   samples_.unit_b = mission_.unit_b();
   return analysis::analyze_interval(samples_, methods_, unit_threads_);
+}
+
+nlohmann::json OrbitJobs::coverage_of(const store::OrbitRecord& orbit) const {
+  std::vector<analysis::ExpectedUnit> units;
+  for (const mission::UnitInfo& u : mission_.units) units.push_back({u.name, u.period_s});
+  const auto& k = mission_.constants;
+  const std::optional<double> dual_period =
+      mission_.packet_of(mission::PacketKind::kDual) != nullptr
+          ? std::optional<double>(k.dual_sample_period_s)
+          : std::nullopt;
+  const double end = orbit.end.value_or(orbit.start + k.orbit_period_s);
+  analysis::IntervalCoverage c = analysis::interval_coverage(
+      samples_, orbit.start, end, units, dual_period, {k.coverage_min_share, k.coverage_max_gap_s});
+  if (orbit.partial) {
+    char b[160];
+    std::snprintf(b, sizeof b,
+                  "its start was not received: its first sample is at %.1f deg of argument of "
+                  "latitude",
+                  orbit.first_arg_lat_deg);
+    c.shortfalls.insert(c.shortfalls.begin(), b);
+  }
+  nlohmann::json j = report::coverage_json(c);
+  // METHODS §5: an orbit ends where the next one starts, or 1.25 periods after its own
+  // start, whichever is sooner; without dual-unit samples, one period of the clock.
+  j["end"] = orbit_rules_.clock ? "one orbit period of the dictionary's clock"
+             : orbit.end && *orbit.end < orbit.start + orbit_rules_.longest_orbit_s
+                 ? "the next orbit's start"
+                 : "1.25 nominal periods after its start";
+  return j;
 }
 
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
@@ -118,6 +149,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       {"partial", orbit->partial},
       {"complete", orbit->complete},
       {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
+  j["coverage"] = coverage_of(*orbit);
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (auto r = store_outcome(

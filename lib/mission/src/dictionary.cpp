@@ -125,7 +125,8 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
       c, "constants",
       {"nominal_inter_boresight_deg", "sky_rate_deg_s", "orbit_period_s", "nominal_sample_period_s",
        "dual_sample_period_s", "window_s", "angle_3sigma_limit_arcsec", "nea_spec_arcsec",
-       "lsfe_spec_arcsec", "mount_temp_range_c", "node_time", "launch_time", "future_margin_s"});
+       "lsfe_spec_arcsec", "mount_temp_range_c", "node_time", "launch_time", "future_margin_s",
+       "coverage_min_share", "coverage_max_gap_s"});
   auto opt = [&](const char* key, double& value, double lo, double hi, const char* meaning) {
     if (c.contains(key)) value = r.number_in(c, "constants", key, lo, hi, true, meaning);
   };
@@ -144,6 +145,8 @@ void parse_constants(const json& j, const Reader& r, MissionConstants& out) {
     out.launch_unix = parse::parse_epoch(c, "constants", "launch_time", r);
   opt("future_margin_s", out.future_margin_s, 0, 366 * 86400.0,
       "seconds, above 0 and at most a year");
+  opt("coverage_min_share", out.coverage_min_share, 0, 1, "a share above 0 and at most 1");
+  opt("coverage_max_gap_s", out.coverage_max_gap_s, 0, 86400, "seconds, above 0 and at most a day");
   opt("angle_3sigma_limit_arcsec", out.angle_3sigma_limit_arcsec, 0, 3600, "arcseconds");
   auto axes = [&](const char* key, std::array<double, 3>& value) {
     if (!c.contains(key)) return;

@@ -262,6 +262,24 @@ json interval_json(const IntervalResult& result, const std::vector<std::string>&
 
 json interval_json(const IntervalResult& result) { return interval_json(result, {}); }
 
+json coverage_json(const analysis::IntervalCoverage& c) {
+  auto series = [](const analysis::SeriesCoverage& s) {
+    return json{{"expected", s.expected},
+                {"received", s.received},
+                {"share", s.share},
+                {"longest_gap_s", s.longest_gap_s},
+                {"longest_gap_from", format_iso8601(s.longest_gap_from)}};
+  };
+  json units = json::object();
+  for (const analysis::SeriesCoverage& u : c.units) units[u.name] = series(u);
+  json shortfalls = json::array();
+  for (const std::string& s : c.shortfalls) shortfalls.push_back(s);
+  return {{"complete", c.complete()},
+          {"units", std::move(units)},
+          {"dual", c.dual ? series(*c.dual) : json(nullptr)},
+          {"shortfalls", std::move(shortfalls)}};
+}
+
 const json* find_path(const json& j, std::initializer_list<const char*> path) {
   const json* at = &j;
   for (const char* key : path) {

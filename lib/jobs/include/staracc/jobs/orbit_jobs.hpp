@@ -5,6 +5,7 @@
 // settled, and again when late data arrives, and run them. Jobs live in the store, so
 // they survive a restart. The daemon calls this in a loop; `staracc process` once.
 
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 
@@ -68,6 +69,8 @@ class OrbitJobs {
  private:
   // The analysis of an orbit's stored samples with the mission's options.
   Result<analysis::IntervalResult> analyse(const store::OrbitRecord& orbit) const;
+  // What the last analysed orbit's figures were computed from (its result's "coverage").
+  nlohmann::json coverage_of(const store::OrbitRecord& orbit) const;
 
   store::Store& store_;
   const mission::MissionDictionary& mission_;

@@ -206,6 +206,11 @@ struct MissionConstants {
   // epoch, a bit error that the CRC missed, or an on-board clock that was never set.
   std::optional<double> launch_unix;
   double future_margin_s = 86400;
+  // An orbit is complete when each unit and the dual-unit samples have at least this
+  // share of the samples their periods expect and no gap longer than this
+  // (analysis::CoverageRules); else its figures are of part of an orbit, and say so.
+  double coverage_min_share = 0.95;
+  double coverage_max_gap_s = 600;
 };
 
 // What arrives on the link: CADUs of transfer frames, or level-0 packets back to back.

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "staracc/analysis/coverage.hpp"
 #include "staracc/analysis/interval.hpp"
 
 namespace staracc::report {
@@ -20,6 +21,10 @@ nlohmann::json interval_json(const analysis::IntervalResult& result);
 // The same, with only the named units (all when `units` is empty).
 nlohmann::json interval_json(const analysis::IntervalResult& result,
                              const std::vector<std::string>& units);
+
+// What an orbit's figures were computed from (docs/methods.md, "Coverage"): the
+// "coverage" member of a job's result.
+nlohmann::json coverage_json(const analysis::IntervalCoverage& coverage);
 
 // The value at `path` ({"units", "APS", "nea", "x"}) in a result, or null when a step
 // is missing; and the finite number there, or nothing. The one reader of stored
