@@ -934,6 +934,7 @@ StoreState store_state(unsigned short port) {
   if (orbits.status == 200) {
     const json list = json::parse(orbits.body)["orbits"];
     for (const auto& o : list) {
+      if (o.contains("gap")) continue;  // orbits not received between two passes
       const json job = o.value("job", json());
       st.jobs[o.value("number", 0)] =
           job.is_null() ? "none"
