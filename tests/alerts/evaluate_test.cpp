@@ -202,5 +202,26 @@ TEST(OrbitObservations, ReadTheResultAndSkipWhatCouldNotBeMade) {
     EXPECT_NE(o.subject, "APS-CCD");
 }
 
+// #29: orbit ids follow the order orbits arrived in. An older archive that arrives
+// late has higher ids but earlier starts: by time it is older, and changes nothing.
+TEST(DecideStep, AnOrbitOlderInTimeChangesNothingWhateverItsId) {
+  const Rule rule = above_rule(2, 1);
+  store::AlertTrack track;
+  auto step = [&](std::uint32_t id, double start, double value) {
+    const auto w =
+        decide_step(rule, *rule.threshold(""), track, nullptr, value, id, false, "APS", start);
+    track = w.track;
+    return w;
+  };
+  step(1, 1000.0, 11);  // orbit id 1 of January, out of limits: a streak of 1
+  EXPECT_EQ(track.breach_streak, 1);
+  const auto late = step(7, 500.0, 11);  // id 7, but of December
+  EXPECT_EQ(late.change, Change::kNone);
+  EXPECT_EQ(track.breach_streak, 1);  // not counted
+  EXPECT_EQ(track.last_orbit, 1U);
+  EXPECT_EQ(step(2, 2000.0, 11).change, Change::kOpen);  // January's next: the second
+  EXPECT_EQ(track.last_orbit_start, 2000.0);
+}
+
 }  // namespace
 }  // namespace staracc::alerts

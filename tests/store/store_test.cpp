@@ -320,7 +320,7 @@ TEST_F(StoreTest, AnAlertEvaluationIsStoredWholeOrNotAtAll) {
   ASSERT_TRUE(s.ok()) << s.error();
   const AlertKey key{"nea", "APS x", false};
   AlertWrite open;
-  open.track = {1, 0, 7};
+  open.track = {1, 0, 7, std::nullopt};
   open.change = AlertWrite::Change::kOpen;
   open.severity = Severity::kCritical;
   open.value = open.peak = 9;

@@ -24,8 +24,8 @@ Result<void> AlertEngine::observe_in(store::AlertEvaluation& tx,
     if (!before) return before.failure();
     const store::AlertRecord* open = before.value().open ? &*before.value().open : nullptr;
     const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
-    store::AlertWrite step =
-        decide_step(*rule, *t, before.value().track, open, o.value, orbit, shelved, o.subject);
+    store::AlertWrite step = decide_step(*rule, *t, before.value().track, open, o.value, orbit,
+                                         shelved, o.subject, before.value().orbit_start);
     step.notify = step.notify && push;
     if (!o.note.empty() && step.change != store::AlertWrite::Change::kNone)
       step.message += " (" + o.note + ")";

@@ -76,14 +76,25 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
 store::AlertWrite decide_step(const Rule& rule, const Threshold& t, const store::AlertTrack& track,
                               const store::AlertRecord* open, double value,
                               std::optional<std::uint32_t> orbit, bool shelved,
-                              const std::string& subject) {
+                              const std::string& subject, std::optional<double> orbit_start) {
   using Change = store::AlertWrite::Change;
   store::AlertWrite step;
   step.track = track;
   step.value = value;
   step.limit = t.limit;
-  if (orbit && track.last_orbit && *orbit <= *track.last_orbit) return step;
-  if (orbit) step.track.last_orbit = orbit;
+  // An orbit no newer than the last one evaluated changes nothing: newer by on-board
+  // time where both starts are known (an older archive arriving late is older), else
+  // by id.
+  if (orbit && track.last_orbit) {
+    const bool newer = orbit_start && track.last_orbit_start
+                           ? *orbit_start > *track.last_orbit_start
+                           : *orbit > *track.last_orbit;
+    if (!newer) return step;
+  }
+  if (orbit) {
+    step.track.last_orbit = orbit;
+    step.track.last_orbit_start = orbit_start;
+  }
 
   const Direction d = rule.direction;
   const bool out = out_of_limits(d, value, t.limit);
@@ -119,7 +130,7 @@ store::AlertWrite decide_step(const Rule& rule, const Threshold& t, const store:
       return step;
     }
     step.change = Change::kClear;
-    step.track = {0, 0, step.track.last_orbit};
+    step.track = {0, 0, step.track.last_orbit, step.track.last_orbit_start};
     step.message = head + ", back within the clear value " + number_text(t.clear);
     step.notify = true;
     return step;

@@ -255,17 +255,26 @@ class SqlAlertEvaluation final : public AlertEvaluation {
   Result<TrackedAlert> read(const AlertKey& key) override {
     TrackedAlert out;
     auto s = sql::Statement::prepare(
-        db_, scoped("SELECT breach_streak, clear_streak, last_orbit FROM alert_track WHERE "
-                    "mission_id = {mission} AND rule = ?1 AND subject = ?2 AND backfill = ?3",
+        db_, scoped("SELECT breach_streak, clear_streak, last_orbit, "
+                    "(SELECT start FROM orbit WHERE id = alert_track.last_orbit) FROM alert_track "
+                    "WHERE mission_id = {mission} AND rule = ?1 AND subject = ?2 AND backfill = ?3",
                     mission_));
     if (!s) return s.failure();
     bind_key(s.value(), key);
     auto track = s.value().first_row([](const sql::Statement& r) {
       return AlertTrack{static_cast<int>(r.column_int(0)), static_cast<int>(r.column_int(1)),
-                        orbit_or_null(r, 2)};
+                        orbit_or_null(r, 2), r.column_optional_double(3)};
     });
     if (!track) return track.failure();
     if (track.value()) out.track = *track.value();
+    if (orbit_) {
+      auto start = sql::Statement::prepare(db_, "SELECT start FROM orbit WHERE id = ?1");
+      if (!start) return start.failure();
+      start.value().bind(1, std::int64_t{*orbit_});
+      auto t = start.value().first_row([](const sql::Statement& r) { return r.column_double(0); });
+      if (!t) return t.failure();
+      out.orbit_start = t.value();
+    }
     auto open =
         read_alert(db_, mission_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
                    [&](sql::Statement& st) { bind_key(st, key); });

@@ -40,6 +40,7 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& resu
 store::AlertWrite decide_step(const Rule& rule, const Threshold& threshold,
                               const store::AlertTrack& track, const store::AlertRecord* open,
                               double value, std::optional<std::uint32_t> orbit, bool shelved,
-                              const std::string& subject);
+                              const std::string& subject,
+                              std::optional<double> orbit_start = std::nullopt);
 
 }  // namespace staracc::alerts

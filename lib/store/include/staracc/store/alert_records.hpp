@@ -44,6 +44,9 @@ struct AlertTrack {
   int breach_streak = 0;  // consecutive evaluations out of limits
   int clear_streak = 0;   // consecutive evaluations within the clear value, while open
   std::optional<std::uint32_t> last_orbit;  // its id (OrbitRecord::id)
+  // That orbit's on-board start, as read (not stored): orbits are newer by time, not
+  // by id, which follows the order they arrived in.
+  std::optional<double> last_orbit_start;
 };
 
 struct AlertRecord {
@@ -92,6 +95,7 @@ struct Delivery {
 struct TrackedAlert {
   AlertTrack track;
   std::optional<AlertRecord> open;
+  std::optional<double> orbit_start;  // the start of the evaluation's orbit, if it has one
 };
 
 // What an evaluation writes for a (rule, subject): its track, and unless the change is
