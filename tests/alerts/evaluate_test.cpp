@@ -208,8 +208,7 @@ TEST(DecideStep, AnOrbitOlderInTimeChangesNothingWhateverItsId) {
   const Rule rule = above_rule(2, 1);
   store::AlertTrack track;
   auto step = [&](std::uint32_t id, double start, double value) {
-    const auto w =
-        decide_step(rule, *rule.threshold(""), track, nullptr, value, id, false, "APS", start);
+    auto w = decide_step(rule, *rule.threshold(""), track, nullptr, value, id, false, "APS", start);
     track = w.track;
     return w;
   };
