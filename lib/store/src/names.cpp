@@ -5,6 +5,7 @@
 #include "staracc/core/enum_names.hpp"
 #include "staracc/store/alert_records.hpp"
 #include "staracc/store/jobs.hpp"
+#include "staracc/store/orbits.hpp"
 #include "staracc/store/samples.hpp"
 
 namespace staracc::store {
@@ -12,6 +13,7 @@ namespace {
 
 constexpr EnumNames<JobState, 4> kJobStates{{"queued", "running", "done", "failed"}};
 constexpr EnumNames<SourceState, 3> kSourceStates{{"running", "complete", "failed"}};
+constexpr EnumNames<CounterEventKind, 3> kCounterEvents{{"back", "repeat", "jump"}};
 
 constexpr EnumNames<Severity, 2> kSeverities{{"warning", "critical"}};
 constexpr EnumNames<AlertState, 2> kAlertStates{{"open", "cleared"}};
@@ -25,6 +27,10 @@ constexpr EnumNames<AlertView, 6> kAlertViews{
 }  // namespace
 
 std::string_view job_state_name(JobState state) { return kJobStates.name(state); }
+std::string_view counter_event_name(CounterEventKind kind) { return kCounterEvents.name(kind); }
+std::optional<CounterEventKind> parse_counter_event_kind(std::string_view name) {
+  return kCounterEvents.parse(name);
+}
 std::optional<JobState> parse_job_state(std::string_view name) { return kJobStates.parse(name); }
 std::string_view source_state_name(SourceState state) { return kSourceStates.name(state); }
 std::optional<SourceState> parse_source_state(std::string_view name) {

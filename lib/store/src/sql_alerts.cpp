@@ -268,12 +268,18 @@ class SqlAlertEvaluation final : public AlertEvaluation {
     if (!track) return track.failure();
     if (track.value()) out.track = *track.value();
     if (orbit_) {
-      auto start = sql::Statement::prepare(db_, "SELECT start FROM orbit WHERE id = ?1");
-      if (!start) return start.failure();
-      start.value().bind(1, std::int64_t{*orbit_});
-      auto t = start.value().first_row([](const sql::Statement& r) { return r.column_double(0); });
-      if (!t) return t.failure();
-      out.orbit_start = t.value();
+      // Read once per orbit: an evaluation reads every rule's track of the same orbit.
+      if (start_of_ != orbit_) {
+        auto start = sql::Statement::prepare(db_, "SELECT start FROM orbit WHERE id = ?1");
+        if (!start) return start.failure();
+        start.value().bind(1, std::int64_t{*orbit_});
+        auto t =
+            start.value().first_row([](const sql::Statement& r) { return r.column_double(0); });
+        if (!t) return t.failure();
+        start_of_ = orbit_;
+        orbit_start_ = t.value();
+      }
+      out.orbit_start = orbit_start_;
     }
     auto open =
         read_alert(db_, mission_, "rule = ?1 AND subject = ?2 AND backfill = ?3 AND state = 'open'",
@@ -337,6 +343,8 @@ class SqlAlertEvaluation final : public AlertEvaluation {
   std::int64_t mission_;
   sql::Transaction tx_;
   std::optional<std::uint32_t> orbit_;
+  std::optional<std::uint32_t> start_of_;  // the orbit whose start orbit_start_ holds
+  std::optional<double> orbit_start_;
   std::vector<std::string> urls_;
   double now_unix_;
 };

@@ -370,18 +370,6 @@ std::string orbit_label(const OrbitRecord& orbit) {
          format_iso8601(orbit.start) + ")";
 }
 
-std::string_view counter_event_name(CounterEventKind kind) {
-  switch (kind) {
-    case CounterEventKind::kBack:
-      return "back";
-    case CounterEventKind::kRepeat:
-      return "repeat";
-    case CounterEventKind::kJump:
-      return "jump";
-  }
-  return "back";
-}
-
 namespace {
 
 // The earliest attitude sample of any unit in [from, to).
@@ -541,10 +529,8 @@ Result<std::vector<CounterEvent>> SqlOrbits::counter_events() const {
       [](const sql::Statement& r) {
         CounterEvent e;
         e.orbit_id = static_cast<OrbitId>(r.column_int(0));
-        const std::string kind = r.column_text(1);
-        e.kind = kind == "repeat" ? CounterEventKind::kRepeat
-                 : kind == "jump" ? CounterEventKind::kJump
-                                  : CounterEventKind::kBack;
+        // The schema's CHECK admits only the three names.
+        e.kind = parse_counter_event_kind(r.column_text(1)).value_or(CounterEventKind::kBack);
         if (const auto p = r.column_optional_int(2))
           e.previous_number = static_cast<std::uint32_t>(*p);
         e.number = static_cast<std::uint32_t>(r.column_int(3));

@@ -50,6 +50,7 @@ enum class CounterEventKind : std::uint8_t {
   kJump,    // it went forward by more than the time since the orbit before
 };
 std::string_view counter_event_name(CounterEventKind kind);  // "back", "repeat", "jump"
+std::optional<CounterEventKind> parse_counter_event_kind(std::string_view name);
 
 struct CounterEvent {
   OrbitId orbit_id = 0;
