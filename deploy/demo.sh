@@ -33,7 +33,7 @@ done
 echo "demo: fed two simulated days (30 orbits) to the daemon; waiting for the orbit jobs ..."
 for _ in $(seq 900); do
   done_jobs=$(curl -s "127.0.0.1:$port/api/v1/jobs?state=done" | python3 -c "import json,sys; print(len(json.load(sys.stdin)['jobs']))")
-  [ "$done_jobs" -ge 29 ] && break
+  [ "$done_jobs" -ge 30 ] && break  # every orbit: the last one closed by the clock
   sleep 0.2
 done
 

@@ -74,17 +74,33 @@ void write_process_metrics(api::Exposition& out, double started_unix) {
   out.sample("process_start_time_seconds", started_unix);
 }
 
+std::optional<store::JobRecord> newest_covered(const std::vector<store::JobRecord>& done) {
+  for (const store::JobRecord& job : done) {
+    const nlohmann::json r = nlohmann::json::parse(job.result_json, nullptr, false);
+    if (!r.is_object()) continue;
+    const nlohmann::json* complete = report::find_path(r, {"coverage", "complete"});
+    if (complete == nullptr || !complete->is_boolean() || complete->get<bool>()) return job;
+  }
+  return std::nullopt;
+}
+
 void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRecord>& job,
                          const std::optional<store::OrbitRecord>& orbit) {
   if (!job) return;
   const nlohmann::json r = nlohmann::json::parse(job->result_json, nullptr, false);
   if (!r.is_object()) return;
   out.family("staracc_last_orbit_number", "gauge",
-             "The on-board number of the newest complete orbit whose accuracy job is done.");
+             "The on-board number of the newest closed orbit whose accuracy job is done and "
+             "whose coverage is complete: the orbit of every staracc_orbit_* gauge.");
   out.sample("staracc_last_orbit_number", orbit ? orbit->number : 0);
   out.family("staracc_last_orbit_id", "gauge",
              "That orbit's id in the store (/api/v1/orbits/@ID): numbers may repeat.");
   out.sample("staracc_last_orbit_id", job->orbit_id);
+  if (orbit) {
+    out.family("staracc_last_orbit_start_timestamp_seconds", "gauge",
+               "When that orbit started, unix seconds.");
+    out.sample("staracc_last_orbit_start_timestamp_seconds", orbit->start);
+  }
   if (orbit && orbit->end) {
     out.family("staracc_last_orbit_end_timestamp_seconds", "gauge",
                "When that orbit ended, unix seconds.");
@@ -101,9 +117,10 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
       }
     }
   };
-  out.family("staracc_orbit_figure_arcsec", "gauge",
-             "Accuracy figures of the latest complete orbit, 3 sigma in arcseconds, per unit "
-             "and sensor axis (docs/methods.md).");
+  out.family(
+      "staracc_orbit_figure_arcsec", "gauge",
+      "Accuracy figures of the orbit of staracc_last_orbit_id, 3 sigma in arcseconds, per unit "
+      "and sensor axis (docs/methods.md).");
   if (const nlohmann::json* units = report::find_path(r, {"units"}); units && units->is_object()) {
     for (const auto& [unit, u] : units->items()) {
       for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"})
@@ -115,9 +132,10 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
     for (const auto& [unit, axes] : split->items()) per_axis(unit, "full_band", &axes);
   }
   if (const nlohmann::json* a = report::find_path(r, {"angle"}); a && a->is_object()) {
-    out.family("staracc_orbit_angle_arcsec", "gauge",
-               "The inter-boresight angle of the latest complete orbit, arcseconds: its 3 sigma "
-               "raw and aligned, and the orbit-period term's amplitude.");
+    out.family(
+        "staracc_orbit_angle_arcsec", "gauge",
+        "The inter-boresight angle of the orbit of staracc_last_orbit_id, arcseconds: its 3 sigma "
+        "raw and aligned, and the orbit-period term's amplitude.");
     const std::pair<const char*, std::optional<double>> figures[] = {
         {"angle_3sigma", report::number_at(*a, {"angle_3sigma"})},
         {"aligned_3sigma", report::number_at(*a, {"aligned", "angle_3sigma"})},

@@ -4,7 +4,9 @@
 // (api/handler.hpp): the build, the process, and the accuracy of the latest complete
 // orbit, so that Grafana can plot it and Alertmanager page on it.
 
+#include <cstddef>
 #include <optional>
+#include <vector>
 
 #include "staracc/api/prometheus.hpp"
 #include "staracc/mission/dictionary.hpp"
@@ -26,9 +28,18 @@ void write_process_metrics(api::Exposition& out, double started_unix);
 // unit nea, nea_white, nea_detrended, total, lsfe and full_band (METHODS §7's split);
 // the pair's angle_3sigma, aligned_3sigma and orbit_amplitude as
 // staracc_orbit_angle_arcsec{figure}; staracc_last_orbit_number and
-// staracc_last_orbit_end_timestamp_seconds. Nothing without a done job; a figure that
+// staracc_last_orbit_start_timestamp_seconds and _end_. Nothing without a done job; a figure that
 // is null (insufficient data) is left out, not written as zero.
 void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRecord>& job,
                          const std::optional<store::OrbitRecord>& orbit);
+
+// How many of the newest done orbits /metrics looks through for one whose coverage is
+// complete: the gauges never show a partial orbit's figures, and show none when every
+// one of these is partial.
+inline constexpr std::size_t kCoveredOrbitLookback = 32;
+// The first of `done` (newest first) whose result's coverage is complete
+// (docs/methods.md, "Coverage"); a result stored before coverage existed counts as
+// complete. None when every one is partial.
+std::optional<store::JobRecord> newest_covered(const std::vector<store::JobRecord>& done);
 
 }  // namespace staracc::service

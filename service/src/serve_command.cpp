@@ -181,12 +181,13 @@ class Daemon : public api::ServiceView {
     } else {
       log(Level::kError, "metrics: the orbit counter's events: " + events.error());
     }
-    if (auto latest = st.jobs().latest_done()) {
+    if (auto latest = st.jobs().latest_done(kCoveredOrbitLookback)) {
+      const std::optional<store::JobRecord> job = newest_covered(latest.value());
       std::optional<store::OrbitRecord> orbit;
-      if (latest.value()) {
-        if (auto o = st.orbits().find(latest.value()->orbit_id)) orbit = o.value();
+      if (job) {
+        if (auto o = st.orbits().find(job->orbit_id)) orbit = o.value();
       }
-      write_orbit_figures(out, latest.value(), orbit);
+      write_orbit_figures(out, job, orbit);
     } else {
       log(Level::kError, "metrics: the latest orbit's figures: " + latest.error());
     }

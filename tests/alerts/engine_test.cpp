@@ -5,7 +5,9 @@
 #include "staracc/alerts/engine.hpp"
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <filesystem>
@@ -127,6 +129,14 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
     EXPECT_GT(a.peak_value, a.limit_value);
   }
   EXPECT_EQ(opened, expected);
+  // The day's last orbit, a fifth of one closed by the clock, waits for the rest of it:
+  // its figures are not judged (every alert's last orbit above is the fifteenth).
+  const auto orbits = store_->orbits().all().value();
+  ASSERT_EQ(orbits.size(), 16u);
+  const nlohmann::json last =
+      nlohmann::json::parse(store_->jobs().find(orbits.back().id).value()->result_json);
+  EXPECT_FALSE(last["coverage"]["complete"].get<bool>());
+  EXPECT_TRUE(last["coverage"]["alerts"].is_string()) << last["coverage"].dump();
   // One open notification each (and one per escalation), to the one webhook.
   for (const auto& a : alerts) {
     const auto d = store_->outbox().of_alert(a.id).value();
@@ -157,7 +167,8 @@ TEST_F(Engine, JobsACrashLeftUnevaluatedAreEvaluatedOnceAtStart) {
     while (no_alerts.run_next().value()) {
     }
   }
-  ASSERT_EQ(store_->jobs().unevaluated().value().size(), 6u);
+  // Seven: the seventh, a fifth of an orbit closed by the clock, is judged only as a job.
+  ASSERT_EQ(store_->jobs().unevaluated().value().size(), 7u);
   jobs::OrbitJobs j(*store_, mission_, {0, 5}, &engine);
   for (const auto& o : j.evaluate_pending().value())
     EXPECT_TRUE(o.alerts_result.ok()) << o.orbit_label;

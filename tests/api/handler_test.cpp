@@ -101,7 +101,9 @@ const Prepared& prepared() {
         }(),
         mission);
     jobs::OrbitJobs j(store, mission, {0, 5}, &engine);
-    EXPECT_TRUE(j.schedule(2e9).ok());
+    // Scheduled as a live daemon would be half-way through orbit 3: its nominal end is
+    // ahead of this clock, so it stays open (#29 item 3) and has no job.
+    EXPECT_TRUE(j.schedule(sc.start_time + 2.5 * sc.orbit_period_s).ok());
     while (j.run_next().value()) {
     }
     ingest_second_mission(out.db);
@@ -204,7 +206,7 @@ const ApiOptions Api::options_ = [] {
 
 TEST_F(Api, HealthzAndMetrics) {
   EXPECT_EQ(get("/healthz").status, 200);
-  EXPECT_EQ(body(get("/healthz"))["schema_version"], 11);
+  EXPECT_EQ(body(get("/healthz"))["schema_version"], 12);
   HttpMetrics m;
   m.record(200, 0.0004);
   m.record(404, 0.02);

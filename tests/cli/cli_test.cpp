@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -628,32 +629,54 @@ TEST_F(Ingest, KilledAtRandomMomentsTwentyTimesThenFinishedEqualsACleanRun) {
 
 namespace {
 
-TEST_F(Ingest, ProcessRunsEveryCompleteOrbitsJobOnceAndSaysWhichAreOpen) {
+// The day's last orbit has no successor, but its nominal end is a year past: closed by
+// the clock, its job runs with the others (#29 item 3).
+TEST_F(Ingest, ProcessRunsEveryClosedOrbitsJobOnceAndSaysWhichAreOpen) {
   const std::string db = path("process.db");
   ASSERT_EQ(run("ingest --db " + db + " " + path("day.cadu") + " >/dev/null").status, 0);
   const Outcome first = run("process --db " + db + " --json");
   ASSERT_EQ(first.status, 0) << first.out;
   const auto orbits = nlohmann::json::parse(first.std_out);
   ASSERT_EQ(orbits.size(), 15u);
-  for (std::size_t i = 0; i + 1 < orbits.size(); ++i) {
+  for (std::size_t i = 0; i < orbits.size(); ++i) {
     EXPECT_EQ(orbits[i]["job"], "done") << i;
     EXPECT_TRUE(orbits[i]["result"]["units"]["APS"]["nea"]["x"].is_number());
     EXPECT_EQ(orbits[i]["result"]["orbit"]["number"], orbits[i]["orbit"]);
   }
-  EXPECT_EQ(orbits.back()["job"], "open");  // the last orbit has no successor yet
+  EXPECT_EQ(orbits.back()["result"]["coverage"]["end"],
+            "one nominal period after its start: the next orbit has not arrived");
+  EXPECT_TRUE(orbits.back()["result"]["coverage"]["complete"].get<bool>());
   const Outcome again = run("process --db " + db);
   EXPECT_EQ(again.status, 0);
   EXPECT_NE(again.out.find("0 job(s) run"), std::string::npos) << again.out;
-  // --reprocess runs every complete orbit's job again, to the same figures.
+  // --reprocess runs every closed orbit's job again, to the same figures.
   const Outcome reprocessed = run("process --db " + db + " --reprocess");
   ASSERT_EQ(reprocessed.status, 0) << reprocessed.out;
-  EXPECT_NE(reprocessed.out.find("14 job(s) run"), std::string::npos) << reprocessed.out;
+  EXPECT_NE(reprocessed.out.find("15 job(s) run"), std::string::npos) << reprocessed.out;
   const Outcome listed = run("process --db " + db + " --json");
   ASSERT_EQ(listed.status, 0) << listed.out;
   const auto second = nlohmann::json::parse(listed.std_out);
   ASSERT_EQ(second.size(), orbits.size());
-  for (std::size_t i = 0; i + 1 < orbits.size(); ++i)
+  for (std::size_t i = 0; i < orbits.size(); ++i)
     EXPECT_EQ(second[i]["result"]["units"], orbits[i]["result"]["units"]) << i;
+  // A pass that ends now: its last orbit's nominal end is still ahead, so it stays open
+  // (more of it may come down at the next pass).
+  const std::string live = path("live.db");
+  const std::time_t started = std::time(nullptr) - 7000;
+  char start[32];
+  std::strftime(start, sizeof start, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&started));
+  ASSERT_EQ(
+      run(std::string("simulate --orbits 1.2 --start ") + start + " --out " + path("live.cadu"))
+          .status,
+      0);
+  ASSERT_EQ(run("ingest --db " + live + " " + path("live.cadu") + " >/dev/null").status, 0);
+  const Outcome open = run("process --db " + live + " --json");
+  ASSERT_EQ(open.status, 0) << open.out;
+  const auto pass = nlohmann::json::parse(open.std_out);
+  ASSERT_GE(pass.size(), 2u) << open.std_out.substr(0, 2000);
+  for (std::size_t i = 0; i + 1 < pass.size(); ++i) EXPECT_EQ(pass[i]["job"], "done") << i;
+  EXPECT_EQ(pass.back()["job"], "open");
+  EXPECT_TRUE(pass.back()["end"].is_null());
   EXPECT_EQ(run("process --db " + path("none.db")).status, 1);
   EXPECT_EQ(run("process --db " + db + " --settle soon").status, 2);
 }
@@ -723,17 +746,17 @@ TEST_F(Ingest, ProcessWithTwoWorkersGivesTheResultsOfOne) {
   EXPECT_EQ(ra, rb);
   std::size_t done = 0;
   for (const auto& o : rb) done += o["job"] == "done" ? 1u : 0u;
-  EXPECT_EQ(done, 14u);
+  EXPECT_EQ(done, 15u);
   for (const char* bad : {"65", "two", "-1", ""})
     EXPECT_EQ(run("process --db " + two + " --workers '" + bad + "'").status, 2) << bad;
   // --workers 0 only queues; staracc worker runs the jobs, to the same figures.
   const Outcome queued = run("process --db " + two + " --reprocess --workers 0");
   ASSERT_EQ(queued.status, 0) << queued.out;
-  EXPECT_NE(queued.std_out.find("14 job(s) queued for staracc worker"), std::string::npos)
+  EXPECT_NE(queued.std_out.find("15 job(s) queued for staracc worker"), std::string::npos)
       << queued.std_out;
   const Outcome worked = run("worker --db " + two + " --once --threads 2");
   ASSERT_EQ(worked.status, 0) << worked.out;
-  EXPECT_NE(worked.out.find("14 job(s) run"), std::string::npos) << worked.out;
+  EXPECT_NE(worked.out.find("15 job(s) run"), std::string::npos) << worked.out;
   const Outcome c = run("process --db " + two + " --json");
   ASSERT_EQ(c.status, 0) << c.out;
   EXPECT_EQ(nlohmann::json::parse(c.std_out), ra);

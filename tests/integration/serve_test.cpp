@@ -265,13 +265,15 @@ void check_metrics(unsigned short port) {
   const std::string nea_x = "staracc_orbit_figure_arcsec{unit=\"APS\",axis=\"x\",figure=\"nea\"} ";
   const std::size_t at = metrics.find(nea_x);
   ASSERT_NE(at, std::string::npos) << metrics;
-  const std::string last_orbit = "\nstaracc_last_orbit_number ";  // the sample, not its HELP
+  const std::string last_orbit = "\nstaracc_last_orbit_id ";  // the sample, not its HELP
   const std::size_t orbit_at = metrics.find(last_orbit);
   ASSERT_NE(orbit_at, std::string::npos);
-  // The newest complete orbit, and its figures as the API serves its job's result.
-  const int number = std::stoi(metrics.substr(orbit_at + last_orbit.size()));
+  // The newest orbit whose coverage is complete, and its figures as the API serves its
+  // job's result (#29: never a partial orbit's).
+  const int id = std::stoi(metrics.substr(orbit_at + last_orbit.size()));
   const json result =
-      json::parse(http(port, "GET", "/api/v1/orbits/" + std::to_string(number)).body)["result"];
+      json::parse(http(port, "GET", "/api/v1/orbits/@" + std::to_string(id)).body)["result"];
+  EXPECT_TRUE(result["coverage"]["complete"].get<bool>()) << result["coverage"].dump();
   EXPECT_NEAR(std::stod(metrics.substr(at + nea_x.size())),
               result["units"]["APS"]["nea"]["x"].get<double>(), 1e-12);
 }
@@ -348,8 +350,13 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
     std::this_thread::sleep_for(100ms);
   EXPECT_TRUE(fs::exists(dir_ / "drop" / "done" / "mar.cadu"));
 
-  // A served result equals staracc analyze of the same interval.
-  const json orbit = json::parse(http(http_, "GET", "/api/v1/orbits/1").body);
+  // A served result equals staracc analyze of the same interval. (The jobs run in the
+  // order their orbits settle: the four done need not include orbit 1's.)
+  json orbit = json::parse(http(http_, "GET", "/api/v1/orbits/1").body);
+  for (int i = 0; i < 150 && orbit["job"]["state"] != "done"; ++i) {
+    std::this_thread::sleep_for(200ms);
+    orbit = json::parse(http(http_, "GET", "/api/v1/orbits/1").body);
+  }
   ASSERT_EQ(orbit["job"]["state"], "done");
   json result = orbit["result"];
   result.erase("orbit");
@@ -375,6 +382,70 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
 // A level-0 mission (packets back to back, no frames) without dual-unit packets: its
 // files arrive over TCP and in the drop directory, its orbits come from its clock
 // (METHODS §5) and its angle from unit A's 2 s series (§4, first paragraph).
+// #29 through the daemon. A day's pass over TCP: its newest orbit, with no pass after it,
+// is closed by the clock and done within the settle time + 10 s of the stream's end.
+// Then an older archive numbered from 1 again, in the drop directory: its orbits are
+// orbits of their own, the day's keep their ids, bounds and figures, and the repeat is
+// counted.
+TEST_F(Serve, TheNewestOrbitIsDoneWithoutANextPassAndAnOlderArchiveMovesNoOrbit) {
+  const fs::path day = simulate("day.cadu", 3, "2026-01-01T00:00:00Z");
+  const fs::path old = simulate("old.cadu", 2, "2025-12-01T00:00:00Z");
+  Daemon d(dir_, http_, tcp_, udp_, {"--settle", "2"});
+  ASSERT_TRUE(d.up()) << read_file(dir_ / "serve.log").data();
+  stream_tcp(day);
+  const auto sent = std::chrono::steady_clock::now();
+  const json done = wait_for_done_jobs(3, 60s);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_EQ(done.size(), 3u) << http(http_, "GET", "/api/v1/jobs").body;
+  EXPECT_LT(took, 2 + 10.0);
+  const json before = json::parse(http(http_, "GET", "/api/v1/orbits").body)["orbits"];
+  ASSERT_EQ(before.size(), 3u) << before.dump();
+  const json newest = json::parse(
+      http(http_, "GET", "/api/v1/orbits/@" + std::to_string(before[2]["id"].get<int>())).body);
+  EXPECT_EQ(newest["result"]["coverage"]["end"],
+            "one nominal period after its start: the next orbit has not arrived");
+
+  fs::copy_file(old, dir_ / "drop" / "old.cadu.tmp");
+  fs::rename(dir_ / "drop" / "old.cadu.tmp", dir_ / "drop" / "old.cadu");
+  json after;
+  auto all_done = [&] {
+    after = json::parse(http(http_, "GET", "/api/v1/orbits").body)["orbits"];
+    std::size_t orbits = 0, jobs_done = 0;
+    for (const json& o : after) {
+      if (!o.contains("id")) continue;  // a gap row
+      ++orbits;
+      jobs_done += o["job"].is_object() && o["job"]["state"] == "done" ? 1u : 0u;
+    }
+    return orbits > 3 && jobs_done == orbits;
+  };
+  for (int i = 0; i < 300 && !(fs::exists(dir_ / "drop" / "done" / "old.cadu") && all_done()); ++i)
+    std::this_thread::sleep_for(200ms);
+  ASSERT_TRUE(all_done()) << after.dump();
+  std::map<int, json> by_id;
+  std::size_t december = 0;
+  for (const json& o : after) {
+    if (!o.contains("id")) continue;
+    by_id[o["id"].get<int>()] = o;
+    december += o["start"].get<std::string>().rfind("2025-12-01T", 0) == 0 ? 1u : 0u;
+  }
+  EXPECT_GE(december, 2u);
+  EXPECT_EQ(by_id.size(), 3 + december);
+  for (const json& o : before) {
+    const json& now = by_id[o["id"].get<int>()];
+    EXPECT_EQ(now["number"], o["number"]);
+    EXPECT_EQ(now["start"], o["start"]);
+    EXPECT_EQ(now["end"], o["end"]);
+    EXPECT_EQ(now["headline"], o["headline"]) << "orbit " << o["number"] << " was run again";
+  }
+  const std::string metrics = http(http_, "GET", "/metrics").body;
+  const std::string repeat = "staracc_orbit_numbering_events_total{kind=\"repeat\"} ";
+  const std::size_t at = metrics.find(repeat);
+  ASSERT_NE(at, std::string::npos) << metrics;
+  EXPECT_GE(std::stoi(metrics.substr(at + repeat.size())), 2);
+  EXPECT_EQ(d.terminate(), 0);
+}
+
 TEST_F(Serve, ALevel0MissionWithoutDualPacketsIsFedOverTcpAndTheDropDirectory) {
   std::ifstream in(STARACC_MISSION_FILE);
   json m = json::parse(in);
@@ -1037,8 +1108,8 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
       st = store_state(port);
       done = 0;
       for (const auto& [orbit, job] : st.jobs) done += job.rfind("done", 0) == 0 ? 1u : 0u;
-      // Four passes of 1.1 orbits: eight orbits, each complete but the last.
-      finished = st.units == want && st.jobs.size() == 8 && done == 7 &&
+      // Four passes of 1.1 orbits: eight orbits, the last closed by the clock (#29).
+      finished = st.units == want && st.jobs.size() == 8 && done == 8 &&
                  fs::exists(dir / "drop" / "done" / "f.cadu");
     }
     EXPECT_TRUE(finished) << st.jobs.size() << " orbits, " << done << " done, units "
@@ -1102,9 +1173,9 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   const std::string clean_events = event_orbits(clean_dir);
   EXPECT_EQ(killed_events.find("twice"), std::string::npos) << killed_events;
   EXPECT_EQ(clean_events.find("twice"), std::string::npos) << clean_events;
-  // Each of the 7 complete orbits applied at most once: no count above 7.
+  // Each of the 8 orbits applied at most once: no count above 8.
   for (const auto& [key, state] : killed.alerts) {
-    EXPECT_LE(count_of(state), 7) << key << "\n" << killed_events << "\n" << clean_events;
+    EXPECT_LE(count_of(state), 8) << key << "\n" << killed_events << "\n" << clean_events;
   }
   EXPECT_EQ(d.terminate(), 0);
   if (!staracc::testing::testing_postgres()) {  // PostgreSQL has no integrity_check

@@ -133,8 +133,9 @@ TEST_F(OrbitJobsTest, AnOrbitEndsAtMostAQuarterPeriodPastItsNominalEnd) {
     }
   }
   // Its job reads [start, end): 0.2 orbits of data, and no 16-hour gap.
-  EXPECT_EQ(jobs.schedule(1e10 + 601).value(), 4u);  // orbits 1, 2, 3 and 12
-  EXPECT_EQ(run_all(jobs), 4u);
+  // Orbits 1, 2, 3, 12 and 13, the last closed by the clock (its nominal end has passed).
+  EXPECT_EQ(jobs.schedule(1e10 + 601).value(), 5u);
+  EXPECT_EQ(run_all(jobs), 5u);
   const auto job = store_->jobs().find(3).value();
   ASSERT_TRUE(job.has_value());
   const nlohmann::json got = nlohmann::json::parse(job->result_json);
@@ -264,8 +265,8 @@ TEST_F(OrbitJobsTest, ATwoUnitMissionWithoutDualPacketsFormsThePairFromUnitAsSer
 
   OrbitJobs jobs(*store_, m, {600, 5});
   ASSERT_TRUE(jobs.schedule(1e10).ok());  // found, not settled
-  EXPECT_EQ(jobs.schedule(1e10 + 601).value(), 2u);
-  EXPECT_EQ(run_all(jobs), 2u);  // orbits 1 and 2; orbit 3 has no next orbit yet
+  EXPECT_EQ(jobs.schedule(1e10 + 601).value(), 3u);
+  EXPECT_EQ(run_all(jobs), 3u);  // orbits 1, 2 and 3: the clock is far past their ends
   const auto job = store_->jobs().find(1).value();
   ASSERT_TRUE(job.has_value());
   const nlohmann::json got = nlohmann::json::parse(job->result_json);
@@ -343,7 +344,7 @@ TEST_F(OrbitJobsTest, AnOlderArchiveOfTheSameNumbersFillsItsOwnOrbitsAndMovesNoO
   ingest(3.2);
   OrbitJobs jobs(*store_, mission_, {0, 5});
   ASSERT_TRUE(jobs.schedule(1e10).ok());
-  EXPECT_EQ(run_all(jobs), 3u);
+  EXPECT_EQ(run_all(jobs), 4u);  // the fourth closed by the clock
   const auto january = store_->orbits().all().value();
   ASSERT_EQ(january.size(), 4u);
   const auto january_jobs = store_->jobs().all().value();
@@ -437,6 +438,54 @@ TEST_F(OrbitJobsTest, ACounterThatGoesBackOrJumpsStartsNewOrbitsAndIsRecorded) {
   ASSERT_TRUE(store_->orbits().refresh(orbit_rules(mission_, 5), 2000).ok());
   EXPECT_EQ(store_->orbits().counter_events().value().size(), 3u);
   EXPECT_EQ(store_->orbits().all().value().size(), all.size());
+}
+
+// #29 item 3: the newest orbit closes once its nominal end has passed by the clock and
+// its data has settled, without waiting for the next pass. The next pass reopens it:
+// its end moves to the next orbit's start and its job runs again.
+TEST_F(OrbitJobsTest, TheNewestOrbitClosesByTheClockWithoutWaitingForTheNextPass) {
+  ingest(1.97);
+  OrbitJobs jobs(*store_, mission_, {600, 5});
+  ASSERT_TRUE(jobs.schedule(1e9).ok());  // stored long "before" the data's time
+  const auto orbits = store_->orbits().all().value();
+  ASSERT_EQ(orbits.size(), 2u);
+  const store::OrbitId newest = orbits[1].id;
+  const double nominal_end = orbits[1].start + 5700;
+  // Its nominal end still ahead of the clock: the pass may still be coming down.
+  EXPECT_EQ(jobs.schedule(nominal_end - 1).value(), 1u);  // orbit 1, settled
+  EXPECT_FALSE(store_->orbits().find(newest).value()->complete);
+  // Past it, with no new data: closed, one nominal period long, and due once settled.
+  EXPECT_EQ(jobs.schedule(nominal_end).value(), 0u);
+  const store::OrbitRecord closed = store_->orbits().find(newest).value().value();
+  EXPECT_TRUE(closed.complete);
+  ASSERT_TRUE(closed.end.has_value());
+  EXPECT_DOUBLE_EQ(*closed.end, nominal_end);
+  EXPECT_EQ(jobs.schedule(nominal_end + 599).value(), 0u);
+  EXPECT_EQ(jobs.schedule(nominal_end + 600).value(), 1u);
+  EXPECT_EQ(run_all(jobs), 2u);
+  const nlohmann::json got =
+      nlohmann::json::parse(store_->jobs().find(newest).value()->result_json);
+  EXPECT_EQ(got["orbit"]["end"], format_iso8601(nominal_end));
+  EXPECT_EQ(got["coverage"]["end"],
+            "one nominal period after its start: the next orbit has not arrived");
+  EXPECT_TRUE(got["coverage"]["complete"].get<bool>()) << got["coverage"].dump();  // 97 %
+
+  // The next pass, from where the first stopped: orbit 2's last samples and orbit 3.
+  sim::Scenario next = sim::pujiang1_scenario(1.0, 2);  // to 2.97 orbits
+  next.start_time += 1.97 * 5700;
+  ingest_scenario(next, 2, "next.cadu", false);
+  EXPECT_EQ(jobs.schedule(nominal_end + 700).value(), 0u);  // changed, not yet settled
+  const store::OrbitRecord reopened = store_->orbits().find(newest).value().value();
+  const auto third = store_->orbits().numbered(3).value();
+  ASSERT_EQ(third.size(), 1u);
+  EXPECT_DOUBLE_EQ(*reopened.end, third.front().start);
+  EXPECT_GT(reopened.data_mark, closed.data_mark);
+  EXPECT_FALSE(third.front().complete);  // its own nominal end is ahead of this clock
+  EXPECT_EQ(jobs.schedule(nominal_end + 1300).value(), 1u);
+  EXPECT_EQ(run_all(jobs), 1u);
+  const store::JobRecord again = store_->jobs().find(newest).value().value();
+  EXPECT_EQ(again.runs, 2);
+  EXPECT_EQ(nlohmann::json::parse(again.result_json)["coverage"]["end"], "the next orbit's start");
 }
 
 TEST_F(OrbitJobsTest, LateDataRunsTheOrbitsJobAgain) {

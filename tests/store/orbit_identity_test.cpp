@@ -54,7 +54,7 @@ TEST(OrbitIdentity, AVersion10StoreGetsAnIdPerOrbitAndKeepsItsJobsAndAlertsOnThe
   {
     auto s = Store::open(path, "PuJiang-1");
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 11);
+    EXPECT_EQ(s.value().schema_version(), 12);
     const auto orbits = s.value().orbits().all().value();
     ASSERT_EQ(orbits.size(), 2U);
     // Ids in time order: 7 is the first orbit, whatever order the rows were in.

@@ -67,11 +67,11 @@ TEST_F(StoreTest, OpensAtTheNewestSchemaVersionAndReopens) {
   {
     auto s = Store::open(db());
     ASSERT_TRUE(s.ok()) << s.error();
-    EXPECT_EQ(s.value().schema_version(), 11);  // 001_initial … 011_orbit_identity
+    EXPECT_EQ(s.value().schema_version(), 12);  // 001_initial … 012_open_orbits
   }
   auto again = Store::open(db());
   ASSERT_TRUE(again.ok());
-  EXPECT_EQ(again.value().schema_version(), 11);
+  EXPECT_EQ(again.value().schema_version(), 12);
 }
 
 TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
@@ -310,7 +310,7 @@ TEST_F(StoreTest, TwoProcessesOpeningANewStoreAtOnceBothSucceed) {
   }
   auto s = Store::open(path);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s.value().schema_version(), 11);
+  EXPECT_EQ(s.value().schema_version(), 12);
 }
 
 // An alert evaluation is one transaction: abandoned, it leaves nothing; while it is

@@ -316,9 +316,9 @@ Response get_orbit(const store::OrbitRecord& orbit, ServiceView& s) {
 
 // The newest orbit whose job is done: what an operator looks at first.
 Response latest_orbit(ServiceView& s) {
-  const auto latest = from_store(s.store().jobs().latest_done(), "latest orbit");
-  if (!latest) return error(404, "not_found", "no orbit has a result yet");
-  const auto orbit = from_store(s.store().orbits().find(latest->orbit_id), "latest orbit");
+  const auto latest = from_store(s.store().jobs().latest_done(1), "latest orbit");
+  if (latest.empty()) return error(404, "not_found", "no orbit has a result yet");
+  const auto orbit = from_store(s.store().orbits().find(latest.front().orbit_id), "latest orbit");
   if (!orbit) return error(404, "not_found", "no orbit has a result yet");
   return get_orbit(*orbit, s);
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -15,6 +16,14 @@
 #include "staracc/report/json.hpp"
 
 namespace staracc::jobs {
+namespace {
+
+// Why a closed orbit's figures were not judged by the alert rules (its coverage's "alerts").
+constexpr const char* kAwaitingRest =
+    "held: the orbit is partial and nothing after it has arrived yet, so the rest of it may "
+    "still come down; its figures are judged when more data reopens it";
+
+}  // namespace
 
 OrbitJobs::OrbitJobs(store::Store& store, const mission::MissionDictionary& mission,
                      JobOptions options, const alerts::AlertEngine* alerts)
@@ -77,13 +86,30 @@ nlohmann::json OrbitJobs::coverage_of(const store::OrbitRecord& orbit) const {
     c.shortfalls.insert(c.shortfalls.begin(), b);
   }
   nlohmann::json j = report::coverage_json(c);
+  j["end"] = end_source(orbit);
+  return j;
+}
+
+bool OrbitJobs::awaiting_rest(const store::OrbitRecord& orbit,
+                              const nlohmann::json& coverage) const {
+  if (coverage.value("complete", true) || !orbit.end) return false;
+  const auto later = store_.orbits().page(*orbit.end, std::nullopt, std::nullopt, 1, false);
+  return later && later.value().empty();
+}
+
+std::string OrbitJobs::end_source(const store::OrbitRecord& orbit) const {
   // METHODS §5: an orbit ends where the next one starts, or 1.25 periods after its own
   // start, whichever is sooner; without dual-unit samples, one period of the clock.
-  j["end"] = orbit_rules_.clock ? "one orbit period of the dictionary's clock"
-             : orbit.end && *orbit.end < orbit.start + orbit_rules_.longest_orbit_s
-                 ? "the next orbit's start"
-                 : "1.25 nominal periods after its start";
-  return j;
+  // Before the next orbit has arrived, one nominal period (store/orbits.hpp).
+  if (orbit_rules_.clock) return "one orbit period of the dictionary's clock";
+  if (!orbit.end) return "none yet: the orbit is open";
+  if (*orbit.end >= orbit.start + orbit_rules_.longest_orbit_s)
+    return "1.25 nominal periods after its start";
+  const auto next = store_.orbits().page(
+      *orbit.end, std::nextafter(*orbit.end, std::numeric_limits<double>::max()), std::nullopt, 1,
+      false);
+  if (next && !next.value().empty()) return "the next orbit's start";
+  return "one nominal period after its start: the next orbit has not arrived";
 }
 
 Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
@@ -150,10 +176,12 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       {"complete", orbit->complete},
       {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   j["coverage"] = coverage_of(*orbit);
+  const bool judged = !awaiting_rest(*orbit, j["coverage"]);
+  if (!judged) j["coverage"]["alerts"] = kAwaitingRest;
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (auto r = store_outcome(
-          &result, "",
+          judged ? &result : nullptr, "",
           [&] { return store_.jobs().finish(job, mark, result_text, out.duration_s); });
       !r) {
     return fail("cannot store the result: " + r.error());
@@ -193,7 +221,8 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
         out.push_back(std::move(o));
         continue;
       }
-      if (!add(alerts_->on_orbit(store_.alerts(), job.orbit_id, orbit_end, result.value(),
+      if (!awaiting_rest(*orbit.value(), coverage_of(*orbit.value())) &&
+          !add(alerts_->on_orbit(store_.alerts(), job.orbit_id, orbit_end, result.value(),
                                  unix_now()))) {
         out.push_back(std::move(o));
         continue;

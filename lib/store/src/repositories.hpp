@@ -106,7 +106,7 @@ class SqlJobs final : public JobQueue {
   Result<std::vector<JobRecord>> all() const override;
   Result<std::optional<JobRecord>> find(OrbitId orbit) const override;
   Result<std::vector<JobRecord>> unevaluated() const override;
-  Result<std::optional<JobRecord>> latest_done() const override;
+  Result<std::vector<JobRecord>> latest_done(std::size_t limit) const override;
   Result<std::map<JobState, std::int64_t>> counts() const override;
 
  private:

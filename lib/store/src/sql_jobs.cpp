@@ -245,17 +245,17 @@ Result<std::optional<JobRecord>> SqlJobs::find(OrbitId orbit) const {
   return s.value()->first_row(job_of);
 }
 
-Result<std::optional<JobRecord>> SqlJobs::latest_done() const {
-  // Backwards along the orbits' starts: the first complete one whose job is done.
-  auto s = sql::Statement::prepare(
-      db_, scoped("SELECT j.orbit_id, j.state, j.reason, j.queued_at, j.started_at, "
-                  "j.finished_at, j.runs, j.data_mark, j.duration_s, j.result, j.leased_by, "
-                  "j.lease_until FROM orbit o JOIN job j ON j.orbit_id = o.id "
-                  "WHERE o.mission_id = {mission} AND o.complete = 1 AND j.state = 'done' "
-                  "ORDER BY o.start DESC LIMIT 1",
-                  mission_));
-  if (!s) return s.failure();
-  return s.value().first_row(job_of);
+Result<std::vector<JobRecord>> SqlJobs::latest_done(std::size_t limit) const {
+  // Backwards along the orbits' starts: the complete ones whose job is done.
+  return all_rows<JobRecord>(
+      db_,
+      scoped("SELECT j.orbit_id, j.state, j.reason, j.queued_at, j.started_at, "
+             "j.finished_at, j.runs, j.data_mark, j.duration_s, j.result, j.leased_by, "
+             "j.lease_until FROM orbit o JOIN job j ON j.orbit_id = o.id "
+             "WHERE o.mission_id = {mission} AND o.complete = 1 AND j.state = 'done' "
+             "ORDER BY o.start DESC LIMIT ?1",
+             mission_),
+      job_of, [&](sql::Statement& st) { st.bind(1, static_cast<std::int64_t>(limit)); });
 }
 
 Result<std::map<JobState, std::int64_t>> SqlJobs::counts() const {

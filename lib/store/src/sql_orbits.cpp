@@ -117,6 +117,25 @@ Result<std::set<std::int64_t>> numbers_touched(const sql::Database& db, std::int
   return numbers;
 }
 
+// The numbers of the open orbits whose nominal end has passed by `now_unix`: closed
+// by the clock though no later orbit has arrived (the orbit_open index holds only the
+// open ones, a handful).
+Result<std::set<std::int64_t>> numbers_due(const sql::Database& db, std::int64_t mission,
+                                           double period_s, double now_unix) {
+  std::set<std::int64_t> numbers;
+  auto s = sql::Statement::prepare(
+      db, scoped("SELECT number FROM orbit WHERE mission_id = {mission} AND complete = 0 AND "
+                 "start <= ?1",
+                 mission));
+  if (!s) return s.failure();
+  s.value().bind(1, now_unix - period_s);
+  if (auto r =
+          s.value().each_row([&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
+      !r)
+    return r.failure();
+  return numbers;
+}
+
 // One orbit as its samples say it is; `id` is its row's, none for an orbit first found.
 struct OrbitRow {
   std::optional<OrbitId> id;
@@ -208,7 +227,9 @@ Result<void> note_counter_event(sql::Database& db, std::int64_t mission, const O
 }
 
 // Writes one orbit: its row again, or a new row, whose id goes to `found`. The rows
-// changed (0 or 1).
+// changed (0 or 1). An orbit whose bounds or data changed has its job due again once
+// settled, even where its sample count did not move (an end that moved across a gap
+// with no samples in it): its job's mark is cleared.
 Result<std::size_t> write_orbit(sql::Database& db, std::int64_t mission, const OrbitRow& o,
                                 std::vector<OrbitId>& found, double now_unix) {
   if (o.id) {
@@ -217,7 +238,14 @@ Result<std::size_t> write_orbit(sql::Database& db, std::int64_t mission, const O
     bind_orbit_row(u.value(), o, now_unix);
     u.value().bind(9, std::int64_t{*o.id});
     if (auto x = u.value().run(); !x) return x.failure();
-    return static_cast<std::size_t>(db.changes());
+    const auto changed = static_cast<std::size_t>(db.changes());
+    if (changed == 0) return changed;
+    auto due = sql::Statement::prepare(
+        db, "UPDATE job SET data_mark = NULL WHERE orbit_id = ?1 AND state IN ('done', 'failed')");
+    if (!due) return due.failure();
+    due.value().bind(1, std::int64_t{*o.id});
+    if (auto x = due.value().run(); !x) return x.failure();
+    return changed;
   }
   auto insert = sql::Statement::prepare(db, scoped(kInsertOrbit, mission));
   if (!insert) return insert.failure();
@@ -286,22 +314,23 @@ Result<void> drop_orbit(sql::Database& db, OrbitId id) {
   return {};
 }
 
-// Orbits from the dual-unit samples' orbit numbers (METHODS §5): each orbit of number n
-// starts at its first dual sample and ends where the next dual sample of the mission
-// after its last one is, at most longest_orbit_s after its start; the last one is
-// still open. A stored orbit is the one whose start its samples still hold.
+// Orbits of the numbers given, from the dual-unit samples' orbit numbers (METHODS §5):
+// each orbit of number n starts at its first dual sample and ends where the next dual
+// sample of the mission after its last one is, at most longest_orbit_s after its
+// start. The last one ends one nominal period after its start (or just after its last
+// sample, if later) once that time has passed by `now_unix`; until then it is open.
+// A stored orbit is the one whose start its samples still hold.
 Result<std::size_t> write_dual_orbits(sql::Database& db, std::int64_t mission,
-                                      const OrbitRules& rules, const CommittedSpan& span,
+                                      const OrbitRules& rules,
+                                      const std::set<std::int64_t>& numbers,
                                       std::vector<OrbitId>& found, double now_unix) {
   const double longest = rules.longest_orbit_s;
-  const auto numbers = numbers_touched(db, mission, span.lo, span.hi, longest);
-  if (!numbers) return numbers.failure();
   auto next_after = sql::Statement::prepare(
       db, scoped("SELECT min(time) FROM dual_sample WHERE mission_id = {mission} AND time > ?1",
                  mission));
   if (!next_after) return next_after.failure();
   std::size_t changed = 0;
-  for (const std::int64_t n : numbers.value()) {
+  for (const std::int64_t n : numbers) {
     const auto spans = spans_of(db, mission, n, longest);
     if (!spans) return spans.failure();
     const auto rows = rows_of_number(db, mission, n);
@@ -327,6 +356,9 @@ Result<std::size_t> write_dual_orbits(sql::Database& db, std::int64_t mission,
           [](const sql::Statement& r) { return r.column_optional_double(0); });
       if (!next) return next.failure();
       std::optional<double> end = next.value().value_or(std::nullopt);
+      const double nominal_end = sp.first + rules.nominal_period_s;
+      if (!end && now_unix >= nominal_end)
+        end = std::max(nominal_end, std::nextafter(sp.last, std::numeric_limits<double>::max()));
       if (end) end = std::min(*end, sp.first + longest);
       auto mark =
           samples_in(db, mission, sp.first, end.value_or(std::numeric_limits<double>::infinity()));
@@ -386,22 +418,29 @@ Result<std::optional<double>> first_attitude_time(const sql::Database& db, std::
   return first;
 }
 
-// Orbits by the clock (METHODS §5, without dual-unit samples): orbit n is
-// [node + (n - 1) P, node + n P); it is complete once a sample after its end is
-// stored, partial when its first sample is past partial_above_deg of the orbit.
-Result<std::size_t> write_clock_orbits(sql::Database& db, std::int64_t mission,
-                                       const OrbitRules& rules, const CommittedSpan& span,
-                                       std::vector<OrbitId>& found, double now_unix) {
-  const OrbitClock& c = *rules.clock;
+// The numbers of the clock's orbits that samples of [lo, hi] touch: samples before
+// orbit 1's node belong to no orbit; the orbit before the span may have become complete.
+std::set<std::int64_t> clock_numbers(const OrbitClock& c, double lo, double hi) {
   auto number_at = [&](double t) {
     return static_cast<std::int64_t>(std::floor((t - c.node_unix) / c.period_s)) + 1;
   };
-  // Samples before orbit 1's node belong to no orbit; the orbit before the span may
-  // have become complete.
-  const std::int64_t lo = std::max<std::int64_t>(1, number_at(span.lo) - 1);
-  const std::int64_t hi = number_at(span.hi);
+  std::set<std::int64_t> numbers;
+  for (std::int64_t n = std::max<std::int64_t>(1, number_at(lo) - 1); n <= number_at(hi); ++n)
+    numbers.insert(n);
+  return numbers;
+}
+
+// Orbits of the numbers given, by the clock (METHODS §5, without dual-unit samples):
+// orbit n is [node + (n - 1) P, node + n P); it is complete once a sample after its end
+// is stored or its end has passed by `now_unix`, partial when its first sample is past
+// partial_above_deg of the orbit.
+Result<std::size_t> write_clock_orbits(sql::Database& db, std::int64_t mission,
+                                       const OrbitRules& rules,
+                                       const std::set<std::int64_t>& numbers,
+                                       std::vector<OrbitId>& found, double now_unix) {
+  const OrbitClock& c = *rules.clock;
   std::size_t changed = 0;
-  for (std::int64_t n = lo; n <= hi; ++n) {
+  for (const std::int64_t n : numbers) {
     const double start = c.node_unix + static_cast<double>(n - 1) * c.period_s;
     const double end = start + c.period_s;
     const auto first = first_attitude_time(db, mission, start, end);
@@ -418,10 +457,11 @@ Result<std::size_t> write_clock_orbits(sql::Database& db, std::int64_t mission,
     if (!rows) return rows.failure();
     std::optional<OrbitId> id;
     if (!rows.value().empty()) id = rows.value().front().first;
-    auto r = write_orbit(db, mission,
-                         {id, n, start, later.value() ? std::optional<double>(end) : std::nullopt,
-                          arg_lat, arg_lat > rules.partial_above_deg, mark.value()},
-                         found, now_unix);
+    auto r = write_orbit(
+        db, mission,
+        {id, n, start, later.value() || now_unix >= end ? std::optional<double>(end) : std::nullopt,
+         arg_lat, arg_lat > rules.partial_above_deg, mark.value()},
+        found, now_unix);
     if (!r) return r.failure();
     changed += r.value();
   }
@@ -442,11 +482,21 @@ Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix)
   // committed batch logs the span of sample times it stored (commit_log).
   const auto span = unseen_span(db, mission_);
   if (!span) return span.failure();
-  if (!span.value()) return std::size_t{0};  // nothing new
+  // And the open orbits whose nominal end has passed since, new data or not.
+  auto numbers = numbers_due(db, mission_, rules.nominal_period_s, now_unix);
+  if (!numbers) return numbers.failure();
+  if (!span.value() && numbers.value().empty()) return std::size_t{0};  // nothing new
+  if (const auto& sp = span.value()) {
+    auto touched = rules.clock
+                       ? Result<std::set<std::int64_t>>(clock_numbers(*rules.clock, sp->lo, sp->hi))
+                       : numbers_touched(db, mission_, sp->lo, sp->hi, rules.longest_orbit_s);
+    if (!touched) return touched.failure();
+    numbers.value().insert(touched.value().begin(), touched.value().end());
+  }
   std::vector<OrbitId> found;
-  const auto changed = rules.clock
-                           ? write_clock_orbits(db, mission_, rules, *span.value(), found, now_unix)
-                           : write_dual_orbits(db, mission_, rules, *span.value(), found, now_unix);
+  const auto changed =
+      rules.clock ? write_clock_orbits(db, mission_, rules, numbers.value(), found, now_unix)
+                  : write_dual_orbits(db, mission_, rules, numbers.value(), found, now_unix);
   if (!changed) return changed.failure();
   // What the counter did at each new orbit, now that every orbit is in place: in time
   // order, so that each is judged against those before it.
@@ -464,11 +514,13 @@ Result<std::size_t> SqlOrbits::refresh(const OrbitRules& rules, double now_unix)
         !r)
       return r.failure();
   }
-  auto mark_seen = sql::Statement::prepare(
-      db, scoped("UPDATE mission SET orbits_seq = ?1 WHERE id = {mission}", mission_));
-  if (!mark_seen) return mark_seen.failure();
-  mark_seen.value().bind(1, span.value()->newest);
-  if (auto x = mark_seen.value().run(); !x) return x.failure();
+  if (span.value()) {
+    auto mark_seen = sql::Statement::prepare(
+        db, scoped("UPDATE mission SET orbits_seq = ?1 WHERE id = {mission}", mission_));
+    if (!mark_seen) return mark_seen.failure();
+    mark_seen.value().bind(1, span.value()->newest);
+    if (auto x = mark_seen.value().run(); !x) return x.failure();
+  }
   if (auto x = tx.commit(); !x) return x.failure();
   return changed.value();
 }

@@ -76,8 +76,10 @@ class JobQueue {
   virtual Result<std::optional<JobRecord>> find(OrbitId orbit) const = 0;
   // Jobs done or failed whose alert evaluation has not been stored, in orbit time order.
   virtual Result<std::vector<JobRecord>> unevaluated() const = 0;
-  // The done job of the newest complete orbit: the figures /metrics exports.
-  virtual Result<std::optional<JobRecord>> latest_done() const = 0;
+  // The done jobs of the newest complete orbits, newest first, at most `limit`: what
+  // the console shows first, and where /metrics looks for the newest whose coverage
+  // is complete.
+  virtual Result<std::vector<JobRecord>> latest_done(std::size_t limit) const = 0;
   // How many jobs are in each state (without loading their results).
   virtual Result<std::map<JobState, std::int64_t>> counts() const = 0;
 };

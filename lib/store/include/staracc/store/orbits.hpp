@@ -21,11 +21,12 @@ struct OrbitRecord {
   std::uint32_t number = 0;  // the on-board counter: two orbits may have one number
   double start = 0;
   // The next orbit's start once it has arrived, or start + OrbitRules::longest_orbit_s
-  // if that is sooner.
+  // if that is sooner; before the next orbit, one nominal period after the start (or
+  // its last sample, if later) once that time has passed by the clock. None: open.
   std::optional<double> end;
   double first_arg_lat_deg = 0;
   bool partial = false;        // the start was not received
-  bool complete = false;       // samples of a later orbit have arrived
+  bool complete = false;       // closed: it has an end, and its job may run
   std::int64_t data_mark = 0;  // samples stored in the orbit; grows with late data
   double changed_at = 0;       // unix seconds
 };
@@ -78,7 +79,9 @@ class OrbitRepository {
   // Finds the orbits the samples committed since the last call touch (METHODS §5), by
   // `rules`, and records each with the number of samples it holds; an orbit whose
   // start lies at an argument of latitude above `rules.partial_above_deg` is partial.
-  // Returns how many orbits are new or changed. `now_unix` 0 is the wall clock.
+  // An open orbit whose nominal end has passed by `now_unix` is closed without waiting
+  // for the next one (docs/store.md, "Closing the newest orbit"). Returns how many
+  // orbits are new or changed. `now_unix` 0 is the wall clock.
   virtual Result<std::size_t> refresh(const OrbitRules& rules, double now_unix) = 0;
   // Every orbit, in on-board time order.
   virtual Result<std::vector<OrbitRecord>> all() const = 0;
