@@ -5,8 +5,9 @@
 # leaves one out for the tests), over the libraries, the service, the tests and the
 # benchmarks.
 #
-#   deploy/lint.sh           both; needs build-dev/compile_commands.json (cmake --preset dev);
-#                            units unchanged since they passed are not checked again
+#   deploy/lint.sh           both; needs a dev build (cmake --build --preset dev): units
+#                            unchanged since they passed, here or where
+#                            deploy/lint-passed.txt was written, are not checked again
 #                            (LINT_CACHE=0: every one)
 #   deploy/lint.sh format    formatting only
 #   deploy/lint.sh fix       reformat in place
@@ -47,14 +48,22 @@ fi
 if [ "$what" = all ]; then
   [ -f build-dev/compile_commands.json ] || { echo "lint: run 'cmake --preset dev' first" >&2; exit 2; }
   mapfile -t units < <(git ls-files -- 'lib/*.cpp' 'service/*.cpp' 'tests/*.cpp' 'bench/*.cpp')
-  # A unit whose key (deploy/lint_keys.py: the checks, its flags, its bytes and its
-  # headers') passed before is not checked again; a fresh build directory has no
-  # cache, so CI checks every unit. LINT_CACHE=0 checks every unit here too.
+  # A unit whose key (deploy/lint_keys.py: the clang-tidy version, the checks, its
+  # flags, its bytes and those of every header it includes) passed before is not
+  # checked again: the verdict is a function of those. Keys that passed are kept in
+  # build-dev/lint-cache/ and, for the units of the tree as committed, in
+  # deploy/lint-passed.txt, which this run rewrites: a clone (CI's) checks only the
+  # units whose inputs differ from those that passed where the file was written.
+  # LINT_CACHE=0 checks every unit.
   cache=build-dev/lint-cache
+  passed=deploy/lint-passed.txt
   mkdir -p "$cache"
   declare -A key_of=()
   if [ "${LINT_CACHE:-1}" != 0 ]; then
     while read -r key unit; do key_of[$unit]=$key; done < <(python3 deploy/lint_keys.py build-dev "${units[@]}")
+    if [ -f "$passed" ]; then
+      while read -r key; do [ -n "$key" ] && touch "$cache/$key"; done < <(grep -v '^#' "$passed")
+    fi
   fi
   todo=()
   for u in "${units[@]}"; do
@@ -67,5 +76,16 @@ if [ "$what" = all ]; then
   for u in "${todo[@]}"; do printf '%s %s\n' "$u" "${key_of[$u]:-none}"; done |
     xargs -r -P2 -L1 sh -c 'clang-tidy -p build-dev --quiet "$0" 2>/dev/null &&
                          { [ "$1" = none ] || touch "'"$cache"'/$1"; }'
+  # Every unit passed (a finding stops the run above): record the keys of this tree.
+  if [ "${LINT_CACHE:-1}" != 0 ]; then
+    {
+      echo "# SPDX-License-Identifier: Apache-2.0"
+      echo "# clang-tidy keys of the units that passed (deploy/lint.sh writes this; commit it)."
+      for u in "${units[@]}"; do
+        if [ -n "${key_of[$u]:-}" ] && [ -f "$cache/${key_of[$u]}" ]; then echo "${key_of[$u]}"; fi
+      done | sort -u
+    } > "$passed.new"
+    mv "$passed.new" "$passed"
+  fi
 fi
 echo "lint: clean"

@@ -4,9 +4,14 @@
 
 A unit's key is a SHA-256 over what clang-tidy's verdict depends on: its version,
 the .clang-tidy files, the unit's compile command, and the bytes of the unit and of
-every file it includes, as the last build's dependency records (`ninja -t deps`) list
-them. A unit whose key lint.sh has seen pass is not checked again; any edit of the
-unit, of a header it includes, of the flags or of the checks makes a new key.
+every file it includes (the project's and the system's), as the last build's
+dependency records (`ninja -t deps`) list them. A unit whose key lint.sh has seen pass
+is not checked again; any edit of the unit, of a header it includes, of the flags, of
+the checks, or another clang-tidy or library version makes a new key.
+
+Paths inside the checkout are keyed relative to it, so that a key does not depend on
+where the checkout is: a key recorded in deploy/lint-passed.txt on one machine is the
+key CI computes for the same inputs in its own clone.
 
     lint_keys.py BUILD_DIR UNIT...     prints "KEY UNIT" for each unit it can key
 
@@ -31,7 +36,9 @@ def main():
     for entry in json.load(open(os.path.join(build, "compile_commands.json"))):
         words = shlex.split(entry["command"])
         output = words[words.index("-o") + 1] if "-o" in words else None
-        commands[os.path.relpath(entry["file"], root)] = (entry["command"], output)
+        # The checkout's own path is not an input of the verdict.
+        command = entry["command"].replace(root + "/", "").replace(root, ".")
+        commands[os.path.relpath(entry["file"], root)] = (command, output)
     deps = read_deps(build)
     digests = {}
 
@@ -51,7 +58,9 @@ def main():
         try:
             h.update(unit.encode() + digest(unit).encode())
             for path in sorted(files):  # relative to the build directory, or absolute
-                h.update(path.encode() + digest(os.path.join(build, path)).encode())
+                full = os.path.normpath(os.path.join(build, path))
+                name = os.path.relpath(full, root) if full.startswith(root + "/") else full
+                h.update(name.encode() + digest(full).encode())
         except OSError:
             continue  # a header gone since the build: check the unit
         print(h.hexdigest(), unit)

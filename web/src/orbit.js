@@ -227,9 +227,11 @@ export async function orbitPage(main, ref) {
   main.replaceChildren(
     el('h1', {}, `Orbit ${orbit.number}`), nav,
     kv([['start (UTC)', orbit.start], ['end (UTC)', orbit.end], ['id', n],
-        ['closed', orbit.complete ? 'yes: data after its end arrived' : 'no'],
+        ['closed', !orbit.complete ? 'no: its end has not passed yet'
+          : result?.coverage?.end ? `yes: it ends ${result.coverage.end}` : 'yes'],
         ['coverage', !result?.coverage ? '—' : result.coverage.complete ? 'the whole orbit'
           : `partial: ${result.coverage.shortfalls.join('; ')}`],
+        ...(result?.coverage?.alerts ? [['alerts', result.coverage.alerts]] : []),
         ['job', job ? `${job.state}${job.duration_s ? `, ${num(job.duration_s * 1000, 0)} ms` : ''}` : 'none']]));
   if (!result) {
     main.append(el('p', { class: 'muted' }, 'This orbit has no result yet.'));
