@@ -26,6 +26,7 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -503,8 +504,16 @@ TEST_F(Serve, KilledMidStreamAndRestartedItLosesNothingAndStoresNothingTwice) {
   Daemon d(dir_, http_, tcp_, udp_);
   ASSERT_TRUE(d.up());
   stream_tcp(jan);  // the station sends the pass again
-  const json done = wait_for_done_jobs(2);
-  ASSERT_GE(done.size(), 2u);
+  // Until the store holds the whole pass (the first life's jobs may be done already:
+  // its orbits closed by the clock on half the pass), then until its orbits' jobs are.
+  const auto samples = [&] {
+    const json a = json::parse(run("analyze --db " + db_arg(dir_) + " --json"), nullptr, false);
+    return a.is_object() ? a["units"]["APS"]["samples"] : json();
+  };
+  for (int i = 0; i < 120 && samples() != want["units"]["APS"]["samples"]; ++i)
+    std::this_thread::sleep_for(500ms);
+  const json done = wait_for_done_jobs(3);
+  ASSERT_GE(done.size(), 3u);
   ASSERT_EQ(d.terminate(), 0);
   const json got = json::parse(run("analyze --db " + db_arg(dir_) + " --json"));
   for (const char* unit : {"APS", "CCD"}) {
@@ -536,14 +545,18 @@ TEST_F(Serve, ConnectsToAStationsServerAndReconnectsWhenItDrops) {
   close(listener);
   const json done = wait_for_done_jobs(1);
   EXPECT_GE(done.size(), 1u);
-  bool seen = false;
-  const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
-  for (const auto& l : links) {
-    if (l["kind"] != "tcp-client") continue;
-    seen = true;
-    EXPECT_EQ(l["counters"]["bytes"].get<std::size_t>(), bytes.size());
-  }
-  EXPECT_TRUE(seen) << links.dump();
+  // (An orbit may close by the clock before the whole pass is read: wait for the bytes.)
+  const auto client_bytes = [&]() -> std::optional<std::size_t> {
+    const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+    for (const auto& l : links) {
+      if (l["kind"] == "tcp-client") return l["counters"]["bytes"].get<std::size_t>();
+    }
+    return std::nullopt;
+  };
+  for (int i = 0; i < 100 && client_bytes() != bytes.size(); ++i)
+    std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(client_bytes(), std::optional<std::size_t>(bytes.size()))
+      << http(http_, "GET", "/api/v1/links").body;
   EXPECT_EQ(d.terminate(), 0);
 }
 
