@@ -20,7 +20,7 @@ UnitInput unit_without(const std::string& name, double from, double to) {
 TEST(Coverage, AWholeOrbitIsCompleteAndAGapOrAMissingUnitSaysWhy) {
   IntervalInput in;
   in.units.push_back(unit_without("APS", -1, -1));
-  const ExpectedUnit units[] = {{"APS", 2}, {"CCD", 2}};
+  const ExpectedUnit units[] = {{"APS", 2, {}}, {"CCD", 2, {}}};
   const IntervalCoverage whole = interval_coverage(in, 0, 5700, {units, 1}, std::nullopt);
   ASSERT_EQ(whole.units.size(), 1u);
   EXPECT_EQ(whole.units[0].expected, 2850u);
@@ -59,6 +59,35 @@ TEST(Coverage, AWholeOrbitIsCompleteAndAGapOrAMissingUnitSaysWhy) {
   EXPECT_NE(loose.shortfalls[0].find("no sample for 1402 s"), std::string::npos);
 }
 
+// #29: an orbit received whole but flagged invalid throughout is partial, and says why;
+// samples not tracking count as not usable too, by the unit's own tracking rule.
+TEST(Coverage, AnOrbitReceivedWholeButInvalidIsPartialWithTheReason) {
+  IntervalInput in;
+  in.units.push_back(unit_without("APS", -1, -1));
+  for (auto& s : in.units[0].attitude) s.valid = false;
+  const ExpectedUnit units[] = {{"APS", 2, SeriesOptions{}}};
+  const IntervalCoverage invalid = interval_coverage(in, 0, 5700, units, std::nullopt);
+  EXPECT_EQ(invalid.units[0].received, 2850u);
+  EXPECT_EQ(invalid.units[0].usable, 0u);
+  EXPECT_FALSE(invalid.complete());
+  ASSERT_EQ(invalid.shortfalls.size(), 1u);
+  EXPECT_EQ(invalid.shortfalls[0],
+            "APS: 0 of 2850 samples received usable (0.0 %), below 95.0 %: the others are flagged "
+            "invalid, not tracking or not a unit quaternion");
+
+  // A tenth not tracking (mode 3): 90 % usable, partial; a rule that takes mode 3 too
+  // makes them usable.
+  in.units[0] = unit_without("APS", -1, -1);
+  for (std::size_t i = 0; i < in.units[0].attitude.size(); i += 10)
+    in.units[0].attitude[i].mode = 3;
+  EXPECT_FALSE(interval_coverage(in, 0, 5700, units, std::nullopt).complete());
+  ExpectedUnit both = units[0];
+  both.series.tracking_modes.set(3);
+  const IntervalCoverage taken = interval_coverage(in, 0, 5700, {&both, 1}, std::nullopt);
+  EXPECT_EQ(taken.units[0].usable, 2850u);
+  EXPECT_TRUE(taken.complete());
+}
+
 TEST(Coverage, DualSamplesAreCountedAtTheirOwnPeriod) {
   IntervalInput in;
   in.units.push_back(unit_without("APS", -1, -1));
@@ -67,7 +96,7 @@ TEST(Coverage, DualSamplesAreCountedAtTheirOwnPeriod) {
     d.time = t;
     in.dual.push_back(d);
   }
-  const ExpectedUnit units[] = {{"APS", 2}};
+  const ExpectedUnit units[] = {{"APS", 2, {}}};
   const IntervalCoverage c = interval_coverage(in, 0, 5700, units, 16.0);
   ASSERT_TRUE(c.dual.has_value());
   EXPECT_EQ(c.dual->expected, 356u);  // 5700 / 16 = 356.25

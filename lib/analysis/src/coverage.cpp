@@ -10,10 +10,21 @@
 namespace staracc::analysis {
 namespace {
 
+// Whether a unit's methods take the sample: prepare_series's rules (series.cpp) but
+// the duplicate time, which is the store's to remove.
+bool usable(const telemetry::AttitudeSample& s, const SeriesOptions& o) {
+  return s.valid && o.tracking_modes.test(s.mode) && std::isfinite(s.time) &&
+         is_usable_quaternion(s.q, o.norm_tolerance);
+}
+bool usable(const telemetry::DualSample& /*s*/, const SeriesOptions* /*o*/) { return true; }
+bool usable(const telemetry::AttitudeSample& s, const SeriesOptions* o) {
+  return o == nullptr || usable(s, *o);
+}
+
 // The coverage of [from, to) by sample times (sorted), at one sample per period.
 template <class Samples>
 SeriesCoverage series_coverage(const std::string& name, const Samples& samples, double from,
-                               double to, double period_s) {
+                               double to, double period_s, const SeriesOptions* series) {
   SeriesCoverage c;
   c.name = name;
   c.expected = static_cast<std::size_t>(std::max(0.0, std::floor((to - from) / period_s + 0.5)));
@@ -22,6 +33,7 @@ SeriesCoverage series_coverage(const std::string& name, const Samples& samples, 
   for (const auto& s : samples) {
     if (!(s.time >= from && s.time < to)) continue;
     ++c.received;
+    if (usable(s, series)) ++c.usable;
     if (s.time - last > c.longest_gap_s) {
       c.longest_gap_s = s.time - last;
       c.longest_gap_from = last;
@@ -50,6 +62,14 @@ void add_shortfalls(const SeriesCoverage& c, const CoverageRules& rules,
   if (c.share < rules.min_share) {
     out.push_back(c.name + ": " + std::to_string(c.received) + " of " + std::to_string(c.expected) +
                   " samples (" + percent(c.share) + "), below " + percent(rules.min_share));
+  } else if (const double usable_share = static_cast<double>(c.usable) /
+                                         static_cast<double>(std::max<std::size_t>(1, c.received));
+             usable_share < rules.min_share) {
+    // Received, but not usable: said only where the samples themselves are not short.
+    out.push_back(c.name + ": " + std::to_string(c.usable) + " of " + std::to_string(c.received) +
+                  " samples received usable (" + percent(usable_share) + "), below " +
+                  percent(rules.min_share) +
+                  ": the others are flagged invalid, not tracking or not a unit quaternion");
   }
   if (c.longest_gap_s > rules.max_gap_s) {
     out.push_back(c.name + ": no sample for " +
@@ -73,11 +93,11 @@ IntervalCoverage interval_coverage(const IntervalInput& input, double from, doub
     const auto it = std::find_if(input.units.begin(), input.units.end(),
                                  [&](const UnitInput& in) { return in.name == u.name; });
     out.units.push_back(series_coverage(u.name, it == input.units.end() ? kNone : it->attitude,
-                                        from, to, u.period_s));
+                                        from, to, u.period_s, &u.series));
     add_shortfalls(out.units.back(), rules, out.shortfalls);
   }
   if (dual_period_s) {
-    out.dual = series_coverage("dual", input.dual, from, to, *dual_period_s);
+    out.dual = series_coverage("dual", input.dual, from, to, *dual_period_s, nullptr);
     add_shortfalls(*out.dual, rules, out.shortfalls);
   }
   return out;

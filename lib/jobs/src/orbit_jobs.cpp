@@ -68,7 +68,8 @@ Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& or
 
 nlohmann::json OrbitJobs::coverage_of(const store::OrbitRecord& orbit) const {
   std::vector<analysis::ExpectedUnit> units;
-  for (const mission::UnitInfo& u : mission_.units) units.push_back({u.name, u.period_s});
+  for (const mission::UnitInfo& u : mission_.units)
+    units.push_back({u.name, u.period_s, methods_.for_unit(u.name).series});
   const auto& k = mission_.constants;
   const std::optional<double> dual_period =
       mission_.packet_of(mission::PacketKind::kDual) != nullptr

@@ -266,6 +266,7 @@ json coverage_json(const analysis::IntervalCoverage& c) {
   auto series = [](const analysis::SeriesCoverage& s) {
     return json{{"expected", s.expected},
                 {"received", s.received},
+                {"usable", s.usable},
                 {"share", s.share},
                 {"longest_gap_s", s.longest_gap_s},
                 {"longest_gap_from", format_iso8601(s.longest_gap_from)}};

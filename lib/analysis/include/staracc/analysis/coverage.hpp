@@ -16,14 +16,18 @@
 
 namespace staracc::analysis {
 
-// A unit the mission has, and the period it samples at (its dictionary's).
+// A unit the mission has, the period it samples at (its dictionary's), and the rules
+// by which its methods take a sample (flagged valid, tracking, a unit quaternion).
 struct ExpectedUnit {
   std::string name;
   double period_s = 2;
+  SeriesOptions series;
 };
 
 // The whole span is received when every unit, and the dual-unit samples, have at
-// least `min_share` of the samples expected and no gap longer than `max_gap_s`.
+// least `min_share` of the samples expected, at least `min_share` of those received
+// usable (a span received whole but flagged invalid throughout is not an orbit's
+// figures), and no gap longer than `max_gap_s`.
 struct CoverageRules {
   double min_share = 0.95;
   double max_gap_s = 600;
@@ -32,6 +36,7 @@ struct CoverageRules {
 struct SeriesCoverage {
   std::string name;  // the unit's, or "dual"
   std::size_t expected = 0, received = 0;
+  std::size_t usable = 0;    // received samples the methods can take (a unit's; dual: all)
   double share = 0;          // received / expected, at most 1; 0 when none is expected
   double longest_gap_s = 0;  // the longest time without a sample, the ends included
   double longest_gap_from = 0;
