@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Migration 11 (docs/store.md, "Orbit identity"): a store of version 10, whose orbits,
 // jobs and alerts were keyed by the orbit number, opens with an id for every orbit and
-// its jobs and alerts pointing at the same orbits by id.
+// its jobs and alerts pointing at the same orbits by id, on either backend.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,21 +12,30 @@
 #include "migrations.hpp"
 #include "sql.hpp"
 #include "staracc/store/store.hpp"
+#include "test_store.hpp"
 
 namespace staracc::store {
 namespace {
 
 // Version 10 with two orbits of PuJiang-1 (numbers 7 and 8, in that order of time, but
-// 8 stored first), their jobs, and an alert from orbit 7 to 8 with an event at each.
-void make_version_10_store(const std::string& path) {
-  auto db = sql::Database::open(path).value();
-  for (const Migration& m : migrations(sql::Dialect::kSqlite)) {
+// 8 stored first), their jobs, and an alert from orbit 7 to 8 with an event at each: on
+// SQLite, or on PostgreSQL for the pg. run (migrate() in store.cpp keeps its version in
+// staracc_schema there).
+void make_version_10_store(const std::string& location) {
+  auto db = sql::Database::open(location).value();
+  const bool postgres = db.dialect() == sql::Dialect::kPostgres;
+  if (postgres) {
+    ASSERT_TRUE(db.exec("CREATE TABLE staracc_schema (version bigint NOT NULL)").ok());
+  }
+  for (const Migration& m : migrations(db.dialect())) {
     if (std::atoi(m.name) > 10) break;
     ASSERT_TRUE(db.exec(m.sql).ok()) << m.name;
   }
   ASSERT_TRUE(
-      db.exec("PRAGMA user_version = 10; "
-              "UPDATE mission SET name = 'PuJiang-1' WHERE id = 1; "
+      db.exec(postgres ? "INSERT INTO staracc_schema VALUES (10)" : "PRAGMA user_version = 10")
+          .ok());
+  ASSERT_TRUE(
+      db.exec("UPDATE mission SET name = 'PuJiang-1' WHERE id = 1; "
               "INSERT INTO orbit (mission_id, number, start, \"end\", first_arg_lat_deg, partial, "
               "complete, data_mark, changed_at) VALUES "
               "(1, 8, 1767231300, 1767237000, 0.1, 0, 1, 100, 5), "
@@ -49,7 +58,8 @@ TEST(OrbitIdentity, AVersion10StoreGetsAnIdPerOrbitAndKeepsItsJobsAndAlertsOnThe
   const auto dir =
       std::filesystem::temp_directory_path() / ("staracc-identity-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / "v10.db").string();
+  const std::string path = testing::store_location(dir, "v10.db");
+  EXPECT_EQ(path.rfind("postgresql:", 0) == 0, testing::testing_postgres()) << path;
   make_version_10_store(path);
   {
     auto s = Store::open(path, "PuJiang-1");
