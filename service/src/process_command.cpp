@@ -176,7 +176,7 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
            {"start", format_iso8601(o.start)},
            {"end", o.end ? nlohmann::json(format_iso8601(*o.end)) : nlohmann::json(nullptr)},
            {"partial", o.partial},
-           {"complete", o.complete},
+           {"closed", o.complete},
            {"job", state},
            {"reason", job ? job->reason : ""},
            {"result", result}});

@@ -360,7 +360,7 @@ TEST_F(Api, TheOrbitListAsCsvHasARowPerOrbitAndItsNextPageInALink) {
   std::getline(lines, first);
   std::getline(lines, second);
   EXPECT_FALSE(std::getline(lines, more));
-  EXPECT_EQ(head.rfind("orbit,id,start,end,complete,job,APS_nea_x,", 0), 0u) << head;
+  EXPECT_EQ(head.rfind("orbit,id,start,end,closed,job,APS_nea_x,", 0), 0u) << head;
   EXPECT_EQ(first.rfind("3,3,", 0), 0u) << first;
   EXPECT_EQ(second.rfind("2,2,2026-01-01T", 0), 0u) << second;
   EXPECT_EQ(std::count(head.begin(), head.end(), ','),

@@ -227,7 +227,7 @@ export async function orbitPage(main, ref) {
   main.replaceChildren(
     el('h1', {}, `Orbit ${orbit.number}`), nav,
     kv([['start (UTC)', orbit.start], ['end (UTC)', orbit.end], ['id', n],
-        ['closed', !orbit.complete ? 'no: its end has not passed yet'
+        ['closed', !orbit.closed ? 'no: its end has not passed yet'
           : result?.coverage?.end ? `yes: it ends ${result.coverage.end}` : 'yes'],
         ['coverage', !result?.coverage ? '—' : result.coverage.complete ? 'the whole orbit'
           : `partial: ${result.coverage.shortfalls.join('; ')}`],

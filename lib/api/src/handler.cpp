@@ -166,7 +166,7 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
                     const mission::MissionDictionary& mission) {
-  std::string out = "orbit,id,start,end,complete,job";
+  std::string out = "orbit,id,start,end,closed,job";
   std::string no_figures = ",";  // a gap row's empty figure cells, the angle's included
   for (const mission::UnitInfo& u : mission.units) {
     for (const char* f : kHeadlineFigures) {
@@ -193,7 +193,7 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
     out += std::to_string(o["number"].get<std::uint32_t>()) + "," +
            std::to_string(o["id"].get<std::uint32_t>()) + "," + o["start"].get<std::string>() +
            "," + (o["end"].is_string() ? o["end"].get<std::string>() : "") + "," +
-           (o["complete"].get<bool>() ? "1" : "0") + "," +
+           (o["closed"].get<bool>() ? "1" : "0") + "," +
            (o["job"].is_object() ? o["job"]["state"].get<std::string>() : "");
     for (const mission::UnitInfo& u : mission.units) {
       const json& unit = h.is_object() && h.contains(u.name) ? h[u.name] : none;

@@ -27,7 +27,7 @@ nlohmann::json orbit_json(const store::OrbitRecord& o) {
           {"start", format_iso8601(o.start)},
           {"end", o.end ? json(format_iso8601(*o.end)) : json(nullptr)},
           {"partial", o.partial},
-          {"complete", o.complete}};
+          {"closed", o.complete}};  // its end known: its job may run
 }
 
 store::OrbitRecord find_orbit(const std::string& ref, ServiceView& s, const std::string& what) {

@@ -174,7 +174,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       {"start", format_iso8601(orbit->start)},
       {"end", orbit->end ? nlohmann::json(format_iso8601(*orbit->end)) : nlohmann::json(nullptr)},
       {"partial", orbit->partial},
-      {"complete", orbit->complete},
+      {"closed", orbit->complete},
       {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   j["coverage"] = coverage_of(*orbit);
   const bool judged = !awaiting_rest(*orbit, j["coverage"]);
