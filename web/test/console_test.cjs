@@ -229,7 +229,11 @@ async function main() {
       .replace('"mission": "PuJiang-1"', '"mission": "PuJiang-2"'));
     execFileSync(binary, ['simulate', '--orbits', '2.2', '--seed', '9', '--start', String(start),
                           '--out', path.join(dir, 'pj2.cadu')], { stdio: 'ignore' });
-    execFileSync(binary, ['ingest', '--db', path.join(dir, 's.db'), '--mission', pj2, path.join(dir, 'pj2.cadu')], { stdio: 'ignore' });
+    // And an earlier pass of it, six orbits before: the orbits between were not received.
+    execFileSync(binary, ['simulate', '--orbits', '1.1', '--seed', '8', '--start', String(start - 6 * 5700),
+                          '--out', path.join(dir, 'pj2-early.cadu')], { stdio: 'ignore' });
+    for (const pass of ['pj2-early.cadu', 'pj2.cadu'])
+      execFileSync(binary, ['ingest', '--db', path.join(dir, 's.db'), '--mission', pj2, path.join(dir, pass)], { stdio: 'ignore' });
     execFileSync(binary, ['process', '--db', path.join(dir, 's.db'), '--mission', pj2, '--settle', '0'], { stdio: 'ignore' });
     const missions = await get('/api/v1/missions');
     check(missions.missions.map((m) => m.name).join() === 'PuJiang-1,PuJiang-2' && missions.default === 'PuJiang-1',
@@ -244,8 +248,15 @@ async function main() {
     check(new URL(page.url()).searchParams.get('mission') === 'PuJiang-2', `picking PuJiang-2 opens ${page.url()}`);
     const theirs = (await get('/api/v1/orbits?order=desc&limit=20&mission=PuJiang-2')).orbits;
     const listed = await page.$$eval('#latest tbody tr[data-orbit].first', (rows) => rows.map((r) => Number(r.dataset.orbit)));
-    check(theirs.length >= 2 && JSON.stringify(listed) === JSON.stringify(theirs.map((o) => o.number)),
-          `PuJiang-2's overview lists its orbits ${listed.join(', ')} (the API: ${theirs.map((o) => o.number).join(', ')})`);
+    const theirOrbits = theirs.filter((o) => !o.gap);
+    check(theirOrbits.length >= 2 && JSON.stringify(listed) === JSON.stringify(theirOrbits.map((o) => o.number)),
+          `PuJiang-2's overview lists its orbits ${listed.join(', ')} (the API: ${theirOrbits.map((o) => o.number).join(', ')})`);
+    // What was not received is a row of the table, as the API lists it (#29).
+    const gapRows = await page.$$eval('#latest tbody tr.gap', (rows) => rows.map((r) => r.textContent));
+    const apiGap = theirs.find((o) => o.gap)?.gap;
+    check(apiGap?.missing_orbits >= 4 && gapRows.length === 1 &&
+          gapRows[0].includes(`${apiGap.missing_orbits} orbit(s) missing: nothing received from ${apiGap.from}`),
+          `PuJiang-2's overview shows the orbits not received between its passes: "${gapRows[0] ?? ''}"`);
     const hrefs = await page.$$eval('main a[href^="/"]', (as) => as.map((a) => a.getAttribute('href')));
     check(hrefs.length > 0 && hrefs.every((h) => h.includes('mission=PuJiang-2')),
           `every link of PuJiang-2's page keeps the mission (${hrefs.length} links, e.g. ${hrefs[0]})`);
