@@ -48,11 +48,12 @@ std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags
       "staracc process --db PATH [--mission FILE|NAME] [--settle SECONDS] [--workers N] "
       "[--reprocess] [--json]",
       "Finds the orbits in the stored dual-unit samples (an orbit starts at its first\n"
-      "sample, ends where the next starts, and is partial when its start was not\n"
-      "received), queues the accuracy job of every complete orbit whose data has not\n"
+      "sample, ends where the next starts or, with none after it, one orbit period\n"
+      "after its start once that time has passed, and is partial when its start was not\n"
+      "received), queues the accuracy job of every closed orbit whose data has not\n"
       "changed for --settle seconds and that has not yet run on its current data, and\n"
       "runs them, on --workers threads. Jobs interrupted by a crash run again. With\n"
-      "--reprocess, every complete orbit's job runs again, as after a change of method\n"
+      "--reprocess, every closed orbit's job runs again, as after a change of method\n"
       "or mission dictionary. Prints one line per orbit.");
   p.value("db", "PATH|URI",
           "the store that 'staracc ingest' filled: an SQLite file or a postgresql:// URI",
@@ -64,7 +65,7 @@ std::optional<int> parse_process_flags(std::span<char* const> args, ProcessFlags
           "job threads (default 1); up to one per core speeds a reprocessing, each job's "
           "result is the same; 0 only queues the jobs, for staracc worker processes",
           &f.workers_text);
-  p.flag("reprocess", "run every complete orbit's job again, not only those with new data",
+  p.flag("reprocess", "run every closed orbit's job again, not only those with new data",
          &f.reprocess);
   p.flag("json", "print the orbits and their jobs as JSON", &f.json_out);
   if (const auto done = p.parse_command_line(args, "staracc process")) return done;
