@@ -399,6 +399,7 @@ TEST_F(Serve, TheNewestOrbitIsDoneWithoutANextPassAndAnOlderArchiveMovesNoOrbit)
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   ASSERT_EQ(done.size(), 3u) << http(http_, "GET", "/api/v1/jobs").body;
+  std::printf("the newest orbit was done %.1f s after the stream's end (settle 2 s)\n", took);
   EXPECT_LT(took, 2 + 10.0);
   const json before = json::parse(http(http_, "GET", "/api/v1/orbits").body)["orbits"];
   ASSERT_EQ(before.size(), 3u) << before.dump();
@@ -1051,26 +1052,31 @@ long count_of(const std::string& state_and_count) {
 // Every track's evaluated orbits in the order their events were written, one line per
 // track, ending "twice" where an orbit was applied to the track again.
 std::string event_orbits(const fs::path& dir) {
-  const auto rows =
-      shell(query_command(dir,
-                          "SELECT a.rule || ' ' || a.subject || ' ' || a.backfill, e.orbit FROM "
-                          "alert_event e JOIN alert a ON a.id = e.alert_id WHERE e.orbit IS NOT "
-                          "NULL ORDER BY e.id"));
-  std::map<std::string, std::vector<long>> tracks;
+  // Each event's orbit id and on-board start (ids are in the order orbits were found,
+  // which four feeds and the kills shuffle; the engine goes by the start).
+  const auto rows = shell(query_command(
+      dir,
+      "SELECT a.rule || ' ' || a.subject || ' ' || a.backfill || '|' || e.orbit, o.start FROM "
+      "alert_event e JOIN alert a ON a.id = e.alert_id JOIN orbit o ON o.id = e.orbit "
+      "WHERE e.orbit IS NOT NULL ORDER BY e.id"));
+  std::map<std::string, std::vector<std::pair<long, double>>> tracks;
   std::istringstream in(rows.second);
   for (std::string line; std::getline(in, line);) {
     const auto bar = line.rfind('|');
-    if (bar != std::string::npos)
-      tracks[line.substr(0, bar)].push_back(std::stol(line.substr(bar + 1)));
+    const auto id_bar = bar == std::string::npos ? bar : line.rfind('|', bar - 1);
+    if (id_bar != std::string::npos) {
+      tracks[line.substr(0, id_bar)].emplace_back(
+          std::stol(line.substr(id_bar + 1, bar - id_bar - 1)), std::stod(line.substr(bar + 1)));
+    }
   }
   std::string out;
   for (const auto& [name, orbits] : tracks) {
     out += name + ":";
-    for (long o : orbits) out += " " + std::to_string(o);
-    // An alert's events each come from a newer orbit than the last: the engine applies
-    // an orbit once (the track's last_orbit), whatever the kills.
+    for (const auto& o : orbits) out += " " + std::to_string(o.first);
+    // An alert's events each come from an orbit newer on board than the last: the
+    // engine applies an orbit once (the track's last orbit), whatever the kills.
     for (std::size_t i = 1; i < orbits.size(); ++i) {
-      if (orbits[i] <= orbits[i - 1]) {
+      if (orbits[i].second <= orbits[i - 1].second) {
         out += " twice";
         break;
       }
@@ -1184,6 +1190,7 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   EXPECT_EQ(alert_states(killed), alert_states(clean));
   const std::string killed_events = event_orbits(dir_);
   const std::string clean_events = event_orbits(clean_dir);
+  EXPECT_NE(clean_events.find(':'), std::string::npos) << "no alert event read";
   EXPECT_EQ(killed_events.find("twice"), std::string::npos) << killed_events;
   EXPECT_EQ(clean_events.find("twice"), std::string::npos) << clean_events;
   // Each of the 8 orbits applied at most once: no count above 8.
