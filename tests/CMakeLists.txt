@@ -93,7 +93,12 @@ staracc_test_on_postgres(alerts)
 # over 60 orbits (four days): enough jobs for four workers to race over and an
 # archive an ingest is killed in the middle of. The month the issue measured (455
 # orbits, 9 minutes here) is `tests/integration/workers_test.sh build/staracc 455`.
+# Under the sanitizers 20 orbits (still more jobs than four workers): the same code
+# paths, a third of the three minutes 60 take there.
 set(STARACC_WORKERS_ORBITS 60)
+if(STARACC_SANITIZE)
+  set(STARACC_WORKERS_ORBITS 20)
+endif()
 add_test(NAME workers_on_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/workers_test.sh $<TARGET_FILE:staracc>
                  ${STARACC_WORKERS_ORBITS})
