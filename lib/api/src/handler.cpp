@@ -493,12 +493,15 @@ Response list_jobs(const Query& q, ServiceView& s) {
   const std::string state_text = q.text("state");
   const auto state = store::parse_job_state(state_text);
   if (!state_text.empty() && !state) throw BadParameter{"state", "queued, running, done or failed"};
+  // Each job's orbit number from one read of the orbits, not a lookup per job.
+  std::map<store::OrbitId, std::uint32_t> number_of;
+  for (const auto& o : from_store(s.store().orbits().all(), "orbits")) number_of[o.id] = o.number;
   json list = json::array();
   for (const auto& j : from_store(s.store().jobs().all(), "jobs")) {
     if (state && j.state != *state) continue;
     json item = job_json(j);
-    const auto orbit = from_store(s.store().orbits().find(j.orbit_id), "job's orbit");
-    item["orbit"] = orbit ? json(orbit->number) : json(nullptr);
+    const auto number = number_of.find(j.orbit_id);
+    item["orbit"] = number != number_of.end() ? json(number->second) : json(nullptr);
     item["orbit_id"] = j.orbit_id;
     list.push_back(std::move(item));
   }
