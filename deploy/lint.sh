@@ -8,7 +8,7 @@
 #   deploy/lint.sh           both; needs a dev build (cmake --build --preset dev): units
 #                            unchanged since they passed, here or where
 #                            deploy/lint-passed.txt was written, are not checked again
-#                            (LINT_CACHE=0: every one)
+#                            (LINT_CACHE=0: every one, as CI checks)
 #   deploy/lint.sh format    formatting only
 #   deploy/lint.sh fix       reformat in place
 set -euo pipefail
@@ -52,9 +52,9 @@ if [ "$what" = all ]; then
   # flags, its bytes and those of every header it includes) passed before is not
   # checked again: the verdict is a function of those. Keys that passed are kept in
   # build-dev/lint-cache/ and, for the units of the tree as committed, in
-  # deploy/lint-passed.txt, which this run rewrites: a clone (CI's) checks only the
-  # units whose inputs differ from those that passed where the file was written.
-  # LINT_CACHE=0 checks every unit.
+  # deploy/lint-passed.txt, which this run rewrites: a fresh clone (a new machine's)
+  # checks only the units whose inputs differ from those that passed where the file
+  # was written. LINT_CACHE=0 checks every unit, as CI does (.ci/run).
   cache=build-dev/lint-cache
   passed=deploy/lint-passed.txt
   mkdir -p "$cache"
