@@ -166,6 +166,12 @@ FileIngest ingest_file(store::Store& store, const mission::MissionDictionary& m,
   }
   auto result = writer.value()->finish(c);
   if (!result) return {result.failure(), {}};
+  // Stored, but not all of it: the samples refused as implausible are said, not only
+  // counted (the exit stays 0: what was plausible is in the store).
+  if (const auto refused = link::implausible_samples(c, m)) {
+    std::fprintf(stderr, "staracc ingest: %s: warning: samples not stored: %s\n", file.c_str(),
+                 refused->c_str());
+  }
   std::uint64_t duplicates = 0, stored = 0;
   for (const auto& [key, n] : result.value().samples) {
     duplicates += n.duplicates;

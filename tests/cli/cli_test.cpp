@@ -452,6 +452,27 @@ TEST_F(Ingest, ALevel0FileOfTheSimulatedPacketsStoresWhatItsCadusStore) {
   EXPECT_EQ(packets["counters"]["truncated_packets"], 0);
 }
 
+// #28: an archive part of which is dated before the mission's launch stores the rest,
+// exits 0, and says how many samples it did not store and why, beside the counters.
+TEST_F(Ingest, SamplesDatedBeforeTheLaunchAreNotStoredAndSaid) {
+  std::ifstream in(STARACC_MISSION_FILE);
+  auto m = nlohmann::json::parse(in);
+  m["constants"]["launch_time"] = "2026-01-01T00:15:00Z";  // half-way through the archive
+  std::ofstream(path("late-launch.json")) << m.dump();
+  ASSERT_EQ(run("simulate --orbits 0.3 --out " + path("early.cadu")).status, 0);
+  const Outcome got = run("ingest --db " + path("early.db") + " --mission " +
+                          path("late-launch.json") + " " + path("early.cadu"));
+  ASSERT_EQ(got.status, 0) << got.out;
+  const auto j = json_of(got);
+  const auto refused = j["counters"]["before_launch"].get<std::uint64_t>();
+  EXPECT_GT(refused, 0u);
+  EXPECT_GT(j["sources"][0]["stored"].get<std::uint64_t>(), 0u);
+  EXPECT_NE(got.out.find(": warning: samples not stored: " + std::to_string(refused) +
+                         " dated before the mission's launch (2026-01-01T00:15:00.000Z)"),
+            std::string::npos)
+      << got.out;
+}
+
 // A dictionary of AOS frames with Reed-Solomon (I = 5, 1115-byte frames, no FECF) and
 // randomisation: simulate writes such CADUs and ingest reads them back, every sample.
 TEST_F(Ingest, AosFramesWithReedSolomonAreSimulatedAndIngestedLikeTmFrames) {

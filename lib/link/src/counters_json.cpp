@@ -158,21 +158,27 @@ LinkCounters counters_from_json(const nlohmann::json& j) {
   return c;
 }
 
+std::optional<std::string> implausible_samples(const LinkCounters& c,
+                                               const MissionDictionary& mission) {
+  if (c.before_launch + c.in_future == 0) return std::nullopt;
+  const auto& k = mission.constants;
+  std::string why;
+  if (c.before_launch > 0)
+    why = std::to_string(c.before_launch) + " dated before the mission's launch (" +
+          format_iso8601(k.launch_unix.value_or(0)) + ")";
+  if (c.in_future > 0)
+    why += (why.empty() ? "" : ", ") + std::to_string(c.in_future) + " dated more than " +
+           std::to_string(static_cast<long long>(k.future_margin_s)) +
+           " s after this computer's clock";
+  return why;
+}
+
 std::optional<std::string> why_no_samples(const LinkCounters& c, const MissionDictionary& mission) {
   if (c.attitude_samples + c.aux_samples + c.orbit_angle_samples + c.dual_samples > 0)
     return std::nullopt;
   const std::string n = std::to_string(c.bytes) + " bytes";
-  if (c.before_launch + c.in_future > 0) {
-    const auto& k = mission.constants;
-    std::string why;
-    if (c.before_launch > 0)
-      why = std::to_string(c.before_launch) + " dated before the mission's launch (" +
-            format_iso8601(k.launch_unix.value_or(0)) + ")";
-    if (c.in_future > 0)
-      why += (why.empty() ? "" : ", ") + std::to_string(c.in_future) + " dated more than " +
-             std::to_string(static_cast<long long>(k.future_margin_s)) +
-             " s after this computer's clock";
-    return "no plausible sample in " + n + ": " + why +
+  if (const auto why = implausible_samples(c, mission)) {
+    return "no plausible sample in " + n + ": " + *why +
            ". Check the time fields' epoch in the mission dictionary, the on-board clock, and "
            "this computer's clock";
   }

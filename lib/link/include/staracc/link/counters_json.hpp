@@ -23,6 +23,12 @@ std::vector<std::pair<std::string_view, std::uint64_t>> scalar_counters(const Li
 // The counters of counters_json's text (missing or malformed members are zero).
 LinkCounters counters_from_json(const nlohmann::json& j);
 
+// The samples a stream's decoder refused as implausible in time, in words ("3498 dated
+// before the mission's launch (2015-09-25T00:00:00.000Z), 12 dated more than 86400 s
+// after this computer's clock"); nothing when it refused none.
+std::optional<std::string> implausible_samples(const LinkCounters& c,
+                                               const mission::MissionDictionary& mission);
+
 // Why a stream that yielded no sample yielded none, from its counters, with what to
 // check ("not a CADU stream: ...", "every frame is of spacecraft ..."); nothing when
 // it yielded samples.
