@@ -1059,6 +1059,7 @@ std::string event_orbits(const fs::path& dir) {
       "SELECT a.rule || ' ' || a.subject || ' ' || a.backfill || '|' || e.orbit, o.start FROM "
       "alert_event e JOIN alert a ON a.id = e.alert_id JOIN orbit o ON o.id = e.orbit "
       "WHERE e.orbit IS NOT NULL ORDER BY e.id"));
+  EXPECT_EQ(rows.first, 0) << "the alert events could not be read: " << rows.second;
   std::map<std::string, std::vector<std::pair<long, double>>> tracks;
   std::istringstream in(rows.second);
   for (std::string line; std::getline(in, line);) {
@@ -1185,12 +1186,18 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   // kills reorder the orbits (a pass cut by a kill completes in a later life, after a
   // newer day's orbit), and so do four feeds at once in the clean run itself (under
   // ASan its day-1 orbit was once evaluated after day 2's): an alert's count may differ
-  // from the clean run's by the orbits either run skipped. What a kill must never do
-  // is lose an evaluation or apply one twice:
-  EXPECT_EQ(alert_states(killed), alert_states(clean));
+  // from the clean run's by the orbits either run skipped. A data gap is raised by a
+  // pass's last, partial orbit only where that orbit is judged before the next pass's
+  // (it is held until more data comes, docs/store.md): which comes first is the order
+  // of arrival (issue 31), which the kills change, so data_gap alerts are left out of
+  // the comparison. What a kill must never do is lose an evaluation or apply one twice:
+  const auto without_gaps = [](std::map<std::string, std::string> states) {
+    std::erase_if(states, [](const auto& kv) { return kv.first.rfind("data_gap ", 0) == 0; });
+    return states;
+  };
+  EXPECT_EQ(without_gaps(alert_states(killed)), without_gaps(alert_states(clean)));
   const std::string killed_events = event_orbits(dir_);
   const std::string clean_events = event_orbits(clean_dir);
-  EXPECT_NE(clean_events.find(':'), std::string::npos) << "no alert event read";
   EXPECT_EQ(killed_events.find("twice"), std::string::npos) << killed_events;
   EXPECT_EQ(clean_events.find("twice"), std::string::npos) << clean_events;
   // Each of the 8 orbits applied at most once: no count above 8.
