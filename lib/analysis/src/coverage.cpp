@@ -10,16 +10,12 @@
 namespace staracc::analysis {
 namespace {
 
-// Whether a unit's methods take the sample: prepare_series's rules (series.cpp) but
-// the duplicate time, which is the store's to remove.
-bool usable(const telemetry::AttitudeSample& s, const SeriesOptions& o) {
-  return s.valid && o.tracking_modes.test(s.mode) && std::isfinite(s.time) &&
-         is_usable_quaternion(s.q, o.norm_tolerance);
+// Whether a unit's methods take the sample (prepare_series's rule; a duplicate time is
+// the store's to remove). Every dual sample counts.
+bool usable(const telemetry::AttitudeSample& s, const SeriesOptions* o) {
+  return o == nullptr || !exclusion_of(s, *o);
 }
 bool usable(const telemetry::DualSample& /*s*/, const SeriesOptions* /*o*/) { return true; }
-bool usable(const telemetry::AttitudeSample& s, const SeriesOptions* o) {
-  return o == nullptr || usable(s, *o);
-}
 
 // The coverage of [from, to) by sample times (sorted), at one sample per period.
 template <class Samples>

@@ -18,6 +18,15 @@ bool is_usable_quaternion(const attitude::Quaternion& q, double tolerance) {
   return std::abs(attitude::norm(q) - 1.0) <= tolerance;
 }
 
+std::optional<Exclusion> exclusion_of(const telemetry::AttitudeSample& s,
+                                      const SeriesOptions& options) {
+  if (!s.valid) return Exclusion::kInvalidFlag;
+  if (!options.tracking_modes.test(s.mode)) return Exclusion::kNotTracking;
+  if (!std::isfinite(s.time) || !is_usable_quaternion(s.q, options.norm_tolerance))
+    return Exclusion::kBadQuaternion;
+  return std::nullopt;
+}
+
 PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples,
                               const SeriesOptions& options) {
   PreparedSeries out;
@@ -32,16 +41,18 @@ PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples
     current = Segment{};
   };
   auto take = [&](const telemetry::AttitudeSample& s) {
-    if (!s.valid) {
-      ++out.counts.invalid_flag;
-      return;
-    }
-    if (!options.tracking_modes.test(s.mode)) {
-      ++out.counts.not_tracking;
-      return;
-    }
-    if (!std::isfinite(s.time) || !is_usable_quaternion(s.q, options.norm_tolerance)) {
-      ++out.counts.bad_quaternion;
+    if (const auto why = exclusion_of(s, options)) {
+      switch (*why) {
+        case Exclusion::kInvalidFlag:
+          ++out.counts.invalid_flag;
+          break;
+        case Exclusion::kNotTracking:
+          ++out.counts.not_tracking;
+          break;
+        case Exclusion::kBadQuaternion:
+          ++out.counts.bad_quaternion;
+          break;
+      }
       return;
     }
     if (!current.t.empty()) {

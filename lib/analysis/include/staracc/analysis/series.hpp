@@ -5,6 +5,8 @@
 
 #include <bitset>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -56,5 +58,12 @@ PreparedSeries prepare_series(std::span<const telemetry::AttitudeSample> samples
 
 // True when |q| is finite and within 1 ± tolerance (METHODS §1).
 bool is_usable_quaternion(const attitude::Quaternion& q, double tolerance);
+
+// Why a sample is left out of a series whatever the samples around it (the first reason
+// of PreparationCounts' order that applies), or none when a method may take it: the one
+// rule of prepare_series and of coverage's usable samples.
+enum class Exclusion : std::uint8_t { kInvalidFlag, kNotTracking, kBadQuaternion };
+std::optional<Exclusion> exclusion_of(const telemetry::AttitudeSample& s,
+                                      const SeriesOptions& options);
 
 }  // namespace staracc::analysis
