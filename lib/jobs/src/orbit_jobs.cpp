@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -87,18 +86,25 @@ nlohmann::json OrbitJobs::coverage_of(const store::OrbitRecord& orbit) const {
     c.shortfalls.insert(c.shortfalls.begin(), b);
   }
   nlohmann::json j = report::coverage_json(c);
-  j["end"] = end_source(orbit);
+  // The first orbit at or after this one's end, read once: it says where the end came
+  // from, and whether the rest of a partial orbit may still come down. A store that
+  // cannot say is taken as holding none, and the orbit as judged.
+  std::optional<store::OrbitRecord> next;
+  bool nothing_after = false;  // known: no orbit starts at or after its end
+  if (orbit.end) {
+    const auto after = store_.orbits().page(*orbit.end, std::nullopt, std::nullopt, 1, false);
+    if (after && after.value().empty()) nothing_after = true;
+    if (after && !after.value().empty()) next = after.value().front();
+  }
+  j["end"] = end_source(orbit, next);
+  // A partial orbit closed by the clock at the end of a pass: its figures wait for the
+  // rest of it before the alert rules judge them (only the job's outcome is judged).
+  if (!c.complete() && nothing_after) j["alerts"] = kAwaitingRest;
   return j;
 }
 
-bool OrbitJobs::awaiting_rest(const store::OrbitRecord& orbit,
-                              const nlohmann::json& coverage) const {
-  if (coverage.value("complete", true) || !orbit.end) return false;
-  const auto later = store_.orbits().page(*orbit.end, std::nullopt, std::nullopt, 1, false);
-  return later && later.value().empty();
-}
-
-std::string OrbitJobs::end_source(const store::OrbitRecord& orbit) const {
+std::string OrbitJobs::end_source(const store::OrbitRecord& orbit,
+                                  const std::optional<store::OrbitRecord>& next) const {
   // METHODS §5: an orbit ends where the next one starts, or 1.25 periods after its own
   // start, whichever is sooner; without dual-unit samples, one period of the clock.
   // Before the next orbit has arrived, one nominal period (store/orbits.hpp).
@@ -106,10 +112,7 @@ std::string OrbitJobs::end_source(const store::OrbitRecord& orbit) const {
   if (!orbit.end) return "none yet: the orbit is open";
   if (*orbit.end >= orbit.start + orbit_rules_.longest_orbit_s)
     return "1.25 nominal periods after its start";
-  const auto next = store_.orbits().page(
-      *orbit.end, std::nextafter(*orbit.end, std::numeric_limits<double>::max()), std::nullopt, 1,
-      false);
-  if (next && !next.value().empty()) return "the next orbit's start";
+  if (next && next->start == *orbit.end) return "the next orbit's start";
   return "one nominal period after its start: the next orbit has not arrived";
 }
 
@@ -177,8 +180,7 @@ Result<std::optional<JobOutcome>> OrbitJobs::run_next() {
       {"closed", orbit->complete},
       {"first_arg_lat_deg", orbit->first_arg_lat_deg}};
   j["coverage"] = coverage_of(*orbit);
-  const bool judged = !awaiting_rest(*orbit, j["coverage"]);
-  if (!judged) j["coverage"]["alerts"] = kAwaitingRest;
+  const bool judged = !j["coverage"].contains("alerts");
   out.duration_s = elapsed();
   const std::string result_text = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (auto r = store_outcome(
@@ -222,7 +224,7 @@ Result<std::vector<JobOutcome>> OrbitJobs::evaluate_pending() {
         out.push_back(std::move(o));
         continue;
       }
-      if (!awaiting_rest(*orbit.value(), coverage_of(*orbit.value())) &&
+      if (!coverage_of(*orbit.value()).contains("alerts") &&
           !add(alerts_->on_orbit(store_.alerts(), job.orbit_id, orbit_end, result.value(),
                                  unix_now()))) {
         out.push_back(std::move(o));

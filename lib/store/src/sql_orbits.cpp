@@ -122,18 +122,15 @@ Result<std::set<std::int64_t>> numbers_touched(const sql::Database& db, std::int
 // open ones, a handful).
 Result<std::set<std::int64_t>> numbers_due(const sql::Database& db, std::int64_t mission,
                                            double period_s, double now_unix) {
-  std::set<std::int64_t> numbers;
-  auto s = sql::Statement::prepare(
-      db, scoped("SELECT number FROM orbit WHERE mission_id = {mission} AND complete = 0 AND "
-                 "start <= ?1",
-                 mission));
-  if (!s) return s.failure();
-  s.value().bind(1, now_unix - period_s);
-  if (auto r =
-          s.value().each_row([&](const sql::Statement& row) { numbers.insert(row.column_int(0)); });
-      !r)
-    return r.failure();
-  return numbers;
+  const auto due = all_rows<std::int64_t>(
+      db,
+      scoped("SELECT number FROM orbit WHERE mission_id = {mission} AND complete = 0 AND "
+             "start <= ?1",
+             mission),
+      [](const sql::Statement& row) { return row.column_int(0); },
+      [&](sql::Statement& st) { st.bind(1, now_unix - period_s); });
+  if (!due) return due.failure();
+  return std::set<std::int64_t>(due.value().begin(), due.value().end());
 }
 
 // One orbit as its samples say it is; `id` is its row's, none for an orbit first found.

@@ -69,14 +69,14 @@ class OrbitJobs {
  private:
   // The analysis of an orbit's stored samples with the mission's options.
   Result<analysis::IntervalResult> analyse(const store::OrbitRecord& orbit) const;
-  // What the last analysed orbit's figures were computed from (its result's "coverage").
+  // What the last analysed orbit's figures were computed from (its result's "coverage"):
+  // with "alerts" when its figures wait for the rest of it before the alert rules judge
+  // them (partial, and no orbit after it has arrived).
   nlohmann::json coverage_of(const store::OrbitRecord& orbit) const;
-  // Where the orbit's end came from, in words (its coverage's "end").
-  std::string end_source(const store::OrbitRecord& orbit) const;
-  // Whether the orbit's figures wait for the rest of it before the alert rules judge
-  // them: it is partial by `coverage` (coverage_of's) and no orbit after it has arrived
-  // (it was closed by the clock at the end of a pass). Only the job's outcome is judged.
-  bool awaiting_rest(const store::OrbitRecord& orbit, const nlohmann::json& coverage) const;
+  // Where the orbit's end came from, in words (its coverage's "end"), given the first
+  // orbit starting at or after that end, if any.
+  std::string end_source(const store::OrbitRecord& orbit,
+                         const std::optional<store::OrbitRecord>& next) const;
 
   store::Store& store_;
   const mission::MissionDictionary& mission_;
