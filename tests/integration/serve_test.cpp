@@ -369,7 +369,16 @@ TEST_F(Serve, FedOverTcpUdpAndTheDropDirectoryItServesEachOrbitsResult) {
                                         orbit["orbit"]["end"].get<std::string>()));
   EXPECT_EQ(result, analyzed);
 
-  const json links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+  // Every link has brought its pass. (Orbits close by the clock, so four done jobs can
+  // come from two of the feeds: wait for the third's counters rather than assume them.)
+  json links;
+  const auto all_fed = [&] {
+    links = json::parse(http(http_, "GET", "/api/v1/links").body)["links"];
+    return links.size() == 3 && std::all_of(links.begin(), links.end(), [](const json& l) {
+             return l["counters"]["cadus"].get<int>() > 0;
+           });
+  };
+  for (int i = 0; i < 100 && !all_fed(); ++i) std::this_thread::sleep_for(100ms);
   ASSERT_EQ(links.size(), 3u);
   for (const auto& l : links) EXPECT_GT(l["counters"]["cadus"].get<int>(), 0) << l["name"];
   EXPECT_EQ(http(http_, "GET", "/api/v1/orbits?limit=abc").status, 400);
