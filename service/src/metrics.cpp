@@ -5,11 +5,13 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "commands.hpp"
+#include "staracc/analysis/catalogue.hpp"
 #include "staracc/report/json.hpp"
 
 namespace staracc::service {
@@ -74,6 +76,85 @@ void write_process_metrics(api::Exposition& out, double started_unix) {
   out.sample("process_start_time_seconds", started_unix);
 }
 
+namespace {
+
+// The HELP of each gauge the catalogue's figures name (analysis/catalogue.hpp).
+constexpr std::pair<std::string_view, std::string_view> kFigureFamilies[] = {
+    {"staracc_orbit_figure_arcsec",
+     "Accuracy figures of the orbit of staracc_last_orbit_id, 3 sigma in arcseconds, per unit "
+     "and sensor axis (docs/methods.md)."},
+    {"staracc_orbit_angle_arcsec",
+     "The inter-boresight angle of the orbit of staracc_last_orbit_id, arcseconds: its 3 sigma "
+     "raw and aligned, and the orbit-period term's amplitude."},
+};
+
+std::string_view help_of(std::string_view family) {
+  for (const auto& [name, help] : kFigureFamilies) {
+    if (name == family) return help;
+  }
+  return "Figures of the orbit of staracc_last_orbit_id (GET /api/v1/figures).";
+}
+
+// The families the catalogue's figures name, in the catalogue's order.
+std::vector<std::string_view> figure_families() {
+  std::vector<std::string_view> out;
+  for (const analysis::Figure& f : analysis::figures()) {
+    if (!f.metric_family.empty() && std::find(out.begin(), out.end(), f.metric_family) == out.end())
+      out.push_back(f.metric_family);
+  }
+  return out;
+}
+
+// Whether the result was made with the method a figure is of.
+bool holds_method(const nlohmann::json& r, const analysis::Figure& f) {
+  return r.contains(analysis::figure_section(f));
+}
+
+// One gauge's samples: each unit's figures (its own, then those from the pair's relative
+// attitude) per axis, then the pair's; a figure not in the result is skipped.
+void write_family(api::Exposition& out, const nlohmann::json& r, std::string_view family) {
+  std::vector<const analysis::Figure*> of;
+  for (const analysis::Figure& f : analysis::figures()) {
+    if (f.metric_family == family) of.push_back(&f);
+  }
+  if (std::none_of(of.begin(), of.end(),
+                   [&r](const analysis::Figure* f) { return holds_method(r, *f); }))
+    return;
+  out.family(family, "gauge", help_of(family));
+  const auto value = [&r](const analysis::Figure& f, const std::string& unit,
+                          const std::string& axis) { return report::figure_at(r, f, unit, axis); };
+  const nlohmann::json units = r.value("units", nlohmann::json::object());
+  for (const auto scope : {analysis::FigureScope::kUnit, analysis::FigureScope::kUnitOfPair}) {
+    for (const auto& [unit, ignored] : units.items()) {
+      for (const analysis::Figure* f : of) {
+        if (f->scope != scope) continue;
+        for (const char* axis : {"x", "y", "z"}) {
+          if (const auto v = value(*f, unit, axis))
+            out.sample(family, {{"unit", unit}, {"axis", axis}, {"figure", f->metric_label}}, *v);
+        }
+      }
+    }
+  }
+  for (const analysis::Figure* f : of) {
+    if (f->scope != analysis::FigureScope::kPair) continue;
+    if (!f->per_axis) {
+      if (const auto v = value(*f, "", "")) out.sample(family, {{"figure", f->metric_label}}, *v);
+      continue;
+    }
+    for (const char* axis : {"x", "y", "z"}) {
+      if (const auto v = value(*f, "", axis))
+        out.sample(family, {{"axis", axis}, {"figure", f->metric_label}}, *v);
+    }
+  }
+}
+
+// Every figure of the catalogue that names a gauge.
+void write_figure_gauges(api::Exposition& out, const nlohmann::json& r) {
+  for (const std::string_view family : figure_families()) write_family(out, r, family);
+}
+
+}  // namespace
+
 std::optional<store::JobRecord> newest_covered(const std::vector<store::JobRecord>& done) {
   for (const store::JobRecord& job : done) {
     const nlohmann::json r = nlohmann::json::parse(job.result_json, nullptr, false);
@@ -106,45 +187,7 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
                "When that orbit ended, unix seconds.");
     out.sample("staracc_last_orbit_end_timestamp_seconds", *orbit->end);
   }
-  // Each axis of an {x, y, z} object as a sample; null figures are skipped.
-  const auto per_axis = [&](const std::string& unit, const char* figure,
-                            const nlohmann::json* axes) {
-    if (axes == nullptr || !axes->is_object()) return;
-    for (const char* axis : {"x", "y", "z"}) {
-      if (const auto v = report::number_at(*axes, {axis})) {
-        out.sample("staracc_orbit_figure_arcsec",
-                   {{"unit", unit}, {"axis", axis}, {"figure", figure}}, *v);
-      }
-    }
-  };
-  out.family(
-      "staracc_orbit_figure_arcsec", "gauge",
-      "Accuracy figures of the orbit of staracc_last_orbit_id, 3 sigma in arcseconds, per unit "
-      "and sensor axis (docs/methods.md).");
-  if (const nlohmann::json* units = report::find_path(r, {"units"}); units && units->is_object()) {
-    for (const auto& [unit, u] : units->items()) {
-      for (const char* figure : {"nea", "nea_white", "nea_detrended", "total", "lsfe"})
-        per_axis(unit, figure, report::find_path(u, {figure}));
-    }
-  }
-  if (const nlohmann::json* split = report::find_path(r, {"relative", "per_unit"});
-      split && split->is_object()) {
-    for (const auto& [unit, axes] : split->items()) per_axis(unit, "full_band", &axes);
-  }
-  if (const nlohmann::json* a = report::find_path(r, {"angle"}); a && a->is_object()) {
-    out.family(
-        "staracc_orbit_angle_arcsec", "gauge",
-        "The inter-boresight angle of the orbit of staracc_last_orbit_id, arcseconds: its 3 sigma "
-        "raw and aligned, and the orbit-period term's amplitude.");
-    const std::pair<const char*, std::optional<double>> figures[] = {
-        {"angle_3sigma", report::number_at(*a, {"angle_3sigma"})},
-        {"aligned_3sigma", report::number_at(*a, {"aligned", "angle_3sigma"})},
-        {"orbit_amplitude", report::number_at(*a, {"orbit_amplitude_arcsec"})},
-    };
-    for (const auto& [figure, v] : figures) {
-      if (v) out.sample("staracc_orbit_angle_arcsec", {{"figure", figure}}, *v);
-    }
-  }
+  write_figure_gauges(out, r);
 }
 
 }  // namespace staracc::service

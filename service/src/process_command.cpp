@@ -24,9 +24,10 @@
 namespace staracc::service {
 namespace {
 
-// A headline figure from a stored result, or "-" when it is null.
-std::string figure(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  const auto v = report::number_at(j, path);
+// A figure of the catalogue from a stored result, or "-" where it is null.
+std::string figure(const nlohmann::json& j, std::string_view name, const std::string& unit = "",
+                   const std::string& axis = "") {
+  const auto v = report::figure_at(j, *analysis::find_figure(name), unit, axis);
   if (!v) return "-";
   char b[32];
   std::snprintf(b, sizeof b, "%.2f", *v);
@@ -186,10 +187,9 @@ Result<void> print_orbits(store::Store& store, const mission::MissionDictionary&
     std::string figures;
     for (const std::string& u : units) {
       for (const char* axis : {"x", "y", "z"})
-        figures += " " + pad_left(figure(result, {"units", u.c_str(), "nea", axis}), 8);
+        figures += " " + pad_left(figure(result, "nea", u, axis), 8);
     }
-    const std::string angle =
-        pair ? "  " + pad_left(figure(result, {"angle", "aligned", "angle_3sigma"}), 9) : "";
+    const std::string angle = pair ? "  " + pad_left(figure(result, "angle_aligned"), 9) : "";
     // Partial: its start not received, or less of it than the coverage rules want.
     const nlohmann::json* covered = report::find_path(result, {"coverage", "complete"});
     const bool partial = o.partial || (covered != nullptr && covered->is_boolean() && !*covered);

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "staracc/analysis/catalogue.hpp"
+
 namespace staracc::alerts {
 namespace {
 
@@ -51,6 +53,27 @@ TEST_F(Rules, DefaultsComeFromTheMissionDictionary) {
   EXPECT_EQ(config_.rule("nea")->persistence, 2);
   EXPECT_TRUE(config_.webhooks.empty());
   EXPECT_FALSE(config_.push_backfill);
+}
+
+// Every figure of the catalogue that names a rule has it, described as the figure is,
+// on or off as the catalogue says; each unit's rules on by default come first.
+TEST_F(Rules, EachRuleOfAFigureIsTheCataloguesEntry) {
+  for (const analysis::Figure& f : analysis::figures()) {
+    if (f.rule.empty()) continue;
+    const Rule* r = config_.rule(std::string(f.rule));
+    ASSERT_NE(r, nullptr) << f.name;
+    EXPECT_EQ(r->description, f.description);
+    EXPECT_EQ(r->enabled, f.rule_enabled) << f.name;
+    EXPECT_EQ(r->value_unit, f.unit) << f.name;
+    EXPECT_EQ(r->thresholds.size(), f.per_axis ? 3u : 1u) << f.name;
+  }
+  std::vector<std::string> order;
+  for (const Rule& r : config_.rules) order.push_back(r.name);
+  order.resize(7);
+  EXPECT_EQ(order, (std::vector<std::string>{"nea", "nea_white", "total", "lsfe", "nea_detrended",
+                                             "full_band", "angle_3sigma"}));
+  EXPECT_EQ(t("angle_3sigma").limit,
+            mission::default_mission().value().constants.angle_3sigma_limit_arcsec);
 }
 
 TEST_F(Rules, TheConfigOverridesARuleAndKeepsItsProportions) {

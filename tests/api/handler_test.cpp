@@ -373,6 +373,51 @@ TEST_F(Api, TheOrbitListAsCsvHasARowPerOrbitAndItsNextPageInALink) {
   EXPECT_NE(link.find(">; rel=\"next\""), std::string::npos) << link;
 }
 
+// The console's figure list and the trends' figures are the catalogue's, with the
+// limits of this daemon's rules; the OpenAPI document names the same figures.
+TEST_F(Api, TheFiguresAreTheCataloguesWithTheirRulesLimits) {
+  const json list = body(get("/api/v1/figures"))["figures"];
+  const auto catalogue = analysis::figures();
+  ASSERT_EQ(list.size(), catalogue.size()) << list.dump();
+  json names = json::array();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    EXPECT_EQ(list[i]["name"], catalogue[i].name);
+    EXPECT_EQ(list[i]["json_pointer"], catalogue[i].json_pointer);
+    names.push_back(catalogue[i].name);
+  }
+  EXPECT_EQ(list[0]["name"], "nea");
+  EXPECT_EQ(list[0]["scope"], "unit");
+  EXPECT_EQ(list[0]["axes"], json::array({"x", "y", "z"}));
+  EXPECT_EQ(list[0]["limit"]["z"], 35.0);
+  EXPECT_EQ(list[0]["metric"]["family"], "staracc_orbit_figure_arcsec");
+  const auto figure = [&list](const char* name) {
+    return *std::find_if(list.begin(), list.end(),
+                         [name](const json& f) { return f["name"] == name; });
+  };
+  EXPECT_TRUE(figure("nea_detrended")["limit"].is_null());  // its rule is off by default
+  EXPECT_EQ(figure("nea_detrended")["rule_enabled"], false);
+  EXPECT_EQ(figure("angle_aligned")["list_key"], "angle_aligned_3sigma");
+  EXPECT_TRUE(figure("angle_aligned")["limit"].is_number());
+  EXPECT_EQ(figure("full_band")["scope"], "unit_of_pair");
+  EXPECT_TRUE(figure("relative")["rule"].is_null());
+  const json doc = body(get("/api/v1/openapi.json"));
+  EXPECT_EQ(doc["paths"]["/api/v1/trends"]["get"]["parameters"][0]["schema"]["enum"], names);
+  // Each figure's trend is served, and is the stored figure at its place.
+  const json stored = json::parse(service_->store().jobs().find(2).value()->result_json);
+  for (const analysis::Figure& f : catalogue) {
+    std::string q = "/api/v1/trends?figure=" + std::string(f.name);
+    const std::string unit = f.scope == analysis::FigureScope::kPair ? "" : "CCD";
+    if (!unit.empty()) q += "&unit=" + unit;
+    if (f.per_axis) q += "&axis=y";
+    const json t = body(get(q));
+    ASSERT_EQ(t["orbits"]["orbit"].size(), 2u) << f.name;
+    EXPECT_EQ(t["orbits"]["value"][1].get<double>(),
+              report::figure_at(stored, f, unit, f.per_axis ? "y" : "").value())
+        << f.name;
+  }
+  EXPECT_EQ(get("/api/v1/figures?unit=APS").status, 400);
+}
+
 TEST_F(Api, TheAlertRulesAreServedWithTheirLimits) {
   const json rules = body(get("/api/v1/alert-rules"))["rules"];
   const auto nea =

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
+#include <string_view>
 
 #include "staracc/report/table.hpp"
 #include "staracc/sim/scenario.hpp"
@@ -70,6 +72,60 @@ TEST(IntervalJson, CanBeLimitedToNamedUnits) {
   const nlohmann::json j = interval_json(one_orbit(), {"CCD"});
   EXPECT_FALSE(j["units"].contains("APS"));
   EXPECT_TRUE(j["units"].contains("CCD"));
+}
+
+// The catalogue and the JSON agree: each figure is at its pointer, equal to the typed
+// result's, on a full orbit (every figure made) and on an empty one (none made, each
+// null or absent, never 0).
+TEST(FigureCatalogue, EveryFigureIsAtItsPlaceInTheResultsJson) {
+  analysis::IntervalInput empty;
+  empty.units.push_back({"APS", {}, {}});
+  empty.from = 0;
+  empty.to = 100;
+  for (const bool full : {true, false}) {
+    const analysis::IntervalResult r = full ? one_orbit() : analysis::analyze_interval(empty);
+    const nlohmann::json j = interval_json(r);
+    for (const analysis::Figure& f : analysis::figures()) {
+      const std::vector<std::string> units = f.scope == analysis::FigureScope::kPair
+                                                 ? std::vector<std::string>{""}
+                                                 : std::vector<std::string>{"APS", "CCD"};
+      for (const std::string& unit : units) {
+        for (const char axis : f.per_axis ? std::string("xyz") : std::string(" ")) {
+          const std::string a = axis == ' ' ? "" : std::string(1, axis);
+          const std::optional<double> typed = f.value(r, unit, axis);
+          EXPECT_EQ(figure_at(j, f, unit, a), typed) << f.name << " " << unit << " " << a;
+          EXPECT_EQ(typed.has_value(), full) << f.name << " " << unit << " " << a;
+        }
+      }
+    }
+  }
+}
+
+TEST(FigureCatalogue, EachFigureIsDeclaredOnceAndItsPlaceFitsItsShape) {
+  std::set<std::string_view> names, list_keys, rules;
+  for (const analysis::Figure& f : analysis::figures()) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+    if (!f.list_key.empty()) {
+      EXPECT_TRUE(list_keys.insert(f.list_key).second) << f.name;
+    }
+    if (!f.rule.empty()) {
+      EXPECT_TRUE(rules.insert(f.rule).second) << f.name;
+    }
+    EXPECT_EQ(f.rule.empty(), f.limit == analysis::FigureLimit::kNone) << f.name;
+    EXPECT_EQ(f.json_pointer.find("{unit}") != std::string_view::npos,
+              f.scope != analysis::FigureScope::kPair)
+        << f.name;
+    EXPECT_EQ(f.json_pointer.find("{axis}") != std::string_view::npos, f.per_axis) << f.name;
+    EXPECT_EQ(f.metric_family.empty(), f.metric_label.empty()) << f.name;
+    EXPECT_FALSE(f.title.empty() || f.description.empty() || f.unit.empty()) << f.name;
+    EXPECT_NE(f.value, nullptr) << f.name;
+    EXPECT_EQ(analysis::find_figure(f.name), &f);
+  }
+  EXPECT_EQ(analysis::find_figure("sharpness"), nullptr);
+  // A unit's name is one key of the pointer, whatever it holds.
+  EXPECT_EQ(analysis::figure_pointer(*analysis::find_figure("nea"), "a/b~c", "y"),
+            "/units/a~1b~0c/nea/y");
+  EXPECT_EQ(analysis::figure_section(*analysis::find_figure("angle_aligned")), "angle");
 }
 
 TEST(IntervalTable, ShowsEachUnitAndTheAngle) {

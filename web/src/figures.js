@@ -1,19 +1,37 @@
 // SPDX-License-Identifier: Apache-2.0
-// The figures of an orbit's result the console shows, each with the alert rule that
-// holds its limit (GET /api/v1/alert-rules), by unit and axis.
+// The figures of an orbit's result the console shows, from the daemon's one catalogue
+// of them (GET /api/v1/figures), each with the alert rule that holds its limit
+// (GET /api/v1/alert-rules), by unit and axis.
 
+import { api } from './api.js';
 import { against, el, num } from './format.js';
 
 export const AXES = ['x', 'y', 'z'];
 
-// [key in a unit's result, title, alert rule]
-export const UNIT_FIGURES = [
-  ['nea', 'NEA 3σ', 'nea'],
-  ['nea_white', 'NEA white 3σ', 'nea_white'],
-  ['nea_detrended', 'NEA detrended 3σ', 'nea_detrended'],
-  ['total', 'total 3σ', 'total'],
-  ['lsfe', 'LSFE 3σ', 'lsfe'],
-];
+// The figures the orbit list shows, fetched once a page load: each unit's and the
+// pair's, as [key in the list's headline, title, alert rule, the catalogue's entry].
+let listed;
+export function listedFigures() {
+  listed ??= api('/api/v1/figures').then(({ figures }) => {
+    const row = (f) => [f.list_key, f.title, f.rule, f];
+    const shown = figures.filter((f) => f.list_key);
+    return { unit: shown.filter((f) => f.scope !== 'pair').map(row),
+             pair: shown.filter((f) => f.scope === 'pair').map(row) };
+  }, (e) => {
+    listed = undefined;  // asked again on the next page
+    throw e;
+  });
+  return listed;
+}
+
+// A figure of a result at its place (the entry's json_pointer, RFC 6901).
+export function figureAt(result, figure, unit = '', axis = '') {
+  const key = unit.replaceAll('~', '~0').replaceAll('/', '~1');
+  const pointer = figure.json_pointer.replace('{unit}', key).replace('{axis}', axis);
+  let at = result;
+  for (const k of pointer.split('/').slice(1)) at = at?.[k.replaceAll('~1', '/').replaceAll('~0', '~')];
+  return at;
+}
 
 // The limit of `rule` on `axis` ("" for a rule without axes), when the rule is on.
 export function limitOf(rules, rule, axis = '') {

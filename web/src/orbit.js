@@ -4,16 +4,16 @@
 
 import { api } from './api.js';
 import { el, num } from './format.js';
-import { AXES, figureCell, figureHead, limitOf, UNIT_FIGURES } from './figures.js';
+import { AXES, figureAt, figureCell, figureHead, limitOf, listedFigures } from './figures.js';
 import { plot } from './plot.js';
 
-function unitTable(result, rules) {
+function unitTable(result, rules, figures) {
   const units = Object.keys(result.units ?? {}).sort();
   return el('table', { class: 'figures', id: 'unit-figures' },
-    figureHead(rules, UNIT_FIGURES, ['unit']),
+    figureHead(rules, figures, ['unit']),
     el('tbody', {}, units.map((u) => el('tr', { 'data-unit': u }, el('td', {}, u),
-      UNIT_FIGURES.map(([key, , rule]) => AXES.map((a) =>
-        figureCell(result.units[u][key]?.[a], limitOf(rules, rule, a))))))));
+      figures.map(([, , rule, f]) => AXES.map((a) =>
+        figureCell(figureAt(result, f, u, a), limitOf(rules, rule, a))))))));
 }
 
 function kv(rows) {
@@ -211,9 +211,10 @@ function candidatesPage(main, n, e) {
 }
 
 export async function orbitPage(main, ref) {
-  let data, rules;
+  let data, rules, listed;
   try {
-    [data, rules] = await Promise.all([api(`/api/v1/orbits/${ref}`), api('/api/v1/alert-rules')]);
+    [data, rules, listed] = await Promise.all([api(`/api/v1/orbits/${ref}`), api('/api/v1/alert-rules'),
+      listedFigures()]);
   } catch (e) {
     if (e.status === 409) return candidatesPage(main, ref, e);
     throw e;
@@ -253,7 +254,7 @@ export async function orbitPage(main, ref) {
   picker.addEventListener('change', () => seriesPlots(box, all, units, picker.value));
   const figures = el('section', {}, el('h2', {}, 'Each unit over the orbit (Fig. 2 and 3)'), box.units);
   main.append(
-    el('section', {}, el('h2', {}, 'Per unit (arcsec; the limits are the alert rules\')'), unitTable(result, rules.rules)),
+    el('section', {}, el('h2', {}, 'Per unit (arcsec; the limits are the alert rules\')'), unitTable(result, rules.rules, listed.unit)),
     el('p', { class: 'controls' }, el('label', {}, 'Plot against ', picker)),
     angle, rel, figures, stars,
     el('section', {}, el('h2', {}, 'Parameters'), kv(parameters(result.parameters))));

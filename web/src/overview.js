@@ -5,27 +5,30 @@
 
 import { all, api, csvLink, noLinks } from './api.js';
 import { el, num } from './format.js';
-import { AXES, figureCell, figureHead, limitOf, UNIT_FIGURES } from './figures.js';
+import { AXES, figureCell, figureHead, limitOf, listedFigures } from './figures.js';
 import { plot } from './plot.js';
 
 const RANGES = { day: 86400, week: 7 * 86400, month: 30 * 86400, all: null };
 
-function unitsOf(orbits) {
+// The units of the orbits' headlines: every key but the pair's figures.
+function unitsOf(orbits, figures) {
+  const pair = new Set(figures.pair.map(([key]) => key));
   const names = new Set();
   for (const o of orbits) for (const k of Object.keys(o.headline ?? {})) {
-    if (k !== 'angle_aligned_3sigma') names.add(k);
+    if (!pair.has(k)) names.add(k);
   }
   return [...names].sort();
 }
 
-function latestTable(orbits, rules) {
-  const units = unitsOf(orbits);
-  const angleLimit = limitOf(rules, 'angle_3sigma');
-  const head = figureHead(rules, UNIT_FIGURES, ['orbit', 'start (UTC)', 'job', 'unit']);
-  head.rows[0].append(el('th', { rowspan: 2 }, 'angle aligned 3σ'));
-  head.rows[2].append(el('th', { class: 'num' }, num(angleLimit, 1)));
+function latestTable(orbits, rules, figures) {
+  const units = unitsOf(orbits, figures);
+  const head = figureHead(rules, figures.unit, ['orbit', 'start (UTC)', 'job', 'unit']);
+  for (const [, title, rule] of figures.pair) {
+    head.rows[0].append(el('th', { rowspan: 2 }, title));
+    head.rows[2].append(el('th', { class: 'num' }, num(limitOf(rules, rule), 1)));
+  }
   const body = el('tbody');
-  const columns = 4 + UNIT_FIGURES.length * AXES.length + 1;
+  const columns = 4 + figures.unit.length * AXES.length + figures.pair.length;
   for (const o of orbits) {
     if (o.gap) {  // orbits not received: shown, not left out
       body.append(el('tr', { class: 'gap' }, el('td', { colspan: columns },
@@ -46,13 +49,15 @@ function latestTable(orbits, rules) {
             o.job?.state ?? '—', partial ? el('span', { class: 'partial-tag' }, ' partial') : ''));
       }
       row.append(el('td', {}, unit));
-      for (const [key] of UNIT_FIGURES) {
-        for (const a of AXES) row.append(figureCell(h[key]?.[a], limitOf(rules, UNIT_FIGURES.find((f) => f[0] === key)[2], a)));
+      for (const [key, , rule] of figures.unit) {
+        for (const a of AXES) row.append(figureCell(h[key]?.[a], limitOf(rules, rule, a)));
       }
       if (i === 0) {
-        const cell = figureCell(o.headline?.angle_aligned_3sigma?.value, angleLimit);
-        cell.setAttribute('rowspan', span);
-        row.append(cell);
+        for (const [key, , rule] of figures.pair) {
+          const cell = figureCell(o.headline?.[key]?.value, limitOf(rules, rule));
+          cell.setAttribute('rowspan', span);
+          row.append(cell);
+        }
       }
       row.addEventListener('click', (e) => {
         if (e.target.tagName !== 'A') location.assign(`/orbits/@${o.id}`);
@@ -64,7 +69,7 @@ function latestTable(orbits, rules) {
 }
 
 // One trend plot per figure and axis group (x and y share a limit, z has its own).
-function trends(box, orbits, rules) {
+function trends(box, orbits, rules, figures) {
   box.replaceChildren();
   // A gap (orbits not received) is a point of no value: the lines break there rather
   // than join across it.
@@ -74,8 +79,8 @@ function trends(box, orbits, rules) {
     return;
   }
   const x = done.map((o) => Date.parse(o.gap ? o.gap.from : o.start) / 1000);
-  const units = unitsOf(done);
-  for (const [key, title, rule] of UNIT_FIGURES) {
+  const units = unitsOf(done, figures);
+  for (const [key, title, rule] of figures.unit) {
     for (const group of [['x', 'y'], ['z']]) {
       const ys = [];
       for (const u of units) for (const a of group) {
@@ -85,9 +90,11 @@ function trends(box, orbits, rules) {
                   limit: limitOf(rules, rule, group[0]), points: true });
     }
   }
-  plot(box, { title: 'Inter-boresight angle, aligned 3σ', yLabel: '3σ (arcsec)', x,
-              ys: [{ label: 'angle', values: done.map((o) => o.headline?.angle_aligned_3sigma?.value ?? null) }],
-              limit: limitOf(rules, 'angle_3sigma'), points: true });
+  for (const [key, title, rule, f] of figures.pair) {
+    plot(box, { title: `Inter-boresight ${title}`, yLabel: `${title} (${f.unit})`, x,
+                ys: [{ label: 'angle', values: done.map((o) => o.headline?.[key]?.value ?? null) }],
+                limit: limitOf(rules, rule), points: true });
+  }
 }
 
 function rangeControls(onChange) {
@@ -126,9 +133,9 @@ function alertsList(alerts) {
 }
 
 export async function overview(main) {
-  const [rules, latest, links, alerts] = await Promise.all([
+  const [rules, latest, links, alerts, figures] = await Promise.all([
     api('/api/v1/alert-rules'), api('/api/v1/orbits?order=desc&limit=20'), api('/api/v1/links'),
-    api('/api/v1/alerts?state=active&limit=50')]);
+    api('/api/v1/alerts?state=active&limit=50'), listedFigures()]);
   const trendBox = el('div', { id: 'trends', class: 'plots' });
   const csv = csvLink(el('a', { id: 'orbits-csv', download: 'staracc-orbits.csv' }, 'the orbits of this range as CSV'));
   const newest = latest.orbits[0] ? Date.parse(latest.orbits[0].start) / 1000 : null;
@@ -142,13 +149,13 @@ export async function overview(main) {
     }
     csv.href = `/api/v1/orbits${q}&format=csv`;
     trendBox.replaceChildren(el('p', { class: 'muted' }, 'Loading…'));
-    trends(trendBox, await all(`/api/v1/orbits${q}`, 'orbits'), rules.rules);
+    trends(trendBox, await all(`/api/v1/orbits${q}`, 'orbits'), rules.rules, figures);
   };
   main.replaceChildren(
     el('h1', {}, 'Overview'),
     el('section', {}, el('h2', {}, 'Open alerts'), alertsList(alerts.alerts)),
     el('section', {}, el('h2', {}, 'Latest orbits'),
-      latest.orbits.length ? latestTable(latest.orbits, rules.rules)
+      latest.orbits.length ? latestTable(latest.orbits, rules.rules, figures)
         : el('p', { class: 'muted' }, 'No orbit is stored yet.')),
     el('section', {}, el('h2', {}, 'Trends'),
       el('p', { class: 'muted' }, 'Per orbit, by its start; the dashed line is the alert limit. The range counts back from the newest orbit.'),

@@ -61,7 +61,10 @@ async function main() {
   // Live orbits (hours back); the CCD's noise doubles from the second orbit on, so alerts
   // open at the third (persistence 2) to acknowledge. The simulator counts its 95-minute
   // orbits from its node epoch, 2026-01-01T00:00:00Z.
-  const start = Math.floor(Date.now() / 1000) - 6 * 3600;
+  // The pass begins half-way through an orbit about 6 h ago, whatever the time of day:
+  // the first orbit is partial but holds half an orbit of samples (a pass that began a
+  // minute before an orbit's end would leave too few to judge the healthy unit by).
+  const start = 1767225600 + Math.floor((Date.now() / 1000 - 6 * 3600 - 1767225600) / 5700) * 5700 + 2850;
   const second = Math.floor((start - 1767225600) / 5700) + 2;
   execFileSync(binary, ['simulate', '--orbits', '3.2', '--noise', `CCD=2@${second}`, '--start', String(start),
                         '--out', path.join(dir, 'pass.cadu')], { stdio: 'ignore' });

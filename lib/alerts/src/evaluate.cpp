@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "staracc/analysis/catalogue.hpp"
+
 namespace staracc::alerts {
 namespace {
 
@@ -25,29 +27,28 @@ bool within_clear(Direction d, double value, double clear) {
 std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
                                             const std::string& pair, double nominal_angle_deg) {
   std::vector<Observation> out;
-  auto add = [&](const char* rule, const std::string& subject, const std::string& axis,
+  auto add = [&](const std::string& rule, const std::string& subject, const std::string& axis,
                  std::optional<double> v) {
     if (v && std::isfinite(*v)) out.push_back({rule, subject, axis, *v, ""});
   };
-  // A figure the method could not make gives no observation.
-  auto made = [](const analysis::Outcome& o, double v) {
-    return o.ok ? std::optional<double>(v) : std::nullopt;
+  // The catalogue's figures held by a rule, each axis its own subject ("APS x"); a
+  // figure the method could not make gives no observation.
+  auto add_figures = [&](analysis::FigureScope scope, const std::string& unit) {
+    for (const analysis::Figure& f : analysis::figures()) {
+      if (f.scope != scope || f.rule.empty()) continue;
+      const std::string rule(f.rule);
+      if (!f.per_axis) {
+        add(rule, scope == analysis::FigureScope::kPair ? pair : unit, "", f.value(r, unit, ' '));
+        continue;
+      }
+      for (const char axis : {'x', 'y', 'z'}) {
+        const std::string a(1, axis);
+        add(rule, unit + " " + a, a, f.value(r, unit, axis));
+      }
+    }
   };
   for (const analysis::UnitResult& u : r.units) {
-    const struct {
-      const char* rule;
-      const analysis::Outcome& outcome;
-      const analysis::Axes& value;
-    } per_axis[] = {{"nea", u.nea.outcome, u.nea.nea},
-                    {"nea_white", u.nea.outcome, u.nea.nea_white},
-                    {"nea_detrended", u.nea.outcome, u.nea.nea_detrended},
-                    {"total", u.total.outcome, u.total.total},
-                    {"lsfe", u.lsfe_outcome, u.lsfe}};
-    for (const auto& m : per_axis) {
-      add(m.rule, u.name + " x", "x", made(m.outcome, m.value.x));
-      add(m.rule, u.name + " y", "y", made(m.outcome, m.value.y));
-      add(m.rule, u.name + " z", "z", made(m.outcome, m.value.z));
-    }
+    add_figures(analysis::FigureScope::kUnit, u.name);
     // Below 0.70 for this share of the orbit (METHODS §6 gives the share at least 0.70).
     if (u.stars.outcome.ok)
       add("low_detection", u.name, "", 1.0 - u.stars.share_ratio_at_least_070);
@@ -57,17 +58,13 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
     add("data_gap", u.name, "", u.health.longest_gap_s);
   }
   // METHODS §7: each unit's share of the relative attitude, where it was split.
-  const analysis::PerUnitSplit& split = r.relative.per_unit;
-  if (r.relative.outcome.ok && split.outcome.ok) {
-    for (const auto& [name, value] : {std::pair{r.unit_a, split.a}, std::pair{r.unit_b, split.b}}) {
-      add("full_band", name + " x", "x", value.x);
-      add("full_band", name + " y", "y", value.y);
-      add("full_band", name + " z", "z", value.z);
-    }
+  for (const std::string& name : {r.unit_a, r.unit_b}) {
+    if (!name.empty()) add_figures(analysis::FigureScope::kUnitOfPair, name);
   }
+  add_figures(analysis::FigureScope::kPair, "");
+  // Not a figure of the catalogue: the aligned mean's distance from the nominal angle.
   const analysis::AngleResult& angle = r.angle;
   if (angle.outcome.ok && angle.aligned.outcome.ok) {
-    add("angle_3sigma", pair, "", angle.aligned.angle_3sigma_arcsec);
     add("angle_drift", pair, "", std::abs(angle.aligned.mean_deg - nominal_angle_deg) * 3600.0);
   }
   return out;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "staracc/analysis/catalogue.hpp"
+
 namespace staracc::alerts {
 namespace {
 
@@ -44,6 +46,56 @@ Rule single(std::string name, std::string description, std::string unit, Directi
   return r;
 }
 
+// The default limit of a figure's rule on each axis, from the dictionary. The ICD
+// specifies NEA and LSFE; the total of two independent errors is their root sum of
+// squares. The ICD has no figure for the inter-boresight angle; the dictionary's is
+// derived in docs/alerts.md (both units' cross-boresight total error at specification
+// and the orbit-period thermal term neither unit's own methods can see).
+std::array<double, 3> figure_limits(analysis::FigureLimit limit,
+                                    const mission::MissionConstants& c) {
+  using analysis::FigureLimit;
+  switch (limit) {
+    case FigureLimit::kNea:
+      return c.nea_spec_arcsec;
+    case FigureLimit::kLsfe:
+      return c.lsfe_spec_arcsec;
+    case FigureLimit::kTotal: {
+      std::array<double, 3> total{};
+      for (std::size_t i = 0; i < 3; ++i)
+        total[i] = std::hypot(c.nea_spec_arcsec[i], c.lsfe_spec_arcsec[i]);
+      return total;
+    }
+    case FigureLimit::kAngle:
+      return {c.angle_3sigma_limit_arcsec, c.angle_3sigma_limit_arcsec,
+              c.angle_3sigma_limit_arcsec};
+    case FigureLimit::kNone:
+      break;
+  }
+  return {};
+}
+
+// The rules of the catalogue's figures (analysis/catalogue.hpp): those of each unit's
+// figures that are on by default, then those off until an operator turns them on
+// (docs/alerts.md: beyond the paper), then the pair's.
+void add_figure_rules(const mission::MissionConstants& c, std::vector<Rule>& rules) {
+  using analysis::FigureScope;
+  const auto of_pass = [](const analysis::Figure& f, int pass) {
+    if (f.scope == FigureScope::kPair) return pass == 2;
+    return pass == (f.rule_enabled ? 0 : 1);
+  };
+  for (int pass = 0; pass < 3; ++pass) {
+    for (const analysis::Figure& f : analysis::figures()) {
+      if (f.rule.empty() || !of_pass(f, pass)) continue;
+      const std::array<double, 3> limits = figure_limits(f.limit, c);
+      Rule r = f.per_axis ? per_axis(std::string(f.rule), std::string(f.description), limits)
+                          : single(std::string(f.rule), std::string(f.description),
+                                   std::string(f.unit), Direction::kAbove, above(limits[0]), 2, 2);
+      r.enabled = f.rule_enabled;
+      rules.push_back(std::move(r));
+    }
+  }
+}
+
 }  // namespace
 
 const Threshold* Rule::threshold(const std::string& axis) const {
@@ -62,37 +114,7 @@ AlertConfig default_alert_config(const mission::MissionDictionary& mission) {
   const auto& c = mission.constants;
   AlertConfig config;
   auto& rules = config.rules;
-  rules.push_back(per_axis("nea", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)",
-                           c.nea_spec_arcsec));
-  rules.push_back(
-      per_axis("nea_white", "NEA 3σ of one sample, nea/√2 (METHODS §2)", c.nea_spec_arcsec));
-  // The ICD specifies NEA and LSFE; the total of two independent errors is their
-  // root sum of squares.
-  std::array<double, 3> total{};
-  for (std::size_t i = 0; i < 3; ++i)
-    total[i] = std::hypot(c.nea_spec_arcsec[i], c.lsfe_spec_arcsec[i]);
-  rules.push_back(per_axis("total", "total error 3σ by the sliding window (METHODS §3)", total));
-  rules.push_back(
-      per_axis("lsfe", "low spatial frequency error 3σ (METHODS §3)", c.lsfe_spec_arcsec));
-  // Beyond the paper, so off until an operator turns them on (docs/alerts.md): the NEA
-  // without the platform's varying rate, and each unit's full-band error from the
-  // pair's relative attitude, against the same limits as nea and total.
-  Rule detrended =
-      per_axis("nea_detrended", "NEA 3σ less the platform's varying rate (METHODS §2 step 8)",
-               c.nea_spec_arcsec);
-  detrended.enabled = false;
-  rules.push_back(std::move(detrended));
-  Rule full_band =
-      per_axis("full_band",
-               "a unit's full-band error 3σ from the pair's relative attitude (METHODS §7)", total);
-  full_band.enabled = false;
-  rules.push_back(std::move(full_band));
-  // The ICD has no figure for the inter-boresight angle; the dictionary's is derived in
-  // docs/alerts.md (both units' cross-boresight total error at specification and the
-  // orbit-period thermal term neither unit's own methods can see).
-  rules.push_back(single("angle_3sigma",
-                         "inter-boresight angle 3σ, exposure misalignment removed (METHODS §4)",
-                         "arcsec", Direction::kAbove, above(c.angle_3sigma_limit_arcsec), 2, 2));
+  add_figure_rules(c, rules);
   char nominal[32];
   std::snprintf(nominal, sizeof nominal, "%g", c.nominal_inter_boresight_deg);
   rules.push_back(single("angle_drift",

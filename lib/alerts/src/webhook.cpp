@@ -116,7 +116,7 @@ Result<std::vector<DeliveryOutcome>> deliver_due(store::Store& store,
     DeliveryOutcome o{d, {}, 0};
     const auto alert = store.alerts().find(d.alert_id);
     const auto event = store.alerts().event(d.event_id);
-    if (!alert || !event) return Error{!alert ? alert.error() : event.error()};
+    if (!alert || !event) return !alert ? alert.failure() : event.failure();
     if (!alert.value() || !event.value()) {
       o.result = make_error("the alert or its event is no longer in the store");
     } else {

@@ -19,6 +19,7 @@
 #include "orbit_ref.hpp"
 #include "query.hpp"
 #include "series_api.hpp"
+#include "staracc/analysis/catalogue.hpp"
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
@@ -59,8 +60,23 @@ json job_json(const store::JobRecord& j) {
   return o;
 }
 
-// The per-axis figures of each unit that an orbit list shows, in JSON and in CSV.
-constexpr const char* kHeadlineFigures[] = {"nea", "nea_white", "nea_detrended", "total", "lsfe"};
+// The figures an orbit list shows, in JSON and in CSV: the catalogue's with a list key,
+// each unit's (per axis) and then the pair's.
+std::vector<const analysis::Figure*> listed_figures(bool of_units) {
+  std::vector<const analysis::Figure*> out;
+  for (const analysis::Figure& f : analysis::figures()) {
+    if (!f.list_key.empty() && (f.scope != analysis::FigureScope::kPair) == of_units)
+      out.push_back(&f);
+  }
+  return out;
+}
+
+// A figure of a stored result; null where there is none.
+json value_at(const json& result, const analysis::Figure& figure, const std::string& unit = "",
+              const std::string& axis = "") {
+  const auto v = report::figure_at(result, figure, unit, axis);
+  return v ? json(*v) : json(nullptr);
+}
 
 // The limits of a figure from its alert rule (the mission dictionary's specification,
 // or the config's override): by axis for a per-axis rule, else one number; null where
@@ -80,42 +96,46 @@ json limit_of(const alerts::AlertConfig& rules, const std::string& rule, bool pe
   return out;
 }
 
-// The limits of the headline figures, once per request.
-struct HeadlineLimits {
-  std::map<std::string, json> per_unit;  // by figure
-  json angle;
+json limit_of(const alerts::AlertConfig& rules, const analysis::Figure& f) {
+  return f.rule.empty() ? json(nullptr) : limit_of(rules, std::string(f.rule), f.per_axis);
+}
 
-  explicit HeadlineLimits(const alerts::AlertConfig& rules)
-      : angle(limit_of(rules, "angle_3sigma", false)) {
-    for (const char* figure : kHeadlineFigures) per_unit[figure] = limit_of(rules, figure, true);
+// The limits of the listed figures, once per request, by list key.
+struct HeadlineLimits {
+  std::map<std::string, json, std::less<>> by_key;
+
+  explicit HeadlineLimits(const alerts::AlertConfig& rules) {
+    for (const bool of_units : {true, false}) {
+      for (const analysis::Figure* f : listed_figures(of_units))
+        by_key[std::string(f->list_key)] = limit_of(rules, *f);
+    }
   }
 };
 
-// The figures an orbit list shows: kHeadlineFigures per unit and axis, the aligned
-// angle; each with its unit and its limit.
+// The figures an orbit list shows, each with its unit of measure and its limit: per
+// unit and axis (a null axis left out), and the pair's as one value.
 json headline(const json& result, const HeadlineLimits& limits) {
   json h = json::object();
   if (!result.is_object()) return h;
   const json units = result.value("units", json::object());  // kept alive for the loop
   for (const auto& [unit, u] : units.items()) {
-    // The per-axis figures of the unit, without their counts.
-    for (const char* figure : kHeadlineFigures) {
+    for (const analysis::Figure* figure : listed_figures(true)) {
       json f = json::object();
       for (const char* axis : {"x", "y", "z"}) {
-        const json v = u.value(figure, json::object()).value(axis, json(nullptr));
+        const json v = value_at(result, *figure, unit, axis);
         if (!v.is_null()) f[axis] = v;
       }
-      f["unit"] = "arcsec";
-      f["limit"] = limits.per_unit.at(figure);
-      h[unit][figure] = std::move(f);
+      f["unit"] = figure->unit;
+      f["limit"] = limits.by_key.find(figure->list_key)->second;
+      h[unit][std::string(figure->list_key)] = std::move(f);
     }
   }
-  if (result.contains("angle")) {
-    h["angle_aligned_3sigma"] = {
-        {"value",
-         result["angle"].value("aligned", json::object()).value("angle_3sigma", json(nullptr))},
-        {"unit", "arcsec"},
-        {"limit", limits.angle}};
+  for (const analysis::Figure* figure : listed_figures(false)) {
+    // A result made without the figure's method has no entry for it.
+    if (!result.contains(analysis::figure_section(*figure))) continue;
+    h[std::string(figure->list_key)] = {{"value", value_at(result, *figure)},
+                                        {"unit", figure->unit},
+                                        {"limit", limits.by_key.find(figure->list_key)->second}};
   }
   return h;
 }
@@ -166,17 +186,22 @@ std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
                     const mission::MissionDictionary& mission) {
+  const auto unit_figures = listed_figures(true), pair_figures = listed_figures(false);
   std::string out = "orbit,id,start,end,closed,job";
-  std::string no_figures = ",";  // a gap row's empty figure cells, the angle's included
+  std::string no_figures;  // a gap row's empty figure cells
   for (const mission::UnitInfo& u : mission.units) {
-    for (const char* f : kHeadlineFigures) {
+    for (const analysis::Figure* f : unit_figures) {
       for (const char* a : {"x", "y", "z"}) {
-        out += "," + u.name + "_" + f + "_" + a;
+        out += "," + u.name + "_" + std::string(f->list_key) + "_" + a;
         no_figures += ",";
       }
     }
   }
-  out += ",angle_aligned_3sigma\n";
+  for (const analysis::Figure* f : pair_figures) {
+    out += "," + std::string(f->list_key);
+    no_figures += ",";
+  }
+  out += "\n";
   auto cell = [](const json& v) {
     return v.is_number() ? "," + csv_number(v.get<double>()) : std::string(",");
   };
@@ -197,12 +222,16 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
            (o["job"].is_object() ? o["job"]["state"].get<std::string>() : "");
     for (const mission::UnitInfo& u : mission.units) {
       const json& unit = h.is_object() && h.contains(u.name) ? h[u.name] : none;
-      for (const char* f : kHeadlineFigures) {
-        for (const char* a : {"x", "y", "z"}) out += cell(unit.value(f, none).value(a, json()));
+      for (const analysis::Figure* f : unit_figures) {
+        const std::string key(f->list_key);
+        for (const char* a : {"x", "y", "z"}) out += cell(unit.value(key, none).value(a, json()));
       }
     }
-    const json angle = h.is_object() ? h.value("angle_aligned_3sigma", json::object()) : json();
-    out += cell(angle.is_object() ? angle.value("value", json()) : json()) + "\n";
+    for (const analysis::Figure* f : pair_figures) {
+      const json v = h.is_object() ? h.value(std::string(f->list_key), json::object()) : json();
+      out += cell(v.is_object() ? v.value("value", json()) : json());
+    }
+    out += "\n";
   }
   Response res = csv_attachment(std::move(out), "orbits");
   // The same query from the next page on.
@@ -710,6 +739,7 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
   if (what == "alerts") return alerts_endpoint(parts, r, q, s, o, who);
   if (what == "alert-rules" && parts.size() == 3) return get ? alert_rules(q, s) : wrong_method();
   if (what == "trends" && parts.size() == 3) return get ? trends(q, s) : wrong_method();
+  if (what == "figures" && parts.size() == 3) return get ? list_figures(q, s) : wrong_method();
   return error(404, "not_found", "no such endpoint: " + std::string(path));
 }
 

@@ -9,43 +9,22 @@
 #include <string>
 #include <vector>
 
+#include "staracc/analysis/catalogue.hpp"
+
 namespace staracc::api {
 
 using nlohmann::json;
 
 namespace {
 
-// A figure of the stored result: where it is, whether it is per unit and per axis,
-// and the alert rule whose limit it is held to (none for some).
-struct TrendFigure {
-  const char* name;
-  const char* path;  // a JSON pointer with {unit} and {axis} in it
-  const char* rule;  // "" when no rule holds it
-};
-
-constexpr TrendFigure kFigures[] = {
-    {"nea", "/units/{unit}/nea/{axis}", "nea"},
-    {"nea_white", "/units/{unit}/nea_white/{axis}", "nea_white"},
-    {"nea_detrended", "/units/{unit}/nea_detrended/{axis}", "nea_detrended"},
-    {"total", "/units/{unit}/total/{axis}", "total"},
-    {"lsfe", "/units/{unit}/lsfe/{axis}", "lsfe"},
-    {"full_band", "/relative/per_unit/{unit}/{axis}", "full_band"},
-    {"relative", "/relative/three_sigma/{axis}", ""},
-    {"angle_aligned", "/angle/aligned/angle_3sigma", "angle_3sigma"},
-    {"angle_raw", "/angle/angle_3sigma", ""},
-};
-
+// The figures a trend can follow: every figure of the catalogue.
 std::string figure_names() {
   std::string names;
-  for (const TrendFigure& f : kFigures) {
+  for (const analysis::Figure& f : analysis::figures()) {
     if (!names.empty()) names += ", ";
     names += f.name;
   }
   return names;
-}
-
-void replace(std::string& s, const std::string& what, const std::string& with) {
-  if (const auto at = s.find(what); at != std::string::npos) s.replace(at, what.size(), with);
 }
 
 // "hour", "day", "week", or whole seconds from 60; 0 when not given (per orbit).
@@ -109,20 +88,17 @@ std::vector<Bucket> buckets_of(const std::vector<Point>& points, double seconds)
 
 // What a trends query asks for: the figure, where it is in a result, and its limit.
 struct TrendQuery {
-  const TrendFigure* figure = nullptr;
+  const analysis::Figure* figure = nullptr;
   std::string unit, axis, path;
 };
 
 TrendQuery trend_query(const Query& q) {
   TrendQuery t;
   const std::string name = q.text("figure");
-  const auto* figure = std::find_if(std::begin(kFigures), std::end(kFigures),
-                                    [&name](const TrendFigure& f) { return name == f.name; });
-  if (figure == std::end(kFigures)) throw BadParameter{"figure", "give " + figure_names()};
-  t.figure = figure;
-  t.path = figure->path;
-  const bool per_unit = t.path.find("{unit}") != std::string::npos;
-  const bool per_axis = t.path.find("{axis}") != std::string::npos;
+  t.figure = analysis::find_figure(name);
+  if (t.figure == nullptr) throw BadParameter{"figure", "give " + figure_names()};
+  const bool per_unit = t.figure->scope != analysis::FigureScope::kPair;
+  const bool per_axis = t.figure->per_axis;
   t.unit = q.text("unit");
   t.axis = q.text("axis");
   if (per_unit && t.unit.empty()) throw BadParameter{"unit", name + " is per unit: give one"};
@@ -132,15 +108,14 @@ TrendQuery trend_query(const Query& q) {
   if (!per_axis && !t.axis.empty()) throw BadParameter{"axis", name + " has no axes"};
   if (t.unit.find_first_of("/~") != std::string::npos)
     throw BadParameter{"unit", "not a unit name"};
-  replace(t.path, "{unit}", t.unit);
-  replace(t.path, "{axis}", t.axis);
+  t.path = analysis::figure_pointer(*t.figure, t.unit, t.axis);
   return t;
 }
 
 std::optional<double> limit_of(const TrendQuery& t, const ServiceView& s) {
-  if (*t.figure->rule == '\0') return std::nullopt;
+  if (t.figure->rule.empty()) return std::nullopt;
   const alerts::AlertConfig rules = s.alert_rules();
-  const alerts::Rule* r = rules.rule(t.figure->rule);
+  const alerts::Rule* r = rules.rule(std::string(t.figure->rule));
   if (!r || !r->enabled) return std::nullopt;
   const alerts::Threshold* threshold = r->threshold(t.axis);
   return threshold ? std::optional<double>(threshold->limit) : std::nullopt;
@@ -156,14 +131,14 @@ Response csv_reply(const TrendQuery& t, const std::vector<Point>& points, double
              "\n";
     }
   } else {
-    out = std::string("orbit,start,") + t.figure->name + "\n";
+    out = "orbit,start," + std::string(t.figure->name) + "\n";
     for (const Point& p : points) {
       out += std::to_string(p.orbit) + "," + format_iso8601(p.start) + "," + csv_number(p.value) +
              "\n";
     }
   }
-  const std::string what =
-      t.figure->name + (t.unit.empty() ? "" : "-" + t.unit) + (t.axis.empty() ? "" : "-" + t.axis);
+  const std::string what = std::string(t.figure->name) + (t.unit.empty() ? "" : "-" + t.unit) +
+                           (t.axis.empty() ? "" : "-" + t.axis);
   return csv_attachment(std::move(out), "trend-" + what);
 }
 
@@ -194,7 +169,48 @@ json columns_of(const std::vector<Point>& points, double bucket) {
       {"orbit", std::move(orbit)}, {"start_unix", std::move(start)}, {"value", std::move(value)}};
 }
 
+// A text of the catalogue, or null where it is "" (no gauge, no rule).
+json text_or_null(std::string_view v) { return v.empty() ? json(nullptr) : json(v); }
+
+json figure_json(const analysis::Figure& f, const alerts::AlertConfig& rules) {
+  const alerts::Rule* rule = f.rule.empty() ? nullptr : rules.rule(std::string(f.rule));
+  json limit = nullptr;
+  if (rule != nullptr && rule->enabled) {
+    if (f.per_axis) {
+      limit = json::object();
+      for (const char* axis : {"x", "y", "z"}) {
+        const alerts::Threshold* t = rule->threshold(axis);
+        limit[axis] = t ? json(t->limit) : json(nullptr);
+      }
+    } else if (const alerts::Threshold* t = rule->threshold("")) {
+      limit = t->limit;
+    }
+  }
+  return {{"name", f.name},
+          {"title", f.title},
+          {"description", f.description},
+          {"scope", analysis::scope_name(f.scope)},
+          {"axes", f.per_axis ? json::array({"x", "y", "z"}) : json::array()},
+          {"unit", f.unit},
+          {"json_pointer", f.json_pointer},
+          {"metric", f.metric_family.empty()
+                         ? json(nullptr)
+                         : json{{"family", f.metric_family}, {"figure", f.metric_label}}},
+          {"list_key", text_or_null(f.list_key)},
+          {"rule", text_or_null(f.rule)},
+          {"rule_enabled", rule != nullptr && rule->enabled},
+          {"limit", std::move(limit)}};
+}
+
 }  // namespace
+
+Response list_figures(const Query& q, const ServiceView& s) {
+  if (auto bad = q.only({})) throw *bad;
+  const alerts::AlertConfig rules = s.alert_rules();
+  json list = json::array();
+  for (const analysis::Figure& f : analysis::figures()) list.push_back(figure_json(f, rules));
+  return reply(200, {{"figures", std::move(list)}});
+}
 
 Response trends(const Query& q, ServiceView& s) {
   if (auto bad = q.only({"figure", "unit", "axis", "from", "to", "bucket", "format"})) throw *bad;
@@ -209,7 +225,7 @@ Response trends(const Query& q, ServiceView& s) {
   return reply(200, {{"figure", t.figure->name},
                      {"unit", t.unit.empty() ? json(nullptr) : json(t.unit)},
                      {"axis", t.axis.empty() ? json(nullptr) : json(t.axis)},
-                     {"value_unit", "arcsec"},
+                     {"value_unit", t.figure->unit},
                      {"limit", limit ? json(*limit) : json(nullptr)},
                      {"bucket_s", bucket > 0 ? json(bucket) : json(nullptr)},
                      {bucket > 0 ? "buckets" : "orbits", columns_of(points, bucket)}});

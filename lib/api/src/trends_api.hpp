@@ -2,12 +2,18 @@
 #pragma once
 // /api/v1/trends: one figure of every orbit in a time range, for the console's trend
 // plots, Grafana and a report's table: per orbit, or min / max / mean / count per
-// bucket of time, in JSON or CSV, with the figure's limit from the alert rules.
+// bucket of time, in JSON or CSV, with the figure's limit from the alert rules; and
+// /api/v1/figures, the figures there are (the catalogue, analysis/catalogue.hpp).
 
 #include "query.hpp"
 
 namespace staracc::api {
 
 Response trends(const Query& q, ServiceView& s);
+
+// Every figure of a result: its name, title, what it is of, axes, unit, place in a
+// result, /metrics gauge, key in the orbit list, and the alert rule that holds it with
+// that rule's state and limit in this daemon's config.
+Response list_figures(const Query& q, const ServiceView& s);
 
 }  // namespace staracc::api

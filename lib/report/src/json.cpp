@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "staracc/analysis/catalogue.hpp"
 #include "staracc/core/time.hpp"
 
 namespace staracc::report {
@@ -77,17 +78,16 @@ json unit_json(const UnitResult& u) {
                    {"bad_quaternion", u.preparation.bad_quaternion},
                    {"duplicate_time", u.preparation.duplicate_time}};
 
-  json nea = axes(u.nea.outcome, u.nea.nea);
+  // The figures themselves are put in from the catalogue (put_figures); here, what
+  // each method counted and why it made none.
+  json nea = json::object();
   nea["samples"] = u.nea.coverage.samples;
   nea.update(coverage(u.nea.coverage));
   add_reason(nea, u.nea.outcome);
   j["nea"] = std::move(nea);
-  j["nea_white"] = axes(u.nea.outcome, u.nea.nea_white);
-  json detrended = axes(u.nea.outcome, u.nea.nea_detrended);
-  detrended["window"] = u.nea.detrend_window;
-  j["nea_detrended"] = std::move(detrended);
+  j["nea_detrended"] = {{"window", u.nea.detrend_window}};
 
-  json total = axes(u.total.outcome, u.total.total);
+  json total = json::object();
   total["samples"] = u.total.coverage.samples;
   total["window"] = u.total.window;
   total["degree"] = u.total.degree;
@@ -95,7 +95,7 @@ json unit_json(const UnitResult& u) {
   add_reason(total, u.total.outcome);
   j["total"] = std::move(total);
 
-  json lsfe = axes(u.lsfe_outcome, u.lsfe);
+  json lsfe = json::object();
   add_reason(lsfe, u.lsfe_outcome);
   j["lsfe"] = std::move(lsfe);
 
@@ -129,7 +129,6 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
       {"excluded", {{"invalid_flag", a.invalid}, {"bad_quaternion", a.bad_quaternion}}},
       {"mean_deg", figure(raw, a.mean_deg)},
       {"bias_arcsec", figure(raw, a.bias_arcsec)},
-      {"angle_3sigma", figure(raw, a.angle_3sigma_arcsec)},
       {"omega_deg_s", figure(o, a.omega_deg_s)},
       {"omega_source", o.ok ? json(a.omega_source) : json(nullptr)},
       {"dt_rms_s", figure(raw, a.dt_rms_s)},
@@ -146,7 +145,6 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   json aligned = {{"samples", al.samples},
                   {"left_out", al.left_out},
                   {"method", o.ok ? json(al.method) : json(nullptr)},
-                  {"angle_3sigma", figure(aligned_ok, al.angle_3sigma_arcsec)},
                   {"per_unit", figure(aligned_ok, al.per_unit)},
                   {"mean_deg", figure(aligned_ok, al.mean_deg)},
                   {"bias_arcsec", figure(aligned_ok, al.bias_arcsec)}};
@@ -155,7 +153,6 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
 
   // METHODS §4 step 7: the fit of the aligned α where it exists, the raw fit beside it.
   const Outcome fit_ok = both(o, a.orbit.outcome);
-  j["orbit_amplitude_arcsec"] = figure(fit_ok, a.orbit.amplitude_arcsec);
   if (!fit_ok.ok) j["orbit_amplitude_reason"] = fit_ok.reason;
   j["orbit_amplitude_of"] = o.ok ? json(a.orbit_from_aligned ? "aligned" : "raw") : json(nullptr);
   const Outcome raw_fit_ok = both(o, a.orbit_raw.outcome);
@@ -173,8 +170,6 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   return j;
 }
 
-json plain_axes(const Axes& a) { return {{"x", a.x}, {"y", a.y}, {"z", a.z}}; }
-
 // METHODS §7: null with a reason beside it where there is no pair or too little data.
 void add_relative(json& j, const IntervalResult& r) {
   const RelativeResult& rel = r.relative;
@@ -187,7 +182,6 @@ void add_relative(json& j, const IntervalResult& r) {
             {"samples", rel.samples},
             {"runs", rel.runs},
             {"mounting_deg", rel.mounting_deg},
-            {"three_sigma", plain_axes(rel.three_sigma)},
             {"white_3sigma", axes(rel.band, rel.white_3sigma)},
             {"low_3sigma", axes(rel.band, rel.low_3sigma)}};
   if (rel.band.ok) {
@@ -203,8 +197,6 @@ void add_relative(json& j, const IntervalResult& r) {
   const PerUnitSplit& s = rel.per_unit;
   if (s.outcome.ok) {
     o["per_unit"] = {
-        {r.unit_a, plain_axes(s.a)},
-        {r.unit_b, plain_axes(s.b)},
         {"ratio", s.ratio},
         {"assumption", "cross-boresight error powers in the ratio of the units' white noise"}};
   } else {
@@ -212,6 +204,47 @@ void add_relative(json& j, const IntervalResult& r) {
     o["per_unit_reason"] = s.outcome.reason;
   }
   j["relative"] = std::move(o);
+}
+
+// Sets `pointer` in `j` to the figure, null where it was not made; nothing where an
+// enclosing object is null (a method that made nothing, such as no relative attitude,
+// holds no figures).
+void put(json& j, const std::string& pointer, std::optional<double> value) {
+  const json::json_pointer at(pointer);
+  for (json::json_pointer up = at.parent_pointer(); !up.empty(); up = up.parent_pointer()) {
+    if (j.contains(up) && j.at(up).is_null()) return;
+  }
+  j[at] = value ? json(*value) : json(nullptr);
+}
+
+// Every figure of the catalogue at its place: for each listed unit, for the pair's two
+// units, or once for the pair; on each axis or as one value.
+void put_figures(json& j, const IntervalResult& r, const std::vector<std::string>& units) {
+  auto listed = [&units](const std::string& name) {
+    return units.empty() || std::find(units.begin(), units.end(), name) != units.end();
+  };
+  for (const Figure& f : figures()) {
+    std::vector<std::string> of;
+    if (f.scope == FigureScope::kUnit) {
+      for (const UnitResult& u : r.units) {
+        if (listed(u.name)) of.push_back(u.name);
+      }
+    } else if (f.scope == FigureScope::kUnitOfPair) {
+      for (const std::string& name : {r.unit_a, r.unit_b}) {
+        if (!name.empty()) of.push_back(name);
+      }
+    } else {
+      of.emplace_back();
+    }
+    for (const std::string& unit : of) {
+      if (!f.per_axis) {
+        put(j, figure_pointer(f, unit, ""), f.value(r, unit, ' '));
+        continue;
+      }
+      for (const char axis : {'x', 'y', 'z'})
+        put(j, figure_pointer(f, unit, std::string(1, axis)), f.value(r, unit, axis));
+    }
+  }
 }
 
 json parameters_json(const MethodOptions& m) {
@@ -256,6 +289,7 @@ json interval_json(const IntervalResult& result, const std::vector<std::string>&
   j["units"] = std::move(unit_map);
   j["angle"] = angle_json(result.angle, result);
   add_relative(j, result);
+  put_figures(j, result, units);
   j["parameters"] = parameters_json(result.options);
   return j;
 }
@@ -295,6 +329,16 @@ std::optional<double> number_at(const json& j, std::initializer_list<const char*
   if (at == nullptr || !at->is_number()) return std::nullopt;
   const double v = at->get<double>();
   return std::isfinite(v) ? std::optional<double>(v) : std::nullopt;
+}
+
+std::optional<double> figure_at(const json& result, const Figure& figure, const std::string& unit,
+                                const std::string& axis) {
+  const json::json_pointer at(figure_pointer(figure, unit, axis));
+  if (!result.contains(at)) return std::nullopt;
+  const json& v = result.at(at);
+  if (!v.is_number()) return std::nullopt;
+  const double d = v.get<double>();
+  return std::isfinite(d) ? std::optional<double>(d) : std::nullopt;
 }
 
 }  // namespace staracc::report

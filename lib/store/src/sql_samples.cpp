@@ -406,7 +406,7 @@ Result<void> register_units(sql::Database& db, const mission::MissionDictionary&
   auto unit_select = sql::Statement::prepare(
       db, scoped("SELECT id FROM unit WHERE mission_id = {mission} AND name = ?1", w.mission));
   if (!unit_insert || !unit_select)
-    return Error{!unit_insert ? unit_insert.error() : unit_select.error()};
+    return !unit_insert ? unit_insert.failure() : unit_select.failure();
   for (const mission::UnitInfo& u : mission.units) {
     unit_insert.value().bind(1, u.name);
     if (auto r = unit_insert.value().run(); !r) return r;

@@ -27,7 +27,7 @@ Result<void> set_pragmas(sql::Database& d) {
   for (int attempt = 0;; ++attempt) {
     auto r = d.exec("PRAGMA journal_mode=WAL");
     if (r) break;
-    if (attempt == 100 || r.error().find("locked") == std::string::npos) return r;
+    if (attempt == 100 || r.kind() != ErrorKind::kBusy) return r;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (const char* pragma : {"PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "staracc/analysis/catalogue.hpp"
 #include "staracc/analysis/coverage.hpp"
 #include "staracc/analysis/interval.hpp"
 
@@ -26,10 +27,16 @@ nlohmann::json interval_json(const analysis::IntervalResult& result,
 // "coverage" member of a job's result.
 nlohmann::json coverage_json(const analysis::IntervalCoverage& coverage);
 
-// The value at `path` ({"units", "APS", "nea", "x"}) in a result, or null when a step
-// is missing; and the finite number there, or nothing. The one reader of stored
-// results by path (the console's headlines, `staracc process`).
+// The value at `path` ({"coverage", "complete"}) in a result, or null when a step is
+// missing; and the finite number there, or nothing.
 const nlohmann::json* find_path(const nlohmann::json& j, std::initializer_list<const char*> path);
 std::optional<double> number_at(const nlohmann::json& j, std::initializer_list<const char*> path);
+
+// A figure of the catalogue in a stored result, for `unit` and `axis` where it has them:
+// the finite number at its place, or nothing. The one reader of figures in stored
+// results (the orbit list and its CSV, /metrics, `staracc process`), at the place
+// interval_json put them.
+std::optional<double> figure_at(const nlohmann::json& result, const analysis::Figure& figure,
+                                const std::string& unit = "", const std::string& axis = "");
 
 }  // namespace staracc::report

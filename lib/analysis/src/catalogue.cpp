@@ -1,0 +1,173 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "staracc/analysis/catalogue.hpp"
+
+#include <algorithm>
+
+namespace staracc::analysis {
+namespace {
+
+std::optional<double> made(const Outcome& o, double v) {
+  return o.ok ? std::optional<double>(v) : std::nullopt;
+}
+
+double on_axis(const Axes& a, char axis) {
+  return axis == 'x' ? a.x : axis == 'y' ? a.y : a.z;
+}
+
+const UnitResult* unit_of(const IntervalResult& r, std::string_view name) {
+  const auto it = std::find_if(r.units.begin(), r.units.end(),
+                               [name](const UnitResult& u) { return u.name == name; });
+  return it == r.units.end() ? nullptr : &*it;
+}
+
+std::optional<double> nea(const IntervalResult& r, std::string_view unit, char axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? made(u->nea.outcome, on_axis(u->nea.nea, axis)) : std::nullopt;
+}
+std::optional<double> nea_white(const IntervalResult& r, std::string_view unit, char axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? made(u->nea.outcome, on_axis(u->nea.nea_white, axis)) : std::nullopt;
+}
+std::optional<double> nea_detrended(const IntervalResult& r, std::string_view unit, char axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? made(u->nea.outcome, on_axis(u->nea.nea_detrended, axis)) : std::nullopt;
+}
+std::optional<double> total(const IntervalResult& r, std::string_view unit, char axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? made(u->total.outcome, on_axis(u->total.total, axis)) : std::nullopt;
+}
+std::optional<double> lsfe(const IntervalResult& r, std::string_view unit, char axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? made(u->lsfe_outcome, on_axis(u->lsfe, axis)) : std::nullopt;
+}
+
+// METHODS §7 step 9: a unit of the pair's share of the relative attitude.
+std::optional<double> full_band(const IntervalResult& r, std::string_view unit, char axis) {
+  const PerUnitSplit& s = r.relative.per_unit;
+  if (!r.relative.outcome.ok || !s.outcome.ok) return std::nullopt;
+  if (unit == r.unit_a) return on_axis(s.a, axis);
+  if (unit == r.unit_b) return on_axis(s.b, axis);
+  return std::nullopt;
+}
+
+std::optional<double> relative(const IntervalResult& r, std::string_view, char axis) {
+  return made(r.relative.outcome, on_axis(r.relative.three_sigma, axis));
+}
+
+// The angle's inner figures exist only where the angle as a whole was made.
+std::optional<double> angle_raw(const IntervalResult& r, std::string_view, char) {
+  const AngleResult& a = r.angle;
+  return a.outcome.ok ? made(a.raw, a.angle_3sigma_arcsec) : std::nullopt;
+}
+std::optional<double> angle_aligned(const IntervalResult& r, std::string_view, char) {
+  const AngleResult& a = r.angle;
+  return a.outcome.ok ? made(a.aligned.outcome, a.aligned.angle_3sigma_arcsec) : std::nullopt;
+}
+std::optional<double> orbit_amplitude(const IntervalResult& r, std::string_view, char) {
+  const AngleResult& a = r.angle;
+  return a.outcome.ok ? made(a.orbit.outcome, a.orbit.amplitude_arcsec) : std::nullopt;
+}
+
+constexpr const char* kPerUnit = "staracc_orbit_figure_arcsec";
+constexpr const char* kAngle = "staracc_orbit_angle_arcsec";
+
+// The order is the orbit list's, the CSV's, /metrics' and the observations'. The alert
+// rules list each unit's figures with a rule on by default first, then those off by
+// default, then the pair's (alerts::default_alert_config).
+const Figure kFigures[] = {
+    {"nea", "NEA 3σ", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)",
+     FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea/{axis}", kPerUnit, "nea", "nea",
+     "nea", FigureLimit::kNea, true, nea},
+    {"nea_white", "NEA white 3σ", "NEA 3σ of one sample, nea/√2 (METHODS §2)",
+     FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea_white/{axis}", kPerUnit, "nea_white",
+     "nea_white", "nea_white", FigureLimit::kNea, true, nea_white},
+    {"nea_detrended", "NEA detrended 3σ",
+     "NEA 3σ less the platform's varying rate (METHODS §2 step 8)", FigureScope::kUnit, true,
+     "arcsec", "/units/{unit}/nea_detrended/{axis}", kPerUnit, "nea_detrended", "nea_detrended",
+     "nea_detrended", FigureLimit::kNea, false, nea_detrended},
+    {"total", "total 3σ", "total error 3σ by the sliding window (METHODS §3)", FigureScope::kUnit,
+     true, "arcsec", "/units/{unit}/total/{axis}", kPerUnit, "total", "total", "total",
+     FigureLimit::kTotal, true, total},
+    {"lsfe", "LSFE 3σ", "low spatial frequency error 3σ (METHODS §3)", FigureScope::kUnit, true,
+     "arcsec", "/units/{unit}/lsfe/{axis}", kPerUnit, "lsfe", "lsfe", "lsfe", FigureLimit::kLsfe,
+     true, lsfe},
+    {"full_band", "full band 3σ",
+     "a unit's full-band error 3σ from the pair's relative attitude (METHODS §7)",
+     FigureScope::kUnitOfPair, true, "arcsec", "/relative/per_unit/{unit}/{axis}", kPerUnit,
+     "full_band", "", "full_band", FigureLimit::kTotal, false, full_band},
+    {"relative", "relative attitude 3σ",
+     "3σ of the pair's relative attitude in unit A's axes, full band (METHODS §7)",
+     FigureScope::kPair, true, "arcsec", "/relative/three_sigma/{axis}", "", "", "", "",
+     FigureLimit::kNone, false, relative},
+    {"angle_raw", "angle 3σ, raw",
+     "inter-boresight angle 3σ as sampled, exposure misalignment in it (METHODS §4)",
+     FigureScope::kPair, false, "arcsec", "/angle/angle_3sigma", kAngle, "angle_3sigma", "", "",
+     FigureLimit::kNone, false, angle_raw},
+    {"angle_aligned", "angle 3σ, aligned",
+     "inter-boresight angle 3σ, exposure misalignment removed (METHODS §4)", FigureScope::kPair,
+     false, "arcsec", "/angle/aligned/angle_3sigma", kAngle, "aligned_3sigma",
+     "angle_aligned_3sigma", "angle_3sigma", FigureLimit::kAngle, true, angle_aligned},
+    {"orbit_amplitude", "orbit term",
+     "amplitude of the inter-boresight angle's orbit-period term (METHODS §4 step 7)",
+     FigureScope::kPair, false, "arcsec", "/angle/orbit_amplitude_arcsec", kAngle,
+     "orbit_amplitude", "", "", FigureLimit::kNone, false, orbit_amplitude},
+};
+
+void escape_into(std::string& out, std::string_view key) {
+  for (const char c : key) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+}
+
+}  // namespace
+
+std::span<const Figure> figures() { return kFigures; }
+
+const Figure* find_figure(std::string_view name) {
+  for (const Figure& f : kFigures) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+std::string_view scope_name(FigureScope scope) {
+  switch (scope) {
+    case FigureScope::kUnit:
+      return "unit";
+    case FigureScope::kPair:
+      return "pair";
+    case FigureScope::kUnitOfPair:
+      return "unit_of_pair";
+  }
+  return "unit";
+}
+
+std::string figure_pointer(const Figure& figure, std::string_view unit, std::string_view axis) {
+  std::string out;
+  const std::string_view p = figure.json_pointer;
+  for (std::size_t i = 0; i < p.size();) {
+    if (p.substr(i, 6) == "{unit}") {
+      escape_into(out, unit);
+      i += 6;
+    } else if (p.substr(i, 6) == "{axis}") {
+      out += axis;
+      i += 6;
+    } else {
+      out += p[i++];
+    }
+  }
+  return out;
+}
+
+std::string figure_section(const Figure& figure) {
+  const std::string_view p = figure.json_pointer;
+  return std::string(p.substr(1, p.find('/', 1) - 1));
+}
+
+}  // namespace staracc::analysis
