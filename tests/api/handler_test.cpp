@@ -841,7 +841,33 @@ TEST_F(Api, AWrongMethodIs405WithTheMethodsThePathTakes) {
   const Response options =
       handle_request({"OPTIONS", "/api/v1/orbits", "", "", ""}, *service_, options_);
   EXPECT_EQ(options.status, 204);
-  EXPECT_EQ(allow(options), "GET, HEAD, POST, OPTIONS");
+  EXPECT_EQ(allow(options), "GET, HEAD, OPTIONS");  // the path's own methods
+  EXPECT_EQ(
+      allow(handle_request({"OPTIONS", "/api/v1/alerts/1/ack", "", "", ""}, *service_, options_)),
+      "POST, OPTIONS");
+}
+
+// The routing table and the OpenAPI document name the same endpoints, each with the
+// same methods; the computed ones are the analyses, series and sample pages.
+TEST(ApiRouting, TheRoutingTableIsTheOpenApiDocumentsEndpoints) {
+  const json doc = json::parse(openapi_document());
+  std::set<std::string> documented, routed, heavy;
+  for (const auto& [path, ops] : doc["paths"].items()) {
+    for (const auto& [method, op] : ops.items()) {
+      std::string m = method;
+      std::transform(m.begin(), m.end(), m.begin(),
+                     [](unsigned char c) { return std::toupper(c); });
+      documented.insert(m + " " + path);
+    }
+  }
+  for (const Endpoint& e : endpoints()) {
+    EXPECT_TRUE(routed.insert(std::string(e.method) + " " + std::string(e.pattern)).second)
+        << e.pattern << " is routed twice";
+    if (e.heavy) heavy.insert(std::string(e.method) + " " + std::string(e.pattern));
+  }
+  EXPECT_EQ(routed, documented);
+  EXPECT_EQ(heavy, (std::set<std::string>{"POST /api/v1/analyses", "GET /api/v1/orbits/{n}/series",
+                                          "GET /api/v1/units/{name}/samples"}));
 }
 
 TEST_F(Api, BrowsersOfTheConfiguredOriginsMayReadTheApiAndNoOthers) {

@@ -10,9 +10,7 @@ std::optional<double> made(const Outcome& o, double v) {
   return o.ok ? std::optional<double>(v) : std::nullopt;
 }
 
-double on_axis(const Axes& a, char axis) {
-  return axis == 'x' ? a.x : axis == 'y' ? a.y : a.z;
-}
+double on_axis(const Axes& a, char axis) { return axis == 'x' ? a.x : axis == 'y' ? a.y : a.z; }
 
 const UnitResult* unit_of(const IntervalResult& r, std::string_view name) {
   const auto it = std::find_if(r.units.begin(), r.units.end(),
@@ -76,11 +74,11 @@ constexpr const char* kAngle = "staracc_orbit_angle_arcsec";
 // default, then the pair's (alerts::default_alert_config).
 const Figure kFigures[] = {
     {"nea", "NEA 3σ", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)",
-     FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea/{axis}", kPerUnit, "nea", "nea",
-     "nea", FigureLimit::kNea, true, nea},
-    {"nea_white", "NEA white 3σ", "NEA 3σ of one sample, nea/√2 (METHODS §2)",
-     FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea_white/{axis}", kPerUnit, "nea_white",
-     "nea_white", "nea_white", FigureLimit::kNea, true, nea_white},
+     FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea/{axis}", kPerUnit, "nea", "nea", "nea",
+     FigureLimit::kNea, true, nea},
+    {"nea_white", "NEA white 3σ", "NEA 3σ of one sample, nea/√2 (METHODS §2)", FigureScope::kUnit,
+     true, "arcsec", "/units/{unit}/nea_white/{axis}", kPerUnit, "nea_white", "nea_white",
+     "nea_white", FigureLimit::kNea, true, nea_white},
     {"nea_detrended", "NEA detrended 3σ",
      "NEA 3σ less the platform's varying rate (METHODS §2 step 8)", FigureScope::kUnit, true,
      "arcsec", "/units/{unit}/nea_detrended/{axis}", kPerUnit, "nea_detrended", "nea_detrended",

@@ -55,6 +55,8 @@ Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, 
   return res;
 }
 
+}  // namespace
+
 Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   if (auto bad = q.only({"state", "severity", "since", "rule", "unit", "orbit", "onboard_from",
                          "onboard_to", "limit", "cursor", "format"}))
@@ -96,6 +98,8 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   if (rows.size() == f.limit) body["next_cursor"] = std::to_string(rows[f.limit - 2].id);
   return reply(200, body);
 }
+
+namespace {
 
 // The alert with its history and deliveries, as `store` has it.
 Response get_alert(std::int64_t id, store::Store& store) {
@@ -165,31 +169,27 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
   return get_alert(id, s.primary_store());  // what was written, not a replica behind it
 }
 
+// An alert's id in the path, or a 400 naming it.
+std::int64_t id_in_path(const std::string& text) {
+  const auto id = alert_id(text);
+  if (!id) {
+    throw EarlyAnswer{
+        error(400, "bad_parameter", "alert id: '" + text + "' is not a whole number above 0")};
+  }
+  return *id;
+}
+
 }  // namespace
 
-Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r, const Query& q,
-                         ServiceView& s, const ApiOptions& o, const std::optional<ApiToken>& who) {
-  const bool get = r.method == "GET" || r.method == "HEAD";
-  const bool post = r.method == "POST";
-  // 405 with the methods the path takes (RFC 9110 §15.5.6).
-  auto wrong_method = [&](const char* allow = "GET, HEAD") {
-    Response res = error(405, "method_not_allowed", r.method + " is not allowed here");
-    res.headers.emplace_back("Allow", allow);
-    return res;
-  };
-  if (parts.size() == 3) return get ? list_alerts(q, s, o) : wrong_method();
-  const auto id = alert_id(parts[3]);
-  if (!id)
-    return error(400, "bad_parameter",
-                 "alert id: '" + parts[3] + "' is not a whole number above 0");
-  if (parts.size() == 4) {
-    if (auto bad = q.only({})) throw *bad;
-    return get ? get_alert(*id, s.store()) : wrong_method();
-  }
-  if (parts.size() == 5 && (parts[4] == "ack" || parts[4] == "shelve")) {
-    return post ? act_on_alert(*id, parts[4], r, s, who ? who->name : "") : wrong_method("POST");
-  }
-  return error(404, "not_found", "no such endpoint under /api/v1/alerts");
+Response alert_by_id(const std::string& id, const Query& q, ServiceView& s) {
+  const std::int64_t n = id_in_path(id);
+  if (auto bad = q.only({})) throw *bad;
+  return get_alert(n, s.store());
+}
+
+Response alert_action(const std::string& id, const std::string& action, const Request& r,
+                      ServiceView& s, const std::optional<ApiToken>& who) {
+  return act_on_alert(id_in_path(id), action, r, s, who ? who->name : "");
 }
 
 Response alert_rules(const Query& q, const ServiceView& s) {

@@ -11,10 +11,17 @@
 
 namespace staracc::api {
 
-// parts: the path split at '/', starting "api", "v1", "alerts".
-// `who`: the caller's token, which names who acknowledges or shelves.
-Response alerts_endpoint(const std::vector<std::string>& parts, const Request& r, const Query& q,
-                         ServiceView& s, const ApiOptions& o, const std::optional<ApiToken>& who);
+// GET /api/v1/alerts: the list, filtered and paged, as JSON or CSV.
+Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o);
+
+// GET /api/v1/alerts/{id}: the alert with its history and deliveries; `id` as the path
+// has it (a 400 when it is not a whole number above 0).
+Response alert_by_id(const std::string& id, const Query& q, ServiceView& s);
+
+// POST /api/v1/alerts/{id}/ack or /shelve (`action`); `who`, the caller's token, names
+// who acknowledges or shelves.
+Response alert_action(const std::string& id, const std::string& action, const Request& r,
+                      ServiceView& s, const std::optional<ApiToken>& who);
 
 // GET /api/v1/alert-rules: every rule, on or off, with its limits by axis.
 Response alert_rules(const Query& q, const ServiceView& s);

@@ -174,14 +174,6 @@ std::optional<Response> refuse(const Request& r, const ApiOptions& o, std::optio
   return std::nullopt;
 }
 
-// The role a request needs: writes by what they change, reads only when configured.
-std::optional<Role> needed_role(const std::vector<std::string>& parts, bool post,
-                                const ApiOptions& o) {
-  if (!post) return o.access.tokens_for_reads ? std::optional<Role>(Role::kRead) : std::nullopt;
-  if (parts.size() == 5 && parts[2] == "alerts") return Role::kOperate;  // ack, shelve
-  return Role::kAdmin;                                                   // reprocess, analyses
-}
-
 // The orbit list as CSV for a spreadsheet or a report: one row per orbit, its times in
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
@@ -594,28 +586,13 @@ Response link_rates(const std::string& name, const Query& q, const ServiceView& 
   return reply(200, body);
 }
 
-// /api/v1/orbits and below; `wrong_method` is route()'s 405.
-template <class WrongMethod>
-Response orbits_endpoint(const std::vector<std::string>& parts, const Query& q, ServiceView& s,
-                         const ApiOptions& o, bool get, bool post,
-                         const WrongMethod& wrong_method) {
-  if (parts.size() == 3) return get ? list_orbits(q, s, o) : wrong_method();
-  if (parts.size() == 4 && parts[3] == "latest") {
-    if (auto bad = q.only({})) throw *bad;
-    return get ? latest_orbit(s) : wrong_method();
+// GET /api/v1/units: each unit with its sample count.
+Response list_units(ServiceView& s) {
+  json list = json::array();
+  for (const auto& [name, n] : from_store(s.store().samples().units(), "units")) {
+    list.push_back({{"name", name}, {"samples", n}});
   }
-  if (parts.size() > 5 || (parts.size() == 5 && parts[4] != "reprocess" && parts[4] != "series"))
-    return error(404, "not_found", "no such endpoint under /api/v1/orbits");
-  const store::OrbitRecord orbit = find_orbit(parts[3], s, "orbit");
-  if (parts.size() == 4) {
-    if (auto bad = q.only({})) throw *bad;
-    return get ? get_orbit(orbit, s) : wrong_method();
-  }
-  if (parts.size() == 5 && parts[4] == "reprocess")
-    return post ? reprocess(orbit, s) : wrong_method("POST");
-  if (parts.size() == 5 && parts[4] == "series")
-    return get ? orbit_series(orbit, q, s) : wrong_method();
-  return error(404, "not_found", "no such endpoint under /api/v1/orbits");
+  return reply(200, {{"units", list}});
 }
 
 // GET /api/v1/missions: the store's missions, and the one a request without
@@ -665,6 +642,148 @@ Response health_reply(ServiceView& s, bool readiness) {
   return reply(problems.empty() ? 200 : 503, body);
 }
 
+// Who may call an endpoint: anyone; a reader (a token only where the config sets
+// tokens_for_reads); an operator (acknowledge, shelve); an admin (reprocess, analyses).
+enum class Access { kPublic, kRead, kOperate, kAdmin };
+
+std::optional<Role> needed_role(Access a, const ApiOptions& o) {
+  switch (a) {
+    case Access::kPublic:
+      return std::nullopt;
+    case Access::kRead:
+      return o.access.tokens_for_reads ? std::optional<Role>(Role::kRead) : std::nullopt;
+    case Access::kOperate:
+      return Role::kOperate;
+    case Access::kAdmin:
+      return Role::kAdmin;
+  }
+  return Role::kAdmin;
+}
+
+// What an endpoint's handler is given: the request, its query (mission= taken out),
+// the path's segments, the view of the mission it reads and who asks.
+struct Call {
+  const Request& request;
+  const Query& query;
+  const std::vector<std::string>& parts;
+  ServiceView& view;
+  const ApiOptions& options;
+  const std::optional<ApiToken>& who;
+  const HttpMetrics* metrics;
+};
+
+// One endpoint of the API.
+struct Route {
+  std::string_view method;   // GET (which answers HEAD too) or POST
+  std::string_view pattern;  // as the OpenAPI document writes it; a {...} segment is any one
+  Access access;
+  bool heavy;  // computed: run on the analysis pool, never on an I/O thread (is_computed)
+  Response (*handler)(const Call&);
+};
+
+void no_parameters(const Query& q) {
+  if (auto bad = q.only({})) throw *bad;
+}
+
+// Every endpoint, one row each. A path's first matching pattern decides (literal
+// segments come before a {...} in the same place); the OpenAPI document lists the same
+// rows (a test holds them equal).
+const Route kRoutes[] = {
+    {"GET", "/healthz", Access::kPublic, false,
+     [](const Call& c) { return health_reply(c.view, false); }},
+    {"GET", "/readyz", Access::kPublic, false,
+     [](const Call& c) { return health_reply(c.view, true); }},
+    {"GET", "/metrics", Access::kRead, false,
+     [](const Call& c) -> Response {
+       return {200, "text/plain; version=0.0.4",
+               c.view.metrics_text() + (c.metrics ? c.metrics->text() : "")};
+     }},
+    {"GET", "/api/v1/openapi.json", Access::kRead, false,
+     [](const Call&) -> Response {
+       return {200, "application/json", openapi_document()};
+     }},
+    {"GET", "/api/v1/orbits", Access::kRead, false,
+     [](const Call& c) { return list_orbits(c.query, c.view, c.options); }},
+    {"GET", "/api/v1/orbits/latest", Access::kRead, false,
+     [](const Call& c) {
+       no_parameters(c.query);
+       return latest_orbit(c.view);
+     }},
+    {"GET", "/api/v1/orbits/{n}", Access::kRead, false,
+     [](const Call& c) {
+       const store::OrbitRecord orbit = find_orbit(c.parts[3], c.view, "orbit");
+       no_parameters(c.query);
+       return get_orbit(orbit, c.view);
+     }},
+    {"POST", "/api/v1/orbits/{n}/reprocess", Access::kAdmin, false,
+     [](const Call& c) { return reprocess(find_orbit(c.parts[3], c.view, "orbit"), c.view); }},
+    {"GET", "/api/v1/orbits/{n}/series", Access::kRead, true,
+     [](const Call& c) {
+       return orbit_series(find_orbit(c.parts[3], c.view, "orbit"), c.query, c.view);
+     }},
+    {"POST", "/api/v1/analyses", Access::kAdmin, true,
+     [](const Call& c) { return analyse(c.request, c.view, c.options); }},
+    {"GET", "/api/v1/units", Access::kRead, false,
+     [](const Call& c) { return list_units(c.view); }},
+    {"GET", "/api/v1/units/{name}/samples", Access::kRead, true,
+     [](const Call& c) { return samples(c.parts[3], c.query, c.view, c.options); }},
+    {"GET", "/api/v1/links", Access::kRead, false,
+     [](const Call& c) { return list_links(c.view); }},
+    {"GET", "/api/v1/links/{name}/rates", Access::kRead, false,
+     [](const Call& c) { return link_rates(c.parts[3], c.query, c.view); }},
+    {"GET", "/api/v1/jobs", Access::kRead, false,
+     [](const Call& c) { return list_jobs(c.query, c.view); }},
+    {"GET", "/api/v1/missions", Access::kRead, false,
+     [](const Call& c) { return list_missions(c.view); }},
+    {"GET", "/api/v1/alerts", Access::kRead, false,
+     [](const Call& c) { return list_alerts(c.query, c.view, c.options); }},
+    {"GET", "/api/v1/alerts/{id}", Access::kRead, false,
+     [](const Call& c) { return alert_by_id(c.parts[3], c.query, c.view); }},
+    {"POST", "/api/v1/alerts/{id}/ack", Access::kOperate, false,
+     [](const Call& c) { return alert_action(c.parts[3], "ack", c.request, c.view, c.who); }},
+    {"POST", "/api/v1/alerts/{id}/shelve", Access::kOperate, false,
+     [](const Call& c) { return alert_action(c.parts[3], "shelve", c.request, c.view, c.who); }},
+    {"GET", "/api/v1/alert-rules", Access::kRead, false,
+     [](const Call& c) { return alert_rules(c.query, c.view); }},
+    {"GET", "/api/v1/figures", Access::kRead, false,
+     [](const Call& c) { return list_figures(c.query, c.view); }},
+    {"GET", "/api/v1/trends", Access::kRead, false,
+     [](const Call& c) { return trends(c.query, c.view); }},
+};
+
+bool matches(std::string_view pattern, const std::vector<std::string>& parts) {
+  std::size_t i = 0;
+  while (!pattern.empty()) {
+    pattern.remove_prefix(1);  // the '/'
+    const std::string_view segment = pattern.substr(0, pattern.find('/'));
+    pattern.remove_prefix(segment.size());
+    if (i == parts.size() || (!segment.starts_with('{') && segment != parts[i])) return false;
+    ++i;
+  }
+  return i == parts.size();
+}
+
+// The endpoint of a method and path, or none; and the methods the path takes (for a
+// 405's and an OPTIONS' Allow), empty when no endpoint has the path.
+struct Found {
+  const Route* route = nullptr;
+  std::string allow;
+};
+
+Found find_route(std::string_view method, const std::vector<std::string>& parts) {
+  const bool get = method == "GET" || method == "HEAD";
+  Found f;
+  std::string_view pattern;  // the path's first matching pattern
+  for (const Route& r : kRoutes) {
+    if (!matches(r.pattern, parts) || (!pattern.empty() && r.pattern != pattern)) continue;
+    pattern = r.pattern;
+    f.allow +=
+        (f.allow.empty() ? "" : ", ") + std::string(r.method == "GET" ? "GET, HEAD" : r.method);
+    if (r.method == method || (get && r.method == "GET")) f.route = &r;
+  }
+  return f;
+}
+
 Response route(const Request& r, ServiceView& service, const ApiOptions& o,
                const HttpMetrics* metrics) {
   const auto qmark = r.target.find('?');
@@ -680,67 +799,34 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
   if (!split) return error(400, "bad_path", "a path segment is not UTF-8 once percent-decoded");
   const auto& parts = *split;
   const bool get = r.method == "GET" || r.method == "HEAD";
-  const bool post = r.method == "POST";
   // 405 with the methods the path takes (RFC 9110 §15.5.6).
-  auto wrong_method = [&](const char* allow = "GET, HEAD") {
+  auto wrong_method = [&](const std::string& allow) {
     Response res =
         error(405, "method_not_allowed", r.method + " is not allowed on " + std::string(path));
     res.headers.emplace_back("Allow", allow);
     return res;
   };
 
-  if (auto page = console_answer(path, r)) return get ? *std::move(page) : wrong_method();
-  if (parts.size() == 1 && (parts[0] == "healthz" || parts[0] == "readyz")) {
-    if (!get) return wrong_method();
-    return health_reply(service, parts[0] == "readyz");
+  if (auto page = console_answer(path, r))
+    return get ? *std::move(page) : wrong_method("GET, HEAD");
+  const Found found = find_route(r.method, parts);
+  if (found.route == nullptr) {
+    if (found.allow.empty())
+      return error(404, "not_found", "no such endpoint: " + std::string(path));
+    return wrong_method(found.allow);
   }
-  const bool metrics_path = parts.size() == 1 && parts[0] == "metrics";
-  if (metrics_path && !get) return wrong_method();
-  if (!metrics_path && (parts.size() < 3 || parts[0] != "api" || parts[1] != "v1")) {
-    return error(404, "not_found", "no such endpoint: " + std::string(path));
-  }
+  const Route& endpoint = *found.route;
+  std::optional<ApiToken> who;
+  // The daemon's own health, for a supervisor: no token, no mission.
+  if (endpoint.access == Access::kPublic)
+    return endpoint.handler({r, q, parts, service, o, who, metrics});
   // Who asks is settled before any mission is looked up, so that an anonymous client
   // cannot tell the store's missions from the answers (401 whatever mission= names).
-  std::optional<ApiToken> who;
-  if (auto refused = refuse(r, o, needed_role(parts, post && !metrics_path, o), who))
-    return *refused;
+  if (auto refused = refuse(r, o, needed_role(endpoint.access, o), who)) return *refused;
   auto other = view_of(q, service);
   if (!other) return error(404, "not_found", other.error());
   ServiceView& s = other.value() ? *other.value() : service;
-  if (metrics_path) {
-    return {200, "text/plain; version=0.0.4", s.metrics_text() + (metrics ? metrics->text() : "")};
-  }
-  const std::string& what = parts[2];
-  if (what == "openapi.json" && parts.size() == 3) {
-    if (!get) return wrong_method();
-    return {200, "application/json", openapi_document()};
-  }
-  if (what == "orbits") return orbits_endpoint(parts, q, s, o, get, post, wrong_method);
-  if (what == "analyses" && parts.size() == 3) {
-    return post ? analyse(r, s, o) : wrong_method("POST");
-  }
-  if (what == "units") {
-    if (parts.size() == 3) {
-      if (!get) return wrong_method();
-      json list = json::array();
-      for (const auto& [name, n] : from_store(s.store().samples().units(), "units")) {
-        list.push_back({{"name", name}, {"samples", n}});
-      }
-      return reply(200, {{"units", list}});
-    }
-    if (parts.size() == 5 && parts[4] == "samples")
-      return get ? samples(parts[3], q, s, o) : wrong_method();
-  }
-  if (what == "jobs" && parts.size() == 3) return get ? list_jobs(q, s) : wrong_method();
-  if (what == "missions" && parts.size() == 3) return get ? list_missions(s) : wrong_method();
-  if (what == "links" && parts.size() == 3) return get ? list_links(s) : wrong_method();
-  if (what == "links" && parts.size() == 5 && parts[4] == "rates")
-    return get ? link_rates(parts[3], q, s) : wrong_method();
-  if (what == "alerts") return alerts_endpoint(parts, r, q, s, o, who);
-  if (what == "alert-rules" && parts.size() == 3) return get ? alert_rules(q, s) : wrong_method();
-  if (what == "trends" && parts.size() == 3) return get ? trends(q, s) : wrong_method();
-  if (what == "figures" && parts.size() == 3) return get ? list_figures(q, s) : wrong_method();
-  return error(404, "not_found", "no such endpoint: " + std::string(path));
+  return endpoint.handler({r, q, parts, s, o, who, metrics});
 }
 
 }  // namespace
@@ -752,16 +838,16 @@ Result<store::Store*> ServiceView::mission_store(const std::string& mission, boo
 
 bool is_computed(const Request& r) {
   const std::string_view path = std::string_view(r.target).substr(0, r.target.find('?'));
-  if (r.method == "POST" && path == "/api/v1/analyses") return true;
-  // An orbit's series, and a page of samples (up to 10,000 rows, 1.5 MB of CSV, tens of
-  // milliseconds): a client asking for many at once must not keep the I/O threads from
-  // /healthz, nor hold a page per connection.
-  if (!path.ends_with("/series") && !path.ends_with("/samples")) return false;
   const auto parts = split_path(path);
-  return (r.method == "GET" || r.method == "HEAD") && parts && parts->size() == 5 &&
-         (*parts)[0] == "api" && (*parts)[1] == "v1" &&
-         (((*parts)[2] == "orbits" && (*parts)[4] == "series") ||
-          ((*parts)[2] == "units" && (*parts)[4] == "samples"));
+  if (!parts) return false;
+  const Found found = find_route(r.method, *parts);
+  return found.route != nullptr && found.route->heavy;
+}
+
+std::vector<Endpoint> endpoints() {
+  std::vector<Endpoint> out;
+  for (const Route& r : kRoutes) out.push_back({r.method, r.pattern, r.heavy});
+  return out;
 }
 
 std::string next_request_id() {
@@ -788,9 +874,14 @@ bool origin_allowed(const std::string& origin, const ApiOptions& o) {
 // preflight answered.
 Response options_reply(const Request& r, const ApiOptions& o) {
   Response res{204, "text/plain", ""};
-  res.headers.emplace_back("Allow", "GET, HEAD, POST, OPTIONS");
+  // The methods of the path's endpoint; for a path of none (the console's pages among
+  // them), what the API takes at all.
+  const auto parts = split_path(std::string_view(r.target).substr(0, r.target.find('?')));
+  std::string methods = parts ? find_route("OPTIONS", *parts).allow : std::string();
+  if (methods.empty()) methods = "GET, HEAD, POST";
+  res.headers.emplace_back("Allow", methods + ", OPTIONS");
   if (origin_allowed(r.origin, o)) {
-    res.headers.emplace_back("Access-Control-Allow-Methods", "GET, HEAD, POST");
+    res.headers.emplace_back("Access-Control-Allow-Methods", methods);
     res.headers.emplace_back("Access-Control-Allow-Headers", "Authorization, Content-Type");
     res.headers.emplace_back("Access-Control-Max-Age", "600");
   }

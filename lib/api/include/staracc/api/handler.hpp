@@ -169,6 +169,14 @@ struct HttpMetrics {
 // answered 503 rather than held in memory.
 bool is_computed(const Request& request);
 
+// The API's endpoints, one per row of its routing table: the method (GET answers HEAD
+// too), the path as the OpenAPI document writes it, and whether it is computed.
+struct Endpoint {
+  std::string_view method, pattern;
+  bool heavy = false;
+};
+std::vector<Endpoint> endpoints();
+
 // Never throws: a bad request is a 4xx naming what is wrong, a failure inside the
 // service a 500 that names the request id under which the log has the details.
 Response handle_request(const Request& request, ServiceView& service, const ApiOptions& options,
