@@ -12,6 +12,9 @@ target_include_directories(staracc_test_support PUBLIC support)
 target_link_libraries(staracc_test_support PUBLIC PkgConfig::TEST_LIBPQ SQLite::SQLite3
                                                   staracc::mission)
 staracc_target_settings(staracc_test_support)
+# COST: the longest tests (a minute and more) start first, so that with two at a
+# time none of them is left running alone at the end (ctest keeps measured costs in
+# the build tree; a fresh clone has none).
 set(STARACC_TEST_CLUSTER ${CMAKE_BINARY_DIR}/postgres-test)
 add_test(NAME postgres_start
          COMMAND ${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh start ${STARACC_TEST_CLUSTER})
@@ -102,21 +105,21 @@ endif()
 add_test(NAME workers_on_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/workers_test.sh $<TARGET_FILE:staracc>
                  ${STARACC_WORKERS_ORBITS})
-set_tests_properties(workers_on_postgres PROPERTIES TIMEOUT 600 LABELS postgres
+set_tests_properties(workers_on_postgres PROPERTIES TIMEOUT 600 LABELS postgres COST 900
                      FIXTURES_REQUIRED postgres
                      ENVIRONMENT STARACC_TEST_POSTGRES=${STARACC_TEST_CLUSTER})
 
 # The API on a real streaming replica, and the replica promoted (its own clusters).
 add_test(NAME replica_on_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/replica_test.sh $<TARGET_FILE:staracc>)
-set_tests_properties(replica_on_postgres PROPERTIES TIMEOUT 300 LABELS postgres)
+set_tests_properties(replica_on_postgres PROPERTIES TIMEOUT 300 LABELS postgres COST 500)
 
 # The daemon under storage faults (a full disk, a store read-only, deleted, damaged,
 # a PostgreSQL restart), the drop directory's bytes and the HTTP limits: the real
 # daemon each time (tests/integration/storage_faults_test.sh; its mounts need root).
 add_test(NAME storage_faults
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/storage_faults_test.sh $<TARGET_FILE:staracc>)
-set_tests_properties(storage_faults PROPERTIES TIMEOUT 600 LABELS postgres)
+set_tests_properties(storage_faults PROPERTIES TIMEOUT 600 LABELS postgres COST 1000)
 
 # METHODS.md implemented twice: the engine against the numpy/scipy reference
 # (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.
@@ -130,7 +133,7 @@ set_tests_properties(reference_agrees PROPERTIES TIMEOUT 300)
 add_test(NAME console_browser
          COMMAND node ${PROJECT_SOURCE_DIR}/web/test/console_test.cjs $<TARGET_FILE:staracc>
                  ${CMAKE_BINARY_DIR}/console-screenshots)
-set_tests_properties(console_browser PROPERTIES TIMEOUT 300
+set_tests_properties(console_browser PROPERTIES TIMEOUT 300 COST 600
                      ENVIRONMENT NODE_PATH=${CMAKE_BINARY_DIR}/web/node_modules)
 
 # The Debian package: made, checked by lintian, unpacked and run outside the checkout

@@ -14,6 +14,7 @@
 #include "staracc/core/allocator.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/csv/samples_csv.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/report/table.hpp"
@@ -93,13 +94,13 @@ Result<void> read_bounds(const AnalyzeFlags& f, analysis::IntervalInput& input) 
 }
 
 // The interval's samples of the mission from the store.
-Result<void> load_from_store(const std::string& db_path, const std::string& mission,
+Result<void> load_from_store(const std::string& db_path, const mission::MissionDictionary& mission,
                              analysis::IntervalInput& input) {
   if (!store::is_postgres_location(db_path) && !std::filesystem::exists(db_path))
     return make_error(db_path + ": no such database (fill one with 'staracc ingest')");
-  auto store = store::Store::open(db_path, mission, store::MissionUse::kExisting);
+  auto store = store::Store::open(db_path, mission.mission, store::MissionUse::kExisting);
   if (!store) return store.failure();
-  if (auto r = store.value().samples().load_interval(input.from, input.to, input); !r)
+  if (auto r = jobs::load_stored_interval(store.value(), mission, input.from, input.to, input); !r)
     return r.failure().in(db_path + ": ");
   return {};
 }
@@ -145,12 +146,13 @@ int analyze_command(std::span<char* const> args) {
   if (!mission) return fail(kExitFailure, mission.error());
   prefer_huge_pages_for_heap(std::size_t{48} << 20);  // an interval is read once, then ends
   analysis::IntervalInput input;
-  input.unit_a = f.unit_a.empty() ? mission.value().unit_a() : f.unit_a;
-  input.unit_b = f.unit_b.empty() ? mission.value().unit_b() : f.unit_b;
   if (auto r = read_bounds(f, input); !r) return fail(kExitUsage, r.error());
   auto loaded = f.db_path.empty() ? load_from_csv(f, input)
-                                  : load_from_store(f.db_path, mission.value().mission, input);
+                                  : load_from_store(f.db_path, mission.value(), input);
   if (!loaded) return fail(kExitFailure, loaded.error());
+  // The dual file's pair as the flags name it, else as the mission does.
+  input.unit_a = f.unit_a.empty() ? mission.value().unit_a() : f.unit_a;
+  input.unit_b = f.unit_b.empty() ? mission.value().unit_b() : f.unit_b;
   if (auto r = check_units(f, input); !r) return fail(kExitFailure, r.error());
 
   // One interval, nothing else to run: its units on as many cores as there are.

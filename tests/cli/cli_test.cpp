@@ -682,14 +682,22 @@ TEST_F(Ingest, ProcessRunsEveryClosedOrbitsJobOnceAndSaysWhichAreOpen) {
     EXPECT_EQ(second[i]["result"]["units"], orbits[i]["result"]["units"]) << i;
   // A pass that ends now: its last orbit's nominal end is still ahead, so it stays open
   // (more of it may come down at the next pass).
+  // The simulator's orbits begin every 5,700 s from 2026-01-01T00:00:00Z: the pass
+  // starts half-way through the orbit before last and ends 20 s ago, inside the orbit
+  // that began last (waited for, should it have begun less than a minute ago).
+  const std::time_t epoch = 1767225600, period = 5700;
+  const auto last_begun = [&] { return epoch + (std::time(nullptr) - epoch) / period * period; };
+  if (std::time(nullptr) - last_begun() < 60)
+    sleep(static_cast<unsigned>(60 - (std::time(nullptr) - last_begun())));
   const std::string live = path("live.db");
-  const std::time_t started = std::time(nullptr) - 7000;
+  const std::time_t started = last_begun() - period - period / 2;
+  const double live_orbits = static_cast<double>(std::time(nullptr) - 20 - started) / period;
   char start[32];
   std::strftime(start, sizeof start, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&started));
-  ASSERT_EQ(
-      run(std::string("simulate --orbits 1.2 --start ") + start + " --out " + path("live.cadu"))
-          .status,
-      0);
+  ASSERT_EQ(run("simulate --orbits " + std::to_string(live_orbits) + " --start " + start +
+                " --out " + path("live.cadu"))
+                .status,
+            0);
   ASSERT_EQ(run("ingest --db " + live + " " + path("live.cadu") + " >/dev/null").status, 0);
   const Outcome open = run("process --db " + live + " --json");
   ASSERT_EQ(open.status, 0) << open.out;

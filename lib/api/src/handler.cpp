@@ -381,10 +381,8 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
                  "the interval is longer than " +
                      std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
   }
-  auto input = from_store(s.store().samples().load_interval(t[0], t[1]), "analysis");
-  input.unit_a = s.mission().unit_a();
-  input.unit_b = s.mission().unit_b();
-  const auto result = analysis::analyze_interval(input, mission::method_options(s.mission()));
+  const auto result =
+      from_store(jobs::analyse_stored(s.store(), s.mission(), t[0], t[1]), "analysis");
   return reply(200, report::interval_json(result));
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "staracc/analysis/interval.hpp"
+#include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/mission/method_options.hpp"
 
 namespace staracc::api {
@@ -287,9 +288,8 @@ Response orbit_series(const store::OrbitRecord& orbit, const Query& q, ServiceVi
   const double to = orbit.end.value_or(std::numeric_limits<double>::infinity());
   // The job's engine on the job's data, so a series is the one its figures came from;
   // the orbit is loaded once for every series asked for.
-  analysis::IntervalInput input = from_store(s.store().samples().load_interval(from, to), "series");
-  input.unit_a = s.mission().unit_a();
-  input.unit_b = s.mission().unit_b();
+  analysis::IntervalInput input;
+  from_store(jobs::load_stored_interval(s.store(), s.mission(), from, to, input), "series");
   const analysis::MethodOptions options = mission::method_options(s.mission());
   const std::vector<const analysis::UnitInput*> units = units_of(request, input, orbit);
   const ArgumentOfLatitude arg_lat(input.dual, options.angle, from);

@@ -38,6 +38,23 @@ std::size_t unit_threads_per_worker(std::size_t workers) {
   return std::max<std::size_t>(1, cores / std::max<std::size_t>(1, workers));
 }
 
+Result<void> load_stored_interval(store::Store& store, const mission::MissionDictionary& mission,
+                                  std::optional<double> from, std::optional<double> to,
+                                  analysis::IntervalInput& into) {
+  STARACC_TRY(store.samples().load_interval(from, to, into));
+  into.unit_a = mission.unit_a();
+  into.unit_b = mission.unit_b();
+  return {};
+}
+
+Result<analysis::IntervalResult> analyse_stored(store::Store& store,
+                                                const mission::MissionDictionary& mission,
+                                                double from, double to, std::size_t unit_threads) {
+  analysis::IntervalInput input;
+  STARACC_TRY(load_stored_interval(store, mission, from, to, input));
+  return analysis::analyze_interval(input, mission::method_options(mission), unit_threads);
+}
+
 Result<std::size_t> OrbitJobs::recover() { return store_.jobs().requeue_interrupted(); }
 
 store::OrbitRules orbit_rules(const mission::MissionDictionary& m, double partial_above_deg) {
@@ -58,10 +75,8 @@ Result<std::size_t> OrbitJobs::schedule(double now_unix) {
 
 Result<analysis::IntervalResult> OrbitJobs::analyse(const store::OrbitRecord& orbit) const {
   const double end = orbit.end.value_or(std::numeric_limits<double>::infinity());
-  if (auto r = store_.samples().load_interval(orbit.start, end, samples_); !r)
+  if (auto r = load_stored_interval(store_, mission_, orbit.start, end, samples_); !r)
     return r.failure().in("cannot read the orbit's samples: ");
-  samples_.unit_a = mission_.unit_a();
-  samples_.unit_b = mission_.unit_b();
   return analysis::analyze_interval(samples_, methods_, unit_threads_);
 }
 

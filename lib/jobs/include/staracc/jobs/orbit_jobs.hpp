@@ -35,6 +35,21 @@ struct JobOutcome {
   Result<void> alerts_result;  // evaluated, or why the alerts could not be
 };
 
+// The samples of [from, to) of the store's mission, ready for analysis::analyze_interval:
+// the pair named as the mission's dictionary names it. `into` keeps its capacity (a job
+// worker reads orbit after orbit into one). The one way an interval leaves the store
+// for the methods: the jobs, the API's series and analyses, `staracc analyze`.
+Result<void> load_stored_interval(store::Store& store, const mission::MissionDictionary& mission,
+                                  std::optional<double> from, std::optional<double> to,
+                                  analysis::IntervalInput& into);
+
+// Every method on [from, to) of the store, with the mission's method options: an orbit
+// job's figures for an interval of the caller's choosing.
+Result<analysis::IntervalResult> analyse_stored(store::Store& store,
+                                                const mission::MissionDictionary& mission,
+                                                double from, double to,
+                                                std::size_t unit_threads = 1);
+
 // The threads each of `workers` job workers may analyse its units on: the machine's
 // cores shared out among them, at least one.
 std::size_t unit_threads_per_worker(std::size_t workers);
