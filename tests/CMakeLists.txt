@@ -69,7 +69,7 @@ staracc_test(store SOURCES store/store_test.cpp store/missions_test.cpp store/sq
 staracc_test_on_postgres(store)
 # The SQLite layer is internal to the store; its test reads the private header.
 target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
-staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp DEPS staracc::jobs staracc::sim SQLite::SQLite3)
+staracc_test(jobs SOURCES jobs/orbit_jobs_test.cpp jobs/worker_pool_test.cpp DEPS staracc::jobs staracc::sim SQLite::SQLite3)
 target_compile_definitions(test_jobs PRIVATE STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions")
 staracc_test_on_postgres(jobs)
 staracc_test(api SOURCES api/handler_test.cpp api/prometheus_test.cpp DEPS staracc::api staracc::sim staracc::csv SQLite::SQLite3)
@@ -120,6 +120,10 @@ set_tests_properties(replica_on_postgres PROPERTIES TIMEOUT 300 LABELS postgres 
 add_test(NAME storage_faults
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/storage_faults_test.sh $<TARGET_FILE:staracc>)
 set_tests_properties(storage_faults PROPERTIES TIMEOUT 600 LABELS postgres COST 1000)
+
+# docs/architecture.md's module table names every public header, and only those.
+add_test(NAME architecture_doc
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/docs/architecture_headers.py ${PROJECT_SOURCE_DIR})
 
 # METHODS.md implemented twice: the engine against the numpy/scipy reference
 # (bench/reference), on a simulated pass with gaps, slow errors and a swinging rate.

@@ -19,6 +19,7 @@
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/jobs/worker_pool.hpp"
 #include "staracc/report/json.hpp"
 
 namespace staracc::service {
@@ -90,58 +91,37 @@ struct JobsRun {
 Result<JobsRun> run_jobs(const std::string& db_path, const mission::MissionDictionary& mission,
                          const jobs::JobOptions& options, std::size_t workers,
                          std::int64_t queued) {
-  std::atomic<std::size_t> ran{0}, failed{0}, finished{0};
-  std::atomic<bool> stop{false};
-  std::mutex error_mutex;
-  std::optional<std::string> store_error;
-  auto stop_with = [&](const std::string& why) {
-    const std::lock_guard lock(error_mutex);
-    if (!store_error) store_error = why;
-    stop = true;
-  };
-  auto work = [&] {
-    auto store = store::Store::open(db_path, mission, store::MissionUse::kExisting);
-    if (!store) {
-      stop_with(store.error());
-    } else {
-      jobs::OrbitJobs orbit_jobs(store.value(), mission, options);
-      orbit_jobs.analyse_units_on(jobs::unit_threads_per_worker(workers));
-      while (!stop) {
-        auto outcome = orbit_jobs.run_next();
-        if (!outcome) {
-          stop_with(outcome.error());
-          break;
-        }
-        if (!outcome.value()) break;
-        ++ran;
-        if (const Result<void>& r = outcome.value()->result; !r) {
-          ++failed;
-          std::fprintf(stderr, "staracc process: %s failed: %s\n",
-                       outcome.value()->orbit_label.c_str(), r.error().c_str());
-        }
-      }
+  jobs::PoolOptions pool_options;
+  pool_options.db = db_path;
+  pool_options.job = options;
+  pool_options.threads = workers;
+  pool_options.until_drained = true;
+  pool_options.stop_on_store_error = true;
+  jobs::PoolHooks hooks;
+  hooks.outcome = [](const jobs::JobOutcome& o) {
+    if (!o.result) {
+      std::fprintf(stderr, "staracc process: %s failed: %s\n", o.orbit_label.c_str(),
+                   o.result.error().c_str());
     }
-    ++finished;
   };
   // The leases of this run's jobs renewed while it lasts (a long job, another
   // process's workers on the same store).
   auto leases = jobs::LeaseKeeper::start(db_path, mission.mission, store::kDefaultLeaseS);
   if (!leases) return leases.failure();
-  std::vector<std::thread> threads;
-  threads.reserve(workers);
-  for (std::size_t i = 0; i < workers; ++i) threads.emplace_back(work);
+  const std::atomic<bool> never{false};  // a batch ends when drained or on a store error
+  jobs::WorkerPool pool(pool_options, mission, hooks, never);
+  pool.start();
   const bool progress = isatty(STDERR_FILENO) == 1;
   auto last_line = std::chrono::steady_clock::now();
-  while (progress && finished < workers) {
+  while (progress && !pool.finished()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (std::chrono::steady_clock::now() - last_line < std::chrono::seconds(5)) continue;
     last_line = std::chrono::steady_clock::now();
-    std::fprintf(stderr, "staracc process: %zu of %lld job(s) run, %zu failed\n", ran.load(),
-                 static_cast<long long>(queued), failed.load());
+    std::fprintf(stderr, "staracc process: %zu of %lld job(s) run, %zu failed\n", pool.ran(),
+                 static_cast<long long>(queued), pool.failed());
   }
-  for (std::thread& t : threads) t.join();
-  if (store_error) return make_error(*store_error);
-  return JobsRun{ran, failed};
+  STARACC_TRY(pool.join());
+  return JobsRun{pool.ran(), pool.failed()};
 }
 
 // One line per orbit, or with --json one object per orbit, on stdout.

@@ -26,6 +26,7 @@
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/jobs/worker_pool.hpp"
 #include "start_checks.hpp"
 #include "store_writer.hpp"
 #include "systemd.hpp"
@@ -210,72 +211,6 @@ class Daemon : public api::ServiceView {
       out.sample(name, {{label, name_of(v)}},
                  static_cast<double>(it == counts.value().end() ? 0 : it->second));
     }
-  }
-
-  // A job worker, off the I/O threads, until stopped. Worker 0 also schedules; the
-  // others only run what is queued (claiming a job is one atomic UPDATE, so two
-  // workers never take the same one). With no job workers (--workers 0), one thread
-  // only schedules, and staracc worker processes run the jobs.
-  void run_jobs(const std::atomic<bool>& stop, bool schedules, bool runs, Heartbeats& beats,
-                std::size_t beat) {
-    const auto beating = [&beats, beat] { beats.beat(beat); };
-    double backoff_s = 0;  // after a connection that failed at once
-    while (!stop) {
-      auto s = open_when_reachable(config_.db, mission_.mission, "jobs", stop, beating);
-      if (!s) return;
-      jobs::OrbitJobs jobs(*s, mission_, {config_.settle_s, 5.0});
-      jobs.analyse_units_on(jobs::unit_threads_per_worker(config_.workers));
-      // Rounds that went well reset the backoff; a store that opens but fails at once
-      // (a full disk) is tried again no faster than it allows.
-      if (run_jobs_on(*s, jobs, stop, schedules, runs, beats, beat, backoff_s == 0) > 0)
-        backoff_s = 0;
-      backoff_s = std::clamp(backoff_s * 2, 0.2, 5.0);
-      for (double waited = 0; waited < backoff_s && !stop; waited += 0.1) {
-        beating();
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    }
-  }
-
-  // The job loop on one store connection, until stopped or until the store fails in a
-  // way a new connection may mend (then run_jobs opens another): the rounds that
-  // went well. `log_errors`: the first error of a failing streak is logged, not every.
-  std::size_t run_jobs_on(const store::Store& s, jobs::OrbitJobs& jobs,
-                          const std::atomic<bool>& stop, bool schedules, bool runs,
-                          Heartbeats& beats, std::size_t beat, bool log_errors) {
-    auto unavailable = [&s](const Error& e) {
-      return e.kind == ErrorKind::kUnavailable || s.connection_lost();
-    };
-    std::size_t good = 0;
-    while (!stop) {
-      beats.beat(beat);
-      // The rules of this round's jobs, kept to the round's end whatever a reload does.
-      const std::shared_ptr<const alerts::AlertEngine> rules = alerts();
-      jobs.use_alerts(rules.get());
-      if (schedules) {
-        if (auto q = jobs.schedule(unix_now()); !q) {
-          if (log_errors || good > 0) log(Level::kError, "jobs: " + q.error());
-          if (unavailable(q.failure())) return good;
-        } else if (q.value() > 0) {
-          log(Level::kInfo, "jobs: " + std::to_string(q.value()) + " orbit job(s) queued");
-        }
-      }
-      while (runs && !stop) {
-        const auto next = jobs.run_next();
-        if (!next) {
-          if (log_errors || good > 0) log(Level::kError, "jobs: " + next.error());
-          if (unavailable(next.failure())) return good;
-          break;
-        }
-        if (!next.value()) break;
-        log_outcome(*next.value());
-        beats.beat(beat);
-      }
-      ++good;
-      for (int i = 0; i < 10 && !stop; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return good;
   }
 
   void log_outcome(const jobs::JobOutcome& outcome) {
@@ -557,27 +492,45 @@ void reload(const ServeFlags& flags, Daemon& daemon, Reloadable running) {
   systemd::ready(daemon.status_line());
 }
 
-// The job threads into `threads`: `workers` of them, the first also scheduling, or
-// with none (--workers 0) one that only schedules and leaves the jobs to staracc
-// worker processes. And the heartbeat of their leases, renewed while this lives.
-std::unique_ptr<jobs::LeaseKeeper> start_jobs(Daemon& daemon, Heartbeats& beats,
-                                              std::vector<std::thread>& threads) {
-  const std::size_t workers = daemon.config().workers;
+// The job threads: `workers` of them, the first also scheduling, or with none
+// (--workers 0) one that only schedules and leaves the jobs to staracc worker
+// processes; and the heartbeat of their leases, renewed while this lives.
+struct JobThreads {
   std::unique_ptr<jobs::LeaseKeeper> leases;
+  std::unique_ptr<jobs::WorkerPool> pool;
+};
+
+JobThreads start_jobs(Daemon& daemon, Heartbeats& beats) {
+  const std::size_t workers = daemon.config().workers;
+  JobThreads out;
   if (workers > 0) {
     auto keeper = jobs::LeaseKeeper::start(daemon.config().db, daemon.mission().mission,
                                            store::kDefaultLeaseS);
     if (!keeper) log(Level::kError, "jobs: cannot renew their leases: " + keeper.error());
-    if (keeper) leases = std::move(keeper).value();
+    if (keeper) out.leases = std::move(keeper).value();
   }
-  for (std::size_t i = 0; i < std::max<std::size_t>(workers, 1); ++i) {
-    const std::size_t beat =
-        beats.add(workers > 0 ? "job worker " + std::to_string(i) : "job scheduler");
-    const bool runs = workers > 0;
-    threads.emplace_back(
-        [&daemon, &beats, i, beat, runs] { daemon.run_jobs(g_stop, i == 0, runs, beats, beat); });
-  }
-  return leases;
+  std::vector<std::size_t> beat_of;  // each thread's heartbeat
+  for (std::size_t i = 0; i < std::max<std::size_t>(workers, 1); ++i)
+    beat_of.push_back(beats.add(workers > 0 ? "job worker " + std::to_string(i) : "job scheduler"));
+  jobs::PoolOptions options;
+  options.db = daemon.config().db;
+  options.job = {daemon.config().settle_s, 5.0};
+  options.threads = workers;
+  options.schedule = true;
+  options.run = workers > 0;
+  jobs::PoolHooks hooks;
+  hooks.log = [](bool error, const std::string& line) {
+    log(error ? Level::kError : Level::kInfo, "jobs: " + line);
+  };
+  hooks.outcome = [&daemon](const jobs::JobOutcome& o) { daemon.log_outcome(o); };
+  hooks.queued = [](std::size_t n) {
+    log(Level::kInfo, "jobs: " + std::to_string(n) + " orbit job(s) queued");
+  };
+  hooks.beat = [&beats, beat_of](std::size_t thread) { beats.beat(beat_of[thread]); };
+  hooks.rules = [&daemon] { return daemon.alerts(); };
+  out.pool = std::make_unique<jobs::WorkerPool>(options, daemon.mission(), hooks, g_stop);
+  out.pool->start();
+  return out;
 }
 
 // A stop takes at most this long, whatever the store does (a PostgreSQL server that
@@ -646,8 +599,8 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
                         (config.udp_listen ? ", udp " + std::to_string(links.udp_port()) : "") +
                         (config.drop_dir.empty() ? "" : ", drop " + config.drop_dir));
   daemon.evaluate_pending();
+  JobThreads job_threads = start_jobs(daemon, beats);
   std::vector<std::thread> workers;
-  const auto leases = start_jobs(daemon, beats, workers);
   workers.emplace_back([&daemon] {
     watch_links(
         daemon.config().db, daemon.mission().mission, [&daemon] { return daemon.alerts(); },
@@ -666,6 +619,7 @@ int run_daemon(Daemon& daemon, const api::ApiOptions& api_options, const ServeFl
   daemon.set_writer(nullptr);
   webhooks.stop();
   for (auto& w : workers) w.join();
+  (void)job_threads.pool->join();  // not a batch: its errors were logged as they came
   log(Level::kInfo, "stopped");
   return kExitOk;
 }

@@ -22,6 +22,7 @@
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/jobs/worker_pool.hpp"
 #include "staracc/mission/dictionary.hpp"
 
 namespace staracc::service {
@@ -67,58 +68,6 @@ std::optional<int> parse_worker_flags(std::span<char* const> args, WorkerFlags& 
   return std::nullopt;
 }
 
-// One job thread: its own store connection, until stopped (or, `once`, until the
-// queue is empty). Thread 0 schedules when asked. Errors of the store are logged and
-// tried again after a poll.
-void work(const ServeConfig& config, const mission::MissionDictionary& mission,
-          const alerts::AlertEngine& rules, std::size_t threads, double lease_s, double poll_s,
-          bool schedules, bool once, std::atomic<std::size_t>& ran) {
-  std::optional<store::Store> store;
-  std::optional<jobs::OrbitJobs> jobs;
-  while (!g_worker_stop) {
-    if (!store) {
-      auto s = store::Store::open(config.db, mission);
-      if (!s) {
-        log(Level::kError, "worker: " + s.error());
-        if (once) return;
-        std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
-        continue;
-      }
-      store.emplace(std::move(s).value());
-      jobs.emplace(*store, mission, jobs::JobOptions{config.settle_s, 5.0}, &rules);
-      jobs->analyse_units_on(jobs::unit_threads_per_worker(threads));
-      jobs->lease_for(lease_s);
-    }
-    if (schedules) {
-      if (auto q = jobs->schedule(unix_now()); !q) {
-        log(Level::kError, "worker: " + q.error());
-      } else if (q.value() > 0) {
-        log(Level::kInfo, "worker: " + std::to_string(q.value()) + " orbit job(s) queued");
-      }
-    }
-    bool drained = false;  // the queue had no job for this worker
-    while (!g_worker_stop) {
-      const auto next = jobs->run_next();
-      if (!next) {
-        log(Level::kError, "worker: " + next.error());
-        // A lost connection (a restarted primary): open a new one after the poll.
-        jobs.reset();
-        store.reset();
-        break;
-      }
-      if (!next.value()) {
-        drained = true;
-        break;
-      }
-      ++ran;
-      log_job_outcome(*next.value());
-    }
-    if (once && drained) return;
-    for (double waited = 0; waited < poll_s && !g_worker_stop; waited += 0.1)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-}
-
 }  // namespace
 
 int worker_command(std::span<char* const> args) {
@@ -162,7 +111,8 @@ int worker_command(std::span<char* const> args) {
     std::fprintf(stderr, "staracc worker: %s\n", settings.error().c_str());
     return kExitUsage;
   }
-  const alerts::AlertEngine rules(settings.value().alerts, mission.value());
+  const std::shared_ptr<const alerts::AlertEngine> rules =
+      std::make_shared<const alerts::AlertEngine>(settings.value().alerts, mission.value());
   auto keeper = jobs::LeaseKeeper::start(config.db, mission.value().mission, lease.value());
   if (!keeper) {
     std::fprintf(stderr, "staracc worker: %s\n", keeper.error().c_str());
@@ -175,16 +125,28 @@ int worker_command(std::span<char* const> args) {
   log(Level::kInfo, "worker " + store::this_worker() + ": " + std::to_string(threads.value()) +
                         " thread(s) on " + store::redacted_location(config.db) + ", lease " +
                         std::to_string(static_cast<int>(lease.value())) + " s");
-  std::atomic<std::size_t> ran{0};
-  std::vector<std::thread> pool;
-  for (std::size_t i = 0; i < threads.value(); ++i) {
-    pool.emplace_back([&, i] {
-      work(config, mission.value(), rules, threads.value(), lease.value(), poll.value(),
-           f.schedule && i == 0, f.once, ran);
-    });
-  }
-  for (auto& t : pool) t.join();
-  log(Level::kInfo, "worker stopped: " + std::to_string(ran.load()) + " job(s) run");
+  jobs::PoolOptions options;
+  options.db = config.db;
+  options.job = {config.settle_s, 5.0};
+  options.threads = threads.value();
+  options.schedule = f.schedule;
+  options.until_drained = f.once;
+  options.lease_s = lease.value();
+  options.rest_s = poll.value();
+  jobs::PoolHooks hooks;
+  hooks.log = [](bool error, const std::string& line) {
+    log(error ? Level::kError : Level::kInfo, "worker: " + line);
+  };
+  hooks.outcome = log_job_outcome;
+  hooks.queued = [](std::size_t n) {
+    log(Level::kInfo, "worker: " + std::to_string(n) + " orbit job(s) queued");
+  };
+  // One set of rules for the worker's life: each round gets its own reference to it.
+  hooks.rules = [&rules] { return std::shared_ptr<const alerts::AlertEngine>(rules); };
+  jobs::WorkerPool pool(options, mission.value(), hooks, g_worker_stop);
+  pool.start();
+  (void)pool.join();  // not a batch: its errors were logged as they came
+  log(Level::kInfo, "worker stopped: " + std::to_string(pool.ran()) + " job(s) run");
   return kExitOk;
 }
 

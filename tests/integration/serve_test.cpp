@@ -955,8 +955,20 @@ TEST_F(Serve, AtTheDescriptorLimitItBacksOffAndAcceptsAgainOnceDescriptorsAreFre
   EXPECT_EQ(d.terminate(), 0);
 }
 
+// Under the sanitizers a third of the data and of each analysis: the same paths (one
+// analysis thread, four slots, eight requests at once), at a third of the minute.
+#ifdef STARACC_SANITIZED
+constexpr double kAnalysedOrbits = 10;
+constexpr const char* kAnalysedBody =
+    R"({"from":"2026-01-01T00:00:00Z","to":"2026-01-01T16:00:00Z"})";
+#else
+constexpr double kAnalysedOrbits = 30;
+constexpr const char* kAnalysedBody =
+    R"({"from":"2026-01-01T00:00:00Z","to":"2026-01-03T00:00:00Z"})";
+#endif
+
 TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
-  const fs::path days = simulate("days.cadu", 30, "2026-01-01T00:00:00Z");
+  const fs::path days = simulate("days.cadu", kAnalysedOrbits, "2026-01-01T00:00:00Z");
   std::ofstream(dir_ / "tokens.json")
       << R"({"tokens": [{"name": "admin", "role": "admin", "token": "admin-0123456789abcdef"}]})";
   fs::permissions(dir_ / "tokens.json", fs::perms::owner_read | fs::perms::owner_write);
@@ -968,13 +980,13 @@ TEST_F(Serve, AnalysesRunOffTheIoThreadsAndA503SaysWhenToComeBack) {
   for (int i = 0; i < 300 && !fs::exists(dir_ / "drop" / "done" / "days.cadu"); ++i)
     std::this_thread::sleep_for(100ms);
   ASSERT_TRUE(fs::exists(dir_ / "drop" / "done" / "days.cadu"));
-  // Eight analyses of two days at once: one thread, four slots.
+  // Eight analyses of two days (under the sanitizers 16 h) at once: one thread, four slots.
   std::vector<std::thread> clients;
   std::mutex m;
   std::vector<std::string> replies;
   for (int i = 0; i < 8; ++i) {
     clients.emplace_back([&] {
-      const std::string body = R"({"from":"2026-01-01T00:00:00Z","to":"2026-01-03T00:00:00Z"})";
+      const std::string body = kAnalysedBody;
       // Raw, for the Retry-After header that http() does not keep.
       const std::string raw =
           raw_http(http_,
@@ -1171,11 +1183,17 @@ TEST_F(Serve, KilledTwentyTimesWhileFourFeedsStreamItEndsAsACleanRunDoes) {
   }
   ASSERT_GE(clean.jobs.size(), 4u);
 
-  // Twenty lives, each SIGKILLed at a random moment while the feeds stream.
+  // Twenty lives, each SIGKILLed at a random moment while the feeds stream; under the
+  // sanitizers ten (each life is the same paths, at three times the cost).
+#ifdef STARACC_SANITIZED
+  constexpr int kLives = 10;
+#else
+  constexpr int kLives = 20;
+#endif
   fs::create_directories(dir_ / "drop");
   fs::copy_file(files[3], dir_ / "drop" / "f.cadu");
   std::srand(2027);
-  for (int life = 0; life < 20; ++life) {
+  for (int life = 0; life < kLives; ++life) {
     Daemon d(dir_, http_, tcp_, udp_, settle);
     ASSERT_TRUE(d.up()) << "life " << life << ": " << read_file(dir_ / "serve.log").data();
     std::thread feeds([&] { feed_everything(tcp_, udp_, passes); });

@@ -109,6 +109,22 @@ std::string copy_store(const std::string& from, const std::filesystem::path& dir
   });
 }
 
+std::string absent_store_location(const std::filesystem::path& dir, const std::string& name) {
+  if (!testing_postgres()) return (dir / name).string();
+  // database_for's name, dropped should an earlier run have left it.
+  const std::string database =
+      "t_" + std::to_string(std::hash<std::string>{}((dir / name).string()));
+  PGconn* c = connect("postgres");
+  try {
+    run(c, "DROP DATABASE IF EXISTS " + database);
+  } catch (...) {
+    PQfinish(c);
+    throw;
+  }
+  PQfinish(c);
+  return postgres_uri(database);
+}
+
 void execute_sql(const std::string& location, const std::string& sql) {
   if (!testing_postgres()) {
     sqlite3* db = nullptr;

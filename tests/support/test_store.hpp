@@ -23,6 +23,10 @@ std::string store_location(const std::filesystem::path& dir, const std::string& 
 std::string copy_store(const std::string& from, const std::filesystem::path& dir,
                        const std::string& name);
 
+// The location copy_store(…, dir, name) makes, while nothing is there yet: for a test
+// of a process that waits for its store to appear.
+std::string absent_store_location(const std::filesystem::path& dir, const std::string& name);
+
 // Runs SQL on a store behind its repositories' back (a test that breaks one): throws
 // on an error.
 void execute_sql(const std::string& location, const std::string& sql);
