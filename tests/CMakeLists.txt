@@ -47,14 +47,10 @@ target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:starac
                            STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
                            STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(test_cli staracc)
-# The daemon's config parser, its settings and its systemd side, compiled from the
-# executable's sources.
-staracc_test(service SOURCES service/config_test.cpp ${PROJECT_SOURCE_DIR}/service/src/config.cpp
-                       service/settings_test.cpp ${PROJECT_SOURCE_DIR}/service/src/settings.cpp
-                       ${PROJECT_SOURCE_DIR}/service/src/log.cpp
-                       service/heartbeats_test.cpp ${PROJECT_SOURCE_DIR}/service/src/systemd.cpp
-             DEPS staracc::alerts staracc::api PkgConfig::LIBSYSTEMD)
-target_include_directories(test_service PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
+# The daemon's library: its config parser, its settings and its systemd side.
+staracc_test(daemon SOURCES daemon/config_test.cpp daemon/settings_test.cpp
+                            daemon/heartbeats_test.cpp
+             DEPS staracc::daemon)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(mission SOURCES mission/mission_test.cpp DEPS staracc::mission_methods nlohmann_json::nlohmann_json)
 target_compile_definitions(test_mission PRIVATE

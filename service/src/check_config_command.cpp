@@ -7,11 +7,11 @@
 #include <string>
 
 #include "commands.hpp"
-#include "config.hpp"
 #include "options.hpp"
-#include "settings.hpp"
+#include "staracc/daemon/config.hpp"
+#include "staracc/daemon/settings.hpp"
+#include "staracc/daemon/start_checks.hpp"
 #include "staracc/mission/dictionary.hpp"
-#include "start_checks.hpp"
 
 namespace staracc::service {
 namespace {

@@ -5,7 +5,12 @@
 
 #include <span>
 
+namespace staracc::daemon {}
+
 namespace staracc::service {
+
+// The commands are thin: what they run is the daemon's library (lib/daemon).
+using namespace staracc::daemon;  // NOLINT(google-build-using-namespace)
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;

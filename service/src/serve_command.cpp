@@ -14,22 +14,22 @@
 #include <map>
 #include <thread>
 
-#include "alert_threads.hpp"
 #include "commands.hpp"
-#include "config.hpp"
-#include "links.hpp"
-#include "log.hpp"
-#include "metrics.hpp"
 #include "options.hpp"
-#include "settings.hpp"
 #include "staracc/api/http_server.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/daemon/alert_threads.hpp"
+#include "staracc/daemon/config.hpp"
+#include "staracc/daemon/links.hpp"
+#include "staracc/daemon/log.hpp"
+#include "staracc/daemon/metrics.hpp"
+#include "staracc/daemon/settings.hpp"
+#include "staracc/daemon/start_checks.hpp"
+#include "staracc/daemon/store_writer.hpp"
+#include "staracc/daemon/systemd.hpp"
 #include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/jobs/worker_pool.hpp"
-#include "start_checks.hpp"
-#include "store_writer.hpp"
-#include "systemd.hpp"
 
 namespace staracc::service {
 namespace {
@@ -131,7 +131,7 @@ class Daemon : public api::ServiceView {
 
   std::string metrics_text() const override {
     api::Exposition out;
-    write_build_info(out, mission_);
+    write_build_info(out, kVersion, mission_);
     write_process_metrics(out, started_unix_);
     registry_.write_metrics(out);
     store::Store& st = thread_store_or_throw(config_.db, mission_.mission);

@@ -13,13 +13,13 @@
 #include <thread>
 #include <vector>
 
-#include "alert_threads.hpp"
 #include "commands.hpp"
-#include "config.hpp"
-#include "log.hpp"
 #include "options.hpp"
-#include "settings.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/daemon/alert_threads.hpp"
+#include "staracc/daemon/config.hpp"
+#include "staracc/daemon/log.hpp"
+#include "staracc/daemon/settings.hpp"
 #include "staracc/jobs/lease_keeper.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/jobs/worker_pool.hpp"

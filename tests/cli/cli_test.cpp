@@ -135,9 +135,10 @@ class HeldPort {
   unsigned short port_ = 0;
 };
 
-// check-config and serve make one set of checks (service/src/start_checks.hpp): over
-// every bad config below both exit 2 with the same words, and serve leaves nothing
-// behind (no database made for a start that was never going to run).
+// check-config and serve make one set of checks
+// (lib/daemon/include/staracc/daemon/start_checks.hpp): over every bad config below both exit 2
+// with the same words, and serve leaves nothing behind (no database made for a start that was never
+// going to run).
 TEST_F(Cli, CheckConfigRefusesEveryConfigServeRefusesWithTheSameWords) {
   namespace fs = std::filesystem;
   const fs::path dir = *dir_ / "matrix";

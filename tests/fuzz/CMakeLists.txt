@@ -36,15 +36,14 @@ foreach(t ${targets})
   staracc_target_settings(${exe})
 endforeach()
 
-# The config parser lives in the executable's sources; the query parser is internal
-# to the API, and the sample blocks to the store.
+# The config parser is the daemon library's; the query parser is internal to the API,
+# and the sample blocks to the store.
 if(STARACC_FUZZ)
   set(prefix fuzz)
 else()
   set(prefix replay)
 endif()
-target_sources(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src/config.cpp)
-target_include_directories(${prefix}_config PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
+target_link_libraries(${prefix}_config PRIVATE staracc::daemon)
 target_include_directories(${prefix}_query PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
 target_include_directories(${prefix}_blocks PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 # The decoder target reads the shipped CYGNSS NST dictionary: bit fields, calendar times.

@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <string>
 
-#include "config.hpp"
+#include "staracc/daemon/config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  (void)staracc::service::parse_config(std::string(reinterpret_cast<const char*>(data), size),
-                                       "fuzz.json");
+  (void)staracc::daemon::parse_config(std::string(reinterpret_cast<const char*>(data), size),
+                                      "fuzz.json");
   return 0;
 }

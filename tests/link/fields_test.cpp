@@ -246,7 +246,7 @@ namespace staracc::link {
 namespace {
 
 // Every counter of the decoder says what it counts: /metrics gives each its own HELP
-// line (service/src/links.cpp), and the API its key.
+// line (lib/daemon/src/links.cpp), and the API its key.
 TEST(Counters, EveryCounterHasItsOwnHelpText) {
   const auto counters = scalar_counters(LinkCounters{});
   EXPECT_GT(counters.size(), 20u);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "metrics.hpp"
+#include "staracc/daemon/metrics.hpp"
 
 #include <dirent.h>
 #include <sys/resource.h>
@@ -10,15 +10,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "commands.hpp"
 #include "staracc/analysis/catalogue.hpp"
 #include "staracc/report/json.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
-void write_build_info(api::Exposition& out, const mission::MissionDictionary& mission) {
+void write_build_info(api::Exposition& out, const std::string& version,
+                      const mission::MissionDictionary& mission) {
   out.family("staracc_build_info", "gauge", "The running build's version and mission, as labels.");
-  out.sample("staracc_build_info", {{"version", kVersion}, {"mission", mission.mission}}, 1);
+  out.sample("staracc_build_info", {{"version", version}, {"mission", mission.mission}}, 1);
 }
 
 namespace {
@@ -190,4 +190,4 @@ void write_orbit_figures(api::Exposition& out, const std::optional<store::JobRec
   write_figure_gauges(out, r);
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -26,7 +26,7 @@
 #include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 class StoreWriter {
  public:
@@ -132,4 +132,4 @@ class StoreWriter {
   double problem_since_ = 0;
 };
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 class Heartbeats {
  public:
@@ -47,4 +47,4 @@ void watchdog();
 
 }  // namespace systemd
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -17,14 +17,14 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
 #include "staracc/api/handler.hpp"
 #include "staracc/api/prometheus.hpp"
+#include "staracc/daemon/config.hpp"
+#include "staracc/daemon/store_writer.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/mission/dictionary.hpp"
-#include "store_writer.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 // Decoded samples queued for the store writer above which TCP links stop reading (the
 // stations wait) and the daemon is not ready (/readyz).
@@ -107,4 +107,4 @@ Result<std::size_t> recover_raw_archives(const ServeConfig& config,
                                          const mission::MissionDictionary& mission,
                                          StoreWriter& writer, LinkRegistry& registry);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

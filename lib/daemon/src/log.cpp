@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "log.hpp"
+#include "staracc/daemon/log.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 constexpr const char* kNames[] = {"debug", "info", "warning", "error"};
@@ -61,4 +61,4 @@ std::optional<LogFormat> parse_log_format(std::string_view name) {
   return std::nullopt;
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -15,7 +15,7 @@
 
 #include "staracc/core/result.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 class RawArchive {
  public:
@@ -59,4 +59,4 @@ std::string link_file_name(const std::string& link);
 // Every raw archive file under `dir`, in name order (oldest first within a link).
 std::vector<std::filesystem::path> raw_archive_files(const std::filesystem::path& dir);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "alert_threads.hpp"
+#include "staracc/daemon/alert_threads.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,11 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "log.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/daemon/log.hpp"
 #include "staracc/link/counters_json.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 // Sleeps `seconds` in short steps, so that a stop is seen at once; `each_step`, when
@@ -197,4 +197,4 @@ void WebhookThreads::stop() {
   threads_.clear();
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

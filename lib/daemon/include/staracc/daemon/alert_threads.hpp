@@ -17,12 +17,12 @@
 #include <thread>
 #include <vector>
 
-#include "links.hpp"
 #include "staracc/alerts/engine.hpp"
 #include "staracc/alerts/webhook.hpp"
+#include "staracc/daemon/links.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 // A log line per alert transition: opening and escalating as warnings, clearing as
 // information, updates at debug level.
@@ -78,4 +78,4 @@ class WebhookThreads {
   std::vector<std::thread> threads_;
 };
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

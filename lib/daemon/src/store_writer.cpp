@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "store_writer.hpp"
+#include "staracc/daemon/store_writer.hpp"
 
 #include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
 
-#include "log.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/daemon/log.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 StoreWriter::StoreWriter(std::string db, const mission::MissionDictionary& mission)
     : db_(std::move(db)), mission_(mission) {}
 
@@ -278,4 +278,4 @@ void StoreWriter::stop(double drain_s) {
   store_.reset();
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-// The watchdog's view of the daemon's loops (service/src/systemd.hpp): a loop that
-// stops beating is named, and one that beats again is not.
+// The watchdog's view of the daemon's loops (lib/daemon/include/staracc/daemon/systemd.hpp): a loop
+// that stops beating is named, and one that beats again is not.
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <thread>
 
-#include "systemd.hpp"
+#include "staracc/daemon/systemd.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 using namespace std::chrono_literals;
@@ -40,4 +40,4 @@ TEST(Systemd, OutsideSystemdThereIsNoWatchdogAndNotifyingDoesNothing) {
 }
 
 }  // namespace
-}  // namespace staracc::service
+}  // namespace staracc::daemon

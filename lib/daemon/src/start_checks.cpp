@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "start_checks.hpp"
+#include "staracc/daemon/start_checks.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <vector>
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 // A numeric address, as the links and the API take it (they resolve no names).
@@ -137,4 +137,4 @@ Result<StartPlan> check_before_start(const ServeConfig& c, PortCheck ports) {
   return StartPlan{std::move(mission).value(), std::move(settings).value()};
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

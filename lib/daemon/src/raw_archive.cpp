@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "raw_archive.hpp"
+#include "staracc/daemon/raw_archive.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -13,7 +13,7 @@
 
 #include "staracc/core/time.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace fs = std::filesystem;
 
 std::int64_t utc_day(double unix_seconds) {
@@ -117,4 +117,4 @@ std::vector<fs::path> raw_archive_files(const fs::path& dir) {
   return out;
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

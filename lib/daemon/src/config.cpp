@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "config.hpp"
+#include "staracc/daemon/config.hpp"
 
 #include <unistd.h>
 
@@ -12,7 +12,7 @@
 #include "staracc/alerts/rules.hpp"
 #include "staracc/store/store.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 Result<Endpoint> parse_endpoint(const std::string& text, const std::string& key) {
   const auto colon = text.rfind(':');
@@ -240,4 +240,4 @@ Result<ServeConfig> parse_config(const std::string& text, const std::string& pat
   return c;
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

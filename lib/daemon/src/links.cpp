@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "links.hpp"
+#include "staracc/daemon/links.hpp"
 
 #include <sys/socket.h>
 
@@ -14,14 +14,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "log.hpp"
-#include "raw_archive.hpp"
 #include "staracc/core/time.hpp"
+#include "staracc/daemon/log.hpp"
+#include "staracc/daemon/raw_archive.hpp"
 
 #include "staracc/link/counters_json.hpp"
 #include "staracc/store/store.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 namespace net = boost::asio;
@@ -979,4 +979,4 @@ unsigned short Links::udp_port() const {
   return impl_->udp_socket ? impl_->udp_socket->local_endpoint().port() : 0;
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "systemd.hpp"
+#include "staracc/daemon/systemd.hpp"
 
 #include <systemd/sd-daemon.h>
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 std::size_t Heartbeats::add(std::string name) {
   names_.push_back(std::move(name));
@@ -69,4 +69,4 @@ void stopping() { sd_notify(0, "STOPPING=1\nSTATUS=stopping: committing open dat
 void watchdog() { sd_notify(0, "WATCHDOG=1"); }
 
 }  // namespace systemd
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "config.hpp"
-#include "log.hpp"
 #include "staracc/alerts/rules.hpp"
 #include "staracc/api/handler.hpp"
 #include "staracc/core/result.hpp"
+#include "staracc/daemon/config.hpp"
+#include "staracc/daemon/log.hpp"
 #include "staracc/mission/dictionary.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 struct Settings {
   alerts::AlertConfig alerts;
@@ -36,4 +36,4 @@ std::string settings_summary(const Settings& settings);
 std::vector<std::string> restart_only_changes(const ServeConfig& running,
                                               const ServeConfig& loaded);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "settings.hpp"
+#include "staracc/daemon/settings.hpp"
 
 #include "staracc/api/auth.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 Result<Settings> settings_of(const ServeConfig& config, const mission::MissionDictionary& mission) {
   Settings s;
   s.alerts = alerts::default_alert_config(mission);
@@ -65,4 +65,4 @@ std::vector<std::string> restart_only_changes(const ServeConfig& running,
   return changed;
 }
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

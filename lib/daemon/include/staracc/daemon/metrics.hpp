@@ -13,10 +13,11 @@
 #include "staracc/store/jobs.hpp"
 #include "staracc/store/orbits.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 // staracc_build_info{version, mission} 1.
-void write_build_info(api::Exposition& out, const mission::MissionDictionary& mission);
+void write_build_info(api::Exposition& out, const std::string& version,
+                      const mission::MissionDictionary& mission);
 
 // As Prometheus's client libraries name them: process_resident_memory_bytes,
 // process_virtual_memory_bytes, process_cpu_seconds_total, process_open_fds,
@@ -42,4 +43,4 @@ inline constexpr std::size_t kCoveredOrbitLookback = 32;
 // complete. None when every one is partial.
 std::optional<store::JobRecord> newest_covered(const std::vector<store::JobRecord>& done);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

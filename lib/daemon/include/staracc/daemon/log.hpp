@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 enum class Level { kDebug, kInfo, kWarning, kError };
 enum class LogFormat { kText, kJson };
@@ -26,4 +26,4 @@ void log(Level level, const std::string& message);
 std::optional<Level> parse_level(std::string_view name);
 std::optional<LogFormat> parse_log_format(std::string_view name);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -9,7 +9,7 @@
 
 #include "staracc/core/result.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 struct Endpoint {
   std::string host;
@@ -65,4 +65,4 @@ Result<ServeConfig> parse_config(const std::string& text, const std::string& pat
 // URI), the drop and raw directories are directories.
 Result<void> check_paths(const ServeConfig& config);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// The daemon's config file (service/src/config.cpp; docs/operations.md): every setting
+// The daemon's config file (lib/daemon/src/config.cpp; docs/operations.md): every setting
 // reaches the config, and a bad one names the file and the key.
 
-#include "config.hpp"
+#include "staracc/daemon/config.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 TEST(Config, EverySettingReachesTheConfig) {
@@ -130,4 +130,4 @@ TEST(Config, AnIpv6AddressMayBeInBrackets) {
 }
 
 }  // namespace
-}  // namespace staracc::service
+}  // namespace staracc::daemon

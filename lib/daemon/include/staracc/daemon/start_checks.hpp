@@ -7,12 +7,12 @@
 
 #include <string>
 
-#include "config.hpp"
-#include "settings.hpp"
 #include "staracc/core/result.hpp"
+#include "staracc/daemon/config.hpp"
+#include "staracc/daemon/settings.hpp"
 #include "staracc/mission/dictionary.hpp"
 
-namespace staracc::service {
+namespace staracc::daemon {
 
 // Whether the ports are tried: a daemon already running with the config holds them
 // (a reload's check), so binding them would only say they are taken.
@@ -32,4 +32,4 @@ Result<StartPlan> check_before_start(const ServeConfig& config, PortCheck ports)
 // The addresses alone (the last step above).
 Result<void> check_addresses(const ServeConfig& config, PortCheck ports);
 
-}  // namespace staracc::service
+}  // namespace staracc::daemon

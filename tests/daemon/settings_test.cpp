@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // What a config sets up beyond the store and the links, and what a reload may change
-// (service/src/settings.cpp; docs/operations.md, SIGHUP).
+// (lib/daemon/src/settings.cpp; docs/operations.md, SIGHUP).
 
-#include "settings.hpp"
+#include "staracc/daemon/settings.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace staracc::service {
+namespace staracc::daemon {
 namespace {
 
 mission::MissionDictionary pujiang1() {
@@ -93,4 +93,4 @@ TEST(Settings, OnlyTheKeysARestartChangesAreNamedAsNeedingOne) {
 }
 
 }  // namespace
-}  // namespace staracc::service
+}  // namespace staracc::daemon
