@@ -47,9 +47,10 @@ target_compile_definitions(test_cli PRIVATE STARACC_BINARY="$<TARGET_FILE:starac
                            STARACC_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schema/missions"
                            STARACC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(test_cli staracc)
-# The daemon's library: its config parser, its settings and its systemd side.
+# The daemon's library: its config parser, its settings, its systemd side and the
+# Daemon itself.
 staracc_test(daemon SOURCES daemon/config_test.cpp daemon/settings_test.cpp
-                            daemon/heartbeats_test.cpp
+                            daemon/heartbeats_test.cpp daemon/daemon_test.cpp
              DEPS staracc::daemon)
 staracc_test(sim SOURCES sim/scenario_test.cpp DEPS staracc::sim)
 staracc_test(mission SOURCES mission/mission_test.cpp DEPS staracc::mission_methods nlohmann_json::nlohmann_json)

@@ -11,7 +11,7 @@ pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET GLOBAL libsystemd)
 staracc_module(daemon
   SOURCES src/config.cpp src/settings.cpp src/log.cpp src/systemd.cpp src/raw_archive.cpp
           src/store_writer.cpp src/links.cpp src/alert_threads.cpp src/metrics.cpp
-          src/start_checks.cpp
+          src/start_checks.cpp src/daemon.cpp
   PUBLIC_DEPS staracc::api staracc::jobs staracc::alerts staracc::store staracc::link
               staracc::report
   PRIVATE_DEPS Boost::headers Threads::Threads PkgConfig::LIBSYSTEMD)
