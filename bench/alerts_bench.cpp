@@ -68,7 +68,7 @@ void BM_DueDeliveriesWithABacklog(benchmark::State& state) {
   config.webhooks = {"http://127.0.0.1:9/a", "http://127.0.0.1:9/b"};
   const alerts::AlertEngine engine(config, mission);
   TempStore t;
-  link::LinkCounters bad, good;
+  telemetry::LinkCounters bad, good;
   bad.cadus = good.cadus = 1000;
   bad.crc_errors = 50;
   // Open and clear state.range(0) times: 2 notifications each to both URLs.

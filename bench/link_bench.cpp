@@ -17,7 +17,7 @@ namespace {
 
 using namespace staracc;
 
-struct NullSink : link::SampleSink {
+struct NullSink : telemetry::SampleSink {
   std::uint64_t n = 0;
   void attitude(std::size_t, const telemetry::AttitudeSample&) override { ++n; }
   void aux(std::size_t, const telemetry::AuxSample&) override { ++n; }

@@ -47,6 +47,6 @@ const std::vector<Migration>& migrations(sql::Dialect dialect) {
 staracc_module(store
   SOURCES src/names.cpp src/copy.cpp src/sql.cpp src/sqlite.cpp src/postgres.cpp src/store.cpp src/sql_samples.cpp src/sample_blocks.cpp src/sql_blocks.cpp src/sql_orbits.cpp src/sql_jobs.cpp
           src/sql_alerts.cpp src/sql_outbox.cpp ${MIGRATIONS_CPP}
-  PUBLIC_DEPS staracc::link staracc::analysis
-  PRIVATE_DEPS SQLite::SQLite3 PkgConfig::LIBPQ)
+  PUBLIC_DEPS staracc::telemetry staracc::mission staracc::analysis
+  PRIVATE_DEPS staracc::link SQLite::SQLite3 PkgConfig::LIBPQ)
 target_include_directories(staracc_store PRIVATE src)

@@ -113,7 +113,7 @@ std::optional<int> parse_ingest_flags(std::span<char* const> args, IngestFlags& 
 // store itself could not start it, so no later file would fare better.
 struct FileIngest {
   Result<nlohmann::json> summary;
-  link::LinkCounters counters;
+  telemetry::LinkCounters counters;
   bool store_failed = false;
 };
 
@@ -157,7 +157,7 @@ FileIngest ingest_file(store::Store& store, const mission::MissionDictionary& m,
     if (writer.value()->error()) break;
   }
   decoder.finish();
-  const link::LinkCounters& c = decoder.counters();
+  const telemetry::LinkCounters& c = decoder.counters();
   // A file that yields nothing was not this mission's downlink, or the dictionary
   // does not fit it: exit 1 saying which, never 0 with nothing stored.
   if (const auto no_samples = link::why_no_samples(c, m)) {
@@ -217,7 +217,7 @@ int ingest_command(std::span<char* const> args) {
   nlohmann::json summary = {{"database", store::redacted_location(f.db_path)},
                             {"mission", m.mission},
                             {"sources", nlohmann::json::array()}};
-  link::LinkCounters total;
+  telemetry::LinkCounters total;
   int status = kExitOk;
   std::vector<char> chunk(1 << 20);
   for (const std::string& file : f.files) {

@@ -16,6 +16,7 @@
 
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"
 #include "staracc/store/copy.hpp"
@@ -337,7 +338,7 @@ TEST_F(Engine, OrbitsOfAnOldArchiveAreBackfillAndNotPushedUnlessConfigured) {
 
 TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   const AlertEngine engine(config_, mission_);
-  link::LinkCounters bad;
+  telemetry::LinkCounters bad;
   bad.cadus = 1000;
   bad.crc_errors = 50;  // 5 %: above 1 %, below the critical 10 %
   auto r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", bad, unix_now());
@@ -376,7 +377,7 @@ TEST_F(Engine, OperatorsAcknowledgeAndShelveAndTheHistoryKeepsIt) {
   ASSERT_TRUE(store_->alerts().shelve(id, "ops-ben", now, "", now).value());  // unshelve
   EXPECT_EQ(store_->alerts().list(f).value().size(), 1u);
 
-  link::LinkCounters good;
+  telemetry::LinkCounters good;
   good.cadus = 1000;
   r = engine.on_link_ingest(store_->alerts(), "tcp-server 127.0.0.1:5000", good, unix_now());
   EXPECT_EQ(store::event_kind_name(r.value()[0].event.kind), "clear");
@@ -437,7 +438,7 @@ TEST_F(Engine, FailedJobsAndSilentLinksOpenAndClear) {
 
 TEST(LinkIngests, AnIngestEndsAtTheWindowOrWhenTheLinkGoesQuiet) {
   LinkIngests ingests(1000);
-  link::LinkCounters c;
+  telemetry::LinkCounters c;
   auto tick = [&](std::uint64_t cadus, std::uint64_t crc) {
     c.cadus += cadus;
     c.crc_errors += crc;

@@ -124,7 +124,7 @@ TEST_F(Webhooks, AReceiverDownThenSlowThenUpGetsEveryNotificationOncePerKey) {
   const AlertEngine engine(config, mission);
   double now = 2e9;
   // Three links out of limits and one back: four notifications.
-  link::LinkCounters bad, good;
+  telemetry::LinkCounters bad, good;
   bad.cadus = good.cadus = 1000;
   bad.crc_errors = 30;
   for (const char* l : {"a", "b", "c"})
@@ -234,7 +234,7 @@ TEST_F(Webhooks, ANotificationUndeliveredPastTheLimitExpiresVisibly) {
   config.webhooks = {"http://127.0.0.1:" + std::to_string(free_port()) + "/"};
   config.delivery = {0.2, 1, 60, 600, ""};
   const AlertEngine engine(config, mission);
-  link::LinkCounters bad;
+  telemetry::LinkCounters bad;
   bad.cadus = 100;
   bad.crc_errors = 50;
   ASSERT_TRUE(engine.on_link_ingest(store_->alerts(), "a", bad, 2e9).ok());
@@ -254,7 +254,7 @@ TEST_F(Webhooks, OneUrlsNotificationsDoNotWaitForAnothers) {
   config.webhooks = {down, up};
   config.delivery = {0.2, 60, 300, 7 * 86400.0, ""};
   const AlertEngine engine(config, mission);
-  link::LinkCounters bad;
+  telemetry::LinkCounters bad;
   bad.cadus = 100;
   bad.crc_errors = 50;
   for (const char* l : {"a", "b", "c"})

@@ -18,6 +18,7 @@
 #include "staracc/csv/samples_csv.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/link/counters_json.hpp"
+#include "staracc/link/decoder.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/sim/archive.hpp"
 #include "test_missions.hpp"
@@ -42,7 +43,7 @@ using nlohmann::json;
 struct Prepared {
   std::filesystem::path dir;
   std::string db;  // its location (tests/support/test_store.hpp)
-  link::LinkCounters counters;
+  telemetry::LinkCounters counters;
 };
 
 // A directory removed when the test program ends.
@@ -52,8 +53,8 @@ struct TempDir {
 };
 
 // A simulated scenario into the store's mission as the file `name`: the link counters.
-link::LinkCounters ingest(store::Store& store, const mission::MissionDictionary& mission,
-                          const sim::Scenario& sc, const std::string& name) {
+telemetry::LinkCounters ingest(store::Store& store, const mission::MissionDictionary& mission,
+                               const sim::Scenario& sc, const std::string& name) {
   const sim::SimulatedData d = sim::simulate(sc);
   std::vector<std::uint8_t> bytes;
   sim::write_archive(d, mission, {}, [&](std::span<const std::uint8_t> b) {
@@ -130,8 +131,9 @@ class Service : public ServiceView {
     store_.reset();
     std::filesystem::remove_all(dir_);
   }
-  store::Store& store() override { return replica_ ? *replica_ : *store_; }
-  store::Store& primary_store() override { return *store_; }
+  Result<store::Store*> connection(bool primary) override {
+    return primary || !replica_ ? &*store_ : &*replica_;
+  }
   // Reads from now on from another copy of the prepared store, as from a replica
   // that has not caught up.
   void read_from_replica() {
@@ -1210,12 +1212,16 @@ TEST_F(Api, AStoreThatFailsIsA500NotANotFound) {
   EXPECT_EQ(post("/api/v1/orbits/1/reprocess").status, 500);
 }
 
-// A service whose store cannot be opened: what every endpoint meets when the disk fails.
+// A service whose store cannot be opened: what every endpoint meets when the file is
+// damaged (`kind` kCorrupt: a 500) or the disk or the server is away (kUnavailable: a
+// 503, try again).
 class BrokenService : public ServiceView {
  public:
-  store::Store& store() override {
-    throw std::runtime_error("/var/lib/secret/staracc.db: disk I/O error");
+  explicit BrokenService(ErrorKind kind = ErrorKind::kCorrupt) : kind_(kind) {}
+  Result<store::Store*> connection(bool) override {
+    return make_error(kind_, "/var/lib/secret/staracc.db: database disk image is malformed");
   }
+  ErrorKind kind_;
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override { return {}; }
   std::string metrics_text() const override { return ""; }
@@ -1232,7 +1238,7 @@ TEST(ApiFailure, A500NamesARequestIdThatTheLogCarriesAndNoLibraryText) {
   EXPECT_NE(r.body.find("r1-42"), std::string::npos) << r.body;
   ASSERT_EQ(broken.errors.size(), 1u);
   EXPECT_NE(broken.errors[0].find("r1-42"), std::string::npos);
-  EXPECT_NE(broken.errors[0].find("disk I/O error"), std::string::npos);
+  EXPECT_NE(broken.errors[0].find("malformed"), std::string::npos);
   // Without an id from the server, one is made up.
   const Response again = handle_request({"GET", "/api/v1/jobs", "", "", ""}, broken, {});
   EXPECT_EQ(again.status, 500);
@@ -1243,6 +1249,24 @@ TEST(ApiFailure, A500NamesARequestIdThatTheLogCarriesAndNoLibraryText) {
   EXPECT_NE(health.body.find("the store cannot be opened"), std::string::npos) << health.body;
   EXPECT_EQ(health.body.find("/var/lib"), std::string::npos) << health.body;
   EXPECT_NE(broken.errors.back().find("/var/lib/secret/staracc.db"), std::string::npos);
+}
+
+// A store that cannot be reached now (a PostgreSQL restart, a disk away) is a 503 the
+// client may try again, for reads and writes alike; its text stays in the log.
+TEST(ApiFailure, AStoreThatCannotBeReachedIsA503WithRetryAfter) {
+  BrokenService away(ErrorKind::kUnavailable);
+  ApiOptions o;
+  o.access.tokens = {{"admin", Role::kAdmin, "admin-token-0123456789"}};
+  for (const auto& [method, target] :
+       {std::pair{"GET", "/api/v1/orbits"}, std::pair{"GET", "/api/v1/alerts/1"},
+        std::pair{"POST", "/api/v1/orbits/1/reprocess"}}) {
+    const Response r =
+        handle_request({method, target, "", "Bearer admin-token-0123456789", ""}, away, o);
+    EXPECT_EQ(r.status, 503) << method << " " << target << ": " << r.body;
+    EXPECT_EQ(header(r, "Retry-After"), "5") << target;
+    EXPECT_EQ(r.body.find("/var/lib"), std::string::npos) << r.body;
+  }
+  EXPECT_EQ(handle_request({"GET", "/healthz", "", "", ""}, away, {}).status, 503);
 }
 
 TEST_F(Api, TheOpenApiDocumentParsesAndEveryPathInItIsServed) {

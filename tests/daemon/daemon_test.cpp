@@ -48,20 +48,35 @@ TEST_F(DaemonTest, ANewDaemonIsHealthyAndSaysSoInItsStatusAndMetrics) {
   EXPECT_TRUE(d.links().empty());
 }
 
+// A store that cannot be reached is an error of its kind for the API to answer (503),
+// and the status line and /metrics say so instead of throwing.
+TEST_F(DaemonTest, AStoreThatCannotBeOpenedIsAnErrorNotAnException) {
+  ServeConfig gone = config_;
+  gone.db = (dir_ / "gone" / "d.db").string();
+  Daemon d(gone, mission_, alerts::default_alert_config(mission_), "1");
+  const auto c = d.connection(false);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().find("d.db"), std::string::npos) << c.error();
+  EXPECT_EQ(d.status_line(), "links: none; the store cannot be opened");
+  const std::string m = d.metrics_text();
+  EXPECT_NE(m.find("staracc_build_info"), std::string::npos);
+  EXPECT_EQ(m.find("staracc_jobs{"), std::string::npos) << m;  // absent, not 0
+}
+
 // Each thread has its own connection to the store; the reads go to the replica the
 // config names, the writes to the primary.
 TEST_F(DaemonTest, EachThreadHasItsOwnConnectionAndReadsGoToTheReplica) {
   Daemon d(config_, mission_, alerts::default_alert_config(mission_), "1");
-  store::Store* mine = &d.store();
+  store::Store* mine = d.connection(false).value();
   store::Store* other = nullptr;
-  std::thread([&] { other = &d.store(); }).join();
+  std::thread([&] { other = d.connection(false).value(); }).join();
   EXPECT_NE(mine, other);
-  EXPECT_EQ(mine, &d.store());  // the same thread, the same connection
+  EXPECT_EQ(mine, d.connection(false).value());  // the same thread, the same connection
   ServeConfig replicated = config_;
   replicated.read_db = (dir_ / "replica.db").string();
   ASSERT_TRUE(store::Store::open(replicated.read_db, mission_).ok());
   Daemon r(replicated, mission_, alerts::default_alert_config(mission_), "1");
-  EXPECT_NE(&r.store(), &r.primary_store());
+  EXPECT_NE(r.connection(false).value(), r.connection(true).value());
   const auto unknown = r.mission_store("No-Such-Mission", false);
   EXPECT_FALSE(unknown.ok());
 }

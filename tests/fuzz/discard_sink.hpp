@@ -7,7 +7,7 @@
 
 namespace staracc::fuzz {
 
-struct DiscardSink : link::SampleSink {
+struct DiscardSink : telemetry::SampleSink {
   void attitude(std::size_t, const telemetry::AttitudeSample&) override {}
   void aux(std::size_t, const telemetry::AuxSample&) override {}
   void orbit_angles(std::size_t, const telemetry::OrbitAngles&) override {}

@@ -36,7 +36,7 @@ class Service : public staracc::api::ServiceView {
   explicit Service(const fs::path& dir)
       : mission_(staracc::mission::default_mission().value()),
         store_(staracc::store::Store::open((dir / "h.db").string(), mission_).value()) {}
-  staracc::store::Store& store() override { return store_; }
+  staracc::Result<staracc::store::Store*> connection(bool) override { return &store_; }
   const staracc::mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<staracc::api::LinkStatus> links() const override { return {}; }
   std::string metrics_text() const override { return ""; }

@@ -16,6 +16,7 @@
 #include "staracc/api/handler.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/link/counters_json.hpp"
+#include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
 
 namespace {
@@ -42,7 +43,7 @@ class Service : public staracc::api::ServiceView {
     while (jobs.run_next().value()) {
     }
   }
-  staracc::store::Store& store() override { return *store_; }
+  staracc::Result<staracc::store::Store*> connection(bool) override { return &*store_; }
   const staracc::mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<staracc::api::LinkStatus> links() const override {
     return {{"tcp-server 127.0.0.1:7000", staracc::api::LinkKind::kTcpServer,

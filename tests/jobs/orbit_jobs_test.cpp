@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "staracc/core/time.hpp"
+#include "staracc/link/decoder.hpp"
 #include "staracc/link/encoder.hpp"
 #include "staracc/sim/archive.hpp"
 #include "staracc/sim/scenario.hpp"

@@ -79,7 +79,7 @@ TEST_F(StoreTest, SamplesReadBackBitIdenticalToWhatWasDecoded) {
   ASSERT_TRUE(s.ok());
   const auto bytes = archive(0.05, 1);
   // Decode once more into memory to know exactly what the packets held.
-  struct Keep : link::SampleSink {
+  struct Keep : telemetry::SampleSink {
     std::vector<telemetry::AttitudeSample> aps;
     std::vector<telemetry::DualSample> dual_;
     void attitude(std::size_t u, const telemetry::AttitudeSample& a) override {

@@ -103,13 +103,13 @@ Result<Transitions> AlertEngine::on_outcome(
 
 Result<Transitions> AlertEngine::on_link_ingest(store::AlertRepository& alerts,
                                                 const std::string& link,
-                                                const link::LinkCounters& c,
+                                                const telemetry::LinkCounters& c,
                                                 double now_unix) const {
   std::vector<Observation> obs;
   if (c.cadus > 0)
     obs.push_back({"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus), ""});
   std::uint64_t lost = 0;
-  for (const link::VcCounters& vc : c.vc) lost += vc.frames_lost;
+  for (const telemetry::VcCounters& vc : c.vc) lost += vc.frames_lost;
   obs.push_back({"link_lost_frames", link, "", double(lost), ""});
   return observe(alerts, obs, std::nullopt, false, now_unix);
 }
@@ -127,13 +127,13 @@ Result<Transitions> AlertEngine::on_link_archive(store::AlertRepository& alerts,
                  now_unix);
 }
 
-std::vector<std::pair<std::string, link::LinkCounters>> LinkIngests::update(
-    const std::vector<std::pair<std::string, link::LinkCounters>>& totals) {
-  std::vector<std::pair<std::string, link::LinkCounters>> ended;
+std::vector<std::pair<std::string, telemetry::LinkCounters>> LinkIngests::update(
+    const std::vector<std::pair<std::string, telemetry::LinkCounters>>& totals) {
+  std::vector<std::pair<std::string, telemetry::LinkCounters>> ended;
   for (const auto& [name, total] : totals) {
     Link& l = links_[name];
     if (total.cadus < l.seen.cadus) l.seen = {};  // the counters started again
-    link::LinkCounters delta = total;
+    telemetry::LinkCounters delta = total;
     delta -= l.seen;
     l.seen = total;
     l.pending += delta;

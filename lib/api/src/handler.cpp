@@ -622,12 +622,12 @@ Result<std::unique_ptr<MissionView>> view_of(const Query& q, ServiceView& s) {
 Response health_reply(ServiceView& s, bool readiness) {
   ServiceHealth h = s.health();
   json body = json::object();
-  try {
-    body["schema_version"] = s.store().schema_version();
-  } catch (const std::exception& e) {
+  if (const auto store = s.connection(false)) {
+    body["schema_version"] = store.value()->schema_version();
+  } else {
     // The store cannot even be opened: the daemon cannot make progress. The reason,
     // with its path, goes to the log; the client, unauthenticated, gets none of it.
-    s.log_error(std::string("healthz: ") + e.what());
+    s.log_error("healthz: " + store.error());
     h.failing.emplace_back("the store cannot be opened (the log says why)");
   }
   json problems = json::array();
@@ -828,6 +828,10 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
 }
 
 }  // namespace
+
+store::Store& ServiceView::store() { return *from_store(connection(false), "the store"); }
+
+store::Store& ServiceView::primary_store() { return *from_store(connection(true), "the store"); }
 
 Result<store::Store*> ServiceView::mission_store(const std::string& mission, bool primary) {
   (void)primary;

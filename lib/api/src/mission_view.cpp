@@ -44,10 +44,11 @@ Result<std::unique_ptr<MissionView>> MissionView::open(ServiceView& service,
       new MissionView(service, mission, *read.value(), std::move(dictionary).value()));
 }
 
-store::Store& MissionView::primary_store() {
-  auto primary = service_.mission_store(mission_, true);
-  if (!primary) throw store_failure("mission " + mission_, primary.failure());
-  return *primary.value();
+Result<store::Store*> MissionView::connection(bool primary) {
+  if (!primary) return read_;
+  auto store = service_.mission_store(mission_, true);
+  if (!store) return store.failure().in("mission " + mission_ + ": ");
+  return store;
 }
 
 }  // namespace staracc::api

@@ -20,8 +20,7 @@ class MissionView final : public ServiceView {
   static Result<std::unique_ptr<MissionView>> open(ServiceView& service,
                                                    const std::string& mission);
 
-  store::Store& store() override { return *read_; }
-  store::Store& primary_store() override;
+  Result<store::Store*> connection(bool primary) override;
   const mission::MissionDictionary& mission() const override { return *dictionary_; }
   std::vector<LinkStatus> links() const override { return {}; }
   std::string metrics_text() const override { return service_.metrics_text(); }

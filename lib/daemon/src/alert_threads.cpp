@@ -118,7 +118,7 @@ void watch_links_on(store::AlertRepository& store, const store::Store& connectio
     const std::shared_ptr<const alerts::AlertEngine> rules = engine();
     ingests.set_window(rules->config().link_window_cadus);
     const double now = unix_now();
-    std::vector<std::pair<std::string, link::LinkCounters>> totals;
+    std::vector<std::pair<std::string, telemetry::LinkCounters>> totals;
     const auto entries = registry.entries();
     totals.reserve(entries.size());
     for (const LinkRegistry::Entry& e : entries) totals.emplace_back(e.name, e.counters);

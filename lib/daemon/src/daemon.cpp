@@ -2,7 +2,6 @@
 #include "staracc/daemon/daemon.hpp"
 
 #include <map>
-#include <stdexcept>
 
 #include "staracc/api/prometheus.hpp"
 #include "staracc/core/time.hpp"
@@ -35,12 +34,6 @@ Result<store::Store*> thread_store(const std::string& db, const std::string& mis
   return &it->second;
 }
 
-store::Store& thread_store_or_throw(const std::string& db, const std::string& mission) {
-  auto s = thread_store(db, mission);
-  if (!s) throw std::runtime_error(s.error());
-  return *s.value();
-}
-
 // One gauge family by a label; a store that cannot be read leaves the family out (a
 // series that is absent, not a false zero) and says so in the log.
 template <class Enum>
@@ -59,6 +52,46 @@ void gauges(api::Exposition& out, const char* name, const char* help, const char
   }
 }
 
+// The families read from the store: jobs, open alerts, deliveries, the orbit
+// counter's events and the figures of the newest orbit with a complete result.
+void write_store_metrics(api::Exposition& out, store::Store& st) {
+  using store::JobState;
+  gauges(out, "staracc_jobs", "Per-orbit jobs by state.", "state",
+         {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed},
+         store::job_state_name, st.jobs().counts());
+  gauges(out, "staracc_alerts_open", "Open alerts (acknowledged and shelved included) by severity.",
+         "severity", {store::Severity::kWarning, store::Severity::kCritical}, store::severity_name,
+         st.alerts().open_counts());
+  gauges(out, "staracc_alert_deliveries", "Webhook notifications by state.", "state",
+         {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
+          store::DeliveryState::kExpired},
+         store::delivery_state_name, st.outbox().counts());
+  if (auto events = st.orbits().counter_events()) {
+    std::map<store::CounterEventKind, double> by_kind;
+    for (const store::CounterEvent& e : events.value()) ++by_kind[e.kind];
+    out.family("staracc_orbit_numbering_events_total", "counter",
+               "Orbits where the on-board orbit counter did not count on (docs/store.md): "
+               "back (a reset), repeat (a number seen at another time), jump.");
+    for (const auto kind : {store::CounterEventKind::kBack, store::CounterEventKind::kRepeat,
+                            store::CounterEventKind::kJump}) {
+      out.sample("staracc_orbit_numbering_events_total",
+                 {{"kind", store::counter_event_name(kind)}}, by_kind[kind]);
+    }
+  } else {
+    log(Level::kError, "metrics: the orbit counter's events: " + events.error());
+  }
+  if (auto latest = st.jobs().latest_done(kCoveredOrbitLookback)) {
+    const std::optional<store::JobRecord> job = newest_covered(latest.value());
+    std::optional<store::OrbitRecord> orbit;
+    if (job) {
+      if (auto o = st.orbits().find(job->orbit_id)) orbit = o.value();
+    }
+    write_orbit_figures(out, job, orbit);
+  } else {
+    log(Level::kError, "metrics: the latest orbit's figures: " + latest.error());
+  }
+}
+
 }  // namespace
 
 Daemon::Daemon(ServeConfig config, mission::MissionDictionary mission, alerts::AlertConfig alerts,
@@ -73,10 +106,8 @@ const std::string& Daemon::read_db() const {
   return config_.read_db.empty() ? config_.db : config_.read_db;
 }
 
-store::Store& Daemon::store() { return thread_store_or_throw(read_db(), mission_.mission); }
-
-store::Store& Daemon::primary_store() {
-  return thread_store_or_throw(config_.db, mission_.mission);
+Result<store::Store*> Daemon::connection(bool primary) {
+  return thread_store(primary ? config_.db : read_db(), mission_.mission);
 }
 
 Result<store::Store*> Daemon::mission_store(const std::string& mission, bool primary) {
@@ -119,7 +150,9 @@ std::string Daemon::status_line() const {
     links += std::to_string(n) + " " + state;
   }
   std::string line = "links: " + (links.empty() ? std::string("none") : links);
-  store::Store& st = thread_store_or_throw(config_.db, mission_.mission);
+  const auto connected = thread_store(config_.db, mission_.mission);
+  if (!connected) return line + "; the store cannot be opened";
+  store::Store& st = *connected.value();
   if (auto jobs = st.jobs().counts()) {
     const auto q = jobs.value().find(store::JobState::kQueued);
     line += "; jobs queued: " + std::to_string(q == jobs.value().end() ? 0 : q->second);
@@ -137,17 +170,9 @@ std::string Daemon::metrics_text() const {
   write_build_info(out, version_, mission_);
   write_process_metrics(out, started_unix_);
   registry_.write_metrics(out);
-  store::Store& st = thread_store_or_throw(config_.db, mission_.mission);
-  using store::JobState;
-  gauges(out, "staracc_jobs", "Per-orbit jobs by state.", "state",
-         {JobState::kQueued, JobState::kRunning, JobState::kDone, JobState::kFailed},
-         store::job_state_name, st.jobs().counts());
   out.family("staracc_job_duration_seconds", "summary", "Time spent running orbit jobs.")
       .sample("staracc_job_duration_seconds_sum", job_seconds_.load())
       .sample("staracc_job_duration_seconds_count", static_cast<double>(jobs_run_.load()));
-  gauges(out, "staracc_alerts_open", "Open alerts (acknowledged and shelved included) by severity.",
-         "severity", {store::Severity::kWarning, store::Severity::kCritical}, store::severity_name,
-         st.alerts().open_counts());
   if (const StoreWriter* w = writer_.load()) {
     out.family("staracc_store_backlog_samples", "gauge",
                "Decoded samples waiting for the store writer.")
@@ -166,33 +191,11 @@ std::string Daemon::metrics_text() const {
   out.family("staracc_health_not_ready", "gauge",
              "What keeps it from taking more work, beyond the failing (/readyz).")
       .sample("staracc_health_not_ready", static_cast<double>(h.not_ready.size()));
-  gauges(out, "staracc_alert_deliveries", "Webhook notifications by state.", "state",
-         {store::DeliveryState::kPending, store::DeliveryState::kDelivered,
-          store::DeliveryState::kExpired},
-         store::delivery_state_name, st.outbox().counts());
-  if (auto events = st.orbits().counter_events()) {
-    std::map<store::CounterEventKind, double> by_kind;
-    for (const store::CounterEvent& e : events.value()) ++by_kind[e.kind];
-    out.family("staracc_orbit_numbering_events_total", "counter",
-               "Orbits where the on-board orbit counter did not count on (docs/store.md): "
-               "back (a reset), repeat (a number seen at another time), jump.");
-    for (const auto kind : {store::CounterEventKind::kBack, store::CounterEventKind::kRepeat,
-                            store::CounterEventKind::kJump}) {
-      out.sample("staracc_orbit_numbering_events_total",
-                 {{"kind", store::counter_event_name(kind)}}, by_kind[kind]);
-    }
+  // Without the store its families are left out (absent series, not false zeros).
+  if (const auto connected = thread_store(config_.db, mission_.mission)) {
+    write_store_metrics(out, *connected.value());
   } else {
-    log(Level::kError, "metrics: the orbit counter's events: " + events.error());
-  }
-  if (auto latest = st.jobs().latest_done(kCoveredOrbitLookback)) {
-    const std::optional<store::JobRecord> job = newest_covered(latest.value());
-    std::optional<store::OrbitRecord> orbit;
-    if (job) {
-      if (auto o = st.orbits().find(job->orbit_id)) orbit = o.value();
-    }
-    write_orbit_figures(out, job, orbit);
-  } else {
-    log(Level::kError, "metrics: the latest orbit's figures: " + latest.error());
+    log(Level::kError, "metrics: " + connected.error());
   }
   return out.text();
 }

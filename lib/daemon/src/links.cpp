@@ -19,6 +19,7 @@
 #include "staracc/daemon/raw_archive.hpp"
 
 #include "staracc/link/counters_json.hpp"
+#include "staracc/link/decoder.hpp"
 #include "staracc/store/store.hpp"
 
 namespace staracc::daemon {
@@ -52,7 +53,7 @@ void LinkRegistry::update(const std::string& name, api::LinkKind kind, api::Link
   e.state = state;
 }
 
-void LinkRegistry::add_counters(const std::string& name, const link::LinkCounters& delta,
+void LinkRegistry::add_counters(const std::string& name, const telemetry::LinkCounters& delta,
                                 bool data) {
   const std::lock_guard lock(mutex_);
   Entry& e = entry(name);
@@ -119,7 +120,7 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
 
 namespace {
 
-api::LinkCountersAt counters_at(const link::LinkCounters& c, double now) {
+api::LinkCountersAt counters_at(const telemetry::LinkCounters& c, double now) {
   return {now,
           c.bytes,
           c.cadus,
@@ -231,23 +232,23 @@ void LinkRegistry::write_metrics(api::Exposition& out) const {
   struct VcMetric {
     const char* name;
     const char* help;
-    std::uint64_t link::VcCounters::*field;
+    std::uint64_t telemetry::VcCounters::*field;
   };
   for (const VcMetric& m : {
            VcMetric{"staracc_link_vc_frames_total", "Good frames per virtual channel.",
-                    &link::VcCounters::frames},
+                    &telemetry::VcCounters::frames},
            VcMetric{"staracc_link_vc_gaps_total", "Jumps in a virtual channel's frame count.",
-                    &link::VcCounters::gaps},
+                    &telemetry::VcCounters::gaps},
            VcMetric{"staracc_link_frames_lost_total", "Frames missing in those jumps.",
-                    &link::VcCounters::frames_lost},
+                    &telemetry::VcCounters::frames_lost},
            VcMetric{"staracc_link_packets_broken_total",
                     "Packets dropped because a frame gap cut them.",
-                    &link::VcCounters::packets_broken},
+                    &telemetry::VcCounters::packets_broken},
        }) {
     out.family(m.name, "counter", m.help);
     for (const Entry& e : entries_) {
       for (std::size_t v = 0; v < e.counters.vc.size(); ++v) {
-        const link::VcCounters& x = e.counters.vc[v];
+        const telemetry::VcCounters& x = e.counters.vc[v];
         if (x.frames == 0 && x.gaps == 0) continue;
         out.sample(m.name, {{"link", e.name}, {"vc", std::to_string(v)}},
                    static_cast<double>(x.*m.field));
@@ -356,12 +357,12 @@ class Feed {
     const auto cp = checkpoint(/*closed=*/true);
     writer_.write(id_, std::move(s), cp);
     report();
-    link::LinkCounters total = before_;
+    telemetry::LinkCounters total = before_;
     total += decoder_->counters();
     return writer_.finish(id_, total);
   }
 
-  const link::LinkCounters& counters() const { return decoder_->counters(); }
+  const telemetry::LinkCounters& counters() const { return decoder_->counters(); }
 
  private:
   Feed(StoreWriter& w, const mission::MissionDictionary& m, LinkRegistry& r, Options o)
@@ -432,9 +433,9 @@ class Feed {
   }
 
   void report() {
-    const link::LinkCounters& now = decoder_->counters();
+    const telemetry::LinkCounters& now = decoder_->counters();
     if (now.bytes == reported_.bytes) return;
-    link::LinkCounters delta = now;
+    telemetry::LinkCounters delta = now;
     delta -= reported_;
     // Data is a CADU, or for level-0 input a packet, not bytes alone (garbage).
     const bool data = now.cadus != reported_.cadus || now.packets != reported_.packets ||
@@ -476,7 +477,7 @@ class Feed {
   std::chrono::steady_clock::time_point next_try_{};
   StoreWriter::FeedId id_ = 0;
   std::uint64_t handed_offset_ = 0;
-  link::LinkCounters reported_, before_;
+  telemetry::LinkCounters reported_, before_;
 };
 
 // Pushes a file into a feed a megabyte at a time until its end or `stop`. When the
@@ -869,7 +870,7 @@ struct Links::Impl {
       if (in.bad()) {
         failure = "reading the file failed part way";
       }
-      const link::LinkCounters counters = feed->counters();
+      const telemetry::LinkCounters counters = feed->counters();
       auto pending = feed->finish();
       // Until every sample is stored, or a stop: then the file stays where it is.
       while (pending.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {

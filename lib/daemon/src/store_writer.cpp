@@ -131,7 +131,7 @@ void StoreWriter::write(FeedId feed, store::SampleBatch batch,
 }
 
 std::future<Result<store::IngestSummary>> StoreWriter::finish(
-    FeedId feed, link::LinkCounters counters, std::optional<store::RawCheckpoint> checkpoint) {
+    FeedId feed, telemetry::LinkCounters counters, std::optional<store::RawCheckpoint> checkpoint) {
   auto done = std::make_shared<std::promise<Result<store::IngestSummary>>>();
   auto future = done->get_future();
   push({feed, Finish{counters, std::move(checkpoint), done}});

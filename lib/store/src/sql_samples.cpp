@@ -358,7 +358,7 @@ class SqlIngestWriter final : public IngestWriter {
     return {};
   }
 
-  Result<IngestSummary> finish(const link::LinkCounters& counters) override {
+  Result<IngestSummary> finish(const telemetry::LinkCounters& counters) override {
     IngestState& w = *w_;
     if (!w.store_pending()) {
       fail(*w.error);

@@ -14,8 +14,9 @@
 #include "staracc/alerts/evaluate.hpp"
 #include "staracc/alerts/rules.hpp"
 #include "staracc/core/result.hpp"
-#include "staracc/link/decoder.hpp"
 #include "staracc/store/store.hpp"
+#include "staracc/telemetry/link_counters.hpp"
+#include "staracc/telemetry/sample_sink.hpp"
 
 namespace staracc::alerts {
 
@@ -47,7 +48,8 @@ class AlertEngine {
                                  const std::function<Result<void>()>& store_outcome) const;
   // The counters of one ingest of a link against the link rules.
   Result<Transitions> on_link_ingest(store::AlertRepository& alerts, const std::string& link,
-                                     const link::LinkCounters& counters, double now_unix) const;
+                                     const telemetry::LinkCounters& counters,
+                                     double now_unix) const;
   // How long a connected live link has received nothing (0 when it is not connected
   // or receiving).
   Result<Transitions> on_link_silence(store::AlertRepository& alerts, const std::string& link,
@@ -79,17 +81,17 @@ class LinkIngests {
   explicit LinkIngests(std::uint64_t window_cadus) : window_(window_cadus) {}
   // The window of the ingests from now on (a reload); open windows keep what they hold.
   void set_window(std::uint64_t window_cadus) { window_ = window_cadus; }
-  std::vector<std::pair<std::string, link::LinkCounters>> update(
-      const std::vector<std::pair<std::string, link::LinkCounters>>& totals);
+  std::vector<std::pair<std::string, telemetry::LinkCounters>> update(
+      const std::vector<std::pair<std::string, telemetry::LinkCounters>>& totals);
   // The open window of a link, to persist it; and one restored at start.
-  const link::LinkCounters& pending(const std::string& link) { return links_[link].pending; }
-  void restore(const std::string& link, const link::LinkCounters& pending) {
+  const telemetry::LinkCounters& pending(const std::string& link) { return links_[link].pending; }
+  void restore(const std::string& link, const telemetry::LinkCounters& pending) {
     links_[link].pending = pending;
   }
 
  private:
   struct Link {
-    link::LinkCounters seen, pending;
+    telemetry::LinkCounters seen, pending;
   };
   std::uint64_t window_;
   std::map<std::string, Link> links_;

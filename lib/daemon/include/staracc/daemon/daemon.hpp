@@ -29,8 +29,7 @@ class Daemon : public api::ServiceView {
 
   // api::ServiceView: each thread's own connection to the store (the replica's for
   // reads, where the config names one), and what the daemon knows of itself.
-  store::Store& store() override;
-  store::Store& primary_store() override;
+  Result<store::Store*> connection(bool primary) override;
   Result<store::Store*> mission_store(const std::string& mission, bool primary) override;
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<api::LinkStatus> links() const override;

@@ -37,7 +37,7 @@ class LinkRegistry {
     std::string name;
     api::LinkKind kind = api::LinkKind::kFile;
     api::LinkState state = api::LinkState::kIdle;
-    link::LinkCounters counters;
+    telemetry::LinkCounters counters;
     std::string last_data_time;
     double state_since = 0;           // unix seconds: when the state last changed
     double last_data = 0;             // unix seconds: when CADUs last arrived (0: never)
@@ -51,7 +51,7 @@ class LinkRegistry {
   };
   // A link's entry, made on first use.
   void update(const std::string& name, api::LinkKind kind, api::LinkState state);
-  void add_counters(const std::string& name, const link::LinkCounters& delta, bool data);
+  void add_counters(const std::string& name, const telemetry::LinkCounters& delta, bool data);
   void accept_error(const std::string& name, const std::string& what);
   // The link's raw archive cannot be written (`why`), or can again (empty).
   void archive_failing(const std::string& name, const std::string& why);

@@ -47,7 +47,7 @@ class StoreWriter {
   // Ends a source. The future holds its summary once every batch of the source is
   // stored, or an error when the writer was stopped first.
   std::future<Result<store::IngestSummary>> finish(
-      FeedId feed, link::LinkCounters counters,
+      FeedId feed, telemetry::LinkCounters counters,
       std::optional<store::RawCheckpoint> checkpoint = std::nullopt);
 
   // Samples queued and not yet stored; feeds that can wait (TCP) pause reading above
@@ -76,7 +76,7 @@ class StoreWriter {
     std::optional<store::RawCheckpoint> checkpoint;
   };
   struct Finish {
-    link::LinkCounters counters;
+    telemetry::LinkCounters counters;
     std::optional<store::RawCheckpoint> checkpoint;
     std::shared_ptr<std::promise<Result<store::IngestSummary>>> done;
   };

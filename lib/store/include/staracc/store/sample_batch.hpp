@@ -10,7 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "staracc/link/decoder.hpp"
+#include "staracc/telemetry/link_counters.hpp"
+#include "staracc/telemetry/sample_sink.hpp"
 
 namespace staracc::store {
 
@@ -42,7 +43,7 @@ struct RawCheckpoint {
 };
 
 // A SampleSink that appends to a batch; take() hands the batch over and starts anew.
-class BatchSink : public link::SampleSink {
+class BatchSink : public telemetry::SampleSink {
  public:
   void attitude(std::size_t unit, const telemetry::AttitudeSample& s) override {
     batch_.attitude.emplace_back(unit, s);

@@ -16,9 +16,10 @@
 
 #include "staracc/analysis/interval.hpp"
 #include "staracc/core/result.hpp"
-#include "staracc/link/decoder.hpp"
 #include "staracc/mission/dictionary.hpp"
 #include "staracc/store/sample_batch.hpp"
+#include "staracc/telemetry/link_counters.hpp"
+#include "staracc/telemetry/sample_sink.hpp"
 
 namespace staracc::store {
 
@@ -31,7 +32,7 @@ StoreCount& operator+=(StoreCount& a, const StoreCount& b);
 
 struct IngestSummary {
   std::string source;
-  link::LinkCounters counters;
+  telemetry::LinkCounters counters;
   // "attitude/APS", "aux/CCD", "orbit_angles/APS", "dual" → counts
   std::map<std::string, StoreCount> samples;
 };
@@ -56,7 +57,7 @@ struct SourceInfo {
 // stored). The sink calls gather `batch_rows` samples and store them in one
 // transaction; a storing error then is kept (error()) and the rest is not stored.
 // write() is the other way in, for a caller that gathers its own batches and retries.
-class IngestWriter : public link::SampleSink {
+class IngestWriter : public telemetry::SampleSink {
  public:
   // Stores a whole batch in one transaction, with its raw archive checkpoint when
   // given: all of it or, on an error, nothing (not even in the counts), so that the
@@ -68,7 +69,7 @@ class IngestWriter : public link::SampleSink {
   // for a full batch.
   virtual Result<void> flush() = 0;
   // Ends the ingest: commits, records the counters and the state 'complete'.
-  virtual Result<IngestSummary> finish(const link::LinkCounters& counters) = 0;
+  virtual Result<IngestSummary> finish(const telemetry::LinkCounters& counters) = 0;
   // Ends it as failed with the reason (what was committed stays).
   virtual void fail(const std::string& reason) = 0;
   // The first storage error, if any (the sink interface cannot return one).
