@@ -60,16 +60,23 @@ json job_json(const store::JobRecord& j) {
   return o;
 }
 
-// The figures an orbit list shows, in JSON and in CSV: the catalogue's with a list key,
-// each unit's (per axis) and then the pair's.
-std::vector<const analysis::Figure*> listed_figures(bool of_units) {
-  std::vector<const analysis::Figure*> out;
-  for (const analysis::Figure& f : analysis::figures()) {
-    if (!f.list_key.empty() && (f.scope != analysis::FigureScope::kPair) == of_units)
-      out.push_back(&f);
+// The figures an orbit list shows, in JSON and in CSV (the catalogue's with a list
+// key), each with the limit of its rule in use: made once per request.
+struct ListedFigures {
+  struct Entry {
+    const analysis::Figure* figure;
+    json limit;
+  };
+  std::vector<Entry> of_units, of_pair;  // per unit and axis; the pair's, one value each
+
+  explicit ListedFigures(const alerts::AlertConfig& rules) {
+    for (const analysis::Figure& f : analysis::figures()) {
+      if (f.list_key.empty()) continue;
+      (f.scope == analysis::FigureScope::kPair ? of_pair : of_units)
+          .push_back({&f, figure_limit(rules, f)});
+    }
   }
-  return out;
-}
+};
 
 // A figure of a stored result; null where there is none.
 json value_at(const json& result, const analysis::Figure& figure, const std::string& unit = "",
@@ -78,64 +85,29 @@ json value_at(const json& result, const analysis::Figure& figure, const std::str
   return v ? json(*v) : json(nullptr);
 }
 
-// The limits of a figure from its alert rule (the mission dictionary's specification,
-// or the config's override): by axis for a per-axis rule, else one number; null where
-// no enabled rule holds one (the console then colours nothing).
-json limit_of(const alerts::AlertConfig& rules, const std::string& rule, bool per_axis) {
-  const alerts::Rule* r = rules.rule(rule);
-  if (r == nullptr || !r->enabled) return nullptr;
-  if (!per_axis) {
-    const alerts::Threshold* t = r->threshold("");
-    return t ? json(t->limit) : json(nullptr);
-  }
-  json out = json::object();
-  for (const char* axis : {"x", "y", "z"}) {
-    const alerts::Threshold* t = r->threshold(axis);
-    out[axis] = t ? json(t->limit) : json(nullptr);
-  }
-  return out;
-}
-
-json limit_of(const alerts::AlertConfig& rules, const analysis::Figure& f) {
-  return f.rule.empty() ? json(nullptr) : limit_of(rules, std::string(f.rule), f.per_axis);
-}
-
-// The limits of the listed figures, once per request, by list key.
-struct HeadlineLimits {
-  std::map<std::string, json, std::less<>> by_key;
-
-  explicit HeadlineLimits(const alerts::AlertConfig& rules) {
-    for (const bool of_units : {true, false}) {
-      for (const analysis::Figure* f : listed_figures(of_units))
-        by_key[std::string(f->list_key)] = limit_of(rules, *f);
-    }
-  }
-};
-
 // The figures an orbit list shows, each with its unit of measure and its limit: per
 // unit and axis (a null axis left out), and the pair's as one value.
-json headline(const json& result, const HeadlineLimits& limits) {
+json headline(const json& result, const ListedFigures& listed) {
   json h = json::object();
   if (!result.is_object()) return h;
   const json units = result.value("units", json::object());  // kept alive for the loop
   for (const auto& [unit, u] : units.items()) {
-    for (const analysis::Figure* figure : listed_figures(true)) {
+    for (const auto& [figure, limit] : listed.of_units) {
       json f = json::object();
       for (const char* axis : {"x", "y", "z"}) {
         const json v = value_at(result, *figure, unit, axis);
         if (!v.is_null()) f[axis] = v;
       }
       f["unit"] = figure->unit;
-      f["limit"] = limits.by_key.find(figure->list_key)->second;
+      f["limit"] = limit;
       h[unit][std::string(figure->list_key)] = std::move(f);
     }
   }
-  for (const analysis::Figure* figure : listed_figures(false)) {
+  for (const auto& [figure, limit] : listed.of_pair) {
     // A result made without the figure's method has no entry for it.
     if (!result.contains(analysis::figure_section(*figure))) continue;
-    h[std::string(figure->list_key)] = {{"value", value_at(result, *figure)},
-                                        {"unit", figure->unit},
-                                        {"limit", limits.by_key.find(figure->list_key)->second}};
+    h[std::string(figure->list_key)] = {
+        {"value", value_at(result, *figure)}, {"unit", figure->unit}, {"limit", limit}};
   }
   return h;
 }
@@ -177,19 +149,18 @@ std::optional<Response> refuse(const Request& r, const ApiOptions& o, std::optio
 // The orbit list as CSV for a spreadsheet or a report: one row per orbit, its times in
 // ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
-                    const mission::MissionDictionary& mission) {
-  const auto unit_figures = listed_figures(true), pair_figures = listed_figures(false);
+                    const mission::MissionDictionary& mission, const ListedFigures& listed) {
   std::string out = "orbit,id,start,end,closed,job";
   std::string no_figures;  // a gap row's empty figure cells
   for (const mission::UnitInfo& u : mission.units) {
-    for (const analysis::Figure* f : unit_figures) {
+    for (const auto& [f, limit] : listed.of_units) {
       for (const char* a : {"x", "y", "z"}) {
         out += "," + u.name + "_" + std::string(f->list_key) + "_" + a;
         no_figures += ",";
       }
     }
   }
-  for (const analysis::Figure* f : pair_figures) {
+  for (const auto& [f, limit] : listed.of_pair) {
     out += "," + std::string(f->list_key);
     no_figures += ",";
   }
@@ -214,12 +185,12 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
            (o["job"].is_object() ? o["job"]["state"].get<std::string>() : "");
     for (const mission::UnitInfo& u : mission.units) {
       const json& unit = h.is_object() && h.contains(u.name) ? h[u.name] : none;
-      for (const analysis::Figure* f : unit_figures) {
+      for (const auto& [f, limit] : listed.of_units) {
         const std::string key(f->list_key);
         for (const char* a : {"x", "y", "z"}) out += cell(unit.value(key, none).value(a, json()));
       }
     }
-    for (const analysis::Figure* f : pair_figures) {
+    for (const auto& [f, limit] : listed.of_pair) {
       const json v = h.is_object() ? h.value(std::string(f->list_key), json::object()) : json();
       out += cell(v.is_object() ? v.value("value", json()) : json());
     }
@@ -272,7 +243,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
   }
   const auto orbits =
       from_store(s.store().orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
-  const HeadlineLimits limits(s.alert_rules());
+  const ListedFigures listed(s.alert_rules());
   json list = json::array();
   const double period = s.mission().constants.orbit_period_s;
   // A page after the first opens with the gap before its first orbit, if any: the
@@ -293,7 +264,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
     item["job"] = job ? job_json(*job) : json(nullptr);
     const json result =
         job && !job->result_json.empty() ? json::parse(job->result_json, nullptr, false) : json();
-    item["headline"] = result.is_object() ? headline(result, limits) : json(nullptr);
+    item["headline"] = result.is_object() ? headline(result, listed) : json(nullptr);
     // Whether the figures are of the whole orbit, and if not why (docs/methods.md,
     // "Coverage"); null before the orbit has a result.
     const json* coverage = result.is_object() ? report::find_path(result, {"coverage"}) : nullptr;
@@ -304,7 +275,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
   }
   const std::string next =
       orbits.size() > limit ? csv_number(orbits[limit - 1].start) : std::string();
-  if (format == "csv") return orbits_csv(list, next, q, s.mission());
+  if (format == "csv") return orbits_csv(list, next, q, s.mission(), listed);
   json body = {{"orbits", list}, {"next_cursor", next.empty() ? json(nullptr) : json(next)}};
   return reply(200, body);
 }
@@ -315,7 +286,7 @@ json figure_limits(const alerts::AlertConfig& rules) {
   json out = {{"unit", "arcsec"}};
   for (const alerts::Rule& r : rules.rules) {
     if (r.value_unit != "arcsec") continue;
-    out[r.name] = limit_of(rules, r.name, r.threshold("") == nullptr);
+    out[r.name] = rule_limit(rules, r.name, r.threshold("") == nullptr);
   }
   return out;
 }

@@ -174,18 +174,6 @@ json text_or_null(std::string_view v) { return v.empty() ? json(nullptr) : json(
 
 json figure_json(const analysis::Figure& f, const alerts::AlertConfig& rules) {
   const alerts::Rule* rule = f.rule.empty() ? nullptr : rules.rule(std::string(f.rule));
-  json limit = nullptr;
-  if (rule != nullptr && rule->enabled) {
-    if (f.per_axis) {
-      limit = json::object();
-      for (const char* axis : {"x", "y", "z"}) {
-        const alerts::Threshold* t = rule->threshold(axis);
-        limit[axis] = t ? json(t->limit) : json(nullptr);
-      }
-    } else if (const alerts::Threshold* t = rule->threshold("")) {
-      limit = t->limit;
-    }
-  }
   return {{"name", f.name},
           {"title", f.title},
           {"description", f.description},
@@ -199,10 +187,29 @@ json figure_json(const analysis::Figure& f, const alerts::AlertConfig& rules) {
           {"list_key", text_or_null(f.list_key)},
           {"rule", text_or_null(f.rule)},
           {"rule_enabled", rule != nullptr && rule->enabled},
-          {"limit", std::move(limit)}};
+          {"limit", figure_limit(rules, f)}};
 }
 
 }  // namespace
+
+json rule_limit(const alerts::AlertConfig& rules, const std::string& rule, bool per_axis) {
+  const alerts::Rule* r = rules.rule(rule);
+  if (r == nullptr || !r->enabled) return nullptr;
+  if (!per_axis) {
+    const alerts::Threshold* t = r->threshold("");
+    return t ? json(t->limit) : json(nullptr);
+  }
+  json out = json::object();
+  for (const char* axis : {"x", "y", "z"}) {
+    const alerts::Threshold* t = r->threshold(axis);
+    out[axis] = t ? json(t->limit) : json(nullptr);
+  }
+  return out;
+}
+
+json figure_limit(const alerts::AlertConfig& rules, const analysis::Figure& f) {
+  return f.rule.empty() ? json(nullptr) : rule_limit(rules, std::string(f.rule), f.per_axis);
+}
 
 Response list_figures(const Query& q, const ServiceView& s) {
   if (auto bad = q.only({})) throw *bad;
