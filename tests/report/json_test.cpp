@@ -90,8 +90,8 @@ TEST(FigureCatalogue, EveryFigureIsAtItsPlaceInTheResultsJson) {
                                                  ? std::vector<std::string>{""}
                                                  : std::vector<std::string>{"APS", "CCD"};
       for (const std::string& unit : units) {
-        for (const char axis : f.per_axis ? std::string("xyz") : std::string(" ")) {
-          const std::string a = axis == ' ' ? "" : std::string(1, axis);
+        for (const std::string_view axis : analysis::figure_axes(f)) {
+          const std::string a(axis);
           const std::optional<double> typed = f.value(r, unit, axis);
           EXPECT_EQ(figure_at(j, f, unit, a), typed) << f.name << " " << unit << " " << a;
           EXPECT_EQ(typed.has_value(), full) << f.name << " " << unit << " " << a;

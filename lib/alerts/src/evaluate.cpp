@@ -37,13 +37,10 @@ std::vector<Observation> orbit_observations(const analysis::IntervalResult& r,
     for (const analysis::Figure& f : analysis::figures()) {
       if (f.scope != scope || f.rule.empty()) continue;
       const std::string rule(f.rule);
-      if (!f.per_axis) {
-        add(rule, scope == analysis::FigureScope::kPair ? pair : unit, "", f.value(r, unit, ' '));
-        continue;
-      }
-      for (const char axis : {'x', 'y', 'z'}) {
-        const std::string a(1, axis);
-        add(rule, unit + " " + a, a, f.value(r, unit, axis));
+      const std::string& whole = scope == analysis::FigureScope::kPair ? pair : unit;
+      for (const std::string_view axis : analysis::figure_axes(f)) {
+        const std::string a(axis);
+        add(rule, a.empty() ? whole : unit + " " + a, a, f.value(r, unit, axis));
       }
     }
   };

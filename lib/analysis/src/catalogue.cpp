@@ -10,7 +10,9 @@ std::optional<double> made(const Outcome& o, double v) {
   return o.ok ? std::optional<double>(v) : std::nullopt;
 }
 
-double on_axis(const Axes& a, char axis) { return axis == 'x' ? a.x : axis == 'y' ? a.y : a.z; }
+double on_axis(const Axes& a, std::string_view axis) {
+  return axis == "x" ? a.x : axis == "y" ? a.y : a.z;
+}
 
 const UnitResult* unit_of(const IntervalResult& r, std::string_view name) {
   const auto it = std::find_if(r.units.begin(), r.units.end(),
@@ -18,29 +20,32 @@ const UnitResult* unit_of(const IntervalResult& r, std::string_view name) {
   return it == r.units.end() ? nullptr : &*it;
 }
 
-std::optional<double> nea(const IntervalResult& r, std::string_view unit, char axis) {
+std::optional<double> nea(const IntervalResult& r, std::string_view unit, std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->nea.outcome, on_axis(u->nea.nea, axis)) : std::nullopt;
 }
-std::optional<double> nea_white(const IntervalResult& r, std::string_view unit, char axis) {
+std::optional<double> nea_white(const IntervalResult& r, std::string_view unit,
+                                std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->nea.outcome, on_axis(u->nea.nea_white, axis)) : std::nullopt;
 }
-std::optional<double> nea_detrended(const IntervalResult& r, std::string_view unit, char axis) {
+std::optional<double> nea_detrended(const IntervalResult& r, std::string_view unit,
+                                    std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->nea.outcome, on_axis(u->nea.nea_detrended, axis)) : std::nullopt;
 }
-std::optional<double> total(const IntervalResult& r, std::string_view unit, char axis) {
+std::optional<double> total(const IntervalResult& r, std::string_view unit, std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->total.outcome, on_axis(u->total.total, axis)) : std::nullopt;
 }
-std::optional<double> lsfe(const IntervalResult& r, std::string_view unit, char axis) {
+std::optional<double> lsfe(const IntervalResult& r, std::string_view unit, std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->lsfe_outcome, on_axis(u->lsfe, axis)) : std::nullopt;
 }
 
 // METHODS §7 step 9: a unit of the pair's share of the relative attitude.
-std::optional<double> full_band(const IntervalResult& r, std::string_view unit, char axis) {
+std::optional<double> full_band(const IntervalResult& r, std::string_view unit,
+                                std::string_view axis) {
   const PerUnitSplit& s = r.relative.per_unit;
   if (!r.relative.outcome.ok || !s.outcome.ok) return std::nullopt;
   if (unit == r.unit_a) return on_axis(s.a, axis);
@@ -48,20 +53,20 @@ std::optional<double> full_band(const IntervalResult& r, std::string_view unit, 
   return std::nullopt;
 }
 
-std::optional<double> relative(const IntervalResult& r, std::string_view, char axis) {
+std::optional<double> relative(const IntervalResult& r, std::string_view, std::string_view axis) {
   return made(r.relative.outcome, on_axis(r.relative.three_sigma, axis));
 }
 
 // The angle's inner figures exist only where the angle as a whole was made.
-std::optional<double> angle_raw(const IntervalResult& r, std::string_view, char) {
+std::optional<double> angle_raw(const IntervalResult& r, std::string_view, std::string_view) {
   const AngleResult& a = r.angle;
   return a.outcome.ok ? made(a.raw, a.angle_3sigma_arcsec) : std::nullopt;
 }
-std::optional<double> angle_aligned(const IntervalResult& r, std::string_view, char) {
+std::optional<double> angle_aligned(const IntervalResult& r, std::string_view, std::string_view) {
   const AngleResult& a = r.angle;
   return a.outcome.ok ? made(a.aligned.outcome, a.aligned.angle_3sigma_arcsec) : std::nullopt;
 }
-std::optional<double> orbit_amplitude(const IntervalResult& r, std::string_view, char) {
+std::optional<double> orbit_amplitude(const IntervalResult& r, std::string_view, std::string_view) {
   const AngleResult& a = r.angle;
   return a.outcome.ok ? made(a.orbit.outcome, a.orbit.amplitude_arcsec) : std::nullopt;
 }
@@ -132,6 +137,13 @@ const Figure* find_figure(std::string_view name) {
     if (f.name == name) return &f;
   }
   return nullptr;
+}
+
+std::span<const std::string_view> figure_axes(const Figure& figure) {
+  static constexpr std::string_view kAxes[] = {"x", "y", "z"};
+  static constexpr std::string_view kNone[] = {""};
+  return figure.per_axis ? std::span<const std::string_view>(kAxes)
+                         : std::span<const std::string_view>(kNone);
 }
 
 std::string_view scope_name(FigureScope scope) {

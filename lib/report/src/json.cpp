@@ -237,12 +237,8 @@ void put_figures(json& j, const IntervalResult& r, const std::vector<std::string
       of.emplace_back();
     }
     for (const std::string& unit : of) {
-      if (!f.per_axis) {
-        put(j, figure_pointer(f, unit, ""), f.value(r, unit, ' '));
-        continue;
-      }
-      for (const char axis : {'x', 'y', 'z'})
-        put(j, figure_pointer(f, unit, std::string(1, axis)), f.value(r, unit, axis));
+      for (const std::string_view axis : figure_axes(f))
+        put(j, figure_pointer(f, unit, axis), f.value(r, unit, axis));
     }
   }
 }

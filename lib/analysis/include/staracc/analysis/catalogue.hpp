@@ -49,10 +49,10 @@ struct Figure {
   FigureLimit limit = FigureLimit::kNone;
   bool rule_enabled = false;  // the rule is on by default
   // The figure of `result` for `unit` (a per-unit figure's; ignored for the pair's) and
-  // `axis` ('x', 'y', 'z'; ignored for a figure without axes). Unset where the method
-  // made none (too little data, no pair): a figure is never a silent 0.
+  // `axis` (one of figure_axes). Unset where the method made none (too little data, no
+  // pair): a figure is never a silent 0.
   std::optional<double> (*value)(const IntervalResult& result, std::string_view unit,
-                                 char axis) = nullptr;
+                                 std::string_view axis) = nullptr;
 };
 
 // Every figure, in the order the orbit list, the CSV, /metrics and the alert
@@ -61,6 +61,10 @@ std::span<const Figure> figures();
 
 // The figure named `name`, or null.
 const Figure* find_figure(std::string_view name);
+
+// The axes a figure is given on, as `value` and figure_pointer take them: "x", "y", "z",
+// or the one "" of a figure without axes.
+std::span<const std::string_view> figure_axes(const Figure& figure);
 
 // Its name as the API writes it: "unit", "pair", "unit_of_pair".
 std::string_view scope_name(FigureScope scope);
