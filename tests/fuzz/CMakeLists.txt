@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 # Fuzz targets for every parser of outside input (STYLE.md): the CADU decoder, the
-# mission dictionary, the CSV readers, the config file, the query string, the
-# whole of handle_request, the HTTP server itself over loopback (plain and TLS), and
-# the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the asan
+# mission dictionary, the CSV readers, the config file, the query string, the whole
+# of handle_request, the HTTP server's session over an in-memory stream (plain and
+# TLS), and the store's sample blocks as a damaged file holds them. With STARACC_FUZZ (the asan
 # preset, clang) they are libFuzzer programs, run by tests/fuzz/run.sh; in every build
 # each is also a test that replays its committed seeds and regressions
 # (tests/fuzz/{seeds,regressions}/).
@@ -14,7 +14,7 @@ set(deps_config staracc::alerts)
 set(deps_query staracc::api)
 set(deps_request staracc::api staracc::jobs staracc::sim)
 set(deps_blocks staracc::store)
-find_package(OpenSSL REQUIRED)  # the TLS client of fuzz_http
+find_package(OpenSSL REQUIRED)  # the TLS client and test certificate of fuzz_http
 set(deps_http staracc::api OpenSSL::SSL)
 
 foreach(t ${targets})
@@ -36,8 +36,8 @@ foreach(t ${targets})
   staracc_target_settings(${exe})
 endforeach()
 
-# The config parser is the daemon library's; the query parser is internal to the API,
-# and the sample blocks to the store.
+# The config parser is the daemon library's; the query parser and the HTTP session are
+# internal to the API, and the sample blocks to the store.
 if(STARACC_FUZZ)
   set(prefix fuzz)
 else()
@@ -45,6 +45,7 @@ else()
 endif()
 target_link_libraries(${prefix}_config PRIVATE staracc::daemon)
 target_include_directories(${prefix}_query PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
+target_include_directories(${prefix}_http PRIVATE ${PROJECT_SOURCE_DIR}/lib/api/src)
 target_include_directories(${prefix}_blocks PRIVATE ${PROJECT_SOURCE_DIR}/lib/store/src)
 # The decoder target reads the shipped CYGNSS NST dictionary: bit fields, calendar times.
 target_compile_definitions(${prefix}_decoder PRIVATE
