@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string_view>
@@ -95,7 +97,12 @@ TEST(FigureCatalogue, EveryFigureIsAtItsPlaceInTheResultsJson) {
           const std::optional<double> typed = f.value(r, unit, axis);
           EXPECT_EQ(figure_at(j, f, unit, a), typed) << f.name << " " << unit << " " << a;
           EXPECT_EQ(typed.has_value(), full) << f.name << " " << unit << " " << a;
+          // Where a figure is missing, its result says why.
+          const analysis::Outcome made = f.made(r, unit);
+          EXPECT_EQ(made.ok, typed.has_value()) << f.name << " " << unit;
+          EXPECT_EQ(made.reason.empty(), made.ok) << f.name << " " << unit;
         }
+        EXPECT_EQ(f.samples(r, unit) > 0, full) << f.name << " " << unit;
       }
     }
   }
@@ -119,6 +126,8 @@ TEST(FigureCatalogue, EachFigureIsDeclaredOnceAndItsPlaceFitsItsShape) {
     EXPECT_EQ(f.metric_family.empty(), f.metric_label.empty()) << f.name;
     EXPECT_FALSE(f.title.empty() || f.description.empty() || f.unit.empty()) << f.name;
     EXPECT_NE(f.value, nullptr) << f.name;
+    EXPECT_NE(f.made, nullptr) << f.name;
+    EXPECT_NE(f.samples, nullptr) << f.name;
     EXPECT_EQ(analysis::find_figure(f.name), &f);
   }
   EXPECT_EQ(analysis::find_figure("sharpness"), nullptr);
@@ -128,13 +137,41 @@ TEST(FigureCatalogue, EachFigureIsDeclaredOnceAndItsPlaceFitsItsShape) {
   EXPECT_EQ(analysis::figure_section(*analysis::find_figure("angle_aligned")), "angle");
 }
 
-TEST(IntervalTable, ShowsEachUnitAndTheAngle) {
-  const std::string t = interval_table(one_orbit());
+// The table's figure rows are the catalogue's: each figure once per unit it is of,
+// with its value to two decimals.
+TEST(IntervalTable, ShowsEveryFigureOfTheCatalogueForEachUnitAndThePair) {
+  const analysis::IntervalResult r = one_orbit();
+  const std::string t = interval_table(r);
   EXPECT_NE(t.find("Unit APS"), std::string::npos);
   EXPECT_NE(t.find("Unit CCD"), std::string::npos);
-  EXPECT_NE(t.find("NEA white"), std::string::npos);
-  EXPECT_NE(t.find("aligned"), std::string::npos);
+  EXPECT_NE(t.find("Pair APS-CCD"), std::string::npos);
   EXPECT_NE(t.find("Inter-boresight angle APS-CCD"), std::string::npos);
+  auto occurrences = [&t](const std::string& s) {
+    std::size_t n = 0;
+    for (std::size_t at = t.find(s); at != std::string::npos; at = t.find(s, at + 1)) ++n;
+    return n;
+  };
+  for (const analysis::Figure& f : analysis::figures()) {
+    const std::string title = std::string("  ") + std::string(f.title) + " ";
+    switch (f.scope) {
+      case analysis::FigureScope::kUnit:
+        EXPECT_EQ(occurrences(title), 2U) << f.name;
+        break;
+      case analysis::FigureScope::kPair:
+        EXPECT_EQ(occurrences(title), 1U) << f.name;
+        break;
+      case analysis::FigureScope::kUnitOfPair:
+        EXPECT_EQ(occurrences(std::string("  ") + std::string(f.title) + ", APS "), 1U);
+        EXPECT_EQ(occurrences(std::string("  ") + std::string(f.title) + ", CCD "), 1U);
+        break;
+    }
+    char value[32];
+    std::snprintf(
+        value, sizeof value, " %.2f ",
+        f.value(r, f.scope == analysis::FigureScope::kPair ? "" : "APS", f.per_axis ? "x" : "")
+            .value());
+    EXPECT_NE(t.find(value), std::string::npos) << f.name << value;
+  }
 }
 
 }  // namespace

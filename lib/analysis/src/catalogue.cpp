@@ -71,6 +71,61 @@ std::optional<double> orbit_amplitude(const IntervalResult& r, std::string_view,
   return a.outcome.ok ? made(a.orbit.outcome, a.orbit.amplitude_arcsec) : std::nullopt;
 }
 
+// Whether each figure was made, and why not.
+Outcome no_unit(std::string_view unit) {
+  return {false, "no unit " + std::string(unit) + " in the result"};
+}
+Outcome nea_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->nea.outcome : no_unit(unit);
+}
+Outcome total_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->total.outcome : no_unit(unit);
+}
+Outcome lsfe_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->lsfe_outcome : no_unit(unit);
+}
+Outcome relative_made(const IntervalResult& r, std::string_view) { return r.relative.outcome; }
+Outcome full_band_made(const IntervalResult& r, std::string_view unit) {
+  if (!r.relative.outcome.ok) return r.relative.outcome;
+  if (!r.relative.per_unit.outcome.ok) return r.relative.per_unit.outcome;
+  if (unit != r.unit_a && unit != r.unit_b)
+    return {false, std::string(unit) + " is not a unit of the pair"};
+  return r.relative.per_unit.outcome;
+}
+Outcome angle_raw_made(const IntervalResult& r, std::string_view) {
+  return r.angle.outcome.ok ? r.angle.raw : r.angle.outcome;
+}
+Outcome angle_aligned_made(const IntervalResult& r, std::string_view) {
+  return r.angle.outcome.ok ? r.angle.aligned.outcome : r.angle.outcome;
+}
+Outcome orbit_amplitude_made(const IntervalResult& r, std::string_view) {
+  return r.angle.outcome.ok ? r.angle.orbit.outcome : r.angle.outcome;
+}
+
+// The samples each figure is made from.
+std::size_t nea_samples(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->nea.coverage.samples : 0;
+}
+std::size_t total_samples(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->total.coverage.samples : 0;
+}
+std::size_t relative_samples(const IntervalResult& r, std::string_view) {
+  return r.relative.samples;
+}
+std::size_t angle_samples(const IntervalResult& r, std::string_view) { return r.angle.samples; }
+std::size_t aligned_samples(const IntervalResult& r, std::string_view) {
+  return r.angle.aligned.samples;
+}
+// METHODS §4 step 7: the orbit term is fitted to the aligned angle where there is one.
+std::size_t orbit_samples(const IntervalResult& r, std::string_view) {
+  return r.angle.orbit_from_aligned ? r.angle.aligned.samples : r.angle.samples;
+}
+
 constexpr const char* kPerUnit = "staracc_orbit_figure_arcsec";
 constexpr const char* kAngle = "staracc_orbit_angle_arcsec";
 
@@ -80,40 +135,43 @@ constexpr const char* kAngle = "staracc_orbit_angle_arcsec";
 const Figure kFigures[] = {
     {"nea", "NEA 3σ", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)",
      FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea/{axis}", kPerUnit, "nea", "nea", "nea",
-     FigureLimit::kNea, true, nea},
+     FigureLimit::kNea, true, nea, nea_made, nea_samples},
     {"nea_white", "NEA white 3σ", "NEA 3σ of one sample, nea/√2 (METHODS §2)", FigureScope::kUnit,
      true, "arcsec", "/units/{unit}/nea_white/{axis}", kPerUnit, "nea_white", "nea_white",
-     "nea_white", FigureLimit::kNea, true, nea_white},
+     "nea_white", FigureLimit::kNea, true, nea_white, nea_made, nea_samples},
     {"nea_detrended", "NEA detrended 3σ",
      "NEA 3σ less the platform's varying rate (METHODS §2 step 8)", FigureScope::kUnit, true,
      "arcsec", "/units/{unit}/nea_detrended/{axis}", kPerUnit, "nea_detrended", "nea_detrended",
-     "nea_detrended", FigureLimit::kNea, false, nea_detrended},
+     "nea_detrended", FigureLimit::kNea, false, nea_detrended, nea_made, nea_samples},
     {"total", "total 3σ", "total error 3σ by the sliding window (METHODS §3)", FigureScope::kUnit,
      true, "arcsec", "/units/{unit}/total/{axis}", kPerUnit, "total", "total", "total",
-     FigureLimit::kTotal, true, total},
+     FigureLimit::kTotal, true, total, total_made, total_samples},
     {"lsfe", "LSFE 3σ", "low spatial frequency error 3σ (METHODS §3)", FigureScope::kUnit, true,
      "arcsec", "/units/{unit}/lsfe/{axis}", kPerUnit, "lsfe", "lsfe", "lsfe", FigureLimit::kLsfe,
-     true, lsfe},
+     true, lsfe, lsfe_made, total_samples},
     {"full_band", "full band 3σ",
      "a unit's full-band error 3σ from the pair's relative attitude (METHODS §7)",
      FigureScope::kUnitOfPair, true, "arcsec", "/relative/per_unit/{unit}/{axis}", kPerUnit,
-     "full_band", "", "full_band", FigureLimit::kTotal, false, full_band},
+     "full_band", "", "full_band", FigureLimit::kTotal, false, full_band, full_band_made,
+     relative_samples},
     {"relative", "relative attitude 3σ",
      "3σ of the pair's relative attitude in unit A's axes, full band (METHODS §7)",
      FigureScope::kPair, true, "arcsec", "/relative/three_sigma/{axis}", "", "", "", "",
-     FigureLimit::kNone, false, relative},
+     FigureLimit::kNone, false, relative, relative_made, relative_samples},
     {"angle_raw", "angle 3σ, raw",
      "inter-boresight angle 3σ as sampled, exposure misalignment in it (METHODS §4)",
      FigureScope::kPair, false, "arcsec", "/angle/angle_3sigma", kAngle, "angle_3sigma", "", "",
-     FigureLimit::kNone, false, angle_raw},
+     FigureLimit::kNone, false, angle_raw, angle_raw_made, angle_samples},
     {"angle_aligned", "angle 3σ, aligned",
      "inter-boresight angle 3σ, exposure misalignment removed (METHODS §4)", FigureScope::kPair,
      false, "arcsec", "/angle/aligned/angle_3sigma", kAngle, "aligned_3sigma",
-     "angle_aligned_3sigma", "angle_3sigma", FigureLimit::kAngle, true, angle_aligned},
+     "angle_aligned_3sigma", "angle_3sigma", FigureLimit::kAngle, true, angle_aligned,
+     angle_aligned_made, aligned_samples},
     {"orbit_amplitude", "orbit term",
      "amplitude of the inter-boresight angle's orbit-period term (METHODS §4 step 7)",
      FigureScope::kPair, false, "arcsec", "/angle/orbit_amplitude_arcsec", kAngle,
-     "orbit_amplitude", "", "", FigureLimit::kNone, false, orbit_amplitude},
+     "orbit_amplitude", "", "", FigureLimit::kNone, false, orbit_amplitude, orbit_amplitude_made,
+     orbit_samples},
 };
 
 void escape_into(std::string& out, std::string_view key) {

@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <cstdarg>
 #include <cstdio>
+#include <string>
+#include <string_view>
 
+#include "staracc/analysis/catalogue.hpp"
 #include "staracc/core/time.hpp"
 
 namespace staracc::report {
@@ -24,16 +27,57 @@ void line(std::string& out, const char* format, ...) {
   out += '\n';
 }
 
+// The label padded to `width` characters as a terminal shows them: UTF-8 continuation
+// bytes take no column, so "3σ" is two.
+std::string padded(std::string_view label, std::size_t width) {
+  std::string out(label);
+  const std::size_t shown =
+      static_cast<std::size_t>(std::count_if(label.begin(), label.end(), [](char c) {
+        return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+      }));
+  if (shown < width) out.append(width - shown, ' ');
+  return out;
+}
+
 void axes_row(std::string& out, const char* label, const Outcome& o, const Axes& a,
               std::size_t samples) {
+  const std::string l = padded(label, 20);
   if (o.ok) {
-    line(out, "  %-18s %9.2f %9.2f %9.2f %9zu", label, a.x, a.y, a.z, samples);
+    line(out, "  %s %9.2f %9.2f %9.2f %9zu", l.c_str(), a.x, a.y, a.z, samples);
   } else {
-    line(out, "  %-18s %29s %9zu  %s", label, "-", samples, o.reason.c_str());
+    line(out, "  %s %29s %9zu  %s", l.c_str(), "-", samples, o.reason.c_str());
   }
 }
 
-void unit_block(std::string& out, const UnitResult& u) {
+void heading(std::string& out) {
+  line(out, "  %s %9s %9s %9s %9s", padded("3 sigma, arcsec", 20).c_str(), "x", "y", "z (roll)",
+       "samples");
+}
+
+// One row of the catalogue's figure for `unit` (METHODS: the figure's own section): its
+// axes, or one value under x for a figure without axes.
+void figure_row(std::string& out, const Figure& f, const IntervalResult& r, std::string_view unit,
+                const std::string& label) {
+  const Outcome made = f.made(r, unit);
+  const std::size_t samples = f.samples(r, unit);
+  if (!f.per_axis) {
+    const std::string l = padded(label, 20);
+    if (made.ok) {
+      line(out, "  %s %9.2f %19s %9zu", l.c_str(), f.value(r, unit, "").value_or(0.0), "", samples);
+    } else {
+      line(out, "  %s %9s %19s %9zu  %s", l.c_str(), "-", "", samples, made.reason.c_str());
+    }
+    return;
+  }
+  Axes a;
+  if (made.ok) {
+    a = {f.value(r, unit, "x").value_or(0.0), f.value(r, unit, "y").value_or(0.0),
+         f.value(r, unit, "z").value_or(0.0)};
+  }
+  axes_row(out, label.c_str(), made, a, samples);
+}
+
+void unit_block(std::string& out, const IntervalResult& r, const UnitResult& u) {
   line(out, "Unit %s: %zu samples, %zu used in %zu segment%s", u.name.c_str(), u.samples,
        u.preparation.used, u.segments, u.segments == 1 ? "" : "s");
   const PreparationCounts& p = u.preparation;
@@ -41,14 +85,12 @@ void unit_block(std::string& out, const UnitResult& u) {
     line(out, "  left out: %zu invalid, %zu not tracking, %zu bad quaternion, %zu duplicate time",
          p.invalid_flag, p.not_tracking, p.bad_quaternion, p.duplicate_time);
   }
-  line(out, "  %-18s %9s %9s %9s %9s", "3 sigma, arcsec", "x", "y", "z (roll)", "samples");
-  axes_row(out, "NEA", u.nea.outcome, u.nea.nea, u.nea.coverage.samples);
-  axes_row(out, "NEA white", u.nea.outcome, u.nea.nea_white, u.nea.coverage.samples);
-  axes_row(out, "NEA detrended", u.nea.outcome, u.nea.nea_detrended, u.nea.coverage.samples);
-  const std::string total_label =
-      "total (W=" + std::to_string(u.total.window) + ", d=" + std::to_string(u.total.degree) + ")";
-  axes_row(out, total_label.c_str(), u.total.outcome, u.total.total, u.total.coverage.samples);
-  axes_row(out, "LSFE", u.lsfe_outcome, u.lsfe, u.total.coverage.samples);
+  heading(out);
+  for (const Figure& f : figures()) {
+    if (f.scope == FigureScope::kUnit) figure_row(out, f, r, u.name, std::string(f.title));
+  }
+  line(out, "  total and LSFE by a window of %zu samples, degree %zu (METHODS §3)", u.total.window,
+       u.total.degree);
   if (u.sky_rate_deg_s) line(out, "  boresight sky rate %.4f deg/s", *u.sky_rate_deg_s);
   const StarStatistics& s = u.stars;
   if (s.outcome.ok) {
@@ -86,8 +128,7 @@ void angle_block(std::string& out, const IntervalResult& r) {
     return;
   }
   if (a.raw.ok) {
-    line(out, "  raw       mean %.5f deg, bias %+.2f\", 3 sigma %.2f\"", a.mean_deg, a.bias_arcsec,
-         a.angle_3sigma_arcsec);
+    line(out, "  raw       mean %.5f deg, bias %+.2f\"", a.mean_deg, a.bias_arcsec);
     line(out, "  exposure misalignment: sky rate %.4f deg/s (%s), dt rms %.3f s, max %.3f s",
          a.omega_deg_s, a.omega_source.c_str(), a.dt_rms_s, a.dt_max_s);
     line(out, "            e_rms_arcsec %.2f\", e_max_arcsec %.2f\"", a.e_rms_arcsec,
@@ -100,20 +141,13 @@ void angle_block(std::string& out, const IntervalResult& r) {
     line(out, "  sky rate %.4f deg/s (%s)", a.omega_deg_s, a.omega_source.c_str());
   }
   if (a.aligned.outcome.ok) {
-    line(out,
-         "  aligned   mean %.5f deg, bias %+.2f\", 3 sigma %.2f\", per unit %.2f\"  (%s, %zu "
-         "samples)",
-         a.aligned.mean_deg, a.aligned.bias_arcsec, a.aligned.angle_3sigma_arcsec,
-         a.aligned.per_unit, a.aligned.method.c_str(), a.aligned.samples);
+    line(out, "  aligned   mean %.5f deg, bias %+.2f\", per unit %.2f\"  (%s)", a.aligned.mean_deg,
+         a.aligned.bias_arcsec, a.aligned.per_unit, a.aligned.method.c_str());
   } else {
     line(out, "  aligned   %s", a.aligned.outcome.reason.c_str());
   }
-  const char* fitted = a.orbit_from_aligned ? "aligned" : "raw";
   if (a.orbit.outcome.ok) {
-    line(out, "  orbit-period amplitude %.2f\" (of the %s angle)", a.orbit.amplitude_arcsec,
-         fitted);
-  } else {
-    line(out, "  orbit-period amplitude: %s", a.orbit.outcome.reason.c_str());
+    line(out, "  the orbit term is of the %s angle", a.orbit_from_aligned ? "aligned" : "raw");
   }
   if (a.orbit_from_aligned && a.orbit_raw.outcome.ok) {
     line(out, "  orbit-period amplitude of the raw angle %.2f\"", a.orbit_raw.amplitude_arcsec);
@@ -131,6 +165,24 @@ void angle_block(std::string& out, const IntervalResult& r) {
   corr(r.unit_b, a.temperature_b);
 }
 
+// The pair's figures from the catalogue: the relative attitude, each unit's share of it,
+// the inter-boresight angle (METHODS §4, §7).
+void pair_block(std::string& out, const IntervalResult& r) {
+  if (r.unit_a.empty() || r.unit_b.empty()) return;
+  line(out, "Pair %s-%s", r.unit_a.c_str(), r.unit_b.c_str());
+  heading(out);
+  for (const Figure& f : figures()) {
+    if (f.scope == FigureScope::kPair) {
+      figure_row(out, f, r, "", std::string(f.title));
+    } else if (f.scope == FigureScope::kUnitOfPair) {
+      for (const std::string& unit : {r.unit_a, r.unit_b}) {
+        figure_row(out, f, r, unit, std::string(f.title) + ", " + unit);
+      }
+    }
+  }
+  out += '\n';
+}
+
 // METHODS §7: the pair's relative attitude, its band split and each unit's share.
 void relative_block(std::string& out, const IntervalResult& r) {
   const RelativeResult& rel = r.relative;
@@ -141,21 +193,15 @@ void relative_block(std::string& out, const IntervalResult& r) {
   line(out, "Relative attitude %s-%s in %s axes: %zu points in %zu runs, mounting %.5f deg",
        r.unit_a.c_str(), r.unit_b.c_str(), r.unit_a.c_str(), rel.samples, rel.runs,
        rel.mounting_deg);
-  line(out, "  %-18s %9s %9s %9s", "3 sigma, arcsec", "x", "y", "z (roll)");
-  const Outcome ok{true, ""};
-  axes_row(out, "full band", ok, rel.three_sigma, rel.samples);
+  line(out, "  %s %9s %9s %9s %9s", padded("band, 3 sigma", 20).c_str(), "x", "y", "z (roll)",
+       "segments");
   axes_row(out, "white", rel.band, rel.white_3sigma, rel.psd.segments);
   axes_row(out, "below 0.125 Hz", rel.band, rel.low_3sigma, rel.psd.segments);
-  const PerUnitSplit& s = rel.per_unit;
-  if (s.outcome.ok) {
-    axes_row(out, (r.unit_a + " full band").c_str(), ok, s.a, rel.samples);
-    axes_row(out, (r.unit_b + " full band").c_str(), ok, s.b, rel.samples);
+  if (rel.per_unit.outcome.ok) {
     line(out,
-         "  (split assuming cross-boresight error powers in the ratio %.3f of the units' "
-         "white noise)",
-         s.ratio);
-  } else {
-    line(out, "  per unit: %s", s.outcome.reason.c_str());
+         "  full band per unit split assuming cross-boresight error powers in the ratio %.3f "
+         "of the units' white noise",
+         rel.per_unit.ratio);
   }
 }
 
@@ -170,9 +216,10 @@ std::string interval_table(const IntervalResult& result, const std::vector<std::
   for (const UnitResult& u : result.units) {
     if (!units.empty() && std::find(units.begin(), units.end(), u.name) == units.end()) continue;
     out += '\n';
-    unit_block(out, u);
+    unit_block(out, result, u);
   }
   out += '\n';
+  pair_block(out, result);
   angle_block(out, result);
   relative_block(out, result);
   return out;

@@ -5,8 +5,9 @@
 // its key in an orbit list, and the alert rule that holds it with the source of that
 // rule's default limit. The JSON writer (report), the orbit list, its CSV and the
 // trends (api), /metrics, the alert rules and their observations (alerts),
-// `staracc process`'s table and the console's figure list (GET /api/v1/figures) are
-// all made from this list: adding a figure is one entry in catalogue.cpp.
+// `staracc process`'s and `staracc analyze`'s tables and the console's figure list
+// (GET /api/v1/figures) are all made from this list: adding a figure is one entry in
+// catalogue.cpp.
 
 #include <optional>
 #include <span>
@@ -53,6 +54,12 @@ struct Figure {
   // pair): a figure is never a silent 0.
   std::optional<double> (*value)(const IntervalResult& result, std::string_view unit,
                                  std::string_view axis) = nullptr;
+  // Whether the method made it for `unit`, and if not, why (for a person): `value` is
+  // set exactly where this is ok.
+  Outcome (*made)(const IntervalResult& result, std::string_view unit) = nullptr;
+  // The samples (or grid points) it was computed from: a count, not an effective
+  // number of independent samples.
+  std::size_t (*samples)(const IntervalResult& result, std::string_view unit) = nullptr;
 };
 
 // Every figure, in the order the orbit list, the CSV, /metrics and the alert
