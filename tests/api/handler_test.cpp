@@ -17,7 +17,6 @@
 #include "series_api.hpp"
 #include "staracc/csv/samples_csv.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
-#include "staracc/link/counters_json.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/report/json.hpp"
 #include "staracc/sim/archive.hpp"
@@ -142,6 +141,7 @@ class Service : public ServiceView {
   }
   // Another mission's connections, as the daemon keeps them (one per mission).
   Result<store::Store*> mission_store(const std::string& mission, bool primary) override {
+    if (other_missions_fail) return *other_missions_fail;
     auto& kept = (primary || !replica_ ? others_ : replica_others_)[mission];
     if (!kept) {
       auto s = store::Store::open(primary || !replica_ ? location_ : replica_location_, mission,
@@ -154,7 +154,7 @@ class Service : public ServiceView {
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
     return {{"archive", LinkKind::kFile, LinkState::kIdle,
-             link::counters_json(prepared().counters).dump(), "2026-01-01T00:00:00.000Z", 0, ""}};
+             prepared().counters, "2026-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   // Three snapshots 10 s apart and now's, 5 s later: 0, 1000, 1000, 1500 CADUs.
@@ -169,6 +169,7 @@ class Service : public ServiceView {
   void log_error(const std::string& line) override { errors.push_back(line); }
   ServiceHealth health() const override { return health_now; }
   ServiceHealth health_now;  // what /healthz and /readyz report
+  std::optional<Error> other_missions_fail;  // what opening another mission's store gives
   const std::filesystem::path& dir() const { return dir_; }
   const std::string& location() const { return location_; }
   std::vector<std::string> logged, errors;
@@ -246,6 +247,22 @@ TEST_F(Api, TheStoresMissionsAreListedAndEachIsReadByName) {
   EXPECT_EQ(unknown.status, 404);
   EXPECT_EQ(body(unknown)["error"]["message"],
             "no mission PuJiang-9 in the store (GET /api/v1/missions lists them)");
+}
+
+// Another mission whose store cannot be opened is the store's failure, by its kind:
+// 503 with Retry-After while it is away, 500 for anything else; never "no such mission".
+TEST_F(Api, AnotherMissionsStoreThatCannotBeOpenedIsAnsweredByTheErrorsKind) {
+  service_->other_missions_fail = make_error(ErrorKind::kUnavailable, "connection refused");
+  const Response away = get("/api/v1/orbits?mission=PuJiang-2");
+  EXPECT_EQ(away.status, 503) << away.body;
+  EXPECT_EQ(body(away)["error"]["code"], "store_unavailable");
+  EXPECT_TRUE(std::any_of(away.headers.begin(), away.headers.end(),
+                          [](const auto& h) { return h.first == "Retry-After"; }));
+  service_->other_missions_fail = make_error(ErrorKind::kFailed, "no such table");
+  const Response failed = get("/api/v1/orbits?mission=PuJiang-2");
+  EXPECT_EQ(failed.status, 500) << failed.body;
+  EXPECT_EQ(body(failed)["error"]["code"], "internal");
+  EXPECT_EQ(get("/api/v1/orbits?mission=PuJiang-9").status, 404);
 }
 
 TEST_F(Api, AReprocessOfAnotherMissionQueuesItsJobNotTheDaemons) {

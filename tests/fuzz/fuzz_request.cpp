@@ -15,7 +15,7 @@
 
 #include "staracc/api/handler.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
-#include "staracc/link/counters_json.hpp"
+#include "staracc/link/decoder.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
 
@@ -47,7 +47,7 @@ class Service : public staracc::api::ServiceView {
   const staracc::mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<staracc::api::LinkStatus> links() const override {
     return {{"tcp-server 127.0.0.1:7000", staracc::api::LinkKind::kTcpServer,
-             staracc::api::LinkState::kListening, "{}", "", 0, ""}};
+             staracc::api::LinkState::kListening, {}, "", 0, ""}};
   }
   std::string metrics_text() const override { return ""; }
   void log_error(const std::string&) override { std::abort(); }  // a 500: a finding

@@ -24,6 +24,7 @@
 #include "staracc/core/text.hpp"
 #include "staracc/core/time.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
+#include "staracc/link/counters_json.hpp"
 #include "staracc/mission/method_options.hpp"
 #include "staracc/report/json.hpp"
 #include "trends_api.hpp"
@@ -505,8 +506,7 @@ Response list_links(ServiceView& s) {
         {{"name", l.name},
          {"kind", std::string(link_kind_name(l.kind))},
          {"state", std::string(link_state_name(l.state))},
-         {"counters",
-          json::parse(l.counters_json.empty() ? "{}" : l.counters_json, nullptr, false)},
+         {"counters", link::counters_json(l.counters)},
          {"last_data_time", l.last_data_time.empty() ? json(nullptr) : json(l.last_data_time)},
          {"accept_errors", l.accept_errors},
          {"last_error", l.last_error.empty() ? json(nullptr) : json(l.last_error)}});
@@ -575,14 +575,15 @@ Response list_missions(ServiceView& s) {
 }
 
 // The view of the mission a request names (mission=), when it is not the service's
-// own: null for the service's own; an error answer for a mission the store lacks.
+// own: null for the service's own; kNotFound for a mission the store lacks, and
+// MissionView::open's errors.
 Result<std::unique_ptr<MissionView>> view_of(const Query& q, ServiceView& s) {
   if (q.mission().empty() || q.mission() == s.store().mission())
     return std::unique_ptr<MissionView>();
   const auto known = from_store(s.store().missions(), "missions");
   if (std::find(known.begin(), known.end(), q.mission()) == known.end()) {
-    return make_error("no mission " + q.mission() +
-                      " in the store (GET /api/v1/missions lists them)");
+    return make_error(ErrorKind::kNotFound, "no mission " + q.mission() +
+                                                " in the store (GET /api/v1/missions lists them)");
   }
   return MissionView::open(s, q.mission());
 }
@@ -793,7 +794,9 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
   // cannot tell the store's missions from the answers (401 whatever mission= names).
   if (auto refused = refuse(r, o, needed_role(endpoint.access, o), who)) return *refused;
   auto other = view_of(q, service);
-  if (!other) return error(404, "not_found", other.error());
+  if (!other && other.kind() == ErrorKind::kNotFound) return error(404, "not_found", other.error());
+  // Anything else is the store's: 503 while it is busy or away, else 500 (routed).
+  if (!other) throw store_failure("the mission's view", other.failure());
   ServiceView& s = other.value() ? *other.value() : service;
   return endpoint.handler({r, q, parts, s, o, who, metrics});
 }

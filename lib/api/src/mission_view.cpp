@@ -31,15 +31,18 @@ Result<std::unique_ptr<MissionView>> MissionView::open(ServiceView& service,
                                                        const std::string& mission) {
   // The mission is in the store (the router asked): a failure to open it is the store's.
   auto read = service.mission_store(mission, false);
-  if (!read) throw store_failure("mission " + mission, read.failure());
-  const std::string json =
-      from_store(read.value()->mission_dictionary(read.value()->mission()), "missions");
-  if (json.empty()) {
-    return make_error("mission " + mission +
-                      " has no dictionary in the store: its ingest or daemon records it");
+  if (!read) return read.failure().in("mission " + mission + ": ");
+  auto json = read.value()->mission_dictionary(read.value()->mission());
+  if (!json) return json.failure().in("the dictionary of mission " + mission + ": ");
+  if (json.value().empty()) {
+    return make_error(
+        ErrorKind::kNotFound,
+        "mission " + mission + " has no dictionary in the store: its ingest or daemon records it");
   }
-  auto dictionary = parsed(mission, json);
-  if (!dictionary) return dictionary.failure();
+  // A dictionary its writer stored and this release cannot read is the store's fault,
+  // not the request's.
+  auto dictionary = parsed(mission, json.value());
+  if (!dictionary) return make_error(ErrorKind::kCorrupt, dictionary.error());
   return std::unique_ptr<MissionView>(
       new MissionView(service, mission, *read.value(), std::move(dictionary).value()));
 }

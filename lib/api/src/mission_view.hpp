@@ -15,8 +15,9 @@ namespace staracc::api {
 
 class MissionView final : public ServiceView {
  public:
-  // The view of `mission` through `service`: an error when the store has no such
-  // mission, or no dictionary of it (its writer records one, store::Store::open).
+  // The view of `mission` through `service`. Errors by kind: kNotFound when the store
+  // holds no dictionary of it (its writer records one, store::Store::open); kCorrupt
+  // for one that does not parse; the store's own kind when it cannot be read.
   static Result<std::unique_ptr<MissionView>> open(ServiceView& service,
                                                    const std::string& mission);
 

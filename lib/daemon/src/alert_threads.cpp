@@ -6,11 +6,9 @@
 #include <optional>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 
 #include "staracc/core/time.hpp"
 #include "staracc/daemon/log.hpp"
-#include "staracc/link/counters_json.hpp"
 
 namespace staracc::daemon {
 namespace {
@@ -93,10 +91,7 @@ void watch_links(const std::string& db, const std::string& mission, const Engine
     // Each link's open window is in the store, so a restart goes on with it.
     if (!restored) {
       if (auto saved = store.link_windows(); saved) {
-        for (const auto& [name, text] : saved.value()) {
-          ingests.restore(name,
-                          link::counters_from_json(nlohmann::json::parse(text, nullptr, false)));
-        }
+        for (const auto& [name, counters] : saved.value()) ingests.restore(name, counters);
         restored = true;
       } else {
         log(Level::kError, "alerts: cannot read the link windows: " + saved.error());
@@ -126,8 +121,7 @@ void watch_links_on(store::AlertRepository& store, const store::Store& connectio
       log_all(rules->on_link_ingest(store, name, counters, now), name);
     }
     for (const auto& [name, counters] : totals) {
-      const std::string text = link::counters_json(ingests.pending(name)).dump();
-      if (auto r = store.save_link_window(name, text, now); !r)
+      if (auto r = store.save_link_window(name, ingests.pending(name), now); !r)
         log(Level::kError, "alerts: " + name + ": " + r.error());
     }
     // A live link should be receiving while a station is connected to it.

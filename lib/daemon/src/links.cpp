@@ -12,12 +12,9 @@
 #include <map>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include "staracc/core/time.hpp"
 #include "staracc/daemon/log.hpp"
 #include "staracc/daemon/raw_archive.hpp"
-
 #include "staracc/link/counters_json.hpp"
 #include "staracc/link/decoder.hpp"
 #include "staracc/store/store.hpp"
@@ -110,10 +107,8 @@ std::vector<api::LinkStatus> LinkRegistry::snapshot() const {
   const std::lock_guard lock(mutex_);
   std::vector<api::LinkStatus> out;
   for (const Entry& e : entries_) {
-    out.push_back({e.name, e.kind, e.state,
-                   link::counters_json(e.counters)
-                       .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
-                   e.last_data_time, e.accept_errors, e.last_error});
+    out.push_back(
+        {e.name, e.kind, e.state, e.counters, e.last_data_time, e.accept_errors, e.last_error});
   }
   return out;
 }

@@ -121,9 +121,9 @@ class SqlAlerts final : public AlertRepository {
   Result<std::unique_ptr<AlertEvaluation>> begin_evaluation(
       std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
       double now_unix) override;
-  Result<void> save_link_window(const std::string& link, const std::string& counters_json,
+  Result<void> save_link_window(const std::string& link, const telemetry::LinkCounters& counters,
                                 double now_unix) override;
-  Result<std::map<std::string, std::string>> link_windows() const override;
+  Result<std::map<std::string, telemetry::LinkCounters>> link_windows() const override;
   Result<std::vector<AlertRecord>> list(const AlertFilter& filter) const override;
   Result<std::optional<AlertRecord>> find(std::int64_t id) const override;
   Result<std::vector<AlertEvent>> events(std::int64_t alert_id) const override;

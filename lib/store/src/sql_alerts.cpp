@@ -4,6 +4,10 @@
 
 #include "repositories.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include "staracc/link/counters_json.hpp"
+
 namespace staracc::store {
 namespace {
 
@@ -351,8 +355,8 @@ class SqlAlertEvaluation final : public AlertEvaluation {
 
 }  // namespace
 
-Result<void> SqlAlerts::save_link_window(const std::string& link, const std::string& counters_json,
-                                         double now_unix) {
+Result<void> SqlAlerts::save_link_window(const std::string& link,
+                                         const telemetry::LinkCounters& counters, double now_unix) {
   auto s = sql::Statement::prepare(
       db_,
       "INSERT INTO link_window (link, counters, updated_at) VALUES (?1, ?2, ?3) "
@@ -360,18 +364,21 @@ Result<void> SqlAlerts::save_link_window(const std::string& link, const std::str
       "updated_at = excluded.updated_at");
   if (!s) return s.failure();
   s.value().bind(1, link);
-  s.value().bind(2, counters_json);
+  s.value().bind(2, link::counters_json(counters).dump());
   s.value().bind(3, now_unix);
   return s.value().run();
 }
 
-Result<std::map<std::string, std::string>> SqlAlerts::link_windows() const {
-  auto rows = all_rows<std::pair<std::string, std::string>>(
+// A window's text that does not parse (a damaged row) reads as an empty window: the
+// link rules start it again rather than stop.
+Result<std::map<std::string, telemetry::LinkCounters>> SqlAlerts::link_windows() const {
+  auto rows = all_rows<std::pair<std::string, telemetry::LinkCounters>>(
       db_, "SELECT link, counters FROM link_window", [](const sql::Statement& s) {
-        return std::pair{s.column_text(0), s.column_text(1)};
+        return std::pair{s.column_text(0), link::counters_from_json(nlohmann::json::parse(
+                                               s.column_text(1), nullptr, false))};
       });
   if (!rows) return rows.failure();
-  return std::map<std::string, std::string>(rows.value().begin(), rows.value().end());
+  return std::map<std::string, telemetry::LinkCounters>(rows.value().begin(), rows.value().end());
 }
 
 Result<std::unique_ptr<AlertEvaluation>> SqlAlerts::begin_evaluation(

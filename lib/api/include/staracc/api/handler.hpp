@@ -15,6 +15,7 @@
 #include "staracc/api/auth.hpp"
 #include "staracc/mission/dictionary.hpp"
 #include "staracc/store/store.hpp"
+#include "staracc/telemetry/link_counters.hpp"
 
 namespace staracc::api {
 
@@ -61,7 +62,7 @@ struct LinkStatus {
   std::string name;
   LinkKind kind = LinkKind::kFile;
   LinkState state = LinkState::kIdle;
-  std::string counters_json;        // link::counters_json
+  telemetry::LinkCounters counters;  // what its decoder counted
   std::string last_data_time;       // ISO 8601, empty before any data
   std::uint64_t accept_errors = 0;  // connections it could not accept
   std::string last_error;           // the latest of them, with its time

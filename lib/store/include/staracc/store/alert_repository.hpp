@@ -12,6 +12,7 @@
 
 #include "staracc/core/result.hpp"
 #include "staracc/store/alert_records.hpp"
+#include "staracc/telemetry/link_counters.hpp"
 
 namespace staracc::store {
 
@@ -49,9 +50,10 @@ class AlertRepository {
       std::optional<std::uint32_t> orbit, const std::vector<std::string>& webhook_urls,
       double now_unix) = 0;
   // The link alert rules' open window of each link (link::counters_json text).
-  virtual Result<void> save_link_window(const std::string& link, const std::string& counters_json,
+  virtual Result<void> save_link_window(const std::string& link,
+                                        const telemetry::LinkCounters& counters,
                                         double now_unix) = 0;
-  virtual Result<std::map<std::string, std::string>> link_windows() const = 0;
+  virtual Result<std::map<std::string, telemetry::LinkCounters>> link_windows() const = 0;
 
   virtual Result<std::vector<AlertRecord>> list(const AlertFilter& filter) const = 0;
   virtual Result<std::optional<AlertRecord>> find(std::int64_t id) const = 0;
