@@ -133,6 +133,9 @@ class Service : public ServiceView {
   Result<store::Store*> connection(bool primary) override {
     return primary || !replica_ ? &*store_ : &*replica_;
   }
+  // What the tests read and write through: the connections the API is given.
+  store::Store& store() { return *connection(false).value(); }
+  store::Store& primary_store() { return *connection(true).value(); }
   // Reads from now on from another copy of the prepared store, as from a replica
   // that has not caught up.
   void read_from_replica() {

@@ -38,7 +38,7 @@ Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, 
                               std::string(store::alert_view_name(alerts::view_of(a, now))) + "," +
                               orbit(a.first_orbit_number) + "," + orbit(a.last_orbit_number) + "," +
                               csv_number(a.limit_value) + "," + csv_number(a.peak_value);
-    for (const store::AlertEvent& e : from_store(s.store().alerts().events(a.id), "alert events")) {
+    for (const store::AlertEvent& e : from_store(read_store(s).alerts().events(a.id), "alert events")) {
       out += alert + "," + e.at + "," + std::string(store::event_kind_name(e.kind)) + "," +
              std::string(store::severity_name(e.severity)) + "," + orbit(e.orbit_number) + "," +
              (e.value ? csv_number(*e.value) : std::string()) + "," + csv_text(e.actor) + "," +
@@ -88,7 +88,7 @@ Response list_alerts(const Query& q, ServiceView& s, const ApiOptions& o) {
   }
   f.limit = q.limit(o) + 1;
   f.now_unix = unix_now();
-  const auto rows = from_store(s.store().alerts().list(f), "alerts");
+  const auto rows = from_store(read_store(s).alerts().list(f), "alerts");
   if (format == "csv")
     return alerts_csv(rows, std::min(rows.size(), f.limit - 1), q, s, f.now_unix);
   json list = json::array();
@@ -150,13 +150,13 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
       return error(400, "bad_body", "'duration_s' must be seconds from 0 (unshelve) to 90 days");
     }
     const double duration = body["duration_s"].get<double>();
-    done = from_store(s.primary_store().alerts().shelve(id, by, now + duration, comment, now),
+    done = from_store(write_store(s).alerts().shelve(id, by, now + duration, comment, now),
                       "shelve");
     line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " +
                               format_iso8601(now + duration)
                         : "alert " + std::to_string(id) + " unshelved by " + by;
   } else {
-    done = from_store(s.primary_store().alerts().ack(id, by, comment), "acknowledge");
+    done = from_store(write_store(s).alerts().ack(id, by, comment), "acknowledge");
     line = "alert " + std::to_string(id) + " acknowledged by " + by;
   }
   if (!done) return error(404, "not_found", "no alert " + std::to_string(id));
@@ -166,7 +166,7 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
                      (shelve ? "shelve" : "acknowledge"));
   }
   s.log_event(line + (comment.empty() ? "" : ": " + comment));
-  return get_alert(id, s.primary_store());  // what was written, not a replica behind it
+  return get_alert(id, write_store(s));  // what was written, not a replica behind it
 }
 
 // An alert's id in the path, or a 400 naming it.
@@ -184,7 +184,7 @@ std::int64_t id_in_path(const std::string& text) {
 Response alert_by_id(const std::string& id, const Query& q, ServiceView& s) {
   const std::int64_t n = id_in_path(id);
   if (auto bad = q.only({})) throw *bad;
-  return get_alert(n, s.store());
+  return get_alert(n, read_store(s));
 }
 
 Response alert_action(const std::string& id, const std::string& action, const Request& r,

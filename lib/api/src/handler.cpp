@@ -243,7 +243,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
     after = v;
   }
   const auto orbits =
-      from_store(s.store().orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
+      from_store(read_store(s).orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
   const ListedFigures listed(s.alert_rules());
   json list = json::array();
   const double period = s.mission().constants.orbit_period_s;
@@ -251,7 +251,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
   // orbit the previous page ended with is the cursor's.
   if (after && !orbits.empty()) {
     const auto before = from_store(
-        s.store().orbits().page(from, to, orbits.front().start, 1, order != "desc"), "orbits");
+        read_store(s).orbits().page(from, to, orbits.front().start, 1, order != "desc"), "orbits");
     if (!before.empty()) {
       if (auto gap = gap_between(before.front(), orbits.front(), period)) list.push_back(*gap);
     }
@@ -261,7 +261,7 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
       if (auto gap = gap_between(orbits[i - 1], orbits[i], period)) list.push_back(*gap);
     }
     json item = orbit_json(orbits[i]);
-    const auto job = from_store(s.store().jobs().find(orbits[i].id), "job");
+    const auto job = from_store(read_store(s).jobs().find(orbits[i].id), "job");
     item["job"] = job ? job_json(*job) : json(nullptr);
     const json result =
         job && !job->result_json.empty() ? json::parse(job->result_json, nullptr, false) : json();
@@ -293,7 +293,7 @@ json figure_limits(const alerts::AlertConfig& rules) {
 }
 
 Response get_orbit(const store::OrbitRecord& orbit, ServiceView& s) {
-  const auto job = from_store(s.store().jobs().find(orbit.id), "job");
+  const auto job = from_store(read_store(s).jobs().find(orbit.id), "job");
   // The stored job output goes out as it is: never recomputed, never re-parsed.
   const bool has_result = job && !job->result_json.empty();
   std::string body =
@@ -309,15 +309,15 @@ Response get_orbit(const store::OrbitRecord& orbit, ServiceView& s) {
 
 // The newest orbit whose job is done: what an operator looks at first.
 Response latest_orbit(ServiceView& s) {
-  const auto latest = from_store(s.store().jobs().latest_done(1), "latest orbit");
+  const auto latest = from_store(read_store(s).jobs().latest_done(1), "latest orbit");
   if (latest.empty()) return error(404, "not_found", "no orbit has a result yet");
-  const auto orbit = from_store(s.store().orbits().find(latest.front().orbit_id), "latest orbit");
+  const auto orbit = from_store(read_store(s).orbits().find(latest.front().orbit_id), "latest orbit");
   if (!orbit) return error(404, "not_found", "no orbit has a result yet");
   return get_orbit(*orbit, s);
 }
 
 Response reprocess(const store::OrbitRecord& orbit, ServiceView& s) {
-  const auto queued = from_store(s.primary_store().jobs().queue(orbit.id), "reprocess");
+  const auto queued = from_store(write_store(s).jobs().queue(orbit.id), "reprocess");
   if (!queued) return error(404, "not_found", "no orbit " + orbit_ref(orbit));
   return reply(202, {{"orbit", orbit.number}, {"orbit_id", orbit.id}, {"job", "queued"}});
 }
@@ -354,7 +354,7 @@ Response analyse(const Request& r, ServiceView& s, const ApiOptions& o) {
                      std::to_string(static_cast<long>(o.max_analysis_span_s)) + " s");
   }
   const auto result =
-      from_store(jobs::analyse_stored(s.store(), s.mission(), t[0], t[1]), "analysis");
+      from_store(jobs::analyse_stored(read_store(s), s.mission(), t[0], t[1]), "analysis");
   return reply(200, report::interval_json(result));
 }
 
@@ -370,7 +370,7 @@ std::vector<const telemetry::AuxSample*> aux_of_rows(
       mission::method_options(s.mission()).for_unit(unit).series.nominal_period_s / 2;
   thread_local analysis::IntervalInput loaded;  // reused: a page's aux, no new memory
   from_store(
-      s.store().samples().load_interval(rows.front().time - half, rows[n - 1].time + half, loaded),
+      read_store(s).samples().load_interval(rows.front().time - half, rows[n - 1].time + half, loaded),
       "samples");
   const analysis::UnitInput* u = nullptr;
   for (const analysis::UnitInput& each : loaded.units) {
@@ -443,7 +443,7 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
   const std::string format = q.text("format", "json");
   if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   bool known = false;
-  for (const auto& [name, n] : from_store(s.store().samples().units(), "units"))
+  for (const auto& [name, n] : from_store(read_store(s).samples().units(), "units"))
     known = known || name == unit;
   if (!known) return error(404, "not_found", "no unit " + unit);
   std::optional<double> after;
@@ -457,7 +457,7 @@ Response samples(const std::string& unit, const Query& q, ServiceView& s, const 
   }
   const std::size_t limit = q.limit(o);
   const auto rows = from_store(
-      s.store().samples().attitude_page(unit, q.time("from"), q.time("to"), after, limit + 1),
+      read_store(s).samples().attitude_page(unit, q.time("from"), q.time("to"), after, limit + 1),
       "samples");
   const std::size_t n = std::min(rows.size(), limit);
   char cursor[40] = "";
@@ -486,9 +486,9 @@ Response list_jobs(const Query& q, ServiceView& s) {
   if (!state_text.empty() && !state) throw BadParameter{"state", "queued, running, done or failed"};
   // Each job's orbit number from one read of the orbits, not a lookup per job.
   std::map<store::OrbitId, std::uint32_t> number_of;
-  for (const auto& o : from_store(s.store().orbits().all(), "orbits")) number_of[o.id] = o.number;
+  for (const auto& o : from_store(read_store(s).orbits().all(), "orbits")) number_of[o.id] = o.number;
   json list = json::array();
-  for (const auto& j : from_store(s.store().jobs().all(), "jobs")) {
+  for (const auto& j : from_store(read_store(s).jobs().all(), "jobs")) {
     if (state && j.state != *state) continue;
     json item = job_json(j);
     const auto number = number_of.find(j.orbit_id);
@@ -558,7 +558,7 @@ Response link_rates(const std::string& name, const Query& q, const ServiceView& 
 // GET /api/v1/units: each unit with its sample count.
 Response list_units(ServiceView& s) {
   json list = json::array();
-  for (const auto& [name, n] : from_store(s.store().samples().units(), "units")) {
+  for (const auto& [name, n] : from_store(read_store(s).samples().units(), "units")) {
     list.push_back({{"name", name}, {"samples", n}});
   }
   return reply(200, {{"units", list}});
@@ -568,19 +568,19 @@ Response list_units(ServiceView& s) {
 // mission= reads (the service's own).
 Response list_missions(ServiceView& s) {
   json list = json::array();
-  for (const std::string& name : from_store(s.store().missions(), "missions")) {
+  for (const std::string& name : from_store(read_store(s).missions(), "missions")) {
     list.push_back({{"name", name}});
   }
-  return reply(200, {{"missions", list}, {"default", s.store().mission()}});
+  return reply(200, {{"missions", list}, {"default", read_store(s).mission()}});
 }
 
 // The view of the mission a request names (mission=), when it is not the service's
 // own: null for the service's own; kNotFound for a mission the store lacks, and
 // MissionView::open's errors.
 Result<std::unique_ptr<MissionView>> view_of(const Query& q, ServiceView& s) {
-  if (q.mission().empty() || q.mission() == s.store().mission())
+  if (q.mission().empty() || q.mission() == read_store(s).mission())
     return std::unique_ptr<MissionView>();
-  const auto known = from_store(s.store().missions(), "missions");
+  const auto known = from_store(read_store(s).missions(), "missions");
   if (std::find(known.begin(), known.end(), q.mission()) == known.end()) {
     return make_error(ErrorKind::kNotFound, "no mission " + q.mission() +
                                                 " in the store (GET /api/v1/missions lists them)");
@@ -803,9 +803,7 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
 
 }  // namespace
 
-store::Store& ServiceView::store() { return *from_store(connection(false), "the store"); }
 
-store::Store& ServiceView::primary_store() { return *from_store(connection(true), "the store"); }
 
 Result<store::Store*> ServiceView::mission_store(const std::string& mission, bool primary) {
   (void)primary;

@@ -37,11 +37,11 @@ store::OrbitRecord find_orbit(const std::string& ref, ServiceView& s, const std:
     throw BadParameter{what, "'" + ref + "' is neither an orbit number (5) nor an orbit id (@17)"};
   }
   if (by_id) {
-    const auto orbit = from_store(s.store().orbits().find(*n), "orbit");
+    const auto orbit = from_store(read_store(s).orbits().find(*n), "orbit");
     if (!orbit) throw EarlyAnswer{error(404, "not_found", "no orbit of id " + ref)};
     return *orbit;
   }
-  auto orbits = from_store(s.store().orbits().numbered(*n), "orbits of a number");
+  auto orbits = from_store(read_store(s).orbits().numbered(*n), "orbits of a number");
   if (orbits.empty()) throw EarlyAnswer{error(404, "not_found", "no orbit " + ref)};
   if (orbits.size() == 1) return orbits.front();
   // The counter repeated (an on-board reset, an older archive): the client chooses.

@@ -56,6 +56,16 @@ inline void from_store(Result<void>&& r, const std::string& what) {
   if (!r) throw store_failure(what, r.failure());
 }
 
+// The service's connection for reads (connection(false)) and for the API's writes
+// (connection(true)), for the handlers: a failure leaves as a StoreFailure, which the
+// router turns into the 503 or 500 answer.
+inline store::Store& read_store(ServiceView& s) {
+  return *from_store(s.connection(false), "the store");
+}
+inline store::Store& write_store(ServiceView& s) {
+  return *from_store(s.connection(true), "the store");
+}
+
 std::string percent_decode(std::string_view s);
 // A query value as a URL carries it: unreserved characters as they are, the others
 // %XX (RFC 3986 §2.3), for the Link headers of CSV pages.

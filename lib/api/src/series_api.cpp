@@ -289,7 +289,7 @@ Response orbit_series(const store::OrbitRecord& orbit, const Query& q, ServiceVi
   // The job's engine on the job's data, so a series is the one its figures came from;
   // the orbit is loaded once for every series asked for.
   analysis::IntervalInput input;
-  from_store(jobs::load_stored_interval(s.store(), s.mission(), from, to, input), "series");
+  from_store(jobs::load_stored_interval(read_store(s), s.mission(), from, to, input), "series");
   const analysis::MethodOptions options = mission::method_options(s.mission());
   const std::vector<const analysis::UnitInput*> units = units_of(request, input, orbit);
   const ArgumentOfLatitude arg_lat(input.dual, options.angle, from);

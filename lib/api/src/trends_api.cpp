@@ -49,9 +49,9 @@ std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
   std::vector<Point> out;
   std::optional<double> after;
   for (;;) {
-    const auto page = from_store(s.store().orbits().page(from, to, after, 1000, false), "trends");
+    const auto page = from_store(read_store(s).orbits().page(from, to, after, 1000, false), "trends");
     for (const store::OrbitRecord& o : page) {
-      const auto job = from_store(s.store().jobs().find(o.id), "trends");
+      const auto job = from_store(read_store(s).jobs().find(o.id), "trends");
       if (!job || job->result_json.empty()) continue;
       const json result = json::parse(job->result_json, nullptr, false);
       if (!result.is_object() || !result.contains(where)) continue;

@@ -103,11 +103,6 @@ class ServiceView {
   // is an error of its kind, which the API answers with 503 (unavailable, busy: try
   // again) or 500.
   virtual Result<store::Store*> connection(bool primary) = 0;
-  // connection(false) and connection(true), for the API's handlers: a failure leaves
-  // them as the API's StoreFailure, which its router turns into the 503 or 500 answer
-  // (nothing outside the API calls these).
-  store::Store& store();
-  store::Store& primary_store();
   // The calling thread's connection to another mission of the store than the
   // service's own (a request's mission=): the one the API reads through, or with
   // `primary` the store itself. An error when the store has no such mission, or when
