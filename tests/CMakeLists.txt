@@ -35,7 +35,7 @@ staracc_test(analysis
   SOURCES analysis/series_test.cpp analysis/spline_test.cpp analysis/nea_test.cpp
           analysis/total_error_test.cpp analysis/boresight_angle_test.cpp
           analysis/stars_test.cpp analysis/health_test.cpp analysis/interval_test.cpp analysis/coverage_test.cpp
-          analysis/spectrum_test.cpp analysis/relative_test.cpp
+          analysis/spectrum_test.cpp analysis/relative_test.cpp analysis/uncertainty_test.cpp
   DEPS staracc::analysis staracc::sim)
 staracc_test(csv SOURCES csv/samples_csv_test.cpp DEPS staracc::csv staracc::sim)
 staracc_test(report SOURCES report/json_test.cpp DEPS staracc::report staracc::sim)

@@ -405,6 +405,7 @@ TEST_F(Api, TheFiguresAreTheCataloguesWithTheirRulesLimits) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     EXPECT_EQ(list[i]["name"], catalogue[i].name);
     EXPECT_EQ(list[i]["json_pointer"], catalogue[i].json_pointer);
+    EXPECT_EQ(list[i]["interval_pointer"].is_null(), catalogue[i].interval_pointer.empty());
     names.push_back(catalogue[i].name);
   }
   EXPECT_EQ(list[0]["name"], "nea");
@@ -422,6 +423,13 @@ TEST_F(Api, TheFiguresAreTheCataloguesWithTheirRulesLimits) {
   EXPECT_TRUE(figure("angle_aligned")["limit"].is_number());
   EXPECT_EQ(figure("full_band")["scope"], "unit_of_pair");
   EXPECT_TRUE(figure("relative")["rule"].is_null());
+  EXPECT_EQ(figure("nea")["interval_pointer"], "/units/{unit}/nea/interval/{axis}");
+  // Each interval is at its place in a stored result, around its figure.
+  const json orbit = body(get("/api/v1/orbits/1"))["result"];
+  const json& at = orbit["units"]["APS"]["nea"];
+  EXPECT_LT(at["interval"]["x"]["lower"].get<double>(), at["x"].get<double>());
+  EXPECT_GT(at["interval"]["x"]["upper"].get<double>(), at["x"].get<double>());
+  EXPECT_GT(at["interval"]["x"]["effective_samples"].get<double>(), 100.0);
   const json doc = body(get("/api/v1/openapi.json"));
   EXPECT_EQ(doc["paths"]["/api/v1/trends"]["get"]["parameters"][0]["schema"]["enum"], names);
   // Each figure's trend is served, and is the stored figure at its place.

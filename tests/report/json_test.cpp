@@ -101,6 +101,21 @@ TEST(FigureCatalogue, EveryFigureIsAtItsPlaceInTheResultsJson) {
           const analysis::Outcome made = f.made(r, unit);
           EXPECT_EQ(made.ok, typed.has_value()) << f.name << " " << unit;
           EXPECT_EQ(made.reason.empty(), made.ok) << f.name << " " << unit;
+          // Its interval, where it has one, is around it and at its place.
+          if (f.interval_pointer.empty()) continue;
+          const std::optional<analysis::Bounds> b = f.bounds(r, unit, axis);
+          EXPECT_EQ(b.has_value(), typed.has_value()) << f.name << " " << unit << " " << a;
+          const nlohmann::json::json_pointer at(analysis::interval_pointer(f, unit, axis));
+          if (!b) {
+            EXPECT_TRUE(!j.contains(at) || j.at(at).is_null()) << f.name;
+            continue;
+          }
+          EXPECT_LE(b->lower, *typed) << f.name << " " << unit << " " << a;
+          EXPECT_GE(b->upper, *typed) << f.name << " " << unit << " " << a;
+          EXPECT_GT(b->effective_samples, 0) << f.name;
+          ASSERT_TRUE(j.contains(at)) << at.to_string();
+          EXPECT_EQ(j.at(at)["lower"], b->lower) << f.name;
+          EXPECT_EQ(j.at(at)["upper"], b->upper) << f.name;
         }
         EXPECT_EQ(f.samples(r, unit) > 0, full) << f.name << " " << unit;
       }
@@ -164,6 +179,13 @@ TEST(IntervalTable, ShowsEveryFigureOfTheCatalogueForEachUnitAndThePair) {
         EXPECT_EQ(occurrences(std::string("  ") + std::string(f.title) + ", APS "), 1U);
         EXPECT_EQ(occurrences(std::string("  ") + std::string(f.title) + ", CCD "), 1U);
         break;
+    }
+    if (!f.interval_pointer.empty()) {
+      const std::optional<analysis::Bounds> b =
+          f.bounds(r, f.scope == analysis::FigureScope::kPair ? "" : "APS", f.per_axis ? "x" : "");
+      char range[48];
+      std::snprintf(range, sizeof range, " %.2f-%.2f ", b->lower, b->upper);
+      EXPECT_NE(t.find(range), std::string::npos) << f.name << range;
     }
     char value[32];
     std::snprintf(

@@ -24,13 +24,32 @@ export function listedFigures() {
   return listed;
 }
 
-// A figure of a result at its place (the entry's json_pointer, RFC 6901).
-export function figureAt(result, figure, unit = '', axis = '') {
+// What sits at a catalogue pointer ({unit} and {axis} in it, RFC 6901) of a result.
+function at(result, pointer, unit, axis) {
   const key = unit.replaceAll('~', '~0').replaceAll('/', '~1');
-  const pointer = figure.json_pointer.replace('{unit}', key).replace('{axis}', axis);
-  let at = result;
-  for (const k of pointer.split('/').slice(1)) at = at?.[k.replaceAll('~1', '/').replaceAll('~0', '~')];
-  return at;
+  let here = result;
+  for (const k of pointer.replace('{unit}', key).replace('{axis}', axis).split('/').slice(1)) {
+    here = here?.[k.replaceAll('~1', '/').replaceAll('~0', '~')];
+  }
+  return here;
+}
+
+// A figure of a result at its place (the entry's json_pointer).
+export function figureAt(result, figure, unit = '', axis = '') {
+  return at(result, figure.json_pointer, unit, axis);
+}
+
+// Its 95 % interval {lower, upper, effective_samples} (the entry's interval_pointer),
+// or undefined for a figure without one.
+export function intervalAt(result, figure, unit = '', axis = '') {
+  return figure.interval_pointer ? at(result, figure.interval_pointer, unit, axis) : undefined;
+}
+
+// "3.85–4.11", or "≤ 2.70" for an interval whose lower bound is 0: a figure not shown
+// to be above 0, whose upper bound is what the data can say of it.
+export function rangeText(interval) {
+  if (!interval) return '';
+  return interval.lower > 0 ? `${num(interval.lower)}–${num(interval.upper)}` : `≤ ${num(interval.upper)}`;
 }
 
 // The limit of `rule` on `axis` ("" for a rule without axes), when the rule is on.
@@ -41,10 +60,21 @@ export function limitOf(rules, rule, axis = '') {
   return t?.limit;
 }
 
-// A table cell of a figure, coloured against its limit, the limit in its tooltip.
-export function figureCell(value, limit) {
+// A table cell of a figure, coloured against its limit, with its 95 % interval under
+// it; the limit and the interval's effective samples in its tooltip.
+export function figureCell(value, limit, interval) {
   const a = against(value, limit);
-  return el('td', { class: `num ${a.cls}`, title: a.note || undefined }, num(value));
+  const notes = [a.note];
+  if (interval) {
+    notes.push(`95 % interval ${rangeText(interval)} from ${Math.round(interval.effective_samples)} effective samples`);
+    if (typeof limit === 'number' && interval.lower <= limit && limit <= interval.upper) {
+      notes.push('the limit is inside the interval');
+    }
+  }
+  const title = notes.filter(Boolean).join('; ');
+  return el('td', { class: `num ${a.cls}`, title: title || undefined },
+    el('span', { class: 'value' }, num(value)),
+    interval ? el('span', { class: 'range' }, rangeText(interval)) : '');
 }
 
 // The head of a per-axis figure table: each figure's title over its axes, and a row of

@@ -4,7 +4,8 @@
 
 import { api } from './api.js';
 import { el, num } from './format.js';
-import { AXES, figureAt, figureCell, figureHead, limitOf, listedFigures } from './figures.js';
+import { AXES, figureAt, figureCell, figureHead, intervalAt, limitOf, listedFigures,
+         rangeText } from './figures.js';
 import { plot } from './plot.js';
 
 function unitTable(result, rules, figures) {
@@ -13,7 +14,12 @@ function unitTable(result, rules, figures) {
     figureHead(rules, figures, ['unit']),
     el('tbody', {}, units.map((u) => el('tr', { 'data-unit': u }, el('td', {}, u),
       figures.map(([, , rule, f]) => AXES.map((a) =>
-        figureCell(figureAt(result, f, u, a), limitOf(rules, rule, a))))))));
+        figureCell(figureAt(result, f, u, a), limitOf(rules, rule, a), intervalAt(result, f, u, a))))))));
+}
+
+// A figure and its 95 % interval in words: "10.16 (95 %: 6.60–21.82)".
+function withRange(value, interval) {
+  return interval ? `${num(value)} (95 %: ${rangeText(interval)})` : num(value);
 }
 
 function kv(rows) {
@@ -25,10 +31,10 @@ function angleTable(angle, rules) {
   if (!angle) return el('p', { class: 'muted' }, 'No inter-boresight angle for this orbit.');
   const lim = limitOf(rules, 'angle_3sigma');
   return kv([
-    ['raw 3σ (arcsec)', num(angle.angle_3sigma)],
+    ['raw 3σ (arcsec)', withRange(angle.angle_3sigma, angle.angle_3sigma_interval)],
     ['paper: combined / per unit (arcsec)', `${num(angle.paper?.combined)} / ${num(angle.paper?.per_unit)}`],
     ['aligned 3σ (arcsec)', el('span', { class: angle.aligned?.angle_3sigma > lim ? 'over' : 'within' },
-      `${num(angle.aligned?.angle_3sigma)} (limit ${num(lim, 1)})`)],
+      `${withRange(angle.aligned?.angle_3sigma, angle.aligned?.angle_3sigma_interval)} (limit ${num(lim, 1)})`)],
     ['exposure misalignment Δt rms / max (s)', `${num(angle.dt_rms_s, 3)} / ${num(angle.dt_max_s, 3)}`],
     ['orbit-period term, aligned / raw (arcsec)', `${num(angle.orbit_amplitude_arcsec)} / ${num(angle.orbit_amplitude_raw_arcsec)}`],
     ['mean angle (deg)', num(angle.mean_deg, 5)],
@@ -46,11 +52,14 @@ function relativeSection(box, relative) {
   box.append(el('table', { class: 'figures', id: 'relative-figures' },
     el('thead', {}, el('tr', {}, el('th', {}, ''), AXES.map((a) => el('th', {}, a)))),
     el('tbody', {},
-      [['full band 3σ', relative.three_sigma], ['white 3σ', relative.white_3sigma],
+      [['full band 3σ', relative.three_sigma],
+       ['full band 3σ, 95 % interval', Object.fromEntries(AXES.map((a) => [a, rangeText(relative.three_sigma?.interval?.[a])]))],
+       ['white 3σ', relative.white_3sigma],
        ['low-frequency 3σ', relative.low_3sigma],
        ...Object.entries(relative.per_unit ?? {}).filter(([, v]) => typeof v === 'object')
          .map(([u, v]) => [`${u} full band 3σ`, v])]
-        .map(([k, v]) => el('tr', {}, el('th', {}, k), AXES.map((a) => el('td', { class: 'num' }, num(v?.[a]))))))));
+        .map(([k, v]) => el('tr', {}, el('th', {}, k), AXES.map((a) =>
+          el('td', { class: 'num' }, typeof v?.[a] === 'string' ? v[a] : num(v?.[a]))))))));
   if (relative.per_unit?.assumption) {
     box.append(el('p', { class: 'muted' }, `Per-unit split: ${relative.per_unit.assumption}.`));
   }

@@ -169,9 +169,14 @@ async function main() {
     const want = [at > 0 ? ['prev', `/orbits/@${inTime[at - 1].id}`] : null,
                   at + 1 < inTime.length ? ['next', `/orbits/@${inTime[at + 1].id}`] : null].filter(Boolean);
     check(JSON.stringify(pager) === JSON.stringify(want), `orbit ${n}: the pager links ${JSON.stringify(pager)}`);
-    const aps = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
+    const aps = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.querySelector('.value').textContent));
     check(aps[0] === result.units.APS.nea.x.toFixed(2) && aps[2] === result.units.APS.nea.z.toFixed(2),
           `orbit ${n}: APS NEA ${aps.slice(0, 3)}`);
+    // Under each figure its 95 % interval, the API's.
+    const range = await page.$eval('#unit-figures tr[data-unit="APS"] td.num .range', (s) => s.textContent);
+    const interval = result.units.APS.nea.interval.x;
+    check(range === `${interval.lower.toFixed(2)}–${interval.upper.toFixed(2)}`,
+          `orbit ${n}: APS NEA x's interval ${range} (the API ${JSON.stringify(interval)})`);
     const series = (await get(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`)).series[0];
     const plotted = await plotOf(`Relative residuals δ x, y in the ${series.frame} frame`);
     check(plotted?.x.length === series.time_unix.length && plotted.ys[0].every((v, i) => v === series.x[i]),
@@ -270,7 +275,7 @@ async function main() {
     const orbitLink = hrefs.find((h) => h.startsWith(`/orbits/@${done?.id}?`));
     check(!!orbitLink, `PuJiang-2's overview links to its orbit ${done?.number}, whose job is done`);
     await open(orbitLink, 'orbit-PuJiang-2');
-    const their = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.textContent));
+    const their = await page.$$eval('#unit-figures tr[data-unit="APS"] td.num', (tds) => tds.map((t) => t.querySelector('.value').textContent));
     const theirOrbit = await get(`/api/v1/orbits/@${done.id}?mission=PuJiang-2`);
     check(their.length > 0 && their[0] === theirOrbit.result.units.APS.nea.x.toFixed(2),
           `PuJiang-2's orbit page shows its own APS NEA x (${their[0]}, the API ${theirOrbit.result?.units?.APS?.nea?.x})`);

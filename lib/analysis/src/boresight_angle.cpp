@@ -30,10 +30,13 @@ double included_angle_deg(const Quaternion& a, const Quaternion& b) {
 
 struct AngleStats {
   double mean_deg = 0, sigma3_arcsec = 0;
+  Bounds bounds;  // of sigma3_arcsec
 };
 
 AngleStats angle_stats(std::span<const double> alpha_deg) {
-  return {mean(alpha_deg), 3.0 * sample_sigma(alpha_deg) * kArcsecPerDeg};
+  const double sigma3 = 3.0 * sample_sigma(alpha_deg) * kArcsecPerDeg;
+  return {mean(alpha_deg), sigma3,
+          three_sigma_bounds(sigma3, variance_effective_samples(alpha_deg))};
 }
 
 // Unit B's attitude at time t by SLERP between the neighbouring dual samples of
@@ -270,6 +273,7 @@ AlignedAngle aligned_angle(const std::vector<SampleOfA>& samples, const UnitBAt&
   al.mean_deg = s.mean_deg;
   al.bias_arcsec = (s.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
   al.angle_3sigma_arcsec = s.sigma3_arcsec;
+  al.angle_3sigma_bounds = s.bounds;
   al.per_unit = s.sigma3_arcsec / std::numbers::sqrt2;
   al.outcome.ok = true;
   return al;
@@ -364,6 +368,7 @@ AngleResult angle_of_dual_samples(const AngleInputs& in, const AngleOptions& opt
   r.mean_deg = stats.mean_deg;
   r.bias_arcsec = (stats.mean_deg - options.nominal_angle_deg) * kArcsecPerDeg;
   r.angle_3sigma_arcsec = stats.sigma3_arcsec;
+  r.angle_3sigma_bounds = stats.bounds;
   r.raw.ok = true;
 
   sky_rate(in, options, r);  // step 4

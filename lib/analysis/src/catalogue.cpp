@@ -126,6 +126,55 @@ std::size_t orbit_samples(const IntervalResult& r, std::string_view) {
   return r.angle.orbit_from_aligned ? r.angle.aligned.samples : r.angle.samples;
 }
 
+// Each figure's 95 % interval, where it was made.
+const Bounds& on_axis(const AxesBounds& b, std::string_view axis) {
+  return axis == "x" ? b.x : axis == "y" ? b.y : b.z;
+}
+std::optional<Bounds> when(const Outcome& o, const Bounds& b) {
+  return o.ok ? std::optional<Bounds>(b) : std::nullopt;
+}
+std::optional<Bounds> nea_bounds(const IntervalResult& r, std::string_view unit,
+                                 std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? when(u->nea.outcome, on_axis(u->nea.nea_bounds, axis)) : std::nullopt;
+}
+std::optional<Bounds> nea_white_bounds(const IntervalResult& r, std::string_view unit,
+                                       std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? when(u->nea.outcome, on_axis(u->nea.nea_white_bounds, axis)) : std::nullopt;
+}
+std::optional<Bounds> nea_detrended_bounds(const IntervalResult& r, std::string_view unit,
+                                           std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? when(u->nea.outcome, on_axis(u->nea.nea_detrended_bounds, axis)) : std::nullopt;
+}
+std::optional<Bounds> total_bounds(const IntervalResult& r, std::string_view unit,
+                                   std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? when(u->total.outcome, on_axis(u->total.total_bounds, axis)) : std::nullopt;
+}
+std::optional<Bounds> lsfe_bounds(const IntervalResult& r, std::string_view unit,
+                                  std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? when(u->lsfe_outcome, on_axis(u->lsfe_bounds, axis)) : std::nullopt;
+}
+std::optional<Bounds> relative_bounds(const IntervalResult& r, std::string_view,
+                                      std::string_view axis) {
+  return when(r.relative.outcome, on_axis(r.relative.bounds, axis));
+}
+std::optional<Bounds> angle_raw_bounds(const IntervalResult& r, std::string_view,
+                                       std::string_view) {
+  return when(angle_raw_made(r, ""), r.angle.angle_3sigma_bounds);
+}
+std::optional<Bounds> angle_aligned_bounds(const IntervalResult& r, std::string_view,
+                                           std::string_view) {
+  return when(angle_aligned_made(r, ""), r.angle.aligned.angle_3sigma_bounds);
+}
+// Not yet: the per-unit split's and the orbit term's (issue #30).
+std::optional<Bounds> no_bounds(const IntervalResult&, std::string_view, std::string_view) {
+  return std::nullopt;
+}
+
 constexpr const char* kPerUnit = "staracc_orbit_figure_arcsec";
 constexpr const char* kAngle = "staracc_orbit_angle_arcsec";
 
@@ -135,43 +184,50 @@ constexpr const char* kAngle = "staracc_orbit_angle_arcsec";
 const Figure kFigures[] = {
     {"nea", "NEA 3σ", "NEA 3σ by epoch differences, the paper's figure (METHODS §2)",
      FigureScope::kUnit, true, "arcsec", "/units/{unit}/nea/{axis}", kPerUnit, "nea", "nea", "nea",
-     FigureLimit::kNea, true, nea, nea_made, nea_samples},
+     FigureLimit::kNea, true, nea, nea_made, nea_samples, "/units/{unit}/nea/interval/{axis}",
+     nea_bounds},
     {"nea_white", "NEA white 3σ", "NEA 3σ of one sample, nea/√2 (METHODS §2)", FigureScope::kUnit,
      true, "arcsec", "/units/{unit}/nea_white/{axis}", kPerUnit, "nea_white", "nea_white",
-     "nea_white", FigureLimit::kNea, true, nea_white, nea_made, nea_samples},
+     "nea_white", FigureLimit::kNea, true, nea_white, nea_made, nea_samples,
+     "/units/{unit}/nea_white/interval/{axis}", nea_white_bounds},
     {"nea_detrended", "NEA detrended 3σ",
      "NEA 3σ less the platform's varying rate (METHODS §2 step 8)", FigureScope::kUnit, true,
      "arcsec", "/units/{unit}/nea_detrended/{axis}", kPerUnit, "nea_detrended", "nea_detrended",
-     "nea_detrended", FigureLimit::kNea, false, nea_detrended, nea_made, nea_samples},
+     "nea_detrended", FigureLimit::kNea, false, nea_detrended, nea_made, nea_samples,
+     "/units/{unit}/nea_detrended/interval/{axis}", nea_detrended_bounds},
     {"total", "total 3σ", "total error 3σ by the sliding window (METHODS §3)", FigureScope::kUnit,
      true, "arcsec", "/units/{unit}/total/{axis}", kPerUnit, "total", "total", "total",
-     FigureLimit::kTotal, true, total, total_made, total_samples},
+     FigureLimit::kTotal, true, total, total_made, total_samples,
+     "/units/{unit}/total/interval/{axis}", total_bounds},
     {"lsfe", "LSFE 3σ", "low spatial frequency error 3σ (METHODS §3)", FigureScope::kUnit, true,
      "arcsec", "/units/{unit}/lsfe/{axis}", kPerUnit, "lsfe", "lsfe", "lsfe", FigureLimit::kLsfe,
-     true, lsfe, lsfe_made, total_samples},
+     true, lsfe, lsfe_made, total_samples, "/units/{unit}/lsfe/interval/{axis}", lsfe_bounds},
     {"full_band", "full band 3σ",
      "a unit's full-band error 3σ from the pair's relative attitude (METHODS §7)",
      FigureScope::kUnitOfPair, true, "arcsec", "/relative/per_unit/{unit}/{axis}", kPerUnit,
      "full_band", "", "full_band", FigureLimit::kTotal, false, full_band, full_band_made,
-     relative_samples},
+     relative_samples, "", no_bounds},
     {"relative", "relative attitude 3σ",
      "3σ of the pair's relative attitude in unit A's axes, full band (METHODS §7)",
      FigureScope::kPair, true, "arcsec", "/relative/three_sigma/{axis}", "", "", "", "",
-     FigureLimit::kNone, false, relative, relative_made, relative_samples},
+     FigureLimit::kNone, false, relative, relative_made, relative_samples,
+     "/relative/three_sigma/interval/{axis}", relative_bounds},
     {"angle_raw", "angle 3σ, raw",
      "inter-boresight angle 3σ as sampled, exposure misalignment in it (METHODS §4)",
      FigureScope::kPair, false, "arcsec", "/angle/angle_3sigma", kAngle, "angle_3sigma", "", "",
-     FigureLimit::kNone, false, angle_raw, angle_raw_made, angle_samples},
+     FigureLimit::kNone, false, angle_raw, angle_raw_made, angle_samples,
+     "/angle/angle_3sigma_interval", angle_raw_bounds},
     {"angle_aligned", "angle 3σ, aligned",
      "inter-boresight angle 3σ, exposure misalignment removed (METHODS §4)", FigureScope::kPair,
      false, "arcsec", "/angle/aligned/angle_3sigma", kAngle, "aligned_3sigma",
      "angle_aligned_3sigma", "angle_3sigma", FigureLimit::kAngle, true, angle_aligned,
-     angle_aligned_made, aligned_samples},
+     angle_aligned_made, aligned_samples, "/angle/aligned/angle_3sigma_interval",
+     angle_aligned_bounds},
     {"orbit_amplitude", "orbit term",
      "amplitude of the inter-boresight angle's orbit-period term (METHODS §4 step 7)",
      FigureScope::kPair, false, "arcsec", "/angle/orbit_amplitude_arcsec", kAngle,
      "orbit_amplitude", "", "", FigureLimit::kNone, false, orbit_amplitude, orbit_amplitude_made,
-     orbit_samples},
+     orbit_samples, "", no_bounds},
 };
 
 void escape_into(std::string& out, std::string_view key) {
@@ -231,6 +287,13 @@ std::string figure_pointer(const Figure& figure, std::string_view unit, std::str
     }
   }
   return out;
+}
+
+std::string interval_pointer(const Figure& figure, std::string_view unit, std::string_view axis) {
+  if (figure.interval_pointer.empty()) return "";
+  Figure f = figure;
+  f.json_pointer = figure.interval_pointer;
+  return figure_pointer(f, unit, axis);
 }
 
 std::string figure_section(const Figure& figure) {

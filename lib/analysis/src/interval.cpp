@@ -70,14 +70,17 @@ UnitResult analyze_unit(const std::string& name, std::span<const telemetry::Atti
   const std::vector<AxisSample> increments =
       nea_increments(prepared, own.nea, &nea_coverage, &segment_starts);
   ur.nea = nea_from_increments(increments, nea_coverage);
+  put_nea_bounds(ur.nea, increments);
   ur.nea.detrend_window = own.nea.detrend_window;
   if (ur.nea.outcome.ok) {
-    ur.nea.nea_detrended =
-        detrended_three_sigma(increments, segment_starts, own.nea.detrend_window);
+    ur.nea.nea_detrended = detrended_three_sigma(increments, segment_starts, own.nea.detrend_window,
+                                                 &ur.nea.nea_detrended_bounds);
   }
   ur.total = total_error(prepared, own.total);
   if (ur.nea.outcome.ok && ur.total.outcome.ok) {
     ur.lsfe = low_spatial_frequency_error(ur.total.total, ur.nea.nea_white);
+    ur.lsfe_bounds = low_spatial_frequency_error_bounds(ur.total.total, ur.total.total_bounds,
+                                                        ur.nea.nea_white, ur.nea.nea_white_bounds);
     ur.lsfe_outcome.ok = true;
   } else {
     ur.lsfe_outcome.reason = !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;

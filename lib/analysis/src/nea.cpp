@@ -94,8 +94,15 @@ NeaResult nea_from_increments(std::span<const AxisSample> increments, const Cove
   return r;
 }
 
+void put_nea_bounds(NeaResult& r, std::span<const AxisSample> increments) {
+  if (!r.outcome.ok) return;
+  r.nea_bounds = three_sigma_bounds(r.nea, increments);
+  r.nea_white_bounds = scaled(r.nea_bounds, 1 / std::numbers::sqrt2);
+}
+
 Axes detrended_three_sigma(std::span<const AxisSample> increments,
-                           std::span<const std::size_t> segment_starts, std::size_t window) {
+                           std::span<const std::size_t> segment_starts, std::size_t window,
+                           AxesBounds* bounds) {
   std::vector<AxisSample> detrended(increments.begin(), increments.end());
   // Prefix sums per axis make each window's mean O(1).
   std::vector<Axes> prefix(increments.size() + 1);
@@ -121,7 +128,9 @@ Axes detrended_three_sigma(std::span<const AxisSample> increments,
       d.z -= (hi.z - lo.z) * inv;
     }
   }
-  return three_sigma(detrended);
+  const Axes out = three_sigma(detrended);
+  if (bounds != nullptr) *bounds = three_sigma_bounds(out, detrended);
+  return out;
 }
 
 NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options) {
@@ -129,8 +138,12 @@ NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions&
   std::vector<std::size_t> starts;
   const std::vector<AxisSample> inc = nea_increments(series, options, &coverage, &starts);
   NeaResult r = nea_from_increments(inc, coverage);
+  put_nea_bounds(r, inc);
   r.detrend_window = options.detrend_window;
-  if (r.outcome.ok) r.nea_detrended = detrended_three_sigma(inc, starts, options.detrend_window);
+  if (r.outcome.ok) {
+    r.nea_detrended =
+        detrended_three_sigma(inc, starts, options.detrend_window, &r.nea_detrended_bounds);
+  }
   return r;
 }
 

@@ -175,6 +175,7 @@ RelativeResult relative_attitude(const PreparedSeries& a, const PreparedSeries& 
       r.covariance[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = c(i, j);
   }
   r.three_sigma = {3 * std::sqrt(c(0, 0)), 3 * std::sqrt(c(1, 1)), 3 * std::sqrt(c(2, 2))};
+  r.bounds = three_sigma_bounds(r.three_sigma, r.residuals);
   r.outcome.ok = true;
 
   // Steps 7–8: the spectrum of every run long enough, and the band split.

@@ -245,6 +245,7 @@ TotalResult total_error(const PreparedSeries& series, const TotalOptions& option
     return r;
   }
   r.total = three_sigma(res);  // step 5
+  r.total_bounds = three_sigma_bounds(r.total, res);
   r.outcome.ok = true;
   return r;
 }
@@ -252,6 +253,26 @@ TotalResult total_error(const PreparedSeries& series, const TotalOptions& option
 Axes low_spatial_frequency_error(const Axes& total, const Axes& nea_white) {
   auto part = [](double t, double n) { return std::sqrt(std::max(0.0, t * t - n * n)); };
   return {part(total.x, nea_white.x), part(total.y, nea_white.y), part(total.z, nea_white.z)};
+}
+
+AxesBounds low_spatial_frequency_error_bounds(const Axes& total, const AxesBounds& total_bounds,
+                                              const Axes& nea_white,
+                                              const AxesBounds& nea_white_bounds) {
+  auto one = [](double t, const Bounds& tb, double n, const Bounds& nb) {
+    const double t2 = t * t, n2 = n * n;
+    const double nu_t = std::max(1.0, tb.effective_samples - 1);
+    const double nu_n = std::max(1.0, nb.effective_samples - 1);
+    const double sd = std::sqrt(2 * t2 * t2 / nu_t + 2 * n2 * n2 / nu_n);
+    constexpr double kZ = 1.959963984540054;  // the normal's 0.975 quantile
+    const double square = t2 - n2;
+    // The effective samples of the difference, as a χ² of the same variance would have.
+    const double effective = square > 0 ? 2 * square * square / (sd * sd) + 1 : 0;
+    return Bounds{std::sqrt(std::max(0.0, square - kZ * sd)),
+                  std::sqrt(std::max(0.0, square + kZ * sd)), effective};
+  };
+  return {one(total.x, total_bounds.x, nea_white.x, nea_white_bounds.x),
+          one(total.y, total_bounds.y, nea_white.y, nea_white_bounds.y),
+          one(total.z, total_bounds.z, nea_white.z, nea_white_bounds.z)};
 }
 
 }  // namespace staracc::analysis

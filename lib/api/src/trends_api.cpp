@@ -181,6 +181,7 @@ json figure_json(const analysis::Figure& f, const alerts::AlertConfig& rules) {
           {"axes", f.per_axis ? json::array({"x", "y", "z"}) : json::array()},
           {"unit", f.unit},
           {"json_pointer", f.json_pointer},
+          {"interval_pointer", text_or_null(f.interval_pointer)},
           {"metric", f.metric_family.empty()
                          ? json(nullptr)
                          : json{{"family", f.metric_family}, {"figure", f.metric_label}}},

@@ -217,8 +217,21 @@ void put(json& j, const std::string& pointer, std::optional<double> value) {
   j[at] = value ? json(*value) : json(nullptr);
 }
 
-// Every figure of the catalogue at its place: for each listed unit, for the pair's two
-// units, or once for the pair; on each axis or as one value.
+// Sets `pointer` to a figure's 95 % interval, null where it has none, as put does.
+void put(json& j, const std::string& pointer, const std::optional<Bounds>& bounds) {
+  const json::json_pointer at(pointer);
+  for (json::json_pointer up = at.parent_pointer(); !up.empty(); up = up.parent_pointer()) {
+    if (j.contains(up) && j.at(up).is_null()) return;
+  }
+  j[at] = bounds ? json{{"lower", bounds->lower},
+                        {"upper", bounds->upper},
+                        {"effective_samples", bounds->effective_samples}}
+                 : json(nullptr);
+}
+
+// Every figure of the catalogue at its place, with its interval where it has one: for
+// each listed unit, for the pair's two units, or once for the pair; on each axis or as
+// one value.
 void put_figures(json& j, const IntervalResult& r, const std::vector<std::string>& units) {
   auto listed = [&units](const std::string& name) {
     return units.empty() || std::find(units.begin(), units.end(), name) != units.end();
@@ -237,8 +250,11 @@ void put_figures(json& j, const IntervalResult& r, const std::vector<std::string
       of.emplace_back();
     }
     for (const std::string& unit : of) {
-      for (const std::string_view axis : figure_axes(f))
+      for (const std::string_view axis : figure_axes(f)) {
         put(j, figure_pointer(f, unit, axis), f.value(r, unit, axis));
+        if (!f.interval_pointer.empty())
+          put(j, interval_pointer(f, unit, axis), f.bounds(r, unit, axis));
+      }
     }
   }
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdarg>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -43,15 +44,40 @@ void axes_row(std::string& out, const char* label, const Outcome& o, const Axes&
               std::size_t samples) {
   const std::string l = padded(label, 20);
   if (o.ok) {
-    line(out, "  %s %9.2f %9.2f %9.2f %9zu", l.c_str(), a.x, a.y, a.z, samples);
+    line(out, "  %s %13.2f %13.2f %13.2f %9zu", l.c_str(), a.x, a.y, a.z, samples);
   } else {
-    line(out, "  %s %29s %9zu  %s", l.c_str(), "-", samples, o.reason.c_str());
+    line(out, "  %s %41s %9zu  %s", l.c_str(), "-", samples, o.reason.c_str());
   }
 }
 
+std::string fixed(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
 void heading(std::string& out) {
-  line(out, "  %s %9s %9s %9s %9s", padded("3 sigma, arcsec", 20).c_str(), "x", "y", "z (roll)",
+  line(out, "  %s %13s %13s %13s %9s", padded("3 sigma, arcsec", 20).c_str(), "x", "y", "z (roll)",
        "samples");
+}
+
+// The row under a figure's: its 95 % interval on each axis, "lower-upper", and the
+// fewest effective samples of its axes (docs/methods.md "Uncertainty").
+void interval_row(std::string& out, const Figure& f, const IntervalResult& r,
+                  std::string_view unit) {
+  std::string cells;
+  double fewest = -1;
+  for (const std::string_view axis : figure_axes(f)) {
+    const std::optional<Bounds> b = f.bounds(r, unit, axis);
+    if (!b) return;
+    char cell[48];
+    std::snprintf(cell, sizeof cell, " %13s", (fixed(b->lower) + "-" + fixed(b->upper)).c_str());
+    cells += cell;
+    if (fewest < 0 || b->effective_samples < fewest) fewest = b->effective_samples;
+  }
+  if (!f.per_axis) cells += std::string(28, ' ');
+  line(out, "  %s%s %9.0f  effective", padded("  95 % interval", 20).c_str(), cells.c_str(),
+       fewest);
 }
 
 // One row of the catalogue's figure for `unit` (METHODS: the figure's own section): its
@@ -63,9 +89,11 @@ void figure_row(std::string& out, const Figure& f, const IntervalResult& r, std:
   if (!f.per_axis) {
     const std::string l = padded(label, 20);
     if (made.ok) {
-      line(out, "  %s %9.2f %19s %9zu", l.c_str(), f.value(r, unit, "").value_or(0.0), "", samples);
+      line(out, "  %s %13.2f %27s %9zu", l.c_str(), f.value(r, unit, "").value_or(0.0), "",
+           samples);
+      interval_row(out, f, r, unit);
     } else {
-      line(out, "  %s %9s %19s %9zu  %s", l.c_str(), "-", "", samples, made.reason.c_str());
+      line(out, "  %s %13s %27s %9zu  %s", l.c_str(), "-", "", samples, made.reason.c_str());
     }
     return;
   }
@@ -75,6 +103,7 @@ void figure_row(std::string& out, const Figure& f, const IntervalResult& r, std:
          f.value(r, unit, "z").value_or(0.0)};
   }
   axes_row(out, label.c_str(), made, a, samples);
+  interval_row(out, f, r, unit);
 }
 
 void unit_block(std::string& out, const IntervalResult& r, const UnitResult& u) {
@@ -102,11 +131,11 @@ void unit_block(std::string& out, const IntervalResult& r, const UnitResult& u) 
       if (!b.outcome.ok) continue;
       const std::string name = b.high == 0 ? std::to_string(b.low) + "+"
                                            : std::to_string(b.low) + "-" + std::to_string(b.high);
-      line(out, "  NEA at %-5s stars %9.2f %9.2f %9.2f %9zu", name.c_str(), b.nea.x, b.nea.y,
+      line(out, "  NEA at %-5s stars %13.2f %13.2f %13.2f %9zu", name.c_str(), b.nea.x, b.nea.y,
            b.nea.z, b.samples);
     }
     if (s.fit.ok) {
-      line(out, "  NEA = k/sqrt(N), k %9.2f %9.2f %9.2f", s.k.x, s.k.y, s.k.z);
+      line(out, "  NEA = k/sqrt(N), k %13.2f %13.2f %13.2f", s.k.x, s.k.y, s.k.z);
     }
   } else {
     line(out, "  stars: %s", s.outcome.reason.c_str());
@@ -193,7 +222,7 @@ void relative_block(std::string& out, const IntervalResult& r) {
   line(out, "Relative attitude %s-%s in %s axes: %zu points in %zu runs, mounting %.5f deg",
        r.unit_a.c_str(), r.unit_b.c_str(), r.unit_a.c_str(), rel.samples, rel.runs,
        rel.mounting_deg);
-  line(out, "  %s %9s %9s %9s %9s", padded("band, 3 sigma", 20).c_str(), "x", "y", "z (roll)",
+  line(out, "  %s %13s %13s %13s %9s", padded("band, 3 sigma", 20).c_str(), "x", "y", "z (roll)",
        "segments");
   axes_row(out, "white", rel.band, rel.white_3sigma, rel.psd.segments);
   axes_row(out, "below 0.125 Hz", rel.band, rel.low_3sigma, rel.psd.segments);

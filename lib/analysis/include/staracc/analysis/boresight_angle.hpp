@@ -12,6 +12,7 @@
 
 #include "staracc/analysis/figures.hpp"
 #include "staracc/analysis/series.hpp"
+#include "staracc/analysis/uncertainty.hpp"
 #include "staracc/telemetry/samples.hpp"
 
 namespace staracc::analysis {
@@ -46,6 +47,7 @@ struct AlignedAngle {
   std::size_t samples = 0;
   std::size_t left_out = 0;        // t_A in no segment of unit B
   double angle_3sigma_arcsec = 0;  // arcsec
+  Bounds angle_3sigma_bounds;      // its 95 % interval
   double per_unit = 0;             // angle_3sigma_arcsec / √2
   double mean_deg = 0;
   double bias_arcsec = 0;  // mean − nominal
@@ -93,6 +95,7 @@ struct AngleResult {
   double mean_deg = 0;
   double bias_arcsec = 0;                     // mean − nominal
   double angle_3sigma_arcsec = 0;             // arcsec
+  Bounds angle_3sigma_bounds;                 // its 95 % interval
   double omega_deg_s = 0;                     // boresight sky rate ω
   std::string omega_source;                   // "measured" or "mission constant"
   double dt_rms_s = 0, dt_max_s = 0;          // exposure misalignment Δt = t_B − t_A

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "staracc/analysis/interval.hpp"
+#include "staracc/analysis/uncertainty.hpp"
 
 namespace staracc::analysis {
 
@@ -60,6 +61,12 @@ struct Figure {
   // The samples (or grid points) it was computed from: a count, not an effective
   // number of independent samples.
   std::size_t (*samples)(const IntervalResult& result, std::string_view unit) = nullptr;
+  // Where its 95 % interval ({lower, upper, effective_samples}, uncertainty.hpp) sits
+  // in the JSON, like json_pointer; "" for a figure without one yet.
+  std::string_view interval_pointer;
+  // Its 95 % interval where `value` is set and the figure has one; else unset.
+  std::optional<Bounds> (*bounds)(const IntervalResult& result, std::string_view unit,
+                                  std::string_view axis) = nullptr;
 };
 
 // Every figure, in the order the orbit list, the CSV, /metrics and the alert
@@ -79,6 +86,8 @@ std::string_view scope_name(FigureScope scope);
 // The figure's JSON pointer with the unit and axis put in (the unit escaped as
 // RFC 6901 wants, so a name holding '/' or '~' stays one key).
 std::string figure_pointer(const Figure& figure, std::string_view unit, std::string_view axis);
+// The same of its interval_pointer ("" where it has none).
+std::string interval_pointer(const Figure& figure, std::string_view unit, std::string_view axis);
 
 // The member of a result the figure is in ("units", "angle", "relative"): a result
 // without it was made without that method.

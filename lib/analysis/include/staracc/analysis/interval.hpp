@@ -66,6 +66,7 @@ struct UnitResult {
   TotalResult total;
   Outcome lsfe_outcome;
   Axes lsfe;
+  AxesBounds lsfe_bounds;  // its 95 % interval; a lower bound of 0: not shown above 0
   std::optional<double> sky_rate_deg_s;
   StarStatistics stars;
   UnitHealth health;

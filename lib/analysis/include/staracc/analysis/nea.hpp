@@ -6,6 +6,7 @@
 
 #include "staracc/analysis/figures.hpp"
 #include "staracc/analysis/series.hpp"
+#include "staracc/analysis/uncertainty.hpp"
 
 namespace staracc::analysis {
 
@@ -29,6 +30,9 @@ struct NeaResult {
   // sensor's noise where the platform's rate varies within a segment.
   Axes nea_detrended;
   std::size_t detrend_window = 0;  // W of nea_detrended
+  // Each figure's 95 % interval (docs/methods.md "Uncertainty"): nea's and
+  // nea_detrended's from their own series, nea_white's nea's scaled.
+  AxesBounds nea_bounds, nea_white_bounds, nea_detrended_bounds;
   Coverage coverage;
 };
 
@@ -41,14 +45,20 @@ std::vector<AxisSample> nea_increments(const PreparedSeries& series, const NeaOp
                                        std::vector<std::size_t>* segment_starts = nullptr);
 
 // 3σ of a pool of increments per axis; insufficient data below two increments. No
-// nea_detrended: that needs the segments (detrended_three_sigma).
+// nea_detrended: that needs the segments (detrended_three_sigma); no intervals (the
+// star-count bins make many NEAs and want none): put_nea_bounds.
 NeaResult nea_from_increments(std::span<const AxisSample> increments, const Coverage& coverage);
+
+// nea's and nea_white's 95 % intervals, from the increments nea was made of.
+void put_nea_bounds(NeaResult& result, std::span<const AxisSample> increments);
 
 // METHODS §2 step 8: each increment k less the mean of increments s..s+W−1 of its
 // segment, s = min(max(k − W/2, 0), m − W) for a segment of m > W increments (the
 // segment mean where m ≤ W), then 3σ per axis pooled over the segments.
+// With `bounds`, their 95 % intervals from the detrended series.
 Axes detrended_three_sigma(std::span<const AxisSample> increments,
-                           std::span<const std::size_t> segment_starts, std::size_t window);
+                           std::span<const std::size_t> segment_starts, std::size_t window,
+                           AxesBounds* bounds = nullptr);
 
 NeaResult noise_equivalent_angle(const PreparedSeries& series, const NeaOptions& options = {});
 

@@ -12,6 +12,7 @@
 #include "staracc/analysis/figures.hpp"
 #include "staracc/analysis/series.hpp"
 #include "staracc/analysis/spectrum.hpp"
+#include "staracc/analysis/uncertainty.hpp"
 
 namespace staracc::analysis {
 
@@ -36,6 +37,7 @@ struct RelativeResult {
   std::size_t runs = 0;
   double mounting_deg = 0;  // acos(M33): the mean angle between the boresights
   Axes three_sigma;         // of δ, pooled over the runs
+  AxesBounds bounds;        // three_sigma's 95 % intervals
   std::array<std::array<double, 3>, 3> covariance{};  // of δ, arcsec²
   Outcome band;  // the spectrum and the band split (steps 7–8)
   Spectrum psd;

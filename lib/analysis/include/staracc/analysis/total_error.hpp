@@ -8,6 +8,7 @@
 #include "staracc/analysis/figures.hpp"
 #include "staracc/analysis/nea.hpp"
 #include "staracc/analysis/series.hpp"
+#include "staracc/analysis/uncertainty.hpp"
 
 namespace staracc::analysis {
 
@@ -21,7 +22,8 @@ struct TotalOptions {
 
 struct TotalResult {
   Outcome outcome;
-  Axes total;  // 3σ of the residuals about the sliding fit
+  Axes total;               // 3σ of the residuals about the sliding fit
+  AxesBounds total_bounds;  // its 95 % interval, from the residuals' autocorrelation
   Coverage coverage;
   std::size_t window = 0;
   std::size_t degree = 0;
@@ -40,5 +42,13 @@ TotalResult total_error(const PreparedSeries& series, const TotalOptions& option
 
 // lsfe = sqrt(max(0, total² − nea_white²)) per axis (METHODS §3 step 6).
 Axes low_spatial_frequency_error(const Axes& total, const Axes& nea_white);
+
+// The 95 % interval of lsfe² = total² − nea_white², each square's variance 2·v²/ν from
+// its own interval's effective samples (taken as independent, which widens it: the
+// white noise is in both), by the normal approximation on the square; its square
+// root, the lower bound 0 where lsfe² is not shown above 0 (docs/methods.md).
+AxesBounds low_spatial_frequency_error_bounds(const Axes& total, const AxesBounds& total_bounds,
+                                              const Axes& nea_white,
+                                              const AxesBounds& nea_white_bounds);
 
 }  // namespace staracc::analysis

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+// How sure a 3σ figure is: its 95 % interval and the effective number of independent
+// samples it rests on (docs/methods.md "Uncertainty"). A 3σ is a sample standard
+// deviation; the samples of a figure's series are correlated (an epoch difference
+// shares a sample with the next, a window's residuals share its fit, a slow error
+// spans minutes), so its interval is the χ² one with the number of degrees of freedom
+// that the series' autocorrelation leaves, not its count.
+
+#include <cstddef>
+#include <span>
+
+#include "staracc/analysis/figures.hpp"
+
+namespace staracc::analysis {
+
+// A 95 % interval of a figure, in its unit.
+struct Bounds {
+  double lower = 0, upper = 0;
+  // The effective number of independent samples of the variance the figure is the
+  // square root of: the count for white noise, fewer where the series is correlated.
+  double effective_samples = 0;
+};
+
+struct AxesBounds {
+  Bounds x, y, z;
+};
+
+// The effective number of independent samples of a series' variance (Bartlett's
+// approximation for a Gaussian stationary series): N / (1 + 2 Σ_{k=1}^{K} ρ_k²), with
+// ρ_k the sample autocorrelation at lag k about the series' mean and K the last lag
+// before ten in a row lie within the noise band ±2/√N (at most N/4). Between 1 and N;
+// N for fewer than 3 values or a constant series.
+double variance_effective_samples(std::span<const double> values);
+
+// The 95 % interval of a 3σ figure estimated from a series of `effective_samples`:
+// 3σ·sqrt(ν / χ²_{0.975, ν}) to 3σ·sqrt(ν / χ²_{0.025, ν}), ν = effective_samples − 1
+// (at least 1).
+Bounds three_sigma_bounds(double three_sigma, double effective_samples);
+
+// The bounds of each axis' 3σ of a series of axis values (`three_sigma` its 3σ,
+// the pooled series as three_sigma() took it).
+AxesBounds three_sigma_bounds(const Axes& three_sigma, std::span<const AxisSample> series);
+
+// Bounds scaled by a constant (nea_white = nea / √2 is nea's interval scaled).
+Bounds scaled(const Bounds& b, double factor);
+AxesBounds scaled(const AxesBounds& b, double factor);
+
+// The p-quantile of the χ² distribution with `dof` degrees of freedom (0 < p < 1,
+// dof > 0): from the regularized incomplete gamma function below 200 degrees of
+// freedom (to 1e-12), by Wilson–Hilferty from 200 (to 3e-5, finer above).
+double chi_square_quantile(double p, double dof);
+
+}  // namespace staracc::analysis
