@@ -277,6 +277,17 @@ void check_metrics(unsigned short port) {
   EXPECT_TRUE(result["coverage"]["complete"].get<bool>()) << result["coverage"].dump();
   EXPECT_NEAR(std::stod(metrics.substr(at + nea_x.size())),
               result["units"]["APS"]["nea"]["x"].get<double>(), 1e-12);
+  // Its 95 % interval's bounds, each a gauge of its own.
+  for (const char* bound : {"lower", "upper"}) {
+    const std::string name = std::string("staracc_orbit_figure_") + bound +
+                             "_arcsec{unit=\"APS\",axis=\"x\",figure=\"nea\"} ";
+    const std::size_t b = metrics.find(name);
+    ASSERT_NE(b, std::string::npos) << name << " missing from\n" << metrics;
+    EXPECT_NEAR(std::stod(metrics.substr(b + name.size())),
+                result["units"]["APS"]["nea"]["interval"]["x"][bound].get<double>(), 1e-12);
+  }
+  EXPECT_NE(metrics.find("staracc_orbit_angle_upper_arcsec{figure=\"aligned_3sigma\"} "),
+            std::string::npos);
 }
 
 class Serve : public ::testing::Test {

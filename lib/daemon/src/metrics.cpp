@@ -110,19 +110,48 @@ bool holds_method(const nlohmann::json& r, const analysis::Figure& f) {
   return r.contains(analysis::figure_section(f));
 }
 
+// What of a figure a gauge carries: the figure, or a bound of its 95 % interval.
+enum class Part { kValue, kLower, kUpper };
+
+// A bound's gauge is its figure's with "_lower"/"_upper" before the unit of measure:
+// staracc_orbit_figure_lower_arcsec.
+std::string family_of(std::string_view family, Part part) {
+  if (part == Part::kValue) return std::string(family);
+  const std::string_view unit = "_arcsec";
+  const std::string_view base = family.substr(0, family.size() - unit.size());
+  return std::string(base) + (part == Part::kLower ? "_lower" : "_upper") + std::string(unit);
+}
+
+std::string help_of(std::string_view family, Part part) {
+  if (part == Part::kValue) return std::string(help_of(family));
+  return std::string("The ") + (part == Part::kLower ? "lower" : "upper") +
+         " bound of the 95 % interval of each " + std::string(family) +
+         " that has one (docs/methods.md \"Uncertainty\").";
+}
+
 // One gauge's samples: each unit's figures (its own, then those from the pair's relative
-// attitude) per axis, then the pair's; a figure not in the result is skipped.
-void write_family(api::Exposition& out, const nlohmann::json& r, std::string_view family) {
+// attitude) per axis, then the pair's; a figure (or bound) not in the result is skipped.
+void write_family(api::Exposition& out, const nlohmann::json& r, std::string_view base,
+                  Part part) {
+  const std::string name = family_of(base, part);
+  const std::string_view family = name;
   std::vector<const analysis::Figure*> of;
   for (const analysis::Figure& f : analysis::figures()) {
-    if (f.metric_family == family) of.push_back(&f);
+    if (f.metric_family == base && (part == Part::kValue || !f.interval_pointer.empty()))
+      of.push_back(&f);
   }
+  if (of.empty()) return;
   if (std::none_of(of.begin(), of.end(),
                    [&r](const analysis::Figure* f) { return holds_method(r, *f); }))
     return;
-  out.family(family, "gauge", help_of(family));
-  const auto value = [&r](const analysis::Figure& f, const std::string& unit,
-                          const std::string& axis) { return report::figure_at(r, f, unit, axis); };
+  out.family(family, "gauge", help_of(base, part));
+  const auto value = [&r, part](const analysis::Figure& f, const std::string& unit,
+                                const std::string& axis) -> std::optional<double> {
+    if (part == Part::kValue) return report::figure_at(r, f, unit, axis);
+    const std::optional<analysis::Bounds> b = report::interval_at(r, f, unit, axis);
+    if (!b) return std::nullopt;
+    return part == Part::kLower ? b->lower : b->upper;
+  };
   const nlohmann::json units = r.value("units", nlohmann::json::object());
   for (const auto scope : {analysis::FigureScope::kUnit, analysis::FigureScope::kUnitOfPair}) {
     for (const auto& [unit, ignored] : units.items()) {
@@ -150,7 +179,9 @@ void write_family(api::Exposition& out, const nlohmann::json& r, std::string_vie
 
 // Every figure of the catalogue that names a gauge.
 void write_figure_gauges(api::Exposition& out, const nlohmann::json& r) {
-  for (const std::string_view family : figure_families()) write_family(out, r, family);
+  for (const Part part : {Part::kValue, Part::kLower, Part::kUpper}) {
+    for (const std::string_view family : figure_families()) write_family(out, r, family, part);
+  }
 }
 
 }  // namespace

@@ -353,4 +353,21 @@ std::optional<double> figure_at(const json& result, const Figure& figure, const 
   return std::isfinite(d) ? std::optional<double>(d) : std::nullopt;
 }
 
+std::optional<Bounds> interval_at(const json& result, const Figure& figure,
+                                  const std::string& unit, const std::string& axis) {
+  if (figure.interval_pointer.empty()) return std::nullopt;
+  const json::json_pointer at(interval_pointer(figure, unit, axis));
+  if (!result.contains(at) || !result.at(at).is_object()) return std::nullopt;
+  const json& v = result.at(at);
+  const auto finite = [&v](const char* key) -> std::optional<double> {
+    const auto it = v.find(key);
+    if (it == v.end() || !it->is_number()) return std::nullopt;
+    const double d = it->get<double>();
+    return std::isfinite(d) ? std::optional<double>(d) : std::nullopt;
+  };
+  const auto lower = finite("lower"), upper = finite("upper"), n = finite("effective_samples");
+  if (!lower || !upper || !n) return std::nullopt;
+  return Bounds{*lower, *upper, *n};
+}
+
 }  // namespace staracc::report

@@ -39,4 +39,11 @@ std::optional<double> number_at(const nlohmann::json& j, std::initializer_list<c
 std::optional<double> figure_at(const nlohmann::json& result, const analysis::Figure& figure,
                                 const std::string& unit = "", const std::string& axis = "");
 
+// The figure's 95 % interval in a stored result, where it has one and it was made: its
+// finite lower and upper bounds and effective samples, or nothing.
+std::optional<analysis::Bounds> interval_at(const nlohmann::json& result,
+                                            const analysis::Figure& figure,
+                                            const std::string& unit = "",
+                                            const std::string& axis = "");
+
 }  // namespace staracc::report
