@@ -156,8 +156,8 @@ class Service : public ServiceView {
   }
   const mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<LinkStatus> links() const override {
-    return {{"archive", LinkKind::kFile, LinkState::kIdle,
-             prepared().counters, "2026-01-01T00:00:00.000Z", 0, ""}};
+    return {{"archive", LinkKind::kFile, LinkState::kIdle, prepared().counters,
+             "2026-01-01T00:00:00.000Z", 0, ""}};
   }
   std::string metrics_text() const override { return "staracc_links 1\n"; }
   // Three snapshots 10 s apart and now's, 5 s later: 0, 1000, 1000, 1500 CADUs.
@@ -171,7 +171,7 @@ class Service : public ServiceView {
   void log_event(const std::string& line) override { logged.push_back(line); }
   void log_error(const std::string& line) override { errors.push_back(line); }
   ServiceHealth health() const override { return health_now; }
-  ServiceHealth health_now;  // what /healthz and /readyz report
+  ServiceHealth health_now;                  // what /healthz and /readyz report
   std::optional<Error> other_missions_fail;  // what opening another mission's store gives
   const std::filesystem::path& dir() const { return dir_; }
   const std::string& location() const { return location_; }
@@ -382,11 +382,21 @@ TEST_F(Api, TheOrbitListAsCsvHasARowPerOrbitAndItsNextPageInALink) {
   std::getline(lines, first);
   std::getline(lines, second);
   EXPECT_FALSE(std::getline(lines, more));
-  EXPECT_EQ(head.rfind("orbit,id,start,end,closed,job,APS_nea_x,", 0), 0u) << head;
+  EXPECT_EQ(
+      head.rfind("orbit,id,start,end,closed,job,APS_nea_x,APS_nea_x_lower,APS_nea_x_upper,", 0), 0u)
+      << head;
   EXPECT_EQ(first.rfind("3,3,", 0), 0u) << first;
   EXPECT_EQ(second.rfind("2,2,2026-01-01T", 0), 0u) << second;
   EXPECT_EQ(std::count(head.begin(), head.end(), ','),
             std::count(second.begin(), second.end(), ','));
+  // Orbit 2's APS NEA x and its interval, as its headline has them.
+  std::vector<std::string> cells;
+  for (std::istringstream row(second); std::getline(row, more, ',');) cells.push_back(more);
+  const json h = body(get("/api/v1/orbits?limit=2&order=desc"))["orbits"][1]["headline"];
+  ASSERT_GE(cells.size(), 9u);
+  EXPECT_DOUBLE_EQ(std::stod(cells[6]), h["APS"]["nea"]["x"].get<double>());
+  EXPECT_DOUBLE_EQ(std::stod(cells[7]), h["APS"]["nea"]["interval"]["x"]["lower"].get<double>());
+  EXPECT_DOUBLE_EQ(std::stod(cells[8]), h["APS"]["nea"]["interval"]["x"]["upper"].get<double>());
   std::string link;
   for (const auto& [k, v] : r.headers) {
     if (k == "Link") link = v;

@@ -61,12 +61,14 @@ export function limitOf(rules, rule, axis = '') {
 }
 
 // A table cell of a figure, coloured against its limit, with its 95 % interval under
-// it; the limit and the interval's effective samples in its tooltip.
-export function figureCell(value, limit, interval) {
+// it (`showRange`; the orbit list keeps it to the tooltip) and the limit and the
+// interval's effective samples in its tooltip.
+export function figureCell(value, limit, interval, showRange = true) {
   const a = against(value, limit);
   const notes = [a.note];
   if (interval) {
-    notes.push(`95 % interval ${rangeText(interval)} from ${Math.round(interval.effective_samples)} effective samples`);
+    const from = interval.effective_samples ? ` from ${Math.round(interval.effective_samples)} effective samples` : '';
+    notes.push(`95 % interval ${rangeText(interval)}${from}`);
     if (typeof limit === 'number' && interval.lower <= limit && limit <= interval.upper) {
       notes.push('the limit is inside the interval');
     }
@@ -74,7 +76,7 @@ export function figureCell(value, limit, interval) {
   const title = notes.filter(Boolean).join('; ');
   return el('td', { class: `num ${a.cls}`, title: title || undefined },
     el('span', { class: 'value' }, num(value)),
-    interval ? el('span', { class: 'range' }, rangeText(interval)) : '');
+    interval && showRange ? el('span', { class: 'range' }, rangeText(interval)) : '');
 }
 
 // The head of a per-axis figure table: each figure's title over its axes, and a row of

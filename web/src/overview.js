@@ -50,11 +50,14 @@ function latestTable(orbits, rules, figures) {
       }
       row.append(el('td', {}, unit));
       for (const [key, , rule] of figures.unit) {
-        for (const a of AXES) row.append(figureCell(h[key]?.[a], limitOf(rules, rule, a)));
+        for (const a of AXES) {
+          row.append(figureCell(h[key]?.[a], limitOf(rules, rule, a), h[key]?.interval?.[a], false));
+        }
       }
       if (i === 0) {
         for (const [key, , rule] of figures.pair) {
-          const cell = figureCell(o.headline?.[key]?.value, limitOf(rules, rule));
+          const cell = figureCell(o.headline?.[key]?.value, limitOf(rules, rule),
+                                  o.headline?.[key]?.interval, false);
           cell.setAttribute('rowspan', span);
           row.append(cell);
         }

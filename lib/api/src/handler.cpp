@@ -86,8 +86,15 @@ json value_at(const json& result, const analysis::Figure& figure, const std::str
   return v ? json(*v) : json(nullptr);
 }
 
-// The figures an orbit list shows, each with its unit of measure and its limit: per
-// unit and axis (a null axis left out), and the pair's as one value.
+// A figure's 95 % interval in a stored result, {lower, upper}; null where it has none.
+json interval_of(const json& result, const analysis::Figure& figure, const std::string& unit = "",
+                 const std::string& axis = "") {
+  const auto b = report::interval_at(result, figure, unit, axis);
+  return b ? json{{"lower", b->lower}, {"upper", b->upper}} : json(nullptr);
+}
+
+// The figures an orbit list shows, each with its unit of measure, its limit and its
+// 95 % interval: per unit and axis (a null axis left out), and the pair's as one value.
 json headline(const json& result, const ListedFigures& listed) {
   json h = json::object();
   if (!result.is_object()) return h;
@@ -95,20 +102,25 @@ json headline(const json& result, const ListedFigures& listed) {
   for (const auto& [unit, u] : units.items()) {
     for (const auto& [figure, limit] : listed.of_units) {
       json f = json::object();
+      json intervals = json::object();
       for (const char* axis : {"x", "y", "z"}) {
         const json v = value_at(result, *figure, unit, axis);
-        if (!v.is_null()) f[axis] = v;
+        if (v.is_null()) continue;
+        f[axis] = v;
+        if (json i = interval_of(result, *figure, unit, axis); !i.is_null()) intervals[axis] = i;
       }
       f["unit"] = figure->unit;
       f["limit"] = limit;
+      if (!intervals.empty()) f["interval"] = std::move(intervals);
       h[unit][std::string(figure->list_key)] = std::move(f);
     }
   }
   for (const auto& [figure, limit] : listed.of_pair) {
     // A result made without the figure's method has no entry for it.
     if (!result.contains(analysis::figure_section(*figure))) continue;
-    h[std::string(figure->list_key)] = {
-        {"value", value_at(result, *figure)}, {"unit", figure->unit}, {"limit", limit}};
+    json f = {{"value", value_at(result, *figure)}, {"unit", figure->unit}, {"limit", limit}};
+    if (json i = interval_of(result, *figure); !i.is_null()) f["interval"] = std::move(i);
+    h[std::string(figure->list_key)] = std::move(f);
   }
   return h;
 }
@@ -148,7 +160,9 @@ std::optional<Response> refuse(const Request& r, const ApiOptions& o, std::optio
 }
 
 // The orbit list as CSV for a spreadsheet or a report: one row per orbit, its times in
-// ISO 8601, then each headline figure per unit and axis; the next page in a Link header.
+// ISO 8601, then each headline figure per unit and axis, each followed by its 95 %
+// interval's bounds (NAME_lower, NAME_upper; empty for a figure without one); the next
+// page in a Link header.
 Response orbits_csv(const json& list, const std::string& next, const Query& q,
                     const mission::MissionDictionary& mission, const ListedFigures& listed) {
   std::string out = "orbit,id,start,end,closed,job";
@@ -156,18 +170,26 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
   for (const mission::UnitInfo& u : mission.units) {
     for (const auto& [f, limit] : listed.of_units) {
       for (const char* a : {"x", "y", "z"}) {
-        out += "," + u.name + "_" + std::string(f->list_key) + "_" + a;
-        no_figures += ",";
+        const std::string name = u.name + "_" + std::string(f->list_key) + "_" + a;
+        out += "," + name + "," + name + "_lower," + name + "_upper";
+        no_figures += ",,,";
       }
     }
   }
   for (const auto& [f, limit] : listed.of_pair) {
-    out += "," + std::string(f->list_key);
-    no_figures += ",";
+    const std::string name(f->list_key);
+    out += "," + name + "," + name + "_lower," + name + "_upper";
+    no_figures += ",,,";
   }
   out += "\n";
   auto cell = [](const json& v) {
     return v.is_number() ? "," + csv_number(v.get<double>()) : std::string(",");
+  };
+  // A figure's cell and its interval's two.
+  auto cells = [&cell](const json& v, const json& interval) {
+    const bool has = interval.is_object();
+    return cell(v) + cell(has ? interval.value("lower", json()) : json()) +
+           cell(has ? interval.value("upper", json()) : json());
   };
   for (const json& o : list) {
     if (o.contains("gap")) {  // orbits missing: their span, the row's figures empty
@@ -188,12 +210,16 @@ Response orbits_csv(const json& list, const std::string& next, const Query& q,
       const json& unit = h.is_object() && h.contains(u.name) ? h[u.name] : none;
       for (const auto& [f, limit] : listed.of_units) {
         const std::string key(f->list_key);
-        for (const char* a : {"x", "y", "z"}) out += cell(unit.value(key, none).value(a, json()));
+        const json figure = unit.value(key, none);
+        const json intervals = figure.value("interval", none);
+        for (const char* a : {"x", "y", "z"})
+          out += cells(figure.value(a, json()), intervals.value(a, json()));
       }
     }
     for (const auto& [f, limit] : listed.of_pair) {
       const json v = h.is_object() ? h.value(std::string(f->list_key), json::object()) : json();
-      out += cell(v.is_object() ? v.value("value", json()) : json());
+      out += v.is_object() ? cells(v.value("value", json()), v.value("interval", json()))
+                           : cells(json(), json());
     }
     out += "\n";
   }
