@@ -351,6 +351,9 @@ TEST_F(Api, TrendsAreEachOrbitsFigureOrItsBucketsWithTheLimit) {
   EXPECT_EQ(t["limit"], 35.0);
   EXPECT_EQ(t["orbits"]["orbit"], json::array({1, 2}));
   EXPECT_EQ(t["orbits"]["value"][1], stored["units"]["APS"]["nea"]["z"]);
+  // Each orbit's 95 % interval beside its figure.
+  EXPECT_EQ(t["orbits"]["lower"][1], stored["units"]["APS"]["nea"]["interval"]["z"]["lower"]);
+  EXPECT_EQ(t["orbits"]["upper"][1], stored["units"]["APS"]["nea"]["interval"]["z"]["upper"]);
   const json angle = body(get("/api/v1/trends?figure=angle_aligned&bucket=day"));
   ASSERT_EQ(angle["buckets"]["count"], json::array({2}));
   const double a1 = json::parse(
@@ -360,7 +363,11 @@ TEST_F(Api, TrendsAreEachOrbitsFigureOrItsBucketsWithTheLimit) {
   EXPECT_NEAR(angle["buckets"]["mean"][0].get<double>(), (a1 + a2) / 2, 1e-12);
   const Response csv = get("/api/v1/trends?figure=full_band&unit=CCD&axis=x&format=csv");
   EXPECT_EQ(csv.content_type, "text/csv; charset=utf-8");
-  EXPECT_EQ(csv.body.rfind("orbit,start,full_band\n1,2026-01-01T", 0), 0u) << csv.body;
+  // full_band has no interval yet: its bounds' cells are empty.
+  EXPECT_EQ(
+      csv.body.rfind("orbit,start,full_band,full_band_lower,full_band_upper\n1,2026-01-01T", 0), 0u)
+      << csv.body;
+  EXPECT_NE(csv.body.find(",,\n"), std::string::npos) << csv.body;
   bool named = false;
   for (const auto& [k, v] : csv.headers)
     named = named || (k == "Content-Disposition" &&

@@ -87,7 +87,10 @@ function trends(box, orbits, rules, figures) {
     for (const group of [['x', 'y'], ['z']]) {
       const ys = [];
       for (const u of units) for (const a of group) {
-        ys.push({ label: `${u} ${a}`, values: done.map((o) => o.headline?.[u]?.[key]?.[a] ?? null) });
+        const at = (o) => o.headline?.[u]?.[key];
+        ys.push({ label: `${u} ${a}`, values: done.map((o) => at(o)?.[a] ?? null),
+                  lower: done.map((o) => at(o)?.interval?.[a]?.lower ?? null),
+                  upper: done.map((o) => at(o)?.interval?.[a]?.upper ?? null) });
       }
       plot(box, { title: `${title}, ${group.join(' and ')}`, yLabel: `${title} (arcsec)`, x, ys,
                   limit: limitOf(rules, rule, group[0]), points: true });
@@ -95,7 +98,9 @@ function trends(box, orbits, rules, figures) {
   }
   for (const [key, title, rule, f] of figures.pair) {
     plot(box, { title: `Inter-boresight ${title}`, yLabel: `${title} (${f.unit})`, x,
-                ys: [{ label: 'angle', values: done.map((o) => o.headline?.[key]?.value ?? null) }],
+                ys: [{ label: 'angle', values: done.map((o) => o.headline?.[key]?.value ?? null),
+                       lower: done.map((o) => o.headline?.[key]?.interval?.lower ?? null),
+                       upper: done.map((o) => o.headline?.[key]?.interval?.upper ?? null) }],
                 limit: limitOf(rules, rule), points: true });
   }
 }

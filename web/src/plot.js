@@ -47,6 +47,37 @@ function limitLine(limit) {
   };
 }
 
+// Error bars: each point's 95 % interval (a series' `lower` and `upper`, null where a
+// point has none) as a vertical line in the series' colour.
+function errorBars(ys) {
+  return {
+    hooks: {
+      draw: [
+        (u) => {
+          const ctx = u.ctx;
+          ctx.save();
+          ctx.lineWidth = 1;
+          ys.forEach((s, i) => {
+            if (!s.lower || !s.upper || !u.series[i + 1].show) return;
+            ctx.strokeStyle = s.colour ?? COLOURS[i % COLOURS.length];
+            ctx.globalAlpha = 0.5;
+            ctx.beginPath();
+            u.data[0].forEach((xv, k) => {
+              const lo = s.lower[k], hi = s.upper[k];
+              if (typeof lo !== 'number' || typeof hi !== 'number') return;
+              const px = u.valToPos(xv, 'x', true);
+              ctx.moveTo(px, u.valToPos(lo, 'y', true));
+              ctx.lineTo(px, u.valToPos(hi, 'y', true));
+            });
+            ctx.stroke();
+          });
+          ctx.restore();
+        },
+      ],
+    },
+  };
+}
+
 // Plots are made when they come near the screen, not all at once: an orbit page has
 // some thirty, and making each one lays the page out again. Before printing (an orbit
 // page goes into reports) every plot is made.
@@ -113,7 +144,7 @@ export function plot(parent, { title, xLabel = 'time (UTC)', yLabel, x, ys, limi
         ...(steps ? { paths: uPlot.paths.stepped({ align: 1 }) } : {}),
       })),
     ],
-    plugins: [limitLine(limit)],
+    plugins: [limitLine(limit), errorBars(ys)],
   };
   box.draw = () => {
     box.uplot ??= new uPlot(opts, [x, ...ys.map((s) => s.values)], box);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,11 +42,13 @@ struct Point {
   std::uint32_t orbit;
   double start;
   double value;
+  std::optional<double> lower, upper;  // its 95 % interval, where the figure has one
 };
 
 // The figure of each orbit in [from, to) that has a result holding it, in time order.
 std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
-                             std::optional<double> from, std::optional<double> to) {
+                             const std::string& interval_where, std::optional<double> from,
+                             std::optional<double> to) {
   std::vector<Point> out;
   std::optional<double> after;
   for (;;) {
@@ -56,7 +59,17 @@ std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
       const json result = json::parse(job->result_json, nullptr, false);
       if (!result.is_object() || !result.contains(where)) continue;
       const json& v = result.at(where);
-      if (v.is_number()) out.push_back({o.number, o.start, v.get<double>()});
+      if (!v.is_number()) continue;
+      Point p{o.number, o.start, v.get<double>(), std::nullopt, std::nullopt};
+      if (!interval_where.empty()) {
+        const json::json_pointer at(interval_where);
+        if (result.contains(at) && result.at(at).is_object()) {
+          const json& i = result.at(at);
+          if (i.value("lower", json()).is_number()) p.lower = i["lower"].get<double>();
+          if (i.value("upper", json()).is_number()) p.upper = i["upper"].get<double>();
+        }
+      }
+      out.push_back(p);
     }
     if (page.size() < 1000) return out;
     after = page.back().start;
@@ -90,6 +103,7 @@ std::vector<Bucket> buckets_of(const std::vector<Point>& points, double seconds)
 struct TrendQuery {
   const analysis::Figure* figure = nullptr;
   std::string unit, axis, path;
+  std::string interval_path;  // "" for a figure without an interval
 };
 
 TrendQuery trend_query(const Query& q) {
@@ -109,6 +123,7 @@ TrendQuery trend_query(const Query& q) {
   if (t.unit.find_first_of("/~") != std::string::npos)
     throw BadParameter{"unit", "not a unit name"};
   t.path = analysis::figure_pointer(*t.figure, t.unit, t.axis);
+  t.interval_path = analysis::interval_pointer(*t.figure, t.unit, t.axis);
   return t;
 }
 
@@ -131,10 +146,12 @@ Response csv_reply(const TrendQuery& t, const std::vector<Point>& points, double
              "\n";
     }
   } else {
-    out = "orbit,start," + std::string(t.figure->name) + "\n";
+    const std::string name(t.figure->name);
+    out = "orbit,start," + name + "," + name + "_lower," + name + "_upper\n";
+    const auto bound = [](const std::optional<double>& v) { return v ? csv_number(*v) : ""; };
     for (const Point& p : points) {
       out += std::to_string(p.orbit) + "," + format_iso8601(p.start) + "," + csv_number(p.value) +
-             "\n";
+             "," + bound(p.lower) + "," + bound(p.upper) + "\n";
     }
   }
   const std::string what = std::string(t.figure->name) + (t.unit.empty() ? "" : "-" + t.unit) +
@@ -159,14 +176,19 @@ json columns_of(const std::vector<Point>& points, double bucket) {
             {"max", std::move(hi)},
             {"mean", std::move(mean)}};
   }
-  json orbit = json::array(), start = json::array(), value = json::array();
+  json orbit = json::array(), start = json::array(), value = json::array(), lower = json::array(),
+       upper = json::array();
+  const auto bound = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
   for (const Point& p : points) {
     orbit.push_back(p.orbit);
     start.push_back(p.start);
     value.push_back(p.value);
+    lower.push_back(bound(p.lower));
+    upper.push_back(bound(p.upper));
   }
-  return {
-      {"orbit", std::move(orbit)}, {"start_unix", std::move(start)}, {"value", std::move(value)}};
+  return {{"orbit", std::move(orbit)}, {"start_unix", std::move(start)},
+          {"value", std::move(value)}, {"lower", std::move(lower)},
+          {"upper", std::move(upper)}};
 }
 
 // A text of the catalogue, or null where it is "" (no gauge, no rule).
@@ -227,7 +249,7 @@ Response trends(const Query& q, ServiceView& s) {
   if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   const double bucket = bucket_seconds(q);
   const std::vector<Point> points =
-      points_of(s, json::json_pointer(t.path), q.time("from"), q.time("to"));
+      points_of(s, json::json_pointer(t.path), t.interval_path, q.time("from"), q.time("to"));
   if (format == "csv") return csv_reply(t, points, bucket);
   const std::optional<double> limit = limit_of(t, s);
   return reply(200, {{"figure", t.figure->name},
