@@ -167,6 +167,36 @@ TEST(InterBoresightAngle, TheOrbitTermOfTheAlignedAngleIsCloserToTheTruthThanThe
   EXPECT_GT(worst_raw, 2 * worst_aligned) << fits;
 }
 
+// The orbit term's significance (docs/methods.md "Uncertainty"): a unit without a
+// thermal term gives a small amplitude that the test calls not detected on about 19
+// orbits in 20; a 2″ term is detected on every orbit, its interval holding the truth.
+TEST(InterBoresightAngle, AnOrbitTermIsDetectedWhereThereIsOneAndNotWhereThereIsNone) {
+  int false_detections = 0, held = 0;
+  std::string fits;
+  const int orbits = 16;
+  for (std::uint64_t seed = 1; seed <= orbits; ++seed) {
+    sim::Scenario none = sim::pujiang1_scenario(1, seed);
+    for (sim::TrackerSpec& t : none.trackers) t.thermal_error_arcsec = 0;
+    const OrbitTerm quiet = run_pair(none).result.orbit;
+    ASSERT_TRUE(quiet.outcome.ok) << quiet.outcome.reason;
+    if (quiet.detected) ++false_detections;
+    fits += " none " + std::to_string(quiet.amplitude_arcsec) + " p " +
+            std::to_string(quiet.p_value) + ";";
+    if (seed > 6) continue;
+    sim::Scenario two = sim::pujiang1_scenario(1, seed);
+    two.trackers[1].thermal_error_arcsec = 2;
+    const OrbitTerm term = run_pair(two).result.orbit;
+    EXPECT_TRUE(term.detected) << term.amplitude_arcsec << " p " << term.p_value;
+    EXPECT_LE(term.bounds.lower, term.amplitude_arcsec);
+    EXPECT_GE(term.bounds.upper, term.amplitude_arcsec);
+    if (term.bounds.lower <= 2 && 2 <= term.bounds.upper) ++held;
+    fits += " two " + std::to_string(term.amplitude_arcsec) + " [" +
+            std::to_string(term.bounds.lower) + ", " + std::to_string(term.bounds.upper) + "];";
+  }
+  EXPECT_LE(false_detections, 3) << fits;
+  EXPECT_GE(held, 5) << fits;
+}
+
 TEST(InterBoresightAngle, WithoutDualSamplesThePairIsFormedFromUnitAsSeries) {
   sim::Scenario sc = pair(2 * 5700.0);
   sc.trackers[0].noise_arcsec = {0.5, 0.5, 3};

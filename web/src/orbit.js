@@ -36,7 +36,9 @@ function angleTable(angle, rules) {
     ['aligned 3σ (arcsec)', el('span', { class: angle.aligned?.angle_3sigma > lim ? 'over' : 'within' },
       `${withRange(angle.aligned?.angle_3sigma, angle.aligned?.angle_3sigma_interval)} (limit ${num(lim, 1)})`)],
     ['exposure misalignment Δt rms / max (s)', `${num(angle.dt_rms_s, 3)} / ${num(angle.dt_max_s, 3)}`],
-    ['orbit-period term, aligned / raw (arcsec)', `${num(angle.orbit_amplitude_arcsec)} / ${num(angle.orbit_amplitude_raw_arcsec)}`],
+    ['orbit-period term, aligned / raw (arcsec)', `${withRange(angle.orbit_amplitude_arcsec, angle.orbit_amplitude_interval)} / ${num(angle.orbit_amplitude_raw_arcsec)}`],
+    ['orbit-period term detected', angle.orbit_amplitude_detected == null ? '—'
+      : `${angle.orbit_amplitude_detected ? 'yes' : 'no'} (p = ${num(angle.orbit_amplitude_p, 3)})`],
     ['mean angle (deg)', num(angle.mean_deg, 5)],
     ['samples', angle.samples],
     ...Object.entries(angle.temperature_correlation ?? {}).map(([u, c]) =>

@@ -326,6 +326,26 @@ OrbitTerm orbit_period_term(const AngleSeries& angles) {
   const Eigen::Vector3d coef = design.colPivHouseholderQr().solve(rhs);
   term.amplitude_arcsec = std::hypot(coef(1), coef(2));
   term.outcome.ok = true;
+
+  // Its significance and interval: the residuals' variance, inflated for their
+  // correlation, gives the covariance of (b, c).
+  const Eigen::VectorXd residuals = rhs - design * coef;
+  const std::vector<double> e(residuals.data(), residuals.data() + n);
+  const double n_eff = mean_effective_samples(e);
+  const double variance =
+      residuals.squaredNorm() / static_cast<double>(std::max<Eigen::Index>(1, n - 3));
+  const Eigen::Matrix3d cov =
+      (design.transpose() * design).inverse() * variance * (static_cast<double>(n) / n_eff);
+  const Eigen::Matrix2d cbc = cov.bottomRightCorner<2, 2>();
+  const Eigen::Vector2d bc(coef(1), coef(2));
+  const double wald = bc.dot(cbc.ldlt().solve(bc));
+  term.p_value = std::exp(-wald / 2);  // the χ²(2) survival function
+  term.detected = term.p_value < 0.05;
+  const double a = term.amplitude_arcsec;
+  const double sd = a > 0 ? std::sqrt(std::max(0.0, bc.dot(cbc * bc)) / (a * a))
+                          : std::sqrt(std::max(0.0, cbc.trace() / 2));
+  constexpr double kZ = 1.959963984540054;
+  term.bounds = {std::max(0.0, a - kZ * sd), a + kZ * sd, n_eff};
   return term;
 }
 
@@ -333,7 +353,11 @@ OrbitTerm orbit_period_term(const AngleSeries& angles) {
 // temperatures are correlated with the same α.
 void orbit_terms(const AngleInputs& in, const AngleOptions& options, const AngleSeries& raw,
                  const AngleSeries& aligned, AngleResult& r) {
-  r.orbit_raw = r.raw.ok ? orbit_period_term(raw) : OrbitTerm{r.raw, 0};
+  if (r.raw.ok) {
+    r.orbit_raw = orbit_period_term(raw);
+  } else {
+    r.orbit_raw.outcome = r.raw;
+  }
   r.orbit_from_aligned = r.aligned.outcome.ok;
   const AngleSeries& used = r.orbit_from_aligned ? aligned : raw;
   r.orbit = r.orbit_from_aligned ? orbit_period_term(aligned) : r.orbit_raw;

@@ -170,7 +170,11 @@ std::optional<Bounds> angle_aligned_bounds(const IntervalResult& r, std::string_
                                            std::string_view) {
   return when(angle_aligned_made(r, ""), r.angle.aligned.angle_3sigma_bounds);
 }
-// Not yet: the per-unit split's and the orbit term's (issue #30).
+std::optional<Bounds> orbit_amplitude_bounds(const IntervalResult& r, std::string_view,
+                                             std::string_view) {
+  return when(orbit_amplitude_made(r, ""), r.angle.orbit.bounds);
+}
+// Not yet: the per-unit split's (issue #30).
 std::optional<Bounds> no_bounds(const IntervalResult&, std::string_view, std::string_view) {
   return std::nullopt;
 }
@@ -227,7 +231,7 @@ const Figure kFigures[] = {
      "amplitude of the inter-boresight angle's orbit-period term (METHODS §4 step 7)",
      FigureScope::kPair, false, "arcsec", "/angle/orbit_amplitude_arcsec", kAngle,
      "orbit_amplitude", "", "", FigureLimit::kNone, false, orbit_amplitude, orbit_amplitude_made,
-     orbit_samples, "", no_bounds},
+     orbit_samples, "/angle/orbit_amplitude_interval", orbit_amplitude_bounds},
 };
 
 void escape_into(std::string& out, std::string_view key) {

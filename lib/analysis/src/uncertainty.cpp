@@ -133,6 +133,9 @@ double direct_autocovariance(std::span<const float> v, std::size_t k) {
 // Lags worked out one by one before all of them are made at once by the FFT.
 constexpr std::size_t kDirectLags = 64;
 
+// What the effective samples are of: a series' variance (Σ ρ_k²) or its mean (Σ ρ_k).
+enum class Of { kVariance, kMean };
+
 // The effective samples of a series of n values by Bartlett's sum over the
 // autocovariances `c(k)`; nothing where `all` is false and the sum would need lags
 // past kDirectLags, or the correlation lasts (most of the first 16 lags outside the
@@ -140,7 +143,7 @@ constexpr std::size_t kDirectLags = 64;
 // counted only once a later lag leaves it again: a correlation that comes back (a
 // periodic error's) counts, the noise after the last one does not.
 template <class Lag>
-std::optional<double> bartlett(std::size_t n, Lag c, bool all) {
+std::optional<double> bartlett(std::size_t n, Lag c, bool all, Of of) {
   const double c0 = c(0);
   if (!(c0 > 0)) return static_cast<double>(n);
   const std::size_t max_lag = std::max<std::size_t>(1, n / 4);
@@ -150,17 +153,21 @@ std::optional<double> bartlett(std::size_t n, Lag c, bool all) {
   for (std::size_t k = 1; k <= max_lag; ++k) {
     if (!all && (k == kDirectLags || (k == 16 && outside >= 12))) return std::nullopt;
     const double rho = c(k) / c0;
+    const double term = of == Of::kVariance ? rho * rho : rho;
     if (std::abs(rho) < band) {
-      pending += rho * rho;
+      pending += term;
       if (++quiet == 10) break;
     } else {
       ++outside;
-      sum += pending + rho * rho;
+      sum += pending + term;
       pending = 0;
       quiet = 0;
     }
   }
-  return std::clamp(static_cast<double>(n) / (1 + 2 * sum), 1.0, static_cast<double>(n));
+  // A sum of ρ_k below 0 (a mean's, of a series whose correlation alternates) would
+  // claim more than N independent samples: N is the most counted.
+  return std::clamp(static_cast<double>(n) / std::max(1.0, 1 + 2 * sum), 1.0,
+                    static_cast<double>(n));
 }
 
 // A series less its mean, in double (for the FFT) and single precision (direct).
@@ -178,7 +185,8 @@ struct Centred {
 
 // The effective samples of each of up to three series of one length: each lag by lag
 // where that is enough, the rest by the FFT, two to a transform.
-std::vector<double> effective_samples_of(const std::vector<std::span<const double>>& series) {
+std::vector<double> effective_samples_of(const std::vector<std::span<const double>>& series,
+                                         Of of = Of::kVariance) {
   std::vector<double> out(series.size(), 0);
   std::vector<Centred> centred;
   std::vector<std::size_t> lasting;
@@ -191,7 +199,7 @@ std::vector<double> effective_samples_of(const std::vector<std::span<const doubl
     }
     const std::vector<float>& f = centred.back().f;
     const auto r = bartlett(
-        n, [&f](std::size_t k) { return direct_autocovariance(f, k); }, false);
+        n, [&f](std::size_t k) { return direct_autocovariance(f, k); }, false, of);
     if (r) {
       out[i] = *r;
     } else {
@@ -209,7 +217,7 @@ std::vector<double> effective_samples_of(const std::vector<std::span<const doubl
     for (std::size_t which = 0; which < (pair ? 2U : 1U); ++which) {
       const std::vector<double>& c = lags[which];
       out[lasting[at + which]] = *bartlett(
-          n, [&c](std::size_t k) { return c[k]; }, true);
+          n, [&c](std::size_t k) { return c[k]; }, true, of);
     }
   }
   return out;
@@ -243,6 +251,10 @@ double chi_square_density(double x, double dof) {
 
 double variance_effective_samples(std::span<const double> values) {
   return effective_samples_of({values}).front();
+}
+
+double mean_effective_samples(std::span<const double> values) {
+  return effective_samples_of({values}, Of::kMean).front();
 }
 
 // Newton's method on P(dof/2, x/2) = p from the Wilson–Hilferty approximation (a few

@@ -155,6 +155,9 @@ json angle_json(const AngleResult& a, const IntervalResult& r) {
   const Outcome fit_ok = both(o, a.orbit.outcome);
   if (!fit_ok.ok) j["orbit_amplitude_reason"] = fit_ok.reason;
   j["orbit_amplitude_of"] = o.ok ? json(a.orbit_from_aligned ? "aligned" : "raw") : json(nullptr);
+  // Whether the term is there at all (docs/methods.md "Uncertainty").
+  j["orbit_amplitude_p"] = figure(fit_ok, a.orbit.p_value);
+  j["orbit_amplitude_detected"] = fit_ok.ok ? json(a.orbit.detected) : json(nullptr);
   const Outcome raw_fit_ok = both(o, a.orbit_raw.outcome);
   j["orbit_amplitude_raw_arcsec"] = figure(raw_fit_ok, a.orbit_raw.amplitude_arcsec);
   if (!raw_fit_ok.ok) j["orbit_amplitude_raw_reason"] = raw_fit_ok.reason;
@@ -353,8 +356,8 @@ std::optional<double> figure_at(const json& result, const Figure& figure, const 
   return std::isfinite(d) ? std::optional<double>(d) : std::nullopt;
 }
 
-std::optional<Bounds> interval_at(const json& result, const Figure& figure,
-                                  const std::string& unit, const std::string& axis) {
+std::optional<Bounds> interval_at(const json& result, const Figure& figure, const std::string& unit,
+                                  const std::string& axis) {
   if (figure.interval_pointer.empty()) return std::nullopt;
   const json::json_pointer at(interval_pointer(figure, unit, axis));
   if (!result.contains(at) || !result.at(at).is_object()) return std::nullopt;

@@ -176,7 +176,9 @@ void angle_block(std::string& out, const IntervalResult& r) {
     line(out, "  aligned   %s", a.aligned.outcome.reason.c_str());
   }
   if (a.orbit.outcome.ok) {
-    line(out, "  the orbit term is of the %s angle", a.orbit_from_aligned ? "aligned" : "raw");
+    line(out, "  the orbit term is of the %s angle: %s (p = %.3g, Wald test of its two terms)",
+         a.orbit_from_aligned ? "aligned" : "raw", a.orbit.detected ? "detected" : "not detected",
+         a.orbit.p_value);
   }
   if (a.orbit_from_aligned && a.orbit_raw.outcome.ok) {
     line(out, "  orbit-period amplitude of the raw angle %.2f\"", a.orbit_raw.amplitude_arcsec);

@@ -64,6 +64,12 @@ struct TemperatureCorrelation {
 struct OrbitTerm {
   Outcome outcome;
   double amplitude_arcsec = 0;  // √(b² + c²)
+  // Whether (b, c) differ from 0: the Wald test on them, χ² of 2 degrees of freedom,
+  // with their covariance from the fit's residuals inflated by N over the residuals'
+  // mean_effective_samples (docs/methods.md "Uncertainty"). Detected below 0.05.
+  double p_value = 1;
+  bool detected = false;
+  Bounds bounds;  // the amplitude's 95 % interval, A ± 1.96 σ_A, at least 0
 };
 
 // The angle of each sample over the interval, for plotting (paper Fig. 4): the raw α

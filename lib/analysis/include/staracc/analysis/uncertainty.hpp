@@ -33,6 +33,11 @@ struct AxesBounds {
 // N for fewer than 3 values or a constant series.
 double variance_effective_samples(std::span<const double> values);
 
+// The effective number of independent samples of a series' mean, N / (1 + 2 Σ ρ_k) over
+// the same lags: what a regression on a regressor slow against the series' correlation
+// (the orbit term's cos u, sin u) has to go on. Between 1 and N.
+double mean_effective_samples(std::span<const double> values);
+
 // The 95 % interval of a 3σ figure estimated from a series of `effective_samples`:
 // 3σ·sqrt(ν / χ²_{0.975, ν}) to 3σ·sqrt(ν / χ²_{0.025, ν}), ν = effective_samples − 1
 // (at least 1).
