@@ -16,6 +16,7 @@
 #include <openssl/ssl.h>
 #include <openssl/x509.h>
 
+#include <unistd.h>
 #include <boost/beast/_experimental/test/stream.hpp>
 #include <chrono>
 #include <cstddef>
@@ -27,7 +28,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <unistd.h>
 #include <utility>
 
 #include "http_session.hpp"
@@ -130,7 +130,8 @@ struct Fixture {
         analysis_pool(1),
         client_tls(net::ssl::context::tls_client) {
     shared.analysis_pool = &analysis_pool;
-    staracc::api::http_session::restrict_tls_versions(shared.tls.emplace(net::ssl::context::tls_server));
+    staracc::api::http_session::restrict_tls_versions(
+        shared.tls.emplace(net::ssl::context::tls_server));
     use_test_certificate(*shared.tls);
     client_tls.set_verify_mode(net::ssl::verify_none);
   }
@@ -176,9 +177,9 @@ void plain_exchange(Fixture& f, const std::uint8_t* data, std::size_t size, bool
   net::write(client, net::buffer(data, size), ec);
   client.close();
   if (tls_server) {
-    std::make_shared<TlsSession>(beast::ssl_stream<MemoryStream>(MemoryStream(std::move(server)),
-                                                                 *f.shared.tls),
-                                 "fuzz", f.shared)
+    std::make_shared<TlsSession>(
+        beast::ssl_stream<MemoryStream>(MemoryStream(std::move(server)), *f.shared.tls), "fuzz",
+        f.shared)
         ->run();
   } else {
     std::make_shared<PlainSession>(MemoryStream(std::move(server)), "fuzz", f.shared)->run();
@@ -192,18 +193,19 @@ void tls_exchange(Fixture& f, const std::uint8_t* data, std::size_t size) {
   beast::test::stream client_end(ioc), server(ioc);
   client_end.connect(server);
   net::ssl::stream<MemoryStream> client(MemoryStream(std::move(client_end)), f.client_tls);
-  std::make_shared<TlsSession>(beast::ssl_stream<MemoryStream>(MemoryStream(std::move(server)),
-                                                               *f.shared.tls),
-                               "fuzz", f.shared)
+  std::make_shared<TlsSession>(
+      beast::ssl_stream<MemoryStream>(MemoryStream(std::move(server)), *f.shared.tls), "fuzz",
+      f.shared)
       ->run();
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   auto done = [&client](const boost::system::error_code&) { client.next_layer().end().close(); };
   client.async_handshake(net::ssl::stream_base::client, [&](const boost::system::error_code& ec) {
     if (ec) return done(ec);
-    net::async_write(client, net::buffer(bytes), [&](const boost::system::error_code& e, std::size_t) {
-      if (e) return done(e);
-      client.async_shutdown(done);
-    });
+    net::async_write(client, net::buffer(bytes),
+                     [&](const boost::system::error_code& e, std::size_t) {
+                       if (e) return done(e);
+                       client.async_shutdown(done);
+                     });
   });
   run_to_end(ioc);
 }

@@ -16,7 +16,6 @@
 #include "staracc/api/handler.hpp"
 #include "staracc/jobs/orbit_jobs.hpp"
 #include "staracc/link/decoder.hpp"
-#include "staracc/link/decoder.hpp"
 #include "staracc/sim/archive.hpp"
 
 namespace {
@@ -46,8 +45,13 @@ class Service : public staracc::api::ServiceView {
   staracc::Result<staracc::store::Store*> connection(bool) override { return &*store_; }
   const staracc::mission::MissionDictionary& mission() const override { return mission_; }
   std::vector<staracc::api::LinkStatus> links() const override {
-    return {{"tcp-server 127.0.0.1:7000", staracc::api::LinkKind::kTcpServer,
-             staracc::api::LinkState::kListening, {}, "", 0, ""}};
+    return {{"tcp-server 127.0.0.1:7000",
+             staracc::api::LinkKind::kTcpServer,
+             staracc::api::LinkState::kListening,
+             {},
+             "",
+             0,
+             ""}};
   }
   std::string metrics_text() const override { return ""; }
   void log_error(const std::string&) override { std::abort(); }  // a 500: a finding

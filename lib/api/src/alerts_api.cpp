@@ -38,7 +38,8 @@ Response alerts_csv(const std::vector<store::AlertRecord>& rows, std::size_t n, 
                               std::string(store::alert_view_name(alerts::view_of(a, now))) + "," +
                               orbit(a.first_orbit_number) + "," + orbit(a.last_orbit_number) + "," +
                               csv_number(a.limit_value) + "," + csv_number(a.peak_value);
-    for (const store::AlertEvent& e : from_store(read_store(s).alerts().events(a.id), "alert events")) {
+    for (const store::AlertEvent& e :
+         from_store(read_store(s).alerts().events(a.id), "alert events")) {
       out += alert + "," + e.at + "," + std::string(store::event_kind_name(e.kind)) + "," +
              std::string(store::severity_name(e.severity)) + "," + orbit(e.orbit_number) + "," +
              (e.value ? csv_number(*e.value) : std::string()) + "," + csv_text(e.actor) + "," +
@@ -150,8 +151,8 @@ Response act_on_alert(std::int64_t id, const std::string& action, const Request&
       return error(400, "bad_body", "'duration_s' must be seconds from 0 (unshelve) to 90 days");
     }
     const double duration = body["duration_s"].get<double>();
-    done = from_store(write_store(s).alerts().shelve(id, by, now + duration, comment, now),
-                      "shelve");
+    done =
+        from_store(write_store(s).alerts().shelve(id, by, now + duration, comment, now), "shelve");
     line = duration > 0 ? "alert " + std::to_string(id) + " shelved by " + by + " until " +
                               format_iso8601(now + duration)
                         : "alert " + std::to_string(id) + " unshelved by " + by;

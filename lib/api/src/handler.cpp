@@ -268,8 +268,8 @@ Response list_orbits(const Query& q, ServiceView& s, const ApiOptions& o) {
       throw BadParameter{"cursor", "not a cursor this API gave"};
     after = v;
   }
-  const auto orbits =
-      from_store(read_store(s).orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
+  const auto orbits = from_store(
+      read_store(s).orbits().page(from, to, after, limit + 1, order == "desc"), "orbits");
   const ListedFigures listed(s.alert_rules());
   json list = json::array();
   const double period = s.mission().constants.orbit_period_s;
@@ -337,7 +337,8 @@ Response get_orbit(const store::OrbitRecord& orbit, ServiceView& s) {
 Response latest_orbit(ServiceView& s) {
   const auto latest = from_store(read_store(s).jobs().latest_done(1), "latest orbit");
   if (latest.empty()) return error(404, "not_found", "no orbit has a result yet");
-  const auto orbit = from_store(read_store(s).orbits().find(latest.front().orbit_id), "latest orbit");
+  const auto orbit =
+      from_store(read_store(s).orbits().find(latest.front().orbit_id), "latest orbit");
   if (!orbit) return error(404, "not_found", "no orbit has a result yet");
   return get_orbit(*orbit, s);
 }
@@ -395,9 +396,9 @@ std::vector<const telemetry::AuxSample*> aux_of_rows(
   const double half =
       mission::method_options(s.mission()).for_unit(unit).series.nominal_period_s / 2;
   thread_local analysis::IntervalInput loaded;  // reused: a page's aux, no new memory
-  from_store(
-      read_store(s).samples().load_interval(rows.front().time - half, rows[n - 1].time + half, loaded),
-      "samples");
+  from_store(read_store(s).samples().load_interval(rows.front().time - half,
+                                                   rows[n - 1].time + half, loaded),
+             "samples");
   const analysis::UnitInput* u = nullptr;
   for (const analysis::UnitInput& each : loaded.units) {
     if (each.name == unit) u = &each;
@@ -512,7 +513,8 @@ Response list_jobs(const Query& q, ServiceView& s) {
   if (!state_text.empty() && !state) throw BadParameter{"state", "queued, running, done or failed"};
   // Each job's orbit number from one read of the orbits, not a lookup per job.
   std::map<store::OrbitId, std::uint32_t> number_of;
-  for (const auto& o : from_store(read_store(s).orbits().all(), "orbits")) number_of[o.id] = o.number;
+  for (const auto& o : from_store(read_store(s).orbits().all(), "orbits"))
+    number_of[o.id] = o.number;
   json list = json::array();
   for (const auto& j : from_store(read_store(s).jobs().all(), "jobs")) {
     if (state && j.state != *state) continue;
@@ -828,8 +830,6 @@ Response route(const Request& r, ServiceView& service, const ApiOptions& o,
 }
 
 }  // namespace
-
-
 
 Result<store::Store*> ServiceView::mission_store(const std::string& mission, bool primary) {
   (void)primary;

@@ -25,9 +25,9 @@
 #include <type_traits>
 #include <utility>
 
+#include "query.hpp"
 #include "staracc/api/handler.hpp"
 #include "staracc/api/http_server.hpp"
-#include "query.hpp"
 
 namespace staracc::api::http_session {
 
@@ -100,7 +100,8 @@ template <class Stream>
 class Session : public std::enable_shared_from_this<Session<Stream>> {
  public:
   static constexpr bool kTls = IsTls<Stream>::value;
-  using Lowest = std::remove_reference_t<decltype(beast::get_lowest_layer(std::declval<Stream&>()))>;
+  using Lowest =
+      std::remove_reference_t<decltype(beast::get_lowest_layer(std::declval<Stream&>()))>;
 
   // `peer`: the client's address and port, for the access log.
   Session(Stream&& stream, std::string peer, Shared& shared)

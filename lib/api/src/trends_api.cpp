@@ -52,7 +52,8 @@ std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
   std::vector<Point> out;
   std::optional<double> after;
   for (;;) {
-    const auto page = from_store(read_store(s).orbits().page(from, to, after, 1000, false), "trends");
+    const auto page =
+        from_store(read_store(s).orbits().page(from, to, after, 1000, false), "trends");
     for (const store::OrbitRecord& o : page) {
       const auto job = from_store(read_store(s).jobs().find(o.id), "trends");
       if (!job || job->result_json.empty()) continue;
@@ -186,8 +187,10 @@ json columns_of(const std::vector<Point>& points, double bucket) {
     lower.push_back(bound(p.lower));
     upper.push_back(bound(p.upper));
   }
-  return {{"orbit", std::move(orbit)}, {"start_unix", std::move(start)},
-          {"value", std::move(value)}, {"lower", std::move(lower)},
+  return {{"orbit", std::move(orbit)},
+          {"start_unix", std::move(start)},
+          {"value", std::move(value)},
+          {"lower", std::move(lower)},
           {"upper", std::move(upper)}};
 }
 

@@ -6,7 +6,6 @@
 #include <optional>
 #include <thread>
 
-
 #include "staracc/core/time.hpp"
 #include "staracc/daemon/log.hpp"
 

@@ -131,8 +131,7 @@ std::string help_of(std::string_view family, Part part) {
 
 // One gauge's samples: each unit's figures (its own, then those from the pair's relative
 // attitude) per axis, then the pair's; a figure (or bound) not in the result is skipped.
-void write_family(api::Exposition& out, const nlohmann::json& r, std::string_view base,
-                  Part part) {
+void write_family(api::Exposition& out, const nlohmann::json& r, std::string_view base, Part part) {
   const std::string name = family_of(base, part);
   const std::string_view family = name;
   std::vector<const analysis::Figure*> of;

@@ -63,9 +63,9 @@ struct LinkStatus {
   LinkKind kind = LinkKind::kFile;
   LinkState state = LinkState::kIdle;
   telemetry::LinkCounters counters;  // what its decoder counted
-  std::string last_data_time;       // ISO 8601, empty before any data
-  std::uint64_t accept_errors = 0;  // connections it could not accept
-  std::string last_error;           // the latest of them, with its time
+  std::string last_data_time;        // ISO 8601, empty before any data
+  std::uint64_t accept_errors = 0;   // connections it could not accept
+  std::string last_error;            // the latest of them, with its time
 };
 
 // A link's counters at one time; the rates over time are the differences of
