@@ -64,6 +64,25 @@ TEST(EffectiveSamples, AreTheCountOverTheSumOfSquaredAutocorrelations) {
   EXPECT_EQ(variance_effective_samples(std::vector<double>{1.0, 2.0}), 2.0);
 }
 
+// Three axes at once share their transforms (two series to one complex FFT): each
+// axis' count is the one it has alone.
+TEST(EffectiveSamples, OfThreeAxesAtOnceAreEachAxisAlone) {
+  std::mt19937_64 rng(13);
+  const std::size_t n = 2000;
+  const std::vector<double> x = series(Kind::kAutoregressive, n, rng),
+                            y = series(Kind::kAutoregressive, n, rng),
+                            z = series(Kind::kDifference, n, rng);
+  std::vector<AxisSample> xyz(n);
+  for (std::size_t i = 0; i < n; ++i) xyz[i] = {static_cast<double>(i), x[i], y[i], z[i]};
+  const AxesBounds b = three_sigma_bounds(Axes{3, 3, 3}, xyz);
+  EXPECT_NEAR(b.x.effective_samples, variance_effective_samples(x), 1e-9 * n);
+  EXPECT_NEAR(b.y.effective_samples, variance_effective_samples(y), 1e-9 * n);
+  EXPECT_NEAR(b.z.effective_samples, variance_effective_samples(z), 1e-9 * n);
+  EXPECT_LT(b.x.effective_samples, 0.2 * n);  // the AR(1)s went by the FFT
+  // A mean's count sums ρ_k itself: an AR(1) of 0.9 has (1 − φ)/(1 + φ) of N.
+  EXPECT_NEAR(mean_effective_samples(x), n * 0.1 / 1.9, 0.5 * n * 0.1 / 1.9);
+}
+
 // The point of it: over many series, the 95 % interval holds the true 3σ (3.0 here) in
 // about 95 % of them, correlated or not. Counting only N, an AR(1)'s would hold it in
 // about half.
