@@ -145,9 +145,11 @@ int worker_command(std::span<char* const> args) {
   hooks.rules = [&rules] { return std::shared_ptr<const alerts::AlertEngine>(rules); };
   jobs::WorkerPool pool(options, mission.value(), hooks, g_worker_stop);
   pool.start();
-  (void)pool.join();  // not a batch: its errors were logged as they came
+  // Its errors were logged as they came; the one join() gives is a --once worker's
+  // store that could not be opened: nothing was drained, which is a failure.
+  const Result<void> joined = pool.join();
   log(Level::kInfo, "worker stopped: " + std::to_string(pool.ran()) + " job(s) run");
-  return kExitOk;
+  return joined ? kExitOk : kExitFailure;
 }
 
 }  // namespace staracc::service

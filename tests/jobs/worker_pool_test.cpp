@@ -126,6 +126,23 @@ TEST_F(WorkerPoolTest, ABatchEndsOnTheFirstStoreErrorAndReturnsIt) {
   EXPECT_EQ(pool.ran(), 0u);
 }
 
+// staracc worker --once: a pool that ends when drained, not a batch, cannot drain a
+// store it cannot open; join() says so (the worker then exits 1), and the error is logged.
+TEST_F(WorkerPoolTest, APoolThatEndsWhenDrainedFailsOnAStoreItCannotOpen) {
+  PoolOptions options;
+  options.db = testing::absent_store_location(dir_, "absent.db");
+  options.job = {0, 5};
+  options.threads = 2;
+  options.until_drained = true;
+  const std::atomic<bool> never{false};
+  WorkerPool pool(options, mission_, kept_log(), never);
+  pool.start();
+  const Result<void> done = pool.join();
+  ASSERT_FALSE(done.ok());
+  EXPECT_EQ(pool.ran(), 0u);
+  EXPECT_FALSE(log().empty());
+}
+
 // serve: a store not there yet is waited for; once it is, thread 0 finds the orbits
 // and queues their jobs, the threads run them, and the stop flag ends them.
 TEST_F(WorkerPoolTest, AServingPoolWaitsForItsStoreSchedulesRunsAndStopsOnTheFlag) {

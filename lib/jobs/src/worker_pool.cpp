@@ -68,8 +68,11 @@ std::optional<store::Store> WorkerPool::connect(std::size_t thread) {
       fail_batch(s.failure());
       return std::nullopt;
     }
+    // A pool that ends when drained cannot drain a store it cannot open: that is
+    // its failure, which join() returns (`staracc worker --once` exits 1).
     if (options_.until_drained) {
       log(true, s.error());
+      fail_batch(s.failure());
       return std::nullopt;
     }
     if (backoff_s == 0) log(true, s.error() + "; trying again");

@@ -31,7 +31,9 @@ struct PoolOptions {
   std::size_t threads = 1;
   bool schedule = false;       // thread 0 finds the orbits and queues the due jobs each round
   bool run = true;             // false: thread 0 only schedules (serve --workers 0)
-  bool until_drained = false;  // a thread ends once no job is left for it
+  // A thread ends once no job is left for it; a store it cannot open ends it too, and
+  // join() returns that error.
+  bool until_drained = false;
   // A batch (`staracc process`): the first store error ends every thread, and join()
   // returns it. Otherwise errors are logged and the store is tried again.
   bool stop_on_store_error = false;
@@ -62,7 +64,8 @@ class WorkerPool {
 
   // Starts the threads: options.threads of them, or one that only schedules.
   void start();
-  // Waits for every thread; a batch's store error, else success.
+  // Waits for every thread; a batch's store error, or a drained pool's store that
+  // could not be opened, else success.
   Result<void> join();
 
   std::size_t ran() const { return ran_; }
