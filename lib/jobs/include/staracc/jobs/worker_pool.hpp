@@ -29,8 +29,8 @@ struct PoolOptions {
   std::string db;  // the store: an SQLite file or a postgresql:// URI
   JobOptions job;
   std::size_t threads = 1;
-  bool schedule = false;       // thread 0 finds the orbits and queues the due jobs each round
-  bool run = true;             // false: thread 0 only schedules (serve --workers 0)
+  bool schedule = false;  // thread 0 finds the orbits and queues the due jobs each round
+  bool run = true;        // false: thread 0 only schedules (serve --workers 0)
   // A thread ends once no job is left for it; a store it cannot open ends it too, and
   // join() returns that error.
   bool until_drained = false;
