@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "staracc/analysis/catalogue.hpp"
+#include "staracc/report/json.hpp"
 
 namespace staracc::api {
 
@@ -45,10 +46,11 @@ struct Point {
   std::optional<double> lower, upper;  // its 95 % interval, where the figure has one
 };
 
-// The figure of each orbit in [from, to) that has a result holding it, in time order.
-std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
-                             const std::string& interval_where, std::optional<double> from,
-                             std::optional<double> to) {
+// The figure of each orbit in [from, to) that has a result holding it, with its
+// interval where it has one, in time order (report's readers of stored results).
+std::vector<Point> points_of(ServiceView& s, const analysis::Figure& figure,
+                             const std::string& unit, const std::string& axis,
+                             std::optional<double> from, std::optional<double> to) {
   std::vector<Point> out;
   std::optional<double> after;
   for (;;) {
@@ -58,17 +60,13 @@ std::vector<Point> points_of(ServiceView& s, const json::json_pointer& where,
       const auto job = from_store(read_store(s).jobs().find(o.id), "trends");
       if (!job || job->result_json.empty()) continue;
       const json result = json::parse(job->result_json, nullptr, false);
-      if (!result.is_object() || !result.contains(where)) continue;
-      const json& v = result.at(where);
-      if (!v.is_number()) continue;
-      Point p{o.number, o.start, v.get<double>(), std::nullopt, std::nullopt};
-      if (!interval_where.empty()) {
-        const json::json_pointer at(interval_where);
-        if (result.contains(at) && result.at(at).is_object()) {
-          const json& i = result.at(at);
-          if (i.value("lower", json()).is_number()) p.lower = i["lower"].get<double>();
-          if (i.value("upper", json()).is_number()) p.upper = i["upper"].get<double>();
-        }
+      if (!result.is_object()) continue;
+      const std::optional<double> v = report::figure_at(result, figure, unit, axis);
+      if (!v) continue;
+      Point p{o.number, o.start, *v, std::nullopt, std::nullopt};
+      if (const auto b = report::interval_at(result, figure, unit, axis)) {
+        p.lower = b->lower;
+        p.upper = b->upper;
       }
       out.push_back(p);
     }
@@ -100,11 +98,10 @@ std::vector<Bucket> buckets_of(const std::vector<Point>& points, double seconds)
   return out;
 }
 
-// What a trends query asks for: the figure, where it is in a result, and its limit.
+// What a trends query asks for: the figure, and its unit and axis where it has them.
 struct TrendQuery {
   const analysis::Figure* figure = nullptr;
-  std::string unit, axis, path;
-  std::string interval_path;  // "" for a figure without an interval
+  std::string unit, axis;
 };
 
 TrendQuery trend_query(const Query& q) {
@@ -123,8 +120,6 @@ TrendQuery trend_query(const Query& q) {
   if (!per_axis && !t.axis.empty()) throw BadParameter{"axis", name + " has no axes"};
   if (t.unit.find_first_of("/~") != std::string::npos)
     throw BadParameter{"unit", "not a unit name"};
-  t.path = analysis::figure_pointer(*t.figure, t.unit, t.axis);
-  t.interval_path = analysis::interval_pointer(*t.figure, t.unit, t.axis);
   return t;
 }
 
@@ -252,7 +247,7 @@ Response trends(const Query& q, ServiceView& s) {
   if (format != "json" && format != "csv") throw BadParameter{"format", "json or csv"};
   const double bucket = bucket_seconds(q);
   const std::vector<Point> points =
-      points_of(s, json::json_pointer(t.path), t.interval_path, q.time("from"), q.time("to"));
+      points_of(s, *t.figure, t.unit, t.axis, q.time("from"), q.time("to"));
   if (format == "csv") return csv_reply(t, points, bucket);
   const std::optional<double> limit = limit_of(t, s);
   return reply(200, {{"figure", t.figure->name},
