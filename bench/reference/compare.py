@@ -7,6 +7,11 @@
 Every number the reference reports must be in StarAcc's output under the same path
 and agree to the relative tolerance (relative to 1e-3 where the figure is smaller). Prints the number of
 figures compared and the largest difference; exits 1 on a figure missing or apart.
+
+One deliberate difference (issue #30, docs/methods.md "Uncertainty"): where METHODS
+§7 step 9 clips a negative variance of the per-unit split to 0, StarAcc reports no
+figure (null) and names the axis in relative.per_unit_unfit. Such an axis agrees when
+the reference has 0 there and StarAcc names it; it is counted apart.
 """
 import argparse
 import json
@@ -40,8 +45,15 @@ def main():
     with open(args.staracc) as f:
         staracc = json.load(f)
     compared, worst, worst_path, failures = 0, 0.0, "", []
+    unfit = set(lookup(staracc, "relative.per_unit_unfit") or [])
+    unfit_agreed = 0
     for path, expected in leaves(reference):
         got = lookup(staracc, path)
+        parts = path.split(".")
+        if (got is None and expected == 0.0 and len(parts) == 4
+                and parts[:2] == ["relative", "per_unit"] and f"{parts[2]} {parts[3]}" in unfit):
+            unfit_agreed += 1
+            continue
         if not isinstance(got, (int, float)):
             failures.append(f"{path}: reference {expected!r}, StarAcc has {got!r}")
             continue
@@ -53,7 +65,9 @@ def main():
             failures.append(f"{path}: reference {expected!r}, StarAcc {got!r} "
                             f"(relative difference {difference:.2e})")
     print(f"compare: {compared} figures, largest relative difference {worst:.2e}"
-          + (f" ({worst_path})" if worst_path else ""))
+          + (f" ({worst_path})" if worst_path else "")
+          + (f"; {unfit_agreed} split axis(es) the reference clips to 0 and StarAcc names unfit"
+             if unfit_agreed else ""))
     for line in failures:
         print(f"compare: {line}", file=sys.stderr)
     return 1 if failures or compared == 0 else 0

@@ -96,10 +96,18 @@ TEST(FigureCatalogue, EveryFigureIsAtItsPlaceInTheResultsJson) {
           const std::string a(axis);
           const std::optional<double> typed = f.value(r, unit, axis);
           EXPECT_EQ(figure_at(j, f, unit, a), typed) << f.name << " " << unit << " " << a;
-          EXPECT_EQ(typed.has_value(), full) << f.name << " " << unit << " " << a;
+          if (f.name != "full_band") {
+            EXPECT_EQ(typed.has_value(), full) << f.name << " " << unit << " " << a;
+          }
           // Where a figure is missing, its result says why.
           const analysis::Outcome made = f.made(r, unit);
-          EXPECT_EQ(made.ok, typed.has_value()) << f.name << " " << unit;
+          // The one exception: the split may have no figure on an axis its model does
+          // not fit, where it is made for the unit.
+          if (f.name == "full_band") {
+            EXPECT_TRUE(made.ok || !typed.has_value()) << unit;
+          } else {
+            EXPECT_EQ(made.ok, typed.has_value()) << f.name << " " << unit;
+          }
           EXPECT_EQ(made.reason.empty(), made.ok) << f.name << " " << unit;
           // Its interval, where it has one, is around it and at its place.
           if (f.interval_pointer.empty()) continue;
@@ -150,6 +158,29 @@ TEST(FigureCatalogue, EachFigureIsDeclaredOnceAndItsPlaceFitsItsShape) {
   EXPECT_EQ(analysis::figure_pointer(*analysis::find_figure("nea"), "a/b~c", "y"),
             "/units/a~1b~0c/nea/y");
   EXPECT_EQ(analysis::figure_section(*analysis::find_figure("angle_aligned")), "angle");
+}
+
+// #30: the split's model gives a negative variance on a cross-boresight axis of each
+// unit of the default orbit (their x and y errors correlate); there it is null and
+// named, never a 0.
+TEST(IntervalJson, TheSplitsAxesItsModelDoesNotFitAreNullAndNamed) {
+  const analysis::IntervalResult r = one_orbit();
+  const nlohmann::json j = interval_json(r);
+  const nlohmann::json& per_unit = j["relative"]["per_unit"];
+  std::vector<std::string> nulls;
+  for (const char* unit : {"APS", "CCD"}) {
+    for (const char* axis : {"x", "y", "z"}) {
+      if (per_unit[unit][axis].is_null()) {
+        nulls.push_back(std::string(unit) + " " + axis);
+      } else {
+        EXPECT_GT(per_unit[unit][axis].get<double>(), 0) << unit << axis;
+      }
+    }
+  }
+  ASSERT_FALSE(nulls.empty()) << per_unit.dump();
+  EXPECT_EQ(j["relative"]["per_unit_unfit"], nlohmann::json(nulls));
+  EXPECT_NE(j["relative"]["per_unit_unfit_reason"].get<std::string>().find("negative variance"),
+            std::string::npos);
 }
 
 // The table's figure rows are the catalogue's: each figure once per unit it is of,

@@ -65,6 +65,10 @@ function relativeSection(box, relative) {
   if (relative.per_unit?.assumption) {
     box.append(el('p', { class: 'muted' }, `Per-unit split: ${relative.per_unit.assumption}.`));
   }
+  if (relative.per_unit_unfit?.length) {
+    box.append(el('p', { class: 'muted', id: 'split-unfit' },
+      `No split figure on ${relative.per_unit_unfit.join(', ')}: ${relative.per_unit_unfit_reason}.`));
+  }
   const psd = relative.psd;
   if (psd?.frequency_hz?.length > 1) {
     const keep = psd.frequency_hz.map((f, i) => i).filter((i) => psd.frequency_hz[i] > 0);

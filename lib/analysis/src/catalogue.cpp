@@ -48,8 +48,13 @@ std::optional<double> full_band(const IntervalResult& r, std::string_view unit,
                                 std::string_view axis) {
   const PerUnitSplit& s = r.relative.per_unit;
   if (!r.relative.outcome.ok || !s.outcome.ok) return std::nullopt;
-  if (unit == r.unit_a) return on_axis(s.a, axis);
-  if (unit == r.unit_b) return on_axis(s.b, axis);
+  const std::size_t at = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+  if (unit == r.unit_a) {
+    return s.negative[at] ? std::nullopt : std::optional<double>(on_axis(s.a, axis));
+  }
+  if (unit == r.unit_b) {
+    return s.negative[3 + at] ? std::nullopt : std::optional<double>(on_axis(s.b, axis));
+  }
   return std::nullopt;
 }
 

@@ -99,6 +99,7 @@ PerUnitSplit split(const Eigen::Matrix3d& c, const Eigen::Matrix3d& m,
   auto three_sigma_of = [](double variance) { return 3.0 * std::sqrt(std::max(0.0, variance)); };
   s.a = {three_sigma_of(v(0)), three_sigma_of(v(1)), three_sigma_of(v(2))};
   s.b = {three_sigma_of(v(3)), three_sigma_of(v(4)), three_sigma_of(v(5))};
+  for (std::size_t i = 0; i < 6; ++i) s.negative[i] = v(static_cast<Eigen::Index>(i)) < 0;
   s.outcome.ok = true;
   return s;
 }

@@ -202,6 +202,18 @@ void add_relative(json& j, const IntervalResult& r) {
     o["per_unit"] = {
         {"ratio", s.ratio},
         {"assumption", "cross-boresight error powers in the ratio of the units' white noise"}};
+    // The axes where the model gives a negative variance: null there, and named.
+    json unfit = json::array();
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (s.negative[i])
+        unfit.push_back((i < 3 ? r.unit_a : r.unit_b) + " " + std::string(1, "xyz"[i % 3]));
+    }
+    if (!unfit.empty()) {
+      o["per_unit_unfit"] = unfit;
+      o["per_unit_unfit_reason"] =
+          "the split's model gives a negative variance there: the units' errors are not "
+          "independent per axis (correlated x and y), so that axis has no figure";
+    }
   } else {
     o["per_unit"] = nullptr;
     o["per_unit_reason"] = s.outcome.reason;

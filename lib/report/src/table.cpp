@@ -97,12 +97,26 @@ void figure_row(std::string& out, const Figure& f, const IntervalResult& r, std:
     }
     return;
   }
-  Axes a;
-  if (made.ok) {
-    a = {f.value(r, unit, "x").value_or(0.0), f.value(r, unit, "y").value_or(0.0),
-         f.value(r, unit, "z").value_or(0.0)};
+  if (!made.ok) {
+    axes_row(out, label.c_str(), made, Axes{}, samples);
+    return;
   }
-  axes_row(out, label.c_str(), made, a, samples);
+  // Each axis its value, or "-" where the method made none on it (never a 0).
+  std::string cells;
+  bool every_axis = true;
+  for (const std::string_view axis : figure_axes(f)) {
+    const std::optional<double> v = f.value(r, unit, axis);
+    char cell[32];
+    if (v) {
+      std::snprintf(cell, sizeof cell, " %13.2f", *v);
+    } else {
+      std::snprintf(cell, sizeof cell, " %13s", "-");
+      every_axis = false;
+    }
+    cells += cell;
+  }
+  line(out, "  %s%s %9zu%s", padded(label, 20).c_str(), cells.c_str(), samples,
+       every_axis ? "" : "  (-: no figure on that axis; the result says why)");
   interval_row(out, f, r, unit);
 }
 

@@ -56,7 +56,9 @@ struct Figure {
   std::optional<double> (*value)(const IntervalResult& result, std::string_view unit,
                                  std::string_view axis) = nullptr;
   // Whether the method made it for `unit`, and if not, why (for a person): `value` is
-  // set exactly where this is ok.
+  // set exactly where this is ok, except on an axis the method could make no figure
+  // for (full_band where the split's model gives a negative variance: the result's
+  // per_unit_unfit names it).
   Outcome (*made)(const IntervalResult& result, std::string_view unit) = nullptr;
   // The samples (or grid points) it was computed from: a count, not an effective
   // number of independent samples.

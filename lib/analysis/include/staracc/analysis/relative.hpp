@@ -29,6 +29,10 @@ struct PerUnitSplit {
   Outcome outcome;
   Axes a, b;         // 3σ of each unit's error in its own axes, arcsec
   double ratio = 0;  // r = A's (nea_detrended x² + y²) / B's
+  // Where the least-squares solution gives a negative variance (A x, y, z, then B x, y,
+  // z) the model does not fit the measured covariance there (the units' axes are not
+  // independent): that axis has no figure, never a 0 (its 3σ above is 0 and unused).
+  std::array<bool, 6> negative{};
 };
 
 struct RelativeResult {
