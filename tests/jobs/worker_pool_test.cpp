@@ -54,6 +54,16 @@ class WorkerPoolTest : public ::testing::Test {
     return it == counts.value().end() ? 0 : it->second;
   }
 
+  // Two threads that end when drained, on a store that is not there.
+  PoolOptions drained_on_absent_store() const {
+    PoolOptions options;
+    options.db = testing::absent_store_location(dir_, "absent.db");
+    options.job = {0, 5};
+    options.threads = 2;
+    options.until_drained = true;
+    return options;
+  }
+
   // The pool's log lines, kept.
   PoolHooks kept_log() {
     PoolHooks hooks;
@@ -111,11 +121,7 @@ TEST_F(WorkerPoolTest, ABatchRunsEveryQueuedJobOnItsThreadsAndEndsWhenDrained) {
 
 // A batch on a store that is not there ends at once with the store's error.
 TEST_F(WorkerPoolTest, ABatchEndsOnTheFirstStoreErrorAndReturnsIt) {
-  PoolOptions options;
-  options.db = testing::absent_store_location(dir_, "absent.db");
-  options.job = {0, 5};
-  options.threads = 2;
-  options.until_drained = true;
+  PoolOptions options = drained_on_absent_store();
   options.stop_on_store_error = true;
   const std::atomic<bool> never{false};
   WorkerPool pool(options, mission_, kept_log(), never);
@@ -129,11 +135,7 @@ TEST_F(WorkerPoolTest, ABatchEndsOnTheFirstStoreErrorAndReturnsIt) {
 // staracc worker --once: a pool that ends when drained, not a batch, cannot drain a
 // store it cannot open; join() says so (the worker then exits 1), and the error is logged.
 TEST_F(WorkerPoolTest, APoolThatEndsWhenDrainedFailsOnAStoreItCannotOpen) {
-  PoolOptions options;
-  options.db = testing::absent_store_location(dir_, "absent.db");
-  options.job = {0, 5};
-  options.threads = 2;
-  options.until_drained = true;
+  const PoolOptions options = drained_on_absent_store();
   const std::atomic<bool> never{false};
   WorkerPool pool(options, mission_, kept_log(), never);
   pool.start();

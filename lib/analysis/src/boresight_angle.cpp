@@ -344,8 +344,7 @@ OrbitTerm orbit_period_term(const AngleSeries& angles) {
   const double a = term.amplitude_arcsec;
   const double sd = a > 0 ? std::sqrt(std::max(0.0, bc.dot(cbc * bc)) / (a * a))
                           : std::sqrt(std::max(0.0, cbc.trace() / 2));
-  constexpr double kZ = 1.959963984540054;
-  term.bounds = {std::max(0.0, a - kZ * sd), a + kZ * sd, n_eff};
+  term.bounds = {std::max(0.0, a - kZ95 * sd), a + kZ95 * sd, n_eff};
   return term;
 }
 

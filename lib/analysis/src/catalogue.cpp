@@ -6,8 +6,10 @@
 namespace staracc::analysis {
 namespace {
 
-std::optional<double> made(const Outcome& o, double v) {
-  return o.ok ? std::optional<double>(v) : std::nullopt;
+// A figure, or its interval, where its method made it.
+template <class T>
+std::optional<T> made(const Outcome& o, const T& v) {
+  return o.ok ? std::optional<T>(v) : std::nullopt;
 }
 
 double on_axis(const Axes& a, std::string_view axis) {
@@ -18,6 +20,40 @@ const UnitResult* unit_of(const IntervalResult& r, std::string_view name) {
   const auto it = std::find_if(r.units.begin(), r.units.end(),
                                [name](const UnitResult& u) { return u.name == name; });
   return it == r.units.end() ? nullptr : &*it;
+}
+
+// Whether each figure was made, and why not.
+Outcome no_unit(std::string_view unit) {
+  return {false, "no unit " + std::string(unit) + " in the result"};
+}
+Outcome nea_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->nea.outcome : no_unit(unit);
+}
+Outcome total_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->total.outcome : no_unit(unit);
+}
+Outcome lsfe_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->lsfe_outcome : no_unit(unit);
+}
+Outcome relative_made(const IntervalResult& r, std::string_view) { return r.relative.outcome; }
+Outcome full_band_made(const IntervalResult& r, std::string_view unit) {
+  if (!r.relative.outcome.ok) return r.relative.outcome;
+  if (!r.relative.per_unit.outcome.ok) return r.relative.per_unit.outcome;
+  if (unit != r.unit_a && unit != r.unit_b)
+    return {false, std::string(unit) + " is not a unit of the pair"};
+  return r.relative.per_unit.outcome;
+}
+Outcome angle_raw_made(const IntervalResult& r, std::string_view) {
+  return r.angle.outcome.ok ? r.angle.raw : r.angle.outcome;
+}
+Outcome angle_aligned_made(const IntervalResult& r, std::string_view) {
+  return r.angle.outcome.ok ? r.angle.aligned.outcome : r.angle.outcome;
+}
+Outcome orbit_amplitude_made(const IntervalResult& r, std::string_view) {
+  return r.angle.outcome.ok ? r.angle.orbit.outcome : r.angle.outcome;
 }
 
 std::optional<double> nea(const IntervalResult& r, std::string_view unit, std::string_view axis) {
@@ -64,50 +100,13 @@ std::optional<double> relative(const IntervalResult& r, std::string_view, std::s
 
 // The angle's inner figures exist only where the angle as a whole was made.
 std::optional<double> angle_raw(const IntervalResult& r, std::string_view, std::string_view) {
-  const AngleResult& a = r.angle;
-  return a.outcome.ok ? made(a.raw, a.angle_3sigma_arcsec) : std::nullopt;
+  return made(angle_raw_made(r, ""), r.angle.angle_3sigma_arcsec);
 }
 std::optional<double> angle_aligned(const IntervalResult& r, std::string_view, std::string_view) {
-  const AngleResult& a = r.angle;
-  return a.outcome.ok ? made(a.aligned.outcome, a.aligned.angle_3sigma_arcsec) : std::nullopt;
+  return made(angle_aligned_made(r, ""), r.angle.aligned.angle_3sigma_arcsec);
 }
 std::optional<double> orbit_amplitude(const IntervalResult& r, std::string_view, std::string_view) {
-  const AngleResult& a = r.angle;
-  return a.outcome.ok ? made(a.orbit.outcome, a.orbit.amplitude_arcsec) : std::nullopt;
-}
-
-// Whether each figure was made, and why not.
-Outcome no_unit(std::string_view unit) {
-  return {false, "no unit " + std::string(unit) + " in the result"};
-}
-Outcome nea_made(const IntervalResult& r, std::string_view unit) {
-  const UnitResult* u = unit_of(r, unit);
-  return u ? u->nea.outcome : no_unit(unit);
-}
-Outcome total_made(const IntervalResult& r, std::string_view unit) {
-  const UnitResult* u = unit_of(r, unit);
-  return u ? u->total.outcome : no_unit(unit);
-}
-Outcome lsfe_made(const IntervalResult& r, std::string_view unit) {
-  const UnitResult* u = unit_of(r, unit);
-  return u ? u->lsfe_outcome : no_unit(unit);
-}
-Outcome relative_made(const IntervalResult& r, std::string_view) { return r.relative.outcome; }
-Outcome full_band_made(const IntervalResult& r, std::string_view unit) {
-  if (!r.relative.outcome.ok) return r.relative.outcome;
-  if (!r.relative.per_unit.outcome.ok) return r.relative.per_unit.outcome;
-  if (unit != r.unit_a && unit != r.unit_b)
-    return {false, std::string(unit) + " is not a unit of the pair"};
-  return r.relative.per_unit.outcome;
-}
-Outcome angle_raw_made(const IntervalResult& r, std::string_view) {
-  return r.angle.outcome.ok ? r.angle.raw : r.angle.outcome;
-}
-Outcome angle_aligned_made(const IntervalResult& r, std::string_view) {
-  return r.angle.outcome.ok ? r.angle.aligned.outcome : r.angle.outcome;
-}
-Outcome orbit_amplitude_made(const IntervalResult& r, std::string_view) {
-  return r.angle.outcome.ok ? r.angle.orbit.outcome : r.angle.outcome;
+  return made(orbit_amplitude_made(r, ""), r.angle.orbit.amplitude_arcsec);
 }
 
 // The samples each figure is made from.
@@ -135,49 +134,46 @@ std::size_t orbit_samples(const IntervalResult& r, std::string_view) {
 const Bounds& on_axis(const AxesBounds& b, std::string_view axis) {
   return axis == "x" ? b.x : axis == "y" ? b.y : b.z;
 }
-std::optional<Bounds> when(const Outcome& o, const Bounds& b) {
-  return o.ok ? std::optional<Bounds>(b) : std::nullopt;
-}
 std::optional<Bounds> nea_bounds(const IntervalResult& r, std::string_view unit,
                                  std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
-  return u ? when(u->nea.outcome, on_axis(u->nea.nea_bounds, axis)) : std::nullopt;
+  return u ? made(u->nea.outcome, on_axis(u->nea.nea_bounds, axis)) : std::nullopt;
 }
 std::optional<Bounds> nea_white_bounds(const IntervalResult& r, std::string_view unit,
                                        std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
-  return u ? when(u->nea.outcome, on_axis(u->nea.nea_white_bounds, axis)) : std::nullopt;
+  return u ? made(u->nea.outcome, on_axis(u->nea.nea_white_bounds, axis)) : std::nullopt;
 }
 std::optional<Bounds> nea_detrended_bounds(const IntervalResult& r, std::string_view unit,
                                            std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
-  return u ? when(u->nea.outcome, on_axis(u->nea.nea_detrended_bounds, axis)) : std::nullopt;
+  return u ? made(u->nea.outcome, on_axis(u->nea.nea_detrended_bounds, axis)) : std::nullopt;
 }
 std::optional<Bounds> total_bounds(const IntervalResult& r, std::string_view unit,
                                    std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
-  return u ? when(u->total.outcome, on_axis(u->total.total_bounds, axis)) : std::nullopt;
+  return u ? made(u->total.outcome, on_axis(u->total.total_bounds, axis)) : std::nullopt;
 }
 std::optional<Bounds> lsfe_bounds(const IntervalResult& r, std::string_view unit,
                                   std::string_view axis) {
   const UnitResult* u = unit_of(r, unit);
-  return u ? when(u->lsfe_outcome, on_axis(u->lsfe_bounds, axis)) : std::nullopt;
+  return u ? made(u->lsfe_outcome, on_axis(u->lsfe_bounds, axis)) : std::nullopt;
 }
 std::optional<Bounds> relative_bounds(const IntervalResult& r, std::string_view,
                                       std::string_view axis) {
-  return when(r.relative.outcome, on_axis(r.relative.bounds, axis));
+  return made(r.relative.outcome, on_axis(r.relative.bounds, axis));
 }
 std::optional<Bounds> angle_raw_bounds(const IntervalResult& r, std::string_view,
                                        std::string_view) {
-  return when(angle_raw_made(r, ""), r.angle.angle_3sigma_bounds);
+  return made(angle_raw_made(r, ""), r.angle.angle_3sigma_bounds);
 }
 std::optional<Bounds> angle_aligned_bounds(const IntervalResult& r, std::string_view,
                                            std::string_view) {
-  return when(angle_aligned_made(r, ""), r.angle.aligned.angle_3sigma_bounds);
+  return made(angle_aligned_made(r, ""), r.angle.aligned.angle_3sigma_bounds);
 }
 std::optional<Bounds> orbit_amplitude_bounds(const IntervalResult& r, std::string_view,
                                              std::string_view) {
-  return when(orbit_amplitude_made(r, ""), r.angle.orbit.bounds);
+  return made(orbit_amplitude_made(r, ""), r.angle.orbit.bounds);
 }
 // Not yet: the per-unit split's (issue #30).
 std::optional<Bounds> no_bounds(const IntervalResult&, std::string_view, std::string_view) {

@@ -263,12 +263,11 @@ AxesBounds low_spatial_frequency_error_bounds(const Axes& total, const AxesBound
     const double nu_t = std::max(1.0, tb.effective_samples - 1);
     const double nu_n = std::max(1.0, nb.effective_samples - 1);
     const double sd = std::sqrt(2 * t2 * t2 / nu_t + 2 * n2 * n2 / nu_n);
-    constexpr double kZ = 1.959963984540054;  // the normal's 0.975 quantile
     const double square = t2 - n2;
     // The effective samples of the difference, as a χ² of the same variance would have.
     const double effective = square > 0 ? 2 * square * square / (sd * sd) + 1 : 0;
-    return Bounds{std::sqrt(std::max(0.0, square - kZ * sd)),
-                  std::sqrt(std::max(0.0, square + kZ * sd)), effective};
+    return Bounds{std::sqrt(std::max(0.0, square - kZ95 * sd)),
+                  std::sqrt(std::max(0.0, square + kZ95 * sd)), effective};
   };
   return {one(total.x, total_bounds.x, nea_white.x, nea_white_bounds.x),
           one(total.y, total_bounds.y, nea_white.y, nea_white_bounds.y),

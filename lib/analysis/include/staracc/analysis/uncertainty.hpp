@@ -14,6 +14,10 @@
 
 namespace staracc::analysis {
 
+// The standard normal's 0.975 quantile: a figure ± kZ95·σ is its 95 % interval by the
+// normal approximation (LSFE's square, the orbit term's amplitude).
+inline constexpr double kZ95 = 1.959963984540054;
+
 // A 95 % interval of a figure, in its unit.
 struct Bounds {
   double lower = 0, upper = 0;
