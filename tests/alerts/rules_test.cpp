@@ -27,6 +27,7 @@ TEST_F(Rules, DefaultsComeFromTheMissionDictionary) {
   EXPECT_EQ(t("nea", "z").limit, 35);
   EXPECT_EQ(t("nea_white", "y").limit, 5);
   EXPECT_EQ(t("lsfe", "z").limit, 30);
+  EXPECT_EQ(t("lsfe_corrected", "z").limit, 30);
   EXPECT_NEAR(t("total", "x").limit, std::hypot(5, 4), 1e-12);
   EXPECT_EQ(t("mount_temp_high").limit, 5);
   EXPECT_EQ(t("mount_temp_low").limit, -15);
@@ -69,9 +70,10 @@ TEST_F(Rules, EachRuleOfAFigureIsTheCataloguesEntry) {
   }
   std::vector<std::string> order;
   for (const Rule& r : config_.rules) order.push_back(r.name);
-  order.resize(7);
-  EXPECT_EQ(order, (std::vector<std::string>{"nea", "nea_white", "total", "lsfe", "nea_detrended",
-                                             "full_band", "angle_3sigma"}));
+  order.resize(8);
+  EXPECT_EQ(order,
+            (std::vector<std::string>{"nea", "nea_white", "total", "lsfe_corrected",
+                                      "nea_detrended", "lsfe", "full_band", "angle_3sigma"}));
   EXPECT_EQ(t("angle_3sigma").limit,
             mission::default_mission().value().constants.angle_3sigma_limit_arcsec);
 }

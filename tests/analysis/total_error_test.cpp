@@ -144,3 +144,58 @@ TEST(SlidingWindowResiduals, MatchAPerWindowQrFitOfEverySample) {
 
 }  // namespace
 }  // namespace staracc::analysis
+
+#include "staracc/analysis/interval.hpp"
+
+namespace staracc::analysis {
+namespace {
+
+UnitResult one_unit_result(const sim::TrackerSpec& t, double duration_s, std::uint64_t seed) {
+  const sim::SimulatedData d = sim::simulate(testing::one_unit(duration_s, t, seed));
+  IntervalInput in;
+  in.units = d.units;
+  in.unit_a = "A";
+  in.unit_b = "";
+  const IntervalResult r = analyze_interval(in);
+  return r.units.at(0);
+}
+
+// White noise alone: the window keeps g of its variance, and g is what the corrected
+// LSFE takes off, so nothing is left to be a figure: an upper bound, never a 0.
+TEST(LsfeCorrected, OfWhiteNoiseAloneIsAnUpperBoundNotAZero) {
+  sim::TrackerSpec t = testing::quiet_tracker("A");
+  t.noise_arcsec = {1.0, 1.0, 7.0};
+  const UnitResult u = one_unit_result(t, 5700, 5);
+  const CorrectedLsfe& c = u.lsfe_corrected;
+  ASSERT_TRUE(c.outcome.ok) << c.outcome.reason;
+  EXPECT_GT(c.white_gain, 0.92);  // 1 − 8/80 on average over the windows, more inside
+  EXPECT_LT(c.white_gain, 0.95);
+  const double w = u.nea.nea_detrended.x / std::sqrt(2.0);
+  EXPECT_NEAR(u.total.total.x * u.total.total.x / (c.white_gain * w * w), 1.0, 0.05);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(c.upper_bound_only[i]) << i;
+  EXPECT_EQ(c.bounds.x.lower, 0.0);
+  EXPECT_GT(c.bounds.x.upper, 0.0);
+  EXPECT_LT(c.bounds.x.upper, 1.0);  // of a 3σ noise of 3″: what one orbit can say
+}
+
+// A field-of-view error of 3σ 1.48″ under a noise of 3″: the paper's LSFE, which takes
+// off all of nea_white², is low; the corrected one is within 10 % and shown above 0.
+TEST(LsfeCorrected, RecoversAFieldOfViewErrorThePapersHidesUnderTheNoise) {
+  sim::TrackerSpec t = testing::quiet_tracker("A");
+  t.noise_arcsec = {1.0, 1.0, 7.0};
+  t.fov_error_arcsec = {0.7, 0.7, 0};
+  t.fov_error_period_s = 20;
+  const UnitResult u = one_unit_result(t, 11400, 3);
+  const CorrectedLsfe& c = u.lsfe_corrected;
+  ASSERT_TRUE(c.outcome.ok) << c.outcome.reason;
+  const double truth = sine_3sigma(0.7);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_FALSE(c.upper_bound_only[i]) << i;
+  EXPECT_NEAR(c.value.x, truth, 0.1 * truth);
+  EXPECT_NEAR(c.value.y, truth, 0.1 * truth);
+  EXPECT_LT(u.lsfe.x, c.value.x);
+  EXPECT_LT(c.bounds.x.lower, truth);
+  EXPECT_GT(c.bounds.x.upper, truth);
+}
+
+}  // namespace
+}  // namespace staracc::analysis

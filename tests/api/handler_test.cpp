@@ -458,9 +458,17 @@ TEST_F(Api, TheFiguresAreTheCataloguesWithTheirRulesLimits) {
     if (f.per_axis) q += "&axis=y";
     const json t = body(get(q));
     ASSERT_EQ(t["orbits"]["orbit"].size(), 2u) << f.name;
-    EXPECT_EQ(t["orbits"]["value"][1].get<double>(),
-              report::figure_at(stored, f, unit, f.per_axis ? "y" : "").value())
-        << f.name;
+    // A figure that is only its upper bound there (lsfe_corrected) is null, and its
+    // bound is given.
+    const std::string axis = f.per_axis ? "y" : "";
+    if (const auto want = report::figure_at(stored, f, unit, axis)) {
+      EXPECT_EQ(t["orbits"]["value"][1].get<double>(), *want) << f.name;
+    } else {
+      EXPECT_TRUE(t["orbits"]["value"][1].is_null()) << f.name;
+      EXPECT_EQ(t["orbits"]["upper"][1].get<double>(),
+                report::interval_at(stored, f, unit, axis).value().upper)
+          << f.name;
+    }
   }
   EXPECT_EQ(get("/api/v1/figures?unit=APS").status, 400);
 }

@@ -60,11 +60,24 @@ export function limitOf(rules, rule, axis = '') {
   return t?.limit;
 }
 
-// A table cell of a figure, coloured against its limit, with its 95 % interval under
-// it (`showRange`; the orbit list keeps it to the tooltip) and the limit and the
-// interval's effective samples in its tooltip.
+// How a figure stands against its limit, its interval considered: over or within
+// only where the whole interval is (or, without an interval, the value is);
+// 'uncertain' where the limit lies inside the interval; 'bounded', never green, where
+// the figure is only an upper bound (no value, or an interval from 0).
+export function standing(value, limit, interval) {
+  const a = against(value ?? interval?.upper, limit);
+  if (!interval) return value == null ? { cls: '', note: '' } : a;
+  if (value == null || !(interval.lower > 0)) return { cls: 'bounded', note: a.note };
+  if (typeof limit !== 'number' || interval.upper < limit || interval.lower > limit) return a;
+  return { cls: 'uncertain', note: a.note };
+}
+
+// A table cell of a figure, coloured against its limit (standing), with its 95 %
+// interval under it (`showRange`; the orbit list keeps it to the tooltip) and the limit
+// and the interval's effective samples in its tooltip. A figure that is only an upper
+// bound shows "≤ upper" as its value.
 export function figureCell(value, limit, interval, showRange = true) {
-  const a = against(value, limit);
+  const a = standing(value, limit, interval);
   const notes = [a.note];
   if (interval) {
     const from = interval.effective_samples ? ` from ${Math.round(interval.effective_samples)} effective samples` : '';
@@ -72,11 +85,13 @@ export function figureCell(value, limit, interval, showRange = true) {
     if (typeof limit === 'number' && interval.lower <= limit && limit <= interval.upper) {
       notes.push('the limit is inside the interval');
     }
+    if (value == null) notes.push('not shown above 0: only its upper bound is a figure');
   }
   const title = notes.filter(Boolean).join('; ');
+  const shown = value == null && interval ? `≤ ${num(interval.upper)}` : num(value);
   return el('td', { class: `num ${a.cls}`, title: title || undefined },
-    el('span', { class: 'value' }, num(value)),
-    interval && showRange ? el('span', { class: 'range' }, rangeText(interval)) : '');
+    el('span', { class: 'value' }, shown),
+    interval && showRange && value != null ? el('span', { class: 'range' }, rangeText(interval)) : '');
 }
 
 // The head of a per-axis figure table: each figure's title over its axes, and a row of

@@ -177,6 +177,19 @@ async function main() {
     const interval = result.units.APS.nea.interval.x;
     check(range === `${interval.lower.toFixed(2)}–${interval.upper.toFixed(2)}`,
           `orbit ${n}: APS NEA x's interval ${range} (the API ${JSON.stringify(interval)})`);
+    // The corrected LSFE: its value where it is shown above 0, else "≤ its upper bound",
+    // never green.
+    const unitFigures = (await get('/api/v1/figures')).figures.filter((f) => f.list_key && f.scope !== 'pair');
+    const k = unitFigures.findIndex((f) => f.name === 'lsfe_corrected');
+    const lsfeCells = await page.$$eval('#unit-figures tr[data-unit="CCD"] td.num',
+      (tds) => tds.map((t) => ({ text: t.querySelector('.value').textContent, cls: t.className })));
+    const corrected = result.units.CCD.lsfe_corrected;
+    ['x', 'y', 'z'].forEach((a, i) => {
+      const c = lsfeCells[3 * k + i];
+      const want = corrected[a] === null ? `≤ ${corrected.interval[a].upper.toFixed(2)}` : corrected[a].toFixed(2);
+      check(k >= 0 && c?.text === want && (corrected[a] !== null || /bounded/.test(c.cls)),
+            `orbit ${n}: CCD LSFE corrected ${a} shows ${c?.text} (${c?.cls}), the API ${want}`);
+    });
     const series = (await get(`/api/v1/orbits/${n}/series?kind=relative&max_points=3000`)).series[0];
     const plotted = await plotOf(`Relative residuals δ x, y in the ${series.frame} frame`);
     check(plotted?.x.length === series.time_unix.length && plotted.ys[0].every((v, i) => v === series.x[i]),

@@ -38,6 +38,10 @@ Outcome lsfe_made(const IntervalResult& r, std::string_view unit) {
   const UnitResult* u = unit_of(r, unit);
   return u ? u->lsfe_outcome : no_unit(unit);
 }
+Outcome lsfe_corrected_made(const IntervalResult& r, std::string_view unit) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? u->lsfe_corrected.outcome : no_unit(unit);
+}
 Outcome relative_made(const IntervalResult& r, std::string_view) { return r.relative.outcome; }
 Outcome full_band_made(const IntervalResult& r, std::string_view unit) {
   if (!r.relative.outcome.ok) return r.relative.outcome;
@@ -78,13 +82,23 @@ std::optional<double> lsfe(const IntervalResult& r, std::string_view unit, std::
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->lsfe_outcome, on_axis(u->lsfe, axis)) : std::nullopt;
 }
+std::size_t axis_index(std::string_view axis) { return axis == "x" ? 0 : axis == "y" ? 1 : 2; }
+
+// Unset on an axis where only its upper bound is a figure (its interval has it).
+std::optional<double> lsfe_corrected(const IntervalResult& r, std::string_view unit,
+                                     std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  if (u == nullptr || !u->lsfe_corrected.outcome.ok) return std::nullopt;
+  if (u->lsfe_corrected.upper_bound_only[axis_index(axis)]) return std::nullopt;
+  return on_axis(u->lsfe_corrected.value, axis);
+}
 
 // METHODS §7 step 9: a unit of the pair's share of the relative attitude.
 std::optional<double> full_band(const IntervalResult& r, std::string_view unit,
                                 std::string_view axis) {
   const PerUnitSplit& s = r.relative.per_unit;
   if (!r.relative.outcome.ok || !s.outcome.ok) return std::nullopt;
-  const std::size_t at = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+  const std::size_t at = axis_index(axis);
   if (unit == r.unit_a) {
     return s.negative[at] ? std::nullopt : std::optional<double>(on_axis(s.a, axis));
   }
@@ -159,6 +173,13 @@ std::optional<Bounds> lsfe_bounds(const IntervalResult& r, std::string_view unit
   const UnitResult* u = unit_of(r, unit);
   return u ? made(u->lsfe_outcome, on_axis(u->lsfe_bounds, axis)) : std::nullopt;
 }
+// Set on every axis, an upper-bound-only one too.
+std::optional<Bounds> lsfe_corrected_bounds(const IntervalResult& r, std::string_view unit,
+                                            std::string_view axis) {
+  const UnitResult* u = unit_of(r, unit);
+  return u ? made(u->lsfe_corrected.outcome, on_axis(u->lsfe_corrected.bounds, axis))
+           : std::nullopt;
+}
 std::optional<Bounds> relative_bounds(const IntervalResult& r, std::string_view,
                                       std::string_view axis) {
   return made(r.relative.outcome, on_axis(r.relative.bounds, axis));
@@ -206,7 +227,14 @@ const Figure kFigures[] = {
      "/units/{unit}/total/interval/{axis}", total_bounds},
     {"lsfe", "LSFE 3σ", "low spatial frequency error 3σ (METHODS §3)", FigureScope::kUnit, true,
      "arcsec", "/units/{unit}/lsfe/{axis}", kPerUnit, "lsfe", "lsfe", "lsfe", FigureLimit::kLsfe,
-     true, lsfe, lsfe_made, total_samples, "/units/{unit}/lsfe/interval/{axis}", lsfe_bounds},
+     false, lsfe, lsfe_made, total_samples, "/units/{unit}/lsfe/interval/{axis}", lsfe_bounds},
+    {"lsfe_corrected", "LSFE corrected 3σ",
+     "LSFE 3σ less the window's share of the detrended white noise; an upper bound where "
+     "not shown above 0 (docs/methods.md)",
+     FigureScope::kUnit, true, "arcsec", "/units/{unit}/lsfe_corrected/{axis}", kPerUnit,
+     "lsfe_corrected", "lsfe_corrected", "lsfe_corrected", FigureLimit::kLsfe, true, lsfe_corrected,
+     lsfe_corrected_made, total_samples, "/units/{unit}/lsfe_corrected/interval/{axis}",
+     lsfe_corrected_bounds},
     {"full_band", "full band 3σ",
      "a unit's full-band error 3σ from the pair's relative attitude (METHODS §7)",
      FigureScope::kUnitOfPair, true, "arcsec", "/relative/per_unit/{unit}/{axis}", kPerUnit,

@@ -82,8 +82,10 @@ UnitResult analyze_unit(const std::string& name, std::span<const telemetry::Atti
     ur.lsfe_bounds = low_spatial_frequency_error_bounds(ur.total.total, ur.total.total_bounds,
                                                         ur.nea.nea_white, ur.nea.nea_white_bounds);
     ur.lsfe_outcome.ok = true;
+    ur.lsfe_corrected = corrected_lsfe(ur.total, ur.nea.nea_detrended, ur.nea.nea_detrended_bounds);
   } else {
     ur.lsfe_outcome.reason = !ur.total.outcome.ok ? ur.total.outcome.reason : ur.nea.outcome.reason;
+    ur.lsfe_corrected.outcome = ur.lsfe_outcome;
   }
   if (auto w = boresight_sky_rate(prepared)) ur.sky_rate_deg_s = *w * 180.0 / std::numbers::pi;
   ur.stars = star_statistics(aux, increments, own.stars);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <utility>
 
 #include "staracc/attitude/rotation.hpp"
@@ -92,7 +93,10 @@ class SlidingWindowFit {
 
   explicit SlidingWindowFit(std::size_t window) : w_(window) {}
 
-  void fit_segment(const Segment& seg, std::vector<AxisSample>& out) {
+  // Appends the segment's residuals to `out`, and to `kept` each one's share of a white
+  // noise's variance that the fit leaves in it, 1 − h_i (h_i the leverage of sample i
+  // in its window: p(τ_i)ᵀ G⁻¹ p(τ_i)).
+  void fit_segment(const Segment& seg, std::vector<AxisSample>& out, double& kept) {
     const std::size_t n = seg.size();
     const std::size_t half = w_ / 2;
     const std::size_t last_window = n - w_;
@@ -115,7 +119,7 @@ class SlidingWindowFit {
         // window serves i = s + W/2 alone.
         const std::size_t first = s == 0 ? 0 : s + half;
         const std::size_t last = s == last_window ? n - 1 : s + half;
-        for (std::size_t i = first; i <= last; ++i) out.push_back(residual(seg, i));
+        for (std::size_t i = first; i <= last; ++i) out.push_back(residual(seg, i, kept));
       }
     }
   }
@@ -171,9 +175,11 @@ class SlidingWindowFit {
     }
   }
 
-  AxisSample residual(const Segment& seg, std::size_t i) const {
+  AxisSample residual(const Segment& seg, std::size_t i, double& kept) const {
     // q_ref = p(τ_i)ᵀ G⁻¹ R: one solve for the four components (step 3).
-    const Vec w = cholesky_.solve(basis(seg.t[i]));
+    const Vec p = basis(seg.t[i]);
+    const Vec w = cholesky_.solve(p);
+    kept += 1.0 - p.dot(w);
     attitude::Quaternion f{0, 0, 0, 0};
     for (int a = 0; a < M; ++a) {
       f.q0 += w(a) * rhs_(a, 0);
@@ -197,7 +203,7 @@ class SlidingWindowFit {
 // Fixed-size matrices make the O(d²) window updates fast; the degree picks the size.
 template <int M>
 void fit_all(const PreparedSeries& series, std::size_t window, Coverage& coverage,
-             std::vector<AxisSample>& out) {
+             std::vector<AxisSample>& out, double& kept) {
   SlidingWindowFit<M> fitter(window);
   for (const Segment& seg : series.segments) {
     if (seg.size() < window) {
@@ -206,15 +212,15 @@ void fit_all(const PreparedSeries& series, std::size_t window, Coverage& coverag
       continue;
     }
     ++coverage.segments;
-    fitter.fit_segment(seg, out);
+    fitter.fit_segment(seg, out, kept);
   }
 }
 
 template <int... Ds>
 void fit_by_degree(std::size_t degree, std::integer_sequence<int, Ds...>,
                    const PreparedSeries& series, std::size_t window, Coverage& coverage,
-                   std::vector<AxisSample>& out) {
-  ((degree == static_cast<std::size_t>(Ds) ? fit_all<Ds + 1>(series, window, coverage, out)
+                   std::vector<AxisSample>& out, double& kept) {
+  ((degree == static_cast<std::size_t>(Ds) ? fit_all<Ds + 1>(series, window, coverage, out, kept)
                                            : void()),
    ...);
 }
@@ -222,15 +228,18 @@ void fit_by_degree(std::size_t degree, std::integer_sequence<int, Ds...>,
 }  // namespace
 
 std::vector<AxisSample> sliding_window_residuals(const PreparedSeries& series,
-                                                 const TotalOptions& options, Coverage* coverage) {
+                                                 const TotalOptions& options, Coverage* coverage,
+                                                 double* white_gain) {
   STARACC_ENSURE(options.window > options.degree, "window must exceed the degree");
   STARACC_ENSURE(options.degree <= kMaxDegree, "polynomial degree above the supported maximum");
   Coverage cov;
   std::vector<AxisSample> out;
+  double kept = 0;
   fit_by_degree(options.degree, std::make_integer_sequence<int, kMaxDegree + 1>{}, series,
-                options.window, cov, out);
+                options.window, cov, out, kept);
   cov.samples = out.size();
   if (coverage != nullptr) *coverage = cov;
+  if (white_gain != nullptr) *white_gain = out.empty() ? 0 : kept / static_cast<double>(out.size());
   return out;
 }
 
@@ -238,7 +247,8 @@ TotalResult total_error(const PreparedSeries& series, const TotalOptions& option
   TotalResult r;
   r.window = options.window;
   r.degree = options.degree;
-  const std::vector<AxisSample> res = sliding_window_residuals(series, options, &r.coverage);
+  const std::vector<AxisSample> res =
+      sliding_window_residuals(series, options, &r.coverage, &r.white_gain);
   if (res.size() < 2) {
     r.outcome.reason = "insufficient data: no segment of " + std::to_string(options.window) +
                        " samples or more without a gap";
@@ -257,9 +267,10 @@ Axes low_spatial_frequency_error(const Axes& total, const Axes& nea_white) {
 
 AxesBounds low_spatial_frequency_error_bounds(const Axes& total, const AxesBounds& total_bounds,
                                               const Axes& nea_white,
-                                              const AxesBounds& nea_white_bounds) {
-  auto one = [](double t, const Bounds& tb, double n, const Bounds& nb) {
-    const double t2 = t * t, n2 = n * n;
+                                              const AxesBounds& nea_white_bounds,
+                                              double white_gain) {
+  auto one = [white_gain](double t, const Bounds& tb, double n, const Bounds& nb) {
+    const double t2 = t * t, n2 = white_gain * n * n;
     const double nu_t = std::max(1.0, tb.effective_samples - 1);
     const double nu_n = std::max(1.0, nb.effective_samples - 1);
     const double sd = std::sqrt(2 * t2 * t2 / nu_t + 2 * n2 * n2 / nu_n);
@@ -272,6 +283,32 @@ AxesBounds low_spatial_frequency_error_bounds(const Axes& total, const AxesBound
   return {one(total.x, total_bounds.x, nea_white.x, nea_white_bounds.x),
           one(total.y, total_bounds.y, nea_white.y, nea_white_bounds.y),
           one(total.z, total_bounds.z, nea_white.z, nea_white_bounds.z)};
+}
+
+CorrectedLsfe corrected_lsfe(const TotalResult& total, const Axes& nea_detrended,
+                             const AxesBounds& nea_detrended_bounds) {
+  CorrectedLsfe c;
+  c.white_gain = total.white_gain;
+  // Of one sample: the difference of two independent samples has √2 times their σ
+  // (METHODS §2 step 7); the sliding mean the detrending subtracts telescopes to
+  // (n_{s+W} − n_s)/W, so it takes O(1/W²) of the variance, nothing to correct.
+  const double k = 1 / std::numbers::sqrt2;
+  const Axes white{nea_detrended.x * k, nea_detrended.y * k, nea_detrended.z * k};
+  const AxesBounds white_bounds = scaled(nea_detrended_bounds, k);
+  c.bounds = low_spatial_frequency_error_bounds(total.total, total.total_bounds, white,
+                                                white_bounds, c.white_gain);
+  const double t[3] = {total.total.x, total.total.y, total.total.z};
+  const double w[3] = {white.x, white.y, white.z};
+  const Bounds* b[3] = {&c.bounds.x, &c.bounds.y, &c.bounds.z};
+  double v[3];
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double square = t[i] * t[i] - c.white_gain * w[i] * w[i];
+    c.upper_bound_only[i] = !(b[i]->lower > 0);
+    v[i] = c.upper_bound_only[i] ? 0 : std::sqrt(square);
+  }
+  c.value = {v[0], v[1], v[2]};
+  c.outcome.ok = true;
+  return c;
 }
 
 }  // namespace staracc::analysis

@@ -223,6 +223,68 @@ std::vector<double> effective_samples_of(const std::vector<std::span<const doubl
   return out;
 }
 
+// √n, at least 2 (so that half of it is a batch) and below n.
+std::size_t batch_size(std::size_t n) {
+  return std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(std::sqrt(static_cast<double>(n)))), 2, n - 1);
+}
+
+// σ̂² of overlapping batch means of `y` in batches of b: n·b / ((n − b)(n − b + 1)) ·
+// Σ_j (Ȳ_j − ȳ)² over the n − b + 1 batches.
+double overlapping_batch_means(const std::vector<double>& y, double mean_y, std::size_t b) {
+  const std::size_t n = y.size();
+  double window = 0;
+  for (std::size_t i = 0; i < b; ++i) window += y[i];
+  double spread = 0;
+  const double inv_b = 1.0 / static_cast<double>(b);
+  for (std::size_t j = 0;; ++j) {
+    const double e = window * inv_b - mean_y;
+    spread += e * e;
+    if (j + b == n) break;
+    window += y[j + b] - y[j];
+  }
+  const auto nd = static_cast<double>(n), bd = static_cast<double>(b);
+  return nd * bd / ((nd - bd) * (nd - bd + 1)) * spread;
+}
+
+// The effective samples of the variance of the values v(0..n−1) by batch means
+// (docs/methods.md "Uncertainty", step 1): the squared deviations y_i = (v_i − v̄)² have
+// the sample variance as their mean, and the overlapping batch means of y estimate
+// that mean's variance whatever y's correlation (Flegal & Jones 2010, Ann. Statist.
+// 38:1034), lugsail-corrected: var(ȳ) ≈ σ̂²/n. N_eff = 2ȳ²/var(ȳ) is the count a
+// Gaussian white series of that variance would need for the same spread: n for white
+// noise, Bartlett's count for a correlated Gaussian series, and near n for a periodic
+// error much faster than a batch. Between 1 and n.
+template <class Value>
+double batch_means_effective_samples(std::size_t n, Value v) {
+  if (n < 3) return static_cast<double>(n);
+  double m = 0;
+  for (std::size_t i = 0; i < n; ++i) m += v(i);
+  m /= static_cast<double>(n);
+  thread_local std::vector<double> y;
+  y.resize(n);
+  double mean_y = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = v(i) - m;
+    y[i] = d * d;
+    mean_y += y[i];
+  }
+  mean_y /= static_cast<double>(n);
+  if (!(mean_y > 0)) return static_cast<double>(n);
+  const auto nd = static_cast<double>(n);
+  // The lugsail combination 2·σ̂²(b) − σ̂²(b/2) (Vats & Flegal 2022, J. Comput. Graph.
+  // Statist. 31:1): batch means are low by about c/b for a correlation c, which this
+  // cancels, so a strongly correlated series is not counted as more samples than it
+  // is (an AR(1) of 0.9 over 1,400 values, batch means alone: 91–92 % coverage, 89–91 %
+  // without).
+  const std::size_t b = batch_size(n);
+  const double plain = overlapping_batch_means(y, mean_y, b);
+  double long_run = 2 * plain - overlapping_batch_means(y, mean_y, b / 2);
+  if (!(long_run > 0)) long_run = plain;  // the half batches spread more than twice: noise
+  if (!(long_run > 0)) return nd;
+  return std::clamp(2 * mean_y * mean_y * nd / long_run, 1.0, nd);
+}
+
 // The standard normal's p-quantile by bisection on erfc; the last few asked are kept
 // (the intervals ask for the same two again and again).
 double normal_quantile(double p) {
@@ -250,7 +312,9 @@ double chi_square_density(double x, double dof) {
 }  // namespace
 
 double variance_effective_samples(std::span<const double> values) {
-  return effective_samples_of({values}).front();
+  return std::max(
+      effective_samples_of({values}).front(),
+      batch_means_effective_samples(values.size(), [values](std::size_t i) { return values[i]; }));
 }
 
 double mean_effective_samples(std::span<const double> values) {
@@ -299,8 +363,13 @@ AxesBounds three_sigma_bounds(const Axes& three_sigma, std::span<const AxisSampl
     z.push_back(s.z);
   }
   const std::vector<double> n = effective_samples_of({x, y, z});
-  return {three_sigma_bounds(three_sigma.x, n[0]), three_sigma_bounds(three_sigma.y, n[1]),
-          three_sigma_bounds(three_sigma.z, n[2])};
+  auto larger = [](double bartlett, const std::vector<double>& v) {
+    return std::max(bartlett,
+                    batch_means_effective_samples(v.size(), [&v](std::size_t i) { return v[i]; }));
+  };
+  return {three_sigma_bounds(three_sigma.x, larger(n[0], x)),
+          three_sigma_bounds(three_sigma.y, larger(n[1], y)),
+          three_sigma_bounds(three_sigma.z, larger(n[2], z))};
 }
 
 Bounds scaled(const Bounds& b, double factor) {

@@ -94,7 +94,8 @@ json interval_of(const json& result, const analysis::Figure& figure, const std::
 }
 
 // The figures an orbit list shows, each with its unit of measure, its limit and its
-// 95 % interval: per unit and axis (a null axis left out), and the pair's as one value.
+// 95 % interval: per unit and axis (an axis with neither left out), and the pair's as
+// one value.
 json headline(const json& result, const ListedFigures& listed) {
   json h = json::object();
   if (!result.is_object()) return h;
@@ -104,10 +105,13 @@ json headline(const json& result, const ListedFigures& listed) {
       json f = json::object();
       json intervals = json::object();
       for (const char* axis : {"x", "y", "z"}) {
+        // An axis with neither a value nor an interval is left out; one with only an
+        // interval is a bound (lsfe_corrected's upper bound): null, with its interval.
         const json v = value_at(result, *figure, unit, axis);
-        if (v.is_null()) continue;
+        json i = interval_of(result, *figure, unit, axis);
+        if (v.is_null() && i.is_null()) continue;
         f[axis] = v;
-        if (json i = interval_of(result, *figure, unit, axis); !i.is_null()) intervals[axis] = i;
+        if (!i.is_null()) intervals[axis] = std::move(i);
       }
       f["unit"] = figure->unit;
       f["limit"] = limit;

@@ -42,12 +42,13 @@ double bucket_seconds(const Query& q) {
 struct Point {
   std::uint32_t orbit;
   double start;
-  double value;
+  std::optional<double> value;         // unset where only the interval is a figure (a bound)
   std::optional<double> lower, upper;  // its 95 % interval, where the figure has one
 };
 
 // The figure of each orbit in [from, to) that has a result holding it, with its
-// interval where it has one, in time order (report's readers of stored results).
+// interval where it has one, or the interval alone where that is all the figure is
+// (an upper bound), in time order (report's readers of stored results).
 std::vector<Point> points_of(ServiceView& s, const analysis::Figure& figure,
                              const std::string& unit, const std::string& axis,
                              std::optional<double> from, std::optional<double> to) {
@@ -61,14 +62,13 @@ std::vector<Point> points_of(ServiceView& s, const analysis::Figure& figure,
       if (!job || job->result_json.empty()) continue;
       const json result = json::parse(job->result_json, nullptr, false);
       if (!result.is_object()) continue;
-      const std::optional<double> v = report::figure_at(result, figure, unit, axis);
-      if (!v) continue;
-      Point p{o.number, o.start, *v, std::nullopt, std::nullopt};
+      Point p{o.number, o.start, report::figure_at(result, figure, unit, axis), std::nullopt,
+              std::nullopt};
       if (const auto b = report::interval_at(result, figure, unit, axis)) {
         p.lower = b->lower;
         p.upper = b->upper;
       }
-      out.push_back(p);
+      if (p.value || p.upper) out.push_back(p);
     }
     if (page.size() < 1000) return out;
     after = page.back().start;
@@ -87,13 +87,14 @@ struct Bucket {
 std::vector<Bucket> buckets_of(const std::vector<Point>& points, double seconds) {
   std::vector<Bucket> out;
   for (const Point& p : points) {
+    if (!p.value) continue;  // a bound is not a value to average
     const double start = std::floor(p.start / seconds) * seconds;
     if (out.empty() || out.back().start != start) out.push_back({start});
     Bucket& b = out.back();
     ++b.count;
-    b.min = std::min(b.min, p.value);
-    b.max = std::max(b.max, p.value);
-    b.sum += p.value;
+    b.min = std::min(b.min, *p.value);
+    b.max = std::max(b.max, *p.value);
+    b.sum += *p.value;
   }
   return out;
 }
@@ -146,8 +147,8 @@ Response csv_reply(const TrendQuery& t, const std::vector<Point>& points, double
     out = "orbit,start," + name + "," + name + "_lower," + name + "_upper\n";
     const auto bound = [](const std::optional<double>& v) { return v ? csv_number(*v) : ""; };
     for (const Point& p : points) {
-      out += std::to_string(p.orbit) + "," + format_iso8601(p.start) + "," + csv_number(p.value) +
-             "," + bound(p.lower) + "," + bound(p.upper) + "\n";
+      out += std::to_string(p.orbit) + "," + format_iso8601(p.start) + "," + bound(p.value) + "," +
+             bound(p.lower) + "," + bound(p.upper) + "\n";
     }
   }
   const std::string what = std::string(t.figure->name) + (t.unit.empty() ? "" : "-" + t.unit) +
@@ -178,7 +179,7 @@ json columns_of(const std::vector<Point>& points, double bucket) {
   for (const Point& p : points) {
     orbit.push_back(p.orbit);
     start.push_back(p.start);
-    value.push_back(p.value);
+    value.push_back(bound(p.value));
     lower.push_back(bound(p.lower));
     upper.push_back(bound(p.upper));
   }

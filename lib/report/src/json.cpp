@@ -99,6 +99,16 @@ json unit_json(const UnitResult& u) {
   add_reason(lsfe, u.lsfe_outcome);
   j["lsfe"] = std::move(lsfe);
 
+  const CorrectedLsfe& c = u.lsfe_corrected;
+  json corrected = json::object();
+  add_reason(corrected, c.outcome);
+  if (c.outcome.ok) {
+    corrected["white_gain"] = c.white_gain;
+    corrected["upper_bound_only"] = {
+        {"x", c.upper_bound_only[0]}, {"y", c.upper_bound_only[1]}, {"z", c.upper_bound_only[2]}};
+  }
+  j["lsfe_corrected"] = std::move(corrected);
+
   j["sky_rate_deg_s"] = u.sky_rate_deg_s ? json(*u.sky_rate_deg_s) : json(nullptr);
   j["stars"] = stars_json(u.stars);
   const UnitHealth& h = u.health;

@@ -101,22 +101,29 @@ void figure_row(std::string& out, const Figure& f, const IntervalResult& r, std:
     axes_row(out, label.c_str(), made, Axes{}, samples);
     return;
   }
-  // Each axis its value, or "-" where the method made none on it (never a 0).
+  // Each axis its value, "≤ upper" where its upper bound is all the figure is
+  // (lsfe_corrected), or "-" where the method made none on it (never a 0).
   std::string cells;
-  bool every_axis = true;
+  bool every_axis = true, a_bound = false;
   for (const std::string_view axis : figure_axes(f)) {
     const std::optional<double> v = f.value(r, unit, axis);
+    const std::optional<Bounds> b = v ? std::nullopt : f.bounds(r, unit, axis);
     char cell[32];
     if (v) {
       std::snprintf(cell, sizeof cell, " %13.2f", *v);
+    } else if (b) {
+      // "≤" is three bytes and one column: two more bytes of width.
+      std::snprintf(cell, sizeof cell, " %15s", ("≤ " + fixed(b->upper)).c_str());
+      a_bound = true;
     } else {
       std::snprintf(cell, sizeof cell, " %13s", "-");
       every_axis = false;
     }
     cells += cell;
   }
-  line(out, "  %s%s %9zu%s", padded(label, 20).c_str(), cells.c_str(), samples,
-       every_axis ? "" : "  (-: no figure on that axis; the result says why)");
+  line(out, "  %s%s %9zu%s%s", padded(label, 20).c_str(), cells.c_str(), samples,
+       every_axis ? "" : "  (-: no figure on that axis; the result says why)",
+       a_bound ? "  (≤: not shown above 0, only its upper bound)" : "");
   interval_row(out, f, r, unit);
 }
 

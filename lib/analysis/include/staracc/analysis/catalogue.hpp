@@ -58,7 +58,8 @@ struct Figure {
   // Whether the method made it for `unit`, and if not, why (for a person): `value` is
   // set exactly where this is ok, except on an axis the method could make no figure
   // for (full_band where the split's model gives a negative variance: the result's
-  // per_unit_unfit names it).
+  // per_unit_unfit names it; lsfe_corrected where it is only an upper bound, which its
+  // interval gives, and its upper_bound_only names).
   Outcome (*made)(const IntervalResult& result, std::string_view unit) = nullptr;
   // The samples (or grid points) it was computed from: a count, not an effective
   // number of independent samples.
@@ -66,7 +67,8 @@ struct Figure {
   // Where its 95 % interval ({lower, upper, effective_samples}, uncertainty.hpp) sits
   // in the JSON, like json_pointer; "" for a figure without one yet.
   std::string_view interval_pointer;
-  // Its 95 % interval where `value` is set and the figure has one; else unset.
+  // Its 95 % interval where `value` is set and the figure has one (and where an upper
+  // bound is all there is: lsfe_corrected); else unset.
   std::optional<Bounds> (*bounds)(const IntervalResult& result, std::string_view unit,
                                   std::string_view axis) = nullptr;
 };

@@ -66,7 +66,8 @@ struct UnitResult {
   TotalResult total;
   Outcome lsfe_outcome;
   Axes lsfe;
-  AxesBounds lsfe_bounds;  // its 95 % interval; a lower bound of 0: not shown above 0
+  AxesBounds lsfe_bounds;        // its 95 % interval; a lower bound of 0: not shown above 0
+  CorrectedLsfe lsfe_corrected;  // beside the paper's, which it does not change
   std::optional<double> sky_rate_deg_s;
   StarStatistics stars;
   UnitHealth health;

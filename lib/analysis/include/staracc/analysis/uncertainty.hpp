@@ -5,7 +5,7 @@
 // deviation; the samples of a figure's series are correlated (an epoch difference
 // shares a sample with the next, a window's residuals share its fit, a slow error
 // spans minutes), so its interval is the χ² one with the number of degrees of freedom
-// that the series' autocorrelation leaves, not its count.
+// that the series' correlation leaves, not its count.
 
 #include <cstddef>
 #include <span>
@@ -30,16 +30,26 @@ struct AxesBounds {
   Bounds x, y, z;
 };
 
-// The effective number of independent samples of a series' variance (Bartlett's
-// approximation for a Gaussian stationary series): N / (1 + 2 Σ_{k=1}^{K} ρ_k²), with
-// ρ_k the sample autocorrelation at lag k about the series' mean and K the last lag
-// before ten in a row lie within the noise band ±2/√N (at most N/4). Between 1 and N;
-// N for fewer than 3 values or a constant series.
+// The effective number of independent samples of a series' variance: the larger of
+// two estimates that agree on a stationary Gaussian series and are each misled by
+// one kind of structure that an orbit's truth holds fixed (docs/methods.md
+// "Uncertainty"):
+// - Bartlett's N / (1 + 2 Σ_{k=1}^{K} ρ_k²), ρ_k the sample autocorrelation at lag k
+//   about the series' mean, K the last lag before ten in a row lie within the noise
+//   band ±2/√N (at most N/4). It takes a periodic error (a field-of-view error in the
+//   window's residuals) for a lasting correlation: 1.5 % of N for a sine of 20 samples'
+//   period, whose sample variance hardly varies.
+// - 2·v²/var(v̂), var(v̂) from overlapping batch means of the squared deviations in
+//   batches of √N, lugsail-corrected. It takes a noise level that varies slowly (the
+//   star count's swing) for a lasting correlation of the squares.
+// Between 1 and N; N for fewer than 3 values or a constant series.
 double variance_effective_samples(std::span<const double> values);
 
-// The effective number of independent samples of a series' mean, N / (1 + 2 Σ ρ_k) over
-// the same lags: what a regression on a regressor slow against the series' correlation
-// (the orbit term's cos u, sin u) has to go on. Between 1 and N.
+// The effective number of independent samples of a series' mean (Bartlett's),
+// N / (1 + 2 Σ_{k=1}^{K} ρ_k), ρ_k the sample autocorrelation at lag k about the mean
+// and K the last lag before ten in a row lie within the noise band ±2/√N (at most N/4): what a
+// regression on a regressor slow against the series' correlation (the orbit term's cos u, sin u)
+// has to go on. Between 1 and N.
 double mean_effective_samples(std::span<const double> values);
 
 // The 95 % interval of a 3σ figure estimated from a series of `effective_samples`:
