@@ -88,6 +88,9 @@ staracc_test(alerts SOURCES alerts/rules_test.cpp alerts/evaluate_test.cpp alert
              alerts/webhook_test.cpp
              DEPS staracc::alerts staracc::jobs staracc::sim Boost::headers Threads::Threads)
 staracc_test_on_postgres(alerts)
+# Alert decisions over 100 simulated orbits, without a store (so not again on PostgreSQL).
+staracc_test(alert_rates SOURCES alerts/decision_rates_test.cpp
+             DEPS staracc::alerts staracc::sim)
 
 # Worker processes, overlapping ingests and a killed worker on one PostgreSQL store,
 # over 60 orbits (four days): enough jobs for four workers to race over and an

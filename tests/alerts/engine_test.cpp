@@ -123,10 +123,20 @@ TEST_F(Engine, ADayWithOneUnitsNoiseRaisedOpensExactlyTheExpectedAlerts) {
     opened.insert(a.rule + " " + a.subject);
     EXPECT_EQ(store::alert_state_name(a.state), "open");
     EXPECT_FALSE(a.backfill);
-    // Persistence 2: out of limits from the first orbit, opened on the second.
-    EXPECT_EQ(a.first_orbit, 2u) << a.rule << " " << a.subject;
+    // Persistence 2: out of limits from the first orbit, opened on the second. The
+    // angle's one-orbit interval is wide (about 88 effective samples): it shows the
+    // angle over its limit with confidence a few orbits later (docs/alerts.md,
+    // "Deciding on the interval").
+    ASSERT_TRUE(a.first_orbit);
+    if (a.rule == "angle_3sigma") {
+      EXPECT_GE(*a.first_orbit, 2u);
+      EXPECT_LE(*a.first_orbit, 6u);
+    } else {
+      EXPECT_EQ(*a.first_orbit, 2u) << a.rule << " " << a.subject;
+    }
     EXPECT_EQ(a.last_orbit, 15u);
-    EXPECT_EQ(a.count, 14) << a.rule << " " << a.subject;
+    EXPECT_EQ(a.count, 16 - static_cast<std::int64_t>(*a.first_orbit))
+        << a.rule << " " << a.subject;
     EXPECT_GT(a.peak_value, a.limit_value);
   }
   EXPECT_EQ(opened, expected);
@@ -297,7 +307,11 @@ TEST_F(Engine, AlertsClearOnlyAfterClearAfterHealthyOrbits) {
   ASSERT_FALSE(alerts.empty());
   for (const auto& a : alerts) {
     EXPECT_EQ(store::alert_state_name(a.state), "cleared") << a.rule << " " << a.subject;
-    EXPECT_EQ(a.first_orbit, 2u);
+    // The angle's wide interval shows it over its limit with confidence an orbit or two
+    // later than the units' figures (docs/alerts.md, "Deciding on the interval").
+    ASSERT_TRUE(a.first_orbit);
+    EXPECT_LE(*a.first_orbit, a.rule == "angle_3sigma" ? 4u : 2u) << a.rule << " " << a.subject;
+    EXPECT_GE(*a.first_orbit, 2u) << a.rule << " " << a.subject;
     // Orbit 5 is the first within the clear value, orbit 6 the second (clear_after 2).
     EXPECT_EQ(a.last_orbit, 6u) << a.rule << " " << a.subject;
     const auto history = store_->alerts().events(a.id).value();

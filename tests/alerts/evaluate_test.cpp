@@ -22,9 +22,14 @@ struct Series {
   std::uint32_t orbit = 0;
 
   Change feed(double value, bool shelved = false) { return feed_at(++orbit, value, shelved); }
-  Change feed_at(std::uint32_t o, double value, bool shelved = false) {
+  // A value with its 95 % interval.
+  Change feed(double value, double lower, double upper) {
+    return feed_at(++orbit, value, false, analysis::Bounds{lower, upper, 100});
+  }
+  Change feed_at(std::uint32_t o, double value, bool shelved = false,
+                 const std::optional<analysis::Bounds>& interval = std::nullopt) {
     const auto step = decide_step(rule, *rule.threshold(""), track, open ? &*open : nullptr, value,
-                                  o, shelved, "APS");
+                                  o, shelved, "APS", std::nullopt, interval);
     track = step.track;
     if (step.change == Change::kOpen) {
       open = store::AlertRecord{};
@@ -51,6 +56,55 @@ Rule above_rule(int persistence, int clear_after) {
   r.clear_after = clear_after;
   r.thresholds[""] = {10, 8, 20};
   return r;
+}
+
+// A figure's rule decides on its interval (issue #30 item 3): it opens where the whole
+// interval is over the limit, and clears where the whole of it is below.
+Rule interval_rule(Decision decide) {
+  Rule r = above_rule(2, 1);
+  r.name = "nea";
+  r.value_unit = "arcsec";
+  r.decide = decide;
+  r.thresholds[""] = {5, 4.5, 10};
+  return r;
+}
+
+TEST(DecideStep, AnIntervalRuleOpensWhereAllOfTheIntervalIsOverTheLimit) {
+  Series r(interval_rule(Decision::kInterval));
+  EXPECT_EQ(r.feed(5.2, 4.9, 5.5), Change::kNone);  // over, but not with confidence
+  EXPECT_EQ(r.feed(5.2, 4.9, 5.5), Change::kNone);
+  EXPECT_EQ(r.track.breach_streak, 0);
+  EXPECT_EQ(r.feed(5.6, 5.1, 6.1), Change::kNone);
+  EXPECT_EQ(r.feed(5.6, 5.1, 6.1), Change::kOpen);
+  EXPECT_NE(r.last.message.find("APS nea 5.6 (95 % 5.1–6.1) arcsec above the limit 5 with "
+                                "confidence for 2 evaluation(s)"),
+            std::string::npos)
+      << r.last.message;
+  // Open: a value inside the clear value whose interval still reaches over the limit
+  // does not clear it; one above the clear value whose interval is below the limit does.
+  EXPECT_EQ(r.feed(4.4, 3.9, 5.2), Change::kUpdate);
+  EXPECT_NE(r.last.message.find("not yet below the limit 5 with confidence"), std::string::npos)
+      << r.last.message;
+  EXPECT_EQ(r.feed(4.8, 4.5, 4.95), Change::kClear);
+  EXPECT_NE(r.last.message.find("back below the limit 5 with confidence"), std::string::npos)
+      << r.last.message;
+  // Critical where the interval's lower bound is past the critical limit.
+  EXPECT_EQ(r.feed(11, 10.5, 11.5), Change::kNone);
+  EXPECT_EQ(r.feed(11, 9.5, 12.5), Change::kOpen);
+  EXPECT_EQ(r.last.severity, Severity::kWarning);
+  EXPECT_EQ(r.feed(11, 10.2, 11.8), Change::kEscalate);
+}
+
+TEST(DecideStep, AValueRuleJudgesTheValueWhateverItsInterval) {
+  Series r(interval_rule(Decision::kValue));
+  EXPECT_EQ(r.feed(5.2, 4.9, 5.5), Change::kNone);
+  EXPECT_EQ(r.feed(5.2, 4.9, 5.5), Change::kOpen);
+  EXPECT_EQ(r.last.message.find("95 %"), std::string::npos);
+  EXPECT_EQ(r.feed(4.8, 4.5, 4.95), Change::kUpdate);  // not within the clear value 4.5
+  // An interval rule given no interval (a figure without one) judges the value too.
+  Series i(interval_rule(Decision::kInterval));
+  EXPECT_EQ(i.feed(5.2), Change::kNone);
+  EXPECT_EQ(i.feed(5.2), Change::kOpen);
 }
 
 TEST(DecideStep, OpensOnlyAfterThePersistenceInARow) {

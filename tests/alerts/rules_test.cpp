@@ -130,3 +130,25 @@ TEST_F(Rules, BadSettingsAreRefusedWithTheKeyNamed) {
 
 }  // namespace
 }  // namespace staracc::alerts
+
+namespace staracc::alerts {
+namespace {
+
+// Each figure with an interval is decided on it by default (docs/alerts.md, "Deciding on
+// the interval"); a rule's "decide" goes back to the value.
+TEST(RuleDecision, IsTheIntervalForFiguresThatHaveOneAndTheConfigsOtherwise) {
+  AlertConfig c = default_alert_config(mission::default_mission().value());
+  EXPECT_EQ(c.rule("nea")->decide, Decision::kInterval);
+  EXPECT_EQ(c.rule("lsfe_corrected")->decide, Decision::kInterval);
+  EXPECT_EQ(c.rule("angle_3sigma")->decide, Decision::kInterval);
+  EXPECT_EQ(c.rule("full_band")->decide, Decision::kValue);  // no interval yet
+  EXPECT_EQ(c.rule("data_gap")->decide, Decision::kValue);
+  ASSERT_TRUE(apply_alert_config(R"({"rules": {"nea": {"decide": "value"}}})", c));
+  EXPECT_EQ(c.rule("nea")->decide, Decision::kValue);
+  const auto bad = apply_alert_config(R"({"rules": {"total": {"decide": "lower"}}})", c);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error(), "alerts.rules.total.decide: must be \"interval\" or \"value\"");
+}
+
+}  // namespace
+}  // namespace staracc::alerts

@@ -24,8 +24,9 @@ Result<void> AlertEngine::observe_in(store::AlertEvaluation& tx,
     if (!before) return before.failure();
     const store::AlertRecord* open = before.value().open ? &*before.value().open : nullptr;
     const bool shelved = open && open->shelved_until && *open->shelved_until > now_unix;
-    store::AlertWrite step = decide_step(*rule, *t, before.value().track, open, o.value, orbit,
-                                         shelved, o.subject, before.value().orbit_start);
+    store::AlertWrite step =
+        decide_step(*rule, *t, before.value().track, open, o.value, orbit, shelved, o.subject,
+                    before.value().orbit_start, o.interval);
     step.notify = step.notify && push;
     if (!o.note.empty() && step.change != store::AlertWrite::Change::kNone)
       step.message += " (" + o.note + ")";
@@ -65,8 +66,12 @@ Result<Transitions> AlertEngine::on_orbit(store::AlertRepository& alerts, std::u
 Observation AlertEngine::job_observation(std::uint32_t orbit, const std::string& failure) const {
   // Jobs run in any order of orbits (late data re-runs an old one), so this rule counts
   // outcomes as they come rather than orbits in order; the orbit goes in the message.
-  return {"job_failed", "jobs", "", failure.empty() ? 0.0 : 1.0,
-          "orbit id " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure)};
+  return {"job_failed",
+          "jobs",
+          "",
+          failure.empty() ? 0.0 : 1.0,
+          "orbit id " + std::to_string(orbit) + (failure.empty() ? " done" : ": " + failure),
+          std::nullopt};
 }
 
 Result<Transitions> AlertEngine::on_job(store::AlertRepository& alerts, std::uint32_t orbit,
@@ -107,24 +112,26 @@ Result<Transitions> AlertEngine::on_link_ingest(store::AlertRepository& alerts,
                                                 double now_unix) const {
   std::vector<Observation> obs;
   if (c.cadus > 0)
-    obs.push_back({"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus), ""});
+    obs.push_back(
+        {"link_crc_rate", link, "", double(c.crc_errors) / double(c.cadus), "", std::nullopt});
   std::uint64_t lost = 0;
   for (const telemetry::VcCounters& vc : c.vc) lost += vc.frames_lost;
-  obs.push_back({"link_lost_frames", link, "", double(lost), ""});
+  obs.push_back({"link_lost_frames", link, "", double(lost), "", std::nullopt});
   return observe(alerts, obs, std::nullopt, false, now_unix);
 }
 
 Result<Transitions> AlertEngine::on_link_silence(store::AlertRepository& alerts,
                                                  const std::string& link, double silent_s,
                                                  double now_unix) const {
-  return observe(alerts, {{"link_silent", link, "", silent_s, ""}}, std::nullopt, false, now_unix);
+  return observe(alerts, {{"link_silent", link, "", silent_s, "", std::nullopt}}, std::nullopt,
+                 false, now_unix);
 }
 
 Result<Transitions> AlertEngine::on_link_archive(store::AlertRepository& alerts,
                                                  const std::string& link, double failing_s,
                                                  double now_unix) const {
-  return observe(alerts, {{"raw_archive_failing", link, "", failing_s, ""}}, std::nullopt, false,
-                 now_unix);
+  return observe(alerts, {{"raw_archive_failing", link, "", failing_s, "", std::nullopt}},
+                 std::nullopt, false, now_unix);
 }
 
 std::vector<std::pair<std::string, telemetry::LinkCounters>> LinkIngests::update(

@@ -91,6 +91,7 @@ void add_figure_rules(const mission::MissionConstants& c, std::vector<Rule>& rul
                           : single(std::string(f.rule), std::string(f.description),
                                    std::string(f.unit), Direction::kAbove, above(limits[0]), 2, 2);
       r.enabled = f.rule_enabled;
+      if (!f.interval_pointer.empty()) r.decide = Decision::kInterval;
       rules.push_back(std::move(r));
     }
   }
@@ -260,6 +261,13 @@ Result<void> apply_rule_setting(const std::string& field, const json& x, const s
     }
     (field == "persistence" ? rule.persistence : rule.clear_after) =
         static_cast<int>(x.get<std::uint64_t>());
+    return {};
+  }
+  if (field == "decide") {
+    const std::string how = x.is_string() ? x.get<std::string>() : "";
+    if (how != "interval" && how != "value")
+      return config_error(at + ".decide", "must be \"interval\" or \"value\"");
+    rule.decide = how == "interval" ? Decision::kInterval : Decision::kValue;
     return {};
   }
   if (field == "enabled") {

@@ -26,11 +26,21 @@ struct Threshold {
   std::optional<double> critical;  // escalates to critical past this
 };
 
+// What a rule holds against its limits (docs/alerts.md, "Deciding on the interval").
+enum class Decision {
+  kValue,     // the value itself: out past the limit, clear inside `clear`
+  kInterval,  // a figure's 95 % interval: out where all of it is past the limit, clear
+              // where all of it is inside; the value where a figure has no interval
+};
+
 struct Rule {
   std::string name;         // "nea", "link_crc_rate", ...
   std::string description;  // what it watches
   std::string value_unit;   // "arcsec", "share", "degC", "s", "frames", "failures"
   Direction direction = Direction::kAbove;
+  // kInterval by default for the figures that carry an interval (the catalogue's
+  // interval_pointer); the config's "decide": "value" goes back to the point figure.
+  Decision decide = Decision::kValue;
   Severity severity = Severity::kWarning;  // when it opens
   int persistence = 1;                     // consecutive evaluations out of limits before it opens
   int clear_after = 1;  // consecutive evaluations within `clear` before it clears
