@@ -14,3 +14,9 @@ staracc_target_settings(bench_alerts)
 add_executable(bench_jobs jobs_bench.cpp bench_main.cpp)
 target_link_libraries(bench_jobs PRIVATE staracc::jobs staracc::link staracc::sim benchmark::benchmark)
 staracc_target_settings(bench_jobs)
+
+# Not a benchmark: every figure against the simulator's per-orbit truth (docs/methods.md,
+# "Validation").
+add_executable(validate_intervals validate_intervals.cpp)
+target_link_libraries(validate_intervals PRIVATE staracc::analysis staracc::sim)
+staracc_target_settings(validate_intervals)

@@ -36,7 +36,33 @@ nlohmann::json truth_json(const sim::Truth& t) {
         {"thermal_error_arcsec", u.thermal_error_arcsec},
         {"exposure_period_s", u.exposure_period_s}};
   }
+  // Per orbit, each term's 3σ: what every per-orbit figure is validated against.
+  nlohmann::json orbits = nlohmann::json::array();
+  for (const sim::OrbitTruth& o : t.orbits) {
+    auto axes = [](const analysis::Axes& a) {
+      return nlohmann::json{{"x", a.x}, {"y", a.y}, {"z", a.z}};
+    };
+    nlohmann::json of_units = nlohmann::json::object();
+    for (const sim::OrbitUnitTruth& u : o.units) {
+      of_units[u.name] = {{"samples", u.samples},
+                          {"white_3sigma", axes(u.white_3sigma)},
+                          {"white_drawn_3sigma", axes(u.white_drawn_3sigma)},
+                          {"fov_3sigma", axes(u.fov_3sigma)},
+                          {"slow_3sigma", axes(u.slow_3sigma)},
+                          {"thermal_3sigma", axes(u.thermal_3sigma)},
+                          {"gauss_markov_3sigma", axes(u.gauss_markov_3sigma)},
+                          {"total_3sigma", axes(u.total_3sigma)}};
+    }
+    orbits.push_back({{"orbit", o.orbit},
+                      {"from", format_iso8601(o.from)},
+                      {"to", format_iso8601(o.to)},
+                      {"units", std::move(of_units)},
+                      {"relative_3sigma", axes(o.relative_3sigma)},
+                      {"angle_error_3sigma_arcsec", o.angle_error_3sigma_arcsec},
+                      {"orbit_amplitude_arcsec", o.orbit_amplitude_arcsec}});
+  }
   return {{"units", units},
+          {"orbits", std::move(orbits)},
           {"inter_boresight_deg", t.inter_boresight_deg},
           {"angle_error_3sigma_arcsec", t.angle_error_3sigma_arcsec},
           {"sky_rate_deg_s", t.sky_rate_deg_s},
@@ -92,10 +118,36 @@ nlohmann::json archive_json(const sim::ArchiveStats& stats, bool randomized) {
 
 struct SimulateFlags {
   std::string csv_dir, out_path, truth_path, mission_path;
-  std::string orbits_text = "1", seed_text = "1", start_text, rate_swing_text;
+  std::string orbits_text = "1", seed_text = "1", start_text, rate_swing_text, vary_text;
   bool faults = false, randomize = false, packets = false, create_dirs = false;
-  std::vector<std::string> noise, slow_error;
+  std::vector<std::string> noise, slow_error, thermal, fov_error, stars, gauss_markov;
 };
+
+// The flags that set the simulated errors' terms beyond noise and slow errors.
+void declare_term_flags(OptionParser& p, SimulateFlags& f) {
+  p.values("thermal", "UNIT=ARCSEC[@AXIS]",
+           "the unit's orbit-period thermal term: its amplitude (0 to 3600; 0 turns it off) "
+           "about sensor axis x, y or z, or about its default axis (the CCD's lies in the "
+           "boresights' plane) (repeatable)",
+           &f.thermal);
+  p.values("fov-error", "UNIT=ARCSEC[@DEG]",
+           "the unit's field-of-view error: sines of ARCSEC on x and y (its z/x noise ratio "
+           "times it on z) of an angular period of DEG degrees of sky (0.1 to 20), in time "
+           "that over the boresight's sky rate (repeatable)",
+           &f.fov_error);
+  p.values("stars", "UNIT=MEAN", "the unit's mean attitude star count (3 to 30; default 9 and 8)",
+           &f.stars);
+  p.values("gauss-markov", "UNIT=ARCSEC@S",
+           "a stochastic slow error: a first-order Gauss-Markov process of standard deviation "
+           "ARCSEC on x and y (its z/x noise ratio times it on z) and correlation time S "
+           "seconds (10 to 86400) (repeatable)",
+           &f.gauss_markov);
+  p.value("vary-systematics", "SPREAD",
+          "draw each seed's systematic errors: every sine's phase at random and its amplitude "
+          "times a factor from 1 - SPREAD to 1 + SPREAD (0 to 1; default 0, the same for every "
+          "seed)",
+          &f.vary_text);
+}
 
 // The flags; an exit code when the command is done (--help, a usage error).
 std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFlags& f) {
@@ -104,15 +156,19 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
       "[--seed S] "
       "[--faults] [--randomize] [--packets] [--noise UNIT=FACTOR[@ORBIT]] [--slow-error "
       "UNIT=ARCSEC[@S]] "
-      "[--rate-swing PERCENT]",
+      "[--rate-swing PERCENT] [--thermal UNIT=ARCSEC[@AXIS]] [--fov-error UNIT=ARCSEC[@DEG]] "
+      "[--stars UNIT=MEAN] [--gauss-markov UNIT=ARCSEC@S] [--vary-systematics SPREAD]",
       "Simulates PuJiang-1's two star trackers on an Earth-pointing orbit (ICD section 5):\n"
       "APS and CCD 25.91 deg apart, each exposing at its own period (330 and 247 ms),\n"
       "white noise scaled with the star count, field-of-view-period errors, an orbit-\n"
       "period thermal term and two invalid minutes of the CCD per orbit. Writes an\n"
       "archive of CADUs per the ICD (--out) for 'staracc ingest', or with --packets a\n"
       "level-0 file of the same packets back to back, or CSV files (--csv-dir) for\n"
-      "'staracc analyze --csv', and the truth as JSON. --slow-error and --rate-swing add\n"
-      "what the paper's methods cannot see (METHODS section 2 step 8 and section 7).");
+      "'staracc analyze --csv', and the truth as JSON, per orbit and term too (the 3 sigma\n"
+      "of each unit's white noise, field-of-view, slow, thermal and Gauss-Markov errors,\n"
+      "of the relative attitude, and the orbit term's amplitude). --slow-error and\n"
+      "--rate-swing add what the paper's methods cannot see (METHODS section 2 step 8 and\n"
+      "section 7); --vary-systematics gives each seed systematic errors of its own.");
   p.value("out", "FILE", "write the archive here; the truth goes to FILE.truth.json", &f.out_path);
   p.value("csv-dir", "DIR", "write samples.csv, dual.csv and truth.json here", &f.csv_dir);
   p.flag("create-dirs", "make the directory of --out or --csv-dir if it does not exist",
@@ -137,9 +193,10 @@ std::optional<int> parse_simulate_flags(std::span<char* const> args, SimulateFla
            &f.noise);
   p.values("slow-error", "UNIT=ARCSEC[@S]",
            "add errors slower than the sliding window: sines of ARCSEC on the unit's x and y "
-           "axes (its z/x noise ratio times it on z), of period S seconds (15 to 1200, default "
-           "600) on x, S/1.37 on y and S/0.71 on z (repeatable)",
+           "axes (its z/x noise ratio times it on z), of period S seconds (15 to 86400, "
+           "default 600) on x, S/1.37 on y and S/0.71 on z (repeatable)",
            &f.slow_error);
+  declare_term_flags(p, f);
   p.value("rate-swing", "PERCENT",
           "the platform's pitch rate varies over the orbit by this percentage of the orbit "
           "rate (NOAA-20's is 0.6; 0 to 5, default 0)",
@@ -218,17 +275,89 @@ Result<void> apply_noise(const std::string& n, sim::Scenario& scenario) {
 Result<void> apply_slow_error(const std::string& e, sim::Scenario& scenario) {
   const std::optional<UnitValue> v = unit_value(e, scenario);
   const double arcsec = v ? v->value : 0, period_s = v ? v->at.value_or(600) : 0;
-  const bool ok = v && arcsec > 0 && arcsec <= 3600 && period_s >= 15 && period_s <= 1200;
+  const bool ok = v && arcsec > 0 && arcsec <= 3600 && period_s >= 15 && period_s <= 86400;
   if (!ok) {
     return make_error("--slow-error " + e +
                       ": give UNIT=ARCSEC or UNIT=ARCSEC@SECONDS with a unit of the scenario "
                       "(APS, CCD), arcsec above 0 and at most 3600, and a period from 15 to "
-                      "1200 s");
+                      "86400 s");
   }
   sim::TrackerSpec& unit = *v->unit;
   const double z_ratio = unit.noise_arcsec.z / unit.noise_arcsec.x;
   unit.slow_error_arcsec = {arcsec, arcsec, arcsec * z_ratio};
   unit.slow_error_period_s = period_s;
+  return {};
+}
+
+// x, y and z amplitudes for a unit: `arcsec` on x and y, its z/x noise ratio on z.
+analysis::Axes in_noise_proportions(const sim::TrackerSpec& unit, double arcsec) {
+  return {arcsec, arcsec, arcsec * unit.noise_arcsec.z / unit.noise_arcsec.x};
+}
+
+// --thermal UNIT=ARCSEC[@AXIS]: the orbit-period thermal term.
+Result<void> apply_thermal(const std::string& e, sim::Scenario& scenario) {
+  const auto at = e.find('@');
+  const std::string axis = at == std::string::npos ? "" : e.substr(at + 1);
+  const std::optional<UnitValue> v = unit_value(e.substr(0, at), scenario);
+  const bool ok = v && v->value >= 0 && v->value <= 3600 &&
+                  (axis.empty() || axis == "x" || axis == "y" || axis == "z");
+  if (!ok) {
+    return make_error("--thermal " + e +
+                      ": give UNIT=ARCSEC or UNIT=ARCSEC@AXIS with a unit of the scenario "
+                      "(APS, CCD), arcsec from 0 to 3600 and an axis x, y or z");
+  }
+  v->unit->thermal_error_arcsec = v->value;
+  if (!axis.empty()) {
+    v->unit->thermal_axis = {axis == "x" ? 1.0 : 0.0, axis == "y" ? 1.0 : 0.0,
+                             axis == "z" ? 1.0 : 0.0};
+  }
+  return {};
+}
+
+// --fov-error UNIT=ARCSEC[@DEG]: the field-of-view error, of an angular period.
+Result<void> apply_fov_error(const std::string& e, sim::Scenario& scenario) {
+  const std::optional<UnitValue> v = unit_value(e, scenario);
+  const double arcsec = v ? v->value : 0;
+  const double deg = v && v->at ? *v->at : 0;
+  const bool ok = v && arcsec >= 0 && arcsec <= 3600 && (!v->at || (deg >= 0.1 && deg <= 20));
+  if (!ok) {
+    return make_error("--fov-error " + e +
+                      ": give UNIT=ARCSEC or UNIT=ARCSEC@DEGREES with a unit of the scenario "
+                      "(APS, CCD), arcsec from 0 to 3600 and an angular period from 0.1 to 20 "
+                      "degrees");
+  }
+  v->unit->fov_error_arcsec = in_noise_proportions(*v->unit, arcsec);
+  if (v->at) {
+    const double rate = sim::boresight_sky_rate_deg_s(scenario, *v->unit);
+    if (!(rate > 0)) return make_error("--fov-error " + e + ": the boresight does not move");
+    v->unit->fov_error_period_s = deg / rate;
+  }
+  return {};
+}
+
+// --stars UNIT=MEAN: the mean attitude star count.
+Result<void> apply_stars(const std::string& e, sim::Scenario& scenario) {
+  const std::optional<UnitValue> v = unit_value(e, scenario);
+  if (!v || v->at || !(v->value >= 3) || v->value > 30) {
+    return make_error("--stars " + e +
+                      ": give UNIT=MEAN with a unit of the scenario (APS, CCD) and a mean from "
+                      "3 to 30");
+  }
+  v->unit->mean_attitude_stars = v->value;
+  return {};
+}
+
+// --gauss-markov UNIT=ARCSEC@S: a stochastic slow error.
+Result<void> apply_gauss_markov(const std::string& e, sim::Scenario& scenario) {
+  const std::optional<UnitValue> v = unit_value(e, scenario);
+  const bool ok = v && v->value > 0 && v->value <= 3600 && v->at && *v->at >= 10 && *v->at <= 86400;
+  if (!ok) {
+    return make_error("--gauss-markov " + e +
+                      ": give UNIT=ARCSEC@SECONDS with a unit of the scenario (APS, CCD), arcsec "
+                      "above 0 and at most 3600, and a correlation time from 10 to 86400 s");
+  }
+  v->unit->gauss_markov_arcsec = in_noise_proportions(*v->unit, v->value);
+  v->unit->gauss_markov_tau_s = *v->at;
   return {};
 }
 
@@ -281,6 +410,25 @@ Result<ScenarioChoice> choose_scenario(const SimulateFlags& f) {
   }
   if (!f.rate_swing_text.empty()) {
     if (auto r = apply_rate_swing(f.rate_swing_text, c.scenario); !r) return r.failure();
+  }
+  for (const std::string& e : f.thermal) {
+    if (auto r = apply_thermal(e, c.scenario); !r) return r.failure();
+  }
+  for (const std::string& e : f.fov_error) {
+    if (auto r = apply_fov_error(e, c.scenario); !r) return r.failure();
+  }
+  for (const std::string& e : f.stars) {
+    if (auto r = apply_stars(e, c.scenario); !r) return r.failure();
+  }
+  for (const std::string& e : f.gauss_markov) {
+    if (auto r = apply_gauss_markov(e, c.scenario); !r) return r.failure();
+  }
+  if (!f.vary_text.empty()) {
+    double spread = 0;
+    if (!read_number(f.vary_text, spread) || !(spread >= 0) || spread > 1) {
+      return make_error("--vary-systematics " + f.vary_text + ": give a spread from 0 to 1");
+    }
+    c.scenario.vary_systematics = spread;
   }
   return c;
 }

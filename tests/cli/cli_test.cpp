@@ -289,8 +289,43 @@ TEST_F(Cli, SimulatedRateSwingAndSlowErrorsAreRecoveredWhereThePapersMethodsMiss
     EXPECT_NEAR(j["relative"]["per_unit"][unit]["z"].get<double>(), roll, 0.05 * roll) << unit;
   }
   EXPECT_EQ(run("simulate --csv-dir " + dir.string() + " --rate-swing 6").status, 2);
-  for (const char* bad : {"APS", "APS=0", "XYZ=3", "APS=3@10", "APS=3@2000", "APS=3@"})
+  for (const char* bad : {"APS", "APS=0", "XYZ=3", "APS=3@10", "APS=3@90000", "APS=3@"})
     EXPECT_EQ(run("simulate --csv-dir " + dir.string() + " --slow-error " + bad).status, 2) << bad;
+}
+
+// The truth per orbit and term, and the flags that set each term (docs/methods.md,
+// "Validation against the simulator's truth").
+TEST_F(Cli, SimulateWritesEachOrbitsTruthPerTermWithTheTermsItWasGiven) {
+  const std::filesystem::path dir = *dir_ / "terms";
+  const Outcome sim =
+      run("simulate --orbits 1 --seed 9 --vary-systematics 0.3 --gauss-markov APS=2@600 "
+          "--thermal CCD=0 --fov-error APS=1.5@2.5 --stars CCD=6 --create-dirs --csv-dir " +
+          dir.string());
+  ASSERT_EQ(sim.status, 0) << sim.out;
+  std::ifstream truth_file(dir / "truth.json");
+  const auto truth = nlohmann::json::parse(truth_file);
+  ASSERT_GE(truth["orbits"].size(), 1u);
+  const auto& o = truth["orbits"][0];
+  EXPECT_EQ(o["orbit"], 1);
+  const auto& aps = o["units"]["APS"];
+  const auto& ccd = o["units"]["CCD"];
+  EXPECT_GT(aps["gauss_markov_3sigma"]["x"].get<double>(), 0.0);
+  EXPECT_EQ(ccd["gauss_markov_3sigma"]["x"].get<double>(), 0.0);
+  EXPECT_EQ(ccd["thermal_3sigma"]["x"].get<double>(), 0.0);
+  EXPECT_LT(o["orbit_amplitude_arcsec"].get<double>(), 1e-6);  // no thermal term at all
+  // A sine of 1.5″ (±30 %) has 3σ 3·1.5/√2 = 3.18″ times its factor.
+  EXPECT_GT(aps["fov_3sigma"]["x"].get<double>(), 0.69 * 3.18);
+  EXPECT_LT(aps["fov_3sigma"]["x"].get<double>(), 1.31 * 3.18);
+  // Fewer stars, more noise (σ·√(reference / N)).
+  EXPECT_GT(ccd["white_3sigma"]["x"].get<double>(), 1.1 * aps["white_3sigma"]["x"].get<double>());
+  for (const char* key : {"white_drawn_3sigma", "fov_3sigma", "slow_3sigma", "total_3sigma"})
+    EXPECT_TRUE(aps[key]["z"].is_number()) << key;
+  EXPECT_TRUE(o["relative_3sigma"]["x"].is_number());
+  EXPECT_TRUE(o["angle_error_3sigma_arcsec"].is_number());
+  for (const char* bad : {"--vary-systematics 2", "--gauss-markov APS=2", "--gauss-markov APS=2@5",
+                          "--thermal CCD=4@w", "--fov-error APS=1@30", "--stars CCD=2"}) {
+    EXPECT_EQ(run("simulate --csv-dir " + dir.string() + " " + bad).status, 2) << bad;
+  }
 }
 
 TEST_F(Cli, AnalyzeTableAndUnitAndInterval) {

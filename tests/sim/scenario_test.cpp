@@ -109,3 +109,83 @@ TEST(Simulate, IsDeterministicForASeed) {
 
 }  // namespace
 }  // namespace staracc::sim
+
+namespace staracc::sim {
+namespace {
+
+double sq(double v) { return v * v; }
+
+// Per orbit and unit, the terms are what the whole error is made of: their variances add
+// up to its variance (the terms are independent, so the cross terms are small).
+TEST(OrbitTruth, TheTermsOfEachOrbitAddUpToItsWholeError) {
+  Scenario sc = pujiang1_scenario(2.0, 21);
+  sc.trackers[0].gauss_markov_arcsec = {2, 2, 14};
+  sc.trackers[0].gauss_markov_tau_s = 900;
+  sc.trackers[1].slow_error_arcsec = {3, 3, 20};
+  sc.trackers[1].slow_error_period_s = 3000;
+  sc.vary_systematics = 0.3;
+  const SimulatedData d = simulate(sc);
+  ASSERT_EQ(d.truth.orbits.size(), 3u);  // two whole orbits and the first read of a third
+  EXPECT_EQ(d.truth.orbits[0].orbit, 1u);
+  EXPECT_EQ(d.truth.orbits[1].orbit, 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const OrbitTruth& o = d.truth.orbits[k];
+    ASSERT_EQ(o.units.size(), 2u);
+    for (const OrbitUnitTruth& u : o.units) {
+      EXPECT_GT(u.samples, 2700u) << u.name;
+      const double parts = sq(u.white_drawn_3sigma.x) + sq(u.fov_3sigma.x) + sq(u.slow_3sigma.x) +
+                           sq(u.thermal_3sigma.x) + sq(u.gauss_markov_3sigma.x);
+      EXPECT_NEAR(std::sqrt(parts) / u.total_3sigma.x, 1.0, 0.15) << u.name << " orbit " << o.orbit;
+      // The model's white noise and the drawn one agree to the draw's spread.
+      EXPECT_NEAR(u.white_drawn_3sigma.x / u.white_3sigma.x, 1.0, 0.06) << u.name;
+    }
+    EXPECT_GT(o.units[0].gauss_markov_3sigma.x, 0.0);
+    EXPECT_EQ(o.units[1].gauss_markov_3sigma.x, 0.0);
+    EXPECT_GT(o.units[1].slow_3sigma.x, 0.0);
+    EXPECT_GT(o.relative_3sigma.x, o.units[0].white_3sigma.x);
+  }
+}
+
+// --vary-systematics: each seed its own systematic errors, from a generator of their
+// own, so the white noise of a seed is the same with them or without.
+TEST(OrbitTruth, VariedSystematicsAreEachSeedsOwnAndLeaveItsWhiteNoise) {
+  Scenario fixed = pujiang1_scenario(1.0, 5), varied = fixed, other = fixed;
+  varied.vary_systematics = 0.3;
+  other.vary_systematics = 0.3;
+  other.seed = 6;
+  const SimulatedData a = simulate(fixed), b = simulate(varied), c = simulate(other);
+  const OrbitUnitTruth &fa = a.truth.orbits[0].units[1], &fb = b.truth.orbits[0].units[1],
+                       &fc = c.truth.orbits[0].units[1];
+  EXPECT_EQ(fa.white_drawn_3sigma.x, fb.white_drawn_3sigma.x);
+  EXPECT_NE(fa.fov_3sigma.x, fb.fov_3sigma.x);
+  EXPECT_NE(fb.fov_3sigma.x, fc.fov_3sigma.x);
+  EXPECT_NE(fb.thermal_3sigma.x, fc.thermal_3sigma.x);
+  // Within the spread: a sine of amplitude A·[0.7, 1.3] has 3σ 3A/√2 times that.
+  const double nominal = 3 * 1.0 / std::sqrt(2.0);
+  EXPECT_GT(fb.fov_3sigma.x, 0.69 * nominal);
+  EXPECT_LT(fb.fov_3sigma.x, 1.31 * nominal);
+}
+
+// The orbit term: the CCD's thermal term lies in the boresights' plane, so it moves the
+// angle by its whole amplitude; without it there is none.
+TEST(OrbitTruth, TheOrbitTermIsTheThermalTermInTheAngle) {
+  const SimulatedData with = simulate(pujiang1_scenario(1.0, 8));
+  EXPECT_NEAR(with.truth.orbits[0].orbit_amplitude_arcsec, 4.0, 0.4);
+  Scenario sc = pujiang1_scenario(1.0, 8);
+  sc.trackers[1].thermal_error_arcsec = 0;
+  EXPECT_LT(simulate(sc).truth.orbits[0].orbit_amplitude_arcsec, 1e-6);
+}
+
+// A Gauss–Markov error has the standard deviation it was given, over a run long against
+// its correlation time.
+TEST(OrbitTruth, AGaussMarkovErrorHasItsStandardDeviation) {
+  Scenario sc = pujiang1_scenario(1.0, 3);
+  sc.trackers[0].gauss_markov_arcsec = {2, 2, 14};
+  sc.trackers[0].gauss_markov_tau_s = 60;
+  const OrbitUnitTruth& u = simulate(sc).truth.orbits[0].units[0];
+  EXPECT_NEAR(u.gauss_markov_3sigma.x, 6.0, 0.6);
+  EXPECT_NEAR(u.gauss_markov_3sigma.z, 42.0, 4.2);
+}
+
+}  // namespace
+}  // namespace staracc::sim

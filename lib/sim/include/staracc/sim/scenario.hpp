@@ -47,6 +47,11 @@ struct TrackerSpec {
   double slow_error_period_s = 600;
   double thermal_error_arcsec = 0;              // orbit-period sine in the argument of latitude
   std::array<double, 3> thermal_axis{1, 0, 0};  // about this sensor axis (unit vector)
+  // A stochastic slow error: per sensor axis a first-order Gauss–Markov process,
+  // x_{k+1} = φ·x_k + √(1 − φ²)·σ·w_k with φ = exp(−Δt/τ), of standard deviation σ
+  // (arcsec) and correlation time τ. Off where σ is 0.
+  analysis::Axes gauss_markov_arcsec{};
+  double gauss_markov_tau_s = 600;
   double mount_temp_mean_c = -5;
   double mount_temp_swing_c = 0;  // ± over one orbit
   std::vector<Span> invalid;
@@ -74,6 +79,12 @@ struct Scenario {
   double pitch_rate_swing = 0;
   std::vector<TrackerSpec> trackers;  // trackers[0] is unit A, trackers[1] unit B
   std::uint64_t seed = 1;
+  // Systematic errors of the seed's own: with s above 0, every systematic sine (field
+  // of view, slow, thermal) has a phase drawn uniformly over a turn and its amplitude
+  // times a factor drawn uniformly from [1 − s, 1 + s], per unit and axis. They and the
+  // Gauss–Markov errors come from a generator of their own, so a seed's white noise is
+  // the same with them or without. 0: the fixed functions of time of before.
+  double vary_systematics = 0;
 };
 
 struct UnitTruth {
@@ -91,8 +102,43 @@ struct UnitTruth {
   double exposure_period_s = 0;
 };
 
+// One unit's truth over one orbit: per sensor axis, the 3σ of each error term over
+// the unit's valid samples in the orbit (a term's mean removed, as a 3σ figure does).
+struct OrbitUnitTruth {
+  std::string name;
+  std::size_t samples = 0;  // valid
+  // The model's white noise: 3·sqrt(mean of σ_i²) over the samples, σ_i the noise the
+  // sample was drawn with (its star count's); what nea_white estimates.
+  analysis::Axes white_3sigma;
+  analysis::Axes white_drawn_3sigma;  // the white noise actually drawn
+  analysis::Axes fov_3sigma;          // the field-of-view-period sines
+  analysis::Axes slow_3sigma;         // the slow sines
+  analysis::Axes thermal_3sigma;      // the orbit-period thermal term
+  analysis::Axes gauss_markov_3sigma;
+  analysis::Axes total_3sigma;  // of the whole error
+};
+
+// The truth of one orbit (the scenario's numbering, by each read's time since the node).
+struct OrbitTruth {
+  std::uint32_t orbit = 0;
+  double from = 0, to = 0;  // unix seconds: the first and last read of the orbit in the data
+  std::vector<OrbitUnitTruth> units;
+  // Of units 0 and 1, at the reads where both are valid: the 3σ of e_A − M·e_B, the
+  // relative attitude's error in unit A's axes (METHODS §7 step 5), and of the angle
+  // between the boresights at unit A's exposures (as Truth's angle_error_3sigma), at
+  // its dual samples. The white noise counts by its model (its σ at each sample, as
+  // white_3sigma), every other term as drawn.
+  analysis::Axes relative_3sigma;
+  double angle_error_3sigma_arcsec = 0;
+  // The amplitude of the orbit-period term the units' thermal errors put into the
+  // inter-boresight angle, by a least-squares fit of a + b cos u + c sin u to the angle
+  // with only those errors at the orbit's dual samples: what METHODS §4 step 7 finds.
+  double orbit_amplitude_arcsec = 0;
+};
+
 struct Truth {
   std::vector<UnitTruth> units;
+  std::vector<OrbitTruth> orbits;  // in time order
   double inter_boresight_deg = 0;  // true angle between the boresights
   // 3σ of the angle between the two measured boresights taken at one moment (unit A's
   // exposure), arcsec: every error but the exposure misalignment, so what the aligned
@@ -110,6 +156,10 @@ struct SimulatedData {
 };
 
 SimulatedData simulate(const Scenario& scenario);
+
+// How fast a unit's boresight sweeps the sky at the scenario's body rate, |ω × b|, in
+// degrees per second: what turns a field-of-view error's angular period into time.
+double boresight_sky_rate_deg_s(const Scenario& scenario, const TrackerSpec& unit);
 
 // PuJiang-1 as ICD §5 describes it: a 95 min sun-synchronous orbit, Earth pointing with
 // slow platform motion, APS (330 ms) and CCD (247 ms) trackers 25.91° apart, noise
