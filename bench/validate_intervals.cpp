@@ -180,8 +180,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: validate_intervals [SEEDS]\n");
     return 2;
   }
-  std::printf("%-22s %-26s %8s %9s %7s %7s %7s %6s\n", "scenario", "figure", "orbits",
-              "coverage", "p5", "median", "p95", "none");
+  std::printf("%-22s %-26s %8s %9s %7s %7s %7s %6s\n", "scenario", "figure", "orbits", "coverage",
+              "p5", "median", "p95", "none");
   for (const ScenarioCase& c : scenarios()) {
     std::vector<std::pair<std::string, Tally>> tallies;
     auto tally = [&](const std::string& key) -> Tally& {
@@ -223,9 +223,9 @@ int main(int argc, char** argv) {
       }
     }
     for (auto& [key, t] : tallies) {
-      const double coverage =
-          t.with_interval ? 100.0 * static_cast<double>(t.held) / static_cast<double>(t.with_interval)
-                          : NAN;
+      const double coverage = t.with_interval ? 100.0 * static_cast<double>(t.held) /
+                                                    static_cast<double>(t.with_interval)
+                                              : NAN;
       std::printf("%-22s %-26s %8d %8.1f%% %7.3f %7.3f %7.3f %6zu\n", c.name, key.c_str(), seeds,
                   coverage, t.percentile(0.05), t.percentile(0.5), t.percentile(0.95), t.none);
     }

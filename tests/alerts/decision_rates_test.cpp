@@ -100,11 +100,12 @@ void report(const char* figure, const char* axis, const std::vector<Reading>& rs
   for (const double share : {0.95, 0.97, 1.10}) {
     const Outcome by_interval = run(rs, share, Decision::kInterval);
     const Outcome by_value = run(rs, share, Decision::kValue);
-    std::printf("%s %s at %.0f %% of its limit over %zu orbits: by the interval %d open(s), "
-                "first at orbit %d, open on %d orbits; by the value %d, first at %d, open on %d\n",
-                figure, axis, 100 * share, rs.size(), by_interval.opens,
-                by_interval.first_open.value_or(0), by_interval.orbits_open, by_value.opens,
-                by_value.first_open.value_or(0), by_value.orbits_open);
+    std::printf(
+        "%s %s at %.0f %% of its limit over %zu orbits: by the interval %d open(s), "
+        "first at orbit %d, open on %d orbits; by the value %d, first at %d, open on %d\n",
+        figure, axis, 100 * share, rs.size(), by_interval.opens, by_interval.first_open.value_or(0),
+        by_interval.orbits_open, by_value.opens, by_value.first_open.value_or(0),
+        by_value.orbits_open);
   }
 }
 
