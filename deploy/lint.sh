@@ -15,7 +15,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 what=${1:-all}
 
-mapfile -t sources < <(git ls-files -- 'lib/*.cpp' 'lib/*.hpp' 'service/*.cpp' 'service/*.hpp' \
+# The files git tracks and those it would (new, not yet added, not ignored): a new
+# file is checked before its first commit.
+mapfile -t sources < <(git ls-files --cached --others --exclude-standard -- 'lib/*.cpp' 'lib/*.hpp' 'service/*.cpp' 'service/*.hpp' \
                                       'tests/*.cpp' 'tests/*.hpp' 'bench/*.cpp')
 
 if [ "$what" = fix ]; then
@@ -28,7 +30,7 @@ if [ "$what" = all ] || [ "$what" = format ]; then
   clang-format --dry-run --Werror "${sources[@]}"
   # Every source file says its licence in its first lines (the data, JSON and the
   # Debian control files, which have no comments, aside).
-  mapfile -t licensed < <(git ls-files -- '*.cpp' '*.hpp' '*.js' '*.cjs' '*.css' '*.html' '*.sql' \
+  mapfile -t licensed < <(git ls-files --cached --others --exclude-standard -- '*.cpp' '*.hpp' '*.js' '*.cjs' '*.css' '*.html' '*.sql' \
                             '*.sh' '*.py' '*.cmake' '*CMakeLists.txt' '*.conf' '*.service' \
                             .ci/run .clang-format '*.clang-tidy' .gitignore \
                             'deploy/debian/post*' 'deploy/debian/prerm' |
@@ -47,7 +49,7 @@ fi
 
 if [ "$what" = all ]; then
   [ -f build-dev/compile_commands.json ] || { echo "lint: run 'cmake --preset dev' first" >&2; exit 2; }
-  mapfile -t units < <(git ls-files -- 'lib/*.cpp' 'service/*.cpp' 'tests/*.cpp' 'bench/*.cpp')
+  mapfile -t units < <(git ls-files --cached --others --exclude-standard -- 'lib/*.cpp' 'service/*.cpp' 'tests/*.cpp' 'bench/*.cpp')
   # A unit whose key (deploy/lint_keys.py: the clang-tidy version, the checks, its
   # flags, its bytes and those of every header it includes) passed before is not
   # checked again: the verdict is a function of those. Keys that passed are kept in
