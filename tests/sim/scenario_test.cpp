@@ -182,7 +182,8 @@ TEST(OrbitTruth, AGaussMarkovErrorHasItsStandardDeviation) {
   Scenario sc = pujiang1_scenario(1.0, 3);
   sc.trackers[0].gauss_markov_arcsec = {2, 2, 14};
   sc.trackers[0].gauss_markov_tau_s = 60;
-  const OrbitUnitTruth& u = simulate(sc).truth.orbits[0].units[0];
+  const SimulatedData d = simulate(sc);
+  const OrbitUnitTruth& u = d.truth.orbits[0].units[0];
   EXPECT_NEAR(u.gauss_markov_3sigma.x, 6.0, 0.6);
   EXPECT_NEAR(u.gauss_markov_3sigma.z, 42.0, 4.2);
 }
