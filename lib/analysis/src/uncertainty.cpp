@@ -255,17 +255,17 @@ double overlapping_batch_means(const std::vector<double>& y, double mean_y, std:
 // Gaussian white series of that variance would need for the same spread: n for white
 // noise, Bartlett's count for a correlated Gaussian series, and near n for a periodic
 // error much faster than a batch. Between 1 and n.
-template <class Value>
-double batch_means_effective_samples(std::size_t n, Value v) {
+double batch_means_effective_samples(std::span<const double> v) {
+  const std::size_t n = v.size();
   if (n < 3) return static_cast<double>(n);
   double m = 0;
-  for (std::size_t i = 0; i < n; ++i) m += v(i);
+  for (std::size_t i = 0; i < n; ++i) m += v[i];
   m /= static_cast<double>(n);
   thread_local std::vector<double> y;
   y.resize(n);
   double mean_y = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double d = v(i) - m;
+    const double d = v[i] - m;
     y[i] = d * d;
     mean_y += y[i];
   }
@@ -283,6 +283,12 @@ double batch_means_effective_samples(std::size_t n, Value v) {
   if (!(long_run > 0)) long_run = plain;  // the half batches spread more than twice: noise
   if (!(long_run > 0)) return nd;
   return std::clamp(2 * mean_y * mean_y * nd / long_run, 1.0, nd);
+}
+
+// The count of a series' variance: the larger of Bartlett's (`bartlett`) and batch
+// means' (uncertainty.hpp says why).
+double larger_count(double bartlett, std::span<const double> values) {
+  return std::max(bartlett, batch_means_effective_samples(values));
 }
 
 // The standard normal's p-quantile by bisection on erfc; the last few asked are kept
@@ -312,9 +318,7 @@ double chi_square_density(double x, double dof) {
 }  // namespace
 
 double variance_effective_samples(std::span<const double> values) {
-  return std::max(
-      effective_samples_of({values}).front(),
-      batch_means_effective_samples(values.size(), [values](std::size_t i) { return values[i]; }));
+  return larger_count(effective_samples_of({values}).front(), values);
 }
 
 double mean_effective_samples(std::span<const double> values) {
@@ -363,13 +367,9 @@ AxesBounds three_sigma_bounds(const Axes& three_sigma, std::span<const AxisSampl
     z.push_back(s.z);
   }
   const std::vector<double> n = effective_samples_of({x, y, z});
-  auto larger = [](double bartlett, const std::vector<double>& v) {
-    return std::max(bartlett,
-                    batch_means_effective_samples(v.size(), [&v](std::size_t i) { return v[i]; }));
-  };
-  return {three_sigma_bounds(three_sigma.x, larger(n[0], x)),
-          three_sigma_bounds(three_sigma.y, larger(n[1], y)),
-          three_sigma_bounds(three_sigma.z, larger(n[2], z))};
+  return {three_sigma_bounds(three_sigma.x, larger_count(n[0], x)),
+          three_sigma_bounds(three_sigma.y, larger_count(n[1], y)),
+          three_sigma_bounds(three_sigma.z, larger_count(n[2], z))};
 }
 
 Bounds scaled(const Bounds& b, double factor) {
